@@ -1,0 +1,14 @@
+"""redkin: closed-form kinematics and redundant-space analysis of yaw + planar-chain redundant arms.
+
+>>> import redkin
+>>> arm = redkin.powercube()
+>>> sols = arm.ik_all([0.45, 0.0, 0.35], eps=-1.0)
+>>> sols.ok.tolist()
+[True, True, True, True]
+"""
+from . import dh, forward, inverse
+from .inverse import BRANCHES, IKSolution, Status, describe, wrap
+from .model import Arm, powercube
+
+__all__ = ["Arm", "powercube", "dh", "forward", "inverse", "IKSolution", "Status", "BRANCHES", "describe", "wrap"]
+__version__ = "0.1.0"

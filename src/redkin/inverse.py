@@ -1,0 +1,253 @@
+"""Closed-form inverse kinematics, every branch, eqs. (19)-(39) corrected.
+
+For a target p = (x, y, z) and a redundant angle eps (the angle of the last link
+to the horizontal, eq. 33), each branch ``(base, elbow)`` gives at most one
+configuration:
+
+* ``base=+1``: q1 = atan2(y, x) (eq. 35 with atan2), the end point in front of
+  the base, m = +sqrt(x^2 + y^2) >= 0 in eq. (13);
+  ``base=-1``: q1 + pi, the arm reaching back over its own axis, m <= 0.
+* The wrist C = (x'', y'') - l4 (cos eps, sin eps) (eqs. 36-39).
+* ``cos q3 = (S^2 - l2^2 - l3^2) / (2 l2 l3)`` with S = |AC| (eqs. 29-31,
+  corrected: arccos, not arctan, and ``- x'^2 - y'^2``); ``elbow=+1`` takes
+  q3 >= 0, ``elbow=-1`` q3 <= 0.
+* ``q2 = atan2(y', x') - atan2(l3 sin q3, l2 + l3 cos q3)``: eqs. (19), (27)-(28)
+  in a form with no division by S.
+* ``q4 = eps - q2 - q3`` (eq. 34).
+
+Angles are wrapped to (-pi, pi]; where that value is outside a joint's limits
+an equivalent value +-2 pi inside them is used; if none exists the branch is
+invalid and its status names the joint.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernels as K
+
+__all__ = ["Status", "IKSolution", "ik", "ik_all", "BRANCHES", "describe", "wrap"]
+
+#: Branch order of :func:`ik_all`: (base, elbow).
+BRANCHES = ((+1, +1), (+1, -1), (-1, +1), (-1, -1))
+_SMALL = 256  # batches up to this size run the serial kernel (no thread start-up)
+
+
+class Status(enum.IntFlag):
+    """Why a branch is what it is; a bit set, stored as uint8.
+
+    ``BASE_AXIS`` and ``SHOULDER`` are notes on a valid solution (a joint is
+    free and was taken from the hint); all other bits make the branch invalid.
+    """
+
+    OK = 0
+    BASE_AXIS = K.BASE_AXIS   #: target on the base axis: q1 is free, taken from the ``q1`` hint
+    SHOULDER = K.SHOULDER     #: wrist C at the shoulder A (S = 0, needs l2 = l3): q2 free, from the ``q2`` hint
+    TOO_FAR = K.TOO_FAR       #: |AC| > l2 + l3: out of reach
+    TOO_NEAR = K.TOO_NEAR     #: |AC| < |l2 - l3|: out of reach
+    Q1_LIMIT = K.Q_LIMIT[0]   #: q1 outside its limits
+    Q2_LIMIT = K.Q_LIMIT[1]
+    Q3_LIMIT = K.Q_LIMIT[2]
+    Q4_LIMIT = K.Q_LIMIT[3]
+
+
+INVALID = Status.TOO_FAR | Status.TOO_NEAR | Status.Q1_LIMIT | Status.Q2_LIMIT | Status.Q3_LIMIT | Status.Q4_LIMIT
+
+_TEXT = {
+    Status.BASE_AXIS: "target on the base axis: q1 free, taken from the hint",
+    Status.SHOULDER: "wrist at the shoulder: q2 free, taken from the hint",
+    Status.TOO_FAR: "out of reach: wrist farther than l2+l3 from the shoulder",
+    Status.TOO_NEAR: "out of reach: wrist nearer than |l2-l3| to the shoulder",
+    Status.Q1_LIMIT: "q1 outside its limits",
+    Status.Q2_LIMIT: "q2 outside its limits",
+    Status.Q3_LIMIT: "q3 outside its limits",
+    Status.Q4_LIMIT: "q4 outside its limits",
+}
+
+
+def describe(status) -> str:
+    """A one-line text for one status value, e.g. ``'q2 outside its limits'``.
+
+    >>> describe(Status.OK)
+    'ok'
+    >>> describe(Status.Q2_LIMIT | Status.Q4_LIMIT)
+    'q2 outside its limits; q4 outside its limits'
+    """
+    s = int(status)
+    parts = [t for bit, t in _TEXT.items() if s & bit]
+    if not parts:
+        return "ok"
+    return ("ok; " if not s & INVALID else "") + "; ".join(parts)
+
+
+def wrap(a):
+    """Wrap angles to (-pi, pi].
+
+    >>> float(wrap(-np.pi)), float(wrap(3 * np.pi / 2))
+    (3.141592653589793, -1.5707963267948966)
+    """
+    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2 * np.pi)
+
+
+@dataclass(frozen=True, eq=False)
+class IKSolution:
+    """IK result: configurations, validity and reasons.
+
+    Attributes
+    ----------
+    q : ndarray, ``(..., 4)`` for one branch, ``(..., 4, 4)`` for :func:`ik_all`
+        (the second-last axis is the branch, in :data:`BRANCHES` order). NaN
+        where invalid.
+    ok : ndarray of bool, ``(...)`` or ``(..., 4)``.
+    status : ndarray of uint8, same shape as ``ok``; bits of :class:`Status`.
+    branches : tuple of (base, elbow)
+    """
+
+    q: np.ndarray
+    ok: np.ndarray
+    status: np.ndarray
+    branches: tuple
+
+    def reasons(self) -> np.ndarray:
+        """Text of every status value (same shape as ``status``)."""
+        return np.vectorize(describe, otypes=[object])(self.status)
+
+    def __repr__(self) -> str:
+        shape = self.ok.shape
+        if self.ok.size == len(self.branches):
+            lines = [f"  {b}: q={np.array2string(qq, precision=6)} {describe(st)}"
+                     for b, qq, st in zip(self.branches, self.q.reshape(-1, 4), self.status.reshape(-1))]
+            return "IKSolution(\n" + "\n".join(lines) + "\n)"
+        return (f"IKSolution(shape={shape}, branches={self.branches}, "
+                f"valid={int(self.ok.sum())}/{self.ok.size})")
+
+
+def _prepare(arm, p, eps, q1, q2):
+    p = np.asarray(p, dtype=float)
+    if p.ndim == 0 or p.shape[-1] != 3:
+        raise ValueError(f"p must have shape (..., 3), got {p.shape}")
+    eps = np.asarray(eps, dtype=float)
+    q1 = np.zeros(()) if q1 is None else np.asarray(q1, dtype=float)
+    q2 = np.zeros(()) if q2 is None else np.asarray(q2, dtype=float)
+    for name, v in (("p", p), ("eps", eps), ("q1", q1), ("q2", q2)):
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} contains NaN or infinity")
+    try:
+        shape = np.broadcast_shapes(p.shape[:-1], eps.shape, q1.shape, q2.shape)
+    except ValueError:
+        raise ValueError(f"p {p.shape}, eps {eps.shape} and the hints do not broadcast") from None
+    n = math.prod(shape)
+    P = np.ascontiguousarray(np.broadcast_to(p, shape + (3,)).reshape(n, 3))
+    E, H1, H2 = (np.ascontiguousarray(np.broadcast_to(v, shape).reshape(n)) for v in (eps, q1, q2))
+    return shape, P, E, H1, H2
+
+
+def _solve_numpy(arm, P, E, H1, H2, bases, elbows):
+    """Pure NumPy twin of :func:`redkin._kernels.ik_kernel`: (N, B*K, 4), (N, B*K)."""
+    l1 = arm.base_height
+    l2, l3, l4 = arm.links
+    x, y, z = P[:, 0:1], P[:, 1:2], P[:, 2:3]
+    r = np.hypot(x, y)
+    axis = r == 0.0
+    q1 = np.where(axis, H1[:, None], np.arctan2(y, x))
+    sb = np.repeat(bases, elbows.size)[None, :].astype(float)
+    el = np.tile(elbows, bases.size)[None, :].astype(float)
+    q1b = np.where(sb > 0, q1, q1 + np.pi)
+    xp = sb * r - l4 * np.cos(E)[:, None]
+    yp = (z - l1) - l4 * np.sin(E)[:, None]
+    S2 = xp * xp + yp * yp
+    c3 = (S2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+    st = np.where(axis, K.BASE_AXIS, 0) | np.where(c3 > 1 + K.REACH_TOL, K.TOO_FAR, 0) \
+        | np.where(c3 < -1 - K.REACH_TOL, K.TOO_NEAR, 0)
+    shoulder = (np.sqrt(S2) <= K.SHOULDER_TOL * (l2 + l3)) & (st < K.TOO_FAR)
+    q3 = np.where(shoulder, np.pi, el * np.arccos(np.clip(c3, -1, 1)))
+    q2 = np.where(shoulder, H2[:, None],
+                  np.arctan2(yp, xp) - np.arctan2(l3 * np.sin(q3), l2 + l3 * np.cos(q3)))
+    st = st | np.where(shoulder, K.SHOULDER, 0)
+    q4 = E[:, None] - q2 - q3
+    Q = wrap(np.stack(np.broadcast_arrays(q1b, q2, q3, q4), axis=-1))
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    tol = K.LIMIT_TOL
+    inside = (Q >= lo - tol) & (Q <= hi + tol)
+    alt = lo + np.mod(Q - lo, 2 * np.pi)
+    alt = np.where((alt > hi + tol) & (alt - 2 * np.pi >= lo - tol), alt - 2 * np.pi, alt)
+    Q = np.where(inside, Q, alt)
+    fits = inside | (alt <= hi + tol)
+    Q = np.clip(Q, lo, hi)
+    for j in range(4):
+        st = st | np.where(fits[..., j], 0, K.Q_LIMIT[j])
+    Q[st >= K.TOO_FAR] = np.nan
+    return Q, st.astype(np.uint8)
+
+
+def _solve(arm, P, E, H1, H2, bases, elbows):
+    kern = K.ik_serial if P.shape[0] <= _SMALL else K.ik_parallel
+    if kern is None:
+        return _solve_numpy(arm, P, E, H1, H2, bases, elbows)
+    nk = bases.size * elbows.size
+    Q = np.empty((P.shape[0], nk, 4))
+    ST = np.empty((P.shape[0], nk), dtype=np.uint8)
+    l2, l3, l4 = arm.links
+    kern(P, E, H1, H2, arm.base_height, l2, l3, l4, arm.limits, bases, elbows, Q, ST)
+    return Q, ST
+
+
+_ALL_BASES = np.array([1.0, -1.0])
+_ALL_ELBOWS = np.array([1.0, -1.0])
+
+
+def ik_all(arm, p, eps, q1=None, q2=None) -> IKSolution:
+    """All four IK branches for targets ``p`` at redundant angles ``eps``.
+
+    Parameters
+    ----------
+    arm : Arm
+    p : array_like, (..., 3)
+        End point D in the base frame (m).
+    eps : array_like
+        Redundant angle eps = q2 + q3 + q4 (rad), broadcast against ``p[..., 0]``.
+    q1, q2 : array_like, optional
+        Hints for a free joint: q1 where the target is on the base axis
+        (x = y = 0), q2 where the wrist is at the shoulder. Default 0.
+
+    Returns
+    -------
+    IKSolution
+        ``q`` (..., 4, 4) with branches in :data:`BRANCHES` order,
+        ``ok`` and ``status`` (..., 4).
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> arm = powercube()
+    >>> sol = ik_all(arm, [0.45, 0.0, 0.35], -1.0)
+    >>> sol.ok.tolist()
+    [True, True, True, True]
+    >>> bool(np.allclose(arm.position(sol.q[0]), [0.45, 0, 0.35]))
+    True
+    """
+    shape, P, E, H1, H2 = _prepare(arm, p, eps, q1, q2)
+    Q, ST = _solve(arm, P, E, H1, H2, _ALL_BASES, _ALL_ELBOWS)
+    return IKSolution(Q.reshape(shape + (4, 4)), (ST < K.TOO_FAR).reshape(shape + (4,)),
+                      ST.reshape(shape + (4,)), BRANCHES)
+
+
+def ik(arm, p, eps, base=+1, elbow=+1, q1=None, q2=None) -> IKSolution:
+    """One IK branch ``(base, elbow)``; see :func:`ik_all` and the module docstring.
+
+    Returns an :class:`IKSolution` with ``q`` (..., 4) and ``ok``, ``status`` (...).
+
+    >>> from redkin import powercube
+    >>> sol = ik(powercube(), [0.45, 0.0, 0.35], -1.0, base=+1, elbow=-1)
+    >>> bool(sol.ok), round(float(sol.q[2]), 6)
+    (True, -1.656596)
+    """
+    if base not in (1, -1) or elbow not in (1, -1):
+        raise ValueError(f"base and elbow must each be +1 or -1, got base={base!r}, elbow={elbow!r}")
+    shape, P, E, H1, H2 = _prepare(arm, p, eps, q1, q2)
+    Q, ST = _solve(arm, P, E, H1, H2, np.array([float(base)]), np.array([float(elbow)]))
+    return IKSolution(Q.reshape(shape + (4,)), (ST < K.TOO_FAR).reshape(shape),
+                      ST.reshape(shape), ((base, elbow),))
