@@ -1,0 +1,42 @@
+"""Shared timing and table helpers for the benchmarks (run them all with `make bench`)."""
+from __future__ import annotations
+
+import statistics
+import time
+
+
+def best_time(fn, repeat=5, number=1):
+    """Best wall time (s) of ``number`` calls of ``fn()`` over ``repeat`` runs, after one warm-up call."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return min(times)
+
+
+def median_latency(fn, calls=2000, repeat=5):
+    """Median over ``repeat`` runs of the mean time (s) of one call, ``calls`` calls a run."""
+    fn()
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        runs.append((time.perf_counter() - t0) / calls)
+    return statistics.median(runs)
+
+
+def print_table(title, header, rows):
+    """Print a plain-text table: ``rows`` are sequences of already formatted cells."""
+    cells = [list(map(str, header))] + [list(map(str, r)) for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    line = "  ".join("-" * w for w in widths)
+    print(f"\n{title}\n{line}")
+    for k, r in enumerate(cells):
+        print("  ".join(c.rjust(w) if k else c.ljust(w) for c, w in zip(r, widths)))
+        if k == 0:
+            print(line)
+    print(line)
