@@ -9,6 +9,9 @@
 from . import dh, forward, inverse
 from .inverse import BRANCHES, IKSolution, Status, describe, wrap
 from .model import Arm, powercube
+from . import paths, trajectory
+from .trajectory import Trajectory, track
 
 __all__ = ["Arm", "powercube", "dh", "forward", "inverse", "IKSolution", "Status", "BRANCHES", "describe", "wrap"]
+__all__ += ["paths", "trajectory", "Trajectory", "track"]
 __version__ = "0.1.0"

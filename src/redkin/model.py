@@ -160,6 +160,12 @@ class Arm:
         """All four IK branches. See :func:`redkin.inverse.ik_all`."""
         return inverse.ik_all(self, p, eps, q1=q1, q2=q2)
 
+    # -- trajectories (redkin.trajectory) -----------------------------------------------------
+    def track(self, path, dt=0.01, policy="manipulability", branch=(+1, +1), **kwargs):
+        """Track a Cartesian path with a chosen eps (§4, eqs. 43-47). See :func:`redkin.trajectory.track`."""
+        from . import trajectory
+        return trajectory.track(self, path, dt, policy, branch, **kwargs)
+
 
 def powercube(limits: str = "paper") -> Arm:
     """The paper's SCHUNK PowerCube arm with joints 4 and 6 locked (Table 2).

@@ -1,0 +1,846 @@
+"""Trajectory tracking with a chosen, continuous redundant angle eps (paper §4, eqs. 43-47).
+
+:func:`track` samples a :class:`redkin.paths.Path` at ``t = start, start + dt, ..., end``,
+chooses eps(t) inside the feasible set of one IK branch (computed by
+:func:`redkin.redundancy.redundant_ranges`), solves the closed-form IK
+(:func:`redkin.inverse.ik`) on that branch only and returns a
+:class:`Trajectory`: joint angles, eps, finite-difference velocities and
+accelerations, validity with reasons, and a report of limits and smoothness.
+
+Policies (``policy=``)
+----------------------
+``"constant"``
+    eps fixed: the given ``eps``, or — the paper's reading of "eps is randomly
+    obtained" — one uniform draw (``seed``) from the feasible set at the first
+    reachable sample.
+``"mid-range"``
+    The middle of the feasible interval that holds the current eps (the most
+    room to the joint limits that bound the interval), followed at no more than
+    ``eps_rate`` rad/s.
+``"manipulability"``
+    Maximise the sum over the samples of Yoshikawa's manipulability, eq. (45),
+    over the feasible eps (the joint limits of eq. 47), with ``|d eps/dt| <= eps_rate``.
+``"limits"``
+    Maximise the smallest normalised joint-limit margin
+    ``min(q - lo, hi - q) / (hi - lo)`` along the path (then its sum), with the
+    same rate bound.
+``"random-per-sample"``
+    A fresh uniform draw from the feasible set at every sample: the strawman
+    that shows why eps must be chosen continuously (docs/errata.md).
+
+Coupling (``"manipulability"``, ``"limits"``)
+--------------------------------------------
+A dynamic-programming (Viterbi) pass over a grid of eps (``grid_step``,
+default 0.5 deg, holding every multiple of 15 deg exactly) at knot samples
+spaced so that one grid step per knot is at most the ``eps_rate`` bound; a move
+of ``w`` cells between knots is allowed where ``w * grid_step <= eps_rate * dt_knot``.
+Grid values are projected onto the exact feasible intervals (cells within half
+a step of the set snap onto its boundary), so the DP path is always feasible.
+The DP optimum is global over the grid and the knots: every constant eps of
+the grid that stays feasible is one of its candidate paths. eps is then
+interpolated linearly between knots, smoothed by three passes of a box filter
+of total width ``smooth`` (s), which keeps the rate bound, and projected onto
+the feasible set of each sample. See docs/trajectory.md.
+
+Joint angles are unwrapped along the trajectory on joints whose limits span a
+full turn (the default [-pi, pi] means "no limit"), so no joint jumps by 2 pi;
+joints with narrower limits keep the value inside them.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import forward, inverse
+from .paths import Path
+
+__all__ = ["Trajectory", "track", "best_eps", "margins", "POLICIES", "DEFAULT_EPS_RATE", "DEFAULT_GRID_STEP"]
+
+POLICIES = ("constant", "mid-range", "manipulability", "limits", "random-per-sample")
+#: Default bound on |d eps / dt| (rad/s) for the coupled policies.
+DEFAULT_EPS_RATE = 1.0
+#: Default eps grid step of the DP (rad): 0.5 deg.
+DEFAULT_GRID_STEP = math.radians(0.5)
+#: Default total width (s) of the eps smoothing filter.
+DEFAULT_SMOOTH = 0.1
+TAU = 2 * math.pi
+_EDGE = 1e-9      # feasible intervals are shrunk by this much (rad) before projecting onto them
+_FULL = TAU - 1e-9  # a joint whose limits span at least this much has no limit (continuous joint)
+_LAMBDA = 1e-3    # DP penalty per grid cell moved, relative to the objective's maximum
+
+
+# ---------------------------------------------------------------------------------------------
+# helpers: branch, feasible intervals, projection
+# ---------------------------------------------------------------------------------------------
+def _branch(branch):
+    if isinstance(branch, (int, np.integer)) and not isinstance(branch, bool):
+        if 0 <= branch < 4:
+            return inverse.BRANCHES[int(branch)]
+    else:
+        try:
+            b = tuple(int(v) for v in branch)
+            if b in inverse.BRANCHES:
+                return b
+        except (TypeError, ValueError):
+            pass
+    raise ValueError(f"branch must be (base, elbow) with each +1 or -1, or an index 0-3; got {branch!r}")
+
+
+def _feasible(arm, P, branch):
+    """Feasible eps intervals of ``branch`` at every point: padded (N, I, 2) (NaN) and counts (N,)."""
+    from . import redundancy  # issue 3; imported here so that model.py can import this module
+    ivs = [rr.intervals(branch) for rr in redundancy.redundant_ranges(arm, P)]
+    n = np.array([len(iv) for iv in ivs], dtype=int)
+    iv = np.full((len(ivs), max(1, n.max(initial=0)), 2), np.nan)
+    for i, v in enumerate(ivs):
+        if v:
+            iv[i, :len(v)] = v
+    return iv, n
+
+
+def _project(e, IV):
+    """Nearest feasible eps to ``e`` (N, G) in the intervals IV (N, I, 2), as ``e + offset``.
+
+    Returns ``(value, distance)``; the intervals are first shrunk by ``_EDGE`` so
+    the boundary values are safely inside the IK's tolerances. Distance is
+    ``inf`` where a sample has no interval.
+    """
+    lo, hi = IV[:, None, :, 0], IV[:, None, :, 1]
+    width = hi - lo
+    shrink = np.where(width > 4 * _EDGE, _EDGE, 0.0)
+    full = width >= TAU - 4 * _EDGE
+    lo, hi = lo + shrink, hi - shrink
+    x = e[..., None]
+    u = lo + np.mod(x - lo, TAU)                      # x shifted into [lo, lo + 2 pi)
+    inside = (u <= hi) | full
+    d_hi = u - hi                                     # move down onto hi
+    d_lo = lo + TAU - u                               # move up onto lo
+    off = np.where(inside, 0.0, np.where(d_hi <= d_lo, -d_hi, d_lo))
+    dist = np.where(np.isnan(lo), np.inf, np.abs(off))
+    k = np.argmin(dist, axis=-1)
+    off = np.take_along_axis(off, k[..., None], -1)[..., 0]
+    dist = np.take_along_axis(dist, k[..., None], -1)[..., 0]
+    return np.where(np.isfinite(dist), e + off, np.nan), dist
+
+
+def _runs(mask):
+    """(start, stop) of the runs of True in a 1-D bool array."""
+    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
+    d = np.flatnonzero(np.diff(m.astype(np.int8)))
+    return list(zip(d[::2], d[1::2]))
+
+
+def _merge(runs, gap):
+    """Merge (start, stop) runs separated by at most ``gap`` samples."""
+    out = []
+    for a, b in runs:
+        if out and a - out[-1][1] <= gap:
+            out[-1] = (out[-1][0], b)
+        else:
+            out.append((a, b))
+    return out
+
+
+def margins(arm, q):
+    """Normalised joint-limit margins ``min(q - lo, hi - q) / (hi - lo)``, ``(..., 4)``.
+
+    In [0, 0.5] inside the limits, negative outside. Joints whose limits span a
+    full turn or more have no limit: their margin is NaN.
+
+    >>> import numpy as np
+    >>> from redkin import powercube
+    >>> margins(powercube("lwa"), [0.0, 0.985, -1.97, 0.0]).round(3).tolist()
+    [0.5, 0.25, 0.0, 0.5]
+    """
+    q = np.asarray(q, dtype=float)
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    span = hi - lo
+    m = np.minimum(q - lo, hi - q) / span
+    return np.where(span >= _FULL, np.nan, m)
+
+
+def _objective(arm, q, kind):
+    """Per-configuration objective (larger is better); q (..., 4) finite."""
+    if kind == "manipulability":
+        return forward.manipulability(arm, q)
+    # eps moves q2..q4 only (q1 is fixed on a branch), so the margin of q1 cannot be improved:
+    # maximising the pitch-joint margin also maximises the margin over all joints.
+    m = margins(arm, q)[..., 1:]
+    return np.where(np.all(np.isnan(m), axis=-1), 0.5, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=-1))
+
+
+def _evaluate(arm, P, E, base, elbow, kind):
+    """IK at targets P (N, 3) and eps E (N, G) (NaN = skip): objective (N, G) (-inf where invalid), q."""
+    ok_e = np.isfinite(E)
+    sol = inverse.ik(arm, P[:, None, :], np.where(ok_e, E, 0.0), base=base, elbow=elbow)
+    ok = sol.ok & ok_e
+    q = np.where(ok[..., None], sol.q, 0.0)
+    f = np.where(ok, _objective(arm, q, kind), -np.inf)
+    return f, sol.q, ok
+
+
+def _grid(step):
+    n = int(round(TAU / step))
+    if n < 8 or abs(n * step - TAU) > 1e-9 * TAU:
+        raise ValueError(f"grid_step must divide 2*pi into at least 8 cells, got {step!r}")
+    return -math.pi + step * np.arange(n)
+
+
+# ---------------------------------------------------------------------------------------------
+# per-sample global optimum (no coupling)
+# ---------------------------------------------------------------------------------------------
+def best_eps(arm, points, branch=(+1, +1), objective="manipulability", grid_step=DEFAULT_GRID_STEP,
+             iterations=40):
+    """The globally best eps at each point, independently: a 1-D problem on known intervals.
+
+    Brackets the maximum on the eps grid projected onto the exact feasible
+    intervals of :func:`redkin.redundancy.redundant_ranges`, then refines it by
+    a vectorised bounded golden-section search on ``[e - step, e + step]``
+    intersected with the interval holding the bracket.
+
+    Parameters
+    ----------
+    arm : Arm
+    points : array_like, (N, 3)
+        End points (m).
+    branch : (base, elbow) or int
+    objective : {"manipulability", "limits"}
+        Eq. (45) manipulability (m^3), or the pitch-joint limit margin (see :func:`margins`).
+    grid_step : float
+        Bracketing grid step (rad).
+
+    Returns
+    -------
+    eps : ndarray, (N,)
+        rad, NaN where the branch's feasible set is empty.
+    value : ndarray, (N,)
+        The objective there (-inf where empty).
+
+    >>> from redkin import powercube
+    >>> e, m = best_eps(powercube(), [[0.1, 0.15, 0.4]])
+    >>> round(float(e[0]), 3), round(float(m[0]), 5)
+    (2.463, 0.01099)
+    """
+    base, elbow = _branch(branch)
+    if objective not in ("manipulability", "limits"):
+        raise ValueError(f"objective must be 'manipulability' or 'limits', got {objective!r}")
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    IV, n = _feasible(arm, P, (base, elbow))
+    g = _grid(float(grid_step))
+    E, dist = _project(np.broadcast_to(g, (P.shape[0], g.size)), IV)
+    E = np.where(dist <= grid_step / 2 + 1e-12, E, np.nan)
+    f, _, _ = _evaluate(arm, P, E, base, elbow, objective)
+    k = np.argmax(f, axis=1)
+    rows = np.arange(P.shape[0])
+    e0, f0 = E[rows, k], f[rows, k]
+    have = np.isfinite(f0)
+    a, b = _window(np.where(have, e0, 0.0), grid_step, IV)
+    e1, f1 = _golden(arm, P, a, b, base, elbow, objective, iterations)
+    better = have & (f1 > f0)
+    e = np.where(better, e1, e0)
+    v = np.where(better, f1, f0)
+    return np.where(have, inverse.wrap(e), np.nan), np.where(have, v, -np.inf)
+
+
+def _window(e, half, IV):
+    """[e - half, e + half] intersected with the (shrunk) interval holding e, in e's unwrapping."""
+    lo, hi = IV[:, :, 0], IV[:, :, 1]
+    u = lo + np.mod(e[:, None] - lo, TAU)
+    hold = (u <= hi) | (hi - lo >= TAU - 4 * _EDGE)
+    lo_u = e[:, None] - (u - lo) + _EDGE
+    hi_u = e[:, None] + (hi - u) - _EDGE
+    full = hi - lo >= TAU - 4 * _EDGE
+    lo_u = np.where(full, -np.inf, lo_u)
+    hi_u = np.where(full, np.inf, hi_u)
+    lo_e = np.max(np.where(hold, lo_u, -np.inf), axis=1)
+    hi_e = np.min(np.where(hold, hi_u, np.inf), axis=1)
+    a = np.maximum(e - half, np.where(np.isfinite(lo_e), lo_e, e - half))
+    b = np.minimum(e + half, np.where(np.isfinite(hi_e), hi_e, e + half))
+    return np.minimum(a, e), np.maximum(b, e)
+
+
+def _golden(arm, P, a, b, base, elbow, kind, iterations):
+    """Vectorised golden-section maximisation of the objective on [a, b] per point."""
+    r = (math.sqrt(5) - 1) / 2
+    c, d = b - r * (b - a), a + r * (b - a)
+    fc = _evaluate(arm, P, c[:, None], base, elbow, kind)[0][:, 0]
+    fd = _evaluate(arm, P, d[:, None], base, elbow, kind)[0][:, 0]
+    for _ in range(iterations):
+        left = fc >= fd                      # maximum in [a, d]
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        nc = np.where(left, b - r * (b - a), d)
+        nd = np.where(left, c, a + r * (b - a))
+        fnew = _evaluate(arm, P, np.where(left, nc, nd)[:, None], base, elbow, kind)[0][:, 0]
+        fc, fd = np.where(left, fnew, fd), np.where(left, fc, fnew)
+        c, d = nc, nd
+    e = np.where(fc >= fd, c, d)
+    return e, np.maximum(fc, fd)
+
+
+# ---------------------------------------------------------------------------------------------
+# dynamic programming over the eps grid
+# ---------------------------------------------------------------------------------------------
+def _shift(v, d, fill):
+    """v[(g + d) mod G] along the last axis (circular grid)."""
+    return np.roll(v, -d, axis=-1) if d else v
+
+
+def _dp_sum(f, mask, wins, lam):
+    """Max of sum f - lam * |moves| over grid paths through ``mask``; returns cell indices (K,).
+
+    The caller guarantees that a path exists (see :func:`_reach`).
+    """
+    K, G = f.shape
+    V = np.empty((K, G))
+    V[0] = np.where(mask[0], f[0], -np.inf)
+    for i in range(1, K):
+        w = int(wins[i - 1])
+        best = V[i - 1].copy()
+        for d in range(1, w + 1):
+            best = np.maximum(best, np.maximum(_shift(V[i - 1], d, -np.inf), _shift(V[i - 1], -d, -np.inf)) - lam * d)
+        V[i] = np.where(mask[i], f[i] + best, -np.inf)
+    path = np.empty(K, dtype=int)
+    path[-1] = int(np.argmax(V[-1]))
+    for i in range(K - 1, 0, -1):
+        w = int(wins[i - 1])
+        ds = np.arange(-w, w + 1)
+        cand = V[i - 1][(path[i] + ds) % G] - lam * np.abs(ds)
+        path[i - 1] = (path[i] + ds[int(np.argmax(cand))]) % G
+    return path
+
+
+def _dp_bottleneck(f, mask, wins):
+    """Largest value m such that a grid path through ``mask`` has f >= m at every knot."""
+    B = np.where(mask[0], f[0], -np.inf)
+    for i in range(1, f.shape[0]):
+        w = int(wins[i - 1])
+        best = B.copy()
+        for d in range(1, w + 1):
+            best = np.maximum(best, np.maximum(np.roll(B, -d), np.roll(B, d)))
+        B = np.where(mask[i], np.minimum(f[i], best), -np.inf)
+    return float(B.max())
+
+
+def _reach(mask, wins):
+    """Forward reachability; widen a window where no grid path could continue.
+
+    Where the feasible cells at knot i cannot be reached within the rate bound
+    from any path so far (the interval holding eps moves faster than the bound
+    or vanishes), ``wins[i - 1]`` is widened, in place, to the smallest move that
+    reaches one: eps then jumps by the least possible amount. Returns the knot
+    indices where that happened.
+    """
+    G = mask.shape[1]
+    widened = []
+    R = mask[0].copy()
+    for i in range(1, mask.shape[0]):
+        w = int(wins[i - 1])
+        D = R.copy()
+        for d in range(1, w + 1):
+            D |= np.roll(R, d) | np.roll(R, -d)
+        nxt = mask[i] & D
+        while not nxt.any() and w < G // 2:
+            w += 1
+            D |= np.roll(R, w) | np.roll(R, -w)
+            nxt = mask[i] & D
+        if w != wins[i - 1]:
+            wins[i - 1] = w
+            widened.append(i)
+        R = nxt
+    return widened
+
+
+def _box3(x, n):
+    """Three passes of a centred box filter of n samples (edge-padded): keeps constants and slopes bounded."""
+    if n <= 1 or x.size < 3:
+        return x
+    h = n // 2
+    for _ in range(3):
+        xp = np.concatenate([np.full(h, x[0]), x, np.full(h, x[-1])])
+        c = np.cumsum(np.concatenate([[0.0], xp]))
+        x = (c[2 * h + 1:] - c[:-2 * h - 1]) / (2 * h + 1)
+    return x
+
+
+def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth):
+    """eps (N,) for the DP policies, and the sample indices where tracking restarted."""
+    N = t.size
+    eps = np.full(N, np.nan)
+    jumps = []
+    g = _grid(grid_step)
+    if not np.isfinite(eps_rate):
+        e, _ = best_eps(arm, P[n_iv > 0], (base, elbow), kind, grid_step)
+        eps[n_iv > 0] = e
+        return eps, jumps
+    dt_med = float(np.median(np.diff(t))) if N > 1 else 1.0
+    k = max(1, math.ceil(grid_step / (eps_rate * dt_med) - 1e-9))
+    for a, b in _runs(n_iv > 0):
+        knots = np.arange(a, b, k)
+        if knots[-1] != b - 1:
+            knots = np.append(knots, b - 1)
+        Pk = P[knots]
+        E, dist = _project(np.broadcast_to(g, (knots.size, g.size)), IV[knots])
+        E = np.where(dist <= grid_step / 2 + 1e-12, E, np.nan)
+        f, _, mask = _evaluate(arm, Pk, E, base, elbow, kind)
+        lost = ~mask.any(axis=1)           # interval thinner than the IK tolerance: use best_eps there
+        if lost.any():
+            e1, f1 = best_eps(arm, Pk[lost], (base, elbow), kind, grid_step)
+            cell = np.round((inverse.wrap(e1) + math.pi) / grid_step).astype(int) % g.size
+            rows = np.flatnonzero(lost)
+            E[rows, cell], f[rows, cell], mask[rows, cell] = e1, f1, np.isfinite(f1)
+        wins = np.floor(eps_rate * np.diff(t[knots]) / grid_step + 1e-9).astype(int)
+        fmax = np.max(np.abs(f[mask])) if mask.any() else 1.0
+        fs = np.where(mask, f / (fmax or 1.0), -np.inf)
+        widened = _reach(mask, wins)
+        if kind == "limits":
+            mstar = _dp_bottleneck(fs, mask, wins)
+            mask = mask & (fs >= mstar - 1e-12)
+            qk = _evaluate(arm, Pk, np.where(mask, E, np.nan), base, elbow, kind)[1]
+            tie = forward.manipulability(arm, np.nan_to_num(qk))
+            fs = fs + 1e-6 * tie / max(tie.max(), 1e-300)
+        cells = _dp_sum(fs, mask, wins, _LAMBDA)
+        ek = np.unwrap(E[np.arange(knots.size), cells])
+        # a widened window that the path used is a jump: split the smoothing there
+        cuts = [i for i in widened if abs(ek[i] - ek[i - 1]) > eps_rate * (t[knots[i]] - t[knots[i - 1]]) + grid_step]
+        jumps += [int(knots[i]) for i in cuts]
+        # samples between knots: linear in eps, smoothed, then projected onto each sample's set
+        bounds = [a] + [int(knots[i]) for i in cuts] + [b]
+        for u0, u1 in zip(bounds[:-1], bounds[1:]):
+            sel = (knots >= u0) & (knots < u1)
+            tk, ev = t[knots[sel]], ek[sel]
+            seg = np.interp(t[u0:u1], tk, ev) if tk.size > 1 else np.full(u1 - u0, ev[0])
+            seg = _box3(seg, int(round(smooth / dt_med / 3)))
+            eps[u0:u1] = _project(seg[:, None], IV[u0:u1])[0][:, 0]
+    return eps, jumps
+
+
+# ---------------------------------------------------------------------------------------------
+# sequential and constant policies
+# ---------------------------------------------------------------------------------------------
+def _draw(IV, n_iv, rng):
+    """One uniform draw from the feasible set at each sample (NaN where empty), (N,)."""
+    w = np.nan_to_num(IV[..., 1] - IV[..., 0])
+    c = np.cumsum(w, axis=1)
+    u = rng.random(IV.shape[0]) * c[:, -1]
+    k = np.minimum(np.sum(c < u[:, None], axis=1), IV.shape[1] - 1)
+    rows = np.arange(IV.shape[0])
+    e = IV[rows, k, 1] - (c[rows, k] - u)
+    return np.where(n_iv > 0, inverse.wrap(e), np.nan)
+
+
+def _mid_range(t, IV, n_iv, eps0, eps_rate):
+    """Follow the middle of the interval holding eps at <= eps_rate rad/s."""
+    N = t.size
+    eps = np.full(N, np.nan)
+    for a, b in _runs(n_iv > 0):
+        ivs = [IV[i, :n_iv[i]].tolist() for i in range(a, b)]
+        first = ivs[0]
+        if eps0 is None:
+            lo, hi = max(first, key=lambda v: v[1] - v[0])
+            e = 0.5 * (lo + hi)
+        else:
+            e = float(_project(np.array([[eps0]]), IV[a:a + 1])[0][0, 0])
+        for i in range(a, b):
+            best = None
+            for lo, hi in ivs[i - a]:
+                full = hi - lo >= TAU - 4 * _EDGE
+                u = lo + (e - lo) % TAU                       # e moved into [lo, lo + 2 pi)
+                lo_u, hi_u = e - (u - lo), e - (u - lo) + (hi - lo)
+                if full:
+                    d, target, lim = 0.0, e, None
+                elif u <= hi:
+                    d, target, lim = 0.0, 0.5 * (lo_u + hi_u), (lo_u, hi_u)
+                else:
+                    up = lo_u + TAU - e                       # distance to the next interval start
+                    down = e - hi_u
+                    if down <= up:
+                        d, target, lim = down, 0.5 * (lo_u + hi_u), (lo_u, hi_u)
+                    else:
+                        d, target, lim = up, 0.5 * (lo_u + hi_u) + TAU, (lo_u + TAU, hi_u + TAU)
+                if best is None or d < best[0]:
+                    best = (d, target, lim)
+            _, target, lim = best
+            if i > a:
+                step = eps_rate * (t[i] - t[i - 1])
+                target = min(max(target, e - step), e + step)
+            if lim is not None:
+                lo_l, hi_l = lim
+                if hi_l - lo_l > 4 * _EDGE:
+                    lo_l, hi_l = lo_l + _EDGE, hi_l - _EDGE
+                target = min(max(target, lo_l), hi_l)
+            e = target
+            eps[i] = e
+    return eps
+
+
+# ---------------------------------------------------------------------------------------------
+# the value type
+# ---------------------------------------------------------------------------------------------
+def _span_reason(status):
+    """Why a run of samples is invalid: each failing condition with how many samples it holds at."""
+    n = status.size
+    parts = []
+    for bit in inverse.Status:
+        if bit & inverse.INVALID and bit.bit_count() == 1:
+            c = int(np.count_nonzero(status & int(bit)))
+            if c:
+                parts.append((c, inverse.describe(bit)))
+    if not parts:
+        return "no feasible eps on this branch"
+    parts.sort(key=lambda v: -v[0])
+    return "; ".join(text if c == n else f"{text} ({c} of {n} samples)" for c, text in parts)
+
+
+def _fd(q, t, ok):
+    """np.gradient of q (N, ...) w.r.t. t on each run of valid samples; NaN elsewhere."""
+    out = np.full(q.shape, np.nan)
+    for a, b in _runs(ok):
+        if b - a >= 2:
+            out[a:b] = np.gradient(q[a:b], t[a:b], axis=0)
+        else:
+            out[a:b] = 0.0
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A joint trajectory tracking a Cartesian path on one IK branch.
+
+    Attributes (N samples)
+    ----------------------
+    t : (N,) s
+        Sample times ``start, start + dt, ..., end``.
+    p : (N, 3) m
+        Path targets at ``t``.
+    q : (N, 4) rad
+        Joint angles, NaN where invalid; unwrapped along each valid run on
+        joints without limits (so they may leave (-pi, pi]).
+    eps : (N,) rad
+        The redundant angle q2 + q3 + q4, continuous (unwrapped); NaN where invalid.
+    qd, qdd : (N, 4) rad/s, rad/s^2
+        ``np.gradient(q, t)`` and ``np.gradient(qd, t)`` on each valid run
+        (central differences, one-sided at the ends); NaN where invalid.
+    ok : (N,) bool
+        Valid samples: eps is in the branch's feasible set and the IK succeeded.
+    status : (N,) uint8
+        :class:`redkin.inverse.Status` bits of the IK at the sample's eps (at an
+        invalid sample: at the last valid eps before it, else the next valid one,
+        else 0 rad) — which joint or the reach failed.
+    manipulability : (N,) m^3
+        Eq. (45) at q; NaN where invalid.
+    jumps : tuple of int
+        Sample indices where tracking had to restart inside a reachable run
+        (the feasible interval holding eps vanished): q jumps there.
+    arm, path, policy, branch, dt, params
+        What was tracked and how.
+    """
+
+    t: np.ndarray
+    p: np.ndarray
+    q: np.ndarray
+    eps: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    ok: np.ndarray
+    status: np.ndarray
+    manipulability: np.ndarray
+    jumps: tuple
+    arm: object
+    path: Path
+    policy: str
+    branch: tuple
+    dt: float
+    params: dict = field(default_factory=dict)
+
+    @property
+    def margin(self) -> np.ndarray:
+        """Smallest normalised joint-limit margin over the limited joints, (N,); NaN if none/invalid."""
+        m = margins(self.arm, self.q)
+        with np.errstate(all="ignore"):
+            return np.where(np.all(np.isnan(m), axis=1), np.nan, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=1))
+
+    def reasons(self) -> np.ndarray:
+        """Text of every sample's status, (N,) of str."""
+        return np.array([inverse.describe(s) for s in self.status], dtype=object)
+
+    def step_bound(self, eps_rate=None) -> np.ndarray:
+        """Continuity bound on max_j |dq_j| per step, (N-1,) rad; NaN where a sample is invalid.
+
+        ``2 * max(||Ja^-1(q_i)||, ||Ja^-1(q_i+1)||) * sqrt(|dp|^2 + (eps_rate dt)^2)``
+        with ``Ja = [J; 0 1 1 1]`` the Jacobian of (p, eps) (eq. 17 with eq. 33),
+        ``dp`` the path step (its speed times dt) and ``eps_rate`` the allowed
+        |d eps/dt| (default: the trajectory's ``eps_rate`` parameter): the
+        first-order step of q, doubled for the second-order terms. It depends
+        on dt, the path's speed and the rate bound only, not on the eps chosen,
+        so an eps that jumps (a random draw per sample) exceeds it. Infinite at
+        a singularity of Ja (where eps is not a coordinate of the self-motion).
+        """
+        w = float(self.params.get("eps_rate", DEFAULT_EPS_RATE) if eps_rate is None else eps_rate)
+        if not np.isfinite(w):
+            w = DEFAULT_EPS_RATE
+        ok = self.ok[:-1] & self.ok[1:]
+        q = np.where(self.ok[:, None], self.q, 0.0)
+        Ja = np.concatenate([forward.jacobian(self.arm, q), np.broadcast_to([0.0, 1, 1, 1], (q.shape[0], 1, 4))], axis=1)
+        s = np.linalg.svd(Ja, compute_uv=False)[:, -1]
+        with np.errstate(divide="ignore"):
+            inv = np.where(s > 0, 1.0 / s, np.inf)
+        dx = np.concatenate([np.diff(self.p, axis=0), w * np.diff(self.t)[:, None]], axis=1)
+        b = 2 * np.maximum(inv[:-1], inv[1:]) * np.linalg.norm(dx, axis=1)
+        return np.where(ok, b, np.nan)
+
+    # -- report -------------------------------------------------------------------------------
+    def report(self) -> dict:
+        """Validity, limits and smoothness, JSON-ready (SI units: s, rad, rad/s, rad/s^2, m^3).
+
+        Keys: ``path, policy, branch, dt, samples, valid_fraction``,
+        ``invalid_spans`` (list of ``{t_start, t_end, samples, reason}``),
+        ``jumps`` (``{t, max_step}``), per joint ``max_step`` (largest |dq|
+        between consecutive valid samples), ``peak_speed``, ``peak_accel``,
+        ``speed_limit``, ``min_margin`` (None on unlimited joints);
+        ``speed_exceeded`` (``{joint, t_start, t_end, peak}``), ``min_margin``
+        overall as ``margin_min``, ``manipulability`` (mean, min, max),
+        ``eps`` (min, max, max_rate) and ``continuity`` (max |dq| / step bound).
+        """
+        t, ok = self.t, self.ok
+        pair = ok[:-1] & ok[1:]
+        dq = np.abs(np.diff(self.q, axis=0))[pair]
+        nanmax = lambda a, axis=0: np.where(np.all(np.isnan(a), axis=axis), np.nan,  # noqa: E731
+                                            np.nanmax(np.where(np.isnan(a), -np.inf, a), axis=axis)) if a.size else np.full(a.shape[1:], np.nan)
+        max_step = nanmax(dq) if dq.size else np.full(4, np.nan)
+        speed = np.abs(self.qd)
+        peak_speed = nanmax(speed)
+        peak_accel = nanmax(np.abs(self.qdd))
+        mg = margins(self.arm, self.q)
+        min_margin = [None if np.all(np.isnan(mg[:, j])) else float(np.nanmin(mg[:, j])) for j in range(4)]
+        spans = []
+        for a, b in _runs(~ok):
+            spans.append({"t_start": float(t[a]), "t_end": float(t[b - 1]), "samples": int(b - a),
+                          "reason": _span_reason(self.status[a:b])})
+        exceeded = []
+        for j in range(4):
+            lim = float(self.arm.speed_limits[j])
+            for a, b in _merge(_runs(np.nan_to_num(speed[:, j]) > lim), gap=max(2, round(0.05 / self.dt))):
+                exceeded.append({"joint": f"q{j + 1}", "t_start": float(t[a]), "t_end": float(t[b - 1]),
+                                 "peak": float(np.max(speed[a:b, j])), "limit": lim})
+        bound = self.step_bound()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.max(np.abs(np.diff(self.q, axis=0)), axis=1) / bound
+        ratio = ratio[pair & np.isfinite(ratio)]
+        M = self.manipulability[ok]
+        e = self.eps[ok]
+        erate = np.abs(np.diff(self.eps) / np.diff(t))[pair]
+        f = lambda v: None if v is None or not np.isfinite(v) else float(v)  # noqa: E731
+        marg = self.margin[ok]
+        return {
+            "path": self.path.name, "policy": self.policy, "branch": list(self.branch), "dt": self.dt,
+            "samples": int(t.size), "duration": float(t[-1] - t[0]), "valid_fraction": float(ok.mean()),
+            "invalid_spans": spans,
+            "jumps": [{"t": float(t[i]), "max_step": f(np.max(np.abs(self.q[i] - self.q[i - 1])))} for i in self.jumps],
+            "max_step": [f(v) for v in max_step], "peak_speed": [f(v) for v in peak_speed],
+            "peak_accel": [f(v) for v in peak_accel], "speed_limit": [f(v) for v in self.arm.speed_limits],
+            "speed_exceeded": exceeded, "min_margin": min_margin,
+            "margin_min": f(np.nanmin(marg)) if marg.size and not np.all(np.isnan(marg)) else None,
+            "manipulability": {"mean": f(M.mean()) if M.size else None, "min": f(M.min()) if M.size else None,
+                               "max": f(M.max()) if M.size else None},
+            "eps": {"min": f(e.min()) if e.size else None, "max": f(e.max()) if e.size else None,
+                    "max_rate": f(erate.max()) if erate.size else None},
+            "continuity": {"max_ratio": f(ratio.max()) if ratio.size else None,
+                           "ok": bool(ratio.size == 0 or ratio.max() <= 1.0)},
+            "params": {k: (f(v) if isinstance(v, float) else v) for k, v in self.params.items()},
+        }
+
+    def summary(self) -> str:
+        """The report as a text table."""
+        r = self.report()
+        g = lambda v, fmt="{:.4g}": "-" if v is None else fmt.format(v)  # noqa: E731
+        lines = [f"{self.path.name}: policy {self.policy}, branch ({self.branch[0]:+d}, {self.branch[1]:+d}), "
+                 f"dt {self.dt:g} s, {r['samples']} samples, valid {100 * r['valid_fraction']:.1f}%",
+                 f"manipulability mean {g(r['manipulability']['mean'])} m^3 (min {g(r['manipulability']['min'])}), "
+                 f"eps in [{g(r['eps']['min'])}, {g(r['eps']['max'])}] rad, max |deps/dt| {g(r['eps']['max_rate'])} rad/s, "
+                 f"min joint-limit margin {g(r['margin_min'])}",
+                 "joint  max|dq| rad  peak|qd| rad/s  limit rad/s  peak|qdd| rad/s^2  min margin",
+                 "-----  -----------  --------------  -----------  -----------------  ----------"]
+        for j in range(4):
+            lines.append(f"q{j + 1:<4d}  {g(r['max_step'][j]):>11}  {g(r['peak_speed'][j]):>14}  "
+                         f"{g(r['speed_limit'][j]):>11}  {g(r['peak_accel'][j]):>17}  {g(r['min_margin'][j], '{:.3f}'):>10}")
+        c = r["continuity"]
+        lines.append(f"continuity: max |dq| / step bound = {g(c['max_ratio'], '{:.3f}')} "
+                     f"({'ok' if c['ok'] else 'EXCEEDED'})")
+        for s in r["invalid_spans"]:
+            lines.append(f"invalid {s['t_start']:.3f}-{s['t_end']:.3f} s ({s['samples']} samples): {s['reason']}")
+        for s in r["speed_exceeded"][:8]:
+            lines.append(f"speed limit exceeded: {s['joint']} {s['t_start']:.3f}-{s['t_end']:.3f} s, "
+                         f"peak {s['peak']:.3f} > {s['limit']:g} rad/s")
+        if len(r["speed_exceeded"]) > 8:
+            lines.append(f"... and {len(r['speed_exceeded']) - 8} more speed-limit spans (see report()['speed_exceeded'])")
+        for s in r["jumps"]:
+            lines.append(f"restart (jump) at t = {s['t']:.3f} s, |dq| {g(s['max_step'])} rad")
+        return "\n".join(lines)
+
+    __str__ = summary
+
+    def __repr__(self) -> str:
+        return (f"Trajectory({self.path.name!r}, policy={self.policy!r}, branch={self.branch}, "
+                f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.ok.sum())}/{self.ok.size})")
+
+    def to_csv(self, file, velocities: bool = True) -> None:
+        """Write ``t,q1..q4,eps[,qd1..qd4],ok`` (s, rad, rad/s) — what a controller reads.
+
+        Invalid samples have ``ok = 0`` and ``nan`` angles.
+        """
+        cols = [self.t[:, None], self.q, self.eps[:, None]] + ([self.qd] if velocities else [])
+        A = np.concatenate(cols, axis=1)
+        head = ["t", "q1", "q2", "q3", "q4", "eps"] + (["qd1", "qd2", "qd3", "qd4"] if velocities else []) + ["ok"]
+        fh = open(file, "w", newline="") if not hasattr(file, "write") else file
+        try:
+            w = csv.writer(fh)
+            w.writerow(head)
+            for row, k in zip(A, self.ok):
+                w.writerow([repr(float(v)) if np.isfinite(v) else "nan" for v in row] + [int(k)])
+        finally:
+            if fh is not file:
+                fh.close()
+
+
+# ---------------------------------------------------------------------------------------------
+# track
+# ---------------------------------------------------------------------------------------------
+def _unwrap_joints(arm, q, ok):
+    """Unwrap joints without limits along each valid run; q (N, 4) modified copy."""
+    q = q.copy()
+    span = arm.limits[:, 1] - arm.limits[:, 0]
+    for a, b in _runs(ok):
+        for j in range(4):
+            if span[j] >= _FULL:
+                q[a:b, j] = np.unwrap(q[a:b, j])
+    return q
+
+
+def track(arm, path, dt=0.01, policy="manipulability", branch=(+1, +1), eps=None, seed=None,
+          eps_rate=DEFAULT_EPS_RATE, grid_step=DEFAULT_GRID_STEP, smooth=DEFAULT_SMOOTH, duration=None):
+    """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4).
+
+    Parameters
+    ----------
+    arm : Arm
+    path : Path or callable
+        A :class:`redkin.paths.Path`, or a callable ``t -> (..., 3)`` (m) with ``duration``.
+    dt : float
+        Sample step (s), > 0; samples ``t = start, start + dt, ..., end`` inclusive.
+    policy : str
+        One of :data:`POLICIES`; see the module docstring.
+    branch : (base, elbow) or int
+        The IK branch, never switched.
+    eps : float, optional
+        ``"constant"``: the eps (rad); if None, one uniform draw (``seed``) from the
+        feasible set at the first reachable sample. ``"mid-range"``: the start
+        value (default: the middle of the widest interval). Ignored otherwise.
+    seed : int, optional
+        Random seed of the draws.
+    eps_rate : float
+        Bound on |d eps/dt| (rad/s) of ``"mid-range"``, ``"manipulability"`` and
+        ``"limits"``; ``inf`` = no coupling (per-sample global optimum, :func:`best_eps`).
+    grid_step : float
+        eps grid of the DP (rad), must divide 2 pi.
+    smooth : float
+        Total width (s) of the eps smoothing filter of the DP policies (0 = none).
+    duration : float, optional
+        Duration (s) when ``path`` is a plain callable.
+
+    Returns
+    -------
+    Trajectory
+
+    Examples
+    --------
+    >>> from redkin import powercube, paths
+    >>> tr = track(powercube(), paths.eq43(), dt=0.05, policy="constant", eps=-0.5)
+    >>> tr
+    Trajectory('eq43', policy='constant', branch=(1, 1), samples=61, dt=0.05 s, valid=61/61)
+    >>> bool(abs(tr.eps - -0.5).max() < 1e-12)
+    True
+    """
+    try:
+        dt = float(dt)
+    except (TypeError, ValueError):
+        raise ValueError(f"dt must be a number of seconds, got {dt!r}") from None
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be > 0 (s), got {dt!r}")
+    if policy not in POLICIES:
+        raise ValueError(f"policy must be one of {', '.join(POLICIES)}; got {policy!r}")
+    base, elbow = _branch(branch)
+    try:
+        eps_rate = float(eps_rate)
+    except (TypeError, ValueError):
+        raise ValueError(f"eps_rate must be a number (rad/s), got {eps_rate!r}") from None
+    if not eps_rate > 0:
+        raise ValueError(f"eps_rate must be > 0 (rad/s), got {eps_rate!r}")
+    smooth = float(smooth)
+    if not (math.isfinite(smooth) and smooth >= 0):
+        raise ValueError(f"smooth must be >= 0 (s), got {smooth!r}")
+    if eps is not None:
+        eps = float(eps)
+        if not math.isfinite(eps):
+            raise ValueError(f"eps must be finite (rad), got {eps!r}")
+    if not isinstance(path, Path):
+        if not callable(path):
+            raise ValueError(f"path must be a redkin.paths.Path or a callable t -> (..., 3), got {path!r}")
+        if duration is None:
+            raise ValueError("path is a plain callable: give duration (s)")
+        from .paths import from_callable
+        path = from_callable(path, duration)
+    t = path.times(dt)
+    P = path(t)
+    if not np.all(np.isfinite(P)):
+        i = int(np.flatnonzero(~np.all(np.isfinite(P), axis=1))[0])
+        raise ValueError(f"path {path.name!r} is NaN or infinite at t = {t[i]!r} s")
+    IV, n_iv = _feasible(arm, P, (base, elbow))
+    rng = np.random.default_rng(seed)
+    jumps = []
+    params = {"eps_rate": eps_rate, "grid_step": float(grid_step), "smooth": smooth}
+    if policy == "constant":
+        if eps is None:
+            first = np.flatnonzero(n_iv > 0)
+            eps = float(_draw(IV[first[:1]], n_iv[first[:1]], rng)[0]) if first.size else 0.0
+            params["drawn"] = True
+            params["seed"] = seed
+        params["eps"] = eps
+        E = np.full(t.size, eps)
+        _, dist = _project(E[:, None], IV)
+        E = np.where(dist[:, 0] == 0.0, E, np.nan)       # outside the (shrunk) set: invalid
+    elif policy == "random-per-sample":
+        params["seed"] = seed
+        E = _draw(IV, n_iv, rng)
+    elif policy == "mid-range":
+        E = _mid_range(t, IV, n_iv, eps, eps_rate)
+    else:
+        E, jumps = _coupled(arm, t, P, IV, n_iv, base, elbow, policy, eps_rate, float(grid_step), smooth)
+    valid_e = np.isfinite(E)
+    # status at invalid samples: IK at the last valid eps before (else the next one, else the constant / 0)
+    held = E.copy()
+    idx = np.where(valid_e, np.arange(t.size), -1)
+    prev = np.maximum.accumulate(idx)
+    nxt = np.where(valid_e, np.arange(t.size), t.size)
+    nxt = np.minimum.accumulate(nxt[::-1])[::-1]
+    fallback = eps if (policy == "constant" and eps is not None) else 0.0
+    held = np.where(valid_e, E, np.where(prev >= 0, E[np.maximum(prev, 0)],
+                                         np.where(nxt < t.size, E[np.minimum(nxt, t.size - 1)], fallback)))
+    if policy == "constant":
+        held = np.where(valid_e, E, eps)
+    sol = inverse.ik(arm, P, held, base=base, elbow=elbow)
+    ok = valid_e & sol.ok
+    status = sol.status.copy()
+    q = np.where(ok[:, None], sol.q, np.nan)
+    q = _unwrap_joints(arm, q, ok)
+    E = np.where(ok, E, np.nan)
+    for a, b in _runs(ok):                        # eps continuous, starting in (-pi, pi]
+        E[a:b] = np.unwrap(E[a:b])
+        E[a:b] -= TAU * np.round((E[a] - inverse.wrap(E[a])) / TAU)
+    qd = _fd(q, t, ok)
+    qdd = _fd(qd, t, ok)
+    M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
+    return Trajectory(t, P, q, E, qd, qdd, ok, status, M, tuple(jumps), arm, path, policy, (base, elbow), dt, params)
