@@ -14,4 +14,7 @@ from .trajectory import Trajectory, track
 
 __all__ = ["Arm", "powercube", "dh", "forward", "inverse", "IKSolution", "Status", "BRANCHES", "describe", "wrap"]
 __all__ += ["paths", "trajectory", "Trajectory", "track"]
+from . import redundancy
+from .redundancy import JointRanges, RedundantRange
+__all__ += ["redundancy", "RedundantRange", "JointRanges"]
 __version__ = "0.1.0"

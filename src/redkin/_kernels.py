@@ -1,14 +1,19 @@
 """Fused closed-form IK kernel (eqs. 19-39, corrected), compiled with Numba when present.
 
-This module holds one scalar-loop implementation, :func:`ik_kernel`. With Numba
-installed it is compiled twice (serial for small batches, parallel over targets
-for large ones); without Numba, :mod:`redkin.inverse` uses its pure NumPy path
-instead. Set the environment variable ``REDKIN_NO_NUMBA=1`` to force NumPy.
+:func:`ik_kernel` is one loop over targets for one base branch (both elbows),
+written without branches or library calls (the elementary functions come from
+:mod:`redkin._vmath`) so that LLVM vectorises it. :func:`ik_both_bases` runs
+it for both bases over chunks of the batch, compiled once serial (small
+batches) and once with parallel chunks (large batches). Without Numba (or with the
+environment variable ``REDKIN_NO_NUMBA=1``), :mod:`redkin.inverse` uses its
+pure NumPy twin instead; the tests check that both agree.
 """
 from __future__ import annotations
 
 import math
-import os
+import types
+
+from . import _vmath as V
 
 # Status bits (see redkin.inverse.Status)
 BASE_AXIS, SHOULDER, TOO_FAR, TOO_NEAR = 1, 2, 4, 8
@@ -24,100 +29,113 @@ SHOULDER_TOL = 1e-13
 TAU = 2.0 * math.pi
 
 
-def wrap_scalar(a):
-    """Wrap an angle to (-pi, pi]."""
-    return math.pi - (math.pi - a) % TAU
-
-
 def fit_limit(v, lo, hi):
-    """v (wrapped) or an equivalent v + 2k pi inside [lo, hi]; NaN if none."""
-    if v < lo - LIMIT_TOL or v > hi + LIMIT_TOL:
-        v = lo + (v - lo) % TAU
-        if v > hi + LIMIT_TOL:
-            if v - TAU >= lo - LIMIT_TOL:
-                v = v - TAU
-            else:
-                return math.nan
-    return min(max(v, lo), hi)
+    """v (in (-pi, pi]) or the equivalent v + 2k pi inside [lo, hi] (clipped); NaN if none."""
+    inside = (v >= lo - LIMIT_TOL) and (v <= hi + LIMIT_TOL)
+    d = v - lo
+    alt = lo + (d - TAU * math.floor(d * V.INV_TAU))        # the equivalent in [lo, lo + 2 pi)
+    alt = alt - TAU if (alt > hi + LIMIT_TOL) and (alt - TAU >= lo - LIMIT_TOL) else alt
+    w = v if inside else alt
+    w = min(max(w, lo), hi)
+    return w if (inside or alt <= hi + LIMIT_TOL) else math.nan
 
 
-def ik_kernel(P, E, H1, H2, l1, l2, l3, l4, lim, bases, elbows, Q, ST):
-    """All requested branches for every target.
+def _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2):
+    """For one base branch: (far, near, shoulder, q2 and q3 for elbow +1, q2 and q3 for elbow -1)."""
+    S2 = xp * xp + yp * yp
+    c3 = (S2 - k1) / k2                                  # eqs. (29)-(31), corrected
+    far = c3 > 1.0 + REACH_TOL
+    near = c3 < -1.0 - REACH_TOL
+    c = min(1.0, max(-1.0, c3))
+    s = math.sqrt((1.0 - c) * (1.0 + c))                 # sin q3 for elbow +1
+    shoulder = math.sqrt(S2) <= s_tol
+    a3 = V.atan2(s, c)
+    phi = V.atan2(yp, xp)                                # eq. (19), atan2
+    alpha = V.atan2(l3 * s, l2 + l3 * c)                 # eq. (27)
+    q3p = math.pi if shoulder else a3
+    q3m = math.pi if shoulder else V.wrap(-a3)
+    q2p = V.wrap(h2 if shoulder else phi - alpha)        # eq. (28)
+    q2m = V.wrap(h2 if shoulder else phi + alpha)
+    return far, near, shoulder, q2p, q3p, q2m, q3m
 
-    P (N, 3) targets; E, H1, H2 (N,) eps and the q1 / q2 hints; lim (4, 2);
-    bases, elbows (B,), (K,) of +-1. Writes Q (N, B*K, 4) and ST (N, B*K).
+
+def _fit_branch(q1, q2, q3, q4, lim, flag0, far, near, shoulder):
+    """Fit one branch into the limits ``lim`` (lo1, hi1, ..., hi4): (v1, v2, v3, v4, status), NaN if invalid."""
+    v1 = fit_limit(q1, lim[0], lim[1])
+    v2 = fit_limit(q2, lim[2], lim[3])
+    v3 = fit_limit(q3, lim[4], lim[5])
+    v4 = fit_limit(q4, lim[6], lim[7])
+    reach = (TOO_FAR if far else 0) | (TOO_NEAR if near else 0)
+    flag = flag0 | reach
+    flag |= SHOULDER if (shoulder and reach == 0) else 0
+    flag |= 0 if (reach or v1 == v1) else Q_LIMIT[0]
+    flag |= 0 if (reach or v2 == v2) else Q_LIMIT[1]
+    flag |= 0 if (reach or v3 == v3) else Q_LIMIT[2]
+    flag |= 0 if (reach or v4 == v4) else Q_LIMIT[3]
+    nan = math.nan
+    if flag >= TOO_FAR:
+        return nan, nan, nan, nan, flag
+    return v1, v2, v3, v4, flag
+
+
+def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4, MS):
+    """Both elbow branches of one base branch (``base`` = +1 or -1) for every target.
+
+    X, Y, Z (N,) target coordinates (m); E, H1, H2 (N,) eps and the q1 / q2
+    hints (rad); geo = (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4). Writes the
+    joints of elbow +1 to P1..P4 and its status bits to PS, elbow -1 to
+    M1..M4 and MS; NaN where invalid. Every array is 1-D and contiguous: with
+    unit-stride loads and stores and no library calls, LLVM vectorises the loop.
     """
-    n = P.shape[0]
-    nb = bases.shape[0]
-    ne = elbows.shape[0]
+    n = X.shape[0]
+    l1, l2, l3, l4 = geo[0], geo[1], geo[2], geo[3]
     s_tol = SHOULDER_TOL * (l2 + l3)
-    for i in prange(n):
-        x = P[i, 0]
-        y = P[i, 1]
-        z = P[i, 2]
-        r = math.hypot(x, y)
-        flag0 = 0
-        if r == 0.0:
-            q1 = H1[i]
-            flag0 = BASE_AXIS
-        else:
-            q1 = math.atan2(y, x)
-        ce = math.cos(E[i])
-        se = math.sin(E[i])
-        ypp = z - l1                                       # eq. (37)
-        for ib in range(nb):
-            sb = bases[ib]
-            xpp = sb * r                                   # eq. (36), signed for the base branch
-            q1b = q1 if sb > 0 else q1 + math.pi           # eq. (35), atan2
-            xp = xpp - l4 * ce                             # eq. (38)
-            yp = ypp - l4 * se                             # eq. (39)
-            S2 = xp * xp + yp * yp
-            c3 = (S2 - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)   # eqs. (29)-(31), corrected
-            for ie in range(ne):
-                k = ib * ne + ie
-                flag = flag0
-                if c3 > 1.0 + REACH_TOL:
-                    flag |= TOO_FAR
-                elif c3 < -1.0 - REACH_TOL:
-                    flag |= TOO_NEAR
-                if flag & (TOO_FAR | TOO_NEAR):
-                    for j in range(4):
-                        Q[i, k, j] = math.nan
-                    ST[i, k] = flag
-                    continue
-                el = elbows[ie]
-                if math.sqrt(S2) <= s_tol:
-                    q3 = math.pi
-                    q2 = H2[i]
-                    flag |= SHOULDER
-                else:
-                    q3 = el * math.acos(min(1.0, max(-1.0, c3)))
-                    # eqs. (19), (27)-(28) in atan2 form
-                    q2 = math.atan2(yp, xp) - math.atan2(l3 * math.sin(q3), l2 + l3 * math.cos(q3))
-                q4 = E[i] - q2 - q3                        # eq. (34)
-                qq = (wrap_scalar(q1b), wrap_scalar(q2), wrap_scalar(q3), wrap_scalar(q4))
-                for j in range(4):
-                    v = fit_limit(qq[j], lim[j, 0], lim[j, 1])
-                    if v != v:
-                        flag |= Q_LIMIT[j]
-                    Q[i, k, j] = v
-                if flag >= TOO_FAR:
-                    for j in range(4):
-                        Q[i, k, j] = math.nan
-                ST[i, k] = flag
+    k1 = l2 * l2 + l3 * l3
+    k2 = 2.0 * l2 * l3
+    lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])   # hoisted: no loads in the loop
+    for i in range(n):
+        x = X[i]
+        y = Y[i]
+        r = math.sqrt(x * x + y * y)
+        axis = r == 0.0
+        q1 = V.wrap(H1[i]) if axis else V.atan2(y, x)   # eq. (35), atan2
+        q1 = V.wrap(q1 + math.pi) if base < 0.0 else q1
+        ce, se = V.cos_sin(E[i])
+        ew = V.wrap(E[i])
+        xp = base * r - l4 * ce                          # eqs. (36), (38); x'' = +-r by the base branch
+        yp = (Z[i] - l1) - l4 * se                       # eqs. (37), (39)
+        flag0 = BASE_AXIS if axis else 0
+        far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, H2[i])
+        P1[i], P2[i], P3[i], P4[i], PS[i] = _fit_branch(q1, q2p, q3p, V.wrap(ew - q2p - q3p), lim, flag0, far, near, sh)
+        M1[i], M2[i], M3[i], M4[i], MS[i] = _fit_branch(q1, q2m, q3m, V.wrap(ew - q2m - q3m), lim, flag0, far, near, sh)
+
+
+def ik_both_bases(A, geo, O, ST, nchunks):
+    """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), ``nchunks`` chunks in parallel.
+
+    A (6, N) holds the rows x, y, z, eps, q1 hint, q2 hint.
+    """
+    n = A.shape[1]
+    X, Y, Z, E, H1, H2 = A[0], A[1], A[2], A[3], A[4], A[5]
+    for c in prange(nchunks):
+        a = c * n // nchunks
+        b = (c + 1) * n // nchunks
+        for k in range(2):
+            ik_kernel(X[a:b], Y[a:b], Z[a:b], E[a:b], H1[a:b], H2[a:b], geo, 1.0 - 2.0 * k,
+                      O[2 * k, 0, a:b], O[2 * k, 1, a:b], O[2 * k, 2, a:b], O[2 * k, 3, a:b], ST[2 * k, a:b],
+                      O[2 * k + 1, 0, a:b], O[2 * k + 1, 1, a:b], O[2 * k + 1, 2, a:b], O[2 * k + 1, 3, a:b],
+                      ST[2 * k + 1, a:b])
 
 
 prange = range
-ik_serial = ik_parallel = None
-if not os.environ.get("REDKIN_NO_NUMBA"):
-    try:
-        import numba
-    except ImportError:  # pragma: no cover - exercised where numba is absent
-        numba = None
-    if numba is not None:
-        _jit = dict(cache=True, fastmath=False, nogil=True)
-        wrap_scalar = numba.njit(**_jit)(wrap_scalar)
-        fit_limit = numba.njit(**_jit)(fit_limit)
-        ik_serial = numba.njit(**_jit)(ik_kernel)
-        prange = numba.prange
-        ik_parallel = numba.njit(parallel=True, **_jit)(ik_kernel)
+ik_serial = ik_parallel = None   # (set when Numba is present)
+if V.NUMBA is not None:
+    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    fit_limit, _elbow_pair, _fit_branch = (V.NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch))
+    ik_kernel = V.NUMBA.njit(**_jit)(ik_kernel)
+    ik_serial = V.NUMBA.njit(**_jit)(ik_both_bases)
+    prange = V.NUMBA.prange
+    # a renamed copy, so that Numba's cache keeps the parallel build apart from the serial one
+    _par = types.FunctionType(ik_both_bases.__code__, ik_both_bases.__globals__, "ik_both_bases_parallel")
+    _par.__qualname__ = "ik_both_bases_parallel"
+    ik_parallel = V.NUMBA.njit(parallel=True, **_jit)(_par)

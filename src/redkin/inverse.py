@@ -33,7 +33,8 @@ __all__ = ["Status", "IKSolution", "ik", "ik_all", "BRANCHES", "describe", "wrap
 
 #: Branch order of :func:`ik_all`: (base, elbow).
 BRANCHES = ((+1, +1), (+1, -1), (-1, +1), (-1, -1))
-_SMALL = 256  # batches up to this size run the serial kernel (no thread start-up)
+_SMALL = 4096  # batches up to this size run the serial kernel (no thread start-up)
+_CHUNKS = 64   # chunks of a large batch, shared out to the threads
 
 
 class Status(enum.IntFlag):
@@ -126,30 +127,47 @@ class IKSolution:
 
 
 def _prepare(arm, p, eps, q1, q2):
+    """Validate and flatten the inputs: (batch shape, A) with A (6, n) the rows x, y, z, eps, q1 and q2 hints."""
     p = np.asarray(p, dtype=float)
     if p.ndim == 0 or p.shape[-1] != 3:
         raise ValueError(f"p must have shape (..., 3), got {p.shape}")
     eps = np.asarray(eps, dtype=float)
-    q1 = np.zeros(()) if q1 is None else np.asarray(q1, dtype=float)
-    q2 = np.zeros(()) if q2 is None else np.asarray(q2, dtype=float)
-    for name, v in (("p", p), ("eps", eps), ("q1", q1), ("q2", q2)):
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} contains NaN or infinity")
-    try:
-        shape = np.broadcast_shapes(p.shape[:-1], eps.shape, q1.shape, q2.shape)
-    except ValueError:
-        raise ValueError(f"p {p.shape}, eps {eps.shape} and the hints do not broadcast") from None
-    n = math.prod(shape)
-    P = np.ascontiguousarray(np.broadcast_to(p, shape + (3,)).reshape(n, 3))
-    E, H1, H2 = (np.ascontiguousarray(np.broadcast_to(v, shape).reshape(n)) for v in (eps, q1, q2))
-    return shape, P, E, H1, H2
+    q1 = _ZERO if q1 is None else np.asarray(q1, dtype=float)
+    q2 = _ZERO if q2 is None else np.asarray(q2, dtype=float)
+    shape = p.shape[:-1]
+    if not shape and not (eps.ndim or q1.ndim or q2.ndim):     # one target: the fast path
+        A = np.empty((6, 1))
+        A[:3, 0] = p
+        A[3, 0], A[4, 0], A[5, 0] = eps, q1, q2
+        _check_finite(A)
+        return shape, A
+    if eps.ndim or q1.ndim or q2.ndim:
+        try:
+            shape = np.broadcast_shapes(shape, eps.shape, q1.shape, q2.shape)
+        except ValueError:
+            raise ValueError(f"p {p.shape}, eps {eps.shape} and the hints do not broadcast") from None
+    A = np.empty((6, math.prod(shape)))
+    A[:3].reshape((3,) + shape)[...] = np.moveaxis(p, -1, 0)
+    for row, v in ((3, eps), (4, q1), (5, q2)):
+        A[row].reshape(shape)[...] = v
+    _check_finite(A)
+    return shape, A
 
 
-def _solve_numpy(arm, P, E, H1, H2, bases, elbows):
+def _check_finite(A):
+    if not np.isfinite(A).all():
+        bad = int(np.argmin(np.isfinite(A).all(axis=1)))
+        raise ValueError(f"{('p', 'p', 'p', 'eps', 'q1', 'q2')[bad]} contains NaN or infinity")
+
+
+_ZERO = np.zeros(())
+
+
+def _solve_numpy(arm, X, Y, Z, E, H1, H2, bases, elbows):
     """Pure NumPy twin of :func:`redkin._kernels.ik_kernel`: (N, B*K, 4), (N, B*K)."""
     l1 = arm.base_height
     l2, l3, l4 = arm.links
-    x, y, z = P[:, 0:1], P[:, 1:2], P[:, 2:3]
+    x, y, z = X[:, None], Y[:, None], Z[:, None]
     r = np.hypot(x, y)
     axis = r == 0.0
     q1 = np.where(axis, H1[:, None], np.arctan2(y, x))
@@ -177,22 +195,28 @@ def _solve_numpy(arm, P, E, H1, H2, bases, elbows):
     Q = np.where(inside, Q, alt)
     fits = inside | (alt <= hi + tol)
     Q = np.clip(Q, lo, hi)
+    unreachable = (st & (K.TOO_FAR | K.TOO_NEAR)) != 0
     for j in range(4):
-        st = st | np.where(fits[..., j], 0, K.Q_LIMIT[j])
+        st = st | np.where(fits[..., j] | unreachable, 0, K.Q_LIMIT[j])
     Q[st >= K.TOO_FAR] = np.nan
     return Q, st.astype(np.uint8)
 
 
-def _solve(arm, P, E, H1, H2, bases, elbows):
-    kern = K.ik_serial if P.shape[0] <= _SMALL else K.ik_parallel
-    if kern is None:
-        return _solve_numpy(arm, P, E, H1, H2, bases, elbows)
-    nk = bases.size * elbows.size
-    Q = np.empty((P.shape[0], nk, 4))
-    ST = np.empty((P.shape[0], nk), dtype=np.uint8)
-    l2, l3, l4 = arm.links
-    kern(P, E, H1, H2, arm.base_height, l2, l3, l4, arm.limits, bases, elbows, Q, ST)
-    return Q, ST
+def _solve(arm, A, bases, elbows):
+    """(N, K, 4) joints and (N, K) status of the branches bases x elbows, in that order."""
+    if K.ik_serial is None:
+        return _solve_numpy(arm, *A, bases, elbows)
+    n = A.shape[1]
+    O = np.empty((4, 4, n))
+    ST = np.empty((4, n), dtype=np.uint8)
+    if n <= _SMALL:
+        K.ik_serial(A, arm._geometry, O, ST, 1)
+    else:
+        K.ik_parallel(A, arm._geometry, O, ST, _CHUNKS)
+    idx = [2 * (b < 0) + (e < 0) for b in bases for e in elbows]
+    if len(idx) == 4:
+        return O.transpose(2, 0, 1), ST.T
+    return O[idx].transpose(2, 0, 1), ST[idx].T
 
 
 _ALL_BASES = np.array([1.0, -1.0])
@@ -229,8 +253,8 @@ def ik_all(arm, p, eps, q1=None, q2=None) -> IKSolution:
     >>> bool(np.allclose(arm.position(sol.q[0]), [0.45, 0, 0.35]))
     True
     """
-    shape, P, E, H1, H2 = _prepare(arm, p, eps, q1, q2)
-    Q, ST = _solve(arm, P, E, H1, H2, _ALL_BASES, _ALL_ELBOWS)
+    shape, A = _prepare(arm, p, eps, q1, q2)
+    Q, ST = _solve(arm, A, _ALL_BASES, _ALL_ELBOWS)
     return IKSolution(Q.reshape(shape + (4, 4)), (ST < K.TOO_FAR).reshape(shape + (4,)),
                       ST.reshape(shape + (4,)), BRANCHES)
 
@@ -247,7 +271,7 @@ def ik(arm, p, eps, base=+1, elbow=+1, q1=None, q2=None) -> IKSolution:
     """
     if base not in (1, -1) or elbow not in (1, -1):
         raise ValueError(f"base and elbow must each be +1 or -1, got base={base!r}, elbow={elbow!r}")
-    shape, P, E, H1, H2 = _prepare(arm, p, eps, q1, q2)
-    Q, ST = _solve(arm, P, E, H1, H2, np.array([float(base)]), np.array([float(elbow)]))
+    shape, A = _prepare(arm, p, eps, q1, q2)
+    Q, ST = _solve(arm, A, np.array([float(base)]), np.array([float(elbow)]))
     return IKSolution(Q.reshape(shape + (4,)), (ST < K.TOO_FAR).reshape(shape),
                       ST.reshape(shape), ((base, elbow),))

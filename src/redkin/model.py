@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import dh, forward, inverse
+from . import dh, forward, inverse, redundancy
 
 __all__ = ["Arm", "powercube", "LWA_PITCH_LIMIT", "LWA_ROLL_LIMIT", "LWA_SPEED_LIMIT"]
 
@@ -93,6 +93,8 @@ class Arm:
         object.__setattr__(self, "base_height", h)
         object.__setattr__(self, "limits", lim)
         object.__setattr__(self, "speed_limits", spd)
+        # (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4): the packed form the IK kernel reads
+        object.__setattr__(self, "_geometry", np.concatenate([[h], links, lim.ravel()]))
 
     # -- geometry -----------------------------------------------------------------------------
     @property
@@ -159,6 +161,23 @@ class Arm:
     def ik_all(self, p, eps, q1=None, q2=None):
         """All four IK branches. See :func:`redkin.inverse.ik_all`."""
         return inverse.ik_all(self, p, eps, q1=q1, q2=q2)
+
+    # -- redundant space (redkin.redundancy) --------------------------------------------------
+    def redundant_range(self, p, q1=None):
+        """Exact feasible eps set of one end point, per branch (§3). See :func:`redkin.redundancy.redundant_range`."""
+        return redundancy.redundant_range(self, p, q1=q1)
+
+    def self_motion(self, p, eps, q1=None):
+        """Configurations along eps with the end point fixed. See :func:`redkin.redundancy.self_motion`."""
+        return redundancy.self_motion(self, p, eps, q1=q1)
+
+    def joint_ranges(self, p, eps_range, q1=None):
+        """Min/max of each joint over an eps range (Figs. 12-13). See :func:`redkin.redundancy.joint_ranges`."""
+        return redundancy.joint_ranges(self, p, eps_range, q1=q1)
+
+    def redundancy_map(self, points, q1=None):
+        """Measure of the feasible eps set per branch, (..., 4). See :func:`redkin.redundancy.redundancy_map`."""
+        return redundancy.redundancy_map(self, points, q1=q1)
 
     # -- trajectories (redkin.trajectory) -----------------------------------------------------
     def track(self, path, dt=0.01, policy="manipulability", branch=(+1, +1), **kwargs):
