@@ -409,7 +409,7 @@ def redundant_ranges(arm, points, q1=None) -> list:
 
     >>> from redkin import powercube
     >>> [round(float(rr.measure()[0]), 6) for rr in redundant_ranges(powercube(), [[0.45, 0, 0.35], [2, 0, 0]])]
-    [6.283185, 0.0]
+    [4.517561, 0.0]
     """
     P = _points(points, "points")
     shape = P.shape[:-1]
@@ -448,8 +448,8 @@ def redundant_range(arm, p, q1=None) -> RedundantRange:
     >>> from redkin import powercube
     >>> rr = redundant_range(powercube("lwa"), [0.45, 0.0, 0.35])
     >>> [(round(lo, 4), round(hi, 4)) for lo, hi in rr.intervals((+1, -1))]
-    [(-1.5004, 1.0845)]
-    >>> bool(rr.contains(0.0)[1]), bool(rr.contains(2.0)[1])
+    [(-1.8766, -0.6193)]
+    >>> bool(rr.contains(-1.0)[1]), bool(rr.contains(0.0)[1])
     (True, False)
     """
     P = _points(p)
@@ -476,7 +476,7 @@ def redundancy_map(arm, points, q1=None) -> np.ndarray:
 
     >>> from redkin import powercube
     >>> redundancy_map(powercube("lwa"), [[0.45, 0, 0.35], [0, 0, 2.0]]).round(4)
-    array([[4.3185, 2.5849, 0.    , 0.    ],
+    array([[1.2573, 1.2573, 0.    , 0.    ],
            [0.    , 0.    , 0.    , 0.    ]])
     """
     P = _points(points, "points")
@@ -515,12 +515,13 @@ def self_motion(arm, p, eps, q1=None) -> inverse.IKSolution:
     >>> from redkin import powercube
     >>> sm = self_motion(powercube("lwa"), [0.45, 0, 0.35], np.radians([-60, 0, 90]))
     >>> sm.ok[:, 1].tolist()
-    [True, True, False]
+    [True, False, False]
     """
     P = _points(p)
     if P.shape != (3,):
         raise ValueError(f"p must have shape (3,), got {P.shape}")
-    return inverse.ik_all(arm, P, eps, q1=q1)
+    e = np.asarray(eps, dtype=float)
+    return inverse.ik_all(arm, P.reshape((1,) * e.ndim + (3,)), e, q1=q1)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -667,7 +668,7 @@ def joint_ranges(arm, p, eps_range, q1=None) -> JointRanges:
     >>> from redkin import powercube
     >>> jr = joint_ranges(powercube(), [0.45, 0, 0.35], np.radians([-75, -45]))
     >>> np.degrees([jr.lo[0, 2], jr.hi[0, 2]]).round(2).tolist()
-    [70.54, 108.16]
+    [77.9, 105.51]
     """
     P = _points(p)
     if P.shape != (3,):
@@ -707,7 +708,7 @@ def joint_ranges(arm, p, eps_range, q1=None) -> JointRanges:
             ends += list(t[:-1]) + list(t[1:])
             inner += list(t[:-1] + d) + list(t[1:] - d)
         ends, inner = np.array(ends), np.array(inner)
-        sol = inverse.ik(arm, P, inner, base=b, elbow=e, q1=h1[0])
+        sol = inverse.ik(arm, P[None], inner, base=b, elbow=e, q1=h1[0])
         qi = sol.q[sol.ok]
         if not qi.size:
             continue

@@ -1,0 +1,89 @@
+"""Redundant space benchmarks (issue 3): exact feasible eps sets vs dense sampling of eps.
+
+Run: ``.venv/bin/python benchmarks/bench_redundancy.py [--targets N] [--subset M]``.
+
+Rows: ``redundant_range`` latency for one target (median), the batch
+``redundant_ranges`` per target, ``redundancy_map`` throughput over N targets
+(default 10^6, uniform in the ball of radius l2 + l3 + l4 about the shoulder),
+and dense sampling of eps at 1° steps (360 ``ik_all`` evaluations per target)
+on a subset of M targets (default 10^5) extrapolated to N, with the sampling's
+error on the measure against the exact one.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import best_time, median_latency, print_table  # noqa: E402
+
+import redkin  # noqa: E402
+from redkin import inverse, redundancy  # noqa: E402
+
+
+def targets(arm, n, seed=0):
+    """n points uniform in the ball of radius reach about the shoulder A (m)."""
+    rng = np.random.default_rng(seed)
+    v = rng.normal(size=(n, 3))
+    v *= (arm.reach * rng.uniform(0, 1, n) ** (1 / 3) / np.linalg.norm(v, axis=1))[:, None]
+    v[:, 2] += arm.base_height
+    return v
+
+
+def sampled_measure(arm, P, step_deg=1.0, chunk=4096):
+    """Measure per branch by dense sampling of eps at ``step_deg`` (rad), (n, 4)."""
+    eps = np.radians(np.arange(-180.0, 180.0, step_deg))
+    out = np.empty((P.shape[0], 4))
+    for s in range(0, P.shape[0], chunk):
+        ok = inverse.ik_all(arm, P[s:s + chunk, None, :], eps[None, :]).ok
+        out[s:s + chunk] = ok.mean(axis=1) * 2 * math.pi
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--targets", type=int, default=1_000_000)
+    ap.add_argument("--subset", type=int, default=100_000)
+    args = ap.parse_args(argv)
+    rows = []
+    for preset in ("lwa", "paper"):
+        arm = redkin.powercube(preset)
+        p = np.array([0.45, 0.0, 0.35])
+        t = median_latency(lambda: redundancy.redundant_range(arm, p), calls=2000)
+        rows.append([f"redundant_range, 1 target ({preset} limits)", f"{t * 1e6:.1f} µs/call", "target <= 200 µs"])
+    arm = redkin.powercube("lwa")
+    P3 = targets(arm, 3000, seed=1)
+    t = best_time(lambda: redundancy.redundant_ranges(arm, P3), repeat=3)
+    rows.append(["redundant_ranges, batch of 3000 targets (lwa)", f"{t * 1e6 / 3000:.1f} µs/target",
+                 f"{t * 1e3:.0f} ms for 3000"])
+
+    P = targets(arm, args.targets)
+    t0 = time.perf_counter()
+    exact = redundancy.redundancy_map(arm, P)
+    t_map = time.perf_counter() - t0
+    rows.append([f"redundancy_map, {args.targets:,} targets (lwa)", f"{args.targets / t_map:,.0f} targets/s",
+                 f"{t_map:.2f} s"])
+
+    m = min(args.subset, args.targets)
+    t0 = time.perf_counter()
+    samp = sampled_measure(arm, P[:m])
+    t_s = time.perf_counter() - t0
+    rate = m / t_s
+    note = "measured" if m == args.targets else f"measured on {m:,}, extrapolated to {args.targets:,}"
+    rows.append([f"dense sampling of eps at 1°, 360 ik_all/target (lwa)", f"{rate:,.0f} targets/s",
+                 f"{args.targets / rate:.1f} s ({note})"])
+    rows.append(["ratio: redundancy_map / sampling speed", f"{(args.targets / t_map) / rate:.1f}x", ""])
+    err = np.abs(samp - exact[:m])
+    rows.append(["sampling error of the measure vs exact", f"max {math.degrees(err.max()):.3f}°",
+                 f"mean {math.degrees(err.mean()):.4f}° per branch"])
+    print_table("Redundant space (issue 3): exact eps sets vs sampling", ["case", "result", "note"], rows)
+    return rows
+
+
+if __name__ == "__main__":
+    main()
