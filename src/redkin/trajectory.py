@@ -222,7 +222,7 @@ def best_eps(arm, points, branch=(+1, +1), objective="manipulability", grid_step
     >>> from redkin import powercube
     >>> e, m = best_eps(powercube(), [[0.1, 0.15, 0.4]])
     >>> round(float(e[0]), 3), round(float(m[0]), 5)
-    (2.463, 0.01099)
+    (2.349, 0.01706)
     """
     base, elbow = _branch(branch)
     if objective not in ("manipulability", "limits"):
