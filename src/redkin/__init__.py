@@ -6,6 +6,8 @@
 >>> sols.ok.tolist()
 [True, True, True, True]
 """
+__version__ = "0.1.0"
+
 from . import dh, forward, inverse
 from .inverse import BRANCHES, IKSolution, Status, describe, wrap
 from .model import Arm, powercube
@@ -17,4 +19,3 @@ __all__ += ["paths", "trajectory", "Trajectory", "track"]
 from . import redundancy
 from .redundancy import JointRanges, RedundantRange
 __all__ += ["redundancy", "RedundantRange", "JointRanges"]
-__version__ = "0.1.0"

@@ -41,17 +41,26 @@ def fit_limit(v, lo, hi):
 
 
 def _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2):
-    """For one base branch: (far, near, shoulder, q2 and q3 for elbow +1, q2 and q3 for elbow -1)."""
+    """For one base branch: (far, near, shoulder, q2 and q3 for elbow +1, q2 and q3 for elbow -1).
+
+    The triangle A B C has sides l2, l3 and S = |AC|. Reach is judged on
+    cos q3 = (S^2 - l2^2 - l3^2) / (2 l2 l3) (eqs. 29-31, corrected). The angles
+    come from atan2 of the triangle's doubled area K = l2 l3 sin|q3| (Heron's
+    formula in factored form) against the law-of-cosines terms, which stays
+    accurate where arccos does not: near full stretch and with the wrist near
+    the shoulder.
+    """
     S2 = xp * xp + yp * yp
-    c3 = (S2 - k1) / k2                                  # eqs. (29)-(31), corrected
+    S = math.sqrt(S2)
+    c3 = (S2 - k1) / k2
     far = c3 > 1.0 + REACH_TOL
     near = c3 < -1.0 - REACH_TOL
-    c = min(1.0, max(-1.0, c3))
-    s = math.sqrt((1.0 - c) * (1.0 + c))                 # sin q3 for elbow +1
-    shoulder = math.sqrt(S2) <= s_tol
-    a3 = V.atan2(s, c)
+    shoulder = S <= s_tol
+    heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
+    K = 0.5 * math.sqrt(max(heron, 0.0))
+    a3 = V.atan2(K, 0.5 * (S2 - k1))                     # |q3|, eqs. (29)-(31)
     phi = V.atan2(yp, xp)                                # eq. (19), atan2
-    alpha = V.atan2(l3 * s, l2 + l3 * c)                 # eq. (27)
+    alpha = V.atan2(K, 0.5 * (S2 + l2 * l2 - l3 * l3))   # angle at A, eq. (27)
     q3p = math.pi if shoulder else a3
     q3m = math.pi if shoulder else V.wrap(-a3)
     q2p = V.wrap(h2 if shoulder else phi - alpha)        # eq. (28)
@@ -96,8 +105,10 @@ def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4,
     for i in range(n):
         x = X[i]
         y = Y[i]
-        r = math.sqrt(x * x + y * y)
-        axis = r == 0.0
+        big = max(abs(x), abs(y))                       # r = hypot(x, y), safe from underflow
+        axis = big == 0.0
+        t = min(abs(x), abs(y)) / (1.0 if axis else big)
+        r = big * math.sqrt(1.0 + t * t)
         q1 = V.wrap(H1[i]) if axis else V.atan2(y, x)   # eq. (35), atan2
         q1 = V.wrap(q1 + math.pi) if base < 0.0 else q1
         ce, se = V.cos_sin(E[i])

@@ -178,12 +178,15 @@ def singular_values(arm, q):
 def null_space(arm, q):
     """Unit vector spanning ker J: the self-motion direction, ``(..., 4)``.
 
-    Self-motion keeps q1 fixed: the vector is ``(0, n)`` with n the normalised
-    cross product of the two rows of the planar Jacobian (dm/dq, dn/dq), an
-    orientation that is continuous in q. Where the kernel is not
-    one-dimensional (all three links aligned, so Jp has rank 1) the vector is
-    NaN. On the base axis (m = 0) the kernel is two-dimensional; the vector
-    returned is still the planar self-motion direction.
+    Self-motion keeps q1 fixed: the vector is ``(0, n)`` with n the cross
+    product of the two rows (dm/dq, dn/dq) of the planar Jacobian, normalised.
+    Written in the links' relative angles it has no cancellation:
+    ``n = (l3 l4 sin q4, -(l2 l4 sin(q3+q4) + l3 l4 sin q4), l2 l3 sin q3 + l2 l4 sin(q3+q4))``,
+    so it stays accurate next to the aligned-links singularity. Its
+    orientation is continuous in q. Where the kernel is not one-dimensional
+    (all three links aligned, n = 0 to rounding) the vector is NaN. On the
+    base axis (m = 0) the kernel is two-dimensional; the vector returned is
+    still the planar self-motion direction.
 
     >>> from redkin import powercube
     >>> import numpy as np
@@ -192,10 +195,10 @@ def null_space(arm, q):
     True
     """
     q = _q(q)
-    Jp = planar_jacobian(arm, q)
-    n = np.cross(Jp[..., 0, :], Jp[..., 1, :])
+    l2, l3, l4 = arm.links
+    s3, s4, s34 = np.sin(q[..., 2]), np.sin(q[..., 3]), np.sin(q[..., 2] + q[..., 3])
+    n = np.stack([l3 * l4 * s4, -(l2 * l4 * s34 + l3 * l4 * s4), l2 * l3 * s3 + l2 * l4 * s34], axis=-1)
     norm = np.linalg.norm(n, axis=-1, keepdims=True)
-    scale = np.prod(arm.links) ** (2 / 3) * 1e-12
     with np.errstate(invalid="ignore", divide="ignore"):
-        n = np.where(norm > scale, n / norm, np.nan)
+        n = np.where(norm > 1e-300, n / norm, np.nan)
     return np.concatenate([np.where(np.isnan(n[..., :1]), np.nan, 0.0), n], axis=-1)

@@ -9,10 +9,15 @@ configuration:
   ``base=-1``: q1 + pi, the arm reaching back over its own axis, m <= 0.
 * The wrist C = (x'', y'') - l4 (cos eps, sin eps) (eqs. 36-39).
 * ``cos q3 = (S^2 - l2^2 - l3^2) / (2 l2 l3)`` with S = |AC| (eqs. 29-31,
-  corrected: arccos, not arctan, and ``- x'^2 - y'^2``); ``elbow=+1`` takes
-  q3 >= 0, ``elbow=-1`` q3 <= 0.
-* ``q2 = atan2(y', x') - atan2(l3 sin q3, l2 + l3 cos q3)``: eqs. (19), (27)-(28)
-  in a form with no division by S.
+  corrected: arccos, not arctan, and ``- x'^2 - y'^2``) decides reach;
+  ``elbow=+1`` takes q3 >= 0, ``elbow=-1`` q3 <= 0.
+* The angles themselves are taken with atan2 against the triangle's doubled
+  area ``K = l2 l3 sin|q3|`` (Heron's formula, factored):
+  ``|q3| = atan2(K, (S^2 - l2^2 - l3^2)/2)`` and the angle at the shoulder
+  ``alpha = atan2(K, (S^2 + l2^2 - l3^2)/2)`` (eq. 27), so that
+  ``q2 = atan2(y', x') - elbow * alpha`` (eqs. 19, 28). This equals the paper's
+  arccos forms but keeps full accuracy at full stretch and with the wrist near
+  the shoulder, where arccos loses half the digits.
 * ``q4 = eps - q2 - q3`` (eq. 34).
 
 Angles are wrapped to (-pi, pi]; where that value is outside a joint's limits
@@ -147,7 +152,8 @@ def _prepare(arm, p, eps, q1, q2):
         except ValueError:
             raise ValueError(f"p {p.shape}, eps {eps.shape} and the hints do not broadcast") from None
     A = np.empty((6, math.prod(shape)))
-    A[:3].reshape((3,) + shape)[...] = np.moveaxis(p, -1, 0)
+    pad = (1,) * (len(shape) - p.ndim + 1)                      # align p's batch axes to the right
+    A[:3].reshape((3,) + shape)[...] = np.moveaxis(p, -1, 0).reshape((3,) + pad + p.shape[:-1])
     for row, v in ((3, eps), (4, q1), (5, q2)):
         A[row].reshape(shape)[...] = v
     _check_finite(A)
@@ -180,10 +186,13 @@ def _solve_numpy(arm, X, Y, Z, E, H1, H2, bases, elbows):
     c3 = (S2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
     st = np.where(axis, K.BASE_AXIS, 0) | np.where(c3 > 1 + K.REACH_TOL, K.TOO_FAR, 0) \
         | np.where(c3 < -1 - K.REACH_TOL, K.TOO_NEAR, 0)
-    shoulder = (np.sqrt(S2) <= K.SHOULDER_TOL * (l2 + l3)) & (st < K.TOO_FAR)
-    q3 = np.where(shoulder, np.pi, el * np.arccos(np.clip(c3, -1, 1)))
-    q2 = np.where(shoulder, H2[:, None],
-                  np.arctan2(yp, xp) - np.arctan2(l3 * np.sin(q3), l2 + l3 * np.cos(q3)))
+    S = np.sqrt(S2)
+    shoulder = (S <= K.SHOULDER_TOL * (l2 + l3)) & (st < K.TOO_FAR)
+    heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
+    area2 = 0.5 * np.sqrt(np.maximum(heron, 0.0))        # l2 l3 sin|q3|, see _kernels._elbow_pair
+    q3 = np.where(shoulder, np.pi, el * np.arctan2(area2, 0.5 * (S2 - l2 * l2 - l3 * l3)))
+    alpha = np.arctan2(area2, 0.5 * (S2 + l2 * l2 - l3 * l3))
+    q2 = np.where(shoulder, H2[:, None], np.arctan2(yp, xp) - el * alpha)
     st = st | np.where(shoulder, K.SHOULDER, 0)
     q4 = E[:, None] - q2 - q3
     Q = wrap(np.stack(np.broadcast_arrays(q1b, q2, q3, q4), axis=-1))

@@ -1,0 +1,4 @@
+"""python -m redkin: the command line."""
+from .cli import entry
+
+entry()

@@ -1,0 +1,271 @@
+"""The ``redkin`` command line (also ``python -m redkin``).
+
+Conventions shared by every command:
+
+* ``--unit cm|mm|m`` sets the length unit of inputs *and* outputs (default m);
+  ``--deg`` makes angles degrees in and out (default rad).
+* ``--limits paper|lwa`` picks the PowerCube preset (see :func:`redkin.powercube`).
+* ``--json`` prints one JSON object with stable keys; its ``units`` key says
+  which units the numbers are in.
+* Bad input exits with status 2 and one line on stderr, ``redkin: error: ...``.
+
+Numbers may be negative (``redkin fk 0 -1.2 0.5 0``).
+"""
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+
+import click
+import numpy as np
+
+from . import forward, inverse
+from .model import powercube
+
+_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+_CTX = dict(ignore_unknown_options=True, help_option_names=["-h", "--help"])
+
+
+class Units:
+    """Conversions between the user's units and SI."""
+
+    def __init__(self, unit="m", deg=False):
+        self.unit, self.deg = unit, deg
+        self.length = _UNITS[unit]
+
+    def len_in(self, v):
+        return np.asarray(v, dtype=float) * self.length
+
+    def len_out(self, v):
+        return np.asarray(v, dtype=float) / self.length
+
+    def ang_in(self, v):
+        v = np.asarray(v, dtype=float)
+        return np.radians(v) if self.deg else v
+
+    def ang_out(self, v):
+        v = np.asarray(v, dtype=float)
+        return np.degrees(v) if self.deg else v
+
+    def as_dict(self):
+        return {"length": self.unit, "angle": "deg" if self.deg else "rad"}
+
+
+def common_options(f):
+    """--unit, --deg, --limits, --json; the command receives ``units``, ``arm`` and ``as_json``."""
+    @click.option("--unit", type=click.Choice(sorted(_UNITS)), default="m", show_default=True,
+                  help="Length unit of inputs and outputs.")
+    @click.option("--deg", is_flag=True, help="Angles in degrees (inputs and outputs).")
+    @click.option("--limits", "limits", type=click.Choice(["paper", "lwa"]), default="paper", show_default=True,
+                  help="Joint-limit preset of the PowerCube arm.")
+    @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+    @functools.wraps(f)
+    def wrapper(unit, deg, limits, as_json, **kw):
+        return f(units=Units(unit, deg), arm=powercube(limits), as_json=as_json, **kw)
+    return wrapper
+
+
+def _floats(values, names):
+    out = []
+    for name, v in zip(names, values):
+        try:
+            x = float(v)
+        except ValueError:
+            raise click.UsageError(f"{name} must be a number, got {v!r}") from None
+        if not math.isfinite(x):
+            raise click.UsageError(f"{name} must be finite, got {v!r}")
+        out.append(x)
+    return out
+
+
+def _emit(obj, as_json, text):
+    if as_json:
+        click.echo(json.dumps(obj, indent=2, sort_keys=False))
+    else:
+        click.echo(text)
+
+
+def _fmt(v, nd=6):
+    return "[" + ", ".join(f"{x:.{nd}g}" for x in np.atleast_1d(v)) + "]"
+
+
+@click.group(context_settings=_CTX)
+@click.version_option(package_name="redkin")
+def main():
+    """redkin: closed-form kinematics and redundant-space analysis of the 4-DOF PowerCube arm."""
+
+
+@main.command(context_settings=_CTX)
+@click.argument("q", nargs=4)
+@common_options
+def fk(q, units, arm, as_json):
+    """Forward kinematics of joint angles Q1 Q2 Q3 Q4 (eqs. 11-12)."""
+    q = units.ang_in(_floats(q, ("Q1", "Q2", "Q3", "Q4")))
+    T = forward.fk(arm, q)
+    pts = forward.joint_positions(arm, q)
+    obj = {
+        "q": units.ang_out(q).tolist(),
+        "position": units.len_out(T[:3, 3]).tolist(),
+        "rotation": T[:3, :3].tolist(),
+        "eps": float(units.ang_out(inverse.wrap(q[1:].sum()))),
+        "joint_positions": {k: units.len_out(p).tolist() for k, p in zip("OABCD", pts)},
+        "manipulability": float(forward.manipulability(arm, q)) / units.length ** 3,
+        "units": units.as_dict(),
+    }
+    text = "\n".join([f"position D = {_fmt(obj['position'])} {units.unit}",
+                      f"eps = q2+q3+q4 = {obj['eps']:.6g} {units.as_dict()['angle']}",
+                      "points: " + ", ".join(f"{k}={_fmt(v, 4)}" for k, v in obj["joint_positions"].items()),
+                      f"manipulability (eq. 45) = {obj['manipulability']:.6g} {units.unit}^3",
+                      "rotation =\n" + np.array2string(T[:3, :3], precision=6, suppress_small=True)])
+    _emit(obj, as_json, text)
+
+
+@main.command(context_settings=_CTX)
+@click.argument("xyz", nargs=3)
+@click.option("--eps", "eps", required=True, help="Redundant angle eps = q2+q3+q4.")
+@click.option("--q1", "q1_hint", default=None, help="q1 to use if the target is on the base axis.")
+@common_options
+def ik(xyz, eps, q1_hint, units, arm, as_json):
+    """Inverse kinematics of a target X Y Z at --eps: every branch, with validity and reason."""
+    p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
+    (e,) = _floats([eps], ["--eps"])
+    e = float(units.ang_in(e))
+    hint = None if q1_hint is None else float(units.ang_in(_floats([q1_hint], ["--q1"])[0]))
+    sols = inverse.ik_all(arm, p, e, q1=hint)
+    branches = []
+    for k, (b, el) in enumerate(sols.branches):
+        ok = bool(sols.ok[k])
+        branches.append({"base": b, "elbow": el, "ok": ok, "status": int(sols.status[k]),
+                         "reason": inverse.describe(sols.status[k]),
+                         "q": units.ang_out(sols.q[k]).tolist() if ok else None})
+    obj = {"target": units.len_out(p).tolist(), "eps": float(units.ang_out(e)), "branches": branches,
+           "units": units.as_dict()}
+    lines = [f"target {_fmt(obj['target'])} {units.unit}, eps = {obj['eps']:.6g} {units.as_dict()['angle']}"]
+    for br in branches:
+        q = _fmt(br["q"]) if br["ok"] else "-"
+        lines.append(f"  base {br['base']:+d} elbow {br['elbow']:+d}: {'valid  ' if br['ok'] else 'invalid'} "
+                     f"q = {q}  ({br['reason']})")
+    _emit(obj, as_json, "\n".join(lines))
+
+
+@main.command("range", context_settings=_CTX)
+@click.argument("xyz", nargs=3)
+@click.option("--q1", "q1_hint", default=None, help="q1 to use if the target is on the base axis.")
+@click.option("--plot", "plot_file", default=None, metavar="FILE.png", help="Also draw the sets into FILE.png.")
+@common_options
+def range_(xyz, q1_hint, plot_file, units, arm, as_json):
+    """Exact feasible set of eps for a target X Y Z, per IK branch, and its measure (paper §3).
+
+    Intervals are closed, [lo, hi] with lo in (-180, 180] deg (-pi, pi] rad and
+    hi <= lo + 360 deg; one through +-180 deg has hi > 180; the full circle is
+    [180, 540] deg. An unreachable target gives empty sets (exit status 0).
+    """
+    from . import redundancy
+    p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
+    hint = None if q1_hint is None else float(units.ang_in(_floats([q1_hint], ["--q1"])[0]))
+    rr = redundancy.redundant_range(arm, p, q1=hint)
+    ang = units.as_dict()["angle"]
+    branches = [{"base": b, "elbow": e, "intervals": [units.ang_out(iv).tolist() for iv in rr.intervals(k)],
+                 "measure": float(units.ang_out(mu)), "full": rr.intervals(k) == [redundancy.FULL_CIRCLE]}
+                for k, ((b, e), mu) in enumerate(zip(rr.branches, rr.measure()))]
+    obj = {"target": units.len_out(p).tolist(), "arm": arm.name, "branches": branches, "empty": rr.empty,
+           "units": units.as_dict()}
+    if plot_file:
+        from .plot import save_figure
+        from .plot_redundancy import range_plot
+        save_figure(range_plot(arm, p), plot_file)
+        obj["plot"] = plot_file
+    lines = [f"target {_fmt(obj['target'])} {units.unit}, {arm.name}: feasible eps per branch ({ang})"]
+    for br in branches:
+        ivs = ("all (full circle)" if br["full"] else
+               ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in br["intervals"]) or "none")
+        lines.append(f"  base {br['base']:+d} elbow {br['elbow']:+d}: {ivs}  measure {br['measure']:.6g} {ang}")
+    if p[0] == 0 and p[1] == 0:
+        lines.append("note: target on the base axis: q1 is free, taken from --q1 (default 0); base -1 uses q1 + pi")
+    if plot_file:
+        lines.append(f"plot: {plot_file}")
+    _emit(obj, as_json, "\n".join(lines))
+
+
+@main.command(context_settings=_CTX)
+@click.option("--out", "out", default="out", show_default=True, help="Output folder.")
+@click.option("--limits", "limits", type=click.Choice(["paper", "lwa"]), default="paper", show_default=True)
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def report(out, limits, quiet):
+    """Write the full analysis report, OUT/report.html, for the PowerCube arm."""
+    from .report import build_report
+    path = build_report(powercube(limits), out, quiet=quiet)
+    click.echo(str(path))
+
+
+@main.command("track", context_settings=_CTX)
+@click.argument("path")
+@click.option("--policy", type=click.Choice(["constant", "mid-range", "manipulability", "limits", "random-per-sample"]),
+              default="manipulability", show_default=True, help="How eps is chosen (docs/trajectory.md).")
+@click.option("--branch", default="+1,+1", show_default=True, help="IK branch BASE,ELBOW, each +1 or -1.")
+@click.option("--dt", default="0.01", show_default=True, help="Sample step (s).")
+@click.option("--eps", "eps", default=None, help="eps for --policy constant (else one seeded random draw).")
+@click.option("--seed", type=int, default=None, help="Seed of the random draws.")
+@click.option("--eps-rate", "eps_rate", default="1.0", show_default=True, help="Bound on |d eps/dt| (rad/s).")
+@click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
+@click.option("--no-animation", "no_anim", is_flag=True, help="Do not write the GIF.")
+@common_options
+def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units, arm, as_json):
+    """Track PATH (eq43, eq44 or a CSV file t,x,y,z) with a chosen eps (paper §4, eqs. 43-47).
+
+    Lengths of a CSV file are in --unit; q.csv and the report are SI (s, rad, rad/s).
+    """
+    from . import paths as P
+    from . import trajectory as T
+    if path in ("eq43", "eq44"):
+        pth = getattr(P, path)()
+    else:
+        pth = P.from_csv(path)
+        if units.length != 1.0:
+            pth = P.Path(lambda t, f=pth.fn, k=units.length: f(t) * k, pth.duration, pth.start, pth.name)
+    parts = branch.replace(" ", "").split(",")
+    if len(parts) != 2 or any(v not in ("+1", "1", "-1") for v in parts):
+        raise click.UsageError(f"--branch must be BASE,ELBOW with each +1 or -1, got {branch!r}")
+    (dt_v, rate) = _floats([dt, eps_rate], ["--dt", "--eps-rate"])
+    e = None if eps is None else float(units.ang_in(_floats([eps], ["--eps"])[0]))
+    tr = T.track(arm, pth, dt_v, policy, tuple(int(v) for v in parts), eps=e, seed=seed, eps_rate=rate)
+    files = []
+    if out is not None:
+        from pathlib import Path as _P
+        from . import plot_trajectory as PT
+        d = _P(out)
+        d.mkdir(parents=True, exist_ok=True)
+        tr.to_csv(d / "q.csv")
+        files = [str(d / "q.csv"), PT.save(PT.plot_path_3d(tr), d / "path_3d.png"),
+                 PT.save(PT.plot_joints(tr), d / "joints.png")]
+        if not no_anim:
+            files.append(PT.animate(tr, d / "animation.gif", frames=40))
+    rep = tr.report()
+    rep["files"] = files
+    rep["units"] = {"length": "m", "angle": "rad"}
+    _emit(rep, as_json, tr.summary() + "".join(f"\nwrote {f}" for f in files))
+
+
+def run(argv=None):
+    """Run the CLI; bad input exits 2 with one line ``redkin: error: ...`` on stderr."""
+    try:
+        rv = main.main(args=argv, prog_name="redkin", standalone_mode=False)
+    except click.exceptions.Exit as e:
+        return e.exit_code
+    except click.Abort:
+        click.echo("redkin: aborted", err=True)
+        return 1
+    except click.ClickException as e:
+        click.echo(f"redkin: error: {e.format_message()}", err=True)
+        return 2
+    except ValueError as e:
+        click.echo(f"redkin: error: {e}", err=True)
+        return 2
+    return rv if isinstance(rv, int) else 0
+
+
+def entry():
+    """Console-script entry point."""
+    sys.exit(run())
