@@ -36,7 +36,7 @@ def print_table(title, header, rows):
     line = "  ".join("-" * w for w in widths)
     print(f"\n{title}\n{line}")
     for k, r in enumerate(cells):
-        print("  ".join(c.rjust(w) if k else c.ljust(w) for c, w in zip(r, widths)))
+        print("  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))))
         if k == 0:
             print(line)
     print(line)

@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 import types
 
+import numpy as np
+
 from . import _vmath as V
 
 # Status bits (see redkin.inverse.Status)
@@ -121,18 +123,25 @@ def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4,
         M1[i], M2[i], M3[i], M4[i], MS[i] = _fit_branch(q1, q2m, q3m, V.wrap(ew - q2m - q3m), lim, flag0, far, near, sh)
 
 
-def ik_both_bases(A, geo, O, ST, nchunks):
+def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
     """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), ``nchunks`` chunks in parallel.
 
-    A (6, N) holds the rows x, y, z, eps, q1 hint, q2 hint.
+    P (N, 3) targets; E, H1, H2 (N,) eps and the hints, any strides (a
+    broadcast scalar has stride 0). Each chunk copies its columns into
+    contiguous rows, then runs :func:`ik_kernel` for base +1 and base -1.
     """
-    n = A.shape[1]
-    X, Y, Z, E, H1, H2 = A[0], A[1], A[2], A[3], A[4], A[5]
+    n = P.shape[0]
     for c in prange(nchunks):
         a = c * n // nchunks
         b = (c + 1) * n // nchunks
+        X = np.ascontiguousarray(P[a:b, 0])
+        Y = np.ascontiguousarray(P[a:b, 1])
+        Z = np.ascontiguousarray(P[a:b, 2])
+        e = np.ascontiguousarray(E[a:b])
+        h1 = np.ascontiguousarray(H1[a:b])
+        h2 = np.ascontiguousarray(H2[a:b])
         for k in range(2):
-            ik_kernel(X[a:b], Y[a:b], Z[a:b], E[a:b], H1[a:b], H2[a:b], geo, 1.0 - 2.0 * k,
+            ik_kernel(X, Y, Z, e, h1, h2, geo, 1.0 - 2.0 * k,
                       O[2 * k, 0, a:b], O[2 * k, 1, a:b], O[2 * k, 2, a:b], O[2 * k, 3, a:b], ST[2 * k, a:b],
                       O[2 * k + 1, 0, a:b], O[2 * k + 1, 1, a:b], O[2 * k + 1, 2, a:b], O[2 * k + 1, 3, a:b],
                       ST[2 * k + 1, a:b])

@@ -198,7 +198,8 @@ def null_space(arm, q):
     l2, l3, l4 = arm.links
     s3, s4, s34 = np.sin(q[..., 2]), np.sin(q[..., 3]), np.sin(q[..., 2] + q[..., 3])
     n = np.stack([l3 * l4 * s4, -(l2 * l4 * s34 + l3 * l4 * s4), l2 * l3 * s3 + l2 * l4 * s34], axis=-1)
-    norm = np.linalg.norm(n, axis=-1, keepdims=True)
+    big = np.abs(n).max(axis=-1, keepdims=True)          # scale first: |n|^2 may underflow
     with np.errstate(invalid="ignore", divide="ignore"):
-        n = np.where(norm > 1e-300, n / norm, np.nan)
+        n = np.where(big > 0, n / big, np.nan)
+        n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     return np.concatenate([np.where(np.isnan(n[..., :1]), np.nan, 0.0), n], axis=-1)

@@ -132,38 +132,25 @@ class IKSolution:
 
 
 def _prepare(arm, p, eps, q1, q2):
-    """Validate and flatten the inputs: (batch shape, A) with A (6, n) the rows x, y, z, eps, q1 and q2 hints."""
+    """Validate and flatten the inputs: (batch shape, P (n, 3), E, H1, H2 (n,)), views where possible."""
     p = np.asarray(p, dtype=float)
     if p.ndim == 0 or p.shape[-1] != 3:
         raise ValueError(f"p must have shape (..., 3), got {p.shape}")
     eps = np.asarray(eps, dtype=float)
     q1 = _ZERO if q1 is None else np.asarray(q1, dtype=float)
     q2 = _ZERO if q2 is None else np.asarray(q2, dtype=float)
+    for name, v in (("p", p), ("eps", eps), ("q1", q1), ("q2", q2)):
+        if not (math.isfinite(v) if v.ndim == 0 else np.isfinite(v).all()):
+            raise ValueError(f"{name} contains NaN or infinity")
     shape = p.shape[:-1]
-    if not shape and not (eps.ndim or q1.ndim or q2.ndim):     # one target: the fast path
-        A = np.empty((6, 1))
-        A[:3, 0] = p
-        A[3, 0], A[4, 0], A[5, 0] = eps, q1, q2
-        _check_finite(A)
-        return shape, A
     if eps.ndim or q1.ndim or q2.ndim:
         try:
             shape = np.broadcast_shapes(shape, eps.shape, q1.shape, q2.shape)
         except ValueError:
             raise ValueError(f"p {p.shape}, eps {eps.shape} and the hints do not broadcast") from None
-    A = np.empty((6, math.prod(shape)))
-    pad = (1,) * (len(shape) - p.ndim + 1)                      # align p's batch axes to the right
-    A[:3].reshape((3,) + shape)[...] = np.moveaxis(p, -1, 0).reshape((3,) + pad + p.shape[:-1])
-    for row, v in ((3, eps), (4, q1), (5, q2)):
-        A[row].reshape(shape)[...] = v
-    _check_finite(A)
-    return shape, A
-
-
-def _check_finite(A):
-    if not np.isfinite(A).all():
-        bad = int(np.argmin(np.isfinite(A).all(axis=1)))
-        raise ValueError(f"{('p', 'p', 'p', 'eps', 'q1', 'q2')[bad]} contains NaN or infinity")
+    n = math.prod(shape)
+    P = np.broadcast_to(p, shape + (3,)).reshape(n, 3)
+    return (shape, P, *(np.broadcast_to(v, shape).reshape(n) for v in (eps, q1, q2)))
 
 
 _ZERO = np.zeros(())
@@ -211,17 +198,17 @@ def _solve_numpy(arm, X, Y, Z, E, H1, H2, bases, elbows):
     return Q, st.astype(np.uint8)
 
 
-def _solve(arm, A, bases, elbows):
+def _solve(arm, P, E, H1, H2, bases, elbows):
     """(N, K, 4) joints and (N, K) status of the branches bases x elbows, in that order."""
     if K.ik_serial is None:
-        return _solve_numpy(arm, *A, bases, elbows)
-    n = A.shape[1]
+        return _solve_numpy(arm, P[:, 0], P[:, 1], P[:, 2], E, H1, H2, bases, elbows)
+    n = P.shape[0]
     O = np.empty((4, 4, n))
     ST = np.empty((4, n), dtype=np.uint8)
     if n <= _SMALL:
-        K.ik_serial(A, arm._geometry, O, ST, 1)
+        K.ik_serial(P, E, H1, H2, arm._geometry, O, ST, 1)
     else:
-        K.ik_parallel(A, arm._geometry, O, ST, _CHUNKS)
+        K.ik_parallel(P, E, H1, H2, arm._geometry, O, ST, _CHUNKS)
     idx = [2 * (b < 0) + (e < 0) for b in bases for e in elbows]
     if len(idx) == 4:
         return O.transpose(2, 0, 1), ST.T
@@ -262,8 +249,8 @@ def ik_all(arm, p, eps, q1=None, q2=None) -> IKSolution:
     >>> bool(np.allclose(arm.position(sol.q[0]), [0.45, 0, 0.35]))
     True
     """
-    shape, A = _prepare(arm, p, eps, q1, q2)
-    Q, ST = _solve(arm, A, _ALL_BASES, _ALL_ELBOWS)
+    shape, *args = _prepare(arm, p, eps, q1, q2)
+    Q, ST = _solve(arm, *args, _ALL_BASES, _ALL_ELBOWS)
     return IKSolution(Q.reshape(shape + (4, 4)), (ST < K.TOO_FAR).reshape(shape + (4,)),
                       ST.reshape(shape + (4,)), BRANCHES)
 
@@ -280,7 +267,7 @@ def ik(arm, p, eps, base=+1, elbow=+1, q1=None, q2=None) -> IKSolution:
     """
     if base not in (1, -1) or elbow not in (1, -1):
         raise ValueError(f"base and elbow must each be +1 or -1, got base={base!r}, elbow={elbow!r}")
-    shape, A = _prepare(arm, p, eps, q1, q2)
-    Q, ST = _solve(arm, A, np.array([float(base)]), np.array([float(elbow)]))
+    shape, *args = _prepare(arm, p, eps, q1, q2)
+    Q, ST = _solve(arm, *args, np.array([float(base)]), np.array([float(elbow)]))
     return IKSolution(Q.reshape(shape + (4,)), (ST < K.TOO_FAR).reshape(shape),
                       ST.reshape(shape), ((base, elbow),))
