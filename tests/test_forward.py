@@ -298,8 +298,9 @@ def test_null_space_properties(arm, rng):
 def test_null_space_is_self_motion_property(q):
     arm = redkin.powercube()
     n = arm.null_space(q)
-    # near aligned links see test_null_space_accurate_near_aligned_links
-    assume(forward.singular_values(arm, q)[-1] > 1e-4)
+    assume(np.all(np.isfinite(n)))
+    # relative angles below 1e-100 rad: see test_null_space_unit_for_tiny_relative_angles
+    assume(max(abs(math.sin(q[2])), abs(math.sin(q[3])), abs(math.sin(q[2] + q[3]))) > 1e-100)
     np.testing.assert_allclose(arm.jacobian(q) @ n, 0, atol=1e-12)
     assert np.linalg.norm(n) == pytest.approx(1, abs=1e-12) and n[0] == 0
     # a small step along n keeps the end point to second order
@@ -318,7 +319,8 @@ def test_null_space_accurate_near_aligned_links(arm):
     """Links nearly aligned (q = (0, 1, d, 0), d = 1e-7..1e-11): J still has rank 3, so
     null_space must return either a unit kernel vector with J n ~ 0 or NaN (treated as
     aligned), not a vector whose residual is orders above rounding. numpy's SVD kernel
-    vector has |J v| < 1e-14 at every one of these q."""
+    vector has |J v| < 1e-14 at every one of these q. (Before 9f56721 the cross product of
+    the Jacobian rows gave |J n| = 7e-7 at d = 1e-11.)"""
     residual = {}
     for d in (1e-7, 1e-9, 1e-11):
         q = np.array([0.0, 1.0, d, 0.0])
@@ -327,7 +329,20 @@ def test_null_space_accurate_near_aligned_links(arm):
         assert np.abs(J @ v).max() < 1e-14
         n = arm.null_space(q)
         residual[d] = 0.0 if np.all(np.isnan(n)) else float(np.abs(J @ n).max())
-    assert max(residual.values()) <= 1e-10, f"max |J n| by q3: {residual}"
+    assert max(residual.values()) <= 1e-12, f"max |J n| by q3: {residual}"
+
+
+@pytest.mark.parametrize("q", [[0.0, 0.0, 0.0, 4.0752110844827213e-160], [0.2, 0.5, 1e-158, -1e-158],
+                               [0.0, 1.0, 3e-156, 0.0]])
+def test_null_space_unit_for_tiny_relative_angles(arm, q):
+    """Relative link angles of ~1e-160 rad: the kernel vector is tiny before normalisation and
+    its squared norm underflows into subnormals. null_space must still return a unit vector
+    (or NaN, meaning aligned), never a vector of norm 1.00004."""
+    n = arm.null_space(q)
+    if np.all(np.isnan(n)):
+        return
+    assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-12)
+    np.testing.assert_allclose(arm.jacobian(q) @ n, 0, atol=1e-12)
 
 
 def test_null_space_on_base_axis(arm):

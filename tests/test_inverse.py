@@ -32,22 +32,8 @@ ARMS = {
 #: Wider-than-(-pi, pi] and off-centre windows: equivalent angles must be returned inside them.
 WIDE = Arm(0.30, (0.30, 0.30, 0.20), limits=[(0, TAU), (-TAU, 0), (PI / 2, 3 * PI / 2), (0, TAU)],
            name="wide")
-#: Below this distance |AC| (m) of the wrist from the shoulder, IK loses accuracy (see
-#: test_ik_accuracy_near_shoulder); the generic property tests skip such branches.
-NEAR_SHOULDER = 1e-4
-
-
-def wrist_distance(arm, p, eps):
-    """|AC| for each base branch (+1, -1) of eqs. (36)-(39), computed independently."""
-    l1, (l2, l3, l4) = arm.base_height, arm.links
-    r = math.hypot(p[0], p[1])
-    yp = p[2] - l1 - l4 * math.sin(eps)
-    return {b: math.hypot(b * r - l4 * math.cos(eps), yp) for b in (1, -1)}
-
-
 def check_valid_branches(arm, sol, p, eps, tol=1e-12):
     """Every valid branch reaches p, has q2+q3+q4 = eps (mod 2 pi) and obeys its branch's signs."""
-    S = wrist_distance(arm, p, eps)
     x, y = p[0], p[1]
     for k, (base, elbow) in enumerate(BRANCHES):
         q = sol.q[k]
@@ -58,8 +44,6 @@ def check_valid_branches(arm, sol, p, eps, tol=1e-12):
         lo, hi = arm.limits[:, 0], arm.limits[:, 1]
         assert np.all(q >= lo) and np.all(q <= hi), (k, q)
         assert abs(angdiff(q[1] + q[2] + q[3], eps)) <= 1e-12
-        if S[base] < NEAR_SHOULDER and not sol.status[k] & Status.SHOULDER:
-            continue                                  # see test_ik_accuracy_near_shoulder
         err = np.linalg.norm(arm.position(q) - p)
         assert err <= tol, f"branch {(base, elbow)}: |position(q) - p| = {err:.3g} m"
         m = forward.planar_position(arm, q)[0]
@@ -607,8 +591,9 @@ def test_broadcasting_shapes_and_values(rng):
 # -- known defect: accuracy near the shoulder singularity --------------------------------------
 def test_ik_accuracy_near_shoulder():
     """Wrist 3e-7..3e-9 m from the shoulder (l2 = l3): every valid branch must still reach p
-    to 1e-12 m. cos q3 = (S^2 - l2^2 - l3^2) / (2 l2 l3) rounds to -1 there, and the solver
-    returns the folded arm (C = A), missing p by about S."""
+    to 1e-12 m. There cos q3 = (S^2 - l2^2 - l3^2) / (2 l2 l3) rounds to -1; before 9f56721
+    the arccos-based solver returned the folded arm (C = A) and missed p by about S
+    (3e-9 m at pi - q3 = 1e-8)."""
     arm = ARMS["paper"]
     errors = {}
     for d in (1e-6, 1e-7, 1e-8):
