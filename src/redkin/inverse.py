@@ -142,6 +142,8 @@ def _prepare(arm, p, eps, q1, q2):
     for name, v in (("p", p), ("eps", eps), ("q1", q1), ("q2", q2)):
         if not (math.isfinite(v) if v.ndim == 0 else np.isfinite(v).all()):
             raise ValueError(f"{name} contains NaN or infinity")
+    if p.ndim == 1 and not (eps.ndim or q1.ndim or q2.ndim):      # one target: no broadcasting to do
+        return (), p.reshape(1, 3), eps.reshape(1), q1.reshape(1), q2.reshape(1)
     shape = p.shape[:-1]
     if eps.ndim or q1.ndim or q2.ndim:
         try:
