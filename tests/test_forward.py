@@ -299,8 +299,9 @@ def test_null_space_is_self_motion_property(q):
     arm = redkin.powercube()
     n = arm.null_space(q)
     assume(np.all(np.isfinite(n)))
-    # relative angles below 1e-100 rad: see test_null_space_unit_for_tiny_relative_angles
-    assume(max(abs(math.sin(q[2])), abs(math.sin(q[3])), abs(math.sin(q[2] + q[3]))) > 1e-100)
+    # within ~1e-6 of an aligned (straight or folded) configuration the kernel is ill-conditioned:
+    # see test_null_space_accurate_near_aligned_links and ..._unit_for_tiny_relative_angles
+    assume(forward.singular_values(arm, q)[-1] > 1e-6)
     np.testing.assert_allclose(arm.jacobian(q) @ n, 0, atol=1e-12)
     assert np.linalg.norm(n) == pytest.approx(1, abs=1e-12) and n[0] == 0
     # a small step along n keeps the end point to second order
@@ -315,21 +316,29 @@ def test_null_space_nan_when_links_aligned(arm, q):
     assert np.all(np.isnan(batch[0])) and np.all(np.isfinite(batch[1]))
 
 
+NEAR_ALIGNED = {  # links straight (q3, q4 ~ 0) or folded back (q3 or q4 ~ pi), J of rank 3
+    "straight 1e-7": [0.0, 1.0, 1e-7, 0.0], "straight 1e-9": [0.0, 1.0, 1e-9, 0.0],
+    "straight 1e-11": [0.0, 1.0, 1e-11, 0.0],
+    "q3 folded, q4 1e-9": [0.0, 0.3, math.pi, 1e-9], "q3 folded, q4 6e-13": [0.0, 0.0, math.pi, 6.166162930963326e-13],
+    "q3 1e-9, q4 folded": [0.0, 0.3, 1e-9, math.pi], "q3 pi-1e-9, q4 0": [0.0, 0.3, math.pi - 1e-9, 0.0],
+}
+
+
 def test_null_space_accurate_near_aligned_links(arm):
-    """Links nearly aligned (q = (0, 1, d, 0), d = 1e-7..1e-11): J still has rank 3, so
-    null_space must return either a unit kernel vector with J n ~ 0 or NaN (treated as
-    aligned), not a vector whose residual is orders above rounding. numpy's SVD kernel
-    vector has |J v| < 1e-14 at every one of these q. (Before 9f56721 the cross product of
-    the Jacobian rows gave |J n| = 7e-7 at d = 1e-11.)"""
+    """Links nearly aligned, straight or folded: J still has rank 3, so null_space must return
+    either a unit kernel vector with J n ~ 0 or NaN (treated as aligned), not a vector whose
+    residual is orders above rounding. numpy's SVD kernel vector has |J v| < 1e-15 at every
+    one of these q. (Before 9f56721 the cross product of the Jacobian rows gave |J n| = 7e-7
+    at q3 = 1e-11.)"""
     residual = {}
-    for d in (1e-7, 1e-9, 1e-11):
-        q = np.array([0.0, 1.0, d, 0.0])
+    for name, q in NEAR_ALIGNED.items():
         J = arm.jacobian(q)
         v = np.linalg.svd(J)[2][-1]
-        assert np.abs(J @ v).max() < 1e-14
+        assert np.abs(J @ v).max() < 1e-15
         n = arm.null_space(q)
-        residual[d] = 0.0 if np.all(np.isnan(n)) else float(np.abs(J @ n).max())
-    assert max(residual.values()) <= 1e-12, f"max |J n| by q3: {residual}"
+        residual[name] = 0.0 if np.all(np.isnan(n)) else float(np.abs(J @ n).max())
+    bad = {k: f"{v:.2g}" for k, v in residual.items() if v > 1e-12}
+    assert not bad, f"|J n| > 1e-12 m/rad at: {bad}"
 
 
 @pytest.mark.parametrize("q", [[0.0, 0.0, 0.0, 4.0752110844827213e-160], [0.2, 0.5, 1e-158, -1e-158],
