@@ -22,8 +22,10 @@ Policies (``policy=``)
     over the feasible eps (the joint limits of eq. 47), with ``|d eps/dt| <= eps_rate``.
 ``"limits"``
     Maximise the smallest normalised joint-limit margin
-    ``min(q - lo, hi - q) / (hi - lo)`` along the path (then its sum), with the
-    same rate bound.
+    ``min(q - lo, hi - q) / (hi - lo)`` along the path; among the eps paths
+    that reach it, maximise the sum of the margins — with q3 also kept off the
+    branch's own singular ends q3 = 0 and |q3| = pi — plus 0.1 x the normalised
+    manipulability; same rate bound.
 ``"random-per-sample"``
     A fresh uniform draw from the feasible set at every sample: the strawman
     that shows why eps must be chosen continuously (docs/errata.md).
@@ -65,11 +67,12 @@ DEFAULT_EPS_RATE = 1.0
 #: Default eps grid step of the DP (rad): 0.5 deg.
 DEFAULT_GRID_STEP = math.radians(0.5)
 #: Default total width (s) of the eps smoothing filter.
-DEFAULT_SMOOTH = 0.1
+DEFAULT_SMOOTH = 0.2
 TAU = 2 * math.pi
 _EDGE = 1e-9      # feasible intervals are shrunk by this much (rad) before projecting onto them
 _FULL = TAU - 1e-9  # a joint whose limits span at least this much has no limit (continuous joint)
 _LAMBDA = 1e-3    # DP penalty per grid cell moved, relative to the objective's maximum
+_TIE = 0.1        # weight of the normalised manipulability in the second pass of "limits"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -169,6 +172,21 @@ def _objective(arm, q, kind):
     # eps moves q2..q4 only (q1 is fixed on a branch), so the margin of q1 cannot be improved:
     # maximising the pitch-joint margin also maximises the margin over all joints.
     m = margins(arm, q)[..., 1:]
+    return np.where(np.all(np.isnan(m), axis=-1), 0.5, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=-1))
+
+
+def _branch_margin(arm, q, elbow):
+    """Pitch-joint margin where the branch itself bounds q3: [0, pi] for elbow +1, [-pi, 0] for -1.
+
+    q3 = 0 (links 2, 3 aligned) and |q3| = pi (folded) are the reach boundaries of a
+    branch and singular; used, after the bottleneck, to keep "limits" away from them.
+    """
+    lim = np.array(arm.limits, dtype=float)
+    b = (0.0, math.pi) if elbow > 0 else (-math.pi, 0.0)
+    lim[2] = (max(lim[2, 0], b[0]), min(lim[2, 1], b[1]))
+    span = lim[:, 1] - lim[:, 0]
+    m = np.minimum(q - lim[:, 0], lim[:, 1] - q) / np.maximum(span, 1e-300)
+    m = np.where(span >= _FULL, np.nan, m)[..., 1:]
     return np.where(np.all(np.isnan(m), axis=-1), 0.5, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=-1))
 
 
@@ -355,12 +373,17 @@ def _reach(mask, wins):
 
 
 def _box3(x, n):
-    """Three passes of a centred box filter of n samples (edge-padded): keeps constants and slopes bounded."""
+    """Three passes of a centred box filter of ``2 (n // 2) + 1`` samples.
+
+    Padded by odd reflection about the end values, so that a straight line is
+    kept exactly (no bending at the ends); constants are kept, and the largest
+    slope never grows.
+    """
     if n <= 1 or x.size < 3:
         return x
-    h = n // 2
+    h = min(n // 2, x.size - 1)
     for _ in range(3):
-        xp = np.concatenate([np.full(h, x[0]), x, np.full(h, x[-1])])
+        xp = np.concatenate([2 * x[0] - x[h:0:-1], x, 2 * x[-1] - x[-2:-h - 2:-1]])
         c = np.cumsum(np.concatenate([[0.0], xp]))
         x = (c[2 * h + 1:] - c[:-2 * h - 1]) / (2 * h + 1)
     return x
@@ -396,12 +419,14 @@ def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth
         fmax = np.max(np.abs(f[mask])) if mask.any() else 1.0
         fs = np.where(mask, f / (fmax or 1.0), -np.inf)
         widened = _reach(mask, wins)
+        mstar = None
         if kind == "limits":
             mstar = _dp_bottleneck(fs, mask, wins)
             mask = mask & (fs >= mstar - 1e-12)
-            qk = _evaluate(arm, Pk, np.where(mask, E, np.nan), base, elbow, kind)[1]
-            tie = forward.manipulability(arm, np.nan_to_num(qk))
-            fs = fs + 1e-6 * tie / max(tie.max(), 1e-300)
+            qk = np.nan_to_num(_evaluate(arm, Pk, np.where(mask, E, np.nan), base, elbow, kind)[1])
+            tie = forward.manipulability(arm, qk)
+            bm = _branch_margin(arm, qk, elbow)
+            fs = np.where(mask, bm / max(bm[mask].max(), 1e-300) + _TIE * tie / max(tie.max(), 1e-300), -np.inf)
         cells = _dp_sum(fs, mask, wins, _LAMBDA)
         ek = np.unwrap(E[np.arange(knots.size), cells])
         # a widened window that the path used is a jump: split the smoothing there
@@ -413,9 +438,61 @@ def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth
             sel = (knots >= u0) & (knots < u1)
             tk, ev = t[knots[sel]], ek[sel]
             seg = np.interp(t[u0:u1], tk, ev) if tk.size > 1 else np.full(u1 - u0, ev[0])
-            seg = _box3(seg, int(round(smooth / dt_med / 3)))
-            eps[u0:u1] = _project(seg[:, None], IV[u0:u1])[0][:, 0]
+            seg = _project(seg[:, None], IV[u0:u1])[0][:, 0]
+            floor = mstar * fmax if kind == "limits" else None
+            eps[u0:u1] = _smooth_inside(arm, P[u0:u1], seg, IV[u0:u1], int(round(smooth / dt_med / 3)),
+                                        base, elbow, kind, floor, grid_step)
     return eps, jumps
+
+
+def _edge_distance(e, IV):
+    """Distance (rad) from each e (N,) to the nearest end of the interval holding it (inf: full circle),
+    and the signed direction (+1 up, -1 down) to that end."""
+    lo, hi = IV[:, :, 0], IV[:, :, 1]
+    u = lo + np.mod(e[:, None] - lo, TAU)
+    full = hi - lo >= TAU - 4 * _EDGE
+    up = np.abs(hi - u) <= u - lo
+    d = np.where(full, np.inf, np.where(up, np.abs(hi - u), u - lo))
+    d = np.where(np.isnan(lo) | ~((u <= hi) | full), np.inf, d)
+    k = np.argmin(d, axis=1)
+    rows = np.arange(e.size)
+    return d[rows, k], np.where(up[rows, k], 1.0, -1.0)
+
+
+def _smooth_inside(arm, P, e, IV, n, base, elbow, kind, floor, step):
+    """Smooth the feasible eps path ``e`` without leaving the feasible set.
+
+    ``s = box3(e) - e`` is applied with a weight ``w`` in [0, 1] per sample:
+    the largest step towards the smoothed value that stays in the interval
+    holding ``e`` (and, for ``"limits"``, keeps the objective >= ``floor``),
+    made smooth by a minimum filter as wide as the box filter's support followed
+    by the same box filter, so that ``w`` never exceeds the allowed fraction.
+    """
+    if n <= 1 or e.size < 3:
+        return e
+    from scipy.ndimage import minimum_filter1d
+    sm = _box3(e, n)
+    d = sm - e
+    proj = _project(sm[:, None], IV)[0][:, 0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        allow = np.where(np.abs(d) > 0, 1.0 - np.abs(proj - sm) / np.abs(d), 1.0)
+    allow = np.clip(np.nan_to_num(allow), 0.0, 1.0)
+    # where the path rides on a reach boundary of the set (q3 near 0 or pi: q3 varies like the square
+    # root of the distance to it) it is left alone: pulling it off and back on would kink q3
+    dist, side = _edge_distance(e, IV)
+    near = dist < 2 * step
+    if near.any():
+        beyond = inverse.ik(arm, P[near], e[near] + side[near] * (dist[near] + 1e-6), base=base, elbow=elbow)
+        reach = np.zeros(e.size, dtype=bool)
+        reach[near] = (beyond.status & int(inverse.Status.TOO_FAR | inverse.Status.TOO_NEAR)) != 0
+        allow = np.where(reach, 0.0, allow)
+    if floor is not None:
+        f = _evaluate(arm, P, (e + allow * d)[:, None], base, elbow, kind)[0][:, 0]
+        allow = np.where(f >= floor - 1e-12, allow, 0.0)
+    h = n // 2
+    w = _box3(minimum_filter1d(allow, size=6 * h + 1, mode="nearest"), n)
+    w = np.minimum(w, allow)
+    return _project((e + w * d)[:, None], IV)[0][:, 0]
 
 
 # ---------------------------------------------------------------------------------------------
