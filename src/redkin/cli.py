@@ -222,6 +222,9 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
     if path in ("eq43", "eq44"):
         pth = getattr(P, path)()
     else:
+        import os
+        if not os.path.isfile(path):
+            raise click.UsageError(f"PATH must be eq43, eq44 or a CSV file t,x,y,z; no file {path!r}")
         pth = P.from_csv(path)
         if units.length != 1.0:
             pth = P.Path(lambda t, f=pth.fn, k=units.length: f(t) * k, pth.duration, pth.start, pth.name)

@@ -116,8 +116,14 @@ def redundancy_section(arm, out, progress):
     return report_section(arm, out, progress)
 
 
+def trajectory_section(arm, out, progress):
+    """Trajectory tracking: Figs. 7-10, policy comparison, smoothness tables, LWA gaps, animation (redkin.report_trajectory)."""
+    from .report_trajectory import trajectory_section as section
+    return section(arm, out, progress)
+
+
 #: The report's sections, in page order.
-SECTIONS = [kinematics_section, redundancy_section]
+SECTIONS = [kinematics_section, redundancy_section, trajectory_section]
 
 _PAGE = Template("""<!doctype html>
 <html><head><meta charset="utf-8"><title>redkin report: {{ arm_name }}</title>
