@@ -221,7 +221,9 @@ def assert_agree(arm, kern, nump):
     ill = np.abs(np.sin(qn[:, 2])) < 1e-6
     assert d[~ill].max(initial=0) <= 1e-12, f"max angle difference {d[~ill].max():.3g} rad"
     assert d[ill].max(initial=0) <= 1e-7, f"max angle difference (stretched/folded) {d[ill].max():.3g} rad"
-    np.testing.assert_allclose(qk[~ill], qn[~ill], rtol=0, atol=1e-12)      # stored values, not only angles
+    # stored values, not only angles (the +-pi representation: test_angles_wrapped_to_half_open_interval)
+    same = ~ill[:, None] & (np.abs(angdiff(qn, PI)) > 1e-9)
+    np.testing.assert_allclose(qk[same], qn[same], rtol=0, atol=1e-12)
     np.testing.assert_allclose(arm.position(qk), arm.position(qn), rtol=0, atol=1e-12)
 
 
@@ -248,6 +250,39 @@ def test_numba_and_numpy_agree_random(rng):
         E = rng.uniform(-2 * TAU, 2 * TAU, size=3000)
         H1, H2 = rng.uniform(-PI, PI, size=(2, 3000))
         assert_agree(arm, *kernel_and_numpy(arm, P, E, H1, H2))
+
+
+#: Subnormal coordinates are tested apart: test_numba_and_numpy_agree_subnormal_target.
+coord = st.floats(-1.2, 1.2, allow_nan=False, allow_subnormal=False)
+
+
+@needs_numba
+@given(name=st.sampled_from(sorted(ALL_ARMS)), p=st.tuples(coord, coord, coord), eps=angle(-10, 10),
+       h1=angle(), h2=angle())
+def test_numba_and_numpy_agree_property(name, p, eps, h1, h2):
+    """Any target in a box around the workspace (hypothesis also tries tiny and boundary
+    coordinates), any eps and hints: the two paths agree."""
+    arm = ALL_ARMS[name]
+    one = lambda v: np.array([v], float)                                   # noqa: E731
+    assert_agree(arm, *kernel_and_numpy(arm, np.array([p], float), one(eps), one(h1), one(h2)))
+
+
+@pytest.mark.parametrize("name", sorted(ALL_ARMS))
+def test_single_target_equals_batch_row(name):
+    """One target with scalar eps and hints (a fast path) gives the batch's row."""
+    arm = ALL_ARMS[name]
+    P, E, H1, H2 = edge_inputs()
+    batch = arm.ik_all(P, E, q1=H1, q2=H2)
+    for i in range(len(P)):
+        one = arm.ik_all(P[i].tolist(), float(E[i]), q1=float(H1[i]), q2=float(H2[i]))
+        assert one.q.shape == (4, 4) and one.status.shape == (4,)
+        np.testing.assert_array_equal(one.status, batch.status[i])
+        np.testing.assert_allclose(one.q, batch.q[i], rtol=0, atol=1e-15)
+        for k, (b, e) in enumerate(BRANCHES):
+            single = arm.ik(P[i], E[i], base=b, elbow=e, q1=H1[i], q2=H2[i])
+            assert single.q.shape == (4,) and single.ok.shape == ()
+            np.testing.assert_allclose(single.q, batch.q[i, k], rtol=0, atol=1e-15)
+            assert single.status == batch.status[i, k]
 
 
 @needs_numba
@@ -281,6 +316,32 @@ def test_numba_and_numpy_agree_tiny_offset_from_axis():
     P = np.array([[x, 0.0, 0.5] for x in (1e-155, 1e-200, 1e-300)] + [[0.0, -1e-200, 0.5], [1e-160, 1e-160, 0.5]])
     n = len(P)
     assert_agree(arm, *kernel_and_numpy(arm, P, np.full(n, 0.3), np.full(n, 0.7), np.zeros(n)))
+
+
+def test_angles_wrapped_to_half_open_interval():
+    """With limits [-pi, pi] every returned angle is in (-pi, pi] (module docstring): a target
+    just below the negative x axis has atan2(y, x) = -pi in floating point and must come back
+    as q1 = +pi, as the NumPy twin returns it."""
+    arm = ARMS["paper"]
+    q = np.array([-PI, 0.3, 0.5, -0.4])
+    P = np.array([[-0.5, -1e-17, 0.3], [-0.5, -1e-300, 0.3], arm.position(q), [-0.45, -0.0, 0.35]])
+    sol = arm.ik_all(P, 0.3)
+    v = sol.q[sol.ok]
+    assert v.size and np.all(v > -PI) and np.all(v <= PI), sol.q[..., 0]
+    n = len(P)
+    Qn, _ = solve_numpy(arm, P, np.full(n, 0.3), np.zeros(n), np.zeros(n), np.array([1.0, -1.0]), np.array([1.0, -1.0]))
+    assert np.all(Qn[~np.isnan(Qn)] > -PI)
+
+
+@needs_numba
+def test_numba_and_numpy_agree_subnormal_target():
+    """Targets a subnormal distance (< 2.2e-308 m) off the base axis: q1 = atan2(y, x) on both
+    paths (here pi/4, 0.2914, 2.8966 and pi/4)."""
+    arm = ARMS["paper"]
+    P = np.array([[5e-324, 5e-324, 0.5], [1e-320, 3e-321, 0.5], [-4e-323, 1e-323, 0.5], [1e-310, 1e-310, 0.5]])
+    n = len(P)
+    assert_agree(arm, *kernel_and_numpy(arm, P, np.full(n, 0.3), np.zeros(n), np.zeros(n)))
+    np.testing.assert_allclose(arm.ik_all(P, 0.3).q[:, 0, 0], np.arctan2(P[:, 1], P[:, 0]), rtol=0, atol=1e-12)
 
 
 def test_no_numba_env_var_forces_numpy_and_agrees():
@@ -708,3 +769,15 @@ def test_random_eps_gives_no_continuity():
     step_smooth = np.abs(angdiff(smooth.q[1:], smooth.q[:-1])).max()
     step_rand = np.abs(angdiff(rand.q[1:], rand.q[:-1])).max()
     assert step_smooth < 0.03 and step_rand > 0.2          # rad per 0.01 s
+
+
+def test_hints_outside_pi_are_wrapped():
+    """A hint of 5 rad for a free joint comes back as the equivalent angle in (-pi, pi]."""
+    arm = ARMS["paper"]
+    axis = arm.ik_all([0.0, 0.0, 0.7], 0.4, q1=5.0)
+    assert axis.ok.all()
+    np.testing.assert_allclose(axis.q[:2, 0], 5.0 - TAU, atol=1e-12)
+    shoulder = arm.ik_all([0.2, 0.0, 0.3], 0.0, q2=-5.0)
+    assert shoulder.ok[:2].all() and np.all(shoulder.status[:2] & Status.SHOULDER)
+    np.testing.assert_allclose(shoulder.q[:2, 1], -5.0 + TAU, atol=1e-12)
+    np.testing.assert_allclose(arm.position(shoulder.q[:2]), [[0.2, 0.0, 0.3]] * 2, atol=1e-12)
