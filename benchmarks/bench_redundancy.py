@@ -54,8 +54,11 @@ def main(argv=None):
     for preset in ("lwa", "paper"):
         arm = redkin.powercube(preset)
         p = np.array([0.45, 0.0, 0.35])
-        t = median_latency(lambda: redundancy.redundant_range(arm, p), calls=2000)
-        rows.append([f"redundant_range, 1 target ({preset} limits)", f"{t * 1e6:.1f} µs/call", "target <= 200 µs"])
+        fn = lambda: redundancy.redundant_range(arm, p)  # noqa: E731
+        t = median_latency(fn, calls=2000)
+        tb = best_time(fn, repeat=5, number=1000)
+        rows.append([f"redundant_range, 1 target ({preset} limits)", f"{t * 1e6:.1f} µs/call",
+                     f"median of 5 x 2000 calls (best run {tb * 1e6:.1f} µs); target <= 200 µs"])
     arm = redkin.powercube("lwa")
     P3 = targets(arm, 3000, seed=1)
     t = best_time(lambda: redundancy.redundant_ranges(arm, P3), repeat=3)

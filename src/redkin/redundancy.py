@@ -184,12 +184,12 @@ def _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca, sa):
     return k + 2
 
 
-def _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out):
-    """Scalar twin of :func:`_candidates_numpy` (compiled with Numba when present).
+def _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out, i0, i1):
+    """Scalar twin of :func:`_candidates_numpy` for targets i0 <= i < i1 (compiled with Numba when present).
 
     ``ca, sa``: cos and sin of the fixed q2 angles (limits, pi).
     """
-    for i in prange(P.shape[0]):
+    for i in range(i0, i1):
         r = math.hypot(P[i, 0], P[i, 1])
         n = P[i, 2] - l1
         R = math.hypot(r, n)
@@ -222,6 +222,13 @@ def _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out):
                 k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c + st * s, st * c - ct * s)
 
 
+def _cand_chunked(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out):
+    """:func:`_cand_kernel` over 64 chunks of the targets, in parallel threads."""
+    n = P.shape[0]
+    for c in prange(64):
+        _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out, (n * c) // 64, (n * (c + 1)) // 64)
+
+
 prange = range
 _cand_serial = _cand_parallel = None
 if not os.environ.get("REDKIN_NO_NUMBA"):      # same switch as the core's IK kernel
@@ -231,9 +238,9 @@ if not os.environ.get("REDKIN_NO_NUMBA"):      # same switch as the core's IK ke
         _cand_acos = _nb.njit(**_jit)(_cand_acos)
         _cand_wrap = _nb.njit(**_jit)(_cand_wrap)
         _cand_elbow = _nb.njit(**_jit)(_cand_elbow)
-        _cand_serial = _nb.njit(**_jit)(_cand_kernel)
+        _cand_kernel = _cand_serial = _nb.njit(**_jit)(_cand_kernel)
         prange = _nb.prange
-        _cand_parallel = _nb.njit(parallel=True, **_jit)(_cand_kernel)
+        _cand_parallel = _nb.njit(parallel=True, **_jit)(_cand_chunked)
     except Exception:  # pragma: no cover - numba missing or broken: NumPy path
         _cand_serial = _cand_parallel = None
 
@@ -250,8 +257,11 @@ def _candidates(arm, P, full):
     k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
     out = np.empty((P.shape[0], 2, k))
     l2, l3, l4 = arm.links
-    kern = _cand_serial if P.shape[0] <= 64 else _cand_parallel
-    kern(P, arm.base_height, l2, l3, l4, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), out)
+    args = (P, arm.base_height, l2, l3, l4, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), out)
+    if P.shape[0] <= 1024:
+        _cand_serial(*args, 0, P.shape[0])
+    else:
+        _cand_parallel(*args)
     return out
 
 
