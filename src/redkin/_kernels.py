@@ -111,7 +111,7 @@ def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4,
         axis = big == 0.0
         t = min(abs(x), abs(y)) / (1.0 if axis else big)
         r = big * math.sqrt(1.0 + t * t)
-        q1 = V.wrap(H1[i]) if axis else V.atan2(y, x)   # eq. (35), atan2
+        q1 = V.wrap(H1[i] if axis else V.atan2(y, x))   # eq. (35), atan2; -pi becomes pi
         q1 = V.wrap(q1 + math.pi) if base < 0.0 else q1
         ce, se = V.cos_sin(E[i])
         ew = V.wrap(E[i])

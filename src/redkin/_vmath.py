@@ -53,8 +53,9 @@ def atan2(y, x):
     """atan2(y, x) in [-pi, pi]; 0 for (0, 0). The sign of a zero y is ignored."""
     ax = abs(x)
     ay = abs(y)
-    hi = max(ax, ay)
-    lo = min(ax, ay)
+    scale = 2.0 ** 600 if max(ax, ay) < 2.0 ** -500 else 1.0   # lift subnormal inputs: atan2 is scale-free
+    hi = max(ax, ay) * scale
+    lo = min(ax, ay) * scale
     t = atan_ratio(lo, hi if hi > 0.0 else 1.0)
     t = (PIO2 - t) if ay > ax else t
     t = (PI - t) if x < 0.0 else t

@@ -196,7 +196,8 @@ def null_space(arm, q):
     """
     q = _q(q)
     l2, l3, l4 = arm.links
-    s3, s4, s34 = np.sin(q[..., 2]), np.sin(q[..., 3]), np.sin(q[..., 2] + q[..., 3])
+    s3, s4 = np.sin(q[..., 2]), np.sin(q[..., 3])
+    s34 = s3 * np.cos(q[..., 3]) + np.cos(q[..., 2]) * s4   # sin(q3 + q4) without rounding q3 + q4
     n = np.stack([l3 * l4 * s4, -(l2 * l4 * s34 + l3 * l4 * s4), l2 * l3 * s3 + l2 * l4 * s34], axis=-1)
     big = np.abs(n).max(axis=-1, keepdims=True)          # scale first: |n|^2 may underflow
     with np.errstate(invalid="ignore", divide="ignore"):
