@@ -610,8 +610,11 @@ class Trajectory:
     manipulability : (N,) m^3
         Eq. (45) at q; NaN where invalid.
     jumps : tuple of int
-        Sample indices where tracking had to restart inside a reachable run
-        (the feasible interval holding eps vanished): q jumps there.
+        Sample indices (DP policies) where no eps path within the rate bound
+        could stay feasible (the interval holding eps moved faster than
+        ``eps_rate`` or vanished) and eps made the smallest larger step that
+        could: q may jump there. Empty on the paper's paths with the preset and
+        +-2.2 rad limits.
     arm, path, policy, branch, dt, params
         What was tracked and how.
     """
@@ -898,16 +901,14 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=(+1, +1), eps=None
         E, jumps = _coupled(arm, t, P, IV, n_iv, base, elbow, policy, eps_rate, float(grid_step), smooth)
     valid_e = np.isfinite(E)
     # status at invalid samples: IK at the last valid eps before (else the next one, else the constant / 0)
-    held = E.copy()
-    idx = np.where(valid_e, np.arange(t.size), -1)
-    prev = np.maximum.accumulate(idx)
-    nxt = np.where(valid_e, np.arange(t.size), t.size)
-    nxt = np.minimum.accumulate(nxt[::-1])[::-1]
-    fallback = eps if (policy == "constant" and eps is not None) else 0.0
-    held = np.where(valid_e, E, np.where(prev >= 0, E[np.maximum(prev, 0)],
-                                         np.where(nxt < t.size, E[np.minimum(nxt, t.size - 1)], fallback)))
     if policy == "constant":
-        held = np.where(valid_e, E, eps)
+        held = np.full(t.size, eps)
+    else:                                   # the last valid eps before, else the next one, else 0
+        idx = np.arange(t.size)
+        prev = np.maximum.accumulate(np.where(valid_e, idx, -1))
+        nxt = np.minimum.accumulate(np.where(valid_e, idx, t.size)[::-1])[::-1]
+        held = np.where(valid_e, E, np.where(prev >= 0, E[np.maximum(prev, 0)],
+                                             np.where(nxt < t.size, E[np.minimum(nxt, t.size - 1)], 0.0)))
     sol = inverse.ik(arm, P, held, base=base, elbow=elbow)
     ok = valid_e & sol.ok
     status = sol.status.copy()
