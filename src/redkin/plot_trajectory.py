@@ -111,7 +111,9 @@ def plot_comparison(trajs, deg: bool = True, fig=None):
     k = 180 / math.pi if deg else 1.0
     for c, tr in enumerate(trajs):
         col = _COLORS[c % len(_COLORS)]
-        lab = tr.policy if tr.policy != "constant" else f"constant ε={tr.params.get('eps', float('nan')):.3g}"
+        e = tr.params.get("eps", float("nan"))
+        lab = tr.policy if tr.policy != "constant" else (f"constant ε = {math.degrees(e):.1f}°" if deg
+                                                         else f"constant ε = {e:.3g} rad")
         axes[0].plot(tr.t, k * tr.eps, color=col, label=lab)
         axes[1].plot(tr.t, tr.manipulability, color=col, label=lab)
         axes[2].plot(tr.t, tr.margin, color=col, label=lab)
