@@ -200,6 +200,37 @@ def _evaluate(arm, P, E, base, elbow, kind):
     return f, sol.q, ok
 
 
+_CHUNK = 512  # targets per block of the grid evaluation (bounds memory on long paths)
+
+
+def _grid_eval(arm, P, IV, g, step, base, elbow, kind, extra=False):
+    """The eps grid ``g`` projected onto each target's feasible set, and the objective there.
+
+    Returns ``E`` (N, G) (NaN where the cell is more than half a step from the
+    set), ``f`` (N, G) (-inf where invalid), ``mask`` (N, G) and, with
+    ``extra``, the branch margin and the manipulability at the same cells.
+    Evaluated in blocks of :data:`_CHUNK` targets: one batched ``ik`` and one
+    batched objective call per block.
+    """
+    N, G = P.shape[0], g.size
+    E = np.empty((N, G))
+    f = np.empty((N, G))
+    mask = np.empty((N, G), dtype=bool)
+    bm = np.empty((N, G)) if extra else None
+    tie = np.empty((N, G)) if extra else None
+    for s in range(0, N, _CHUNK):
+        sl = slice(s, min(N, s + _CHUNK))
+        e, dist = _project(np.broadcast_to(g, (sl.stop - sl.start, G)), IV[sl])
+        e = np.where(dist <= step / 2 + 1e-12, e, np.nan)
+        fb, q, ok = _evaluate(arm, P[sl], e, base, elbow, kind)
+        E[sl], f[sl], mask[sl] = e, fb, ok
+        if extra:
+            q = np.where(ok[..., None], q, 0.0)
+            bm[sl] = _branch_margin(arm, q, elbow)
+            tie[sl] = forward.manipulability(arm, q)
+    return E, f, mask, bm, tie
+
+
 def _grid(step):
     n = int(round(TAU / step))
     if n < 8 or abs(n * step - TAU) > 1e-9 * TAU:
@@ -248,9 +279,7 @@ def best_eps(arm, points, branch=(+1, +1), objective="manipulability", grid_step
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     IV, n = _feasible(arm, P, (base, elbow))
     g = _grid(float(grid_step))
-    E, dist = _project(np.broadcast_to(g, (P.shape[0], g.size)), IV)
-    E = np.where(dist <= grid_step / 2 + 1e-12, E, np.nan)
-    f, _, _ = _evaluate(arm, P, E, base, elbow, objective)
+    E, f, _, _, _ = _grid_eval(arm, P, IV, g, grid_step, base, elbow, objective)
     k = np.argmax(f, axis=1)
     rows = np.arange(P.shape[0])
     e0, f0 = E[rows, k], f[rows, k]
@@ -406,15 +435,17 @@ def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth
         if knots[-1] != b - 1:
             knots = np.append(knots, b - 1)
         Pk = P[knots]
-        E, dist = _project(np.broadcast_to(g, (knots.size, g.size)), IV[knots])
-        E = np.where(dist <= grid_step / 2 + 1e-12, E, np.nan)
-        f, _, mask = _evaluate(arm, Pk, E, base, elbow, kind)
+        E, f, mask, bm, tie = _grid_eval(arm, Pk, IV[knots], g, grid_step, base, elbow, kind,
+                                         extra=kind == "limits")
         lost = ~mask.any(axis=1)           # interval thinner than the IK tolerance: use best_eps there
         if lost.any():
             e1, f1 = best_eps(arm, Pk[lost], (base, elbow), kind, grid_step)
             cell = np.round((inverse.wrap(e1) + math.pi) / grid_step).astype(int) % g.size
             rows = np.flatnonzero(lost)
             E[rows, cell], f[rows, cell], mask[rows, cell] = e1, f1, np.isfinite(f1)
+            if bm is not None:
+                q1 = np.nan_to_num(inverse.ik(arm, Pk[lost], np.nan_to_num(e1), base=base, elbow=elbow).q)
+                bm[rows, cell], tie[rows, cell] = _branch_margin(arm, q1, elbow), forward.manipulability(arm, q1)
         wins = np.floor(eps_rate * np.diff(t[knots]) / grid_step + 1e-9).astype(int)
         fmax = np.max(np.abs(f[mask])) if mask.any() else 1.0
         fs = np.where(mask, f / (fmax or 1.0), -np.inf)
@@ -423,10 +454,8 @@ def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth
         if kind == "limits":
             mstar = _dp_bottleneck(fs, mask, wins)
             mask = mask & (fs >= mstar - 1e-12)
-            qk = np.nan_to_num(_evaluate(arm, Pk, np.where(mask, E, np.nan), base, elbow, kind)[1])
-            tie = forward.manipulability(arm, qk)
-            bm = _branch_margin(arm, qk, elbow)
-            fs = np.where(mask, bm / max(bm[mask].max(), 1e-300) + _TIE * tie / max(tie.max(), 1e-300), -np.inf)
+            fs = np.where(mask, bm / max(bm[mask].max(), 1e-300) + _TIE * tie / max(tie[mask].max(), 1e-300),
+                          -np.inf)
         cells = _dp_sum(fs, mask, wins, _LAMBDA)
         ek = np.unwrap(E[np.arange(knots.size), cells])
         # a widened window that the path used is a jump: split the smoothing there
