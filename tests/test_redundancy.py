@@ -405,3 +405,25 @@ def test_arm_methods():
     np.testing.assert_array_equal(arm.joint_ranges(D1, EPS := np.radians([-75, -45])).lo,
                                   joint_ranges(arm, D1, EPS).lo)
     np.testing.assert_array_equal(arm.self_motion(D1, [0.0, 1.0]).ok, self_motion(arm, D1, [0.0, 1.0]).ok)
+
+
+def test_joint_ranges_random_arms_vs_sampling():
+    """Random arms, limits, targets and eps ranges: the exact range contains the sampled one and is tight."""
+    rng = np.random.default_rng(17)
+    cases = [(Arm(0.27211, (0.577495, 0.1764, 0.362276)), np.array([0.04996061, -0.05087409, 0.36830552]),
+              (5.6925631150493246, 9.99217063641154))]       # regression: a candidate 1e-15 from a reach end
+    for _ in range(25):
+        arm = Arm(rng.uniform(0, 0.5), tuple(rng.uniform(0.05, 0.6, 3)),
+                  random_limits(rng, rng.choice(["paper", "lwa", "wide", "offset", "tight"])))
+        p = arm.position(rng.uniform(-PI, PI, 4)) * np.array([rng.uniform(0, 1.2)] * 2 + [1])
+        e0 = rng.uniform(-TAU, TAU)
+        cases.append((arm, p, (e0, e0 + rng.uniform(0, TAU))))
+    for arm, p, r in cases:
+        jr = joint_ranges(arm, p, r)
+        s = ik_at(arm, p, np.linspace(r[0], r[1], 200_001))
+        for j in range(4):
+            if not s.ok[:, j].any():
+                continue
+            q = s.q[s.ok[:, j], j]
+            assert np.all(jr.lo[j] <= q.min(0) + 1e-12) and np.all(jr.hi[j] >= q.max(0) - 1e-12)
+            assert np.all(q.min(0) - jr.lo[j] < 0.03) and np.all(jr.hi[j] - q.max(0) < 0.03), (arm, p, r, j)

@@ -67,6 +67,7 @@ TAU = 2.0 * math.pi
 #: The full circle of eps as one interval (starts at -pi, written pi).
 FULL_CIRCLE = (PI, 3.0 * PI)
 _ARG_TOL = 1e-9     # acos arguments this far beyond +-1 (rounding at a tangency) are clipped
+_MERGE = 1e-10      # joint_ranges: special points closer than this (rad) are one point
 _CHUNK = 16384      # targets per vectorised block in the batch functions
 _BASES = (1, -1)
 
@@ -713,7 +714,9 @@ def joint_ranges(arm, p, eps_range, q1=None) -> JointRanges:
                 continue
             k = np.arange(math.floor((a - PI) / TAU), math.ceil((bb + PI) / TAU) + 1)
             t = (c[None, :] + TAU * k[:, None]).ravel()
-            t = np.unique(np.concatenate([[a, bb], t[(t > a) & (t < bb)]]))
+            t = np.sort(t[(t > a + _MERGE) & (t < bb - _MERGE)])
+            t = t[np.concatenate([[True], np.diff(t) > _MERGE])] if t.size else t   # merge near-equal points
+            t = np.concatenate([[a], t, [bb]])
             d = np.minimum(1e-8, np.diff(t) / 4)
             ends += list(t[:-1]) + list(t[1:])
             inner += list(t[:-1] + d) + list(t[1:] - d)
