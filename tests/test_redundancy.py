@@ -286,6 +286,15 @@ def test_numpy_candidates_match_compiled():
         b = np.sort(redundancy._candidates(arm, pts, full), axis=-1)
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
         np.testing.assert_allclose(a, b, atol=1e-6, equal_nan=True)
+    if redundancy._arc_compiled is not None:
+        c = np.sort(redundancy._candidates(arm, pts, False), axis=-1)
+        c[:5] = np.nan                       # rows with no candidate at all: the whole circle
+        ref = redundancy._arcs_numpy(c)
+        size = c.shape[0] * 2 * c.shape[2] + 2 * c.shape[0]
+        lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
+        m = redundancy._arc_compiled(c, lo, hi, rows)
+        for x, y in zip((lo[:m], hi[:m], rows[:m]), ref):
+            np.testing.assert_array_equal(x, y)
 
 
 # ---------------------------------------------------------------------------------------------

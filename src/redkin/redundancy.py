@@ -242,7 +242,7 @@ if not os.environ.get("REDKIN_NO_NUMBA"):      # same switch as the core's IK ke
         _cand_kernel = _cand_serial = _nb.njit(**_jit)(_cand_kernel)
         prange = _nb.prange
         _cand_parallel = _nb.njit(parallel=True, **_jit)(_cand_chunked)
-    except Exception:  # pragma: no cover - numba missing or broken: NumPy path
+    except ImportError:  # pragma: no cover - numba missing: NumPy path
         _cand_serial = _cand_parallel = None
 
 
@@ -266,40 +266,69 @@ def _candidates(arm, P, full):
     return out
 
 
-def _segments(arm, P, q1, full=False):
-    """Cut the circle at the candidates and test each arc's midpoint.
-
-    Returns ``cuts`` (N, 2, K+1), sorted, ``cuts[..., 0]`` in [-pi, pi), the last
-    one ``cuts[..., 0] + 2 pi``, and ``valid`` (N, 4, K): arc k of branch j is
-    ``[cuts[:, j // 2, k], cuts[:, j // 2, k+1]]``.
-    """
-    c = np.sort(_candidates(arm, P, full), axis=-1)
+def _arcs_numpy(c):
+    """Flat arcs between the sorted candidates ``c`` (N, 2, K): (lo, hi, row = 2 * target + base index)."""
     first = np.where(np.isnan(c[..., :1]), -PI, c[..., :1])
     cuts = np.concatenate([np.where(np.isnan(c), first + TAU, c), first + TAU], axis=-1)
     cuts[..., :1] = first
-    live = cuts[..., 1:] > cuts[..., :-1]                         # arcs of positive length
-    i, b, k = np.nonzero(live)
-    mid = 0.5 * (cuts[i, b, k + 1] + cuts[i, b, k])
-    ok = inverse.ik_all(arm, P[i], mid, q1=q1[i]).ok              # (M, 4): one core call
-    valid = np.zeros((P.shape[0], 4, live.shape[-1]), dtype=bool)
-    valid[i, 2 * b, k] = ok[np.arange(i.size), 2 * b]
-    valid[i, 2 * b + 1, k] = ok[np.arange(i.size), 2 * b + 1]
-    return cuts, valid
+    i, b, k = np.nonzero(cuts[..., 1:] > cuts[..., :-1])                  # arcs of positive length
+    return cuts[i, b, k], cuts[i, b, k + 1], 2 * i + b
 
 
-def _intervals(cuts, valid):
-    """Merge the valid arcs of one branch (python lists) into the interval convention."""
-    n = len(valid)
-    arcs = [(cuts[k], cuts[k + 1], valid[k]) for k in range(n) if cuts[k + 1] > cuts[k]]
-    if not arcs:
+def _arc_kernel(c, lo, hi, rows):
+    """Scalar twin of :func:`_arcs_numpy`; returns the number of arcs written."""
+    m = 0
+    for i in range(c.shape[0]):
+        for b in range(2):
+            nf = 0
+            while nf < c.shape[2] and c[i, b, nf] == c[i, b, nf]:
+                nf += 1
+            if nf == 0:                                    # no candidate: one arc, the whole circle
+                lo[m], hi[m], rows[m] = -PI, PI, 2 * i + b
+                m += 1
+                continue
+            for k in range(nf):
+                a = c[i, b, k]
+                e = c[i, b, k + 1] if k + 1 < nf else c[i, b, 0] + TAU
+                if e > a:
+                    lo[m], hi[m], rows[m] = a, e, 2 * i + b
+                    m += 1
+    return m
+
+
+_arc_compiled = None if _cand_serial is None else _nb.njit(**_jit)(_arc_kernel)
+
+
+def _arcs(arm, P, q1, full=False):
+    """Cut the circle at the candidates and test the midpoint of every arc of positive length.
+
+    Returns flat arrays over the arcs, in order of target, base branch and
+    angle: ``lo``, ``hi`` (rad, ``lo`` in [-pi, pi), ``hi <= lo_first + 2 pi``),
+    ``rows`` (2 * target + base index) and ``ok`` (M, 4), the ``ik_all``
+    validity at the arc's midpoint (columns 2b, 2b+1 are the branches of base b).
+    """
+    c = np.sort(_candidates(arm, P, full), axis=-1)
+    if _arc_compiled is None:
+        lo, hi, rows = _arcs_numpy(c)
+    else:
+        size = c.shape[0] * 2 * c.shape[2] + 2 * c.shape[0]
+        lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
+        m = _arc_compiled(c, lo, hi, rows)
+        lo, hi, rows = lo[:m], hi[:m], rows[:m]
+    i = rows >> 1
+    ok = inverse.ik_all(arm, P[i], 0.5 * (lo + hi), q1=q1[i]).ok         # (M, 4): one core call
+    return lo, hi, rows, ok
+
+
+def _intervals(lo, hi, flags):
+    """Merge the valid arcs (python lists, consecutive round the circle) into the interval convention."""
+    if not flags or not any(flags):
         return []
-    flags = [v for _, _, v in arcs]
     if all(flags):
         return [FULL_CIRCLE]
-    if not any(flags):
-        return []
     i0 = flags.index(False)
-    arcs = arcs[i0:] + [(a + TAU, b + TAU, v) for a, b, v in arcs[:i0]]
+    arcs = list(zip(lo[i0:], hi[i0:], flags[i0:])) + [(a + TAU, b + TAU, v) for a, b, v in
+                                                      zip(lo[:i0], hi[:i0], flags[:i0])]
     out, cur = [], None
     for a, b, v in arcs:
         if v:
@@ -428,11 +457,16 @@ def redundant_ranges(arm, points, q1=None) -> list:
     H = _hints(q1, shape)
     out = []
     for s in range(0, P.shape[0], _CHUNK):
-        cuts, valid = _segments(arm, P[s:s + _CHUNK], H[s:s + _CHUNK])
-        cl, vl = cuts.tolist(), valid.tolist()
-        for i in range(cuts.shape[0]):
-            sets = tuple(tuple(_intervals(cl[i][j // 2], vl[i][j])) for j in range(4))
-            out.append(RedundantRange(P[s + i].copy(), sets))
+        n = min(_CHUNK, P.shape[0] - s)
+        lo, hi, rows, ok = _arcs(arm, P[s:s + n], H[s:s + n])
+        start = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=2 * n))]).tolist()
+        lo, hi, okT = lo.tolist(), hi.tolist(), ok.T.tolist()
+        for i in range(n):
+            sets = []
+            for j in range(4):
+                a, b = start[2 * i + j // 2], start[2 * i + j // 2 + 1]
+                sets.append(tuple(_intervals(lo[a:b], hi[a:b], okT[j][a:b])))
+            out.append(RedundantRange(P[s + i].copy(), tuple(sets)))
     return out
 
 
@@ -496,9 +530,14 @@ def redundancy_map(arm, points, q1=None) -> np.ndarray:
     H = _hints(q1, shape)
     out = np.empty((P.shape[0], 4))
     for s in range(0, P.shape[0], _CHUNK):
-        cuts, valid = _segments(arm, P[s:s + _CHUNK], H[s:s + _CHUNK])
-        L = np.repeat(np.diff(cuts, axis=-1), 2, axis=1)          # (n, 4, K): base of branch j is j // 2
-        out[s:s + _CHUNK] = np.sum(np.where(valid, L, 0.0), axis=-1)
+        n = min(_CHUNK, P.shape[0] - s)
+        lo, hi, rows, ok = _arcs(arm, P[s:s + n], H[s:s + n])
+        length = hi - lo
+        b = rows & 1
+        m = np.arange(rows.size)
+        mu = np.bincount(2 * rows, length * ok[m, 2 * b], minlength=4 * n) \
+            + np.bincount(2 * rows + 1, length * ok[m, 2 * b + 1], minlength=4 * n)
+        out[s:s + n] = mu.reshape(n, 4)
     return out.reshape(shape + (4,))
 
 
