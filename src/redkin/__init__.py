@@ -17,5 +17,7 @@ from .trajectory import Trajectory, track
 __all__ = ["Arm", "powercube", "dh", "forward", "inverse", "IKSolution", "Status", "BRANCHES", "describe", "wrap"]
 __all__ += ["paths", "trajectory", "Trajectory", "track"]
 from . import redundancy
-from .redundancy import JointRanges, RedundantRange
-__all__ += ["redundancy", "RedundantRange", "JointRanges"]
+from .redundancy import (JointRanges, RedundantRange, joint_ranges, redundancy_map, redundant_range,
+                         redundant_ranges, self_motion)
+__all__ += ["redundancy", "RedundantRange", "JointRanges", "redundant_range", "redundant_ranges", "self_motion",
+            "joint_ranges", "redundancy_map"]
