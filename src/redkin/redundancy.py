@@ -40,7 +40,9 @@ Conventions
 * The full circle is ``(pi, 3 pi)``: it starts at eps = -pi, written pi in the
   (-pi, pi] convention of :func:`redkin.inverse.wrap`.
 * Sets are reported up to points of measure zero: an isolated feasible eps
-  (a tangency) is not listed.
+  (a tangency) is not listed. Where the core's tolerance widens such a point
+  into a sliver it is listed as ``ik`` sees it: at full stretch (|AD| = l2 +
+  l3 + l4) the set is ``[-3.3e-7, 3.3e-7]`` rad about the stretched eps.
 * Unreachable targets give empty sets, not errors.
 * Target on the base axis (x = y = 0): q1 is free; as in ``ik_all`` it is taken
   from the ``q1`` hint (default 0) for ``base=+1`` and hint + pi for
