@@ -381,3 +381,47 @@ def test_bad_path():
     nanpath = paths.Path(lambda t: np.stack([t * np.nan, t, t], -1), 1.0, name="nan")
     with pytest.raises(ValueError, match="NaN"):
         T.track(ARMS["paper"], nanpath, 0.1)
+
+
+# --------------------------------------------------------------------------------------------
+# property: any smooth path, arm, policy, branch
+# --------------------------------------------------------------------------------------------
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=25, deadline=None)
+@given(cx=st.floats(-0.5, 0.5), cy=st.floats(-0.5, 0.5), cz=st.floats(0.0, 0.8), r=st.floats(0.02, 0.2),
+       nx=st.floats(-1, 1), ny=st.floats(-1, 1), T_=st.floats(0.5, 3.0),
+       arm_key=st.sampled_from(sorted(ARMS)), pol=st.sampled_from(POLICIES), branch=st.sampled_from(BRANCHES))
+def test_property_any_circle(cx, cy, cz, r, nx, ny, T_, arm_key, pol, branch):
+    arm = ARMS[arm_key]
+    path = paths.circle([cx, cy, cz], r, T_, normal=(nx, ny, 1.0))
+    tr = T.track(arm, path, 0.02, pol, branch, eps=0.3 if pol == "constant" else None)
+    ok = tr.ok
+    err = np.linalg.norm(redkin.forward.position(arm, tr.q[ok]) - tr.p[ok], axis=1)
+    assert err.size == 0 or err.max() <= 1e-9
+    rr = redundancy.redundant_ranges(arm, tr.p)
+    j = BRANCHES.index(branch)
+    assert all(r_.contains(e)[j] for r_, e, k in zip(rr, tr.eps, ok) if k)
+    limit_bits = int(Status.Q1_LIMIT | Status.Q2_LIMIT | Status.Q3_LIMIT | Status.Q4_LIMIT)
+    for r_, k, st_ in zip(rr, ok, tr.status):               # invalid: no feasible eps, or a limit was crossed
+        assert k or pol == "constant" or r_.measure()[j] < 1e-6 or st_ & limit_bits
+    q = tr.q[ok]
+    assert np.all(branch[1] * q[:, 2] >= -1e-12)
+    pair = ok[:-1] & ok[1:]
+    for i in tr.jumps:                                   # steps where eps had to outrun the rate bound
+        pair[max(i - 1, 0):i + 1] = False
+    step = np.max(np.abs(np.diff(tr.q, axis=0)), axis=1)
+    assert np.all(step[pair] <= tr.step_bound()[pair])
+    rep = tr.report()
+    assert sum(s["samples"] for s in rep["invalid_spans"]) == (~ok).sum()
+
+
+def test_limit_gap_between_samples_is_not_jumped():
+    """q1 limited to +-3.1415 (lwa): a circle round x < 0 crosses q1 = pi between two samples."""
+    ring = paths.circle([-0.5, 0.0, 0.0], 0.125, 1.5)
+    tr = T.track(ARMS["lwa"], ring, 0.02, "mid-range")
+    pair = tr.ok[:-1] & tr.ok[1:]
+    assert np.all(np.abs(np.diff(tr.q[:, 0]))[pair] < 0.5)
+    assert not tr.ok.all()
+    assert any("q1 outside its limits" in s["reason"] for s in tr.report()["invalid_spans"])

@@ -440,12 +440,23 @@ def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth
         lost = ~mask.any(axis=1)           # interval thinner than the IK tolerance: use best_eps there
         if lost.any():
             e1, f1 = best_eps(arm, Pk[lost], (base, elbow), kind, grid_step)
+            found = np.isfinite(e1)        # still nothing: a tangency (measure ~0), left infeasible
+            lost[np.flatnonzero(lost)[~found]] = False
+            e1, f1 = e1[found], f1[found]
+        if lost.any():
             cell = np.round((inverse.wrap(e1) + math.pi) / grid_step).astype(int) % g.size
             rows = np.flatnonzero(lost)
             E[rows, cell], f[rows, cell], mask[rows, cell] = e1, f1, np.isfinite(f1)
             if bm is not None:
                 q1 = np.nan_to_num(inverse.ik(arm, Pk[lost], np.nan_to_num(e1), base=base, elbow=elbow).q)
                 bm[rows, cell], tie[rows, cell] = _branch_margin(arm, q1, elbow), forward.manipulability(arm, q1)
+        # a knot with no feasible cell even so (a tangency: set of measure ~0) is invalid; the DP
+        # passes through it unconstrained
+        empty = ~mask.any(axis=1)
+        mask[empty], f[empty] = True, 0.0
+        E[empty] = np.where(np.isnan(E[empty]), g, E[empty])
+        if bm is not None:
+            bm[empty], tie[empty] = 0.0, 0.0
         wins = np.floor(eps_rate * np.diff(t[knots]) / grid_step + 1e-9).astype(int)
         fmax = np.max(np.abs(f[mask])) if mask.any() else 1.0
         fs = np.where(mask, f / (fmax or 1.0), -np.inf)
@@ -471,6 +482,12 @@ def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth
             floor = mstar * fmax if kind == "limits" else None
             eps[u0:u1] = _smooth_inside(arm, P[u0:u1], seg, IV[u0:u1], int(round(smooth / dt_med / 3)),
                                         base, elbow, kind, floor, grid_step)
+            if u1 - u0 >= 2 and t[u1 - 1] - t[u1 - 2] < 0.5 * dt_med:
+                # a short last step (duration not a whole number of dt): the filter works per sample,
+                # so take the unsmoothed increment there
+                last = eps[u1 - 2] + seg[-1] - seg[-2]
+                eps[u1 - 1] = _project(np.array([[last]]), IV[u1 - 1:u1])[0][0, 0]
+        eps[knots[empty]] = np.nan
     return eps, jumps
 
 
@@ -639,10 +656,13 @@ class Trajectory:
     manipulability : (N,) m^3
         Eq. (45) at q; NaN where invalid.
     jumps : tuple of int
-        Sample indices (DP policies) where no eps path within the rate bound
-        could stay feasible (the interval holding eps moved faster than
-        ``eps_rate`` or vanished) and eps made the smallest larger step that
-        could: q may jump there. Empty on the paper's paths with the preset and
+        Samples ``i`` (policies with a rate bound) where the step from ``i - 1``
+        moved eps by more than ``eps_rate * dt`` plus one grid step, to stay
+        feasible: eps was pinned to a boundary of the feasible set that moves
+        faster (e.g. two joints at their limits at once), or the interval holding
+        it vanished (the DP then takes the smallest step that reaches a feasible
+        eps). q may move fast there; the continuity check lists these steps
+        instead of testing them. Empty on the paper's paths with the preset and
         +-2.2 rad limits.
     arm, path, policy, branch, dt, params
         What was tracked and how.
@@ -738,7 +758,9 @@ class Trajectory:
         bound = self.step_bound()
         with np.errstate(invalid="ignore", divide="ignore"):
             ratio = np.max(np.abs(np.diff(self.q, axis=0)), axis=1) / bound
-        ratio = ratio[pair & np.isfinite(ratio)]
+        checked = pair.copy()
+        checked[[i - 1 for i in self.jumps]] = False      # listed separately, under "jumps"
+        ratio = ratio[checked & np.isfinite(ratio)]
         M = self.manipulability[ok]
         e = self.eps[ok]
         erate = np.abs(np.diff(self.eps) / np.diff(t))[pair]
@@ -748,7 +770,8 @@ class Trajectory:
             "path": self.path.name, "policy": self.policy, "branch": list(self.branch), "dt": self.dt,
             "samples": int(t.size), "duration": float(t[-1] - t[0]), "valid_fraction": float(ok.mean()),
             "invalid_spans": spans,
-            "jumps": [{"t": float(t[i]), "max_step": f(np.max(np.abs(self.q[i] - self.q[i - 1])))} for i in self.jumps],
+            "jumps": [{"t": float(t[i]), "max_step": f(np.max(np.abs(self.q[i] - self.q[i - 1]))),
+                       "d_eps": f(self.eps[i] - self.eps[i - 1])} for i in self.jumps],
             "max_step": [f(v) for v in max_step], "peak_speed": [f(v) for v in peak_speed],
             "peak_accel": [f(v) for v in peak_accel], "speed_limit": [f(v) for v in self.arm.speed_limits],
             "speed_exceeded": exceeded, "min_margin": min_margin,
@@ -787,7 +810,8 @@ class Trajectory:
         if len(r["speed_exceeded"]) > 8:
             lines.append(f"... and {len(r['speed_exceeded']) - 8} more speed-limit spans (see report()['speed_exceeded'])")
         for s in r["jumps"]:
-            lines.append(f"restart (jump) at t = {s['t']:.3f} s, |dq| {g(s['max_step'])} rad")
+            lines.append(f"eps outran its rate bound to stay feasible at t = {s['t']:.3f} s: "
+                         f"d eps {g(s['d_eps'])} rad, max |dq| {g(s['max_step'])} rad")
         return "\n".join(lines)
 
     __str__ = summary
@@ -818,6 +842,26 @@ class Trajectory:
 # ---------------------------------------------------------------------------------------------
 # track
 # ---------------------------------------------------------------------------------------------
+_LIMIT_BITS = (inverse.Status.Q1_LIMIT, inverse.Status.Q2_LIMIT, inverse.Status.Q3_LIMIT, inverse.Status.Q4_LIMIT)
+
+
+def _limit_crossings(arm, q, ok, status):
+    """Invalidate samples reached by a joint crossing its limit gap between two valid samples.
+
+    A joint whose limits span less than a full turn can go from near ``hi`` to
+    near ``lo`` between samples only by passing the excluded arc (e.g. q1 past
+    +-pi with limits +-3.1415): |dq| > pi there. The later sample is marked
+    invalid with that joint's limit bit (``ok``, ``status`` modified in place).
+    """
+    span = arm.limits[:, 1] - arm.limits[:, 0]
+    for j in range(4):
+        if span[j] < _FULL:
+            d = np.abs(np.diff(q[:, j]))
+            cross = np.flatnonzero((np.nan_to_num(d) > math.pi) & ok[:-1] & ok[1:]) + 1
+            ok[cross] = False
+            status[cross] |= np.uint8(_LIMIT_BITS[j])
+
+
 def _unwrap_joints(arm, q, ok):
     """Unwrap joints without limits along each valid run; q (N, 4) modified copy."""
     q = q.copy()
@@ -941,12 +985,18 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=(+1, +1), eps=None
     sol = inverse.ik(arm, P, held, base=base, elbow=elbow)
     ok = valid_e & sol.ok
     status = sol.status.copy()
+    _limit_crossings(arm, sol.q, ok, status)
     q = np.where(ok[:, None], sol.q, np.nan)
     q = _unwrap_joints(arm, q, ok)
     E = np.where(ok, E, np.nan)
     for a, b in _runs(ok):                        # eps continuous, starting in (-pi, pi]
         E[a:b] = np.unwrap(E[a:b])
         E[a:b] -= TAU * np.round((E[a] - inverse.wrap(E[a])) / TAU)
+    if policy in ("mid-range", "manipulability", "limits") and math.isfinite(eps_rate):
+        # steps where eps outran its rate bound (by more than one grid step): pinned to a boundary
+        # of the feasible set that moves faster, or the interval holding it vanished
+        fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > eps_rate * np.diff(t) + float(grid_step))
+        jumps = sorted(set(int(i) for i in jumps if ok[i] and ok[i - 1]) | set(int(i) + 1 for i in np.flatnonzero(fast)))
     qd = _fd(q, t, ok)
     qdd = _fd(qd, t, ok)
     M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
