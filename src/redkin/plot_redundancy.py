@@ -174,7 +174,8 @@ def fig5(arm, p=D1, branch=_DEFAULT_BRANCH, num=7) -> Figure:
     ax.annotate("D", _CM * D, textcoords="offset points", xytext=(6, -10), color="r")
     ax.set_title(f"Fig. 5: redundant range construction, D = ({_CM * D[0]:.0f}, {_CM * D[1]:.0f}) cm, "
                  f"branch {branch}\nfeasible eps: {_deg_iv(iv)}", fontsize=9)
-    ax.legend(loc="lower left", fontsize=7)
+    if eps.size:
+        ax.legend(loc="lower left", fontsize=7)
     return fig
 
 
@@ -346,7 +347,8 @@ def report_section(arm, out, progress):
     import html as _html
     import time
 
-    from .model import Arm
+    from . import inverse
+    from .model import Arm, powercube
     from .report import figure_html, html_table
     esc = _html.escape
     parts = [
@@ -363,14 +365,35 @@ def report_section(arm, out, progress):
     progress("redundancy: feasible sets of D1, D2")
     rows = []
     for name, p in (("D1", D1), ("D2", D2)):
-        t0 = time.perf_counter()
         rr = redundancy.redundant_range(arm, p)
-        us = 1e6 * (time.perf_counter() - t0)
         for j, br in enumerate(rr.branches):
             rows.append([name, f"({br[0]:+d}, {br[1]:+d})", _deg_iv(rr.intervals(j)),
                          f"{math.degrees(rr.measure()[j]):.2f}°"])
     parts.append(html_table(["point", "branch (base, elbow)", "feasible eps (exact)", "measure"], rows,
                             "Exact feasible eps set per branch (closed intervals; one through ±180° has hi > 180°)"))
+
+    progress("redundancy: exact sets vs 10^6 samples of eps")
+    rows = []
+    eps = np.linspace(-math.pi, math.pi, 1_000_000, endpoint=False)
+    free = bool(np.all(arm.limits[:, 1] - arm.limits[:, 0] >= 2 * math.pi))
+    other = (arm.with_limits(powercube("lwa").limits) if free else
+             Arm(arm.base_height, arm.links, None, arm.speed_limits, name="no limits"))
+    for a_ in (arm, other):
+        for name, p in (("D1", D1), ("D2", D2)):
+            rr = redundancy.redundant_range(a_, p)
+            t0 = time.perf_counter()
+            for _ in range(200):
+                redundancy.redundant_range(a_, p)
+            us = 1e6 * (time.perf_counter() - t0) / 200
+            ok = inverse.ik_all(a_, np.reshape(p, (1, 3)), eps).ok
+            dis = (ok != rr.contains(eps)).sum()
+            dmu = np.abs(ok.mean(axis=0) * 2 * math.pi - rr.measure()).max()
+            rows.append([name, esc(a_.name if a_ is arm else ("LWA limits" if free else "no limits")), f"{us:.0f} µs",
+                         f"{int(dis)} of 4,000,000", f"{math.degrees(dmu):.5f}°"])
+    parts.append(html_table(["point", "limits", "redundant_range time (mean of 200)", "samples where contains != ik_all.ok",
+                             "max |measure(samples) - measure(exact)|"], rows,
+                            "Exactness: the exact sets against 10^6 samples of eps per branch (disagreements "
+                            "only within one sample step, 0.00036°, of an interval end)"))
 
     progress("redundancy: Fig. 5")
     parts.append(figure_html(fig5(arm, D1), out, "redundancy_fig5.png",
@@ -404,8 +427,7 @@ def report_section(arm, out, progress):
         parts.append(html_table(["D (cm)", "eps range", "branch", "part of the range outside the feasible set",
                                  "q2 (deg)", "q3 (deg)", "q4 (deg)"], rows,
                                 f"{label}: exact joint ranges over the feasible part of the eps range (deg)"))
-    if np.all(arm.limits[:, 1] - arm.limits[:, 0] >= 2 * math.pi):     # no limits: show what limits do
-        from .model import powercube
+    if free:                                                             # no limits: show what limits do
         lwa = arm.with_limits(powercube("lwa").limits)
         rows = []
         for p in (D1, D2):
@@ -431,11 +453,7 @@ def report_section(arm, out, progress):
             f"gives {', '.join(f'{math.degrees(v):.1f}°' for v in c)}.</p>")
 
     unlimited = Arm(arm.base_height, arm.links, None, arm.speed_limits, name=f"{arm.name} without limits")
-    maps = [(arm, "preset limits")]
-    if np.all(arm.limits[:, 1] - arm.limits[:, 0] >= 2 * math.pi):
-        from .model import powercube
-        maps = [(arm.with_limits(powercube("lwa").limits), "LWA limits (the preset has none)")]
-    maps.append((unlimited, "no limits"))
+    maps = [(other, "LWA limits (the preset has none)") if free else (arm, "preset limits"), (unlimited, "no limits")]
     n = 400
     for k, (a_, label) in enumerate(maps):
         progress(f"redundancy: map {n}x{n}, {label}")
