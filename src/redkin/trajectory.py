@@ -331,11 +331,6 @@ def _golden(arm, P, a, b, base, elbow, kind, iterations):
 # ---------------------------------------------------------------------------------------------
 # dynamic programming over the eps grid
 # ---------------------------------------------------------------------------------------------
-def _shift(v, d, fill):
-    """v[(g + d) mod G] along the last axis (circular grid)."""
-    return np.roll(v, -d, axis=-1) if d else v
-
-
 def _dp_sum(f, mask, wins, lam):
     """Max of sum f - lam * |moves| over grid paths through ``mask``; returns cell indices (K,).
 
@@ -348,7 +343,7 @@ def _dp_sum(f, mask, wins, lam):
         w = int(wins[i - 1])
         best = V[i - 1].copy()
         for d in range(1, w + 1):
-            best = np.maximum(best, np.maximum(_shift(V[i - 1], d, -np.inf), _shift(V[i - 1], -d, -np.inf)) - lam * d)
+            best = np.maximum(best, np.maximum(np.roll(V[i - 1], -d), np.roll(V[i - 1], d)) - lam * d)  # circular grid
         V[i] = np.where(mask[i], f[i] + best, -np.inf)
     path = np.empty(K, dtype=int)
     path[-1] = int(np.argmax(V[-1]))
@@ -419,7 +414,7 @@ def _box3(x, n):
 
 
 def _coupled(arm, t, P, IV, n_iv, base, elbow, kind, eps_rate, grid_step, smooth):
-    """eps (N,) for the DP policies, and the sample indices where tracking restarted."""
+    """eps (N,) for the DP policies, and the knot samples where a widened window was needed."""
     N = t.size
     eps = np.full(N, np.nan)
     jumps = []
