@@ -113,7 +113,7 @@ def _project(e, IV):
     """
     lo, hi = IV[:, None, :, 0], IV[:, None, :, 1]
     width = hi - lo
-    shrink = np.where(width > 4 * _EDGE, _EDGE, 0.0)
+    shrink = np.where(width > 4 * _EDGE, _EDGE, 0.5 * width)   # a very narrow interval: its midpoint
     full = width >= TAU - 4 * _EDGE
     lo, hi = lo + shrink, hi - shrink
     x = e[..., None]
