@@ -593,7 +593,10 @@ class JointRanges:
         ``[branch, joint]``: smallest / largest value (rad) of q1..q4, as
         :func:`redkin.inverse.ik_all` reports them, over the feasible eps of the
         range (closure); NaN where the branch has no feasible eps in the range.
-        q1 does not depend on eps: ``lo == hi`` for it.
+        q1 does not depend on eps: ``lo == hi`` for it. A joint whose limits
+        span 2 pi or more (e.g. the default [-pi, pi]) may pass through the
+        point where its reported value jumps by 2 pi (at +-pi, or at a limit);
+        ``lo`` and ``hi`` then span the jump (e.g. -pi and pi).
     pieces : tuple of 4 lists of (a, b)
         The feasible part of the range per branch, in the range's own
         coordinates (``eps_range[0] <= a <= b <= eps_range[1]``).
