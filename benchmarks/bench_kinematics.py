@@ -59,8 +59,9 @@ def main(argv=None):
                  f"{4 * n:,}", f"{t_all * 1e3:.1f}", f"{4 * n / t_all / 1e6:.2f}",
                  f"{(4 * n / t_all) / (n / t_base):.2f}"])
     if _kernels.ik_serial is not None:
-        shape, A = inverse._prepare(arm, p, eps, None, None)
-        t_np = best_time(lambda: inverse._solve_numpy(arm, *A, inverse._ALL_BASES, inverse._ALL_ELBOWS), repeat=3)
+        _, P, E, H1, H2 = inverse._prepare(arm, p, eps, None, None)
+        t_np = best_time(lambda: inverse._solve_numpy(arm, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
+                                                      inverse._ALL_BASES, inverse._ALL_ELBOWS), repeat=3)
         rows.append(["redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", f"{4 * n:,}", f"{t_np * 1e3:.1f}",
                      f"{4 * n / t_np / 1e6:.2f}", f"{(4 * n / t_np) / (n / t_base):.2f}"])
     print_table(f"Batch IK on {n:,} targets (solutions = target x branch; ratio = solutions/s vs baseline)",
