@@ -104,7 +104,8 @@ def test_with_limits_copies():
     a = arm.with_limits(lim)
     np.testing.assert_array_equal(a.limits, lim)
     np.testing.assert_array_equal(a.speed_limits, arm.speed_limits)
-    assert a.links == arm.links and a.name == arm.name
+    assert a.links == arm.links and a.name == arm.name + "*"
+    assert arm.with_limits(lim, name="tight").name == "tight"
     np.testing.assert_array_equal(arm.limits, [[-PI, PI]] * 4)            # original unchanged
     b = arm.with_limits(speed_limits=[1, 2, 3, 4])
     np.testing.assert_array_equal(b.speed_limits, [1, 2, 3, 4])

@@ -116,10 +116,12 @@ class Arm:
         """The :class:`redkin.dh.Chain` of :meth:`dh_table` (eqs. 6-10)."""
         return dh.Chain(tuple(dh.DHRow(a, al, d, j) for a, al, d, j in self.dh_table()))
 
-    def with_limits(self, limits=None, speed_limits=None) -> "Arm":
-        """A copy with other position and/or speed limits."""
+    def with_limits(self, limits=None, speed_limits=None, name=None) -> "Arm":
+        """A copy with other position and/or speed limits, named ``name`` (default: this name + "*")."""
+        changed = limits is not None or speed_limits is not None
         return Arm(self.base_height, self.links, self.limits if limits is None else limits,
-                   self.speed_limits if speed_limits is None else speed_limits, self.name)
+                   self.speed_limits if speed_limits is None else speed_limits,
+                   name if name is not None else self.name + ("*" if changed else ""))
 
     def __repr__(self) -> str:
         l2, l3, l4 = self.links

@@ -376,7 +376,7 @@ def report_section(arm, out, progress):
     rows = []
     eps = np.linspace(-math.pi, math.pi, 1_000_000, endpoint=False)
     free = bool(np.all(arm.limits[:, 1] - arm.limits[:, 0] >= 2 * math.pi))
-    other = (arm.with_limits(powercube("lwa").limits) if free else
+    other = (arm.with_limits(powercube("lwa").limits, name="powercube-lwa") if free else
              Arm(arm.base_height, arm.links, None, arm.speed_limits, name="no limits"))
     for a_ in (arm, other):
         for name, p in (("D1", D1), ("D2", D2)):
@@ -428,7 +428,7 @@ def report_section(arm, out, progress):
                                  "q2 (deg)", "q3 (deg)", "q4 (deg)"], rows,
                                 f"{label}: exact joint ranges over the feasible part of the eps range (deg)"))
     if free:                                                             # no limits: show what limits do
-        lwa = arm.with_limits(powercube("lwa").limits)
+        lwa = arm.with_limits(powercube("lwa").limits, name="powercube-lwa")
         rows = []
         for p in (D1, D2):
             rr = redundancy.redundant_range(lwa, p)

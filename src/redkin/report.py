@@ -19,6 +19,7 @@ from jinja2 import Template
 from tqdm import tqdm
 
 from . import __version__, forward, inverse
+from .model import powercube
 from .plot import arm_figure_3d, save_figure
 
 __all__ = ["build_report", "SECTIONS", "html_table", "figure_html", "kinematics_section", "roundtrip_stats"]
@@ -83,12 +84,11 @@ def kinematics_section(arm, out, progress):
     progress("kinematics: D-H table")
     dh_rows = [(i + 1, f"{a:g}", f"{math.degrees(al):g}", f"{d:g}", "fixed (0)" if j is None else f"q{j + 1}")
                for i, (a, al, d, j) in enumerate(arm.dh_table())]
-    parts = ["<p>" + html.escape(repr(arm)) + "</p>",
-             html_table(["i", "a_{i-1} (m)", "alpha_{i-1} (deg)", "d_i (m)", "joint"], dh_rows,
+    parts = [html_table(["i", "a_{i-1} (m)", "alpha_{i-1} (deg)", "d_i (m)", "joint"], dh_rows,
                         "Modified D-H parameters (paper Table 1); FK by eq. (11) equals the product of eqs. (6)-(10)")]
     rows = []
-    for label, a in (("preset limits", arm), ("LWA limits (±1.97 rad pitch)", arm.with_limits(
-            [(-3.1415, 3.1415)] + [(-1.97, 1.97)] * 3))):
+    lwa = arm.with_limits(powercube("lwa").limits, name="lwa limits")
+    for label, a in (("preset limits", arm), ("LWA limits (±1.97 rad pitch)", lwa)):
         progress(f"kinematics: round trip, {label}")
         s = roundtrip_stats(a)
         rows.append([label, f"{s['n']:,}", f"{100 * s['recovered']:.3f} %", f"{s['valid_per_target']:.3f}",
