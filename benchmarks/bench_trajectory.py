@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import best_time, print_table  # noqa: E402
 
 import redkin  # noqa: E402
-from redkin import forward, inverse, paths, redundancy, trajectory  # noqa: E402
+from redkin import forward, inverse, paths, policies, redundancy, trajectory  # noqa: E402
 
 
 def naive_per_sample(arm, P, branch=(1, 1)):
@@ -75,7 +75,7 @@ def main(argv=None):
                  f"{times['uncoupled']:.3f} s", "grid + vectorised golden section"])
     t_rr = best_time(lambda: redundancy.redundant_ranges(arm, P), repeat=args.repeat)
     rows.append(["  of which: redundant_ranges (feasible sets)", f"{n} targets", f"{t_rr:.3f} s", ""])
-    G = trajectory._grid(trajectory.DEFAULT_GRID_STEP)
+    G = policies._grid(policies.DEFAULT_GRID_STEP)
     k = max(1, math.ceil(trajectory.DEFAULT_GRID_STEP / (trajectory.DEFAULT_EPS_RATE * args.dt) - 1e-9))
     Pk = P[::k]
     t_ik = best_time(lambda: inverse.ik(arm, Pk[:, None, :], G[None, :], 1, 1), repeat=args.repeat)

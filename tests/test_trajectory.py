@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import redkin
-from redkin import paths, redundancy, trajectory as T
+from redkin import paths, policies, redundancy, trajectory as T
 from redkin.inverse import BRANCHES, Status
 
 PI = math.pi
@@ -190,7 +190,7 @@ def test_dp_is_optimal_on_a_small_instance():
     mask = rng.random((K, G)) > 0.2
     mask[:, 0] = True
     wins = np.array([1, 1, 2, 1])
-    path = T._dp_sum(f, mask, wins, 0.0)
+    path = policies._dp_sum(f, mask, wins, 0.0)
     best = -np.inf
     import itertools
     for cells in itertools.product(range(G), repeat=K):

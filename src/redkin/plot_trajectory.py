@@ -23,7 +23,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from . import forward
-from .trajectory import _runs
+from .policies import _runs
 
 __all__ = ["plot_path_3d", "plot_joints", "plot_comparison", "animate", "save"]
 
