@@ -108,3 +108,59 @@ def test_roundtrip_stats_accuracy():
     assert s["recovered"] == 1.0
     assert s["pos_max"] <= 1e-12
     assert s["eps_max"] <= 1e-12
+
+
+@pytest.mark.parametrize("args", [
+    ["range", "45", "0", "35", "--unit", "cm", "--plot", "/nonexistent/dir/x.png"],
+    ["track", "eq43", "--out", "/proc/redkin-x", "--no-animation"],
+    ["report", "--out", "/proc/redkin-x", "--quiet"],
+])
+def test_write_errors_exit_2_with_one_line(capsys, args):
+    code, out, err = cli(capsys, *args)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "redkin: error:" in err
+
+
+def test_plot_needs_an_image_suffix(capsys):
+    code, _, err = cli(capsys, "range", "0.45", "0", "0.35", "--plot", "/tmp/no_suffix")
+    assert code == 2 and ".png" in err
+
+
+def test_no_command_prints_help(capsys):
+    code, out, _ = cli(capsys)
+    assert code == 0 and "Commands:" in out and "track" in out
+
+
+def test_tiny_dt_is_refused_not_oom(capsys):
+    code, _, err = cli(capsys, "track", "eq43", "--dt", "1e-9")
+    assert code == 2 and "samples" in err
+
+
+def test_non_utf8_csv_names_the_file(capsys, tmp_path):
+    f = tmp_path / "bad.csv"
+    f.write_bytes(b"t,x,y,z\n0,\xff,0,0\n")
+    code, _, err = cli(capsys, "track", str(f))
+    assert code == 2 and "bad.csv" in err and "UTF-8" in err
+
+
+def test_track_csv_in_cm(capsys, tmp_path):
+    f = tmp_path / "p.csv"
+    f.write_text("t,x,y,z\n0,40,0,30\n1,40,10,30\n")
+    code, out, _ = cli(capsys, "track", str(f), "--unit", "cm", "--dt", "0.5", "--json")
+    obj = json.loads(out)
+    assert code == 0 and obj["valid_fraction"] == 1.0 and obj["units"]["length"] == "m"
+
+
+def test_default_hints_respect_limits():
+    """On the base axis q1 is free: the default hint is 0 clipped into q1's limits, so the branch stays valid."""
+    arm = redkin.Arm(0.3, (0.3, 0.3, 0.2), [(2.0, 3.0)] + [(-3.1, 3.1)] * 3)
+    sols = arm.ik_all([0.0, 0.0, 0.6], 1.0)
+    assert sols.ok[0] and sols.q[0, 0] == 2.0
+    assert arm.redundant_range([0.0, 0.0, 0.6]).measure()[0] > 6.0
+
+
+def test_near_singular_steps_are_counted_not_hidden():
+    import math
+    tr = redkin.powercube().track(redkin.paths.eq44(), 0.01, "constant", eps=math.radians(-30))
+    c = tr.report()["continuity"]
+    assert c["near_singular_steps"] > 0 and c["near_singular_max_step"] > 0.3
+    assert "next to a singularity" in tr.summary()

@@ -17,6 +17,7 @@ import functools
 import json
 import math
 import sys
+from pathlib import Path
 
 import click
 import numpy as np
@@ -91,10 +92,18 @@ def _fmt(v, nd=6):
     return "[" + ", ".join(f"{x:.{nd}g}" for x in np.atleast_1d(v)) + "]"
 
 
-@click.group(context_settings=_CTX)
+@click.group(context_settings=_CTX, invoke_without_command=True)
 @click.version_option(package_name="redkin")
-def main():
+@click.pass_context
+def main(ctx):
     """redkin: closed-form kinematics and redundant-space analysis of the 4-DOF PowerCube arm."""
+    if ctx.invoked_subcommand is None:
+        click.echo(ctx.get_help())
+
+
+def _hint(value, units, name="--q1"):
+    """An optional angle option (None if not given), converted to rad."""
+    return None if value is None else float(units.ang_in(_floats([value], [name])[0]))
 
 
 @main.command(context_settings=_CTX)
@@ -132,8 +141,7 @@ def ik(xyz, eps, q1_hint, units, arm, as_json):
     p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
     (e,) = _floats([eps], ["--eps"])
     e = float(units.ang_in(e))
-    hint = None if q1_hint is None else float(units.ang_in(_floats([q1_hint], ["--q1"])[0]))
-    sols = inverse.ik_all(arm, p, e, q1=hint)
+    sols = inverse.ik_all(arm, p, e, q1=_hint(q1_hint, units))
     branches = []
     for k, (b, el) in enumerate(sols.branches):
         ok = bool(sols.ok[k])
@@ -164,8 +172,9 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
     """
     from . import redundancy
     p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
-    hint = None if q1_hint is None else float(units.ang_in(_floats([q1_hint], ["--q1"])[0]))
-    rr = redundancy.redundant_range(arm, p, q1=hint)
+    if plot_file and Path(plot_file).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise click.UsageError(f"--plot must name a .png, .pdf or .svg file, got {plot_file!r}")
+    rr = redundancy.redundant_range(arm, p, q1=_hint(q1_hint, units))
     ang = units.as_dict()["angle"]
     branches = [{"base": b, "elbow": e, "intervals": [units.ang_out(iv).tolist() for iv in rr.intervals(k)],
                  "measure": float(units.ang_out(mu)), "full": rr.intervals(k) == [redundancy.FULL_CIRCLE]}
@@ -208,14 +217,16 @@ def report(out, limits, quiet):
 @click.option("--dt", default="0.01", show_default=True, help="Sample step (s).")
 @click.option("--eps", "eps", default=None, help="eps for --policy constant (else one seeded random draw).")
 @click.option("--seed", type=int, default=None, help="Seed of the random draws.")
-@click.option("--eps-rate", "eps_rate", default="1.0", show_default=True, help="Bound on |d eps/dt| (rad/s).")
+@click.option("--eps-rate", "eps_rate", default="1.0", show_default=True,
+              help="Bound on |d eps/dt| (rad/s, deg/s with --deg); inf: the per-sample optimum.")
 @click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
 @click.option("--no-animation", "no_anim", is_flag=True, help="Do not write the GIF.")
 @common_options
 def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units, arm, as_json):
     """Track PATH (eq43, eq44 or a CSV file t,x,y,z) with a chosen eps (paper §4, eqs. 43-47).
 
-    Lengths of a CSV file are in --unit; q.csv and the report are SI (s, rad, rad/s).
+    --unit is the length unit of a CSV file, --deg the unit of --eps and --eps-rate;
+    q.csv and the printed report are always SI (s, m, rad, rad/s).
     """
     from . import paths as P
     from . import trajectory as T
@@ -225,13 +236,12 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
         import os
         if not os.path.isfile(path):
             raise click.UsageError(f"PATH must be eq43, eq44 or a CSV file t,x,y,z; no file {path!r}")
-        pth = P.from_csv(path)
-        if units.length != 1.0:
-            pth = P.Path(lambda t, f=pth.fn, k=units.length: f(t) * k, pth.duration, pth.start, pth.name)
+        pth = P.from_csv(path, scale=units.length)
     parts = branch.replace(" ", "").split(",")
     if len(parts) != 2 or any(v not in ("+1", "1", "-1") for v in parts):
         raise click.UsageError(f"--branch must be BASE,ELBOW with each +1 or -1, got {branch!r}")
-    (dt_v, rate) = _floats([dt, eps_rate], ["--dt", "--eps-rate"])
+    (dt_v,) = _floats([dt], ["--dt"])
+    rate = math.inf if eps_rate.strip().lower() == "inf" else float(units.ang_in(_floats([eps_rate], ["--eps-rate"])[0]))
     e = None if eps is None else float(units.ang_in(_floats([eps], ["--eps"])[0]))
     tr = T.track(arm, pth, dt_v, policy, tuple(int(v) for v in parts), eps=e, seed=seed, eps_rate=rate)
     files = []
@@ -265,6 +275,10 @@ def run(argv=None):
         return 2
     except ValueError as e:
         click.echo(f"redkin: error: {e}", err=True)
+        return 2
+    except OSError as e:
+        where = f": {e.filename}" if e.filename else ""
+        click.echo(f"redkin: error: {e.strerror or e}{where}", err=True)
         return 2
     return rv if isinstance(rv, int) else 0
 

@@ -156,7 +156,7 @@ def manipulability(arm, q):
     Computed in closed form: column 1 of J is orthogonal to the others, so
     ``det(J J^T) = m^2 det(Jp Jp^T)`` with Jp the 2x3 planar Jacobian. Equal to
     the product of the three singular values of J (eq. 46 corrected: singular
-    values, not eigenvalues; docs/errata.md, E6). Unit: m^3.
+    values, not eigenvalues; docs/errata.md, E8). Unit: m^3.
 
     >>> from redkin import powercube
     >>> float(manipulability(powercube(), [0, 0, 0, 0]))

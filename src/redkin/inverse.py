@@ -137,8 +137,8 @@ def _prepare(arm, p, eps, q1, q2):
     if p.ndim == 0 or p.shape[-1] != 3:
         raise ValueError(f"p must have shape (..., 3), got {p.shape}")
     eps = np.asarray(eps, dtype=float)
-    q1 = _ZERO if q1 is None else np.asarray(q1, dtype=float)
-    q2 = _ZERO if q2 is None else np.asarray(q2, dtype=float)
+    q1 = arm._default_hints[0] if q1 is None else np.asarray(q1, dtype=float)
+    q2 = arm._default_hints[1] if q2 is None else np.asarray(q2, dtype=float)
     for name, v in (("p", p), ("eps", eps), ("q1", q1), ("q2", q2)):
         if not (math.isfinite(v) if v.ndim == 0 else np.isfinite(v).all()):
             raise ValueError(f"{name} contains NaN or infinity")
@@ -155,7 +155,6 @@ def _prepare(arm, p, eps, q1, q2):
     return (shape, P, *(np.broadcast_to(v, shape).reshape(n) for v in (eps, q1, q2)))
 
 
-_ZERO = np.zeros(())
 
 
 def _solve_numpy(arm, X, Y, Z, E, H1, H2, bases, elbows):
@@ -233,7 +232,8 @@ def ik_all(arm, p, eps, q1=None, q2=None) -> IKSolution:
         Redundant angle eps = q2 + q3 + q4 (rad), broadcast against ``p[..., 0]``.
     q1, q2 : array_like, optional
         Hints for a free joint: q1 where the target is on the base axis
-        (x = y = 0), q2 where the wrist is at the shoulder. Default 0.
+        (x = y = 0), q2 where the wrist is at the shoulder. Default 0, or the
+        nearest limit where 0 is outside the joint's limits.
 
     Returns
     -------

@@ -95,6 +95,8 @@ class Arm:
         object.__setattr__(self, "speed_limits", spd)
         # (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4): the packed form the IK kernel reads
         object.__setattr__(self, "_geometry", np.concatenate([[h], links, lim.ravel()]))
+        # free-joint hints of the IK (q1 on the base axis, q2 at the shoulder): 0, or the nearest limit
+        object.__setattr__(self, "_default_hints", tuple(np.asarray(float(np.clip(0.0, *lim[j]))) for j in (0, 1)))
 
     # -- geometry -----------------------------------------------------------------------------
     @property

@@ -27,6 +27,9 @@ import numpy as np
 
 __all__ = ["Path", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv"]
 
+#: The most samples :meth:`Path.times` makes (a guard against a dt that would exhaust memory).
+MAX_SAMPLES = 10_000_000
+
 
 @dataclass(frozen=True, eq=False)
 class Path:
@@ -91,6 +94,9 @@ class Path:
         """
         dt = _positive(dt, "dt")
         n = math.floor(self.duration / dt + 1e-9)
+        if n > MAX_SAMPLES:
+            raise ValueError(f"dt = {dt:g} s gives {n + 1:,} samples over {self.duration:g} s; "
+                             f"at most {MAX_SAMPLES:,} (choose a larger dt)")
         t = self.start + dt * np.arange(n + 1)
         if self.end - t[-1] > 1e-9 * max(1.0, dt):
             t = np.append(t, self.end)
@@ -260,8 +266,10 @@ def from_callable(fn, duration: float, start: float = 0.0, name: str | None = No
     return p
 
 
-def from_csv(file, smooth: bool = False, name: str | None = None) -> Path:
+def from_csv(file, smooth: bool = False, name: str | None = None, scale: float = 1.0) -> Path:
     """Read a path from a CSV file with a header naming columns ``t,x,y,z`` (s, m).
+
+    ``scale`` multiplies x, y, z (e.g. 0.01 for a file in cm).
 
     Other columns are ignored; blank lines and lines starting with ``#`` are
     skipped. Times must be strictly increasing; every value must be a finite
@@ -274,11 +282,14 @@ def from_csv(file, smooth: bool = False, name: str | None = None) -> Path:
     array([0.4 , 0.05, 0.3 ])
     """
     label = name or (str(file) if not hasattr(file, "read") else "csv")
-    if hasattr(file, "read"):
-        rows = list(csv.reader(file))
-    else:
-        with open(file, newline="") as fh:
-            rows = list(csv.reader(fh))
+    try:
+        if hasattr(file, "read"):
+            rows = list(csv.reader(file))
+        else:
+            with open(file, newline="", encoding="utf-8") as fh:
+                rows = list(csv.reader(fh))
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{label}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
     lines = [(i + 1, r) for i, r in enumerate(rows) if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
     if not lines:
         raise ValueError(f"{label}: empty file; expected a header t,x,y,z")
@@ -309,7 +320,7 @@ def from_csv(file, smooth: bool = False, name: str | None = None) -> Path:
     if len(data) < 2:
         raise ValueError(f"{label}: need at least two data lines, got {len(data)}")
     A = np.array([v for _, v in data])
-    return waypoints(A[:, 1:], times=A[:, 0], smooth=smooth, name=name or _stem(label))
+    return waypoints(A[:, 1:] * float(scale), times=A[:, 0], smooth=smooth, name=name or _stem(label))
 
 
 def _stem(label: str) -> str:

@@ -424,8 +424,8 @@ class RedundantRange:
 # ---------------------------------------------------------------------------------------------
 # public functions
 # ---------------------------------------------------------------------------------------------
-def _hints(q1, shape):
-    h = np.zeros(()) if q1 is None else np.asarray(q1, dtype=float)
+def _hints(arm, q1, shape):
+    h = arm._default_hints[0] if q1 is None else np.asarray(q1, dtype=float)
     if not np.all(np.isfinite(h)):
         raise ValueError("q1 contains NaN or infinity")
     try:
@@ -456,7 +456,7 @@ def redundant_ranges(arm, points, q1=None) -> list:
     P = _points(points, "points")
     shape = P.shape[:-1]
     P = np.ascontiguousarray(P.reshape(-1, 3))
-    H = _hints(q1, shape)
+    H = _hints(arm, q1, shape)
     out = []
     for s in range(0, P.shape[0], _CHUNK):
         n = min(_CHUNK, P.shape[0] - s)
@@ -529,7 +529,7 @@ def redundancy_map(arm, points, q1=None) -> np.ndarray:
     P = _points(points, "points")
     shape = P.shape[:-1]
     P = np.ascontiguousarray(P.reshape(-1, 3))
-    H = _hints(q1, shape)
+    H = _hints(arm, q1, shape)
     out = np.empty((P.shape[0], 4))
     for s in range(0, P.shape[0], _CHUNK):
         n = min(_CHUNK, P.shape[0] - s)

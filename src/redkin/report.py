@@ -56,7 +56,8 @@ def roundtrip_stats(arm, n=100_000, seed=0):
     q = rng.uniform(lo, hi, (n, 4))
     p = forward.position(arm, q)
     eps = q[:, 1:].sum(axis=1)
-    inverse.ik_all(arm, p[:10], eps[:10])
+    inverse.ik_all(arm, p[:10], eps[:10])              # warm up both kernels (serial, parallel)
+    inverse.ik_all(arm, p[:2 * inverse._SMALL], eps[:2 * inverse._SMALL])
     t0 = time.perf_counter()
     sols = inverse.ik_all(arm, p, eps)
     seconds = time.perf_counter() - t0

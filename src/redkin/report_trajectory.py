@@ -60,9 +60,16 @@ def comparison_rows(trajs):
         over = sorted({s["joint"] for s in r["speed_exceeded"]})
         rows.append([_label(tr), f"{100 * r['valid_fraction']:.1f} %", g(m["mean"]), g(m["min"]),
                      g(r["margin_min"], "{:.3f}"), _vec(r["max_step"]), _vec(r["peak_speed"]), _vec(r["peak_accel"]),
-                     g(r["eps"]["max_rate"], "{:.3g}"), "ok" if r["continuity"]["ok"] else "EXCEEDED",
+                     g(r["eps"]["max_rate"], "{:.3g}"), _continuity(r["continuity"]),
                      ", ".join(over) or "none"])
     return rows
+
+
+def _continuity(c):
+    text = "ok" if c["ok"] else "EXCEEDED"
+    if c["near_singular_steps"]:
+        text += f" ({c['near_singular_steps']} steps near a singularity, max |Δq| {c['near_singular_max_step']:.3g} rad)"
+    return text
 
 
 def _best_constant(arm, path, dt, key):

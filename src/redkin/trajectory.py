@@ -27,6 +27,9 @@ from .paths import Path
 from .policies import (DEFAULT_EPS_RATE, DEFAULT_GRID_STEP, DEFAULT_SMOOTH, POLICIES, TAU, _FULL, _branch,
                        _coupled, _draw, _feasible, _merge, _mid_range, _project, _runs, best_eps, margins)
 
+#: A step bound (rad) above this means the step is next to a singularity: reported, not tested.
+SINGULAR_BOUND = 0.5
+
 __all__ = ["Trajectory", "track", "best_eps", "margins", "POLICIES", "DEFAULT_EPS_RATE", "DEFAULT_GRID_STEP"]
 
 
@@ -157,12 +160,14 @@ class Trajectory:
 
         Keys: ``path, policy, branch, dt, samples, valid_fraction``,
         ``invalid_spans`` (list of ``{t_start, t_end, samples, reason}``),
-        ``jumps`` (``{t, max_step}``), per joint ``max_step`` (largest |dq|
+        ``jumps`` (``{t, max_step, d_eps}``), per joint ``max_step`` (largest |dq|
         between consecutive valid samples), ``peak_speed``, ``peak_accel``,
         ``speed_limit``, ``min_margin`` (None on unlimited joints);
         ``speed_exceeded`` (``{joint, t_start, t_end, peak}``), ``min_margin``
         overall as ``margin_min``, ``manipulability`` (mean, min, max),
-        ``eps`` (min, max, max_rate) and ``continuity`` (max |dq| / step bound).
+        ``eps`` (min, max, max_rate) and ``continuity`` (max |dq| / step bound over
+        the tested steps; steps whose bound exceeds :data:`SINGULAR_BOUND` are next
+        to a singularity and only counted, with their largest |dq|).
         """
         t, ok = self.t, self.ok
         pair = ok[:-1] & ok[1:]
@@ -190,7 +195,11 @@ class Trajectory:
             ratio = np.max(np.abs(np.diff(self.q, axis=0)), axis=1) / bound
         checked = pair.copy()
         checked[[i - 1 for i in self.jumps]] = False      # listed separately, under "jumps"
-        ratio = ratio[checked & np.isfinite(ratio)]
+        # next to a singularity of (J; eps) the first-order bound exceeds any useful size: such steps
+        # are not tested against it but counted, with their largest |dq|, as near-singular
+        singular = checked & ~(np.nan_to_num(bound, nan=np.inf) <= SINGULAR_BOUND)
+        steps = np.max(np.abs(np.diff(self.q, axis=0)), axis=1)
+        ratio = ratio[checked & ~singular & np.isfinite(ratio)]
         M = self.manipulability[ok]
         e = self.eps[ok]
         erate = np.abs(np.diff(self.eps) / np.diff(t))[pair]
@@ -211,7 +220,9 @@ class Trajectory:
             "eps": {"min": f(e.min()) if e.size else None, "max": f(e.max()) if e.size else None,
                     "max_rate": f(erate.max()) if erate.size else None},
             "continuity": {"max_ratio": f(ratio.max()) if ratio.size else None,
-                           "ok": bool(ratio.size == 0 or ratio.max() <= 1.0)},
+                           "ok": bool(ratio.size == 0 or ratio.max() <= 1.0),
+                           "near_singular_steps": int(singular.sum()),
+                           "near_singular_max_step": f(steps[singular].max()) if singular.any() else None},
             "params": {k: (f(v) if isinstance(v, float) else v) for k, v in self.params.items()},
         }
 
@@ -232,6 +243,9 @@ class Trajectory:
         c = r["continuity"]
         lines.append(f"continuity: max |dq| / step bound = {g(c['max_ratio'], '{:.3f}')} "
                      f"({'ok' if c['ok'] else 'EXCEEDED'})")
+        if c["near_singular_steps"]:
+            lines.append(f"  not tested: {c['near_singular_steps']} steps next to a singularity (step bound > "
+                         f"{SINGULAR_BOUND:g} rad), largest |dq| there {g(c['near_singular_max_step'])} rad")
         for s in r["invalid_spans"]:
             lines.append(f"invalid {s['t_start']:.3f}-{s['t_end']:.3f} s ({s['samples']} samples): {s['reason']}")
         for s in r["speed_exceeded"][:8]:
@@ -391,6 +405,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=(+1, +1), eps=None
             eps = float(_draw(IV[first[:1]], n_iv[first[:1]], rng)[0]) if first.size else 0.0
             params["drawn"] = True
             params["seed"] = seed
+        eps = float(inverse.wrap(eps))                   # the value the trajectory holds, in (-pi, pi]
         params["eps"] = eps
         E = np.full(t.size, eps)
         _, dist = _project(E[:, None], IV)
