@@ -248,11 +248,12 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
     if out is not None:
         from pathlib import Path as _P
         from . import plot_trajectory as PT
+        from .plot import save_figure
         d = _P(out)
         d.mkdir(parents=True, exist_ok=True)
         tr.to_csv(d / "q.csv")
-        files = [str(d / "q.csv"), PT.save(PT.plot_path_3d(tr), d / "path_3d.png"),
-                 PT.save(PT.plot_joints(tr), d / "joints.png")]
+        files = [str(d / "q.csv"), str(save_figure(PT.plot_path_3d(tr), d / "path_3d.png")),
+                 str(save_figure(PT.plot_joints(tr), d / "joints.png"))]
         if not no_anim:
             files.append(PT.animate(tr, d / "animation.gif", frames=40))
     rep = tr.report()

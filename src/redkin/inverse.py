@@ -34,7 +34,7 @@ import numpy as np
 
 from . import _kernels as K
 
-__all__ = ["Status", "IKSolution", "ik", "ik_all", "BRANCHES", "describe", "wrap"]
+__all__ = ["Status", "IKSolution", "ik", "ik_all", "BRANCHES", "branch_index", "describe", "wrap"]
 
 #: Branch order of :func:`ik_all`: (base, elbow).
 BRANCHES = ((+1, +1), (+1, -1), (-1, +1), (-1, -1))
@@ -72,6 +72,23 @@ _TEXT = {
     Status.Q3_LIMIT: "q3 outside its limits",
     Status.Q4_LIMIT: "q4 outside its limits",
 }
+
+
+def branch_index(branch) -> int:
+    """Index in :data:`BRANCHES` of a branch given as (base, elbow) or as its index 0-3.
+
+    >>> branch_index((+1, -1)), branch_index(3)
+    (1, 3)
+    """
+    if isinstance(branch, (int, np.integer)) and not isinstance(branch, bool):
+        if 0 <= branch < 4:
+            return int(branch)
+    else:
+        try:
+            return BRANCHES.index(tuple(int(v) for v in branch))
+        except (TypeError, ValueError):
+            pass
+    raise ValueError(f"branch must be (base, elbow) with each +1 or -1, or an index 0-3; got {branch!r}")
 
 
 def describe(status) -> str:

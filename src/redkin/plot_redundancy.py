@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from . import redundancy  # noqa: E402
+from . import inverse, redundancy  # noqa: E402
 
 __all__ = ["D1", "D2", "EPS1", "EPS2", "fig5", "fig11", "fig12", "fig13", "family_figure", "redundancy_heatmap",
            "range_plot", "joint_table"]
@@ -155,7 +155,7 @@ def fig5(arm, p=D1, branch=_DEFAULT_BRANCH, num=7) -> Figure:
                 t = th + s * (t1 - th)
                 ax.annotate(nm, (_CM * (c[0] + r * math.cos(t)), _CM * (c[1] + r * math.sin(t))),
                             textcoords="offset points", xytext=(4, 4), color=col)
-    j = redundancy._branch_index(branch)
+    j = inverse.branch_index(branch)
     iv = rr.intervals(j)
     eps = _sample_eps(iv, -math.pi, 3 * math.pi, num) if iv else np.zeros(0)
     eps = np.unique(np.concatenate([eps] + [np.linspace(a, b, 60) for a, b in iv])) if iv else eps
@@ -181,7 +181,7 @@ def fig5(arm, p=D1, branch=_DEFAULT_BRANCH, num=7) -> Figure:
 
 def joint_table(arm, p, eps_range, branch=_DEFAULT_BRANCH):
     """Rows (label, text) for a figure's table: feasible eps, the part of the range outside it, q2-q4 ranges (deg)."""
-    j = redundancy._branch_index(branch)
+    j = inverse.branch_index(branch)
     rr = redundancy.redundant_range(arm, p)
     jr = redundancy.joint_ranges(arm, p, eps_range)
     rows = [("feasible eps (point)", _deg_iv(rr.intervals(j))),
@@ -203,7 +203,7 @@ def family_figure(arm, cases, branch=_DEFAULT_BRANCH, num=16, title="") -> Figur
     table of :func:`joint_table`: the exact feasible eps set of the point, the
     part of the range outside it, and the joint ranges of q2, q3, q4.
     """
-    j = redundancy._branch_index(branch)
+    j = inverse.branch_index(branch)
     n = len(cases)
     fig = Figure(figsize=(5.2 * n, 7.8))
     gs = fig.add_gridspec(2, n, height_ratios=[3.2, 1.3])
@@ -402,7 +402,7 @@ def report_section(arm, out, progress):
                              "the part allowed by the joint limits for the drawn branch"))
 
     br = _DEFAULT_BRANCH
-    j = redundancy._branch_index(br)
+    j = inverse.branch_index(br)
     figs = (("Fig. 11", fig11, [(D1, EPS1), (D2, EPS1)], "redundancy_fig11.png",
              "Redundant space at D1 and D2 for the same eps range [-75°, -45°]"),
             ("Fig. 12", fig12, [(D1, EPS1), (D1, EPS2)], "redundancy_fig12.png",

@@ -25,7 +25,7 @@ from matplotlib.figure import Figure
 from . import forward
 from .policies import _runs
 
-__all__ = ["plot_path_3d", "plot_joints", "plot_comparison", "animate", "save"]
+__all__ = ["plot_path_3d", "plot_joints", "plot_comparison", "animate"]
 
 _COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
@@ -170,9 +170,3 @@ def animate(tr, file, frames: int = 60, fps: int = 15, dpi: int = 80):
     writer = FFMpegWriter(fps=fps) if file.lower().endswith(".mp4") else PillowWriter(fps=fps)
     anim.save(file, writer=writer, dpi=dpi)
     return file
-
-
-def save(fig, file, dpi: int = 110):
-    """Save a Figure to ``file`` (format from the extension); returns the file name."""
-    fig.savefig(str(file), dpi=dpi)
-    return str(file)

@@ -48,9 +48,9 @@ import math
 
 import numpy as np
 
-from . import forward, inverse
+from . import forward, inverse, redundancy
 
-__all__ = ["POLICIES", "best_eps", "margins", "DEFAULT_EPS_RATE", "DEFAULT_GRID_STEP", "DEFAULT_SMOOTH"]
+__all__ = ["POLICIES", "best_eps", "margins", "min_margin", "DEFAULT_EPS_RATE", "DEFAULT_GRID_STEP", "DEFAULT_SMOOTH"]
 
 POLICIES = ("constant", "mid-range", "manipulability", "limits", "random-per-sample")
 #: Default bound on |d eps / dt| (rad/s) for the coupled policies.
@@ -69,22 +69,12 @@ _TIE = 0.1        # weight of the normalised manipulability in the second pass o
 # helpers: branch, feasible intervals, projection
 # ---------------------------------------------------------------------------------------------
 def _branch(branch):
-    if isinstance(branch, (int, np.integer)) and not isinstance(branch, bool):
-        if 0 <= branch < 4:
-            return inverse.BRANCHES[int(branch)]
-    else:
-        try:
-            b = tuple(int(v) for v in branch)
-            if b in inverse.BRANCHES:
-                return b
-        except (TypeError, ValueError):
-            pass
-    raise ValueError(f"branch must be (base, elbow) with each +1 or -1, or an index 0-3; got {branch!r}")
+    """(base, elbow) of a branch given either way (see :func:`redkin.inverse.branch_index`)."""
+    return inverse.BRANCHES[inverse.branch_index(branch)]
 
 
 def _feasible(arm, P, branch):
     """Feasible eps intervals of ``branch`` at every point: padded (N, I, 2) (NaN) and counts (N,)."""
-    from . import redundancy  # issue 3; imported here so that model.py can import this module
     ivs = [rr.intervals(branch) for rr in redundancy.redundant_ranges(arm, P)]
     n = np.array([len(iv) for iv in ivs], dtype=int)
     iv = np.full((len(ivs), max(1, n.max(initial=0)), 2), np.nan)
@@ -137,11 +127,12 @@ def _merge(runs, gap):
     return out
 
 
-def margins(arm, q):
+def margins(arm, q, limits=None):
     """Normalised joint-limit margins ``min(q - lo, hi - q) / (hi - lo)``, ``(..., 4)``.
 
     In [0, 0.5] inside the limits, negative outside. Joints whose limits span a
-    full turn or more have no limit: their margin is NaN.
+    full turn or more have no limit: their margin is NaN. ``limits`` (4, 2)
+    replaces the arm's.
 
     >>> import numpy as np
     >>> from redkin import powercube
@@ -149,10 +140,17 @@ def margins(arm, q):
     [0.5, 0.25, 0.0, 0.5]
     """
     q = np.asarray(q, dtype=float)
-    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    lim = arm.limits if limits is None else limits
+    lo, hi = lim[:, 0], lim[:, 1]
     span = hi - lo
-    m = np.minimum(q - lo, hi - q) / span
+    m = np.minimum(q - lo, hi - q) / np.maximum(span, 1e-300)
     return np.where(span >= _FULL, np.nan, m)
+
+
+def min_margin(m, none=np.nan):
+    """Smallest margin over the last axis, ignoring NaN (unlimited joints); ``none`` where all are NaN."""
+    with np.errstate(all="ignore"):
+        return np.where(np.all(np.isnan(m), axis=-1), none, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=-1))
 
 
 def _objective(arm, q, kind):
@@ -161,8 +159,7 @@ def _objective(arm, q, kind):
         return forward.manipulability(arm, q)
     # eps moves q2..q4 only (q1 is fixed on a branch), so the margin of q1 cannot be improved:
     # maximising the pitch-joint margin also maximises the margin over all joints.
-    m = margins(arm, q)[..., 1:]
-    return np.where(np.all(np.isnan(m), axis=-1), 0.5, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=-1))
+    return min_margin(margins(arm, q)[..., 1:], none=0.5)
 
 
 def _branch_margin(arm, q, elbow):
@@ -174,10 +171,7 @@ def _branch_margin(arm, q, elbow):
     lim = np.array(arm.limits, dtype=float)
     b = (0.0, math.pi) if elbow > 0 else (-math.pi, 0.0)
     lim[2] = (max(lim[2, 0], b[0]), min(lim[2, 1], b[1]))
-    span = lim[:, 1] - lim[:, 0]
-    m = np.minimum(q - lim[:, 0], lim[:, 1] - q) / np.maximum(span, 1e-300)
-    m = np.where(span >= _FULL, np.nan, m)[..., 1:]
-    return np.where(np.all(np.isnan(m), axis=-1), 0.5, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=-1))
+    return min_margin(margins(arm, q, lim)[..., 1:], none=0.5)
 
 
 def _evaluate(arm, P, E, base, elbow, kind):

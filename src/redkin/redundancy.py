@@ -74,15 +74,6 @@ _CHUNK = 16384      # targets per vectorised block in the batch functions
 _BASES = (1, -1)
 
 
-def _branch_index(branch) -> int:
-    if isinstance(branch, (int, np.integer)) and not isinstance(branch, bool) and 0 <= branch < 4:
-        return int(branch)
-    try:
-        return inverse.BRANCHES.index(tuple(int(v) for v in branch))
-    except (TypeError, ValueError):
-        raise ValueError(f"branch must be an index 0-3 or one of {inverse.BRANCHES}, got {branch!r}") from None
-
-
 def _points(p, name="p"):
     p = np.asarray(p, dtype=float)
     if p.ndim == 0 or p.shape[-1] != 3:
@@ -382,7 +373,7 @@ class RedundantRange:
         ``branch`` is ``(base, elbow)`` or its index in the ``ik_all`` order.
         ``lo`` is in (-pi, pi], ``lo <= hi <= lo + 2 pi``; ``[]`` if empty.
         """
-        return list(self.sets[_branch_index(branch)])
+        return list(self.sets[inverse.branch_index(branch)])
 
     def contains(self, eps) -> np.ndarray:
         """Whether each eps (rad, any real; taken mod 2 pi) is in each branch's set.
@@ -615,7 +606,7 @@ class JointRanges:
         """The parts ``(a, b)`` of ``eps_range`` outside the branch's feasible set."""
         e0, e1 = self.eps_range
         out, t = [], e0
-        for a, b in self.pieces[_branch_index(branch)]:
+        for a, b in self.pieces[inverse.branch_index(branch)]:
             if a > t:
                 out.append((t, a))
             t = max(t, b)
@@ -626,7 +617,7 @@ class JointRanges:
     def covered(self, branch) -> float:
         """Fraction of ``eps_range`` that is feasible for the branch (1.0 for a point range that is)."""
         e0, e1 = self.eps_range
-        pc = self.pieces[_branch_index(branch)]
+        pc = self.pieces[inverse.branch_index(branch)]
         if e1 == e0:
             return float(bool(pc))
         return sum(b - a for a, b in pc) / (e1 - e0)

@@ -16,7 +16,9 @@ joints with narrower limits keep the value inside them.
 """
 from __future__ import annotations
 
+import copy
 import csv
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -25,7 +27,7 @@ import numpy as np
 from . import forward, inverse
 from .paths import Path
 from .policies import (DEFAULT_EPS_RATE, DEFAULT_GRID_STEP, DEFAULT_SMOOTH, POLICIES, TAU, _FULL, _branch,
-                       _coupled, _draw, _feasible, _merge, _mid_range, _project, _runs, best_eps, margins)
+                       _coupled, _draw, _feasible, _merge, _mid_range, _project, _runs, best_eps, margins, min_margin)
 
 #: A step bound (rad) above this means the step is next to a singularity: reported, not tested.
 SINGULAR_BOUND = 0.5
@@ -121,9 +123,7 @@ class Trajectory:
     @property
     def margin(self) -> np.ndarray:
         """Smallest normalised joint-limit margin over the limited joints, (N,); NaN if none/invalid."""
-        m = margins(self.arm, self.q)
-        with np.errstate(all="ignore"):
-            return np.where(np.all(np.isnan(m), axis=1), np.nan, np.nanmin(np.where(np.isnan(m), np.inf, m), axis=1))
+        return min_margin(margins(self.arm, self.q))
 
     def reasons(self) -> np.ndarray:
         """Text of every sample's status, (N,) of str."""
@@ -158,6 +158,8 @@ class Trajectory:
     def report(self) -> dict:
         """Validity, limits and smoothness, JSON-ready (SI units: s, rad, rad/s, rad/s^2, m^3).
 
+        Computed once per trajectory (it takes an SVD per sample); each call returns a fresh copy.
+
         Keys: ``path, policy, branch, dt, samples, valid_fraction``,
         ``invalid_spans`` (list of ``{t_start, t_end, samples, reason}``),
         ``jumps`` (``{t, max_step, d_eps}``), per joint ``max_step`` (largest |dq|
@@ -169,6 +171,10 @@ class Trajectory:
         the tested steps; steps whose bound exceeds :data:`SINGULAR_BOUND` are next
         to a singularity and only counted, with their largest |dq|).
         """
+        return copy.deepcopy(self._report)
+
+    @functools.cached_property
+    def _report(self) -> dict:
         t, ok = self.t, self.ok
         pair = ok[:-1] & ok[1:]
         dq = np.abs(np.diff(self.q, axis=0))[pair]
