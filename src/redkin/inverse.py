@@ -109,10 +109,16 @@ def describe(status) -> str:
 def wrap(a):
     """Wrap angles to (-pi, pi].
 
-    >>> float(wrap(-np.pi)), float(wrap(3 * np.pi / 2))
-    (3.141592653589793, -1.5707963267948966)
+    >>> float(wrap(-np.pi)), round(float(wrap(3 * np.pi / 2)), 12)
+    (3.141592653589793, -1.570796326795)
     """
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2 * np.pi)
+    a = np.asarray(a, dtype=float)
+    k = np.ceil((a - np.pi) * (0.5 / np.pi))
+    w = (a - k * (2 * np.pi)) - k * _TAU_LO              # 2 pi in two parts: k 2 pi subtracted almost exactly
+    return np.minimum(np.where(w <= -np.pi, w + 2 * np.pi, w), np.pi)
+
+
+_TAU_LO = 2.4492935982947064e-16                          # 2 pi - float(2 pi)
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,45 +181,57 @@ def _prepare(arm, p, eps, q1, q2):
 
 
 def _solve_numpy(arm, X, Y, Z, E, H1, H2, bases, elbows):
-    """Pure NumPy twin of :func:`redkin._kernels.ik_kernel`: (N, B*K, 4), (N, B*K)."""
+    """Pure NumPy twin of :func:`redkin._kernels.ik_kernel`: (N, B*K, 4), (N, B*K).
+
+    The same formulas, on whole arrays: terms shared by the branches are
+    computed once per target or per base branch.
+    """
     l1 = arm.base_height
     l2, l3, l4 = arm.links
-    x, y, z = X[:, None], Y[:, None], Z[:, None]
-    r = np.hypot(x, y)
+    r = np.hypot(X, Y)
     axis = r == 0.0
-    q1 = np.where(axis, H1[:, None], np.arctan2(y, x))
-    sb = np.repeat(bases, elbows.size)[None, :].astype(float)
-    el = np.tile(elbows, bases.size)[None, :].astype(float)
-    q1b = np.where(sb > 0, q1, q1 + np.pi)
-    xp = sb * r - l4 * np.cos(E)[:, None]
-    yp = (z - l1) - l4 * np.sin(E)[:, None]
-    S2 = xp * xp + yp * yp
-    c3 = (S2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
-    st = np.where(axis, K.BASE_AXIS, 0) | np.where(c3 > 1 + K.REACH_TOL, K.TOO_FAR, 0) \
-        | np.where(c3 < -1 - K.REACH_TOL, K.TOO_NEAR, 0)
-    S = np.sqrt(S2)
-    shoulder = (S <= K.SHOULDER_TOL * (l2 + l3)) & (st < K.TOO_FAR)
-    heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
-    area2 = 0.5 * np.sqrt(np.maximum(heron, 0.0))        # l2 l3 sin|q3|, see _kernels._elbow_pair
-    q3 = np.where(shoulder, np.pi, el * np.arctan2(area2, 0.5 * (S2 - l2 * l2 - l3 * l3)))
-    alpha = np.arctan2(area2, 0.5 * (S2 + l2 * l2 - l3 * l3))
-    q2 = np.where(shoulder, H2[:, None], np.arctan2(yp, xp) - el * alpha)
-    st = st | np.where(shoulder, K.SHOULDER, 0)
-    q4 = E[:, None] - q2 - q3
-    Q = wrap(np.stack(np.broadcast_arrays(q1b, q2, q3, q4), axis=-1))
-    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    q1 = np.where(axis, H1, np.arctan2(Y, X))
+    ce, se = np.cos(E), np.sin(E)
+    yp = (Z - l1) - l4 * se
+    nk = len(bases) * len(elbows)
+    Q = np.empty((nk, 4, X.size))                            # [branch, joint, target]: contiguous rows
+    st = np.empty((nk, X.size), dtype=np.int64)
+    k = 0
+    for sb in bases:
+        xp = sb * r - l4 * ce
+        S2 = xp * xp + yp * yp
+        c3 = (S2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+        reach = np.where(c3 > 1 + K.REACH_TOL, K.TOO_FAR, 0) | np.where(c3 < -1 - K.REACH_TOL, K.TOO_NEAR, 0)
+        S = np.sqrt(S2)
+        shoulder = (S <= K.SHOULDER_TOL * (l2 + l3)) & (reach == 0)
+        heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
+        area2 = 0.5 * np.sqrt(np.maximum(heron, 0.0))        # l2 l3 sin|q3|, see _kernels._elbow_pair
+        a3 = np.arctan2(area2, 0.5 * (S2 - l2 * l2 - l3 * l3))
+        alpha = np.arctan2(area2, 0.5 * (S2 + l2 * l2 - l3 * l3))
+        phi = np.arctan2(yp, xp)
+        flag = np.where(axis, K.BASE_AXIS, 0) | reach | np.where(shoulder, K.SHOULDER, 0)
+        for el in elbows:
+            Q[k, 2] = np.where(shoulder, np.pi, el * a3)
+            Q[k, 1] = np.where(shoulder, H2, phi - el * alpha)
+            Q[k, 0] = q1 + (np.pi if sb < 0 else 0.0)
+            Q[k, 3] = E - Q[k, 1] - Q[k, 2]
+            st[k] = flag
+            k += 1
+    Q = wrap(Q)
+    lo, hi = arm.limits[:, 0, None], arm.limits[:, 1, None]
     tol = K.LIMIT_TOL
     inside = (Q >= lo - tol) & (Q <= hi + tol)
-    alt = lo + np.mod(Q - lo, 2 * np.pi)
-    alt = np.where((alt > hi + tol) & (alt - 2 * np.pi >= lo - tol), alt - 2 * np.pi, alt)
-    Q = np.where(inside, Q, alt)
-    fits = inside | (alt <= hi + tol)
+    if not inside.all():                                     # equivalents +-2 pi inside the limits
+        alt = lo + np.mod(Q - lo, 2 * np.pi)
+        alt = np.where((alt > hi + tol) & (alt - 2 * np.pi >= lo - tol), alt - 2 * np.pi, alt)
+        fits = inside | (alt <= hi + tol)
+        Q = np.where(inside, Q, alt)
+        unreachable = (st & (K.TOO_FAR | K.TOO_NEAR)) != 0
+        for j in range(4):
+            st = st | np.where(fits[:, j] | unreachable, 0, K.Q_LIMIT[j])
     Q = np.clip(Q, lo, hi)
-    unreachable = (st & (K.TOO_FAR | K.TOO_NEAR)) != 0
-    for j in range(4):
-        st = st | np.where(fits[..., j] | unreachable, 0, K.Q_LIMIT[j])
-    Q[st >= K.TOO_FAR] = np.nan
-    return Q, st.astype(np.uint8)
+    Q[np.broadcast_to((st >= K.TOO_FAR)[:, None, :], Q.shape)] = np.nan
+    return Q.transpose(2, 0, 1), st.astype(np.uint8).T
 
 
 def _solve(arm, P, E, H1, H2, bases, elbows):
