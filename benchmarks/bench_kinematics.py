@@ -64,6 +64,13 @@ def main(argv=None):
                                                       inverse._ALL_BASES, inverse._ALL_ELBOWS), repeat=3)
         rows.append(["redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", f"{4 * n:,}", f"{t_np * 1e3:.1f}",
                      f"{4 * n / t_np / 1e6:.2f}", f"{(4 * n / t_np) / (n / t_base):.2f}"])
+    def write_floor():
+        O = np.empty((4, 4, n))
+        O.fill(0.0)
+        np.empty((4, n), dtype=np.uint8).fill(0)
+    t_floor = best_time(write_floor, repeat=5)
+    rows.append(["floor: allocating and writing the 4x4 x N float64 output alone", f"{4 * n:,}",
+                 f"{t_floor * 1e3:.1f}", f"{4 * n / t_floor / 1e6:.2f}", f"{(4 * n / t_floor) / (n / t_base):.2f}"])
     print_table(f"Batch IK on {n:,} targets (solutions = target x branch; ratio = solutions/s vs baseline)",
                 ["method", "solutions", "ms", "M solutions/s", "ratio"], rows)
 
