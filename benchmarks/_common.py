@@ -5,20 +5,8 @@ import statistics
 import time
 
 
-def best_time(fn, repeat=5, number=1):
-    """Best wall time (s) of ``number`` calls of ``fn()`` over ``repeat`` runs, after one warm-up call."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - t0) / number)
-    return min(times)
-
-
-def median_latency(fn, calls=2000, repeat=5):
-    """Median over ``repeat`` runs of the mean time (s) of one call, ``calls`` calls a run."""
+def _per_call(fn, calls, repeat):
+    """Mean time (s) of one call in each of ``repeat`` runs of ``calls`` calls, after one warm-up call."""
     fn()
     runs = []
     for _ in range(repeat):
@@ -26,7 +14,17 @@ def median_latency(fn, calls=2000, repeat=5):
         for _ in range(calls):
             fn()
         runs.append((time.perf_counter() - t0) / calls)
-    return statistics.median(runs)
+    return runs
+
+
+def best_time(fn, repeat=5, number=1):
+    """Best wall time (s) of one call of ``fn()``: the fastest of ``repeat`` runs of ``number`` calls."""
+    return min(_per_call(fn, number, repeat))
+
+
+def median_latency(fn, calls=2000, repeat=5):
+    """Median over ``repeat`` runs of the mean time (s) of one call, ``calls`` calls a run."""
+    return statistics.median(_per_call(fn, calls, repeat))
 
 
 def print_table(title, header, rows):

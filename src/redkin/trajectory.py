@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import forward, inverse
-from .paths import Path
+from .paths import Path, _positive
 from .policies import (DEFAULT_EPS_RATE, DEFAULT_GRID_STEP, DEFAULT_SMOOTH, POLICIES, TAU, _FULL, _branch,
                        _coupled, _draw, _feasible, _merge, _mid_range, _project, _runs, best_eps, margins, min_margin)
 
@@ -367,12 +367,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=(+1, +1), eps=None
     >>> bool(abs(tr.eps - -0.5).max() < 1e-12)
     True
     """
-    try:
-        dt = float(dt)
-    except (TypeError, ValueError):
-        raise ValueError(f"dt must be a number of seconds, got {dt!r}") from None
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be > 0 (s), got {dt!r}")
+    dt = _positive(dt, "dt")
     if policy not in POLICIES:
         raise ValueError(f"policy must be one of {', '.join(POLICIES)}; got {policy!r}")
     base, elbow = _branch(branch)
