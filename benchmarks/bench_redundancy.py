@@ -78,7 +78,7 @@ def main(argv=None):
     t_s = time.perf_counter() - t0
     rate = m / t_s
     note = "measured" if m == args.targets else f"measured on {m:,}, extrapolated to {args.targets:,}"
-    rows.append([f"dense sampling of eps at 1°, 360 ik_all/target (lwa)", f"{rate:,.0f} targets/s",
+    rows.append(["dense sampling of eps at 1°, 360 ik_all/target (lwa)", f"{rate:,.0f} targets/s",
                  f"{args.targets / rate:.1f} s ({note})"])
     rows.append(["ratio: redundancy_map / sampling speed", f"{(args.targets / t_map) / rate:.1f}x", ""])
     err = np.abs(samp - exact[:m])
