@@ -15,6 +15,7 @@ run: $(STAMP)
 	.venv/bin/redkin report --out $(OUT)
 
 test: $(STAMP)
+	.venv/bin/lint-imports
 	$(PY) -m pytest
 
 bench: $(STAMP)

@@ -18,7 +18,8 @@ sys.path.insert(0, os.path.dirname(__file__))
 from _common import best_time, median_latency, print_table  # noqa: E402
 
 import redkin  # noqa: E402
-from redkin import _kernels, inverse  # noqa: E402
+from redkin._backend import ik as _kernels  # noqa: E402
+from redkin.kinematics import inverse  # noqa: E402
 
 
 def paper_ik_one_branch(arm, p, eps):
@@ -60,8 +61,8 @@ def main(argv=None):
                  f"{(4 * n / t_all) / (n / t_base):.2f}"])
     if _kernels.ik_serial is not None:
         _, P, E, H1, H2 = inverse._prepare(arm, p, eps, None, None)
-        t_np = best_time(lambda: inverse._solve_numpy(arm, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
-                                                      inverse._ALL_BASES, inverse._ALL_ELBOWS), repeat=3)
+        t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
+                                                   inverse._ALL_BASES, inverse._ALL_ELBOWS), repeat=3)
         rows.append(["redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", f"{4 * n:,}", f"{t_np * 1e3:.1f}",
                      f"{4 * n / t_np / 1e6:.2f}", f"{(4 * n / t_np) / (n / t_base):.2f}"])
     def write_floor():

@@ -23,7 +23,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import best_time, median_latency, print_table  # noqa: E402
 
 import redkin  # noqa: E402
-from redkin import inverse, redundancy  # noqa: E402
+from redkin import redundancy  # noqa: E402
+from redkin.kinematics import inverse  # noqa: E402
 
 
 def targets(arm, n, seed=0):

@@ -25,7 +25,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import best_time, print_table  # noqa: E402
 
 import redkin  # noqa: E402
-from redkin import forward, inverse, paths, policies, redundancy, trajectory  # noqa: E402
+from redkin import paths, redundancy  # noqa: E402
+from redkin.kinematics import forward, inverse  # noqa: E402
+from redkin.planning import policies  # noqa: E402
+from redkin.planning import tracking as trajectory  # noqa: E402
 
 
 def naive_per_sample(arm, P, branch=(1, 1)):
@@ -76,7 +79,7 @@ def main(argv=None):
     t_rr = best_time(lambda: redundancy.redundant_ranges(arm, P), repeat=args.repeat)
     rows.append(["  of which: redundant_ranges (feasible sets)", f"{n} targets", f"{t_rr:.3f} s", ""])
     G = policies._grid(policies.DEFAULT_GRID_STEP)
-    k = max(1, math.ceil(trajectory.DEFAULT_GRID_STEP / (trajectory.DEFAULT_EPS_RATE * args.dt) - 1e-9))
+    k = max(1, math.ceil(policies.DEFAULT_GRID_STEP / (policies.DEFAULT_EPS_RATE * args.dt) - 1e-9))
     Pk = P[::k]
     t_ik = best_time(lambda: inverse.ik(arm, Pk[:, None, :], G[None, :], 1, 1), repeat=args.repeat)
     rows.append(["  of which: batched ik over the eps grid at the DP knots", f"{Pk.shape[0]} x {G.size}",

@@ -4,7 +4,7 @@ import platform
 
 import numpy as np
 
-from redkin import _kernels
+from redkin._backend import ik as _kernels
 
 try:
     import numba

@@ -1,5 +1,10 @@
 """redkin: closed-form kinematics and redundant-space analysis of yaw + planar-chain redundant arms.
 
+The curated public API (what the README shows). The layers, bottom to top:
+``_numeric``/``_backend`` -> ``models`` -> ``kinematics`` -> ``redundancy`` ->
+``planning`` -> :class:`Arm` -> ``viz`` -> ``report`` -> ``cli``
+(docs/architecture.md).
+
 >>> import redkin
 >>> arm = redkin.powercube()
 >>> sols = arm.ik_all([0.45, 0.0, 0.35], eps=-1.0)
@@ -8,16 +13,15 @@
 """
 __version__ = "0.1.0"
 
-from . import dh, forward, inverse
-from .inverse import BRANCHES, IKSolution, Status, describe, wrap
-from .model import Arm, powercube
-from . import paths, trajectory
-from .trajectory import Trajectory, track
-
-__all__ = ["Arm", "powercube", "dh", "forward", "inverse", "IKSolution", "Status", "BRANCHES", "describe", "wrap"]
-__all__ += ["paths", "trajectory", "Trajectory", "track"]
-from . import redundancy
+from . import kinematics, models, planning, redundancy
+from .arm import Arm, powercube
+from .kinematics import BRANCHES, DEFAULT_BRANCH, IKSolution, Status, describe, wrap
+from .models import ArmModel, dh
+from .planning import Trajectory, paths, track
 from .redundancy import (JointRanges, RedundantRange, joint_ranges, redundancy_map, redundant_range,
                          redundant_ranges, self_motion)
-__all__ += ["redundancy", "RedundantRange", "JointRanges", "redundant_range", "redundant_ranges", "self_motion",
-            "joint_ranges", "redundancy_map"]
+
+__all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planning",
+           "IKSolution", "Status", "BRANCHES", "DEFAULT_BRANCH", "describe", "wrap", "paths",
+           "Trajectory", "track", "redundancy", "RedundantRange", "JointRanges", "redundant_range",
+           "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map"]

@@ -22,8 +22,13 @@ from pathlib import Path
 import click
 import numpy as np
 
-from . import forward, inverse
-from .model import powercube
+from . import redundancy
+from .arm import powercube
+from .kinematics import forward, inverse
+from .models import PRESET_LIMITS
+from .planning import paths as P
+from .planning import tracking as T
+from .planning.policies import POLICIES
 
 _UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 _CTX = dict(ignore_unknown_options=True, help_option_names=["-h", "--help"])
@@ -59,7 +64,7 @@ def common_options(f):
     @click.option("--unit", type=click.Choice(sorted(_UNITS)), default="m", show_default=True,
                   help="Length unit of inputs and outputs.")
     @click.option("--deg", is_flag=True, help="Angles in degrees (inputs and outputs).")
-    @click.option("--limits", "limits", type=click.Choice(["paper", "lwa"]), default="paper", show_default=True,
+    @click.option("--limits", "limits", type=click.Choice(list(PRESET_LIMITS)), default="paper", show_default=True,
                   help="Joint-limit preset of the PowerCube arm.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
     @functools.wraps(f)
@@ -141,7 +146,7 @@ def ik(xyz, eps, q1_hint, units, arm, as_json):
     p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
     (e,) = _floats([eps], ["--eps"])
     e = float(units.ang_in(e))
-    sols = inverse.ik_all(arm, p, e, q1=_hint(q1_hint, units))
+    sols = inverse.ik_all(arm, p, e, q1_hint=_hint(q1_hint, units))
     branches = []
     for k, (b, el) in enumerate(sols.branches):
         ok = bool(sols.ok[k])
@@ -170,11 +175,10 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
     hi <= lo + 360 deg; one through +-180 deg has hi > 180; the full circle is
     [180, 540] deg. An unreachable target gives empty sets (exit status 0).
     """
-    from . import redundancy
     p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
     if plot_file and Path(plot_file).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise click.UsageError(f"--plot must name a .png, .pdf or .svg file, got {plot_file!r}")
-    rr = redundancy.redundant_range(arm, p, q1=_hint(q1_hint, units))
+    rr = redundancy.redundant_range(arm, p, q1_hint=_hint(q1_hint, units))
     ang = units.as_dict()["angle"]
     branches = [{"base": b, "elbow": e, "intervals": [units.ang_out(iv).tolist() for iv in rr.intervals(k)],
                  "measure": float(units.ang_out(mu)), "full": rr.intervals(k) == [redundancy.FULL_CIRCLE]}
@@ -182,8 +186,8 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
     obj = {"target": units.len_out(p).tolist(), "arm": arm.name, "branches": branches, "empty": rr.empty,
            "units": units.as_dict()}
     if plot_file:
-        from .plot import save_figure
-        from .plot_redundancy import range_plot
+        from .viz.arm import save_figure
+        from .viz.redundancy import range_plot
         save_figure(range_plot(arm, p), plot_file)
         obj["plot"] = plot_file
     lines = [f"target {_fmt(obj['target'])} {units.unit}, {arm.name}: feasible eps per branch ({ang})"]
@@ -200,20 +204,21 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
 
 @main.command(context_settings=_CTX)
 @click.option("--out", "out", default="out", show_default=True, help="Output folder.")
-@click.option("--limits", "limits", type=click.Choice(["paper", "lwa"]), default="paper", show_default=True)
+@click.option("--limits", "limits", type=click.Choice(list(PRESET_LIMITS)), default="paper", show_default=True)
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def report(out, limits, quiet):
     """Write the full analysis report, OUT/report.html, for the PowerCube arm."""
-    from .report import build_report
+    from .report.build import build_report
     path = build_report(powercube(limits), out, quiet=quiet)
     click.echo(str(path))
 
 
 @main.command("track", context_settings=_CTX)
 @click.argument("path")
-@click.option("--policy", type=click.Choice(["constant", "mid-range", "manipulability", "limits", "random-per-sample"]),
+@click.option("--policy", type=click.Choice(list(POLICIES)),
               default="manipulability", show_default=True, help="How eps is chosen (docs/trajectory.md).")
-@click.option("--branch", default="+1,+1", show_default=True, help="IK branch BASE,ELBOW, each +1 or -1.")
+@click.option("--branch", default="%+d,%+d" % inverse.DEFAULT_BRANCH, show_default=True,
+              help="IK branch BASE,ELBOW, each +1 or -1.")
 @click.option("--dt", default="0.01", show_default=True, help="Sample step (s).")
 @click.option("--eps", "eps", default=None, help="eps for --policy constant (else one seeded random draw).")
 @click.option("--seed", type=int, default=None, help="Seed of the random draws.")
@@ -228,8 +233,6 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
     --unit is the length unit of a CSV file, --deg the unit of --eps and --eps-rate;
     q.csv and the printed report are always SI (s, m, rad, rad/s).
     """
-    from . import paths as P
-    from . import trajectory as T
     if path in ("eq43", "eq44"):
         pth = getattr(P, path)()
     else:
@@ -238,17 +241,19 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
             raise click.UsageError(f"PATH must be eq43, eq44 or a CSV file t,x,y,z; no file {path!r}")
         pth = P.from_csv(path, scale=units.length)
     parts = branch.replace(" ", "").split(",")
-    if len(parts) != 2 or any(v not in ("+1", "1", "-1") for v in parts):
-        raise click.UsageError(f"--branch must be BASE,ELBOW with each +1 or -1, got {branch!r}")
+    try:
+        br = inverse.parse_branch(tuple(int(v) for v in parts))
+    except ValueError:
+        raise click.UsageError(f"--branch must be BASE,ELBOW with each +1 or -1, got {branch!r}") from None
     (dt_v,) = _floats([dt], ["--dt"])
     rate = math.inf if eps_rate.strip().lower() == "inf" else float(units.ang_in(_floats([eps_rate], ["--eps-rate"])[0]))
     e = None if eps is None else float(units.ang_in(_floats([eps], ["--eps"])[0]))
-    tr = T.track(arm, pth, dt_v, policy, tuple(int(v) for v in parts), eps=e, seed=seed, eps_rate=rate)
+    tr = T.track(arm, pth, dt_v, policy, br, eps=e, seed=seed, eps_rate=rate)
     files = []
     if out is not None:
         from pathlib import Path as _P
-        from . import plot_trajectory as PT
-        from .plot import save_figure
+        from .viz import trajectory as PT
+        from .viz.arm import save_figure
         d = _P(out)
         d.mkdir(parents=True, exist_ok=True)
         tr.to_csv(d / "q.csv")

@@ -1,0 +1,209 @@
+"""Candidate ends of the feasible eps sets, and the arcs between them (kernels of :mod:`redkin.redundancy`).
+
+For each target and base branch, :func:`candidates` gives every eps where a
+branch's validity can change (closed forms: the reach sinusoid, q3 at a limit,
+circle-circle intersections for q2 and q4 at a limit; see
+:mod:`redkin.redundancy.ranges`), and :func:`arcs` cuts the circle at them.
+Compiled with Numba when present (:mod:`redkin._backend`), each with its NumPy twin.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import NUMBA
+
+__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "ARG_TOL"]
+
+PI = math.pi
+TAU = 2.0 * math.pi
+ARG_TOL = 1e-9     # acos arguments this far beyond +-1 (rounding at a tangency) are clipped
+_ARG_TOL = ARG_TOL
+
+
+def _acos(c):
+    return np.arccos(np.where(np.abs(c) <= 1.0 + _ARG_TOL, np.clip(c, -1.0, 1.0), np.nan))
+
+
+def _by_wrist_distance(l4, R, th, rho2):
+    """eps with |AC(eps)|^2 = rho2: ``cos(eps - theta_D) = (R^2 + l4^2 - rho2) / (2 l4 R)``."""
+    a = _acos((R * R + l4 * l4 - rho2) / (2.0 * l4 * R))
+    return np.concatenate([th + a, th - a], axis=-1)
+
+
+def _by_elbow_angle(l2, l3, l4, m, n, alpha):
+    """eps with q2 = alpha: B = l2 (cos, sin) alpha; C on circle(B, l3) and circle(D, l4)."""
+    vx, vy = m - l2 * np.cos(alpha), n - l2 * np.sin(alpha)
+    d2 = vx * vx + vy * vy
+    beta = np.arctan2(vy, vx)
+    g = _acos((d2 + l4 * l4 - l3 * l3) / (2.0 * l4 * np.sqrt(d2)))
+    return np.concatenate([beta + g, beta - g], axis=-1)
+
+
+def _by_elbow_distance(l2, l3, l4, m, n, R, th, delta2):
+    """eps with |BD|^2 = delta2: B on circle(A, l2) and circle(D, |BD|), then as q2 = angle of B."""
+    a = _acos((R * R + l2 * l2 - delta2) / (2.0 * l2 * R))
+    return _by_elbow_angle(l2, l3, l4, m, n, np.concatenate([th + a, th - a], axis=-1))
+
+
+def candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full):
+    """NumPy twin of :func:`candidates`."""
+    r = np.hypot(P[:, 0:1], P[:, 1:2])
+    n = P[:, 2:3] - l1
+    R = np.hypot(r, n)
+    out = []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for b in (1, -1):
+            m = b * r
+            th = np.arctan2(n, m)
+            parts = [_by_wrist_distance(l4, R, th, rho2), th, th + PI]      # th, th+pi: |AC| extreme
+            al = np.broadcast_to(alpha, (P.shape[0], alpha.size))
+            if full:
+                al = np.concatenate([al, th, th + PI], axis=-1)              # A, B, D aligned: q4 stationary
+            if al.shape[1]:
+                parts.append(_by_elbow_angle(l2, l3, l4, m, n, al))
+            if delta2.size:
+                parts.append(_by_elbow_distance(l2, l3, l4, m, n, R, th, delta2))
+            c = np.concatenate(parts, axis=-1)
+            out.append(np.mod(c + PI, TAU) - PI)
+    return np.stack(out, axis=1)
+
+
+def _cand_acos(c):
+    if c > 1.0 + _ARG_TOL or c < -1.0 - _ARG_TOL or c != c:
+        return math.nan
+    return math.acos(min(1.0, max(-1.0, c)))
+
+
+def _cand_wrap(e):
+    return e - TAU * math.floor((e + PI) / TAU)
+
+
+def _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca, sa):
+    """eps with B = l2 (ca, sa): C on circle(B, l3) and circle(D, l4); writes 2 candidates."""
+    vx = m - l2 * ca
+    vy = n - l2 * sa
+    d2 = vx * vx + vy * vy
+    beta = math.atan2(vy, vx)
+    g = _cand_acos((d2 + l4 * l4 - l3 * l3) / (2.0 * l4 * math.sqrt(d2))) if d2 > 0.0 else math.nan
+    out[i, ib, k] = _cand_wrap(beta + g)
+    out[i, ib, k + 1] = _cand_wrap(beta - g)
+    return k + 2
+
+
+def _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out, i0, i1):
+    """Scalar kernel of :func:`candidates` for targets i0 <= i < i1 (compiled with Numba when present).
+
+    ``ca, sa``: cos and sin of the fixed q2 angles (limits, pi).
+    """
+    for i in range(i0, i1):
+        r = math.hypot(P[i, 0], P[i, 1])
+        n = P[i, 2] - l1
+        R = math.hypot(r, n)
+        for ib in range(2):
+            m = r if ib == 0 else -r
+            th = math.atan2(n, m)
+            ct, st = (m / R, n / R) if R > 0.0 else (1.0, 0.0)
+            k = 0
+            for j in range(rho2.shape[0]):
+                a = _cand_acos((R * R + l4 * l4 - rho2[j]) / (2.0 * l4 * R)) if R > 0.0 else math.nan
+                out[i, ib, k] = _cand_wrap(th + a)
+                out[i, ib, k + 1] = _cand_wrap(th - a)
+                k += 2
+            out[i, ib, k] = _cand_wrap(th)
+            out[i, ib, k + 1] = _cand_wrap(th + PI)
+            k += 2
+            for j in range(ca.shape[0]):
+                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca[j], sa[j])
+            if full:
+                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct, st)
+                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, -ct, -st)
+            for j in range(delta2.shape[0]):
+                c = (R * R + l2 * l2 - delta2[j]) / (2.0 * l2 * R) if R > 0.0 else math.nan
+                if abs(c) <= 1.0 + _ARG_TOL:
+                    c = min(1.0, max(-1.0, c))
+                    s = math.sqrt((1.0 - c) * (1.0 + c))
+                else:
+                    c = s = math.nan
+                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c - st * s, st * c + ct * s)
+                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c + st * s, st * c - ct * s)
+
+
+def _cand_chunked(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out):
+    """:func:`_cand_kernel` over 64 chunks of the targets, in parallel threads."""
+    n = P.shape[0]
+    for c in prange(64):
+        _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out, (n * c) // 64, (n * (c + 1)) // 64)
+
+
+def arcs_numpy(c):
+    """Flat arcs between the sorted candidates ``c`` (N, 2, K): (lo, hi, row = 2 * target + base index)."""
+    first = np.where(np.isnan(c[..., :1]), -PI, c[..., :1])
+    cuts = np.concatenate([np.where(np.isnan(c), first + TAU, c), first + TAU], axis=-1)
+    cuts[..., :1] = first
+    i, b, k = np.nonzero(cuts[..., 1:] > cuts[..., :-1])                  # arcs of positive length
+    return cuts[i, b, k], cuts[i, b, k + 1], 2 * i + b
+
+
+def _arc_kernel(c, lo, hi, rows):
+    """Scalar kernel of :func:`arcs`; returns the number of arcs written."""
+    m = 0
+    for i in range(c.shape[0]):
+        for b in range(2):
+            nf = 0
+            while nf < c.shape[2] and c[i, b, nf] == c[i, b, nf]:
+                nf += 1
+            if nf == 0:                                    # no candidate: one arc, the whole circle
+                lo[m], hi[m], rows[m] = -PI, PI, 2 * i + b
+                m += 1
+                continue
+            for k in range(nf):
+                a = c[i, b, k]
+                e = c[i, b, k + 1] if k + 1 < nf else c[i, b, 0] + TAU
+                if e > a:
+                    lo[m], hi[m], rows[m] = a, e, 2 * i + b
+                    m += 1
+    return m
+
+
+prange = range
+_cand_serial = _cand_parallel = _arc_compiled = None
+if NUMBA is not None:
+    _jit = dict(cache=True, nogil=True)
+    _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
+    _cand_wrap = NUMBA.njit(**_jit)(_cand_wrap)
+    _cand_elbow = NUMBA.njit(**_jit)(_cand_elbow)
+    _cand_kernel = _cand_serial = NUMBA.njit(**_jit)(_cand_kernel)
+    prange = NUMBA.prange
+    _cand_parallel = NUMBA.njit(parallel=True, **_jit)(_cand_chunked)
+    _arc_compiled = NUMBA.njit(**_jit)(_arc_kernel)
+
+
+def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full):
+    """Candidate ends, (N, 2, K) per base branch (+1, -1) in [-pi, pi), NaN where none.
+
+    P (N, 3) targets (m); l1..l4 the geometry; ``rho2`` the values of |AC|^2,
+    ``alpha`` the q2 angles and ``delta2`` the values of |BD|^2 where validity
+    can change; ``full`` adds the stationary points of the joints.
+    """
+    if _cand_serial is None:
+        return candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full)
+    k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
+    out = np.empty((P.shape[0], 2, k))
+    args = (P, l1, l2, l3, l4, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), out)
+    if P.shape[0] <= 1024:
+        _cand_serial(*args, 0, P.shape[0])
+    else:
+        _cand_parallel(*args)
+    return out
+
+
+def arcs(c):
+    """Flat arcs between the sorted candidates ``c`` (N, 2, K): (lo, hi, row = 2 * target + base index)."""
+    if _arc_compiled is None:
+        return arcs_numpy(c)
+    size = c.shape[0] * 2 * c.shape[2] + 2 * c.shape[0]
+    lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
+    m = _arc_compiled(c, lo, hi, rows)
+    return lo[:m], hi[:m], rows[:m]

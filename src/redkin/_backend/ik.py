@@ -1,0 +1,267 @@
+"""Fused closed-form IK kernel (eqs. 19-39, corrected), compiled with Numba when present.
+
+:func:`ik_kernel` is one loop over targets for one base branch (both elbows),
+written without branches or library calls (the elementary functions come from
+:mod:`redkin._backend.vmath`) so that LLVM vectorises it. :func:`ik_both_bases` runs
+it for both bases over chunks of the batch, compiled once serial (small
+batches) and once with parallel chunks (large batches). Without Numba (or with the
+environment variable ``REDKIN_NO_NUMBA=1``), :func:`ik_numpy`, its pure NumPy
+twin, runs instead; the tests check that both agree.
+"""
+from __future__ import annotations
+
+import math
+import types
+
+__all__ = ["solve", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
+           "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
+
+import numpy as np
+
+from . import NUMBA
+from . import vmath as V
+
+# Status bits (see redkin.kinematics.Status)
+BASE_AXIS, SHOULDER, TOO_FAR, TOO_NEAR = 1, 2, 4, 8
+Q_LIMIT = (16, 32, 64, 128)
+
+#: |cos q3| may exceed 1 by this much (rounding) and still count as reachable.
+REACH_TOL = 1e-13
+#: A joint may exceed a limit by this much (rad, rounding); it is then clipped onto the limit.
+LIMIT_TOL = 1e-13
+#: S (|AC|, m) at or below this fraction of l2 + l3 counts as the wrist at the shoulder.
+SHOULDER_TOL = 1e-13
+
+TAU = 2.0 * math.pi
+
+
+def fit_limit(v, lo, hi):
+    """v (in (-pi, pi]) or the equivalent v + 2k pi inside [lo, hi] (clipped); NaN if none."""
+    inside = (v >= lo - LIMIT_TOL) and (v <= hi + LIMIT_TOL)
+    d = v - lo
+    alt = lo + (d - TAU * math.floor(d * V.INV_TAU))        # the equivalent in [lo, lo + 2 pi)
+    alt = alt - TAU if (alt > hi + LIMIT_TOL) and (alt - TAU >= lo - LIMIT_TOL) else alt
+    w = v if inside else alt
+    w = min(max(w, lo), hi)
+    return w if (inside or alt <= hi + LIMIT_TOL) else math.nan
+
+
+def _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2):
+    """For one base branch: (far, near, shoulder, q2 and q3 for elbow +1, q2 and q3 for elbow -1).
+
+    The triangle A B C has sides l2, l3 and S = |AC|. Reach is judged on
+    cos q3 = (S^2 - l2^2 - l3^2) / (2 l2 l3) (eqs. 29-31, corrected). The angles
+    come from atan2 of the triangle's doubled area K = l2 l3 sin|q3| (Heron's
+    formula in factored form) against the law-of-cosines terms, which stays
+    accurate where arccos does not: near full stretch and with the wrist near
+    the shoulder.
+    """
+    S2 = xp * xp + yp * yp
+    S = math.sqrt(S2)
+    c3 = (S2 - k1) / k2
+    far = c3 > 1.0 + REACH_TOL
+    near = c3 < -1.0 - REACH_TOL
+    shoulder = S <= s_tol
+    heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
+    K = 0.5 * math.sqrt(max(heron, 0.0))
+    a3 = V.atan2(K, 0.5 * (S2 - k1))                     # |q3|, eqs. (29)-(31)
+    phi = V.atan2(yp, xp)                                # eq. (19), atan2
+    alpha = V.atan2(K, 0.5 * (S2 + l2 * l2 - l3 * l3))   # angle at A, eq. (27)
+    q3p = math.pi if shoulder else a3
+    q3m = math.pi if shoulder else V.wrap(-a3)
+    q2p = V.wrap(h2 if shoulder else phi - alpha)        # eq. (28)
+    q2m = V.wrap(h2 if shoulder else phi + alpha)
+    return far, near, shoulder, q2p, q3p, q2m, q3m
+
+
+def _fit_branch(q1, q2, q3, q4, lim, flag0, far, near, shoulder):
+    """Fit one branch into the limits ``lim`` (lo1, hi1, ..., hi4): (v1, v2, v3, v4, status), NaN if invalid."""
+    v1 = fit_limit(q1, lim[0], lim[1])
+    v2 = fit_limit(q2, lim[2], lim[3])
+    v3 = fit_limit(q3, lim[4], lim[5])
+    v4 = fit_limit(q4, lim[6], lim[7])
+    reach = (TOO_FAR if far else 0) | (TOO_NEAR if near else 0)
+    flag = flag0 | reach
+    flag |= SHOULDER if (shoulder and reach == 0) else 0
+    flag |= 0 if (reach or v1 == v1) else Q_LIMIT[0]
+    flag |= 0 if (reach or v2 == v2) else Q_LIMIT[1]
+    flag |= 0 if (reach or v3 == v3) else Q_LIMIT[2]
+    flag |= 0 if (reach or v4 == v4) else Q_LIMIT[3]
+    nan = math.nan
+    if flag >= TOO_FAR:
+        return nan, nan, nan, nan, flag
+    return v1, v2, v3, v4, flag
+
+
+def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4, MS):
+    """Both elbow branches of one base branch (``base`` = +1 or -1) for every target.
+
+    X, Y, Z (N,) target coordinates (m); E, H1, H2 (N,) eps and the q1 / q2
+    hints (rad); geo = (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4). Writes the
+    joints of elbow +1 to P1..P4 and its status bits to PS, elbow -1 to
+    M1..M4 and MS; NaN where invalid. Every array is 1-D and contiguous: with
+    unit-stride loads and stores and no library calls, LLVM vectorises the loop.
+    """
+    n = X.shape[0]
+    l1, l2, l3, l4 = geo[0], geo[1], geo[2], geo[3]
+    s_tol = SHOULDER_TOL * (l2 + l3)
+    k1 = l2 * l2 + l3 * l3
+    k2 = 2.0 * l2 * l3
+    lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])   # hoisted: no loads in the loop
+    for i in range(n):
+        x = X[i]
+        y = Y[i]
+        big = max(abs(x), abs(y))                       # r = hypot(x, y), safe from underflow
+        axis = big == 0.0
+        t = min(abs(x), abs(y)) / (1.0 if axis else big)
+        r = big * math.sqrt(1.0 + t * t)
+        q1 = V.wrap(H1[i] if axis else V.atan2(y, x))   # eq. (35), atan2; -pi becomes pi
+        q1 = V.wrap(q1 + math.pi) if base < 0.0 else q1
+        ce, se = V.cos_sin(E[i])
+        ew = V.wrap(E[i])
+        xp = base * r - l4 * ce                          # eqs. (36), (38); x'' = +-r by the base branch
+        yp = (Z[i] - l1) - l4 * se                       # eqs. (37), (39)
+        flag0 = BASE_AXIS if axis else 0
+        far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, H2[i])
+        P1[i], P2[i], P3[i], P4[i], PS[i] = _fit_branch(q1, q2p, q3p, V.wrap(ew - q2p - q3p), lim, flag0, far, near, sh)
+        M1[i], M2[i], M3[i], M4[i], MS[i] = _fit_branch(q1, q2m, q3m, V.wrap(ew - q2m - q3m), lim, flag0, far, near, sh)
+
+
+def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
+    """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), ``nchunks`` chunks in parallel.
+
+    P (N, 3) targets; E, H1, H2 (N,) eps and the hints, any strides (a
+    broadcast scalar has stride 0). Each chunk copies its columns into
+    contiguous rows, then runs :func:`ik_kernel` for base +1 and base -1.
+    """
+    n = P.shape[0]
+    for c in prange(nchunks):
+        a = c * n // nchunks
+        b = (c + 1) * n // nchunks
+        X = np.ascontiguousarray(P[a:b, 0])
+        Y = np.ascontiguousarray(P[a:b, 1])
+        Z = np.ascontiguousarray(P[a:b, 2])
+        e = np.ascontiguousarray(E[a:b])
+        h1 = np.ascontiguousarray(H1[a:b])
+        h2 = np.ascontiguousarray(H2[a:b])
+        for k in range(2):
+            ik_kernel(X, Y, Z, e, h1, h2, geo, 1.0 - 2.0 * k,
+                      O[2 * k, 0, a:b], O[2 * k, 1, a:b], O[2 * k, 2, a:b], O[2 * k, 3, a:b], ST[2 * k, a:b],
+                      O[2 * k + 1, 0, a:b], O[2 * k + 1, 1, a:b], O[2 * k + 1, 2, a:b], O[2 * k + 1, 3, a:b],
+                      ST[2 * k + 1, a:b])
+
+
+prange = range
+ik_serial = ik_parallel = None   # (set when Numba is present)
+if NUMBA is not None:
+    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    fit_limit, _elbow_pair, _fit_branch = (NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch))
+    ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
+    ik_serial = NUMBA.njit(**_jit)(ik_both_bases)
+    prange = NUMBA.prange
+    # a renamed copy, so that Numba's cache keeps the parallel build apart from the serial one
+    _par = types.FunctionType(ik_both_bases.__code__, ik_both_bases.__globals__, "ik_both_bases_parallel")
+    _par.__qualname__ = "ik_both_bases_parallel"
+    ik_parallel = NUMBA.njit(parallel=True, **_jit)(_par)
+
+
+# ---------------------------------------------------------------------------------------------
+# the NumPy twin and the dispatcher
+# ---------------------------------------------------------------------------------------------
+SMALL = 4096  # batches up to this size run the serial kernel (no thread start-up)
+CHUNKS = 64   # chunks of a large batch, shared out to the threads
+
+
+def _wrap(a):
+    k = np.ceil((a - np.pi) * (0.5 / np.pi))
+    w = (a - k * TAU) - k * V.TAU_LO
+    return np.minimum(np.where(w <= -np.pi, w + TAU, w), np.pi)
+
+
+def elbow_angles(l2, l3, xp, yp):
+    """The planar two-link solution of eqs. (19)-(31): arrays (S2, c3, |q3|, alpha, phi).
+
+    For the wrist C = (xp, yp) relative to the shoulder A: ``S2 = |AC|^2``,
+    ``c3 = cos q3`` (reach is ``|c3| <= 1``), ``|q3|`` and the angle ``alpha``
+    at A by atan2 against the triangle's doubled area (Heron), and ``phi`` the
+    direction of AC; then ``q3 = elbow |q3|``, ``q2 = phi - elbow alpha``. Out of
+    reach the area is taken as 0 (the angles of the nearest reachable triangle).
+    """
+    S2 = xp * xp + yp * yp
+    S = np.sqrt(S2)
+    c3 = (S2 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
+    heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
+    area2 = 0.5 * np.sqrt(np.maximum(heron, 0.0))        # l2 l3 sin|q3|, see _elbow_pair
+    a3 = np.arctan2(area2, 0.5 * (S2 - l2 * l2 - l3 * l3))
+    alpha = np.arctan2(area2, 0.5 * (S2 + l2 * l2 - l3 * l3))
+    return S2, c3, a3, alpha, np.arctan2(yp, xp)
+
+
+def ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
+    """Pure NumPy twin of :func:`ik_kernel`: (N, B*E, 4) joints and (N, B*E) status, branches bases x elbows.
+
+    The same formulas on whole arrays; terms shared by the branches are
+    computed once per target or per base branch. ``geo`` is the packed
+    (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4).
+    """
+    l1, l2, l3, l4 = (float(v) for v in geo[:4])
+    limits = np.asarray(geo[4:12], dtype=float).reshape(4, 2)
+    r = np.hypot(X, Y)
+    axis = r == 0.0
+    q1 = np.where(axis, H1, np.arctan2(Y, X))
+    ce, se = np.cos(E), np.sin(E)
+    yp = (Z - l1) - l4 * se
+    nk = len(bases) * len(elbows)
+    Q = np.empty((nk, 4, X.size))                            # [branch, joint, target]: contiguous rows
+    st = np.empty((nk, X.size), dtype=np.int64)
+    k = 0
+    for sb in bases:
+        xp = sb * r - l4 * ce
+        S2, c3, a3, alpha, phi = elbow_angles(l2, l3, xp, yp)
+        reach = np.where(c3 > 1 + REACH_TOL, TOO_FAR, 0) | np.where(c3 < -1 - REACH_TOL, TOO_NEAR, 0)
+        shoulder = (np.sqrt(S2) <= SHOULDER_TOL * (l2 + l3)) & (reach == 0)
+        flag = np.where(axis, BASE_AXIS, 0) | reach | np.where(shoulder, SHOULDER, 0)
+        for el in elbows:
+            Q[k, 2] = np.where(shoulder, np.pi, el * a3)
+            Q[k, 1] = np.where(shoulder, H2, phi - el * alpha)
+            Q[k, 0] = q1 + (np.pi if sb < 0 else 0.0)
+            Q[k, 3] = E - Q[k, 1] - Q[k, 2]
+            st[k] = flag
+            k += 1
+    Q = _wrap(Q)
+    lo, hi = limits[:, 0, None], limits[:, 1, None]
+    tol = LIMIT_TOL
+    inside = (Q >= lo - tol) & (Q <= hi + tol)
+    if not inside.all():                                     # equivalents +-2 pi inside the limits
+        alt = lo + np.mod(Q - lo, 2 * np.pi)
+        alt = np.where((alt > hi + tol) & (alt - 2 * np.pi >= lo - tol), alt - 2 * np.pi, alt)
+        fits = inside | (alt <= hi + tol)
+        Q = np.where(inside, Q, alt)
+        unreachable = (st & (TOO_FAR | TOO_NEAR)) != 0
+        for j in range(4):
+            st = st | np.where(fits[:, j] | unreachable, 0, Q_LIMIT[j])
+    Q = np.clip(Q, lo, hi)
+    Q[np.broadcast_to((st >= TOO_FAR)[:, None, :], Q.shape)] = np.nan
+    return Q.transpose(2, 0, 1), st.astype(np.uint8).T
+
+
+def solve(geo, P, E, H1, H2, bases, elbows):
+    """(N, K, 4) joints and (N, K) status of the branches bases x elbows, in that order.
+
+    P (N, 3) targets; E, H1, H2 (N,) eps and the free-joint hints; ``geo`` the
+    packed geometry. Runs the compiled kernel (serial for small batches, in
+    parallel chunks for large ones) or, without Numba, :func:`ik_numpy`.
+    """
+    if ik_serial is None:
+        return ik_numpy(geo, P[:, 0], P[:, 1], P[:, 2], E, H1, H2, bases, elbows)
+    n = P.shape[0]
+    O = np.empty((4, 4, n))
+    ST = np.empty((4, n), dtype=np.uint8)
+    if n <= SMALL:
+        ik_serial(P, E, H1, H2, geo, O, ST, 1)
+    else:
+        ik_parallel(P, E, H1, H2, geo, O, ST, CHUNKS)
+    idx = [2 * (b < 0) + (e < 0) for b in bases for e in elbows]
+    if len(idx) == 4:
+        return O.transpose(2, 0, 1), ST.T
+    return O[idx].transpose(2, 0, 1), ST[idx].T

@@ -1,0 +1,144 @@
+"""Cyclic interval sets of an angle, and runs of a boolean mask.
+
+Convention (the one of :mod:`redkin.redundancy`): an interval is a closed
+``(lo, hi)`` (rad) with ``lo`` in (-pi, pi] and ``lo <= hi <= lo + 2 pi``; an
+interval through pi is ONE interval with ``hi > pi``; the full circle is
+:data:`FULL_CIRCLE`. A set is a sorted tuple of disjoint intervals.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .angles import TAU
+
+__all__ = ["FULL_CIRCLE", "EDGE", "merge_arcs", "clip_range", "project", "runs", "merge_runs"]
+
+PI = math.pi
+#: The full circle as one interval (starts at -pi, written pi).
+FULL_CIRCLE = (PI, 3.0 * PI)
+#: Intervals are shrunk by this much (rad) before a value is projected onto them, so that the
+#: value is safely inside the tolerances of the IK that decided the interval.
+EDGE = 1e-9
+
+
+def merge_arcs(lo, hi, flags):
+    """Merge the flagged arcs of one circle into the interval convention.
+
+    Parameters
+    ----------
+    lo, hi : list of float
+        Consecutive arcs round the circle (rad), ``hi[k] == lo[k + 1]``, the last
+        one ending at ``lo[0] + 2 pi``.
+    flags : list of bool
+        Which arcs belong to the set.
+
+    Returns
+    -------
+    list of (lo, hi), sorted, in the convention above.
+
+    >>> merge_arcs([-3.0, 0.0, 1.0], [0.0, 1.0, 3.2831853071795862], [True, False, True])
+    [(1.0, 6.283185307179586)]
+    """
+    if not flags or not any(flags):
+        return []
+    if all(flags):
+        return [FULL_CIRCLE]
+    i0 = flags.index(False)
+    arcs = list(zip(lo[i0:], hi[i0:], flags[i0:])) + [(a + TAU, b + TAU, v) for a, b, v in
+                                                      zip(lo[:i0], hi[:i0], flags[:i0])]
+    out, cur = [], None
+    for a, b, v in arcs:
+        if v:
+            cur = [a, b] if cur is None else [cur[0], b]
+        elif cur is not None:
+            out.append(cur)
+            cur = None
+    if cur is not None:
+        out.append(cur)
+    res = []
+    for a, b in out:
+        w = PI - (PI - a) % TAU          # lo into (-pi, pi]
+        res.append((w, b + (w - a)))
+    res.sort()
+    return res
+
+
+def clip_range(intervals, e0, e1):
+    """Parts of the cyclic ``intervals`` inside the plain range [e0, e1], in its coordinates, sorted, merged.
+
+    >>> clip_range([(3.0, 3.5)], -3.2, 0.0)
+    [(-3.2, -2.7831853071795862)]
+    """
+    out = []
+    for lo, hi in intervals:
+        k0 = math.floor((e0 - hi) / TAU)
+        k1 = math.ceil((e1 - lo) / TAU)
+        for k in range(k0, k1 + 1):
+            a, b = max(e0, lo + k * TAU), min(e1, hi + k * TAU)
+            if a <= b:
+                out.append((a, b))
+    out.sort()
+    merged = []
+    for a, b in out:
+        if merged and a <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+        else:
+            merged.append((a, b))
+    return merged
+
+
+def project(e, IV):
+    """Nearest value to ``e`` (N, G) in the cyclic intervals IV (N, I, 2) (NaN-padded), as ``e + offset``.
+
+    The intervals are first shrunk by :data:`EDGE` (a very narrow one becomes its
+    midpoint). Returns ``(value, distance)``, each (N, G); the value keeps ``e``'s
+    unwrapping; distance is ``inf`` (value NaN) where a row has no interval.
+
+    >>> v, d = project(np.array([[0.0, 2.0]]), np.array([[[0.5, 1.0]]]))
+    >>> v.round(6).tolist(), d.round(6).tolist()
+    ([[0.5, 1.0]], [[0.5, 1.0]])
+    """
+    lo, hi = IV[:, None, :, 0], IV[:, None, :, 1]
+    width = hi - lo
+    shrink = np.where(width > 4 * EDGE, EDGE, 0.5 * width)
+    full = width >= TAU - 4 * EDGE
+    lo, hi = lo + shrink, hi - shrink
+    x = e[..., None]
+    u = lo + np.mod(x - lo, TAU)                      # x shifted into [lo, lo + 2 pi)
+    inside = (u <= hi) | full
+    d_hi = u - hi                                     # move down onto hi
+    d_lo = lo + TAU - u                               # move up onto lo
+    off = np.where(inside, 0.0, np.where(d_hi <= d_lo, -d_hi, d_lo))
+    dist = np.where(np.isnan(lo), np.inf, np.abs(off))
+    k = np.argmin(dist, axis=-1)
+    off = np.take_along_axis(off, k[..., None], -1)[..., 0]
+    dist = np.take_along_axis(dist, k[..., None], -1)[..., 0]
+    return np.where(np.isfinite(dist), e + off, np.nan), dist
+
+
+def runs(mask):
+    """(start, stop) of the runs of True in a 1-D bool array.
+
+    >>> runs([True, True, False, True])
+    [(0, 2), (3, 4)]
+    """
+    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
+    d = np.flatnonzero(np.diff(m.astype(np.int8)))
+    return [(int(a), int(b)) for a, b in zip(d[::2], d[1::2])]
+
+
+def merge_runs(spans, gap):
+    """Merge (start, stop) runs separated by at most ``gap`` samples.
+
+    >>> merge_runs([(0, 2), (3, 4), (9, 10)], gap=1)
+    [(0, 4), (9, 10)]
+    """
+    out = []
+    for a, b in spans:
+        if out and a - out[-1][1] <= gap:
+            out[-1] = (out[-1][0], b)
+        else:
+            out.append((a, b))
+    return out

@@ -1,0 +1,202 @@
+"""Forward kinematics, Jacobian, manipulability and null space (paper §2.2, §4).
+
+Every function takes the arm first and joint angles ``q`` of shape ``(..., 4)``
+(rad); lengths are in metres.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._numeric import as_joints
+
+__all__ = ["fk", "position", "planar_position", "joint_positions", "jacobian", "planar_jacobian",
+           "manipulability", "singular_values", "null_space"]
+
+
+_q = as_joints
+
+
+def _planar(arm, q):
+    """Cumulative link angles and their cos/sin: q2, q2+q3, q2+q3+q4 (eq. 40)."""
+    phi = np.cumsum(q[..., 1:], axis=-1)
+    return phi, np.cos(phi), np.sin(phi)
+
+
+def planar_position(arm, q):
+    """End point (m, n) in the arm plane relative to the shoulder A, eq. (13).
+
+    Returns ``(..., 2)``: m along the direction of q1, n up.
+
+    >>> from redkin import powercube
+    >>> planar_position(powercube(), [0, 0, 0, 0])
+    array([0.8, 0. ])
+    """
+    q = _q(q)
+    _, c, s = _planar(arm, q)
+    L = np.asarray(arm.links)
+    return np.stack([c @ L, s @ L], axis=-1)
+
+
+def position(arm, q):
+    """End point D in the base frame, eqs. (12), (14), (15).
+
+    Parameters
+    ----------
+    arm : Arm
+    q : array_like, (..., 4)
+        Joint angles (rad).
+
+    Returns
+    -------
+    ndarray, (..., 3)
+        x, y, z (m).
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
+    array([0. , 0. , 1.1])
+    """
+    q = _q(q)
+    mn = planar_position(arm, q)
+    m, n = mn[..., 0], mn[..., 1]
+    return np.stack([m * np.cos(q[..., 0]), m * np.sin(q[..., 0]), arm.base_height + n], axis=-1)
+
+
+def fk(arm, q):
+    """Homogeneous transform of the end frame to the base, eq. (11).
+
+    Returns ``(..., 4, 4)``. Columns: x5 = (c1 c234, s1 c234, s234) along the
+    last link, y5 = (-c1 s234, -s1 s234, c234), z5 = (s1, -c1, 0) along the
+    pitch axes, and the position of eq. (12).
+
+    >>> from redkin import powercube
+    >>> fk(powercube(), [0, 0, 0, 0])[:3, 3]
+    array([0.8, 0. , 0.3])
+    """
+    q = _q(q)
+    c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
+    phi, c, s = _planar(arm, q)
+    c234, s234 = c[..., 2], s[..., 2]
+    T = np.zeros(q.shape[:-1] + (4, 4))
+    T[..., 0, 0], T[..., 0, 1], T[..., 0, 2] = c1 * c234, -c1 * s234, s1
+    T[..., 1, 0], T[..., 1, 1], T[..., 1, 2] = s1 * c234, -s1 * s234, -c1
+    T[..., 2, 0], T[..., 2, 1] = s234, c234
+    T[..., :3, 3] = position(arm, q)
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def joint_positions(arm, q):
+    """The points of Fig. 3: base O, shoulder A, elbow B, wrist C, end D.
+
+    Returns ``(..., 5, 3)`` in the base frame (m).
+
+    >>> from redkin import powercube
+    >>> joint_positions(powercube(), [0, 0, 0, 0])[:, 0].round(12)
+    array([0. , 0. , 0.3, 0.6, 0.8])
+    """
+    q = _q(q)
+    _, c, s = _planar(arm, q)
+    L = np.asarray(arm.links)
+    m = np.concatenate([np.zeros(q.shape[:-1] + (2,)), np.cumsum(c * L, axis=-1)], axis=-1)
+    n = np.concatenate([np.zeros(q.shape[:-1] + (2,)), np.cumsum(s * L, axis=-1)], axis=-1)
+    n[..., 1:] += arm.base_height
+    c1, s1 = np.cos(q[..., 0])[..., None], np.sin(q[..., 0])[..., None]
+    return np.stack([m * c1, m * s1, n], axis=-1)
+
+
+def planar_jacobian(arm, q):
+    """Jacobian of (m, n) of eq. (13) with respect to (q2, q3, q4), ``(..., 2, 3)``."""
+    q = _q(q)
+    _, c, s = _planar(arm, q)
+    L = np.asarray(arm.links)
+    # d/dq_j of sum_k L_k cos(phi_k) over k >= j: reversed cumulative sums
+    dm = -np.flip(np.cumsum(np.flip(s * L, -1), -1), -1)
+    dn = np.flip(np.cumsum(np.flip(c * L, -1), -1), -1)
+    return np.stack([dm, dn], axis=-2)
+
+
+def jacobian(arm, q):
+    """Analytic position Jacobian dp/dq, eq. (17), ``(..., 3, 4)``.
+
+    Replaces the paper's eq. (16), which drops the l4 terms and has sign
+    errors (docs/errata.md, E3). With m, n of eq. (13) and c1, s1 = cos, sin q1:
+
+    ``J[:, 0] = (-m s1, m c1, 0)``;
+    ``J[:, j] = (c1 dm/dq_j, s1 dm/dq_j, dn/dq_j)`` for j = 2..4, where
+    ``dm/dq_j = -sum_{k>=j} l_k sin(phi_k)``, ``dn/dq_j = sum_{k>=j} l_k cos(phi_k)``
+    and ``phi_k = q2 + ... + q_k``.
+
+    >>> from redkin import powercube
+    >>> jacobian(powercube(), [0, 0, 0, 0]).round(12) + 0.0
+    array([[0. , 0. , 0. , 0. ],
+           [0.8, 0. , 0. , 0. ],
+           [0. , 0.8, 0.5, 0.2]])
+    """
+    q = _q(q)
+    c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
+    m = planar_position(arm, q)[..., 0]
+    Jp = planar_jacobian(arm, q)
+    J = np.empty(q.shape[:-1] + (3, 4))
+    J[..., 0, 0], J[..., 1, 0], J[..., 2, 0] = -m * s1, m * c1, 0.0
+    J[..., 0, 1:] = c1[..., None] * Jp[..., 0, :]
+    J[..., 1, 1:] = s1[..., None] * Jp[..., 0, :]
+    J[..., 2, 1:] = Jp[..., 1, :]
+    return J
+
+
+def manipulability(arm, q):
+    """Yoshikawa manipulability ``sqrt(det(J J^T))``, eq. (45), ``(...)``.
+
+    Computed in closed form: column 1 of J is orthogonal to the others, so
+    ``det(J J^T) = m^2 det(Jp Jp^T)`` with Jp the 2x3 planar Jacobian. Equal to
+    the product of the three singular values of J (eq. 46 corrected: singular
+    values, not eigenvalues; docs/errata.md, E8). Unit: m^3.
+
+    >>> from redkin import powercube
+    >>> float(manipulability(powercube(), [0, 0, 0, 0]))
+    0.0
+    """
+    q = _q(q)
+    m = planar_position(arm, q)[..., 0]
+    Jp = planar_jacobian(arm, q)
+    a, b = Jp[..., 0, :], Jp[..., 1, :]
+    det2 = np.einsum("...i,...i", a, a) * np.einsum("...i,...i", b, b) - np.einsum("...i,...i", a, b) ** 2
+    return np.abs(m) * np.sqrt(np.maximum(det2, 0.0))
+
+
+def singular_values(arm, q):
+    """Singular values of J, descending, ``(..., 3)`` (eq. 46, corrected)."""
+    return np.linalg.svd(jacobian(arm, q), compute_uv=False)
+
+
+def null_space(arm, q):
+    """Unit vector spanning ker J: the self-motion direction, ``(..., 4)``.
+
+    Self-motion keeps q1 fixed: the vector is ``(0, n)`` with n the cross
+    product of the two rows (dm/dq, dn/dq) of the planar Jacobian, normalised.
+    Written in the links' relative angles it has no cancellation:
+    ``n = (l3 l4 sin q4, -(l2 l4 sin(q3+q4) + l3 l4 sin q4), l2 l3 sin q3 + l2 l4 sin(q3+q4))``,
+    so it stays accurate next to the aligned-links singularity. Its
+    orientation is continuous in q. Where the kernel is not one-dimensional
+    (all three links aligned, n = 0 to rounding) the vector is NaN. On the
+    base axis (m = 0) the kernel is two-dimensional; the vector returned is
+    still the planar self-motion direction.
+
+    >>> from redkin import powercube
+    >>> import numpy as np
+    >>> q = [0.2, 0.3, -0.6, 0.9]
+    >>> bool(np.allclose(jacobian(powercube(), q) @ null_space(powercube(), q), 0))
+    True
+    """
+    q = _q(q)
+    l2, l3, l4 = arm.links
+    s3, s4 = np.sin(q[..., 2]), np.sin(q[..., 3])
+    s34 = s3 * np.cos(q[..., 3]) + np.cos(q[..., 2]) * s4   # sin(q3 + q4) without rounding q3 + q4
+    n = np.stack([l3 * l4 * s4, -(l2 * l4 * s34 + l3 * l4 * s4), l2 * l3 * s3 + l2 * l4 * s34], axis=-1)
+    big = np.abs(n).max(axis=-1, keepdims=True)          # scale first: |n|^2 may underflow
+    with np.errstate(invalid="ignore", divide="ignore"):
+        n = np.where(big > 0, n / big, np.nan)
+        n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+    return np.concatenate([np.where(np.isnan(n[..., :1]), np.nan, 0.0), n], axis=-1)

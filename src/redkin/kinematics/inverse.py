@@ -1,0 +1,275 @@
+"""Closed-form inverse kinematics, every branch, eqs. (19)-(39) corrected.
+
+For a target p = (x, y, z) and a redundant angle eps (the angle of the last link
+to the horizontal, eq. 33), each branch ``(base, elbow)`` gives at most one
+configuration:
+
+* ``base=+1``: q1 = atan2(y, x) (eq. 35 with atan2), the end point in front of
+  the base, m = +sqrt(x^2 + y^2) >= 0 in eq. (13);
+  ``base=-1``: q1 + pi, the arm reaching back over its own axis, m <= 0.
+* The wrist C = (x'', y'') - l4 (cos eps, sin eps) (eqs. 36-39).
+* ``cos q3 = (S^2 - l2^2 - l3^2) / (2 l2 l3)`` with S = |AC| (eqs. 29-31,
+  corrected: arccos, not arctan, and ``- x'^2 - y'^2``) decides reach;
+  ``elbow=+1`` takes q3 >= 0, ``elbow=-1`` q3 <= 0.
+* The angles themselves are taken with atan2 against the triangle's doubled
+  area ``K = l2 l3 sin|q3|`` (Heron's formula, factored):
+  ``|q3| = atan2(K, (S^2 - l2^2 - l3^2)/2)`` and the angle at the shoulder
+  ``alpha = atan2(K, (S^2 + l2^2 - l3^2)/2)`` (eq. 27), so that
+  ``q2 = atan2(y', x') - elbow * alpha`` (eqs. 19, 28). This equals the paper's
+  arccos forms but keeps full accuracy at full stretch and with the wrist near
+  the shoulder, where arccos loses half the digits.
+* ``q4 = eps - q2 - q3`` (eq. 34).
+
+Angles are wrapped to (-pi, pi]; where that value is outside a joint's limits
+an equivalent value +-2 pi inside them is used; if none exists the branch is
+invalid and its status names the joint.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._backend import ik as K
+from .._numeric import as_points, wrap
+
+__all__ = ["Status", "IKSolution", "ik", "ik_all", "planar_ik", "BRANCHES", "DEFAULT_BRANCH", "branch_index",
+           "parse_branch", "describe", "wrap", "INVALID", "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
+
+#: Branch order of :func:`ik_all`: (base, elbow).
+BRANCHES = ((+1, +1), (+1, -1), (-1, +1), (-1, -1))
+#: The branch taken wherever one branch is taken by default (track, best_eps, figures, the CLI):
+#: base in front (m >= 0), elbow +1 (q3 >= 0).
+DEFAULT_BRANCH = (+1, +1)
+#: |cos q3| may exceed 1 by this much (rounding) and still count as reachable.
+REACH_TOL = K.REACH_TOL
+#: A joint may exceed a limit by this much (rad, rounding); it is then clipped onto the limit.
+LIMIT_TOL = K.LIMIT_TOL
+#: S (|AC|, m) at or below this fraction of l2 + l3 counts as the wrist at the shoulder.
+SHOULDER_TOL = K.SHOULDER_TOL
+
+
+class Status(enum.IntFlag):
+    """Why a branch is what it is; a bit set, stored as uint8.
+
+    ``BASE_AXIS`` and ``SHOULDER`` are notes on a valid solution (a joint is
+    free and was taken from the hint); all other bits make the branch invalid.
+    """
+
+    OK = 0
+    BASE_AXIS = K.BASE_AXIS   #: target on the base axis: q1 is free, taken from the ``q1`` hint
+    SHOULDER = K.SHOULDER     #: wrist C at the shoulder A (S = 0, needs l2 = l3): q2 free, from the ``q2`` hint
+    TOO_FAR = K.TOO_FAR       #: |AC| > l2 + l3: out of reach
+    TOO_NEAR = K.TOO_NEAR     #: |AC| < |l2 - l3|: out of reach
+    Q1_LIMIT = K.Q_LIMIT[0]   #: q1 outside its limits
+    Q2_LIMIT = K.Q_LIMIT[1]
+    Q3_LIMIT = K.Q_LIMIT[2]
+    Q4_LIMIT = K.Q_LIMIT[3]
+
+
+INVALID = Status.TOO_FAR | Status.TOO_NEAR | Status.Q1_LIMIT | Status.Q2_LIMIT | Status.Q3_LIMIT | Status.Q4_LIMIT
+
+_TEXT = {
+    Status.BASE_AXIS: "target on the base axis: q1 free, taken from the hint",
+    Status.SHOULDER: "wrist at the shoulder: q2 free, taken from the hint",
+    Status.TOO_FAR: "out of reach: wrist farther than l2+l3 from the shoulder",
+    Status.TOO_NEAR: "out of reach: wrist nearer than |l2-l3| to the shoulder",
+    Status.Q1_LIMIT: "q1 outside its limits",
+    Status.Q2_LIMIT: "q2 outside its limits",
+    Status.Q3_LIMIT: "q3 outside its limits",
+    Status.Q4_LIMIT: "q4 outside its limits",
+}
+
+
+def branch_index(branch) -> int:
+    """Index in :data:`BRANCHES` of a branch given as (base, elbow) or as its index 0-3.
+
+    >>> branch_index((+1, -1)), branch_index(3)
+    (1, 3)
+    """
+    if isinstance(branch, (int, np.integer)) and not isinstance(branch, bool):
+        if 0 <= branch < 4:
+            return int(branch)
+    else:
+        try:
+            return BRANCHES.index(tuple(int(v) for v in branch))
+        except (TypeError, ValueError):
+            pass
+    raise ValueError(f"branch must be (base, elbow) with each +1 or -1, or an index 0-3; got {branch!r}")
+
+
+def parse_branch(branch) -> tuple:
+    """A branch as ``(base, elbow)``, from (base, elbow) or its index 0-3 in :data:`BRANCHES`.
+
+    The one place a branch argument is parsed; ValueError otherwise.
+
+    >>> parse_branch(1), parse_branch((-1, -1))
+    ((1, -1), (-1, -1))
+    """
+    return BRANCHES[branch_index(branch)]
+
+
+def describe(status) -> str:
+    """A one-line text for one status value, e.g. ``'q2 outside its limits'``.
+
+    >>> describe(Status.OK)
+    'ok'
+    >>> describe(Status.Q2_LIMIT | Status.Q4_LIMIT)
+    'q2 outside its limits; q4 outside its limits'
+    """
+    s = int(status)
+    parts = [t for bit, t in _TEXT.items() if s & bit]
+    if not parts:
+        return "ok"
+    return ("ok; " if not s & INVALID else "") + "; ".join(parts)
+
+
+@dataclass(frozen=True, eq=False)
+class IKSolution:
+    """IK result: configurations, validity and reasons.
+
+    Attributes
+    ----------
+    q : ndarray, ``(..., 4)`` for one branch, ``(..., 4, 4)`` for :func:`ik_all`
+        (the second-last axis is the branch, in :data:`BRANCHES` order). NaN
+        where invalid.
+    ok : ndarray of bool, ``(...)`` or ``(..., 4)``.
+    status : ndarray of uint8, same shape as ``ok``; bits of :class:`Status`.
+    branches : tuple of (base, elbow)
+    """
+
+    q: np.ndarray
+    ok: np.ndarray
+    status: np.ndarray
+    branches: tuple
+
+    def reasons(self) -> np.ndarray:
+        """Text of every status value (same shape as ``status``)."""
+        return np.vectorize(describe, otypes=[object])(self.status)
+
+    def __repr__(self) -> str:
+        shape = self.ok.shape
+        if self.ok.size == len(self.branches):
+            lines = [f"  {b}: q={np.array2string(qq, precision=6)} {describe(st)}"
+                     for b, qq, st in zip(self.branches, self.q.reshape(-1, 4), self.status.reshape(-1))]
+            return "IKSolution(\n" + "\n".join(lines) + "\n)"
+        return (f"IKSolution(shape={shape}, branches={self.branches}, "
+                f"valid={int(self.ok.sum())}/{self.ok.size})")
+
+
+def _prepare(arm, p, eps, q1, q2):
+    """Validate and flatten the inputs: (batch shape, P (n, 3), E, H1, H2 (n,)), views where possible."""
+    p = np.asarray(p, dtype=float)
+    if p.ndim == 0 or p.shape[-1] != 3:
+        raise ValueError(f"p must have shape (..., 3), got {p.shape}")
+    eps = np.asarray(eps, dtype=float)
+    q1 = np.asarray(arm.default_hints[0] if q1 is None else q1, dtype=float)
+    q2 = np.asarray(arm.default_hints[1] if q2 is None else q2, dtype=float)
+    for name, v in (("p", p), ("eps", eps), ("q1_hint", q1), ("q2_hint", q2)):
+        if not (math.isfinite(v) if v.ndim == 0 else np.isfinite(v).all()):
+            raise ValueError(f"{name} contains NaN or infinity")
+    if p.ndim == 1 and not (eps.ndim or q1.ndim or q2.ndim):      # one target: no broadcasting to do
+        return (), p.reshape(1, 3), eps.reshape(1), q1.reshape(1), q2.reshape(1)
+    shape = p.shape[:-1]
+    if eps.ndim or q1.ndim or q2.ndim:
+        try:
+            shape = np.broadcast_shapes(shape, eps.shape, q1.shape, q2.shape)
+        except ValueError:
+            raise ValueError(f"p {p.shape}, eps {eps.shape} and the hints do not broadcast") from None
+    n = math.prod(shape)
+    P = np.broadcast_to(p, shape + (3,)).reshape(n, 3)
+    return (shape, P, *(np.broadcast_to(v, shape).reshape(n) for v in (eps, q1, q2)))
+
+
+
+
+def _solve(arm, P, E, H1, H2, bases, elbows):
+    return K.solve(arm.packed, P, E, H1, H2, bases, elbows)
+
+
+_ALL_BASES = np.array([1.0, -1.0])
+_ALL_ELBOWS = np.array([1.0, -1.0])
+
+
+def ik_all(arm, p, eps, q1_hint=None, q2_hint=None) -> IKSolution:
+    """All four IK branches for targets ``p`` at redundant angles ``eps``.
+
+    Parameters
+    ----------
+    arm : Arm
+    p : array_like, (..., 3)
+        End point D in the base frame (m).
+    eps : array_like
+        Redundant angle eps = q2 + q3 + q4 (rad), broadcast against ``p[..., 0]``.
+    q1_hint, q2_hint : array_like, optional
+        Values (rad) for a free joint: q1 where the target is on the base axis
+        (x = y = 0), q2 where the wrist is at the shoulder. Default
+        ``arm.default_hints``: 0, or the nearest limit where 0 is outside the
+        joint's limits. Broadcast against ``p[..., 0]``.
+
+    Returns
+    -------
+    IKSolution
+        ``q`` (..., 4, 4) with branches in :data:`BRANCHES` order,
+        ``ok`` and ``status`` (..., 4).
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> arm = powercube()
+    >>> sol = ik_all(arm, [0.45, 0.0, 0.35], -1.0)
+    >>> sol.ok.tolist()
+    [True, True, True, True]
+    >>> bool(np.allclose(arm.position(sol.q[0]), [0.45, 0, 0.35]))
+    True
+    """
+    shape, *args = _prepare(arm, p, eps, q1_hint, q2_hint)
+    Q, ST = _solve(arm, *args, _ALL_BASES, _ALL_ELBOWS)
+    return IKSolution(Q.reshape(shape + (4, 4)), (ST < K.TOO_FAR).reshape(shape + (4,)),
+                      ST.reshape(shape + (4,)), BRANCHES)
+
+
+def ik(arm, p, eps, base=+1, elbow=+1, q1_hint=None, q2_hint=None) -> IKSolution:
+    """One IK branch ``(base, elbow)``; see :func:`ik_all` and the module docstring.
+
+    Returns an :class:`IKSolution` with ``q`` (..., 4) and ``ok``, ``status`` (...).
+
+    >>> from redkin import powercube
+    >>> sol = ik(powercube(), [0.45, 0.0, 0.35], -1.0, base=+1, elbow=-1)
+    >>> bool(sol.ok), round(float(sol.q[2]), 6)
+    (True, -1.656596)
+    """
+    if base not in (1, -1) or elbow not in (1, -1):
+        raise ValueError(f"base and elbow must each be +1 or -1, got base={base!r}, elbow={elbow!r}")
+    shape, *args = _prepare(arm, p, eps, q1_hint, q2_hint)
+    Q, ST = _solve(arm, *args, np.array([float(base)]), np.array([float(elbow)]))
+    return IKSolution(Q.reshape(shape + (4,)), (ST < K.TOO_FAR).reshape(shape),
+                      ST.reshape(shape), ((base, elbow),))
+
+
+def planar_ik(arm, p, eps, base=+1, elbow=+1):
+    """q2, q3, q4 of one branch before wrapping and limits, with the reach clipped, ``(..., 3)`` rad.
+
+    The same formulas as :func:`ik` (eqs. 27-34 with atan2 and Heron's area),
+    but continuous in eps and defined out of reach (the angles of the nearest
+    reachable triangle: the links aligned or folded), for evaluating the joints
+    at the exact ends of a feasible interval, where rounding may put the point
+    just outside ``ik``'s tolerances. ``p`` (..., 3) m, ``eps`` (...) rad.
+
+    >>> from redkin import powercube
+    >>> q = planar_ik(powercube(), [0.45, 0.0, 0.35], -1.0, elbow=-1)
+    >>> bool(np.allclose(q, ik(powercube(), [0.45, 0, 0.35], -1.0, elbow=-1).q[1:]))
+    True
+    """
+    p = as_points(p)
+    eps = np.asarray(eps, dtype=float)
+    l2, l3, l4 = arm.links
+    m = base * np.hypot(p[..., 0], p[..., 1])
+    n = p[..., 2] - arm.base_height
+    xp, yp = m - l4 * np.cos(eps), n - l4 * np.sin(eps)
+    _, _, a3, alpha, phi = K.elbow_angles(l2, l3, xp, yp)
+    q3 = elbow * a3
+    q2 = phi - elbow * alpha
+    return np.stack(np.broadcast_arrays(q2, q3, eps - q2 - q3), axis=-1)

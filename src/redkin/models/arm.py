@@ -1,0 +1,158 @@
+"""The arm model: a base yaw joint and a planar chain of three parallel pitch links.
+
+:class:`ArmModel` is a small immutable value holding the geometry (paper
+Table 2), the joint position limits and the joint speed limits; two models
+with the same numbers are equal. Every function of the layers above takes it
+(or :class:`redkin.Arm`, the same value with methods) as its first argument
+and reads only its public attributes.
+
+Conventions (paper Figs. 2-3): the base frame O has z vertical; joint 1 (q1)
+turns about z; the shoulder A sits at height ``base_height`` (l1); the pitch
+joints q2, q3, q4 turn about parallel horizontal axes; in the arm plane the
+end point D has coordinates (m, n) (eq. 13) with m along the direction q1 and
+n up from A. ``eps = q2 + q3 + q4`` is the angle of the last link to the
+horizontal (eq. 33).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import dh
+
+__all__ = ["ArmModel"]
+
+
+def _as_limits(limits, n=4):
+    lim = np.array(limits, dtype=float)
+    if lim.shape != (n, 2):
+        raise ValueError(f"limits must be {n} (lo, hi) pairs, got shape {lim.shape}")
+    if not np.all(np.isfinite(lim)) or np.any(lim[:, 0] > lim[:, 1]):
+        raise ValueError(f"each joint limit must be finite with lo <= hi, got {lim.tolist()}")
+    if np.any(lim[:, 1] - lim[:, 0] > 2 * math.tau):
+        raise ValueError("a joint's limits may span at most 4*pi")
+    return lim
+
+
+@dataclass(frozen=True, eq=False)
+class ArmModel:
+    """A yaw + three-parallel-link redundant arm (paper Fig. 2): geometry and limits.
+
+    Parameters
+    ----------
+    base_height : float
+        l1, height of the shoulder axis above the base (m).
+    links : (float, float, float)
+        l2, l3, l4, lengths of the three planar links (m).
+    limits : (4, 2) array_like, optional
+        Joint position limits ``(lo, hi)`` (rad), inclusive. Default
+        ``[-pi, pi]`` on every joint, i.e. no limit.
+    speed_limits : (4,) array_like, optional
+        Joint speed limits (rad/s), used by the trajectory checks. Default inf.
+    name : str
+        A label for reports.
+
+    Attributes
+    ----------
+    packed : ndarray (12,), read-only
+        ``(l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4)``: the form the compiled kernels read.
+    default_hints : (float, float)
+        The free-joint hints of the IK when none is given: q1 on the base axis
+        and q2 with the wrist at the shoulder, each 0 or the limit nearest to 0.
+
+    Examples
+    --------
+    >>> m = ArmModel(base_height=0.30, links=(0.30, 0.30, 0.20))
+    >>> m.reach, m == ArmModel(0.3, [0.3, 0.3, 0.2])
+    (0.8, True)
+    """
+
+    base_height: float
+    links: tuple[float, float, float]
+    limits: np.ndarray = field(default=None)
+    speed_limits: np.ndarray = field(default=None)
+    name: str = "arm"
+
+    def __post_init__(self):
+        try:
+            links = tuple(float(v) for v in self.links)
+        except (TypeError, ValueError):
+            raise ValueError(f"links must be three positive lengths (m), got {self.links!r}") from None
+        if len(links) != 3 or not all(math.isfinite(v) and v > 0 for v in links):
+            raise ValueError(f"links must be three positive lengths (m), got {self.links!r}")
+        try:
+            h = float(self.base_height)
+        except (TypeError, ValueError):
+            raise ValueError(f"base_height must be a number (m), got {self.base_height!r}") from None
+        if not math.isfinite(h):
+            raise ValueError(f"base_height must be finite, got {self.base_height!r}")
+        lim = _as_limits([(-math.pi, math.pi)] * 4 if self.limits is None else self.limits)
+        spd = np.full(4, np.inf) if self.speed_limits is None else np.array(self.speed_limits, dtype=float)
+        if spd.shape != (4,) or np.any(~(spd > 0)):
+            raise ValueError(f"speed_limits must be 4 positive values (rad/s), got {self.speed_limits!r}")
+        lim.setflags(write=False)
+        spd.setflags(write=False)
+        packed = np.concatenate([[h], links, lim.ravel()])
+        packed.setflags(write=False)
+        object.__setattr__(self, "links", links)
+        object.__setattr__(self, "base_height", h)
+        object.__setattr__(self, "limits", lim)
+        object.__setattr__(self, "speed_limits", spd)
+        object.__setattr__(self, "name", str(self.name))
+        object.__setattr__(self, "packed", packed)
+        object.__setattr__(self, "default_hints", tuple(float(np.clip(0.0, *lim[j])) for j in (0, 1)))
+
+    # -- value semantics ------------------------------------------------------------------------
+    def _key(self):
+        return (type(self), self.base_height, self.links, self.limits.tobytes(), self.speed_limits.tobytes(),
+                self.name)
+
+    def __eq__(self, other):
+        if not isinstance(other, ArmModel):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self):
+        return hash(self._key())
+
+    def __reduce__(self):
+        return (type(self), (self.base_height, self.links, np.array(self.limits), np.array(self.speed_limits),
+                             self.name))
+
+    # -- geometry -----------------------------------------------------------------------------
+    @property
+    def reach(self) -> float:
+        """l2 + l3 + l4: the largest distance from the shoulder A to the end point D (m)."""
+        return sum(self.links)
+
+    def dh_table(self):
+        """Table 1 rows ``(a_{i-1}, alpha_{i-1}, d_i, joint index or None)``, SI units.
+
+        >>> ArmModel(0.3, (0.3, 0.3, 0.2)).dh_table()[1]
+        (0.0, 1.5707963267948966, 0.0, 1)
+        """
+        l2, l3, l4 = self.links
+        h = math.pi / 2
+        return [(0.0, 0.0, self.base_height, 0), (0.0, h, 0.0, 1), (l2, 0.0, 0.0, 2), (l3, 0.0, 0.0, 3),
+                (l4, 0.0, 0.0, None)]
+
+    def chain(self) -> dh.Chain:
+        """The :class:`redkin.models.dh.Chain` of :meth:`dh_table` (eqs. 6-10)."""
+        return dh.Chain(tuple(dh.DHRow(a, al, d, j) for a, al, d, j in self.dh_table()))
+
+    def with_limits(self, limits=None, speed_limits=None, name=None):
+        """A copy (same class) with other position and/or speed limits, named ``name`` (default: name + "*")."""
+        changed = limits is not None or speed_limits is not None
+        return dataclasses.replace(self, limits=self.limits if limits is None else limits,
+                                   speed_limits=self.speed_limits if speed_limits is None else speed_limits,
+                                   name=name if name is not None else self.name + ("*" if changed else ""))
+
+    def __repr__(self) -> str:
+        l2, l3, l4 = self.links
+        lim = ", ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in self.limits)
+        spd = ", ".join(f"{v:.4g}" for v in self.speed_limits)
+        return (f"{type(self).__name__}({self.name!r}, l1={self.base_height:g} m, links=({l2:g}, {l3:g}, {l4:g}) m, "
+                f"limits=[{lim}] rad, speed_limits=[{spd}] rad/s)")

@@ -1,0 +1,320 @@
+"""Cartesian end-point paths p(t) for trajectory tracking (paper §4, eqs. 43-44).
+
+A :class:`Path` is a callable ``t -> (..., 3)`` (metres, seconds) with a time
+span ``[start, start + duration]``. Build one from the paper's two paths
+(:func:`eq43`, :func:`eq44`, converted from the paper's centimetres to metres),
+a :func:`line`, a :func:`circle`, :func:`waypoints`, any callable
+(:func:`from_callable`) or a CSV file with columns ``t,x,y,z``
+(:func:`from_csv`).
+
+>>> from redkin import paths
+>>> p = paths.eq43()
+>>> p
+Path('eq43', start=0 s, duration=3 s)
+>>> p(0.0).round(12)
+array([0. , 0.1, 0.3])
+>>> p.times(1.0)
+array([0., 1., 2., 3.])
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .._numeric import positive as _positive
+
+__all__ = ["Path", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv"]
+
+#: The most samples :meth:`Path.times` makes (a guard against a dt that would exhaust memory).
+MAX_SAMPLES = 10_000_000
+
+
+@dataclass(frozen=True, eq=False)
+class Path:
+    """A Cartesian path of the end point D: ``p = path(t)``.
+
+    Attributes
+    ----------
+    fn : callable
+        ``fn(t)`` with ``t`` an ndarray (s) of any shape returns ``t.shape + (3,)``
+        positions (m) in the base frame.
+    duration : float
+        Length of the time span (s), > 0.
+    start : float
+        First time (s), default 0.
+    name : str
+        A label for reports and figures.
+    """
+
+    fn: Callable
+    duration: float
+    start: float = 0.0
+    name: str = "path"
+
+    def __post_init__(self):
+        d, s = float(self.duration), float(self.start)
+        if not (math.isfinite(d) and d > 0):
+            raise ValueError(f"duration must be a positive number of seconds, got {self.duration!r}")
+        if not math.isfinite(s):
+            raise ValueError(f"start must be finite, got {self.start!r}")
+        object.__setattr__(self, "duration", d)
+        object.__setattr__(self, "start", s)
+
+    @property
+    def end(self) -> float:
+        """Last time of the span (s)."""
+        return self.start + self.duration
+
+    def __call__(self, t):
+        """Positions (m), ``t.shape + (3,)``, at times ``t`` (s)."""
+        t = np.asarray(t, dtype=float)
+        if not np.all(np.isfinite(t)):
+            raise ValueError("t contains NaN or infinity")
+        p = np.asarray(self.fn(t), dtype=float)
+        if p.shape != t.shape + (3,) and p.shape[-1:] == (3,):
+            try:  # a path constant in some coordinates may return a broadcastable shape
+                p = np.broadcast_to(p, t.shape + (3,))
+            except ValueError:
+                pass
+        if p.shape != t.shape + (3,):
+            raise ValueError(f"path {self.name!r} returned shape {p.shape} for t of shape {t.shape}; "
+                             f"expected {t.shape + (3,)}")
+        return p
+
+    def times(self, dt) -> np.ndarray:
+        """Sample times ``start, start + dt, ..., end`` inclusive (s).
+
+        If ``duration`` is not a whole number of steps the last step is shorter
+        (the end time is always the last sample).
+
+        >>> eq44().times(0.5)
+        array([0. , 0.5, 1. , 1.5, 2. , 2.5, 3. ])
+        """
+        dt = _positive(dt, "dt")
+        n = math.floor(self.duration / dt + 1e-9)
+        if n > MAX_SAMPLES:
+            raise ValueError(f"dt = {dt:g} s gives {n + 1:,} samples over {self.duration:g} s; "
+                             f"at most {MAX_SAMPLES:,} (choose a larger dt)")
+        t = self.start + dt * np.arange(n + 1)
+        if self.end - t[-1] > 1e-9 * max(1.0, dt):
+            t = np.append(t, self.end)
+        t[-1] = self.end
+        return t
+
+    def speed(self, t, h=1e-6) -> np.ndarray:
+        """|dp/dt| (m/s) at times ``t``, by a central difference of step ``h`` (s)."""
+        t = np.asarray(t, dtype=float)
+        a = np.clip(t - h, self.start, self.end)
+        b = np.clip(t + h, self.start, self.end)
+        return np.linalg.norm(self(b) - self(a), axis=-1) / (b - a)
+
+    def __repr__(self) -> str:
+        return f"Path({self.name!r}, start={self.start:g} s, duration={self.duration:g} s)"
+
+
+def _point(v, name):
+    v = np.asarray(v, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be a finite 3-vector (m), got {v.tolist() if v.ndim else v!r}")
+    return v
+
+
+def eq43(period: float = 3.0, duration: float = 3.0) -> Path:
+    """The paper's first path, eq. (43), in metres.
+
+    ``x = 0.10 sin(2 pi t / 3)``, ``y = 0.05 sin(2 pi t / 3) + 0.10``,
+    ``z = 0.40 - 0.10 cos(2 pi t / 3)`` for 0 <= t <= 3 s: a closed ellipse.
+
+    >>> eq43()(0.75).round(6)
+    array([0.1 , 0.15, 0.4 ])
+    """
+    w = 2 * math.pi / period
+
+    def fn(t):
+        s, c = np.sin(w * t), np.cos(w * t)
+        return np.stack([0.10 * s, 0.05 * s + 0.10, 0.40 - 0.10 * c], axis=-1)
+
+    return Path(fn, duration, 0.0, "eq43")
+
+
+def eq44(period: float = 3.0, duration: float = 3.0) -> Path:
+    """The paper's second path, eq. (44), in metres.
+
+    ``x = 0.10 sin(2 pi t / 3)``, ``y = 0.05 sin(2 pi t / 3) + 0.10``,
+    ``z = 0.30 - 0.20 t`` for 0 <= t <= 3 s: a descending spiral arc.
+
+    >>> eq44()(3.0).round(6) + 0.0
+    array([ 0. ,  0.1, -0.3])
+    """
+    w = 2 * math.pi / period
+
+    def fn(t):
+        s = np.sin(w * t)
+        return np.stack([0.10 * s, 0.05 * s + 0.10, 0.30 - 0.20 * t], axis=-1)
+
+    return Path(fn, duration, 0.0, "eq44")
+
+
+def line(p0, p1, duration: float, name: str = "line") -> Path:
+    """Straight line from ``p0`` to ``p1`` (m) at constant speed over ``duration`` (s).
+
+    >>> line([0.4, 0, 0.3], [0.4, 0.2, 0.3], 2.0)(1.0)
+    array([0.4, 0.1, 0.3])
+    """
+    a, b = _point(p0, "p0"), _point(p1, "p1")
+    d = _positive(duration, "duration")
+    return Path(lambda t: a + (b - a) * (t / d)[..., None], d, 0.0, name)
+
+
+def circle(center, radius: float, duration: float, normal=(0.0, 0.0, 1.0), turns: float = 1.0,
+           phase: float = 0.0, name: str = "circle") -> Path:
+    """Circle of ``radius`` (m) about ``center`` in the plane normal to ``normal``.
+
+    Runs ``turns`` times round at constant speed over ``duration`` (s), starting
+    at angle ``phase`` (rad) from the in-plane axis ``u`` (the projection of x,
+    or of y if the normal is along x); right-handed about ``normal``.
+
+    >>> circle([0.4, 0, 0.3], 0.1, 4.0)(1.0).round(12) + 0.0
+    array([0.4, 0.1, 0.3])
+    """
+    c = _point(center, "center")
+    r = _positive(radius, "radius")
+    d = _positive(duration, "duration")
+    n = _point(normal, "normal")
+    if np.linalg.norm(n) == 0:
+        raise ValueError("normal must be a non-zero vector")
+    n = n / np.linalg.norm(n)
+    ref = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
+    u = ref - n * (ref @ n)
+    u /= np.linalg.norm(u)
+    v = np.cross(n, u)
+    w = 2 * math.pi * float(turns) / d
+
+    def fn(t):
+        a = phase + w * t
+        return c + r * (np.cos(a)[..., None] * u + np.sin(a)[..., None] * v)
+
+    return Path(fn, d, 0.0, name)
+
+
+def waypoints(points, times=None, duration=None, smooth: bool = False, name: str = "waypoints") -> Path:
+    """Path through ``points`` (N, 3) (m) at ``times`` (N,) (s), N >= 2.
+
+    ``times`` must be strictly increasing; if omitted the points are spaced
+    evenly over ``duration`` (s). ``smooth=False`` interpolates linearly
+    (velocity jumps at the points); ``smooth=True`` uses a C2 cubic spline with
+    zero end velocities (scipy ``CubicSpline``, ``bc_type="clamped"``).
+
+    >>> p = waypoints([[0.4, 0, 0.3], [0.4, 0.2, 0.3], [0.3, 0.2, 0.3]], duration=2.0)
+    >>> p(1.5).round(12)
+    array([0.35, 0.2 , 0.3 ])
+    """
+    P = np.asarray(points, dtype=float)
+    if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 2:
+        raise ValueError(f"points must have shape (N, 3) with N >= 2, got {P.shape}")
+    if not np.all(np.isfinite(P)):
+        raise ValueError("points contains NaN or infinity")
+    if times is None:
+        if duration is None:
+            raise ValueError("give times or duration")
+        T = np.linspace(0.0, _positive(duration, "duration"), P.shape[0])
+    else:
+        T = np.asarray(times, dtype=float)
+        if T.shape != (P.shape[0],) or not np.all(np.isfinite(T)):
+            raise ValueError(f"times must be {P.shape[0]} finite values, got shape {T.shape}")
+        bad = np.flatnonzero(np.diff(T) <= 0)
+        if bad.size:
+            i = int(bad[0]) + 1
+            raise ValueError(f"times must be strictly increasing: times[{i}] = {T[i]!r} <= times[{i - 1}] = {T[i - 1]!r}")
+    t0, t1 = float(T[0]), float(T[-1])
+    if smooth:
+        from scipy.interpolate import CubicSpline
+        spline = CubicSpline(T, P, axis=0, bc_type="clamped")
+        fn = lambda t: spline(np.clip(t, t0, t1))  # noqa: E731
+    else:
+        fn = lambda t: np.stack([np.interp(t, T, P[:, k]) for k in range(3)], axis=-1)  # noqa: E731
+    return Path(fn, t1 - t0, t0, name)
+
+
+def from_callable(fn, duration: float, start: float = 0.0, name: str | None = None) -> Path:
+    """Wrap a callable ``t -> (..., 3)`` (m) defined on ``[start, start + duration]`` (s).
+
+    The callable is called once at ``start`` to check its output shape.
+
+    >>> p = from_callable(lambda t: np.stack([0.4 + 0 * t, 0.1 * t, 0.3 + 0 * t], -1), 1.0)
+    >>> p(np.array([0.0, 1.0]))[:, 1]
+    array([0. , 0.1])
+    """
+    if not callable(fn):
+        raise ValueError(f"fn must be callable, got {fn!r}")
+    p = Path(fn, duration, start, name or getattr(fn, "__name__", "path"))
+    probe = p(np.array([p.start, p.end]))
+    if not np.all(np.isfinite(probe)):
+        raise ValueError(f"path {p.name!r} returned NaN or infinity")
+    return p
+
+
+def from_csv(file, smooth: bool = False, name: str | None = None, scale: float = 1.0) -> Path:
+    """Read a path from a CSV file with a header naming columns ``t,x,y,z`` (s, m).
+
+    ``scale`` multiplies x, y, z (e.g. 0.01 for a file in cm).
+
+    Other columns are ignored; blank lines and lines starting with ``#`` are
+    skipped. Times must be strictly increasing; every value must be a finite
+    number. Errors name the file line (1-based, header = its own line).
+    Interpolation as in :func:`waypoints`.
+
+    >>> import io
+    >>> p = from_csv(io.StringIO("t,x,y,z\\n0,0.4,0,0.3\\n1,0.4,0.1,0.3\\n"))
+    >>> p(0.5)
+    array([0.4 , 0.05, 0.3 ])
+    """
+    label = name or (str(file) if not hasattr(file, "read") else "csv")
+    try:
+        if hasattr(file, "read"):
+            rows = list(csv.reader(file))
+        else:
+            with open(file, newline="", encoding="utf-8") as fh:
+                rows = list(csv.reader(fh))
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{label}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
+    lines = [(i + 1, r) for i, r in enumerate(rows) if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    if not lines:
+        raise ValueError(f"{label}: empty file; expected a header t,x,y,z")
+    hline, header = lines[0]
+    cols = [c.strip().lower() for c in header]
+    missing = [c for c in "txyz" if c not in cols]
+    if missing:
+        raise ValueError(f"{label} line {hline}: header must name columns t,x,y,z; missing {','.join(missing)} "
+                         f"(got {','.join(header)})")
+    idx = [cols.index(c) for c in "txyz"]
+    data = []
+    for ln, r in lines[1:]:
+        vals = []
+        for c, k in zip("txyz", idx):
+            if k >= len(r):
+                raise ValueError(f"{label} line {ln}: missing column {c}")
+            try:
+                v = float(r[k])
+            except ValueError:
+                raise ValueError(f"{label} line {ln}: column {c} is not a number: {r[k]!r}") from None
+            if not math.isfinite(v):
+                raise ValueError(f"{label} line {ln}: column {c} is {r[k].strip()} (NaN or infinity)")
+            vals.append(v)
+        if data and vals[0] <= data[-1][1][0]:
+            raise ValueError(f"{label} line {ln}: time t={vals[0]!r} is not greater than the previous "
+                             f"t={data[-1][1][0]!r} (line {data[-1][0]}); times must be strictly increasing")
+        data.append((ln, vals))
+    if len(data) < 2:
+        raise ValueError(f"{label}: need at least two data lines, got {len(data)}")
+    A = np.array([v for _, v in data])
+    return waypoints(A[:, 1:] * float(scale), times=A[:, 0], smooth=smooth, name=name or _stem(label))
+
+
+def _stem(label: str) -> str:
+    import os
+    return os.path.splitext(os.path.basename(label))[0] or "csv"

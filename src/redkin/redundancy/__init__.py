@@ -1,0 +1,11 @@
+"""Redundant space (paper §3): exact feasible eps sets, self-motion, joint ranges, maps.
+
+Every function takes the arm first and calls the kinematics layer's IK; the
+interval ends come from closed forms (:mod:`redkin._backend.candidates`).
+"""
+from .._numeric import FULL_CIRCLE
+from .joints import JointRanges, joint_ranges
+from .ranges import RedundantRange, redundancy_map, redundant_range, redundant_ranges, self_motion
+
+__all__ = ["RedundantRange", "JointRanges", "redundant_range", "redundant_ranges", "self_motion",
+           "joint_ranges", "redundancy_map", "FULL_CIRCLE"]

@@ -1,0 +1,112 @@
+"""CLI ``redkin track`` and the trajectory report section (issue 4)."""
+import json
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin import paths
+from redkin.cli import run
+
+
+def cli(capsys, *args):
+    code = run(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_track_json_matches_the_api(capsys):
+    code, out, err = cli(capsys, "track", "eq43", "--policy", "manipulability", "--dt", "0.02", "--json")
+    assert code == 0 and err == ""
+    rep = json.loads(out)
+    tr = redkin.powercube().track(paths.eq43(), dt=0.02, policy="manipulability")
+    assert rep["samples"] == 151 and rep["policy"] == "manipulability" and rep["branch"] == [1, 1]
+    assert rep["manipulability"]["mean"] == pytest.approx(tr.manipulability.mean(), rel=1e-12)
+    assert rep["units"] == {"length": "m", "angle": "rad"} and rep["files"] == []
+
+
+def test_track_text_prints_the_table(capsys):
+    code, out, _ = cli(capsys, "track", "eq44", "--policy", "limits", "--branch", "+1,-1", "--dt", "0.05")
+    assert code == 0
+    assert "eq44: policy limits, branch (+1, -1)" in out and "peak|qd|" in out and "q4" in out
+
+
+def test_track_constant_eps_in_degrees_and_negative_values(capsys):
+    code, out, _ = cli(capsys, "track", "eq43", "--policy", "constant", "--eps", "-30", "--deg",
+                       "--branch", "-1,+1", "--dt", "0.1", "--json")
+    assert code == 0
+    rep = json.loads(out)
+    assert rep["params"]["eps"] == pytest.approx(np.radians(-30))
+    assert rep["branch"] == [-1, 1]
+
+
+def test_track_lwa_reports_gaps(capsys):
+    code, out, _ = cli(capsys, "track", "eq43", "--limits", "lwa", "--dt", "0.02")
+    assert code == 0
+    assert "invalid 0.000-" in out and "q3 outside its limits" in out
+
+
+def test_track_writes_csv_figures_and_animation(capsys, tmp_path):
+    code, out, _ = cli(capsys, "track", "eq43", "--dt", "0.05", "--out", str(tmp_path))
+    assert code == 0
+    for name in ("q.csv", "path_3d.png", "joints.png", "animation.gif"):
+        assert (tmp_path / name).stat().st_size > 0, name
+        assert f"wrote {tmp_path / name}" in out
+    A = np.genfromtxt(tmp_path / "q.csv", delimiter=",", names=True)
+    assert A.dtype.names[:6] == ("t", "q1", "q2", "q3", "q4", "eps") and A.size == 61
+    np.testing.assert_allclose(redkin.powercube().position(np.stack([A["q1"], A["q2"], A["q3"], A["q4"]], -1)),
+                               paths.eq43()(A["t"]), atol=1e-9)
+
+
+def test_track_csv_path_in_cm(capsys, tmp_path):
+    f = tmp_path / "p.csv"
+    t = np.linspace(0, 1, 11)
+    rows = "\n".join(f"{a},{40 + 0 * a},{10 * a},{30 + 0 * a}" for a in t)
+    f.write_text("t,x,y,z\n" + rows + "\n")
+    code, out, _ = cli(capsys, "track", str(f), "--unit", "cm", "--policy", "mid-range", "--dt", "0.1",
+                       "--no-animation", "--out", str(tmp_path / "o"), "--json")
+    assert code == 0
+    rep = json.loads(out)
+    assert rep["path"] == "p" and rep["valid_fraction"] == 1.0
+    A = np.genfromtxt(tmp_path / "o" / "q.csv", delimiter=",", skip_header=1)
+    np.testing.assert_allclose(redkin.powercube().position(A[:, 1:5])[-1], [0.4, 0.1, 0.3], atol=1e-9)
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--dt", "0"], "dt must be > 0"),
+    (["--dt", "x"], "--dt must be a number"),
+    (["--branch", "1,0"], "--branch"),
+    (["--eps-rate", "-1"], "eps_rate"),
+])
+def test_track_bad_options_exit_2(capsys, args, match):
+    code, out, err = cli(capsys, "track", "eq43", *args)
+    assert code == 2 and out == ""
+    assert err.startswith("redkin: error:") and match in err and len(err.strip().splitlines()) == 1
+
+
+def test_track_bad_csv_names_the_line(capsys, tmp_path):
+    f = tmp_path / "bad.csv"
+    f.write_text("t,x,y,z\n0,0.4,0,0.3\n1,0.4,0.1,0.3\n0.5,0.4,0.2,0.3\n")
+    code, _, err = cli(capsys, "track", str(f))
+    assert code == 2 and "line 4" in err and "strictly increasing" in err
+    f.write_text("t,x,y,z\n0,0.4,0,0.3\n1,0.4,NaN,0.3\n")
+    code, _, err = cli(capsys, "track", str(f))
+    assert code == 2 and "line 3: column y" in err
+    code, _, err = cli(capsys, "track", str(tmp_path / "missing.csv"))
+    assert code == 2 and "no file" in err
+
+
+def test_trajectory_report_section(tmp_path):
+    from redkin.report.trajectory import trajectory_section
+    steps = []
+    title, body = trajectory_section(redkin.powercube(), tmp_path, steps.append)
+    assert "Figs. 7-10" in title and steps
+    for name in ("traj_eq43_3d.png", "traj_eq43_joints.png", "traj_eq44_3d.png", "traj_eq44_joints.png",
+                 "traj_eq43_policies.png", "traj_eq44_policies.png", "traj_eq43_lwa_joints.png", "traj_eq43.gif"):
+        assert (tmp_path / name).exists(), name
+        assert name in body
+    for word in ("manipulability", "limits", "mid-range", "random-per-sample", "outside its limits",
+                 "dt = 1 ms", "EXCEEDED"):
+        assert word in body
+    from redkin.report import SECTIONS
+    assert any(s.__name__ == "trajectory_section" for s in SECTIONS)
