@@ -1,0 +1,4 @@
+"""Writing outputs safely: atomic files and whole-run output folders with a manifest."""
+from .atomic import MANIFEST, OutputDir, atomic_file
+
+__all__ = ["atomic_file", "OutputDir", "MANIFEST"]
