@@ -93,22 +93,18 @@ def test_console_script_exit_status():
     assert good.returncode == 0 and "0.8" in good.stdout
 
 
-def test_report_kinematics_section(tmp_path):
-    from redkin.report import build_report
-    from redkin.report.kinematics import kinematics_section
-    path = build_report(redkin.powercube(), tmp_path, sections=[kinematics_section], quiet=True)
-    page = path.read_text()
-    assert "Modified D-H parameters" in page and "FK -&gt; IK round trip" in page
-    assert (tmp_path / "arm_3d.png").stat().st_size > 10_000
-    assert "100.000 %" in page          # every sampled configuration recovered
+def test_report_command_writes_the_page_for_the_chosen_preset(capsys, tmp_path, monkeypatch):
+    """``redkin report --out DIR --limits lwa`` runs every section on the LWA arm and prints the page's path."""
+    seen = []
 
-
-def test_roundtrip_stats_accuracy():
-    from redkin.report.kinematics import roundtrip_stats
-    s = roundtrip_stats(redkin.powercube(), n=20_000, seed=3)
-    assert s["recovered"] == 1.0
-    assert s["pos_max"] <= 1e-12
-    assert s["eps_max"] <= 1e-12
+    def section(arm, out, progress):
+        seen.append((arm, out))
+        return "Only section", "<p>ok</p>"
+    monkeypatch.setattr("redkin.report.build.SECTIONS", [section])
+    code, out, err = cli(capsys, "report", "--out", str(tmp_path / "r"), "--limits", "lwa", "--quiet")
+    assert code == 0 and err == "" and out.strip() == str(tmp_path / "r" / "report.html")
+    assert seen == [(redkin.powercube("lwa"), tmp_path / "r")]
+    assert "Only section" in (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
 
 
 @pytest.mark.parametrize("args", [

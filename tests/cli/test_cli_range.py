@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import redkin
 from redkin.cli import run
@@ -70,7 +71,18 @@ def test_full_circle_and_base_axis(capsys):
 def test_negative_numbers_and_plot(capsys, tmp_path):
     f = tmp_path / "r.png"
     rc, out, _ = call(capsys, "range", "-0.3", "0.2", "0.1", "--plot", str(f))
-    assert rc == 0 and f.exists() and f.stat().st_size > 1000 and str(f) in out
+    assert rc == 0 and str(f) in out
+    with Image.open(f) as im:
+        assert im.format == "PNG" and im.size[0] > 500
+
+
+def test_plot_follows_units_and_limits(capsys, tmp_path):
+    """--unit cm --limits lwa: the plot is of the LWA arm at the same point (its bars are checked in tests/viz)."""
+    f = tmp_path / "r.svg"
+    rc, out, _ = call(capsys, "range", "45", "0", "35", "--unit", "cm", "--limits", "lwa", "--plot", str(f), "--json")
+    assert rc == 0 and json.loads(out)["plot"] == str(f)
+    svg = f.read_text(encoding="utf-8")
+    assert "powercube-lwa" in svg and "(45.0, 0.0, 35.0) cm" in svg
 
 
 @pytest.mark.parametrize("args", [["range", "1", "x", "3"], ["range", "1", "2"], ["range", "1", "2", "nan"],

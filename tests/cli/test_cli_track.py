@@ -1,4 +1,4 @@
-"""CLI ``redkin track`` and the trajectory report section (issue 4)."""
+"""CLI ``redkin track`` (issue 4); the trajectory report section is tested in tests/report."""
 import json
 
 import numpy as np
@@ -94,19 +94,3 @@ def test_track_bad_csv_names_the_line(capsys, tmp_path):
     assert code == 2 and "line 3: column y" in err
     code, _, err = cli(capsys, "track", str(tmp_path / "missing.csv"))
     assert code == 2 and "no file" in err
-
-
-def test_trajectory_report_section(tmp_path):
-    from redkin.report.trajectory import trajectory_section
-    steps = []
-    title, body = trajectory_section(redkin.powercube(), tmp_path, steps.append)
-    assert "Figs. 7-10" in title and steps
-    for name in ("traj_eq43_3d.png", "traj_eq43_joints.png", "traj_eq44_3d.png", "traj_eq44_joints.png",
-                 "traj_eq43_policies.png", "traj_eq44_policies.png", "traj_eq43_lwa_joints.png", "traj_eq43.gif"):
-        assert (tmp_path / name).exists(), name
-        assert name in body
-    for word in ("manipulability", "limits", "mid-range", "random-per-sample", "outside its limits",
-                 "dt = 1 ms", "EXCEEDED"):
-        assert word in body
-    from redkin.report import SECTIONS
-    assert any(s.__name__ == "trajectory_section" for s in SECTIONS)

@@ -3,9 +3,10 @@
 The page is a list of sections. A section is a function
 ``section(arm, out, progress) -> (title, html)``: it may write figures into the
 folder ``out`` (and link them by file name), must report its steps with
-``progress(text)``, and returns its title and an HTML fragment. Sections are
-listed in :data:`SECTIONS`, in page order; :func:`redkin.report.html.html_table`
-and :func:`redkin.report.html.figure_html` are the helpers they share.
+``progress(text)``, and returns its title (plain text, escaped here) and an
+HTML fragment. Sections are listed in :data:`SECTIONS`, in page order; their
+sizes (samples, grid) are keyword arguments with the report's defaults.
+:mod:`redkin.report.html` holds the helpers they share.
 """
 from __future__ import annotations
 
@@ -37,7 +38,7 @@ SECTIONS = [kinematics_section, redundancy_section, trajectory_section]
 _PAGE = Template("""<!doctype html>
 <html><head><meta charset="utf-8"><title>redkin report: {{ arm_name }}</title>
 <style>
-body { font-family: sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }
+body { font-family: sans-serif; max-width: 1200px; margin: 2em auto; color: #222; }
 table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.6em; text-align: right; }
 th { background: #eee; } caption { caption-side: top; text-align: left; font-style: italic; padding: 0.3em 0; }
@@ -68,7 +69,7 @@ def build_report(arm, out, sections=None, quiet=False) -> Path:
             bar.set_postfix_str(text, refresh=True)
         for fn in sections:
             title, body = fn(arm, out, progress)
-            done.append(dict(title=title, html=body))
+            done.append(dict(title=html.escape(title), html=body))
             bar.update(1)
     page = _PAGE.render(arm_name=html.escape(arm.name), arm_repr=html.escape(repr(arm)), version=_version(),
                         seconds=f"{time.perf_counter() - t0:.1f}", sections=done)

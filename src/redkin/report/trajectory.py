@@ -19,12 +19,13 @@ from ..models import PRESET_LIMITS
 from ..planning import paths as P
 from ..planning import tracking as T
 from ..viz import trajectory as PT
-from .html import figure_html, html_table
+from .html import figure_html, html_table, image_html
 
 __all__ = ["trajectory_section", "comparison_rows", "COMPARISON_HEADER", "variants"]
 
 #: Columns of :func:`comparison_rows`.
-COMPARISON_HEADER = ["policy", "valid", "mean M (m³)", "min M (m³)", "min margin", "max |Δq| q1..q4 (rad)",
+COMPARISON_HEADER = ["policy", "valid (%)", "mean M (m³)", "min M (m³)", "min margin (fraction of range)",
+                     "max |Δq| q1..q4 (rad)",
                      "peak |q̇| q1..q4 (rad/s)", "peak |q̈| q1..q4 (rad/s²)", "max |ε̇| (rad/s)",
                      "continuity", "over speed limit"]
 
@@ -60,7 +61,7 @@ def comparison_rows(trajs, notes=None):
         m = r["manipulability"]
         g = lambda v, fmt="{:.4g}": "-" if v is None else fmt.format(v)  # noqa: E731
         over = sorted({s["joint"] for s in r["speed_exceeded"]})
-        rows.append([_label(tr, note), f"{100 * r['valid_fraction']:.1f} %", g(m["mean"]), g(m["min"]),
+        rows.append([_label(tr, note), f"{100 * r['valid_fraction']:.1f}", g(m["mean"]), g(m["min"]),
                      g(r["margin_min"], "{:.3f}"), _vec(r["max_step"]), _vec(r["peak_speed"]), _vec(r["peak_accel"]),
                      g(r["eps"]["max_rate"], "{:.3g}"), _continuity(r["continuity"]),
                      ", ".join(over) or "none"])
@@ -87,15 +88,17 @@ def _best_constant(arm, path, dt, key):
     return None if best is None else best[1]
 
 
-def trajectory_section(arm, out, progress):
-    """Figs. 7-10, policy comparison, smoothness tables, LWA failure spans, animation, timing."""
-    dt = 0.01
+def trajectory_section(arm, out, progress, dt=0.01, frames=40):
+    """Figs. 7-10, policy comparison, smoothness tables, LWA failure spans, animation, timing.
+
+    ``dt``: the sample step (s) of the figures and tables; ``frames``: of the animation.
+    """
     base, tight, lwa = variants(arm)
     parts = [
         "<p>The paper tracks eqs. (43) and (44) (converted from cm to m) for 3 s with ε "
         "“randomly obtained” and states that the joint curves are smooth. Here ε is chosen on purpose "
         "on one IK branch, (+1, +1), never switched, inside the exact feasible set of the redundant-range "
-        "analysis; samples t = 0, 0.01, …, 3 s. Policies: <b>constant</b> (the paper's single random draw, "
+        f"analysis; samples t = 0, {dt:g}, …, 3 s. Policies: <b>constant</b> (the paper's single random draw, "
         "seeded), <b>mid-range</b> (middle of the feasible interval holding ε), <b>manipulability</b> "
         "(maximise eq. (45) subject to the joint limits of eq. (47) and |ε̇| ≤ 1 rad/s, by dynamic programming "
         "over a 0.5° ε grid), <b>limits</b> (maximise the smallest normalised joint-limit margin), and the "
@@ -134,7 +137,8 @@ def trajectory_section(arm, out, progress):
                 parts.append(figure_html(PT.plot_comparison([t for t in trs if t.policy != "random-per-sample"]),
                                          out, f"traj_{name}_policies.png",
                                          f"Eq. ({name[2:]}), {a.name}: ε(t), manipulability(t) and the smallest "
-                                         f"joint-limit margin(t) per policy (grey gaps: constant ε left the set)"))
+                                         f"joint-limit margin(t) per policy (a line stops where its policy "
+                                         f"has no feasible ε)"))
     # LWA limits: where each branch loses the path and why
     progress("trajectory: LWA limits")
     rows = []
@@ -143,22 +147,22 @@ def trajectory_section(arm, out, progress):
             tr = T.track(lwa, path, dt, "manipulability", br)
             spans = tr.report()["invalid_spans"]
             for s in spans:
-                rows.append([name, f"({br[0]:+d}, {br[1]:+d})", f"{100 * tr.ok.mean():.1f} %",
+                rows.append([name, f"({br[0]:+d}, {br[1]:+d})", f"{100 * tr.ok.mean():.1f}",
                              f"{s['t_start']:.2f}–{s['t_end']:.2f}", s["samples"], s["reason"]])
             if not spans:
-                rows.append([name, f"({br[0]:+d}, {br[1]:+d})", "100 %", "-", 0, "-"])
+                rows.append([name, f"({br[0]:+d}, {br[1]:+d})", "100.0", "-", 0, "-"])
             if name == "eq43" and br == (1, 1):
                 parts.append(figure_html(PT.plot_joints(tr), out, "traj_eq43_lwa_joints.png",
                                          f"Eq. (43) with {lwa.name}, branch (+1, +1): the joints where the branch "
                                          "can follow the path; grey: no feasible ε (the table says which joint)"))
-    parts.append(html_table(["path", "branch", "valid", "invalid t (s)", "samples", "why (IK status at the last ε)"],
+    parts.append(html_table(["path", "branch", "valid (%)", "invalid t (s)", "samples", "why (IK status at the last ε)"],
                             rows, f"{lwa.name}: both paths leave the feasible set on every branch; the trajectory "
                                   "marks those samples invalid (no angles) and resumes after the gap on the same branch"))
     progress("trajectory: animation")
     tr = T.track(base, P.eq43(), 0.02, "manipulability")
-    PT.animate(tr, Path(out) / "traj_eq43.gif", frames=40)
-    parts.append('<figure><img src="traj_eq43.gif" alt="animation of eq. (43)"><figcaption>The arm along eq. (43), '
-                 'manipulability policy (PillowWriter GIF)</figcaption></figure>')
+    PT.animate(tr, Path(out) / "traj_eq43.gif", frames=frames)
+    parts.append(image_html("traj_eq43.gif", f"The arm along eq. (43), manipulability policy, {frames} frames "
+                                             "(lengths in m)"))
     progress("trajectory: timing")
     T.track(base, P.eq43(), 0.001, "manipulability")
     t0 = time.perf_counter()

@@ -1,16 +1,17 @@
 """Drawing the arm: 3-D and in its plane (Matplotlib, headless Agg backend).
 
 Each function takes the arm first and returns the Matplotlib Figure it drew
-on (or draws on a given Axes); figures use the Agg canvas, no pyplot state. Lengths are drawn in centimetres, the unit of
-the paper's figures.
+on (or draws on a given Axes); figures use the Agg canvas, no pyplot state
+(:mod:`redkin.viz.canvas`). Lengths are drawn in centimetres, the unit of the
+paper's figures, angles in degrees. :func:`save_figure` is re-exported from
+:mod:`redkin.viz.canvas` for the CLI.
 """
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from ..kinematics import forward
+from .canvas import figure, save_figure
 
 __all__ = ["draw_arm_3d", "arm_figure_3d", "save_figure"]
 
@@ -45,8 +46,7 @@ def arm_figure_3d(arm, q, title=None, reach_circle=True):
     1
     """
     q = np.asarray(q, dtype=float)
-    fig = Figure(figsize=(6, 5.5))
-    FigureCanvasAgg(fig)
+    fig = figure((6, 5.5))
     ax = fig.add_subplot(projection="3d")
     draw_arm_3d(arm, q, ax)
     pts = forward.joint_positions(arm, q) * _CM
@@ -63,9 +63,3 @@ def arm_figure_3d(arm, q, title=None, reach_circle=True):
     ax.set_title(title or "q = (" + ", ".join(f"{v:.1f}" for v in deg) + ") deg")
     fig.tight_layout()
     return fig
-
-
-def save_figure(fig, path, dpi=110):
-    """Save ``fig`` to ``path`` (format by its suffix); returns the path."""
-    fig.savefig(path, dpi=dpi, bbox_inches="tight")
-    return path

@@ -3,14 +3,16 @@
 Every function takes the arm first and returns a :class:`matplotlib.figure.Figure`
 on an Agg canvas (no display, no pyplot state); save it with ``fig.savefig``.
 
-Conventions: figures are drawn in the arm plane at q1 = 0, horizontal axis the
-distance m along the arm's direction (m < 0: reaching back over the base axis,
-branch ``base=-1``), vertical axis the height z in the base frame, *including*
-the shoulder height l1; A = (0, l1) is the shoulder. A target given as
-(horizontal, height) = (h, v) is the base-frame point ``(h, 0, v)``. The paper's
-end points D1 = (45, 35) cm and D2 = (50, 50) cm are :data:`D1`, :data:`D2`
-read this way; its free motion ranges are :data:`EPS1` = [-75°, -45°] and
-:data:`EPS2` = [-75°, -60°]. Lengths on the axes are in cm.
+Conventions: figures are drawn in the arm plane at q1 = 0, which is the x-z
+plane of the base frame: horizontal axis x (x < 0: reaching back over the base
+axis, branch ``base=-1``), vertical axis z measured from the base O, so the
+shoulder A is at (0, l1). A target given as (horizontal, height) = (h, v) is the
+base-frame point ``(h, 0, v)``. The paper's end points D1 = (45, 35) cm and
+D2 = (50, 50) cm are :data:`D1`, :data:`D2` read this way; its free motion ranges
+are :data:`EPS1` = [-75°, -45°] and :data:`EPS2` = [-75°, -60°]. Every figure draws
+lengths in cm and angles in degrees (the paper's units), and says so on its axes.
+The IK branch drawn defaults to :data:`redkin.kinematics.DEFAULT_BRANCH`; the
+paper's posture is :data:`PAPER_BRANCH`, passed by the report.
 """
 from __future__ import annotations
 
@@ -18,14 +20,19 @@ import math
 
 import matplotlib
 import numpy as np
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from .. import redundancy
 from ..kinematics import forward, inverse
 from ..kinematics.inverse import DEFAULT_BRANCH
+from .canvas import figure
 
-__all__ = ["D1", "D2", "EPS1", "EPS2", "fig5", "fig11", "fig12", "fig13", "family_figure", "redundancy_heatmap",
-           "range_plot", "joint_table", "heatmap_grid", "intervals_text", "PAPER_BRANCH"]
+__all__ = ["D1", "D2", "EPS1", "EPS2", "PAPER_BRANCH", "fig5", "fig11", "fig12", "fig13", "family_figure",
+           "redundancy_heatmap", "heatmap_grid", "range_plot", "joint_table", "intervals_text", "branch_text",
+           "XLABEL", "ZLABEL"]
 
 #: The paper's end points (§4), (horizontal, 0, height) in the base frame, m.
 D1 = (0.45, 0.0, 0.35)
@@ -33,23 +40,47 @@ D2 = (0.50, 0.0, 0.50)
 #: The paper's free motion ranges of eps (§4), rad.
 EPS1 = (math.radians(-75.0), math.radians(-45.0))
 EPS2 = (math.radians(-75.0), math.radians(-60.0))
-_CM = 100.0
 #: The posture the paper draws in Figs. 5 and 11-13: base +1, elbow -1 (q3 <= 0, elbow up). The report
 #: passes it; the functions default to :data:`redkin.kinematics.DEFAULT_BRANCH` like the rest of redkin.
 PAPER_BRANCH = (+1, -1)
+#: Axis labels of every figure in the arm plane.
+XLABEL = "x (cm), arm plane at q1 = 0"
+ZLABEL = "z (cm), above the base O"
+_CM = 100.0
+
+
+def branch_text(branch) -> str:
+    """``(base, elbow)`` as text with signs, e.g. ``'(+1, -1)'``.
+
+    >>> branch_text((1, -1))
+    '(+1, -1)'
+    """
+    b, e = inverse.parse_branch(branch)
+    return f"({b:+d}, {e:+d})"
+
+
+def intervals_text(iv, sign="°"):
+    """Intervals (rad) as text in degrees, e.g. ``[-107.5°, -35.5°]``; 'none', or 'all (full circle)'.
+
+    ``sign`` follows every number (``""`` where a table header states the unit).
+    """
+    if not iv:
+        return "none"
+    if list(iv) == [redundancy.FULL_CIRCLE]:
+        return "all (full circle)"
+    return ", ".join(f"[{math.degrees(a):.1f}{sign}, {math.degrees(b):.1f}{sign}]" for a, b in iv)
 
 
 def _plane(arm, p):
-    """(m, z) of p in the arm plane at q1 = 0 (m along +x), and the shoulder A."""
+    """(x, z) of p in the arm plane at q1 = 0, and the shoulder A, (2,) each (m)."""
     p = np.asarray(p, dtype=float)
+    if p.shape != (3,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"p must be one finite point (x, y, z) in m, got {p!r}")
     return np.array([p[0], p[2]]), np.array([0.0, arm.base_height])
 
 
 def _points_plane(arm, q):
-    """A, B, C, D of configurations q (..., 4) in the arm plane (m, z), (..., 4, 2), drawn at q1 = 0.
-
-    The kinematics layer's joint positions with q1 set to 0: m is x, z is z.
-    """
+    """A, B, C, D of configurations q (..., 4) in the arm plane (x, z), (..., 4, 2), drawn at q1 = 0."""
     q0 = np.array(q, dtype=float)
     q0[..., 0] = 0.0
     pts = forward.joint_positions(arm, q0)[..., 1:, :]
@@ -58,7 +89,7 @@ def _points_plane(arm, q):
 
 def _circle(ax, c, r, **kw):
     t = np.linspace(0, 2 * np.pi, 361)
-    ax.plot(_CM * (c[0] + r * np.cos(t)), _CM * (c[1] + r * np.sin(t)), **kw)
+    return ax.plot(_CM * (c[0] + r * np.cos(t)), _CM * (c[1] + r * np.sin(t)), **kw)[0]
 
 
 def _arc(c, r, t0, t1, n=200):
@@ -85,41 +116,48 @@ def _arc_between(c, r, other, lo, hi):
 
 
 def _draw_configs(ax, arm, q, color, alpha=0.7, lw=1.2):
-    pts = _points_plane(arm, q)
+    """Links A-B-C-D of configurations q (k, 4), one line each, with dots at B and C; returns the points (cm)."""
+    pts = _CM * _points_plane(arm, q)
     for k in range(pts.shape[0]):
-        x, z = _CM * pts[k, :, 0], _CM * pts[k, :, 1]
-        ax.plot(x, z, "-", color=color, alpha=alpha, lw=lw)
-        ax.plot(x[1:3], z[1:3], "o", color=color, alpha=alpha, ms=2.5)
+        c = color[k] if np.ndim(color) == 2 else color
+        ax.plot(pts[k, :, 0], pts[k, :, 1], "-", color=c, alpha=alpha, lw=lw)
+        ax.plot(pts[k, 1:3, 0], pts[k, 1:3, 1], "o", color=c, alpha=alpha, ms=2.5)
+    return pts.reshape(-1, 2)
 
 
 def _base(ax, arm):
     ax.plot([0, 0], [0, _CM * arm.base_height], "-", color="0.3", lw=3)
     ax.plot([0], [_CM * arm.base_height], "ko", ms=4)
     ax.set_aspect("equal")
-    ax.set_xlabel("horizontal m (cm), q1 = 0")
-    ax.set_ylabel("height z (cm), incl. l1")
+    ax.set_xlabel(XLABEL)
+    ax.set_ylabel(ZLABEL)
     ax.grid(alpha=0.3)
 
 
-def intervals_text(iv):
-    """Intervals (rad) as text in degrees, e.g. ``[-107.5°, -35.5°]``; 'none', or 'all (full circle)'."""
-    if not iv:
-        return "none"
-    if list(iv) == [redundancy.FULL_CIRCLE]:
-        return "all (full circle)"
-    return ", ".join(f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in iv)
+_INSIDE = 1e-8      # rad: samples at an interval end are taken this far inside (the IK may reject the end itself)
 
 
 def _sample_eps(ivs, num):
-    """About ``num`` eps spread over the intervals ``ivs`` in proportion to their lengths (ends included)."""
+    """About ``num`` eps spread over the intervals ``ivs`` in proportion to their lengths, ends included.
+
+    Every interval gets at least two samples (one if it is a point); an end is
+    moved :data:`_INSIDE` into its interval, where the IK is valid.
+    """
     if not ivs:
         return np.zeros(0)
     tot = sum(b - a for a, b in ivs)
     out = []
     for a, b in ivs:
         k = max(2, int(round(num * (b - a) / tot))) if tot > 0 else 1
-        out.append(np.linspace(a, b, k))
+        d = min(_INSIDE, (b - a) / 4)
+        out.append(np.linspace(a + d, b - d, k))
     return np.concatenate(out)
+
+
+def _count(num, name="num"):
+    if isinstance(num, bool) or not isinstance(num, (int, np.integer)) or num < 1:
+        raise ValueError(f"{name} must be a positive integer, got {num!r}")
+    return int(num)
 
 
 def fig5(arm, p=D1, branch=DEFAULT_BRANCH, num=7) -> Figure:
@@ -127,14 +165,17 @@ def fig5(arm, p=D1, branch=DEFAULT_BRANCH, num=7) -> Figure:
 
     B (end of link 2) lies on the circle of radius l2 about A and within
     [|l3 - l4|, l3 + l4] of D: arc B1B2. C (end of link 3) lies on the circle of
-    radius l4 about D and within [|l2 - l3|, l2 + l3] of A: arc C1C2. With joint
-    limits the feasible part (``redundant_range``, ``branch``) is drawn bold
-    over them, with ``num`` configurations of the branch spread over it.
+    radius l4 about D and within [|l2 - l3|, l2 + l3] of A: arc C1C2. Over them,
+    dotted, the positions of B and C over the exact feasible eps set of
+    ``branch`` (with the joint limits), and ``num`` configurations of the branch
+    spread over that set.
     """
+    num = _count(num)
+    j = inverse.branch_index(branch)
     l2, l3, l4 = arm.links
     D, A = _plane(arm, p)
     rr = redundancy.redundant_range(arm, p)
-    fig = Figure(figsize=(7.5, 6.5))
+    fig = figure((9.5, 6.5), layout="constrained")
     ax = fig.subplots()
     _base(ax, arm)
     _circle(ax, A, l2, color="tab:blue", ls=":", lw=0.8)
@@ -160,27 +201,30 @@ def fig5(arm, p=D1, branch=DEFAULT_BRANCH, num=7) -> Figure:
                 t = th + s * (t1 - th)
                 ax.annotate(nm, (_CM * (c[0] + r * math.cos(t)), _CM * (c[1] + r * math.sin(t))),
                             textcoords="offset points", xytext=(4, 4), color=col)
-    j = inverse.branch_index(branch)
     iv = rr.intervals(j)
-    eps = _sample_eps(iv, num) if iv else np.zeros(0)
-    eps = np.unique(np.concatenate([eps] + [np.linspace(a, b, 60) for a, b in iv])) if iv else eps
-    if eps.size:
+    if iv:
+        eps = np.unique(np.concatenate([np.linspace(a, b, 60) for a, b in iv]))
         sm = redundancy.self_motion(arm, p, eps)
-        ok = sm.ok[:, j]
-        pts = _points_plane(arm, sm.q[ok, j])
-        ax.plot(_CM * pts[:, 1, 0], _CM * pts[:, 1, 1], ".", color="tab:blue", ms=2, label="B, feasible")
-        ax.plot(_CM * pts[:, 2, 0], _CM * pts[:, 2, 1], ".", color="tab:orange", ms=2, label="C, feasible")
-        pick = _sample_eps(iv, num)
-        sq = redundancy.self_motion(arm, p, pick)
+        pts = _points_plane(arm, sm.q[sm.ok[:, j], j])
+        ax.plot(_CM * pts[:, 1, 0], _CM * pts[:, 1, 1], ".", color="tab:blue", ms=2)
+        ax.plot(_CM * pts[:, 2, 0], _CM * pts[:, 2, 1], ".", color="tab:orange", ms=2)
+        sq = redundancy.self_motion(arm, p, _sample_eps(iv, num))
         _draw_configs(ax, arm, sq.q[sq.ok[:, j], j], "0.2", alpha=0.6)
     ax.plot([_CM * A[0]], [_CM * A[1]], "ks")
     ax.annotate("A", _CM * A, textcoords="offset points", xytext=(-12, 4))
     ax.plot([_CM * D[0]], [_CM * D[1]], "r*", ms=12)
     ax.annotate("D", _CM * D, textcoords="offset points", xytext=(6, -10), color="r")
+    key = [Line2D([], [], color="tab:blue", ls=":", lw=0.8, label="|AB| = l2"),
+           Line2D([], [], color="tab:blue", ls="--", lw=0.8, label="|BD| = l3 + l4"),
+           Line2D([], [], color="tab:blue", lw=2.5, alpha=0.5, label="arc B1B2"),
+           Line2D([], [], color="tab:orange", ls=":", lw=0.8, label="|CD| = l4"),
+           Line2D([], [], color="tab:orange", ls="--", lw=0.8, label="|AC| = l2 + l3"),
+           Line2D([], [], color="tab:orange", lw=2.5, alpha=0.5, label="arc C1C2"),
+           Line2D([], [], color="k", ls="", marker=".", label="B, C over the feasible ε"),
+           Line2D([], [], color="0.2", alpha=0.6, label=f"{num} configurations")]
+    ax.legend(handles=key, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0)
     ax.set_title(f"Fig. 5: redundant range construction, D = ({_CM * D[0]:.0f}, {_CM * D[1]:.0f}) cm, "
-                 f"branch {branch}\nfeasible eps: {intervals_text(iv)}", fontsize=9)
-    if eps.size:
-        ax.legend(loc="lower left", fontsize=7)
+                 f"branch {branch_text(branch)}\nfeasible ε: {intervals_text(iv)}", fontsize=9)
     return fig
 
 
@@ -189,8 +233,8 @@ def joint_table(arm, p, eps_range, branch=DEFAULT_BRANCH):
     j = inverse.branch_index(branch)
     rr = redundancy.redundant_range(arm, p)
     jr = redundancy.joint_ranges(arm, p, eps_range)
-    rows = [("feasible eps (point)", intervals_text(rr.intervals(j))),
-            ("eps range", f"[{math.degrees(eps_range[0]):.1f}°, {math.degrees(eps_range[1]):.1f}°]")]
+    rows = [("feasible ε of D", intervals_text(rr.intervals(j))),
+            ("ε range", f"[{math.degrees(eps_range[0]):.1f}°, {math.degrees(eps_range[1]):.1f}°]")]
     out = jr.outside(j)
     rows.append(("outside feasible set", "none" if not out else intervals_text(out)))
     for k in (1, 2, 3):
@@ -204,39 +248,51 @@ def family_figure(arm, cases, branch=DEFAULT_BRANCH, num=16, title="") -> Figure
     """Side-by-side panels of the redundant space: for each ``(p, eps_range)``, the configurations along eps.
 
     Each panel draws ``num`` configurations of ``branch`` spread over the
-    feasible part of the eps range (the paper's Figs. 11-13), and below it the
-    table of :func:`joint_table`: the exact feasible eps set of the point, the
-    part of the range outside it, and the joint ranges of q2, q3, q4.
+    feasible part of the eps range (the paper's Figs. 11-13), coloured by eps,
+    and below it the table of :func:`joint_table`: the exact feasible eps set of
+    the point, the part of the range outside it, and the joint ranges of q2, q3,
+    q4. All panels share one scale, so their configurations compare.
     """
+    num = _count(num)
     j = inverse.branch_index(branch)
     n = len(cases)
-    fig = Figure(figsize=(5.2 * n, 7.8))
+    if n == 0:
+        raise ValueError("cases must list at least one (p, eps_range)")
+    fig = figure((5.2 * n, 7.8))
     gs = fig.add_gridspec(2, n, height_ratios=[3.2, 1.3])
     axes = [fig.add_subplot(gs[0, k]) for k in range(n)]
-    for k, ((p, rng), ax) in enumerate(zip(cases, axes)):
+    drawn = [np.array([[0.0, 0.0], [0.0, _CM * arm.base_height]])]
+    cmap = matplotlib.colormaps["viridis"]
+    for k, ((p, eps_range), ax) in enumerate(zip(cases, axes)):
         D, A = _plane(arm, p)
         _base(ax, arm)
-        jr = redundancy.joint_ranges(arm, p, rng)
+        jr = redundancy.joint_ranges(arm, p, eps_range)
+        norm = Normalize(math.degrees(eps_range[0]), math.degrees(eps_range[1]))
         eps = _sample_eps(jr.pieces[j], num)
         if eps.size:
             sm = redundancy.self_motion(arm, p, eps)
-            q = sm.q[sm.ok[:, j], j]
-            cols = matplotlib.colormaps["viridis"](np.linspace(0, 1, max(len(q), 1)))
-            for qq, c in zip(q, cols):
-                _draw_configs(ax, arm, qq[None], c, alpha=0.85)
+            ok = sm.ok[:, j]
+            drawn.append(_draw_configs(ax, arm, sm.q[ok, j], cmap(norm(np.degrees(eps[ok]))), alpha=0.85))
+        else:
+            ax.text(0.5, 0.5, "no feasible ε in this range", transform=ax.transAxes, ha="center", color="0.4")
         ax.plot([_CM * D[0]], [_CM * D[1]], "r*", ms=11)
-        ax.set_xlim(-10, _CM * (arm.reach * 0.85))
-        ax.set_ylim(-5, _CM * (arm.base_height + arm.reach * 0.8))
-        ax.set_title(f"D = ({_CM * D[0]:.0f}, {_CM * D[1]:.0f}) cm, eps in "
-                     f"[{math.degrees(rng[0]):.0f}°, {math.degrees(rng[1]):.0f}°]", fontsize=9)
+        drawn.append(_CM * D[None])
+        ax.set_title(f"D = ({_CM * D[0]:.0f}, {_CM * D[1]:.0f}) cm, ε in "
+                     f"[{math.degrees(eps_range[0]):.0f}°, {math.degrees(eps_range[1]):.0f}°]", fontsize=9)
+        fig.colorbar(ScalarMappable(norm, cmap), ax=ax, shrink=0.7, pad=0.02, label="ε of the configuration (deg)")
         tab = fig.add_subplot(gs[1, k])
         tab.axis("off")
-        t = tab.table(cellText=[[a, b] for a, b in joint_table(arm, p, rng, branch)], loc="upper center",
+        t = tab.table(cellText=[[a, b] for a, b in joint_table(arm, p, eps_range, branch)], loc="upper center",
                       colWidths=[0.34, 0.66], cellLoc="left")
         t.auto_set_font_size(False)
         t.set_fontsize(7)
         t.scale(1, 1.25)
-    fig.suptitle(f"{title} — branch (base, elbow) = {branch}, {arm.name}", fontsize=10)
+    pts = np.concatenate(drawn)
+    lo, hi = pts.min(axis=0) - 5.0, pts.max(axis=0) + 5.0
+    for ax in axes:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+    fig.suptitle(f"{title} — branch (base, elbow) = {branch_text(branch)}, {arm.name}", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -257,51 +313,59 @@ def fig13(arm, branch=DEFAULT_BRANCH) -> Figure:
 
 
 def heatmap_grid(arm, n=400):
-    """The grid of :func:`redundancy_heatmap`: m (n,), z (n,) (m) and the measure (n, n, 2) (rad) per elbow at q1 = 0."""
+    """The grid of :func:`redundancy_heatmap`: x (n,), z (n,) (m) and the measure (n, n, 2) (rad) per elbow.
+
+    Row ``i``, column ``k`` is the target ``(x[k], 0, z[i])``; the measure is
+    that of ``redundancy_map`` for the branch that keeps q1 = 0: ``base=+1``
+    where x >= 0, ``base=-1`` where x < 0; the last axis is elbow +1, -1.
+    """
+    n = _count(n, "n")
+    if n < 2:
+        raise ValueError(f"n must be at least 2, got {n}")
     R = arm.reach * 1.02
-    m = np.linspace(-R, R, n)
+    x = np.linspace(-R, R, n)
     z = np.linspace(arm.base_height - R, arm.base_height + R, n)
-    M, Z = np.meshgrid(m, z)
-    P = np.stack([M, np.zeros_like(M), Z], axis=-1)
+    X, Z = np.meshgrid(x, z)
+    P = np.stack([X, np.zeros_like(X), Z], axis=-1)
     mu = redundancy.redundancy_map(arm, P)
-    # q1 = 0 in the plane: base=+1 in front (m >= 0), base=-1 behind (m < 0)
-    front = (M >= 0)[..., None]
-    return m, z, np.where(front, mu[..., 0:2], mu[..., 2:4])
+    front = (X >= 0)[..., None]
+    return x, z, np.where(front, mu[..., 0:2], mu[..., 2:4])
 
 
 def redundancy_heatmap(arm, n=400, grid=None) -> Figure:
     """Redundancy map: measure of the feasible eps set over the arm plane (q1 = 0), one panel per elbow.
 
-    A grid of ``n x n`` targets (m, 0, z) covering the reach; the colour is the
+    A grid of ``n x n`` targets (x, 0, z) covering the reach; the colour is the
     total length (deg) of the eps set of ``redundant_range`` for the branch that
-    keeps q1 = 0 (``base=+1`` for m >= 0, ``base=-1`` for m < 0). Drawn over it:
+    keeps q1 = 0 (``base=+1`` for x >= 0, ``base=-1`` for x < 0). Drawn over it:
     the workspace of the unlimited planar chain (circle of radius l2 + l3 + l4
     about A, and the inner one of radius max(0, l_i - the other two)) and, in
     white, the boundary of the set where some eps is feasible for these limits.
     ``grid`` reuses the output of :func:`heatmap_grid`.
     """
-    m, z, mu = heatmap_grid(arm, n) if grid is None else grid
+    x, z, mu = heatmap_grid(arm, n) if grid is None else grid
     l2, l3, l4 = arm.links
     A = np.array([0.0, arm.base_height])
     inner = max(0.0, l2 - l3 - l4, l3 - l2 - l4, l4 - l2 - l3)
-    fig = Figure(figsize=(12, 5.4))
+    fig = figure((12, 5.4))
     axes = fig.subplots(1, 2)
-    ext = [_CM * m[0], _CM * m[-1], _CM * z[0], _CM * z[-1]]
-    for k, (ax, name) in enumerate(zip(axes, ("elbow +1 (q3 >= 0)", "elbow -1 (q3 <= 0)"))):
+    ext = [_CM * x[0], _CM * x[-1], _CM * z[0], _CM * z[-1]]
+    for k, (ax, name) in enumerate(zip(axes, ("elbow +1 (q3 ≥ 0)", "elbow -1 (q3 ≤ 0)"))):
         im = ax.imshow(np.degrees(mu[..., k]), origin="lower", extent=ext, cmap="magma", vmin=0, vmax=360,
                        interpolation="nearest")
-        ax.contour(_CM * m, _CM * z, (mu[..., k] > 0).astype(float), levels=[0.5], colors="w", linewidths=0.8)
+        if np.any(mu[..., k] > 0):
+            ax.contour(_CM * x, _CM * z, (mu[..., k] > 0).astype(float), levels=[0.5], colors="w", linewidths=0.8)
         _circle(ax, A, arm.reach, color="c", lw=0.9, ls="--")
         if inner > 0:
             _circle(ax, A, inner, color="c", lw=0.9, ls="--")
         ax.plot([0, 0], [0, _CM * arm.base_height], "-", color="0.7", lw=2)
         ax.set_aspect("equal")
-        ax.set_xlabel("horizontal m (cm), q1 = 0")
-        ax.set_ylabel("height z (cm)")
-        ax.set_title(f"{name}", fontsize=9)
-        fig.colorbar(im, ax=ax, shrink=0.8, label="measure of feasible eps (deg)")
+        ax.set_xlabel(XLABEL)
+        ax.set_ylabel(ZLABEL)
+        ax.set_title(f"{name}; base +1 for x ≥ 0, base -1 for x < 0", fontsize=9)
+        fig.colorbar(im, ax=ax, shrink=0.8, label="measure of the feasible ε set (deg)")
     lim = "; ".join(f"q{i + 1} [{math.degrees(a):.0f}°, {math.degrees(b):.0f}°]" for i, (a, b) in enumerate(arm.limits))
-    fig.suptitle(f"Redundancy map, {arm.name} ({n}x{n} targets): {lim}\n"
+    fig.suptitle(f"Redundancy map, {arm.name} ({len(x)}x{len(z)} targets): {lim}\n"
                  "cyan: workspace without limits; white: boundary of the feasible set", fontsize=9)
     fig.tight_layout()
     return fig
@@ -310,7 +374,7 @@ def redundancy_heatmap(arm, n=400, grid=None) -> Figure:
 def range_plot(arm, p) -> Figure:
     """The feasible eps set of one target, per branch, on an angle axis (deg), for ``redkin range --plot``."""
     rr = redundancy.redundant_range(arm, p)
-    fig = Figure(figsize=(8, 3.2))
+    fig = figure((8, 3.2))
     ax = fig.subplots()
     for j, br in enumerate(rr.branches):
         for a, b in rr.intervals(j):
@@ -319,13 +383,14 @@ def range_plot(arm, p) -> Figure:
                 if x1 > -180 and x0 < 180:
                     ax.plot([max(x0, -180), min(x1, 180)], [j, j], "-", lw=8, color="tab:green",
                             solid_capstyle="butt")
-    ax.set_yticks(range(4), [f"base {b:+d}, elbow {e:+d}" for b, e in rr.branches])
-    ax.set_xlim(-180, 180)
-    ax.set_ylim(-0.6, 3.6)
-    ax.set_xlabel("eps (deg)")
-    ax.grid(alpha=0.3)
     mu = np.degrees(rr.measure())
-    ax.set_title(f"feasible eps at p = ({', '.join(f'{v:.3f}' for v in rr.p)}) m; measure "
-                 + ", ".join(f"{v:.1f}°" for v in mu), fontsize=9)
+    ax.set_yticks(range(4), [f"base {b:+d}, elbow {e:+d}: {m:.1f}°" for (b, e), m in zip(rr.branches, mu)])
+    ax.set_xlim(-180, 180)
+    ax.set_xticks(range(-180, 181, 45))
+    ax.set_ylim(3.6, -0.6)                          # the branches top to bottom, in the CLI's order
+    ax.set_xlabel("ε = q2 + q3 + q4 (deg)")
+    ax.grid(alpha=0.3)
+    ax.set_title(f"feasible ε per branch (with its measure) at p = ({', '.join(f'{_CM * v:.1f}' for v in rr.p)}) cm,"
+                 f" {arm.name}", fontsize=9)
     fig.tight_layout()
     return fig

@@ -1,6 +1,6 @@
 """Figures of tracked trajectories: paper Figs. 7-10, a policy comparison and an animation.
 
-All functions take :class:`redkin.trajectory.Trajectory` objects and return a
+All functions take :class:`redkin.planning.Trajectory` objects and return a
 Matplotlib ``Figure`` (no pyplot state; Agg canvas), or write a file.
 
 * :func:`plot_path_3d` — Figs. 7 / 9: the end path in 3-D with the arm drawn at a few instants.
@@ -19,11 +19,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from .._numeric import runs as _runs
 from ..kinematics import forward
+from .canvas import figure
 
 __all__ = ["plot_path_3d", "plot_joints", "plot_comparison", "animate"]
 
@@ -31,9 +30,7 @@ _COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:
 
 
 def _figure(size):
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
+    return figure(size, layout="constrained")
 
 
 def _title(tr):
@@ -119,7 +116,7 @@ def plot_comparison(trajs, deg: bool = True, fig=None):
         axes[2].plot(tr.t, tr.margin, color=col, label=lab)
     axes[0].set_ylabel("ε (deg)" if deg else "ε (rad)")
     axes[1].set_ylabel("manipulability (m³)")
-    axes[2].set_ylabel("min limit margin")
+    axes[2].set_ylabel("min joint-limit margin\n(fraction of range)")
     axes[2].set_xlabel("t (s)")
     axes[0].legend(fontsize=7, ncol=2)
     for ax in axes:

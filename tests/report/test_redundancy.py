@@ -1,0 +1,116 @@
+"""Report section "Redundant space": its tables carry the exact numbers, their units and the branch they show."""
+import math
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin.redundancy import joint_ranges, redundant_range
+from redkin.report.redundancy import RANGE_HEADER, redundancy_section
+from redkin.viz.redundancy import D1, D2, EPS1, EPS2, PAPER_BRANCH, branch_text
+from report.page import floats, parse_page
+
+DRAWN = branch_text(PAPER_BRANCH)
+
+
+def test_feasible_set_table_is_redundant_range(small_report):
+    _, page = small_report
+    t = page.table("exact feasible ε set per branch")
+    assert t.header == ["point (cm)", "branch (base, elbow)", "feasible ε, exact (deg)", "measure (deg)"]
+    arm = redkin.powercube()
+    rows = iter(t.rows)
+    for name, p in (("D1", D1), ("D2", D2)):
+        rr = redundant_range(arm, p)
+        for j, br in enumerate(rr.branches):
+            point, branch, sets, measure = next(rows)
+            assert point.startswith(name) and branch == branch_text(br)
+            np.testing.assert_allclose(floats(sets), np.degrees(np.ravel(rr.intervals(j))), atol=0.05)
+            assert float(measure) == pytest.approx(math.degrees(rr.measure()[j]), abs=0.005)
+
+
+def test_exactness_table_agrees_with_sampling(small_report):
+    _, page = small_report
+    t = page.table("Exactness")
+    assert t.header[2] == "redundant_range time, mean of 2 (µs)"
+    assert t.header[4] == "max |measure(samples) - measure(exact)| (deg)"
+    assert t.column("limits") == ["preset (powercube-paper)"] * 2 + ["LWA limits (±1.97 rad pitch)"] * 2
+    for cell in t.column("samples where contains != ik_all.ok"):
+        assert cell.endswith("of 14,400")                                  # 3600 samples x 4 branches
+        assert int(cell.split()[0]) <= 8                                   # only next to an interval end
+    assert all(float(v) <= 0.2 for v in t.column(t.header[4]))              # one sample step is 0.1°
+
+
+@pytest.mark.parametrize("fig, cases", [("Fig. 11", [(D1, EPS1), (D2, EPS1)]), ("Fig. 12", [(D1, EPS1), (D1, EPS2)]),
+                                        ("Fig. 13", [(D2, EPS1), (D2, EPS2)])])
+def test_joint_range_tables_are_joint_ranges(small_report, fig, cases):
+    _, page = small_report
+    t = page.table(f"{fig}: exact joint ranges")
+    assert t.header == RANGE_HEADER and f"the figure draws {DRAWN}" in t.caption
+    assert all("(deg)" in h or "(cm)" in h for h in t.header if h != "branch")
+    arm = redkin.powercube()
+    rows = iter(t.rows)
+    for p, eps_range in cases:
+        jr = joint_ranges(arm, p, eps_range)
+        for k in (0, 1):                                                    # (+1, +1), (+1, -1)
+            r = next(rows)
+            assert r[0] == f"({100 * p[0]:.0f}, {100 * p[2]:.0f})" and r[2] == branch_text(jr.branches[k])
+            assert floats(r[1]) == pytest.approx(np.degrees(eps_range))
+            for q, cell in zip((1, 2, 3), r[4:]):
+                lo, hi, span = floats(cell)
+                assert (lo, hi) == pytest.approx(np.degrees([jr.lo[k, q], jr.hi[k, q]]), abs=0.005)
+                assert span == pytest.approx(math.degrees(jr.hi[k, q] - jr.lo[k, q]), abs=0.005)
+    with pytest.raises(StopIteration):
+        next(rows)
+
+
+def test_every_figure_says_which_branch_it_draws(small_report):
+    _, page = small_report
+    caps = {src: cap for src, cap in page.images if src.startswith("redundancy_")}
+    assert sorted(caps) == ["redundancy_fig11.png", "redundancy_fig12.png", "redundancy_fig13.png",
+                            "redundancy_fig5.png", "redundancy_map_0.png", "redundancy_map_1.png"]
+    for src in ("redundancy_fig5.png", "redundancy_fig11.png", "redundancy_fig12.png", "redundancy_fig13.png"):
+        assert f"branch {DRAWN}" in caps[src], src
+    for src in ("redundancy_map_0.png", "redundancy_map_1.png"):
+        assert "base +1 for x ≥ 0" in caps[src] and "one panel per elbow" in caps[src]
+    assert f"draw branch {DRAWN}" in page.text and f"The paper's claim in numbers (branch {DRAWN})" in page.text
+
+
+def test_lwa_table_for_an_arm_without_limits(small_report):
+    _, page = small_report
+    t = page.table("The same ranges with the LWA limits")
+    assert t.header == RANGE_HEADER[:1] + ["feasible ε, exact (deg)"] + RANGE_HEADER[1:]
+    lwa = redkin.powercube("lwa")
+    first = t.rows[0]                                                       # D1, eps1, (+1, +1): infeasible
+    np.testing.assert_allclose(floats(first[1]), np.degrees(redundant_range(lwa, D1).intervals(0)[0]), atol=0.05)
+    assert floats(first[4]) == pytest.approx([-75.0, -45.0]) and first[5] == "— (no feasible ε)"
+    second = t.rows[1]
+    jr = joint_ranges(lwa, D1, EPS1)
+    assert floats(second[5]) == pytest.approx(np.degrees([jr.lo[1, 1], jr.hi[1, 1]]), abs=0.005)
+
+
+def test_claim_paragraph_has_the_spans_of_the_tables(small_report):
+    _, page = small_report
+    arm = redkin.powercube()
+    j = 1                                                                   # branch_index(PAPER_BRANCH)
+    spans = [np.degrees(jr.hi[j, 1:] - jr.lo[j, 1:]) for jr in
+             (joint_ranges(arm, D1, EPS1), joint_ranges(arm, D2, EPS1), joint_ranges(arm, D1, EPS2))]
+    for s in spans:
+        assert ", ".join(f"{v:.1f}°" for v in s) in page.text
+
+
+def test_an_arm_with_limits_is_compared_with_no_limits(tmp_path):
+    """For the LWA preset the other arm is the one without limits, and there is no LWA-only table."""
+    steps = []
+    title, body = redundancy_section(redkin.powercube("lwa"), tmp_path, steps.append, samples=360, repeats=1,
+                                     map_n=12)
+    page = parse_page(body)
+    assert title == "Redundant space (paper §3, Figs. 5, 11-13)"
+    assert page.table("Exactness").column("limits") == ["preset (powercube-lwa)"] * 2 + ["no limits"] * 2
+    assert not [t for t in page.tables if "The same ranges with the LWA limits" in t.caption]
+    caps = dict(page.images)
+    assert caps["redundancy_map_0.png"].startswith("Redundancy map, preset limits")
+    assert caps["redundancy_map_1.png"].startswith("Redundancy map, no limits")
+    assert "12x12 = 144 targets" in caps["redundancy_map_0.png"]
+    assert steps[0] == "redundancy: feasible sets of D1, D2" and any("Fig. 13" in s for s in steps)
+    t = page.table("Fig. 11: exact joint ranges")
+    assert t.rows[0][3] == "[-75.0, -45.0]" and t.rows[0][4] == "— (no feasible ε)"       # D1, (+1, +1)
