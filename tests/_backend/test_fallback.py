@@ -1,5 +1,5 @@
-"""The whole package without Numba (REDKIN_NO_NUMBA=1): same answers as the compiled kernels."""
-import json
+"""The whole package without Numba (REDKIN_NO_NUMBA=1): the one switch selects the NumPy twins,
+and they give this process's answers (the compiled kernels' when Numba is in use)."""
 import os
 import subprocess
 import sys
@@ -7,36 +7,58 @@ import sys
 import numpy as np
 
 import redkin
-from redkin._backend import ik as _kernels
+from redkin._backend import COMPILED
+from conftest import angdiff, ik_edge_inputs
 
 SCRIPT = r"""
-import json, numpy as np, redkin
-from redkin._backend import ik as _kernels
-rng = np.random.default_rng(7)
+import sys, numpy as np, redkin
+import redkin._backend as B, redkin._backend.ik as K, redkin._backend.candidates as C
+assert B.NUMBA is None and not B.COMPILED
+assert K.ik_serial is None and K.ik_parallel is None and C._cand_serial is None and C._arc_compiled is None
+d = np.load(sys.argv[1])
 arm = redkin.powercube("lwa")
-q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (500, 4))
-p = arm.position(q)
-sols = arm.ik_all(p, q[:, 1:].sum(1) + rng.normal(size=500) * 0.2)
-rr = [arm.redundant_range(x).measure().tolist() for x in p[:50]]
-print(json.dumps({"numba": _kernels.ik_serial is not None, "q": np.nan_to_num(sols.q, nan=99).tolist(),
-                  "status": sols.status.tolist(), "measure": rr}))
+edge = arm.ik_all(d["P"], d["E"], q1_hint=d["H1"], q2_hint=d["H2"])
+rand = arm.ik_all(d["Pr"], d["Er"])
+sets = [rr.sets for rr in redkin.redundant_ranges(arm, d["Pr"][:50])]
+np.savez(sys.argv[1], q=edge.q, status=edge.status, qr=rand.q, statusr=rand.status,
+         measure=redkin.redundancy_map(arm, d["Pr"][:50]), n_intervals=[[len(x) for x in s] for s in sets])
 """
 
 
-def run(no_numba):
-    env = dict(os.environ)
-    env.pop("REDKIN_NO_NUMBA", None)
-    if no_numba:
-        env["REDKIN_NO_NUMBA"] = "1"
-    out = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, check=True)
-    return json.loads(out.stdout)
+def agree(arm, a, b):
+    """Same statuses and NaNs; same end points to 1e-12 m; same angles to 1e-7 rad (stretched or
+    folded arms turn one ulp of cos q3 into ~1e-8 rad, see tests/_backend/test_ik.py)."""
+    (qa, sa), (qb, sb) = a, b
+    np.testing.assert_array_equal(sa, sb)
+    np.testing.assert_array_equal(np.isnan(qa), np.isnan(qb))
+    ok = ~np.isnan(qa[..., 0])
+    assert np.abs(angdiff(qa[ok], qb[ok])).max(initial=0) <= 1e-7
+    np.testing.assert_allclose(arm.position(qa[ok]), arm.position(qb[ok]), rtol=0, atol=1e-12)
 
 
-def test_numpy_fallback_matches_numba():
-    fast, slow = run(False), run(True)
-    assert fast["numba"] == (_kernels.ik_serial is not None)
-    assert slow["numba"] is False
-    assert fast["status"] == slow["status"]
-    np.testing.assert_allclose(fast["q"], slow["q"], atol=1e-9)
-    np.testing.assert_allclose(fast["measure"], slow["measure"], atol=1e-9)
-    assert redkin.__version__
+def test_no_numba_env_var_selects_numpy_and_agrees(tmp_path):
+    rng = np.random.default_rng(7)
+    arm = redkin.powercube("lwa")
+    P, E, H1, H2 = ik_edge_inputs()
+    q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (500, 4))
+    Pr = arm.position(q)
+    Er = q[:, 1:].sum(1) + rng.normal(size=500) * 0.2
+    path = tmp_path / "io.npz"
+    np.savez(path, P=P, E=E, H1=H1, H2=H2, Pr=Pr, Er=Er)
+    env = {**os.environ, "REDKIN_NO_NUMBA": "1"}
+    subprocess.run([sys.executable, "-c", SCRIPT, str(path)], check=True, env=env, timeout=300)
+    slow = np.load(path)
+
+    edge = arm.ik_all(P, E, q1_hint=H1, q2_hint=H2)
+    rand = arm.ik_all(Pr, Er)
+    assert rand.ok.sum() > 500                          # the comparison is not over NaNs only
+    if COMPILED:
+        agree(arm, (edge.q, edge.status), (slow["q"], slow["status"]))
+        agree(arm, (rand.q, rand.status), (slow["qr"], slow["statusr"]))
+    else:                                               # this process runs the twins too: identical
+        np.testing.assert_array_equal(slow["q"], edge.q)
+        np.testing.assert_array_equal(slow["qr"], rand.q)
+    sets = [rr.sets for rr in redkin.redundant_ranges(arm, Pr[:50])]
+    np.testing.assert_array_equal(slow["n_intervals"], [[len(x) for x in s] for s in sets])
+    np.testing.assert_allclose(slow["measure"], redkin.redundancy_map(arm, Pr[:50]), rtol=0, atol=1e-9)
+    assert redkin.redundancy_map(arm, Pr[:50]).sum() > 10

@@ -1,7 +1,8 @@
-"""Forward kinematics, Jacobian, manipulability and null space (paper §2.2, eqs. 12-18, 45-46).
+"""Forward kinematics, Jacobian, manipulability and null space (redkin.kinematics.forward).
 
-Expected values are independent: the closed forms (12)/(15) typed out here,
-central finite differences, and numpy.linalg (det, svd, eigvalsh).
+Expected values are independent: known configurations, the geometry of the joint points,
+central finite differences, and numpy.linalg (det, svd, eigvalsh). The paper's printed
+equations (12)-(16) are checked in tests/paper.
 """
 from __future__ import annotations
 
@@ -13,53 +14,18 @@ from hypothesis import assume, given
 
 import redkin
 from redkin.kinematics import forward
-from conftest import joint_angles
+from conftest import fd_jacobian, joint_angles
 
 c, s = np.cos, np.sin
 
 
-# -- position, eqs. (12)/(15) ---------------------------------------------------------------------
-def eq12(l1, l2, l3, l4, q):
-    """Eq. (12) (= eq. 15) typed out from the paper."""
-    q1, q2, q3, q4 = np.moveaxis(np.asarray(q, float), -1, 0)
-    r = l2 * c(q2) + l3 * c(q2 + q3) + l4 * c(q2 + q3 + q4)
-    return np.stack([r * c(q1), r * s(q1),
-                     l1 + l2 * s(q2) + l3 * s(q2 + q3) + l4 * s(q2 + q3 + q4)], axis=-1)
-
-
-def geom(arm):
-    return (arm.base_height, *arm.links)
-
-
-@given(q=joint_angles(-7, 7))
-def test_position_is_eq12(q):
-    arm = redkin.powercube()
-    np.testing.assert_allclose(arm.position(q), eq12(*geom(arm), q), rtol=0, atol=1e-14)
-
-
-def test_position_is_eq12_batch_other_geometry(rng):
-    arm = redkin.Arm(-0.05, (0.12, 0.9, 0.31))
-    q = rng.uniform(-7, 7, size=(1000, 4))
-    np.testing.assert_allclose(arm.position(q), eq12(*geom(arm), q), rtol=0, atol=1e-14)
-
-
+# -- position -----------------------------------------------------------------------------------
 def test_position_known_points(arm):
     np.testing.assert_allclose(arm.position([0, 0, 0, 0]), [0.8, 0, 0.3], atol=1e-15)
     np.testing.assert_allclose(arm.position([np.pi / 2, 0, 0, 0]), [0, 0.8, 0.3], atol=1e-15)
     np.testing.assert_allclose(arm.position([0, np.pi / 2, 0, 0]), [0, 0, 1.1], atol=1e-15)
     # folded: link 3 back onto link 2 (l2 = l3), link 4 straight down
     np.testing.assert_allclose(arm.position([0.3, 0.0, np.pi, np.pi / 2]), [0, 0, 0.1], atol=1e-15)
-
-
-@given(q=joint_angles(-7, 7))
-def test_planar_position_is_eq13_and_eq14(q):
-    arm = redkin.powercube()
-    l1, l2, l3, l4 = geom(arm)
-    q1, q2, q3, q4 = q
-    m = l2 * c(q2) + l3 * c(q2 + q3) + l4 * c(q2 + q3 + q4)
-    n = l2 * s(q2) + l3 * s(q2 + q3) + l4 * s(q2 + q3 + q4)
-    np.testing.assert_allclose(forward.planar_position(arm, q), [m, n], atol=1e-14)
-    np.testing.assert_allclose(arm.position(q), [m * c(q1), m * s(q1), l1 + n], atol=1e-14)   # eq. (14)
 
 
 @given(q=joint_angles(-7, 7))
@@ -136,36 +102,7 @@ def test_bad_q_raises(arm, name, bad):
         FUNCS[name][0](arm, BAD_Q[bad])
 
 
-# -- Jacobian, eqs. (16)-(17) ---------------------------------------------------------------------
-#: Central-difference step (rad). Truncation error ~ h^2 |p'''| / 6 ~ 1e-11 m and rounding
-#: error ~ 1e-16 m / h ~ 1e-11 m for |p| ~ 1 m: both far below the 1e-7 tolerance.
-FD_STEP = 1e-5
-
-
-def fd_jacobian(f, q, h=FD_STEP):
-    """Central differences of f: (..., 4) -> (..., 3); returns (..., 3, 4)."""
-    q = np.asarray(q, float)
-    cols = []
-    for j in range(4):
-        e = np.zeros(4)
-        e[j] = h
-        cols.append((f(q + e) - f(q - e)) / (2 * h))
-    return np.stack(cols, axis=-1)
-
-
-def eq16_as_printed(l2, l3, q):
-    """The paper's eq. (16) transcribed literally, as a 3x4 matrix of qdot coefficients."""
-    q1, q2, q3, q4 = np.moveaxis(np.asarray(q, float), -1, 0)
-    A = l2 * s(q2) + l3 * s(q2 + q3)            # the bracket multiplying qdot1
-    Bm = l2 * c(q2) + l3 * c(q2 + q3)           # qdot2 coefficient inside the second bracket
-    z = np.zeros_like(q1)
-    return np.stack([
-        np.stack([-A * s(q1), c(q1) * Bm, c(q1) * l3 * c(q2 + q3), z], -1),     # xdot
-        np.stack([A * c(q1), s(q1) * Bm, s(q1) * l3 * c(q2 + q3), z], -1),      # ydot
-        np.stack([z, -l2 * s(q2) - l3 * c(q2 + q3), -l3 * c(q2 + q3), z], -1),  # zdot
-    ], axis=-2)
-
-
+# -- Jacobian (eq. 17 applied to eq. 12; the printed eq. 16: tests/paper/test_errata.py) ----------
 def test_jacobian_equals_finite_differences(arm, rng):
     q = rng.uniform(-np.pi, np.pi, size=(1000, 4))
     J_fd = fd_jacobian(arm.position, q)
@@ -193,57 +130,7 @@ def test_jacobian_known(arm):
                                [[0, 0, 0, 0], [0.8, 0, 0, 0], [0, 0.8, 0.5, 0.2]], atol=1e-15)
 
 
-def test_eq16_as_printed_is_wrong(arm, rng):
-    """E3: the paper's eq. (16) is far from the true Jacobian for generic q."""
-    q = rng.uniform(-np.pi, np.pi, size=(1000, 4))
-    l2, l3 = arm.links[:2]
-    J16, J_fd = eq16_as_printed(l2, l3, q), fd_jacobian(arm.position, q)
-    err = np.abs(J16 - J_fd).max(axis=(-2, -1))
-    assert err.max() > 0.5                      # m/rad; the entries of J are at most 0.8
-    assert np.median(err) > 0.1
-    # (a) the l4 terms are dropped: the q4 column is identically zero, the true one is not
-    assert np.all(J16[..., 3] == 0)
-    np.testing.assert_allclose(np.linalg.norm(J_fd[..., 3], axis=-1), arm.links[2], atol=1e-8)
-
-
-def test_eq16_terms_are_derivatives_of_a_swapped_position(arm, rng):
-    """E3: which terms are wrong. Apart from the zdot row's l3 term, eq. (16) is exactly the
-    Jacobian of eq. (12) with sin and cos swapped in (m, n) and l4 dropped, i.e.
-    x = (l2 s2 + l3 s23) c1, y = (l2 s2 + l3 s23) s1, z = l1 + l2 c2 + l3 c23."""
-    l1, (l2, l3, l4) = arm.base_height, arm.links
-    q = rng.uniform(-np.pi, np.pi, size=(200, 4))
-
-    def swapped(qq):
-        q1, q2, q3 = qq[..., 0], qq[..., 1], qq[..., 2]
-        m = l2 * s(q2) + l3 * s(q2 + q3)
-        return np.stack([m * c(q1), m * s(q1), l1 + l2 * c(q2) + l3 * c(q2 + q3)], -1)
-
-    J16, J_sw = eq16_as_printed(l2, l3, q), fd_jacobian(swapped, q)
-    np.testing.assert_allclose(J16[..., :2, :], J_sw[..., :2, :], atol=1e-8)     # xdot, ydot rows
-    np.testing.assert_allclose(J16[..., 2, 0], J_sw[..., 2, 0], atol=1e-8)
-    # zdot: -l3 c23 is printed where the swapped derivative has -l3 s23
-    q2, q3 = q[..., 1], q[..., 2]
-    np.testing.assert_allclose(J16[..., 2, 1] - J_sw[..., 2, 1], -l3 * c(q2 + q3) + l3 * s(q2 + q3), atol=1e-8)
-    # the true Jacobian: sign and function of each printed planar term differ
-    J = arm.jacobian(q)
-    q1 = q[..., 0]
-    m = l2 * c(q2) + l3 * c(q2 + q3) + l4 * c(q.sum(-1) - q1)
-    np.testing.assert_allclose(J[..., 0, 0], -m * s(q1), atol=1e-14)       # printed: -(l2 s2 + l3 s23) s1
-    dm2 = -(l2 * s(q2) + l3 * s(q2 + q3) + l4 * s(q.sum(-1) - q1))
-    np.testing.assert_allclose(J[..., 0, 1], c(q1) * dm2, atol=1e-14)      # printed: +c1 (l2 c2 + l3 c23)
-    dn2 = l2 * c(q2) + l3 * c(q2 + q3) + l4 * c(q.sum(-1) - q1)
-    np.testing.assert_allclose(J[..., 2, 1], dn2, atol=1e-14)              # printed: -l2 s2 - l3 c23
-
-
-def test_eq16_wrong_even_at_simple_configuration(arm):
-    """At q = 0 (arm straight out along x): dz/dq2 is +0.8 m/rad; eq. (16) gives -0.3."""
-    J16 = eq16_as_printed(*arm.links[:2], np.zeros(4))
-    assert J16[2, 1] == pytest.approx(-0.3)
-    assert arm.jacobian(np.zeros(4))[2, 1] == pytest.approx(0.8)
-    assert J16[1, 0] == pytest.approx(0.0) and arm.jacobian(np.zeros(4))[1, 0] == pytest.approx(0.8)
-
-
-# -- manipulability, eqs. (45)-(46) ----------------------------------------------------------------
+# -- manipulability (eq. 45) and the singular values (corrected eq. 46) -----------------------------
 def test_manipulability_identities(arm, rng):
     q = rng.uniform(-np.pi, np.pi, size=(500, 4))
     J = arm.jacobian(q)
@@ -256,14 +143,6 @@ def test_manipulability_identities(arm, rng):
                                rtol=1e-9, atol=1e-12)                                  # sqrt eig(J J^T)
     np.testing.assert_allclose(forward.singular_values(arm, q), sv, rtol=1e-12, atol=1e-14)
     assert np.all(np.diff(forward.singular_values(arm, q), axis=-1) <= 0)
-
-
-def test_eigenvalues_of_J_are_undefined(arm):
-    """E6: eq. (46) speaks of eigenvalues of J, but J is 3x4 (not square)."""
-    J = arm.jacobian([0.1, 0.5, -0.7, 0.3])
-    assert J.shape == (3, 4)
-    with pytest.raises(np.linalg.LinAlgError):
-        np.linalg.eigvals(J)
 
 
 @given(q=joint_angles(), q1=joint_angles())
@@ -327,14 +206,12 @@ NEAR_ALIGNED = {  # links straight (q3, q4 ~ 0) or folded back (q3 or q4 ~ pi), 
 def test_null_space_accurate_near_aligned_links(arm):
     """Links nearly aligned, straight or folded: J still has rank 3, so null_space must return
     either a unit kernel vector with J n ~ 0 or NaN (treated as aligned), not a vector whose
-    residual is orders above rounding. numpy's SVD kernel vector has |J v| < 1e-15 at every
-    one of these q. (Before 9f56721 the cross product of the Jacobian rows gave |J n| = 7e-7
+    residual is orders above rounding (numpy's SVD finds a kernel vector with |J v| < 1e-15 at
+    every one of these q). (Before 9f56721 the cross product of the Jacobian rows gave |J n| = 7e-7
     at q3 = 1e-11.)"""
     residual = {}
     for name, q in NEAR_ALIGNED.items():
         J = arm.jacobian(q)
-        v = np.linalg.svd(J)[2][-1]
-        assert np.abs(J @ v).max() < 1e-15
         n = arm.null_space(q)
         residual[name] = 0.0 if np.all(np.isnan(n)) else float(np.abs(J @ n).max())
     bad = {k: f"{v:.2g}" for k, v in residual.items() if v > 1e-12}

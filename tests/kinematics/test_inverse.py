@@ -1,37 +1,25 @@
-"""Closed-form inverse kinematics (paper eqs. 19-39, corrected; docs/errata.md E4-E7).
+"""Closed-form inverse kinematics (redkin.kinematics.inverse; paper eqs. 19-39 corrected, docs/errata.md E4-E7).
 
-The reference for every check is forward kinematics (eq. 12, itself tested
-against the literal D-H product in test_dh.py) and the unlimited solution; the
-Numba kernel and its NumPy twin are checked against each other.
+The reference for every check is forward kinematics (eq. 12, itself tested against the
+paper's literal D-H product in tests/paper) and the unlimited solution. The paper's printed IK
+equations are checked in tests/paper/test_errata.py; the compiled kernel against its NumPy
+twin in tests/_backend/test_ik.py.
 """
 from __future__ import annotations
 
-import importlib.util
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-import redkin
-import redkin._backend.ik as K
 from redkin import BRANCHES, Arm, Status, describe
-from redkin.kinematics import forward, inverse
-from conftest import PI, TAU, angdiff, angle, joint_angles
+from redkin.kinematics import forward
+from conftest import ALL_IK_ARMS as ALL_ARMS, IK_ARMS as ARMS, PI, TAU, WIDE, angdiff, angle, joint_angles
+from conftest import ik_edge_inputs as edge_inputs
 
-NAN = math.nan
-ARMS = {
-    "paper": redkin.powercube(),
-    "lwa": redkin.powercube("lwa"),
-    "asym": Arm(0.25, (0.40, 0.25, 0.15), name="asym"),
-}
-#: Wider-than-(-pi, pi] and off-centre windows: equivalent angles must be returned inside them.
-WIDE = Arm(0.30, (0.30, 0.30, 0.20), limits=[(0, TAU), (-TAU, 0), (PI / 2, 3 * PI / 2), (0, TAU)],
-           name="wide")
+
 def check_valid_branches(arm, sol, p, eps, tol=1e-12):
     """Every valid branch reaches p, has q2+q3+q4 = eps (mod 2 pi) and obeys its branch's signs."""
     x, y = p[0], p[1]
@@ -111,41 +99,6 @@ def test_ik_round_trip_batch_recovers_q(rng):
 
 
 # -- ik vs ik_all, single branch API ----------------------------------------------------------------
-def edge_inputs():
-    """(p, eps, q1 hint, q2 hint) rows covering every status of the paper arm and the others."""
-    rows = [
-        ([0.0, 0.0, 0.7], 0.4, 0.9, 0.0),           # base axis
-        ([-0.0, 0.0, 0.5], -0.3, 0.0, 0.0),         # base axis, negative zero
-        ([0.2, 0.0, 0.3], 0.0, 0.0, 0.7),           # wrist exactly at the shoulder (base +1)
-        ([0.2 * math.cos(0.4) * math.cos(1.1), 0.2 * math.cos(0.4) * math.sin(1.1),
-          0.3 + 0.2 * math.sin(0.4)], 0.4, 0.0, -2.0),    # wrist at the shoulder up to rounding
-        ([0.0, 0.0, 0.3 + 0.2], PI / 2, 0.5, 0.4),  # base axis and shoulder
-        ([0.8, 0.0, 0.3], 0.0, 0.0, 0.0),           # full stretch
-        ([0.0, 0.0, 1.1], PI / 2, 0.0, 0.0),        # full stretch, straight up (base axis)
-        ([2.0, 0.0, 0.3], 0.0, 0.0, 0.0),           # too far
-        ([0.5, 0.0, 0.3], 0.0, 0.0, 0.0),           # base -1 too far only
-        ([0.3, -0.4, 0.1], 25.0, 0.0, 0.0),         # large eps
-        ([-0.3, 0.2, 0.6], -17.0, 0.0, 0.0),
-        ([0.1, 0.1, -0.2], -PI, 0.0, 0.0),
-        ([0.15, 0.0, 0.25], 0.0, 0.0, 0.0),         # asym: wrist at A, too near (base +1)
-        ([0.0, 0.35, 0.25], 0.0, 0.0, 0.0),
-        ([0.35, 0.0, 0.3 - 0.35], -PI / 2, 0.0, 0.0),
-    ]
-    rng = np.random.default_rng(7)
-    for _ in range(40):
-        rows.append((rng.uniform(-0.9, 0.9, 3).tolist(), float(rng.uniform(-4, 4)),
-                     float(rng.uniform(-PI, PI)), float(rng.uniform(-PI, PI))))
-    for arm in ARMS.values():                        # stretched and folded targets of each arm
-        for q3 in (0.0, PI, -PI):
-            q = np.array([0.7, 0.3, q3, -0.9])
-            rows.append((arm.position(q).tolist(), float(q[1] + q[2] + q[3]), 0.0, 0.0))
-    P = np.array([r[0] for r in rows], float)
-    return P, np.array([r[1] for r in rows]), np.array([r[2] for r in rows]), np.array([r[3] for r in rows])
-
-
-ALL_ARMS = {**ARMS, "wide": WIDE}
-
-
 @pytest.mark.parametrize("name", sorted(ALL_ARMS))
 def test_ik_equals_matching_ik_all_column(name):
     arm = ALL_ARMS[name]
@@ -159,8 +112,6 @@ def test_ik_equals_matching_ik_all_column(name):
         np.testing.assert_allclose(one.q, full.q[:, k], rtol=0, atol=1e-15)
         np.testing.assert_array_equal(one.status, full.status[:, k])
         np.testing.assert_array_equal(one.ok, full.ok[:, k])
-    # the module function and the method agree
-    np.testing.assert_array_equal(inverse.ik_all(arm, P, E, H1, H2).status, full.status)
 
 
 @pytest.mark.parametrize("name", sorted(ALL_ARMS))
@@ -171,97 +122,6 @@ def test_edge_inputs_satisfy_branch_checks(name):
     for i in range(len(P)):
         one = type(sol)(sol.q[i], sol.ok[i], sol.status[i], BRANCHES)
         check_valid_branches(arm, one, P[i], E[i])
-
-
-# -- Numba kernel vs NumPy twin ---------------------------------------------------------------
-needs_numba = pytest.mark.skipif(importlib.util.find_spec("numba") is None or bool(os.environ.get("REDKIN_NO_NUMBA")),
-                                 reason="Numba kernel not in use: the comparison would be NumPy against itself")
-
-
-def kernel_and_numpy(arm, P, E, H1, H2, branch=None):
-    """(Q, status) of the public API (the Numba kernel when present) and of the NumPy twin
-    ``redkin._backend.ik.ik_numpy`` on the same inputs: P (N, 3); E, H1, H2 (N,)."""
-    P, E, H1, H2 = (np.ascontiguousarray(v, dtype=float) for v in (P, E, H1, H2))
-    if branch is None:
-        sol = arm.ik_all(P, E, q1_hint=H1, q2_hint=H2)
-        kern = sol.q, sol.status
-        bases, elbows = [1.0, -1.0], [1.0, -1.0]
-    else:
-        sol = arm.ik(P, E, base=branch[0], elbow=branch[1], q1_hint=H1, q2_hint=H2)
-        kern = sol.q[:, None], sol.status[:, None]
-        bases, elbows = [float(branch[0])], [float(branch[1])]
-    return kern, solve_numpy(arm, P, E, H1, H2, np.array(bases), np.array(elbows))
-
-
-def solve_numpy(arm, P, E, H1, H2, bases, elbows):
-    """The NumPy twin of the IK kernel on targets P (N, 3)."""
-    X, Y, Z = (np.ascontiguousarray(P[:, j]) for j in range(3))
-    return K.ik_numpy(arm.packed, X, Y, Z, E, H1, H2, bases, elbows)
-
-
-REACH = int(Status.TOO_FAR | Status.TOO_NEAR)
-
-
-def assert_agree(arm, kern, nump):
-    """Same statuses, same NaNs, same angles to 1e-12 rad, same end points to 1e-12 m.
-
-    Where |sin q3| < 1e-6 (arm stretched or folded) q3 = +-acos(c3) turns one ulp of c3 into
-    ~1e-8 rad, so two correct evaluations in a different order may differ by that much; there
-    the angles are compared to 1e-7 rad and the end points still to 1e-12 m.
-    """
-    (Qk, Sk), (Qn, Sn) = kern, nump
-    np.testing.assert_array_equal(Sk, Sn)
-    np.testing.assert_array_equal(np.isnan(Qk), np.isnan(Qn))
-    valid = ~np.isnan(Qn[..., 0])
-    qk, qn = Qk[valid], Qn[valid]
-    d = np.abs(angdiff(qk, qn))
-    ill = np.abs(np.sin(qn[:, 2])) < 1e-6
-    assert d[~ill].max(initial=0) <= 1e-12, f"max angle difference {d[~ill].max():.3g} rad"
-    assert d[ill].max(initial=0) <= 1e-7, f"max angle difference (stretched/folded) {d[ill].max():.3g} rad"
-    # stored values, not only angles (the +-pi representation: test_angles_wrapped_to_half_open_interval)
-    same = ~ill[:, None] & (np.abs(angdiff(qn, PI)) > 1e-9)
-    np.testing.assert_allclose(qk[same], qn[same], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(arm.position(qk), arm.position(qn), rtol=0, atol=1e-12)
-
-
-@needs_numba
-@pytest.mark.parametrize("name", sorted(ALL_ARMS))
-@pytest.mark.parametrize("size", ["serial", "parallel"])
-def test_numba_and_numpy_agree_on_edge_inputs(name, size):
-    arm = ALL_ARMS[name]
-    P, E, H1, H2 = edge_inputs()
-    if size == "parallel":                   # a batch above the serial threshold
-        n = max(getattr(inverse, "_SMALL", 256), 1000) + 1
-        reps = n // len(P) + 1
-        P, E, H1, H2 = (np.concatenate([v] * reps) for v in (P, E, H1, H2))
-    assert_agree(arm, *kernel_and_numpy(arm, P, E, H1, H2))
-    for branch in BRANCHES:                  # one branch at a time, as ik() asks
-        assert_agree(arm, *kernel_and_numpy(arm, P, E, H1, H2, branch))
-
-
-@needs_numba
-def test_numba_and_numpy_agree_random(rng):
-    for arm in ALL_ARMS.values():
-        q = rng.uniform(-PI, PI, size=(3000, 4))
-        P = arm.position(q) + rng.normal(scale=0.05, size=(3000, 3))
-        E = rng.uniform(-2 * TAU, 2 * TAU, size=3000)
-        H1, H2 = rng.uniform(-PI, PI, size=(2, 3000))
-        assert_agree(arm, *kernel_and_numpy(arm, P, E, H1, H2))
-
-
-#: Subnormal coordinates are tested apart: test_numba_and_numpy_agree_subnormal_target.
-coord = st.floats(-1.2, 1.2, allow_nan=False, allow_subnormal=False)
-
-
-@needs_numba
-@given(name=st.sampled_from(sorted(ALL_ARMS)), p=st.tuples(coord, coord, coord), eps=angle(-10, 10),
-       h1=angle(), h2=angle())
-def test_numba_and_numpy_agree_property(name, p, eps, h1, h2):
-    """Any target in a box around the workspace (hypothesis also tries tiny and boundary
-    coordinates), any eps and hints: the two paths agree."""
-    arm = ALL_ARMS[name]
-    one = lambda v: np.array([v], float)                                   # noqa: E731
-    assert_agree(arm, *kernel_and_numpy(arm, np.array([p], float), one(eps), one(h1), one(h2)))
 
 
 @pytest.mark.parametrize("name", sorted(ALL_ARMS))
@@ -282,89 +142,18 @@ def test_single_target_equals_batch_row(name):
             assert single.status == batch.status[i, k]
 
 
-@needs_numba
-@pytest.mark.parametrize("name", sorted(ALL_ARMS))
-def test_numpy_path_sets_no_limit_bits_when_out_of_reach(name):
-    """An out-of-reach branch has no angles, so no joint can be outside its limits: the status
-    is TOO_FAR or TOO_NEAR (plus BASE_AXIS) on both paths, as the kernel does."""
-    arm = ALL_ARMS[name]
-    P, E, H1, H2 = edge_inputs()
-    (Qk, Sk), (Qn, Sn) = kernel_and_numpy(arm, P, E, H1, H2)
-    limit_bits = 0xF0
-    assert not np.any(Sk[(Sk & REACH) != 0] & limit_bits)
-    assert not np.any(Sn[(Sn & REACH) != 0] & limit_bits), "NumPy path: limit bits on out-of-reach branches"
-    assert_agree(arm, (Qk, Sk), (Qn, Sn))
-
-
-@needs_numba
-def test_numba_and_numpy_agree_near_shoulder():
-    """The wrist 3e-9 m from the shoulder: both paths must give the same configuration."""
-    arm = ARMS["paper"]
-    q = np.array([0.3, 0.4, PI - 1e-8, 0.5])
-    P = arm.position(q)[None]
-    assert_agree(arm, *kernel_and_numpy(arm, P, np.array([q[1:].sum()]), np.zeros(1), np.zeros(1)))
-
-
-@needs_numba
-def test_numba_and_numpy_agree_tiny_offset_from_axis():
-    """Targets a tiny (but non-zero) distance off the base axis: same status on both paths
-    (x^2 + y^2 underflows to 0 below ~1.5e-154 m; hypot does not)."""
-    arm = ARMS["paper"]
-    P = np.array([[x, 0.0, 0.5] for x in (1e-155, 1e-200, 1e-300)] + [[0.0, -1e-200, 0.5], [1e-160, 1e-160, 0.5]])
-    n = len(P)
-    assert_agree(arm, *kernel_and_numpy(arm, P, np.full(n, 0.3), np.full(n, 0.7), np.zeros(n)))
-
-
 def test_angles_wrapped_to_half_open_interval():
     """With limits [-pi, pi] every returned angle is in (-pi, pi] (module docstring): a target
     just below the negative x axis has atan2(y, x) = -pi in floating point and must come back
-    as q1 = +pi, as the NumPy twin returns it."""
+    as q1 = +pi (the NumPy twin: tests/_backend/test_ik.py)."""
     arm = ARMS["paper"]
     q = np.array([-PI, 0.3, 0.5, -0.4])
     P = np.array([[-0.5, -1e-17, 0.3], [-0.5, -1e-300, 0.3], arm.position(q), [-0.45, -0.0, 0.35]])
     sol = arm.ik_all(P, 0.3)
     v = sol.q[sol.ok]
     assert v.size and np.all(v > -PI) and np.all(v <= PI), sol.q[..., 0]
-    n = len(P)
-    Qn, _ = solve_numpy(arm, P, np.full(n, 0.3), np.zeros(n), np.zeros(n), np.array([1.0, -1.0]), np.array([1.0, -1.0]))
-    assert np.all(Qn[~np.isnan(Qn)] > -PI)
+    np.testing.assert_array_equal(sol.q[:, :2, 0], PI)
 
-
-@needs_numba
-def test_numba_and_numpy_agree_subnormal_target():
-    """Targets a subnormal distance (< 2.2e-308 m) off the base axis: q1 = atan2(y, x) on both
-    paths (here pi/4, 0.2914, 2.8966 and pi/4)."""
-    arm = ARMS["paper"]
-    P = np.array([[5e-324, 5e-324, 0.5], [1e-320, 3e-321, 0.5], [-4e-323, 1e-323, 0.5], [1e-310, 1e-310, 0.5]])
-    n = len(P)
-    assert_agree(arm, *kernel_and_numpy(arm, P, np.full(n, 0.3), np.zeros(n), np.zeros(n)))
-    np.testing.assert_allclose(arm.ik_all(P, 0.3).q[:, 0, 0], np.arctan2(P[:, 1], P[:, 0]), rtol=0, atol=1e-12)
-
-
-def test_no_numba_env_var_forces_numpy_and_agrees():
-    """REDKIN_NO_NUMBA=1 at import selects the NumPy path; its results match this process's."""
-    P, E, H1, H2 = edge_inputs()
-    code = (
-        "import sys, numpy as np, redkin, redkin._backend.ik as K\n"
-        "assert getattr(K, 'ik_serial', None) is None and getattr(K, 'ik_parallel', None) is None\n"
-        "d = np.load(sys.argv[1])\n"
-        "s = redkin.powercube('lwa').ik_all(d['P'], d['E'], q1_hint=d['H1'], q2_hint=d['H2'])\n"
-        "np.savez(sys.argv[1], q=s.q, status=s.status)\n"
-    )
-    import tempfile
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "io.npz")
-        np.savez(path, P=P, E=E, H1=H1, H2=H2)
-        env = {**os.environ, "REDKIN_NO_NUMBA": "1"}
-        subprocess.run([sys.executable, "-c", code, path], check=True, env=env, timeout=120)
-        out = np.load(path)
-        q, status = out["q"], out["status"]
-    sol = ARMS["lwa"].ik_all(P, E, q1_hint=H1, q2_hint=H2)
-    if getattr(K, "ik_serial", None) is None:
-        np.testing.assert_array_equal(status, sol.status)
-        np.testing.assert_array_equal(q, sol.q)
-    else:
-        assert_agree(ARMS["lwa"], (sol.q, sol.status), (q, status))
 
 
 # -- joint limits ------------------------------------------------------------------------------
@@ -661,111 +450,6 @@ def test_ik_accuracy_near_shoulder():
         assert sol.ok.all()
         errors[d] = max(np.linalg.norm(arm.position(sol.q[k]) - p) for k in range(4))
     assert max(errors.values()) <= 1e-12, f"max |position(ik) - p| by pi - q3: {errors}"
-
-
-# -- the paper's IK equations taken literally (docs/errata.md) ---------------------------------
-def _random_configs(arm, n=1000, seed=0):
-    q = np.random.default_rng(seed).uniform(-PI, PI, size=(n, 4))
-    p = arm.position(q)
-    m = forward.planar_position(arm, q)[:, 0]
-    eps = q[:, 1:].sum(-1)
-    l1, l4 = arm.base_height, arm.links[2]
-    xw, yw = m - l4 * np.cos(eps), (p[:, 2] - l1) - l4 * np.sin(eps)      # wrist C in the arm plane
-    return q, p, m, eps, xw, yw
-
-
-def test_paper_eq35_and_eq19_arctan_lose_the_quadrant():
-    """E4: q1 = arctan(y/x) (35) and phi = arctan(y'/x') (19) are off by pi when x < 0."""
-    arm = ARMS["paper"]
-    q, p, m, eps, xw, yw = _random_configs(arm)
-    x, y = p[:, 0], p[:, 1]
-    wrong = np.abs(angdiff(np.arctan(y / x), q[:, 0])) > 1e-9
-    assert 0.4 < wrong.mean() < 0.6
-    # atan2 with the base-branch sign is right everywhere
-    q1 = np.where(m >= 0, np.arctan2(y, x), np.arctan2(y, x) + PI)
-    assert np.abs(angdiff(q1, q[:, 0])).max() < 1e-9
-    phi_wrong = np.abs(angdiff(np.arctan(yw / xw), np.arctan2(yw, xw))) > 1e-9
-    np.testing.assert_array_equal(phi_wrong, xw < 0)
-    # on the base axis arctan(0/0) is NaN; redkin takes q1 from the hint instead
-    with np.errstate(invalid="ignore"):
-        assert np.isnan(np.arctan(np.float64(0.0) / np.float64(0.0)))
-
-
-def test_paper_eqs_30_31_literal_are_wrong():
-    """E5: (30) uses arctan, (30)-(31) have -x'^2 + y'^2; corrected, (31) gives |q3| only."""
-    arm = ARMS["paper"]
-    l2, l3 = arm.links[:2]
-    q, p, m, eps, xw, yw = _random_configs(arm)
-    typo = (l2**2 + l3**2 - xw**2 + yw**2) / (2 * l2 * l3)
-    q3_30 = PI - np.arctan(typo)
-    assert np.abs(angdiff(q3_30, np.abs(q[:, 2]))).max() > 1.0
-    with np.errstate(invalid="ignore"):
-        q3_31 = PI - np.arccos(typo)
-    assert np.isnan(q3_31).mean() > 0.3                    # argument outside [-1, 1]
-    fixed = PI - np.arccos((l2**2 + l3**2 - xw**2 - yw**2) / (2 * l2 * l3))
-    np.testing.assert_allclose(fixed, np.abs(q[:, 2]), atol=1e-6)     # = arccos(c3) = |q3|
-    # the other elbow is -q3, paired with the other sign of eq. (28): q2 = phi - sign(q3) alpha
-    alpha = np.arccos((xw**2 + yw**2 + l2**2 - l3**2) / (2 * np.hypot(xw, yw) * l2))   # eq. (27)
-    q2 = np.arctan2(yw, xw) - np.sign(q[:, 2]) * alpha
-    assert np.abs(angdiff(q2, q[:, 1])).max() < 1e-6
-
-
-def test_paper_eq32_is_not_the_redundant_angle():
-    """E6: eps = arctan(y''/x'') (32) is the direction of AD, not q2 + q3 + q4 (33)."""
-    arm = ARMS["paper"]
-    q, p, m, eps, xw, yw = _random_configs(arm)
-    n = p[:, 2] - arm.base_height
-    d = np.abs(angdiff(np.arctan2(n, m), eps))
-    assert np.median(d) > 0.3
-    # any eps works for the same target: eps is a free parameter (the redundancy)
-    p0 = np.broadcast_to([0.45, 0.0, 0.35], (7, 3))
-    sol = arm.ik(p0, np.radians(np.linspace(-75, -45, 7)))
-    assert sol.ok.all()
-    np.testing.assert_allclose(arm.position(sol.q), p0, atol=1e-12)
-
-
-def test_paper_eq36_plus_sqrt_covers_one_base_branch():
-    """E7: x'' = +sqrt(x^2 + y^2) (36) reaches only configurations with m >= 0; about half of
-    joint space has m < 0 and needs x'' = -sqrt(x^2 + y^2), q1 = atan2(y, x) + pi."""
-    arm = ARMS["paper"]
-    q, p, m, eps, xw, yw = _random_configs(arm)
-    assert 0.4 < np.mean(m < 0) < 0.6
-    sol = arm.ik_all(p, eps)
-    back = m < -1e-6
-    k = np.where(back, 2, 0) + (q[:, 2] < 0)
-    got = sol.q[np.arange(len(q)), k]
-    good = np.abs(np.sin(q[:, 2])) > 1e-3
-    assert np.abs(angdiff(got[good], q[good])).max() < 1e-8
-    # the same configurations are not found among the base = +1 branches
-    for i in np.nonzero(back & good)[0][:50]:
-        assert not any(sol.ok[i, j] and np.abs(angdiff(sol.q[i, j], q[i])).max() < 1e-6 for j in (0, 1))
-
-
-def test_fig11_points_reachable_in_base_frame_reading():
-    """E11: D1 (45, 35) and D2 (50, 50) cm as (horizontal, z in the base frame incl. l1):
-    every eps of the stated ranges has a solution. Read as heights above the shoulder, D2
-    could not be reached at any eps of its range."""
-    arm = ARMS["paper"]
-    for (h, v), (lo, hi) in (((0.45, 0.35), (-75, -45)), ((0.50, 0.50), (-75, -60))):
-        eps = np.radians(np.linspace(lo, hi, 31))
-        assert arm.ik_all(np.broadcast_to([h, 0.0, v], (31, 3)), eps).ok[:, :2].any(-1).all()
-    eps = np.radians(np.linspace(-75, -60, 31))
-    assert not arm.ik_all(np.broadcast_to([0.50, 0.0, 0.50 + arm.base_height], (31, 3)), eps).ok.any()
-
-
-def test_random_eps_gives_no_continuity():
-    """E10: the path of eq. (43) with eps drawn at random per sample (as in §4) jumps; with
-    a smooth (here constant) eps the joint path is smooth."""
-    arm = ARMS["paper"]
-    t = np.linspace(0, 3, 301)
-    w = 2 * PI / 3
-    P = np.stack([0.10 * np.sin(w * t), 0.05 * np.sin(w * t) + 0.10, -0.10 * np.cos(w * t) + 0.40], -1)
-    smooth = arm.ik(P, np.radians(-60.0), base=1, elbow=1)
-    rand = arm.ik(P, np.radians(np.random.default_rng(0).uniform(-75, -45, t.size)), base=1, elbow=1)
-    assert smooth.ok.all() and rand.ok.all()
-    step_smooth = np.abs(angdiff(smooth.q[1:], smooth.q[:-1])).max()
-    step_rand = np.abs(angdiff(rand.q[1:], rand.q[:-1])).max()
-    assert step_smooth < 0.03 and step_rand > 0.2          # rad per 0.01 s
 
 
 def test_hints_outside_pi_are_wrapped():

@@ -1,7 +1,8 @@
-"""Modified D-H chains (paper eqs. 1-11, Table 1) against literal transcriptions.
+"""Generic modified D-H chains (redkin.models.dh): batches, row order, locking joints, validation.
 
-Every expected matrix here is written out in the test from the paper's
-printed equations; nothing is taken from redkin except the object under test.
+The paper's own equations (1)-(11) and Table 1 are checked in tests/paper/test_equations.py;
+here the references are the elementary transforms of eqs. (1)-(4) (conftest) and the
+geometry of the 6-joint PowerCube kit, built independently below.
 """
 from __future__ import annotations
 
@@ -10,68 +11,12 @@ import math
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 
 import redkin
 from redkin.models.dh import Chain, DHRow, dh_transform
-from conftest import angle, joint_angles
+from conftest import angle, joint_angles, rot_x, rot_z, trans_x, trans_z
 
-c, s = math.cos, math.sin
 H = math.pi / 2
-
-
-# -- eqs. (1)-(4), literally --------------------------------------------------------------------
-def rot_x(al):        # eq. (1)
-    return np.array([[1, 0, 0, 0], [0, c(al), -s(al), 0], [0, s(al), c(al), 0], [0, 0, 0, 1]], float)
-
-
-def trans_x(a):       # eq. (2)
-    return np.array([[1, 0, 0, a], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], float)
-
-
-def rot_z(q):         # eq. (3)
-    return np.array([[c(q), -s(q), 0, 0], [s(q), c(q), 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], float)
-
-
-def trans_z(d):       # eq. (4)
-    return np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, d], [0, 0, 0, 1]], float)
-
-
-def eq5_as_printed(a, al, d, q):
-    """Eq. (5) exactly as printed, including its (3,4) entry ``-d cos(alpha)``."""
-    return np.array([
-        [c(q), -s(q), 0, a],
-        [s(q) * c(al), c(q) * c(al), -s(al), -d * s(al)],
-        [s(q) * s(al), c(q) * s(al), c(al), -d * c(al)],
-        [0, 0, 0, 1]], float)
-
-
-lengths = st.floats(-2.0, 2.0, allow_nan=False)
-
-
-@given(a=lengths, al=angle(-4, 4), d=lengths, q=angle(-7, 7))
-def test_dh_transform_is_product_of_eqs_1_to_4(a, al, d, q):
-    expected = rot_x(al) @ trans_x(a) @ rot_z(q) @ trans_z(d)
-    np.testing.assert_allclose(dh_transform(a, al, d, q), expected, rtol=0, atol=1e-12)
-
-
-@given(a=lengths, al=angle(-4, 4), d=lengths, q=angle(-7, 7))
-def test_eq5_as_printed_has_wrong_sign_in_entry_34(a, al, d, q):
-    """E1: the printed eq. (5) equals the product of eqs. (1)-(4) except T[2,3] = -d cos(alpha)."""
-    product = rot_x(al) @ trans_x(a) @ rot_z(q) @ trans_z(d)
-    printed = eq5_as_printed(a, al, d, q)
-    diff = printed - product
-    np.testing.assert_allclose(np.delete(diff.ravel(), 11), 0, atol=1e-12)
-    np.testing.assert_allclose(diff[2, 3], -2 * d * c(al), atol=1e-12)
-    corrected = printed.copy()
-    corrected[2, 3] = +d * c(al)
-    np.testing.assert_allclose(corrected, product, atol=1e-12)
-
-
-def test_eq5_as_printed_contradicts_eq6():
-    """Row 1 of Table 1 (alpha=0, d=l1): printed eq. (5) gives z = -l1, eq. (6) gives +l1."""
-    assert eq5_as_printed(0, 0, 0.3, 0.4)[2, 3] == pytest.approx(-0.3)
-    assert dh_transform(0, 0, 0.3, 0.4)[2, 3] == pytest.approx(+0.3)
 
 
 def test_dh_transform_broadcasts():
@@ -81,59 +26,6 @@ def test_dh_transform_broadcasts():
     for idx in np.ndindex(2, 3):
         np.testing.assert_allclose(T[idx], rot_x(H) @ trans_x(0.1) @ rot_z(q[idx]) @ trans_z(0.2), atol=1e-14)
     assert dh_transform([0.1, 0.2], 0, 0, 0).shape == (2, 4, 4)
-
-
-# -- Table 1 and eqs. (6)-(10) as printed --------------------------------------------------------
-def test_dh_table_is_table_1(arm):
-    assert arm.dh_table() == [(0.0, 0.0, 0.30, 0), (0.0, H, 0.0, 1), (0.30, 0.0, 0.0, 2),
-                              (0.30, 0.0, 0.0, 3), (0.20, 0.0, 0.0, None)]
-
-
-@given(q=joint_angles())
-def test_eqs_6_to_10_equal_table_1_rows(q):
-    arm = redkin.powercube()
-    l1, (l2, l3, l4) = arm.base_height, arm.links
-    q1, q2, q3, q4 = q
-    printed = [
-        np.array([[c(q1), -s(q1), 0, 0], [s(q1), c(q1), 0, 0], [0, 0, 1, l1], [0, 0, 0, 1]]),    # (6)
-        np.array([[c(q2), -s(q2), 0, 0], [0, 0, -1, 0], [s(q2), c(q2), 0, 0], [0, 0, 0, 1]]),    # (7)
-        np.array([[c(q3), -s(q3), 0, l2], [s(q3), c(q3), 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),    # (8)
-        np.array([[c(q4), -s(q4), 0, l3], [s(q4), c(q4), 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),    # (9)
-        np.array([[1, 0, 0, l4], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),                     # (10)
-    ]
-    for (a, al, d, j), P in zip(arm.dh_table(), printed):
-        theta = 0.0 if j is None else q[j]
-        np.testing.assert_allclose(dh_transform(a, al, d, theta), P, atol=1e-15)
-    frames = arm.chain().frames(q)
-    np.testing.assert_allclose(frames[-1], np.linalg.multi_dot(printed), atol=1e-12)
-
-
-def eq11_literal(l1, l2, l3, l4, q1, q2, q3, q4):
-    """Eq. (11) as printed, with s234 = sin(q2+q3+q4) etc. (not the where clause's s12, s123)."""
-    c1, s1, c2, s2 = c(q1), s(q1), c(q2), s(q2)
-    c23, s23, c234, s234 = c(q2 + q3), s(q2 + q3), c(q2 + q3 + q4), s(q2 + q3 + q4)
-    r = l4 * c234 + l3 * c23 + l2 * c2
-    return np.array([
-        [c1 * c234, -c1 * s234, s1, r * c1],
-        [s1 * c234, -s1 * s234, -c1, r * s1],
-        [s234, c234, 0, l4 * s234 + l3 * s23 + l2 * s2 + l1],
-        [0, 0, 0, 1]])
-
-
-@given(q=joint_angles(-7, 7))
-def test_eq11_literal_equals_chain_and_fk(q):
-    arm = redkin.powercube()
-    T = eq11_literal(arm.base_height, *arm.links, *q)
-    np.testing.assert_allclose(arm.chain().fk(q), T, atol=1e-12)
-    np.testing.assert_allclose(arm.fk(q), T, atol=1e-12)
-
-
-def test_chain_fk_equals_closed_form_fk(arm, rng):
-    """Chain of arm.dh_table() (eqs. 6-10 multiplied) = closed form eq. (11), all four columns."""
-    q = rng.uniform(-2 * np.pi, 2 * np.pi, size=(1000, 4))
-    np.testing.assert_allclose(arm.chain().fk(q), arm.fk(q), rtol=0, atol=1e-12)
-    other = redkin.Arm(0.11, (0.7, 0.05, 0.33))
-    np.testing.assert_allclose(other.chain().fk(q), other.fk(q), rtol=0, atol=1e-12)
 
 
 def test_chain_frame_origins_are_joint_points(arm, rng):

@@ -1,9 +1,9 @@
-"""Redundant space (issue 3): exact feasible eps sets, self-motion, joint ranges, redundancy map.
+"""Exact feasible eps sets (redkin.redundancy.ranges): redundant_range(s), self-motion, the map.
 
-The reference throughout is the core's validity, ``ik_all(arm, p, eps).ok``:
-dense sampling of eps (10^6 samples) must agree with the intervals up to the
-sampling resolution, and every interval end must be the validity transition of
-``ik`` to 1e-12 rad (found by bisection).
+The reference throughout is the core's validity, ``ik_all(arm, p, eps).ok``: dense sampling of
+eps (10^6 samples) must agree with the intervals up to the sampling resolution, and every
+interval end must be the validity transition of ``ik`` to 1e-12 rad (found by bisection).
+Joint ranges: test_joints.py; the kernels of the candidate ends: tests/_backend/test_candidates.py.
 """
 from __future__ import annotations
 
@@ -15,12 +15,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import redkin
-from redkin._backend import COMPILED
-from redkin._backend import candidates as C
-from redkin.redundancy.ranges import _candidate_params
-from redkin import Arm, redundancy
+from redkin import Arm
 from redkin.kinematics import inverse
-from redkin.redundancy import FULL_CIRCLE, joint_ranges, redundancy_map, redundant_range, redundant_ranges, self_motion
+from redkin.redundancy import FULL_CIRCLE, redundancy_map, redundant_range, redundant_ranges, self_motion
+from conftest import ok_at, random_limits
 
 PI, TAU = math.pi, 2 * math.pi
 D1, D2 = (0.45, 0.0, 0.35), (0.50, 0.0, 0.50)
@@ -29,16 +27,6 @@ D1, D2 = (0.45, 0.0, 0.35), (0.50, 0.0, 0.50)
 # ---------------------------------------------------------------------------------------------
 # helpers
 # ---------------------------------------------------------------------------------------------
-def ik_at(arm, p, eps, q1=None):
-    """ik_all at one target for many eps (p given explicit leading unit axes)."""
-    e = np.asarray(eps, dtype=float)
-    return inverse.ik_all(arm, np.reshape(p, (1,) * e.ndim + (3,)), e, q1_hint=q1)
-
-
-def ok_at(arm, p, eps, q1=None):
-    return ik_at(arm, p, eps, q1).ok
-
-
 def ends(rr, j):
     """(end, inward direction) of every interval end of branch j (none for the full circle)."""
     out = []
@@ -89,20 +77,6 @@ def dense_check(arm, p, n=1_000_000, q1=None):
             assert dist.max() <= 2 * step, (j, dist.max(), rr)
         assert abs(ok[:, j].mean() * TAU - rr.measure()[j]) <= (len(e) + 1) * step
     return rr
-
-
-def random_limits(rng, kind):
-    if kind == "paper":
-        return [(-PI, PI)] * 4
-    if kind == "lwa":
-        return redkin.powercube("lwa").limits
-    if kind == "wide":                      # wider than 2 pi
-        return [(-4.0, 4.5)] * 4
-    if kind == "offset":                    # within a 2 pi span but not inside (-pi, pi]
-        lo = rng.uniform(-2 * PI, PI, 4)
-        return np.stack([lo, lo + rng.uniform(0.5, 5.5, 4)], axis=1)
-    lo = rng.uniform(-PI, PI * 0.8, 4)      # tight
-    return np.stack([lo, lo + rng.uniform(0.3, 2.5, 4)], axis=1)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -218,8 +192,6 @@ def test_out_of_workspace_is_empty(p):
         assert not rr.contains(np.linspace(-PI, PI, 101)).any()
         np.testing.assert_array_equal(rr.measure(), 0.0)
         assert "none" in repr(rr)
-        jr = joint_ranges(arm, p, (-1.0, 0.0))
-        assert np.all(np.isnan(jr.lo)) and jr.outside(0) == [(-1.0, 0.0)]
 
 
 def test_base_axis():
@@ -281,25 +253,8 @@ def test_batch_equals_single():
     assert len(redundant_ranges(arm, pts.reshape(5, 10, 3))) == 50
 
 
-@pytest.mark.skipif(not COMPILED, reason="Numba kernels not in use: the comparison would be NumPy against itself")
-def test_numpy_candidates_match_compiled():
-    arm = redkin.powercube("lwa")
-    pts = np.random.default_rng(2).uniform(-0.8, 0.8, (300, 3))
-    pts[:3, :2] = 0.0
-    for full in (False, True):
-        args = (pts, arm.base_height, *arm.links, *_candidate_params(arm, full), full)
-        a = np.sort(C.candidates_numpy(*args), axis=-1)
-        b = np.sort(C.candidates(*args), axis=-1)
-        np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
-        np.testing.assert_allclose(a, b, atol=1e-6, equal_nan=True)
-    c = np.sort(C.candidates(pts, arm.base_height, *arm.links, *_candidate_params(arm, False), False), axis=-1)
-    c[:5] = np.nan                       # rows with no candidate at all: the whole circle
-    for x, y in zip(C.arcs(c), C.arcs_numpy(c)):
-        np.testing.assert_array_equal(x, y)
-
-
 # ---------------------------------------------------------------------------------------------
-# self-motion, joint ranges, redundancy map
+# self-motion, redundancy map
 # ---------------------------------------------------------------------------------------------
 def test_self_motion_keeps_the_end_point():
     arm = redkin.powercube("lwa")
@@ -313,59 +268,6 @@ def test_self_motion_keeps_the_end_point():
     assert np.ptp(q[:, 0]) == 0.0                       # q1 is constant along the self-motion
     np.testing.assert_allclose(q[:, 1:].sum(-1)[sm.ok[sm.ok.any(1)][:, 0]] % TAU,
                                eps[sm.ok[:, 0]] % TAU, atol=1e-9)
-
-
-@pytest.mark.parametrize("preset", ["paper", "lwa"])
-@pytest.mark.parametrize("p,rng", [(D1, (-75, -45)), (D1, (-75, -60)), (D2, (-75, -45)), (D2, (-75, -60)),
-                                   ((0.1, 0.2, 0.9), (-180, 180)), ((0.3, -0.2, 0.2), (100, 400)),
-                                   ((0.0, 0.0, 0.55), (-30, 200))])
-def test_joint_ranges_vs_dense_sampling(preset, p, rng):
-    arm = redkin.powercube(preset)
-    r = np.radians(rng)
-    jr = joint_ranges(arm, p, r)
-    eps = np.linspace(r[0], r[1], 1_000_001)
-    sol = ik_at(arm, p, eps)
-    for j in range(4):
-        okj = sol.ok[:, j]
-        if not okj.any():
-            assert np.all(np.isnan(jr.lo[j])) or sum(b - a for a, b in jr.pieces[j]) < 1e-5
-            continue
-        q = sol.q[okj, j]
-        smin, smax = q.min(axis=0), q.max(axis=0)
-        assert np.all(jr.lo[j] <= smin + 1e-12) and np.all(jr.hi[j] >= smax - 1e-12)
-        np.testing.assert_allclose(jr.lo[j], smin, atol=5e-3)
-        np.testing.assert_allclose(jr.hi[j], smax, atol=5e-3)
-        covered = sum(b - a for a, b in jr.pieces[j])
-        assert abs(covered - okj.mean() * (r[1] - r[0])) < 1e-4
-        assert jr.lo[j, 0] == jr.hi[j, 0]               # q1 constant
-
-
-def test_joint_ranges_paper_claim_and_outside():
-    """The paper's claim in numbers: the end point and the eps range change the other joints' ranges."""
-    arm = redkin.powercube()
-    a = joint_ranges(arm, D1, np.radians([-75, -45]))
-    b = joint_ranges(arm, D2, np.radians([-75, -45]))
-    c = joint_ranges(arm, D1, np.radians([-75, -60]))
-    span = lambda jr: jr.hi[1, 1:] - jr.lo[1, 1:]  # noqa: E731
-    assert np.abs(span(a) - span(b)).max() > math.radians(5)
-    assert np.all(span(c) < span(a))
-    lwa = redkin.powercube("lwa")
-    jr = joint_ranges(lwa, D1, np.radians([-120, 0]))
-    out = jr.outside((+1, +1))
-    assert out and all(not redundant_range(lwa, D1).contains(0.5 * (x + y))[0] for x, y in out)
-    assert 0 < jr.covered((+1, -1)) <= 1
-    assert "outside" in repr(jr) and "q2" in repr(jr)
-    assert jr.to_dict()["branches"][0]["outside"]
-
-
-def test_joint_ranges_single_eps():
-    arm = redkin.powercube("lwa")
-    jr = joint_ranges(arm, D1, (-1.0, -1.0))
-    sol = inverse.ik_all(arm, D1, -1.0)
-    for j in range(4):
-        if sol.ok[j]:
-            np.testing.assert_allclose(jr.lo[j], sol.q[j], atol=1e-12)
-            np.testing.assert_allclose(jr.hi[j], sol.q[j], atol=1e-12)
 
 
 def test_redundancy_map_equals_measure():
@@ -397,43 +299,9 @@ def test_bad_input():
             rr.intervals(br)
     with pytest.raises(ValueError):
         rr.contains(np.nan)
-    for r in ((0.0, -1.0), (0.0, 7.0), (0.0,), (np.nan, 1.0)):
-        with pytest.raises(ValueError):
-            joint_ranges(arm, D1, r)
     with pytest.raises(ValueError):
         self_motion(arm, [[0.1, 0.2, 0.3]], 0.0)
     with pytest.raises(ValueError):
         redundant_range(arm, D1, q1_hint=np.nan)
 
 
-def test_arm_methods():
-    arm = redkin.powercube("lwa")
-    if not hasattr(arm, "redundant_range"):
-        pytest.skip("Arm wrappers not wired")
-    assert arm.redundant_range(D1).sets == redundant_range(arm, D1).sets
-    np.testing.assert_array_equal(arm.redundancy_map([D1, D2]), redundancy_map(arm, [D1, D2]))
-    np.testing.assert_array_equal(arm.joint_ranges(D1, EPS := np.radians([-75, -45])).lo,
-                                  joint_ranges(arm, D1, EPS).lo)
-    np.testing.assert_array_equal(arm.self_motion(D1, [0.0, 1.0]).ok, self_motion(arm, D1, [0.0, 1.0]).ok)
-
-
-def test_joint_ranges_random_arms_vs_sampling():
-    """Random arms, limits, targets and eps ranges: the exact range contains the sampled one and is tight."""
-    rng = np.random.default_rng(17)
-    cases = [(Arm(0.27211, (0.577495, 0.1764, 0.362276)), np.array([0.04996061, -0.05087409, 0.36830552]),
-              (5.6925631150493246, 9.99217063641154))]       # regression: a candidate 1e-15 from a reach end
-    for _ in range(25):
-        arm = Arm(rng.uniform(0, 0.5), tuple(rng.uniform(0.05, 0.6, 3)),
-                  random_limits(rng, rng.choice(["paper", "lwa", "wide", "offset", "tight"])))
-        p = arm.position(rng.uniform(-PI, PI, 4)) * np.array([rng.uniform(0, 1.2)] * 2 + [1])
-        e0 = rng.uniform(-TAU, TAU)
-        cases.append((arm, p, (e0, e0 + rng.uniform(0, TAU))))
-    for arm, p, r in cases:
-        jr = joint_ranges(arm, p, r)
-        s = ik_at(arm, p, np.linspace(r[0], r[1], 200_001))
-        for j in range(4):
-            if not s.ok[:, j].any():
-                continue
-            q = s.q[s.ok[:, j], j]
-            assert np.all(jr.lo[j] <= q.min(0) + 1e-12) and np.all(jr.hi[j] >= q.max(0) - 1e-12)
-            assert np.all(q.min(0) - jr.lo[j] < 0.03) and np.all(jr.hi[j] - q.max(0) < 0.03), (arm, p, r, j)
