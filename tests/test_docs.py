@@ -8,12 +8,16 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
+#: Python given to the interpreter in a shell block: ``.venv/bin/python - <<'EOF' ... EOF``.
+HEREDOC = re.compile(r"^```sh\n[^`]*?python - <<'EOF'\n(.*?)^EOF\n", re.S | re.M)
 
 
 def _snippets():
     for doc in DOCS:
-        for k, m in enumerate(BLOCK.finditer(doc.read_text(encoding="utf-8"))):
-            yield pytest.param(doc, m.group(1), id=f"{doc.name}-{k}")
+        text = doc.read_text(encoding="utf-8")
+        for kind, pattern in (("py", BLOCK), ("sh", HEREDOC)):
+            for k, m in enumerate(pattern.finditer(text)):
+                yield pytest.param(doc, m.group(1), id=f"{doc.name}-{kind}{k}")
 
 
 @pytest.mark.parametrize("doc, code", list(_snippets()))
@@ -24,4 +28,4 @@ def test_snippet_runs(doc, code, tmp_path, monkeypatch):
 
 
 def test_every_doc_with_code_is_checked():
-    assert len(list(_snippets())) >= 3
+    assert len(list(_snippets())) >= 10
