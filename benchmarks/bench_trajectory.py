@@ -27,7 +27,7 @@ from _common import best_time, print_table  # noqa: E402
 import redkin  # noqa: E402
 from redkin import paths, redundancy  # noqa: E402
 from redkin.kinematics import forward, inverse  # noqa: E402
-from redkin.planning import policies  # noqa: E402
+from redkin.planning import feasible, policies  # noqa: E402
 from redkin.planning import tracking as trajectory  # noqa: E402
 
 
@@ -78,7 +78,7 @@ def main(argv=None):
                  f"{times['uncoupled']:.3f} s", "grid + vectorised golden section"])
     t_rr = best_time(lambda: redundancy.redundant_ranges(arm, P), repeat=args.repeat)
     rows.append(["  of which: redundant_ranges (feasible sets)", f"{n} targets", f"{t_rr:.3f} s", ""])
-    G = policies._grid(policies.DEFAULT_GRID_STEP)
+    G = feasible.eps_grid(policies.DEFAULT_GRID_STEP)
     k = max(1, math.ceil(policies.DEFAULT_GRID_STEP / (policies.DEFAULT_EPS_RATE * args.dt) - 1e-9))
     Pk = P[::k]
     t_ik = best_time(lambda: inverse.ik(arm, Pk[:, None, :], G[None, :], 1, 1), repeat=args.repeat)

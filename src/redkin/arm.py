@@ -83,7 +83,10 @@ class Arm(ArmModel):
 
     # -- trajectories (redkin.planning) -------------------------------------------------------
     def track(self, path, dt=0.01, policy="manipulability", branch=DEFAULT_BRANCH, **options):
-        """Track a Cartesian path with a chosen eps (§4, eqs. 43-47); see :func:`redkin.planning.track`."""
+        """Track a Cartesian path with a chosen eps (§4, eqs. 43-47): a Trajectory; see :func:`redkin.planning.track`.
+
+        ``policy`` is a :class:`redkin.planning.Policy` or its name with ``**options``.
+        """
         return _tracking.track(self, path, dt, policy, branch, **options)
 
 

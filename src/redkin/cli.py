@@ -28,7 +28,7 @@ from .kinematics import forward, inverse
 from .models import PRESET_LIMITS
 from .planning import paths as P
 from .planning import tracking as T
-from .planning.policies import POLICIES
+from .planning.policies import POLICIES, policy_from
 
 _UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 _CTX = dict(ignore_unknown_options=True, help_option_names=["-h", "--help"])
@@ -220,10 +220,12 @@ def report(out, limits, quiet):
 @click.option("--branch", default="%+d,%+d" % inverse.DEFAULT_BRANCH, show_default=True,
               help="IK branch BASE,ELBOW, each +1 or -1.")
 @click.option("--dt", default="0.01", show_default=True, help="Sample step (s).")
-@click.option("--eps", "eps", default=None, help="eps for --policy constant (else one seeded random draw).")
-@click.option("--seed", type=int, default=None, help="Seed of the random draws.")
-@click.option("--eps-rate", "eps_rate", default="1.0", show_default=True,
-              help="Bound on |d eps/dt| (rad/s, deg/s with --deg); inf: the per-sample optimum.")
+@click.option("--eps", "eps", default=None,
+              help="constant: the eps (else one seeded random draw); mid-range: the start value.")
+@click.option("--seed", type=int, default=None, help="Seed of the random draws (constant, random-per-sample).")
+@click.option("--eps-rate", "eps_rate", default=None,
+              help="Bound on |d eps/dt| (rad/s, deg/s with --deg) of mid-range, manipulability and limits "
+                   "[default: 1.0]; inf: the per-sample optimum of manipulability and limits.")
 @click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
 @click.option("--no-animation", "no_anim", is_flag=True, help="Do not write the GIF.")
 @common_options
@@ -246,9 +248,22 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
     except ValueError:
         raise click.UsageError(f"--branch must be BASE,ELBOW with each +1 or -1, got {branch!r}") from None
     (dt_v,) = _floats([dt], ["--dt"])
-    rate = math.inf if eps_rate.strip().lower() == "inf" else float(units.ang_in(_floats([eps_rate], ["--eps-rate"])[0]))
-    e = None if eps is None else float(units.ang_in(_floats([eps], ["--eps"])[0]))
-    tr = T.track(arm, pth, dt_v, policy, br, eps=e, seed=seed, eps_rate=rate)
+    # each option given goes to the policy's parameter of that meaning; --eps is mid-range's start
+    given = {}
+    if eps is not None:
+        given["--eps"] = ("start" if policy == "mid-range" else "eps",
+                          float(units.ang_in(_floats([eps], ["--eps"])[0])))
+    if seed is not None:
+        given["--seed"] = ("seed", seed)
+    takes = POLICIES[policy].options()
+    if eps_rate is not None or "eps_rate" in takes:
+        rate = "1.0" if eps_rate is None else eps_rate          # the default is 1.0 in the angle unit
+        given["--eps-rate"] = ("eps_rate", math.inf if rate.strip().lower() == "inf"
+                               else float(units.ang_in(_floats([rate], ["--eps-rate"])[0])))
+    for opt, (name, _) in given.items():
+        if name not in takes:
+            raise click.UsageError(f"{opt} does not apply to --policy {policy}")
+    tr = T.track(arm, pth, dt_v, policy_from(policy, **dict(given.values())), br)
     files = []
     if out is not None:
         from pathlib import Path as _P

@@ -1,10 +1,10 @@
 """Trajectory tracking with a chosen, continuous redundant angle eps (paper §4, eqs. 43-47).
 
 :func:`track` samples a :class:`redkin.planning.Path` at ``t = start, start + dt, ..., end``,
-chooses eps(t) inside the feasible set of one IK branch (computed by
-:func:`redkin.redundancy.redundant_ranges`) with a policy (:mod:`redkin.planning.policies`),
-solves the closed-form IK on that branch only and returns a
-:class:`redkin.planning.Trajectory`.
+computes the feasible eps set of one IK branch at every sample
+(:func:`redkin.planning.feasible.feasible_sets`), lets a policy
+(:mod:`redkin.planning.policies`) choose eps inside it, solves the closed-form
+IK on that branch only and returns a :class:`redkin.planning.Trajectory`.
 
 Joint angles are unwrapped along the trajectory on joints whose limits span a
 full turn (the default [-pi, pi] means "no limit"), so no joint jumps by 2 pi;
@@ -16,20 +16,32 @@ import math
 
 import numpy as np
 
-from .._numeric import positive as _positive
+from .._numeric import TAU, positive, runs, wrap
 from ..kinematics import forward, inverse
-from .paths import Path
-from .policies import (DEFAULT_EPS_RATE, DEFAULT_GRID_STEP, DEFAULT_SMOOTH, POLICIES, TAU, _FULL, _branch,
-                       _coupled, _draw, _feasible, _mid_range, _project, _runs)
-from .trajectory import Trajectory, _fd
+from .feasible import feasible_sets
+from .objectives import DEFAULT_GRID_STEP, FULL_TURN
+from .paths import Path, from_callable
+from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, policy_from
+from .trajectory import Trajectory
 
 __all__ = ["track"]
 
-
-# ---------------------------------------------------------------------------------------------
-# track
-# ---------------------------------------------------------------------------------------------
 _LIMIT_BITS = (inverse.Status.Q1_LIMIT, inverse.Status.Q2_LIMIT, inverse.Status.Q3_LIMIT, inverse.Status.Q4_LIMIT)
+
+
+def _finite_difference(x, t, ok):
+    """``np.gradient(x, t)`` along axis 0 on each run of valid samples; NaN elsewhere, 0 on a lone sample.
+
+    ``x`` (N, ...), ``t`` (N,) s, ``ok`` (N,) bool; central differences inside a
+    run, one-sided at its ends (second / first order in dt).
+    """
+    out = np.full(x.shape, np.nan)
+    for a, b in runs(ok):
+        if b - a >= 2:
+            out[a:b] = np.gradient(x[a:b], t[a:b], axis=0)
+        else:
+            out[a:b] = 0.0
+    return out
 
 
 def _limit_crossings(arm, q, ok, status):
@@ -42,7 +54,7 @@ def _limit_crossings(arm, q, ok, status):
     """
     span = arm.limits[:, 1] - arm.limits[:, 0]
     for j in range(4):
-        if span[j] < _FULL:
+        if span[j] < FULL_TURN:
             d = np.abs(np.diff(q[:, j]))
             cross = np.flatnonzero((np.nan_to_num(d) > math.pi) & ok[:-1] & ok[1:]) + 1
             ok[cross] = False
@@ -53,47 +65,58 @@ def _unwrap_joints(arm, q, ok):
     """Unwrap joints without limits along each valid run; q (N, 4) modified copy."""
     q = q.copy()
     span = arm.limits[:, 1] - arm.limits[:, 0]
-    for a, b in _runs(ok):
+    for a, b in runs(ok):
         for j in range(4):
-            if span[j] >= _FULL:
+            if span[j] >= FULL_TURN:
                 q[a:b, j] = np.unwrap(q[a:b, j])
     return q
 
 
-def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BRANCH, eps=None, seed=None,
-          eps_rate=DEFAULT_EPS_RATE, grid_step=DEFAULT_GRID_STEP, smooth=DEFAULT_SMOOTH, duration=None):
-    """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4).
+def _hold(E, valid):
+    """The last valid eps before each sample, else the next one, else 0 (rad), (N,)."""
+    n = E.size
+    idx = np.arange(n)
+    prev = np.maximum.accumulate(np.where(valid, idx, -1))
+    nxt = np.minimum.accumulate(np.where(valid, idx, n)[::-1])[::-1]
+    return np.where(valid, E, np.where(prev >= 0, E[np.maximum(prev, 0)],
+                                       np.where(nxt < n, E[np.minimum(nxt, n - 1)], 0.0)))
+
+
+def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BRANCH, *, duration=None, **options):
+    """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
     Parameters
     ----------
-    arm : Arm
+    arm : ArmModel
     path : Path or callable
         A :class:`redkin.paths.Path`, or a callable ``t -> (..., 3)`` (m) with ``duration``.
     dt : float
         Sample step (s), > 0; samples ``t = start, start + dt, ..., end`` inclusive.
-    policy : str
-        One of :data:`POLICIES`; see the module docstring.
+    policy : Policy or str
+        How eps is chosen: a :class:`redkin.planning.policies.Policy` object, or
+        a name of :data:`redkin.planning.policies.POLICIES` with its ``options``
+        (built by :func:`redkin.planning.policies.policy_from`).
     branch : (base, elbow) or int
         The IK branch, never switched.
-    eps : float, optional
-        ``"constant"``: the eps (rad); if None, one uniform draw (``seed``) from the
-        feasible set at the first reachable sample. ``"mid-range"``: the start
-        value (default: the middle of the widest interval). Ignored otherwise.
-    seed : int, optional
-        Random seed of the draws.
-    eps_rate : float
-        Bound on |d eps/dt| (rad/s) of ``"mid-range"``, ``"manipulability"`` and
-        ``"limits"``; ``inf`` = no coupling (per-sample global optimum, :func:`best_eps`).
-    grid_step : float
-        eps grid of the DP (rad), must divide 2 pi.
-    smooth : float
-        Total width (s) of the eps smoothing filter of the DP policies (0 = none).
     duration : float, optional
         Duration (s) when ``path`` is a plain callable.
+    **options
+        The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
+        ``"constant"``, ``start=`` of ``"mid-range"``, ``eps_rate=`` (rad/s;
+        ``inf`` = the per-sample optimum), ``grid_step=`` (rad), ``smooth=`` (s).
 
     Returns
     -------
     Trajectory
+        t (N,) s, q (N, 4) rad, eps (N,) rad, qd (N, 4) rad/s, qdd (N, 4) rad/s^2,
+        validity and the IK status per sample.
+
+    Raises
+    ------
+    ValueError
+        A bad dt, branch, path, policy name or option (the message names it).
+    TypeError
+        ``policy`` is neither a Policy nor a str; an option of the wrong type.
 
     Examples
     --------
@@ -104,83 +127,52 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
     >>> bool(abs(tr.eps - -0.5).max() < 1e-12)
     True
     """
-    dt = _positive(dt, "dt")
-    if policy not in POLICIES:
-        raise ValueError(f"policy must be one of {', '.join(POLICIES)}; got {policy!r}")
-    base, elbow = _branch(branch)
-    try:
-        eps_rate = float(eps_rate)
-    except (TypeError, ValueError):
-        raise ValueError(f"eps_rate must be a number (rad/s), got {eps_rate!r}") from None
-    if not eps_rate > 0:
-        raise ValueError(f"eps_rate must be > 0 (rad/s), got {eps_rate!r}")
-    smooth = float(smooth)
-    if not (math.isfinite(smooth) and smooth >= 0):
-        raise ValueError(f"smooth must be >= 0 (s), got {smooth!r}")
-    if eps is not None:
-        eps = float(eps)
-        if not math.isfinite(eps):
-            raise ValueError(f"eps must be finite (rad), got {eps!r}")
+    dt = positive(dt, "dt")
+    policy = policy_from(policy, **options)
+    branch = inverse.parse_branch(branch)
     if not isinstance(path, Path):
         if not callable(path):
             raise ValueError(f"path must be a redkin.paths.Path or a callable t -> (..., 3), got {path!r}")
         if duration is None:
             raise ValueError("path is a plain callable: give duration (s)")
-        from .paths import from_callable
         path = from_callable(path, duration)
     t = path.times(dt)
     P = path(t)
     if not np.all(np.isfinite(P)):
         i = int(np.flatnonzero(~np.all(np.isfinite(P), axis=1))[0])
         raise ValueError(f"path {path.name!r} is NaN or infinite at t = {t[i]!r} s")
-    IV, n_iv = _feasible(arm, P, (base, elbow))
-    rng = np.random.default_rng(seed)
-    jumps = []
-    params = {"eps_rate": eps_rate, "grid_step": float(grid_step), "smooth": smooth}
-    if policy == "constant":
-        if eps is None:
-            first = np.flatnonzero(n_iv > 0)
-            eps = float(_draw(IV[first[:1]], n_iv[first[:1]], rng)[0]) if first.size else 0.0
-            params["drawn"] = True
-            params["seed"] = seed
-        eps = float(inverse.wrap(eps))                   # the value the trajectory holds, in (-pi, pi]
-        params["eps"] = eps
-        E = np.full(t.size, eps)
-        _, dist = _project(E[:, None], IV)
-        E = np.where(dist[:, 0] == 0.0, E, np.nan)       # outside the (shrunk) set: invalid
-    elif policy == "random-per-sample":
-        params["seed"] = seed
-        E = _draw(IV, n_iv, rng)
-    elif policy == "mid-range":
-        E = _mid_range(t, IV, n_iv, eps, eps_rate)
-    else:
-        E, jumps = _coupled(arm, t, P, IV, n_iv, base, elbow, policy, eps_rate, float(grid_step), smooth)
+    feasible = feasible_sets(arm, P, branch)
+    choice = policy.choose(arm, t, P, feasible, branch)
+    E = np.asarray(choice.eps, dtype=float)
+    if E.shape != t.shape:
+        raise ValueError(f"{type(policy).__name__}.choose returned eps of shape {E.shape}, expected {t.shape}")
     valid_e = np.isfinite(E)
-    # status at invalid samples: IK at the last valid eps before (else the next one, else the constant / 0)
-    if policy == "constant":
-        held = np.full(t.size, eps)
-    else:                                   # the last valid eps before, else the next one, else 0
-        idx = np.arange(t.size)
-        prev = np.maximum.accumulate(np.where(valid_e, idx, -1))
-        nxt = np.minimum.accumulate(np.where(valid_e, idx, t.size)[::-1])[::-1]
-        held = np.where(valid_e, E, np.where(prev >= 0, E[np.maximum(prev, 0)],
-                                             np.where(nxt < t.size, E[np.minimum(nxt, t.size - 1)], 0.0)))
-    sol = inverse.ik(arm, P, held, base=base, elbow=elbow)
+    # status at invalid samples: the IK at the policy's hold value, else at the nearest valid eps
+    held = _hold(E, valid_e) if choice.hold is None else np.asarray(choice.hold, dtype=float)
+    sol = inverse.ik(arm, P, held, base=branch[0], elbow=branch[1])
     ok = valid_e & sol.ok
     status = sol.status.copy()
     _limit_crossings(arm, sol.q, ok, status)
     q = np.where(ok[:, None], sol.q, np.nan)
     q = _unwrap_joints(arm, q, ok)
     E = np.where(ok, E, np.nan)
-    for a, b in _runs(ok):                        # eps continuous, starting in (-pi, pi]
+    for a, b in runs(ok):                        # eps continuous, starting in (-pi, pi]
         E[a:b] = np.unwrap(E[a:b])
-        E[a:b] -= TAU * np.round((E[a] - inverse.wrap(E[a])) / TAU)
-    if policy in ("mid-range", "manipulability", "limits") and math.isfinite(eps_rate):
+        E[a:b] -= TAU * np.round((E[a] - wrap(E[a])) / TAU)
+    jumps = tuple(choice.jumps)
+    rate = policy.eps_rate
+    grid_step = float(getattr(policy, "grid_step", DEFAULT_GRID_STEP))
+    if rate is not None and math.isfinite(rate):
         # steps where eps outran its rate bound (by more than one grid step): pinned to a boundary
         # of the feasible set that moves faster, or the interval holding it vanished
-        fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > eps_rate * np.diff(t) + float(grid_step))
-        jumps = sorted(set(int(i) for i in jumps if ok[i] and ok[i - 1]) | set(int(i) + 1 for i in np.flatnonzero(fast)))
-    qd = _fd(q, t, ok)
-    qdd = _fd(qd, t, ok)
+        fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > rate * np.diff(t) + grid_step)
+        kept = {int(i) for i in jumps if ok[i] and ok[i - 1]}
+        jumps = tuple(sorted(kept | {int(i) + 1 for i in np.flatnonzero(fast)}))
+    qd = _finite_difference(q, t, ok)
+    qdd = _finite_difference(qd, t, ok)
     M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
-    return Trajectory(t, P, q, E, qd, qdd, ok, status, M, tuple(jumps), arm, path, policy, (base, elbow), dt, params)
+    # the report's parameters keep stable keys: the rate bound of the continuity check, the grid
+    # step the jump check tolerates and the smoothing width (the policy's, else the defaults)
+    params = {"eps_rate": float(DEFAULT_EPS_RATE if rate is None else rate), "grid_step": grid_step,
+              "smooth": float(getattr(policy, "smooth", DEFAULT_SMOOTH)), **choice.params}
+    return Trajectory(t, P, q, E, qd, qdd, ok, status, M, jumps, arm, path, policy, branch, dt, params)

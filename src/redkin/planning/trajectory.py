@@ -1,72 +1,49 @@
-"""The :class:`Trajectory` value type: what :func:`redkin.planning.track` returns (paper §4).
+"""The :class:`Trajectory` value: what :func:`redkin.planning.track` returns (paper §4).
 
-:func:`track` samples a :class:`redkin.paths.Path` at ``t = start, start + dt, ..., end``,
-chooses eps(t) inside the feasible set of one IK branch (computed by
-:func:`redkin.redundancy.redundant_ranges`), solves the closed-form IK
-(:func:`redkin.inverse.ik`) on that branch only and returns a
-:class:`Trajectory`: joint angles, eps, finite-difference velocities and
-accelerations, validity with reasons, and a report of limits and smoothness.
-
-The eps policies (``policy=``) and how the coupled ones link the samples are
-described in :mod:`redkin.policies`.
-
-Joint angles are unwrapped along the trajectory on joints whose limits span a
-full turn (the default [-pi, pi] means "no limit"), so no joint jumps by 2 pi;
-joints with narrower limits keep the value inside them.
+A Trajectory holds the sampled joint trajectory of one IK branch: joint
+angles, eps, finite-difference velocities and accelerations, validity with
+reasons, the policy that chose eps and its parameters. It is immutable (its
+arrays are read-only copies) and compares by value: arrays element by element
+with NaN equal to NaN, the arm and the policy by value, the path by identity.
+:meth:`Trajectory.report` and :meth:`Trajectory.summary` derive from it
+(:mod:`redkin.planning.summary`).
 """
 from __future__ import annotations
 
 import copy
 import csv
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
+from typing import Mapping
 
 import numpy as np
 
-from .._numeric import merge_runs as _merge
-from .._numeric import runs as _runs
 from ..kinematics import forward, inverse
+from . import summary as _summary
+from .objectives import margins, min_margin
 from .paths import Path
-from .policies import DEFAULT_EPS_RATE, margins, min_margin
-
-#: A step bound (rad) above this means the step is next to a singularity: reported, not tested.
-SINGULAR_BOUND = 0.5
+from .policies import DEFAULT_EPS_RATE, Policy
+from .summary import SINGULAR_BOUND
 
 __all__ = ["Trajectory", "SINGULAR_BOUND"]
 
-
-# ---------------------------------------------------------------------------------------------
-# the value type
-# ---------------------------------------------------------------------------------------------
-def _span_reason(status):
-    """Why a run of samples is invalid: each failing condition with how many samples it holds at."""
-    n = status.size
-    parts = []
-    for bit in inverse.Status:
-        if bit & inverse.INVALID and bit.bit_count() == 1:
-            c = int(np.count_nonzero(status & int(bit)))
-            if c:
-                parts.append((c, inverse.describe(bit)))
-    if not parts:
-        return "no feasible eps on this branch"
-    parts.sort(key=lambda v: -v[0])
-    return "; ".join(text if c == n else f"{text} ({c} of {n} samples)" for c, text in parts)
+_ARRAYS = ("t", "p", "q", "eps", "qd", "qdd", "ok", "status", "manipulability")
 
 
-def _fd(q, t, ok):
-    """np.gradient of q (N, ...) w.r.t. t on each run of valid samples; NaN elsewhere."""
-    out = np.full(q.shape, np.nan)
-    for a, b in _runs(ok):
-        if b - a >= 2:
-            out[a:b] = np.gradient(q[a:b], t[a:b], axis=0)
-        else:
-            out[a:b] = 0.0
-    return out
+def _frozen(a):
+    a = np.array(a, copy=True)
+    a.flags.writeable = False
+    return a
+
+
+def _same(a, b):
+    return a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a, b, equal_nan=a.dtype.kind in "fc")
 
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
-    """A joint trajectory tracking a Cartesian path on one IK branch.
+    """A joint trajectory tracking a Cartesian path on one IK branch (immutable, equal by value).
 
     Attributes (N samples)
     ----------------------
@@ -87,7 +64,8 @@ class Trajectory:
     status : (N,) uint8
         :class:`redkin.inverse.Status` bits of the IK at the sample's eps (at an
         invalid sample: at the last valid eps before it, else the next valid one,
-        else 0 rad) — which joint or the reach failed.
+        else 0 rad; a :class:`~redkin.planning.policies.Constant` at its eps) —
+        which joint or the reach failed.
     manipulability : (N,) m^3
         Eq. (45) at q; NaN where invalid.
     jumps : tuple of int
@@ -99,8 +77,17 @@ class Trajectory:
         eps). q may move fast there; the continuity check lists these steps
         instead of testing them. Empty on the paper's paths with the preset and
         +-2.2 rad limits.
-    arm, path, policy, branch, dt, params
-        What was tracked and how.
+    arm : ArmModel
+    path : Path
+    policy : Policy
+        The policy object that chose eps (``policy.name`` is what reports print).
+    branch : (base, elbow)
+    dt : float
+        s.
+    params : mapping
+        What the report lists: ``eps_rate`` (rad/s, the rate bound of the
+        continuity check: the policy's, else 1), ``grid_step`` (rad), ``smooth``
+        (s), and what the policy reported (a Constant's ``eps``, ``drawn``, ``seed``).
     """
 
     t: np.ndarray
@@ -115,11 +102,44 @@ class Trajectory:
     jumps: tuple
     arm: object
     path: Path
-    policy: str
+    policy: Policy
     branch: tuple
     dt: float
-    params: dict = field(default_factory=dict)
+    params: Mapping = field(default_factory=dict)
 
+    def __post_init__(self):
+        if not isinstance(self.policy, Policy):
+            raise TypeError(f"policy must be a redkin.planning.policies.Policy, got {self.policy!r}")
+        for name in _ARRAYS:
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        object.__setattr__(self, "jumps", tuple(int(i) for i in self.jumps))
+        object.__setattr__(self, "branch", tuple(int(b) for b in self.branch))
+        object.__setattr__(self, "dt", float(self.dt))
+        object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
+
+    # -- value semantics ----------------------------------------------------------------------
+    def __eq__(self, other):
+        if not isinstance(other, Trajectory):
+            return NotImplemented
+        return (self.path is other.path and self.arm == other.arm and self.policy == other.policy
+                and self.branch == other.branch and self.dt == other.dt and self.jumps == other.jumps
+                and dict(self.params) == dict(other.params)
+                and all(_same(getattr(self, k), getattr(other, k)) for k in _ARRAYS))
+
+    def __hash__(self):
+        return hash((id(self.path), self.arm, self.policy, self.branch, self.dt, self.t.size))
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __reduce__(self):
+        values = [getattr(self, f.name) for f in fields(self)]
+        return type(self), tuple(values[:-1]) + (dict(self.params),)
+
+    # -- derived quantities -------------------------------------------------------------------
     @property
     def margin(self) -> np.ndarray:
         """Smallest normalised joint-limit margin over the limited joints, (N,); NaN if none/invalid."""
@@ -135,15 +155,14 @@ class Trajectory:
         ``2 * max(||Ja^-1(q_i)||, ||Ja^-1(q_i+1)||) * sqrt(|dp|^2 + (eps_rate dt)^2)``
         with ``Ja = [J; 0 1 1 1]`` the Jacobian of (p, eps) (eq. 17 with eq. 33),
         ``dp`` the path step (its speed times dt) and ``eps_rate`` the allowed
-        |d eps/dt| (default: the trajectory's ``eps_rate`` parameter): the
+        |d eps/dt| (default: the policy's rate bound, else 1 rad/s): the
         first-order step of q, doubled for the second-order terms. It depends
         on dt, the path's speed and the rate bound only, not on the eps chosen,
         so an eps that jumps (a random draw per sample) exceeds it. Infinite at
         a singularity of Ja (where eps is not a coordinate of the self-motion).
         """
-        w = float(self.params.get("eps_rate", DEFAULT_EPS_RATE) if eps_rate is None else eps_rate)
-        if not np.isfinite(w):
-            w = DEFAULT_EPS_RATE
+        w = self.policy.eps_rate if eps_rate is None else eps_rate
+        w = DEFAULT_EPS_RATE if w is None or not np.isfinite(w) else float(w)
         ok = self.ok[:-1] & self.ok[1:]
         q = np.where(self.ok[:, None], self.q, 0.0)
         Ja = np.concatenate([forward.jacobian(self.arm, q), np.broadcast_to([0.0, 1, 1, 1], (q.shape[0], 1, 4))], axis=1)
@@ -156,118 +175,24 @@ class Trajectory:
 
     # -- report -------------------------------------------------------------------------------
     def report(self) -> dict:
-        """Validity, limits and smoothness, JSON-ready (SI units: s, rad, rad/s, rad/s^2, m^3).
+        """Validity, limits and smoothness, JSON-ready; see :func:`redkin.planning.summary.report`.
 
         Computed once per trajectory (it takes an SVD per sample); each call returns a fresh copy.
-
-        Keys: ``path, policy, branch, dt, samples, valid_fraction``,
-        ``invalid_spans`` (list of ``{t_start, t_end, samples, reason}``),
-        ``jumps`` (``{t, max_step, d_eps}``), per joint ``max_step`` (largest |dq|
-        between consecutive valid samples), ``peak_speed``, ``peak_accel``,
-        ``speed_limit``, ``min_margin`` (None on unlimited joints);
-        ``speed_exceeded`` (``{joint, t_start, t_end, peak}``), ``min_margin``
-        overall as ``margin_min``, ``manipulability`` (mean, min, max),
-        ``eps`` (min, max, max_rate) and ``continuity`` (max |dq| / step bound over
-        the tested steps; steps whose bound exceeds :data:`SINGULAR_BOUND` are next
-        to a singularity and only counted, with their largest |dq|).
         """
         return copy.deepcopy(self._report)
 
     @functools.cached_property
     def _report(self) -> dict:
-        t, ok = self.t, self.ok
-        pair = ok[:-1] & ok[1:]
-        dq = np.abs(np.diff(self.q, axis=0))[pair]
-        nanmax = lambda a, axis=0: np.where(np.all(np.isnan(a), axis=axis), np.nan,  # noqa: E731
-                                            np.nanmax(np.where(np.isnan(a), -np.inf, a), axis=axis)) if a.size else np.full(a.shape[1:], np.nan)
-        max_step = nanmax(dq) if dq.size else np.full(4, np.nan)
-        speed = np.abs(self.qd)
-        peak_speed = nanmax(speed)
-        peak_accel = nanmax(np.abs(self.qdd))
-        mg = margins(self.arm, self.q)
-        min_margin = [None if np.all(np.isnan(mg[:, j])) else float(np.nanmin(mg[:, j])) for j in range(4)]
-        spans = []
-        for a, b in _runs(~ok):
-            spans.append({"t_start": float(t[a]), "t_end": float(t[b - 1]), "samples": int(b - a),
-                          "reason": _span_reason(self.status[a:b])})
-        exceeded = []
-        for j in range(4):
-            lim = float(self.arm.speed_limits[j])
-            for a, b in _merge(_runs(np.nan_to_num(speed[:, j]) > lim), gap=max(2, round(0.05 / self.dt))):
-                exceeded.append({"joint": f"q{j + 1}", "t_start": float(t[a]), "t_end": float(t[b - 1]),
-                                 "peak": float(np.max(speed[a:b, j])), "limit": lim})
-        bound = self.step_bound()
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = np.max(np.abs(np.diff(self.q, axis=0)), axis=1) / bound
-        checked = pair.copy()
-        checked[[i - 1 for i in self.jumps]] = False      # listed separately, under "jumps"
-        # next to a singularity of (J; eps) the first-order bound exceeds any useful size: such steps
-        # are not tested against it but counted, with their largest |dq|, as near-singular
-        singular = checked & ~(np.nan_to_num(bound, nan=np.inf) <= SINGULAR_BOUND)
-        steps = np.max(np.abs(np.diff(self.q, axis=0)), axis=1)
-        ratio = ratio[checked & ~singular & np.isfinite(ratio)]
-        M = self.manipulability[ok]
-        e = self.eps[ok]
-        erate = np.abs(np.diff(self.eps) / np.diff(t))[pair]
-        f = lambda v: None if v is None or not np.isfinite(v) else float(v)  # noqa: E731
-        marg = self.margin[ok]
-        return {
-            "path": self.path.name, "policy": self.policy, "branch": list(self.branch), "dt": self.dt,
-            "samples": int(t.size), "duration": float(t[-1] - t[0]), "valid_fraction": float(ok.mean()),
-            "invalid_spans": spans,
-            "jumps": [{"t": float(t[i]), "max_step": f(np.max(np.abs(self.q[i] - self.q[i - 1]))),
-                       "d_eps": f(self.eps[i] - self.eps[i - 1])} for i in self.jumps],
-            "max_step": [f(v) for v in max_step], "peak_speed": [f(v) for v in peak_speed],
-            "peak_accel": [f(v) for v in peak_accel], "speed_limit": [f(v) for v in self.arm.speed_limits],
-            "speed_exceeded": exceeded, "min_margin": min_margin,
-            "margin_min": f(np.nanmin(marg)) if marg.size and not np.all(np.isnan(marg)) else None,
-            "manipulability": {"mean": f(M.mean()) if M.size else None, "min": f(M.min()) if M.size else None,
-                               "max": f(M.max()) if M.size else None},
-            "eps": {"min": f(e.min()) if e.size else None, "max": f(e.max()) if e.size else None,
-                    "max_rate": f(erate.max()) if erate.size else None},
-            "continuity": {"max_ratio": f(ratio.max()) if ratio.size else None,
-                           "ok": bool(ratio.size == 0 or ratio.max() <= 1.0),
-                           "near_singular_steps": int(singular.sum()),
-                           "near_singular_max_step": f(steps[singular].max()) if singular.any() else None},
-            "params": {k: (f(v) if isinstance(v, float) else v) for k, v in self.params.items()},
-        }
+        return _summary.report(self)
 
     def summary(self) -> str:
-        """The report as a text table."""
-        r = self.report()
-        g = lambda v, fmt="{:.4g}": "-" if v is None else fmt.format(v)  # noqa: E731
-        lines = [f"{self.path.name}: policy {self.policy}, branch ({self.branch[0]:+d}, {self.branch[1]:+d}), "
-                 f"dt {self.dt:g} s, {r['samples']} samples, valid {100 * r['valid_fraction']:.1f}%",
-                 f"manipulability mean {g(r['manipulability']['mean'])} m^3 (min {g(r['manipulability']['min'])}), "
-                 f"eps in [{g(r['eps']['min'])}, {g(r['eps']['max'])}] rad, max |deps/dt| {g(r['eps']['max_rate'])} rad/s, "
-                 f"min joint-limit margin {g(r['margin_min'])}",
-                 "joint  max|dq| rad  peak|qd| rad/s  limit rad/s  peak|qdd| rad/s^2  min margin",
-                 "-----  -----------  --------------  -----------  -----------------  ----------"]
-        for j in range(4):
-            lines.append(f"q{j + 1:<4d}  {g(r['max_step'][j]):>11}  {g(r['peak_speed'][j]):>14}  "
-                         f"{g(r['speed_limit'][j]):>11}  {g(r['peak_accel'][j]):>17}  {g(r['min_margin'][j], '{:.3f}'):>10}")
-        c = r["continuity"]
-        lines.append(f"continuity: max |dq| / step bound = {g(c['max_ratio'], '{:.3f}')} "
-                     f"({'ok' if c['ok'] else 'EXCEEDED'})")
-        if c["near_singular_steps"]:
-            lines.append(f"  not tested: {c['near_singular_steps']} steps next to a singularity (step bound > "
-                         f"{SINGULAR_BOUND:g} rad), largest |dq| there {g(c['near_singular_max_step'])} rad")
-        for s in r["invalid_spans"]:
-            lines.append(f"invalid {s['t_start']:.3f}-{s['t_end']:.3f} s ({s['samples']} samples): {s['reason']}")
-        for s in r["speed_exceeded"][:8]:
-            lines.append(f"speed limit exceeded: {s['joint']} {s['t_start']:.3f}-{s['t_end']:.3f} s, "
-                         f"peak {s['peak']:.3f} > {s['limit']:g} rad/s")
-        if len(r["speed_exceeded"]) > 8:
-            lines.append(f"... and {len(r['speed_exceeded']) - 8} more speed-limit spans (see report()['speed_exceeded'])")
-        for s in r["jumps"]:
-            lines.append(f"eps outran its rate bound to stay feasible at t = {s['t']:.3f} s: "
-                         f"d eps {g(s['d_eps'])} rad, max |dq| {g(s['max_step'])} rad")
-        return "\n".join(lines)
+        """The report as a text table; see :func:`redkin.planning.summary.summary`."""
+        return _summary.summary(self, self._report)
 
     __str__ = summary
 
     def __repr__(self) -> str:
-        return (f"Trajectory({self.path.name!r}, policy={self.policy!r}, branch={self.branch}, "
+        return (f"Trajectory({self.path.name!r}, policy={self.policy.name!r}, branch={self.branch}, "
                 f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.ok.sum())}/{self.ok.size})")
 
     def to_csv(self, file, velocities: bool = True) -> None:

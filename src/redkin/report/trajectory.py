@@ -38,11 +38,11 @@ def variants(arm):
 
 
 def _label(tr, how=None):
-    if tr.policy == "constant":
+    if tr.policy.name == "constant":
         e = tr.params.get("eps", float("nan"))
         how = how or ("random draw" if tr.params.get("drawn") else "given")
         return f"constant ε = {math.degrees(e):.1f}° ({how})"
-    return tr.policy
+    return tr.policy.name
 
 
 def _vec(v, fmt="{:.3g}"):
@@ -131,7 +131,7 @@ def trajectory_section(arm, out, progress):
                                     f"limits per policy ({best_note}; by "
                                     f"{'mean manipulability' if tag == 'preset' else 'minimum margin'})"))
             if tag == "tight":
-                parts.append(figure_html(PT.plot_comparison([t for t in trs if t.policy != "random-per-sample"]),
+                parts.append(figure_html(PT.plot_comparison([t for t in trs if t.policy.name != "random-per-sample"]),
                                          out, f"traj_{name}_policies.png",
                                          f"Eq. ({name[2:]}), {a.name}: ε(t), manipulability(t) and the smallest "
                                          f"joint-limit margin(t) per policy (grey gaps: constant ε left the set)"))

@@ -112,7 +112,7 @@ def plot_comparison(trajs, deg: bool = True, fig=None):
     for c, tr in enumerate(trajs):
         col = _COLORS[c % len(_COLORS)]
         e = tr.params.get("eps", float("nan"))
-        lab = tr.policy if tr.policy != "constant" else (f"constant ε = {math.degrees(e):.1f}°" if deg
+        lab = tr.policy.name if tr.policy.name != "constant" else (f"constant ε = {math.degrees(e):.1f}°" if deg
                                                          else f"constant ε = {e:.3g} rad")
         axes[0].plot(tr.t, k * tr.eps, color=col, label=lab)
         axes[1].plot(tr.t, tr.manipulability, color=col, label=lab)

@@ -1,0 +1,245 @@
+"""The feasible eps set of one IK branch along sampled end points, and the eps grid on it (paper §3-4).
+
+Every policy chooses eps inside the exact feasible set of its branch at each
+sample, computed by :func:`redkin.redundancy.redundant_ranges`. Here that set is
+held as padded arrays (:class:`FeasibleSets`) so that the policies, the
+per-sample optimum and the dynamic programme work on all samples at once:
+
+* :func:`feasible_sets` — the intervals of every sample, ``(N, I, 2)`` rad;
+* :func:`eps_grid`, :func:`on_grid` — a circular eps grid projected onto them,
+  with an objective evaluated at every cell by one batched IK per block;
+* :func:`evaluate` — an objective at given (point, eps) pairs;
+* :func:`window`, :func:`edge_distance` — where a value sits in its interval;
+* :func:`draw` — a uniform random eps per sample.
+
+Intervals follow :mod:`redkin._numeric.intervals`: closed ``(lo, hi)`` with
+``lo`` in (-pi, pi], ``hi <= lo + 2 pi``; values are projected onto them
+shrunk by :data:`redkin._numeric.intervals.EDGE`.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .. import redundancy
+from .._numeric import TAU, project, wrap
+from .._numeric.intervals import EDGE
+from ..kinematics import inverse
+
+__all__ = ["FeasibleSets", "feasible_sets", "eps_grid", "evaluate", "on_grid", "window", "edge_distance", "draw",
+           "CHUNK"]
+
+#: Targets per block of :func:`on_grid` (bounds memory on long paths).
+CHUNK = 512
+
+
+class FeasibleSets(NamedTuple):
+    """The feasible eps set of one branch at N samples.
+
+    Attributes
+    ----------
+    intervals : ndarray, (N, I, 2)
+        rad; the ``(lo, hi)`` intervals of each sample, NaN-padded to the
+        largest count I (I >= 1).
+    counts : ndarray of int, (N,)
+        How many intervals each sample has (0: no feasible eps).
+    """
+
+    intervals: np.ndarray
+    counts: np.ndarray
+
+    def nearest(self, eps) -> np.ndarray:
+        """The feasible eps nearest to ``eps`` (N,) (rad) at each sample, in eps's unwrapping; NaN where empty.
+
+        The intervals are shrunk by ``EDGE`` first, so the value is safely inside.
+
+        >>> fs = FeasibleSets(np.array([[[0.0, 1.0]], [[np.nan, np.nan]]]), np.array([1, 0]))
+        >>> fs.nearest([2.0, 0.0]).round(6).tolist()
+        [1.0, nan]
+        """
+        e = np.broadcast_to(np.asarray(eps, dtype=float), self.counts.shape)
+        return project(e[:, None], self.intervals)[0][:, 0]
+
+
+def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH) -> FeasibleSets:
+    """Feasible eps intervals of ``branch`` at every point.
+
+    Parameters
+    ----------
+    arm : ArmModel
+    points : array_like, (N, 3)
+        End points (m).
+    branch : (base, elbow) or int
+
+    Returns
+    -------
+    FeasibleSets
+        ``intervals`` (N, I, 2) rad (NaN-padded) and ``counts`` (N,).
+
+    >>> from redkin import powercube
+    >>> fs = feasible_sets(powercube("lwa"), [[0.1, 0.15, 0.4]])
+    >>> fs.counts.tolist(), fs.intervals.round(3).tolist()
+    ([1], [[[2.418, 3.049]]])
+    """
+    branch = inverse.parse_branch(branch)
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    ivs = [rr.intervals(branch) for rr in redundancy.redundant_ranges(arm, P)]
+    n = np.array([len(iv) for iv in ivs], dtype=int)
+    iv = np.full((len(ivs), max(1, n.max(initial=0)), 2), np.nan)
+    for i, v in enumerate(ivs):
+        if v:
+            iv[i, :len(v)] = v
+    return FeasibleSets(iv, n)
+
+
+def eps_grid(step) -> np.ndarray:
+    """The circular eps grid ``-pi, -pi + step, ..., pi - step`` (rad), (G,); ``step`` must divide 2 pi.
+
+    >>> eps_grid(math.pi / 4).round(3).tolist()
+    [-3.142, -2.356, -1.571, -0.785, 0.0, 0.785, 1.571, 2.356]
+    """
+    step = float(step)
+    n = int(round(TAU / step)) if math.isfinite(step) and step > 0 else 0
+    if n < 8 or abs(n * step - TAU) > 1e-9 * TAU:
+        raise ValueError(f"grid_step must divide 2*pi into at least 8 cells, got {step!r}")
+    return -math.pi + step * np.arange(n)
+
+
+def evaluate(arm, P, E, branch, objective):
+    """An objective at the targets P (N, 3) (m) and eps E (N, G) (rad; NaN = skip).
+
+    Returns ``f`` (N, G) (-inf where the IK fails or E is NaN), ``q`` (N, G, 4)
+    rad (the IK's, NaN where it fails) and ``ok`` (N, G).
+
+    >>> from redkin import powercube
+    >>> from redkin.planning.objectives import Manipulability
+    >>> f, q, ok = evaluate(powercube(), np.array([[0.1, 0.15, 0.4]]), np.array([[2.349, np.nan]]), (1, 1),
+    ...                     Manipulability())
+    >>> f.round(5).tolist(), ok.tolist()
+    ([[0.01706, -inf]], [[True, False]])
+    """
+    base, elbow = branch
+    ok_e = np.isfinite(E)
+    sol = inverse.ik(arm, P[:, None, :], np.where(ok_e, E, 0.0), base=base, elbow=elbow)
+    ok = sol.ok & ok_e
+    q = np.where(ok[..., None], sol.q, 0.0)
+    f = np.where(ok, objective(arm, q), -np.inf)
+    return f, sol.q, ok
+
+
+def on_grid(arm, P, intervals, g, step, branch, objective, extra=()):
+    """The eps grid ``g`` (G,) projected onto each target's feasible set, and the objective there.
+
+    Parameters
+    ----------
+    arm : ArmModel
+    P : ndarray, (N, 3)
+        Targets (m).
+    intervals : ndarray, (N, I, 2)
+        Their feasible intervals (rad), as :attr:`FeasibleSets.intervals`.
+    g : ndarray, (G,)
+        The grid (rad), from :func:`eps_grid`; ``step`` its spacing.
+    branch : (base, elbow)
+    objective : callable ``(arm, q) -> (...)``
+        Larger is better (see :mod:`redkin.planning.objectives`).
+    extra : sequence of callables ``(arm, q) -> (...)``
+        Further objectives evaluated at the same configurations.
+
+    Returns
+    -------
+    E : ndarray, (N, G)
+        rad; each cell projected onto the set, NaN where it is more than half a
+        step away.
+    f : ndarray, (N, G)
+        The objective, -inf where invalid.
+    mask : ndarray of bool, (N, G)
+        Valid cells.
+    values : list of ndarray, (N, G)
+        The ``extra`` objectives (at q = 0 where invalid: mask them).
+
+    Evaluated in blocks of :data:`CHUNK` targets: one batched IK and one batched
+    objective call per block.
+    """
+    N, G = P.shape[0], g.size
+    E = np.empty((N, G))
+    f = np.empty((N, G))
+    mask = np.empty((N, G), dtype=bool)
+    values = [np.empty((N, G)) for _ in extra]
+    for s in range(0, N, CHUNK):
+        sl = slice(s, min(N, s + CHUNK))
+        e, dist = project(np.broadcast_to(g, (sl.stop - sl.start, G)), intervals[sl])
+        e = np.where(dist <= step / 2 + 1e-12, e, np.nan)
+        fb, q, ok = evaluate(arm, P[sl], e, branch, objective)
+        E[sl], f[sl], mask[sl] = e, fb, ok
+        if extra:
+            q = np.where(ok[..., None], q, 0.0)
+            for v, obj in zip(values, extra):
+                v[sl] = obj(arm, q)
+    return E, f, mask, values
+
+
+def window(e, half, intervals):
+    """``[e - half, e + half]`` intersected with the (shrunk) interval holding e, in e's unwrapping.
+
+    ``e`` (N,) rad, ``intervals`` (N, I, 2); returns ``(a, b)``, each (N,), with ``a <= e <= b``.
+
+    >>> a, b = window(np.array([0.95]), 0.2, np.array([[[0.0, 1.0]]]))
+    >>> round(float(a[0]), 6), round(float(b[0]), 6)
+    (0.75, 1.0)
+    """
+    lo, hi = intervals[:, :, 0], intervals[:, :, 1]
+    u = lo + np.mod(e[:, None] - lo, TAU)
+    hold = (u <= hi) | (hi - lo >= TAU - 4 * EDGE)
+    lo_u = e[:, None] - (u - lo) + EDGE
+    hi_u = e[:, None] + (hi - u) - EDGE
+    full = hi - lo >= TAU - 4 * EDGE
+    lo_u = np.where(full, -np.inf, lo_u)
+    hi_u = np.where(full, np.inf, hi_u)
+    lo_e = np.max(np.where(hold, lo_u, -np.inf), axis=1)
+    hi_e = np.min(np.where(hold, hi_u, np.inf), axis=1)
+    a = np.maximum(e - half, np.where(np.isfinite(lo_e), lo_e, e - half))
+    b = np.minimum(e + half, np.where(np.isfinite(hi_e), hi_e, e + half))
+    return np.minimum(a, e), np.maximum(b, e)
+
+
+def edge_distance(e, intervals):
+    """Distance (rad) from each e (N,) to the nearest end of the interval holding it, and its direction.
+
+    Returns ``(distance, side)``, each (N,): ``inf`` on a full circle or where no
+    interval holds e; ``side`` is +1 if that end is above e, -1 if below.
+
+    >>> d, side = edge_distance(np.array([0.9]), np.array([[[0.0, 1.0]]]))
+    >>> round(float(d[0]), 6), float(side[0])
+    (0.1, 1.0)
+    """
+    lo, hi = intervals[:, :, 0], intervals[:, :, 1]
+    u = lo + np.mod(e[:, None] - lo, TAU)
+    full = hi - lo >= TAU - 4 * EDGE
+    up = np.abs(hi - u) <= u - lo
+    d = np.where(full, np.inf, np.where(up, np.abs(hi - u), u - lo))
+    d = np.where(np.isnan(lo) | ~((u <= hi) | full), np.inf, d)
+    k = np.argmin(d, axis=1)
+    rows = np.arange(e.size)
+    return d[rows, k], np.where(up[rows, k], 1.0, -1.0)
+
+
+def draw(feasible: FeasibleSets, rng) -> np.ndarray:
+    """One uniform draw (rad) from the feasible set at each sample, (N,); NaN where it is empty.
+
+    ``rng`` is a :class:`numpy.random.Generator`; one ``rng.random(N)`` call.
+
+    >>> fs = FeasibleSets(np.array([[[0.0, 1.0]], [[np.nan, np.nan]]]), np.array([1, 0]))
+    >>> e = draw(fs, np.random.default_rng(0))
+    >>> bool(0.0 <= e[0] <= 1.0), bool(np.isnan(e[1]))
+    (True, True)
+    """
+    IV, n = feasible
+    w = np.nan_to_num(IV[..., 1] - IV[..., 0])
+    c = np.cumsum(w, axis=1)
+    u = rng.random(IV.shape[0]) * c[:, -1]
+    k = np.minimum(np.sum(c < u[:, None], axis=1), IV.shape[1] - 1)
+    rows = np.arange(IV.shape[0])
+    e = IV[rows, k, 1] - (c[rows, k] - u)
+    return np.where(n > 0, wrap(e), np.nan)

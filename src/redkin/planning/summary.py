@@ -1,0 +1,148 @@
+"""What :meth:`Trajectory.report` and :meth:`Trajectory.summary` show: computed from a Trajectory.
+
+:func:`report` is the JSON-ready dict of validity, limits and smoothness;
+:func:`summary` the same as a text table. Both only read the trajectory.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._numeric import merge_runs, runs
+from ..kinematics import inverse
+from .objectives import margins
+
+__all__ = ["report", "summary", "span_reason", "SINGULAR_BOUND"]
+
+#: A step bound (rad) above this means the step is next to a singularity: reported, not tested.
+SINGULAR_BOUND = 0.5
+
+
+def span_reason(status):
+    """Why a run of samples is invalid: each failing condition with how many samples it holds at.
+
+    ``status`` (n,) uint8 :class:`redkin.inverse.Status` bits; returns one line of text.
+
+    >>> span_reason(np.array([int(inverse.Status.Q3_LIMIT)] * 2, dtype=np.uint8))
+    'q3 outside its limits'
+    """
+    n = status.size
+    parts = []
+    for bit in inverse.Status:
+        if bit & inverse.INVALID and bit.bit_count() == 1:
+            c = int(np.count_nonzero(status & int(bit)))
+            if c:
+                parts.append((c, inverse.describe(bit)))
+    if not parts:
+        return "no feasible eps on this branch"
+    parts.sort(key=lambda v: -v[0])
+    return "; ".join(text if c == n else f"{text} ({c} of {n} samples)" for c, text in parts)
+
+
+def _nanmax(a):
+    if not a.size:
+        return np.full(a.shape[1:], np.nan)
+    return np.where(np.all(np.isnan(a), axis=0), np.nan, np.nanmax(np.where(np.isnan(a), -np.inf, a), axis=0))
+
+
+def _f(v):
+    return None if v is None or not np.isfinite(v) else float(v)
+
+
+def report(tr) -> dict:
+    """Validity, limits and smoothness of a trajectory, JSON-ready (SI: s, rad, rad/s, rad/s^2, m^3).
+
+    Keys: ``path, policy`` (its name), ``branch, dt, samples, duration, valid_fraction``,
+    ``invalid_spans`` (list of ``{t_start, t_end, samples, reason}``),
+    ``jumps`` (``{t, max_step, d_eps}``), per joint ``max_step`` (largest |dq|
+    between consecutive valid samples), ``peak_speed``, ``peak_accel``,
+    ``speed_limit``, ``min_margin`` (None on unlimited joints);
+    ``speed_exceeded`` (``{joint, t_start, t_end, peak, limit}``), the smallest
+    margin overall as ``margin_min``, ``manipulability`` (mean, min, max),
+    ``eps`` (min, max, max_rate), ``continuity`` (max |dq| / step bound over
+    the tested steps; steps whose bound exceeds :data:`SINGULAR_BOUND` are next
+    to a singularity and only counted, with their largest |dq|) and ``params``.
+    """
+    t, ok = tr.t, tr.ok
+    pair = ok[:-1] & ok[1:]
+    dq = np.abs(np.diff(tr.q, axis=0))[pair]
+    max_step = _nanmax(dq) if dq.size else np.full(4, np.nan)
+    speed = np.abs(tr.qd)
+    peak_speed = _nanmax(speed)
+    peak_accel = _nanmax(np.abs(tr.qdd))
+    mg = margins(tr.arm, tr.q)
+    min_margin = [None if np.all(np.isnan(mg[:, j])) else float(np.nanmin(mg[:, j])) for j in range(4)]
+    spans = [{"t_start": float(t[a]), "t_end": float(t[b - 1]), "samples": int(b - a),
+              "reason": span_reason(tr.status[a:b])} for a, b in runs(~ok)]
+    exceeded = []
+    for j in range(4):
+        lim = float(tr.arm.speed_limits[j])
+        for a, b in merge_runs(runs(np.nan_to_num(speed[:, j]) > lim), gap=max(2, round(0.05 / tr.dt))):
+            exceeded.append({"joint": f"q{j + 1}", "t_start": float(t[a]), "t_end": float(t[b - 1]),
+                             "peak": float(np.max(speed[a:b, j])), "limit": lim})
+    bound = tr.step_bound()
+    steps = np.max(np.abs(np.diff(tr.q, axis=0)), axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = steps / bound
+    checked = pair.copy()
+    checked[[i - 1 for i in tr.jumps]] = False      # listed separately, under "jumps"
+    # next to a singularity of (J; eps) the first-order bound exceeds any useful size: such steps
+    # are not tested against it but counted, with their largest |dq|, as near-singular
+    singular = checked & ~(np.nan_to_num(bound, nan=np.inf) <= SINGULAR_BOUND)
+    ratio = ratio[checked & ~singular & np.isfinite(ratio)]
+    M = tr.manipulability[ok]
+    e = tr.eps[ok]
+    erate = np.abs(np.diff(tr.eps) / np.diff(t))[pair]
+    marg = tr.margin[ok]
+    return {
+        "path": tr.path.name, "policy": tr.policy.name, "branch": list(tr.branch), "dt": tr.dt,
+        "samples": int(t.size), "duration": float(t[-1] - t[0]), "valid_fraction": float(ok.mean()),
+        "invalid_spans": spans,
+        "jumps": [{"t": float(t[i]), "max_step": _f(np.max(np.abs(tr.q[i] - tr.q[i - 1]))),
+                   "d_eps": _f(tr.eps[i] - tr.eps[i - 1])} for i in tr.jumps],
+        "max_step": [_f(v) for v in max_step], "peak_speed": [_f(v) for v in peak_speed],
+        "peak_accel": [_f(v) for v in peak_accel], "speed_limit": [_f(v) for v in tr.arm.speed_limits],
+        "speed_exceeded": exceeded, "min_margin": min_margin,
+        "margin_min": _f(np.nanmin(marg)) if marg.size and not np.all(np.isnan(marg)) else None,
+        "manipulability": {"mean": _f(M.mean()) if M.size else None, "min": _f(M.min()) if M.size else None,
+                           "max": _f(M.max()) if M.size else None},
+        "eps": {"min": _f(e.min()) if e.size else None, "max": _f(e.max()) if e.size else None,
+                "max_rate": _f(erate.max()) if erate.size else None},
+        "continuity": {"max_ratio": _f(ratio.max()) if ratio.size else None,
+                       "ok": bool(ratio.size == 0 or ratio.max() <= 1.0),
+                       "near_singular_steps": int(singular.sum()),
+                       "near_singular_max_step": _f(steps[singular].max()) if singular.any() else None},
+        "params": {k: (_f(v) if isinstance(v, float) else v) for k, v in tr.params.items()},
+    }
+
+
+def summary(tr, rep=None) -> str:
+    """The report of a trajectory as a text table (``rep``: its :func:`report`, if already computed)."""
+    r = report(tr) if rep is None else rep
+    g = lambda v, fmt="{:.4g}": "-" if v is None else fmt.format(v)  # noqa: E731
+    lines = [f"{tr.path.name}: policy {tr.policy.name}, branch ({tr.branch[0]:+d}, {tr.branch[1]:+d}), "
+             f"dt {tr.dt:g} s, {r['samples']} samples, valid {100 * r['valid_fraction']:.1f}%",
+             f"manipulability mean {g(r['manipulability']['mean'])} m^3 (min {g(r['manipulability']['min'])}), "
+             f"eps in [{g(r['eps']['min'])}, {g(r['eps']['max'])}] rad, max |deps/dt| {g(r['eps']['max_rate'])} rad/s, "
+             f"min joint-limit margin {g(r['margin_min'])}",
+             "joint  max|dq| rad  peak|qd| rad/s  limit rad/s  peak|qdd| rad/s^2  min margin",
+             "-----  -----------  --------------  -----------  -----------------  ----------"]
+    for j in range(4):
+        lines.append(f"q{j + 1:<4d}  {g(r['max_step'][j]):>11}  {g(r['peak_speed'][j]):>14}  "
+                     f"{g(r['speed_limit'][j]):>11}  {g(r['peak_accel'][j]):>17}  {g(r['min_margin'][j], '{:.3f}'):>10}")
+    c = r["continuity"]
+    lines.append(f"continuity: max |dq| / step bound = {g(c['max_ratio'], '{:.3f}')} "
+                 f"({'ok' if c['ok'] else 'EXCEEDED'})")
+    if c["near_singular_steps"]:
+        lines.append(f"  not tested: {c['near_singular_steps']} steps next to a singularity (step bound > "
+                     f"{SINGULAR_BOUND:g} rad), largest |dq| there {g(c['near_singular_max_step'])} rad")
+    for s in r["invalid_spans"]:
+        lines.append(f"invalid {s['t_start']:.3f}-{s['t_end']:.3f} s ({s['samples']} samples): {s['reason']}")
+    for s in r["speed_exceeded"][:8]:
+        lines.append(f"speed limit exceeded: {s['joint']} {s['t_start']:.3f}-{s['t_end']:.3f} s, "
+                     f"peak {s['peak']:.3f} > {s['limit']:g} rad/s")
+    if len(r["speed_exceeded"]) > 8:
+        lines.append(f"... and {len(r['speed_exceeded']) - 8} more speed-limit spans (see report()['speed_exceeded'])")
+    for s in r["jumps"]:
+        lines.append(f"eps outran its rate bound to stay feasible at t = {s['t']:.3f} s: "
+                     f"d eps {g(s['d_eps'])} rad, max |dq| {g(s['max_step'])} rad")
+    return "\n".join(lines)

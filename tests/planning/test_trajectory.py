@@ -1,0 +1,118 @@
+"""The Trajectory value: immutable, equal by value (NaN equal to NaN), CSV out."""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import io
+
+import numpy as np
+import pytest
+
+from redkin.planning import Constant, Manipulability, Trajectory, track
+
+
+def _fields(tr, **change):
+    kw = {f.name: getattr(tr, f.name) for f in dataclasses.fields(tr)}
+    kw.update(change)
+    return kw
+
+
+def test_equal_by_value_with_nan(arms, eq_paths):
+    a = track(arms["lwa"], eq_paths["eq43"], 0.05, "manipulability")
+    b = track(arms["lwa"], eq_paths["eq43"], 0.05, Manipulability())
+    assert np.isnan(a.q).any()                              # invalid samples: NaN compares equal to NaN
+    assert a == b and hash(a) == hash(b) and a is not b
+    assert Trajectory(**_fields(a)) == a
+
+
+@pytest.mark.parametrize("change", [
+    lambda tr: dict(q=np.where(np.isnan(tr.q), np.nan, tr.q + 1e-15)),
+    lambda tr: dict(ok=~tr.ok), lambda tr: dict(jumps=(3,)), lambda tr: dict(branch=(1, -1)),
+    lambda tr: dict(policy=Manipulability(eps_rate=0.5)), lambda tr: dict(params={"eps_rate": 2.0}),
+    lambda tr: dict(dt=0.1), lambda tr: dict(arm=tr.arm.with_limits([(-3, 3)] * 4)),
+    lambda tr: dict(status=tr.status.astype(np.int64)),
+])
+def test_any_difference_makes_it_unequal(arms, eq_paths, change):
+    a = track(arms["lwa"], eq_paths["eq43"], 0.05, "manipulability")
+    assert Trajectory(**_fields(a, **change(a))) != a
+
+
+def test_the_path_is_compared_by_identity(arms):
+    from redkin import paths
+    assert track(arms["paper"], paths.eq43(), 0.1, "constant", eps=-0.5) != \
+        track(arms["paper"], paths.eq43(), 0.1, "constant", eps=-0.5)
+
+
+def test_nothing_can_change_it(arms, eq_paths):
+    tr = track(arms["2.2"], eq_paths["eq43"], 0.05, "constant", eps=2.5)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        tr.q = tr.q.copy()
+    for name in ("t", "p", "q", "eps", "qd", "qdd", "ok", "status", "manipulability"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(tr, name)[0] = 0
+    with pytest.raises(TypeError):
+        tr.params["eps"] = 0.0
+    assert copy.deepcopy(tr) is tr and copy.copy(tr) is tr
+
+
+def _line(t):
+    return np.stack([0.4 + 0 * t, 0.1 * t, 0.3 + 0 * t], -1)
+
+
+def test_it_pickles_when_its_path_does(arms):
+    import pickle
+
+    from redkin import paths
+    tr = track(arms["lwa"], paths.from_callable(_line, 1.0), 0.1, "limits")
+    back = pickle.loads(pickle.dumps(tr))
+    assert back.policy == tr.policy and back.params == tr.params and back.report() == tr.report()
+    assert all(np.array_equal(getattr(back, k), getattr(tr, k), equal_nan=True) for k in ("q", "eps", "ok"))
+    assert not back.q.flags.writeable
+
+
+def test_it_does_not_alias_the_arrays_it_is_built_from(arms, eq_paths):
+    tr = track(arms["2.2"], eq_paths["eq43"], 0.05, "constant", eps=2.5)
+    q = np.array(tr.q)
+    params = dict(tr.params)
+    other = Trajectory(**_fields(tr, q=q, params=params))
+    q[:] = 0.0
+    params["eps"] = 0.0
+    assert other == tr and q.flags.writeable
+
+
+def test_report_is_derived_and_fresh_each_time(arms, eq_paths):
+    tr = track(arms["2.2"], eq_paths["eq43"], 0.05, "limits")
+    twin = track(arms["2.2"], eq_paths["eq43"], 0.05, "limits")
+    rep = tr.report()
+    rep["max_step"][0] = 99.0
+    rep["params"]["eps_rate"] = 99.0
+    assert tr.report() != rep and tr.report() == twin.report()
+    assert tr == twin and str(tr) == tr.summary() == twin.summary()
+
+
+def test_policy_must_be_a_policy_object(arms, eq_paths):
+    tr = track(arms["paper"], eq_paths["eq43"], 0.1, Constant(eps=-0.5))
+    with pytest.raises(TypeError, match="Policy"):
+        Trajectory(**_fields(tr, policy="constant"))
+
+
+def test_repr(run):
+    tr = run("2.2", "eq43", "limits")
+    assert repr(tr) == "Trajectory('eq43', policy='limits', branch=(1, 1), samples=301, dt=0.01 s, valid=301/301)"
+
+
+def test_to_csv_round_trip(tmp_path, run):
+    tr = run("lwa", "eq43", "manipulability")
+    f = tmp_path / "q.csv"
+    tr.to_csv(f)
+    head = f.read_text().splitlines()[0]
+    assert head == "t,q1,q2,q3,q4,eps,qd1,qd2,qd3,qd4,ok"
+    A = np.genfromtxt(f, delimiter=",", skip_header=1)
+    np.testing.assert_array_equal(A[:, 0], tr.t)
+    np.testing.assert_array_equal(A[:, 1:5], tr.q)
+    np.testing.assert_array_equal(A[:, 5], tr.eps)
+    np.testing.assert_array_equal(A[:, 6:10], tr.qd)
+    np.testing.assert_array_equal(A[:, -1].astype(bool), tr.ok)
+    buf = io.StringIO()
+    tr.to_csv(buf, velocities=False)
+    assert buf.getvalue().splitlines()[0] == "t,q1,q2,q3,q4,eps,ok"
