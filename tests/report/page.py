@@ -1,4 +1,8 @@
-"""Reading the report page in tests: tables (caption, header, cells), images with captions, links, numbers."""
+"""Reading the report page in tests: tables (caption, header, cells), images with captions, links, numbers.
+
+A table's header is its list of column names; a grouped header (a cell over several columns) gives the
+columns under it the names 'group: name'.
+"""
 from __future__ import annotations
 
 import re
@@ -41,6 +45,8 @@ class _Parser(HTMLParser):
         self._row = None
         self._img = None
         self._text = []
+        self._span = (1, 1)
+        self._head = None        # header rows of the current <thead>: [[(text, colspan, rowspan)]]
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
@@ -48,10 +54,13 @@ class _Parser(HTMLParser):
             self.page.ids.append(a["id"])
         if tag == "table":
             self.page.tables.append(Table())
+        elif tag == "thead":
+            self._head = []
         elif tag == "tr":
             self._row = []
         elif tag in ("td", "th", "caption", "figcaption", "h1", "h2", "h3"):
             self._buf = []
+            self._span = (int(a.get("colspan", 1)), int(a.get("rowspan", 1)))
         elif tag == "img":
             self._img = a["src"]
             self.page.images.append((a["src"], ""))
@@ -62,12 +71,17 @@ class _Parser(HTMLParser):
         text = "".join(self._buf).strip() if self._buf is not None else ""
         t = self.page.tables[-1] if self.page.tables else None
         if tag in ("td", "th"):
-            self._row.append(text)
+            self._row.append(text if self._head is None else (text, *self._span))
         elif tag == "tr":
-            if t.header:
+            if self._head is not None:
+                self._head.append(self._row)
+            elif t.header:
                 t.rows.append(self._row)
             else:
                 t.header = self._row
+        elif tag == "thead":
+            t.header = _flat_header(self._head)
+            self._head = None
         elif tag == "caption":
             t.caption = text
         elif tag == "figcaption":
@@ -86,6 +100,23 @@ class _Parser(HTMLParser):
         super().close()
         self.page.text = "".join(self._text)
         return self.page
+
+
+def _flat_header(rows):
+    """Column names of header rows: a cell spanning n columns in the first row is a group over n cells of the
+    second, read as 'group: name' (``redkin.report.html.column_name``); a cell spanning both rows is one column."""
+    if not rows:
+        return []
+    if len(rows) == 1:
+        return [text for text, _, _ in rows[0]]
+    sub = iter(text for text, _, _ in rows[1])
+    out = []
+    for text, colspan, rowspan in rows[0]:
+        if rowspan == 2:
+            out.append(text)
+        else:
+            out += [f"{text}: {next(sub)}" for _ in range(colspan)]
+    return out
 
 
 def parse_page(html_text) -> Page:

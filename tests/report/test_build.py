@@ -5,6 +5,7 @@ import pytest
 
 import redkin
 from redkin.report import SECTIONS, build_report
+from redkin.report.build import UNITS
 from redkin.report.html import figure_html
 from redkin.report.kinematics import kinematics_section
 from redkin.report.redundancy import redundancy_section
@@ -90,3 +91,14 @@ def test_sections_take_their_sizes_as_keywords(tmp_path):
     page = parse_page(build_report(redkin.powercube(), tmp_path, sections=[s], quiet=True).read_text("utf-8"))
     assert page.table("round trip").column("configurations") == ["500", "500"]
     assert "over 10 random q" in page.text
+
+
+def test_the_unit_convention_is_stated_once_in_the_intro(small_report):
+    _, page = small_report
+    assert page.text.count(UNITS) == 1 and page.text.index(UNITS) < page.text.index("Kinematic model")
+    assert "lengths in cm and angles in degrees" in UNITS and "trajectory figures" in UNITS
+    for stale in ("lengths in m", "horizontal m", "(fraction of range)"):
+        assert stale not in page.text
+    headers = [h for t in page.tables for h in t.header]
+    quantities = [h for h in headers if h.startswith(("min ", "mean ", "max ", "peak ")) and "step bound" not in h]
+    assert quantities and all("(" in h for h in quantities), quantities                 # units in headers

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from redkin import report, viz
-from redkin.report.html import NOWRAP, figure_html, html_table, image_html
+from redkin.report.html import NOWRAP, column_name, figure_html, html_table, image_html
 from redkin.viz.canvas import figure
 from report.page import parse_page
 
@@ -27,7 +27,32 @@ def test_short_cells_do_not_wrap_long_ones_may():
     short, long = "(+1, -1)", "q2 outside its limits (111 of 113 samples)"
     assert len(short) <= NOWRAP < len(long)
     out = html_table(["branch", "why"], [[short, long]])
-    assert f'<td style="white-space:nowrap">{short}</td>' in out and f"<td>{long}</td>" in out
+    assert f'<td style="white-space:nowrap;text-align:left">{short}</td>' in out
+    assert f'<td style="text-align:left">{long}</td>' in out
+
+
+def test_numbers_are_right_aligned_text_left_aligned():
+    out = html_table(["policy", "valid (%)", "M (m³)"], [["constant ε = 20.0° (given)", "100.0", "—"],
+                                                        ["mid-range", "5.6", "1.2e-03"]])
+    assert '<td style="white-space:nowrap">100.0</td>' in out and '<td style="white-space:nowrap">—</td>' in out
+    assert '<td style="white-space:nowrap;text-align:left">mid-range</td>' in out      # a text column: left
+    assert '<th style="text-align:left">policy</th>' in out and "<th>valid (%)</th>" in out
+
+
+def test_grouped_header_one_column_per_joint():
+    groups = [None, "peak |q̇| (rad/s)", "peak |q̇| (rad/s)", None]
+    out = html_table(["policy", "q1", "q2", "continuity"], [["a", "1", "2", "ok"]], groups=groups)
+    assert '<th colspan="2" style="text-align:left">peak |q̇| (rad/s)</th>' in out and 'rowspan="2"' in out
+    (t,) = parse_page(out).tables
+    assert t.header == ["policy", column_name("peak |q̇| (rad/s)", "q1"), "peak |q̇| (rad/s): q2", "continuity"]
+    assert t.rows == [["a", "1", "2", "ok"]]
+    with pytest.raises(ValueError, match="groups has 1 entries"):
+        html_table(["a", "b"], [], groups=[None])
+
+
+def test_wide_tables_use_a_smaller_font():
+    assert html_table(list("abcdefghijklm"), []).startswith('<table style="font-size:0.8em">')
+    assert html_table(["a"], []).startswith("<table>")
 
 
 def test_html_table_needs_one_cell_per_column():

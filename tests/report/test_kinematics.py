@@ -34,4 +34,4 @@ def test_jacobian_line_and_3d_figure(small_report):
     assert "Analytic Jacobian vs central finite differences" in page.text and "m/rad" in page.text
     (cap,) = [c for src, c in page.images if src == "arm_3d.png"]
     deg = ", ".join(f"{v:.1f}" for v in np.degrees(ARM_Q))
-    assert f"q = ({deg}) deg" in cap and "cm" in cap
+    assert f"q = ({deg}) deg" in cap and "D end point" in cap

@@ -6,7 +6,8 @@ import pytest
 
 import redkin
 from redkin.redundancy import joint_ranges, redundant_range
-from redkin.report.redundancy import RANGE_HEADER, redundancy_section
+from redkin.report.html import column_name
+from redkin.report.redundancy import RANGE_GROUPS, RANGE_HEADER, redundancy_section
 from redkin.viz.redundancy import D1, D2, EPS1, EPS2, PAPER_BRANCH, branch_text
 from report.page import floats, parse_page
 
@@ -32,11 +33,10 @@ def test_exactness_table_agrees_with_sampling(small_report):
     _, page = small_report
     t = page.table("Exactness")
     assert t.header[2] == "redundant_range time, mean of 2 (µs)"
-    assert t.header[4] == "max |measure(samples) - measure(exact)| (deg)"
+    assert t.header[4] == "max |measure(samples) − measure(exact)| (deg)"
     assert t.column("limits") == ["preset (powercube-paper)"] * 2 + ["LWA limits (±1.97 rad pitch)"] * 2
-    for cell in t.column("samples where contains != ik_all.ok"):
-        assert cell.endswith("of 14,400")                                  # 3600 samples x 4 branches
-        assert int(cell.split()[0]) <= 8                                   # only next to an interval end
+    for cell in t.column("samples where contains ≠ ik_all.ok (of 14,400)"):    # 3600 samples x 4 branches
+        assert int(cell) <= 8                                              # only next to an interval end
     assert all(float(v) <= 0.2 for v in t.column(t.header[4]))              # one sample step is 0.1°
 
 
@@ -45,18 +45,21 @@ def test_exactness_table_agrees_with_sampling(small_report):
 def test_joint_range_tables_are_joint_ranges(small_report, fig, cases):
     _, page = small_report
     t = page.table(f"{fig}: exact joint ranges")
-    assert t.header == RANGE_HEADER and f"the figure draws {DRAWN}" in t.caption
+    assert t.header == [column_name(g, h) for g, h in zip(RANGE_GROUPS, RANGE_HEADER)]
+    assert f"the figure draws {DRAWN}" in t.caption
     assert all("(deg)" in h or "(cm)" in h for h in t.header if h != "branch")
     arm = redkin.powercube()
     rows = iter(t.rows)
     for p, eps_range in cases:
         jr = joint_ranges(arm, p, eps_range)
         for k in (0, 1):                                                    # (+1, +1), (+1, -1)
-            r = next(rows)
-            assert r[0] == f"({100 * p[0]:.0f}, {100 * p[2]:.0f})" and r[2] == branch_text(jr.branches[k])
-            assert floats(r[1]) == pytest.approx(np.degrees(eps_range))
-            for q, cell in zip((1, 2, 3), r[4:]):
-                lo, hi, span = floats(cell)
+            r = dict(zip(t.header, next(rows)))
+            assert r["D (cm)"] == f"({100 * p[0]:.0f}, {100 * p[2]:.0f})" and r["branch"] == branch_text(jr.branches[k])
+            assert floats(r["ε range (deg)"]) == pytest.approx(np.degrees(eps_range))
+            for q in (1, 2, 3):                                             # one number per cell, a column per joint
+                cells = [r[f"q{q + 1} range (deg): {w}"] for w in ("min", "max", "span")]
+                assert all(len(floats(c)) == 1 for c in cells)
+                lo, hi, span = (float(c) for c in cells)
                 assert (lo, hi) == pytest.approx(np.degrees([jr.lo[k, q], jr.hi[k, q]]), abs=0.005)
                 assert span == pytest.approx(math.degrees(jr.hi[k, q] - jr.lo[k, q]), abs=0.005)
     with pytest.raises(StopIteration):
@@ -72,20 +75,27 @@ def test_every_figure_says_which_branch_it_draws(small_report):
         assert f"branch {DRAWN}" in caps[src], src
     for src in ("redundancy_map_0.png", "redundancy_map_1.png"):
         assert "base +1 for x ≥ 0" in caps[src] and "one panel per elbow" in caps[src]
+        assert "colour scale from the map's least to its largest measure" in caps[src]
+    for src in ("redundancy_fig11.png", "redundancy_fig12.png", "redundancy_fig13.png"):
+        assert "colour bar" in caps[src] and "under each panel" not in caps[src]       # no table is drawn
     assert f"draw branch {DRAWN}" in page.text and f"The paper's claim in numbers (branch {DRAWN})" in page.text
 
 
 def test_lwa_table_for_an_arm_without_limits(small_report):
     _, page = small_report
     t = page.table("The same ranges with the LWA limits")
-    assert t.header == RANGE_HEADER[:1] + ["feasible ε, exact (deg)"] + RANGE_HEADER[1:]
+    keep = [(g, h) for g, h in zip(RANGE_GROUPS, RANGE_HEADER) if h != "span"]
+    assert t.header == ["D (cm)", "feasible ε, exact (deg)"] + [column_name(g, h) for g, h in keep[1:]]
     lwa = redkin.powercube("lwa")
-    first = t.rows[0]                                                       # D1, eps1, (+1, +1): infeasible
-    np.testing.assert_allclose(floats(first[1]), np.degrees(redundant_range(lwa, D1).intervals(0)[0]), atol=0.05)
-    assert floats(first[4]) == pytest.approx([-75.0, -45.0]) and first[5] == "— (no feasible ε)"
-    second = t.rows[1]
+    first = dict(zip(t.header, t.rows[0]))                                  # D1, eps1, (+1, +1): infeasible
+    np.testing.assert_allclose(floats(first["feasible ε, exact (deg)"]),
+                               np.degrees(redundant_range(lwa, D1).intervals(0)[0]), atol=0.05)
+    assert floats(first["ε range outside the feasible set (deg)"]) == pytest.approx([-75.0, -45.0])
+    assert first["q2 range (deg): min"] == "—" and "(—: no feasible ε)" in t.caption
+    second = dict(zip(t.header, t.rows[1]))
     jr = joint_ranges(lwa, D1, EPS1)
-    assert floats(second[5]) == pytest.approx(np.degrees([jr.lo[1, 1], jr.hi[1, 1]]), abs=0.005)
+    assert [float(second["q2 range (deg): min"]), float(second["q2 range (deg): max"])] == \
+        pytest.approx(np.degrees([jr.lo[1, 1], jr.hi[1, 1]]), abs=0.005)
 
 
 def test_claim_paragraph_has_the_spans_of_the_tables(small_report):
@@ -113,4 +123,4 @@ def test_an_arm_with_limits_is_compared_with_no_limits(tmp_path):
     assert "12x12 = 144 targets" in caps["redundancy_map_0.png"]
     assert steps[0] == "redundancy: feasible sets of D1, D2" and any("Fig. 13" in s for s in steps)
     t = page.table("Fig. 11: exact joint ranges")
-    assert t.rows[0][3] == "[-75.0, -45.0]" and t.rows[0][4] == "— (no feasible ε)"       # D1, (+1, +1)
+    assert t.rows[0][3] == "[-75.0, -45.0]" and t.rows[0][4] == "—"                      # D1, (+1, +1)

@@ -119,10 +119,27 @@ def test_family_panels_draw_the_joint_ranges_of_the_table(arm):
     colorbars = [ax for ax in fig.axes if "ε" in ax.get_ylabel() and "(deg)" in ax.get_ylabel()]
     assert len(colorbars) == 2
     np.testing.assert_allclose(colorbars[0].get_ylim(), np.degrees(R.EPS1))
+    assert not [t for ax in fig.axes for t in ax.tables]                 # no embedded table: the report has it
+
+
+def test_family_panels_share_one_eps_colour_scale(arm):
+    """Fig. 12: eps1 = [-75, -45] and eps2 = [-75, -60] on one scale, so a colour is one eps in both panels."""
+    fig = R.fig12(arm, branch=R.PAPER_BRANCH)
+    colorbars = [ax for ax in fig.axes if "ε" in ax.get_ylabel() and "(deg)" in ax.get_ylabel()]
+    assert len(colorbars) == 2
+    for cb in colorbars:
+        np.testing.assert_allclose(cb.get_ylim(), np.degrees([R.EPS1[0], R.EPS1[1]]))
+    panels = [ax for ax in fig.axes if ax.get_xlabel() == R.XLABEL]
+    colour = {}
+    for ax in panels:                                                     # same eps -> same colour in both panels
+        for pts, ln in zip(configs(ax, arm), [ln for ln in ax.lines if len(ln.get_xdata()) == 4]):
+            colour.setdefault(round(math.degrees(link_eps(pts[None])[0]), 6), []).append(ln.get_color())
+    shared = [c for c in colour.values() if len(c) == 2]
+    assert shared and all(np.allclose(a, b) for a, b in shared)
 
 
 def test_family_tables_are_the_joint_table(arm):
-    fig = R.fig12(arm, branch=R.PAPER_BRANCH)
+    fig = R.fig12(arm, branch=R.PAPER_BRANCH, table=True)
     tables = [t for ax in fig.axes for t in ax.tables]
     assert len(tables) == 2
     for t, eps_range in zip(tables, (R.EPS1, R.EPS2)):
@@ -189,9 +206,32 @@ def test_heatmap_shows_redundancy_map_of_the_branch_keeping_q1_zero(lwa):
             want = mu[k] if x[c] >= 0 else mu[2 + k]                      # base +1 in front, -1 behind
             assert img[i, c] == pytest.approx(math.degrees(want), abs=1e-9)
         assert ax.get_xlabel() == R.XLABEL and ax.get_ylabel() == R.ZLABEL
-        assert f"elbow {'+1' if k == 0 else '-1'}" in ax.get_title() and "base -1 for x < 0" in ax.get_title()
+        e = +1 if k == 0 else -1
+        assert f"elbow {e:+d}" in ax.get_title()
+        assert f"{R.branch_text((1, e))} for x ≥ 0, {R.branch_text((-1, e))} for x < 0" in ax.get_title()
     assert any("(deg)" in ax.get_ylabel() for ax in fig.axes if not ax.images)        # the colour bars
     assert img.max() > 0
+
+
+@pytest.mark.parametrize("limits", ["lwa", "paper"])
+def test_heatmap_colour_scale_is_the_datas_range(limits):
+    """Both panels share one colour scale, from the map's least to its largest measure (LWA: well under 360°)."""
+    arm = redkin.powercube(limits)
+    grid = R.heatmap_grid(arm, 31)
+    fig = R.redundancy_heatmap(arm, grid=grid)
+    deg = np.degrees(grid[2])
+    for ax in (ax for ax in fig.axes if ax.images):
+        assert ax.images[0].get_clim() == pytest.approx((deg.min(), deg.max()))
+    if limits == "lwa":
+        assert deg.max() < 200
+    bars = [ax for ax in fig.axes if not ax.images]
+    assert len(bars) == 2 and all(b.get_ylim() == pytest.approx((deg.min(), deg.max())) for b in bars)
+
+
+def test_heatmap_of_an_empty_map_still_has_a_scale(lwa):
+    x, z, mu = R.heatmap_grid(lwa, 5)
+    fig = R.redundancy_heatmap(lwa, grid=(x, z, np.zeros_like(mu)))
+    assert fig.axes[0].images[0].get_clim() == (0.0, 1.0)
 
 
 def test_heatmap_grid_covers_the_reach_and_reuses(lwa):
@@ -220,7 +260,8 @@ def test_range_plot_bars_are_the_feasible_sets(lwa, p):
         assert all(-180 <= a <= b <= 180 for a, b in bars)
     assert ax.get_xlabel() == "ε = q2 + q3 + q4 (deg)"
     ticks = [t.get_text() for t in ax.get_yticklabels()]
-    assert ticks[0].startswith("base +1, elbow +1") and ticks[1].startswith("base +1, elbow -1")
+    assert [t.split(":")[0] for t in ticks] == ["(+1, +1)", "(+1, -1)", "(-1, +1)", "(-1, -1)"]
+    assert ax.get_ylabel().startswith("branch (base, elbow)")
     assert ticks[0].endswith(f"{math.degrees(rr.measure()[0]):.1f}°")
 
 

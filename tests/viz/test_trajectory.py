@@ -49,19 +49,75 @@ def test_plot_joints_shades_every_invalid_span(trs):
     assert np.all(np.isnan(ax.lines[0].get_ydata()[bad]))
 
 
-def test_plot_path_3d_draws_the_path_tracked_part_and_arms(trs):
+def by_gid(ax, gid):
+    return [a for a in [*ax.lines, *ax.texts, *ax.collections] if a.get_gid() == gid]
+
+
+def test_plot_path_3d_draws_the_path_tracked_part_and_arms_in_cm(trs):
     tr = trs[1]
     (ax,) = PT.plot_path_3d(tr, instants=4).axes
-    path, tracked, *arms = ax.lines
-    np.testing.assert_allclose(np.stack(path.get_data_3d(), -1), tr.p)
+    (path,), (tracked,) = by_gid(ax, "path"), by_gid(ax, "tracked")
+    np.testing.assert_allclose(np.stack(path.get_data_3d(), -1), 100 * tr.p)
     reached = np.stack(tracked.get_data_3d(), -1)
-    np.testing.assert_allclose(reached[tr.ok], tr.p[tr.ok])
+    np.testing.assert_allclose(reached[tr.ok], 100 * tr.p[tr.ok])
     assert np.all(np.isnan(reached[~tr.ok]))
+    arms = by_gid(ax, "arm")
     assert len(arms) == 4
-    for ln in arms:                                       # each arm drawn ends on the path at a valid sample
-        end = np.array([c[-1] for c in ln.get_data_3d()])
-        assert np.min(np.linalg.norm(tr.p[tr.ok] - end, axis=1)) < 1e-9
-    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (m)", "y (m)", "z (m)")
+    for ln in arms:                                       # each arm: A, B, C, D, ending on the path at a valid sample
+        pts = np.stack(ln.get_data_3d(), -1)
+        np.testing.assert_allclose(pts[0], [0, 0, 100 * tr.arm.base_height], atol=1e-9)
+        assert np.min(np.linalg.norm(100 * tr.p[tr.ok] - pts[-1], axis=1)) < 1e-7
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (cm)", "y (cm)", "z (cm)")
+
+
+@pytest.mark.parametrize("n", [5, 6, 8])
+def test_fig7_draws_n_fading_arms_with_n_time_labels(trs, n):
+    tr = trs[0]
+    (ax,) = PT.plot_path_3d(tr, instants=n).axes
+    arms, labels = by_gid(ax, "arm"), by_gid(ax, "time")
+    idx = PT.instants_of(tr, n)
+    assert len(arms) == len(labels) == len(idx) == n
+    assert [t.get_text().strip() for t in labels] == [f"t = {v:.2f} s" for v in tr.t[idx]]
+    alphas = [ln.get_alpha() for ln in arms]
+    assert alphas == sorted(alphas) and alphas[0] < alphas[-1] == 1.0          # fading: later is darker
+    for ln, lab, i in zip(arms, labels, idx):                                   # a label at its arm's wrist C
+        C = np.stack(ln.get_data_3d(), -1)[2]
+        np.testing.assert_allclose(lab.get_position_3d(), C, atol=1e-9)
+
+
+def test_fig7_draws_the_column_and_the_base_plane_under_the_path(trs):
+    tr = trs[0]
+    (ax,) = PT.plot_path_3d(tr).axes
+    (col,) = by_gid(ax, "column")
+    np.testing.assert_allclose(np.stack(col.get_data_3d(), -1), [[0, 0, 0], [0, 0, 100 * tr.arm.base_height]])
+    (plane,) = by_gid(ax, "base plane")
+    assert not ax.computed_zorder                         # drawn in zorder: plane < column < arms < path
+    arms = by_gid(ax, "arm")
+    path = by_gid(ax, "path") + by_gid(ax, "tracked")
+    assert plane.get_zorder() < col.get_zorder() < min(a.get_zorder() for a in arms)
+    assert max(a.get_zorder() for a in arms + by_gid(ax, "time")) < min(p.get_zorder() for p in path)
+    legend = [t.get_text() for t in ax.figure.legends[0].get_texts()]
+    assert "base plane z = 0" in legend and any(t.startswith("column O-A") for t in legend)
+
+
+def test_instants_spread_over_the_valid_samples(trs):
+    ok_tr, gap_tr = trs
+    idx = PT.instants_of(ok_tr, 6)                        # eq. (43) is closed: 0, T/6, ..., 5T/6, not T again
+    np.testing.assert_allclose(ok_tr.t[idx], [0, 0.5, 1.0, 1.5, 2.0, 2.5])
+    g = PT.instants_of(gap_tr, 5)
+    assert gap_tr.ok[g].all() and len(g) == 5
+    assert g[0] == np.flatnonzero(gap_tr.ok)[0] and g[-1] == np.flatnonzero(gap_tr.ok)[-1]
+    assert 5 <= PT.DEFAULT_INSTANTS <= 8
+    with pytest.raises(ValueError):
+        PT.instants_of(ok_tr, 0)
+
+
+def test_plot_joints_legend_is_beside_the_curves(trs):
+    fig = PT.plot_joints(trs[0])
+    fig.canvas.draw()
+    (ax,) = fig.axes
+    box = ax.get_legend().get_window_extent()
+    assert box.x0 >= ax.get_window_extent().x1                # outside the axes: it covers no curve
 
 
 def test_plot_comparison_one_line_per_policy_per_panel(trs):
@@ -72,10 +128,24 @@ def test_plot_comparison_one_line_per_policy_per_panel(trs):
     assert len(axes) == 3 and all(len(ax.lines) == 2 for ax in axes)
     np.testing.assert_allclose(axes[0].lines[1].get_ydata(), np.degrees(ts[1].eps))
     np.testing.assert_allclose(axes[1].lines[0].get_ydata(), ts[0].manipulability)
-    np.testing.assert_allclose(axes[2].lines[0].get_ydata(), ts[0].margin, equal_nan=True)
+    np.testing.assert_allclose(axes[2].lines[0].get_ydata(), 100 * ts[0].margin, equal_nan=True)
     assert axes[0].get_ylabel() == "ε (deg)" and axes[1].get_ylabel() == "manipulability (m³)"
-    assert "(fraction of range)" in axes[2].get_ylabel() and axes[2].get_xlabel() == "t (s)"
+    assert "(% of the joint's range)" in axes[2].get_ylabel() and axes[2].get_xlabel() == "t (s)"
     assert [t.get_text() for t in axes[0].get_legend().get_texts()] == ["manipulability", "constant ε = -30.0°"]
+    fig.canvas.draw()
+    assert axes[0].get_legend().get_window_extent().x0 >= axes[0].get_window_extent().x1
+
+
+def test_every_trajectory_figure_states_cm_deg_and_s(trs):
+    tr = trs[0]
+    (ax3,) = PT.plot_path_3d(tr).axes
+    assert all("(cm)" in v for v in (ax3.get_xlabel(), ax3.get_ylabel(), ax3.get_zlabel()))
+    (axj,) = PT.plot_joints(tr).axes
+    assert "(deg)" in axj.get_ylabel() and "(s)" in axj.get_xlabel()
+    axc = PT.plot_comparison([tr]).axes
+    assert "(deg)" in axc[0].get_ylabel() and "(s)" in axc[2].get_xlabel()
+    for ax in (ax3, axj, axc[0]):
+        assert "branch (+1, +1)" in ax.get_title()
 
 
 def test_animate_writes_one_gif_frame_per_frame(tmp_path, trs):
@@ -83,3 +153,20 @@ def test_animate_writes_one_gif_frame_per_frame(tmp_path, trs):
     assert f == str(tmp_path / "a.gif")
     with Image.open(f) as im:
         assert im.format == "GIF" and im.n_frames == 4
+
+
+def test_animation_is_at_least_800_px_wide_in_cm(tmp_path, trs, monkeypatch):
+    seen = {}
+    new = PT.figure
+
+    def spy(*a, **kw):
+        seen["fig"] = new(*a, **kw)
+        return seen["fig"]
+    monkeypatch.setattr(PT, "figure", spy)
+    f = PT.animate(trs[0], tmp_path / "a.gif", frames=2)
+    with Image.open(f) as im:
+        assert im.size[0] >= 800 and im.n_frames == 2
+    (ax,) = seen["fig"].axes
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (cm)", "y (cm)", "z (cm)")
+    title = seen["fig"].get_suptitle()
+    assert "ε = " in title and "t = 3.00 s" in title and "branch (+1, +1)" in title

@@ -22,7 +22,7 @@ from .kinematics import kinematics_section
 from .redundancy import redundancy_section
 from .trajectory import trajectory_section
 
-__all__ = ["build_report", "SECTIONS"]
+__all__ = ["build_report", "SECTIONS", "UNITS"]
 
 
 def _version():
@@ -31,6 +31,13 @@ def _version():
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree
         return "unknown"
 
+
+#: The page's one statement of units and labels (its intro); sections and captions do not repeat it.
+UNITS = ("Units: every figure is drawn in the paper's units, lengths in cm and angles in degrees (time in s), "
+         "so it compares with the paper's figures; this includes the trajectory figures and the animation. "
+         "Every table gives the unit of each column in its header (m, deg, rad/s, ...; manipulability, eq. (45), "
+         "in m³ in tables and figures alike). IK branches are written (base, elbow), e.g. (+1, -1): base +1 "
+         "has q1 = atan2(y, x) (the end point in front of the base), elbow -1 has q3 ≤ 0 (elbow up).")
 
 #: The report's sections, in page order.
 SECTIONS = [kinematics_section, redundancy_section, trajectory_section]
@@ -46,6 +53,7 @@ figure { margin: 1em 0; } img { max-width: 100%; } figcaption { font-size: 0.9em
 </style></head><body>
 <h1>redkin analysis report</h1>
 <p>{{ arm_repr }}<br>redkin {{ version }}; generated in {{ seconds }} s.</p>
+<p id="units">{{ units }}</p>
 <ul>{% for s in sections %}<li><a href="#s{{ loop.index }}">{{ s.title }}</a></li>{% endfor %}</ul>
 {% for s in sections %}<section id="s{{ loop.index }}"><h2>{{ s.title }}</h2>
 {{ s.html }}
@@ -72,6 +80,7 @@ def build_report(arm, out, sections=None, quiet=False) -> Path:
             done.append(dict(title=html.escape(title), html=body))
             bar.update(1)
     page = _PAGE.render(arm_name=html.escape(arm.name), arm_repr=html.escape(repr(arm)), version=_version(),
+                        units=html.escape(UNITS),
                         seconds=f"{time.perf_counter() - t0:.1f}", sections=done)
     path = out / "report.html"
     path.write_text(page, encoding="utf-8")

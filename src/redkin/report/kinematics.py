@@ -45,7 +45,7 @@ def kinematics_section(arm, out, progress, n=100_000, n_jacobian=1000):
     progress("kinematics: 3-D picture")
     q = np.array(ARM_Q)
     parts.append(figure_html(arm_figure_3d(arm, q), out, "arm_3d.png",
-                             "The arm at q = (" + ", ".join(f"{v:.1f}" for v in np.degrees(q)) + ") deg, lengths "
-                             "in cm; O base, A shoulder, B elbow, C wrist, D end point (paper Fig. 3); dotted: "
+                             "The arm at q = (" + ", ".join(f"{v:.1f}" for v in np.degrees(q)) + ") deg: "
+                             "O base, A shoulder, B elbow, C wrist, D end point (paper Fig. 3); dotted: "
                              "reach circle at shoulder height"))
     return "Kinematic model (paper §2)", "\n".join(parts)

@@ -18,22 +18,23 @@ from ..viz.redundancy import D1, D2, EPS1, EPS2, PAPER_BRANCH, branch_text, fig5
     heatmap_grid, intervals_text, redundancy_heatmap
 from .html import figure_html, html_table
 
-__all__ = ["redundancy_section", "RANGE_HEADER"]
+__all__ = ["redundancy_section", "RANGE_HEADER", "RANGE_GROUPS"]
 
-#: Columns of the joint-range tables of Figs. 11-13.
-RANGE_HEADER = ["D (cm)", "ε range (deg)", "branch", "ε range outside the feasible set (deg)",
-                "q2 (deg)", "q3 (deg)", "q4 (deg)"]
+#: Columns of the joint-range tables of Figs. 11-13: one value per cell, the three numbers of each joint's
+#: range (least, largest, span) under the group of :data:`RANGE_GROUPS`.
+RANGE_HEADER = ["D (cm)", "ε range (deg)", "branch", "ε range outside the feasible set (deg)"] + \
+    ["min", "max", "span"] * 3
+#: Group of each column of :data:`RANGE_HEADER` (None: a column of its own).
+RANGE_GROUPS = [None] * 4 + [f"q{k} range (deg)" for k in (2, 3, 4) for _ in range(3)]
 
 
 def _deg(v, nd=2):
     return "—" if not np.isfinite(v) else f"{math.degrees(v):.{nd}f}"
 
 
-def _range_text(lo, hi, span=True):
-    """A joint range as ``[lo, hi] (span s)`` in degrees, 2 decimals as the figures' tables."""
-    if not np.isfinite(lo):
-        return "— (no feasible ε)"
-    return f"[{_deg(lo)}, {_deg(hi)}]" + (f" (span {_deg(hi - lo)})" if span else "")
+def _range_cells(lo, hi, span=True):
+    """A joint range as cells ``lo, hi[, span]`` in degrees, 2 decimals; ``—`` where no ε is feasible."""
+    return [_deg(lo), _deg(hi)] + ([_deg(hi - lo)] if span else [])
 
 
 def _eps_range_text(eps_range):
@@ -53,7 +54,7 @@ def _joint_rows(arm, p, eps_range, feasible=None, span=True):
         extra = [] if feasible is None else [intervals_text(feasible.intervals(k), sign="")]
         rows.append([_point_text(p)] + extra + [_eps_range_text(eps_range), branch_text(b),
                                                 "none" if not miss else intervals_text(miss, sign="")]
-                    + [_range_text(jr.lo[k, q], jr.hi[k, q], span) for q in (1, 2, 3)])
+                    + [c for q in (1, 2, 3) for c in _range_cells(jr.lo[k, q], jr.hi[k, q], span)])
     return jr, rows
 
 
@@ -71,7 +72,7 @@ def redundancy_section(arm, out, progress, samples=1_000_000, repeats=200, map_n
         "found in closed form (reach |AC| = l2 ± l3, q3 at a limit: |AC| fixed; q2 at a limit: B fixed, C on two "
         "circles; q4 at a limit: |BD| fixed; q1 does not depend on ε), then the arcs between them are "
         "tested with the core IK (docs/redundancy.md). Figures are drawn in the arm plane at q1 = 0, the x-z "
-        "plane of the base frame, in cm and degrees; z is measured from the base O, so the shoulder A is at "
+        "plane of the base frame; z is measured from the base O, so the shoulder A is at "
         f"z = l1 = {100 * arm.base_height:g} cm and the paper's D1 = (45, 35) cm and D2 = (50, 50) cm are the "
         f"base-frame points (0.45, 0, 0.35) m and (0.50, 0, 0.50) m. Figs. 5 and 11-13 draw branch {drawn} "
         "(base +1, elbow -1: q3 ≤ 0, elbow up), the paper's posture; tables list every branch they cover.</p>"]
@@ -104,9 +105,10 @@ def redundancy_section(arm, out, progress, samples=1_000_000, repeats=200, map_n
             ok = inverse.ik_all(a_, np.reshape(p, (1, 3)), eps).ok
             dis = (ok != rr.contains(eps)).sum()
             dmu = np.abs(ok.mean(axis=0) * 2 * math.pi - rr.measure()).max()
-            rows.append([name, label, f"{us:.0f}", f"{int(dis):,} of {ok.size:,}", f"{math.degrees(dmu):.5f}"])
+            rows.append([name, label, f"{us:.0f}", f"{int(dis):,}", f"{math.degrees(dmu):.5f}"])
     parts.append(html_table(["point", "limits", f"redundant_range time, mean of {repeats} (µs)",
-                             "samples where contains != ik_all.ok", "max |measure(samples) - measure(exact)| (deg)"],
+                             f"samples where contains ≠ ik_all.ok (of {4 * samples:,})",
+                             "max |measure(samples) − measure(exact)| (deg)"],
                             rows, f"Exactness, all four branches: the exact sets against {samples:,} samples of ε "
                                   f"per branch (disagreements only within one sample step, "
                                   f"{360 / samples:.2g}°, of an interval end)"))
@@ -130,8 +132,9 @@ def redundancy_section(arm, out, progress, samples=1_000_000, repeats=200, map_n
         progress(f"redundancy: {label}")
         parts.append(f"<h3>{label}</h3>")
         parts.append(figure_html(fn(arm, branch=PAPER_BRANCH), out, fname,
-                                 f"{cap}, branch {drawn}; colour: ε of each configuration; under each panel "
-                                 "the joint ranges of that branch, as in the table below"))
+                                 f"{cap}, branch {drawn}: 16 configurations spread over the feasible part of the "
+                                 "ε range, coloured by their ε (colour bar); red star: D. The joint ranges are in "
+                                 "the table below"))
         rows = []
         for p, eps_range in cases:
             jr, r = _joint_rows(arm, p, eps_range)
@@ -139,17 +142,19 @@ def redundancy_section(arm, out, progress, samples=1_000_000, repeats=200, map_n
             spans[(p, eps_range)] = jr.hi[j, 1:] - jr.lo[j, 1:]
         parts.append(html_table(RANGE_HEADER, rows,
                                 f"{label}: exact joint ranges over the feasible part of the ε range, both elbows "
-                                f"of base +1 (the figure draws {drawn})"))
+                                f"of base +1 (the figure draws {drawn})", RANGE_GROUPS))
     if free:                                                             # no limits: show what limits do
         rows = []
         for p in (D1, D2):
             rr = redundancy.redundant_range(other, p)
             for eps_range in (EPS1, EPS2):
                 rows += _joint_rows(other, p, eps_range, feasible=rr, span=False)[1]
-        parts.append(html_table(RANGE_HEADER[:1] + ["feasible ε, exact (deg)"] + RANGE_HEADER[1:], rows,
+        head = RANGE_HEADER[:1] + ["feasible ε, exact (deg)"] + [h for h in RANGE_HEADER[1:] if h != "span"]
+        groups = [None] + [g for g, h in zip(RANGE_GROUPS, RANGE_HEADER) if h != "span"]
+        parts.append(html_table(head, rows,
                                 f"The same ranges with the {lwa_label.replace('pitch', 'on q2-q4')}: where the "
                                 "paper's ε range leaves the feasible set, and the joint ranges over the part "
-                                "that remains"))
+                                "that remains (—: no feasible ε)", groups))
     a, b, c = spans[(D1, EPS1)], spans[(D2, EPS1)], spans[(D1, EPS2)]
     if np.all(np.isfinite(np.concatenate([a, b, c]))):
         deg = lambda v: ", ".join(f"{math.degrees(x):.1f}°" for x in v)  # noqa: E731
@@ -173,6 +178,8 @@ def redundancy_section(arm, out, progress, samples=1_000_000, repeats=200, map_n
             redundancy_heatmap(a_, map_n, grid=grid), out, f"redundancy_map_{k}.png",
             f"Redundancy map, {label}: measure of the exact feasible ε set over {map_n}x{map_n} = {map_n ** 2:,} "
             f"targets in the arm plane (computed in {secs:.2f} s), one panel per elbow, base +1 for x ≥ 0 and "
-            f"base -1 for x < 0 (q1 = 0); reachable with some ε: {100 * inside.mean():.1f} % of the grid; "
-            f"mean measure there {mean} (best elbow)"))
+            f"base -1 for x < 0 (q1 = 0); colour scale from the map's least to its largest measure, "
+            f"{math.degrees(grid[2].min()):.0f}° to {math.degrees(grid[2].max()):.0f}°; dashed cyan: the workspace "
+            "without limits; white: the boundary of the targets some ε reaches; reachable with some ε: "
+            f"{100 * inside.mean():.1f} % of the grid; mean measure there {mean} (best elbow)"))
     return "Redundant space (paper §3, Figs. 5, 11-13)", "\n".join(parts)

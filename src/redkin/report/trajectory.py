@@ -14,20 +14,34 @@ from pathlib import Path
 
 import numpy as np
 
-from ..kinematics.inverse import BRANCHES
+from .. import redundancy
+from .._numeric import runs as _runs
+from ..kinematics.inverse import BRANCHES, DEFAULT_BRANCH
 from ..models import PRESET_LIMITS
 from ..planning import paths as P
 from ..planning import tracking as T
+from ..planning.trajectory import SINGULAR_BOUND
 from ..viz import trajectory as PT
+from ..viz.redundancy import branch_text
 from .html import figure_html, html_table, image_html
 
-__all__ = ["trajectory_section", "comparison_rows", "COMPARISON_HEADER", "variants"]
+__all__ = ["trajectory_section", "comparison_rows", "COMPARISON_HEADER", "COMPARISON_GROUPS", "variants",
+           "continuity_text", "tool_text", "TRACK_BRANCH", "INSTANTS"]
 
-#: Columns of :func:`comparison_rows`.
-COMPARISON_HEADER = ["policy", "valid (%)", "mean M (m³)", "min M (m³)", "min margin (fraction of range)",
-                     "max |Δq| q1..q4 (rad)",
-                     "peak |q̇| q1..q4 (rad/s)", "peak |q̈| q1..q4 (rad/s²)", "max |ε̇| (rad/s)",
-                     "continuity", "over speed limit"]
+#: The branch every trajectory of the section tracks: the library default. The paper does not say which
+#: branch its Figs. 7-10 show; its Figs. 5 and 11-13 draw (+1, -1) (``viz.redundancy.PAPER_BRANCH``).
+TRACK_BRANCH = DEFAULT_BRANCH
+#: Arm instants drawn in Figs. 7 and 9.
+INSTANTS = 6
+_JOINTS = ("q1", "q2", "q3", "q4")
+#: Columns of :func:`comparison_rows`; the per-joint columns sit under the group of
+#: :data:`COMPARISON_GROUPS` (the page shows the group once above them).
+COMPARISON_HEADER = (["policy", "valid (%)", "mean M (m³)", "min M (m³)", "min margin (% of range)"]
+                     + list(_JOINTS) + list(_JOINTS)
+                     + ["max |ε̇| (rad/s)", "max |Δq| / step bound", "near-singular steps", "continuity",
+                        "over speed limit"])
+#: Group of each column of :data:`COMPARISON_HEADER` (None: a column of its own).
+COMPARISON_GROUPS = [None] * 5 + ["peak |q̇| (rad/s)"] * 4 + ["peak |q̈| (rad/s²)"] * 4 + [None] * 5
 
 
 def variants(arm):
@@ -46,12 +60,32 @@ def _label(tr, how=None):
     return tr.policy
 
 
+def _policy_name(tr):
+    """The policy's name, whether ``tr.policy`` is a name or a policy object with ``.name``."""
+    return getattr(tr.policy, "name", tr.policy)
+
+
 def _vec(v, fmt="{:.3g}"):
     return ", ".join("-" if x is None else fmt.format(x) for x in v)
 
 
+def _g(v, fmt="{:.4g}"):
+    return "—" if v is None else fmt.format(v)
+
+
+def _rate(v):
+    """A rate to 3 significant digits, without an exponent from 0.001 to 10^6 (``16900``, not ``1.69e+04``)."""
+    if v is None:
+        return "—"
+    if v == 0 or 1e-3 <= abs(v) < 100:
+        return f"{v:.3g}"
+    if 100 <= abs(v) < 1e6:
+        return f"{float(f'{v:.3g}'):.0f}"
+    return f"{v:.2e}"
+
+
 def comparison_rows(trajs, notes=None):
-    """One row of formatted cells per trajectory, :data:`COMPARISON_HEADER` order.
+    """One row of formatted cells per trajectory, :data:`COMPARISON_HEADER` order: one value per cell.
 
     ``notes``: per trajectory, None or how a constant eps was chosen (shown in its label).
     """
@@ -59,20 +93,77 @@ def comparison_rows(trajs, notes=None):
     for tr, note in zip(trajs, notes or [None] * len(trajs)):
         r = tr.report()
         m = r["manipulability"]
-        g = lambda v, fmt="{:.4g}": "-" if v is None else fmt.format(v)  # noqa: E731
+        c = r["continuity"]
         over = sorted({s["joint"] for s in r["speed_exceeded"]})
-        rows.append([_label(tr, note), f"{100 * r['valid_fraction']:.1f}", g(m["mean"]), g(m["min"]),
-                     g(r["margin_min"], "{:.3f}"), _vec(r["max_step"]), _vec(r["peak_speed"]), _vec(r["peak_accel"]),
-                     g(r["eps"]["max_rate"], "{:.3g}"), _continuity(r["continuity"]),
-                     ", ".join(over) or "none"])
+        margin = None if r["margin_min"] is None else 100 * r["margin_min"]
+        rows.append([_label(tr, note), f"{100 * r['valid_fraction']:.1f}", _g(m["mean"]), _g(m["min"]),
+                     _g(margin, "{:.1f}")]
+                    + [_rate(v) for v in r["peak_speed"]] + [_rate(v) for v in r["peak_accel"]]
+                    + [_rate(r["eps"]["max_rate"]), _g(c["max_ratio"], "{:.3g}"),
+                       str(c["near_singular_steps"]), continuity_text(tr), ", ".join(over) or "none"])
     return rows
 
 
-def _continuity(c):
-    text = "ok" if c["ok"] else "EXCEEDED"
-    if c["near_singular_steps"]:
-        text += f" ({c['near_singular_steps']} steps near a singularity, max |Δq| {c['near_singular_max_step']:.3g} rad)"
-    return text
+def continuity_text(tr):
+    """The verdict of the continuity check of ``tr``: ``ok``, ``EXCEEDED`` or why no step was tested.
+
+    A path no configuration of any branch reaches, even without joint limits, is
+    "path entirely out of reach"; a path with no valid sample on this branch
+    says why (the IK status); so does one where no step could be tested (each
+    next to a singularity, or no two valid samples in a row); a ratio of |Δq|
+    to the step bound above 1 is ``EXCEEDED``.
+    """
+    r = tr.report()
+    c = r["continuity"]
+    if not tr.ok.any():
+        free = tr.arm.with_limits(PRESET_LIMITS["paper"])
+        if not np.any(redundancy.redundancy_map(free, tr.p) > 0):
+            return "not tested: path entirely out of reach"
+        return "not tested: no valid sample (" + "; ".join(s["reason"] for s in r["invalid_spans"]) + ")"
+    if c["max_ratio"] is None:
+        if c["near_singular_steps"]:
+            return f"not tested: every valid step is near a singularity (step bound > {SINGULAR_BOUND:g} rad)"
+        return "not tested: no two consecutive valid samples"
+    return "ok" if c["ok"] else "EXCEEDED"
+
+
+def tool_text(tr, level=None):
+    """Where ε leaves the tool (the last link C-D) in ``tr``, and why, as one or two sentences.
+
+    ε is the angle of the last link above the horizontal in the arm plane: 0° level, 90° straight up, above
+    90° up and back over the column. ``level``: the same path tracked with the tool held level (constant
+    ε = 0°), to compare the manipulability the policy gains.
+    """
+    ok = tr.ok
+    if not ok.any():
+        return "No sample is valid, so no ε is drawn."
+    e = np.degrees(tr.eps[ok])
+    t = tr.t[ok]
+    up = e > 0
+    lo, hi = e.min(), e.max()
+    if up.all():
+        where = (f"ε stays between {lo:.0f}° and {hi:.0f}°: the tool points up " +
+                 ("and back over the column (ε > 90°) " if lo > 90 else "") + "over the whole path")
+    elif not up.any():
+        where = f"ε stays between {lo:.0f}° and {hi:.0f}°: the tool points level or down over the whole path"
+    else:
+        spans = [(t[a], t[b - 1]) for a, b in _runs(up)]
+        where = (f"ε runs from {e[0]:.0f}° to {e[-1]:.0f}° (range {lo:.0f}° to {hi:.0f}°): the tool points up "
+                 f"(ε > 0°) for t in " + ", ".join(f"[{a:.2f}, {b:.2f}] s" for a, b in spans)
+                 + " and level or down elsewhere")
+    name = _policy_name(tr)
+    r = 100 * np.hypot(tr.p[:, 0], tr.p[:, 1])
+    links = ", ".join(f"{100 * v:g}" for v in tr.arm.links)
+    why = (f". Why: the {name} policy maximises eq. (45) over the feasible ε and has no term for the tool's "
+           f"direction; the targets are {r.min():.0f}-{r.max():.0f} cm from the column, with links of {links} cm, "
+           "so the arm must fold, and the fold with the largest M turns the last link up")
+    if name != "manipulability":
+        why = ""
+    if level is not None and why:
+        mean = np.nanmean(level.manipulability) if level.ok.any() else float("nan")
+        why += (f"; holding the tool level (constant ε = 0°) is feasible at {100 * level.ok.mean():.0f} % of the "
+                f"samples, with mean M {mean:.4f} m³ against {np.nanmean(tr.manipulability):.4f} m³ here")
+    return where + why + "."
 
 
 def _best_constant(arm, path, dt, key):
@@ -94,28 +185,38 @@ def trajectory_section(arm, out, progress, dt=0.01, frames=40):
     ``dt``: the sample step (s) of the figures and tables; ``frames``: of the animation.
     """
     base, tight, lwa = variants(arm)
+    br = branch_text(TRACK_BRANCH)
     parts = [
-        "<p>The paper tracks eqs. (43) and (44) (converted from cm to m) for 3 s with ε "
+        "<p>The paper tracks eqs. (43) and (44) (given in cm; redkin's paths are in m) for 3 s with ε "
         "“randomly obtained” and states that the joint curves are smooth. Here ε is chosen on purpose "
-        "on one IK branch, (+1, +1), never switched, inside the exact feasible set of the redundant-range "
+        f"on one IK branch, {br} (the library's default; the paper does not say which branch its Figs. 7-10 "
+        "show), never switched, inside the exact feasible set of the redundant-range "
         f"analysis; samples t = 0, {dt:g}, …, 3 s. Policies: <b>constant</b> (the paper's single random draw, "
         "seeded), <b>mid-range</b> (middle of the feasible interval holding ε), <b>manipulability</b> "
         "(maximise eq. (45) subject to the joint limits of eq. (47) and |ε̇| ≤ 1 rad/s, by dynamic programming "
         "over a 0.5° ε grid), <b>limits</b> (maximise the smallest normalised joint-limit margin), and the "
         "strawman <b>random-per-sample</b> (a fresh draw at every sample). The τ bounds of eq. (47) need a "
         "dynamics model the paper does not give; joint speeds are checked against the arm's speed limits "
-        f"({_vec(arm.speed_limits, '{:g}')} rad/s) instead. See docs/trajectory.md.</p>"]
+        f"({_vec(arm.speed_limits, '{:g}')} rad/s) instead. ε is the angle of the last link above the "
+        "horizontal: 0° holds the tool level, 90° points it straight up. See docs/trajectory.md.</p>"]
     figs = {"eq43": ("7", "8"), "eq44": ("9", "10")}
     for name, path in (("eq43", P.eq43()), ("eq44", P.eq44())):
         progress(f"trajectory: {name}, figures")
         f3, fj = figs[name]
-        tr = T.track(base, path, dt, "manipulability")
+        tr = T.track(base, path, dt, "manipulability", TRACK_BRANCH)
+        level = T.track(base, path, dt, "constant", TRACK_BRANCH, eps=0.0)
+        shown = PT.instants_of(tr, INSTANTS)
         parts.append(f"<h3>Eq. ({name[2:]}): Figs. {f3} and {fj}</h3>")
-        parts.append(figure_html(PT.plot_path_3d(tr), out, f"traj_{name}_3d.png",
-                                 f"Fig. {f3}: end path of eq. ({name[2:]}) and the arm at five instants "
-                                 f"({base.name}, manipulability policy)"))
+        below = (" The path of eq. (44) descends to z = −30 cm, below the base plane z = 0 (the arm is taken "
+                 "as mounted above its working area)." if tr.p[:, 2].min() < 0 else "")
+        parts.append(figure_html(PT.plot_path_3d(tr, instants=INSTANTS), out, f"traj_{name}_3d.png",
+                                 f"Fig. {f3}: end path of eq. ({name[2:]}) ({base.name}, manipulability policy, "
+                                 f"branch {br}), drawn over the arm at {shown.size} instants, t = "
+                                 + ", ".join(f"{v:.2f}" for v in tr.t[shown]) + " s, light to dark; grey: "
+                                 f"the base plane z = 0 and the column O-A.{below} " + tool_text(tr, level)))
         parts.append(figure_html(PT.plot_joints(tr), out, f"traj_{name}_joints.png",
-                                 f"Fig. {fj}: q1..q4 and ε against t (eq. {name[2:]}, manipulability policy)"))
+                                 f"Fig. {fj}: q1..q4 and ε against t (eq. {name[2:]}, manipulability policy, "
+                                 f"branch {br})"))
         for a, tag in ((base, "preset"), (tight, "tight")):
             progress(f"trajectory: {name}, policies on {a.name}")
             trs = [T.track(a, path, dt, "constant", seed=0)]
@@ -129,40 +230,48 @@ def trajectory_section(arm, out, progress, dt=0.01, frames=40):
             notes += [None] * (len(trs) - len(notes))
             best_note = ("the best constant among ε = −90°, −75°, …, 90° that stays feasible"
                          if key_best is not None else "no constant among ε = −90°, −75°, …, 90° stays feasible")
+            free = "; —: no limited joint" if np.all(a.limits[:, 1] - a.limits[:, 0] >= 2 * math.pi) else ""
             parts.append(html_table(COMPARISON_HEADER, comparison_rows(trs, notes),
-                                    f"Eq. ({name[2:]}), {a.name}, branch (+1, +1), dt = {dt} s: smoothness and "
+                                    f"Eq. ({name[2:]}), {a.name}, branch {br}, dt = {dt} s: smoothness and "
                                     f"limits per policy ({best_note}; by "
-                                    f"{'mean manipulability' if tag == 'preset' else 'minimum margin'})"))
+                                    f"{'mean manipulability' if tag == 'preset' else 'minimum margin'}). "
+                                    f"Margin: distance to the nearest joint limit in % of that joint's range{free}; "
+                                    "continuity: largest |Δq| per step against the step bound of "
+                                    "docs/trajectory.md (ok at most 1)", COMPARISON_GROUPS))
             if tag == "tight":
+                compared = [t for t in trs if _policy_name(t) != "random-per-sample"]
+                gaps = [_label(t) for t in compared if not t.ok.all()]
+                cap = (f"Eq. ({name[2:]}), {a.name}: ε(t), manipulability(t) and the smallest joint-limit margin(t) "
+                       "per policy; " + ("a line stops where its policy has no feasible ε (" + ", ".join(gaps) + ")"
+                                         if gaps else "every policy stays feasible over the whole path"))
                 parts.append(figure_html(PT.plot_comparison([t for t in trs if t.policy != "random-per-sample"]),
                                          out, f"traj_{name}_policies.png",
-                                         f"Eq. ({name[2:]}), {a.name}: ε(t), manipulability(t) and the smallest "
-                                         f"joint-limit margin(t) per policy (a line stops where its policy "
-                                         f"has no feasible ε)"))
+                                         cap))
     # LWA limits: where each branch loses the path and why
     progress("trajectory: LWA limits")
     rows = []
     for name, path in (("eq43", P.eq43()), ("eq44", P.eq44())):
-        for br in BRANCHES:
-            tr = T.track(lwa, path, dt, "manipulability", br)
+        for b in BRANCHES:
+            tr = T.track(lwa, path, dt, "manipulability", b)
             spans = tr.report()["invalid_spans"]
             for s in spans:
-                rows.append([name, f"({br[0]:+d}, {br[1]:+d})", f"{100 * tr.ok.mean():.1f}",
-                             f"{s['t_start']:.2f}–{s['t_end']:.2f}", s["samples"], s["reason"]])
+                rows.append([name, branch_text(b), f"{100 * tr.ok.mean():.1f}", f"{s['t_start']:.2f}",
+                             f"{s['t_end']:.2f}", s["samples"], s["reason"]])
             if not spans:
-                rows.append([name, f"({br[0]:+d}, {br[1]:+d})", "100.0", "-", 0, "-"])
-            if name == "eq43" and br == (1, 1):
+                rows.append([name, branch_text(b), "100.0", "—", "—", 0, "—"])
+            if name == "eq43" and b == TRACK_BRANCH:
                 parts.append(figure_html(PT.plot_joints(tr), out, "traj_eq43_lwa_joints.png",
-                                         f"Eq. (43) with {lwa.name}, branch (+1, +1): the joints where the branch "
+                                         f"Eq. (43) with {lwa.name}, branch {br}: the joints where the branch "
                                          "can follow the path; grey: no feasible ε (the table says which joint)"))
-    parts.append(html_table(["path", "branch", "valid (%)", "invalid t (s)", "samples", "why (IK status at the last ε)"],
+    parts.append(html_table(["path", "branch", "valid (%)", "invalid from t (s)", "invalid to t (s)", "samples",
+                             "why (IK status at the last ε)"],
                             rows, f"{lwa.name}: both paths leave the feasible set on every branch; the trajectory "
                                   "marks those samples invalid (no angles) and resumes after the gap on the same branch"))
     progress("trajectory: animation")
-    tr = T.track(base, P.eq43(), 0.02, "manipulability")
+    tr = T.track(base, P.eq43(), 0.02, "manipulability", TRACK_BRANCH)
     PT.animate(tr, Path(out) / "traj_eq43.gif", frames=frames)
-    parts.append(image_html("traj_eq43.gif", f"The arm along eq. (43), manipulability policy, {frames} frames "
-                                             "(lengths in m)"))
+    parts.append(image_html("traj_eq43.gif", f"The arm along eq. (43), manipulability policy, branch {br}: "
+                                             f"{frames} frames, t and ε in the title"))
     progress("trajectory: timing")
     T.track(base, P.eq43(), 0.001, "manipulability")
     t0 = time.perf_counter()

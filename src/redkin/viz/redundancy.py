@@ -244,30 +244,35 @@ def joint_table(arm, p, eps_range, branch=DEFAULT_BRANCH):
     return rows
 
 
-def family_figure(arm, cases, branch=DEFAULT_BRANCH, num=16, title="") -> Figure:
+def family_figure(arm, cases, branch=DEFAULT_BRANCH, num=16, title="", table=False) -> Figure:
     """Side-by-side panels of the redundant space: for each ``(p, eps_range)``, the configurations along eps.
 
     Each panel draws ``num`` configurations of ``branch`` spread over the
-    feasible part of the eps range (the paper's Figs. 11-13), coloured by eps,
-    and below it the table of :func:`joint_table`: the exact feasible eps set of
-    the point, the part of the range outside it, and the joint ranges of q2, q3,
-    q4. All panels share one scale, so their configurations compare.
+    feasible part of the eps range (the paper's Figs. 11-13), coloured by eps
+    on one scale for all panels (the union of their ranges; a colour bar per
+    panel, deg), so a colour is the same eps in every panel. With
+    ``table=True``, below each panel the table of :func:`joint_table`: the
+    exact feasible eps set of the point, the part of the range outside it, and
+    the joint ranges of q2, q3, q4 (the report shows them as an HTML table
+    instead). All panels share one scale, so their configurations compare.
     """
     num = _count(num)
     j = inverse.branch_index(branch)
     n = len(cases)
     if n == 0:
         raise ValueError("cases must list at least one (p, eps_range)")
-    fig = figure((5.2 * n, 7.8))
-    gs = fig.add_gridspec(2, n, height_ratios=[3.2, 1.3])
+    fig = figure((5.6 * n, 8.2 if table else 5.6))
+    gs = fig.add_gridspec(2 if table else 1, n, height_ratios=[3.2, 1.3] if table else None)
     axes = [fig.add_subplot(gs[0, k]) for k in range(n)]
     drawn = [np.array([[0.0, 0.0], [0.0, _CM * arm.base_height]])]
     cmap = matplotlib.colormaps["viridis"]
+    lo_e = min(math.degrees(r[0]) for _, r in cases)
+    hi_e = max(math.degrees(r[1]) for _, r in cases)
+    norm = Normalize(lo_e, hi_e if hi_e > lo_e else lo_e + 1.0)     # one ε scale for every panel
     for k, ((p, eps_range), ax) in enumerate(zip(cases, axes)):
         D, A = _plane(arm, p)
         _base(ax, arm)
         jr = redundancy.joint_ranges(arm, p, eps_range)
-        norm = Normalize(math.degrees(eps_range[0]), math.degrees(eps_range[1]))
         eps = _sample_eps(jr.pieces[j], num)
         if eps.size:
             sm = redundancy.self_motion(arm, p, eps)
@@ -279,14 +284,15 @@ def family_figure(arm, cases, branch=DEFAULT_BRANCH, num=16, title="") -> Figure
         drawn.append(_CM * D[None])
         ax.set_title(f"D = ({_CM * D[0]:.0f}, {_CM * D[1]:.0f}) cm, ε in "
                      f"[{math.degrees(eps_range[0]):.0f}°, {math.degrees(eps_range[1]):.0f}°]", fontsize=9)
-        fig.colorbar(ScalarMappable(norm, cmap), ax=ax, shrink=0.7, pad=0.02, label="ε of the configuration (deg)")
-        tab = fig.add_subplot(gs[1, k])
-        tab.axis("off")
-        t = tab.table(cellText=[[a, b] for a, b in joint_table(arm, p, eps_range, branch)], loc="upper center",
-                      colWidths=[0.34, 0.66], cellLoc="left")
-        t.auto_set_font_size(False)
-        t.set_fontsize(7)
-        t.scale(1, 1.25)
+        fig.colorbar(ScalarMappable(norm, cmap), ax=ax, shrink=0.8, pad=0.02, label="ε of the configuration (deg)")
+        if table:
+            tab = fig.add_subplot(gs[1, k])
+            tab.axis("off")
+            t = tab.table(cellText=[[a, b] for a, b in joint_table(arm, p, eps_range, branch)], loc="upper center",
+                          colWidths=[0.34, 0.66], cellLoc="left")
+            t.auto_set_font_size(False)
+            t.set_fontsize(9)
+            t.scale(1, 1.4)
     pts = np.concatenate(drawn)
     lo, hi = pts.min(axis=0) - 5.0, pts.max(axis=0) + 5.0
     for ax in axes:
@@ -297,19 +303,22 @@ def family_figure(arm, cases, branch=DEFAULT_BRANCH, num=16, title="") -> Figure
     return fig
 
 
-def fig11(arm, branch=DEFAULT_BRANCH, eps_range=EPS1) -> Figure:
-    """Fig. 11: redundant space at D1 and D2 for the same eps range."""
-    return family_figure(arm, [(D1, eps_range), (D2, eps_range)], branch, title="Fig. 11: different end points")
+def fig11(arm, branch=DEFAULT_BRANCH, eps_range=EPS1, table=False) -> Figure:
+    """Fig. 11: redundant space at D1 and D2 for the same eps range (``table``: see :func:`family_figure`)."""
+    return family_figure(arm, [(D1, eps_range), (D2, eps_range)], branch, title="Fig. 11: different end points",
+                         table=table)
 
 
-def fig12(arm, branch=DEFAULT_BRANCH) -> Figure:
+def fig12(arm, branch=DEFAULT_BRANCH, table=False) -> Figure:
     """Fig. 12: D1 with eps1 = [-75°, -45°] and eps2 = [-75°, -60°]."""
-    return family_figure(arm, [(D1, EPS1), (D1, EPS2)], branch, title="Fig. 12: D1, different free motion ranges")
+    return family_figure(arm, [(D1, EPS1), (D1, EPS2)], branch, title="Fig. 12: D1, different free motion ranges",
+                         table=table)
 
 
-def fig13(arm, branch=DEFAULT_BRANCH) -> Figure:
+def fig13(arm, branch=DEFAULT_BRANCH, table=False) -> Figure:
     """Fig. 13: D2 with eps1 = [-75°, -45°] and eps2 = [-75°, -60°]."""
-    return family_figure(arm, [(D2, EPS1), (D2, EPS2)], branch, title="Fig. 13: D2, different free motion ranges")
+    return family_figure(arm, [(D2, EPS1), (D2, EPS2)], branch, title="Fig. 13: D2, different free motion ranges",
+                         table=table)
 
 
 def heatmap_grid(arm, n=400):
@@ -337,7 +346,9 @@ def redundancy_heatmap(arm, n=400, grid=None) -> Figure:
 
     A grid of ``n x n`` targets (x, 0, z) covering the reach; the colour is the
     total length (deg) of the eps set of ``redundant_range`` for the branch that
-    keeps q1 = 0 (``base=+1`` for x >= 0, ``base=-1`` for x < 0). Drawn over it:
+    keeps q1 = 0 (``base=+1`` for x >= 0, ``base=-1`` for x < 0), on one colour
+    scale for both panels fitted to the data (its least to its largest value, so
+    a map whose sets never exceed 150° uses the whole scale). Drawn over it:
     the workspace of the unlimited planar chain (circle of radius l2 + l3 + l4
     about A, and the inner one of radius max(0, l_i - the other two)) and, in
     white, the boundary of the set where some eps is feasible for these limits.
@@ -350,8 +361,12 @@ def redundancy_heatmap(arm, n=400, grid=None) -> Figure:
     fig = figure((12, 5.4))
     axes = fig.subplots(1, 2)
     ext = [_CM * x[0], _CM * x[-1], _CM * z[0], _CM * z[-1]]
-    for k, (ax, name) in enumerate(zip(axes, ("elbow +1 (q3 ≥ 0)", "elbow -1 (q3 ≤ 0)"))):
-        im = ax.imshow(np.degrees(mu[..., k]), origin="lower", extent=ext, cmap="magma", vmin=0, vmax=360,
+    deg = np.degrees(mu)
+    vmin, vmax = float(deg.min()), float(deg.max())
+    if vmax <= vmin:                                   # constant map (e.g. nothing reachable): a 1° wide scale
+        vmax = vmin + 1.0
+    for k, (ax, e) in enumerate(zip(axes, (+1, -1))):
+        im = ax.imshow(deg[..., k], origin="lower", extent=ext, cmap="magma", vmin=vmin, vmax=vmax,
                        interpolation="nearest")
         if np.any(mu[..., k] > 0):
             ax.contour(_CM * x, _CM * z, (mu[..., k] > 0).astype(float), levels=[0.5], colors="w", linewidths=0.8)
@@ -362,7 +377,8 @@ def redundancy_heatmap(arm, n=400, grid=None) -> Figure:
         ax.set_aspect("equal")
         ax.set_xlabel(XLABEL)
         ax.set_ylabel(ZLABEL)
-        ax.set_title(f"{name}; base +1 for x ≥ 0, base -1 for x < 0", fontsize=9)
+        ax.set_title(f"elbow {e:+d} (q3 {'≥' if e > 0 else '≤'} 0): branch {branch_text((1, e))} for x ≥ 0, "
+                     f"{branch_text((-1, e))} for x < 0", fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.8, label="measure of the feasible ε set (deg)")
     lim = "; ".join(f"q{i + 1} [{math.degrees(a):.0f}°, {math.degrees(b):.0f}°]" for i, (a, b) in enumerate(arm.limits))
     fig.suptitle(f"Redundancy map, {arm.name} ({len(x)}x{len(z)} targets): {lim}\n"
@@ -384,7 +400,8 @@ def range_plot(arm, p) -> Figure:
                     ax.plot([max(x0, -180), min(x1, 180)], [j, j], "-", lw=8, color="tab:green",
                             solid_capstyle="butt")
     mu = np.degrees(rr.measure())
-    ax.set_yticks(range(4), [f"base {b:+d}, elbow {e:+d}: {m:.1f}°" for (b, e), m in zip(rr.branches, mu)])
+    ax.set_yticks(range(4), [f"{branch_text(br)}: {m:.1f}°" for br, m in zip(rr.branches, mu)])
+    ax.set_ylabel("branch (base, elbow): measure")
     ax.set_xlim(-180, 180)
     ax.set_xticks(range(-180, 181, 45))
     ax.set_ylim(3.6, -0.6)                          # the branches top to bottom, in the CLI's order
