@@ -244,9 +244,7 @@ def trajectory_section(arm, out, progress, dt=0.01, frames=40):
                 cap = (f"Eq. ({name[2:]}), {a.name}: ε(t), manipulability(t) and the smallest joint-limit margin(t) "
                        "per policy; " + ("a line stops where its policy has no feasible ε (" + ", ".join(gaps) + ")"
                                          if gaps else "every policy stays feasible over the whole path"))
-                parts.append(figure_html(PT.plot_comparison([t for t in trs if t.policy != "random-per-sample"]),
-                                         out, f"traj_{name}_policies.png",
-                                         cap))
+                parts.append(figure_html(PT.plot_comparison(compared), out, f"traj_{name}_policies.png", cap))
     # LWA limits: where each branch loses the path and why
     progress("trajectory: LWA limits")
     rows = []
