@@ -157,7 +157,8 @@ def test_joint_steps_are_first_order_in_the_task_step(run, ja_inv, a, p, pol):
     step = np.max(np.abs(np.diff(tr.q, axis=0)), axis=1)
     assert np.all(step[pair] <= first_order_step(tr, ja_inv)[pair])
     assert np.all(step[pair] < 0.3)
-    assert tr.report()["continuity"]["ok"]
+    c = tr.report()["continuity"]
+    assert c["ok"] is (None if c["tested"] == 0 else True)      # None: no step could be tested
 
 
 # --------------------------------------------------------------------------------------------

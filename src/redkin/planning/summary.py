@@ -5,8 +5,11 @@
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from .. import redundancy
 from .._numeric import merge_runs, runs
 from ..kinematics import inverse
 from .objectives import margins
@@ -108,11 +111,35 @@ def report(tr) -> dict:
         "eps": {"min": _f(e.min()) if e.size else None, "max": _f(e.max()) if e.size else None,
                 "max_rate": _f(erate.max()) if erate.size else None},
         "continuity": {"max_ratio": _f(ratio.max()) if ratio.size else None,
-                       "ok": bool(ratio.size == 0 or ratio.max() <= 1.0),
+                       "tested": int(ratio.size),
+                       "ok": None if ratio.size == 0 else bool(ratio.max() <= 1.0),
                        "near_singular_steps": int(singular.sum()),
                        "near_singular_max_step": _f(steps[singular].max()) if singular.any() else None},
         "params": {k: (_f(v) if isinstance(v, float) else v) for k, v in tr.params.items()},
     }
+
+
+def continuity_verdict(tr, rep=None) -> str:
+    """The verdict of the continuity check: ``ok``, ``EXCEEDED``, or why no step was tested.
+
+    A path that no configuration of any branch reaches, even without joint limits, is
+    "path entirely out of reach". A path with no valid sample on this branch says why
+    (the IK status). So does a path where no step could be tested: each step is next to
+    a singularity, or no two valid samples are consecutive. A ratio of |dq| to the step
+    bound above 1 is ``EXCEEDED``.
+    """
+    r = report(tr) if rep is None else rep
+    c = r["continuity"]
+    if not tr.ok.any():
+        free = tr.arm.with_limits([(-math.pi, math.pi)] * 4)
+        if not np.any(redundancy.redundancy_map(free, tr.p) > 0):
+            return "not tested: path entirely out of reach"
+        return "not tested: no valid sample (" + "; ".join(s["reason"] for s in r["invalid_spans"]) + ")"
+    if c["ok"] is None:
+        if c["near_singular_steps"]:
+            return f"not tested: every valid step is near a singularity (step bound > {SINGULAR_BOUND:g} rad)"
+        return "not tested: no two consecutive valid samples"
+    return "ok" if c["ok"] else "EXCEEDED"
 
 
 def summary(tr, rep=None) -> str:
@@ -130,8 +157,7 @@ def summary(tr, rep=None) -> str:
         lines.append(f"q{j + 1:<4d}  {g(r['max_step'][j]):>11}  {g(r['peak_speed'][j]):>14}  "
                      f"{g(r['speed_limit'][j]):>11}  {g(r['peak_accel'][j]):>17}  {g(r['min_margin'][j], '{:.3f}'):>10}")
     c = r["continuity"]
-    lines.append(f"continuity: max |dq| / step bound = {g(c['max_ratio'], '{:.3f}')} "
-                 f"({'ok' if c['ok'] else 'EXCEEDED'})")
+    lines.append(f"continuity: max |dq| / step bound = {g(c['max_ratio'], '{:.3f}')} ({continuity_verdict(tr, r)})")
     if c["near_singular_steps"]:
         lines.append(f"  not tested: {c['near_singular_steps']} steps next to a singularity (step bound > "
                      f"{SINGULAR_BOUND:g} rad), largest |dq| there {g(c['near_singular_max_step'])} rad")

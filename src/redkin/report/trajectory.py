@@ -14,13 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import redundancy
 from .._numeric import runs as _runs
 from ..kinematics.inverse import BRANCHES, DEFAULT_BRANCH
 from ..models import PRESET_LIMITS
 from ..planning import paths as P
 from ..planning import tracking as T
-from ..planning.trajectory import SINGULAR_BOUND
+from ..planning.summary import continuity_verdict
 from ..viz import trajectory as PT
 from ..viz.redundancy import branch_text
 from .html import figure_html, html_table, image_html
@@ -101,26 +100,8 @@ def comparison_rows(trajs, notes=None):
 
 
 def continuity_text(tr):
-    """The verdict of the continuity check of ``tr``: ``ok``, ``EXCEEDED`` or why no step was tested.
-
-    A path no configuration of any branch reaches, even without joint limits, is
-    "path entirely out of reach"; a path with no valid sample on this branch
-    says why (the IK status); so does one where no step could be tested (each
-    next to a singularity, or no two valid samples in a row); a ratio of |Δq|
-    to the step bound above 1 is ``EXCEEDED``.
-    """
-    r = tr.report()
-    c = r["continuity"]
-    if not tr.ok.any():
-        free = tr.arm.with_limits(PRESET_LIMITS["paper"])
-        if not np.any(redundancy.redundancy_map(free, tr.p) > 0):
-            return "not tested: path entirely out of reach"
-        return "not tested: no valid sample (" + "; ".join(s["reason"] for s in r["invalid_spans"]) + ")"
-    if c["max_ratio"] is None:
-        if c["near_singular_steps"]:
-            return f"not tested: every valid step is near a singularity (step bound > {SINGULAR_BOUND:g} rad)"
-        return "not tested: no two consecutive valid samples"
-    return "ok" if c["ok"] else "EXCEEDED"
+    """The verdict of the continuity check of ``tr`` (:func:`redkin.planning.summary.continuity_verdict`)."""
+    return continuity_verdict(tr)
 
 
 def tool_text(tr, level=None):
