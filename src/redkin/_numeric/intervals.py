@@ -13,7 +13,7 @@ import numpy as np
 
 from .angles import TAU
 
-__all__ = ["FULL_CIRCLE", "EDGE", "merge_arcs", "clip_range", "project", "runs", "merge_runs"]
+__all__ = ["FULL_CIRCLE", "EDGE", "merge_arcs", "clip_range", "project", "contains", "runs", "merge_runs"]
 
 PI = math.pi
 #: The full circle as one interval (starts at -pi, written pi).
@@ -116,6 +116,23 @@ def project(e, IV):
     off = np.take_along_axis(off, k[..., None], -1)[..., 0]
     dist = np.take_along_axis(dist, k[..., None], -1)[..., 0]
     return np.where(np.isfinite(dist), e + off, np.nan), dist
+
+
+def contains(e, IV):
+    """Whether each ``e`` (N,) lies in the closed cyclic intervals of its row of IV (N, I, 2) (NaN-padded).
+
+    The same test as :meth:`redkin.redundancy.RedundantRange.contains`: no shrinking,
+    so a zero-width interval ``[c, c]`` holds ``c`` (:func:`project` moves values
+    :data:`EDGE` inside an interval, and onto the midpoint of a very narrow one).
+
+    >>> contains(np.array([0.5, 2.0, 0.2]), np.array([[[0.5, 1.0]], [[0.5, 1.0]], [[0.2, 0.2]]])).tolist()
+    [True, False, True]
+    """
+    lo, hi = IV[..., 0], IV[..., 1]
+    x = np.asarray(e, dtype=float)[:, None]
+    with np.errstate(invalid="ignore"):
+        inside = (lo + np.mod(x - lo, TAU) <= hi) | (hi - lo >= TAU)
+    return np.any(inside & ~np.isnan(lo), axis=-1)
 
 
 def runs(mask):

@@ -25,6 +25,7 @@ from typing import Callable
 
 import numpy as np
 
+from .._numeric import as_float as _as_float
 from .._numeric import positive as _positive
 
 __all__ = ["Path", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv"]
@@ -95,10 +96,11 @@ class Path:
         array([0. , 0.5, 1. , 1.5, 2. , 2.5, 3. ])
         """
         dt = _positive(dt, "dt")
-        n = math.floor(self.duration / dt + 1e-9)
-        if n > MAX_SAMPLES:
-            raise ValueError(f"dt = {dt:g} s gives {n + 1:,} samples over {self.duration:g} s; "
+        steps = self.duration / dt + 1e-9                 # may be inf for a subnormal dt: compare as a float
+        if steps >= MAX_SAMPLES:
+            raise ValueError(f"dt = {dt:g} s gives {steps + 1:,.0f} samples over {self.duration:g} s; "
                              f"at most {MAX_SAMPLES:,} (choose a larger dt)")
+        n = math.floor(steps)
         t = self.start + dt * np.arange(n + 1)
         if self.end - t[-1] > 1e-9 * max(1.0, dt):
             t = np.append(t, self.end)
@@ -108,6 +110,7 @@ class Path:
     def speed(self, t, h=1e-6) -> np.ndarray:
         """|dp/dt| (m/s) at times ``t``, by a central difference of step ``h`` (s)."""
         t = np.asarray(t, dtype=float)
+        h = _positive(h, "h")
         a = np.clip(t - h, self.start, self.end)
         b = np.clip(t + h, self.start, self.end)
         return np.linalg.norm(self(b) - self(a), axis=-1) / (b - a)
@@ -132,7 +135,7 @@ def eq43(period: float = 3.0, duration: float = 3.0) -> Path:
     >>> eq43()(0.75).round(6)
     array([0.1 , 0.15, 0.4 ])
     """
-    w = 2 * math.pi / period
+    w = 2 * math.pi / _positive(period, "period")
 
     def fn(t):
         s, c = np.sin(w * t), np.cos(w * t)
@@ -150,7 +153,7 @@ def eq44(period: float = 3.0, duration: float = 3.0) -> Path:
     >>> eq44()(3.0).round(6) + 0.0
     array([ 0. ,  0.1, -0.3])
     """
-    w = 2 * math.pi / period
+    w = 2 * math.pi / _positive(period, "period")
 
     def fn(t):
         s = np.sin(w * t)
@@ -192,7 +195,8 @@ def circle(center, radius: float, duration: float, normal=(0.0, 0.0, 1.0), turns
     u = ref - n * (ref @ n)
     u /= np.linalg.norm(u)
     v = np.cross(n, u)
-    w = 2 * math.pi * float(turns) / d
+    w = 2 * math.pi * _as_float(turns, "turns") / d
+    phase = _as_float(phase, "phase")
 
     def fn(t):
         a = phase + w * t
@@ -213,7 +217,7 @@ def waypoints(points, times=None, duration=None, smooth: bool = False, name: str
     >>> p(1.5).round(12)
     array([0.35, 0.2 , 0.3 ])
     """
-    P = np.asarray(points, dtype=float)
+    P = np.array(points, dtype=float)               # a copy: the frozen Path must not follow the caller's array
     if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 2:
         raise ValueError(f"points must have shape (N, 3) with N >= 2, got {P.shape}")
     if not np.all(np.isfinite(P)):
@@ -223,13 +227,15 @@ def waypoints(points, times=None, duration=None, smooth: bool = False, name: str
             raise ValueError("give times or duration")
         T = np.linspace(0.0, _positive(duration, "duration"), P.shape[0])
     else:
-        T = np.asarray(times, dtype=float)
+        T = np.array(times, dtype=float)
         if T.shape != (P.shape[0],) or not np.all(np.isfinite(T)):
             raise ValueError(f"times must be {P.shape[0]} finite values, got shape {T.shape}")
         bad = np.flatnonzero(np.diff(T) <= 0)
         if bad.size:
             i = int(bad[0]) + 1
             raise ValueError(f"times must be strictly increasing: times[{i}] = {T[i]!r} <= times[{i - 1}] = {T[i - 1]!r}")
+    P.flags.writeable = False
+    T.flags.writeable = False
     t0, t1 = float(T[0]), float(T[-1])
     if smooth:
         from scipy.interpolate import CubicSpline
@@ -266,7 +272,9 @@ def from_csv(file, smooth: bool = False, name: str | None = None, scale: float =
     Other columns are ignored; blank lines and lines starting with ``#`` are
     skipped. Times must be strictly increasing; every value must be a finite
     number. Errors name the file line (1-based, header = its own line).
-    Interpolation as in :func:`waypoints`.
+    Interpolation as in :func:`waypoints`. The file must be UTF-8 text; a
+    byte-order mark (as spreadsheets write it) is dropped; other encodings and
+    malformed CSV (e.g. an unbalanced quote) raise ValueError naming the line.
 
     >>> import io
     >>> p = from_csv(io.StringIO("t,x,y,z\\n0,0.4,0,0.3\\n1,0.4,0.1,0.3\\n"))
@@ -274,15 +282,17 @@ def from_csv(file, smooth: bool = False, name: str | None = None, scale: float =
     array([0.4 , 0.05, 0.3 ])
     """
     label = name or (str(file) if not hasattr(file, "read") else "csv")
-    try:
-        if hasattr(file, "read"):
-            rows = list(csv.reader(file))
-        else:
-            with open(file, newline="", encoding="utf-8") as fh:
-                rows = list(csv.reader(fh))
-    except UnicodeDecodeError as e:
-        raise ValueError(f"{label}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
-    lines = [(i + 1, r) for i, r in enumerate(rows) if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    scale = _as_float(scale, "scale")
+    if hasattr(file, "read"):
+        text = file.read()
+        if isinstance(text, bytes):
+            text = _decode(text, label)
+    else:
+        with open(file, "rb") as fh:
+            text = _decode(fh.read(), label)
+    text = text.removeprefix("\ufeff")                   # a byte-order mark, as spreadsheets write it
+    lines = [(ln, r) for ln, r in _csv_rows(text, label)
+             if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
     if not lines:
         raise ValueError(f"{label}: empty file; expected a header t,x,y,z")
     hline, header = lines[0]
@@ -290,7 +300,7 @@ def from_csv(file, smooth: bool = False, name: str | None = None, scale: float =
     missing = [c for c in "txyz" if c not in cols]
     if missing:
         raise ValueError(f"{label} line {hline}: header must name columns t,x,y,z; missing {','.join(missing)} "
-                         f"(got {','.join(header)})")
+                         f"(got {_short(','.join(header))})")
     idx = [cols.index(c) for c in "txyz"]
     data = []
     for ln, r in lines[1:]:
@@ -301,7 +311,8 @@ def from_csv(file, smooth: bool = False, name: str | None = None, scale: float =
             try:
                 v = float(r[k])
             except ValueError:
-                raise ValueError(f"{label} line {ln}: column {c} is not a number: {r[k]!r}") from None
+                hint = " (a quoted field runs over several lines: an unbalanced quote?)" if "\n" in r[k] else ""
+                raise ValueError(f"{label} line {ln}: column {c} is not a number: {_short(r[k])}{hint}") from None
             if not math.isfinite(v):
                 raise ValueError(f"{label} line {ln}: column {c} is {r[k].strip()} (NaN or infinity)")
             vals.append(v)
@@ -312,7 +323,44 @@ def from_csv(file, smooth: bool = False, name: str | None = None, scale: float =
     if len(data) < 2:
         raise ValueError(f"{label}: need at least two data lines, got {len(data)}")
     A = np.array([v for _, v in data])
-    return waypoints(A[:, 1:] * float(scale), times=A[:, 0], smooth=smooth, name=name or _stem(label))
+    return waypoints(A[:, 1:] * scale, times=A[:, 0], smooth=smooth, name=name or _stem(label))
+
+
+def _decode(data: bytes, label: str) -> str:
+    """UTF-8 text (a byte-order mark is dropped); other encodings are refused with the line they fail at."""
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise ValueError(f"{label}: UTF-16 text; save the file as UTF-8 (\"CSV UTF-8\" in a spreadsheet)")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise ValueError(f"{label} line {line}: not a UTF-8 text file ({e.reason} at byte {e.start}); "
+                         f"save it as UTF-8") from None
+
+
+def _csv_rows(text: str, label: str):
+    """(first physical line, row) of each CSV row; a malformed row raises ValueError naming its line."""
+    import io
+    reader = csv.reader(io.StringIO(text, newline=""))
+    out, prev = [], 0
+    try:
+        for row in reader:
+            out.append((prev + 1, row))
+            prev = reader.line_num
+    except csv.Error as e:
+        if "field limit" in str(e):
+            msg = (f"a field is longer than {csv.field_size_limit():,} characters: "
+                   f"an unbalanced quote (\") that opens a field never closed?")
+        else:
+            msg = f"not a valid CSV line ({e})"
+        raise ValueError(f"{label} line {prev + 1}: {msg}") from None
+    return out
+
+
+def _short(text: str, n: int = 40) -> str:
+    """``repr`` of text, cut to about ``n`` characters (error messages stay one short line)."""
+    r = repr(text)
+    return r if len(r) <= n else r[: n - 5] + "...'"
 
 
 def _stem(label: str) -> str:

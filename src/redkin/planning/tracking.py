@@ -17,10 +17,12 @@ import math
 import numpy as np
 
 from .._numeric import positive as _positive
+from .._numeric.intervals import contains as _contains
+from . import budget as _budget
 from ..kinematics import forward, inverse
 from .paths import Path
 from .policies import (DEFAULT_EPS_RATE, DEFAULT_GRID_STEP, DEFAULT_SMOOTH, POLICIES, TAU, _FULL, _branch,
-                       _coupled, _draw, _feasible, _mid_range, _project, _runs)
+                       _coupled, _draw, _feasible, _mid_range, _runs)
 from .trajectory import Trajectory, _fd
 
 __all__ = ["track"]
@@ -61,7 +63,8 @@ def _unwrap_joints(arm, q, ok):
 
 
 def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BRANCH, eps=None, seed=None,
-          eps_rate=DEFAULT_EPS_RATE, grid_step=DEFAULT_GRID_STEP, smooth=DEFAULT_SMOOTH, duration=None):
+          eps_rate=DEFAULT_EPS_RATE, grid_step=DEFAULT_GRID_STEP, smooth=DEFAULT_SMOOTH, duration=None,
+          progress=None):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4).
 
     Parameters
@@ -84,12 +87,20 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
     eps_rate : float
         Bound on |d eps/dt| (rad/s) of ``"mid-range"``, ``"manipulability"`` and
         ``"limits"``; ``inf`` = no coupling (per-sample global optimum, :func:`best_eps`).
+        A bound that lets eps move half a turn or more per sample step is taken as
+        ``inf`` (:func:`redkin.planning.budget.dp_eps_rate`).
     grid_step : float
         eps grid of the DP (rad), must divide 2 pi.
     smooth : float
         Total width (s) of the eps smoothing filter of the DP policies (0 = none).
     duration : float, optional
         Duration (s) when ``path`` is a plain callable.
+    progress : callable, optional
+        ``progress(text)`` is called as each stage starts (feasible sets, eps, IK, derivatives).
+
+    The work is estimated before it starts and refused past the bounds of
+    :mod:`redkin.planning.budget` (memory, DP size, at least 3 samples): ValueError
+    saying what to change.
 
     Returns
     -------
@@ -129,11 +140,15 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         from .paths import from_callable
         path = from_callable(path, duration)
     t = path.times(dt)
+    rate_dp = _budget.check(path, t, dt, policy, eps_rate, grid_step)     # refuses too little / too much work
+    step = progress or (lambda text: None)
     P = path(t)
     if not np.all(np.isfinite(P)):
         i = int(np.flatnonzero(~np.all(np.isfinite(P), axis=1))[0])
         raise ValueError(f"path {path.name!r} is NaN or infinite at t = {t[i]!r} s")
+    step("feasible eps sets")
     IV, n_iv = _feasible(arm, P, (base, elbow))
+    step(f"eps ({policy})")
     rng = np.random.default_rng(seed)
     jumps = []
     params = {"eps_rate": eps_rate, "grid_step": float(grid_step), "smooth": smooth}
@@ -146,15 +161,16 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         eps = float(inverse.wrap(eps))                   # the value the trajectory holds, in (-pi, pi]
         params["eps"] = eps
         E = np.full(t.size, eps)
-        _, dist = _project(E[:, None], IV)
-        E = np.where(dist[:, 0] == 0.0, E, np.nan)       # outside the (shrunk) set: invalid
+        E = np.where(_contains(E, IV), E, np.nan)        # outside the closed feasible set: invalid
     elif policy == "random-per-sample":
         params["seed"] = seed
         E = _draw(IV, n_iv, rng)
     elif policy == "mid-range":
         E = _mid_range(t, IV, n_iv, eps, eps_rate)
     else:
-        E, jumps = _coupled(arm, t, P, IV, n_iv, base, elbow, policy, eps_rate, float(grid_step), smooth)
+        if math.isinf(rate_dp) and math.isfinite(eps_rate):
+            params["eps_rate_unbounded"] = True         # the bound allows half a turn per step: no coupling
+        E, jumps = _coupled(arm, t, P, IV, n_iv, base, elbow, policy, rate_dp, float(grid_step), smooth)
     valid_e = np.isfinite(E)
     # status at invalid samples: IK at the last valid eps before (else the next one, else the constant / 0)
     if policy == "constant":
@@ -165,6 +181,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         nxt = np.minimum.accumulate(np.where(valid_e, idx, t.size)[::-1])[::-1]
         held = np.where(valid_e, E, np.where(prev >= 0, E[np.maximum(prev, 0)],
                                              np.where(nxt < t.size, E[np.minimum(nxt, t.size - 1)], 0.0)))
+    step("inverse kinematics")
     sol = inverse.ik(arm, P, held, base=base, elbow=elbow)
     ok = valid_e & sol.ok
     status = sol.status.copy()
@@ -180,6 +197,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         # of the feasible set that moves faster, or the interval holding it vanished
         fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > eps_rate * np.diff(t) + float(grid_step))
         jumps = sorted(set(int(i) for i in jumps if ok[i] and ok[i - 1]) | set(int(i) + 1 for i in np.flatnonzero(fast)))
+    step("derivatives")
     qd = _fd(q, t, ok)
     qdd = _fd(qd, t, ok)
     M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
