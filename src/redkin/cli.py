@@ -8,21 +8,41 @@ Conventions shared by every command:
 * ``--json`` prints one JSON object with stable keys; its ``units`` key says
   which units the numbers are in.
 * Bad input exits with status 2 and one line on stderr, ``redkin: error: ...``.
+* ``--out DIR`` folders are written whole or not at all (:class:`redkin._io.OutputDir`:
+  built in a hidden staging folder, a ``manifest.json`` with the files, their SHA-256, the
+  command line and the version, then swapped in); single files (``--plot``) are written
+  under a temporary name and renamed. A failed or interrupted run leaves the previous
+  results as they were and creates nothing.
+* Ctrl-C stops cleanly: exit status 130 and one line ``redkin: interrupted``.
+* JSON output never holds NaN or infinity (``null`` where a value does not exist).
+
+Exit status: 0 success, 2 bad input (anything the command line, an input file, the
+output folder or the size of the work is to blame for: ValueError, OSError, MemoryError,
+click's usage errors), 130 interrupted, 1 an internal error: any other exception is a bug
+in redkin, reported as one line ``redkin: internal error: ...``; set ``REDKIN_DEBUG=1`` to
+get its traceback. Numerical RuntimeWarnings are not printed (results are checked
+instead: a non-finite result is an error); other warnings print as one line each,
+``redkin: warning: ...``, after a successful run.
 
 Numbers may be negative (``redkin fk 0 -1.2 0.5 0``).
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
+import os
+import shlex
 import sys
+import warnings
 from pathlib import Path
 
 import click
 import numpy as np
 
 from . import redundancy
+from ._io import OutputDir
 from .arm import powercube
 from .kinematics import forward, inverse
 from .models import PRESET_LIMITS
@@ -32,6 +52,67 @@ from .planning.policies import POLICIES
 
 _UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 _CTX = dict(ignore_unknown_options=True, help_option_names=["-h", "--help"])
+
+
+class _Group(click.Group):
+    """The command group: Ctrl-C inside a command becomes :class:`Interrupted` (click would print a blank line)."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:
+            raise Interrupted() from None
+
+
+class Interrupted(BaseException):
+    """Ctrl-C during a command (outputs already cleaned up by the context managers)."""
+
+
+_INTERRUPTED = [False]
+
+
+def _on_sigint(signum, frame):
+    _INTERRUPTED[0] = True
+    raise KeyboardInterrupt
+
+
+def _checkpoint():
+    """Stop here if Ctrl-C was pressed and swallowed (raised inside a finalizer or a library's handler).
+
+    Called by the progress callbacks and before an output folder is swapped in.
+    """
+    if _INTERRUPTED[0]:
+        raise Interrupted()
+
+
+@contextlib.contextmanager
+def _interrupts():
+    """Ctrl-C is remembered as well as raised, so that it stops the run even where Python swallows it.
+
+    A KeyboardInterrupt raised while Python runs a finalizer or a weakref callback is only
+    printed ("Exception ignored in ...") and the program goes on. The SIGINT handler
+    here also sets a flag that :func:`_checkpoint` acts on, and such swallowed
+    interrupts are not printed.
+    """
+    import signal
+    import threading
+    _INTERRUPTED[0] = False
+    old_hook = sys.unraisablehook
+
+    def hook(u):
+        if u.exc_type is None or not issubclass(u.exc_type, KeyboardInterrupt):
+            old_hook(u)
+    sys.unraisablehook = hook
+    old = None
+    if threading.current_thread() is threading.main_thread() and \
+            signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        old = signal.signal(signal.SIGINT, _on_sigint)
+    try:
+        yield
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGINT, old)
+        sys.unraisablehook = old_hook
 
 
 class Units:
@@ -86,18 +167,64 @@ def _floats(values, names):
     return out
 
 
+def _json_ready(obj):
+    """``obj`` with every non-finite float replaced by None (JSON has no NaN or infinity)."""
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_ready(v) for v in obj]
+    return obj
+
+
 def _emit(obj, as_json, text):
     if as_json:
-        click.echo(json.dumps(obj, indent=2, sort_keys=False))
+        click.echo(json.dumps(_json_ready(obj), indent=2, sort_keys=False, allow_nan=False))
     else:
         click.echo(text)
+
+
+def _version():
+    import importlib.metadata
+    try:
+        return importlib.metadata.version("redkin")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree
+        return "unknown"
+
+
+def _command():
+    """The command line of this run, for the manifest of an output folder."""
+    ctx = click.get_current_context(silent=True)
+    argv = (ctx.obj or {}).get("argv") if ctx is not None and isinstance(ctx.obj, dict) else None
+    return shlex.join(["redkin", *(sys.argv[1:] if argv is None else argv)])
+
+
+def _output_dir(out):
+    """The whole-run output folder ``out`` (refused here, before any work, if it cannot be used)."""
+    return OutputDir(out, _command(), _version())
+
+
+def _progress(desc):
+    """A tqdm bar on stderr (terminals only, after 1 s) and the ``progress(text)`` callback that advances it."""
+    from tqdm import tqdm
+    bar = tqdm(desc=desc, unit="step", disable=None, delay=1.0, file=sys.stderr, leave=False,
+               bar_format="{desc} [{elapsed}]{postfix}")
+
+    def progress(text):
+        _checkpoint()
+        bar.set_postfix_str(text, refresh=False)
+        bar.update(1)
+    return bar, progress
 
 
 def _fmt(v, nd=6):
     return "[" + ", ".join(f"{x:.{nd}g}" for x in np.atleast_1d(v)) + "]"
 
 
-@click.group(context_settings=_CTX, invoke_without_command=True)
+@click.group(cls=_Group, context_settings=_CTX, invoke_without_command=True)
 @click.version_option(package_name="redkin")
 @click.pass_context
 def main(ctx):
@@ -119,6 +246,9 @@ def fk(q, units, arm, as_json):
     q = units.ang_in(_floats(q, ("Q1", "Q2", "Q3", "Q4")))
     T = forward.fk(arm, q)
     pts = forward.joint_positions(arm, q)
+    if not (np.all(np.isfinite(T)) and np.all(np.isfinite(pts)) and np.isfinite(q[1:].sum())):
+        raise click.UsageError("Q1..Q4 are too large: the forward kinematics is not finite (the angle sums "
+                               "overflow); give angles of a meaningful size")
     obj = {
         "q": units.ang_out(q).tolist(),
         "position": units.len_out(T[:3, 3]).tolist(),
@@ -176,7 +306,7 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
     [180, 540] deg. An unreachable target gives empty sets (exit status 0).
     """
     p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
-    if plot_file and Path(plot_file).suffix.lower() not in (".png", ".pdf", ".svg"):
+    if plot_file is not None and Path(plot_file).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise click.UsageError(f"--plot must name a .png, .pdf or .svg file, got {plot_file!r}")
     rr = redundancy.redundant_range(arm, p, q1_hint=_hint(q1_hint, units))
     ang = units.as_dict()["angle"]
@@ -185,10 +315,12 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
                 for k, ((b, e), mu) in enumerate(zip(rr.branches, rr.measure()))]
     obj = {"target": units.len_out(p).tolist(), "arm": arm.name, "branches": branches, "empty": rr.empty,
            "units": units.as_dict()}
-    if plot_file:
+    if plot_file is not None:
         from .viz.arm import save_figure
         from .viz.redundancy import range_plot
-        save_figure(range_plot(arm, p), plot_file)
+        fig = range_plot(arm, p)
+        _checkpoint()
+        save_figure(fig, plot_file)
         obj["plot"] = plot_file
     lines = [f"target {_fmt(obj['target'])} {units.unit}, {arm.name}: feasible eps per branch ({ang})"]
     for br in branches:
@@ -209,8 +341,10 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
 def report(out, limits, quiet):
     """Write the full analysis report, OUT/report.html, for the PowerCube arm."""
     from .report.build import build_report
-    path = build_report(powercube(limits), out, quiet=quiet)
-    click.echo(str(path))
+    with _output_dir(out) as stage:                   # the whole report appears at once, or nothing changes
+        build_report(powercube(limits), stage, quiet=True if quiet else None)   # None: a bar on terminals only
+        _checkpoint()
+    click.echo(str(Path(out) / "report.html"))
 
 
 @main.command("track", context_settings=_CTX)
@@ -221,7 +355,7 @@ def report(out, limits, quiet):
               help="IK branch BASE,ELBOW, each +1 or -1.")
 @click.option("--dt", default="0.01", show_default=True, help="Sample step (s).")
 @click.option("--eps", "eps", default=None, help="eps for --policy constant (else one seeded random draw).")
-@click.option("--seed", type=int, default=None, help="Seed of the random draws.")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the random draws (>= 0).")
 @click.option("--eps-rate", "eps_rate", default="1.0", show_default=True,
               help="Bound on |d eps/dt| (rad/s, deg/s with --deg); inf: the per-sample optimum.")
 @click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
@@ -236,7 +370,8 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
     if path in ("eq43", "eq44"):
         pth = getattr(P, path)()
     else:
-        import os
+        if os.path.isdir(path):
+            raise click.UsageError(f"PATH must be eq43, eq44 or a CSV file t,x,y,z; {path!r} is a folder")
         if not os.path.isfile(path):
             raise click.UsageError(f"PATH must be eq43, eq44 or a CSV file t,x,y,z; no file {path!r}")
         pth = P.from_csv(path, scale=units.length)
@@ -248,47 +383,102 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
     (dt_v,) = _floats([dt], ["--dt"])
     rate = math.inf if eps_rate.strip().lower() == "inf" else float(units.ang_in(_floats([eps_rate], ["--eps-rate"])[0]))
     e = None if eps is None else float(units.ang_in(_floats([eps], ["--eps"])[0]))
-    tr = T.track(arm, pth, dt_v, policy, br, eps=e, seed=seed, eps_rate=rate)
     files = []
-    if out is not None:
-        from pathlib import Path as _P
-        from .viz import trajectory as PT
-        from .viz.arm import save_figure
-        d = _P(out)
-        d.mkdir(parents=True, exist_ok=True)
-        tr.to_csv(d / "q.csv")
-        files = [str(d / "q.csv"), str(save_figure(PT.plot_path_3d(tr), d / "path_3d.png")),
-                 str(save_figure(PT.plot_joints(tr), d / "joints.png"))]
-        if not no_anim:
-            files.append(PT.animate(tr, d / "animation.gif", frames=40))
-    rep = tr.report()
+    with contextlib.ExitStack() as stack:
+        d = stack.enter_context(_output_dir(out)) if out is not None else None   # all files at once, or none
+        bar, progress = _progress("track")
+        stack.enter_context(bar)
+        tr = T.track(arm, pth, dt_v, policy, br, eps=e, seed=seed, eps_rate=rate, progress=progress)
+        progress("report")
+        rep = tr.report()
+        if d is not None:
+            from .viz import trajectory as PT
+            from .viz.arm import save_figure
+            progress("writing files")
+            tr.to_csv(d / "q.csv")
+            save_figure(PT.plot_path_3d(tr), d / "path_3d.png")
+            save_figure(PT.plot_joints(tr), d / "joints.png")
+            names = ["q.csv", "path_3d.png", "joints.png"]
+            if not no_anim:
+                progress("animation")
+                PT.animate(tr, d / "animation.gif", frames=40)
+                names.append("animation.gif")
+            files = [str(Path(out) / name) for name in names]
+        _checkpoint()
     rep["files"] = files
     rep["units"] = {"length": "m", "angle": "rad"}
     _emit(rep, as_json, tr.summary() + "".join(f"\nwrote {f}" for f in files))
 
 
+def _one_line(msg) -> str:
+    """``msg`` as one printable line: line breaks escaped, unencodable characters backslash-escaped."""
+    msg = str(msg)
+    for ch in ("\r\n", "\n", "\r", "\v", "\f", "\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\u2029"):
+        msg = msg.replace(ch, repr(ch)[1:-1])
+    return msg.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def _error(msg):
+    click.echo(f"redkin: error: {_one_line(msg)}", err=True)
+    return 2
+
+
 def run(argv=None):
-    """Run the CLI; bad input exits 2 with one line ``redkin: error: ...`` on stderr."""
-    try:
-        rv = main.main(args=argv, prog_name="redkin", standalone_mode=False)
-    except click.exceptions.Exit as e:
-        return e.exit_code
-    except click.Abort:
-        click.echo("redkin: aborted", err=True)
-        return 1
-    except click.ClickException as e:
-        click.echo(f"redkin: error: {e.format_message()}", err=True)
-        return 2
-    except ValueError as e:
-        click.echo(f"redkin: error: {e}", err=True)
-        return 2
-    except OSError as e:
-        where = f": {e.filename}" if e.filename else ""
-        click.echo(f"redkin: error: {e.strerror or e}{where}", err=True)
-        return 2
+    """Run the CLI; returns the exit status (see the module docstring).
+
+    Bad input exits 2 with one line ``redkin: error: ...`` on stderr; Ctrl-C exits 130
+    with ``redkin: interrupted``; any other exception is a bug: one line
+    ``redkin: internal error: ...`` and status 1 (``REDKIN_DEBUG=1``: the traceback).
+    """
+    args = sys.argv[1:] if argv is None else list(argv)
+    with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"), _interrupts():
+        warnings.simplefilter("always")
+        warnings.simplefilter("ignore", RuntimeWarning)          # numerical noise: results are checked instead
+        try:
+            rv = main.main(args=args, prog_name="redkin", standalone_mode=False, obj={"argv": args})
+            _checkpoint()
+        except click.exceptions.Exit as e:
+            return e.exit_code
+        except (Interrupted, KeyboardInterrupt):
+            click.echo("redkin: interrupted", err=True)
+            return 130
+        except click.Abort as e:
+            if isinstance(e.__context__, KeyboardInterrupt):
+                click.echo("redkin: interrupted", err=True)
+                return 130
+            click.echo("redkin: aborted", err=True)
+            return 1
+        except click.ClickException as e:
+            return _error(e.format_message())
+        except ValueError as e:
+            return _error(e)
+        except OSError as e:
+            where = f": {e.filename}" if e.filename else ""
+            return _error(f"{e.strerror or e}{where}")
+        except MemoryError:
+            return _error("out of memory: choose a larger --dt or a shorter path")
+        except Exception as e:                                   # a bug: visible, distinct status, one line
+            if os.environ.get("REDKIN_DEBUG"):
+                raise
+            click.echo(f"redkin: internal error: {type(e).__name__}: {_one_line(e)} (a bug in redkin; "
+                       f"REDKIN_DEBUG=1 shows the traceback)", err=True)
+            return 1
+    seen = set()
+    for w in caught:
+        text = _one_line(w.message)
+        if issubclass(w.category, UserWarning) and text not in seen:
+            seen.add(text)
+            click.echo(f"redkin: warning: {text}", err=True)
     return rv if isinstance(rv, int) else 0
 
 
 def entry():
     """Console-script entry point."""
-    sys.exit(run())
+    code = run()
+    if code == 130:
+        # A KeyboardInterrupt that once left an exec() of a string (some libraries run code that way)
+        # makes CPython kill itself with SIGINT at exit even though it was handled; exit 130 as stated.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(code)

@@ -106,3 +106,62 @@ def test_an_interrupted_swap_is_recovered(tmp_path):
     _run(out, {"b.txt": "second"})
     assert sorted(p.name for p in out.iterdir()) == ["b.txt", MANIFEST]
     assert not (tmp_path / "run.previous").exists()
+
+
+def test_atomic_temporary_keeps_the_suffix_and_errors_name_the_real_file(tmp_path):
+    with atomic_file(tmp_path / "anim.gif", "wb") as fh:
+        assert fh.name.endswith(".gif") and os.path.dirname(fh.name) == str(tmp_path)
+        with open(fh.name, "wb") as by_name:               # a writer that wants a file name
+            by_name.write(b"GIF89a")
+    assert (tmp_path / "anim.gif").read_bytes() == b"GIF89a"
+    with pytest.raises(FileNotFoundError) as e:
+        with atomic_file(tmp_path / "no" / "x.png", "wb"):
+            pass
+    assert e.value.filename == str(tmp_path / "no" / "x.png")
+
+
+def test_output_dir_refuses_a_path_through_a_file_and_read_only_folders(tmp_path, monkeypatch):
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(ValueError, match="is a file, not a folder"):
+        _run(tmp_path / "afile" / "sub" / "run", {"a.txt": "x"})
+    import redkin._io.atomic as atomic
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    real = atomic.os.access
+    monkeypatch.setattr(atomic.os, "access", lambda p, m: False if str(p) == str(ro) else real(p, m))
+    for out in (ro, ro / "run"):
+        with pytest.raises(PermissionError, match="not writable"):
+            _run(out, {"a.txt": "x"})
+    assert list(ro.iterdir()) == []
+
+
+@pytest.mark.parametrize("exc", [RuntimeError("late failure"), KeyboardInterrupt()])
+def test_a_failed_run_removes_the_folders_it_created(tmp_path, exc):
+    with pytest.raises(type(exc)):
+        _run(tmp_path / "a" / "b" / "run", {"x.txt": "1"}, fail=exc)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupt_between_the_two_renames_puts_the_old_run_back(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    _run(out, {"a.txt": "first"})
+    import redkin._io.atomic as atomic
+    real, calls = atomic.os.replace, []
+
+    def replace(a, b):
+        calls.append((a, b))
+        if len(calls) == 3:                                 # manifest, out -> previous, then Ctrl-C
+            raise KeyboardInterrupt
+        return real(a, b)
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    with pytest.raises(KeyboardInterrupt):
+        _run(out, {"a.txt": "second"})
+    assert (out / "a.txt").read_text() == "first" and sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_stale_staging_folders_of_dead_processes_are_removed(tmp_path):
+    dead = tmp_path / ".run.staging-999999999"
+    dead.mkdir()
+    (dead / "half.png").write_bytes(b"\x89PNG")
+    _run(tmp_path / "run", {"a.txt": "x"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]

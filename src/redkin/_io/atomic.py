@@ -19,6 +19,7 @@ never moves or overwrites files it did not write.
 from __future__ import annotations
 
 import contextlib
+import errno
 import hashlib
 import json
 import os
@@ -64,10 +65,15 @@ def atomic_file(path, mode="w", **open_kwargs):
         raise ValueError("the output file name is empty")
     if path.is_dir():
         raise ValueError(f"{path} is a folder, not a file name")
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    # the temporary name keeps the suffix, so that writers that pick the format by the file name
+    # (Matplotlib, Pillow, ffmpeg) can be given ``fh.name``
+    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
     if mode == "w":
         open_kwargs.setdefault("encoding", "utf-8")
-    fh = open(tmp, mode, **open_kwargs)
+    try:
+        fh = open(tmp, mode, **open_kwargs)
+    except OSError as e:                                  # name the file the caller asked for
+        raise type(e)(e.errno, e.strerror, str(path)) from None
     try:
         yield fh
         fh.flush()
@@ -96,8 +102,10 @@ class OutputDir:
     ----------
     out : str or os.PathLike
         The folder the run's files end up in. It must be new, empty, or a previous
-        redkin output folder (one with a ``manifest.json``). Its parent folder is
-        created if missing.
+        redkin output folder (one with a ``manifest.json``). Its parent folders are
+        created if missing, and removed again (if still empty) when the run fails.
+        A folder that is not writable, or a path through a file, is refused
+        (``PermissionError`` / ``ValueError``) before anything is written.
     command : str
         The command that made the run, recorded in the manifest.
     version : str
@@ -135,27 +143,65 @@ class OutputDir:
     def _check(self):
         if self._previous.exists() and not self.out.exists():
             os.replace(self._previous, self.out)          # a swap interrupted between its two renames
+        for up in self.out.parents:                       # the nearest folder that exists must be a writable folder
+            if up.exists():
+                if not up.is_dir():
+                    raise ValueError(f"{up} is a file, not a folder; give another output folder than {self.out}")
+                if not os.access(up, os.W_OK | os.X_OK):
+                    raise PermissionError(errno.EACCES, "the folder is not writable", str(up))
+                break
         if self.out.exists():
             if not self.out.is_dir():
                 raise ValueError(f"{self.out} exists and is a file; give a folder name")
+            if not os.access(self.out, os.W_OK | os.X_OK):
+                raise PermissionError(errno.EACCES, "the output folder is not writable", str(self.out))
             entries = list(self.out.iterdir())
             if entries and not (self.out / MANIFEST).is_file():
                 raise ValueError(f"{self.out} is a non-empty folder that redkin did not write (no {MANIFEST}); "
                                  f"choose a new or empty folder")
 
+    def _clean_stale(self, parent):
+        """Remove staging folders of this output left by processes that no longer run (killed hard)."""
+        for p in parent.glob(f".{self.out.name}.staging-*"):
+            try:
+                pid = int(p.name.rsplit("-", 1)[1])
+                if pid == os.getpid():
+                    continue
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                shutil.rmtree(p, ignore_errors=True)
+            except (ValueError, OSError):
+                continue
+
     def __enter__(self) -> Path:
         self._check()
         parent = self.out.parent
-        parent.mkdir(parents=True, exist_ok=True)
-        self.stage = parent / f".{self.out.name}.staging-{os.getpid()}"
-        if self.stage.exists():
-            shutil.rmtree(self.stage)
-        self.stage.mkdir()
+        self._made = [p for p in [parent, *parent.parents] if not p.exists()][::-1]   # created here, outermost first
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            self._clean_stale(parent)
+            self.stage = parent / f".{self.out.name}.staging-{os.getpid()}"
+            if self.stage.exists():
+                shutil.rmtree(self.stage)
+            self.stage.mkdir()
+        except OSError as e:                              # name the folder the caller asked for
+            self._remove_made()
+            raise type(e)(e.errno, e.strerror, str(self.out)) from None
+        except BaseException:
+            self._remove_made()
+            raise
         return self.stage
+
+    def _remove_made(self):
+        """Remove the parent folders this run created, if they are still empty (a failed run leaves nothing)."""
+        for p in reversed(getattr(self, "_made", [])):
+            with contextlib.suppress(OSError):
+                p.rmdir()
 
     def __exit__(self, exc_type, exc, tb):
         if exc_type is not None:
             shutil.rmtree(self.stage, ignore_errors=True)
+            self._remove_made()
             return False
         try:
             files = sorted(p for p in self.stage.rglob("*") if p.is_file())
@@ -176,6 +222,9 @@ class OutputDir:
             else:
                 os.replace(self.stage, self.out)
         except BaseException:
+            if self._previous.exists() and not self.out.exists():
+                os.replace(self._previous, self.out)      # interrupted between the two renames: put it back
             shutil.rmtree(self.stage, ignore_errors=True)
+            self._remove_made()
             raise
         return False

@@ -16,6 +16,7 @@ joints with narrower limits keep the value inside them.
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
 import functools
@@ -23,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._io import atomic_file
 from .._numeric import merge_runs as _merge
 from .._numeric import runs as _runs
 from ..kinematics import forward, inverse
@@ -273,17 +275,15 @@ class Trajectory:
     def to_csv(self, file, velocities: bool = True) -> None:
         """Write ``t,q1..q4,eps[,qd1..qd4],ok`` (s, rad, rad/s) — what a controller reads.
 
-        Invalid samples have ``ok = 0`` and ``nan`` angles.
+        Invalid samples have ``ok = 0`` and ``nan`` angles. A file name is written under a
+        temporary name and renamed when complete (:func:`redkin._io.atomic_file`): a failed
+        or interrupted write never leaves a truncated file that a controller could run.
         """
         cols = [self.t[:, None], self.q, self.eps[:, None]] + ([self.qd] if velocities else [])
         A = np.concatenate(cols, axis=1)
         head = ["t", "q1", "q2", "q3", "q4", "eps"] + (["qd1", "qd2", "qd3", "qd4"] if velocities else []) + ["ok"]
-        fh = open(file, "w", newline="") if not hasattr(file, "write") else file
-        try:
+        with (contextlib.nullcontext(file) if hasattr(file, "write") else atomic_file(file, "w", newline="")) as fh:
             w = csv.writer(fh)
             w.writerow(head)
             for row, k in zip(A, self.ok):
                 w.writerow([repr(float(v)) if np.isfinite(v) else "nan" for v in row] + [int(k)])
-        finally:
-            if fh is not file:
-                fh.close()

@@ -6,10 +6,13 @@ the paper's figures.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .._io import atomic_file
 from ..kinematics import forward
 
 __all__ = ["draw_arm_3d", "arm_figure_3d", "save_figure"]
@@ -66,6 +69,12 @@ def arm_figure_3d(arm, q, title=None, reach_circle=True):
 
 
 def save_figure(fig, path, dpi=110):
-    """Save ``fig`` to ``path`` (format by its suffix); returns the path."""
-    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    """Save ``fig`` to ``path`` (format by its suffix); returns the path.
+
+    Written under a temporary name and renamed (:func:`redkin._io.atomic_file`): a failed
+    or interrupted save leaves no partial file and keeps an older one.
+    """
+    fmt = Path(path).suffix.lstrip(".").lower() or None
+    with atomic_file(path, "wb") as fh:
+        fig.savefig(fh, dpi=dpi, bbox_inches="tight", format=fmt)
     return path

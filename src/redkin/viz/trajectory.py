@@ -22,6 +22,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .._io import atomic_file
 from .._numeric import runs as _runs
 from ..kinematics import forward
 
@@ -134,7 +135,8 @@ def animate(tr, file, frames: int = 60, fps: int = 15, dpi: int = 80):
     """Write an animation of the arm along the path: ``.gif`` (PillowWriter) or ``.mp4`` (ffmpeg).
 
     ``frames`` samples evenly spaced in time; invalid samples show the path only.
-    Returns the file name.
+    Returns the file name. Written under a temporary name with the same suffix and renamed
+    (:func:`redkin._io.atomic_file`): a failed or interrupted run leaves no partial file.
     """
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
@@ -168,5 +170,6 @@ def animate(tr, file, frames: int = 60, fps: int = 15, dpi: int = 80):
     anim = FuncAnimation(fig, update, frames=idx, blit=False)
     file = str(file)
     writer = FFMpegWriter(fps=fps) if file.lower().endswith(".mp4") else PillowWriter(fps=fps)
-    anim.save(file, writer=writer, dpi=dpi)
+    with atomic_file(file, "wb") as fh:                   # the writer writes the temporary file by its name
+        anim.save(fh.name, writer=writer, dpi=dpi)
     return file
