@@ -103,7 +103,8 @@ def test_report_command_writes_the_page_for_the_chosen_preset(capsys, tmp_path, 
     monkeypatch.setattr("redkin.report.build.SECTIONS", [section])
     code, out, err = cli(capsys, "report", "--out", str(tmp_path / "r"), "--limits", "lwa", "--quiet")
     assert code == 0 and err == "" and out.strip() == str(tmp_path / "r" / "report.html")
-    assert seen == [(redkin.powercube("lwa"), tmp_path / "r")]
+    assert len(seen) == 1 and seen[0][0] == redkin.powercube("lwa")
+    assert seen[0][1].parent == tmp_path and seen[0][1] != tmp_path / "r"   # built in a staging folder, then swapped
     assert "Only section" in (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
 
 

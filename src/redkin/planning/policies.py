@@ -39,7 +39,7 @@ from typing import ClassVar, Mapping, NamedTuple
 import numpy as np
 
 from .._numeric import TAU, project, runs, wrap
-from .._numeric.intervals import EDGE
+from .._numeric.intervals import EDGE, contains
 from . import dp, objectives
 from .feasible import FeasibleSets, draw, eps_grid
 from .objectives import DEFAULT_GRID_STEP
@@ -212,8 +212,7 @@ class Constant(Policy):
         eps = float(wrap(eps))                           # the value the trajectory holds, in (-pi, pi]
         params["eps"] = eps
         E = np.full(t.size, eps)
-        _, dist = project(E[:, None], IV)
-        E = np.where(dist[:, 0] == 0.0, E, np.nan)       # outside the (shrunk) set: invalid
+        E = np.where(contains(E, IV), E, np.nan)         # outside the closed feasible set: invalid
         return Choice(E, params=params, hold=np.full(t.size, eps))
 
 

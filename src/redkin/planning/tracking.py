@@ -12,16 +12,18 @@ joints with narrower limits keep the value inside them.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from .._numeric import TAU, positive, runs, wrap
 from ..kinematics import forward, inverse
+from . import budget
 from .feasible import feasible_sets
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .paths import Path, from_callable
-from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, policy_from
+from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, CoupledPolicy, policy_from
 from .trajectory import Trajectory
 
 __all__ = ["track"]
@@ -82,7 +84,8 @@ def _hold(E, valid):
                                        np.where(nxt < n, E[np.minimum(nxt, n - 1)], 0.0)))
 
 
-def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BRANCH, *, duration=None, **options):
+def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BRANCH, *, duration=None,
+          progress=None, **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
     Parameters
@@ -100,10 +103,18 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         The IK branch, never switched.
     duration : float, optional
         Duration (s) when ``path`` is a plain callable.
+    progress : callable, optional
+        ``progress(text)`` is called as each stage starts (feasible sets, eps, IK, derivatives).
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
         ``"constant"``, ``start=`` of ``"mid-range"``, ``eps_rate=`` (rad/s;
         ``inf`` = the per-sample optimum), ``grid_step=`` (rad), ``smooth=`` (s).
+        A rate bound that lets eps move half a turn or more per sample step is
+        taken as ``inf`` (:func:`redkin.planning.budget.dp_eps_rate`).
+
+    The work is estimated before it starts and refused past the bounds of
+    :mod:`redkin.planning.budget` (memory, DP size, at least 3 samples): ValueError
+    saying what to change.
 
     Returns
     -------
@@ -136,19 +147,29 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         if duration is None:
             raise ValueError("path is a plain callable: give duration (s)")
         path = from_callable(path, duration)
+    step = progress if progress is not None else (lambda text: None)
     t = path.times(dt)
+    rate = getattr(policy, "eps_rate", None)
+    rate_dp = budget.check(path, t, dt, policy.name, DEFAULT_EPS_RATE if rate is None else rate,
+                           float(getattr(policy, "grid_step", DEFAULT_GRID_STEP)))  # refuses too little / too much work
+    unbounded = isinstance(policy, CoupledPolicy) and math.isinf(rate_dp) and math.isfinite(policy.eps_rate)
+    run_policy = dataclasses.replace(policy, eps_rate=rate_dp) \
+        if isinstance(policy, CoupledPolicy) and rate_dp != policy.eps_rate else policy
     P = path(t)
     if not np.all(np.isfinite(P)):
         i = int(np.flatnonzero(~np.all(np.isfinite(P), axis=1))[0])
         raise ValueError(f"path {path.name!r} is NaN or infinite at t = {t[i]!r} s")
+    step("feasible eps sets")
     feasible = feasible_sets(arm, P, branch)
-    choice = policy.choose(arm, t, P, feasible, branch)
+    step(f"eps ({policy.name})")
+    choice = run_policy.choose(arm, t, P, feasible, branch)
     E = np.asarray(choice.eps, dtype=float)
     if E.shape != t.shape:
         raise ValueError(f"{type(policy).__name__}.choose returned eps of shape {E.shape}, expected {t.shape}")
     valid_e = np.isfinite(E)
     # status at invalid samples: the IK at the policy's hold value, else at the nearest valid eps
     held = _hold(E, valid_e) if choice.hold is None else np.asarray(choice.hold, dtype=float)
+    step("inverse kinematics")
     sol = inverse.ik(arm, P, held, base=branch[0], elbow=branch[1])
     ok = valid_e & sol.ok
     status = sol.status.copy()
@@ -160,7 +181,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         E[a:b] = np.unwrap(E[a:b])
         E[a:b] -= TAU * np.round((E[a] - wrap(E[a])) / TAU)
     jumps = tuple(choice.jumps)
-    rate = policy.eps_rate
+    rate = run_policy.eps_rate
     grid_step = float(getattr(policy, "grid_step", DEFAULT_GRID_STEP))
     if rate is not None and math.isfinite(rate):
         # steps where eps outran its rate bound (by more than one grid step): pinned to a boundary
@@ -168,6 +189,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > rate * np.diff(t) + grid_step)
         kept = {int(i) for i in jumps if ok[i] and ok[i - 1]}
         jumps = tuple(sorted(kept | {int(i) + 1 for i in np.flatnonzero(fast)}))
+    step("derivatives")
     qd = _finite_difference(q, t, ok)
     qdd = _finite_difference(qd, t, ok)
     M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
@@ -175,4 +197,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
     # step the jump check tolerates and the smoothing width (the policy's, else the defaults)
     params = {"eps_rate": float(DEFAULT_EPS_RATE if rate is None else rate), "grid_step": grid_step,
               "smooth": float(getattr(policy, "smooth", DEFAULT_SMOOTH)), **choice.params}
+    if unbounded:
+        params["eps_rate"] = float(policy.eps_rate)
+        params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
     return Trajectory(t, P, q, E, qd, qdd, ok, status, M, jumps, arm, path, policy, branch, dt, params)

@@ -27,6 +27,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from .._io import atomic_file
 from .._numeric import runs as _runs
 from ..kinematics import forward
 from .canvas import figure
@@ -219,6 +220,8 @@ def animate(tr, file, frames: int = 40, fps: int = 12, dpi: int = 100):
     ``frames`` samples evenly spaced in time; invalid samples show the path only.
     The figure is 8.4 x 6.3 in, so at the default ``dpi`` the frames are 840 x 630
     pixels; lengths in cm, each frame titled with its time. Returns the file name.
+    Written under a temporary name with the same suffix and renamed
+    (:func:`redkin._io.atomic_file`): a failed or interrupted run leaves no partial file.
     """
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
@@ -249,5 +252,6 @@ def animate(tr, file, frames: int = 40, fps: int = 12, dpi: int = 100):
     anim = FuncAnimation(fig, update, frames=idx, blit=False)
     file = str(file)
     writer = FFMpegWriter(fps=fps) if file.lower().endswith(".mp4") else PillowWriter(fps=fps)
-    anim.save(file, writer=writer, dpi=dpi)
+    with atomic_file(file, "wb") as fh:                   # the writer writes the temporary file by its name
+        anim.save(fh.name, writer=writer, dpi=dpi)
     return file
