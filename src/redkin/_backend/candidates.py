@@ -13,8 +13,9 @@ import math
 import numpy as np
 
 from . import NUMBA
+from . import ik as _ik
 
-__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "ARG_TOL"]
+__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "ARG_TOL"]
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -167,8 +168,57 @@ def _arc_kernel(c, lo, hi, rows):
     return m
 
 
+def _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT, i0, i1):
+    """Targets i0 <= i < i1: candidates, sorted, cut into arcs, the IK validity at each arc's midpoint.
+
+    Writes, per target i and base index b, the CNT[i, b] arcs LO/HI[i, b, :CNT] and
+    OK[i, b, :CNT, elbow index], the ``status < TOO_FAR`` of the IK kernel's branch
+    (base, elbow) at eps = (lo + hi) / 2, exactly as ``ik_all`` computes it there.
+    C (N, 2, K) is scratch for the candidates.
+    """
+    l1, l2, l3, l4 = geo[0], geo[1], geo[2], geo[3]
+    s_tol = _ik.SHOULDER_TOL * (l2 + l3)
+    k1 = l2 * l2 + l3 * l3
+    k2 = 2.0 * l2 * l3
+    lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])
+    _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, C, i0, i1)
+    nk = C.shape[2]
+    for i in range(i0, i1):
+        x, y, z, h1 = P[i, 0], P[i, 1], P[i, 2], H1[i]
+        for b in range(2):
+            c = C[i, b]
+            c.sort()                                       # NaN last
+            nf = 0
+            while nf < nk and c[nf] == c[nf]:
+                nf += 1
+            m = 0
+            for k in range(max(nf, 1)):
+                if nf == 0:                                # no candidate: one arc, the whole circle
+                    a, e = -PI, PI
+                else:
+                    a = c[k]
+                    e = c[k + 1] if k + 1 < nf else c[0] + TAU
+                if e > a:
+                    mid = 0.5 * (a + e)
+                    r = _ik._base_branch(x, y, z, mid, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, 1.0 - 2.0 * b)
+                    LO[i, b, m] = a
+                    HI[i, b, m] = e
+                    OK[i, b, m, 0] = r[4] < _ik.TOO_FAR
+                    OK[i, b, m, 1] = r[9] < _ik.TOO_FAR
+                    m += 1
+            CNT[i, b] = m
+
+
+def _range_chunked(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT):
+    """:func:`_range_chunk` over 64 chunks of the targets, in parallel threads."""
+    n = P.shape[0]
+    for c in prange(64):
+        _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT, (n * c) // 64,
+                     (n * (c + 1)) // 64)
+
+
 prange = range
-_cand_serial = _cand_parallel = _arc_compiled = None
+_cand_serial = _cand_parallel = _arc_compiled = _range_serial = _range_parallel = None
 if NUMBA is not None:
     _jit = dict(cache=True, nogil=True)
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
@@ -178,6 +228,8 @@ if NUMBA is not None:
     prange = NUMBA.prange
     _cand_parallel = NUMBA.njit(parallel=True, **_jit)(_cand_chunked)
     _arc_compiled = NUMBA.njit(**_jit)(_arc_kernel)
+    _range_chunk = _range_serial = NUMBA.njit(error_model="numpy", **_jit)(_range_chunk)
+    _range_parallel = NUMBA.njit(parallel=True, error_model="numpy", **_jit)(_range_chunked)
 
 
 def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full):
@@ -207,3 +259,49 @@ def arcs(c):
     lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
     m = _arc_compiled(c, lo, hi, rows)
     return lo[:m], hi[:m], rows[:m]
+
+
+def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
+    """Arcs between the candidate ends of every target and the IK validity at their midpoints.
+
+    P (N, 3) C-contiguous targets (m); H1 (N,) the q1 hints and ``h2`` the q2
+    hint (rad, within +-2^20); ``geo`` the packed geometry; ``rho2``,
+    ``alpha``, ``delta2``, ``full`` as for :func:`candidates`.
+
+    Returns ``(LO, HI, OK, CNT)``: per target and base index (+1, -1) the
+    ``CNT[i, b]`` arcs ``LO[i, b, :CNT]``, ``HI[i, b, :CNT]`` (rad, sorted from
+    the first candidate, ``hi <= lo_first + 2 pi``; the whole circle ``(-pi, pi)``
+    where there is no candidate) and ``OK[i, b, :CNT, e]``, whether the IK branch
+    (base, elbow = +1, -1 for e = 0, 1) is valid at the arc's midpoint; slots
+    past CNT are unset. Compiled: one fused pass (parallel for large N); NumPy:
+    :func:`candidates`, :func:`arcs` and the IK twin, the same numbers.
+    """
+    n = P.shape[0]
+    if _range_serial is not None:
+        k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
+        C = np.empty((n, 2, k))
+        LO, HI = np.empty((n, 2, k)), np.empty((n, 2, k))
+        OK = np.empty((n, 2, k, 2), dtype=np.bool_)
+        CNT = np.empty((n, 2), dtype=np.int64)
+        args = (P, H1, h2, geo, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), C, LO, HI, OK, CNT)
+        if n <= 256:
+            _range_serial(*args, 0, n)
+        else:
+            _range_parallel(*args)
+        return LO, HI, OK, CNT
+    c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full), axis=-1)
+    lo, hi, rows = arcs(c)
+    i, b = rows >> 1, rows & 1
+    mid = 0.5 * (lo + hi)
+    _, st = _ik.solve(geo, P[i], mid, H1[i], np.full(rows.size, h2))              # (M, 4)
+    k = max(c.shape[2], 1)
+    CNT = np.bincount(rows, minlength=2 * n).reshape(n, 2)
+    start = np.concatenate([[0], np.cumsum(CNT.ravel())[:-1]])
+    pos = np.arange(rows.size) - start[rows]
+    LO, HI = np.full((n, 2, k), np.nan), np.full((n, 2, k), np.nan)
+    OK = np.zeros((n, 2, k, 2), dtype=np.bool_)
+    LO[i, b, pos], HI[i, b, pos] = lo, hi
+    m = np.arange(rows.size)
+    OK[i, b, pos, 0] = st[m, 2 * b] < _ik.TOO_FAR
+    OK[i, b, pos, 1] = st[m, 2 * b + 1] < _ik.TOO_FAR
+    return LO, HI, OK, CNT

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import types
 
-__all__ = ["solve", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
+__all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
            "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
 
 import numpy as np
@@ -93,11 +93,34 @@ def _fit_branch(q1, q2, q3, q4, lim, flag0, far, near, shoulder):
     return v1, v2, v3, v4, flag
 
 
+def _base_branch(x, y, z, e, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, base):
+    """One target, one base branch (``base`` +1 or -1): (q and status of elbow +1, then of elbow -1), 10 values.
+
+    The loop body of :func:`ik_kernel`, shared with :func:`ik_one`. ``e`` and the
+    hints must be within ``|v| <= 2^20`` (the callers reduce larger values exactly).
+    """
+    big = max(abs(x), abs(y))                       # r = hypot(x, y), safe from underflow
+    axis = big == 0.0
+    t = min(abs(x), abs(y)) / (1.0 if axis else big)
+    r = big * math.sqrt(1.0 + t * t)
+    q1 = V.wrap(h1 if axis else V.atan2(y, x))      # eq. (35), atan2; -pi becomes pi
+    q1 = V.wrap(q1 + math.pi) if base < 0.0 else q1
+    ew = V.wrap(e)
+    ce, se = V.cos_sin_wrapped(ew)
+    xp = base * r - l4 * ce                          # eqs. (36), (38); x'' = +-r by the base branch
+    yp = (z - l1) - l4 * se                          # eqs. (37), (39)
+    flag0 = BASE_AXIS if axis else 0
+    far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2)
+    a1, a2, a3, a4, sa = _fit_branch(q1, q2p, q3p, V.wrap(ew - q2p - q3p), lim, flag0, far, near, sh)
+    b1, b2, b3, b4, sb = _fit_branch(q1, q2m, q3m, V.wrap(ew - q2m - q3m), lim, flag0, far, near, sh)
+    return a1, a2, a3, a4, sa, b1, b2, b3, b4, sb
+
+
 def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4, MS):
     """Both elbow branches of one base branch (``base`` = +1 or -1) for every target.
 
     X, Y, Z (N,) target coordinates (m); E, H1, H2 (N,) eps and the q1 / q2
-    hints (rad); geo = (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4). Writes the
+    hints (rad), each within +-2^20 rad; geo = (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4). Writes the
     joints of elbow +1 to P1..P4 and its status bits to PS, elbow -1 to
     M1..M4 and MS; NaN where invalid. Every array is 1-D and contiguous: with
     unit-stride loads and stores and no library calls, LLVM vectorises the loop.
@@ -109,22 +132,42 @@ def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4,
     k2 = 2.0 * l2 * l3
     lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])   # hoisted: no loads in the loop
     for i in range(n):
-        x = X[i]
-        y = Y[i]
-        big = max(abs(x), abs(y))                       # r = hypot(x, y), safe from underflow
-        axis = big == 0.0
-        t = min(abs(x), abs(y)) / (1.0 if axis else big)
-        r = big * math.sqrt(1.0 + t * t)
-        q1 = V.wrap(H1[i] if axis else V.atan2(y, x))   # eq. (35), atan2; -pi becomes pi
-        q1 = V.wrap(q1 + math.pi) if base < 0.0 else q1
-        ce, se = V.cos_sin(E[i])
-        ew = V.wrap(E[i])
-        xp = base * r - l4 * ce                          # eqs. (36), (38); x'' = +-r by the base branch
-        yp = (Z[i] - l1) - l4 * se                       # eqs. (37), (39)
-        flag0 = BASE_AXIS if axis else 0
-        far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, H2[i])
-        P1[i], P2[i], P3[i], P4[i], PS[i] = _fit_branch(q1, q2p, q3p, V.wrap(ew - q2p - q3p), lim, flag0, far, near, sh)
-        M1[i], M2[i], M3[i], M4[i], MS[i] = _fit_branch(q1, q2m, q3m, V.wrap(ew - q2m - q3m), lim, flag0, far, near, sh)
+        P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = _base_branch(
+            X[i], Y[i], Z[i], E[i], H1[i], H2[i], l1, l2, l3, l4, s_tol, k1, k2, lim, base)
+
+
+def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
+    """One target (floats; eps and the hints within +-2^20 rad): the branches into small arrays.
+
+    ``sel`` = -1: all four branches in :data:`BRANCHES` order, O (4, 4) [branch, joint],
+    ST and OK (4,); ``sel`` = 0..3: that branch only, O (4,), ST and OK 0-d.
+    ST gets the status bits, OK ``status < TOO_FAR`` (valid).
+    """
+    l1, l2, l3, l4 = geo[0], geo[1], geo[2], geo[3]
+    s_tol = SHOULDER_TOL * (l2 + l3)
+    k1 = l2 * l2 + l3 * l3
+    k2 = 2.0 * l2 * l3
+    lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])
+    o = O.reshape(O.size)
+    st = ST.reshape(ST.size)
+    ok = OK.reshape(OK.size)
+    for b in range(2):
+        if sel >= 0 and sel // 2 != b:
+            continue
+        a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = _base_branch(x, y, z, e, h1, h2, l1, l2, l3, l4, s_tol, k1, k2,
+                                                              lim, 1.0 - 2.0 * b)
+        for el in range(2):
+            k = 2 * b + el
+            if sel >= 0 and sel != k:
+                continue
+            j = 0 if sel >= 0 else k
+            s = sa if el == 0 else sb
+            o[4 * j] = a1 if el == 0 else b1
+            o[4 * j + 1] = a2 if el == 0 else b2
+            o[4 * j + 2] = a3 if el == 0 else b3
+            o[4 * j + 3] = a4 if el == 0 else b4
+            st[j] = s
+            ok[j] = s < TOO_FAR
 
 
 def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
@@ -155,8 +198,10 @@ prange = range
 ik_serial = ik_parallel = None   # (set when Numba is present)
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    fit_limit, _elbow_pair, _fit_branch = (NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch))
+    fit_limit, _elbow_pair, _fit_branch, _base_branch = (NUMBA.njit(inline="always", **_jit)(f) for f in (
+        fit_limit, _elbow_pair, _fit_branch, _base_branch))
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
+    ik_one = NUMBA.njit(**_jit)(ik_one)
     ik_serial = NUMBA.njit(**_jit)(ik_both_bases)
     prange = NUMBA.prange
     # a renamed copy, so that Numba's cache keeps the parallel build apart from the serial one
@@ -173,8 +218,9 @@ CHUNKS = 64   # chunks of a large batch, shared out to the threads
 
 
 def _wrap(a):
-    k = np.ceil((a - np.pi) * (0.5 / np.pi))
-    w = (a - k * TAU) - k * V.TAU_LO
+    """:func:`redkin._backend.vmath.wrap` on arrays (|a| <= 2^20), the same operations."""
+    k = np.ceil((a - np.pi) * V.INV_TAU)
+    w = ((a - k * V.TC1) - k * V.TC2) - k * V.TC3
     return np.minimum(np.where(w <= -np.pi, w + TAU, w), np.pi)
 
 
@@ -202,14 +248,16 @@ def ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
 
     The same formulas on whole arrays; terms shared by the branches are
     computed once per target or per base branch. ``geo`` is the packed
-    (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4).
+    (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4); ``bases``, ``elbows`` are
+    sequences of +-1.0. E and the hints within +-2^20 rad, as for the kernel.
     """
     l1, l2, l3, l4 = (float(v) for v in geo[:4])
     limits = np.asarray(geo[4:12], dtype=float).reshape(4, 2)
     r = np.hypot(X, Y)
     axis = r == 0.0
     q1 = np.where(axis, H1, np.arctan2(Y, X))
-    ce, se = np.cos(E), np.sin(E)
+    ew = _wrap(E)
+    ce, se = np.cos(ew), np.sin(ew)
     yp = (Z - l1) - l4 * se
     nk = len(bases) * len(elbows)
     Q = np.empty((nk, 4, X.size))                            # [branch, joint, target]: contiguous rows
@@ -225,7 +273,7 @@ def ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
             Q[k, 2] = np.where(shoulder, np.pi, el * a3)
             Q[k, 1] = np.where(shoulder, H2, phi - el * alpha)
             Q[k, 0] = q1 + (np.pi if sb < 0 else 0.0)
-            Q[k, 3] = E - Q[k, 1] - Q[k, 2]
+            Q[k, 3] = ew - Q[k, 1] - Q[k, 2]
             st[k] = flag
             k += 1
     Q = _wrap(Q)
@@ -245,23 +293,45 @@ def ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
     return Q.transpose(2, 0, 1), st.astype(np.uint8).T
 
 
-def solve(geo, P, E, H1, H2, bases, elbows):
-    """(N, K, 4) joints and (N, K) status of the branches bases x elbows, in that order.
+_BRANCH_SIGNS = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))   # redkin.kinematics.BRANCHES
 
-    P (N, 3) targets; E, H1, H2 (N,) eps and the free-joint hints; ``geo`` the
-    packed geometry. Runs the compiled kernel (serial for small batches, in
-    parallel chunks for large ones) or, without Numba, :func:`ik_numpy`.
+
+def buffers(n):
+    """Fresh output arrays of :func:`solve` for n targets: O (4, 4, n) float64 [branch, joint, target], ST (4, n) uint8."""
+    return np.empty((4, 4, n)), np.empty((4, n), dtype=np.uint8)
+
+
+def solve(geo, P, E, H1, H2, branch=None, out=None):
+    """Joints and status of all four branches, (N, 4, 4) and (N, 4), or of one, (N, 4) and (N,).
+
+    P (N, 3) targets; E, H1, H2 (N,) eps and the free-joint hints, each within
+    +-2^20 rad (reduce larger values first); ``geo`` the packed geometry;
+    ``branch`` None (all four, in ``BRANCHES`` order) or an index 0-3. ``out``:
+    (O, ST) as from :func:`buffers` (all four branches only), written in
+    place; views of them are returned. Runs the compiled kernel (serial for
+    small batches, in parallel chunks for large ones) or, without Numba,
+    :func:`ik_numpy`.
     """
     if ik_serial is None:
-        return ik_numpy(geo, P[:, 0], P[:, 1], P[:, 2], E, H1, H2, bases, elbows)
+        if branch is None:
+            bases = elbows = (1.0, -1.0)
+        else:
+            bases, elbows = ((_BRANCH_SIGNS[branch][0],), (_BRANCH_SIGNS[branch][1],))
+        Q, S = ik_numpy(geo, P[:, 0], P[:, 1], P[:, 2], E, H1, H2, bases, elbows)
+        if branch is not None:
+            return Q[:, 0], S[:, 0]
+        if out is None:
+            return Q, S
+        O, ST = out
+        O.transpose(2, 0, 1)[...] = Q
+        ST.T[...] = S
+        return O.transpose(2, 0, 1), ST.T
     n = P.shape[0]
-    O = np.empty((4, 4, n))
-    ST = np.empty((4, n), dtype=np.uint8)
+    O, ST = buffers(n) if out is None else out
     if n <= SMALL:
         ik_serial(P, E, H1, H2, geo, O, ST, 1)
     else:
         ik_parallel(P, E, H1, H2, geo, O, ST, CHUNKS)
-    idx = [2 * (b < 0) + (e < 0) for b in bases for e in elbows]
-    if len(idx) == 4:
+    if branch is None:
         return O.transpose(2, 0, 1), ST.T
-    return O[idx].transpose(2, 0, 1), ST[idx].T
+    return O[branch].T, ST[branch]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+from .._numeric.angles import TAU_PARTS
 from . import NUMBA
 
 PI = math.pi
@@ -23,6 +24,7 @@ TAU = 2 * math.pi
 INV_TAU = 1.0 / TAU
 INV_PIO2 = 2.0 / math.pi
 TAU_LO = 2.4492935982947064e-16           # 2 pi - float(2 pi)
+TC1, TC2, TC3 = TAU_PARTS                  # 2 pi in three parts: k TC1, k TC2 exact for |k| < 2^18
 MOREBITS = 6.123233995736765886130e-17   # pi/2 - float(pi/2)
 
 # atan(x) = x + x z P(z)/Q(z), z = x^2, |x| <= 0.66 (Cephes atan.c)
@@ -69,16 +71,25 @@ def acos(c):
 
 
 def wrap(a):
-    """a wrapped to (-pi, pi] (2 pi in two parts, so k 2 pi is subtracted almost exactly)."""
+    """a wrapped to (-pi, pi], for |a| <= WRAP_FAST_BOUND (2^20 rad); larger |a| must be reduced first.
+
+    Cody-Waite with 2 pi in three parts (redkin._numeric.angles): ``a - k TC1`` and
+    ``k TC2`` are exact, so the absolute error is about one ulp of pi. The callers
+    (redkin.kinematics) reduce inputs beyond the bound exactly before the kernel.
+    """
     k = math.ceil((a - PI) * INV_TAU)
-    w = (a - k * TAU) - k * TAU_LO
+    w = ((a - k * TC1) - k * TC2) - k * TC3
     w = w + TAU if w <= -PI else w
     return min(w, PI)
 
 
 def cos_sin(a):
-    """(cos a, sin a) for any finite a; a is first wrapped to (-pi, pi]."""
-    w = wrap(a)
+    """(cos a, sin a) for |a| <= WRAP_FAST_BOUND; a is first wrapped to (-pi, pi]."""
+    return cos_sin_wrapped(wrap(a))
+
+
+def cos_sin_wrapped(w):
+    """(cos w, sin w) for w in [-pi, pi]."""
     k = math.floor(w * INV_PIO2 + 0.5)      # -2..2
     r = ((w - k * DP1) - k * DP2) - k * DP3  # |r| <= pi/4
     z = r * r
@@ -92,4 +103,5 @@ def cos_sin(a):
 
 if NUMBA is not None:
     _jit = NUMBA.njit(inline="always", cache=True, error_model="numpy")
-    atan_ratio, atan2, acos, wrap, cos_sin = (_jit(f) for f in (atan_ratio, atan2, acos, wrap, cos_sin))
+    atan_ratio, atan2, acos, wrap, cos_sin_wrapped = (_jit(f) for f in (atan_ratio, atan2, acos, wrap, cos_sin_wrapped))
+    cos_sin = _jit(cos_sin)

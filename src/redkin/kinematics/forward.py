@@ -2,18 +2,58 @@
 
 Every function takes the arm first and joint angles ``q`` of shape ``(..., 4)``
 (rad); lengths are in metres.
+
+Inputs: real numbers only (complex, strings, bools raise TypeError), finite.
+Every function depends on ``q`` through its sines and cosines only, so any
+finite ``q`` is valid: joint angles beyond +-2^20 rad are first reduced exactly
+mod 2 pi (:func:`redkin.wrap`), which also keeps the sums ``q2 + q3 + q4``
+finite (``q = 1e308`` gives the pose of ``wrap(1e308)``, not NaN). With the
+arm's lengths bounded (:class:`redkin.models.ArmModel`), every result is finite.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .._numeric import as_joints
+from .._numeric import WRAP_FAST_BOUND, as_joints, wrap, wrap_float
 
 __all__ = ["fk", "position", "planar_position", "joint_positions", "jacobian", "planar_jacobian",
            "manipulability", "singular_values", "null_space"]
 
 
-_q = as_joints
+def _q(q):
+    """Checked joint angles (..., 4) (rad); beyond +-2^20 rad reduced exactly mod 2 pi."""
+    q = as_joints(q)
+    if q.size and not (q.min() >= -WRAP_FAST_BOUND and q.max() <= WRAP_FAST_BOUND):
+        q = wrap(q)
+    return q
+
+
+_PLAIN = frozenset((float, int, np.float64))
+
+
+def _one(q):
+    """q1..q4 as floats (reduced beyond +-2^20 rad) for one plain configuration, else None (the array path)."""
+    tq = type(q)
+    if tq is np.ndarray:
+        if q.shape != (4,) or q.dtype != np.float64:
+            return None
+        v = q.tolist()
+    elif tq is list or tq is tuple:
+        if len(q) != 4 or not all(type(x) in _PLAIN for x in q):
+            return None
+        try:
+            v = [float(x) for x in q]
+        except OverflowError:
+            return None
+    else:
+        return None
+    if not all(-WRAP_FAST_BOUND <= x <= WRAP_FAST_BOUND for x in v):
+        if not all(math.isfinite(x) for x in v):
+            return None
+        v = [wrap_float(x) if abs(x) > WRAP_FAST_BOUND else x for x in v]
+    return v
 
 
 def _planar(arm, q):
@@ -57,6 +97,16 @@ def position(arm, q):
     >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
     array([0. , 0. , 1.1])
     """
+    v = _one(q)
+    if v is not None:                                   # one configuration: plain floats, one small array
+        q1, q2, q3, q4 = v
+        a = q2
+        b = a + q3
+        c = b + q4
+        l2, l3, l4 = arm.links
+        m = (l2 * math.cos(a) + l3 * math.cos(b)) + l4 * math.cos(c)
+        n = (l2 * math.sin(a) + l3 * math.sin(b)) + l4 * math.sin(c)
+        return np.array((m * math.cos(q1), m * math.sin(q1), arm.base_height + n))
     q = _q(q)
     mn = planar_position(arm, q)
     m, n = mn[..., 0], mn[..., 1]

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._backend import ik as K
-from .._numeric import as_points, wrap
+from .._numeric import WRAP_FAST_BOUND, as_points, as_real, wrap, wrap_float
 
 __all__ = ["Status", "IKSolution", "ik", "ik_all", "planar_ik", "BRANCHES", "DEFAULT_BRANCH", "branch_index",
            "parse_branch", "describe", "wrap", "INVALID", "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
@@ -159,17 +159,54 @@ class IKSolution:
                 f"valid={int(self.ok.sum())}/{self.ok.size})")
 
 
+_BOUND = WRAP_FAST_BOUND
+_SCALARS = frozenset((float, int, np.float64))
+
+
+def _new_solution(q, ok, status, branches, _new=object.__new__):
+    """An IKSolution without the dataclass __init__ (the hot path of the single-target calls)."""
+    s = _new(IKSolution)
+    d = s.__dict__
+    d["q"] = q
+    d["ok"] = ok
+    d["status"] = status
+    d["branches"] = branches
+    return s
+
+
+def _angles(v, name):
+    """An angle argument (eps or a hint) as float64, finite; values beyond +-2^20 rad reduced exactly by wrap."""
+    a = as_real(v, name)
+    if a.ndim == 0:
+        f = float(a)
+        if -_BOUND <= f <= _BOUND:
+            return a
+        if not math.isfinite(f):
+            raise ValueError(f"{name} contains NaN or infinity")
+        return np.asarray(wrap_float(f))
+    if a.size and not (a.min() >= -_BOUND and a.max() <= _BOUND):      # NaN fails both
+        if not np.isfinite(a).all():
+            raise ValueError(f"{name} contains NaN or infinity")
+        a = wrap(a)
+    return a
+
+
 def _prepare(arm, p, eps, q1, q2):
-    """Validate and flatten the inputs: (batch shape, P (n, 3), E, H1, H2 (n,)), views where possible."""
-    p = np.asarray(p, dtype=float)
+    """Validate and flatten the inputs: (batch shape, P (n, 3), E, H1, H2 (n,)), views where possible.
+
+    Every check of the public functions: real numbers (complex, strings and
+    bools raise InputTypeError, a TypeError), shapes, finiteness; eps and the
+    hints beyond +-2^20 rad are reduced exactly (:func:`redkin.wrap`) so that
+    the kernel's own reduction is exact. The inputs are never modified.
+    """
+    p = as_real(p, "p")
     if p.ndim == 0 or p.shape[-1] != 3:
         raise ValueError(f"p must have shape (..., 3), got {p.shape}")
-    eps = np.asarray(eps, dtype=float)
-    q1 = np.asarray(arm.default_hints[0] if q1 is None else q1, dtype=float)
-    q2 = np.asarray(arm.default_hints[1] if q2 is None else q2, dtype=float)
-    for name, v in (("p", p), ("eps", eps), ("q1_hint", q1), ("q2_hint", q2)):
-        if not (math.isfinite(v) if v.ndim == 0 else np.isfinite(v).all()):
-            raise ValueError(f"{name} contains NaN or infinity")
+    if p.size and not math.isfinite(p.sum()) and not np.isfinite(p).all():  # a sum overflowing is still fine
+        raise ValueError("p contains NaN or infinity")
+    eps = _angles(eps, "eps")
+    q1 = _angles(arm.default_hints[0] if q1 is None else q1, "q1_hint")
+    q2 = _angles(arm.default_hints[1] if q2 is None else q2, "q2_hint")
     if p.ndim == 1 and not (eps.ndim or q1.ndim or q2.ndim):      # one target: no broadcasting to do
         return (), p.reshape(1, 3), eps.reshape(1), q1.reshape(1), q2.reshape(1)
     shape = p.shape[:-1]
@@ -183,17 +220,103 @@ def _prepare(arm, p, eps, q1, q2):
     return (shape, P, *(np.broadcast_to(v, shape).reshape(n) for v in (eps, q1, q2)))
 
 
+def _scalar_angle(v, default):
+    """A scalar eps or hint as a float within +-2^20 (reduced exactly beyond), or None if not a plain finite scalar."""
+    if v is None:
+        return default
+    if type(v) not in _SCALARS:
+        return None
+    f = float(v) if type(v) is int else v
+    if -_BOUND <= f <= _BOUND:
+        return f
+    return wrap_float(f) if math.isfinite(f) else None
 
 
-def _solve(arm, P, E, H1, H2, bases, elbows):
-    return K.solve(arm.packed, P, E, H1, H2, bases, elbows)
+def _one(arm, p, eps, q1, q2, sel):
+    """The single-target path: p a list, tuple or (3,) float64 array, eps and the hints plain scalars.
+
+    Returns the IKSolution, or None where the inputs are anything else (the
+    general path then checks them and raises its errors). Same checks as
+    :func:`_prepare`: every value a real, finite float (bools, strings and
+    complex values are not plain scalars, so they go to the general path).
+    """
+    tp = type(p)
+    if tp is np.ndarray:
+        if p.shape != (3,) or p.dtype != np.float64:
+            return None
+        x, y, z = p.tolist()
+    elif tp is list or tp is tuple:
+        if len(p) != 3:
+            return None
+        x, y, z = p
+        if type(x) is not float or type(y) is not float or type(z) is not float:
+            if not (type(x) in _SCALARS and type(y) in _SCALARS and type(z) in _SCALARS):
+                return None
+            try:
+                x, y, z = float(x), float(y), float(z)
+            except OverflowError:
+                return None
+    else:
+        return None
+    if x - x + y - y + z - z != 0.0:                  # NaN or infinity
+        return None
+    h1d, h2d = arm.default_hints
+    e = _scalar_angle(eps, None)
+    h1 = _scalar_angle(q1, h1d)
+    h2 = _scalar_angle(q2, h2d)
+    if e is None or h1 is None or h2 is None:
+        return None
+    if sel < 0:
+        Q, ST, OK = np.empty((4, 4)), np.empty(4, np.uint8), np.empty(4, np.bool_)
+        K.ik_one(x, y, z, e, h1, h2, arm.packed, -1, Q, ST, OK)
+        return _new_solution(Q, OK, ST, BRANCHES)
+    Q, ST, OK = np.empty(4), np.empty((), np.uint8), np.empty((), np.bool_)
+    K.ik_one(x, y, z, e, h1, h2, arm.packed, sel, Q, ST, OK)
+    return _new_solution(Q, OK, ST, (BRANCHES[sel],))
 
 
-_ALL_BASES = np.array([1.0, -1.0])
-_ALL_ELBOWS = np.array([1.0, -1.0])
+_ONE = K.ik_serial is not None      # the compiled single-target kernel is there
 
 
-def ik_all(arm, p, eps, q1_hint=None, q2_hint=None) -> IKSolution:
+def _view(a, shape, name):
+    """``a`` reshaped to ``shape`` without a copy (ValueError naming the argument if that needs one)."""
+    v = a.view()
+    try:
+        v.shape = shape
+    except AttributeError:
+        raise ValueError(f"out {name} cannot be written through a reshape (not a view); "
+                         f"pass C-contiguous arrays or an earlier IKSolution") from None
+    return v
+
+
+def _out_buffers(out, shape, n, inputs):
+    """The kernel's views (O (4, 4, n), ST (4, n)) of the caller's ``out`` arrays, and the ok view (n, 4)."""
+    if isinstance(out, IKSolution):
+        if out.branches != BRANCHES:
+            raise ValueError("out must be an IKSolution of ik_all (all four branches)")
+        q, ok, st = out.q, out.ok, out.status
+    else:
+        try:
+            q, ok, st = out
+        except (TypeError, ValueError):
+            raise ValueError("out must be an IKSolution of ik_all or a tuple (q, ok, status)") from None
+    for name, a, dt, sh in (("q", q, np.float64, shape + (4, 4)), ("ok", ok, np.bool_, shape + (4,)),
+                            ("status", st, np.uint8, shape + (4,))):
+        if not isinstance(a, np.ndarray) or a.dtype != dt or a.shape != sh:
+            got = f"{a.dtype} {a.shape}" if isinstance(a, np.ndarray) else type(a).__name__
+            raise ValueError(f"out {name} must be a {np.dtype(dt).name} array of shape {sh}, got {got}")
+        if not a.flags.writeable:
+            raise ValueError(f"out {name} is read-only")
+        if any(np.may_share_memory(a, b) for b in inputs):
+            raise ValueError(f"out {name} overlaps an input")
+    if np.may_share_memory(q, ok) or np.may_share_memory(q, st) or np.may_share_memory(ok, st):
+        raise ValueError("out arrays overlap each other")
+    O = _view(q, (n, 4, 4), "q").transpose(1, 2, 0)
+    ST = _view(st, (n, 4), "status").T
+    return (O, ST), _view(ok, (n, 4), "ok"), (q, ok, st)
+
+
+def ik_all(arm, p, eps, q1_hint=None, q2_hint=None, *, out=None) -> IKSolution:
     """All four IK branches for targets ``p`` at redundant angles ``eps``.
 
     Parameters
@@ -203,17 +326,40 @@ def ik_all(arm, p, eps, q1_hint=None, q2_hint=None) -> IKSolution:
         End point D in the base frame (m).
     eps : array_like
         Redundant angle eps = q2 + q3 + q4 (rad), broadcast against ``p[..., 0]``.
+        Any finite value: it is reduced exactly mod 2 pi (:func:`redkin.wrap`),
+        so eps = 1e16 is the angle ``wrap(1e16)``, to rounding.
     q1_hint, q2_hint : array_like, optional
         Values (rad) for a free joint: q1 where the target is on the base axis
         (x = y = 0), q2 where the wrist is at the shoulder. Default
         ``arm.default_hints``: 0, or the nearest limit where 0 is outside the
         joint's limits. Broadcast against ``p[..., 0]``.
+    out : IKSolution or (q, ok, status), optional
+        Arrays to write the result into, for callers in a loop: an earlier
+        result of ``ik_all`` with the same batch shape (fastest: its layout is
+        the kernel's), or three writable arrays: ``q`` float64 (..., 4, 4),
+        ``ok`` bool (..., 4), ``status`` uint8 (..., 4) (any layout that a
+        reshape to (n, 4, 4) / (n, 4) can view; C-contiguous arrays are fine,
+        but their strided writes are slower). They must not overlap the inputs
+        or each other. The returned IKSolution holds these same arrays.
 
     Returns
     -------
     IKSolution
         ``q`` (..., 4, 4) with branches in :data:`BRANCHES` order,
         ``ok`` and ``status`` (..., 4).
+
+    Raises
+    ------
+    TypeError
+        (:class:`redkin._numeric.InputTypeError`, also a ValueError) for
+        complex, string, bool or other non-real inputs.
+    ValueError
+        For NaN or infinity, shapes that do not broadcast, or unusable ``out``.
+
+    Notes
+    -----
+    One target with scalar eps (p a list, tuple or (3,) float64 array) takes a
+    lean path: the same checks on plain floats and one compiled call.
 
     Examples
     --------
@@ -225,10 +371,19 @@ def ik_all(arm, p, eps, q1_hint=None, q2_hint=None) -> IKSolution:
     >>> bool(np.allclose(arm.position(sol.q[0]), [0.45, 0, 0.35]))
     True
     """
+    if out is None and _ONE:
+        sol = _one(arm, p, eps, q1_hint, q2_hint, -1)
+        if sol is not None:
+            return sol
     shape, *args = _prepare(arm, p, eps, q1_hint, q2_hint)
-    Q, ST = _solve(arm, *args, _ALL_BASES, _ALL_ELBOWS)
-    return IKSolution(Q.reshape(shape + (4, 4)), (ST < K.TOO_FAR).reshape(shape + (4,)),
-                      ST.reshape(shape + (4,)), BRANCHES)
+    if out is None:
+        Q, ST = K.solve(arm.packed, *args)
+        return _new_solution(Q.reshape(shape + (4, 4)), (ST < K.TOO_FAR).reshape(shape + (4,)),
+                             ST.reshape(shape + (4,)), BRANCHES)
+    bufs, okv, (q, ok, st) = _out_buffers(out, shape, args[0].shape[0], args)
+    _, STv = K.solve(arm.packed, *args, None, bufs)
+    np.less(STv, K.TOO_FAR, out=okv)
+    return _new_solution(q, ok, st, BRANCHES)
 
 
 def ik(arm, p, eps, base=+1, elbow=+1, q1_hint=None, q2_hint=None) -> IKSolution:
@@ -241,12 +396,17 @@ def ik(arm, p, eps, base=+1, elbow=+1, q1_hint=None, q2_hint=None) -> IKSolution
     >>> bool(sol.ok), round(float(sol.q[2]), 6)
     (True, -1.656596)
     """
-    if base not in (1, -1) or elbow not in (1, -1):
+    if base not in (1, -1) or elbow not in (1, -1) or type(base) is bool or type(elbow) is bool:
         raise ValueError(f"base and elbow must each be +1 or -1, got base={base!r}, elbow={elbow!r}")
+    k = 2 * (base < 0) + (elbow < 0)
+    if _ONE:
+        sol = _one(arm, p, eps, q1_hint, q2_hint, k)
+        if sol is not None:
+            return sol
     shape, *args = _prepare(arm, p, eps, q1_hint, q2_hint)
-    Q, ST = _solve(arm, *args, np.array([float(base)]), np.array([float(elbow)]))
-    return IKSolution(Q.reshape(shape + (4,)), (ST < K.TOO_FAR).reshape(shape),
-                      ST.reshape(shape), ((base, elbow),))
+    Q, ST = K.solve(arm.packed, *args, k)
+    return _new_solution(Q.reshape(shape + (4,)), (ST < K.TOO_FAR).reshape(shape), ST.reshape(shape),
+                         (BRANCHES[k],))
 
 
 def planar_ik(arm, p, eps, base=+1, elbow=+1):
@@ -264,7 +424,7 @@ def planar_ik(arm, p, eps, base=+1, elbow=+1):
     True
     """
     p = as_points(p)
-    eps = np.asarray(eps, dtype=float)
+    eps = _angles(eps, "eps")                    # beyond +-2^20 rad reduced exactly (continuity is moot there)
     l2, l3, l4 = arm.links
     m = base * np.hypot(p[..., 0], p[..., 1])
     n = p[..., 2] - arm.base_height

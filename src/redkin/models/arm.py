@@ -21,13 +21,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._numeric import as_float, as_real
 from . import dh
 
 __all__ = ["ArmModel"]
 
 
+#: Lengths (m) must lie within [MIN_LENGTH, MAX_LENGTH] (|base_height| at most MAX_LENGTH): products of up
+#: to six lengths (manipulability, the null space) then stay well inside float64, so that no result of
+#: finite input is NaN or infinite. Far beyond anything physical either way.
+MIN_LENGTH, MAX_LENGTH = 1e-30, 1e30
+
+
 def _as_limits(limits, n=4):
-    lim = np.array(limits, dtype=float)
+    lim = np.array(as_real(limits, "limits"), dtype=float)          # a copy, whatever is given
     if lim.shape != (n, 2):
         raise ValueError(f"limits must be {n} (lo, hi) pairs, got shape {lim.shape}")
     if not np.all(np.isfinite(lim)) or np.any(lim[:, 0] > lim[:, 1]):
@@ -77,20 +84,18 @@ class ArmModel:
     name: str = "arm"
 
     def __post_init__(self):
-        try:
-            links = tuple(float(v) for v in self.links)
-        except (TypeError, ValueError):
-            raise ValueError(f"links must be three positive lengths (m), got {self.links!r}") from None
-        if len(links) != 3 or not all(math.isfinite(v) and v > 0 for v in links):
+        lk = as_real(self.links, "links")                       # TypeError for complex, strings, bools
+        if lk.shape != (3,) or not all(math.isfinite(v) and v > 0 for v in lk.tolist()):
             raise ValueError(f"links must be three positive lengths (m), got {self.links!r}")
-        try:
-            h = float(self.base_height)
-        except (TypeError, ValueError):
-            raise ValueError(f"base_height must be a number (m), got {self.base_height!r}") from None
-        if not math.isfinite(h):
-            raise ValueError(f"base_height must be finite, got {self.base_height!r}")
+        links = tuple(lk.tolist())                              # plain floats: a copy of any array given
+        if not all(MIN_LENGTH <= v <= MAX_LENGTH for v in links):
+            raise ValueError(f"links must be within [{MIN_LENGTH:g}, {MAX_LENGTH:g}] m, got {self.links!r}")
+        h = as_float(self.base_height, "base_height")
+        if abs(h) > MAX_LENGTH:
+            raise ValueError(f"|base_height| must be at most {MAX_LENGTH:g} m, got {self.base_height!r}")
         lim = _as_limits([(-math.pi, math.pi)] * 4 if self.limits is None else self.limits)
-        spd = np.full(4, np.inf) if self.speed_limits is None else np.array(self.speed_limits, dtype=float)
+        spd = np.full(4, np.inf) if self.speed_limits is None else np.array(
+            as_real(self.speed_limits, "speed_limits"), dtype=float)
         if spd.shape != (4,) or np.any(~(spd > 0)):
             raise ValueError(f"speed_limits must be 4 positive values (rad/s), got {self.speed_limits!r}")
         lim.setflags(write=False)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._numeric import as_float, as_points, clip_range
+from .._numeric import WRAP_FAST_BOUND, as_float, as_points, as_real, clip_range, wrap_float
 from .._numeric.angles import TAU
 from ..kinematics import inverse
 from .ranges import _candidates, redundant_range
@@ -57,6 +57,17 @@ class JointRanges:
     hi: np.ndarray
     pieces: tuple
     branches: tuple = inverse.BRANCHES
+
+    def __post_init__(self):
+        for name, shape in (("p", (3,)), ("lo", (4, 4)), ("hi", (4, 4))):
+            v = np.array(as_real(getattr(self, name), name), dtype=float)     # copies: the value is frozen
+            if v.shape != shape:
+                raise ValueError(f"{name} must have shape {shape}, got {v.shape}")
+            v.setflags(write=False)
+            object.__setattr__(self, name, v)
+        object.__setattr__(self, "eps_range", tuple(float(v) for v in self.eps_range))
+        object.__setattr__(self, "pieces", tuple(tuple((float(a), float(b)) for a, b in pc) for pc in self.pieces))
+        object.__setattr__(self, "branches", tuple(tuple(b) for b in self.branches))
 
     def outside(self, branch) -> list:
         """The parts ``(a, b)`` of ``eps_range`` outside the branch's feasible set."""
@@ -144,13 +155,20 @@ def joint_ranges(arm, p, eps_range, q1_hint=None) -> JointRanges:
     P = as_points(p)
     if P.shape != (3,):
         raise ValueError(f"p must have shape (3,), got {P.shape}")
-    er = np.asarray(eps_range, dtype=float)
+    er = as_real(eps_range, "eps_range")
     if er.shape != (2,) or not np.all(np.isfinite(er)):
         raise ValueError(f"eps_range must be two finite angles (lo, hi) in rad, got {eps_range!r}")
     e0, e1 = float(er[0]), float(er[1])
     if not (e0 <= e1 <= e0 + TAU):
         raise ValueError(f"eps_range must satisfy lo <= hi <= lo + 2 pi, got ({e0}, {e1})")
+    if max(abs(e0), abs(e1)) > WRAP_FAST_BOUND:
+        # the pieces are reported in the range's own coordinates, which out there are too coarse
+        # (float spacing >= 2.3e-10 rad) for the interval ends: refuse rather than round them
+        raise ValueError(f"eps_range must lie within +-2^20 rad (the results are given in its coordinates), "
+                         f"got ({e0!r}, {e1!r}); wrap it first, e.g. with redkin.wrap")
     h1 = arm.default_hints[0] if q1_hint is None else as_float(q1_hint, "q1_hint")
+    if abs(h1) > WRAP_FAST_BOUND:
+        h1 = wrap_float(h1)
     rr = redundant_range(arm, P, q1_hint=h1)
     cand = _candidates(arm, P[None], full=True)[0]            # (2, K)
     lim_lo, lim_hi = arm.limits[:, 0], arm.limits[:, 1]

@@ -58,7 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._backend import candidates as C
-from .._numeric import FULL_CIRCLE, as_points, merge_arcs
+from .._numeric import FULL_CIRCLE, WRAP_FAST_BOUND, as_points, as_real, merge_arcs, wrap, wrap_float
 from .._numeric.angles import TAU
 from ..kinematics import inverse
 from ..kinematics.inverse import LIMIT_TOL, REACH_TOL
@@ -73,7 +73,14 @@ _CHUNK = 16384      # targets per vectorised block in the batch functions
 # closed-form candidate ends (kernels in redkin._backend.candidates)
 # ---------------------------------------------------------------------------------------------
 def _candidate_params(arm, full):
-    """The constants of the candidate equations: rho2 (|AC|^2), alpha (q2), delta2 (|BD|^2)."""
+    """The constants of the candidate equations: rho2 (|AC|^2), alpha (q2), delta2 (|BD|^2).
+
+    They depend on the arm alone; the last few arms' are kept (an arm is immutable).
+    """
+    key = (id(arm), bool(full))
+    hit = _PARAMS.get(key)
+    if hit is not None and hit[0] is arm:
+        return hit[1]
     l2, l3, l4 = arm.links
     lo, hi = arm.limits[:, 0] - LIMIT_TOL, arm.limits[:, 1] + LIMIT_TOL
     narrow = (hi - lo) < TAU
@@ -88,9 +95,16 @@ def _candidate_params(arm, full):
     delta2 = [s4 + p4 * math.cos(lo[3]), s4 + p4 * math.cos(hi[3])] if full or narrow[3] else []
     if full:
         delta2 += [(l3 + l4) ** 2, (l3 - l4) ** 2]                           # q4 = 0, pi: q2 stationary
-    return np.array(rho2), np.array(alpha), np.array(delta2)
+    out = tuple(np.array(v, dtype=float) for v in (rho2, alpha, delta2))
+    for v in out:
+        v.setflags(write=False)
+    if len(_PARAMS) >= 16:
+        _PARAMS.clear()
+    _PARAMS[key] = (arm, out)       # holds the arm, so its id is not reused while cached
+    return out
 
 
+_PARAMS = {}
 
 
 def _candidates(arm, P, full):
@@ -106,15 +120,13 @@ def _candidates(arm, P, full):
 def _arcs(arm, P, q1, full=False):
     """Cut the circle at the candidates and test the midpoint of every arc of positive length.
 
-    Returns flat arrays over the arcs, in order of target, base branch and
-    angle: ``lo``, ``hi`` (rad, ``lo`` in [-pi, pi), ``hi <= lo_first + 2 pi``),
-    ``rows`` (2 * target + base index) and ``ok`` (M, 4), the ``ik_all``
-    validity at the arc's midpoint (columns 2b, 2b+1 are the branches of base b).
+    P (N, 3) C-contiguous, q1 (N,) the q1 hints (within +-2^20 rad). Returns
+    ``(LO, HI, OK, CNT)`` of :func:`redkin._backend.candidates.range_arcs`: per
+    target and base index the CNT arcs (rad, ``lo`` in [-pi, pi), ``hi <= lo_first
+    + 2 pi``) and OK [..., elbow index], the ``ik_all`` validity of the branches of
+    that base at the arc's midpoint.
     """
-    lo, hi, rows = C.arcs(np.sort(_candidates(arm, P, full), axis=-1))
-    i = rows >> 1
-    ok = inverse.ik_all(arm, P[i], 0.5 * (lo + hi), q1_hint=q1[i]).ok         # (M, 4): one core call
-    return lo, hi, rows, ok
+    return C.range_arcs(P, q1, arm.default_hints[1], arm.packed, *_candidate_params(arm, full), full)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -145,6 +157,15 @@ class RedundantRange:
     sets: tuple
     branches: tuple = inverse.BRANCHES
 
+    def __post_init__(self):
+        p = np.array(as_points(self.p), dtype=float)          # a copy: later changes to the caller's array
+        if p.shape != (3,):                                   # do not reach this value
+            raise ValueError(f"p must have shape (3,), got {p.shape}")
+        p.setflags(write=False)
+        object.__setattr__(self, "p", p)
+        object.__setattr__(self, "sets", tuple(tuple((float(lo), float(hi)) for lo, hi in iv) for iv in self.sets))
+        object.__setattr__(self, "branches", tuple(tuple(b) for b in self.branches))
+
     def intervals(self, branch) -> list:
         """Sorted list of closed intervals ``(lo, hi)`` (rad) of one branch.
 
@@ -158,9 +179,10 @@ class RedundantRange:
 
         Returns bool, shape ``eps.shape + (4,)``.
         """
-        e = np.asarray(eps, dtype=float)
-        if not np.all(np.isfinite(e)):
+        e = as_real(eps, "eps")
+        if not np.isfinite(e).all():
             raise ValueError("eps contains NaN or infinity")
+        e = wrap(e)                                           # exact for any finite eps
         out = np.zeros(e.shape + (4,), dtype=bool)
         for j, iv in enumerate(self.sets):
             for lo, hi in iv:
@@ -194,14 +216,48 @@ class RedundantRange:
 # public functions
 # ---------------------------------------------------------------------------------------------
 def hints(arm, q1_hint, shape):
-    """The q1 hint of every target, flat (n,): ``q1_hint`` broadcast to ``shape``, default the arm's."""
-    h = arm.default_hints[0] if q1_hint is None else np.asarray(q1_hint, dtype=float)
-    if not np.all(np.isfinite(h)):
+    """The q1 hint of every target, flat (n,): ``q1_hint`` broadcast to ``shape``, default the arm's.
+
+    Values beyond +-2^20 rad are reduced exactly (:func:`redkin.wrap`).
+    """
+    if q1_hint is None:
+        return np.full(math.prod(shape), arm.default_hints[0])
+    h = as_real(q1_hint, "q1_hint")
+    if not np.isfinite(h).all():
         raise ValueError("q1_hint contains NaN or infinity")
+    if h.size and np.abs(h).max() > WRAP_FAST_BOUND:
+        h = wrap(h)
     try:
         return np.ascontiguousarray(np.broadcast_to(h, shape).reshape(-1))
     except ValueError:
         raise ValueError(f"q1_hint of shape {h.shape} does not broadcast to the points {shape}") from None
+
+
+def _new_range(p, sets, _new=object.__new__):
+    """A RedundantRange from a fresh read-only p (3,) and tuples of float pairs, without __post_init__."""
+    r = _new(RedundantRange)
+    d = r.__dict__
+    d["p"] = p
+    d["sets"] = sets
+    d["branches"] = inverse.BRANCHES
+    return r
+
+
+def _sets(lo, hi, ok, cnt):
+    """The four branches' interval sets of one target from its arcs (lists, as from ``tolist``)."""
+    out = []
+    for b in range(2):
+        c = cnt[b]
+        lb, hb, kb = lo[b][:c], hi[b][:c], ok[b][:c]
+        for e in range(2):
+            out.append(tuple(merge_arcs(lb, hb, [f[e] for f in kb])))
+    return tuple(out)
+
+
+def _frozen(row):
+    p = np.array(row, dtype=float)
+    p.setflags(write=False)
+    return p
 
 
 def redundant_ranges(arm, points, q1_hint=None) -> list:
@@ -230,15 +286,9 @@ def redundant_ranges(arm, points, q1_hint=None) -> list:
     out = []
     for s in range(0, P.shape[0], _CHUNK):
         n = min(_CHUNK, P.shape[0] - s)
-        lo, hi, rows, ok = _arcs(arm, P[s:s + n], H[s:s + n])
-        start = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=2 * n))]).tolist()
-        lo, hi, okT = lo.tolist(), hi.tolist(), ok.T.tolist()
-        for i in range(n):
-            sets = []
-            for j in range(4):
-                a, b = start[2 * i + j // 2], start[2 * i + j // 2 + 1]
-                sets.append(tuple(merge_arcs(lo[a:b], hi[a:b], okT[j][a:b])))
-            out.append(RedundantRange(P[s + i].copy(), tuple(sets)))
+        LO, HI, OK, CNT = _arcs(arm, P[s:s + n], H[s:s + n])
+        lo, hi, ok, cnt, rows = LO.tolist(), HI.tolist(), OK.tolist(), CNT.tolist(), P[s:s + n].tolist()
+        out += [_new_range(_frozen(rows[i]), _sets(lo[i], hi[i], ok[i], cnt[i])) for i in range(n)]
     return out
 
 
@@ -272,7 +322,21 @@ def redundant_range(arm, p, q1_hint=None) -> RedundantRange:
     P = as_points(p)
     if P.shape != (3,):
         raise ValueError(f"p must have shape (3,), got {P.shape}; use redundant_ranges for many targets")
-    return redundant_ranges(arm, P, q1_hint)[0]
+    if q1_hint is None:
+        h = arm.default_hints[0]
+    else:
+        h = as_real(q1_hint, "q1_hint")
+        if h.ndim:
+            raise ValueError(f"q1_hint must be one angle here, got shape {h.shape}")
+        h = float(h)
+        if not math.isfinite(h):
+            raise ValueError("q1_hint contains NaN or infinity")
+        if abs(h) > WRAP_FAST_BOUND:
+            h = wrap_float(h)
+    P = np.array(P, dtype=float)                        # a copy: the result's p, frozen
+    P.setflags(write=False)
+    LO, HI, OK, CNT = _arcs(arm, P.reshape(1, 3), np.full(1, h))
+    return _new_range(P, _sets(LO[0].tolist(), HI[0].tolist(), OK[0].tolist(), CNT[0].tolist()))
 
 
 def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
@@ -303,13 +367,10 @@ def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
     out = np.empty((P.shape[0], 4))
     for s in range(0, P.shape[0], _CHUNK):
         n = min(_CHUNK, P.shape[0] - s)
-        lo, hi, rows, ok = _arcs(arm, P[s:s + n], H[s:s + n])
-        length = hi - lo
-        b = rows & 1
-        m = np.arange(rows.size)
-        mu = np.bincount(2 * rows, length * ok[m, 2 * b], minlength=4 * n) \
-            + np.bincount(2 * rows + 1, length * ok[m, 2 * b + 1], minlength=4 * n)
-        out[s:s + n] = mu.reshape(n, 4)
+        LO, HI, OK, CNT = _arcs(arm, P[s:s + n], H[s:s + n])
+        used = np.arange(LO.shape[2]) < CNT[..., None]                  # (n, 2, K): the arcs that are set
+        length = np.subtract(HI, LO, out=np.zeros(HI.shape), where=used)
+        out[s:s + n] = np.einsum("ibk,ibke->ibe", length, OK & used[..., None]).reshape(n, 4)
     return out.reshape(shape + (4,))
 
 
@@ -342,5 +403,5 @@ def self_motion(arm, p, eps, q1_hint=None) -> inverse.IKSolution:
     P = as_points(p)
     if P.shape != (3,):
         raise ValueError(f"p must have shape (3,), got {P.shape}")
-    e = np.asarray(eps, dtype=float)
+    e = as_real(eps, "eps")
     return inverse.ik_all(arm, P.reshape((1,) * e.ndim + (3,)), e, q1_hint=q1_hint)
