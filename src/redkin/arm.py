@@ -60,9 +60,9 @@ class Arm(ArmModel):
         """One IK branch, eqs. (19)-(39): q (..., 4), ok, status; see :func:`redkin.kinematics.ik`."""
         return kinematics.ik(self, p, eps, base=base, elbow=elbow, q1_hint=q1_hint, q2_hint=q2_hint)
 
-    def ik_all(self, p, eps, q1_hint=None, q2_hint=None):
+    def ik_all(self, p, eps, q1_hint=None, q2_hint=None, *, out=None):
         """All four IK branches: q (..., 4, 4), ok, status (..., 4); see :func:`redkin.kinematics.ik_all`."""
-        return kinematics.ik_all(self, p, eps, q1_hint=q1_hint, q2_hint=q2_hint)
+        return kinematics.ik_all(self, p, eps, q1_hint=q1_hint, q2_hint=q2_hint, out=out)
 
     # -- redundant space (redkin.redundancy) --------------------------------------------------
     def redundant_range(self, p, q1_hint=None):

@@ -50,11 +50,11 @@ def _by_elbow_distance(l2, l3, l4, m, n, R, th, delta2):
 
 def candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full):
     """NumPy twin of :func:`candidates`."""
-    r = np.hypot(P[:, 0:1], P[:, 1:2])
-    n = P[:, 2:3] - l1
-    R = np.hypot(r, n)
     out = []
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):   # far targets: inf, then NaN = none
+        r = np.hypot(P[:, 0:1], P[:, 1:2])
+        n = P[:, 2:3] - l1
+        R = np.hypot(r, n)
         for b in (1, -1):
             m = b * r
             th = np.arctan2(n, m)
@@ -176,11 +176,7 @@ def _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT,
     (base, elbow) at eps = (lo + hi) / 2, exactly as ``ik_all`` computes it there.
     C (N, 2, K) is scratch for the candidates.
     """
-    l1, l2, l3, l4 = geo[0], geo[1], geo[2], geo[3]
-    s_tol = _ik.SHOULDER_TOL * (l2 + l3)
-    k1 = l2 * l2 + l3 * l3
-    k2 = 2.0 * l2 * l3
-    lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])
+    l1, l2, l3, l4, s_tol, k1, k2, lim = _ik._consts(geo)
     _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, C, i0, i1)
     nk = C.shape[2]
     for i in range(i0, i1):
@@ -200,11 +196,13 @@ def _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT,
                     e = c[k + 1] if k + 1 < nf else c[0] + TAU
                 if e > a:
                     mid = 0.5 * (a + e)
-                    r = _ik._base_branch(x, y, z, mid, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, 1.0 - 2.0 * b)
+                    r, v1p, v1m, ew, lce, yp = _ik._shared(x, y, z, mid, h1, l1, l4, lim[0], lim[1])
+                    v = _ik._base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
+                                       k1, k2, lim)
                     LO[i, b, m] = a
                     HI[i, b, m] = e
-                    OK[i, b, m, 0] = r[4] < _ik.TOO_FAR
-                    OK[i, b, m, 1] = r[9] < _ik.TOO_FAR
+                    OK[i, b, m, 0] = v[4] < _ik.TOO_FAR
+                    OK[i, b, m, 1] = v[9] < _ik.TOO_FAR
                     m += 1
             CNT[i, b] = m
 

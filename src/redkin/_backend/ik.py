@@ -54,7 +54,10 @@ def _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2):
     come from atan2 of the triangle's doubled area K = l2 l3 sin|q3| (Heron's
     formula in factored form) against the law-of-cosines terms, which stays
     accurate where arccos does not: near full stretch and with the wrist near
-    the shoulder.
+    the shoulder. ``q2 = phi -+ alpha`` (eq. 28; phi the direction of AC, eq. 19,
+    alpha the angle at A, eq. 27) is taken in one atan2 as the angle of the
+    product ``(xp + i yp)(c -+ i K)``, ``c = (S^2 + l2^2 - l3^2) / 2``: already in
+    (-pi, pi], no wrap.
     """
     S2 = xp * xp + yp * yp
     S = math.sqrt(S2)
@@ -65,18 +68,16 @@ def _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2):
     heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
     K = 0.5 * math.sqrt(max(heron, 0.0))
     a3 = V.atan2(K, 0.5 * (S2 - k1))                     # |q3|, eqs. (29)-(31)
-    phi = V.atan2(yp, xp)                                # eq. (19), atan2
-    alpha = V.atan2(K, 0.5 * (S2 + l2 * l2 - l3 * l3))   # angle at A, eq. (27)
+    c = 0.5 * (S2 + l2 * l2 - l3 * l3)                   # |AC| l2 cos(alpha); K = |AC| l2 sin(alpha)
     q3p = math.pi if shoulder else a3
-    q3m = math.pi if shoulder else V.wrap(-a3)
-    q2p = V.wrap(h2 if shoulder else phi - alpha)        # eq. (28)
-    q2m = V.wrap(h2 if shoulder else phi + alpha)
+    q3m = math.pi if (shoulder or a3 >= math.pi) else -a3
+    q2p = h2 if shoulder else V.atan2(yp * c - xp * K, xp * c + yp * K)     # eq. (28), phi - alpha
+    q2m = h2 if shoulder else V.atan2(yp * c + xp * K, xp * c - yp * K)     # phi + alpha
     return far, near, shoulder, q2p, q3p, q2m, q3m
 
 
-def _fit_branch(q1, q2, q3, q4, lim, flag0, far, near, shoulder):
-    """Fit one branch into the limits ``lim`` (lo1, hi1, ..., hi4): (v1, v2, v3, v4, status), NaN if invalid."""
-    v1 = fit_limit(q1, lim[0], lim[1])
+def _fit_branch(v1, q2, q3, q4, lim, flag0, far, near, shoulder):
+    """Fit q2..q4 of one branch into ``lim`` (lo1, hi1, ..., hi4), v1 the fitted q1: (v1..v4, status), NaN if invalid."""
     v2 = fit_limit(q2, lim[2], lim[3])
     v3 = fit_limit(q3, lim[4], lim[5])
     v4 = fit_limit(q4, lim[6], lim[7])
@@ -93,47 +94,61 @@ def _fit_branch(q1, q2, q3, q4, lim, flag0, far, near, shoulder):
     return v1, v2, v3, v4, flag
 
 
-def _base_branch(x, y, z, e, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, base):
-    """One target, one base branch (``base`` +1 or -1): (q and status of elbow +1, then of elbow -1), 10 values.
+def _shared(x, y, z, e, h1, l1, l4, lo1, hi1):
+    """The terms of one target that both base branches share: (r, q1 fitted for base +1, for base -1, eps, l4 cos, y').
 
-    The loop body of :func:`ik_kernel`, shared with :func:`ik_one`. ``e`` and the
-    hints must be within ``|v| <= 2^20`` (the callers reduce larger values exactly).
+    ``r = hypot(x, y)`` (0 exactly on the base axis, which flags BASE_AXIS);
+    ``e`` and ``h1`` within +-2^20 rad (the callers reduce larger values exactly).
     """
     big = max(abs(x), abs(y))                       # r = hypot(x, y), safe from underflow
     axis = big == 0.0
     t = min(abs(x), abs(y)) / (1.0 if axis else big)
     r = big * math.sqrt(1.0 + t * t)
     q1 = V.wrap(h1 if axis else V.atan2(y, x))      # eq. (35), atan2; -pi becomes pi
-    q1 = V.wrap(q1 + math.pi) if base < 0.0 else q1
+    v1p = fit_limit(q1, lo1, hi1)
+    v1m = fit_limit(V.wrap(q1 + math.pi), lo1, hi1)  # base -1: the arm reaching back over its axis
     ew = V.wrap(e)
     ce, se = V.cos_sin_wrapped(ew)
-    xp = base * r - l4 * ce                          # eqs. (36), (38); x'' = +-r by the base branch
-    yp = (z - l1) - l4 * se                          # eqs. (37), (39)
-    flag0 = BASE_AXIS if axis else 0
-    far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2)
-    a1, a2, a3, a4, sa = _fit_branch(q1, q2p, q3p, V.wrap(ew - q2p - q3p), lim, flag0, far, near, sh)
-    b1, b2, b3, b4, sb = _fit_branch(q1, q2m, q3m, V.wrap(ew - q2m - q3m), lim, flag0, far, near, sh)
+    return r, v1p, v1m, ew, l4 * ce, (z - l1) - l4 * se   # eqs. (37), (39): y'
+
+
+def _base_pair(r, v1, ew, lce, yp, h2, base, l2, l3, s_tol, k1, k2, lim):
+    """Both elbows of one base branch (``base`` +1 or -1) from the shared terms: 10 values (q, status; q, status)."""
+    flag0 = BASE_AXIS if r == 0.0 else 0
+    far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(base * r - lce, yp, k1, k2, l2, l3, s_tol, h2)   # eqs. (36), (38)
+    a1, a2, a3, a4, sa = _fit_branch(v1, q2p, q3p, V.wrap(ew - q2p - q3p), lim, flag0, far, near, sh)  # eq. (34)
+    b1, b2, b3, b4, sb = _fit_branch(v1, q2m, q3m, V.wrap(ew - q2m - q3m), lim, flag0, far, near, sh)
     return a1, a2, a3, a4, sa, b1, b2, b3, b4, sb
 
 
-def ik_kernel(X, Y, Z, E, H1, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4, MS):
+def _consts(geo):
+    """(l1, l2, l3, l4, shoulder tolerance, l2^2 + l3^2, 2 l2 l3, the 8 limits) of the packed geometry."""
+    l2, l3 = geo[1], geo[2]
+    return (geo[0], l2, l3, geo[3], SHOULDER_TOL * (l2 + l3), l2 * l2 + l3 * l3, 2.0 * l2 * l3,
+            (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11]))
+
+
+def shared_kernel(X, Y, Z, E, H1, geo, R, V1P, V1M, EW, LCE, YP):
+    """:func:`_shared` of every target into the rows R .. YP (N,), one vectorised loop."""
+    l1, l4, lo1, hi1 = geo[0], geo[3], geo[4], geo[5]
+    for i in range(X.shape[0]):
+        R[i], V1P[i], V1M[i], EW[i], LCE[i], YP[i] = _shared(X[i], Y[i], Z[i], E[i], H1[i], l1, l4, lo1, hi1)
+
+
+def ik_kernel(R, V1, EW, LCE, YP, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4, MS):
     """Both elbow branches of one base branch (``base`` = +1 or -1) for every target.
 
-    X, Y, Z (N,) target coordinates (m); E, H1, H2 (N,) eps and the q1 / q2
-    hints (rad), each within +-2^20 rad; geo = (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4). Writes the
-    joints of elbow +1 to P1..P4 and its status bits to PS, elbow -1 to
-    M1..M4 and MS; NaN where invalid. Every array is 1-D and contiguous: with
-    unit-stride loads and stores and no library calls, LLVM vectorises the loop.
+    R, V1, EW, LCE, YP (N,): the shared terms of :func:`shared_kernel` (V1 the
+    fitted q1 of this base); H2 (N,) the q2 hints (rad); geo = (l1, l2, l3, l4,
+    lo1, hi1, ..., lo4, hi4). Writes the joints of elbow +1 to P1..P4 and its
+    status bits to PS, elbow -1 to M1..M4 and MS; NaN where invalid. Every array
+    is 1-D and contiguous: with unit-stride loads and stores and no library
+    calls, LLVM vectorises the loop.
     """
-    n = X.shape[0]
-    l1, l2, l3, l4 = geo[0], geo[1], geo[2], geo[3]
-    s_tol = SHOULDER_TOL * (l2 + l3)
-    k1 = l2 * l2 + l3 * l3
-    k2 = 2.0 * l2 * l3
-    lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])   # hoisted: no loads in the loop
-    for i in range(n):
-        P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = _base_branch(
-            X[i], Y[i], Z[i], E[i], H1[i], H2[i], l1, l2, l3, l4, s_tol, k1, k2, lim, base)
+    _, l2, l3, _, s_tol, k1, k2, lim = _consts(geo)
+    for i in range(R.shape[0]):
+        P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = _base_pair(
+            R[i], V1[i], EW[i], LCE[i], YP[i], H2[i], base, l2, l3, s_tol, k1, k2, lim)
 
 
 def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
@@ -141,21 +156,19 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
 
     ``sel`` = -1: all four branches in :data:`BRANCHES` order, O (4, 4) [branch, joint],
     ST and OK (4,); ``sel`` = 0..3: that branch only, O (4,), ST and OK 0-d.
-    ST gets the status bits, OK ``status < TOO_FAR`` (valid).
+    ST gets the status bits, OK ``status < TOO_FAR`` (valid). The same
+    operations as the batch kernel, so the same numbers.
     """
-    l1, l2, l3, l4 = geo[0], geo[1], geo[2], geo[3]
-    s_tol = SHOULDER_TOL * (l2 + l3)
-    k1 = l2 * l2 + l3 * l3
-    k2 = 2.0 * l2 * l3
-    lim = (geo[4], geo[5], geo[6], geo[7], geo[8], geo[9], geo[10], geo[11])
+    l1, l2, l3, l4, s_tol, k1, k2, lim = _consts(geo)
+    r, v1p, v1m, ew, lce, yp = _shared(x, y, z, e, h1, l1, l4, lim[0], lim[1])
     o = O.reshape(O.size)
     st = ST.reshape(ST.size)
     ok = OK.reshape(OK.size)
     for b in range(2):
         if sel >= 0 and sel // 2 != b:
             continue
-        a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = _base_branch(x, y, z, e, h1, h2, l1, l2, l3, l4, s_tol, k1, k2,
-                                                              lim, 1.0 - 2.0 * b)
+        a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = _base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
+                                                            1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim)
         for el in range(2):
             k = 2 * b + el
             if sel >= 0 and sel != k:
@@ -175,31 +188,40 @@ def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
 
     P (N, 3) targets; E, H1, H2 (N,) eps and the hints, any strides (a
     broadcast scalar has stride 0). Each chunk copies its columns into
-    contiguous rows, then runs :func:`ik_kernel` for base +1 and base -1.
+    contiguous rows, computes the shared terms once (:func:`shared_kernel`),
+    then runs :func:`ik_kernel` for base +1 and base -1.
     """
     n = P.shape[0]
     for c in prange(nchunks):
         a = c * n // nchunks
         b = (c + 1) * n // nchunks
-        X = np.ascontiguousarray(P[a:b, 0])
-        Y = np.ascontiguousarray(P[a:b, 1])
-        Z = np.ascontiguousarray(P[a:b, 2])
-        e = np.ascontiguousarray(E[a:b])
-        h1 = np.ascontiguousarray(H1[a:b])
+        m = b - a
+        R = np.empty(m)
+        V1P = np.empty(m)
+        V1M = np.empty(m)
+        EW = np.empty(m)
+        LCE = np.empty(m)
+        YP = np.empty(m)
+        shared_kernel(np.ascontiguousarray(P[a:b, 0]), np.ascontiguousarray(P[a:b, 1]),
+                      np.ascontiguousarray(P[a:b, 2]), np.ascontiguousarray(E[a:b]), np.ascontiguousarray(H1[a:b]),
+                      geo, R, V1P, V1M, EW, LCE, YP)
         h2 = np.ascontiguousarray(H2[a:b])
-        for k in range(2):
-            ik_kernel(X, Y, Z, e, h1, h2, geo, 1.0 - 2.0 * k,
-                      O[2 * k, 0, a:b], O[2 * k, 1, a:b], O[2 * k, 2, a:b], O[2 * k, 3, a:b], ST[2 * k, a:b],
-                      O[2 * k + 1, 0, a:b], O[2 * k + 1, 1, a:b], O[2 * k + 1, 2, a:b], O[2 * k + 1, 3, a:b],
-                      ST[2 * k + 1, a:b])
+        ik_kernel(R, V1P, EW, LCE, YP, h2, geo, 1.0,
+                  O[0, 0, a:b], O[0, 1, a:b], O[0, 2, a:b], O[0, 3, a:b], ST[0, a:b],
+                  O[1, 0, a:b], O[1, 1, a:b], O[1, 2, a:b], O[1, 3, a:b], ST[1, a:b])
+        ik_kernel(R, V1M, EW, LCE, YP, h2, geo, -1.0,
+                  O[2, 0, a:b], O[2, 1, a:b], O[2, 2, a:b], O[2, 3, a:b], ST[2, a:b],
+                  O[3, 0, a:b], O[3, 1, a:b], O[3, 2, a:b], O[3, 3, a:b], ST[3, a:b])
 
 
 prange = range
 ik_serial = ik_parallel = None   # (set when Numba is present)
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    fit_limit, _elbow_pair, _fit_branch, _base_branch = (NUMBA.njit(inline="always", **_jit)(f) for f in (
-        fit_limit, _elbow_pair, _fit_branch, _base_branch))
+    fit_limit, _elbow_pair, _fit_branch, _shared, _base_pair, _consts = (
+        NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch, _shared, _base_pair,
+                                                          _consts))
+    shared_kernel = NUMBA.njit(**_jit)(shared_kernel)
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
     ik_one = NUMBA.njit(**_jit)(ik_one)
     ik_serial = NUMBA.njit(**_jit)(ik_both_bases)
@@ -222,6 +244,17 @@ def _wrap(a):
     k = np.ceil((a - np.pi) * V.INV_TAU)
     w = ((a - k * V.TC1) - k * V.TC2) - k * V.TC3
     return np.minimum(np.where(w <= -np.pi, w + TAU, w), np.pi)
+
+
+def _triangle(l2, l3, xp, yp):
+    """S2, c3, |q3|, the doubled area K and c = (S2 + l2^2 - l3^2) / 2, as :func:`_elbow_pair` takes them."""
+    S2 = xp * xp + yp * yp
+    S = np.sqrt(S2)
+    k1 = l2 * l2 + l3 * l3
+    c3 = (S2 - k1) / (2.0 * l2 * l3)
+    heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
+    K = 0.5 * np.sqrt(np.maximum(heron, 0.0))
+    return S2, c3, np.arctan2(K, 0.5 * (S2 - k1)), K, 0.5 * (S2 + l2 * l2 - l3 * l3)
 
 
 def elbow_angles(l2, l3, xp, yp):
@@ -250,12 +283,20 @@ def ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
     computed once per target or per base branch. ``geo`` is the packed
     (l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4); ``bases``, ``elbows`` are
     sequences of +-1.0. E and the hints within +-2^20 rad, as for the kernel.
+    Targets far out of reach (|p| near the float64 limit) overflow to inf in
+    the invalid branches only, silently, as in the kernel.
     """
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows)
+
+
+def _ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
+    """:func:`ik_numpy` without the error-state guard."""
     l1, l2, l3, l4 = (float(v) for v in geo[:4])
     limits = np.asarray(geo[4:12], dtype=float).reshape(4, 2)
     r = np.hypot(X, Y)
     axis = r == 0.0
-    q1 = np.where(axis, H1, np.arctan2(Y, X))
+    q1 = _wrap(np.where(axis, H1, np.arctan2(Y, X)))
     ew = _wrap(E)
     ce, se = np.cos(ew), np.sin(ew)
     yp = (Z - l1) - l4 * se
@@ -265,13 +306,13 @@ def ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
     k = 0
     for sb in bases:
         xp = sb * r - l4 * ce
-        S2, c3, a3, alpha, phi = elbow_angles(l2, l3, xp, yp)
+        S2, c3, a3, K, c = _triangle(l2, l3, xp, yp)
         reach = np.where(c3 > 1 + REACH_TOL, TOO_FAR, 0) | np.where(c3 < -1 - REACH_TOL, TOO_NEAR, 0)
         shoulder = (np.sqrt(S2) <= SHOULDER_TOL * (l2 + l3)) & (reach == 0)
         flag = np.where(axis, BASE_AXIS, 0) | reach | np.where(shoulder, SHOULDER, 0)
         for el in elbows:
             Q[k, 2] = np.where(shoulder, np.pi, el * a3)
-            Q[k, 1] = np.where(shoulder, H2, phi - el * alpha)
+            Q[k, 1] = np.where(shoulder, H2, np.arctan2(yp * c - el * xp * K, xp * c + el * yp * K))  # phi - el alpha
             Q[k, 0] = q1 + (np.pi if sb < 0 else 0.0)
             Q[k, 3] = ew - Q[k, 1] - Q[k, 2]
             st[k] = flag

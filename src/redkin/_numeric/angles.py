@@ -27,8 +27,9 @@ result may be as small as ~2^-61 (how close a double can come to a multiple of
   rounding is below ``|k| 2^-1280 <= 2^-258`` rad, far below half an ulp of the
   smallest possible result, so the result is correctly rounded.
 
-The result is in (-pi, pi] as floats go: ``-float(pi)`` (which is -pi + 1.2e-16)
-is written ``float(pi)``, the same angle to within half an ulp.
+The result is in (-pi, pi] as floats go: a result ``-float(pi)`` (which is
+-pi + 1.2e-16) is written ``float(pi)``, the same point of the circle to within
+one ulp (4.4e-16 rad): next to +-pi the error is at most one ulp, elsewhere half.
 """
 from __future__ import annotations
 
@@ -119,7 +120,7 @@ def wrap(a):
     Returns
     -------
     ndarray of float, same shape (a float64 scalar for a scalar): the exact
-    ``a - 2 pi k`` rounded to within half an ulp (see the module docstring);
+    ``a - 2 pi k`` rounded to within half an ulp (one ulp next to +-pi; see the module docstring);
     ``wrap(-pi) == pi``; NaN where ``a`` is NaN or infinite.
 
     >>> float(wrap(-np.pi)), round(float(wrap(3 * np.pi / 2)), 12)

@@ -174,6 +174,13 @@ def _new_solution(q, ok, status, branches, _new=object.__new__):
     return s
 
 
+def _finite(a):
+    """All of ``a`` finite; large arrays by min and max (two passes, no temporary array)."""
+    if a.size > 4096:
+        return math.isfinite(a.min()) and math.isfinite(a.max())       # NaN propagates through both
+    return bool(np.isfinite(a).all())
+
+
 def _angles(v, name):
     """An angle argument (eps or a hint) as float64, finite; values beyond +-2^20 rad reduced exactly by wrap."""
     a = as_real(v, name)
@@ -202,7 +209,7 @@ def _prepare(arm, p, eps, q1, q2):
     p = as_real(p, "p")
     if p.ndim == 0 or p.shape[-1] != 3:
         raise ValueError(f"p must have shape (..., 3), got {p.shape}")
-    if p.size and not math.isfinite(p.sum()) and not np.isfinite(p).all():  # a sum overflowing is still fine
+    if p.size and not _finite(p):
         raise ValueError("p contains NaN or infinity")
     eps = _angles(eps, "eps")
     q1 = _angles(arm.default_hints[0] if q1 is None else q1, "q1_hint")
@@ -226,7 +233,13 @@ def _scalar_angle(v, default):
         return default
     if type(v) not in _SCALARS:
         return None
-    f = float(v) if type(v) is int else v
+    if type(v) is int:
+        try:
+            f = float(v)
+        except OverflowError:
+            return None
+    else:
+        f = v
     if -_BOUND <= f <= _BOUND:
         return f
     return wrap_float(f) if math.isfinite(f) else None
