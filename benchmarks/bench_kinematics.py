@@ -1,16 +1,20 @@
-"""Benchmarks of the kinematic model (issue 2): batch IK, single-target IK latency, batch FK.
+"""Benchmarks of the kinematic model (issues 2, 8): batch IK, single-target IK latency, batch FK, validity.
 
-Baseline, measured in the same run: a straightforward NumPy transcription of
-the paper's eqs. (19)-(39) (corrected as docs/errata.md says) for ONE branch.
+Baselines, measured in the same run: a straightforward NumPy transcription of
+the paper's eqs. (19)-(39) (corrected as docs/errata.md says) for ONE branch,
+and the memory floor (allocating and writing ``ik_all``'s own output alone).
 A "solution" is one (target, branch) pair: ``ik_all`` gives four per target.
+``--validate`` also checks ``ik_all`` against the independent reference of
+tests/kinematics/test_reference.py on 10^6 targets per arm (default: on).
 
-Run: ``.venv/bin/python benchmarks/bench_kinematics.py [--n 1000000]``.
+Run: ``.venv/bin/python benchmarks/bench_kinematics.py [--n 1000000] [--no-validate]``.
 """
 from __future__ import annotations
 
 import argparse
 import os
 import sys
+import time
 
 import numpy as np
 
@@ -43,6 +47,8 @@ def paper_ik_one_branch(arm, p, eps):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1_000_000, help="targets in the batch benchmarks")
+    ap.add_argument("--no-validate", dest="validate", action="store_false",
+                    help="skip the 10^6-target check against the independent reference")
     args = ap.parse_args(argv)
     n = args.n
     arm = redkin.powercube("lwa")
@@ -53,34 +59,44 @@ def main(argv=None):
 
     with np.errstate(invalid="ignore"):
         t_base = best_time(lambda: paper_ik_one_branch(arm, p, eps), repeat=5)
-    t_all = best_time(lambda: arm.ik_all(p, eps), repeat=5)
-    rows = [["NumPy transcription of eqs. (19)-(39), 1 branch (baseline)", f"{n:,}", f"{t_base * 1e3:.1f}",
-             f"{n / t_base / 1e6:.2f}", "1.00"]]
-    rows.append(["redkin ik_all, 4 branches + limit checks" + (" (Numba)" if _kernels.ik_serial else " (NumPy)"),
-                 f"{4 * n:,}", f"{t_all * 1e3:.1f}", f"{4 * n / t_all / 1e6:.2f}",
-                 f"{(4 * n / t_all) / (n / t_base):.2f}"])
-    if _kernels.ik_serial is not None:
-        _, P, E, H1, H2 = inverse._prepare(arm, p, eps, None, None)
-        t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
-                                                   inverse._ALL_BASES, inverse._ALL_ELBOWS), repeat=3)
-        rows.append(["redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", f"{4 * n:,}", f"{t_np * 1e3:.1f}",
-                     f"{4 * n / t_np / 1e6:.2f}", f"{(4 * n / t_np) / (n / t_base):.2f}"])
+
     def write_floor():
         O = np.empty((4, 4, n))
         O.fill(0.0)
         np.empty((4, n), dtype=np.uint8).fill(0)
     t_floor = best_time(write_floor, repeat=5)
-    rows.append(["floor: allocating and writing the 4x4 x N float64 output alone", f"{4 * n:,}",
-                 f"{t_floor * 1e3:.1f}", f"{4 * n / t_floor / 1e6:.2f}", f"{(4 * n / t_floor) / (n / t_base):.2f}"])
-    print_table(f"Batch IK on {n:,} targets (solutions = target x branch; ratio = solutions/s vs baseline)",
-                ["method", "solutions", "ms", "M solutions/s", "ratio"], rows)
+    t_all = best_time(lambda: arm.ik_all(p, eps), repeat=5)
+    buf = arm.ik_all(p, eps)
+    t_out = best_time(lambda: arm.ik_all(p, eps, out=buf), repeat=5)
+    kern = " (Numba)" if _kernels.ik_serial else " (NumPy)"
+
+    def row(name, t, sols):
+        return [name, f"{sols:,}", f"{t * 1e3:.1f}", f"{sols / t / 1e6:.2f}", f"{(sols / t) / (n / t_base):.2f}",
+                f"{t / t_floor:.2f}"]
+    rows = [row("NumPy transcription of eqs. (19)-(39), 1 branch (baseline)", t_base, n),
+            row("redkin ik_all, 4 branches + limit checks" + kern, t_all, 4 * n),
+            row("redkin ik_all(..., out=earlier result), reused buffers" + kern, t_out, 4 * n)]
+    if _kernels.ik_serial is not None:
+        _, P, E, H1, H2 = inverse._prepare(arm, p, eps, None, None)
+        t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
+                                                   (1.0, -1.0), (1.0, -1.0)), repeat=3)
+        rows.append(row("redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", t_np, 4 * n))
+    rows.append(row("floor: allocating and writing the 4x4 x N float64 output alone", t_floor, 4 * n))
+    print_table(f"Batch IK on {n:,} targets (solutions = target x branch; ratio = solutions/s vs baseline; "
+                f"x floor = time / floor time; best of 5)",
+                ["method", "solutions", "ms", "M solutions/s", "ratio", "x floor"], rows)
 
     x, e = p[0].copy(), float(eps[0])
-    lat = [["ik_all(p (3,), eps) through the public API", f"{median_latency(lambda: arm.ik_all(x, e)) * 1e6:.2f}"],
-           ["ik(p, eps, base, elbow)", f"{median_latency(lambda: arm.ik(x, e, +1, -1)) * 1e6:.2f}"],
-           ["baseline transcription on one target", f"{median_latency(lambda: paper_ik_one_branch(arm, x[None], np.array([e]))) * 1e6:.2f}"],
-           ["position(q) of one configuration", f"{median_latency(lambda: arm.position(q[0])) * 1e6:.2f}"]]
-    print_table("Single-target latency (median over 5 runs of 2000 calls; target <= 20 us for IK)",
+    xl = x.tolist()
+    x1, e1 = x[None], np.array([e])
+    lat = [["ik_all(p list, eps float) through the public API", f"{median_latency(lambda: arm.ik_all(xl, e)) * 1e6:.2f}"],
+           ["ik_all(p (3,) array, eps float)", f"{median_latency(lambda: arm.ik_all(x, e)) * 1e6:.2f}"],
+           ["ik(p (3,), eps, base, elbow)", f"{median_latency(lambda: arm.ik(x, e, +1, -1)) * 1e6:.2f}"],
+           ["ik_all(p (1, 3), eps (1,)): the batch path on one target", f"{median_latency(lambda: arm.ik_all(x1, e1)) * 1e6:.2f}"],
+           ["baseline transcription on one target", f"{median_latency(lambda: paper_ik_one_branch(arm, x1, e1)) * 1e6:.2f}"],
+           ["position(q) of one configuration (q (4,) array)", f"{median_latency(lambda: arm.position(q[0])) * 1e6:.2f}"],
+           ["position(q) of a batch of one, q (1, 4)", f"{median_latency(lambda: arm.position(q[:1])) * 1e6:.2f}"]]
+    print_table("Single-target latency (median over 5 runs of 2000 calls; target <= 5 us for IK)",
                 ["call", "us / call"], lat)
 
     t_pos = best_time(lambda: arm.position(q), repeat=5)
@@ -92,6 +108,26 @@ def main(argv=None):
                 [[name, f"{t * 1e3:.1f}", f"{n / t / 1e6:.2f}"] for name, t in
                  (("position(q), eq. (12)", t_pos), ("fk(q) 4x4, eq. (11)", t_fk), ("jacobian(q)", t_jac),
                   ("manipulability(q), eq. (45)", t_man))])
+    if args.validate:
+        validate(10 * (n // 10 // 100_000) or 1)
+
+
+def validate(chunks):
+    """ik_all against the independent reference (tests/kinematics/test_reference.py), chunks x 10^5 targets per arm."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "kinematics"))
+    import test_reference as R
+    rows = []
+    for name, arm in sorted(R.ARMS.items()):
+        t0 = time.perf_counter()
+        undecided = 0
+        for c in range(chunks):                       # chunks of 10^5: the D-H frames of 10^6 would take 640 MB
+            R.check_complete(arm, 100_000, seed=1000 + c)
+            undecided += R.check_sound(arm, 100_000, seed=2000 + c)
+        n = chunks * 100_000
+        rows.append([name, f"{n:,} + {n:,}", "0", "0", f"{undecided} of {4 * n:,}", f"{time.perf_counter() - t0:.1f}"])
+    print_table("ik_all validity vs an independent reference (D-H product, law of cosines; every check passed)",
+                ["arm", "configurations + random (p, eps)", "missed", "false valid", "undecided by the reference", "s"],
+                rows)
 
 
 if __name__ == "__main__":

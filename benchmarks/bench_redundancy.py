@@ -2,7 +2,8 @@
 
 Run: ``.venv/bin/python benchmarks/bench_redundancy.py [--targets N] [--subset M]``.
 
-Rows: ``redundant_range`` latency for one target (median), the batch
+Rows: ``redundant_range`` latency for one target (median) with its baseline
+in the same run (sampling eps at 1° for that target, one ``ik_all`` call), the batch
 ``redundant_ranges`` per target, ``redundancy_map`` throughput over N targets
 (default 10^6, uniform in the ball of radius l2 + l3 + l4 about the shoulder),
 and dense sampling of eps at 1° steps (360 ``ik_all`` evaluations per target)
@@ -59,7 +60,11 @@ def main(argv=None):
         t = median_latency(fn, calls=2000)
         tb = best_time(fn, repeat=5, number=1000)
         rows.append([f"redundant_range, 1 target ({preset} limits)", f"{t * 1e6:.1f} µs/call",
-                     f"median of 5 x 2000 calls (best run {tb * 1e6:.1f} µs); target <= 200 µs"])
+                     f"median of 5 x 2000 calls (best run {tb * 1e6:.1f} µs); target <= 50 µs"])
+        eps1 = np.radians(np.arange(-180.0, 180.0, 1.0))
+        ts = median_latency(lambda: inverse.ik_all(arm, p, eps1).ok.mean(axis=0), calls=500)  # noqa: B023
+        rows.append([f"  baseline: sampling eps at 1°, 1 target ({preset})", f"{ts * 1e6:.1f} µs/call",
+                     f"one ik_all call on 360 eps (median of 5 x 500); {ts / t:.1f}x the exact call"])
     arm = redkin.powercube("lwa")
     P3 = targets(arm, 3000, seed=1)
     t = best_time(lambda: redundancy.redundant_ranges(arm, P3), repeat=3)

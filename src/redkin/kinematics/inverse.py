@@ -138,6 +138,9 @@ class IKSolution:
     ok : ndarray of bool, ``(...)`` or ``(..., 4)``.
     status : ndarray of uint8, same shape as ``ok``; bits of :class:`Status`.
     branches : tuple of (base, elbow)
+
+    The arrays are new for every call, except with ``ik_all(..., out=...)``,
+    where they are the caller's buffers.
     """
 
     q: np.ndarray
@@ -223,8 +226,8 @@ def _prepare(arm, p, eps, q1, q2):
         except ValueError:
             raise ValueError(f"p {p.shape}, eps {eps.shape} and the hints do not broadcast") from None
     n = math.prod(shape)
-    P = np.broadcast_to(p, shape + (3,)).reshape(n, 3)
-    return (shape, P, *(np.broadcast_to(v, shape).reshape(n) for v in (eps, q1, q2)))
+    P = (p if p.shape[:-1] == shape else np.broadcast_to(p, shape + (3,))).reshape(n, 3)
+    return (shape, P, *((v if v.shape == shape else np.broadcast_to(v, shape)).reshape(n) for v in (eps, q1, q2)))
 
 
 def _scalar_angle(v, default):

@@ -16,6 +16,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._numeric import as_real
+
 __all__ = ["DHRow", "Chain", "dh_transform"]
 
 
@@ -42,7 +44,8 @@ def dh_transform(a, alpha, d, theta):
     >>> float(dh_transform(0.0, 0.0, 0.3, 0.0)[2, 3])
     0.3
     """
-    a, alpha, d, theta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a, alpha, d, theta)))
+    a, alpha, d, theta = np.broadcast_arrays(*(as_real(v, n) for v, n in ((a, "a"), (alpha, "alpha"), (d, "d"),
+                                                                          (theta, "theta"))))
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = np.cos(alpha), np.sin(alpha)
     T = np.zeros(a.shape + (4, 4))
@@ -100,7 +103,7 @@ class Chain:
         return sum(r.joint is not None for r in self.rows)
 
     def _angles(self, q):
-        q = np.asarray(q, dtype=float)
+        q = as_real(q, "q")                      # complex, strings, bools: TypeError
         if q.shape[-1:] != (self.n_joints,):
             raise ValueError(f"q must have shape (..., {self.n_joints}), got {q.shape}")
         if not np.all(np.isfinite(q)):

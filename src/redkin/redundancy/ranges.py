@@ -254,6 +254,25 @@ def _sets(lo, hi, ok, cnt):
     return tuple(out)
 
 
+def _batch_sets(LO, HI, OK, CNT):
+    """The sets of every target of a batch: only the arcs that are set are converted to lists."""
+    used = np.arange(LO.shape[2]) < CNT[..., None]
+    lo, hi = LO[used].tolist(), HI[used].tolist()
+    ok = OK[used]
+    ok0, ok1 = ok[:, 0].tolist(), ok[:, 1].tolist()
+    start = [0] + np.cumsum(CNT.ravel()).tolist()
+    out = []
+    for i in range(CNT.shape[0]):
+        sets = []
+        for j in (2 * i, 2 * i + 1):
+            a, b = start[j], start[j + 1]
+            la, ha = lo[a:b], hi[a:b]
+            sets.append(tuple(merge_arcs(la, ha, ok0[a:b])))
+            sets.append(tuple(merge_arcs(la, ha, ok1[a:b])))
+        out.append(tuple(sets))
+    return out
+
+
 def _frozen(row):
     p = np.array(row, dtype=float)
     p.setflags(write=False)
@@ -286,9 +305,8 @@ def redundant_ranges(arm, points, q1_hint=None) -> list:
     out = []
     for s in range(0, P.shape[0], _CHUNK):
         n = min(_CHUNK, P.shape[0] - s)
-        LO, HI, OK, CNT = _arcs(arm, P[s:s + n], H[s:s + n])
-        lo, hi, ok, cnt, rows = LO.tolist(), HI.tolist(), OK.tolist(), CNT.tolist(), P[s:s + n].tolist()
-        out += [_new_range(_frozen(rows[i]), _sets(lo[i], hi[i], ok[i], cnt[i])) for i in range(n)]
+        sets = _batch_sets(*_arcs(arm, P[s:s + n], H[s:s + n]))
+        out += [_new_range(_frozen(row), st) for row, st in zip(P[s:s + n].tolist(), sets)]
     return out
 
 
