@@ -98,9 +98,9 @@ def test_results_are_frozen_copies(lwa):
 def test_one_target_equals_the_batch(rng):
     for arm in (redkin.powercube(), redkin.powercube("lwa"),
                 Arm(0.21, (0.37, 0.22, 0.13), limits=[(-2.5, 1.0), (-0.3, 2.9), (-2.8, -0.1), (0.2, 6.0)])):
-        q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (150, 4))
+        q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (250, 4))
         P = np.concatenate([arm.position(q), rng.uniform(-0.9, 0.9, (50, 3)), [[0, 0, arm.base_height], [0, 0, 0.5]]])
-        batch = redundancy.redundant_ranges(arm, P)
+        batch = redundancy.redundant_ranges(arm, P)       # > FUSED_MAX targets: the vectorised pipeline
         mu = arm.redundancy_map(P)
         for p, b, m in zip(P, batch, mu):
             one = arm.redundant_range(p)
@@ -115,10 +115,10 @@ def test_fused_pass_equals_the_numpy_pipeline(monkeypatch, rng):
     orders), so arcs of length ~1e-16 may appear in one and not the other: the merged sets are compared."""
     if C._range_serial is None:
         pytest.skip("no compiled kernel: the NumPy pipeline is the only one")
-    from redkin.redundancy.ranges import _sets
+    from redkin.redundancy.ranges import _batch_sets
     for arm in (redkin.powercube(), redkin.powercube("lwa"),
                 Arm(0.25, (0.40, 0.25, 0.15), limits=[(-1.0, 2.0), (-2.0, 1.5), (-2.5, 2.5), (-1.0, 3.0)])):
-        P = np.ascontiguousarray(np.concatenate([rng.uniform(-0.9, 0.9, (300, 3)), [[0.0, 0.0, 0.3]]]))
+        P = np.ascontiguousarray(np.concatenate([rng.uniform(-0.9, 0.9, (250, 3)), [[0.0, 0.0, 0.3]]]))
         H = rng.uniform(-3, 3, P.shape[0])
         fast = _arcs(arm, P, H)
         with monkeypatch.context() as m:
@@ -127,12 +127,11 @@ def test_fused_pass_equals_the_numpy_pipeline(monkeypatch, rng):
             m.setattr(C, "_arc_compiled", None)
             m.setattr(C._ik, "ik_serial", None)
             slow = _arcs(arm, P, H)
-        for i in range(P.shape[0]):
-            a, b = (_sets(*(v[i].tolist() for v in r)) for r in (fast, slow))
+        for a, b in zip(_batch_sets(*fast, P.shape[0]), _batch_sets(*slow, P.shape[0])):
             for x, y in zip(a, b):
                 x = [iv for iv in x if iv[1] - iv[0] > 1e-9]
                 y = [iv for iv in y if iv[1] - iv[0] > 1e-9]
-                assert len(x) == len(y), (i, x, y)
+                assert len(x) == len(y), (x, y)
                 np.testing.assert_allclose(np.array(x).reshape(-1, 2), np.array(y).reshape(-1, 2), rtol=0, atol=1e-9)
 
 

@@ -168,18 +168,21 @@ def _arc_kernel(c, lo, hi, rows):
     return m
 
 
-def _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT, i0, i1):
-    """Targets i0 <= i < i1: candidates, sorted, cut into arcs, the IK validity at each arc's midpoint.
+def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, ok):
+    """Every target of P: candidates, sorted, cut into arcs, the IK validity at each arc's midpoint.
 
-    Writes, per target i and base index b, the CNT[i, b] arcs LO/HI[i, b, :CNT] and
-    OK[i, b, :CNT, elbow index], the ``status < TOO_FAR`` of the IK kernel's branch
-    (base, elbow) at eps = (lo + hi) / 2, exactly as ``ik_all`` computes it there.
-    C (N, 2, K) is scratch for the candidates.
+    Writes the arcs in order of target, base index and angle to lo, hi, rows
+    (2 * target + base index) and ok[:, elbow index], the ``status < TOO_FAR``
+    of the IK kernel's branch (base, elbow) at eps = (lo + hi) / 2, computed by
+    the kernel's own code, exactly as ``ik_all`` computes it there. C (N, 2, K)
+    is scratch for the candidates. Returns the number of arcs written.
     """
     l1, l2, l3, l4, s_tol, k1, k2, lim = _ik._consts(geo)
-    _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, C, i0, i1)
+    n = P.shape[0]
+    _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, C, 0, n)
     nk = C.shape[2]
-    for i in range(i0, i1):
+    m = 0
+    for i in range(n):
         x, y, z, h1 = P[i, 0], P[i, 1], P[i, 2], H1[i]
         for b in range(2):
             c = C[i, b]
@@ -187,7 +190,6 @@ def _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT,
             nf = 0
             while nf < nk and c[nf] == c[nf]:
                 nf += 1
-            m = 0
             for k in range(max(nf, 1)):
                 if nf == 0:                                # no candidate: one arc, the whole circle
                     a, e = -PI, PI
@@ -195,28 +197,20 @@ def _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT,
                     a = c[k]
                     e = c[k + 1] if k + 1 < nf else c[0] + TAU
                 if e > a:
-                    mid = 0.5 * (a + e)
-                    r, v1p, v1m, ew, lce, yp = _ik._shared(x, y, z, mid, h1, l1, l4, lim[0], lim[1])
+                    r, v1p, v1m, ew, lce, yp = _ik._shared(x, y, z, 0.5 * (a + e), h1, l1, l4, lim[0], lim[1])
                     v = _ik._base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
                                        k1, k2, lim)
-                    LO[i, b, m] = a
-                    HI[i, b, m] = e
-                    OK[i, b, m, 0] = v[4] < _ik.TOO_FAR
-                    OK[i, b, m, 1] = v[9] < _ik.TOO_FAR
+                    lo[m] = a
+                    hi[m] = e
+                    rows[m] = 2 * i + b
+                    ok[m, 0] = v[4] < _ik.TOO_FAR
+                    ok[m, 1] = v[9] < _ik.TOO_FAR
                     m += 1
-            CNT[i, b] = m
-
-
-def _range_chunked(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT):
-    """:func:`_range_chunk` over 64 chunks of the targets, in parallel threads."""
-    n = P.shape[0]
-    for c in prange(64):
-        _range_chunk(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, LO, HI, OK, CNT, (n * c) // 64,
-                     (n * (c + 1)) // 64)
+    return m
 
 
 prange = range
-_cand_serial = _cand_parallel = _arc_compiled = _range_serial = _range_parallel = None
+_cand_serial = _cand_parallel = _arc_compiled = _range_serial = None
 if NUMBA is not None:
     _jit = dict(cache=True, nogil=True)
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
@@ -226,8 +220,7 @@ if NUMBA is not None:
     prange = NUMBA.prange
     _cand_parallel = NUMBA.njit(parallel=True, **_jit)(_cand_chunked)
     _arc_compiled = NUMBA.njit(**_jit)(_arc_kernel)
-    _range_chunk = _range_serial = NUMBA.njit(error_model="numpy", **_jit)(_range_chunk)
-    _range_parallel = NUMBA.njit(parallel=True, error_model="numpy", **_jit)(_range_chunked)
+    _range_serial = NUMBA.njit(error_model="numpy", **_jit)(_range_kernel)
 
 
 def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full):
@@ -259,6 +252,11 @@ def arcs(c):
     return lo[:m], hi[:m], rows[:m]
 
 
+#: Up to this many targets, the compiled :func:`range_arcs` runs its one fused serial pass; above, the
+#: vectorised, parallel pipeline (candidates, arcs, the batch IK kernel), which is faster there.
+FUSED_MAX = 256
+
+
 def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
     """Arcs between the candidate ends of every target and the IK validity at their midpoints.
 
@@ -266,40 +264,31 @@ def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
     hint (rad, within +-2^20); ``geo`` the packed geometry; ``rho2``,
     ``alpha``, ``delta2``, ``full`` as for :func:`candidates`.
 
-    Returns ``(LO, HI, OK, CNT)``: per target and base index (+1, -1) the
-    ``CNT[i, b]`` arcs ``LO[i, b, :CNT]``, ``HI[i, b, :CNT]`` (rad, sorted from
-    the first candidate, ``hi <= lo_first + 2 pi``; the whole circle ``(-pi, pi)``
-    where there is no candidate) and ``OK[i, b, :CNT, e]``, whether the IK branch
-    (base, elbow = +1, -1 for e = 0, 1) is valid at the arc's midpoint; slots
-    past CNT are unset. Compiled: one fused pass (parallel for large N); NumPy:
-    :func:`candidates`, :func:`arcs` and the IK twin, the same numbers.
+    Returns flat arrays over the arcs, in order of target, base index (+1, -1)
+    and angle: ``lo``, ``hi`` (rad, ``lo`` in [-pi, pi), ``hi <= lo_first + 2 pi``;
+    the whole circle (-pi, pi) where there is no candidate), ``rows``
+    (2 * target + base index) and ``ok`` (M, 2): whether the IK branch (base,
+    elbow = +1, -1 for column 0, 1) is valid at the arc's midpoint. Compiled and
+    at most :data:`FUSED_MAX` targets: one fused pass (no allocation per step);
+    otherwise :func:`candidates`, :func:`arcs` and the batch IK (the compiled
+    kernels or their NumPy twins): the same numbers.
     """
     n = P.shape[0]
-    if _range_serial is not None:
+    if _range_serial is not None and n <= FUSED_MAX:
         k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
         C = np.empty((n, 2, k))
-        LO, HI = np.empty((n, 2, k)), np.empty((n, 2, k))
-        OK = np.empty((n, 2, k, 2), dtype=np.bool_)
-        CNT = np.empty((n, 2), dtype=np.int64)
-        args = (P, H1, h2, geo, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), C, LO, HI, OK, CNT)
-        if n <= 256:
-            _range_serial(*args, 0, n)
-        else:
-            _range_parallel(*args)
-        return LO, HI, OK, CNT
+        size = 2 * n * k
+        lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
+        ok = np.empty((size, 2), dtype=np.bool_)
+        m = _range_serial(P, H1, h2, geo, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), C, lo, hi, rows, ok)
+        return lo[:m], hi[:m], rows[:m], ok[:m]
     c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full), axis=-1)
     lo, hi, rows = arcs(c)
-    i, b = rows >> 1, rows & 1
-    mid = 0.5 * (lo + hi)
-    _, st = _ik.solve(geo, P[i], mid, H1[i], np.full(rows.size, h2))              # (M, 4)
-    k = max(c.shape[2], 1)
-    CNT = np.bincount(rows, minlength=2 * n).reshape(n, 2)
-    start = np.concatenate([[0], np.cumsum(CNT.ravel())[:-1]])
-    pos = np.arange(rows.size) - start[rows]
-    LO, HI = np.full((n, 2, k), np.nan), np.full((n, 2, k), np.nan)
-    OK = np.zeros((n, 2, k, 2), dtype=np.bool_)
-    LO[i, b, pos], HI[i, b, pos] = lo, hi
-    m = np.arange(rows.size)
-    OK[i, b, pos, 0] = st[m, 2 * b] < _ik.TOO_FAR
-    OK[i, b, pos, 1] = st[m, 2 * b + 1] < _ik.TOO_FAR
-    return LO, HI, OK, CNT
+    i = rows >> 1
+    _, st = _ik.solve(geo, P[i], 0.5 * (lo + hi), H1[i], np.broadcast_to(np.float64(h2), rows.shape))
+    S = st.T                                                  # (4, M): rows of the kernel's own layout
+    front = (rows & 1) == 0
+    ok = np.empty((rows.size, 2), dtype=np.bool_)
+    ok[:, 0] = np.where(front, S[0], S[2]) < _ik.TOO_FAR
+    ok[:, 1] = np.where(front, S[1], S[3]) < _ik.TOO_FAR
+    return lo, hi, rows, ok

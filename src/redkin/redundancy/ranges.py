@@ -121,10 +121,11 @@ def _arcs(arm, P, q1, full=False):
     """Cut the circle at the candidates and test the midpoint of every arc of positive length.
 
     P (N, 3) C-contiguous, q1 (N,) the q1 hints (within +-2^20 rad). Returns
-    ``(LO, HI, OK, CNT)`` of :func:`redkin._backend.candidates.range_arcs`: per
-    target and base index the CNT arcs (rad, ``lo`` in [-pi, pi), ``hi <= lo_first
-    + 2 pi``) and OK [..., elbow index], the ``ik_all`` validity of the branches of
-    that base at the arc's midpoint.
+    ``(lo, hi, rows, ok)`` of :func:`redkin._backend.candidates.range_arcs`: flat
+    over the arcs in order of target, base index and angle (rad, ``lo`` in
+    [-pi, pi), ``hi <= lo_first + 2 pi``), rows = 2 * target + base index, and
+    ok (M, 2) [arc, elbow index], the ``ik_all`` validity of the branches of that
+    base at the arc's midpoint.
     """
     return C.range_arcs(P, q1, arm.default_hints[1], arm.packed, *_candidate_params(arm, full), full)
 
@@ -243,26 +244,13 @@ def _new_range(p, sets, _new=object.__new__):
     return r
 
 
-def _sets(lo, hi, ok, cnt):
-    """The four branches' interval sets of one target from its arcs (lists, as from ``tolist``)."""
-    out = []
-    for b in range(2):
-        c = cnt[b]
-        lb, hb, kb = lo[b][:c], hi[b][:c], ok[b][:c]
-        for e in range(2):
-            out.append(tuple(merge_arcs(lb, hb, [f[e] for f in kb])))
-    return tuple(out)
-
-
-def _batch_sets(LO, HI, OK, CNT):
-    """The sets of every target of a batch: only the arcs that are set are converted to lists."""
-    used = np.arange(LO.shape[2]) < CNT[..., None]
-    lo, hi = LO[used].tolist(), HI[used].tolist()
-    ok = OK[used]
+def _batch_sets(lo, hi, rows, ok, n):
+    """The four branches' interval sets of each of n targets from the flat arcs of :func:`_arcs`."""
+    start = [0] + np.cumsum(np.bincount(rows, minlength=2 * n)).tolist()
+    lo, hi = lo.tolist(), hi.tolist()
     ok0, ok1 = ok[:, 0].tolist(), ok[:, 1].tolist()
-    start = [0] + np.cumsum(CNT.ravel()).tolist()
     out = []
-    for i in range(CNT.shape[0]):
+    for i in range(n):
         sets = []
         for j in (2 * i, 2 * i + 1):
             a, b = start[j], start[j + 1]
@@ -305,7 +293,7 @@ def redundant_ranges(arm, points, q1_hint=None) -> list:
     out = []
     for s in range(0, P.shape[0], _CHUNK):
         n = min(_CHUNK, P.shape[0] - s)
-        sets = _batch_sets(*_arcs(arm, P[s:s + n], H[s:s + n]))
+        sets = _batch_sets(*_arcs(arm, P[s:s + n], H[s:s + n]), n)
         out += [_new_range(_frozen(row), st) for row, st in zip(P[s:s + n].tolist(), sets)]
     return out
 
@@ -353,8 +341,7 @@ def redundant_range(arm, p, q1_hint=None) -> RedundantRange:
             h = wrap_float(h)
     P = np.array(P, dtype=float)                        # a copy: the result's p, frozen
     P.setflags(write=False)
-    LO, HI, OK, CNT = _arcs(arm, P.reshape(1, 3), np.full(1, h))
-    return _new_range(P, _sets(LO[0].tolist(), HI[0].tolist(), OK[0].tolist(), CNT[0].tolist()))
+    return _new_range(P, _batch_sets(*_arcs(arm, P.reshape(1, 3), np.full(1, h)), 1)[0])
 
 
 def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
@@ -385,10 +372,11 @@ def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
     out = np.empty((P.shape[0], 4))
     for s in range(0, P.shape[0], _CHUNK):
         n = min(_CHUNK, P.shape[0] - s)
-        LO, HI, OK, CNT = _arcs(arm, P[s:s + n], H[s:s + n])
-        used = np.arange(LO.shape[2]) < CNT[..., None]                  # (n, 2, K): the arcs that are set
-        length = np.subtract(HI, LO, out=np.zeros(HI.shape), where=used)
-        out[s:s + n] = np.einsum("ibk,ibke->ibe", length, OK & used[..., None]).reshape(n, 4)
+        lo, hi, rows, ok = _arcs(arm, P[s:s + n], H[s:s + n])
+        length = hi - lo
+        mu = np.bincount(2 * rows, length * ok[:, 0], minlength=4 * n) \
+            + np.bincount(2 * rows + 1, length * ok[:, 1], minlength=4 * n)      # 4 i + 2 b + elbow index
+        out[s:s + n] = mu.reshape(n, 4)
     return out.reshape(shape + (4,))
 
 
