@@ -263,3 +263,16 @@ def test_no_warnings_for_far_targets(arm):
             batch = arm.ik_all(np.array([p] * 3), 0.3)
             np.testing.assert_array_equal(sol.status, batch.status[0])
             assert math.isfinite(float(arm.position([1e308] * 4)[0]))
+
+
+def test_redundant_angle_of_any_q(arm, rng):
+    """eps of a configuration for any finite q (the CLI's fk printed eps NaN for q = 1e308)."""
+    q = np.concatenate([rng.uniform(-7, 7, (100, 4)), rng.uniform(-1e300, 1e300, (100, 4)), [[1e308] * 4]])
+    e = redkin.kinematics.redundant_angle(arm, q)
+    assert np.all(np.isfinite(e)) and np.all(np.abs(e) <= math.pi)
+    w = redkin.wrap(q[:, 1:])
+    np.testing.assert_allclose(redkin.wrap(e - w.sum(-1)), 0, atol=4e-15)
+    small = np.abs(q).max(-1) < 10
+    np.testing.assert_allclose(redkin.wrap(e[small] - q[small, 1:].sum(-1)), 0, atol=4e-15)
+    with pytest.raises(TypeError):
+        redkin.kinematics.redundant_angle(arm, [0, 0, 0, 1j])

@@ -1,9 +1,9 @@
 """Kinematics (paper §2): forward kinematics, Jacobian, manipulability, null space, and the closed-form IK."""
 from .forward import fk, jacobian, joint_positions, manipulability, null_space, planar_jacobian, planar_position, \
-    position, singular_values
+    position, redundant_angle, singular_values
 from .inverse import BRANCHES, DEFAULT_BRANCH, IKSolution, Status, branch_index, describe, ik, ik_all, \
     parse_branch, planar_ik, wrap
 
 __all__ = ["fk", "position", "planar_position", "joint_positions", "jacobian", "planar_jacobian", "manipulability",
-           "singular_values", "null_space", "ik", "ik_all", "planar_ik", "IKSolution", "Status", "BRANCHES",
+           "singular_values", "null_space", "redundant_angle", "ik", "ik_all", "planar_ik", "IKSolution", "Status", "BRANCHES",
            "DEFAULT_BRANCH", "branch_index", "parse_branch", "describe", "wrap"]

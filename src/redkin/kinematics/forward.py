@@ -19,7 +19,7 @@ import numpy as np
 from .._numeric import WRAP_FAST_BOUND, as_joints, wrap, wrap_float
 
 __all__ = ["fk", "position", "planar_position", "joint_positions", "jacobian", "planar_jacobian",
-           "manipulability", "singular_values", "null_space"]
+           "manipulability", "singular_values", "null_space", "redundant_angle"]
 
 
 def _q(q):
@@ -250,3 +250,19 @@ def null_space(arm, q):
         n = np.where(big > 0, n / big, np.nan)
         n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     return np.concatenate([np.where(np.isnan(n[..., :1]), np.nan, 0.0), n], axis=-1)
+
+
+def redundant_angle(arm, q):
+    """The redundant angle eps = q2 + q3 + q4 of configurations q, wrapped to (-pi, pi] (rad), ``(...)``.
+
+    The sum is taken of the exactly reduced joint angles (:func:`redkin.wrap`), so
+    it is finite and right to a few ulps for any finite q (``q2 + q3 + q4`` itself
+    loses digits for large q and overflows for q = 1e308).
+
+    >>> from redkin import powercube
+    >>> float(redundant_angle(powercube(), [0.0, 0.5, -0.25, 0.25]))
+    0.5
+    >>> bool(abs(redundant_angle(powercube(), [1e308] * 4)) <= np.pi)
+    True
+    """
+    return wrap(wrap(as_joints(q)[..., 1:]).sum(axis=-1))
