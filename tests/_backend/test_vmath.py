@@ -90,12 +90,15 @@ def test_cos_sin_within_4e_16(impl):
 
 @pytest.mark.parametrize("impl", IMPLS)
 def test_wrap_is_the_numpy_wrap(impl):
-    """The scalar wrap of the kernel and the array wrap of redkin._numeric (tested for exactness in
-    tests/_numeric/test_angles.py) give the same floats."""
+    """The kernel's scalar wrap (2 pi in three parts, for |a| <= 2^20) is within an ulp or two of the
+    exact array wrap of redkin._numeric (tested for exactness in tests/_numeric/test_wrap_exact.py)."""
     wrap = IMPLS[impl](V.wrap)
     rng = np.random.default_rng(5)
     a = np.concatenate([rng.uniform(-100, 100, N), np.arange(-20, 21) * PI, [5e-324, -0.0, 1e6 + 0.5]])
-    np.testing.assert_array_equal([wrap(v) for v in a], np_wrap(a))
+    k = np.array([wrap(v) for v in a])
+    assert np.all((k > -PI) & (k <= PI))
+    err = np.abs(np.mod(k - np_wrap(a) + PI, 2 * PI) - PI)        # the difference as an angle
+    assert np.all(err <= 2 * np.spacing(np.maximum(np.abs(a), PI))), a[np.argmax(err)]
 
 
 @pytest.mark.skipif(not COMPILED, reason="Numba not in use: the functions are plain Python")

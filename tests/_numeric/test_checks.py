@@ -13,11 +13,19 @@ NOT_NUMBERS = ["abc", None, [1.0, 2.0], {}, object()]
 NOT_FINITE = [math.nan, math.inf, -math.inf, "nan", np.float32("inf")]
 
 
-@pytest.mark.parametrize("v, expected", [(0.5, 0.5), (2, 2.0), ("1.5", 1.5), (np.float32(0.25), 0.25),
+@pytest.mark.parametrize("v, expected", [(0.5, 0.5), (2, 2.0), (np.float32(0.25), 0.25),
                                          (np.array(3.0), 3.0), (-0.0, 0.0), (-1e308, -1e308)])
 def test_as_float_accepts_finite_numbers(v, expected):
     got = as_float(v, "dt")
     assert type(got) is float and got == expected
+
+
+@pytest.mark.parametrize("v", ["1.5", "0.1", b"1", 1j, True])
+def test_strings_complex_and_bools_are_type_errors(v):
+    """A number written as text is refused, not parsed (issue 8: a string eps was accepted)."""
+    for fn in (as_float, positive):
+        with pytest.raises(TypeError, match="dt"):
+            fn(v, "dt")
 
 
 @pytest.mark.parametrize("v", NOT_NUMBERS + NOT_FINITE)
@@ -26,7 +34,7 @@ def test_as_float_rejects_naming_the_argument(v):
         as_float(v, "eps_rate")
 
 
-@pytest.mark.parametrize("v, expected", [(2, 2.0), (1e-300, 1e-300), ("0.1", 0.1)])
+@pytest.mark.parametrize("v, expected", [(2, 2.0), (1e-300, 1e-300)])
 def test_positive_accepts(v, expected):
     got = positive(v, "duration")
     assert type(got) is float and got == expected

@@ -120,11 +120,11 @@ def test_base_axis_uses_the_arms_default_hint():
     np.testing.assert_allclose(rr.measure(), [TAU, TAU, 0.0, 0.0], rtol=0, atol=1e-12)
     jr = joint_ranges(arm, p, (-PI, PI))
     for j in (0, 1):
-        assert jr.pieces[j] == [(-PI, PI)]
+        assert list(jr.pieces[j]) == [(-PI, PI)]
         assert 2 <= jr.lo[j, 0] == jr.hi[j, 0] <= 3
         assert jr.lo[j, 0] == sol.q[0, j, 0]                  # the q1 of the IK itself
         np.testing.assert_allclose([jr.lo[j, 1:], jr.hi[j, 1:]],
                                    [sol.q[:, j, 1:].min(0), sol.q[:, j, 1:].max(0)], atol=5e-3)
-    assert jr.pieces[2] == jr.pieces[3] == []
+    assert list(jr.pieces[2]) == list(jr.pieces[3]) == []
     # an explicit hint inside the limits is used as given
     assert joint_ranges(arm, p, (-PI, PI), q1_hint=2.5).lo[0, 0] == 2.5

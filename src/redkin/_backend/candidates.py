@@ -13,8 +13,9 @@ import math
 import numpy as np
 
 from . import NUMBA
+from . import ik as _ik
 
-__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "ARG_TOL"]
+__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "ARG_TOL"]
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -49,11 +50,11 @@ def _by_elbow_distance(l2, l3, l4, m, n, R, th, delta2):
 
 def candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full):
     """NumPy twin of :func:`candidates`."""
-    r = np.hypot(P[:, 0:1], P[:, 1:2])
-    n = P[:, 2:3] - l1
-    R = np.hypot(r, n)
     out = []
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):   # far targets: inf, then NaN = none
+        r = np.hypot(P[:, 0:1], P[:, 1:2])
+        n = P[:, 2:3] - l1
+        R = np.hypot(r, n)
         for b in (1, -1):
             m = b * r
             th = np.arctan2(n, m)
@@ -167,8 +168,49 @@ def _arc_kernel(c, lo, hi, rows):
     return m
 
 
+def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, ok):
+    """Every target of P: candidates, sorted, cut into arcs, the IK validity at each arc's midpoint.
+
+    Writes the arcs in order of target, base index and angle to lo, hi, rows
+    (2 * target + base index) and ok[:, elbow index], the ``status < TOO_FAR``
+    of the IK kernel's branch (base, elbow) at eps = (lo + hi) / 2, computed by
+    the kernel's own code, exactly as ``ik_all`` computes it there. C (N, 2, K)
+    is scratch for the candidates. Returns the number of arcs written.
+    """
+    l1, l2, l3, l4, s_tol, k1, k2, lim = _ik._consts(geo)
+    n = P.shape[0]
+    _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, C, 0, n)
+    nk = C.shape[2]
+    m = 0
+    for i in range(n):
+        x, y, z, h1 = P[i, 0], P[i, 1], P[i, 2], H1[i]
+        for b in range(2):
+            c = C[i, b]
+            c.sort()                                       # NaN last
+            nf = 0
+            while nf < nk and c[nf] == c[nf]:
+                nf += 1
+            for k in range(max(nf, 1)):
+                if nf == 0:                                # no candidate: one arc, the whole circle
+                    a, e = -PI, PI
+                else:
+                    a = c[k]
+                    e = c[k + 1] if k + 1 < nf else c[0] + TAU
+                if e > a:
+                    r, v1p, v1m, ew, lce, yp = _ik._shared(x, y, z, 0.5 * (a + e), h1, l1, l4, lim[0], lim[1])
+                    v = _ik._base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
+                                       k1, k2, lim)
+                    lo[m] = a
+                    hi[m] = e
+                    rows[m] = 2 * i + b
+                    ok[m, 0] = v[4] < _ik.TOO_FAR
+                    ok[m, 1] = v[9] < _ik.TOO_FAR
+                    m += 1
+    return m
+
+
 prange = range
-_cand_serial = _cand_parallel = _arc_compiled = None
+_cand_serial = _cand_parallel = _arc_compiled = _range_serial = None
 if NUMBA is not None:
     _jit = dict(cache=True, nogil=True)
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
@@ -178,6 +220,7 @@ if NUMBA is not None:
     prange = NUMBA.prange
     _cand_parallel = NUMBA.njit(parallel=True, **_jit)(_cand_chunked)
     _arc_compiled = NUMBA.njit(**_jit)(_arc_kernel)
+    _range_serial = NUMBA.njit(error_model="numpy", **_jit)(_range_kernel)
 
 
 def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full):
@@ -207,3 +250,45 @@ def arcs(c):
     lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
     m = _arc_compiled(c, lo, hi, rows)
     return lo[:m], hi[:m], rows[:m]
+
+
+#: Up to this many targets, the compiled :func:`range_arcs` runs its one fused serial pass; above, the
+#: vectorised, parallel pipeline (candidates, arcs, the batch IK kernel), which is faster there.
+FUSED_MAX = 256
+
+
+def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
+    """Arcs between the candidate ends of every target and the IK validity at their midpoints.
+
+    P (N, 3) C-contiguous targets (m); H1 (N,) the q1 hints and ``h2`` the q2
+    hint (rad, within +-2^20); ``geo`` the packed geometry; ``rho2``,
+    ``alpha``, ``delta2``, ``full`` as for :func:`candidates`.
+
+    Returns flat arrays over the arcs, in order of target, base index (+1, -1)
+    and angle: ``lo``, ``hi`` (rad, ``lo`` in [-pi, pi), ``hi <= lo_first + 2 pi``;
+    the whole circle (-pi, pi) where there is no candidate), ``rows``
+    (2 * target + base index) and ``ok`` (M, 2): whether the IK branch (base,
+    elbow = +1, -1 for column 0, 1) is valid at the arc's midpoint. Compiled and
+    at most :data:`FUSED_MAX` targets: one fused pass (no allocation per step);
+    otherwise :func:`candidates`, :func:`arcs` and the batch IK (the compiled
+    kernels or their NumPy twins): the same numbers.
+    """
+    n = P.shape[0]
+    if _range_serial is not None and n <= FUSED_MAX:
+        k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
+        C = np.empty((n, 2, k))
+        size = 2 * n * k
+        lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
+        ok = np.empty((size, 2), dtype=np.bool_)
+        m = _range_serial(P, H1, h2, geo, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), C, lo, hi, rows, ok)
+        return lo[:m], hi[:m], rows[:m], ok[:m]
+    c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full), axis=-1)
+    lo, hi, rows = arcs(c)
+    i = rows >> 1
+    _, st = _ik.solve(geo, P[i], 0.5 * (lo + hi), H1[i], np.broadcast_to(np.float64(h2), rows.shape))
+    S = st.T                                                  # (4, M): rows of the kernel's own layout
+    front = (rows & 1) == 0
+    ok = np.empty((rows.size, 2), dtype=np.bool_)
+    ok[:, 0] = np.where(front, S[0], S[2]) < _ik.TOO_FAR
+    ok[:, 1] = np.where(front, S[1], S[3]) < _ik.TOO_FAR
+    return lo, hi, rows, ok
