@@ -7,6 +7,8 @@ argument. The functions are the reference; the methods are for convenience.
 """
 from __future__ import annotations
 
+import dataclasses
+
 from . import kinematics, redundancy
 from .kinematics.inverse import DEFAULT_BRANCH
 from .models import presets
@@ -16,6 +18,7 @@ from .planning import tracking as _tracking
 __all__ = ["Arm", "powercube"]
 
 
+@dataclasses.dataclass(frozen=True, eq=False, repr=False)   # frozen on the subclass too; ArmModel's eq and repr
 class Arm(ArmModel):
     """A yaw + three-parallel-link redundant arm (paper Fig. 2), with methods.
 

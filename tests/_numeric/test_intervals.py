@@ -83,9 +83,6 @@ def test_merge_arcs_keeps_the_measure_with_vanishing_arcs(circle):
         assert -PI < x <= PI and x <= y <= x + TAU
 
 
-@pytest.mark.xfail(strict=True, reason="merge_arcs maps an arc starting one ulp above -pi to lo = -pi: "
-                                       "(pi - a) % (2 pi) rounds up to 2 pi (to fix in _numeric/intervals.py; "
-                                       "remove this mark then)")
 def test_merge_arcs_start_just_above_minus_pi():
     a = np.nextafter(-PI, 0.0)
     out = merge_arcs([a, 0.0], [0.0, a + TAU], [True, False])

@@ -121,8 +121,6 @@ def test_presets_are_equal_values():
     assert redkin.models.powercube("lwa") == redkin.models.powercube("lwa")
 
 
-@pytest.mark.xfail(strict=True, reason="ArmModel compares limits by their bytes: -0.0 and 0.0 differ (to fix in "
-                                       "models/arm.py; remove this mark then)")
 def test_equal_by_value_with_signed_zero_limits():
     a = Arm(**GEOMETRY, limits=[(0.0, 1.0)] * 4)
     b = Arm(**GEOMETRY, limits=[(-0.0, 1.0)] * 4)
@@ -164,9 +162,7 @@ def test_arrays_read_only():
     np.testing.assert_array_equal(arm.packed, [0.3, 0.3, 0.3, 0.2, -1, 1, -1, 1, -1, 1, -1, 1])
 
 
-@pytest.mark.parametrize("cls", [ArmModel, pytest.param(Arm, marks=pytest.mark.xfail(
-    strict=True, reason="the frozen dataclass guards only ArmModel's own fields on a subclass: Arm.packed and "
-                        "Arm.default_hints can be rebound (to fix in models/arm.py; remove this mark then)"))])
+@pytest.mark.parametrize("cls", [ArmModel, Arm])
 def test_no_attribute_can_be_rebound(cls):
     arm = cls(**GEOMETRY)
     for name in ("base_height", "links", "limits", "speed_limits", "name", "packed", "default_hints"):

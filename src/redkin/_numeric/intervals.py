@@ -46,21 +46,26 @@ def merge_arcs(lo, hi, flags):
     if all(flags):
         return [FULL_CIRCLE]
     i0 = flags.index(False)
-    arcs = list(zip(lo[i0:], hi[i0:], flags[i0:])) + [(a + TAU, b + TAU, v) for a, b, v in
-                                                      zip(lo[:i0], hi[:i0], flags[:i0])]
+    # arcs from the first excluded one on, round the circle; ``turns`` counts the 2 pi added, kept apart
+    # from the values so that no rounding of a + 2 pi moves an end
+    arcs = [(a, b, v, 0) for a, b, v in zip(lo[i0:], hi[i0:], flags[i0:])] + \
+        [(a, b, v, 1) for a, b, v in zip(lo[:i0], hi[:i0], flags[:i0])]
     out, cur = [], None
-    for a, b, v in arcs:
+    for a, b, v, k in arcs:
         if v:
-            cur = [a, b] if cur is None else [cur[0], b]
+            cur = [a, k, b, k] if cur is None else [cur[0], cur[1], b, k]
         elif cur is not None:
             out.append(cur)
             cur = None
     if cur is not None:
         out.append(cur)
     res = []
-    for a, b in out:
-        w = PI - (PI - a) % TAU          # lo into (-pi, pi]
-        res.append((w, b + (w - a)))
+    for a, ka, b, kb in out:
+        turns = math.floor((a + PI) / TAU) if not -PI < a <= PI else 0    # lo into (-pi, pi]
+        w = a - turns * TAU
+        if w <= -PI:
+            w, turns = w + TAU, turns - 1
+        res.append((w, b + (kb - ka - turns) * TAU))
     res.sort()
     return res
 

@@ -90,10 +90,10 @@ class ArmModel:
         links = tuple(lk.tolist())                              # plain floats: a copy of any array given
         if not all(MIN_LENGTH <= v <= MAX_LENGTH for v in links):
             raise ValueError(f"links must be within [{MIN_LENGTH:g}, {MAX_LENGTH:g}] m, got {self.links!r}")
-        h = as_float(self.base_height, "base_height")
+        h = as_float(self.base_height, "base_height") + 0.0     # + 0.0: -0.0 becomes 0.0 (equal by value)
         if abs(h) > MAX_LENGTH:
             raise ValueError(f"|base_height| must be at most {MAX_LENGTH:g} m, got {self.base_height!r}")
-        lim = _as_limits([(-math.pi, math.pi)] * 4 if self.limits is None else self.limits)
+        lim = _as_limits([(-math.pi, math.pi)] * 4 if self.limits is None else self.limits) + 0.0
         spd = np.full(4, np.inf) if self.speed_limits is None else np.array(
             as_real(self.speed_limits, "speed_limits"), dtype=float)
         if spd.shape != (4,) or np.any(~(spd > 0)):
