@@ -177,7 +177,7 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
     the kernel's own code, exactly as ``ik_all`` computes it there. C (N, 2, K)
     is scratch for the candidates. Returns the number of arcs written.
     """
-    l1, l2, l3, l4, s_tol, k1, k2, lim = _ik._consts(geo)
+    l1, l2, l3, l4, s_tol, k1, k2, lim = _ik.kernel_consts(geo)
     n = P.shape[0]
     _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, C, 0, n)
     nk = C.shape[2]
@@ -197,8 +197,8 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
                     a = c[k]
                     e = c[k + 1] if k + 1 < nf else c[0] + TAU
                 if e > a:
-                    r, v1p, v1m, ew, lce, yp = _ik._shared(x, y, z, 0.5 * (a + e), h1, l1, l4, lim[0], lim[1])
-                    v = _ik._base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
+                    r, v1p, v1m, ew, lce, yp = _ik.shared_terms(x, y, z, 0.5 * (a + e), h1, l1, l4, lim[0], lim[1])
+                    v = _ik.base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
                                        k1, k2, lim)
                     lo[m] = a
                     hi[m] = e

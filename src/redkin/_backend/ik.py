@@ -94,7 +94,7 @@ def _fit_branch(v1, q2, q3, q4, lim, flag0, far, near, shoulder):
     return v1, v2, v3, v4, flag
 
 
-def _shared(x, y, z, e, h1, l1, l4, lo1, hi1):
+def shared_terms(x, y, z, e, h1, l1, l4, lo1, hi1):
     """The terms of one target that both base branches share: (r, q1 fitted for base +1, for base -1, eps, l4 cos, y').
 
     ``r = hypot(x, y)`` (0 exactly on the base axis, which flags BASE_AXIS);
@@ -112,7 +112,7 @@ def _shared(x, y, z, e, h1, l1, l4, lo1, hi1):
     return r, v1p, v1m, ew, l4 * ce, (z - l1) - l4 * se   # eqs. (37), (39): y'
 
 
-def _base_pair(r, v1, ew, lce, yp, h2, base, l2, l3, s_tol, k1, k2, lim):
+def base_pair(r, v1, ew, lce, yp, h2, base, l2, l3, s_tol, k1, k2, lim):
     """Both elbows of one base branch (``base`` +1 or -1) from the shared terms: 10 values (q, status; q, status)."""
     flag0 = BASE_AXIS if r == 0.0 else 0
     far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(base * r - lce, yp, k1, k2, l2, l3, s_tol, h2)   # eqs. (36), (38)
@@ -121,7 +121,7 @@ def _base_pair(r, v1, ew, lce, yp, h2, base, l2, l3, s_tol, k1, k2, lim):
     return a1, a2, a3, a4, sa, b1, b2, b3, b4, sb
 
 
-def _consts(geo):
+def kernel_consts(geo):
     """(l1, l2, l3, l4, shoulder tolerance, l2^2 + l3^2, 2 l2 l3, the 8 limits) of the packed geometry."""
     l2, l3 = geo[1], geo[2]
     return (geo[0], l2, l3, geo[3], SHOULDER_TOL * (l2 + l3), l2 * l2 + l3 * l3, 2.0 * l2 * l3,
@@ -129,10 +129,10 @@ def _consts(geo):
 
 
 def shared_kernel(X, Y, Z, E, H1, geo, R, V1P, V1M, EW, LCE, YP):
-    """:func:`_shared` of every target into the rows R .. YP (N,), one vectorised loop."""
+    """:func:`shared_terms` of every target into the rows R .. YP (N,), one vectorised loop."""
     l1, l4, lo1, hi1 = geo[0], geo[3], geo[4], geo[5]
     for i in range(X.shape[0]):
-        R[i], V1P[i], V1M[i], EW[i], LCE[i], YP[i] = _shared(X[i], Y[i], Z[i], E[i], H1[i], l1, l4, lo1, hi1)
+        R[i], V1P[i], V1M[i], EW[i], LCE[i], YP[i] = shared_terms(X[i], Y[i], Z[i], E[i], H1[i], l1, l4, lo1, hi1)
 
 
 def ik_kernel(R, V1, EW, LCE, YP, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4, MS):
@@ -145,9 +145,9 @@ def ik_kernel(R, V1, EW, LCE, YP, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3,
     is 1-D and contiguous: with unit-stride loads and stores and no library
     calls, LLVM vectorises the loop.
     """
-    _, l2, l3, _, s_tol, k1, k2, lim = _consts(geo)
+    _, l2, l3, _, s_tol, k1, k2, lim = kernel_consts(geo)
     for i in range(R.shape[0]):
-        P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = _base_pair(
+        P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = base_pair(
             R[i], V1[i], EW[i], LCE[i], YP[i], H2[i], base, l2, l3, s_tol, k1, k2, lim)
 
 
@@ -159,15 +159,15 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
     ST gets the status bits, OK ``status < TOO_FAR`` (valid). The same
     operations as the batch kernel, so the same numbers.
     """
-    l1, l2, l3, l4, s_tol, k1, k2, lim = _consts(geo)
-    r, v1p, v1m, ew, lce, yp = _shared(x, y, z, e, h1, l1, l4, lim[0], lim[1])
+    l1, l2, l3, l4, s_tol, k1, k2, lim = kernel_consts(geo)
+    r, v1p, v1m, ew, lce, yp = shared_terms(x, y, z, e, h1, l1, l4, lim[0], lim[1])
     o = O.reshape(O.size)
     st = ST.reshape(ST.size)
     ok = OK.reshape(OK.size)
     for b in range(2):
         if sel >= 0 and sel // 2 != b:
             continue
-        a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = _base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
+        a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
                                                             1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim)
         for el in range(2):
             k = 2 * b + el
@@ -218,9 +218,9 @@ prange = range
 ik_serial = ik_parallel = None   # (set when Numba is present)
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    fit_limit, _elbow_pair, _fit_branch, _shared, _base_pair, _consts = (
-        NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch, _shared, _base_pair,
-                                                          _consts))
+    fit_limit, _elbow_pair, _fit_branch, shared_terms, base_pair, kernel_consts = (
+        NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch, shared_terms, base_pair,
+                                                          kernel_consts))
     shared_kernel = NUMBA.njit(**_jit)(shared_kernel)
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
     ik_one = NUMBA.njit(**_jit)(ik_one)

@@ -15,7 +15,7 @@ import numpy as np
 from .._numeric import WRAP_FAST_BOUND, as_float, as_points, as_real, clip_range, wrap_float
 from .._numeric.angles import TAU
 from ..kinematics import inverse
-from .ranges import _candidates, redundant_range
+from .ranges import candidate_ends, redundant_range
 
 __all__ = ["JointRanges", "joint_ranges"]
 
@@ -170,7 +170,7 @@ def joint_ranges(arm, p, eps_range, q1_hint=None) -> JointRanges:
     if abs(h1) > WRAP_FAST_BOUND:
         h1 = wrap_float(h1)
     rr = redundant_range(arm, P, q1_hint=h1)
-    cand = _candidates(arm, P[None], full=True)[0]            # (2, K)
+    cand = candidate_ends(arm, P[None], full=True)[0]            # (2, K)
     lim_lo, lim_hi = arm.limits[:, 0], arm.limits[:, 1]
     lo = np.full((4, 4), np.nan)
     hi = np.full((4, 4), np.nan)

@@ -107,7 +107,7 @@ def _candidate_params(arm, full):
 _PARAMS = {}
 
 
-def _candidates(arm, P, full):
+def candidate_ends(arm, P, full):
     """Candidate ends, (N, 2, K) per base branch in [-pi, pi), NaN where none.
 
     ``full=False``: only where validity can change. ``full=True`` adds every point
