@@ -17,11 +17,12 @@ from . import kinematics, models, planning, redundancy
 from .arm import Arm, powercube
 from .kinematics import BRANCHES, DEFAULT_BRANCH, IKSolution, Status, describe, wrap
 from .models import ArmModel, dh
-from .planning import Trajectory, paths, track
-from .redundancy import (JointRanges, RedundantRange, joint_ranges, redundancy_map, redundant_range,
-                         redundant_ranges, self_motion)
+from .planning import BestEps, Trajectory, best_eps, joint_move, paths, track
+from .redundancy import (JointRanges, NearestSolution, RedundantRange, ik_nearest, joint_ranges, redundancy_map,
+                         redundant_range, redundant_ranges, self_motion)
 
 __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planning",
            "IKSolution", "Status", "BRANCHES", "DEFAULT_BRANCH", "describe", "wrap", "paths",
-           "Trajectory", "track", "redundancy", "RedundantRange", "JointRanges", "redundant_range",
-           "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map"]
+           "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
+           "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
+           "ik_nearest", "NearestSolution"]

@@ -8,12 +8,24 @@ argument. The functions are the reference; the methods are for convenience.
 from __future__ import annotations
 
 from . import kinematics, redundancy
-from .kinematics.inverse import DEFAULT_BRANCH
+from .kinematics.inverse import BRANCHES
 from .models import presets
 from .models.arm import ArmModel
+from .planning import optimum as _optimum
+from .planning import timing as _timing
 from .planning import tracking as _tracking
 
 __all__ = ["Arm", "powercube"]
+
+
+class _PlusOne:
+    """The default of ``Arm.ik``'s base and elbow: +1 with eps, any branch with q_seed (a sentinel that reads +1)."""
+
+    def __repr__(self):
+        return "+1"
+
+
+_DEFAULT = _PlusOne()
 
 
 class Arm(ArmModel):
@@ -22,6 +34,10 @@ class Arm(ArmModel):
     Parameters as :class:`redkin.models.ArmModel`: ``base_height`` (m),
     ``links`` (l2, l3, l4) (m), ``limits`` (4, 2) (rad), ``speed_limits`` (4,)
     (rad/s), ``name``.
+
+    Every method takes leading batch dimensions where it says ``(...)``: ``q``
+    of shape ``(..., 4)`` (rad), ``p`` of shape ``(..., 3)`` (m). Each is one
+    call of the function it names, with the arm as its first argument.
 
     Examples
     --------
@@ -32,62 +48,402 @@ class Arm(ArmModel):
 
     # -- forward kinematics (redkin.kinematics.forward) ---------------------------------------
     def fk(self, q):
-        """End-effector transform (..., 4, 4), eq. (11); see :func:`redkin.kinematics.fk`."""
+        """End-effector transform, eq. (11) (:func:`redkin.kinematics.fk`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, (..., 4, 4)
+            Homogeneous transform of the tool frame in the base frame; translation in m.
+
+        >>> powercube().fk([0, 0, 0, 0])[:3, 3]
+        array([0.8, 0. , 0.3])
+        """
         return kinematics.fk(self, q)
 
     def position(self, q):
-        """End point D (..., 3) (m), eqs. (12)/(15); see :func:`redkin.kinematics.position`."""
+        """End point D, eqs. (12)/(15) (:func:`redkin.kinematics.position`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, (..., 3)
+            D in the base frame (m).
+
+        >>> powercube().position([0, 1.5707963267948966, 0, 0]).round(12)
+        array([0. , 0. , 1.1])
+        """
         return kinematics.position(self, q)
 
     def joint_positions(self, q):
-        """Points O, A, B, C, D (..., 5, 3) (m); see :func:`redkin.kinematics.joint_positions`."""
+        """The points O, A, B, C, D of the chain (:func:`redkin.kinematics.joint_positions`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, (..., 5, 3)
+            Base O, shoulder A, elbow B, wrist C, end point D (m).
+
+        >>> powercube().joint_positions([0, 0, 0, 0])[:, 0].round(12)
+        array([0. , 0. , 0.3, 0.6, 0.8])
+        """
         return kinematics.joint_positions(self, q)
 
     def jacobian(self, q):
-        """Position Jacobian (..., 3, 4) (corrected eq. 16-17); see :func:`redkin.kinematics.jacobian`."""
+        """Position Jacobian dD/dq, the corrected eqs. (16)-(17) (:func:`redkin.kinematics.jacobian`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, (..., 3, 4)
+            m/rad.
+
+        >>> powercube().jacobian([0, 0, 0, 0]).shape
+        (3, 4)
+        """
         return kinematics.jacobian(self, q)
 
     def manipulability(self, q):
-        """Yoshikawa manipulability (...) (m^3), eq. (45); see :func:`redkin.kinematics.manipulability`."""
+        """Yoshikawa manipulability sqrt(det(J J^T)), eq. (45) (:func:`redkin.kinematics.manipulability`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, (...)
+            m^3; 0 at a singularity.
+
+        >>> round(float(powercube().manipulability([0.0, 0.5, 1.0, -0.5])), 5)
+        0.04255
+        """
         return kinematics.manipulability(self, q)
 
     def null_space(self, q):
-        """Unit self-motion direction (..., 4), ker J; see :func:`redkin.kinematics.null_space`."""
+        """Unit self-motion direction, the kernel of J (:func:`redkin.kinematics.null_space`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            Unit vector (rad per rad of motion) that moves no point of D.
+
+        >>> import numpy as np
+        >>> arm = powercube()
+        >>> bool(np.allclose(arm.jacobian([0.2, 0.3, -0.6, 0.9]) @ arm.null_space([0.2, 0.3, -0.6, 0.9]), 0))
+        True
+        """
         return kinematics.null_space(self, q)
 
-    # -- inverse kinematics (redkin.kinematics.inverse) ---------------------------------------
-    def ik(self, p, eps, base=+1, elbow=+1, q1_hint=None, q2_hint=None):
-        """One IK branch, eqs. (19)-(39): q (..., 4), ok, status; see :func:`redkin.kinematics.ik`."""
-        return kinematics.ik(self, p, eps, base=base, elbow=elbow, q1_hint=q1_hint, q2_hint=q2_hint)
+    # -- inverse kinematics (redkin.kinematics.inverse, redkin.redundancy.nearest) ------------
+    def ik(self, p, eps=None, base=_DEFAULT, elbow=_DEFAULT, q1_hint=None, q2_hint=None, *, q_seed=None,
+           weights=None, norm="l2", eps_range=None):
+        """Inverse kinematics: one branch at a given eps, or the solution nearest to a configuration.
+
+        Two modes:
+
+        * ``arm.ik(p, eps, base=+1, elbow=+1)`` — the closed form, eqs.
+          (19)-(39), on one branch at redundant angle ``eps``
+          (:func:`redkin.kinematics.ik`): an :class:`redkin.IKSolution` with
+          ``q`` (..., 4), ``ok`` and ``status`` (...).
+        * ``arm.ik(p, q_seed=q_now)`` — eps omitted: the solution nearest to
+          ``q_seed`` over every branch (or those ``base`` / ``elbow`` select when given) and
+          the whole feasible eps set, the certified global minimum of the
+          weighted joint distance (:func:`redkin.redundancy.ik_nearest`): a
+          :class:`redkin.redundancy.NearestSolution` with ``q``, ``ok``,
+          ``status``, ``eps``, ``branch``, ``distance`` and ``gap``.
+
+        Parameters
+        ----------
+        p : array_like, (..., 3)
+            Target end point D (m), base frame.
+        eps : array_like, optional
+            Redundant angle eps = q2 + q3 + q4 (rad), the last link's angle to
+            the horizontal; broadcast against ``p[..., 0]``.
+        base : {+1, -1}
+            +1: the end point in front of the base (q1 = atan2(y, x)); -1: the
+            arm reaching back over its axis (q1 + pi). Not given with
+            ``q_seed``: both.
+        elbow : {+1, -1}
+            +1: q3 >= 0; -1: q3 <= 0. Not given with ``q_seed``: both.
+        q1_hint, q2_hint : array_like, optional
+            rad; the free joint on the base axis (x = y = 0) / with the wrist at
+            the shoulder. Default the arm's ``default_hints``; in nearest mode
+            the seed's q1 / q2.
+        q_seed : array_like, (..., 4), optional
+            rad; where the arm is now: switches to nearest mode.
+        weights : array_like, (4,), optional
+            Nearest mode: per-joint weights of the distance (default 1).
+        norm : {"l2", "max"}
+            Nearest mode: ``sqrt(sum w_j d_j^2)`` or ``max w_j |d_j|``, with
+            ``d_j`` the joint difference, wrapped on joints without limits.
+        eps_range : (lo, hi), optional
+            Nearest mode: only eps in this range (rad), e.g. the tool within
+            20 deg of horizontal: ``(-0.35, 0.35)``.
+
+        Returns
+        -------
+        IKSolution or NearestSolution
+
+        Examples
+        --------
+        >>> arm = powercube("lwa")
+        >>> sol = arm.ik([0.45, 0.0, 0.35], -1.0, base=+1, elbow=-1)
+        >>> bool(sol.ok), sol.q.round(4).tolist()
+        (True, [0.0, 1.3965, -1.6566, -0.7399])
+        >>> near = arm.ik([0.45, 0.0, 0.35], q_seed=[0.1, 0.9, -1.2, -0.4])
+        >>> near.branch, round(float(near.eps), 4), round(float(near.distance), 4)
+        ((1, -1), -1.0559, 0.7566)
+        """
+        if q_seed is None:
+            if eps is None:
+                raise TypeError("ik() needs eps (rad: one branch at that eps) or q_seed= (the nearest solution)")
+            return kinematics.ik(self, p, eps, base=+1 if base is _DEFAULT else base,
+                                 elbow=+1 if elbow is _DEFAULT else elbow, q1_hint=q1_hint, q2_hint=q2_hint)
+        if eps is not None:
+            raise ValueError("give eps (one branch at that eps) or q_seed (the nearest solution over every eps), "
+                             "not both")
+        for name, v in (("base", base), ("elbow", elbow)):
+            if v is not _DEFAULT and (isinstance(v, bool) or v not in (1, -1)):
+                raise ValueError(f"{name} must be +1 or -1, got {v!r}")
+        branches = [b for b in BRANCHES if (base is _DEFAULT or b[0] == base) and (elbow is _DEFAULT or b[1] == elbow)]
+        return redundancy.ik_nearest(self, p, q_seed, weights=weights, norm=norm, branches=branches,
+                                     eps_range=eps_range, q1_hint=q1_hint, q2_hint=q2_hint)
 
     def ik_all(self, p, eps, q1_hint=None, q2_hint=None):
-        """All four IK branches: q (..., 4, 4), ok, status (..., 4); see :func:`redkin.kinematics.ik_all`."""
+        """All four IK branches at redundant angle ``eps``, eqs. (19)-(39) (:func:`redkin.kinematics.ik_all`).
+
+        Parameters
+        ----------
+        p : array_like, (..., 3)
+            Target end point D (m), base frame.
+        eps : array_like
+            Redundant angle eps = q2 + q3 + q4 (rad), broadcast against ``p[..., 0]``.
+        q1_hint, q2_hint : array_like, optional
+            rad; the free joint where the target is on the base axis (q1) or the
+            wrist at the shoulder (q2). Default ``arm.default_hints``.
+
+        Returns
+        -------
+        IKSolution
+            ``q`` (..., 4, 4) (rad; branch, joint; NaN where invalid), ``ok`` and
+            ``status`` (..., 4), branches in :data:`redkin.BRANCHES` order
+            ``(+1, +1), (+1, -1), (-1, +1), (-1, -1)`` (base, elbow). It indexes by
+            branch: ``sols[0]``, ``sols[(+1, -1)]``, ``for s in sols``, ``len(sols)``,
+            ``sols.valid()``, ``sols.best(near=q_now)`` / ``sols.best(key=arm.manipulability)``,
+            ``sols.reasons()`` (why each branch is invalid).
+
+        Examples
+        --------
+        >>> arm = powercube("lwa")
+        >>> sols = arm.ik_all([0.45, 0.0, 0.35], eps=-1.0)
+        >>> sols.ok.tolist()
+        [False, True, False, False]
+        >>> sols[0].reasons().item(), [s.branch for s in sols.valid()]
+        ('q4 outside its limits', [(1, -1)])
+        """
         return kinematics.ik_all(self, p, eps, q1_hint=q1_hint, q2_hint=q2_hint)
 
     # -- redundant space (redkin.redundancy) --------------------------------------------------
     def redundant_range(self, p, q1_hint=None):
-        """Exact feasible eps set of one end point, per branch (§3); see :func:`redkin.redundancy.redundant_range`."""
+        """Exact feasible set of eps for one end point, per branch, §3 (:func:`redkin.redundancy.redundant_range`).
+
+        Parameters
+        ----------
+        p : array_like, (3,)
+            End point D (m).
+        q1_hint : float, optional
+            rad; q1 on the base axis.
+
+        Returns
+        -------
+        RedundantRange
+            Closed eps intervals (rad) per branch where the IK is valid
+            (reach and joint limits), ``measure()`` (4,) rad, ``contains(eps)``.
+
+        >>> rr = powercube("lwa").redundant_range([0.45, 0.0, 0.35])
+        >>> [(round(lo, 4), round(hi, 4)) for lo, hi in rr.intervals((+1, -1))]
+        [(-1.8766, -0.6193)]
+        """
         return redundancy.redundant_range(self, p, q1_hint=q1_hint)
 
     def self_motion(self, p, eps, q1_hint=None):
-        """Configurations along eps with the end point fixed; see :func:`redkin.redundancy.self_motion`."""
+        """Configurations along eps with the end point held at ``p`` (:func:`redkin.redundancy.self_motion`).
+
+        Parameters
+        ----------
+        p : array_like, (3,)
+            End point D (m).
+        eps : array_like, any shape
+            Redundant angles (rad).
+        q1_hint : float, optional
+            rad; q1 on the base axis.
+
+        Returns
+        -------
+        IKSolution
+            ``q`` of shape ``eps.shape + (4, 4)`` (branch, joint), ``ok``, ``status``.
+
+        >>> import numpy as np
+        >>> powercube("lwa").self_motion([0.45, 0, 0.35], np.radians([-60, 0, 90])).ok[:, 1].tolist()
+        [True, False, False]
+        """
         return redundancy.self_motion(self, p, eps, q1_hint=q1_hint)
 
     def joint_ranges(self, p, eps_range, q1_hint=None):
-        """Min/max of each joint over an eps range (Figs. 12-13); see :func:`redkin.redundancy.joint_ranges`."""
+        """Exact min/max of each joint over an eps range, Figs. 12-13 (:func:`redkin.redundancy.joint_ranges`).
+
+        Parameters
+        ----------
+        p : array_like, (3,)
+            End point D (m).
+        eps_range : (float, float)
+            ``(lo, hi)`` rad, ``lo <= hi <= lo + 2 pi``.
+        q1_hint : float, optional
+            rad; q1 on the base axis.
+
+        Returns
+        -------
+        JointRanges
+            Per branch, the range (rad) of q1..q4 over the feasible part of ``eps_range``.
+
+        >>> jr = powercube().joint_ranges([0.45, 0.0, 0.35], (-1.0, 0.0))
+        >>> type(jr).__name__
+        'JointRanges'
+        """
         return redundancy.joint_ranges(self, p, eps_range, q1_hint=q1_hint)
 
     def redundancy_map(self, points, q1_hint=None):
-        """Measure of the feasible eps set per branch, (..., 4); see :func:`redkin.redundancy.redundancy_map`."""
+        """Measure of the feasible eps set per target and branch (:func:`redkin.redundancy.redundancy_map`).
+
+        Parameters
+        ----------
+        points : array_like, (..., 3)
+            End points (m).
+        q1_hint : array_like, optional
+            rad; q1 on the base axis.
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            rad in [0, 2 pi], branches in :data:`redkin.BRANCHES` order.
+
+        >>> powercube("lwa").redundancy_map([[0.45, 0, 0.35], [0, 0, 2.0]]).round(4)
+        array([[1.2573, 1.2573, 0.    , 0.    ],
+               [0.    , 0.    , 0.    , 0.    ]])
+        """
         return redundancy.redundancy_map(self, points, q1_hint=q1_hint)
 
-    # -- trajectories (redkin.planning) -------------------------------------------------------
-    def track(self, path, dt=0.01, policy="manipulability", branch=DEFAULT_BRANCH, **options):
-        """Track a Cartesian path with a chosen eps (§4, eqs. 43-47): a Trajectory; see :func:`redkin.planning.track`.
+    def best_eps(self, p, objective="manipulability", branch="all", eps_range=None):
+        """The eps that maximises an objective for one target, on every branch, with ties (:func:`redkin.best_eps`).
 
-        ``policy`` is a :class:`redkin.planning.Policy` or its name with ``**options``.
+        Parameters
+        ----------
+        p : array_like, (3,)
+            End point D (m).
+        objective : {"manipulability", "limit-margin"}, Objective or callable
+            What is maximised: eq. (45) manipulability (m^3), the smallest
+            normalised joint-limit margin, or a function ``f(arm, q) -> (...)``
+            (larger is better; ``q`` is (..., 4), index joints as ``q[..., j]``).
+        branch : "all", (base, elbow), index or a list of them
+        eps_range : (lo, hi), optional
+            rad; only eps in this range.
+
+        Returns
+        -------
+        BestEps
+            ``eps`` (4,) rad, ``value`` (4,), ``q`` (4, 4) per branch; ``best``
+            (branch, eps, value, q, ties) and ``ties``: the branches within a
+            relative 1e-8 of the best (mirror poses tie exactly).
+
+        >>> r = powercube("lwa").best_eps([0.1, 0.15, 0.4])
+        >>> r.best.branch, round(r.best.eps, 3), r.ties
+        ((1, 1), 2.418, ((1, 1), (-1, 1)))
+        """
+        return _optimum.best_eps(self, p, objective, branch, eps_range)
+
+    # -- trajectories (redkin.planning) -------------------------------------------------------
+    def track(self, path, dt=0.01, policy="manipulability", branch=None, **options):
+        """Follow a Cartesian path with a chosen, continuous eps, §4 eqs. (43)-(47) (:func:`redkin.track`).
+
+        Parameters
+        ----------
+        path : Path or callable
+            :mod:`redkin.paths` (``eq43()``, ``line(..., profile="trapezoid")``, ...),
+            or a callable ``t -> (..., 3)`` (m) with ``duration=``.
+        dt : float
+            Sample step (s).
+        policy : Policy, str or callable
+            How eps is chosen: ``"manipulability"`` (default), ``"limits"``,
+            ``"mid-range"``, ``"constant"``, ``"random-per-sample"``, a Policy
+            object, or a function ``f(arm, q)`` to maximise.
+        branch : (base, elbow), "auto" or None
+            The IK branch (default: that of ``start``, else (+1, +1)); "auto":
+            the branch with the most feasible samples.
+        **options
+            ``start=q_now`` (rad, (4,): begin where the arm is), ``eps_range=(lo, hi)``
+            (rad, for every policy), ``duration=`` (s, for a callable), and the
+            policy's parameters: ``eps=``, ``seed=``, ``eps_rate=`` (rad/s),
+            ``prefer=(eps0, weight)``, ``limit_margin=`` (rad), ``grid_step=``, ``smooth=``.
+
+        Returns
+        -------
+        Trajectory
+            ``t`` (N,) s, ``q`` (N, 4) rad, ``eps`` (N,), ``qd``, ``qdd``, ``ok``,
+            ``status``, ``report()``, ``to_csv()``, ``to_json()``.
+
+        >>> from redkin import paths
+        >>> tr = powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
+        >>> tr.q.shape, bool(tr.ok.all())
+        ((31, 4), True)
         """
         return _tracking.track(self, path, dt, policy, branch, **options)
+
+    def joint_move(self, q0, q1, duration=None, **options):
+        """A straight joint-space move from rest to rest, like Robotics Toolbox's ``jtraj`` (:func:`redkin.planning.joint_move`).
+
+        Parameters
+        ----------
+        q0, q1 : array_like, (4,)
+            rad; start and goal within the limits.
+        duration : float, optional
+            s; default the shortest within the bounds.
+        **options
+            ``profile="quintic"|"trapezoid"``, ``max_speed`` (rad/s, one or 4;
+            default ``speed_limits``), ``max_accel`` (rad/s^2), ``dt`` (s), ``name``.
+
+        Returns
+        -------
+        Trajectory
+            Sampled at ``dt``, q̇ = 0 at both ends.
+
+        >>> tr = powercube().joint_move([0, 0.5, -1.0, 0.2], [0.8, 0.9, -1.4, 0.6])
+        >>> round(tr.params["duration"], 4), float(abs(tr.qd).max()) <= 2.0
+        (0.75, True)
+        """
+        return _timing.joint_move(self, q0, q1, duration, **options)
 
 
 def powercube(limits: str = "paper") -> Arm:

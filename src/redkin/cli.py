@@ -93,8 +93,49 @@ def _emit(obj, as_json, text):
         click.echo(text)
 
 
+def _num(x, nd=6) -> str:
+    """A number for the text output: ``nd`` significant digits, no ``-0`` (JSON keeps full precision)."""
+    s = f"{float(x):.{nd}g}"
+    return "0" if s in ("-0", "-0.0") else s
+
+
 def _fmt(v, nd=6):
-    return "[" + ", ".join(f"{x:.{nd}g}" for x in np.atleast_1d(v)) + "]"
+    return "[" + ", ".join(_num(x, nd) for x in np.atleast_1d(v)) + "]"
+
+
+def _invalid_detail(arm, p, e, base, elbow, status, q1_hint, units):
+    """What an invalid branch would need: its raw angles and how far each failing joint is out of its limits.
+
+    Returns a JSON-ready dict (output units, full precision): ``raw_q`` (the angles wrapped to
+    (-pi, pi], before the limits; None out of reach), ``out_of_limits`` ({joint: excess}) and
+    ``reach_excess`` (how far the wrist is out of reach, length unit; None if reachable).
+    """
+    l2, l3, _ = arm.links
+    st = int(status)
+    out = {"raw_q": None, "out_of_limits": {}, "reach_excess": None}
+    if st & int(inverse.Status.TOO_FAR | inverse.Status.TOO_NEAR):
+        m = base * math.hypot(p[0], p[1])
+        n = p[2] - arm.base_height
+        S = math.hypot(m - arm.links[2] * math.cos(e), n - arm.links[2] * math.sin(e))
+        excess = S - (l2 + l3) if st & int(inverse.Status.TOO_FAR) else abs(l2 - l3) - S
+        out["reach_excess"] = float(units.len_out(excess))
+        return out
+    q234 = inverse.planar_ik(arm, p, e, base=base, elbow=elbow)
+    if p[0] == 0 and p[1] == 0:
+        q1 = arm.default_hints[0] if q1_hint is None else q1_hint
+    else:
+        q1 = math.atan2(p[1], p[0])
+    q1 += 0.0 if base > 0 else math.pi
+    q = inverse.wrap(np.concatenate([[q1], q234]))
+    out["raw_q"] = units.ang_out(q).tolist()
+    for j, bit in enumerate((inverse.Status.Q1_LIMIT, inverse.Status.Q2_LIMIT, inverse.Status.Q3_LIMIT,
+                             inverse.Status.Q4_LIMIT)):
+        if st & int(bit):
+            lo, hi = arm.limits[j]
+            cands = q[j] + 2 * math.pi * np.arange(-2, 3)
+            d = np.maximum(0.0, np.maximum(lo - cands, cands - hi))
+            out["out_of_limits"][f"q{j + 1}"] = float(units.ang_out(d.min()))
+    return out
 
 
 @click.group(context_settings=_CTX, invoke_without_command=True)
@@ -129,9 +170,9 @@ def fk(q, units, arm, as_json):
         "units": units.as_dict(),
     }
     text = "\n".join([f"position D = {_fmt(obj['position'])} {units.unit}",
-                      f"eps = q2+q3+q4 = {obj['eps']:.6g} {units.as_dict()['angle']}",
+                      f"eps = q2+q3+q4 = {_num(obj['eps'])} {units.as_dict()['angle']}",
                       "points: " + ", ".join(f"{k}={_fmt(v, 4)}" for k, v in obj["joint_positions"].items()),
-                      f"manipulability (eq. 45) = {obj['manipulability']:.6g} {units.unit}^3",
+                      f"manipulability (eq. 45) = {_num(obj['manipulability'])} {units.unit}^3",
                       "rotation =\n" + np.array2string(T[:3, :3], precision=6, suppress_small=True)])
     _emit(obj, as_json, text)
 
@@ -146,20 +187,38 @@ def ik(xyz, eps, q1_hint, units, arm, as_json):
     p = units.len_in(_floats(xyz, ("X", "Y", "Z")))
     (e,) = _floats([eps], ["--eps"])
     e = float(units.ang_in(e))
-    sols = inverse.ik_all(arm, p, e, q1_hint=_hint(q1_hint, units))
+    hint = _hint(q1_hint, units)
+    sols = inverse.ik_all(arm, p, e, q1_hint=hint)
+    ang, ln = units.as_dict()["angle"], units.unit
     branches = []
     for k, (b, el) in enumerate(sols.branches):
         ok = bool(sols.ok[k])
-        branches.append({"base": b, "elbow": el, "ok": ok, "status": int(sols.status[k]),
-                         "reason": inverse.describe(sols.status[k]),
-                         "q": units.ang_out(sols.q[k]).tolist() if ok else None})
+        br = {"base": b, "elbow": el, "ok": ok, "status": int(sols.status[k]),
+              "reason": inverse.describe(sols.status[k]),
+              "q": units.ang_out(sols.q[k]).tolist() if ok else None}
+        br.update(_invalid_detail(arm, p, e, b, el, sols.status[k], hint, units) if not ok else
+                  {"raw_q": None, "out_of_limits": {}, "reach_excess": None})
+        branches.append(br)
     obj = {"target": units.len_out(p).tolist(), "eps": float(units.ang_out(e)), "branches": branches,
            "units": units.as_dict()}
-    lines = [f"target {_fmt(obj['target'])} {units.unit}, eps = {obj['eps']:.6g} {units.as_dict()['angle']}"]
+    lines = [f"target {_fmt(obj['target'])} {ln}, eps = {_num(obj['eps'])} {ang}"]
+    lim = units.ang_out(arm.limits)
     for br in branches:
-        q = _fmt(br["q"]) if br["ok"] else "-"
-        lines.append(f"  base {br['base']:+d} elbow {br['elbow']:+d}: {'valid  ' if br['ok'] else 'invalid'} "
-                     f"q = {q}  ({br['reason']})")
+        head = f"  base {br['base']:+d} elbow {br['elbow']:+d}: "
+        if br["ok"]:
+            lines.append(head + f"valid   q = {_fmt(br['q'])} {ang}  ({br['reason']})")
+        elif br["raw_q"] is None:
+            by = "" if br["reach_excess"] is None else f" by {_num(br['reach_excess'], 4)} {ln}"
+            lines.append(head + f"invalid q = -  ({br['reason']}{by})")
+        else:
+            why = []
+            for name, d in br["out_of_limits"].items():
+                j = int(name[1]) - 1
+                v = br["raw_q"][j]
+                side = "below" if abs(v - lim[j, 0]) <= abs(v - lim[j, 1]) else "above"
+                edge = lim[j, 0] if side == "below" else lim[j, 1]
+                why.append(f"{name} = {_num(v)} is {_num(d, 4)} {ang} {side} its limit {_num(edge)}")
+            lines.append(head + f"invalid q = {_fmt(br['raw_q'])} {ang} before the limits: " + "; ".join(why))
     _emit(obj, as_json, "\n".join(lines))
 
 
@@ -193,8 +252,8 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
     lines = [f"target {_fmt(obj['target'])} {units.unit}, {arm.name}: feasible eps per branch ({ang})"]
     for br in branches:
         ivs = ("all (full circle)" if br["full"] else
-               ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in br["intervals"]) or "none")
-        lines.append(f"  base {br['base']:+d} elbow {br['elbow']:+d}: {ivs}  measure {br['measure']:.6g} {ang}")
+               ", ".join(f"[{_num(lo)}, {_num(hi)}]" for lo, hi in br["intervals"]) or "none")
+        lines.append(f"  base {br['base']:+d} elbow {br['elbow']:+d}: {ivs}  measure {_num(br['measure'])} {ang}")
     if p[0] == 0 and p[1] == 0:
         lines.append("note: target on the base axis: q1 is free, taken from --q1 (default 0); base -1 uses q1 + pi")
     if plot_file:

@@ -52,10 +52,11 @@ def test_track_writes_csv_figures_and_animation(capsys, tmp_path):
     for name in ("q.csv", "path_3d.png", "joints.png", "animation.gif"):
         assert (tmp_path / name).stat().st_size > 0, name
         assert f"wrote {tmp_path / name}" in out
-    A = np.genfromtxt(tmp_path / "q.csv", delimiter=",", names=True)
-    assert A.dtype.names[:6] == ("t", "q1", "q2", "q3", "q4", "eps") and A.size == 61
-    np.testing.assert_allclose(redkin.powercube().position(np.stack([A["q1"], A["q2"], A["q3"], A["q4"]], -1)),
-                               paths.eq43()(A["t"]), atol=1e-9)
+    head = (tmp_path / "q.csv").read_text().splitlines()[0].split(",")
+    assert head[:6] == ["t [s]", "q1 [rad]", "q2 [rad]", "q3 [rad]", "q4 [rad]", "eps [rad]"]     # units in the header
+    A = np.genfromtxt(tmp_path / "q.csv", delimiter=",", skip_header=1)
+    assert A.shape[0] == 61
+    np.testing.assert_allclose(redkin.powercube().position(A[:, 1:5]), paths.eq43()(A[:, 0]), atol=1e-9)
 
 
 def test_track_csv_path_in_cm(capsys, tmp_path):

@@ -68,7 +68,7 @@ def test_limit_margin_objective_by_hand():
 
 
 def test_objectives_are_values_and_have_names():
-    assert OBJECTIVES == {"manipulability": Manipulability, "limits": LimitMargin}
+    assert OBJECTIVES == {"manipulability": Manipulability, "limits": LimitMargin, "limit-margin": LimitMargin}
     assert LimitMargin(elbow=1) == LimitMargin(elbow=1) != LimitMargin()
     assert hash(Manipulability()) == hash(Manipulability())
     with pytest.raises(dataclasses.FrozenInstanceError):

@@ -40,9 +40,11 @@ def test_cli_lists_the_registry():
 
 @pytest.mark.parametrize("cls, defaults", [
     (Constant, dict(eps=None, seed=None)),
-    (MidRange, dict(start=None, eps_rate=1.0)),
-    (Manipulability, dict(eps_rate=1.0, grid_step=math.radians(0.5), smooth=0.2)),
-    (LimitMargin, dict(eps_rate=1.0, grid_step=math.radians(0.5), smooth=0.2)),
+    (MidRange, dict(start=None, eps_rate=1.0, prefer=None)),
+    (Manipulability, dict(eps_rate=1.0, grid_step=math.radians(0.5), smooth=0.2, prefer=None,
+                          limit_margin=math.radians(1.0))),
+    (LimitMargin, dict(eps_rate=1.0, grid_step=math.radians(0.5), smooth=0.2, prefer=None,
+                       limit_margin=math.radians(1.0))),
     (RandomPerSample, dict(seed=None)),
 ])
 def test_each_policy_holds_its_parameters(cls, defaults):
@@ -93,7 +95,7 @@ def test_policy_from_names_options_and_objects():
     assert policy_from(p) is p
     with pytest.raises(ValueError, match="policy must be one of constant, mid-range, manipulability, limits"):
         policy_from("random")
-    with pytest.raises(ValueError, match="policy 'mid-range' takes the options start, eps_rate; got eps"):
+    with pytest.raises(ValueError, match="policy 'mid-range' takes the options start, eps_rate, prefer; got eps"):
         policy_from("mid-range", eps=0.3)
     with pytest.raises(ValueError, match="policy 'constant' takes the options eps, seed; got eps_rate, smooth"):
         policy_from("constant", smooth=0.1, eps_rate=1.0)
@@ -323,10 +325,16 @@ def test_uncoupled_limits_is_the_per_sample_best_margin(arms, eq_paths):
     assert 0 < (~ok).sum() <= 2 and all("outside its limits" in s for s in tr.reasons()[~ok])
 
 
-def _on_boundary(arm, P, eps, tol=1e-6):
+def _on_boundary(arm, P, eps, tol=1e-6, policy=None):
+    """Whether eps sits on a boundary of the set the policy chose in: the feasible set, cut to the
+    policy's margin off the limits (``CoupledPolicy.inside_margin``) for a coupled policy."""
+    from redkin.planning.feasible import feasible_sets
+    fs = feasible_sets(arm, P, (1, 1))
+    if isinstance(policy, CoupledPolicy):
+        fs = policy.inside_margin(arm, P, fs, (1, 1))
     out = []
-    for r, e in zip(redundancy.redundant_ranges(arm, P), eps):
-        d = [min(abs(lo + (e - lo) % (2 * PI) - v) for v in (lo, hi, lo + 2 * PI)) for lo, hi in r.intervals((1, 1))
+    for i, e in enumerate(eps):
+        d = [min(abs(lo + (e - lo) % (2 * PI) - v) for v in (lo, hi, lo + 2 * PI)) for lo, hi in fs.row(i)
              if hi - lo < 2 * PI - 1e-9]
         out.append(bool(d) and min(d) <= tol)
     return np.array(out)
@@ -341,8 +349,8 @@ def test_eps_rate_is_bounded(run, pol):
             rate = np.abs(np.diff(tr.eps) / np.diff(tr.t))
             fast = np.flatnonzero(rate > policies.DEFAULT_EPS_RATE + 1e-9)
             if fast.size:
-                pinned = (_on_boundary(tr.arm, tr.p[fast + 1], tr.eps[fast + 1])
-                          | _on_boundary(tr.arm, tr.p[fast], tr.eps[fast]))
+                pinned = (_on_boundary(tr.arm, tr.p[fast + 1], tr.eps[fast + 1], policy=tr.policy)
+                          | _on_boundary(tr.arm, tr.p[fast], tr.eps[fast], policy=tr.policy))
                 assert pinned.all(), (a, p, tr.t[fast[~pinned]])
             assert np.nanmax(rate) < 2 * policies.DEFAULT_EPS_RATE
             assert not tr.jumps

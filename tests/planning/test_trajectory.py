@@ -37,10 +37,18 @@ def test_any_difference_makes_it_unequal(arms, eq_paths, change):
     assert Trajectory(**_fields(a, **change(a))) != a
 
 
-def test_the_path_is_compared_by_identity(arms):
+def test_the_path_is_compared_by_value_and_a_callable_by_identity(arms):
+    """Built-in paths are values (issue 9: picklable, written to JSON); a user's callable is compared by identity."""
     from redkin import paths
-    assert track(arms["paper"], paths.eq43(), 0.1, "constant", eps=-0.5) != \
+    assert track(arms["paper"], paths.eq43(), 0.1, "constant", eps=-0.5) == \
         track(arms["paper"], paths.eq43(), 0.1, "constant", eps=-0.5)
+    assert track(arms["paper"], paths.eq43(), 0.1, "constant", eps=-0.5) != \
+        track(arms["paper"], paths.eq43(period=3.5), 0.1, "constant", eps=-0.5)
+    fn = lambda t: np.stack([0.4 + 0 * t, 0.1 * t, 0.3 + 0 * t], -1)  # noqa: E731
+    same = paths.from_callable(fn, 1.0)
+    assert track(arms["paper"], same, 0.1, "constant", eps=-0.5) == track(arms["paper"], same, 0.1, "constant", eps=-0.5)
+    assert track(arms["paper"], same, 0.1, "constant", eps=-0.5) != \
+        track(arms["paper"], paths.from_callable(lambda t: fn(t), 1.0, name="fn"), 0.1, "constant", eps=-0.5)
 
 
 def test_nothing_can_change_it(arms, eq_paths):
@@ -106,13 +114,15 @@ def test_to_csv_round_trip(tmp_path, run):
     f = tmp_path / "q.csv"
     tr.to_csv(f)
     head = f.read_text().splitlines()[0]
-    assert head == "t,q1,q2,q3,q4,eps,qd1,qd2,qd3,qd4,ok"
+    assert head == ("t [s],q1 [rad],q2 [rad],q3 [rad],q4 [rad],eps [rad],qd1 [rad/s],qd2 [rad/s],qd3 [rad/s],"
+                    "qd4 [rad/s],qdd1 [rad/s^2],qdd2 [rad/s^2],qdd3 [rad/s^2],qdd4 [rad/s^2],ok")
     A = np.genfromtxt(f, delimiter=",", skip_header=1)
-    np.testing.assert_array_equal(A[:, 0], tr.t)
+    np.testing.assert_allclose(A[:, 0], tr.t, rtol=0, atol=1e-15)       # rounded to the dt grid's decimals
     np.testing.assert_array_equal(A[:, 1:5], tr.q)
     np.testing.assert_array_equal(A[:, 5], tr.eps)
     np.testing.assert_array_equal(A[:, 6:10], tr.qd)
+    np.testing.assert_array_equal(A[:, 10:14], tr.qdd)
     np.testing.assert_array_equal(A[:, -1].astype(bool), tr.ok)
     buf = io.StringIO()
     tr.to_csv(buf, velocities=False)
-    assert buf.getvalue().splitlines()[0] == "t,q1,q2,q3,q4,eps,ok"
+    assert buf.getvalue().splitlines()[0] == "t [s],q1 [rad],q2 [rad],q3 [rad],q4 [rad],eps [rad],ok"

@@ -13,7 +13,7 @@ import numpy as np
 
 from .angles import TAU
 
-__all__ = ["FULL_CIRCLE", "EDGE", "merge_arcs", "clip_range", "project", "runs", "merge_runs"]
+__all__ = ["FULL_CIRCLE", "EDGE", "merge_arcs", "clip_range", "project", "runs", "merge_runs", "arc", "intersect"]
 
 PI = math.pi
 #: The full circle as one interval (starts at -pi, written pi).
@@ -141,4 +141,49 @@ def merge_runs(spans, gap):
             out[-1] = (out[-1][0], b)
         else:
             out.append((a, b))
+    return out
+
+
+def arc(lo, hi, name="eps_range"):
+    """A plain range ``[lo, hi]`` (rad) as a cyclic set in the convention above: ``[]``, one interval, or the full circle.
+
+    ``lo <= hi`` finite; a range of 2 pi or more is the full circle. ValueError
+    naming ``name`` otherwise.
+
+    >>> arc(-0.5, 0.5), arc(3.0, 3.5), arc(0.0, 7.0) == [FULL_CIRCLE]
+    ([(-0.5, 0.5)], [(3.0, 3.5)], True)
+    """
+    try:
+        lo, hi = float(lo), float(hi)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (lo, hi) in rad, got {(lo, hi)!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise ValueError(f"{name} must be finite (lo, hi) with lo <= hi (rad), got {(lo, hi)!r}")
+    if hi - lo >= TAU:
+        return [FULL_CIRCLE]
+    w = PI - (PI - lo) % TAU             # lo into (-pi, pi]
+    return [(w, hi + (w - lo))]
+
+
+def intersect(a, b):
+    """The intersection of two cyclic interval sets (the convention above), sorted.
+
+    >>> intersect([(-1.0, 1.0), (2.0, 3.5)], [(0.5, 3.0)])
+    [(0.5, 1.0), (2.0, 3.0)]
+    >>> intersect([(3.0, 3.5)], [FULL_CIRCLE]), intersect([FULL_CIRCLE], [(0.0, 1.0)]), intersect([(0.0, 1.0)], [])
+    ([(3.0, 3.5)], [(0.0, 1.0)], [])
+    """
+    a, b = [tuple(v) for v in a], [tuple(v) for v in b]
+    if not a or not b:
+        return []
+    if any(hi - lo >= TAU for lo, hi in b):
+        return list(a)
+    if any(hi - lo >= TAU for lo, hi in a):
+        return list(b)
+    out = []
+    for lo, hi in b:
+        for x, y in clip_range(a, lo, hi):
+            w = PI - (PI - x) % TAU
+            out.append((w, y + (w - x)))
+    out.sort()
     return out

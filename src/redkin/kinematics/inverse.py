@@ -158,6 +158,127 @@ class IKSolution:
         return (f"IKSolution(shape={shape}, branches={self.branches}, "
                 f"valid={int(self.ok.sum())}/{self.ok.size})")
 
+    # -- a solution per branch: indexing, iteration, choice (issue 9) --------------------------
+    # Indexing selects a BRANCH, not a target: ``sols[0]``, ``sols[(+1, -1)]``. For targets, index
+    # the arrays (``sols.q[i]``). These methods only read the four fields.
+    def __len__(self) -> int:
+        """The number of branches held (4 from :func:`ik_all`, 1 from :func:`ik`)."""
+        return len(self.branches)
+
+    def _branch_key(self, key) -> int:
+        n = len(self.branches)
+        if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
+            if -n <= key < n:
+                return int(key) % n
+            raise IndexError(f"branch index {key} out of range for {n} branch(es)")
+        try:
+            b = parse_branch(key)
+        except ValueError:
+            raise KeyError(f"a branch is an index 0-{n - 1} or (base, elbow) with each +1 or -1; got {key!r}") from None
+        if b not in self.branches:
+            raise KeyError(f"branch {b} is not in this solution (branches {self.branches})")
+        return self.branches.index(b)
+
+    def __getitem__(self, key) -> "IKSolution":
+        """The one-branch solution of a branch: ``key`` an index into :attr:`branches` or ``(base, elbow)``.
+
+        Returns an IKSolution with ``q`` (..., 4), ``ok`` and ``status`` (...).
+
+        >>> from redkin import powercube
+        >>> sols = ik_all(powercube("lwa"), [0.45, 0.0, 0.35], -1.0)
+        >>> sols[(+1, -1)].branch, bool(sols[(+1, -1)].ok), bool(sols[0].ok)
+        ((1, -1), True, False)
+        """
+        k = self._branch_key(key)
+        if len(self.branches) == 1:
+            return self
+        return IKSolution(self.q[..., k, :], self.ok[..., k], self.status[..., k], (self.branches[k],))
+
+    def __iter__(self):
+        """The one-branch solutions, in :attr:`branches` order."""
+        return (self[k] for k in range(len(self.branches)))
+
+    @property
+    def branch(self) -> tuple:
+        """``(base, elbow)`` of a one-branch solution; ValueError if it holds several branches."""
+        if len(self.branches) != 1:
+            raise ValueError(f"this solution holds {len(self.branches)} branches; index it: sols[k] or sols[(base, elbow)]")
+        return tuple(self.branches[0])
+
+    def valid(self) -> list:
+        """The one-branch solutions that are valid (at every target of a batch), in branch order.
+
+        >>> from redkin import powercube
+        >>> [s.branch for s in ik_all(powercube("lwa"), [0.45, 0.0, 0.35], -1.0).valid()]
+        [(1, -1)]
+        """
+        return [s for s in self if bool(np.all(s.ok))]
+
+    def best_index(self, key=None, *, near=None, weights=None) -> np.ndarray:
+        """Index of the best valid branch per target, ``(...)`` int; -1 where no branch is valid.
+
+        Parameters
+        ----------
+        key : callable, optional
+            ``key(q) -> (...)`` for ``q`` (..., 4) rad; LARGER is better (as the
+            objectives of :mod:`redkin.planning.objectives`), e.g.
+            ``arm.manipulability``.
+        near : array_like, (4,) or (..., 4), optional
+            rad; the branch nearest to this configuration instead: the smallest
+            ``sum_j w_j angdiff(q_j, near_j)^2`` (every joint wrapped: the
+            solution does not know the limits; :func:`redkin.redundancy.ik_nearest`
+            also chooses eps and treats limited joints exactly).
+        weights : array_like, (4,), optional
+            The ``w_j`` of ``near`` (default 1).
+
+        Exactly one of ``key`` and ``near``; ties go to the first branch.
+        """
+        if (key is None) == (near is None):
+            raise ValueError("give key= (a function of q, larger is better) or near= (a configuration), not both")
+        n = len(self.branches)
+        q = self.q[..., None, :] if n == 1 else self.q
+        ok = self.ok[..., None] if n == 1 else self.ok
+        qs = np.where(ok[..., None], q, 0.0)
+        if near is not None:
+            s = np.asarray(near, dtype=float)
+            if s.shape[-1:] != (4,) or not np.all(np.isfinite(s)):
+                raise ValueError(f"near must be finite joint angles of shape (..., 4) (rad), got shape {s.shape}")
+            w = np.ones(4) if weights is None else np.asarray(weights, dtype=float)
+            if w.shape != (4,) or not np.all(np.isfinite(w)) or np.any(w < 0):
+                raise ValueError(f"weights must be 4 finite values >= 0, got {weights!r}")
+            d = wrap(qs - s[..., None, :])
+            score = -np.sum(w * d * d, axis=-1)
+        else:
+            score = np.asarray(key(qs), dtype=float)
+            if score.shape != ok.shape:
+                raise ValueError(f"key returned shape {score.shape} for q of shape {qs.shape}; it must return "
+                                 f"q.shape[:-1] (index joints as q[..., j])")
+        score = np.where(ok & ~np.isnan(score), score, -np.inf)
+        k = np.argmax(score, axis=-1)
+        return np.where(np.any(ok, axis=-1), k, -1)
+
+    def best(self, key=None, *, near=None, weights=None):
+        """The best valid branch of ONE target as a one-branch IKSolution, or None if no branch is valid.
+
+        ``key`` (larger is better) or ``near`` as in :meth:`best_index`; for a
+        batch use :meth:`best_index`.
+
+        >>> import numpy as np
+        >>> from redkin import powercube
+        >>> arm = powercube()
+        >>> sols = ik_all(arm, [0.45, 0.0, 0.35], -1.0)
+        >>> sols.best(near=[0.0, 1.4, -1.7, -0.7]).branch
+        (1, -1)
+        >>> s = sols.best(key=arm.manipulability)         # larger is better
+        >>> s.branch, round(float(arm.manipulability(s.q)), 5)
+        ((1, -1), 0.07145)
+        """
+        if self.ok.size != len(self.branches):
+            raise ValueError(f"best() picks a branch of one target; this solution has {self.ok.size // len(self.branches)} "
+                             f"targets: use best_index()")
+        k = int(np.asarray(self.best_index(key, near=near, weights=weights)).reshape(-1)[0])
+        return None if k < 0 else self[k]
+
 
 def _prepare(arm, p, eps, q1, q2):
     """Validate and flatten the inputs: (batch shape, P (n, 3), E, H1, H2 (n,)), views where possible."""

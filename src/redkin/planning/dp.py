@@ -29,7 +29,7 @@ import numpy as np
 from .._numeric import project, runs, wrap
 from ..kinematics import inverse
 from .feasible import edge_distance, eps_grid, evaluate, on_grid
-from .objectives import DEFAULT_GRID_STEP, best_eps
+from .objectives import DEFAULT_GRID_STEP, Preferred, best_eps
 
 __all__ = ["coupled", "viterbi", "bottleneck", "reach", "box3", "smooth_inside", "DEFAULT_GRID_STEP",
            "DEFAULT_SMOOTH", "MOVE_PENALTY"]
@@ -188,7 +188,7 @@ def smooth_inside(arm, P, e, intervals, n, branch, objective=None, floor=None, s
 
 
 def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_GRID_STEP, smooth=DEFAULT_SMOOTH,
-            then=None):
+            then=None, prefer=None):
     """eps along a sampled path maximising an objective with ``|d eps/dt| <= eps_rate``.
 
     Parameters
@@ -213,6 +213,10 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
         Second pass: among the grid paths whose smallest ``objective`` is the
         best achievable (a bottleneck pass), maximise the sum of
         ``sum_k weight_k * objective_k / max(objective_k)``.
+    prefer : (eps0, weight), optional
+        Subtract ``weight * angdiff(eps, eps0)^2`` (eps0 rad, weight per rad^2)
+        from the normalised objective of every cell (both passes); with
+        ``eps_rate = inf``, from ``objective / max`` of the per-sample optimum.
 
     Returns
     -------
@@ -236,7 +240,12 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
     jumps = []
     g = eps_grid(grid_step)
     if not np.isfinite(eps_rate):
-        e, _ = best_eps(arm, P[n_iv > 0], branch, objective, grid_step)
+        obj = objective
+        if prefer is not None and np.any(n_iv > 0):
+            _, v = best_eps(arm, P[n_iv > 0], branch, objective, grid_step)
+            v = v[np.isfinite(v)]
+            obj = Preferred(objective, prefer[0], prefer[1], float(np.max(np.abs(v))) if v.size and np.any(v) else 1.0)
+        e, _ = best_eps(arm, P[n_iv > 0], branch, obj, grid_step)
         eps[n_iv > 0] = e
         return eps, jumps
     then = tuple(then or ())
@@ -272,7 +281,10 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
             v[empty] = 0.0
         wins = np.floor(eps_rate * np.diff(t[knots]) / grid_step + 1e-9).astype(int)
         fmax = np.max(np.abs(f[mask])) if mask.any() else 1.0
-        fs = np.where(mask, f / (fmax or 1.0), -np.inf)
+        pen = 0.0
+        if prefer is not None:
+            pen = prefer[1] * wrap(np.nan_to_num(E) - prefer[0]) ** 2
+        fs = np.where(mask, f / (fmax or 1.0) - pen, -np.inf)
         widened = reach(mask, wins)
         floor = None
         if then:
@@ -282,7 +294,7 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
             for (weight, _), v in zip(then, values):
                 term = weight * v / max(v[mask].max(), 1e-300)
                 fs = term if fs is None else fs + term
-            fs = np.where(mask, fs, -np.inf)
+            fs = np.where(mask, fs - pen, -np.inf)
             floor = mstar * fmax
         cells = viterbi(fs, mask, wins, MOVE_PENALTY)
         ek = np.unwrap(E[np.arange(knots.size), cells])

@@ -5,7 +5,9 @@ sample, computed by :func:`redkin.redundancy.redundant_ranges`. Here that set is
 held as padded arrays (:class:`FeasibleSets`) so that the policies, the
 per-sample optimum and the dynamic programme work on all samples at once:
 
-* :func:`feasible_sets` — the intervals of every sample, ``(N, I, 2)`` rad;
+* :func:`feasible_sets` — the intervals of every sample, ``(N, I, 2)`` rad,
+  optionally cut to an ``eps_range``; :func:`feasible_sets_all` for the four
+  branches at once; :func:`intersect_sets` per sample;
 * :func:`eps_grid`, :func:`on_grid` — a circular eps grid projected onto them,
   with an objective evaluated at every cell by one batched IK per block;
 * :func:`evaluate` — an objective at given (point, eps) pairs;
@@ -25,11 +27,11 @@ import numpy as np
 
 from .. import redundancy
 from .._numeric import TAU, project, wrap
-from .._numeric.intervals import EDGE
+from .._numeric.intervals import EDGE, arc, intersect
 from ..kinematics import inverse
 
-__all__ = ["FeasibleSets", "feasible_sets", "eps_grid", "evaluate", "on_grid", "window", "edge_distance", "draw",
-           "CHUNK"]
+__all__ = ["FeasibleSets", "feasible_sets", "feasible_sets_all", "pack", "intersect_sets", "eps_grid", "evaluate",
+           "on_grid", "window", "edge_distance", "draw", "CHUNK"]
 
 #: Targets per block of :func:`on_grid` (bounds memory on long paths).
 CHUNK = 512
@@ -62,8 +64,64 @@ class FeasibleSets(NamedTuple):
         e = np.broadcast_to(np.asarray(eps, dtype=float), self.counts.shape)
         return project(e[:, None], self.intervals)[0][:, 0]
 
+    def row(self, i) -> list:
+        """The intervals ``[(lo, hi), ...]`` (rad) of sample ``i``."""
+        return [tuple(v) for v in self.intervals[i, :self.counts[i]].tolist()]
 
-def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH) -> FeasibleSets:
+    def measure(self) -> np.ndarray:
+        """Total length (rad) of each sample's set, (N,)."""
+        return np.nansum(self.intervals[..., 1] - self.intervals[..., 0], axis=1)
+
+
+def pack(ivs) -> FeasibleSets:
+    """FeasibleSets from a list (one entry per sample) of interval lists.
+
+    >>> pack([[(0.0, 1.0)], []]).counts.tolist()
+    [1, 0]
+    """
+    n = np.array([len(iv) for iv in ivs], dtype=int)
+    out = np.full((len(ivs), max(1, n.max(initial=0)), 2), np.nan)
+    for i, v in enumerate(ivs):
+        if v:
+            out[i, :len(v)] = v
+    return FeasibleSets(out, n)
+
+
+def intersect_sets(a: FeasibleSets, b: FeasibleSets, fallback: bool = False) -> FeasibleSets:
+    """The intersection of two FeasibleSets sample by sample (:func:`redkin._numeric.intervals.intersect`).
+
+    ``fallback=True``: where the intersection is empty, ``a``'s set (``b`` is a
+    preference, e.g. a margin off the limits, given up where it cannot be met).
+
+    >>> a = pack([[(0.0, 1.0)], [(0.0, 1.0)]])
+    >>> intersect_sets(a, pack([[(0.5, 2.0)], [(2.0, 3.0)]]), fallback=True).intervals.tolist()
+    [[[0.5, 1.0]], [[0.0, 1.0]]]
+    """
+    out = []
+    for i in range(a.counts.size):
+        x = intersect(a.row(i), b.row(i))
+        out.append(x if x or not fallback else a.row(i))
+    return pack(out)
+
+
+def feasible_sets_all(arm, points, eps_range=None) -> tuple:
+    """:func:`feasible_sets` of the four branches at once (one :func:`redundant_ranges` call), in ``BRANCHES`` order.
+
+    >>> from redkin import powercube
+    >>> [fs.counts.tolist() for fs in feasible_sets_all(powercube("lwa"), [[0.1, 0.15, 0.4]])]
+    [[1], [1], [1], [0]]
+    """
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    cut = None if eps_range is None else arc(*eps_range)
+    rrs = redundancy.redundant_ranges(arm, P)
+    out = []
+    for k in range(4):
+        ivs = [list(rr.sets[k]) if cut is None else intersect(rr.sets[k], cut) for rr in rrs]
+        out.append(pack(ivs))
+    return tuple(out)
+
+
+def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH, eps_range=None) -> FeasibleSets:
     """Feasible eps intervals of ``branch`` at every point.
 
     Parameters
@@ -72,6 +130,9 @@ def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH) -> FeasibleSets:
     points : array_like, (N, 3)
         End points (m).
     branch : (base, elbow) or int
+    eps_range : (lo, hi), optional
+        rad; only eps in this range (mod 2 pi) count as feasible, e.g.
+        ``(-0.35, 0.35)``: the tool within 20 deg of horizontal.
 
     Returns
     -------
@@ -82,16 +143,15 @@ def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH) -> FeasibleSets:
     >>> fs = feasible_sets(powercube("lwa"), [[0.1, 0.15, 0.4]])
     >>> fs.counts.tolist(), fs.intervals.round(3).tolist()
     ([1], [[[2.418, 3.049]]])
+    >>> feasible_sets(powercube("lwa"), [[0.1, 0.15, 0.4]], eps_range=(2.5, 4.0)).intervals.round(3).tolist()
+    [[[2.5, 3.049]]]
     """
     branch = inverse.parse_branch(branch)
     P = np.asarray(points, dtype=float).reshape(-1, 3)
-    ivs = [rr.intervals(branch) for rr in redundancy.redundant_ranges(arm, P)]
-    n = np.array([len(iv) for iv in ivs], dtype=int)
-    iv = np.full((len(ivs), max(1, n.max(initial=0)), 2), np.nan)
-    for i, v in enumerate(ivs):
-        if v:
-            iv[i, :len(v)] = v
-    return FeasibleSets(iv, n)
+    cut = None if eps_range is None else arc(*eps_range)
+    ivs = [rr.intervals(branch) if cut is None else intersect(rr.intervals(branch), cut)
+           for rr in redundancy.redundant_ranges(arm, P)]
+    return pack(ivs)
 
 
 def eps_grid(step) -> np.ndarray:

@@ -5,7 +5,10 @@ joint angles ``q`` (..., 4) (rad) that reach the target:
 
 * :class:`Manipulability` — Yoshikawa's manipulability ``sqrt(det(J J^T))``, eq. (45) (m^3);
 * :class:`LimitMargin` — the smallest normalised joint-limit margin of the
-  pitch joints, ``min(q - lo, hi - q) / (hi - lo)`` (see :func:`margins`).
+  pitch joints, ``min(q - lo, hi - q) / (hi - lo)`` (see :func:`margins`);
+* any function ``f(arm, q) -> (...)``, larger is better, wrapped by
+  :func:`objective_from` as a :class:`FunctionObjective` (it must be vectorised:
+  index joints as ``q[..., j]``).
 
 :func:`best_eps` maximises one at each end point independently (eq. 47 at one
 sample); the policies of :mod:`redkin.planning.policies` couple the samples.
@@ -21,16 +24,17 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Callable, ClassVar
 
 import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import forward, inverse
+from . import serial
 from .feasible import eps_grid, evaluate, feasible_sets, on_grid, window
 
-__all__ = ["Objective", "Manipulability", "LimitMargin", "OBJECTIVES", "objective_from", "margins", "min_margin",
-           "best_eps", "FULL_TURN", "DEFAULT_GRID_STEP"]
+__all__ = ["Objective", "Manipulability", "LimitMargin", "FunctionObjective", "Preferred", "OBJECTIVES",
+           "objective_from", "margins", "min_margin", "best_eps", "FULL_TURN", "DEFAULT_GRID_STEP"]
 
 #: A joint whose limits span at least this much (rad) has no limit (a continuous joint).
 FULL_TURN = TAU - 1e-9
@@ -92,6 +96,7 @@ class Objective(abc.ABC):
         """The objective at q (..., 4) rad: (...)."""
 
 
+@serial.register
 @dataclass(frozen=True)
 class Manipulability(Objective):
     """Yoshikawa's manipulability ``M = sqrt(det(J J^T))`` of the position Jacobian, eq. (45) (m^3).
@@ -107,6 +112,7 @@ class Manipulability(Objective):
         return forward.manipulability(arm, q)
 
 
+@serial.register
 @dataclass(frozen=True)
 class LimitMargin(Objective):
     """The smallest normalised joint-limit margin of q2..q4 (dimensionless, <= 0.5; see :func:`margins`).
@@ -145,26 +151,86 @@ class LimitMargin(Objective):
         return min_margin(margins(arm, q, lim)[..., 1:], none=0.5)
 
 
-#: The objectives by name.
-OBJECTIVES = {"manipulability": Manipulability, "limits": LimitMargin}
+@dataclass(frozen=True)
+class FunctionObjective(Objective):
+    """A user's function ``fn(arm, q) -> (...)`` as an objective, larger is better.
+
+    ``fn`` gets ``q`` (..., 4) rad (a whole grid of configurations at once) and
+    must return ``q.shape[:-1]`` values: index joints as ``q[..., j]``.
+    ``label`` is what reports print (default the function's name).
+
+    >>> from redkin import powercube
+    >>> f = FunctionObjective(lambda arm, q: -abs(q[..., 3]), "small q4")
+    >>> f.name, f(powercube(), np.array([[0.0, 0.5, 1.0, -0.5]])).tolist()
+    ('small q4', [-0.5])
+    """
+
+    fn: Callable
+    label: str = ""
+
+    def __post_init__(self):
+        if not callable(self.fn):
+            raise TypeError(f"an objective must be callable f(arm, q) -> (...), got {self.fn!r}")
+        object.__setattr__(self, "name", self.label or getattr(self.fn, "__name__", "objective"))
+
+    def __call__(self, arm, q):
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(self.fn(arm, q), dtype=float)
+        if v.shape != q.shape[:-1]:
+            raise ValueError(f"objective {self.name!r} returned shape {v.shape} for q of shape {q.shape}; it must "
+                             f"return q.shape[:-1] = {q.shape[:-1]} (index joints as q[..., j])")
+        return v
+
+
+@dataclass(frozen=True)
+class Preferred(Objective):
+    """``objective / scale - weight * angdiff(eps, eps0)^2``: an objective with a preferred eps (rad).
+
+    ``eps = q2 + q3 + q4``; ``weight`` per rad^2 relative to ``scale`` (the
+    objective's best value, so that the weight means the same for every objective).
+
+    >>> from redkin import powercube
+    >>> p = Preferred(Manipulability(), 0.0, 1.0, 0.05)
+    >>> round(float(p(powercube(), [0.0, 0.5, 1.0, -0.5])), 4)
+    -0.1491
+    """
+
+    objective: Objective
+    eps0: float
+    weight: float
+    scale: float = 1.0
+    name: ClassVar[str] = "preferred"
+
+    def __call__(self, arm, q):
+        q = np.asarray(q, dtype=float)
+        d = wrap(q[..., 1] + q[..., 2] + q[..., 3] - self.eps0)
+        return self.objective(arm, q) / self.scale - self.weight * d * d
+
+
+#: The objectives by name ("limit-margin" is another name of "limits").
+OBJECTIVES = {"manipulability": Manipulability, "limits": LimitMargin, "limit-margin": LimitMargin}
 
 
 def objective_from(objective) -> Objective:
-    """An :class:`Objective` from itself or its name in :data:`OBJECTIVES`.
+    """An :class:`Objective` from itself, its name in :data:`OBJECTIVES`, or a function ``f(arm, q) -> (...)``.
 
-    >>> objective_from("limits")
-    LimitMargin(elbow=None)
+    >>> objective_from("limits"), objective_from("limit-margin")
+    (LimitMargin(elbow=None), LimitMargin(elbow=None))
+    >>> objective_from(lambda arm, q: q[..., 0]).name
+    '<lambda>'
     """
     if isinstance(objective, Objective):
         return objective
     if isinstance(objective, str) and objective in OBJECTIVES:
         return OBJECTIVES[objective]()
-    raise ValueError(f"objective must be an Objective or one of {', '.join(map(repr, OBJECTIVES))}, "
-                     f"got {objective!r}")
+    if callable(objective) and not isinstance(objective, (type, str)):
+        return FunctionObjective(objective)
+    raise ValueError(f"objective must be an Objective, one of {', '.join(map(repr, OBJECTIVES))} or a function "
+                     f"f(arm, q) -> (...), got {objective!r}")
 
 
 def best_eps(arm, points, branch=inverse.DEFAULT_BRANCH, objective="manipulability", grid_step=DEFAULT_GRID_STEP,
-             iterations=40):
+             iterations=40, eps_range=None):
     """The globally best eps at each point, independently: eq. (47) as a 1-D problem on known intervals.
 
     Brackets the maximum on the eps grid projected onto the exact feasible
@@ -178,13 +244,15 @@ def best_eps(arm, points, branch=inverse.DEFAULT_BRANCH, objective="manipulabili
     points : array_like, (N, 3)
         End points (m).
     branch : (base, elbow) or int
-    objective : Objective or {"manipulability", "limits"}
-        What is maximised, e.g. eq. (45) manipulability (m^3) or the pitch-joint
-        limit margin (see :class:`LimitMargin`).
+    objective : Objective, {"manipulability", "limits", "limit-margin"} or callable
+        What is maximised, e.g. eq. (45) manipulability (m^3), the pitch-joint
+        limit margin (see :class:`LimitMargin`), or ``f(arm, q) -> (...)``.
     grid_step : float
         Bracketing grid step (rad); must divide 2 pi.
     iterations : int
         Golden-section steps (each shrinks the bracket by 0.618).
+    eps_range : (lo, hi), optional
+        rad; only eps in this range (mod 2 pi).
 
     Returns
     -------
@@ -201,7 +269,7 @@ def best_eps(arm, points, branch=inverse.DEFAULT_BRANCH, objective="manipulabili
     branch = inverse.parse_branch(branch)
     objective = objective_from(objective)
     P = np.asarray(points, dtype=float).reshape(-1, 3)
-    IV, _ = feasible_sets(arm, P, branch)
+    IV, _ = feasible_sets(arm, P, branch, eps_range)
     g = eps_grid(grid_step)
     E, f, _, _ = on_grid(arm, P, IV, g, grid_step, branch, objective)
     k = np.argmax(f, axis=1)

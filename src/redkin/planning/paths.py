@@ -5,7 +5,15 @@ span ``[start, start + duration]``. Build one from the paper's two paths
 (:func:`eq43`, :func:`eq44`, converted from the paper's centimetres to metres),
 a :func:`line`, a :func:`circle`, :func:`waypoints`, any callable
 (:func:`from_callable`) or a CSV file with columns ``t,x,y,z``
-(:func:`from_csv`).
+(:func:`from_csv`). :func:`line` and :func:`waypoints` take a time scaling,
+``profile="trapezoid"`` or ``"quintic"`` with ``max_speed`` (m/s) and
+``max_accel`` (m/s^2): the move starts and ends at rest (Robotics Toolbox's
+``ctraj`` with ``trapezoidal`` / ``quintic``).
+
+The built-in paths are small frozen values, not closures: a Path (and a
+:class:`Trajectory` holding one) can be pickled, compares by value, and is
+written by :meth:`Trajectory.to_json`. A path of a user's callable compares by
+the identity of the callable.
 
 >>> from redkin import paths
 >>> p = paths.eq43()
@@ -19,15 +27,19 @@ array([0., 1., 2., 3.])
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
+from .._numeric import as_float as _as_float
 from .._numeric import positive as _positive
+from . import serial
+from .scaling import profile_name, scaling
 
-__all__ = ["Path", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv"]
+__all__ = ["Path", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv", "sampled"]
 
 #: The most samples :meth:`Path.times` makes (a guard against a dt that would exhaust memory).
 MAX_SAMPLES = 10_000_000
@@ -115,6 +127,168 @@ class Path:
     def __repr__(self) -> str:
         return f"Path({self.name!r}, start={self.start:g} s, duration={self.duration:g} s)"
 
+    def __eq__(self, other):
+        if not isinstance(other, Path):
+            return NotImplemented
+        return (self.name == other.name and self.duration == other.duration and self.start == other.start
+                and (self.fn is other.fn or self.fn == other.fn))
+
+    def __hash__(self):
+        return hash((self.name, self.duration, self.start))
+
+
+def _same(a, b):
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        return a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+class _Fn:
+    """Base of the built-in path functions: frozen dataclasses compared field by field (arrays by value)."""
+
+    def __eq__(self, other):
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in dataclasses.fields(self))
+
+    def __hash__(self):
+        return hash(type(self).__name__)
+
+
+def _frozen(a):
+    a = np.array(a, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class Ellipse43(_Fn):
+    """eq. (43) in metres, period ``period`` (s)."""
+
+    period: float = 3.0
+
+    def __call__(self, t):
+        w = 2 * math.pi / self.period
+        s, c = np.sin(w * t), np.cos(w * t)
+        return np.stack([0.10 * s, 0.05 * s + 0.10, 0.40 - 0.10 * c], axis=-1)
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class Spiral44(_Fn):
+    """eq. (44) in metres, period ``period`` (s)."""
+
+    period: float = 3.0
+
+    def __call__(self, t):
+        w = 2 * math.pi / self.period
+        s = np.sin(w * t)
+        return np.stack([0.10 * s, 0.05 * s + 0.10, 0.30 - 0.20 * t], axis=-1)
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class Segment(_Fn):
+    """``a + (b - a) s(t)`` (m): at constant speed over ``duration`` (``scaling`` None) or with a time scaling."""
+
+    a: np.ndarray
+    b: np.ndarray
+    duration: float
+    scaling: object = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "a", _frozen(self.a))
+        object.__setattr__(self, "b", _frozen(self.b))
+
+    def __call__(self, t):
+        s = t / self.duration if self.scaling is None else self.scaling(t)
+        return self.a + (self.b - self.a) * np.asarray(s)[..., None]
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class Circle(_Fn):
+    """``c + r (cos(phase + w t) u + sin(phase + w t) v)`` (m)."""
+
+    center: np.ndarray
+    radius: float
+    u: np.ndarray
+    v: np.ndarray
+    rate: float
+    phase: float = 0.0
+
+    def __post_init__(self):
+        for k in ("center", "u", "v"):
+            object.__setattr__(self, k, _frozen(getattr(self, k)))
+
+    def __call__(self, t):
+        a = self.phase + self.rate * t
+        return self.center + self.radius * (np.cos(a)[..., None] * self.u + np.sin(a)[..., None] * self.v)
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class Polyline(_Fn):
+    """Linear interpolation of ``points`` (N, 3) (m) at ``times`` (N,) (s); held at the ends."""
+
+    times: np.ndarray
+    points: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "times", _frozen(self.times))
+        object.__setattr__(self, "points", _frozen(self.points))
+
+    def __call__(self, t):
+        return np.stack([np.interp(t, self.times, self.points[:, k]) for k in range(3)], axis=-1)
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class Spline(_Fn):
+    """C2 cubic spline through ``points`` at ``times`` with zero end velocities (scipy ``CubicSpline``, clamped)."""
+
+    times: np.ndarray
+    points: np.ndarray
+
+    def __post_init__(self):
+        from scipy.interpolate import CubicSpline
+        object.__setattr__(self, "times", _frozen(self.times))
+        object.__setattr__(self, "points", _frozen(self.points))
+        object.__setattr__(self, "_spline", CubicSpline(self.times, self.points, axis=0, bc_type="clamped"))
+
+    def __call__(self, t):
+        return self._spline(np.clip(t, self.times[0], self.times[-1]))
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class RestToRest(_Fn):
+    """Through ``points`` (N, 3) (m), stopping at each: segment k runs from ``times[k]`` with ``scalings[k]``."""
+
+    times: np.ndarray
+    points: np.ndarray
+    scalings: tuple
+
+    def __post_init__(self):
+        object.__setattr__(self, "times", _frozen(self.times))
+        object.__setattr__(self, "points", _frozen(self.points))
+        object.__setattr__(self, "scalings", tuple(self.scalings))
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        T, P = self.times, self.points
+        k = np.clip(np.searchsorted(T, t, side="right") - 1, 0, len(self.scalings) - 1)
+        s = np.empty(t.shape)
+        for j, sc in enumerate(self.scalings):
+            sel = k == j
+            if np.any(sel):
+                s[sel] = sc(t[sel] - T[j])
+        return P[k] + (P[k + 1] - P[k]) * s[..., None]
+
 
 def _point(v, name):
     v = np.asarray(v, dtype=float)
@@ -132,13 +306,7 @@ def eq43(period: float = 3.0, duration: float = 3.0) -> Path:
     >>> eq43()(0.75).round(6)
     array([0.1 , 0.15, 0.4 ])
     """
-    w = 2 * math.pi / period
-
-    def fn(t):
-        s, c = np.sin(w * t), np.cos(w * t)
-        return np.stack([0.10 * s, 0.05 * s + 0.10, 0.40 - 0.10 * c], axis=-1)
-
-    return Path(fn, duration, 0.0, "eq43")
+    return Path(Ellipse43(_positive(period, "period")), duration, 0.0, "eq43")
 
 
 def eq44(period: float = 3.0, duration: float = 3.0) -> Path:
@@ -150,24 +318,52 @@ def eq44(period: float = 3.0, duration: float = 3.0) -> Path:
     >>> eq44()(3.0).round(6) + 0.0
     array([ 0. ,  0.1, -0.3])
     """
-    w = 2 * math.pi / period
-
-    def fn(t):
-        s = np.sin(w * t)
-        return np.stack([0.10 * s, 0.05 * s + 0.10, 0.30 - 0.20 * t], axis=-1)
-
-    return Path(fn, duration, 0.0, "eq44")
+    return Path(Spiral44(_positive(period, "period")), duration, 0.0, "eq44")
 
 
-def line(p0, p1, duration: float, name: str = "line") -> Path:
-    """Straight line from ``p0`` to ``p1`` (m) at constant speed over ``duration`` (s).
+def line(p0, p1, duration=None, name: str = "line", *, profile: str = "constant", max_speed=None,
+         max_accel=None) -> Path:
+    """Straight line from ``p0`` to ``p1`` (m).
+
+    Parameters
+    ----------
+    p0, p1 : array_like, (3,)
+        Start and end (m).
+    duration : float, optional
+        s. With ``profile="constant"`` it is required unless ``max_speed`` is
+        given (then ``|p1 - p0| / max_speed``).
+    name : str
+    profile : {"constant", "trapezoid", "quintic"}
+        ``"constant"``: constant speed (the velocity jumps from and to 0 at the
+        ends). ``"trapezoid"`` / ``"quintic"``: from rest to rest with that time
+        scaling (:func:`redkin.planning.scaling.scaling`): the fastest move within
+        ``max_speed`` / ``max_accel`` if ``duration`` is None, else the given
+        duration checked against them.
+    max_speed, max_accel : float, optional
+        Bounds on the end point's speed (m/s) and acceleration (m/s^2).
 
     >>> line([0.4, 0, 0.3], [0.4, 0.2, 0.3], 2.0)(1.0)
     array([0.4, 0.1, 0.3])
+    >>> p = line([0.4, 0, 0.3], [0.4, 0.2, 0.3], profile="trapezoid", max_speed=0.1, max_accel=0.2)
+    >>> p.duration, p(0.0).tolist(), p(1.25).round(12).tolist()
+    (2.5, [0.4, 0.0, 0.3], [0.4, 0.1, 0.3])
     """
     a, b = _point(p0, "p0"), _point(p1, "p1")
-    d = _positive(duration, "duration")
-    return Path(lambda t: a + (b - a) * (t / d)[..., None], d, 0.0, name)
+    L = float(np.linalg.norm(b - a))
+    if profile == "constant":
+        if max_accel is not None:
+            raise ValueError("profile='constant' has no acceleration bound (the speed jumps at the ends); "
+                             "use profile='trapezoid' or 'quintic'")
+        if duration is None:
+            if max_speed is None:
+                raise ValueError("give duration (s), or max_speed (m/s)")
+            duration = L / _positive(max_speed, "max_speed")
+        d = _positive(duration, "duration")
+        if max_speed is not None and L / d > _positive(max_speed, "max_speed") * (1 + 1e-12):
+            raise ValueError(f"duration {d:g} s is too short for {L:g} m at max_speed {max_speed:g} m/s")
+        return Path(Segment(a, b, d), d, 0.0, name)
+    sc = scaling(profile_name(profile), duration, max_speed, max_accel, L)
+    return Path(Segment(a, b, sc.duration, sc), sc.duration, 0.0, name)
 
 
 def circle(center, radius: float, duration: float, normal=(0.0, 0.0, 1.0), turns: float = 1.0,
@@ -192,52 +388,114 @@ def circle(center, radius: float, duration: float, normal=(0.0, 0.0, 1.0), turns
     u = ref - n * (ref @ n)
     u /= np.linalg.norm(u)
     v = np.cross(n, u)
-    w = 2 * math.pi * float(turns) / d
-
-    def fn(t):
-        a = phase + w * t
-        return c + r * (np.cos(a)[..., None] * u + np.sin(a)[..., None] * v)
-
-    return Path(fn, d, 0.0, name)
+    w = 2 * math.pi * _as_float(turns, "turns") / d
+    return Path(Circle(c, r, u, v, w, _as_float(phase, "phase")), d, 0.0, name)
 
 
-def waypoints(points, times=None, duration=None, smooth: bool = False, name: str = "waypoints") -> Path:
-    """Path through ``points`` (N, 3) (m) at ``times`` (N,) (s), N >= 2.
+def waypoints(points, times=None, duration=None, smooth: bool = False, name: str = "waypoints", *,
+              profile: str | None = None, max_speed=None, max_accel=None) -> Path:
+    """Path through ``points`` (N, 3) (m), N >= 2.
 
-    ``times`` must be strictly increasing; if omitted the points are spaced
-    evenly over ``duration`` (s). ``smooth=False`` interpolates linearly
-    (velocity jumps at the points); ``smooth=True`` uses a C2 cubic spline with
-    zero end velocities (scipy ``CubicSpline``, ``bc_type="clamped"``).
+    Parameters
+    ----------
+    points : array_like, (N, 3)
+        m.
+    times : array_like, (N,), optional
+        s, strictly increasing: when each point is reached.
+    duration : float, optional
+        s; without ``times``: the points are spaced evenly over it (or, with a
+        ``profile`` and bounds, each segment's fastest move stretched to fill it).
+    smooth : bool
+        Without a profile: ``False`` interpolates linearly (the velocity jumps at
+        the points); ``True`` uses a C2 cubic spline with zero end velocities
+        (scipy ``CubicSpline``, ``bc_type="clamped"``).
+    name : str
+    profile : {"trapezoid", "quintic"}, optional
+        Stop at every point: each segment is a straight move from rest to rest
+        with this time scaling (:func:`redkin.planning.scaling.scaling`), as
+        fast as ``max_speed`` / ``max_accel`` allow unless ``times`` or
+        ``duration`` say otherwise (then checked against the bounds).
+    max_speed, max_accel : float, optional
+        m/s, m/s^2; bounds of each segment's speed and acceleration (with ``profile``).
 
     >>> p = waypoints([[0.4, 0, 0.3], [0.4, 0.2, 0.3], [0.3, 0.2, 0.3]], duration=2.0)
     >>> p(1.5).round(12)
     array([0.35, 0.2 , 0.3 ])
+    >>> q = waypoints([[0.4, 0, 0.3], [0.4, 0.2, 0.3], [0.3, 0.2, 0.3]], profile="quintic", max_speed=0.1)
+    >>> round(q.duration, 6), q(3.75).round(12).tolist()
+    (5.625, [0.4, 0.2, 0.3])
     """
-    P = np.asarray(points, dtype=float)
+    P = np.array(points, dtype=float)
     if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 2:
         raise ValueError(f"points must have shape (N, 3) with N >= 2, got {P.shape}")
     if not np.all(np.isfinite(P)):
         raise ValueError("points contains NaN or infinity")
-    if times is None:
-        if duration is None:
-            raise ValueError("give times or duration")
-        T = np.linspace(0.0, _positive(duration, "duration"), P.shape[0])
-    else:
-        T = np.asarray(times, dtype=float)
+    T = None
+    if times is not None:
+        T = np.array(times, dtype=float)
         if T.shape != (P.shape[0],) or not np.all(np.isfinite(T)):
             raise ValueError(f"times must be {P.shape[0]} finite values, got shape {T.shape}")
         bad = np.flatnonzero(np.diff(T) <= 0)
         if bad.size:
             i = int(bad[0]) + 1
             raise ValueError(f"times must be strictly increasing: times[{i}] = {T[i]!r} <= times[{i - 1}] = {T[i - 1]!r}")
+    if profile is not None:
+        if smooth:
+            raise ValueError("smooth=True is a spline through the points; a profile stops at every point: give one")
+        prof = profile_name(profile)
+        L = np.linalg.norm(np.diff(P, axis=0), axis=1)
+        if T is not None:
+            scs = [scaling(prof, float(d), max_speed, max_accel, float(l)) for d, l in zip(np.diff(T), L)]
+        else:
+            if max_speed is None and max_accel is None:
+                if duration is None:
+                    raise ValueError("give times, duration, or max_speed / max_accel")
+                d = _positive(duration, "duration")
+                scs = [scaling(prof, d * float(l) / float(L.sum()) if L.sum() > 0 else d / L.size, None, None, float(l))
+                       for l in L]
+            else:
+                if np.any(L == 0):
+                    raise ValueError(f"points {int(np.flatnonzero(L == 0)[0])} and {int(np.flatnonzero(L == 0)[0]) + 1} "
+                                     f"are equal: give times to hold there")
+                fast = [scaling(prof, None, max_speed, max_accel, float(l)).duration for l in L]
+                k = 1.0 if duration is None else _positive(duration, "duration") / sum(fast)
+                if k < 1 - 1e-12:
+                    raise ValueError(f"duration {duration:g} s is too short for these bounds: at least {sum(fast):.6g} s")
+                scs = [scaling(prof, f * k, max_speed, max_accel, float(l)) for f, l in zip(fast, L)]
+            T = np.concatenate([[0.0], np.cumsum([sc.duration for sc in scs])])
+        return Path(RestToRest(T, P, tuple(scs)), float(T[-1] - T[0]), float(T[0]), name)
+    if max_speed is not None or max_accel is not None:
+        raise ValueError("max_speed / max_accel go with a profile ('trapezoid' or 'quintic')")
+    if T is None:
+        if duration is None:
+            raise ValueError("give times or duration")
+        T = np.linspace(0.0, _positive(duration, "duration"), P.shape[0])
     t0, t1 = float(T[0]), float(T[-1])
-    if smooth:
-        from scipy.interpolate import CubicSpline
-        spline = CubicSpline(T, P, axis=0, bc_type="clamped")
-        fn = lambda t: spline(np.clip(t, t0, t1))  # noqa: E731
-    else:
-        fn = lambda t: np.stack([np.interp(t, T, P[:, k]) for k in range(3)], axis=-1)  # noqa: E731
+    fn = Spline(T, P) if smooth else Polyline(T, P)
     return Path(fn, t1 - t0, t0, name)
+
+
+def sampled(t, points, name: str = "sampled") -> Path:
+    """The path through sampled points ``points`` (N, 3) (m) at ``t`` (N,) (s), linear between them.
+
+    What :meth:`redkin.planning.Trajectory.from_csv` gives a trajectory read
+    back without its path. Rows with NaN are skipped (N >= 2 finite rows, or one:
+    a path that stays there for ``max(t[-1] - t[0], 1e-9)`` s).
+
+    >>> sampled([0.0, 1.0], [[0.4, 0, 0.3], [0.4, 0.2, 0.3]])(0.5).round(12).tolist()
+    [0.4, 0.1, 0.3]
+    """
+    t = np.array(t, dtype=float)
+    P = np.array(points, dtype=float).reshape(-1, 3)
+    if t.shape != (P.shape[0],):
+        raise ValueError(f"t {t.shape} and points {P.shape} differ in length")
+    keep = np.all(np.isfinite(P), axis=1) & np.isfinite(t)
+    t, P = t[keep], P[keep]
+    if t.size == 0:
+        raise ValueError("no finite point to make a path of")
+    if t.size == 1:
+        t, P = np.array([t[0], t[0] + 1e-9]), np.repeat(P, 2, axis=0)
+    return Path(Polyline(t, P), float(t[-1] - t[0]), float(t[0]), name)
 
 
 def from_callable(fn, duration: float, start: float = 0.0, name: str | None = None) -> Path:

@@ -20,9 +20,18 @@ a name and options (what ``track(..., policy="limits", eps_rate=0.5)`` does).
 
 The two optimising policies are :class:`CoupledPolicy` subclasses: the grid DP of
 :mod:`redkin.planning.dp` on an objective of :mod:`redkin.planning.objectives`.
+:class:`Maximize` is the same DP on any objective, a user's function
+``f(arm, q) -> (...)`` included (``track(..., policy=f)`` builds it).
+
+Constraints (issue 9): ``track(..., eps_range=(lo, hi))`` cuts every sample's
+feasible set before any policy chooses; ``prefer=(eps0, weight)`` adds
+``-weight * angdiff(eps, eps0)^2`` to the (normalised) objective of the coupled
+policies and pulls :class:`MidRange`'s target towards eps0; the coupled
+policies keep ``limit_margin`` (default 1 deg) off every joint limit where the
+set allows it.
 
 >>> policy_from("limits", eps_rate=0.5)
-LimitMargin(eps_rate=0.5, grid_step=0.008726646259971648, smooth=0.2)
+LimitMargin(eps_rate=0.5, grid_step=0.008726646259971648, smooth=0.2, prefer=None, limit_margin=0.017453292519943295)
 >>> sorted(POLICIES)
 ['constant', 'limits', 'manipulability', 'mid-range', 'random-per-sample']
 """
@@ -40,15 +49,20 @@ import numpy as np
 
 from .._numeric import TAU, project, runs, wrap
 from .._numeric.intervals import EDGE
-from . import dp, objectives
-from .feasible import FeasibleSets, draw, eps_grid
-from .objectives import DEFAULT_GRID_STEP
+from . import dp, objectives, serial
+from .feasible import FeasibleSets, draw, eps_grid, feasible_sets, intersect_sets
+from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 
-__all__ = ["Policy", "Choice", "Constant", "MidRange", "CoupledPolicy", "Manipulability", "LimitMargin",
-           "RandomPerSample", "POLICIES", "policy_from", "DEFAULT_EPS_RATE", "DEFAULT_GRID_STEP", "DEFAULT_SMOOTH"]
+__all__ = ["Policy", "Choice", "Constant", "MidRange", "CoupledPolicy", "Manipulability", "LimitMargin", "Maximize",
+           "RandomPerSample", "POLICIES", "policy_from", "DEFAULT_EPS_RATE", "DEFAULT_GRID_STEP", "DEFAULT_SMOOTH",
+           "DEFAULT_LIMIT_MARGIN"]
 
 #: Default bound on |d eps / dt| (rad/s) of the rate-bounded policies.
 DEFAULT_EPS_RATE = 1.0
+#: Default margin (rad) the coupled policies keep off every joint limit where the feasible set allows it: 1 deg.
+#: Without it the manipulability optimum rides ON a limit (q3 4e-11 rad off it on eq. 43 with the LWA limits),
+#: where any following error of the controller leaves the limits.
+DEFAULT_LIMIT_MARGIN = math.radians(1.0)
 DEFAULT_SMOOTH = dp.DEFAULT_SMOOTH
 #: Weight of the normalised manipulability in the second pass of "limits".
 LIMITS_TIE_WEIGHT = 0.1
@@ -166,6 +180,20 @@ def _seed(v):
     return int(v)
 
 
+def _prefer(v):
+    if v is None:
+        return None
+    try:
+        e0, w = v
+    except (TypeError, ValueError):
+        raise ValueError(f"prefer must be (eps0, weight): a preferred eps (rad) and a weight >= 0, got {v!r}") from None
+    e0 = _number(e0, "prefer's eps0", "rad")
+    w = _number(w, "prefer's weight", "per rad^2")
+    if not (math.isfinite(e0) and math.isfinite(w) and w >= 0):
+        raise ValueError(f"prefer must be (eps0, weight) with eps0 finite and weight >= 0, got {v!r}")
+    return (e0, w)
+
+
 def _set(obj, **values):
     for k, v in values.items():
         object.__setattr__(obj, k, v)
@@ -174,6 +202,7 @@ def _set(obj, **values):
 # ---------------------------------------------------------------------------------------------
 # the policies
 # ---------------------------------------------------------------------------------------------
+@serial.register
 @dataclass(frozen=True)
 class Constant(Policy):
     """eps fixed along the path; samples where it leaves the feasible set are invalid.
@@ -217,6 +246,7 @@ class Constant(Policy):
         return Choice(E, params=params, hold=np.full(t.size, eps))
 
 
+@serial.register
 @dataclass(frozen=True)
 class RandomPerSample(Policy):
     """A fresh uniform draw from the feasible set at every sample: the strawman (docs/errata.md, E12).
@@ -242,6 +272,7 @@ class RandomPerSample(Policy):
         return Choice(draw(feasible, np.random.default_rng(self.seed)), params={"seed": self.seed})
 
 
+@serial.register
 @dataclass(frozen=True)
 class MidRange(Policy):
     """The middle of the feasible interval holding eps (the most room to the limits that bound it).
@@ -257,6 +288,12 @@ class MidRange(Policy):
         followed (default: the widest interval).
     eps_rate : float
         Bound on |d eps/dt| (rad/s), > 0.
+    prefer : (eps0, weight), optional
+        A preferred eps (rad) and its weight >= 0: the target in the interval is
+        ``(middle + weight * eps0) / (1 + weight)`` (the minimiser of
+        ``(eps - middle)^2 + weight (eps - eps0)^2``, eps0 taken in the turn nearest
+        the middle), clipped to the interval; on a full circle eps moves that
+        fraction of the way to eps0.
 
     >>> from redkin import powercube, paths
     >>> powercube().track(paths.eq43(), 0.5, MidRange(start=0.3)).eps.tolist()   # full circle: kept
@@ -265,16 +302,18 @@ class MidRange(Policy):
 
     start: float | None = None
     eps_rate: float = DEFAULT_EPS_RATE
+    prefer: tuple | None = None
     name: ClassVar[str] = "mid-range"
 
     def __post_init__(self):
-        _set(self, start=_finite_or_none(self.start, "start"), eps_rate=_rate(self.eps_rate))
+        _set(self, start=_finite_or_none(self.start, "start"), eps_rate=_rate(self.eps_rate),
+             prefer=_prefer(self.prefer))
 
     def choose(self, arm, t, P, feasible, branch):
-        return Choice(_follow_middle(t, feasible, self.start, self.eps_rate))
+        return Choice(_follow_middle(t, feasible, self.start, self.eps_rate, self.prefer))
 
 
-def _follow_middle(t, feasible, eps0, eps_rate):
+def _follow_middle(t, feasible, eps0, eps_rate, prefer=None):
     """Follow the middle of the interval holding eps at <= eps_rate rad/s."""
     IV, n_iv = feasible
     eps = np.full(t.size, np.nan)
@@ -305,6 +344,12 @@ def _follow_middle(t, feasible, eps0, eps_rate):
                 if best is None or d < best[0]:
                     best = (d, target, lim)
             _, target, lim = best
+            if prefer is not None:
+                p0, wp = prefer
+                if lim is None:
+                    target = e + wp / (1 + wp) * float(wrap(p0 - e))
+                else:
+                    target = (target + wp * (target + float(wrap(p0 - target)))) / (1 + wp)
             if i > a:
                 step = eps_rate * (t[i] - t[i - 1])
                 target = min(max(target, e - step), e + step)
@@ -334,11 +379,24 @@ class CoupledPolicy(Policy):
         eps grid of the DP (rad), must divide 2 pi into at least 8 cells.
     smooth : float
         Total width (s) of the eps smoothing filter, >= 0 (0: none).
+    prefer : (eps0, weight), optional
+        A preferred eps (rad) and its weight >= 0 per rad^2: the DP maximises
+        ``objective / max(objective) - weight * angdiff(eps, eps0)^2`` (weight 1: one
+        radian off eps0 costs as much as the objective's whole best value), e.g.
+        ``prefer=(0.0, 0.5)`` to keep the tool near horizontal.
+    limit_margin : float
+        rad, >= 0 (default :data:`DEFAULT_LIMIT_MARGIN`, 1 deg): eps is chosen
+        where every limited joint is at least this far inside its limits (the
+        exact feasible set of the arm with its limits narrowed), except at
+        samples where no such eps exists (there, the whole feasible set). 0:
+        ride on the limits when the objective asks for it.
     """
 
     eps_rate: float = DEFAULT_EPS_RATE
     grid_step: float = DEFAULT_GRID_STEP
     smooth: float = DEFAULT_SMOOTH
+    prefer: tuple | None = None
+    limit_margin: float = DEFAULT_LIMIT_MARGIN
     #: What is maximised (set by the subclass).
     objective: ClassVar[objectives.Objective | None] = None
 
@@ -350,18 +408,38 @@ class CoupledPolicy(Policy):
             raise ValueError(f"smooth must be >= 0 (s), got {self.smooth!r}")
         step = _number(self.grid_step, "grid_step", "rad")
         eps_grid(step)                                   # ValueError unless it divides 2 pi
-        _set(self, eps_rate=_rate(self.eps_rate), grid_step=step, smooth=smooth)
+        margin = _number(self.limit_margin, "limit_margin", "rad")
+        if not (math.isfinite(margin) and margin >= 0):
+            raise ValueError(f"limit_margin must be >= 0 (rad), got {self.limit_margin!r}")
+        _set(self, eps_rate=_rate(self.eps_rate), grid_step=step, smooth=smooth, prefer=_prefer(self.prefer),
+             limit_margin=margin)
 
     def then(self, branch):
         """Second-pass objectives ``((weight, Objective), ...)``, or None for a plain sum."""
         return None
 
+    def inside_margin(self, arm, P, feasible, branch) -> FeasibleSets:
+        """``feasible`` cut to where every limited joint is ``limit_margin`` inside its limits (kept where empty)."""
+        lim = np.array(arm.limits, dtype=float)
+        span = lim[:, 1] - lim[:, 0]
+        m = self.limit_margin
+        limited = span < FULL_TURN
+        if m <= 0 or not limited.any():
+            return feasible
+        mid = 0.5 * (lim[:, 0] + lim[:, 1])
+        narrow = np.where(limited[:, None], np.stack([np.minimum(lim[:, 0] + m, mid), np.maximum(lim[:, 1] - m, mid)],
+                                                     axis=1), lim)
+        inner = feasible_sets(arm.with_limits(narrow), P, branch)
+        return intersect_sets(feasible, inner, fallback=True)
+
     def choose(self, arm, t, P, feasible, branch):
+        feasible = self.inside_margin(arm, P, feasible, branch)
         eps, jumps = dp.coupled(arm, t, P, feasible, branch, self.objective, self.eps_rate, self.grid_step,
-                                self.smooth, then=self.then(branch))
+                                self.smooth, then=self.then(branch), prefer=self.prefer)
         return Choice(eps, tuple(jumps))
 
 
+@serial.register
 @dataclass(frozen=True)
 class Manipulability(CoupledPolicy):
     """Maximise the sum over the samples of Yoshikawa's manipulability, eq. (45), over the feasible eps.
@@ -380,6 +458,7 @@ class Manipulability(CoupledPolicy):
     objective: ClassVar[objectives.Objective] = objectives.Manipulability()
 
 
+@serial.register
 @dataclass(frozen=True)
 class LimitMargin(CoupledPolicy):
     """Maximise the smallest normalised joint-limit margin along the path (:class:`objectives.LimitMargin`).
@@ -404,6 +483,37 @@ class LimitMargin(CoupledPolicy):
         return ((1.0, objectives.LimitMargin(elbow=branch[1])), (LIMITS_TIE_WEIGHT, objectives.Manipulability()))
 
 
+@serial.register
+@dataclass(frozen=True)
+class Maximize(CoupledPolicy):
+    """Maximise the sum of any objective along the path: the DP of :class:`CoupledPolicy` on ``objective``.
+
+    ``objective`` is an :class:`redkin.planning.objectives.Objective`, a name of
+    :data:`redkin.planning.objectives.OBJECTIVES`, or a function
+    ``f(arm, q) -> (...)`` (larger is better; vectorised: ``q`` is (..., 4), index
+    joints as ``q[..., j]``). ``track(arm, path, dt, f)`` builds this policy from
+    a function. Its name in reports is ``"maximize <objective name>"``. Not in
+    :data:`POLICIES` (the CLI cannot pass a function). Other parameters as
+    :class:`CoupledPolicy`.
+
+    >>> from redkin import powercube, paths
+    >>> arm = powercube()
+    >>> tr = arm.track(paths.eq43(), 0.1, lambda arm, q: -q[..., 3] ** 2)   # keep q4 small
+    >>> rms = lambda x: float(np.sqrt(np.mean(x ** 2)))
+    >>> tr.policy.name, round(rms(tr.q[:, 3]), 3), round(rms(arm.track(paths.eq43(), 0.1).q[:, 3]), 3)
+    ('maximize <lambda>', 0.833, 1.552)
+    """
+
+    objective: object = None
+
+    def __post_init__(self):
+        if self.objective is None:
+            raise TypeError("Maximize needs objective=: an Objective, its name, or a function f(arm, q) -> (...)")
+        obj = objectives.objective_from(self.objective)
+        _set(self, objective=obj, name=f"maximize {obj.name}")
+        super().__post_init__()
+
+
 #: The policies by name, in the order the CLI and the docs list them.
 POLICIES = {cls.name: cls for cls in (Constant, MidRange, Manipulability, LimitMargin, RandomPerSample)}
 
@@ -413,9 +523,12 @@ def policy_from(policy, **options) -> Policy:
 
     Parameters
     ----------
-    policy : Policy or str
+    policy : Policy, str, Objective or callable
+        A policy, a name of :data:`POLICIES`, or what to maximise: an
+        :class:`redkin.planning.objectives.Objective` or a function
+        ``f(arm, q) -> (...)`` (larger is better), which gives :class:`Maximize`.
     **options
-        The policy's parameters (only with a name), e.g. ``eps_rate=0.5``.
+        The policy's parameters (only with a name or an objective), e.g. ``eps_rate=0.5``.
 
     Raises
     ------
@@ -423,22 +536,33 @@ def policy_from(policy, **options) -> Policy:
         Unknown name; an option the policy does not take (the message lists
         those it takes); options given with a Policy object; a bad value.
     TypeError
-        ``policy`` is neither a Policy nor a str.
+        ``policy`` is neither a Policy, a str, an Objective nor a function.
 
     >>> policy_from("mid-range", start=0.3)
-    MidRange(start=0.3, eps_rate=1.0)
+    MidRange(start=0.3, eps_rate=1.0, prefer=None)
     """
     if isinstance(policy, Policy):
         if options:
             raise ValueError(f"options {', '.join(sorted(options))} go with a policy name; a Policy object "
                              f"holds its own: {type(policy).__name__}(...)")
         return policy
+    if isinstance(policy, objectives.Objective) or (callable(policy) and not isinstance(policy, (type, str))):
+        bad = sorted(set(options) - set(Maximize.options()) | ({"objective"} & set(options)))
+        if bad:
+            raise ValueError(f"a function to maximise takes the options {', '.join(Maximize.options()[:-1])}; "
+                             f"got {', '.join(bad)}")
+        return Maximize(objective=policy, **options)
     if not isinstance(policy, str):
-        raise TypeError(f"policy must be a Policy or one of {', '.join(POLICIES)}; got {policy!r}")
+        raise TypeError(f"policy must be a Policy, one of {', '.join(POLICIES)}, an Objective or a function "
+                        f"f(arm, q) -> (...); got {policy!r}")
     if policy not in POLICIES:
         raise ValueError(f"policy must be one of {', '.join(POLICIES)}; got {policy!r}")
     cls = POLICIES[policy]
     bad = sorted(set(options) - set(cls.options()))
+    if "prefer" in bad:
+        raise ValueError(f"policy {policy!r} does not take prefer: a preferred eps weighs against an objective "
+                         f"(manipulability, limits, a function) or a middle (mid-range); "
+                         + ("give eps= to hold one eps" if policy == "constant" else "random draws ignore it"))
     if bad:
         raise ValueError(f"policy {policy!r} takes the options {', '.join(cls.options())}; got {', '.join(bad)}")
     return cls(**options)

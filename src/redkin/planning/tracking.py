@@ -6,6 +6,11 @@ computes the feasible eps set of one IK branch at every sample
 (:mod:`redkin.planning.policies`) choose eps inside it, solves the closed-form
 IK on that branch only and returns a :class:`redkin.planning.Trajectory`.
 
+``eps_range=(lo, hi)`` cuts every sample's feasible set before the policy
+chooses ("tool within 20 deg of horizontal"); ``start=q_now`` starts where the
+arm is: its branch, and the feasible eps nearest its eps at the first sample;
+``branch="auto"`` takes the branch with the most feasible samples.
+
 Joint angles are unwrapped along the trajectory on joints whose limits span a
 full turn (the default [-pi, pi] means "no limit"), so no joint jumps by 2 pi;
 joints with narrower limits keep the value inside them.
@@ -16,32 +21,18 @@ import math
 
 import numpy as np
 
-from .._numeric import TAU, positive, runs, wrap
+from .._numeric import TAU, as_joints, positive, runs, wrap
 from ..kinematics import forward, inverse
-from .feasible import feasible_sets
+from ..redundancy import branch_of
+from .feasible import FeasibleSets, feasible_sets_all
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .paths import Path, from_callable
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, policy_from
-from .trajectory import Trajectory
+from .trajectory import Trajectory, finite_difference
 
 __all__ = ["track"]
 
 _LIMIT_BITS = (inverse.Status.Q1_LIMIT, inverse.Status.Q2_LIMIT, inverse.Status.Q3_LIMIT, inverse.Status.Q4_LIMIT)
-
-
-def _finite_difference(x, t, ok):
-    """``np.gradient(x, t)`` along axis 0 on each run of valid samples; NaN elsewhere, 0 on a lone sample.
-
-    ``x`` (N, ...), ``t`` (N,) s, ``ok`` (N,) bool; central differences inside a
-    run, one-sided at its ends (second / first order in dt).
-    """
-    out = np.full(x.shape, np.nan)
-    for a, b in runs(ok):
-        if b - a >= 2:
-            out[a:b] = np.gradient(x[a:b], t[a:b], axis=0)
-        else:
-            out[a:b] = 0.0
-    return out
 
 
 def _limit_crossings(arm, q, ok, status):
@@ -82,7 +73,14 @@ def _hold(E, valid):
                                        np.where(nxt < n, E[np.minimum(nxt, n - 1)], 0.0)))
 
 
-def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BRANCH, *, duration=None, **options):
+def _pick_branch(sets, eps_range):
+    """The index of the branch with the most feasible samples (ties: the larger total measure, then BRANCHES order)."""
+    scores = [(int(np.count_nonzero(fs.counts > 0)), float(fs.measure().sum())) for fs in sets]
+    return max(range(4), key=lambda k: (scores[k][0], scores[k][1], -k)), scores
+
+
+def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=None, eps_range=None, start=None,
+          **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
     Parameters
@@ -92,18 +90,39 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         A :class:`redkin.paths.Path`, or a callable ``t -> (..., 3)`` (m) with ``duration``.
     dt : float
         Sample step (s), > 0; samples ``t = start, start + dt, ..., end`` inclusive.
-    policy : Policy or str
+    policy : Policy, str, Objective or callable
         How eps is chosen: a :class:`redkin.planning.policies.Policy` object, or
         a name of :data:`redkin.planning.policies.POLICIES` with its ``options``
-        (built by :func:`redkin.planning.policies.policy_from`).
-    branch : (base, elbow) or int
-        The IK branch, never switched.
+        (built by :func:`redkin.planning.policies.policy_from`), or what to
+        maximise: a function ``f(arm, q) -> (...)`` (larger is better) or an
+        Objective (:class:`redkin.planning.policies.Maximize`).
+    branch : (base, elbow), int, "auto" or None
+        The IK branch, never switched. None (default): the branch of ``start``
+        if given, else :data:`redkin.kinematics.DEFAULT_BRANCH`. ``"auto"``: the
+        branch with the most feasible samples (then the larger total measure);
+        ``params["branch_choice"]`` reports the counts.
     duration : float, optional
         Duration (s) when ``path`` is a plain callable.
+    eps_range : (lo, hi), optional
+        rad; only eps in this range (mod 2 pi) are feasible, for every policy:
+        e.g. ``(-0.35, 0.35)`` keeps the tool within 20 deg of horizontal.
+        Samples with no eps left are invalid.
+    start : array_like, (4,), optional
+        rad; where the arm is now (a number with ``policy="mid-range"`` is that
+        policy's own ``start``, as before). The branch (unless given) is the one of
+        ``start`` (:func:`redkin.redundancy.branch_of`) and the first sample's
+        eps is the feasible eps nearest ``start``'s eps (q2 + q3 + q4), so that
+        the trajectory starts where the arm is if the path starts at its end
+        point; unlimited joints are unwrapped to start next to ``start``.
+        ``params["start"]`` holds that eps and the distance (m) from
+        ``arm.position(start)`` to the path's first point.
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
-        ``"constant"``, ``start=`` of ``"mid-range"``, ``eps_rate=`` (rad/s;
-        ``inf`` = the per-sample optimum), ``grid_step=`` (rad), ``smooth=`` (s).
+        ``"constant"``, ``start=`` of ``"mid-range"`` (give it as
+        ``MidRange(start=...)`` here: ``start`` is track's), ``eps_rate=`` (rad/s;
+        ``inf`` = the per-sample optimum), ``grid_step=`` (rad), ``smooth=`` (s),
+        ``prefer=(eps0, weight)`` and ``limit_margin=`` (rad) of the coupled
+        policies.
 
     Returns
     -------
@@ -126,10 +145,26 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
     Trajectory('eq43', policy='constant', branch=(1, 1), samples=61, dt=0.05 s, valid=61/61)
     >>> bool(abs(tr.eps - -0.5).max() < 1e-12)
     True
+    >>> tr = track(powercube("lwa"), paths.eq43(), 0.05, branch="auto")
+    >>> tr.branch, tr.params["branch_choice"]["feasible_samples"]
+    ((1, 1), [41, 18, 41, 6])
+    >>> tr = track(powercube(), paths.eq43(), 0.05, eps_range=(-0.35, 0.35))   # tool within 20 deg of horizontal
+    >>> bool(tr.ok.all()), bool(abs(tr.eps).max() <= 0.35)
+    (True, True)
     """
     dt = positive(dt, "dt")
+    if start is not None and np.ndim(start) == 0:
+        if policy != "mid-range":
+            raise ValueError(f"start must be where the arm is, a configuration (4,) (rad), got {start!r}")
+        options["start"], start = start, None           # mid-range's own start value (rad), as before
     policy = policy_from(policy, **options)
-    branch = inverse.parse_branch(branch)
+    auto = isinstance(branch, str)
+    if auto and branch != "auto":
+        raise ValueError(f"branch must be (base, elbow), an index 0-3, 'auto' or None; got {branch!r}")
+    if start is not None:
+        start = as_joints(start, name="start")
+        if start.shape != (4,):
+            raise ValueError(f"start must be one configuration (4,) (rad), got shape {start.shape}")
     if not isinstance(path, Path):
         if not callable(path):
             raise ValueError(f"path must be a redkin.paths.Path or a callable t -> (..., 3), got {path!r}")
@@ -141,7 +176,34 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
     if not np.all(np.isfinite(P)):
         i = int(np.flatnonzero(~np.all(np.isfinite(P), axis=1))[0])
         raise ValueError(f"path {path.name!r} is NaN or infinite at t = {t[i]!r} s")
-    feasible = feasible_sets(arm, P, branch)
+    extra = {}
+    if auto:
+        sets = feasible_sets_all(arm, P, eps_range)
+        k, scores = _pick_branch(sets, eps_range)
+        branch = inverse.BRANCHES[k]
+        extra["branch_choice"] = {"mode": "auto", "feasible_samples": [c for c, _ in scores],
+                                  "measure": [m for _, m in scores]}
+    else:
+        if branch is None:
+            branch = branch_of(arm, start) if start is not None else inverse.DEFAULT_BRANCH
+        branch = inverse.parse_branch(branch)
+        sets = feasible_sets_all(arm, P, eps_range)
+    feasible = sets[inverse.branch_index(branch)]
+    if start is not None:
+        info = {"q": [float(v) for v in start], "branch": list(branch_of(arm, start)),
+                "offset": float(np.linalg.norm(forward.position(arm, start) - P[0]))}
+        e_now = float(wrap(start[1:].sum()))
+        if feasible.counts[0] > 0:
+            e0 = float(feasible.nearest(np.full(t.size, e_now))[0])
+            IV, n = feasible.intervals.copy(), feasible.counts.copy()
+            IV[0] = np.nan
+            IV[0, 0] = (e0, e0)                          # the first sample: exactly there
+            n[0] = 1
+            feasible = FeasibleSets(IV, n)
+            info["eps"] = e0
+        else:
+            info["eps"] = None
+        extra["start"] = info
     choice = policy.choose(arm, t, P, feasible, branch)
     E = np.asarray(choice.eps, dtype=float)
     if E.shape != t.shape:
@@ -155,6 +217,11 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
     _limit_crossings(arm, sol.q, ok, status)
     q = np.where(ok[:, None], sol.q, np.nan)
     q = _unwrap_joints(arm, q, ok)
+    if start is not None and ok[0]:                   # unlimited joints next to where the arm is
+        span = arm.limits[:, 1] - arm.limits[:, 0]
+        runs0 = runs(ok)[0]
+        shift = np.where(span >= FULL_TURN, TAU * np.round((start - q[0]) / TAU), 0.0)
+        q[runs0[0]:runs0[1]] += shift
     E = np.where(ok, E, np.nan)
     for a, b in runs(ok):                        # eps continuous, starting in (-pi, pi]
         E[a:b] = np.unwrap(E[a:b])
@@ -168,11 +235,11 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=inverse.DEFAULT_BR
         fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > rate * np.diff(t) + grid_step)
         kept = {int(i) for i in jumps if ok[i] and ok[i - 1]}
         jumps = tuple(sorted(kept | {int(i) + 1 for i in np.flatnonzero(fast)}))
-    qd = _finite_difference(q, t, ok)
-    qdd = _finite_difference(qd, t, ok)
+    qd = finite_difference(q, t, ok)
+    qdd = finite_difference(qd, t, ok)
     M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
     # the report's parameters keep stable keys: the rate bound of the continuity check, the grid
     # step the jump check tolerates and the smoothing width (the policy's, else the defaults)
     params = {"eps_rate": float(DEFAULT_EPS_RATE if rate is None else rate), "grid_step": grid_step,
-              "smooth": float(getattr(policy, "smooth", DEFAULT_SMOOTH)), **choice.params}
+              "smooth": float(getattr(policy, "smooth", DEFAULT_SMOOTH)), **choice.params, **extra}
     return Trajectory(t, P, q, E, qd, qdd, ok, status, M, jumps, arm, path, policy, branch, dt, params)

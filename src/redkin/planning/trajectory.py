@@ -4,29 +4,109 @@ A Trajectory holds the sampled joint trajectory of one IK branch: joint
 angles, eps, finite-difference velocities and accelerations, validity with
 reasons, the policy that chose eps and its parameters. It is immutable (its
 arrays are read-only copies) and compares by value: arrays element by element
-with NaN equal to NaN, the arm and the policy by value, the path by identity.
+with NaN equal to NaN, the arm, the policy and the path by value (a path of a
+user's callable by the identity of the callable). It can be pickled.
 :meth:`Trajectory.report` and :meth:`Trajectory.summary` derive from it
 (:mod:`redkin.planning.summary`).
+
+Files (what a controller reads, and back):
+
+* :meth:`Trajectory.to_csv` / :meth:`Trajectory.from_csv` — a plain CSV with
+  the unit in every header cell (``t [s],q1 [rad],...``), radians or degrees,
+  q, eps, q̇ and q̈ by default; times rounded to the decimals of the dt grid
+  (``0.3``, not ``0.30000000000000004``); every other value with ``repr``
+  (17 significant digits: in radians a file reads back bit for bit), or to
+  ``digits`` significant digits. Written atomically.
+* :meth:`Trajectory.to_json` / :meth:`Trajectory.from_json` — everything: the
+  arrays, the arm, the path (its definition, for the built-in paths), the
+  policy, the parameters; reads back a trajectory equal to the one written.
 """
 from __future__ import annotations
 
 import copy
 import csv
+import decimal
 import functools
+import io
+import json
+import math
+import os
+import re
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
 
+from .._io import atomic_file
+from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
+from ..models.arm import ArmModel
+from . import serial
 from . import summary as _summary
 from .objectives import margins, min_margin
-from .paths import Path
+from .paths import Path, sampled
 from .policies import DEFAULT_EPS_RATE, Policy
 from .summary import SINGULAR_BOUND
 
-__all__ = ["Trajectory", "SINGULAR_BOUND"]
+__all__ = ["Trajectory", "Recorded", "SINGULAR_BOUND", "CSV_COLUMNS", "finite_difference"]
+
+#: The column groups of :meth:`Trajectory.to_csv`, in the order they are written, with their units (rad / deg).
+CSV_COLUMNS = {
+    "t": (("t",), ("s", "s")),
+    "p": (("x", "y", "z"), ("m", "m")),
+    "q": (("q1", "q2", "q3", "q4"), ("rad", "deg")),
+    "eps": (("eps",), ("rad", "deg")),
+    "qd": (("qd1", "qd2", "qd3", "qd4"), ("rad/s", "deg/s")),
+    "qdd": (("qdd1", "qdd2", "qdd3", "qdd4"), ("rad/s^2", "deg/s^2")),
+    "manipulability": (("manipulability",), ("m^3", "m^3")),
+    "ok": (("ok",), (None, None)),
+    "status": (("status",), (None, None)),
+}
+_DEFAULT_COLUMNS = ("t", "q", "eps", "qd", "qdd", "ok")
+_ANGULAR = {"q", "eps", "qd", "qdd"}
+_CELL = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
+_FORMAT = "redkin-trajectory"
+
+
+def finite_difference(x, t, ok):
+    """``np.gradient(x, t)`` along axis 0 on each run of valid samples; NaN elsewhere, 0 on a lone sample.
+
+    ``x`` (N, ...), ``t`` (N,) s, ``ok`` (N,) bool; central differences inside a
+    run, one-sided at its ends (second / first order in dt).
+    """
+    out = np.full(x.shape, np.nan)
+    for a, b in runs(ok):
+        if b - a >= 2:
+            out[a:b] = np.gradient(x[a:b], t[a:b], axis=0)
+        else:
+            out[a:b] = 0.0
+    return out
+
+
+def _decimals(x) -> int:
+    """Digits after the point of the shortest repr of x (0 for an integer value)."""
+    e = decimal.Decimal(repr(float(x))).as_tuple().exponent
+    return max(0, -int(e)) if isinstance(e, int) else 0
+
+
+@serial.register
+@dataclass(frozen=True)
+class Recorded(Policy):
+    """The policy of a trajectory read from a file that does not define it (a CSV file, or a user's policy).
+
+    It holds the name (what reports print) and the rate bound; it cannot choose eps.
+    """
+
+    label: str = "recorded"
+    eps_rate: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "label", str(self.label))
+        object.__setattr__(self, "name", self.label)
+
+    def choose(self, arm, t, P, feasible, branch):
+        raise TypeError(f"policy {self.label!r} was read from a file and cannot choose eps")
 
 _ARRAYS = ("t", "p", "q", "eps", "qd", "qdd", "ok", "status", "manipulability")
 
@@ -121,13 +201,13 @@ class Trajectory:
     def __eq__(self, other):
         if not isinstance(other, Trajectory):
             return NotImplemented
-        return (self.path is other.path and self.arm == other.arm and self.policy == other.policy
+        return (self.path == other.path and self.arm == other.arm and self.policy == other.policy
                 and self.branch == other.branch and self.dt == other.dt and self.jumps == other.jumps
                 and dict(self.params) == dict(other.params)
                 and all(_same(getattr(self, k), getattr(other, k)) for k in _ARRAYS))
 
     def __hash__(self):
-        return hash((id(self.path), self.arm, self.policy, self.branch, self.dt, self.t.size))
+        return hash((self.path, self.arm, self.policy, self.branch, self.dt, self.t.size))
 
     def __copy__(self):
         return self
@@ -195,20 +275,291 @@ class Trajectory:
         return (f"Trajectory({self.path.name!r}, policy={self.policy.name!r}, branch={self.branch}, "
                 f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.ok.sum())}/{self.ok.size})")
 
-    def to_csv(self, file, velocities: bool = True) -> None:
-        """Write ``t,q1..q4,eps[,qd1..qd4],ok`` (s, rad, rad/s) — what a controller reads.
+    # -- files -------------------------------------------------------------------------------
+    def to_csv(self, file, unit: str = "rad", columns=None, digits: int | None = None, velocities=None) -> None:
+        """Write the samples as CSV, one row per sample, the unit in every header cell: what a controller reads.
 
-        Invalid samples have ``ok = 0`` and ``nan`` angles.
+        Parameters
+        ----------
+        file : str, os.PathLike or a text file object
+            A file name is written atomically (under a temporary name, renamed when
+            complete: :func:`redkin._io.atomic_file`); a file object is written to.
+        unit : {"rad", "deg"}
+            Angles and their rates: rad, rad/s, rad/s^2 or deg, deg/s, deg/s^2.
+        columns : sequence of str, optional
+            Column groups from :data:`CSV_COLUMNS` (``"t"``, ``"p"`` (x, y, z in m),
+            ``"q"``, ``"eps"``, ``"qd"``, ``"qdd"``, ``"manipulability"``, ``"ok"``,
+            ``"status"``) or single columns (``"q1"``, ``"qd3"``, ``"x"``, ...), in
+            the order given. Default ``("t", "q", "eps", "qd", "qdd", "ok")``.
+        digits : int, optional
+            Significant digits of the values (default: all, ``repr``).
+        velocities : bool, optional
+            ``False`` drops ``qd`` and ``qdd`` from the default columns (the
+            former signature).
+
+        Header ``t [s],q1 [rad],...,eps [rad],qd1 [rad/s],...,qdd1 [rad/s^2],...,ok``;
+        invalid samples have ``ok = 0`` and ``nan`` angles. Times are rounded to
+        the decimals of ``dt``, the start and the end (``0.3``, not
+        ``0.30000000000000004``); :meth:`from_csv` reads the file back.
+
+        >>> import io
+        >>> from redkin import powercube, paths
+        >>> tr = powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
+        >>> buf = io.StringIO()
+        >>> tr.to_csv(buf, unit="deg", columns=["t", "q1", "eps"])
+        >>> buf.getvalue().splitlines()[:2]
+        ['t [s],q1 [deg],eps [deg]', '0.0,90.0,-28.64788975654116']
+        >>> buf.getvalue().splitlines()[4].split(",")[0]
+        '0.3'
         """
-        cols = [self.t[:, None], self.q, self.eps[:, None]] + ([self.qd] if velocities else [])
-        A = np.concatenate(cols, axis=1)
-        head = ["t", "q1", "q2", "q3", "q4", "eps"] + (["qd1", "qd2", "qd3", "qd4"] if velocities else []) + ["ok"]
-        fh = open(file, "w", newline="") if not hasattr(file, "write") else file
+        if unit not in ("rad", "deg"):
+            raise ValueError(f"unit must be 'rad' or 'deg', got {unit!r}")
+        if digits is not None and (isinstance(digits, bool) or not isinstance(digits, int) or not 1 <= digits <= 17):
+            raise ValueError(f"digits must be an integer from 1 to 17, got {digits!r}")
+        if columns is None:
+            columns = tuple(c for c in _DEFAULT_COLUMNS if velocities is not False or c not in ("qd", "qdd"))
+        elif isinstance(columns, str):
+            columns = (columns,)
+        cols = self._csv_columns(columns, unit)
+        td = min(15, max(_decimals(self.dt), _decimals(self.t[0]), _decimals(self.t[-1])))
+
+        def num(v):
+            if not math.isfinite(v):
+                return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+            return repr(v) if digits is None else f"{v:.{digits}g}"
+
+        lines = [",".join(h for h, _, _ in cols)]
+        data = [(kind, np.asarray(a)) for _, kind, a in cols]
+        for i in range(self.t.size):
+            row = []
+            for kind, a in data:
+                v = a[i]
+                if kind == "int":
+                    row.append(str(int(v)))
+                elif kind == "t":
+                    row.append(repr(round(float(v), td)))
+                else:
+                    row.append(num(float(v)))
+            lines.append(",".join(row))
+        text = "\n".join(lines) + "\n"
+        if hasattr(file, "write"):
+            file.write(text)
+        else:
+            with atomic_file(file, "w", newline="") as fh:
+                fh.write(text)
+
+    def _csv_columns(self, columns, unit):
+        """(header cell, kind, values (N,)) per column."""
+        ui = 0 if unit == "rad" else 1
+        out = []
+        single = {n: (g, k) for g, (names, _) in CSV_COLUMNS.items() for k, n in enumerate(names)}
+        for c in columns:
+            if c in CSV_COLUMNS:
+                picks = [(c, k) for k in range(len(CSV_COLUMNS[c][0]))]
+            elif c in single:
+                picks = [single[c]]
+            else:
+                raise ValueError(f"unknown column {c!r}; columns are {', '.join(CSV_COLUMNS)} or single ones "
+                                 f"such as q1, qd2, x")
+            for g, k in picks:
+                names, units = CSV_COLUMNS[g]
+                u = units[ui]
+                a = getattr(self, {"p": "p", "ok": "ok", "status": "status"}.get(g, g))
+                a = a[:, k] if a.ndim == 2 else a
+                if g in _ANGULAR and unit == "deg":
+                    a = np.degrees(a)
+                kind = "t" if g == "t" else ("int" if g in ("ok", "status") else "float")
+                out.append((names[k] + (f" [{u}]" if u else ""), kind, a))
+        return out
+
+    @classmethod
+    def from_csv(cls, file, arm, path=None, policy=None, branch=None) -> "Trajectory":
+        """Read a trajectory written by :meth:`to_csv` (or any CSV with ``t`` and ``q1..q4`` columns).
+
+        Parameters
+        ----------
+        file : str, os.PathLike or a text file object
+        arm : ArmModel
+            The arm the joint angles are for (the file does not hold it).
+        path : Path, optional
+            Default: :func:`redkin.planning.paths.sampled` through the end points.
+        policy : Policy, optional
+            Default: :class:`Recorded` (``"csv"``).
+        branch : (base, elbow), optional
+            Default: the branch of the first valid sample
+            (:func:`redkin.redundancy.branch_of`).
+
+        The header's units (``[rad]``/``[deg]``, ``[rad/s]``, ...; none: SI) are
+        converted to SI. Columns missing from the file are derived: ``ok`` from
+        finite q, ``eps = q2 + q3 + q4`` (continuous), ``qd`` and ``qdd`` by
+        finite differences (as :func:`redkin.planning.track`), ``p`` and the
+        manipulability from q, ``status`` 0. What the file holds comes back to the
+        precision written: in radians exactly, times as rounded, degrees to a
+        rounding of the conversion (relative 1e-16).
+
+        >>> import io
+        >>> from redkin import powercube, paths
+        >>> arm = powercube()
+        >>> tr = arm.track(paths.eq43(), 0.1, "constant", eps=-0.5)
+        >>> buf = io.StringIO()
+        >>> tr.to_csv(buf)
+        >>> back = Trajectory.from_csv(io.StringIO(buf.getvalue()), arm)
+        >>> bool(np.array_equal(back.q, tr.q) and np.array_equal(back.qdd, tr.qdd)), back.policy.name
+        (True, 'csv')
+        """
+        label = "csv"
+        if hasattr(file, "read"):
+            text = file.read()
+        else:
+            label = os.path.splitext(os.path.basename(str(file)))[0] or "csv"
+            with open(file, newline="", encoding="utf-8-sig") as fh:
+                text = fh.read()
+        rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)
+                and not r[0].lstrip().startswith("#")]
+        if not rows:
+            raise ValueError(f"{label}: empty file; expected a header such as t [s],q1 [rad],...")
+        names, factor = [], []
+        angular = {n for g in _ANGULAR for n in CSV_COLUMNS[g][0]}
+        for cell in rows[0]:
+            m = _CELL.match(cell)
+            if not m:
+                raise ValueError(f"{label}: header cell {cell!r} is not 'name [unit]'")
+            n, u = m.group(1), m.group(2)
+            if n in angular and u is not None and u.startswith("deg"):
+                factor.append(math.pi / 180.0)
+            elif n in angular and u is not None and not u.startswith("rad"):
+                raise ValueError(f"{label}: column {n}: unit {u!r} is neither rad nor deg")
+            else:
+                factor.append(1.0)
+            names.append(n)
+        for need in ("t", "q1", "q2", "q3", "q4"):
+            if need not in names:
+                raise ValueError(f"{label}: the header has no column {need!r}")
+        data = {}
+        for j, n in enumerate(names):
+            vals = []
+            for ln, r in enumerate(rows[1:], start=2):
+                try:
+                    vals.append(float(r[j]))
+                except (IndexError, ValueError):
+                    raise ValueError(f"{label} row {ln}: column {n} is not a number: "
+                                     f"{r[j] if j < len(r) else '(missing)'!r}") from None
+            a = np.array(vals, dtype=float)
+            data[n] = a * factor[j] if factor[j] != 1.0 else a
+        t = data["t"]
+        if t.size == 0:
+            raise ValueError(f"{label}: no data rows")
+        if t.size > 1 and not np.all(np.diff(t) > 0):
+            raise ValueError(f"{label}: times must be strictly increasing")
+        q = np.stack([data[f"q{j}"] for j in range(1, 5)], axis=1)
+        ok = data["ok"].astype(bool) if "ok" in data else np.all(np.isfinite(q), axis=1)
+        q = np.where(ok[:, None], q, np.nan)
+        if "eps" in data:
+            eps = data["eps"]
+        else:
+            eps = np.where(ok, q[:, 1:].sum(axis=1), np.nan)
+            for a, b in runs(ok):
+                eps[a:b] = np.unwrap(eps[a:b])
+                eps[a:b] -= TAU * np.round((eps[a] - wrap(eps[a])) / TAU)
+        group = lambda g: [data.get(n) for n in CSV_COLUMNS[g][0]]  # noqa: E731
+        qd = np.stack(group("qd"), axis=1) if all(v is not None for v in group("qd")) else finite_difference(q, t, ok)
+        qdd = (np.stack(group("qdd"), axis=1) if all(v is not None for v in group("qdd"))
+               else finite_difference(qd, t, ok))
+        safe = np.nan_to_num(q)
+        if all(v is not None for v in group("p")):
+            p = np.stack(group("p"), axis=1)
+        else:
+            p = np.where(ok[:, None], forward.position(arm, safe), np.nan)
+        M = data["manipulability"] if "manipulability" in data else \
+            np.where(ok, forward.manipulability(arm, safe), np.nan)
+        status = data["status"].astype(np.uint8) if "status" in data else np.zeros(t.size, dtype=np.uint8)
+        if branch is None:
+            from ..redundancy import branch_of
+            first = np.flatnonzero(ok)
+            branch = branch_of(arm, q[first[0]]) if first.size else inverse.DEFAULT_BRANCH
+        dt = float(f"{np.median(np.diff(t)):.12g}") if t.size > 1 else 1.0
+        if path is None:
+            path = sampled(t, p, name=label) if np.isfinite(p).all(axis=1).any() else \
+                sampled(t[:1], np.zeros((1, 3)), name=label)
+        return cls(t, p, q, eps, qd, qdd, ok, status, M, (), arm, path, policy or Recorded("csv"),
+                   inverse.parse_branch(branch), dt, {})
+
+    def to_json(self, file=None, indent=None):
+        """Everything as JSON: the arrays, the arm, the path, the policy, the parameters; exact.
+
+        ``file`` None returns the text; a file name is written atomically; a file
+        object is written to. :meth:`from_json` reads it back to a trajectory
+        equal to this one. Floats keep every bit; NaN and infinities are tagged
+        (``{"$float": "nan"}``, ``null`` in arrays), so the file is strict JSON.
+        A built-in path is written by its definition; a path of a user's
+        callable as its samples, a policy that cannot be written (one holding a
+        user's function) by its name (read back as :class:`Recorded`).
+
+        >>> from redkin import powercube, paths
+        >>> arm = powercube()
+        >>> tr = arm.track(paths.eq43(), 0.1, "manipulability")
+        >>> Trajectory.from_json(tr.to_json(), arm) == tr
+        True
+        """
         try:
-            w = csv.writer(fh)
-            w.writerow(head)
-            for row, k in zip(A, self.ok):
-                w.writerow([repr(float(v)) if np.isfinite(v) else "nan" for v in row] + [int(k)])
-        finally:
-            if fh is not file:
-                fh.close()
+            fn = serial.encode(self.path.fn)
+        except serial.NotSerializable:
+            fn = None
+        try:
+            pol = serial.encode(self.policy)
+        except serial.NotSerializable:
+            pol = {"$recorded": {"label": self.policy.name,
+                                 "eps_rate": serial.encode(None if self.policy.eps_rate is None
+                                                           else float(self.policy.eps_rate))}}
+        doc = {"format": _FORMAT, "version": 1, "arm": serial.encode_arm(self.arm),
+               "path": {"name": self.path.name, "start": self.path.start, "duration": self.path.duration, "fn": fn},
+               "policy": pol, "branch": list(self.branch), "dt": self.dt, "jumps": list(self.jumps),
+               "params": serial.encode(dict(self.params)),
+               "arrays": {k: serial.encode(getattr(self, k)) for k in _ARRAYS}}
+        text = json.dumps(doc, indent=indent, allow_nan=False)
+        if file is None:
+            return text
+        if hasattr(file, "write"):
+            file.write(text)
+        else:
+            with atomic_file(file, "w") as fh:
+                fh.write(text)
+        return None
+
+    @classmethod
+    def from_json(cls, source, arm=None) -> "Trajectory":
+        """Read a trajectory written by :meth:`to_json`: ``source`` its text, a file name or a file object.
+
+        ``arm``: the arm to use, e.g. your :class:`redkin.Arm` (it must have the
+        file's numbers); default an :class:`redkin.models.ArmModel` made from them.
+        """
+        if hasattr(source, "read"):
+            text = source.read()
+        elif isinstance(source, str) and source.lstrip().startswith("{"):
+            text = source
+        else:
+            with open(source, encoding="utf-8") as fh:
+                text = fh.read()
+        doc = json.loads(text)
+        if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
+            raise ValueError("not a trajectory written by Trajectory.to_json")
+        made = serial.decode_arm(doc["arm"])
+        if arm is None:
+            arm = made
+        elif not (isinstance(arm, ArmModel) and ArmModel.__eq__(serial.decode_arm(doc["arm"], type(arm)), arm)):
+            raise ValueError(f"arm {arm!r} is not the file's arm {made!r}")
+        arrays = {k: serial.decode(v) for k, v in doc["arrays"].items()}
+        pd = doc["path"]
+        if pd["fn"] is None:
+            path = sampled(arrays["t"], arrays["p"], name=pd["name"])
+            path = Path(path.fn, pd["duration"], pd["start"], pd["name"])
+        else:
+            path = Path(serial.decode(pd["fn"], arms=(arm,)), pd["duration"], pd["start"], pd["name"])
+        pol = doc["policy"]
+        if isinstance(pol, dict) and "$recorded" in pol:
+            policy = Recorded(pol["$recorded"]["label"], serial.decode(pol["$recorded"]["eps_rate"]))
+        else:
+            policy = serial.decode(pol, arms=(arm,))
+        return cls(arrays["t"], arrays["p"], arrays["q"], arrays["eps"], arrays["qd"], arrays["qdd"], arrays["ok"],
+                   arrays["status"], arrays["manipulability"], tuple(doc["jumps"]), arm, path, policy,
+                   tuple(doc["branch"]), doc["dt"], serial.decode(doc["params"]))

@@ -5,7 +5,8 @@ interval ends come from closed forms (:mod:`redkin._backend.candidates`).
 """
 from .._numeric import FULL_CIRCLE
 from .joints import JointRanges, joint_ranges
+from .nearest import NearestSolution, branch_of, ik_nearest
 from .ranges import RedundantRange, redundancy_map, redundant_range, redundant_ranges, self_motion
 
 __all__ = ["RedundantRange", "JointRanges", "redundant_range", "redundant_ranges", "self_motion",
-           "joint_ranges", "redundancy_map", "FULL_CIRCLE"]
+           "joint_ranges", "redundancy_map", "FULL_CIRCLE", "ik_nearest", "NearestSolution", "branch_of"]

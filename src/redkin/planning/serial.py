@@ -1,0 +1,123 @@
+"""JSON-ready encoding of the planning layer's small values, for :meth:`Trajectory.to_json` (exact round trips).
+
+:func:`encode` maps a value onto JSON types and :func:`decode` maps it back
+exactly: floats keep every bit (JSON numbers are written with ``repr``), NaN
+and infinities are tagged, tuples stay tuples, arrays keep their dtype and
+shape. Frozen dataclasses registered with :func:`register` (the built-in path
+functions, the time scalings, the policies and objectives) are written as
+``{"$type": name, "fields": {...}}`` and rebuilt by calling the class with their
+fields. Anything else (a user's lambda) raises :class:`NotSerializable`.
+
+>>> v = {"a": (1.0, float("inf")), "b": np.array([0.5, np.nan])}
+>>> w = decode(encode(v))
+>>> w["a"], w["b"].tolist()
+((1.0, inf), [0.5, nan])
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..models.arm import ArmModel
+
+__all__ = ["register", "encode", "decode", "NotSerializable", "encode_arm", "decode_arm"]
+
+_TYPES = {}
+
+
+class NotSerializable(TypeError):
+    """A value :func:`encode` cannot write (e.g. a user's function)."""
+
+
+def register(cls):
+    """Class decorator: instances of the frozen dataclass ``cls`` can be encoded and decoded."""
+    _TYPES[cls.__name__] = cls
+    return cls
+
+
+def _float(x):
+    x = float(x)
+    if math.isfinite(x):
+        return x
+    return {"$float": "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")}
+
+
+def _flat(a):
+    if a.dtype.kind == "f":
+        return [x if math.isfinite(x) else (None if math.isnan(x) else ("inf" if x > 0 else "-inf"))
+                for x in a.ravel().tolist()]
+    if a.dtype.kind in "biu":
+        return a.ravel().tolist()
+    raise NotSerializable(f"arrays of dtype {a.dtype} are not written")
+
+
+def encode_arm(arm) -> dict:
+    """An arm's numbers (``ArmModel`` fields) as a JSON-ready dict."""
+    return {"base_height": float(arm.base_height), "links": [float(v) for v in arm.links],
+            "limits": encode(np.array(arm.limits)), "speed_limits": encode(np.array(arm.speed_limits)),
+            "name": arm.name}
+
+
+def decode_arm(d, cls=ArmModel):
+    """The arm of :func:`encode_arm` as a ``cls`` (default :class:`redkin.models.ArmModel`)."""
+    return cls(d["base_height"], tuple(d["links"]), decode(d["limits"]), decode(d["speed_limits"]), d["name"])
+
+
+def encode(v):
+    """A JSON-ready form of ``v``; see the module docstring."""
+    if v is None or isinstance(v, (bool, str)):
+        return v
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return _float(v)
+    if isinstance(v, np.ndarray):
+        return {"$array": _flat(v), "dtype": v.dtype.str, "shape": list(v.shape)}
+    if isinstance(v, tuple):
+        return {"$tuple": [encode(x) for x in v]}
+    if isinstance(v, list):
+        return [encode(x) for x in v]
+    if isinstance(v, dict):
+        if not all(isinstance(k, str) for k in v):
+            raise NotSerializable("only dicts with str keys are written")
+        return {"$dict": {k: encode(x) for k, x in v.items()}}
+    if isinstance(v, ArmModel):
+        return {"$arm": encode_arm(v)}
+    cls = type(v)
+    if dataclasses.is_dataclass(v) and _TYPES.get(cls.__name__) is cls:
+        return {"$type": cls.__name__,
+                "fields": {f.name: encode(getattr(v, f.name)) for f in dataclasses.fields(v) if f.init}}
+    raise NotSerializable(f"cannot write {cls.__name__} {v!r} (only redkin's registered values)")
+
+
+def decode(v, arms=()):
+    """The value :func:`encode` wrote; an arm equal in its numbers to one of ``arms`` is that arm."""
+    if isinstance(v, list):
+        return [decode(x, arms) for x in v]
+    if not isinstance(v, dict):
+        return v
+    if "$float" in v:
+        return float(v["$float"])
+    if "$array" in v:
+        dt = np.dtype(v["dtype"])
+        vals = v["$array"]
+        if dt.kind == "f":
+            vals = [math.nan if x is None else float(x) for x in vals]
+        return np.array(vals, dtype=dt).reshape(v["shape"])
+    if "$tuple" in v:
+        return tuple(decode(x, arms) for x in v["$tuple"])
+    if "$dict" in v:
+        return {k: decode(x, arms) for k, x in v["$dict"].items()}
+    if "$arm" in v:
+        for a in arms:
+            if decode_arm(v["$arm"], type(a)) == a:
+                return a
+        return decode_arm(v["$arm"])
+    if "$type" in v:
+        cls = _TYPES.get(v["$type"])
+        if cls is None:
+            raise ValueError(f"unknown type {v['$type']!r} in the file")
+        return cls(**{k: decode(x, arms) for k, x in v["fields"].items()})
+    raise ValueError(f"not a value written by redkin: {v!r}")

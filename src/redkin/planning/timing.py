@@ -1,0 +1,191 @@
+"""Timed motion in joint space: :func:`joint_move`, a straight move between two configurations (Robotics Toolbox's
+``jtraj``), from rest to rest.
+
+All joints follow one time scaling ``s(t)`` (:mod:`redkin.planning.scaling`):
+``q(t) = q0 + delta * s(t)``, so they start and stop together and the path in
+joint space is a straight line. ``delta`` is ``q1 - q0``, taken the short way
+round on a joint without limits (its limits span a full turn) and straight on a
+limited joint (a straight line between two values inside the limits stays
+inside them). The duration is the shortest that keeps every joint within its
+speed and acceleration bounds, unless given (then checked against them).
+
+Time-scaled Cartesian paths are :func:`redkin.planning.paths.line` and
+:func:`redkin.planning.paths.waypoints` with ``profile=``; :func:`redkin.planning.track`
+follows them (``start=`` the configuration the arm is in).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._numeric import as_joints, wrap
+from .._numeric.angles import TAU
+from ..kinematics import forward
+from ..kinematics.inverse import LIMIT_TOL
+from ..redundancy import branch_of
+from . import serial
+from .paths import Path, _Fn, _frozen
+from .policies import Choice, Policy
+from .scaling import profile_name, scaling
+from .trajectory import Trajectory
+
+__all__ = ["joint_move", "JointMove", "JointPath"]
+
+_FULL_TURN = TAU - 1e-9
+
+
+@serial.register
+@dataclass(frozen=True, eq=False)
+class JointPath(_Fn):
+    """The end point of a joint move: ``position(arm, q0 + delta * scaling(t))`` (m)."""
+
+    arm: object
+    q0: np.ndarray
+    delta: np.ndarray
+    scaling: object
+
+    def __post_init__(self):
+        object.__setattr__(self, "q0", _frozen(self.q0))
+        object.__setattr__(self, "delta", _frozen(self.delta))
+
+    def q(self, t):
+        """Joint angles (..., 4) (rad) at times t (s)."""
+        return self.q0 + self.delta * np.asarray(self.scaling(t))[..., None]
+
+    def __call__(self, t):
+        return forward.position(self.arm, self.q(t))
+
+
+@serial.register
+@dataclass(frozen=True)
+class JointMove(Policy):
+    """The "policy" of a :func:`joint_move` trajectory: eps is that of the joint move, ``q2 + q3 + q4`` at each time.
+
+    Not in :data:`redkin.planning.POLICIES`: a joint move is made by
+    :func:`joint_move`, not tracked. :meth:`choose` returns the move's eps at
+    the sample times, so ``track(arm, traj.path, dt, traj.policy, traj.branch)``
+    follows the same move where it stays on one branch.
+
+    Parameters
+    ----------
+    q0, delta : tuple of 4 float
+        rad; the move is ``q0 + delta * scaling(t)``.
+    scaling : Trapezoid or Quintic
+    eps_rate : float
+        The move's largest |d eps/dt| (rad/s), the rate bound its continuity check uses.
+    """
+
+    q0: tuple = (0.0, 0.0, 0.0, 0.0)
+    delta: tuple = (0.0, 0.0, 0.0, 0.0)
+    scaling: object = None
+    eps_rate: float = 1.0
+    name = "joint-move"
+
+    def __post_init__(self):
+        object.__setattr__(self, "q0", tuple(float(v) for v in self.q0))
+        object.__setattr__(self, "delta", tuple(float(v) for v in self.delta))
+
+    def choose(self, arm, t, P, feasible, branch):
+        e = sum(self.q0[1:]) + sum(self.delta[1:]) * np.asarray(self.scaling(t - t[0]))
+        return Choice(wrap(e))
+
+
+def _per_joint(v, name, default=None):
+    if v is None:
+        return default
+    a = np.broadcast_to(np.asarray(v, dtype=float), (4,)).copy()
+    if np.any(~(a > 0)):
+        raise ValueError(f"{name} must be > 0 (one value or 4), got {v!r}")
+    return a
+
+
+def joint_move(arm, q0, q1, duration=None, *, profile="quintic", max_speed=None, max_accel=None, dt=0.01,
+               name="joint_move") -> Trajectory:
+    """A straight joint-space move from ``q0`` to ``q1`` from rest to rest (Robotics Toolbox's ``jtraj``).
+
+    Parameters
+    ----------
+    arm : ArmModel
+    q0, q1 : array_like, (4,)
+        rad; start and goal, within the joint limits.
+    duration : float, optional
+        s. Default: the shortest within the bounds.
+    profile : {"quintic", "trapezoid"}
+        The time scaling shared by all joints (:mod:`redkin.planning.scaling`):
+        ``"quintic"`` (``jtraj``'s: zero velocity and acceleration at both
+        ends) or ``"trapezoid"`` (constant acceleration, cruise, deceleration).
+    max_speed : float or (4,), optional
+        rad/s per joint; default ``arm.speed_limits`` (where finite).
+    max_accel : float or (4,), optional
+        rad/s^2 per joint; default none (a trapezoid then needs ``duration`` or
+        takes the Toolbox's default shape at ``max_speed``).
+    dt : float
+        Sample step (s); samples ``0, dt, ..., duration`` inclusive.
+    name : str
+        The path's name in reports.
+
+    Returns
+    -------
+    Trajectory
+        ``q`` exactly on the move, ``qd`` and ``qdd`` its analytic derivatives
+        (zero at both ends; a trapezoid's acceleration jumps at the blend
+        points), ``eps = q2 + q3 + q4``, ``p`` the end point, ``policy`` a
+        :class:`JointMove`, ``branch`` that of ``q0`` and ``params`` with
+        ``profile``, ``duration`` (s), ``max_speed``, ``max_accel`` and
+        ``branch_end`` (the branch of ``q1``: the move may cross branches).
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> arm = powercube()
+    >>> tr = joint_move(arm, [0, 0.5, -1.0, 0.2], [0.8, 0.9, -1.4, 0.6], max_speed=1.0)
+    >>> round(tr.params["duration"], 4), float(abs(tr.qd).max()) <= 1.0, abs(tr.qd[0]).max(), abs(tr.qd[-1]).max()
+    (1.5, True, np.float64(0.0), np.float64(0.0))
+    """
+    q0 = as_joints(q0, name="q0").astype(float)
+    q1 = as_joints(q1, name="q1").astype(float)
+    if q0.shape != (4,) or q1.shape != (4,):
+        raise ValueError(f"q0 and q1 must have shape (4,), got {q0.shape} and {q1.shape}")
+    lim = arm.limits
+    span = lim[:, 1] - lim[:, 0]
+    cont = span >= _FULL_TURN
+    for name_q, q in (("q0", q0), ("q1", q1)):
+        out = ~cont & ((q < lim[:, 0] - LIMIT_TOL) | (q > lim[:, 1] + LIMIT_TOL))
+        if out.any():
+            j = int(np.flatnonzero(out)[0])
+            raise ValueError(f"{name_q}[{j}] = {q[j]!r} rad is outside the limits of q{j + 1}, "
+                             f"[{lim[j, 0]:g}, {lim[j, 1]:g}] rad")
+    delta = np.where(cont, wrap(q1 - q0), q1 - q0)
+    vmax = _per_joint(max_speed, "max_speed",
+                      np.where(np.isfinite(arm.speed_limits), arm.speed_limits, np.inf))
+    amax = _per_joint(max_accel, "max_accel", np.full(4, np.inf))
+    moving = np.abs(delta) > 0
+    with np.errstate(divide="ignore"):
+        vn = float(np.min(np.where(moving, vmax / np.abs(delta), np.inf)))
+        an = float(np.min(np.where(moving, amax / np.abs(delta), np.inf)))
+    prof = profile_name(profile)
+    sc = scaling(prof, duration, None if math.isinf(vn) else vn, None if math.isinf(an) else an,
+                 1.0 if moving.any() else 0.0)
+    T = sc.duration
+    fn = JointPath(arm, q0, delta, sc)
+    path = Path(fn, T, 0.0, name)
+    t = path.times(dt)
+    s, sd, sdd = sc(t), sc.velocity(t), sc.acceleration(t)
+    q = q0 + delta * s[:, None]
+    qd = delta * sd[:, None]
+    qdd = delta * sdd[:, None]
+    eps0 = float(wrap(q0[1:].sum()))
+    eps = eps0 + delta[1:].sum() * s
+    ok = np.ones(t.size, dtype=bool)
+    status = np.zeros(t.size, dtype=np.uint8)
+    M = forward.manipulability(arm, q)
+    eps_rate = float(abs(delta[1:].sum()) * sc.peak_speed)
+    policy = JointMove(tuple(q0), tuple(delta), sc, eps_rate)
+    params = {"profile": prof, "duration": float(T),
+              "max_speed": [float(v) if math.isfinite(v) else None for v in vmax],
+              "max_accel": [float(v) if math.isfinite(v) else None for v in amax],
+              "branch_end": list(branch_of(arm, q1)), "eps_rate": eps_rate}
+    return Trajectory(t, forward.position(arm, q), q, eps, qd, qdd, ok, status, M, (), arm, path, policy,
+                      branch_of(arm, q0), dt, params)

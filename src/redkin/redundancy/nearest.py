@@ -1,0 +1,577 @@
+"""The IK solution nearest to a configuration: a certified global minimum over every branch and feasible eps.
+
+"Move to this point from where the arm is now." For a target ``p`` and a seed
+configuration ``s`` (the arm's current joint angles), :func:`ik_nearest`
+finds the branch ``k`` and the redundant angle ``eps`` in that branch's exact
+feasible set ``F_k`` (:func:`redkin.redundancy.redundant_range`) that minimise
+the weighted joint distance
+
+* ``norm="l2"`` (default): ``d = sqrt(sum_j w_j delta_j^2)``;
+* ``norm="max"``: ``d = max_j w_j |delta_j|``;
+
+with ``delta_j = q_j(eps) - s_j`` and ``q(eps)`` the closed-form IK of the
+branch (:func:`redkin.kinematics.ik`). On a joint whose limits span a full
+turn or more (no limit; the default ``[-pi, pi]``) the difference is wrapped to
+(-pi, pi]: the joint may turn either way. On a limited joint it is the plain
+difference: the joint cannot pass through its excluded arc. A seed value
+outside a limited joint's range is first replaced by its equivalent +-2 pi
+inside the range, if there is one.
+
+Method: interval branch and bound on eps, with rigorous lower bounds
+--------------------------------------------------------------------
+The feasible set of each branch is a finite union of closed intervals, known
+exactly. Each interval, shrunk by ``EDGE`` = 1e-9 rad at each end (so that
+``ik`` accepts every point), is cut into cells of at most 1 deg. Every cell's
+midpoint and every interval end is evaluated with the IK. ``U`` is the
+smallest distance found so far. For a cell ``[a, b]`` of width ``h`` the joint
+values are bounded in closed form (paper eqs. 27-34, in the arm plane with the
+shoulder A at the origin, the end point D' = (m, n) = R (cos theta, sin theta)
+and the wrist C = D' - l4 (cos eps, sin eps)):
+
+1. ``S^2 = |AC|^2 = R^2 + l4^2 - 2 l4 R cos(eps - theta)`` is a sinusoid in
+   eps, so its exact range over ``[a, b]`` is known (the ends, plus its
+   extremes at ``theta`` and ``theta + pi`` if they fall inside);
+2. ``|q3| = arccos((S^2 - l2^2 - l3^2) / (2 l2 l3))`` is monotone in ``S^2``:
+   exact range;
+3. the shoulder angle ``alpha`` of the triangle (l2, l3, S) is monotone in S
+   except at one turning point, ``S = sqrt(l2^2 - l3^2)``: exact range;
+4. the direction ``phi`` of AC turns at ``|d phi/d eps| <= l4 / S`` (C moves on
+   its circle at speed l4), so ``phi`` is within ``l4 h / (2 S_min)`` of its
+   value at the midpoint;
+5. ``q2 = phi - elbow alpha``, ``q3 = elbow |q3|`` and ``q4 = eps - q2 - q3``
+   by interval arithmetic; q1 does not depend on eps on a branch.
+
+Every range is widened by ``PAD`` = 1e-7 rad for rounding (arccos loses half
+its digits next to +-1). Two lower bounds of the distance over the cell follow:
+
+* first order: the distance of the seed to those ranges (per joint the
+  wrapped or the plain distance; on a limited joint the range cut to the
+  joint's limits, modulo 2 pi);
+* second order: with ``D`` the squared distance (``"l2"``), ``D'' <= K`` on the
+  cell, where ``K = sum_j 2 w_j (max|q_j'|^2 + max|delta_j| max|q_j''|)`` and
+  q', q'' are bounded through the 2-link Jacobian of (q2, q3) (its inverse has
+  norm <= sqrt(S^2 + l3^2) / (l2 l3 |sin q3|): the Jacobian bound of the brief);
+  the wrap of an unlimited joint at |delta| = pi is a concave corner and keeps
+  ``D'' <= K``. Then ``D >= chord - (K/2)(eps - a)(b - eps)`` on the cell, with
+  the chord through the values at the cell ends. For ``"max"`` this bound is used
+  only where one joint dominates the whole cell and its delta keeps its sign
+  (elsewhere the max has convex corners).
+
+``U`` is the smallest distance found so far. A cell whose bound is
+``>= U - tol`` cannot hold a point better than ``U - tol`` and is dropped; the
+other cells are halved (their midpoints evaluated) and the round repeats until
+the remaining cells are at most ``STOP`` = 1e-8 rad wide. Last, a golden-section
+search refines the best point next to it.
+
+Proof of coverage: every eps of every feasible interval lies in a cell that was
+either dropped with the proof ``bound >= U - tol`` or kept to the end. Hence the
+minimum over the whole feasible set is at least
+``min(U - tol, min bound of the cells kept)``; the result's ``gap`` is the
+returned distance minus that: a certificate, not an estimate (measured on random
+targets: below 1e-11 rad for ``"l2"``, below 1e-6 rad for ``"max"``, whose
+minimum usually sits on a corner where only the first-order bound applies). The
+second-order bound drops all but a few cells round each near-optimal basin per
+round; the first-order one covers the reach ends (q3 -> 0 or +-pi, where
+|sin q3| -> 0 and K is void; the ranges there shrink like sqrt(h)). Only with the
+wrist at the shoulder (S -> 0, possible only if l2 = l3) are both void; those
+cells are kept to the end and the gap says so.
+
+Targets, branches and cells are vectorised: one IK call per branch and round.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._numeric import as_joints, as_points, wrap
+from .._numeric.angles import TAU
+from .._numeric.intervals import EDGE, arc, intersect
+from ..kinematics import inverse
+from .ranges import redundant_ranges
+
+__all__ = ["NearestSolution", "ik_nearest", "branch_of", "NORMS", "CELL", "STOP", "PAD"]
+
+PI = math.pi
+#: The distances ik_nearest minimises.
+NORMS = ("l2", "max")
+#: Width (rad) of the first cells: 1 deg.
+CELL = math.radians(1.0)
+#: Cells are halved until they are at most this wide (rad).
+STOP = 1e-8
+#: Every joint range of a cell is widened by this much (rad) for rounding.
+PAD = 1e-7
+#: A joint whose limits span at least this much (rad) has no limit: its difference is wrapped.
+_FULL_TURN = TAU - 1e-9
+#: The most live cells of one call (bounds the memory; past it the refinement stops and ``gap`` says so).
+_MAX_CELLS = 2_000_000
+_ROUNDS = 64
+
+
+@dataclass(frozen=True, eq=False)
+class NearestSolution:
+    """What :func:`ik_nearest` returns: the nearest configuration per target, with its branch, eps and distance.
+
+    Attributes (``...`` is the broadcast batch shape of ``p`` and ``q_seed``; ``()`` for one target)
+    ----------
+    q : ndarray, (..., 4)
+        rad; the IK solution (:func:`redkin.kinematics.ik` at ``eps`` on ``branch``); NaN where none.
+    ok : ndarray of bool, (...)
+        False where no allowed branch reaches the target within the limits (and ``eps_range``).
+    status : ndarray of uint8, (...)
+        :class:`redkin.kinematics.Status` bits of ``q``; where ``ok`` is False, of the seed's
+        branch at the seed's eps (why the target cannot be reached).
+    eps : ndarray, (...)
+        rad in (-pi, pi]; NaN where none.
+    distance : ndarray, (...)
+        The minimised distance (rad; weighted as given); ``inf`` where none.
+    gap : ndarray, (...)
+        Certified: ``distance`` exceeds the global minimum by at most this (rad), typically < 1e-9.
+    index : ndarray of int, (...)
+        Index of the branch in :data:`redkin.kinematics.BRANCHES`; -1 where none.
+    norm : str
+        ``"l2"`` or ``"max"``.
+    weights : ndarray, (4,)
+    """
+
+    q: np.ndarray
+    ok: np.ndarray
+    status: np.ndarray
+    eps: np.ndarray
+    distance: np.ndarray
+    gap: np.ndarray
+    index: np.ndarray
+    norm: str
+    weights: np.ndarray
+
+    @property
+    def branch(self):
+        """``(base, elbow)`` for one target (None if unreachable); for a batch an int array (..., 2), 0 where none."""
+        b = np.array(inverse.BRANCHES + ((0, 0),))[self.index]
+        if self.index.ndim == 0:
+            return None if int(self.index) < 0 else tuple(int(v) for v in b)
+        return b
+
+    def reasons(self) -> np.ndarray:
+        """Text of every status value (same shape as ``status``)."""
+        return np.vectorize(inverse.describe, otypes=[object])(self.status)
+
+    def __repr__(self) -> str:
+        if self.index.ndim == 0:
+            if not bool(self.ok):
+                return f"NearestSolution(none: {inverse.describe(int(self.status))})"
+            b = self.branch
+            return (f"NearestSolution(branch=({b[0]:+d}, {b[1]:+d}), eps={float(self.eps):.6g} rad, "
+                    f"q={np.array2string(self.q, precision=6)}, distance={float(self.distance):.6g} rad ({self.norm}))")
+        return f"NearestSolution(shape={self.ok.shape}, found={int(self.ok.sum())}/{self.ok.size}, norm={self.norm!r})"
+
+
+def branch_of(arm, q) -> tuple:
+    """The IK branch ``(base, elbow)`` a configuration is on, ``q`` (4,) rad.
+
+    ``base`` is +1 where the end point is in front of the base in the arm plane
+    of q1 (the m coordinate of eq. 13 is >= 0), ``elbow`` the sign of q3 wrapped
+    to (-pi, pi] (+1 at 0).
+
+    >>> from redkin import powercube
+    >>> branch_of(powercube(), [0.0, 0.5, -1.0, 0.2]), branch_of(powercube(), [0.0, 2.8, 0.3, 0.2])
+    ((1, -1), (-1, 1))
+    """
+    q = as_joints(q, name="q")
+    if q.shape != (4,):
+        raise ValueError(f"q must have shape (4,), got {q.shape}")
+    l2, l3, l4 = arm.links
+    m = l2 * math.cos(q[1]) + l3 * math.cos(q[1] + q[2]) + l4 * math.cos(q[1] + q[2] + q[3])
+    return (1 if m >= 0 else -1, 1 if float(wrap(q[2])) >= 0 else -1)
+
+
+# ---------------------------------------------------------------------------------------------
+# distances
+# ---------------------------------------------------------------------------------------------
+def _seed_into_limits(arm, s, cont):
+    """Seeds (n, 4): a limited joint's value outside its limits is replaced by its +-2 pi equivalent inside, if any."""
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    out = s.copy()
+    w = wrap(s)
+    for k in (0.0, -TAU, TAU):
+        v = w + k
+        fit = ~cont & ((out < lo) | (out > hi)) & (v >= lo) & (v <= hi)
+        out = np.where(fit, v, out)
+    return out
+
+
+def _combine(d, w, norm):
+    """Per-joint distances d (..., 4) -> the distance measure (squared for l2)."""
+    if norm == "l2":
+        return np.sum(w * d * d, axis=-1)
+    return np.max(w * d, axis=-1)
+
+
+def _range_distance(lo, hi, s, cont, llo, lhi):
+    """Distance from s to the values a joint can take in [lo, hi] (mod 2 pi; cut to [llo, lhi] if limited)."""
+    width = hi - lo
+    u = np.mod(s - lo, TAU)
+    d_cont = np.where((width >= TAU) | (u <= width), 0.0, np.minimum(u - width, TAU - u))
+    d_lim = np.full(np.shape(lo), np.inf)
+    for k in (-2, -1, 0, 1, 2):
+        a = np.maximum(lo + k * TAU, llo)
+        b = np.minimum(hi + k * TAU, lhi)
+        d = np.where(a <= b, np.maximum(0.0, np.maximum(a - s, s - b)), np.inf)
+        d_lim = np.minimum(d_lim, d)
+    return np.where(cont, d_cont, d_lim)
+
+
+# ---------------------------------------------------------------------------------------------
+# the search
+# ---------------------------------------------------------------------------------------------
+class _Problem:
+    """The targets, seeds and constants of one ik_nearest call (flat over the batch)."""
+
+    def __init__(self, arm, P, S, w, norm, H1, H2):
+        self.arm, self.P, self.S, self.w, self.norm, self.H1, self.H2 = arm, P, S, w, norm, H1, H2
+        span = arm.limits[:, 1] - arm.limits[:, 0]
+        self.cont = span >= _FULL_TURN
+        self.llo = arm.limits[:, 0] - 1e-6
+        self.lhi = arm.limits[:, 1] + 1e-6
+        r = np.hypot(P[:, 0], P[:, 1])
+        n = P[:, 2] - arm.base_height
+        m = np.stack([r, -r], axis=1)                              # (n, 2): base +1, -1
+        self.m, self.n = m, n[:, None]
+        self.R = np.hypot(m, self.n)
+        self.theta = np.arctan2(self.n, m)
+
+    def evaluate(self, tgt, br, e):
+        """The distance measure, q (M, 4) and status at (target, branch, eps) triples."""
+        D = np.full(e.shape, np.inf)
+        Q = np.full(e.shape + (4,), np.nan)
+        ST = np.zeros(e.shape, dtype=np.uint8)
+        for k, (b, el) in enumerate(inverse.BRANCHES):
+            sel = np.flatnonzero(br == k)
+            if not sel.size:
+                continue
+            i = tgt[sel]
+            sol = inverse.ik(self.arm, self.P[i], e[sel], base=b, elbow=el, q1_hint=self.H1[i], q2_hint=self.H2[i])
+            delta = sol.q - self.S[i]
+            d = np.abs(np.where(self.cont, wrap(delta), delta))
+            D[sel] = np.where(sol.ok, _combine(d, self.w, self.norm), np.inf)
+            Q[sel], ST[sel] = sol.q, sol.status
+        return D, Q, ST
+
+    def lower_bound(self, tgt, br, a, b, Da, Db, q1):
+        """A lower bound of the distance measure over each cell [a, b] (see the module docstring).
+
+        ``Da``, ``Db`` are the measure at the cell ends (inf if unknown), ``q1`` the branch's q1.
+        """
+        l2, l3, l4 = self.arm.links
+        bi, elbow = br // 2, np.where(br % 2 == 0, 1.0, -1.0)
+        R, th = self.R[tgt, bi], self.theta[tgt, bi]
+        m, n = self.m[tgt, bi], self.n[tgt, 0]
+        h = b - a
+        # 1. S^2 = |AC|^2, a sinusoid in eps: exact range
+        ca, cb = np.cos(a - th), np.cos(b - th)
+        cmax = np.where(np.mod(th - a, TAU) <= h, 1.0, np.maximum(ca, cb))
+        cmin = np.where(np.mod(th + PI - a, TAU) <= h, -1.0, np.minimum(ca, cb))
+        k2 = R * R + l4 * l4
+        s2lo = np.maximum(k2 - 2 * l4 * R * cmax, 0.0)
+        s2hi = np.maximum(k2 - 2 * l4 * R * cmin, 0.0)
+        # 2. |q3|, monotone in S^2
+        c3 = lambda s2: np.clip((s2 - l2 * l2 - l3 * l3) / (2 * l2 * l3), -1.0, 1.0)  # noqa: E731
+        q3lo, q3hi = np.arccos(c3(s2hi)), np.arccos(c3(s2lo))
+        # 3. alpha, monotone in S but for one turning point
+        kk = l2 * l2 - l3 * l3
+
+        def alpha(S):
+            return np.arccos(np.clip((S * S + kk) / (2 * l2 * np.maximum(S, 1e-300)), -1.0, 1.0))
+
+        slo, shi = np.sqrt(s2lo), np.sqrt(s2hi)
+        alo_, ahi_ = alpha(slo), alpha(shi)
+        alo, ahi = np.minimum(alo_, ahi_), np.maximum(alo_, ahi_)
+        if kk > 0:
+            turn = math.sqrt(kk)
+            inside = (slo <= turn) & (turn <= shi)
+            ahi = np.where(inside, np.maximum(ahi, alpha(np.full_like(slo, turn))), ahi)
+        # 4. phi, the direction of AC: |d phi / d eps| <= l4 / S
+        mid = 0.5 * (a + b)
+        phi = np.arctan2(n - l4 * np.sin(mid), m - l4 * np.cos(mid))
+        with np.errstate(divide="ignore"):
+            r = np.where(slo > 1e-12, l4 * 0.5 * h / slo, np.inf)
+        # 5. q2, q3, q4 by interval arithmetic, padded
+        lo = np.empty(a.shape + (4,))
+        hi = np.empty(a.shape + (4,))
+        lo[:, 0] = hi[:, 0] = q1
+        lo[:, 1] = np.where(elbow > 0, phi - r - ahi, phi - r + alo) - PAD
+        hi[:, 1] = np.where(elbow > 0, phi + r - alo, phi + r + ahi) + PAD
+        lo[:, 2] = np.where(elbow > 0, q3lo, -q3hi) - PAD
+        hi[:, 2] = np.where(elbow > 0, q3hi, -q3lo) + PAD
+        lo[:, 3] = a - hi[:, 1] - hi[:, 2] - PAD
+        hi[:, 3] = b - lo[:, 1] - lo[:, 2] + PAD
+        bad = ~(np.isfinite(lo) & np.isfinite(hi))
+        lo, hi = np.where(bad, 0.0, lo), np.where(bad, TAU, hi)
+        S = self.S[tgt]
+        near = np.empty(lo.shape)                       # distance from the seed to each joint's range
+        far = np.empty(lo.shape)                        # largest |delta| over the range
+        for j in range(4):
+            near[:, j] = _range_distance(lo[:, j], hi[:, j], S[:, j], self.cont[j], self.llo[j], self.lhi[j])
+            if self.cont[j]:
+                u = np.mod(S[:, j] + PI - lo[:, j], TAU)            # does the range hold the far side, s + pi?
+                kink = (hi[:, j] - lo[:, j] >= TAU) | (u <= hi[:, j] - lo[:, j])
+                far[:, j] = np.where(kink, np.inf, np.maximum(np.abs(wrap(lo[:, j] - S[:, j])),
+                                                              np.abs(wrap(hi[:, j] - S[:, j]))))
+            else:
+                far[:, j] = np.maximum(np.abs(lo[:, j] - S[:, j]), np.abs(hi[:, j] - S[:, j]))
+        q1_unknown = np.isnan(q1)
+        near[:, 0] = np.where(q1_unknown, 0.0, near[:, 0])
+        lb1 = _combine(near, self.w, self.norm)
+        # second order: D'' <= K on the cell, with q' and q'' bounded through the 2-link Jacobian of
+        # (q2, q3): ||J2^-1|| <= sqrt(S^2 + l3^2) / (l2 l3 |sin q3|), ||(q2', q3')|| <= l4 ||J2^-1|| = B1,
+        # |q4'| <= 1 + sqrt(2) B1, ||(q2'', q3'')|| <= ||J2^-1|| (l4 + (l2 + 2 l3) B1^2) = B2, |q4''| <= sqrt(2) B2
+        s3 = np.maximum(np.minimum(np.sin(np.clip(q3lo - PAD, 0.0, PI)), np.sin(np.clip(q3hi + PAD, 0.0, PI))), 0.0)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            jinv = np.where(s3 > 1e-9, np.sqrt(s2hi + l3 * l3) / (l2 * l3 * s3), np.inf)
+            b1 = l4 * jinv
+            b2 = jinv * (l4 + (l2 + 2 * l3) * b1 * b1)
+            zero = np.zeros_like(b1)
+            d1 = np.stack([zero, b1, b1, 1 + math.sqrt(2) * b1], axis=-1)
+            d2 = np.stack([zero, b2, b2, math.sqrt(2) * b2], axis=-1)
+            w = self.w
+            if self.norm == "l2":
+                # D = sum w delta^2: D'' = sum 2 w (q'^2 + delta q''); the wrap of an unlimited joint at
+                # |delta| = pi is a concave corner, which keeps D'' <= K
+                K = np.sum(np.where(w > 0, 2 * w * (d1 * d1 + far * d2), 0.0), axis=-1)
+            else:
+                # D = max w |delta| has convex corners (delta = 0, where the max changes joint): a bound
+                # only where one joint dominates the whole cell and its delta keeps its sign
+                wn, wf = w * near, np.where(w > 0, w * far, 0.0)
+                jm = np.argmax(wn, axis=-1)
+                rows = np.arange(jm.size)
+                wf_other = np.where(np.arange(4) == jm[:, None], -np.inf, wf).max(axis=-1)
+                smooth = (wn[rows, jm] >= wf_other) & (near[rows, jm] > 0)
+                K = np.where(smooth, w[jm] * d2[rows, jm], np.inf)
+            K = np.nan_to_num(K, nan=np.inf, posinf=np.inf)
+            # min over [a, b] of the chord minus (K/2)(e - a)(b - e)
+            slope = (Db - Da) / np.where(h > 0, h, 1.0)
+            x = np.clip(0.5 * h - slope / np.where(K > 0, K, 1.0), 0.0, h)
+            x = np.where(K > 0, x, np.where(Db < Da, h, 0.0))
+            lb2 = Da + (slope - 0.5 * K * h) * x + 0.5 * K * x * x          # the vertex, clipped to the cell
+            lb2 = np.where(np.isfinite(K) & np.isfinite(Da) & np.isfinite(Db), lb2 - 1e-15 * (1 + np.abs(Da)), -np.inf)
+        return np.maximum(lb1, lb2)
+
+
+def _update(best, tgt, br, e, D, ivlo, ivhi):
+    """Keep, per target, the smallest D seen: best = (U, e, k, ivlo, ivhi) arrays, updated in place."""
+    U = best[0]
+    better = D < U[tgt]
+    if not better.any():
+        return
+    tgt, br, e, D, ivlo, ivhi = (v[better] for v in (tgt, br, e, D, ivlo, ivhi))
+    order = np.lexsort((D, tgt))
+    tg = tgt[order]
+    first = np.concatenate([[True], tg[1:] != tg[:-1]])
+    o = order[first]
+    t = tgt[o]
+    keep = D[o] < U[t]
+    o, t = o[keep], t[keep]
+    for arr, val in zip(best, (D, e, br, ivlo, ivhi)):
+        arr[t] = val[o]
+
+
+def _golden(prob, tgt, br, a, b, iterations=24):
+    """Golden-section minimisation of the distance measure on [a, b] per row."""
+    r = (math.sqrt(5) - 1) / 2
+    c, d = b - r * (b - a), a + r * (b - a)
+    fc = prob.evaluate(tgt, br, c)[0]
+    fd = prob.evaluate(tgt, br, d)[0]
+    for _ in range(iterations):
+        left = fc <= fd
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        nc = np.where(left, b - r * (b - a), d)
+        nd = np.where(left, c, a + r * (b - a))
+        fnew = prob.evaluate(tgt, br, np.where(left, nc, nd))[0]
+        fc, fd = np.where(left, fnew, fd), np.where(left, fc, fnew)
+        c, d = nc, nd
+    e = np.where(fc <= fd, c, d)
+    return e, np.minimum(fc, fd)
+
+
+def _allowed(branches):
+    if branches is None or (isinstance(branches, str) and branches == "all"):
+        return list(range(4))
+    if isinstance(branches, (int, np.integer)) or (isinstance(branches, tuple) and len(branches) == 2
+                                                   and all(isinstance(v, (int, np.integer)) for v in branches)
+                                                   and set(branches) <= {1, -1}):
+        return [inverse.branch_index(branches)]
+    ks = sorted({inverse.branch_index(b) for b in branches})
+    if not ks:
+        raise ValueError("branches is empty")
+    return ks
+
+
+def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_range=None, q1_hint=None,
+               q2_hint=None) -> NearestSolution:
+    """The IK solution nearest to ``q_seed``: the global minimum over every branch and the whole feasible eps set.
+
+    Parameters
+    ----------
+    arm : ArmModel
+    p : array_like, (..., 3)
+        Target end points D (m), base frame.
+    q_seed : array_like, (..., 4)
+        The configuration to stay near, e.g. where the arm is now (rad);
+        broadcast against ``p[..., 0]``.
+    weights : array_like, (4,), optional
+        ``w_j >= 0`` per joint (default 1): e.g. ``(3, 1, 1, 1)`` to move the
+        base less.
+    norm : {"l2", "max"}
+        ``"l2"``: ``sqrt(sum_j w_j delta_j^2)``; ``"max"``: ``max_j w_j |delta_j|``
+        (module docstring: wrapped differences on unlimited joints, plain ones
+        on limited joints).
+    branches : "all", (base, elbow), index or a list of them
+        The IK branches searched (default all four).
+    eps_range : (lo, hi), optional
+        rad; only eps in this range (mod 2 pi), e.g. ``(-0.35, 0.35)`` for the
+        tool within 20 deg of horizontal.
+    q1_hint, q2_hint : array_like, optional
+        The free joint on the base axis / with the wrist at the shoulder
+        (rad); default the seed's own q1 / q2 (in the limits): staying put.
+
+    Returns
+    -------
+    NearestSolution
+        ``q`` (..., 4), ``ok``, ``status``, ``eps``, ``distance``, ``gap``
+        (the certified bound on the distance to the true minimum), ``index`` /
+        ``branch``. Unreachable targets are not errors: ``ok`` is False.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> arm = powercube("lwa")
+    >>> q_now = [0.1, 0.9, -1.2, -0.4]
+    >>> sol = ik_nearest(arm, [0.45, 0.0, 0.35], q_now)
+    >>> sol.branch, round(float(sol.eps), 4), round(float(sol.distance), 4), bool(sol.gap < 1e-6)
+    ((1, -1), -1.0559, 0.7566, True)
+    >>> bool(np.allclose(arm.position(sol.q), [0.45, 0.0, 0.35]))
+    True
+    """
+    P = as_points(p)
+    S = as_joints(q_seed, name="q_seed")
+    if norm not in NORMS:
+        raise ValueError(f"norm must be one of {', '.join(map(repr, NORMS))}, got {norm!r}")
+    w = np.ones(4) if weights is None else np.array(weights, dtype=float)
+    if w.shape != (4,) or not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise ValueError(f"weights must be 4 finite values >= 0, got {weights!r}")
+    ks = _allowed(branches)
+    restrict = None if eps_range is None else arc(*eps_range)
+    try:
+        shape = np.broadcast_shapes(P.shape[:-1], S.shape[:-1])
+    except ValueError:
+        raise ValueError(f"p {P.shape} and q_seed {S.shape} do not broadcast") from None
+    N = math.prod(shape)
+    P = np.ascontiguousarray(np.broadcast_to(P, shape + (3,)).reshape(N, 3))
+    S = np.broadcast_to(S, shape + (4,)).reshape(N, 4)
+    span = arm.limits[:, 1] - arm.limits[:, 0]
+    S = _seed_into_limits(arm, S, span >= _FULL_TURN)
+    lim = arm.limits
+
+    def hint(v, j):
+        if v is None:
+            return np.clip(S[:, j], lim[j, 0], lim[j, 1])
+        h = np.asarray(v, dtype=float)
+        if not np.all(np.isfinite(h)):
+            raise ValueError(f"q{j + 1}_hint contains NaN or infinity")
+        return np.broadcast_to(h, shape).reshape(N).astype(float)
+
+    H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
+    prob = _Problem(arm, P, S, w, norm, H1, H2)
+
+    # the cells: every feasible interval (shrunk by EDGE) of every allowed branch, cut into <= CELL
+    rows = []                                             # (target, branch, lo, hi)
+    for i, rr in enumerate(redundant_ranges(arm, P, q1_hint=H1)):
+        for k in ks:
+            ivs = rr.sets[k] if restrict is None else intersect(rr.sets[k], restrict)
+            for lo, hi in ivs:
+                if hi - lo < TAU - 4 * EDGE:
+                    lo, hi = (lo + EDGE, hi - EDGE) if hi - lo > 4 * EDGE else (0.5 * (lo + hi),) * 2
+                rows.append((i, k, lo, hi))
+    best = [np.full(N, np.inf), np.full(N, np.nan), np.full(N, -1), np.full(N, np.nan), np.full(N, np.nan)]
+    lower = np.full(N, np.inf)                            # min LB of the cells kept to the end
+    width = np.zeros(N)                                   # the final cell width per target (for the polish)
+    if rows:
+        R = np.array(rows)
+        rt, rk, rlo, rhi = R[:, 0].astype(int), R[:, 1].astype(int), R[:, 2], R[:, 3]
+        cnt = np.maximum(1, np.ceil((rhi - rlo) / CELL).astype(int))
+        # the cell boundaries of every interval, evaluated once
+        nb = cnt + 1
+        idx = np.repeat(np.arange(len(rows)), nb)
+        j = np.arange(idx.size) - np.repeat(np.cumsum(nb) - nb, nb)
+        step = (rhi - rlo) / cnt
+        g = np.where(j == cnt[idx], rhi[idx], rlo[idx] + step[idx] * j)
+        Dg, Qg, _ = prob.evaluate(rt[idx], rk[idx], g)
+        _update(best, rt[idx], rk[idx], g, Dg, rlo[idx], rhi[idx])
+        ok1 = np.isfinite(Qg[:, 0])
+        q1 = np.full((N, 4), np.nan)
+        q1[rt[idx][ok1], rk[idx][ok1]] = Qg[ok1, 0]
+        first = np.ones(idx.size, dtype=bool)
+        first[np.cumsum(nb) - 1] = False                  # a cell starts at every boundary but the last
+        a, Da = g[first], Dg[first]
+        b, Db = g[1:][first[:-1]], Dg[1:][first[:-1]]
+        cell = idx[first]
+        tgt, br, ivlo, ivhi = rt[cell], rk[cell], rlo[cell], rhi[cell]
+        for _ in range(_ROUNDS):
+            LB = prob.lower_bound(tgt, br, a, b, Da, Db, q1[tgt, br])
+            U = best[0][tgt]
+            keep = LB < U - (1e-13 + 1e-12 * U)
+            narrow = (b - a) <= STOP
+            done = keep & narrow
+            np.minimum.at(lower, tgt[done], LB[done])
+            np.maximum.at(width, tgt[done], (b - a)[done])
+            split = keep & ~narrow
+            if not split.any():
+                break
+            if 2 * int(split.sum()) > _MAX_CELLS:         # past the memory bound: stop refining, say so in gap
+                np.minimum.at(lower, tgt[split], LB[split])
+                np.maximum.at(width, tgt[split], (b - a)[split])
+                break
+            tgt, br, ivlo, ivhi, a, b, Da, Db = (v[split] for v in (tgt, br, ivlo, ivhi, a, b, Da, Db))
+            mid = 0.5 * (a + b)
+            Dm, Qm, _ = prob.evaluate(tgt, br, mid)
+            _update(best, tgt, br, mid, Dm, ivlo, ivhi)
+            tgt, br, ivlo, ivhi = (np.concatenate([v, v]) for v in (tgt, br, ivlo, ivhi))
+            a, b = np.concatenate([a, mid]), np.concatenate([mid, b])
+            Da, Db = np.concatenate([Da, Dm]), np.concatenate([Dm, Db])
+    U_bb = best[0].copy()
+    found = np.isfinite(U_bb)
+    f = np.flatnonzero(found)
+    if f.size:                                            # polish: golden section next to the best point
+        h = 4 * np.maximum(width[f], STOP)
+        lo_w = np.maximum(best[3][f], best[1][f] - h)
+        hi_w = np.minimum(best[4][f], best[1][f] + h)
+        e1, D1 = _golden(prob, f, best[2][f].astype(int), lo_w, hi_w)
+        _update(best, f, best[2][f].astype(int), e1, D1, best[3][f], best[4][f])
+    U, E, K = best[0], best[1], best[2].astype(int)
+    q = np.full((N, 4), np.nan)
+    status = np.zeros(N, dtype=np.uint8)
+    if f.size:
+        _, Qf, STf = prob.evaluate(f, K[f], E[f])
+        q[f], status[f] = Qf, STf
+    nf = np.flatnonzero(~found)
+    if nf.size:                                           # why not: the seed's branch at the seed's eps
+        for i in nf:
+            bk = inverse.branch_index(branch_of(arm, S[i]))
+            bk = bk if bk in ks else ks[0]
+            b_, e_ = inverse.BRANCHES[bk]
+            status[i] = inverse.ik(arm, P[i], float(wrap(S[i, 1:].sum())), base=b_, elbow=e_,
+                                   q1_hint=H1[i], q2_hint=H2[i]).status
+    with np.errstate(invalid="ignore"):
+        bound = np.minimum(U_bb - (1e-13 + 1e-12 * U_bb), lower)
+        if norm == "l2":
+            dist = np.sqrt(U)
+            gap = dist - np.sqrt(np.maximum(bound, 0.0))
+        else:
+            dist, gap = U, U - np.maximum(bound, 0.0)
+    gap = np.where(found, np.maximum(gap, 0.0), np.nan)
+    eps = np.where(found, wrap(np.nan_to_num(E)), np.nan)
+    return NearestSolution(q.reshape(shape + (4,)), found.reshape(shape), status.reshape(shape),
+                           eps.reshape(shape), np.where(found, dist, np.inf).reshape(shape), gap.reshape(shape),
+                           np.where(found, K, -1).reshape(shape), norm, w)
