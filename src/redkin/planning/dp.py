@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from .._numeric import project, runs, wrap
+from .._numeric.intervals import EDGE
 from ..kinematics import inverse
 from .feasible import edge_distance, eps_grid, evaluate, on_grid
 from .objectives import DEFAULT_GRID_STEP, Preferred, best_eps
@@ -252,11 +253,20 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
     extra = tuple(obj for _, obj in then)
     dt_med = float(np.median(np.diff(t))) if N > 1 else 1.0
     k = max(1, math.ceil(grid_step / (eps_rate * dt_med) - 1e-9))
+    g0 = g
     for a, b in runs(n_iv > 0):
         knots = np.arange(a, b, k)
         if knots[-1] != b - 1:
             knots = np.append(knots, b - 1)
         Pk = P[knots]
+        # a run that starts pinned to one eps (track's start=: a set of one point) has that eps on its grid,
+        # so that the path can stay exactly there
+        off = 0.0
+        lo0, hi0 = IV[a, 0]
+        if n_iv[a] == 1 and hi0 - lo0 <= 4 * EDGE:
+            off = float(wrap(0.5 * (lo0 + hi0) - g0[0]))
+            off -= grid_step * round(off / grid_step)
+        g = g0 + off
         E, f, mask, values = on_grid(arm, Pk, IV[knots], g, grid_step, branch, objective, extra)
         lost = ~mask.any(axis=1)           # interval thinner than the IK tolerance: use best_eps there
         if lost.any():
@@ -265,7 +275,7 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
             lost[np.flatnonzero(lost)[~found]] = False
             e1, f1 = e1[found], f1[found]
         if lost.any():
-            cell = np.round((wrap(e1) + math.pi) / grid_step).astype(int) % g.size
+            cell = np.round((wrap(e1 - off) + math.pi) / grid_step).astype(int) % g.size
             rows = np.flatnonzero(lost)
             E[rows, cell], f[rows, cell], mask[rows, cell] = e1, f1, np.isfinite(f1)
             if extra:

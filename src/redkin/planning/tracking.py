@@ -79,8 +79,25 @@ def _pick_branch(sets, eps_range):
     return max(range(4), key=lambda k: (scores[k][0], scores[k][1], -k)), scores
 
 
+def _path_time(path, t):
+    """``tau(t) = integral of |p'| / max |p'|`` (s): the time a policy sees when eps keeps to the path's pace."""
+    speed = path.speed(t)
+    peak = float(speed.max()) if speed.size else 0.0
+    if not peak > 0:
+        return t
+    r = speed / peak
+    tau = t[0] + np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(t))])
+    return np.maximum.accumulate(tau + 1e-12 * (t - t[0]))        # strictly increasing
+
+
+def _at_rest(path, t):
+    speed = path.speed(t[[0, -1]])
+    peak = float(path.speed(t).max())
+    return bool(peak > 0 and speed[0] <= 1e-4 * peak and speed[1] <= 1e-4 * peak)
+
+
 def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=None, eps_range=None, start=None,
-          **options):
+          rest="auto", **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
     Parameters
@@ -116,6 +133,14 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         point; unlimited joints are unwrapped to start next to ``start``.
         ``params["start"]`` holds that eps and the distance (m) from
         ``arm.position(start)`` to the path's first point.
+    rest : "auto", bool
+        True: eps keeps to the path's pace: the policy's rate bound is scaled by
+        the end point's speed over its peak speed (the policy sees the time
+        ``tau = integral |p'| / max |p'| dt``), so eps, and with it every joint,
+        is at rest wherever the end point is (a rest-to-rest ``profile=`` path
+        starts and ends with q̇ = 0). ``"auto"`` (default): True if the path
+        starts and ends at rest (its speed there below 1e-4 of its peak);
+        ``params["rest"]`` is then True. False: the rate bound in seconds.
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
         ``"constant"``, ``start=`` of ``"mid-range"`` (give it as
@@ -204,7 +229,13 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         else:
             info["eps"] = None
         extra["start"] = info
-    choice = policy.choose(arm, t, P, feasible, branch)
+    if rest == "auto":
+        rest = _at_rest(path, t)
+    elif not isinstance(rest, (bool, np.bool_)):
+        raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
+    if rest:
+        extra["rest"] = True
+    choice = policy.choose(arm, _path_time(path, t) if rest else t, P, feasible, branch)
     E = np.asarray(choice.eps, dtype=float)
     if E.shape != t.shape:
         raise ValueError(f"{type(policy).__name__}.choose returned eps of shape {E.shape}, expected {t.shape}")

@@ -354,7 +354,7 @@ class _Problem:
             x = np.clip(0.5 * h - slope / np.where(K > 0, K, 1.0), 0.0, h)
             x = np.where(K > 0, x, np.where(Db < Da, h, 0.0))
             lb2 = Da + (slope - 0.5 * K * h) * x + 0.5 * K * x * x          # the vertex, clipped to the cell
-            lb2 = np.where(np.isfinite(K) & np.isfinite(Da) & np.isfinite(Db), lb2 - 1e-15 * (1 + np.abs(Da)), -np.inf)
+            lb2 = np.where(np.isfinite(K) & np.isfinite(Da) & np.isfinite(Db), lb2 - (1e-14 * np.abs(Da) + 1e-30), -np.inf)
         return np.maximum(lb1, lb2)
 
 
@@ -521,7 +521,7 @@ def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_rang
         for _ in range(_ROUNDS):
             LB = prob.lower_bound(tgt, br, a, b, Da, Db, q1[tgt, br])
             U = best[0][tgt]
-            keep = LB < U - (1e-13 + 1e-12 * U)
+            keep = LB < U - (1e-30 + 1e-12 * U)
             narrow = (b - a) <= STOP
             done = keep & narrow
             np.minimum.at(lower, tgt[done], LB[done])
@@ -564,7 +564,7 @@ def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_rang
             status[i] = inverse.ik(arm, P[i], float(wrap(S[i, 1:].sum())), base=b_, elbow=e_,
                                    q1_hint=H1[i], q2_hint=H2[i]).status
     with np.errstate(invalid="ignore"):
-        bound = np.minimum(U_bb - (1e-13 + 1e-12 * U_bb), lower)
+        bound = np.minimum(U_bb - (1e-30 + 1e-12 * U_bb), lower)
         if norm == "l2":
             dist = np.sqrt(U)
             gap = dist - np.sqrt(np.maximum(bound, 0.0))

@@ -1,0 +1,213 @@
+"""The IK solution nearest to a configuration (issue 9): against a brute-force minimum over 10^5 eps samples
+and all four branches, on random targets, seeds, weights, norms, arms and eps ranges."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin.redundancy import NearestSolution, branch_of, ik_nearest
+
+PI = math.pi
+TAU = 2 * PI
+N_SAMPLES = 100_000
+
+
+def _wrap(a):
+    return (np.asarray(a) + PI) % TAU - PI
+
+
+def brute(arm, p, seed, w=np.ones(4), norm="l2", eps_range=None, n=N_SAMPLES):
+    """The smallest distance over n eps samples x 4 branches of ik_all (the reference), and where."""
+    e = -PI + TAU * np.arange(n) / n
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    cont = hi - lo >= TAU - 1e-9
+    s = seed.copy()
+    for j in range(4):                                   # a limited joint's seed, moved into its limits if it can be
+        if not cont[j] and not lo[j] <= s[j] <= hi[j]:
+            for k in (-1, 1):
+                v = _wrap(s[j]) + k * TAU if k else _wrap(s[j])
+                if lo[j] <= _wrap(s[j]) <= hi[j]:
+                    s[j] = _wrap(s[j])
+                elif lo[j] <= v <= hi[j]:
+                    s[j] = v
+    sols = arm.ik_all(np.broadcast_to(p, (n, 3)), e, q1_hint=np.clip(s[0], lo[0], hi[0]),
+                      q2_hint=np.clip(s[1], lo[1], hi[1]))
+    d = sols.q - s
+    d = np.abs(np.where(cont, (d + PI) % TAU - PI, d))
+    D = np.sqrt(np.sum(w * d * d, -1)) if norm == "l2" else np.max(w * d, -1)
+    ok = sols.ok
+    if eps_range is not None:
+        ok = ok & (np.mod(e - eps_range[0], TAU) <= eps_range[1] - eps_range[0])[:, None]
+    D = np.where(ok, D, np.inf)
+    i, k = np.unravel_index(np.argmin(D), D.shape)
+    return float(D[i, k]), float(e[i]), int(k)
+
+
+ARMS = {
+    "paper": redkin.powercube(),
+    "lwa": redkin.powercube("lwa"),
+    "narrow": redkin.powercube().with_limits([(-2.5, 2.5), (-2.2, 2.2), (-2.6, 2.6), (-1.0, 2.0)], name="narrow"),
+    "uneven": redkin.Arm(0.3, (0.4, 0.25, 0.1), name="uneven"),
+    "uneven-limited": redkin.Arm(0.2, (0.2, 0.35, 0.3), limits=[(-3, 3), (-1, 2.5), (-2.5, 2.5), (-2, 2)],
+                                 name="uneven-limited"),
+}
+
+
+def _cases(arm, n, seed):
+    rng = np.random.default_rng(seed)
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    for k in range(n):
+        q = rng.uniform(lo, hi)
+        p = arm.position(q) if k % 6 else rng.uniform(-0.9, 0.9, 3) * sum(arm.links)   # some out of reach
+        s = rng.uniform(lo, hi)
+        w = rng.uniform(0.0, 3.0, 4) if k % 2 else np.ones(4)
+        norm = "max" if k % 3 == 0 else "l2"
+        er = (-0.4, 0.5) if k % 5 == 0 else None
+        yield p, s, w, norm, er
+
+
+@pytest.mark.parametrize("name", list(ARMS))
+def test_never_worse_than_the_best_of_1e5_samples(name):
+    """The step of the samples is 2 pi / 1e5 = 6.3e-5 rad: their best is at least the true minimum, so an exact
+    optimum is never worse than it (up to 1e-9 rad of rounding); it is found on the branch and at the eps of
+    the samples' best wherever that best is clear (the same distance up to the sampling error)."""
+    arm = ARMS[name]
+    found = 0
+    for p, s, w, norm, er in _cases(arm, 10, seed=sum(map(ord, name))):
+        sol = ik_nearest(arm, p, s, weights=w, norm=norm, eps_range=er)
+        d_ref, e_ref, k_ref = brute(arm, p, s, w, norm, er)
+        if not np.isfinite(d_ref):
+            assert not sol.ok and sol.index == -1 and np.isnan(sol.eps) and sol.distance == np.inf
+            continue
+        found += 1
+        assert sol.ok
+        assert float(sol.distance) <= d_ref + 1e-9, (name, norm, float(sol.distance), d_ref)
+        assert float(sol.distance) >= d_ref - 0.05                         # the samples are 6e-5 rad apart
+        assert float(sol.gap) <= 1e-6                                      # the certificate
+        # the answer is a real solution at its eps, on its branch, within the eps range
+        np.testing.assert_allclose(arm.position(sol.q), p, atol=1e-9)
+        assert float(_wrap(sol.q[1:].sum() - sol.eps)) == pytest.approx(0.0, abs=1e-9)
+        assert branch_of(arm, sol.q) == sol.branch or abs(math.sin(sol.q[2])) < 1e-6
+        if er is not None:
+            assert np.mod(float(sol.eps) - er[0], TAU) <= er[1] - er[0] + 1e-9
+    assert found >= 5
+
+
+def test_the_distance_is_what_it_says():
+    arm = ARMS["lwa"]
+    s = np.array([0.1, 0.9, -1.2, -0.4])
+    sol = ik_nearest(arm, [0.45, 0.0, 0.35], s, weights=[2.0, 1.0, 0.5, 1.0])
+    d = sol.q - s                                        # LWA limits: every joint limited, plain differences
+    assert float(sol.distance) == pytest.approx(math.sqrt(np.sum([2.0, 1.0, 0.5, 1.0] * d * d)), rel=1e-12)
+    mx = ik_nearest(arm, [0.45, 0.0, 0.35], s, norm="max")
+    assert float(mx.distance) == pytest.approx(np.max(np.abs(mx.q - s)), rel=1e-12)
+
+
+def test_unlimited_joints_wrap_and_limited_joints_do_not():
+    """q1 without limits: a seed at q1 = 2 pi + 0.1 is 0.1 from q1 = 0... the short way round."""
+    arm = ARMS["paper"]
+    p = arm.position([0.0, 0.5, -1.0, 0.3])
+    a = ik_nearest(arm, p, [TAU + 0.1, 0.5, -1.0, 0.3])
+    b = ik_nearest(arm, p, [0.1, 0.5, -1.0, 0.3])
+    assert float(a.distance) == pytest.approx(float(b.distance), abs=1e-12) and float(a.distance) < 0.11
+    lwa = ARMS["lwa"]                                    # +-3.1415 on q1: 3.2 is not a position, -3.08 is
+    p = lwa.position([-3.0, 0.5, -1.0, 0.3])
+    c = ik_nearest(lwa, p, [3.2, 0.5, -1.0, 0.3])
+    assert float(c.q[0]) == pytest.approx(-3.0) and float(c.distance) < 0.25
+
+
+def test_the_seed_itself_is_found_at_distance_zero():
+    rng = np.random.default_rng(5)
+    for name in ("paper", "lwa", "narrow"):
+        arm = ARMS[name]
+        for _ in range(5):
+            q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1])
+            sol = ik_nearest(arm, arm.position(q), q)
+            assert float(sol.distance) < 1e-7, (name, q, sol)
+            np.testing.assert_allclose(_wrap(sol.q - q), 0.0, atol=1e-7)
+
+
+def test_batches_equal_single_calls_and_broadcast():
+    arm = ARMS["narrow"]
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (2, 3, 4))
+    P = arm.position(Q)
+    S = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (3, 4))            # broadcast against (2, 3)
+    sol = ik_nearest(arm, P, S)
+    assert sol.q.shape == (2, 3, 4) and sol.eps.shape == (2, 3) and sol.branch.shape == (2, 3, 2)
+    for i in range(2):
+        for j in range(3):
+            one = ik_nearest(arm, P[i, j], S[j])
+            assert float(one.distance) == pytest.approx(float(sol.distance[i, j]), abs=1e-10)
+            assert one.branch == tuple(sol.branch[i, j])
+
+
+def test_branches_can_be_restricted():
+    arm = ARMS["paper"]
+    p, s = [0.45, 0.0, 0.35], [0.0, 0.0, 0.0, 0.0]
+    for b in redkin.BRANCHES:
+        sol = ik_nearest(arm, p, s, branches=b)
+        assert sol.branch == b
+        assert float(sol.distance) == pytest.approx(brute_branch(arm, p, s, b), abs=1e-4)
+    both = ik_nearest(arm, p, s, branches=[(1, 1), (1, -1)])
+    assert both.branch[0] == 1
+    via_arm = arm.ik(p, q_seed=s, base=-1)
+    assert via_arm.branch[0] == -1
+
+
+def brute_branch(arm, p, s, b):
+    d, _, k = brute(arm, np.asarray(p, float), np.asarray(s, float), n=20_000)
+    e = -PI + TAU * np.arange(20_000) / 20_000
+    sols = arm.ik(np.broadcast_to(p, (e.size, 3)), e, base=b[0], elbow=b[1])
+    dq = _wrap(sols.q - np.asarray(s))
+    return float(np.min(np.where(sols.ok, np.sqrt(np.sum(dq * dq, -1)), np.inf)))
+
+
+def test_unreachable_targets_are_not_errors_and_say_why():
+    sol = ik_nearest(ARMS["paper"], [2.0, 0.0, 0.3], [0.0, 0.5, -1.0, 0.3])
+    assert not sol.ok and sol.branch is None and sol.reasons().item().startswith("out of reach")
+    assert "none" in repr(sol)
+
+
+def test_on_the_base_axis_q1_stays_where_it_is():
+    sol = ik_nearest(ARMS["paper"], [0.0, 0.0, 0.6], [0.7, 0.5, 0.3, 0.1])
+    assert sol.ok and float(sol.q[0]) == pytest.approx(0.7)
+
+
+def test_arm_ik_has_two_modes():
+    arm = ARMS["lwa"]
+    one = arm.ik([0.45, 0.0, 0.35], -1.0, base=+1, elbow=-1)
+    assert isinstance(one, redkin.IKSolution) and bool(one.ok)
+    near = arm.ik([0.45, 0.0, 0.35], q_seed=[0.1, 0.9, -1.2, -0.4])
+    assert isinstance(near, NearestSolution) and near.branch == (1, -1)
+    with pytest.raises(ValueError, match="not both"):
+        arm.ik([0.45, 0.0, 0.35], -1.0, q_seed=[0.1, 0.9, -1.2, -0.4])
+    with pytest.raises(TypeError, match="needs eps"):
+        arm.ik([0.45, 0.0, 0.35])
+    with pytest.raises(ValueError, match="base must be"):
+        arm.ik([0.45, 0.0, 0.35], q_seed=[0.1, 0.9, -1.2, -0.4], base=0)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(weights=[1, 1, 1]), "weights"), (dict(weights=[1, -1, 1, 1]), "weights"), (dict(norm="l1"), "norm"),
+    (dict(eps_range=(1.0, 0.0)), "eps_range"), (dict(branches=(0, 5)), "branch"),
+])
+def test_bad_input(kw, match):
+    with pytest.raises(ValueError, match=match):
+        ik_nearest(ARMS["paper"], [0.45, 0.0, 0.35], [0.0, 0.0, 0.0, 0.0], **kw)
+    with pytest.raises(ValueError, match="q_seed"):
+        ik_nearest(ARMS["paper"], [0.45, 0.0, 0.35], [0.0, np.nan, 0.0, 0.0])
+
+
+def test_branch_of_names_the_branch_ik_would_give():
+    arm = ARMS["paper"]
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        q = rng.uniform(-PI, PI, 4)
+        b = branch_of(arm, q)
+        sol = arm.ik(arm.position(q), q[1:].sum(), base=b[0], elbow=b[1])
+        assert bool(sol.ok)
+        np.testing.assert_allclose(_wrap(sol.q - q), 0.0, atol=1e-7)
