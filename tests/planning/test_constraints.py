@@ -157,3 +157,11 @@ def test_mid_range_start_number_still_goes_to_the_policy(arms, eq_paths):
     assert a.policy == MidRange(start=0.3)
     with pytest.raises(ValueError, match="configuration"):
         track(arms["paper"], eq_paths["eq43"], 0.1, "manipulability", start=0.3)
+
+
+def test_a_constant_with_its_own_eps_keeps_it_and_takes_the_branch_of_start(arms):
+    arm = arms["paper"]
+    p0 = np.array([0.35, 0.1, 0.35])
+    q_now = arm.ik(p0, 0.4, base=1, elbow=-1).q
+    tr = track(arm, paths.line(p0, p0 + [0, 0.05, 0], 1.0), DT, "constant", eps=0.1, start=q_now)
+    assert tr.branch == (1, -1) and tr.ok.all() and np.allclose(tr.eps, 0.1) and tr.params["start"]["eps"] is None

@@ -39,7 +39,7 @@ from .._numeric import positive as _positive
 from . import serial
 from .scaling import profile_name, scaling
 
-__all__ = ["Path", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv", "sampled"]
+__all__ = ["Path", "PathFn", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv", "sampled"]
 
 #: The most samples :meth:`Path.times` makes (a guard against a dt that would exhaust memory).
 MAX_SAMPLES = 10_000_000
@@ -131,7 +131,7 @@ class Path:
         if not isinstance(other, Path):
             return NotImplemented
         return (self.name == other.name and self.duration == other.duration and self.start == other.start
-                and (self.fn is other.fn or self.fn == other.fn))
+                and (self.fn is other.fn or (isinstance(self.fn, PathFn) and self.fn == other.fn)))
 
     def __hash__(self):
         return hash((self.name, self.duration, self.start))
@@ -146,8 +146,12 @@ def _same(a, b):
     return a == b
 
 
-class _Fn:
-    """Base of the built-in path functions: frozen dataclasses compared field by field (arrays by value)."""
+class PathFn:
+    """Base of the built-in path functions: frozen dataclasses compared field by field (arrays by value).
+
+    A subclass registered with :func:`redkin.planning.serial.register` is also written by
+    :meth:`redkin.planning.Trajectory.to_json` (by its fields) and can be pickled.
+    """
 
     def __eq__(self, other):
         if type(other) is not type(self):
@@ -166,7 +170,7 @@ def _frozen(a):
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class Ellipse43(_Fn):
+class Ellipse43(PathFn):
     """eq. (43) in metres, period ``period`` (s)."""
 
     period: float = 3.0
@@ -179,7 +183,7 @@ class Ellipse43(_Fn):
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class Spiral44(_Fn):
+class Spiral44(PathFn):
     """eq. (44) in metres, period ``period`` (s)."""
 
     period: float = 3.0
@@ -192,7 +196,7 @@ class Spiral44(_Fn):
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class Segment(_Fn):
+class Segment(PathFn):
     """``a + (b - a) s(t)`` (m): at constant speed over ``duration`` (``scaling`` None) or with a time scaling."""
 
     a: np.ndarray
@@ -211,7 +215,7 @@ class Segment(_Fn):
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class Circle(_Fn):
+class Circle(PathFn):
     """``c + r (cos(phase + w t) u + sin(phase + w t) v)`` (m)."""
 
     center: np.ndarray
@@ -232,7 +236,7 @@ class Circle(_Fn):
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class Polyline(_Fn):
+class Polyline(PathFn):
     """Linear interpolation of ``points`` (N, 3) (m) at ``times`` (N,) (s); held at the ends."""
 
     times: np.ndarray
@@ -248,7 +252,7 @@ class Polyline(_Fn):
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class Spline(_Fn):
+class Spline(PathFn):
     """C2 cubic spline through ``points`` at ``times`` with zero end velocities (scipy ``CubicSpline``, clamped)."""
 
     times: np.ndarray
@@ -266,7 +270,7 @@ class Spline(_Fn):
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class RestToRest(_Fn):
+class RestToRest(PathFn):
     """Through ``points`` (N, 3) (m), stopping at each: segment k runs from ``times[k]`` with ``scalings[k]``."""
 
     times: np.ndarray

@@ -26,7 +26,7 @@ from ..kinematics import forward
 from ..kinematics.inverse import LIMIT_TOL
 from ..redundancy import branch_of
 from . import serial
-from .paths import Path, _Fn, _frozen
+from .paths import Path, PathFn
 from .policies import Choice, Policy
 from .scaling import profile_name, scaling
 from .trajectory import Trajectory
@@ -38,7 +38,7 @@ _FULL_TURN = TAU - 1e-9
 
 @serial.register
 @dataclass(frozen=True, eq=False)
-class JointPath(_Fn):
+class JointPath(PathFn):
     """The end point of a joint move: ``position(arm, q0 + delta * scaling(t))`` (m)."""
 
     arm: object
@@ -47,8 +47,10 @@ class JointPath(_Fn):
     scaling: object
 
     def __post_init__(self):
-        object.__setattr__(self, "q0", _frozen(self.q0))
-        object.__setattr__(self, "delta", _frozen(self.delta))
+        for k in ("q0", "delta"):
+            a = np.array(getattr(self, k), dtype=float)
+            a.flags.writeable = False
+            object.__setattr__(self, k, a)
 
     def q(self, t):
         """Joint angles (..., 4) (rad) at times t (s)."""

@@ -27,7 +27,7 @@ from ..redundancy import branch_of
 from .feasible import FeasibleSets, feasible_sets_all
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .paths import Path, from_callable
-from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, policy_from
+from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Constant, policy_from
 from .trajectory import Trajectory, finite_difference
 
 __all__ = ["track"]
@@ -130,7 +130,9 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         ``start`` (:func:`redkin.redundancy.branch_of`) and the first sample's
         eps is the feasible eps nearest ``start``'s eps (q2 + q3 + q4), so that
         the trajectory starts where the arm is if the path starts at its end
-        point; unlimited joints are unwrapped to start next to ``start``.
+        point (a ``Constant`` with its own ``eps`` keeps it: ``start`` then
+        gives only the branch); unlimited joints are unwrapped to start next to
+        ``start``.
         ``params["start"]`` holds that eps and the distance (m) from
         ``arm.position(start)`` to the path's first point.
     rest : "auto", bool
@@ -218,7 +220,8 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         info = {"q": [float(v) for v in start], "branch": list(branch_of(arm, start)),
                 "offset": float(np.linalg.norm(forward.position(arm, start) - P[0]))}
         e_now = float(wrap(start[1:].sum()))
-        if feasible.counts[0] > 0:
+        own_eps = isinstance(policy, Constant) and policy.eps is not None     # its own eps: only the branch
+        if feasible.counts[0] > 0 and not own_eps:
             e0 = float(feasible.nearest(np.full(t.size, e_now))[0])
             IV, n = feasible.intervals.copy(), feasible.counts.copy()
             IV[0] = np.nan

@@ -42,6 +42,7 @@ from .._io import atomic_file
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
 from ..models.arm import ArmModel
+from ..redundancy import branch_of
 from . import serial
 from . import summary as _summary
 from .objectives import margins, min_margin
@@ -474,7 +475,6 @@ class Trajectory:
             np.where(ok, forward.manipulability(arm, safe), np.nan)
         status = data["status"].astype(np.uint8) if "status" in data else np.zeros(t.size, dtype=np.uint8)
         if branch is None:
-            from ..redundancy import branch_of
             first = np.flatnonzero(ok)
             branch = branch_of(arm, q[first[0]]) if first.size else inverse.DEFAULT_BRANCH
         dt = float(f"{np.median(np.diff(t)):.12g}") if t.size > 1 else 1.0
