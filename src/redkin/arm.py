@@ -422,7 +422,7 @@ class Arm(ArmModel):
         return _tracking.track(self, path, dt, policy, branch, **options)
 
     def joint_move(self, q0, q1, duration=None, **options):
-        """A straight joint-space move from rest to rest, like Robotics Toolbox's ``jtraj`` (:func:`redkin.planning.joint_move`).
+        """A straight joint-space move from rest to rest, Robotics Toolbox's ``jtraj`` (:func:`redkin.joint_move`).
 
         Parameters
         ----------

@@ -11,7 +11,6 @@ import redkin
 from redkin import paths
 from redkin.planning import Constant, LimitMargin, Manipulability, Maximize, MidRange, RandomPerSample, track
 from redkin.planning.feasible import feasible_sets
-from redkin.planning.objectives import margins
 
 PI = math.pi
 DT = 0.02
@@ -93,7 +92,8 @@ def test_a_function_is_maximised_like_an_objective(arms, eq_paths):
     arm = arms["paper"]
     f = lambda arm, q: -q[..., 3] ** 2  # noqa: E731
     tr = track(arm, eq_paths["eq43"], DT, f, eps_rate=0.5)
-    assert isinstance(tr.policy, Maximize) and tr.policy.eps_rate == 0.5 and tr.report()["policy"] == "maximize <lambda>"
+    assert isinstance(tr.policy, Maximize) and tr.policy.eps_rate == 0.5
+    assert tr.report()["policy"] == "maximize <lambda>"
     base = track(arm, eq_paths["eq43"], DT)
     assert np.mean(tr.q[:, 3] ** 2) < 0.5 * np.mean(base.q[:, 3] ** 2)
     same = track(arm, eq_paths["eq43"], DT, Maximize(objective="manipulability"))

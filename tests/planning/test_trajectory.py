@@ -46,7 +46,8 @@ def test_the_path_is_compared_by_value_and_a_callable_by_identity(arms):
         track(arms["paper"], paths.eq43(period=3.5), 0.1, "constant", eps=-0.5)
     fn = lambda t: np.stack([0.4 + 0 * t, 0.1 * t, 0.3 + 0 * t], -1)  # noqa: E731
     same = paths.from_callable(fn, 1.0)
-    assert track(arms["paper"], same, 0.1, "constant", eps=-0.5) == track(arms["paper"], same, 0.1, "constant", eps=-0.5)
+    assert track(arms["paper"], same, 0.1, "constant", eps=-0.5) == \
+        track(arms["paper"], same, 0.1, "constant", eps=-0.5)
     assert track(arms["paper"], same, 0.1, "constant", eps=-0.5) != \
         track(arms["paper"], paths.from_callable(lambda t: fn(t), 1.0, name="fn"), 0.1, "constant", eps=-0.5)
 

@@ -211,3 +211,40 @@ def test_branch_of_names_the_branch_ik_would_give():
         sol = arm.ik(arm.position(q), q[1:].sum(), base=b[0], elbow=b[1])
         assert bool(sol.ok)
         np.testing.assert_allclose(_wrap(sol.q - q), 0.0, atol=1e-7)
+
+
+@pytest.mark.parametrize("name", list(ARMS))
+@pytest.mark.parametrize("norm", ["l2", "max"])
+def test_the_cell_bounds_are_lower_bounds(name, norm):
+    """The proof rests on this: over every cell, the bound is at most the distance anywhere in the cell
+    (checked on 400 points per cell, cells of 3 deg to 1e-4 rad in the feasible intervals, full circles included)."""
+    from redkin.redundancy import nearest as N
+    arm = ARMS[name]
+    rng = np.random.default_rng(7 + len(name))
+    lo_l, hi_l = arm.limits[:, 0], arm.limits[:, 1]
+    checked = 0
+    for _ in range(12):
+        p = arm.position(rng.uniform(lo_l, hi_l))
+        s = rng.uniform(lo_l, hi_l)
+        w = rng.uniform(0.0, 3.0, 4)
+        S = N._seed_into_limits(arm, s[None], hi_l - lo_l >= TAU - 1e-9)
+        h1, h2 = np.clip(S[:, 0], lo_l[0], hi_l[0]), np.clip(S[:, 1], lo_l[1], hi_l[1])
+        prob = N._Problem(arm, p[None], S, w, norm, h1, h2)
+        rr = redkin.redundant_range(arm, p, q1_hint=float(np.clip(S[0, 0], lo_l[0], hi_l[0])))
+        for k in range(4):
+            for lo, hi in rr.intervals(k):
+                if hi - lo < 1e-6:
+                    continue
+                lo, hi = (lo + 1e-9, hi - 1e-9) if hi - lo < TAU - 1e-8 else (lo, hi)
+                for h in (math.radians(3), 0.01, 1e-4):
+                    a = rng.uniform(lo, max(lo, hi - h), 6)
+                    b = np.minimum(a + h, hi)
+                    t, br = np.zeros(a.size, int), np.full(a.size, k)
+                    Da, Qa, _ = prob.evaluate(t, br, a)
+                    Db = prob.evaluate(t, br, b)[0]
+                    LB = prob.lower_bound(t, br, a, b, Da, Db, Qa[:, 0])
+                    x = a[:, None] + (b - a)[:, None] * np.linspace(0, 1, 400)
+                    D = prob.evaluate(np.zeros(x.size, int), np.full(x.size, k), x.ravel())[0].reshape(x.shape)
+                    assert np.all(LB <= D.min(axis=1) + 1e-12 * (1 + D.min(axis=1))), (name, norm, k, h, LB, D.min(1))
+                    checked += a.size
+    assert checked > 100

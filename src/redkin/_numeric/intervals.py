@@ -145,7 +145,7 @@ def merge_runs(spans, gap):
 
 
 def arc(lo, hi, name="eps_range"):
-    """A plain range ``[lo, hi]`` (rad) as a cyclic set in the convention above: ``[]``, one interval, or the full circle.
+    """A plain range ``[lo, hi]`` (rad) as a cyclic set in the convention above: one interval or the full circle.
 
     ``lo <= hi`` finite; a range of 2 pi or more is the full circle. ValueError
     naming ``name`` otherwise.

@@ -202,7 +202,8 @@ class IKSolution:
     def branch(self) -> tuple:
         """``(base, elbow)`` of a one-branch solution; ValueError if it holds several branches."""
         if len(self.branches) != 1:
-            raise ValueError(f"this solution holds {len(self.branches)} branches; index it: sols[k] or sols[(base, elbow)]")
+            raise ValueError(f"this solution holds {len(self.branches)} branches; index it: sols[k] or "
+                             f"sols[(base, elbow)]")
         return tuple(self.branches[0])
 
     def valid(self) -> list:
@@ -274,8 +275,8 @@ class IKSolution:
         ((1, -1), 0.07145)
         """
         if self.ok.size != len(self.branches):
-            raise ValueError(f"best() picks a branch of one target; this solution has {self.ok.size // len(self.branches)} "
-                             f"targets: use best_index()")
+            n = self.ok.size // len(self.branches)
+            raise ValueError(f"best() picks a branch of one target; this solution has {n} targets: use best_index()")
         k = int(np.asarray(self.best_index(key, near=near, weights=weights)).reshape(-1)[0])
         return None if k < 0 else self[k]
 

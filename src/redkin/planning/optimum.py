@@ -1,4 +1,4 @@
-"""The best eps for one target on every branch, with ties reported: :func:`best_eps` (``redkin.best_eps``, ``Arm.best_eps``).
+"""The best eps for one target on every branch, ties reported: :func:`best_eps` (``redkin.best_eps``, ``Arm.best_eps``).
 
 "The eps with the best manipulability for this target." :func:`best_eps`
 maximises an objective (a name, an :class:`~redkin.planning.objectives.Objective`

@@ -459,12 +459,13 @@ def waypoints(points, times=None, duration=None, smooth: bool = False, name: str
                        for l in L]
             else:
                 if np.any(L == 0):
-                    raise ValueError(f"points {int(np.flatnonzero(L == 0)[0])} and {int(np.flatnonzero(L == 0)[0]) + 1} "
-                                     f"are equal: give times to hold there")
+                    i = int(np.flatnonzero(L == 0)[0])
+                    raise ValueError(f"points {i} and {i + 1} are equal: give times to hold there")
                 fast = [scaling(prof, None, max_speed, max_accel, float(l)).duration for l in L]
                 k = 1.0 if duration is None else _positive(duration, "duration") / sum(fast)
                 if k < 1 - 1e-12:
-                    raise ValueError(f"duration {duration:g} s is too short for these bounds: at least {sum(fast):.6g} s")
+                    raise ValueError(f"duration {duration:g} s is too short for these bounds: "
+                                     f"at least {sum(fast):.6g} s")
                 scs = [scaling(prof, f * k, max_speed, max_accel, float(l)) for f, l in zip(fast, L)]
             T = np.concatenate([[0.0], np.cumsum([sc.duration for sc in scs])])
         return Path(RestToRest(T, P, tuple(scs)), float(T[-1] - T[0]), float(T[0]), name)

@@ -318,8 +318,13 @@ class _Problem:
                 kink = (hi[:, j] - lo[:, j] >= TAU) | (u <= hi[:, j] - lo[:, j])
                 far[:, j] = np.where(kink, np.inf, np.maximum(np.abs(wrap(lo[:, j] - S[:, j])),
                                                               np.abs(wrap(hi[:, j] - S[:, j]))))
-            else:
-                far[:, j] = np.maximum(np.abs(lo[:, j] - S[:, j]), np.abs(hi[:, j] - S[:, j]))
+            else:                                               # the values are the range + 2 pi k inside the limits
+                fl = np.full(lo.shape[0], -np.inf)
+                for k in (-2, -1, 0, 1, 2):
+                    x = np.maximum(lo[:, j] + k * TAU, self.llo[j])
+                    y = np.minimum(hi[:, j] + k * TAU, self.lhi[j])
+                    fl = np.maximum(fl, np.where(x <= y, np.maximum(np.abs(x - S[:, j]), np.abs(y - S[:, j])), -np.inf))
+                far[:, j] = np.where(np.isfinite(fl), fl, np.inf)
         q1_unknown = np.isnan(q1)
         near[:, 0] = np.where(q1_unknown, 0.0, near[:, 0])
         lb1 = _combine(near, self.w, self.norm)
@@ -354,7 +359,8 @@ class _Problem:
             x = np.clip(0.5 * h - slope / np.where(K > 0, K, 1.0), 0.0, h)
             x = np.where(K > 0, x, np.where(Db < Da, h, 0.0))
             lb2 = Da + (slope - 0.5 * K * h) * x + 0.5 * K * x * x          # the vertex, clipped to the cell
-            lb2 = np.where(np.isfinite(K) & np.isfinite(Da) & np.isfinite(Db), lb2 - (1e-14 * np.abs(Da) + 1e-30), -np.inf)
+            known = np.isfinite(K) & np.isfinite(Da) & np.isfinite(Db)
+            lb2 = np.where(known, lb2 - (1e-14 * np.abs(Da) + 1e-30), -np.inf)
         return np.maximum(lb1, lb2)
 
 
