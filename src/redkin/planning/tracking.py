@@ -73,7 +73,7 @@ def _hold(E, valid):
                                        np.where(nxt < n, E[np.minimum(nxt, n - 1)], 0.0)))
 
 
-def _pick_branch(sets, eps_range):
+def _pick_branch(sets):
     """The index of the branch with the most feasible samples (ties: the larger total measure, then BRANCHES order)."""
     scores = [(int(np.count_nonzero(fs.counts > 0)), float(fs.measure().sum())) for fs in sets]
     return max(range(4), key=lambda k: (scores[k][0], scores[k][1], -k)), scores
@@ -145,8 +145,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         ``params["rest"]`` is then True. False: the rate bound in seconds.
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
-        ``"constant"``, ``start=`` of ``"mid-range"`` (give it as
-        ``MidRange(start=...)`` here: ``start`` is track's), ``eps_rate=`` (rad/s;
+        ``"constant"``, ``eps_rate=`` (rad/s;
         ``inf`` = the per-sample optimum), ``grid_step=`` (rad), ``smooth=`` (s),
         ``prefer=(eps0, weight)`` and ``limit_margin=`` (rad) of the coupled
         policies.
@@ -206,7 +205,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     extra = {}
     if auto:
         sets = feasible_sets_all(arm, P, eps_range)
-        k, scores = _pick_branch(sets, eps_range)
+        k, scores = _pick_branch(sets)
         branch = inverse.BRANCHES[k]
         extra["branch_choice"] = {"mode": "auto", "feasible_samples": [c for c, _ in scores],
                                   "measure": [m for _, m in scores]}
