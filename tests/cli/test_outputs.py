@@ -163,19 +163,24 @@ def test_trajectory_to_csv_is_atomic(tmp_path, monkeypatch):
     tr.to_csv(f)
     good = f.read_text()
     assert good.count("\n") == 32
-    import csv
-    rows, real = [], csv.writer
+    import contextlib
 
-    class Writer:                                         # a disk that fills up after 10 rows
-        def __init__(self, fh):
-            self.w = real(fh)
+    import redkin._io.atomic as A
+    real = A.atomic_file
 
-        def writerow(self, r):
-            rows.append(r)
-            if len(rows) > 10:
-                raise OSError(28, "No space left on device")
-            self.w.writerow(r)
-    monkeypatch.setattr("redkin.planning.trajectory.csv.writer", Writer)
+    @contextlib.contextmanager
+    def full_disk(path, mode="w", **kw):                  # a disk that fills up after 100 characters
+        with real(path, mode, **kw) as fh:
+            write = fh.write
+
+            def limited(text):
+                if fh.tell() + len(text) > 100:
+                    write(text[:10])
+                    raise OSError(28, "No space left on device")
+                return write(text)
+            fh.write = limited
+            yield fh
+    monkeypatch.setattr("redkin.planning.trajectory.atomic_file", full_disk)
     with pytest.raises(OSError):
         tr.to_csv(f)
     assert f.read_text() == good and sorted(p.name for p in tmp_path.iterdir()) == ["q.csv"]
