@@ -16,16 +16,23 @@ import math
 
 import numpy as np
 
-from .._numeric import WRAP_FAST_BOUND, as_joints, wrap, wrap_float
+from .._numeric import WRAP_FAST_BOUND, as_joints, as_real, wrap, wrap_float
 
 __all__ = ["fk", "position", "planar_position", "joint_positions", "jacobian", "planar_jacobian",
            "manipulability", "singular_values", "null_space", "redundant_angle"]
 
 
 def _q(q):
-    """Checked joint angles (..., 4) (rad); beyond +-2^20 rad reduced exactly mod 2 pi."""
-    q = as_joints(q)
-    if q.size and not (q.min() >= -WRAP_FAST_BOUND and q.max() <= WRAP_FAST_BOUND):
+    """Checked joint angles (..., 4) (rad); beyond +-2^20 rad reduced exactly mod 2 pi.
+
+    One pass in the common case: ``|q| <= 2^20`` everywhere is also the finiteness check.
+    """
+    q = as_real(q, "q")
+    if q.shape[-1:] != (4,):
+        raise ValueError(f"q must have shape (..., 4), got {q.shape}")
+    if not (np.abs(q) <= WRAP_FAST_BOUND).all():
+        if not np.isfinite(q).all():
+            raise ValueError("q contains NaN or infinity")
         q = wrap(q)
     return q
 
@@ -71,7 +78,10 @@ def planar_position(arm, q):
     >>> planar_position(powercube(), [0, 0, 0, 0])
     array([0.8, 0. ])
     """
-    q = _q(q)
+    return _planar_position(arm, _q(q))
+
+
+def _planar_position(arm, q):
     _, c, s = _planar(arm, q)
     L = np.asarray(arm.links)
     return np.stack([c @ L, s @ L], axis=-1)
@@ -107,8 +117,11 @@ def position(arm, q):
         m = (l2 * math.cos(a) + l3 * math.cos(b)) + l4 * math.cos(c)
         n = (l2 * math.sin(a) + l3 * math.sin(b)) + l4 * math.sin(c)
         return np.array((m * math.cos(q1), m * math.sin(q1), arm.base_height + n))
-    q = _q(q)
-    mn = planar_position(arm, q)
+    return _position(arm, _q(q))
+
+
+def _position(arm, q):
+    mn = _planar_position(arm, q)
     m, n = mn[..., 0], mn[..., 1]
     return np.stack([m * np.cos(q[..., 0]), m * np.sin(q[..., 0]), arm.base_height + n], axis=-1)
 
@@ -132,7 +145,7 @@ def fk(arm, q):
     T[..., 0, 0], T[..., 0, 1], T[..., 0, 2] = c1 * c234, -c1 * s234, s1
     T[..., 1, 0], T[..., 1, 1], T[..., 1, 2] = s1 * c234, -s1 * s234, -c1
     T[..., 2, 0], T[..., 2, 1] = s234, c234
-    T[..., :3, 3] = position(arm, q)
+    T[..., :3, 3] = _position(arm, q)
     T[..., 3, 3] = 1.0
     return T
 
@@ -158,7 +171,10 @@ def joint_positions(arm, q):
 
 def planar_jacobian(arm, q):
     """Jacobian of (m, n) of eq. (13) with respect to (q2, q3, q4), ``(..., 2, 3)``."""
-    q = _q(q)
+    return _planar_jacobian(arm, _q(q))
+
+
+def _planar_jacobian(arm, q):
     _, c, s = _planar(arm, q)
     L = np.asarray(arm.links)
     # d/dq_j of sum_k L_k cos(phi_k) over k >= j: reversed cumulative sums
@@ -186,8 +202,8 @@ def jacobian(arm, q):
     """
     q = _q(q)
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
-    m = planar_position(arm, q)[..., 0]
-    Jp = planar_jacobian(arm, q)
+    m = _planar_position(arm, q)[..., 0]
+    Jp = _planar_jacobian(arm, q)
     J = np.empty(q.shape[:-1] + (3, 4))
     J[..., 0, 0], J[..., 1, 0], J[..., 2, 0] = -m * s1, m * c1, 0.0
     J[..., 0, 1:] = c1[..., None] * Jp[..., 0, :]
@@ -209,8 +225,8 @@ def manipulability(arm, q):
     0.0
     """
     q = _q(q)
-    m = planar_position(arm, q)[..., 0]
-    Jp = planar_jacobian(arm, q)
+    m = _planar_position(arm, q)[..., 0]
+    Jp = _planar_jacobian(arm, q)
     a, b = Jp[..., 0, :], Jp[..., 1, :]
     det2 = np.einsum("...i,...i", a, a) * np.einsum("...i,...i", b, b) - np.einsum("...i,...i", a, b) ** 2
     return np.abs(m) * np.sqrt(np.maximum(det2, 0.0))
