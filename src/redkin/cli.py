@@ -332,7 +332,7 @@ def ik(xyz, eps, q1_hint, units, arm, as_json):
     lines = [f"target {_fmt(obj['target'])} {ln}, eps = {_num(obj['eps'])} {ang}"]
     lim = units.ang_out(arm.limits)
     for br in branches:
-        head = f"  base {br['base']:+d} elbow {br['elbow']:+d}: "
+        head = f"  ({br['base']:+d}, {br['elbow']:+d}): "
         if br["ok"]:
             lines.append(head + f"valid   q = {_fmt(br['q'])} {ang}  ({br['reason']})")
         elif br["raw_q"] is None:
@@ -383,7 +383,7 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
     for br in branches:
         ivs = ("all (full circle)" if br["full"] else
                ", ".join(f"[{_num(lo)}, {_num(hi)}]" for lo, hi in br["intervals"]) or "none")
-        lines.append(f"  base {br['base']:+d} elbow {br['elbow']:+d}: {ivs}  measure {_num(br['measure'])} {ang}")
+        lines.append(f"  ({br['base']:+d}, {br['elbow']:+d}): {ivs}  measure {_num(br['measure'])} {ang}")
     if p[0] == 0 and p[1] == 0:
         lines.append("note: target on the base axis: q1 is free, taken from --q1 (default 0); base -1 uses q1 + pi")
     if plot_file:

@@ -19,7 +19,7 @@ def cli(capsys, *args):
 def test_invalid_branch_shows_raw_q_and_the_excess_over_each_limit(capsys):
     code, out, _ = cli(capsys, "ik", "45", "0", "35", "--eps", "-60", "--deg", "--unit", "cm", "--limits", "lwa")
     assert code == 0 and "q = -" not in out
-    line = [ln for ln in out.splitlines() if "base +1 elbow +1" in ln][0]
+    line = [ln for ln in out.splitlines() if "(+1, +1)" in ln][0]
     # independently: the planar IK of eqs. (27)-(34) by the law of cosines, elbow +1, then q4 = eps - q2 - q3
     l2 = l3 = 0.3
     l4, eps = 0.2, math.radians(-60)

@@ -22,7 +22,7 @@ def call(capsys, *args):
 def test_text_output(capsys):
     rc, out, err = call(capsys, "range", "0.45", "0", "0.35")
     assert rc == 0 and not err
-    assert "base +1 elbow -1" in out and "measure" in out
+    assert "(+1, -1):" in out and "measure" in out
     rr = redundant_range(redkin.powercube(), [0.45, 0, 0.35])
     lo, hi = rr.intervals((1, -1))[0]
     assert f"{lo:.6g}" in out and f"{hi:.6g}" in out

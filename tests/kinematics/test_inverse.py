@@ -398,7 +398,7 @@ def test_solution_reasons_and_repr():
     r = sol.reasons()
     assert r.shape == (4,) and r.tolist()[:2] == ["ok", "ok"] and r[2].startswith("out of reach")
     text = repr(sol)
-    assert text.count("\n") == 5 and "(1, 1)" in text and "(-1, -1)" in text and "out of reach" in text
+    assert text.count("\n") == 5 and "(+1, +1)" in text and "(-1, -1)" in text and "out of reach" in text
     assert "q1 outside its limits" in arm.ik_all([0.15, 0.0, 0.5], 0.5).reasons()[2]
     batch = arm.ik_all(np.tile(p, (3, 1)), -0.2)
     assert batch.reasons().shape == (3, 4)

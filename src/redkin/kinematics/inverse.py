@@ -155,7 +155,7 @@ class IKSolution:
     def __repr__(self) -> str:
         shape = self.ok.shape
         if self.ok.size == len(self.branches):
-            lines = [f"  {b}: q={np.array2string(qq, precision=6)} {describe(st)}"
+            lines = [f"  ({b[0]:+d}, {b[1]:+d}): q={np.array2string(qq, precision=6)} {describe(st)}"
                      for b, qq, st in zip(self.branches, self.q.reshape(-1, 4), self.status.reshape(-1))]
             return "IKSolution(\n" + "\n".join(lines) + "\n)"
         return (f"IKSolution(shape={shape}, branches={self.branches}, "

@@ -182,7 +182,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     >>> from redkin import powercube, paths
     >>> tr = track(powercube(), paths.eq43(), dt=0.05, policy="constant", eps=-0.5)
     >>> tr
-    Trajectory('eq43', policy='constant', branch=(1, 1), samples=61, dt=0.05 s, valid=61/61)
+    Trajectory('eq43', policy='constant', branch=(+1, +1), samples=61, dt=0.05 s, valid=61/61)
     >>> bool(abs(tr.eps - -0.5).max() < 1e-12)
     True
     >>> tr = track(powercube("lwa"), paths.eq43(), 0.05, branch="auto")

@@ -273,7 +273,8 @@ class Trajectory:
     __str__ = summary
 
     def __repr__(self) -> str:
-        return (f"Trajectory({self.path.name!r}, policy={self.policy.name!r}, branch={self.branch}, "
+        return (f"Trajectory({self.path.name!r}, policy={self.policy.name!r}, "
+                f"branch=({self.branch[0]:+d}, {self.branch[1]:+d}), "
                 f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.ok.sum())}/{self.ok.size})")
 
     # -- files -------------------------------------------------------------------------------

@@ -69,6 +69,17 @@ class JointRanges:
         object.__setattr__(self, "pieces", tuple(tuple((float(a), float(b)) for a, b in pc) for pc in self.pieces))
         object.__setattr__(self, "branches", tuple(tuple(b) for b in self.branches))
 
+    def __eq__(self, other):
+        """Equal by value (NaN equals NaN in ``lo`` and ``hi``)."""
+        if not isinstance(other, JointRanges):
+            return NotImplemented
+        return (bool(np.array_equal(self.p, other.p)) and tuple(self.eps_range) == tuple(other.eps_range)
+                and bool(np.array_equal(self.lo, other.lo, equal_nan=True))
+                and bool(np.array_equal(self.hi, other.hi, equal_nan=True))
+                and self.pieces == other.pieces and self.branches == other.branches)
+
+    __hash__ = None                      # holds arrays: equal by value, not hashable
+
     def outside(self, branch) -> list:
         """The parts ``(a, b)`` of ``eps_range`` outside the branch's feasible set."""
         e0, e1 = self.eps_range

@@ -158,6 +158,15 @@ class RedundantRange:
     sets: tuple
     branches: tuple = inverse.BRANCHES
 
+    def __eq__(self, other):
+        """Equal by value: the same end point and the same sets."""
+        if not isinstance(other, RedundantRange):
+            return NotImplemented
+        return bool(np.array_equal(self.p, other.p)) and self.sets == other.sets and self.branches == other.branches
+
+    def __hash__(self):
+        return hash((self.p.tobytes(), self.sets, self.branches))
+
     def __post_init__(self):
         p = np.array(as_points(self.p), dtype=float)          # a copy: later changes to the caller's array
         if p.shape != (3,):                                   # do not reach this value
