@@ -167,6 +167,14 @@ def merge_runs(spans, gap):
     return out
 
 
+def _start(a):
+    """``a`` moved by whole turns into (-pi, pi] (the interval convention's ``lo``); exact when already there."""
+    if -PI < a <= PI:
+        return a
+    w = PI - (PI - a) % TAU
+    return w + TAU if w <= -PI else w
+
+
 def arc(lo, hi, name="eps_range"):
     """A plain range ``[lo, hi]`` (rad) as a cyclic set in the convention above: one interval or the full circle.
 
@@ -184,7 +192,7 @@ def arc(lo, hi, name="eps_range"):
         raise ValueError(f"{name} must be finite (lo, hi) with lo <= hi (rad), got {(lo, hi)!r}")
     if hi - lo >= TAU:
         return [FULL_CIRCLE]
-    w = PI - (PI - lo) % TAU             # lo into (-pi, pi]
+    w = _start(lo)
     return [(w, hi + (w - lo))]
 
 
@@ -206,7 +214,7 @@ def intersect(a, b):
     out = []
     for lo, hi in b:
         for x, y in clip_range(a, lo, hi):
-            w = PI - (PI - x) % TAU
+            w = _start(x)
             out.append((w, y + (w - x)))
     out.sort()
     return out

@@ -111,14 +111,15 @@ def feasible_sets_all(arm, points, eps_range=None) -> tuple:
     >>> [fs.counts.tolist() for fs in feasible_sets_all(powercube("lwa"), [[0.1, 0.15, 0.4]])]
     [[1], [1], [1], [0]]
     """
+    return tuple(_sets(arm, points, range(4), eps_range))
+
+
+def _sets(arm, points, branches, eps_range):
+    """FeasibleSets of the branch indices ``branches``, from one :func:`redundant_ranges` call."""
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     cut = None if eps_range is None else arc(*eps_range)
     rrs = redundancy.redundant_ranges(arm, P)
-    out = []
-    for k in range(4):
-        ivs = [list(rr.sets[k]) if cut is None else intersect(rr.sets[k], cut) for rr in rrs]
-        out.append(pack(ivs))
-    return tuple(out)
+    return [pack([list(rr.sets[k]) if cut is None else intersect(rr.sets[k], cut) for rr in rrs]) for k in branches]
 
 
 def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH, eps_range=None) -> FeasibleSets:
@@ -146,12 +147,7 @@ def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH, eps_range=None) ->
     >>> feasible_sets(powercube("lwa"), [[0.1, 0.15, 0.4]], eps_range=(2.5, 4.0)).intervals.round(3).tolist()
     [[[2.5, 3.049]]]
     """
-    branch = inverse.parse_branch(branch)
-    P = np.asarray(points, dtype=float).reshape(-1, 3)
-    cut = None if eps_range is None else arc(*eps_range)
-    ivs = [rr.intervals(branch) if cut is None else intersect(rr.intervals(branch), cut)
-           for rr in redundancy.redundant_ranges(arm, P)]
-    return pack(ivs)
+    return _sets(arm, points, [inverse.branch_index(branch)], eps_range)[0]
 
 
 def eps_grid(step) -> np.ndarray:
