@@ -42,7 +42,7 @@ import click
 import numpy as np
 
 from . import redundancy
-from ._io import OutputDir
+from ._io import OutputDir, package_version
 from .arm import powercube
 from .kinematics import forward, inverse
 from .models import PRESET_LIMITS
@@ -187,13 +187,6 @@ def _emit(obj, as_json, text):
         click.echo(text)
 
 
-def _version():
-    import importlib.metadata
-    try:
-        return importlib.metadata.version("redkin")
-    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree
-        return "unknown"
-
 
 def _command():
     """The command line of this run, for the manifest of an output folder."""
@@ -204,7 +197,7 @@ def _command():
 
 def _output_dir(out):
     """The whole-run output folder ``out`` (refused here, before any work, if it cannot be used)."""
-    return OutputDir(out, _command(), _version())
+    return OutputDir(out, _command(), package_version())
 
 
 def _progress(desc):
@@ -228,39 +221,16 @@ def _fmt(v, nd=6):
     return "[" + ", ".join(_num(x, nd) for x in np.atleast_1d(v)) + "]"
 
 
-def _invalid_detail(arm, p, e, base, elbow, status, q1_hint, units):
-    """What an invalid branch would need: its raw angles and how far each failing joint is out of its limits.
+def _invalid_detail(arm, p, e, base, elbow, q1_hint, units):
+    """An invalid branch's :func:`redkin.kinematics.shortfall`, JSON-ready in the output units.
 
-    Returns a JSON-ready dict (output units, full precision): ``raw_q`` (the angles wrapped to
-    (-pi, pi], before the limits; None out of reach), ``out_of_limits`` ({joint: excess}) and
-    ``reach_excess`` (how far the wrist is out of reach, length unit; None if reachable).
+    ``raw_q`` (the angles before the limits; None out of reach), ``out_of_limits``
+    ({joint: excess} of the joints outside their limits) and ``reach_excess``.
     """
-    l2, l3, _ = arm.links
-    st = int(status)
-    out = {"raw_q": None, "out_of_limits": {}, "reach_excess": None}
-    if st & int(inverse.Status.TOO_FAR | inverse.Status.TOO_NEAR):
-        m = base * math.hypot(p[0], p[1])
-        n = p[2] - arm.base_height
-        S = math.hypot(m - arm.links[2] * math.cos(e), n - arm.links[2] * math.sin(e))
-        excess = S - (l2 + l3) if st & int(inverse.Status.TOO_FAR) else abs(l2 - l3) - S
-        out["reach_excess"] = float(units.len_out(excess))
-        return out
-    q234 = inverse.planar_ik(arm, p, e, base=base, elbow=elbow)
-    if p[0] == 0 and p[1] == 0:
-        q1 = arm.default_hints[0] if q1_hint is None else q1_hint
-    else:
-        q1 = math.atan2(p[1], p[0])
-    q1 += 0.0 if base > 0 else math.pi
-    q = inverse.wrap(np.concatenate([[q1], q234]))
-    out["raw_q"] = units.ang_out(q).tolist()
-    for j, bit in enumerate((inverse.Status.Q1_LIMIT, inverse.Status.Q2_LIMIT, inverse.Status.Q3_LIMIT,
-                             inverse.Status.Q4_LIMIT)):
-        if st & int(bit):
-            lo, hi = arm.limits[j]
-            cands = q[j] + 2 * math.pi * np.arange(-2, 3)
-            d = np.maximum(0.0, np.maximum(lo - cands, cands - hi))
-            out["out_of_limits"][f"q{j + 1}"] = float(units.ang_out(d.min()))
-    return out
+    s = inverse.shortfall(arm, p, e, base, elbow, q1_hint)
+    return {"raw_q": None if s.q is None else units.ang_out(s.q).tolist(),
+            "out_of_limits": {f"q{j + 1}": float(units.ang_out(d)) for j, d in enumerate(s.limit_excess) if d > 0},
+            "reach_excess": None if s.reach_excess is None else float(units.len_out(s.reach_excess))}
 
 
 @click.group(cls=_Group, context_settings=_CTX, invoke_without_command=True)
@@ -324,7 +294,7 @@ def ik(xyz, eps, q1_hint, units, arm, as_json):
         br = {"base": b, "elbow": el, "ok": ok, "status": int(sols.status[k]),
               "reason": inverse.describe(sols.status[k]),
               "q": units.ang_out(sols.q[k]).tolist() if ok else None}
-        br.update(_invalid_detail(arm, p, e, b, el, sols.status[k], hint, units) if not ok else
+        br.update(_invalid_detail(arm, p, e, b, el, hint, units) if not ok else
                   {"raw_q": None, "out_of_limits": {}, "reach_excess": None})
         branches.append(br)
     obj = {"target": units.len_out(p).tolist(), "eps": float(units.ang_out(e)), "branches": branches,

@@ -29,13 +29,14 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .._backend import ik as K
-from .._numeric import WRAP_FAST_BOUND, as_points, as_real, wrap, wrap_float
+from .._numeric import TAU, WRAP_FAST_BOUND, as_points, as_real, wrap, wrap_float
 
-__all__ = ["Status", "IKSolution", "ik", "ik_all", "planar_ik", "BRANCHES", "DEFAULT_BRANCH", "branch_index",
+__all__ = ["Status", "IKSolution", "ik", "ik_all", "planar_ik", "Shortfall", "shortfall", "BRANCHES", "DEFAULT_BRANCH", "branch_index",
            "parse_branch", "describe", "wrap", "INVALID", "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
 
 #: Branch order of :func:`ik_all`: (base, elbow).
@@ -571,3 +572,45 @@ def planar_ik(arm, p, eps, base=+1, elbow=+1):
     q3 = elbow * a3
     q2 = phi - elbow * alpha
     return np.stack(np.broadcast_arrays(q2, q3, eps - q2 - q3), axis=-1)
+
+
+class Shortfall(NamedTuple):
+    """How far one branch is from valid at one target (:func:`shortfall`); SI units."""
+
+    q: np.ndarray | None        #: (4,) rad: the branch's angles wrapped to (-pi, pi], before the limits; None out of reach
+    reach_excess: float | None  #: m: how far the wrist C is outside the reachable annulus; None if reachable
+    limit_excess: np.ndarray    #: (4,) rad: per joint, the distance of its nearest equivalent (+-2 pi) to the limits
+
+
+def shortfall(arm, p, eps, base=+1, elbow=+1, q1_hint=None) -> Shortfall:
+    """Why a branch is invalid at one target ``p`` (3,) (m) and ``eps`` (rad), in numbers.
+
+    Out of reach (eqs. 29-31): ``reach_excess`` = |AC| - (l2 + l3), or
+    |l2 - l3| - |AC| (m), and ``q`` None. Otherwise ``q`` are the angles of
+    eqs. (27)-(35) (:func:`planar_ik`, q1 from atan2 or the hint) wrapped to
+    (-pi, pi], and ``limit_excess[j]`` is how far q_j (or an equivalent +-2 pi)
+    lies outside joint j's limits, 0 inside them.
+
+    >>> from redkin import powercube
+    >>> s = shortfall(powercube("lwa"), [0.45, 0.0, 0.35], -1.0, base=+1, elbow=+1)
+    >>> s.reach_excess is None, s.limit_excess.round(4).tolist()
+    (True, [0.0, 0.0, 0.0, 0.4265])
+    """
+    p = as_points(p)
+    if p.shape != (3,):
+        raise ValueError(f"p must have shape (3,), got {p.shape}")
+    e = float(wrap(as_real(eps, "eps")))
+    l2, l3, l4 = arm.links
+    m = base * math.hypot(p[0], p[1])
+    n = p[2] - arm.base_height
+    S = math.hypot(m - l4 * math.cos(e), n - l4 * math.sin(e))
+    excess = max(S - (l2 + l3), abs(l2 - l3) - S)
+    if excess > REACH_TOL * (l2 + l3):
+        return Shortfall(None, excess, np.zeros(4))
+    q1 = (arm.default_hints[0] if q1_hint is None else float(q1_hint)) if p[0] == 0 and p[1] == 0 \
+        else math.atan2(p[1], p[0])
+    q = wrap(np.concatenate([[q1 + (0.0 if base > 0 else math.pi)], planar_ik(arm, p, e, base, elbow)]))
+    cands = q[:, None] + TAU * np.arange(-2, 3)
+    lo, hi = arm.limits[:, :1], arm.limits[:, 1:]
+    d = np.maximum(0.0, np.maximum(lo - cands, cands - hi)).min(axis=1)
+    return Shortfall(q, None, np.where(d <= LIMIT_TOL, 0.0, d))

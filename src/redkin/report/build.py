@@ -11,25 +11,19 @@ sizes (samples, grid) are keyword arguments with the report's defaults.
 from __future__ import annotations
 
 import html
-import importlib.metadata
 import time
 from pathlib import Path
 
 from jinja2 import Template
 from tqdm import tqdm
 
+from .._io import package_version
 from .kinematics import kinematics_section
 from .redundancy import redundancy_section
 from .trajectory import trajectory_section
 
 __all__ = ["build_report", "SECTIONS", "UNITS"]
 
-
-def _version():
-    try:
-        return importlib.metadata.version("redkin")
-    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree
-        return "unknown"
 
 
 #: The page's one statement of units and labels (its intro); sections and captions do not repeat it.
@@ -79,7 +73,7 @@ def build_report(arm, out, sections=None, quiet=False) -> Path:
             title, body = fn(arm, out, progress)
             done.append(dict(title=html.escape(title), html=body))
             bar.update(1)
-    page = _PAGE.render(arm_name=html.escape(arm.name), arm_repr=html.escape(repr(arm)), version=_version(),
+    page = _PAGE.render(arm_name=html.escape(arm.name), arm_repr=html.escape(repr(arm)), version=package_version(),
                         units=html.escape(UNITS),
                         seconds=f"{time.perf_counter() - t0:.1f}", sections=done)
     path = out / "report.html"
