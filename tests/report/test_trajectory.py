@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 
 import redkin
+from redkin.planning.summary import continuity_verdict
 from redkin import paths
 from redkin.report.html import column_name
 from redkin.report.trajectory import (COMPARISON_GROUPS, COMPARISON_HEADER, INSTANTS, comparison_rows,
-                                      continuity_text, tool_text, variants)
+                                      tool_text, variants)
 from redkin.viz.trajectory import instants_of
 from report.page import floats
 
@@ -98,7 +99,7 @@ def test_a_path_out_of_reach_is_reported_so_not_as_continuity_ok():
     far = paths.line((1.5, 0.0, 0.3), (1.5, 0.2, 0.3), 1.0)                 # 1.5 m: beyond l2 + l3 + l4 everywhere
     tr = arm.track(far, dt=0.1, policy="manipulability")
     assert not tr.ok.any()
-    assert continuity_text(tr) == "not tested: path entirely out of reach"
+    assert continuity_verdict(tr) == "not tested: path entirely out of reach"
     cells = dict(zip(COLUMNS, comparison_rows([tr])[0]))
     assert cells["continuity"] == "not tested: path entirely out of reach" and cells["valid (%)"] == "0.0"
     assert cells["max |Δq| / step bound"] == "—" and cells["mean M (m³)"] == "—"
@@ -106,10 +107,10 @@ def test_a_path_out_of_reach_is_reported_so_not_as_continuity_ok():
     lwa = redkin.powercube("lwa")
     near_d1 = paths.line((0.45, 0.0, 0.35), (0.45, 0.02, 0.35), 1.0)
     tr2 = lwa.track(near_d1, dt=0.25, policy="constant", eps=math.radians(-60), branch=(1, 1))   # outside the set
-    assert not tr2.ok.any() and continuity_text(tr2) == "not tested: no valid sample (q4 outside its limits)"
+    assert not tr2.ok.any() and continuity_verdict(tr2) == "not tested: no valid sample (q4 outside its limits)"
     half = paths.line((0.5, 0.0, 0.3), (1.5, 0.0, 0.3), 1.0)               # leaves the reach after a third
     tr3 = arm.track(half, dt=0.02, policy="manipulability")
-    assert 0 < tr3.ok.mean() < 0.5 and continuity_text(tr3) == "ok"
+    assert 0 < tr3.ok.mean() < 0.5 and continuity_verdict(tr3) == "ok"
 
 
 def test_fig7_and_fig9_captions_name_the_instants_and_where_the_tool_points(small_report):

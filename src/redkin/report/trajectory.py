@@ -25,7 +25,7 @@ from ..viz.redundancy import branch_text
 from .html import figure_html, html_table, image_html
 
 __all__ = ["trajectory_section", "comparison_rows", "COMPARISON_HEADER", "COMPARISON_GROUPS", "variants",
-           "continuity_text", "tool_text", "TRACK_BRANCH", "INSTANTS"]
+           "tool_text", "TRACK_BRANCH", "INSTANTS"]
 
 #: The branch every trajectory of the section tracks: the library default. The paper does not say which
 #: branch its Figs. 7-10 show; its Figs. 5 and 11-13 draw (+1, -1) (``viz.redundancy.PAPER_BRANCH``).
@@ -95,13 +95,8 @@ def comparison_rows(trajs, notes=None):
                      _g(margin, "{:.1f}")]
                     + [_rate(v) for v in r["peak_speed"]] + [_rate(v) for v in r["peak_accel"]]
                     + [_rate(r["eps"]["max_rate"]), _g(c["max_ratio"], "{:.3g}"),
-                       str(c["near_singular_steps"]), continuity_text(tr), ", ".join(over) or "none"])
+                       str(c["near_singular_steps"]), continuity_verdict(tr), ", ".join(over) or "none"])
     return rows
-
-
-def continuity_text(tr):
-    """The verdict of the continuity check of ``tr`` (:func:`redkin.planning.summary.continuity_verdict`)."""
-    return continuity_verdict(tr)
 
 
 def tool_text(tr, level=None):
