@@ -1,14 +1,15 @@
-# Every target creates .venv if missing and installs redkin (with numba and the test extras) into it.
+# Every target creates .venv if missing and installs redkin with every extra (numba, MuJoCo, python-can, yourdfpy, viser, Dask and the test tools) into it.
 PY      := .venv/bin/python
 STAMP   := .venv/.installed
 OUT     ?= out
+EXTRAS  := fast,sim,hardware,urdf,viewer,study,test
 
 .PHONY: run test bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[fast,test]'
+	$(PY) -m pip install -q -e '.[$(EXTRAS)]'
 	touch $(STAMP)
 
 run: $(STAMP)

@@ -1,0 +1,97 @@
+"""``redkin track``: track a path with a chosen eps policy (paper §4)."""
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+from pathlib import Path
+
+import click
+
+from ..kinematics import inverse
+from ..planning import paths as P
+from ..planning import tracking as T
+from ..planning.policies import POLICIES, policy_from
+from .common import CTX, checkpoint, common_options, emit, main, output_dir, parse_floats, progress_bar
+
+
+@main.command("track", context_settings=CTX)
+@click.argument("path")
+@click.option("--policy", type=click.Choice(list(POLICIES)),
+              default="manipulability", show_default=True, help="How eps is chosen (docs/trajectory.md).")
+@click.option("--branch", default="%+d,%+d" % inverse.DEFAULT_BRANCH, show_default=True,
+              help="IK branch BASE,ELBOW, each +1 or -1.")
+@click.option("--dt", default="0.01", show_default=True, help="Sample step (s).")
+@click.option("--eps", "eps", default=None,
+              help="constant: the eps (else one seeded random draw); mid-range: the start value.")
+@click.option("--seed", type=click.IntRange(min=0), default=None,
+              help="Seed of the random draws (constant, random-per-sample), >= 0.")
+@click.option("--eps-rate", "eps_rate", default=None,
+              help="Bound on |d eps/dt| (rad/s, deg/s with --deg) of mid-range, manipulability and limits "
+                   "[default: 1.0]; inf: the per-sample optimum of manipulability and limits.")
+@click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
+@click.option("--no-animation", "no_anim", is_flag=True, help="Do not write the GIF.")
+@common_options
+def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units, arm, as_json):
+    """Track PATH (eq43, eq44 or a CSV file t,x,y,z) with a chosen eps (paper §4, eqs. 43-47).
+
+    --unit is the length unit of a CSV file, --deg the unit of --eps and --eps-rate;
+    q.csv and the printed report are always SI (s, m, rad, rad/s).
+    """
+    if path in ("eq43", "eq44"):
+        pth = getattr(P, path)()
+    else:
+        if os.path.isdir(path):
+            raise click.UsageError(f"PATH must be eq43, eq44 or a CSV file t,x,y,z; {path!r} is a folder")
+        if not os.path.isfile(path):
+            raise click.UsageError(f"PATH must be eq43, eq44 or a CSV file t,x,y,z; no file {path!r}")
+        pth = P.from_csv(path, scale=units.length)
+    parts = branch.replace(" ", "").split(",")
+    try:
+        br = inverse.parse_branch(tuple(int(v) for v in parts))
+    except ValueError:
+        raise click.UsageError(f"--branch must be BASE,ELBOW with each +1 or -1, got {branch!r}") from None
+    (dt_v,) = parse_floats([dt], ["--dt"])
+    # each option given goes to the policy's parameter of that meaning; --eps is mid-range's start
+    given = {}
+    if eps is not None:
+        given["--eps"] = ("start" if policy == "mid-range" else "eps",
+                          float(units.ang_in(parse_floats([eps], ["--eps"])[0])))
+    if seed is not None:
+        given["--seed"] = ("seed", seed)
+    takes = POLICIES[policy].options()
+    if eps_rate is not None or "eps_rate" in takes:
+        rate = "1.0" if eps_rate is None else eps_rate          # the default is 1.0 in the angle unit
+        given["--eps-rate"] = ("eps_rate", math.inf if rate.strip().lower() == "inf"
+                               else float(units.ang_in(parse_floats([rate], ["--eps-rate"])[0])))
+    for opt, (name, _) in given.items():
+        if name not in takes:
+            raise click.UsageError(f"{opt} does not apply to --policy {policy}")
+    pol = policy_from(policy, **dict(given.values()))
+    files = []
+    with contextlib.ExitStack() as stack:
+        d = stack.enter_context(output_dir(out)) if out is not None else None   # all files at once, or none
+        bar, progress = progress_bar("track")
+        stack.enter_context(bar)
+        tr = T.track(arm, pth, dt_v, pol, br, progress=progress)
+        progress("report")
+        rep = tr.report()
+        if d is not None:
+            from ..viz import trajectory as PT
+            from ..viz.arm import save_figure
+            progress("writing files")
+            tr.to_csv(d / "q.csv")
+            save_figure(PT.plot_path_3d(tr), d / "path_3d.png")
+            save_figure(PT.plot_joints(tr), d / "joints.png")
+            names = ["q.csv", "path_3d.png", "joints.png"]
+            if not no_anim:
+                progress("animation")
+                PT.animate(tr, d / "animation.gif", frames=40)
+                names.append("animation.gif")
+            files = [str(Path(out) / name) for name in names]
+        checkpoint()
+    rep["files"] = files
+    rep["units"] = {"length": "m", "angle": "rad"}
+    emit(rep, as_json, tr.summary() + "".join(f"\nwrote {f}" for f in files))
+
+
