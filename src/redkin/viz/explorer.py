@@ -1,0 +1,318 @@
+"""The redundancy explorer's state logic, without a browser: what ``redkin view`` shows, from (target, eps, branch).
+
+The viewer (:mod:`redkin.viz.viewer`) keeps one immutable :class:`ViewState`
+(the target ``p``, the redundant angle ``eps``, the IK ``branch``, and the
+sample of a loaded trajectory) and derives everything it draws from it with
+:func:`solve` (or :func:`sample_pose` during playback): a :class:`Pose` with the
+joint angles, the chain's points, the feasible eps intervals of the branch
+(:func:`redkin.redundancy.redundant_range`), the joint bars, manipulability and
+the joint-limit margin. No viser here: every function is tested without a
+browser (tests/viz/test_explorer.py).
+
+Units: SI inside (m, rad); the eps slider is in degrees on [-180, 180]
+(:func:`eps_from_slider`, :func:`slider_from_eps`).
+
+Plug-in points for later layers (docs/viewer.md): a scene adds a ``clearance``
+number and a layer of collision-free intervals to :class:`Pose` (:func:`solve`
+takes the arm's feasible set from one function, :func:`feasible_intervals`).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .._numeric import TAU, wrap
+from ..kinematics import forward, inverse
+from ..planning import optimum
+from ..planning.objectives import FULL_TURN, margins
+from ..redundancy import branch_of, redundant_range
+
+__all__ = ["ViewState", "Pose", "JointBar", "initial_state", "eps_from_slider", "slider_from_eps", "solve",
+           "feasible_intervals", "track_segments", "joint_bars", "best_state", "sample_state", "sample_pose",
+           "sample_at", "state_dict", "DEFAULT_TARGET", "DEFAULT_BRANCH", "OBJECTIVE_LABELS"]
+
+#: The first target shown: D1 of the paper's Fig. 11 (m).
+DEFAULT_TARGET = (0.45, 0.0, 0.35)
+#: The first branch shown: the paper's posture of Figs. 5 and 11-13 (base in front, elbow down).
+DEFAULT_BRANCH = (+1, -1)
+#: The "best eps for ..." buttons: objective name of :func:`redkin.best_eps` -> button text.
+OBJECTIVE_LABELS = {"manipulability": "manipulability", "limits": "limit margin"}
+
+
+@dataclasses.dataclass(frozen=True)
+class ViewState:
+    """What the user chose: target, eps, branch (immutable, equal by value).
+
+    Attributes
+    ----------
+    p : tuple of 3 float
+        Target end point D (m), base frame.
+    eps : float
+        Redundant angle eps = q2 + q3 + q4 (rad), in (-pi, pi].
+    branch : (base, elbow)
+        IK branch, each +1 or -1.
+    sample : int or None
+        The sample of the loaded trajectory shown (playback), None while exploring.
+    """
+
+    p: tuple
+    eps: float
+    branch: tuple = DEFAULT_BRANCH
+    sample: int | None = None
+
+    def __post_init__(self):
+        p = tuple(float(v) for v in np.asarray(self.p, dtype=float).reshape(-1))
+        if len(p) != 3 or not all(math.isfinite(v) for v in p):
+            raise ValueError(f"p must be 3 finite numbers (m), got {self.p!r}")
+        e = float(self.eps)
+        if not math.isfinite(e):
+            raise ValueError(f"eps must be finite (rad), got {self.eps!r}")
+        object.__setattr__(self, "p", p)
+        object.__setattr__(self, "eps", float(wrap(e)))
+        object.__setattr__(self, "branch", inverse.parse_branch(self.branch))
+
+
+class JointBar(NamedTuple):
+    """One joint's bar: its value against its limits (rad); ``fraction`` of the bar, 0 at ``lo``, 1 at ``hi``."""
+
+    name: str
+    q: float
+    lo: float
+    hi: float
+    fraction: float
+    inside: bool
+    limited: bool
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Pose:
+    """Everything the page shows for one :class:`ViewState`.
+
+    Attributes
+    ----------
+    state : ViewState
+    q : ndarray, (4,)
+        rad; NaN where the IK is invalid.
+    ok : bool
+    reason : str
+        Why the IK is invalid ("" when ok): :func:`redkin.describe` of its status.
+    points : ndarray, (5, 3)
+        O, A, B, C, D (m); NaN where invalid.
+    intervals : tuple of (lo, hi)
+        Feasible eps of the branch at the target (rad, :meth:`RedundantRange.intervals`).
+    bars : tuple of JointBar
+    manipulability : float
+        m^3, eq. (45); NaN where invalid.
+    margin : float
+        Smallest distance of a limited joint to its nearest limit (rad); NaN where
+        invalid or no joint is limited; negative outside.
+    margin_joint : int or None
+        The joint (0-3) of ``margin``.
+    """
+
+    state: ViewState
+    q: np.ndarray
+    ok: bool
+    reason: str
+    points: np.ndarray
+    intervals: tuple
+    bars: tuple
+    manipulability: float
+    margin: float
+    margin_joint: int | None
+
+
+def eps_from_slider(value_deg) -> float:
+    """The eps (rad, in (-pi, pi]) of the slider's value in degrees.
+
+    >>> round(eps_from_slider(-60.0), 6), eps_from_slider(-180.0) == math.pi
+    (-1.047198, True)
+    """
+    return float(wrap(math.radians(float(value_deg))))
+
+
+def slider_from_eps(eps) -> float:
+    """The slider value (degrees, in [-180, 180]) of an eps (rad, any finite).
+
+    >>> slider_from_eps(-1.0471975511965976), slider_from_eps(7.0)
+    (-60.0, 41.0705)
+    """
+    return round(math.degrees(float(wrap(float(eps)))), 4)
+
+
+def initial_state(arm, q=None, p=None, branch=None) -> ViewState:
+    """The first state: from a configuration ``q`` (rad, (4,)), else the target ``p`` (m) at mid-range eps.
+
+    Without ``q``: the target ``p`` (default :data:`DEFAULT_TARGET`) on ``branch``
+    (default :data:`DEFAULT_BRANCH`, else the first branch that reaches it), eps
+    the middle of its longest feasible interval (0 if none).
+
+    >>> from redkin import powercube
+    >>> s = initial_state(powercube("lwa"))
+    >>> s.branch, round(s.eps, 4)
+    ((1, -1), -1.2479)
+    """
+    if q is not None:
+        q = np.asarray(q, dtype=float)
+        return ViewState(tuple(forward.position(arm, q)), float(forward.redundant_angle(arm, q)),
+                         branch_of(arm, q))
+    p = DEFAULT_TARGET if p is None else p
+    rr = redundant_range(arm, p)
+    order = [inverse.parse_branch(branch or DEFAULT_BRANCH)] + list(inverse.BRANCHES)
+    for br in order:
+        iv = rr.intervals(br)
+        if iv:
+            lo, hi = max(iv, key=lambda ab: ab[1] - ab[0])
+            return ViewState(p, 0.5 * (lo + hi), br)
+    return ViewState(p, 0.0, order[0])
+
+
+def feasible_intervals(arm, p, branch) -> tuple:
+    """The feasible eps intervals (rad) of one branch at ``p``: :func:`redkin.redundancy.redundant_range`.
+
+    The one place the viewer asks for the feasible set (a scene's collision-free
+    set will be a second layer next to it).
+    """
+    return tuple(redundant_range(arm, p).intervals(branch))
+
+
+def track_segments(intervals) -> tuple:
+    """The intervals on the slider's track [-pi, pi]: an interval that passes pi is split in two (rad).
+
+    >>> [tuple(round(v, 3) for v in s) for s in track_segments([(3.0, 3.5), (-1.0, 0.5)])]
+    [(-3.142, -2.783), (-1.0, 0.5), (3.0, 3.142)]
+    """
+    out = []
+    for lo, hi in intervals:
+        lo, hi = float(lo), float(hi)
+        if hi - lo >= TAU - 1e-15:
+            return ((-math.pi, math.pi),)
+        if hi <= math.pi:
+            out.append((lo, hi))
+        else:
+            out.append((lo, math.pi))
+            out.append((-math.pi, hi - TAU))
+    return tuple(sorted(out))
+
+
+def joint_bars(arm, q) -> tuple:
+    """One :class:`JointBar` per joint: q (rad, wrapped to (-pi, pi] on an unlimited joint) against its limits.
+
+    >>> from redkin import powercube
+    >>> [(b.name, round(b.fraction, 3), b.inside) for b in joint_bars(powercube("lwa"), [0, 0.985, -2.0, 0])]
+    [('q1', 0.5, True), ('q2', 0.75, True), ('q3', -0.008, False), ('q4', 0.5, True)]
+    """
+    q = np.asarray(q, dtype=float)
+    out = []
+    for j in range(4):
+        lo, hi = (float(v) for v in arm.limits[j])
+        limited = hi - lo < FULL_TURN
+        v = float(q[j]) if limited or not math.isfinite(q[j]) else float(wrap(q[j]))
+        frac = (v - lo) / (hi - lo) if math.isfinite(v) else math.nan
+        out.append(JointBar(f"q{j + 1}", v, lo, hi, frac, bool(lo <= v <= hi), limited))
+    return tuple(out)
+
+
+def _pose(arm, state, q, ok, reason, intervals) -> Pose:
+    q = np.array(q, dtype=float)
+    if ok:
+        pts = forward.joint_positions(arm, q)
+        man = float(forward.manipulability(arm, q))
+        span = arm.limits[:, 1] - arm.limits[:, 0]
+        m = margins(arm, q) * span
+        if np.isnan(m).all():
+            margin, mj = math.nan, None
+        else:
+            mj = int(np.nanargmin(m))
+            margin = float(m[mj])
+    else:
+        q = np.full(4, np.nan)
+        pts, man, margin, mj = np.full((5, 3), np.nan), math.nan, math.nan, None
+    q.setflags(write=False)
+    pts.setflags(write=False)
+    return Pose(state, q, bool(ok), reason, pts, tuple(intervals), joint_bars(arm, q), man, margin, mj)
+
+
+def solve(arm, state: ViewState) -> Pose:
+    """The pose of a state: the closed-form IK on its branch at its eps (:func:`redkin.kinematics.ik`).
+
+    >>> from redkin import powercube
+    >>> arm = powercube("lwa")
+    >>> pose = solve(arm, ViewState((0.45, 0.0, 0.35), -1.0, (+1, -1)))
+    >>> pose.ok, pose.q.round(4).tolist(), [tuple(round(v, 4) for v in iv) for iv in pose.intervals]
+    (True, [0.0, 1.3965, -1.6566, -0.7399], [(-1.8766, -0.6193)])
+    """
+    base, elbow = state.branch
+    sol = inverse.ik(arm, state.p, state.eps, base=base, elbow=elbow)
+    ok = bool(sol.ok)
+    reason = "" if ok else inverse.describe(int(sol.status))
+    return _pose(arm, state, sol.q, ok, reason, feasible_intervals(arm, state.p, state.branch))
+
+
+def best_state(arm, state: ViewState, objective) -> ViewState | None:
+    """The state at the best eps of ``objective`` on the state's branch (:func:`redkin.best_eps`); None if none.
+
+    >>> from redkin import powercube
+    >>> s = best_state(powercube("lwa"), ViewState((0.45, 0.0, 0.35), -1.0, (+1, -1)), "limits")
+    >>> round(s.eps, 4), s.branch
+    (-1.3844, (1, -1))
+    """
+    r = optimum.best_eps(arm, state.p, objective, branch=state.branch)
+    k = inverse.branch_index(state.branch)
+    if not math.isfinite(r.value[k]):
+        return None
+    return dataclasses.replace(state, eps=float(r.eps[k]), sample=None)
+
+
+# -- trajectory playback ---------------------------------------------------------------------
+def sample_state(traj, i) -> ViewState:
+    """The state of sample ``i`` of a :class:`redkin.Trajectory`: its target, eps and branch.
+
+    At an invalid sample (eps NaN) eps is that of the nearest valid sample before it, else 0.
+    """
+    i = int(i)
+    if not 0 <= i < traj.t.size:
+        raise ValueError(f"sample must be in [0, {traj.t.size - 1}], got {i}")
+    eps = traj.eps[:i + 1][np.isfinite(traj.eps[:i + 1])]
+    return ViewState(tuple(traj.p[i]), float(eps[-1]) if eps.size else 0.0, traj.branch, i)
+
+
+def sample_pose(arm, traj, i) -> Pose:
+    """The pose of sample ``i`` of a trajectory: its own joint angles (not re-solved), its target's intervals."""
+    state = sample_state(traj, i)
+    ok = bool(traj.ok[state.sample])
+    reason = "" if ok else inverse.describe(int(traj.status[state.sample]))
+    return _pose(arm, state, traj.q[state.sample], ok, reason, feasible_intervals(arm, state.p, state.branch))
+
+
+def sample_at(traj, t) -> int:
+    """The sample shown at time ``t`` (s) of a playback that loops: the last sample at or before it.
+
+    >>> from redkin import powercube, paths
+    >>> tr = powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
+    >>> sample_at(tr, 0.0), sample_at(tr, 0.25), sample_at(tr, tr.t[-1]), sample_at(tr, tr.t[-1] + 0.1)
+    (0, 2, 30, 0)
+    """
+    t0, t1 = float(traj.t[0]), float(traj.t[-1])
+    span = t1 - t0
+    t = float(t)
+    if span > 0 and t > t1 + 1e-12:
+        t = t0 + math.fmod(t - t0, span + float(traj.dt))
+    return int(np.clip(np.searchsorted(traj.t, t + 1e-12, side="right") - 1, 0, traj.t.size - 1))
+
+
+def state_dict(pose: Pose) -> dict:
+    """JSON-ready state of the page (SI: m, rad, m^3; None where undefined), full precision.
+
+    Keys: ``p``, ``eps``, ``branch``, ``sample``, ``ok``, ``reason``, ``q``, ``end``
+    (D from q by forward kinematics), ``intervals``, ``manipulability``, ``margin``.
+    """
+    f = lambda v: float(v) if math.isfinite(v) else None  # noqa: E731
+    s = pose.state
+    return {"p": list(s.p), "eps": s.eps, "branch": list(s.branch), "sample": s.sample, "ok": pose.ok,
+            "reason": pose.reason, "q": [f(v) for v in pose.q], "end": [f(v) for v in pose.points[-1]],
+            "intervals": [list(iv) for iv in pose.intervals], "manipulability": f(pose.manipulability),
+            "margin": f(pose.margin)}

@@ -1,0 +1,396 @@
+"""``redkin view``: the interactive redundancy explorer, a local web app built on viser.
+
+:class:`Viewer` starts a viser server (its web client is in the viser wheel: the
+page loads with no network) and draws the arm, a draggable target, the eps
+slider with the feasible intervals of the branch, the joint bars, manipulability
+and the joint-limit margin, and plays a trajectory back. Every number comes from
+:mod:`redkin.viz.explorer` (the state logic, tested without a browser); this
+module only moves viser's scene nodes and GUI elements.
+
+The page's state is also in the panel as JSON (``<pre id="redkin-state">``, SI
+units, full precision: what the browser test reads and what a user copies).
+
+From Python: ``redkin.viz.viewer.show(arm, q)``, ``arm.show(q)`` or
+``traj.show()`` return a running :class:`Viewer` (``.url``, ``.stop()``,
+``.wait()``); see docs/viewer.md.
+"""
+from __future__ import annotations
+
+import contextlib
+import errno
+import io
+import json
+import math
+import socket
+import threading
+import time
+
+import numpy as np
+
+from ..kinematics import inverse
+from . import explorer as X
+from . import shapes, widgets
+
+__all__ = ["Viewer", "show", "check_port", "DEFAULT_HOST", "DEFAULT_PORT"]
+
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 8080
+_LINK = (70, 130, 200)
+_COLUMN = (110, 120, 135)
+_JOINT = (40, 50, 65)
+_BAD = (225, 50, 50)
+_BRANCH_LABELS = {b: "base %+d, elbow %+d" % b for b in inverse.BRANCHES}
+
+
+def check_port(host, port):
+    """Raise :class:`OSError` (EADDRINUSE, one line) if a server already listens on ``host:port``.
+
+    viser itself would move to the next free port; ``redkin view --port`` means that port.
+    """
+    port = int(port)
+    if not 0 < port < 65536:
+        raise ValueError(f"--port must be in 1..65535, got {port}")
+    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)     # as asyncio's server does
+        try:
+            s.bind((host, port))
+        except OSError as e:
+            if e.errno == errno.EADDRINUSE:
+                raise OSError(errno.EADDRINUSE, f"port {port} on {host} is in use; choose another --port") from None
+            raise OSError(e.errno, f"cannot listen on {host}:{port}: {e.strerror}") from None
+
+
+class Viewer:
+    """A running redundancy explorer for one arm (a viser server in background threads).
+
+    Parameters
+    ----------
+    arm : ArmModel or Arm
+    q : array_like, (4,), optional
+        rad; the first configuration (its end point becomes the target).
+        Default: :func:`redkin.viz.explorer.initial_state`.
+    traj : Trajectory, optional
+        A trajectory to play back (its path is drawn, eps(t) plotted).
+    host, port :
+        Where to listen (default 127.0.0.1:8080; the port must be free).
+
+    Attributes
+    ----------
+    url : str
+    state : ViewState
+    pose : Pose
+    """
+
+    def __init__(self, arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT):
+        import viser
+        check_port(host, port)
+        self.arm, self.traj = arm, traj
+        self._lock = threading.RLock()
+        self._pushing = False
+        self._playing = threading.Event()
+        self._player = None
+        with contextlib.redirect_stdout(io.StringIO()):     # viser prints a banner; the CLI prints one line
+            self.server = viser.ViserServer(host=host, port=int(port), label="redkin view", verbose=False)
+        if self.server.get_port() != int(port):
+            self._stop_server()
+            raise OSError(errno.EADDRINUSE, f"port {port} on {host} is in use; choose another --port")
+        self.url = f"http://{'[' + host + ']' if ':' in host else host}:{self.server.get_port()}"
+        if traj is not None:
+            state = X.sample_state(traj, 0)
+        else:
+            state = X.initial_state(arm, q)
+        self._build_scene(state)
+        self._build_gui(state)
+        self._state = None
+        self._pose = None
+        self._last_ok = None
+        self._apply(state, source="init")
+
+    # -- public -----------------------------------------------------------------------------------
+    @property
+    def state(self):
+        with self._lock:
+            return self._state
+
+    @property
+    def pose(self):
+        with self._lock:
+            return self._pose
+
+    def set_state(self, state):
+        """Show ``state`` (a :class:`redkin.viz.explorer.ViewState`); pauses playback."""
+        self.pause()
+        self._apply(state)
+
+    def set_eps(self, eps):
+        """Move eps (rad) at the current target and branch."""
+        import dataclasses
+        self.set_state(dataclasses.replace(self.state, eps=float(eps), sample=None))
+
+    def set_target(self, p):
+        """Move the target (m) keeping eps and branch."""
+        import dataclasses
+        self.set_state(dataclasses.replace(self.state, p=tuple(p), sample=None))
+
+    def set_branch(self, branch):
+        """Switch the IK branch ``(base, elbow)``."""
+        import dataclasses
+        self.set_state(dataclasses.replace(self.state, branch=branch, sample=None))
+
+    def best(self, objective):
+        """Move eps to the best of ``objective`` ("manipulability", "limits") on the current branch; False if none."""
+        s = X.best_state(self.arm, self.state, objective)
+        if s is None:
+            return False
+        self.set_state(s)
+        return True
+
+    def show_sample(self, i):
+        """Show sample ``i`` of the loaded trajectory."""
+        self._apply(X.sample_state(self.traj, i))
+
+    def play(self):
+        """Start (or resume) the playback of the loaded trajectory, in real time, looping."""
+        if self.traj is None or self._playing.is_set():
+            return
+        self._playing.set()
+        self._player = threading.Thread(target=self._play_loop, daemon=True, name="redkin-view-play")
+        self._player.start()
+
+    def pause(self):
+        """Pause the playback."""
+        self._playing.clear()
+        p = self._player
+        if p is not None and p is not threading.current_thread():
+            p.join(timeout=2.0)
+        self._player = None
+        if self.traj is not None:
+            with self._push():
+                self._play_btn.label = "play"
+
+    def wait(self):
+        """Block until Ctrl-C (the CLI's loop)."""
+        while True:
+            time.sleep(3600)
+
+    def stop(self):
+        """Stop the playback and the server."""
+        self.pause()
+        self._stop_server()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+
+    def __repr__(self):
+        return f"Viewer({self.url}, {self.state})"
+
+    # -- scene ------------------------------------------------------------------------------------
+    def _stop_server(self):
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
+
+    def _build_scene(self, state):
+        sc, arm = self.server.scene, self.arm
+        r = shapes.link_radii(arm)
+        reach = arm.reach + arm.base_height
+        sc.add_grid("/floor", width=2 * reach, height=2 * reach, cell_size=0.1, section_size=0.5,
+                    plane="xy", position=(0.0, 0.0, 0.0))
+        v, f = shapes.capsule_mesh(r[0], arm.base_height)
+        sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN)
+        self._links = []
+        for k, length in enumerate(arm.links):
+            v, f = shapes.capsule_mesh(r[k + 1], length)
+            self._links.append(sc.add_mesh_simple(f"/arm/link{k + 2}", v, f, color=_LINK))
+        self._joints = [sc.add_icosphere(f"/arm/joint{k}", radius=r[min(k, 3)] * 1.12, color=_JOINT,
+                                         subdivisions=2) for k in range(1, 4)]
+        self._tool = sc.add_icosphere("/arm/tool", radius=0.018, color=(250, 176, 5), subdivisions=2)
+        self._target = sc.add_transform_controls("/target", scale=0.18, disable_rotations=True,
+                                                 position=state.p, depth_test=False)
+        sc.add_icosphere("/target/ball", radius=0.012, color=(230, 73, 128), subdivisions=2)
+        self._reach = sc.add_icosphere("/reach", radius=arm.reach, color=(120, 160, 220), opacity=0.12,
+                                       subdivisions=4, position=(0.0, 0.0, arm.base_height), visible=False,
+                                       cast_shadow=False, receive_shadow=False)
+        if self.traj is not None:
+            P = np.asarray(self.traj.p, dtype=float)
+            ok = np.all(np.isfinite(P), axis=1)
+            seg = np.stack([P[:-1], P[1:]], axis=1)[ok[:-1] & ok[1:]]
+            if seg.size:
+                sc.add_line_segments("/path", seg.astype(np.float32), (28, 126, 214), thickness=0.004)
+        self.server.initial_camera.position = (1.15, -1.35, 0.95)
+        self.server.initial_camera.look_at = (0.25, 0.0, 0.35)
+
+        @self._target.on_update
+        def _(event):
+            if self._pushing or event.client is None:
+                return
+            self.pause()
+            import dataclasses
+            self._apply(dataclasses.replace(self.state, p=tuple(self._target.position), sample=None),
+                        source="gizmo")
+
+    # -- GUI --------------------------------------------------------------------------------------
+    def _build_gui(self, state):
+        gui, arm = self.server.gui, self.arm
+        gui.add_markdown(f"**{arm.name}** · drag the target or type it; slide ε: the end point stays put.")
+        with gui.add_folder("Target"):
+            self._p = gui.add_vector3("p (m)", initial_value=tuple(round(v, 6) for v in state.p), step=0.001)
+        with gui.add_folder("Redundant angle ε = q2+q3+q4"):
+            self._branch = gui.add_dropdown("branch", list(_BRANCH_LABELS.values()),
+                                            initial_value=_BRANCH_LABELS[state.branch])
+            self._eps = gui.add_slider("ε (deg)", min=-180.0, max=180.0, step=0.1,
+                                       initial_value=X.slider_from_eps(state.eps))
+            self._track = gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())]))
+            self._status = gui.add_markdown("")
+            self._best = {name: gui.add_button(f"best ε for {label}") for name, label in X.OBJECTIVE_LABELS.items()}
+        with gui.add_folder("Joints (deg)"):
+            self._bars = gui.add_html("")
+        with gui.add_folder("Numbers"):
+            self._numbers = gui.add_markdown("")
+        if self.traj is not None:
+            tr = self.traj
+            with gui.add_folder("Trajectory"):
+                self._play_btn = gui.add_button("play")
+                self._t = gui.add_slider("t (s)", min=float(tr.t[0]), max=float(max(tr.t[-1], tr.t[0] + tr.dt)),
+                                         step=float(tr.dt), initial_value=float(tr.t[0]))
+                self._series = gui.add_html(widgets.series_svg(tr.t, tr.eps, tr.t[0]))
+
+            @self._play_btn.on_click
+            def _(_):
+                if self._playing.is_set():
+                    self.pause()
+                else:
+                    self.play()
+
+            @self._t.on_update
+            def _(event):
+                if self._pushing or event.client is None:
+                    return
+                self.pause()
+                self.show_sample(X.sample_at(self.traj, self._t.value))
+        with gui.add_folder("View"):
+            self._reach_box = gui.add_checkbox("reach sphere", initial_value=False)
+        with gui.add_folder("State (SI, JSON)", expand_by_default=True):
+            self._json = gui.add_html(widgets.state_html("{}"))
+
+        @self._p.on_update
+        def _(event):
+            if self._pushing or event.client is None:
+                return
+            self.set_target(tuple(float(v) for v in self._p.value))
+
+        @self._eps.on_update
+        def _(event):
+            if self._pushing or event.client is None:
+                return
+            self.set_eps(X.eps_from_slider(self._eps.value))
+
+        @self._branch.on_update
+        def _(event):
+            if self._pushing or event.client is None:
+                return
+            self.set_branch(next(b for b, t in _BRANCH_LABELS.items() if t == self._branch.value))
+
+        for name, btn in self._best.items():
+            btn.on_click(lambda _e, name=name: self._best_clicked(name))
+
+        @self._reach_box.on_update
+        def _(_):
+            self._reach.visible = bool(self._reach_box.value)
+
+    def _best_clicked(self, name):
+        if not self.best(name):
+            with self._push():
+                self._status.content = f"no feasible ε on branch {_BRANCH_LABELS[self.state.branch]}"
+
+    # -- state -> page ----------------------------------------------------------------------------
+    @contextlib.contextmanager
+    def _push(self):
+        with self._lock:
+            old, self._pushing = self._pushing, True
+            try:
+                yield
+            finally:
+                self._pushing = old
+
+    def _play_loop(self):
+        tr = self.traj
+        t0 = float(tr.t[self.state.sample or 0])
+        start = time.monotonic()
+        while self._playing.is_set():
+            i = X.sample_at(tr, t0 + time.monotonic() - start)
+            self._apply(X.sample_state(tr, i), source="play")
+            time.sleep(max(float(tr.dt), 1 / 30))
+
+    def _apply(self, state, source="api"):
+        with self._lock:                                     # one state at a time, in the order they came
+            self._apply_locked(state, source)
+
+    def _apply_locked(self, state, source):
+        arm = self.arm
+        if state.sample is not None and self.traj is not None:
+            pose = X.sample_pose(arm, self.traj, state.sample)
+        else:
+            pose = X.solve(arm, state)
+        with self._push(), self.server.atomic():
+            self._state, self._pose = state, pose
+            if pose.ok:
+                self._last_ok = pose
+            shown = pose if pose.ok else self._last_ok
+            if shown is not None:
+                pts = shown.points
+                for k, h in enumerate(self._links):
+                    pos, wxyz, _ = shapes.segment_frame(pts[k + 1], pts[k + 2])
+                    h.position, h.wxyz = pos, wxyz
+                for k, h in enumerate(self._joints):
+                    h.position = pts[k + 1]
+                self._tool.position = pts[-1]
+            colour = _LINK if pose.ok else _BAD
+            for h in self._links:
+                h.color = colour
+            if source != "gizmo":
+                self._target.position = state.p
+            self._p.value = tuple(round(v, 6) for v in state.p)
+            self._eps.value = X.slider_from_eps(state.eps)
+            self._branch.value = _BRANCH_LABELS[state.branch]
+            layers = [widgets.TrackLayer(X.track_segments(pose.intervals), widgets.FEASIBLE,
+                                         "feasible (reach, joint limits)")]
+            self._track.content = widgets.eps_track_svg(layers, state.eps)
+            iv = ", ".join(f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in pose.intervals)
+            self._status.content = ((f"ε = {math.degrees(state.eps):.2f}° · " +
+                                     ("**valid**" if pose.ok else f"**invalid**: {pose.reason}")) +
+                                    f"  \nfeasible ε on this branch: {iv or 'none'}")
+            self._bars.content = widgets.joint_bars_svg(pose.bars)
+            self._numbers.content = self._numbers_md(pose)
+            if self.traj is not None:
+                i = state.sample
+                if i is not None:
+                    self._t.value = float(self.traj.t[i])
+                self._series.content = widgets.series_svg(self.traj.t, self.traj.eps,
+                                                          None if i is None else self.traj.t[i])
+                self._play_btn.label = "pause" if self._playing.is_set() else "play"
+            self._json.content = widgets.state_html(json.dumps(X.state_dict(pose)))
+
+    def _numbers_md(self, pose):
+        if not pose.ok:
+            return "manipulability: —  \nlimit margin: —"
+        m = "—" if not math.isfinite(pose.margin) else \
+            f"{math.degrees(pose.margin):.2f}° (q{pose.margin_joint + 1})"
+        err = float(np.linalg.norm(pose.points[-1] - np.asarray(pose.state.p)))
+        d = ", ".join(f"{v:.4f}" for v in pose.points[-1])
+        return (f"manipulability: {pose.manipulability:.5f} m³  \nlimit margin: {m}  \n"
+                f"end point D: ({d}) m, |D − p| = {err:.1e} m")
+
+
+def show(arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT):
+    """Open the viewer on ``arm`` at configuration ``q`` (rad) or playing ``traj``; prints and returns it.
+
+    The server runs in background threads: in a notebook or a REPL the call
+    returns at once (``viewer.url``, ``viewer.stop()``); a script keeps it open
+    with ``viewer.wait()``.
+    """
+    v = Viewer(arm, q, traj, host=host, port=port)
+    print(f"redkin view: {v.url}")
+    return v
