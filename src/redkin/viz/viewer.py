@@ -37,7 +37,7 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 _LINK = (70, 130, 200)
 _COLUMN = (110, 120, 135)
-_JOINT = (40, 50, 65)
+_JOINT = (60, 68, 82)
 _BAD = (225, 50, 50)
 _BRANCH_LABELS = {b: "base %+d, elbow %+d" % b for b in inverse.BRANCHES}
 
@@ -194,6 +194,10 @@ class Viewer:
 
     def _build_scene(self, state):
         sc, arm = self.server.scene, self.arm
+        # No HDR environment map: its prefiltering takes seconds in software WebGL (no GPU, as in CI);
+        # a hemisphere light and viser's default directional light (with shadows) light the arm instead.
+        sc.configure_environment_map(None)
+        sc.add_light_hemisphere("/light/sky", sky_color=(255, 255, 255), ground_color=(120, 120, 130), intensity=2.2)
         r = shapes.link_radii(arm)
         reach = arm.reach + arm.base_height
         sc.add_grid("/floor", width=2 * reach, height=2 * reach, cell_size=0.1, section_size=0.5,
@@ -204,7 +208,7 @@ class Viewer:
         for k, length in enumerate(arm.links):
             v, f = shapes.capsule_mesh(r[k + 1], length)
             self._links.append(sc.add_mesh_simple(f"/arm/link{k + 2}", v, f, color=_LINK))
-        self._joints = [sc.add_icosphere(f"/arm/joint{k}", radius=r[min(k, 3)] * 1.12, color=_JOINT,
+        self._joints = [sc.add_icosphere(f"/arm/joint{k}", radius=max(r[k - 1], r[k]) * 1.15, color=_JOINT,
                                          subdivisions=2) for k in range(1, 4)]
         self._tool = sc.add_icosphere("/arm/tool", radius=0.018, color=(250, 176, 5), subdivisions=2)
         self._target = sc.add_transform_controls("/target", scale=0.18, disable_rotations=True,
@@ -219,8 +223,8 @@ class Viewer:
             seg = np.stack([P[:-1], P[1:]], axis=1)[ok[:-1] & ok[1:]]
             if seg.size:
                 sc.add_line_segments("/path", seg.astype(np.float32), (28, 126, 214), thickness=0.004)
-        self.server.initial_camera.position = (1.15, -1.35, 0.95)
-        self.server.initial_camera.look_at = (0.25, 0.0, 0.35)
+        self.server.initial_camera.position = (0.95, -1.05, 0.75)
+        self.server.initial_camera.look_at = (0.28, 0.0, 0.32)
 
         @self._target.on_update
         def _(event):

@@ -1,0 +1,80 @@
+"""End to end: ``redkin view`` in a real headless Chromium (Debian's package, driven by Playwright's Python API).
+
+Starts ``python -m redkin view --limits lwa`` on a free port, loads the page with every
+non-local request blocked (the viewer must work offline), checks that the server's state
+arrives (the page is connected), clicks the eps slider's track twice with the mouse and
+checks that the joint values the server reports change while the end point, computed
+here from them by an independent forward kinematics, stays within 1e-9 m of the target;
+then the "best ε for manipulability" button, and a screenshot that is not blank.
+Skipped (with the reason) where no Chromium or no Playwright is installed; .ci/run installs
+Chromium with apt.
+"""
+import io
+import math
+import signal
+
+import numpy as np
+import pytest
+
+from viz import browser as B
+
+pytestmark = [
+    pytest.mark.skipif(B.chromium_path() is None,
+                       reason="no Chromium at /usr/bin/chromium (apt-get install chromium; .ci/run does)"),
+]
+playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is not installed (the test extra)")
+
+L1, L2, L3, L4 = 0.30, 0.30, 0.30, 0.20          # the paper's PowerCube (Table 2), m
+
+
+def end_point(q):
+    """D of the paper's arm from q (rad), written out here: the yaw q1 turns the planar chain q2, q3, q4."""
+    q1, q2, q3, q4 = q
+    r = L2 * math.cos(q2) + L3 * math.cos(q2 + q3) + L4 * math.cos(q2 + q3 + q4)
+    z = L1 + L2 * math.sin(q2) + L3 * math.sin(q2 + q3) + L4 * math.sin(q2 + q3 + q4)
+    return np.array([r * math.cos(q1), r * math.sin(q1), z])
+
+
+def wrapped(a):
+    return math.remainder(a, 2 * math.pi)
+
+
+def test_eps_slider_moves_the_joints_not_the_end_point(tmp_path):
+    with B.viewer_process("--limits", "lwa") as (url, proc), B.browser_page() as (page, external):
+        page.goto(url)
+        s0 = B.read_state(page)                                    # arrived over the websocket: connected
+        assert s0["ok"] and s0["branch"] == [1, -1]
+        p = np.array(s0["p"])
+        assert np.abs(end_point(s0["q"]) - p).max() < 1e-9
+        B.wait_rendered(page)
+        seen = [s0]
+        for deg in (-60.0, -100.0):                               # both inside the feasible [-107.5, -35.5] deg
+            B.drag_eps(page, (deg + 180.0) / 360.0)
+            s = B.wait_state_change(page, seen[-1])
+            assert s["ok"], s["reason"]
+            assert abs(math.degrees(s["eps"]) - deg) < 5.0       # where the mouse clicked (~3 deg a pixel)
+            assert abs(wrapped(sum(s["q"][1:]) - s["eps"])) < 1e-12
+            assert np.abs(np.array(s["q"]) - np.array(seen[-1]["q"])).max() > 0.05   # the joints moved
+            assert np.abs(end_point(s["q"]) - p).max() < 1e-9   # the end point did not
+            assert s["p"] == s0["p"]
+            thumb = float(B.eps_thumb(page).get_attribute("aria-valuenow"))
+            assert abs(thumb - math.degrees(s["eps"])) < 0.06
+            seen.append(s)
+        page.get_by_role("button", name="best ε for manipulability").click()
+        s = B.wait_state_change(page, seen[-1])
+        from redkin import best_eps, powercube
+        best = best_eps(powercube("lwa"), p, "manipulability", branch=(1, -1))
+        assert abs(s["eps"] - float(best.eps[1])) < 1e-12
+        assert np.abs(end_point(s["q"]) - p).max() < 1e-9
+        shot = tmp_path / "viewer.png"
+        page.screenshot(path=str(shot))
+        assert external == []                                      # nothing asked of the network
+    assert proc.returncode in (0, 130)
+    from PIL import Image
+    img = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
+    assert img.shape[:2] == (800, 1200)
+    assert img.std() > 20                                          # not one flat colour
+    assert len(np.unique(img.reshape(-1, 3)[::7], axis=0)) > 200
+    scene = img[:, :850]                                           # the 3-D view, left of the panel
+    blue = (scene[..., 2] > scene[..., 0] + 60) & (scene[..., 2] > 120)
+    assert blue.sum() > 2000                                       # the links are drawn
