@@ -4,7 +4,7 @@ STAMP   := .venv/.installed
 OUT     ?= out
 EXTRAS  := fast,sim,hardware,urdf,viewer,study,test
 
-.PHONY: run test bench clean
+.PHONY: run test bench screenshots clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
@@ -21,6 +21,10 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py
+
+# the README's viewer screenshots, made by the browser test's code (tests/viz/browser.py; needs chromium)
+screenshots: $(STAMP)
+	PYTHONPATH=src $(PY) tests/viz/browser.py docs/img
 
 clean:
 	rm -rf .venv $(OUT) .pytest_cache

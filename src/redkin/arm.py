@@ -8,6 +8,7 @@ argument. The functions are the reference; the methods are for convenience.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 
 from . import kinematics, redundancy
 from .kinematics.inverse import BRANCHES
@@ -450,6 +451,37 @@ class Arm(ArmModel):
         (0.75, True)
         """
         return _timing.joint_move(self, q0, q1, duration, **options)
+
+
+    # -- the viewer (redkin.viz.viewer, loaded when called) ----------------------------------
+    def show(self, q=None, **options):
+        """Open the interactive redundancy explorer on this arm at ``q`` (:func:`redkin.viz.viewer.show`).
+
+        The viewer is a layer above this one and an optional extra (``viewer``:
+        viser); it is imported when called, as pandas' ``DataFrame.plot`` loads its
+        plotting backend, so that importing redkin never imports viser.
+
+        Parameters
+        ----------
+        q : array_like, (4,), optional
+            rad; the configuration shown (its end point is the target).
+        **options
+            ``traj=`` (a Trajectory to play back), ``host=`` (default
+            127.0.0.1), ``port=`` (default 8080; 0: any free port).
+
+        Returns
+        -------
+        Viewer
+            Running in background threads: ``.url``, ``.state``, ``.pose``,
+            ``.set_eps(eps)``, ``.stop()``, ``.wait()``.
+
+        >>> v = powercube("lwa").show([0.0, 1.2, -1.5, -0.5], port=0)   # doctest: +ELLIPSIS
+        redkin view: http://127.0.0.1:...
+        >>> v.pose.ok, v.state.branch
+        (True, (1, -1))
+        >>> v.stop()
+        """
+        return importlib.import_module("redkin.viz.viewer").show(self, q, **options)
 
 
 def powercube(limits: str = "paper") -> Arm:

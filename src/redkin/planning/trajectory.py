@@ -27,6 +27,7 @@ import copy
 import csv
 import decimal
 import functools
+import importlib
 import io
 import json
 import math
@@ -219,6 +220,23 @@ class Trajectory:
     def __reduce__(self):
         values = [getattr(self, f.name) for f in fields(self)]
         return type(self), tuple(values[:-1]) + (dict(self.params),)
+
+    def show(self, **options):
+        """Play this trajectory back in the interactive viewer (:func:`redkin.viz.viewer.show`).
+
+        The viewer (the ``viewer`` extra, viser) is imported when called, not with
+        redkin (as :meth:`redkin.Arm.show`). ``**options``: ``host=``, ``port=``
+        (0: any free port). Returns the running ``Viewer`` (``.play()``,
+        ``.pause()``, ``.show_sample(i)``, ``.stop()``).
+
+        >>> from redkin import powercube, paths
+        >>> v = powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5).show(port=0)   # doctest: +ELLIPSIS
+        redkin view: http://127.0.0.1:...
+        >>> v.state.sample, round(v.state.eps, 6)
+        (0, -0.5)
+        >>> v.stop()
+        """
+        return importlib.import_module("redkin.viz.viewer").show(self.arm, traj=self, **options)
 
     # -- derived quantities -------------------------------------------------------------------
     @property

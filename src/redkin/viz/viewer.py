@@ -46,10 +46,15 @@ def check_port(host, port):
     """Raise :class:`OSError` (EADDRINUSE, one line) if a server already listens on ``host:port``.
 
     viser itself would move to the next free port; ``redkin view --port`` means that port.
+    ``port=0`` (any free port) is not checked.
     """
+    if isinstance(port, bool) or not isinstance(port, (int, np.integer)):
+        raise TypeError(f"port must be an int, got {port!r}")
     port = int(port)
-    if not 0 < port < 65536:
-        raise ValueError(f"--port must be in 1..65535, got {port}")
+    if not 0 <= port < 65536:
+        raise ValueError(f"port must be in 0..65535 (0: any free port), got {port}")
+    if port == 0:
+        return
     with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)     # as asyncio's server does
         try:
@@ -72,7 +77,7 @@ class Viewer:
     traj : Trajectory, optional
         A trajectory to play back (its path is drawn, eps(t) plotted).
     host, port :
-        Where to listen (default 127.0.0.1:8080; the port must be free).
+        Where to listen (default 127.0.0.1:8080; the port must be free; 0: any free port).
 
     Attributes
     ----------
@@ -91,7 +96,7 @@ class Viewer:
         self._player = None
         with contextlib.redirect_stdout(io.StringIO()):     # viser prints a banner; the CLI prints one line
             self.server = viser.ViserServer(host=host, port=int(port), label="redkin view", verbose=False)
-        if self.server.get_port() != int(port):
+        if int(port) and self.server.get_port() != int(port):
             self._stop_server()
             raise OSError(errno.EADDRINUSE, f"port {port} on {host} is in use; choose another --port")
         self.url = f"http://{'[' + host + ']' if ':' in host else host}:{self.server.get_port()}"

@@ -1,0 +1,193 @@
+"""The viewer's state logic without a browser (redkin.viz.explorer): state -> pose, slider -> eps, target -> IK,
+the interval track, joint bars, best eps, playback samples. References are independent: the end point from q
+written out here, feasibility by sampling eps densely, the best eps by a dense grid."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin import paths
+from redkin.viz import explorer as X
+
+L1, L2, L3, L4 = 0.30, 0.30, 0.30, 0.20
+
+
+def end_point(q):
+    q1, q2, q3, q4 = q
+    r = L2 * math.cos(q2) + L3 * math.cos(q2 + q3) + L4 * math.cos(q2 + q3 + q4)
+    return np.array([r * math.cos(q1), r * math.sin(q1),
+                     L1 + L2 * math.sin(q2) + L3 * math.sin(q2 + q3) + L4 * math.sin(q2 + q3 + q4)])
+
+
+def wrapped(a):
+    return math.remainder(a, 2 * math.pi)
+
+
+LWA = redkin.powercube("lwa")
+TARGETS = [(0.45, 0.0, 0.35), (0.5, 0.5, 0.5), (0.1, 0.15, 0.4), (-0.3, 0.2, 0.1), (0.0, 0.0, 0.9)]
+
+
+@pytest.mark.parametrize("p", TARGETS)
+@pytest.mark.parametrize("branch", redkin.BRANCHES)
+def test_slider_moves_the_joints_and_keeps_the_end_point(p, branch):
+    """Every slider position inside the feasible set: a valid pose with the end point at p and eps = q2+q3+q4."""
+    seen = 0
+    for deg in np.arange(-180.0, 180.0, 7.3):
+        s = X.ViewState(p, X.eps_from_slider(deg), branch)
+        pose = X.solve(LWA, s)
+        inside = any(lo <= s.eps <= hi or lo <= s.eps + 2 * math.pi <= hi for lo, hi in pose.intervals)
+        if not pose.ok:
+            assert not inside or min(abs(wrapped(s.eps - e)) for iv in pose.intervals for e in iv) < 1e-9
+            assert pose.reason and np.isnan(pose.q).all() and math.isnan(pose.manipulability)
+            continue
+        seen += 1
+        assert inside
+        assert np.abs(end_point(pose.q) - np.array(p)).max() < 1e-12
+        assert np.abs(pose.points[-1] - np.array(p)).max() < 1e-12
+        assert abs(wrapped(pose.q[1:].sum() - s.eps)) < 1e-12
+        assert np.all((pose.q >= LWA.limits[:, 0] - 1e-12) & (pose.q <= LWA.limits[:, 1] + 1e-12))
+        assert all(b.inside for b in pose.bars)
+    total = sum(hi - lo for lo, hi in X.feasible_intervals(LWA, p, branch))
+    assert seen >= int(total / math.radians(7.3)) - 1
+
+
+def test_intervals_against_dense_sampling():
+    """The track's intervals are where the IK is valid: checked on 3600 eps per branch, away from the ends."""
+    for p in TARGETS:
+        for br in redkin.BRANCHES:
+            segs = X.track_segments(X.feasible_intervals(LWA, p, br))
+            eps = np.linspace(-math.pi, math.pi, 3600, endpoint=False) + 1e-4
+            ok = redkin.kinematics.ik(LWA, np.broadcast_to(p, eps.shape + (3,)), eps, base=br[0], elbow=br[1]).ok
+            inside = np.zeros(eps.shape, bool)
+            near = np.zeros(eps.shape, bool)
+            for lo, hi in segs:
+                assert -math.pi <= lo <= hi <= math.pi
+                inside |= (eps >= lo) & (eps <= hi)
+                near |= (np.abs(eps - lo) < 1e-7) | (np.abs(eps - hi) < 1e-7)
+            assert np.array_equal(ok[~near], inside[~near])
+
+
+def test_track_segments_split_at_pi_and_keep_the_measure():
+    segs = X.track_segments([(2.5, 4.0), (-2.0, -1.0)])
+    assert segs == ((-math.pi, 4.0 - 2 * math.pi), (-2.0, -1.0), (2.5, math.pi))
+    assert math.isclose(sum(b - a for a, b in segs), 2.5, rel_tol=1e-12)
+    assert X.track_segments([(-1.0, -1.0 + 2 * math.pi)]) == ((-math.pi, math.pi),)
+    assert X.track_segments([]) == ()
+
+
+@pytest.mark.parametrize("deg", [-180.0, -179.9, -60.0, 0.0, 0.1, 90.0, 179.9, 180.0])
+def test_slider_round_trip(deg):
+    eps = X.eps_from_slider(deg)
+    assert -math.pi < eps <= math.pi
+    assert abs(wrapped(math.radians(deg) - eps)) < 1e-15
+    back = X.slider_from_eps(eps)
+    assert -180.0 <= back <= 180.0 and abs(wrapped(math.radians(back - deg))) < 1e-9
+
+
+def test_initial_state_from_q_reproduces_q():
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        q = rng.uniform(LWA.limits[:, 0], LWA.limits[:, 1])
+        s = X.initial_state(LWA, q)
+        pose = X.solve(LWA, s)
+        assert pose.ok
+        d = np.abs(np.remainder(pose.q - q + math.pi, 2 * math.pi) - math.pi)
+        assert d.max() < 1e-9
+
+
+def test_initial_state_default_is_mid_range_of_the_paper_branch():
+    s = X.initial_state(LWA)
+    (lo, hi), = X.feasible_intervals(LWA, X.DEFAULT_TARGET, X.DEFAULT_BRANCH)
+    assert s.branch == (1, -1) and math.isclose(s.eps, (lo + hi) / 2, rel_tol=1e-15)
+    unreachable = X.initial_state(LWA, p=(2.0, 0.0, 0.3))
+    assert unreachable.eps == 0.0 and not X.solve(LWA, unreachable).ok
+    other = X.initial_state(LWA, p=(0.45, 0.0, 0.35), branch=(-1, -1))        # none there: the first that reaches
+    assert other.branch == (1, 1)
+
+
+def test_state_validation():
+    with pytest.raises(ValueError, match="p must be"):
+        X.ViewState((0.1, 0.2), 0.0)
+    with pytest.raises(ValueError, match="p must be"):
+        X.ViewState((0.1, math.nan, 0.2), 0.0)
+    with pytest.raises(ValueError, match="eps"):
+        X.ViewState((0.1, 0.2, 0.3), math.inf)
+    with pytest.raises(ValueError):
+        X.ViewState((0.1, 0.2, 0.3), 0.0, (1, 0))
+    s = X.ViewState(np.array([0.1, 0.2, 0.3]), 7.0, (-1, 1))
+    assert math.isclose(s.eps, 7.0 - 2 * math.pi, rel_tol=1e-15) and s.p == (0.1, 0.2, 0.3)
+    assert s == X.ViewState((0.1, 0.2, 0.3), s.eps, (-1, 1)) and hash(s) == hash(X.ViewState((0.1, 0.2, 0.3), s.eps,
+                                                                                              (-1, 1)))
+
+
+def test_joint_bars():
+    bars = X.joint_bars(LWA, [3.0, 1.97, -2.1, 0.0])
+    assert [b.name for b in bars] == ["q1", "q2", "q3", "q4"]
+    assert [b.inside for b in bars] == [True, True, False, True]
+    assert math.isclose(bars[1].fraction, 1.0) and math.isclose(bars[3].fraction, 0.5)
+    assert math.isclose(bars[2].fraction, (-2.1 + 1.97) / 3.94)
+    free = X.joint_bars(redkin.powercube(), [7.0, 0, 0, 0])[0]           # [-pi, pi] preset: no limit, wrapped
+    assert not free.limited and free.inside and math.isclose(free.q, 7.0 - 2 * math.pi)
+
+
+def test_margin_is_the_smallest_distance_to_a_limit():
+    pose = X.solve(LWA, X.ViewState((0.45, 0.0, 0.35), -1.0, (1, -1)))
+    d = np.minimum(pose.q - LWA.limits[:, 0], LWA.limits[:, 1] - pose.q)
+    assert pose.margin_joint == int(np.argmin(d)) and math.isclose(pose.margin, d.min(), rel_tol=1e-12)
+    free = X.solve(redkin.powercube().with_limits(np.tile([-4.0, 4.0], (4, 1))),
+                   X.ViewState((0.45, 0.0, 0.35), -1.0, (1, -1)))
+    assert math.isnan(free.margin) and free.margin_joint is None
+
+
+@pytest.mark.parametrize("objective", ["manipulability", "limits"])
+def test_best_state_beats_a_dense_grid(objective):
+    obj = redkin.planning.objectives.objective_from(objective)
+    for p in TARGETS[:4]:
+        for br in redkin.BRANCHES:
+            s = X.ViewState(p, 0.0, br)
+            best = X.best_state(LWA, s, objective)
+            ivs = X.feasible_intervals(LWA, p, br)
+            if not ivs:
+                assert best is None
+                continue
+            grid = np.concatenate([np.linspace(lo, hi, 2001) for lo, hi in ivs])
+            sol = redkin.kinematics.ik(LWA, np.broadcast_to(p, grid.shape + (3,)), grid, base=br[0], elbow=br[1])
+            vals = np.where(sol.ok, obj(LWA, np.nan_to_num(sol.q)), -np.inf)
+            pose = X.solve(LWA, best)
+            assert pose.ok and best.branch == br and best.p == s.p
+            assert float(obj(LWA, pose.q)) >= vals.max() - 1e-9
+
+
+def test_playback_samples():
+    arm = redkin.powercube()
+    tr = arm.track(paths.eq43(), 0.05, "manipulability")
+    for i in range(0, tr.t.size, 7):
+        s = X.sample_state(tr, i)
+        assert s.sample == i and s.branch == tr.branch and s.p == tuple(tr.p[i])
+        pose = X.sample_pose(arm, tr, i)
+        assert pose.ok and np.array_equal(pose.q, tr.q[i])
+        solved = X.solve(arm, X.ViewState(s.p, s.eps, s.branch))     # the slider at the sample's eps: same pose
+        d = np.abs(np.remainder(solved.q - tr.q[i] + math.pi, 2 * math.pi) - math.pi)
+        assert d.max() < 1e-9
+    with pytest.raises(ValueError, match="sample"):
+        X.sample_state(tr, tr.t.size)
+
+
+def test_sample_at_is_the_last_sample_at_or_before_t_and_loops():
+    tr = redkin.powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
+    for t in np.linspace(0, 2 * tr.t[-1], 97):
+        i = X.sample_at(tr, t)
+        tt = t if t <= tr.t[-1] + 1e-12 else math.fmod(t, tr.t[-1] + tr.dt)
+        assert tr.t[i] <= tt + 1e-9 and (i == tr.t.size - 1 or tr.t[i + 1] > tt + 1e-12)
+
+
+def test_state_dict_is_strict_json():
+    good = X.solve(LWA, X.ViewState((0.45, 0.0, 0.35), -1.0, (1, -1)))
+    bad = X.solve(LWA, X.ViewState((0.45, 0.0, 0.35), 1.0, (1, -1)))
+    for pose in (good, bad):
+        d = json.loads(json.dumps(X.state_dict(pose), allow_nan=False))
+        assert set(d) == {"p", "eps", "branch", "sample", "ok", "reason", "q", "end", "intervals",
+                          "manipulability", "margin"}
+    assert d["ok"] is False and d["q"] == [None] * 4 and "limits" in d["reason"]

@@ -1,0 +1,125 @@
+"""The viser app (redkin.viz.viewer) in-process, without a browser: what it sends follows the state, the target
+stays put, playback advances and pauses, a busy port is refused, and arm.show / traj.show open it."""
+import errno
+import json
+import math
+import socket
+import time
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin import paths
+from redkin.viz import explorer as X
+from redkin.viz.viewer import Viewer, check_port
+
+pytest.importorskip("viser")
+
+
+def page_state(v):
+    """The state JSON the page shows (the content of its <pre id="redkin-state">)."""
+    import html
+    s = v._json.content
+    return json.loads(html.unescape(s[s.index(">") + 1:s.rindex("<")]))
+
+
+@pytest.fixture(scope="module")
+def viewer():
+    v = Viewer(redkin.powercube("lwa"), port=0)
+    yield v
+    v.stop()
+
+
+def test_eps_moves_the_links_not_the_end_point(viewer):
+    p = np.array(viewer.state.p)
+    before = [h.position.copy() for h in viewer._links]
+    for eps in (-0.8, -1.6):
+        viewer.set_eps(eps)
+        assert viewer.pose.ok and viewer.state.eps == eps
+        assert np.abs(viewer._tool.position - p).max() < 1e-6          # float32 on the wire
+        assert abs(viewer._eps.value - math.degrees(eps)) < 1e-3
+        d = page_state(viewer)
+        assert d["eps"] == eps and np.abs(np.array(d["end"]) - p).max() < 1e-12
+    assert any(np.abs(h.position - b).max() > 0.01 for h, b in zip(viewer._links, before))
+
+
+def test_invalid_eps_keeps_the_last_pose_in_red(viewer):
+    viewer.set_eps(-1.2)
+    shown = viewer._links[0].position.copy()
+    viewer.set_eps(1.0)                                                  # outside [-107.5, -35.5] deg
+    assert not viewer.pose.ok and "limits" in viewer.pose.reason
+    assert np.array_equal(viewer._links[0].position, shown)
+    assert tuple(viewer._links[0].color) == (225, 50, 50)
+    assert "invalid" in viewer._status.content and page_state(viewer)["ok"] is False
+
+
+def test_target_branch_and_best(viewer):
+    viewer.set_target((0.5, 0.5, 0.5))
+    assert viewer.state.p == (0.5, 0.5, 0.5) and tuple(viewer._target.position) == pytest.approx((0.5, 0.5, 0.5))
+    viewer.set_branch((1, 1))
+    assert viewer._branch.value == "base +1, elbow +1"
+    assert viewer.best("manipulability") and viewer.pose.ok
+    r = redkin.best_eps(viewer.arm, (0.5, 0.5, 0.5), "manipulability", branch=(1, 1))
+    assert viewer.state.eps == pytest.approx(float(r.eps[0]), abs=1e-12)
+    viewer.set_target((2.0, 0.0, 0.3))                                    # out of reach: no best eps
+    assert not viewer.best("limits")
+
+
+def test_playback_advances_and_pauses():
+    arm = redkin.powercube()
+    tr = arm.track(paths.eq43(), 0.05, "manipulability")
+    with Viewer(arm, traj=tr, port=0) as v:
+        assert v.state.sample == 0
+        v.play()
+        time.sleep(0.6)
+        v.pause()
+        i = v.state.sample
+        assert i is not None and i > 0 and v._play_btn.label == "play"
+        time.sleep(0.2)
+        assert v.state.sample == i
+        assert np.array_equal(v.pose.q, tr.q[i]) and v._t.value == pytest.approx(tr.t[i])
+        v.show_sample(tr.t.size - 1)
+        assert page_state(v)["sample"] == tr.t.size - 1
+        v.set_eps(-0.3)                                                   # leaves playback
+        assert v.state.sample is None
+
+
+def test_busy_port_is_refused():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        with pytest.raises(OSError, match="in use") as e:
+            Viewer(redkin.powercube(), port=port)
+        assert e.value.errno == errno.EADDRINUSE
+    with pytest.raises(ValueError, match="port"):
+        check_port("127.0.0.1", 70000)
+    with pytest.raises(TypeError, match="port"):
+        check_port("127.0.0.1", "8080")
+
+
+def test_show_from_python(capsys):
+    arm = redkin.powercube("lwa")
+    q = [0.3, 1.2, -1.5, -0.5]
+    v = arm.show(q, port=0)
+    try:
+        assert capsys.readouterr().out.startswith("redkin view: http://127.0.0.1:")
+        assert v.state.branch == redkin.redundancy.branch_of(arm, q)
+        assert np.allclose(v.pose.q, q, atol=1e-9)
+    finally:
+        v.stop()
+    tr = arm.track(paths.eq43(), 0.1, "constant", eps=-0.5)
+    v = tr.show(port=0)
+    try:
+        assert v.traj is tr and v.state == X.sample_state(tr, 0)
+    finally:
+        v.stop()
+
+
+def test_importing_redkin_does_not_import_viser():
+    import subprocess
+    import sys
+    code = "import sys, redkin; redkin.powercube().ik_all([0.4, 0, 0.3], 0.0); print('viser' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
