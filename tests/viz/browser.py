@@ -139,6 +139,14 @@ def wait_rendered(page, timeout=10.0):
     page.wait_for_timeout(1200)
 
 
+def dismiss_notifications(page):
+    """Close viser's toasts (headless Chromium renders in software: "Software WebGL rendering detected")."""
+    buttons = page.locator(".mantine-Notification-closeButton")
+    for k in range(buttons.count()):
+        buttons.nth(k).click()
+    page.wait_for_timeout(300)
+
+
 def screenshots(out):
     """Write viewer.png (the explorer, lwa limits, reach sphere on) and viewer_traj.png (eq43 playback) to ``out``."""
     out = Path(out)
@@ -150,6 +158,7 @@ def screenshots(out):
         drag_eps(page, (-70 + 180) / 360)
         wait_state_change(page, s)
         page.get_by_text("reach sphere", exact=True).click()
+        dismiss_notifications(page)
         page.wait_for_timeout(800)
         page.screenshot(path=str(out / "viewer.png"))
     with viewer_process("--traj", "eq43") as (url, _), browser_page() as (page, _):
@@ -157,8 +166,11 @@ def screenshots(out):
         read_state(page)
         wait_rendered(page)
         page.get_by_role("button", name="play").click()
-        page.wait_for_timeout(1500)
+        end = time.monotonic() + 20
+        while (read_state(page)["sample"] or 0) < 110 and time.monotonic() < end:   # ~1.1 s into eq. (43)
+            page.wait_for_timeout(100)
         page.get_by_role("button", name="pause").click()
+        dismiss_notifications(page)
         page.wait_for_timeout(500)
         page.screenshot(path=str(out / "viewer_traj.png"))
     return [out / "viewer.png", out / "viewer_traj.png"]

@@ -4,4 +4,8 @@
 :mod:`~redkin.viz.redundancy` (Figs. 5, 11-13, maps; cm and degrees), :mod:`~redkin.viz.trajectory`
 (Figs. 7-10, policy comparison, animation; cm, s and degrees). Every figure draws lengths in cm and
 angles in degrees, the paper's units.
+
+The interactive viewer (``redkin view``, docs/viewer.md): :mod:`~redkin.viz.explorer` (its state
+logic), :mod:`~redkin.viz.shapes` (capsules), :mod:`~redkin.viz.widgets` (the panel's SVG), all
+without viser, and :mod:`~redkin.viz.viewer` (the viser app; imported only when used).
 """

@@ -244,20 +244,6 @@ class Viewer:
     def _build_gui(self, state):
         gui, arm = self.server.gui, self.arm
         gui.add_markdown(f"**{arm.name}** · drag the target or type it; slide ε: the end point stays put.")
-        with gui.add_folder("Target"):
-            self._p = gui.add_vector3("p (m)", initial_value=tuple(round(v, 6) for v in state.p), step=0.001)
-        with gui.add_folder("Redundant angle ε = q2+q3+q4"):
-            self._branch = gui.add_dropdown("branch", list(_BRANCH_LABELS.values()),
-                                            initial_value=_BRANCH_LABELS[state.branch])
-            self._eps = gui.add_slider("ε (deg)", min=-180.0, max=180.0, step=0.1,
-                                       initial_value=X.slider_from_eps(state.eps))
-            self._track = gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())]))
-            self._status = gui.add_markdown("")
-            self._best = {name: gui.add_button(f"best ε for {label}") for name, label in X.OBJECTIVE_LABELS.items()}
-        with gui.add_folder("Joints (deg)"):
-            self._bars = gui.add_html("")
-        with gui.add_folder("Numbers"):
-            self._numbers = gui.add_markdown("")
         if self.traj is not None:
             tr = self.traj
             with gui.add_folder("Trajectory"):
@@ -279,6 +265,20 @@ class Viewer:
                     return
                 self.pause()
                 self.show_sample(X.sample_at(self.traj, self._t.value))
+        with gui.add_folder("Target"):
+            self._p = gui.add_vector3("p (m)", initial_value=tuple(round(v, 6) for v in state.p), step=0.001)
+        with gui.add_folder("Redundant angle ε = q2+q3+q4"):
+            self._branch = gui.add_dropdown("branch", list(_BRANCH_LABELS.values()),
+                                            initial_value=_BRANCH_LABELS[state.branch])
+            self._eps = gui.add_slider("ε (deg)", min=-180.0, max=180.0, step=0.1,
+                                       initial_value=X.slider_from_eps(state.eps))
+            self._track = gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())]))
+            self._status = gui.add_markdown("")
+            self._best = {name: gui.add_button(f"best ε for {label}") for name, label in X.OBJECTIVE_LABELS.items()}
+        with gui.add_folder("Joints (deg)"):
+            self._bars = gui.add_html("")
+        with gui.add_folder("Numbers"):
+            self._numbers = gui.add_markdown("")
         with gui.add_folder("View"):
             self._reach_box = gui.add_checkbox("reach sphere", initial_value=False)
         with gui.add_folder("State (SI, JSON)", expand_by_default=True):
@@ -367,7 +367,8 @@ class Viewer:
             layers = [widgets.TrackLayer(X.track_segments(pose.intervals), widgets.FEASIBLE,
                                          "feasible (reach, joint limits)")]
             self._track.content = widgets.eps_track_svg(layers, state.eps)
-            iv = ", ".join(f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in pose.intervals)
+            iv = ", ".join("every ε" if b - a >= 2 * math.pi - 1e-9 else f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]"
+                           for a, b in pose.intervals)
             self._status.content = ((f"ε = {math.degrees(state.eps):.2f}° · " +
                                      ("**valid**" if pose.ok else f"**invalid**: {pose.reason}")) +
                                     f"  \nfeasible ε on this branch: {iv or 'none'}")
