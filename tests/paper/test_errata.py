@@ -274,7 +274,7 @@ def test_random_eps_gives_no_continuity():
 def test_every_evidence_reference_is_a_test():
     """Each ``tests/<path>::<test>`` (and each following ``::<test>`` of the same file) in the
     Evidence paragraphs of docs/errata.md names a test function that exists, and every entry
-    E1-E14 cites at least one."""
+    (E1-E14 and later ones, in increasing order) cites at least one."""
     import ast
     import pathlib
     import re
@@ -291,7 +291,8 @@ def test_every_evidence_reference_is_a_test():
             assert current, f"{name}: ::{test} without a file before it"
             refs.append((current, test))
         cited[name] = refs
-    assert sorted(cited, key=lambda e: int(e[1:])) == [f"E{i}" for i in range(1, 15)]
+    numbers = [int(e[1:]) for e in cited]                 # E1-E14, then each session's reserved numbers
+    assert numbers == sorted(set(numbers)) and set(range(1, 15)) <= set(numbers)
     missing = []
     for name, refs in cited.items():
         assert refs, f"{name} cites no test"

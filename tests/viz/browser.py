@@ -133,6 +133,12 @@ def drag_eps(page, fraction):
     page.mouse.click(box["x"] + fraction * box["width"], box["y"] + box["height"] / 2)
 
 
+def type_target_x(page, x):
+    """Type ``x`` (m) into the target's first field (viser's vector input: the label's id is on its x field)."""
+    uid = page.locator("label", has_text="p (m)").first.get_attribute("for")
+    page.locator(f"input[id='{uid}']").fill(str(x))
+
+
 def wait_rendered(page, timeout=10.0):
     """Wait until the 3-D canvas exists and has drawn a few frames."""
     page.locator("canvas").first.wait_for(state="visible", timeout=timeout * 1000)

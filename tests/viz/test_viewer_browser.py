@@ -5,7 +5,8 @@ non-local request blocked (the viewer must work offline), checks that the server
 arrives (the page is connected), clicks the eps slider's track twice with the mouse and
 checks that the joint values the server reports change while the end point, computed
 here from them by an independent forward kinematics, stays within 1e-9 m of the target;
-then the "best ε for manipulability" button, and a screenshot that is not blank.
+then the "best ε for manipulability" button, a new target typed into its field, and a screenshot that
+is not blank.
 Skipped (with the reason) where no Chromium or no Playwright is installed; .ci/run installs
 Chromium with apt.
 """
@@ -66,6 +67,14 @@ def test_eps_slider_moves_the_joints_not_the_end_point(tmp_path):
         best = best_eps(powercube("lwa"), p, "manipulability", branch=(1, -1))
         assert abs(s["eps"] - float(best.eps[1])) < 1e-12
         assert np.abs(end_point(s["q"]) - p).max() < 1e-9
+        B.type_target_x(page, 0.5)                                # a new target: the IK runs on the edit
+        before = s
+        s = B.wait_state_change(page, before)
+        while s["p"][0] != 0.5:
+            s = B.wait_state_change(page, s)
+        assert s["p"] == [0.5, 0.0, 0.35] and len(s["intervals"]) == 2    # the set split in two there
+        assert s["ok"] and s["eps"] == before["eps"]                       # the same eps is feasible there
+        assert np.abs(end_point(s["q"]) - np.array(s["p"])).max() < 1e-9
         shot = tmp_path / "viewer.png"
         page.screenshot(path=str(shot))
         assert external == []                                      # nothing asked of the network

@@ -1,5 +1,7 @@
 """The viewer's small panel graphics as SVG text (no viser): the eps track, the joint bars, eps(t).
 
+SVG is XML: text is escaped with :func:`xml.sax.saxutils.escape`.
+
 Each function returns one ``<svg>`` element (a string) that the viewer puts in
 its side panel (viser's HTML element); the numbers come from
 :mod:`redkin.viz.explorer`. Angles are drawn in degrees. Colours: feasible
@@ -7,8 +9,8 @@ green, infeasible / out of limits red, the current value a dark marker.
 """
 from __future__ import annotations
 
-import html
 import math
+from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -48,10 +50,10 @@ def eps_track_svg(layers, eps=None) -> str:
     y = top
     for segments, colour, label in layers:
         parts.append(f'<rect x="0" y="{y:.1f}" width="{_W:.1f}" height="{row:.1f}" fill="{BLOCKED}" '
-                     f'opacity="0.55"><title>not {html.escape(label)}</title></rect>')
+                     f'opacity="0.55"><title>not {escape(label)}</title></rect>')
         for a, b in segments:
             parts.append(f'<rect x="{_x(a):.2f}" y="{y:.1f}" width="{max(_x(b) - _x(a), 0.6):.2f}" '
-                         f'height="{row:.1f}" fill="{colour}"><title>{html.escape(label)}: '
+                         f'height="{row:.1f}" fill="{colour}"><title>{escape(label)}: '
                          f'[{math.degrees(a):.1f}, {math.degrees(b):.1f}] deg</title></rect>')
         y += row + gap
     h = y + 12.0
@@ -137,7 +139,7 @@ def series_svg(t, y, t_now=None, label="ε (deg)") -> str:
              f'<text x="0" y="{h - 16:.0f}" font-size="9" fill="#868e96">{lo:.0f}</text>'
              f'<text x="{pad:.0f}" y="{h - 2:.0f}" font-size="9" fill="#868e96">{t[0]:.2f} s</text>'
              f'<text x="{_W - 4:.0f}" y="{h - 2:.0f}" font-size="9" fill="#868e96" text-anchor="end">'
-             f'{t[-1]:.2f} s · {html.escape(label)}</text>')
+             f'{t[-1]:.2f} s · {escape(label)}</text>')
     if t_now is not None:
         x = X(float(t_now))
         body += f'<line x1="{x:.1f}" y1="2" x2="{x:.1f}" y2="{h - 16:.0f}" stroke="{MARK}" stroke-width="1.5"/>'
@@ -148,8 +150,10 @@ def series_svg(t, y, t_now=None, label="ε (deg)") -> str:
 def state_html(text) -> str:
     """The page's machine-readable state (JSON text) in a ``<pre id="redkin-state">`` (what the browser test reads).
 
-    >>> state_html('{"ok": true}')
-    '<pre id="redkin-state" style="font-size:9px;white-space:pre-wrap;word-break:break-all;margin:0">{&quot;ok&quot;: true}</pre>'
+    The one element of the panel that is not a drawing: the state as text to read and copy.
+
+    >>> state_html('{"ok": true, "reason": "a < b"}')[-50:]
+    'margin:0">{"ok": true, "reason": "a &lt; b"}</pre>'
     """
     return ('<pre id="redkin-state" style="font-size:9px;white-space:pre-wrap;word-break:break-all;margin:0">'
-            + html.escape(text) + "</pre>")
+            + escape(text) + "</pre>")
