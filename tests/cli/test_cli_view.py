@@ -60,3 +60,18 @@ def test_help_lists_the_options(capsys):
     assert rc == 0
     for opt in ("--limits", "--traj", "--port", "--host"):
         assert opt in out
+
+
+def test_traj_reads_what_track_writes(tmp_path):
+    """``--traj out/q.csv`` (``redkin track --out``) comes back as the trajectory written; eq43 is tracked."""
+    import numpy as np
+    import redkin
+    from redkin import paths
+    from redkin.cli.view import load_trajectory
+    arm = redkin.powercube()
+    tr = arm.track(paths.eq43(), 0.05)
+    tr.to_csv(tmp_path / "q.csv")
+    back = load_trajectory(arm, str(tmp_path / "q.csv"))
+    assert np.array_equal(back.q, tr.q) and back.branch == tr.branch
+    eq43 = load_trajectory(arm, "eq43")
+    assert eq43.ok.all() and eq43.policy.name == "manipulability"

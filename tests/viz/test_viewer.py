@@ -99,6 +99,15 @@ def test_busy_port_is_refused():
         check_port("127.0.0.1", "8080")
 
 
+def test_bad_q_leaves_no_server():
+    import threading
+    before = threading.active_count()
+    with pytest.raises(ValueError):
+        Viewer(redkin.powercube(), q=[0.0, np.nan, 0.0, 0.0], port=0)
+    time.sleep(0.3)
+    assert threading.active_count() <= before + 1
+
+
 def test_show_from_python(capsys):
     arm = redkin.powercube("lwa")
     q = [0.3, 1.2, -1.5, -0.5]

@@ -41,13 +41,13 @@ def wrapped(a):
 
 
 def test_eps_slider_moves_the_joints_not_the_end_point(tmp_path):
-    with B.viewer_process("--limits", "lwa") as (url, proc), B.browser_page() as (page, external):
+    # a small window: the 3-D view renders in software WebGL here (no GPU), and its cost grows with the pixels
+    with B.viewer_process("--limits", "lwa") as (url, proc), B.browser_page(960, 640) as (page, external):
         page.goto(url)
         s0 = B.read_state(page)                                    # arrived over the websocket: connected
         assert s0["ok"] and s0["branch"] == [1, -1]
         p = np.array(s0["p"])
         assert np.abs(end_point(s0["q"]) - p).max() < 1e-9
-        B.wait_rendered(page)
         seen = [s0]
         for deg in (-60.0, -100.0):                               # both inside the feasible [-107.5, -35.5] deg
             B.drag_eps(page, (deg + 180.0) / 360.0)
@@ -75,15 +75,16 @@ def test_eps_slider_moves_the_joints_not_the_end_point(tmp_path):
         assert s["p"] == [0.5, 0.0, 0.35] and len(s["intervals"]) == 2    # the set split in two there
         assert s["ok"] and s["eps"] == before["eps"]                       # the same eps is feasible there
         assert np.abs(end_point(s["q"]) - np.array(s["p"])).max() < 1e-9
+        B.wait_rendered(page)
         shot = tmp_path / "viewer.png"
         page.screenshot(path=str(shot))
         assert external == []                                      # nothing asked of the network
     assert proc.returncode in (0, 130)
     from PIL import Image
     img = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
-    assert img.shape[:2] == (800, 1200)
+    assert img.shape[:2] == (640, 960)
     assert img.std() > 20                                          # not one flat colour
     assert len(np.unique(img.reshape(-1, 3)[::7], axis=0)) > 200
-    scene = img[:, :850]                                           # the 3-D view, left of the panel
+    scene = img[:, :600]                                           # the 3-D view, left of the panel
     blue = (scene[..., 2] > scene[..., 0] + 60) & (scene[..., 2] > 120)
-    assert blue.sum() > 2000                                       # the links are drawn
+    assert blue.sum() > 1000                                       # the links are drawn

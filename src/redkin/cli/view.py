@@ -10,7 +10,7 @@ from ..models import PRESET_LIMITS
 from .common import CTX, main
 
 
-def _trajectory(arm, spec):
+def load_trajectory(arm, spec):
     """``--traj``: eq43 / eq44 (tracked with the default policy) or a q CSV (``Trajectory.from_csv``)."""
     from ..planning import Trajectory
     from ..planning import paths as P
@@ -44,7 +44,7 @@ def view_cmd(limits, traj, port, host):
     """
     from ..viz.viewer import Viewer
     arm = powercube(limits)
-    tr = None if traj is None else _trajectory(arm, traj)
+    tr = None if traj is None else load_trajectory(arm, traj)
     v = Viewer(arm, traj=tr, host=host, port=port)
     try:
         click.echo(f"redkin view: {v.url} (Ctrl-C stops)")

@@ -100,16 +100,15 @@ class Viewer:
             self._stop_server()
             raise OSError(errno.EADDRINUSE, f"port {port} on {host} is in use; choose another --port")
         self.url = f"http://{'[' + host + ']' if ':' in host else host}:{self.server.get_port()}"
-        if traj is not None:
-            state = X.sample_state(traj, 0)
-        else:
-            state = X.initial_state(arm, q)
-        self._build_scene(state)
-        self._build_gui(state)
-        self._state = None
-        self._pose = None
-        self._last_ok = None
-        self._apply(state, source="init")
+        self._state = self._pose = self._last_ok = None
+        try:
+            state = X.sample_state(traj, 0) if traj is not None else X.initial_state(arm, q)
+            self._build_scene(state)
+            self._build_gui(state)
+            self._apply(state, source="init")
+        except BaseException:                                # bad q, bad trajectory: no server left behind
+            self._stop_server()
+            raise
 
     # -- public -----------------------------------------------------------------------------------
     @property
