@@ -191,3 +191,26 @@ def test_state_dict_is_strict_json():
         assert set(d) == {"p", "eps", "branch", "sample", "ok", "reason", "q", "end", "intervals",
                           "manipulability", "margin"}
     assert d["ok"] is False and d["q"] == [None] * 4 and "limits" in d["reason"]
+
+
+def test_an_invalid_pose_shows_what_the_limits_forbid():
+    """Where only joint limits fail, q_free reaches p (the end point written out here) and the bars turn red
+    exactly on the joints outside their limits, which are the joints the reason names."""
+    rng = np.random.default_rng(7)
+    seen = 0
+    for _ in range(300):
+        p = tuple(rng.uniform([-0.6, -0.6, -0.1], [0.6, 0.6, 0.8]))
+        s = X.ViewState(p, rng.uniform(-math.pi, math.pi), redkin.BRANCHES[rng.integers(4)])
+        pose = X.solve(LWA, s)
+        if pose.ok:
+            assert np.array_equal(pose.q_free, pose.q)
+            continue
+        if "reach" in pose.reason:
+            assert np.isnan(pose.q_free).all() and np.isnan(pose.points_free).all()
+            continue
+        seen += 1
+        assert np.abs(end_point(pose.q_free) - np.array(p)).max() < 1e-12
+        out = [j for j in range(4) if not LWA.limits[j, 0] <= pose.q_free[j] <= LWA.limits[j, 1]]
+        assert out and [b.name for b in pose.bars if not b.inside] == [f"q{j + 1}" for j in out]
+        assert all(f"q{j + 1}" in pose.reason for j in out)
+    assert seen > 30

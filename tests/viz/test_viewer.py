@@ -44,14 +44,25 @@ def test_eps_moves_the_links_not_the_end_point(viewer):
     assert any(np.abs(h.position - b).max() > 0.01 for h, b in zip(viewer._links, before))
 
 
-def test_invalid_eps_keeps_the_last_pose_in_red(viewer):
-    viewer.set_eps(-1.2)
-    shown = viewer._links[0].position.copy()
-    viewer.set_eps(1.0)                                                  # outside [-107.5, -35.5] deg
-    assert not viewer.pose.ok and "limits" in viewer.pose.reason
-    assert np.array_equal(viewer._links[0].position, shown)
+def test_invalid_eps_draws_the_forbidden_pose_in_red(viewer):
+    viewer.set_target((0.45, 0.0, 0.35))
+    viewer.set_branch((1, -1))
+    viewer.set_eps(1.0)                                                  # outside [-107.5, -35.5] deg: q4 > 1.97
+    pose = viewer.pose
+    assert not pose.ok and pose.reason == "q4 outside its limits"
+    assert np.allclose(viewer._links[2].position, pose.points_free[3], atol=1e-6)   # link 4 starts at C
     assert tuple(viewer._links[0].color) == (225, 50, 50)
     assert "invalid" in viewer._status.content and page_state(viewer)["ok"] is False
+    assert "#e03131" in viewer._bars.content                             # q4's bar is red
+
+
+def test_out_of_reach_keeps_the_last_valid_pose(viewer):
+    viewer.set_target((0.45, 0.0, 0.35))
+    viewer.set_eps(-1.2)
+    shown = viewer._links[0].position.copy()
+    viewer.set_target((1.5, 0.0, 0.3))
+    assert not viewer.pose.ok and "out of reach" in viewer.pose.reason
+    assert np.array_equal(viewer._links[0].position, shown)
 
 
 def test_target_branch_and_best(viewer):

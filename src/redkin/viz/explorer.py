@@ -32,7 +32,7 @@ from ..redundancy import branch_of, redundant_range
 
 __all__ = ["ViewState", "Pose", "JointBar", "initial_state", "eps_from_slider", "slider_from_eps", "solve",
            "feasible_intervals", "track_segments", "joint_bars", "best_state", "sample_state", "sample_pose",
-           "sample_at", "state_dict", "DEFAULT_TARGET", "DEFAULT_BRANCH", "OBJECTIVE_LABELS"]
+           "sample_at", "state_dict", "free_q", "NO_LIMITS", "DEFAULT_TARGET", "DEFAULT_BRANCH", "OBJECTIVE_LABELS"]
 
 #: The first target shown: D1 of the paper's Fig. 11 (m).
 DEFAULT_TARGET = (0.45, 0.0, 0.35)
@@ -104,6 +104,7 @@ class Pose:
     intervals : tuple of (lo, hi)
         Feasible eps of the branch at the target (rad, :meth:`RedundantRange.intervals`).
     bars : tuple of JointBar
+        Of ``q_free``: red (outside) on the joints whose limits make the pose invalid.
     manipulability : float
         m^3, eq. (45); NaN where invalid.
     margin : float
@@ -111,6 +112,12 @@ class Pose:
         invalid or no joint is limited; negative outside.
     margin_joint : int or None
         The joint (0-3) of ``margin``.
+    q_free : ndarray, (4,)
+        rad; the joint angles the IK needs with the joint limits ignored (:func:`free_q`):
+        ``q`` when valid, finite when only joint limits fail (what the bars show in red
+        and the 3-D view draws in red), NaN when out of reach.
+    points_free : ndarray, (5, 3)
+        O, A, B, C, D of ``q_free`` (m); NaN where out of reach.
     """
 
     state: ViewState
@@ -123,6 +130,28 @@ class Pose:
     manipulability: float
     margin: float
     margin_joint: int | None
+    q_free: np.ndarray
+    points_free: np.ndarray
+
+
+#: Limits that limit nothing (a full turn, :data:`redkin.planning.objectives.FULL_TURN`).
+NO_LIMITS = ((-math.pi, math.pi),) * 4
+
+
+def free_q(arm, state) -> np.ndarray:
+    """The IK of ``state`` with the joint limits ignored (rad, (4,)); NaN where the target is out of reach.
+
+    Where the pose is invalid only because of joint limits, this is the pose the
+    limits forbid: the viewer shows it in red, with the joints out of range.
+
+    >>> from redkin import powercube
+    >>> q = free_q(powercube("lwa"), ViewState((0.45, 0.0, 0.35), 1.0, (1, -1)))
+    >>> q.round(4).tolist(), bool(abs(q[3]) > 1.97)
+    ([0.0, 0.5904, -1.847, 2.2566], True)
+    """
+    base, elbow = state.branch
+    sol = inverse.ik(arm.with_limits(limits=NO_LIMITS, name=arm.name), state.p, state.eps, base=base, elbow=elbow)
+    return np.array(sol.q, dtype=float)
 
 
 def eps_from_slider(value_deg) -> float:
@@ -218,6 +247,8 @@ def joint_bars(arm, q) -> tuple:
 
 def _pose(arm, state, q, ok, reason, intervals) -> Pose:
     q = np.array(q, dtype=float)
+    qf = q.copy() if ok else free_q(arm, state)
+    pf = forward.joint_positions(arm, qf) if np.isfinite(qf).all() else np.full((5, 3), np.nan)
     if ok:
         pts = forward.joint_positions(arm, q)
         man = float(forward.manipulability(arm, q))
@@ -231,9 +262,9 @@ def _pose(arm, state, q, ok, reason, intervals) -> Pose:
     else:
         q = np.full(4, np.nan)
         pts, man, margin, mj = np.full((5, 3), np.nan), math.nan, math.nan, None
-    q.setflags(write=False)
-    pts.setflags(write=False)
-    return Pose(state, q, bool(ok), reason, pts, tuple(intervals), joint_bars(arm, q), man, margin, mj)
+    for a in (q, pts, qf, pf):
+        a.setflags(write=False)
+    return Pose(state, q, bool(ok), reason, pts, tuple(intervals), joint_bars(arm, qf), man, margin, mj, qf, pf)
 
 
 def solve(arm, state: ViewState) -> Pose:

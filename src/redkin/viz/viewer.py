@@ -346,9 +346,10 @@ class Viewer:
             self._state, self._pose = state, pose
             if pose.ok:
                 self._last_ok = pose
-            shown = pose if pose.ok else self._last_ok
-            if shown is not None:
-                pts = shown.points
+            # valid: the pose; only joint limits fail: the pose they forbid (red); out of reach: the last valid one
+            pts = pose.points_free if np.isfinite(pose.points_free).all() else \
+                (None if self._last_ok is None else self._last_ok.points)
+            if pts is not None:
                 for k, h in enumerate(self._links):
                     pos, wxyz, _ = shapes.segment_frame(pts[k + 1], pts[k + 2])
                     h.position, h.wxyz = pos, wxyz
