@@ -23,6 +23,7 @@ import numpy as np
 
 from .._numeric import as_float, as_real
 from . import dh
+from .inertia import Inertia, default_torque_limits, estimate
 
 __all__ = ["ArmModel"]
 
@@ -61,6 +62,14 @@ class ArmModel:
         Joint speed limits (rad/s), used by the trajectory checks. Default inf.
     name : str
         A label for reports.
+    inertia : Inertia, optional
+        Inertial parameters of body 0 and the pitch links, and the payload
+        (:class:`redkin.models.inertia.Inertia`). Default
+        :func:`redkin.models.inertia.estimate` (PowerCube module masses on
+        cylinders; docs/dynamics.md).
+    torque_limits : (n + 1,) array_like, optional
+        Joint torque limits (N m), > 0, symmetric (+-). Default
+        :func:`redkin.models.inertia.default_torque_limits` (SCHUNK LWA efforts).
 
     Attributes
     ----------
@@ -82,6 +91,8 @@ class ArmModel:
     limits: np.ndarray = field(default=None)
     speed_limits: np.ndarray = field(default=None)
     name: str = "arm"
+    inertia: Inertia = field(default=None)
+    torque_limits: np.ndarray = field(default=None)
 
     def __post_init__(self):
         lk = as_real(self.links, "links")                       # TypeError for complex, strings, bools
@@ -98,6 +109,20 @@ class ArmModel:
             as_real(self.speed_limits, "speed_limits"), dtype=float)
         if spd.shape != (4,) or np.any(~(spd > 0)):
             raise ValueError(f"speed_limits must be 4 positive values (rad/s), got {self.speed_limits!r}")
+        nj = len(links) + 1
+        inertia = estimate(h, links) if self.inertia is None else self.inertia
+        if not isinstance(inertia, Inertia):
+            raise TypeError(f"inertia must be a redkin.models.inertia.Inertia, got {type(inertia).__name__}")
+        if len(inertia.bodies) != nj:
+            raise ValueError(f"inertia must have {nj} bodies (body 0 and {nj - 1} links), got {len(inertia.bodies)}")
+        tl = np.array(default_torque_limits(nj - 1) if self.torque_limits is None
+                      else as_real(self.torque_limits, "torque_limits"), dtype=float)
+        if tl.shape != (nj,) or np.any(~(tl > 0)):
+            raise ValueError(f"torque_limits must be {nj} positive values (N m), got {self.torque_limits!r}")
+        tl = tl + 0.0
+        tl.setflags(write=False)
+        object.__setattr__(self, "inertia", inertia)
+        object.__setattr__(self, "torque_limits", tl)
         lim.setflags(write=False)
         spd.setflags(write=False)
         packed = np.concatenate([[h], links, lim.ravel()])
@@ -113,7 +138,7 @@ class ArmModel:
     # -- value semantics ------------------------------------------------------------------------
     def _key(self):
         return (type(self), self.base_height, self.links, self.limits.tobytes(), self.speed_limits.tobytes(),
-                self.name)
+                self.name, self.inertia, self.torque_limits.tobytes())
 
     def __eq__(self, other):
         if not isinstance(other, ArmModel):
@@ -125,7 +150,7 @@ class ArmModel:
 
     def __reduce__(self):
         return (type(self), (self.base_height, self.links, np.array(self.limits), np.array(self.speed_limits),
-                             self.name))
+                             self.name, self.inertia, np.array(self.torque_limits)))
 
     # -- geometry -----------------------------------------------------------------------------
     @property
@@ -153,6 +178,26 @@ class ArmModel:
         changed = limits is not None or speed_limits is not None
         return dataclasses.replace(self, limits=self.limits if limits is None else limits,
                                    speed_limits=self.speed_limits if speed_limits is None else speed_limits,
+                                   name=name if name is not None else self.name + ("*" if changed else ""))
+
+    def with_dynamics(self, inertia=None, torque_limits=None, payload=None, name=None):
+        """A copy (same class) with other inertial parameters, torque limits (N m) and/or payload mass (kg).
+
+        ``payload``: a mass (kg; 0 removes it) held at the end point, or a
+        :class:`redkin.models.inertia.LinkInertia`.
+
+        >>> from redkin.models import powercube
+        >>> powercube().with_dynamics(payload=1.0).inertia.payload.mass
+        1.0
+        """
+        from .inertia import LinkInertia
+        inertia = self.inertia if inertia is None else inertia
+        if payload is not None:
+            inertia = Inertia(inertia.bodies, payload) if isinstance(payload, LinkInertia) else \
+                inertia.with_payload(payload)
+        changed = inertia != self.inertia or torque_limits is not None
+        return dataclasses.replace(self, inertia=inertia,
+                                   torque_limits=self.torque_limits if torque_limits is None else torque_limits,
                                    name=name if name is not None else self.name + ("*" if changed else ""))
 
     def __repr__(self) -> str:

@@ -57,12 +57,28 @@ def encode_arm(arm) -> dict:
     """An arm's numbers (``ArmModel`` fields) as a JSON-ready dict."""
     return {"base_height": float(arm.base_height), "links": [float(v) for v in arm.links],
             "limits": encode(np.array(arm.limits)), "speed_limits": encode(np.array(arm.speed_limits)),
-            "name": arm.name}
+            "name": arm.name, "inertia": _encode_inertia(arm.inertia),
+            "torque_limits": encode(np.array(arm.torque_limits))}
+
+
+def _encode_inertia(inertia):
+    body = lambda b: None if b is None else [b.mass, list(b.com), list(b.inertia)]  # noqa: E731
+    return {"bodies": [body(b) for b in inertia.bodies], "payload": body(inertia.payload)}
+
+
+def _decode_inertia(d):
+    if d is None:
+        return None
+    from ..models.inertia import Inertia, LinkInertia
+    body = lambda v: None if v is None else LinkInertia(v[0], tuple(v[1]), tuple(v[2]))  # noqa: E731
+    return Inertia(tuple(body(v) for v in d["bodies"]), body(d["payload"]))
 
 
 def decode_arm(d, cls=ArmModel):
     """The arm of :func:`encode_arm` as a ``cls`` (default :class:`redkin.models.ArmModel`)."""
-    return cls(d["base_height"], tuple(d["links"]), decode(d["limits"]), decode(d["speed_limits"]), d["name"])
+    tl = d.get("torque_limits")
+    return cls(d["base_height"], tuple(d["links"]), decode(d["limits"]), decode(d["speed_limits"]), d["name"],
+               _decode_inertia(d.get("inertia")), None if tl is None else decode(tl))
 
 
 def encode(v):

@@ -1,0 +1,186 @@
+"""Recursive Newton-Euler inverse dynamics of a yaw + n-parallel-pitch chain, compiled with Numba when present.
+
+The chain: body 0 turns about the base z axis (q1); pitch body k = 1..n turns
+about its local -y axis (a positive angle raises the link), its origin at
+``(0, 0, h)`` in body 0 (k = 1) or ``(l_{k-1}, 0, 0)`` in body k - 1. Every
+body frame coincides with the base frame at q = 0 (redkin.models.inertia).
+
+Vectors are tuples ``(x, y, z)`` of floats (the kernel) or of (N,) arrays (the
+NumPy twin): the same helper functions serve both. :func:`rnea_kernel` is one
+loop over samples writing tau (N, n + 1); :func:`rnea_numpy` its twin on whole
+arrays. The rotations are written out (yaw: about z; pitch: about -y), so a
+sample costs about 60 (n + 1) multiply-adds and two sin/cos per body.
+
+Packed parameters (``params``, (B, 13) float64, B = n + 1 bodies): per body
+``mass, cx, cy, cz, ixx, iyy, izz, ixy, ixz, iyz, px, py, pz`` (kg, m, kg m^2,
+the inertia about the centre of mass; ``p`` the body origin in its parent's frame).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import NUMBA
+
+__all__ = ["rnea", "rnea_numpy", "rnea_kernel", "SMALL"]
+
+#: Below this many samples the serial kernel runs (no thread start-up).
+SMALL = 4096
+
+
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+def _inertia_mul(P, k, w0, w1, w2):
+    ixx, iyy, izz, ixy, ixz, iyz = P[k, 4], P[k, 5], P[k, 6], P[k, 7], P[k, 8], P[k, 9]
+    return ixx * w0 + ixy * w1 + ixz * w2, ixy * w0 + iyy * w1 + iyz * w2, ixz * w0 + iyz * w1 + izz * w2
+
+
+def _rot_t(yaw, c, s, v0, v1, v2):
+    """R^T v: a parent-frame vector in the child frame (yaw: R = Rz(q); pitch: R = Ry(-q))."""
+    if yaw:
+        return c * v0 + s * v1, -s * v0 + c * v1, v2
+    return c * v0 + s * v2, v1, -s * v0 + c * v2
+
+
+def _rot(yaw, c, s, v0, v1, v2):
+    """R v: a child-frame vector in the parent frame."""
+    if yaw:
+        return c * v0 - s * v1, s * v0 + c * v1, v2
+    return c * v0 - s * v2, v1, s * v0 + c * v2
+
+
+def _body_forward(P, k, c, s, qd, qdd, w0, w1, w2, d0, d1, d2, a0, a1, a2):
+    """Velocity, angular acceleration, origin acceleration of body k from its parent's; force and moment."""
+    yaw = k == 0
+    px, py, pz = P[k, 10], P[k, 11], P[k, 12]
+    # origin acceleration in the parent frame, then in the child frame
+    t0, t1, t2 = _cross(w0, w1, w2, px, py, pz)
+    u0, u1, u2 = _cross(w0, w1, w2, t0, t1, t2)
+    v0, v1, v2 = _cross(d0, d1, d2, px, py, pz)
+    a0, a1, a2 = _rot_t(yaw, c, s, a0 + v0 + u0, a1 + v1 + u1, a2 + v2 + u2)
+    r0, r1, r2 = _rot_t(yaw, c, s, w0, w1, w2)
+    e0, e1, e2 = _rot_t(yaw, c, s, d0, d1, d2)
+    if yaw:                                   # axis z
+        w0, w1, w2 = r0, r1, r2 + qd
+        x0, x1, x2 = r1 * qd, -r0 * qd, 0.0 * qd   # (R^T w) x (z qd)
+        d0, d1, d2 = e0 + x0, e1 + x1, e2 + qdd
+    else:                                     # axis -y
+        w0, w1, w2 = r0, r1 - qd, r2
+        x0, x1, x2 = r2 * qd, 0.0 * qd, -r0 * qd   # (R^T w) x (-y qd)
+        d0, d1, d2 = e0 + x0, e1 - qdd, e2 + x2
+    cx, cy, cz = P[k, 1], P[k, 2], P[k, 3]
+    m = P[k, 0]
+    t0, t1, t2 = _cross(w0, w1, w2, cx, cy, cz)
+    u0, u1, u2 = _cross(w0, w1, w2, t0, t1, t2)
+    v0, v1, v2 = _cross(d0, d1, d2, cx, cy, cz)
+    F0, F1, F2 = m * (a0 + v0 + u0), m * (a1 + v1 + u1), m * (a2 + v2 + u2)
+    i0, i1, i2 = _inertia_mul(P, k, d0, d1, d2)
+    j0, j1, j2 = _inertia_mul(P, k, w0, w1, w2)
+    g0, g1, g2 = _cross(w0, w1, w2, j0, j1, j2)
+    N0, N1, N2 = i0 + g0, i1 + g1, i2 + g2
+    return w0, w1, w2, d0, d1, d2, a0, a1, a2, F0, F1, F2, N0, N1, N2
+
+
+def _body_backward(P, k, F0, F1, F2, N0, N1, N2, f0, f1, f2, n0, n1, n2, cn, sn, has_child):
+    """Force and moment body k's parent joint carries, from its own (F, N) and its child's (f, n) at child angle."""
+    if has_child:
+        f0, f1, f2 = _rot(False, cn, sn, f0, f1, f2)          # children of any body are pitch bodies
+        n0, n1, n2 = _rot(False, cn, sn, n0, n1, n2)
+        qx, qy, qz = P[k + 1, 10], P[k + 1, 11], P[k + 1, 12]
+        t0, t1, t2 = _cross(qx, qy, qz, f0, f1, f2)
+        n0, n1, n2 = n0 + t0, n1 + t1, n2 + t2
+    cx, cy, cz = P[k, 1], P[k, 2], P[k, 3]
+    t0, t1, t2 = _cross(cx, cy, cz, F0, F1, F2)
+    return F0 + f0, F1 + f1, F2 + f2, N0 + n0 + t0, N1 + n1 + t1, N2 + n2 + t2
+
+
+def rnea_kernel(P, g, q, qd, qdd, out):
+    """tau (N, B) into ``out``: one loop over samples; ``g`` the gravity (m/s^2, along -z), q/qd/qdd (N, B)."""
+    N, B = q.shape
+    S = np.empty((B, 8))                      # per body: F, N, cos, sin
+    for i in range(N):
+        w0 = w1 = w2 = d0 = d1 = d2 = a0 = a1 = 0.0
+        a2 = g
+        for k in range(B):
+            c, s = math.cos(q[i, k]), math.sin(q[i, k])
+            (w0, w1, w2, d0, d1, d2, a0, a1, a2, F0, F1, F2, N0, N1, N2) = _body_forward(
+                P, k, c, s, qd[i, k], qdd[i, k], w0, w1, w2, d0, d1, d2, a0, a1, a2)
+            S[k, 0], S[k, 1], S[k, 2], S[k, 3], S[k, 4], S[k, 5], S[k, 6], S[k, 7] = F0, F1, F2, N0, N1, N2, c, s
+        f0 = f1 = f2 = n0 = n1 = n2 = 0.0
+        for k in range(B - 1, -1, -1):
+            has = k < B - 1
+            cn, sn = (S[k + 1, 6], S[k + 1, 7]) if has else (1.0, 0.0)
+            f0, f1, f2, n0, n1, n2 = _body_backward(P, k, S[k, 0], S[k, 1], S[k, 2], S[k, 3], S[k, 4], S[k, 5],
+                                                    f0, f1, f2, n0, n1, n2, cn, sn, has)
+            out[i, k] = n2 if k == 0 else -n1
+
+
+def _rnea_chunked(P, g, q, qd, qdd, out, chunks):
+    N = q.shape[0]
+    size = (N + chunks - 1) // chunks
+    for c in prange(chunks):  # noqa: F821 - numba's prange, bound below
+        a = c * size
+        b = min(N, a + size)
+        if a < b:
+            rnea_kernel(P, g, q[a:b], qd[a:b], qdd[a:b], out[a:b])
+
+
+def rnea_numpy(P, g, q, qd, qdd):
+    """Pure NumPy twin of :func:`rnea_kernel`: tau (N, B) from q, qd, qdd (N, B)."""
+    N, B = q.shape
+    z = np.zeros(N)
+    w0 = w1 = w2 = d0 = d1 = d2 = a0 = a1 = z
+    a2 = np.full(N, float(g))
+    C, Sn = np.cos(q), np.sin(q)
+    store = []
+    for k in range(B):
+        (w0, w1, w2, d0, d1, d2, a0, a1, a2, F0, F1, F2, N0, N1, N2) = _body_forward(
+            P, k, C[:, k], Sn[:, k], qd[:, k], qdd[:, k], w0, w1, w2, d0, d1, d2, a0, a1, a2)
+        store.append((F0, F1, F2, N0, N1, N2))
+    out = np.empty((N, B))
+    f0 = f1 = f2 = n0 = n1 = n2 = z
+    for k in range(B - 1, -1, -1):
+        has = k < B - 1
+        cn, sn = (C[:, k + 1], Sn[:, k + 1]) if has else (1.0, 0.0)
+        f0, f1, f2, n0, n1, n2 = _body_backward(P, k, *store[k], f0, f1, f2, n0, n1, n2, cn, sn, has)
+        out[:, k] = n2 if k == 0 else -n1
+    return out
+
+
+rnea_serial = rnea_parallel = None
+CHUNKS = 8
+if NUMBA is not None:
+    _jit = dict(cache=True, nogil=True, error_model="numpy")
+    _cross = NUMBA.njit(inline="always", **_jit)(_cross)
+    _inertia_mul = NUMBA.njit(inline="always", **_jit)(_inertia_mul)
+    _rot_t = NUMBA.njit(inline="always", **_jit)(_rot_t)
+    _rot = NUMBA.njit(inline="always", **_jit)(_rot)
+    _body_forward = NUMBA.njit(inline="always", **_jit)(_body_forward)
+    _body_backward = NUMBA.njit(inline="always", **_jit)(_body_backward)
+    rnea_serial = rnea_kernel = NUMBA.njit(**_jit)(rnea_kernel)
+    prange = NUMBA.prange
+    rnea_parallel = NUMBA.njit(parallel=True, **_jit)(_rnea_chunked)
+
+
+def rnea(P, g, q, qd, qdd, out=None):
+    """tau (N, B) (N m): the compiled kernel (serial for small batches, parallel chunks for large) or the twin.
+
+    ``P`` packed parameters (B, 13), ``g`` gravity (m/s^2), ``q``, ``qd``, ``qdd``
+    C-contiguous float64 (N, B); ``out`` an optional (N, B) float64 array to write.
+    """
+    if rnea_serial is None:
+        r = rnea_numpy(P, g, q, qd, qdd)
+        if out is not None:
+            out[...] = r
+            return out
+        return r
+    if out is None:
+        out = np.empty(q.shape)
+    if q.shape[0] <= SMALL:
+        rnea_serial(P, g, q, qd, qdd, out)
+    else:
+        rnea_parallel(P, g, q, qd, qdd, out, CHUNKS)
+    return out

@@ -1,0 +1,149 @@
+"""Inverse dynamics by recursive Newton-Euler, and what follows from it (paper eq. 47's tau).
+
+Every function takes the arm first and joint arrays of shape ``(..., n + 1)``
+(rad, rad/s, rad/s^2; n the number of links), with any leading batch shape, and
+returns N m (or kg m^2, J). The equation of motion is
+
+    tau = M(q) qdd + c(q, qd) + g(q)
+
+with gravity ``GRAVITY`` along -z. The kernel is :mod:`redkin._backend.rnea`
+(compiled with Numba; hand-written for a yaw + parallel-pitch chain: 1-2 M
+samples/s per core, see benchmarks/bench_dynamics.py). No joint friction,
+damping or motor inertia (armature): the simulator adds those on its own side.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._backend import rnea as _k
+from .._numeric import as_real
+from .model import dynamics_model
+
+__all__ = ["inverse_dynamics", "mass_matrix", "gravity_torque", "bias_torque", "kinetic_energy", "potential_energy"]
+
+
+def _joints(v, n, name):
+    a = as_real(v, name)
+    if a.shape[-1:] != (n,):
+        raise ValueError(f"{name} must have shape (..., {n}), got {a.shape}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name} contains NaN or infinity")
+    return a
+
+
+def _run(model, q, qd, qdd, g):
+    shape = np.broadcast_shapes(q.shape, qd.shape, qdd.shape)
+    B = model.n_joints
+    flat = [np.ascontiguousarray(np.broadcast_to(x, shape).reshape(-1, B), dtype=float) for x in (q, qd, qdd)]
+    return _k.rnea(model.packed, g, *flat).reshape(shape)
+
+
+def inverse_dynamics(arm, q, qd, qdd, gravity=True):
+    """Joint torques that give ``qdd`` at ``(q, qd)``: recursive Newton-Euler (the tau of eq. 47).
+
+    Parameters
+    ----------
+    arm : ArmModel
+        Its ``inertia`` (payload included).
+    q, qd, qdd : array_like, (..., n + 1)
+        rad, rad/s, rad/s^2; broadcast together.
+    gravity : bool
+        False: without gravity (``M qdd + c``).
+
+    Returns
+    -------
+    ndarray, (..., n + 1)
+        N m; joint 1's about the vertical axis, the pitch joints' positive in
+        the sense of a positive angle.
+
+    >>> from redkin import powercube
+    >>> inverse_dynamics(powercube(), [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]).round(3)
+    array([ 0.   , 62.98 , 22.097,  3.118])
+    """
+    model = dynamics_model(arm)
+    n = model.n_joints
+    return _run(model, _joints(q, n, "q"), _joints(qd, n, "qd"), _joints(qdd, n, "qdd"),
+                model.gravity if gravity else 0.0)
+
+
+def gravity_torque(arm, q):
+    """g(q): the torques that hold the arm still at q (N m), (..., n + 1). Joint 1's is 0 (vertical axis).
+
+    >>> from redkin import powercube
+    >>> gravity_torque(powercube(), [0.3, 1.5707963267948966, 0, 0]).round(9).tolist()
+    [0.0, 0.0, 0.0, 0.0]
+    """
+    model = dynamics_model(arm)
+    q = _joints(q, model.n_joints, "q")
+    z = np.zeros(q.shape)
+    return _run(model, q, z, z, model.gravity)
+
+
+def bias_torque(arm, q, qd):
+    """c(q, qd): Coriolis and centrifugal torques (N m), (..., n + 1); gravity not included.
+
+    >>> from redkin import powercube
+    >>> bias_torque(powercube(), [0, 0, 0, 0], [1.0, 0, 0, 0]).round(3).tolist()
+    [0.0, 0.0, 0.0, 0.0]
+    """
+    model = dynamics_model(arm)
+    n = model.n_joints
+    q, qd = _joints(q, n, "q"), _joints(qd, n, "qd")
+    return _run(model, q, qd, np.zeros(np.broadcast_shapes(q.shape, qd.shape)), 0.0)
+
+
+def mass_matrix(arm, q):
+    """M(q): the joint-space inertia matrix (kg m^2), (..., n + 1, n + 1), symmetric positive definite.
+
+    Column j is the inverse dynamics at ``qd = 0``, ``qdd = e_j`` without gravity.
+
+    >>> from redkin import powercube
+    >>> M = mass_matrix(powercube(), [0, 0.5, -1.0, 0.3])
+    >>> M.shape, bool(np.allclose(M, M.T))
+    ((4, 4), True)
+    """
+    model = dynamics_model(arm)
+    n = model.n_joints
+    q = _joints(q, n, "q")
+    z = np.zeros(q.shape)
+    E = np.eye(n)
+    cols = [_run(model, q, z, np.broadcast_to(E[j], q.shape), 0.0) for j in range(n)]
+    M = np.stack(cols, axis=-1)
+    return 0.5 * (M + np.swapaxes(M, -1, -2))
+
+
+def kinetic_energy(arm, q, qd):
+    """``qd^T M(q) qd / 2`` (J), (...).
+
+    >>> from redkin import powercube
+    >>> float(kinetic_energy(powercube(), [0, 0, 0, 0], [0, 0, 0, 0]))
+    0.0
+    """
+    model = dynamics_model(arm)
+    qd = _joints(qd, model.n_joints, "qd")
+    tau = _run(model, _joints(q, model.n_joints, "q"), np.zeros(qd.shape), qd, 0.0)   # M qd
+    return 0.5 * np.sum(tau * qd, axis=-1)
+
+
+def potential_energy(arm, q):
+    """Gravitational potential energy ``sum m_k g z_k`` (J) of the bodies' centres of mass above the base, (...).
+
+    >>> from redkin import powercube
+    >>> round(float(potential_energy(powercube(), [0, 0, 0, 0])), 4)
+    99.9813
+    """
+    from .model import merged_bodies
+    model = dynamics_model(arm)
+    q = _joints(q, model.n_joints, "q")
+    theta = np.cumsum(q[..., 1:], axis=-1)
+    base = merged_bodies(arm)
+    s, c = np.sin(theta), np.cos(theta)
+    # height of pitch body k's origin: l1 + sum_{j<k} l_j sin(theta_j); its com at (cx, cz) in the link plane
+    links = np.array(arm.links)
+    z0 = arm.base_height + np.concatenate([np.zeros(q.shape[:-1] + (1,)), np.cumsum(links * s, axis=-1)[..., :-1]],
+                                          axis=-1)
+    cx = np.array([b[1][0] for b in base[1:]])
+    cz = np.array([b[1][2] for b in base[1:]])
+    m = np.array([b[0] for b in base])
+    z = z0 + cx * s + cz * c
+    return model.gravity * (m[0] * base[0][1][2] + np.sum(m[1:] * z, axis=-1))

@@ -1,0 +1,125 @@
+"""The MJCF (MuJoCo's model format) of an arm, generated from the same numbers as :mod:`redkin.dynamics`.
+
+:func:`to_mjcf` writes one body per joint with its ``<inertial>`` from
+:func:`redkin.dynamics.model.merged_bodies` (the payload merged into the last
+link, or, with ``payload=False``, left out), hinge joints (q1 about z, the
+pitch joints about -y, frames as :mod:`redkin.models.inertia`), torque motors
+with ``forcerange`` = the arm's torque limits, a site ``end`` at the end point
+D, and capsules for the picture only (no mass, no contacts). Gravity 9.81 m/s^2
+along -z, timestep 1 ms.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..dynamics.model import GRAVITY, merged_bodies
+
+__all__ = ["to_mjcf", "JOINT_NAMES"]
+
+#: Link radius (m) of the drawn capsules (drawing only).
+DRAW_RADIUS = 0.035
+
+
+def JOINT_NAMES(arm):
+    """``q1, q2, ...``: the MJCF joint (and actuator) names of ``arm``."""
+    return [f"q{j + 1}" for j in range(len(arm.links) + 1)]
+
+
+def _f(v):
+    return repr(float(v))
+
+
+def _vec(v):
+    return " ".join(_f(x) for x in v)
+
+
+def to_mjcf(arm, timestep=0.001, damping=0.0, armature=0.0, limits=True, payload=True, integrator="Euler",
+            energy=False) -> str:
+    """The MJCF text of ``arm`` for MuJoCo.
+
+    Parameters
+    ----------
+    arm : ArmModel
+    timestep : float
+        s, > 0 (default 1 ms).
+    damping, armature : float or (n + 1,) array_like
+        Joint viscous damping (N m s/rad) and motor inertia (kg m^2), >= 0. The
+        controller's model (:mod:`redkin.dynamics`) has neither.
+    limits : bool
+        Joint position limits from ``arm.limits`` on the joints whose range is
+        less than a full turn; False: none (the inverse-dynamics checks).
+    payload : bool
+        Include ``arm.inertia.payload``.
+    integrator : {"Euler", "RK4", "implicit", "implicitfast"}
+    energy : bool
+        Let MuJoCo compute the energy (``data.energy``).
+
+    >>> from redkin import powercube
+    >>> xml = to_mjcf(powercube())
+    >>> xml.count("<joint "), 'forcerange="-370.0 370.0"' in xml
+    (4, True)
+    """
+    n = len(arm.links) + 1
+    if not (isinstance(timestep, (int, float)) and not isinstance(timestep, bool) and timestep > 0
+            and math.isfinite(timestep)):
+        raise ValueError(f"timestep must be > 0 (s), got {timestep!r}")
+    if integrator not in ("Euler", "RK4", "implicit", "implicitfast"):
+        raise ValueError(f"integrator must be Euler, RK4, implicit or implicitfast, got {integrator!r}")
+    damp = np.broadcast_to(np.asarray(damping, dtype=float), (n,))
+    arma = np.broadcast_to(np.asarray(armature, dtype=float), (n,))
+    for name, v in (("damping", damp), ("armature", arma)):
+        if not (np.all(np.isfinite(v)) and np.all(v >= 0)):
+            raise ValueError(f"{name} must be >= 0, got {v.tolist()}")
+    src = arm if payload or arm.inertia.payload is None else arm.with_dynamics(
+        inertia=type(arm.inertia)(arm.inertia.bodies, None))
+    bodies = merged_bodies(src)
+    origins = [(0.0, 0.0, 0.0), (0.0, 0.0, arm.base_height)] + [(v, 0.0, 0.0) for v in arm.links[:-1]]
+    names = JOINT_NAMES(arm)
+    flag = '\n    <flag energy="enable"/>' if energy else ""
+    lines = [f'<mujoco model="{arm.name}">',
+             '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
+             f'  <option timestep="{_f(timestep)}" gravity="0 0 {_f(-GRAVITY)}" integrator="{integrator}">{flag}',
+             '  </option>',
+             '  <visual><global offwidth="640" offheight="480"/></visual>',
+             '  <default><geom contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/></default>',
+             '  <worldbody>',
+             '    <light pos="0 -1 2" dir="0 0.5 -1"/>',
+             '    <geom name="floor" type="plane" size="1.2 1.2 0.01" rgba="0.9 0.9 0.9 1"/>']
+    ind = "    "
+    for k in range(n):
+        m, c, I = bodies[k]
+        lines.append(f'{ind}<body name="body{k}" pos="{_vec(origins[k])}">')
+        ind2 = ind + "  "
+        lines.append(f'{ind2}<inertial pos="{_vec(c)}" mass="{_f(m)}" '
+                     f'fullinertia="{_vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])}"/>')
+        axis = "0 0 1" if k == 0 else "0 -1 0"
+        lo, hi = arm.limits[k]
+        rng = f' range="{_f(lo)} {_f(hi)}"' if limits and hi - lo < 2 * math.pi - 1e-12 else ""
+        lines.append(f'{ind2}<joint name="{names[k]}" type="hinge" axis="{axis}" damping="{_f(damp[k])}" '
+                     f'armature="{_f(arma[k])}"{rng}/>')
+        if k == 0:
+            lines.append(f'{ind2}<geom type="cylinder" fromto="0 0 0 0 0 {_f(arm.base_height)}" '
+                         f'size="{_f(1.3 * DRAW_RADIUS)}" rgba="0.3 0.3 0.35 1"/>')
+        else:
+            lines.append(f'{ind2}<geom type="capsule" fromto="0 0 0 {_f(arm.links[k - 1])} 0 0" '
+                         f'size="{_f(DRAW_RADIUS)}"/>')
+        ind = ind2
+    lines.append(f'{ind}<site name="end" pos="{_f(arm.links[-1])} 0 0" size="0.02" rgba="0.1 0.4 0.9 1"/>')
+    if payload and arm.inertia.payload is not None:
+        pc = np.array(arm.inertia.payload.com) + [arm.links[-1], 0, 0]
+        lines.append(f'{ind}<geom name="payload" type="sphere" pos="{_vec(pc)}" size="0.045" rgba="0.2 0.6 0.2 1"/>')
+    for k in range(n - 1, -1, -1):
+        ind = ind[:-2]
+        lines.append(f'{ind}  </body>')
+    lines.append('  </worldbody>')
+    lines.append('  <actuator>')
+    for k in range(n):
+        t = float(arm.torque_limits[k])
+        lines.append(f'    <motor name="{names[k]}" joint="{names[k]}" gear="1" ctrllimited="false" '
+                     f'forcerange="{_f(-t)} {_f(t)}"/>' if math.isfinite(t) else
+                     f'    <motor name="{names[k]}" joint="{names[k]}" gear="1"/>')
+    lines.append('  </actuator>')
+    lines.append('</mujoco>')
+    return "\n".join(lines) + "\n"
