@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import dataclasses
 
-from . import kinematics, redundancy
+from . import dynamics, kinematics, redundancy
 from .kinematics.inverse import BRANCHES
 from .models import presets
 from .models.arm import ArmModel
 from .planning import optimum as _optimum
 from .planning import timing as _timing
 from .planning import tracking as _tracking
+from .sim import mjcf as _mjcf
 
 __all__ = ["Arm", "powercube"]
 
@@ -450,6 +451,47 @@ class Arm(ArmModel):
         (0.75, True)
         """
         return _timing.joint_move(self, q0, q1, duration, **options)
+
+    # -- dynamics (redkin.dynamics) and simulation (redkin.sim) ---------------------------------
+    def inverse_dynamics(self, q, qd, qdd, gravity=True):
+        """Joint torques (..., 4) (N m) for q, qd, qdd (rad, rad/s, rad/s^2), Newton-Euler (:func:`redkin.dynamics.inverse_dynamics`).
+
+        >>> powercube().inverse_dynamics([0, 0, 0, 0], [0] * 4, [0] * 4).round(3).tolist()
+        [0.0, 62.877, 21.275, 3.118]
+        """
+        return dynamics.inverse_dynamics(self, q, qd, qdd, gravity)
+
+    def mass_matrix(self, q):
+        """M(q) (..., 4, 4) (kg m^2), symmetric positive definite (:func:`redkin.dynamics.mass_matrix`).
+
+        >>> powercube().mass_matrix([0, 0, 0, 0]).shape
+        (4, 4)
+        """
+        return dynamics.mass_matrix(self, q)
+
+    def gravity_torque(self, q):
+        """g(q) (..., 4) (N m): the torques that hold the arm at q (:func:`redkin.dynamics.gravity_torque`).
+
+        >>> powercube().gravity_torque([0, 0, 0, 0]).round(3).tolist()
+        [0.0, 62.877, 21.275, 3.118]
+        """
+        return dynamics.gravity_torque(self, q)
+
+    def bias_torque(self, q, qd):
+        """c(q, qd) (..., 4) (N m): Coriolis and centrifugal torques (:func:`redkin.dynamics.bias_torque`).
+
+        >>> powercube().bias_torque([0, 0, 0, 0], [0] * 4).tolist()
+        [0.0, 0.0, 0.0, 0.0]
+        """
+        return dynamics.bias_torque(self, q, qd)
+
+    def to_mjcf(self, **options):
+        """The MJCF text of the arm for MuJoCo, from the same parameters (:func:`redkin.sim.to_mjcf`).
+
+        >>> "<mujoco" in powercube().to_mjcf()
+        True
+        """
+        return _mjcf.to_mjcf(self, **options)
 
 
 def powercube(limits: str = "paper") -> Arm:

@@ -6,9 +6,9 @@ takes the arm first (its ``inertia`` and ``torque_limits``, see
 """
 from ..models.inertia import Inertia, LinkInertia, estimate
 from .model import GRAVITY, DynamicsModel, dynamics_model
-from .rnea import bias_torque, gravity_torque, inverse_dynamics, kinetic_energy, mass_matrix, potential_energy
+from .rnea import bias_torque, gravity_torque, inverse_dynamics, kinetic_energy, mass_matrix, potential_energy, rnea
 from .limits import TorqueCheck, torque_check
 
 __all__ = ["Inertia", "LinkInertia", "estimate", "GRAVITY", "DynamicsModel", "dynamics_model", "inverse_dynamics",
            "mass_matrix", "gravity_torque", "bias_torque", "kinetic_energy", "potential_energy", "TorqueCheck",
-           "torque_check"]
+           "torque_check", "rnea"]

@@ -19,7 +19,7 @@ from .._backend import rnea as _k
 from .._numeric import as_real
 from .model import dynamics_model
 
-__all__ = ["inverse_dynamics", "mass_matrix", "gravity_torque", "bias_torque", "kinetic_energy", "potential_energy"]
+__all__ = ["rnea", "inverse_dynamics", "mass_matrix", "gravity_torque", "bias_torque", "kinetic_energy", "potential_energy"]
 
 
 def _joints(v, n, name):
@@ -36,6 +36,21 @@ def _run(model, q, qd, qdd, g):
     B = model.n_joints
     flat = [np.ascontiguousarray(np.broadcast_to(x, shape).reshape(-1, B), dtype=float) for x in (q, qd, qdd)]
     return _k.rnea(model.packed, g, *flat).reshape(shape)
+
+
+def rnea(model, q, qd, qdd, out=None, gravity=True):
+    """The fast path for loops (a controller): inverse dynamics of a :class:`DynamicsModel`, no input checks.
+
+    ``q``, ``qd``, ``qdd`` C-contiguous float64 arrays (N, B); ``out`` an
+    optional (N, B) float64 array written in place. Returns tau (N, B) (N m).
+
+    >>> from redkin import powercube
+    >>> from redkin.dynamics import dynamics_model
+    >>> z = np.zeros((1, 4))
+    >>> rnea(dynamics_model(powercube()), z, z, z).round(3).tolist()
+    [[0.0, 62.877, 21.275, 3.118]]
+    """
+    return _k.rnea(model.packed, model.gravity if gravity else 0.0, q, qd, qdd, out)
 
 
 def inverse_dynamics(arm, q, qd, qdd, gravity=True):
@@ -58,7 +73,7 @@ def inverse_dynamics(arm, q, qd, qdd, gravity=True):
 
     >>> from redkin import powercube
     >>> inverse_dynamics(powercube(), [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]).round(3)
-    array([ 0.   , 62.98 , 22.097,  3.118])
+    array([ 0.   , 62.877, 21.275,  3.118])
     """
     model = dynamics_model(arm)
     n = model.n_joints

@@ -115,8 +115,23 @@ def report(tr) -> dict:
                        "ok": None if ratio.size == 0 else bool(ratio.max() <= 1.0),
                        "near_singular_steps": int(singular.sum()),
                        "near_singular_max_step": _f(steps[singular].max()) if singular.any() else None},
+        "torque": _torque(tr),
         "params": {k: (_f(v) if isinstance(v, float) else v) for k, v in tr.params.items()},
     }
+
+
+def _torque(tr) -> dict:
+    """Peak |tau| per joint (N m), the limits, and the spans where a joint exceeds its limit (eq. 47's bound)."""
+    from ..dynamics import torque_check
+    tau = tr.tau
+    chk = torque_check(tr.arm, tau)
+    spans = []
+    for j in range(tau.shape[1]):
+        for a, b in runs(chk.violated[:, j]):
+            spans.append({"joint": f"q{j + 1}", "t_start": float(tr.t[a]), "t_end": float(tr.t[b - 1]),
+                          "peak": float(np.nanmax(np.abs(tau[a:b, j]))), "limit": float(tr.arm.torque_limits[j])})
+    return {"peak": [_f(v) for v in chk.peak], "limit": [_f(v) for v in tr.arm.torque_limits],
+            "ok": chk.ok, "violating_samples": int(np.count_nonzero(chk.violated.any(axis=1))), "exceeded": spans}
 
 
 def continuity_verdict(tr, rep=None) -> str:
@@ -171,4 +186,11 @@ def summary(tr, rep=None) -> str:
     for s in r["jumps"]:
         lines.append(f"eps outran its rate bound to stay feasible at t = {s['t']:.3f} s: "
                      f"d eps {g(s['d_eps'])} rad, max |dq| {g(s['max_step'])} rad")
+    tq = r["torque"]
+    lines.append("peak |tau| [N m]: " + ", ".join(f"q{j + 1} {g(v, '{:.3g}')}/{g(l, '{:.4g}')}"
+                                                  for j, (v, l) in enumerate(zip(tq["peak"], tq["limit"])))
+                 + (" (within the torque limits)" if tq["ok"] else f" ({tq['violating_samples']} samples exceed)"))
+    for s in tq["exceeded"][:8]:
+        lines.append(f"torque limit exceeded: {s['joint']} {s['t_start']:.3f}-{s['t_end']:.3f} s, "
+                     f"peak {s['peak']:.4g} N m > {s['limit']:.4g} N m")
     return "\n".join(lines)

@@ -32,7 +32,12 @@ from .paths import Path, from_callable
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Constant, CoupledPolicy, policy_from
 from .trajectory import Trajectory, finite_difference
 
-__all__ = ["track"]
+__all__ = ["track", "TORQUE_SCALES"]
+
+#: Fractions of the torque limits the eps cut of ``track(..., torque_limits=True)`` tries, in order.
+TORQUE_SCALES = (1.0, 0.9, 0.8, 0.7, 0.6)
+#: Width (s) of the box filter (three passes) that smooths the torque-bounded eps path.
+TORQUE_SMOOTH = 0.1
 
 _LIMIT_BITS = (inverse.Status.Q1_LIMIT, inverse.Status.Q2_LIMIT, inverse.Status.Q3_LIMIT, inverse.Status.Q4_LIMIT)
 
@@ -99,7 +104,7 @@ def _at_rest(path, t):
 
 
 def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=None, eps_range=None, start=None,
-          rest="auto", progress=None, **options):
+          rest="auto", progress=None, torque_limits=False, **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
     Parameters
@@ -153,6 +158,13 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         policies.
     progress : callable, optional
         ``progress(text)`` is called as each stage starts (feasible sets, eps, IK, derivatives).
+    torque_limits : bool
+        True: eq. (47) in full: eps is chosen only where the joint torques
+        (inverse dynamics, :mod:`redkin.dynamics`) stay within ``arm.torque_limits``
+        (:func:`redkin.planning.torque.torque_feasible` cuts the feasible sets; the
+        cut is tightened to 90%, 80%, 70% of the limits while the trajectory still
+        exceeds them). ``params["torque_limits"]`` says the scale used, how many
+        samples still exceed a limit and where no eps met the bound.
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
         ``"constant"``, ``start=`` of ``"mid-range"``, ``eps_rate=`` (rad/s;
@@ -259,48 +271,86 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
     if rest:
         extra["rest"] = True
-    step(f"eps ({policy.name})")
-    choice = run_policy.choose(arm, _path_time(path, t) if rest else t, P, feasible, branch)
-    E = np.asarray(choice.eps, dtype=float)
-    if E.shape != t.shape:
-        raise ValueError(f"{type(policy).__name__}.choose returned eps of shape {E.shape}, expected {t.shape}")
-    valid_e = np.isfinite(E)
-    # status at invalid samples: the IK at the policy's hold value, else at the nearest valid eps
-    held = _hold(E, valid_e) if choice.hold is None else np.asarray(choice.hold, dtype=float)
-    step("inverse kinematics")
-    sol = inverse.ik(arm, P, held, base=branch[0], elbow=branch[1])
-    ok = valid_e & sol.ok
-    status = sol.status.copy()
-    _limit_crossings(arm, sol.q, ok, status)
-    q = np.where(ok[:, None], sol.q, np.nan)
-    q = _unwrap_joints(arm, q, ok)
-    if start is not None and ok[0]:                   # unlimited joints next to where the arm is
-        span = arm.limits[:, 1] - arm.limits[:, 0]
-        runs0 = runs(ok)[0]
-        shift = np.where(span >= FULL_TURN, TAU * np.round((start - q[0]) / TAU), 0.0)
-        q[runs0[0]:runs0[1]] += shift
-    E = np.where(ok, E, np.nan)
-    for a, b in runs(ok):                        # eps continuous, starting in (-pi, pi]
-        E[a:b] = np.unwrap(E[a:b])
-        E[a:b] -= TAU * np.round((E[a] - wrap(E[a])) / TAU)
-    jumps = tuple(choice.jumps)
-    rate = run_policy.eps_rate
-    grid_step = float(getattr(policy, "grid_step", DEFAULT_GRID_STEP))
-    if rate is not None and math.isfinite(rate):
-        # steps where eps outran its rate bound (by more than one grid step): pinned to a boundary
-        # of the feasible set that moves faster, or the interval holding it vanished
-        fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > rate * np.diff(t) + grid_step)
-        kept = {int(i) for i in jumps if ok[i] and ok[i - 1]}
-        jumps = tuple(sorted(kept | {int(i) + 1 for i in np.flatnonzero(fast)}))
-    step("derivatives")
-    qd = finite_difference(q, t, ok)
-    qdd = finite_difference(qd, t, ok)
-    M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
-    # the report's parameters keep stable keys: the rate bound of the continuity check, the grid
-    # step the jump check tolerates and the smoothing width (the policy's, else the defaults)
-    params = {"eps_rate": float(DEFAULT_EPS_RATE if rate is None else rate), "grid_step": grid_step,
-              "smooth": float(getattr(policy, "smooth", DEFAULT_SMOOTH)), **choice.params, **extra}
-    if unbounded:
-        params["eps_rate"] = float(policy.eps_rate)
-        params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
-    return Trajectory(t, P, q, E, qd, qdd, ok, status, M, jumps, arm, path, policy, branch, dt, params)
+
+    def build(feasible, extra, given=None):
+        step(f"eps ({policy.name})")
+        choice = run_policy.choose(arm, _path_time(path, t) if rest else t, P, feasible, branch) if given is None \
+            else given
+        E = np.asarray(choice.eps, dtype=float)
+        if E.shape != t.shape:
+            raise ValueError(f"{type(policy).__name__}.choose returned eps of shape {E.shape}, expected {t.shape}")
+        valid_e = np.isfinite(E)
+        # status at invalid samples: the IK at the policy's hold value, else at the nearest valid eps
+        held = _hold(E, valid_e) if choice.hold is None else np.asarray(choice.hold, dtype=float)
+        step("inverse kinematics")
+        sol = inverse.ik(arm, P, held, base=branch[0], elbow=branch[1])
+        ok = valid_e & sol.ok
+        status = sol.status.copy()
+        _limit_crossings(arm, sol.q, ok, status)
+        q = np.where(ok[:, None], sol.q, np.nan)
+        q = _unwrap_joints(arm, q, ok)
+        if start is not None and ok[0]:                   # unlimited joints next to where the arm is
+            span = arm.limits[:, 1] - arm.limits[:, 0]
+            runs0 = runs(ok)[0]
+            shift = np.where(span >= FULL_TURN, TAU * np.round((start - q[0]) / TAU), 0.0)
+            q[runs0[0]:runs0[1]] += shift
+        E = np.where(ok, E, np.nan)
+        for a, b in runs(ok):                        # eps continuous, starting in (-pi, pi]
+            E[a:b] = np.unwrap(E[a:b])
+            E[a:b] -= TAU * np.round((E[a] - wrap(E[a])) / TAU)
+        jumps = tuple(choice.jumps)
+        rate = run_policy.eps_rate
+        grid_step = float(getattr(policy, "grid_step", DEFAULT_GRID_STEP))
+        if rate is not None and math.isfinite(rate):
+            # steps where eps outran its rate bound (by more than one grid step): pinned to a boundary
+            # of the feasible set that moves faster, or the interval holding it vanished
+            fast = ok[:-1] & ok[1:] & (np.abs(np.diff(E)) > rate * np.diff(t) + grid_step)
+            kept = {int(i) for i in jumps if ok[i] and ok[i - 1]}
+            jumps = tuple(sorted(kept | {int(i) + 1 for i in np.flatnonzero(fast)}))
+        step("derivatives")
+        qd = finite_difference(q, t, ok)
+        qdd = finite_difference(qd, t, ok)
+        M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
+        # the report's parameters keep stable keys: the rate bound of the continuity check, the grid
+        # step the jump check tolerates and the smoothing width (the policy's, else the defaults)
+        params = {"eps_rate": float(DEFAULT_EPS_RATE if rate is None else rate), "grid_step": grid_step,
+                  "smooth": float(getattr(policy, "smooth", DEFAULT_SMOOTH)), **choice.params, **extra}
+        if unbounded:
+            params["eps_rate"] = float(policy.eps_rate)
+            params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
+        return Trajectory(t, P, q, E, qd, qdd, ok, status, M, jumps, arm, path, policy, branch, dt, params)
+
+    if not torque_limits:
+        return build(feasible, extra)
+    # eq. (47)'s torque bound: cut the feasible sets to the eps whose torque (eps held) is within the limits,
+    # tighten the cut while the built trajectory (where eps moves too) still exceeds them
+    from . import torque as _torque
+    from .. import dynamics as _dynamics
+    tries = []
+    best = None
+    from .dp import box3
+    from .policies import Choice
+    width = max(3, int(round(TORQUE_SMOOTH / dt)))
+    for scale in TORQUE_SCALES:
+        cut, none = _torque.torque_feasible(arm, path, t, dt, feasible, branch, scale)
+        tr = build(cut, dict(extra))
+        # the eps path rides on the cut's moving boundary, with kinks (large q̈): smooth it over
+        # TORQUE_SMOOTH s inside the joint-limit feasible set (the cut's margin leaves it room)
+        e = np.array(tr.eps)
+        for a, b in runs(tr.ok):
+            e[a:b] = box3(e[a:b], width)
+        e = np.where(tr.ok, feasible.nearest(e), np.nan)
+        tr = build(feasible, dict(extra), Choice(e, tr.jumps, {k: v for k, v in tr.params.items()
+                                                               if k not in ("eps_rate", "grid_step", "smooth")}))
+        chk = _dynamics.torque_check(arm, tr.tau)
+        bad = int(np.count_nonzero(chk.violated.any(axis=1)))
+        tries.append({"scale": scale, "violations": bad, "no_eps": int(none.sum())})
+        if best is None or bad < best[1]:
+            best = (tr, bad, none, scale)
+        if bad == 0:
+            break
+    tr, bad, none, scale = best
+    info = {"scale": scale, "violating_samples": bad, "ok": bad == 0, "tries": tries,
+            "no_eps_spans": [[float(t[i]), float(t[j - 1])] for i, j in runs(none)]}
+    params = dict(tr.params, torque_limits=info)
+    return dataclasses.replace(tr, params=params)

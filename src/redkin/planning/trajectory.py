@@ -42,6 +42,7 @@ from .._io import atomic_file
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
 from ..models.arm import ArmModel
+from .torque import torque_of
 from ..redundancy import branch_of
 from . import serial
 from . import summary as _summary
@@ -221,6 +222,11 @@ class Trajectory:
         return type(self), tuple(values[:-1]) + (dict(self.params),)
 
     # -- derived quantities -------------------------------------------------------------------
+    @functools.cached_property
+    def tau(self) -> np.ndarray:
+        """Joint torques (N, 4) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN where invalid."""
+        return torque_of(self.arm, self.q, self.qd, self.qdd, self.ok)
+
     @property
     def margin(self) -> np.ndarray:
         """Smallest normalised joint-limit margin over the limited joints, (N,); NaN if none/invalid."""

@@ -1,0 +1,9 @@
+"""Simulation in MuJoCo: the arm's MJCF from its parameters, PD / computed-torque tracking, rendering.
+
+Above :mod:`redkin.planning` (it runs a Trajectory), below :mod:`redkin.arm`.
+Needs the ``sim`` extra (``mujoco``).
+"""
+from .mjcf import to_mjcf
+from .simulate import CONTROLLERS, DEFAULT_KD, DEFAULT_KP, SimModel, SimResult, sim_model, simulate
+
+__all__ = ["to_mjcf", "simulate", "sim_model", "SimModel", "SimResult", "CONTROLLERS", "DEFAULT_KP", "DEFAULT_KD"]
