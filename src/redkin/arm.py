@@ -480,8 +480,8 @@ class Arm(ArmModel):
     def bias_torque(self, q, qd):
         """c(q, qd) (..., 4) (N m): Coriolis and centrifugal torques (:func:`redkin.dynamics.bias_torque`).
 
-        >>> powercube().bias_torque([0, 0, 0, 0], [0] * 4).tolist()
-        [0.0, 0.0, 0.0, 0.0]
+        >>> (powercube().bias_torque([0, 0.5, -1.0, 0.3], [0.0, 1.0, 0, 0]).round(3) + 0.0).tolist()
+        [0.0, 0.0, -0.529, -0.033]
         """
         return dynamics.bias_torque(self, q, qd)
 

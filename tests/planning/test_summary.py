@@ -16,7 +16,7 @@ def test_report_keys_and_json(run):
     rep = tr.report()
     assert list(rep) == ["path", "policy", "branch", "dt", "samples", "duration", "valid_fraction", "invalid_spans",
                          "jumps", "max_step", "peak_speed", "peak_accel", "speed_limit", "speed_exceeded",
-                         "min_margin", "margin_min", "manipulability", "eps", "continuity", "params"]
+                         "min_margin", "margin_min", "manipulability", "eps", "continuity", "torque", "params"]
     assert rep["policy"] == "limits" and rep["path"] == "eq43" and rep["branch"] == [1, 1]
     assert rep["min_margin"][0] is None and rep["min_margin"][1] > 0
     json.dumps(rep)

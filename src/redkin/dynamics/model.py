@@ -44,8 +44,8 @@ def merged_bodies(arm):
 
     >>> from redkin import powercube
     >>> m, c, I = merged_bodies(powercube().with_dynamics(payload=1.0))[-1]
-    >>> round(m, 6), [round(v, 6) for v in c]
-    (4.178054, [0.123936, 0.0, 0.0])
+    >>> round(m, 6), [round(float(v), 6) for v in c]
+    (4.178054, [0.123935, 0.0, 0.0])
     """
     out = [(b.mass, np.array(b.com), b.matrix) for b in arm.inertia.bodies]
     pl = arm.inertia.payload

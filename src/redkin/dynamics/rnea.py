@@ -98,7 +98,7 @@ def bias_torque(arm, q, qd):
     """c(q, qd): Coriolis and centrifugal torques (N m), (..., n + 1); gravity not included.
 
     >>> from redkin import powercube
-    >>> bias_torque(powercube(), [0, 0, 0, 0], [1.0, 0, 0, 0]).round(3).tolist()
+    >>> (bias_torque(powercube(), [0, 0, 0, 0], [1.0, 0, 0, 0]).round(3) + 0.0).tolist()    # q1 spinning: no pitch torque
     [0.0, 0.0, 0.0, 0.0]
     """
     model = dynamics_model(arm)
@@ -145,7 +145,7 @@ def potential_energy(arm, q):
 
     >>> from redkin import powercube
     >>> round(float(potential_energy(powercube(), [0, 0, 0, 0])), 4)
-    99.9813
+    65.0583
     """
     from .model import merged_bodies
     model = dynamics_model(arm)

@@ -65,8 +65,8 @@ class LinkInertia:
     Examples
     --------
     >>> b = LinkInertia.cylinder(2.0, 0.3, 0.05)
-    >>> b.com, round(b.matrix[1, 1], 6)
-    ((0.15, 0.0, 0.0), 0.016250000000000004)
+    >>> b.com, round(float(b.matrix[1, 1]), 6)
+    ((0.15, 0.0, 0.0), 0.01625)
     """
 
     mass: float
@@ -181,7 +181,7 @@ def estimate(base_height, links) -> Inertia:
     :data:`LINK_DENSITY` x its length (any other number of links), spread as a
     solid cylinder of radius :data:`MODULE_RADIUS` along the link.
 
-    >>> round(estimate(0.3, (0.3, 0.3, 0.2)).bodies[1].matrix[2, 2], 5)
+    >>> round(float(estimate(0.3, (0.3, 0.3, 0.2)).bodies[1].matrix[2, 2]), 5)
     0.08084
     """
     links = tuple(float(v) for v in links)

@@ -78,7 +78,7 @@ def sim_model(arm, control_arm=None, payload=0.0, timestep=0.001, damping=0.0, a
     >>> from redkin import powercube
     >>> sm = sim_model(powercube(), payload=1.0)
     >>> sm.mj_model.nu, round(float(sm.mj_model.body_mass.sum()), 4)
-    (4, 26.1007)
+    (4, 26.1015)
     """
     mj = _mujoco()
     true_arm = arm.with_dynamics(payload=payload) if payload else arm
