@@ -1,0 +1,125 @@
+"""Inverse dynamics, mass matrix, gravity and bias torque against MuJoCo (an independent implementation)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin import dynamics
+from redkin._backend import rnea as kernel
+from redkin.dynamics import dynamics_model
+from redkin.models import Inertia, LinkInertia
+
+mujoco = pytest.importorskip("mujoco")
+
+
+def _mj(arm):
+    m = mujoco.MjModel.from_xml_string(redkin.sim.to_mjcf(arm, limits=False))   # no joint limits: no constraints
+    return m, mujoco.MjData(m)
+
+
+def _random_arm(rng):
+    """An arm with off-axis centres of mass and full (products of) inertia: every RNEA term matters."""
+    bodies = []
+    for k in range(4):
+        mass = rng.uniform(0.5, 5.0)
+        x, y, z = rng.uniform(0.05, 0.4, 3)                    # a box, turned at random
+        box = mass / 12 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
+        R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        bodies.append(LinkInertia(mass, rng.uniform(-0.1, 0.2, 3), R @ box @ R.T))
+    return redkin.Arm(0.3, (0.3, 0.25, 0.2), inertia=Inertia(tuple(bodies))).with_dynamics(payload=1.0)
+
+
+@pytest.mark.parametrize("which", ["preset", "random"])
+def test_inverse_dynamics_equals_mujoco_on_10k_samples(which):
+    rng = np.random.default_rng(11)
+    arm = redkin.powercube().with_dynamics(payload=1.0) if which == "preset" else _random_arm(rng)
+    m, d = _mj(arm)
+    N = 10_000
+    q = rng.uniform(-np.pi, np.pi, (N, 4))
+    qd = rng.uniform(-3, 3, (N, 4))
+    qdd = rng.uniform(-20, 20, (N, 4))
+    ours = dynamics.inverse_dynamics(arm, q, qd, qdd)
+    ref = np.empty_like(ours)
+    for i in range(N):
+        d.qpos[:], d.qvel[:], d.qacc[:] = q[i], qd[i], qdd[i]
+        mujoco.mj_inverse(m, d)
+        ref[i] = d.qfrc_inverse
+    scale = np.abs(ref).max(axis=1, keepdims=True)
+    assert np.max(np.abs(ours - ref) / scale) < 1e-9
+
+
+def test_numpy_twin_equals_kernel():
+    rng = np.random.default_rng(2)
+    arm = _random_arm(rng)
+    q, qd, qdd = (np.ascontiguousarray(rng.uniform(-3, 3, (500, 4))) for _ in range(3))
+    P = dynamics_model(arm).packed
+    a = kernel.rnea_numpy(P, 9.81, q, qd, qdd)
+    b = kernel.rnea(P, 9.81, q, qd, qdd)
+    assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(a).max())
+
+
+def test_mass_matrix_spd_and_equal_to_mj_fullM():
+    rng = np.random.default_rng(3)
+    for arm in (redkin.powercube(), _random_arm(rng)):
+        m, d = _mj(arm)
+        Q = rng.uniform(-np.pi, np.pi, (200, 4))
+        M = dynamics.mass_matrix(arm, Q)
+        assert np.array_equal(M, np.swapaxes(M, -1, -2))
+        assert np.all(np.linalg.eigvalsh(M)[:, 0] > 0)
+        for q, Mi in zip(Q, M):
+            d.qpos[:] = q
+            mujoco.mj_forward(m, d)
+            ref = np.zeros((4, 4))
+            mujoco.mj_fullM(m, d, ref)
+            assert np.allclose(Mi, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+
+
+def test_gravity_bias_split_and_joint1_gravity_zero():
+    rng = np.random.default_rng(4)
+    arm = _random_arm(rng)
+    q, qd, qdd = (rng.uniform(-3, 3, (100, 4)) for _ in range(3))
+    g = dynamics.gravity_torque(arm, q)
+    assert np.abs(g[:, 0]).max() < 1e-12 * np.abs(g).max()        # joint 1's axis is vertical
+    tau = dynamics.inverse_dynamics(arm, q, qd, qdd)
+    M = dynamics.mass_matrix(arm, q)
+    c = dynamics.bias_torque(arm, q, qd)
+    assert np.allclose(tau, np.einsum("nij,nj->ni", M, qdd) + c + g, atol=1e-10 * np.abs(tau).max())
+
+
+def test_gravity_torque_by_hand():
+    # links horizontal: q2 holds every link's weight at its centre-of-mass distance from the shoulder
+    arm = redkin.powercube()
+    m = [b.mass for b in arm.inertia.bodies]
+    g = dynamics.gravity_torque(arm, [0.0, 0.0, 0.0, 0.0])
+    assert g[1] == pytest.approx(9.81 * (m[1] * 0.15 + m[2] * 0.45 + m[3] * 0.7), rel=1e-12)
+    assert g[3] == pytest.approx(9.81 * m[3] * 0.1, rel=1e-12)
+
+
+def test_energy_functions_match_mujoco():
+    rng = np.random.default_rng(5)
+    arm = _random_arm(rng)
+    m = mujoco.MjModel.from_xml_string(redkin.sim.to_mjcf(arm, limits=False, energy=True))
+    d = mujoco.MjData(m)
+    for _ in range(20):
+        q, qd = rng.uniform(-3, 3, 4), rng.uniform(-2, 2, 4)
+        d.qpos[:], d.qvel[:] = q, qd
+        mujoco.mj_forward(m, d)
+        assert dynamics.potential_energy(arm, q) == pytest.approx(d.energy[0], rel=1e-12, abs=1e-12)
+        assert dynamics.kinetic_energy(arm, q, qd) == pytest.approx(d.energy[1], rel=1e-12)
+
+
+def test_bad_input():
+    arm = redkin.powercube()
+    with pytest.raises(ValueError, match="q must have shape"):
+        dynamics.inverse_dynamics(arm, [0, 0, 0], [0] * 4, [0] * 4)
+    with pytest.raises(ValueError, match="qdd contains NaN"):
+        dynamics.inverse_dynamics(arm, [0] * 4, [0] * 4, [0, np.nan, 0, 0])
+    with pytest.raises(TypeError):
+        dynamics.mass_matrix(arm, ["a", 0, 0, 0])
+
+
+def test_torque_check():
+    arm = redkin.powercube()
+    c = dynamics.torque_check(arm, [[0.0, 371.0, 0.0, 0.0], [np.nan] * 4])
+    assert not c.ok and c.violated[0, 1] and not c.violated[1].any() and np.isnan(c.ratio[1])
