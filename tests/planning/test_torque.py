@@ -1,0 +1,33 @@
+"""Eq. (47)'s torque bound: track(..., torque_limits=True)."""
+from __future__ import annotations
+
+import numpy as np
+
+import redkin
+from redkin import paths
+
+
+def test_scaled_down_limits_eq44_within_limits_or_says_where():
+    arm = redkin.powercube()
+    tr = arm.track(paths.eq44(), 0.01, "manipulability")
+    peak = np.nanmax(np.abs(tr.tau), axis=0)
+    weak = arm.with_dynamics(torque_limits=peak * [2.0, 0.85, 2.0, 2.0])   # q2 now exceeds its limit
+    plain = weak.track(paths.eq44(), 0.01, "manipulability")
+    assert not plain.report()["torque"]["ok"]
+    bounded = weak.track(paths.eq44(), 0.01, "manipulability", torque_limits=True)
+    info = bounded.params["torque_limits"]
+    assert bounded.ok.all()
+    assert info["ok"] == bounded.report()["torque"]["ok"]
+    assert info["ok"] and np.nanmax(np.abs(bounded.tau[:, 1])) <= weak.torque_limits[1]
+
+
+def test_impossible_limits_say_where():
+    arm = redkin.powercube()
+    # 1 N m on q2: only slivers of eps (the links' centre of mass above the shoulder) hold the arm
+    weak = arm.with_dynamics(torque_limits=[370, 1.0, 176, 20.1])
+    tr = weak.track(paths.eq44(), 0.05, "manipulability", torque_limits=True)
+    info = tr.params["torque_limits"]
+    assert not info["ok"] and info["violating_samples"] > 0
+    spans = tr.report()["torque"]["exceeded"]
+    assert spans and all(s["joint"] == "q2" and s["peak"] > 1.0 for s in spans)
+    assert "torque limit exceeded: q2" in tr.summary()

@@ -1,0 +1,88 @@
+"""Closed-loop simulation in MuJoCo: energy, tracking, saturation, bad input."""
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin import paths
+from redkin.sim import sim_model, simulate
+
+mujoco = pytest.importorskip("mujoco")
+
+
+@pytest.fixture(scope="module")
+def eq43():
+    return redkin.powercube().track(paths.eq43(), 0.01, "manipulability")
+
+
+def test_energy_is_conserved_without_control():
+    # no control, damping or friction: total energy constant; RK4 at 1 ms over 3 s, stated tolerance 1e-5 relative (measured 7e-6)
+    sm = sim_model(redkin.powercube(), timestep=0.001, integrator="RK4", energy=True)
+    m, d = sm.mj_model, mujoco.MjData(sm.mj_model)
+    d.qpos[:] = [0.2, 0.3, -0.5, 0.4]
+    d.qvel[:] = [1.0, -0.5, 0.8, 1.5]
+    mujoco.mj_forward(m, d)
+    e0 = d.energy.sum()
+    drift = 0.0
+    for _ in range(3000):
+        mujoco.mj_step(m, d)
+        drift = max(drift, abs(d.energy.sum() - e0))
+    assert drift / abs(e0) < 1e-5
+    assert np.abs(d.qvel).max() > 0.1                      # it moved
+
+
+def test_computed_torque_tracks_eq43_within_1mm_and_pd_does_worse(eq43):
+    ct = simulate(eq43, "computed-torque").report()
+    pd = simulate(eq43, "pd").report()
+    assert ct["error_max_after_settle"] <= 1e-3
+    assert pd["error_max_after_settle"] > 10 * ct["error_max_after_settle"]
+    assert ct["saturated_time"] == [0.0] * 4
+
+
+def test_unknown_payload_degrades_computed_torque(eq43):
+    ct = simulate(eq43, "computed-torque", duration=1.0).report()
+    heavy = simulate(eq43, "computed-torque", payload=1.0, duration=1.0).report()
+    assert heavy["error_max_after_settle"] > 5 * ct["error_max_after_settle"]
+
+
+def test_saturation_is_recorded(eq43):
+    weak = eq43.arm.with_dynamics(torque_limits=[370, 20, 176, 20.1])
+    tr = weak.track(paths.eq43(), 0.01)
+    r = simulate(tr, "computed-torque")
+    assert r.saturated[:, 1].any() and np.abs(r.tau[:, 1]).max() <= 20 + 1e-12
+    assert not r.saturated[:, [0, 2, 3]].any()
+
+
+def test_noise_delay_and_rate_run(eq43):
+    r = simulate(eq43, "pd", gravity_comp=True, rate=250, noise=1e-4, noise_qd=1e-3, delay=0.002, seed=1,
+                 duration=0.3)
+    assert r.params["delay"] == pytest.approx(0.002) and np.isfinite(r.q).all()
+    buf = io.StringIO()
+    r.to_csv(buf)
+    head = buf.getvalue().splitlines()[0]
+    assert head.startswith("t [s],q1 [rad]") and "tau4 [N m]" in head
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(kp=-1.0), ValueError, "kp must be >= 0"),
+    (dict(kd=[1, 2, -3, 4]), ValueError, "kd must be >= 0"),
+    (dict(dt=0.002, rate=1000), ValueError, "must not exceed the controller period"),
+    (dict(controller="lqr"), ValueError, "controller must be one of"),
+    (dict(payload=-1.0), ValueError, "payload must be >= 0"),
+    (dict(noise="big"), TypeError, "noise must be a number"),
+])
+def test_bad_input(eq43, kwargs, exc, match):
+    controller = kwargs.pop("controller", "pd")
+    with pytest.raises(exc, match=match):
+        simulate(eq43, controller, **kwargs)
+
+
+def test_mjcf_is_generated_from_the_parameters():
+    arm = redkin.powercube().with_dynamics(payload=1.0)
+    m = mujoco.MjModel.from_xml_string(arm.to_mjcf())
+    assert m.body_mass[1:].sum() == pytest.approx(arm.inertia.total_mass, rel=1e-12)
+    assert m.actuator_forcerange[:, 1].tolist() == arm.torque_limits.tolist()
+    assert m.opt.timestep == 0.001
