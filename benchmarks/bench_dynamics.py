@@ -1,0 +1,75 @@
+"""Dynamics and simulation benchmarks (issue 11).
+
+Run: ``.venv/bin/python benchmarks/bench_dynamics.py [--samples N] [--repeat R]``.
+
+Rows: ``redkin.dynamics.inverse_dynamics`` on N random (q, qd, qdd) (default
+10^6; target >= 1 M samples/s), against MuJoCo's ``mj_inverse`` in a Python loop
+(on 10^4 samples, scaled) and Pinocchio's ``rnea`` in a loop if ``pin`` is
+installed, measured in the same run; then ``simulate`` of eq. (43), 3 s at
+1 kHz under computed torque: the real-time factor (target >= 20x).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import best_time, print_table  # noqa: E402
+
+import redkin  # noqa: E402
+from redkin import dynamics, paths  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=1_000_000)
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args(argv)
+    arm = redkin.powercube().with_dynamics(payload=1.0)
+    rng = np.random.default_rng(0)
+    N = a.samples
+    q, qd, qdd = (rng.uniform(-3, 3, (N, 4)) for _ in range(3))
+    dynamics.inverse_dynamics(arm, q[:10], qd[:10], qdd[:10])               # compile
+    t_ours = best_time(lambda: dynamics.inverse_dynamics(arm, q, qd, qdd), repeat=a.repeat)
+    rows = [["redkin inverse_dynamics (batch)", f"{N}", f"{t_ours:.4f}", f"{N / t_ours / 1e6:.2f}", "1.0"]]
+    import mujoco
+    m = mujoco.MjModel.from_xml_string(redkin.sim.to_mjcf(arm, limits=False))
+    d = mujoco.MjData(m)
+    n_mj = min(N, 10_000)
+
+    def mj_loop():
+        for i in range(n_mj):
+            d.qpos[:], d.qvel[:], d.qacc[:] = q[i], qd[i], qdd[i]
+            mujoco.mj_inverse(m, d)
+    t_mj = best_time(mj_loop, repeat=a.repeat) * N / n_mj
+    rows.append(["MuJoCo mj_inverse (Python loop)", f"{n_mj} (scaled)", f"{t_mj:.4f}", f"{N / t_mj / 1e6:.3f}",
+                 f"{t_mj / t_ours:.1f}"])
+    try:
+        import pinocchio  # noqa: F401
+        note = "installed; needs a URDF of the arm (not exported yet)"
+    except ImportError:
+        note = "not installed (pip: pin)"
+    rows.append(["Pinocchio rnea", note, "-", "-", "-"])
+    print_table(f"inverse dynamics, {N} samples (target >= 1 M samples/s)",
+                ["method", "samples", "time (s)", "M samples/s", "x slower than redkin"], rows)
+    tr = redkin.powercube().track(paths.eq43(), 0.01)
+    redkin.simulate(tr, "computed-torque", duration=0.05)                  # compile / warm up
+    walls = []
+    for _ in range(a.repeat):
+        t0 = time.perf_counter()
+        r = redkin.simulate(tr, "computed-torque")
+        walls.append(time.perf_counter() - t0)
+    w = min(walls)
+    rep = r.report()
+    print_table("simulate eq. (43), 3 s at 1 kHz, computed torque (target >= 20x real time)",
+                ["run", "wall (s)", "real-time factor", "max error after 0.1 s (mm)"],
+                [["best of %d" % a.repeat, f"{w:.3f}", f"{3.0 / w:.1f}", f"{rep['error_max_after_settle'] * 1e3:.3f}"]])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,67 @@
+"""``redkin simulate``: track a path and run it in MuJoCo under PD or computed-torque control."""
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+
+import click
+
+from ..planning import paths as P
+from ..planning import tracking as T
+from ..sim import CONTROLLERS, DEFAULT_KD, DEFAULT_KP, simulate
+from .common import CTX, checkpoint, common_options, emit, main, output_dir, parse_floats, progress_bar
+
+
+@main.command("simulate", context_settings=CTX)
+@click.argument("path", type=click.Choice(["eq43", "eq44"]))
+@click.option("--controller", type=click.Choice(list(CONTROLLERS)), default="computed-torque", show_default=True)
+@click.option("--kp", default=str(DEFAULT_KP), show_default=True, help="Position gain (1/s^2; PD: N m/rad), >= 0.")
+@click.option("--kd", default=str(DEFAULT_KD), show_default=True, help="Velocity gain (1/s; PD: N m s/rad), >= 0.")
+@click.option("--rate", default="1000", show_default=True, help="Controller rate (Hz).")
+@click.option("--dt", default="0.001", show_default=True, help="Simulation timestep (s), at most 1/rate.")
+@click.option("--payload", default="0", show_default=True, help="Payload (kg) the controller does not know.")
+@click.option("--gravity-comp", "gravity_comp", is_flag=True, help="PD: add gravity compensation.")
+@click.option("--torque-limits", "torque_limits", is_flag=True, help="Choose eps within the torque limits (eq. 47).")
+@click.option("--out", "out", default=None, help="Folder for sim.csv, the MJCF, the figures and the GIF.")
+@common_options
+def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, torque_limits, out, units, arm, as_json):
+    """Track PATH (eq43 or eq44, manipulability policy) and run it in MuJoCo (SI units in every output)."""
+    kp_v, kd_v, rate_v, dt_v, pl_v = parse_floats([kp, kd, rate, dt, payload],
+                                                  ["--kp", "--kd", "--rate", "--dt", "--payload"])
+    files = []
+    with contextlib.ExitStack() as stack:
+        d = stack.enter_context(output_dir(out)) if out is not None else None
+        bar, progress = progress_bar("simulate")
+        stack.enter_context(bar)
+        progress("track")
+        tr = T.track(arm, getattr(P, path)(), 0.01, "manipulability", torque_limits=torque_limits)
+        progress("simulate")
+        try:
+            r = simulate(tr, controller, kp_v, kd_v, rate=rate_v, dt=dt_v, payload=pl_v, gravity_comp=gravity_comp)
+        except (ValueError, TypeError) as e:
+            raise click.UsageError(str(e)) from None
+        rep = r.report()
+        if d is not None:
+            from ..sim.render import render_frames
+            from ..viz import dynamics as VD
+            from ..viz.canvas import save_figure
+            progress("writing files")
+            r.to_csv(d / "sim.csv")
+            from .._io import atomic_file
+            from ..sim.mjcf import to_mjcf
+            with atomic_file(d / "arm.xml", "w") as fh:
+                fh.write(to_mjcf(r.arm))
+            save_figure(VD.plot_torques([tr], ["planned"], f"τ(t), {path}"), d / "tau.png")
+            save_figure(VD.plot_tracking([r], [controller], f"tracking {path}"), d / "tracking.png")
+            frames = render_frames(r, frames=30)
+            rep["animation"] = "mujoco" if frames is not None else "matplotlib (no OpenGL backend for MuJoCo)"
+            VD.write_gif(frames if frames is not None else VD.plot_arm_frames(r, 30), d / "sim.gif")
+            files = [str(Path(out) / n) for n in ("sim.csv", "arm.xml", "tau.png", "tracking.png", "sim.gif")]
+        checkpoint()
+    rep["files"] = files
+    text = (f"{path}, {controller}: end-point error max {rep['error_max'] * 1e3:.3g} mm, after 0.1 s "
+            f"{rep['error_max_after_settle'] * 1e3:.3g} mm, RMS {rep['error_rms'] * 1e3:.3g} mm; peak |tau| "
+            + ", ".join(f"{v:.3g}" for v in rep["peak_torque"]) + " N m; saturated "
+            + ", ".join(f"{v:.3g}" for v in rep["saturated_time"]) + " s; real-time factor "
+            + f"{rep['params']['real_time_factor']:.1f}x" + "".join(f"\nwrote {f}" for f in files))
+    emit(rep, as_json, text)
