@@ -454,7 +454,19 @@ class Arm(ArmModel):
 
     # -- dynamics (redkin.dynamics) and simulation (redkin.sim) ---------------------------------
     def inverse_dynamics(self, q, qd, qdd, gravity=True):
-        """Joint torques (..., 4) (N m) for q, qd, qdd (rad, rad/s, rad/s^2), Newton-Euler (:func:`redkin.dynamics.inverse_dynamics`).
+        """Joint torques by recursive Newton-Euler, the tau of eq. (47) (:func:`redkin.dynamics.inverse_dynamics`).
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, (..., 4)
+            rad, rad/s, rad/s^2, broadcast together.
+        gravity : bool
+            False: without gravity.
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            N m, with ``self.inertia`` (payload included); gravity along -z.
 
         >>> powercube().inverse_dynamics([0, 0, 0, 0], [0] * 4, [0] * 4).round(3).tolist()
         [0.0, 62.877, 21.275, 3.118]
@@ -462,7 +474,17 @@ class Arm(ArmModel):
         return dynamics.inverse_dynamics(self, q, qd, qdd, gravity)
 
     def mass_matrix(self, q):
-        """M(q) (..., 4, 4) (kg m^2), symmetric positive definite (:func:`redkin.dynamics.mass_matrix`).
+        """Joint-space inertia matrix M(q) (:func:`redkin.dynamics.mass_matrix`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            rad.
+
+        Returns
+        -------
+        ndarray, (..., 4, 4)
+            kg m^2, symmetric positive definite.
 
         >>> powercube().mass_matrix([0, 0, 0, 0]).shape
         (4, 4)
@@ -470,7 +492,17 @@ class Arm(ArmModel):
         return dynamics.mass_matrix(self, q)
 
     def gravity_torque(self, q):
-        """g(q) (..., 4) (N m): the torques that hold the arm at q (:func:`redkin.dynamics.gravity_torque`).
+        """g(q): the torques that hold the arm still at q (:func:`redkin.dynamics.gravity_torque`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            rad.
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            N m; joint 1's is 0 (vertical axis).
 
         >>> powercube().gravity_torque([0, 0, 0, 0]).round(3).tolist()
         [0.0, 62.877, 21.275, 3.118]
@@ -478,7 +510,17 @@ class Arm(ArmModel):
         return dynamics.gravity_torque(self, q)
 
     def bias_torque(self, q, qd):
-        """c(q, qd) (..., 4) (N m): Coriolis and centrifugal torques (:func:`redkin.dynamics.bias_torque`).
+        """c(q, qd): Coriolis and centrifugal torques, no gravity (:func:`redkin.dynamics.bias_torque`).
+
+        Parameters
+        ----------
+        q, qd : array_like, (..., 4)
+            rad, rad/s.
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            N m.
 
         >>> (powercube().bias_torque([0, 0.5, -1.0, 0.3], [0.0, 1.0, 0, 0]).round(3) + 0.0).tolist()
         [0.0, 0.0, -0.529, -0.033]
@@ -488,11 +530,21 @@ class Arm(ArmModel):
     def to_mjcf(self, **options):
         """The MJCF text of the arm for MuJoCo, from the same parameters (:func:`redkin.sim.to_mjcf`).
 
+        Parameters
+        ----------
+        **options
+            ``timestep`` (s, default 0.001), ``damping``, ``armature``, ``limits``, ``payload``,
+            ``integrator``, ``energy`` (see :func:`redkin.sim.to_mjcf`).
+
+        Returns
+        -------
+        str
+            MJCF: bodies with inertials, hinge joints, torque motors with ``forcerange`` = ``torque_limits``.
+
         >>> "<mujoco" in powercube().to_mjcf()
         True
         """
         return _mjcf.to_mjcf(self, **options)
-
 
 def powercube(limits: str = "paper") -> Arm:
     """The paper's SCHUNK PowerCube arm as an :class:`Arm`: :func:`redkin.models.powercube` with methods.

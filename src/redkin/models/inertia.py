@@ -87,7 +87,7 @@ class LinkInertia:
         if not np.allclose(I, I.T, rtol=1e-12, atol=1e-15):
             raise ValueError("inertia must be symmetric")
         ev = np.linalg.eigvalsh(I)
-        if not ev[0] > 1e-12 * max(ev[-1], 1e-300):
+        if not ev[0] > 0:
             raise ValueError(f"inertia must be positive definite (kg m^2), its eigenvalues are {ev.tolist()}")
         s = sorted(ev)
         if s[0] + s[1] < s[2] * (1 - 1e-9):
