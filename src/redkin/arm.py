@@ -533,7 +533,7 @@ class Arm(ArmModel):
         Parameters
         ----------
         **options
-            ``timestep`` (s, default 0.001), ``damping``, ``armature``, ``limits``, ``payload``,
+            ``timestep`` (s, default 0.001), ``damping`` (N m s/rad), ``armature`` (kg m^2), ``limits``, ``payload``,
             ``integrator``, ``energy`` (see :func:`redkin.sim.to_mjcf`).
 
         Returns
