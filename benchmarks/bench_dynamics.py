@@ -24,6 +24,20 @@ import redkin  # noqa: E402
 from redkin import dynamics, paths  # noqa: E402
 
 
+def pinocchio_model(arm):
+    """The arm as a Pinocchio model, joint by joint from the same parameters; ImportError without ``pin``."""
+    import pinocchio as pin
+    from redkin.dynamics.model import merged_bodies
+    model = pin.Model()
+    origins = [(0.0, 0.0, 0.0), (0.0, 0.0, arm.base_height)] + [(v, 0.0, 0.0) for v in arm.links[:-1]]
+    parent = 0
+    for k, ((m, c, I), p) in enumerate(zip(merged_bodies(arm), origins)):
+        jm = pin.JointModelRZ() if k == 0 else pin.JointModelRevoluteUnaligned(np.array([0.0, -1.0, 0.0]))
+        parent = model.addJoint(parent, jm, pin.SE3(np.eye(3), np.array(p, dtype=float)), f"q{k + 1}")
+        model.appendBodyToJoint(parent, pin.Inertia(m, np.array(c), I), pin.SE3.Identity())
+    return pin, model
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=1_000_000)
@@ -49,11 +63,19 @@ def main(argv=None):
     rows.append(["MuJoCo mj_inverse (Python loop)", f"{n_mj} (scaled)", f"{t_mj:.4f}", f"{N / t_mj / 1e6:.3f}",
                  f"{t_mj / t_ours:.1f}"])
     try:
-        import pinocchio  # noqa: F401
-        note = "installed; needs a URDF of the arm (not exported yet)"
+        pin, pm = pinocchio_model(arm)
     except ImportError:
-        note = "not installed (pip: pin)"
-    rows.append(["Pinocchio rnea", note, "-", "-", "-"])
+        pin = None
+        rows.append(["Pinocchio rnea", "not installed (pip: pin)", "-", "-", "-"])
+    if pin is not None:
+        pdata = pm.createData()
+
+        def pin_loop():
+            for i in range(n_mj):
+                pin.rnea(pm, pdata, q[i], qd[i], qdd[i])
+        t_pin = best_time(pin_loop, repeat=a.repeat) * N / n_mj
+        rows.append(["Pinocchio rnea (Python loop)", f"{n_mj} (scaled)", f"{t_pin:.4f}", f"{N / t_pin / 1e6:.3f}",
+                     f"{t_pin / t_ours:.1f}"])
     print_table(f"inverse dynamics, {N} samples (target >= 1 M samples/s)",
                 ["method", "samples", "time (s)", "M samples/s", "x slower than redkin"], rows)
     tr = redkin.powercube().track(paths.eq43(), 0.01)

@@ -1,6 +1,8 @@
 """Inverse dynamics, mass matrix, gravity and bias torque against MuJoCo (an independent implementation)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 
@@ -123,3 +125,58 @@ def test_torque_check():
     arm = redkin.powercube()
     c = dynamics.torque_check(arm, [[0.0, 371.0, 0.0, 0.0], [np.nan] * 4])
     assert not c.ok and c.violated[0, 1] and not c.violated[1].any() and np.isnan(c.ratio[1])
+
+
+def pinocchio_model(arm):
+    """The arm as a Pinocchio model built joint by joint from the same parameters (an independent RNEA)."""
+    pin = pytest.importorskip("pinocchio")
+    from redkin.dynamics.model import merged_bodies
+    model = pin.Model()
+    origins = [(0.0, 0.0, 0.0), (0.0, 0.0, arm.base_height)] + [(v, 0.0, 0.0) for v in arm.links[:-1]]
+    parent = 0
+    for k, ((m, c, I), p) in enumerate(zip(merged_bodies(arm), origins)):
+        jm = pin.JointModelRZ() if k == 0 else pin.JointModelRevoluteUnaligned(np.array([0.0, -1.0, 0.0]))
+        parent = model.addJoint(parent, jm, pin.SE3(np.eye(3), np.array(p, dtype=float)), f"q{k + 1}")
+        model.appendBodyToJoint(parent, pin.Inertia(m, np.array(c), I), pin.SE3.Identity())
+    return pin, model
+
+
+def test_inverse_dynamics_equals_pinocchio():
+    rng = np.random.default_rng(12)
+    arm = _random_arm(rng)
+    pin, model = pinocchio_model(arm)
+    data = model.createData()
+    q, qd, qdd = (rng.uniform(-3, 3, (2000, 4)) for _ in range(3))
+    ours = dynamics.inverse_dynamics(arm, q, qd, qdd)
+    ref = np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(q.shape[0])])
+    assert np.max(np.abs(ours - ref) / np.abs(ref).max(axis=1, keepdims=True)) < 1e-9
+    M = np.array(pin.crba(model, data, q[0]))
+    M = np.triu(M) + np.triu(M, 1).T
+    assert np.allclose(dynamics.mass_matrix(arm, q[0]), M, rtol=0, atol=1e-12 * np.abs(M).max())
+
+
+@dataclass(frozen=True)
+class _ChainArm:
+    """A yaw + n-link arm with only the public attributes dynamics and to_mjcf read (ArmModel has 3 links)."""
+
+    base_height: float
+    links: tuple
+    inertia: object
+    torque_limits: tuple
+    limits: tuple
+    name: str = "chain"
+
+
+@pytest.mark.parametrize("n", [1, 2, 5])
+def test_any_number_of_links_equals_mujoco(n):
+    from redkin.models.inertia import estimate
+    rng = np.random.default_rng(n)
+    links = tuple(rng.uniform(0.1, 0.4, n).tolist())
+    arm = _ChainArm(0.3, links, estimate(0.3, links), (100.0,) * (n + 1), ((-np.pi, np.pi),) * (n + 1))
+    m, d = _mj(arm)
+    q, qd, qdd = (rng.uniform(-3, 3, (300, n + 1)) for _ in range(3))
+    ours = dynamics.inverse_dynamics(arm, q, qd, qdd)
+    for i in range(q.shape[0]):
+        d.qpos[:], d.qvel[:], d.qacc[:] = q[i], qd[i], qdd[i]
+        mujoco.mj_inverse(m, d)
+        assert np.allclose(ours[i], d.qfrc_inverse, rtol=0, atol=1e-10 * np.abs(d.qfrc_inverse).max())
