@@ -108,10 +108,10 @@ def dynamics_section(arm, out, progress=lambda text: None):
                                                         "no noise or delay; errors of the end point, energy = ∫|τ·q̇| dt)"))
     progress("dynamics: animation")
     r = res[("eq43", "computed torque", 0.0)]
-    frames = render_frames(r, frames=30)
+    frames = render_frames(r)
     how = "MuJoCo's offscreen renderer"
     if frames is None:
-        frames = VD.plot_arm_frames(r, frames=30)
+        frames = VD.plot_arm_frames(r, frames=20)
         how = "Matplotlib drawings (no OpenGL backend started for MuJoCo's renderer)"
     VD.write_gif(frames, out / "dynamics_sim_eq43.gif")
     parts.append(image_html("dynamics_sim_eq43.gif", f"eq43 under computed torque in MuJoCo, drawn by {how}."))

@@ -3,7 +3,11 @@
 Above :mod:`redkin.planning` (it runs a Trajectory), below :mod:`redkin.arm`.
 Needs the ``sim`` extra (``mujoco``).
 """
-from .mjcf import to_mjcf
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")         # headless rendering, set before MuJoCo is first imported
+
+from .mjcf import to_mjcf  # noqa: E402
 from .simulate import CONTROLLERS, DEFAULT_KD, DEFAULT_KP, SimModel, SimResult, sim_model, simulate
 
 __all__ = ["to_mjcf", "simulate", "sim_model", "SimModel", "SimResult", "CONTROLLERS", "DEFAULT_KP", "DEFAULT_KD"]

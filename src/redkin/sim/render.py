@@ -12,7 +12,7 @@ from .mjcf import to_mjcf
 __all__ = ["render_frames"]
 
 
-def render_frames(result, frames=30, width=320, height=240):
+def render_frames(result, frames=20, width=288, height=216):
     """``frames`` RGB images (height, width, 3) uint8 of ``result`` (a SimResult), evenly in time; None without GL."""
     try:
         import mujoco

@@ -23,7 +23,6 @@ and acceleration are consistent at any control rate.
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -34,8 +33,6 @@ import numpy as np
 from .._io import atomic_file
 from ..dynamics import dynamics_model, rnea
 from .mjcf import to_mjcf
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 __all__ = ["simulate", "SimModel", "SimResult", "CONTROLLERS", "DEFAULT_KP", "DEFAULT_KD", "sim_model"]
 
@@ -304,7 +301,6 @@ def simulate(traj, controller="pd", kp=DEFAULT_KP, kd=DEFAULT_KD, *, rate=1000.0
     ct = controller == "computed-torque"
     for k in range(steps):
         Q[k], QD[k] = d.qpos, d.qvel
-        P[k] = d.site_xpos[site]
         if t[k] - t[0] >= next_ctrl - 1e-9 * dt:
             j = max(0, k - lag)
             qm, vm = Q[j], QD[j]
@@ -330,6 +326,13 @@ def simulate(traj, controller="pd", kp=DEFAULT_KP, kd=DEFAULT_KD, *, rate=1000.0
         if k < steps - 1:
             mj.mj_step(m, d)
     wall = time.perf_counter() - wall
+    # the end point of each recorded state by MuJoCo's forward kinematics (after mj_step, site_xpos still
+    # holds the state before the step)
+    dk = mj.MjData(m)
+    for k in range(steps):
+        dk.qpos[:] = Q[k]
+        mj.mj_kinematics(m, dk)
+        P[k] = dk.site_xpos[site]
     p_ref = traj.path(np.clip(t, traj.path.start, traj.path.start + traj.path.duration))
     err = np.linalg.norm(P - p_ref, axis=1)
     params = {"kp": tuple(float(v) for v in kp), "kd": tuple(float(v) for v in kd), "rate": rate, "timestep": dt,

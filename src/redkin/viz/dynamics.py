@@ -11,11 +11,24 @@ _COLORS = ("C0", "C1", "C2", "C3", "C4", "C5")
 
 
 def plot_torques(trajectories, labels, title=""):
-    """tau(t) (N m) of each joint for one or more trajectories, the arm's limits dashed; one panel per joint."""
+    """tau(t) (N m) of each joint for one or more trajectories, the limits dashed where within 3x the peak;
+    a last panel: |tau_j| / limit_j (%) of every joint, 100 % = on a limit."""
     n = trajectories[0].tau.shape[1]
-    fig = figure((9, 2.0 * n))
-    axes = fig.subplots(n, 1, sharex=True)
-    for j, ax in enumerate(axes):
+    fig = figure((9, 2.0 * (n + 1)))
+    axes = fig.subplots(n + 1, 1, sharex=True)
+    ax = axes[-1]
+    for k, (tr, lab) in enumerate(zip(trajectories, labels)):
+        use = 100 * np.abs(tr.tau) / np.asarray(tr.arm.torque_limits, dtype=float)
+        for j in range(n):
+            ax.plot(tr.t, use[:, j], color=_COLORS[k], lw=1.0, ls=("-", "--", ":", "-.", "-", "--")[j],
+                    label=f"q{j + 1}" if k == 0 else None)
+    ax.axhline(100, color="k", lw=1.0)
+    ax.set_ylabel("|τ| / limit (%)")
+    ax.set_ylim(0, max(105, float(np.nanmax([100 * np.nanmax(np.abs(tr.tau) / tr.arm.torque_limits)
+                                               for tr in trajectories])) * 1.1))
+    ax.legend(loc="upper left", fontsize=7, ncol=n)
+    ax.grid(alpha=0.3)
+    for j, ax in enumerate(axes[:-1]):
         for k, (tr, lab) in enumerate(zip(trajectories, labels)):
             ax.plot(tr.t, tr.tau[:, j], color=_COLORS[k], lw=1.3, label=lab)
             lim = float(tr.arm.torque_limits[j])
@@ -25,7 +38,7 @@ def plot_torques(trajectories, labels, title=""):
         ax.set_ylabel(f"τ{j + 1} (N·m)")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=8)
-    axes[0].set_title(title + "  (dashed: torque limits, drawn when within 3x the peak)")
+    axes[0].set_title(title + "  (dashed: torque limits where within 3x the peak; last panel: all limits)")
     axes[-1].set_xlabel("t (s)")
     fig.tight_layout()
     return fig
