@@ -9,12 +9,12 @@ from redkin import paths
 
 def test_scaled_down_limits_eq44_within_limits_or_says_where():
     arm = redkin.powercube()
-    tr = arm.track(paths.eq44(), 0.01, "manipulability")
+    tr = arm.track(paths.eq44(), 0.02, "manipulability")
     peak = np.nanmax(np.abs(tr.tau), axis=0)
     weak = arm.with_dynamics(torque_limits=peak * [2.0, 0.85, 2.0, 2.0])   # q2 now exceeds its limit
-    plain = weak.track(paths.eq44(), 0.01, "manipulability")
+    plain = weak.track(paths.eq44(), 0.02, "manipulability")
     assert not plain.report()["torque"]["ok"]
-    bounded = weak.track(paths.eq44(), 0.01, "manipulability", torque_limits=True)
+    bounded = weak.track(paths.eq44(), 0.02, "manipulability", torque_limits=True)
     info = bounded.params["torque_limits"]
     assert bounded.ok.all()
     assert info["ok"] == bounded.report()["torque"]["ok"]

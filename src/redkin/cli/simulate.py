@@ -21,13 +21,17 @@ from .common import CTX, checkpoint, common_options, emit, main, output_dir, par
 @click.option("--dt", default="0.001", show_default=True, help="Simulation timestep (s), at most 1/rate.")
 @click.option("--payload", default="0", show_default=True, help="Payload (kg) the controller does not know.")
 @click.option("--gravity-comp", "gravity_comp", is_flag=True, help="PD: add gravity compensation.")
+@click.option("--duration", default=None, help="Simulated time (s); default the path's.")
 @click.option("--torque-limits", "torque_limits", is_flag=True, help="Choose eps within the torque limits (eq. 47).")
+@click.option("--frames", type=click.IntRange(min=1), default=20, show_default=True, help="Frames of sim.gif.")
 @click.option("--out", "out", default=None, help="Folder for sim.csv, the MJCF, the figures and the GIF.")
 @common_options
-def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, torque_limits, out, units, arm, as_json):
+def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, duration, torque_limits, frames, out,
+                 units, arm, as_json):
     """Track PATH (eq43 or eq44, manipulability policy) and run it in MuJoCo (SI units in every output)."""
     kp_v, kd_v, rate_v, dt_v, pl_v = parse_floats([kp, kd, rate, dt, payload],
                                                   ["--kp", "--kd", "--rate", "--dt", "--payload"])
+    dur = None if duration is None else parse_floats([duration], ["--duration"])[0]
     files = []
     with contextlib.ExitStack() as stack:
         d = stack.enter_context(output_dir(out)) if out is not None else None
@@ -37,7 +41,8 @@ def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, torq
         tr = T.track(arm, getattr(P, path)(), 0.01, "manipulability", torque_limits=torque_limits)
         progress("simulate")
         try:
-            r = simulate(tr, controller, kp_v, kd_v, rate=rate_v, dt=dt_v, payload=pl_v, gravity_comp=gravity_comp)
+            r = simulate(tr, controller, kp_v, kd_v, rate=rate_v, dt=dt_v, payload=pl_v, gravity_comp=gravity_comp,
+                         duration=dur)
         except (ValueError, TypeError) as e:
             raise click.UsageError(str(e)) from None
         rep = r.report()
@@ -53,9 +58,9 @@ def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, torq
                 fh.write(to_mjcf(r.arm))
             save_figure(VD.plot_torques([tr], ["planned"], f"τ(t), {path}"), d / "tau.png")
             save_figure(VD.plot_tracking([r], [controller], f"tracking {path}"), d / "tracking.png")
-            frames = render_frames(r, frames=30)
-            rep["animation"] = "mujoco" if frames is not None else "matplotlib (no OpenGL backend for MuJoCo)"
-            VD.write_gif(frames if frames is not None else VD.plot_arm_frames(r, 30), d / "sim.gif")
+            imgs = render_frames(r, frames=frames)
+            rep["animation"] = "mujoco" if imgs is not None else "matplotlib (no OpenGL backend for MuJoCo)"
+            VD.write_gif(imgs if imgs is not None else VD.plot_arm_frames(r, frames), d / "sim.gif")
             files = [str(Path(out) / n) for n in ("sim.csv", "arm.xml", "tau.png", "tracking.png", "sim.gif")]
         checkpoint()
     rep["files"] = files

@@ -33,8 +33,11 @@ def _g(v, f="{:.3g}"):
     return f.format(v)
 
 
-def dynamics_section(arm, out, progress=lambda text: None):
-    """(title, html) of the dynamics and simulation section; figures written into ``out``."""
+def dynamics_section(arm, out, progress=lambda text: None, duration=None, frames=20):
+    """(title, html) of the dynamics and simulation section; figures written into ``out``.
+
+    ``duration`` (s): of the simulations (default the paths' 3 s); ``frames`` of the animation.
+    """
     t0 = time.perf_counter()
     parts = []
     progress("dynamics: trajectories")
@@ -83,7 +86,7 @@ def dynamics_section(arm, out, progress=lambda text: None):
     for name, tr in trs.items():
         for payload in (0.0, 1.0):
             for label, ctrl, opts in CONTROLLER_ROWS:
-                r = simulate(tr, ctrl, payload=payload, **opts)
+                r = simulate(tr, ctrl, payload=payload, duration=duration, **opts)
                 res[(name, label, payload)] = r
                 rep = r.report()
                 rows.append([name, label, f"{payload:g}", _g(rep["error_max"] * 1e3), _g(rep["error_rms"] * 1e3),
@@ -108,10 +111,11 @@ def dynamics_section(arm, out, progress=lambda text: None):
                                                         "no noise or delay; errors of the end point, energy = ∫|τ·q̇| dt)"))
     progress("dynamics: animation")
     r = res[("eq43", "computed torque", 0.0)]
-    frames = render_frames(r)
+    n_frames = frames
+    frames = render_frames(r, frames=n_frames)
     how = "MuJoCo's offscreen renderer"
     if frames is None:
-        frames = VD.plot_arm_frames(r, frames=20)
+        frames = VD.plot_arm_frames(r, frames=n_frames)
         how = "Matplotlib drawings (no OpenGL backend started for MuJoCo's renderer)"
     VD.write_gif(frames, out / "dynamics_sim_eq43.gif")
     parts.append(image_html("dynamics_sim_eq43.gif", f"eq43 under computed torque in MuJoCo, drawn by {how}."))
