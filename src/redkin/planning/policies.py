@@ -443,8 +443,8 @@ class CoupledPolicy(Policy):
 class Manipulability(CoupledPolicy):
     """Maximise the sum over the samples of Yoshikawa's manipulability, eq. (45), over the feasible eps.
 
-    The feasible set holds the joint limits of eq. (47); its torque bound needs a
-    dynamics model the paper does not give (errata E9): the rate bound stands in.
+    The feasible set holds the joint limits of eq. (47); its torque bound comes with
+    ``track(..., torque_limits=True)`` (:mod:`redkin.planning.torque`, errata E20).
     Parameters as :class:`CoupledPolicy`.
 
     >>> from redkin import powercube, paths

@@ -167,9 +167,9 @@ def trajectory_section(arm, out, progress, dt=0.01, frames=40):
         "seeded), <b>mid-range</b> (middle of the feasible interval holding ε), <b>manipulability</b> "
         "(maximise eq. (45) subject to the joint limits of eq. (47) and |ε̇| ≤ 1 rad/s, by dynamic programming "
         "over a 0.5° ε grid), <b>limits</b> (maximise the smallest normalised joint-limit margin), and the "
-        "strawman <b>random-per-sample</b> (a fresh draw at every sample). The τ bounds of eq. (47) need a "
-        "dynamics model the paper does not give; joint speeds are checked against the arm's speed limits "
-        f"({_vec(arm.speed_limits, '{:g}')} rad/s) instead. ε is the angle of the last link above the "
+        "strawman <b>random-per-sample</b> (a fresh draw at every sample). The τ bounds of eq. (47) are in the "
+        "section on dynamics below (the paper gives no dynamics model); joint speeds are checked against the arm's "
+        f"speed limits ({_vec(arm.speed_limits, '{:g}')} rad/s). ε is the angle of the last link above the "
         "horizontal: 0° holds the tool level, 90° points it straight up. See docs/trajectory.md.</p>"]
     figs = {"eq43": ("7", "8"), "eq44": ("9", "10")}
     for name, path in (("eq43", P.eq43()), ("eq44", P.eq44())):
