@@ -86,3 +86,12 @@ def test_mjcf_is_generated_from_the_parameters():
     assert m.body_mass[1:].sum() == pytest.approx(arm.inertia.total_mass, rel=1e-12)
     assert m.actuator_forcerange[:, 1].tolist() == arm.torque_limits.tolist()
     assert m.opt.timestep == 0.001
+
+
+def test_motors_clip_at_the_torque_limits():
+    arm = redkin.powercube().with_dynamics(torque_limits=[5, 6, 7, 8])
+    m = mujoco.MjModel.from_xml_string(arm.to_mjcf())
+    d = mujoco.MjData(m)
+    d.ctrl[:] = [100, -100, 3, 1000]
+    mujoco.mj_forward(m, d)
+    assert d.actuator_force.tolist() == [5, -6, 3, 8]

@@ -289,8 +289,7 @@ def simulate(traj, controller="pd", kp=DEFAULT_KP, kd=DEFAULT_KD, *, rate=1000.0
     lag = int(round(delay / dt))
     period = 1.0 / rate
     Q, QD = np.empty((steps, n)), np.empty((steps, n))
-    TAU, CMD = np.empty((steps, n)), np.empty((steps, n))
-    SAT = np.zeros((steps, n), dtype=bool)
+    CMD = np.empty((steps, n))
     P = np.empty((steps, 3))
     site = m.site("end").id
     buf_q, buf_v, buf_a, out = np.empty((1, n)), np.empty((1, n)), np.empty((1, n)), np.empty((1, n))
@@ -319,13 +318,12 @@ def simulate(traj, controller="pd", kp=DEFAULT_KP, kd=DEFAULT_KD, *, rate=1000.0
                     cmd = cmd + rnea(cm, buf_q, zero, zero, out)[0]
             next_ctrl += period
         CMD[k] = cmd
-        SAT[k] = np.abs(cmd) > lim
-        applied = np.clip(cmd, -lim, lim)
-        TAU[k] = applied
-        d.ctrl[:] = applied
+        d.ctrl[:] = cmd                                # the motors' forcerange clips it at the limits
         if k < steps - 1:
             mj.mj_step(m, d)
     wall = time.perf_counter() - wall
+    SAT = np.abs(CMD) > lim
+    TAU = np.clip(CMD, -lim, lim)                      # what the motors applied (MuJoCo's forcerange)
     # the end point of each recorded state by MuJoCo's forward kinematics (after mj_step, site_xpos still
     # holds the state before the step)
     dk = mj.MjData(m)
