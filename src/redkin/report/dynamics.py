@@ -25,6 +25,8 @@ __all__ = ["dynamics_section", "CONTROLLER_ROWS", "TABLE_HEADER"]
 #: (label, controller, options) of the simulations in the table.
 CONTROLLER_ROWS = (("PD", "pd", {}), ("PD + gravity", "pd", {"gravity_comp": True}),
                    ("computed torque", "computed-torque", {}))
+#: Sample step (s) of the torque-bounded example (coarser than the figures' 0.01 s: it tracks up to ten times).
+BOUNDED_DT = 0.02
 TABLE_HEADER = ["path", "controller", "payload (kg)", "max error (mm)", "RMS error (mm)", "max error after 0.1 s (mm)",
                 "peak |τ| q1..q4 (N·m)", "saturated (s)", "energy (J)"]
 
@@ -62,14 +64,15 @@ def dynamics_section(arm, out, progress=lambda text: None, duration=None, frames
     scaled = np.array(lim, dtype=float)
     scaled[1] = 0.85 * peak[1]
     weak = arm.with_dynamics(torque_limits=scaled, name=arm.name + " (q2 limit 0.85 x peak)")
-    plain = T.track(weak, P.eq44(), 0.01, "manipulability")
-    bounded = T.track(weak, P.eq44(), 0.01, "manipulability", torque_limits=True)
+    plain = T.track(weak, P.eq44(), BOUNDED_DT, "manipulability")
+    bounded = T.track(weak, P.eq44(), BOUNDED_DT, "manipulability", torque_limits=True)
     info = bounded.params["torque_limits"]
     rp, rb = plain.report()["torque"], bounded.report()["torque"]
     parts.append(figure_html(VD.plot_torques([plain, bounded], ["manipulability", "manipulability, τ-bounded ε"],
                                              "eq44 with the q2 limit at 85% of its peak"), out,
                              "dynamics_tau_bounded.png",
-                             f"eq. (47) in full: q2's limit set to {scaled[1]:.3g} N·m (85% of the unbounded peak). "
+                             f"eq. (47) in full (dt = {BOUNDED_DT:g} s): q2's limit set to {scaled[1]:.3g} N·m "
+                             "(85% of the unbounded peak at dt = 0.01 s). "
                              f"Unbounded ε: {rp['violating_samples']} samples exceed; ε chosen within the τ bounds "
                              f"(cut at {info['scale']:g} x the limits, smoothed): "
                              + ("every sample within the limits" if info["ok"] else

@@ -82,7 +82,8 @@ def to_mjcf(arm, timestep=0.001, damping=0.0, armature=0.0, limits=True, payload
              '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
              f'  <option timestep="{_f(timestep)}" gravity="0 0 {_f(-GRAVITY)}" integrator="{integrator}">{flag}',
              '  </option>',
-             '  <visual><global offwidth="640" offheight="480"/><quality shadowsize="0"/></visual>',
+             '  <visual><global offwidth="640" offheight="480"/><quality shadowsize="0"/>'
+             '<headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6"/><rgba haze="0.85 0.9 0.95 1"/></visual>',
              '  <default><geom contype="0" conaffinity="0" rgba="0.85 0.55 0.2 1"/></default>',
              '  <worldbody>',
              '    <light pos="0 -1 2" dir="0 0.5 -1"/>',
