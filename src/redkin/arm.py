@@ -37,7 +37,7 @@ class Arm(ArmModel):
 
     Parameters as :class:`redkin.models.ArmModel`: ``base_height`` (m),
     ``links`` (l2, l3, l4) (m), ``limits`` (4, 2) (rad), ``speed_limits`` (4,)
-    (rad/s), ``name``.
+    (rad/s), ``name``, ``inertia`` (:class:`redkin.models.Inertia`), ``torque_limits`` (4,) (N m).
 
     Every method takes leading batch dimensions where it says ``(...)``: ``q``
     of shape ``(..., 4)`` (rad), ``p`` of shape ``(..., 3)`` (m). Each is one
