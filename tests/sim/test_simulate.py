@@ -54,6 +54,8 @@ def test_saturation_is_recorded(eq43):
     r = simulate(tr, "computed-torque")
     assert r.saturated[:, 1].any() and np.abs(r.tau[:, 1]).max() <= 20 + 1e-12
     assert not r.saturated[:, [0, 2, 3]].any()
+    spans = r.report()["saturated_spans"]
+    assert spans and {s["joint"] for s in spans} == {"q2"} and all(s["t_start"] <= s["t_end"] for s in spans)
 
 
 def test_noise_delay_and_rate_run(eq43):

@@ -31,6 +31,7 @@ from typing import Mapping
 import numpy as np
 
 from .._io import atomic_file
+from .._numeric import runs
 from ..dynamics import dynamics_model, rnea
 from .mjcf import to_mjcf
 
@@ -157,7 +158,8 @@ class SimResult:
 
     def report(self, settle=0.1) -> dict:
         """Tracking and effort, JSON-ready (SI): end-point error max/RMS (all, and after ``settle`` s), per
-        joint the largest |joint error|, peak |tau|, saturated time; energy ``sum |tau . qd| dt`` (J); the
+        joint the largest |joint error|, peak |tau|, saturated time and the spans ``{joint, t_start, t_end}``
+        where the command was clipped; energy ``sum |tau . qd| dt`` (J); the
         real-time factor.
         """
         dt = float(self.params["timestep"])
@@ -174,6 +176,8 @@ class SimResult:
             "peak_torque": [float(v) for v in np.abs(self.tau).max(axis=0)],
             "torque_limits": [float(v) for v in self.arm.torque_limits],
             "saturated_time": [float(v) * dt for v in self.saturated.sum(axis=0)],
+            "saturated_spans": [{"joint": f"q{j + 1}", "t_start": float(self.t[a]), "t_end": float(self.t[b - 1])}
+                                for j in range(self.saturated.shape[1]) for a, b in runs(self.saturated[:, j])],
             "energy": float(power.sum() * dt),
             "params": {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.params.items()},
         }
