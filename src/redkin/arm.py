@@ -10,13 +10,14 @@ from __future__ import annotations
 import dataclasses
 import importlib
 
-from . import kinematics, redundancy
+from . import dynamics, kinematics, redundancy
 from .kinematics.inverse import BRANCHES
 from .models import presets
 from .models.arm import ArmModel
 from .planning import optimum as _optimum
 from .planning import timing as _timing
 from .planning import tracking as _tracking
+from .sim import mjcf as _mjcf
 
 __all__ = ["Arm", "powercube"]
 
@@ -37,7 +38,7 @@ class Arm(ArmModel):
 
     Parameters as :class:`redkin.models.ArmModel`: ``base_height`` (m),
     ``links`` (l2, l3, l4) (m), ``limits`` (4, 2) (rad), ``speed_limits`` (4,)
-    (rad/s), ``name``.
+    (rad/s), ``name``, ``inertia`` (:class:`redkin.models.Inertia`), ``torque_limits`` (4,) (N m).
 
     Every method takes leading batch dimensions where it says ``(...)``: ``q``
     of shape ``(..., 4)`` (rad), ``p`` of shape ``(..., 3)`` (m). Each is one
@@ -452,6 +453,99 @@ class Arm(ArmModel):
         """
         return _timing.joint_move(self, q0, q1, duration, **options)
 
+    # -- dynamics (redkin.dynamics) and simulation (redkin.sim) ---------------------------------
+    def inverse_dynamics(self, q, qd, qdd, gravity=True):
+        """Joint torques by recursive Newton-Euler, the tau of eq. (47) (:func:`redkin.dynamics.inverse_dynamics`).
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, (..., 4)
+            rad, rad/s, rad/s^2, broadcast together.
+        gravity : bool
+            False: without gravity.
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            N m, with ``self.inertia`` (payload included); gravity along -z.
+
+        >>> powercube().inverse_dynamics([0, 0, 0, 0], [0] * 4, [0] * 4).round(3).tolist()
+        [0.0, 62.877, 21.275, 3.118]
+        """
+        return dynamics.inverse_dynamics(self, q, qd, qdd, gravity)
+
+    def mass_matrix(self, q):
+        """Joint-space inertia matrix M(q) (:func:`redkin.dynamics.mass_matrix`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            rad.
+
+        Returns
+        -------
+        ndarray, (..., 4, 4)
+            kg m^2, symmetric positive definite.
+
+        >>> powercube().mass_matrix([0, 0, 0, 0]).shape
+        (4, 4)
+        """
+        return dynamics.mass_matrix(self, q)
+
+    def gravity_torque(self, q):
+        """g(q): the torques that hold the arm still at q (:func:`redkin.dynamics.gravity_torque`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            rad.
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            N m; joint 1's is 0 (vertical axis).
+
+        >>> powercube().gravity_torque([0, 0, 0, 0]).round(3).tolist()
+        [0.0, 62.877, 21.275, 3.118]
+        """
+        return dynamics.gravity_torque(self, q)
+
+    def bias_torque(self, q, qd):
+        """c(q, qd): Coriolis and centrifugal torques, no gravity (:func:`redkin.dynamics.bias_torque`).
+
+        Parameters
+        ----------
+        q, qd : array_like, (..., 4)
+            rad, rad/s.
+
+        Returns
+        -------
+        ndarray, (..., 4)
+            N m.
+
+        >>> (powercube().bias_torque([0, 0.5, -1.0, 0.3], [0.0, 1.0, 0, 0]).round(3) + 0.0).tolist()
+        [0.0, 0.0, -0.529, -0.033]
+        """
+        return dynamics.bias_torque(self, q, qd)
+
+    def to_mjcf(self, **options):
+        """The MJCF text of the arm for MuJoCo, from the same parameters (:func:`redkin.sim.to_mjcf`).
+
+        Parameters
+        ----------
+        **options
+            ``timestep`` (s, default 0.001), ``damping`` (N m s/rad), ``armature`` (kg m^2), ``limits``, ``payload``,
+            ``integrator``, ``energy`` (see :func:`redkin.sim.to_mjcf`).
+
+        Returns
+        -------
+        str
+            MJCF: bodies with inertials, hinge joints, torque motors with ``forcerange`` = ``torque_limits``.
+
+        >>> "<mujoco" in powercube().to_mjcf()
+        True
+        """
+        return _mjcf.to_mjcf(self, **options)
 
     # -- the viewer (redkin.viz.viewer, loaded when called) ----------------------------------
     def show(self, q=None, **options):

@@ -43,6 +43,7 @@ from .._io import atomic_file
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
 from ..models.arm import ArmModel
+from .torque import torque_of
 from ..redundancy import branch_of
 from . import serial
 from . import summary as _summary
@@ -239,6 +240,11 @@ class Trajectory:
         return importlib.import_module("redkin.viz.viewer").show(self.arm, traj=self, **options)
 
     # -- derived quantities -------------------------------------------------------------------
+    @functools.cached_property
+    def tau(self) -> np.ndarray:
+        """Joint torques (N, 4) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN where invalid."""
+        return torque_of(self.arm, self.q, self.qd, self.qdd, self.ok)
+
     @property
     def margin(self) -> np.ndarray:
         """Smallest normalised joint-limit margin over the limited joints, (N,); NaN if none/invalid."""
