@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import redkin
@@ -140,6 +140,7 @@ coord = st.floats(-1.0, 1.0, allow_nan=False) | st.sampled_from([0.0, -0.0, 5e-3
 
 @given(x=coord, y=coord, z=coord, e=st.floats(-10, 10) | st.sampled_from([0.0, math.pi, -math.pi]),
        shoulder=st.booleans())
+@example(x=0.0, y=5e-324, z=0.25, e=0.0, shoulder=False)     # at the shoulder, r subnormal: 2 l4 R underflows to 0
 def test_no_zero_division_or_nan_anywhere(x, y, z, e, shoulder):
     """Zeros, the base axis, the shoulder itself, l2 = l3 (wrist at the shoulder): no ZeroDivisionError,
     no warning, no NaN but in invalid branches."""
