@@ -1,0 +1,635 @@
+"""A chain of SCHUNK PowerCube modules on a CAN bus: reset, home, read, move, and play a trajectory safely.
+
+:class:`PowerCubeChain` drives modules over any python-can :class:`can.BusABC` (``socketcan``,
+``pcan``, ``kvaser``, ... or :class:`redkin.hardware.SimulatedBus`). Its fixed settings are a frozen
+:class:`ChainConfig`; what changes while it runs (the limits read back, the last states, the frame
+log, the last report) is a :class:`ChainState` (Pinocchio's model/data split).
+
+Every request waits for its ACK within ``ack_timeout`` and checks it; a module that does not answer
+raises :class:`HardwareError` naming it. :meth:`PowerCubeChain.play` streams a trajectory as FSTEP
+commands (position + time, one per sample and module, started together by START_MOTION_ALL in
+sync-motion mode) after :mod:`redkin.hardware.safety` has passed the whole trajectory, and stops
+everything (HALT broadcast, then HALT to each module) on the first fault: a missing ACK, an error
+bit, a following error above the bound, Ctrl-C or an exception. The modules' watchdog is enabled
+and served (every cycle while playing, from a thread otherwise), so modules stop by themselves if
+the host dies. See docs/hardware.md.
+"""
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..models import presets
+from . import protocol as P
+from . import safety
+from .log import FrameLog, message
+
+__all__ = ["ChainConfig", "ChainState", "PowerCubeChain", "PlayReport", "Fault", "HardwareError", "step_frames",
+           "stream_frames"]
+
+
+class HardwareError(RuntimeError):
+    """A module did not answer, reported a fault, or did not reach where it was sent: ``module_id``, ``kind``."""
+
+    def __init__(self, message, module_id=None, kind=None):
+        super().__init__(message)
+        self.module_id, self.kind = module_id, kind
+
+
+def _positive(v, name):
+    v = float(v)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a positive number, got {v!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class ChainConfig:
+    """The fixed settings of a chain (SI units).
+
+    Attributes
+    ----------
+    module_ids : tuple of int
+        CAN ids (1..31) of the modules of joints 1..4, distinct.
+    ack_timeout : float
+        s to wait for each ACK (default 0.05).
+    following_error : float
+        rad: the bound on |reported - expected position| during play (default 0.05).
+    start_tolerance : float
+        rad: how far the modules may be from the trajectory's first sample (default 0.01).
+    approach_speed : float
+        rad/s of the fastest joint when moving to the start (``approach=True``) (default 0.2).
+    watchdog_period : float
+        s between WATCHDOG broadcasts when not playing (default 0.02).
+    home_timeout : float
+        s to wait for homing (default 30).
+    offsets, directions : tuple of 4 floats
+        Module coordinates ``directions * q + offsets`` (rad) of the joint angles q; directions +-1.
+        Default the joint angles themselves (module zero = the paper's zero).
+    """
+
+    module_ids: tuple
+    ack_timeout: float = 0.05
+    following_error: float = 0.05
+    start_tolerance: float = 0.01
+    approach_speed: float = 0.2
+    watchdog_period: float = 0.02
+    home_timeout: float = 30.0
+    offsets: tuple = (0.0, 0.0, 0.0, 0.0)
+    directions: tuple = (1.0, 1.0, 1.0, 1.0)
+
+    def __post_init__(self):
+        ids = self.module_ids
+        if isinstance(ids, (str, bytes)) or not hasattr(ids, "__len__"):
+            raise TypeError(f"module_ids must be a sequence of 4 integers 1..31, got {ids!r}")
+        ids = tuple(P.check_module_id(m) for m in ids)
+        if len(ids) != 4:
+            raise ValueError(f"module_ids must name the 4 modules of joints 1..4, got {len(ids)}: {ids}")
+        if len(set(ids)) != len(ids):
+            raise ValueError(f"module_ids must be distinct, got {ids}")
+        object.__setattr__(self, "module_ids", ids)
+        for name in ("ack_timeout", "following_error", "start_tolerance", "approach_speed", "watchdog_period",
+                     "home_timeout"):
+            object.__setattr__(self, name, _positive(getattr(self, name), name))
+        off = tuple(float(v) for v in np.broadcast_to(np.asarray(self.offsets, dtype=float), (4,)))
+        dirs = tuple(float(v) for v in np.broadcast_to(np.asarray(self.directions, dtype=float), (4,)))
+        if not all(math.isfinite(v) for v in off):
+            raise ValueError(f"offsets must be finite (rad), got {self.offsets!r}")
+        if not all(v in (1.0, -1.0) for v in dirs):
+            raise ValueError(f"directions must be +1 or -1, got {self.directions!r}")
+        object.__setattr__(self, "offsets", off)
+        object.__setattr__(self, "directions", dirs)
+
+    def to_module(self, q):
+        """Module coordinates (rad) of joint angles ``q`` (..., 4)."""
+        return np.asarray(self.directions) * np.asarray(q, dtype=float) + np.asarray(self.offsets)
+
+    def to_joint(self, m):
+        """Joint angles (rad) of module coordinates ``m`` (..., 4)."""
+        return (np.asarray(m, dtype=float) - np.asarray(self.offsets)) / np.asarray(self.directions)
+
+
+@dataclass
+class ChainState:
+    """What changes while a chain runs: limits read back, last state words, the frame log, the last report."""
+
+    log: FrameLog = field(default_factory=FrameLog)
+    limits: safety.ModuleLimits | None = None
+    states: dict = field(default_factory=dict)
+    streaming: bool = False
+    last_report: "PlayReport | None" = None
+
+
+@dataclass(frozen=True)
+class Fault:
+    """What stopped a run: ``kind`` ("ack timeout", "module error", "following error", "interrupted",
+    "exception"), ``message``, the ``module_id`` and ``sample`` (index of the step's target) where known,
+    ``time`` (s since the epoch) when it was detected."""
+
+    kind: str
+    message: str
+    module_id: int | None = None
+    sample: int | None = None
+    time: float | None = None
+
+    def __str__(self):
+        return f"{self.kind}: {self.message}"
+
+
+@dataclass(frozen=True)
+class PlayReport:
+    """The outcome of :meth:`PowerCubeChain.play`.
+
+    Attributes
+    ----------
+    ok : bool
+        Every sample was sent and acknowledged, no fault, the end reached within the bound.
+    fault : Fault or None
+    max_following_error : float
+        rad: the largest |reported - expected position| over the ACKs and the end.
+    following_error : ndarray (steps, 4)
+        rad per step and module (NaN where not received).
+    samples : int
+        Samples of the trajectory.
+    steps_started : int
+        Steps started (START_MOTION_ALL sent).
+    start_times : ndarray
+        s since the first step's START_MOTION_ALL of every START_MOTION_ALL sent.
+    lateness : ndarray
+        s each step's frames were sent after their scheduled time.
+    halt_time : float or None
+        s from the fault's detection to the HALT broadcast.
+    log : FrameLog
+        Every frame sent and received during the run (and before, on this chain).
+    """
+
+    ok: bool
+    fault: Fault | None
+    max_following_error: float
+    following_error: np.ndarray
+    samples: int
+    steps_started: int
+    start_times: np.ndarray
+    lateness: np.ndarray
+    halt_time: float | None
+    log: FrameLog
+
+    def summary(self) -> str:
+        """A few lines: outcome, following error, timing."""
+        head = "ok" if self.ok else f"STOPPED — {self.fault}"
+        lines = [f"play: {head}",
+                 f"steps started: {self.steps_started} of {max(self.samples - 1, 0)}",
+                 f"max following error: {self.max_following_error:.3g} rad"]
+        if self.start_times.size > 1:
+            d = np.diff(self.start_times)
+            lines.append(f"step period: mean {d.mean() * 1e3:.3f} ms, std {d.std() * 1e3:.3f} ms; "
+                         f"max lateness {self.lateness.max() * 1e3:.3f} ms")
+        if self.halt_time is not None:
+            lines.append(f"HALT sent {self.halt_time * 1e3:.2f} ms after the fault was detected")
+        lines.append(f"frames: {len(self.log)}")
+        return "\n".join(lines)
+
+    __str__ = summary
+
+
+def step_frames(config: ChainConfig, m, ms) -> list:
+    """The frames of one streaming step: FSTEP_EXT to each module (module coordinates ``m`` (4,), ``ms``
+    ms), START_MOTION_ALL, WATCHDOG."""
+    return [P.move_step(mid, float(v), int(ms)) for mid, v in zip(config.module_ids, m)] + \
+        [P.start_motion_all(), P.watchdog_all()]
+
+
+def stream_frames(config: ChainConfig, t, q):
+    """Every frame :meth:`PowerCubeChain.play` sends for trajectory (t (N,), q (N, 4)), with its time (s from
+    the first): ``[(time, Frame), ...]`` (what ``redkin play --dry-run`` prints; no check, no bus)."""
+    t = np.asarray(t, dtype=float)
+    ms = safety.step_times_ms(t)
+    m = config.to_module(q)
+    return [(float(t[i - 1] - t[0]), f) for i in range(1, t.size) for f in step_frames(config, m[i], ms[i - 1])]
+
+
+def _is_ready(state) -> bool:
+    return bool(state & P.STATE["HOME_OK"]) and not state & P.FAULT_BITS
+
+
+class PowerCubeChain:
+    """PowerCube modules of the 4 joints on a python-can bus.
+
+    Parameters
+    ----------
+    bus : can.BusABC
+        An open bus (yours: close it yourself, e.g. with ``with can.Bus(...) as bus:``).
+    module_ids : sequence of 4 int
+        CAN ids (1..31) of the modules of joints 1..4.
+    arm : ArmModel, optional
+        Its position and speed limits are checked before anything moves (default
+        ``redkin.models.powercube("lwa")``).
+    **options
+        :class:`ChainConfig` fields (``ack_timeout``, ``following_error``, ``start_tolerance``, ...).
+
+    Use it as a context manager: entering reads every module's state and limits (FMINPOS,
+    FMAXPOS, FMAXVEL, FMAXACC), enables sync motion and the watchdog, and starts serving it;
+    leaving stops serving it (leaving on an exception halts every module first).
+
+    >>> import redkin
+    >>> from redkin.hardware import SimulatedBus
+    >>> arm = redkin.powercube("lwa")
+    >>> with SimulatedBus((3, 4, 5, 6), arm) as bus, PowerCubeChain(bus, (3, 4, 5, 6), arm) as chain:
+    ...     chain.reset(); chain.home()
+    ...     q = chain.move_to([0.2, 0.1, -0.1, 0.3], speed=1.0)
+    >>> q.round(3).tolist()
+    [0.2, 0.1, -0.1, 0.3]
+    """
+
+    def __init__(self, bus, module_ids=(3, 4, 5, 6), arm=None, **options):
+        self.bus = bus
+        self.arm = presets.powercube("lwa") if arm is None else arm
+        self.config = ChainConfig(tuple(module_ids) if not isinstance(module_ids, (str, bytes)) else module_ids,
+                                  **options)
+        self.data = ChainState()
+        self._send_lock = threading.Lock()
+        self._stop = threading.Event()
+        self._watchdog = None
+        self._end_error = None
+
+    # -- frames --------------------------------------------------------------------------------
+    @property
+    def log(self) -> FrameLog:
+        """Every frame sent and received on this chain."""
+        return self.data.log
+
+    def _send(self, frame):
+        msg = message(frame)
+        with self._send_lock:
+            msg.timestamp = time.time()
+            self.bus.send(msg)
+            self.data.log.append_message(msg)
+        return msg.timestamp
+
+    def _await(self, keys, deadline):
+        """Receive until every ACK key (module id, command, param) is in, or the deadline (perf_counter) passes."""
+        got = {}
+        want = set(keys)
+        while want:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                break
+            msg = self.bus.recv(timeout=left)
+            if msg is None:
+                break
+            if not msg.is_rx:
+                msg.is_rx = True
+            self.data.log.append_message(msg)
+            try:
+                ack = P.decode_ack(msg)
+            except ValueError:
+                continue
+            for key in ((ack.module_id, ack.command, ack.param), (ack.module_id, ack.command, None)):
+                if key in want:
+                    want.discard(key)
+                    got[key] = (ack, msg)
+                    break
+        return got
+
+    def _transact(self, frames_keys, what, tries=2):
+        """Send each (frame, ACK key) and wait for all ACKs; retry the missing ones; HardwareError if still missing."""
+        pending = list(frames_keys)
+        got = {}
+        for _ in range(tries):
+            for frame, _key in pending:
+                self._send(frame)
+            got.update(self._await([k for _, k in pending], time.perf_counter() + self.config.ack_timeout))
+            pending = [(f, k) for f, k in pending if k not in got]
+            if not pending:
+                return got
+        mid = pending[0][1][0]
+        raise HardwareError(f"module {mid} did not answer {what} within {self.config.ack_timeout * 1e3:g} ms "
+                            f"({tries} tries)", module_id=mid, kind="ack timeout")
+
+    def _get_all(self, param, name):
+        ids = self.config.module_ids
+        got = self._transact([(P.get_param(m, param), (m, P.CMD["GET_EXTENDED"], param)) for m in ids],
+                             f"GET {name}")
+        return [got[(m, P.CMD["GET_EXTENDED"], param)][0] for m in ids]
+
+    def _set_all(self, param, values, name, u32=False):
+        ids = self.config.module_ids
+        enc = P.set_param_u32 if u32 else P.set_param_float
+        self._transact([(enc(m, param, v), (m, P.CMD["SET_EXTENDED"], param)) for m, v in zip(ids, values)],
+                       f"SET {name}")
+
+    # -- life cycle -----------------------------------------------------------------------------
+    def open(self):
+        """Read every module's state and limits, enable sync motion and the watchdog, start serving it."""
+        self.states()
+        R = P.PARAM
+        lim = [[P.ack_float(a) for a in self._get_all(R[k], k)]
+               for k in ("ACT_FMINPOS", "ACT_FMAXPOS", "ACT_FMAXVEL", "ACT_FMAXACC")]
+        self.data.limits = safety.ModuleLimits(self.config.module_ids, *lim)
+        conf = [P.ack_u32(a) for a in self._get_all(R["ACT_CONFIG"], "ACT_CONFIG")]
+        want = P.CONFIG["SYNC_MOTION"] | P.CONFIG["WATCHDOG_ENABLE"]
+        self._set_all(R["ACT_CONFIG"], [c | want for c in conf], "ACT_CONFIG", u32=True)
+        self._send(P.watchdog_all())
+        self._stop.clear()
+        self._watchdog = threading.Thread(target=self._serve_watchdog, name="redkin-watchdog", daemon=True)
+        self._watchdog.start()
+        return self
+
+    def close(self):
+        """Stop serving the watchdog (the modules then stop by themselves after their watchdog timeout)."""
+        self._stop.set()
+        if self._watchdog is not None and self._watchdog is not threading.current_thread():
+            self._watchdog.join(timeout=1.0)
+        self._watchdog = None
+
+    def __enter__(self):
+        return self.open()
+
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            if exc_type is not None:
+                self.halt()
+        finally:
+            self.close()
+
+    def _serve_watchdog(self):
+        while not self._stop.wait(self.config.watchdog_period):
+            if not self.data.streaming:
+                try:
+                    self._send(P.watchdog_all())
+                except Exception:                            # the bus went away: the modules will stop
+                    return
+
+    # -- queries --------------------------------------------------------------------------------
+    def states(self) -> dict:
+        """The ACT_STATE word of every module, ``{module_id: int}`` (names: :func:`protocol.state_names`)."""
+        acks = self._get_all(P.PARAM["ACT_STATE"], "ACT_STATE")
+        self.data.states = {a.module_id: P.ack_u32(a) for a in acks}
+        return dict(self.data.states)
+
+    def positions(self) -> np.ndarray:
+        """ACT_FPOS of every module as joint angles (4,) rad."""
+        acks = self._get_all(P.PARAM["ACT_FPOS"], "ACT_FPOS")
+        return self.config.to_joint([P.ack_float(a) for a in acks])
+
+    def _require_ready(self, what):
+        for mid, s in self.states().items():
+            if not _is_ready(s):
+                names = "|".join(P.state_names(s)) or "0"
+                need = "reset() then home()" if s & P.FAULT_BITS else "home()"
+                raise HardwareError(f"module {mid} is not ready to {what} (state {names}); call {need}",
+                                    module_id=mid, kind="not ready")
+
+    # -- commands -------------------------------------------------------------------------------
+    def halt(self):
+        """HALT broadcast, then HALT to each module (ACKs awaited, not required). Returns the broadcast's time."""
+        t = self._send(P.halt_all())
+        for m in self.config.module_ids:
+            self._send(P.command(m, "HALT"))
+        self._await([(m, P.CMD["HALT"], None) for m in self.config.module_ids],
+                    time.perf_counter() + self.config.ack_timeout)
+        return t
+
+    def reset(self):
+        """RESET every module (clears ERROR and HALTED) and check that the fault bits are clear."""
+        c = P.CMD["RESET"]
+        self._transact([(P.command(m, "RESET"), (m, c, None)) for m in self.config.module_ids], "RESET")
+        for mid, s in self.states().items():
+            if s & P.FAULT_BITS:
+                raise HardwareError(f"module {mid} still reports {'|'.join(P.state_names(s & P.FAULT_BITS))} "
+                                    f"after RESET", module_id=mid, kind="module error")
+
+    def home(self, force=False, timeout=None):
+        """HOME the modules that are not homed (all with ``force``); wait until each reports HOME_OK, or halt.
+
+        ``timeout`` s (default ``home_timeout``); HardwareError naming the module on an error bit or timeout.
+        """
+        timeout = self.config.home_timeout if timeout is None else _positive(timeout, "timeout")
+        states = self.states()
+        todo = [m for m in self.config.module_ids if force or not states[m] & P.STATE["HOME_OK"]]
+        for mid in todo:
+            if states[mid] & P.FAULT_BITS:
+                raise HardwareError(f"module {mid} is in {'|'.join(P.state_names(states[mid] & P.FAULT_BITS))}; "
+                                    f"call reset() before home()", module_id=mid, kind="module error")
+        if not todo:
+            return
+        c = P.CMD["HOME"]
+        self._transact([(P.command(m, "HOME"), (m, c, None)) for m in todo], "HOME")
+        self._wait(lambda s: s & P.STATE["HOME_OK"] and not s & P.STATE["MOTION"], timeout, "homing")
+
+    def _wait(self, done, timeout, what, poll=0.01):
+        end = time.perf_counter() + timeout
+        while True:
+            states = self.states()
+            for mid, s in states.items():
+                if s & P.FAULT_BITS:
+                    self.halt()
+                    raise HardwareError(f"module {mid} reported {'|'.join(P.state_names(s & P.FAULT_BITS))} "
+                                        f"during {what}; all modules halted", module_id=mid, kind="module error")
+            if all(done(s) for s in states.values()):
+                return
+            if time.perf_counter() > end:
+                mid = next(m for m, s in states.items() if not done(s))
+                self.halt()
+                raise HardwareError(f"module {mid} did not finish {what} within {timeout:g} s; all modules halted",
+                                    module_id=mid, kind="timeout")
+            time.sleep(poll)
+
+    def check(self, trajectory):
+        """Check-before-send of a whole trajectory (:func:`redkin.hardware.safety.check_trajectory`) against the
+        arm and the limits read back from the modules; returns the FSTEP times (ms), raises SafetyError."""
+        c = self.config
+        return safety.check_trajectory(self.arm, trajectory.t, trajectory.q, self.data.limits, c.offsets,
+                                       c.directions, ok=getattr(trajectory, "ok", None))
+
+    def move_to(self, q_target, speed=0.5, accel=None, timeout=None) -> np.ndarray:
+        """FRAMP every joint to ``q_target`` (4,) rad, all arriving together; returns the positions reached.
+
+        ``speed`` rad/s of the joint that moves farthest (capped at the arm's speed limit and FMAXVEL),
+        ``accel`` rad/s^2 (default the smallest FMAXACC); the ramp speed and acceleration are set on each
+        module before its FRAMP (Device.cpp ``moveRamp``). The target is checked against the limits first.
+        """
+        c = self.config
+        q_target = np.asarray(q_target, dtype=float)
+        safety.check_target(self.arm, q_target, self.data.limits, c.offsets, c.directions)
+        speed = _positive(speed, "speed")
+        lim = self.data.limits
+        vcap = np.minimum(np.asarray(self.arm.speed_limits, dtype=float), np.asarray(lim.max_vel))
+        accel = float(np.min(lim.max_acc)) if accel is None else _positive(accel, "accel")
+        self._require_ready("move")
+        m_now = c.to_module(self.positions())
+        m_goal = c.to_module(q_target)
+        d = np.abs(m_goal - m_now)
+        if d.max() <= 1e-9:
+            return self.positions()
+        ratio = np.maximum(d / d.max(), 1e-3)
+        v = np.minimum(speed * ratio, vcap)
+        v = np.min(v / ratio) * ratio                         # one speed scale for all joints: arrive together
+        a = np.minimum(accel * ratio, np.asarray(lim.max_acc))
+        a = np.min(a / ratio) * ratio
+        R = P.PARAM
+        self._set_all(R["ACT_FRAMPVEL"], v, "ACT_FRAMPVEL")
+        self._set_all(R["ACT_FRAMPACC"], a, "ACT_FRAMPACC")
+        cm = P.CMD["SET_MOTION"]
+        self._transact([(P.move_ramp(mid, g), (mid, cm, P.MOTION["FRAMP"])) for mid, g in zip(c.module_ids, m_goal)],
+                       "FRAMP")
+        self._send(P.start_motion_all())
+        vm, am = float(v.max() / ratio.max()), float(a.max() / ratio.max())
+        T = d.max() / vm + vm / am
+        self._wait(lambda s: not s & P.STATE["MOTION"], 2 * T + 1.0 if timeout is None else timeout, "the move")
+        q = self.positions()
+        err = np.abs(c.to_module(q) - m_goal)
+        if err.max() > c.start_tolerance:
+            j = int(np.argmax(err))
+            raise HardwareError(f"module {c.module_ids[j]} stopped {err[j]:.3g} rad from its target",
+                                module_id=c.module_ids[j], kind="not reached")
+        return q
+
+    # -- streaming ------------------------------------------------------------------------------
+    def play(self, trajectory, approach=False, on_sample=None) -> PlayReport:
+        """Stream ``trajectory`` (``t`` (N,) s, ``q`` (N, 4) rad, ``ok``) as FSTEP commands; a :class:`PlayReport`.
+
+        Before any frame that moves: the whole trajectory is checked (:meth:`check`, SafetyError), the
+        modules must be homed without fault bits (HardwareError), and within ``start_tolerance`` of the
+        first sample — or, with ``approach=True``, they are moved there first at ``approach_speed``.
+
+        Then step i = 1..N-1 is sent at ``t[i-1] - t[0]`` after the start: FSTEP_EXT (target ``q[i]``,
+        time ``t[i] - t[i-1]``) to every module, each ACK awaited within ``ack_timeout`` and checked
+        (state bits; the reported position against the expected one, ``following_error``), then
+        START_MOTION_ALL and WATCHDOG. The first fault halts every module (HALT broadcast, then HALT to
+        each) and no further motion frame is sent; the report names the fault, the module and the
+        sample. Ctrl-C and exceptions (also from ``on_sample(i)``, called after step i starts) halt the
+        same way and are re-raised; the report is then in ``chain.data.last_report``.
+        """
+        c = self.config
+        t = np.asarray(trajectory.t, dtype=float)
+        q = np.asarray(trajectory.q, dtype=float)
+        ms = self.check(trajectory)                           # nothing is sent before this passes
+        self._require_ready("play")
+        q_now = self.positions()
+        if approach and not np.all(np.abs(q_now - q[0]) <= c.start_tolerance):
+            q_now = self.move_to(q[0], speed=c.approach_speed)
+        safety.check_start(q_now, q[0], c.start_tolerance, c.module_ids)
+        return self._stream(t, q, ms, on_sample)
+
+    def _stream(self, t, q, ms, on_sample):
+        c = self.config
+        ids = c.module_ids
+        n = t.size
+        m = c.to_module(q)
+        m32 = m.astype(np.float32).astype(float)
+        ferr = np.full((n - 1, 4), np.nan)
+        lateness = np.zeros(n - 1)
+        starts = []
+        fault = None
+        halt_time = None
+        key_param = P.MOTION_EXTENDED["FSTEP"]
+        cm = P.CMD["SET_MOTION"]
+        prev = None                                           # (start time, from, to, duration s) of the step running
+        started = 0
+        self.data.streaming = True
+        t0 = time.perf_counter()
+        try:
+            for i in range(1, n):
+                due = t0 + (t[i - 1] - t[0])
+                wait = due - time.perf_counter()
+                if wait > 0:
+                    time.sleep(wait)
+                lateness[i - 1] = time.perf_counter() - due
+                frames = step_frames(c, m[i], ms[i - 1])
+                tx = [self._send(f) for f in frames[:4]]
+                got = self._await([(mid, cm, key_param) for mid in ids], time.perf_counter() + c.ack_timeout)
+                for j, mid in enumerate(ids):
+                    if (mid, cm, key_param) not in got:
+                        fault = Fault("ack timeout", f"module {mid} did not acknowledge FSTEP of sample {i} within "
+                                      f"{c.ack_timeout * 1e3:g} ms", mid, i, time.time())
+                        break
+                    ack, _ = got[(mid, cm, key_param)]
+                    pos, state, _ = P.decode_extended_ack(ack)
+                    if prev is None:
+                        expected = m32[0, j]
+                    else:
+                        ts, a, b, dur = prev
+                        f = min(1.0, max(0.0, (tx[j] - ts) / dur))
+                        expected = a[j] + (b[j] - a[j]) * f
+                    ferr[i - 1, j] = abs(pos - expected) * 1.0
+                    if state & P.STATE["ERROR"]:
+                        fault = Fault("module error", f"module {mid} reported {'|'.join(P.state_names(state))} in "
+                                      f"its ACK of sample {i} (t = {t[i]:.6g} s)", mid, i, time.time())
+                        break
+                    if ferr[i - 1, j] > c.following_error:
+                        fault = Fault("following error", f"module {mid} (q{j + 1}) is {ferr[i - 1, j]:.4g} rad from "
+                                      f"where it should be at sample {i - 1} -> {i} (bound {c.following_error:g} rad)",
+                                      mid, i, time.time())
+                        break
+                if fault is not None:
+                    break
+                ts = self._send(frames[4])                    # START_MOTION_ALL: every module starts the step
+                self._send(frames[5])                         # WATCHDOG
+                starts.append(ts)
+                started = i
+                prev = (ts, m32[i - 1], m32[i], ms[i - 1] / 1000.0)
+                if on_sample is not None:
+                    on_sample(i)
+            if fault is None and started == n - 1:
+                end = time.perf_counter() + ms[-1] / 1000.0
+                time.sleep(max(0.0, end - time.perf_counter()))
+                self.data.streaming = False
+                fault = self._check_end(m32[-1], ferr, n)
+        except BaseException as e:
+            kind = "interrupted" if isinstance(e, KeyboardInterrupt) else "exception"
+            fault = Fault(kind, f"{type(e).__name__}: {e}" if str(e) else type(e).__name__, None, started,
+                          time.time())
+            halt_time = self._safe_halt(fault)
+            self.data.last_report = self._report(fault, ferr, n, started, starts, lateness, halt_time)
+            raise
+        finally:
+            self.data.streaming = False
+        if fault is not None:
+            halt_time = self._safe_halt(fault)
+        report = self._report(fault, ferr, n, started, starts, lateness, halt_time)
+        self.data.last_report = report
+        return report
+
+    def _safe_halt(self, fault):
+        try:
+            return self.halt() - (fault.time or time.time())
+        except Exception:                                     # the bus itself failed: nothing more to send
+            return None
+
+    def _check_end(self, m_end, ferr, n):
+        """After the last step: every module's state and position against the last sample."""
+        c = self.config
+        try:
+            states = self.states()
+            pos = np.array([P.ack_float(a) for a in self._get_all(P.PARAM["ACT_FPOS"], "ACT_FPOS")])
+        except HardwareError as e:
+            return Fault("ack timeout", str(e), e.module_id, n - 1, time.time())
+        for mid, s in states.items():
+            if s & P.FAULT_BITS:
+                return Fault("module error", f"module {mid} reported {'|'.join(P.state_names(s & P.FAULT_BITS))} "
+                             f"at the end", mid, n - 1, time.time())
+        err = np.abs(pos - m_end)
+        self._end_error = err
+        j = int(np.argmax(err))
+        if err[j] > c.following_error:
+            return Fault("following error", f"module {c.module_ids[j]} ended {err[j]:.4g} rad from the last "
+                         f"sample (bound {c.following_error:g} rad)", c.module_ids[j], n - 1, time.time())
+        return None
+
+    def _report(self, fault, ferr, n, started, starts, lateness, halt_time):
+        end = getattr(self, "_end_error", None)
+        self._end_error = None
+        vals = ferr[np.isfinite(ferr)]
+        mx = float(vals.max()) if vals.size else 0.0
+        if end is not None:
+            mx = max(mx, float(np.max(end)))
+        st = np.asarray(starts, dtype=float)
+        return PlayReport(ok=fault is None and started == n - 1, fault=fault, max_following_error=mx,
+                          following_error=ferr, samples=n, steps_started=started,
+                          start_times=st - st[0] if st.size else st, lateness=lateness[:max(started, 1)],
+                          halt_time=halt_time, log=self.data.log)

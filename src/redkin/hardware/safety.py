@@ -1,0 +1,218 @@
+"""Check before send: a whole trajectory against the arm's limits and the modules' own limits.
+
+Nothing moves before these checks pass. :func:`check_trajectory` checks every sample of a
+trajectory at once (vectorised: 10^5 samples in a few ms) and refuses the first violation with a
+:class:`SafetyError` naming the sample, its time, the joint, the module and which limit:
+
+* every sample valid and finite (no NaN: an invalid IK sample is never sent);
+* positions within the arm's limits (``arm.limits``, rad) and, as sent (float32, in the module's
+  coordinates), within the modules' FMINPOS/FMAXPOS read back from them;
+* the speed of every step, ``|q[i+1] - q[i]| / (t[i+1] - t[i])`` (what an FSTEP command asks of
+  the module: it interpolates linearly), within ``arm.speed_limits`` and the modules' FMAXVEL;
+* step times that the FSTEP time field carries exactly: whole milliseconds, 1..32767 ms.
+
+Torque limits are not checked here yet: inverse dynamics is being added by the dynamics layer
+(docs/hardware.md); the check will be added when it lands.
+
+:func:`check_start` is the start rule: the modules must be within a tolerance of the trajectory's
+first sample (or the driver moves there first, only when asked: ``play(..., approach=True)``).
+
+>>> import numpy as np, redkin
+>>> arm = redkin.powercube("lwa")
+>>> t = np.arange(3) * 0.01
+>>> q = np.array([[0, 0, 0, 0], [0, 0.01, 0, 0], [0, 0.05, 0, 0.0]])
+>>> check_trajectory(arm, t, q)
+Traceback (most recent call last):
+...
+redkin.hardware.safety.SafetyError: step 1 -> 2 (t = 0.01 s): q2 (joint 2) would move at 4 rad/s, above its limit 2 rad/s (arm speed limit)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .protocol import MAX_STEP_MS
+
+__all__ = ["SafetyError", "ModuleLimits", "check_trajectory", "check_start", "check_target", "step_times_ms"]
+
+
+class SafetyError(ValueError):
+    """A check refused to move: ``sample`` (index or None), ``joint`` (0-based or None), ``module_id``, ``limit``."""
+
+    def __init__(self, message, sample=None, joint=None, module_id=None, limit=None):
+        super().__init__(message)
+        self.sample, self.joint, self.module_id, self.limit = sample, joint, module_id, limit
+
+
+@dataclass(frozen=True)
+class ModuleLimits:
+    """The limits the modules report (FMINPOS, FMAXPOS rad; FMAXVEL rad/s; FMAXACC rad/s^2), module coordinates.
+
+    One value per joint, in chain order; ``module_ids`` name them. Float32 values as read back.
+    """
+
+    module_ids: tuple
+    min_pos: tuple
+    max_pos: tuple
+    max_vel: tuple
+    max_acc: tuple
+
+    def __post_init__(self):
+        n = len(self.module_ids)
+        for name in ("min_pos", "max_pos", "max_vel", "max_acc"):
+            v = tuple(float(x) for x in getattr(self, name))
+            if len(v) != n:
+                raise ValueError(f"{name} must have one value per module ({n}), got {len(v)}")
+            object.__setattr__(self, name, v)
+        object.__setattr__(self, "module_ids", tuple(int(m) for m in self.module_ids))
+
+
+def _where(t, i):
+    return f"t = {float(t[i]):.6g} s"
+
+
+def step_times_ms(t) -> np.ndarray:
+    """The FSTEP time field of each step, ``round(1000 (t[i+1] - t[i]))`` ms, (N-1,) int; SafetyError if not exact.
+
+    A step must be a whole number of milliseconds (to 1e-6 ms) in 1..32767 ms.
+
+    >>> step_times_ms([0.0, 0.01, 0.02]).tolist()
+    [10, 10]
+    """
+    t = np.asarray(t, dtype=float)
+    ms = np.diff(t) * 1000.0
+    r = np.round(ms)
+    bad = ~(np.abs(ms - r) <= 1e-6 * np.maximum(1.0, r)) | ~(r >= 1) | ~(r <= MAX_STEP_MS)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): dt = {ms[i]:.9g} ms; an FSTEP time must be a "
+                          f"whole number of ms in 1..{MAX_STEP_MS}", sample=i + 1, limit="step time")
+    return r.astype(np.int64)
+
+
+def _first(mask):
+    """(sample, joint) of the first True in a (N, n) mask, sample-major; None if none."""
+    if not mask.any():
+        return None
+    k = int(np.argmax(mask.ravel()))
+    return divmod(k, mask.shape[1])
+
+
+def _module_coords(q, offsets, directions):
+    return (np.asarray(directions, dtype=float) * q + np.asarray(offsets, dtype=float)).astype(np.float32)
+
+
+def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0, ok=None):
+    """Check a whole trajectory before anything is sent; raise :class:`SafetyError` at the first violation.
+
+    Parameters
+    ----------
+    arm : ArmModel
+        Its ``limits`` (4, 2) rad and ``speed_limits`` (4,) rad/s.
+    t : array_like, (N,)
+        Sample times (s), N >= 2, steps of whole ms.
+    q : array_like, (N, 4)
+        Joint angles (rad).
+    modules : ModuleLimits, optional
+        The modules' FMINPOS/FMAXPOS/FMAXVEL as read back (module coordinates).
+    offsets, directions : float or (4,)
+        Module coordinates ``directions * q + offsets`` (rad); default the joint angles.
+    ok : array_like of bool, (N,), optional
+        The trajectory's validity (an invalid sample is refused).
+
+    Returns
+    -------
+    ndarray, (N-1,) int
+        The FSTEP time of each step (ms).
+    """
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise SafetyError(f"a trajectory needs at least 2 samples, got t of shape {t.shape}")
+    if q.shape != (t.size, 4):
+        raise SafetyError(f"q must have shape ({t.size}, 4) (rad), got {q.shape}")
+    if not np.isfinite(t).all():
+        i = int(np.argmax(~np.isfinite(t)))
+        raise SafetyError(f"sample {i}: the time is {t[i]!r}", sample=i, limit="finite")
+    if ok is not None:
+        bad = ~np.asarray(ok, dtype=bool)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise SafetyError(f"sample {i} ({_where(t, i)}) is invalid (no IK solution within the limits); "
+                              f"an invalid sample is never sent", sample=i, limit="valid")
+    hit = _first(~np.isfinite(q))
+    if hit:
+        i, j = hit
+        raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} is {q[i, j]!r}", sample=i, joint=j,
+                          limit="finite")
+    ms = step_times_ms(t)
+    lim = np.asarray(arm.limits)
+    for side, mask, name in (("below the lower", q < lim[:, 0], 0), ("above the upper", q > lim[:, 1], 1)):
+        hit = _first(mask)
+        if hit:
+            i, j = hit
+            raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} = {q[i, j]:.6g} rad is {side} limit "
+                              f"{lim[j, name]:.6g} rad (arm limits)", sample=i, joint=j, limit="arm position")
+    speed = np.abs(np.diff(q, axis=0)) / (ms[:, None] / 1000.0)
+    vmax = np.asarray(arm.speed_limits, dtype=float)
+    hit = _first(speed > vmax)
+    if hit:
+        i, j = hit
+        raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): q{j + 1} (joint {j + 1}) would move at "
+                          f"{speed[i, j]:.6g} rad/s, above its limit {vmax[j]:.6g} rad/s (arm speed limit)",
+                          sample=i + 1, joint=j, limit="arm speed")
+    if modules is not None:
+        if len(modules.module_ids) != 4:
+            raise SafetyError(f"the chain has {len(modules.module_ids)} modules; the arm has 4 joints")
+        m = _module_coords(q, offsets, directions)
+        lo = np.asarray(modules.min_pos, dtype=np.float32)
+        hi = np.asarray(modules.max_pos, dtype=np.float32)
+        for side, mask, vals, par in (("below", m < lo, lo, "FMINPOS"), ("above", m > hi, hi, "FMAXPOS")):
+            hit = _first(mask)
+            if hit:
+                i, j = hit
+                mid = modules.module_ids[j]
+                raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} is sent to module {mid} as "
+                                  f"{float(m[i, j]):.6g} rad, {side} the module's {par} {float(vals[j]):.6g} rad",
+                                  sample=i, joint=j, module_id=mid, limit=par)
+        mspeed = np.abs(np.diff(m.astype(float), axis=0)) / (ms[:, None] / 1000.0)
+        mv = np.asarray(modules.max_vel, dtype=float)
+        hit = _first(mspeed > mv)
+        if hit:
+            i, j = hit
+            mid = modules.module_ids[j]
+            raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): module {mid} (q{j + 1}) would move at "
+                              f"{mspeed[i, j]:.6g} rad/s, above the module's FMAXVEL {mv[j]:.6g} rad/s",
+                              sample=i + 1, joint=j, module_id=mid, limit="FMAXVEL")
+    return ms
+
+
+def check_target(arm, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0):
+    """Check one target configuration ``q`` (4,) rad against the arm's and the modules' position limits."""
+    q = np.asarray(q, dtype=float)
+    if q.shape != (4,):
+        raise SafetyError(f"the target must be 4 joint angles (rad), got shape {q.shape}")
+    check_trajectory(arm.with_limits(speed_limits=[np.inf] * 4), [0.0, 1.0], np.stack([q, q]), modules,
+                     offsets, directions)
+
+
+def check_start(q_now, q0, tolerance, module_ids=None):
+    """The modules (``q_now`` (4,) rad) must be within ``tolerance`` rad of the first sample ``q0`` on every joint.
+
+    >>> check_start([0, 0, 0, 0.02], [0, 0, 0, 0], 0.01, (3, 4, 5, 6))
+    Traceback (most recent call last):
+    ...
+    redkin.hardware.safety.SafetyError: module 6 (q4) is at 0.02 rad, 0.02 rad from the trajectory's first sample 0 rad (tolerance 0.01 rad); move there first: play(..., approach=True)
+    """
+    q_now = np.asarray(q_now, dtype=float)
+    q0 = np.asarray(q0, dtype=float)
+    d = np.abs(q_now - q0)
+    bad = ~(d <= tolerance)
+    if bad.any():
+        j = int(np.argmax(bad))
+        who = f"module {module_ids[j]} (q{j + 1})" if module_ids is not None else f"q{j + 1}"
+        raise SafetyError(f"{who} is at {q_now[j]:.6g} rad, {d[j]:.6g} rad from the trajectory's first sample "
+                          f"{q0[j]:.6g} rad (tolerance {tolerance:g} rad); move there first: "
+                          f"play(..., approach=True)", sample=0, joint=j,
+                          module_id=None if module_ids is None else module_ids[j], limit="start")
