@@ -56,7 +56,7 @@ class ChainConfig:
     module_ids : tuple of int
         CAN ids (1..31) of the modules of joints 1..4, distinct.
     ack_timeout : float
-        s to wait for each ACK (default 0.05).
+        s to wait for each ACK (default 0.1).
     following_error : float
         rad: the bound on |reported - expected position| during play (default 0.05).
     start_tolerance : float
@@ -73,7 +73,7 @@ class ChainConfig:
     """
 
     module_ids: tuple
-    ack_timeout: float = 0.05
+    ack_timeout: float = 0.1
     following_error: float = 0.05
     start_tolerance: float = 0.01
     approach_speed: float = 0.2

@@ -134,7 +134,7 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
         raise SafetyError(f"q must have shape ({t.size}, 4) (rad), got {q.shape}")
     if not np.isfinite(t).all():
         i = int(np.argmax(~np.isfinite(t)))
-        raise SafetyError(f"sample {i}: the time is {t[i]!r}", sample=i, limit="finite")
+        raise SafetyError(f"sample {i}: the time is {float(t[i])!r}", sample=i, limit="finite")
     if ok is not None:
         bad = ~np.asarray(ok, dtype=bool)
         if bad.any():
@@ -144,7 +144,7 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
     hit = _first(~np.isfinite(q))
     if hit:
         i, j = hit
-        raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} is {q[i, j]!r}", sample=i, joint=j,
+        raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} is {float(q[i, j])!r}", sample=i, joint=j,
                           limit="finite")
     ms = step_times_ms(t)
     lim = np.asarray(arm.limits)
@@ -203,7 +203,7 @@ def check_start(q_now, q0, tolerance, module_ids=None):
     >>> check_start([0, 0, 0, 0.02], [0, 0, 0, 0], 0.01, (3, 4, 5, 6))
     Traceback (most recent call last):
     ...
-    redkin.hardware.safety.SafetyError: module 6 (q4) is at 0.02 rad, 0.02 rad from the trajectory's first sample 0 rad (tolerance 0.01 rad); move there first: play(..., approach=True)
+    redkin.hardware.safety.SafetyError: module 6 (q4) is at 0.02 rad, 0.02 rad from the trajectory's first sample 0 rad (tolerance 0.01 rad); move there first (play(..., approach=True), redkin play --approach)
     """
     q_now = np.asarray(q_now, dtype=float)
     q0 = np.asarray(q0, dtype=float)
@@ -213,6 +213,6 @@ def check_start(q_now, q0, tolerance, module_ids=None):
         j = int(np.argmax(bad))
         who = f"module {module_ids[j]} (q{j + 1})" if module_ids is not None else f"q{j + 1}"
         raise SafetyError(f"{who} is at {q_now[j]:.6g} rad, {d[j]:.6g} rad from the trajectory's first sample "
-                          f"{q0[j]:.6g} rad (tolerance {tolerance:g} rad); move there first: "
-                          f"play(..., approach=True)", sample=0, joint=j,
+                          f"{q0[j]:.6g} rad (tolerance {tolerance:g} rad); move there first "
+                          f"(play(..., approach=True), redkin play --approach)", sample=0, joint=j,
                           module_id=None if module_ids is None else module_ids[j], limit="start")

@@ -90,7 +90,7 @@ class ModuleSpec:
     home_position: float = 0.0
     home_time: float = 0.05
     noise: float = 1e-5
-    watchdog_timeout: float = 0.05
+    watchdog_timeout: float = 0.25
     faults: Faults = field(default_factory=Faults)
 
     def __post_init__(self):
@@ -362,7 +362,7 @@ class SimulatedBus(can.BusABC):
     channel : str, optional
         The virtual channel (default a fresh unique name).
     tick : float
-        s between the model's ticks when no frame arrives (default 1 ms).
+        s between the model's ticks when no frame arrives (default 2 ms).
     **spec
         Other :class:`ModuleSpec` fields for every module (``noise``, ``watchdog_timeout``,
         ``home_time``, ``max_acc``, ``min_pos``/``max_pos``/``max_vel`` as (n,) sequences ...).
@@ -380,7 +380,7 @@ class SimulatedBus(can.BusABC):
     """
 
     def __init__(self, module_ids=(3, 4, 5, 6), arm=None, *, positions=None, homed=False, faults=None,
-                 channel=None, tick=0.001, **spec):
+                 channel=None, tick=0.002, **spec):
         ids = tuple(P.check_module_id(m) for m in module_ids)
         if len(set(ids)) != len(ids):
             raise ValueError(f"module ids must be distinct, got {ids}")
@@ -454,7 +454,9 @@ class SimulatedBus(can.BusABC):
                 msg = self._side.recv(timeout=wait)
             except can.CanError:
                 return
-            t = time.time()
+            # a frame acts at its bus time (python-can's timestamp when it was sent), so that a delay of
+            # this thread changes when ACKs leave, not what the modelled module did
+            t = time.time() if msg is None else min(float(msg.timestamp), time.time())
             with self.lock:
                 for m in self.modules.values():
                     m.tick(t)

@@ -1,0 +1,35 @@
+"""Shared cases of the hardware tests (imported as hardware.cases): the LWA arm, the eq. (43) trajectory it can play, simulated chains."""
+from __future__ import annotations
+
+import contextlib
+
+import redkin
+from redkin import paths
+from redkin.hardware import PowerCubeChain, SimulatedBus
+from redkin.planning.paths import Path
+
+ARM = redkin.powercube("lwa")
+IDS = (3, 4, 5, 6)
+#: ACK timeout of the runs that must succeed: generous, so that a loaded test machine (the simulated
+#: modules are a thread of the test process) does not stop them; fault tests use their own.
+SLOW_ACK = 0.5
+
+
+def eq43_lwa(period=4.0):
+    """Eq. (43) on the LWA-limited arm, the span every branch-(+1, +1) sample is feasible (erratum E30).
+
+    With the paper's period of 3 s the base joint needs 2.46 rad/s (over the LWA's 2.0 rad/s) and the
+    path is feasible only on 0.29-2.31 s; at period 4 s the span 0.4-3.0 s is feasible with q1 at most
+    1.84 rad/s. Policy "limits" (largest joint-limit margin, continuous eps), dt = 0.01 s: 261 samples.
+    """
+    s = period / 4.0
+    path = Path(paths.eq43(period, period).fn, 2.6 * s, 0.4 * s, "eq43-lwa")
+    return ARM.track(path, 0.01, "limits", (1, 1))
+
+
+@contextlib.contextmanager
+def sim_chain(q0=None, faults=None, sim_options=None, **chain_options):
+    """A SimulatedBus (modules homed at ``q0``) and an open PowerCubeChain on it."""
+    with SimulatedBus(IDS, ARM, positions=q0, homed=q0 is not None, faults=faults, **(sim_options or {})) as bus, \
+            PowerCubeChain(bus, IDS, ARM, **chain_options) as chain:
+        yield bus, chain

@@ -1,0 +1,96 @@
+"""Check before send (redkin.hardware.safety): each limit refused with the sample, the joint and the limit named."""
+import numpy as np
+import pytest
+
+import redkin
+from redkin import paths
+from redkin.hardware.safety import ModuleLimits, SafetyError, check_start, check_target, check_trajectory, \
+    step_times_ms
+
+from hardware.cases import ARM, IDS
+
+MODULES = ModuleLimits(IDS, [-3.1415, -1.97, -1.97, -1.97], [3.1415, 1.97, 1.97, 1.97], [2.0] * 4, [10.0] * 4)
+
+
+def ramp(n=11, dt=0.01, joint=1, speed=1.0, start=0.0):
+    t = np.arange(n) * dt
+    q = np.zeros((n, 4))
+    q[:, joint] = start + speed * t
+    return t, q
+
+
+def test_a_feasible_trajectory_passes_and_gives_the_step_times(traj):
+    ms = check_trajectory(ARM, traj.t, traj.q, MODULES, ok=traj.ok)
+    assert ms.shape == (traj.t.size - 1,) and set(ms.tolist()) == {10}
+
+
+def test_position_over_the_arm_limit_names_sample_and_joint():
+    t, q = ramp(speed=1.0, start=1.9)                         # q2 passes 1.97 rad at t = 0.07 s -> sample 8
+    with pytest.raises(SafetyError, match=r"sample 8 \(t = 0.08 s\): q2 = 1.98 rad is above the upper limit 1.97") as e:
+        check_trajectory(ARM, t, q)
+    assert (e.value.sample, e.value.joint, e.value.limit) == (8, 1, "arm position")
+
+
+def test_speed_over_the_arm_limit_names_the_step():
+    t, q = ramp(speed=2.5, joint=3)
+    with pytest.raises(SafetyError, match=r"step 0 -> 1 .*q4 \(joint 4\) would move at 2.5 rad/s, above its limit 2") as e:
+        check_trajectory(ARM, t, q)
+    assert (e.value.sample, e.value.joint) == (1, 3)
+
+
+def test_module_limits_read_back_are_checked_in_module_coordinates():
+    mod = ModuleLimits(IDS, [-3, -1.97, -1.97, -1.97], [3, 1.97, 0.05, 1.97], [2.0, 2.0, 2.0, 0.5], [10.0] * 4)
+    t, q = ramp(joint=2, speed=1.0)                           # q3 reaches 0.06 at sample 6
+    with pytest.raises(SafetyError, match=r"sample 6 .*module 5 as 0.06 rad, above the module's FMAXPOS 0.05") as e:
+        check_trajectory(ARM, t, q, mod)
+    assert (e.value.module_id, e.value.limit) == (5, "FMAXPOS")
+    t, q = ramp(joint=3, speed=1.0)
+    with pytest.raises(SafetyError, match=r"module 6 \(q4\) would move at 1 rad/s, above the module's FMAXVEL 0.5"):
+        check_trajectory(ARM, t, q, mod)
+    # a module mounted the other way round: q4 = +0.06 is sent as -0.06 - 0.0
+    t, q = ramp(joint=2, speed=-1.0)
+    with pytest.raises(SafetyError, match="module 5 as 0.06 rad"):
+        check_trajectory(ARM, t, q, mod, directions=[1, 1, -1, 1])
+
+
+def test_nan_and_invalid_samples_are_refused():
+    t, q = ramp()
+    q[4, 2] = np.nan
+    with pytest.raises(SafetyError, match=r"sample 4 \(t = 0.04 s\): q3 is nan"):
+        check_trajectory(ARM, t, q)
+    t, q = ramp()
+    ok = np.ones(t.size, bool)
+    ok[3] = False
+    with pytest.raises(SafetyError, match="sample 3 .* is invalid"):
+        check_trajectory(ARM, t, q, ok=ok)
+
+
+def test_the_paper_arm_trajectory_is_refused_on_the_lwa_arm():
+    tr = redkin.powercube().track(paths.eq43(), 0.01, "manipulability")   # needs the links past +-1.97 rad
+    with pytest.raises(SafetyError, match=r"sample 0 .*q3 = 2.* above the upper limit 1.97 rad \(arm limits\)"):
+        check_trajectory(ARM, tr.t, tr.q, ok=tr.ok)
+
+
+@pytest.mark.parametrize("t, msg", [([0, 0.0105], "whole number of ms"), ([0, 0.0], "whole number"),
+                                    ([0, 40.0], "1..32767"), ([0.02, 0.01], "whole number")])
+def test_step_times_must_be_whole_ms(t, msg):
+    with pytest.raises(SafetyError, match=msg):
+        step_times_ms(t)
+
+
+def test_shapes_are_checked():
+    with pytest.raises(SafetyError, match="at least 2 samples"):
+        check_trajectory(ARM, [0.0], np.zeros((1, 4)))
+    with pytest.raises(SafetyError, match=r"shape \(3, 4\)"):
+        check_trajectory(ARM, [0, 0.01, 0.02], np.zeros((3, 3)))
+
+
+def test_start_and_target():
+    check_start([0.001, 0, 0, 0], [0, 0, 0, 0], 0.01)
+    with pytest.raises(SafetyError, match=r"module 4 \(q2\) is at 0.5 rad, 0.5 rad from"):
+        check_start([0, 0.5, 0, 0], [0, 0, 0, 0], 0.01, IDS)
+    with pytest.raises(SafetyError, match="q3 is at nan rad"):
+        check_start([0, 0, np.nan, 0], [0, 0, 0, 0], 0.01)
+    check_target(ARM, [0, 1.9, 0, 0], MODULES)
+    with pytest.raises(SafetyError, match="above the upper limit"):
+        check_target(ARM, [0, 2.0, 0, 0])
