@@ -159,14 +159,19 @@ def test_watchdog_stops_a_module_when_the_host_goes_silent():
 def test_faults_drop_delay_error_silent_drift():
     f = {3: Faults(drop=1.0), 4: Faults(ack_delay=0.1), 5: Faults(error_at=0.05), 6: Faults(silent_at=0.05, drift=0.5)}
     with SimulatedBus((3, 4, 5, 6), homed=True, faults=f, noise=0.0) as bus:
-        assert ask(bus, P.get_param(3, R["ACT_FPOS"]), timeout=0.1) is None        # every frame dropped
+        for mid in (3, 4):
+            assert pos(bus, mid) == 0.0                                             # no fault before motion
+            ask(bus, P.move_step(mid, 0.0, 10))                                     # the first motion
+        assert ask(bus, P.get_param(3, R["ACT_FPOS"]), timeout=0.1) is None        # every frame dropped now
+        assert len(bus.modules[3].dropped) == 1
         bus.send(message(P.get_param(4, R["ACT_FPOS"])))
         t0 = time.time()
         msg = bus.recv(timeout=1.0)
         assert msg.timestamp - t0 == pytest.approx(0.1, abs=0.03)                   # delayed ACK
         ask(bus, P.move_velocity(5, 0.1))
+        assert not state(bus, 5) & S["ERROR"]
         time.sleep(0.1)
-        assert state(bus, 5) & S["ERROR"]
+        assert state(bus, 5) & S["ERROR"]                                           # raised 0.05 s later
         ask(bus, P.move_step(6, 0.0, 1000))                                         # first motion: drift starts
         time.sleep(0.02)
         assert pos(bus, 6) == pytest.approx(0.5 * (time.time() - bus.modules[6].first_motion), abs=0.01)

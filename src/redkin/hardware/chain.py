@@ -160,7 +160,7 @@ class PlayReport:
     start_times : ndarray
         s since the first step's START_MOTION_ALL of every START_MOTION_ALL sent.
     lateness : ndarray
-        s each step's frames were sent after their scheduled time.
+        s after its scheduled time that each step's START_MOTION_ALL had been handed to the bus.
     halt_time : float or None
         s from the fault's detection to the HALT broadcast.
     log : FrameLog
@@ -210,6 +210,25 @@ def stream_frames(config: ChainConfig, t, q):
     ms = safety.step_times_ms(t)
     m = config.to_module(q)
     return [(float(t[i - 1] - t[0]), f) for i in range(1, t.size) for f in step_frames(config, m[i], ms[i - 1])]
+
+
+def _following_error(pos, prev, j, t_lo, t_hi):
+    """|pos - expected| of joint j, 0 inside the positions the timing allows.
+
+    ``prev`` is the running step (start sent between ``s0`` and ``s1``, from ``a`` to ``b`` in ``dur`` s) or,
+    before the first step, the start position. The module sampled ``pos`` between ``t_lo`` (the FSTEP
+    was handed to the bus) and ``t_hi`` (its ACK's timestamp); along the step's straight line the
+    expected positions are those at elapsed times ``[t_lo - s1, t_hi - s0]``. What the host's own
+    scheduling cannot explain is the following error.
+    """
+    if not isinstance(prev, tuple):
+        return abs(float(pos) - float(prev))
+    s0, s1, a, b, dur = prev
+    f_lo = min(1.0, max(0.0, (t_lo - s1) / dur))
+    f_hi = min(1.0, max(0.0, (t_hi - s0) / dur))
+    e1, e2 = a[j] + (b[j] - a[j]) * f_lo, a[j] + (b[j] - a[j]) * f_hi
+    lo, hi = min(e1, e2), max(e1, e2)
+    return max(0.0, lo - float(pos), float(pos) - hi)
 
 
 def _is_ready(state) -> bool:
@@ -263,12 +282,18 @@ class PowerCubeChain:
         return self.data.log
 
     def _send(self, frame):
+        """Send and log one frame; its time (s since the epoch, taken just before it is handed to the bus)."""
+        return self._send_timed(frame)[0]
+
+    def _send_timed(self, frame):
+        """Send and log one frame; (time before, time after) handing it to the bus: when it went out."""
         msg = message(frame)
         with self._send_lock:
             msg.timestamp = time.time()
             self.bus.send(msg)
+            after = time.time()
             self.data.log.append_message(msg)
-        return msg.timestamp
+        return msg.timestamp, after
 
     def _await(self, keys, deadline):
         """Receive until every ACK key (module id, command, param) is in, or the deadline (perf_counter) passes."""
@@ -539,7 +564,6 @@ class PowerCubeChain:
                 wait = due - time.perf_counter()
                 if wait > 0:
                     time.sleep(wait)
-                lateness[i - 1] = time.perf_counter() - due
                 frames = step_frames(c, m[i], ms[i - 1])
                 tx = [self._send(f) for f in frames[:4]]
                 got = self._await([(mid, cm, key_param) for mid in ids], time.perf_counter() + c.ack_timeout)
@@ -548,31 +572,27 @@ class PowerCubeChain:
                         fault = Fault("ack timeout", f"module {mid} did not acknowledge FSTEP of sample {i} within "
                                       f"{c.ack_timeout * 1e3:g} ms", mid, i, time.time())
                         break
-                    ack, _ = got[(mid, cm, key_param)]
+                    ack, msg = got[(mid, cm, key_param)]
                     pos, state, _ = P.decode_extended_ack(ack)
-                    if prev is None:
-                        expected = m32[0, j]
-                    else:
-                        ts, a, b, dur = prev
-                        f = min(1.0, max(0.0, (tx[j] - ts) / dur))
-                        expected = a[j] + (b[j] - a[j]) * f
-                    ferr[i - 1, j] = abs(pos - expected) * 1.0
+                    ferr[i - 1, j] = _following_error(pos, m32[0, j] if prev is None else prev, j, tx[j],
+                                                      float(msg.timestamp))
                     if state & P.STATE["ERROR"]:
                         fault = Fault("module error", f"module {mid} reported {'|'.join(P.state_names(state))} in "
                                       f"its ACK of sample {i} (t = {t[i]:.6g} s)", mid, i, time.time())
                         break
                     if ferr[i - 1, j] > c.following_error:
-                        fault = Fault("following error", f"module {mid} (q{j + 1}) is {ferr[i - 1, j]:.4g} rad from "
-                                      f"where it should be at sample {i - 1} -> {i} (bound {c.following_error:g} rad)",
+                        fault = Fault("following error", f"at the FSTEP of sample {i}, module {mid} (q{j + 1}) is "
+                                      f"{ferr[i - 1, j]:.4g} rad from where it should be (bound {c.following_error:g} rad)",
                                       mid, i, time.time())
                         break
                 if fault is not None:
                     break
-                ts = self._send(frames[4])                    # START_MOTION_ALL: every module starts the step
+                ts, ts_after = self._send_timed(frames[4])   # START_MOTION_ALL: every module starts the step
                 self._send(frames[5])                         # WATCHDOG
                 starts.append(ts)
+                lateness[i - 1] = time.perf_counter() - due   # when the step's START had gone out, after schedule
                 started = i
-                prev = (ts, m32[i - 1], m32[i], ms[i - 1] / 1000.0)
+                prev = (ts, ts_after, m32[i - 1], m32[i], ms[i - 1] / 1000.0)
                 if on_sample is not None:
                     on_sample(i)
             if fault is None and started == n - 1:

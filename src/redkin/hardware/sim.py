@@ -27,10 +27,12 @@ The module model (per module, :class:`ModuleSpec` static + :class:`SimulatedModu
   frame and tick.
 * **Watchdog.** With ``WATCHDOG_ENABLE`` in ACT_CONFIG, the first WATCHDOG broadcast arms it; no
   WATCHDOG for ``watchdog_timeout`` s then stops the module with ``ERROR | COMM_ERROR``.
-* **Faults** (:class:`Faults`, times in s after the module's first motion command): ``drop`` a
-  seeded fraction of the frames addressed to the module (no action, no ACK; broadcasts always
-  arrive), ``ack_delay`` every ACK, ``error_at`` set ``ERROR`` (and stop), ``silent_at`` stop
-  answering (and acting), ``drift`` rad/s of position drift from the first motion on.
+* **Faults** (:class:`Faults`), all from the module's first motion on (the first motion command
+  it executes; in sync-motion mode the first START_MOTION_ALL), so that connecting, reading the
+  limits and homing work: ``drop`` a seeded fraction of the frames addressed to the module (no
+  action, no ACK; broadcasts always arrive; ``dropped`` records when), ``ack_delay`` every ACK by
+  that many s, ``error_at`` s later set ``ERROR`` (and stop), ``silent_at`` s later stop answering
+  (and acting), ``drift`` rad/s of position drift.
 
 This is a model for tests and demos, not SCHUNK's firmware: the answers follow the frame layouts
 of libm5api (docs/hardware.md); the timing, the behaviour on faults and the values of
@@ -60,7 +62,7 @@ _F32 = np.float32
 
 @dataclass(frozen=True)
 class Faults:
-    """Faults injected into one simulated module (times in s after its first motion command)."""
+    """Faults injected into one simulated module, active from its first motion on (times in s after it)."""
 
     drop: float = 0.0
     ack_delay: float = 0.0
@@ -169,6 +171,7 @@ class SimulatedModule:
         self.error_fired = False
         self.history = [(t0, float(spec.position))]
         self.received = []                     # (time, Request) of every frame the module acted on
+        self.dropped = []                      # times of the frames it dropped (fault injection)
         self._rng = np.random.default_rng(spec.faults.seed)
         self._noise_rng = np.random.default_rng(spec.module_id)
 
@@ -259,7 +262,9 @@ class SimulatedModule:
         """Act on a host request at time t; the ACK data to send, or None (broadcast, dropped, silent)."""
         if self.silent(t):
             return None
-        if req.kind != "all" and self.spec.faults.drop and self._rng.random() < self.spec.faults.drop:
+        if req.kind != "all" and self.spec.faults.drop and self.first_motion is not None \
+                and self._rng.random() < self.spec.faults.drop:
+            self.dropped.append(t)
             return None
         self.received.append((t, req))
         c = req.command
@@ -398,16 +403,16 @@ class SimulatedBus(can.BusABC):
         unknown = set(faults) - set(ids)
         if unknown:
             raise ValueError(f"faults given for modules {sorted(unknown)} that are not on the bus {ids}")
-        self.channel_name = channel or f"redkin-sim-{uuid.uuid4().hex}"
-        self._host = can.Bus(interface="virtual", channel=self.channel_name)
-        self._side = can.Bus(interface="virtual", channel=self.channel_name)
-        self.lock = threading.RLock()
         t0 = time.time()
         self.modules = {}
         for k, mid in enumerate(ids):
             kw = {key: float(v[k]) for key, v in per.items()}
             self.modules[mid] = SimulatedModule(ModuleSpec(mid, **{**spec, **kw, "homed": homed,
                                                                    "faults": faults.get(mid, Faults())}), t0)
+        self.channel_name = channel or f"redkin-sim-{uuid.uuid4().hex}"
+        self._host = can.Bus(interface="virtual", channel=self.channel_name)
+        self._side = can.Bus(interface="virtual", channel=self.channel_name)
+        self.lock = threading.RLock()
         self.module_ids = ids
         self.tick = float(tick)
         self._pending = []                                  # (send time, message) of delayed ACKs
@@ -480,7 +485,7 @@ class SimulatedBus(can.BusABC):
             if data is None:
                 continue
             out = message(P.ack_frame(m.spec.module_id, data))
-            delay = m.spec.faults.ack_delay
+            delay = m.spec.faults.ack_delay if m.first_motion is not None else 0.0
             if delay > 0:
                 self._pending.append((t + delay, out))
             else:
