@@ -101,25 +101,27 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, approach, appro
                        f"limits; nothing sent (the modules' own limits are read and checked when connected)")
         return 0
     import can
-    with contextlib.ExitStack() as stack:
-        try:
-            bus = S.SimulatedBus(module_ids, arm) if sim else \
-                can.Bus(interface=interface, channel=channel, bitrate=int(bitrate))
-        except (can.CanError, OSError, ImportError) as e:
-            raise ValueError(f"cannot open the CAN bus {interface}:{channel}: {e}") from None
-        stack.enter_context(bus)
-        chain = None
-        try:
-            chain = stack.enter_context(C.PowerCubeChain(bus, module_ids, arm, **options))
-            chain.reset()
-            chain.home()
-            rep = chain.play(tr, approach=approach)
-        except (C.HardwareError, can.CanError) as e:
-            click.echo(f"redkin: error: {e}", err=True)
-            raise click.exceptions.Exit(EXIT_STOPPED) from None
-        finally:
-            if log_file is not None and chain is not None:
-                chain.log.save(log_file)
+    chain = None
+    try:
+        with contextlib.ExitStack() as stack:
+            try:
+                bus = S.SimulatedBus(module_ids, arm) if sim else \
+                    can.Bus(interface=interface, channel=channel, bitrate=int(bitrate))
+            except (can.CanError, OSError, ImportError) as e:
+                raise ValueError(f"cannot open the CAN bus {interface}:{channel}: {e}") from None
+            stack.enter_context(bus)
+            try:
+                chain = C.PowerCubeChain(bus, module_ids, arm, **options)
+                stack.enter_context(chain)
+                chain.reset()
+                chain.home()
+                rep = chain.play(tr, approach=approach)
+            except (C.HardwareError, can.CanError) as e:
+                click.echo(f"redkin: error: {e}", err=True)
+                raise click.exceptions.Exit(EXIT_STOPPED) from None
+    finally:                                                  # the chain is closed: the log is complete
+        if log_file is not None and chain is not None:
+            chain.log.save(log_file)
     emit(_report_dict(rep, log_file), as_json, rep.summary() + (f"\nwrote {log_file}" if log_file else ""))
     if not rep.ok:
         raise click.exceptions.Exit(EXIT_STOPPED)
