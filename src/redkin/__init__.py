@@ -26,3 +26,12 @@ __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planni
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
            "ik_nearest", "NearestSolution"]
+
+
+def __getattr__(name):
+    """``redkin.hardware`` (the PowerCube CAN driver, docs/hardware.md), imported on first use: it needs
+    python-can, the ``hardware`` extra."""
+    if name == "hardware":
+        import importlib
+        return importlib.import_module(".hardware", __name__)
+    raise AttributeError(f"module 'redkin' has no attribute {name!r}")
