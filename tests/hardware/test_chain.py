@@ -42,7 +42,8 @@ def motion_received(bus, after=None):
 def test_reset_home_positions_move_to():
     with SimulatedBus(IDS, ARM, home_time=0.05, noise=0.0) as bus, \
             PowerCubeChain(bus, IDS, ARM, ack_timeout=SLOW_ACK) as chain:
-        conf = [P.ack_u32(a) for a in chain._get_all(P.PARAM["ACT_CONFIG"], "ACT_CONFIG")]
+        with bus.lock:
+            conf = [m.config for m in bus.modules.values()]
         assert all(c & P.CONFIG["SYNC_MOTION"] and c & P.CONFIG["WATCHDOG_ENABLE"] for c in conf)
         assert chain.data.limits.max_pos == (np.float32(3.1415), np.float32(1.97), np.float32(1.97), np.float32(1.97))
         with pytest.raises(HardwareError, match=r"module 3 is not ready to move .*call home\(\)"):
@@ -92,7 +93,7 @@ def played(traj):
 
 def test_play_eq43_follows_the_trajectory(played, traj):
     rep, mods = played
-    assert rep.ok and rep.fault is None and rep.steps_started == traj.t.size - 1
+    assert rep.ok and rep.fault is None and rep.steps_started == traj.t.size - 1, rep.summary()
     assert rep.max_following_error < 0.05
     vmax = float(np.max(np.abs(np.diff(traj.q, axis=0)) / DT))
     # the modules' recorded positions against the trajectory, on the modules' clock from their first step:

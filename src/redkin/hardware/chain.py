@@ -212,23 +212,17 @@ def stream_frames(config: ChainConfig, t, q):
     return [(float(t[i - 1] - t[0]), f) for i in range(1, t.size) for f in step_frames(config, m[i], ms[i - 1])]
 
 
-def _following_error(pos, prev, j, t_lo, t_hi):
-    """|pos - expected| of joint j, 0 inside the positions the timing allows.
+def _expected(prev, t_lo, t_hi):
+    """The range (lo, hi) of positions (4,) a module following its commands can be at, some time in [t_lo, t_hi].
 
-    ``prev`` is the running step (start sent between ``s0`` and ``s1``, from ``a`` to ``b`` in ``dur`` s) or,
-    before the first step, the start position. The module sampled ``pos`` between ``t_lo`` (the FSTEP
-    was handed to the bus) and ``t_hi`` (its ACK's timestamp); along the step's straight line the
-    expected positions are those at elapsed times ``[t_lo - s1, t_hi - s0]``. What the host's own
-    scheduling cannot explain is the following error.
+    ``prev`` is the step running: START handed to the bus between ``s0`` and ``s1``, from a position in
+    ``[a_lo, a_hi]`` (where the module was then) to ``b`` in ``dur`` s, along a straight line (FSTEP: from
+    where it is to the target in the given time). The range is over every timing the host's clock allows.
     """
-    if not isinstance(prev, tuple):
-        return abs(float(pos) - float(prev))
-    s0, s1, a, b, dur = prev
-    f_lo = min(1.0, max(0.0, (t_lo - s1) / dur))
-    f_hi = min(1.0, max(0.0, (t_hi - s0) / dur))
-    e1, e2 = a[j] + (b[j] - a[j]) * f_lo, a[j] + (b[j] - a[j]) * f_hi
-    lo, hi = min(e1, e2), max(e1, e2)
-    return max(0.0, lo - float(pos), float(pos) - hi)
+    s0, s1, a_lo, a_hi, b, dur = prev
+    f = np.clip(np.array([(t_lo - s1) / dur, (t_hi - s0) / dur]), 0.0, 1.0)
+    corners = np.stack([a + (b - a) * fk for a in (a_lo, a_hi) for fk in f])
+    return corners.min(axis=0), corners.max(axis=0)
 
 
 def _is_ready(state) -> bool:
@@ -554,7 +548,7 @@ class PowerCubeChain:
         halt_time = None
         key_param = P.MOTION_EXTENDED["FSTEP"]
         cm = P.CMD["SET_MOTION"]
-        prev = None                                           # (start time, from, to, duration s) of the step running
+        prev = (0.0, 0.0, m32[0], m32[0], m32[0], 1.0)        # the step running: at rest at the first sample
         started = 0
         self.data.streaming = True
         t0 = time.perf_counter()
@@ -574,8 +568,8 @@ class PowerCubeChain:
                         break
                     ack, msg = got[(mid, cm, key_param)]
                     pos, state, _ = P.decode_extended_ack(ack)
-                    ferr[i - 1, j] = _following_error(pos, m32[0, j] if prev is None else prev, j, tx[j],
-                                                      float(msg.timestamp))
+                    lo, hi = _expected(prev, tx[j], float(msg.timestamp))
+                    ferr[i - 1, j] = max(0.0, lo[j] - pos, pos - hi[j])
                     if state & P.STATE["ERROR"]:
                         fault = Fault("module error", f"module {mid} reported {'|'.join(P.state_names(state))} in "
                                       f"its ACK of sample {i} (t = {t[i]:.6g} s)", mid, i, time.time())
@@ -592,7 +586,8 @@ class PowerCubeChain:
                 starts.append(ts)
                 lateness[i - 1] = time.perf_counter() - due   # when the step's START had gone out, after schedule
                 started = i
-                prev = (ts, ts_after, m32[i - 1], m32[i], ms[i - 1] / 1000.0)
+                a_lo, a_hi = _expected(prev, ts, ts_after)    # where the modules are as this step starts
+                prev = (ts, ts_after, a_lo, a_hi, m32[i], ms[i - 1] / 1000.0)
                 if on_sample is not None:
                     on_sample(i)
             if fault is None and started == n - 1:
