@@ -80,6 +80,16 @@ def test_the_chain_serves_the_watchdog_and_modules_stop_when_the_host_dies():
         assert t_stop - served == pytest.approx(0.1, abs=0.03)
 
 
+def test_steps_longer_than_the_watchdog_timeout_keep_it_served():
+    t = np.array([0.0, 0.4, 0.8])
+    q = np.array([[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0], [0.2, 0.05, 0.0, 0.0]])
+    with sim_chain(np.zeros(4), sim_options=dict(watchdog_timeout=0.1), ack_timeout=SLOW_ACK) as (bus, chain):
+        rep = chain.play(SimpleNamespace(t=t, q=q))
+    assert rep.ok, rep.summary()
+    wd = [m.timestamp for m in rep.log.sent() if m.arbitration_id == 0x100 and m.data[0] == P.CMD["WATCHDOG"]]
+    assert np.max(np.diff(wd)) < 0.1
+
+
 # -- playing eq. (43) -----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def played(traj):

@@ -555,9 +555,7 @@ class PowerCubeChain:
         try:
             for i in range(1, n):
                 due = t0 + (t[i - 1] - t[0])
-                wait = due - time.perf_counter()
-                if wait > 0:
-                    time.sleep(wait)
+                self._sleep_until(due)
                 frames = step_frames(c, m[i], ms[i - 1])
                 tx = [self._send(f) for f in frames[:4]]
                 got = self._await([(mid, cm, key_param) for mid in ids], time.perf_counter() + c.ack_timeout)
@@ -591,8 +589,7 @@ class PowerCubeChain:
                 if on_sample is not None:
                     on_sample(i)
             if fault is None and started == n - 1:
-                end = time.perf_counter() + ms[-1] / 1000.0
-                time.sleep(max(0.0, end - time.perf_counter()))
+                self._sleep_until(time.perf_counter() + ms[-1] / 1000.0)
                 self.data.streaming = False
                 fault = self._check_end(m32[-1], ferr, n)
         except BaseException as e:
@@ -609,6 +606,20 @@ class PowerCubeChain:
         report = self._report(fault, ferr, n, started, starts, lateness, halt_time)
         self.data.last_report = report
         return report
+
+    def _sleep_until(self, due):
+        """Sleep until ``due`` (perf_counter), serving the watchdog every ``watchdog_period`` meanwhile
+        (steps longer than the period: the streaming loop serves it, not the thread)."""
+        period = self.config.watchdog_period
+        while True:
+            left = due - time.perf_counter()
+            if left <= 0:
+                return
+            if left > period:
+                time.sleep(period)
+                self._send(P.watchdog_all())
+            else:
+                time.sleep(left)
 
     def _safe_halt(self, fault):
         try:

@@ -391,6 +391,8 @@ class SimulatedBus(can.BusABC):
             raise ValueError(f"module ids must be distinct, got {ids}")
         n = len(ids)
         per = {}
+        if arm is not None and n > 4:
+            raise ValueError(f"an arm has 4 joints; {n} module ids given: {ids}")
         if arm is not None:
             lim = np.asarray(arm.limits)
             per.update(min_pos=lim[:n, 0], max_pos=lim[:n, 1], max_vel=np.asarray(arm.speed_limits)[:n])
