@@ -98,3 +98,21 @@ def test_bad_options_exit_2_with_one_line(capsys, csv_files, args, msg):
 def test_bad_files_exit_2_with_one_line(capsys, csv_files, name, msg):
     code, out, err = cli(capsys, "play", csv_files / name, "--dry-run")
     assert code == 2 and err.count("\n") == 1 and msg in err, err
+
+
+def test_unhomed_modules_are_not_homed_without_home(capsys, csv_files):
+    # modules on a virtual channel that power on not homed; the CLI talks to them as to real hardware
+    from redkin.hardware import SimulatedBus
+    channel = f"redkin-test-{uuid.uuid4().hex}"
+    with SimulatedBus((3, 4, 5, 6), LWA, channel=channel) as bus:
+        code, out, err = cli(capsys, "play", csv_files / "short.csv", "--interface", "virtual", "--channel", channel,
+                             "--ack-timeout", "0.5")
+        with bus.lock:
+            homes = [r for m in bus.modules.values() for _, r in m.received if r.command == 0x01]
+    assert code == 2 and err.strip() == "redkin: error: module 3 is not homed; --home homes the modules that are not " \
+                                        "(they move)"
+    assert homes == []
+    with SimulatedBus((3, 4, 5, 6), LWA, channel=channel) as bus:
+        code, out, err = cli(capsys, "play", csv_files / "short.csv", "--interface", "virtual", "--channel", channel,
+                             "--ack-timeout", "0.5", "--home")
+    assert code == 0 and out.startswith("play: ok"), err

@@ -53,6 +53,7 @@ def _report_dict(rep, log_file):
 @click.option("--ids", "ids", default="3,4,5,6", show_default=True, help="CAN ids of the modules of joints 1..4.")
 @click.option("--limits", "limits", type=click.Choice(list(PRESET_LIMITS)), default="lwa", show_default=True,
               help="Joint-limit preset checked before sending.")
+@click.option("--home", "do_home", is_flag=True, help="HOME the modules that are not homed first (they move).")
 @click.option("--approach", is_flag=True, help="Move to the first sample first (at --approach-speed).")
 @click.option("--approach-speed", default="0.2", show_default=True, help="rad/s of the approach move.")
 @click.option("--following-error", "following_error", default="0.05", show_default=True,
@@ -62,13 +63,14 @@ def _report_dict(rep, log_file):
 @click.option("--sim", is_flag=True, help="Run against simulated modules on python-can's virtual bus.")
 @click.option("--log", "log_file", default=None, help="Save every frame to this file (.log, .asc, .blf, .csv).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def play_cmd(csv_file, interface, channel, bitrate, ids, limits, approach, approach_speed, following_error,
+def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approach, approach_speed, following_error,
              ack_timeout, dry_run, sim, log_file, as_json):
     """Play Q_CSV (t and q1..q4 columns, as ``redkin track --out`` writes) on PowerCube modules.
 
     The whole trajectory is checked first (the arm's limits, and the modules' FMINPOS/FMAXPOS/FMAXVEL
     read back from them); then it is streamed as FSTEP commands, every ACK checked; the first fault
-    halts every module. Exit status 0: played; 2: bad input or refused by a check (nothing sent);
+    halts every module. The modules are RESET first; they are HOMEd only with --home (--sim: always)
+    and moved to the first sample only with --approach. Exit status 0: played; 2: bad input or refused by a check (nothing sent);
     3: stopped by a fault or a module that does not answer (report printed); 130: Ctrl-C (modules halted).
     """
     from ..hardware import chain as C
@@ -114,7 +116,14 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, approach, appro
                 chain = C.PowerCubeChain(bus, module_ids, arm, **options)
                 stack.enter_context(chain)
                 chain.reset()
-                chain.home()
+                if do_home or sim:                    # homing moves the modules: only when asked (or simulated)
+                    chain.home()
+                else:
+                    from ..hardware import protocol
+                    for mid, st in chain.states().items():
+                        if not st & protocol.STATE["HOME_OK"]:
+                            raise ValueError(f"module {mid} is not homed; --home homes the modules that are not "
+                                             f"(they move)")
                 rep = chain.play(tr, approach=approach)
             except (C.HardwareError, can.CanError) as e:
                 click.echo(f"redkin: error: {e}", err=True)
