@@ -77,7 +77,7 @@ def test_the_chain_serves_the_watchdog_and_modules_stop_when_the_host_dies():
             m = bus.modules[3]
             s, t_stop, served = m.state(time.time()), m.motion.t0, m.watchdog_last
         assert s & S["ERROR"] and s & S["COMM_ERROR"] and not s & S["MOTION"]
-        assert t_stop - served == pytest.approx(0.1, abs=0.03)
+        assert t_stop - served == pytest.approx(0.1, abs=1e-6)
 
 
 def test_steps_longer_than_the_watchdog_timeout_keep_it_served():
@@ -179,7 +179,7 @@ def test_each_fault_halts_every_module_in_time_and_is_named(name, traj):
     assert sorted(m.arbitration_id for m in halts[1:]) == [0x0E0 + i for i in IDS]   # ... then each module
     # stated: HALT within one step period plus the ACK timeout of the fault's start
     assert t0 <= t_halt <= t0 + DT + ACK + SLACK, (t_halt - t0)
-    assert rep.halt_time is not None and rep.halt_time < 0.01
+    assert rep.halt_time is not None and 0 <= rep.halt_time < SLACK   # microseconds unless the host is preempted
     assert all(halted[mid] for mid in IDS if not (name == "silent" and mid == 5))
     assert rep.log.motion_frames(after=t_halt) == []                   # the host sent nothing that moves
     assert rep.log.motion_frames(after=rep.fault.time) == []

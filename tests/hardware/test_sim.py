@@ -152,7 +152,7 @@ def test_watchdog_stops_a_module_when_the_host_goes_silent():
         assert s & S["ERROR"] and s & S["COMM_ERROR"] and not s & S["MOTION"]
         m = bus.modules[3]
         t_stop = m.motion.t0                                        # where the watchdog stopped it
-        assert t_stop - m.watchdog_last == pytest.approx(0.1, abs=0.02)
+        assert t_stop - m.watchdog_last == pytest.approx(0.1, abs=1e-6)
         assert pos(bus, 3) == pytest.approx(0.05, abs=0.012)       # 0.5 rad/s for ~0.1 s, then stopped
 
 
@@ -167,14 +167,16 @@ def test_faults_drop_delay_error_silent_drift():
         bus.send(message(P.get_param(4, R["ACT_FPOS"])))
         t0 = time.time()
         msg = bus.recv(timeout=1.0)
-        assert msg.timestamp - t0 == pytest.approx(0.1, abs=0.03)                   # delayed ACK
+        assert 0.1 <= msg.timestamp - t0 <= 0.2                                     # delayed ACK
         ask(bus, P.move_velocity(5, 0.1))
         assert not state(bus, 5) & S["ERROR"]
         time.sleep(0.1)
         assert state(bus, 5) & S["ERROR"]                                           # raised 0.05 s later
         ask(bus, P.move_step(6, 0.0, 1000))                                         # first motion: drift starts
         time.sleep(0.02)
-        assert pos(bus, 6) == pytest.approx(0.5 * (time.time() - bus.modules[6].first_motion), abs=0.01)
+        fm, ta = bus.modules[6].first_motion, time.time()
+        p = pos(bus, 6)
+        assert 0.5 * (ta - fm) - 1e-4 <= p <= 0.5 * (time.time() - fm) + 1e-4                # drifting
         time.sleep(0.05)
         assert ask(bus, P.get_param(6, R["ACT_FPOS"]), timeout=0.1) is None        # silent now
 

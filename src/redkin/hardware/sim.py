@@ -213,13 +213,14 @@ class SimulatedModule:
     def tick(self, t):
         """Advance to time t: the watchdog, the timed faults, soft limits of a velocity move, the homing end."""
         f = self.spec.faults
+        # timed events act at their own time, however late this thread notices them
         if (self.watchdog_last is not None and self.config & P.CONFIG["WATCHDOG_ENABLE"]
                 and t - self.watchdog_last > self.spec.watchdog_timeout and not self.error):
-            self._fault(t, "comm_error")
+            self._fault(self.watchdog_last + self.spec.watchdog_timeout, "comm_error")
         if f.error_at is not None and self.first_motion is not None and not self.error_fired \
                 and t >= self.first_motion + f.error_at:
             self.error_fired = True
-            self._fault(t)
+            self._fault(self.first_motion + f.error_at)
         if self.motion.kind == "vel":
             p = self.motion.pos(t)
             if p < self.min_pos or p > self.max_pos:
