@@ -22,7 +22,8 @@ def cli(capsys, *args):
 @pytest.fixture(scope="module")
 def csv_files(tmp_path_factory):
     d = tmp_path_factory.mktemp("play")
-    LWA.joint_move([0, 0, 0, 0], [0.2, 0.1, -0.1, 0.15], 0.3, dt=0.01).to_csv(d / "short.csv")   # starts where homing ends
+    # starts where homing ends (0 rad)
+    LWA.joint_move([0, 0, 0, 0], [0.2, 0.1, -0.1, 0.15], 0.3, dt=0.01).to_csv(d / "short.csv")
     redkin.powercube().track(paths.eq43(), 0.05, "manipulability").to_csv(d / "paper.csv")   # over the LWA limits
     (d / "cols.csv").write_text("t [s],x [m],y [m],z [m]\n0,0,0,0\n0.01,0,0,0\n")
     (d / "nan.csv").write_text("t [s],q1 [rad],q2 [rad],q3 [rad],q4 [rad]\n0,0,0,0,0\n0.01,0,nan,0,0\n0.02,0,0,0,0\n")

@@ -1,4 +1,5 @@
-"""Shared cases of the hardware tests (imported as hardware.cases): the LWA arm, the eq. (43) trajectory it can play, simulated chains."""
+"""Shared cases of the hardware tests (imported as hardware.cases): the LWA arm, the eq. (43) trajectory
+it can play, simulated chains."""
 from __future__ import annotations
 
 import contextlib

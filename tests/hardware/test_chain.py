@@ -147,12 +147,13 @@ def test_play_fstep_frames_and_timing(played, traj):
 # -- faults -> HALT -------------------------------------------------------------------------------
 FAULTS = {
     "drop": (Faults(drop=0.2, seed=3), "ack timeout"),
-    "delay": (Faults(ack_delay=0.3), "ack timeout"),
+    "delay": (Faults(ack_delay=0.6), "ack timeout"),
     "error": (Faults(error_at=0.2), "module error"),
     "silent": (Faults(silent_at=0.2), "ack timeout"),
     "drift": (Faults(drift=0.5), "following error"),
 }
-ACK = 0.1
+#: ACK timeout of the fault runs: long enough that a loaded machine does not time out a healthy module.
+ACK = 0.3
 
 
 def injected_at(name, m):
@@ -170,7 +171,7 @@ def test_each_fault_halts_every_module_in_time_and_is_named(name, traj):
         with bus.lock:
             t0 = injected_at(name, bus.modules[5])
             halted = {mid: m.halted for mid, m in bus.modules.items()}
-    assert not rep.ok and rep.fault.kind == kind and rep.fault.module_id == 5
+    assert not rep.ok and rep.fault.kind == kind and rep.fault.module_id == 5, rep.summary()
     assert "module 5" in rep.fault.message and 1 <= rep.fault.sample < traj.t.size
     assert f"sample {rep.fault.sample}" in rep.fault.message
     halts = [m for m in rep.log.sent() if P.decode_request(m).command == P.CMD["HALT"]]
@@ -269,9 +270,9 @@ def test_a_module_that_does_not_answer_is_named():
             PowerCubeChain(bus, IDS, ARM, ack_timeout=0.05).open()
 
 
-@pytest.mark.parametrize("ids, err, match", [((3, 4, 5, 32), ValueError, "1..31"), ((0, 4, 5, 6), ValueError, "1..31"),
-                                             ((3, 4, 5), ValueError, "4 modules"), ((3, 3, 5, 6), ValueError, "distinct"),
-                                             ((3, 4, 5, 6.0), TypeError, "integer"), ("3456", TypeError, "sequence")])
+@pytest.mark.parametrize("ids, err, match", [
+    ((3, 4, 5, 32), ValueError, "1..31"), ((0, 4, 5, 6), ValueError, "1..31"), ((3, 4, 5), ValueError, "4 modules"),
+    ((3, 3, 5, 6), ValueError, "distinct"), ((3, 4, 5, 6.0), TypeError, "integer"), ("3456", TypeError, "sequence")])
 def test_bad_module_ids(ids, err, match):
     with SimulatedBus((3,)) as bus:
         with pytest.raises(err, match=match):

@@ -33,7 +33,8 @@ def test_position_over_the_arm_limit_names_sample_and_joint():
 
 def test_speed_over_the_arm_limit_names_the_step():
     t, q = ramp(speed=2.5, joint=3)
-    with pytest.raises(SafetyError, match=r"step 0 -> 1 .*q4 \(joint 4\) would move at 2.5 rad/s, above its limit 2") as e:
+    with pytest.raises(SafetyError, match=r"step 0 -> 1 .*q4 \(joint 4\) would move at 2.5 rad/s, above its limit 2") \
+            as e:
         check_trajectory(ARM, t, q)
     assert (e.value.sample, e.value.joint) == (1, 3)
 

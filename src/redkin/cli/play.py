@@ -70,8 +70,10 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
     The whole trajectory is checked first (the arm's limits, and the modules' FMINPOS/FMAXPOS/FMAXVEL
     read back from them); then it is streamed as FSTEP commands, every ACK checked; the first fault
     halts every module. The modules are RESET first; they are HOMEd only with --home (--sim: always)
-    and moved to the first sample only with --approach. Exit status 0: played; 2: bad input or refused by a check (nothing sent);
-    3: stopped by a fault or a module that does not answer (report printed); 130: Ctrl-C (modules halted).
+    and moved to the first sample only with --approach.
+
+    Exit status 0: played; 2: bad input or refused by a check (nothing sent); 3: stopped by a fault
+    or a module that does not answer (report printed); 130: Ctrl-C (modules halted).
     """
     from ..hardware import chain as C
     from ..hardware import sim as S

@@ -574,7 +574,8 @@ class PowerCubeChain:
                         break
                     if ferr[i - 1, j] > c.following_error:
                         fault = Fault("following error", f"at the FSTEP of sample {i}, module {mid} (q{j + 1}) is "
-                                      f"{ferr[i - 1, j]:.4g} rad from where it should be (bound {c.following_error:g} rad)",
+                                      f"{ferr[i - 1, j]:.4g} rad from where it should be "
+                                      f"(bound {c.following_error:g} rad)",
                                       mid, i, time.time())
                         break
                 if fault is not None:
