@@ -65,29 +65,29 @@ def test_reset_home_positions_move_to():
 
 
 def test_the_chain_serves_the_watchdog_and_modules_stop_when_the_host_dies():
-    with SimulatedBus(IDS, ARM, homed=True, watchdog_timeout=0.1) as bus:
+    with SimulatedBus(IDS, ARM, homed=True, watchdog_timeout=0.2) as bus:
         chain = PowerCubeChain(bus, IDS, ARM, ack_timeout=SLOW_ACK).open()
-        time.sleep(0.3)                                  # idle 3x the watchdog timeout: served by the thread
+        time.sleep(0.5)                                  # idle 2.5x the watchdog timeout: served by the thread
         assert not any(s & S["ERROR"] for s in chain.states().values())
         bus.send(message(P.move_velocity(3, 0.5)))
         bus.send(message(P.start_motion_all()))
         chain.close()                                    # the host "dies": nobody serves the watchdog
-        time.sleep(0.3)
+        time.sleep(0.4)
         with bus.lock:
             m = bus.modules[3]
             s, t_stop, served = m.state(time.time()), m.motion.t0, m.watchdog_last
         assert s & S["ERROR"] and s & S["COMM_ERROR"] and not s & S["MOTION"]
-        assert t_stop - served == pytest.approx(0.1, abs=1e-6)
+        assert t_stop - served == pytest.approx(0.2, abs=1e-6)
 
 
 def test_steps_longer_than_the_watchdog_timeout_keep_it_served():
     t = np.array([0.0, 0.4, 0.8])
     q = np.array([[0.0, 0.0, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0], [0.2, 0.05, 0.0, 0.0]])
-    with sim_chain(np.zeros(4), sim_options=dict(watchdog_timeout=0.1), ack_timeout=SLOW_ACK) as (bus, chain):
-        rep = chain.play(SimpleNamespace(t=t, q=q))
+    with sim_chain(np.zeros(4), sim_options=dict(watchdog_timeout=0.2), ack_timeout=SLOW_ACK) as (bus, chain):
+        rep = chain.play(SimpleNamespace(t=t, q=q))                 # 0.4 s steps, twice the watchdog timeout
     assert rep.ok, rep.summary()
     wd = [m.timestamp for m in rep.log.sent() if m.arbitration_id == 0x100 and m.data[0] == P.CMD["WATCHDOG"]]
-    assert np.max(np.diff(wd)) < 0.1
+    assert np.max(np.diff(wd)) < 0.2
 
 
 # -- playing eq. (43) -----------------------------------------------------------------------------

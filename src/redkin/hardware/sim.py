@@ -92,7 +92,7 @@ class ModuleSpec:
     home_position: float = 0.0
     home_time: float = 0.05
     noise: float = 1e-5
-    watchdog_timeout: float = 0.25
+    watchdog_timeout: float = 1.0
     faults: Faults = field(default_factory=Faults)
 
     def __post_init__(self):
