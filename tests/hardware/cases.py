@@ -29,8 +29,8 @@ def eq43_lwa(period=4.0):
 
 
 @contextlib.contextmanager
-def sim_chain(q0=None, faults=None, sim_options=None, **chain_options):
-    """A SimulatedBus (modules homed at ``q0``) and an open PowerCubeChain on it."""
+def sim_chain(q0=None, faults=None, sim_options=None, arm=ARM, **chain_options):
+    """A SimulatedBus (modules homed at ``q0``) and an open PowerCubeChain of ``arm`` on it."""
     with SimulatedBus(IDS, ARM, positions=q0, homed=q0 is not None, faults=faults, **(sim_options or {})) as bus, \
-            PowerCubeChain(bus, IDS, ARM, **chain_options) as chain:
+            PowerCubeChain(bus, IDS, arm, **chain_options) as chain:
         yield bus, chain

@@ -207,8 +207,9 @@ def test_ctrl_c_and_exceptions_halt_and_propagate(exc, kind, traj):
 
 
 # -- refusals: nothing moves ----------------------------------------------------------------------
-def refused(traj_like, q0, match, sim_options=None, **play):
-    with sim_chain(q0, sim_options=sim_options, ack_timeout=SLOW_ACK) as (bus, chain):
+def refused(traj_like, q0, match, sim_options=None, arm=None, **play):
+    with sim_chain(q0, sim_options=sim_options, ack_timeout=SLOW_ACK, **({} if arm is None else {"arm": arm})) \
+            as (bus, chain):
         with pytest.raises(SafetyError, match=match) as e:
             chain.play(traj_like, **play)
         time.sleep(0.02)
@@ -228,6 +229,14 @@ def test_a_trajectory_over_the_speed_limit_is_refused(traj):
     assert fast.ok.all()
     e = refused(fast, fast.q[0], r"q1 \(joint 1\) would move at 2.0\d* rad/s, above its limit 2 rad/s")
     assert e.limit == "arm speed"
+
+
+def test_a_trajectory_over_a_torque_limit_is_refused_with_zero_motion_frames(traj):
+    # q2's limit just under the peak torque of the trajectory (Trajectory.tau, the planning layer's torques)
+    peak = np.nanmax(np.abs(traj.tau), axis=0)
+    weak = ARM.with_dynamics(torque_limits=[*peak[:1] + 1, 0.95 * peak[1], *peak[2:] + 1])
+    e = refused(traj, traj.q[0], r"q2 \(joint 2\) needs .* N m, beyond its torque limit", arm=weak)
+    assert (e.joint, e.limit) == (1, "torque")
 
 
 def test_the_modules_own_limits_are_read_back_and_enforced(traj):

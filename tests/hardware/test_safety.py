@@ -39,6 +39,23 @@ def test_speed_over_the_arm_limit_names_the_step():
     assert (e.value.sample, e.value.joint) == (1, 3)
 
 
+def test_torques_are_checked_against_the_arm_torque_limits(traj):
+    """The torque bound: refused just under the trajectory's peak |tau| (Trajectory.tau), passed just above it;
+    a payload the arm carries counts; a target alone (no motion) is not torque-checked."""
+    peak = np.nanmax(np.abs(traj.tau), axis=0)
+    j = int(np.argmax(peak / np.asarray(ARM.torque_limits)))
+    i = int(np.nanargmax(np.abs(traj.tau[:, j])))
+    just_under = peak.copy() * 2
+    just_under[j] = peak[j] * 0.999
+    with pytest.raises(SafetyError, match=rf"q{j + 1} \(joint {j + 1}\) needs .* N m, beyond its torque limit") as e:
+        check_trajectory(ARM.with_dynamics(torque_limits=just_under), traj.t, traj.q, ok=traj.ok)
+    assert (e.value.joint, e.value.limit) == (j, "torque") and abs(e.value.sample - i) <= 2
+    check_trajectory(ARM.with_dynamics(torque_limits=peak * 1.01), traj.t, traj.q, ok=traj.ok)
+    with pytest.raises(SafetyError, match="torque limit"):
+        check_trajectory(ARM.with_dynamics(torque_limits=peak * 1.01, payload=2.0), traj.t, traj.q, ok=traj.ok)
+    check_target(ARM.with_dynamics(torque_limits=[1e-3] * 4), traj.q[0])
+
+
 def test_module_limits_read_back_are_checked_in_module_coordinates():
     mod = ModuleLimits(IDS, [-3, -1.97, -1.97, -1.97], [3, 1.97, 0.05, 1.97], [2.0, 2.0, 2.0, 0.5], [10.0] * 4)
     t, q = ramp(joint=2, speed=1.0)                           # q3 reaches 0.06 at sample 6

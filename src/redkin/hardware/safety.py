@@ -9,10 +9,11 @@ trajectory at once (vectorised: 10^5 samples in a few ms) and refuses the first 
   coordinates), within the modules' FMINPOS/FMAXPOS read back from them;
 * the speed of every step, ``|q[i+1] - q[i]| / (t[i+1] - t[i])`` (what an FSTEP command asks of
   the module: it interpolates linearly), within ``arm.speed_limits`` and the modules' FMAXVEL;
-* step times that the FSTEP time field carries exactly: whole milliseconds, 1..32767 ms.
-
-Torque limits are not checked here yet: inverse dynamics is being added by the dynamics layer
-(docs/hardware.md); the check will be added when it lands.
+* step times that the FSTEP time field carries exactly: whole milliseconds, 1..32767 ms;
+* the joint torques within ``arm.torque_limits`` (N m): inverse dynamics
+  (:func:`redkin.dynamics.inverse_dynamics`, the arm's ``inertia`` with its payload) of q with
+  q' and q'' by central differences of the samples (the smooth motion the steps sample; the same
+  torques as :attr:`redkin.Trajectory.tau`).
 
 :func:`check_start` is the start rule: the modules must be within a tolerance of the trajectory's
 first sample (or the driver moves there first, only when asked: ``play(..., approach=True)``).
@@ -32,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..dynamics import inverse_dynamics, torque_check
 from .protocol import MAX_STEP_MS
 
 __all__ = ["SafetyError", "ModuleLimits", "check_trajectory", "check_start", "check_target", "step_times_ms"]
@@ -103,7 +105,8 @@ def _module_coords(q, offsets, directions):
     return (np.asarray(directions, dtype=float) * q + np.asarray(offsets, dtype=float)).astype(np.float32)
 
 
-def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0, ok=None):
+def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0, ok=None,
+                     torque=True):
     """Check a whole trajectory before anything is sent; raise :class:`SafetyError` at the first violation.
 
     Parameters
@@ -120,6 +123,9 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
         Module coordinates ``directions * q + offsets`` (rad); default the joint angles.
     ok : array_like of bool, (N,), optional
         The trajectory's validity (an invalid sample is refused).
+    torque : bool
+        Also check the torques against ``arm.torque_limits`` (default True;
+        :func:`check_target` turns it off: a target alone has no motion).
 
     Returns
     -------
@@ -185,6 +191,17 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
             raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): module {mid} (q{j + 1}) would move at "
                               f"{mspeed[i, j]:.6g} rad/s, above the module's FMAXVEL {mv[j]:.6g} rad/s",
                               sample=i + 1, joint=j, module_id=mid, limit="FMAXVEL")
+    if torque and t.size >= 3:
+        qd = np.gradient(q, t, axis=0)
+        tau = inverse_dynamics(arm, q, qd, np.gradient(qd, t, axis=0))
+        chk = torque_check(arm, tau)
+        hit = _first(chk.violated)
+        if hit:
+            i, j = hit
+            lim_j = float(np.asarray(arm.torque_limits)[j])
+            raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} (joint {j + 1}) needs {tau[i, j]:.6g} N m, "
+                              f"beyond its torque limit {lim_j:.6g} N m (inverse dynamics of the samples)",
+                              sample=i, joint=j, limit="torque")
     return ms
 
 
@@ -194,7 +211,7 @@ def check_target(arm, q, modules: ModuleLimits | None = None, offsets=0.0, direc
     if q.shape != (4,):
         raise SafetyError(f"the target must be 4 joint angles (rad), got shape {q.shape}")
     check_trajectory(arm.with_limits(speed_limits=[np.inf] * 4), [0.0, 1.0], np.stack([q, q]), modules,
-                     offsets, directions)
+                     offsets, directions, torque=False)
 
 
 def check_start(q_now, q0, tolerance, module_ids=None):
