@@ -13,7 +13,8 @@ Rows:
 * the same stream scheduled at dt = 1 ms (the finest time the FSTEP field carries), and the capacity
   1 / (busy time per step), each over the 100 Hz asked for: the margin, measured in the same run;
 * ``check_trajectory`` of 10^5 samples x 4 joints against the arm and the modules' limits (target < 100 ms),
-  against a per-sample Python loop doing the same checks (baseline, same run).
+  with and without the torque check; the latter against a per-sample Python loop doing the same checks
+  (baseline, same run).
 """
 from __future__ import annotations
 
@@ -114,14 +115,16 @@ def main(argv=None):
     tr = sine_trajectory((n - 1) * 0.01, 0.01)
     lim = ModuleLimits(IDS, arm.limits[:, 0], arm.limits[:, 1], arm.speed_limits, [10.0] * 4)
     t_vec = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.ok), repeat=args.repeat)
+    t_pos = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.ok, torque=False), repeat=args.repeat)
     t0 = time.perf_counter()
     naive_check(arm, tr.t, tr.q, lim)
     t_naive = time.perf_counter() - t0
-    rows = [["check_trajectory (arm + module limits, speeds, ms steps)", f"{n} x 4", f"{t_vec * 1e3:.1f} ms",
+    rows = [["check_trajectory (all checks, torques by inverse dynamics)", f"{n} x 4", f"{t_vec * 1e3:.1f} ms",
              "target < 100 ms"],
-            ["baseline: per-sample Python loop, same checks", f"{n} x 4", f"{t_naive * 1e3:.0f} ms",
+            ["check_trajectory(torque=False) (limits, speeds, ms steps)", f"{n} x 4", f"{t_pos * 1e3:.1f} ms", ""],
+            ["baseline: per-sample Python loop, the torque=False checks", f"{n} x 4", f"{t_naive * 1e3:.0f} ms",
              "measured once, same run"],
-            ["ratio: baseline / check_trajectory", "", f"{t_naive / t_vec:.0f}x", ""]]
+            ["ratio: baseline / check_trajectory(torque=False)", "", f"{t_naive / t_pos:.0f}x", "like for like"]]
     print_table(f"Check before send (best of {args.repeat})", ["case", "size", "wall time", "note"], rows)
 
 
