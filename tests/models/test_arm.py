@@ -27,7 +27,7 @@ def test_arm_defaults():
     assert Arm(0, [1, 2, 3]).base_height == 0.0          # ints and lists are converted
 
 
-@pytest.mark.parametrize("links", [(0.3, 0.3), (0.3, 0.3, 0.2, 0.1), (0.3, 0.0, 0.2), (-0.3, 0.3, 0.2),
+@pytest.mark.parametrize("links", [(0.3,), (0.1,) * 12, ((0.3, 0.3),), (0.3, 0.0, 0.2), (-0.3, 0.3, 0.2),
                                    (0.3, np.nan, 0.2), (0.3, 0.3, np.inf)])
 def test_bad_links_raise(links):
     with pytest.raises(ValueError):

@@ -376,3 +376,8 @@ def solve(geo, P, E, H1, H2, branch=None, out=None):
     if branch is None:
         return O.transpose(2, 0, 1), ST.T
     return O[branch].T, ST[branch]
+
+
+#: Public names of the twin's array helpers, for the n-link twin (:mod:`redkin._backend.nlink`).
+wrap_numpy = _wrap
+triangle_numpy = _triangle

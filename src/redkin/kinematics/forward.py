@@ -1,7 +1,8 @@
 """Forward kinematics, Jacobian, manipulability and null space (paper §2.2, §4).
 
 Every function takes the arm first and joint angles ``q`` of shape ``(..., 4)``
-(rad); lengths are in metres.
+(rad), ``(..., 1 + n)`` for an arm of n planar links (eqs. 40-42: the link angles
+``phi_i = q2 + ... + q_{i+1}`` and the sums over the links run over all n); lengths are in metres.
 
 Inputs: real numbers only (complex, strings, bools raise TypeError), finite.
 Every function depends on ``q`` through its sines and cosines only, so any
@@ -22,14 +23,14 @@ __all__ = ["fk", "position", "planar_position", "joint_positions", "jacobian", "
            "manipulability", "singular_values", "null_space", "redundant_angle"]
 
 
-def _q(q):
-    """Checked joint angles (..., 4) (rad); beyond +-2^20 rad reduced exactly mod 2 pi.
+def _q(q, nj=4):
+    """Checked joint angles (..., nj) (rad); beyond +-2^20 rad reduced exactly mod 2 pi.
 
     One pass in the common case: ``|q| <= 2^20`` everywhere is also the finiteness check.
     """
     q = as_real(q, "q")
-    if q.shape[-1:] != (4,):
-        raise ValueError(f"q must have shape (..., 4), got {q.shape}")
+    if q.shape[-1:] != (nj,):
+        raise ValueError(f"q must have shape (..., {nj}), got {q.shape}")
     if not (np.abs(q) <= WRAP_FAST_BOUND).all():
         if not np.isfinite(q).all():
             raise ValueError("q contains NaN or infinity")
@@ -40,15 +41,19 @@ def _q(q):
 _PLAIN = frozenset((float, int, np.float64))
 
 
-def _one(q):
-    """q1..q4 as floats (reduced beyond +-2^20 rad) for one plain configuration, else None (the array path)."""
+def _nj(arm):
+    return len(arm.links) + 1
+
+
+def _one(q, nj=4):
+    """q1..q_nj as floats (reduced beyond +-2^20 rad) for one plain configuration, else None (the array path)."""
     tq = type(q)
     if tq is np.ndarray:
-        if q.shape != (4,) or q.dtype != np.float64:
+        if q.shape != (nj,) or q.dtype != np.float64:
             return None
         v = q.tolist()
     elif tq is list or tq is tuple:
-        if len(q) != 4 or not all(type(x) in _PLAIN for x in q):
+        if len(q) != nj or not all(type(x) in _PLAIN for x in q):
             return None
         try:
             v = [float(x) for x in q]
@@ -64,7 +69,7 @@ def _one(q):
 
 
 def _planar(arm, q):
-    """Cumulative link angles and their cos/sin: q2, q2+q3, q2+q3+q4 (eq. 40)."""
+    """Cumulative link angles and their cos/sin: q2, q2+q3, q2+q3+q4, ... (eq. 40)."""
     phi = np.cumsum(q[..., 1:], axis=-1)
     return phi, np.cos(phi), np.sin(phi)
 
@@ -78,7 +83,7 @@ def planar_position(arm, q):
     >>> planar_position(powercube(), [0, 0, 0, 0])
     array([0.8, 0. ])
     """
-    return _planar_position(arm, _q(q))
+    return _planar_position(arm, _q(q, _nj(arm)))
 
 
 def _planar_position(arm, q):
@@ -93,13 +98,13 @@ def position(arm, q):
     Parameters
     ----------
     arm : Arm
-    q : array_like, (..., 4)
+    q : array_like, (..., 4) or (..., 1 + n)
         Joint angles (rad).
 
     Returns
     -------
     ndarray, (..., 3)
-        x, y, z (m).
+        x, y, z (m): eqs. (12), (14), (15); for n links eqs. (41)-(42).
 
     Examples
     --------
@@ -107,7 +112,15 @@ def position(arm, q):
     >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
     array([0. , 0. , 1.1])
     """
-    v = _one(q)
+    nj = _nj(arm)
+    v = _one(q, nj)
+    if v is not None and nj != 4:                       # one n-link configuration: eqs. (40)-(42) on floats
+        phi = m = n = 0.0
+        for qj, lj in zip(v[1:], arm.links):
+            phi += qj
+            m += lj * math.cos(phi)
+            n += lj * math.sin(phi)
+        return np.array((m * math.cos(v[0]), m * math.sin(v[0]), arm.base_height + n))
     if v is not None:                                   # one configuration: plain floats, one small array
         q1, q2, q3, q4 = v
         a = q2
@@ -117,7 +130,7 @@ def position(arm, q):
         m = (l2 * math.cos(a) + l3 * math.cos(b)) + l4 * math.cos(c)
         n = (l2 * math.sin(a) + l3 * math.sin(b)) + l4 * math.sin(c)
         return np.array((m * math.cos(q1), m * math.sin(q1), arm.base_height + n))
-    return _position(arm, _q(q))
+    return _position(arm, _q(q, nj))
 
 
 def _position(arm, q):
@@ -137,10 +150,10 @@ def fk(arm, q):
     >>> fk(powercube(), [0, 0, 0, 0])[:3, 3]
     array([0.8, 0. , 0.3])
     """
-    q = _q(q)
+    q = _q(q, _nj(arm))
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     phi, c, s = _planar(arm, q)
-    c234, s234 = c[..., 2], s[..., 2]
+    c234, s234 = c[..., -1], s[..., -1]
     T = np.zeros(q.shape[:-1] + (4, 4))
     T[..., 0, 0], T[..., 0, 1], T[..., 0, 2] = c1 * c234, -c1 * s234, s1
     T[..., 1, 0], T[..., 1, 1], T[..., 1, 2] = s1 * c234, -s1 * s234, -c1
@@ -153,13 +166,13 @@ def fk(arm, q):
 def joint_positions(arm, q):
     """The points of Fig. 3: base O, shoulder A, elbow B, wrist C, end D.
 
-    Returns ``(..., 5, 3)`` in the base frame (m).
+    Returns ``(..., 5, 3)`` in the base frame (m); ``(..., n + 2, 3)`` for n links (every joint, then D).
 
     >>> from redkin import powercube
     >>> joint_positions(powercube(), [0, 0, 0, 0])[:, 0].round(12)
     array([0. , 0. , 0.3, 0.6, 0.8])
     """
-    q = _q(q)
+    q = _q(q, _nj(arm))
     _, c, s = _planar(arm, q)
     L = np.asarray(arm.links)
     m = np.concatenate([np.zeros(q.shape[:-1] + (2,)), np.cumsum(c * L, axis=-1)], axis=-1)
@@ -170,8 +183,8 @@ def joint_positions(arm, q):
 
 
 def planar_jacobian(arm, q):
-    """Jacobian of (m, n) of eq. (13) with respect to (q2, q3, q4), ``(..., 2, 3)``."""
-    return _planar_jacobian(arm, _q(q))
+    """Jacobian of (m, n) of eq. (13) with respect to (q2, q3, q4), ``(..., 2, 3)``; ``(..., 2, n)`` for n links."""
+    return _planar_jacobian(arm, _q(q, _nj(arm)))
 
 
 def _planar_jacobian(arm, q):
@@ -184,7 +197,7 @@ def _planar_jacobian(arm, q):
 
 
 def jacobian(arm, q):
-    """Analytic position Jacobian dp/dq, eq. (17), ``(..., 3, 4)``.
+    """Analytic position Jacobian dp/dq, eq. (17), ``(..., 3, 4)``; ``(..., 3, 1 + n)`` for n links.
 
     Replaces the paper's eq. (16), which drops the l4 terms and has sign
     errors (docs/errata.md, E3). With m, n of eq. (13) and c1, s1 = cos, sin q1:
@@ -200,11 +213,11 @@ def jacobian(arm, q):
            [0.8, 0. , 0. , 0. ],
            [0. , 0.8, 0.5, 0.2]])
     """
-    q = _q(q)
+    q = _q(q, _nj(arm))
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     m = _planar_position(arm, q)[..., 0]
     Jp = _planar_jacobian(arm, q)
-    J = np.empty(q.shape[:-1] + (3, 4))
+    J = np.empty(q.shape[:-1] + (3, q.shape[-1]))
     J[..., 0, 0], J[..., 1, 0], J[..., 2, 0] = -m * s1, m * c1, 0.0
     J[..., 0, 1:] = c1[..., None] * Jp[..., 0, :]
     J[..., 1, 1:] = s1[..., None] * Jp[..., 0, :]
@@ -224,7 +237,7 @@ def manipulability(arm, q):
     >>> float(manipulability(powercube(), [0, 0, 0, 0]))
     0.0
     """
-    q = _q(q)
+    q = _q(q, _nj(arm))
     m = _planar_position(arm, q)[..., 0]
     Jp = _planar_jacobian(arm, q)
     a, b = Jp[..., 0, :], Jp[..., 1, :]
@@ -239,6 +252,9 @@ def singular_values(arm, q):
 
 def null_space(arm, q):
     """Unit vector spanning ker J: the self-motion direction, ``(..., 4)``.
+
+    For an arm of n != 3 links: ``(..., n - 2, 1 + n)``, orthonormal rows spanning
+    the planar self-motions (from the SVD of the planar Jacobian; the sign of each row is not continuous).
 
     Self-motion keeps q1 fixed: the vector is ``(0, n)`` with n the cross
     product of the two rows (dm/dq, dn/dq) of the planar Jacobian, normalised.
@@ -256,7 +272,9 @@ def null_space(arm, q):
     >>> bool(np.allclose(jacobian(powercube(), q) @ null_space(powercube(), q), 0))
     True
     """
-    q = _q(q)
+    q = _q(q, _nj(arm))
+    if len(arm.links) != 3:
+        return _null_space_n(arm, q)
     l2, l3, l4 = arm.links
     s3, s4 = np.sin(q[..., 2]), np.sin(q[..., 3])
     s34 = s3 * np.cos(q[..., 3]) + np.cos(q[..., 2]) * s4   # sin(q3 + q4) without rounding q3 + q4
@@ -268,8 +286,21 @@ def null_space(arm, q):
     return np.concatenate([np.where(np.isnan(n[..., :1]), np.nan, 0.0), n], axis=-1)
 
 
+def _null_space_n(arm, q):
+    """n links: an orthonormal basis of the planar self-motions, ``(..., n - 2, 1 + n)`` (rows; q1 component 0).
+
+    The right singular vectors of the 2 x n planar Jacobian beyond its rank 2
+    (at a singularity, rank 1, the basis still has n - 2 rows: the kernel has
+    one dimension more and one of its directions is left out).
+    """
+    Jp = _planar_jacobian(arm, q)
+    _, _, vt = np.linalg.svd(Jp)                         # (..., n, n)
+    basis = vt[..., 2:, :]
+    return np.concatenate([np.zeros(basis.shape[:-1] + (1,)), basis], axis=-1)
+
+
 def redundant_angle(arm, q):
-    """The redundant angle eps = q2 + q3 + q4 of configurations q, wrapped to (-pi, pi] (rad), ``(...)``.
+    """The redundant angle eps = q2 + q3 + q4 (+ ... : the last link's angle phi_n) of configurations q, wrapped to (-pi, pi] (rad), ``(...)``.
 
     The sum is taken of the exactly reduced joint angles (:func:`redkin.wrap`), so
     it is finite and right to a few ulps for any finite q (``q2 + q3 + q4`` itself
@@ -281,4 +312,8 @@ def redundant_angle(arm, q):
     >>> bool(abs(redundant_angle(powercube(), [1e308] * 4)) <= np.pi)
     True
     """
-    return wrap(wrap(as_joints(q)[..., 1:]).sum(axis=-1))
+    return wrap(wrap(_q_any(arm, q)[..., 1:]).sum(axis=-1))
+
+
+def _q_any(arm, q):
+    return as_joints(q) if len(arm.links) == 3 else _q(q, _nj(arm))

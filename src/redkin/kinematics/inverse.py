@@ -37,7 +37,7 @@ from .._backend import ik as K
 from .._numeric import TAU, WRAP_FAST_BOUND, as_points, as_real, wrap, wrap_float
 
 __all__ = ["Status", "IKSolution", "ik", "ik_all", "planar_ik", "Shortfall", "shortfall", "BRANCHES", "DEFAULT_BRANCH", "branch_index",
-           "parse_branch", "describe", "wrap", "INVALID", "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
+           "parse_branch", "describe", "wrap", "INVALID", "TOO_FAR_BIT", "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
 
 #: Branch order of :func:`ik_all`: (base, elbow).
 BRANCHES = ((+1, +1), (+1, -1), (-1, +1), (-1, -1))
@@ -68,9 +68,23 @@ class Status(enum.IntFlag):
     Q2_LIMIT = K.Q_LIMIT[1]
     Q3_LIMIT = K.Q_LIMIT[2]
     Q4_LIMIT = K.Q_LIMIT[3]
+    #: joints 5 .. 12 of an n-link arm (eqs. 40-42); their status arrays are uint16
+    Q5_LIMIT = 16 << 4
+    Q6_LIMIT = 16 << 5
+    Q7_LIMIT = 16 << 6
+    Q8_LIMIT = 16 << 7
+    Q9_LIMIT = 16 << 8
+    Q10_LIMIT = 16 << 9
+    Q11_LIMIT = 16 << 10
+    Q12_LIMIT = 16 << 11
 
+
+#: Status values at or above this make a branch invalid (every invalid bit is >= TOO_FAR).
+TOO_FAR_BIT = K.TOO_FAR
 
 INVALID = Status.TOO_FAR | Status.TOO_NEAR | Status.Q1_LIMIT | Status.Q2_LIMIT | Status.Q3_LIMIT | Status.Q4_LIMIT
+for _j in range(5, 13):
+    INVALID |= Status[f"Q{_j}_LIMIT"]
 
 _TEXT = {
     Status.BASE_AXIS: "target on the base axis: q1 free, taken from the hint",
@@ -81,6 +95,7 @@ _TEXT = {
     Status.Q2_LIMIT: "q2 outside its limits",
     Status.Q3_LIMIT: "q3 outside its limits",
     Status.Q4_LIMIT: "q4 outside its limits",
+    **{Status[f"Q{_j}_LIMIT"]: f"q{_j} outside its limits" for _j in range(5, 13)},
 }
 
 
@@ -157,7 +172,8 @@ class IKSolution:
         shape = self.ok.shape
         if self.ok.size == len(self.branches):
             lines = [f"  ({b[0]:+d}, {b[1]:+d}): q={np.array2string(qq, precision=6)} {describe(st)}"
-                     for b, qq, st in zip(self.branches, self.q.reshape(-1, 4), self.status.reshape(-1))]
+                     for b, qq, st in zip(self.branches, self.q.reshape(-1, self.q.shape[-1]),
+                                          self.status.reshape(-1))]
             return "IKSolution(\n" + "\n".join(lines) + "\n)"
         return (f"IKSolution(shape={shape}, branches={self.branches}, "
                 f"valid={int(self.ok.sum())}/{self.ok.size})")
@@ -246,11 +262,12 @@ class IKSolution:
         qs = np.where(ok[..., None], q, 0.0)
         if near is not None:
             s = np.asarray(near, dtype=float)
-            if s.shape[-1:] != (4,) or not np.all(np.isfinite(s)):
-                raise ValueError(f"near must be finite joint angles of shape (..., 4) (rad), got shape {s.shape}")
-            w = np.ones(4) if weights is None else np.asarray(weights, dtype=float)
-            if w.shape != (4,) or not np.all(np.isfinite(w)) or np.any(w < 0):
-                raise ValueError(f"weights must be 4 finite values >= 0, got {weights!r}")
+            nj = self.q.shape[-1]
+            if s.shape[-1:] != (nj,) or not np.all(np.isfinite(s)):
+                raise ValueError(f"near must be finite joint angles of shape (..., {nj}) (rad), got shape {s.shape}")
+            w = np.ones(nj) if weights is None else np.asarray(weights, dtype=float)
+            if w.shape != (nj,) or not np.all(np.isfinite(w)) or np.any(w < 0):
+                raise ValueError(f"weights must be {nj} finite values >= 0, got {weights!r}")
             d = wrap(qs - s[..., None, :])
             score = -np.sum(w * d * d, axis=-1)
         else:
@@ -455,8 +472,13 @@ def _out_buffers(out, shape, n, inputs):
     return (O, ST), _view(ok, (n, 4), "ok"), (q, ok, st)
 
 
-def ik_all(arm, p, eps, q1_hint=None, q2_hint=None, *, out=None) -> IKSolution:
+def ik_all(arm, p, eps=None, q1_hint=None, q2_hint=None, *, out=None, phi=None) -> IKSolution:
     """All four IK branches for targets ``p`` at redundant angles ``eps``.
+
+    For an arm of n != 3 links (eqs. 40-42) give ``phi`` (..., n - 2), the absolute
+    angles of links 3..n (rad), instead of eps: :func:`redkin.kinematics.nlink.ik_all_n`
+    runs (``q`` (..., 4, 1 + n), ``status`` uint16). For n = 3 ``phi`` (..., 1) or a
+    scalar is eps.
 
     Parameters
     ----------
@@ -510,6 +532,11 @@ def ik_all(arm, p, eps, q1_hint=None, q2_hint=None, *, out=None) -> IKSolution:
     >>> bool(np.allclose(arm.position(sol.q[0]), [0.45, 0, 0.35]))
     True
     """
+    if len(arm.links) != 3 or phi is not None:
+        eps = _phi_or_eps(arm, eps, phi)
+        if len(arm.links) != 3:
+            from . import nlink
+            return nlink.ik_all_n(arm, p, eps, q1_hint, q2_hint)
     if out is None and _ONE:
         sol = _one(arm, p, eps, q1_hint, q2_hint, -1)
         if sol is not None:
@@ -525,7 +552,23 @@ def ik_all(arm, p, eps, q1_hint=None, q2_hint=None, *, out=None) -> IKSolution:
     return _new_solution(q, ok, st, BRANCHES)
 
 
-def ik(arm, p, eps, base=+1, elbow=+1, q1_hint=None, q2_hint=None) -> IKSolution:
+def _phi_or_eps(arm, eps, phi):
+    """The redundant parameters: ``phi`` for n != 3 links (eps refused), eps (or phi as eps) for n = 3."""
+    n = len(arm.links)
+    if phi is not None and eps is not None:
+        raise ValueError("give eps or phi, not both")
+    if n == 3:
+        if phi is None:
+            return eps
+        a = as_real(phi, "phi")
+        return a[..., 0] if a.ndim and a.shape[-1] == 1 else a
+    if eps is not None:
+        raise ValueError(f"an arm of {n} links takes phi= (..., {n - 2}), the absolute angles of links 3..{n} "
+                         f"(rad), not eps")
+    return phi
+
+
+def ik(arm, p, eps=None, base=+1, elbow=+1, q1_hint=None, q2_hint=None, *, phi=None) -> IKSolution:
     """One IK branch ``(base, elbow)``; see :func:`ik_all` and the module docstring.
 
     Returns an :class:`IKSolution` with ``q`` (..., 4) and ``ok``, ``status`` (...).
@@ -538,6 +581,11 @@ def ik(arm, p, eps, base=+1, elbow=+1, q1_hint=None, q2_hint=None) -> IKSolution
     if base not in (1, -1) or elbow not in (1, -1) or type(base) is bool or type(elbow) is bool:
         raise ValueError(f"base and elbow must each be +1 or -1, got base={base!r}, elbow={elbow!r}")
     k = 2 * (base < 0) + (elbow < 0)
+    if len(arm.links) != 3 or phi is not None:
+        eps = _phi_or_eps(arm, eps, phi)
+        if len(arm.links) != 3:
+            from . import nlink
+            return nlink.ik_all_n(arm, p, eps, q1_hint, q2_hint, branch=k)
     if _ONE:
         sol = _one(arm, p, eps, q1_hint, q2_hint, k)
         if sol is not None:

@@ -1,4 +1,4 @@
-"""The arm model: a base yaw joint and a planar chain of three parallel pitch links.
+"""The arm model: a base yaw joint and a planar chain of n >= 2 parallel pitch links (three for the paper's arm).
 
 :class:`ArmModel` is a small immutable value holding the geometry (paper
 Table 2), the joint position limits and the joint speed limits; two models
@@ -12,6 +12,10 @@ joints q2, q3, q4 turn about parallel horizontal axes; in the arm plane the
 end point D has coordinates (m, n) (eq. 13) with m along the direction q1 and
 n up from A. ``eps = q2 + q3 + q4`` is the angle of the last link to the
 horizontal (eq. 33).
+
+With n links (eqs. 40-42) the joints are q1 .. q_{1+n}, the absolute angle of
+planar link i is ``phi_i = q2 + ... + q_{i+1}`` (eq. 40) and ``eps = phi_n``.
+n = 3 is the paper's arm; every field then has exactly its 3-link shape and value.
 """
 from __future__ import annotations
 
@@ -27,6 +31,8 @@ from . import dh
 __all__ = ["ArmModel"]
 
 
+#: The number of planar links an arm may have: 2 .. MAX_LINKS (the status bits of 1 + n joints fit in uint16).
+MAX_LINKS = 11
 #: Lengths (m) must lie within [MIN_LENGTH, MAX_LENGTH] (|base_height| at most MAX_LENGTH): products of up
 #: to six lengths (manipulability, the null space) then stay well inside float64, so that no result of
 #: finite input is NaN or infinite. Far beyond anything physical either way.
@@ -46,25 +52,25 @@ def _as_limits(limits, n=4):
 
 @dataclass(frozen=True, eq=False)
 class ArmModel:
-    """A yaw + three-parallel-link redundant arm (paper Fig. 2): geometry and limits.
+    """A yaw + n-parallel-link redundant arm (paper Fig. 2, eqs. 40-42; n = 3 for the paper): geometry and limits.
 
     Parameters
     ----------
     base_height : float
         l1, height of the shoulder axis above the base (m).
-    links : (float, float, float)
-        l2, l3, l4, lengths of the three planar links (m).
-    limits : (4, 2) array_like, optional
+    links : (float, float, float) or any n in 2 .. MAX_LINKS lengths
+        l2, l3, l4, lengths of the planar links (m), from the shoulder out.
+    limits : (1 + n, 2) array_like, optional
         Joint position limits ``(lo, hi)`` (rad), inclusive. Default
         ``[-pi, pi]`` on every joint, i.e. no limit.
-    speed_limits : (4,) array_like, optional
+    speed_limits : (1 + n,) array_like, optional
         Joint speed limits (rad/s), used by the trajectory checks. Default inf.
     name : str
         A label for reports.
 
     Attributes
     ----------
-    packed : ndarray (12,), read-only
+    packed : ndarray (1 + n + 2 (1 + n),), read-only; (12,) for n = 3
         ``(l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4)``: the form the compiled kernels read.
     default_hints : (float, float)
         The free-joint hints of the IK when none is given: q1 on the base axis
@@ -78,26 +84,27 @@ class ArmModel:
     """
 
     base_height: float
-    links: tuple[float, float, float]
+    links: tuple[float, ...]
     limits: np.ndarray = field(default=None)
     speed_limits: np.ndarray = field(default=None)
     name: str = "arm"
 
     def __post_init__(self):
         lk = as_real(self.links, "links")                       # TypeError for complex, strings, bools
-        if lk.shape != (3,) or not all(math.isfinite(v) and v > 0 for v in lk.tolist()):
-            raise ValueError(f"links must be three positive lengths (m), got {self.links!r}")
+        if lk.ndim != 1 or not 2 <= lk.size <= MAX_LINKS or not all(math.isfinite(v) and v > 0 for v in lk.tolist()):
+            raise ValueError(f"links must be 2 to {MAX_LINKS} positive lengths (m), got {self.links!r}")
+        nj = 1 + lk.size
         links = tuple(lk.tolist())                              # plain floats: a copy of any array given
         if not all(MIN_LENGTH <= v <= MAX_LENGTH for v in links):
             raise ValueError(f"links must be within [{MIN_LENGTH:g}, {MAX_LENGTH:g}] m, got {self.links!r}")
         h = as_float(self.base_height, "base_height") + 0.0     # + 0.0: -0.0 becomes 0.0 (equal by value)
         if abs(h) > MAX_LENGTH:
             raise ValueError(f"|base_height| must be at most {MAX_LENGTH:g} m, got {self.base_height!r}")
-        lim = _as_limits([(-math.pi, math.pi)] * 4 if self.limits is None else self.limits) + 0.0
-        spd = np.full(4, np.inf) if self.speed_limits is None else np.array(
+        lim = _as_limits([(-math.pi, math.pi)] * nj if self.limits is None else self.limits, nj) + 0.0
+        spd = np.full(nj, np.inf) if self.speed_limits is None else np.array(
             as_real(self.speed_limits, "speed_limits"), dtype=float)
-        if spd.shape != (4,) or np.any(~(spd > 0)):
-            raise ValueError(f"speed_limits must be 4 positive values (rad/s), got {self.speed_limits!r}")
+        if spd.shape != (nj,) or np.any(~(spd > 0)):
+            raise ValueError(f"speed_limits must be {nj} positive values (rad/s), got {self.speed_limits!r}")
         lim.setflags(write=False)
         spd.setflags(write=False)
         packed = np.concatenate([[h], links, lim.ravel()])
@@ -129,8 +136,13 @@ class ArmModel:
 
     # -- geometry -----------------------------------------------------------------------------
     @property
+    def n_links(self) -> int:
+        """n, the number of planar links (3 for the paper's arm); the arm has 1 + n joints."""
+        return len(self.links)
+
+    @property
     def reach(self) -> float:
-        """l2 + l3 + l4: the largest distance from the shoulder A to the end point D (m)."""
+        """l2 + l3 + l4 (+ ...): the largest distance from the shoulder A to the end point D (m)."""
         return sum(self.links)
 
     def dh_table(self):
@@ -139,10 +151,10 @@ class ArmModel:
         >>> ArmModel(0.3, (0.3, 0.3, 0.2)).dh_table()[1]
         (0.0, 1.5707963267948966, 0.0, 1)
         """
-        l2, l3, l4 = self.links
         h = math.pi / 2
-        return [(0.0, 0.0, self.base_height, 0), (0.0, h, 0.0, 1), (l2, 0.0, 0.0, 2), (l3, 0.0, 0.0, 3),
-                (l4, 0.0, 0.0, None)]
+        n = len(self.links)
+        return ([(0.0, 0.0, self.base_height, 0), (0.0, h, 0.0, 1)]
+                + [(a, 0.0, 0.0, j + 2 if j + 2 <= n else None) for j, a in enumerate(self.links)])
 
     def chain(self) -> dh.Chain:
         """The :class:`redkin.models.dh.Chain` of :meth:`dh_table` (eqs. 6-10)."""
@@ -156,8 +168,8 @@ class ArmModel:
                                    name=name if name is not None else self.name + ("*" if changed else ""))
 
     def __repr__(self) -> str:
-        l2, l3, l4 = self.links
+        lk = ", ".join(f"{v:g}" for v in self.links)
         lim = ", ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in self.limits)
         spd = ", ".join(f"{v:.4g}" for v in self.speed_limits)
-        return (f"{type(self).__name__}({self.name!r}, l1={self.base_height:g} m, links=({l2:g}, {l3:g}, {l4:g}) m, "
+        return (f"{type(self).__name__}({self.name!r}, l1={self.base_height:g} m, links=({lk}) m, "
                 f"limits=[{lim}] rad, speed_limits=[{spd}] rad/s)")

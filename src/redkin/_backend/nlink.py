@@ -1,0 +1,198 @@
+"""The general n-link IK kernel (eqs. 40-42 "in segments", then eqs. 19-39), compiled with Numba when present.
+
+For an arm of n planar links the last n - 2 links are peeled off the end
+point at their given absolute angles ``phi_3 .. phi_n`` (rad):
+``(x', y') = (base r, z - l1) - sum_{k>=3} l_k (cos phi_k, sin phi_k)`` (eq. 41
+read backwards, with the base rotation of eq. 42 undone), and the first two
+links solve the two-link cosine law exactly as :mod:`redkin._backend.ik` does,
+with the same building blocks (:func:`~redkin._backend.ik.shared_terms`,
+:func:`~redkin._backend.ik.base_pair`, :func:`~redkin._backend.ik.fit_limit`).
+The remaining joints are the differences ``q_{k+1} = phi_k - phi_{k-1}``
+(eq. 40), each fitted into its limits. For n = 3 this is the paper's
+eqs. (36)-(39) with the same operations as the special kernel, so the same
+numbers (the tests check it); the special kernel stays the one
+:func:`redkin.kinematics.ik_all` runs for n = 3 (it is leaner).
+
+Status bits as in :mod:`redkin._backend.ik`, with joint j's limit bit
+``16 << j`` (uint16: up to 12 joints). :func:`nlink_numpy` is the NumPy twin.
+"""
+from __future__ import annotations
+
+import math
+import types
+
+import numpy as np
+
+from . import NUMBA
+from . import ik as K
+from . import vmath as V
+
+__all__ = ["solve_n", "nlink_numpy", "limit_bit", "n_of"]
+
+_INF = math.inf
+
+
+def limit_bit(j):
+    """The status bit of joint j (0-based) outside its limits: ``16 << j``."""
+    return 16 << j
+
+
+def n_of(geo):
+    """n, the number of planar links, of a packed geometry ``(l1, l_1..l_n, lo1, hi1, ...)``: len = 3 + 3 n."""
+    return (geo.shape[0] - 3) // 3
+
+
+def nlink_rows(P, PHI, H1, H2, geo, O, ST, i0, i1):
+    """Targets i0 <= i < i1: the four branches into O (4, 1 + n, N) and ST (4, N) (uint16)."""
+    n = (geo.shape[0] - 3) // 3
+    b = 1 + n                                     # where the limits start in geo
+    l1, l2, l3 = geo[0], geo[1], geo[2]
+    s_tol = K.SHOULDER_TOL * (l2 + l3)
+    k1 = l2 * l2 + l3 * l3
+    k2 = 2.0 * l2 * l3
+    lo4 = geo[b + 6] if n >= 3 else -_INF
+    hi4 = geo[b + 7] if n >= 3 else _INF
+    lim = (geo[b], geo[b + 1], geo[b + 2], geo[b + 3], geo[b + 4], geo[b + 5], lo4, hi4)
+    l3rd = geo[3] if n >= 3 else 0.0
+    for i in range(i0, i1):
+        e0 = PHI[i, 0] if n >= 3 else 0.0
+        r, v1p, v1m, ew, lce, yp = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], e0, H1[i], l1, l3rd, lim[0], lim[1])
+        extra = 0                                 # limit bits of joints 5 .. 1 + n (branch-independent)
+        prev = ew
+        for k in range(1, n - 2):                 # peel links 4 .. n (eq. 41, backwards)
+            wk = V.wrap(PHI[i, k])
+            ck, sk = V.cos_sin_wrapped(wk)
+            lk = geo[3 + k]
+            lce = lce + lk * ck
+            yp = yp - lk * sk
+            j = 3 + k                             # joint index of q_{k+4} (0-based)
+            v = K.fit_limit(V.wrap(wk - prev), geo[b + 2 * j], geo[b + 2 * j + 1])
+            if v != v:
+                extra |= 16 << j
+            for br in range(4):
+                O[br, j, i] = v
+            prev = wk
+        for bb in range(2):
+            a1, a2, a3, a4, sa, c1, c2, c3, c4, sc = K.base_pair(r, v1p if bb == 0 else v1m, ew, lce, yp, H2[i],
+                                                                 1.0 - 2.0 * bb, l2, l3, s_tol, k1, k2, lim)
+            for el in range(2):
+                br = 2 * bb + el
+                s = sa if el == 0 else sc
+                if not (s & (K.TOO_FAR | K.TOO_NEAR)):
+                    s |= extra
+                ST[br, i] = s
+                if s >= K.TOO_FAR:
+                    for j in range(n + 1):
+                        O[br, j, i] = math.nan
+                else:
+                    O[br, 0, i] = a1 if el == 0 else c1
+                    O[br, 1, i] = a2 if el == 0 else c2
+                    O[br, 2, i] = a3 if el == 0 else c3
+                    if n >= 3:
+                        O[br, 3, i] = a4 if el == 0 else c4
+
+
+def nlink_chunks(P, PHI, H1, H2, geo, O, ST, nchunks):
+    """:func:`nlink_rows` over ``nchunks`` chunks of the batch (in parallel in the compiled build)."""
+    N = P.shape[0]
+    for c in prange(nchunks):
+        nlink_rows(P, PHI, H1, H2, geo, O, ST, c * N // nchunks, (c + 1) * N // nchunks)
+
+
+prange = range
+_serial = _parallel = None
+if NUMBA is not None:
+    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    nlink_rows = NUMBA.njit(**_jit)(nlink_rows)
+    _serial = NUMBA.njit(**_jit)(nlink_chunks)
+    prange = NUMBA.prange
+    _par = types.FunctionType(nlink_chunks.__code__, nlink_chunks.__globals__, "nlink_chunks_parallel")
+    _par.__qualname__ = "nlink_chunks_parallel"
+    _parallel = NUMBA.njit(parallel=True, **_jit)(_par)
+
+
+def nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
+    """NumPy twin of the kernel: (N, 4, 1 + n) joints and (N, 4) uint16 status, branches in ``BRANCHES`` order.
+
+    The same formulas as :func:`redkin._backend.ik.ik_numpy` (for n = 3 the same
+    operations), plus the peeled links and the joints ``phi_k - phi_{k-1}``.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _nlink_numpy(geo, X, Y, Z, PHI, H1, H2)
+
+
+def _nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
+    n = n_of(geo)
+    l1, l2, l3 = (float(v) for v in geo[:3])
+    L = np.asarray(geo[1:1 + n], dtype=float)
+    limits = np.asarray(geo[1 + n:], dtype=float).reshape(1 + n, 2)
+    wrap = K.wrap_numpy
+    r = np.hypot(X, Y)
+    axis = r == 0.0
+    q1 = wrap(np.where(axis, H1, np.arctan2(Y, X)))
+    ew = wrap(PHI.T) if n >= 3 else np.zeros((1, X.size))     # (n - 2, N) wrapped link angles
+    lce = L[2] * np.cos(ew[0]) if n >= 3 else np.zeros(X.size)
+    yp = (Z - l1) - L[2] * np.sin(ew[0]) if n >= 3 else Z - l1
+    for k in range(1, n - 2):
+        lce = lce + L[2 + k] * np.cos(ew[k])
+        yp = yp - L[2 + k] * np.sin(ew[k])
+    Q = np.empty((4, 1 + n, X.size))
+    st = np.empty((4, X.size), dtype=np.int64)
+    k = 0
+    for sb in (1.0, -1.0):
+        xp = sb * r - lce
+        S2, c3, a3, Kt, c = K.triangle_numpy(l2, l3, xp, yp)
+        reach = np.where(c3 > 1 + K.REACH_TOL, K.TOO_FAR, 0) | np.where(c3 < -1 - K.REACH_TOL, K.TOO_NEAR, 0)
+        shoulder = (np.sqrt(S2) <= K.SHOULDER_TOL * (l2 + l3)) & (reach == 0)
+        flag = np.where(axis, K.BASE_AXIS, 0) | reach | np.where(shoulder, K.SHOULDER, 0)
+        for el in (1.0, -1.0):
+            Q[k, 2] = np.where(shoulder, np.pi, el * a3)
+            Q[k, 1] = np.where(shoulder, H2, np.arctan2(yp * c - el * xp * Kt, xp * c + el * yp * Kt))
+            Q[k, 0] = q1 + (np.pi if sb < 0 else 0.0)
+            if n >= 3:
+                Q[k, 3] = ew[0] - Q[k, 1] - Q[k, 2]
+            for j in range(4, n + 1):
+                Q[k, j] = ew[j - 3] - ew[j - 4]
+            st[k] = flag
+            k += 1
+    Q = wrap(Q)
+    lo, hi = limits[:, 0, None], limits[:, 1, None]
+    tol = K.LIMIT_TOL
+    inside = (Q >= lo - tol) & (Q <= hi + tol)
+    if not inside.all():                                     # equivalents +-2 pi inside the limits
+        alt = lo + np.mod(Q - lo, 2 * np.pi)
+        alt = np.where((alt > hi + tol) & (alt - 2 * np.pi >= lo - tol), alt - 2 * np.pi, alt)
+        fits = inside | (alt <= hi + tol)
+        Q = np.where(inside, Q, alt)
+        unreachable = (st & (K.TOO_FAR | K.TOO_NEAR)) != 0
+        for j in range(n + 1):
+            st = st | np.where(fits[:, j] | unreachable, 0, limit_bit(j))
+    Q = np.clip(Q, lo, hi)
+    Q[np.broadcast_to((st >= K.TOO_FAR)[:, None, :], Q.shape)] = np.nan
+    return Q.transpose(2, 0, 1), st.astype(np.uint16).T
+
+
+def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):
+    """Joints and status of the four branches, (N, 4, 1 + n) and (N, 4) uint16, or of one (``branch`` 0-3).
+
+    P (N, 3) targets (m); PHI (N, n - 2) the absolute angles of links 3..n
+    (rad, within +-2^20); H1, H2 (N,) the free-joint hints; ``geo`` the packed
+    geometry. ``backend``: None (compiled when Numba is present, else NumPy),
+    ``"numpy"`` to force the twin.
+    """
+    if _serial is None or backend == "numpy":
+        Q, S = nlink_numpy(geo, P[:, 0], P[:, 1], P[:, 2], PHI, H1, H2)
+    else:
+        N = P.shape[0]
+        n = n_of(geo)
+        O = np.empty((4, 1 + n, N))
+        ST = np.empty((4, N), dtype=np.uint16)
+        PHI = PHI if PHI.shape[1] else np.zeros((N, 1))
+        if N <= K.SMALL:
+            _serial(P, PHI, H1, H2, geo, O, ST, 1)
+        else:
+            _parallel(P, PHI, H1, H2, geo, O, ST, K.CHUNKS)
+        Q, S = O.transpose(2, 0, 1), ST.T
+    if branch is None:
+        return Q, S
+    return Q[:, branch], S[:, branch]

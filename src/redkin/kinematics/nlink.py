@@ -1,0 +1,150 @@
+"""Inverse kinematics of an arm of n planar links, "in segments" (paper eqs. 40-42, made exact).
+
+An arm of n links (:class:`redkin.models.ArmModel` with ``len(links) == n``)
+has 1 + n joints and n - 2 redundant parameters. redkin takes them as the
+absolute angles ``phi = (phi_3, ..., phi_n)`` of links 3..n to the horizontal
+(rad; eq. 40: ``phi_i = q2 + ... + q_{i+1}``), so that for n = 3, ``phi = (eps,)``.
+For each branch ``(base, elbow)`` the solution is closed form:
+
+1. peel links n, n-1, ..., 3 off the end point in the arm plane:
+   ``(x', y') = (base * hypot(x, y), z - l1) - sum_{k=3..n} l_k (cos phi_k, sin phi_k)``
+   (eq. 41 read backwards; the base rotation of eq. 42 gives q1 = atan2(y, x), + pi for base -1);
+2. the two-link cosine law for links 1 and 2 (eqs. 19-31, with atan2 and Heron's area as for n = 3);
+3. ``q4 = phi_3 - q2 - q3`` and ``q_{k+1} = phi_k - phi_{k-1}`` for k = 4..n (eq. 40).
+
+Every joint is wrapped and fitted into its limits as for n = 3; the status
+bits (:class:`redkin.kinematics.Status`) are the same, with ``Q5_LIMIT`` ...
+for the joints beyond q4 (status arrays are uint16). The kernel is
+:func:`redkin._backend.nlink.solve_n` (compiled with Numba, and its NumPy twin).
+:func:`redkin.kinematics.ik_all` calls this for n != 3; for n = 3 it runs the
+special kernel, whose results this general code reproduces bit for bit.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._backend import nlink as NK
+from .._numeric import WRAP_FAST_BOUND, as_real, wrap
+from .inverse import BRANCHES, IKSolution, TOO_FAR_BIT
+
+__all__ = ["ik_all_n", "planar_ik_n"]
+
+
+def _angle_array(v, name):
+    a = np.asarray(as_real(v, name), dtype=float)
+    if a.size and not (a.min() >= -WRAP_FAST_BOUND and a.max() <= WRAP_FAST_BOUND):
+        if not np.isfinite(a).all():
+            raise ValueError(f"{name} contains NaN or infinity")
+        a = wrap(a)
+    return a
+
+
+def _prepare_n(arm, p, phi, q1_hint, q2_hint):
+    n = len(arm.links)
+    p = np.asarray(as_real(p, "p"), dtype=float)
+    if p.ndim == 0 or p.shape[-1] != 3:
+        raise ValueError(f"p must have shape (..., 3), got {p.shape}")
+    if not np.isfinite(p).all():
+        raise ValueError("p contains NaN or infinity")
+    if n == 2 and phi is None:
+        phi = np.zeros((0,))
+    if phi is None:
+        raise ValueError(f"an arm of {n} links needs phi (..., {n - 2}): the absolute angles of links 3..{n} (rad)")
+    phi = _angle_array(phi, "phi")
+    if phi.ndim == 0 and n == 3:
+        phi = phi[None]
+    if phi.ndim == 0 or phi.shape[-1] != n - 2:
+        raise ValueError(f"phi must have shape (..., {n - 2}) for an arm of {n} links (the absolute angles of links "
+                         f"3..{n}, rad), got shape {phi.shape}")
+    h1 = _angle_array(arm.default_hints[0] if q1_hint is None else q1_hint, "q1_hint")
+    h2 = _angle_array(arm.default_hints[1] if q2_hint is None else q2_hint, "q2_hint")
+    try:
+        shape = np.broadcast_shapes(p.shape[:-1], phi.shape[:-1], h1.shape, h2.shape)
+    except ValueError:
+        raise ValueError(f"p {p.shape}, phi {phi.shape} and the hints do not broadcast") from None
+    N = math.prod(shape)
+    P = np.ascontiguousarray(np.broadcast_to(p, shape + (3,)).reshape(N, 3))
+    PHI = np.ascontiguousarray(np.broadcast_to(phi, shape + (n - 2,)).reshape(N, n - 2))
+    H1, H2 = (np.ascontiguousarray(np.broadcast_to(h, shape).reshape(N)) for h in (h1, h2))
+    return shape, P, PHI, H1, H2
+
+
+def ik_all_n(arm, p, phi, q1_hint=None, q2_hint=None, branch=None, backend=None) -> IKSolution:
+    """Every IK branch of an n-link arm (any n >= 2, n = 3 included) at the link angles ``phi``.
+
+    Parameters
+    ----------
+    arm : ArmModel or Arm
+        Any number n of planar links.
+    p : array_like, (..., 3)
+        End point in the base frame (m).
+    phi : array_like, (..., n - 2)
+        Absolute angles of links 3..n to the horizontal (rad); for n = 3 eps
+        (a scalar or (..., 1)); ignored (may be None) for n = 2.
+    q1_hint, q2_hint : array_like, optional
+        The free joints on the base axis / with the wrist at the shoulder (rad),
+        default ``arm.default_hints``.
+    branch : int, optional
+        None: all four branches in :data:`BRANCHES` order; 0-3: that one.
+    backend : {None, "numpy"}
+        ``"numpy"`` forces the NumPy twin (for tests and benchmarks).
+
+    Returns
+    -------
+    IKSolution
+        ``q`` (..., 4, 1 + n) (or (..., 1 + n) for one branch), ``ok``,
+        ``status`` uint16 (bits of :class:`redkin.kinematics.Status`).
+
+    Examples
+    --------
+    >>> from redkin.models import ArmModel
+    >>> arm = ArmModel(0.30, (0.30, 0.30, 0.20, 0.15))
+    >>> sol = ik_all_n(arm, [0.5, 0.1, 0.4], (-0.5, 0.3))
+    >>> sol.ok.tolist()
+    [True, True, True, True]
+    >>> from redkin.kinematics import position
+    >>> bool(np.allclose(position(arm, sol.q[1]), [0.5, 0.1, 0.4], atol=1e-12))
+    True
+    """
+    shape, P, PHI, H1, H2 = _prepare_n(arm, p, phi, q1_hint, q2_hint)
+    Q, ST = NK.solve_n(arm.packed, P, PHI, H1, H2, branch, backend)
+    nj = len(arm.links) + 1
+    if branch is None:
+        return IKSolution(Q.reshape(shape + (4, nj)), (ST < TOO_FAR_BIT).reshape(shape + (4,)),
+                          ST.reshape(shape + (4,)), BRANCHES)
+    return IKSolution(Q.reshape(shape + (nj,)), (ST < TOO_FAR_BIT).reshape(shape), ST.reshape(shape),
+                      (BRANCHES[branch],))
+
+
+def planar_ik_n(arm, p, phi, base=+1, elbow=+1):
+    """q2 .. q_{1+n} of one branch before wrapping and limits, reach clipped, ``(..., n)`` rad.
+
+    The n-link counterpart of :func:`redkin.kinematics.planar_ik` (continuous in
+    phi; out of reach the angles of the nearest reachable triangle).
+
+    >>> from redkin.models import ArmModel
+    >>> planar_ik_n(ArmModel(0.3, (0.3, 0.3, 0.2, 0.1)), [0.6, 0.0, 0.3], (0.0, 0.0)).round(6).tolist()
+    [0.0, 0.0, 0.0, 0.0]
+    """
+    n = len(arm.links)
+    p = np.asarray(as_real(p, "p"), dtype=float)
+    phi = np.asarray(as_real(np.zeros(0) if phi is None else phi, "phi"), dtype=float)
+    L = np.asarray(arm.links)
+    m = base * np.hypot(p[..., 0], p[..., 1])
+    z = p[..., 2] - arm.base_height
+    xp = m - (np.cos(phi) @ L[2:] if n > 2 else 0.0)
+    yp = z - (np.sin(phi) @ L[2:] if n > 2 else 0.0)
+    l2, l3 = L[0], L[1]
+    S2 = xp * xp + yp * yp
+    S = np.sqrt(S2)
+    heron = ((l2 + l3) - S) * ((l2 + l3) + S) * (S - (l2 - l3)) * (S + (l2 - l3))
+    area2 = 0.5 * np.sqrt(np.maximum(heron, 0.0))
+    a3 = np.arctan2(area2, 0.5 * (S2 - l2 * l2 - l3 * l3))
+    alpha = np.arctan2(area2, 0.5 * (S2 + l2 * l2 - l3 * l3))
+    q2 = np.arctan2(yp, xp) - elbow * alpha
+    q3 = elbow * a3
+    absolute = [q2, q2 + q3] + [phi[..., k] for k in range(n - 2)]
+    out = [absolute[0]] + [absolute[k] - absolute[k - 1] for k in range(1, n)]
+    return np.stack(np.broadcast_arrays(*out), axis=-1)
