@@ -15,6 +15,7 @@ __version__ = "0.1.0"
 
 from . import kinematics, models, planning, redundancy
 from .arm import Arm, powercube
+from .arm import YawPlanarArm, from_urdf
 from .kinematics import BRANCHES, DEFAULT_BRANCH, IKSolution, Status, describe, wrap
 from .models import ArmModel, dh
 from .planning import BestEps, Trajectory, best_eps, joint_move, paths, track
@@ -26,3 +27,5 @@ __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planni
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
            "ik_nearest", "NearestSolution"]
+__all__ += ["YawPlanarArm", "from_urdf", "redundant_set", "RedundantRegion"]
+from .redundancy import RedundantRegion, redundant_set  # noqa: E402

@@ -12,12 +12,13 @@ import dataclasses
 from . import kinematics, redundancy
 from .kinematics.inverse import BRANCHES
 from .models import presets
+from .models import urdf
 from .models.arm import ArmModel
 from .planning import optimum as _optimum
 from .planning import timing as _timing
 from .planning import tracking as _tracking
 
-__all__ = ["Arm", "powercube"]
+__all__ = ["Arm", "powercube", "YawPlanarArm", "from_urdf"]
 
 
 class _PlusOne:
@@ -162,7 +163,7 @@ class Arm(ArmModel):
 
     # -- inverse kinematics (redkin.kinematics.inverse, redkin.redundancy.nearest) ------------
     def ik(self, p, eps=None, base=_DEFAULT, elbow=_DEFAULT, q1_hint=None, q2_hint=None, *, q_seed=None,
-           weights=None, norm="l2", eps_range=None):
+           weights=None, norm="l2", eps_range=None, phi=None):
         """Inverse kinematics: one branch at a given eps, or the solution nearest to a configuration.
 
         Two modes:
@@ -221,10 +222,11 @@ class Arm(ArmModel):
         ((1, -1), -1.0559, 0.7566)
         """
         if q_seed is None:
-            if eps is None:
-                raise TypeError("ik() needs eps (rad: one branch at that eps) or q_seed= (the nearest solution)")
+            if eps is None and phi is None and len(self.links) != 2:
+                raise TypeError("ik() needs eps (rad: one branch at that eps) or q_seed= (the nearest solution); "
+                                "an n-link arm takes phi= (the absolute angles of links 3..n)")
             return kinematics.ik(self, p, eps, base=+1 if base is _DEFAULT else base,
-                                 elbow=+1 if elbow is _DEFAULT else elbow, q1_hint=q1_hint, q2_hint=q2_hint)
+                                 elbow=+1 if elbow is _DEFAULT else elbow, q1_hint=q1_hint, q2_hint=q2_hint, phi=phi)
         if eps is not None:
             raise ValueError("give eps (one branch at that eps) or q_seed (the nearest solution over every eps), "
                              "not both")
@@ -235,7 +237,7 @@ class Arm(ArmModel):
         return redundancy.ik_nearest(self, p, q_seed, weights=weights, norm=norm, branches=branches,
                                      eps_range=eps_range, q1_hint=q1_hint, q2_hint=q2_hint)
 
-    def ik_all(self, p, eps, q1_hint=None, q2_hint=None, *, out=None):
+    def ik_all(self, p, eps=None, q1_hint=None, q2_hint=None, *, out=None, phi=None):
         """All four IK branches at redundant angle ``eps``, eqs. (19)-(39) (:func:`redkin.kinematics.ik_all`).
 
         Parameters
@@ -270,7 +272,7 @@ class Arm(ArmModel):
         >>> sols[0].reasons().item(), [s.branch for s in sols.valid()]
         ('q4 outside its limits', [(1, -1)])
         """
-        return kinematics.ik_all(self, p, eps, q1_hint=q1_hint, q2_hint=q2_hint, out=out)
+        return kinematics.ik_all(self, p, eps, q1_hint=q1_hint, q2_hint=q2_hint, out=out, phi=phi)
 
     # -- redundant space (redkin.redundancy) --------------------------------------------------
     def redundant_range(self, p, q1_hint=None):
@@ -294,6 +296,24 @@ class Arm(ArmModel):
         [(-1.8766, -0.6193)]
         """
         return redundancy.redundant_range(self, p, q1_hint=q1_hint)
+
+    def redundant_set(self, p, q1_hint=None, slices=720, resolution=None):
+        """The feasible redundant parameters of target ``p`` (m) (:func:`redkin.redundancy.redundant_set`).
+
+        n = 3: the exact eps intervals (:class:`redkin.RedundantRange`); n = 4: the
+        2-D (phi_3, phi_4) region, exact along phi_3 on ``slices`` slices
+        (:class:`redkin.redundancy.RedundantRegion`); n >= 5: a grid of
+        ``resolution`` samples per parameter (:class:`redkin.redundancy.SampledSet`).
+
+        >>> arm = YawPlanarArm(0.30, (0.30, 0.30, 0.20, 0.15))
+        >>> round(arm.redundant_set([0.5, 0.0, 0.4], slices=72).area((+1, +1)), 2)
+        10.09
+        """
+        return redundancy.redundant_set(self, p, q1_hint=q1_hint, slices=slices, resolution=resolution)
+
+    def to_urdf(self, path):
+        """Write the arm as a URDF file (:func:`redkin.models.urdf.to_urdf`); :func:`from_urdf` reads it back equal."""
+        return urdf.to_urdf(self, path)
 
     def self_motion(self, p, eps, q1_hint=None):
         """Configurations along eps with the end point held at ``p`` (:func:`redkin.redundancy.self_motion`).
@@ -462,3 +482,19 @@ def powercube(limits: str = "paper") -> Arm:
     [-1.97, 1.97]
     """
     return presets.powercube(limits, cls=Arm)
+
+
+#: The n-link arm class (eqs. 40-42): :class:`Arm` itself, which takes any n in 2..11 planar links;
+#: n = 3 is the paper's arm (and :func:`powercube`). A second name for the same class, not a subclass.
+YawPlanarArm = Arm
+
+
+def from_urdf(path, base=None, tip=None, lock=None, name=None) -> Arm:
+    """An :class:`Arm` read from a URDF chain (:func:`redkin.models.urdf.load_chain`: structure detected, tolerances).
+
+    >>> arm = from_urdf(urdf.DATA / "lwa_like_7dof.urdf", base="base_link", tip="tool0",
+    ...                 lock={"arm_3_joint": 0.0, "arm_5_joint": 0.0, "arm_7_joint": 0.0})
+    >>> arm.links, arm.n_links
+    ((0.3, 0.3, 0.2), 3)
+    """
+    return urdf.from_urdf(path, base, tip, lock, cls=Arm, name=name)

@@ -7,6 +7,8 @@ from .._numeric import FULL_CIRCLE
 from .joints import JointRanges, joint_ranges
 from .nearest import NearestSolution, branch_of, ik_nearest
 from .ranges import RedundantRange, redundancy_map, redundant_range, redundant_ranges, self_motion
+from .planar import RedundantRegion, SampledSet, nlink_redundancy_map, redundant_set, region_slices, sampled_set
 
 __all__ = ["RedundantRange", "JointRanges", "redundant_range", "redundant_ranges", "self_motion",
-           "joint_ranges", "redundancy_map", "FULL_CIRCLE", "ik_nearest", "NearestSolution", "branch_of"]
+           "joint_ranges", "redundancy_map", "FULL_CIRCLE", "ik_nearest", "NearestSolution", "branch_of",
+           "redundant_set", "RedundantRegion", "SampledSet", "region_slices", "sampled_set", "nlink_redundancy_map"]
