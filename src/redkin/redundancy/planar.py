@@ -158,9 +158,10 @@ class RedundantRegion:
         sl = region_slices(self.arm, self.p, u, self.q1_hint)
         out = np.zeros((phi3.size, 4), dtype=bool)
         e = phi3.ravel()
-        for j in range(4):
-            for i, s in enumerate(sl):
-                sel = inv == i
+        order = np.argsort(inv, kind="stable")
+        groups = np.split(order, np.cumsum(np.bincount(inv, minlength=len(sl)))[:-1])
+        for s, sel in zip(sl, groups):
+            for j in range(4):
                 for lo, hi in s[j]:
                     out[sel, j] |= lo + np.mod(e[sel] - lo, TAU) <= hi
         return out.reshape(phi3.shape + (4,))
