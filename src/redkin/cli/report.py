@@ -1,25 +1,50 @@
 """``redkin report``: the full analysis report."""
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import click
 
-from ..arm import powercube
+from ..arm import from_urdf, powercube
 from ..models import PRESET_LIMITS
-from .common import CTX, checkpoint, main, output_dir
+from .common import CTX, checkpoint, main, output_dir, parse_floats
+
+
+def _locks(values):
+    """``NAME=VALUE`` pairs (rad) of ``--lock`` as a dict; a usage error otherwise."""
+    out = {}
+    for v in values:
+        name, eq, val = v.partition("=")
+        if not eq or not name:
+            raise click.UsageError(f"--lock must be NAME=VALUE (rad), got {v!r}")
+        out[name] = parse_floats([val], [f"--lock {name}"])[0]
+    return out
 
 
 @main.command(context_settings=CTX)
 @click.option("--out", "out", default="out", show_default=True, help="Output folder.")
 @click.option("--limits", "limits", type=click.Choice(list(PRESET_LIMITS)), default="paper", show_default=True)
+@click.option("--urdf", "urdf_file", type=click.Path(dir_okay=False), default=None,
+              help="A URDF of a yaw + planar-chain arm for the section 'Other arms' (default: redkin's 5-link chain).")
+@click.option("--base", "base", default=None, help="With --urdf: the chain's base link (default: the root).")
+@click.option("--tip", "tip", default=None, help="With --urdf: the chain's tip link (default: the only leaf).")
+@click.option("--lock", "lock", multiple=True, metavar="NAME=VALUE",
+              help="With --urdf: hold joint NAME fixed at VALUE (rad); repeat for several joints.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def report(out, limits, quiet):
-    """Write the full analysis report, OUT/report.html, for the PowerCube arm."""
-    from ..report.build import build_report
+def report(out, limits, urdf_file, base, tip, lock, quiet):
+    """Write the full analysis report, OUT/report.html, for the PowerCube arm (and an arm from --urdf)."""
+    from ..report.build import SECTIONS, build_report
+    from ..report.other_arms import other_arms_section
+    sections = None
+    if urdf_file is None:
+        if base or tip or lock:
+            raise click.UsageError("--base, --tip and --lock need --urdf")
+    else:
+        other = from_urdf(urdf_file, base=base, tip=tip, lock=_locks(lock))     # URDFStructureError: exit 2
+        section = functools.partial(other_arms_section, other=other, how=str(urdf_file))
+        sections = [section if s is other_arms_section else s for s in SECTIONS]
     with output_dir(out) as stage:                   # the whole report appears at once, or nothing changes
-        build_report(powercube(limits), stage, quiet=True if quiet else None)   # None: a bar on terminals only
+        build_report(powercube(limits), stage, sections=sections, quiet=True if quiet else None)  # None: a bar on terminals only
         checkpoint()
     click.echo(str(Path(out) / "report.html"))
-
-

@@ -29,6 +29,7 @@ def span_reason(status):
     'q3 outside its limits'
     """
     n = status.size
+    status = np.asarray(status, dtype=np.uint32)      # the bits of joints 5.. (n-link arms) exceed uint8
     parts = []
     for bit in inverse.Status:
         if bit & inverse.INVALID and bit.bit_count() == 1:

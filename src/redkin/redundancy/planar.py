@@ -249,23 +249,28 @@ def redundant_set(arm, p, q1_hint=None, slices=720, resolution=None):
     raise ValueError("an arm of 2 links has no redundant parameter: use ik_all")
 
 
-def nlink_redundancy_map(arm, points, resolution=12, branch=(1, 1), q1_hint=None) -> np.ndarray:
-    """The sampled feasible fraction of the phi-torus of each target, one branch, ``points.shape[:-1]``.
+def nlink_redundancy_map(arm, points, resolution=12, q1_hint=None) -> np.ndarray:
+    """The sampled feasible fraction of the phi-torus of each target, per branch, ``points.shape[:-1] + (4,)``.
 
-    ``resolution`` samples per parameter (step 2 pi / resolution); for n = 3 the
-    fraction of the eps circle (sampled as well; the exact map is
+    ``resolution`` samples per parameter (a regular grid, step 2 pi / resolution).
+    For n = 3 this samples the eps circle (the exact map is
     :func:`redkin.redundancy.redundancy_map`).
+
+    >>> from redkin.models import ArmModel
+    >>> nlink_redundancy_map(ArmModel(0.3, (0.3, 0.3, 0.2, 0.15)), [0.5, 0.0, 0.4], resolution=8).round(3).tolist()
+    [0.625, 0.625, 0.625, 0.625]
     """
     n = len(arm.links)
+    if n < 3:
+        raise ValueError("an arm of 2 links has no redundant parameter")
     P = as_points(points)
     axis = -PI + TAU * np.arange(resolution) / resolution
     phi = np.stack(np.meshgrid(*([axis] * (n - 2)), indexing="ij"), axis=-1).reshape(-1, n - 2)
-    k = inverse.branch_index(branch)
     flat = P.reshape(-1, 3)
-    out = np.empty(flat.shape[0])
+    out = np.empty((flat.shape[0], 4))
     step = max(1, 2 ** 20 // phi.shape[0])
     for s in range(0, flat.shape[0], step):
         blk = flat[s:s + step]
-        sol = nlink.ik_all_n(arm, blk[:, None, :], phi[None], q1_hint, branch=k)
-        out[s:s + step] = sol.ok.mean(axis=-1)
-    return out.reshape(P.shape[:-1])
+        sol = nlink.ik_all_n(arm, blk[:, None, :], phi[None], q1_hint)
+        out[s:s + step] = sol.ok.mean(axis=-2)
+    return out.reshape(P.shape[:-1] + (4,))

@@ -19,6 +19,7 @@ from tqdm import tqdm
 
 from .._io import package_version
 from .kinematics import kinematics_section
+from .other_arms import other_arms_section
 from .redundancy import redundancy_section
 from .trajectory import trajectory_section
 
@@ -35,6 +36,7 @@ UNITS = ("Units: every figure is drawn in the paper's units, lengths in cm and a
 
 #: The report's sections, in page order.
 SECTIONS = [kinematics_section, redundancy_section, trajectory_section]
+SECTIONS.append(other_arms_section)
 
 _PAGE = Template("""<!doctype html>
 <html><head><meta charset="utf-8"><title>redkin report: {{ arm_name }}</title>
