@@ -102,6 +102,10 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
           rest="auto", progress=None, **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
+    For an arm of n != 3 links this is :func:`redkin.planning.nlink.track_n`
+    (policies "manipulability", "limits", "constant" with ``phi=``; options
+    ``phi``, ``phi_rate``, ``grid``, ``rounds``).
+
     Parameters
     ----------
     arm : ArmModel
@@ -192,6 +196,10 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     >>> bool(tr.ok.all()), bool(abs(tr.eps).max() <= 0.35)
     (True, True)
     """
+    if len(arm.links) != 3:                          # n links: phi by a rate-limited local search
+        from .nlink import track_n
+        return track_n(arm, path, dt, "manipulability" if policy is None else policy, branch, duration=duration,
+                       start=start, **options)
     dt = positive(dt, "dt")
     if start is not None and np.ndim(start) == 0:
         if policy != "mid-range":
