@@ -85,6 +85,7 @@ def region_check(n_samples, slices):
         reg = redkin.redundant_set(arm, p, slices=slices)
         rng = np.random.default_rng(2)
         phi = rng.uniform(-math.pi, math.pi, (n_samples, 2))
+        phi[:, 1] = rng.uniform(-math.pi, math.pi, 10_000)[rng.integers(0, 10_000, n_samples)]  # 10^4 exact slices
         ok = ik_all_n(arm, p, phi).ok
         inside = reg.contains(phi[:, 0], phi[:, 1])
         for b in range(4):
@@ -98,7 +99,8 @@ def region_check(n_samples, slices):
             se = math.sqrt(frac * (1 - frac) / n_samples) * 4 * math.pi ** 2
             rows.append([str(p), str(reg.branches[b]), f"{reg.area(b):.4f}", f"{reg.area_error(b):.1e}",
                          f"{mc:.4f} ± {se:.4f}", f"{bad.size}", f"{dmax:.1e}" if bad.size else "-"])
-    print_table(f"n = 4 region ({slices} exact slices) against {n_samples:,} random (phi3, phi4) samples of the IK",
+    print_table(f"n = 4 region ({slices} exact slices; membership from the exact slice at each of 10^4 random phi4) "
+                f"against {n_samples:,} random (phi3, phi4) samples of the IK",
                 ["p (m)", "branch", "area (rad^2)", "area error est.", "sampled area", "disagreements",
                  "max dist. to an end (rad)"], rows)
 
