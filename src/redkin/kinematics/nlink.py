@@ -34,6 +34,10 @@ __all__ = ["ik_all_n", "planar_ik_n"]
 
 def _angle_array(v, name):
     a = np.asarray(as_real(v, name), dtype=float)
+    if a.ndim == 0:
+        f = float(a)
+        if -WRAP_FAST_BOUND <= f <= WRAP_FAST_BOUND:
+            return a
     if a.size and not (a.min() >= -WRAP_FAST_BOUND and a.max() <= WRAP_FAST_BOUND):
         if not np.isfinite(a).all():
             raise ValueError(f"{name} contains NaN or infinity")
@@ -60,6 +64,8 @@ def _prepare_n(arm, p, phi, q1_hint, q2_hint):
                          f"3..{n}, rad), got shape {phi.shape}")
     h1 = _angle_array(arm.default_hints[0] if q1_hint is None else q1_hint, "q1_hint")
     h2 = _angle_array(arm.default_hints[1] if q2_hint is None else q2_hint, "q2_hint")
+    if p.ndim == 1 and phi.ndim == 1 and h1.ndim == 0 and h2.ndim == 0:       # one target: no broadcasting
+        return (), p.reshape(1, 3), phi.reshape(1, n - 2), h1.reshape(1), h2.reshape(1)
     try:
         shape = np.broadcast_shapes(p.shape[:-1], phi.shape[:-1], h1.shape, h2.shape)
     except ValueError:
