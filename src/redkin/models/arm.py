@@ -28,7 +28,7 @@ import numpy as np
 from .._numeric import as_float, as_real
 from . import dh
 
-__all__ = ["ArmModel"]
+__all__ = ["ArmModel", "require_three_links"]
 
 
 #: The number of planar links an arm may have: 2 .. MAX_LINKS (the status bits of 1 + n joints fit in uint16).
@@ -48,6 +48,13 @@ def _as_limits(limits, n=4):
     if np.any(lim[:, 1] - lim[:, 0] > 2 * math.tau):
         raise ValueError("a joint's limits may span at most 4*pi")
     return lim
+
+
+def require_three_links(arm, what):
+    """ValueError unless ``arm`` has the paper's three planar links (for the functions of eps alone)."""
+    if len(arm.links) != 3:
+        raise ValueError(f"{what} is for arms of 3 planar links (eps); this arm has {len(arm.links)}: use "
+                         f"redkin.redundancy.redundant_set / kinematics.ik_all(phi=) (docs/nlink.md)")
 
 
 @dataclass(frozen=True, eq=False)

@@ -62,6 +62,7 @@ from .._numeric import FULL_CIRCLE, WRAP_FAST_BOUND, as_points, as_real, merge_a
 from .._numeric.angles import TAU
 from ..kinematics import inverse
 from ..kinematics.inverse import LIMIT_TOL, REACH_TOL
+from ..models.arm import require_three_links
 
 __all__ = ["RedundantRange", "redundant_range", "redundant_ranges", "self_motion", "redundancy_map", "FULL_CIRCLE"]
 
@@ -77,6 +78,7 @@ def _candidate_params(arm, full):
 
     They depend on the arm alone; the last few arms' are kept (an arm is immutable).
     """
+    require_three_links(arm, "the exact eps sets")
     key = (id(arm), bool(full))
     hit = _PARAMS.get(key)
     if hit is not None and hit[0] is arm:
