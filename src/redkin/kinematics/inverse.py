@@ -535,6 +535,8 @@ def ik_all(arm, p, eps=None, q1_hint=None, q2_hint=None, *, out=None, phi=None) 
     if len(arm.links) != 3 or phi is not None:
         eps = _phi_or_eps(arm, eps, phi)
         if len(arm.links) != 3:
+            if out is not None:
+                raise ValueError(f"out= is for arms of 3 links; this arm has {len(arm.links)}")
             from . import nlink
             return nlink.ik_all_n(arm, p, eps, q1_hint, q2_hint)
     if out is None and _ONE:
