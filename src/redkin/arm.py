@@ -305,14 +305,45 @@ class Arm(ArmModel):
         (:class:`redkin.redundancy.RedundantRegion`); n >= 5: a grid of
         ``resolution`` samples per parameter (:class:`redkin.redundancy.SampledSet`).
 
-        >>> arm = YawPlanarArm(0.30, (0.30, 0.30, 0.20, 0.15))
+        Parameters
+        ----------
+        p : array_like, (3,)
+            Target end point (m), base frame.
+        q1_hint : float, optional
+            rad; q1 on the base axis.
+        slices : int
+            n = 4: the number of exact phi_4-slices stored (step 2 pi / slices).
+        resolution : int, optional
+            n >= 5: samples per parameter.
+
+        Returns
+        -------
+        RedundantRange, RedundantRegion or SampledSet
+
+        >>> arm = YawPlanarArm(0.30, (0.30, 0.30, 0.20, 0.15), [(-3.1415, 3.1415)] + [(-1.97, 1.97)] * 4)
         >>> round(arm.redundant_set([0.5, 0.0, 0.4], slices=72).area((+1, +1)), 2)
-        10.09
+        4.53
         """
         return redundancy.redundant_set(self, p, q1_hint=q1_hint, slices=slices, resolution=resolution)
 
     def to_urdf(self, path):
-        """Write the arm as a URDF file (:func:`redkin.models.urdf.to_urdf`); :func:`from_urdf` reads it back equal."""
+        """Write the arm as a URDF file (:func:`redkin.models.urdf.to_urdf`); :func:`from_urdf` reads it back equal.
+
+        Parameters
+        ----------
+        path : str or Path
+            The file to write (atomically); its folder must exist. Lengths are written in m,
+            angles and limits in rad, speed limits in rad/s (URDF's units).
+
+        Returns
+        -------
+        Path
+
+        >>> import tempfile, pathlib
+        >>> f = powercube().to_urdf(pathlib.Path(tempfile.mkdtemp()) / "arm.urdf")
+        >>> from_urdf(f) == powercube()
+        True
+        """
         return urdf.to_urdf(self, path)
 
     def self_motion(self, p, eps, q1_hint=None):

@@ -8,6 +8,7 @@ from redkin.report import SECTIONS, build_report
 from redkin.report.build import UNITS
 from redkin.report.html import figure_html
 from redkin.report.kinematics import kinematics_section
+from redkin.report.other_arms import other_arms_section
 from redkin.report.redundancy import redundancy_section
 from redkin.report.trajectory import trajectory_section
 from redkin.viz.canvas import figure
@@ -26,7 +27,7 @@ def fake(title, body="<p>body</p>", image=None):
 
 
 def test_sections_in_page_order():
-    assert SECTIONS == [kinematics_section, redundancy_section, trajectory_section]
+    assert SECTIONS == [kinematics_section, redundancy_section, trajectory_section, other_arms_section]
 
 
 def test_page_has_one_linked_section_per_entry(tmp_path):

@@ -108,8 +108,8 @@ def ik_all_n(arm, p, phi, q1_hint=None, q2_hint=None, branch=None, backend=None)
     >>> from redkin.models import ArmModel
     >>> arm = ArmModel(0.30, (0.30, 0.30, 0.20, 0.15))
     >>> sol = ik_all_n(arm, [0.5, 0.1, 0.4], (-0.5, 0.3))
-    >>> sol.ok.tolist()
-    [True, True, True, True]
+    >>> sol.ok.tolist()                       # base -1 is out of reach here
+    [True, True, False, False]
     >>> from redkin.kinematics import position
     >>> bool(np.allclose(position(arm, sol.q[1]), [0.5, 0.1, 0.4], atol=1e-12))
     True
@@ -131,7 +131,7 @@ def planar_ik_n(arm, p, phi, base=+1, elbow=+1):
     phi; out of reach the angles of the nearest reachable triangle).
 
     >>> from redkin.models import ArmModel
-    >>> planar_ik_n(ArmModel(0.3, (0.3, 0.3, 0.2, 0.1)), [0.6, 0.0, 0.3], (0.0, 0.0)).round(6).tolist()
+    >>> planar_ik_n(ArmModel(0.3, (0.3, 0.3, 0.2, 0.1)), [0.9, 0.0, 0.3], (0.0, 0.0)).round(6).tolist()
     [0.0, 0.0, 0.0, 0.0]
     """
     n = len(arm.links)

@@ -230,8 +230,8 @@ def redundant_set(arm, p, q1_hint=None, slices=720, resolution=None):
 
     >>> from redkin.models import ArmModel
     >>> reg = redundant_set(ArmModel(0.3, (0.3, 0.3, 0.2, 0.15)), [0.5, 0.0, 0.4], slices=72)
-    >>> round(reg.area((+1, -1)), 2), reg.area_error((+1, -1)) < 0.05
-    (10.09, True)
+    >>> round(reg.area((+1, -1)), 2), reg.area_error((+1, -1)) < 0.05      # rad^2, of (2 pi)^2 = 39.48
+    (24.75, True)
     """
     n = len(arm.links)
     if n == 3:
