@@ -6,7 +6,8 @@ point at their given absolute angles ``phi_3 .. phi_n`` (rad):
 read backwards, with the base rotation of eq. 42 undone), and the first two
 links solve the two-link cosine law exactly as :mod:`redkin._backend.ik` does,
 with the same building blocks (:func:`~redkin._backend.ik.shared_terms`,
-:func:`~redkin._backend.ik.base_pair`, :func:`~redkin._backend.ik.fit_limit`).
+:func:`~redkin._backend.ik.fit_limit`, and the vectorised two-link loop
+:func:`~redkin._backend.ik.ik_kernel` itself on contiguous rows).
 The remaining joints are the differences ``q_{k+1} = phi_k - phi_{k-1}``
 (eq. 40), each fitted into its limits. For n = 3 this is the paper's
 eqs. (36)-(39) with the same operations as the special kernel, so the same
@@ -42,68 +43,89 @@ def n_of(geo):
     return (geo.shape[0] - 3) // 3
 
 
-def nlink_rows(P, PHI, H1, H2, geo, O, ST, i0, i1):
-    """Targets i0 <= i < i1: the four branches into O (4, 1 + n, N) and ST (4, N) (uint16)."""
+def peel_rows(P, PHI, H1, geo, R, V1P, V1M, EW, LCE, YP, EXTRA, O, i0, i1):
+    """Targets i0 <= i < i1: the shared terms of the wrist (links 3..n peeled) into contiguous rows, the joints
+    q5 .. q_{1+n} into O (every branch) and their limit bits into EXTRA."""
     n = (geo.shape[0] - 3) // 3
-    b = 1 + n                                     # where the limits start in geo
-    l1, l2, l3 = geo[0], geo[1], geo[2]
-    s_tol = K.SHOULDER_TOL * (l2 + l3)
-    k1 = l2 * l2 + l3 * l3
-    k2 = 2.0 * l2 * l3
-    lo4 = geo[b + 6] if n >= 3 else -_INF
-    hi4 = geo[b + 7] if n >= 3 else _INF
-    lim = (geo[b], geo[b + 1], geo[b + 2], geo[b + 3], geo[b + 4], geo[b + 5], lo4, hi4)
+    b = 1 + n
+    l1 = geo[0]
     l3rd = geo[3] if n >= 3 else 0.0
     for i in range(i0, i1):
         e0 = PHI[i, 0] if n >= 3 else 0.0
-        r, v1p, v1m, ew, lce, yp = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], e0, H1[i], l1, l3rd, lim[0], lim[1])
-        extra = 0                                 # limit bits of joints 5 .. 1 + n (branch-independent)
+        r, v1p, v1m, ew, lce, yp = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], e0, H1[i], l1, l3rd, geo[b], geo[b + 1])
+        extra = 0
         prev = ew
-        for k in range(1, n - 2):                 # peel links 4 .. n (eq. 41, backwards)
+        for k in range(1, n - 2):
             wk = V.wrap(PHI[i, k])
             ck, sk = V.cos_sin_wrapped(wk)
             lk = geo[3 + k]
             lce = lce + lk * ck
             yp = yp - lk * sk
-            j = 3 + k                             # joint index of q_{k+4} (0-based)
+            j = 3 + k
             v = K.fit_limit(V.wrap(wk - prev), geo[b + 2 * j], geo[b + 2 * j + 1])
             if v != v:
                 extra |= 16 << j
             for br in range(4):
                 O[br, j, i] = v
             prev = wk
-        for bb in range(2):
-            a1, a2, a3, a4, sa, c1, c2, c3, c4, sc = K.base_pair(r, v1p if bb == 0 else v1m, ew, lce, yp, H2[i],
-                                                                 1.0 - 2.0 * bb, l2, l3, s_tol, k1, k2, lim)
-            for el in range(2):
-                br = 2 * bb + el
-                s = sa if el == 0 else sc
-                if not (s & (K.TOO_FAR | K.TOO_NEAR)):
-                    s |= extra
-                ST[br, i] = s
-                if s >= K.TOO_FAR:
-                    for j in range(n + 1):
-                        O[br, j, i] = math.nan
-                else:
-                    O[br, 0, i] = a1 if el == 0 else c1
-                    O[br, 1, i] = a2 if el == 0 else c2
-                    O[br, 2, i] = a3 if el == 0 else c3
-                    if n >= 3:
-                        O[br, 3, i] = a4 if el == 0 else c4
+        j = i - i0
+        R[j], V1P[j], V1M[j], EW[j], LCE[j], YP[j], EXTRA[j] = r, v1p, v1m, ew, lce, yp, extra
 
 
-def nlink_chunks(P, PHI, H1, H2, geo, O, ST, nchunks):
-    """:func:`nlink_rows` over ``nchunks`` chunks of the batch (in parallel in the compiled build)."""
+def merge_rows(O, ST8, EXTRA, ST, n, i0, i1):
+    """Targets i0 <= i < i1: the status of every branch (the extra joints' bits unless out of reach), NaN if invalid."""
+    for i in range(i0, i1):
+        for br in range(4):
+            s = np.uint16(ST8[br, i - i0])
+            if not (s & (K.TOO_FAR | K.TOO_NEAR)):
+                s |= np.uint16(EXTRA[i - i0])
+            ST[br, i] = s
+            if s >= K.TOO_FAR:
+                for j in range(n + 1):
+                    O[br, j, i] = math.nan
+
+
+def nlink_chunks(P, PHI, H1, H2, geo, geo3, O, ST, nchunks):
+    """The four branches of every target, ``nchunks`` chunks (in parallel in the compiled build).
+
+    Each chunk peels the links into contiguous rows (:func:`peel_rows`), runs the
+    n = 3 kernel's vectorised two-link loop (:func:`redkin._backend.ik.ik_kernel`,
+    on ``geo3``: l1, l2, l3 and the limits of q1..q4) for base +1 and -1, and
+    merges the status bits of the joints beyond q4 (:func:`merge_rows`).
+    """
     N = P.shape[0]
+    n = (geo.shape[0] - 3) // 3
     for c in prange(nchunks):
-        nlink_rows(P, PHI, H1, H2, geo, O, ST, c * N // nchunks, (c + 1) * N // nchunks)
+        a = c * N // nchunks
+        e = (c + 1) * N // nchunks
+        m = e - a
+        R = np.empty(m)
+        V1P = np.empty(m)
+        V1M = np.empty(m)
+        EW = np.empty(m)
+        LCE = np.empty(m)
+        YP = np.empty(m)
+        EXTRA = np.empty(m, dtype=np.int64)
+        ST8 = np.empty((4, m), dtype=np.uint8)
+        peel_rows(P, PHI, H1, geo, R, V1P, V1M, EW, LCE, YP, EXTRA, O, a, e)
+        h2 = np.ascontiguousarray(H2[a:e])
+        j3 = 3 if n >= 3 else 2                   # n = 2: the kernel's q4 (limits +-inf) is written to a scratch row
+        S4 = np.empty((4, m))
+        K.ik_kernel(R, V1P, EW, LCE, YP, h2, geo3, 1.0,
+                    O[0, 0, a:e], O[0, 1, a:e], O[0, 2, a:e], O[0, j3, a:e] if n >= 3 else S4[0], ST8[0],
+                    O[1, 0, a:e], O[1, 1, a:e], O[1, 2, a:e], O[1, j3, a:e] if n >= 3 else S4[1], ST8[1])
+        K.ik_kernel(R, V1M, EW, LCE, YP, h2, geo3, -1.0,
+                    O[2, 0, a:e], O[2, 1, a:e], O[2, 2, a:e], O[2, j3, a:e] if n >= 3 else S4[2], ST8[2],
+                    O[3, 0, a:e], O[3, 1, a:e], O[3, 2, a:e], O[3, j3, a:e] if n >= 3 else S4[3], ST8[3])
+        merge_rows(O, ST8, EXTRA, ST, n, a, e)
 
 
 prange = range
 _serial = _parallel = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    nlink_rows = NUMBA.njit(**_jit)(nlink_rows)
+    peel_rows = NUMBA.njit(**_jit)(peel_rows)
+    merge_rows = NUMBA.njit(**_jit)(merge_rows)
     _serial = NUMBA.njit(**_jit)(nlink_chunks)
     prange = NUMBA.prange
     _par = types.FunctionType(nlink_chunks.__code__, nlink_chunks.__globals__, "nlink_chunks_parallel")
@@ -172,6 +194,15 @@ def _nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
     return Q.transpose(2, 0, 1), st.astype(np.uint16).T
 
 
+def geo3_of(geo):
+    """The packed 3-link geometry the two-link kernel reads: (l1, l2, l3, l_3 or 0, limits of q1..q4 or +-inf)."""
+    n = n_of(geo)
+    lim = np.asarray(geo[1 + n:], dtype=float)
+    l3rd = geo[3] if n >= 3 else 0.0
+    lim4 = lim[:8] if n >= 3 else np.concatenate([lim[:6], [-np.inf, np.inf]])
+    return np.ascontiguousarray(np.concatenate([[geo[0], geo[1], geo[2], l3rd], lim4]))
+
+
 def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):
     """Joints and status of the four branches, (N, 4, 1 + n) and (N, 4) uint16, or of one (``branch`` 0-3).
 
@@ -188,10 +219,11 @@ def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):
         O = np.empty((4, 1 + n, N))
         ST = np.empty((4, N), dtype=np.uint16)
         PHI = PHI if PHI.shape[1] else np.zeros((N, 1))
+        geo3 = geo3_of(geo)
         if N <= K.SMALL:
-            _serial(P, PHI, H1, H2, geo, O, ST, 1)
+            _serial(P, PHI, H1, H2, geo, geo3, O, ST, 1)
         else:
-            _parallel(P, PHI, H1, H2, geo, O, ST, K.CHUNKS)
+            _parallel(P, PHI, H1, H2, geo, geo3, O, ST, K.CHUNKS)
         Q, S = O.transpose(2, 0, 1), ST.T
     if branch is None:
         return Q, S
