@@ -108,7 +108,7 @@ def _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out, i0, i1):
             ct, st = (m / R, n / R) if R > 0.0 else (1.0, 0.0)
             k = 0
             for j in range(rho2.shape[0]):
-                a = _cand_acos((R * R + l4 * l4 - rho2[j]) / (2.0 * l4 * R)) if R > 0.0 else math.nan
+                a = _cand_acos((R * R + l4 * l4 - rho2[j]) / (2.0 * l4 * R)) if 2.0 * l4 * R > 0.0 else math.nan
                 out[i, ib, k] = _cand_wrap(th + a)
                 out[i, ib, k + 1] = _cand_wrap(th - a)
                 k += 2
@@ -121,7 +121,7 @@ def _cand_kernel(P, l1, l2, l3, l4, rho2, ca, sa, delta2, full, out, i0, i1):
                 k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct, st)
                 k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, -ct, -st)
             for j in range(delta2.shape[0]):
-                c = (R * R + l2 * l2 - delta2[j]) / (2.0 * l2 * R) if R > 0.0 else math.nan
+                c = (R * R + l2 * l2 - delta2[j]) / (2.0 * l2 * R) if 2.0 * l2 * R > 0.0 else math.nan
                 if abs(c) <= 1.0 + _ARG_TOL:
                     c = min(1.0, max(-1.0, c))
                     s = math.sqrt((1.0 - c) * (1.0 + c))
