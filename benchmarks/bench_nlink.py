@@ -101,7 +101,8 @@ def region_check(n_samples, slices):
                          f"{mc:.4f} ± {se:.4f}", f"{bad.size}", f"{dmax:.1e}" if bad.size else "-"])
     print_table(f"n = 4 region ({slices} exact slices; membership from the exact slice at each of 10^4 random phi4) "
                 f"against {n_samples:,} random (phi3, phi4) samples of the IK",
-                ["p (m)", "branch", "area (rad^2)", "area error est.", "sampled area", "disagreements",
+                ["p (m)", "branch", "area (rad^2)", "area error est.", "sampled area ± s.e. (independent samples; "
+                 "phi4 repeats, so the spread is larger)", "disagreements",
                  "max dist. to an end (rad)"], rows)
 
 
