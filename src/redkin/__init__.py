@@ -15,11 +15,12 @@ __version__ = "0.1.0"
 
 from . import kinematics, models, planning, redundancy
 from .arm import Arm, powercube
+from .arm import YawPlanarArm, from_urdf
 from .kinematics import BRANCHES, DEFAULT_BRANCH, IKSolution, Status, describe, wrap
 from .models import ArmModel, dh
 from .planning import BestEps, Trajectory, best_eps, joint_move, paths, track
-from .redundancy import (JointRanges, NearestSolution, RedundantRange, ik_nearest, joint_ranges, redundancy_map,
-                         redundant_range, redundant_ranges, self_motion)
+from .redundancy import (JointRanges, NearestSolution, RedundantRange, RedundantRegion, ik_nearest, joint_ranges,
+                         redundancy_map, redundant_range, redundant_ranges, redundant_set, self_motion)
 from . import dynamics
 from .sim import simulate
 
@@ -28,6 +29,7 @@ __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planni
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
            "ik_nearest", "NearestSolution", "dynamics", "simulate"]
+__all__ += ["YawPlanarArm", "from_urdf", "redundant_set", "RedundantRegion"]
 
 
 def __getattr__(name):
