@@ -32,6 +32,14 @@ __all__ = ["ArmModel"]
 #: finite input is NaN or infinite. Far beyond anything physical either way.
 MIN_LENGTH, MAX_LENGTH = 1e-30, 1e30
 
+#: Capsule radii (m) of the base column and the links l2, l3, l4 for obstacle checks (:mod:`redkin.obstacles`):
+#: the column 0.045 m, the base cylinder of SCHUNK's LWA URDF (``schunk_description/urdf/lwa/lwa.urdf.xacro``,
+#: ipa320/schunk_modular_robotics: ``<cylinder radius="0.045" .../>``); the links half the edge of the PowerCube
+#: rotary modules that drive them, PR 110, PR 090, PR 070 (SCHUNK names the cube modules by their edge in mm):
+#: 0.055, 0.045, 0.035 m. Half the edge is the radius inscribed in the cube; its corners reach edge / sqrt(2):
+#: give ``link_radii`` (or a larger ``margin``) for a bound that encloses the corners.
+POWERCUBE_LINK_RADII = (0.045, 0.055, 0.045, 0.035)
+
 
 def _as_limits(limits, n=4):
     lim = np.array(as_real(limits, "limits"), dtype=float)          # a copy, whatever is given
@@ -42,6 +50,15 @@ def _as_limits(limits, n=4):
     if np.any(lim[:, 1] - lim[:, 0] > 2 * math.tau):
         raise ValueError("a joint's limits may span at most 4*pi")
     return lim
+
+
+def _as_radii(radii):
+    if radii is None:
+        return POWERCUBE_LINK_RADII
+    r = as_real(radii, "link_radii")
+    if r.shape != (4,) or not all(math.isfinite(v) and 0 <= v <= MAX_LENGTH for v in r.tolist()):
+        raise ValueError(f"link_radii must be 4 radii >= 0 (m): the column and the three links, got {radii!r}")
+    return tuple(v + 0.0 for v in r.tolist())
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +78,9 @@ class ArmModel:
         Joint speed limits (rad/s), used by the trajectory checks. Default inf.
     name : str
         A label for reports.
+    link_radii : (float, float, float, float), optional
+        Capsule radii (m) of the base column O-A and the links A-B, B-C, C-D,
+        each >= 0, for the obstacle checks; default :data:`POWERCUBE_LINK_RADII`.
 
     Attributes
     ----------
@@ -82,6 +102,7 @@ class ArmModel:
     limits: np.ndarray = field(default=None)
     speed_limits: np.ndarray = field(default=None)
     name: str = "arm"
+    link_radii: tuple = field(default=None)
 
     def __post_init__(self):
         lk = as_real(self.links, "links")                       # TypeError for complex, strings, bools
@@ -107,13 +128,14 @@ class ArmModel:
         object.__setattr__(self, "limits", lim)
         object.__setattr__(self, "speed_limits", spd)
         object.__setattr__(self, "name", str(self.name))
+        object.__setattr__(self, "link_radii", _as_radii(self.link_radii))
         object.__setattr__(self, "packed", packed)
         object.__setattr__(self, "default_hints", tuple(float(np.clip(0.0, *lim[j])) for j in (0, 1)))
 
     # -- value semantics ------------------------------------------------------------------------
     def _key(self):
         return (type(self), self.base_height, self.links, self.limits.tobytes(), self.speed_limits.tobytes(),
-                self.name)
+                self.name, self.link_radii)
 
     def __eq__(self, other):
         if not isinstance(other, ArmModel):
@@ -125,7 +147,7 @@ class ArmModel:
 
     def __reduce__(self):
         return (type(self), (self.base_height, self.links, np.array(self.limits), np.array(self.speed_limits),
-                             self.name))
+                             self.name, self.link_radii))
 
     # -- geometry -----------------------------------------------------------------------------
     @property

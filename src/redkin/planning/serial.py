@@ -57,12 +57,13 @@ def encode_arm(arm) -> dict:
     """An arm's numbers (``ArmModel`` fields) as a JSON-ready dict."""
     return {"base_height": float(arm.base_height), "links": [float(v) for v in arm.links],
             "limits": encode(np.array(arm.limits)), "speed_limits": encode(np.array(arm.speed_limits)),
-            "name": arm.name}
+            "name": arm.name, "link_radii": [float(v) for v in arm.link_radii]}
 
 
 def decode_arm(d, cls=ArmModel):
     """The arm of :func:`encode_arm` as a ``cls`` (default :class:`redkin.models.ArmModel`)."""
-    return cls(d["base_height"], tuple(d["links"]), decode(d["limits"]), decode(d["speed_limits"]), d["name"])
+    return cls(d["base_height"], tuple(d["links"]), decode(d["limits"]), decode(d["speed_limits"]), d["name"],
+               d.get("link_radii"))
 
 
 def encode(v):

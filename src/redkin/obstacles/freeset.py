@@ -1,0 +1,328 @@
+"""Exact collision-free eps sets of a target: the §3 feasible set minus where any link comes within ``margin``.
+
+For a fixed end point D the points B and C move on known circles as eps
+changes (paper §3, Fig. 5): C on the circle of radius l4 about D, B on the
+circle of radius l2 about A. Every link-obstacle distance is then a continuous
+function of eps on each branch, and the collision-free set is where
+``g(eps) = clearance(q(eps)) - margin >= 0``.
+
+Method, per branch and feasible interval (:func:`redkin.redundancy.redundant_ranges`):
+
+1. **Cells.** The interval is cut at a grid of step :data:`GRID_STEP` (4 deg)
+   and at every eps where q2 is stationary or a joint value can jump (the full
+   candidate set of :func:`redkin.redundancy.ranges.candidate_ends`: q4 = 0 or
+   pi is where B stops, since B is stationary exactly when B, C, D are aligned).
+   On each cell q2 is then monotone.
+2. **Lipschitz certificate.** On a cell [e0, e1] every point of every link moves
+   at most ``M = max(l2 |q2(e1) - q2(e0)|, l4 (e1 - e0))`` (a point of a link is a
+   convex combination of two of A, B, C, D; A and D are fixed, C travels l4 per
+   radian, B travels l2 |dq2| with q2 monotone), and a distance to a fixed
+   convex set changes by at most the displacement. So ``g >= max(g(e0), g(e1)) - M``
+   and ``g <= min(g(e0), g(e1)) + M`` on the cell: a cell is certified free or
+   colliding by its two end values. This holds near the reach ends too, where
+   dq2/deps is unbounded (the issue's "|AB| per radian" is not a bound there,
+   docs/errata.md E15): the bound uses the change of q2, not its rate.
+3. **Refinement.** Uncertain cells are halved until certified or narrower than
+   :data:`RESOLUTION` (1e-5 rad), then
+4. **Root finding** (Illinois' regula falsi, bracketed) puts each end where g
+   changes sign to 1e-13 rad.
+
+**Guarantee.** Every collision-free or colliding interval at least
+:data:`RESOLUTION` = 1e-5 rad wide is found, with its ends within 1e-12 rad;
+one narrower than that may be missed (it lies inside one final cell whose ends
+have the same sign). Distances are the closed forms of :mod:`.distance`.
+
+Moving obstacles are taken where they are at the target's time ``t``.
+
+>>> from redkin import powercube
+>>> from redkin.obstacles import Scene, Sphere
+>>> arm = powercube()
+>>> rr = free_range(arm, [0.45, 0.0, 0.35], Scene([Sphere((0.25, 0.0, 0.62), 0.06)]), margin=0.02)
+>>> [(round(lo, 4), round(hi, 4)) for lo, hi in rr.intervals((+1, -1))]
+[(-2.1481, -1.9927), (-0.5922, 0.2313), (0.8638, 2.3694)]
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._numeric import TAU, as_points, as_real
+from .._numeric.intervals import EDGE, FULL_CIRCLE
+from ..kinematics import forward, inverse
+from ..redundancy import RedundantRange, redundant_ranges
+from ..redundancy.ranges import candidate_ends, hints
+from .clearance import as_scene, segment_clearances
+
+__all__ = ["free_range", "free_ranges", "free_sets", "GRID_STEP", "RESOLUTION", "ROOT_TOL"]
+
+#: The first grid of the cells (rad): 4 deg (refined where the certificate needs it).
+GRID_STEP = math.radians(4.0)
+#: Cells are halved down to this width (rad): no free or colliding interval this wide is missed.
+RESOLUTION = 1e-5
+#: The interval ends are found to this width (rad).
+ROOT_TOL = 1e-13
+
+
+def _check_margin(margin):
+    m = as_real(margin, "margin")
+    if m.shape != () or not math.isfinite(float(m)):
+        raise ValueError(f"margin must be a finite distance (m), got {margin!r}")
+    return float(m)
+
+
+class _Evaluator:
+    """g(eps) = clearance - margin and q2 at (row, eps) pairs; a row is (target, branch)."""
+
+    def __init__(self, arm, P, H, scene, margin, times, rows_target, rows_branch):
+        self.arm, self.P, self.H, self.scene, self.margin = arm, P, H, scene, margin
+        self.times, self.rt, self.rb = times, rows_target, rows_branch
+        self.count = 0
+
+    def __call__(self, rows, e):
+        self.count += e.size
+        i, k = self.rt[rows], self.rb[rows]
+        sol = inverse.ik_all(self.arm, self.P[i], e, q1_hint=self.H[i])
+        n = np.arange(e.size)
+        q = sol.q[n, k]
+        ok = sol.ok[n, k]
+        q = np.where(ok[:, None], q, 0.0)
+        pts = forward.joint_positions(self.arm, q)
+        t = None if self.times is None else self.times[i]
+        c = segment_clearances(self.arm, pts, self.scene, t)
+        g = (c.reshape(e.size, -1).min(axis=1) if c.shape[-1] else np.full(e.size, np.inf)) - self.margin
+        g = np.where(ok, g, -1.0)                  # the IK failed (rounding at an end): not free
+        return g, q[:, 1]
+
+
+def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
+    """Nodes of every feasible interval: the grid plus the candidate points inside; cells between them."""
+    row_l, lo_l, hi_l, iv_l, ivs = [], [], [], [], []
+    for r, (i, k) in enumerate(zip(rows_target.tolist(), rows_branch.tolist())):
+        c = cands[i, k // 2]
+        c = c[np.isfinite(c)]
+        for lo, hi in rrs[i].sets[k]:
+            iv = len(ivs)
+            ivs.append((r, lo, hi))
+            if hi - lo <= 4 * EDGE:                   # a sliver (tangency within the IK tolerance): one cell
+                row_l.append(np.array([r]))
+                lo_l.append(np.array([0.5 * (lo + hi)]))
+                hi_l.append(np.array([0.5 * (lo + hi)]))
+                iv_l.append(np.array([iv]))
+                continue
+            a, b = lo + EDGE, hi - EDGE
+            n = max(1, math.ceil((b - a) / GRID_STEP))
+            nodes = np.linspace(a, b, n + 1)
+            inside = (c[:, None] + TAU * np.arange(-1, 3)[None, :]).ravel()
+            inside = inside[(inside > a) & (inside < b)]
+            nodes = np.unique(np.concatenate([nodes, inside]))
+            m = nodes.size - 1
+            row_l.append(np.full(m, r))
+            lo_l.append(nodes[:-1])
+            hi_l.append(nodes[1:])
+            iv_l.append(np.full(m, iv))
+    if not row_l:
+        e = np.empty(0)
+        return e.astype(int), e, e, e.astype(int), ivs
+    return (np.concatenate(row_l), np.concatenate(lo_l), np.concatenate(hi_l), np.concatenate(iv_l), ivs)
+
+
+def _illinois(f, rows, a, b, fa, fb):
+    """Roots of f(rows, e) in the brackets [a, b] (fa, fb of opposite signs), to ROOT_TOL (rad)."""
+    a, b, fa, fb = a.copy(), b.copy(), fa.copy(), fb.copy()
+    c = 0.5 * (a + b)
+    live = np.ones(a.size, dtype=bool)
+    side = np.zeros(a.size, dtype=int)
+    for _ in range(200):
+        if not live.any():
+            break
+        idx = np.flatnonzero(live)
+        aa, bb, ffa, ffb = a[idx], b[idx], fa[idx], fb[idx]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cc = bb - ffb * (bb - aa) / (ffb - ffa)
+        bad = ~np.isfinite(cc) | (cc <= np.minimum(aa, bb)) | (cc >= np.maximum(aa, bb))
+        cc = np.where(bad, 0.5 * (aa + bb), cc)
+        fc, _ = f(rows[idx], cc)
+        c[idx] = cc
+        same = fc * ffb > 0                                  # c replaces b; keep a (halve fa if twice)
+        flip = ~same
+        na, nfa = np.where(flip, bb, aa), np.where(flip, ffb, ffa)
+        s = side[idx]
+        nfa = np.where(same & (s == 1), nfa * 0.5, nfa)
+        side[idx] = np.where(same, 1, 0)
+        a[idx], fa[idx], b[idx], fb[idx] = na, nfa, cc, fc
+        live[idx] = ~((np.abs(b[idx] - a[idx]) <= ROOT_TOL) | (fc == 0))
+    return c
+
+
+def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=range(4), resolution=RESOLUTION):
+    """The collision-free intervals of the given branches at every target: ``sets[i][k]`` tuples of (lo, hi).
+
+    Parameters as :func:`free_ranges`; ``branches`` the branch indices to compute
+    (the others are left empty), ``P`` (N, 3) m. Returns ``(sets, evaluations)``:
+    a list (N) of 4-lists of interval tuples in the
+    :class:`redkin.redundancy.RedundantRange` convention, and the number of
+    clearance evaluations used.
+    """
+    P = np.ascontiguousarray(np.asarray(P, dtype=float).reshape(-1, 3))
+    N = P.shape[0]
+    H = hints(arm, q1_hint, (N,))
+    rrs = redundant_ranges(arm, P, H)
+    branches = [inverse.branch_index(b) for b in branches]
+    out = [[() for _ in range(4)] for _ in range(N)]
+    if len(scene) == 0:
+        for i in range(N):
+            for k in branches:
+                out[i][k] = rrs[i].sets[k]
+        return out, 0
+    cands = candidate_ends(arm, P, True)
+    rt = np.repeat(np.arange(N), len(branches))
+    rb = np.tile(np.array(branches, dtype=int), N)
+    f = _Evaluator(arm, P, H, scene, margin, times, rt, rb)
+    row, lo, hi, iv, ivs = _initial_cells(arm, P, rrs, cands, rt, rb)
+    l2, l4 = arm.links[0], arm.links[2]
+    # evaluate every node once: a cell's hi is the next cell's lo within an interval
+    gl, ql = f(row, lo)
+    glo, q2lo = gl, ql
+    ghi, q2hi = np.empty_like(gl), np.empty_like(ql)
+    ghi[:-1], q2hi[:-1] = gl[1:], ql[1:]
+    last = np.ones(lo.size, dtype=bool)
+    last[:-1] = ~((iv[1:] == iv[:-1]) & (lo[1:] == hi[:-1]))
+    if last.any():
+        ghi[last], q2hi[last] = f(row[last], hi[last])
+    done_row, done_lo, done_hi, done_glo, done_ghi, done_iv = [], [], [], [], [], []
+    while row.size:
+        w = hi - lo
+        M = np.maximum(l2 * np.abs(np.mod(q2hi - q2lo + math.pi, TAU) - math.pi), l4 * w)
+        free = (glo >= 0) & (ghi >= 0) & (np.maximum(glo, ghi) - M >= 0)
+        coll = (glo < 0) & (ghi < 0) & (np.minimum(glo, ghi) + M < 0)
+        split = ~free & ~coll & (w > resolution)
+        keep = ~split
+        for lst, v in zip((done_row, done_lo, done_hi, done_glo, done_ghi, done_iv), (row, lo, hi, glo, ghi, iv)):
+            lst.append(v[keep])
+        if not split.any():
+            break
+        r, a, b, ga, gb, qa, qb, ii = (v[split] for v in (row, lo, hi, glo, ghi, q2lo, q2hi, iv))
+        m = 0.5 * (a + b)
+        gm, qm = f(r, m)
+        row, lo, hi = np.concatenate([r, r]), np.concatenate([a, m]), np.concatenate([m, b])
+        glo, ghi = np.concatenate([ga, gm]), np.concatenate([gm, gb])
+        q2lo, q2hi = np.concatenate([qa, qm]), np.concatenate([qm, qb])
+        iv = np.concatenate([ii, ii])
+    row, lo, hi, glo, ghi, iv = (np.concatenate(v) for v in (done_row, done_lo, done_hi, done_glo, done_ghi, done_iv))
+    order = np.lexsort((lo, iv))
+    row, lo, hi, glo, ghi, iv = (v[order] for v in (row, lo, hi, glo, ghi, iv))
+    # free part of each cell: all, none, or up to / from a root
+    cut = (glo >= 0) != (ghi >= 0)
+    a = lo.copy()
+    b = hi.copy()
+    if cut.any():
+        root = _illinois(f, row[cut], lo[cut], hi[cut], glo[cut], ghi[cut])
+        up = glo[cut] >= 0                              # free at lo: [lo, root]; else [root, hi]
+        a[np.flatnonzero(cut)[~up]] = root[~up]
+        b[np.flatnonzero(cut)[up]] = root[up]
+    freec = (glo >= 0) | (ghi >= 0)
+    pieces = {}
+    for j in np.flatnonzero(freec).tolist():
+        pieces.setdefault(int(iv[j]), []).append((a[j], b[j], glo[j] >= 0, ghi[j] >= 0))
+    for n_iv, (r, flo, fhi) in enumerate(ivs):
+        i, k = int(rt[r]), int(rb[r])
+        merged = []
+        for pa, pb, fa, fb in pieces.get(n_iv, []):
+            if merged and fa and merged[-1][2] and pa <= merged[-1][1] + 1e-15:
+                merged[-1] = [merged[-1][0], max(merged[-1][1], pb), fb]
+            else:
+                merged.append([pa, pb, fb])
+        ends = [(x, y) for x, y, _ in merged]
+        if ends:                                        # the shrunk grid ends stand for the interval's ends
+            if abs(ends[0][0] - (flo + EDGE)) <= 1e-15 or ends[0][0] < flo + EDGE:
+                ends[0] = (flo, ends[0][1])
+            if abs(ends[-1][1] - (fhi - EDGE)) <= 1e-15 or ends[-1][1] > fhi - EDGE:
+                ends[-1] = (ends[-1][0], fhi)
+        if (flo, fhi) == FULL_CIRCLE and len(ends) > 1 and ends[0][0] == flo and ends[-1][1] == fhi:
+            ends = [(ends[-1][0], ends[0][1] + TAU)] + ends[1:-1]    # free across eps = -pi: one interval
+        out[i][k] = out[i][k] + tuple(ends)
+    for i in range(N):
+        for k in branches:
+            ivl = []
+            for x, y in out[i][k]:
+                s = TAU * math.floor((x + math.pi) / TAU) if not -math.pi < x <= math.pi else 0.0
+                if x - s <= -math.pi:
+                    s -= TAU
+                ivl.append((float(x - s), float(y - s)))
+            out[i][k] = tuple(sorted(ivl))
+    return out, f.count
+
+
+def _times(times, n):
+    if times is None:
+        return None
+    t = as_real(times, "t")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t must be finite (s)")
+    try:
+        return np.ascontiguousarray(np.broadcast_to(t, (n,)), dtype=float)
+    except ValueError:
+        raise ValueError(f"t of shape {t.shape} does not broadcast to {n} targets") from None
+
+
+def free_ranges(arm, points, scene, margin=0.0, t=None, q1_hint=None, branches=None) -> list:
+    """:func:`free_range` of many targets (vectorised): a list of RedundantRange, targets in C order.
+
+    ``t`` (s) broadcast to the targets: where moving obstacles are for each;
+    ``branches`` (default all four) the branches computed (others are empty).
+
+    >>> from redkin import powercube
+    >>> from redkin.obstacles import Scene, Sphere
+    >>> rrs = free_ranges(powercube(), [[0.45, 0, 0.35], [0.5, 0, 0.3]], Scene([Sphere((0.25, 0, 0.62), 0.06)]))
+    >>> [round(float(r.measure()[1]), 4) for r in rrs]
+    [3.0462, 2.659]
+    """
+    P = as_points(points, "points")
+    shape = P.shape[:-1]
+    P = np.ascontiguousarray(P.reshape(-1, 3))
+    scene = as_scene(scene)
+    margin = _check_margin(margin)
+    br = range(4) if branches is None else branches
+    sets, _ = free_sets(arm, P, scene, margin, _times(t, P.shape[0]),
+                        None if q1_hint is None else hints(arm, q1_hint, shape), br)
+    return [RedundantRange(p, s) for p, s in zip(P, sets)]
+
+
+def free_range(arm, p, scene, margin=0.0, t=None, q1_hint=None) -> RedundantRange:
+    """The exact collision-free eps set of one end point, per branch (paper §3 minus the obstacles).
+
+    Parameters
+    ----------
+    arm : ArmModel
+        Its ``link_radii`` (m) are the link capsules' radii.
+    p : array_like, (3,)
+        End point D (m).
+    scene : Scene (or a shape, a list of shapes, a scene file)
+    margin : float
+        m; eps is collision-free where every link capsule is at least this far
+        from every obstacle (``clearance >= margin``).
+    t : float, optional
+        s; where moving obstacles are (default t = 0).
+    q1_hint : float, optional
+        rad; q1 on the base axis.
+
+    Returns
+    -------
+    RedundantRange
+        The same type as :func:`redkin.redundancy.redundant_range`: per branch,
+        closed intervals (rad) of the feasible set where the clearance is at
+        least ``margin``; see the module docstring for the guarantee.
+
+    >>> from redkin import powercube
+    >>> from redkin.obstacles import Scene, Sphere
+    >>> rr = free_range(powercube(), [0.45, 0, 0.35], Scene([Sphere((0.25, 0, 0.62), 0.06)]))
+    >>> rr.measure().round(4).tolist()
+    [4.5176, 3.0462, 3.0462, 4.5176]
+    """
+    P = as_points(p)
+    if P.shape != (3,):
+        raise ValueError(f"p must have shape (3,), got {P.shape}; use free_ranges for many targets")
+    if t is not None and np.ndim(t):
+        raise ValueError("t must be one time (s) here")
+    return free_ranges(arm, P.reshape(1, 3), scene, margin, t, q1_hint)[0]

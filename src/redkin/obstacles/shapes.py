@@ -1,0 +1,276 @@
+"""Obstacle shapes: Sphere, Capsule, Box (optionally rotated) and Plane (a half-space); static or moving.
+
+Every shape is an immutable value, equal by value (floats in tuples). A shape
+may move: ``motion`` is a :class:`Linear` (constant velocity) or a
+:class:`Waypoints` (piecewise-linear through given positions, held before the
+first and after the last time). Motion is a translation of the whole shape;
+:meth:`Shape.shift` gives it at times t (s), ``(..., 3)`` m. A Plane does not move.
+
+Conventions: SI units (m, s); a Box's ``rotation`` is the 3x3 matrix whose
+columns are the box's axes in the base frame (default identity); a Plane
+``(normal, offset)`` is the solid half-space ``normal . x <= offset`` (the
+floor: ``Plane((0, 0, 1), 0.0)``, everything below z = 0).
+
+>>> Sphere((0.25, 0.1, 0.55), 0.06) == Sphere(center=[0.25, 0.1, 0.55], radius=0.06)
+True
+>>> Sphere((0, 0, 0), 0.1, motion=Linear((0.1, 0, 0))).center_at(2.0).tolist()
+[0.2, 0.0, 0.0]
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .._numeric import as_real
+
+__all__ = ["Shape", "Sphere", "Capsule", "Box", "Plane", "Linear", "Waypoints"]
+
+
+def _vec(v, name, n=3):
+    try:
+        a = as_real(v, name)
+    except TypeError as e:
+        raise TypeError(str(e)) from None
+    if a.shape != (n,):
+        raise ValueError(f"{name} must be {n} numbers, got {v!r}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {v!r}")
+    return tuple(float(x) + 0.0 for x in a.tolist())
+
+
+def _radius(v, name="radius"):
+    a = as_real(v, name)
+    if a.shape != () or not math.isfinite(float(a)) or float(a) < 0:
+        raise ValueError(f"{name} must be a finite length >= 0 (m), got {v!r}")
+    return float(a) + 0.0
+
+
+@dataclass(frozen=True)
+class Linear:
+    """Constant-velocity motion: the shape is translated by ``velocity * t`` (m/s, t in s).
+
+    >>> Linear((0.1, 0.0, 0.0)).offset([0.0, 1.0]).tolist()
+    [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]]
+    """
+
+    velocity: tuple
+
+    def __post_init__(self):
+        object.__setattr__(self, "velocity", _vec(self.velocity, "velocity"))
+
+    def offset(self, t):
+        """Translation (m) at times t (s), ``t.shape + (3,)``."""
+        return np.asarray(t, dtype=float)[..., None] * np.array(self.velocity)
+
+    @property
+    def speed(self) -> float:
+        """Largest speed (m/s)."""
+        return float(np.linalg.norm(self.velocity))
+
+    def to_dict(self):
+        return {"type": "linear", "velocity": list(self.velocity)}
+
+
+@dataclass(frozen=True)
+class Waypoints:
+    """Piecewise-linear motion: the translation is ``offsets[k]`` at ``times[k]`` (s), linear between, held outside.
+
+    ``offsets`` (K, 3) m are translations of the shape from where it is defined
+    (a shape given with ``center=c`` is at ``c + offsets[k]`` at ``times[k]``).
+
+    >>> Waypoints((0.0, 1.0), ((0, 0, 0), (0, 0.2, 0))).offset([0.5, 3.0]).round(12).tolist()
+    [[0.0, 0.1, 0.0], [0.0, 0.2, 0.0]]
+    """
+
+    times: tuple
+    offsets: tuple
+
+    def __post_init__(self):
+        t = as_real(self.times, "times")
+        if t.ndim != 1 or t.size < 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise ValueError(f"times must be increasing finite times (s), got {self.times!r}")
+        o = as_real(self.offsets, "offsets")
+        if o.shape != (t.size, 3) or not np.all(np.isfinite(o)):
+            raise ValueError(f"offsets must be {t.size} finite translations (x, y, z) (m), one per time")
+        object.__setattr__(self, "times", tuple(float(v) for v in t.tolist()))
+        object.__setattr__(self, "offsets", tuple(tuple(float(v) + 0.0 for v in r) for r in o.tolist()))
+
+    def offset(self, t):
+        t = np.asarray(t, dtype=float)
+        tk, ok = np.array(self.times), np.array(self.offsets)
+        return np.stack([np.interp(t, tk, ok[:, j]) for j in range(3)], axis=-1)
+
+    @property
+    def speed(self) -> float:
+        if len(self.times) < 2:
+            return 0.0
+        d = np.linalg.norm(np.diff(np.array(self.offsets), axis=0), axis=1)
+        return float(np.max(d / np.diff(self.times)))
+
+    def to_dict(self):
+        return {"type": "waypoints", "times": list(self.times), "offsets": [list(r) for r in self.offsets]}
+
+
+def _motion(m):
+    if m is None or isinstance(m, (Linear, Waypoints)):
+        return m
+    raise TypeError(f"motion must be None, Linear or Waypoints, got {m!r}")
+
+
+class Shape:
+    """Base of the obstacle shapes: a ``kind`` name and a translation ``shift(t)`` (m)."""
+
+    kind: ClassVar[str] = ""
+    motion = None
+
+    def shift(self, t=None):
+        """The translation (m) of the shape at times t (s): ``shape(t) + (3,)``; zeros if static or t is None."""
+        if t is None or self.motion is None:
+            return np.zeros(np.shape(t) + (3,)) if t is not None else np.zeros(3)
+        return self.motion.offset(t)
+
+    @property
+    def moving(self) -> bool:
+        return self.motion is not None
+
+    @property
+    def speed(self) -> float:
+        """Largest translation speed (m/s), 0 if static."""
+        return 0.0 if self.motion is None else self.motion.speed
+
+    def _motion_dict(self):
+        return {} if self.motion is None else {"motion": self.motion.to_dict()}
+
+
+@dataclass(frozen=True)
+class Sphere(Shape):
+    """A ball: ``center`` (3,) m, ``radius`` >= 0 m.
+
+    >>> Sphere((0, 0, 1), 0.1).to_dict()
+    {'type': 'sphere', 'center': [0.0, 0.0, 1.0], 'radius': 0.1}
+    """
+
+    center: tuple
+    radius: float
+    motion: object = None
+    kind: ClassVar[str] = "sphere"
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", _vec(self.center, "center"))
+        object.__setattr__(self, "radius", _radius(self.radius))
+        object.__setattr__(self, "motion", _motion(self.motion))
+
+    def center_at(self, t=None):
+        """Center (m) at times t (s), ``shape(t) + (3,)``."""
+        return np.array(self.center) + self.shift(t)
+
+    def to_dict(self):
+        return {"type": self.kind, "center": list(self.center), "radius": self.radius, **self._motion_dict()}
+
+
+@dataclass(frozen=True)
+class Capsule(Shape):
+    """All points within ``radius`` of the segment ``p0``-``p1`` (m): a pole, a person's forearm.
+
+    >>> Capsule((0.4, -0.2, 0.0), (0.4, -0.2, 0.5), 0.03).length
+    0.5
+    """
+
+    p0: tuple
+    p1: tuple
+    radius: float
+    motion: object = None
+    kind: ClassVar[str] = "capsule"
+
+    def __post_init__(self):
+        object.__setattr__(self, "p0", _vec(self.p0, "p0"))
+        object.__setattr__(self, "p1", _vec(self.p1, "p1"))
+        object.__setattr__(self, "radius", _radius(self.radius))
+        object.__setattr__(self, "motion", _motion(self.motion))
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(np.subtract(self.p1, self.p0)))
+
+    def ends_at(self, t=None):
+        """``(p0, p1)`` (m) at times t (s), each ``shape(t) + (3,)``."""
+        o = self.shift(t)
+        return np.array(self.p0) + o, np.array(self.p1) + o
+
+    def to_dict(self):
+        return {"type": self.kind, "p0": list(self.p0), "p1": list(self.p1), "radius": self.radius,
+                **self._motion_dict()}
+
+
+@dataclass(frozen=True)
+class Box(Shape):
+    """A box: ``center`` (3,) m, ``half_extents`` (3,) m (each >= 0) along its axes, ``rotation`` (3, 3).
+
+    ``rotation``'s columns are the box's axes in the base frame (a proper
+    rotation: orthonormal to 1e-9 with determinant +1); default the identity.
+
+    >>> Box((0.0, 0.5, 0.2), (0.1, 0.1, 0.2)).rotation[0]
+    (1.0, 0.0, 0.0)
+    """
+
+    center: tuple
+    half_extents: tuple
+    rotation: tuple = None
+    motion: object = None
+    kind: ClassVar[str] = "box"
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", _vec(self.center, "center"))
+        h = _vec(self.half_extents, "half_extents")
+        if min(h) < 0:
+            raise ValueError(f"half_extents must be >= 0 (m), got {self.half_extents!r}")
+        object.__setattr__(self, "half_extents", h)
+        if self.rotation is None:
+            R = np.eye(3)
+        else:
+            R = as_real(self.rotation, "rotation")
+            if R.shape != (3, 3) or not np.all(np.isfinite(R)):
+                raise ValueError(f"rotation must be a finite 3x3 matrix, got {self.rotation!r}")
+            if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+                raise ValueError("rotation must be a proper rotation matrix (orthonormal columns, det +1)")
+        object.__setattr__(self, "rotation", tuple(tuple(float(v) + 0.0 for v in r) for r in np.asarray(R).tolist()))
+        object.__setattr__(self, "motion", _motion(self.motion))
+
+    def center_at(self, t=None):
+        return np.array(self.center) + self.shift(t)
+
+    def to_dict(self):
+        d = {"type": self.kind, "center": list(self.center), "half_extents": list(self.half_extents)}
+        if not np.array_equal(np.array(self.rotation), np.eye(3)):
+            d["rotation"] = [list(r) for r in self.rotation]
+        return {**d, **self._motion_dict()}
+
+
+@dataclass(frozen=True)
+class Plane(Shape):
+    """The solid half-space ``normal . x <= offset`` (normal normalised; offset in m): a floor, a wall, a table top.
+
+    >>> Plane((0, 0, 2), 0.5)
+    Plane(normal=(0.0, 0.0, 1.0), offset=0.25)
+    """
+
+    normal: tuple
+    offset: float = 0.0
+    kind: ClassVar[str] = "plane"
+
+    def __post_init__(self):
+        n = np.array(_vec(self.normal, "normal"))
+        norm = float(np.linalg.norm(n))
+        if not norm > 0:
+            raise ValueError(f"normal must be a nonzero vector, got {self.normal!r}")
+        a = as_real(self.offset, "offset")
+        if a.shape != () or not math.isfinite(float(a)):
+            raise ValueError(f"offset must be a finite distance (m), got {self.offset!r}")
+        object.__setattr__(self, "normal", tuple(float(v) + 0.0 for v in (n / norm).tolist()))
+        object.__setattr__(self, "offset", float(a) / norm + 0.0)
+
+    def to_dict(self):
+        return {"type": self.kind, "normal": list(self.normal), "offset": self.offset}
