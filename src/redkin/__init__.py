@@ -18,6 +18,7 @@ from .arm import Arm, powercube
 from .kinematics import BRANCHES, DEFAULT_BRANCH, IKSolution, Status, describe, wrap
 from .models import ArmModel, dh
 from .planning import BestEps, Trajectory, best_eps, joint_move, paths, track
+from .obstacles import Box, Capsule, Plane, Scene, Sphere
 from .redundancy import (JointRanges, NearestSolution, RedundantRange, ik_nearest, joint_ranges, redundancy_map,
                          redundant_range, redundant_ranges, self_motion)
 
@@ -25,4 +26,4 @@ __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planni
            "IKSolution", "Status", "BRANCHES", "DEFAULT_BRANCH", "describe", "wrap", "paths",
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
-           "ik_nearest", "NearestSolution"]
+           "ik_nearest", "NearestSolution", "Scene", "Sphere", "Capsule", "Box", "Plane"]

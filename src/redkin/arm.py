@@ -10,6 +10,8 @@ from __future__ import annotations
 import dataclasses
 
 from . import kinematics, redundancy
+from . import obstacles as _obstacles
+from .obstacles import freeset as _freeset
 from .kinematics.inverse import BRANCHES
 from .models import presets
 from .models.arm import ArmModel
@@ -273,8 +275,12 @@ class Arm(ArmModel):
         return kinematics.ik_all(self, p, eps, q1_hint=q1_hint, q2_hint=q2_hint, out=out)
 
     # -- redundant space (redkin.redundancy) --------------------------------------------------
-    def redundant_range(self, p, q1_hint=None):
+    def redundant_range(self, p, q1_hint=None, *, obstacles=None, margin=0.0, t=None):
         """Exact feasible set of eps for one end point, per branch, §3 (:func:`redkin.redundancy.redundant_range`).
+
+        With ``obstacles``: the collision-free set, the feasible set minus where
+        any link capsule is within ``margin`` of an obstacle
+        (:func:`redkin.obstacles.freeset.free_range`).
 
         Parameters
         ----------
@@ -282,6 +288,12 @@ class Arm(ArmModel):
             End point D (m).
         q1_hint : float, optional
             rad; q1 on the base axis.
+        obstacles : Scene, optional
+            A :class:`redkin.Scene`, a shape, a list of shapes or a scene file.
+        margin : float
+            m; the clearance floor (with ``obstacles``).
+        t : float, optional
+            s; where moving obstacles are (default t = 0).
 
         Returns
         -------
@@ -293,7 +305,46 @@ class Arm(ArmModel):
         >>> [(round(lo, 4), round(hi, 4)) for lo, hi in rr.intervals((+1, -1))]
         [(-1.8766, -0.6193)]
         """
+        if obstacles is not None:
+            return _freeset.free_range(self, p, obstacles, margin, t=t, q1_hint=q1_hint)
         return redundancy.redundant_range(self, p, q1_hint=q1_hint)
+
+    # -- obstacles (redkin.obstacles) ---------------------------------------------------------
+    def clearance(self, q, obstacles, t=None):
+        """Smallest signed distance (m) between the link capsules and the obstacles (:func:`redkin.obstacles.clearance`).
+
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+        obstacles : Scene
+            A :class:`redkin.Scene` (or a shape, a list of shapes, a scene file).
+        t : array_like, optional
+            s, broadcast to ``q[..., 0]``: where moving obstacles are.
+
+        Returns
+        -------
+        ndarray, (...)
+            m; < 0 = collision. The capsules' radii are ``link_radii``.
+
+        >>> from redkin import Scene, Sphere
+        >>> round(float(powercube().clearance([0, 0, 0, 0], Scene([Sphere((0.45, 0, 0.55), 0.05)]))), 6)
+        0.155
+        """
+        return _obstacles.clearance(self, q, obstacles, t)
+
+    def clearances(self, q, obstacles, t=None):
+        """Signed distance (m) of each link capsule to each obstacle (:func:`redkin.obstacles.clearances`).
+
+        Returns ``(..., 4, n_obstacles)``: the column O-A and the links A-B, B-C,
+        C-D against each obstacle in scene order (``inf``: the column against a
+        plane, not checked). Arguments as :meth:`clearance`.
+
+        >>> from redkin import Scene, Sphere
+        >>> powercube().clearances([0, 0, 0, 0], Scene([Sphere((0.45, 0, 0.55), 0.05)])).shape
+        (4, 1)
+        """
+        return _obstacles.clearances(self, q, obstacles, t)
 
     def self_motion(self, p, eps, q1_hint=None):
         """Configurations along eps with the end point held at ``p`` (:func:`redkin.redundancy.self_motion`).

@@ -6,7 +6,8 @@ sample and the eps grid), :mod:`.objectives`, :mod:`.dp`, :mod:`.policies`, :mod
 :mod:`.trajectory` (:class:`Trajectory`), :mod:`.summary` (its report and text table), :mod:`.timing`
 (:func:`joint_move`), :mod:`.optimum` (:func:`best_eps` of one target, every branch), :mod:`.serial` (JSON values).
 """
-from . import dp, feasible, objectives, optimum, paths, policies, scaling, serial, timing
+from . import avoidance, dp, feasible, objectives, optimum, paths, policies, scaling, serial, timing
+from .avoidance import Clearance, Repulsive
 from .objectives import margins, min_margin
 from .optimum import BestEps, best_eps
 from .paths import Path
@@ -19,4 +20,4 @@ from .trajectory import Recorded, Trajectory
 __all__ = ["paths", "scaling", "feasible", "objectives", "dp", "policies", "timing", "optimum", "serial", "Path",
            "POLICIES", "Policy", "Choice", "Constant", "MidRange", "CoupledPolicy", "Manipulability", "LimitMargin",
            "Maximize", "RandomPerSample", "policy_from", "best_eps", "BestEps", "margins", "min_margin", "Trajectory",
-           "Recorded", "track", "joint_move", "JointMove"]
+           "Recorded", "track", "joint_move", "JointMove", "avoidance", "Clearance", "Repulsive"]

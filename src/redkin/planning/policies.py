@@ -32,8 +32,8 @@ set allows it.
 
 >>> policy_from("limits", eps_rate=0.5)
 LimitMargin(eps_rate=0.5, grid_step=0.008726646259971648, smooth=0.2, prefer=None, limit_margin=0.017453292519943295)
->>> sorted(POLICIES)
-['constant', 'limits', 'manipulability', 'mid-range', 'random-per-sample']
+>>> sorted(POLICIES)       # with those of redkin.planning.avoidance
+['clearance', 'constant', 'limits', 'manipulability', 'mid-range', 'random-per-sample', 'repulsive']
 """
 from __future__ import annotations
 

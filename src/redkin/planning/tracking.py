@@ -24,8 +24,9 @@ import numpy as np
 
 from .._numeric import TAU, as_joints, positive, runs, wrap
 from ..kinematics import forward, inverse
+from ..obstacles import as_scene
 from ..redundancy import branch_of
-from . import budget
+from . import avoidance, budget
 from .feasible import FeasibleSets, feasible_sets_all
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .paths import Path, from_callable
@@ -99,7 +100,7 @@ def _at_rest(path, t):
 
 
 def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=None, eps_range=None, start=None,
-          rest="auto", progress=None, **options):
+          rest="auto", progress=None, obstacles=None, margin=None, **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
     Parameters
@@ -153,6 +154,14 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         policies.
     progress : callable, optional
         ``progress(text)`` is called as each stage starts (feasible sets, eps, IK, derivatives).
+    obstacles : Scene, optional
+        The obstacles (:class:`redkin.obstacles.Scene`, a shape, a list of
+        shapes or a scene file): ``"clearance"`` and ``"repulsive"`` avoid them
+        (:mod:`redkin.planning.avoidance`); with any policy the trajectory's
+        ``clearance`` (m) is measured against them, moving ones at each sample's time.
+    margin : float, optional
+        m; the clearance floor of ``"clearance"`` (default 0.02), and the
+        line the report draws.
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
         ``"constant"``, ``start=`` of ``"mid-range"``, ``eps_rate=`` (rad/s;
@@ -198,6 +207,20 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             raise ValueError(f"start must be where the arm is, a configuration (4,) (rad), got {start!r}")
         options["start"], start = start, None           # mid-range's own start value (rad), as before
     policy = policy_from(policy, **options)
+    scene = None if obstacles is None else as_scene(obstacles)
+    if isinstance(policy, (avoidance.Clearance, avoidance.Repulsive)):
+        changes = {}
+        if scene is not None:
+            changes["obstacles"] = scene
+        if margin is not None:
+            changes["margin"] = margin
+        policy = dataclasses.replace(policy, **changes) if changes else policy
+        if policy.obstacles is None:
+            raise ValueError(f"policy {policy.name!r} needs obstacles=: a Scene, a list of shapes or a scene file")
+        scene = policy.obstacles
+        margin = policy.margin
+    elif margin is not None:
+        margin = avoidance.check_margin(margin)
     auto = isinstance(branch, str)
     if auto and branch != "auto":
         raise ValueError(f"branch must be (base, elbow), an index 0-3, 'auto' or None; got {branch!r}")
@@ -259,6 +282,11 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
     if rest:
         extra["rest"] = True
+    if isinstance(run_policy, (avoidance.Clearance, avoidance.Repulsive)):
+        run_policy = dataclasses.replace(policy, times=tuple(t.tolist()))   # moving obstacles at the real time
+    if scene is not None:
+        extra["obstacles"] = scene
+        extra["margin"] = float(avoidance.DEFAULT_MARGIN if margin is None else margin)
     step(f"eps ({policy.name})")
     choice = run_policy.choose(arm, _path_time(path, t) if rest else t, P, feasible, branch)
     E = np.asarray(choice.eps, dtype=float)

@@ -42,6 +42,7 @@ from .._io import atomic_file
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
 from ..models.arm import ArmModel
+from ..obstacles import clearance as obstacle_clearance
 from ..redundancy import branch_of
 from . import serial
 from . import summary as _summary
@@ -221,6 +222,19 @@ class Trajectory:
         return type(self), tuple(values[:-1]) + (dict(self.params),)
 
     # -- derived quantities -------------------------------------------------------------------
+    @functools.cached_property
+    def clearance(self) -> np.ndarray:
+        """Smallest link-obstacle clearance (m) per sample, (N,), against track's ``obstacles=`` (moving ones at t).
+
+        NaN where the sample is invalid or the trajectory has no obstacles
+        (:func:`redkin.obstacles.clearance`; < 0 = collision).
+        """
+        scene = self.params.get("obstacles")
+        if scene is None:
+            return _frozen(np.full(self.t.size, np.nan))
+        c = obstacle_clearance(self.arm, np.nan_to_num(self.q), scene, self.t)
+        return _frozen(np.where(self.ok, c, np.nan))
+
     @property
     def margin(self) -> np.ndarray:
         """Smallest normalised joint-limit margin over the limited joints, (N,); NaN if none/invalid."""

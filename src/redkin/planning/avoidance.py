@@ -1,0 +1,379 @@
+"""Obstacle avoidance in the redundant space: the ``"clearance"`` policy (ours) and ``"repulsive"`` (the baseline).
+
+The paper's closing section: "the redundant space of the robot is used to
+avoid the obstacle without affecting the terminal motion". Both policies
+keep the end point on its path and choose eps; they differ in how.
+
+* :class:`Clearance` (``"clearance"``) — the exact collision-free eps set of
+  every sample (:func:`redkin.obstacles.freeset.free_sets`: the §3 feasible
+  set minus where any link capsule is within ``margin`` of an obstacle, moving
+  obstacles at the sample's time), then the rate-bounded DP of
+  :mod:`redkin.planning.dp` on it: a bottleneck pass maximises the smallest
+  clearance along the path, then the sum of the clearance (``maximize="clearance"``)
+  or of the manipulability (``maximize="manipulability"``: manipulability under
+  the clearance floor ``margin``). Every grid cell of the DP lies in the free set
+  where it is non-empty, so the chosen eps never comes within ``margin`` of an
+  obstacle at a sample where some eps does not. Where the free set is empty,
+  the whole feasible set is used and the smallest clearance is maximised
+  (``params["unavoidable"]`` lists those samples).
+* :class:`Repulsive` (``"repulsive"``) — the paper's "virtual repulsive force
+  acting on the connecting link" and the field's classic: resolved-rate
+  control at dt, ``q̇ = J⁺ (ṗ_d + K e) + (I − J⁺J) q̇₀`` with
+  ``q̇₀ = Σ η (1/ρ − 1/ρ₀) / ρ² ∇_q ρ`` over every link-obstacle pair closer
+  than the influence distance ρ₀ (Khatib 1986's potential; the null-space
+  projection of Maciejewski & Klein 1985). ``∇_q ρ = J_cᵀ n`` (the closest
+  point's Jacobian transposed times the unit normal) is evaluated by central
+  differences of the closed-form distance. The integrated q drifts from the
+  path (``params["drift_max"]``, m); the trajectory holds the eps of that q and
+  the exact IK on the branch, so the samples still meet the path.
+
+Both take ``obstacles`` (a :class:`redkin.obstacles.Scene`) and ``margin`` (m),
+which :func:`redkin.planning.track` fills in from its ``obstacles=`` and ``margin=``.
+"""
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from .._numeric import project, runs
+from .._numeric.intervals import contains
+from ..kinematics import forward, inverse
+from ..obstacles import Box, Capsule, Linear, Plane, Scene, Sphere, Waypoints, clearance
+from ..obstacles.clearance import as_scene, segment_clearances
+from ..obstacles.freeset import free_sets
+from . import dp, serial
+from .feasible import FeasibleSets, eps_grid, intersect_sets, pack
+from .objectives import DEFAULT_GRID_STEP
+from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, POLICIES, Choice, Policy
+
+__all__ = ["Clearance", "Repulsive", "check_margin", "DEFAULT_MARGIN", "DEFAULT_RHO0", "DEFAULT_GAIN", "DEFAULT_TASK_GAIN",
+           "free_along"]
+
+for _cls in (Scene, Sphere, Capsule, Box, Plane, Linear, Waypoints):
+    serial.register(_cls)
+
+#: Default clearance margin (m): 2 cm.
+DEFAULT_MARGIN = 0.02
+#: Default influence distance rho0 (m) of the repulsive baseline.
+DEFAULT_RHO0 = 0.15
+#: Default repulsive gain eta (m^3 rad / s per m of distance gradient) of the baseline.
+DEFAULT_GAIN = 2e-3
+#: Default task-space gain K (1/s) of the baseline's resolved-rate control.
+DEFAULT_TASK_GAIN = 20.0
+
+
+def _number(v, what, unit):
+    if isinstance(v, bool) or not isinstance(v, numbers.Real):
+        raise TypeError(f"{what} must be a number ({unit}), got {v!r}")
+    return float(v)
+
+
+def _rate(v, what="eps_rate"):
+    v = _number(v, what, "rad/s")
+    if not v > 0:
+        raise ValueError(f"{what} must be > 0 (rad/s), got {v!r}")
+    return v
+
+
+def _set(obj, **values):
+    for k, v in values.items():
+        object.__setattr__(obj, k, v)
+
+
+def _scene(v):
+    return None if v is None else as_scene(v)
+
+
+def check_margin(v):
+    """``margin`` as a float (m), >= 0; TypeError / ValueError naming it."""
+    v = _number(v, "margin", "m")
+    if not (math.isfinite(v) and v >= 0):
+        raise ValueError(f"margin must be a distance >= 0 (m), got {v!r}")
+    return v
+
+
+def free_along(arm, P, scene, margin, times, branch, feasible) -> tuple:
+    """The collision-free FeasibleSets of ``branch`` along the samples, and where none exists.
+
+    ``P`` (N, 3) m, ``times`` (N,) s (where moving obstacles are), ``feasible``
+    the branch's plain sets (cut by ``eps_range`` if any). Returns ``(free, empty)``:
+    ``feasible`` minus where any link is within ``margin`` (m) of an obstacle,
+    kept whole where that leaves nothing, and the bool mask (N,) of those samples.
+    """
+    k = inverse.branch_index(branch)
+    sets, _ = free_sets(arm, P, scene, margin, times, branches=[k])
+    free = pack([list(s[k]) for s in sets])
+    empty = intersect_sets(feasible, free).counts == 0
+    return intersect_sets(feasible, free, fallback=True), empty
+
+
+def _grid(arm, P, times, IV, g, step, branch, scene):
+    """The eps grid projected onto each sample's set; clearance (m) and manipulability there, (N, G)."""
+    N, G = P.shape[0], g.size
+    E = np.empty((N, G))
+    C = np.full((N, G), -np.inf)
+    Mn = np.zeros((N, G))
+    mask = np.zeros((N, G), dtype=bool)
+    for s in range(0, N, 256):
+        sl = slice(s, min(N, s + 256))
+        e, dist = project(np.broadcast_to(g, (sl.stop - sl.start, G)), IV[sl])
+        e = np.where(dist <= step / 2 + 1e-12, e, np.nan)
+        ok_e = np.isfinite(e)
+        sol = inverse.ik(arm, P[sl, None, :], np.where(ok_e, e, 0.0), base=branch[0], elbow=branch[1])
+        ok = sol.ok & ok_e
+        q = np.where(ok[..., None], sol.q, 0.0)
+        pts = forward.joint_positions(arm, q)
+        c = segment_clearances(arm, pts, scene, times[sl, None])
+        c = c.reshape(c.shape[:2] + (-1,)).min(axis=-1) if c.shape[-1] else np.full(ok.shape, np.inf)
+        E[sl], mask[sl] = e, ok
+        C[sl] = np.where(ok, c, -np.inf)
+        Mn[sl] = np.where(ok, forward.manipulability(arm, q), 0.0)
+    return E, C, Mn, mask
+
+
+@serial.register
+@dataclass(frozen=True)
+class Clearance(Policy):
+    """Maximise the smallest link-obstacle clearance along the path, continuous (rate-bounded DP on the free sets).
+
+    Parameters
+    ----------
+    obstacles : Scene
+        Filled in by ``track(..., obstacles=scene)``.
+    margin : float
+        m, >= 0 (default 0.02): eps is kept where every link capsule is at
+        least this far from every obstacle, at every sample where such an eps exists.
+    maximize : {"clearance", "manipulability"}
+        After the bottleneck pass (the best smallest clearance): maximise the
+        sum of the clearance, or, with ``"manipulability"``, skip the bottleneck
+        and maximise eq. (45) over the free sets (the clearance floor is ``margin``).
+    eps_rate, grid_step, smooth
+        As :class:`redkin.planning.policies.CoupledPolicy`: |d eps/dt| bound
+        (rad/s), eps grid (rad), smoothing width (s).
+
+    >>> from redkin import powercube, paths, Scene, Sphere
+    >>> scene = Scene([Sphere((0.2, 0.3, 0.55), 0.05)])
+    >>> tr = powercube().track(paths.eq43(), 0.05, "clearance", obstacles=scene, margin=0.02)
+    >>> bool(tr.ok.all()), bool(tr.clearance.min() >= 0.02)
+    (True, True)
+    """
+
+    obstacles: Scene | None = None
+    margin: float = DEFAULT_MARGIN
+    maximize: str = "clearance"
+    eps_rate: float = DEFAULT_EPS_RATE
+    grid_step: float = DEFAULT_GRID_STEP
+    smooth: float = DEFAULT_SMOOTH
+    times: tuple | None = field(default=None, repr=False, compare=False)
+    name: ClassVar[str] = "clearance"
+
+    def __post_init__(self):
+        if self.maximize not in ("clearance", "manipulability"):
+            raise ValueError(f"maximize must be 'clearance' or 'manipulability', got {self.maximize!r}")
+        step = _number(self.grid_step, "grid_step", "rad")
+        eps_grid(step)
+        smooth = _number(self.smooth, "smooth", "s")
+        if not (math.isfinite(smooth) and smooth >= 0):
+            raise ValueError(f"smooth must be >= 0 (s), got {self.smooth!r}")
+        _set(self, obstacles=_scene(self.obstacles), margin=check_margin(self.margin), eps_rate=_rate(self.eps_rate),
+             grid_step=step, smooth=smooth)
+
+    def choose(self, arm, t, P, feasible, branch):
+        if self.obstacles is None:
+            raise ValueError("policy 'clearance' needs obstacles: track(..., obstacles=scene)")
+        times = np.asarray(self.times if self.times is not None else t, dtype=float)
+        free, empty = free_along(arm, P, self.obstacles, self.margin, times, branch, feasible)
+        IV, n_iv = free
+        N = t.size
+        eps = np.full(N, np.nan)
+        jumps = []
+        step = self.grid_step
+        g = eps_grid(step)
+        rate = self.eps_rate
+        dt_med = float(np.median(np.diff(t))) if N > 1 else 1.0
+        kk = 1 if not math.isfinite(rate) else max(1, math.ceil(step / (rate * dt_med) - 1e-9))
+        for a, b in runs(n_iv > 0):
+            knots = np.arange(a, b, kk)
+            if knots[-1] != b - 1:
+                knots = np.append(knots, b - 1)
+            E, C, Mn, mask = _grid(arm, P[knots], times[knots], IV[knots], g, step, branch, self.obstacles)
+            lost = ~mask.any(axis=1)                   # a sliver thinner than the IK tolerance: left invalid
+            mask[lost], C[lost] = True, 0.0
+            E[lost] = np.where(np.isnan(E[lost]), g, E[lost])
+            if math.isfinite(rate):
+                wins = np.floor(rate * np.diff(t[knots]) / step + 1e-9).astype(int)
+            else:
+                wins = np.full(knots.size - 1, g.size // 2)
+            widened = dp.reach(mask, wins)
+            cfin = np.where(np.isfinite(C), C, 0.0)
+            scale = max(float(np.max(np.abs(cfin[mask]))) if mask.any() else 1.0, 1e-12)
+            if self.maximize == "clearance":
+                fs = np.where(mask, C / scale, -np.inf)
+                mstar = dp.bottleneck(fs, mask, wins)
+                sel = mask & (fs >= mstar - 1e-12)
+                mmax = max(float(Mn[sel].max()) if sel.any() else 1.0, 1e-300)
+                val = np.where(sel, C / scale + 0.1 * Mn / mmax, -np.inf)
+            else:
+                sel = mask
+                mmax = max(float(Mn[sel].max()) if sel.any() else 1.0, 1e-300)
+                val = np.where(sel, Mn / mmax + 1e-3 * C / scale, -np.inf)
+            cells = dp.viterbi(val, sel, wins, dp.MOVE_PENALTY)
+            ek = np.unwrap(E[np.arange(knots.size), cells])
+            cuts = [i for i in widened if abs(ek[i] - ek[i - 1]) > rate * (t[knots[i]] - t[knots[i - 1]]) + step]
+            jumps += [int(knots[i]) for i in cuts]
+            bounds = [a] + [int(knots[i]) for i in cuts] + [b]
+            for u0, u1 in zip(bounds[:-1], bounds[1:]):
+                sk = (knots >= u0) & (knots < u1)
+                tk, ev = t[knots[sk]], ek[sk]
+                seg = np.interp(t[u0:u1], tk, ev) if tk.size > 1 else np.full(u1 - u0, ev[0])
+                seg = project(seg[:, None], IV[u0:u1])[0][:, 0]
+                eps[u0:u1] = dp.smooth_inside(arm, P[u0:u1], seg, IV[u0:u1], int(round(self.smooth / dt_med / 3)),
+                                              branch, step=step)
+            eps[knots[lost]] = np.nan
+        params = {"margin": self.margin, "unavoidable": [int(i) for i in np.flatnonzero(empty & (feasible.counts > 0))]}
+        return Choice(eps, tuple(jumps), params)
+
+
+@serial.register
+@dataclass(frozen=True)
+class Repulsive(Policy):
+    """The baseline: resolved-rate control with Khatib's virtual repulsive forces in the null space.
+
+    ``q̇ = J⁺ (ṗ_d + K e) + (I − J⁺J) q̇₀``, ``q̇₀ = Σ η (1/ρ − 1/ρ₀) / ρ² ∇_q ρ``
+    over the link-obstacle pairs with ρ < ρ₀ (ρ clipped at 1 mm), integrated
+    by explicit Euler at the sample step; ``e = p_d − p(q)``, ``ṗ_d`` the
+    path's forward difference.
+
+    Parameters
+    ----------
+    obstacles : Scene
+        Filled in by ``track(..., obstacles=scene)``.
+    rho0 : float
+        Influence distance ρ₀ (m), > 0.
+    gain : float
+        η, >= 0 (0: plain resolved rate, no avoidance).
+    task_gain : float
+        K (1/s), >= 0.
+    start : float, optional
+        eps (rad) of the first configuration (default: the eps of the largest
+        clearance at the first sample, on a 0.5 deg grid).
+    max_speed : float, optional
+        rad/s; the null-space term is scaled down so that no joint exceeds it
+        (default the arm's smallest speed limit, or 2 rad/s).
+    margin : float
+        m; only reported (the clearance floor the other policies use).
+
+    ``params``: ``drift_max``, ``drift_mean`` (m): distance of the integrated
+    configuration's end point from the path; ``branch_changes``: samples where
+    the integrated q left the branch (q3 changed sign).
+
+    >>> from redkin import powercube, paths, Scene, Sphere
+    >>> tr = powercube().track(paths.eq43(), 0.05, "repulsive", obstacles=Scene([Sphere((0.2, 0.3, 0.55), 0.05)]))
+    >>> tr.params["drift_max"] < 1e-2
+    True
+    """
+
+    obstacles: Scene | None = None
+    rho0: float = DEFAULT_RHO0
+    gain: float = DEFAULT_GAIN
+    task_gain: float = DEFAULT_TASK_GAIN
+    start: float | None = None
+    max_speed: float | None = None
+    margin: float = DEFAULT_MARGIN
+    times: tuple | None = field(default=None, repr=False, compare=False)
+    name: ClassVar[str] = "repulsive"
+
+    def __post_init__(self):
+        rho0 = _number(self.rho0, "rho0", "m")
+        if not (math.isfinite(rho0) and rho0 > 0):
+            raise ValueError(f"rho0 must be a distance > 0 (m), got {self.rho0!r}")
+        for name in ("gain", "task_gain"):
+            v = _number(getattr(self, name), name, "SI")
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, got {getattr(self, name)!r}")
+            _set(self, **{name: v})
+        if self.start is not None:
+            s = _number(self.start, "start", "rad")
+            if not math.isfinite(s):
+                raise ValueError(f"start must be finite (rad), got {self.start!r}")
+            _set(self, start=s)
+        if self.max_speed is not None:
+            _set(self, max_speed=_rate(self.max_speed, "max_speed"))
+        _set(self, obstacles=_scene(self.obstacles), rho0=rho0, margin=check_margin(self.margin))
+
+    def _qdot0(self, arm, q, tt, h=1e-7):
+        """Σ η (1/ρ − 1/ρ₀)/ρ² ∇_q ρ at q (4,), ∇ by central differences of the closed-form distances."""
+        Q = np.repeat(q[None], 9, axis=0)
+        for j in range(4):
+            Q[1 + 2 * j, j] += h
+            Q[2 + 2 * j, j] -= h
+        rho = segment_clearances(arm, forward.joint_positions(arm, Q), self.obstacles, np.full(9, tt))
+        rho = rho.reshape(9, -1)
+        r0 = rho[0]
+        act = np.isfinite(r0) & (r0 < self.rho0)
+        if not act.any():
+            return np.zeros(4), float(np.min(r0)) if r0.size else math.inf
+        grad = np.stack([(rho[1 + 2 * j] - rho[2 + 2 * j]) / (2 * h) for j in range(4)], axis=-1)   # (pairs, 4)
+        r = np.maximum(r0[act], 1e-3)
+        mag = self.gain * (1.0 / r - 1.0 / self.rho0) / r ** 2
+        return (mag[:, None] * grad[act]).sum(axis=0), float(np.min(r0))
+
+    def choose(self, arm, t, P, feasible, branch):
+        if self.obstacles is None:
+            raise ValueError("policy 'repulsive' needs obstacles: track(..., obstacles=scene)")
+        times = np.asarray(self.times if self.times is not None else t, dtype=float)
+        N = t.size
+        eps = np.full(N, np.nan)
+        first = np.flatnonzero(feasible.counts > 0)
+        if not first.size:
+            return Choice(eps, params={"drift_max": math.nan, "drift_mean": math.nan, "branch_changes": []})
+        i0 = int(first[0])
+        if self.start is None:
+            g = eps_grid(DEFAULT_GRID_STEP)
+            E, C, _, mask = _grid(arm, P[i0:i0 + 1], times[i0:i0 + 1], feasible.intervals[i0:i0 + 1], g,
+                                  DEFAULT_GRID_STEP, branch, self.obstacles)
+            e0 = float(E[0, int(np.argmax(np.where(mask[0], C[0], -np.inf)))])
+        else:
+            e0 = float(FeasibleSets(feasible.intervals[i0:i0 + 1], feasible.counts[i0:i0 + 1]).nearest(self.start)[0])
+        q = inverse.ik(arm, P[i0], e0, base=branch[0], elbow=branch[1]).q.astype(float)
+        lim = np.asarray(arm.speed_limits, dtype=float)
+        vmax = self.max_speed if self.max_speed is not None else float(np.min(lim)) if np.all(np.isfinite(lim)) else 2.0
+        drift = np.full(N, np.nan)
+        changes = []
+        elbow0 = branch[1]
+        for i in range(i0, N):
+            x = forward.position(arm, q)
+            drift[i] = float(np.linalg.norm(x - P[i]))
+            eps[i] = float(q[1] + q[2] + q[3])
+            if (q[2] > 0) != (elbow0 > 0) and abs(q[2]) > 1e-9:
+                changes.append(i)
+            if i == N - 1:
+                break
+            h = t[i + 1] - t[i]
+            J = forward.jacobian(arm, q)
+            Jp = np.linalg.pinv(J)
+            v = (P[i + 1] - P[i]) / h + self.task_gain * (P[i] - x)
+            qd0, _ = self._qdot0(arm, q, times[i])
+            null = (np.eye(4) - Jp @ J) @ qd0
+            task = Jp @ v
+            peak = float(np.max(np.abs(null)))
+            if peak > vmax:
+                null *= vmax / peak
+            q = q + h * (task + null)
+        ok = np.isfinite(eps)
+        inside = np.zeros(N, dtype=bool)
+        if ok.any():
+            inside[ok] = contains(eps[ok], feasible.intervals[ok])
+        eps = np.where(inside, eps, np.nan)
+        d = drift[np.isfinite(drift)]
+        params = {"drift_max": float(d.max()) if d.size else math.nan,
+                  "drift_mean": float(d.mean()) if d.size else math.nan, "branch_changes": changes[:50],
+                  "start_eps": e0, "margin": self.margin}
+        return Choice(eps, params=params, hold=np.where(np.isfinite(eps), eps, e0))
+
+
+POLICIES.update({Clearance.name: Clearance, Repulsive.name: Repulsive})
