@@ -170,6 +170,8 @@ class Clearance(Policy):
     smooth: float = DEFAULT_SMOOTH
     times: tuple | None = field(default=None, repr=False, compare=False)
     name: ClassVar[str] = "clearance"
+    #: track() fills in ``obstacles``, ``margin`` and the sample ``times``.
+    avoids_obstacles: ClassVar[bool] = True
 
     def __post_init__(self):
         if self.maximize not in ("clearance", "manipulability"):
@@ -286,6 +288,7 @@ class Repulsive(Policy):
     margin: float = DEFAULT_MARGIN
     times: tuple | None = field(default=None, repr=False, compare=False)
     name: ClassVar[str] = "repulsive"
+    avoids_obstacles: ClassVar[bool] = True
 
     def __post_init__(self):
         rho0 = _number(self.rho0, "rho0", "m")
@@ -317,7 +320,8 @@ class Repulsive(Policy):
         act = np.isfinite(r0) & (r0 < self.rho0)
         if not act.any():
             return np.zeros(4), float(np.min(r0)) if r0.size else math.inf
-        grad = np.stack([(rho[1 + 2 * j] - rho[2 + 2 * j]) / (2 * h) for j in range(4)], axis=-1)   # (pairs, 4)
+        with np.errstate(invalid="ignore"):
+            grad = np.stack([(rho[1 + 2 * j] - rho[2 + 2 * j]) / (2 * h) for j in range(4)], axis=-1)   # (pairs, 4)
         r = np.maximum(r0[act], 1e-3)
         mag = self.gain * (1.0 / r - 1.0 / self.rho0) / r ** 2
         return (mag[:, None] * grad[act]).sum(axis=0), float(np.min(r0))

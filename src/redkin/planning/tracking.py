@@ -208,7 +208,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         options["start"], start = start, None           # mid-range's own start value (rad), as before
     policy = policy_from(policy, **options)
     scene = None if obstacles is None else as_scene(obstacles)
-    if isinstance(policy, (avoidance.Clearance, avoidance.Repulsive)):
+    if getattr(policy, "avoids_obstacles", False):
         changes = {}
         if scene is not None:
             changes["obstacles"] = scene
@@ -282,7 +282,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
     if rest:
         extra["rest"] = True
-    if isinstance(run_policy, (avoidance.Clearance, avoidance.Repulsive)):
+    if getattr(run_policy, "avoids_obstacles", False):
         run_policy = dataclasses.replace(policy, times=tuple(t.tolist()))   # moving obstacles at the real time
     if scene is not None:
         extra["obstacles"] = scene
