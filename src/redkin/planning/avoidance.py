@@ -50,7 +50,7 @@ from .feasible import FeasibleSets, eps_grid, intersect_sets, pack
 from .objectives import DEFAULT_GRID_STEP
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, POLICIES, Choice, Policy
 
-__all__ = ["Clearance", "Repulsive", "check_margin", "DEFAULT_MARGIN", "DEFAULT_RHO0", "DEFAULT_GAIN", "DEFAULT_TASK_GAIN",
+__all__ = ["Clearance", "Repulsive", "check_margin", "free_path_exists", "scene_near_path", "DEFAULT_MARGIN", "DEFAULT_RHO0", "DEFAULT_GAIN", "DEFAULT_TASK_GAIN",
            "free_along"]
 
 for _cls in (Scene, Sphere, Capsule, Box, Plane, Linear, Waypoints):
@@ -378,6 +378,67 @@ class Repulsive(Policy):
                   "drift_mean": float(d.mean()) if d.size else math.nan, "branch_changes": changes[:50],
                   "start_eps": e0, "margin": self.margin}
         return Choice(eps, params=params, hold=np.where(np.isfinite(eps), eps, e0))
+
+
+def free_path_exists(free: FeasibleSets) -> bool:
+    """Whether a continuous eps can stay in the sets ``free`` at every sample (decided from the exact intervals).
+
+    Forward reachability over the intervals: at the first sample every interval
+    is reachable; at the next, an interval is reachable if it overlaps (as a
+    cyclic set) a reachable one of the sample before. False if any sample is empty.
+
+    >>> free_path_exists(pack([[(0.0, 1.0)], [(0.9, 2.0)], [(1.5, 3.0)]])), free_path_exists(pack([[(0.0, 1.0)], [(1.5, 2.0)]]))
+    (True, False)
+    """
+    if free.counts.size == 0 or np.any(free.counts == 0):
+        return False
+    reach = free.row(0)
+    for i in range(1, free.counts.size):
+        nxt = []
+        for lo, hi in free.row(i):
+            for a, b in reach:
+                # cyclic overlap of [lo, hi] and [a, b]
+                k = math.floor((a - hi) / (2 * math.pi))
+                if any(max(lo + (k + j) * 2 * math.pi, a) <= min(hi + (k + j) * 2 * math.pi, b) for j in range(3)):
+                    nxt.append((lo, hi))
+                    break
+        if not nxt:
+            return False
+        reach = nxt
+    return True
+
+
+def scene_near_path(arm, path, rng, dt=0.05, count=(1, 3), radius=(0.03, 0.06), branch=(1, 1)) -> Scene:
+    """A random scene of 1-3 spheres placed near the arm swept along ``path`` (for studies and the benchmark).
+
+    Each sphere is centred on a random point of link A-B or B-C (the links
+    that swing with eps) of the arm tracking ``path`` with a random constant eps
+    at a random sample, moved by up to 5 cm, with a radius drawn from ``radius``
+    (m); spheres within 10 cm of the path itself or touching the column are
+    drawn again (nothing could avoid those). ``rng`` a :class:`numpy.random.Generator`.
+
+    >>> from redkin import powercube, paths
+    >>> len(scene_near_path(powercube(), paths.eq43(), np.random.default_rng(0))) in (1, 2, 3)
+    True
+    """
+    from .tracking import track
+    spheres = []
+    n = int(rng.integers(count[0], count[1] + 1))
+    while len(spheres) < n:
+        tr = track(arm, path, dt, "constant", branch, eps=float(rng.uniform(-math.pi, math.pi)))
+        good = np.flatnonzero(tr.ok)
+        if not good.size:
+            continue
+        i = int(rng.choice(good))
+        pts = forward.joint_positions(arm, tr.q[i])
+        k = int(rng.integers(1, 3))
+        c = pts[k] + rng.uniform() * (pts[k + 1] - pts[k]) + rng.uniform(-0.05, 0.05, 3)
+        rad = float(rng.uniform(*radius))
+        if np.min(np.linalg.norm(tr.p - c, axis=1)) < rad + 0.10 or \
+                np.hypot(c[0], c[1]) < rad + arm.link_radii[0] + 0.02 and c[2] < arm.base_height + rad + 0.02:
+            continue
+        spheres.append(Sphere(tuple(c), rad))
+    return Scene(spheres)
 
 
 POLICIES.update({Clearance.name: Clearance, Repulsive.name: Repulsive})

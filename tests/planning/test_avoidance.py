@@ -1,0 +1,99 @@
+"""The clearance and repulsive policies on seeded random scenes near the eq. (43) path (benchmarks run 200)."""
+import math
+
+import numpy as np
+import pytest
+
+from redkin import Plane, Scene, Sphere, paths, powercube
+from redkin.planning import Trajectory
+from redkin.planning.avoidance import free_along, free_path_exists, scene_near_path
+from redkin.planning.feasible import feasible_sets
+
+DT, MARGIN = 0.05, 0.02
+
+
+@pytest.fixture(scope="module")
+def runs():
+    arm, path = powercube(), paths.eq43()
+    t = path.times(DT)
+    P = path(t)
+    fs = feasible_sets(arm, P, (1, 1))
+    out = []
+    for seed in range(6):
+        scene = scene_near_path(arm, path, np.random.default_rng(seed))
+        free, empty = free_along(arm, P, scene, MARGIN, t, (1, 1), fs)
+        exists = free_path_exists(free) and not empty.any()
+        trs = {pol: arm.track(path, DT, pol, obstacles=scene, margin=MARGIN, **kw)
+               for pol, kw in (("constant", {"eps": math.pi / 2}), ("clearance", {}), ("repulsive", {}))}
+        out.append((seed, scene, exists, trs))
+    return arm, out
+
+
+def test_clearance_never_collides_where_a_free_continuous_eps_exists(runs):
+    arm, out = runs
+    assert sum(exists for _, _, exists, _ in out) >= 4
+    for seed, scene, exists, trs in out:
+        tr = trs["clearance"]
+        if exists:
+            assert tr.ok.all(), seed
+            assert tr.clearance.min() >= MARGIN - 1e-9, (seed, tr.clearance.min())
+        # independent check of the trajectory's clearance: the shapes' distances recomputed here by sampling
+        # each link densely (a point-sphere distance needs no closed form)
+        pts = arm.joint_positions(tr.q)
+        s = np.linspace(0, 1, 201)
+        for k in range(1, 4):
+            X = pts[:, k, None, :] + s[None, :, None] * (pts[:, k + 1] - pts[:, k])[:, None, :]
+            for sph in scene:
+                d = np.linalg.norm(X - np.array(sph.center), axis=-1).min(axis=1) - sph.radius - arm.link_radii[k]
+                assert np.all(d >= tr.clearance - 1e-12)
+                assert np.all(d <= np.nanmax(tr.clearance) + 1.0)
+
+
+def test_every_valid_sample_meets_the_path(runs):
+    arm, out = runs
+    for seed, _, _, trs in out:
+        for name, tr in trs.items():
+            err = np.linalg.norm(arm.position(tr.q[tr.ok]) - tr.p[tr.ok], axis=1)
+            assert err.max() <= 1e-9, (seed, name)
+        assert 0 <= trs["repulsive"].params["drift_max"] < 5e-3
+
+
+def test_the_clearance_policy_is_at_least_as_clear_as_the_others(runs):
+    _, out = runs
+    for seed, _, exists, trs in out:
+        if exists:
+            best = trs["clearance"].clearance.min()
+            assert best >= trs["constant"].clearance.min() - 1e-9
+            assert best >= trs["repulsive"].clearance.min() - 1e-3, seed
+
+
+def test_manipulability_under_the_clearance_floor():
+    arm, path = powercube(), paths.eq43()
+    scene = Scene([Plane((0, 0, 1), 0.0), Sphere((0.0, 0.3, 0.2), 0.06)])
+    a = arm.track(path, DT, "clearance", obstacles=scene, margin=MARGIN)
+    b = arm.track(path, DT, "clearance", obstacles=scene, margin=MARGIN, maximize="manipulability")
+    assert b.clearance.min() >= MARGIN - 1e-9
+    assert np.mean(b.manipulability) > np.mean(a.manipulability)
+    assert a.clearance.min() > b.clearance.min()
+
+
+def test_trajectory_file_keeps_the_scene():
+    arm, path = powercube(), paths.eq43()
+    scene = Scene([Sphere((0.0, 0.3, 0.2), 0.06)])
+    tr = arm.track(path, 0.1, "clearance", obstacles=scene, margin=0.03)
+    back = Trajectory.from_json(tr.to_json(), arm)
+    assert back == tr and back.params["obstacles"] == scene
+    assert np.array_equal(back.clearance, tr.clearance)
+    assert np.isnan(arm.track(path, 0.1).clearance).all()
+
+
+def test_bad_use():
+    arm, path = powercube(), paths.eq43()
+    with pytest.raises(ValueError, match="needs obstacles"):
+        arm.track(path, 0.1, "clearance")
+    with pytest.raises(ValueError, match="margin"):
+        arm.track(path, 0.1, "clearance", obstacles=Scene([]), margin=-1)
+    with pytest.raises(ValueError, match="maximize"):
+        arm.track(path, 0.1, "clearance", obstacles=Scene([]), maximize="speed")
+    with pytest.raises(ValueError, match="rho0"):
+        arm.track(path, 0.1, "repulsive", obstacles=Scene([]), rho0=0)
