@@ -23,9 +23,9 @@ keep the end point on its path and choose eps; they differ in how.
   than the influence distance ρ₀ (Khatib 1986's potential; the null-space
   projection of Maciejewski & Klein 1985). ``∇_q ρ = J_cᵀ n`` (the closest
   point's Jacobian transposed times the unit normal) is evaluated by central
-  differences of the closed-form distance. The integrated q drifts from the
-  path (``params["drift_max"]``, m); the trajectory holds the eps of that q and
-  the exact IK on the branch, so the samples still meet the path.
+  differences of the closed-form distance. The trajectory holds the integrated
+  q itself, which drifts from the path (``params["drift_max"]``, m) and may
+  leave the starting elbow branch through q3 = 0 (``params["branch_changes"]``).
 
 Both take ``obstacles`` (a :class:`redkin.obstacles.Scene`) and ``margin`` (m),
 which :func:`redkin.planning.track` fills in from its ``obstacles=`` and ``margin=``.
@@ -40,7 +40,6 @@ from typing import ClassVar
 import numpy as np
 
 from .._numeric import project, runs
-from .._numeric.intervals import contains
 from ..kinematics import forward, inverse
 from ..obstacles import Box, Capsule, Linear, Plane, Scene, Sphere, Waypoints, clearance
 from ..obstacles.clearance import as_scene, segment_clearances
@@ -347,12 +346,14 @@ class Repulsive(Policy):
         lim = np.asarray(arm.speed_limits, dtype=float)
         vmax = self.max_speed if self.max_speed is not None else float(np.min(lim)) if np.all(np.isfinite(lim)) else 2.0
         drift = np.full(N, np.nan)
+        Q = np.full((N, 4), np.nan)
         changes = []
         elbow0 = branch[1]
         for i in range(i0, N):
             x = forward.position(arm, q)
             drift[i] = float(np.linalg.norm(x - P[i]))
             eps[i] = float(q[1] + q[2] + q[3])
+            Q[i] = q
             if (q[2] > 0) != (elbow0 > 0) and abs(q[2]) > 1e-9:
                 changes.append(i)
             if i == N - 1:
@@ -368,16 +369,11 @@ class Repulsive(Policy):
             if peak > vmax:
                 null *= vmax / peak
             q = q + h * (task + null)
-        ok = np.isfinite(eps)
-        inside = np.zeros(N, dtype=bool)
-        if ok.any():
-            inside[ok] = contains(eps[ok], feasible.intervals[ok])
-        eps = np.where(inside, eps, np.nan)
         d = drift[np.isfinite(drift)]
         params = {"drift_max": float(d.max()) if d.size else math.nan,
                   "drift_mean": float(d.mean()) if d.size else math.nan, "branch_changes": changes[:50],
                   "start_eps": e0, "margin": self.margin}
-        return Choice(eps, params=params, hold=np.where(np.isfinite(eps), eps, e0))
+        return Choice(eps, params=params, hold=np.where(np.isfinite(eps), eps, e0), q=Q)
 
 
 def free_path_exists(free: FeasibleSets) -> bool:

@@ -85,12 +85,16 @@ class Choice(NamedTuple):
     hold : ndarray, (N,) or None
         rad; the eps at which the IK status of a sample without eps is reported;
         None: the last valid eps before it, else the next one, else 0.
+    q : ndarray, (N, 4) or None
+        rad; the policy's own configurations, used instead of the IK at eps (a
+        resolved-rate baseline that integrates q and drifts off the path); None: the IK.
     """
 
     eps: np.ndarray
     jumps: tuple = ()
     params: Mapping = MappingProxyType({})
     hold: np.ndarray | None = None
+    q: np.ndarray | None = None
 
 
 class Policy(abc.ABC):

@@ -299,8 +299,15 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     sol = inverse.ik(arm, P, held, base=branch[0], elbow=branch[1])
     ok = valid_e & sol.ok
     status = sol.status.copy()
-    _limit_crossings(arm, sol.q, ok, status)
-    q = np.where(ok[:, None], sol.q, np.nan)
+    qs = sol.q
+    if choice.q is not None:                       # the policy's own configurations (a resolved-rate baseline)
+        qs = np.asarray(choice.q, dtype=float)
+        lim = arm.limits
+        inside = np.all((lim[:, 1] - lim[:, 0] >= FULL_TURN) | ((wrap(np.nan_to_num(qs)) >= lim[:, 0] - 1e-9)
+                                                             & (wrap(np.nan_to_num(qs)) <= lim[:, 1] + 1e-9)), axis=1)
+        ok = valid_e & np.all(np.isfinite(qs), axis=1) & inside
+    _limit_crossings(arm, qs, ok, status)
+    q = np.where(ok[:, None], qs, np.nan)
     q = _unwrap_joints(arm, q, ok)
     if start is not None and ok[0]:                   # unlimited joints next to where the arm is
         span = arm.limits[:, 1] - arm.limits[:, 0]
