@@ -100,8 +100,12 @@ def ik(xyz, eps, q1_hint, units, arm, as_json):
 @click.argument("xyz", nargs=3)
 @click.option("--q1", "q1_hint", default=None, help="q1 to use if the target is on the base axis.")
 @click.option("--plot", "plot_file", default=None, metavar="FILE.png", help="Also draw the sets into FILE.png.")
+@click.option("--obstacles", "scene_file", default=None, metavar="SCENE.json",
+              help="Also the collision-free sets among these obstacles (a scene file, SI units; docs/obstacles.md).")
+@click.option("--margin", "margin", default="0", show_default=True,
+              help="With --obstacles: the clearance floor, in the --unit length unit.")
 @common_options
-def range_(xyz, q1_hint, plot_file, units, arm, as_json):
+def range_(xyz, q1_hint, plot_file, scene_file, margin, units, arm, as_json):
     """Exact feasible set of eps for a target X Y Z, per IK branch, and its measure (paper §3).
 
     Intervals are closed, [lo, hi] with lo in (-180, 180] deg (-pi, pi] rad and
@@ -112,16 +116,33 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
     if plot_file is not None and Path(plot_file).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise click.UsageError(f"--plot must name a .png, .pdf or .svg file, got {plot_file!r}")
     rr = redundancy.redundant_range(arm, p, q1_hint=angle_option(q1_hint, units))
+    free = None
+    if scene_file is not None:
+        from ..obstacles import Scene
+        from ..obstacles.freeset import free_range
+        (m_v,) = parse_floats([margin], ["--margin"])
+        m_v = float(units.len_in(m_v))
+        free = free_range(arm, p, Scene.from_json(scene_file), m_v, q1_hint=angle_option(q1_hint, units))
     ang = units.as_dict()["angle"]
     branches = [{"base": b, "elbow": e, "intervals": [units.ang_out(iv).tolist() for iv in rr.intervals(k)],
                  "measure": float(units.ang_out(mu)), "full": rr.intervals(k) == [redundancy.FULL_CIRCLE]}
                 for k, ((b, e), mu) in enumerate(zip(rr.branches, rr.measure()))]
     obj = {"target": units.len_out(p).tolist(), "arm": arm.name, "branches": branches, "empty": rr.empty,
            "units": units.as_dict()}
+    if free is not None:
+        obj["obstacles"] = {"scene": scene_file, "margin": float(units.len_out(m_v)),
+                            "branches": [{"base": b, "elbow": e,
+                                          "intervals": [units.ang_out(iv).tolist() for iv in free.intervals(k)],
+                                          "measure": float(units.ang_out(mu))}
+                                         for k, ((b, e), mu) in enumerate(zip(free.branches, free.measure()))]}
     if plot_file is not None:
         from ..viz.arm import save_figure
         from ..viz.redundancy import range_plot
-        fig = range_plot(arm, p)
+        if free is not None:
+            from ..viz.obstacles import plot_free_range
+            fig = plot_free_range(rr, free, m_v)
+        else:
+            fig = range_plot(arm, p)
         checkpoint()
         save_figure(fig, plot_file)
         obj["plot"] = plot_file
@@ -130,6 +151,12 @@ def range_(xyz, q1_hint, plot_file, units, arm, as_json):
         ivs = ("all (full circle)" if br["full"] else
                ", ".join(f"[{fmt_num(lo)}, {fmt_num(hi)}]" for lo, hi in br["intervals"]) or "none")
         lines.append(f"  ({br['base']:+d}, {br['elbow']:+d}): {ivs}  measure {fmt_num(br['measure'])} {ang}")
+    if free is not None:
+        lines.append(f"collision-free eps per branch ({ang}), margin {fmt_num(obj['obstacles']['margin'])} "
+                     f"{units.unit}, obstacles {scene_file}:")
+        for br in obj["obstacles"]["branches"]:
+            ivs = ", ".join(f"[{fmt_num(lo)}, {fmt_num(hi)}]" for lo, hi in br["intervals"]) or "none"
+            lines.append(f"  ({br['base']:+d}, {br['elbow']:+d}): {ivs}  measure {fmt_num(br['measure'])} {ang}")
     if p[0] == 0 and p[1] == 0:
         lines.append("note: target on the base axis: q1 is free, taken from --q1 (default 0); base -1 uses q1 + pi")
     if plot_file:

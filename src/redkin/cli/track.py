@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 import click
+import numpy as np
 
 from ..kinematics import inverse
 from ..planning import paths as P
@@ -29,10 +30,15 @@ from .common import CTX, checkpoint, common_options, emit, main, output_dir, par
 @click.option("--eps-rate", "eps_rate", default=None,
               help="Bound on |d eps/dt| (rad/s, deg/s with --deg) of mid-range, manipulability and limits "
                    "[default: 1.0]; inf: the per-sample optimum of manipulability and limits.")
+@click.option("--obstacles", "scene_file", default=None, metavar="SCENE.json",
+              help="Obstacles (a scene file, SI units; docs/obstacles.md): clearance and repulsive avoid them; "
+                   "every policy reports its clearance.")
+@click.option("--margin", "margin", default=None,
+              help="Clearance floor with --obstacles, in the --unit length unit [default: 0.02 m].")
 @click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
 @click.option("--no-animation", "no_anim", is_flag=True, help="Do not write the GIF.")
 @common_options
-def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units, arm, as_json):
+def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin, out, no_anim, units, arm, as_json):
     """Track PATH (eq43, eq44 or a CSV file t,x,y,z) with a chosen eps (paper §4, eqs. 43-47).
 
     --unit is the length unit of a CSV file, --deg the unit of --eps and --eps-rate;
@@ -68,14 +74,29 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
         if name not in takes:
             raise click.UsageError(f"{opt} does not apply to --policy {policy}")
     pol = policy_from(policy, **dict(given.values()))
+    scene = margin_v = None
+    if scene_file is not None:
+        from ..obstacles import Scene
+        scene = Scene.from_json(scene_file)
+    elif policy in ("clearance", "repulsive"):
+        raise click.UsageError(f"--policy {policy} needs --obstacles SCENE.json")
+    if margin is not None:
+        if scene is None:
+            raise click.UsageError("--margin goes with --obstacles")
+        margin_v = float(units.len_in(parse_floats([margin], ["--margin"])[0]))
     files = []
     with contextlib.ExitStack() as stack:
         d = stack.enter_context(output_dir(out)) if out is not None else None   # all files at once, or none
         bar, progress = progress_bar("track")
         stack.enter_context(bar)
-        tr = T.track(arm, pth, dt_v, pol, br, progress=progress)
+        tr = T.track(arm, pth, dt_v, pol, br, progress=progress, obstacles=scene, margin=margin_v)
         progress("report")
         rep = tr.report()
+        if scene is not None:
+            c = tr.clearance
+            rep["clearance"] = {"min_m": float(np.nanmin(c)) if np.isfinite(c).any() else None,
+                                "margin_m": float(tr.params["margin"]), "samples_colliding": int(np.sum(c < 0)),
+                                "samples_within_margin": int(np.sum(c < tr.params["margin"]))}
         if d is not None:
             from ..viz import trajectory as PT
             from ..viz.arm import save_figure
@@ -84,6 +105,11 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
             save_figure(PT.plot_path_3d(tr), d / "path_3d.png")
             save_figure(PT.plot_joints(tr), d / "joints.png")
             names = ["q.csv", "path_3d.png", "joints.png"]
+            if scene is not None:
+                from ..viz import obstacles as VO
+                save_figure(VO.plot_clearance([tr]), d / "clearance.png")
+                save_figure(VO.plot_eps_map(arm, [tr], scene, tr.params["margin"]), d / "eps_map.png")
+                names += ["clearance.png", "eps_map.png"]
             if not no_anim:
                 progress("animation")
                 PT.animate(tr, d / "animation.gif", frames=40)
@@ -92,6 +118,15 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, out, no_anim, units
         checkpoint()
     rep["files"] = files
     rep["units"] = {"length": "m", "angle": "rad"}
-    emit(rep, as_json, tr.summary() + "".join(f"\nwrote {f}" for f in files))
+    text = tr.summary()
+    if scene is not None:
+        cl = rep["clearance"]
+        text += (f"\nclearance: min {fmt_len(cl['min_m'])} m, margin {cl['margin_m']:g} m, "
+                 f"{cl['samples_colliding']} samples colliding, {cl['samples_within_margin']} within the margin")
+    emit(rep, as_json, text + "".join(f"\nwrote {f}" for f in files))
+
+
+def fmt_len(v):
+    return "n/a" if v is None else f"{v:.4f}"
 
 
