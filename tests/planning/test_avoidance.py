@@ -86,7 +86,7 @@ def test_trajectory_file_keeps_the_scene():
     scene = Scene([Sphere((0.0, 0.3, 0.2), 0.06)])
     tr = arm.track(path, 0.1, "clearance", obstacles=scene, margin=0.03)
     back = Trajectory.from_json(tr.to_json(), arm)
-    assert back == tr and back.params["obstacles"] == scene
+    assert back == tr and Scene.from_dict(back.params["obstacles"]) == scene
     assert np.array_equal(back.clearance, tr.clearance)
     assert np.isnan(arm.track(path, 0.1).clearance).all()
 

@@ -285,7 +285,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     if getattr(run_policy, "avoids_obstacles", False):
         run_policy = dataclasses.replace(policy, times=tuple(t.tolist()))   # moving obstacles at the real time
     if scene is not None:
-        extra["obstacles"] = scene
+        extra["obstacles"] = scene.to_dict()          # JSON-ready; Trajectory.clearance reads it back
         extra["margin"] = float(avoidance.DEFAULT_MARGIN if margin is None else margin)
     step(f"eps ({policy.name})")
     choice = run_policy.choose(arm, _path_time(path, t) if rest else t, P, feasible, branch)

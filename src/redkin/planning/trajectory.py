@@ -42,6 +42,7 @@ from .._io import atomic_file
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
 from ..models.arm import ArmModel
+from ..obstacles import Scene
 from ..obstacles import clearance as obstacle_clearance
 from ..redundancy import branch_of
 from . import serial
@@ -229,10 +230,10 @@ class Trajectory:
         NaN where the sample is invalid or the trajectory has no obstacles
         (:func:`redkin.obstacles.clearance`; < 0 = collision).
         """
-        scene = self.params.get("obstacles")
-        if scene is None:
+        doc = self.params.get("obstacles")
+        if doc is None:
             return _frozen(np.full(self.t.size, np.nan))
-        c = obstacle_clearance(self.arm, np.nan_to_num(self.q), scene, self.t)
+        c = obstacle_clearance(self.arm, np.nan_to_num(self.q), Scene.from_dict(doc), self.t)
         return _frozen(np.where(self.ok, c, np.nan))
 
     @property

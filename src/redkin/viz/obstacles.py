@@ -26,7 +26,7 @@ import numpy as np
 from matplotlib.patches import Patch
 
 from ..kinematics import BRANCHES, forward
-from ..obstacles import Box, Capsule, Plane, Sphere
+from ..obstacles import Box, Capsule, Plane, Scene, Sphere
 from ..obstacles.freeset import free_ranges
 from ..redundancy import redundant_ranges
 from .canvas import figure
@@ -92,7 +92,7 @@ def plot_avoidance_3d(trajectories, instants=5, t_obstacles=None):
     for k, tr in enumerate(trs):
         ax = fig.add_subplot(1, len(trs), k + 1, projection="3d")
         ax.computed_zorder = False
-        scene = tr.params.get("obstacles") or ()
+        scene = Scene.from_dict(tr.params["obstacles"]) if tr.params.get("obstacles") else Scene([])
         margin = float(tr.params.get("margin", 0.0))
         tt = 0.5 * (tr.t[0] + tr.t[-1]) if t_obstacles is None else t_obstacles
         idx = np.flatnonzero(tr.ok)
