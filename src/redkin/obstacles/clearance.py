@@ -19,13 +19,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._backend.distance import COMPILED_DISTANCE, link_clearances
 from .._numeric import as_joints
 from ..kinematics import forward
 from .distance import capsule_distance
 from .scene import Scene
-from .shapes import Plane
+from .shapes import Box, Capsule, Plane, Sphere
 
-__all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene"]
+__all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene", "segment_clearances", "numpy_clearances", "pack"]
 
 #: The capsules, in the order of the ``clearances`` axis.
 LINK_NAMES = ("column O-A", "link A-B (l2)", "link B-C (l3)", "link C-D (l4)")
@@ -58,8 +59,47 @@ def _times(t, shape):
         raise ValueError(f"t of shape {tt.shape} does not broadcast to the configurations {shape}") from None
 
 
+def pack(scene, t=None, rows=1):
+    """The scene as the compiled kernel's arrays: ``kind`` (n,), ``par`` (n, 17), ``shift`` (S, n, 3) at times t."""
+    n = len(scene)
+    kind = np.empty(n, dtype=np.int64)
+    par = np.zeros((n, 17))
+    tt = None if t is None else np.asarray(t, dtype=float).reshape(-1)
+    S = 1 if tt is None or not scene.moving else tt.size
+    shift = np.zeros((S, n, 3))
+    for j, s in enumerate(scene):
+        if isinstance(s, Sphere):
+            kind[j], par[j, :4] = 0, (*s.center, s.radius)
+        elif isinstance(s, Capsule):
+            kind[j], par[j, :7] = 1, (*s.p0, *s.p1, s.radius)
+        elif isinstance(s, Box):
+            kind[j], par[j, :15] = 2, (*s.center, *s.half_extents, *np.ravel(s.rotation))
+        else:
+            kind[j], par[j, :4] = 3, (*s.normal, s.offset)
+        if s.moving and tt is not None:
+            shift[:, j] = s.shift(tt) if S > 1 else s.shift(tt[:1])
+    return kind, par, shift
+
+
 def segment_clearances(arm, pts, scene, t=None):
-    """:func:`clearances` from the chain points ``pts`` (..., 5, 3) (m) instead of q (no input checks)."""
+    """:func:`clearances` from the chain points ``pts`` (..., 5, 3) (m) instead of q (no input checks).
+
+    The compiled kernel (:mod:`redkin._backend.distance`) when Numba is present, else the NumPy formulas.
+    """
+    scene = as_scene(scene)
+    if COMPILED_DISTANCE and len(scene):
+        shape = pts.shape[:-2]
+        P = pts.reshape(-1, 5, 3)
+        tt = None
+        if t is not None and scene.moving:
+            tt = np.broadcast_to(np.asarray(t, dtype=float), shape).reshape(-1)
+        kind, par, shift = pack(scene, tt)
+        return link_clearances(P, arm.link_radii, kind, par, shift).reshape(shape + (4, len(scene)))
+    return numpy_clearances(arm, pts, scene, t)
+
+
+def numpy_clearances(arm, pts, scene, t=None):
+    """The NumPy twin of the compiled kernel: :func:`segment_clearances` by the formulas of :mod:`.distance`."""
     scene = as_scene(scene)
     a, b = pts[..., :-1, :], pts[..., 1:, :]                  # (..., 4, 3)
     r = np.asarray(arm.link_radii)

@@ -8,7 +8,7 @@ function of eps on each branch, and the collision-free set is where
 
 Method, per branch and feasible interval (:func:`redkin.redundancy.redundant_ranges`):
 
-1. **Cells.** The interval is cut at a grid of step :data:`GRID_STEP` (4 deg)
+1. **Cells.** The interval is cut at a grid of step :data:`GRID_STEP` (2 deg)
    and at every eps where q2 is stationary or a joint value can jump (the full
    candidate set of :func:`redkin.redundancy.ranges.candidate_ends`: q4 = 0 or
    pi is where B stops, since B is stationary exactly when B, C, D are aligned).
@@ -56,8 +56,8 @@ from .clearance import as_scene, segment_clearances
 
 __all__ = ["free_range", "free_ranges", "free_sets", "GRID_STEP", "RESOLUTION", "ROOT_TOL"]
 
-#: The first grid of the cells (rad): 4 deg (refined where the certificate needs it).
-GRID_STEP = math.radians(4.0)
+#: The first grid of the cells (rad): 2 deg (refined where the certificate needs it).
+GRID_STEP = math.radians(2.0)
 #: Cells are halved down to this width (rad): no free or colliding interval this wide is missed.
 RESOLUTION = 1e-5
 #: The interval ends are found to this width (rad).

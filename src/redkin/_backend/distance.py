@@ -1,0 +1,188 @@
+"""Compiled link-capsule clearance kernel (for :mod:`redkin.obstacles`), with its NumPy reference elsewhere.
+
+:func:`link_clearances` computes the signed distance of each link segment
+(capsule) to each packed obstacle. The formulas are those of
+:mod:`redkin.obstacles.distance` (its NumPy functions are the twin: the tests
+check that both agree), written per pair for Numba. Packed obstacles:
+``kind`` (n,) int (0 sphere, 1 capsule, 2 box, 3 plane) and ``par`` (n, 17)
+float: sphere ``c(3), r``; capsule ``p0(3), p1(3), r``; box ``c(3), h(3), R(9)``
+(row-major, columns are the box axes); plane ``n(3), offset``. ``shift`` (S, n, 3)
+translates obstacle j of row i (S = 1: the same for every row).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import NUMBA
+
+__all__ = ["link_clearances", "COMPILED_DISTANCE"]
+
+COMPILED_DISTANCE = NUMBA is not None
+
+
+def _clip01(x):
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+def _pt_seg(px, py, pz, ax, ay, az, bx, by, bz):
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    dd = dx * dx + dy * dy + dz * dz
+    s = 0.0
+    if dd > 0.0:
+        s = _clip01(((px - ax) * dx + (py - ay) * dy + (pz - az) * dz) / dd)
+    ex, ey, ez = px - (ax + s * dx), py - (ay + s * dy), pz - (az + s * dz)
+    return math.sqrt(ex * ex + ey * ey + ez * ez)
+
+
+def _seg_seg(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz):
+    ux, uy, uz = bx - ax, by - ay, bz - az
+    vx, vy, vz = dx - cx, dy - cy, dz - cz
+    wx, wy, wz = ax - cx, ay - cy, az - cz
+    a = ux * ux + uy * uy + uz * uz
+    b = ux * vx + uy * vy + uz * vz
+    c = vx * vx + vy * vy + vz * vz
+    d = ux * wx + uy * wy + uz * wz
+    e = vx * wx + vy * wy + vz * wz
+    den = a * c - b * b
+    s = 0.0
+    if den > 1e-14 * max(a * c, 1e-300):
+        s = _clip01((b * e - c * d) / den)
+    t = 0.0
+    if c > 0.0:
+        t = _clip01((b * s + e) / c)
+    ex, ey, ez = wx + s * ux - t * vx, wy + s * uy - t * vy, wz + s * uz - t * vz
+    best = math.sqrt(ex * ex + ey * ey + ez * ez)
+    best = min(best, _pt_seg(ax, ay, az, cx, cy, cz, dx, dy, dz))
+    best = min(best, _pt_seg(bx, by, bz, cx, cy, cz, dx, dy, dz))
+    best = min(best, _pt_seg(cx, cy, cz, ax, ay, az, bx, by, bz))
+    best = min(best, _pt_seg(dx, dy, dz, ax, ay, az, bx, by, bz))
+    return best
+
+
+def _out2(a, d, h, t):
+    g = 0.0
+    for i in range(3):
+        x = abs(a[i] + t * d[i]) - h[i]
+        if x > 0.0:
+            g += x * x
+    return g
+
+
+def _seg_box(a, d, h):
+    """Signed distance of the segment a + t d, t in [0, 1], to the box |x_i| <= h_i (box frame)."""
+    knots = np.empty(8)
+    knots[0], knots[1] = 0.0, 1.0
+    n = 2
+    for i in range(3):
+        if d[i] != 0.0:
+            for sgn in (1.0, -1.0):
+                t = (sgn * h[i] - a[i]) / d[i]
+                if 0.0 < t < 1.0:
+                    knots[n] = t
+                    n += 1
+    kn = np.sort(knots[:n])
+    g = min(_out2(a, d, h, 0.0), _out2(a, d, h, 1.0))
+    for k in range(n - 1):
+        lo, hi = kn[k], kn[k + 1]
+        mid = 0.5 * (lo + hi)
+        A = 0.0
+        B = 0.0
+        for i in range(3):
+            xm = a[i] + mid * d[i]
+            s = 1.0 if xm > h[i] else (-1.0 if xm < -h[i] else 0.0)
+            if s != 0.0:
+                dd = s * d[i]
+                A += dd * dd
+                B += (s * a[i] - h[i]) * dd
+        ts = -B / A if A > 0.0 else mid
+        ts = lo if ts < lo else (hi if ts > hi else ts)
+        g = min(g, _out2(a, d, h, ts), _out2(a, d, h, lo))
+    if g > 0.0:
+        return math.sqrt(g)
+    # inside: minimum over t of the upper envelope of the lines +-x_i(t) - h_i
+    sl = np.empty(6)
+    ic = np.empty(6)
+    for i in range(3):
+        sl[i], ic[i] = d[i], a[i] - h[i]
+        sl[i + 3], ic[i + 3] = -d[i], -a[i] - h[i]
+    best = 1e300
+    for j in range(6):
+        for k in range(j, 6):
+            if j == k:
+                cands = (0.0, 1.0)
+            else:
+                den = sl[j] - sl[k]
+                if den == 0.0:
+                    continue
+                t = (ic[k] - ic[j]) / den
+                cands = (_clip01(t), _clip01(t))
+            for t in cands:
+                env = -1e300
+                for i in range(6):
+                    v = ic[i] + sl[i] * t
+                    if v > env:
+                        env = v
+                if env < best:
+                    best = env
+    return min(best, 0.0)
+
+
+def _kernel(pts, radii, kind, par, shift, out):
+    N = pts.shape[0]
+    n = kind.shape[0]
+    S = shift.shape[0]
+    a = np.empty(3)
+    d = np.empty(3)
+    h = np.empty(3)
+    for i in range(N):
+        si = i if S > 1 else 0
+        for k in range(4):
+            ax, ay, az = pts[i, k, 0], pts[i, k, 1], pts[i, k, 2]
+            bx, by, bz = pts[i, k + 1, 0], pts[i, k + 1, 1], pts[i, k + 1, 2]
+            r = radii[k]
+            for j in range(n):
+                sx, sy, sz = shift[si, j, 0], shift[si, j, 1], shift[si, j, 2]
+                p = par[j]
+                kd = kind[j]
+                if kd == 0:
+                    v = _pt_seg(p[0] + sx, p[1] + sy, p[2] + sz, ax, ay, az, bx, by, bz) - p[3] - r
+                elif kd == 1:
+                    v = _seg_seg(ax, ay, az, bx, by, bz, p[0] + sx, p[1] + sy, p[2] + sz,
+                                 p[3] + sx, p[4] + sy, p[5] + sz) - p[6] - r
+                elif kd == 2:
+                    cx, cy, cz = p[0] + sx, p[1] + sy, p[2] + sz
+                    for c in range(3):                      # box frame: R^T (x - c); R row-major in p[6:15]
+                        a[c] = (ax - cx) * p[6 + c] + (ay - cy) * p[9 + c] + (az - cz) * p[12 + c]
+                        d[c] = ((bx - cx) * p[6 + c] + (by - cy) * p[9 + c] + (bz - cz) * p[12 + c]) - a[c]
+                        h[c] = p[3 + c]
+                    v = _seg_box(a, d, h) - r
+                else:
+                    if k == 0:
+                        v = math.inf                           # the column stands on the floor
+                    else:
+                        v = min(ax * p[0] + ay * p[1] + az * p[2], bx * p[0] + by * p[1] + bz * p[2]) - p[3] - r
+                out[i, k, j] = v
+
+
+if NUMBA is not None:
+    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    _clip01, _pt_seg, _seg_seg, _out2, _seg_box = (NUMBA.njit(inline="always", **_jit)(f) if f is not _seg_box
+                                                  else NUMBA.njit(**_jit)(f)
+                                                  for f in (_clip01, _pt_seg, _seg_seg, _out2, _seg_box))
+    _kernel = NUMBA.njit(**_jit)(_kernel)
+
+
+def link_clearances(pts, radii, kind, par, shift):
+    """Signed distances (N, 4, n) of the 4 link segments of ``pts`` (N, 5, 3) (m) to the packed obstacles.
+
+    Compiled with Numba (None without it: the caller uses the NumPy formulas).
+    """
+    if NUMBA is None:
+        return None
+    N = pts.shape[0]
+    out = np.empty((N, 4, kind.shape[0]))
+    _kernel(np.ascontiguousarray(pts, dtype=float), np.asarray(radii, dtype=float), kind, par,
+            np.ascontiguousarray(shift, dtype=float), out)
+    return out
