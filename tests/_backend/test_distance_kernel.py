@@ -6,7 +6,7 @@ import redkin
 from redkin import Box, Capsule, Plane, Scene, Sphere
 from redkin._backend import COMPILED
 from redkin.obstacles import Linear, Waypoints
-from redkin.obstacles.clearance import numpy_clearances, segment_clearances
+from redkin.obstacles.clearance import clearances, numpy_clearances, segment_clearances
 
 
 @pytest.mark.skipif(not COMPILED, reason="Numba not installed or switched off")
@@ -33,3 +33,5 @@ def test_kernel_equals_numpy_twin():
     fin = np.isfinite(b)
     assert np.count_nonzero(b[fin] < 0) > 1000 and np.count_nonzero(b[fin] > 0) > 1000
     assert np.abs(a[fin] - b[fin]).max() <= 1e-12
+    c = clearances(arm, q, scene, t)                     # the kernel that computes the chain points itself
+    assert np.array_equal(np.isinf(c), np.isinf(b)) and np.abs(c[fin] - b[fin]).max() <= 1e-12

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import NUMBA
 
-__all__ = ["link_clearances", "COMPILED_DISTANCE"]
+__all__ = ["link_clearances", "link_clearances_q", "COMPILED_DISTANCE"]
 
 COMPILED_DISTANCE = NUMBA is not None
 
@@ -129,18 +129,45 @@ def _seg_box(a, d, h):
     return min(best, 0.0)
 
 
+def _points(q, geom, pts):
+    """The chain points O, A, B, C, D (5, 3) of q (4,) into pts; geom = (l1, l2, l3, l4)."""
+    c1, s1 = math.cos(q[0]), math.sin(q[0])
+    pts[0, 0] = pts[0, 1] = pts[0, 2] = 0.0
+    pts[1, 0] = pts[1, 1] = 0.0
+    pts[1, 2] = geom[0]
+    m, n, phi = 0.0, geom[0], 0.0
+    for k in range(3):
+        phi += q[1 + k]
+        m += geom[1 + k] * math.cos(phi)
+        n += geom[1 + k] * math.sin(phi)
+        pts[2 + k, 0] = m * c1
+        pts[2 + k, 1] = m * s1
+        pts[2 + k, 2] = n
+
+
+def _kernel_q(q, geom, radii, kind, par, shift, out):
+    pts = np.empty((1, 5, 3))
+    for i in range(q.shape[0]):
+        _points(q[i], geom, pts[0])
+        _pairs(pts, 0, i, radii, kind, par, shift, out)
+
+
 def _kernel(pts, radii, kind, par, shift, out):
-    N = pts.shape[0]
+    for i in range(pts.shape[0]):
+        _pairs(pts, i, i, radii, kind, par, shift, out)
+
+
+def _pairs(pts, ip, i, radii, kind, par, shift, out):
     n = kind.shape[0]
     S = shift.shape[0]
     a = np.empty(3)
     d = np.empty(3)
     h = np.empty(3)
-    for i in range(N):
+    if True:
         si = i if S > 1 else 0
         for k in range(4):
-            ax, ay, az = pts[i, k, 0], pts[i, k, 1], pts[i, k, 2]
-            bx, by, bz = pts[i, k + 1, 0], pts[i, k + 1, 1], pts[i, k + 1, 2]
+            ax, ay, az = pts[ip, k, 0], pts[ip, k, 1], pts[ip, k, 2]
+            bx, by, bz = pts[ip, k + 1, 0], pts[ip, k + 1, 1], pts[ip, k + 1, 2]
             r = radii[k]
             for j in range(n):
                 sx, sy, sz = shift[si, j, 0], shift[si, j, 1], shift[si, j, 2]
@@ -171,7 +198,10 @@ if NUMBA is not None:
     _clip01, _pt_seg, _seg_seg, _out2, _seg_box = (NUMBA.njit(inline="always", **_jit)(f) if f is not _seg_box
                                                   else NUMBA.njit(**_jit)(f)
                                                   for f in (_clip01, _pt_seg, _seg_seg, _out2, _seg_box))
+    _points = NUMBA.njit(inline="always", **_jit)(_points)
+    _pairs = NUMBA.njit(**_jit)(_pairs)
     _kernel = NUMBA.njit(**_jit)(_kernel)
+    _kernel_q = NUMBA.njit(**_jit)(_kernel_q)
 
 
 def link_clearances(pts, radii, kind, par, shift):
@@ -185,4 +215,17 @@ def link_clearances(pts, radii, kind, par, shift):
     out = np.empty((N, 4, kind.shape[0]))
     _kernel(np.ascontiguousarray(pts, dtype=float), np.asarray(radii, dtype=float), kind, par,
             np.ascontiguousarray(shift, dtype=float), out)
+    return out
+
+
+def link_clearances_q(q, geom, radii, kind, par, shift):
+    """:func:`link_clearances` of configurations q (N, 4) (rad), the chain points computed in the kernel.
+
+    ``geom`` = (l1, l2, l3, l4) (m). None without Numba.
+    """
+    if NUMBA is None:
+        return None
+    out = np.empty((q.shape[0], 4, kind.shape[0]))
+    _kernel_q(np.ascontiguousarray(q, dtype=float), np.asarray(geom, dtype=float), np.asarray(radii, dtype=float),
+              kind, par, np.ascontiguousarray(shift, dtype=float), out)
     return out

@@ -19,14 +19,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._backend.distance import COMPILED_DISTANCE, link_clearances
+from .._backend.distance import COMPILED_DISTANCE, link_clearances, link_clearances_q
 from .._numeric import as_joints
 from ..kinematics import forward
 from .distance import capsule_distance
 from .scene import Scene
 from .shapes import Box, Capsule, Plane, Sphere
 
-__all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene", "segment_clearances", "numpy_clearances", "pack"]
+__all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene", "segment_clearances", "numpy_clearances", "pack",
+           "q_clearances"]
 
 #: The capsules, in the order of the ``clearances`` axis.
 LINK_NAMES = ("column O-A", "link A-B (l2)", "link B-C (l3)", "link C-D (l4)")
@@ -112,6 +113,21 @@ def numpy_clearances(arm, pts, scene, t=None):
     return out
 
 
+def q_clearances(arm, q, scene, t=None):
+    """:func:`clearances` without input checks: q (..., 4) float rad, t None or broadcastable (s)."""
+    scene = as_scene(scene)
+    if COMPILED_DISTANCE and len(scene):
+        shape = q.shape[:-1]
+        tt = None
+        if t is not None and scene.moving:
+            tt = np.broadcast_to(np.asarray(t, dtype=float), shape).reshape(-1)
+        kind, par, shift = pack(scene, tt)
+        geom = (arm.base_height,) + tuple(arm.links)
+        return link_clearances_q(q.reshape(-1, 4), geom, arm.link_radii, kind, par, shift).reshape(
+            shape + (4, len(scene)))
+    return numpy_clearances(arm, forward.joint_positions(arm, q), scene, t)
+
+
 def clearances(arm, q, scene, t=None):
     """Signed distance (m) of each link capsule to each obstacle, ``(..., 4, n_obstacles)``.
 
@@ -139,9 +155,8 @@ def clearances(arm, q, scene, t=None):
     [[0.42, inf], [0.187, 0.245], [0.155, 0.255], [0.207, 0.265]]
     """
     q = as_joints(q)
-    pts = forward.joint_positions(arm, q)
     tt = _times(t, q.shape[:-1])
-    return segment_clearances(arm, pts, scene, tt)
+    return q_clearances(arm, np.asarray(q, dtype=float), scene, tt)
 
 
 def clearance(arm, q, scene, t=None):

@@ -49,10 +49,10 @@ import numpy as np
 
 from .._numeric import TAU, as_points, as_real
 from .._numeric.intervals import EDGE, FULL_CIRCLE
-from ..kinematics import forward, inverse
+from ..kinematics import inverse
 from ..redundancy import RedundantRange, redundant_ranges
 from ..redundancy.ranges import candidate_ends, hints
-from .clearance import as_scene, segment_clearances
+from .clearance import as_scene, q_clearances
 
 __all__ = ["free_range", "free_ranges", "free_sets", "GRID_STEP", "RESOLUTION", "ROOT_TOL"]
 
@@ -87,9 +87,8 @@ class _Evaluator:
         q = sol.q[n, k]
         ok = sol.ok[n, k]
         q = np.where(ok[:, None], q, 0.0)
-        pts = forward.joint_positions(self.arm, q)
         t = None if self.times is None else self.times[i]
-        c = segment_clearances(self.arm, pts, self.scene, t)
+        c = q_clearances(self.arm, q, self.scene, t)
         g = (c.reshape(e.size, -1).min(axis=1) if c.shape[-1] else np.full(e.size, np.inf)) - self.margin
         g = np.where(ok, g, -1.0)                  # the IK failed (rounding at an end): not free
         return g, q[:, 1]

@@ -42,7 +42,7 @@ import numpy as np
 from .._numeric import project, runs
 from ..kinematics import forward, inverse
 from ..obstacles import Box, Capsule, Linear, Plane, Scene, Sphere, Waypoints, clearance
-from ..obstacles.clearance import as_scene, segment_clearances
+from ..obstacles.clearance import as_scene, q_clearances
 from ..obstacles.freeset import free_sets
 from . import dp, serial
 from .feasible import FeasibleSets, eps_grid, intersect_sets, pack
@@ -125,8 +125,7 @@ def _grid(arm, P, times, IV, g, step, branch, scene):
         sol = inverse.ik(arm, P[sl, None, :], np.where(ok_e, e, 0.0), base=branch[0], elbow=branch[1])
         ok = sol.ok & ok_e
         q = np.where(ok[..., None], sol.q, 0.0)
-        pts = forward.joint_positions(arm, q)
-        c = segment_clearances(arm, pts, scene, times[sl, None])
+        c = q_clearances(arm, q, scene, times[sl, None])
         c = c.reshape(c.shape[:2] + (-1,)).min(axis=-1) if c.shape[-1] else np.full(ok.shape, np.inf)
         E[sl], mask[sl] = e, ok
         C[sl] = np.where(ok, c, -np.inf)
@@ -313,7 +312,7 @@ class Repulsive(Policy):
         for j in range(4):
             Q[1 + 2 * j, j] += h
             Q[2 + 2 * j, j] -= h
-        rho = segment_clearances(arm, forward.joint_positions(arm, Q), self.obstacles, np.full(9, tt))
+        rho = q_clearances(arm, Q, self.obstacles, np.full(9, tt))
         rho = rho.reshape(9, -1)
         r0 = rho[0]
         act = np.isfinite(r0) & (r0 < self.rho0)
