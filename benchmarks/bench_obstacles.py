@@ -1,6 +1,7 @@
 """Obstacle benchmarks (issue 10): collision-free sets, clearance rate, tracking, the 10^5 sweep, 200 scenes.
 
-Run: ``.venv/bin/python benchmarks/bench_obstacles.py [--scenes 200] [--sweep 20] [--dt 0.05] [--quick]``.
+Run: ``.venv/bin/python benchmarks/bench_obstacles.py [--scenes 200] [--sweep 20] [--dt 0.05] [--quick]
+[--parts 1,2,3,4,5]``.
 
 1. **Free set of one target** (all four branches) with 5 and 50 spheres: target
    <= 1 ms with 5; baseline in the same run: dense sampling at 10^4 eps per
@@ -123,7 +124,7 @@ def bench_clearance(arm, n):
     rate = n / t
     print_table(f"2. Clearance of {n:.0e} configurations against 10 obstacles (3 spheres, 3 capsules, 3 boxes, "
                 "a plane)", ["method", "configurations/s", "us/configuration", "ratio"],
-                [["redkin (vectorised NumPy)", f"{rate:,.0f}", f"{1e6 / rate:.2f}", "1"],
+                [["redkin (compiled kernel, chain points from q)", f"{rate:,.0f}", f"{1e6 / rate:.2f}", "1"],
                  ["coal, 40 distance calls/configuration", f"{1 / tc:,.0f}", f"{1e6 * tc:.1f}",
                   f"{tc * rate:.1f}x slower"]])
     print(f"   agreement with coal on separated pairs: max |diff| {np.abs(ours - ref)[ok].max():.1e} m")
@@ -265,15 +266,23 @@ def main(argv=None):
     ap.add_argument("--dt", type=float, default=0.05, help="sample step of the scene study (s)")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="small sizes (smoke run)")
+    ap.add_argument("--parts", default="1,2,3,4,5", help="which parts to run, e.g. 1,2,3")
     a = ap.parse_args(argv)
     if a.quick:
         a.scenes, a.sweep, a.repeat = 6, 2, 2
     arm = redkin.powercube()
-    bench_free_sets(arm, a.repeat)
-    bench_clearance(arm, 10 ** 5 if a.quick else 10 ** 6)
-    bench_track(arm, max(1, a.repeat // 2))
-    bench_sweep(arm, a.sweep, 10 ** 5)
-    bench_scenes(arm, a.scenes, a.dt)
+    parts = {int(v) for v in a.parts.split(",")}
+    print(f"load average at the start: {os.getloadavg()[0]:.1f}")
+    if 1 in parts:
+        bench_free_sets(arm, a.repeat)
+    if 2 in parts:
+        bench_clearance(arm, 10 ** 5 if a.quick else 10 ** 6)
+    if 3 in parts:
+        bench_track(arm, max(1, a.repeat // 2))
+    if 4 in parts:
+        bench_sweep(arm, a.sweep, 10 ** 5)
+    if 5 in parts:
+        bench_scenes(arm, a.scenes, a.dt)
 
 
 if __name__ == "__main__":

@@ -147,22 +147,21 @@ def _points(q, geom, pts):
 
 def _kernel_q(q, geom, radii, kind, par, shift, out):
     pts = np.empty((1, 5, 3))
+    a, d, h = np.empty(3), np.empty(3), np.empty(3)
     for i in range(q.shape[0]):
         _points(q[i], geom, pts[0])
-        _pairs(pts, 0, i, radii, kind, par, shift, out)
+        _pairs(pts, 0, i, radii, kind, par, shift, out, a, d, h)
 
 
 def _kernel(pts, radii, kind, par, shift, out):
+    a, d, h = np.empty(3), np.empty(3), np.empty(3)
     for i in range(pts.shape[0]):
-        _pairs(pts, i, i, radii, kind, par, shift, out)
+        _pairs(pts, i, i, radii, kind, par, shift, out, a, d, h)
 
 
-def _pairs(pts, ip, i, radii, kind, par, shift, out):
+def _pairs(pts, ip, i, radii, kind, par, shift, out, a, d, h):
     n = kind.shape[0]
     S = shift.shape[0]
-    a = np.empty(3)
-    d = np.empty(3)
-    h = np.empty(3)
     if True:
         si = i if S > 1 else 0
         for k in range(4):
