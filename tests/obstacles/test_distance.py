@@ -4,7 +4,7 @@ import pytest
 
 coal = pytest.importorskip("coal")
 
-from redkin.obstacles import Box, Capsule, Plane, Sphere
+from redkin.obstacles import Box, Plane, Sphere
 from redkin.obstacles.distance import capsule_distance, point_segment, segment_box, segment_segment
 
 N = 2000

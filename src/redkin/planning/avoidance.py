@@ -41,7 +41,7 @@ import numpy as np
 
 from .._numeric import project, runs
 from ..kinematics import forward, inverse
-from ..obstacles import Box, Capsule, Linear, Plane, Scene, Sphere, Waypoints, clearance
+from ..obstacles import Box, Capsule, Linear, Plane, Scene, Sphere, Waypoints
 from ..obstacles.clearance import as_scene, q_clearances
 from ..obstacles.freeset import free_sets
 from . import dp, serial
@@ -49,7 +49,8 @@ from .feasible import FeasibleSets, eps_grid, intersect_sets, pack
 from .objectives import DEFAULT_GRID_STEP
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, POLICIES, Choice, Policy
 
-__all__ = ["Clearance", "Repulsive", "check_margin", "free_path_exists", "scene_near_path", "DEFAULT_MARGIN", "DEFAULT_RHO0", "DEFAULT_GAIN", "DEFAULT_TASK_GAIN",
+__all__ = ["Clearance", "Repulsive", "check_margin", "free_path_exists", "scene_near_path", "DEFAULT_MARGIN",
+           "DEFAULT_RHO0", "DEFAULT_GAIN", "DEFAULT_TASK_GAIN",
            "free_along"]
 
 for _cls in (Scene, Sphere, Capsule, Box, Plane, Linear, Waypoints):
@@ -382,8 +383,10 @@ def free_path_exists(free: FeasibleSets) -> bool:
     is reachable; at the next, an interval is reachable if it overlaps (as a
     cyclic set) a reachable one of the sample before. False if any sample is empty.
 
-    >>> free_path_exists(pack([[(0.0, 1.0)], [(0.9, 2.0)], [(1.5, 3.0)]])), free_path_exists(pack([[(0.0, 1.0)], [(1.5, 2.0)]]))
-    (True, False)
+    >>> free_path_exists(pack([[(0.0, 1.0)], [(0.9, 2.0)], [(1.5, 3.0)]]))
+    True
+    >>> free_path_exists(pack([[(0.0, 1.0)], [(1.5, 2.0)]]))
+    False
     """
     if free.counts.size == 0 or np.any(free.counts == 0):
         return False
