@@ -254,9 +254,9 @@ def bench_scenes(arm, n, dt):
     print(f"   repulsive drift: max {max(drift):.1e} m, mean {np.mean(drift):.1e} m (its integrated q; the other "
           "policies meet the path to the printed path error)")
     print(f"   repulsive below the margin in {len(rep_fail)} scenes (seed, min clearance m): "
-          + ", ".join(f"{s} ({c:.3f})" for s, c in rep_fail[:40]))
+          + ", ".join(f"{s} ({c:.3f})" for s, c in rep_fail))
     print(f"   repulsive oscillating (eps reverses > 6 times) in {len(osc)} scenes (seed, reversals): "
-          + ", ".join(f"{s} ({r})" for s, r in osc[:40]))
+          + ", ".join(f"{s} ({r})" for s, r in osc))
 
 
 def main(argv=None):
