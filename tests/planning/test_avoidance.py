@@ -101,3 +101,19 @@ def test_bad_use():
         arm.track(path, 0.1, "clearance", obstacles=Scene([]), maximize="speed")
     with pytest.raises(ValueError, match="rho0"):
         arm.track(path, 0.1, "repulsive", obstacles=Scene([]), rho0=0)
+
+
+def test_moving_obstacle_is_avoided_at_each_sample_time():
+    from redkin.obstacles import Linear, clearance
+    arm, path = powercube(), paths.eq43()
+    # a ball sweeping past the links at 10 cm/s
+    scene = Scene([Sphere((0.15, 0.35, 0.15), 0.05, motion=Linear((0.0, -0.1, 0.0)))])
+    tr = arm.track(path, DT, "clearance", obstacles=scene, margin=MARGIN)
+    # independent of Trajectory.clearance: the ball where it is at each t, a static scene per sample
+    own = [float(clearance(arm, tr.q[i], Scene([Sphere((0.15, 0.35 - 0.1 * t, 0.15), 0.05)]))) for i, t in
+           enumerate(tr.t)]
+    assert np.allclose(own, tr.clearance, atol=1e-12)
+    assert tr.params["unavoidable"] == [] and min(own) >= MARGIN - 1e-9
+    static = arm.track(path, DT, "clearance", obstacles=Scene([Sphere((0.15, 0.35, 0.15), 0.05)]), margin=MARGIN)
+    assert np.abs(static.eps - tr.eps).max() > 0.05            # the motion matters
+    assert static.clearance.min() > tr.clearance.min() + 0.01

@@ -50,12 +50,16 @@ from .objectives import DEFAULT_GRID_STEP
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, POLICIES, Choice, Policy
 
 __all__ = ["Clearance", "Repulsive", "check_margin", "free_path_exists", "scene_near_path", "DEFAULT_MARGIN",
+           "CLEARANCE_GRID_STEP",
            "DEFAULT_RHO0", "DEFAULT_GAIN", "DEFAULT_TASK_GAIN",
            "free_along"]
 
 for _cls in (Scene, Sphere, Capsule, Box, Plane, Linear, Waypoints):
     serial.register(_cls)
 
+#: Default eps grid (rad) of the clearance policy's DP: 1 deg (the clearance is smooth in eps; the free sets
+#: themselves are exact, and the DP's cells are projected onto them).
+CLEARANCE_GRID_STEP = math.radians(1.0)
 #: Default clearance margin (m): 2 cm.
 DEFAULT_MARGIN = 0.02
 #: Default influence distance rho0 (m) of the repulsive baseline.
@@ -152,7 +156,7 @@ class Clearance(Policy):
         and maximise eq. (45) over the free sets (the clearance floor is ``margin``).
     eps_rate, grid_step, smooth
         As :class:`redkin.planning.policies.CoupledPolicy`: |d eps/dt| bound
-        (rad/s), eps grid (rad), smoothing width (s).
+        (rad/s, default 1), eps grid (rad, default 1 deg), smoothing width (s).
 
     >>> from redkin import powercube, paths, Scene, Sphere
     >>> scene = Scene([Sphere((0.2, 0.3, 0.55), 0.05)])
@@ -165,7 +169,7 @@ class Clearance(Policy):
     margin: float = DEFAULT_MARGIN
     maximize: str = "clearance"
     eps_rate: float = DEFAULT_EPS_RATE
-    grid_step: float = DEFAULT_GRID_STEP
+    grid_step: float = CLEARANCE_GRID_STEP
     smooth: float = DEFAULT_SMOOTH
     times: tuple | None = field(default=None, repr=False, compare=False)
     name: ClassVar[str] = "clearance"
