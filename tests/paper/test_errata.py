@@ -291,7 +291,8 @@ def test_every_evidence_reference_is_a_test():
             assert current, f"{name}: ::{test} without a file before it"
             refs.append((current, test))
         cited[name] = refs
-    assert sorted(cited, key=lambda e: int(e[1:])) == [f"E{i}" for i in range(1, 15)]
+    numbers = [int(e[1:]) for e in cited]
+    assert numbers == sorted(set(numbers)) and set(range(1, 15)) <= set(numbers)   # others append theirs
     missing = []
     for name, refs in cited.items():
         assert refs, f"{name} cites no test"
