@@ -336,9 +336,20 @@ class Arm(ArmModel):
     def clearances(self, q, obstacles, t=None):
         """Signed distance (m) of each link capsule to each obstacle (:func:`redkin.obstacles.clearances`).
 
-        Returns ``(..., 4, n_obstacles)``: the column O-A and the links A-B, B-C,
-        C-D against each obstacle in scene order (``inf``: the column against a
-        plane, not checked). Arguments as :meth:`clearance`.
+        Parameters
+        ----------
+        q : array_like, (..., 4)
+            Joint angles (rad).
+        obstacles : Scene
+            A :class:`redkin.Scene` (or a shape, a list of shapes, a scene file).
+        t : array_like, optional
+            s, broadcast to ``q[..., 0]``: where moving obstacles are.
+
+        Returns
+        -------
+        ndarray, (..., 4, n_obstacles)
+            m; the column O-A and the links A-B, B-C, C-D against each obstacle
+            in scene order (``inf``: the column against a plane, not checked).
 
         >>> from redkin import Scene, Sphere
         >>> powercube().clearances([0, 0, 0, 0], Scene([Sphere((0.45, 0, 0.55), 0.05)])).shape

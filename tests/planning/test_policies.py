@@ -26,14 +26,16 @@ CLASSES = {"constant": Constant, "mid-range": MidRange, "manipulability": Manipu
 # the classes: parameters, value semantics, checks
 # --------------------------------------------------------------------------------------------
 def test_registry_maps_the_names_to_the_classes():
-    assert POLICIES == CLASSES
-    assert list(POLICIES) == ["constant", "mid-range", "manipulability", "limits", "random-per-sample"]
+    from redkin.planning.avoidance import Clearance, Repulsive
+    assert POLICIES == {**CLASSES, "clearance": Clearance, "repulsive": Repulsive}     # + redkin.planning.avoidance
+    assert list(POLICIES) == ["constant", "mid-range", "manipulability", "limits", "random-per-sample", "clearance",
+                              "repulsive"]
     for name, cls in POLICIES.items():
         assert issubclass(cls, Policy) and cls.name == name and str(cls()) == name
 
 
 def test_cli_lists_the_registry():
-    from redkin.cli import track_cmd
+    from redkin.cli.track import track_cmd
     (opt,) = [p for p in track_cmd.params if p.name == "policy"]
     assert list(opt.type.choices) == list(POLICIES)
 

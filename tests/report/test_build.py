@@ -26,7 +26,8 @@ def fake(title, body="<p>body</p>", image=None):
 
 
 def test_sections_in_page_order():
-    assert SECTIONS == [kinematics_section, redundancy_section, trajectory_section]
+    from redkin.report.obstacles import obstacles_section
+    assert SECTIONS == [kinematics_section, redundancy_section, trajectory_section, obstacles_section]
 
 
 def test_page_has_one_linked_section_per_entry(tmp_path):
