@@ -8,7 +8,7 @@ function of eps on each branch, and the collision-free set is where
 
 Method, per branch and feasible interval (:func:`redkin.redundancy.redundant_ranges`):
 
-1. **Cells.** The interval is cut at a grid of step :data:`GRID_STEP` (2 deg)
+1. **Cells.** The interval is cut at a grid of step :data:`GRID_STEP` (4 deg)
    and at every eps where q2 is stationary or a joint value can jump (the full
    candidate set of :func:`redkin.redundancy.ranges.candidate_ends`: q4 = 0 or
    pi is where B stops, since B is stationary exactly when B, C, D are aligned).
@@ -52,12 +52,14 @@ from .._numeric.intervals import EDGE, FULL_CIRCLE
 from ..kinematics import inverse
 from ..redundancy import RedundantRange, redundant_ranges
 from ..redundancy.ranges import candidate_ends, hints
-from .clearance import as_scene, q_clearances
+from .._backend import ik as K
+from .._backend.distance import COMPILED_DISTANCE, link_clearances_q
+from .clearance import as_scene, pack, q_clearances
 
 __all__ = ["free_range", "free_ranges", "free_sets", "GRID_STEP", "RESOLUTION", "ROOT_TOL"]
 
-#: The first grid of the cells (rad): 2 deg (refined where the certificate needs it).
-GRID_STEP = math.radians(2.0)
+#: The first grid of the cells (rad): 4 deg (refined where the certificate needs it).
+GRID_STEP = math.radians(4.0)
 #: Cells are halved down to this width (rad): no free or colliding interval this wide is missed.
 RESOLUTION = 1e-5
 #: The interval ends are found to this width (rad).
@@ -72,24 +74,34 @@ def _check_margin(margin):
 
 
 class _Evaluator:
-    """g(eps) = clearance - margin and q2 at (row, eps) pairs; a row is (target, branch)."""
+    """g(eps) = clearance - margin and q2 at (row, eps) pairs; a row is (target, branch).
+
+    Calls the IK kernel and the clearance kernel directly (the inputs were checked once by the caller):
+    this is the inner loop of the refinement and the root finding.
+    """
 
     def __init__(self, arm, P, H, scene, margin, times, rows_target, rows_branch):
         self.arm, self.P, self.H, self.scene, self.margin = arm, P, H, scene, margin
         self.times, self.rt, self.rb = times, rows_target, rows_branch
         self.count = 0
+        self.geom = (arm.base_height,) + tuple(arm.links)
+        self.packed = None if scene.moving else pack(scene)
 
     def __call__(self, rows, e):
         self.count += e.size
         i, k = self.rt[rows], self.rb[rows]
-        sol = inverse.ik_all(self.arm, self.P[i], e, q1_hint=self.H[i])
+        Q, ST = K.solve(self.arm.packed, self.P[i], np.ascontiguousarray(e, dtype=float), self.H[i],
+                        np.full(e.size, self.arm.default_hints[1]))
         n = np.arange(e.size)
-        q = sol.q[n, k]
-        ok = sol.ok[n, k]
-        q = np.where(ok[:, None], q, 0.0)
-        t = None if self.times is None else self.times[i]
-        c = q_clearances(self.arm, q, self.scene, t)
-        g = (c.reshape(e.size, -1).min(axis=1) if c.shape[-1] else np.full(e.size, np.inf)) - self.margin
+        ok = ST[n, k] < K.TOO_FAR
+        q = np.where(ok[:, None], Q[n, k], 0.0)
+        if COMPILED_DISTANCE:
+            kind, par, shift = self.packed if self.packed is not None else \
+                pack(self.scene, None if self.times is None else self.times[i])
+            c = link_clearances_q(q, self.geom, self.arm.link_radii, kind, par, shift)
+        else:
+            c = q_clearances(self.arm, q, self.scene, None if self.times is None else self.times[i])
+        g = c.reshape(e.size, -1).min(axis=1) - self.margin
         g = np.where(ok, g, -1.0)                  # the IK failed (rounding at an end): not free
         return g, q[:, 1]
 
@@ -221,18 +233,22 @@ def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=rang
         a[np.flatnonzero(cut)[~up]] = root[~up]
         b[np.flatnonzero(cut)[up]] = root[up]
     freec = (glo >= 0) | (ghi >= 0)
+    # merge runs of free cells (vectorised): a cell continues the previous one when that one is free up to
+    # its hi, this one from its lo, in the same interval and touching
+    cont = np.zeros(freec.size, dtype=bool)
+    if freec.size > 1:
+        cont[1:] = (freec[1:] & freec[:-1] & (iv[1:] == iv[:-1]) & (ghi[:-1] >= 0) & (glo[1:] >= 0)
+                    & (a[1:] <= b[:-1] + 1e-15))
+    starts = np.flatnonzero(freec & ~cont)
+    last = np.ones(freec.size, dtype=bool)
+    last[:-1] = ~cont[1:]
+    stops = np.flatnonzero(freec & last)
     pieces = {}
-    for j in np.flatnonzero(freec).tolist():
-        pieces.setdefault(int(iv[j]), []).append((a[j], b[j], glo[j] >= 0, ghi[j] >= 0))
+    for j0, j1 in zip(starts.tolist(), stops.tolist()):
+        pieces.setdefault(int(iv[j0]), []).append((float(a[j0]), float(b[j1])))
     for n_iv, (r, flo, fhi) in enumerate(ivs):
         i, k = int(rt[r]), int(rb[r])
-        merged = []
-        for pa, pb, fa, fb in pieces.get(n_iv, []):
-            if merged and fa and merged[-1][2] and pa <= merged[-1][1] + 1e-15:
-                merged[-1] = [merged[-1][0], max(merged[-1][1], pb), fb]
-            else:
-                merged.append([pa, pb, fb])
-        ends = [(x, y) for x, y, _ in merged]
+        ends = pieces.get(n_iv, [])
         if ends:                                        # the shrunk grid ends stand for the interval's ends
             if abs(ends[0][0] - (flo + EDGE)) <= 1e-15 or ends[0][0] < flo + EDGE:
                 ends[0] = (flo, ends[0][1])
