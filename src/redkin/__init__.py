@@ -23,12 +23,14 @@ from .redundancy import (JointRanges, NearestSolution, RedundantRange, Redundant
                          redundancy_map, redundant_range, redundant_ranges, redundant_set, self_motion)
 from . import dynamics
 from .sim import simulate
+from .obstacles import Box, Capsule, Plane, Scene, Sphere
 
 __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planning",
            "IKSolution", "Status", "BRANCHES", "DEFAULT_BRANCH", "describe", "wrap", "paths",
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
-           "ik_nearest", "NearestSolution", "dynamics", "simulate"]
+           "ik_nearest", "NearestSolution", "dynamics", "simulate",
+           "Scene", "Sphere", "Capsule", "Box", "Plane"]
 __all__ += ["YawPlanarArm", "from_urdf", "redundant_set", "RedundantRegion"]
 
 

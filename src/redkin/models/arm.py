@@ -39,6 +39,14 @@ MAX_LINKS = 11
 #: finite input is NaN or infinite. Far beyond anything physical either way.
 MIN_LENGTH, MAX_LENGTH = 1e-30, 1e30
 
+#: Capsule radii (m) of the base column and the links l2, l3, l4 for obstacle checks (:mod:`redkin.obstacles`):
+#: the column 0.045 m, the base cylinder of SCHUNK's LWA URDF (``schunk_description/urdf/lwa/lwa.urdf.xacro``,
+#: ipa320/schunk_modular_robotics: ``<cylinder radius="0.045" .../>``); the links half the edge of the PowerCube
+#: rotary modules that drive them, PR 110, PR 090, PR 070 (SCHUNK names the cube modules by their edge in mm):
+#: 0.055, 0.045, 0.035 m. Half the edge is the radius inscribed in the cube; its corners reach edge / sqrt(2):
+#: give ``link_radii`` (or a larger ``margin``) for a bound that encloses the corners.
+POWERCUBE_LINK_RADII = (0.045, 0.055, 0.045, 0.035)
+
 
 def _as_limits(limits, n=4):
     lim = np.array(as_real(limits, "limits"), dtype=float)          # a copy, whatever is given
@@ -56,6 +64,15 @@ def require_three_links(arm, what):
     if len(arm.links) != 3:
         raise ValueError(f"{what} is for arms of 3 planar links (eps); this arm has {len(arm.links)}: use "
                          f"redkin.redundancy.redundant_set / kinematics.ik_all(phi=) (docs/nlink.md)")
+
+
+def _as_radii(radii, n=3):
+    if radii is None:                       # the PowerCube's; links past the third take the last link's radius
+        return POWERCUBE_LINK_RADII[:1 + n] + POWERCUBE_LINK_RADII[-1:] * max(0, n - 3)
+    r = as_real(radii, "link_radii")
+    if r.shape != (1 + n,) or not all(math.isfinite(v) and 0 <= v <= MAX_LENGTH for v in r.tolist()):
+        raise ValueError(f"link_radii must be {1 + n} radii >= 0 (m): the column and the {n} links, got {radii!r}")
+    return tuple(v + 0.0 for v in r.tolist())
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,6 +100,9 @@ class ArmModel:
     torque_limits : (n + 1,) array_like, optional
         Joint torque limits (N m), > 0, symmetric (+-). Default
         :func:`redkin.models.inertia.default_torque_limits` (SCHUNK LWA efforts).
+    link_radii : (1 + n,) floats, optional
+        Capsule radii (m) of the base column O-A and the links A-B, B-C, C-D (...),
+        each >= 0, for the obstacle checks; default :data:`POWERCUBE_LINK_RADII`.
 
     Attributes
     ----------
@@ -106,6 +126,7 @@ class ArmModel:
     name: str = "arm"
     inertia: Inertia = field(default=None)
     torque_limits: np.ndarray = field(default=None)
+    link_radii: tuple = field(default=None)
 
     def __post_init__(self):
         lk = as_real(self.links, "links")                       # TypeError for complex, strings, bools
@@ -145,13 +166,14 @@ class ArmModel:
         object.__setattr__(self, "limits", lim)
         object.__setattr__(self, "speed_limits", spd)
         object.__setattr__(self, "name", str(self.name))
+        object.__setattr__(self, "link_radii", _as_radii(self.link_radii, nj - 1))
         object.__setattr__(self, "packed", packed)
         object.__setattr__(self, "default_hints", tuple(float(np.clip(0.0, *lim[j])) for j in (0, 1)))
 
     # -- value semantics ------------------------------------------------------------------------
     def _key(self):
         return (type(self), self.base_height, self.links, self.limits.tobytes(), self.speed_limits.tobytes(),
-                self.name, self.inertia, self.torque_limits.tobytes())
+                self.name, self.inertia, self.torque_limits.tobytes(), self.link_radii)
 
     def __eq__(self, other):
         if not isinstance(other, ArmModel):
@@ -163,7 +185,7 @@ class ArmModel:
 
     def __reduce__(self):
         return (type(self), (self.base_height, self.links, np.array(self.limits), np.array(self.speed_limits),
-                             self.name, self.inertia, np.array(self.torque_limits)))
+                             self.name, self.inertia, np.array(self.torque_limits), self.link_radii))
 
     # -- geometry -----------------------------------------------------------------------------
     @property

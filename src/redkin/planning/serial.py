@@ -58,7 +58,8 @@ def encode_arm(arm) -> dict:
     return {"base_height": float(arm.base_height), "links": [float(v) for v in arm.links],
             "limits": encode(np.array(arm.limits)), "speed_limits": encode(np.array(arm.speed_limits)),
             "name": arm.name, "inertia": _encode_inertia(arm.inertia),
-            "torque_limits": encode(np.array(arm.torque_limits))}
+            "torque_limits": encode(np.array(arm.torque_limits)),
+            "link_radii": [float(v) for v in arm.link_radii]}
 
 
 def _encode_inertia(inertia):
@@ -78,7 +79,8 @@ def decode_arm(d, cls=ArmModel):
     """The arm of :func:`encode_arm` as a ``cls`` (default :class:`redkin.models.ArmModel`)."""
     tl = d.get("torque_limits")
     return cls(d["base_height"], tuple(d["links"]), decode(d["limits"]), decode(d["speed_limits"]), d["name"],
-               _decode_inertia(d.get("inertia")), None if tl is None else decode(tl))
+               inertia=_decode_inertia(d.get("inertia")), torque_limits=None if tl is None else decode(tl),
+               link_radii=d.get("link_radii"))
 
 
 def encode(v):

@@ -24,8 +24,9 @@ import numpy as np
 
 from .._numeric import TAU, as_joints, positive, runs, wrap
 from ..kinematics import forward, inverse
+from ..obstacles import as_scene
 from ..redundancy import branch_of
-from . import budget
+from . import avoidance, budget
 from .feasible import FeasibleSets, feasible_sets_all
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .paths import Path, from_callable
@@ -104,7 +105,7 @@ def _at_rest(path, t):
 
 
 def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=None, eps_range=None, start=None,
-          rest="auto", progress=None, torque_limits=False, **options):
+          rest="auto", progress=None, torque_limits=False, obstacles=None, margin=None, **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
     For an arm of n != 3 links this is :func:`redkin.planning.nlink.track_n`
@@ -169,6 +170,14 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         cut is tightened to 90%, 80%, 70% of the limits while the trajectory still
         exceeds them). ``params["torque_limits"]`` says the scale used, how many
         samples still exceed a limit and where no eps met the bound.
+    obstacles : Scene, optional
+        The obstacles (:class:`redkin.obstacles.Scene`, a shape, a list of
+        shapes or a scene file): ``"clearance"`` and ``"repulsive"`` avoid them
+        (:mod:`redkin.planning.avoidance`); with any policy the trajectory's
+        ``clearance`` (m) is measured against them, moving ones at each sample's time.
+    margin : float, optional
+        m; the clearance floor of ``"clearance"`` (default 0.02), and the
+        line the report draws.
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
         ``"constant"``, ``start=`` of ``"mid-range"``, ``eps_rate=`` (rad/s;
@@ -218,6 +227,20 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             raise ValueError(f"start must be where the arm is, a configuration (4,) (rad), got {start!r}")
         options["start"], start = start, None           # mid-range's own start value (rad), as before
     policy = policy_from(policy, **options)
+    scene = None if obstacles is None else as_scene(obstacles)
+    if getattr(policy, "avoids_obstacles", False):
+        changes = {}
+        if scene is not None:
+            changes["obstacles"] = scene
+        if margin is not None:
+            changes["margin"] = margin
+        policy = dataclasses.replace(policy, **changes) if changes else policy
+        if policy.obstacles is None:
+            raise ValueError(f"policy {policy.name!r} needs obstacles=: a Scene, a list of shapes or a scene file")
+        scene = policy.obstacles
+        margin = policy.margin
+    elif margin is not None:
+        margin = avoidance.check_margin(margin)
     auto = isinstance(branch, str)
     if auto and branch != "auto":
         raise ValueError(f"branch must be (base, elbow), an index 0-3, 'auto' or None; got {branch!r}")
@@ -279,6 +302,11 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
     if rest:
         extra["rest"] = True
+    if getattr(run_policy, "avoids_obstacles", False):
+        run_policy = dataclasses.replace(policy, times=tuple(t.tolist()))   # moving obstacles at the real time
+    if scene is not None:
+        extra["obstacles"] = scene.to_dict()          # JSON-ready; Trajectory.clearance reads it back
+        extra["margin"] = float(avoidance.DEFAULT_MARGIN if margin is None else margin)
 
     def build(feasible, extra, given=None):
         step(f"eps ({policy.name})")
@@ -294,8 +322,16 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         sol = inverse.ik(arm, P, held, base=branch[0], elbow=branch[1])
         ok = valid_e & sol.ok
         status = sol.status.copy()
-        _limit_crossings(arm, sol.q, ok, status)
-        q = np.where(ok[:, None], sol.q, np.nan)
+        qs = sol.q
+        if choice.q is not None:                   # the policy's own configurations (a resolved-rate baseline)
+            qs = np.asarray(choice.q, dtype=float)
+            lim = arm.limits
+            inside = np.all((lim[:, 1] - lim[:, 0] >= FULL_TURN) | ((wrap(np.nan_to_num(qs)) >= lim[:, 0] - 1e-9)
+                                                                 & (wrap(np.nan_to_num(qs)) <= lim[:, 1] + 1e-9)),
+                            axis=1)
+            ok = valid_e & np.all(np.isfinite(qs), axis=1) & inside
+        _limit_crossings(arm, qs, ok, status)
+        q = np.where(ok[:, None], qs, np.nan)
         q = _unwrap_joints(arm, q, ok)
         if start is not None and ok[0]:                   # unlimited joints next to where the arm is
             span = arm.limits[:, 1] - arm.limits[:, 0]

@@ -44,6 +44,8 @@ from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
 from ..models.arm import ArmModel
 from .torque import torque_of
+from ..obstacles import Scene
+from ..obstacles import clearance as obstacle_clearance
 from ..redundancy import branch_of
 from . import serial
 from . import summary as _summary
@@ -244,6 +246,19 @@ class Trajectory:
     def tau(self) -> np.ndarray:
         """Joint torques (N, 4) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN where invalid."""
         return torque_of(self.arm, self.q, self.qd, self.qdd, self.ok)
+
+    @functools.cached_property
+    def clearance(self) -> np.ndarray:
+        """Smallest link-obstacle clearance (m) per sample, (N,), against track's ``obstacles=`` (moving ones at t).
+
+        NaN where the sample is invalid or the trajectory has no obstacles
+        (:func:`redkin.obstacles.clearance`; < 0 = collision).
+        """
+        doc = self.params.get("obstacles")
+        if doc is None:
+            return _frozen(np.full(self.t.size, np.nan))
+        c = obstacle_clearance(self.arm, np.nan_to_num(self.q), Scene.from_dict(doc), self.t)
+        return _frozen(np.where(self.ok, c, np.nan))
 
     @property
     def margin(self) -> np.ndarray:

@@ -1,0 +1,175 @@
+"""Clearance of configurations: the signed distances between the arm's link capsules and the obstacles.
+
+The arm is four capsules (:attr:`redkin.models.ArmModel.link_radii`): the base
+column O-A and the links A-B, B-C, C-D of :func:`redkin.kinematics.joint_positions`
+(Fig. 3). The last capsule ends at the end point D: a path that itself passes
+through an obstacle makes every eps collide there; redkin does not move the
+end point's path (the user's path is the task). The column is not checked
+against planes (it stands on the floor); its distance to the other shapes does
+not depend on q (q1 turns it about its own axis), only on where a moving
+obstacle is. No self-collision check.
+
+>>> from redkin import powercube
+>>> from redkin.obstacles import Scene, Sphere
+>>> scene = Scene([Sphere((0.45, 0.0, 0.55), 0.05)])
+>>> round(float(clearance(powercube(), [0.0, 0.0, 0.0, 0.0], scene)), 6)    # links along x at z = 0.3
+0.155
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._backend.distance import COMPILED_DISTANCE, link_clearances, link_clearances_q
+from .._numeric import as_joints
+from ..kinematics import forward
+from .distance import capsule_distance
+from .scene import Scene
+from .shapes import Box, Capsule, Plane, Sphere
+
+__all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene", "segment_clearances", "numpy_clearances", "pack",
+           "q_clearances"]
+
+#: The capsules, in the order of the ``clearances`` axis.
+LINK_NAMES = ("column O-A", "link A-B (l2)", "link B-C (l3)", "link C-D (l4)")
+
+
+def as_scene(obstacles, name="obstacles") -> Scene:
+    """A :class:`Scene` from a Scene, one shape, a list of shapes or a JSON file path."""
+    if isinstance(obstacles, Scene):
+        return obstacles
+    if isinstance(obstacles, (str, bytes)) or hasattr(obstacles, "__fspath__"):
+        return Scene.from_json(obstacles)
+    if hasattr(obstacles, "kind"):
+        return Scene([obstacles])
+    try:
+        return Scene(list(obstacles))
+    except TypeError:
+        raise TypeError(f"{name} must be a Scene, a shape, a list of shapes or a scene file, got {obstacles!r}") \
+            from None
+
+
+def _times(t, shape):
+    if t is None:
+        return None
+    tt = np.asarray(t, dtype=float)
+    if not np.all(np.isfinite(tt)):
+        raise ValueError("t must be finite times (s)")
+    try:
+        return np.broadcast_to(tt, shape)
+    except ValueError:
+        raise ValueError(f"t of shape {tt.shape} does not broadcast to the configurations {shape}") from None
+
+
+def pack(scene, t=None, rows=1):
+    """The scene as the compiled kernel's arrays: ``kind`` (n,), ``par`` (n, 17), ``shift`` (S, n, 3) at times t."""
+    n = len(scene)
+    kind = np.empty(n, dtype=np.int64)
+    par = np.zeros((n, 17))
+    tt = None if t is None else np.asarray(t, dtype=float).reshape(-1)
+    S = 1 if tt is None or not scene.moving else tt.size
+    shift = np.zeros((S, n, 3))
+    for j, s in enumerate(scene):
+        if isinstance(s, Sphere):
+            kind[j], par[j, :4] = 0, (*s.center, s.radius)
+        elif isinstance(s, Capsule):
+            kind[j], par[j, :7] = 1, (*s.p0, *s.p1, s.radius)
+        elif isinstance(s, Box):
+            kind[j], par[j, :15] = 2, (*s.center, *s.half_extents, *np.ravel(s.rotation))
+        else:
+            kind[j], par[j, :4] = 3, (*s.normal, s.offset)
+        if s.moving and tt is not None:
+            shift[:, j] = s.shift(tt) if S > 1 else s.shift(tt[:1])
+    return kind, par, shift
+
+
+def segment_clearances(arm, pts, scene, t=None):
+    """:func:`clearances` from the chain points ``pts`` (..., 5, 3) (m) instead of q (no input checks).
+
+    The compiled kernel (:mod:`redkin._backend.distance`) when Numba is present, else the NumPy formulas.
+    """
+    scene = as_scene(scene)
+    if COMPILED_DISTANCE and len(scene):
+        shape = pts.shape[:-2]
+        P = pts.reshape(-1, 5, 3)
+        tt = None
+        if t is not None and scene.moving:
+            tt = np.broadcast_to(np.asarray(t, dtype=float), shape).reshape(-1)
+        kind, par, shift = pack(scene, tt)
+        return link_clearances(P, arm.link_radii, kind, par, shift).reshape(shape + (4, len(scene)))
+    return numpy_clearances(arm, pts, scene, t)
+
+
+def numpy_clearances(arm, pts, scene, t=None):
+    """The NumPy twin of the compiled kernel: :func:`segment_clearances` by the formulas of :mod:`.distance`."""
+    scene = as_scene(scene)
+    a, b = pts[..., :-1, :], pts[..., 1:, :]                  # (..., 4, 3)
+    r = np.asarray(arm.link_radii)
+    out = np.empty(pts.shape[:-2] + (4, len(scene)))
+    tt = None if t is None else np.asarray(t, dtype=float)[..., None]
+    for j, shape in enumerate(scene):
+        out[..., j] = capsule_distance(a, b, r, shape, tt)
+        if isinstance(shape, Plane):
+            out[..., 0, j] = np.inf                           # the column stands on the floor
+    return out
+
+
+def q_clearances(arm, q, scene, t=None):
+    """:func:`clearances` without input checks: q (..., 4) float rad, t None or broadcastable (s)."""
+    scene = as_scene(scene)
+    if COMPILED_DISTANCE and len(scene):
+        shape = q.shape[:-1]
+        tt = None
+        if t is not None and scene.moving:
+            tt = np.broadcast_to(np.asarray(t, dtype=float), shape).reshape(-1)
+        kind, par, shift = pack(scene, tt)
+        geom = (arm.base_height,) + tuple(arm.links)
+        return link_clearances_q(q.reshape(-1, 4), geom, arm.link_radii, kind, par, shift).reshape(
+            shape + (4, len(scene)))
+    return numpy_clearances(arm, forward.joint_positions(arm, q), scene, t)
+
+
+def clearances(arm, q, scene, t=None):
+    """Signed distance (m) of each link capsule to each obstacle, ``(..., 4, n_obstacles)``.
+
+    Parameters
+    ----------
+    arm : ArmModel
+        Its ``link_radii`` (m) are the capsules' radii.
+    q : array_like, (..., 4)
+        Joint angles (rad).
+    scene : Scene (or a shape, a list of shapes, a scene file)
+    t : array_like, optional
+        Time (s) of each configuration, broadcast to ``q[..., 0]``, for moving
+        obstacles (default: where they are at t = 0).
+
+    Returns
+    -------
+    ndarray, (..., 4, n)
+        m, < 0 = overlap; axis -2 in :data:`LINK_NAMES` order; ``inf`` for
+        the column against a plane (not checked).
+
+    >>> from redkin import powercube
+    >>> from redkin.obstacles import Scene, Sphere, Plane
+    >>> c = clearances(powercube(), [0.0, 0.0, 0.0, 0.0], Scene([Sphere((0.45, 0, 0.55), 0.05), Plane((0, 0, 1))]))
+    >>> c.round(3).tolist()
+    [[0.42, inf], [0.187, 0.245], [0.155, 0.255], [0.207, 0.265]]
+    """
+    q = as_joints(q)
+    tt = _times(t, q.shape[:-1])
+    return q_clearances(arm, np.asarray(q, dtype=float), scene, tt)
+
+
+def clearance(arm, q, scene, t=None):
+    """Smallest signed distance (m) between the link capsules and the obstacles, ``(...)``; < 0 = collision.
+
+    ``inf`` with no obstacles. Arguments as :func:`clearances`.
+
+    >>> from redkin import powercube
+    >>> from redkin.obstacles import Scene, Sphere
+    >>> float(clearance(powercube(), [[0, 0, 0, 0]], Scene([Sphere((0.5, 0, 0.3), 0.1)]))[0]) < 0
+    True
+    """
+    c = clearances(arm, q, scene, t)
+    if c.shape[-1] == 0:
+        return np.full(c.shape[:-2], np.inf)
+    return c.min(axis=(-2, -1))
