@@ -1,0 +1,174 @@
+"""Task regions of a design study: a box of targets, a cloud of points, the points of a path.
+
+A region turns into targets (end points, m) without ever holding them all: a study
+asks it for the number of targets at a resolution and for the targets of a flat index
+range ``[start, stop)``, so that a chunk of a 10^9-target box is built where it is
+evaluated (on a Dask worker) from a few numbers. The interface, which a URDF's workspace
+or any other region can implement:
+
+* ``count(resolution) -> int``: the number of targets;
+* ``targets(resolution, start, stop) -> ndarray (stop - start, 3)``: those targets, in
+  a fixed order, the same bits on every machine;
+* ``cell_volume(resolution) -> float or None``: the volume (m^3) each target stands
+  for, None where targets are not cells of a volume (points, a path);
+* ``part(start, stop) -> (region, start, stop)``: what a task needs to build those
+  targets (a box ships itself; a point cloud ships only its slice);
+* ``spec() -> dict``: a JSON-ready description that identifies the targets (it keys the
+  resumable store).
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._numeric import as_points, as_real
+
+__all__ = ["Box", "Points", "path_points", "check_region"]
+
+
+def _vec3(v, name):
+    a = np.array(as_real(v, name), dtype=float)
+    if a.shape != (3,):
+        raise ValueError(f"{name} must be three coordinates (m), got shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name} must be finite, got {a.tolist()}")
+    return a
+
+
+def _resolution(resolution):
+    if resolution is None:
+        raise ValueError("resolution (m) is required for a Box region")
+    r = as_real(resolution, "resolution")
+    if r.ndim or not (math.isfinite(float(r)) and float(r) > 0):
+        raise ValueError(f"resolution must be one positive length (m), got {resolution!r}")
+    return float(r)
+
+
+@dataclass(frozen=True, eq=False)
+class Box:
+    """An axis-aligned box of targets (m), base frame, cut into cells of side at most ``resolution``.
+
+    Along each axis the box ``[lo, hi]`` is cut into ``n = max(1, ceil((hi - lo) / resolution))``
+    equal cells; the targets are the cell centres, ``lo + (k + 1/2) (hi - lo) / n``, in C
+    order (x slowest). Each target stands for its cell: ``cell_volume`` times the number of
+    targets is the box's volume.
+
+    >>> b = Box(lo=(0, 0, 0), hi=(0.2, 0.1, 0.1))
+    >>> b.shape(0.05), b.count(0.05), round(b.cell_volume(0.05), 9)
+    ((4, 2, 2), 16, 0.000125)
+    >>> b.targets(0.05, 0, 2).tolist()
+    [[0.025, 0.025, 0.025], [0.025, 0.025, 0.075]]
+    """
+
+    lo: tuple
+    hi: tuple
+
+    def __post_init__(self):
+        lo, hi = _vec3(self.lo, "lo"), _vec3(self.hi, "hi")
+        if np.any(lo > hi):
+            raise ValueError(f"Box needs lo <= hi on every axis, got lo={lo.tolist()}, hi={hi.tolist()}")
+        object.__setattr__(self, "lo", tuple(lo.tolist()))
+        object.__setattr__(self, "hi", tuple(hi.tolist()))
+
+    def __eq__(self, other):
+        return isinstance(other, Box) and (self.lo, self.hi) == (other.lo, other.hi)
+
+    def __hash__(self):
+        return hash((Box, self.lo, self.hi))
+
+    def shape(self, resolution) -> tuple:
+        """Cells per axis ``(nx, ny, nz)`` at ``resolution`` (m)."""
+        r = _resolution(resolution)
+        return tuple(max(1, math.ceil((h - l) / r - 1e-9)) for l, h in zip(self.lo, self.hi))
+
+    def count(self, resolution) -> int:
+        """The number of targets at ``resolution`` (m)."""
+        return math.prod(self.shape(resolution))
+
+    def cell_volume(self, resolution) -> float:
+        """The volume (m^3) of one cell (0 for a flat box)."""
+        return math.prod((h - l) / n for l, h, n in zip(self.lo, self.hi, self.shape(resolution)))
+
+    def targets(self, resolution, start, stop) -> np.ndarray:
+        """Targets ``start`` to ``stop - 1`` in C order, (stop - start, 3) (m)."""
+        nx, ny, nz = self.shape(resolution)
+        idx = np.arange(start, stop, dtype=np.int64)
+        ijk = np.stack([idx // (ny * nz), (idx // nz) % ny, idx % nz], axis=-1)
+        lo, hi = np.array(self.lo), np.array(self.hi)
+        return lo + (ijk + 0.5) * ((hi - lo) / np.array([nx, ny, nz]))
+
+    def part(self, start, stop):
+        """A box builds any chunk from its corners: it ships itself."""
+        return self, start, stop
+
+    def spec(self) -> dict:
+        return {"type": "box", "lo": list(self.lo), "hi": list(self.hi)}
+
+
+@dataclass(frozen=True, eq=False)
+class Points:
+    """A cloud of targets (m), (N, 3): the resolution does not apply, each point is one target.
+
+    >>> pts = Points([[0.4, 0, 0.3], [0.5, 0, 0.3]])
+    >>> pts.count(None), pts.cell_volume(None) is None
+    (2, True)
+    """
+
+    points: np.ndarray
+    name: str = "points"
+
+    def __post_init__(self):
+        p = np.array(as_points(self.points, "points"), dtype=float).reshape(-1, 3)
+        if not np.isfinite(p).all():
+            raise ValueError("points must be finite")
+        if p.shape[0] == 0:
+            raise ValueError("points must hold at least one target")
+        p.setflags(write=False)
+        object.__setattr__(self, "points", p)
+        object.__setattr__(self, "name", str(self.name))
+
+    def __eq__(self, other):
+        return isinstance(other, Points) and np.array_equal(self.points, other.points)
+
+    def __hash__(self):
+        return hash((Points, self.points.tobytes()))
+
+    def count(self, resolution=None) -> int:
+        return int(self.points.shape[0])
+
+    def cell_volume(self, resolution=None):
+        return None
+
+    def targets(self, resolution, start, stop) -> np.ndarray:
+        return np.array(self.points[start:stop])
+
+    def part(self, start, stop):
+        """Only the slice travels to the worker."""
+        return Points(self.points[start:stop], self.name), 0, stop - start
+
+    def spec(self) -> dict:
+        return {"type": "points", "name": self.name, "count": self.count(),
+                "sha256": hashlib.sha256(np.ascontiguousarray(self.points).tobytes()).hexdigest()}
+
+
+def path_points(path, dt) -> Points:
+    """The targets of a :class:`redkin.planning.paths.Path` sampled every ``dt`` seconds.
+
+    >>> from redkin import paths
+    >>> path_points(paths.eq43(), 1.0).count()
+    4
+    """
+    return Points(path(path.times(dt)), name=getattr(path, "name", "path"))
+
+
+def check_region(region):
+    """``region`` if it has the region interface (module docstring), else TypeError naming what is missing."""
+    need = ("count", "targets", "cell_volume", "part", "spec")
+    missing = [m for m in need if not callable(getattr(region, m, None))]
+    if missing:
+        raise TypeError(f"region must be a Box, Points or have {', '.join(need)}; "
+                        f"{type(region).__name__} lacks {', '.join(missing)}")
+    return region
