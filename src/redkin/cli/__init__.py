@@ -38,7 +38,7 @@ import warnings
 import click
 import numpy as np
 
-from . import kinematics, report, track  # noqa: F401  (each registers its commands on main)
+from . import kinematics, report, study, track  # noqa: F401  (each registers its commands on main)
 from .common import Interrupted, checkpoint, interrupts, main
 
 __all__ = ["main", "run", "entry"]

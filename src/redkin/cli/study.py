@@ -1,0 +1,244 @@
+"""``redkin study``: a modular design study from a TOML file, on Dask or in this process, resumable.
+
+The TOML file (SI units: m, rad; docs/study.md)::
+
+    resolution = 0.02                 # m, target spacing of a box region
+    chunk_size = 16384                # optional, targets per task
+    dead_below = 0.1745               # optional, rad
+    eps_samples = 16                  # optional
+
+    [region]                          # exactly one of: lo + hi (a box), points, csv, path (+ dt)
+    lo = [0.2, -0.3, 0.1]
+    hi = [0.6, 0.3, 0.6]
+
+    [candidates]
+    base_height = [0.30]
+    l2 = [0.30]                       # l2, l3, l4: every combination; or links = [[l2, l3, l4], ...]
+    l3 = [0.20, 0.30, 0.40]
+    l4 = [0.10, 0.20, 0.30]
+    limits = "lwa"                    # or "paper", or [[lo, hi], x 4] (rad)
+
+The output folder holds ``study.json`` (the study as read), ``store/`` (one file per finished
+candidate, written as it finishes), ``results.csv`` and ``pareto.png``. A rerun into the same
+folder skips the candidates already in ``store/``.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import time
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .._io import atomic_file, package_version
+from ..analysis import Box, DesignStudy, Points, ResultStore, grid, path_points
+from .common import CTX, checkpoint, emit, fmt_num, json_ready, main
+
+__all__ = ["load_study", "STUDY_FILE"]
+
+#: The marker and description of a study output folder.
+STUDY_FILE = "study.json"
+_TOP = {"resolution", "chunk_size", "dead_below", "eps_samples", "region", "candidates"}
+_REGION = {"lo", "hi", "points", "csv", "path", "dt"}
+_CANDIDATES = {"base_height", "l2", "l3", "l4", "links", "limits"}
+
+
+def _unknown(table, allowed, where):
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise ValueError(f"{where}: unknown key{'s' if len(extra) > 1 else ''} {', '.join(map(repr, extra))}; "
+                         f"allowed: {', '.join(sorted(allowed))}")
+
+
+def _table(doc, name, where):
+    t = doc.get(name)
+    if not isinstance(t, dict):
+        raise ValueError(f"{where}: [{name}] table is missing")
+    return t
+
+
+def _list(v, name):
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return [v]
+    if not isinstance(v, list) or not v:
+        raise ValueError(f"{name} must be a number or a non-empty list of numbers (m), got {v!r}")
+    return v
+
+
+def _region(t, base, where):
+    _unknown(t, _REGION, f"{where} [region]")
+    kinds = [k for k in ("lo", "points", "csv", "path") if k in t]
+    if "hi" in t and "lo" not in t:
+        kinds.append("hi")
+    if len(kinds) != 1:
+        raise ValueError(f"{where} [region]: give exactly one of lo + hi (a box), points, csv, path; "
+                         f"got {', '.join(kinds) or 'none'}")
+    kind = kinds[0]
+    if kind in ("lo", "hi"):
+        if "lo" not in t or "hi" not in t:
+            raise ValueError(f"{where} [region]: a box needs both lo and hi (m)")
+        return Box(t["lo"], t["hi"])
+    if kind == "points":
+        return Points(t["points"], name="points")
+    if kind == "csv":
+        f = Path(t["csv"]) if Path(t["csv"]).is_absolute() else base / t["csv"]
+        if not f.is_file():
+            raise ValueError(f"{where} [region]: no file {str(f)!r}")
+        try:
+            pts = np.loadtxt(f, delimiter=",", ndmin=2, comments="#")
+        except ValueError as e:
+            raise ValueError(f"{where} [region]: {f} is not a CSV of x,y,z rows (m): {e}") from None
+        if pts.ndim != 2 or pts.shape[1] != 3:
+            raise ValueError(f"{where} [region]: {f} must have three columns x,y,z (m), got shape {pts.shape}")
+        return Points(pts, name=f.stem)
+    from ..planning import paths as P
+    if t["path"] not in ("eq43", "eq44"):
+        raise ValueError(f"{where} [region]: path must be 'eq43' or 'eq44', got {t['path']!r}")
+    dt = t.get("dt", 0.01)
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"{where} [region]: dt must be a positive number (s), got {dt!r}")
+    return path_points(getattr(P, t["path"])(), float(dt))
+
+
+def _candidates(t, where):
+    _unknown(t, _CANDIDATES, f"{where} [candidates]")
+    per = [k for k in ("l2", "l3", "l4") if k in t]
+    if ("links" in t) == bool(per):
+        raise ValueError(f"{where} [candidates]: give either links = [[l2, l3, l4], ...] or l2, l3 and l4 lists")
+    if per and len(per) != 3:
+        raise ValueError(f"{where} [candidates]: give all of l2, l3, l4 (m), missing "
+                         f"{', '.join(k for k in ('l2', 'l3', 'l4') if k not in t)}")
+    links = t["links"] if "links" in t else list(itertools.product(*(_list(t[k], k) for k in ("l2", "l3", "l4"))))
+    if not isinstance(links, list) or not links:
+        raise ValueError(f"{where} [candidates]: links must be a non-empty list of [l2, l3, l4] (m)")
+    for k, lk in enumerate(links):
+        if not isinstance(lk, (list, tuple)) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                        for v in lk):
+            raise ValueError(f"{where} [candidates]: links[{k}] must be a list of lengths (m), got {lk!r}")
+    heights = _list(t.get("base_height", [0.30]), "base_height")
+    return grid(heights, links, limits=t.get("limits", "lwa"))
+
+
+def load_study(path) -> tuple:
+    """``(DesignStudy, document)`` from a TOML file; ValueError (one line, naming the file) on bad input."""
+    import tomllib
+    path = Path(path)
+    where = str(path)
+    if path.is_dir():
+        raise ValueError(f"{where} is a folder, not a study TOML file")
+    if not path.is_file():
+        raise ValueError(f"no study file {where!r}")
+    try:
+        doc = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ValueError(f"{where}: not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{where}: bad TOML: {e}") from None
+    _unknown(doc, _TOP, where)
+    region = _region(_table(doc, "region", where), path.parent, where)
+    cands = _candidates(_table(doc, "candidates", where), where)
+    opts = {k: doc[k] for k in ("resolution", "chunk_size", "dead_below", "eps_samples") if k in doc}
+    for k, v in opts.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{where}: {k} must be a number, got {v!r}")
+    if isinstance(region, Box) and "resolution" not in opts:
+        raise ValueError(f"{where}: resolution (m) is required for a box region")
+    try:
+        study = DesignStudy(region, cands, **opts)
+    except (ValueError, TypeError) as e:
+        raise ValueError(f"{where}: {e}") from None
+    return study, doc
+
+
+def _check_out(out: Path):
+    if out.exists():
+        if not out.is_dir():
+            raise ValueError(f"{out} exists and is a file; give a folder name for --out")
+        if any(out.iterdir()) and not (out / STUDY_FILE).is_file():
+            raise ValueError(f"{out} is a non-empty folder that is not a redkin study folder (no {STUDY_FILE}); "
+                             f"choose a new or empty folder")
+
+
+def _bars(study):
+    from tqdm import tqdm
+    n = len(study.candidates)
+    overall = tqdm(total=n * study.targets, desc="targets", unit="target", unit_scale=True, disable=None,
+                   position=0, leave=False)
+    cands = tqdm(total=n, desc="candidates", unit="cand", disable=None, position=1, leave=False)
+    seen = {}
+
+    def progress(i, targets, finished):
+        checkpoint()
+        overall.update(targets)
+        seen[i] = seen.get(i, 0) + targets
+        cands.set_postfix_str(f"{study.candidates[i].name}: {100 * seen[i] / study.targets:.0f}%", refresh=False)
+        if finished:
+            cands.update(1)
+    return (overall, cands), progress
+
+
+@main.command("study", context_settings=CTX)
+@click.argument("toml_file", metavar="STUDY.toml")
+@click.option("--scheduler", default=None, help="A Dask scheduler address (tcp://host:8786); default: a "
+                                                "LocalCluster on this machine.")
+@click.option("--workers", type=click.IntRange(min=0), default=None,
+              help="Workers of the LocalCluster [default: the cores]; 0: run in this process without Dask.")
+@click.option("--out", "out", default=None, help="Output folder [default: STUDY-study in the current folder].")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def study_cmd(toml_file, scheduler, workers, out, as_json):
+    """Run the design study of STUDY.toml (docs/study.md): per candidate arm the reachable share, mean and min
+    feasible-eps measure, min manipulability and dead-spot volume over the region. Resumable: finished
+    candidates are written as they finish, and a rerun into the same --out skips them.
+    """
+    study, doc = load_study(toml_file)
+    if scheduler is not None and workers is not None:
+        raise click.UsageError("give --scheduler or --workers, not both")
+    out = Path(out) if out is not None else Path(f"{Path(toml_file).stem}-study")
+    _check_out(out)
+    store = ResultStore(out / "store")
+    before = set(store.keys())
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_file(out / STUDY_FILE) as fh:
+        json.dump(json_ready({"study": doc, "file": str(toml_file), "redkin": package_version(),
+                              "targets_per_candidate": study.targets, "candidates": len(study.candidates)}),
+                  fh, indent=1)
+    bars, progress = _bars(study)
+    t0 = time.perf_counter()
+    try:
+        if workers == 0:
+            result = study.run(client="process", store=store, progress=progress)
+        elif scheduler is not None:
+            from dask.distributed import Client
+            with Client(scheduler, timeout="10s") as client:
+                result = study.run(client=client, store=store, progress=progress)
+        else:
+            result = study.run(store=store, progress=progress, n_workers=workers)
+    finally:
+        for b in bars:
+            b.close()
+    seconds = time.perf_counter() - t0
+    checkpoint()
+    from ..viz.canvas import save_figure
+    from ..viz.study import plot_pareto
+    result.to_csv(out / "results.csv")
+    save_figure(plot_pareto(result), out / "pareto.png")
+    skipped = sum(1 for a in study.candidates if study.key(a) in before)
+    front = result.pareto()
+    rep = {"candidates": len(result), "computed": len(result) - skipped, "skipped": skipped,
+           "targets_per_candidate": study.targets, "seconds": seconds,
+           "pareto": [r["name"] for r in front], "table": result.table(sort="mean_measure"),
+           "files": [str(out / n) for n in ("results.csv", "pareto.png", STUDY_FILE)],
+           "units": {"length": "m", "angle": "rad", "volume": "m^3", "manipulability": "m^3"}}
+    lines = [f"study: {len(result)} candidates x {study.targets} targets; computed {rep['computed']}, "
+             f"skipped {skipped} (already in {out / 'store'}); {seconds:.1f} s",
+             "best by mean feasible-eps measure (rad):"]
+    for r in rep["table"][:5]:
+        lines.append(f"  {r['name']}: reachable {fmt_num(r['reachable'], 4)}, mean {fmt_num(r['mean_measure'], 4)}, "
+                     f"min {fmt_num(r['min_measure'], 4)}, min manipulability {fmt_num(r['min_manipulability'], 4)} "
+                     f"m^3, dead volume {fmt_num(r['dead_volume'], 4)} m^3")
+    lines.append("pareto (reachable, mean_measure): " + "; ".join(rep["pareto"]))
+    lines += [f"wrote {f}" for f in rep["files"]]
+    emit(rep, as_json, "\n".join(lines))
