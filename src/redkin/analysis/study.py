@@ -187,7 +187,7 @@ class DesignStudy:
             elif client is None:
                 from dask.distributed import Client, LocalCluster
                 with LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, env={"NUMBA_NUM_THREADS": "1"}) as cluster, \
+                                  dashboard_address=":0", env={"NUMBA_NUM_THREADS": "1"}) as cluster, \
                         Client(cluster) as c:
                     self._run_dask(c, todo, done, progress)
             else:
@@ -201,9 +201,11 @@ class DesignStudy:
             for k, (a, b) in enumerate(chunks):
                 acc = acc + evaluate_chunk(arm, self.region, self.resolution, a, b, self.dead_below,
                                            self.eps_samples)
+                last = k == len(chunks) - 1
+                if last:
+                    done(i, acc)                                     # written before it is reported
                 if progress is not None:
-                    progress(i, b - a, k == len(chunks) - 1)
-            done(i, acc)
+                    progress(i, b - a, last)
 
     def _run_dask(self, client, todo, done, progress):
         from dask.distributed import as_completed
@@ -236,10 +238,10 @@ class DesignStudy:
                 f.release()
                 acc[i] = acc[i] + stats
                 left[i] -= 1
+                if left[i] == 0:
+                    done(i, acc.pop(i))                              # written before it is reported
                 if progress is not None:
                     progress(i, n, left[i] == 0)
-                if left[i] == 0:
-                    done(i, acc.pop(i))
                 submit()
         finally:
             if meta:

@@ -1,0 +1,121 @@
+"""Statistics of a study against a direct computation, and the exact merge (issue 15).
+
+The direct computation does not use ``redundancy_map`` or the interval code: it sweeps eps
+on a fine grid, keeps the IK solutions whose joints are within the limits and whose forward
+position is the target, and measures the feasible set by counting; manipulability is
+``sqrt(det(J J^T))`` of the Jacobian by NumPy's determinant.
+"""
+from fractions import Fraction
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import redkin
+from redkin.analysis import Box, ChunkStats, DesignStudy, ExactSum, chunk_statistics, finish, grid
+from redkin.kinematics import forward, inverse
+
+SWEEP = 3600                                     # eps samples of the direct measure: 0.1 deg apart
+STEP = 2 * math.pi / SWEEP
+
+
+def direct(arm, P, dead_below, eps_samples):
+    """Per target: measure of the best branch by counting eps samples, and the best sampled manipulability."""
+    eps = np.linspace(-math.pi, math.pi, SWEEP, endpoint=False)
+    sol = inverse.ik_all(arm, P[:, None, :], eps)
+    q = sol.q                                                 # (targets, SWEEP, 4 branches, 4)
+    qz = np.nan_to_num(q)
+    lim = arm.limits
+    within = ((qz >= lim[:, 0] - 1e-9) & (qz <= lim[:, 1] + 1e-9)).all(-1)
+    hit = np.linalg.norm(forward.position(arm, qz) - P[:, None, None, :], axis=-1) < 1e-9
+    ok = np.isfinite(q).all(-1) & within & hit
+    mu = ok.sum(1).max(-1) * STEP
+    es = np.linspace(-math.pi, math.pi, eps_samples, endpoint=False)
+    sol = inverse.ik_all(arm, P[:, None, :], es)
+    J = forward.jacobian(arm, np.nan_to_num(sol.q))           # (targets, K, 4, 3, 4)
+    det = np.linalg.det(J @ np.swapaxes(J, -1, -2))
+    w = np.where(sol.ok, np.sqrt(np.maximum(det, 0.0)), -np.inf).reshape(len(P), -1).max(-1)
+    return mu, w
+
+
+@pytest.fixture(scope="module")
+def small():
+    arm = grid([0.3], [(0.3, 0.3, 0.2)], limits="lwa")[0]
+    box = Box((0.05, -0.3, 0.0), (0.75, 0.3, 0.9))             # reaches past the arm and into its folded zone
+    res = 0.15
+    P = box.targets(res, 0, box.count(res))
+    return arm, box, res, P, direct(arm, P, math.radians(10), 16)
+
+
+def test_per_target_values_match_the_direct_sweep(small):
+    from redkin.analysis.statistics import target_manipulability, target_measures
+    arm, box, res, P, (mu, w) = small
+    assert 0 < (mu > 0).sum() < len(P)                        # both reachable and unreachable targets
+    np.testing.assert_allclose(target_measures(arm, P), mu, atol=8 * STEP)
+    got = target_manipulability(arm, P, 16)
+    assert np.array_equal(np.isfinite(got), np.isfinite(w))
+    np.testing.assert_allclose(got[np.isfinite(w)], w[np.isfinite(w)], rtol=1e-9, atol=1e-12)
+
+
+def test_study_row_matches_the_direct_statistics(small):
+    arm, box, res, P, (mu_d, w_d) = small
+    row = DesignStudy(box, [arm], res, chunk_size=7).run(client="process").table()[0]
+    from redkin.analysis.statistics import target_measures
+    mu = target_measures(arm, P)                              # the exact per-target values ...
+    reach = mu > 0
+    assert reach.tolist() == (mu_d > 0).tolist()              # ... reach as the sweep sees it
+    nx, ny, nz = 5, 4, 6                                       # 0.7/0.15, 0.6/0.15, 0.9/0.15 rounded up
+    assert row["targets"] == nx * ny * nz == len(P)
+    assert row["reachable"] == reach.sum() / len(P)
+    assert row["mean_measure"] == float(sum(map(Fraction, mu[reach])) / int(reach.sum()))  # exact mean
+    assert abs(row["mean_measure"] - mu_d[reach].mean()) < 8 * STEP
+    assert row["min_measure"] == mu[reach].min()
+    dead = mu_d < math.radians(10)
+    assert row["dead_share"] == dead.sum() / len(P)
+    cell = (0.7 / nx) * (0.6 / ny) * (0.9 / nz)
+    assert row["dead_volume"] == pytest.approx(dead.sum() * cell, rel=1e-12)
+    assert row["min_manipulability"] == pytest.approx(w_d[np.isfinite(w_d)].min(), rel=1e-9)
+
+
+def test_no_reachable_target_gives_nan_not_zero():
+    arm = redkin.powercube("lwa")
+    row = finish(chunk_statistics(arm, [[3.0, 0, 0], [0, 3.0, 0]]), 1e-6)
+    assert row["reachable"] == 0.0 and row["dead_share"] == 1.0
+    assert all(math.isnan(row[k]) for k in ("mean_measure", "min_measure", "min_manipulability"))
+
+
+floats = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False) | st.floats(0, 1e-300) | \
+    st.floats(0, 7.0) | st.sampled_from([5e-324, -0.0, 0.0, 2.2250738585072014e-308])
+
+
+@given(st.lists(floats, max_size=60), st.integers(0, 60), st.integers(0, 60))
+def test_exact_sum_is_the_exact_sum_in_any_grouping(values, i, j):
+    v = np.array(values, dtype=float)
+    exact = sum(map(Fraction, values), Fraction(0))
+    a, b = sorted((min(i, len(v)), min(j, len(v))))
+    parts = [ExactSum.of(v[:a]), ExactSum.of(v[a:b]), ExactSum.of(v[b:])]
+    assert ExactSum.of(v).fraction() == exact
+    assert ((parts[0] + parts[1]) + parts[2]) == (parts[2] + (parts[0] + parts[1])) == ExactSum.of(v)
+    assert float(ExactSum.of(v)) == float(exact)
+
+
+def test_merge_is_associative_and_the_empty_stats_are_its_identity():
+    arm = redkin.powercube("lwa")
+    P = Box((0.1, -0.4, 0.0), (0.7, 0.4, 0.8)).targets(0.1, 0, 384)
+    whole = chunk_statistics(arm, P)
+    parts = [chunk_statistics(arm, P[a:a + 50]) for a in range(0, len(P), 50)]
+    left = ChunkStats()
+    for s in parts:
+        left = left + s
+    right = ChunkStats()
+    for s in reversed(parts):
+        right = s + right
+    assert left == right == whole
+    assert whole.targets == 384 and 0 < whole.reachable < 384
+
+
+def test_bad_chunk():
+    with pytest.raises(ValueError, match="at most"):
+        ExactSum.of(np.zeros((1 << 24) + 1))

@@ -1,0 +1,139 @@
+"""DesignStudy on Dask and in this process: the same numbers, a killed worker, resuming (issue 15).
+
+One LocalCluster of 2 worker processes serves the module; it is closed at the end and no
+child process is left behind.
+"""
+import math
+import multiprocessing
+import os
+import signal
+
+import pytest
+
+import redkin
+from redkin.analysis import Box, DesignStudy, Points, ResultStore, grid, path_points
+
+distributed = pytest.importorskip("dask.distributed")
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                       env={"NUMBA_NUM_THREADS": "1"})
+    c = distributed.Client(cluster)
+    try:
+        yield c
+    finally:
+        c.close()
+        cluster.close()
+        assert not multiprocessing.active_children()          # no worker or nanny left running
+
+
+CANDS = grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.2, 0.2), (0.3, 0.4, 0.1)], limits="lwa")
+BOX = Box((0.1, -0.4, 0.0), (0.7, 0.4, 0.8))
+
+
+def study(**kw):
+    return DesignStudy(BOX, CANDS, 0.05, **{"chunk_size": 300, **kw})          # 12 x 16 x 16 = 3072 targets
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return DesignStudy(BOX, CANDS, 0.05, chunk_size=1 << 24).run(client="process")   # one chunk per candidate
+
+
+def test_distributed_equals_single_process_exactly(client, reference):
+    s = study()
+    assert len(s.chunks()) == 11
+    got = s.run(client=client)
+    assert got == s.run(client="process") == reference
+    rows = got.table()
+    assert [r["name"] for r in rows] == [a.name for a in CANDS]
+    assert all(r["targets"] == 3072 for r in rows)
+    assert len({r["mean_measure"] for r in rows}) == 3                 # the candidates do differ
+
+
+def test_point_regions_ship_their_slices_and_agree(client):
+    s = DesignStudy(path_points(redkin.paths.eq44(), 0.01), CANDS, chunk_size=37)
+    got = s.run(client=client)
+    assert got == s.run(client="process")
+    assert got.table()[0]["targets"] == 301 and math.isnan(got.table()[0]["dead_volume"])
+
+
+def test_a_worker_killed_mid_study_still_gives_the_same_result(client, reference):
+    s = study(chunk_size=100)                                      # 31 tasks per candidate
+    pids = client.run(os.getpid)
+    killed = []
+
+    def progress(i, n, finished):
+        if not killed:
+            victim = sorted(pids.values())[0]
+            os.kill(victim, signal.SIGKILL)                        # the nanny restarts it; the tasks are rerun
+            killed.append(victim)
+    got = s.run(client=client, progress=progress)
+    assert killed and got == reference
+    client.wait_for_workers(2, timeout=30)
+    assert killed[0] not in client.run(os.getpid).values()         # that worker process did die
+
+
+class Stop(Exception):
+    pass
+
+
+def test_an_interrupted_run_is_resumed_and_the_rerun_skips_what_was_written(tmp_path, reference):
+    s = study()
+    store = ResultStore(tmp_path / "store")
+    calls = []
+
+    def stop_after_first(i, n, finished):
+        calls.append((i, n, finished))
+        if finished:
+            raise Stop
+    with pytest.raises(Stop):
+        s.run(client="process", store=store, progress=stop_after_first)
+    assert len(store.keys()) == 1 == sum(f for _, _, f in calls)
+    first = store.folder / f"{store.keys()[0]}.json"
+    stamp = first.stat().st_mtime_ns
+    calls.clear()
+    got = s.run(client="process", store=store, progress=lambda i, n, f: calls.append((i, n, f)))
+    assert got == reference
+    assert calls[0] == (0, 3072, True)                             # candidate 0 read back whole: not evaluated
+    assert sum(1 for i, _, _ in calls if i == 0) == 1
+    assert sum(1 for i, _, _ in calls if i == 1) == len(s.chunks())
+    assert first.stat().st_mtime_ns == stamp and len(store.keys()) == 3
+    calls.clear()
+    assert s.run(client="process", store=store, progress=lambda *a: calls.append(a)) == reference
+    assert len(calls) == 3                                         # everything skipped
+    changed = DesignStudy(BOX, CANDS[:1], 0.05, dead_below=0.5)    # another threshold: not reused
+    calls.clear()
+    changed.run(client="process", store=store, progress=lambda *a: calls.append(a))
+    assert len(calls) == 1 and len(store.keys()) == 4
+
+
+def test_without_dask_the_default_runs_in_this_process(monkeypatch, reference):
+    monkeypatch.setitem(__import__("sys").modules, "dask.distributed", None)     # import fails: as if absent
+    assert not redkin.analysis.dask_available()
+    assert study().run() == reference
+
+
+def test_the_default_local_cluster(client, reference):
+    before = set(multiprocessing.active_children())                  # the module's cluster
+    assert study(chunk_size=1000).run(n_workers=1) == reference
+    assert set(multiprocessing.active_children()) <= before            # its own cluster is gone
+
+
+def test_bad_studies_are_refused():
+    with pytest.raises(ValueError, match="resolution"):
+        DesignStudy(BOX, CANDS)
+    with pytest.raises(ValueError, match="candidates"):
+        DesignStudy(BOX, [], 0.1)
+    with pytest.raises(ValueError, match="chunk_size"):
+        DesignStudy(BOX, CANDS, 0.1, chunk_size=0)
+    with pytest.raises(TypeError, match="candidates\\[0\\]"):
+        DesignStudy(BOX, ["arm"], 0.1)
+    with pytest.raises(TypeError, match="region"):
+        DesignStudy([[0, 0, 0]], CANDS, 0.1)
+    with pytest.raises(ValueError, match="client"):
+        study().run(client="cluster")
+    with pytest.raises(ValueError, match="dead_below"):
+        DesignStudy(Points([[0.4, 0, 0.3]]), CANDS, dead_below=-1)
