@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from ..models import PRESET_LIMITS, ArmModel
+from ..models.presets import LWA_SPEED_LIMIT
 
 __all__ = ["grid", "candidate_name", "arm_spec"]
 
@@ -74,7 +75,7 @@ def grid(base_height, links, limits="lwa", speed_limits=None, arm_cls=ArmModel) 
         triples.append(tuple(t))
     if not heights or not triples:
         raise ValueError("grid needs at least one base_height and one link triple")
-    spd = [2.0] * 4 if speed_limits is None else speed_limits
+    spd = [LWA_SPEED_LIMIT] * 4 if speed_limits is None else speed_limits
     out = []
     for h, t in itertools.product(heights, triples):
         if not (math.isfinite(h) and all(math.isfinite(v) and v > 0 for v in t)):

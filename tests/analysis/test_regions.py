@@ -1,0 +1,86 @@
+"""Regions and candidates of a design study (issue 15)."""
+import math
+
+import numpy as np
+import pytest
+
+import redkin
+from redkin.analysis import Box, Points, grid, path_points
+from redkin.models import PRESET_LIMITS
+
+
+def test_box_targets_are_the_cell_centres_in_c_order():
+    b = Box((0.0, -0.2, 0.1), (0.3, 0.2, 0.35))
+    res = 0.1
+    assert b.shape(res) == (3, 4, 3)                       # 0.25 / 0.1 -> 3 cells of 0.0833
+    xs = (np.arange(3) + 0.5) * 0.1
+    ys = -0.2 + (np.arange(4) + 0.5) * 0.1
+    zs = 0.1 + (np.arange(3) + 0.5) * (0.25 / 3)
+    ref = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), -1).reshape(-1, 3)
+    got = b.targets(res, 0, b.count(res))
+    np.testing.assert_allclose(got, ref, atol=1e-15)
+    assert b.count(res) * b.cell_volume(res) == pytest.approx(0.3 * 0.4 * 0.25)
+    parts = np.concatenate([b.targets(res, a, min(a + 5, 36)) for a in range(0, 36, 5)])
+    assert np.array_equal(parts, got)                      # chunks are slices of the same targets, bit for bit
+    assert b.part(3, 9) == (b, 3, 9)
+
+
+def test_exact_multiple_of_the_resolution_and_flat_boxes():
+    assert Box((0, 0, 0), (0.4, 0.4, 0.4)).shape(0.1) == (4, 4, 4)
+    flat = Box((0, 0, 0.3), (0.4, 0.4, 0.3))
+    assert flat.shape(0.1) == (4, 4, 1) and flat.cell_volume(0.1) == 0.0
+
+
+@pytest.mark.parametrize("kw, match", [(dict(lo=(0, 0, 1), hi=(1, 1, 0)), "lo <= hi"),
+                                       (dict(lo=(0, 0), hi=(1, 1, 1)), "three"),
+                                       (dict(lo=(0, 0, math.nan), hi=(1, 1, 1)), "finite")])
+def test_bad_boxes(kw, match):
+    with pytest.raises(ValueError, match=match):
+        Box(**kw)
+
+
+@pytest.mark.parametrize("res", [None, 0.0, -1.0, math.inf, [0.1, 0.2]])
+def test_bad_resolution(res):
+    with pytest.raises(ValueError, match="resolution"):
+        Box((0, 0, 0), (1, 1, 1)).count(res)
+
+
+def test_points_and_paths():
+    src = np.array([[0.4, 0, 0.3], [0.5, 0, 0.3], [0.6, 0.1, 0.2]])
+    pts = Points(src)
+    src[0, 0] = 9.0                                        # the region keeps its own copy
+    assert pts.points[0, 0] == 0.4 and pts.count() == 3
+    sub, a, b = pts.part(1, 3)
+    assert (a, b) == (0, 2) and np.array_equal(sub.targets(None, a, b), pts.points[1:])
+    assert pts.spec()["sha256"] != Points(src).spec()["sha256"]
+    path = redkin.paths.eq43()
+    pp = path_points(path, 0.5)
+    np.testing.assert_array_equal(pp.points, path(np.arange(0, 3.01, 0.5)))
+    with pytest.raises(ValueError, match="at least one"):
+        Points(np.zeros((0, 3)))
+    with pytest.raises(ValueError, match="NaN or infinity"):
+        Points([[0, 0, math.inf]])
+
+
+def test_grid_is_every_combination_with_the_named_limits():
+    arms = grid([0.3, 0.4], [(0.3, 0.3, 0.2), (0.3, 0.2, 0.1)], limits="lwa")
+    assert [(a.base_height, a.links) for a in arms] == [(0.3, (0.3, 0.3, 0.2)), (0.3, (0.3, 0.2, 0.1)),
+                                                        (0.4, (0.3, 0.3, 0.2)), (0.4, (0.3, 0.2, 0.1))]
+    assert all(np.array_equal(a.limits, PRESET_LIMITS["lwa"]) for a in arms)
+    pc = redkin.powercube("lwa")                           # the paper's arm is the first candidate
+    assert (arms[0].base_height, arms[0].links) == (pc.base_height, pc.links)
+    assert np.array_equal(arms[0].speed_limits, pc.speed_limits)
+    assert len({a.name for a in arms}) == 4
+    paper = grid(0.3, [(0.3, 0.3, 0.2)], limits="paper")[0]
+    assert np.array_equal(paper.limits, PRESET_LIMITS["paper"])
+
+
+def test_grid_refuses_other_link_counts_for_now_and_bad_lengths():
+    with pytest.raises(ValueError, match="N-link"):
+        grid([0.3], [(0.3, 0.3, 0.2, 0.1)])
+    with pytest.raises(ValueError, match="limits"):
+        grid([0.3], [(0.3, 0.3, 0.2)], limits="ur5")
+    with pytest.raises(ValueError, match="positive"):
+        grid([0.3], [(0.3, -0.3, 0.2)])
+    with pytest.raises(ValueError, match="at least one"):
+        grid([0.3], [])

@@ -1,0 +1,117 @@
+"""CLI ``redkin study`` (issue 15): results equal the API's, resumable, bad input exits 2 with one line."""
+import csv
+import json
+import multiprocessing
+
+import pytest
+
+from redkin.analysis import Box, DesignStudy, grid
+from redkin.cli import run
+
+STUDY = """
+resolution = 0.1
+chunk_size = 100
+[region]
+lo = [0.1, -0.4, 0.0]
+hi = [0.7, 0.4, 0.8]
+[candidates]
+base_height = [0.30]
+l2 = [0.30]
+l3 = [0.20, 0.30]
+l4 = [0.20]
+limits = "lwa"
+"""
+
+
+def cli(capsys, *args):
+    code = run(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture
+def toml(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text(STUDY)
+    return tmp_path / "s.toml"
+
+
+def api():
+    return DesignStudy(Box((0.1, -0.4, 0.0), (0.7, 0.4, 0.8)), grid([0.3], [(0.3, 0.2, 0.2), (0.3, 0.3, 0.2)]),
+                       0.1).run(client="process")
+
+
+def test_study_in_process_writes_the_table_and_a_rerun_skips(capsys, toml, tmp_path):
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0", "--json")
+    assert code == 0, err
+    rep = json.loads(out)
+    assert rep["candidates"] == 2 and rep["computed"] == 2 and rep["skipped"] == 0
+    assert rep["targets_per_candidate"] == 6 * 8 * 8
+    ref = {r["name"]: r for r in api().table()}
+    for r in rep["table"]:
+        assert r == ref[r["name"]]                             # the same numbers as the API, exactly
+    folder = tmp_path / "s-study"
+    assert sorted(p.name for p in folder.iterdir()) == ["pareto.png", "results.csv", "store", "study.json"]
+    with open(folder / "results.csv", newline="") as fh:
+        table = list(csv.DictReader(fh))
+    assert [float(r["mean_measure (rad)"]) for r in table] == [r["mean_measure"] for r in api().table()]
+    code, out, _ = cli(capsys, "study", str(toml), "--workers", "0")
+    assert code == 0 and "computed 0, skipped 2" in out
+    (toml).write_text(STUDY.replace("l3 = [0.20, 0.30]", "l3 = [0.20, 0.30, 0.40]"))
+    code, out, _ = cli(capsys, "study", str(toml), "--workers", "0")
+    assert code == 0 and "computed 1, skipped 2" in out
+
+
+def test_study_on_a_scheduler_address(capsys, toml):
+    distributed = pytest.importorskip("dask.distributed")
+    before = set(multiprocessing.active_children())
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
+                                  dashboard_address=":0") as cluster:
+        code, out, err = cli(capsys, "study", str(toml), "--scheduler", cluster.scheduler_address, "--out", "o",
+                             "--json")
+    assert code == 0, err
+    ref = {r["name"]: r for r in api().table()}
+    assert all(r == ref[r["name"]] for r in json.loads(out)["table"])
+    assert set(multiprocessing.active_children()) <= before
+
+
+@pytest.mark.parametrize("text, match", [
+    ("resolution = [", "bad TOML"),
+    (STUDY + "colour = 1\n", "unknown key 'colour'"),
+    (STUDY.replace("limits = ", "limit = "), "unknown key 'limit'"),
+    (STUDY.replace("hi = [0.7, 0.4, 0.8]", "hi = [0.0, 0.4, 0.8]"), "lo <= hi"),
+    (STUDY.replace("hi = [0.7, 0.4, 0.8]", ""), "both lo and hi"),
+    (STUDY.replace("hi = [0.7, 0.4, 0.8]", "hi = [0.7, 0.4]"), "three coordinates"),
+    (STUDY.replace("lo = [0.1, -0.4, 0.0]", "points = [[0.4, 0, 0.3]]"), "exactly one"),
+    (STUDY.replace("resolution = 0.1", "resolution = -0.1"), "resolution"),
+    (STUDY.replace("resolution = 0.1", ""), "resolution"),
+    (STUDY.replace("l4 = [0.20]", "l4 = [0.20, -0.1]"), "positive"),
+    (STUDY.replace("l4 = [0.20]", ""), "missing l4"),
+    (STUDY.replace('limits = "lwa"', 'limits = "ur5"'), "limits"),
+    (STUDY.replace("chunk_size = 100", "chunk_size = 0"), "chunk_size"),
+    (STUDY.replace("chunk_size = 100", 'chunk_size = "big"'), "chunk_size"),
+    ("resolution = 0.1\n", "region"),
+])
+def test_bad_input_exits_2_with_one_line(capsys, toml, text, match):
+    toml.write_text(text)
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0")
+    assert code == 2 and out == ""
+    assert err.startswith("redkin: error: ") and err.count("\n") == 1 and match in err, err
+    assert not (toml.parent / "s-study").exists()
+
+
+def test_missing_file_foreign_folder_and_points_region(capsys, toml, tmp_path):
+    code, _, err = cli(capsys, "study", "nope.toml")
+    assert code == 2 and "no study file" in err
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "keep.txt").write_text("x")
+    code, _, err = cli(capsys, "study", str(toml), "--out", "mine", "--workers", "0")
+    assert code == 2 and "not a redkin study folder" in err
+    (tmp_path / "t.csv").write_text("0.4,0,0.3\n0.5,0.1,0.3\n")
+    toml.write_text(STUDY.replace("lo = [0.1, -0.4, 0.0]\nhi = [0.7, 0.4, 0.8]", 'csv = "t.csv"'))
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0", "--json")
+    assert code == 0, err
+    assert json.loads(out)["targets_per_candidate"] == 2
+    toml.write_text(STUDY.replace("lo = [0.1, -0.4, 0.0]\nhi = [0.7, 0.4, 0.8]", 'path = "eq43"\ndt = 0.1'))
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0", "--out", "p", "--json")
+    assert code == 0 and json.loads(out)["targets_per_candidate"] == 31
