@@ -25,4 +25,6 @@ __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planni
            "IKSolution", "Status", "BRANCHES", "DEFAULT_BRANCH", "describe", "wrap", "paths",
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
-           "ik_nearest", "NearestSolution"]
+           "ik_nearest", "NearestSolution", "analysis"]
+
+from . import analysis  # noqa: E402  (design studies, issue 15)

@@ -10,6 +10,7 @@ from redkin.report.html import figure_html
 from redkin.report.kinematics import kinematics_section
 from redkin.report.redundancy import redundancy_section
 from redkin.report.trajectory import trajectory_section
+from redkin.report.study import study_section
 from redkin.viz.canvas import figure
 from report.page import parse_page
 
@@ -26,7 +27,7 @@ def fake(title, body="<p>body</p>", image=None):
 
 
 def test_sections_in_page_order():
-    assert SECTIONS == [kinematics_section, redundancy_section, trajectory_section]
+    assert SECTIONS == [kinematics_section, redundancy_section, trajectory_section, study_section]
 
 
 def test_page_has_one_linked_section_per_entry(tmp_path):

@@ -20,6 +20,7 @@ from tqdm import tqdm
 from .._io import package_version
 from .kinematics import kinematics_section
 from .redundancy import redundancy_section
+from .study import study_section
 from .trajectory import trajectory_section
 
 __all__ = ["build_report", "SECTIONS", "UNITS"]
@@ -34,7 +35,7 @@ UNITS = ("Units: every figure is drawn in the paper's units, lengths in cm and a
          "has q1 = atan2(y, x) (the end point in front of the base), elbow -1 has q3 ≤ 0 (elbow up).")
 
 #: The report's sections, in page order.
-SECTIONS = [kinematics_section, redundancy_section, trajectory_section]
+SECTIONS = [kinematics_section, redundancy_section, trajectory_section, study_section]
 
 _PAGE = Template("""<!doctype html>
 <html><head><meta charset="utf-8"><title>redkin report: {{ arm_name }}</title>

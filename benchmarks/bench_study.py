@@ -1,0 +1,128 @@
+"""Design-study benchmarks (issue 15): targets/s in this process vs a LocalCluster, chunk-size overhead, scale-out.
+
+Run: ``.venv/bin/python benchmarks/bench_study.py [--resolution R] [--workers W] [--repeat N]``.
+
+Rows:
+
+* the per-target cost on ONE core (Numba held to one thread), split into the redundancy
+  map and the sampled manipulability: the number the scale-out estimate multiplies;
+* targets/s of the same study in this process (the baseline: Numba's threads on all
+  cores) and on a ``LocalCluster`` of W single-threaded worker processes (warm: after
+  one run that loads the kernels in the workers), and their ratio; the cluster's
+  start-up time on its own row;
+* targets/s on the cluster against the chunk size, the Dask overhead per task (a
+  no-op task's round trip, measured in the same run) and its share of a task, which is
+  how the default chunk size is chosen;
+* the scale-out estimate: a 10^9-target, 500-candidate study in core-hours, and the
+  cores that make it a 10-hour (overnight) job at the cluster efficiency measured here.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import best_time, print_table  # noqa: E402
+
+from redkin.analysis import Box, DesignStudy, grid  # noqa: E402
+from redkin.analysis.statistics import target_manipulability, target_measures  # noqa: E402
+from redkin.analysis.study import DEFAULT_CHUNK  # noqa: E402
+
+BOX = Box((0.2, -0.3, 0.1), (0.6, 0.3, 0.6))          # the issue's example region
+CANDS = grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.4, 0.2), (0.3, 0.2, 0.3), (0.3, 0.3, 0.1)], limits="lwa")
+NIGHT_H = 10.0
+
+
+def _noop(x):
+    return x
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--resolution", type=float, default=0.008, help="m (default 0.008: 117,000 targets/candidate)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+    import numba
+    from dask.distributed import Client, LocalCluster
+
+    n = BOX.count(args.resolution)
+    total = n * len(CANDS)
+    rows = []
+
+    # -- per-target cost on one core ---------------------------------------------------------
+    P = BOX.targets(args.resolution, 0, DEFAULT_CHUNK)
+    arm = CANDS[0]
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        t_map = best_time(lambda: target_measures(arm, P), repeat=args.repeat)
+        t_w = best_time(lambda: target_manipulability(arm, P), repeat=args.repeat)
+    finally:
+        numba.set_num_threads(threads)
+    per_target = (t_map + t_w) / P.shape[0]
+    rows.append(["one core: redundancy map (max over branches)", f"{P.shape[0]} targets",
+                 f"{t_map / P.shape[0] * 1e6:.2f} us/target", ""])
+    rows.append(["one core: sampled manipulability (16 eps x 4 branches)", f"{P.shape[0]} targets",
+                 f"{t_w / P.shape[0] * 1e6:.2f} us/target", ""])
+    rows.append(["one core: per-target cost (sum)", "", f"{per_target * 1e6:.2f} us/target",
+                 f"{1 / per_target:,.0f} targets/s"])
+
+    # -- this process vs a LocalCluster ------------------------------------------------------
+    study = DesignStudy(BOX, CANDS, args.resolution)
+    t_proc = best_time(lambda: study.run(client="process"), repeat=args.repeat)
+    rows.append([f"this process ({threads} Numba threads), baseline", f"{len(CANDS)} x {n} targets",
+                 f"{total / t_proc:,.0f} targets/s", f"{t_proc:.2f} s"])
+    t0 = time.perf_counter()
+    with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      env={"NUMBA_NUM_THREADS": "1"}) as cluster, Client(cluster) as client:
+        t_start = time.perf_counter() - t0
+        ref = study.run(client="process")
+        assert study.run(client=client) == ref                # warm-up, and the same numbers
+        t_dask = best_time(lambda: study.run(client=client), repeat=args.repeat)
+        rows.append([f"LocalCluster, {args.workers} workers x 1 thread", f"{len(CANDS)} x {n} targets",
+                     f"{total / t_dask:,.0f} targets/s", f"{t_dask:.2f} s"])
+        rows.append(["ratio: LocalCluster / this process", "", f"{t_proc / t_dask:.2f}x", ""])
+        rows.append(["cluster start-up (once per run)", "", f"{t_start:.2f} s", ""])
+        eff = (1 / per_target) * args.workers
+        rows.append(["cluster efficiency: its rate / (workers x one-core rate)", "",
+                     f"{total / t_dask / eff:.2f}", ""])
+        print_table(f"Design study, Box {BOX.lo}-{BOX.hi} m at {args.resolution:g} m, {len(CANDS)} candidates "
+                    f"(best of {args.repeat}), {os.cpu_count()} cores shared", ["case", "size", "rate", "note"],
+                    rows)
+
+        # -- chunk size ----------------------------------------------------------------------
+        def noop_round():
+            futs = client.map(_noop, range(200), pure=False)
+            client.gather(futs)
+        t_task = best_time(noop_round, repeat=args.repeat) / 200 * args.workers   # worker-seconds per task
+        crow = []
+        for c in (1024, 4096, 16384, 65536):
+            s = DesignStudy(BOX, CANDS, args.resolution, chunk_size=c)
+            t = best_time(lambda: s.run(client=client), repeat=args.repeat)
+            task = c * per_target
+            crow.append([f"{c}", f"{len(s.chunks()) * len(CANDS)}", f"{total / t:,.0f}",
+                         f"{task * 1e3:.1f} ms", f"{100 * t_task / (t_task + task):.1f} %",
+                         "default" if c == DEFAULT_CHUNK else ""])
+        print_table(f"Chunk size on the LocalCluster ({args.workers} workers); Dask overhead per task "
+                    f"(no-op round trip) {t_task * 1e3:.2f} ms of worker time", ["chunk (targets)", "tasks",
+                                                                                 "targets/s", "task compute",
+                                                                                 "overhead share", ""], crow)
+
+    # -- scale-out on paper ----------------------------------------------------------------------
+    work = 1e9 * 500 * per_target
+    eff_c = max(min(total / t_dask / eff, 1.0), 0.5)
+    cores = work / (NIGHT_H * 3600 * eff_c)
+    print_table("Scale-out estimate: 10^9 targets x 500 candidates", ["quantity", "value"], [
+        ["measured per-target cost (one core)", f"{per_target * 1e6:.2f} us"],
+        ["total work", f"{work / 3600:,.0f} core-hours"],
+        [f"cluster efficiency used (measured, clipped to [0.5, 1])", f"{eff_c:.2f}"],
+        [f"cores for a {NIGHT_H:g}-hour run", f"{cores:,.0f}"],
+        ["tasks at the default chunk", f"{1e9 * 500 / DEFAULT_CHUNK:,.0f}"],
+    ])
+
+
+if __name__ == "__main__":
+    main()
