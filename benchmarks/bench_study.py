@@ -41,9 +41,9 @@ def _noop(x):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--resolution", type=float, default=0.008, help="m (default 0.008: 117,000 targets/candidate)")
+    ap.add_argument("--resolution", type=float, default=0.012, help="m (default 0.012: 71,400 targets/candidate)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=2)
     args = ap.parse_args(argv)
     import numba
     from dask.distributed import Client, LocalCluster
@@ -112,15 +112,22 @@ def main(argv=None):
                                                                                  "overhead share", ""], crow)
 
     # -- scale-out on paper ----------------------------------------------------------------------
+    # work = targets x candidates x the one-core cost; the per-task overhead measured above, at a chunk of
+    # BIG targets, is the only loss counted (workers do not share state: the work divides evenly)
+    big = 1 << 18
     work = 1e9 * 500 * per_target
-    eff_c = max(min(total / t_dask / eff, 1.0), 0.5)
+    task = big * per_target
+    eff_c = task / (task + t_task)
     cores = work / (NIGHT_H * 3600 * eff_c)
     print_table("Scale-out estimate: 10^9 targets x 500 candidates", ["quantity", "value"], [
         ["measured per-target cost (one core)", f"{per_target * 1e6:.2f} us"],
         ["total work", f"{work / 3600:,.0f} core-hours"],
-        [f"cluster efficiency used (measured, clipped to [0.5, 1])", f"{eff_c:.2f}"],
+        [f"chunk for the cluster run", f"{big} targets: {task:.1f} s a task, {1e9 * 500 / big:,.0f} tasks"],
+        ["efficiency (task / (task + measured Dask overhead))", f"{eff_c:.4f}"],
         [f"cores for a {NIGHT_H:g}-hour run", f"{cores:,.0f}"],
-        ["tasks at the default chunk", f"{1e9 * 500 / DEFAULT_CHUNK:,.0f}"],
+        ["scheduler load at that size", f"{cores / task:,.0f} tasks/s"],
+        [f"the same at the default chunk ({DEFAULT_CHUNK})",
+         f"{cores / (DEFAULT_CHUNK * per_target):,.0f} tasks/s, {1e9 * 500 / DEFAULT_CHUNK:,.0f} tasks"],
     ])
 
 

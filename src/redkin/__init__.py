@@ -20,11 +20,10 @@ from .models import ArmModel, dh
 from .planning import BestEps, Trajectory, best_eps, joint_move, paths, track
 from .redundancy import (JointRanges, NearestSolution, RedundantRange, ik_nearest, joint_ranges, redundancy_map,
                          redundant_range, redundant_ranges, self_motion)
+from . import analysis  # design studies (issue 15)
 
 __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planning",
            "IKSolution", "Status", "BRANCHES", "DEFAULT_BRANCH", "describe", "wrap", "paths",
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
            "ik_nearest", "NearestSolution", "analysis"]
-
-from . import analysis  # noqa: E402  (design studies, issue 15)

@@ -52,6 +52,8 @@ DEAD_BELOW = math.radians(10.0)
 EPS_SAMPLES = 16
 #: Largest chunk (targets) :func:`chunk_statistics` takes: keeps the exact sum's partial sums in float64 exact.
 MAX_CHUNK = 1 << 24
+_BLOCK = 1 << 17         # (target, eps) pairs per IK call of target_manipulability: about 34 MB of q
+
 #: The statistics columns of :func:`finish`, with units.
 COLUMNS = {"targets": "", "reachable": "share", "mean_measure": "rad", "min_measure": "rad",
            "min_manipulability": "m^3", "dead_share": "share", "dead_volume": "m^3"}
@@ -161,10 +163,14 @@ def target_manipulability(arm, points, eps_samples=EPS_SAMPLES) -> np.ndarray:
     """
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     eps = np.linspace(-math.pi, math.pi, int(eps_samples), endpoint=False)
-    sol = inverse.ik_all(arm, P[:, None, :], eps)                  # q (N, K, 4 branches, 4), ok (N, K, 4)
-    W = np.full(sol.ok.shape, -np.inf)
-    W[sol.ok] = forward.manipulability(arm, sol.q[sol.ok])        # only the valid configurations
-    return W.reshape(P.shape[0], -1).max(axis=1) if P.shape[0] else np.zeros(0)
+    out = np.empty(P.shape[0])
+    step = max(1, _BLOCK // int(eps_samples))                      # bounded memory whatever the chunk
+    for s in range(0, P.shape[0], step):
+        sol = inverse.ik_all(arm, P[s:s + step, None, :], eps)    # q (n, K, 4 branches, 4), ok (n, K, 4)
+        W = np.full(sol.ok.shape, -np.inf)
+        W[sol.ok] = forward.manipulability(arm, sol.q[sol.ok])    # only the valid configurations
+        out[s:s + step] = W.reshape(W.shape[0], -1).max(axis=1)
+    return out
 
 
 def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES) -> ChunkStats:
