@@ -35,6 +35,18 @@ CANDS = grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.4, 0.2), (0.3, 0.2, 0.3), (0.3, 0.
 NIGHT_H = 10.0
 
 
+def best_cpu(fn, repeat):
+    """Best CPU time (s) of this process for one call of ``fn()`` (after a warm-up call): the cost on one core,
+    whatever else the machine runs (wall time on a shared machine counts the other processes' turns)."""
+    fn()
+    runs = []
+    for _ in range(max(repeat, 3)):
+        t0 = time.process_time()
+        fn()
+        runs.append(time.process_time() - t0)
+    return min(runs)
+
+
 def _noop(x):
     return x
 
@@ -48,6 +60,7 @@ def main(argv=None):
     import numba
     from dask.distributed import Client, LocalCluster
 
+    load0 = os.getloadavg()[0]
     n = BOX.count(args.resolution)
     total = n * len(CANDS)
     rows = []
@@ -58,8 +71,8 @@ def main(argv=None):
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        t_map = best_time(lambda: target_measures(arm, P), repeat=args.repeat)
-        t_w = best_time(lambda: target_manipulability(arm, P), repeat=args.repeat)
+        t_map = best_cpu(lambda: target_measures(arm, P), args.repeat)
+        t_w = best_cpu(lambda: target_manipulability(arm, P), args.repeat)
     finally:
         numba.set_num_threads(threads)
     per_target = (t_map + t_w) / P.shape[0]
@@ -67,8 +80,8 @@ def main(argv=None):
                  f"{t_map / P.shape[0] * 1e6:.2f} us/target", ""])
     rows.append(["one core: sampled manipulability (16 eps x 4 branches)", f"{P.shape[0]} targets",
                  f"{t_w / P.shape[0] * 1e6:.2f} us/target", ""])
-    rows.append(["one core: per-target cost (sum)", "", f"{per_target * 1e6:.2f} us/target",
-                 f"{1 / per_target:,.0f} targets/s"])
+    rows.append(["one core: per-target cost (sum; CPU time, load-independent)", "",
+                 f"{per_target * 1e6:.2f} us/target", f"{1 / per_target:,.0f} targets/s"])
 
     # -- this process vs a LocalCluster ------------------------------------------------------
     study = DesignStudy(BOX, CANDS, args.resolution)
@@ -90,7 +103,8 @@ def main(argv=None):
         rows.append(["cluster efficiency: its rate / (workers x one-core rate)", "",
                      f"{total / t_dask / eff:.2f}", ""])
         print_table(f"Design study, Box {BOX.lo}-{BOX.hi} m at {args.resolution:g} m, {len(CANDS)} candidates "
-                    f"(best of {args.repeat}), {os.cpu_count()} cores shared", ["case", "size", "rate", "note"],
+                    f"(best of {args.repeat}), {os.cpu_count()} cores, load average {load0:.1f} at the start, "
+                    f"{os.getloadavg()[0]:.1f} now", ["case", "size", "rate", "note"],
                     rows)
 
         # -- chunk size ----------------------------------------------------------------------
@@ -122,7 +136,7 @@ def main(argv=None):
     print_table("Scale-out estimate: 10^9 targets x 500 candidates", ["quantity", "value"], [
         ["measured per-target cost (one core)", f"{per_target * 1e6:.2f} us"],
         ["total work", f"{work / 3600:,.0f} core-hours"],
-        [f"chunk for the cluster run", f"{big} targets: {task:.1f} s a task, {1e9 * 500 / big:,.0f} tasks"],
+        ["chunk for the cluster run", f"{big} targets: {task:.1f} s a task, {1e9 * 500 / big:,.0f} tasks"],
         ["efficiency (task / (task + measured Dask overhead))", f"{eff_c:.4f}"],
         [f"cores for a {NIGHT_H:g}-hour run", f"{cores:,.0f}"],
         ["scheduler load at that size", f"{cores / task:,.0f} tasks/s"],

@@ -1,6 +1,5 @@
 """StudyResult: the table, its files, the Pareto set; the resumable store (issue 15)."""
 import csv
-import itertools
 import math
 
 import pytest
