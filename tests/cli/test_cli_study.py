@@ -91,6 +91,9 @@ def test_study_on_a_scheduler_address(capsys, toml):
     (STUDY.replace("chunk_size = 100", "chunk_size = 0"), "chunk_size"),
     (STUDY.replace("chunk_size = 100", 'chunk_size = "big"'), "chunk_size"),
     ("resolution = 0.1\n", "region"),
+    (STUDY.replace("base_height = [0.30]", "base_height = [{a = 1}]"), "base_height"),
+    (STUDY.replace("lo = [0.1, -0.4, 0.0]", 'lo = "near"'), "lo"),
+    (STUDY.replace("resolution = 0.1", "resolution = true"), "resolution"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, toml, text, match):
     toml.write_text(text)

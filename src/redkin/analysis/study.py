@@ -34,8 +34,8 @@ from .store import STATS_VERSION, ResultStore, study_key
 
 __all__ = ["DesignStudy", "evaluate_chunk", "DEFAULT_CHUNK", "dask_available"]
 
-#: Targets per task. Chosen from ``benchmarks/bench_study.py``: at 16384 targets a task runs about 0.1 s
-#: on one core, the per-task overhead of Dask (about 1-3 ms) is a few per cent, and a task's memory is a
+#: Targets per task. Chosen from ``benchmarks/bench_study.py``: at 16384 targets a task runs about 0.14 s
+#: on one core, the per-task overhead of Dask (6 ms of worker time measured) is about 4 %, and a task's memory is a
 #: few tens of MB; smaller chunks pay more overhead, larger ones balance the load worse (docs/study.md).
 DEFAULT_CHUNK = 16384
 
@@ -112,9 +112,9 @@ class DesignStudy:
         if not (math.isfinite(d) and d >= 0):
             raise ValueError(f"dead_below must be a finite angle >= 0 (rad), got {self.dead_below!r}")
         object.__setattr__(self, "dead_below", d)
-        if isinstance(self.region, Box) or self.resolution is not None:
-            object.__setattr__(self, "resolution", float(self.resolution) if self.resolution is not None else None)
-        self.region.count(self.resolution)                      # checks the resolution
+        self.region.count(self.resolution)                      # checks the resolution (a Box needs one)
+        if isinstance(self.region, Box):
+            object.__setattr__(self, "resolution", float(self.resolution))
 
     # -- the work -------------------------------------------------------------------------------
     @property

@@ -138,8 +138,11 @@ def load_study(path) -> tuple:
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{where}: bad TOML: {e}") from None
     _unknown(doc, _TOP, where)
-    region = _region(_table(doc, "region", where), path.parent, where)
-    cands = _candidates(_table(doc, "candidates", where), where)
+    try:
+        region = _region(_table(doc, "region", where), path.parent, where)
+        cands = _candidates(_table(doc, "candidates", where), where)
+    except TypeError as e:                                   # a value of the wrong kind: bad input, one line
+        raise ValueError(f"{where}: {e}") from None
     opts = {k: doc[k] for k in ("resolution", "chunk_size", "dead_below", "eps_samples") if k in doc}
     for k, v in opts.items():
         if isinstance(v, bool) or not isinstance(v, (int, float)):

@@ -93,7 +93,7 @@ def study_section(arm, out, progress, resolution=0.04, offsets=OFFSETS):
             f"{math.degrees(mine['mean_measure']):.1f}°; it is "
             f"{'on' if own in names else 'not on'} the Pareto set. On the set, the candidate reaching most "
             f"is {html.escape(best['name'])} ({100 * best['reachable']:.1f} %, "
-            f"{math.degrees(best['mean_measure']):.1f}°). Shorter links keep more ε freedom where they reach, "
-            f"but reach less of the box: the paper's conclusion that the size of the redundant range depends "
+            f"{math.degrees(best['mean_measure']):.1f}°). Here a shorter l4 keeps more ε freedom where it reaches, "
+            f"but reaches less of the box: the paper's conclusion that the size of the redundant range depends "
             f"on the geometry, made a design choice.</p>")
     return "Design study: l3 and l4 around the paper's arm", "\n".join(parts)
