@@ -119,3 +119,18 @@ def test_merge_is_associative_and_the_empty_stats_are_its_identity():
 def test_bad_chunk():
     with pytest.raises(ValueError, match="at most"):
         ExactSum.of(np.zeros((1 << 24) + 1))
+
+
+def test_e35_the_joint_limits_flip_the_ranking_of_assemblies():
+    """E35: over the issue's task box, unlimited joints favour the longer links, the LWA limits the shorter."""
+    from redkin.analysis import Box
+    box = Box((0.2, -0.3, 0.1), (0.6, 0.3, 0.6))
+    links = [(0.3, 0.3, 0.2), (0.3, 0.2, 0.1), (0.3, 0.4, 0.3)]
+    mean = {}
+    for limits in ("paper", "lwa"):
+        res = DesignStudy(box, grid([0.3], links, limits=limits), 0.05).run(client="process")
+        mean[limits] = [r["mean_measure"] for r in res.table()]
+    assert max(range(3), key=lambda k: mean["paper"][k]) == 2          # (0.3, 0.4, 0.3) with [-pi, pi]
+    assert max(range(3), key=lambda k: mean["lwa"][k]) == 1            # (0.3, 0.2, 0.1) with the LWA limits
+    assert min(range(3), key=lambda k: mean["lwa"][k]) == 2
+    assert round(math.degrees(mean["paper"][2])) == 266 and round(math.degrees(mean["lwa"][2])) == 52

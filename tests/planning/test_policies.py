@@ -33,7 +33,7 @@ def test_registry_maps_the_names_to_the_classes():
 
 
 def test_cli_lists_the_registry():
-    from redkin.cli import track_cmd
+    from redkin.cli.track import track_cmd
     (opt,) = [p for p in track_cmd.params if p.name == "policy"]
     assert list(opt.type.choices) == list(POLICIES)
 
