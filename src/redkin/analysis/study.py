@@ -34,8 +34,8 @@ from .store import STATS_VERSION, ResultStore, study_key
 
 __all__ = ["DesignStudy", "evaluate_chunk", "DEFAULT_CHUNK", "dask_available"]
 
-#: Targets per task. Chosen from ``benchmarks/bench_study.py``: at 16384 targets a task runs about 0.14 s
-#: on one core, the per-task overhead of Dask (6 ms of worker time measured) is about 4 %, and a task's memory is a
+#: Targets per task. Chosen from ``benchmarks/bench_study.py``: at 16384 targets a task runs about 0.13 s
+#: on one core, the per-task overhead of Dask (4-6 ms of worker time measured) is 3-4 %, and a task's memory is a
 #: few tens of MB; smaller chunks pay more overhead, larger ones balance the load worse (docs/study.md).
 DEFAULT_CHUNK = 16384
 
