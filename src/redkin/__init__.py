@@ -24,13 +24,14 @@ from .redundancy import (JointRanges, NearestSolution, RedundantRange, Redundant
 from . import dynamics
 from .sim import simulate
 from .obstacles import Box, Capsule, Plane, Scene, Sphere
+from . import analysis  # design studies
 
 __all__ = ["Arm", "ArmModel", "powercube", "dh", "kinematics", "models", "planning",
            "IKSolution", "Status", "BRANCHES", "DEFAULT_BRANCH", "describe", "wrap", "paths",
            "Trajectory", "track", "joint_move", "best_eps", "BestEps", "redundancy", "RedundantRange",
            "JointRanges", "redundant_range", "redundant_ranges", "self_motion", "joint_ranges", "redundancy_map",
            "ik_nearest", "NearestSolution", "dynamics", "simulate",
-           "Scene", "Sphere", "Capsule", "Box", "Plane"]
+           "Scene", "Sphere", "Capsule", "Box", "Plane", "analysis"]
 __all__ += ["YawPlanarArm", "from_urdf", "redundant_set", "RedundantRegion"]
 
 

@@ -12,6 +12,7 @@ from redkin.report.other_arms import other_arms_section
 from redkin.report.redundancy import redundancy_section
 from redkin.report.trajectory import trajectory_section
 from redkin.report.dynamics import dynamics_section
+from redkin.report.study import study_section
 from redkin.viz.canvas import figure
 from report.page import parse_page
 
@@ -30,7 +31,7 @@ def fake(title, body="<p>body</p>", image=None):
 def test_sections_in_page_order():
     from redkin.report.obstacles import obstacles_section
     assert SECTIONS == [kinematics_section, redundancy_section, trajectory_section, obstacles_section,
-                        dynamics_section, other_arms_section]
+                        dynamics_section, other_arms_section, study_section]
 
 
 def test_page_has_one_linked_section_per_entry(tmp_path):

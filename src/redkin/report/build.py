@@ -21,6 +21,7 @@ from .._io import package_version
 from .kinematics import kinematics_section
 from .other_arms import other_arms_section
 from .redundancy import redundancy_section
+from .study import study_section
 from .trajectory import trajectory_section
 from .dynamics import dynamics_section
 from .obstacles import obstacles_section
@@ -38,7 +39,7 @@ UNITS = ("Units: every figure is drawn in the paper's units, lengths in cm and a
 
 #: The report's sections, in page order.
 SECTIONS = [kinematics_section, redundancy_section, trajectory_section, obstacles_section, dynamics_section,
-            other_arms_section]
+            other_arms_section, study_section]
 
 _PAGE = Template("""<!doctype html>
 <html><head><meta charset="utf-8"><title>redkin report: {{ arm_name }}</title>
