@@ -33,9 +33,36 @@ length; fewer than two pitch joints, more than
 :data:`redkin.models.arm.MAX_LINKS`; a base or tip or locked joint that is not
 there; a tip that is not given where the tree branches.
 
-Joint limits (``lower``/``upper``; ``continuous`` joints get [-pi, pi]) and speed
-limits (``velocity``; inf when absent) come from the URDF. Masses and inertias
-are not read yet: the dynamics layer (issue 11) adds them to the arm model.
+Joint limits (``lower``/``upper``; ``continuous`` joints get [-pi, pi]), speed
+limits (``velocity``; inf when absent) and torque limits (``effort``, N m, when
+every moving joint gives a positive one; otherwise
+:func:`redkin.models.inertia.default_torque_limits`) come from the URDF.
+
+Masses and inertias (the ``<inertial>`` of the links) become
+``ArmModel.inertia`` in the body frames of :mod:`redkin.models.inertia`:
+
+* body 0 = the links moving with the yaw joint up to the first pitch joint;
+  pitch body k = the links from pitch joint k to the next moving joint; the
+  links held by fixed and locked joints merge into the body they ride on.
+  Links before the yaw joint do not move and are not part of the dynamics.
+* Each link's mass, centre of mass and inertia tensor (its ``<inertial>``
+  origin and rotation included) are placed where the link is at model q = 0
+  (URDF joint values ``signs * (0 - offsets)``, locks at their values), expressed
+  in its body's frame there, and summed by the parallel-axis theorem.
+* The tip link and what hangs from it by any joint is the payload
+  (``inertia.payload``, centre of mass from the end point D): ``to_urdf``
+  writes the payload as the ``<inertial>`` of ``tool0``, so it comes back.
+* Side branches (links off the chain, e.g. a camera on link 3, allowed when
+  ``tip`` is given) are included in the body they hang from; a side branch's
+  own moving joints are held at their URDF zero (named in ``UrdfChain.held``).
+* A link without ``<inertial>`` (or of mass 0 with a zero inertia) adds
+  nothing. When no body has mass the arm gets redkin's cited estimate
+  (:func:`redkin.models.inertia.estimate`, as for an arm typed in); when some
+  bodies have mass and another has none, a :class:`URDFStructureError` names
+  the joint of the massless body. A negative or non-finite mass, a mass with
+  no ``<inertia>``, a zero mass with a non-zero inertia, and an inertia that is
+  not a rigid body's (not symmetric positive definite, or breaking the
+  triangle inequality) are refused, naming the link.
 """
 from __future__ import annotations
 
@@ -48,6 +75,7 @@ import numpy as np
 
 from .._io import atomic_file
 from .arm import MAX_LINKS, ArmModel
+from .inertia import Inertia, LinkInertia, estimate
 
 __all__ = ["URDFStructureError", "UrdfChain", "load_chain", "from_urdf", "to_urdf", "urdf_text", "AXIS_TOL",
            "POINT_TOL", "DATA"]
@@ -107,6 +135,11 @@ class UrdfChain:
         Model ``q_j = signs[j] * q_urdf_j + offsets[j]`` (rad).
     locked : dict
         The locked joints and their values (URDF units).
+    body_links : tuple of tuple of str
+        The URDF links merged into body 0 .. n (all of them, with or without
+        ``<inertial>``), then the links of the payload (the tip and below).
+    held : tuple of str
+        Moving joints of side branches, held at their URDF zero for the inertia.
     """
 
     arm: ArmModel
@@ -114,6 +147,8 @@ class UrdfChain:
     signs: tuple
     offsets: tuple
     locked: dict
+    body_links: tuple = ()
+    held: tuple = ()
 
     def to_urdf_cfg(self, q):
         """URDF joint values ``{name: (...) array}`` of model configurations ``q`` (..., 1 + n) (rad), locks included."""
@@ -308,12 +343,135 @@ def load_chain(path, base=None, tip=None, lock=None, name=None) -> UrdfChain:
         lim.append((lo, hi))
         v = None if j.limit is None else j.limit.velocity
         spd.append(math.inf if v is None else float(v))
+    efforts = [None if j.limit is None or j.limit.effort is None else float(j.limit.effort) for j, _ in moving]
+    torque_limits = tuple(efforts) if all(e is not None and math.isfinite(e) and e > 0 for e in efforts) else None
+    zero = {j.name: s * (0.0 - o) for (j, _), s, o in zip(moving, signs, offsets)}
+    inertia, body_links, held = _chain_inertia(robot, joints, zero, lock, tip, base_height, links)
     try:
-        arm = ArmModel(base_height, tuple(links), lim, spd, name=name or robot.name or "urdf")
+        arm = ArmModel(base_height, tuple(links), lim, spd, name=name or robot.name or "urdf", inertia=inertia,
+                       torque_limits=torque_limits)
     except ValueError as e:
         raise URDFStructureError(f"{path}: the detected arm is not valid: {e}") from None
     return UrdfChain(arm, tuple(j.name for j, _ in moving), tuple(signs), tuple(offsets),
-                     {k: float(v) for k, v in lock.items()})
+                     {k: float(v) for k, v in lock.items()}, body_links, held)
+
+
+def _motion(j, value):
+    """The joint's own transform at ``value`` (after its origin): rotation or translation along its axis."""
+    ax = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+    M = np.eye(4)
+    if value == 0.0 or j.type not in ("revolute", "continuous", "prismatic"):
+        return M
+    ax = ax / np.linalg.norm(ax)
+    if j.type == "prismatic":
+        M[:3, 3] = ax * value
+    else:
+        M[:3, :3] = _rot(ax, value)
+    return M
+
+
+def _link_inertial(link):
+    """``(mass, origin 4x4, inertia 3x3)`` of a link's ``<inertial>``, None when it adds nothing; checked."""
+    ine = link.inertial
+    if ine is None:
+        return None
+    m = 0.0 if ine.mass is None else float(ine.mass)
+    I = None if ine.inertia is None else np.asarray(ine.inertia, dtype=float)
+    if not math.isfinite(m) or m < 0:
+        raise URDFStructureError(f"link {link.name!r}: <inertial> mass {m:g} kg is not a mass (must be finite, >= 0)")
+    if m == 0.0:
+        if I is not None and np.any(I != 0.0):
+            raise URDFStructureError(f"link {link.name!r}: <inertial> has mass 0 kg but a non-zero inertia")
+        return None
+    if I is None:
+        raise URDFStructureError(f"link {link.name!r}: <inertial> has a mass but no <inertia>")
+    try:
+        LinkInertia(m, (0.0, 0.0, 0.0), I)
+    except ValueError as e:
+        raise URDFStructureError(f"link {link.name!r}: <inertial> is not a rigid body's: {e}") from None
+    O = np.eye(4) if ine.origin is None else np.asarray(ine.origin, dtype=float)
+    return m, O, I
+
+
+def _combine(parts):
+    """One rigid body of ``(mass, com, inertia about com)`` parts (parallel-axis theorem); a single part as is."""
+    if len(parts) == 1:
+        return parts[0]
+    m = sum(p[0] for p in parts)
+    c = sum(p[0] * p[1] for p in parts) / m
+    I = np.zeros((3, 3))
+    for mi, ci, Ii in parts:
+        d = ci - c
+        I = I + Ii + mi * (float(d @ d) * np.eye(3) - np.outer(d, d))
+    return m, c, I
+
+
+def _chain_inertia(robot, joints, zero, lock, tip, base_height, links):
+    """The arm's :class:`Inertia` from the links' ``<inertial>`` (module docstring), body links, held joints."""
+    by_name = {lk.name: lk for lk in robot.links}
+    children = {}
+    for j in robot.joints:
+        children.setdefault(j.parent, []).append(j)
+    on_chain = {j.name for j in joints}
+    n = len(links)
+    # body frame origins at model q = 0 (base frame), the last entry the end point D (the payload's frame)
+    origins = [np.zeros(3), np.array([0.0, 0.0, base_height])]
+    for L in links:
+        origins.append(origins[-1] + [L, 0.0, 0.0])
+    groups = [[] for _ in range(n + 2)]                 # bodies 0..n, then the payload
+    names = [[] for _ in range(n + 2)]
+    held = []
+
+    def add(link_name, T, g):
+        names[g].append(link_name)
+        li = _link_inertial(by_name[link_name])
+        if li is None:
+            return
+        m, O, I = li
+        A = T[:3, :3] @ O[:3, :3]
+        c = T[:3, :3] @ O[:3, 3] + (T[:3, 3] - origins[g])
+        groups[g].append((m, c, A @ I @ A.T))
+
+    def branch(link_name, T, g):
+        for j in children.get(link_name, []):
+            if j.name in on_chain:
+                continue
+            if j.type != "fixed":
+                held.append(j.name)
+            Tc = T @ (np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float))
+            add(j.child, Tc, g)
+            branch(j.child, Tc, g)
+
+    T, body = np.eye(4), -1
+    for j in joints:
+        v = float(lock[j.name]) if j.name in lock else zero.get(j.name, 0.0)
+        T = T @ (np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)) @ _motion(j, v)
+        if j.name in zero:
+            body += 1
+        if body < 0:
+            continue                                    # before the yaw joint: the fixed base
+        g = n + 1 if j.child == tip else body
+        add(j.child, T, g)
+        branch(j.child, T, g)
+    parts = [_combine(p) if p else None for p in groups]
+    payload = None if parts[-1] is None else LinkInertia(parts[-1][0], parts[-1][1], 0.5 * (parts[-1][2] + parts[-1][2].T))
+    jn = [j.name for j in joints if j.name in zero]
+    if all(p is None for p in parts[:-1]):
+        inertia = None if payload is None else Inertia(estimate(base_height, links).bodies, payload)
+    else:
+        for k, p in enumerate(parts[:-1]):
+            if p is None:
+                raise URDFStructureError(f"{jn[k]}: the body it moves (links {', '.join(names[k])}) has no mass, "
+                                         f"while other bodies have: give one of its links an <inertial>, or none of "
+                                         f"the chain's links (for redkin's estimate)")
+        bodies = []
+        for k, (m, c, I) in enumerate(parts[:-1]):
+            try:
+                bodies.append(LinkInertia(m, c, 0.5 * (I + I.T)))
+            except ValueError as e:                     # not reachable from checked links; named all the same
+                raise URDFStructureError(f"{jn[k]}: the body it moves is not a rigid body: {e}") from None
+        inertia = Inertia(tuple(bodies), payload)
+    return inertia, tuple(tuple(x) for x in names), tuple(held)
 
 
 def from_urdf(path, base=None, tip=None, lock=None, cls=ArmModel, name=None):
@@ -323,8 +481,20 @@ def from_urdf(path, base=None, tip=None, lock=None, cls=ArmModel, name=None):
     (0.3, 0.25, 0.2, 0.15, 0.1)
     """
     ch = load_chain(path, base, tip, lock, name)
-    return ch.arm if cls is ArmModel else cls(ch.arm.base_height, ch.arm.links, ch.arm.limits,
-                                               ch.arm.speed_limits, name=ch.arm.name)
+    a = ch.arm
+    return a if cls is ArmModel else cls(a.base_height, a.links, a.limits, a.speed_limits, name=a.name,
+                                         inertia=a.inertia, torque_limits=a.torque_limits)
+
+
+def _inertial(link, body):
+    """Write ``body`` (a LinkInertia, or None: nothing) as the ``<inertial>`` of the XML element ``link``."""
+    if body is None:
+        return
+    el = ET.SubElement(link, "inertial")
+    ET.SubElement(el, "origin", xyz=" ".join(repr(float(v)) for v in body.com), rpy="0.0 0.0 0.0")
+    ET.SubElement(el, "mass", value=repr(float(body.mass)))
+    ixx, iyy, izz, ixy, ixz, iyz = (repr(float(v)) for v in body.inertia)
+    ET.SubElement(el, "inertia", ixx=ixx, ixy=ixy, ixz=ixz, iyy=iyy, iyz=iyz, izz=izz)
 
 
 def urdf_text(arm) -> str:
@@ -332,9 +502,16 @@ def urdf_text(arm) -> str:
 
     Links ``base_link``, ``link_1`` .. ``link_{1+n}``, ``tool0``; joints ``joint_1``
     (yaw, axis +z) .. ``joint_{1+n}`` (pitch, axis -y), ``tool0_joint`` (fixed).
+    Body k's inertial parameters (``arm.inertia``) are the ``<inertial>`` of
+    ``link_{k+1}``, whose frame is the body frame; the payload's that of
+    ``tool0`` (at the end point); ``effort`` = ``arm.torque_limits``.
     Numbers are written with ``repr`` (shortest round-trip form), so reading
     the file back gives the same floats; an infinite speed limit is written
     ``velocity="inf"``.
+
+    >>> from redkin.models import powercube
+    >>> '<mass value="5.9907" />' in urdf_text(powercube())
+    True
     """
     rob = ET.Element("robot", name=arm.name)
     ET.SubElement(rob, "link", name="base_link")
@@ -343,7 +520,7 @@ def urdf_text(arm) -> str:
     parent = "base_link"
     for j in range(n + 1):
         child = f"link_{j + 1}"
-        ET.SubElement(rob, "link", name=child)
+        _inertial(ET.SubElement(rob, "link", name=child), arm.inertia.bodies[j])
         jt = ET.SubElement(rob, "joint", name=f"joint_{j + 1}", type="revolute")
         ET.SubElement(jt, "parent", link=parent)
         ET.SubElement(jt, "child", link=child)
@@ -351,9 +528,9 @@ def urdf_text(arm) -> str:
         ET.SubElement(jt, "axis", xyz="0.0 0.0 1.0" if j == 0 else "0.0 -1.0 0.0")
         lo, hi = arm.limits[j]
         ET.SubElement(jt, "limit", lower=repr(float(lo)), upper=repr(float(hi)),
-                      velocity=repr(float(arm.speed_limits[j])), effort="0.0")
+                      velocity=repr(float(arm.speed_limits[j])), effort=repr(float(arm.torque_limits[j])))
         parent = child
-    ET.SubElement(rob, "link", name="tool0")
+    _inertial(ET.SubElement(rob, "link", name="tool0"), arm.inertia.payload)
     jt = ET.SubElement(rob, "joint", name="tool0_joint", type="fixed")
     ET.SubElement(jt, "parent", link=parent)
     ET.SubElement(jt, "child", link="tool0")
