@@ -39,7 +39,11 @@ def test_fk_equals_yourdfpy(name, lock, rng):
 def test_locked_lwa_like_chain_is_the_4dof_arm():
     a = redkin.from_urdf(U.DATA / "lwa_like_7dof.urdf", base="base_link", tip="tool0", lock=ROLLS, name="x")
     b = redkin.from_urdf(U.DATA / "powercube_4dof.urdf", name="x")
-    assert a == b and isinstance(a, redkin.Arm)
+    # geometry, limits and torque limits exactly; the inertia merged from two modules per link to rounding
+    assert a.with_dynamics(inertia=b.inertia, name="x") == b and isinstance(a, redkin.Arm)
+    for x, y in zip(a.inertia.bodies, b.inertia.bodies):
+        np.testing.assert_allclose([x.mass, *x.com], [y.mass, *y.com], rtol=1e-15, atol=1e-15)
+        np.testing.assert_allclose(x.matrix, y.matrix, rtol=1e-14, atol=1e-17)
     pc = redkin.powercube("lwa")
     assert (a.base_height, a.links) == (pc.base_height, pc.links)
     np.testing.assert_array_equal(a.limits[2:], pc.limits[2:])      # q3, q4: the same zero and sign
