@@ -1,7 +1,7 @@
 """URDF inertials and efforts (models/urdf.py) checked against MuJoCo's own reading of the same URDF.
 
-MuJoCo parses the URDF itself (``mujoco.MjModel.from_xml_path``; its defaults for URDF fuse the links on
-fixed joints into their parents and discard visuals, so no ``<mujoco>`` block is needed), and its
+MuJoCo parses the URDF itself (``mujoco.MjModel.from_xml_path``, no ``<mujoco>`` block needed: with its
+URDF defaults the links on fixed joints are fused into their parents, e.g. ``tool0`` is no body), and its
 ``mj_inverse`` on that model is compared with ``redkin.dynamics.inverse_dynamics(from_urdf(...))``:
 model joint j is URDF joint ``joint_names[j]`` at ``q_urdf = sign (q - offset)``, generalised forces map by
 the sign; locked joints and the moving joints of side branches sit at their lock value / zero with zero
@@ -54,7 +54,7 @@ def mujoco_inverse(path, ch, q, qd, qdd):
     return out
 
 
-def compare(path, lock, rng, n=2000):
+def compare(path, lock, rng, n=10_000):
     ch = U.load_chain(path, lock=lock, tip="tool0")
     B = 1 + ch.arm.n_links
     q = rng.uniform(-math.pi, math.pi, (n, B))
@@ -136,7 +136,7 @@ def test_to_urdf_of_a_payload_arm_equals_mujoco_and_round_trips(rng, tmp_path):
     path = arm.to_urdf(tmp_path / "p.urdf")
     back = redkin.from_urdf(path)
     assert back == arm                              # exactly: inertia, payload, torque limits
-    compare(path, None, rng, n=500)
+    compare(path, None, rng, n=2000)
 
 
 def _broken(tmp_path, old, new):
@@ -155,6 +155,8 @@ def _broken(tmp_path, old, new):
     ('ixy="0.0"', 'ixy="0.2"', r"link 'arm_1_link': .*positive definite"),
     ('izz="0.003972567500000001"', 'izz="0.03"', r"link 'arm_4_link': .*triangle inequality"),
     ('<mass value="5.9907"/>', '<mass value="0.0"/>', r"link 'arm_1_link': <inertial> has mass 0 kg but a non-zero"),
+    ('<inertia ixx="0.0486744375" ixy="0.0" ixz="0.0" iyy="0.0486744375" iyz="0.0" izz="0.007488375000000002"/>', '',
+     r"link 'arm_1_link': <inertial> has a mass but no <inertia>"),
 ])
 def test_broken_inertials_are_refused_naming_the_link(tmp_path, old, new, match):
     with pytest.raises(U.URDFStructureError, match=match):
@@ -179,3 +181,15 @@ def test_massless_links(tmp_path):
     assert redkin.from_urdf(p).torque_limits.tolist() == [1.0, 2.0, 3.0, 4.0]
     p.write_text(own.replace('effort="3.0"', 'effort="0.0"'))
     assert redkin.from_urdf(p).torque_limits.tolist() == list(redkin.powercube().torque_limits)
+
+
+if __name__ == "__main__":        # the measured errors: python tests/models/test_urdf_dynamics.py
+    import tempfile
+    gen = np.random.default_rng(20261213)
+    for nm, lk in [("powercube_4dof.urdf", None), ("powercube_5link.urdf", None), ("lwa_like_7dof.urdf", ROLLS)]:
+        print(f"{nm:24s} max |tau - tau_mujoco| / max(|tau_mujoco|, 1 N m) over 10^4 samples: "
+              f"{compare(U.DATA / nm, lk, gen)[1]:.2g}")
+    f = Path(tempfile.mkdtemp()) / "scrambled.urdf"
+    f.write_text(scrambled_urdf(gen))
+    print(f"{'awkward 4-DOF URDF':24s} max |tau - tau_mujoco| / max(|tau_mujoco|, 1 N m) over 10^4 samples: "
+          f"{compare(f, None, gen)[1]:.2g}")
