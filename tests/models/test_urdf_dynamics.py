@@ -1,7 +1,9 @@
 """URDF inertials and efforts (models/urdf.py) checked against MuJoCo's own reading of the same URDF.
 
 MuJoCo parses the URDF itself (``mujoco.MjModel.from_xml_path``, no ``<mujoco>`` block needed: with its
-URDF defaults the links on fixed joints are fused into their parents, e.g. ``tool0`` is no body), and its
+URDF defaults the links on fixed joints are fused into their parents, e.g. ``tool0`` is no body; a
+``<mujoco><compiler fusestatic="false"/></mujoco>`` block in ``<robot>`` keeps them as bodies, and yourdfpy
+ignores such a block), and its
 ``mj_inverse`` on that model is compared with ``redkin.dynamics.inverse_dynamics(from_urdf(...))``:
 model joint j is URDF joint ``joint_names[j]`` at ``q_urdf = sign (q - offset)``, generalised forces map by
 the sign; locked joints and the moving joints of side branches sit at their lock value / zero with zero

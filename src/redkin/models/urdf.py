@@ -228,6 +228,8 @@ def load_chain(path, base=None, tip=None, lock=None, name=None) -> UrdfChain:
     >>> ch = load_chain(DATA / "lwa_like_7dof.urdf", lock={"arm_3_joint": 0.0, "arm_5_joint": 0.0, "arm_7_joint": 0.0})
     >>> ch.arm.links, ch.joint_names[1], ch.signs[1], round(ch.offsets[1], 6)
     ((0.3, 0.3, 0.2), 'arm_2_joint', -1.0, 1.570796)
+    >>> ch.body_links[1], ch.arm.torque_limits.tolist()       # two LWA modules merged into link l2
+    (('arm_2_link', 'arm_3_link'), [370.0, 370.0, 176.0, 20.1])
     """
     yd = _yourdfpy()
     try:
