@@ -81,6 +81,13 @@ def test_shipped_urdfs_inverse_dynamics_equal_mujoco(name, lock, rng):
     assert ch.arm.torque_limits.tolist() == list(redkin.models.inertia.default_torque_limits(ch.arm.n_links))
 
 
+def test_lwa_like_with_rolls_locked_elsewhere_equals_mujoco(rng):
+    # roll 5 at pi flips the pitch axis of joint 6 (sign -1 for q4): the generalised force maps by the sign
+    ch, _ = compare(U.DATA / "lwa_like_7dof.urdf", {"arm_3_joint": 0.0, "arm_5_joint": math.pi,
+                                                   "arm_7_joint": 0.5}, rng, n=2000)
+    assert ch.signs == (1.0, -1.0, -1.0, 1.0)
+
+
 def _inertial(rng, mass, size=0.05):
     """An <inertial> with a random origin, rotation and rigid-body inertia (principal moments of a box)."""
     a, b, c = rng.uniform(0.3, 1.0, 3) * size
