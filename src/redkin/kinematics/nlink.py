@@ -29,7 +29,7 @@ from .._backend import nlink as NK
 from .._numeric import WRAP_FAST_BOUND, as_real, wrap
 from .inverse import BRANCHES, IKSolution, TOO_FAR_BIT
 
-__all__ = ["ik_all_n", "planar_ik_n"]
+__all__ = ["ik_all_n", "planar_ik_n", "branch_of_n"]
 
 
 def _angle_array(v, name):
@@ -154,3 +154,22 @@ def planar_ik_n(arm, p, phi, base=+1, elbow=+1):
     absolute = [q2, q2 + q3] + [phi[..., k] for k in range(n - 2)]
     out = [absolute[0]] + [absolute[k] - absolute[k - 1] for k in range(1, n)]
     return np.stack(np.broadcast_arrays(*out), axis=-1)
+
+
+def branch_of_n(arm, q) -> tuple:
+    """The IK branch ``(base, elbow)`` a configuration ``q`` (1 + n,) rad of an n-link arm is on.
+
+    As :func:`redkin.redundancy.branch_of` for n = 3: ``base`` +1 where the end point
+    is in front of the base in the arm plane of q1 (``sum_k l_k cos(phi_k) >= 0``),
+    ``elbow`` the sign of q3 wrapped to (-pi, pi] (+1 at 0).
+
+    >>> from redkin.models import ArmModel
+    >>> branch_of_n(ArmModel(0.3, (0.3, 0.3, 0.2, 0.15)), [0.0, 0.5, -1.0, 0.2, 0.1])
+    (1, -1)
+    """
+    q = np.asarray(as_real(q, "q"), dtype=float)
+    n = len(arm.links)
+    if q.shape != (1 + n,):
+        raise ValueError(f"q must have shape ({1 + n},) for an arm of {n} links, got {q.shape}")
+    m = float(np.dot(np.asarray(arm.links, dtype=float), np.cos(np.cumsum(q[1:]))))
+    return (1 if m >= 0 else -1, 1 if float(wrap(q[2])) >= 0 else -1)

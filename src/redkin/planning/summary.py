@@ -67,18 +67,19 @@ def report(tr) -> dict:
     to a singularity and only counted, with their largest |dq|) and ``params``.
     """
     t, ok = tr.t, tr.ok
+    nj = tr.q.shape[-1]
     pair = ok[:-1] & ok[1:]
     dq = np.abs(np.diff(tr.q, axis=0))[pair]
-    max_step = _nanmax(dq) if dq.size else np.full(4, np.nan)
+    max_step = _nanmax(dq) if dq.size else np.full(nj, np.nan)
     speed = np.abs(tr.qd)
     peak_speed = _nanmax(speed)
     peak_accel = _nanmax(np.abs(tr.qdd))
     mg = margins(tr.arm, tr.q)
-    min_margin = [None if np.all(np.isnan(mg[:, j])) else float(np.nanmin(mg[:, j])) for j in range(4)]
+    min_margin = [None if np.all(np.isnan(mg[:, j])) else float(np.nanmin(mg[:, j])) for j in range(nj)]
     spans = [{"t_start": float(t[a]), "t_end": float(t[b - 1]), "samples": int(b - a),
               "reason": span_reason(tr.status[a:b])} for a, b in runs(~ok)]
     exceeded = []
-    for j in range(4):
+    for j in range(nj):
         lim = float(tr.arm.speed_limits[j])
         for a, b in merge_runs(runs(np.nan_to_num(speed[:, j]) > lim), gap=max(2, round(0.05 / tr.dt))):
             exceeded.append({"joint": f"q{j + 1}", "t_start": float(t[a]), "t_end": float(t[b - 1]),
@@ -97,7 +98,7 @@ def report(tr) -> dict:
     e = tr.eps[ok]
     erate = np.abs(np.diff(tr.eps) / np.diff(t))[pair]
     marg = tr.margin[ok]
-    return {
+    out = {
         "path": tr.path.name, "policy": tr.policy.name, "branch": list(tr.branch), "dt": tr.dt,
         "samples": int(t.size), "duration": float(t[-1] - t[0]), "valid_fraction": float(ok.mean()),
         "invalid_spans": spans,
@@ -119,6 +120,13 @@ def report(tr) -> dict:
         "torque": _torque(tr),
         "params": {k: (_f(v) if isinstance(v, float) else v) for k, v in tr.params.items()},
     }
+    if nj != 4:                                       # n links: the n - 2 link angles (eps is the last)
+        ph = tr.phi[ok]
+        prate = np.abs(np.diff(tr.phi, axis=0) / np.diff(t)[:, None])[pair]
+        out["phi"] = {"min": [_f(v) for v in ph.min(axis=0)] if ph.size else None,
+                      "max": [_f(v) for v in ph.max(axis=0)] if ph.size else None,
+                      "max_rate": _f(prate.max()) if prate.size else None}
+    return out
 
 
 def _torque(tr) -> dict:
@@ -146,6 +154,8 @@ def continuity_verdict(tr, rep=None) -> str:
     """
     r = report(tr) if rep is None else rep
     c = r["continuity"]
+    if not tr.ok.any() and tr.q.shape[-1] != 4:
+        return "not tested: no valid sample (" + "; ".join(s["reason"] for s in r["invalid_spans"]) + ")"
     if not tr.ok.any():
         free = tr.arm.with_limits([(-math.pi, math.pi)] * 4)
         if not np.any(redundancy.redundancy_map(free, tr.p) > 0):
@@ -169,7 +179,9 @@ def summary(tr, rep=None) -> str:
              f"min joint-limit margin {g(r['margin_min'])}",
              "joint  max|dq| rad  peak|qd| rad/s  limit rad/s  peak|qdd| rad/s^2  min margin",
              "-----  -----------  --------------  -----------  -----------------  ----------"]
-    for j in range(4):
+    if "phi" in r:
+        lines.insert(2, f"phi_3..phi_{tr.q.shape[-1] - 1} max |dphi/dt| {g(r['phi']['max_rate'])} rad/s")
+    for j in range(tr.q.shape[-1]):
         lines.append(f"q{j + 1:<4d}  {g(r['max_step'][j]):>11}  {g(r['peak_speed'][j]):>14}  "
                      f"{g(r['speed_limit'][j]):>11}  {g(r['peak_accel'][j]):>17}  {g(r['min_margin'][j], '{:.3f}'):>10}")
     c = r["continuity"]

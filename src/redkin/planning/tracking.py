@@ -107,9 +107,11 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
           rest="auto", progress=None, torque_limits=False, **options):
     """Track a Cartesian path with a chosen, continuous eps on one IK branch (paper §4, eqs. 43-47).
 
-    For an arm of n != 3 links this is :func:`redkin.planning.nlink.track_n`
-    (policies "manipulability", "limits", "constant" with ``phi=``; options
-    ``phi``, ``phi_rate``, ``grid``, ``rounds``).
+    For an arm of n != 3 links this is :func:`redkin.planning.nlink.track_n`:
+    the same policies (and a function to maximise) choose the n - 2 link angles
+    phi with ``|dphi/dt| <= phi_rate``; options ``phi``, ``phi_rate``,
+    ``phi_range``, ``grid``, ``rounds``, ``seed``; ``eps_range`` restricts the
+    tool's angle phi_n. The result is a Trajectory with q (N, 1 + n) and ``phi``.
 
     Parameters
     ----------
@@ -208,10 +210,10 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     >>> bool(tr.ok.all()), bool(abs(tr.eps).max() <= 0.35)
     (True, True)
     """
-    if len(arm.links) != 3:                          # n links: phi by a rate-limited local search
+    if len(arm.links) != 3:                          # n links: phi by sampling and a rate-limited local search
         from .nlink import track_n
-        return track_n(arm, path, dt, "manipulability" if policy is None else policy, branch, duration=duration,
-                       start=start, **options)
+        return track_n(arm, path, dt, policy, branch, duration=duration, eps_range=eps_range, start=start,
+                       rest=rest, progress=progress, torque_limits=torque_limits, **options)
     dt = positive(dt, "dt")
     if start is not None and np.ndim(start) == 0:
         if policy != "mid-range":

@@ -42,6 +42,7 @@ import numpy as np
 from .._io import atomic_file
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
+from ..kinematics.nlink import branch_of_n
 from ..models.arm import ArmModel
 from .torque import torque_of
 from ..redundancy import branch_of
@@ -67,9 +68,44 @@ CSV_COLUMNS = {
     "status": (("status",), (None, None)),
 }
 _DEFAULT_COLUMNS = ("t", "q", "eps", "qd", "qdd", "ok")
-_ANGULAR = {"q", "eps", "qd", "qdd"}
+#: The default columns for an arm of n != 3 links: the n - 2 link angles phi instead of eps (eps is phi_n).
+_DEFAULT_COLUMNS_N = ("t", "q", "phi", "qd", "qdd", "ok")
+_ANGULAR = {"q", "eps", "qd", "qdd", "phi"}
 _CELL = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
 _FORMAT = "redkin-trajectory"
+
+
+def csv_columns(n_joints):
+    """The column groups of :meth:`Trajectory.to_csv` for an arm of ``n_joints`` = 1 + n joints.
+
+    For 4 joints (n = 3) :data:`CSV_COLUMNS` plus the group ``"phi"`` (``phi3`` = eps); for
+    n links ``q1..q{1+n}``, ``qd...``, ``qdd...`` and ``phi3..phi{n}`` (the absolute link angles).
+
+    >>> csv_columns(5)["phi"][0], csv_columns(5)["q"][0][-1]
+    (('phi3', 'phi4'), 'q5')
+    """
+    if n_joints == 4:
+        return dict(CSV_COLUMNS, phi=(("phi3",), ("rad", "deg")))
+    cols = dict(CSV_COLUMNS)
+    for g, prefix in (("q", "q"), ("qd", "qd"), ("qdd", "qdd")):
+        cols[g] = (tuple(f"{prefix}{j}" for j in range(1, n_joints + 1)), CSV_COLUMNS[g][1])
+    cols["phi"] = (tuple(f"phi{k}" for k in range(3, n_joints)), ("rad", "deg"))
+    return cols
+
+
+def phi_of(q, ok):
+    """The absolute angles of links 3..n, ``phi_k = q2 + ... + q_{k+1}`` (eq. 40), (N, n - 2) rad.
+
+    Continuous (unwrapped) along each valid run, starting in (-pi, pi]; NaN where ``ok`` is False.
+
+    >>> phi_of(np.array([[0.0, 0.5, 1.0, -0.5, 0.25]]), np.array([True])).tolist()
+    [[1.0, 1.25]]
+    """
+    phi = np.where(ok[:, None], np.cumsum(q[:, 1:], axis=1)[:, 2:], np.nan)
+    for a, b in runs(ok):
+        phi[a:b] = np.unwrap(phi[a:b], axis=0)
+        phi[a:b] -= TAU * np.round((phi[a] - wrap(phi[a])) / TAU)
+    return phi
 
 
 def finite_difference(x, t, ok):
@@ -135,10 +171,11 @@ class Trajectory:
     p : (N, 3) m
         Path targets at ``t``.
     q : (N, 4) rad
-        Joint angles, NaN where invalid; unwrapped along each valid run on
+        ((N, 1 + n) for an arm of n links.) Joint angles, NaN where invalid; unwrapped along each valid run on
         joints without limits (so they may leave (-pi, pi]).
     eps : (N,) rad
         The redundant angle q2 + q3 + q4, continuous (unwrapped); NaN where invalid.
+        For n links the tool's angle q2 + ... + q_{1+n} (= phi_n).
     qd, qdd : (N, 4) rad/s, rad/s^2
         ``np.gradient(q, t)`` and ``np.gradient(qd, t)`` on each valid run
         (central differences, one-sided at the ends); NaN where invalid.
@@ -171,6 +208,9 @@ class Trajectory:
         What the report lists: ``eps_rate`` (rad/s, the rate bound of the
         continuity check: the policy's, else 1), ``grid_step`` (rad), ``smooth``
         (s), and what the policy reported (a Constant's ``eps``, ``drawn``, ``seed``).
+    phi : (N, n - 2) rad
+        The absolute angles of links 3..n (:mod:`redkin.kinematics.nlink`), continuous;
+        NaN where invalid. For n = 3 ``eps[:, None]``; default (None) derived from q.
     """
 
     t: np.ndarray
@@ -189,6 +229,7 @@ class Trajectory:
     branch: tuple
     dt: float
     params: Mapping = field(default_factory=dict)
+    phi: np.ndarray | None = None
 
     def __post_init__(self):
         if not isinstance(self.policy, Policy):
@@ -199,6 +240,12 @@ class Trajectory:
         object.__setattr__(self, "branch", tuple(int(b) for b in self.branch))
         object.__setattr__(self, "dt", float(self.dt))
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
+        if self.phi is None:
+            phi = self.eps[:, None] if self.q.shape[-1] == 4 else phi_of(self.q, self.ok)
+            object.__setattr__(self, "phi", phi)
+        object.__setattr__(self, "phi", _frozen(np.asarray(self.phi, dtype=float)))
+        if self.phi.shape != (self.t.size, self.q.shape[-1] - 3):
+            raise ValueError(f"phi must have shape ({self.t.size}, {self.q.shape[-1] - 3}), got {self.phi.shape}")
 
     # -- value semantics ----------------------------------------------------------------------
     def __eq__(self, other):
@@ -207,7 +254,7 @@ class Trajectory:
         return (self.path == other.path and self.arm == other.arm and self.policy == other.policy
                 and self.branch == other.branch and self.dt == other.dt and self.jumps == other.jumps
                 and dict(self.params) == dict(other.params)
-                and all(_same(getattr(self, k), getattr(other, k)) for k in _ARRAYS))
+                and all(_same(getattr(self, k), getattr(other, k)) for k in _ARRAYS + ("phi",)))
 
     def __hash__(self):
         return hash((self.path, self.arm, self.policy, self.branch, self.dt, self.t.size))
@@ -219,8 +266,8 @@ class Trajectory:
         return self
 
     def __reduce__(self):
-        values = [getattr(self, f.name) for f in fields(self)]
-        return type(self), tuple(values[:-1]) + (dict(self.params),)
+        values = [dict(self.params) if f.name == "params" else getattr(self, f.name) for f in fields(self)]
+        return type(self), tuple(values)
 
     def show(self, **options):
         """Play this trajectory back in the interactive viewer (:func:`redkin.viz.viewer.show`).
@@ -242,7 +289,7 @@ class Trajectory:
     # -- derived quantities -------------------------------------------------------------------
     @functools.cached_property
     def tau(self) -> np.ndarray:
-        """Joint torques (N, 4) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN where invalid."""
+        """Joint torques (N, 1 + n) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN where invalid."""
         return torque_of(self.arm, self.q, self.qd, self.qdd, self.ok)
 
     @property
@@ -259,6 +306,7 @@ class Trajectory:
 
         ``2 * max(||Ja^-1(q_i)||, ||Ja^-1(q_i+1)||) * sqrt(|dp|^2 + (eps_rate dt)^2)``
         with ``Ja = [J; 0 1 1 1]`` the Jacobian of (p, eps) (eq. 17 with eq. 33),
+        for n links ``Ja = [J; dphi/dq]`` and ``(n - 2) (eps_rate dt)^2`` (every phi_k at the rate bound),
         ``dp`` the path step (its speed times dt) and ``eps_rate`` the allowed
         |d eps/dt| (default: the policy's rate bound, else 1 rad/s): the
         first-order step of q, doubled for the second-order terms. It depends
@@ -270,10 +318,14 @@ class Trajectory:
         w = DEFAULT_EPS_RATE if w is None or not np.isfinite(w) else float(w)
         ok = self.ok[:-1] & self.ok[1:]
         q = np.where(self.ok[:, None], self.q, 0.0)
-        Ja = np.concatenate([forward.jacobian(self.arm, q), np.broadcast_to([0.0, 1, 1, 1], (q.shape[0], 1, 4))], axis=1)
+        nj = q.shape[-1]
+        rows = np.array([[0.0, 1, 1, 1]]) if nj == 4 else \
+            np.array([[0.0] + [1.0 if j <= k + 2 else 0.0 for j in range(1, nj)] for k in range(nj - 3)])
+        Ja = np.concatenate([forward.jacobian(self.arm, q), np.broadcast_to(rows, (q.shape[0],) + rows.shape)], axis=1)
         s = np.linalg.svd(Ja, compute_uv=False)[:, -1]
         with np.errstate(divide="ignore"):
             inv = np.where(s > 0, 1.0 / s, np.inf)
+        w = w if nj == 4 else w * math.sqrt(nj - 3)
         dx = np.concatenate([np.diff(self.p, axis=0), w * np.diff(self.t)[:, None]], axis=1)
         b = 2 * np.maximum(inv[:-1], inv[1:]) * np.linalg.norm(dx, axis=1)
         return np.where(ok, b, np.nan)
@@ -343,7 +395,8 @@ class Trajectory:
         if digits is not None and (isinstance(digits, bool) or not isinstance(digits, int) or not 1 <= digits <= 17):
             raise ValueError(f"digits must be an integer from 1 to 17, got {digits!r}")
         if columns is None:
-            columns = tuple(c for c in _DEFAULT_COLUMNS if velocities is not False or c not in ("qd", "qdd"))
+            default = _DEFAULT_COLUMNS if self.q.shape[-1] == 4 else _DEFAULT_COLUMNS_N
+            columns = tuple(c for c in default if velocities is not False or c not in ("qd", "qdd"))
         elif isinstance(columns, str):
             columns = (columns,)
         cols = self._csv_columns(columns, unit)
@@ -378,17 +431,18 @@ class Trajectory:
         """(header cell, kind, values (N,)) per column."""
         ui = 0 if unit == "rad" else 1
         out = []
-        single = {n: (g, k) for g, (names, _) in CSV_COLUMNS.items() for k, n in enumerate(names)}
+        groups = csv_columns(self.q.shape[-1])
+        single = {n: (g, k) for g, (names, _) in groups.items() for k, n in enumerate(names)}
         for c in columns:
-            if c in CSV_COLUMNS:
-                picks = [(c, k) for k in range(len(CSV_COLUMNS[c][0]))]
+            if c in groups:
+                picks = [(c, k) for k in range(len(groups[c][0]))]
             elif c in single:
                 picks = [single[c]]
             else:
-                raise ValueError(f"unknown column {c!r}; columns are {', '.join(CSV_COLUMNS)} or single ones "
+                raise ValueError(f"unknown column {c!r}; columns are {', '.join(groups)} or single ones "
                                  f"such as q1, qd2, x")
             for g, k in picks:
-                names, units = CSV_COLUMNS[g]
+                names, units = groups[g]
                 u = units[ui]
                 a = getattr(self, {"p": "p", "ok": "ok", "status": "status"}.get(g, g))
                 a = a[:, k] if a.ndim == 2 else a
@@ -400,7 +454,8 @@ class Trajectory:
 
     @classmethod
     def from_csv(cls, file, arm, path=None, policy=None, branch=None) -> "Trajectory":
-        """Read a trajectory written by :meth:`to_csv` (or any CSV with ``t`` and ``q1..q4`` columns).
+        """Read a trajectory written by :meth:`to_csv` (or any CSV with ``t`` and ``q1..q4`` columns;
+        ``q1..q{1+n}`` and optionally ``phi3..phi{n}`` for an arm of n links).
 
         Parameters
         ----------
@@ -445,7 +500,9 @@ class Trajectory:
         if not rows:
             raise ValueError(f"{label}: empty file; expected a header such as t [s],q1 [rad],...")
         names, factor = [], []
-        angular = {n for g in _ANGULAR for n in CSV_COLUMNS[g][0]}
+        nj = len(arm.links) + 1
+        groups = csv_columns(nj)
+        angular = {n for g in _ANGULAR for n in groups[g][0]}
         for cell in rows[0]:
             m = _CELL.match(cell)
             if not m:
@@ -458,7 +515,7 @@ class Trajectory:
             else:
                 factor.append(1.0)
             names.append(n)
-        for need in ("t", "q1", "q2", "q3", "q4"):
+        for need in ("t",) + groups["q"][0]:
             if need not in names:
                 raise ValueError(f"{label}: the header has no column {need!r}")
         data = {}
@@ -477,17 +534,22 @@ class Trajectory:
             raise ValueError(f"{label}: no data rows")
         if t.size > 1 and not np.all(np.diff(t) > 0):
             raise ValueError(f"{label}: times must be strictly increasing")
-        q = np.stack([data[f"q{j}"] for j in range(1, 5)], axis=1)
+        q = np.stack([data[f"q{j}"] for j in range(1, nj + 1)], axis=1)
         ok = data["ok"].astype(bool) if "ok" in data else np.all(np.isfinite(q), axis=1)
         q = np.where(ok[:, None], q, np.nan)
-        if "eps" in data:
+        phi = None
+        if nj != 4:
+            have = all(n in data for n in groups["phi"][0])
+            phi = np.stack([data[n] for n in groups["phi"][0]], axis=1) if have else phi_of(q, ok)
+            eps = phi[:, -1]
+        elif "eps" in data:
             eps = data["eps"]
         else:
             eps = np.where(ok, q[:, 1:].sum(axis=1), np.nan)
             for a, b in runs(ok):
                 eps[a:b] = np.unwrap(eps[a:b])
                 eps[a:b] -= TAU * np.round((eps[a] - wrap(eps[a])) / TAU)
-        group = lambda g: [data.get(n) for n in CSV_COLUMNS[g][0]]  # noqa: E731
+        group = lambda g: [data.get(n) for n in groups[g][0]]  # noqa: E731
         qd = np.stack(group("qd"), axis=1) if all(v is not None for v in group("qd")) else finite_difference(q, t, ok)
         qdd = (np.stack(group("qdd"), axis=1) if all(v is not None for v in group("qdd"))
                else finite_difference(qd, t, ok))
@@ -501,13 +563,14 @@ class Trajectory:
         status = data["status"].astype(np.uint8) if "status" in data else np.zeros(t.size, dtype=np.uint8)
         if branch is None:
             first = np.flatnonzero(ok)
-            branch = branch_of(arm, q[first[0]]) if first.size else inverse.DEFAULT_BRANCH
+            branch = inverse.DEFAULT_BRANCH if not first.size else \
+                branch_of(arm, q[first[0]]) if nj == 4 else branch_of_n(arm, q[first[0]])
         dt = float(f"{np.median(np.diff(t)):.12g}") if t.size > 1 else 1.0
         if path is None:
             path = sampled(t, p, name=label) if np.isfinite(p).all(axis=1).any() else \
                 sampled(t[:1], np.zeros((1, 3)), name=label)
         return cls(t, p, q, eps, qd, qdd, ok, status, M, (), arm, path, policy or Recorded("csv"),
-                   inverse.parse_branch(branch), dt, {})
+                   inverse.parse_branch(branch), dt, {}, phi)
 
     def to_json(self, file=None, indent=None):
         """Everything as JSON: the arrays, the arm, the path, the policy, the parameters; exact.
@@ -541,6 +604,8 @@ class Trajectory:
                "policy": pol, "branch": list(self.branch), "dt": self.dt, "jumps": list(self.jumps),
                "params": serial.encode(dict(self.params)),
                "arrays": {k: serial.encode(getattr(self, k)) for k in _ARRAYS}}
+        if self.q.shape[-1] != 4:                         # n links: the n - 2 link angles too
+            doc["arrays"]["phi"] = serial.encode(self.phi)
         text = json.dumps(doc, indent=indent, allow_nan=False)
         if file is None:
             return text
@@ -587,4 +652,4 @@ class Trajectory:
             policy = serial.decode(pol, arms=(arm,))
         return cls(arrays["t"], arrays["p"], arrays["q"], arrays["eps"], arrays["qd"], arrays["qdd"], arrays["ok"],
                    arrays["status"], arrays["manipulability"], tuple(doc["jumps"]), arm, path, policy,
-                   tuple(doc["branch"]), doc["dt"], serial.decode(doc["params"]))
+                   tuple(doc["branch"]), doc["dt"], serial.decode(doc["params"]), arrays.get("phi"))
