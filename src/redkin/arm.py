@@ -466,11 +466,15 @@ class Arm(ArmModel):
             (rad, for every policy), ``duration=`` (s, for a callable), and the
             policy's parameters: ``eps=``, ``seed=``, ``eps_rate=`` (rad/s),
             ``prefer=(eps0, weight)``, ``limit_margin=`` (rad), ``grid_step=``, ``smooth=``.
+            For n != 3 links the same policies choose the n - 2 link angles phi
+            (:func:`redkin.planning.nlink.track_n`): ``phi=``, ``phi_rate=`` (rad/s),
+            ``phi_range=``, ``grid=``, ``rounds=``, ``seed=``.
 
         Returns
         -------
         Trajectory
-            ``t`` (N,) s, ``q`` (N, 4) rad, ``eps`` (N,), ``qd``, ``qdd``, ``ok``,
+            ``t`` (N,) s, ``q`` (N, 4) rad ((N, 1 + n) for n links, and ``phi``
+            (N, n - 2)), ``eps`` (N,), ``qd``, ``qdd``, ``ok``,
             ``status``, ``report()``, ``to_csv()``, ``to_json()``.
 
         >>> from redkin import paths
