@@ -203,3 +203,17 @@ def test_bad_options_refused(options, match):
         ARMS[4].track(LINE, DT, MidRange(start=0.3))
     with pytest.raises(ValueError, match="give phi="):
         ARMS[4].track(LINE, DT, Constant(eps=0.3))
+
+
+def test_n3_phi_and_n2():
+    tr = redkin.powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
+    assert tr.phi.shape == (tr.t.size, 1) and np.array_equal(tr.phi[:, 0], tr.eps)
+    buf = io.StringIO()
+    tr.to_csv(buf)
+    assert "phi" not in buf.getvalue().splitlines()[0] and '"phi"' not in tr.to_json()   # n = 3 files unchanged
+    arm2 = redkin.YawPlanarArm(0.3, (0.4, 0.3))                       # no redundancy: the IK, eps = q2 + q3
+    tr = arm2.track(paths.line([0.4, 0.0, 0.4], [0.4, 0.2, 0.5], 1.0), 0.1)
+    assert tr.ok.all() and tr.phi.shape == (tr.t.size, 0)
+    np.testing.assert_allclose(dh_position(arm2, tr.q), tr.p, atol=1e-9)
+    np.testing.assert_allclose(tr.eps, tr.q[:, 1] + tr.q[:, 2], atol=1e-12)
+    assert Trajectory.from_json(tr.to_json(), arm2) == tr

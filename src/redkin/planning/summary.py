@@ -120,7 +120,7 @@ def report(tr) -> dict:
         "torque": _torque(tr),
         "params": {k: (_f(v) if isinstance(v, float) else v) for k, v in tr.params.items()},
     }
-    if nj != 4:                                       # n links: the n - 2 link angles (eps is the last)
+    if nj > 4:                                        # n links: the n - 2 link angles (eps is the last)
         ph = tr.phi[ok]
         prate = np.abs(np.diff(tr.phi, axis=0) / np.diff(t)[:, None])[pair]
         out["phi"] = {"min": [_f(v) for v in ph.min(axis=0)] if ph.size else None,

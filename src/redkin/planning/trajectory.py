@@ -69,7 +69,7 @@ CSV_COLUMNS = {
 }
 _DEFAULT_COLUMNS = ("t", "q", "eps", "qd", "qdd", "ok")
 #: The default columns for an arm of n != 3 links: the n - 2 link angles phi instead of eps (eps is phi_n).
-_DEFAULT_COLUMNS_N = ("t", "q", "phi", "qd", "qdd", "ok")
+_DEFAULT_COLUMNS_N = ("t", "q", "phi", "qd", "qdd", "ok")   # (n = 2 links: the n = 3 columns, eps = q2 + q3)
 _ANGULAR = {"q", "eps", "qd", "qdd", "phi"}
 _CELL = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
 _FORMAT = "redkin-trajectory"
@@ -320,7 +320,7 @@ class Trajectory:
         q = np.where(self.ok[:, None], self.q, 0.0)
         nj = q.shape[-1]
         rows = np.array([[0.0, 1, 1, 1]]) if nj == 4 else \
-            np.array([[0.0] + [1.0 if j <= k + 2 else 0.0 for j in range(1, nj)] for k in range(nj - 3)])
+            np.array([[0.0] + [1.0 if j <= k + 2 else 0.0 for j in range(1, nj)] for k in range(nj - 3)]).reshape(-1, nj)
         Ja = np.concatenate([forward.jacobian(self.arm, q), np.broadcast_to(rows, (q.shape[0],) + rows.shape)], axis=1)
         s = np.linalg.svd(Ja, compute_uv=False)[:, -1]
         with np.errstate(divide="ignore"):
@@ -395,7 +395,7 @@ class Trajectory:
         if digits is not None and (isinstance(digits, bool) or not isinstance(digits, int) or not 1 <= digits <= 17):
             raise ValueError(f"digits must be an integer from 1 to 17, got {digits!r}")
         if columns is None:
-            default = _DEFAULT_COLUMNS if self.q.shape[-1] == 4 else _DEFAULT_COLUMNS_N
+            default = _DEFAULT_COLUMNS_N if self.q.shape[-1] > 4 else _DEFAULT_COLUMNS
             columns = tuple(c for c in default if velocities is not False or c not in ("qd", "qdd"))
         elif isinstance(columns, str):
             columns = (columns,)
@@ -537,18 +537,19 @@ class Trajectory:
         q = np.stack([data[f"q{j}"] for j in range(1, nj + 1)], axis=1)
         ok = data["ok"].astype(bool) if "ok" in data else np.all(np.isfinite(q), axis=1)
         q = np.where(ok[:, None], q, np.nan)
-        phi = None
-        if nj != 4:
-            have = all(n in data for n in groups["phi"][0])
-            phi = np.stack([data[n] for n in groups["phi"][0]], axis=1) if have else phi_of(q, ok)
+        phi, pn = None, groups["phi"][0]
+        if nj > 4:                                    # n links: phi3..phi{n} from the file, else from q
+            phi = np.stack([data[n] for n in pn], axis=1) if all(n in data for n in pn) else phi_of(q, ok)
             eps = phi[:, -1]
         elif "eps" in data:
             eps = data["eps"]
-        else:
+        else:                                         # the tool's angle q2 + ... (continuous)
             eps = np.where(ok, q[:, 1:].sum(axis=1), np.nan)
             for a, b in runs(ok):
                 eps[a:b] = np.unwrap(eps[a:b])
                 eps[a:b] -= TAU * np.round((eps[a] - wrap(eps[a])) / TAU)
+        if nj == 3:
+            phi = np.zeros((t.size, 0))
         group = lambda g: [data.get(n) for n in groups[g][0]]  # noqa: E731
         qd = np.stack(group("qd"), axis=1) if all(v is not None for v in group("qd")) else finite_difference(q, t, ok)
         qdd = (np.stack(group("qdd"), axis=1) if all(v is not None for v in group("qdd"))
@@ -604,7 +605,7 @@ class Trajectory:
                "policy": pol, "branch": list(self.branch), "dt": self.dt, "jumps": list(self.jumps),
                "params": serial.encode(dict(self.params)),
                "arrays": {k: serial.encode(getattr(self, k)) for k in _ARRAYS}}
-        if self.q.shape[-1] != 4:                         # n links: the n - 2 link angles too
+        if self.q.shape[-1] > 4:                          # n links: the n - 2 link angles too
             doc["arrays"]["phi"] = serial.encode(self.phi)
         text = json.dumps(doc, indent=indent, allow_nan=False)
         if file is None:
