@@ -289,7 +289,7 @@ class Trajectory:
     # -- derived quantities -------------------------------------------------------------------
     @functools.cached_property
     def tau(self) -> np.ndarray:
-        """Joint torques (N, 1 + n) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN where invalid."""
+        """Joint torques (N, 1 + n) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN if invalid."""
         return torque_of(self.arm, self.q, self.qd, self.qdd, self.ok)
 
     @property
@@ -319,8 +319,8 @@ class Trajectory:
         ok = self.ok[:-1] & self.ok[1:]
         q = np.where(self.ok[:, None], self.q, 0.0)
         nj = q.shape[-1]
-        rows = np.array([[0.0, 1, 1, 1]]) if nj == 4 else \
-            np.array([[0.0] + [1.0 if j <= k + 2 else 0.0 for j in range(1, nj)] for k in range(nj - 3)]).reshape(-1, nj)
+        rows = np.array([[0.0, 1, 1, 1]]) if nj == 4 else np.array(      # d phi_k / dq: ones on q2 .. q_{k+1}
+            [[0.0] + [1.0 if j <= k + 2 else 0.0 for j in range(1, nj)] for k in range(nj - 3)]).reshape(-1, nj)
         Ja = np.concatenate([forward.jacobian(self.arm, q), np.broadcast_to(rows, (q.shape[0],) + rows.shape)], axis=1)
         s = np.linalg.svd(Ja, compute_uv=False)[:, -1]
         with np.errstate(divide="ignore"):
