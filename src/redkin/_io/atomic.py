@@ -27,7 +27,7 @@ import shutil
 import time
 from pathlib import Path
 
-__all__ = ["atomic_file", "OutputDir", "MANIFEST"]
+__all__ = ["atomic_file", "write_text", "OutputDir", "MANIFEST"]
 
 #: The name of the manifest file of an output folder.
 MANIFEST = "manifest.json"
@@ -85,6 +85,20 @@ def atomic_file(path, mode="w", **open_kwargs):
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
+
+
+def write_text(file, text, newline=None):
+    """Write ``text`` to ``file``: an open text file (written as is) or a path (atomically, :func:`atomic_file`).
+
+    >>> import io
+    >>> f = io.StringIO(); write_text(f, "a,b"); f.getvalue()
+    'a,b'
+    """
+    if hasattr(file, "write"):
+        file.write(text)
+        return
+    with atomic_file(file, "w", newline=newline) as fh:
+        fh.write(text)
 
 
 def _sha256(path):

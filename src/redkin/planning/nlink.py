@@ -64,9 +64,9 @@ from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse, nlink
 from . import objectives
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
-from .paths import Path, from_callable
+from .paths import as_path
 from .policies import (DEFAULT_EPS_RATE, DEFAULT_LIMIT_MARGIN, DEFAULT_SMOOTH, Constant, CoupledPolicy, LimitMargin,
-                       Manipulability, Maximize, MidRange, Policy, RandomPerSample, policy_from)
+                       Manipulability, Maximize, MidRange, RandomPerSample, policy_from)
 from .trajectory import Trajectory, finite_difference
 
 __all__ = ["track_n", "NLINK_OPTIONS", "PHI_GRID_MAX"]
@@ -246,12 +246,7 @@ def track_n(arm, path, dt=0.01, policy="manipulability", branch=None, *, duratio
         branch = nlink.branch_of_n(arm, start) if start is not None else inverse.DEFAULT_BRANCH
     branch = inverse.parse_branch(branch)
     b = inverse.branch_index(branch)
-    if not isinstance(path, Path):
-        if not callable(path):
-            raise ValueError(f"path must be a redkin.paths.Path or a callable t -> (..., 3), got {path!r}")
-        if duration is None:
-            raise ValueError("path is a plain callable: give duration (s)")
-        path = from_callable(path, duration)
+    path = as_path(path, duration)
     step = progress if progress is not None else (lambda text: None)
     t = path.times(dt)
     P = np.asarray(path(t), dtype=float).reshape(t.size, 3)

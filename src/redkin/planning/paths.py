@@ -39,7 +39,7 @@ from .._numeric import positive as _positive
 from . import serial
 from .scaling import profile_name, scaling
 
-__all__ = ["Path", "PathFn", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv", "sampled"]
+__all__ = ["Path", "PathFn", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv", "sampled", "as_path"]
 
 #: The most samples :meth:`Path.times` makes (a guard against a dt that would exhaust memory).
 MAX_SAMPLES = 10_000_000
@@ -505,6 +505,21 @@ def sampled(t, points, name: str = "sampled") -> Path:
     if t.size == 1:
         t, P = np.array([t[0], t[0] + 1e-9]), np.repeat(P, 2, axis=0)
     return Path(Polyline(t, P), float(t[-1] - t[0]), float(t[0]), name)
+
+
+def as_path(path, duration=None) -> Path:
+    """``path`` as a :class:`Path`: a Path as it is, a callable ``t -> (..., 3)`` (m) with ``duration`` (s) wrapped.
+
+    >>> as_path(eq43()) == eq43(), as_path(lambda t: np.zeros(np.shape(t) + (3,)) + 0.5, 2.0).duration
+    (True, 2.0)
+    """
+    if isinstance(path, Path):
+        return path
+    if not callable(path):
+        raise ValueError(f"path must be a redkin.paths.Path or a callable t -> (..., 3), got {path!r}")
+    if duration is None:
+        raise ValueError("path is a plain callable: give duration (s)")
+    return from_callable(path, duration)
 
 
 def from_callable(fn, duration: float, start: float = 0.0, name: str | None = None) -> Path:

@@ -29,7 +29,7 @@ from ..redundancy import branch_of
 from . import avoidance, budget
 from .feasible import FeasibleSets, feasible_sets_all
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
-from .paths import Path, from_callable
+from .paths import as_path
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Constant, CoupledPolicy, policy_from
 from .trajectory import Trajectory, finite_difference
 
@@ -250,12 +250,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         start = as_joints(start, name="start")
         if start.shape != (4,):
             raise ValueError(f"start must be one configuration (4,) (rad), got shape {start.shape}")
-    if not isinstance(path, Path):
-        if not callable(path):
-            raise ValueError(f"path must be a redkin.paths.Path or a callable t -> (..., 3), got {path!r}")
-        if duration is None:
-            raise ValueError("path is a plain callable: give duration (s)")
-        path = from_callable(path, duration)
+    path = as_path(path, duration)
     step = progress if progress is not None else (lambda text: None)
     t = path.times(dt)
     rate = getattr(policy, "eps_rate", None)

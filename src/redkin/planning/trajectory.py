@@ -39,7 +39,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .._io import atomic_file
+from .._io import write_text
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse
 from ..kinematics.nlink import branch_of_n
@@ -436,11 +436,7 @@ class Trajectory:
                     row.append(num(float(v)))
             lines.append(",".join(row))
         text = "\n".join(lines) + "\n"
-        if hasattr(file, "write"):
-            file.write(text)
-        else:
-            with atomic_file(file, "w", newline="") as fh:
-                fh.write(text)
+        write_text(file, text, newline="")
 
     def _csv_columns(self, columns, unit):
         """(header cell, kind, values (N,)) per column."""
@@ -625,11 +621,7 @@ class Trajectory:
         text = json.dumps(doc, indent=indent, allow_nan=False)
         if file is None:
             return text
-        if hasattr(file, "write"):
-            file.write(text)
-        else:
-            with atomic_file(file, "w") as fh:
-                fh.write(text)
+        write_text(file, text)
         return None
 
     @classmethod

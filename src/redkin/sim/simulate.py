@@ -30,7 +30,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .._io import atomic_file
+from .._io import write_text
 from .._numeric import runs
 from ..dynamics import dynamics_model, rnea
 from .mjcf import to_mjcf
@@ -195,11 +195,7 @@ class SimResult:
         for i in range(self.t.size):
             lines.append(",".join(str(int(a[i])) if a.dtype == bool else repr(float(a[i])) for a in data))
         text = "\n".join(lines) + "\n"
-        if hasattr(file, "write"):
-            file.write(text)
-        else:
-            with atomic_file(file, "w", newline="") as fh:
-                fh.write(text)
+        write_text(file, text, newline="")
 
     def __repr__(self):
         r = self.report()
