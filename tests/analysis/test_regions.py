@@ -75,9 +75,23 @@ def test_grid_is_every_combination_with_the_named_limits():
     assert np.array_equal(paper.limits, PRESET_LIMITS["paper"])
 
 
-def test_grid_refuses_other_link_counts_for_now_and_bad_lengths():
-    with pytest.raises(ValueError, match="N-link"):
-        grid([0.3], [(0.3, 0.3, 0.2, 0.1)])
+def test_grid_takes_any_link_count_with_the_presets_extended_by_joint_kind():
+    arms = grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.25, 0.15, 0.1), (0.3, 0.2, 0.1, 0.1, 0.1), (0.4, 0.4)])
+    assert [len(a.links) for a in arms] == [3, 4, 5, 2]
+    for a in arms:                                  # LWA: the base limit on q1, the pitch limit on every pitch joint
+        assert a.limits.shape == (1 + len(a.links), 2) and a.speed_limits.shape == (1 + len(a.links),)
+        assert a.limits[0].tolist() == [-3.1415, 3.1415] and (a.limits[1:] == [-1.97, 1.97]).all()
+    assert np.array_equal(arms[0].limits, PRESET_LIMITS["lwa"])
+    assert (grid(0.3, [(0.3, 0.3, 0.2, 0.1)], limits="paper")[0].limits == [-np.pi, np.pi]).all()
+    with pytest.raises(ValueError, match="mixed link counts"):
+        grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.3, 0.2, 0.1)], limits=PRESET_LIMITS["lwa"])
+    with pytest.raises(ValueError, match="speed_limits"):
+        grid([0.3], [(0.3, 0.3, 0.2, 0.1)], speed_limits=[2.0] * 4)
+    with pytest.raises(ValueError, match="n >= 2"):
+        grid([0.3], [(0.3,)])
+
+
+def test_grid_refuses_bad_limits_and_lengths():
     with pytest.raises(ValueError, match="limits"):
         grid([0.3], [(0.3, 0.3, 0.2)], limits="ur5")
     with pytest.raises(ValueError, match="positive"):

@@ -5,14 +5,15 @@ A :class:`DesignStudy` evaluates candidate arms (:func:`grid`) over a region (:c
 statistics (:mod:`redkin.analysis.statistics`), on Dask (``dask.distributed``) or in this
 process, with the same numbers either way; see docs/study.md.
 """
-from .candidates import arm_spec, candidate_name, grid
+from .candidates import arm_spec, candidate_name, grid, preset_limits
 from .regions import Box, Points, check_region, path_points
-from .result import SENSE, StudyResult
-from .statistics import COLUMNS, DEAD_BELOW, EPS_SAMPLES, ChunkStats, ExactSum, chunk_statistics, finish
+from .result import MEASURES, SENSE, StudyResult
+from .statistics import (COLUMNS, DEAD_BELOW, EPS_SAMPLES, PHI_SAMPLES, ChunkStats, ExactSum, chunk_statistics,
+                         finish, phi_samples_for)
 from .store import ResultStore, study_key
 from .study import DEFAULT_CHUNK, DesignStudy, dask_available, evaluate_chunk
 
 __all__ = ["DesignStudy", "StudyResult", "Box", "Points", "path_points", "check_region", "grid", "candidate_name",
            "arm_spec", "ChunkStats", "ExactSum", "chunk_statistics", "finish", "COLUMNS", "DEAD_BELOW",
            "EPS_SAMPLES", "SENSE", "ResultStore", "study_key", "DEFAULT_CHUNK", "dask_available",
-           "evaluate_chunk"]
+           "evaluate_chunk", "preset_limits", "PHI_SAMPLES", "phi_samples_for", "MEASURES"]

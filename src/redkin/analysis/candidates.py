@@ -1,9 +1,14 @@
 """Candidate assemblies of a design study: a grid of arm geometries with one set of joint limits.
 
-A candidate is an :class:`redkin.models.ArmModel`; a study reads only its public attributes
-through :func:`redkin.redundancy.redundancy_map` and the kinematics, so any arm model those
-accept is a candidate. Today that is the yaw + three-pitch-link arm (4 DOF); arms with more
-pitch modules (n > 3 links) plug in here once the N-link model lands (``arm_cls``).
+A candidate is an :class:`redkin.models.ArmModel` of any number n >= 2 of pitch links
+(a yaw base and n pitch modules, 1 + n joints; eqs. 40-42); a study reads only its public
+attributes through the kinematics and :mod:`redkin.redundancy`. One grid may mix link
+counts (``links=[(0.3, 0.3, 0.2), (0.3, 0.25, 0.15, 0.1)]``).
+
+Limit presets are extended to 1 + n joints by joint kind (:func:`preset_limits`): ``"lwa"``
+puts SCHUNK's LWA base limit (+-3.1415 rad) on q1 and the LWA pitch limit (+-1.97 rad) on
+every pitch joint q2 .. q_{1+n}; ``"paper"`` is [-pi, pi] on every joint. For n = 3 both are
+exactly :data:`redkin.models.PRESET_LIMITS`.
 """
 from __future__ import annotations
 
@@ -13,9 +18,26 @@ import math
 import numpy as np
 
 from ..models import PRESET_LIMITS, ArmModel
-from ..models.presets import LWA_SPEED_LIMIT
+from ..models.presets import LWA_PITCH_LIMIT, LWA_ROLL_LIMIT, LWA_SPEED_LIMIT
 
-__all__ = ["grid", "candidate_name", "arm_spec"]
+__all__ = ["grid", "candidate_name", "arm_spec", "preset_limits"]
+
+
+def preset_limits(name, n=3) -> tuple:
+    """The limits (rad) of preset ``name`` for an arm of ``n`` pitch links, ``1 + n`` (lo, hi) pairs.
+
+    ``"lwa"``: +-3.1415 on the base joint, +-1.97 on every pitch joint (the LWA URDF's
+    values, :data:`redkin.models.presets.LWA_PITCH_LIMIT`); ``"paper"``: +-pi on every joint.
+
+    >>> preset_limits("lwa", 3) == PRESET_LIMITS["lwa"], preset_limits("lwa", 4)[4]
+    (True, (-1.97, 1.97))
+    """
+    if name not in PRESET_LIMITS:
+        raise ValueError(f"limits must be one of {', '.join(map(repr, PRESET_LIMITS))} or (1 + n, 2) values, "
+                         f"got {name!r}")
+    if name == "lwa":
+        return ((-LWA_ROLL_LIMIT, LWA_ROLL_LIMIT),) + ((-LWA_PITCH_LIMIT, LWA_PITCH_LIMIT),) * n
+    return ((-math.pi, math.pi),) * (1 + n)
 
 
 def candidate_name(base_height, links) -> str:
@@ -36,19 +58,21 @@ def _lengths(v, name):
 
 
 def grid(base_height, links, limits="lwa", speed_limits=None, arm_cls=ArmModel) -> tuple:
-    """Every combination of a base height and a link triple, with the same limits.
+    """Every combination of a base height and a set of link lengths, with the same limits.
 
     Parameters
     ----------
     base_height : sequence of float
         Values of l1 (m).
-    links : sequence of (l2, l3, l4)
-        Link-length triples (m).
-    limits : str or (4, 2) array_like
-        A preset name of :data:`redkin.models.PRESET_LIMITS` (``"lwa"``: SCHUNK's LWA, default;
-        ``"paper"``) or the limits (rad) themselves.
-    speed_limits : (4,) array_like, optional
-        Joint speed limits (rad/s); default the PowerCube preset's 2 rad/s.
+    links : sequence of (l2, ..., l_{n+1})
+        Link lengths (m), n >= 2 each; entries may have different n (3-link and 4-link
+        candidates in one study).
+    limits : str or (1 + n, 2) array_like
+        A preset name (``"lwa"``: SCHUNK's LWA, default; ``"paper"``), extended to each
+        candidate's 1 + n joints by :func:`preset_limits`, or the limits (rad) themselves
+        (then every entry of ``links`` must have the same n).
+    speed_limits : (1 + n,) array_like, optional
+        Joint speed limits (rad/s); default the PowerCube preset's 2 rad/s on every joint.
     arm_cls : type
         The arm class built (:class:`ArmModel`).
 
@@ -56,31 +80,42 @@ def grid(base_height, links, limits="lwa", speed_limits=None, arm_cls=ArmModel) 
     -------
     tuple of ArmModel, l1 slowest, in the order given; each named by :func:`candidate_name`.
 
-    >>> arms = grid(base_height=[0.3], links=[(0.3, 0.3, 0.2), (0.3, 0.4, 0.2)])
-    >>> [a.name for a in arms], arms[0].limits[1].tolist()
-    (['l1=0.3 l=(0.3, 0.3, 0.2)', 'l1=0.3 l=(0.3, 0.4, 0.2)'], [-1.97, 1.97])
+    >>> arms = grid(base_height=[0.3], links=[(0.3, 0.3, 0.2), (0.3, 0.25, 0.15, 0.1)])
+    >>> [a.name for a in arms], arms[0].limits[1].tolist(), arms[1].limits.shape
+    (['l1=0.3 l=(0.3, 0.3, 0.2)', 'l1=0.3 l=(0.3, 0.25, 0.15, 0.1)'], [-1.97, 1.97], (5, 2))
     """
     heights = _lengths(np.atleast_1d(base_height), "base_height")
-    if isinstance(limits, str):
-        if limits not in PRESET_LIMITS:
-            raise ValueError(f"limits must be one of {', '.join(map(repr, PRESET_LIMITS))} or (4, 2) values, "
-                             f"got {limits!r}")
-        limits = PRESET_LIMITS[limits]
-    triples = []
+    if isinstance(links, (str, bytes)):
+        raise TypeError("links must be a list of link-length tuples (m)")
+    sets = []
     for k, lk in enumerate(links):
         t = _lengths(lk, f"links[{k}]")
-        if len(t) != 3:
-            raise ValueError(f"links[{k}] has {len(t)} lengths; this arm model has 3 pitch links (l2, l3, l4): "
-                             f"candidates with n != 3 links need the N-link arm model, not yet in redkin")
-        triples.append(tuple(t))
-    if not heights or not triples:
-        raise ValueError("grid needs at least one base_height and one link triple")
-    spd = [LWA_SPEED_LIMIT] * 4 if speed_limits is None else speed_limits
+        if len(t) < 2:
+            raise ValueError(f"links[{k}] has {len(t)} lengths; a candidate needs n >= 2 pitch links (m)")
+        sets.append(tuple(t))
+    if not heights or not sets:
+        raise ValueError("grid needs at least one base_height and one set of link lengths")
+    counts = sorted({len(t) for t in sets})
+    if isinstance(limits, str):
+        lims = {n: preset_limits(limits, n) for n in counts}
+    else:
+        arr = np.asarray(limits, dtype=float)
+        if len(counts) > 1 or arr.shape != (1 + counts[0], 2):
+            raise ValueError(f"limits given as values must be (1 + n, 2) for every candidate, got shape {arr.shape} "
+                             f"for candidates of {', '.join(map(str, counts))} links; use a preset name "
+                             f"('lwa', 'paper') for mixed link counts")
+        lims = {counts[0]: limits}
+    if speed_limits is not None:
+        spd_arr = np.asarray(speed_limits, dtype=float)
+        if len(counts) > 1 or spd_arr.shape != (1 + counts[0],):
+            raise ValueError(f"speed_limits must be (1 + n,) for every candidate, got shape {spd_arr.shape} for "
+                             f"candidates of {', '.join(map(str, counts))} links")
     out = []
-    for h, t in itertools.product(heights, triples):
+    for h, t in itertools.product(heights, sets):
         if not (math.isfinite(h) and all(math.isfinite(v) and v > 0 for v in t)):
             raise ValueError(f"candidate l1={h}, links={t}: lengths must be finite and links positive (m)")
-        out.append(arm_cls(h, t, limits, spd, name=candidate_name(h, t)))
+        spd = [LWA_SPEED_LIMIT] * (1 + len(t)) if speed_limits is None else speed_limits
+        out.append(arm_cls(h, t, lims[len(t)], spd, name=candidate_name(h, t)))
     return tuple(out)
 
 

@@ -1,13 +1,27 @@
 """Per-candidate statistics of a design study, reduced chunk by chunk with an exact merge.
 
-For one candidate arm and a chunk of targets, :func:`chunk_statistics` evaluates
+For one candidate arm of n pitch links and a chunk of targets, :func:`chunk_statistics` evaluates
 
-* the feasible-eps measure of every target, ``mu(p)``: the largest over the four IK
-  branches of :func:`redkin.redundancy.redundancy_map` (rad, in [0, 2 pi]): the eps
-  freedom the arm keeps at p in its best posture family, within its joint limits;
+* the redundancy measure of every target, ``mu(p)``: the measure of the feasible set of the
+  n - 2 redundant angles in the target's best IK branch, within the joint limits, in
+  rad^(n-2) (of the torus' (2 pi)^(n-2)):
+
+  - n = 3: the exact feasible-eps length, the largest over the four branches of
+    :func:`redkin.redundancy.redundancy_map` (rad, in [0, 2 pi]);
+  - n != 3: sampled. The (n-2)-torus of the link angles phi = (phi_3, ..., phi_n)
+    (:func:`redkin.kinematics.ik_all` with ``phi``) is sampled on the fixed grid of
+    ``phi_samples`` points per angle, ``phi_k = -pi + 2 pi i / phi_samples``
+    (:data:`PHI_SAMPLES`: 24 for n = 4, step 15 deg; 12 for n = 5; 8 for n >= 6), every
+    point tested with the compiled n-link IK kernel; ``mu`` is the largest count of valid
+    points over the branches times the cell ``(2 pi / phi_samples)^(n-2)``. For n = 2
+    (no redundant angle) ``mu`` is 1 where the target is reachable (a point's measure);
+
+* the share ``mu / (2 pi)^(n-2)`` in [0, 1]: the same freedom normalised, the only one
+  comparable across link counts (rad and rad^2 are not);
 * the best sampled manipulability ``w(p)``: the largest Yoshikawa manipulability
-  (eq. 45, m^3) over ``eps_samples`` equally spaced eps in [-pi, pi) and the four
-  branches where the IK is valid (``kinematics.ik_all``); a lower bound of the best
+  (eq. 45, m^3) over sampled redundant angles and the four branches where the IK is valid:
+  for n = 3 ``eps_samples`` equally spaced eps in [-pi, pi) (``kinematics.ik_all``); for
+  n != 3 the same phi grid as the measure (one IK call for both); a lower bound of the best
   manipulability over the feasible set, exact as the samples grow,
 
 and keeps only a few numbers (:class:`ChunkStats`): counts, the exact sum of ``mu`` over
@@ -20,13 +34,16 @@ distributed run equals the one-shot computation bit for bit.
 
 =====================  =====================================================================
 ``targets``            number of targets
-``reachable``          share of targets with ``mu > 0`` (some branch and eps reach it)
-``mean_measure``       mean of ``mu`` over the reachable targets (rad), the exact sum / count
-``min_measure``        least ``mu`` over the reachable targets (rad)
-``min_manipulability`` least ``w`` over the targets where some sampled eps is valid (m^3):
-                       the worst case when eps is chosen well
-``dead_share``         share of dead spots: targets with ``mu < dead_below`` (unreachable
-                       ones included): no useful eps freedom
+``reachable``          share of targets with ``mu > 0`` (some branch and angles reach it)
+``mean_measure``       mean of ``mu`` over the reachable targets (rad^(n-2)), the exact sum / count
+``min_measure``        least ``mu`` over the reachable targets (rad^(n-2))
+``mean_share``         ``mean_measure / (2 pi)^(n-2)`` (share of the torus): compare across n
+``min_share``          ``min_measure / (2 pi)^(n-2)`` (share)
+``min_manipulability`` least ``w`` over the targets where some sampled angle is valid (m^3):
+                       the worst case when the redundant angles are chosen well
+``dead_share``         share of dead spots: targets with a share below ``dead_below / (2 pi)``
+                       (for n = 3: ``mu < dead_below``, unreachable ones included): no useful
+                       redundant freedom
 ``dead_volume``        dead spots x the region's cell volume (m^3); NaN for point regions
 =====================  =====================================================================
 
@@ -44,19 +61,39 @@ from ..kinematics import forward, inverse
 from ..redundancy import redundancy_map
 
 __all__ = ["ExactSum", "ChunkStats", "chunk_statistics", "finish", "target_measures", "target_manipulability",
-           "COLUMNS", "DEAD_BELOW", "EPS_SAMPLES", "MAX_CHUNK"]
+           "sampled_measures", "phi_samples_for", "COLUMNS", "DEAD_BELOW", "EPS_SAMPLES", "PHI_SAMPLES",
+           "MAX_CHUNK"]
+
+TAU = 2 * math.pi
 
 #: Default dead-spot threshold (rad): a target with less eps freedom than 10 deg is a dead spot.
 DEAD_BELOW = math.radians(10.0)
 #: Default number of eps samples of the manipulability.
 EPS_SAMPLES = 16
+#: Default samples per redundant angle of the phi grid for n != 3 links, by n (n >= 6: 8; n = 2: one point).
+PHI_SAMPLES = {2: 1, 4: 24, 5: 12}
 #: Largest chunk (targets) :func:`chunk_statistics` takes: keeps the exact sum's partial sums in float64 exact.
 MAX_CHUNK = 1 << 24
 _BLOCK = 1 << 17         # (target, eps) pairs per IK call of target_manipulability: about 34 MB of q
 
 #: The statistics columns of :func:`finish`, with units.
+#: The measure columns are in rad^(n-2) (rad for the paper's n = 3; :meth:`StudyResult.units` says which).
 COLUMNS = {"targets": "", "reachable": "share", "mean_measure": "rad", "min_measure": "rad",
+           "mean_share": "share", "min_share": "share",
            "min_manipulability": "m^3", "dead_share": "share", "dead_volume": "m^3"}
+
+
+def phi_samples_for(n, phi_samples=None) -> int:
+    """Samples per redundant angle of an arm of ``n`` links (``phi_samples`` or :data:`PHI_SAMPLES`); 0 for n = 3.
+
+    >>> phi_samples_for(4), phi_samples_for(5), phi_samples_for(7), phi_samples_for(4, 10), phi_samples_for(3)
+    (24, 12, 8, 10, 0)
+    """
+    if n == 3:
+        return 0
+    if n == 2:
+        return 1
+    return int(phi_samples) if phi_samples is not None else PHI_SAMPLES.get(n, 8)
 
 
 @dataclass(frozen=True)
@@ -143,24 +180,79 @@ class ChunkStats:
                           self.sampled + other.sampled, min(self.manipulability_min, other.manipulability_min))
 
 
-def target_measures(arm, points) -> np.ndarray:
-    """``mu(p)``: the largest feasible-eps measure over the four branches (rad), (N,).
+def _phi_grid(n, R):
+    axis = -math.pi + TAU * np.arange(R) / R
+    return np.stack(np.meshgrid(*([axis] * (n - 2)), indexing="ij"), axis=-1).reshape(-1, n - 2)
+
+
+def sampled_measures(arm, points, phi_samples=None, manipulability=True):
+    """n != 3 links: the valid-point count ``c`` of the best branch on the phi grid and ``w`` (m^3), each (N,).
+
+    The grid has ``R = phi_samples_for(n, phi_samples)`` points per redundant angle,
+    ``R^(n-2)`` in all (module docstring); ``mu = c (2 pi / R)^(n-2)``, share ``c / R^(n-2)``.
+    ``w`` is -inf where no grid point is valid (None if ``manipulability`` is False).
+
+    >>> from redkin.models import ArmModel
+    >>> from redkin.analysis.candidates import preset_limits
+    >>> arm = ArmModel(0.3, (0.3, 0.25, 0.15, 0.1), preset_limits("lwa", 4))
+    >>> c, w = sampled_measures(arm, [[0.45, 0, 0.35], [0, 0, 2.0]], 8)
+    >>> c.tolist(), bool(w[0] > 0), float(w[1])
+    ([8, 0], True, -inf)
+    """
+    n = len(arm.links)
+    if n == 3:
+        raise ValueError("sampled_measures is for n != 3 links; n = 3 has the exact measure (target_measures)")
+    R = phi_samples_for(n, phi_samples)
+    if R < 1:
+        raise ValueError(f"phi_samples must be >= 1, got {phi_samples!r}")
+    phi = _phi_grid(n, R)
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    count = np.empty(P.shape[0], dtype=np.int64)
+    w = np.empty(P.shape[0]) if manipulability else None
+    step = max(1, _BLOCK // phi.shape[0])                          # bounded memory whatever the chunk
+    for s in range(0, P.shape[0], step):
+        sol = inverse.ik_all(arm, P[s:s + step, None, :], phi=phi[None])   # q (m, G, 4, 1 + n), ok (m, G, 4)
+        count[s:s + step] = sol.ok.sum(axis=1).max(axis=-1)
+        if manipulability:
+            W = np.full(sol.ok.shape, -np.inf)
+            W[sol.ok] = forward.manipulability(arm, sol.q[sol.ok])
+            w[s:s + step] = W.reshape(W.shape[0], -1).max(axis=1)
+    return count, w
+
+
+def _cell(n, R):
+    return (TAU / R) ** (n - 2) if n > 2 else 1.0
+
+
+def target_measures(arm, points, phi_samples=None) -> np.ndarray:
+    """``mu(p)``: the redundancy measure of each target (rad^(n-2)), (N,) (module docstring).
+
+    n = 3: the largest exact feasible-eps measure over the four branches (rad);
+    n != 3: sampled on the phi grid of ``phi_samples`` per angle.
 
     >>> from redkin import powercube
     >>> target_measures(powercube("lwa"), [[0.45, 0, 0.35], [0, 0, 2.0]]).round(4).tolist()
     [1.2573, 0.0]
     """
-    return redundancy_map(arm, points).max(axis=-1)
+    n = len(arm.links)
+    if n == 3:
+        return redundancy_map(arm, points).max(axis=-1)
+    count, _ = sampled_measures(arm, points, phi_samples, manipulability=False)
+    return count * _cell(n, phi_samples_for(n, phi_samples))
 
 
-def target_manipulability(arm, points, eps_samples=EPS_SAMPLES) -> np.ndarray:
-    """``w(p)``: the best manipulability (m^3) over ``eps_samples`` eps and the branches; -inf if none valid, (N,).
+def target_manipulability(arm, points, eps_samples=EPS_SAMPLES, phi_samples=None) -> np.ndarray:
+    """``w(p)``: the best manipulability (m^3) over sampled redundant angles and the branches; -inf if none valid.
+
+    n = 3: ``eps_samples`` eps; n != 3: the phi grid of ``phi_samples`` per angle. Shape (N,).
 
     >>> from redkin import powercube
     >>> w = target_manipulability(powercube("lwa"), [[0.45, 0, 0.35], [0, 0, 2.0]], 8)
     >>> bool(w[0] > 0), float(w[1])
     (True, -inf)
     """
+    if len(arm.links) != 3:
+        return sampled_measures(arm, points, phi_samples)[1]
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     eps = np.linspace(-math.pi, math.pi, int(eps_samples), endpoint=False)
     out = np.empty(P.shape[0])
@@ -173,18 +265,21 @@ def target_manipulability(arm, points, eps_samples=EPS_SAMPLES) -> np.ndarray:
     return out
 
 
-def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES) -> ChunkStats:
+def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES, phi_samples=None) -> ChunkStats:
     """The :class:`ChunkStats` of ``points`` (N, 3) (m) for the arm ``arm``.
 
     Parameters
     ----------
     arm : ArmModel
+        Any number n >= 2 of links.
     points : array_like, (N, 3)
         Targets (m), N <= :data:`MAX_CHUNK`.
     dead_below : float
-        Dead-spot threshold on ``mu`` (rad).
+        Dead-spot threshold (rad): on ``mu`` for n = 3, on the share ``dead_below / (2 pi)`` otherwise.
     eps_samples : int
-        eps samples of the manipulability.
+        eps samples of the manipulability (n = 3).
+    phi_samples : int, optional
+        Samples per redundant angle for n != 3 (default :data:`PHI_SAMPLES`).
 
     >>> from redkin import powercube
     >>> s = chunk_statistics(powercube("lwa"), [[0.45, 0, 0.35], [0, 0, 2.0]])
@@ -194,27 +289,42 @@ def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     if P.shape[0] > MAX_CHUNK:
         raise ValueError(f"a chunk holds at most {MAX_CHUNK} targets, got {P.shape[0]}")
-    mu = target_measures(arm, P)
+    n = len(arm.links)
+    if n == 3:
+        mu = target_measures(arm, P)
+        dead = mu < dead_below
+        w = target_manipulability(arm, P, eps_samples)
+    else:
+        R = phi_samples_for(n, phi_samples)
+        count, w = sampled_measures(arm, P, R)
+        mu = count * _cell(n, R)
+        dead = count / R ** (n - 2) < dead_below / TAU
     reach = mu > 0
-    w = target_manipulability(arm, P, eps_samples)
     good = w > -np.inf
-    return ChunkStats(int(P.shape[0]), int(reach.sum()), int((mu < dead_below).sum()), ExactSum.of(mu[reach]),
+    return ChunkStats(int(P.shape[0]), int(reach.sum()), int(dead.sum()), ExactSum.of(mu[reach]),
                       float(mu[reach].min()) if reach.any() else math.inf, int(good.sum()),
                       float(w[good].min()) if good.any() else math.inf)
 
 
-def finish(stats: ChunkStats, cell_volume=None) -> dict:
+def finish(stats: ChunkStats, cell_volume=None, dims=1) -> dict:
     """The table row of merged statistics (keys :data:`COLUMNS`); ``cell_volume`` (m^3) or None.
+
+    ``dims`` is the number n - 2 of redundant angles: the shares are the measures over (2 pi)^dims.
 
     >>> finish(ChunkStats(4, 2, 3, ExactSum.of(np.array([1.0, 2.0])), 1.0, 2, 0.01), 1e-3)["mean_measure"]
     1.5
     """
     n, r = stats.targets, stats.reachable
     nan = math.nan
+    full = TAU ** dims
+    mean = float(stats.measure_sum.fraction() / r) if r else nan
+    least = stats.measure_min if r else nan
     return {"targets": n,
             "reachable": r / n if n else nan,
-            "mean_measure": float(stats.measure_sum.fraction() / r) if r else nan,
-            "min_measure": stats.measure_min if r else nan,
+            "mean_measure": mean,
+            "min_measure": least,
+            "mean_share": mean / full,
+            "min_share": least / full,
             "min_manipulability": stats.manipulability_min if stats.sampled else nan,
             "dead_share": stats.dead / n if n else nan,
             "dead_volume": stats.dead * cell_volume if cell_volume is not None else nan}

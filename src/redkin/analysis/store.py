@@ -19,7 +19,7 @@ from .._io import atomic_file
 __all__ = ["ResultStore", "study_key", "STATS_VERSION"]
 
 #: Version of the statistics' definitions; part of every key, bumped when a definition changes.
-STATS_VERSION = 1
+STATS_VERSION = 2
 
 
 def _ready(obj):

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from .candidates import arm_spec
 from .regions import Box, check_region
 from .result import StudyResult
-from .statistics import DEAD_BELOW, EPS_SAMPLES, MAX_CHUNK, ChunkStats, chunk_statistics, finish
+from .statistics import DEAD_BELOW, EPS_SAMPLES, MAX_CHUNK, ChunkStats, chunk_statistics, finish, phi_samples_for
 from .store import STATS_VERSION, ResultStore, study_key
 
 __all__ = ["DesignStudy", "evaluate_chunk", "DEFAULT_CHUNK", "dask_available"]
@@ -49,9 +49,9 @@ def dask_available() -> bool:
     return True
 
 
-def evaluate_chunk(arm, region, resolution, start, stop, dead_below, eps_samples) -> ChunkStats:
+def evaluate_chunk(arm, region, resolution, start, stop, dead_below, eps_samples, phi_samples=None) -> ChunkStats:
     """One task: the :class:`ChunkStats` of targets ``start``..``stop - 1`` of ``region`` for ``arm``."""
-    return chunk_statistics(arm, region.targets(resolution, start, stop), dead_below, eps_samples)
+    return chunk_statistics(arm, region.targets(resolution, start, stop), dead_below, eps_samples, phi_samples)
 
 
 def _positive_int(v, name, hi=None):
@@ -68,7 +68,7 @@ class DesignStudy:
     ----------
     region : Box, Points or another region (:mod:`redkin.analysis.regions`)
     candidates : sequence of ArmModel
-        The candidate arms (:func:`redkin.analysis.grid`).
+        The candidate arms (:func:`redkin.analysis.grid`), any numbers of links, mixed.
     resolution : float, optional
         Target spacing (m) of a :class:`Box` (required there, ignored by points).
     chunk_size : int
@@ -76,7 +76,10 @@ class DesignStudy:
     dead_below : float
         Dead-spot threshold (rad) on the feasible-eps measure (default 10 deg).
     eps_samples : int
-        eps samples of the manipulability (default 16).
+        eps samples of the manipulability of 3-link candidates (default 16).
+    phi_samples : int, optional
+        Samples per redundant angle of the phi grid of candidates with n != 3 links (their
+        measure and manipulability); default by n, :data:`redkin.analysis.statistics.PHI_SAMPLES`.
 
     Examples
     --------
@@ -94,6 +97,7 @@ class DesignStudy:
     dead_below: float = DEAD_BELOW
     eps_samples: int = EPS_SAMPLES
     retries: int = field(default=3)
+    phi_samples: int = None
 
     def __post_init__(self):
         check_region(self.region)
@@ -106,6 +110,13 @@ class DesignStudy:
         object.__setattr__(self, "candidates", cands)
         _positive_int(self.chunk_size, "chunk_size", MAX_CHUNK)
         _positive_int(self.eps_samples, "eps_samples", 4096)
+        if self.phi_samples is not None:
+            _positive_int(self.phi_samples, "phi_samples", 4096)
+        for k, a in enumerate(cands):
+            n = len(a.links)
+            if n > 3 and phi_samples_for(n, self.phi_samples) ** (n - 2) > 1 << 20:
+                raise ValueError(f"candidates[{k}] ({n} links): phi_samples {phi_samples_for(n, self.phi_samples)} "
+                                 f"per angle gives more than 2^20 grid points per target; give fewer")
         if isinstance(self.retries, bool) or not isinstance(self.retries, int) or self.retries < 0:
             raise ValueError(f"retries must be an integer >= 0, got {self.retries!r}")
         d = float(self.dead_below)
@@ -129,17 +140,34 @@ class DesignStudy:
 
     def spec(self, arm) -> dict:
         """Everything one candidate's numbers depend on (keys the store)."""
+        n = len(arm.links)
         return {"stats": STATS_VERSION, "region": self.region.spec(),
                 "resolution": self.resolution if isinstance(self.region, Box) else None,
-                "dead_below": self.dead_below, "eps_samples": self.eps_samples, "arm": arm_spec(arm)}
+                "dead_below": self.dead_below, "eps_samples": self.eps_samples if n == 3 else None,
+                "phi_samples": phi_samples_for(n, self.phi_samples) if n != 3 else None,
+                "links": n, "arm": arm_spec(arm)}
 
     def key(self, arm) -> str:
         return study_key(self.spec(arm))
 
+    @property
+    def max_links(self) -> int:
+        """The largest link count of the candidates: the rows have link columns l2 .. l{max_links + 1}."""
+        return max(len(a.links) for a in self.candidates)
+
     def _row(self, arm, stats):
-        row = {"name": arm.name, "base_height": float(arm.base_height)}
-        row.update({f"l{j + 2}": float(v) for j, v in enumerate(arm.links)})
-        row.update(finish(stats, self.region.cell_volume(self.resolution)))
+        n = len(arm.links)
+        row = {"name": arm.name, "n_links": n, "base_height": float(arm.base_height)}
+        row.update({f"l{j + 2}": (float(arm.links[j]) if j < n else math.nan) for j in range(self.max_links)})
+        row.update(finish(stats, self.region.cell_volume(self.resolution), n - 2))
+        return row
+
+    def _row_from_store(self, arm, hit):
+        """A stored row in this study's columns (its name; link columns padded to :attr:`max_links`)."""
+        n = len(arm.links)
+        row = {"name": arm.name, "n_links": n, "base_height": hit["base_height"]}
+        row.update({f"l{j + 2}": (hit[f"l{j + 2}"] if j < n else math.nan) for j in range(self.max_links)})
+        row.update({k: v for k, v in hit.items() if k not in row and not (k[:1] == "l" and k[1:].isdigit())})
         return row
 
     # -- running --------------------------------------------------------------------------------
@@ -164,7 +192,7 @@ class DesignStudy:
         for i, arm in enumerate(self.candidates):
             hit = store.get(self.key(arm)) if store is not None else None
             if hit is not None:
-                hit["name"] = arm.name
+                hit = self._row_from_store(arm, hit)
                 rows[i] = hit
                 if progress is not None:
                     progress(i, self.targets, True)
@@ -200,7 +228,7 @@ class DesignStudy:
             chunks = self.chunks()
             for k, (a, b) in enumerate(chunks):
                 acc = acc + evaluate_chunk(arm, self.region, self.resolution, a, b, self.dead_below,
-                                           self.eps_samples)
+                                           self.eps_samples, self.phi_samples)
                 last = k == len(chunks) - 1
                 if last:
                     done(i, acc)                                     # written before it is reported
@@ -225,7 +253,7 @@ class DesignStudy:
             i, a, b = item
             part, s, e = self.region.part(a, b)
             f = client.submit(evaluate_chunk, self.candidates[i], part, self.resolution, s, e, self.dead_below,
-                              self.eps_samples, pure=False, retries=self.retries)
+                              self.eps_samples, self.phi_samples, pure=False, retries=self.retries)
             meta[f] = (i, b - a)
             ac.add(f)
 
