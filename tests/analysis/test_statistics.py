@@ -134,3 +134,82 @@ def test_e35_the_joint_limits_flip_the_ranking_of_assemblies():
     assert max(range(3), key=lambda k: mean["lwa"][k]) == 1            # (0.3, 0.2, 0.1) with the LWA limits
     assert min(range(3), key=lambda k: mean["lwa"][k]) == 2
     assert round(math.degrees(mean["paper"][2])) == 266 and round(math.degrees(mean["lwa"][2])) == 52
+
+
+# -- n != 3 links: the sampled phi-grid measure against a direct computation ----------------------------------
+
+def direct_n(arm, P, R):
+    """Per target, the valid-point count of the best branch on the phi grid, and the best manipulability.
+
+    Written out here: peel links 3..n at the grid angles, the two-link cosine law by ``acos``, the
+    joints wrapped to [-pi, pi) and checked against the limits, the end point checked by the
+    modified D-H product (``redkin.models.dh``), manipulability by NumPy's determinant of J J^T.
+    """
+    from redkin.models.dh import Chain, DHRow
+    n = len(arm.links)
+    L = np.array(arm.links)
+    rows = [DHRow(0.0, 0.0, arm.base_height, 0), DHRow(0.0, math.pi / 2, 0.0, 1)]
+    rows += [DHRow(L[k], 0.0, 0.0, k + 2) for k in range(n - 1)] + [DHRow(L[-1], 0.0, 0.0, None)]
+    chain = Chain(tuple(rows))
+    ax = -math.pi + 2 * math.pi * np.arange(R) / R
+    phi = np.stack(np.meshgrid(*([ax] * (n - 2)), indexing="ij"), -1).reshape(-1, n - 2)     # (G, n - 2)
+    counts, best = np.zeros(len(P), int), np.full(len(P), -np.inf)
+    for i, (x, y, z) in enumerate(P):
+        c = []
+        for b in (1.0, -1.0):
+            xp = b * math.hypot(x, y) - np.cos(phi) @ L[2:]
+            yp = (z - arm.base_height) - np.sin(phi) @ L[2:]
+            D = (xp ** 2 + yp ** 2 - L[0] ** 2 - L[1] ** 2) / (2 * L[0] * L[1])
+            for e in (1.0, -1.0):
+                q3 = e * np.arccos(np.clip(D, -1, 1))
+                q2 = np.arctan2(yp, xp) - np.arctan2(L[1] * np.sin(q3), L[0] + L[1] * np.cos(q3))
+                absolute = np.column_stack([q2, q2 + q3, phi])
+                q = np.column_stack([np.full(len(phi), math.atan2(y, x) + (0 if b > 0 else math.pi)),
+                                     q2, np.diff(absolute, axis=1)])
+                q = np.mod(q + math.pi, 2 * math.pi) - math.pi
+                ok = (np.abs(D) <= 1) & ((q >= arm.limits[:, 0] - 1e-9) & (q <= arm.limits[:, 1] + 1e-9)).all(-1)
+                ok &= np.linalg.norm(chain.fk(q)[:, :3, 3] - (x, y, z), axis=-1) < 1e-9
+                c.append(int(ok.sum()))
+                if ok.any():
+                    J = forward.jacobian(arm, q[ok])
+                    best[i] = max(best[i], float(np.sqrt(np.maximum(np.linalg.det(J @ np.swapaxes(J, -1, -2)),
+                                                                   0)).max()))
+        counts[i] = max(c)
+    return counts, best
+
+
+@pytest.mark.parametrize("links, R", [((0.3, 0.25, 0.15, 0.1), 8), ((0.3, 0.2, 0.15, 0.1, 0.1), 4)])
+def test_nlink_statistics_match_the_direct_computation(links, R):
+    from redkin.analysis.statistics import sampled_measures
+    arm = grid([0.3], [links], limits="lwa")[0]
+    n = len(links)
+    box = Box((0.05, -0.3, 0.0), (0.75, 0.3, 0.9))
+    res = 0.15
+    P = box.targets(res, 0, box.count(res))
+    c_d, w_d = direct_n(arm, P, R)
+    assert 0 < (c_d > 0).sum() < len(P) and len(set(c_d.tolist())) > 5     # reached, unreached, many values
+    c, w = sampled_measures(arm, P, R)
+    assert c.tolist() == c_d.tolist()
+    assert np.array_equal(np.isfinite(w), np.isfinite(w_d))
+    np.testing.assert_allclose(w[np.isfinite(w)], w_d[np.isfinite(w_d)], rtol=1e-9, atol=1e-12)
+    d = math.radians(10)
+    row = DesignStudy(box, [arm], res, chunk_size=7, phi_samples=R).run(client="process").table()[0]
+    cell, full = (2 * math.pi / R) ** (n - 2), R ** (n - 2)
+    reach = c_d > 0
+    assert row["n_links"] == n and row["targets"] == len(P)
+    assert row["reachable"] == reach.mean()
+    assert row["mean_measure"] == pytest.approx(c_d[reach].mean() * cell, rel=1e-15)
+    assert row["min_measure"] == c_d[reach].min() * cell
+    assert row["mean_share"] == pytest.approx(c_d[reach].mean() / full, rel=1e-14)
+    assert row["min_share"] == pytest.approx(c_d[reach].min() / full, rel=1e-14)
+    assert row["dead_share"] == (c_d / full < d / (2 * math.pi)).mean()
+    assert row["min_manipulability"] == pytest.approx(w_d[np.isfinite(w_d)].min(), rel=1e-9)
+
+
+def test_nlink_chunked_equals_one_shot_exactly():
+    cands = grid([0.3], [(0.3, 0.25, 0.15, 0.1), (0.3, 0.3, 0.2)], limits="lwa")
+    box = Box((0.05, -0.3, 0.0), (0.75, 0.3, 0.9))
+    one = DesignStudy(box, cands, 0.1, chunk_size=1 << 24).run(client="process")
+    assert DesignStudy(box, cands, 0.1, chunk_size=13).run(client="process") == one
+    r3 = DesignStudy(box, cands[1:], 0.1).run(client="process").table()[0]   # n = 3 alone: the same row
+    assert {k: v for k, v in one.table()[1].items() if k != "l5"} == r3 and math.isnan(one.table()[1]["l5"])

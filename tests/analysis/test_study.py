@@ -53,6 +53,40 @@ def test_distributed_equals_single_process_exactly(client, reference):
     assert len({r["mean_measure"] for r in rows}) == 3                 # the candidates do differ
 
 
+MIXED = grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.25, 0.15, 0.1), (0.3, 0.2, 0.15, 0.1, 0.1)], limits="lwa")
+
+
+def test_a_mixed_study_of_3_4_and_5_links_distributed_equals_single_process(client):
+    s = DesignStudy(BOX, MIXED, 0.1, chunk_size=50, phi_samples=8)             # 384 targets, 8 chunks each
+    got = s.run(client=client)
+    assert got == s.run(client="process")
+    assert [r["n_links"] for r in got.table()] == [3, 4, 5] and got.mixed and got.rank_column == "mean_share"
+    assert got.units()["mean_measure"] == "rad^(n-2)" and got.units()["mean_share"] == "share"
+    assert [len(r) for r in got.table()] == [len(got.header)] * 3 and math.isnan(got.table()[0]["l6"])
+    with pytest.raises(ValueError, match="not comparable; use mean_share"):
+        got.pareto(("reachable", "mean_measure"))
+    with pytest.raises(ValueError, match="not comparable"):
+        got.table(sort="min_measure")
+    assert got.pareto() == got.pareto(("reachable", "mean_share"))
+    assert got.table(sort="rank") == got.table(sort="mean_share")
+
+
+def test_store_keys_include_the_link_count_and_a_mixed_study_resumes(tmp_path):
+    s = DesignStudy(BOX, MIXED[:2], 0.2, phi_samples=6)
+    specs = [s.spec(a) for a in MIXED[:2]]
+    assert [sp["links"] for sp in specs] == [3, 4] and specs[1]["phi_samples"] == 6
+    assert s.key(MIXED[0]) != s.key(MIXED[1])
+    assert DesignStudy(BOX, MIXED[:2], 0.2, phi_samples=7).key(MIXED[1]) != s.key(MIXED[1])   # the grid: a new key
+    assert DesignStudy(BOX, MIXED[:2], 0.2, phi_samples=7).key(MIXED[0]) == s.key(MIXED[0])   # not for n = 3
+    store = ResultStore(tmp_path / "store")
+    first = s.run(client="process", store=store)
+    calls = []
+    assert s.run(client="process", store=store, progress=lambda *a: calls.append(a)) == first
+    assert len(calls) == 2 and len(store.keys()) == 2                          # both read back
+    alone = DesignStudy(BOX, MIXED[:1], 0.2)                                    # the 3-link row, reused alone
+    assert alone.run(client="process", store=store) == alone.run(client="process")
+
+
 def test_point_regions_ship_their_slices_and_agree(client):
     s = DesignStudy(path_points(redkin.paths.eq44(), 0.01), CANDS, chunk_size=37)
     got = s.run(client=client)
@@ -137,3 +171,14 @@ def test_bad_studies_are_refused():
         study().run(client="cluster")
     with pytest.raises(ValueError, match="dead_below"):
         DesignStudy(Points([[0.4, 0, 0.3]]), CANDS, dead_below=-1)
+    with pytest.raises(ValueError, match="phi_samples"):
+        DesignStudy(BOX, MIXED, 0.1, phi_samples=0)
+    with pytest.raises(ValueError, match="2\\^20 grid points"):
+        DesignStudy(BOX, MIXED, 0.1, phi_samples=200)
+
+
+def test_one_link_count_other_than_3_ranks_by_its_measure_in_its_unit():
+    got = DesignStudy(BOX, MIXED[1:2], 0.2, phi_samples=6).run(client="process")
+    assert not got.mixed and got.rank_column == "mean_measure" and got.units()["min_measure"] == "rad^2"
+    r = got.table()[0]
+    assert r["mean_share"] == r["mean_measure"] / (2 * math.pi) ** 2 and 0 < r["mean_share"] < 1
