@@ -62,6 +62,27 @@ def test_study_in_process_writes_the_table_and_a_rerun_skips(capsys, toml, tmp_p
     assert code == 0 and "computed 1, skipped 2" in out
 
 
+def test_a_study_of_3_and_4_link_candidates_ranks_by_mean_share(capsys, toml, tmp_path):
+    toml.write_text("phi_samples = 8\n" + STUDY.replace("l2 = [0.30]\nl3 = [0.20, 0.30]\nl4 = [0.20]",
+                                                       "links = [[0.3, 0.3, 0.2], [0.3, 0.25, 0.15, 0.1]]"))
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0", "--json")
+    assert code == 0, err
+    rep = json.loads(out)
+    assert rep["ranked_by"] == "mean_share" and rep["pareto_objectives"] == ["reachable", "mean_share"]
+    assert rep["link_counts"] == [3, 4] and rep["units"]["measure"] == "rad^(n-2)"
+    ref = DesignStudy(Box((0.1, -0.4, 0.0), (0.7, 0.4, 0.8)), grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.25, 0.15, 0.1)]),
+                      0.1, phi_samples=8).run(client="process")
+    want = {r["name"]: r for r in ref.table()}
+    for r in rep["table"]:
+        assert {k: v for k, v in r.items() if k != "l5"} == {k: v for k, v in want[r["name"]].items() if k != "l5"}
+    assert [r["mean_share"] for r in rep["table"]] == sorted((r["mean_share"] for r in ref.table()), reverse=True)
+    with open(tmp_path / "s-study" / "results.csv", newline="") as fh:
+        head = next(csv.reader(fh))
+    assert "mean_measure (rad^(n-2))" in head and "mean_share (share)" in head and "n_links" in head
+    code, out, _ = cli(capsys, "study", str(toml), "--workers", "0")
+    assert code == 0 and "best by mean_share" in out and "computed 0, skipped 2" in out
+
+
 def test_study_on_a_scheduler_address(capsys, toml):
     distributed = pytest.importorskip("dask.distributed")
     before = set(multiprocessing.active_children())
@@ -94,6 +115,10 @@ def test_study_on_a_scheduler_address(capsys, toml):
     (STUDY.replace("base_height = [0.30]", "base_height = [{a = 1}]"), "base_height"),
     (STUDY.replace("lo = [0.1, -0.4, 0.0]", 'lo = "near"'), "lo"),
     (STUDY.replace("resolution = 0.1", "resolution = true"), "resolution"),
+    ("phi_samples = 0\n" + STUDY, "phi_samples"),
+    (STUDY.replace("l4 = [0.20]", "l4 = [0.20]\nl6 = [0.1]"), "missing l5"),
+    (STUDY.replace("l2 = [0.30]\nl3 = [0.20, 0.30]\nl4 = [0.20]", "links = [[0.3, 0.3, 0.2], [0.3, 0.2, 0.1, 0.1]]")
+     .replace('limits = "lwa"', "limits = [[-3, 3], [-2, 2], [-2, 2], [-2, 2]]"), "mixed link counts"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, toml, text, match):
     toml.write_text(text)

@@ -5,7 +5,8 @@ The TOML file (SI units: m, rad; docs/study.md)::
     resolution = 0.02                 # m, target spacing of a box region
     chunk_size = 16384                # optional, targets per task
     dead_below = 0.1745               # optional, rad
-    eps_samples = 16                  # optional
+    eps_samples = 16                  # optional, eps samples of the manipulability (3 links)
+    phi_samples = 24                  # optional, samples per redundant angle (n != 3 links; default by n)
 
     [region]                          # exactly one of: lo + hi (a box), points, csv, path (+ dt)
     lo = [0.2, -0.3, 0.1]
@@ -13,10 +14,10 @@ The TOML file (SI units: m, rad; docs/study.md)::
 
     [candidates]
     base_height = [0.30]
-    l2 = [0.30]                       # l2, l3, l4: every combination; or links = [[l2, l3, l4], ...]
-    l3 = [0.20, 0.30, 0.40]
+    l2 = [0.30]                       # l2, l3, l4 (, l5 ...): every combination; or
+    l3 = [0.20, 0.30, 0.40]           # links = [[l2, l3, l4], [l2, l3, l4, l5], ...] (any n >= 2, mixed)
     l4 = [0.10, 0.20, 0.30]
-    limits = "lwa"                    # or "paper", or [[lo, hi], x 4] (rad)
+    limits = "lwa"                    # or "paper" (extended to 1 + n joints), or [[lo, hi], x (1 + n)] (rad)
 
 The output folder holds ``study.json`` (the study as read), ``store/`` (one file per finished
 candidate, written as it finishes), ``results.csv`` and ``pareto.png``. A rerun into the same
@@ -41,9 +42,10 @@ __all__ = ["load_study", "STUDY_FILE"]
 
 #: The marker and description of a study output folder.
 STUDY_FILE = "study.json"
-_TOP = {"resolution", "chunk_size", "dead_below", "eps_samples", "region", "candidates"}
+_TOP = {"resolution", "chunk_size", "dead_below", "eps_samples", "phi_samples", "region", "candidates"}
 _REGION = {"lo", "hi", "points", "csv", "path", "dt"}
-_CANDIDATES = {"base_height", "l2", "l3", "l4", "links", "limits"}
+_LINK_KEYS = tuple(f"l{k}" for k in range(2, 14))          # l2 .. l13: up to MAX_LINKS = 11 pitch links
+_CANDIDATES = {"base_height", "links", "limits", *_LINK_KEYS}
 
 
 def _unknown(table, allowed, where):
@@ -105,15 +107,17 @@ def _region(t, base, where):
 
 def _candidates(t, where):
     _unknown(t, _CANDIDATES, f"{where} [candidates]")
-    per = [k for k in ("l2", "l3", "l4") if k in t]
+    per = [k for k in _LINK_KEYS if k in t]
     if ("links" in t) == bool(per):
-        raise ValueError(f"{where} [candidates]: give either links = [[l2, l3, l4], ...] or l2, l3 and l4 lists")
-    if per and len(per) != 3:
-        raise ValueError(f"{where} [candidates]: give all of l2, l3, l4 (m), missing "
-                         f"{', '.join(k for k in ('l2', 'l3', 'l4') if k not in t)}")
-    links = t["links"] if "links" in t else list(itertools.product(*(_list(t[k], k) for k in ("l2", "l3", "l4"))))
+        raise ValueError(f"{where} [candidates]: give either links = [[l2, l3, l4, ...], ...] or l2, l3, l4 (, l5 ...) "
+                         f"lists")
+    if per and (len(per) < 3 or per != list(_LINK_KEYS[:len(per)])):
+        need = [k for k in _LINK_KEYS[:max(3, int(per[-1][1:]) - 1)] if k not in t]
+        raise ValueError(f"{where} [candidates]: give l2, l3, l4 and any further links in order (m), missing "
+                         f"{', '.join(need)}")
+    links = t["links"] if "links" in t else list(itertools.product(*(_list(t[k], k) for k in per)))
     if not isinstance(links, list) or not links:
-        raise ValueError(f"{where} [candidates]: links must be a non-empty list of [l2, l3, l4] (m)")
+        raise ValueError(f"{where} [candidates]: links must be a non-empty list of [l2, l3, l4, ...] (m)")
     for k, lk in enumerate(links):
         if not isinstance(lk, (list, tuple)) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                                         for v in lk):
@@ -143,7 +147,7 @@ def load_study(path) -> tuple:
         cands = _candidates(_table(doc, "candidates", where), where)
     except TypeError as e:                                   # a value of the wrong kind: bad input, one line
         raise ValueError(f"{where}: {e}") from None
-    opts = {k: doc[k] for k in ("resolution", "chunk_size", "dead_below", "eps_samples") if k in doc}
+    opts = {k: doc[k] for k in ("resolution", "chunk_size", "dead_below", "eps_samples", "phi_samples") if k in doc}
     for k, v in opts.items():
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ValueError(f"{where}: {k} must be a number, got {v!r}")
@@ -192,9 +196,10 @@ def _bars(study):
 @click.option("--out", "out", default=None, help="Output folder [default: STUDY-study in the current folder].")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def study_cmd(toml_file, scheduler, workers, out, as_json):
-    """Run the design study of STUDY.toml (docs/study.md): per candidate arm the reachable share, mean and min
-    feasible-eps measure, min manipulability and dead-spot volume over the region. Resumable: finished
-    candidates are written as they finish, and a rerun into the same --out skips them.
+    """Run the design study of STUDY.toml (docs/study.md): per candidate arm (any number of links) the reachable
+    share, mean and min feasible redundant-angle measure and share, min manipulability and dead-spot volume over
+    the region. Ranks by mean_measure, or by mean_share when the candidates' link counts differ. Resumable:
+    finished candidates are written as they finish, and a rerun into the same --out skips them.
     """
     study, doc = load_study(toml_file)
     if scheduler is not None and workers is not None:
@@ -230,18 +235,28 @@ def study_cmd(toml_file, scheduler, workers, out, as_json):
     save_figure(plot_pareto(result), out / "pareto.png")
     skipped = sum(1 for a in study.candidates if study.key(a) in before)
     front = result.pareto()
+    rank = result.rank_column
+    mu = result.measure_unit()
     rep = {"candidates": len(result), "computed": len(result) - skipped, "skipped": skipped,
-           "targets_per_candidate": study.targets, "seconds": seconds,
-           "pareto": [r["name"] for r in front], "table": result.table(sort="mean_measure"),
+           "targets_per_candidate": study.targets, "seconds": seconds, "link_counts": list(result.link_counts),
+           "ranked_by": rank, "pareto_objectives": list(result.default_objectives),
+           "pareto": [r["name"] for r in front], "table": result.table(sort=rank),
            "files": [str(out / n) for n in ("results.csv", "pareto.png", STUDY_FILE)],
-           "units": {"length": "m", "angle": "rad", "volume": "m^3", "manipulability": "m^3"}}
+           "units": {"length": "m", "angle": "rad", "measure": mu, "share": "share of (2 pi)^(n-2)",
+                     "volume": "m^3", "manipulability": "m^3"}}
+    what = (f"mean feasible-eps measure ({mu})" if rank == "mean_measure" and mu == "rad" else
+            f"mean feasible measure of the redundant angles ({mu})" if rank == "mean_measure" else
+            "mean_share, the mean feasible share of the redundant-angle torus (link counts "
+            f"{', '.join(map(str, result.link_counts))}: measures in rad^(n-2) are not comparable)")
     lines = [f"study: {len(result)} candidates x {study.targets} targets; computed {rep['computed']}, "
              f"skipped {skipped} (already in {out / 'store'}); {seconds:.1f} s",
-             "best by mean feasible-eps measure (rad):"]
+             f"best by {what}:"]
     for r in rep["table"][:5]:
-        lines.append(f"  {r['name']}: reachable {fmt_num(r['reachable'], 4)}, mean {fmt_num(r['mean_measure'], 4)}, "
-                     f"min {fmt_num(r['min_measure'], 4)}, min manipulability {fmt_num(r['min_manipulability'], 4)} "
+        lines.append(f"  {r['name']}: reachable {fmt_num(r['reachable'], 4)}, mean {fmt_num(r['mean_measure'], 4)} "
+                     f"{'rad^' + str(r['n_links'] - 2) if r['n_links'] != 3 else 'rad'}, "
+                     f"share {fmt_num(r['mean_share'], 4)}, min {fmt_num(r['min_measure'], 4)}, "
+                     f"min manipulability {fmt_num(r['min_manipulability'], 4)} "
                      f"m^3, dead volume {fmt_num(r['dead_volume'], 4)} m^3")
-    lines.append("pareto (reachable, mean_measure): " + "; ".join(rep["pareto"]))
+    lines.append(f"pareto ({', '.join(result.default_objectives)}): " + "; ".join(rep["pareto"]))
     lines += [f"wrote {f}" for f in rep["files"]]
     emit(rep, as_json, "\n".join(lines))

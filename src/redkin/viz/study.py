@@ -23,27 +23,34 @@ __all__ = ["plot_pareto", "plot_link_map", "AXES"]
 AXES = {"reachable": ("reachable targets (%)", 100.0),
         "mean_measure": ("mean feasible ε measure (deg)", 180.0 / math.pi),
         "min_measure": ("min feasible ε measure (deg)", 180.0 / math.pi),
+        "mean_share": ("mean feasible share of the redundant-angle torus (%)", 100.0),
+        "min_share": ("min feasible share of the redundant-angle torus (%)", 100.0),
         "min_manipulability": ("min manipulability (m³)", 1.0),
         "dead_share": ("dead spots (%)", 100.0),
         "dead_volume": ("dead-spot volume (cm³)", 1e6),
-        "base_height": ("l1 (cm)", 100.0), "l2": ("l2 (cm)", 100.0), "l3": ("l3 (cm)", 100.0),
-        "l4": ("l4 (cm)", 100.0)}
+        "base_height": ("l1 (cm)", 100.0), **{f"l{k}": (f"l{k} (cm)", 100.0) for k in range(2, 14)}}
 
 
-def _axis(name):
+def _axis(name, result=None):
     if name not in AXES:
         raise ValueError(f"no axis for {name!r}; one of {', '.join(AXES)}")
+    if name in ("mean_measure", "min_measure") and result is not None and len(result.link_counts) == 1 \
+            and result.link_counts[0] != 3:
+        k = result.link_counts[0] - 2                       # one link count n != 3: deg^(n-2) of the phi set
+        return f"{name.split('_')[0]} feasible φ measure (deg^{k})", (180.0 / math.pi) ** k
     return AXES[name]
 
 
-def plot_pareto(result, objectives=("reachable", "mean_measure"), highlight=None, label_front=True):
+def plot_pareto(result, objectives=None, highlight=None, label_front=True):
     """Every candidate on two statistics, the Pareto set (``result.pareto``) joined and labelled.
 
-    ``highlight``: a candidate name to mark (e.g. the paper's arm).
+    ``objectives`` default ``result.default_objectives`` (reachable and mean_measure, or
+    mean_share when the link counts differ). ``highlight``: a candidate name to mark.
     """
+    objectives = result.default_objectives if objectives is None else tuple(objectives)
     if len(objectives) != 2:
         raise ValueError(f"plot_pareto draws two objectives, got {objectives!r}")
-    (xl, xf), (yl, yf) = _axis(objectives[0]), _axis(objectives[1])
+    (xl, xf), (yl, yf) = _axis(objectives[0], result), _axis(objectives[1], result)
     rows = result.table()
     front = result.pareto(objectives)
     names = {r["name"] for r in front}
@@ -70,7 +77,8 @@ def plot_pareto(result, objectives=("reachable", "mean_measure"), highlight=None
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
     ax.set_title(f"{len(rows)} candidates: Pareto set of {objectives[0]} and {objectives[1]} (both more is better)"
-                 if all(o in ("reachable", "mean_measure", "min_measure", "min_manipulability") for o in objectives)
+                 if all(o in ("reachable", "mean_measure", "min_measure", "mean_share", "min_share",
+                               "min_manipulability") for o in objectives)
                  else f"{len(rows)} candidates: Pareto set", fontsize=9)
     return fig
 
@@ -83,7 +91,7 @@ def plot_link_map(result, x="l3", y="l4", values=("mean_measure", "reachable")):
     (xl, xf), (yl, yf) = _axis(x), _axis(y)
     fig = figure((4.6 * len(values), 4.2), layout="constrained")
     for k, v in enumerate(values):
-        vl, vf = _axis(v)
+        vl, vf = _axis(v, result)
         Z = np.full((len(ys), len(xs)), np.nan)
         for r in rows:
             Z[ys.index(r[y]), xs.index(r[x])] = r[v] * vf
