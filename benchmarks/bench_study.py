@@ -1,8 +1,14 @@
 """Design-study benchmarks (issue 15): targets/s in this process vs a LocalCluster, chunk-size overhead, scale-out.
 
-Run: ``.venv/bin/python benchmarks/bench_study.py [--resolution R] [--workers W] [--repeat N]``.
+Run: ``.venv/bin/python benchmarks/bench_study.py [--resolution R] [--workers W] [--repeat N] [--links-only]``.
 
 Rows:
+
+* the per-target cost of the whole statistics (``chunk_statistics``) on ONE core for
+  candidates of n = 3, 4, 5 links measured in the same run (n = 3 exact, n = 4, 5 on the
+  phi samples of the default ``phi_samples`` and a coarser and a finer set), their ratio to
+  n = 3, and for n = 4 the sampled measure's error against the exact slices of
+  :class:`redkin.redundancy.RedundantRegion` (720 slices) on a few targets;
 
 * the per-target cost on ONE core (Numba held to one thread), split into the redundancy
   map and the sampled manipulability: the number the scale-out estimate multiplies;
@@ -27,12 +33,15 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import best_time, print_table  # noqa: E402
 
 from redkin.analysis import Box, DesignStudy, grid  # noqa: E402
-from redkin.analysis.statistics import target_manipulability, target_measures  # noqa: E402
+from redkin.analysis.statistics import (chunk_statistics, phi_samples_for, target_manipulability,  # noqa: E402
+                                        target_measures)
 from redkin.analysis.study import DEFAULT_CHUNK  # noqa: E402
 
 BOX = Box((0.2, -0.3, 0.1), (0.6, 0.3, 0.6))          # the issue's example region
 CANDS = grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.4, 0.2), (0.3, 0.2, 0.3), (0.3, 0.3, 0.1)], limits="lwa")
 NIGHT_H = 10.0
+#: One candidate per link count for the n-link rows (docs/study.md's example families).
+FAMILIES = grid([0.3], [(0.3, 0.3, 0.2), (0.3, 0.25, 0.15, 0.1), (0.3, 0.2, 0.15, 0.1, 0.1)], limits="lwa")
 
 
 def best_cpu(fn, repeat):
@@ -51,12 +60,56 @@ def _noop(x):
     return x
 
 
+def links_table(repeat, targets=2048):
+    """Per-target cost of the statistics on one core for n = 3, 4, 5, and the n = 4 sampling error."""
+    import numba
+    import numpy as np
+    from redkin.redundancy import redundant_set
+    P = BOX.targets(0.012, 0, BOX.count(0.012))[::7][:targets]          # spread over the box
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    rows, base = [], None
+    try:
+        for arm in FAMILIES:
+            n = len(arm.links)
+            grids = [None] if n == 3 else [phi_samples_for(n) // 2, None, phi_samples_for(n) * 2 if n == 4 else None]
+            for R in dict.fromkeys(grids):
+                sub = P if n == 3 or (R or phi_samples_for(n)) ** (n - 2) <= 1000 else P[:targets // 4]
+                t = best_cpu(lambda: chunk_statistics(arm, sub, phi_samples=R), repeat) / sub.shape[0]
+                base = t if n == 3 else base
+                Rn = phi_samples_for(n, R)
+                how = "exact eps sets + 16 eps" if n == 3 else (
+                    f"phi: {Rn}^{n - 2} = {Rn ** (n - 2)} Kronecker points (~{360 / Rn:g} deg)"
+                    + (" default" if R is None else ""))
+                rows.append([f"n = {n}: {arm.name}", how, f"{t * 1e6:.1f} us/target", f"{t / base:.1f}x n = 3",
+                             f"{1 / t:,.0f} targets/s"])
+    finally:
+        numba.set_num_threads(threads)
+    arm4 = FAMILIES[1]
+    Q = P[::max(1, len(P) // 12)][:12]
+    exact = np.array([max(redundant_set(arm4, p, slices=720).area(b) for b in range(4)) for p in Q])
+    err = {}
+    for R in (phi_samples_for(4) // 2, phi_samples_for(4), 2 * phi_samples_for(4), 4 * phi_samples_for(4)):
+        mu = target_measures(arm4, Q, phi_samples=R)
+        err[R] = np.abs(mu - exact) / (2 * np.pi) ** 2
+    print_table(f"Per-target cost of the statistics on one core (CPU time, best of {max(repeat, 3)}), by link count",
+                ["candidate", "method", "cost", "ratio", "rate"], rows)
+    print_table(f"n = 4: sampled measure vs the exact slices (RedundantRegion, 720 slices), {len(Q)} targets, "
+                f"error as a share of (2 pi)^2", ["phi samples", "mean |error|", "max |error|"],
+                [[f"{R}^2" + (" (default)" if R == phi_samples_for(4) else ""), f"{e.mean():.4f}", f"{e.max():.4f}"]
+                 for R, e in err.items()])
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--resolution", type=float, default=0.012, help="m (default 0.012: 71,400 targets/candidate)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--links-only", action="store_true", help="only the n = 3, 4, 5 per-target table")
     args = ap.parse_args(argv)
+    links_table(args.repeat)
+    if args.links_only:
+        return
     import numba
     from dask.distributed import Client, LocalCluster
 

@@ -139,9 +139,10 @@ def test_e35_the_joint_limits_flip_the_ranking_of_assemblies():
 # -- n != 3 links: the sampled phi-grid measure against a direct computation ----------------------------------
 
 def direct_n(arm, P, R):
-    """Per target, the valid-point count of the best branch on the phi grid, and the best manipulability.
+    """Per target, the valid-point count of the best branch at the phi samples, and the best manipulability.
 
-    Written out here: peel links 3..n at the grid angles, the two-link cosine law by ``acos``, the
+    The samples: R^(n-2) points of the R_d Kronecker sequence, written out here from its definition
+    (alpha_k = g^-k, g the root of g^(d+1) = g + 1 by bisection). Then: peel links 3..n at those angles, the two-link cosine law by ``acos``, the
     joints wrapped to [-pi, pi) and checked against the limits, the end point checked by the
     modified D-H product (``redkin.models.dh``), manipulability by NumPy's determinant of J J^T.
     """
@@ -151,8 +152,13 @@ def direct_n(arm, P, R):
     rows = [DHRow(0.0, 0.0, arm.base_height, 0), DHRow(0.0, math.pi / 2, 0.0, 1)]
     rows += [DHRow(L[k], 0.0, 0.0, k + 2) for k in range(n - 1)] + [DHRow(L[-1], 0.0, 0.0, None)]
     chain = Chain(tuple(rows))
-    ax = -math.pi + 2 * math.pi * np.arange(R) / R
-    phi = np.stack(np.meshgrid(*([ax] * (n - 2)), indexing="ij"), -1).reshape(-1, n - 2)     # (G, n - 2)
+    d = n - 2
+    lo, hi = 1.0, 2.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if mid ** (d + 1) < mid + 1 else (lo, mid)
+    alpha = lo ** -np.arange(1.0, d + 1)
+    phi = -math.pi + 2 * math.pi * np.mod(0.5 + np.arange(R ** d)[:, None] * alpha, 1.0)       # (G, n - 2)
     counts, best = np.zeros(len(P), int), np.full(len(P), -np.inf)
     for i, (x, y, z) in enumerate(P):
         c = []

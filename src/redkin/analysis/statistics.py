@@ -9,19 +9,23 @@ For one candidate arm of n pitch links and a chunk of targets, :func:`chunk_stat
   - n = 3: the exact feasible-eps length, the largest over the four branches of
     :func:`redkin.redundancy.redundancy_map` (rad, in [0, 2 pi]);
   - n != 3: sampled. The (n-2)-torus of the link angles phi = (phi_3, ..., phi_n)
-    (:func:`redkin.kinematics.ik_all` with ``phi``) is sampled on the fixed grid of
-    ``phi_samples`` points per angle, ``phi_k = -pi + 2 pi i / phi_samples``
-    (:data:`PHI_SAMPLES`: 24 for n = 4, step 15 deg; 12 for n = 5; 8 for n >= 6), every
-    point tested with the compiled n-link IK kernel; ``mu`` is the largest count of valid
-    points over the branches times the cell ``(2 pi / phi_samples)^(n-2)``. For n = 2
-    (no redundant angle) ``mu`` is 1 where the target is reachable (a point's measure);
+    (:func:`redkin.kinematics.ik_all` with ``phi``) is sampled at a fixed set of
+    ``N = phi_samples^(n-2)`` points (:data:`PHI_SAMPLES`: 24 for n = 4, N = 576, a
+    15 deg spacing; 12 for n = 5, N = 1728; 8 for n >= 6): the R_(n-2) Kronecker sequence
+    ``phi = -pi + 2 pi frac(0.5 + t alpha)``, t = 0..N-1 (:func:`phi_points`), which fills
+    the torus as evenly as a product grid but has no lattice direction (a product grid
+    aliases the diagonal limits of q5 = phi_4 - phi_3 ...: its error does not shrink
+    steadily with the spacing; docs/study.md). Every point is tested with the compiled
+    n-link IK kernel; ``mu`` is the largest count of valid points over the branches times
+    ``(2 pi)^(n-2) / N``. For n = 2 (no redundant angle) ``mu`` is 1 where the target is
+    reachable (a point's measure);
 
 * the share ``mu / (2 pi)^(n-2)`` in [0, 1]: the same freedom normalised, the only one
   comparable across link counts (rad and rad^2 are not);
 * the best sampled manipulability ``w(p)``: the largest Yoshikawa manipulability
   (eq. 45, m^3) over sampled redundant angles and the four branches where the IK is valid:
   for n = 3 ``eps_samples`` equally spaced eps in [-pi, pi) (``kinematics.ik_all``); for
-  n != 3 the same phi grid as the measure (one IK call for both); a lower bound of the best
+  n != 3 the same phi samples as the measure (one IK call for both); a lower bound of the best
   manipulability over the feasible set, exact as the samples grow,
 
 and keeps only a few numbers (:class:`ChunkStats`): counts, the exact sum of ``mu`` over
@@ -61,7 +65,7 @@ from ..kinematics import forward, inverse
 from ..redundancy import redundancy_map
 
 __all__ = ["ExactSum", "ChunkStats", "chunk_statistics", "finish", "target_measures", "target_manipulability",
-           "sampled_measures", "phi_samples_for", "COLUMNS", "DEAD_BELOW", "EPS_SAMPLES", "PHI_SAMPLES",
+           "sampled_measures", "phi_samples_for", "phi_points", "kronecker_alpha", "COLUMNS", "DEAD_BELOW", "EPS_SAMPLES", "PHI_SAMPLES",
            "MAX_CHUNK"]
 
 TAU = 2 * math.pi
@@ -180,24 +184,50 @@ class ChunkStats:
                           self.sampled + other.sampled, min(self.manipulability_min, other.manipulability_min))
 
 
-def _phi_grid(n, R):
-    axis = -math.pi + TAU * np.arange(R) / R
-    return np.stack(np.meshgrid(*([axis] * (n - 2)), indexing="ij"), axis=-1).reshape(-1, n - 2)
+def kronecker_alpha(d) -> np.ndarray:
+    """The steps of the R_d Kronecker sequence on the d-torus (Roberts 2018), ``1 / g^k``, k = 1..d, (d,).
+
+    ``g`` is the real root > 1 of ``g^(d+1) = g + 1`` (the golden ratio for d = 1): the
+    sequence ``frac(0.5 + t alpha)`` fills the torus evenly with no lattice direction, so a
+    boundary along a diagonal (a limit on q_{k+1} = phi_k - phi_{k-1}) is not aliased.
+
+    >>> kronecker_alpha(1).round(6).tolist()
+    [0.618034]
+    """
+    g = 2.0
+    for _ in range(64):
+        g = (1.0 + g) ** (1.0 / (d + 1))
+    return np.array([g ** -(k + 1) for k in range(d)])
+
+
+def phi_points(n, R) -> np.ndarray:
+    """The fixed sample set of the redundant angles of an n-link arm: ``R^(n-2)`` points (rad), (R^(n-2), n - 2).
+
+    Point t is ``phi = -pi + 2 pi frac(0.5 + t alpha)`` with :func:`kronecker_alpha` (n - 2).
+
+    >>> phi_points(4, 2).round(3).tolist()
+    [[0.0, 0.0], [-1.54, -2.703], [-3.08, 0.878], [1.663, -1.825]]
+    """
+    d = n - 2
+    if d <= 0:
+        return np.zeros((1, 0))
+    t = np.arange(R ** d, dtype=float)[:, None]
+    return -math.pi + TAU * np.mod(0.5 + t * kronecker_alpha(d), 1.0)
 
 
 def sampled_measures(arm, points, phi_samples=None, manipulability=True):
-    """n != 3 links: the valid-point count ``c`` of the best branch on the phi grid and ``w`` (m^3), each (N,).
+    """n != 3 links: the valid-point count ``c`` of the best branch on the phi samples and ``w`` (m^3), each (N,).
 
-    The grid has ``R = phi_samples_for(n, phi_samples)`` points per redundant angle,
-    ``R^(n-2)`` in all (module docstring); ``mu = c (2 pi / R)^(n-2)``, share ``c / R^(n-2)``.
-    ``w`` is -inf where no grid point is valid (None if ``manipulability`` is False).
+    The sample set has ``R^(n-2)`` points, ``R = phi_samples_for(n, phi_samples)``
+    (:func:`phi_points`; module docstring); ``mu = c (2 pi / R)^(n-2)``, share ``c / R^(n-2)``.
+    ``w`` is -inf where no sample is valid (None if ``manipulability`` is False).
 
     >>> from redkin.models import ArmModel
     >>> from redkin.analysis.candidates import preset_limits
     >>> arm = ArmModel(0.3, (0.3, 0.25, 0.15, 0.1), preset_limits("lwa", 4))
     >>> c, w = sampled_measures(arm, [[0.45, 0, 0.35], [0, 0, 2.0]], 8)
     >>> c.tolist(), bool(w[0] > 0), float(w[1])
-    ([8, 0], True, -inf)
+    ([10, 0], True, -inf)
     """
     n = len(arm.links)
     if n == 3:
@@ -205,7 +235,7 @@ def sampled_measures(arm, points, phi_samples=None, manipulability=True):
     R = phi_samples_for(n, phi_samples)
     if R < 1:
         raise ValueError(f"phi_samples must be >= 1, got {phi_samples!r}")
-    phi = _phi_grid(n, R)
+    phi = phi_points(n, R)
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     count = np.empty(P.shape[0], dtype=np.int64)
     w = np.empty(P.shape[0]) if manipulability else None
