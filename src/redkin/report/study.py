@@ -70,7 +70,9 @@ def study_section(arm, out, progress, resolution=0.04, offsets=OFFSETS):
         f"Manipulability (eq. 45) is the best over {EPS_SAMPLES} equally spaced ε and the four branches, and "
         f"the table gives its worst target. A dead spot is a target with less than "
         f"{math.degrees(DEAD_BELOW):g}° of ε freedom (unreachable targets included); its volume is the count "
-        f"times the cell volume.</p>")
+        f"times the cell volume. All candidates here have three links, so the table and the Pareto set rank by "
+        f"the mean ε measure (rad); a study mixing link counts ranks by the mean share of the redundant-angle "
+        f"torus instead (docs/study.md).</p>")
     parts.append(figure_html(
         plot_pareto(result, ("reachable", "mean_measure"), highlight=own), out, "study_pareto.png",
         f"Every candidate's reachable share and mean ε measure; the Pareto set (no candidate better on both) "
