@@ -12,9 +12,13 @@ browser (tests/viz/test_explorer.py).
 Units: SI inside (m, rad); the eps slider is in degrees on [-180, 180]
 (:func:`eps_from_slider`, :func:`slider_from_eps`).
 
-Plug-in points for later layers (docs/viewer.md): a scene adds a ``clearance``
-number and a layer of collision-free intervals to :class:`Pose` (:func:`solve`
-takes the arm's feasible set from one function, :func:`feasible_intervals`).
+With a scene (:class:`redkin.Scene`), :func:`solve` also gives the
+collision-free eps intervals of the branch (:func:`redkin.obstacles.freeset.free_range`,
+``Pose.free_intervals``) and the clearance of the pose
+(:func:`redkin.obstacles.clearance`, ``Pose.clearance`` and per body
+``Pose.link_clearance``); moving obstacles are where they are at the state's
+time ``t`` (s). :func:`translated` and :func:`anchor` are what the viewer's
+obstacle gizmos use to move a static obstacle.
 """
 from __future__ import annotations
 
@@ -26,13 +30,16 @@ import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import forward, inverse
+from ..obstacles import Box, Capsule, Plane, Scene, Sphere, clearances
+from ..obstacles.freeset import free_range
 from ..planning import optimum
 from ..planning.objectives import FULL_TURN, margins
 from ..redundancy import branch_of, redundant_range
 
 __all__ = ["ViewState", "Pose", "JointBar", "initial_state", "eps_from_slider", "slider_from_eps", "solve",
            "feasible_intervals", "track_segments", "joint_bars", "best_state", "sample_state", "sample_pose",
-           "sample_at", "state_dict", "free_q", "NO_LIMITS", "DEFAULT_TARGET", "DEFAULT_BRANCH", "OBJECTIVE_LABELS"]
+           "sample_at", "state_dict", "free_q", "NO_LIMITS", "DEFAULT_TARGET", "DEFAULT_BRANCH", "OBJECTIVE_LABELS",
+           "free_intervals", "translated", "anchor", "CLEARANCE_LABEL"]
 
 #: The first target shown: D1 of the paper's Fig. 11 (m).
 DEFAULT_TARGET = (0.45, 0.0, 0.35)
@@ -40,6 +47,8 @@ DEFAULT_TARGET = (0.45, 0.0, 0.35)
 DEFAULT_BRANCH = (+1, -1)
 #: The "best eps for ..." buttons: objective name of :func:`redkin.best_eps` -> button text.
 OBJECTIVE_LABELS = {"manipulability": "manipulability", "limits": "limit margin"}
+#: The extra button with a scene: maximise the clearance (m) over the branch's feasible eps.
+CLEARANCE_LABEL = {"clearance": "clearance"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,12 +65,16 @@ class ViewState:
         IK branch, each +1 or -1.
     sample : int or None
         The sample of the loaded trajectory shown (playback), None while exploring.
+    t : float
+        s; the time at which moving obstacles of a scene are placed (the sample's
+        time during playback; 0 otherwise unless set).
     """
 
     p: tuple
     eps: float
     branch: tuple = DEFAULT_BRANCH
     sample: int | None = None
+    t: float = 0.0
 
     def __post_init__(self):
         p = tuple(float(v) for v in np.asarray(self.p, dtype=float).reshape(-1))
@@ -73,6 +86,10 @@ class ViewState:
         object.__setattr__(self, "p", p)
         object.__setattr__(self, "eps", float(wrap(e)))
         object.__setattr__(self, "branch", inverse.parse_branch(self.branch))
+        t = float(self.t)
+        if not math.isfinite(t):
+            raise ValueError(f"t must be finite (s), got {self.t!r}")
+        object.__setattr__(self, "t", t)
 
 
 class JointBar(NamedTuple):
@@ -118,6 +135,15 @@ class Pose:
         and the 3-D view draws in red), NaN when out of reach.
     points_free : ndarray, (5, 3)
         O, A, B, C, D of ``q_free`` (m); NaN where out of reach.
+    free_intervals : tuple of (lo, hi) or None
+        With a scene: the collision-free eps of the branch at the target, clearance
+        at least the margin (rad, a subset of ``intervals``); None without a scene.
+    clearance : float
+        With a scene: the smallest signed distance (m) between the link capsules
+        (``arm.link_radii``) and the obstacles at ``q_free``, < 0 in collision; NaN
+        without a scene or out of reach.
+    link_clearance : ndarray, (4,)
+        m; the same per body (column O-A, links A-B, B-C, C-D); NaN as ``clearance``.
     """
 
     state: ViewState
@@ -132,6 +158,9 @@ class Pose:
     margin_joint: int | None
     q_free: np.ndarray
     points_free: np.ndarray
+    free_intervals: tuple | None = None
+    clearance: float = math.nan
+    link_clearance: np.ndarray = dataclasses.field(default_factory=lambda: np.full(4, np.nan))
 
 
 #: Limits that limit nothing (a full turn, :data:`redkin.planning.objectives.FULL_TURN`).
@@ -202,10 +231,57 @@ def initial_state(arm, q=None, p=None, branch=None) -> ViewState:
 def feasible_intervals(arm, p, branch) -> tuple:
     """The feasible eps intervals (rad) of one branch at ``p``: :func:`redkin.redundancy.redundant_range`.
 
-    The one place the viewer asks for the feasible set (a scene's collision-free
-    set will be a second layer next to it).
+    The one place the viewer asks for the feasible set (the scene's collision-free
+    set, :func:`free_intervals`, is a second layer next to it).
     """
     return tuple(redundant_range(arm, p).intervals(branch))
+
+
+def free_intervals(arm, p, branch, scene, margin=0.0, t=0.0) -> tuple:
+    """The collision-free eps intervals (rad) of one branch at ``p``: feasible and clearance >= ``margin`` (m).
+
+    :func:`redkin.obstacles.freeset.free_range` with the obstacles at time ``t`` (s).
+
+    >>> from redkin import powercube
+    >>> from redkin.obstacles import Scene, Sphere
+    >>> iv = free_intervals(powercube("lwa"), (0.45, 0, 0.35), (1, -1), Scene([Sphere((0.3, 0, 0.62), 0.06)]))
+    >>> [tuple(round(v, 4) for v in ab) for ab in iv]
+    [(-0.8662, -0.6193)]
+    """
+    return tuple(tuple(float(v) for v in ab) for ab in free_range(arm, p, scene, margin, t=t).intervals(branch))
+
+
+def anchor(shape) -> np.ndarray:
+    """Where an obstacle's gizmo sits (m, (3,)): a sphere's or box's center, a capsule's midpoint, a plane's foot.
+
+    Without the motion: a moving obstacle's anchor at time t is ``anchor + shape.shift(t)``.
+
+    >>> anchor(Capsule((0, 0, 0), (0, 0, 0.5), 0.03)).tolist(), anchor(Plane((0, 0, 1), 0.2)).tolist()
+    ([0.0, 0.0, 0.25], [0.0, 0.0, 0.2])
+    """
+    if isinstance(shape, Capsule):
+        return 0.5 * (np.array(shape.p0) + np.array(shape.p1))
+    if isinstance(shape, Plane):
+        return np.array(shape.normal) * shape.offset
+    return np.array(shape.center, dtype=float)
+
+
+def translated(shape, d):
+    """The obstacle moved by ``d`` (m, (3,)): the same shape, size, rotation and motion, shifted (a new value).
+
+    A plane moves along its normal only (its offset grows by ``normal . d``).
+
+    >>> translated(Sphere((0.3, 0, 0.5), 0.05), (0, 0.1, 0)).center
+    (0.3, 0.1, 0.5)
+    """
+    d = np.asarray(d, dtype=float).reshape(3)
+    if isinstance(shape, Capsule):
+        return dataclasses.replace(shape, p0=tuple(np.array(shape.p0) + d), p1=tuple(np.array(shape.p1) + d))
+    if isinstance(shape, Plane):
+        return dataclasses.replace(shape, offset=shape.offset + float(np.dot(shape.normal, d)))
+    if isinstance(shape, (Sphere, Box)):
+        return dataclasses.replace(shape, center=tuple(np.array(shape.center) + d))
+    raise TypeError(f"shape must be a Sphere, Capsule, Box or Plane, got {shape!r}")
 
 
 def track_segments(intervals) -> tuple:
@@ -245,10 +321,16 @@ def joint_bars(arm, q) -> tuple:
     return tuple(out)
 
 
-def _pose(arm, state, q, ok, reason, intervals) -> Pose:
+def _pose(arm, state, q, ok, reason, intervals, scene=None, margin=0.0) -> Pose:
     q = np.array(q, dtype=float)
     qf = q.copy() if ok else free_q(arm, state)
     pf = forward.joint_positions(arm, qf) if np.isfinite(qf).all() else np.full((5, 3), np.nan)
+    free, clear, lc = None, math.nan, np.full(4, np.nan)
+    if scene is not None:
+        free = free_intervals(arm, state.p, state.branch, scene, margin, state.t)
+        if np.isfinite(qf).all() and len(scene):
+            lc = clearances(arm, qf, scene, t=state.t).min(axis=-1)
+            clear = float(lc.min())
     if ok:
         pts = forward.joint_positions(arm, q)
         man = float(forward.manipulability(arm, q))
@@ -262,13 +344,17 @@ def _pose(arm, state, q, ok, reason, intervals) -> Pose:
     else:
         q = np.full(4, np.nan)
         pts, man, margin, mj = np.full((5, 3), np.nan), math.nan, math.nan, None
-    for a in (q, pts, qf, pf):
+    for a in (q, pts, qf, pf, lc):
         a.setflags(write=False)
-    return Pose(state, q, bool(ok), reason, pts, tuple(intervals), joint_bars(arm, qf), man, margin, mj, qf, pf)
+    return Pose(state, q, bool(ok), reason, pts, tuple(intervals), joint_bars(arm, qf), man, margin, mj, qf, pf,
+                free, clear, lc)
 
 
-def solve(arm, state: ViewState) -> Pose:
+def solve(arm, state: ViewState, scene=None, margin=0.0) -> Pose:
     """The pose of a state: the closed-form IK on its branch at its eps (:func:`redkin.kinematics.ik`).
+
+    With ``scene`` (a :class:`redkin.Scene`): also the collision-free intervals
+    (clearance >= ``margin``, m) and the clearance of the pose, obstacles at ``state.t``.
 
     >>> from redkin import powercube
     >>> arm = powercube("lwa")
@@ -280,22 +366,42 @@ def solve(arm, state: ViewState) -> Pose:
     sol = inverse.ik(arm, state.p, state.eps, base=base, elbow=elbow)
     ok = bool(sol.ok)
     reason = "" if ok else inverse.describe(int(sol.status))
-    return _pose(arm, state, sol.q, ok, reason, feasible_intervals(arm, state.p, state.branch))
+    return _pose(arm, state, sol.q, ok, reason, feasible_intervals(arm, state.p, state.branch), scene, margin)
 
 
-def best_state(arm, state: ViewState, objective) -> ViewState | None:
+def best_state(arm, state: ViewState, objective, scene=None, margin=0.0) -> ViewState | None:
     """The state at the best eps of ``objective`` on the state's branch (:func:`redkin.best_eps`); None if none.
+
+    ``objective``: "manipulability", "limits" or, with a scene, "clearance" (the
+    largest clearance, m, over the feasible eps of the branch, obstacles at ``state.t``).
+    With ``scene`` the other objectives are maximised over the collision-free eps
+    only (clearance >= ``margin``, m): None if there is none.
 
     >>> from redkin import powercube
     >>> s = best_state(powercube("lwa"), ViewState((0.45, 0.0, 0.35), -1.0, (+1, -1)), "limits")
     >>> round(s.eps, 4), s.branch
     (-1.3844, (1, -1))
     """
-    r = optimum.best_eps(arm, state.p, objective, branch=state.branch)
     k = inverse.branch_index(state.branch)
-    if not math.isfinite(r.value[k]):
+    if objective == "clearance":
+        if scene is None or not len(scene):
+            raise ValueError("objective 'clearance' needs a scene with obstacles")
+        t = state.t
+        objective = lambda arm_, q: clearances(arm_, q, scene, t=t).min(axis=(-2, -1))  # noqa: E731
+        ranges = [None]
+    elif scene is None:
+        ranges = [None]
+    else:
+        ranges = [None if b - a >= TAU - 1e-12 else (a, b)
+                  for a, b in free_intervals(arm, state.p, state.branch, scene, margin, state.t)]
+    best = None
+    for rng_ in ranges:
+        r = optimum.best_eps(arm, state.p, objective, branch=state.branch, eps_range=rng_)
+        if math.isfinite(r.value[k]) and (best is None or r.value[k] > best[1]):
+            best = (float(r.eps[k]), float(r.value[k]))
+    if best is None:
         return None
-    return dataclasses.replace(state, eps=float(r.eps[k]), sample=None)
+    return dataclasses.replace(state, eps=best[0], sample=None)
 
 
 # -- trajectory playback ---------------------------------------------------------------------
@@ -308,15 +414,19 @@ def sample_state(traj, i) -> ViewState:
     if not 0 <= i < traj.t.size:
         raise ValueError(f"sample must be in [0, {traj.t.size - 1}], got {i}")
     eps = traj.eps[:i + 1][np.isfinite(traj.eps[:i + 1])]
-    return ViewState(tuple(traj.p[i]), float(eps[-1]) if eps.size else 0.0, traj.branch, i)
+    return ViewState(tuple(traj.p[i]), float(eps[-1]) if eps.size else 0.0, traj.branch, i, float(traj.t[i]))
 
 
-def sample_pose(arm, traj, i) -> Pose:
-    """The pose of sample ``i`` of a trajectory: its own joint angles (not re-solved), its target's intervals."""
+def sample_pose(arm, traj, i, scene=None, margin=0.0) -> Pose:
+    """The pose of sample ``i`` of a trajectory: its own joint angles (not re-solved), its target's intervals.
+
+    With ``scene``: obstacles at the sample's time (as :func:`solve`).
+    """
     state = sample_state(traj, i)
     ok = bool(traj.ok[state.sample])
     reason = "" if ok else inverse.describe(int(traj.status[state.sample]))
-    return _pose(arm, state, traj.q[state.sample], ok, reason, feasible_intervals(arm, state.p, state.branch))
+    return _pose(arm, state, traj.q[state.sample], ok, reason, feasible_intervals(arm, state.p, state.branch),
+                 scene, margin)
 
 
 def sample_at(traj, t) -> int:
@@ -338,12 +448,16 @@ def sample_at(traj, t) -> int:
 def state_dict(pose: Pose) -> dict:
     """JSON-ready state of the page (SI: m, rad, m^3; None where undefined), full precision.
 
-    Keys: ``p``, ``eps``, ``branch``, ``sample``, ``ok``, ``reason``, ``q``, ``end``
-    (D from q by forward kinematics), ``intervals``, ``manipulability``, ``margin``.
+    Keys: ``p``, ``eps``, ``branch``, ``sample``, ``t``, ``ok``, ``reason``, ``q``, ``end``
+    (D from q by forward kinematics), ``intervals``, ``manipulability``, ``margin``,
+    ``free_intervals`` (None without a scene), ``clearance`` (m, of the pose drawn:
+    ``q_free``; None without a scene or out of reach).
     """
     f = lambda v: float(v) if math.isfinite(v) else None  # noqa: E731
     s = pose.state
     return {"p": list(s.p), "eps": s.eps, "branch": list(s.branch), "sample": s.sample, "ok": pose.ok,
             "reason": pose.reason, "q": [f(v) for v in pose.q], "end": [f(v) for v in pose.points[-1]],
             "intervals": [list(iv) for iv in pose.intervals], "manipulability": f(pose.manipulability),
-            "margin": f(pose.margin)}
+            "margin": f(pose.margin), "t": s.t,
+            "free_intervals": None if pose.free_intervals is None else [list(iv) for iv in pose.free_intervals],
+            "clearance": f(pose.clearance)}

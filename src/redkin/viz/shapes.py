@@ -6,11 +6,11 @@ The mesh is built once per link along +z, from z = 0 to z = length; a frame
 (:func:`segment_frame`) puts it between the joints, so that moving the arm
 only sends a new position and quaternion per link.
 
-Display radii (m): :data:`DISPLAY_RADII`, one per drawn body (the column O-A and
-the links A-B, B-C, C-D). The paper gives no module sizes (docs/errata.md E40);
-these are for the picture only, sized like the SCHUNK PowerCube cubes that make
-such an arm (about 0.12 m at the shoulder down to 0.06 m at the wrist), not a
-collision model. :func:`link_radii` is the one place the viewer reads them.
+Radii (m): :func:`link_radii`, one per drawn body (the column O-A and the
+links A-B, B-C, ...), are the arm's own collision radii ``arm.link_radii`` (for
+the PowerCube: the SCHUNK module sizes, :data:`redkin.models.arm.POWERCUBE_LINK_RADII`;
+docs/errata.md E40), so what is drawn is what the clearance is computed for.
+:func:`link_radii` is the one place the viewer reads them.
 """
 from __future__ import annotations
 
@@ -18,20 +18,16 @@ import math
 
 import numpy as np
 
-__all__ = ["DISPLAY_RADII", "link_radii", "capsule_mesh", "segment_frame", "quat_from_z"]
-
-#: Display radii (m) of the column O-A and the links A-B, B-C, C-D (see the module docstring).
-DISPLAY_RADII = (0.06, 0.05, 0.04, 0.03)
-
+__all__ = ["link_radii", "capsule_mesh", "segment_frame", "quat_from_z"]
 
 def link_radii(arm) -> tuple:
-    """The radii (m) the viewer draws the column and the three links with: :data:`DISPLAY_RADII`.
+    """The radii (m) the viewer draws the column and the links with: the arm's capsule radii ``arm.link_radii``.
 
     >>> from redkin import powercube
     >>> link_radii(powercube())
-    (0.06, 0.05, 0.04, 0.03)
+    (0.045, 0.055, 0.045, 0.035)
     """
-    return DISPLAY_RADII
+    return tuple(float(r) for r in arm.link_radii)
 
 
 def capsule_mesh(radius, length, segments=24, rings=6):

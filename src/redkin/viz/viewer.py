@@ -7,6 +7,11 @@ and the joint-limit margin, and plays a trajectory back. Every number comes from
 :mod:`redkin.viz.explorer` (the state logic, tested without a browser); this
 module only moves viser's scene nodes and GUI elements.
 
+With a scene (``scene=``, a :class:`redkin.Scene`) the obstacles are drawn;
+each static obstacle except a plane has a translation gizmo (dragging it swaps
+in a new Scene and re-applies the state); moving obstacles follow the state's
+time (the playback time, else the *scene time* slider) and have no gizmo.
+
 The page's state is also in the panel as JSON (``<pre id="redkin-state">``, SI
 units, full precision: what the browser test reads and what a user copies).
 
@@ -39,6 +44,9 @@ _LINK = (70, 130, 200)
 _COLUMN = (110, 120, 135)
 _JOINT = (60, 68, 82)
 _BAD = (225, 50, 50)
+_NEAR = (245, 150, 30)
+_OBSTACLE = (150, 110, 80)
+_PLANE = (170, 170, 160)
 _BRANCH_LABELS = {b: "base %+d, elbow %+d" % b for b in inverse.BRANCHES}
 
 
@@ -78,18 +86,35 @@ class Viewer:
         A trajectory to play back (its path is drawn, eps(t) plotted).
     host, port :
         Where to listen (default 127.0.0.1:8080; the port must be free; 0: any free port).
+    scene : Scene, optional
+        Obstacles (:class:`redkin.Scene`): drawn, with a second track layer of
+        collision-free eps, the clearance, links red in collision (orange within
+        ``margin``), and a "best ε for clearance" button.
+    margin : float
+        m; the clearance floor of the collision-free layer (default 0).
 
     Attributes
     ----------
     url : str
     state : ViewState
     pose : Pose
+    scene : Scene or None
+        The current obstacles (a new value after each gizmo drag).
     """
 
-    def __init__(self, arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT):
+    def __init__(self, arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT, scene=None, margin=0.0):
         import viser
+        from ..obstacles import as_scene
+        if len(arm.links) != 3:
+            raise ValueError(f"the viewer is for arms of 3 planar links (the eps slider); this arm has "
+                             f"{len(arm.links)}")
+        margin = float(margin)
+        if not (math.isfinite(margin) and margin >= 0):
+            raise ValueError(f"margin must be a finite length >= 0 (m), got {margin!r}")
+        scene = None if scene is None else as_scene(scene, "scene")
         check_port(host, port)
-        self.arm, self.traj = arm, traj
+        self.arm, self.traj, self.margin = arm, traj, margin
+        self._scene = scene
         self._lock = threading.RLock()
         self._pushing = False
         self._playing = threading.Event()
@@ -121,6 +146,36 @@ class Viewer:
         with self._lock:
             return self._pose
 
+    @property
+    def scene(self):
+        with self._lock:
+            return self._scene
+
+    def set_scene(self, scene):
+        """Swap in a new :class:`redkin.Scene` with the same obstacles' kinds (after a drag) and re-apply the state."""
+        from ..obstacles import as_scene
+        scene = as_scene(scene, "scene")
+        with self._lock:
+            if self._scene is None or len(scene) != len(self._scene):
+                raise ValueError("set_scene: the new scene must have as many obstacles as the one drawn")
+            self._scene = scene
+            self._place_obstacles()
+            self._apply(self._state, source="scene")
+
+    def move_obstacle(self, k, d):
+        """Move static obstacle ``k`` by ``d`` (m, (3,)) (what its gizmo does) and re-apply the state."""
+        with self._lock:
+            obs = list(self._scene)
+            if obs[k].moving:
+                raise ValueError(f"obstacle {k} moves with time; only static obstacles are dragged")
+            obs[k] = X.translated(obs[k], d)
+            self.set_scene(type(self._scene)(obs))
+
+    def set_time(self, t):
+        """Place moving obstacles at time ``t`` (s) (without a trajectory: the *scene time* slider)."""
+        import dataclasses
+        self.set_state(dataclasses.replace(self.state, t=float(t), sample=None))
+
     def set_state(self, state):
         """Show ``state`` (a :class:`redkin.viz.explorer.ViewState`); pauses playback."""
         self.pause()
@@ -142,8 +197,9 @@ class Viewer:
         self.set_state(dataclasses.replace(self.state, branch=branch, sample=None))
 
     def best(self, objective):
-        """Move eps to the best of ``objective`` ("manipulability", "limits") on the current branch; False if none."""
-        s = X.best_state(self.arm, self.state, objective)
+        """Move eps to the best of ``objective`` ("manipulability", "limits", with a scene "clearance") on the
+        current branch (with a scene: among the collision-free eps); False if none."""
+        s = X.best_state(self.arm, self.state, objective, self.scene, self.margin)
         if s is None:
             return False
         self.set_state(s)
@@ -202,12 +258,12 @@ class Viewer:
         # a hemisphere light and viser's default directional light (with shadows) light the arm instead.
         sc.configure_environment_map(None)
         sc.add_light_hemisphere("/light/sky", sky_color=(255, 255, 255), ground_color=(120, 120, 130), intensity=2.2)
-        r = shapes.link_radii(arm)
+        r = [max(v, 0.004) for v in shapes.link_radii(arm)]         # a zero radius is drawn as a thin line
         reach = arm.reach + arm.base_height
         sc.add_grid("/floor", width=2 * reach, height=2 * reach, cell_size=0.1, section_size=0.5,
                     plane="xy", position=(0.0, 0.0, 0.0))
         v, f = shapes.capsule_mesh(r[0], arm.base_height)
-        sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN)
+        self._column = sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN)
         self._links = []
         for k, length in enumerate(arm.links):
             v, f = shapes.capsule_mesh(r[k + 1], length)
@@ -221,6 +277,8 @@ class Viewer:
         self._reach = sc.add_icosphere("/reach", radius=arm.reach, color=(120, 160, 220), opacity=0.12,
                                        subdivisions=4, position=(0.0, 0.0, arm.base_height), visible=False,
                                        cast_shadow=False, receive_shadow=False)
+        if self._scene is not None:
+            self._build_obstacles(reach, state.t)
         if self.traj is not None:
             P = np.asarray(self.traj.p, dtype=float)
             ok = np.all(np.isfinite(P), axis=1)
@@ -238,6 +296,53 @@ class Viewer:
             import dataclasses
             self._apply(dataclasses.replace(self.state, p=tuple(self._target.position), sample=None),
                         source="gizmo")
+
+    def _build_obstacles(self, reach, t):
+        """One node per obstacle at its anchor (a gizmo if static and not a plane), the mesh as its child."""
+        import viser.transforms as vtf
+        sc = self.server.scene
+        self._obstacle_nodes, self._anchors = [], []
+        for k, o in enumerate(self._scene):
+            a = X.anchor(o)
+            self._anchors.append(a)
+            name = f"/obstacles/{k}"
+            if o.moving or o.kind == "plane":
+                node = sc.add_frame(name, show_axes=False, position=a + o.shift(t))
+            else:
+                node = sc.add_transform_controls(name, scale=0.12, disable_rotations=True, position=a,
+                                                 depth_test=False, opacity=0.8)
+                node.on_update(lambda event, k=k: self._obstacle_dragged(event, k))
+            self._obstacle_nodes.append(node)
+            if o.kind == "sphere":
+                sc.add_icosphere(name + "/shape", radius=max(o.radius, 1e-3), color=_OBSTACLE, subdivisions=3,
+                                 opacity=0.85)
+            elif o.kind == "capsule":
+                v, f = shapes.capsule_mesh(max(o.radius, 1e-3), o.length)
+                pos, wxyz, _ = shapes.segment_frame(np.array(o.p0) - a, np.array(o.p1) - a)
+                sc.add_mesh_simple(name + "/shape", v, f, color=_OBSTACLE, opacity=0.85, position=pos, wxyz=wxyz)
+            elif o.kind == "box":
+                sc.add_box(name + "/shape", color=_OBSTACLE, dimensions=tuple(max(2 * h, 1e-3)
+                                                                             for h in o.half_extents),
+                           wxyz=vtf.SO3.from_matrix(np.array(o.rotation)).wxyz, opacity=0.85)
+            else:                                                # a plane: a large thin slab just inside it
+                size, thick = 3 * reach, 0.004
+                wxyz = shapes.quat_from_z(o.normal)
+                sc.add_box(name + "/shape", color=_PLANE, dimensions=(size, size, thick), wxyz=wxyz,
+                           position=-0.5 * thick * np.array(o.normal), opacity=0.35, cast_shadow=False)
+
+    def _place_obstacles(self):
+        """Moving obstacles at the state's time; static ones where the scene has them."""
+        t = 0.0 if self._state is None else self._state.t
+        with self._push():
+            for o, a, node in zip(self._scene, self._anchors, self._obstacle_nodes):
+                node.position = X.anchor(o) + o.shift(t) if o.moving else X.anchor(o)
+
+    def _obstacle_dragged(self, event, k):
+        if self._pushing or event.client is None:
+            return
+        with self._lock:
+            new = np.asarray(self._obstacle_nodes[k].position, dtype=float)
+            self.move_obstacle(k, new - X.anchor(self._scene[k]))
 
     # -- GUI --------------------------------------------------------------------------------------
     def _build_gui(self, state):
@@ -273,7 +378,19 @@ class Viewer:
                                        initial_value=X.slider_from_eps(state.eps))
             self._track = gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())]))
             self._status = gui.add_markdown("")
-            self._best = {name: gui.add_button(f"best ε for {label}") for name, label in X.OBJECTIVE_LABELS.items()}
+            labels = dict(X.OBJECTIVE_LABELS, **(X.CLEARANCE_LABEL if self._scene is not None and
+                                                  len(self._scene) else {}))
+            self._best = {name: gui.add_button(f"best ε for {label}") for name, label in labels.items()}
+        self._time = None
+        if self._scene is not None and self._scene.moving and self.traj is None:
+            with gui.add_folder("Scene"):
+                self._time = gui.add_slider("scene time t (s)", min=0.0, max=10.0, step=0.05, initial_value=0.0)
+
+            @self._time.on_update
+            def _(event):
+                if self._pushing or event.client is None:
+                    return
+                self.set_time(self._time.value)
         with gui.add_folder("Joints (deg)"):
             self._bars = gui.add_html("")
         with gui.add_folder("Numbers"):
@@ -311,7 +428,8 @@ class Viewer:
     def _best_clicked(self, name):
         if not self.best(name):
             with self._push():
-                self._status.content = f"no feasible ε on branch {_BRANCH_LABELS[self.state.branch]}"
+                what = "collision-free" if self.scene is not None and name != "clearance" else "feasible"
+            self._status.content = f"no {what} ε on branch {_BRANCH_LABELS[self.state.branch]}"
 
     # -- state -> page ----------------------------------------------------------------------------
     @contextlib.contextmanager
@@ -339,11 +457,14 @@ class Viewer:
     def _apply_locked(self, state, source):
         arm = self.arm
         if state.sample is not None and self.traj is not None:
-            pose = X.sample_pose(arm, self.traj, state.sample)
+            pose = X.sample_pose(arm, self.traj, state.sample, self._scene, self.margin)
         else:
-            pose = X.solve(arm, state)
+            pose = X.solve(arm, state, self._scene, self.margin)
         with self._push(), self.server.atomic():
+            moved = self._state is None or self._state.t != state.t
             self._state, self._pose = state, pose
+            if self._scene is not None and moved:
+                self._place_obstacles()
             if pose.ok:
                 self._last_ok = pose
             # valid: the pose; only joint limits fail: the pose they forbid (red); out of reach: the last valid one
@@ -356,9 +477,11 @@ class Viewer:
                 for k, h in enumerate(self._joints):
                     h.position = pts[k + 1]
                 self._tool.position = pts[-1]
-            colour = _LINK if pose.ok else _BAD
-            for h in self._links:
-                h.color = colour
+            for k, h in enumerate(self._links):
+                c = pose.link_clearance[k + 1]
+                h.color = _BAD if (not pose.ok or c < 0) else _NEAR if c < self.margin else _LINK
+            c0 = pose.link_clearance[0]
+            self._column.color = _BAD if c0 < 0 else _NEAR if c0 < self.margin else _COLUMN
             if source != "gizmo":
                 self._target.position = state.p
             self._p.value = tuple(round(v, 6) for v in state.p)
@@ -366,14 +489,23 @@ class Viewer:
             self._branch.value = _BRANCH_LABELS[state.branch]
             layers = [widgets.TrackLayer(X.track_segments(pose.intervals), widgets.FEASIBLE,
                                          "feasible (reach, joint limits)")]
+            if pose.free_intervals is not None:
+                label = "collision-free" + (f" (clearance ≥ {self.margin * 1000:g} mm)" if self.margin else "")
+                layers.append(widgets.TrackLayer(X.track_segments(pose.free_intervals), widgets.FREE, label))
             self._track.content = widgets.eps_track_svg(layers, state.eps)
             iv = ", ".join("every ε" if b - a >= 2 * math.pi - 1e-9 else f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]"
                            for a, b in pose.intervals)
             self._status.content = ((f"ε = {math.degrees(state.eps):.2f}° · " +
                                      ("**valid**" if pose.ok else f"**invalid**: {pose.reason}")) +
                                     f"  \nfeasible ε on this branch: {iv or 'none'}")
+            if pose.free_intervals is not None:
+                fv = ", ".join("every ε" if b - a >= 2 * math.pi - 1e-9 else
+                               f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in pose.free_intervals)
+                self._status.content += f"  \ncollision-free: {fv or 'none'}"
             self._bars.content = widgets.joint_bars_svg(pose.bars)
             self._numbers.content = self._numbers_md(pose)
+            if self._time is not None:
+                self._time.value = state.t
             if self.traj is not None:
                 i = state.sample
                 if i is not None:
@@ -383,24 +515,35 @@ class Viewer:
                 self._play_btn.label = "pause" if self._playing.is_set() else "play"
             self._json.content = widgets.state_html(json.dumps(X.state_dict(pose)))
 
+    def _clearance_md(self, pose):
+        if self._scene is None:
+            return ""
+        if not math.isfinite(pose.clearance):
+            return "  \nclearance: —"
+        from ..obstacles import LINK_NAMES
+        k = int(np.argmin(pose.link_clearance))
+        word = " **collision**" if pose.clearance < 0 else " **within the margin**" if pose.clearance < self.margin \
+            else ""
+        return f"  \nclearance: {pose.clearance * 1000:.1f} mm ({LINK_NAMES[k]}){word}"
+
     def _numbers_md(self, pose):
         if not pose.ok:
-            return "manipulability: —  \nlimit margin: —"
+            return "manipulability: —  \nlimit margin: —" + self._clearance_md(pose)
         m = "—" if not math.isfinite(pose.margin) else \
             f"{math.degrees(pose.margin):.2f}° (q{pose.margin_joint + 1})"
         err = float(np.linalg.norm(pose.points[-1] - np.asarray(pose.state.p)))
         d = ", ".join(f"{v:.4f}" for v in pose.points[-1])
         return (f"manipulability: {pose.manipulability:.5f} m³  \nlimit margin: {m}  \n"
-                f"end point D: ({d}) m, |D − p| = {err:.1e} m")
+                f"end point D: ({d}) m, |D − p| = {err:.1e} m" + self._clearance_md(pose))
 
 
-def show(arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT):
+def show(arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT, scene=None, margin=0.0):
     """Open the viewer on ``arm`` at configuration ``q`` (rad) or playing ``traj``; prints and returns it.
 
     The server runs in background threads: in a notebook or a REPL the call
     returns at once (``viewer.url``, ``viewer.stop()``); a script keeps it open
     with ``viewer.wait()``.
     """
-    v = Viewer(arm, q, traj, host=host, port=port)
+    v = Viewer(arm, q, traj, host=host, port=port, scene=scene, margin=margin)
     print(f"redkin view: {v.url}")
     return v

@@ -14,10 +14,12 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-__all__ = ["eps_track_svg", "joint_bars_svg", "series_svg", "state_html", "FEASIBLE", "BLOCKED", "MARK",
+__all__ = ["eps_track_svg", "joint_bars_svg", "series_svg", "state_html", "FEASIBLE", "FREE", "BLOCKED", "MARK",
            "TrackLayer"]
 
 FEASIBLE = "#2f9e44"
+#: The collision-free layer of the eps track (with a scene).
+FREE = "#1c7ed6"
 BLOCKED = "#e03131"
 MARK = "#212529"
 _W = 300.0          # SVG user units; the element scales to the panel's width
