@@ -1,4 +1,4 @@
-"""``redkin view``: bad input exits 2 with one line (a busy port, an unreadable or malformed --traj CSV)."""
+"""``redkin view``: bad input exits 2 with one line (a busy port, an unreadable or malformed --traj CSV, --scene, --urdf)."""
 import socket
 
 import pytest
@@ -58,7 +58,7 @@ def test_folder_and_port_range(capsys, tmp_path):
 def test_help_lists_the_options(capsys):
     rc, out, _ = call(capsys, "view", "--help")
     assert rc == 0
-    for opt in ("--limits", "--traj", "--port", "--host"):
+    for opt in ("--limits", "--traj", "--port", "--host", "--scene", "--margin", "--urdf", "--base", "--tip", "--lock"):
         assert opt in out
 
 
@@ -75,3 +75,66 @@ def test_traj_reads_what_track_writes(tmp_path):
     assert np.array_equal(back.q, tr.q) and back.branch == tr.branch
     eq43 = load_trajectory(arm, "eq43")
     assert eq43.ok.all() and eq43.policy.name == "manipulability"
+
+
+@pytest.mark.parametrize("content,words", [
+    (None, ["--scene", "cannot read the scene file"]),
+    ("{not json", ["--scene", "not JSON"]),
+    ('{"obstacles": [{"type": "sphere", "center": [0, 0, 1], "radius": -0.1}]}', ["obstacles[0].radius"]),
+    ('{"obstacles": [{"type": "cone", "center": [0, 0, 1]}]}', ["obstacles[0].type", "cone"]),
+    ('{"obstacles": [{"type": "sphere", "center": [0, NaN, 1], "radius": 0.1}]}', ["obstacles[0].center", "finite"]),
+    ('{"obstacles": [{"type": "box", "center": [0, 0, 1]}]}', ["obstacles[0].half_extents is missing"]),
+    (b"\xff\xfe\x00\x81binary", ["not a text JSON"]),
+])
+def test_bad_scene(capsys, tmp_path, content, words):
+    f = tmp_path / "scene.json"
+    if isinstance(content, bytes):
+        f.write_bytes(content)
+    elif content is not None:
+        f.write_text(content)
+    rc, out, err = call(capsys, "view", "--scene", str(f), "--port", "1")
+    one_error_line(rc, err, *words)
+    assert out == ""
+    rc, _, err = call(capsys, "view", "--scene", str(tmp_path))
+    one_error_line(rc, err, "is a folder")
+
+
+def test_bad_margin(capsys, tmp_path):
+    f = tmp_path / "scene.json"
+    f.write_text('{"obstacles": []}')
+    for args, words in [(["--margin", "0.1"], ["--margin needs --scene"]),
+                        (["--scene", str(f), "--margin", "-1"], ["--margin must be >= 0"]),
+                        (["--scene", str(f), "--margin", "x"], ["--margin"])]:
+        rc, _, err = call(capsys, "view", *args, "--port", "1")
+        one_error_line(rc, err, *words)
+
+
+def test_bad_urdf(capsys, tmp_path):
+    from redkin.models.urdf import DATA
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("not xml at all")
+    four = str(DATA / "powercube_4dof.urdf")
+    cases = [(["--urdf", str(tmp_path / "none.urdf")], ["no URDF file"]),
+             (["--urdf", str(tmp_path)], ["no URDF file"]),
+             (["--urdf", str(bad)], ["--urdf"]),
+             (["--urdf", str(DATA / "powercube_5link.urdf")], ["5 planar links", "3"]),
+             (["--urdf", four, "--tip", "nowhere"], ["tip link 'nowhere'"]),
+             (["--urdf", four, "--lock", "x"], ["--lock must be NAME=VALUE"]),
+             (["--urdf", four, "--limits", "lwa"], ["--limits is for the PowerCube"]),
+             (["--lock", "joint_2=0"], ["need --urdf"])]
+    for args, words in cases:
+        rc, out, err = call(capsys, "view", *args, "--port", "1")
+        one_error_line(rc, err, *words)
+        assert out == ""
+
+
+def test_urdf_and_scene_load(tmp_path):
+    """A 3-link URDF is the PowerCube's geometry; a scene file comes back as the Scene written."""
+    import redkin
+    from redkin.cli.view import load_arm, load_scene
+    from redkin.models.urdf import DATA
+    arm = load_arm(None, str(DATA / "powercube_4dof.urdf"), None, None, ())
+    assert arm.links == (0.3, 0.3, 0.2) and arm.base_height == 0.3
+    scene = redkin.Scene([redkin.Sphere((0.3, 0, 0.62), 0.06), redkin.Plane((0, 0, 1), 0.0)])
+    scene.to_json(tmp_path / "s.json")
+    assert load_scene(str(tmp_path / "s.json")) == scene

@@ -189,7 +189,7 @@ def test_state_dict_is_strict_json():
     for pose in (good, bad):
         d = json.loads(json.dumps(X.state_dict(pose), allow_nan=False))
         assert set(d) == {"p", "eps", "branch", "sample", "ok", "reason", "q", "end", "intervals",
-                          "manipulability", "margin"}
+                          "manipulability", "margin", "t", "free_intervals", "clearance"}
     assert d["ok"] is False and d["q"] == [None] * 4 and "limits" in d["reason"]
 
 
@@ -214,3 +214,123 @@ def test_an_invalid_pose_shows_what_the_limits_forbid():
         assert out and [b.name for b in pose.bars if not b.inside] == [f"q{j + 1}" for j in out]
         assert all(f"q{j + 1}" in pose.reason for j in out)
     assert seen > 30
+
+
+# -- with a scene: collision-free intervals, clearance, best eps (references: coal, the maintained FCL) ----------
+coal = pytest.importorskip("coal")
+RADII = (0.045, 0.055, 0.045, 0.035)          # the PowerCube's capsule radii (models.arm.POWERCUBE_LINK_RADII), m
+BALL = redkin.Sphere((0.3, 0.0, 0.62), 0.06)   # above the elbow-down arm at D1: hit for eps below about -50 deg
+SCENE = redkin.Scene([BALL])
+
+
+def coal_clearance(q, sphere=BALL, t=0.0):
+    """Smallest distance (m) of the four link capsules to a sphere, by coal; the chain from end_point's formulas."""
+    q1, q2, q3, q4 = q
+    u = np.array([math.cos(q1), math.sin(q1), 0.0])
+    pts, r, z, a = [np.zeros(3), np.array([0, 0, L1])], 0.0, L1, 0.0
+    for length, qj in zip((L2, L3, L4), (q2, q3, q4)):
+        a += qj
+        r, z = r + length * math.cos(a), z + length * math.sin(a)
+        pts.append(r * u + np.array([0, 0, z]))
+    out = []
+    for k in range(4):
+        p0, p1 = pts[k], pts[k + 1]
+        d = p1 - p0
+        n = np.linalg.norm(d)
+        T1 = coal.Transform3s()
+        T1.setTranslation(0.5 * (p0 + p1))
+        w = d / n
+        v = np.cross([0, 0, 1.0], w)
+        s, c = np.linalg.norm(v), w[2]
+        if s < 1e-12:
+            R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+        else:
+            K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]]) / s
+            R = np.eye(3) + s * K + (1 - c) * K @ K
+        T1.setRotation(R)
+        T2 = coal.Transform3s()
+        T2.setTranslation(np.asarray(sphere.center_at(t), dtype=float))
+        res = coal.DistanceResult()
+        out.append(coal.distance(coal.Capsule(RADII[k], n), T1, coal.Sphere(sphere.radius), T2,
+                                 coal.DistanceRequest(), res))
+    return np.array(out)
+
+
+def test_clearance_of_the_pose_is_coal_s_distance():
+    assert LWA.link_radii == RADII
+    for eps in np.linspace(-1.85, -0.65, 13):
+        pose = X.solve(LWA, X.ViewState(TARGETS[0], eps, (1, -1)), SCENE)
+        assert pose.ok
+        ref = coal_clearance(pose.q)
+        assert np.abs(pose.link_clearance - ref).max() < 1e-9
+        assert abs(pose.clearance - ref.min()) < 1e-9
+    # by hand: the column O-A (radius 0.045) to the ball's center is its distance from the z axis past A
+    pose = X.solve(LWA, X.ViewState(TARGETS[0], -1.0, (1, -1)), SCENE)
+    assert abs(pose.link_clearance[0] - (math.hypot(0.3, 0.62 - 0.3) - 0.045 - 0.06)) < 1e-12
+
+
+def test_free_intervals_against_sampling_with_coal():
+    margin = 0.01
+    pose = X.solve(LWA, X.ViewState(TARGETS[0], -1.0, (1, -1)), SCENE, margin)
+    free, feas = pose.free_intervals, pose.intervals
+    assert free and sum(b - a for a, b in free) < sum(b - a for a, b in feas) - 0.1      # the ball cuts the set
+    inside = lambda e, ivs: any(a - 1e-12 <= e <= b + 1e-12 or a <= e + 2 * math.pi <= b for a, b in ivs)  # noqa
+    for eps in np.linspace(-math.pi, math.pi, 721):
+        if not inside(eps, feas):
+            assert not inside(eps, free)
+            continue
+        q = X.solve(LWA, X.ViewState(TARGETS[0], eps, (1, -1))).q
+        c = coal_clearance(q).min()
+        if abs(c - margin) > 1e-4:                               # away from an interval end
+            assert inside(eps, free) == (c >= margin), (eps, c)
+
+
+def test_colliding_pose_reports_negative_clearance_and_the_link():
+    pose = X.solve(LWA, X.ViewState(TARGETS[0], -1.2, (1, -1)), SCENE)   # feasible, but B-C passes through the ball
+    assert pose.ok and pose.clearance < 0 and int(np.argmin(pose.link_clearance)) == 2
+    d = X.state_dict(pose)
+    assert d["clearance"] == pose.clearance and d["free_intervals"] == [list(iv) for iv in pose.free_intervals]
+    json.dumps(d, allow_nan=False)
+    plain = X.state_dict(X.solve(LWA, pose.state))
+    assert plain["clearance"] is None and plain["free_intervals"] is None
+
+
+def test_best_eps_respects_the_scene():
+    s0 = X.ViewState(TARGETS[0], -1.0, (1, -1))
+    free = X.solve(LWA, s0, SCENE).free_intervals
+    grid = np.concatenate([np.linspace(a, b, 400) for a, b in free])
+    sols = [X.solve(LWA, X.ViewState(TARGETS[0], e, (1, -1))) for e in grid]
+    man = np.array([p.manipulability for p in sols])
+    b = X.best_state(LWA, s0, "manipulability", SCENE)
+    pb = X.solve(LWA, b, SCENE)
+    assert pb.clearance >= -1e-9 and pb.manipulability >= np.nanmax(man) - 1e-9          # best among collision-free
+    unconstrained = X.best_state(LWA, s0, "manipulability")
+    assert X.solve(LWA, unconstrained, SCENE).clearance < 0                            # the plain best collides here
+    feas = X.solve(LWA, s0).intervals
+    grid = np.concatenate([np.linspace(a, b, 600) for a, b in feas])
+    clr = np.array([coal_clearance(X.solve(LWA, X.ViewState(TARGETS[0], e, (1, -1))).q).min() for e in grid])
+    c = X.best_state(LWA, s0, "clearance", SCENE)
+    assert coal_clearance(X.solve(LWA, c).q).min() >= np.nanmax(clr) - 1e-9
+    with pytest.raises(ValueError, match="needs a scene"):
+        X.best_state(LWA, s0, "clearance")
+    blocked = redkin.Scene([redkin.Sphere((0.45, 0.0, 0.35), 0.3)])                    # around the target
+    assert X.best_state(LWA, s0, "manipulability", blocked) is None
+
+
+def test_translated_obstacles_and_moving_ones_at_the_state_time():
+    box = redkin.Box((0.0, 0.5, 0.2), (0.1, 0.1, 0.2), rotation=[[0, -1, 0], [1, 0, 0], [0, 0, 1]])
+    moved = X.translated(box, (0.1, 0, 0))
+    assert moved.center == (0.1, 0.5, 0.2) and moved.rotation == box.rotation and moved.half_extents == box.half_extents
+    cap = X.translated(redkin.Capsule((0, 0, 0), (0, 0, 0.5), 0.03), (1, 2, 3))
+    assert cap.p0 == (1.0, 2.0, 3.0) and cap.p1 == (1.0, 2.0, 3.5)
+    assert X.translated(redkin.Plane((0, 0, 1), 0.1), (5, 5, 0.2)).offset == pytest.approx(0.3, abs=1e-15)
+    with pytest.raises(TypeError):
+        X.translated("ball", (0, 0, 0))
+    # a ball sliding along +y reaches the arm at t = 2 s: the clearance at t is the static ball's at its place then
+    slide = redkin.Sphere((0.3, -0.1, 0.62), 0.06, motion=redkin.obstacles.Linear((0, 0.05, 0)))
+    state = X.ViewState(TARGETS[0], -0.7, (1, -1), t=2.0)
+    pose = X.solve(LWA, state, redkin.Scene([slide]))
+    assert abs(pose.clearance - coal_clearance(pose.q, BALL).min()) < 1e-9
+    assert X.state_dict(pose)["t"] == 2.0
+    with pytest.raises(ValueError, match="t must be finite"):
+        X.ViewState(TARGETS[0], 0.0, t=math.nan)

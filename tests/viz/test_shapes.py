@@ -58,6 +58,8 @@ def test_segment_frame_places_the_capsule_between_the_points():
     assert np.allclose(np.linalg.norm(world - (a + t[:, None] * d), axis=1), 0.04, atol=1e-12)
 
 
-def test_display_radii_shrink_towards_the_tool():
-    r = shapes.link_radii(None)
-    assert len(r) == 4 and all(a > b > 0 for a, b in zip(r, r[1:]))
+def test_drawn_radii_are_the_arm_s_collision_radii():
+    import redkin
+    assert shapes.link_radii(redkin.powercube()) == (0.045, 0.055, 0.045, 0.035)    # PR 110, 090, 070 halves
+    arm = redkin.ArmModel(0.3, (0.3, 0.3, 0.2), link_radii=(0.05, 0.04, 0.03, 0.02))
+    assert shapes.link_radii(arm) == (0.05, 0.04, 0.03, 0.02)
