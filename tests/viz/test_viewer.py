@@ -143,3 +143,37 @@ def test_importing_redkin_does_not_import_viser():
     code = "import sys, redkin; redkin.powercube().ik_all([0.4, 0, 0.3], 0.0); print('viser' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+# -- with a scene ----------------------------------------------------------------------------------------------
+BALL = redkin.Sphere((0.3, 0.0, 0.62), 0.06)      # hits link B-C at D1 on (1, -1) for eps below about -50 deg
+
+
+def test_scene_drawn_dragged_and_clearance_reported():
+    slide = redkin.Sphere((0.7, 0.3, 0.3), 0.04, motion=redkin.obstacles.Linear((0, -0.05, 0)))
+    scene = redkin.Scene([BALL, redkin.Box((0.0, 0.45, 0.15), (0.08, 0.08, 0.15)), slide,
+                          redkin.Plane((0, 0, 1), 0.0)])
+    with Viewer(redkin.powercube("lwa"), port=0, scene=scene, margin=0.01) as v:
+        assert set(v._best) == {"manipulability", "limits", "clearance"} and v._time is not None
+        v.set_eps(-1.2)
+        s = page_state(v)
+        assert s["ok"] and s["clearance"] < 0 and "collision" in v._numbers.content
+        assert v._links[1].color == (225, 50, 50) and v._links[0].color != (225, 50, 50)   # B-C red, A-B not
+        assert "collision-free" in v._track.content
+        v.move_obstacle(0, (0, 0.4, 0))                           # what the gizmo does: a new Scene, re-applied
+        assert v.scene[0].center == (0.3, 0.4, 0.62) and v.scene[1] == scene[1]
+        assert page_state(v)["clearance"] > 0 and v._links[1].color != (225, 50, 50)
+        with pytest.raises(ValueError, match="moves with time"):
+            v.move_obstacle(2, (0, 0, 0.1))
+        v.set_time(2.0)                                           # the moving ball at t = 2 s
+        assert np.allclose(v._obstacle_nodes[2].position, (0.7, 0.2, 0.3)) and page_state(v)["t"] == 2.0
+        v.move_obstacle(0, (0, -0.4, 0))
+        assert v.best("clearance")
+        assert v.pose.clearance >= 0.01 and v.state.eps == pytest.approx(-0.6193, abs=1e-3)   # the ball's side end
+        assert v.best("manipulability") and v.pose.clearance >= 0.01 - 1e-9
+
+
+def test_viewer_refuses_other_than_three_links():
+    arm = redkin.ArmModel(0.3, (0.3, 0.25, 0.2, 0.15))
+    with pytest.raises(ValueError, match="3 planar links"):
+        Viewer(arm, port=0)

@@ -6,7 +6,9 @@ arrives (the page is connected), clicks the eps slider's track twice with the mo
 checks that the joint values the server reports change while the end point, computed
 here from them by an independent forward kinematics, stays within 1e-9 m of the target;
 then the "best ε for manipulability" button, a new target typed into its field, and a screenshot that
-is not blank.
+is not blank. With ``--scene`` (a ball above the arm): the first eps is collision-free, a click on the
+track moves it into the ball, the server reports clearance < 0, the page says "collision" and the
+link is drawn red.
 Skipped (with the reason) where no Chromium or no Playwright is installed; .ci/run installs
 Chromium with apt.
 """
@@ -88,3 +90,29 @@ def test_eps_slider_moves_the_joints_not_the_end_point(tmp_path):
     scene = img[:, :600]                                           # the 3-D view, left of the panel
     blue = (scene[..., 2] > scene[..., 0] + 60) & (scene[..., 2] > 120)
     assert blue.sum() > 1000                                       # the links are drawn
+
+
+def test_scene_clearance_and_collision_shown(tmp_path):
+    """With --scene (a ball the arm must avoid): start collision-free, slide eps into the ball, see it collide."""
+    f = tmp_path / "scene.json"
+    f.write_text('{"obstacles": [{"type": "sphere", "center": [0.3, 0.0, 0.62], "radius": 0.06}]}')
+    with B.viewer_process("--limits", "lwa", "--scene", str(f)) as (url, proc), B.browser_page(960, 640) as (page, ext):
+        page.goto(url)
+        s0 = B.read_state(page)
+        assert s0["ok"] and s0["clearance"] > 0                  # the first eps is in the collision-free set
+        (lo, hi), = s0["free_intervals"]
+        assert lo <= s0["eps"] <= hi and len(s0["intervals"]) == 1 and s0["intervals"][0][0] < lo - 0.5
+        B.drag_eps(page, (-90.0 + 180.0) / 360.0)                 # feasible, but link B-C passes through the ball
+        s = B.wait_state_change(page, s0)
+        assert s["ok"] and not lo <= s["eps"] <= hi
+        assert s["clearance"] < 0                                  # the server reports the collision
+        assert np.abs(end_point(s["q"]) - np.array(s0["p"])).max() < 1e-9
+        page.locator("p", has_text="clearance:").locator("strong", has_text="collision").first.wait_for(timeout=5000)
+        B.wait_rendered(page)
+        shot = tmp_path / "scene.png"
+        page.screenshot(path=str(shot))
+        assert ext == []
+    from PIL import Image
+    img = np.asarray(Image.open(shot).convert("RGB"), dtype=float)[:, :600]
+    red = (img[..., 0] > 170) & (img[..., 1] < 90) & (img[..., 2] < 90)
+    assert red.sum() > 300                                         # the colliding link is drawn red

@@ -201,12 +201,13 @@ def slider_from_eps(eps) -> float:
     return round(math.degrees(float(wrap(float(eps)))), 4)
 
 
-def initial_state(arm, q=None, p=None, branch=None) -> ViewState:
+def initial_state(arm, q=None, p=None, branch=None, scene=None, margin=0.0) -> ViewState:
     """The first state: from a configuration ``q`` (rad, (4,)), else the target ``p`` (m) at mid-range eps.
 
     Without ``q``: the target ``p`` (default :data:`DEFAULT_TARGET`) on ``branch``
     (default :data:`DEFAULT_BRANCH`, else the first branch that reaches it), eps
-    the middle of its longest feasible interval (0 if none).
+    the middle of its longest feasible interval (0 if none); with ``scene``, of
+    its longest collision-free interval (clearance >= ``margin``, m) where there is one.
 
     >>> from redkin import powercube
     >>> s = initial_state(powercube("lwa"))
@@ -218,8 +219,15 @@ def initial_state(arm, q=None, p=None, branch=None) -> ViewState:
         return ViewState(tuple(forward.position(arm, q)), float(forward.redundant_angle(arm, q)),
                          branch_of(arm, q))
     p = DEFAULT_TARGET if p is None else p
-    rr = redundant_range(arm, p)
     order = [inverse.parse_branch(branch or DEFAULT_BRANCH)] + list(inverse.BRANCHES)
+    if scene is not None and len(scene):
+        free = free_range(arm, p, scene, margin)
+        for br in order:
+            iv = free.intervals(br)
+            if iv:
+                lo, hi = max(iv, key=lambda ab: ab[1] - ab[0])
+                return ViewState(p, 0.5 * (lo + hi), br)
+    rr = redundant_range(arm, p)
     for br in order:
         iv = rr.intervals(br)
         if iv:

@@ -127,7 +127,7 @@ class Viewer:
         self.url = f"http://{'[' + host + ']' if ':' in host else host}:{self.server.get_port()}"
         self._state = self._pose = self._last_ok = None
         try:
-            state = X.sample_state(traj, 0) if traj is not None else X.initial_state(arm, q)
+            state = X.sample_state(traj, 0) if traj is not None else X.initial_state(arm, q, scene=self._scene, margin=self.margin)
             self._build_scene(state)
             self._build_gui(state)
             self._apply(state, source="init")
