@@ -4,7 +4,8 @@ Shared by tests/viz/test_viewer_browser.py and the README screenshots:
 
     PYTHONPATH=src .venv/bin/python tests/viz/browser.py docs/img
 
-writes docs/img/viewer.png (the explorer) and docs/img/viewer_traj.png (playback of eq43)
+writes docs/img/viewer.png (the explorer), docs/img/viewer_scene.png (with the obstacles of
+docs/examples/viewer_scene.json, eps in a collision) and docs/img/viewer_traj.png (playback of eq43)
 (``make screenshots``). Playwright's own browser download is not used: ``executable_path``
 points at the system Chromium.
 """
@@ -154,7 +155,8 @@ def dismiss_notifications(page):
 
 
 def screenshots(out):
-    """Write viewer.png (the explorer, lwa limits, reach sphere on) and viewer_traj.png (eq43 playback) to ``out``."""
+    """Write viewer.png (the explorer, lwa limits, reach sphere on), viewer_scene.png (with a scene) and
+    viewer_traj.png (eq43 playback) to ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with viewer_process("--limits", "lwa") as (url, _), browser_page() as (page, _):
@@ -167,6 +169,16 @@ def screenshots(out):
         dismiss_notifications(page)
         page.wait_for_timeout(800)
         page.screenshot(path=str(out / "viewer.png"))
+    with viewer_process("--limits", "lwa", "--scene", str(ROOT / "docs" / "examples" / "viewer_scene.json")) \
+            as (url, _), browser_page() as (page, _):
+        page.goto(url)
+        s = read_state(page)
+        wait_rendered(page)
+        drag_eps(page, (-85 + 180) / 360)                  # into the ball: link B-C red, the track's blue row red there
+        wait_state_change(page, s)
+        dismiss_notifications(page)
+        page.wait_for_timeout(800)
+        page.screenshot(path=str(out / "viewer_scene.png"))
     with viewer_process("--traj", "eq43") as (url, _), browser_page() as (page, _):
         page.goto(url)
         read_state(page)
@@ -179,7 +191,7 @@ def screenshots(out):
         dismiss_notifications(page)
         page.wait_for_timeout(500)
         page.screenshot(path=str(out / "viewer_traj.png"))
-    return [out / "viewer.png", out / "viewer_traj.png"]
+    return [out / "viewer.png", out / "viewer_scene.png", out / "viewer_traj.png"]
 
 
 if __name__ == "__main__":
