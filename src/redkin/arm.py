@@ -674,7 +674,8 @@ class Arm(ArmModel):
             rad; the configuration shown (its end point is the target).
         **options
             ``traj=`` (a Trajectory to play back), ``host=`` (default
-            127.0.0.1), ``port=`` (default 8080; 0: any free port).
+            127.0.0.1), ``port=`` (default 8080; 0: any free port), ``scene=``
+            (a :class:`redkin.Scene` to draw and avoid), ``margin=`` (m).
 
         Returns
         -------

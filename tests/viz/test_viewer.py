@@ -177,3 +177,13 @@ def test_viewer_refuses_other_than_three_links():
     arm = redkin.ArmModel(0.3, (0.3, 0.25, 0.2, 0.15))
     with pytest.raises(ValueError, match="3 planar links"):
         Viewer(arm, port=0)
+
+
+def test_traj_tracked_among_obstacles_shows_them_at_its_times():
+    tr = redkin.powercube().track(paths.eq43(), 0.1, "clearance", obstacles=redkin.Scene([BALL]), margin=0.02)
+    with tr.show(port=0) as v:
+        assert v.scene == redkin.Scene([BALL]) and v.margin == 0.02
+        v.show_sample(7)
+        s = page_state(v)
+        assert s["t"] == pytest.approx(float(tr.t[7])) and s["clearance"] == pytest.approx(float(tr.clearance[7]),
+                                                                                            abs=1e-12)

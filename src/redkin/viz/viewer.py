@@ -87,7 +87,7 @@ class Viewer:
     host, port :
         Where to listen (default 127.0.0.1:8080; the port must be free; 0: any free port).
     scene : Scene, optional
-        Obstacles (:class:`redkin.Scene`): drawn, with a second track layer of
+        Obstacles (:class:`redkin.Scene`; default: those ``traj`` was tracked among, if any): drawn, with a second track layer of
         collision-free eps, the clearance, links red in collision (orange within
         ``margin``), and a "best ε for clearance" button.
     margin : float
@@ -111,6 +111,10 @@ class Viewer:
         margin = float(margin)
         if not (math.isfinite(margin) and margin >= 0):
             raise ValueError(f"margin must be a finite length >= 0 (m), got {margin!r}")
+        if scene is None and traj is not None and traj.params.get("obstacles") is not None:
+            from ..obstacles import Scene                    # a trajectory tracked among obstacles brings them
+            scene = Scene.from_dict(traj.params["obstacles"])
+            margin = margin or float(traj.params.get("margin", 0.0))
         scene = None if scene is None else as_scene(scene, "scene")
         check_port(host, port)
         self.arm, self.traj, self.margin = arm, traj, margin
