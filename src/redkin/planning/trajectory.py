@@ -228,8 +228,8 @@ class Trajectory:
         """Play this trajectory back in the interactive viewer (:func:`redkin.viz.viewer.show`).
 
         The viewer (the ``viewer`` extra, viser) is imported when called, not with
-        redkin (as :meth:`redkin.Arm.show`). ``**options``: ``host=``, ``port=``, ``scene=``, ``margin=``
-        (0: any free port). Returns the running ``Viewer`` (``.play()``,
+        redkin (as :meth:`redkin.Arm.show`). ``**options``: ``host=``, ``port=``
+        (0: any free port), ``scene=``, ``margin=``. Returns the running ``Viewer`` (``.play()``,
         ``.pause()``, ``.show_sample(i)``, ``.stop()``).
 
         >>> from redkin import powercube, paths
