@@ -187,3 +187,17 @@ def test_traj_tracked_among_obstacles_shows_them_at_its_times():
         s = page_state(v)
         assert s["t"] == pytest.approx(float(tr.t[7])) and s["clearance"] == pytest.approx(float(tr.clearance[7]),
                                                                                             abs=1e-12)
+
+
+def test_obstacle_gizmo_drag_moves_the_obstacle():
+    """A drag as viser delivers it (the handle's position set by the client, then its update callbacks)."""
+    import types
+    with Viewer(redkin.powercube("lwa"), port=0, scene=redkin.Scene([BALL])) as v:
+        v.set_eps(-1.2)
+        assert v.pose.clearance < 0
+        node = v._obstacle_nodes[0]
+        node.position = np.array([0.3, 0.4, 0.62])
+        for cb in node._impl_aux.update_cb:
+            cb(types.SimpleNamespace(client=object(), client_id=0, target=node, phase="update"))
+        assert v.scene[0].center == pytest.approx((0.3, 0.4, 0.62)) and v.pose.clearance > 0
+        assert v.state.eps == -1.2                                 # the state is re-applied, not changed
