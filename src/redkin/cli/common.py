@@ -133,6 +133,17 @@ def parse_floats(values, names):
     return out
 
 
+def parse_locks(values):
+    """``NAME=VALUE`` pairs (rad) of ``--lock`` as a dict; a usage error otherwise."""
+    out = {}
+    for v in values:
+        name, eq, val = v.partition("=")
+        if not eq or not name:
+            raise click.UsageError(f"--lock must be NAME=VALUE (rad), got {v!r}")
+        out[name] = parse_floats([val], [f"--lock {name}"])[0]
+    return out
+
+
 def json_ready(obj):
     """``obj`` with every non-finite float replaced by None (JSON has no NaN or infinity)."""
     if isinstance(obj, np.generic):

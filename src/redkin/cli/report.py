@@ -8,18 +8,7 @@ import click
 
 from ..arm import from_urdf, powercube
 from ..models import PRESET_LIMITS
-from .common import CTX, checkpoint, main, output_dir, parse_floats
-
-
-def _locks(values):
-    """``NAME=VALUE`` pairs (rad) of ``--lock`` as a dict; a usage error otherwise."""
-    out = {}
-    for v in values:
-        name, eq, val = v.partition("=")
-        if not eq or not name:
-            raise click.UsageError(f"--lock must be NAME=VALUE (rad), got {v!r}")
-        out[name] = parse_floats([val], [f"--lock {name}"])[0]
-    return out
+from .common import CTX, checkpoint, main, output_dir, parse_locks
 
 
 @main.command(context_settings=CTX)
@@ -41,7 +30,7 @@ def report(out, limits, urdf_file, base, tip, lock, quiet):
         if base or tip or lock:
             raise click.UsageError("--base, --tip and --lock need --urdf")
     else:
-        other = from_urdf(urdf_file, base=base, tip=tip, lock=_locks(lock))     # URDFStructureError: exit 2
+        other = from_urdf(urdf_file, base=base, tip=tip, lock=parse_locks(lock))     # URDFStructureError: exit 2
         section = functools.partial(other_arms_section, other=other, how=str(urdf_file))
         sections = [section if s is other_arms_section else s for s in SECTIONS]
     with output_dir(out) as stage:                   # the whole report appears at once, or nothing changes

@@ -276,7 +276,7 @@ class Trajectory:
 
         The viewer (the ``viewer`` extra, viser) is imported when called, not with
         redkin (as :meth:`redkin.Arm.show`). ``**options``: ``host=``, ``port=``
-        (0: any free port). Returns the running ``Viewer`` (``.play()``,
+        (0: any free port), ``scene=``, ``margin=``. Returns the running ``Viewer`` (``.play()``,
         ``.pause()``, ``.show_sample(i)``, ``.stop()``).
 
         >>> from redkin import powercube, paths
