@@ -180,7 +180,7 @@ def test_trajectory_to_csv_is_atomic(tmp_path, monkeypatch):
                 return write(text)
             fh.write = limited
             yield fh
-    monkeypatch.setattr("redkin.planning.trajectory.atomic_file", full_disk)
+    monkeypatch.setattr("redkin._io.atomic.atomic_file", full_disk)          # what write_text opens
     with pytest.raises(OSError):
         tr.to_csv(f)
     assert f.read_text() == good and sorted(p.name for p in tmp_path.iterdir()) == ["q.csv"]
