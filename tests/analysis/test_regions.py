@@ -98,3 +98,64 @@ def test_grid_refuses_bad_limits_and_lengths():
         grid([0.3], [(0.3, -0.3, 0.2)])
     with pytest.raises(ValueError, match="at least one"):
         grid([0.3], [])
+
+
+def test_workspace_cells_are_the_targets_the_arm_reaches_by_dense_sampling():
+    """Workspace(arm, r): a cell is kept iff its centre has a valid IK on some branch and eps; checked by
+    sampling eps every 0.5 deg with ik_all (independent of the exact sets the cells come from)."""
+    from redkin.analysis import Workspace
+    from redkin.redundancy import redundant_range
+    arm = redkin.powercube("lwa")
+    ws = Workspace(arm, 0.08, floor=0.0)
+    box = ws.box
+    assert box.lo == (-0.8, -0.8, 0.0) and box.hi == (0.8, 0.8, 1.1)
+    every = box.targets(0.08, 0, box.count(0.08))
+    kept = np.zeros(len(every), bool)
+    kept[ws.cells.index] = True
+    eps = np.radians(np.arange(-180, 180, 0.5))
+    rng = np.random.default_rng(1)
+    for i in rng.choice(len(every), 400, replace=False):
+        p = every[i]
+        sols = arm.ik_all(np.broadcast_to(p, (eps.size, 3)), eps)
+        found = bool(sols.ok.any())
+        measure = max(redundant_range(arm, p).measure())
+        if kept[i]:
+            assert found or measure < np.radians(1.0), (p, measure)        # a sliver narrower than the step
+        else:
+            assert not found, p
+    assert ws.count() == kept.sum() and 0 < ws.count() < len(every)
+    assert ws.cell_volume() == pytest.approx(box.cell_volume(0.08))
+    parts = [ws.part(a, min(a + 97, ws.count())) for a in range(0, ws.count(), 97)]
+    got = np.concatenate([part.targets(None, s, e) for part, s, e in parts])
+    assert np.array_equal(got, every[kept])                                  # parts ship index slices only
+    assert all(isinstance(part, redkin.analysis.Cells) for part, _, _ in parts)
+    with pytest.raises(ValueError, match="resolution 0.08 m, not 0.1 m"):
+        ws.count(0.1)
+
+
+def test_an_arm_reaches_all_of_its_own_workspace_and_a_shorter_one_less():
+    from redkin.analysis import DesignStudy, Workspace
+    arm = redkin.powercube("lwa")
+    ws = Workspace(arm, 0.1)
+    rows = {r["name"]: r for r in DesignStudy(ws, grid([0.3], [(0.3, 0.3, 0.2), (0.25, 0.2, 0.15)], limits="lwa"))
+            .run(client="process").table()}
+    same, short = (rows[n] for n in sorted(rows, key=lambda n: -rows[n]["reachable"]))
+    assert same["reachable"] == 1.0 and short["reachable"] < 1.0
+    assert ws.spec()["count"] == ws.count() and ws == Workspace(arm, 0.1) and ws != Workspace(arm, 0.1, floor=0.0)
+    with pytest.raises(TypeError, match="needs an arm"):
+        Workspace("lwa", 0.1)
+    with pytest.raises(ValueError, match="floor"):
+        Workspace(arm, 0.1, floor=5.0)
+
+
+def test_workspace_of_a_urdf_arm_with_locked_joints():
+    from redkin.analysis import Workspace
+    from redkin.models import urdf
+    lwa = redkin.from_urdf(urdf.DATA / "lwa_like_7dof.urdf", lock={"arm_3_joint": 0.0, "arm_5_joint": 0.0,
+                                                                    "arm_7_joint": 0.0})
+    a = Workspace(lwa, 0.1)
+    b = Workspace(redkin.Arm(lwa.base_height, lwa.links, lwa.limits), 0.1)     # the same numbers, typed in
+    assert lwa.links == (0.3, 0.3, 0.2) and a.count() > 0
+    assert np.array_equal(a.cells.index, b.cells.index)                       # geometry and limits decide, only
+    narrow = Workspace(redkin.Arm(lwa.base_height, lwa.links, np.array(lwa.limits) * 0.5), 0.1)
+    assert narrow.count() < a.count()

@@ -58,8 +58,18 @@ def test_parquet_needs_pyarrow(tmp_path):
             StudyResult(rows()).to_parquet(tmp_path / "r.parquet")
         assert not list(tmp_path.iterdir())
         return
-    StudyResult(rows()).to_parquet(tmp_path / "r.parquet")
-    assert pq.read_table(tmp_path / "r.parquet").num_rows == 6
+    res = StudyResult(rows())
+    res.to_parquet(tmp_path / "r.parquet")
+    res.to_csv(tmp_path / "r.csv")
+    back = pq.read_table(tmp_path / "r.parquet").to_pydict()
+    with open(tmp_path / "r.csv", newline="") as fh:
+        import csv
+        table = list(csv.DictReader(fh))
+    assert list(back) == list(table[0])                      # the same columns (with units) as the CSV
+    for col, vals in back.items():                           # and the same values, NaN where the CSV is empty
+        for v, c in zip(vals, (r[col] for r in table)):
+            assert (c == "" and (v is None or (isinstance(v, float) and math.isnan(v)))) or \
+                str(v) == c or float(v) == float(c), (col, v, c)
 
 
 def test_store_round_trip_nan_and_keys(tmp_path):

@@ -143,3 +143,37 @@ def test_missing_file_foreign_folder_and_points_region(capsys, toml, tmp_path):
     toml.write_text(STUDY.replace("lo = [0.1, -0.4, 0.0]\nhi = [0.7, 0.4, 0.8]", 'path = "eq43"\ndt = 0.1'))
     code, out, err = cli(capsys, "study", str(toml), "--workers", "0", "--out", "p", "--json")
     assert code == 0 and json.loads(out)["targets_per_candidate"] == 31
+
+
+WORKSPACE = STUDY.replace("lo = [0.1, -0.4, 0.0]\nhi = [0.7, 0.4, 0.8]", 'workspace = "lwa"\nfloor = 0.0')
+
+
+def test_a_workspace_region_from_a_preset_and_from_a_urdf(capsys, toml, tmp_path):
+    from redkin.models import urdf
+    toml.write_text(WORKSPACE.replace("resolution = 0.1", "resolution = 0.2"))
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0", "--json")
+    assert code == 0, err
+    rep = json.loads(out)
+    from redkin import powercube
+    from redkin.analysis import Workspace
+    assert rep["targets_per_candidate"] == Workspace(powercube("lwa"), 0.2, floor=0.0).count()
+    lock = '{ arm_3_joint = 0.0, arm_5_joint = 0.0, arm_7_joint = 0.0 }'
+    toml.write_text(WORKSPACE.replace("resolution = 0.1", "resolution = 0.2")
+                    .replace('workspace = "lwa"', f'workspace = "{urdf.DATA / "lwa_like_7dof.urdf"}"\nlock = {lock}'))
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0", "--out", str(tmp_path / "u"), "--json")
+    assert code == 0, err
+    assert json.loads(out)["targets_per_candidate"] == rep["targets_per_candidate"]   # the same arm, from its URDF
+
+
+@pytest.mark.parametrize("text, match", [
+    (WORKSPACE.replace('workspace = "lwa"', 'workspace = "nope.urdf"'), "no file"),
+    (WORKSPACE.replace('workspace = "lwa"', "workspace = 3"), "preset name or a URDF"),
+    (WORKSPACE.replace("floor = 0.0", 'floor = "low"'), "floor must be a height"),
+    (WORKSPACE.replace("floor = 0.0", "lock = { a = 0.0 }"), "apply to a URDF"),
+    (WORKSPACE.replace("resolution = 0.1", ""), "resolution (m) is required for a workspace"),
+    (STUDY.replace("hi = [0.7, 0.4, 0.8]", "hi = [0.7, 0.4, 0.8]\nfloor = 0.0"), "belong to a workspace"),
+])
+def test_bad_workspace_regions_exit_2_with_one_line(capsys, toml, text, match):
+    toml.write_text(text)
+    code, out, err = cli(capsys, "study", str(toml), "--workers", "0")
+    assert code == 2 and out == "" and err.count("\n") == 1 and match in err, err

@@ -1,10 +1,10 @@
-"""Task regions of a design study: a box of targets, a cloud of points, the points of a path.
+"""Task regions of a design study: a box of targets, a cloud of points, the points of a path, an arm's workspace.
 
 A region turns into targets (end points, m) without ever holding them all: a study
 asks it for the number of targets at a resolution and for the targets of a flat index
 range ``[start, stop)``, so that a chunk of a 10^9-target box is built where it is
-evaluated (on a Dask worker) from a few numbers. The interface, which a URDF's workspace
-or any other region can implement:
+evaluated (on a Dask worker) from a few numbers. The interface, which any region can
+implement (:class:`Box`, :class:`Points`, :class:`Workspace` do):
 
 * ``count(resolution) -> int``: the number of targets;
 * ``targets(resolution, start, stop) -> ndarray (stop - start, 3)``: those targets, in
@@ -25,8 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._numeric import as_points, as_real
+from .candidates import arm_spec
 
-__all__ = ["Box", "Points", "path_points", "check_region"]
+__all__ = ["Box", "Points", "Workspace", "Cells", "path_points", "check_region"]
 
 
 def _vec3(v, name):
@@ -152,6 +153,129 @@ class Points:
     def spec(self) -> dict:
         return {"type": "points", "name": self.name, "count": self.count(),
                 "sha256": hashlib.sha256(np.ascontiguousarray(self.points).tobytes()).hexdigest()}
+
+
+@dataclass(frozen=True, eq=False)
+class Cells:
+    """Some cells of a box at one resolution: the targets are the centres of the cells ``index`` (C order).
+
+    What a :class:`Workspace` ships to a worker: the box, the resolution and its slice of the
+    index (int64), no points.
+
+    >>> c = Cells(Box((0, 0, 0), (0.2, 0.1, 0.1)), 0.05, [0, 3])
+    >>> c.count(0.05), c.targets(0.05, 0, 2).round(12).tolist()
+    (2, [[0.025, 0.025, 0.025], [0.025, 0.075, 0.075]])
+    """
+
+    box: Box
+    resolution: float
+    index: np.ndarray
+
+    def __post_init__(self):
+        idx = np.array(self.index, dtype=np.int64).reshape(-1)
+        if idx.size and (idx.min() < 0 or idx.max() >= self.box.count(self.resolution)):
+            raise ValueError("Cells index outside the box")
+        idx.setflags(write=False)
+        object.__setattr__(self, "index", idx)
+        object.__setattr__(self, "resolution", _resolution(self.resolution))
+
+    def _check(self, resolution):
+        if resolution is not None and _resolution(resolution) != self.resolution:
+            raise ValueError(f"these cells were cut at resolution {self.resolution} m, not {resolution} m")
+
+    def count(self, resolution=None) -> int:
+        self._check(resolution)
+        return int(self.index.size)
+
+    def cell_volume(self, resolution=None) -> float:
+        self._check(resolution)
+        return self.box.cell_volume(self.resolution)
+
+    def targets(self, resolution, start, stop) -> np.ndarray:
+        self._check(resolution)
+        nx, ny, nz = self.box.shape(self.resolution)
+        idx = self.index[start:stop]
+        ijk = np.stack([idx // (ny * nz), (idx // nz) % ny, idx % nz], axis=-1)
+        lo, hi = np.array(self.box.lo), np.array(self.box.hi)
+        return lo + (ijk + 0.5) * ((hi - lo) / np.array([nx, ny, nz]))
+
+    def part(self, start, stop):
+        """Only the index slice travels to the worker."""
+        return Cells(self.box, self.resolution, self.index[start:stop]), 0, stop - start
+
+    def spec(self) -> dict:
+        return {"type": "cells", "box": self.box.spec(), "resolution": self.resolution, "count": self.count(),
+                "sha256": hashlib.sha256(self.index.tobytes()).hexdigest()}
+
+
+class Workspace:
+    """The workspace of an arm as a task region: the cells its end point reaches with some freedom left.
+
+    The cells (side ``resolution``, m) of the box around the reach sphere (centre the
+    shoulder A, radius l2 + ... + ln; cut below at ``floor`` m when given) whose centre has
+    a positive redundancy measure (:func:`redkin.analysis.statistics.target_measures`: the
+    exact feasible-eps measure for three links, sampled on the phi grid for n links) within
+    the arm's joint limits. A study over ``Workspace(arm, r)`` asks how well each candidate
+    serves the targets this arm (a URDF's: :func:`redkin.from_urdf`) can reach. The cells are
+    found once, here (one vectorised pass over the box, in chunks); a task receives only its
+    slice of the cell index (:class:`Cells`). The study's ``resolution`` is the workspace's.
+
+    >>> import redkin
+    >>> ws = Workspace(redkin.powercube("lwa"), 0.1, floor=0.0)
+    >>> 0 < ws.count() < ws.box.count(0.1)
+    True
+    >>> c = ws.targets(None, 0, ws.count())
+    >>> bool((np.linalg.norm(c - [0, 0, 0.3], axis=1) <= 0.8 + 0.0866).all() and (c[:, 2] >= 0).all())
+    True
+    """
+
+    def __init__(self, arm, resolution, floor=None, name=None):
+        from ..models import ArmModel
+        from .statistics import target_measures
+        if not isinstance(arm, ArmModel):
+            raise TypeError(f"Workspace needs an arm (redkin.ArmModel / Arm), got {type(arm).__name__}")
+        r = _resolution(resolution)
+        R, h = float(sum(arm.links)), float(arm.base_height)
+        lo = [-R, -R, h - R]
+        if floor is not None:
+            f = float(floor)
+            if not math.isfinite(f) or f >= h + R:
+                raise ValueError(f"floor must be a finite height (m) below the top of the reach, got {floor!r}")
+            lo[2] = max(lo[2], f)
+        box = Box(lo, [R, R, h + R])
+        total, keep = box.count(r), []
+        for a in range(0, total, 1 << 18):
+            b = min(total, a + (1 << 18))
+            keep.append(a + np.flatnonzero(target_measures(arm, box.targets(r, a, b)) > 0))
+        self.arm, self.resolution, self.floor, self.name, self.box = arm, r, floor, str(name or arm.name), box
+        self.cells = Cells(box, r, np.concatenate(keep))
+
+    def __eq__(self, other):
+        return isinstance(other, Workspace) and (self.arm, self.resolution, self.floor) == \
+            (other.arm, other.resolution, other.floor)
+
+    def __hash__(self):
+        return hash((Workspace, self.arm, self.resolution, self.floor))
+
+    def __repr__(self):
+        return f"Workspace({self.name!r}, {self.count()} cells of {self.resolution} m)"
+
+    def count(self, resolution=None) -> int:
+        return self.cells.count(resolution)
+
+    def cell_volume(self, resolution=None) -> float:
+        return self.cells.cell_volume(resolution)
+
+    def targets(self, resolution, start, stop) -> np.ndarray:
+        return self.cells.targets(resolution, start, stop)
+
+    def part(self, start, stop):
+        """A task gets its slice of the cell index."""
+        return self.cells.part(start, stop)
+
+    def spec(self) -> dict:
+        return {"type": "workspace", "name": self.name, "arm": arm_spec(self.arm), "resolution": self.resolution,
+                "floor": self.floor, "count": self.count()}
 
 
 def path_points(path, dt) -> Points:

@@ -8,9 +8,13 @@ The TOML file (SI units: m, rad; docs/study.md)::
     eps_samples = 16                  # optional, eps samples of the manipulability (3 links)
     phi_samples = 24                  # optional, samples per redundant angle (n != 3 links; default by n)
 
-    [region]                          # exactly one of: lo + hi (a box), points, csv, path (+ dt)
-    lo = [0.2, -0.3, 0.1]
+    [region]                          # exactly one of: lo + hi (a box), points, csv, path (+ dt),
+    lo = [0.2, -0.3, 0.1]             # workspace (+ floor, and base, tip, lock for a URDF)
     hi = [0.6, 0.3, 0.6]
+
+    # [region]
+    # workspace = "robot.urdf"        # the cells this arm reaches ("paper" / "lwa": the PowerCube presets),
+    # lock = { arm_3_joint = 0.0 }    # at `resolution`; floor = 0.0 cuts them below z = 0 m
 
     [candidates]
     base_height = [0.30]
@@ -35,7 +39,7 @@ import click
 import numpy as np
 
 from .._io import atomic_file, package_version
-from ..analysis import Box, DesignStudy, Points, ResultStore, grid, path_points
+from ..analysis import Box, DesignStudy, Points, ResultStore, Workspace, grid, path_points
 from .common import CTX, checkpoint, emit, fmt_num, json_ready, main
 
 __all__ = ["load_study", "STUDY_FILE"]
@@ -43,7 +47,7 @@ __all__ = ["load_study", "STUDY_FILE"]
 #: The marker and description of a study output folder.
 STUDY_FILE = "study.json"
 _TOP = {"resolution", "chunk_size", "dead_below", "eps_samples", "phi_samples", "region", "candidates"}
-_REGION = {"lo", "hi", "points", "csv", "path", "dt"}
+_REGION = {"lo", "hi", "points", "csv", "path", "dt", "workspace", "floor", "base", "tip", "lock"}
 _LINK_KEYS = tuple(f"l{k}" for k in range(2, 14))          # l2 .. l13: up to MAX_LINKS = 11 pitch links
 _CANDIDATES = {"base_height", "links", "limits", *_LINK_KEYS}
 
@@ -70,15 +74,48 @@ def _list(v, name):
     return v
 
 
-def _region(t, base, where):
+def _workspace(t, base, where, resolution):
+    from ..arm import powercube
+    from ..models import PRESET_LIMITS
+    from ..models.urdf import from_urdf
+    if resolution is None:
+        raise ValueError(f"{where}: resolution (m) is required for a workspace region")
+    src = t["workspace"]
+    if not isinstance(src, str):
+        raise ValueError(f"{where} [region]: workspace must be a preset name or a URDF file, got {src!r}")
+    extra = {k: t[k] for k in ("base", "tip", "lock") if k in t}
+    if src in PRESET_LIMITS:
+        if extra:
+            raise ValueError(f"{where} [region]: {', '.join(extra)} apply to a URDF workspace, not the preset {src!r}")
+        arm = powercube(src)
+    else:
+        f = Path(src) if Path(src).is_absolute() else base / src
+        if not f.is_file():
+            raise ValueError(f"{where} [region]: workspace must be {' or '.join(map(repr, PRESET_LIMITS))} or a "
+                             f"URDF file; no file {str(f)!r}")
+        lock = extra.get("lock", {})
+        if not isinstance(lock, dict):
+            raise ValueError(f"{where} [region]: lock must be a table {{joint = value (rad)}}, got {lock!r}")
+        arm = from_urdf(f, base=extra.get("base"), tip=extra.get("tip"), lock=lock)
+    floor = t.get("floor")
+    if floor is not None and (isinstance(floor, bool) or not isinstance(floor, (int, float))):
+        raise ValueError(f"{where} [region]: floor must be a height (m), got {floor!r}")
+    return Workspace(arm, resolution, floor=floor)
+
+
+def _region(t, base, where, resolution=None):
     _unknown(t, _REGION, f"{where} [region]")
-    kinds = [k for k in ("lo", "points", "csv", "path") if k in t]
+    kinds = [k for k in ("lo", "points", "csv", "path", "workspace") if k in t]
     if "hi" in t and "lo" not in t:
         kinds.append("hi")
     if len(kinds) != 1:
-        raise ValueError(f"{where} [region]: give exactly one of lo + hi (a box), points, csv, path; "
+        raise ValueError(f"{where} [region]: give exactly one of lo + hi (a box), points, csv, path, workspace; "
                          f"got {', '.join(kinds) or 'none'}")
     kind = kinds[0]
+    if kind != "workspace" and ({"floor", "base", "tip", "lock"} & set(t)):
+        raise ValueError(f"{where} [region]: floor, base, tip and lock belong to a workspace region")
+    if kind == "workspace":
+        return _workspace(t, base, where, resolution)
     if kind in ("lo", "hi"):
         if "lo" not in t or "hi" not in t:
             raise ValueError(f"{where} [region]: a box needs both lo and hi (m)")
@@ -142,8 +179,10 @@ def load_study(path) -> tuple:
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{where}: bad TOML: {e}") from None
     _unknown(doc, _TOP, where)
+    res = doc.get("resolution")
     try:
-        region = _region(_table(doc, "region", where), path.parent, where)
+        region = _region(_table(doc, "region", where), path.parent, where,
+                         res if isinstance(res, (int, float)) and not isinstance(res, bool) else None)
         cands = _candidates(_table(doc, "candidates", where), where)
     except TypeError as e:                                   # a value of the wrong kind: bad input, one line
         raise ValueError(f"{where}: {e}") from None
