@@ -25,7 +25,7 @@ def load_scene(path):
 
 
 def load_arm(limits, urdf_file, base, tip, lock):
-    """The PowerCube with ``--limits``, or the arm of ``--urdf`` (3 planar links: the eps slider)."""
+    """The PowerCube with ``--limits``, or the arm of ``--urdf`` (n planar links: n - 2 phi sliders; 3: eps)."""
     if urdf_file is None:
         if base or tip or lock:
             raise click.UsageError("--base, --tip and --lock need --urdf")
@@ -48,9 +48,6 @@ def load_arm(limits, urdf_file, base, tip, lock):
                                f"{str(e).splitlines()[0] if str(e) else 'no detail'})") from None
     finally:
         log.setLevel(level)
-    if len(arm.links) != 3:
-        raise click.UsageError(f"--urdf: the chain has {len(arm.links)} planar links; redkin view shows arms of 3 "
-                               f"(one eps slider) for now — pass --lock to hold {len(arm.links) - 3} joint(s) fixed")
     return arm
 
 
@@ -75,7 +72,7 @@ def load_trajectory(arm, spec):
 @click.option("--limits", "limits", type=click.Choice(list(PRESET_LIMITS)), default=None,
               help="Joint-limit preset of the PowerCube arm (default: paper).")
 @click.option("--urdf", "urdf_file", default=None, metavar="ROBOT.urdf",
-              help="Show the arm of a URDF (yaw + 3 parallel-axis links; redkin.from_urdf) instead of the PowerCube.")
+              help="Show the arm of a URDF (yaw + 2..11 parallel-axis links; redkin.from_urdf) instead of the PowerCube.")
 @click.option("--base", "base", default=None, help="With --urdf: the chain's base link (default: the root).")
 @click.option("--tip", "tip", default=None, help="With --urdf: the chain's tip link (default: the only leaf).")
 @click.option("--lock", "lock", multiple=True, metavar="NAME=VALUE",
@@ -103,6 +100,11 @@ def view_cmd(limits, urdf_file, base, tip, lock, scene_file, margin, traj, port,
         raise click.UsageError(f"--margin must be >= 0 (m), got {margin}")
     if scene_file is None and m:
         raise click.UsageError("--margin needs --scene")
+    n = len(arm.links)
+    if n != 3 and scene_file is not None:
+        raise click.UsageError(f"--scene needs an arm of 3 planar links (clearance takes 4 joints); this arm has {n}")
+    if n != 3 and traj is not None:
+        raise click.UsageError(f"--traj needs an arm of 3 planar links (the eps playback); this arm has {n}")
     scene = None if scene_file is None else load_scene(scene_file)
     tr = None if traj is None else load_trajectory(arm, traj)
     v = Viewer(arm, traj=tr, host=host, port=port, scene=scene, margin=m)

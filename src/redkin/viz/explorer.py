@@ -320,7 +320,7 @@ def joint_bars(arm, q) -> tuple:
     """
     q = np.asarray(q, dtype=float)
     out = []
-    for j in range(4):
+    for j in range(len(arm.limits)):
         lo, hi = (float(v) for v in arm.limits[j])
         limited = hi - lo < FULL_TURN
         v = float(q[j]) if limited or not math.isfinite(q[j]) else float(wrap(q[j]))

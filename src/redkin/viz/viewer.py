@@ -34,6 +34,7 @@ import numpy as np
 
 from ..kinematics import inverse
 from . import explorer as X
+from . import explorer_n as XN
 from . import shapes, widgets
 
 __all__ = ["Viewer", "show", "check_port", "DEFAULT_HOST", "DEFAULT_PORT"]
@@ -105,9 +106,12 @@ class Viewer:
     def __init__(self, arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT, scene=None, margin=0.0):
         import viser
         from ..obstacles import as_scene
-        if len(arm.links) != 3:
-            raise ValueError(f"the viewer is for arms of 3 planar links (the eps slider); this arm has "
-                             f"{len(arm.links)}")
+        self._n = n = len(arm.links)
+        if n != 3 and scene is not None:
+            raise ValueError(f"scene: obstacles need an arm of 3 planar links (redkin.obstacles.clearance takes "
+                             f"4 joints); this arm has {n}")
+        if n != 3 and traj is not None:
+            raise ValueError(f"traj: playback needs an arm of 3 planar links (the eps series); this arm has {n}")
         margin = float(margin)
         if not (math.isfinite(margin) and margin >= 0):
             raise ValueError(f"margin must be a finite length >= 0 (m), got {margin!r}")
@@ -131,9 +135,12 @@ class Viewer:
         self.url = f"http://{'[' + host + ']' if ':' in host else host}:{self.server.get_port()}"
         self._state = self._pose = self._last_ok = None
         try:
-            state = X.sample_state(traj, 0) if traj is not None else X.initial_state(arm, q, scene=self._scene, margin=self.margin)
+            if n != 3:
+                state = XN.initial_state(arm, q)
+            else:
+                state = X.sample_state(traj, 0) if traj is not None else X.initial_state(arm, q, scene=self._scene, margin=self.margin)
             self._build_scene(state)
-            self._build_gui(state)
+            (self._build_gui if n == 3 else self._build_gui_n)(state)
             self._apply(state, source="init")
         except BaseException:                                # bad q, bad trajectory: no server left behind
             self._stop_server()
@@ -188,6 +195,8 @@ class Viewer:
     def set_eps(self, eps):
         """Move eps (rad) at the current target and branch."""
         import dataclasses
+        if self._n != 3:
+            raise ValueError(f"set_eps: this arm has {self._n} planar links; use set_phi")
         self.set_state(dataclasses.replace(self.state, eps=float(eps), sample=None))
 
     def set_target(self, p):
@@ -200,10 +209,20 @@ class Viewer:
         import dataclasses
         self.set_state(dataclasses.replace(self.state, branch=branch, sample=None))
 
+    def set_phi(self, phi):
+        """An arm of n != 3 links: move the n - 2 link angles phi (rad) at the current target and branch."""
+        import dataclasses
+        if self._n == 3:
+            raise ValueError("set_phi: this arm has 3 planar links; use set_eps")
+        self.set_state(dataclasses.replace(self.state, phi=tuple(phi)))
+
     def best(self, objective):
         """Move eps to the best of ``objective`` ("manipulability", "limits", with a scene "clearance") on the
         current branch (with a scene: among the collision-free eps); False if none."""
-        s = X.best_state(self.arm, self.state, objective, self.scene, self.margin)
+        if self._n != 3:
+            s = XN.best_state(self.arm, self.state, objective)
+        else:
+            s = X.best_state(self.arm, self.state, objective, self.scene, self.margin)
         if s is None:
             return False
         self.set_state(s)
@@ -273,7 +292,7 @@ class Viewer:
             v, f = shapes.capsule_mesh(r[k + 1], length)
             self._links.append(sc.add_mesh_simple(f"/arm/link{k + 2}", v, f, color=_LINK))
         self._joints = [sc.add_icosphere(f"/arm/joint{k}", radius=max(r[k - 1], r[k]) * 1.15, color=_JOINT,
-                                         subdivisions=2) for k in range(1, 4)]
+                                         subdivisions=2) for k in range(1, len(arm.links) + 1)]
         self._tool = sc.add_icosphere("/arm/tool", radius=0.018, color=(250, 176, 5), subdivisions=2)
         self._target = sc.add_transform_controls("/target", scale=0.18, disable_rotations=True,
                                                  position=state.p, depth_test=False)
@@ -433,7 +452,8 @@ class Viewer:
         if not self.best(name):
             with self._push():
                 what = "collision-free" if self.scene is not None and name != "clearance" else "feasible"
-            self._status.content = f"no {what} ε on branch {_BRANCH_LABELS[self.state.branch]}"
+                sym = "ε" if self._n == 3 else "φ"
+            self._status.content = f"no {what} {sym} on branch {_BRANCH_LABELS[self.state.branch]}"
 
     # -- state -> page ----------------------------------------------------------------------------
     @contextlib.contextmanager
@@ -460,6 +480,8 @@ class Viewer:
 
     def _apply_locked(self, state, source):
         arm = self.arm
+        if self._n != 3:
+            return self._apply_n(state, source)
         if state.sample is not None and self.traj is not None:
             pose = X.sample_pose(arm, self.traj, state.sample, self._scene, self.margin)
         else:
@@ -519,8 +541,104 @@ class Viewer:
                 self._play_btn.label = "pause" if self._playing.is_set() else "play"
             self._json.content = widgets.state_html(json.dumps(X.state_dict(pose)))
 
+    # -- arms of n != 3 links: one slider per phi_k ------------------------------------------------
+    def _build_gui_n(self, state):
+        gui, n = self.server.gui, self._n
+        what = "slide a φ: the end point stays put" if n > 2 else "the end point fixes the arm (up to the branch)"
+        gui.add_markdown(f"**{self.arm.name}** · {n} planar links · drag the target or type it; {what}.")
+        with gui.add_folder("Target"):
+            self._p = gui.add_vector3("p (m)", initial_value=tuple(round(v, 6) for v in state.p), step=0.001)
+        title = "Redundant angles φ (absolute, links 3..%d)" % n if n > 2 else "Branch (no redundant angle)"
+        with gui.add_folder(title):
+            self._branch = gui.add_dropdown("branch", list(_BRANCH_LABELS.values()),
+                                            initial_value=_BRANCH_LABELS[state.branch])
+            self._phis, self._tracks = [], []
+            for k in range(n - 2):
+                self._phis.append(gui.add_slider(f"φ{k + 3} (deg)", min=-180.0, max=180.0, step=0.1,
+                                                 initial_value=X.slider_from_eps(state.phi[k])))
+                self._tracks.append(gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())])))
+            self._status = gui.add_markdown("")
+            self._best = {} if n == 2 else {name: gui.add_button(f"best φ for {label}")
+                                             for name, label in X.OBJECTIVE_LABELS.items()}
+        self._time = None
+        with gui.add_folder("Joints (deg)"):
+            self._bars = gui.add_html("")
+        with gui.add_folder("Numbers"):
+            self._numbers = gui.add_markdown("")
+        with gui.add_folder("View"):
+            self._reach_box = gui.add_checkbox("reach sphere", initial_value=False)
+        with gui.add_folder("State (SI, JSON)", expand_by_default=True):
+            self._json = gui.add_html(widgets.state_html("{}"))
+
+        @self._p.on_update
+        def _(event):
+            if self._pushing or event.client is None:
+                return
+            self.set_target(tuple(float(v) for v in self._p.value))
+
+        for k, sl in enumerate(self._phis):
+            sl.on_update(lambda event, k=k: self._phi_moved(event, k))
+
+        @self._branch.on_update
+        def _(event):
+            if self._pushing or event.client is None:
+                return
+            self.set_branch(next(b for b, t in _BRANCH_LABELS.items() if t == self._branch.value))
+
+        for name, btn in self._best.items():
+            btn.on_click(lambda _e, name=name: self._best_clicked(name))
+
+        @self._reach_box.on_update
+        def _(_):
+            self._reach.visible = bool(self._reach_box.value)
+
+    def _phi_moved(self, event, k):
+        if self._pushing or event.client is None:
+            return
+        phi = list(self.state.phi)
+        phi[k] = X.eps_from_slider(self._phis[k].value)
+        self.set_phi(phi)
+
+    def _apply_n(self, state, source):
+        pose = XN.solve(self.arm, state)
+        with self._push(), self.server.atomic():
+            self._state, self._pose = state, pose
+            if pose.ok:
+                self._last_ok = pose
+            pts = pose.points_free if np.isfinite(pose.points_free).all() else \
+                (None if self._last_ok is None else self._last_ok.points)
+            if pts is not None:
+                for k, h in enumerate(self._links):
+                    pos, wxyz, _ = shapes.segment_frame(pts[k + 1], pts[k + 2])
+                    h.position, h.wxyz = pos, wxyz
+                for k, h in enumerate(self._joints):
+                    h.position = pts[k + 1]
+                self._tool.position = pts[-1]
+            for h in self._links:
+                h.color = _LINK if pose.ok else _BAD
+            if source != "gizmo":
+                self._target.position = state.p
+            self._p.value = tuple(round(v, 6) for v in state.p)
+            self._branch.value = _BRANCH_LABELS[state.branch]
+            lines = []
+            for k, (sl, tr) in enumerate(zip(self._phis, self._tracks)):
+                sl.value = X.slider_from_eps(state.phi[k])
+                tr.content = widgets.eps_track_svg(
+                    [widgets.TrackLayer(pose.tracks[k], widgets.FEASIBLE,
+                                        f"feasible φ{k + 3}, others held (sampled every "
+                                        f"{math.degrees(XN.TRACK_STEP):g}°)")], state.phi[k])
+                iv = ", ".join(f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in pose.tracks[k])
+                lines.append(f"φ{k + 3}: {iv or 'none'}")
+            head = ", ".join(f"φ{k + 3} = {math.degrees(v):.2f}°" for k, v in enumerate(state.phi)) or \
+                "no redundant angle"
+            self._status.content = (f"{head} · " + ("**valid**" if pose.ok else f"**invalid**: {pose.reason}") +
+                                    "".join(f"  \n{t}" for t in lines))
+            self._bars.content = widgets.joint_bars_svg(pose.bars)
+            self._numbers.content = self._numbers_md(pose)
+            self._json.content = widgets.state_html(json.dumps(XN.state_dict(pose)))
+
     def _clearance_md(self, pose):
-        if self._scene is None:
+        if self._scene is None or self._n != 3:
             return ""
         if not math.isfinite(pose.clearance):
             return "  \nclearance: —"
