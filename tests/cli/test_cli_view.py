@@ -114,10 +114,14 @@ def test_bad_urdf(capsys, tmp_path):
     bad = tmp_path / "bad.urdf"
     bad.write_text("not xml at all")
     four = str(DATA / "powercube_4dof.urdf")
+    scene = tmp_path / "scene.json"
+    scene.write_text('{"obstacles": []}')
     cases = [(["--urdf", str(tmp_path / "none.urdf")], ["no URDF file"]),
              (["--urdf", str(tmp_path)], ["no URDF file"]),
              (["--urdf", str(bad)], ["--urdf"]),
-             (["--urdf", str(DATA / "powercube_5link.urdf")], ["5 planar links", "3"]),
+             (["--urdf", str(DATA / "powercube_5link.urdf"), "--scene", str(scene)], ["--scene", "3 planar links",
+                                                                                       "has 5"]),
+             (["--urdf", str(DATA / "powercube_5link.urdf"), "--traj", "eq43"], ["--traj", "3 planar links"]),
              (["--urdf", four, "--tip", "nowhere"], ["tip link 'nowhere'"]),
              (["--urdf", four, "--lock", "x"], ["--lock must be NAME=VALUE"]),
              (["--urdf", four, "--limits", "lwa"], ["--limits is for the PowerCube"]),
@@ -138,3 +142,21 @@ def test_urdf_and_scene_load(tmp_path):
     scene = redkin.Scene([redkin.Sphere((0.3, 0, 0.62), 0.06), redkin.Plane((0, 0, 1), 0.0)])
     scene.to_json(tmp_path / "s.json")
     assert load_scene(str(tmp_path / "s.json")) == scene
+
+
+def test_five_link_urdf_starts(capsys, monkeypatch):
+    """``redkin view --urdf powercube_5link.urdf`` serves the 5-link arm (in-process; wait() returns at once)."""
+    import numpy as np
+    from redkin.models.urdf import DATA
+    from redkin.viz import viewer
+    seen = {}
+    monkeypatch.setattr(viewer.Viewer, "wait", lambda self: seen.update(v=self, pose=self.pose))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    rc, out, err = call(capsys, "view", "--urdf", str(DATA / "powercube_5link.urdf"), "--port", str(port))
+    assert rc == 0, err
+    assert out.strip() == f"redkin view: http://127.0.0.1:{port} (Ctrl-C stops)"
+    v, pose = seen["v"], seen["pose"]
+    assert v.arm.n_links == 5 and len(v._phis) == 3 and len(v._links) == 5 and len(v._joints) == 5
+    assert pose.ok and np.linalg.norm(pose.points[-1] - np.array(pose.state.p)) < 1e-9

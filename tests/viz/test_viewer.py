@@ -173,10 +173,47 @@ def test_scene_drawn_dragged_and_clearance_reported():
         assert v.best("manipulability") and v.pose.clearance >= 0.01 - 1e-9
 
 
-def test_viewer_refuses_other_than_three_links():
+def test_viewer_refuses_scenes_and_playback_for_other_than_three_links():
     arm = redkin.ArmModel(0.3, (0.3, 0.25, 0.2, 0.15))
-    with pytest.raises(ValueError, match="3 planar links"):
-        Viewer(arm, port=0)
+    with pytest.raises(ValueError, match="scene: obstacles need an arm of 3 planar links"):
+        Viewer(arm, port=0, scene=redkin.Scene([BALL]))
+    with pytest.raises(ValueError, match="traj: playback needs an arm of 3 planar links"):
+        Viewer(arm, port=0, traj=redkin.powercube().track(paths.eq43(), 0.1))
+
+
+@pytest.mark.parametrize("links", [(0.3, 0.25), (0.3, 0.25, 0.2, 0.15), (0.3, 0.25, 0.2, 0.15, 0.1)])
+def test_viewer_n_links(links):
+    """n - 2 phi sliders; a phi move keeps the end point (forward kinematics written here), best phi buttons."""
+    import math
+    arm = redkin.Arm(0.3, links)
+    n = len(links)
+    with arm.show(port=0) as v:
+        assert len(v._phis) == n - 2 and len(v._links) == n and len(v._tracks) == n - 2
+        assert set(v._best) == (set() if n == 2 else {"manipulability", "limits"})
+        s0 = page_state(v)
+        assert s0["ok"] and s0["n_links"] == n and len(s0["q"]) == n + 1 and len(s0["tracks"]) == n - 2
+
+        def end(q):
+            a = np.cumsum(q[1:])
+            r, z = np.dot(links, np.cos(a)), 0.3 + np.dot(links, np.sin(a))
+            return np.array([r * math.cos(q[0]), r * math.sin(q[0]), z])
+        assert np.abs(end(s0["q"]) - s0["p"]).max() < 1e-9
+        if n == 2:
+            with pytest.raises(ValueError, match="set_phi"):
+                v.set_eps(0.1)
+            return
+        (lo, hi), *_ = s0["tracks"][0]
+        phi = list(v.state.phi)
+        phi[0] = lo + 0.3 * (hi - lo)
+        v.set_phi(phi)
+        s = page_state(v)
+        assert s["ok"] and np.abs(np.array(s["q"]) - s0["q"]).max() > 1e-3
+        assert np.abs(end(s["q"]) - s0["p"]).max() < 1e-9
+        assert v._phis[0].value == pytest.approx(math.degrees(phi[0]), abs=1e-3)
+        assert v.best("manipulability") and v.pose.manipulability >= page_state(v)["manipulability"] - 1e-15
+        assert v.best("limits") and np.abs(end(page_state(v)["q"]) - s0["p"]).max() < 1e-9
+        with pytest.raises(ValueError, match="set_eps"):
+            v.set_eps(0.1)
 
 
 def test_traj_tracked_among_obstacles_shows_them_at_its_times():

@@ -236,7 +236,8 @@ def best_state(arm, state: NViewState, objective) -> NViewState | None:
 
     Grid of :func:`best_grid_step` over the n - 2 angles, then Nelder-Mead from
     the best grid point, kept only where valid and not worse. None if no grid
-    point is valid (n = 2: ``state`` itself if valid).
+    point is valid (n = 2: ``state`` itself if valid). "limits" on an arm with no
+    limited joint: ``state`` itself if valid (every valid phi is as good).
     """
     n = _check(arm)
     m = n - 2
@@ -247,10 +248,14 @@ def best_state(arm, state: NViewState, objective) -> NViewState | None:
     PHI = np.stack(np.meshgrid(*([g] * m), indexing="ij"), axis=-1).reshape(-1, m)
     PHI = np.concatenate([PHI, np.asarray(state.phi, dtype=float)[None]])   # the current phi competes too
     v = _value(arm, state.p, PHI, state.branch, objective)
-    if not np.isfinite(v).any():
+    if not (v > -np.inf).any():
         return None
+    if v[-1] == np.inf:                          # no joint limited ("limits"): the current phi is as good as any
+        return state
     k = int(np.argmax(v))
     x0, best = PHI[k], float(v[k])
+    if best == np.inf:
+        return dataclasses.replace(state, phi=tuple(float(x) for x in x0))
     from scipy.optimize import minimize
 
     def f(x):
