@@ -197,3 +197,15 @@ def screenshots(out):
 if __name__ == "__main__":
     for f in screenshots(sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs" / "img"):
         print(f"wrote {f}")
+
+
+def labelled_slider(page, label):
+    """The slider whose label reads ``label`` (e.g. "φ3 (deg)")."""
+    uid = page.locator("label", has_text=label).first.get_attribute("for")
+    return page.locator(f"[id='{uid}']")
+
+
+def drag_slider(page, label, fraction):
+    """Click the track of the slider labelled ``label`` at ``fraction`` (0 = its minimum, 1 = its maximum)."""
+    box = labelled_slider(page, label).locator(".mantine-Slider-track").bounding_box()
+    page.mouse.click(box["x"] + fraction * box["width"], box["y"] + box["height"] / 2)

@@ -116,3 +116,38 @@ def test_scene_clearance_and_collision_shown(tmp_path):
     img = np.asarray(Image.open(shot).convert("RGB"), dtype=float)[:, :600]
     red = (img[..., 0] > 170) & (img[..., 1] < 90) & (img[..., 2] < 90)
     assert red.sum() > 300                                         # the colliding link is drawn red
+
+
+FIVE = (0.30, 0.25, 0.20, 0.15, 0.10)             # powercube_5link.urdf's links (m); its column is 0.30 m
+
+
+def end_point_n(q, links=FIVE, l1=0.30):
+    """D of a yaw + planar-chain arm from q (rad), written out here."""
+    a = np.cumsum(q[1:])
+    r, z = float(np.dot(links, np.cos(a))), l1 + float(np.dot(links, np.sin(a)))
+    return np.array([r * math.cos(q[0]), r * math.sin(q[0]), z])
+
+
+def test_phi_slider_on_the_5link_urdf(tmp_path):
+    """``--urdf powercube_5link.urdf``: three phi sliders; clicking inside phi4's feasible track moves the joints,
+    not the end point."""
+    from redkin.models.urdf import DATA
+    with B.viewer_process("--urdf", str(DATA / "powercube_5link.urdf")) as (url, proc), \
+            B.browser_page(960, 640) as (page, external):
+        page.goto(url)
+        s0 = B.read_state(page)
+        assert s0["ok"] and s0["n_links"] == 5 and len(s0["q"]) == 6 and len(s0["tracks"]) == 3
+        p = np.array(s0["p"])
+        assert np.abs(end_point_n(s0["q"]) - p).max() < 1e-9
+        (lo, hi), *_ = sorted(s0["tracks"][1], key=lambda ab: ab[0] - ab[1])   # phi4's longest run
+        target = lo + 0.25 * (hi - lo) if abs(lo + 0.25 * (hi - lo) - s0["phi"][1]) > 0.1 else lo + 0.75 * (hi - lo)
+        B.drag_slider(page, "φ4 (deg)", (math.degrees(target) + 180.0) / 360.0)
+        s = B.wait_state_change(page, s0)
+        assert s["ok"], s["reason"]
+        assert abs(s["phi"][1] - target) < math.radians(5.0)                   # where the mouse clicked
+        assert s["phi"][0] == s0["phi"][0] and s["phi"][2] == s0["phi"][2]    # the others held
+        assert np.abs(np.array(s["q"]) - np.array(s0["q"])).max() > 0.05       # the joints moved
+        assert np.abs(end_point_n(s["q"]) - p).max() < 1e-9                    # the end point did not
+        assert s["p"] == s0["p"]
+        assert external == []
+    assert proc.returncode in (0, 130)
