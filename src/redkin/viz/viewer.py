@@ -17,7 +17,9 @@ units, full precision: what the browser test reads and what a user copies).
 
 From Python: ``redkin.viz.viewer.show(arm, q)``, ``arm.show(q)`` or
 ``traj.show()`` return a running :class:`Viewer` (``.url``, ``.stop()``,
-``.wait()``); see docs/viewer.md.
+``.wait()``); see docs/viewer.md. An arm of n != 3 planar links gets one
+slider per link angle phi_k (its sampled feasible track under it) in place of eps
+(:mod:`redkin.viz.explorer_n`).
 """
 from __future__ import annotations
 
@@ -80,9 +82,12 @@ class Viewer:
     Parameters
     ----------
     arm : ArmModel or Arm
-    q : array_like, (4,), optional
+    q : array_like, (1 + n,), optional
         rad; the first configuration (its end point becomes the target).
-        Default: :func:`redkin.viz.explorer.initial_state`.
+        Default: :func:`redkin.viz.explorer.initial_state` (n = 3 links), else
+        :func:`redkin.viz.explorer_n.initial_state`. An arm of n != 3 planar links
+        gets n - 2 sliders of the link angles phi (:mod:`redkin.viz.explorer_n`,
+        :meth:`set_phi`) and takes no ``scene`` or ``traj``.
     traj : Trajectory, optional
         A trajectory to play back (its path is drawn, eps(t) plotted).
     host, port :
