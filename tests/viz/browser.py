@@ -194,8 +194,27 @@ def screenshots(out):
     return [out / "viewer.png", out / "viewer_scene.png", out / "viewer_traj.png"]
 
 
+
+def screenshot_nlink(out):
+    """Write viewer_nlink.png: the 5-link URDF arm (three phi sliders, their sampled tracks) to ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    urdf = ROOT / "src" / "redkin" / "models" / "data" / "powercube_5link.urdf"
+    with viewer_process("--urdf", str(urdf)) as (url, _), browser_page() as (page, _):
+        page.goto(url)
+        s = read_state(page)
+        wait_rendered(page)
+        drag_slider(page, "φ4 (deg)", (-40 + 180) / 360)
+        wait_state_change(page, s)
+        dismiss_notifications(page)
+        page.wait_for_timeout(800)
+        page.screenshot(path=str(out / "viewer_nlink.png"))
+    return [out / "viewer_nlink.png"]
+
+
 if __name__ == "__main__":
-    for f in screenshots(sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs" / "img"):
+    dest = sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs" / "img"
+    for f in screenshots(dest) + screenshot_nlink(dest):
         print(f"wrote {f}")
 
 

@@ -636,6 +636,8 @@ class Viewer:
                 lines.append(f"φ{k + 3}: {iv or 'none'}")
             head = ", ".join(f"φ{k + 3} = {math.degrees(v):.2f}°" for k, v in enumerate(state.phi)) or \
                 "no redundant angle"
+            if lines:
+                lines.insert(0, f"feasible, the others held ({math.degrees(XN.TRACK_STEP):g}° samples):")
             self._status.content = (f"{head} · " + ("**valid**" if pose.ok else f"**invalid**: {pose.reason}") +
                                     "".join(f"  \n{t}" for t in lines))
             self._bars.content = widgets.joint_bars_svg(pose.bars)
