@@ -117,6 +117,20 @@ def wait_state_change(page, old, timeout=10.0):
     raise TimeoutError("the server's state did not change")
 
 
+def click_and_wait(page, click, old, tries=3, timeout=4.0):
+    """Do ``click()`` and wait for the server's state to differ from ``old``; click again (up to ``tries``
+    times) when nothing arrives within ``timeout`` s: just after the page loads, software-WebGL
+    rendering can delay the panel's layout so that the first click lands before the control
+    takes input (seen about once in four runs on a loaded 2-core machine)."""
+    for k in range(tries):
+        click()
+        try:
+            return wait_state_change(page, old, timeout=timeout)
+        except TimeoutError:
+            if k == tries - 1:
+                raise
+
+
 def eps_slider(page):
     """The eps slider's root element: the one whose id the label "ε (deg)" names (viser's Mantine slider)."""
     uid = page.locator("label", has_text="ε (deg)").first.get_attribute("for")
@@ -163,8 +177,7 @@ def screenshots(out):
         page.goto(url)
         s = read_state(page)
         wait_rendered(page)
-        drag_eps(page, (-70 + 180) / 360)
-        wait_state_change(page, s)
+        click_and_wait(page, lambda: drag_eps(page, (-70 + 180) / 360), s)
         page.get_by_text("reach sphere", exact=True).click()
         dismiss_notifications(page)
         page.wait_for_timeout(800)
@@ -174,8 +187,7 @@ def screenshots(out):
         page.goto(url)
         s = read_state(page)
         wait_rendered(page)
-        drag_eps(page, (-85 + 180) / 360)                  # into the ball: link B-C red, the track's blue row red there
-        wait_state_change(page, s)
+        click_and_wait(page, lambda: drag_eps(page, (-85 + 180) / 360), s)   # into the ball: link B-C red
         dismiss_notifications(page)
         page.wait_for_timeout(800)
         page.screenshot(path=str(out / "viewer_scene.png"))
@@ -204,8 +216,7 @@ def screenshot_nlink(out):
         page.goto(url)
         s = read_state(page)
         wait_rendered(page)
-        drag_slider(page, "φ4 (deg)", (-40 + 180) / 360)
-        wait_state_change(page, s)
+        click_and_wait(page, lambda: drag_slider(page, "φ4 (deg)", (-40 + 180) / 360), s)
         dismiss_notifications(page)
         page.wait_for_timeout(800)
         page.screenshot(path=str(out / "viewer_nlink.png"))

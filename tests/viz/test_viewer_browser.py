@@ -52,8 +52,7 @@ def test_eps_slider_moves_the_joints_not_the_end_point(tmp_path):
         assert np.abs(end_point(s0["q"]) - p).max() < 1e-9
         seen = [s0]
         for deg in (-60.0, -100.0):                               # both inside the feasible [-107.5, -35.5] deg
-            B.drag_eps(page, (deg + 180.0) / 360.0)
-            s = B.wait_state_change(page, seen[-1])
+            s = B.click_and_wait(page, lambda: B.drag_eps(page, (deg + 180.0) / 360.0), seen[-1])
             assert s["ok"], s["reason"]
             assert abs(math.degrees(s["eps"]) - deg) < 5.0       # where the mouse clicked (~3 deg a pixel)
             assert abs(wrapped(sum(s["q"][1:]) - s["eps"])) < 1e-12
@@ -63,8 +62,7 @@ def test_eps_slider_moves_the_joints_not_the_end_point(tmp_path):
             thumb = float(B.eps_thumb(page).get_attribute("aria-valuenow"))
             assert abs(thumb - math.degrees(s["eps"])) < 0.06
             seen.append(s)
-        page.get_by_role("button", name="best ε for manipulability").click()
-        s = B.wait_state_change(page, seen[-1])
+        s = B.click_and_wait(page, page.get_by_role("button", name="best ε for manipulability").click, seen[-1])
         from redkin import best_eps, powercube
         best = best_eps(powercube("lwa"), p, "manipulability", branch=(1, -1))
         assert abs(s["eps"] - float(best.eps[1])) < 1e-12
@@ -102,8 +100,8 @@ def test_scene_clearance_and_collision_shown(tmp_path):
         assert s0["ok"] and s0["clearance"] > 0                  # the first eps is in the collision-free set
         (lo, hi), = s0["free_intervals"]
         assert lo <= s0["eps"] <= hi and len(s0["intervals"]) == 1 and s0["intervals"][0][0] < lo - 0.5
-        B.drag_eps(page, (-90.0 + 180.0) / 360.0)                 # feasible, but link B-C passes through the ball
-        s = B.wait_state_change(page, s0)
+        s = B.click_and_wait(page, lambda: B.drag_eps(page, (-90.0 + 180.0) / 360.0), s0)   # feasible, but B-C
+        #                                                                  passes through the ball
         assert s["ok"] and not lo <= s["eps"] <= hi
         assert s["clearance"] < 0                                  # the server reports the collision
         assert np.abs(end_point(s["q"]) - np.array(s0["p"])).max() < 1e-9
@@ -141,8 +139,8 @@ def test_phi_slider_on_the_5link_urdf(tmp_path):
         assert np.abs(end_point_n(s0["q"]) - p).max() < 1e-9
         (lo, hi), *_ = sorted(s0["tracks"][1], key=lambda ab: ab[0] - ab[1])   # phi4's longest run
         target = lo + 0.25 * (hi - lo) if abs(lo + 0.25 * (hi - lo) - s0["phi"][1]) > 0.1 else lo + 0.75 * (hi - lo)
-        B.drag_slider(page, "φ4 (deg)", (math.degrees(target) + 180.0) / 360.0)
-        s = B.wait_state_change(page, s0)
+        s = B.click_and_wait(page, lambda: B.drag_slider(page, "φ4 (deg)", (math.degrees(target) + 180.0) / 360.0),
+                             s0)
         assert s["ok"], s["reason"]
         assert abs(s["phi"][1] - target) < math.radians(5.0)                   # where the mouse clicked
         assert s["phi"][0] == s0["phi"][0] and s["phi"][2] == s0["phi"][2]    # the others held
