@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import redkin
 from redkin import paths
@@ -31,3 +32,11 @@ def test_impossible_limits_say_where():
     spans = tr.report()["torque"]["exceeded"]
     assert spans and all(s["joint"] == "q2" and s["peak"] > 1.0 for s in spans)
     assert "torque limit exceeded: q2" in tr.summary()
+
+
+def test_torque_bound_with_an_avoidance_policy_is_refused():
+    import redkin
+    from redkin import paths
+    scene = redkin.Scene([redkin.Sphere(center=(0.0, 0.3, 0.2), radius=0.06)])
+    with pytest.raises(ValueError, match="torque_limits=True cannot be combined with policy 'clearance'"):
+        redkin.powercube().track(paths.eq43(), 0.05, "clearance", obstacles=scene, torque_limits=True)

@@ -241,6 +241,11 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             raise ValueError(f"policy {policy.name!r} needs obstacles=: a Scene, a list of shapes or a scene file")
         scene = policy.obstacles
         margin = policy.margin
+        if torque_limits:
+            # the torque bound's smoothing pass projects eps onto the joint-limit sets, not the collision-free
+            # ones: refused rather than risk a collision the policy was asked to avoid
+            raise ValueError(f"torque_limits=True cannot be combined with policy {policy.name!r} yet; "
+                             f"track with torque_limits=True and check traj.clearance, or without it")
     elif margin is not None:
         margin = avoidance.check_margin(margin)
     auto = isinstance(branch, str)
