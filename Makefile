@@ -10,6 +10,7 @@ $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv .venv
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[$(EXTRAS)]'
+	.venv/bin/redkin compile --quiet    # the Numba kernels, compiled once into the cache for every later process
 	touch $(STAMP)
 
 run: $(STAMP)

@@ -38,7 +38,7 @@ import warnings
 import click
 import numpy as np
 
-from . import kinematics, play, report, simulate, study, track, view  # noqa: F401  (each registers its commands on main)
+from . import cache, kinematics, play, report, simulate, study, track, view  # noqa: F401  (each registers its commands on main)
 from .common import Interrupted, checkpoint, interrupts, main
 
 __all__ = ["main", "run", "entry"]
