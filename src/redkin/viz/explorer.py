@@ -30,13 +30,13 @@ import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import forward, inverse
-from ..obstacles import Box, Capsule, Plane, Scene, Sphere, clearances
+from ..obstacles import Box, Capsule, Plane, Sphere, clearances
 from ..obstacles.freeset import free_range
 from ..planning import optimum
 from ..planning.objectives import FULL_TURN, margins
 from ..redundancy import branch_of, redundant_range
 
-__all__ = ["ViewState", "Pose", "JointBar", "initial_state", "eps_from_slider", "slider_from_eps", "solve",
+__all__ = ["limit_margin", "ViewState", "Pose", "JointBar", "initial_state", "eps_from_slider", "slider_from_eps", "solve",
            "feasible_intervals", "track_segments", "joint_bars", "best_state", "sample_state", "sample_pose",
            "sample_at", "state_dict", "free_q", "NO_LIMITS", "DEFAULT_TARGET", "DEFAULT_BRANCH", "OBJECTIVE_LABELS",
            "free_intervals", "translated", "anchor", "CLEARANCE_LABEL"]
@@ -342,13 +342,7 @@ def _pose(arm, state, q, ok, reason, intervals, scene=None, margin=0.0) -> Pose:
     if ok:
         pts = forward.joint_positions(arm, q)
         man = float(forward.manipulability(arm, q))
-        span = arm.limits[:, 1] - arm.limits[:, 0]
-        m = margins(arm, q) * span
-        if np.isnan(m).all():
-            margin, mj = math.nan, None
-        else:
-            mj = int(np.nanargmin(m))
-            margin = float(m[mj])
+        margin, mj = limit_margin(arm, q)
     else:
         q = np.full(4, np.nan)
         pts, man, margin, mj = np.full((5, 3), np.nan), math.nan, math.nan, None
@@ -356,6 +350,16 @@ def _pose(arm, state, q, ok, reason, intervals, scene=None, margin=0.0) -> Pose:
         a.setflags(write=False)
     return Pose(state, q, bool(ok), reason, pts, tuple(intervals), joint_bars(arm, qf), man, margin, mj, qf, pf,
                 free, clear, lc)
+
+
+def limit_margin(arm, q):
+    """``(margin, joint)``: the smallest distance (rad) of a limited joint of ``q`` to its limits, and that
+    joint's index; ``(nan, None)`` when no joint is limited."""
+    m = margins(arm, q) * (arm.limits[:, 1] - arm.limits[:, 0])
+    if np.isnan(m).all():
+        return math.nan, None
+    mj = int(np.nanargmin(m))
+    return float(m[mj]), mj
 
 
 def solve(arm, state: ViewState, scene=None, margin=0.0) -> Pose:

@@ -29,7 +29,7 @@ from .._numeric import wrap
 from ..kinematics import forward, inverse
 from ..kinematics.nlink import branch_of_n, ik_all_n
 from ..planning.objectives import margins
-from .explorer import DEFAULT_BRANCH, DEFAULT_TARGET, JointBar, joint_bars
+from .explorer import DEFAULT_BRANCH, DEFAULT_TARGET, JointBar, joint_bars, limit_margin
 
 __all__ = ["NViewState", "NPose", "TRACK_STEP", "GRID_POINTS", "initial_state", "solve", "phi_tracks", "best_state",
            "best_grid_step", "objective_values", "state_dict", "free_q", "run_intervals"]
@@ -193,13 +193,7 @@ def solve(arm, state: NViewState) -> NPose:
     if ok:
         pts = forward.joint_positions(arm, q)
         man = float(forward.manipulability(arm, q))
-        span = arm.limits[:, 1] - arm.limits[:, 0]
-        m = margins(arm, q) * span
-        if np.isnan(m).all():
-            margin, mj = math.nan, None
-        else:
-            mj = int(np.nanargmin(m))
-            margin = float(m[mj])
+        margin, mj = limit_margin(arm, q)
     else:
         q = np.full(n + 1, np.nan)
         pts, man, margin, mj = nan_pts, math.nan, math.nan, None

@@ -280,6 +280,17 @@ class Viewer:
         with contextlib.redirect_stdout(io.StringIO()):
             self.server.stop()
 
+    def _add_readouts(self, gui):
+        """The folders every panel shares: joint bars, numbers, view options, the state JSON."""
+        with gui.add_folder("Joints (deg)"):
+            self._bars = gui.add_html("")
+        with gui.add_folder("Numbers"):
+            self._numbers = gui.add_markdown("")
+        with gui.add_folder("View"):
+            self._reach_box = gui.add_checkbox("reach sphere", initial_value=False)
+        with gui.add_folder("State (SI, JSON)", expand_by_default=True):
+            self._json = gui.add_html(widgets.state_html("{}"))
+
     def _build_scene(self, state):
         sc, arm = self.server.scene, self.arm
         # No HDR environment map: its prefiltering takes seconds in software WebGL (no GPU, as in CI);
@@ -419,14 +430,7 @@ class Viewer:
                 if self._pushing or event.client is None:
                     return
                 self.set_time(self._time.value)
-        with gui.add_folder("Joints (deg)"):
-            self._bars = gui.add_html("")
-        with gui.add_folder("Numbers"):
-            self._numbers = gui.add_markdown("")
-        with gui.add_folder("View"):
-            self._reach_box = gui.add_checkbox("reach sphere", initial_value=False)
-        with gui.add_folder("State (SI, JSON)", expand_by_default=True):
-            self._json = gui.add_html(widgets.state_html("{}"))
+        self._add_readouts(gui)
 
         @self._p.on_update
         def _(event):
@@ -566,14 +570,7 @@ class Viewer:
             self._best = {} if n == 2 else {name: gui.add_button(f"best φ for {label}")
                                              for name, label in X.OBJECTIVE_LABELS.items()}
         self._time = None
-        with gui.add_folder("Joints (deg)"):
-            self._bars = gui.add_html("")
-        with gui.add_folder("Numbers"):
-            self._numbers = gui.add_markdown("")
-        with gui.add_folder("View"):
-            self._reach_box = gui.add_checkbox("reach sphere", initial_value=False)
-        with gui.add_folder("State (SI, JSON)", expand_by_default=True):
-            self._json = gui.add_html(widgets.state_html("{}"))
+        self._add_readouts(gui)
 
         @self._p.on_update
         def _(event):
