@@ -64,7 +64,7 @@ from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse, nlink
 from . import objectives
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
-from .paths import as_path
+from .paths import as_path, path_time
 from .policies import (DEFAULT_EPS_RATE, DEFAULT_LIMIT_MARGIN, DEFAULT_SMOOTH, Constant, CoupledPolicy, LimitMargin,
                        Manipulability, Maximize, MidRange, RandomPerSample, policy_from)
 from .trajectory import Trajectory, finite_difference
@@ -127,16 +127,6 @@ def _in_range(phi, ranges):
 def _axes(ranges, G):
     return [(-math.pi + TAU * np.arange(G) / G) if r is None else r[0] + (r[1] - r[0]) * (np.arange(G) + 0.5) / G
             for r in ranges]
-
-
-def path_time_n(path, t):
-    """``tau(t) = integral |p'| / max |p'| dt`` (s): the time the rate bound sees when phi keeps to the path's pace."""
-    speed = path.speed(t)
-    peak = float(speed.max()) if speed.size else 0.0
-    if not peak > 0:
-        return t
-    r = speed / peak
-    return t[0] + np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(t))])
 
 
 def _policy_n(policy, options, n):
@@ -258,7 +248,7 @@ def track_n(arm, path, dt=0.01, policy="manipulability", branch=None, *, duratio
         rest = bool(peak > 0 and sp[0] <= 1e-4 * peak and sp[-1] <= 1e-4 * peak)
     elif not isinstance(rest, (bool, np.bool_)):
         raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
-    tau = path_time_n(path, t) if rest else t
+    tau = path_time(path, t) if rest else t
     steps = rate * np.diff(tau)                       # the bound on each |dphi_k| from sample i - 1 to i
     N = t.size
     obj = _objective_of(policy) if isinstance(policy, (CoupledPolicy,)) else None

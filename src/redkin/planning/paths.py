@@ -39,7 +39,7 @@ from .._numeric import positive as _positive
 from . import serial
 from .scaling import profile_name, scaling
 
-__all__ = ["Path", "PathFn", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv", "sampled", "as_path"]
+__all__ = ["Path", "PathFn", "eq43", "eq44", "line", "circle", "waypoints", "from_callable", "from_csv", "sampled", "as_path", "path_time"]
 
 #: The most samples :meth:`Path.times` makes (a guard against a dt that would exhaust memory).
 MAX_SAMPLES = 10_000_000
@@ -505,6 +505,22 @@ def sampled(t, points, name: str = "sampled") -> Path:
     if t.size == 1:
         t, P = np.array([t[0], t[0] + 1e-9]), np.repeat(P, 2, axis=0)
     return Path(Polyline(t, P), float(t[-1] - t[0]), float(t[0]), name)
+
+
+def path_time(path, t):
+    """``tau(t) = integral of |p'| / max |p'| dt`` (s), strictly increasing: the time a rate bound sees when
+    the redundant angles keep to the path's pace (``track(..., rest=True)``).
+
+    >>> tau = path_time(eq43(), np.linspace(0.0, 3.0, 7)); bool(np.all(np.diff(tau) > 0)), float(tau[0])
+    (True, 0.0)
+    """
+    speed = path.speed(t)
+    peak = float(speed.max()) if speed.size else 0.0
+    if not peak > 0:
+        return t
+    r = speed / peak
+    tau = t[0] + np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(t))])
+    return np.maximum.accumulate(tau + 1e-12 * (t - t[0]))        # strictly increasing
 
 
 def as_path(path, duration=None) -> Path:

@@ -29,7 +29,7 @@ from ..redundancy import branch_of
 from . import avoidance, budget
 from .feasible import FeasibleSets, feasible_sets_all
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
-from .paths import as_path
+from .paths import as_path, path_time
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Constant, CoupledPolicy, policy_from
 from .trajectory import Trajectory, finite_difference
 
@@ -85,17 +85,6 @@ def _pick_branch(sets):
     """The index of the branch with the most feasible samples (ties: the larger total measure, then BRANCHES order)."""
     scores = [(int(np.count_nonzero(fs.counts > 0)), float(fs.measure().sum())) for fs in sets]
     return max(range(4), key=lambda k: (scores[k][0], scores[k][1], -k)), scores
-
-
-def _path_time(path, t):
-    """``tau(t) = integral of |p'| / max |p'|`` (s): the time a policy sees when eps keeps to the path's pace."""
-    speed = path.speed(t)
-    peak = float(speed.max()) if speed.size else 0.0
-    if not peak > 0:
-        return t
-    r = speed / peak
-    tau = t[0] + np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(t))])
-    return np.maximum.accumulate(tau + 1e-12 * (t - t[0]))        # strictly increasing
 
 
 def _at_rest(path, t):
@@ -312,7 +301,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
 
     def build(feasible, extra, given=None):
         step(f"eps ({policy.name})")
-        choice = run_policy.choose(arm, _path_time(path, t) if rest else t, P, feasible, branch) if given is None \
+        choice = run_policy.choose(arm, path_time(path, t) if rest else t, P, feasible, branch) if given is None \
             else given
         E = np.asarray(choice.eps, dtype=float)
         if E.shape != t.shape:
