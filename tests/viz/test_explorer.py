@@ -188,8 +188,9 @@ def test_state_dict_is_strict_json():
     bad = X.solve(LWA, X.ViewState((0.45, 0.0, 0.35), 1.0, (1, -1)))
     for pose in (good, bad):
         d = json.loads(json.dumps(X.state_dict(pose), allow_nan=False))
-        assert set(d) == {"p", "eps", "branch", "sample", "ok", "reason", "q", "end", "intervals",
-                          "manipulability", "margin", "t", "free_intervals", "clearance"}
+        assert set(d) == {"p", "phi", "eps", "branch", "sample", "ok", "reason", "q", "end", "tracks", "intervals",
+                          "manipulability", "margin", "t", "free_intervals", "clearance", "n_links"}
+        assert d["phi"] == [d["eps"]] and d["tracks"] == [d["intervals"]] and d["n_links"] == 3
     assert d["ok"] is False and d["q"] == [None] * 4 and "limits" in d["reason"]
 
 
@@ -334,3 +335,73 @@ def test_translated_obstacles_and_moving_ones_at_the_state_time():
     assert X.state_dict(pose)["t"] == 2.0
     with pytest.raises(ValueError, match="t must be finite"):
         X.ViewState(TARGETS[0], 0.0, t=math.nan)
+
+
+# -- one state type for every arm ---------------------------------------------------------------------------
+def _urdf_tip(path, arm, tip="tool0", base="base_link"):
+    """The tip of a URDF arm by yourdfpy (independent of redkin's FK), q in the arm's convention."""
+    import yourdfpy
+    robot = yourdfpy.URDF.load(str(path))
+
+    def tip_of(q):
+        robot.update_cfg(arm.convention.to_robot(q))
+        return robot.get_transform(tip, base)[:3, 3]
+    return tip_of
+
+
+def _oracles():
+    from pathlib import Path
+    from redkin.models.urdf import DATA
+    five = redkin.from_urdf(DATA / "powercube_5link.urdf")
+    four = redkin.from_urdf(DATA / "powercube_5link.urdf", lock={"arm_6_joint": 0.0})
+    offset_urdf = Path(__file__).resolve().parents[1] / "models/data/conventions/lateral_offset.urdf"
+    offset = redkin.from_urdf(offset_urdf)
+    assert offset.lateral_offset != 0.0
+    dh = lambda arm: (lambda q: arm.chain().fk(np.asarray(q, dtype=float))[:3, 3])  # noqa: E731
+    return [("powercube n=3", redkin.powercube(), end_point), ("n=4", four, dh(four)), ("n=5", five, dh(five)),
+            ("lateral offset n=3", offset, _urdf_tip(offset_urdf, offset))]
+
+
+ORACLES = _oracles()
+
+
+@pytest.mark.parametrize("name,arm,tip", ORACLES, ids=[o[0] for o in ORACLES])
+def test_one_state_type_for_every_arm_shows_the_fk_tip(name, arm, tip):
+    """ViewState / solve / best_state / sample_pose serve n = 3, 4, 5 and an arm with a lateral offset: the tip the
+    pose shows (its last point) is an independent FK of its joint angles (written out, the DH chain, yourdfpy) and
+    the target; moving any slider inside its track keeps it there and moves the joints."""
+    n = arm.n_links
+    s = X.initial_state(arm)
+    pose = X.solve(arm, s)
+    assert type(s) is X.ViewState and type(pose) is X.Pose and len(s.phi) == n - 2 == len(pose.tracks)
+    assert pose.ok and pose.q.shape == (n + 1,) and pose.points.shape == (n + 2, 3) and len(pose.bars) == n + 1
+    assert np.abs(tip(pose.q) - pose.points[-1]).max() < 1e-9 and np.abs(pose.points[-1] - s.p).max() < 1e-9
+    moved = 0
+    for k, track in enumerate(pose.tracks):
+        lo, hi = max(track, key=lambda ab: ab[1] - ab[0])
+        for v in np.linspace(lo, hi, 5)[1:-1]:
+            phi = list(s.phi)
+            phi[k] = v
+            pz = X.solve(arm, X.ViewState(s.p, phi, s.branch))
+            assert pz.ok and np.abs(tip(pz.q) - pz.points[-1]).max() < 1e-9
+            assert np.abs(pz.points[-1] - s.p).max() < 1e-9
+            moved += np.abs(pz.q - pose.q).max() > 1e-3
+    assert moved >= 2
+    best = X.solve(arm, X.best_state(arm, s, "manipulability"))
+    assert best.ok and best.manipulability >= pose.manipulability - 1e-12
+    assert np.abs(tip(best.q) - best.points[-1]).max() < 1e-9 and np.abs(best.points[-1] - s.p).max() < 1e-9
+    back = X.solve(arm, X.initial_state(arm, q=best.q))          # a configuration in: the same pose out
+    assert back.ok and np.abs(np.remainder(back.q - best.q + math.pi, 2 * math.pi) - math.pi).max() < 1e-9
+    d = X.state_dict(best)
+    assert d["n_links"] == n and len(d["phi"]) == n - 2 and np.abs(tip(d["q"]) - np.array(d["end"])).max() < 1e-9
+
+
+@pytest.mark.parametrize("name,arm,tip", [ORACLES[0], ORACLES[3]], ids=[ORACLES[0][0], ORACLES[3][0]])
+def test_playback_shows_the_fk_tip_of_each_sample(name, arm, tip):
+    tr = arm.track(paths.eq43(), 0.1, "mid-range")
+    for i in range(0, tr.t.size, 6):
+        pose = X.sample_pose(arm, tr, i)
+        assert np.array_equal(pose.q, tr.q[i]) and pose.state.phi == pytest.approx(
+            tuple(math.remainder(v, 2 * math.pi) for v in tr.phi[i]), abs=1e-12)
+        if pose.ok:
+            assert np.abs(tip(pose.q) - pose.points[-1]).max() < 1e-9 and np.abs(pose.points[-1] - tr.p[i]).max() < 1e-9

@@ -38,7 +38,7 @@ def test_eps_moves_the_links_not_the_end_point(viewer):
         viewer.set_eps(eps)
         assert viewer.pose.ok and viewer.state.eps == eps
         assert np.abs(viewer._tool.position - p).max() < 1e-6          # float32 on the wire
-        assert abs(viewer._eps.value - math.degrees(eps)) < 1e-3
+        assert abs(viewer._phis[0].value - math.degrees(eps)) < 1e-3
         d = page_state(viewer)
         assert d["eps"] == eps and np.abs(np.array(d["end"]) - p).max() < 1e-12
     assert any(np.abs(h.position - b).max() > 0.01 for h, b in zip(viewer._links, before))
@@ -159,7 +159,7 @@ def test_scene_drawn_dragged_and_clearance_reported():
         s = page_state(v)
         assert s["ok"] and s["clearance"] < 0 and "collision" in v._numbers.content
         assert v._links[1].color == (225, 50, 50) and v._links[0].color != (225, 50, 50)   # B-C red, A-B not
-        assert "collision-free" in v._track.content
+        assert "collision-free" in v._tracks[0].content
         v.move_obstacle(0, (0, 0.4, 0))                           # what the gizmo does: a new Scene, re-applied
         assert v.scene[0].center == (0.3, 0.4, 0.62) and v.scene[1] == scene[1]
         assert page_state(v)["clearance"] > 0 and v._links[1].color != (225, 50, 50)
@@ -173,12 +173,35 @@ def test_scene_drawn_dragged_and_clearance_reported():
         assert v.best("manipulability") and v.pose.clearance >= 0.01 - 1e-9
 
 
-def test_viewer_refuses_scenes_and_playback_for_other_than_three_links():
+def test_viewer_refuses_scenes_on_other_arms_and_trajectories_of_another_arm():
     arm = redkin.ArmModel(0.3, (0.3, 0.25, 0.2, 0.15))
     with pytest.raises(ValueError, match="scene: obstacles need an arm of 3 planar links"):
         Viewer(arm, port=0, scene=redkin.Scene([BALL]))
-    with pytest.raises(ValueError, match="traj: playback needs an arm of 3 planar links"):
+    with pytest.raises(ValueError, match="traj: a trajectory of 4 joints; this arm has 5"):
         Viewer(arm, port=0, traj=redkin.powercube().track(paths.eq43(), 0.1))
+
+
+def test_playback_of_a_four_link_arm():
+    """One state type plays back every n: each sample shows its own q (not re-solved), its target and its phi;
+    the end point is the arm's FK of the sample's q (forward kinematics written here)."""
+    links = (0.3, 0.25, 0.2, 0.15)
+    arm = redkin.Arm(0.3, links)
+    tr = arm.track(paths.eq43(), 0.1, "mid-range")
+    assert tr.ok.all()
+
+    def end(q):
+        a = np.cumsum(q[1:])
+        r, z = np.dot(links, np.cos(a)), 0.3 + np.dot(links, np.sin(a))
+        return np.array([r * math.cos(q[0]), r * math.sin(q[0]), z])
+    with tr.show(port=0) as v:
+        assert len(v._phis) == 2 and v.state.sample == 0
+        for i in (0, 7, tr.t.size - 1):
+            v.show_sample(i)
+            s = page_state(v)
+            assert s["sample"] == i and np.array_equal(v.pose.q, tr.q[i]) and s["phi"] == pytest.approx(
+                [math.remainder(f, 2 * math.pi) for f in tr.phi[i]], abs=1e-12)
+            assert np.abs(end(s["q"]) - tr.p[i]).max() < 1e-9
+            assert v._t.value == pytest.approx(tr.t[i])
 
 
 @pytest.mark.parametrize("links", [(0.3, 0.25), (0.3, 0.25, 0.2, 0.15), (0.3, 0.25, 0.2, 0.15, 0.1)])

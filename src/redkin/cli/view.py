@@ -92,6 +92,7 @@ def view_cmd(limits, urdf_file, base, tip, lock, tol, scene_file, margin, traj, 
     Prints the address and serves until Ctrl-C. The page works offline (viser's
     client is in its wheel).
     """
+    from ..viz.explorer import check_scene
     from ..viz.viewer import Viewer
     arm = load_arm(limits, urdf_file, base, tip, lock, tol)
     (m,) = parse_floats([margin], ["--margin"])
@@ -99,11 +100,12 @@ def view_cmd(limits, urdf_file, base, tip, lock, tol, scene_file, margin, traj, 
         raise click.UsageError(f"--margin must be >= 0 (m), got {margin}")
     if scene_file is None and m:
         raise click.UsageError("--margin needs --scene")
-    n = len(arm.links)
-    if n != 3 and scene_file is not None:
-        raise click.UsageError(f"--scene needs an arm of 3 planar links (clearance takes 4 joints); this arm has {n}")
-    if n != 3 and traj is not None:
-        raise click.UsageError(f"--traj needs an arm of 3 planar links (the eps playback); this arm has {n}")
+    try:
+        check_scene(arm, scene_file)                          # before reading the file: the arm may take none
+    except ValueError as e:
+        raise click.UsageError(f"--{e}") from None
+    if traj is not None and arm.n_links != 3:      # kept as it was; Viewer(traj=) plays back any n
+        raise click.UsageError(f"--traj needs an arm of 3 planar links (the eps playback); this arm has {arm.n_links}")
     scene = None if scene_file is None else load_scene(scene_file)
     if convention is not None and (traj is None or traj in ("eq43", "eq44")):
         raise click.UsageError("--convention is for a --traj CSV file")

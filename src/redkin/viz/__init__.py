@@ -6,6 +6,7 @@
 angles in degrees, the paper's units.
 
 The interactive viewer (``redkin view``, docs/viewer.md): :mod:`~redkin.viz.explorer` (its state
-logic), :mod:`~redkin.viz.shapes` (capsules), :mod:`~redkin.viz.widgets` (the panel's SVG), all
+logic, one state type for every n), :mod:`~redkin.viz.tracks` (the sliders' feasible tracks and best values),
+:mod:`~redkin.viz.shapes` (capsules), :mod:`~redkin.viz.widgets` (the panel's SVG), all
 without viser, and :mod:`~redkin.viz.viewer` (the viser app; imported only when used).
 """

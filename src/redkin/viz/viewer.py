@@ -17,9 +17,10 @@ units, full precision: what the browser test reads and what a user copies).
 
 From Python: ``redkin.viz.viewer.show(arm, q)``, ``arm.show(q)`` or
 ``traj.show()`` return a running :class:`Viewer` (``.url``, ``.stop()``,
-``.wait()``); see docs/viewer.md. An arm of n != 3 planar links gets one
-slider per link angle phi_k (its sampled feasible track under it) in place of eps
-(:mod:`redkin.viz.explorer_n`).
+``.wait()``); see docs/viewer.md. One builder serves every arm: an arm of n
+planar links gets one slider per redundant parameter (n - 2 of them: eps for
+n = 3, the link angles phi_k otherwise), each with its feasible track under it
+(:mod:`redkin.viz.tracks`); the joints, names and limits come from the arm.
 """
 from __future__ import annotations
 
@@ -36,8 +37,7 @@ import numpy as np
 
 from ..kinematics import forward as kinematics, inverse
 from . import explorer as X
-from . import explorer_n as XN
-from . import shapes, widgets
+from . import shapes, tracks, widgets
 
 __all__ = ["Viewer", "show", "check_port", "DEFAULT_HOST", "DEFAULT_PORT"]
 
@@ -84,18 +84,16 @@ class Viewer:
     arm : ArmModel or Arm
     q : array_like, (1 + n,), optional
         rad; the first configuration (its end point becomes the target).
-        Default: :func:`redkin.viz.explorer.initial_state` (n = 3 links), else
-        :func:`redkin.viz.explorer_n.initial_state`. An arm of n != 3 planar links
-        gets n - 2 sliders of the link angles phi (:mod:`redkin.viz.explorer_n`,
-        :meth:`set_phi`) and takes no ``scene`` or ``traj``.
+        Default: :func:`redkin.viz.explorer.initial_state`. An arm of n planar
+        links gets n - 2 sliders (:meth:`set_phi`; for n = 3 the eps slider, :meth:`set_eps`).
     traj : Trajectory, optional
-        A trajectory to play back (its path is drawn, eps(t) plotted).
+        A trajectory of this arm to play back (its path is drawn, eps(t), the tool's angle, plotted).
     host, port :
         Where to listen (default 127.0.0.1:8080; the port must be free; 0: any free port).
     scene : Scene, optional
-        Obstacles (:class:`redkin.Scene`; default: those ``traj`` was tracked among, if any): drawn, with a second track layer of
-        collision-free eps, the clearance, links red in collision (orange within
-        ``margin``), and a "best ε for clearance" button.
+        Obstacles (:class:`redkin.Scene`; default: those ``traj`` was tracked among, if any; arms of 3
+        planar links): drawn, with a second track layer of collision-free eps, the clearance, links red in
+        collision (orange within ``margin``), and a "best ε for clearance" button.
     margin : float
         m; the clearance floor of the collision-free layer (default 0).
 
@@ -111,12 +109,8 @@ class Viewer:
     def __init__(self, arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT, scene=None, margin=0.0):
         import viser
         from ..obstacles import as_scene
-        self._n = n = len(arm.links)
-        if n != 3 and scene is not None:
-            raise ValueError(f"scene: obstacles need an arm of 3 planar links (redkin.obstacles.clearance takes "
-                             f"4 joints); this arm has {n}")
-        if n != 3 and traj is not None:
-            raise ValueError(f"traj: playback needs an arm of 3 planar links (the eps series); this arm has {n}")
+        if traj is not None and traj.q.shape[-1] != arm.n_links + 1:
+            raise ValueError(f"traj: a trajectory of {traj.q.shape[-1]} joints; this arm has {arm.n_links + 1}")
         margin = float(margin)
         if not (math.isfinite(margin) and margin >= 0):
             raise ValueError(f"margin must be a finite length >= 0 (m), got {margin!r}")
@@ -125,6 +119,7 @@ class Viewer:
             scene = Scene.from_dict(traj.info.obstacles)
             margin = margin or float(traj.info.margin or 0.0)
         scene = None if scene is None else as_scene(scene, "scene")
+        X.check_scene(arm, scene)
         check_port(host, port)
         self.arm, self.traj, self.margin = arm, traj, margin
         self._scene = scene
@@ -140,12 +135,10 @@ class Viewer:
         self.url = f"http://{'[' + host + ']' if ':' in host else host}:{self.server.get_port()}"
         self._state = self._pose = self._last_ok = None
         try:
-            if n != 3:
-                state = XN.initial_state(arm, q)
-            else:
-                state = X.sample_state(traj, 0) if traj is not None else X.initial_state(arm, q, scene=self._scene, margin=self.margin)
+            state = X.sample_state(traj, 0) if traj is not None else \
+                X.initial_state(arm, q, scene=self._scene, margin=self.margin)
             self._build_scene(state)
-            (self._build_gui if n == 3 else self._build_gui_n)(state)
+            self._build_gui(state)
             self._apply(state, source="init")
         except BaseException:                                # bad q, bad trajectory: no server left behind
             self._stop_server()
@@ -198,11 +191,12 @@ class Viewer:
         self._apply(state)
 
     def set_eps(self, eps):
-        """Move eps (rad) at the current target and branch."""
-        import dataclasses
-        if self._n != 3:
-            raise ValueError(f"set_eps: this arm has {self._n} planar links; use set_phi")
-        self.set_state(dataclasses.replace(self.state, eps=float(eps), sample=None))
+        """An arm of 3 planar links: move eps (rad) at the current target and branch (``set_phi((eps,))``)."""
+        d = self.arm.n_links - 2
+        if d != 1:
+            raise ValueError(f"set_eps: an arm of {self.arm.n_links} planar links has {d} redundant angles phi; "
+                             f"use set_phi")
+        self.set_phi((float(eps),))
 
     def set_target(self, p):
         """Move the target (m) keeping eps and branch."""
@@ -215,19 +209,18 @@ class Viewer:
         self.set_state(dataclasses.replace(self.state, branch=branch, sample=None))
 
     def set_phi(self, phi):
-        """An arm of n != 3 links: move the n - 2 link angles phi (rad) at the current target and branch."""
+        """Move the n - 2 redundant parameters phi (rad; (eps,) for n = 3) at the current target and branch."""
         import dataclasses
-        if self._n == 3:
-            raise ValueError("set_phi: this arm has 3 planar links; use set_eps")
-        self.set_state(dataclasses.replace(self.state, phi=tuple(phi)))
+        phi = tuple(float(v) for v in np.asarray(phi, dtype=float).reshape(-1))
+        if len(phi) != self.arm.n_links - 2:
+            raise ValueError(f"set_phi: an arm of {self.arm.n_links} planar links takes {self.arm.n_links - 2} "
+                             f"angles, got {len(phi)}")
+        self.set_state(dataclasses.replace(self.state, phi=phi, sample=None))
 
     def best(self, objective):
-        """Move eps to the best of ``objective`` ("manipulability", "limits", with a scene "clearance") on the
-        current branch (with a scene: among the collision-free eps); False if none."""
-        if self._n != 3:
-            s = XN.best_state(self.arm, self.state, objective)
-        else:
-            s = X.best_state(self.arm, self.state, objective, self.scene, self.margin)
+        """Move phi (eps) to the best of ``objective`` ("manipulability", "limits", with a scene "clearance") on
+        the current branch (with a scene: among the collision-free eps); False if none."""
+        s = X.best_state(self.arm, self.state, objective, self.scene, self.margin)
         if s is None:
             return False
         self.set_state(s)
@@ -390,7 +383,12 @@ class Viewer:
     # -- GUI --------------------------------------------------------------------------------------
     def _build_gui(self, state):
         gui, arm = self.server.gui, self.arm
-        gui.add_markdown(f"**{arm.name}** · drag the target or type it; slide ε: the end point stays put.")
+        n, sp = arm.n_links, tracks.space(arm)
+        self._names = sp.names(arm)
+        sym = self._names[0][0] if self._names else ""
+        what = f"slide {'ε' if sym == 'ε' else 'a φ'}: the end point stays put" if self._names else \
+            "the end point fixes the arm (up to the branch)"
+        gui.add_markdown(f"**{arm.name}** · {n} planar links · drag the target or type it; {what}.")
         if self.traj is not None:
             tr = self.traj
             with gui.add_folder("Trajectory"):
@@ -414,16 +412,21 @@ class Viewer:
                 self.show_sample(X.sample_at(self.traj, self._t.value))
         with gui.add_folder("Target"):
             self._p = gui.add_vector3("p (m)", initial_value=tuple(round(v, 6) for v in state.p), step=0.001)
-        with gui.add_folder("Redundant angle ε = q2+q3+q4"):
+        title = "Redundant angle ε = " + "+".join(f"q{j}" for j in range(2, n + 2)) if sym == "ε" else \
+            f"Redundant angles φ (absolute, links 3..{n})" if self._names else "Branch (no redundant angle)"
+        with gui.add_folder(title):
             self._branch = gui.add_dropdown("branch", list(_BRANCH_LABELS.values()),
                                             initial_value=_BRANCH_LABELS[state.branch])
-            self._eps = gui.add_slider("ε (deg)", min=-180.0, max=180.0, step=0.1,
-                                       initial_value=X.slider_from_eps(state.eps))
-            self._track = gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())]))
+            self._phis, self._tracks = [], []
+            for name, v in zip(self._names, state.phi):
+                self._phis.append(gui.add_slider(f"{name} (deg)", min=-180.0, max=180.0, step=0.1,
+                                                 initial_value=X.slider_from_eps(v)))
+                self._tracks.append(gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())])))
             self._status = gui.add_markdown("")
             labels = dict(X.OBJECTIVE_LABELS, **(X.CLEARANCE_LABEL if self._scene is not None and
                                                   len(self._scene) else {}))
-            self._best = {name: gui.add_button(f"best ε for {label}") for name, label in labels.items()}
+            self._best = {name: gui.add_button(f"best {sym} for {label}")
+                          for name, label in labels.items()} if self._names else {}
         self._time = None
         if self._scene is not None and self._scene.moving and self.traj is None:
             with gui.add_folder("Scene"):
@@ -434,148 +437,6 @@ class Viewer:
                 if self._pushing or event.client is None:
                     return
                 self.set_time(self._time.value)
-        self._add_readouts(gui)
-
-        @self._p.on_update
-        def _(event):
-            if self._pushing or event.client is None:
-                return
-            self.set_target(tuple(float(v) for v in self._p.value))
-
-        @self._eps.on_update
-        def _(event):
-            if self._pushing or event.client is None:
-                return
-            self.set_eps(X.eps_from_slider(self._eps.value))
-
-        @self._branch.on_update
-        def _(event):
-            if self._pushing or event.client is None:
-                return
-            self.set_branch(next(b for b, t in _BRANCH_LABELS.items() if t == self._branch.value))
-
-        for name, btn in self._best.items():
-            btn.on_click(lambda _e, name=name: self._best_clicked(name))
-
-        @self._reach_box.on_update
-        def _(_):
-            self._reach.visible = bool(self._reach_box.value)
-
-    def _best_clicked(self, name):
-        if not self.best(name):
-            with self._push():
-                what = "collision-free" if self.scene is not None and name != "clearance" else "feasible"
-                sym = "ε" if self._n == 3 else "φ"
-            self._status.content = f"no {what} {sym} on branch {_BRANCH_LABELS[self.state.branch]}"
-
-    # -- state -> page ----------------------------------------------------------------------------
-    @contextlib.contextmanager
-    def _push(self):
-        with self._lock:
-            old, self._pushing = self._pushing, True
-            try:
-                yield
-            finally:
-                self._pushing = old
-
-    def _play_loop(self):
-        tr = self.traj
-        t0 = float(tr.t[self.state.sample or 0])
-        start = time.monotonic()
-        while self._playing.is_set():
-            i = X.sample_at(tr, t0 + time.monotonic() - start)
-            self._apply(X.sample_state(tr, i), source="play")
-            time.sleep(max(float(tr.dt), 1 / 30))
-
-    def _apply(self, state, source="api"):
-        with self._lock:                                     # one state at a time, in the order they came
-            self._apply_locked(state, source)
-
-    def _apply_locked(self, state, source):
-        arm = self.arm
-        if self._n != 3:
-            return self._apply_n(state, source)
-        if state.sample is not None and self.traj is not None:
-            pose = X.sample_pose(arm, self.traj, state.sample, self._scene, self.margin)
-        else:
-            pose = X.solve(arm, state, self._scene, self.margin)
-        with self._push(), self.server.atomic():
-            moved = self._state is None or self._state.t != state.t
-            self._state, self._pose = state, pose
-            if self._scene is not None and moved:
-                self._place_obstacles()
-            if pose.ok:
-                self._last_ok = pose
-            # valid: the pose; only joint limits fail: the pose they forbid (red); out of reach: the last valid one
-            pts = pose.points_free if np.isfinite(pose.points_free).all() else \
-                (None if self._last_ok is None else self._last_ok.points)
-            if pts is not None:
-                if self._offsets:
-                    self._column.position, self._column.wxyz, _ = shapes.segment_frame(pts[0], pts[1])
-                for k, h in enumerate(self._links):
-                    pos, wxyz, _ = shapes.segment_frame(pts[k + 1], pts[k + 2])
-                    h.position, h.wxyz = pos, wxyz
-                for k, h in enumerate(self._joints):
-                    h.position = pts[k + 1]
-                self._tool.position = pts[-1]
-            for k, h in enumerate(self._links):
-                c = pose.link_clearance[k + 1]
-                h.color = _BAD if (not pose.ok or c < 0) else _NEAR if c < self.margin else _LINK
-            c0 = pose.link_clearance[0]
-            self._column.color = _BAD if c0 < 0 else _NEAR if c0 < self.margin else _COLUMN
-            if source != "gizmo":
-                self._target.position = state.p
-            self._p.value = tuple(round(v, 6) for v in state.p)
-            self._eps.value = X.slider_from_eps(state.eps)
-            self._branch.value = _BRANCH_LABELS[state.branch]
-            layers = [widgets.TrackLayer(X.track_segments(pose.intervals), widgets.FEASIBLE,
-                                         "feasible (reach, joint limits)")]
-            if pose.free_intervals is not None:
-                label = "collision-free" + (f" (clearance ≥ {self.margin * 1000:g} mm)" if self.margin else "")
-                layers.append(widgets.TrackLayer(X.track_segments(pose.free_intervals), widgets.FREE, label))
-            self._track.content = widgets.eps_track_svg(layers, state.eps)
-            iv = ", ".join("every ε" if b - a >= 2 * math.pi - 1e-9 else f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]"
-                           for a, b in pose.intervals)
-            self._status.content = ((f"ε = {math.degrees(state.eps):.2f}° · " +
-                                     ("**valid**" if pose.ok else f"**invalid**: {pose.reason}")) +
-                                    f"  \nfeasible ε on this branch: {iv or 'none'}")
-            if pose.free_intervals is not None:
-                fv = ", ".join("every ε" if b - a >= 2 * math.pi - 1e-9 else
-                               f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in pose.free_intervals)
-                self._status.content += f"  \ncollision-free: {fv or 'none'}"
-            self._bars.content = widgets.joint_bars_svg(pose.bars)
-            self._numbers.content = self._numbers_md(pose)
-            if self._time is not None:
-                self._time.value = state.t
-            if self.traj is not None:
-                i = state.sample
-                if i is not None:
-                    self._t.value = float(self.traj.t[i])
-                self._series.content = widgets.series_svg(self.traj.t, self.traj.eps,
-                                                          None if i is None else self.traj.t[i])
-                self._play_btn.label = "pause" if self._playing.is_set() else "play"
-            self._json.content = widgets.state_html(json.dumps(X.state_dict(pose)))
-
-    # -- arms of n != 3 links: one slider per phi_k ------------------------------------------------
-    def _build_gui_n(self, state):
-        gui, n = self.server.gui, self._n
-        what = "slide a φ: the end point stays put" if n > 2 else "the end point fixes the arm (up to the branch)"
-        gui.add_markdown(f"**{self.arm.name}** · {n} planar links · drag the target or type it; {what}.")
-        with gui.add_folder("Target"):
-            self._p = gui.add_vector3("p (m)", initial_value=tuple(round(v, 6) for v in state.p), step=0.001)
-        title = "Redundant angles φ (absolute, links 3..%d)" % n if n > 2 else "Branch (no redundant angle)"
-        with gui.add_folder(title):
-            self._branch = gui.add_dropdown("branch", list(_BRANCH_LABELS.values()),
-                                            initial_value=_BRANCH_LABELS[state.branch])
-            self._phis, self._tracks = [], []
-            for k in range(n - 2):
-                self._phis.append(gui.add_slider(f"φ{k + 3} (deg)", min=-180.0, max=180.0, step=0.1,
-                                                 initial_value=X.slider_from_eps(state.phi[k])))
-                self._tracks.append(gui.add_html(widgets.eps_track_svg([widgets.TrackLayer(())])))
-            self._status = gui.add_markdown("")
-            self._best = {} if n == 2 else {name: gui.add_button(f"best φ for {label}")
-                                             for name, label in X.OBJECTIVE_LABELS.items()}
-        self._time = None
         self._add_readouts(gui)
 
         @self._p.on_update
@@ -607,12 +468,50 @@ class Viewer:
         phi[k] = X.eps_from_slider(self._phis[k].value)
         self.set_phi(phi)
 
-    def _apply_n(self, state, source):
-        pose = XN.solve(self.arm, state)
+    def _best_clicked(self, name):
+        if not self.best(name):
+            with self._push():
+                what = "collision-free" if self.scene is not None and name != "clearance" else "feasible"
+                sym = self._names[0][0]
+            self._status.content = f"no {what} {sym} on branch {_BRANCH_LABELS[self.state.branch]}"
+
+    # -- state -> page ----------------------------------------------------------------------------
+    @contextlib.contextmanager
+    def _push(self):
+        with self._lock:
+            old, self._pushing = self._pushing, True
+            try:
+                yield
+            finally:
+                self._pushing = old
+
+    def _play_loop(self):
+        tr = self.traj
+        t0 = float(tr.t[self.state.sample or 0])
+        start = time.monotonic()
+        while self._playing.is_set():
+            i = X.sample_at(tr, t0 + time.monotonic() - start)
+            self._apply(X.sample_state(tr, i), source="play")
+            time.sleep(max(float(tr.dt), 1 / 30))
+
+    def _apply(self, state, source="api"):
+        with self._lock:                                     # one state at a time, in the order they came
+            self._apply_locked(state, source)
+
+    def _apply_locked(self, state, source):
+        arm = self.arm
+        if state.sample is not None and self.traj is not None:
+            pose = X.sample_pose(arm, self.traj, state.sample, self._scene, self.margin)
+        else:
+            pose = X.solve(arm, state, self._scene, self.margin)
         with self._push(), self.server.atomic():
+            moved = self._state is None or self._state.t != state.t
             self._state, self._pose = state, pose
+            if self._scene is not None and moved:
+                self._place_obstacles()
             if pose.ok:
                 self._last_ok = pose
+            # valid: the pose; only joint limits fail: the pose they forbid (red); out of reach: the last valid one
             pts = pose.points_free if np.isfinite(pose.points_free).all() else \
                 (None if self._last_ok is None else self._last_ok.points)
             if pts is not None:
@@ -624,33 +523,61 @@ class Viewer:
                 for k, h in enumerate(self._joints):
                     h.position = pts[k + 1]
                 self._tool.position = pts[-1]
-            for h in self._links:
-                h.color = _LINK if pose.ok else _BAD
+            for k, h in enumerate(self._links):
+                c = pose.link_clearance[k + 1]
+                h.color = _BAD if (not pose.ok or c < 0) else _NEAR if c < self.margin else _LINK
+            c0 = pose.link_clearance[0]
+            self._column.color = _BAD if c0 < 0 else _NEAR if c0 < self.margin else _COLUMN
             if source != "gizmo":
                 self._target.position = state.p
             self._p.value = tuple(round(v, 6) for v in state.p)
             self._branch.value = _BRANCH_LABELS[state.branch]
-            lines = []
+            self._status.content = self._status_md(pose)
             for k, (sl, tr) in enumerate(zip(self._phis, self._tracks)):
                 sl.value = X.slider_from_eps(state.phi[k])
-                tr.content = widgets.eps_track_svg(
-                    [widgets.TrackLayer(pose.tracks[k], widgets.FEASIBLE,
-                                        f"feasible φ{k + 3}, others held (sampled every "
-                                        f"{math.degrees(XN.TRACK_STEP):g}°)")], state.phi[k])
-                iv = ", ".join(f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in pose.tracks[k])
-                lines.append(f"φ{k + 3}: {iv or 'none'}")
-            head = ", ".join(f"φ{k + 3} = {math.degrees(v):.2f}°" for k, v in enumerate(state.phi)) or \
-                "no redundant angle"
-            if lines:
-                lines.insert(0, f"feasible, the others held ({math.degrees(XN.TRACK_STEP):g}° samples):")
-            self._status.content = (f"{head} · " + ("**valid**" if pose.ok else f"**invalid**: {pose.reason}") +
-                                    "".join(f"  \n{t}" for t in lines))
+                tr.content = widgets.eps_track_svg(self._layers(pose, k), state.phi[k])
             self._bars.content = widgets.joint_bars_svg(pose.bars)
             self._numbers.content = self._numbers_md(pose)
-            self._json.content = widgets.state_html(json.dumps(XN.state_dict(pose)))
+            if self._time is not None:
+                self._time.value = state.t
+            if self.traj is not None:
+                i = state.sample
+                if i is not None:
+                    self._t.value = float(self.traj.t[i])
+                self._series.content = widgets.series_svg(self.traj.t, self.traj.eps,
+                                                          None if i is None else self.traj.t[i])
+                self._play_btn.label = "pause" if self._playing.is_set() else "play"
+            self._json.content = widgets.state_html(json.dumps(X.state_dict(pose)))
+
+    def _layers(self, pose, k):
+        """The track of slider ``k``: its feasible values, with a scene its collision-free ones above."""
+        note = tracks.space(self.arm).note
+        layers = [widgets.TrackLayer(X.track_segments(pose.tracks[k]), widgets.FEASIBLE,
+                                     f"feasible {self._names[k]} (reach, joint limits){note}")]
+        if pose.free_tracks is not None:
+            label = "collision-free" + (f" (clearance ≥ {self.margin * 1000:g} mm)" if self.margin else "")
+            layers.append(widgets.TrackLayer(X.track_segments(pose.free_tracks[k]), widgets.FREE, label))
+        return layers
+
+    def _status_md(self, pose):
+        """The line under the sliders: their values, valid or why not, the feasible (and collision-free) sets."""
+        state = pose.state
+        head = ", ".join(f"{name} = {math.degrees(v):.2f}°" for name, v in zip(self._names, state.phi)) or \
+            "no redundant angle"
+        lines = [f"{head} · " + ("**valid**" if pose.ok else f"**invalid**: {pose.reason}")]
+
+        def text(name, ivs):
+            return ", ".join(f"every {name}" if b - a >= 2 * math.pi - 1e-9 else
+                             f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in ivs) or "none"
+        note = tracks.space(self.arm).note
+        for k, name in enumerate(self._names):
+            lines.append(f"feasible {name} on this branch{note}: {text(name, pose.tracks[k])}")
+            if pose.free_tracks is not None:
+                lines.append(f"collision-free: {text(name, pose.free_tracks[k])}")
+        return "  \n".join(lines)
 
     def _clearance_md(self, pose):
-        if self._scene is None or self._n != 3:
+        if self._scene is None:
             return ""
         if not math.isfinite(pose.clearance):
             return "  \nclearance: —"
@@ -664,7 +591,7 @@ class Viewer:
         if not pose.ok:
             return "manipulability: —  \nlimit margin: —" + self._clearance_md(pose)
         m = "—" if not math.isfinite(pose.margin) else \
-            f"{math.degrees(pose.margin):.2f}° (q{pose.margin_joint + 1})"
+            f"{math.degrees(pose.margin):.2f}° ({pose.bars[pose.margin_joint].name})"
         err = float(np.linalg.norm(pose.points[-1] - np.asarray(pose.state.p)))
         d = ", ".join(f"{v:.4f}" for v in pose.points[-1])
         return (f"manipulability: {pose.manipulability:.5f} m³  \nlimit margin: {m}  \n"
