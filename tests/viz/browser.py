@@ -211,7 +211,6 @@ def screenshots(out):
     return [out / "viewer.png", out / "viewer_scene.png", out / "viewer_traj.png"]
 
 
-
 def screenshot_nlink(out):
     """Write viewer_nlink.png: the 5-link URDF arm (three phi sliders, their sampled tracks) to ``out``."""
     out = Path(out)
@@ -228,12 +227,6 @@ def screenshot_nlink(out):
     return [out / "viewer_nlink.png"]
 
 
-if __name__ == "__main__":
-    dest = sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs" / "img"
-    for f in screenshots(dest) + screenshot_nlink(dest):
-        print(f"wrote {f}")
-
-
 def labelled_slider(page, label):
     """The slider whose label reads ``label`` (e.g. "φ3 (deg)")."""
     uid = page.locator("label", has_text=label).first.get_attribute("for")
@@ -244,3 +237,9 @@ def drag_slider(page, label, fraction):
     """Click the track of the slider labelled ``label`` at ``fraction`` (0 = its minimum, 1 = its maximum)."""
     box = labelled_slider(page, label).locator(".mantine-Slider-track").bounding_box()
     page.mouse.click(box["x"] + fraction * box["width"], box["y"] + box["height"] / 2)
+
+
+if __name__ == "__main__":
+    dest = sys.argv[1] if len(sys.argv) > 1 else ROOT / "docs" / "img"
+    for f in screenshots(dest) + screenshot_nlink(dest):
+        print(f"wrote {f}")

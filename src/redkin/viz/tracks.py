@@ -195,6 +195,9 @@ class _Exact:
 
     scenes = True
     note = ""
+    #: How the panel lists the tracks: a heading line (none here) and one row per slider.
+    heading = ""
+    row = "feasible {name} on this branch: {intervals}"
 
     def names(self, arm) -> tuple:
         return ("ε",)
@@ -239,6 +242,8 @@ class _Sampled:
 
     scenes = False
     note = f" (the others held; sampled every {math.degrees(TRACK_STEP):g}°)"
+    heading = f"feasible, the others held ({math.degrees(TRACK_STEP):g}° samples):"
+    row = "{name}: {intervals}"
 
     def names(self, arm) -> tuple:
         return tuple(f"φ{k}" for k in range(3, arm.n_links + 1))

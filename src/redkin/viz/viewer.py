@@ -569,9 +569,10 @@ class Viewer:
         def text(name, ivs):
             return ", ".join(f"every {name}" if b - a >= 2 * math.pi - 1e-9 else
                              f"[{math.degrees(a):.1f}°, {math.degrees(b):.1f}°]" for a, b in ivs) or "none"
-        note = tracks.space(self.arm).note
+        sp = tracks.space(self.arm)
+        lines += [sp.heading] if sp.heading and self._names else []
         for k, name in enumerate(self._names):
-            lines.append(f"feasible {name} on this branch{note}: {text(name, pose.tracks[k])}")
+            lines.append(sp.row.format(name=name, intervals=text(name, pose.tracks[k])))
             if pose.free_tracks is not None:
                 lines.append(f"collision-free: {text(name, pose.free_tracks[k])}")
         return "  \n".join(lines)
