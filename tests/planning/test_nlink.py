@@ -191,7 +191,7 @@ def test_files_and_torques(n):
 @pytest.mark.parametrize("options, match", [
     ({"eps": 0.3}, "give phi="), ({"eps_rate": 0.5}, "phi_rate"), ({"prefer": (0.0, 1.0)}, "prefer"),
     ({"grid_step": 0.01}, "grid_step"), ({"torque_limits": True}, "torque_limits"),
-    ({"branch": "auto"}, "branch='auto'"), ({"wobble": 1}, "takes the options"),
+    ({"branch": "best"}, "'auto'"), ({"wobble": 1}, "takes the options"),
     ({"phi": (0.1,)}, r"phi must be 2 finite"), ({"phi_range": (1.0, 0.0)}, "phi_range"),
     ({"start": 0.3}, "configuration"), ({"seed": 3}, "seed= goes with"), ({"phi_rate": 0}, "phi_rate"),
     ({"grid": 1000}, "at most"), ({"phi_range": (-1, 1), "eps_range": (-1, 1)}, "once"),
@@ -203,6 +203,33 @@ def test_bad_options_refused(options, match):
         ARMS[4].track(LINE, DT, MidRange(start=0.3))
     with pytest.raises(ValueError, match="give phi="):
         ARMS[4].track(LINE, DT, Constant(eps=0.3))
+
+
+def brute_force_branch(arm, P, G):
+    """The branch a brute-force check picks: the most samples with a valid phi on a dense grid (offset from the
+    search grid), then the larger feasible measure; with the scores."""
+    d = len(arm.links) - 2
+    axis = -math.pi + 2 * math.pi * (np.arange(G) + 0.37) / G
+    grid = np.stack(np.meshgrid(*[axis] * d, indexing="ij"), -1).reshape(-1, d)
+    ok = np.stack([[nlink.ik_all_n(arm, p, grid, branch=k).ok for k in range(4)] for p in P])   # (N, 4, G^d)
+    counts, measure = ok.any(axis=-1).sum(axis=0), ok.mean(axis=-1).sum(axis=0) * (2 * math.pi) ** d
+    return max(range(4), key=lambda k: (counts[k], measure[k])), counts, measure
+
+
+@pytest.mark.parametrize("n, start, end, G", [(4, [0.2, 0.0, 0.05], [0.6, 0.1, 0.2], 40),
+                                              (4, [0.1, 0.1, 0.9], [0.3, -0.2, 0.7], 40),
+                                              (5, [0.2, 0.0, 0.05], [0.6, 0.1, 0.2], 16)])
+def test_branch_auto_for_n_links_is_the_brute_force_choice(n, start, end, G):
+    arm, path = ARMS[n], paths.line(start, end, 1.0)
+    tr = arm.track(path, 0.1, "limits", branch="auto")
+    k, counts, measure = brute_force_branch(arm, tr.p, G)
+    second = sorted(measure[counts == counts.max()])[-2]
+    assert measure[k] > 1.05 * second                               # a clear winner: grid-independent
+    assert tr.branch == redkin.BRANCHES[k]
+    choice = tr.info.branch_choice
+    assert choice["mode"] == "auto" and choice["feasible_samples"] == counts.tolist()
+    np.testing.assert_allclose(choice["measure"], measure, rtol=0.1)
+    assert Trajectory.from_json(tr.to_json(), arm) == tr
 
 
 def test_n3_phi_and_n2():

@@ -94,6 +94,10 @@ class FeasibleSets(NamedTuple):
         g = eps_grid(DEFAULT_GRID_STEP if step is None else step)
         return g[contains(g, np.broadcast_to(self.intervals[i], (g.size,) + self.intervals.shape[1:]))][:, None]
 
+    def nonempty(self) -> np.ndarray:
+        """(N,) bool: whether each sample has some feasible eps (an interval, a single point included)."""
+        return self.counts > 0
+
     def row(self, i) -> list:
         """The intervals ``[(lo, hi), ...]`` (rad) of sample ``i``."""
         return [tuple(v) for v in self.intervals[i, :self.counts[i]].tolist()]
@@ -121,6 +125,9 @@ class FeasibleSet(Protocol):
 
     def measure(self) -> np.ndarray:
         """(N,): the size of each sample's set (rad^d)."""
+
+    def nonempty(self) -> np.ndarray:
+        """(N,) bool: whether each sample has some feasible phi."""
 
     def grid(self, i) -> np.ndarray:
         """(K, d) rad: the feasible points of a grid of the d-torus at sample ``i``."""

@@ -196,7 +196,7 @@ class PhiSets:
     """The feasible phi (d = n - 2 >= 2) of one branch at N samples, by points: the IK of the branch at phi.
 
     Implements :class:`redkin.planning.feasible.FeasibleSet` (``contains``, ``nearest``,
-    ``measure``, ``grid``) on a grid of ``G`` points per coordinate (per range where a
+    ``measure``, ``nonempty``, ``grid``) on a grid of ``G`` points per coordinate (per range where a
     coordinate is restricted), and ``at(i, cand)`` for the searches.
     """
 
@@ -208,7 +208,8 @@ class PhiSets:
         G = self.G
         self.axes = [(-math.pi + TAU * np.arange(G) / G) if r is None else r[0] + (r[1] - r[0]) * (np.arange(G) + 0.5) / G
                      for r in self.ranges]
-        self.full = np.stack(np.meshgrid(*self.axes, indexing="ij"), axis=-1).reshape(-1, self.d)
+        self.full = np.stack(np.meshgrid(*self.axes, indexing="ij"), axis=-1).reshape(-1, self.d) if self.d \
+            else np.zeros((1, 0))                       # n = 2: the one (empty) point
         self.spacing = np.array([a[1] - a[0] if a.size > 1 else 1.0 for a in self.axes])
         self._cache = {}
 
@@ -258,6 +259,10 @@ class PhiSets:
         """(N,) rad^d: the feasible fraction of each sample's grid times the grid's volume."""
         box = float(np.prod([TAU if r is None else r[1] - r[0] for r in self.ranges]))
         return np.array([self._grid_ok(i).mean() * box for i in range(len(self))])
+
+    def nonempty(self) -> np.ndarray:
+        """(N,) bool: whether each sample has a feasible grid point."""
+        return np.array([bool(self._grid_ok(i).any()) for i in range(len(self))], dtype=bool)
 
 
 def _steps(problem):

@@ -51,8 +51,11 @@ TORQUE_SMOOTH = 0.1
 
 
 def _pick_branch(sets):
-    """The index of the branch with the most feasible samples (ties: the larger total measure, then BRANCHES order)."""
-    scores = [(int(np.count_nonzero(fs.counts > 0)), float(fs.measure().sum())) for fs in sets]
+    """The index of the branch with the most feasible samples (ties: the larger total measure, then BRANCHES order).
+
+    ``sets``: the four branches' feasible sets (any :class:`redkin.planning.feasible.FeasibleSet`, every n).
+    """
+    scores = [(int(np.count_nonzero(fs.nonempty())), float(fs.measure().sum())) for fs in sets]
     return max(range(4), key=lambda k: (scores[k][0], scores[k][1], -k)), scores
 
 
@@ -142,8 +145,9 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         Objective (:class:`redkin.planning.policies.Maximize`).
     branch : (base, elbow), int, "auto" or None
         The IK branch, never switched. None (default): the branch of ``start``
-        if given, else :data:`redkin.kinematics.DEFAULT_BRANCH`. ``"auto"`` (n = 3): the
-        branch with the most feasible samples (then the larger total measure);
+        if given, else :data:`redkin.kinematics.DEFAULT_BRANCH`. ``"auto"``: the
+        branch with the most feasible samples (then the larger total measure of the feasible
+        set, rad^(n-2); for n >= 4 on the search grid of ``grid`` points per angle);
         ``traj.info.branch_choice`` reports the counts.
     duration : float, optional
         Duration (s) when ``path`` is a plain callable.
@@ -260,8 +264,6 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     if d != 1:
         if torque_limits:
             raise ValueError(f"torque_limits=True is for n = 3 (the cut of the exact eps sets); not for {n} links")
-        if isinstance(branch, str):
-            raise ValueError(f"branch={branch!r}: for an arm of {n} links give (base, elbow) or an index 0-3")
     if start is not None and np.ndim(start) == 0:
         if policy != "mid-range" or d != 1:
             raise ValueError(f"start must be where the arm is, a configuration ({1 + n},) (rad), got {start!r}")
@@ -318,11 +320,14 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     if d == 1:
         step("feasible eps sets")
         sets = feasible_sets_all(arm, P, eps_range)
-        if auto:
-            k, scores = _pick_branch(sets)
-            branch = inverse.BRANCHES[k]
-            extra["branch_choice"] = {"mode": "auto", "feasible_samples": [c for c, _ in scores],
-                                      "measure": [m for _, m in scores]}
+    elif auto:
+        step("feasible phi sets")
+        sets = [search.PhiSets(arm, P, b, opts.ranges, opts.grid) for b in inverse.BRANCHES]
+    if auto:
+        k, scores = _pick_branch(sets)
+        branch = inverse.BRANCHES[k]
+        extra["branch_choice"] = {"mode": "auto", "feasible_samples": [c for c, _ in scores],
+                                  "measure": [m for _, m in scores]}
     if not auto:
         if branch is None:
             branch = nlink.branch_of_n(arm, start) if start is not None else inverse.DEFAULT_BRANCH
@@ -336,7 +341,8 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             if policy.pins_start():                     # a Constant's own eps is kept; the flags say where it hits
                 feasible = cut
     else:
-        feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid) if d else None
+        feasible = None if not d else sets[inverse.branch_index(branch)] if auto else \
+            search.PhiSets(arm, P, branch, opts.ranges, opts.grid)
         phi0 = np.asarray(opts.phi, dtype=float) if opts.phi is not None else \
             np.cumsum(start[1:])[2:] if start is not None else None
     if start is not None:
