@@ -184,7 +184,8 @@ def direct_n(arm, P, R):
     return counts, best
 
 
-@pytest.mark.parametrize("links, R", [((0.3, 0.25, 0.15, 0.1), 8), ((0.3, 0.2, 0.15, 0.1, 0.1), 4)])
+@pytest.mark.parametrize("links, R", [((0.3, 0.25, 0.15, 0.1), 8), ((0.3, 0.2, 0.15, 0.1, 0.1), 4),
+                                     ((0.3, 0.3), 1), ((0.25, 0.2, 0.15, 0.1, 0.1, 0.1), 3)])
 def test_nlink_statistics_match_the_direct_computation(links, R):
     from redkin.analysis.statistics import sampled_measures
     arm = grid([0.3], [links], limits="lwa")[0]
@@ -193,7 +194,7 @@ def test_nlink_statistics_match_the_direct_computation(links, R):
     res = 0.15
     P = box.targets(res, 0, box.count(res))
     c_d, w_d = direct_n(arm, P, R)
-    assert 0 < (c_d > 0).sum() < len(P) and len(set(c_d.tolist())) > 5     # reached, unreached, many values
+    assert 0 < (c_d > 0).sum() < len(P) and len(set(c_d.tolist())) > min(5, R ** (n - 2))   # reached, unreached, many
     c, w = sampled_measures(arm, P, R)
     assert c.tolist() == c_d.tolist()
     assert np.array_equal(np.isfinite(w), np.isfinite(w_d))

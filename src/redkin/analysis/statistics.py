@@ -34,6 +34,10 @@ the reachable targets, and minima. Merging two chunks' statistics is exact and a
 a region do not depend on how it is chunked or in which order the chunks finish: a
 distributed run equals the one-shot computation bit for bit.
 
+One algorithm serves every n (:class:`Sampling`, made from the arm: the sample set of its n - 2
+redundant angles, and whether its measure is exact): one IK call at the samples gives the counts
+and ``w``; only the paper's arm takes ``mu`` from its exact eps sets instead of the counts.
+
 :func:`finish` turns the merged statistics into a table row:
 
 =====================  =====================================================================
@@ -64,7 +68,7 @@ import numpy as np
 from ..kinematics import forward, inverse
 from ..redundancy import redundancy_map
 
-__all__ = ["ExactSum", "ChunkStats", "chunk_statistics", "finish", "target_measures", "target_manipulability",
+__all__ = ["ExactSum", "ChunkStats", "Sampling", "chunk_statistics", "finish", "target_measures", "target_manipulability",
            "sampled_measures", "phi_samples_for", "phi_points", "kronecker_alpha", "COLUMNS", "DEAD_BELOW", "EPS_SAMPLES", "PHI_SAMPLES",
            "MAX_CHUNK"]
 
@@ -223,12 +227,97 @@ def phi_points(n, R) -> np.ndarray:
     return -math.pi + TAU * np.mod(0.5 + t * kronecker_alpha(d), 1.0)
 
 
+@dataclass(frozen=True)
+class Sampling:
+    """How the statistics see the redundant angles of one arm: the only place they depend on n.
+
+    One algorithm serves every n: one IK call of the arm at the fixed samples ``phi`` of its
+    n - 2 redundant angles gives, per target, the valid-sample count of the best branch and the
+    best manipulability ``w``; the measure ``mu`` is that count times ``cell``, or, where the
+    redundancy layer has the exact feasible set (``exact``: the paper's d = 1, eps intervals of
+    :func:`redkin.redundancy.redundancy_map`), that exact measure.
+
+    Attributes
+    ----------
+    d : int
+        n - 2, the number of redundant angles.
+    phi : ndarray, (K, d), read-only
+        rad; the samples: ``eps_samples`` equally spaced eps in [-pi, pi) for d = 1,
+        the :func:`phi_points` of :func:`phi_samples_for` per angle otherwise (one point for d = 0).
+    cell : float
+        rad^d, the measure one sample stands for (1 for d = 0: a point's measure).
+    exact : bool
+        ``mu`` is the exact measure rather than ``count * cell``.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> s = Sampling.of(powercube("lwa"), eps_samples=8)
+    >>> s.d, s.phi.shape, s.exact
+    (1, (8, 1), True)
+    """
+
+    d: int
+    phi: np.ndarray
+    cell: float
+    exact: bool
+
+    @staticmethod
+    def of(arm, eps_samples=EPS_SAMPLES, phi_samples=None) -> "Sampling":
+        """The sampling of ``arm`` (``eps_samples`` for d = 1, ``phi_samples`` per angle otherwise)."""
+        n = arm.n_links
+        if n == 3:                                        # the exact eps intervals: a kernel, not a second pipeline
+            K = int(eps_samples)
+            if K < 1:
+                raise ValueError(f"eps_samples must be >= 1, got {eps_samples!r}")
+            phi, cell, exact = np.linspace(-math.pi, math.pi, K, endpoint=False)[:, None], TAU / K, True
+        else:
+            R = phi_samples_for(n, phi_samples)
+            if R < 1:
+                raise ValueError(f"phi_samples must be >= 1, got {phi_samples!r}")
+            phi, cell, exact = phi_points(n, R), _cell(n, R), False
+        phi.setflags(write=False)
+        return Sampling(n - 2, phi, cell, exact)
+
+    def scan(self, arm, points, manipulability=True):
+        """``(count, w)``, each (N,): the valid samples of the best branch and the best manipulability (m^3).
+
+        ``w`` is -inf where no sample is valid (None if ``manipulability`` is False).
+        """
+        P = np.asarray(points, dtype=float).reshape(-1, 3)
+        count = np.empty(P.shape[0], dtype=np.int64)
+        w = np.empty(P.shape[0]) if manipulability else None
+        step = max(1, _BLOCK // self.phi.shape[0])                  # bounded memory whatever the chunk
+        for s in range(0, P.shape[0], step):
+            sol = inverse.ik_all(arm, P[s:s + step, None, :], phi=self.phi[None])   # q (m, K, 4, 1 + n), ok (m, K, 4)
+            count[s:s + step] = sol.ok.sum(axis=1).max(axis=-1)
+            if manipulability:
+                W = np.full(sol.ok.shape, -np.inf)
+                W[sol.ok] = forward.manipulability(arm, sol.q[sol.ok])    # only the valid configurations
+                w[s:s + step] = W.reshape(W.shape[0], -1).max(axis=1)
+        return count, w
+
+    def measure(self, arm, points, count) -> np.ndarray:
+        """``mu`` (N,) rad^d of ``points`` (N, 3) m with their ``count`` (:meth:`scan`)."""
+        return redundancy_map(arm, points).max(axis=-1) if self.exact else count * self.cell
+
+    def dead(self, mu, count, dead_below) -> np.ndarray:
+        """(N,) bool: the dead spots, a share ``mu / (2 pi)^d`` below ``dead_below / (2 pi)`` (``dead_below`` rad).
+
+        Tested in the measure's own terms: the exact eps length against ``dead_below`` (d = 1), the
+        sampled share ``count / K`` against ``dead_below / (2 pi)`` (10 deg is 1/36 of a turn: a
+        sample count can sit on the threshold exactly, so the form of the test is kept).
+        """
+        return mu < dead_below if self.exact else count / self.phi.shape[0] < dead_below / TAU
+
+
 def sampled_measures(arm, points, phi_samples=None, manipulability=True):
     """n != 3 links: the valid-point count ``c`` of the best branch on the phi samples and ``w`` (m^3), each (N,).
 
     The sample set has ``R^(n-2)`` points, ``R = phi_samples_for(n, phi_samples)``
     (:func:`phi_points`; module docstring); ``mu = c (2 pi / R)^(n-2)``, share ``c / R^(n-2)``.
     ``w`` is -inf where no sample is valid (None if ``manipulability`` is False).
+    (:meth:`Sampling.scan` of the arm's sampling; for n = 3 the measure is exact: :func:`target_measures`.)
 
     Examples
     --------
@@ -239,25 +328,10 @@ def sampled_measures(arm, points, phi_samples=None, manipulability=True):
     >>> c.tolist(), bool(w[0] > 0), float(w[1])
     ([10, 0], True, -inf)
     """
-    n = len(arm.links)
-    if n == 3:
+    sampling = Sampling.of(arm, phi_samples=phi_samples)
+    if sampling.exact:
         raise ValueError("sampled_measures is for n != 3 links; n = 3 has the exact measure (target_measures)")
-    R = phi_samples_for(n, phi_samples)
-    if R < 1:
-        raise ValueError(f"phi_samples must be >= 1, got {phi_samples!r}")
-    phi = phi_points(n, R)
-    P = np.asarray(points, dtype=float).reshape(-1, 3)
-    count = np.empty(P.shape[0], dtype=np.int64)
-    w = np.empty(P.shape[0]) if manipulability else None
-    step = max(1, _BLOCK // phi.shape[0])                          # bounded memory whatever the chunk
-    for s in range(0, P.shape[0], step):
-        sol = inverse.ik_all(arm, P[s:s + step, None, :], phi=phi[None])   # q (m, G, 4, 1 + n), ok (m, G, 4)
-        count[s:s + step] = sol.ok.sum(axis=1).max(axis=-1)
-        if manipulability:
-            W = np.full(sol.ok.shape, -np.inf)
-            W[sol.ok] = forward.manipulability(arm, sol.q[sol.ok])
-            w[s:s + step] = W.reshape(W.shape[0], -1).max(axis=1)
-    return count, w
+    return sampling.scan(arm, points, manipulability)
 
 
 def _cell(n, R):
@@ -268,7 +342,7 @@ def target_measures(arm, points, phi_samples=None) -> np.ndarray:
     """``mu(p)``: the redundancy measure of each target (rad^(n-2)), (N,) (module docstring).
 
     n = 3: the largest exact feasible-eps measure over the four branches (rad);
-    n != 3: sampled on the phi grid of ``phi_samples`` per angle.
+    n != 3: sampled on the phi grid of ``phi_samples`` per angle (:class:`Sampling`).
 
     Examples
     --------
@@ -276,17 +350,16 @@ def target_measures(arm, points, phi_samples=None) -> np.ndarray:
     >>> target_measures(powercube("lwa"), [[0.45, 0, 0.35], [0, 0, 2.0]]).round(4).tolist()
     [1.2573, 0.0]
     """
-    n = len(arm.links)
-    if n == 3:
-        return redundancy_map(arm, points).max(axis=-1)
-    count, _ = sampled_measures(arm, points, phi_samples, manipulability=False)
-    return count * _cell(n, phi_samples_for(n, phi_samples))
+    sampling = Sampling.of(arm, phi_samples=phi_samples)
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    count = None if sampling.exact else sampling.scan(arm, P, manipulability=False)[0]
+    return sampling.measure(arm, P, count)
 
 
 def target_manipulability(arm, points, eps_samples=EPS_SAMPLES, phi_samples=None) -> np.ndarray:
     """``w(p)``: the best manipulability (m^3) over sampled redundant angles and the branches; -inf if none valid.
 
-    n = 3: ``eps_samples`` eps; n != 3: the phi grid of ``phi_samples`` per angle. Shape (N,).
+    n = 3: ``eps_samples`` eps; n != 3: the phi grid of ``phi_samples`` per angle (:class:`Sampling`). Shape (N,).
 
     Examples
     --------
@@ -295,18 +368,7 @@ def target_manipulability(arm, points, eps_samples=EPS_SAMPLES, phi_samples=None
     >>> bool(w[0] > 0), float(w[1])
     (True, -inf)
     """
-    if len(arm.links) != 3:
-        return sampled_measures(arm, points, phi_samples)[1]
-    P = np.asarray(points, dtype=float).reshape(-1, 3)
-    eps = np.linspace(-math.pi, math.pi, int(eps_samples), endpoint=False)
-    out = np.empty(P.shape[0])
-    step = max(1, _BLOCK // int(eps_samples))                      # bounded memory whatever the chunk
-    for s in range(0, P.shape[0], step):
-        sol = inverse.ik_all(arm, P[s:s + step, None, :], eps)    # q (n, K, 4 branches, 4), ok (n, K, 4)
-        W = np.full(sol.ok.shape, -np.inf)
-        W[sol.ok] = forward.manipulability(arm, sol.q[sol.ok])    # only the valid configurations
-        out[s:s + step] = W.reshape(W.shape[0], -1).max(axis=1)
-    return out
+    return Sampling.of(arm, eps_samples, phi_samples).scan(arm, points)[1]
 
 
 def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES, phi_samples=None) -> ChunkStats:
@@ -319,7 +381,8 @@ def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES
     points : array_like, (N, 3)
         Targets (m), N <= :data:`MAX_CHUNK`.
     dead_below : float
-        Dead-spot threshold (rad): on ``mu`` for n = 3, on the share ``dead_below / (2 pi)`` otherwise.
+        Dead-spot threshold (rad): a target whose share is below ``dead_below / (2 pi)`` is dead
+        (for n = 3: ``mu < dead_below``).
     eps_samples : int
         eps samples of the manipulability (n = 3).
     phi_samples : int, optional
@@ -335,16 +398,10 @@ def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     if P.shape[0] > MAX_CHUNK:
         raise ValueError(f"a chunk holds at most {MAX_CHUNK} targets, got {P.shape[0]}")
-    n = len(arm.links)
-    if n == 3:
-        mu = target_measures(arm, P)
-        dead = mu < dead_below
-        w = target_manipulability(arm, P, eps_samples)
-    else:
-        R = phi_samples_for(n, phi_samples)
-        count, w = sampled_measures(arm, P, R)
-        mu = count * _cell(n, R)
-        dead = count / R ** (n - 2) < dead_below / TAU
+    sampling = Sampling.of(arm, eps_samples, phi_samples)
+    count, w = sampling.scan(arm, P)
+    mu = sampling.measure(arm, P, count)
+    dead = sampling.dead(mu, count, dead_below)
     reach = mu > 0
     good = w > -np.inf
     return ChunkStats(int(P.shape[0]), int(reach.sum()), int(dead.sum()), ExactSum.of(mu[reach]),
