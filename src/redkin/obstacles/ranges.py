@@ -19,9 +19,11 @@ def redundant_range(arm, p, q1_hint=None, *, obstacles=None, margin=0.0, t=None)
     Examples
     --------
     >>> from redkin import powercube
-    >>> rr = redundant_range(powercube("lwa"), [0.45, 0.0, 0.35])
-    >>> [(round(lo, 4), round(hi, 4)) for lo, hi in rr.intervals((+1, -1))]
-    [(-1.8766, -0.6193)]
+    >>> from redkin.obstacles import Sphere
+    >>> ball = Sphere((0.3, 0.0, 0.7), 0.15)                  # above the target: cuts the eps set [-1.8766, -0.6193]
+    >>> rr = redundant_range(powercube("lwa"), [0.45, 0.0, 0.35], obstacles=ball)
+    >>> [(round(lo, 4), round(hi, 4)) for lo, hi in rr.intervals((+1, -1))], rr.measure().round(4).tolist()
+    ([(-0.762, -0.6193)], [0.4889, 0.1427, 0.0, 0.0])
     """
     if obstacles is not None:
         return free_range(arm, p, obstacles, margin, t=t, q1_hint=q1_hint)

@@ -120,17 +120,45 @@ class Waypoints:
         return {"type": "waypoints", "times": list(self.times), "offsets": [list(r) for r in self.offsets]}
 
 
-def _motion(m):
+def _motion(m, name="motion"):
     if m is None or isinstance(m, (Linear, Waypoints)):
         return m
     raise TypeError(f"motion must be None, Linear or Waypoints, got {m!r}")
 
 
+def _half_extents(v, name="half_extents"):
+    h = _vec(v, name)
+    if min(h) < 0:
+        raise ValueError(f"{name} must be >= 0 (m), got {v!r}")
+    return h
+
+
+def _rotation(v, name="rotation"):
+    if v is None:
+        R = np.eye(3)
+    else:
+        R = as_real(v, name)
+        if R.shape != (3, 3) or not np.all(np.isfinite(R)):
+            raise ValueError(f"{name} must be a finite 3x3 matrix, got {v!r}")
+        if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+            raise ValueError(f"{name} must be a proper rotation matrix (orthonormal columns, det +1)")
+    return tuple(tuple(float(x) + 0.0 for x in r) for r in np.asarray(R).tolist())
+
+
 class Shape:
-    """Base of the obstacle shapes: a ``kind`` name and a translation ``shift(t)`` (m)."""
+    """Base of the obstacle shapes: a ``kind`` name and a translation ``shift(t)`` (m).
+
+    A shape declares its field checks in one table, ``_CHECKS`` (field name: ``check(value, name)``
+    returning the stored value), applied in order on construction.
+    """
 
     kind: ClassVar[str] = ""
+    _CHECKS: ClassVar[dict] = {}
     motion = None
+
+    def __post_init__(self):
+        for name, check in self._CHECKS.items():
+            object.__setattr__(self, name, check(getattr(self, name), name))
 
     def shift(self, t=None):
         """The translation (m) of the shape at times t (s): ``shape(t) + (3,)``; zeros if static or t is None."""
@@ -165,11 +193,7 @@ class Sphere(Shape):
     radius: float
     motion: object = None
     kind: ClassVar[str] = "sphere"
-
-    def __post_init__(self):
-        object.__setattr__(self, "center", _vec(self.center, "center"))
-        object.__setattr__(self, "radius", _radius(self.radius))
-        object.__setattr__(self, "motion", _motion(self.motion))
+    _CHECKS: ClassVar[dict] = {"center": _vec, "radius": _radius, "motion": _motion}
 
     def center_at(self, t=None):
         """Center (m) at times t (s), ``shape(t) + (3,)``."""
@@ -194,12 +218,7 @@ class Capsule(Shape):
     radius: float
     motion: object = None
     kind: ClassVar[str] = "capsule"
-
-    def __post_init__(self):
-        object.__setattr__(self, "p0", _vec(self.p0, "p0"))
-        object.__setattr__(self, "p1", _vec(self.p1, "p1"))
-        object.__setattr__(self, "radius", _radius(self.radius))
-        object.__setattr__(self, "motion", _motion(self.motion))
+    _CHECKS: ClassVar[dict] = {"p0": _vec, "p1": _vec, "radius": _radius, "motion": _motion}
 
     @property
     def length(self) -> float:
@@ -233,23 +252,8 @@ class Box(Shape):
     rotation: tuple = None
     motion: object = None
     kind: ClassVar[str] = "box"
-
-    def __post_init__(self):
-        object.__setattr__(self, "center", _vec(self.center, "center"))
-        h = _vec(self.half_extents, "half_extents")
-        if min(h) < 0:
-            raise ValueError(f"half_extents must be >= 0 (m), got {self.half_extents!r}")
-        object.__setattr__(self, "half_extents", h)
-        if self.rotation is None:
-            R = np.eye(3)
-        else:
-            R = as_real(self.rotation, "rotation")
-            if R.shape != (3, 3) or not np.all(np.isfinite(R)):
-                raise ValueError(f"rotation must be a finite 3x3 matrix, got {self.rotation!r}")
-            if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
-                raise ValueError("rotation must be a proper rotation matrix (orthonormal columns, det +1)")
-        object.__setattr__(self, "rotation", tuple(tuple(float(v) + 0.0 for v in r) for r in np.asarray(R).tolist()))
-        object.__setattr__(self, "motion", _motion(self.motion))
+    _CHECKS: ClassVar[dict] = {"center": _vec, "half_extents": _half_extents, "rotation": _rotation,
+                               "motion": _motion}
 
     def center_at(self, t=None):
         return np.array(self.center) + self.shift(t)

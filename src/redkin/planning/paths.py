@@ -156,8 +156,15 @@ class PathFn:
     """Base of the built-in path functions: frozen dataclasses compared field by field (arrays by value).
 
     A subclass registered with :func:`redkin.planning.serial.register` is also written by
-    :meth:`redkin.planning.Trajectory.to_json` (by its fields) and can be pickled.
+    :meth:`redkin.planning.Trajectory.to_json` (by its fields) and can be pickled. Its fields
+    declared ``np.ndarray`` are stored as read-only float copies, its ``tuple`` fields as tuples.
     """
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            if f.type in ("np.ndarray", "tuple"):
+                v = getattr(self, f.name)
+                object.__setattr__(self, f.name, _frozen(v) if f.type == "np.ndarray" else tuple(v))
 
     def __eq__(self, other):
         if type(other) is not type(self):
@@ -210,10 +217,6 @@ class Segment(PathFn):
     duration: float
     scaling: object = None
 
-    def __post_init__(self):
-        object.__setattr__(self, "a", _frozen(self.a))
-        object.__setattr__(self, "b", _frozen(self.b))
-
     def __call__(self, t):
         s = t / self.duration if self.scaling is None else self.scaling(t)
         return self.a + (self.b - self.a) * np.asarray(s)[..., None]
@@ -231,10 +234,6 @@ class Circle(PathFn):
     rate: float
     phase: float = 0.0
 
-    def __post_init__(self):
-        for k in ("center", "u", "v"):
-            object.__setattr__(self, k, _frozen(getattr(self, k)))
-
     def __call__(self, t):
         a = self.phase + self.rate * t
         return self.center + self.radius * (np.cos(a)[..., None] * self.u + np.sin(a)[..., None] * self.v)
@@ -247,10 +246,6 @@ class Polyline(PathFn):
 
     times: np.ndarray
     points: np.ndarray
-
-    def __post_init__(self):
-        object.__setattr__(self, "times", _frozen(self.times))
-        object.__setattr__(self, "points", _frozen(self.points))
 
     def __call__(self, t):
         return np.stack([np.interp(t, self.times, self.points[:, k]) for k in range(3)], axis=-1)
@@ -266,8 +261,7 @@ class Spline(PathFn):
 
     def __post_init__(self):
         from scipy.interpolate import CubicSpline
-        object.__setattr__(self, "times", _frozen(self.times))
-        object.__setattr__(self, "points", _frozen(self.points))
+        super().__post_init__()
         object.__setattr__(self, "_spline", CubicSpline(self.times, self.points, axis=0, bc_type="clamped"))
 
     def __call__(self, t):
@@ -282,11 +276,6 @@ class RestToRest(PathFn):
     times: np.ndarray
     points: np.ndarray
     scalings: tuple
-
-    def __post_init__(self):
-        object.__setattr__(self, "times", _frozen(self.times))
-        object.__setattr__(self, "points", _frozen(self.points))
-        object.__setattr__(self, "scalings", tuple(self.scalings))
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)

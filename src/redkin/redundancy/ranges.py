@@ -277,6 +277,16 @@ def _batch_sets(lo, hi, rows, ok, n):
     return out
 
 
+def _blocks(arm, points, q1_hint):
+    """``(shape, blocks)``: the targets' batch shape, and the targets (m, 3) (m) with their q1 hints (m,) (rad)
+    in C order, in blocks of at most ``_CHUNK``."""
+    P = as_points(points, "points")
+    shape = P.shape[:-1]
+    P = np.ascontiguousarray(P.reshape(-1, 3))
+    H = hints(arm, q1_hint, shape)
+    return shape, [(P[s:s + _CHUNK], H[s:s + _CHUNK]) for s in range(0, P.shape[0], _CHUNK)]
+
+
 def _frozen(row):
     p = np.array(row, dtype=float)
     p.setflags(write=False)
@@ -304,15 +314,10 @@ def redundant_ranges(arm, points, q1_hint=None) -> list:
     >>> [round(float(rr.measure()[0]), 6) for rr in redundant_ranges(powercube(), [[0.45, 0, 0.35], [2, 0, 0]])]
     [4.517561, 0.0]
     """
-    P = as_points(points, "points")
-    shape = P.shape[:-1]
-    P = np.ascontiguousarray(P.reshape(-1, 3))
-    H = hints(arm, q1_hint, shape)
     out = []
-    for s in range(0, P.shape[0], _CHUNK):
-        n = min(_CHUNK, P.shape[0] - s)
-        sets = _batch_sets(*_arcs(arm, P[s:s + n], H[s:s + n]), n)
-        out += [_new_range(_frozen(row), st) for row, st in zip(P[s:s + n].tolist(), sets)]
+    for P, H in _blocks(arm, points, q1_hint)[1]:
+        sets = _batch_sets(*_arcs(arm, P, H), P.shape[0])
+        out += [_new_range(_frozen(row), st) for row, st in zip(P.tolist(), sets)]
     return out
 
 
@@ -365,13 +370,7 @@ def redundant_range(arm, p, q1_hint=None) -> RedundantRange:
 def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
     """Measure (rad) of the feasible eps set per branch, vectorised over targets.
 
-    Parameters
-    ----------
-    arm : Arm
-    points : array_like, (..., 3)
-        End points (m).
-    q1_hint : array_like, optional
-        q1 (rad) for targets on the base axis.
+    ``arm``, ``points`` (..., 3) (m) and ``q1_hint`` (rad) as in :func:`redundant_ranges`.
 
     Returns
     -------
@@ -385,19 +384,16 @@ def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
     array([[1.2573, 1.2573, 0.    , 0.    ],
            [0.    , 0.    , 0.    , 0.    ]])
     """
-    P = as_points(points, "points")
-    shape = P.shape[:-1]
-    P = np.ascontiguousarray(P.reshape(-1, 3))
-    H = hints(arm, q1_hint, shape)
-    out = np.empty((P.shape[0], 4))
-    for s in range(0, P.shape[0], _CHUNK):
-        n = min(_CHUNK, P.shape[0] - s)
-        lo, hi, rows, ok = _arcs(arm, P[s:s + n], H[s:s + n])
+    shape, blocks = _blocks(arm, points, q1_hint)
+    out = [np.empty((0, 4))]
+    for P, H in blocks:
+        n = P.shape[0]
+        lo, hi, rows, ok = _arcs(arm, P, H)
         length = hi - lo
         mu = np.bincount(2 * rows, length * ok[:, 0], minlength=4 * n) \
             + np.bincount(2 * rows + 1, length * ok[:, 1], minlength=4 * n)      # 4 i + 2 b + elbow index
-        out[s:s + n] = mu.reshape(n, 4)
-    return out.reshape(shape + (4,))
+        out.append(mu.reshape(n, 4))
+    return np.concatenate(out).reshape(shape + (4,))
 
 
 def self_motion(arm, p, eps, q1_hint=None) -> inverse.IKSolution:
