@@ -20,18 +20,15 @@ machinery (staging, manifest, swap, atomic files) is the real one.
 """
 from __future__ import annotations
 
-import json
-import os
 import tempfile
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from redkin._io import OutputDir
-from redkin.cli import run
+from cli_contract import run_checked
 
 NUMBERS = ["0", "0.3", "-0.2", "1", "-1", "-0", "0.45", "45", "2.5", "", " ", "nan", "-nan", "NaN", "inf", "-inf",
            "Infinity", "1e308", "-1e308", "1e-320", "5e-324", "1e16", "1e20", "9" * 40, "0x10", "1_0", "1e", "--",
@@ -64,10 +61,6 @@ def _files(d: Path):
     (d / "foreign" / "thesis.tex").write_text("precious")
     with OutputDir(d / "prev", "redkin earlier", "0") as s:
         (s / "q.csv").write_text("t\n0\n")
-
-
-def _tree(d: Path):
-    return {str(p.relative_to(d)): (p.stat().st_size if p.is_file() else -1) for p in d.rglob("*")}
 
 
 def _opt(name, values):
@@ -131,17 +124,11 @@ def tiny_figures():
         yield
 
 
-def _run(args, d):
+def _run(args, d, root):
+    """:func:`cli_contract.run_checked`, exit 3 allowed (a written track with a violation); no track animations."""
     if args[:1] == ["track"] and "--out" in args:
         args = args + ["--no-animation"]
-    cwd = os.getcwd()
-    os.chdir(d)
-    try:
-        with CliRunner().isolation() as (out, err, _):
-            code = run(args)
-        return code, out.getvalue().decode(), err.getvalue().decode()
-    finally:
-        os.chdir(cwd)
+    return run_checked(args, d, root, codes=(0, 2, 3))
 
 
 @settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])  # examples: the profile (100; "thorough": 1000)
@@ -151,24 +138,7 @@ def test_cli_fuzz(tiny_figures, args):
         d = Path(tmp) / "w"
         d.mkdir()
         _files(d)
-        before = _tree(Path(tmp))
-        code, out, err = _run(args, d)
-        text = out + err
-        assert code in (0, 2, 3), (args, code, text)          # 3: written, with a violation flagged
-        assert "Traceback" not in text and "Warning:" not in text, (args, text)
-        if code == 2:
-            lines = err.splitlines()
-            assert len(lines) == 1 and lines[0].startswith("redkin: error: "), (args, err)
-            assert out == "", (args, out)
-            assert _tree(Path(tmp)) == before, (args, "a failed run changed the files")
-        elif code == 3:                                       # one summary line on stderr (redkin track)
-            assert len(err.splitlines()) == 1 and err.startswith("redkin: track: "), (args, err)
-        else:
-            assert all(line.startswith("redkin: warning: ") for line in err.splitlines()), (args, err)
-            left = [p for p in _tree(Path(tmp)) if ".staging-" in p or ".tmp-" in p or p.endswith(".previous")]
-            assert not left, (args, left)
-            if "--json" in args and "--help" not in args and "-h" not in args and out.strip():
-                json.loads(out, parse_constant=lambda c: pytest.fail(f"{args}: JSON holds {c}"))
+        _run(args, d, Path(tmp))
 
 
 @pytest.mark.parametrize("args", [
@@ -191,10 +161,4 @@ def test_fuzz_seeds(tiny_figures, tmp_path, args):
     d = tmp_path / "w"
     d.mkdir()
     _files(d)
-    before = _tree(tmp_path)
-    code, out, err = _run(args, d)
-    assert code in (0, 2, 3) and "Traceback" not in err and "Warning" not in err
-    if code == 2:
-        assert len(err.splitlines()) == 1 and out == "" and _tree(tmp_path) == before
-    elif "--json" in args:
-        json.loads(out, parse_constant=lambda c: pytest.fail(f"JSON holds {c}"))
+    _run(args, d, tmp_path)

@@ -1,6 +1,6 @@
 """Fuzzing the newer surfaces (issue 21): scene JSON, study TOML, ``simulate`` options, ``view --traj`` CSVs.
 
-As :mod:`test_fuzz` does for the older commands: inputs drawn from a grammar of each surface with
+As :mod:`test_fuzz` does for the older commands (the same checks, :mod:`cli_contract`): inputs drawn from a grammar of each surface with
 hostile values (NaN / inf / 1e308 / 5e-324, integers of 400 digits, strings and lists where a number
 or a name belongs, deep nesting, unknown keys, byte-order marks, UTF-16 and Latin-1 files, truncated
 text) must
@@ -22,53 +22,19 @@ many examples pass and how many are refused.
 from __future__ import annotations
 
 import json
-import os
 import tempfile
 from pathlib import Path
 
 import pytest
-from click.testing import CliRunner
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from redkin.cli import run
+from cli_contract import run_checked
 
 def fuzz(examples):
     """A small example budget per surface (the whole suite stays within minutes); no deadline."""
     return settings(max_examples=examples, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-
-
-def _tree(d: Path):
-    return {str(p.relative_to(d)): (p.stat().st_size if p.is_file() else -1) for p in d.rglob("*")}
-
-
-def _run(args, d):
-    cwd = os.getcwd()
-    os.chdir(d)
-    try:
-        with CliRunner().isolation() as (out, err, _):
-            code = run(args)
-        return code, out.getvalue().decode(), err.getvalue().decode()
-    finally:
-        os.chdir(cwd)
-
-
-def _check(args, code, out, err, before=None, after=None, c_err=""):
-    """The exit-status contract of every run."""
-    text = out + err
-    event(f"exit {code}")                                          # --hypothesis-show-statistics: how many pass
-    assert code in (0, 2), (args, code, text)
-    assert "Traceback" not in text and "Warning:" not in text and "WARNING" not in c_err, (args, text, c_err)
-    if code == 2:
-        lines = err.splitlines()
-        assert len(lines) == 1 and lines[0].startswith("redkin: error: "), (args, err)
-        assert out == "", (args, out)
-        assert before == after, (args, "a failed run changed the files")
-    else:
-        assert all(line.startswith("redkin: warning: ") for line in err.splitlines()), (args, err)
-        if "--json" in args and out.strip():
-            json.loads(out, parse_constant=lambda c: pytest.fail(f"{args}: JSON holds {c}"))
 
 
 # -- values ------------------------------------------------------------------------------------------------------
@@ -181,10 +147,7 @@ def test_range_obstacles_fuzz(data, json_out):
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         (d / "s.json").write_bytes(data)
-        before = _tree(d)
-        args = ["range", "0.45", "0", "0.35", "--obstacles", "s.json"] + (["--json"] if json_out else [])
-        code, out, err = _run(args, d)
-        _check(args, code, out, err, before, _tree(d))
+        run_checked(["range", "0.45", "0", "0.35", "--obstacles", "s.json"] + (["--json"] if json_out else []), d)
 
 
 # -- study TOML ----------------------------------------------------------------------------------------------------
@@ -244,13 +207,9 @@ def test_study_toml_fuzz(text, out, scheduler):
         (d / "afile").write_text("not a folder")
         (d / "foreign").mkdir()
         (d / "foreign" / "thesis.tex").write_text("precious")
-        before = _tree(d)
         args = ["study", "s.toml", "--out", out, "--max-core-hours", "1e-6", "--json"]
         args += ["--workers", "0"] if scheduler is None else ["--scheduler", scheduler]
-        code, out_text, err = _run(args, d)
-        _check(args, code, out_text, err, before, _tree(d))
-        if code == 0:
-            assert not [p for p in _tree(d) if ".tmp-" in p or ".staging-" in p]
+        run_checked(args, d)                                   # on success: no staging or temporary file left
 
 
 # -- simulate options ----------------------------------------------------------------------------------------------
@@ -281,11 +240,7 @@ def simulate_args(draw):
 def test_simulate_options_fuzz(capfd, args):
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
-        before = _tree(d)
-        capfd.readouterr()
-        code, out, err = _run(args, d)
-        c_out, c_err = capfd.readouterr()                     # C-level output (MuJoCo prints its warnings there)
-        _check(args, code, out, err, before, _tree(d), c_err)
+        code, out, err, c_err = run_checked(args, d, capfd=capfd)
         assert c_err == "", (args, c_err)
         if code == 0 and "--json" in args and "--help" not in args:
             rep = json.loads(out)
@@ -353,11 +308,8 @@ def test_view_traj_csv_fuzz(recorder, data, limits):
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         (d / "q.csv").write_bytes(data)
-        before = _tree(d)
         recorder.clear()
-        args = ["view", "--traj", "q.csv", "--port", "1", *limits]
-        code, out, err = _run(args, d)
-        _check(args, code, out, err, before, _tree(d))
+        code, out, err, _ = run_checked(["view", "--traj", "q.csv", "--port", "1", *limits], d)
         if code == 0:
             (tr,) = recorder
             assert np.isfinite(tr.q).all() and np.isfinite(tr.t).all(), (data, tr.q)
