@@ -3,41 +3,13 @@ import numpy as np
 import pytest
 
 coal = pytest.importorskip("coal")
+from coal_oracle import capsule as _coal_capsule, distance as _coal_distance, frame as _frame  # noqa: E402
 
 from redkin.obstacles import Box, Plane, Sphere
 from redkin.obstacles.distance import capsule_distance, point_segment, segment_box, segment_segment
 
 N = 2000
 TOL = 1e-9
-
-
-def _frame(R=None, p=(0, 0, 0)):
-    T = coal.Transform3s()
-    if R is not None:
-        T.setRotation(np.asarray(R, dtype=float))
-    T.setTranslation(np.asarray(p, dtype=float))
-    return T
-
-
-def _z_to(d):
-    """A rotation taking +z to the unit vector d."""
-    d = d / np.linalg.norm(d)
-    a = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
-    x = np.cross(a, d)
-    x /= np.linalg.norm(x)
-    return np.stack([x, np.cross(d, x), d], axis=1)
-
-
-def _coal_capsule(a, b, r):
-    return coal.Capsule(r, float(np.linalg.norm(b - a))), _frame(_z_to(b - a), 0.5 * (a + b))
-
-
-def _coal_distance(g1, T1, g2, T2):
-    req = coal.DistanceRequest()
-    req.gjk_tolerance = 1e-13
-    req.enable_signed_distance = True
-    res = coal.DistanceResult()
-    return coal.distance(g1, T1, g2, T2, req, res)
 
 
 def _rotation(rng):

@@ -15,28 +15,7 @@ from redkin.redundancy import redundant_range
 from offset_arms import ARM_IDS, ARMS, configs, ref_points, ref_position
 
 coal = pytest.importorskip("coal")
-
-
-def _z_to(d):
-    d = d / np.linalg.norm(d)
-    a = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
-    x = np.cross(a, d)
-    x /= np.linalg.norm(x)
-    return np.stack([x, np.cross(d, x), d], axis=1)
-
-
-def _coal(g1, T1, g2, T2):
-    req = coal.DistanceRequest()
-    req.gjk_tolerance = 1e-13
-    req.enable_signed_distance = True
-    return coal.distance(g1, T1, g2, T2, req, coal.DistanceResult())
-
-
-def _tf(R, p):
-    T = coal.Transform3s()
-    T.setRotation(np.asarray(R, dtype=float))
-    T.setTranslation(np.asarray(p, dtype=float))
-    return T
+from coal_oracle import capsule, distance, frame  # noqa: E402
 
 
 @pytest.mark.parametrize("name", ARM_IDS)
@@ -53,12 +32,11 @@ def test_capsules_on_the_reference_joint_points_against_coal(name):
         pts = ref_points(arm, q[i])[0]
         for k in range(4):
             a, b = pts[k], pts[k + 1]
-            cap = coal.Capsule(arm.link_radii[k], float(np.linalg.norm(b - a)))
-            Tc = _tf(_z_to(b - a), 0.5 * (a + b))
+            cap = capsule(a, b, arm.link_radii[k])
             for j, s in enumerate(spheres):
-                ref = _coal(cap, Tc, coal.Sphere(s.radius), _tf(np.eye(3), s.center))
+                ref = distance(*cap, coal.Sphere(s.radius), frame(p=s.center))
                 assert abs(got[i, k, j] - ref) <= 1e-9
-            ref = _coal(cap, Tc, coal.Box(*(2 * np.asarray(box.half_extents))), _tf(np.eye(3), box.center))
+            ref = distance(*cap, coal.Box(*(2 * np.asarray(box.half_extents))), frame(p=box.center))
             if ref > 0:                                # (a penetration depth is defined differently by coal)
                 assert abs(got[i, k, 2] - ref) <= 1e-8
             else:

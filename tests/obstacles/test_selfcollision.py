@@ -22,7 +22,7 @@ def _configs(arm, n, seed):
 def _coal_self(arm, q):
     """The six self-clearances of one configuration by coal: capsules, and capsules against the half-space."""
     coal = pytest.importorskip("coal")
-    from tests.obstacles.test_distance import _coal_capsule, _coal_distance, _frame
+    from coal_oracle import capsule as _coal_capsule, distance as _coal_distance, frame as _frame
     pts = chain_points(arm, q)
     r = arm.link_radii
     caps = [_coal_capsule(pts[k], pts[k + 1], r[k]) for k in range(4)]
