@@ -1,6 +1,7 @@
 """Shared timing and table helpers for the benchmarks (run them all with `make bench`)."""
 from __future__ import annotations
 
+import argparse
 import statistics
 import time
 
@@ -38,3 +39,14 @@ def print_table(title, header, rows):
         if k == 0:
             print(line)
     print(line)
+
+
+def options(doc, argv=None, **defaults):
+    """The parsed command line of a benchmark: ``--name`` (``_`` written ``-``) of the type of its default.
+
+    ``doc`` is the benchmark's module docstring (its first line is ``--help``'s description).
+    """
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    for name, value in defaults.items():
+        ap.add_argument("--" + name.replace("_", "-"), type=type(value), default=value)
+    return ap.parse_args(argv)

@@ -10,7 +10,6 @@ installed, measured in the same run; then ``simulate`` of eq. (43), 3 s at
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import time
@@ -18,7 +17,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import best_time, print_table  # noqa: E402
+from _common import best_time, options, print_table  # noqa: E402
 
 import redkin  # noqa: E402
 from redkin import dynamics, paths  # noqa: E402
@@ -39,10 +38,7 @@ def pinocchio_model(arm):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=1_000_000)
-    ap.add_argument("--repeat", type=int, default=3)
-    a = ap.parse_args(argv)
+    a = options(__doc__, argv, samples=1_000_000, repeat=3)
     arm = redkin.powercube().with_dynamics(payload=1.0)
     rng = np.random.default_rng(0)
     N = a.samples

@@ -6,14 +6,13 @@ interval DP of planning/dp.py) on the same line, measured in the same run.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _common import best_time, print_table  # noqa: E402
+from _common import best_time, options, print_table  # noqa: E402
 
 import redkin  # noqa: E402
 from redkin.planning import paths  # noqa: E402
@@ -22,10 +21,7 @@ LINKS = {3: (0.3, 0.3, 0.2), 4: (0.3, 0.3, 0.2, 0.15), 5: (0.3, 0.3, 0.2, 0.15, 
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dt", type=float, default=0.01)
-    ap.add_argument("--repeat", type=int, default=3)
-    args = ap.parse_args(argv)
+    args = options(__doc__, argv, dt=0.01, repeat=3)
     line = paths.line([0.5, -0.2, 0.4], [0.5, 0.2, 0.5], 1.0)
     rows, base = [], {}
     for n, links in LINKS.items():

@@ -10,13 +10,12 @@ manipulability track of eq. (43); of toppra called directly on the same joint pa
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import best_time, print_table  # noqa: E402
+from _common import best_time, options, print_table  # noqa: E402
 
 import redkin  # noqa: E402
 from redkin import paths  # noqa: E402
@@ -24,10 +23,7 @@ from redkin.planning import retime as R  # noqa: E402
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dt", type=float, default=0.01)
-    ap.add_argument("--repeat", type=int, default=5)
-    a = ap.parse_args(argv)
+    a = options(__doc__, argv, dt=0.01, repeat=5)
     arm = redkin.powercube()
     tr = arm.track(paths.eq43(), a.dt, "manipulability")
     v, acc, tq = R.retime_limits(tr)

@@ -13,7 +13,6 @@ the ratios.
 """
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import sys
@@ -22,7 +21,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import best_time, print_table  # noqa: E402
+from _common import best_time, options, print_table  # noqa: E402
 
 import redkin  # noqa: E402
 from redkin import paths, redundancy  # noqa: E402
@@ -56,10 +55,7 @@ def naive_per_sample(arm, P, branch=(1, 1)):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dt", type=float, default=0.001)
-    ap.add_argument("--repeat", type=int, default=5)
-    args = ap.parse_args(argv)
+    args = options(__doc__, argv, dt=0.001, repeat=5)
     arm = redkin.powercube()
     path = paths.eq43()
     t = path.times(args.dt)
