@@ -232,6 +232,19 @@ def test_branch_auto_for_n_links_is_the_brute_force_choice(n, start, end, G):
     assert Trajectory.from_json(tr.to_json(), arm) == tr
 
 
+def test_branch_auto_for_n_links_is_counted_by_the_budget():
+    """Choosing the branch measures every branch's grid at every sample: the budget counts it before any work."""
+    from redkin.planning import budget
+    dt = 1.0 / 25_000                                              # 25 001 samples, grid 64^2
+    t = LINE.times(dt)
+    plain = budget.work(budget.Size(t, 2, 64, 3), "constant")
+    auto = budget.work(budget.Size(t, 2, 64, 3, 4), "constant")
+    assert plain["search_calls"] <= budget.MAX_SEARCH_CALLS < auto["search_calls"] == plain["search_calls"] + 4 * t.size
+    assert auto["bytes"] == plain["bytes"] + 4 * t.size * 64 ** 2
+    with pytest.raises(ValueError, match="IK calls"):
+        ARMS[4].track(LINE, dt, "constant", branch="auto")
+
+
 def test_n3_phi_and_n2():
     tr = redkin.powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
     assert tr.phi.shape == (tr.t.size, 1) and np.array_equal(tr.phi[:, 0], tr.eps)

@@ -65,12 +65,15 @@ _TAU = 2 * math.pi
 
 class Size(NamedTuple):
     """The size of a tracking problem: sample times ``t`` (N,) s, ``d`` redundant parameters per
-    sample, and for d >= 2 the search's first grid (points per angle) and pattern-search rounds."""
+    sample, and for d >= 2 the search's first grid (points per angle) and pattern-search rounds;
+    ``branches`` the IK branches whose feasible set is measured at every sample first (4 for
+    ``branch="auto"``: for d >= 2 one grid IK call a sample and branch, and its mask kept)."""
 
     t: np.ndarray
     d: int = 1
     grid: int = 0
     rounds: int = 3
+    branches: int = 0
 
 
 def _nominal_dt(t):
@@ -117,6 +120,10 @@ def work(size, search=None) -> dict:
     if search is not None and size.d >= 2:
         from .search import work as search_work
         out["search_calls"] = search_work(n, size.d, size.grid, size.rounds, search)
+    if size.d >= 2 and size.branches:                   # branch="auto": every branch's grid at every sample
+        cells = size.grid ** size.d
+        out["search_calls"] += size.branches * n * -(-cells // 4096)
+        out["bytes"] += size.branches * n * cells
     return out
 
 

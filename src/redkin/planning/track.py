@@ -297,7 +297,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     path = as_path(path, duration)
     step = progress if progress is not None else (lambda text: None)
     t = path.times(dt)
-    size = budget.Size(t) if opts is None else budget.Size(t, d, opts.grid, opts.rounds)
+    size = budget.Size(t) if opts is None else budget.Size(t, d, opts.grid, opts.rounds, 4 if auto else 0)
     budget.check(path, t, dt, policy, size)             # refuses too little / too much work, before any of it
     if opts is None:                                    # the DP's rate bound (half a turn per step: unbounded)
         bound = policy.rate(t)
