@@ -36,6 +36,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(1, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests"))
 from _common import best_time, print_table  # noqa: E402
 
 import redkin  # noqa: E402
@@ -93,6 +94,7 @@ def mixed_scene(rng, n=10):
 
 def bench_clearance(arm, n):
     import coal
+    from coal_oracle import capsule
     rng = np.random.default_rng(2)
     scene = mixed_scene(rng)
     q = rng.uniform(-math.pi, math.pi, (n, 4))
@@ -105,8 +107,7 @@ def bench_clearance(arm, n):
             g, T = coal.Sphere(s.radius), coal.Transform3s()
             T.setTranslation(np.array(s.center))
         elif isinstance(s, Capsule):
-            d = np.subtract(s.p1, s.p0)
-            g, T = coal.Capsule(s.radius, float(np.linalg.norm(d))), _capsule_frame(coal, np.array(s.p0), np.array(s.p1))
+            g, T = capsule(s.p0, s.p1, s.radius)
         elif isinstance(s, Box):
             g, T = coal.Box(*(2 * np.array(s.half_extents))), coal.Transform3s()
             T.setTranslation(np.array(s.center))
@@ -119,9 +120,7 @@ def bench_clearance(arm, n):
     ref = np.empty((m, 4, len(scene)))
     for i in range(m):
         for k in range(4):
-            a, b = pts[i, k], pts[i, k + 1]
-            link = coal.Capsule(arm.link_radii[k], float(np.linalg.norm(b - a)))
-            Tl = _capsule_frame(coal, a, b)
+            link, Tl = capsule(pts[i, k], pts[i, k + 1], arm.link_radii[k])
             for j, (g, T) in enumerate(geoms):
                 res.clear()
                 ref[i, k, j] = coal.distance(link, Tl, g, T, req, res)
@@ -135,16 +134,6 @@ def bench_clearance(arm, n):
                  ["coal, 40 distance calls/configuration", f"{1 / tc:,.0f}", f"{1e6 * tc:.1f}",
                   f"{tc * rate:.1f}x slower"]])
     print(f"   agreement with coal on separated pairs: max |diff| {np.abs(ours - ref)[ok].max():.1e} m")
-
-
-def _capsule_frame(coal, a, b):
-    d = (b - a) / max(np.linalg.norm(b - a), 1e-300)
-    x = np.cross([1.0, 0, 0] if abs(d[0]) < 0.9 else [0, 1.0, 0], d)
-    x /= np.linalg.norm(x)
-    T = coal.Transform3s()
-    T.setRotation(np.stack([x, np.cross(d, x), d], axis=1))
-    T.setTranslation(0.5 * (a + b))
-    return T
 
 
 def bench_track(arm, repeat):
@@ -281,6 +270,7 @@ def bench_scenes(arm, n, dt):
 def bench_self_coal(arm, n):
     """Self-clearance of n random configurations against coal (capsule-capsule, capsule-halfspace), <= 1e-9 m."""
     import coal
+    from coal_oracle import capsule, frame, request
     from redkin.obstacles import FLOOR, self_clearances
     from redkin.obstacles.selfcollision import SELF_PAIRS, chain_points
     rng = np.random.default_rng(21)
@@ -290,31 +280,14 @@ def bench_self_coal(arm, n):
     ours = self_clearances(arm, q)
     t_ours = time.perf_counter() - t0
 
-    def frame(R=None, p=(0, 0, 0)):
-        T = coal.Transform3s()
-        if R is not None:
-            T.setRotation(R)
-        T.setTranslation(np.asarray(p, dtype=float))
-        return T
-
-    def z_to(d):
-        d = d / np.linalg.norm(d)
-        a = np.array([1.0, 0, 0]) if abs(d[0]) < 0.9 else np.array([0, 1.0, 0])
-        x = np.cross(a, d)
-        x /= np.linalg.norm(x)
-        return np.stack([x, np.cross(d, x), d], axis=1)
-
-    req = coal.DistanceRequest()
-    req.gjk_tolerance = 1e-13
-    req.enable_signed_distance = True
+    req = request()
     half = coal.Halfspace(np.array(FLOOR.normal), FLOOR.offset)
     pts = chain_points(arm, q)
     r = arm.link_radii
     ref = np.empty((n, 6))
     t0 = time.perf_counter()
     for i in range(n):
-        caps = [(coal.Capsule(r[k], float(np.linalg.norm(pts[i, k + 1] - pts[i, k]))),
-                 frame(z_to(pts[i, k + 1] - pts[i, k]), 0.5 * (pts[i, k] + pts[i, k + 1]))) for k in range(4)]
+        caps = [capsule(pts[i, k], pts[i, k + 1], r[k]) for k in range(4)]
         for c, (a, b) in enumerate(SELF_PAIRS):
             ref[i, c] = coal.distance(*caps[a], *caps[b], req, coal.DistanceResult())
         for c, k in enumerate((1, 2, 3)):

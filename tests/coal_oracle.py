@@ -1,7 +1,8 @@
 """coal (the maintained FCL) as the distance oracle of the obstacle tests: frames, capsules and one distance call.
 
 An independent implementation of the distances redkin computes in closed form. Import it after
-``pytest.importorskip("coal")`` (the module imports coal itself).
+``pytest.importorskip("coal")`` (the module imports coal itself); the obstacle benchmarks use it too
+(benchmarks/bench_obstacles.py).
 """
 from __future__ import annotations
 
@@ -36,9 +37,15 @@ def capsule(a, b, r):
     return coal.Capsule(r, float(np.linalg.norm(b - a))), frame(z_to(b - a), 0.5 * (a + b))
 
 
-def distance(g1, T1, g2, T2):
-    """coal's signed distance (m) of two placed geometries (negative: a penetration depth)."""
+def request():
+    """The distance request of every query: signed distances, GJK to :data:`GJK_TOLERANCE`."""
     req = coal.DistanceRequest()
     req.gjk_tolerance = GJK_TOLERANCE
     req.enable_signed_distance = True
-    return coal.distance(g1, T1, g2, T2, req, coal.DistanceResult())
+    return req
+
+
+def distance(g1, T1, g2, T2, req=None):
+    """coal's signed distance (m) of two placed geometries (negative: a penetration depth); ``req`` a
+    :func:`request` to reuse in a loop."""
+    return coal.distance(g1, T1, g2, T2, request() if req is None else req, coal.DistanceResult())
