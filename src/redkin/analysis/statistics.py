@@ -227,7 +227,7 @@ def phi_points(n, R) -> np.ndarray:
     return -math.pi + TAU * np.mod(0.5 + t * kronecker_alpha(d), 1.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Sampling:
     """How the statistics see the redundant angles of one arm: the only place they depend on n.
 
@@ -253,14 +253,23 @@ class Sampling:
     --------
     >>> from redkin import powercube
     >>> s = Sampling.of(powercube("lwa"), eps_samples=8)
-    >>> s.d, s.phi.shape, s.exact
-    (1, (8, 1), True)
+    >>> s.d, s.phi.shape, s.exact, s == Sampling.of(powercube(), eps_samples=8)
+    (1, (8, 1), True, True)
     """
 
     d: int
     phi: np.ndarray
     cell: float
     exact: bool
+
+    def __eq__(self, other):
+        if not isinstance(other, Sampling):
+            return NotImplemented
+        return (self.d, self.cell, self.exact) == (other.d, other.cell, other.exact) and \
+            np.array_equal(self.phi, other.phi)
+
+    def __hash__(self):
+        return hash((self.d, self.phi.shape, self.cell, self.exact))
 
     @staticmethod
     def of(arm, eps_samples=EPS_SAMPLES, phi_samples=None) -> "Sampling":
