@@ -64,7 +64,7 @@ def viewer_process(*args, port=None, timeout=30.0):
         if proc.poll() is None:
             proc.send_signal(signal.SIGINT)
             try:
-                proc.wait(timeout=10)
+                proc.wait(timeout=60)      # a viewer in a Numba compile at load 15+ took over 10 s
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
@@ -98,7 +98,7 @@ def browser_page(width=1200, height=800):
             browser.close()
 
 
-def read_state(page, timeout=10.0):
+def read_state(page, timeout=30.0):
     """The page's state JSON (``<pre id="redkin-state">``), once the server has sent it."""
     loc = page.locator("#redkin-state")
     loc.wait_for(state="attached", timeout=timeout * 1000)
@@ -112,7 +112,7 @@ def read_state(page, timeout=10.0):
         time.sleep(0.05)
 
 
-def wait_state_change(page, old, timeout=10.0):
+def wait_state_change(page, old, timeout=30.0):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         s = read_state(page)
@@ -122,7 +122,7 @@ def wait_state_change(page, old, timeout=10.0):
     raise TimeoutError("the server's state did not change")
 
 
-def click_and_wait(page, click, old, tries=3, timeout=4.0):
+def click_and_wait(page, click, old, tries=3, timeout=10.0):
     """Do ``click()`` and wait for the server's state to differ from ``old``; click again (up to ``tries``
     times) when nothing arrives within ``timeout`` s: just after the page loads, software-WebGL
     rendering can delay the panel's layout so that the first click lands before the control
