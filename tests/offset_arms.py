@@ -1,9 +1,9 @@
-"""Arms with a lateral offset d and base transforms, and a reference FK written out independently of redkin
+"""Arms with a radial offset a, a lateral offset d and base transforms, and a reference FK written out independently of redkin
 (issue 20): shared by tests/kinematics/test_offsets.py, tests/redundancy/test_offset_ranges.py and the dynamics,
 obstacle and export tests of the offsets.
 
 The reference FK is the product of homogeneous transforms with the offset written out:
-``T @ Rz(q1) @ Trans(0, d, l1) @ Ry(-q2) @ Trans(l2, 0, 0) @ Ry(-q3) @ ...`` (the pitch axes are -y, a
+``T @ Rz(q1) @ Trans(a, d, l1) @ Ry(-q2) @ Trans(l2, 0, 0) @ Ry(-q3) @ ...`` (the pitch axes are -y, a
 positive angle raises the link).
 """
 from __future__ import annotations
@@ -41,6 +41,11 @@ ARMS = {
     "d<0, T": ArmModel(0.30, (0.30, 0.30, 0.20), lateral_offset=-0.11, base_transform=T_TILT),
     "d, T, limits": ArmModel(0.25, (0.35, 0.25, 0.15), limits=LIMITS, lateral_offset=0.0052, base_transform=T_FLAT),
     "T only": ArmModel(0.30, (0.30, 0.30, 0.20), base_transform=T_TILT),
+    # the shoulder in front of / behind the yaw axis along the arm (SO-100 / SO-101: ~30.5 mm)
+    "a": ArmModel(0.30, (0.30, 0.30, 0.20), radial_offset=0.0306),
+    "a<0, d, T, limits": ArmModel(0.25, (0.35, 0.25, 0.15), limits=LIMITS, radial_offset=-0.04,
+                                  lateral_offset=0.0052, base_transform=T_FLAT),
+    "a, d<0, T": ArmModel(0.30, (0.30, 0.30, 0.20), radial_offset=0.05, lateral_offset=-0.11, base_transform=T_TILT),
 }
 ARM_IDS = sorted(ARMS)
 
@@ -48,7 +53,7 @@ ARM_IDS = sorted(ARMS)
 def ref_points(arm, q):
     """Every chain point (O, A, ..., D) of one configuration q (1 + n,) by the transform product (link frame)."""
     T = hom() if arm.base_transform is None else arm.base_transform
-    H = T @ hom(rot("z", q[0])) @ hom(t=(0.0, arm.lateral_offset, arm.base_height))
+    H = T @ hom(rot("z", q[0])) @ hom(t=(arm.radial_offset, arm.lateral_offset, arm.base_height))
     pts = [T[:3, 3], H[:3, 3]]
     for qj, lj in zip(q[1:], arm.links):
         H = H @ hom(rot("y", -qj)) @ hom(t=(lj, 0.0, 0.0))

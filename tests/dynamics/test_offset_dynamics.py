@@ -1,8 +1,10 @@
-"""Dynamics, the MJCF and the URDF export of arms with a lateral offset d and a base transform (issue 20), against
+"""Dynamics, the MJCF and the URDF export of arms with a radial offset a, a lateral offset d and a base transform
+(a tilted one included: gravity in the base frame; issue 20), against
 MuJoCo (``mj_inverse`` and ``mj_kinematics`` on the exported MJCF), Pinocchio and yourdfpy (on the exported URDF)."""
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -16,7 +18,7 @@ from offset_arms import ARM_IDS, ARMS, T_FLAT, T_TILT, configs
 mujoco = pytest.importorskip("mujoco")
 
 
-def random_offset_arm(rng, d=0.07, T=T_FLAT, links=(0.3, 0.25, 0.2)):
+def random_offset_arm(rng, d=0.07, T=T_FLAT, links=(0.3, 0.25, 0.2), a=0.0):
     """Off-axis centres of mass and full inertia tensors (every RNEA term matters), the chain plane at d."""
     bodies = []
     for _ in range(len(links) + 1):
@@ -25,14 +27,16 @@ def random_offset_arm(rng, d=0.07, T=T_FLAT, links=(0.3, 0.25, 0.2)):
         box = mass / 12 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
         R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
         bodies.append(LinkInertia(mass, rng.uniform(-0.1, 0.2, 3), R @ box @ R.T))
-    return redkin.Arm(0.3, links, inertia=Inertia(tuple(bodies)), lateral_offset=d,
+    return redkin.Arm(0.3, links, inertia=Inertia(tuple(bodies)), lateral_offset=d, radial_offset=a,
                       base_transform=T, speed_limits=[3.0] * (len(links) + 1)).with_dynamics(payload=1.0)
 
 
-@pytest.mark.parametrize("d, T", [(0.07, None), (-0.12, T_FLAT), (0.0052, T_FLAT)])
-def test_inverse_dynamics_equals_mujoco(d, T):
+@pytest.mark.parametrize("d, T, a", [(0.07, None, 0.0), (-0.12, T_FLAT, 0.0), (0.0052, T_FLAT, 0.0),
+                                     (0.0, None, 0.0306), (-0.03, T_FLAT, -0.045), (0.05, T_TILT, 0.0),
+                                     (-0.02, T_TILT, 0.03)])
+def test_inverse_dynamics_equals_mujoco(d, T, a):
     rng = np.random.default_rng(21)
-    arm = random_offset_arm(rng, d, T)
+    arm = random_offset_arm(rng, d, T, a=a)
     m = mujoco.MjModel.from_xml_string(redkin.sim.to_mjcf(arm, limits=False))
     data = mujoco.MjData(m)
     N = 2000
@@ -43,9 +47,10 @@ def test_inverse_dynamics_equals_mujoco(d, T):
         data.qpos[:], data.qvel[:], data.qacc[:] = q[i], qd[i], qdd[i]
         mujoco.mj_inverse(m, data)
         np.testing.assert_allclose(ours[i], data.qfrc_inverse, rtol=0, atol=1e-10 * np.abs(data.qfrc_inverse).max())
-    # the offset matters: the same arm with d = 0 gives other torques
-    flat = dataclasses.replace(arm, lateral_offset=0.0)
-    assert np.abs(dynamics.inverse_dynamics(flat, q, qd, qdd) - ours).max() > 1e-3
+    # the offsets matter: the same arm without them (d = 0, a = 0, a vertical yaw axis) gives other torques
+    for field in [f for f, v in (("lateral_offset", d), ("radial_offset", a)) if v] + ["base_transform"] * (T is T_TILT):
+        flat = dataclasses.replace(arm, **{field: None if field == "base_transform" else 0.0})
+        assert np.abs(dynamics.inverse_dynamics(flat, q, qd, qdd) - ours).max() > 1e-3, field
 
 
 def test_mass_matrix_and_gravity_with_the_offset():
@@ -93,17 +98,34 @@ def test_the_mjcf_end_site_is_where_the_fk_puts_the_end_point(name):
         np.testing.assert_allclose(data.body("body1").xpos, J[i, 1], atol=1e-12)     # the shoulder A
 
 
-def test_a_tilted_base_is_refused_by_the_dynamics():
-    arm = dataclasses.replace(ARMS["d<0, T"], inertia=None)
-    with pytest.raises(ValueError, match="tilts the yaw axis"):
-        dynamics.inverse_dynamics(arm, np.zeros(4), np.zeros(4), np.zeros(4))
+@pytest.mark.parametrize("name", ["d<0, T", "a, d<0, T"])
+def test_a_tilted_base_takes_gravity_in_the_base_frame(name):
+    """T_TILT tilts the yaw axis by 0.47 rad: gravity torque and mass matrix against mj_inverse, potential energy
+    differences against MuJoCo's energy (the MJCF puts body 0 at T under world gravity -z)."""
+    arm = dataclasses.replace(ARMS[name], inertia=None)
+    assert math.acos(arm.base_transform[2, 2]) > 0.4
+    m = mujoco.MjModel.from_xml_string(redkin.sim.to_mjcf(arm, limits=False, energy=True))
+    data = mujoco.MjData(m)
+    q = configs(arm, 100, 26)
+    g = dynamics.gravity_torque(arm, q)
+    assert np.abs(g[:, 0]).max() > 1.0                       # the yaw joint carries gravity now
+    U = dynamics.potential_energy(arm, q)
+    for i in range(q.shape[0]):
+        data.qpos[:], data.qvel[:], data.qacc[:] = q[i], 0.0, 0.0
+        mujoco.mj_inverse(m, data)
+        np.testing.assert_allclose(g[i], data.qfrc_inverse, rtol=0, atol=1e-10 * np.abs(data.qfrc_inverse).max())
+        mujoco.mj_energyPos(m, data)
+        if i == 0:
+            U0 = data.energy[0] - U[0]
+        assert data.energy[0] - U[i] == pytest.approx(U0, abs=1e-9)
 
 
-@pytest.mark.parametrize("d, T", [(0.07, None), (-0.12, T_FLAT), (0.03, T_TILT)])
-def test_the_urdf_export_places_the_offsets(d, T, tmp_path):
-    """to_urdf's file, read by yourdfpy and Pinocchio: the same FK; Pinocchio's RNEA equals ours (vertical axis)."""
+@pytest.mark.parametrize("d, T, a", [(0.07, None, 0.0), (-0.12, T_FLAT, 0.0), (0.03, T_TILT, 0.0),
+                                     (0.0, None, 0.0306), (-0.02, T_TILT, -0.04)])
+def test_the_urdf_export_places_the_offsets(d, T, a, tmp_path):
+    """to_urdf's file, read by yourdfpy and Pinocchio: the same FK; Pinocchio's RNEA equals ours (tilted too)."""
     rng = np.random.default_rng(25)
-    arm = random_offset_arm(rng, d, T)
+    arm = random_offset_arm(rng, d, T, a=a)
     text = urdf_text(arm)
     path = tmp_path / "arm.urdf"
     path.write_text(text)
@@ -119,12 +141,10 @@ def test_the_urdf_export_places_the_offsets(d, T, tmp_path):
     data = model.createData()
     fid = model.getFrameId("tool0")
     qd, qdd = rng.uniform(-3, 3, (200, 4)), rng.uniform(-20, 20, (200, 4))
-    tilted = T is not None and abs(T[2, 2] - 1) > 1e-12
-    ours = None if tilted else dynamics.inverse_dynamics(arm, q, qd, qdd)
+    ours = dynamics.inverse_dynamics(arm, q, qd, qdd)
     for i in range(200):
         pin.forwardKinematics(model, data, q[i])
         pin.updateFramePlacements(model, data)
         np.testing.assert_allclose(data.oMf[fid].translation, P[i], atol=1e-12)
-        if not tilted:
-            tau = pin.rnea(model, data, q[i], qd[i], qdd[i])
-            np.testing.assert_allclose(ours[i], tau, rtol=0, atol=1e-9 * np.abs(tau).max())
+        tau = pin.rnea(model, data, q[i], qd[i], qdd[i])
+        np.testing.assert_allclose(ours[i], tau, rtol=0, atol=1e-9 * np.abs(tau).max())

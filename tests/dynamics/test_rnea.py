@@ -56,9 +56,10 @@ def test_numpy_twin_equals_kernel():
     arm = _random_arm(rng)
     q, qd, qdd = (np.ascontiguousarray(rng.uniform(-3, 3, (500, 4))) for _ in range(3))
     P = dynamics_model(arm).packed
-    a = kernel.rnea_numpy(P, 9.81, q, qd, qdd)
-    b = kernel.rnea(P, 9.81, q, qd, qdd)
-    assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(a).max())
+    for g in (np.array([0.0, 0.0, 9.81]), np.array([1.2, -3.4, 8.9])):      # vertical, and a tilted yaw axis
+        a = kernel.rnea_numpy(P, g, q, qd, qdd)
+        b = kernel.rnea(P, g, q, qd, qdd)
+        assert np.allclose(a, b, rtol=0, atol=1e-12 * np.abs(a).max())
 
 
 def test_mass_matrix_spd_and_equal_to_mj_fullM():
@@ -167,6 +168,7 @@ class _ChainArm:
     name: str = "chain"
     lateral_offset: float = 0.0
     base_transform: object = None
+    radial_offset: float = 0.0
 
 
 @pytest.mark.parametrize("n", [1, 2, 5])

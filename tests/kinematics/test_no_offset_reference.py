@@ -1,4 +1,4 @@
-"""Arms without offsets (lateral_offset = 0, base_transform None) give the numbers of the code before
+"""Arms without offsets (radial_offset = lateral_offset = 0, base_transform None) give the numbers of the code before
 the offsets, bit for bit (issue 20, Build 1): every array of tests/kinematics/data/make_reference.py,
 stored by running that script on main at 92bf3b5, recomputed now and compared exactly (equal values,
 NaN where NaN, the same sign of zero)."""
@@ -26,7 +26,17 @@ def now():
 
 def test_the_reference_arms_have_no_offsets():
     for arm in M.arms():
-        assert arm.lateral_offset == 0.0 and arm.base_transform is None
+        assert arm.lateral_offset == 0.0 and arm.radial_offset == 0.0 and arm.base_transform is None
+        assert not arm.has_offsets and arm.packed.shape == (3 + 3 * arm.n_links,)
+
+
+def test_zero_offsets_given_explicitly_are_the_arm_without_them():
+    """radial_offset = 0.0 (and -0.0) is the paper's arm: equal, the same packed geometry, so the same kernels."""
+    import dataclasses
+    for arm in M.arms():
+        for z in (0.0, -0.0):
+            b = dataclasses.replace(arm, radial_offset=z, lateral_offset=z)
+            assert b == arm and np.array_equal(b.packed, arm.packed) and b.packed.shape == arm.packed.shape
 
 
 #: The joint ranges (``*_jr_lo``/``*_jr_hi``) are no longer hulls: since issue 21 they are cyclic interval sets

@@ -1,7 +1,7 @@
 """Independent forward kinematics of robot descriptions, for the loader tests and benchmarks/bench_urdf_real.py.
 
 * :func:`closed_form` — the model's FK written here from the DETECTED parameters only (not library code):
-  p = T @ Rz(q1) @ (m, d, l1 + n), (m, n) = sum_i l_i (cos phi_i, sin phi_i), phi = cumsum(q2 ..).
+  p = T @ Rz(q1) @ (a + m, d, l1 + n), (m, n) = sum_i l_i (cos phi_i, sin phi_i), phi = cumsum(q2 ..).
 * :func:`yourdfpy_fk`, :func:`pinocchio_fk`, :func:`mujoco_fk` — the end point in the base link / world frame
   computed by yourdfpy, Pinocchio (urdfdom's reading) and MuJoCo from the file itself, at the robot's joint
   values (``arm.to_robot(q, locked=True)``).
@@ -22,7 +22,7 @@ def closed_form(arm, q):
     q = np.asarray(q, dtype=float)
     phi = np.cumsum(q[..., 1:], axis=-1)
     L = np.asarray(arm.links)
-    m, n = (L * np.cos(phi)).sum(-1), (L * np.sin(phi)).sum(-1)
+    m, n = arm.radial_offset + (L * np.cos(phi)).sum(-1), (L * np.sin(phi)).sum(-1)
     c, s, d = np.cos(q[..., 0]), np.sin(q[..., 0]), arm.lateral_offset
     p = np.stack([c * m - s * d, s * m + c * d, arm.base_height + n], axis=-1)
     T = np.eye(4) if arm.base_transform is None else arm.base_transform
@@ -101,4 +101,8 @@ ARMS = [
     (REAL / "interbotix_wx250s.urdf", "wx250s/ee_gripper_link", {"forearm_roll": 0.0, "wrist_rotate": 0.0}, None),
     (REAL / "schunk_lwa4d.urdf", "arm_ee_link", {"arm_3_joint": 0.0, "arm_5_joint": 0.0, "arm_7_joint": 0.0}, None),
     (REAL / "schunk_lwa4p.urdf", "arm_6_link", {"arm_4_joint": 0.0, "arm_5_joint": 0.0, "arm_6_joint": 0.0}, 1e-5),
+    # the shoulder 30.6 / 30.4 mm from the yaw axis along the arm (radial_offset); SO-101's sub-1e-9 rounding
+    # (strict tolerances) leaves 5e-12 m, recorded as model_error with tol=1e-9
+    (REAL / "so100.urdf", "jaw", {"wrist_roll": 0.0, "gripper": 0.0}, None),
+    (REAL / "so101_new_calib.urdf", "gripper_frame_link", {"wrist_roll": 0.0}, 1e-9),
 ]

@@ -100,16 +100,26 @@ def test_real_arms_detected_by_hand():
     assert 0 < p4.model_error < 1e-5
 
 
-def test_so_arms_are_refused_for_their_shoulder_offset():
-    # SO-100 / SO-101: the shoulder-lift axis passes ~30 mm in front of the pan axis, along the arm: an offset
-    # the model (base transform, lateral offset d) has no field for. Refused with the number, by both readers.
-    for f, tip, lock, miss in [(REAL / "so100.urdf", "jaw", {"wrist_roll": 0.0, "gripper": 0.0}, "0.0306"),
-                               (REAL / "so101_new_calib.urdf", "gripper_frame_link", {"wrist_roll": 0.0}, "0.030399")]:
-        with pytest.raises(U.URDFStructureError, match=f"shoulder_lift: the shoulder .* misses the yaw axis by {miss}\\d* m "
-                                                       f"along the arm"):
-            load(f, tip, lock, 1e-4)
-    with pytest.raises(ValueError, match="shoulder_lift: the shoulder .* misses the yaw axis by 0.030399"):
-        redkin.from_mjcf(REAL / "so101_new_calib.xml", tip="gripper", lock={"wrist_roll": 0.0})
+def test_so_arms_load_with_their_shoulder_offset():
+    # SO-100 / SO-101: the shoulder-lift axis passes 30.6 / 30.4 mm from the pan axis along the arm (the files'
+    # shoulder_lift origins: z = 0.0306 in SO-100's rotated shoulder frame, x = -0.0303992 in SO-101's): the radial
+    # offset a, its sign that of the model's arm direction at q1 = 0. By both readers for SO-101.
+    so100 = load(REAL / "so100.urdf", "jaw", {"wrist_roll": 0.0, "gripper": 0.0}, None)
+    assert so100.radial_offset == pytest.approx(-0.0306, abs=1e-15)
+    assert so100.base_height == pytest.approx(0.0165 + 0.1025, abs=1e-6) and abs(so100.lateral_offset) < 1e-6
+    so101 = load(REAL / "so101_new_calib.urdf", "gripper_frame_link", {"wrist_roll": 0.0}, 1e-9)
+    assert abs(so101.radial_offset) == pytest.approx(0.0303992, abs=1e-6) and 0 < so101.model_error < 1e-11
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PlaceholderInertiaWarning)
+        mj = redkin.from_mjcf(REAL / "so101_new_calib.xml", tip="gripper", lock={"wrist_roll": 0.0}, tol=1e-9)
+    assert mj.radial_offset == pytest.approx(so101.radial_offset, abs=1e-6)    # the MJCF's own rounding (quats)
+    q = np.random.default_rng(7).uniform(mj.limits[:, 0], mj.limits[:, 1], (300, 4))
+    assert np.linalg.norm(closed_form(mj, q) - mujoco_fk(REAL / "so101_new_calib.xml", mj, q, "gripper"),
+                          axis=1).max() <= max(mj.model_error, EXACT)
+    # the offset is there: without it the model misses the URDF's end point by up to 2 |a|
+    flat = dataclasses.replace(so100, radial_offset=0.0)
+    p = yourdfpy_fk(REAL / "so100.urdf", so100, q[:50], "jaw")
+    assert np.linalg.norm(closed_form(flat, q[:50]) - p, axis=1).max() > 0.03
 
 
 def test_refusals_suggest_tol_and_lock():

@@ -19,7 +19,9 @@ from offset_arms import ARMS, T_FLAT, configs, ref_points, ref_position
 PI, TAU = math.pi, 2 * math.pi
 LIMITED = ArmModel(0.3, (0.3, 0.3, 0.2), limits=[(-2.9, 2.9), (-1.9, 2.1), (-2.5, 2.5), (-2.0, 2.0)],
                    lateral_offset=0.08, base_transform=ARMS["d<0, T"].base_transform)
-OFFSET_ARMS = {"LIMITED": LIMITED, **{k: ARMS[k] for k in ("d", "d<0, T", "d, T, limits")}}
+OFFSET_ARMS = {"LIMITED": LIMITED, **{k: ARMS[k] for k in ("d", "d<0, T", "d, T, limits", "a", "a<0, d, T, limits")},
+               "LIMITED, a": ArmModel(0.3, (0.3, 0.3, 0.2), limits=LIMITED.limits, radial_offset=0.0306,
+                                      lateral_offset=0.08, base_transform=LIMITED.base_transform)}
 
 
 def ends(rr, j):
@@ -57,7 +59,8 @@ def scan(arm, p, n):
 
 
 def targets(arm, seed):
-    """Reachable targets (from configurations in the limits), one near the offset cylinder, one inside it."""
+    """Reachable targets (from configurations in the limits), one near the offset cylinder, one inside it (for d = 0
+    both on the yaw axis: q1 free)."""
     p = list(ref_position(arm, configs(arm, 4, seed)))
     T = np.eye(4) if arm.base_transform is None else arm.base_transform
     d = abs(arm.lateral_offset)
@@ -83,7 +86,7 @@ def test_exact_sets_agree_with_a_dense_scan(name):
                 dist = np.abs((bad[:, None] - e[None, :] + PI) % TAU - PI).min(axis=1)
                 assert dist.max() <= 2 * step, (name, i, j, dist.max())
             assert abs(ok[:, j].mean() * TAU - rr.measure()[j]) <= (len(e) + 1) * step
-        if i == 5:                                     # inside the offset cylinder: nothing
+        if i == 5 and arm.lateral_offset != 0.0:       # inside the offset cylinder: nothing (d = 0: on the axis)
             assert rr.empty
         err = bisect_transitions(arm, p, rr)
         assert np.all(err <= 1e-12), (name, i, err.max() if err.size else None)

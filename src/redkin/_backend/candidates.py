@@ -48,7 +48,7 @@ def _by_elbow_distance(l2, l3, l4, m, n, R, th, delta2):
     return _by_elbow_angle(l2, l3, l4, m, n, np.concatenate([th + a, th - a], axis=-1))
 
 
-def candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0):
+def candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0, a=0.0):
     """NumPy twin of :func:`candidates`."""
     out = []
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):   # far targets: inf, then NaN = none
@@ -60,6 +60,9 @@ def candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0):
         R = np.hypot(r, n)
         for b in (1, -1):
             m = b * r
+            if a != 0.0:                               # the radial offset: m = base rho - a from the shoulder
+                m = m - a
+                R = np.hypot(m, n)
             th = np.arctan2(n, m)
             parts = [_by_wrist_distance(l4, R, th, rho2), th, th + PI]      # th, th+pi: |AC| extreme
             al = np.broadcast_to(alpha, (P.shape[0], alpha.size))
@@ -96,11 +99,12 @@ def _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca, sa):
     return k + 2
 
 
-def _cand_kernel(P, l1, l2, l3, l4, d, rho2, ca, sa, delta2, full, out, i0, i1):
+def _cand_kernel(P, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i0, i1):
     """Scalar kernel of :func:`candidates` for targets i0 <= i < i1 (compiled with Numba when present).
 
     ``ca, sa``: cos and sin of the fixed q2 angles (limits, pi); ``d`` the lateral offset (m): the planar
-    reach is ``sqrt(r^2 - d^2)`` (NaN, no candidate, inside the offset cylinder).
+    reach is ``sqrt(r^2 - d^2)`` (NaN, no candidate, inside the offset cylinder); ``ar`` the radial
+    offset (m): the end point is at ``m = base rho - a`` from the shoulder.
     """
     ad = abs(d)
     for i in range(i0, i1):
@@ -111,6 +115,9 @@ def _cand_kernel(P, l1, l2, l3, l4, d, rho2, ca, sa, delta2, full, out, i0, i1):
         R = math.hypot(r, n)
         for ib in range(2):
             m = r if ib == 0 else -r
+            if ar != 0.0:
+                m = m - ar
+                R = math.hypot(m, n)
             th = math.atan2(n, m)
             ct, st = (m / R, n / R) if R > 0.0 else (1.0, 0.0)
             k = 0
@@ -140,11 +147,11 @@ def _cand_kernel(P, l1, l2, l3, l4, d, rho2, ca, sa, delta2, full, out, i0, i1):
                 k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c + st * s, st * c - ct * s)
 
 
-def _cand_chunked(P, l1, l2, l3, l4, d, rho2, ca, sa, delta2, full, out):
+def _cand_chunked(P, l1, l2, l3, l4, d, a, rho2, ca, sa, delta2, full, out):
     """:func:`_cand_kernel` over 64 chunks of the targets, in parallel threads."""
     n = P.shape[0]
     for c in prange(64):
-        _cand_kernel(P, l1, l2, l3, l4, d, rho2, ca, sa, delta2, full, out, (n * c) // 64, (n * (c + 1)) // 64)
+        _cand_kernel(P, l1, l2, l3, l4, d, a, rho2, ca, sa, delta2, full, out, (n * c) // 64, (n * (c + 1)) // 64)
 
 
 def arcs_numpy(c):
@@ -188,8 +195,9 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
     """
     l1, l2, l3, l4, s_tol, k1, k2, lim = _ik.kernel_consts(geo)
     d = _ik.lateral(geo, 12)
+    ar = _ik.radial(geo, 12)
     n = P.shape[0]
-    _cand_kernel(P, l1, l2, l3, l4, d, rho2, ca, sa, delta2, full, C, 0, n)
+    _cand_kernel(P, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, C, 0, n)
     nk = C.shape[2]
     m = 0
     for i in range(n):
@@ -210,7 +218,7 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
                 if e > a:
                     ew, lce, yp = _ik.eps_terms(z, 0.5 * (a + e), l1, l4)
                     v = _ik.base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
-                                       k1, k2, lim, d)
+                                       k1, k2, lim, d, ar)
                     lo[m] = a
                     hi[m] = e
                     rows[m] = 2 * i + b
@@ -234,20 +242,20 @@ if NUMBA is not None:
     _range_serial = NUMBA.njit(error_model="numpy", **_jit)(_range_kernel)
 
 
-def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0):
+def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0, a=0.0):
     """Candidate ends, (N, 2, K) per base branch (+1, -1) in [-pi, pi), NaN where none.
 
     P (N, 3) targets (m) in the arm's base frame O; l1..l4 the geometry; ``rho2`` the values of |AC|^2,
     ``alpha`` the q2 angles and ``delta2`` the values of |BD|^2 where validity
     can change; ``full`` adds the stationary points of the joints; ``d`` the
-    lateral offset (m).
+    lateral offset (m), ``a`` the radial offset (m).
     """
-    d = float(d)
+    d, a = float(d), float(a)
     if _cand_serial is None:
-        return candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d)
+        return candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d, a)
     k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
     out = np.empty((P.shape[0], 2, k))
-    args = (P, l1, l2, l3, l4, d, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), out)
+    args = (P, l1, l2, l3, l4, d, a, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), out)
     if P.shape[0] <= 1024:
         _cand_serial(*args, 0, P.shape[0])
     else:
@@ -295,8 +303,8 @@ def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
         ok = np.empty((size, 2), dtype=np.bool_)
         m = _range_serial(P, H1, h2, geo, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), C, lo, hi, rows, ok)
         return lo[:m], hi[:m], rows[:m], ok[:m]
-    c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full, _ik.lateral(geo, 12)),
-                axis=-1)
+    c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full, _ik.lateral(geo, 12),
+                           _ik.radial(geo, 12)), axis=-1)
     lo, hi, rows = arcs(c)
     i = rows >> 1
     _, st = _ik.solve(geo, P[i], 0.5 * (lo + hi), H1[i], np.broadcast_to(np.float64(h2), rows.shape))

@@ -14,7 +14,7 @@ import math
 import types
 
 __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
-           "INSIDE_OFFSET", "OFFSET_TOL", "lateral",
+           "INSIDE_OFFSET", "OFFSET_TOL", "lateral", "radial",
            "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
 
 import numpy as np
@@ -44,6 +44,15 @@ INSIDE_OFFSET = TOO_FAR | TOO_NEAR
 def lateral(geo, k):
     """The lateral offset d (m) of a packed geometry whose link and limit entries end at index k: geo[k], or 0."""
     return geo[k] if geo.shape[0] > k else 0.0
+
+
+def radial(geo, k):
+    """The radial offset a (m) of a packed geometry whose link and limit entries end at index k: geo[k + 1], or 0.
+
+    The offsets follow the links and limits as ``(d, a)`` when a != 0, ``(d,)`` when only d != 0
+    (:class:`redkin.models.ArmModel`).
+    """
+    return geo[k + 1] if geo.shape[0] > k + 1 else 0.0
 
 
 def fit_limit(v, lo, hi):
@@ -146,16 +155,18 @@ def eps_terms(z, e, l1, l4):
     return ew, l4 * ce, (z - l1) - l4 * se   # eqs. (37), (39): y'
 
 
-def base_pair(r, v1, ew, lce, yp, h2, base, l2, l3, s_tol, k1, k2, lim, d):
+def base_pair(r, v1, ew, lce, yp, h2, base, l2, l3, s_tol, k1, k2, lim, d, a):
     """Both elbows of one base branch (``base`` +1 or -1) from the shared terms: 10 values (q, status; q, status).
 
     ``r`` the planar reach rho of :func:`shared_terms` (NaN inside the offset
     cylinder: both reach bits, :data:`INSIDE_OFFSET`); ``d`` the lateral offset
-    (the base axis is a free-q1 point only for d = 0).
+    (the base axis is a free-q1 point only for d = 0); ``a`` the radial offset:
+    the end point lies at ``m = base rho - a`` from the shoulder in the chain plane.
     """
     flag0 = BASE_AXIS if (r == 0.0 and d == 0.0) else 0
     inside = r != r
-    far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(base * r - lce, yp, k1, k2, l2, l3, s_tol, h2)   # eqs. (36), (38)
+    xp = (base * r - lce) if a == 0.0 else ((base * r - a) - lce)
+    far, near, sh, q2p, q3p, q2m, q3m = _elbow_pair(xp, yp, k1, k2, l2, l3, s_tol, h2)   # eqs. (36), (38)
     far = far | inside
     near = near | inside
     a1, a2, a3, a4, sa = _fit_branch(v1, q2p, q3p, V.wrap(ew - q2p - q3p), lim, flag0, far, near, sh)  # eq. (34)
@@ -196,9 +207,10 @@ def ik_kernel(R, V1, EW, LCE, YP, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3,
     """
     _, l2, l3, _, s_tol, k1, k2, lim = kernel_consts(geo)
     d = lateral(geo, 12)
+    a = radial(geo, 12)
     for i in range(R.shape[0]):
         P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = base_pair(
-            R[i], V1[i], EW[i], LCE[i], YP[i], H2[i], base, l2, l3, s_tol, k1, k2, lim, d)
+            R[i], V1[i], EW[i], LCE[i], YP[i], H2[i], base, l2, l3, s_tol, k1, k2, lim, d, a)
 
 
 def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
@@ -211,6 +223,7 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
     """
     l1, l2, l3, l4, s_tol, k1, k2, lim = kernel_consts(geo)
     d = lateral(geo, 12)
+    ar = radial(geo, 12)
     r, v1p, v1m, ew, lce, yp = shared_terms(x, y, z, e, h1, l1, l4, lim[0], lim[1], d)
     o = O.reshape(O.size)
     st = ST.reshape(ST.size)
@@ -219,7 +232,7 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
         if sel >= 0 and sel // 2 != b:
             continue
         a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
-                                                            1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d)
+                                                            1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d, ar)
         for el in range(2):
             k = 2 * b + el
             if sel >= 0 and sel != k:
@@ -269,9 +282,9 @@ prange = range
 ik_serial = ik_parallel = None   # (set when Numba is present)
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    fit_limit, _elbow_pair, _fit_branch, eps_terms, base_pair, kernel_consts, lateral = (
+    fit_limit, _elbow_pair, _fit_branch, eps_terms, base_pair, kernel_consts, lateral, radial = (
         NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch, eps_terms, base_pair,
-                                                          kernel_consts, lateral))
+                                                          kernel_consts, lateral, radial))
     shared_terms = NUMBA.njit(inline="always", **_jit)(shared_terms)
     shared_kernel = NUMBA.njit(**_jit)(shared_kernel)
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
@@ -359,6 +372,7 @@ def _ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
     limits = np.asarray(geo[4:12], dtype=float).reshape(4, 2)
     r = np.hypot(X, Y)
     d = float(lateral(np.asarray(geo), 12))
+    ar = float(radial(np.asarray(geo), 12))
     axis = r == 0.0
     if d == 0.0:
         q1 = _wrap(np.where(axis, H1, np.arctan2(Y, X)))
@@ -374,7 +388,7 @@ def _ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
     st = np.empty((nk, X.size), dtype=np.int64)
     k = 0
     for sb in bases:
-        xp = sb * r - l4 * ce
+        xp = (sb * r - l4 * ce) if ar == 0.0 else (sb * r - ar) - l4 * ce
         S2, c3, a3, K, c = _triangle(l2, l3, xp, yp)
         reach = np.where(c3 > 1 + REACH_TOL, TOO_FAR, 0) | np.where(c3 < -1 - REACH_TOL, TOO_NEAR, 0)
         shoulder = (np.sqrt(S2) <= SHOULDER_TOL * (l2 + l3)) & (reach == 0)

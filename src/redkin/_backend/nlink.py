@@ -39,8 +39,8 @@ def limit_bit(j):
 
 
 def n_of(geo):
-    """n, the number of planar links, of a packed geometry ``(l1, l_1..l_n, lo1, hi1, ...[, d])``: len = 3 + 3 n
-    (+ 1 with a lateral offset d, :class:`redkin.models.ArmModel`)."""
+    """n, the number of planar links, of a packed geometry ``(l1, l_1..l_n, lo1, hi1, ...[, d[, a]])``: len = 3 + 3 n
+    (+ 1 with a lateral offset d, + 2 with a radial offset a, :class:`redkin.models.ArmModel`)."""
     return (geo.shape[0] - 3) // 3
 
 
@@ -155,6 +155,7 @@ def _nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
     r = np.hypot(X, Y)
     axis = r == 0.0
     d = float(K.lateral(np.asarray(geo), 3 + 3 * n))
+    ar = float(K.radial(np.asarray(geo), 3 + 3 * n))
     if d == 0.0:
         q1 = wrap(np.where(axis, H1, np.arctan2(Y, X)))
         cyl = None
@@ -171,7 +172,7 @@ def _nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
     st = np.empty((4, X.size), dtype=np.int64)
     k = 0
     for sb in (1.0, -1.0):
-        xp = sb * r - lce
+        xp = (sb * r - lce) if ar == 0.0 else (sb * r - ar) - lce
         S2, c3, a3, Kt, c = K.triangle_numpy(l2, l3, xp, yp)
         reach = np.where(c3 > 1 + K.REACH_TOL, K.TOO_FAR, 0) | np.where(c3 < -1 - K.REACH_TOL, K.TOO_NEAR, 0)
         shoulder = (np.sqrt(S2) <= K.SHOULDER_TOL * (l2 + l3)) & (reach == 0)
@@ -206,13 +207,12 @@ def _nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
 
 
 def geo3_of(geo):
-    """The packed 3-link geometry the two-link kernel reads: (l1, l2, l3, l_3 or 0, limits of q1..q4 or +-inf[, d])."""
+    """The packed 3-link geometry the two-link kernel reads: (l1, l2, l3, l_3 or 0, limits of q1..q4 or +-inf[, d[, a]])."""
     n = n_of(geo)
     lim = np.asarray(geo[1 + n:3 + 3 * n], dtype=float)
     l3rd = geo[3] if n >= 3 else 0.0
     lim4 = lim[:8] if n >= 3 else np.concatenate([lim[:6], [-np.inf, np.inf]])
-    d = float(K.lateral(np.asarray(geo), 3 + 3 * n))
-    return np.ascontiguousarray(np.concatenate([[geo[0], geo[1], geo[2], l3rd], lim4] + ([[d]] if d else [])))
+    return np.ascontiguousarray(np.concatenate([[geo[0], geo[1], geo[2], l3rd], lim4, geo[3 + 3 * n:]]))
 
 
 def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):

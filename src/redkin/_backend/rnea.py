@@ -14,6 +14,10 @@ sample costs about 60 (n + 1) multiply-adds and two sin/cos per body.
 Packed parameters (``params``, (B, 13) float64, B = n + 1 bodies): per body
 ``mass, cx, cy, cz, ixx, iyy, izz, ixy, ixz, iyz, px, py, pz`` (kg, m, kg m^2,
 the inertia about the centre of mass; ``p`` the body origin in its parent's frame).
+
+Gravity ``g`` is a vector (3,) in the base frame O: the acceleration the base is given
+upwards (m/s^2), ``-gravity``; ``(0, 0, 9.81)`` for a vertical yaw axis, ``R^T (0, 0, 9.81)``
+for a base transform of rotation R (a tilted yaw axis), ``(0, 0, 0)`` without gravity.
 """
 from __future__ import annotations
 
@@ -98,12 +102,14 @@ def _body_backward(P, k, F0, F1, F2, N0, N1, N2, f0, f1, f2, n0, n1, n2, cn, sn,
 
 
 def rnea_kernel(P, g, q, qd, qdd, out):
-    """tau (N, B) into ``out``: one loop over samples; ``g`` the gravity (m/s^2, along -z), q/qd/qdd (N, B)."""
+    """tau (N, B) into ``out``: one loop over samples; ``g`` (3,) the base's upward acceleration (m/s^2, = -gravity
+    in O), q/qd/qdd (N, B)."""
     N, B = q.shape
     S = np.empty((B, 8))                      # per body: F, N, cos, sin
+    g0, g1, g2 = g[0], g[1], g[2]
     for i in range(N):
-        w0 = w1 = w2 = d0 = d1 = d2 = a0 = a1 = 0.0
-        a2 = g
+        w0 = w1 = w2 = d0 = d1 = d2 = 0.0
+        a0, a1, a2 = g0, g1, g2
         for k in range(B):
             c, s = math.cos(q[i, k]), math.sin(q[i, k])
             (w0, w1, w2, d0, d1, d2, a0, a1, a2, F0, F1, F2, N0, N1, N2) = _body_forward(
@@ -132,8 +138,8 @@ def rnea_numpy(P, g, q, qd, qdd):
     """Pure NumPy twin of :func:`rnea_kernel`: tau (N, B) from q, qd, qdd (N, B)."""
     N, B = q.shape
     z = np.zeros(N)
-    w0 = w1 = w2 = d0 = d1 = d2 = a0 = a1 = z
-    a2 = np.full(N, float(g))
+    w0 = w1 = w2 = d0 = d1 = d2 = z
+    a0, a1, a2 = (np.full(N, float(v)) for v in g)
     C, Sn = np.cos(q), np.sin(q)
     store = []
     for k in range(B):
@@ -168,7 +174,8 @@ if NUMBA is not None:
 def rnea(P, g, q, qd, qdd, out=None):
     """tau (N, B) (N m): the compiled kernel (serial for small batches, parallel chunks for large) or the twin.
 
-    ``P`` packed parameters (B, 13), ``g`` gravity (m/s^2), ``q``, ``qd``, ``qdd``
+    ``P`` packed parameters (B, 13), ``g`` (3,) float64 the base's upward acceleration (m/s^2, -gravity in O:
+    (0, 0, 9.81) for a vertical yaw axis), ``q``, ``qd``, ``qdd``
     C-contiguous float64 (N, B); ``out`` an optional (N, B) float64 array to write.
     """
     if rnea_serial is None:

@@ -180,6 +180,8 @@ def describe_loaded(arm, path):
     """One line on a loaded arm: links, the offsets, the model error (printed by report --urdf and view --urdf)."""
     parts = [f"{path}: {arm.name}, {arm.n_links} planar links ({', '.join(f'{v:.6g}' for v in arm.links)} m), "
              f"l1 = {arm.base_height:.6g} m"]
+    if arm.radial_offset != 0.0:
+        parts.append(f"radial offset a = {arm.radial_offset:.6g} m (the shoulder in front of the yaw axis)")
     parts.append(f"lateral offset d = {arm.lateral_offset:.6g} m")
     T = arm.base_transform
     if T is None:

@@ -9,15 +9,21 @@ no state (the simulator's mutable state lives in its own data object).
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..models.arm import joint_origins
 
 __all__ = ["GRAVITY", "DynamicsModel", "dynamics_model", "merged_bodies"]
 
 #: Gravity (m/s^2) along -z: MuJoCo's default, so that the simulated arm and the model agree.
 GRAVITY = 9.81
+
+
+#: The kernels' base acceleration without gravity.
+NO_GRAVITY = np.zeros(3)
+NO_GRAVITY.setflags(write=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -32,12 +38,30 @@ class DynamicsModel:
     n_joints : int
         B = number of links + 1.
     gravity : float
-        m/s^2 along -z.
+        m/s^2, along -``up``.
+    up : ndarray (3,), read-only
+        The world's vertical (unit) in the arm's base frame O: ``R^T (0, 0, 1)`` for a
+        ``base_transform`` of rotation R (the base link frame's z is the vertical, as
+        MuJoCo's world z in :func:`redkin.sim.to_mjcf`); (0, 0, 1) without one.
     """
 
     packed: np.ndarray
     n_joints: int
     gravity: float = GRAVITY
+    up: np.ndarray = None
+
+    def __post_init__(self):
+        if self.up is None:
+            up = np.array([0.0, 0.0, 1.0])
+            up.setflags(write=False)
+            object.__setattr__(self, "up", up)
+        g = self.gravity * self.up
+        g.setflags(write=False)
+        object.__setattr__(self, "_g", g)
+
+    def base_acceleration(self, gravity=True):
+        """The kernels' ``g`` (3,): the base's upward acceleration in O, ``gravity * up`` (m/s^2), or zeros."""
+        return self._g if gravity else NO_GRAVITY
 
 
 def merged_bodies(arm):
@@ -62,27 +86,19 @@ def merged_bodies(arm):
     return out
 
 
-#: A base transform may tilt the yaw axis by at most this much (rad) for the dynamics, whose gravity is along -z
-#: of the base frame O (CAD rounding of a vertical axis is ~1e-5 rad: a relative error of that size in g).
-MAX_TILT = 1e-4
-
-
 @functools.lru_cache(maxsize=64)
 def _packed(arm):
     rows = []
-    T = arm.base_transform
-    if T is not None:
-        tilt = math.acos(min(1.0, max(-1.0, float(T[2, 2]))))
-        if tilt > MAX_TILT:
-            raise ValueError(f"the dynamics take gravity along -z of the arm's base frame; this arm's base_transform "
-                             f"tilts the yaw axis by {tilt:.6g} rad from the vertical (at most {MAX_TILT:g})")
-    # the first pitch body sits at (0, d, l1) in body 0: the chain plane at the lateral offset d (issue 20)
-    origins = [(0.0, 0.0, 0.0), (0.0, arm.lateral_offset, arm.base_height)] + [(v, 0.0, 0.0) for v in arm.links[:-1]]
+    # the first pitch body sits at (a, d, l1) in body 0: the radial and lateral offsets (issue 20)
+    origins = joint_origins(arm)
     for (m, c, I), p in zip(merged_bodies(arm), origins):
         rows.append([m, *c, I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2], *p])
     P = np.ascontiguousarray(rows, dtype=float)
     P.setflags(write=False)
-    return DynamicsModel(P, len(arm.links) + 1)
+    T = arm.base_transform
+    up = np.array([0.0, 0.0, 1.0]) if T is None else np.array(T[2, :3], dtype=float)   # R^T e_z: the vertical in O
+    up.setflags(write=False)
+    return DynamicsModel(P, len(arm.links) + 1, up=up)
 
 
 def dynamics_model(arm) -> DynamicsModel:

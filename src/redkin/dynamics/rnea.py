@@ -6,7 +6,8 @@ returns N m (or kg m^2, J). The equation of motion is
 
     tau = M(q) qdd + c(q, qd) + g(q)
 
-with gravity ``GRAVITY`` along -z. The kernel is :mod:`redkin._backend.rnea`
+with gravity ``GRAVITY`` along the world's -z: -z of the base frame O, or with a
+``base_transform`` of rotation R (a tilted yaw axis) ``-R^T e_z`` in O. The kernel is :mod:`redkin._backend.rnea`
 (compiled with Numba; hand-written for a yaw + parallel-pitch chain: 1-2 M
 samples/s per core, see benchmarks/bench_dynamics.py). No joint friction,
 damping or motor inertia (armature): the simulator adds those on its own side.
@@ -17,7 +18,7 @@ import numpy as np
 
 from .._backend import rnea as _k
 from .._numeric import as_real
-from .model import dynamics_model
+from .model import NO_GRAVITY, dynamics_model
 
 __all__ = ["rnea", "inverse_dynamics", "mass_matrix", "gravity_torque", "bias_torque", "kinetic_energy", "potential_energy"]
 
@@ -52,7 +53,7 @@ def rnea(model, q, qd, qdd, out=None, gravity=True):
     >>> rnea(dynamics_model(powercube()), z, z, z).round(3).tolist()
     [[0.0, 62.877, 21.275, 3.118]]
     """
-    return _k.rnea(model.packed, model.gravity if gravity else 0.0, q, qd, qdd, out)
+    return _k.rnea(model.packed, model.base_acceleration(gravity), q, qd, qdd, out)
 
 
 def inverse_dynamics(arm, q, qd, qdd, gravity=True):
@@ -82,7 +83,7 @@ def inverse_dynamics(arm, q, qd, qdd, gravity=True):
     model = dynamics_model(arm)
     n = model.n_joints
     return _run(model, _joints(q, n, "q"), _joints(qd, n, "qd"), _joints(qdd, n, "qdd"),
-                model.gravity if gravity else 0.0)
+                model.base_acceleration(gravity))
 
 
 def gravity_torque(arm, q):
@@ -97,7 +98,7 @@ def gravity_torque(arm, q):
     model = dynamics_model(arm)
     q = _joints(q, model.n_joints, "q")
     z = np.zeros(q.shape)
-    return _run(model, q, z, z, model.gravity)
+    return _run(model, q, z, z, model.base_acceleration())
 
 
 def bias_torque(arm, q, qd):
@@ -112,7 +113,7 @@ def bias_torque(arm, q, qd):
     model = dynamics_model(arm)
     n = model.n_joints
     q, qd = _joints(q, n, "q"), _joints(qd, n, "qd")
-    return _run(model, q, qd, np.zeros(np.broadcast_shapes(q.shape, qd.shape)), 0.0)
+    return _run(model, q, qd, np.zeros(np.broadcast_shapes(q.shape, qd.shape)), NO_GRAVITY)
 
 
 def mass_matrix(arm, q):
@@ -132,7 +133,7 @@ def mass_matrix(arm, q):
     q = _joints(q, n, "q")
     z = np.zeros(q.shape)
     E = np.eye(n)
-    cols = [_run(model, q, z, np.broadcast_to(E[j], q.shape), 0.0) for j in range(n)]
+    cols = [_run(model, q, z, np.broadcast_to(E[j], q.shape), NO_GRAVITY) for j in range(n)]
     M = np.stack(cols, axis=-1)
     return 0.5 * (M + np.swapaxes(M, -1, -2))
 
@@ -148,12 +149,14 @@ def kinetic_energy(arm, q, qd):
     """
     model = dynamics_model(arm)
     qd = _joints(qd, model.n_joints, "qd")
-    tau = _run(model, _joints(q, model.n_joints, "q"), np.zeros(qd.shape), qd, 0.0)   # M qd
+    tau = _run(model, _joints(q, model.n_joints, "q"), np.zeros(qd.shape), qd, NO_GRAVITY)   # M qd
     return 0.5 * np.sum(tau * qd, axis=-1)
 
 
 def potential_energy(arm, q):
     """Gravitational potential energy ``sum m_k g z_k`` (J) of the bodies' centres of mass above the base, (...).
+
+    ``z_k`` is the height along the world's vertical (``up . p_k``, p_k in O: a tilted yaw axis counts).
 
     Examples
     --------
@@ -175,4 +178,18 @@ def potential_energy(arm, q):
     cz = np.array([b[1][2] for b in base[1:]])
     m = np.array([b[0] for b in base])
     z = z0 + cx * s + cz * c
-    return model.gravity * (m[0] * base[0][1][2] + np.sum(m[1:] * z, axis=-1))
+    if model.up[2] == 1.0:                              # the yaw axis vertical: the heights alone
+        return model.gravity * (m[0] * base[0][1][2] + np.sum(m[1:] * z, axis=-1))
+    # a tilted yaw axis: up . p of every centre of mass, p = Rz(q1) (body-0 frame point)
+    cy = np.array([b[1][1] for b in base[1:]])
+    x0 = arm.radial_offset + np.concatenate([np.zeros(q.shape[:-1] + (1,)), np.cumsum(links * c, axis=-1)[..., :-1]],
+                                            axis=-1)
+    x, y = x0 + cx * c - cz * s, arm.lateral_offset + cy
+    c0x, c0y, c0z = base[0][1]
+    X = np.concatenate([np.full(q.shape[:-1] + (1,), c0x), x], axis=-1)
+    Y = np.concatenate([np.full(q.shape[:-1] + (1,), c0y), np.broadcast_to(y, x.shape)], axis=-1)
+    Z = np.concatenate([np.full(q.shape[:-1] + (1,), c0z), z], axis=-1)
+    c1, s1 = np.cos(q[..., :1]), np.sin(q[..., :1])
+    u = model.up
+    h = u[0] * (c1 * X - s1 * Y) + u[1] * (s1 * X + c1 * Y) + u[2] * Z
+    return model.gravity * np.sum(m * h, axis=-1)

@@ -12,8 +12,9 @@ finite (``q = 1e308`` gives the pose of ``wrap(1e308)``, not NaN). With the
 arm's lengths bounded (:class:`redkin.models.ArmModel`), every result is finite.
 
 Offsets (issue 20): with the arm's ``lateral_offset`` d the chain plane lies at
-distance d from the yaw axis along the pitch axes, so a point (m, n) of the
-planar chain is ``Rz(q1) (m, d, l1 + n)`` in the base frame O; with its
+distance d from the yaw axis along the pitch axes, and with its ``radial_offset`` a
+the shoulder lies a in front of the yaw axis, so a point (m, n) of the
+planar chain is ``Rz(q1) (a + m, d, l1 + n)`` in the base frame O; with its
 ``base_transform`` T every point and direction is then given in the link frame,
 ``p = T @ p_O``. For d = 0 and no T the arithmetic is exactly the paper's
 (the same operations, bit for bit).
@@ -76,8 +77,8 @@ def _one(q, nj=4):
 
 
 def _has_offsets(arm):
-    """True when the arm has a lateral offset or a base transform (the paths of the paper's arm are skipped)."""
-    return arm.lateral_offset != 0.0 or arm.base_transform is not None
+    """True when the arm has a radial or lateral offset or a base transform (the paths of the paper's arm are skipped)."""
+    return arm.has_offsets
 
 
 def to_link(arm, p):
@@ -92,8 +93,9 @@ def to_link(arm, p):
 
 
 def _point(arm, m, n, c1, s1):
-    """One chain point (m, n) at q1 (c1, s1) in the link frame, plain floats: ``T @ Rz(q1) (m, d, l1 + n)``."""
+    """One chain point (m, n) at q1 (c1, s1) in the link frame, plain floats: ``T @ Rz(q1) (a + m, d, l1 + n)``."""
     d = arm.lateral_offset
+    m = m + arm.radial_offset
     x, y, z = m * c1 - d * s1, m * s1 + d * c1, arm.base_height + n
     T = arm.base_transform
     if T is None:
@@ -177,6 +179,8 @@ def _position(arm, q):
     mn = _planar_position(arm, q)
     m, n = mn[..., 0], mn[..., 1]
     d = arm.lateral_offset
+    if arm.radial_offset != 0.0:
+        m = m + arm.radial_offset
     if d != 0.0:
         c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
         return np.stack([m * c1 - d * s1, m * s1 + d * c1, arm.base_height + n], axis=-1)
@@ -234,6 +238,8 @@ def joint_positions(arm, q):
     m = np.concatenate([np.zeros(q.shape[:-1] + (2,)), np.cumsum(c * L, axis=-1)], axis=-1)
     n = np.concatenate([np.zeros(q.shape[:-1] + (2,)), np.cumsum(s * L, axis=-1)], axis=-1)
     n[..., 1:] += arm.base_height
+    if arm.radial_offset != 0.0:
+        m[..., 1:] += arm.radial_offset                 # A .. D: the shoulder a in front of the yaw axis
     c1, s1 = np.cos(q[..., 0])[..., None], np.sin(q[..., 0])[..., None]
     d = arm.lateral_offset
     if d == 0.0:
@@ -267,7 +273,7 @@ def jacobian(arm, q):
     ``J[:, j] = (c1 dm/dq_j, s1 dm/dq_j, dn/dq_j)`` for j = 2..4, where
     ``dm/dq_j = -sum_{k>=j} l_k sin(phi_k)``, ``dn/dq_j = sum_{k>=j} l_k cos(phi_k)``
     and ``phi_k = q2 + ... + q_k``. With the lateral offset d,
-    ``J[:, 0] = (-m s1 - d c1, m c1 - d s1, 0)`` (= z x p); with a base
+    ``J[:, 0] = (-m s1 - d c1, m c1 - d s1, 0)`` (= z x p; m + a with the radial offset a); with a base
     transform T every column is rotated by T's rotation.
 
     Examples
@@ -281,6 +287,8 @@ def jacobian(arm, q):
     q = _q(q, _nj(arm))
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     m = _planar_position(arm, q)[..., 0]
+    if arm.radial_offset != 0.0:
+        m = m + arm.radial_offset
     Jp = _planar_jacobian(arm, q)
     J = np.empty(q.shape[:-1] + (3, q.shape[-1]))
     d = arm.lateral_offset
@@ -315,6 +323,8 @@ def manipulability(arm, q):
     """
     q = _q(q, _nj(arm))
     m = _planar_position(arm, q)[..., 0]
+    if arm.radial_offset != 0.0:
+        m = m + arm.radial_offset                        # column 1 has the end point's distance a + m from the axis
     Jp = _planar_jacobian(arm, q)
     a, b = Jp[..., 0, :], Jp[..., 1, :]
     det2 = np.einsum("...i,...i", a, a) * np.einsum("...i,...i", b, b) - np.einsum("...i,...i", a, b) ** 2

@@ -30,7 +30,9 @@ With the ``lateral_offset`` d the chain plane lies at ``Rz(q1) (., d, .)``, so
 with ``r = hypot(x, y)`` the planar reach is ``rho = sqrt(r^2 - d^2)``:
 ``base=+1`` has ``m = +rho`` and ``q1 = atan2(y, x) - asin(d / r)``, ``base=-1``
 has ``m = -rho`` and ``q1 = atan2(y, x) + asin(d / r) + pi`` (turning the plane
-through pi puts the offset on the other side of the axis). A target inside the
+through pi puts the offset on the other side of the axis). With the
+``radial_offset`` a (the shoulder a in front of the yaw axis along the arm) q1 is
+the same and the end point lies at ``m - a`` from the shoulder. A target inside the
 offset cylinder (r < |d|) is out of reach on every branch
 (``Status.INSIDE_OFFSET``); q1 is never free for d != 0.
 """
@@ -100,22 +102,24 @@ def _inverse_floats(T):
 def planar_target(arm, p, base):
     """(m, n) of targets ``p`` (..., 3) in O (after :func:`to_base`) in the chain plane of branch ``base``, and q1.
 
-    ``m = base * rho`` with ``rho = sqrt(r^2 - d^2)`` (``r = hypot(x, y)``; rho = r
-    for d = 0; NaN inside the offset cylinder r < |d|), ``n = z - l1`` (m);
+    ``m = base * rho - a`` with ``rho = sqrt(r^2 - d^2)`` (``r = hypot(x, y)``; rho = r
+    for d = 0; NaN inside the offset cylinder r < |d|; a the radial offset), ``n = z - l1`` (m);
     q1 (rad, unwrapped): ``atan2(y, x)`` (+ pi for base -1) for d = 0, else
     ``atan2(y, x) -+ atan2(d, rho)`` (+ pi for base -1).
     """
     x, y = p[..., 0], p[..., 1]
     r = np.hypot(x, y)
-    d = arm.lateral_offset
+    d, ar = arm.lateral_offset, arm.radial_offset
     th = np.arctan2(y, x)
     if d == 0.0:
-        return base * r, p[..., 2] - arm.base_height, th + (0.0 if base > 0 else math.pi)
+        m = base * r if ar == 0.0 else base * r - ar
+        return m, p[..., 2] - arm.base_height, th + (0.0 if base > 0 else math.pi)
     ad = abs(d)
     with np.errstate(invalid="ignore"):
         rho = np.where(r < ad * (1.0 - K.OFFSET_TOL), np.nan, np.sqrt(np.maximum((r - ad) * (r + ad), 0.0)))
     a = np.arctan2(d, rho)
-    return base * rho, p[..., 2] - arm.base_height, (th - a) if base > 0 else (th + a + math.pi)
+    m = base * rho if ar == 0.0 else base * rho - ar
+    return m, p[..., 2] - arm.base_height, (th - a) if base > 0 else (th + a + math.pi)
 
 
 def _finite(a):
@@ -472,7 +476,7 @@ def shortfall(arm, p, eps, base=+1, elbow=+1, q1_hint=None) -> Shortfall:
     e = float(wrap(as_real(eps, "eps")))
     l2, l3, l4 = arm.links
     pO = to_base(arm, p)
-    if arm.lateral_offset == 0.0:
+    if arm.lateral_offset == 0.0 and arm.radial_offset == 0.0:
         m, n, q1 = base * math.hypot(pO[0], pO[1]), pO[2] - arm.base_height, math.atan2(pO[1], pO[0])
         q1 += 0.0 if base > 0 else math.pi
     else:

@@ -30,7 +30,7 @@ from . import dh
 from .convention import JointConvention
 from .inertia import Inertia, default_torque_limits, estimate
 
-__all__ = ["ArmModel", "require_three_links"]
+__all__ = ["ArmModel", "require_three_links", "joint_origins"]
 
 
 #: The number of planar links an arm may have: 2 .. MAX_LINKS (the status bits of 1 + n joints fit in uint16).
@@ -65,6 +65,22 @@ def require_three_links(arm, what):
     if len(arm.links) != 3:
         raise ValueError(f"{what} is for arms of 3 planar links (eps); this arm has {len(arm.links)}: use "
                          f"redkin.redundancy.redundant_set / kinematics.ik_all(phi=) (docs/nlink.md)")
+
+
+def joint_origins(arm):
+    """The origin of each joint's body in the previous body's frame at q = 0, ``[(x, y, z), ...]`` (m), 1 + n.
+
+    Body 0 (the yaw joint) at O; the first pitch body at ``(a, d, l1)`` (``radial_offset``,
+    ``lateral_offset``, ``base_height``); each later one at ``(l, 0, 0)`` along the link before
+    it. The frames of the dynamics, the MJCF and ``to_urdf``.
+
+    Examples
+    --------
+    >>> joint_origins(ArmModel(0.3, (0.3, 0.3, 0.2), lateral_offset=0.01))[:2]
+    [(0.0, 0.0, 0.0), (0.0, 0.01, 0.3)]
+    """
+    return ([(0.0, 0.0, 0.0), (arm.radial_offset, arm.lateral_offset, arm.base_height)]
+            + [(v, 0.0, 0.0) for v in arm.links[:-1]])
 
 
 def _as_radii(radii, n=3):
@@ -143,13 +159,19 @@ class ArmModel:
         The robot's joint names, signs, zeros and locked joints
         (:class:`redkin.models.convention.JointConvention`). Default None: the
         model's own (names q1 .., signs +1, zeros 0).
+    radial_offset : float, optional
+        a (m): the signed distance of the first pitch (shoulder) axis from the yaw
+        axis along the arm direction (the arm frame's x axis at q1 = 0), so that a
+        point (m, n) of the planar chain is ``Rz(q1) (a + m, d, l1 + n)``
+        (SO-100 / SO-101: about 30.5 mm). Default 0 (the paper's arm).
 
     Attributes
     ----------
     packed : ndarray (1 + n + 2 (1 + n),), read-only; (12,) for n = 3
         ``(l1, l2, l3, l4, lo1, hi1, ..., lo4, hi4)``: the form the compiled kernels read;
-        with a lateral offset d != 0 one more entry, d, at the end (the kernels read
-        it where present; the base transform is applied before and after them).
+        with a lateral offset d != 0 one more entry, d, at the end, and with a radial
+        offset a != 0 two, (d, a) (the kernels read them where present; the base
+        transform is applied before and after them).
     default_hints : (float, float)
         The free-joint hints of the IK when none is given: q1 on the base axis
         and q2 with the wrist at the shoulder, each 0 or the limit nearest to 0.
@@ -174,6 +196,7 @@ class ArmModel:
     base_transform: np.ndarray = field(default=None)
     model_error: float = 0.0
     convention: JointConvention = field(default=None)
+    radial_offset: float = 0.0
 
     def __post_init__(self):
         lk = as_real(self.links, "links")                       # TypeError for complex, strings, bools
@@ -212,6 +235,10 @@ class ArmModel:
         if abs(d) > MAX_LENGTH:
             raise ValueError(f"|lateral_offset| must be at most {MAX_LENGTH:g} m, got {self.lateral_offset!r}")
         object.__setattr__(self, "lateral_offset", d)
+        a = as_float(self.radial_offset, "radial_offset") + 0.0
+        if abs(a) > MAX_LENGTH:
+            raise ValueError(f"|radial_offset| must be at most {MAX_LENGTH:g} m, got {self.radial_offset!r}")
+        object.__setattr__(self, "radial_offset", a)
         object.__setattr__(self, "base_transform", _as_transform(self.base_transform))
         err = as_float(self.model_error, "model_error") + 0.0
         if not (math.isfinite(err) and err >= 0):
@@ -227,7 +254,8 @@ class ArmModel:
         object.__setattr__(self, "torque_limits", tl)
         lim.setflags(write=False)
         spd.setflags(write=False)
-        packed = np.concatenate([[h], links, lim.ravel()] + ([[d]] if d != 0.0 else []))
+        tail = [[d, a]] if a != 0.0 else [[d]] if d != 0.0 else []
+        packed = np.concatenate([[h], links, lim.ravel()] + tail)
         packed.setflags(write=False)
         object.__setattr__(self, "links", links)
         object.__setattr__(self, "base_height", h)
@@ -243,7 +271,7 @@ class ArmModel:
         return (type(self), self.base_height, self.links, self.limits.tobytes(), self.speed_limits.tobytes(),
                 self.name, self.inertia, self.torque_limits.tobytes(), self.link_radii, self.accel_limits.tobytes(), self.lateral_offset,
                 None if self.base_transform is None else self.base_transform.tobytes(), self.model_error,
-                self.convention)
+                self.convention, self.radial_offset)
 
     def __eq__(self, other):
         if not isinstance(other, ArmModel):
@@ -258,9 +286,14 @@ class ArmModel:
                              self.name, self.inertia, np.array(self.torque_limits), self.link_radii,
                              np.array(self.accel_limits), self.lateral_offset,
                              None if self.base_transform is None else np.array(self.base_transform),
-                             self.model_error, self.convention))
+                             self.model_error, self.convention, self.radial_offset))
 
     # -- geometry -----------------------------------------------------------------------------
+    @property
+    def has_offsets(self) -> bool:
+        """True when the arm has a radial or lateral offset or a base transform (not the paper's ideal arm)."""
+        return self.lateral_offset != 0.0 or self.radial_offset != 0.0 or self.base_transform is not None
+
     @property
     def n_links(self) -> int:
         """n, the number of planar links (3 for the paper's arm); the arm has 1 + n joints."""

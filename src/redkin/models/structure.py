@@ -13,8 +13,9 @@ the description's zero configuration:
   base link's x turned by the smallest rotation taking z onto the yaw axis)
   becomes ``ArmModel.base_transform`` (None when O is the base link frame);
 * the other moving joints are the pitch joints: their axes must be
-  perpendicular to the yaw axis and parallel to one another, and the first one
-  (the shoulder) must meet the yaw axis;
+  perpendicular to the yaw axis and parallel to one another; the first one
+  (the shoulder) may pass in front of or behind the yaw axis, along the arm:
+  its distance is ``ArmModel.radial_offset`` a (SO-100 / SO-101: ~30.5 mm);
 * the chain's plane may lie beside the yaw axis: the end point's distance from
   the yaw axis along the pitch axes is ``ArmModel.lateral_offset`` d (joint
   origins displaced along the pitch axes only move the chain along its own
@@ -375,9 +376,6 @@ def detect(tree, base=None, tip=None, lock=None, tol=None, name=None) -> LoadedC
     u = np.array([math.cos(theta0), math.sin(theta0), 0.0])          # the m direction of the arm plane at zero
     pitch = sp * ah                                                  # the model's pitch axis: -y of the arm frame
     yarm = -pitch
-    checks.append((abs(float(pts[1] @ u)), ptol, f"{names[1]}: the shoulder (first pitch axis) misses the yaw axis "
-                   f"by {abs(float(pts[1] @ u)):.6g} m along the arm (a shoulder offset: the model has a base "
-                   f"transform and a lateral offset d along the pitch axes, but no offset along the arm)"))
     worst = max(c[0] for c in checks)
     for misfit, limit, msg in checks:
         if misfit > limit:
@@ -391,6 +389,8 @@ def detect(tree, base=None, tip=None, lock=None, tol=None, name=None) -> LoadedC
     base_height = float(pts[1] @ z)
     d = float(tip_point @ yarm)
     d = 0.0 if abs(d) <= SNAP else d                   # rounding of an exact file: the chain through the yaw axis
+    ra = float(pts[1] @ u)                             # the shoulder's distance in front of the yaw axis
+    ra = 0.0 if abs(ra) <= SNAP else ra
     links, psi = [], []
     for k in range(len(moving) - 1):
         v = R.T @ (frames[k + 1][:3, :3] @ F[k + 2][:3, 3])    # link k+1: from pitch joint k+1 to the next point
@@ -417,7 +417,7 @@ def detect(tree, base=None, tip=None, lock=None, tol=None, name=None) -> LoadedC
     torque_limits = tuple(efforts) if all(e is not None and math.isfinite(e) and e > 0 for e in efforts) else None
     zero = {j.name: s * (0.0 - o) for (j, _), s, o in zip(moving, signs, offsets)}
     Tinv = np.linalg.inv(Tb)
-    inertia, body_links, held = _chain_inertia(tree, joints, zero, lock, tip, base_height, links, d, Tinv)
+    inertia, body_links, held = _chain_inertia(tree, joints, zero, lock, tip, base_height, links, d, ra, Tinv)
     conv = JointConvention(tuple(names), tuple(signs), tuple(offsets), tuple(lock.items()))
     default = tuple(f"joint_{k + 1}" for k in range(len(names)))
     if conv.is_identity and conv.names == default:
@@ -426,7 +426,7 @@ def detect(tree, base=None, tip=None, lock=None, tol=None, name=None) -> LoadedC
     try:
         arm = ArmModel(base_height, tuple(links), lim, spd, name=name or tree.name or "robot", inertia=inertia,
                        torque_limits=torque_limits, lateral_offset=d, base_transform=Tb_arm,
-                       convention=conv)
+                       convention=conv, radial_offset=ra)
     except ValueError as e:
         raise StructureError(f"{tree.source}: the detected arm is not valid: {e}") from None
     chain = LoadedChain(arm, tuple(names), tuple(signs), tuple(offsets), dict(lock), body_links, held)
@@ -488,11 +488,11 @@ def description_positions(joints, chain, q):
 
 
 def model_positions(arm, q):
-    """End points (..., 3) of the model with its offsets, in the base link frame: p = T @ Rz(q1) @ (m, d, l1 + n)."""
+    """End points (..., 3) of the model with its offsets, in the base link frame: p = T @ Rz(q1) @ (a + m, d, l1 + n)."""
     q = np.asarray(q, dtype=float)
     phi = np.cumsum(q[..., 1:], axis=-1)
     L = np.asarray(arm.links)
-    m = (L * np.cos(phi)).sum(-1)
+    m = arm.radial_offset + (L * np.cos(phi)).sum(-1)
     n = (L * np.sin(phi)).sum(-1)
     c, s = np.cos(q[..., 0]), np.sin(q[..., 0])
     d = arm.lateral_offset
@@ -557,18 +557,18 @@ def _combine(parts):
     return m, c, I
 
 
-def _chain_inertia(tree, joints, zero, lock, tip, base_height, links, d, Tinv):
+def _chain_inertia(tree, joints, zero, lock, tip, base_height, links, d, a, Tinv):
     """The arm's :class:`Inertia` from the links' inertials, the body links, the held joints.
 
     Body frames at model q = 0, in O: body 0 at O; pitch body k at its joint's point of the chain
-    plane (x, d, z); the payload at the end point D.
+    plane (x, d, z), the first at (a, d, l1); the payload at the end point D.
     """
     children = {}
     for j in tree.joints:
         children.setdefault(j.parent, []).append(j)
     on_chain = {j.name for j in joints}
     n = len(links)
-    origins = [np.zeros(3), np.array([0.0, d, base_height])]
+    origins = [np.zeros(3), np.array([a, d, base_height])]
     for L in links:
         origins.append(origins[-1] + [L, 0.0, 0.0])
     groups = [[] for _ in range(n + 2)]                 # bodies 0..n, then the payload
@@ -608,6 +608,8 @@ def _chain_inertia(tree, joints, zero, lock, tip, base_height, links, d, Tinv):
         add(j.child, T, g)
         branch(j.child, T, g)
     parts = [_combine(p) if p else None for p in groups]
+    if parts[-1] is not None and parts[-1][0] < PLACEHOLDER_MASS and not np.any(parts[-1][2]):
+        parts[-1] = None          # a tip frame's placeholder inertial (SO-101: 1e-9 kg, zero tensor): no payload
     payload = None if parts[-1] is None else LinkInertia(parts[-1][0], parts[-1][1],
                                                          0.5 * (parts[-1][2] + parts[-1][2].T))
     jn = [j.name for j in joints if j.name in zero]

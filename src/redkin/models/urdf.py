@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_file
-from .arm import ArmModel
+from .arm import ArmModel, joint_origins
 from .structure import (AXIS_TOL, POINT_TOL, JointSpec, LoadedChain, StructureError, Tree, detect,
                         link_inertial)
 
@@ -312,7 +312,7 @@ def urdf_text(arm) -> str:
     rob = ET.Element("robot", name=arm.name)
     ET.SubElement(rob, "link", name="base_link")
     n = len(arm.links)
-    xyz = [(0.0, 0.0, 0.0), (0.0, arm.lateral_offset, arm.base_height)] + [(l, 0.0, 0.0) for l in arm.links[:-1]]
+    xyz = joint_origins(arm)
     rpy = [(0.0, 0.0, 0.0)] * (n + 1)
     if arm.base_transform is not None:
         T = arm.base_transform

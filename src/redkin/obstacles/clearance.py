@@ -129,7 +129,7 @@ def packed_q_clearances(arm, q, kind, par, shift):
     The fused kernel (its FK of the four chain points is the paper's) for arms
     without offsets; otherwise the capsules of :func:`redkin.kinematics.joint_positions`.
     """
-    if arm.lateral_offset == 0.0 and arm.base_transform is None:
+    if not arm.has_offsets:
         geom = (arm.base_height,) + tuple(arm.links)
         return link_clearances_q(q, geom, arm.link_radii, kind, par, shift)
     return link_clearances(forward.joint_positions(arm, q), arm.link_radii, kind, par, shift)

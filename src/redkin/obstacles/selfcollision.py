@@ -91,7 +91,7 @@ def packed_q_self_clearances(arm, q, floor):
     The fused kernel (its FK of the chain points is the paper's) for arms
     without offsets; otherwise the capsules of :func:`redkin.kinematics.joint_positions`.
     """
-    if arm.lateral_offset == 0.0 and arm.base_transform is None:
+    if not arm.has_offsets:
         geom = (arm.base_height,) + tuple(arm.links)
         return _kernel_q(q, geom, arm.link_radii, floor)
     return _kernel(chain_points(arm, q), arm.link_radii, floor)

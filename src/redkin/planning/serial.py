@@ -71,6 +71,8 @@ def _encode_extras(arm):
         out["accel_limits"] = encode(np.array(arm.accel_limits))
     if arm.lateral_offset != 0.0:
         out["lateral_offset"] = float(arm.lateral_offset)
+    if arm.radial_offset != 0.0:
+        out["radial_offset"] = float(arm.radial_offset)
     if arm.base_transform is not None:
         out["base_transform"] = encode(np.array(arm.base_transform))
     if arm.model_error != 0.0:
@@ -104,7 +106,8 @@ def decode_arm(d, cls=ArmModel):
                accel_limits=None if d.get("accel_limits") is None else decode(d["accel_limits"]),
                lateral_offset=d.get("lateral_offset", 0.0),
                base_transform=None if d.get("base_transform") is None else decode(d["base_transform"]),
-               model_error=d.get("model_error", 0.0), convention=_decode_convention(d.get("convention")))
+               model_error=d.get("model_error", 0.0), convention=_decode_convention(d.get("convention")),
+               radial_offset=d.get("radial_offset", 0.0))
 
 
 def _decode_convention(c):

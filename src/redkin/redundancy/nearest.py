@@ -250,8 +250,9 @@ class _Problem:
         self.cont = span >= _FULL_TURN
         self.llo = arm.limits[:, 0] - 1e-6
         self.lhi = arm.limits[:, 1] + 1e-6
-        r, n, _ = inverse.planar_target(arm, inverse.to_base(arm, P), 1)     # r: the planar reach (with d: sqrt(r^2 - d^2))
-        m = np.stack([r, -r], axis=1)                              # (n, 2): base +1, -1
+        pO = inverse.to_base(arm, P)                               # m: base sqrt(r^2 - d^2) - a, per base
+        r, n, _ = inverse.planar_target(arm, pO, 1)
+        m = np.stack([r, -r if arm.radial_offset == 0.0 else inverse.planar_target(arm, pO, -1)[0]], axis=1)
         self.m, self.n = m, n[:, None]
         self.R = np.hypot(m, self.n)
         self.theta = np.arctan2(self.n, m)

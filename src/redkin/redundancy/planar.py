@@ -64,16 +64,17 @@ def region_slices(arm, p, phi4, q1_hint=None):
     K = phi4.size
     l5 = arm.links[3]
     z = p[2]
-    if arm.lateral_offset == 0.0 and arm.base_transform is None:
+    if not arm.has_offsets:
         r = math.hypot(p[0], p[1])
-    else:                                        # the planar reach sqrt(r^2 - d^2) of the target in O (NaN inside |d|)
+        mb = (r, -r)
+    else:                    # m = base sqrt(r^2 - d^2) - a of the target in O, per base (NaN inside |d|)
         pO = inverse.to_base(arm, p)
-        r, z = abs(float(inverse.planar_target(arm, pO, 1)[0])), float(pO[2])
+        mb, z = tuple(float(inverse.planar_target(arm, pO, b)[0]) for b in (1, -1)), float(pO[2])
     sub = _sub_arm(arm)
     lo5, hi5 = arm.limits[4] + np.array([-LIMIT_TOL, LIMIT_TOL])
     out = [[None] * 4 for _ in range(K)]
     for ib, b in enumerate((1.0, -1.0)):
-        m = b * r - l5 * np.cos(phi4)
+        m = mb[ib] - l5 * np.cos(phi4)
         nz = (z - arm.base_height) - l5 * np.sin(phi4)
         P3 = np.stack([np.abs(m), np.zeros(K), nz + arm.base_height], axis=-1)
         c = candidate_ends(sub, np.ascontiguousarray(P3), False).reshape(K, -1)     # both signs of m': a superset

@@ -120,7 +120,7 @@ def candidate_ends(arm, P, full):
     """
     rho2, alpha, delta2 = _candidate_params(arm, full)
     return C.candidates(inverse.to_base(arm, P), arm.base_height, *arm.links, rho2, alpha, delta2, full,
-                        arm.lateral_offset)
+                        arm.lateral_offset, arm.radial_offset)
 
 
 def _arcs(arm, P, q1, full=False):

@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from ..dynamics.model import GRAVITY, merged_bodies
+from ..models.arm import joint_origins
 
 __all__ = ["to_mjcf", "JOINT_NAMES"]
 
@@ -96,7 +97,7 @@ def to_mjcf(arm, timestep=0.001, damping=0.0, armature=0.0, limits=True, payload
     src = arm if payload or arm.inertia.payload is None else arm.with_dynamics(
         inertia=type(arm.inertia)(arm.inertia.bodies, None))
     bodies = merged_bodies(src)
-    origins = [(0.0, 0.0, 0.0), (0.0, arm.lateral_offset, arm.base_height)] + [(v, 0.0, 0.0) for v in arm.links[:-1]]
+    origins = joint_origins(arm)
     names = JOINT_NAMES(arm)
     flag = '\n    <flag energy="enable"/>' if energy else ""
     lines = [f'<mujoco model="{arm.name}">',
@@ -128,10 +129,9 @@ def to_mjcf(arm, timestep=0.001, damping=0.0, armature=0.0, limits=True, payload
         if k == 0:
             lines.append(f'{ind2}<geom type="cylinder" fromto="0 0 0 0 0 {_f(arm.base_height)}" '
                          f'size="{_f(1.3 * DRAW_RADIUS)}" rgba="0.3 0.3 0.35 1"/>')
-            if arm.lateral_offset != 0.0:
-                lines.append(f'{ind2}<geom type="capsule" fromto="0 0 {_f(arm.base_height)} 0 '
-                             f'{_f(arm.lateral_offset)} {_f(arm.base_height)}" size="{_f(DRAW_RADIUS)}" '
-                             f'rgba="0.3 0.3 0.35 1"/>')
+            if arm.lateral_offset != 0.0 or arm.radial_offset != 0.0:
+                lines.append(f'{ind2}<geom type="capsule" fromto="0 0 {_f(arm.base_height)} '
+                             f'{_vec(origins[1])}" size="{_f(DRAW_RADIUS)}" rgba="0.3 0.3 0.35 1"/>')
         else:
             lines.append(f'{ind2}<geom type="capsule" fromto="0 0 0 {_f(arm.links[k - 1])} 0 0" '
                          f'size="{_f(DRAW_RADIUS)}"/>')

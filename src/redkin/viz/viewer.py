@@ -304,7 +304,7 @@ class Viewer:
         col = np.asarray(kinematics.joint_positions(arm, np.zeros(len(arm.links) + 1)))[:2]    # O and A (offsets)
         v, f = shapes.capsule_mesh(r[0], float(np.linalg.norm(col[1] - col[0])))
         self._column = sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN)
-        self._offsets = arm.lateral_offset != 0.0 or arm.base_transform is not None
+        self._offsets = arm.has_offsets
         if self._offsets:                                  # the column O-A leans and turns with q1 (issue 20)
             self._column.position, self._column.wxyz, _ = shapes.segment_frame(col[0], col[1])
         self._links = []
