@@ -76,9 +76,7 @@ def ik_round_trips(n, rng):
             continue
         q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1], (n, 4))
         p = pinocchio_fk(f, arm, q, tip)
-        t0 = time.perf_counter()
         sol = arm.ik_all(p, eps=q[:, 1:].sum(1))
-        t_ik = time.perf_counter() - t0
         worst, count, inside = 0.0, 0, True
         for b in range(4):
             ok = sol.ok[:, b]
@@ -92,11 +90,11 @@ def ik_round_trips(n, rng):
         ok = worst <= bound and inside and every
         good &= ok
         rows.append([f.parent.name + "/" + f.name, f"{count}", "yes" if every else "NO", "yes" if inside else "NO",
-                     f"{worst:.2e}", f"{bound:.2e}", f"{t_ik / n * 1e9:.0f}", "yes" if ok else "NO"])
+                     f"{worst:.2e}", f"{bound:.2e}", "yes" if ok else "NO"])
     print_table(f"IK of the loaded 3-link arms: every valid branch through the file's own FK (Pinocchio), "
                 f"{n} targets each",
                 ["file", "valid branches", "every target", "in limits", "worst |FK(to_robot(q)) - p| (m)", "bound",
-                 "ik_all ns/target", "ok"], rows)
+                 "ok"], rows)
     return good
 
 

@@ -25,8 +25,15 @@ REGION_TARGET = (0.45, 0.0, 0.45)
 
 def _arm_rows(arm, how):
     lim = "; ".join(f"[{math.degrees(a):.0f}, {math.degrees(b):.0f}]" for a, b in arm.limits)
+    T = arm.base_transform
+    offs = f"a = {1e3 * arm.radial_offset:.4g} mm, d = {1e3 * arm.lateral_offset:.4g} mm; " + (
+        "no base transform" if T is None else
+        f"base at ({', '.join(f'{1e3 * v:.4g}' for v in T[:3, 3])}) mm, tilt "
+        f"{math.degrees(math.acos(max(-1.0, min(1.0, float(T[2, 2]))))):.3g} deg")
+    if arm.model_error:
+        offs += f"; model error {arm.model_error:.2g} m"
     return [html.escape(arm.name), html.escape(how), arm.n_links, f"{arm.base_height:g}",
-            ", ".join(f"{v:g}" for v in arm.links), lim]
+            ", ".join(f"{v:g}" for v in arm.links), offs, lim]
 
 
 def other_arms_section(arm, out, progress, other=None, how=None, map_n=40, resolution=10, slices=360):
@@ -49,13 +56,16 @@ def other_arms_section(arm, out, progress, other=None, how=None, map_n=40, resol
              f"angles φ3 … φn of links 3 … n (for n = 3, φ3 = ε). IK peels those links off the end point and "
              f"solves the first two by the cosine law (eqs. 40–42, docs/nlink.md). Arms read from URDF "
              f"(structure detected, limits from the file):</p>",
-             html_table(["arm", "from", "n links", "l1 (m)", "links (m)", "limits (deg, model zero)"], rows)]
+             html_table(["arm", "from", "n links", "l1 (m)", "links (m)", "offsets (radial a, lateral d, base)",
+                         "limits (deg, model zero)"], rows)]
     progress("other arms: redundancy map")
     if five.n_links >= 3:
         parts.append(figure_html(nlink_map_figure(five, n=map_n, resolution=resolution), out, "nlink_map.png",
                                  f"Redundancy map of {html.escape(five.name)}: the share of the "
-                                 f"{five.n_links - 2}-D φ space that is feasible, sampled every "
-                                 f"{360 / resolution:g}° per parameter, over the arm plane"))
+                                 f"{five.n_links - 2}-D φ space that is feasible, "
+                                 + ("exact (the ε sets)" if five.n_links == 3 else
+                                    f"sampled every {360 / resolution:g}° per parameter")
+                                 + ", over the chain plane at q1 = 0"))
     if four is not None:
         progress("other arms: 2-D feasible set")
         p = np.array(REGION_TARGET)

@@ -24,18 +24,25 @@ _COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:
 
 
 def nlink_map_figure(arm, n=50, resolution=10) -> Figure:
-    """Redundancy map of an n-link arm: the sampled feasible fraction (%) of the phi-torus over the arm plane.
+    """Redundancy map of an n-link arm: the feasible fraction (%) of the phi-torus over the arm plane.
 
-    ``n x n`` targets (x, 0, z) over the reach; ``resolution`` samples per
-    redundant parameter (:func:`redkin.redundancy.nlink_redundancy_map`). One
-    panel per elbow; base +1 where x >= 0, base -1 where x < 0 (q1 = 0).
+    ``n x n`` targets over the chain plane at q1 = 0: ``(x, d, z)`` in the base frame O
+    (``d`` the lateral offset; with a base transform the targets are taken to the link
+    frame the IK reads), x the distance from the yaw axis along the arm (the shoulder at
+    x = a, the radial offset); ``resolution`` samples per redundant parameter
+    (:func:`redkin.redundancy.nlink_redundancy_map`); for n = 3 the exact map
+    (:func:`redkin.redundancy.redundancy_map`). One panel per elbow; base +1 where
+    x >= 0, base -1 where x < 0.
     """
+    a = arm.radial_offset
     R = arm.reach * 1.02
-    x = np.linspace(-R, R, n)
+    x = np.linspace(min(-R, a - R), max(R, a + R), n)
     z = np.linspace(arm.base_height - R, arm.base_height + R, n)
     X, Z = np.meshgrid(x, z)
-    P = np.stack([X, np.zeros_like(X), Z], axis=-1)
-    f = redundancy.nlink_redundancy_map(arm, P, resolution)
+    P = forward.to_link(arm, np.stack([X, np.full_like(X, arm.lateral_offset), Z], axis=-1))
+    exact = arm.n_links == 3
+    f = redundancy.redundancy_map(arm, P) / (2 * math.pi) if exact else \
+        redundancy.nlink_redundancy_map(arm, P, resolution)
     front = (X >= 0)[..., None]
     f = 100 * np.where(front, f[..., 0:2], f[..., 2:4])
     fig = figure((12, 5.2))
@@ -45,18 +52,21 @@ def nlink_map_figure(arm, n=50, resolution=10) -> Figure:
         im = ax.imshow(f[..., k], origin="lower", extent=ext, cmap="magma", vmin=0, vmax=vmax,
                        interpolation="nearest")
         t = np.linspace(0, 2 * math.pi, 200)
-        ax.plot(_CM * arm.reach * np.cos(t), _CM * (arm.base_height + arm.reach * np.sin(t)), "c--", lw=0.9)
-        ax.plot([0, 0], [0, _CM * arm.base_height], "-", color="0.7", lw=2)
+        ax.plot(_CM * (a + arm.reach * np.cos(t)), _CM * (arm.base_height + arm.reach * np.sin(t)), "c--", lw=0.9)
+        ax.plot([0, 0, _CM * a], [0, _CM * arm.base_height, _CM * arm.base_height], "-", color="0.7", lw=2)
         ax.set_aspect("equal")
-        ax.set_xlabel(XLABEL)
+        ax.set_xlabel(XLABEL if not arm.has_offsets else "x (cm): along the arm from the yaw axis, chain plane at q1 = 0")
         ax.set_ylabel(ZLABEL)
         ax.set_title(f"elbow {e:+d}: branch {branch_text((1, e))} for x ≥ 0, {branch_text((-1, e))} for x < 0",
                      fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.8, label=f"feasible share of the φ space (%), {arm.n_links - 2}-D")
-    links = ", ".join(f"{_CM * v:g}" for v in arm.links)
-    step = 360 / resolution
-    fig.suptitle(f"Redundancy map, {arm.name}: {arm.n_links} links ({links}) cm, {n}x{n} targets, "
-                 f"φ sampled every {step:g}° ({resolution}^{arm.n_links - 2} per target); cyan: reach", fontsize=9)
+    links = ", ".join(f"{_CM * v:.4g}" for v in arm.links)
+    how = "exact ε sets" if exact else f"φ sampled every {360 / resolution:g}° ({resolution}^{arm.n_links - 2} per target)"
+    offs = ""
+    if arm.radial_offset or arm.lateral_offset:
+        offs = f", shoulder at a = {_CM * a:.4g} cm, chain plane at d = {_CM * arm.lateral_offset:.4g} cm"
+    fig.suptitle(f"Redundancy map, {arm.name}: {arm.n_links} links ({links}) cm{offs}, {n}x{n} targets, {how}; "
+                 f"cyan: reach, grey: yaw axis and shoulder", fontsize=9)
     fig.tight_layout()
     return fig
 
