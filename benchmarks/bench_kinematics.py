@@ -49,7 +49,11 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=1_000_000, help="targets in the batch benchmarks")
     ap.add_argument("--no-validate", dest="validate", action="store_false",
                     help="skip the 10^6-target check against the independent reference")
+    ap.add_argument("--offsets", action="store_true", help="only the table of the arms with offsets (issue 20)")
     args = ap.parse_args(argv)
+    if args.offsets:
+        offsets()
+        return
     n = args.n
     arm = redkin.powercube("lwa")
     rng = np.random.default_rng(0)
@@ -114,12 +118,13 @@ def main(argv=None):
 
 
 def offset_arm(arm):
-    """``arm`` with a lateral offset (5.2 mm, LWA4P's) and a base transform (yaw axis 12 mm off the base link
-    origin, turned 0.3 rad, 77 mm up: OpenManipulator-X-like), issue 20."""
+    """``arm`` with a radial offset (30.6 mm, SO-100's shoulder), a lateral offset (5.2 mm, LWA4P's) and a base
+    transform (yaw axis 12 mm off the base link origin, turned 0.3 rad, 77 mm up: OpenManipulator-X-like), issue 20."""
     import dataclasses
     c, s = np.cos(0.3), np.sin(0.3)
     T = np.array([[c, -s, 0, 0.012], [s, c, 0, 0.0], [0, 0, 1, 0.077], [0, 0, 0, 1]])
-    return dataclasses.replace(arm, lateral_offset=0.0052, base_transform=T, name=arm.name + "+offsets")
+    return dataclasses.replace(arm, radial_offset=0.0306, lateral_offset=0.0052, base_transform=T,
+                               name=arm.name + "+offsets")
 
 
 def offsets():
@@ -143,7 +148,7 @@ def offsets():
                     t[k].append(best_time(lambda: fn(a, p[0]), repeat=20, number=200))  # noqa: B023
         t = [min(v) for v in t]
         rows.append([label, f"{t[0] * 1e6:.3f}", f"{t[1] * 1e6:.3f}", f"{t[1] / t[0]:.2f}"])
-    print_table("IK with offsets (lateral 5.2 mm, base transform): paper arm (lwa limits) vs the same arm with "
+    print_table("IK with offsets (radial 30.6 mm, lateral 5.2 mm, base transform): paper arm (lwa limits) vs the same arm with "
                 "offsets, the same configurations (best of 3 x 20 runs, interleaved; target ratio <= 1.2)",
                 ["call", "paper arm us", "offset arm us", "ratio"], rows)
     return rows

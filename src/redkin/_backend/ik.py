@@ -14,7 +14,7 @@ import math
 import types
 
 __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
-           "INSIDE_OFFSET", "OFFSET_TOL", "lateral", "radial",
+           "INSIDE_OFFSET", "OFFSET_TOL", "lateral", "radial", "base_points",
            "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
 
 import numpy as np
@@ -278,8 +278,24 @@ def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
                   O[3, 0, a:b], O[3, 1, a:b], O[3, 2, a:b], O[3, 3, a:b], ST[3, a:b])
 
 
+def base_points_kernel(P, Ti, out):
+    """Targets P (N, 3) in the link frame to the base frame O into ``out`` (N, 3): ``R^T (p - t)``.
+
+    ``Ti`` the 12 floats of :func:`redkin.kinematics.inverse.to_base` (R^T row-major, then t); the
+    operations, in their order, of its one-target path, so the same floats.
+    """
+    a0, a1, a2, b0, b1, b2, c0, c1, c2, t0, t1, t2 = (Ti[0], Ti[1], Ti[2], Ti[3], Ti[4], Ti[5], Ti[6], Ti[7],
+                                                      Ti[8], Ti[9], Ti[10], Ti[11])
+    for i in range(P.shape[0]):
+        u, v, w = P[i, 0] - t0, P[i, 1] - t1, P[i, 2] - t2
+        out[i, 0] = (u * a0 + v * a1) + w * a2
+        out[i, 1] = (u * b0 + v * b1) + w * b2
+        out[i, 2] = (u * c0 + v * c1) + w * c2
+
+
 prange = range
 ik_serial = ik_parallel = None   # (set when Numba is present)
+_base_points = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
     fit_limit, _elbow_pair, _fit_branch, eps_terms, base_pair, kernel_consts, lateral, radial = (
@@ -295,6 +311,16 @@ if NUMBA is not None:
     _par = types.FunctionType(ik_both_bases.__code__, ik_both_bases.__globals__, "ik_both_bases_parallel")
     _par.__qualname__ = "ik_both_bases_parallel"
     ik_parallel = NUMBA.njit(parallel=True, **_jit)(_par)
+    _base_points = NUMBA.njit(**_jit)(base_points_kernel)
+
+
+def base_points(P, Ti):
+    """:func:`base_points_kernel` compiled, on C-contiguous float64 P (N, 3): a new (N, 3) array; None without Numba."""
+    if _base_points is None:
+        return None
+    out = np.empty(P.shape)
+    _base_points(P, Ti, out)
+    return out
 
 
 # ---------------------------------------------------------------------------------------------

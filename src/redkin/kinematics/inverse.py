@@ -79,6 +79,10 @@ def to_base(arm, p):
         u, v, w = x - t0, y - t1, z - t2
         return np.array(((u * a0 + v * a1) + w * a2, (u * b0 + v * b1) + w * b2,
                          (u * c0 + v * c1) + w * c2)).reshape(p.shape)
+    if p.dtype == np.float64 and p.ndim >= 2:         # the compiled pass: one loop, no temporaries
+        out = K.base_points(np.ascontiguousarray(p.reshape(-1, 3)), np.array(_inverse_floats(T)))
+        if out is not None:
+            return out.reshape(p.shape)
     u = p - T[:3, 3]
     # x'_j = (u0 R0j + u1 R1j) + u2 R2j: the operations, in the order, of the one-target path (the same floats)
     return (u[..., 0:1] * T[0, :3] + u[..., 1:2] * T[1, :3]) + u[..., 2:3] * T[2, :3]
