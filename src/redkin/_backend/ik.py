@@ -259,23 +259,28 @@ def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
     for c in prange(nchunks):
         a = c * n // nchunks
         b = (c + 1) * n // nchunks
-        m = b - a
-        R = np.empty(m)
-        V1P = np.empty(m)
-        V1M = np.empty(m)
-        EW = np.empty(m)
-        LCE = np.empty(m)
-        YP = np.empty(m)
+        R, V1P, V1M, EW, LCE, YP = shared_rows(b - a)
         shared_kernel(np.ascontiguousarray(P[a:b, 0]), np.ascontiguousarray(P[a:b, 1]),
                       np.ascontiguousarray(P[a:b, 2]), np.ascontiguousarray(E[a:b]), np.ascontiguousarray(H1[a:b]),
                       geo, R, V1P, V1M, EW, LCE, YP)
-        h2 = np.ascontiguousarray(H2[a:b])
-        ik_kernel(R, V1P, EW, LCE, YP, h2, geo, 1.0,
-                  O[0, 0, a:b], O[0, 1, a:b], O[0, 2, a:b], O[0, 3, a:b], ST[0, a:b],
-                  O[1, 0, a:b], O[1, 1, a:b], O[1, 2, a:b], O[1, 3, a:b], ST[1, a:b])
-        ik_kernel(R, V1M, EW, LCE, YP, h2, geo, -1.0,
-                  O[2, 0, a:b], O[2, 1, a:b], O[2, 2, a:b], O[2, 3, a:b], ST[2, a:b],
-                  O[3, 0, a:b], O[3, 1, a:b], O[3, 2, a:b], O[3, 3, a:b], ST[3, a:b])
+        both_bases(R, V1P, V1M, EW, LCE, YP, np.ascontiguousarray(H2[a:b]), geo, O, a, b, 3, ST, a)
+
+
+def shared_rows(m):
+    """Six rows (m,) for the shared terms of :func:`shared_kernel`: R, V1P, V1M, EW, LCE, YP."""
+    return np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+
+
+def both_bases(R, V1P, V1M, EW, LCE, YP, h2, geo, O, a, b, j3, ST, s0):
+    """:func:`ik_kernel` for base +1 and -1 of targets a <= i < b: joints q1, q2, q3 into O[branch, 0..2, a:b],
+    q4 into O[branch, j3, a:b], the status into ST[branch, s0 : s0 + b - a] (branches in ``BRANCHES`` order)."""
+    s1 = s0 + b - a
+    ik_kernel(R, V1P, EW, LCE, YP, h2, geo, 1.0,
+              O[0, 0, a:b], O[0, 1, a:b], O[0, 2, a:b], O[0, j3, a:b], ST[0, s0:s1],
+              O[1, 0, a:b], O[1, 1, a:b], O[1, 2, a:b], O[1, j3, a:b], ST[1, s0:s1])
+    ik_kernel(R, V1M, EW, LCE, YP, h2, geo, -1.0,
+              O[2, 0, a:b], O[2, 1, a:b], O[2, 2, a:b], O[2, j3, a:b], ST[2, s0:s1],
+              O[3, 0, a:b], O[3, 1, a:b], O[3, 2, a:b], O[3, j3, a:b], ST[3, s0:s1])
 
 
 def base_points_kernel(P, Ti, out):
@@ -304,6 +309,8 @@ if NUMBA is not None:
     shared_terms = NUMBA.njit(inline="always", **_jit)(shared_terms)
     shared_kernel = NUMBA.njit(**_jit)(shared_kernel)
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
+    shared_rows = NUMBA.njit(inline="always", **_jit)(shared_rows)
+    both_bases = NUMBA.njit(inline="always", **_jit)(both_bases)
     ik_one = NUMBA.njit(**_jit)(ik_one)
     ik_serial = NUMBA.njit(**_jit)(ik_both_bases)
     prange = NUMBA.prange

@@ -102,24 +102,12 @@ def nlink_chunks(P, PHI, H1, H2, geo, geo3, O, ST, nchunks):
         a = c * N // nchunks
         e = (c + 1) * N // nchunks
         m = e - a
-        R = np.empty(m)
-        V1P = np.empty(m)
-        V1M = np.empty(m)
-        EW = np.empty(m)
-        LCE = np.empty(m)
-        YP = np.empty(m)
+        R, V1P, V1M, EW, LCE, YP = K.shared_rows(m)
         EXTRA = np.empty(m, dtype=np.int64)
         ST8 = np.empty((4, m), dtype=np.uint8)
         peel_rows(P, PHI, H1, geo, R, V1P, V1M, EW, LCE, YP, EXTRA, O, a, e)
-        h2 = np.ascontiguousarray(H2[a:e])
-        j3 = 3 if n >= 3 else 2                   # n = 2: the kernel's q4 (limits +-inf) is written to a scratch row
-        S4 = np.empty((4, m))
-        K.ik_kernel(R, V1P, EW, LCE, YP, h2, geo3, 1.0,
-                    O[0, 0, a:e], O[0, 1, a:e], O[0, 2, a:e], O[0, j3, a:e] if n >= 3 else S4[0], ST8[0],
-                    O[1, 0, a:e], O[1, 1, a:e], O[1, 2, a:e], O[1, j3, a:e] if n >= 3 else S4[1], ST8[1])
-        K.ik_kernel(R, V1M, EW, LCE, YP, h2, geo3, -1.0,
-                    O[2, 0, a:e], O[2, 1, a:e], O[2, 2, a:e], O[2, j3, a:e] if n >= 3 else S4[2], ST8[2],
-                    O[3, 0, a:e], O[3, 1, a:e], O[3, 2, a:e], O[3, j3, a:e] if n >= 3 else S4[3], ST8[3])
+        # q4 into row 3 (n = 2: a scratch row past the arm's joints, see solve_n; its limits are +-inf)
+        K.both_bases(R, V1P, V1M, EW, LCE, YP, np.ascontiguousarray(H2[a:e]), geo3, O, a, e, 3, ST8, 0)
         merge_rows(O, ST8, EXTRA, ST, n, a, e)
 
 
@@ -228,7 +216,7 @@ def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):
     else:
         N = P.shape[0]
         n = n_of(geo)
-        O = np.empty((4, 1 + n, N))
+        O = np.empty((4, max(1 + n, 4), N))             # n = 2: row 3 is the two-link loop's scratch q4
         ST = np.empty((4, N), dtype=np.uint16)
         PHI = PHI if PHI.shape[1] else np.zeros((N, 1))
         geo3 = geo3_of(geo)
@@ -236,7 +224,7 @@ def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):
             _serial(P, PHI, H1, H2, geo, geo3, O, ST, 1)
         else:
             _parallel(P, PHI, H1, H2, geo, geo3, O, ST, K.CHUNKS)
-        Q, S = O.transpose(2, 0, 1), ST.T
+        Q, S = O[:, :1 + n].transpose(2, 0, 1), ST.T
     if branch is None:
         return Q, S
     return Q[:, branch], S[:, branch]
