@@ -125,6 +125,19 @@ def _parse(path):
     return root
 
 
+def _named(root, tag, path):
+    """``(name, element)`` of every ``<tag>`` of ``root``; URDFStructureError for a missing or repeated name."""
+    seen = set()
+    for k, el in enumerate(root.findall(tag)):
+        nm = el.get("name")
+        if not nm:
+            raise URDFStructureError(f"{path}: <{tag}> number {k + 1} has no name")
+        if nm in seen:
+            raise URDFStructureError(f"{path}: two {tag}s are named {nm!r}")
+        seen.add(nm)
+        yield nm, el
+
+
 def read_tree(path) -> Tree:
     """The joints and link inertials of a URDF file, checked (module docstring).
 
@@ -136,12 +149,7 @@ def read_tree(path) -> Tree:
     """
     root = _parse(path)
     links, inertials = [], {}
-    for k, el in enumerate(root.findall("link")):
-        nm = el.get("name")
-        if not nm:
-            raise URDFStructureError(f"{path}: <link> number {k + 1} has no name")
-        if nm in inertials:
-            raise URDFStructureError(f"{path}: two links are named {nm!r}")
+    for nm, el in _named(root, "link", path):
         links.append(nm)
         ine = el.find("inertial")
         if ine is None:
@@ -160,12 +168,7 @@ def read_tree(path) -> Tree:
         except URDFStructureError as e:
             raise URDFStructureError(f"{path}: {e}") from None
     joints, seen, parent_of = [], set(), {}
-    for k, el in enumerate(root.findall("joint")):
-        nm = el.get("name")
-        if not nm:
-            raise URDFStructureError(f"{path}: <joint> number {k + 1} has no name")
-        if nm in seen:
-            raise URDFStructureError(f"{path}: two joints are named {nm!r}")
+    for nm, el in _named(root, "joint", path):
         seen.add(nm)
         jt = el.get("type")
         if jt not in _TYPES:
