@@ -167,9 +167,8 @@ def read_tree(path) -> Tree:
             inertials[nm] = link_inertial(nm, mass, _origin(ine.find("origin"), where), I)
         except URDFStructureError as e:
             raise URDFStructureError(f"{path}: {e}") from None
-    joints, seen, parent_of = [], set(), {}
+    joints, parent_of = [], {}
     for nm, el in _named(root, "joint", path):
-        seen.add(nm)
         jt = el.get("type")
         if jt not in _TYPES:
             raise URDFStructureError(f"{path}: joint {nm!r}: type {jt!r} is not a URDF joint type "
