@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_file
-from .arm import ArmModel
+from .arm import ArmModel, joint_origins
 from .structure import (AXIS_TOL, POINT_TOL, JointSpec, LoadedChain, StructureError, Tree, detect,
                         link_inertial)
 
@@ -125,6 +125,19 @@ def _parse(path):
     return root
 
 
+def _named(root, tag, path):
+    """``(name, element)`` of every ``<tag>`` of ``root``; URDFStructureError for a missing or repeated name."""
+    seen = set()
+    for k, el in enumerate(root.findall(tag)):
+        nm = el.get("name")
+        if not nm:
+            raise URDFStructureError(f"{path}: <{tag}> number {k + 1} has no name")
+        if nm in seen:
+            raise URDFStructureError(f"{path}: two {tag}s are named {nm!r}")
+        seen.add(nm)
+        yield nm, el
+
+
 def read_tree(path) -> Tree:
     """The joints and link inertials of a URDF file, checked (module docstring).
 
@@ -136,12 +149,7 @@ def read_tree(path) -> Tree:
     """
     root = _parse(path)
     links, inertials = [], {}
-    for k, el in enumerate(root.findall("link")):
-        nm = el.get("name")
-        if not nm:
-            raise URDFStructureError(f"{path}: <link> number {k + 1} has no name")
-        if nm in inertials:
-            raise URDFStructureError(f"{path}: two links are named {nm!r}")
+    for nm, el in _named(root, "link", path):
         links.append(nm)
         ine = el.find("inertial")
         if ine is None:
@@ -159,14 +167,8 @@ def read_tree(path) -> Tree:
             inertials[nm] = link_inertial(nm, mass, _origin(ine.find("origin"), where), I)
         except URDFStructureError as e:
             raise URDFStructureError(f"{path}: {e}") from None
-    joints, seen, parent_of = [], set(), {}
-    for k, el in enumerate(root.findall("joint")):
-        nm = el.get("name")
-        if not nm:
-            raise URDFStructureError(f"{path}: <joint> number {k + 1} has no name")
-        if nm in seen:
-            raise URDFStructureError(f"{path}: two joints are named {nm!r}")
-        seen.add(nm)
+    joints, parent_of = [], {}
+    for nm, el in _named(root, "joint", path):
         jt = el.get("type")
         if jt not in _TYPES:
             raise URDFStructureError(f"{path}: joint {nm!r}: type {jt!r} is not a URDF joint type "
@@ -312,7 +314,7 @@ def urdf_text(arm) -> str:
     rob = ET.Element("robot", name=arm.name)
     ET.SubElement(rob, "link", name="base_link")
     n = len(arm.links)
-    xyz = [(0.0, 0.0, 0.0), (0.0, arm.lateral_offset, arm.base_height)] + [(l, 0.0, 0.0) for l in arm.links[:-1]]
+    xyz = joint_origins(arm)
     rpy = [(0.0, 0.0, 0.0)] * (n + 1)
     if arm.base_transform is not None:
         T = arm.base_transform
