@@ -1,11 +1,15 @@
-"""Certified nearest IK (`arm.ik(p, q_seed=)`, issue 23 goal 1): single-call and batch times, and the worst
-certified gap over random LWA targets (a third of them at or next to a stretched or folded elbow).
+"""Certified nearest IK (`arm.ik(p, q_seed=)`, issue 23 goal 1) against Robotics Toolbox's local `ets.ik_LM`, in one
+run on the same LWA targets and seeds: redkin's single call and batch (per target), RTB's single call, the ratios;
+and the worst certified gap over random LWA targets (a third of them at or next to a stretched or folded elbow).
 
-    PYTHONPATH=src python benchmarks/bench_nearest.py           # times
+    PYTHONPATH=src python benchmarks/bench_nearest.py           # times and ratios
     PYTHONPATH=src python benchmarks/bench_nearest.py --gap 300 # + the worst gap over 3 x 300 targets per norm
 
-The old implementation is not kept callable: its times, measured once with this script on main at 8b52ab5
-(the same machine, loaded), are printed as OLD next to the new ones.
+Times are CPU times of this process (``time.process_time``), so that a machine shared with other jobs
+gives the numbers of an idle core; ``--wall`` uses wall-clock time instead. RTB (``roboticstoolbox-python``) is
+optional: without it its rows are skipped. RTB's ik_LM is local (one solution near its seed, position only,
+joint limits on); redkin's is the certified global minimum over every branch and eps; the "nearest" row says how
+often RTB's answer is the global nearest one.
 """
 from __future__ import annotations
 
@@ -17,12 +21,9 @@ import numpy as np
 import redkin
 from redkin.redundancy import ik_nearest
 
-from _common import best_time, print_table
+from _common import print_table
 
-#: Measured with this script on main 8b52ab5 (before the issue-23 change; 2 cores shared by 8 jobs), ms per call /
-#: per target: ``cd benchmarks && PYTHONPATH=/path/to/main/src python bench_nearest.py``. The issue-23 gap fix did
-#: not aim at speed; under this load a ratio within ~2x either way is noise.
-OLD = {"l2 single": 49.841, "max single": 2.910, "l2 batch": 2.268}
+CLOCK = {"cpu": time.process_time, "wall": time.perf_counter}
 
 
 def cases(arm, n, seed):
@@ -48,23 +49,72 @@ def worst_gap(arm, n):
     print_table("worst certified gap (rad)", ("norm", "targets", "worst gap", "where"), rows)
 
 
+def per_call(clock, fn, items, repeat=3):
+    """Best over ``repeat`` runs of the mean time (s) of ``fn(item)`` over the items (after one warm-up run)."""
+    for it in items:
+        fn(it)
+    best = np.inf
+    for _ in range(repeat):
+        t0 = clock()
+        for it in items:
+            fn(it)
+        best = min(best, (clock() - t0) / len(items))
+    return best
+
+
+def rtb_arm(arm):
+    """The arm as a Robotics Toolbox ETS (yaw, then three pitch joints about -y: redkin's FK), or None without RTB."""
+    try:
+        import roboticstoolbox as rtb
+    except ImportError:
+        return None
+    E = rtb.ET
+    l1, (l2, l3, l4) = arm.base_height, arm.links
+    ets = E.Rz() * E.tz(l1) * E.Ry(flip=True) * E.tx(l2) * E.Ry(flip=True) * E.tx(l3) * E.Ry(flip=True) * E.tx(l4)
+    ets.qlim = arm.limits.T.copy()
+    q = np.array([0.3, 0.5, -0.7, 0.4])
+    assert np.allclose(ets.fkine(q).t, arm.position(q)), "the ETS does not match redkin's FK"
+    return ets
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--gap", type=int, default=0, help="targets per seed for the worst-gap sweep (0: skip)")
+    ap.add_argument("--n", type=int, default=200, help="targets of the timing set")
+    ap.add_argument("--wall", action="store_true", help="wall-clock time instead of CPU time")
     args = ap.parse_args(argv)
+    clock = CLOCK["wall" if args.wall else "cpu"]
     arm = redkin.powercube("lwa")
-    p = [-0.2718385548034843, 0.5919914853797063, 0.05526550825891785]
-    s = [-0.5408356906014942, -1.8143863395056894, -0.9142407117868943, -1.293934705162898]
-    P, S = cases(arm, 200, 5)
-    t = {}
+    P, S = cases(arm, args.n, 5)
+    t, rows = {}, []
+    items = list(zip(P, S))
     for norm in ("l2", "max"):
-        t[f"{norm} single"] = 1e3 * best_time(lambda: arm.ik(p, q_seed=s, norm=norm), repeat=5)
-    t["l2 batch"] = 1e3 * best_time(lambda: ik_nearest(arm, P, S), repeat=2) / len(P)
-    rows = []
-    for k, v in t.items():
-        old = OLD[k]
-        rows.append((k, f"{v:.3f}", "-" if old is None else f"{old:.3f}", "-" if old is None else f"{old / v:.2f}x"))
-    print_table("ik_nearest, LWA (ms per call; batch: per target of 200)", ("what", "now", "OLD", "speed-up"), rows)
+        t[f"{norm} single"] = per_call(clock, lambda it: arm.ik(it[0], q_seed=it[1], norm=norm), items)
+        t[f"{norm} batch"] = per_call(clock, lambda _: ik_nearest(arm, P, S, norm=norm), [None], repeat=3) / len(P)
+    ets = rtb_arm(arm)
+    if ets is not None:
+        mask = np.array([1, 1, 1, 0, 0, 0], dtype=float)
+        Ts = [np.array([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1.0]]) for x, y, z in P]
+        rtb_items = list(zip(Ts, S))
+        t["rtb"] = per_call(clock, lambda it: ets.ik_LM(it[0], q0=it[1], mask=mask, joint_limits=True), rtb_items)
+        sols = [ets.ik_LM(T, q0=s, mask=mask, joint_limits=True) for T, s in rtb_items]
+        valid = np.array([bool(r[1]) for r in sols])
+        q_rtb = np.array([r[0] for r in sols])
+        near = ik_nearest(arm, P, S)
+        d_rtb = np.linalg.norm(np.where((arm.limits[:, 1] - arm.limits[:, 0]) >= 2 * np.pi - 1e-9,
+                                        (q_rtb - S + np.pi) % (2 * np.pi) - np.pi, q_rtb - S), axis=-1)
+        same = valid & (d_rtb <= near.distance + 1e-6)
+    for k in ("l2 single", "l2 batch", "max single", "max batch"):
+        ratio = f"{t[k] / t['rtb']:.2f}x" if "rtb" in t else "-"
+        rows.append((f"redkin {k}", f"{1e6 * t[k]:.1f}", ratio))
+    if "rtb" in t:
+        rows.append(("RTB ets.ik_LM single (local)", f"{1e6 * t['rtb']:.1f}", "1.00x"))
+    print_table(f"certified nearest IK, LWA, {len(P)} targets ({'wall' if args.wall else 'CPU'} us per call; batch: "
+                f"per target of one call; ratio: to RTB ik_LM's single call; target: single <= 1x, batch <= 5 us)",
+                ("what", "us", "ratio to RTB"), rows)
+    if "rtb" in t:
+        print(f"RTB ik_LM: valid {valid.mean():.1%}; the global nearest (within 1e-6 rad, l2) {same.mean():.1%}; "
+              f"> 0.1 rad farther {np.mean(valid & (d_rtb > near.distance + 0.1)):.1%}")
     if args.gap:
         worst_gap(arm, args.gap)
     return t

@@ -96,9 +96,10 @@ import numpy as np
 
 from .._numeric import as_joints, as_points, wrap
 from .._numeric.angles import TAU
+from .._backend import nearest as NK
 from .._numeric.intervals import EDGE, arc, intersect
 from ..kinematics import inverse
-from .ranges import redundant_ranges
+from .ranges import _arcs, redundant_ranges
 
 __all__ = ["NearestSolution", "ik_nearest", "branch_of", "NORMS", "CELL", "STOP", "FLOOR", "TOL", "PAD"]
 
@@ -433,7 +434,7 @@ def _allowed(branches):
 
 
 def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_range=None, q1_hint=None,
-               q2_hint=None) -> NearestSolution:
+               q2_hint=None, *, _twin=False) -> NearestSolution:
     """The IK solution nearest to ``q_seed``: the global minimum over every branch and the whole feasible eps set.
 
     Parameters
@@ -493,20 +494,67 @@ def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_rang
         raise ValueError(f"p {P.shape} and q_seed {S.shape} do not broadcast") from None
     N = math.prod(shape)
     P = np.ascontiguousarray(np.broadcast_to(P, shape + (3,)).reshape(N, 3))
-    S = np.broadcast_to(S, shape + (4,)).reshape(N, 4)
-    span = arm.limits[:, 1] - arm.limits[:, 0]
-    S = _seed_into_limits(arm, S, span >= _FULL_TURN)
     lim = arm.limits
+    cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
+    compiled = NK.nearest_compiled is not None and not _twin
 
     def hint(v, j):
         if v is None:
-            return np.clip(S[:, j], lim[j, 0], lim[j, 1])
+            return np.empty(N) if compiled else np.clip(S[:, j], lim[j, 0], lim[j, 1])
         h = np.asarray(v, dtype=float)
         if not np.all(np.isfinite(h)):
             raise ValueError(f"q{j + 1}_hint contains NaN or infinity")
-        return np.broadcast_to(h, shape).reshape(N).astype(float)
+        return np.ascontiguousarray(np.broadcast_to(h, shape).reshape(N), dtype=float)
 
-    H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
+    if compiled:                                          # the seeds fitted and the default hints in one pass
+        S = np.array(np.broadcast_to(S, shape + (4,)).reshape(N, 4), dtype=float, order="C")
+        H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
+        NK.fit_seeds_compiled(S, lim[:, 0], lim[:, 1], cont, H1, H2, q1_hint is not None, q2_hint is not None)
+    else:
+        S = _seed_into_limits(arm, np.broadcast_to(S, shape + (4,)).reshape(N, 4), cont)
+        H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
+    if compiled:
+        out = _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2)
+    else:
+        out = _search(arm, P, S, w, norm, ks, restrict, H1, H2)
+    q, found, status, eps, dist, gap, K = out
+    nf = np.flatnonzero(~found)
+    if nf.size:                                           # why not: the seed's branch at the seed's eps
+        for i in nf:
+            bk = inverse.branch_index(branch_of(arm, S[i]))
+            bk = bk if bk in ks else ks[0]
+            b_, e_ = inverse.BRANCHES[bk]
+            status[i] = inverse.ik(arm, P[i], float(wrap(S[i, 1:].sum())), base=b_, elbow=e_,
+                                   q1_hint=H1[i], q2_hint=H2[i]).status
+    return NearestSolution(q.reshape(shape + (4,)), found.reshape(shape), status.reshape(shape),
+                           eps.reshape(shape), dist.reshape(shape), gap.reshape(shape), K.reshape(shape), norm, w)
+
+
+def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
+    """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`): the same tuple."""
+    N = P.shape[0]
+    H1 = np.ascontiguousarray(H1, dtype=float)
+    alo, ahi, rows, aok = _arcs(arm, P, H1)
+    lim = arm.limits
+    cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
+    allowed = np.zeros(4, dtype=np.bool_)
+    allowed[ks] = True
+    rs = np.zeros(3) if restrict is None or restrict[0][1] - restrict[0][0] >= TAU else \
+        np.array([1.0, restrict[0][0], restrict[0][1]])
+    dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
+    K, status = np.empty(N, dtype=np.int64), np.empty(N, dtype=np.uint8)
+    NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P)), np.ascontiguousarray(S), H1,
+                        np.ascontiguousarray(H2, dtype=float), arm.packed, w, cont, lim[:, 0] - 1e-6,
+                        lim[:, 1] + 1e-6, norm == "max", allowed, rs, np.ascontiguousarray(alo),
+                        np.ascontiguousarray(ahi), np.ascontiguousarray(rows), np.ascontiguousarray(aok),
+                        dist, gap, eps, K, q, status)
+    found = K >= 0
+    return q, found, status, wrap(eps), dist, gap, K
+
+
+def _search(arm, P, S, w, norm, ks, restrict, H1, H2):
+    """The vectorised search (the NumPy twin of the compiled kernel): (q, found, status, eps, distance, gap, index)."""
+    N = P.shape[0]
     prob = _Problem(arm, P, S, w, norm, H1, H2)
 
     # the cells: every feasible interval (shrunk by EDGE) of every allowed branch, cut into <= CELL
@@ -585,14 +633,6 @@ def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_rang
     if f.size:
         _, Qf, STf = prob.evaluate(f, K[f], E[f])
         q[f], status[f] = Qf, STf
-    nf = np.flatnonzero(~found)
-    if nf.size:                                           # why not: the seed's branch at the seed's eps
-        for i in nf:
-            bk = inverse.branch_index(branch_of(arm, S[i]))
-            bk = bk if bk in ks else ks[0]
-            b_, e_ = inverse.BRANCHES[bk]
-            status[i] = inverse.ik(arm, P[i], float(wrap(S[i, 1:].sum())), base=b_, elbow=e_,
-                                   q1_hint=H1[i], q2_hint=H2[i]).status
     with np.errstate(invalid="ignore"):
         bound = np.minimum(U_bb - (1e-30 + 1e-12 * U_bb), lower)
         if norm == "l2":
@@ -602,6 +642,4 @@ def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_rang
             dist, gap = U, U - np.maximum(bound, 0.0)
     gap = np.where(found, np.maximum(gap, 0.0), np.nan)
     eps = np.where(found, wrap(np.nan_to_num(E)), np.nan)
-    return NearestSolution(q.reshape(shape + (4,)), found.reshape(shape), status.reshape(shape),
-                           eps.reshape(shape), np.where(found, dist, np.inf).reshape(shape), gap.reshape(shape),
-                           np.where(found, K, -1).reshape(shape), norm, w)
+    return q, found, status, eps, np.where(found, dist, np.inf), gap, np.where(found, K, -1)

@@ -1,0 +1,118 @@
+"""The compiled nearest-IK kernel (:mod:`redkin._backend.nearest`, issue 23): its cell bound is a lower bound,
+it finds what the vectorised NumPy twin finds (each certificate holds against the other's distance), and it shares
+the twin's constants. Under ``REDKIN_NO_NUMBA=1`` the kernel's plain-Python form is checked on fewer cases."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
+
+from redkin._backend import COMPILED
+from redkin._backend import nearest as NK
+from redkin.redundancy import ik_nearest
+from redkin.redundancy import nearest as N
+
+from .test_nearest import ARMS, GAP
+
+PI = math.pi
+TAU = 2 * PI
+
+
+def test_the_kernel_shares_the_twins_constants():
+    assert (NK.EDGE, NK.STOP, NK.FLOOR, NK.TOL, NK.PAD) == (N.EDGE, N.STOP, N.FLOOR, N.TOL, N.PAD)
+    assert NK.GAP_L2 < GAP["l2"] and NK.GAP_MAX < GAP["max"]
+
+
+@pytest.mark.parametrize("name", list(ARMS))
+@pytest.mark.parametrize("norm", ["l2", "max"])
+def test_the_kernels_cell_bound_is_a_lower_bound(name, norm):
+    """Over random cells of 1 rad to 1e-6 rad in the feasible sets (full circles included), the kernel's bound is
+    at most the distance measure at 300 points of the cell, computed by the twin's evaluation (``ik`` on arrays)."""
+    arm = ARMS[name]
+    rng = np.random.default_rng(11 + len(name))
+    lo_l, hi_l = arm.limits[:, 0], arm.limits[:, 1]
+    cont = hi_l - lo_l >= TAU - 1e-9
+    l1, (l2, l3, l4) = arm.base_height, arm.links
+    lo, hi = np.empty(4), np.empty(4)
+    checked = 0
+    for _ in range(8 if COMPILED else 3):
+        q = rng.uniform(lo_l, hi_l)
+        if rng.uniform() < 0.4:
+            q[2] = np.clip(rng.choice([0.0, 1e-5, -1e-5, PI - 1e-5]), lo_l[2], hi_l[2])   # at the reach boundary
+        p = arm.position(q)
+        s = N._seed_into_limits(arm, rng.uniform(lo_l, hi_l)[None], cont)
+        w = rng.uniform(0.0, 3.0, 4)
+        h1, h2 = np.clip(s[:, 0], lo_l[0], hi_l[0]), np.clip(s[:, 1], lo_l[1], hi_l[1])
+        prob = N._Problem(arm, p[None], s, w, norm, h1, h2)
+        import redkin
+        rr = redkin.redundant_range(arm, p, q1_hint=float(h1[0]))
+        for k in range(4):
+            for a0, b0 in rr.intervals(k):
+                if b0 - a0 < 1e-5:
+                    continue
+                a0, b0 = (a0 + 1e-9, b0 - 1e-9) if b0 - a0 < TAU - 1e-8 else (a0, b0)
+                for h in (1.0, 0.05, 1e-3, 1e-6):
+                    for a in rng.uniform(a0, max(a0, b0 - h), 3 if COMPILED else 1):
+                        b = min(a + h, b0)
+                        x = a + (b - a) * np.linspace(0.0, 1.0, 300)
+                        D, Q, _ = prob.evaluate(np.zeros(x.size, int), np.full(x.size, k), x)
+                        m = prob.m[0, k // 2]
+                        lb, _ = NK._bound(a, b, D[0], D[-1], k, Q[0, 0] if k < 2 else np.nan,
+                                          Q[0, 0] if k >= 2 else np.nan, abs(m), prob.n[0, 0], l2, l3, l4,
+                                          s[0], w, cont, lo_l - 1e-6, hi_l + 1e-6, norm == "max", lo, hi, math.inf)
+                        assert lb <= D.min() + 1e-12 * (1 + D.min()), (name, norm, k, a, b, lb, D.min())
+                        checked += 1
+    assert checked > 20
+    del l1
+
+
+def _agree(arm, P, S, norm, **kw):
+    a = ik_nearest(arm, P, S, norm=norm, **kw)
+    b = ik_nearest(arm, P, S, norm=norm, _twin=True, **kw)
+    np.testing.assert_array_equal(a.ok, b.ok)
+    f = a.ok
+    # each search's certificate holds against the other's distance, and each gap is within its stated bound
+    tol = 1e-11 * (1.0 + b.distance[f])                  # both evaluate the distance with rounding
+    assert np.all(a.distance[f] - a.gap[f] <= b.distance[f] + tol), np.max(a.distance[f] - a.gap[f] - b.distance[f])
+    assert np.all(b.distance[f] - b.gap[f] <= a.distance[f] + tol), np.max(b.distance[f] - b.gap[f] - a.distance[f])
+    # within the stated bound, or (a feasible set narrower than ~1e-5 rad at a fully stretched elbow, where the
+    # first-order bound's PAD of 1e-7 rad is all that applies; the twin too, see docs/redundancy.md) no worse
+    assert np.all(a.gap[f] <= np.maximum(GAP[norm], 1.01 * b.gap[f])), np.nanmax(a.gap)
+    np.testing.assert_allclose(arm.position(a.q[f]), np.broadcast_to(P, S.shape[:-1] + (3,))[f], atol=1e-9)
+    np.testing.assert_array_equal(a.status[~f], b.status[~f])
+    return a, b
+
+
+@pytest.mark.parametrize("name", list(ARMS))
+@pytest.mark.parametrize("norm", ["l2", "max"])
+def test_the_kernel_agrees_with_the_vectorised_twin(name, norm):
+    """Random targets (a third at a stretched or folded elbow, some out of reach), seeds, weights, eps ranges."""
+    arm = ARMS[name]
+    rng = np.random.default_rng(3 + len(name))
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    n = 24 if COMPILED else 6
+    Q = rng.uniform(lo, hi, (n, 4))
+    Q[: n // 3, 2] = np.clip(rng.choice([0.0, PI - 1e-3, 1e-6, -1e-6], n // 3), lo[2], hi[2])
+    P = arm.position(Q)
+    P[-2:] = [[5.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    S = rng.uniform(lo - 1.0, hi + 1.0, (n, 4))          # some seeds outside the limits
+    _agree(arm, P, S, norm)
+    _agree(arm, P, S, norm, weights=[0.0, 2.0, 1.0, 0.5], eps_range=(2.5, 4.0), branches=[(1, 1), (-1, -1)])
+    _agree(arm, P[:3], S[:3], norm, q1_hint=0.3, q2_hint=-0.2)
+
+
+@settings(max_examples=12 if COMPILED else 3, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+          phases=[Phase.explicit, Phase.generate])
+@given(name=st.sampled_from(list(ARMS)), q=st.tuples(*[st.floats(-PI, PI)] * 4),
+       q3=st.sampled_from([0.0, 1e-9, -1e-7, 1e-4, PI - 1e-6, -(PI - 1e-4)]),
+       s=st.tuples(*[st.floats(-4.0, 4.0)] * 4), norm=st.sampled_from(["l2", "max"]),
+       er=st.sampled_from([None, (-0.3, 0.3), (3.0, 3.5), (-7.0, 7.0)]))
+def test_the_kernel_agrees_at_the_reach_boundary(name, q, q3, s, norm, er):
+    arm = ARMS[name]
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    q = np.clip(np.array(q), lo, hi)
+    q[2] = np.clip(q3, lo[2], hi[2])
+    _agree(arm, arm.position(q)[None], np.array(s)[None], norm, eps_range=er)
