@@ -98,8 +98,8 @@ def main(argv=None):
         rtb_items = list(zip(Ts, S))
         t["rtb"] = per_call(clock, lambda it: ets.ik_LM(it[0], q0=it[1], mask=mask, joint_limits=True), rtb_items)
         sols = [ets.ik_LM(T, q0=s, mask=mask, joint_limits=True) for T, s in rtb_items]
-        valid = np.array([bool(r[1]) for r in sols])
-        q_rtb = np.array([r[0] for r in sols])
+        valid = np.array([bool(r.success) for r in sols])
+        q_rtb = np.array([np.asarray(r.q, dtype=float).reshape(4) for r in sols])
         near = ik_nearest(arm, P, S)
         d_rtb = np.linalg.norm(np.where((arm.limits[:, 1] - arm.limits[:, 0]) >= 2 * np.pi - 1e-9,
                                         (q_rtb - S + np.pi) % (2 * np.pi) - np.pi, q_rtb - S), axis=-1)

@@ -233,7 +233,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
     for "max", False for "l2"; ``allowed`` (4,) bool per branch; ``restrict`` (3,): (1, lo, hi)
     to keep only eps in [lo, hi] mod 2 pi, (0, ., .) for none; ``alo``, ``ahi``, ``rows``, ``aok``
     the flat arcs of :func:`redkin._backend.candidates.range_arcs`. Writes per target DIST (the
-    distance, inf where none), GAP (certified, NaN where none), EPS (rad, unwrapped; NaN where
+    distance, inf where none), GAP (certified, NaN where none), EPS (rad in (-pi, pi]; NaN where
     none), BR (branch index, -1 where none), Q (N, 4) and ST (uint8 status; 0 where none).
     """
     l1, l2, l3, l4, s_tol, k1, k2, lim = _ik.kernel_consts(geo)
@@ -425,7 +425,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         else:
             dist = math.sqrt(U)
             gap = dist - math.sqrt(max(bound, 0.0))
-        DIST[t], GAP[t], EPS[t], BR[t], ST[t] = dist, max(gap, 0.0), bestE, bestK, st
+        DIST[t], GAP[t], EPS[t], BR[t], ST[t] = dist, max(gap, 0.0), V.wrap(bestE), bestK, st
         for j in range(4):
             Q[t, j] = q[j]
 

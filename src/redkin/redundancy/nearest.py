@@ -77,7 +77,8 @@ returned distance minus that: a certificate, not an estimate. Stated bound:
 ``gap <= 1e-9`` rad for ``"l2"`` (TOL and rounding) and ``<= 1e-6`` rad for
 ``"max"``, whose minimum usually sits on a corner where only the first-order
 bound and its PAD apply (measured worst over 900 LWA targets, a third at or next
-to a stretched or folded elbow: 9.5e-11 and 3.0e-7 rad,
+to a stretched or folded elbow: 9.5e-11 and 3.0e-7 rad here, 2.0e-10 and 3.1e-7 rad
+with the compiled kernel,
 ``python benchmarks/bench_nearest.py --gap 300``). The
 second-order bound drops all but a few cells round each near-optimal basin per
 round; the first-order one covers the reach ends (q3 -> 0 or +-pi, where
@@ -86,6 +87,10 @@ wrist at the shoulder (S -> 0, possible only if l2 = l3) are both void; those
 cells are kept to the end and the gap says so.
 
 Targets, branches and cells are vectorised: one IK call per branch and round.
+With Numba the same search runs as one compiled kernel,
+:func:`redkin._backend.nearest.nearest_kernel` (depth first per target, the same
+bounds and certificate); this vectorised search is then its NumPy twin
+(``REDKIN_NO_NUMBA=1``).
 """
 from __future__ import annotations
 
@@ -484,7 +489,7 @@ def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_rang
     if norm not in NORMS:
         raise ValueError(f"norm must be one of {', '.join(map(repr, NORMS))}, got {norm!r}")
     w = np.ones(4) if weights is None else np.array(weights, dtype=float)
-    if w.shape != (4,) or not np.all(np.isfinite(w)) or np.any(w < 0):
+    if weights is not None and (w.shape != (4,) or not np.all(np.isfinite(w)) or np.any(w < 0)):
         raise ValueError(f"weights must be 4 finite values >= 0, got {weights!r}")
     ks = _allowed(branches)
     restrict = None if eps_range is None else arc(*eps_range)
@@ -537,8 +542,7 @@ def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
     alo, ahi, rows, aok = _arcs(arm, P, H1)
     lim = arm.limits
     cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
-    allowed = np.zeros(4, dtype=np.bool_)
-    allowed[ks] = True
+    allowed = np.array([k in ks for k in range(4)])
     rs = np.zeros(3) if restrict is None or restrict[0][1] - restrict[0][0] >= TAU else \
         np.array([1.0, restrict[0][0], restrict[0][1]])
     dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
@@ -548,8 +552,7 @@ def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
                         lim[:, 1] + 1e-6, norm == "max", allowed, rs, np.ascontiguousarray(alo),
                         np.ascontiguousarray(ahi), np.ascontiguousarray(rows), np.ascontiguousarray(aok),
                         dist, gap, eps, K, q, status)
-    found = K >= 0
-    return q, found, status, wrap(eps), dist, gap, K
+    return q, K >= 0, status, eps, dist, gap, K
 
 
 def _search(arm, P, S, w, norm, ks, restrict, H1, H2):
