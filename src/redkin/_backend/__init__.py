@@ -8,10 +8,11 @@ and every kernel module reads it, so the choice is made here once. The tests che
 from __future__ import annotations
 
 import os
+from typing import Any
 
 __all__ = ["NUMBA", "COMPILED"]
 
-NUMBA = None
+NUMBA: Any = None                  # the numba module, or None without it
 if not os.environ.get("REDKIN_NO_NUMBA"):
     try:
         import numba as NUMBA

@@ -9,6 +9,7 @@ Compiled with Numba when present (:mod:`redkin._backend`), each with its NumPy t
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -220,7 +221,7 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
     return m
 
 
-prange = range
+prange: Any = range                 # numba.prange where compiled
 _cand_serial = _cand_parallel = _arc_compiled = _range_serial = None
 if NUMBA is not None:
     _jit = dict(cache=True, nogil=True)

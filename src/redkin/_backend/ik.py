@@ -11,6 +11,7 @@ twin, runs instead; the tests check that both agree.
 from __future__ import annotations
 
 import math
+from typing import Any
 import types
 
 __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
@@ -265,7 +266,7 @@ def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
                   O[3, 0, a:b], O[3, 1, a:b], O[3, 2, a:b], O[3, 3, a:b], ST[3, a:b])
 
 
-prange = range
+prange: Any = range                 # numba.prange where compiled
 ik_serial = ik_parallel = None   # (set when Numba is present)
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)

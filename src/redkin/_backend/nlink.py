@@ -20,6 +20,7 @@ Status bits as in :mod:`redkin._backend.ik`, with joint j's limit bit
 from __future__ import annotations
 
 import math
+from typing import Any
 import types
 
 import numpy as np
@@ -123,7 +124,7 @@ def nlink_chunks(P, PHI, H1, H2, geo, geo3, O, ST, nchunks):
         merge_rows(O, ST8, EXTRA, ST, n, a, e)
 
 
-prange = range
+prange: Any = range                 # numba.prange where compiled
 _serial = _parallel = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)

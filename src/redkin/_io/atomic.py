@@ -155,9 +155,9 @@ class OutputDir:
             raise ValueError(f"the output folder {out!r} is the current folder or holds it; give a new folder name")
         self.command = command
         self.version = version
-        self.stage = None
+        self.stage: Path | None = None
         #: More entries for the manifest (JSON-ready), e.g. a trajectory's constraint check.
-        self.record = {}
+        self.record: dict[str, object] = {}
         self._previous = self.out.with_name(self.out.name + ".previous")
 
     def final(self, name) -> Path:

@@ -39,6 +39,7 @@ import math
 
 import numpy as np
 
+from .._typing import ArrayLike, FloatArray
 from .checks import as_real
 
 __all__ = ["TAU", "TAU_LO", "WRAP_FAST_BOUND", "wrap", "wrap_float", "angdiff", "TAU_PARTS"]
@@ -113,7 +114,7 @@ def wrap_float(a: float) -> float:
     return _PI if w <= -_PI else w
 
 
-def wrap(a):
+def wrap(a: ArrayLike) -> FloatArray:
     """Angles wrapped to (-pi, pi] (rad), elementwise, any shape, exact for every finite input.
 
     Parameters
@@ -164,7 +165,7 @@ def wrap(a):
     return np.minimum(w, _PI) if w.ndim else np.float64(min(float(w), _PI))
 
 
-def angdiff(a, b):
+def angdiff(a: ArrayLike, b: ArrayLike) -> FloatArray:
     """Signed difference ``a - b`` wrapped to (-pi, pi] (rad); the difference is rounded before wrapping.
 
     Examples

@@ -28,6 +28,8 @@ from numbers import Number
 
 import numpy as np
 
+from .._typing import ArrayLike, FloatArray
+
 __all__ = ["InputTypeError", "as_real", "as_float", "as_int", "as_seed", "optional", "check_fields", "as_points",
            "as_joints", "positive"]
 
@@ -57,7 +59,7 @@ def _from_objects(a, name):
         raise _type_error(name, "values that are not real numbers") from None
 
 
-def as_real(v, name):
+def as_real(v: ArrayLike, name: str) -> FloatArray:
     """``v`` as a float64 ndarray (the input itself when it already is one); InputTypeError otherwise.
 
     Finiteness is not checked here.
@@ -225,7 +227,7 @@ def check_fields(obj, table):
         object.__setattr__(obj, name, check(getattr(obj, name), name))
 
 
-def as_points(p, name="p"):
+def as_points(p: ArrayLike, name: str = "p") -> FloatArray:
     """A float array of shape (..., 3), all finite (m).
 
     Examples
@@ -241,7 +243,7 @@ def as_points(p, name="p"):
     return p
 
 
-def as_joints(q, n=4, name="q"):
+def as_joints(q: ArrayLike, n: int = 4, name: str = "q") -> FloatArray:
     """A float array of shape (..., n), all finite (rad).
 
     Examples

@@ -49,7 +49,7 @@ class StudyResult:
         return len(self) == len(other) and all(
             r.keys() == s.keys() and all(_same(r[k], s[k]) for k in r) for r, s in zip(self._rows, other._rows))
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]
 
     @property
     def link_counts(self) -> tuple:

@@ -32,7 +32,7 @@ def scene_near_path(arm, path, rng, dt=0.05, count=(1, 3), radius=(0.03, 0.06), 
     >>> len(scene_near_path(powercube(), paths.eq43(), np.random.default_rng(0))) in (1, 2, 3)
     True
     """
-    spheres = []
+    spheres: list[Sphere] = []
     n = int(rng.integers(count[0], count[1] + 1))
     while len(spheres) < n:
         tr = track(arm, path, dt, policy="constant", branch=branch, eps=float(rng.uniform(-math.pi, math.pi)))

@@ -305,7 +305,7 @@ def target_manipulability(arm, points, eps_samples=EPS_SAMPLES, phi_samples=None
         sol = inverse.ik_all(arm, P[s:s + step, None, :], eps)    # q (n, K, 4 branches, 4), ok (n, K, 4)
         W = np.full(sol.ok.shape, -np.inf)
         W[sol.ok] = forward.manipulability(arm, sol.q[sol.ok])    # only the valid configurations
-        out[s:s + step] = W.reshape(W.shape[0], -1).max(axis=1)
+        out[s:s + step] = W.reshape(W.shape[0], -1).max(axis=1)  # type: ignore[misc]  # numpy stubs: shape of np.full
     return out
 
 

@@ -40,7 +40,7 @@ from functools import partial
 
 from .._numeric import as_float, as_int, check_fields, optional
 from .candidates import arm_spec
-from .regions import Box, check_region
+from .regions import Box, Cells, Points, Workspace, check_region
 from .result import StudyResult
 from .statistics import (COLUMNS, DEAD_BELOW, EPS_SAMPLES, MAX_CHUNK, ChunkStats, chunk_statistics, finish,
                          phi_samples_for)
@@ -148,14 +148,14 @@ class DesignStudy:
     (8, 1.0)
     """
 
-    region: object
+    region: Box | Points | Cells | Workspace
     candidates: tuple
-    resolution: float = None
+    resolution: float | None = None
     chunk_size: int = DEFAULT_CHUNK
     dead_below: float = DEAD_BELOW
     eps_samples: int = EPS_SAMPLES
     retries: int = field(default=3)
-    phi_samples: int = None
+    phi_samples: int | None = None
 
     def __post_init__(self):
         check_region(self.region)

@@ -33,6 +33,7 @@ import contextlib
 import itertools
 import json
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -182,7 +183,10 @@ def _candidates(t, where):
 
 def load_study(path) -> tuple:
     """``(DesignStudy, document)`` from a TOML file; ValueError (one line, naming the file) on bad input."""
-    import tomllib
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:                                   # Python 3.10: tomllib's backport
+        import tomli as tomllib
     path = Path(path)
     where = str(path)
     if path.is_dir():

@@ -421,7 +421,7 @@ def describe_frame(frame) -> str:
             head = f"ACK m{a.module_id} {cmds.get(a.command, hex(a.command))}"
             if a.command == CMD["SET_MOTION"] and a.param in MOTION_EXTENDED.values():
                 p, s, _ = decode_extended_ack(a)
-                return f"{head} {modes[a.param]} pos={p:.9g} rad state={'|'.join(state_names(s)) or '0'}"
+                return f"{head} {modes[a.param]} pos={p:.9g} rad state={'|'.join(state_names(s)) or '0'}"  # type: ignore[index]
             if a.command == CMD["GET_EXTENDED"] and a.param in params and len(a.payload) >= 4:
                 if a.param in _U32_PARAMS:
                     v = ack_u32(a)

@@ -191,8 +191,8 @@ class SimulatedModule:
         self.first_motion = None
         self.error_fired = False
         self.history = [(t0, float(spec.position))]
-        self.received = []                     # (time, Request) of every frame the module acted on
-        self.dropped = []                      # times of the frames it dropped (fault injection)
+        self.received: list = []               # (time, Request) of every frame the module acted on
+        self.dropped: list[float] = []         # times of the frames it dropped (fault injection)
         self._rng = np.random.default_rng(spec.faults.seed)
         self._noise_rng = np.random.default_rng(spec.module_id)
 

@@ -21,16 +21,21 @@ planar chain is ``Rz(q1) (m, d, l1 + n)`` in the base frame O; with its
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._numeric import WRAP_FAST_BOUND, as_joints, as_real, wrap, wrap_float
+from .._typing import ArrayLike, FloatArray
+
+if TYPE_CHECKING:
+    from ..models.arm import ArmModel
 
 __all__ = ["fk", "position", "planar_position", "joint_positions", "jacobian", "planar_jacobian",
            "manipulability", "singular_values", "null_space", "redundant_angle"]
 
 
-def _q(q, nj=4):
+def _q(q, nj=4) -> FloatArray:
     """Checked joint angles (..., nj) (rad); beyond +-2^20 rad reduced exactly mod 2 pi.
 
     One pass in the common case: ``|q| <= 2^20`` everywhere is also the finiteness check.
@@ -80,7 +85,7 @@ def _has_offsets(arm):
     return arm.lateral_offset != 0.0 or arm.base_transform is not None
 
 
-def to_link(arm, p):
+def to_link(arm: ArmModel, p: FloatArray) -> FloatArray:
     """Points ``p`` (..., 3) in the base frame O to the frame of targets and results: ``T @ p`` (m).
 
     The identity (the same array) without a ``base_transform``.
@@ -107,7 +112,7 @@ def _planar(arm, q):
     return phi, np.cos(phi), np.sin(phi)
 
 
-def planar_position(arm, q):
+def planar_position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """End point (m, n) in the arm plane relative to the shoulder A, eq. (13).
 
     Returns ``(..., 2)``: m along the direction of q1, n up.
@@ -127,7 +132,7 @@ def _planar_position(arm, q):
     return np.stack([c @ L, s @ L], axis=-1)
 
 
-def position(arm, q):
+def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """End point D in the base frame, eqs. (12), (14), (15); with the offsets ``T @ Rz(q1) (m, d, l1 + n)``.
 
     Parameters
@@ -183,7 +188,7 @@ def _position(arm, q):
     return np.stack([m * np.cos(q[..., 0]), m * np.sin(q[..., 0]), arm.base_height + n], axis=-1)
 
 
-def fk(arm, q):
+def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Homogeneous transform of the end frame to the base, eq. (11).
 
     Returns ``(..., 4, 4)``. Columns: x5 = (c1 c234, s1 c234, s234) along the
@@ -212,7 +217,7 @@ def fk(arm, q):
     return T
 
 
-def joint_positions(arm, q):
+def joint_positions(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """The points of Fig. 3: base O, shoulder A, elbow B, wrist C, end D.
 
     Returns ``(..., 5, 3)`` in the base frame (m); ``(..., n + 2, 3)`` for n links (every joint, then D).
@@ -243,7 +248,7 @@ def joint_positions(arm, q):
     return to_link(arm, np.stack([m * c1 - dd * s1, m * s1 + dd * c1, n], axis=-1))
 
 
-def planar_jacobian(arm, q):
+def planar_jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Jacobian of (m, n) of eq. (13) with respect to (q2, q3, q4), ``(..., 2, 3)``; ``(..., 2, n)`` for n links."""
     return _planar_jacobian(arm, _q(q, _nj(arm)))
 
@@ -257,7 +262,7 @@ def _planar_jacobian(arm, q):
     return np.stack([dm, dn], axis=-2)
 
 
-def jacobian(arm, q):
+def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Analytic position Jacobian dp/dq, eq. (17), ``(..., 3, 4)``; ``(..., 3, 1 + n)`` for n links.
 
     Replaces the paper's eq. (16), which drops the l4 terms and has sign
@@ -296,7 +301,7 @@ def jacobian(arm, q):
     return J
 
 
-def manipulability(arm, q):
+def manipulability(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Yoshikawa manipulability ``sqrt(det(J J^T))``, eq. (45), ``(...)``.
 
     Computed in closed form: column 1 of J is orthogonal to the others, so
@@ -321,12 +326,12 @@ def manipulability(arm, q):
     return np.abs(m) * np.sqrt(np.maximum(det2, 0.0))
 
 
-def singular_values(arm, q):
+def singular_values(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Singular values of J, descending, ``(..., 3)`` (eq. 46, corrected)."""
-    return np.linalg.svd(jacobian(arm, q), compute_uv=False)
+    return np.linalg.svd(jacobian(arm, q), compute_uv=False)  # type: ignore[return-value]  # float64 in, float64 out
 
 
-def null_space(arm, q):
+def null_space(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Unit vector spanning ker J: the self-motion direction, ``(..., 4)``.
 
     For an arm of n != 3 links: ``(..., n - 2, 1 + n)``, orthonormal rows spanning
@@ -377,7 +382,7 @@ def _null_space_n(arm, q):
     return np.concatenate([np.zeros(basis.shape[:-1] + (1,)), basis], axis=-1)
 
 
-def redundant_angle(arm, q):
+def redundant_angle(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """The redundant angle eps = q2 + q3 + q4 (+ ... : the last link's angle phi_n) of configurations q, wrapped to (-pi, pi] (rad), ``(...)``.
 
     The sum is taken of the exactly reduced joint angles (:func:`redkin.wrap`), so
@@ -395,5 +400,5 @@ def redundant_angle(arm, q):
     return wrap(wrap(_q_any(arm, q)[..., 1:]).sum(axis=-1))
 
 
-def _q_any(arm, q):
+def _q_any(arm, q) -> FloatArray:
     return as_joints(q) if len(arm.links) == 3 else _q(q, _nj(arm))

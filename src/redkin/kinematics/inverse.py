@@ -37,15 +37,19 @@ offset cylinder (r < |d|) is out of reach on every branch
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from .._backend import ik as K
 from .._backend import solve as B
 from .._numeric import TAU, WRAP_FAST_BOUND, as_points, as_real, wrap, wrap_float
+from .._typing import ArrayLike, FloatArray
 from .solution import BRANCHES, DEFAULT_BRANCH, INVALID, TOO_FAR_BIT, IKSolution, Status, branch_index, describe, \
     new_solution, parse_branch
+
+if TYPE_CHECKING:
+    from ..models.arm import ArmModel
 
 __all__ = ["Status", "IKSolution", "ik", "ik_all", "planar_ik", "Shortfall", "shortfall", "BRANCHES", "DEFAULT_BRANCH", "branch_index",
            "to_base", "planar_target",
@@ -63,7 +67,7 @@ _BOUND = WRAP_FAST_BOUND
 _SCALARS = frozenset((float, int, np.float64))
 
 
-def to_base(arm, p):
+def to_base(arm: ArmModel, p: FloatArray) -> FloatArray:
     """Targets ``p`` (..., 3) in the link frame to the arm's base frame O: ``T^-1 p = R^T (p - t)`` (m).
 
     The same array without a ``base_transform``.
@@ -307,7 +311,9 @@ def _out_buffers(out, shape, n, inputs):
     return (O, ST), _view(ok, (n, 4), "ok"), (q, ok, st)
 
 
-def ik_all(arm, p, eps=None, q1_hint=None, q2_hint=None, *, out=None, phi=None) -> IKSolution:
+def ik_all(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, q1_hint: ArrayLike | None = None,
+           q2_hint: ArrayLike | None = None, *, out: IKSolution | tuple | None = None,
+           phi: ArrayLike | None = None) -> IKSolution:
     """All four IK branches for targets ``p`` at redundant angles ``eps``.
 
     The one IK entry for every n. For an arm of n != 3 links (eqs. 40-42) give
@@ -393,7 +399,9 @@ def _solve(arm, p, eps, phi, q1_hint, q2_hint, branch, out):
     return new_solution(q, ok, st, BRANCHES)
 
 
-def ik(arm, p, eps=None, base=+1, elbow=+1, q1_hint=None, q2_hint=None, *, phi=None) -> IKSolution:
+def ik(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, base: int = +1, elbow: int = +1,
+       q1_hint: ArrayLike | None = None, q2_hint: ArrayLike | None = None, *,
+       phi: ArrayLike | None = None) -> IKSolution:
     """One IK branch ``(base, elbow)``; see :func:`ik_all` and the module docstring.
 
     Returns an :class:`IKSolution` with ``q`` (..., 1 + n) and ``ok``, ``status`` (...).
@@ -415,7 +423,7 @@ def ik(arm, p, eps=None, base=+1, elbow=+1, q1_hint=None, q2_hint=None, *, phi=N
     return _solve(arm, p, eps, phi, q1_hint, q2_hint, k, None)
 
 
-def planar_ik(arm, p, eps, base=+1, elbow=+1):
+def planar_ik(arm: ArmModel, p: ArrayLike, eps: ArrayLike, base: int = +1, elbow: int = +1) -> FloatArray:
     """q2, q3, q4 of one branch before wrapping and limits, with the reach clipped, ``(..., 3)`` rad.
 
     The same formulas as :func:`ik` (eqs. 27-34 with atan2 and Heron's area),
@@ -450,7 +458,8 @@ class Shortfall(NamedTuple):
     limit_excess: np.ndarray    #: (4,) rad: per joint, the distance of its nearest equivalent (+-2 pi) to the limits
 
 
-def shortfall(arm, p, eps, base=+1, elbow=+1, q1_hint=None) -> Shortfall:
+def shortfall(arm: ArmModel, p: ArrayLike, eps: ArrayLike, base: int = +1, elbow: int = +1,
+              q1_hint: float | None = None) -> Shortfall:
     """Why a branch is invalid at one target ``p`` (3,) (m) and ``eps`` (rad), in numbers.
 
     Out of reach (eqs. 29-31): ``reach_excess`` = |AC| - (l2 + l3), or

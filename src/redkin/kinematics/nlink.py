@@ -23,18 +23,25 @@ reproduce the special kernel's bit for bit (the tests check it).
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 
 import numpy as np
 
 from .._backend import solve as B
 from .._numeric import as_real, wrap
+from .._typing import ArrayLike, FloatArray
+
+if TYPE_CHECKING:
+    from ..models.arm import ArmModel
 from .inverse import planar_target, prepare, redundant, to_base
 from .solution import BRANCHES, TOO_FAR_BIT, IKSolution
 
 __all__ = ["ik_all_n", "planar_ik_n", "branch_of_n"]
 
 
-def ik_all_n(arm, p, phi, q1_hint=None, q2_hint=None, branch=None, backend=None) -> IKSolution:
+def ik_all_n(arm: ArmModel, p: ArrayLike, phi: ArrayLike, q1_hint: ArrayLike | None = None,
+             q2_hint: ArrayLike | None = None, branch: int | None = None, backend: str | None = None) -> IKSolution:
     """Every IK branch of an n-link arm (any n >= 2, n = 3 included) at the link angles ``phi``.
 
     Parameters
@@ -81,7 +88,7 @@ def ik_all_n(arm, p, phi, q1_hint=None, q2_hint=None, branch=None, backend=None)
                       (BRANCHES[branch],))
 
 
-def planar_ik_n(arm, p, phi, base=+1, elbow=+1):
+def planar_ik_n(arm: ArmModel, p: ArrayLike, phi: ArrayLike, base: int = +1, elbow: int = +1) -> FloatArray:
     """q2 .. q_{1+n} of one branch before wrapping and limits, reach clipped, ``(..., n)`` rad.
 
     The n-link counterpart of :func:`redkin.kinematics.planar_ik` (continuous in
@@ -114,7 +121,7 @@ def planar_ik_n(arm, p, phi, base=+1, elbow=+1):
     return np.stack(np.broadcast_arrays(*out), axis=-1)
 
 
-def branch_of_n(arm, q) -> tuple:
+def branch_of_n(arm: ArmModel, q: ArrayLike) -> tuple:
     """The IK branch ``(base, elbow)`` a configuration ``q`` (1 + n,) rad of an n-link arm is on.
 
     As :func:`redkin.redundancy.branch_of` for n = 3: ``base`` +1 where the end point

@@ -13,6 +13,7 @@ import numpy as np
 
 from .._backend import ik as K
 from .._numeric import wrap
+from .._typing import ArrayLike, Branch, JointKey
 
 __all__ = ["Status", "IKSolution", "BRANCHES", "DEFAULT_BRANCH", "branch_index", "parse_branch", "describe",
            "INVALID", "TOO_FAR_BIT", "new_solution"]
@@ -73,7 +74,7 @@ _TEXT = {
 }
 
 
-def branch_index(branch) -> int:
+def branch_index(branch: Branch) -> int:
     """Index in :data:`BRANCHES` of a branch given as (base, elbow) or as its index 0-3.
 
     Examples
@@ -86,13 +87,13 @@ def branch_index(branch) -> int:
             return int(branch)
     else:
         try:
-            return BRANCHES.index(tuple(int(v) for v in branch))
+            return BRANCHES.index(tuple(int(v) for v in branch))  # type: ignore[union-attr]  # TypeError: caught
         except (TypeError, ValueError):
             pass
     raise ValueError(f"branch must be (base, elbow) with each +1 or -1, or an index 0-3; got {branch!r}")
 
 
-def parse_branch(branch) -> tuple:
+def parse_branch(branch: Branch) -> tuple:
     """A branch as ``(base, elbow)``, from (base, elbow) or its index 0-3 in :data:`BRANCHES`.
 
     The one place a branch argument is parsed; ValueError otherwise.
@@ -108,7 +109,7 @@ def parse_branch(branch) -> tuple:
 _INSIDE_TEXT = "out of reach: target inside the offset cylinder (hypot(x, y) < |d|, the lateral offset)"
 
 
-def describe(status) -> str:
+def describe(status: int) -> str:
     """A one-line text for one status value, e.g. ``'q2 outside its limits'``.
 
     Examples
@@ -230,7 +231,8 @@ class IKSolution:
         """
         return [s for s in self if bool(np.all(s.ok))]
 
-    def best_index(self, key=None, *, near=None, weights=None) -> np.ndarray:
+    def best_index(self, key: JointKey | None = None, *, near: ArrayLike | None = None,
+                   weights: ArrayLike | None = None) -> np.ndarray:
         """Index of the best valid branch per target, ``(...)`` int; -1 where no branch is valid.
 
         Parameters
@@ -268,7 +270,7 @@ class IKSolution:
             d = wrap(qs - s[..., None, :])
             score = -np.sum(w * d * d, axis=-1)
         else:
-            score = np.asarray(key(qs), dtype=float)
+            score = np.asarray(key(qs), dtype=float)  # type: ignore[misc]  # key is given where near is not
             if score.shape != ok.shape:
                 raise ValueError(f"key returned shape {score.shape} for q of shape {qs.shape}; it must return "
                                  f"q.shape[:-1] (index joints as q[..., j])")
@@ -276,7 +278,8 @@ class IKSolution:
         k = np.argmax(score, axis=-1)
         return np.where(np.any(ok, axis=-1), k, -1)
 
-    def best(self, key=None, *, near=None, weights=None):
+    def best(self, key: JointKey | None = None, *, near: ArrayLike | None = None,
+             weights: ArrayLike | None = None) -> IKSolution | None:
         """The best valid branch of ONE target as a one-branch IKSolution, or None if no branch is valid.
 
         ``key`` (larger is better) or ``near`` as in :meth:`best_index`; for a

@@ -22,10 +22,12 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._numeric import as_float, as_real
+from .._typing import ArrayLike, FloatArray
 from . import dh
 from .convention import JointConvention
 from .inertia import Inertia, default_torque_limits, estimate
@@ -161,19 +163,30 @@ class ArmModel:
     (0.8, True)
     """
 
+    # The fields as stored (__post_init__ checks and converts what __init__ is given: the signature below).
     base_height: float
     links: tuple[float, ...]
-    limits: np.ndarray = field(default=None)
-    speed_limits: np.ndarray = field(default=None)
+    limits: FloatArray = field(default=None)  # type: ignore[arg-type]  # None: the default, set in __post_init__
+    speed_limits: FloatArray = field(default=None)  # type: ignore[arg-type]
     name: str = "arm"
-    inertia: Inertia = field(default=None)
-    torque_limits: np.ndarray = field(default=None)
-    link_radii: tuple = field(default=None)
-    accel_limits: np.ndarray = field(default=None)
+    inertia: Inertia = field(default=None)  # type: ignore[assignment]
+    torque_limits: FloatArray = field(default=None)  # type: ignore[arg-type]
+    link_radii: tuple[float, ...] = field(default=None)  # type: ignore[arg-type]
+    accel_limits: FloatArray = field(default=None)  # type: ignore[arg-type]
     lateral_offset: float = 0.0
-    base_transform: np.ndarray = field(default=None)
+    base_transform: FloatArray | None = field(default=None)
     model_error: float = 0.0
-    convention: JointConvention = field(default=None)
+    convention: JointConvention | None = field(default=None)
+    if TYPE_CHECKING:                   # what __init__ accepts (the dataclass's own __init__ at run time)
+        packed: FloatArray = field(init=False)                    # set in __post_init__
+        default_hints: tuple[float, float] = field(init=False)
+
+        def __init__(self, base_height: float, links: ArrayLike, limits: ArrayLike | None = None,
+                     speed_limits: ArrayLike | None = None, name: str = "arm", inertia: Inertia | None = None,
+                     torque_limits: ArrayLike | None = None, link_radii: ArrayLike | None = None,
+                     accel_limits: ArrayLike | None = None, lateral_offset: float = 0.0,
+                     base_transform: ArrayLike | None = None, model_error: float = 0.0,
+                     convention: JointConvention | None = None) -> None: ...
 
     def __post_init__(self):
         lk = as_real(self.links, "links")                       # TypeError for complex, strings, bools

@@ -82,7 +82,7 @@ def read_tree(path) -> Tree:
     types = {int(mujoco.mjtJoint.mjJNT_HINGE): "revolute", int(mujoco.mjtJoint.mjJNT_SLIDE): "prismatic",
              int(mujoco.mjtJoint.mjJNT_BALL): "ball", int(mujoco.mjtJoint.mjJNT_FREE): "floating"}
     mimic = {}
-    for e in range(m.neq):
+    for e in range(m.neq):  # type: ignore[misc]  # a new name, not the except clause's
         if int(m.eq_type[e]) == int(mujoco.mjtEq.mjEQ_JOINT) and int(m.eq_obj2id[e]) >= 0:
             mimic[int(m.eq_obj1id[e])] = name(mujoco.mjtObj.mjOBJ_JOINT, int(m.eq_obj2id[e]))
     effort = {}

@@ -87,10 +87,10 @@ class JointSpec:
     child: str
     origin: np.ndarray
     axis: np.ndarray
-    limits: tuple = None
-    velocity: float = None
-    effort: float = None
-    mimic: str = None
+    limits: tuple[float, float] | None = None
+    velocity: float | None = None
+    effort: float | None = None
+    mimic: str | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -421,7 +421,7 @@ def detect(tree, base=None, tip=None, lock=None, tol=None, name=None) -> LoadedC
     conv = JointConvention(tuple(names), tuple(signs), tuple(offsets), tuple(lock.items()))
     default = tuple(f"joint_{k + 1}" for k in range(len(names)))
     if conv.is_identity and conv.names == default:
-        conv = None                                    # redkin's own file (to_urdf): the model's convention
+        conv = None  # type: ignore[assignment]        # redkin's own file (to_urdf): the model's convention
     Tb_arm = None if np.array_equal(Tb, np.eye(4)) else Tb
     try:
         arm = ArmModel(base_height, tuple(links), lim, spd, name=name or tree.name or "robot", inertia=inertia,

@@ -135,7 +135,7 @@ def read_tree(path) -> Tree:
     (['arm_1_joint', 'arm_2_joint'], (-1.97, 1.97))
     """
     root = _parse(path)
-    links, inertials = [], {}
+    links, inertials = [], {}  # type: ignore[var-annotated]
     for k, el in enumerate(root.findall("link")):
         nm = el.get("name")
         if not nm:
@@ -159,7 +159,7 @@ def read_tree(path) -> Tree:
             inertials[nm] = link_inertial(nm, mass, _origin(ine.find("origin"), where), I)
         except URDFStructureError as e:
             raise URDFStructureError(f"{path}: {e}") from None
-    joints, seen, parent_of = [], set(), {}
+    joints, seen, parent_of = [], set(), {}  # type: ignore[var-annotated]
     for k, el in enumerate(root.findall("joint")):
         nm = el.get("name")
         if not nm:
@@ -173,7 +173,7 @@ def read_tree(path) -> Tree:
                                      f"({', '.join(_TYPES)})")
         ends = []
         for tag in ("parent", "child"):
-            e = el.find(tag)
+            e = el.find(tag)  # type: ignore[misc]  # a new name, not the except clause's
             lk = None if e is None else e.get("link")
             if lk is None:
                 raise URDFStructureError(f"{path}: joint {nm!r} has no <{tag} link=...>")

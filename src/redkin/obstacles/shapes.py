@@ -130,7 +130,7 @@ class Shape:
     """Base of the obstacle shapes: a ``kind`` name and a translation ``shift(t)`` (m)."""
 
     kind: ClassVar[str] = ""
-    motion = None
+    motion: Linear | Waypoints | None = None
 
     def shift(self, t=None):
         """The translation (m) of the shape at times t (s): ``shape(t) + (3,)``; zeros if static or t is None."""
@@ -163,7 +163,7 @@ class Sphere(Shape):
 
     center: tuple
     radius: float
-    motion: object = None
+    motion: Linear | Waypoints | None = None
     kind: ClassVar[str] = "sphere"
 
     def __post_init__(self):
@@ -192,7 +192,7 @@ class Capsule(Shape):
     p0: tuple
     p1: tuple
     radius: float
-    motion: object = None
+    motion: Linear | Waypoints | None = None
     kind: ClassVar[str] = "capsule"
 
     def __post_init__(self):
@@ -230,8 +230,8 @@ class Box(Shape):
 
     center: tuple
     half_extents: tuple
-    rotation: tuple = None
-    motion: object = None
+    rotation: tuple | None = None
+    motion: Linear | Waypoints | None = None
     kind: ClassVar[str] = "box"
 
     def __post_init__(self):

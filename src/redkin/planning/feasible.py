@@ -55,8 +55,10 @@ class FeasibleSets(NamedTuple):
     intervals: np.ndarray
     counts: np.ndarray
 
-    #: Redundant parameters per sample (the protocol the policies consume, :class:`FeasibleSet`): eps alone.
-    d = 1
+    @property
+    def d(self) -> int:
+        """Redundant parameters per sample (the protocol the policies consume, :class:`FeasibleSet`): eps alone."""
+        return 1
 
     def nearest(self, eps) -> np.ndarray:
         """The feasible eps nearest to ``eps`` (N,) (rad) at each sample, in eps's unwrapping; NaN where empty.

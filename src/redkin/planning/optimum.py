@@ -31,7 +31,7 @@ import numpy as np
 from .._numeric import as_points
 from ..kinematics import inverse
 from . import objectives as _objectives
-from .objectives import DEFAULT_GRID_STEP
+from .objectives import DEFAULT_GRID_STEP, Objective
 
 __all__ = ["BestEps", "Best", "best_eps", "TIE_RTOL"]
 
@@ -84,7 +84,7 @@ class BestEps:
     """
 
     p: np.ndarray
-    objective: object
+    objective: Objective
     eps: np.ndarray
     value: np.ndarray
     q: np.ndarray

@@ -194,7 +194,7 @@ class Policy(abc.ABC):
     #: The registered name (:data:`redkin.planning.POLICIES`); also what reports print.
     name: ClassVar[str] = ""
     #: Bound on |d eps/dt| (rad/s), or None: no bound (overridden by an ``eps_rate`` field).
-    eps_rate = None
+    eps_rate: float | None = None
 
     @abc.abstractmethod
     def choose(self, problem: Problem) -> Choice:
@@ -222,7 +222,7 @@ class Policy(abc.ABC):
 
     def with_rate(self, rate) -> "Policy":
         """This policy with its ``eps_rate`` field set to ``rate`` (itself if it has no such field)."""
-        return dataclasses.replace(self, eps_rate=rate) if "eps_rate" in self.options() else self
+        return dataclasses.replace(self, eps_rate=rate) if "eps_rate" in self.options() else self  # type: ignore[type-var]
 
     def work(self, size: "budget.Size") -> dict:
         """The work of choosing phi at ``size.samples`` samples (:func:`redkin.planning.budget.work`): bytes, DP moves."""
@@ -646,7 +646,7 @@ class Maximize(CoupledPolicy):
     ('maximize <lambda>', 1.648, 1.749)
     """
 
-    objective: object = None
+    objective: object = None  # type: ignore[misc,assignment]  # Maximize: the objective is a field
 
     def __post_init__(self):
         if self.objective is None:

@@ -331,8 +331,8 @@ class Retimed(PathFn):
     s: np.ndarray
     sd: np.ndarray
     k: float = 1.0
-    sigma: np.ndarray = None
-    tau: np.ndarray = None
+    sigma: np.ndarray | None = None
+    tau: np.ndarray | None = None
 
     def __post_init__(self):
         for name in ("t", "s", "sd", "sigma", "tau"):

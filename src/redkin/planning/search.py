@@ -157,7 +157,7 @@ def search_options(options, n, eps_range=None) -> tuple:
         raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
     rate = own.get("phi_rate")
     if rate is not None and (isinstance(rate, bool) or not isinstance(rate, numbers.Real)
-                             or not (math.isfinite(rate) and rate > 0)):
+                             or not (math.isfinite(rate) and rate > 0)):  # type: ignore[operator]  # numbers.Real
         raise ValueError(f"phi_rate must be a positive finite number (rad/s), got {rate!r}")
     phi = own.get("phi")
     if phi is not None:

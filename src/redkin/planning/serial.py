@@ -26,7 +26,7 @@ from ..models.arm import ArmModel
 
 __all__ = ["register", "encode", "decode", "NotSerializable", "encode_arm", "decode_arm"]
 
-_TYPES = {}
+_TYPES: dict = {}
 
 
 class NotSerializable(TypeError):

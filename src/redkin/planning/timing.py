@@ -339,4 +339,4 @@ def joint_move(arm, q0, q1, duration=None, *, profile="quintic", max_speed=None,
               "branch_end": list(branch_of(arm, q1)), "eps_rate": eps_rate}
     return Trajectory(t=t, p=forward.position(arm, q), q=q, eps=eps, qd=qd, qdd=qdd, ok=ok, status=status,
                       manipulability=M, jumps=(), arm=arm, path=path, policy=policy, branch=branch_of(arm, q0),
-                      dt=dt, info=params)
+                      dt=dt, info=params)  # type: ignore[arg-type]  # a mapping: Trajectory makes it a TrackInfo

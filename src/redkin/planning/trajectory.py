@@ -321,7 +321,7 @@ class Trajectory:
     status: np.ndarray
     manipulability: np.ndarray
     jumps: tuple
-    arm: object
+    arm: ArmModel
     path: Path
     policy: Policy
     branch: tuple
@@ -757,12 +757,12 @@ class Trajectory:
         if nj == 3:
             phi = np.zeros((t.size, 0))
         group = lambda g: [data.get(n) for n in groups[g][0]]  # noqa: E731
-        qd = np.stack(group("qd"), axis=1) if all(v is not None for v in group("qd")) else finite_difference(q, t, ok)
-        qdd = (np.stack(group("qdd"), axis=1) if all(v is not None for v in group("qdd"))
+        qd = np.stack(group("qd"), axis=1) if all(v is not None for v in group("qd")) else finite_difference(q, t, ok)  # type: ignore[arg-type]  # no None: checked
+        qdd = (np.stack(group("qdd"), axis=1) if all(v is not None for v in group("qdd"))  # type: ignore[arg-type]  # no None: checked
                else finite_difference(qd, t, ok))
         safe = np.nan_to_num(q)
         if all(v is not None for v in group("p")):
-            p = np.stack(group("p"), axis=1)
+            p = np.stack(group("p"), axis=1)  # type: ignore[arg-type]  # no None: checked
         else:
             p = np.where(ok[:, None], forward.position(arm, safe), np.nan)
         M = data["manipulability"] if "manipulability" in data else \

@@ -7,8 +7,10 @@ over the branches ``base`` / ``elbow`` select (all four when they are not given)
 from __future__ import annotations
 
 from .. import kinematics
-from ..kinematics import BRANCHES
-from .nearest import ik_nearest
+from .._typing import ArrayLike
+from ..kinematics import BRANCHES, IKSolution
+from ..models.arm import ArmModel
+from .nearest import NearestSolution, ik_nearest
 
 __all__ = ["ik", "EITHER"]
 
@@ -24,8 +26,10 @@ class _Either:
 EITHER = _Either()
 
 
-def ik(arm, p, eps=None, base=EITHER, elbow=EITHER, q1_hint=None, q2_hint=None, *, q_seed=None,
-       weights=None, norm="l2", eps_range=None, phi=None):
+def ik(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, base: int | _Either = EITHER,
+       elbow: int | _Either = EITHER, q1_hint: ArrayLike | None = None, q2_hint: ArrayLike | None = None, *,
+       q_seed: ArrayLike | None = None, 
+       weights: ArrayLike | None = None, norm: str = "l2", eps_range: tuple[float, float] | None = None, phi: ArrayLike | None = None) -> IKSolution | NearestSolution:
     """Inverse kinematics: one branch at a given eps, or the solution nearest to ``q_seed``.
 
     * ``ik(arm, p, eps, base=+1, elbow=+1)``: the closed form, eqs. (19)-(39), on one branch
@@ -54,8 +58,8 @@ def ik(arm, p, eps=None, base=EITHER, elbow=EITHER, q1_hint=None, q2_hint=None, 
         if eps is None and phi is None and len(arm.links) != 2:
             raise TypeError("ik() needs eps (rad: one branch at that eps) or q_seed= (the nearest solution); "
                             "an n-link arm takes phi= (the absolute angles of links 3..n)")
-        return kinematics.ik(arm, p, eps, base=+1 if base is EITHER else base,
-                             elbow=+1 if elbow is EITHER else elbow, q1_hint=q1_hint, q2_hint=q2_hint, phi=phi)
+        return kinematics.ik(arm, p, eps, base=+1 if base is EITHER else base,  # type: ignore[arg-type]
+                             elbow=+1 if elbow is EITHER else elbow, q1_hint=q1_hint, q2_hint=q2_hint, phi=phi)  # type: ignore[arg-type]
     if eps is not None:
         raise ValueError("give eps (one branch at that eps) or q_seed (the nearest solution over every eps), "
                          "not both")

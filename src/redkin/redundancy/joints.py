@@ -17,7 +17,9 @@ import numpy as np
 from .._numeric import WRAP_FAST_BOUND, as_float, as_points, as_real, clip_range, wrap_float
 from .._numeric.angles import TAU
 from .._numeric.intervals import FULL_CIRCLE, union
+from .._typing import ArrayLike, Branch
 from ..kinematics import inverse
+from ..models.arm import ArmModel
 from .ranges import candidate_ends, redundant_range
 
 __all__ = ["JointRanges", "joint_ranges", "cyclic_text"]
@@ -108,9 +110,9 @@ class JointRanges:
                 and bool(np.array_equal(self.hi, other.hi, equal_nan=True))
                 and self.pieces == other.pieces and self.branches == other.branches and self.sets == other.sets)
 
-    __hash__ = None                      # holds arrays: equal by value, not hashable
+    __hash__ = None  # type: ignore[assignment]  # holds arrays: equal by value, not hashable
 
-    def outside(self, branch) -> list:
+    def outside(self, branch: Branch) -> list:
         """The parts ``(a, b)`` of ``eps_range`` outside the branch's feasible set."""
         e0, e1 = self.eps_range
         out, t = [], e0
@@ -122,7 +124,7 @@ class JointRanges:
             out.append((t, e1))
         return out
 
-    def covered(self, branch) -> float:
+    def covered(self, branch: Branch) -> float:
         """Fraction of ``eps_range`` that is feasible for the branch (1.0 for a point range that is)."""
         e0, e1 = self.eps_range
         pc = self.pieces[inverse.branch_index(branch)]
@@ -159,7 +161,8 @@ class JointRanges:
                 + "\n".join(rows) + "\n)")
 
 
-def joint_ranges(arm, p, eps_range, q1_hint=None) -> JointRanges:
+def joint_ranges(arm: ArmModel, p: ArrayLike, eps_range: tuple[float, float],
+                 q1_hint: float | None = None) -> JointRanges:
     """Exact min/max of q1..q4 over the feasible part of an eps range, per branch (Figs. 12-13).
 
     The paper's "motion range of other joints" for a free motion range of eps.
@@ -224,7 +227,7 @@ def joint_ranges(arm, p, eps_range, q1_hint=None) -> JointRanges:
     lo = np.full((4, 4), np.nan)
     hi = np.full((4, 4), np.nan)
     pieces = []
-    sets = [((),) * 4 for _ in range(4)]
+    sets: list[tuple] = [((),) * 4 for _ in range(4)]
     for j, (b, e) in enumerate(inverse.BRANCHES):
         pc = clip_range(rr.sets[j], e0, e1)
         pieces.append(pc)
@@ -232,7 +235,7 @@ def joint_ranges(arm, p, eps_range, q1_hint=None) -> JointRanges:
             continue
         c = cand[j // 2]
         c = c[np.isfinite(c)]
-        per = [[], [], [], []]
+        per: list[list] = [[], [], [], []]
         arcs = []                     # (start, end) of every arc between special points
         for a, bb in pc:
             if bb == a:

@@ -91,13 +91,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 
 from .._numeric import as_joints, as_points, wrap
 from .._numeric.angles import TAU
 from .._numeric.intervals import EDGE, arc, intersect
+from .._typing import ArrayLike, Branch, IntArray
 from ..kinematics import inverse
+from ..models.arm import ArmModel
 from .ranges import redundant_ranges
 
 __all__ = ["NearestSolution", "ik_nearest", "branch_of", "NORMS", "CELL", "STOP", "FLOOR", "TOL", "PAD"]
@@ -160,7 +163,7 @@ class NearestSolution:
     weights: np.ndarray
 
     @property
-    def branch(self):
+    def branch(self) -> tuple[int, ...] | IntArray | None:
         """``(base, elbow)`` for one target (None if unreachable); for a batch an int array (..., 2), 0 where none."""
         b = np.array(inverse.BRANCHES + ((0, 0),))[self.index]
         if self.index.ndim == 0:
@@ -175,13 +178,13 @@ class NearestSolution:
         if self.index.ndim == 0:
             if not bool(self.ok):
                 return f"NearestSolution(none: {inverse.describe(int(self.status))})"
-            b = self.branch
+            b: Any = self.branch              # a tuple: one reachable target
             return (f"NearestSolution(branch=({b[0]:+d}, {b[1]:+d}), eps={float(self.eps):.6g} rad, "
                     f"q={np.array2string(self.q, precision=6)}, distance={float(self.distance):.6g} rad ({self.norm}))")
         return f"NearestSolution(shape={self.ok.shape}, found={int(self.ok.sum())}/{self.ok.size}, norm={self.norm!r})"
 
 
-def branch_of(arm, q) -> tuple:
+def branch_of(arm: ArmModel, q: ArrayLike) -> tuple:
     """The IK branch ``(base, elbow)`` a configuration is on, ``q`` (4,) rad.
 
     ``base`` is +1 where the end point is in front of the base in the arm plane
@@ -419,7 +422,7 @@ def _golden(prob, tgt, br, a, b, iterations=24):
     return e, np.minimum(fc, fd)
 
 
-def _allowed(branches):
+def _allowed(branches) -> list[int]:
     if branches is None or (isinstance(branches, str) and branches == "all"):
         return list(range(4))
     if isinstance(branches, (int, np.integer)) or (isinstance(branches, tuple) and len(branches) == 2
@@ -432,8 +435,10 @@ def _allowed(branches):
     return ks
 
 
-def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_range=None, q1_hint=None,
-               q2_hint=None) -> NearestSolution:
+def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLike | None = None, norm: str = "l2",
+               branches: Branch | str | Sequence[Branch] = "all", eps_range: tuple[float, float] | None = None,
+               q1_hint: ArrayLike | None = None, 
+               q2_hint: ArrayLike | None = None) -> NearestSolution:
     """The IK solution nearest to ``q_seed``: the global minimum over every branch and the whole feasible eps set.
 
     Parameters
@@ -587,7 +592,7 @@ def ik_nearest(arm, p, q_seed, weights=None, norm="l2", branches="all", eps_rang
         q[f], status[f] = Qf, STf
     nf = np.flatnonzero(~found)
     if nf.size:                                           # why not: the seed's branch at the seed's eps
-        for i in nf:
+        for i in nf:  # type: ignore[assignment]  # numpy integers, as indices
             bk = inverse.branch_index(branch_of(arm, S[i]))
             bk = bk if bk in ks else ks[0]
             b_, e_ = inverse.BRANCHES[bk]

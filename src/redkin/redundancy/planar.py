@@ -24,10 +24,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._numeric import as_points, merge_arcs
+from .._typing import ArrayLike, Branch
 from ..kinematics import inverse, nlink
 from ..kinematics.inverse import LIMIT_TOL
 from ..models.arm import ArmModel
-from .ranges import candidate_ends, redundant_range
+from .ranges import RedundantRange, candidate_ends, redundant_range
 
 __all__ = ["RedundantRegion", "SampledSet", "redundant_set", "region_slices", "sampled_set", "nlink_redundancy_map"]
 
@@ -40,7 +41,7 @@ def _sub_arm(arm):
     return ArmModel(arm.base_height, arm.links[:3], arm.limits[:4], name=arm.name + "[:3]")
 
 
-def region_slices(arm, p, phi4, q1_hint=None):
+def region_slices(arm: ArmModel, p: ArrayLike, phi4: ArrayLike, q1_hint: float | None = None) -> list:
     """The exact feasible phi_3 sets of a 4-link arm at each phi_4, per branch.
 
     Parameters
@@ -129,25 +130,25 @@ class RedundantRegion:
 
     branches = inverse.BRANCHES
 
-    def slice(self, phi4, branch) -> list:
+    def slice(self, phi4: float, branch: Branch) -> list:
         """The exact phi_3 intervals (rad) at any ``phi4`` (rad) for one branch (computed now)."""
         return region_slices(self.arm, self.p, [float(phi4)], self.q1_hint)[0][inverse.branch_index(branch)]
 
-    def measures(self, branch) -> np.ndarray:
+    def measures(self, branch: Branch) -> np.ndarray:
         """The length (rad) of every stored slice of one branch, (K,)."""
         k = inverse.branch_index(branch)
         return np.array([sum(hi - lo for lo, hi in s[k]) for s in self.slices])
 
-    def area(self, branch) -> float:
+    def area(self, branch: Branch) -> float:
         """The region's area (rad^2): the periodic rectangle rule over the K slices."""
         return float(self.measures(branch).sum() * TAU / len(self.slices))
 
-    def area_error(self, branch) -> float:
+    def area_error(self, branch: Branch) -> float:
         """An error estimate of :meth:`area` (rad^2): its difference to the rule on every second slice."""
         m = self.measures(branch)
         return float(abs(m.sum() * TAU / m.size - m[::2].sum() * TAU / m[::2].size))
 
-    def boundary(self, branch) -> np.ndarray:
+    def boundary(self, branch: Branch) -> np.ndarray:
         """The slice ends as points (phi_3, phi_4) (rad), (M, 2), phi_3 wrapped to [-pi, pi): the boundary curves."""
         k = inverse.branch_index(branch)
         pts = [(e, f) for f, s in zip(self.phi4.tolist(), self.slices) for iv in s[k] if iv[1] - iv[0] < TAU
@@ -156,7 +157,7 @@ class RedundantRegion:
         a[:, 0] = np.mod(a[:, 0] + PI, TAU) - PI
         return a
 
-    def contains(self, phi3, phi4) -> np.ndarray:
+    def contains(self, phi3: ArrayLike, phi4: ArrayLike) -> np.ndarray:
         """Whether each (phi3, phi4) (rad) lies in the region, (..., 4), from the exact slice at each phi4."""
         phi3, phi4 = np.broadcast_arrays(np.asarray(phi3, float), np.asarray(phi4, float))
         u, inv = np.unique(phi4.ravel(), return_inverse=True)
@@ -211,7 +212,7 @@ class SampledSet:
                 f"step {math.degrees(self.resolution):.3g} deg, fraction per branch {np.round(self.fraction(), 4)})")
 
 
-def sampled_set(arm, p, resolution=None, q1_hint=None) -> SampledSet:
+def sampled_set(arm: ArmModel, p: ArrayLike, resolution: int | None = None, q1_hint: float | None = None) -> SampledSet:
     """:class:`SampledSet` of an n-link arm: ``resolution`` points per parameter (default: about 2^20 in all)."""
     n = len(arm.links)
     if n < 3:
@@ -226,7 +227,8 @@ def sampled_set(arm, p, resolution=None, q1_hint=None) -> SampledSet:
     return SampledSet(np.array(as_points(p), float), axis, sol.ok)
 
 
-def redundant_set(arm, p, q1_hint=None, slices=720, resolution=None):
+def redundant_set(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None, slices: int = 720,
+                  resolution: int | None = None) -> RedundantRange | RedundantRegion | SampledSet:
     """The feasible redundant parameters of one target (m): exact for n = 3 and n = 4, sampled for n >= 5.
 
     Returns a :class:`redkin.RedundantRange` (n = 3, eps = phi_3), a
@@ -256,7 +258,8 @@ def redundant_set(arm, p, q1_hint=None, slices=720, resolution=None):
     raise ValueError("an arm of 2 links has no redundant parameter: use ik_all")
 
 
-def nlink_redundancy_map(arm, points, resolution=12, q1_hint=None) -> np.ndarray:
+def nlink_redundancy_map(arm: ArmModel, points: ArrayLike, resolution: int = 12,
+                         q1_hint: ArrayLike | None = None) -> np.ndarray:
     """The sampled feasible fraction of the phi-torus of each target, per branch, ``points.shape[:-1] + (4,)``.
 
     ``resolution`` samples per parameter (a regular grid, step 2 pi / resolution).

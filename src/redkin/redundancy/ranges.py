@@ -57,15 +57,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .._backend import candidates as C
 from .._numeric import FULL_CIRCLE, WRAP_FAST_BOUND, as_points, as_real, merge_arcs, wrap, wrap_float
 from .._numeric.angles import TAU
+from .._typing import ArrayLike, BoolArray, Branch, FloatArray, IntArray
 from ..kinematics import inverse
 from ..kinematics.inverse import LIMIT_TOL, REACH_TOL
-from ..models.arm import require_three_links
+from ..models.arm import ArmModel, require_three_links
 
 __all__ = ["RedundantRange", "redundant_range", "redundant_ranges", "self_motion", "redundancy_map", "FULL_CIRCLE"]
 
@@ -76,7 +78,7 @@ _CHUNK = 16384      # targets per vectorised block in the batch functions
 # ---------------------------------------------------------------------------------------------
 # closed-form candidate ends (kernels in redkin._backend.candidates)
 # ---------------------------------------------------------------------------------------------
-def _candidate_params(arm, full):
+def _candidate_params(arm, full) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The constants of the candidate equations: rho2 (|AC|^2), alpha (q2), delta2 (|BD|^2).
 
     They depend on the arm alone; the last few arms' are kept (an arm is immutable).
@@ -106,10 +108,10 @@ def _candidate_params(arm, full):
     if len(_PARAMS) >= 16:
         _PARAMS.clear()
     _PARAMS[key] = (arm, out)       # holds the arm, so its id is not reused while cached
-    return out
+    return out  # type: ignore[return-value]  # three arrays
 
 
-_PARAMS = {}
+_PARAMS: dict = {}
 
 
 def candidate_ends(arm, P, full):
@@ -123,7 +125,7 @@ def candidate_ends(arm, P, full):
                         arm.lateral_offset)
 
 
-def _arcs(arm, P, q1, full=False):
+def _arcs(arm, P, q1, full=False) -> tuple[FloatArray, FloatArray, IntArray, BoolArray]:
     """Cut the circle at the candidates and test the midpoint of every arc of positive length.
 
     P (N, 3) C-contiguous, q1 (N,) the q1 hints (within +-2^20 rad). Returns
@@ -183,7 +185,7 @@ class RedundantRange:
         object.__setattr__(self, "sets", tuple(tuple((float(lo), float(hi)) for lo, hi in iv) for iv in self.sets))
         object.__setattr__(self, "branches", tuple(tuple(b) for b in self.branches))
 
-    def intervals(self, branch) -> list:
+    def intervals(self, branch: Branch) -> list:
         """Sorted list of closed intervals ``(lo, hi)`` (rad) of one branch.
 
         ``branch`` is ``(base, elbow)`` or its index in the ``ik_all`` order.
@@ -191,7 +193,7 @@ class RedundantRange:
         """
         return list(self.sets[inverse.branch_index(branch)])
 
-    def contains(self, eps) -> np.ndarray:
+    def contains(self, eps: ArrayLike) -> np.ndarray:
         """Whether each eps (rad, any real; taken mod 2 pi) is in each branch's set.
 
         Returns bool, shape ``eps.shape + (4,)``.
@@ -283,7 +285,7 @@ def _frozen(row):
     return p
 
 
-def redundant_ranges(arm, points, q1_hint=None) -> list:
+def redundant_ranges(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None = None) -> list:
     """:func:`redundant_range` of many targets, vectorised: a list, targets in C order.
 
     Parameters
@@ -316,7 +318,7 @@ def redundant_ranges(arm, points, q1_hint=None) -> list:
     return out
 
 
-def redundant_range(arm, p, q1_hint=None) -> RedundantRange:
+def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -> RedundantRange:
     """Exact feasible set of the redundant angle eps for one end point, per branch (paper §3, Fig. 5).
 
     Parameters
@@ -347,7 +349,7 @@ def redundant_range(arm, p, q1_hint=None) -> RedundantRange:
     if P.shape != (3,):
         raise ValueError(f"p must have shape (3,), got {P.shape}; use redundant_ranges for many targets")
     if q1_hint is None:
-        h = arm.default_hints[0]
+        h: Any = arm.default_hints[0]
     else:
         h = as_real(q1_hint, "q1_hint")
         if h.ndim:
@@ -362,7 +364,7 @@ def redundant_range(arm, p, q1_hint=None) -> RedundantRange:
     return _new_range(P, _batch_sets(*_arcs(arm, P.reshape(1, 3), np.full(1, h)), 1)[0])
 
 
-def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
+def redundancy_map(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None = None) -> np.ndarray:
     """Measure (rad) of the feasible eps set per branch, vectorised over targets.
 
     Parameters
@@ -400,7 +402,7 @@ def redundancy_map(arm, points, q1_hint=None) -> np.ndarray:
     return out.reshape(shape + (4,))
 
 
-def self_motion(arm, p, eps, q1_hint=None) -> inverse.IKSolution:
+def self_motion(arm: ArmModel, p: ArrayLike, eps: ArrayLike, q1_hint: float | None = None) -> inverse.IKSolution:
     """Self-motion of the arm with the end point held at p: the configurations along eps (paper §3).
 
     Parameters

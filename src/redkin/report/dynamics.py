@@ -23,7 +23,7 @@ from .html import figure_html, html_table, image_html
 __all__ = ["dynamics_section", "CONTROLLER_ROWS", "TABLE_HEADER"]
 
 #: (label, controller, options) of the simulations in the table.
-CONTROLLER_ROWS = (("PD", "pd", {}), ("PD + gravity", "pd", {"gravity_comp": True}),
+CONTROLLER_ROWS: tuple[tuple[str, str, dict], ...] = (("PD", "pd", {}), ("PD + gravity", "pd", {"gravity_comp": True}),
                    ("computed torque", "computed-torque", {}))
 #: Sample step (s) of the torque-bounded example (coarser than the figures' 0.01 s: it tracks up to ten times).
 BOUNDED_DT = 0.02

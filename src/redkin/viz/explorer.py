@@ -422,7 +422,7 @@ def best_state(arm, state: ViewState, objective, scene=None, margin=0.0) -> View
             raise ValueError("objective 'clearance' needs a scene with obstacles")
         t = state.t
         objective = lambda arm_, q: clearances(arm_, q, scene, t=t).min(axis=(-2, -1))  # noqa: E731
-        ranges = [None]
+        ranges: list[tuple[float, float] | None] = [None]
     elif scene is None:
         ranges = [None]
     else:
