@@ -11,6 +11,11 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import os
+import pathlib
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+
+import numpy as np
 
 from . import dynamics, kinematics, redundancy
 from . import obstacles as _obstacles
@@ -18,7 +23,16 @@ from .models import convention as _convention
 from .models import mjcf as _mjcf_models
 from .models import presets
 from .models import urdf
+from ._typing import ArrayLike, Branch, FloatArray, JointKey
+from .kinematics import IKSolution, inverse
 from .models.arm import ArmModel
+from .obstacles import Scene, Shape
+from .planning import BestEps, Policy, Trajectory
+from .planning.objectives import Objective
+from .planning.paths import Path
+from .redundancy import JointRanges, NearestSolution, RedundantRange, RedundantRegion
+from .redundancy.planar import SampledSet
+from .redundancy.ik import Either
 from .obstacles import ranges as _ranges
 from .planning import optimum as _optimum
 from .planning.objectives import DEFAULT_GRID_STEP
@@ -26,6 +40,9 @@ from .planning import timing as _timing
 from .planning.track import track as _track
 from .redundancy import ik as _ik
 from .sim import mjcf as _mjcf
+
+if TYPE_CHECKING:
+    from .viz.viewer import Viewer
 
 __all__ = ["Arm", "powercube", "YawPlanarArm", "from_urdf", "from_mjcf"]
 
@@ -51,11 +68,11 @@ class Arm(ArmModel):
     """
 
     # -- forward kinematics (redkin.kinematics.forward) ---------------------------------------
-    def fk(self, q):
+    def fk(self, q: ArrayLike) -> FloatArray:
         """End-effector transform (..., 4, 4) of ``q`` (..., 1 + n) rad, eq. (11): :func:`redkin.kinematics.fk`."""
         return kinematics.fk(self, q)
 
-    def position(self, q):
+    def position(self, q: ArrayLike) -> FloatArray:
         """End point D (..., 3) m of ``q`` (..., 1 + n) rad, eqs. (12)/(15): :func:`redkin.kinematics.position`.
 
         Examples
@@ -65,25 +82,28 @@ class Arm(ArmModel):
         """
         return kinematics.position(self, q)
 
-    def joint_positions(self, q):
+    def joint_positions(self, q: ArrayLike) -> FloatArray:
         """The chain's points O, A, ..., D (..., 2 + n, 3) m: :func:`redkin.kinematics.joint_positions`."""
         return kinematics.joint_positions(self, q)
 
-    def jacobian(self, q):
+    def jacobian(self, q: ArrayLike) -> FloatArray:
         """Position Jacobian dD/dq (..., 3, 1 + n) m/rad, eqs. (16)-(17) corrected: :func:`redkin.kinematics.jacobian`."""
         return kinematics.jacobian(self, q)
 
-    def manipulability(self, q):
+    def manipulability(self, q: ArrayLike) -> FloatArray:
         """Yoshikawa manipulability (...) m^3, eq. (45): :func:`redkin.kinematics.manipulability`."""
         return kinematics.manipulability(self, q)
 
-    def null_space(self, q):
+    def null_space(self, q: ArrayLike) -> FloatArray:
         """Unit self-motion direction (..., 1 + n), the kernel of J: :func:`redkin.kinematics.null_space`."""
         return kinematics.null_space(self, q)
 
     # -- inverse kinematics (redkin.kinematics, redkin.redundancy) ----------------------------
-    def ik(self, p, eps=None, base=_ik.EITHER, elbow=_ik.EITHER, q1_hint=None, q2_hint=None, *, q_seed=None,
-           weights=None, norm="l2", eps_range=None, phi=None):
+    def ik(self, p: ArrayLike, eps: ArrayLike | None = None, base: int | Either = _ik.EITHER,
+           elbow: int | Either = _ik.EITHER, q1_hint: ArrayLike | None = None, q2_hint: ArrayLike | None = None, *,
+           q_seed: ArrayLike | None = None,
+           weights: ArrayLike | None = None, norm: str = "l2", eps_range: tuple[float, float] | None = None,
+           phi: ArrayLike | None = None) -> IKSolution | NearestSolution:
         """One IK branch at ``eps``, or (``q_seed=``) the nearest solution over every eps: :func:`redkin.redundancy.ik.ik`.
 
         Examples
@@ -95,7 +115,9 @@ class Arm(ArmModel):
         return _ik.ik(self, p, eps, base, elbow, q1_hint, q2_hint, q_seed=q_seed, weights=weights, norm=norm,
                       eps_range=eps_range, phi=phi)
 
-    def ik_all(self, p, eps=None, q1_hint=None, q2_hint=None, *, out=None, phi=None):
+    def ik_all(self, p: ArrayLike, eps: ArrayLike | None = None, q1_hint: ArrayLike | None = None,
+               q2_hint: ArrayLike | None = None, *, out: IKSolution | tuple | None = None,
+               phi: ArrayLike | None = None) -> IKSolution:
         """All four IK branches, ``q`` (..., 4, 1 + n), at ``eps`` (or ``phi``): :func:`redkin.kinematics.ik_all`.
 
         Examples
@@ -107,15 +129,18 @@ class Arm(ArmModel):
         return kinematics.ik_all(self, p, eps, q1_hint, q2_hint, out=out, phi=phi)
 
     # -- redundant space (redkin.redundancy, redkin.obstacles) --------------------------------
-    def redundant_range(self, p, q1_hint=None, *, obstacles=None, margin=0.0, t=None):
+    def redundant_range(self, p: ArrayLike, q1_hint: float | None = None, *,
+                        obstacles: Scene | Shape | Sequence[Shape] | str | os.PathLike | None = None,
+                        margin: float = 0.0, t: float | None = None) -> RedundantRange:
         """Exact feasible eps set of one target per branch, collision-free with ``obstacles``: :func:`redkin.obstacles.ranges.redundant_range`."""
         return _ranges.redundant_range(self, p, q1_hint, obstacles=obstacles, margin=margin, t=t)
 
-    def redundant_set(self, p, q1_hint=None, slices=720, resolution=None):
+    def redundant_set(self, p: ArrayLike, q1_hint: float | None = None, slices: int = 720,
+                      resolution: int | None = None) -> RedundantRange | RedundantRegion | SampledSet:
         """The feasible redundant parameters of one target, for any n: :func:`redkin.redundancy.redundant_set`."""
         return redundancy.redundant_set(self, p, q1_hint, slices, resolution)
 
-    def to_urdf(self, path):
+    def to_urdf(self, path: str | os.PathLike) -> pathlib.Path:
         """Write the arm as a URDF file; :func:`from_urdf` reads it back equal: :func:`redkin.models.urdf.to_urdf`."""
         return urdf.to_urdf(self, path)
 
@@ -125,40 +150,43 @@ class Arm(ArmModel):
         """The robot's names of the 1 + n moving joints, model order: :func:`redkin.models.convention.joint_names`."""
         return _convention.joint_names(self)
 
-    def to_robot(self, q, as_dict=True, locked=False):
+    def to_robot(self, q: ArrayLike, as_dict: bool = True, locked: bool = False) -> dict[str, FloatArray] | FloatArray:
         """The robot's joint values (names, signs, zeros) of model configurations (..., 1 + n) (rad):
         :func:`redkin.models.convention.to_robot`."""
         return _convention.to_robot(self, q, as_dict, locked)
 
-    def from_robot(self, cfg):
+    def from_robot(self, cfg: dict[str, ArrayLike] | ArrayLike) -> np.ndarray:
         """Model configurations (..., 1 + n) (rad) of the robot's joint values (a dict or an array):
         :func:`redkin.models.convention.from_robot`."""
         return _convention.from_robot(self, cfg)
 
     # -- obstacles (redkin.obstacles) ---------------------------------------------------------
-    def clearance(self, q, scene=None, t=None, self_collision=True):
+    def clearance(self, q: ArrayLike, scene: Scene | Shape | Sequence[Shape] | str | os.PathLike | None = None,
+                  t: ArrayLike | None = None, self_collision: bool = True) -> FloatArray:
         """Smallest signed distance (...) m of the link capsules to ``scene`` and to the arm itself (no scene: the
         self-clearance alone): :func:`redkin.obstacles.clearance`."""
         return _obstacles.clearance(self, q, scene, t, self_collision)
 
-    def clearances(self, q, scene, t=None):
+    def clearances(self, q: ArrayLike, scene: Scene | Shape | Sequence[Shape] | str | os.PathLike,
+                   t: ArrayLike | None = None) -> FloatArray:
         """Signed distance (..., 1 + n, n_obstacles) m of each capsule to each obstacle: :func:`redkin.obstacles.clearances`."""
         return _obstacles.clearances(self, q, scene, t)
 
-    def self_motion(self, p, eps, q1_hint=None):
+    def self_motion(self, p: ArrayLike, eps: ArrayLike, q1_hint: float | None = None) -> inverse.IKSolution:
         """The configurations along ``eps`` with the end point held at ``p``: :func:`redkin.redundancy.self_motion`."""
         return redundancy.self_motion(self, p, eps, q1_hint)
 
-    def joint_ranges(self, p, eps_range, q1_hint=None):
+    def joint_ranges(self, p: ArrayLike, eps_range: tuple[float, float], q1_hint: float | None = None) -> JointRanges:
         """Exact min/max of each joint over an eps range, Figs. 12-13: :func:`redkin.redundancy.joint_ranges`."""
         return redundancy.joint_ranges(self, p, eps_range, q1_hint)
 
-    def redundancy_map(self, points, q1_hint=None):
+    def redundancy_map(self, points: ArrayLike, q1_hint: ArrayLike | None = None) -> np.ndarray:
         """Measure (..., 4 branches) rad of the feasible eps set per target: :func:`redkin.redundancy.redundancy_map`."""
         return redundancy.redundancy_map(self, points, q1_hint)
 
-    def best_eps(self, p, objective="manipulability", branch="all", eps_range=None,
-                 grid_step=DEFAULT_GRID_STEP, iterations=40):
+    def best_eps(self, p: ArrayLike, objective: str | Objective | JointKey = "manipulability",
+                 branch: Branch | str = "all", eps_range: tuple[float, float] | None = None,
+                 grid_step: float = DEFAULT_GRID_STEP, iterations: int = 40) -> BestEps:
         """The eps that maximises an objective for one target, on every branch, with ties: :func:`redkin.best_eps`.
 
         Examples
@@ -170,9 +198,14 @@ class Arm(ArmModel):
         return _optimum.best_eps(self, p, objective, branch, eps_range, grid_step, iterations)
 
     # -- trajectories (redkin.planning) -------------------------------------------------------
-    def track(self, path, dt=0.01, policy="manipulability", branch=None, *, duration=None, eps_range=None, start=None,
-              rest="auto", progress=None, torque_limits=False, obstacles=None, margin=None, retime=False,
-              self_collision=True, **options):
+    def track(self, path: Path | Callable[[FloatArray], ArrayLike], dt: float = 0.01,
+              policy: Policy | str | Objective | Callable[..., ArrayLike] = "manipulability",
+              branch: Branch | str | None = None, *, duration: float | None = None,
+              eps_range: tuple[float, float] | None = None, start: ArrayLike | None = None,
+              rest: str | bool = "auto", progress: Callable[[str], object] | None = None,
+              torque_limits: bool = False, obstacles: Scene | None = None, margin: float | None = None,
+              retime: bool | Mapping = False,
+              self_collision: bool = True, **options: Any) -> Trajectory:
         """Follow a path with chosen, continuous eps (phi for n links), §4 eqs. (43)-(47): :func:`redkin.track`.
 
         Examples
@@ -186,14 +219,16 @@ class Arm(ArmModel):
                       progress=progress, torque_limits=torque_limits, obstacles=obstacles, margin=margin, retime=retime,
                       self_collision=self_collision, **options)
 
-    def joint_move(self, q0, q1, duration=None, *, profile="quintic", max_speed=None, max_accel=None, max_jerk=None,
-                   dt=0.01, name="joint_move"):
+    def joint_move(self, q0: ArrayLike, q1: ArrayLike, duration: float | None = None, *, profile: str = "quintic",
+                   max_speed: ArrayLike | None = None, max_accel: ArrayLike | None = None,
+                   max_jerk: ArrayLike | None = None,
+                   dt: float = 0.01, name: str = "joint_move") -> Trajectory:
         """A straight joint-space move from rest to rest (``jtraj``; ``profile="jerk"``: ruckig): :func:`redkin.joint_move`."""
         return _timing.joint_move(self, q0, q1, duration, profile=profile, max_speed=max_speed, max_accel=max_accel,
                                   max_jerk=max_jerk, dt=dt, name=name)
 
     # -- dynamics (redkin.dynamics) and simulation (redkin.sim) ---------------------------------
-    def inverse_dynamics(self, q, qd, qdd, gravity=True):
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, gravity: bool = True) -> FloatArray:
         """Joint torques (..., 1 + n) N m by recursive Newton-Euler: :func:`redkin.dynamics.inverse_dynamics`.
 
         Examples
@@ -203,25 +238,27 @@ class Arm(ArmModel):
         """
         return dynamics.inverse_dynamics(self, q, qd, qdd, gravity)
 
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """Joint-space inertia matrix M(q) (..., 1 + n, 1 + n) kg m^2: :func:`redkin.dynamics.mass_matrix`."""
         return dynamics.mass_matrix(self, q)
 
-    def gravity_torque(self, q):
+    def gravity_torque(self, q: ArrayLike) -> FloatArray:
         """g(q) (..., 1 + n) N m, the torques that hold the arm still: :func:`redkin.dynamics.gravity_torque`."""
         return dynamics.gravity_torque(self, q)
 
-    def bias_torque(self, q, qd):
+    def bias_torque(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """c(q, qd) (..., 1 + n) N m, Coriolis and centrifugal torques: :func:`redkin.dynamics.bias_torque`."""
         return dynamics.bias_torque(self, q, qd)
 
-    def to_mjcf(self, timestep=0.001, damping=0.0, armature=0.0, limits=True, payload=True, integrator="Euler",
-                energy=False):
+    def to_mjcf(self, timestep: float = 0.001, damping: ArrayLike = 0.0, armature: ArrayLike = 0.0, limits: bool = True,
+                payload: bool = True, integrator: str = "Euler",
+                energy: bool = False) -> str:
         """The MJCF text of the arm for MuJoCo, from the same parameters: :func:`redkin.sim.to_mjcf`."""
         return _mjcf.to_mjcf(self, timestep, damping, armature, limits, payload, integrator, energy)
 
     # -- the viewer (redkin.viz.viewer, loaded when called) ----------------------------------
-    def show(self, q=None, traj=None, *, host="127.0.0.1", port=8080, scene=None, margin=0.0):
+    def show(self, q: ArrayLike | None = None, traj: Trajectory | None = None, *, host: str = "127.0.0.1",
+             port: int = 8080, scene: Scene | None = None, margin: float = 0.0) -> Viewer:
         """Open the interactive redundancy explorer on this arm at ``q``: :func:`redkin.viz.viewer.show`.
 
         The viewer is a layer above this one and an optional extra (viser); it is

@@ -5,6 +5,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._typing import ArrayLike
+from ..models.arm import ArmModel
+
 __all__ = ["TorqueCheck", "torque_check"]
 
 
@@ -29,7 +32,7 @@ class TorqueCheck(NamedTuple):
     ok: bool
 
 
-def torque_check(arm, tau, scale=1.0) -> TorqueCheck:
+def torque_check(arm: ArmModel, tau: ArrayLike, scale: float = 1.0) -> TorqueCheck:
     """Compare torques ``tau`` (..., n + 1) (N m, NaN = no sample) with ``scale * arm.torque_limits``.
 
     Examples

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.arm import ArmModel
+
 __all__ = ["GRAVITY", "DynamicsModel", "dynamics_model", "merged_bodies"]
 
 #: Gravity (m/s^2) along -z: MuJoCo's default, so that the simulated arm and the model agree.
@@ -85,7 +87,7 @@ def _packed(arm):
     return DynamicsModel(P, len(arm.links) + 1)
 
 
-def dynamics_model(arm) -> DynamicsModel:
+def dynamics_model(arm: ArmModel) -> DynamicsModel:
     """The packed :class:`DynamicsModel` of ``arm`` (cached by value).
 
     Examples

@@ -17,12 +17,14 @@ import numpy as np
 
 from .._backend import rnea as _k
 from .._numeric import as_real
-from .model import dynamics_model
+from .._typing import ArrayLike, FloatArray
+from ..models.arm import ArmModel
+from .model import DynamicsModel, dynamics_model
 
 __all__ = ["rnea", "inverse_dynamics", "mass_matrix", "gravity_torque", "bias_torque", "kinetic_energy", "potential_energy"]
 
 
-def _joints(v, n, name):
+def _joints(v, n, name) -> FloatArray:
     a = as_real(v, name)
     if a.shape[-1:] != (n,):
         raise ValueError(f"{name} must have shape (..., {n}), got {a.shape}")
@@ -38,7 +40,8 @@ def _run(model, q, qd, qdd, g):
     return _k.rnea(model.packed, g, *flat).reshape(shape)
 
 
-def rnea(model, q, qd, qdd, out=None, gravity=True):
+def rnea(model: DynamicsModel, q: FloatArray, qd: FloatArray, qdd: FloatArray, out: FloatArray | None = None,
+         gravity: bool = True) -> FloatArray:
     """The fast path for loops (a controller): inverse dynamics of a :class:`DynamicsModel`, no input checks.
 
     ``q``, ``qd``, ``qdd`` C-contiguous float64 arrays (N, B); ``out`` an
@@ -55,7 +58,7 @@ def rnea(model, q, qd, qdd, out=None, gravity=True):
     return _k.rnea(model.packed, model.gravity if gravity else 0.0, q, qd, qdd, out)
 
 
-def inverse_dynamics(arm, q, qd, qdd, gravity=True):
+def inverse_dynamics(arm: ArmModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, gravity: bool = True) -> FloatArray:
     """Joint torques that give ``qdd`` at ``(q, qd)``: recursive Newton-Euler (the tau of eq. 47).
 
     Parameters
@@ -85,7 +88,7 @@ def inverse_dynamics(arm, q, qd, qdd, gravity=True):
                 model.gravity if gravity else 0.0)
 
 
-def gravity_torque(arm, q):
+def gravity_torque(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """g(q): the torques that hold the arm still at q (N m), (..., n + 1). Joint 1's is 0 (vertical axis).
 
     Examples
@@ -100,7 +103,7 @@ def gravity_torque(arm, q):
     return _run(model, q, z, z, model.gravity)
 
 
-def bias_torque(arm, q, qd):
+def bias_torque(arm: ArmModel, q: ArrayLike, qd: ArrayLike) -> FloatArray:
     """c(q, qd): Coriolis and centrifugal torques (N m), (..., n + 1); gravity not included.
 
     Examples
@@ -115,7 +118,7 @@ def bias_torque(arm, q, qd):
     return _run(model, q, qd, np.zeros(np.broadcast_shapes(q.shape, qd.shape)), 0.0)
 
 
-def mass_matrix(arm, q):
+def mass_matrix(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """M(q): the joint-space inertia matrix (kg m^2), (..., n + 1, n + 1), symmetric positive definite.
 
     Column j is the inverse dynamics at ``qd = 0``, ``qdd = e_j`` without gravity.
@@ -137,7 +140,7 @@ def mass_matrix(arm, q):
     return 0.5 * (M + np.swapaxes(M, -1, -2))
 
 
-def kinetic_energy(arm, q, qd):
+def kinetic_energy(arm: ArmModel, q: ArrayLike, qd: ArrayLike) -> FloatArray:
     """``qd^T M(q) qd / 2`` (J), (...).
 
     Examples
@@ -152,7 +155,7 @@ def kinetic_energy(arm, q, qd):
     return 0.5 * np.sum(tau * qd, axis=-1)
 
 
-def potential_energy(arm, q):
+def potential_energy(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Gravitational potential energy ``sum m_k g z_k`` (J) of the bodies' centres of mass above the base, (...).
 
     Examples

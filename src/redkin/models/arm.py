@@ -22,7 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -33,6 +33,9 @@ from .convention import JointConvention
 from .inertia import Inertia, default_torque_limits, estimate
 
 __all__ = ["ArmModel", "require_three_links"]
+
+#: An ArmModel class (``redkin.Arm`` or ArmModel): what the readers that take ``cls=`` return.
+ArmT = TypeVar("ArmT", bound="ArmModel")
 
 
 #: The number of planar links an arm may have: 2 .. MAX_LINKS (the status bits of 1 + n joints fit in uint16).

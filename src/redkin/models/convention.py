@@ -14,10 +14,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._numeric import as_real
+from .._typing import ArrayLike, FloatArray
+
+if TYPE_CHECKING:
+    from .arm import ArmModel
 
 __all__ = ["JointConvention", "model_convention", "convention_of", "joint_names", "to_robot", "from_robot"]
 
@@ -78,7 +83,7 @@ class JointConvention:
         """True for the model's own convention: signs +1, offsets 0, nothing locked."""
         return all(s == 1.0 for s in self.signs) and all(o == 0.0 for o in self.offsets) and not self.locked
 
-    def to_robot(self, q, locked: bool = False) -> dict:
+    def to_robot(self, q: ArrayLike, locked: bool = False) -> dict:
         """The robot's joint values ``{name: (...) array}`` of model configurations ``q`` (..., 1 + n) (rad).
 
         ``locked=True`` adds the locked joints at their values (arrays of the batch shape).
@@ -91,7 +96,7 @@ class JointConvention:
             out.update({nm: np.full(q.shape[:-1], v) for nm, v in self.locked})
         return out
 
-    def from_robot(self, cfg) -> np.ndarray:
+    def from_robot(self, cfg: dict[str, ArrayLike] | ArrayLike) -> np.ndarray:
         """Model configurations (..., 1 + n) (rad) of the robot's joint values.
 
         ``cfg`` is a dict ``{name: value or array}`` (every moving joint named;
@@ -120,7 +125,7 @@ class JointConvention:
             vals = [a[..., j] for j in range(len(self.names))]
         return np.stack([s * v + o for v, s, o in zip(vals, self.signs, self.offsets)], axis=-1)
 
-    def rates_to_robot(self, qd):
+    def rates_to_robot(self, qd: ArrayLike) -> FloatArray:
         """Joint rates (or accelerations) (..., 1 + n) of the model in the robot's signs (no offsets)."""
         qd = np.asarray(qd, dtype=float)
         return qd * np.asarray(self.signs)
@@ -154,7 +159,8 @@ def joint_names(arm) -> tuple:
     return convention_of(arm).names
 
 
-def to_robot(arm, q, as_dict: bool = True, locked: bool = False):
+def to_robot(arm: ArmModel, q: ArrayLike, as_dict: bool = True,
+             locked: bool = False) -> dict[str, FloatArray] | FloatArray:
     """The robot's joint values of model configurations (:meth:`JointConvention.to_robot`).
 
     Parameters
@@ -182,7 +188,7 @@ def to_robot(arm, q, as_dict: bool = True, locked: bool = False):
     return np.stack([cfg[nm] for nm in c.names], axis=-1)
 
 
-def from_robot(arm, cfg) -> np.ndarray:
+def from_robot(arm: ArmModel, cfg: dict[str, ArrayLike] | ArrayLike) -> np.ndarray:
     """Model configurations (..., 1 + n) (rad) of the robot's joint values (a dict by name, or an array).
 
     Parameters

@@ -17,11 +17,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .._numeric import as_real
+from .._typing import ArrayLike, FloatArray
 
 __all__ = ["DHRow", "Chain", "dh_transform"]
 
 
-def dh_transform(a, alpha, d, theta):
+def dh_transform(a: ArrayLike, alpha: ArrayLike, d: ArrayLike, theta: ArrayLike) -> FloatArray:
     """Modified D-H link transform ``{}^{i-1}_i T``, eq. (5), corrected.
 
     Parameters
@@ -102,7 +103,7 @@ class Chain:
     def n_joints(self) -> int:
         return sum(r.joint is not None for r in self.rows)
 
-    def _angles(self, q):
+    def _angles(self, q) -> FloatArray:
         q = as_real(q, "q")                      # complex, strings, bools: TypeError
         if q.shape[-1:] != (self.n_joints,):
             raise ValueError(f"q must have shape (..., {self.n_joints}), got {q.shape}")
@@ -110,7 +111,7 @@ class Chain:
             raise ValueError("q contains NaN or infinity")
         return q
 
-    def frames(self, q):
+    def frames(self, q: ArrayLike) -> FloatArray:
         """Transforms of every frame to the base, ``(..., n_rows, 4, 4)``."""
         q = self._angles(q)
         out = np.empty(q.shape[:-1] + (len(self.rows), 4, 4))
@@ -121,7 +122,7 @@ class Chain:
             out[..., i, :, :] = T
         return out
 
-    def fk(self, q):
+    def fk(self, q: ArrayLike) -> FloatArray:
         """End-frame transform ``{}^0_n T`` (the product of eq. 11), ``(..., 4, 4)``."""
         return self.frames(q)[..., -1, :, :]
 

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 
 from .._numeric import as_float, as_real
+from .._typing import ArrayLike
 
 __all__ = ["LinkInertia", "Inertia", "estimate", "default_torque_limits", "POWERCUBE_MASSES", "LINK_DENSITY",
            "MODULE_RADIUS", "LWA_EFFORTS"]
@@ -104,7 +106,7 @@ class LinkInertia:
         return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
 
     @classmethod
-    def cylinder(cls, mass, length, radius, axis="x", start=0.0):
+    def cylinder(cls, mass: float, length: float, radius: float, axis: str = "x", start: float = 0.0) -> LinkInertia:
         """A solid cylinder of ``length`` (m) along ``axis`` from ``start`` (m) on it, centred on the axis.
 
         Examples
@@ -119,7 +121,7 @@ class LinkInertia:
         d[k] = ia
         com = [0.0, 0.0, 0.0]
         com[k] = start + 0.5 * length
-        return cls(mass, com, (d[0], d[1], d[2], 0.0, 0.0, 0.0))
+        return cls(mass, com, (d[0], d[1], d[2], 0.0, 0.0, 0.0))  # type: ignore[arg-type]  # com: a list
 
 
 @dataclass(frozen=True, eq=True)
@@ -154,7 +156,8 @@ class Inertia:
             raise TypeError(f"payload must be a LinkInertia or None, got {self.payload!r}")
         object.__setattr__(self, "bodies", bodies)
 
-    def with_payload(self, mass, com=(0.0, 0.0, 0.0), inertia=None) -> "Inertia":
+    def with_payload(self, mass: float, com: ArrayLike = (0.0, 0.0, 0.0),
+                     inertia: ArrayLike | None = None) -> "Inertia":
         """A copy holding a payload of ``mass`` (kg) at ``com`` (m, from D); default a 5 cm solid sphere.
 
         ``mass`` 0 (or None) removes the payload.
@@ -167,7 +170,7 @@ class Inertia:
         if inertia is None:
             i = 0.4 * m * 0.05 ** 2
             inertia = (i, i, i, 0.0, 0.0, 0.0)
-        return Inertia(self.bodies, LinkInertia(m, com, inertia))
+        return Inertia(self.bodies, LinkInertia(m, com, inertia))  # type: ignore[arg-type]  # array_like: checked there
 
     @property
     def total_mass(self) -> float:
@@ -175,7 +178,7 @@ class Inertia:
         return sum(b.mass for b in self.bodies) + (self.payload.mass if self.payload else 0.0)
 
 
-def estimate(base_height, links) -> Inertia:
+def estimate(base_height: float, links: Sequence[float]) -> Inertia:
     """The default inertial parameters: PowerCube module masses on solid cylinders along the links (estimate).
 
     Body 0: :data:`POWERCUBE_MASSES` [0] on a vertical cylinder from the base to
@@ -197,7 +200,7 @@ def estimate(base_height, links) -> Inertia:
     return Inertia(tuple(bodies))
 
 
-def default_torque_limits(n_links) -> tuple:
+def default_torque_limits(n_links: int) -> tuple:
     """The default torque limits (N m) of an arm with ``n_links`` pitch links, from :data:`LWA_EFFORTS`.
 
     q1 (the base yaw module) takes the LWA's joint 1 (370); the pitch joints take

@@ -23,6 +23,9 @@ no speed limits (inf). A joint equality (``<equality><joint joint1=...>``) makes
 """
 from __future__ import annotations
 
+import os
+from typing import Mapping
+
 from pathlib import Path
 
 import numpy as np
@@ -66,7 +69,7 @@ def _trans(v):
     return T
 
 
-def read_tree(path) -> Tree:
+def read_tree(path: str | os.PathLike) -> Tree:
     """The bodies, joints, sites and inertials of an MJCF file, compiled by MuJoCo (module docstring)."""
     mujoco = _mujoco()
     p = Path(path)
@@ -143,7 +146,9 @@ def read_tree(path) -> Tree:
     return Tree(model or p.stem, tuple(joints), inertials, source=str(path), links=tuple(links))
 
 
-def load_chain(path, base=None, tip=None, lock=None, name=None, tol=None) -> LoadedChain:
+def load_chain(path: str | os.PathLike, base: str | None = None, tip: str | None = None,
+               lock: Mapping[str, float] | None = None, name: str | None = None,
+               tol: float | None = None) -> LoadedChain:
     """Read an MJCF file as a yaw + planar-chain arm (:func:`redkin.models.structure.detect`).
 
     ``base``/``tip``: body (or site) names, default the world and the only leaf;

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from .arm import ArmModel
+from .arm import ArmModel, ArmT
 
 __all__ = ["powercube", "PRESET_LIMITS", "LWA_PITCH_LIMIT", "LWA_ROLL_LIMIT", "LWA_SPEED_LIMIT", "LWA_ACCEL_LIMIT",
            "POWERCUBE_BASE_HEIGHT", "POWERCUBE_LINKS"]
@@ -36,7 +36,7 @@ PRESET_LIMITS = {
 }
 
 
-def powercube(limits: str = "paper", cls=ArmModel):
+def powercube(limits: str = "paper", cls: type[ArmT] = ArmModel) -> ArmT:  # type: ignore[assignment]
     """The paper's SCHUNK PowerCube arm with joints 4 and 6 locked (Table 2).
 
     l1 = l2 = l3 = 0.30 m, l4 = 0.20 m.

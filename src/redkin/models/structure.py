@@ -37,8 +37,11 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from typing import Mapping
 
 import numpy as np
+
+from .._typing import ArrayLike, FloatArray
 
 from .arm import MAX_LINKS, ArmModel
 from .convention import JointConvention
@@ -137,11 +140,11 @@ class LoadedChain:
         """The robot's joint convention (also when it is the model's own, where ``arm.convention`` is None)."""
         return JointConvention(self.joint_names, self.signs, self.offsets, tuple(self.locked.items()))
 
-    def to_urdf_cfg(self, q):
+    def to_urdf_cfg(self, q: ArrayLike) -> dict[str, FloatArray]:
         """Robot joint values ``{name: (...) array}`` of model configurations ``q`` (..., 1 + n) (rad), locks included."""
         return self.convention.to_robot(q, locked=True)
 
-    def from_urdf_cfg(self, cfg):
+    def from_urdf_cfg(self, cfg: Mapping[str, ArrayLike]) -> FloatArray:
         """Model configurations (..., 1 + n) of robot joint values ``{name: value}`` (rad)."""
         return self.convention.from_robot({k: v for k, v in cfg.items() if k in self.joint_names})
 

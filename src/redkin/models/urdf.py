@@ -36,14 +36,16 @@ zero inertia tensor) give a :class:`~redkin.models.structure.PlaceholderInertiaW
 from __future__ import annotations
 
 import math
+import os
 import sys
+from typing import Mapping
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 
 from .._io import atomic_file
-from .arm import ArmModel
+from .arm import ArmModel, ArmT
 from .structure import (AXIS_TOL, POINT_TOL, JointSpec, LoadedChain, StructureError, Tree, detect,
                         link_inertial)
 
@@ -125,7 +127,7 @@ def _parse(path):
     return root
 
 
-def read_tree(path) -> Tree:
+def read_tree(path: str | os.PathLike) -> Tree:
     """The joints and link inertials of a URDF file, checked (module docstring).
 
     Examples
@@ -208,7 +210,8 @@ def read_tree(path) -> Tree:
     return Tree(root.get("name") or "urdf", tuple(joints), inertials, source=str(path), links=tuple(links))
 
 
-def load_chain(path, base=None, tip=None, lock=None, name=None, tol=None) -> UrdfChain:
+def load_chain(path: str | os.PathLike, base: str | None = None, tip: str | None = None,
+               lock: Mapping[str, float] | None = None, name: str | None = None, tol: float | None = None) -> UrdfChain:
     """Read a URDF file as a yaw + planar-chain arm (:func:`redkin.models.structure.detect`).
 
     Parameters
@@ -247,7 +250,10 @@ def load_chain(path, base=None, tip=None, lock=None, name=None, tol=None) -> Urd
     return detect(read_tree(path), base, tip, lock, tol=tol, name=name)
 
 
-def from_urdf(path, base=None, tip=None, lock=None, cls=ArmModel, name=None, tol=None):
+def from_urdf(path: str | os.PathLike, base: str | None = None, tip: str | None = None,
+              lock: Mapping[str, float] | None = None, cls: type[ArmT] = ArmModel,  # type: ignore[assignment]
+              name: str | None = None,
+              tol: float | None = None) -> ArmT:
     """The arm of a URDF chain (:func:`load_chain`), built as ``cls`` (``redkin.from_urdf`` passes ``redkin.Arm``).
 
     Examples
@@ -256,7 +262,7 @@ def from_urdf(path, base=None, tip=None, lock=None, cls=ArmModel, name=None, tol
     (0.3, 0.25, 0.2, 0.15, 0.1)
     """
     a = load_chain(path, base, tip, lock, name, tol=tol).arm
-    return a if cls is ArmModel else as_class(a, cls)
+    return a if cls is ArmModel else as_class(a, cls)  # type: ignore[return-value]  # a is an ArmModel
 
 
 def as_class(arm, cls):
@@ -287,7 +293,7 @@ def _rpy_of(R):
             math.atan2(R[1, 0], R[0, 0]))
 
 
-def urdf_text(arm) -> str:
+def urdf_text(arm: ArmModel) -> str:
     """The URDF (XML text) of an arm in the model's own convention: zero pose = every link horizontal.
 
     Links ``base_link``, ``link_1`` .. ``link_{1+n}``, ``tool0``; joints ``joint_1``
@@ -341,7 +347,7 @@ def urdf_text(arm) -> str:
     return '<?xml version="1.0"?>\n' + ET.tostring(rob, encoding="unicode") + "\n"
 
 
-def to_urdf(arm, path) -> Path:
+def to_urdf(arm: ArmModel, path: str | os.PathLike) -> Path:
     """Write :func:`urdf_text` of ``arm`` to ``path`` (atomically); :func:`from_urdf` reads back an equal arm."""
     path = Path(path)
     with atomic_file(path, "w") as f:

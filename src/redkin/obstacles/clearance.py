@@ -26,15 +26,20 @@ Examples
 """
 from __future__ import annotations
 
+import os
+from typing import Sequence
+
 import numpy as np
 
 from .._backend.distance import COMPILED_DISTANCE, link_clearances, link_clearances_q
 from .._numeric import as_joints
+from .._typing import ArrayLike, FloatArray
+from ..models.arm import ArmModel
 from ..kinematics import forward
 from .distance import capsule_distance
 from .scene import Scene
 from .selfcollision import floor_of, q_self_clearances
-from .shapes import Box, Capsule, Plane, Sphere
+from .shapes import Box, Capsule, Plane, Shape, Sphere
 
 __all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene", "segment_clearances", "numpy_clearances", "pack",
            "q_clearances", "packed_q_clearances", "q_clearance"]
@@ -43,14 +48,14 @@ __all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene", "segment_clearan
 LINK_NAMES = ("column O-A", "link A-B (l2)", "link B-C (l3)", "link C-D (l4)")
 
 
-def as_scene(obstacles, name="obstacles") -> Scene:
+def as_scene(obstacles: Scene | Shape | Sequence[Shape] | str | os.PathLike, name: str = "obstacles") -> Scene:
     """A :class:`Scene` from a Scene, one shape, a list of shapes or a JSON file path."""
     if isinstance(obstacles, Scene):
         return obstacles
     if isinstance(obstacles, (str, bytes)) or hasattr(obstacles, "__fspath__"):
         return Scene.from_json(obstacles)
     if hasattr(obstacles, "kind"):
-        return Scene([obstacles])
+        return Scene([obstacles])  # type: ignore[list-item]  # one shape (it has a kind)
     try:
         return Scene(list(obstacles))
     except TypeError:
@@ -148,7 +153,8 @@ def q_clearances(arm, q, scene, t=None):
     return numpy_clearances(arm, forward.joint_positions(arm, q), scene, t)
 
 
-def clearances(arm, q, scene, t=None):
+def clearances(arm: ArmModel, q: ArrayLike, scene: Scene | Shape | Sequence[Shape] | str | os.PathLike,
+               t: ArrayLike | None = None) -> FloatArray:
     """Signed distance (m) of each link capsule to each obstacle, ``(..., 4, n_obstacles)``.
 
     Parameters
@@ -193,7 +199,8 @@ def q_clearance(arm, q, scene, t=None, self_collision=True):
     return c
 
 
-def clearance(arm, q, scene=None, t=None, self_collision=True):
+def clearance(arm: ArmModel, q: ArrayLike, scene: Scene | Shape | Sequence[Shape] | str | os.PathLike | None = None,
+              t: ArrayLike | None = None, self_collision: bool = True) -> FloatArray:
     """Smallest signed distance (m) of the link capsules to the obstacles and to the arm itself, ``(...)``.
 
     < 0 = collision. ``scene`` None: the self-clearance alone

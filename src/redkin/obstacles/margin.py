@@ -9,7 +9,7 @@ __all__ = ["DEFAULT_MARGIN", "check_margin"]
 DEFAULT_MARGIN = 0.02
 
 
-def check_margin(v) -> float:
+def check_margin(v: float) -> float:
     """``margin`` as a float (m), >= 0; InputTypeError / ValueError naming it (:func:`redkin._numeric.as_float`).
 
     Examples

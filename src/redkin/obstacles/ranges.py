@@ -1,13 +1,23 @@
 """The feasible eps set of a target, collision-free when a scene is given: the function behind ``Arm.redundant_range``."""
 from __future__ import annotations
 
+import os
+from typing import Sequence
+
 from .. import redundancy
+from .._typing import ArrayLike
+from ..models.arm import ArmModel
+from ..redundancy import RedundantRange
+from .scene import Scene
+from .shapes import Shape
 from .freeset import free_range
 
 __all__ = ["redundant_range"]
 
 
-def redundant_range(arm, p, q1_hint=None, *, obstacles=None, margin=0.0, t=None):
+def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None, *,
+                    obstacles: Scene | Shape | Sequence[Shape] | str | os.PathLike | None = None, margin: float = 0.0,
+                    t: float | None = None) -> RedundantRange:
     """Exact feasible eps intervals per branch of one target ``p`` (3,) m, §3; minus collisions with ``obstacles``.
 
     Without ``obstacles``: :func:`redkin.redundancy.redundant_range` (reach and joint limits).

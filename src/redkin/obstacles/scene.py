@@ -41,6 +41,7 @@ import json
 import math
 import os
 from dataclasses import dataclass
+from typing import IO, Iterable, Mapping
 
 from .shapes import Box, Capsule, Linear, Plane, Shape, Sphere, Waypoints
 
@@ -220,7 +221,7 @@ class Scene:
     obstacles: tuple = ()
     floor: Plane | None = FLOOR
 
-    def __init__(self, obstacles=(), floor=FLOOR):
+    def __init__(self, obstacles: Iterable[Shape] = (), floor: Plane | None = FLOOR):
         obs = tuple(obstacles)
         if len(obs) > MAX_OBSTACLES:
             raise ValueError(f"a scene holds at most {MAX_OBSTACLES:,} obstacles, got {len(obs):,}")
@@ -266,7 +267,7 @@ class Scene:
                                                             "offset": self.floor.offset}
         return doc
 
-    def to_json(self, file=None, indent=None):
+    def to_json(self, file: str | os.PathLike | None = None, indent: int | None = None) -> str | None:
         """The scene as JSON text; with ``file`` (a path), written there atomically."""
         text = json.dumps(self.to_dict(), indent=indent)
         if file is None:
@@ -277,7 +278,7 @@ class Scene:
         return None
 
     @classmethod
-    def from_dict(cls, doc, where="scene") -> "Scene":
+    def from_dict(cls, doc: Mapping, where: str = "scene") -> "Scene":
         """A scene from the JSON structure of the module docstring; ValueError naming the bad field."""
         if isinstance(doc, list):
             doc = {"obstacles": doc}
@@ -309,7 +310,7 @@ class Scene:
         return cls(out, floor)
 
     @classmethod
-    def from_json(cls, source=None, *, text=None) -> "Scene":
+    def from_json(cls, source: str | os.PathLike | IO[str] | None = None, *, text: str | None = None) -> "Scene":
         """A scene from a JSON file (``source``: a path or a file object) or from JSON ``text`` (a keyword).
 
         A path is always a path, whatever its first character (a file named ``[x].json``).

@@ -41,6 +41,8 @@ import numpy as np
 from .._backend.distance import COMPILED_DISTANCE, FLOOR_LINKS, SELF_PAIRS, self_clearances as _kernel
 from .._backend.distance import self_clearances_q as _kernel_q
 from .._numeric import as_joints
+from .._typing import ArrayLike, FloatArray
+from ..models.arm import ArmModel
 from ..kinematics import forward
 from .distance import segment_plane, segment_segment
 from .scene import FLOOR, Scene
@@ -113,7 +115,7 @@ def _floor_arg(floor):
     return floor
 
 
-def self_clearances(arm, q, floor=FLOOR):
+def self_clearances(arm: ArmModel, q: ArrayLike, floor: Plane | None = FLOOR) -> FloatArray:
     """Signed self-clearances (m) of configurations q: each tested capsule pair, then each link to the floor.
 
     Parameters
@@ -145,7 +147,7 @@ def self_clearances(arm, q, floor=FLOOR):
     return q_self_clearances(arm, q, _floor_arg(floor))
 
 
-def self_clearance(arm, q, floor=FLOOR):
+def self_clearance(arm: ArmModel, q: ArrayLike, floor: Plane | None = FLOOR) -> FloatArray:
     """The smallest self-clearance (m) of configurations q, ``(...)``; < 0 = the arm hits itself or the floor.
 
     Arguments as :func:`self_clearances`.

@@ -27,6 +27,7 @@ from typing import ClassVar
 import numpy as np
 
 from .._numeric import as_real
+from .._typing import ArrayLike, FloatArray
 
 __all__ = ["Shape", "Sphere", "Capsule", "Box", "Plane", "Linear", "Waypoints"]
 
@@ -65,7 +66,7 @@ class Linear:
     def __post_init__(self):
         object.__setattr__(self, "velocity", _vec(self.velocity, "velocity"))
 
-    def offset(self, t):
+    def offset(self, t: ArrayLike) -> FloatArray:
         """Translation (m) at times t (s), ``t.shape + (3,)``."""
         return np.asarray(t, dtype=float)[..., None] * np.array(self.velocity)
 
@@ -74,7 +75,7 @@ class Linear:
         """Largest speed (m/s)."""
         return float(np.linalg.norm(self.velocity))
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"type": "linear", "velocity": list(self.velocity)}
 
 
@@ -104,7 +105,7 @@ class Waypoints:
         object.__setattr__(self, "times", tuple(float(v) for v in t.tolist()))
         object.__setattr__(self, "offsets", tuple(tuple(float(v) + 0.0 for v in r) for r in o.tolist()))
 
-    def offset(self, t):
+    def offset(self, t: ArrayLike) -> FloatArray:
         t = np.asarray(t, dtype=float)
         tk, ok = np.array(self.times), np.array(self.offsets)
         return np.stack([np.interp(t, tk, ok[:, j]) for j in range(3)], axis=-1)
@@ -116,7 +117,7 @@ class Waypoints:
         d = np.linalg.norm(np.diff(np.array(self.offsets), axis=0), axis=1)
         return float(np.max(d / np.diff(self.times)))
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"type": "waypoints", "times": list(self.times), "offsets": [list(r) for r in self.offsets]}
 
 
@@ -132,7 +133,7 @@ class Shape:
     kind: ClassVar[str] = ""
     motion: Linear | Waypoints | None = None
 
-    def shift(self, t=None):
+    def shift(self, t: ArrayLike | None = None) -> FloatArray:
         """The translation (m) of the shape at times t (s): ``shape(t) + (3,)``; zeros if static or t is None."""
         if t is None or self.motion is None:
             return np.zeros(np.shape(t) + (3,)) if t is not None else np.zeros(3)
@@ -171,11 +172,11 @@ class Sphere(Shape):
         object.__setattr__(self, "radius", _radius(self.radius))
         object.__setattr__(self, "motion", _motion(self.motion))
 
-    def center_at(self, t=None):
+    def center_at(self, t: ArrayLike | None = None) -> FloatArray:
         """Center (m) at times t (s), ``shape(t) + (3,)``."""
         return np.array(self.center) + self.shift(t)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"type": self.kind, "center": list(self.center), "radius": self.radius, **self._motion_dict()}
 
 
@@ -205,12 +206,12 @@ class Capsule(Shape):
     def length(self) -> float:
         return float(np.linalg.norm(np.subtract(self.p1, self.p0)))
 
-    def ends_at(self, t=None):
+    def ends_at(self, t: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
         """``(p0, p1)`` (m) at times t (s), each ``shape(t) + (3,)``."""
         o = self.shift(t)
         return np.array(self.p0) + o, np.array(self.p1) + o
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"type": self.kind, "p0": list(self.p0), "p1": list(self.p1), "radius": self.radius,
                 **self._motion_dict()}
 
@@ -230,7 +231,7 @@ class Box(Shape):
 
     center: tuple
     half_extents: tuple
-    rotation: tuple | None = None
+    rotation: tuple = None  # type: ignore[assignment]  # None: the identity, set in __post_init__
     motion: Linear | Waypoints | None = None
     kind: ClassVar[str] = "box"
 
@@ -251,10 +252,10 @@ class Box(Shape):
         object.__setattr__(self, "rotation", tuple(tuple(float(v) + 0.0 for v in r) for r in np.asarray(R).tolist()))
         object.__setattr__(self, "motion", _motion(self.motion))
 
-    def center_at(self, t=None):
+    def center_at(self, t: ArrayLike | None = None) -> FloatArray:
         return np.array(self.center) + self.shift(t)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         d = {"type": self.kind, "center": list(self.center), "half_extents": list(self.half_extents)}
         if not np.array_equal(np.array(self.rotation), np.eye(3)):
             d["rotation"] = [list(r) for r in self.rotation]
@@ -293,5 +294,5 @@ class Plane(Shape):
         object.__setattr__(self, "normal", tuple(float(v) + 0.0 for v in (u / norm).tolist()))
         object.__setattr__(self, "offset", offset + 0.0)
 
-    def to_dict(self):
+    def to_dict(self) -> dict:
         return {"type": self.kind, "normal": list(self.normal), "offset": self.offset}

@@ -29,6 +29,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .._numeric import as_points
+from .._typing import ArrayLike, Branch, JointKey
+from ..models.arm import ArmModel
 from ..kinematics import inverse
 from . import objectives as _objectives
 from .objectives import DEFAULT_GRID_STEP, Objective
@@ -147,8 +149,10 @@ def _branches(branch):
     return sorted({inverse.branch_index(b) for b in branch})
 
 
-def best_eps(arm, p, objective="manipulability", branch="all", eps_range=None, grid_step=DEFAULT_GRID_STEP,
-             iterations=40) -> BestEps:
+def best_eps(arm: ArmModel, p: ArrayLike, objective: str | Objective | JointKey = "manipulability",
+             branch: Branch | str = "all", eps_range: tuple[float, float] | None = None,
+             grid_step: float = DEFAULT_GRID_STEP,
+             iterations: int = 40) -> BestEps:
     """The eps maximising an objective for one target, on every branch, with ties between branches reported.
 
     Parameters

@@ -29,6 +29,8 @@ import numpy as np
 
 from .._numeric import as_joints, positive, wrap
 from .._numeric.angles import TAU
+from .._typing import ArrayLike
+from ..models.arm import ArmModel
 from ..kinematics import forward
 from ..kinematics.inverse import LIMIT_TOL
 from ..redundancy import branch_of
@@ -237,8 +239,10 @@ def _jerk_move(arm, q0, q1, delta, duration, vmax, amax, max_jerk, dt, name):
                       arm=arm, path=path, policy=policy, branch=branch_of(arm, q0), dt=dt, info=params)
 
 
-def joint_move(arm, q0, q1, duration=None, *, profile="quintic", max_speed=None, max_accel=None, max_jerk=None,
-               dt=0.01, name="joint_move") -> Trajectory:
+def joint_move(arm: ArmModel, q0: ArrayLike, q1: ArrayLike, duration: float | None = None, *, profile: str = "quintic",
+               max_speed: ArrayLike | None = None, max_accel: ArrayLike | None = None,
+               max_jerk: ArrayLike | None = None,
+               dt: float = 0.01, name: str = "joint_move") -> Trajectory:
     """A straight joint-space move from ``q0`` to ``q1`` from rest to rest (Robotics Toolbox's ``jtraj``).
 
     Parameters

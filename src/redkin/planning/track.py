@@ -24,23 +24,26 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from .._numeric import as_joints, positive, runs, wrap
+from .._typing import ArrayLike, Branch, FloatArray
 from ..kinematics import forward, inverse, nlink
 from ..obstacles import FLOOR, Scene, as_scene
 from ..obstacles.freeset import free_sets
+from ..models.arm import ArmModel
 from ..obstacles.margin import DEFAULT_MARGIN, check_margin
 from . import budget, search
 from .assemble import assemble
 from .dp import box3
 from .feasible import FeasibleSets, feasible_sets_all, intersect_sets, pack
-from .objectives import DEFAULT_GRID_STEP
-from .paths import as_path, path_time
-from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Choice, Context, Problem
+from .objectives import DEFAULT_GRID_STEP, Objective
+from .paths import Path, as_path, path_time
+from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Choice, Context, Policy, Problem
 from .registry import policy_from
-from .trajectory import TrackInfo
+from .trajectory import TrackInfo, Trajectory
 
 __all__ = ["track", "TORQUE_SCALES", "self_free"]
 
@@ -102,7 +105,7 @@ def _takes_problem(policy):
     return policy
 
 
-def _policy(policy, options, n, eps_range):
+def _policy(policy, options, n, eps_range) -> tuple[Policy, Any]:
     """The policy object and, for d != 1, the checked search options (one place for both)."""
     if n == 3:
         return _takes_problem(policy_from(policy, **options)), None
@@ -116,9 +119,14 @@ def _policy(policy, options, n, eps_range):
     return _takes_problem(policy), opts
 
 
-def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=None, eps_range=None, start=None,
-          rest="auto", progress=None, torque_limits=False, obstacles=None, margin=None, retime=False,
-          self_collision=True, **options):
+def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: float = 0.01,
+          policy: Policy | str | Objective | Callable[..., ArrayLike] = "manipulability",
+          branch: Branch | str | None = None, *, duration: float | None = None,
+          eps_range: tuple[float, float] | None = None, start: ArrayLike | None = None,
+          rest: str | bool = "auto", progress: Callable[[str], object] | None = None,
+          torque_limits: bool = False, obstacles: Scene | None = None, margin: float | None = None,
+          retime: bool | Mapping = False,
+          self_collision: bool = True, **options: Any) -> Trajectory:
     """Track a Cartesian path with chosen, continuous redundant parameters on one IK branch (paper §4, eqs. 43-47).
 
     For the paper's arm (n = 3 links) the parameter is eps; for an arm of n links
@@ -313,7 +321,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     elif not isinstance(rest, (bool, np.bool_)):
         raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
     tau = path_time(path, t) if rest else t
-    extra = {}
+    extra: dict[str, object] = {}
     phi0 = None
     if d == 1:
         step("feasible eps sets")
@@ -326,9 +334,9 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     if not auto:
         if branch is None:
             branch = nlink.branch_of_n(arm, start) if start is not None else inverse.DEFAULT_BRANCH
-        branch = inverse.parse_branch(branch)
+        branch = inverse.parse_branch(branch)  # type: ignore[arg-type]  # not "auto" here
     if d == 1:
-        feasible = plain = sets[inverse.branch_index(branch)]
+        feasible = plain = sets[inverse.branch_index(branch)]  # type: ignore[arg-type]  # parsed above
         if self_collision:
             step("self-collision-free eps sets")
             cut, none = self_free(arm, P, feasible, branch, scene)
@@ -340,7 +348,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         phi0 = np.asarray(opts.phi, dtype=float) if opts.phi is not None else \
             np.cumsum(start[1:])[2:] if start is not None else None
     if start is not None:
-        info = {"q": [float(v) for v in start], "branch": list(nlink.branch_of_n(arm, start)),
+        info: dict[str, object] = {"q": [float(v) for v in start], "branch": list(nlink.branch_of_n(arm, start)),
                 "offset": float(np.linalg.norm(forward.position(arm, start) - P[0]))}
         if d == 1:
             e_now = float(wrap(start[1:].sum()))
@@ -363,7 +371,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         if scene is not None:
             extra["obstacles"] = scene.to_dict()          # JSON-ready; Trajectory.clearance reads it back
             extra["margin"] = float(DEFAULT_MARGIN if margin is None else margin)
-        base = {"eps_rate": float(DEFAULT_EPS_RATE if bound is None else bound),
+        base: dict[str, object] = {"eps_rate": float(DEFAULT_EPS_RATE if bound is None else bound),
                 "grid_step": float(getattr(policy, "grid_step", DEFAULT_GRID_STEP)),
                 "smooth": float(getattr(policy, "smooth", DEFAULT_SMOOTH))}
     else:

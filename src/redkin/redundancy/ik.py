@@ -24,6 +24,8 @@ class _Either:
 
 #: The default ``base`` / ``elbow`` of :func:`ik`.
 EITHER = _Either()
+#: Its type (for annotations).
+Either = _Either
 
 
 def ik(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, base: int | _Either = EITHER,

@@ -17,7 +17,9 @@ import math
 
 import numpy as np
 
+from .._typing import ArrayLike
 from ..dynamics.model import GRAVITY, merged_bodies
+from ..models.arm import ArmModel
 
 __all__ = ["to_mjcf", "JOINT_NAMES"]
 
@@ -54,8 +56,9 @@ def _quat(R):
     return q / np.linalg.norm(q)
 
 
-def to_mjcf(arm, timestep=0.001, damping=0.0, armature=0.0, limits=True, payload=True, integrator="Euler",
-            energy=False) -> str:
+def to_mjcf(arm: ArmModel, timestep: float = 0.001, damping: ArrayLike = 0.0, armature: ArrayLike = 0.0,
+            limits: bool = True, payload: bool = True, integrator: str = "Euler",
+            energy: bool = False) -> str:
     """The MJCF text of ``arm`` for MuJoCo.
 
     Parameters

@@ -34,7 +34,11 @@ import time
 
 import numpy as np
 
+from .._typing import ArrayLike
 from ..kinematics import forward as kinematics, inverse
+from ..models.arm import ArmModel
+from ..obstacles import Scene
+from ..planning import Trajectory
 from . import explorer as X
 from . import explorer_n as XN
 from . import shapes, widgets
@@ -671,7 +675,8 @@ class Viewer:
                 f"end point D: ({d}) m, |D − p| = {err:.1e} m" + self._clearance_md(pose))
 
 
-def show(arm, q=None, traj=None, *, host=DEFAULT_HOST, port=DEFAULT_PORT, scene=None, margin=0.0):
+def show(arm: ArmModel, q: ArrayLike | None = None, traj: Trajectory | None = None, *, host: str = DEFAULT_HOST,
+         port: int = DEFAULT_PORT, scene: Scene | None = None, margin: float = 0.0) -> Viewer:
     """Open the viewer on ``arm`` at configuration ``q`` (rad) or playing ``traj``; prints and returns it.
 
     The server runs in background threads: in a notebook or a REPL the call
