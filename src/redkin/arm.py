@@ -23,7 +23,7 @@ from .models import convention as _convention
 from .models import mjcf as _mjcf_models
 from .models import presets
 from .models import urdf
-from ._typing import ArrayLike, Branch, FloatArray, JointKey
+from ._typing import ArrayLike, Branch, FloatArray
 from .kinematics import IKSolution, inverse
 from .models.arm import ArmModel
 from .obstacles import Scene, Shape
@@ -184,7 +184,7 @@ class Arm(ArmModel):
         """Measure (..., 4 branches) rad of the feasible eps set per target: :func:`redkin.redundancy.redundancy_map`."""
         return redundancy.redundancy_map(self, points, q1_hint)
 
-    def best_eps(self, p: ArrayLike, objective: str | Objective | JointKey = "manipulability",
+    def best_eps(self, p: ArrayLike, objective: str | Objective | Callable[[ArmModel, FloatArray], ArrayLike] = "manipulability",
                  branch: Branch | str = "all", eps_range: tuple[float, float] | None = None,
                  grid_step: float = DEFAULT_GRID_STEP, iterations: int = 40) -> BestEps:
         """The eps that maximises an objective for one target, on every branch, with ties: :func:`redkin.best_eps`.

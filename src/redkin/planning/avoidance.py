@@ -52,6 +52,8 @@ from . import budget, dp, serial
 from .feasible import FeasibleSets, eps_grid, intersect_sets, pack
 from .objectives import DEFAULT_GRID_STEP
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Choice, Policy
+from .._typing import FloatArray
+from ..models.arm import ArmModel
 
 __all__ = ["Clearance", "Repulsive", "free_path_exists", "CLEARANCE_GRID_STEP",
            "DEFAULT_RHO0", "DEFAULT_GAIN", "DEFAULT_TASK_GAIN",
@@ -87,7 +89,8 @@ def _scene(v):
     return None if v is None else as_scene(v)
 
 
-def free_along(arm, P, scene, margin, times, branch, feasible, self_collision=True) -> tuple:
+def free_along(arm: ArmModel, P: FloatArray, scene: Scene, margin: float, times: FloatArray, branch: tuple[int, int],
+               feasible: FeasibleSets, self_collision: bool = True) -> tuple:
     """The collision-free FeasibleSets of ``branch`` along the samples, and where none exists.
 
     ``P`` (N, 3) m, ``times`` (N,) s (where moving obstacles are), ``feasible``
@@ -224,7 +227,7 @@ class Clearance(_Avoiding, Policy):
         _set(self, obstacles=_scene(self.obstacles), margin=check_margin(self.margin), eps_rate=_rate(self.eps_rate),
              grid_step=step, smooth=smooth)
 
-    def work(self, size):
+    def work(self, size: budget.Size) -> dict:
         e = budget.dp_work(size, self.eps_rate, self.grid_step, passes=3)
         e["obstacle_evals"] = _Avoiding.work(self, size)["obstacle_evals"]
         return e

@@ -32,11 +32,16 @@ inf
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from .._numeric import positive as _positive
+from .._typing import FloatArray
+
+if TYPE_CHECKING:
+    from .paths import Path
+    from .policies import Policy
 
 __all__ = ["MAX_BYTES", "MAX_DP_MOVES", "MAX_SEARCH_CALLS", "MAX_OBSTACLE_EVALS", "MIN_SAMPLES", "Size", "work", "dp_work",
            "dp_eps_rate", "check"]
@@ -77,7 +82,7 @@ def _nominal_dt(t):
     return float(np.median(np.diff(t))) if t.size > 1 else 1.0
 
 
-def dp_eps_rate(eps_rate, t, grid_step):
+def dp_eps_rate(eps_rate: float, t: FloatArray, grid_step: float) -> float:
     """The rate bound the DP policies work with, given the sample times ``t`` and the eps grid.
 
     ``inf`` when one sample step may move eps by half a turn or more (the DP's move
@@ -104,7 +109,7 @@ def dp_eps_rate(eps_rate, t, grid_step):
     return rate
 
 
-def work(size, search=None) -> dict:
+def work(size: Size, search: str | None = None) -> dict:
     """The work of a policy without a DP at ``size`` (:class:`Size`): samples and bytes.
 
     ``search``: for d >= 2, the kind of phi search whose IK calls are counted
@@ -120,7 +125,7 @@ def work(size, search=None) -> dict:
     return out
 
 
-def dp_work(size, eps_rate, grid_step, passes=2) -> dict:
+def dp_work(size: Size, eps_rate: float, grid_step: float, passes: int = 2) -> dict:
     """The work of a policy with the rate-bounded DP at ``size``: samples, DP knots, grid cells, window, bytes, moves.
 
     ``knots`` and ``window`` follow the DP's knot spacing (one grid step per knot at
@@ -147,7 +152,7 @@ def dp_work(size, eps_rate, grid_step, passes=2) -> dict:
     return out
 
 
-def check(path, t, dt, policy, size=None) -> dict:
+def check(path: Path, t: FloatArray, dt: float, policy: Policy, size: Size | None = None) -> dict:
     """Refuse a run that is too small or too big (``ValueError`` saying what to change); returns the policy's work.
 
     ``path`` is the :class:`redkin.planning.Path` (for the messages), ``t`` its sample

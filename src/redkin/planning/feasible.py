@@ -21,14 +21,19 @@ shrunk by :data:`redkin._numeric.intervals.EDGE`.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Protocol
+from typing import TYPE_CHECKING, NamedTuple, Protocol, Sequence
 
 import numpy as np
 
 from .. import redundancy
 from .._numeric import TAU, project, wrap
 from .._numeric.intervals import EDGE, arc, contains, intersect
+from .._typing import ArrayLike, BoolArray, Branch, FloatArray
 from ..kinematics import inverse
+
+if TYPE_CHECKING:
+    from ..models.arm import ArmModel
+    from .objectives import Objective
 
 __all__ = ["FeasibleSets", "FeasibleSet", "feasible_sets", "feasible_sets_all", "pack", "intersect_sets", "eps_grid", "evaluate",
            "on_grid", "window", "edge_distance", "draw", "CHUNK"]
@@ -60,7 +65,7 @@ class FeasibleSets(NamedTuple):
         """Redundant parameters per sample (the protocol the policies consume, :class:`FeasibleSet`): eps alone."""
         return 1
 
-    def nearest(self, eps) -> np.ndarray:
+    def nearest(self, eps: ArrayLike) -> np.ndarray:
         """The feasible eps nearest to ``eps`` (N,) (rad) at each sample, in eps's unwrapping; NaN where empty.
 
         The intervals are shrunk by ``EDGE`` first, so the value is safely inside.
@@ -78,7 +83,7 @@ class FeasibleSets(NamedTuple):
         out = project(e[:, None], self.intervals)[0][:, 0]
         return out[:, None] if column else out
 
-    def contains(self, eps) -> np.ndarray:
+    def contains(self, eps: ArrayLike) -> np.ndarray:
         """Whether ``eps`` (N,) or (N, 1) (rad, any turn) is in each sample's closed set, (N,) bool.
 
         Examples
@@ -91,12 +96,12 @@ class FeasibleSets(NamedTuple):
         e = np.broadcast_to(a[:, 0] if a.ndim == 2 else a, self.counts.shape)
         return contains(e, self.intervals) & np.isfinite(e)
 
-    def grid(self, i, step=None) -> np.ndarray:
+    def grid(self, i: int, step: float | None = None) -> np.ndarray:
         """The points (K, 1) (rad) of the eps grid (:func:`eps_grid`, default 0.5 deg) in sample ``i``'s set."""
         g = eps_grid(DEFAULT_GRID_STEP if step is None else step)
         return g[contains(g, np.broadcast_to(self.intervals[i], (g.size,) + self.intervals.shape[1:]))][:, None]
 
-    def row(self, i) -> list:
+    def row(self, i: int) -> list:
         """The intervals ``[(lo, hi), ...]`` (rad) of sample ``i``."""
         return [tuple(v) for v in self.intervals[i, :self.counts[i]].tolist()]
 
@@ -115,20 +120,20 @@ class FeasibleSet(Protocol):
 
     d: int
 
-    def contains(self, phi) -> np.ndarray:
+    def contains(self, phi: FloatArray) -> np.ndarray:
         """(N,) bool: whether phi (N, d) (rad) is feasible at each sample."""
 
-    def nearest(self, phi) -> np.ndarray:
+    def nearest(self, phi: FloatArray) -> np.ndarray:
         """(N, d) rad: the feasible phi nearest to phi (N, d) at each sample (NaN where the set is empty)."""
 
     def measure(self) -> np.ndarray:
         """(N,): the size of each sample's set (rad^d)."""
 
-    def grid(self, i) -> np.ndarray:
+    def grid(self, i: int) -> np.ndarray:
         """(K, d) rad: the feasible points of a grid of the d-torus at sample ``i``."""
 
 
-def pack(ivs) -> FeasibleSets:
+def pack(ivs: Sequence[Sequence[tuple[float, float]]]) -> FeasibleSets:
     """FeasibleSets from a list (one entry per sample) of interval lists.
 
     Examples
@@ -163,7 +168,7 @@ def intersect_sets(a: FeasibleSets, b: FeasibleSets, fallback: bool = False) -> 
     return pack(out)
 
 
-def feasible_sets_all(arm, points, eps_range=None) -> tuple:
+def feasible_sets_all(arm: ArmModel, points: ArrayLike, eps_range: tuple[float, float] | None = None) -> tuple:
     """:func:`feasible_sets` of the four branches at once (one :func:`redundant_ranges` call), in ``BRANCHES`` order.
 
     Examples
@@ -183,7 +188,8 @@ def _sets(arm, points, branches, eps_range):
     return [pack([list(rr.sets[k]) if cut is None else intersect(rr.sets[k], cut) for rr in rrs]) for k in branches]
 
 
-def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH, eps_range=None) -> FeasibleSets:
+def feasible_sets(arm: ArmModel, points: ArrayLike, branch: Branch = inverse.DEFAULT_BRANCH,
+                  eps_range: tuple[float, float] | None = None) -> FeasibleSets:
     """Feasible eps intervals of ``branch`` at every point.
 
     Parameters
@@ -213,7 +219,7 @@ def feasible_sets(arm, points, branch=inverse.DEFAULT_BRANCH, eps_range=None) ->
     return _sets(arm, points, [inverse.branch_index(branch)], eps_range)[0]
 
 
-def eps_grid(step) -> np.ndarray:
+def eps_grid(step: float) -> np.ndarray:
     """The circular eps grid ``-pi, -pi + step, ..., pi - step`` (rad), (G,); ``step`` must divide 2 pi.
 
     Examples
@@ -228,7 +234,8 @@ def eps_grid(step) -> np.ndarray:
     return -math.pi + step * np.arange(n)
 
 
-def evaluate(arm, P, E, branch, objective):
+def evaluate(arm: ArmModel, P: FloatArray, E: FloatArray, branch: tuple[int, int],
+             objective: Objective) -> tuple[FloatArray, FloatArray, BoolArray]:
     """An objective at the targets P (N, 3) (m) and eps E (N, G) (rad; NaN = skip).
 
     Returns ``f`` (N, G) (-inf where the IK fails or E is NaN), ``q`` (N, G, 4)
@@ -252,7 +259,8 @@ def evaluate(arm, P, E, branch, objective):
     return f, sol.q, ok
 
 
-def on_grid(arm, P, intervals, g, step, branch, objective, extra=()):
+def on_grid(arm: ArmModel, P: FloatArray, intervals: FloatArray, g: FloatArray, step: float,
+            branch: tuple[int, int], objective: Objective, extra: tuple = ()) -> tuple:
     """The eps grid ``g`` (G,) projected onto each target's feasible set, and the objective there.
 
     Parameters
@@ -305,7 +313,7 @@ def on_grid(arm, P, intervals, g, step, branch, objective, extra=()):
     return E, f, mask, values
 
 
-def window(e, half, intervals):
+def window(e: FloatArray, half: FloatArray | float, intervals: FloatArray) -> tuple[FloatArray, FloatArray]:
     """``[e - half, e + half]`` intersected with the (shrunk) interval holding e, in e's unwrapping.
 
     ``e`` (N,) rad, ``intervals`` (N, I, 2); returns ``(a, b)``, each (N,), with ``a <= e <= b``.
@@ -331,7 +339,7 @@ def window(e, half, intervals):
     return np.minimum(a, e), np.maximum(b, e)
 
 
-def edge_distance(e, intervals):
+def edge_distance(e: FloatArray, intervals: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Distance (rad) from each e (N,) to the nearest end of the interval holding it, and its direction.
 
     Returns ``(distance, side)``, each (N,): ``inf`` on a full circle or where no
@@ -354,7 +362,7 @@ def edge_distance(e, intervals):
     return d[rows, k], np.where(up[rows, k], 1.0, -1.0)
 
 
-def draw(feasible: FeasibleSets, rng) -> np.ndarray:
+def draw(feasible: FeasibleSets, rng: np.random.Generator) -> np.ndarray:
     """One uniform draw (rad) from the feasible set at each sample, (N,); NaN where it is empty.
 
     ``rng`` is a :class:`numpy.random.Generator`; one ``rng.random(N)`` call.

@@ -31,6 +31,8 @@ from typing import Callable, ClassVar
 import numpy as np
 
 from .._numeric import TAU, wrap
+from .._typing import ArrayLike, Branch, FloatArray
+from ..models.arm import ArmModel
 from ..kinematics import forward, inverse
 from . import serial
 from .feasible import DEFAULT_GRID_STEP, eps_grid, evaluate, feasible_sets, on_grid, window
@@ -42,7 +44,7 @@ __all__ = ["Objective", "Manipulability", "LimitMargin", "FunctionObjective", "P
 FULL_TURN = TAU - 1e-9
 
 
-def margins(arm, q, limits=None):
+def margins(arm: ArmModel, q: ArrayLike, limits: ArrayLike | None = None) -> FloatArray:
     """Normalised joint-limit margins ``min(q - lo, hi - q) / (hi - lo)``, ``(..., 4)``.
 
     Parameters
@@ -73,7 +75,7 @@ def margins(arm, q, limits=None):
     return np.where(span >= FULL_TURN, np.nan, m)
 
 
-def min_margin(m, none=np.nan):
+def min_margin(m: FloatArray, none: float = np.nan) -> FloatArray:
     """Smallest margin over the last axis, ignoring NaN (unlimited joints); ``none`` where all are NaN.
 
     Examples
@@ -96,7 +98,7 @@ class Objective(abc.ABC):
     name: ClassVar[str] = ""
 
     @abc.abstractmethod
-    def __call__(self, arm, q) -> np.ndarray:
+    def __call__(self, arm: ArmModel, q: ArrayLike) -> np.ndarray:
         """The objective at q (..., 4) rad: (...)."""
 
 
@@ -114,7 +116,7 @@ class Manipulability(Objective):
 
     name: ClassVar[str] = "manipulability"
 
-    def __call__(self, arm, q):
+    def __call__(self, arm: ArmModel, q: ArrayLike) -> FloatArray:
         return forward.manipulability(arm, q)
 
 
@@ -150,7 +152,7 @@ class LimitMargin(Objective):
         if self.elbow is not None and self.elbow not in (1, -1):
             raise ValueError(f"elbow must be None, +1 or -1, got {self.elbow!r}")
 
-    def __call__(self, arm, q):
+    def __call__(self, arm: ArmModel, q: ArrayLike) -> FloatArray:
         if self.elbow is None:
             return min_margin(margins(arm, q)[..., 1:], none=0.5)
         lim = np.array(arm.limits, dtype=float)
@@ -183,7 +185,7 @@ class FunctionObjective(Objective):
             raise TypeError(f"an objective must be callable f(arm, q) -> (...), got {self.fn!r}")
         object.__setattr__(self, "name", self.label or getattr(self.fn, "__name__", "objective"))
 
-    def __call__(self, arm, q):
+    def __call__(self, arm: ArmModel, q: ArrayLike) -> FloatArray:
         q = np.asarray(q, dtype=float)
         v = np.asarray(self.fn(arm, q), dtype=float)
         if v.shape != q.shape[:-1]:
@@ -213,7 +215,7 @@ class Preferred(Objective):
     scale: float = 1.0
     name: ClassVar[str] = "preferred"
 
-    def __call__(self, arm, q):
+    def __call__(self, arm: ArmModel, q: ArrayLike) -> FloatArray:
         q = np.asarray(q, dtype=float)
         d = wrap(q[..., 1] + q[..., 2] + q[..., 3] - self.eps0)
         return self.objective(arm, q) / self.scale - self.weight * d * d
@@ -223,7 +225,7 @@ class Preferred(Objective):
 OBJECTIVES = {"manipulability": Manipulability, "limits": LimitMargin, "limit-margin": LimitMargin}
 
 
-def objective_from(objective) -> Objective:
+def objective_from(objective: Objective | str | Callable[[ArmModel, FloatArray], ArrayLike]) -> Objective:
     """An :class:`Objective` from itself, its name in :data:`OBJECTIVES`, or a function ``f(arm, q) -> (...)``.
 
     Examples
@@ -243,8 +245,10 @@ def objective_from(objective) -> Objective:
                      f"f(arm, q) -> (...), got {objective!r}")
 
 
-def best_eps(arm, points, branch=inverse.DEFAULT_BRANCH, objective="manipulability", grid_step=DEFAULT_GRID_STEP,
-             iterations=40, eps_range=None):
+def best_eps(arm: ArmModel, points: ArrayLike, branch: Branch = inverse.DEFAULT_BRANCH,
+             objective: Objective | str | Callable[[ArmModel, FloatArray], ArrayLike] = "manipulability",
+             grid_step: float = DEFAULT_GRID_STEP,
+             iterations: int = 40, eps_range: tuple[float, float] | None = None) -> tuple[FloatArray, FloatArray]:
     """The globally best eps at each point, independently: eq. (47) as a 1-D problem on known intervals.
 
     Brackets the maximum on the eps grid projected onto the exact feasible

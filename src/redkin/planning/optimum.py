@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
 
 from .._numeric import as_points
-from .._typing import ArrayLike, Branch, JointKey
+from .._typing import ArrayLike, Branch, FloatArray
 from ..models.arm import ArmModel
 from ..kinematics import inverse
 from . import objectives as _objectives
@@ -98,7 +98,7 @@ class BestEps:
         return bool(np.isfinite(self.value).any())
 
     @property
-    def best(self):
+    def best(self) -> Best | None:
         """The best branch with its ties (:class:`Best`), or None if no branch reaches the target."""
         if not self.ok:
             return None
@@ -149,7 +149,7 @@ def _branches(branch):
     return sorted({inverse.branch_index(b) for b in branch})
 
 
-def best_eps(arm: ArmModel, p: ArrayLike, objective: str | Objective | JointKey = "manipulability",
+def best_eps(arm: ArmModel, p: ArrayLike, objective: str | Objective | Callable[[ArmModel, FloatArray], ArrayLike] = "manipulability",
              branch: Branch | str = "all", eps_range: tuple[float, float] | None = None,
              grid_step: float = DEFAULT_GRID_STEP,
              iterations: int = 40) -> BestEps:

@@ -32,12 +32,14 @@ import csv
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Callable
+import os
+from typing import IO, Callable
 
 import numpy as np
 
 from .._numeric import as_float as _as_float
 from .._numeric import positive as _positive
+from .._typing import ArrayLike, FloatArray
 from . import serial
 from .scaling import profile_name, scaling
 
@@ -83,7 +85,7 @@ class Path:
         """Last time of the span (s)."""
         return self.start + self.duration
 
-    def __call__(self, t):
+    def __call__(self, t: ArrayLike) -> FloatArray:
         """Positions (m), ``t.shape + (3,)``, at times ``t`` (s)."""
         t = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(t)):
@@ -99,7 +101,7 @@ class Path:
                              f"expected {t.shape + (3,)}")
         return p
 
-    def times(self, dt) -> np.ndarray:
+    def times(self, dt: float) -> np.ndarray:
         """Sample times ``start, start + dt, ..., end`` inclusive (s).
 
         If ``duration`` is not a whole number of steps the last step is shorter
@@ -122,7 +124,7 @@ class Path:
         t[-1] = self.end
         return t
 
-    def speed(self, t, h=1e-6) -> np.ndarray:
+    def speed(self, t: ArrayLike, h: float = 1e-6) -> np.ndarray:
         """|dp/dt| (m/s) at times ``t``, by a central difference of step ``h`` (s)."""
         t = np.asarray(t, dtype=float)
         h = _positive(h, "h")
@@ -335,8 +337,9 @@ def eq44(period: float = 3.0, duration: float = 3.0) -> Path:
     return Path(Spiral44(_positive(period, "period")), duration, 0.0, "eq44")
 
 
-def line(p0, p1, duration=None, name: str = "line", *, profile: str = "constant", max_speed=None,
-         max_accel=None) -> Path:
+def line(p0: ArrayLike, p1: ArrayLike, duration: float | None = None, name: str = "line", *, profile: str = "constant",
+         max_speed: float | None = None,
+         max_accel: float | None = None) -> Path:
     """Straight line from ``p0`` to ``p1`` (m).
 
     Parameters
@@ -382,7 +385,7 @@ def line(p0, p1, duration=None, name: str = "line", *, profile: str = "constant"
     return Path(Segment(a, b, sc.duration, sc), sc.duration, 0.0, name)
 
 
-def circle(center, radius: float, duration: float, normal=(0.0, 0.0, 1.0), turns: float = 1.0,
+def circle(center: ArrayLike, radius: float, duration: float, normal: ArrayLike = (0.0, 0.0, 1.0), turns: float = 1.0,
            phase: float = 0.0, name: str = "circle") -> Path:
     """Circle of ``radius`` (m) about ``center`` in the plane normal to ``normal``.
 
@@ -410,8 +413,9 @@ def circle(center, radius: float, duration: float, normal=(0.0, 0.0, 1.0), turns
     return Path(Circle(c, r, u, v, w, _as_float(phase, "phase")), d, 0.0, name)
 
 
-def waypoints(points, times=None, duration=None, smooth: bool = False, name: str = "waypoints", *,
-              profile: str | None = None, max_speed=None, max_accel=None) -> Path:
+def waypoints(points: ArrayLike, times: ArrayLike | None = None, duration: float | None = None, smooth: bool = False,
+              name: str = "waypoints", *,
+              profile: str | None = None, max_speed: float | None = None, max_accel: float | None = None) -> Path:
     """Path through ``points`` (N, 3) (m), N >= 2.
 
     Parameters
@@ -498,7 +502,7 @@ def waypoints(points, times=None, duration=None, smooth: bool = False, name: str
     return Path(fn, t1 - t0, t0, name)
 
 
-def sampled(t, points, name: str = "sampled") -> Path:
+def sampled(t: ArrayLike, points: ArrayLike, name: str = "sampled") -> Path:
     """The path through sampled points ``points`` (N, 3) (m) at ``t`` (N,) (s), linear between them.
 
     What :meth:`redkin.planning.Trajectory.from_csv` gives a trajectory read
@@ -523,7 +527,7 @@ def sampled(t, points, name: str = "sampled") -> Path:
     return Path(Polyline(t, P), float(t[-1] - t[0]), float(t[0]), name)
 
 
-def path_time(path, t):
+def path_time(path: Path, t: FloatArray) -> FloatArray:
     """``tau(t) = integral of |p'| / max |p'| dt`` (s), strictly increasing: the time a rate bound sees when
     the redundant angles keep to the path's pace (``track(..., rest=True)``).
 
@@ -541,7 +545,7 @@ def path_time(path, t):
     return np.maximum.accumulate(tau + 1e-12 * (t - t[0]))        # strictly increasing
 
 
-def as_path(path, duration=None) -> Path:
+def as_path(path: Path | Callable[[FloatArray], ArrayLike], duration: float | None = None) -> Path:
     """``path`` as a :class:`Path`: a Path as it is, a callable ``t -> (..., 3)`` (m) with ``duration`` (s) wrapped.
 
     Examples
@@ -558,7 +562,8 @@ def as_path(path, duration=None) -> Path:
     return from_callable(path, duration)
 
 
-def from_callable(fn, duration: float, start: float = 0.0, name: str | None = None) -> Path:
+def from_callable(fn: Callable[[FloatArray], ArrayLike], duration: float, start: float = 0.0,
+                  name: str | None = None) -> Path:
     """Wrap a callable ``t -> (..., 3)`` (m) defined on ``[start, start + duration]`` (s).
 
     The callable is called once at ``start`` to check its output shape.
@@ -578,7 +583,8 @@ def from_callable(fn, duration: float, start: float = 0.0, name: str | None = No
     return p
 
 
-def from_csv(file, smooth: bool = False, name: str | None = None, scale: float = 1.0) -> Path:
+def from_csv(file: str | os.PathLike | IO[str], smooth: bool = False, name: str | None = None,
+             scale: float = 1.0) -> Path:
     """Read a path from a CSV file with a header naming columns ``t,x,y,z`` (s, m).
 
     ``scale`` multiplies x, y, z (e.g. 0.01 for a file in cm).

@@ -55,6 +55,8 @@ import numpy as np
 
 from .._numeric import TAU, as_float, as_seed, optional, positive, project, runs, wrap
 from .._numeric.intervals import EDGE, contains
+from .._typing import FloatArray
+from ..models.arm import ArmModel
 from . import budget, dp, objectives, search, serial
 from .feasible import FeasibleSet, FeasibleSets, draw, eps_grid, feasible_sets, intersect_sets
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
@@ -105,7 +107,7 @@ class Problem:
         some exist; a policy that measures clearance counts the arm itself too.
     """
 
-    arm: object
+    arm: ArmModel
     t: np.ndarray
     points: np.ndarray
     feasible: FeasibleSet
@@ -216,11 +218,11 @@ class Policy(abc.ABC):
         """Whether ``track(..., start=q)`` may fix the first sample's eps to the one nearest ``q``'s (d = 1)."""
         return True
 
-    def rate(self, t) -> float | None:
+    def rate(self, t: FloatArray) -> float | None:
         """The rate bound (rad/s) it runs with at sample times ``t`` (default its ``eps_rate``)."""
         return self.eps_rate
 
-    def with_rate(self, rate) -> "Policy":
+    def with_rate(self, rate: float | None) -> "Policy":
         """This policy with its ``eps_rate`` field set to ``rate`` (itself if it has no such field)."""
         return dataclasses.replace(self, eps_rate=rate) if "eps_rate" in self.options() else self  # type: ignore[type-var]
 
@@ -300,15 +302,15 @@ class Constant(Policy):
     def __post_init__(self):
         _set(self, eps=_finite_or_none(self.eps, "eps"), seed=_seed(self.seed))
 
-    def refuse(self, d, torque_limits=False):
+    def refuse(self, d: int, torque_limits: bool = False) -> str | None:
         if d >= 2 and self.eps is not None:
             return "give phi= (n - 2 link angles, rad) for an arm of n >= 4 links"
         return None
 
-    def pins_start(self):
+    def pins_start(self) -> bool:
         return self.eps is None                          # its own eps: start gives only the branch
 
-    def work(self, size):
+    def work(self, size: budget.Size) -> dict:
         return budget.work(size, "constant")
 
     def choose(self, problem):
@@ -354,7 +356,7 @@ class RandomPerSample(Policy):
     def __post_init__(self):
         _set(self, seed=_seed(self.seed))
 
-    def work(self, size):
+    def work(self, size: budget.Size) -> dict:
         return budget.work(size, "random")
 
     def choose(self, problem):
@@ -403,13 +405,13 @@ class MidRange(Policy):
         _set(self, start=_finite_or_none(self.start, "start"), eps_rate=_rate(self.eps_rate),
              prefer=_prefer(self.prefer))
 
-    def refuse(self, d, torque_limits=False):
+    def refuse(self, d: int, torque_limits: bool = False) -> str | None:
         if d >= 2 and (self.start is not None or self.prefer is not None):
             return ("MidRange(start=, prefer=) hold an eps (n = 3); for n >= 4 give phi= / start= (a "
                     "configuration) and phi_range=")
         return None
 
-    def work(self, size):
+    def work(self, size: budget.Size) -> dict:
         return budget.work(size, "mid-range")
 
     def choose(self, problem):
@@ -523,11 +525,11 @@ class CoupledPolicy(Policy):
     #: Passes of the DP over the knots (reachability + sum; "limits" adds its second pass).
     passes: ClassVar[int] = 2
 
-    def then(self, branch):
+    def then(self, branch: tuple[int, int]) -> tuple | None:
         """Second-pass objectives ``((weight, Objective), ...)``, or None for a plain sum."""
         return None
 
-    def refuse(self, d, torque_limits=False):
+    def refuse(self, d: int, torque_limits: bool = False) -> str | None:
         if d >= 2:
             why = {"grid_step": "the DP eps grid is for n = 3; for n >= 4 the first sample's grid is grid= points "
                                 "per angle",
@@ -540,10 +542,10 @@ class CoupledPolicy(Policy):
                     return f"option {f!r} does not apply to an arm of {d + 2} links: {why[f]}"
         return None
 
-    def rate(self, t):
+    def rate(self, t: FloatArray) -> float | None:
         return budget.dp_eps_rate(self.eps_rate, t, self.grid_step)
 
-    def work(self, size):
+    def work(self, size: budget.Size) -> dict:
         if size.d >= 2:
             return budget.work(size, "maximize")
         return budget.dp_work(size, self.eps_rate, self.grid_step, self.passes)
@@ -619,7 +621,7 @@ class LimitMargin(CoupledPolicy):
     objective: ClassVar[objectives.Objective] = objectives.LimitMargin()
     passes: ClassVar[int] = 3
 
-    def then(self, branch):
+    def then(self, branch: tuple[int, int]) -> tuple | None:
         return ((1.0, objectives.LimitMargin(elbow=branch[1])), (LIMITS_TIE_WEIGHT, objectives.Manipulability()))
 
 

@@ -9,6 +9,8 @@ LimitMargin(eps_rate=0.5, grid_step=0.008726646259971648, smooth=0.2, prefer=Non
 """
 from __future__ import annotations
 
+from typing import Any
+
 from . import objectives
 from .avoidance import Clearance, Repulsive
 from .policies import Constant, LimitMargin, Manipulability, Maximize, MidRange, Policy, RandomPerSample
@@ -21,7 +23,7 @@ POLICIES = {cls.name: cls for cls in (Constant, MidRange, Manipulability, LimitM
                                       Repulsive)}
 
 
-def policy_from(policy, **options) -> Policy:
+def policy_from(policy: Policy | str, **options: Any) -> Policy:
     """A :class:`Policy` from itself, or from its name in :data:`POLICIES` and its options.
 
     Parameters

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._typing import ArrayLike, FloatArray
 from . import serial
 
 __all__ = ["Trapezoid", "Quintic", "scaling", "PROFILES"]
@@ -40,7 +41,7 @@ PROFILES = ("trapezoid", "quintic")
 _SQRT3 = math.sqrt(3.0)
 
 
-def _clip(self, t):
+def _clip(self, t) -> FloatArray:
     return np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
 
 
@@ -79,19 +80,19 @@ class Trapezoid:
         """|acceleration| in the blends (1/s^2)."""
         return self.peak_speed / self.blend
 
-    def __call__(self, t):
+    def __call__(self, t: ArrayLike) -> FloatArray:
         t = _clip(self, t)
         T, tb, v, a = self.duration, self.blend, self.peak_speed, self.peak_accel
         return np.where(t < tb, 0.5 * a * t * t,
                         np.where(t <= T - tb, 0.5 * a * tb * tb + v * (t - tb), 1.0 - 0.5 * a * (T - t) ** 2))
 
-    def velocity(self, t):
+    def velocity(self, t: ArrayLike) -> FloatArray:
         """ds/dt (1/s)."""
         t = _clip(self, t)
         T, tb, v, a = self.duration, self.blend, self.peak_speed, self.peak_accel
         return np.where(t < tb, a * t, np.where(t <= T - tb, v, a * (T - t)))
 
-    def acceleration(self, t):
+    def acceleration(self, t: ArrayLike) -> FloatArray:
         """d^2 s/dt^2 (1/s^2): +a, 0, -a (piecewise constant)."""
         t = _clip(self, t)
         T, tb, a = self.duration, self.blend, self.peak_accel
@@ -128,15 +129,15 @@ class Quintic:
         """10 / (sqrt(3) T^2) (1/s^2), at tau = 1/2 -+ sqrt(3)/6."""
         return 10.0 / (_SQRT3 * self.duration ** 2)
 
-    def __call__(self, t):
+    def __call__(self, t: ArrayLike) -> FloatArray:
         x = _clip(self, t) / self.duration
         return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
 
-    def velocity(self, t):
+    def velocity(self, t: ArrayLike) -> FloatArray:
         x = _clip(self, t) / self.duration
         return 30.0 * x * x * (1.0 - x) ** 2 / self.duration
 
-    def acceleration(self, t):
+    def acceleration(self, t: ArrayLike) -> FloatArray:
         x = _clip(self, t) / self.duration
         return 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / self.duration ** 2
 
@@ -161,7 +162,8 @@ def profile_name(profile) -> str:
     return p
 
 
-def scaling(profile, duration=None, max_speed=None, max_accel=None, distance=1.0):
+def scaling(profile: str, duration: float | None = None, max_speed: float | None = None, max_accel: float | None = None,
+            distance: float = 1.0) -> Trapezoid | Quintic:
     """A rest-to-rest time scaling for a move of length ``distance`` within speed and acceleration bounds.
 
     Parameters

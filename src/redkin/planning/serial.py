@@ -19,10 +19,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any, Mapping, Sequence, TypeVar
 
 import numpy as np
 
-from ..models.arm import ArmModel
+from ..models.arm import ArmModel, ArmT
+
+T = TypeVar("T")
 
 __all__ = ["register", "encode", "decode", "NotSerializable", "encode_arm", "decode_arm"]
 
@@ -33,7 +36,7 @@ class NotSerializable(TypeError):
     """A value :func:`encode` cannot write (e.g. a user's function)."""
 
 
-def register(cls):
+def register(cls: type[T]) -> type[T]:
     """Class decorator: instances of the frozen dataclass ``cls`` can be encoded and decoded."""
     _TYPES[cls.__name__] = cls
     return cls
@@ -55,7 +58,7 @@ def _flat(a):
     raise NotSerializable(f"arrays of dtype {a.dtype} are not written")
 
 
-def encode_arm(arm) -> dict:
+def encode_arm(arm: ArmModel) -> dict:
     """An arm's numbers (``ArmModel`` fields) as a JSON-ready dict."""
     return {"base_height": float(arm.base_height), "links": [float(v) for v in arm.links],
             "limits": encode(np.array(arm.limits)), "speed_limits": encode(np.array(arm.speed_limits)),
@@ -95,7 +98,7 @@ def _decode_inertia(d):
     return Inertia(tuple(body(v) for v in d["bodies"]), body(d["payload"]))
 
 
-def decode_arm(d, cls=ArmModel):
+def decode_arm(d: Mapping, cls: type[ArmT] = ArmModel) -> ArmT:  # type: ignore[assignment]
     """The arm of :func:`encode_arm` as a ``cls`` (default :class:`redkin.models.ArmModel`)."""
     tl = d.get("torque_limits")
     return cls(d["base_height"], tuple(d["links"]), decode(d["limits"]), decode(d["speed_limits"]), d["name"],
@@ -115,7 +118,7 @@ def _decode_convention(c):
                            tuple((k, v) for k, v in c["locked"]))
 
 
-def encode(v):
+def encode(v: object) -> object:
     """A JSON-ready form of ``v``; see the module docstring."""
     if v is None or isinstance(v, (bool, str)):
         return v
@@ -142,7 +145,7 @@ def encode(v):
     raise NotSerializable(f"cannot write {cls.__name__} {v!r} (only redkin's registered values)")
 
 
-def decode(v, arms=()):
+def decode(v: object, arms: Sequence[ArmModel] = ()) -> Any:
     """The value :func:`encode` wrote; an arm equal in its numbers to one of ``arms`` is that arm."""
     if isinstance(v, list):
         return [decode(x, arms) for x in v]

@@ -29,15 +29,15 @@ import numpy as np
 
 from .._numeric import as_joints, positive, wrap
 from .._numeric.angles import TAU
-from .._typing import ArrayLike
+from .._typing import ArrayLike, FloatArray
 from ..models.arm import ArmModel
 from ..kinematics import forward
 from ..kinematics.inverse import LIMIT_TOL
 from ..redundancy import branch_of
 from . import serial
 from .paths import Path, PathFn
-from .policies import Choice, Policy
-from .scaling import profile_name, scaling
+from .policies import Choice, Policy, Problem
+from .scaling import Quintic, Trapezoid, profile_name, scaling
 from .trajectory import Trajectory
 
 __all__ = ["joint_move", "JointMove", "JointPath", "JerkPath", "JerkMove", "JERK_RAMP"]
@@ -53,10 +53,10 @@ JERK_RAMP = 0.1
 class JointPath(PathFn):
     """The end point of a joint move: ``position(arm, q0 + delta * scaling(t))`` (m)."""
 
-    arm: object
+    arm: ArmModel
     q0: np.ndarray
     delta: np.ndarray
-    scaling: object
+    scaling: Trapezoid | Quintic
 
     def __post_init__(self):
         for k in ("q0", "delta"):
@@ -64,11 +64,11 @@ class JointPath(PathFn):
             a.flags.writeable = False
             object.__setattr__(self, k, a)
 
-    def q(self, t):
+    def q(self, t: ArrayLike) -> FloatArray:
         """Joint angles (..., 4) (rad) at times t (s)."""
         return self.q0 + self.delta * np.asarray(self.scaling(t))[..., None]
 
-    def __call__(self, t):
+    def __call__(self, t: ArrayLike) -> FloatArray:
         return forward.position(self.arm, self.q(t))
 
 
@@ -93,7 +93,7 @@ class JointMove(Policy):
 
     q0: tuple = (0.0, 0.0, 0.0, 0.0)
     delta: tuple = (0.0, 0.0, 0.0, 0.0)
-    scaling: object = None
+    scaling: Trapezoid | Quintic = None  # type: ignore[assignment]  # None: set by joint_move
     eps_rate: float = 1.0
     name = "joint-move"
 
@@ -101,7 +101,7 @@ class JointMove(Policy):
         object.__setattr__(self, "q0", tuple(float(v) for v in self.q0))
         object.__setattr__(self, "delta", tuple(float(v) for v in self.delta))
 
-    def choose(self, problem):
+    def choose(self, problem: Problem) -> Choice:
         t = problem.t
         e = sum(self.q0[1:]) + sum(self.delta[1:]) * np.asarray(self.scaling(t - t[0]))
         return Choice(wrap(e))
@@ -118,7 +118,7 @@ class JerkPath(PathFn):
     trajectory is computed once, on first use.
     """
 
-    arm: object
+    arm: ArmModel
     q0: np.ndarray
     q1: np.ndarray
     max_speed: np.ndarray
@@ -161,7 +161,7 @@ class JerkPath(PathFn):
         """s."""
         return float(self._ruckig.duration)
 
-    def state(self, t):
+    def state(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(q, qd, qdd)`` at times ``t`` (s), each ``t.shape + (nj,)`` (rad, rad/s, rad/s^2)."""
         t = np.asarray(t, dtype=float)
         tr = self._ruckig
@@ -169,11 +169,11 @@ class JerkPath(PathFn):
             t.shape + (3, self.q0.size))
         return out[..., 0, :], out[..., 1, :], out[..., 2, :]
 
-    def q(self, t):
+    def q(self, t: ArrayLike) -> FloatArray:
         """Joint angles ``t.shape + (nj,)`` (rad) at times t (s)."""
         return self.state(t)[0]
 
-    def __call__(self, t):
+    def __call__(self, t: ArrayLike) -> FloatArray:
         return forward.position(self.arm, self.q(t))
 
 
@@ -182,11 +182,11 @@ class JerkPath(PathFn):
 class JerkMove(Policy):
     """The "policy" of a ``profile="jerk"`` :func:`joint_move`: eps is the move's ``q2 + q3 + q4`` at each time."""
 
-    move: object = None
+    move: JerkPath = None  # type: ignore[assignment]  # None: set by joint_move
     eps_rate: float = 1.0
     name = "joint-move"
 
-    def choose(self, problem):
+    def choose(self, problem: Problem) -> Choice:
         t = problem.t
         return Choice(wrap(self.move.q(t - t[0])[..., 1:].sum(axis=-1)))
 

@@ -35,13 +35,14 @@ import os
 import re
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
-from typing import Mapping
+from typing import IO, TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
 from .._io import write_text
 from .._numeric import TAU, runs, wrap
 from .._numeric.differences import finite_difference
+from .._typing import ArrayLike, Branch
 from ..kinematics import forward, inverse
 from ..kinematics.nlink import branch_of_n
 from ..models.arm import ArmModel
@@ -56,7 +57,10 @@ from . import summary as _summary
 from . import violations as _violations
 from .objectives import margins, min_margin
 from .paths import Path, sampled
-from .policies import DEFAULT_EPS_RATE, Policy
+from .policies import DEFAULT_EPS_RATE, Choice, Policy, Problem
+
+if TYPE_CHECKING:
+    from ..viz.viewer import Viewer
 from .summary import SINGULAR_BOUND
 
 __all__ = ["Trajectory", "TrackInfo", "Recorded", "SINGULAR_BOUND", "CSV_COLUMNS", "finite_difference"]
@@ -139,7 +143,7 @@ class Recorded(Policy):
         object.__setattr__(self, "label", str(self.label))
         object.__setattr__(self, "name", self.label)
 
-    def choose(self, problem):
+    def choose(self, problem: Problem) -> Choice:
         raise TypeError(f"policy {self.label!r} was read from a file and cannot choose eps")
 
 _ARRAYS = ("t", "p", "q", "eps", "qd", "qdd", "ok", "status", "manipulability")
@@ -372,7 +376,7 @@ class Trajectory:
         """:attr:`info` in its JSON form (read-only): the keys the files hold."""
         return MappingProxyType(self.info.to_dict())
 
-    def show(self, **options):
+    def show(self, **options: Any) -> Viewer:
         """Play this trajectory back in the interactive viewer (:func:`redkin.viz.viewer.show`).
 
         The viewer (the ``viewer`` extra, viser) is imported when called, not with
@@ -461,7 +465,8 @@ class Trajectory:
         """Smallest normalised joint-limit margin over the limited joints, (N,); NaN if none/invalid."""
         return min_margin(margins(self.arm, self.q))
 
-    def retime(self, speed=None, accel=None, torque=True, jerk=None, dt=None) -> "Trajectory":
+    def retime(self, speed: ArrayLike | None = None, accel: ArrayLike | None = None, torque: bool = True,
+               jerk: ArrayLike | None = None, dt: float | None = None) -> "Trajectory":
         """The same path, fastest within the speed, acceleration and torque limits (:mod:`redkin.planning.retime`)."""
         return _retime.retime(self, speed, accel, torque, jerk, dt)
 
@@ -469,7 +474,7 @@ class Trajectory:
         """Text of every sample's status, (N,) of str."""
         return np.array([inverse.describe(s) for s in self.status], dtype=object)
 
-    def step_bound(self, eps_rate=None) -> np.ndarray:
+    def step_bound(self, eps_rate: float | None = None) -> np.ndarray:
         """Continuity bound on max_j |dq_j| per step, (N-1,) rad; NaN where a sample is invalid.
 
         ``2 * max(||Ja^-1(q_i)||, ||Ja^-1(q_i+1)||) * sqrt(|dp|^2 + (eps_rate dt)^2)``
@@ -522,7 +527,8 @@ class Trajectory:
                 f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.ok.sum())}/{self.ok.size})")
 
     # -- files -------------------------------------------------------------------------------
-    def to_csv(self, file, unit: str = "rad", columns=None, digits: int | None = None, velocities=None,
+    def to_csv(self, file: str | os.PathLike | IO[str], unit: str = "rad", columns: Sequence[str] | None = None,
+               digits: int | None = None, velocities: bool | None = None,
                convention: str = "model") -> None:
         """Write the samples as CSV, one row per sample, the unit in every header cell: what a controller reads.
 
@@ -637,7 +643,9 @@ class Trajectory:
         return out
 
     @classmethod
-    def from_csv(cls, file, arm, path=None, policy=None, branch=None, convention=None) -> "Trajectory":
+    def from_csv(cls, file: str | os.PathLike | IO[str], arm: ArmModel, path: Path | None = None,
+                 policy: Policy | None = None, branch: Branch | None = None,
+                 convention: str | None = None) -> "Trajectory":
         """Read a trajectory written by :meth:`to_csv` (or any CSV with ``t`` and ``q1..q4`` columns;
         ``q1..q{1+n}`` and optionally ``phi3..phi{n}`` for an arm of n links).
 
@@ -780,7 +788,7 @@ class Trajectory:
                    path=path, policy=policy or Recorded("csv"), branch=inverse.parse_branch(branch), dt=dt,
                    info=TrackInfo(file_flags=file_flags or None), phi=phi)
 
-    def to_json(self, file=None, indent=None):
+    def to_json(self, file: str | os.PathLike | IO[str] | None = None, indent: int | None = None) -> str | None:
         """Everything as JSON: the arrays, the arm, the path, the policy, the parameters; exact.
 
         ``file`` None returns the text; a file name is written atomically; a file
@@ -809,7 +817,7 @@ class Trajectory:
             pol = {"$recorded": {"label": self.policy.name,
                                  "eps_rate": serial.encode(None if self.policy.eps_rate is None
                                                            else float(self.policy.eps_rate))}}
-        doc = {"format": _FORMAT, "version": 1, "arm": serial.encode_arm(self.arm),
+        doc: dict[str, Any] = {"format": _FORMAT, "version": 1, "arm": serial.encode_arm(self.arm),
                "path": {"name": self.path.name, "start": self.path.start, "duration": self.path.duration, "fn": fn},
                "policy": pol, "branch": list(self.branch), "dt": self.dt, "jumps": list(self.jumps),
                "params": serial.encode(dict(self.params)),
@@ -827,7 +835,7 @@ class Trajectory:
         return None
 
     @classmethod
-    def from_json(cls, source, arm=None) -> "Trajectory":
+    def from_json(cls, source: str | os.PathLike | IO[str], arm: ArmModel | None = None) -> "Trajectory":
         """Read a trajectory written by :meth:`to_json`: ``source`` its text, a file name or a file object.
 
         ``arm``: the arm to use, e.g. your :class:`redkin.Arm` (it must have the
@@ -843,7 +851,7 @@ class Trajectory:
         doc = json.loads(text)
         if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
             raise ValueError("not a trajectory written by Trajectory.to_json")
-        made = serial.decode_arm(doc["arm"])
+        made: ArmModel = serial.decode_arm(doc["arm"])
         if arm is None:
             arm = made
         elif not (isinstance(arm, ArmModel) and ArmModel.__eq__(serial.decode_arm(doc["arm"], type(arm)), arm)):
