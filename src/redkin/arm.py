@@ -288,7 +288,8 @@ def powercube(limits: str = "paper") -> Arm:
 YawPlanarArm = Arm
 
 
-def from_urdf(path, base=None, tip=None, lock=None, tol=None, name=None) -> Arm:
+def from_urdf(path: str | os.PathLike, base: str | None = None, tip: str | None = None,
+              lock: Mapping[str, float] | None = None, tol: float | None = None, name: str | None = None) -> Arm:
     """An :class:`Arm` read from a URDF chain (:func:`redkin.models.urdf.load_chain`: structure detected, tolerances).
 
     ``base``/``tip``: link names; ``lock``: ``{joint: value}`` (rad or m) held fixed;
@@ -306,7 +307,8 @@ def from_urdf(path, base=None, tip=None, lock=None, tol=None, name=None) -> Arm:
     return urdf.from_urdf(path, base, tip, lock, cls=Arm, name=name, tol=tol)
 
 
-def from_mjcf(path, base=None, tip=None, lock=None, tol=None, name=None) -> Arm:
+def from_mjcf(path: str | os.PathLike, base: str | None = None, tip: str | None = None,
+              lock: Mapping[str, float] | None = None, tol: float | None = None, name: str | None = None) -> Arm:
     """An :class:`Arm` read from an MJCF model (:func:`redkin.models.mjcf.load_chain`; MuJoCo compiles the file).
 
     Bodies (and sites) are the links (``base``/``tip`` are their names; default the

@@ -14,8 +14,11 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import Iterable, Sequence
 
 import numpy as np
+
+from .._typing import ArrayLike
 
 from ..models import PRESET_LIMITS, ArmModel
 from ..models.presets import LWA_PITCH_LIMIT, LWA_ROLL_LIMIT, LWA_SPEED_LIMIT
@@ -26,7 +29,7 @@ __all__ = ["grid", "candidate_name", "arm_spec", "preset_limits", "check_count",
 MAX_CANDIDATES = 10_000
 
 
-def preset_limits(name, n=3) -> tuple:
+def preset_limits(name: str, n: int = 3) -> tuple:
     """The limits (rad) of preset ``name`` for an arm of ``n`` pitch links, ``1 + n`` (lo, hi) pairs.
 
     ``"lwa"``: +-3.1415 on the base joint, +-1.97 on every pitch joint (the LWA URDF's
@@ -45,7 +48,7 @@ def preset_limits(name, n=3) -> tuple:
     return ((-math.pi, math.pi),) * (1 + n)
 
 
-def candidate_name(base_height, links) -> str:
+def candidate_name(base_height: float, links: Sequence[float]) -> str:
     """A short label: ``l1=0.30 l=(0.30, 0.20, 0.20)`` (m).
 
     Examples
@@ -64,7 +67,8 @@ def _lengths(v, name):
     return out
 
 
-def grid(base_height, links, limits="lwa", speed_limits=None, arm_cls=ArmModel) -> tuple:
+def grid(base_height: ArrayLike, links: Iterable[Sequence[float]], limits: str | ArrayLike = "lwa",
+         speed_limits: ArrayLike | None = None, arm_cls: type[ArmModel] = ArmModel) -> tuple:
     """Every combination of a base height and a set of link lengths, with the same limits.
 
     Parameters
@@ -97,7 +101,7 @@ def grid(base_height, links, limits="lwa", speed_limits=None, arm_cls=ArmModel) 
     if isinstance(links, (str, bytes)):
         raise TypeError("links must be a list of link-length tuples (m)")
     if hasattr(links, "__len__"):
-        check_count(len(heights), len(links))
+        check_count(len(heights), len(links))  # type: ignore[arg-type]  # it has a length
     links = list(itertools.islice(iter(links), MAX_CANDIDATES + 1))   # bounded, whatever the iterable
     check_count(len(heights), len(links))
     sets = []
@@ -117,7 +121,7 @@ def grid(base_height, links, limits="lwa", speed_limits=None, arm_cls=ArmModel) 
             raise ValueError(f"limits given as values must be (1 + n, 2) for every candidate, got shape {arr.shape} "
                              f"for candidates of {', '.join(map(str, counts))} links; use a preset name "
                              f"('lwa', 'paper') for mixed link counts")
-        lims = {counts[0]: limits}
+        lims = {counts[0]: limits}  # type: ignore[dict-item]  # values, checked above
     if speed_limits is not None:
         spd_arr = np.asarray(speed_limits, dtype=float)
         if len(counts) > 1 or spd_arr.shape != (1 + counts[0],):
@@ -147,7 +151,7 @@ def check_count(*sizes) -> int:
     return n
 
 
-def arm_spec(arm) -> dict:
+def arm_spec(arm: ArmModel) -> dict:
     """What identifies a candidate for the study's numbers (JSON-ready): geometry and position limits.
 
     The name and the speed limits do not change the statistics and are left out.

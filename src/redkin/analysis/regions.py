@@ -21,11 +21,16 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._numeric import as_points, as_real
+from ..models.arm import ArmModel
 from .candidates import arm_spec
+
+if TYPE_CHECKING:
+    from ..planning import Path
 
 __all__ = ["Box", "Points", "Workspace", "Cells", "path_points", "check_region", "MAX_TARGETS", "MAX_WORKSPACE_CELLS"]
 
@@ -91,7 +96,7 @@ class Box:
     def __hash__(self):
         return hash((Box, self.lo, self.hi))
 
-    def shape(self, resolution) -> tuple:
+    def shape(self, resolution: float) -> tuple:
         """Cells per axis ``(nx, ny, nz)`` at ``resolution`` (m)."""
         r = _resolution(resolution)
         cuts = [(h - l) / r for l, h in zip(self.lo, self.hi)]
@@ -100,15 +105,15 @@ class Box:
                              f"targets, more than 2^53: choose a coarser resolution")
         return tuple(max(1, math.ceil(c - 1e-9)) for c in cuts)
 
-    def count(self, resolution) -> int:
+    def count(self, resolution: float) -> int:
         """The number of targets at ``resolution`` (m)."""
         return math.prod(self.shape(resolution))
 
-    def cell_volume(self, resolution) -> float:
+    def cell_volume(self, resolution: float) -> float:
         """The volume (m^3) of one cell (0 for a flat box)."""
         return math.prod((h - l) / n for l, h, n in zip(self.lo, self.hi, self.shape(resolution)))
 
-    def targets(self, resolution, start, stop) -> np.ndarray:
+    def targets(self, resolution: float, start: int, stop: int) -> np.ndarray:
         """Targets ``start`` to ``stop - 1`` in C order, (stop - start, 3) (m)."""
         nx, ny, nz = self.shape(resolution)
         idx = np.arange(start, stop, dtype=np.int64)
@@ -116,7 +121,7 @@ class Box:
         lo, hi = np.array(self.lo), np.array(self.hi)
         return lo + (ijk + 0.5) * ((hi - lo) / np.array([nx, ny, nz]))
 
-    def part(self, start, stop):
+    def part(self, start: int, stop: int) -> tuple[Box, int, int]:
         """A box builds any chunk from its corners: it ships itself."""
         return self, start, stop
 
@@ -154,16 +159,16 @@ class Points:
     def __hash__(self):
         return hash((Points, self.points.tobytes()))
 
-    def count(self, resolution=None) -> int:
+    def count(self, resolution: float | None = None) -> int:
         return int(self.points.shape[0])
 
-    def cell_volume(self, resolution=None):
+    def cell_volume(self, resolution: float | None = None) -> float | None:
         return None
 
-    def targets(self, resolution, start, stop) -> np.ndarray:
+    def targets(self, resolution: float | None, start: int, stop: int) -> np.ndarray:
         return np.array(self.points[start:stop])
 
-    def part(self, start, stop):
+    def part(self, start: int, stop: int) -> tuple[Points, int, int]:
         """Only the slice travels to the worker."""
         return Points(self.points[start:stop], self.name), 0, stop - start
 
@@ -202,15 +207,15 @@ class Cells:
         if resolution is not None and _resolution(resolution) != self.resolution:
             raise ValueError(f"these cells were cut at resolution {self.resolution} m, not {resolution} m")
 
-    def count(self, resolution=None) -> int:
+    def count(self, resolution: float | None = None) -> int:
         self._check(resolution)
         return int(self.index.size)
 
-    def cell_volume(self, resolution=None) -> float:
+    def cell_volume(self, resolution: float | None = None) -> float:
         self._check(resolution)
         return self.box.cell_volume(self.resolution)
 
-    def targets(self, resolution, start, stop) -> np.ndarray:
+    def targets(self, resolution: float | None, start: int, stop: int) -> np.ndarray:
         self._check(resolution)
         nx, ny, nz = self.box.shape(self.resolution)
         idx = self.index[start:stop]
@@ -218,7 +223,7 @@ class Cells:
         lo, hi = np.array(self.box.lo), np.array(self.box.hi)
         return lo + (ijk + 0.5) * ((hi - lo) / np.array([nx, ny, nz]))
 
-    def part(self, start, stop):
+    def part(self, start: int, stop: int) -> tuple[Cells, int, int]:
         """Only the index slice travels to the worker."""
         return Cells(self.box, self.resolution, self.index[start:stop]), 0, stop - start
 
@@ -250,7 +255,7 @@ class Workspace:
     True
     """
 
-    def __init__(self, arm, resolution, floor=None, name=None):
+    def __init__(self, arm: ArmModel, resolution: float, floor: float | None = None, name: str | None = None):
         from ..models import ArmModel
         from .statistics import target_measures
         if not isinstance(arm, ArmModel):
@@ -263,7 +268,7 @@ class Workspace:
             if not math.isfinite(f) or f >= h + R:
                 raise ValueError(f"floor must be a finite height (m) below the top of the reach, got {floor!r}")
             lo[2] = max(lo[2], f)
-        box = Box(lo, [R, R, h + R])
+        box = Box(lo, [R, R, h + R])  # type: ignore[arg-type]  # lists: tuples in __post_init__
         total, keep = box.count(r), []
         if total > MAX_WORKSPACE_CELLS:
             raise ValueError(f"a workspace at resolution {r:g} m scans {total:,} cells of its box, more than "
@@ -284,16 +289,16 @@ class Workspace:
     def __repr__(self):
         return f"Workspace({self.name!r}, {self.count()} cells of {self.resolution} m)"
 
-    def count(self, resolution=None) -> int:
+    def count(self, resolution: float | None = None) -> int:
         return self.cells.count(resolution)
 
-    def cell_volume(self, resolution=None) -> float:
+    def cell_volume(self, resolution: float | None = None) -> float:
         return self.cells.cell_volume(resolution)
 
-    def targets(self, resolution, start, stop) -> np.ndarray:
+    def targets(self, resolution: float | None, start: int, stop: int) -> np.ndarray:
         return self.cells.targets(resolution, start, stop)
 
-    def part(self, start, stop):
+    def part(self, start: int, stop: int) -> tuple[Cells, int, int]:
         """A task gets its slice of the cell index."""
         return self.cells.part(start, stop)
 
@@ -302,7 +307,7 @@ class Workspace:
                 "floor": self.floor, "count": self.count()}
 
 
-def path_points(path, dt) -> Points:
+def path_points(path: Path, dt: float) -> Points:
     """The targets of a :class:`redkin.planning.paths.Path` sampled every ``dt`` seconds.
 
     Examples
@@ -314,7 +319,7 @@ def path_points(path, dt) -> Points:
     return Points(path(path.times(dt)), name=getattr(path, "name", "path"))
 
 
-def check_region(region):
+def check_region(region: Box | Points | Cells | Workspace) -> Box | Points | Cells | Workspace:
     """``region`` if it has the region interface (module docstring), else TypeError naming what is missing."""
     need = ("count", "targets", "cell_volume", "part", "spec")
     missing = [m for m in need if not callable(getattr(region, m, None))]

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import csv
 import math
+import os
+from typing import Iterable, Mapping, Sequence
 
 from .._io import atomic_file
 from .statistics import COLUMNS
@@ -35,7 +37,7 @@ class StudyResult:
     sorting or a Pareto set on a measure column is refused there.
     """
 
-    def __init__(self, rows, header=None):
+    def __init__(self, rows: Iterable[Mapping], header: Mapping | None = None):
         self._rows = tuple(dict(r) for r in rows)
         self.header = tuple(header) if header is not None else (tuple(self._rows[0]) if self._rows else ())
 
@@ -92,7 +94,7 @@ class StudyResult:
         out.update({k: self.measure_unit() for k in MEASURES if k in out})
         return out
 
-    def table(self, sort=None, descending=True) -> list:
+    def table(self, sort: str | None = None, descending: bool = True) -> list:
         """The rows as a list of dicts (copies); ``sort`` a column to sort by (NaN last), ``"rank"`` :attr:`rank_column`.
 
         Sorting a study of mixed link counts by a measure column (rad^(n-2)) is refused.
@@ -111,7 +113,7 @@ class StudyResult:
         good = sorted((r for r in rows if not missing(r)), key=lambda r: r[sort], reverse=descending)
         return good + [r for r in rows if missing(r)]
 
-    def column(self, name) -> list:
+    def column(self, name: str) -> list:
         if name not in self.header:
             raise ValueError(f"no column {name!r}; columns: {', '.join(self.header)}")
         return [r.get(name, math.nan) for r in self._rows]
@@ -120,7 +122,7 @@ class StudyResult:
         u = self.units()
         return [f"{k} ({u[k]})" if u.get(k) else k for k in self.header]
 
-    def to_csv(self, path, sort=None):
+    def to_csv(self, path: str | os.PathLike, sort: str | None = None) -> str | os.PathLike:
         """Write the table as CSV (header with units; floats in full precision), atomically; returns ``path``."""
         with atomic_file(path, newline="") as fh:
             w = csv.writer(fh)
@@ -129,7 +131,7 @@ class StudyResult:
                 w.writerow([repr(v) if isinstance(v, float) else v for v in (r.get(k, math.nan) for k in self.header)])
         return path
 
-    def to_parquet(self, path):
+    def to_parquet(self, path: str | os.PathLike) -> str | os.PathLike:
         """Write the table as Parquet (needs pyarrow), atomically; returns ``path``."""
         try:
             import pyarrow as pa
@@ -141,7 +143,7 @@ class StudyResult:
             pq.write_table(pa.table(cols), fh)
         return path
 
-    def pareto(self, objectives=None) -> list:
+    def pareto(self, objectives: Sequence[str] | None = None) -> list:
         """The rows no other row beats on every objective (each in its :data:`SENSE`), best first.
 
         ``objectives`` default :attr:`default_objectives`: ``("reachable", "mean_measure")``

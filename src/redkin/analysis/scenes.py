@@ -10,6 +10,10 @@ import math
 
 import numpy as np
 
+from .._typing import Branch
+from ..models.arm import ArmModel
+from ..planning import Path
+
 from ..kinematics import forward
 from ..obstacles import Scene, Sphere
 from ..planning import track
@@ -17,7 +21,9 @@ from ..planning import track
 __all__ = ["scene_near_path"]
 
 
-def scene_near_path(arm, path, rng, dt=0.05, count=(1, 3), radius=(0.03, 0.06), branch=(1, 1)) -> Scene:
+def scene_near_path(arm: ArmModel, path: Path, rng: np.random.Generator, dt: float = 0.05,
+                    count: tuple[int, int] = (1, 3), radius: tuple[float, float] = (0.03, 0.06),
+                    branch: Branch = (1, 1)) -> Scene:
     """A random scene of 1-3 spheres placed near the arm swept along ``path`` (for studies and the benchmark).
 
     Each sphere is centred on a random point of link A-B or B-C (the links

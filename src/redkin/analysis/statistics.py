@@ -61,7 +61,9 @@ from fractions import Fraction
 
 import numpy as np
 
+from .._typing import ArrayLike, FloatArray
 from ..kinematics import forward, inverse
+from ..models.arm import ArmModel
 from ..redundancy import redundancy_map
 
 __all__ = ["ExactSum", "ChunkStats", "chunk_statistics", "finish", "target_measures", "target_manipulability",
@@ -87,7 +89,7 @@ COLUMNS = {"targets": "", "reachable": "share", "mean_measure": "rad", "min_meas
            "min_manipulability": "m^3", "dead_share": "share", "dead_volume": "m^3"}
 
 
-def phi_samples_for(n, phi_samples=None) -> int:
+def phi_samples_for(n: int, phi_samples: int | None = None) -> int:
     """Samples per redundant angle of an arm of ``n`` links (``phi_samples`` or :data:`PHI_SAMPLES`); 0 for n = 3.
 
     Examples
@@ -120,7 +122,7 @@ class ExactSum:
     exponent: int = 0
 
     @staticmethod
-    def of(values) -> "ExactSum":
+    def of(values: FloatArray) -> "ExactSum":
         """The exact sum of a float64 array (finite, at most :data:`MAX_CHUNK` values)."""
         v = np.asarray(values, dtype=float).reshape(-1)
         if v.size > MAX_CHUNK:
@@ -309,7 +311,8 @@ def target_manipulability(arm, points, eps_samples=EPS_SAMPLES, phi_samples=None
     return out
 
 
-def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES, phi_samples=None) -> ChunkStats:
+def chunk_statistics(arm: ArmModel, points: ArrayLike, dead_below: float = DEAD_BELOW, eps_samples: int = EPS_SAMPLES,
+                     phi_samples: int | None = None) -> ChunkStats:
     """The :class:`ChunkStats` of ``points`` (N, 3) (m) for the arm ``arm``.
 
     Parameters
@@ -352,7 +355,7 @@ def chunk_statistics(arm, points, dead_below=DEAD_BELOW, eps_samples=EPS_SAMPLES
                       float(w[good].min()) if good.any() else math.inf)
 
 
-def finish(stats: ChunkStats, cell_volume=None, dims=1) -> dict:
+def finish(stats: ChunkStats, cell_volume: float | None = None, dims: int = 1) -> dict:
     """The table row of merged statistics (keys :data:`COLUMNS`); ``cell_volume`` (m^3) or None.
 
     ``dims`` is the number n - 2 of redundant angles: the shares are the measures over (2 pi)^dims.

@@ -12,6 +12,8 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
+from typing import Mapping, Sequence
 from pathlib import Path
 
 from .._io import atomic_file
@@ -67,7 +69,7 @@ class ResultStore:
     (0.5, nan, None)
     """
 
-    def __init__(self, folder):
+    def __init__(self, folder: str | os.PathLike):
         self.folder = Path(folder)
         if self.folder.exists() and not self.folder.is_dir():
             raise ValueError(f"the study store {self.folder} is a file, not a folder")
@@ -75,7 +77,7 @@ class ResultStore:
     def _path(self, key):
         return self.folder / f"{key}.json"
 
-    def get(self, key, numbers=(), texts=()):
+    def get(self, key: str, numbers: Sequence[str] = (), texts: Sequence[str] = ()) -> dict | None:
         """The stored row of ``key`` (NaN where it was null), or None if not finished.
 
         A row that is not whole is taken as not finished (None: computed again and rewritten):
@@ -101,7 +103,7 @@ class ResultStore:
             return None
         return {k: (math.nan if v is None else v) for k, v in row.items()}
 
-    def put(self, key, row):
+    def put(self, key: str, row: Mapping) -> None:
         """Write ``row`` (a flat dict) as the finished result of ``key``, atomically."""
         self.folder.mkdir(parents=True, exist_ok=True)
         with atomic_file(self._path(key)) as fh:

@@ -37,8 +37,10 @@ import math
 import os
 from dataclasses import dataclass, field
 from functools import partial
+from typing import Callable
 
 from .._numeric import as_float, as_int, check_fields, optional
+from ..models.arm import ArmModel
 from .candidates import arm_spec
 from .regions import Box, Cells, Points, Workspace, check_region
 from .result import StudyResult
@@ -75,9 +77,11 @@ def dask_available() -> bool:
     return True
 
 
-def evaluate_chunk(arm, region, resolution, start, stop, dead_below, eps_samples, phi_samples=None) -> ChunkStats:
+def evaluate_chunk(arm: ArmModel, region: Box | Points | Cells | Workspace, resolution: float | None, start: int,
+                   stop: int, dead_below: float, eps_samples: int, phi_samples: int | None = None) -> ChunkStats:
     """One task: the :class:`ChunkStats` of targets ``start``..``stop - 1`` of ``region`` for ``arm``."""
-    return chunk_statistics(arm, region.targets(resolution, start, stop), dead_below, eps_samples, phi_samples)
+    return chunk_statistics(arm, region.targets(resolution, start, stop),  # type: ignore[arg-type]  # a Box: given
+                            dead_below, eps_samples, phi_samples)
 
 
 @contextlib.contextmanager
@@ -180,7 +184,7 @@ class DesignStudy:
     @property
     def targets(self) -> int:
         """Targets per candidate."""
-        return self.region.count(self.resolution)
+        return self.region.count(self.resolution)  # type: ignore[arg-type]  # a Box has one (__post_init__)
 
     def chunks(self) -> list:
         """The ``(start, stop)`` target ranges of one candidate's tasks."""
@@ -209,7 +213,7 @@ class DesignStudy:
         return {"targets": t, "candidates": k, "pairs": t * k, "tasks": k * -(-t // self.chunk_size),
                 "core_hours": t * per / 3600.0}
 
-    def check_work(self, max_core_hours=MAX_CORE_HOURS) -> dict:
+    def check_work(self, max_core_hours: float = MAX_CORE_HOURS) -> dict:
         """:meth:`estimate`, or ValueError (with the counts and what to change) if it exceeds ``max_core_hours``."""
         bound = float(max_core_hours)
         if not bound > 0:
@@ -222,7 +226,7 @@ class DesignStudy:
                              f"bound (max_core_hours, --max-core-hours) for a cluster")
         return e
 
-    def spec(self, arm) -> dict:
+    def spec(self, arm: ArmModel) -> dict:
         """Everything one candidate's numbers depend on (keys the store)."""
         n = len(arm.links)
         return {"stats": STATS_VERSION, "region": self.region.spec(),
@@ -231,7 +235,7 @@ class DesignStudy:
                 "phi_samples": phi_samples_for(n, self.phi_samples) if n != 3 else None,
                 "links": n, "arm": arm_spec(arm)}
 
-    def key(self, arm) -> str:
+    def key(self, arm: ArmModel) -> str:
         return study_key(self.spec(arm))
 
     @property
@@ -259,7 +263,9 @@ class DesignStudy:
         """The number columns a stored row of ``arm`` must have (else it is recomputed)."""
         return ("base_height", *(f"l{j + 2}" for j in range(len(arm.links))), *COLUMNS)
 
-    def run(self, client=None, *, store=None, progress=None, n_workers=None, max_core_hours=MAX_CORE_HOURS) \
+    def run(self, client: object = None, *, store: str | os.PathLike | ResultStore | None = None,
+            progress: Callable[[int, int, bool], object] | None = None, n_workers: int | None = None,
+            max_core_hours: float = MAX_CORE_HOURS) \
             -> StudyResult:
         """Evaluate every candidate (skipping those already in ``store``); returns the :class:`StudyResult`.
 

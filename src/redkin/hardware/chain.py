@@ -20,14 +20,22 @@ import math
 import threading
 from dataclasses import dataclass, field
 from functools import partial
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 
+import can
+
 from .._numeric import check_fields, positive
+from .._typing import ArrayLike, FloatArray, IntArray
+from ..models.arm import ArmModel
 from ..models import presets
 from . import protocol as P
 from . import safety
-from .clock import REAL
+from .clock import REAL, RealClock, VirtualClock
+
+if TYPE_CHECKING:
+    from ..planning import Trajectory
 from .log import FrameLog, message
 
 __all__ = ["ChainConfig", "ChainState", "PowerCubeChain", "PlayReport", "Fault", "HardwareError", "step_frames",
@@ -44,7 +52,7 @@ MAX_ACK_TIMEOUT = 1.0
 class HardwareError(RuntimeError):
     """A module did not answer, reported a fault, or did not reach where it was sent: ``module_id``, ``kind``."""
 
-    def __init__(self, message, module_id=None, kind=None):
+    def __init__(self, message: str, module_id: int | None = None, kind: str | None = None):
         super().__init__(message)
         self.module_id, self.kind = module_id, kind
 
@@ -115,11 +123,11 @@ class ChainConfig:
         object.__setattr__(self, "offsets", off)
         object.__setattr__(self, "directions", dirs)
 
-    def to_module(self, q):
+    def to_module(self, q: ArrayLike) -> FloatArray:
         """Module coordinates (rad) of joint angles ``q`` (..., 4)."""
         return np.asarray(self.directions) * np.asarray(q, dtype=float) + np.asarray(self.offsets)
 
-    def to_joint(self, m):
+    def to_joint(self, m: ArrayLike) -> FloatArray:
         """Joint angles (rad) of module coordinates ``m`` (..., 4)."""
         return (np.asarray(m, dtype=float) - np.asarray(self.offsets)) / np.asarray(self.directions)
 
@@ -219,7 +227,7 @@ def step_frames(config: ChainConfig, m, ms) -> list:
         [P.start_motion_all(), P.watchdog_all()]
 
 
-def stream_frames(config: ChainConfig, t, q):
+def stream_frames(config: ChainConfig, t: ArrayLike, q: ArrayLike) -> list[tuple[float, P.Frame]]:
     """Every frame :meth:`PowerCubeChain.play` sends for trajectory (t (N,), q (N, 4)), with its time (s from
     the first): ``[(time, Frame), ...]`` (what ``redkin play --dry-run`` prints; no check, no bus)."""
     t = np.asarray(t, dtype=float)
@@ -299,10 +307,11 @@ class PowerCubeChain:
     [0.2, 0.1, -0.1, 0.3]
     """
 
-    def __init__(self, bus, module_ids=(3, 4, 5, 6), arm=None, clock=None, **options):
+    def __init__(self, bus: can.BusABC, module_ids: Sequence[int] = (3, 4, 5, 6), arm: ArmModel | None = None,
+                 clock: RealClock | VirtualClock | None = None, **options: Any):
         self.bus = bus
         self.arm = presets.powercube("lwa") if arm is None else arm
-        self.config = ChainConfig(tuple(module_ids) if not isinstance(module_ids, (str, bytes)) else module_ids,
+        self.config = ChainConfig(tuple(module_ids) if not isinstance(module_ids, (str, bytes)) else module_ids,  # type: ignore[arg-type]
                                   **options)
         own = getattr(bus, "clock", None)
         if clock is not None and own is not None and clock is not own:
@@ -393,13 +402,13 @@ class PowerCubeChain:
                        f"SET {name}")
 
     # -- life cycle -----------------------------------------------------------------------------
-    def open(self):
+    def open(self) -> PowerCubeChain:
         """Read every module's state, limits and configuration (GET only: nothing changes on a module)."""
         self.states()
         R = P.PARAM
         lim = [[P.ack_float(a) for a in self._get_all(R[k], k)]
                for k in ("ACT_FMINPOS", "ACT_FMAXPOS", "ACT_FMAXVEL", "ACT_FMAXACC")]
-        self.data.limits = safety.ModuleLimits(self.config.module_ids, *lim)
+        self.data.limits = safety.ModuleLimits(self.config.module_ids, *lim)  # type: ignore[arg-type]  # lists: tuples there
         self._config_words = [P.ack_u32(a) for a in self._get_all(R["ACT_CONFIG"], "ACT_CONFIG")]
         return self
 
@@ -415,7 +424,7 @@ class PowerCubeChain:
         self._send(P.watchdog_all())
         self._watchdog = self.clock.every(self.config.watchdog_period, self._serve_watchdog, "redkin-watchdog")
 
-    def close(self):
+    def close(self) -> None:
         """Stop serving the watchdog (the modules then stop by themselves after their watchdog timeout)."""
         if self._watchdog is not None:
             self._watchdog.cancel()
@@ -456,7 +465,7 @@ class PowerCubeChain:
                                     module_id=mid, kind="not ready")
 
     # -- commands -------------------------------------------------------------------------------
-    def halt(self):
+    def halt(self) -> float:
         """HALT broadcast, then HALT to each module (ACKs awaited, not required). Returns the broadcast's time."""
         t = self._send(P.halt_all())
         for m in self.config.module_ids:
@@ -465,7 +474,7 @@ class PowerCubeChain:
                     self.clock.time() + self.config.ack_timeout)
         return t
 
-    def reset(self):
+    def reset(self) -> None:
         """RESET every module (clears ERROR and HALTED) and check that the fault bits are clear."""
         self._arm()
         c = P.CMD["RESET"]
@@ -475,7 +484,7 @@ class PowerCubeChain:
                 raise HardwareError(f"module {mid} still reports {'|'.join(P.state_names(s & P.FAULT_BITS))} "
                                     f"after RESET", module_id=mid, kind="module error")
 
-    def home(self, force=False, timeout=None):
+    def home(self, force: bool = False, timeout: float | None = None) -> None:
         """HOME the modules that are not homed (all with ``force``); wait until each reports HOME_OK, or halt.
 
         ``timeout`` s (default ``home_timeout``); HardwareError naming the module on an error bit or timeout.
@@ -512,7 +521,7 @@ class PowerCubeChain:
                                     module_id=mid, kind="timeout")
             self.clock.sleep(poll)
 
-    def check(self, trajectory):
+    def check(self, trajectory: Trajectory) -> IntArray:
         """Check-before-send of a whole trajectory (:func:`redkin.hardware.safety.check_trajectory`) against the
         arm and the limits read back from the modules (reads only: call it before anything moves); returns the
         FSTEP times (ms), raises SafetyError."""
@@ -522,7 +531,8 @@ class PowerCubeChain:
         return safety.check_trajectory(self.arm, trajectory.t, trajectory.q, self.data.limits, c.offsets,
                                        c.directions, ok=getattr(trajectory, "ok", None))
 
-    def move_to(self, q_target, speed=0.5, accel=None, timeout=None) -> np.ndarray:
+    def move_to(self, q_target: ArrayLike, speed: float = 0.5, accel: float | None = None,
+                timeout: float | None = None) -> np.ndarray:
         """FRAMP every joint to ``q_target`` (4,) rad, all arriving together; returns the positions reached.
 
         ``speed`` rad/s of the joint that moves farthest (capped at the arm's speed limit and FMAXVEL),
@@ -536,7 +546,7 @@ class PowerCubeChain:
             self.open()
         safety.check_target(self.arm, q_target, self.data.limits, c.offsets, c.directions)
         speed = positive(speed, "speed", "rad/s")
-        lim = self.data.limits
+        lim: Any = self.data.limits                      # read by open()
         vcap = np.minimum(np.asarray(self.arm.speed_limits, dtype=float), np.asarray(lim.max_vel))
         acap = np.minimum(np.asarray(self.arm.accel_limits, dtype=float), np.asarray(lim.max_acc))
         accel = float(np.min(acap)) if accel is None else positive(accel, "accel", "rad/s^2")
@@ -571,7 +581,8 @@ class PowerCubeChain:
         return q
 
     # -- streaming ------------------------------------------------------------------------------
-    def play(self, trajectory, approach=False, on_sample=None) -> PlayReport:
+    def play(self, trajectory: Trajectory, approach: bool = False,
+             on_sample: Callable[..., object] | None = None) -> PlayReport:
         """Stream ``trajectory`` (``t`` (N,) s, ``q`` (N, 4) rad, ``ok``) as FSTEP commands; a :class:`PlayReport`.
 
         Before any frame that moves or changes a module: the whole trajectory is checked (:meth:`check`,

@@ -29,6 +29,7 @@ import itertools
 import math
 import threading
 import time
+from typing import Callable
 
 __all__ = ["RealClock", "VirtualClock", "REAL"]
 
@@ -56,12 +57,12 @@ class RealClock:
         """s since the epoch."""
         return time.time()
 
-    def sleep(self, dt):
+    def sleep(self, dt: float) -> None:
         """Wait ``dt`` s."""
         if dt > 0:
             time.sleep(dt)
 
-    def sleep_until(self, t):
+    def sleep_until(self, t: float) -> None:
         """Wait until ``time() >= t``: sleep, then spin the last :data:`SPIN` s."""
         while True:
             left = t - time.time()
@@ -70,7 +71,7 @@ class RealClock:
             if left > SPIN:
                 time.sleep(left - SPIN)
 
-    def every(self, period, fn, name="redkin-clock"):
+    def every(self, period: float, fn: Callable[[], object], name: str = "redkin-clock") -> _Job:
         """Call ``fn()`` every ``period`` s from a daemon thread until the returned job is cancelled."""
         stop = threading.Event()
 
@@ -108,12 +109,12 @@ class VirtualClock:
 
     virtual = True
 
-    def __init__(self, start=0.0):
+    def __init__(self, start: float = 0.0):
         start = float(start)
         if not math.isfinite(start):
             raise ValueError(f"start must be a finite time (s), got {start!r}")
         self._now = start
-        self._jobs = []                                              # heap of (due, seq, period, fn, alive)
+        self._jobs: list = []                                           # heap of (due, seq, period, fn, alive)
         self._seq = itertools.count()
         self._lock = threading.RLock()
 
@@ -121,12 +122,12 @@ class VirtualClock:
         """The virtual time (s since the epoch)."""
         return self._now
 
-    def sleep(self, dt):
+    def sleep(self, dt: float) -> None:
         """Advance by ``dt`` s (running the periodic jobs due meanwhile)."""
         if dt > 0:
             self.sleep_until(self._now + dt)
 
-    def sleep_until(self, t):
+    def sleep_until(self, t: float) -> None:
         """Advance to ``t`` (no-op if already past), running every periodic job due up to ``t`` at its time."""
         t = float(t)
         with self._lock:
@@ -139,7 +140,7 @@ class VirtualClock:
                 fn()
             self._now = max(self._now, t)
 
-    def every(self, period, fn, name=None):
+    def every(self, period: float, fn: Callable[[], object], name: str | None = None) -> _Job:
         """Call ``fn()`` every ``period`` s of virtual time (first at ``time() + period``) until cancelled."""
         period = float(period)
         if not (math.isfinite(period) and period > 0):

@@ -23,11 +23,15 @@ from __future__ import annotations
 import os
 import threading
 import time
+from typing import TYPE_CHECKING, Iterable
 
 import can
 
 from .._io import atomic_file
 from . import protocol as P
+
+if TYPE_CHECKING:
+    from .clock import RealClock, VirtualClock
 
 __all__ = ["FrameLog", "message"]
 
@@ -44,18 +48,18 @@ class FrameLog:
     Thread-safe appends (the chain's watchdog thread logs too). ``len(log)``, iteration, ``log[i]``.
     """
 
-    def __init__(self, messages=()):
+    def __init__(self, messages: Iterable[can.Message] = ()):
         self._lock = threading.Lock()
         self._messages = list(messages)
 
     # -- recording ---------------------------------------------------------------------------
-    def add(self, frame, rx, timestamp=None):
+    def add(self, frame: P.Frame | can.Message, rx: bool, timestamp: float | None = None) -> None:
         """Append ``frame`` (a Frame or can.Message) as received (``rx=True``) or sent."""
         msg = message(frame, getattr(frame, "timestamp", None) if timestamp is None else timestamp, rx)
         with self._lock:
             self._messages.append(msg)
 
-    def append_message(self, msg: can.Message):
+    def append_message(self, msg: can.Message) -> None:
         """Append a python-can message as it is (its own timestamp and direction)."""
         with self._lock:
             self._messages.append(msg)
@@ -71,24 +75,24 @@ class FrameLog:
     def __getitem__(self, i):
         return self._messages[i]
 
-    def sent(self):
+    def sent(self) -> list[can.Message]:
         """The frames the host sent, in order."""
         return [m for m in self if not m.is_rx]
 
-    def received(self):
+    def received(self) -> list[can.Message]:
         """The frames the host received, in order."""
         return [m for m in self if m.is_rx]
 
-    def motion_frames(self, after=None):
+    def motion_frames(self, after: float | None = None) -> list[can.Message]:
         """Sent frames that make a module move (SET_MOTION, START_MOTION_ALL, HOME), after time ``after``."""
         return [m for m in self.sent() if P.is_motion(m) and (after is None or m.timestamp > after)]
 
-    def commands(self, after=None):
+    def commands(self, after: float | None = None) -> list[can.Message]:
         """Sent frames that are not reads (anything that may move or change a module: RESET, HOME, HALT,
         SET_EXTENDED, SET_MOTION, broadcasts), after time ``after``."""
         return [m for m in self.sent() if not P.is_read(m) and (after is None or m.timestamp > after)]
 
-    def text(self, start=None) -> str:
+    def text(self, start: float | None = None) -> str:
         """candump-style lines ``time dir ID#DATA  meaning``; times relative to ``start`` (default the first frame)."""
         msgs = list(self)
         if not msgs:
@@ -98,7 +102,7 @@ class FrameLog:
                          f"{bytes(m.data).hex().upper()}  {P.describe_frame(m)}" for m in msgs)
 
     # -- files -------------------------------------------------------------------------------
-    def save(self, file):
+    def save(self, file: str | os.PathLike) -> None:
         """Write the log as python-can writes the suffix's format (``.log``, ``.asc``, ``.blf``, ``.csv``, ...).
 
         Written under a temporary name with the same suffix and renamed when complete.
@@ -109,12 +113,12 @@ class FrameLog:
                     writer.on_message_received(m)
 
     @classmethod
-    def load(cls, file) -> "FrameLog":
+    def load(cls, file: str | os.PathLike) -> "FrameLog":
         """Read a log written by :meth:`save` (or any file :class:`can.LogReader` reads)."""
         with can.LogReader(os.fspath(file)) as reader:
             return cls(list(reader))
 
-    def replay(self, bus, speed=1.0, clock=None):
+    def replay(self, bus: can.BusABC, speed: float = 1.0, clock: RealClock | VirtualClock | None = None) -> int:
         """Send the host's frames again on ``bus`` with their recorded gaps (divided by ``speed``), timed by
         ``clock`` (default the bus's own clock if it has one, e.g. a SimulatedBus on a VirtualClock, else the
         real clock). Returns the number of frames sent.

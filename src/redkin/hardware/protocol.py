@@ -32,7 +32,10 @@ from __future__ import annotations
 
 import math
 import struct
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
+
+if TYPE_CHECKING:
+    import can
 
 __all__ = ["Frame", "Ack", "Request", "MSGID_ACK", "MSGID_GET", "MSGID_SET", "MSGID_ALL", "MIN_MODULE_ID",
            "MAX_MODULE_ID", "CMD", "MOTION", "MOTION_EXTENDED", "PARAM", "STATE", "SHORT_STATE", "CONFIG",
@@ -137,7 +140,7 @@ class Request(NamedTuple):
     payload: bytes
 
 
-def check_module_id(module_id) -> int:
+def check_module_id(module_id: int) -> int:
     """``module_id`` as an int in 1..31, else ValueError/TypeError naming it.
 
     Examples
@@ -162,7 +165,7 @@ def _f32(value, name) -> bytes:
 
 
 # -- encoders (host -> module) --------------------------------------------------------------------
-def get_param(module_id, param) -> Frame:
+def get_param(module_id: int, param: int) -> Frame:
     """GET_EXTENDED of ``param``: ``[0x0A, param]`` to 0x0C0 + id (ProtocolDevice.cpp ``readFloat``).
 
     Examples
@@ -173,7 +176,7 @@ def get_param(module_id, param) -> Frame:
     return Frame(MSGID_GET + check_module_id(module_id), bytes((CMD["GET_EXTENDED"], param)))
 
 
-def set_param_float(module_id, param, value) -> Frame:
+def set_param_float(module_id: int, param: int, value: float) -> Frame:
     """SET_EXTENDED of a float32 parameter: ``[0x08, param, f32 LE]`` to 0x0E0 + id (``writeFloat``).
 
     Examples
@@ -184,7 +187,7 @@ def set_param_float(module_id, param, value) -> Frame:
     return Frame(MSGID_SET + check_module_id(module_id), bytes((CMD["SET_EXTENDED"], param)) + _f32(value, "value"))
 
 
-def set_param_u32(module_id, param, value) -> Frame:
+def set_param_u32(module_id: int, param: int, value: int) -> Frame:
     """SET_EXTENDED of a uint32 parameter (``ACT_CONFIG``): ``[0x08, param, u32 LE]`` (``writeUnsignedLong``)."""
     v = int(value)
     if not 0 <= v <= 0xFFFFFFFF:
@@ -192,7 +195,7 @@ def set_param_u32(module_id, param, value) -> Frame:
     return Frame(MSGID_SET + check_module_id(module_id), bytes((CMD["SET_EXTENDED"], param)) + _U32.pack(v))
 
 
-def command(module_id, name) -> Frame:
+def command(module_id: int, name: str) -> Frame:
     """A one-byte command (``"RESET"``, ``"HOME"``, ``"HALT"``) to one module, DLC 1 (``writeCommand``).
 
     Examples
@@ -205,7 +208,7 @@ def command(module_id, name) -> Frame:
     return Frame(MSGID_SET + check_module_id(module_id), bytes((CMD[name],)))
 
 
-def broadcast(name, param=0) -> Frame:
+def broadcast(name: str, param: int = 0) -> Frame:
     """A broadcast ``[cmd, param]`` to 0x100, no ACK (``writeAll``): HALT, RESET, HOME, WATCHDOG, START_MOTION_ALL."""
     if name not in ("RESET", "HOME", "HALT", "WATCHDOG", "START_MOTION_ALL"):
         raise ValueError(f"broadcast command must be RESET, HOME, HALT, WATCHDOG or START_MOTION_ALL, got {name!r}")
@@ -227,14 +230,14 @@ def watchdog_all() -> Frame:
     return broadcast("WATCHDOG")
 
 
-def move_ramp(module_id, position, extended=False) -> Frame:
+def move_ramp(module_id: int, position: float, extended: bool = False) -> Frame:
     """FRAMP to ``position`` (rad) at the ramp speed/acceleration set before: ``[0x0B, 0x04, f32]`` (``moveRamp``)."""
     mode = (MOTION_EXTENDED if extended else MOTION)["FRAMP"]
     return Frame(MSGID_SET + check_module_id(module_id),
                  bytes((CMD["SET_MOTION"], mode)) + _f32(position, "position"))
 
 
-def move_step(module_id, position, time_ms, extended=True) -> Frame:
+def move_step(module_id: int, position: float, time_ms: int, extended: bool = True) -> Frame:
     """FSTEP: reach ``position`` (rad) in ``time_ms`` ms: ``[0x0B, 0x10 (0x06 plain), f32, int16 ms]``, DLC 8.
 
     ``time_ms`` is an integer 1..32767 (``moveStep``/``moveStepExtended``, ``writeFloatShort``).
@@ -252,14 +255,14 @@ def move_step(module_id, position, time_ms, extended=True) -> Frame:
                  bytes((CMD["SET_MOTION"], mode)) + _f32(position, "position") + struct.pack("<h", int(time_ms)))
 
 
-def move_velocity(module_id, velocity, extended=False) -> Frame:
+def move_velocity(module_id: int, velocity: float, extended: bool = False) -> Frame:
     """FVEL at ``velocity`` (rad/s): ``[0x0B, 0x07 (0x11 extended), f32]`` (``moveVel``)."""
     mode = (MOTION_EXTENDED if extended else MOTION)["FVEL"]
     return Frame(MSGID_SET + check_module_id(module_id),
                  bytes((CMD["SET_MOTION"], mode)) + _f32(velocity, "velocity"))
 
 
-def move_current(module_id, current, extended=False) -> Frame:
+def move_current(module_id: int, current: float, extended: bool = False) -> Frame:
     """FCUR at ``current`` (A): ``[0x0B, 0x08 (0x12 extended), f32]`` (``moveCur``)."""
     mode = (MOTION_EXTENDED if extended else MOTION)["FCUR"]
     return Frame(MSGID_SET + check_module_id(module_id),
@@ -267,7 +270,7 @@ def move_current(module_id, current, extended=False) -> Frame:
 
 
 # -- decoders (module -> host) --------------------------------------------------------------------
-def decode_ack(frame) -> Ack:
+def decode_ack(frame: Frame | can.Message) -> Ack:
     """An ACK frame (0x0A0 + id) as :class:`Ack`; ValueError for any other id or an empty frame.
 
     Examples
@@ -304,7 +307,7 @@ def ack_u32(ack: Ack) -> int:
     return _U32.unpack_from(ack.payload)[0]
 
 
-def decode_extended_ack(ack: Ack):
+def decode_extended_ack(ack: Ack) -> tuple[float, int, int]:
     """``(position rad, state word, dio byte)`` of an extended motion ACK (``[0x0B, mode, f32, state, dio]``).
 
     The state byte is widened to the 32-bit STATE word as ``charStateToLongState`` does.
@@ -322,7 +325,7 @@ def decode_extended_ack(ack: Ack):
     return pos, short_state_to_state(st), dio
 
 
-def short_state_to_state(byte) -> int:
+def short_state_to_state(byte: int) -> int:
     """The 32-bit STATE word of an extended ACK's state byte (Device.cpp ``charStateToLongState``).
 
     Examples
@@ -337,12 +340,12 @@ def short_state_to_state(byte) -> int:
     return out
 
 
-def state_to_short_state(state) -> int:
+def state_to_short_state(state: int) -> int:
     """The inverse of :func:`short_state_to_state` on the bits the byte carries (what a module sends)."""
     return sum(bit for bit, name in SHORT_STATE.items() if state & STATE[name])
 
 
-def state_names(state) -> tuple:
+def state_names(state: int) -> tuple:
     """The names of the STATE bits set in ``state``, lowest bit first.
 
     Examples
@@ -353,7 +356,7 @@ def state_names(state) -> tuple:
     return tuple(name for name, bit in STATE.items() if state & bit)
 
 
-def is_motion(frame) -> bool:
+def is_motion(frame: Frame | can.Message) -> bool:
     """True for a frame that makes a module move: SET_MOTION to a module, START_MOTION_ALL or HOME."""
     fid, data = _id_data(frame)
     if not data:
@@ -374,7 +377,7 @@ def is_read(frame) -> bool:
 
 
 # -- the module side (what a module reads and answers; used by the simulated module) --------------
-def decode_request(frame) -> Request:
+def decode_request(frame: Frame | can.Message) -> Request:
     """A host frame (GET 0x0C0 + id, SET 0x0E0 + id, broadcast 0x100) as :class:`Request`.
 
     Examples
@@ -396,12 +399,12 @@ def decode_request(frame) -> Request:
     return Request(kind, mid, data[0], data[1] if len(data) > 1 else None, bytes(data[2:]))
 
 
-def ack_frame(module_id, data) -> Frame:
+def ack_frame(module_id: int, data: bytes) -> Frame:
     """An ACK with ``data`` from ``module_id`` (0x0A0 + id)."""
     return Frame(MSGID_ACK + check_module_id(module_id), bytes(data))
 
 
-def describe_frame(frame) -> str:
+def describe_frame(frame: Frame | can.Message) -> str:
     """One line of what a PowerCube frame means, e.g. ``FSTEP_EXT m5 pos=0.5 rad t=10 ms``.
 
     Examples

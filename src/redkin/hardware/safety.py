@@ -36,7 +36,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from typing import Sequence
+
 import numpy as np
+
+from .._typing import ArrayLike, IntArray
+from ..models.arm import ArmModel
 
 from ..dynamics import inverse_dynamics, torque_check
 from .protocol import MAX_STEP_MS
@@ -53,7 +58,8 @@ FLAG_KINDS = {"ok": "not every constraint its track was asked to meet is met", "
 class SafetyError(ValueError):
     """A check refused to move: ``sample`` (index or None), ``joint`` (0-based or None), ``module_id``, ``limit``."""
 
-    def __init__(self, message, sample=None, joint=None, module_id=None, limit=None):
+    def __init__(self, message: str, sample: int | None = None, joint: int | None = None, module_id: int | None = None,
+                 limit: str | None = None):
         super().__init__(message)
         self.sample, self.joint, self.module_id, self.limit = sample, joint, module_id, limit
 
@@ -133,8 +139,9 @@ def _accelerations(q, ms):
 ACCEL_ROUNDING = 1e-9
 
 
-def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0, ok=None,
-                     torque=True):
+def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleLimits | None = None,
+                     offsets: ArrayLike = 0.0, directions: ArrayLike = 1.0, ok: ArrayLike | None = None,
+                     torque: bool = True) -> IntArray:
     """Check a whole trajectory before anything is sent; raise :class:`SafetyError` at the first violation.
 
     Parameters
@@ -259,7 +266,7 @@ def check_target(arm, q, modules: ModuleLimits | None = None, offsets=0.0, direc
                      offsets, directions, torque=False)
 
 
-def check_start(q_now, q0, tolerance, module_ids=None):
+def check_start(q_now: ArrayLike, q0: ArrayLike, tolerance: float, module_ids: Sequence[int] | None = None) -> None:
     """The modules (``q_now`` (4,) rad) must be within ``tolerance`` rad of the first sample ``q0`` on every joint.
 
     Examples

@@ -47,12 +47,15 @@ import numbers
 import threading
 import uuid
 from dataclasses import dataclass, field, replace
+from typing import Any, Mapping, Sequence
 
 import can
 import numpy as np
 
 from . import protocol as P
-from .clock import REAL
+from .._typing import ArrayLike
+from ..models.arm import ArmModel
+from .clock import REAL, RealClock, VirtualClock
 from .log import message
 
 __all__ = ["Faults", "ModuleSpec", "SimulatedModule", "SimulatedBus", "DEFAULT_MAX_ACC"]
@@ -187,7 +190,7 @@ class SimulatedModule:
         self.error = self.halted = self.beyond_soft = self.comm_error = False
         self.motion = _Motion("hold", t0, float(spec.position))
         self.pending = None
-        self.watchdog_last = None
+        self.watchdog_last: float | None = None
         self.first_motion = None
         self.error_fired = False
         self.history = [(t0, float(spec.position))]
@@ -197,17 +200,17 @@ class SimulatedModule:
         self._noise_rng = np.random.default_rng(spec.module_id)
 
     # -- model --------------------------------------------------------------------------------
-    def true_position(self, t):
+    def true_position(self, t: float) -> float:
         p = self.motion.pos(t)
         if self.first_motion is not None and self.spec.faults.drift:
             p += self.spec.faults.drift * (t - self.first_motion)
         return p
 
-    def measured(self, t):
+    def measured(self, t: float) -> float:
         n = self.spec.noise
         return float(_F32(self.true_position(t) + (self._noise_rng.uniform(-n, n) if n else 0.0)))
 
-    def state(self, t) -> int:
+    def state(self, t: float) -> int:
         s = 0
         moving = not self.motion.done(t)
         for flag, name in ((self.error, "ERROR"), (self.homed, "HOME_OK"), (self.halted, "HALTED"),
@@ -217,7 +220,7 @@ class SimulatedModule:
                 s |= P.STATE[name]
         return s
 
-    def silent(self, t):
+    def silent(self, t: float) -> bool:
         f = self.spec.faults
         return f.silent_at is not None and self.first_motion is not None and t >= self.first_motion + f.silent_at
 
@@ -231,7 +234,7 @@ class SimulatedModule:
             setattr(self, n, True)
         self._stop(t)
 
-    def tick(self, t):
+    def tick(self, t: float) -> None:
         """Advance to time t: the watchdog, the timed faults, soft limits of a velocity move, the homing end."""
         f = self.spec.faults
         # timed events act at their own time, however late this thread notices them
@@ -282,7 +285,7 @@ class SimulatedModule:
             return _Motion("vel", t, p0, v=float(np.clip(value, -self.max_vel, self.max_vel)))
         return _Motion("hold", t, p0)                       # FCUR: no current model
 
-    def handle(self, req: P.Request, t):
+    def handle(self, req: P.Request, t: float) -> bytes | None:
         """Act on a host request at time t; the ACK data to send, or None (broadcast, dropped, silent)."""
         if self.silent(t):
             return None
@@ -422,8 +425,10 @@ class SimulatedBus(can.BusABC):
     3.1415
     """
 
-    def __init__(self, module_ids=(3, 4, 5, 6), arm=None, *, positions=None, homed=False, faults=None,
-                 channel=None, tick=0.002, clock=None, latency=DEFAULT_LATENCY, **spec):
+    def __init__(self, module_ids: Sequence[int] = (3, 4, 5, 6), arm: ArmModel | None = None, *,
+                 positions: ArrayLike | None = None, homed: bool = False,
+                 faults: Mapping[int, Faults] | None = None,
+                 channel: str | None = None, tick: float = 0.002, clock: RealClock | VirtualClock | None = None, latency: float = DEFAULT_LATENCY, **spec: Any):
         ids = tuple(P.check_module_id(m) for m in module_ids)
         if len(set(ids)) != len(ids):
             raise ValueError(f"module ids must be distinct, got {ids}")
@@ -434,7 +439,7 @@ class SimulatedBus(can.BusABC):
         if not (math.isfinite(self.latency) and 0 <= self.latency <= 1.0):
             raise ValueError(f"latency must be in [0, 1] s, got {latency!r}")
         n = len(ids)
-        per = {}
+        per: dict[str, np.ndarray] = {}
         if arm is not None and n > 4:
             raise ValueError(f"an arm has 4 joints; {n} module ids given: {ids}")
         if arm is not None:
@@ -451,7 +456,7 @@ class SimulatedBus(can.BusABC):
             raise ValueError(f"faults given for modules {sorted(unknown)} that are not on the bus {ids}")
         t0 = self.clock.time()
         self.modules = {}
-        for k, mid in enumerate(ids):
+        for k, mid in enumerate(ids):  # type: ignore[assignment]  # a new k
             kw = {key: float(v[k]) for key, v in per.items()}
             self.modules[mid] = SimulatedModule(ModuleSpec(mid, **{**spec, **kw, "homed": homed,
                                                                    "faults": faults.get(mid, Faults())}), t0)
@@ -459,8 +464,8 @@ class SimulatedBus(can.BusABC):
         self.module_ids = ids
         self.tick = float(tick)
         self._last = t0                                     # the modules' time never goes back
-        self._pending = []                                  # (send time, message) of delayed ACKs (real clock)
-        self._outbox = []                                   # heap (delivery time, seq, message) (virtual clock)
+        self._pending: list = []                              # (send time, message) of delayed ACKs (real clock)
+        self._outbox: list = []                              # heap (delivery time, seq, message) (virtual clock)
         self._seq = itertools.count()
         self._thread = self._ticks = None
         if self.clock.virtual:
@@ -483,14 +488,14 @@ class SimulatedBus(can.BusABC):
         """The model's clock (s since the epoch)."""
         return self.clock.time()
 
-    def set_faults(self, module_id, **faults):
+    def set_faults(self, module_id: int, **faults: Any) -> None:
         """Replace some :class:`Faults` fields of one module now (e.g. ``error_at=0.2``)."""
         with self.lock:
             m = self.modules[module_id]
             m.spec = replace(m.spec, faults=replace(m.spec.faults, **faults))
 
     # -- can.BusABC ---------------------------------------------------------------------------
-    def send(self, msg, timeout=None):
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
         if self._host is not None:
             self._host.send(msg, timeout)
             return
@@ -501,7 +506,7 @@ class SimulatedBus(can.BusABC):
             if not msg.is_error_frame and not msg.is_extended_id:
                 self._handle(msg, t)
 
-    def recv(self, timeout=None):
+    def recv(self, timeout: float | None = None) -> can.Message | None:
         if self._host is not None:
             return super().recv(timeout)
         clock = self.clock                                  # virtual clock: wait (virtually) for the next ACK
@@ -519,7 +524,7 @@ class SimulatedBus(can.BusABC):
     def _recv_internal(self, timeout):
         return self._host.recv(timeout), False
 
-    def shutdown(self):
+    def shutdown(self) -> None:
         if self._is_shutdown:
             return
         if self._ticks is not None:
@@ -528,8 +533,8 @@ class SimulatedBus(can.BusABC):
             self._running = False
             if self._thread.is_alive() and self._thread is not threading.current_thread():
                 self._thread.join(timeout=2.0)
-            self._host.shutdown()
-            self._side.shutdown()
+            self._host.shutdown()  # type: ignore[union-attr]  # a real clock (a thread): set
+            self._side.shutdown()  # type: ignore[union-attr]
         super().shutdown()
 
     # -- the modules' side --------------------------------------------------------------------

@@ -30,7 +30,7 @@ from .._numeric import as_float, as_real
 from .._typing import ArrayLike, FloatArray
 from . import dh
 from .convention import JointConvention
-from .inertia import Inertia, default_torque_limits, estimate
+from .inertia import Inertia, LinkInertia, default_torque_limits, estimate
 
 __all__ = ["ArmModel", "require_three_links"]
 
@@ -287,7 +287,7 @@ class ArmModel:
         """l2 + l3 + l4 (+ ...): the largest distance from the shoulder A to the end point D (m)."""
         return sum(self.links)
 
-    def dh_table(self):
+    def dh_table(self) -> list[tuple[float, float, float, int | None]]:
         """Table 1 rows ``(a_{i-1}, alpha_{i-1}, d_i, joint index or None)``, SI units.
 
         Examples
@@ -304,15 +304,17 @@ class ArmModel:
         """The :class:`redkin.models.dh.Chain` of :meth:`dh_table` (eqs. 6-10)."""
         return dh.Chain(tuple(dh.DHRow(a, al, d, j) for a, al, d, j in self.dh_table()))
 
-    def with_limits(self, limits=None, speed_limits=None, name=None, accel_limits=None):
+    def with_limits(self: ArmT, limits: ArrayLike | None = None, speed_limits: ArrayLike | None = None,
+                    name: str | None = None, accel_limits: ArrayLike | None = None) -> ArmT:
         """A copy (same class) with other position, speed and/or acceleration limits, named ``name`` (default: name + "*")."""
         changed = limits is not None or speed_limits is not None or accel_limits is not None
-        return dataclasses.replace(self, limits=self.limits if limits is None else limits,
-                                   speed_limits=self.speed_limits if speed_limits is None else speed_limits,
-                                   accel_limits=self.accel_limits if accel_limits is None else accel_limits,
+        return dataclasses.replace(self, limits=self.limits if limits is None else limits,  # type: ignore[arg-type]
+                                   speed_limits=self.speed_limits if speed_limits is None else speed_limits,  # type: ignore[arg-type]
+                                   accel_limits=self.accel_limits if accel_limits is None else accel_limits,  # type: ignore[arg-type]
                                    name=name if name is not None else self.name + ("*" if changed else ""))
 
-    def with_dynamics(self, inertia=None, torque_limits=None, payload=None, name=None):
+    def with_dynamics(self: ArmT, inertia: Inertia | None = None, torque_limits: ArrayLike | None = None,
+                      payload: float | LinkInertia | None = None, name: str | None = None) -> ArmT:
         """A copy (same class) with other inertial parameters, torque limits (N m) and/or payload mass (kg).
 
         ``payload``: a mass (kg; 0 removes it) held at the end point, or a
@@ -331,7 +333,7 @@ class ArmModel:
                 inertia.with_payload(payload)
         changed = inertia != self.inertia or torque_limits is not None
         return dataclasses.replace(self, inertia=inertia,
-                                   torque_limits=self.torque_limits if torque_limits is None else torque_limits,
+                                   torque_limits=self.torque_limits if torque_limits is None else torque_limits,  # type: ignore[arg-type]
                                    name=name if name is not None else self.name + ("*" if changed else ""))
 
     def __repr__(self) -> str:

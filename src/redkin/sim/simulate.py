@@ -37,15 +37,20 @@ import math
 import time
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Mapping
+import os
+from typing import IO, TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
 from ..models.arm import ArmModel
 from .._io import write_text
 from .._numeric import as_float, positive, runs
+from .._typing import ArrayLike
 from ..dynamics import dynamics_model, rnea
 from .mjcf import to_mjcf
+
+if TYPE_CHECKING:
+    from ..planning import Trajectory
 
 __all__ = ["simulate", "SimModel", "SimResult", "CONTROLLERS", "DEFAULT_KP", "DEFAULT_KD", "sim_model", "Diverged",
            "estimate", "check_work", "MAX_JOINT_STEPS", "MAX_BYTES", "MAX_FRAMES"]
@@ -72,7 +77,7 @@ BYTES_PER_FRAME = 320 * 240 * 3
 class Diverged(ValueError):
     """The simulation diverged at time ``t`` (s): ``warnings`` holds MuJoCo's messages (captured, not printed)."""
 
-    def __init__(self, t, warnings=(), why=""):
+    def __init__(self, t: float, warnings: Sequence[str] = (), why: str = ""):
         self.t, self.warnings = float(t), tuple(warnings)
         detail = why or (self.warnings[0] if self.warnings else "")
         super().__init__(f"the simulation diverged at t = {self.t:.4g} s (lower the gains or the timestep)"
@@ -150,8 +155,9 @@ class SimModel:
     control_model: object
 
 
-def sim_model(arm, control_arm=None, payload=0.0, timestep=0.001, damping=0.0, armature=0.0,
-              integrator="Euler", energy=False) -> SimModel:
+def sim_model(arm: ArmModel, control_arm: ArmModel | None = None, payload: float = 0.0, timestep: float = 0.001,
+              damping: ArrayLike = 0.0, armature: ArrayLike = 0.0,
+              integrator: str = "Euler", energy: bool = False) -> SimModel:
     """A :class:`SimModel`: ``arm`` with ``payload`` kg at its end point, the controller knowing ``control_arm``.
 
     Examples
@@ -230,7 +236,7 @@ class SimResult:
             object.__setattr__(self, k, a)
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
 
-    def report(self, settle=0.1) -> dict:
+    def report(self, settle: float = 0.1) -> dict:
         """Tracking and effort, JSON-ready (SI): end-point error max/RMS (all, and after ``settle`` s), per
         joint the largest |joint error|, peak |tau|, saturated time and the spans ``{joint, t_start, t_end}``
         where the command was clipped; energy ``sum |tau . qd| dt`` (J); the
@@ -256,7 +262,7 @@ class SimResult:
             "params": {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.params.items()},
         }
 
-    def to_csv(self, file) -> None:
+    def to_csv(self, file: str | os.PathLike | IO[str]) -> None:
         """Write ``t, q*, qd*, q_ref*, tau*, saturated*, x, y, z, error`` (units in the headers), atomically."""
         n = self.q.shape[1]
         cols = [("t [s]", self.t)]
@@ -289,9 +295,10 @@ def reference(traj, t):
     return s(tt), s(tt, 1), s(tt, 2)
 
 
-def simulate(traj, controller="pd", kp=DEFAULT_KP, kd=DEFAULT_KD, *, rate=1000.0, dt=0.001, payload=0.0,
-             gravity_comp=False, noise=0.0, noise_qd=0.0, delay=0.0, seed=None, damping=0.0, armature=0.0,
-             duration=None, model=None) -> SimResult:
+def simulate(traj: Trajectory, controller: str = "pd", kp: ArrayLike = DEFAULT_KP, kd: ArrayLike = DEFAULT_KD, *,
+             rate: float = 1000.0, dt: float = 0.001, payload: float = 0.0,
+             gravity_comp: bool = False, noise: float = 0.0, noise_qd: float = 0.0, delay: float = 0.0, seed: int | None = None, damping: ArrayLike = 0.0, armature: ArrayLike = 0.0,
+             duration: float | None = None, model: SimModel | None = None) -> SimResult:
     """Run a trajectory on the simulated arm in MuJoCo under PD or computed-torque control.
 
     Parameters
