@@ -18,7 +18,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	.venv/bin/lint-imports
-	.venv/bin/mypy    # the typed public modules ([tool.mypy] in pyproject.toml)
+	.venv/bin/mypy    # every module of the package ([tool.mypy] in pyproject.toml)
 	$(PY) -m pytest
 
 bench: $(STAMP)
