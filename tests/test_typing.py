@@ -12,14 +12,12 @@ _spec = importlib.util.spec_from_file_location("count_annotations", _TOOL)
 count_annotations = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(count_annotations)
 
-#: Not annotated yet: the DP and search kernels of planning and the policies' choose (their bodies would need
+#: Not annotated yet: the search kernels of planning and the policies' choose (their bodies would need
 #: changes for mypy; issue 24).
 NOT_YET = {
     "redkin.planning.avoidance.Clearance.bind", "redkin.planning.avoidance.Clearance.choose",
     "redkin.planning.avoidance.Clearance.refuse", "redkin.planning.avoidance.Clearance.scene",
     "redkin.planning.avoidance.Repulsive.choose", "redkin.planning.avoidance.Repulsive.work",
-    "redkin.planning.dp.bottleneck", "redkin.planning.dp.box3", "redkin.planning.dp.coupled",
-    "redkin.planning.dp.reach", "redkin.planning.dp.smooth_inside", "redkin.planning.dp.viterbi",
     "redkin.planning.policies.Constant.choose", "redkin.planning.policies.CoupledPolicy.choose",
     "redkin.planning.policies.CoupledPolicy.inside_margin", "redkin.planning.policies.MidRange.choose",
     "redkin.planning.policies.RandomPerSample.choose", "redkin.planning.search.PhiSets.__init__",

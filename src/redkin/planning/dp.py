@@ -23,6 +23,7 @@ With ``eps_rate = inf`` there is no coupling: the per-sample optimum
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -30,7 +31,12 @@ from .._numeric import project, runs, wrap
 from .._numeric.intervals import EDGE
 from ..kinematics import inverse
 from .feasible import edge_distance, eps_grid, evaluate, on_grid
-from .objectives import DEFAULT_GRID_STEP, Preferred, best_eps
+from .objectives import DEFAULT_GRID_STEP, Objective, Preferred, best_eps
+from .._typing import BoolArray, FloatArray, IntArray
+
+if TYPE_CHECKING:
+    from ..models.arm import ArmModel
+    from .feasible import FeasibleSets
 
 __all__ = ["coupled", "viterbi", "bottleneck", "reach", "box3", "smooth_inside", "DEFAULT_GRID_STEP",
            "DEFAULT_SMOOTH", "MOVE_PENALTY"]
@@ -41,7 +47,7 @@ DEFAULT_SMOOTH = 0.2
 MOVE_PENALTY = 1e-3
 
 
-def viterbi(f, mask, wins, lam=MOVE_PENALTY):
+def viterbi(f: FloatArray, mask: BoolArray, wins: IntArray, lam: float = MOVE_PENALTY) -> IntArray:
     """The grid path maximising ``sum f - lam * |moves|`` through ``mask``; cell indices (K,).
 
     Parameters
@@ -79,7 +85,7 @@ def viterbi(f, mask, wins, lam=MOVE_PENALTY):
     return path
 
 
-def bottleneck(f, mask, wins):
+def bottleneck(f: FloatArray, mask: BoolArray, wins: IntArray) -> float:
     """Largest m such that a grid path through ``mask`` (moves within ``wins``) has f >= m at every knot.
 
     Arguments as :func:`viterbi`; -inf if no path exists.
@@ -100,7 +106,7 @@ def bottleneck(f, mask, wins):
     return float(B.max())
 
 
-def reach(mask, wins):
+def reach(mask: BoolArray, wins: IntArray) -> list[int]:
     """Forward reachability; widen a window, in place, where no grid path could continue.
 
     Where the allowed cells at knot i cannot be reached within ``wins[i - 1]``
@@ -135,7 +141,7 @@ def reach(mask, wins):
     return widened
 
 
-def box3(x, n):
+def box3(x: FloatArray, n: int) -> FloatArray:
     """Three passes of a centred box filter of ``2 (n // 2) + 1`` samples, (N,) -> (N,).
 
     Padded by odd reflection about the end values, so that a straight line is
@@ -157,7 +163,9 @@ def box3(x, n):
     return x
 
 
-def smooth_inside(arm, P, e, intervals, n, branch, objective=None, floor=None, step=DEFAULT_GRID_STEP):
+def smooth_inside(arm: ArmModel, P: FloatArray, e: FloatArray, intervals: FloatArray, n: int, branch: tuple[int, int],
+                  objective: Objective | None = None, floor: float | None = None,
+                  step: float = DEFAULT_GRID_STEP) -> FloatArray:
     """Smooth the feasible eps path ``e`` (N,) rad without leaving the feasible set.
 
     ``s = box3(e, n) - e`` is applied with a weight ``w`` in [0, 1] per sample:
@@ -188,7 +196,7 @@ def smooth_inside(arm, P, e, intervals, n, branch, objective=None, floor=None, s
         on_reach[near] = (beyond.status & int(inverse.Status.TOO_FAR | inverse.Status.TOO_NEAR)) != 0
         allow = np.where(on_reach, 0.0, allow)
     if floor is not None:
-        f = evaluate(arm, P, (e + allow * d)[:, None], branch, objective)[0][:, 0]
+        f = evaluate(arm, P, (e + allow * d)[:, None], branch, objective)[0][:, 0]  # type: ignore[arg-type]  # with floor
         allow = np.where(f >= floor - 1e-12, allow, 0.0)
     h = n // 2
     w = box3(minimum_filter1d(allow, size=6 * h + 1, mode="nearest"), n)
@@ -196,8 +204,10 @@ def smooth_inside(arm, P, e, intervals, n, branch, objective=None, floor=None, s
     return project((e + w * d)[:, None], intervals)[0][:, 0]
 
 
-def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_GRID_STEP, smooth=DEFAULT_SMOOTH,
-            then=None, prefer=None):
+def coupled(arm: ArmModel, t: FloatArray, P: FloatArray, feasible: FeasibleSets, branch: tuple[int, int],
+            objective: Objective, eps_rate: float, grid_step: float = DEFAULT_GRID_STEP, smooth: float = DEFAULT_SMOOTH,
+
+            then: tuple | None = None, prefer: tuple | None = None) -> tuple[FloatArray, list]:
     """eps along a sampled path maximising an objective with ``|d eps/dt| <= eps_rate``.
 
     Parameters
@@ -248,7 +258,7 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
     N = t.size
     IV, n_iv = feasible
     eps = np.full(N, np.nan)
-    jumps = []
+    jumps: list = []
     g = eps_grid(grid_step)
     if not np.isfinite(eps_rate):
         obj = objective
@@ -304,7 +314,7 @@ def coupled(arm, t, P, feasible, branch, objective, eps_rate, grid_step=DEFAULT_
         pen = 0.0
         if prefer is not None:
             pen = prefer[1] * wrap(np.nan_to_num(E) - prefer[0]) ** 2
-        fs = np.where(mask, f / (fmax or 1.0) - pen, -np.inf)
+        fs: Any = np.where(mask, f / (fmax or 1.0) - pen, -np.inf)     # then: a sum of the terms
         widened = reach(mask, wins)
         floor = None
         if then:
