@@ -13,7 +13,7 @@ import dataclasses
 import importlib
 import os
 import pathlib
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -40,9 +40,6 @@ from .planning import timing as _timing
 from .planning.track import track as _track
 from .redundancy import ik as _ik
 from .sim import mjcf as _mjcf
-
-if TYPE_CHECKING:
-    from .viz.viewer import Viewer
 
 __all__ = ["Arm", "powercube", "YawPlanarArm", "from_urdf", "from_mjcf"]
 
@@ -258,7 +255,7 @@ class Arm(ArmModel):
 
     # -- the viewer (redkin.viz.viewer, loaded when called) ----------------------------------
     def show(self, q: ArrayLike | None = None, traj: Trajectory | None = None, *, host: str = "127.0.0.1",
-             port: int = 8080, scene: Scene | None = None, margin: float = 0.0) -> Viewer:
+             port: int = 8080, scene: Scene | None = None, margin: float = 0.0) -> Any:  # the viewer, loaded when called
         """Open the interactive redundancy explorer on this arm at ``q``: :func:`redkin.viz.viewer.show`.
 
         The viewer is a layer above this one and an optional extra (viser); it is

@@ -14,15 +14,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from .._numeric import as_real
 from .._typing import ArrayLike, FloatArray
-
-if TYPE_CHECKING:
-    from .arm import ArmModel
 
 __all__ = ["JointConvention", "model_convention", "convention_of", "joint_names", "to_robot", "from_robot"]
 
@@ -131,6 +128,16 @@ class JointConvention:
         return qd * np.asarray(self.signs)
 
 
+class HasConvention(Protocol):
+    """What the functions below read of an arm (an :class:`redkin.models.ArmModel`)."""
+
+    @property
+    def links(self) -> tuple[float, ...]: ...
+
+    @property
+    def convention(self) -> JointConvention | None: ...
+
+
 def model_convention(n_joints: int) -> JointConvention:
     """The model's own convention for 1 + n joints: names ``q1 .. q{1+n}``, signs +1, offsets 0.
 
@@ -159,7 +166,7 @@ def joint_names(arm) -> tuple:
     return convention_of(arm).names
 
 
-def to_robot(arm: ArmModel, q: ArrayLike, as_dict: bool = True,
+def to_robot(arm: HasConvention, q: ArrayLike, as_dict: bool = True,
              locked: bool = False) -> dict[str, FloatArray] | FloatArray:
     """The robot's joint values of model configurations (:meth:`JointConvention.to_robot`).
 
@@ -188,7 +195,7 @@ def to_robot(arm: ArmModel, q: ArrayLike, as_dict: bool = True,
     return np.stack([cfg[nm] for nm in c.names], axis=-1)
 
 
-def from_robot(arm: ArmModel, cfg: dict[str, ArrayLike] | ArrayLike) -> np.ndarray:
+def from_robot(arm: HasConvention, cfg: dict[str, ArrayLike] | ArrayLike) -> np.ndarray:
     """Model configurations (..., 1 + n) (rad) of the robot's joint values (a dict by name, or an array).
 
     Parameters

@@ -32,7 +32,7 @@ inf
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 
@@ -41,7 +41,6 @@ from .._typing import FloatArray
 
 if TYPE_CHECKING:
     from .paths import Path
-    from .policies import Policy
 
 __all__ = ["MAX_BYTES", "MAX_DP_MOVES", "MAX_SEARCH_CALLS", "MAX_OBSTACLE_EVALS", "MIN_SAMPLES", "Size", "work", "dp_work",
            "dp_eps_rate", "check"]
@@ -152,7 +151,18 @@ def dp_work(size: Size, eps_rate: float, grid_step: float, passes: int = 2) -> d
     return out
 
 
-def check(path: Path, t: FloatArray, dt: float, policy: Policy, size: Size | None = None) -> dict:
+class Worker(Protocol):
+    """What :func:`check` reads of a policy (a :class:`redkin.planning.Policy`)."""
+
+    @property
+    def name(self) -> str: ...
+
+    def work(self, size: Size) -> dict: ...
+
+    def with_rate(self, rate: float | None) -> Worker: ...
+
+
+def check(path: Path, t: FloatArray, dt: float, policy: Worker, size: Size | None = None) -> dict:
     """Refuse a run that is too small or too big (``ValueError`` saying what to change); returns the policy's work.
 
     ``path`` is the :class:`redkin.planning.Path` (for the messages), ``t`` its sample

@@ -21,7 +21,7 @@ shrunk by :data:`redkin._numeric.intervals.EDGE`.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, NamedTuple, Protocol, Sequence
+from typing import TYPE_CHECKING, Callable, NamedTuple, Protocol, Sequence
 
 import numpy as np
 
@@ -33,7 +33,6 @@ from ..kinematics import inverse
 
 if TYPE_CHECKING:
     from ..models.arm import ArmModel
-    from .objectives import Objective
 
 __all__ = ["FeasibleSets", "FeasibleSet", "feasible_sets", "feasible_sets_all", "pack", "intersect_sets", "eps_grid", "evaluate",
            "on_grid", "window", "edge_distance", "draw", "CHUNK"]
@@ -235,7 +234,8 @@ def eps_grid(step: float) -> np.ndarray:
 
 
 def evaluate(arm: ArmModel, P: FloatArray, E: FloatArray, branch: tuple[int, int],
-             objective: Objective) -> tuple[FloatArray, FloatArray, BoolArray]:
+             objective: Callable[[ArmModel, FloatArray], ArrayLike],
+             ) -> tuple[FloatArray, FloatArray, BoolArray]:
     """An objective at the targets P (N, 3) (m) and eps E (N, G) (rad; NaN = skip).
 
     Returns ``f`` (N, G) (-inf where the IK fails or E is NaN), ``q`` (N, G, 4)
@@ -260,7 +260,8 @@ def evaluate(arm: ArmModel, P: FloatArray, E: FloatArray, branch: tuple[int, int
 
 
 def on_grid(arm: ArmModel, P: FloatArray, intervals: FloatArray, g: FloatArray, step: float,
-            branch: tuple[int, int], objective: Objective, extra: tuple = ()) -> tuple:
+            branch: tuple[int, int], objective: Callable[[ArmModel, FloatArray], ArrayLike],
+            extra: tuple = ()) -> tuple:
     """The eps grid ``g`` (G,) projected onto each target's feasible set, and the objective there.
 
     Parameters

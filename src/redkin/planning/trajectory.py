@@ -35,7 +35,7 @@ import os
 import re
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
-from typing import IO, TYPE_CHECKING, Any, Mapping, Sequence
+from typing import IO, Any, Mapping, Sequence
 
 import numpy as np
 
@@ -58,9 +58,6 @@ from . import violations as _violations
 from .objectives import margins, min_margin
 from .paths import Path, sampled
 from .policies import DEFAULT_EPS_RATE, Choice, Policy, Problem
-
-if TYPE_CHECKING:
-    from ..viz.viewer import Viewer
 from .summary import SINGULAR_BOUND
 
 __all__ = ["Trajectory", "TrackInfo", "Recorded", "SINGULAR_BOUND", "CSV_COLUMNS", "finite_difference"]
@@ -376,7 +373,7 @@ class Trajectory:
         """:attr:`info` in its JSON form (read-only): the keys the files hold."""
         return MappingProxyType(self.info.to_dict())
 
-    def show(self, **options: Any) -> Viewer:
+    def show(self, **options: Any) -> Any:       # the viewer, loaded when called
         """Play this trajectory back in the interactive viewer (:func:`redkin.viz.viewer.show`).
 
         The viewer (the ``viewer`` extra, viser) is imported when called, not with
