@@ -12,21 +12,15 @@ _spec = importlib.util.spec_from_file_location("count_annotations", _TOOL)
 count_annotations = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(count_annotations)
 
-#: Not annotated yet: the search kernels of planning and the policies' choose (their bodies would need
-#: changes for mypy; issue 24).
+#: Not annotated yet: the policies' choose (their bodies read FeasibleSets or PhiSets through the FeasibleSet
+#: protocol: mypy needs changes there; issue 24) and the obstacle policies' small methods.
 NOT_YET = {
     "redkin.planning.avoidance.Clearance.bind", "redkin.planning.avoidance.Clearance.choose",
     "redkin.planning.avoidance.Clearance.refuse", "redkin.planning.avoidance.Clearance.scene",
     "redkin.planning.avoidance.Repulsive.choose", "redkin.planning.avoidance.Repulsive.work",
     "redkin.planning.policies.Constant.choose", "redkin.planning.policies.CoupledPolicy.choose",
     "redkin.planning.policies.CoupledPolicy.inside_margin", "redkin.planning.policies.MidRange.choose",
-    "redkin.planning.policies.RandomPerSample.choose", "redkin.planning.search.PhiSets.__init__",
-    "redkin.planning.search.PhiSets.at", "redkin.planning.search.PhiSets.contains",
-    "redkin.planning.search.PhiSets.grid", "redkin.planning.search.PhiSets.nearest",
-    "redkin.planning.search.PhiSets.nearest_at", "redkin.planning.search.constant",
-    "redkin.planning.search.maximize", "redkin.planning.search.mid_range",
-    "redkin.planning.search.random_per_sample", "redkin.planning.search.search_options",
-    "redkin.planning.search.work",
+    "redkin.planning.policies.RandomPerSample.choose",
 }
 
 

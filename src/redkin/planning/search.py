@@ -54,12 +54,18 @@ import dataclasses
 import itertools
 import math
 import numbers
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import inverse, nlink
-from .objectives import DEFAULT_GRID_STEP, FULL_TURN
+from .objectives import DEFAULT_GRID_STEP, FULL_TURN, Objective
+from .._typing import BoolArray, FloatArray
+
+if TYPE_CHECKING:
+    from ..models.arm import ArmModel
+    from .policies import Problem
 
 __all__ = ["PhiSets", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
            "random_per_sample", "mid_range", "maximize", "work"]
@@ -131,7 +137,7 @@ REFUSED_OPTIONS = {"eps": "give phi= (n - 2 link angles, rad) for an arm of n >=
                    "limit_margin": "the limit margin of the DP is for n = 3; use policy 'limits' or phi_range="}
 
 
-def search_options(options, n, eps_range=None) -> tuple:
+def search_options(options: dict, n: int, eps_range: tuple[float, float] | None = None) -> tuple:
     """``(SearchOptions, seed)`` from ``track``'s options for an arm of n != 3 links (ValueError naming a bad one).
 
     ``options`` (a dict) holds :data:`SEARCH_OPTIONS` and ``seed`` (of ``"constant"`` /
@@ -150,7 +156,7 @@ def search_options(options, n, eps_range=None) -> tuple:
     G = max(4, int(round(4096 ** (1 / d)))) if d and grid is None else (grid or 1)
     if isinstance(G, bool) or not isinstance(G, numbers.Integral) or G < 2 and d:
         raise ValueError(f"grid must be an integer >= 2 (points per link angle), got {grid!r}")
-    if d and G ** d > PHI_GRID_MAX:
+    if d and G ** d > PHI_GRID_MAX:  # type: ignore[operator]  # numbers.Integral
         raise ValueError(f"grid={G} gives {G ** d} points for {d} angles; at most {PHI_GRID_MAX}: lower grid")
     rounds = own.get("rounds", 3)
     if isinstance(rounds, bool) or not isinstance(rounds, numbers.Integral) or rounds < 1:
@@ -170,7 +176,7 @@ def search_options(options, n, eps_range=None) -> tuple:
             options.get("seed"))
 
 
-def work(samples, d, grid, rounds, kind) -> int:
+def work(samples: int, d: int, grid: int, rounds: int, kind: str) -> int:
     """Batched IK calls of a search over ``samples`` samples (the budget's count for d >= 2).
 
     The searches make a few IK calls per sample, each over a small batch, so the call
@@ -200,7 +206,7 @@ class PhiSets:
     coordinate is restricted), and ``at(i, cand)`` for the searches.
     """
 
-    def __init__(self, arm, points, branch, ranges, G):
+    def __init__(self, arm: ArmModel, points: FloatArray, branch: tuple[int, int], ranges: FloatArray, G: int):
         self.arm, self.points, self.branch = arm, np.asarray(points, dtype=float), inverse.parse_branch(branch)
         self.ranges, self.G = tuple(ranges), int(G)
         self.d = len(self.ranges)
@@ -210,12 +216,12 @@ class PhiSets:
                      for r in self.ranges]
         self.full = np.stack(np.meshgrid(*self.axes, indexing="ij"), axis=-1).reshape(-1, self.d)
         self.spacing = np.array([a[1] - a[0] if a.size > 1 else 1.0 for a in self.axes])
-        self._cache = {}
+        self._cache: dict = {}
 
     def __len__(self):
         return self.points.shape[0]
 
-    def at(self, i, cand):
+    def at(self, i: int | np.integer, cand: FloatArray) -> tuple[BoolArray, FloatArray]:
         """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad."""
         sol = nlink.ik_all_n(self.arm, self.points[i], cand, branch=self._b)
         return sol.ok & _in_range(cand, self.ranges), sol.q
@@ -225,18 +231,18 @@ class PhiSets:
             self._cache[i] = self.at(i, self.full)[0]
         return self._cache[i]
 
-    def grid(self, i) -> np.ndarray:
+    def grid(self, i: int | np.integer) -> np.ndarray:
         """The feasible points (K, d) rad of the grid at sample ``i``."""
         return self.full[self._grid_ok(i)]
 
-    def contains(self, phi) -> np.ndarray:
+    def contains(self, phi: FloatArray) -> np.ndarray:
         """(N,) bool: phi (N, d) rad feasible at each sample (one batched IK)."""
         phi = np.asarray(phi, dtype=float)
         ok = np.all(np.isfinite(phi), axis=-1)
         sol = nlink.ik_all_n(self.arm, self.points, np.nan_to_num(phi), branch=self._b)
         return ok & sol.ok & _in_range(phi, self.ranges)
 
-    def nearest_at(self, i, target):
+    def nearest_at(self, i: int | np.integer, target: FloatArray) -> FloatArray | None:
         """The feasible grid point of sample ``i`` nearest ``target`` (d,) (largest wrapped coordinate distance), or None."""
         ok = self._grid_ok(i)
         if not ok.any():
@@ -244,7 +250,7 @@ class PhiSets:
         dist = np.abs(wrap(self.full[ok] - target)).max(axis=-1)
         return self.full[ok][int(np.argmin(dist))]
 
-    def nearest(self, phi) -> np.ndarray:
+    def nearest(self, phi: FloatArray) -> np.ndarray:
         """(N, d) rad: phi where feasible, else the nearest feasible grid point; NaN where none."""
         phi = np.asarray(phi, dtype=float)
         out = np.where(self.contains(phi)[:, None], phi, np.nan)
@@ -264,11 +270,12 @@ def _steps(problem):
     return problem.rate * np.diff(problem.t)        # the bound on each |dphi_k| from sample i - 1 to i
 
 
-def constant(problem, seed=None):
+def constant(problem: Problem, seed: int | None = None) -> tuple[FloatArray, dict]:
     """phi held (``problem.phi0``, else one draw from the first reachable sample's grid); (PHI (N, d), params)."""
-    fs, N, d = problem.feasible, problem.t.size, problem.d
+    fs: PhiSets                                            # d >= 2: the search's sets
+    fs, N, d = problem.feasible, problem.t.size, problem.d  # type: ignore[assignment]
     PHI = np.full((N, d), np.nan)
-    params = {}
+    params: dict = {}
     phi0 = problem.phi0
     if phi0 is None:
         for i in range(N):
@@ -288,9 +295,10 @@ def constant(problem, seed=None):
     return PHI, params
 
 
-def random_per_sample(problem, seed=None):
+def random_per_sample(problem: Problem, seed: int | None = None) -> tuple[FloatArray, dict]:
     """A uniform draw per sample among random points of the range box, then the grid; (PHI, params)."""
-    fs, N, d = problem.feasible, problem.t.size, problem.d
+    fs: PhiSets                                            # d >= 2: the search's sets
+    fs, N, d = problem.feasible, problem.t.size, problem.d  # type: ignore[assignment]
     PHI = np.full((N, d), np.nan)
     rng = np.random.default_rng(seed)
     lo = np.array([-math.pi if r is None else r[0] for r in fs.ranges])
@@ -306,9 +314,10 @@ def random_per_sample(problem, seed=None):
     return PHI, {"seed": seed}
 
 
-def mid_range(problem):
+def mid_range(problem: Problem) -> tuple[FloatArray, dict]:
     """The coordinate-wise middle of the feasible line runs, followed within the rate bound; (PHI, params)."""
-    fs, N, d, G = problem.feasible, problem.t.size, problem.d, problem.feasible.G
+    fs: PhiSets                                            # d >= 2: the search's sets
+    fs, N, d, G = problem.feasible, problem.t.size, problem.d, problem.feasible.G  # type: ignore[assignment,attr-defined]
     steps = _steps(problem)
     PHI = np.full((N, d), np.nan)
     line_u = -math.pi + DEFAULT_GRID_STEP * np.arange(int(round(TAU / DEFAULT_GRID_STEP)))
@@ -369,9 +378,10 @@ def mid_range(problem):
     return PHI, {"search": "coordinate-wise middle of the feasible line runs, 0.5 deg sampling"}
 
 
-def maximize(problem, objective):
+def maximize(problem: Problem, objective: Objective) -> tuple[FloatArray, dict]:
     """Maximise ``objective(arm, q)`` greedily along the path by the rate-limited pattern search; (PHI, params)."""
-    fs, N, d, arm = problem.feasible, problem.t.size, problem.d, problem.arm
+    fs: PhiSets                                            # d >= 2: the search's sets
+    fs, N, d, arm = problem.feasible, problem.t.size, problem.d, problem.arm  # type: ignore[assignment]
     rounds = problem.rounds
     steps = _steps(problem)
     PHI = np.full((N, d), np.nan)

@@ -344,7 +344,7 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
             if policy.pins_start():                     # a Constant's own eps is kept; the flags say where it hits
                 feasible = cut
     else:
-        feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid) if d else None
+        feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid) if d else None  # type: ignore[arg-type]
         phi0 = np.asarray(opts.phi, dtype=float) if opts.phi is not None else \
             np.cumsum(start[1:])[2:] if start is not None else None
     if start is not None:
