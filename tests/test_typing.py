@@ -13,7 +13,8 @@ count_annotations = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(count_annotations)
 
 #: Not annotated yet: the policies' choose (their bodies read FeasibleSets or PhiSets through the FeasibleSet
-#: protocol: mypy needs changes there; issue 24) and the obstacle policies' small methods.
+#: protocol: mypy needs changes there; issue 24), the obstacle policies' small methods, and the searches that
+#: take a policies.Problem (naming it would be an import cycle, tests/test_cycles.py).
 NOT_YET = {
     "redkin.planning.avoidance.Clearance.bind", "redkin.planning.avoidance.Clearance.choose",
     "redkin.planning.avoidance.Clearance.refuse", "redkin.planning.avoidance.Clearance.scene",
@@ -21,6 +22,8 @@ NOT_YET = {
     "redkin.planning.policies.Constant.choose", "redkin.planning.policies.CoupledPolicy.choose",
     "redkin.planning.policies.CoupledPolicy.inside_margin", "redkin.planning.policies.MidRange.choose",
     "redkin.planning.policies.RandomPerSample.choose",
+    "redkin.planning.search.constant", "redkin.planning.search.maximize", "redkin.planning.search.mid_range",
+    "redkin.planning.search.random_per_sample",
 }
 
 

@@ -60,12 +60,11 @@ import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import inverse, nlink
-from .objectives import DEFAULT_GRID_STEP, FULL_TURN, Objective
+from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .._typing import BoolArray, FloatArray
 
 if TYPE_CHECKING:
     from ..models.arm import ArmModel
-    from .policies import Problem
 
 __all__ = ["PhiSets", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
            "random_per_sample", "mid_range", "maximize", "work"]
@@ -270,12 +269,11 @@ def _steps(problem):
     return problem.rate * np.diff(problem.t)        # the bound on each |dphi_k| from sample i - 1 to i
 
 
-def constant(problem: Problem, seed: int | None = None) -> tuple[FloatArray, dict]:
+def constant(problem, seed=None):
     """phi held (``problem.phi0``, else one draw from the first reachable sample's grid); (PHI (N, d), params)."""
-    fs: PhiSets                                            # d >= 2: the search's sets
-    fs, N, d = problem.feasible, problem.t.size, problem.d  # type: ignore[assignment]
+    fs, N, d = problem.feasible, problem.t.size, problem.d
     PHI = np.full((N, d), np.nan)
-    params: dict = {}
+    params = {}
     phi0 = problem.phi0
     if phi0 is None:
         for i in range(N):
@@ -295,10 +293,9 @@ def constant(problem: Problem, seed: int | None = None) -> tuple[FloatArray, dic
     return PHI, params
 
 
-def random_per_sample(problem: Problem, seed: int | None = None) -> tuple[FloatArray, dict]:
+def random_per_sample(problem, seed=None):
     """A uniform draw per sample among random points of the range box, then the grid; (PHI, params)."""
-    fs: PhiSets                                            # d >= 2: the search's sets
-    fs, N, d = problem.feasible, problem.t.size, problem.d  # type: ignore[assignment]
+    fs, N, d = problem.feasible, problem.t.size, problem.d
     PHI = np.full((N, d), np.nan)
     rng = np.random.default_rng(seed)
     lo = np.array([-math.pi if r is None else r[0] for r in fs.ranges])
@@ -314,10 +311,9 @@ def random_per_sample(problem: Problem, seed: int | None = None) -> tuple[FloatA
     return PHI, {"seed": seed}
 
 
-def mid_range(problem: Problem) -> tuple[FloatArray, dict]:
+def mid_range(problem):
     """The coordinate-wise middle of the feasible line runs, followed within the rate bound; (PHI, params)."""
-    fs: PhiSets                                            # d >= 2: the search's sets
-    fs, N, d, G = problem.feasible, problem.t.size, problem.d, problem.feasible.G  # type: ignore[assignment,attr-defined]
+    fs, N, d, G = problem.feasible, problem.t.size, problem.d, problem.feasible.G
     steps = _steps(problem)
     PHI = np.full((N, d), np.nan)
     line_u = -math.pi + DEFAULT_GRID_STEP * np.arange(int(round(TAU / DEFAULT_GRID_STEP)))
@@ -378,10 +374,9 @@ def mid_range(problem: Problem) -> tuple[FloatArray, dict]:
     return PHI, {"search": "coordinate-wise middle of the feasible line runs, 0.5 deg sampling"}
 
 
-def maximize(problem: Problem, objective: Objective) -> tuple[FloatArray, dict]:
+def maximize(problem, objective):
     """Maximise ``objective(arm, q)`` greedily along the path by the rate-limited pattern search; (PHI, params)."""
-    fs: PhiSets                                            # d >= 2: the search's sets
-    fs, N, d, arm = problem.feasible, problem.t.size, problem.d, problem.arm  # type: ignore[assignment]
+    fs, N, d, arm = problem.feasible, problem.t.size, problem.d, problem.arm
     rounds = problem.rounds
     steps = _steps(problem)
     PHI = np.full((N, d), np.nan)
