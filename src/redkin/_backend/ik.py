@@ -11,6 +11,7 @@ twin, runs instead; the tests check that both agree.
 from __future__ import annotations
 
 import math
+from typing import Any
 import types
 
 __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
@@ -298,7 +299,7 @@ def base_points_kernel(P, Ti, out):
         out[i, 2] = (u * c0 + v * c1) + w * c2
 
 
-prange = range
+prange: Any = range                 # numba.prange where compiled
 ik_serial = ik_parallel = None   # (set when Numba is present)
 _base_points = None
 if NUMBA is not None:

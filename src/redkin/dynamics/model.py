@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.arm import joint_origins
+from ..models.arm import ArmModel, joint_origins
 
 __all__ = ["GRAVITY", "DynamicsModel", "dynamics_model", "merged_bodies"]
 
@@ -48,7 +48,7 @@ class DynamicsModel:
     packed: np.ndarray
     n_joints: int
     gravity: float = GRAVITY
-    up: np.ndarray = None
+    up: np.ndarray = None  # type: ignore[assignment]  # None: (0, 0, 1), set in __post_init__
 
     def __post_init__(self):
         if self.up is None:
@@ -59,9 +59,9 @@ class DynamicsModel:
         g.setflags(write=False)
         object.__setattr__(self, "_g", g)
 
-    def base_acceleration(self, gravity=True):
+    def base_acceleration(self, gravity: bool = True) -> np.ndarray:
         """The kernels' ``g`` (3,): the base's upward acceleration in O, ``gravity * up`` (m/s^2), or zeros."""
-        return self._g if gravity else NO_GRAVITY
+        return self._g if gravity else NO_GRAVITY  # type: ignore[attr-defined]  # set in __post_init__
 
 
 def merged_bodies(arm):
@@ -101,7 +101,7 @@ def _packed(arm):
     return DynamicsModel(P, len(arm.links) + 1, up=up)
 
 
-def dynamics_model(arm) -> DynamicsModel:
+def dynamics_model(arm: ArmModel) -> DynamicsModel:
     """The packed :class:`DynamicsModel` of ``arm`` (cached by value).
 
     Examples

@@ -38,8 +38,11 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from typing import Mapping
 
 import numpy as np
+
+from .._typing import ArrayLike, FloatArray
 
 from .arm import MAX_LINKS, ArmModel
 from .convention import JointConvention
@@ -88,10 +91,10 @@ class JointSpec:
     child: str
     origin: np.ndarray
     axis: np.ndarray
-    limits: tuple = None
-    velocity: float = None
-    effort: float = None
-    mimic: str = None
+    limits: tuple[float, float] | None = None
+    velocity: float | None = None
+    effort: float | None = None
+    mimic: str | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,11 +141,11 @@ class LoadedChain:
         """The robot's joint convention (also when it is the model's own, where ``arm.convention`` is None)."""
         return JointConvention(self.joint_names, self.signs, self.offsets, tuple(self.locked.items()))
 
-    def to_urdf_cfg(self, q):
+    def to_urdf_cfg(self, q: ArrayLike) -> dict[str, FloatArray]:
         """Robot joint values ``{name: (...) array}`` of model configurations ``q`` (..., 1 + n) (rad), locks included."""
         return self.convention.to_robot(q, locked=True)
 
-    def from_urdf_cfg(self, cfg):
+    def from_urdf_cfg(self, cfg: Mapping[str, ArrayLike]) -> FloatArray:
         """Model configurations (..., 1 + n) of robot joint values ``{name: value}`` (rad)."""
         return self.convention.from_robot({k: v for k, v in cfg.items() if k in self.joint_names})
 
@@ -421,7 +424,7 @@ def detect(tree, base=None, tip=None, lock=None, tol=None, name=None) -> LoadedC
     conv = JointConvention(tuple(names), tuple(signs), tuple(offsets), tuple(lock.items()))
     default = tuple(f"joint_{k + 1}" for k in range(len(names)))
     if conv.is_identity and conv.names == default:
-        conv = None                                    # redkin's own file (to_urdf): the model's convention
+        conv = None  # type: ignore[assignment]        # redkin's own file (to_urdf): the model's convention
     Tb_arm = None if np.array_equal(Tb, np.eye(4)) else Tb
     try:
         arm = ArmModel(base_height, tuple(links), lim, spd, name=name or tree.name or "robot", inertia=inertia,

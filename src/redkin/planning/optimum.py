@@ -24,14 +24,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
 
 from .._numeric import as_points
+from .._typing import ArrayLike, Branch, FloatArray
+from ..models.arm import ArmModel
 from ..kinematics import inverse
 from . import objectives as _objectives
-from .objectives import DEFAULT_GRID_STEP
+from .objectives import DEFAULT_GRID_STEP, Objective
 
 __all__ = ["BestEps", "Best", "best_eps", "TIE_RTOL"]
 
@@ -84,7 +86,7 @@ class BestEps:
     """
 
     p: np.ndarray
-    objective: object
+    objective: Objective
     eps: np.ndarray
     value: np.ndarray
     q: np.ndarray
@@ -96,7 +98,7 @@ class BestEps:
         return bool(np.isfinite(self.value).any())
 
     @property
-    def best(self):
+    def best(self) -> Best | None:
         """The best branch with its ties (:class:`Best`), or None if no branch reaches the target."""
         if not self.ok:
             return None
@@ -147,8 +149,10 @@ def _branches(branch):
     return sorted({inverse.branch_index(b) for b in branch})
 
 
-def best_eps(arm, p, objective="manipulability", branch="all", eps_range=None, grid_step=DEFAULT_GRID_STEP,
-             iterations=40) -> BestEps:
+def best_eps(arm: ArmModel, p: ArrayLike, objective: str | Objective | Callable[[ArmModel, FloatArray], ArrayLike] = "manipulability",
+             branch: Branch | str = "all", eps_range: tuple[float, float] | None = None,
+             grid_step: float = DEFAULT_GRID_STEP,
+             iterations: int = 40) -> BestEps:
     """The eps maximising an objective for one target, on every branch, with ties between branches reported.
 
     Parameters
