@@ -118,8 +118,8 @@ def main(argv=None):
     n = 100_000
     tr = sine_trajectory((n - 1) * 0.01, 0.01)
     lim = ModuleLimits(IDS, arm.limits[:, 0], arm.limits[:, 1], arm.speed_limits, [10.0] * 4)
-    t_vec = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.ok), repeat=args.repeat)
-    t_pos = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.ok, torque=False), repeat=args.repeat)
+    t_vec = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.valid), repeat=args.repeat)
+    t_pos = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.valid, torque=False), repeat=args.repeat)
     t0 = time.perf_counter()
     naive_check(arm, tr.t, tr.q, lim)
     t_naive = time.perf_counter() - t0

@@ -33,10 +33,10 @@ def main(argv=None):
         for pol in ("manipulability", "limits", "mid-range"):
             sec = best_time(lambda: arm.track(line, args.dt, pol), repeat=args.repeat)
             tr = arm.track(line, args.dt, pol)
-            pair = tr.ok[1:] & tr.ok[:-1]
+            pair = tr.valid[1:] & tr.valid[:-1]
             rate = float(np.abs(np.diff(tr.phi, axis=0))[pair].max() / args.dt) if pair.any() else float("nan")
             base.setdefault(pol, sec)
-            rows.append([f"n = {n}, {pol}", f"{tr.t.size}", f"{int(tr.ok.sum())}", f"{sec:.3f} s",
+            rows.append([f"n = {n}, {pol}", f"{tr.t.size}", f"{int(tr.valid.sum())}", f"{sec:.3f} s",
                          f"{sec / base[pol]:.1f}x", f"{rate:.4f}", f"{np.nanmean(tr.manipulability):.5f}"])
     print_table(f"track a 1 s line, dt = {args.dt} s (ratio: to n = 3 in this run)",
                 ["case", "samples", "valid", "time", "vs n = 3", "max |dphi/dt| rad/s", "mean M m^3"], rows)

@@ -237,15 +237,15 @@ def bench_scenes(arm, n, dt):
             s["clear"] += bool(np.nanmin(c) >= MARGIN - 1e-9)
             s["min"].append(float(np.nanmin(c)))
             s["mean"].append(float(np.nanmean(c)))
-            s["err"].append(float(np.nanmax(np.linalg.norm(arm.position(tr.q[tr.ok]) - tr.p[tr.ok], axis=1))))
+            s["err"].append(float(np.nanmax(np.linalg.norm(arm.position(tr.q[tr.valid]) - tr.p[tr.valid], axis=1))))
             if pol == "clearance":
                 none = np.zeros(t.size, dtype=bool)
                 none[tr.params["unavoidable"]] = True
                 own = tr.self_clearance
                 hit = ~none & ((np.nan_to_num(c, nan=-1) < MARGIN - 1e-9) | (np.nan_to_num(own, nan=-1) < -1e-9))
-                if exists and (hit.any() or not tr.ok.all()):
+                if exists and (hit.any() or not tr.valid.all()):
                     violations.append(seed)
-                unflagged.append(int(np.count_nonzero(none & tr.meets)))
+                unflagged.append(int(np.count_nonzero(none & tr.ok)))
                 n_none.append(int(none.sum()))
             if pol == "repulsive":
                 drift.append(tr.params["drift_max"])

@@ -179,7 +179,7 @@ class Arm(ArmModel):
         --------
         >>> from redkin import paths
         >>> tr = powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
-        >>> tr.q.shape, bool(tr.ok.all())
+        >>> tr.q.shape, bool(tr.valid.all())
         ((31, 4), True)
         """
         return _track(self, path, dt, policy, branch, duration=duration, eps_range=eps_range, start=start, rest=rest,

@@ -74,7 +74,7 @@ def test_traj_reads_what_track_writes(tmp_path):
     back = load_trajectory(arm, str(tmp_path / "q.csv"))
     assert np.array_equal(back.q, tr.q) and back.branch == tr.branch
     eq43 = load_trajectory(arm, "eq43")
-    assert eq43.ok.all() and eq43.policy.name == "manipulability"
+    assert eq43.valid.all() and eq43.policy.name == "manipulability"
 
 
 @pytest.mark.parametrize("content,words", [

@@ -7,5 +7,5 @@ from hardware.cases import eq43_lwa
 @pytest.fixture(scope="session")
 def traj():
     tr = eq43_lwa()
-    assert tr.ok.all()
+    assert tr.valid.all()
     return tr

@@ -26,7 +26,7 @@ EQ43 = dict(max_acc=EQ43_MAX_ACC)
 
 def head(traj, n):
     """The first n samples of a trajectory (an object with t, q, ok)."""
-    return SimpleNamespace(t=traj.t[:n], q=traj.q[:n], ok=traj.ok[:n])
+    return SimpleNamespace(t=traj.t[:n], q=traj.q[:n], ok=traj.valid[:n])
 
 
 def motion_received(bus, after=None):
@@ -287,7 +287,7 @@ def test_a_trajectory_over_the_arm_limit_is_refused_with_zero_motion_frames(traj
 
 def test_a_trajectory_over_the_speed_limit_is_refused(traj):
     fast = ARM.track(Path(paths.eq43().fn, 2.0, 0.3, "eq43"), 0.01, "limits", (1, 1))   # period 3 s: 2.46 rad/s
-    assert fast.ok.all()
+    assert fast.valid.all()
     e = refused(fast, fast.q[0], r"q\d \(joint \d\) would move at [\d.]+ rad/s, above its limit 2 rad/s")
     assert e.limit == "arm speed"
 

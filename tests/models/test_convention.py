@@ -87,7 +87,7 @@ def test_trajectory_csv_in_the_robot_convention_replays_through_yourdfpy():
     p0 = np.array([0.30, 0.05, 0.25])
     line = redkin.paths.line(p0, p0 + [0.0, 0.1, 0.05], 1.0)
     tr = arm.track(line, 0.02, "manipulability", branch=(1, -1))
-    assert tr.ok.all()
+    assert tr.valid.all()
     buf = io.StringIO()
     tr.to_csv(buf, convention="robot")
     text = buf.getvalue()

@@ -41,9 +41,9 @@ def test_clearance_never_collides_where_a_free_continuous_eps_exists(runs):
         tr = trs["clearance"]
         none = np.zeros(tr.t.size, dtype=bool)
         none[tr.params["unavoidable"]] = True
-        assert none.any() and not tr.meets[none].any()              # flagged where no eps is collision-free
+        assert none.any() and not tr.ok[none].any()              # flagged where no eps is collision-free
         if exists:
-            assert tr.ok.all(), seed
+            assert tr.valid.all(), seed
             assert tr.clearance[~none].min() >= MARGIN - 1e-9, (seed, tr.clearance[~none].min())
             assert self_clearance(arm, tr.q[~none]).min() >= -1e-9, seed
             assert tr.flags["collision"][~none].all() and tr.flags["self_collision"][~none].all(), seed
@@ -64,11 +64,11 @@ def test_every_valid_sample_meets_the_path(runs):
     for seed, _, _, trs in out:
         for name in ("constant", "clearance"):
             tr = trs[name]
-            err = np.linalg.norm(arm.position(tr.q[tr.ok]) - tr.p[tr.ok], axis=1)
+            err = np.linalg.norm(arm.position(tr.q[tr.valid]) - tr.p[tr.valid], axis=1)
             assert err.max() <= 1e-9, (seed, name)
         # the resolved-rate baseline integrates q: it drifts, and says by how much
         tr = trs["repulsive"]
-        err = np.linalg.norm(arm.position(tr.q[tr.ok]) - tr.p[tr.ok], axis=1)
+        err = np.linalg.norm(arm.position(tr.q[tr.valid]) - tr.p[tr.valid], axis=1)
         assert abs(err.max() - tr.params["drift_max"]) <= 1e-12 and 0 < err.max() < 5e-3
 
 

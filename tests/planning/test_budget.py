@@ -33,7 +33,7 @@ def test_a_rate_bound_beyond_the_grid_means_unbounded(arm):
     assert big.params["eps_rate_unbounded"] is True and big.params["eps_rate"] == 1e4
     for policy in ("limits", "manipulability"):
         tr = track(arm, paths.eq44(), 0.05, policy, eps_rate=1e300)
-        assert tr.ok.all()
+        assert tr.valid.all()
 
 
 def test_a_tiny_rate_bound_is_a_constant_eps_not_a_crash(arm):
@@ -43,7 +43,7 @@ def test_a_tiny_rate_bound_is_a_constant_eps_not_a_crash(arm):
     a = track(arm, paths.eq43(), 0.01, "manipulability", eps_rate=1e-300, self_collision=False)
     b = track(arm, paths.eq43(), 0.01, "manipulability", eps_rate=1e-6, self_collision=False)
     np.testing.assert_array_equal(a.eps, b.eps)              # every bound this small gives the same DP
-    assert np.ptp(a.eps[a.ok]) < 1e-9
+    assert np.ptp(a.eps[a.valid]) < 1e-9
 
 
 def test_estimate_follows_the_dp_knots():

@@ -29,15 +29,15 @@ def test_eps_range_holds_for_every_policy(arms, eq_paths, policy, arm_name):
     arm = arms[arm_name]
     for pname in ("eq43", "eq44"):
         tr = track(arm, eq_paths[pname], DT, policy, eps_range=RANGE)
-        assert np.all(_in(tr.eps[tr.ok], RANGE)), (pname, tr.eps[tr.ok].min(), tr.eps[tr.ok].max())
+        assert np.all(_in(tr.eps[tr.valid], RANGE)), (pname, tr.eps[tr.valid].min(), tr.eps[tr.valid].max())
         # a sample is valid only if its set, cut to the range, holds an eps (the set exactly as the IK sees it)
         cut = feasible_sets(arm, tr.p, tr.branch, eps_range=RANGE)
-        assert not np.any(tr.ok & (cut.counts == 0))
+        assert not np.any(tr.valid & (cut.counts == 0))
 
 
 def test_eps_range_invalidates_what_it_excludes(arms, eq_paths):
     tr = track(arms["lwa"], eq_paths["eq43"], DT, "manipulability", eps_range=RANGE)
-    assert not tr.ok.any()                                    # no branch of the LWA arm holds the tool level here
+    assert not tr.valid.any()                                    # no branch of the LWA arm holds the tool level here
     full = track(arms["paper"], eq_paths["eq43"], DT, "manipulability", eps_range=(0.0, 7.0))
     assert full == track(arms["paper"], eq_paths["eq43"], DT, "manipulability")   # 2 pi or more: no cut
 
@@ -54,7 +54,7 @@ def test_a_heavier_preference_brings_eps_nearer(arms, eq_paths, make):
     dist = []
     for w in (0.0, 0.3, 3.0):
         tr = track(arm, eq_paths["eq43"], DT, make(w))
-        assert tr.ok.all()
+        assert tr.valid.all()
         dist.append(float(np.mean(np.abs((tr.eps - E0 + PI) % (2 * PI) - PI))))
     assert dist[0] > dist[1] > dist[2] and dist[2] < 0.5 * dist[0], dist
 
@@ -77,15 +77,15 @@ def test_the_default_margin_keeps_off_the_limits_where_it_can(arms, eq_paths):
     for branch in [(1, 1), (1, -1)]:
         bare = track(arm, eq_paths["eq43"], DT, Manipulability(limit_margin=0.0), branch, self_collision=False)
         tr = track(arm, eq_paths["eq43"], DT, Manipulability(), branch, self_collision=False)
-        np.testing.assert_array_equal(tr.ok, bare.ok)        # the margin never costs a sample
+        np.testing.assert_array_equal(tr.valid, bare.valid)        # the margin never costs a sample
         lim = arm.limits
         off = np.minimum(tr.q - lim[:, 0], lim[:, 1] - tr.q)[:, 1:].min(axis=1)
         off_bare = np.minimum(bare.q - lim[:, 0], lim[:, 1] - bare.q)[:, 1:].min(axis=1)
         inner = feasible_sets(arm.with_limits([lim[0]] + [(lo + math.radians(1), hi - math.radians(1))
                                                          for lo, hi in lim[1:]]), tr.p, branch)
-        can = tr.ok & (inner.counts > 0)
+        can = tr.valid & (inner.counts > 0)
         assert np.all(off[can] >= math.radians(1) - 1e-6), off[can].min()
-        assert np.sum(off_bare[tr.ok] < math.radians(1) - 1e-9) > 5 * np.sum(off[tr.ok] < math.radians(1) - 1e-9)
+        assert np.sum(off_bare[tr.valid] < math.radians(1) - 1e-9) > 5 * np.sum(off[tr.valid] < math.radians(1) - 1e-9)
 
 
 def test_a_function_is_maximised_like_an_objective(arms, eq_paths):
@@ -117,7 +117,7 @@ def test_start_is_where_the_arm_is(arms, policy):
         q_now = arm.ik(p0, e_now, base=branch[0], elbow=branch[1]).q
         path = paths.line(p0, p1, profile="quintic", max_speed=0.2, max_accel=0.5)
         tr = track(arm, path, DT, policy, start=q_now, **options)
-        assert tr.branch == branch and tr.ok[0]
+        assert tr.branch == branch and tr.valid[0]
         np.testing.assert_allclose(tr.q[0], q_now, atol=1e-9)           # no jump at the start
         assert tr.params["start"]["eps"] == pytest.approx(e_now, abs=1e-8)
         assert tr.params["start"]["offset"] == pytest.approx(0.0, abs=1e-12)
@@ -164,4 +164,4 @@ def test_a_constant_with_its_own_eps_keeps_it_and_takes_the_branch_of_start(arms
     p0 = np.array([0.35, 0.1, 0.35])
     q_now = arm.ik(p0, 0.4, base=1, elbow=-1).q
     tr = track(arm, paths.line(p0, p0 + [0, 0.05, 0], 1.0), DT, "constant", eps=0.1, start=q_now)
-    assert tr.branch == (1, -1) and tr.ok.all() and np.allclose(tr.eps, 0.1) and tr.params["start"]["eps"] is None
+    assert tr.branch == (1, -1) and tr.valid.all() and np.allclose(tr.eps, 0.1) and tr.params["start"]["eps"] is None

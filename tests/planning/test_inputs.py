@@ -38,11 +38,11 @@ def test_lo_equal_hi_limits_constant_matches_the_other_policies():
             warnings.simplefilter("ignore", RuntimeWarning)
             opts = {"constant": {"eps": eps}, "mid-range": {"start": eps}}.get(policy, {})
             tr = track(arm, path, 0.25, policy, branch=(1, -1), **opts)
-        valid[policy] = int(tr.ok.sum())
-        np.testing.assert_allclose(tr.q[tr.ok, 1:], np.broadcast_to([0.5, -1.0, 0.3], (valid[policy], 3)), atol=1e-9)
+        valid[policy] = int(tr.valid.sum())
+        np.testing.assert_allclose(tr.q[tr.valid, 1:], np.broadcast_to([0.5, -1.0, 0.3], (valid[policy], 3)), atol=1e-9)
     assert valid == {"constant": 5, "manipulability": 5, "mid-range": 5}
     tr = track(arm, path, 0.25, "constant", branch=(1, -1), eps=eps + 1e-6)    # off the set: invalid
-    assert not tr.ok.any()
+    assert not tr.valid.any()
 
 
 @pytest.mark.parametrize("fn", [paths.eq43, paths.eq44])

@@ -73,7 +73,7 @@ def brute(n, p, f, G):
 def test_reaches_the_path_continuously(n, policy):
     tr = tracked(n, policy)
     assert isinstance(tr, Trajectory) and tr.q.shape == (tr.t.size, 1 + n) and tr.phi.shape == (tr.t.size, n - 2)
-    ok = tr.ok
+    ok = tr.valid
     # constant: where the held phi is feasible; random draws: a limited joint crossing its gap is invalid
     assert ok.mean() >= {"constant": 0.3, "random-per-sample": 0.5}.get(policy, 0.9) and ok[10]
     err = np.linalg.norm(dh_position(ARMS[n], tr.q[ok]) - tr.p[ok], axis=1)
@@ -117,8 +117,8 @@ def test_policies_do_what_they_say(n):
     c = tracked(n, "constant")
     phi = np.array(c.params["phi"])
     sol = nlink.ik_all_n(arm, c.p, phi, branch=0)
-    np.testing.assert_array_equal(c.ok, sol.ok)           # valid exactly where the held phi is feasible
-    assert np.all(c.phi[c.ok] == phi)
+    np.testing.assert_array_equal(c.valid, sol.ok)           # valid exactly where the held phi is feasible
+    assert np.all(c.phi[c.valid] == phi)
     r = tracked(n, "random-per-sample")
     assert r == arm.track(LINE, DT, "random-per-sample", seed=1)
 
@@ -161,9 +161,9 @@ def test_start_and_ranges(n):
     free = tracked(n, "manipulability")
     assert np.any((free.phi < rng[:, 0]) | (free.phi > rng[:, 1]))   # the unrestricted choice leaves it
     tr = arm.track(LINE, DT, "manipulability", phi_range=rng)
-    assert tr.ok.all() and np.all((tr.phi >= rng[:, 0] - 1e-12) & (tr.phi <= rng[:, 1] + 1e-12))
+    assert tr.valid.all() and np.all((tr.phi >= rng[:, 0] - 1e-12) & (tr.phi <= rng[:, 1] + 1e-12))
     tr = arm.track(LINE, DT, "mid-range", eps_range=(-0.35, 0.35))          # the tool within 20 deg of horizontal
-    assert tr.ok.any() and np.all(np.abs(tr.eps[tr.ok]) <= 0.35 + 1e-12)
+    assert tr.valid.any() and np.all(np.abs(tr.eps[tr.valid]) <= 0.35 + 1e-12)
 
 
 @pytest.mark.parametrize("n", [4, 5])
@@ -179,7 +179,7 @@ def test_files_and_torques(n):
         np.testing.assert_array_equal(getattr(back, k), getattr(tr, k))
     assert back.branch == tr.branch
     assert Trajectory.from_json(tr.to_json(), arm) == tr
-    ok = tr.ok
+    ok = tr.valid
     assert tr.tau.shape == (tr.t.size, 1 + n)
     np.testing.assert_allclose(tr.tau[ok], dynamics.inverse_dynamics(arm, tr.q[ok], tr.qd[ok], tr.qdd[ok]),
                                rtol=0, atol=1e-12)
@@ -213,7 +213,7 @@ def test_n3_phi_and_n2():
     assert "phi" not in buf.getvalue().splitlines()[0] and '"phi"' not in tr.to_json()   # n = 3 files unchanged
     arm2 = redkin.YawPlanarArm(0.3, (0.4, 0.3))                       # no redundancy: the IK, eps = q2 + q3
     tr = arm2.track(paths.line([0.4, 0.0, 0.4], [0.4, 0.2, 0.5], 1.0), 0.1)
-    assert tr.ok.all() and tr.phi.shape == (tr.t.size, 0)
+    assert tr.valid.all() and tr.phi.shape == (tr.t.size, 0)
     np.testing.assert_allclose(dh_position(arm2, tr.q), tr.p, atol=1e-9)
     np.testing.assert_allclose(tr.eps, tr.q[:, 1] + tr.q[:, 2], atol=1e-12)
     assert Trajectory.from_json(tr.to_json(), arm2) == tr

@@ -17,6 +17,6 @@ def test_a_tracked_line_lies_on_the_path(policy):
     p0 = arm.position(q_now)
     line = paths.line(p0, p0 + [-0.05, 0.1, 0.05], profile="quintic", max_speed=0.1, max_accel=0.3)
     tr = arm.track(line, dt=0.01, start=q_now, policy=policy)
-    assert np.all(tr.ok)
+    assert np.all(tr.valid)
     np.testing.assert_allclose(tr.q[0], q_now, atol=1e-12)
     np.testing.assert_allclose(ref_position(arm, tr.q), tr.p, atol=1e-9)

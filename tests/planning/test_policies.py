@@ -140,7 +140,7 @@ def test_a_new_policy_is_a_small_subclass(arms, eq_paths):
             return Choice(problem.feasible.nearest(np.full(problem.t.size, self.eps)))
 
     tr = track(arms["2.2"], eq_paths["eq43"], 0.05, Preferred(eps=2.5), self_collision=False)
-    assert tr.ok.all() and tr.policy == Preferred(2.5) and tr.report()["policy"] == "preferred"
+    assert tr.valid.all() and tr.policy == Preferred(2.5) and tr.report()["policy"] == "preferred"
     rr = redundancy.redundant_ranges(tr.arm, tr.p)
     for r, e in zip(rr, tr.eps):                 # 2.5 when feasible, else the nearest end of the set
         (lo, hi), = r.intervals((1, 1))
@@ -153,7 +153,7 @@ def test_a_new_policy_is_a_small_subclass(arms, eq_paths):
 # --------------------------------------------------------------------------------------------
 def test_constant_given_eps_is_held_wrapped(arms, eq_paths):
     tr = track(arms["paper"], eq_paths["eq43"], 0.05, Constant(eps=-0.5 + 2 * PI))
-    assert tr.ok.all() and tr.params["eps"] == pytest.approx(-0.5, abs=1e-15)
+    assert tr.valid.all() and tr.params["eps"] == pytest.approx(-0.5, abs=1e-15)
     np.testing.assert_allclose(tr.eps, -0.5, atol=1e-12)
     assert "drawn" not in tr.params
 
@@ -163,8 +163,8 @@ def test_constant_random_draw_is_seeded_and_feasible(arms, eq_paths):
     b = track(arms["2.2"], eq_paths["eq43"], DT, Constant(seed=3))
     c = track(arms["2.2"], eq_paths["eq43"], DT, Constant(seed=4))
     assert a.params["eps"] == b.params["eps"] != c.params["eps"] and a.params["drawn"] and a.params["seed"] == 3
-    assert a.ok[0]
-    assert np.all(a.eps[a.ok] == a.params["eps"])
+    assert a.valid[0]
+    assert np.all(a.eps[a.valid] == a.params["eps"])
     (lo, hi), = redundancy.redundant_range(a.arm, a.p[0]).intervals((1, 1))
     assert lo <= a.params["eps"] <= hi
 
@@ -177,7 +177,7 @@ def test_random_per_sample_draws_uniformly_inside_the_set(arms, eq_paths):
         (lo, hi), = r.intervals((1, 1))
         u.append((inverse.wrap(e - lo)) / (hi - lo))
     u = np.array(u)
-    assert tr.ok.all() and np.all((u >= 0) & (u <= 1))
+    assert tr.valid.all() and np.all((u >= 0) & (u <= 1))
     hist = np.histogram(u, bins=5, range=(0, 1))[0]
     assert hist.min() > 0.1 * u.size                                   # spread over the whole interval
     assert track(arms["2.2"], eq_paths["eq43"], DT, "random-per-sample", seed=0, self_collision=False) == tr
@@ -234,13 +234,13 @@ def test_mid_range_keeps_its_start_on_a_full_circle(arms, eq_paths):
 def _const_manip(arm, path, eps):
     """Mean manipulability of a constant-eps trajectory; -inf if it leaves the feasible set."""
     tr = track(arm, path, DT, "constant", eps=eps)
-    return tr.manipulability.mean() if tr.ok.all() else -np.inf
+    return tr.manipulability.mean() if tr.valid.all() else -np.inf
 
 
 @pytest.mark.parametrize("p", ["eq43", "eq44"])
 def test_manipulability_policy_beats_every_constant(run, arms, eq_paths, p):
     tr = run("paper", p, "manipulability")
-    assert tr.ok.all()
+    assert tr.valid.all()
     best = max(_const_manip(arms["paper"], eq_paths[p], e) for e in CONSTANTS)
     assert np.isfinite(best)                       # some constant is feasible on the preset arm
     assert tr.manipulability.mean() >= best
@@ -268,7 +268,7 @@ def _const_margin(arm, path, eps):
 @pytest.mark.parametrize("p", ["eq43", "eq44"])
 def test_limits_policy_beats_every_constant(run, arms, eq_paths, p):
     tr = run("2.2", p, "limits")
-    assert tr.ok.all()                            # +-2.2 rad still lets branch (+1, +1) through
+    assert tr.valid.all()                            # +-2.2 rad still lets branch (+1, +1) through
     got = np.min(_pitch_margin(tr.arm, tr.q))
     assert got >= max(_const_margin(arms["2.2"], eq_paths[p], e) for e in CONSTANTS)
     assert got >= max(_const_margin(arms["2.2"], eq_paths[p], e) for e in np.radians(np.arange(-180, 180, 1)))
@@ -278,7 +278,7 @@ def test_limits_policy_beats_every_constant(run, arms, eq_paths, p):
 @pytest.mark.parametrize("p", ["eq43", "eq44"])
 def test_manipulability_policy_respects_limits_and_beats_constants_on_22(run, arms, eq_paths, p):
     tr = run("2.2", p, "manipulability")
-    assert tr.ok.all()
+    assert tr.valid.all()
     feasible = [_const_manip(arms["2.2"], eq_paths[p], e) for e in np.radians(np.arange(-180, 180, 1))]
     assert tr.manipulability.mean() >= max(feasible)
 
@@ -302,7 +302,7 @@ def test_uncoupled_policy_is_the_per_sample_optimum(arms, eq_paths):
     """eps_rate = inf: at every sample the manipulability is the dense scan's maximum (to its resolution)."""
     tr = track(arms["paper"], eq_paths["eq43"], 0.05, "manipulability", eps_rate=math.inf, self_collision=False)
     brute, _ = _dense_scan(arms["paper"], tr.p, arms["paper"].manipulability)
-    assert tr.ok.all()
+    assert tr.valid.all()
     assert np.all(tr.manipulability >= brute - 1e-12) and np.all(tr.manipulability <= brute + 1e-9)
     coupled = track(arms["paper"], eq_paths["eq43"], 0.05, "manipulability", self_collision=False)
     assert coupled.manipulability.mean() <= tr.manipulability.mean()
@@ -319,7 +319,7 @@ def test_uncoupled_limits_is_the_per_sample_best_margin(arms, eq_paths):
     arm = arms["2.2"]
     tr = track(arm, eq_paths["eq44"], 0.05, LimitMargin(eps_rate=math.inf))
     brute, _ = _dense_scan(arm, tr.p, lambda q: _pitch_margin(arm, q))
-    ok = tr.ok
+    ok = tr.valid
     got = _pitch_margin(arm, tr.q[ok])
     assert np.all(got >= brute[ok] - 0.003) and np.all(got <= brute[ok] + 1e-4)
     assert np.mean(got >= brute[ok] - 1e-9) > 0.9
@@ -362,7 +362,7 @@ def test_eps_rate_is_bounded(run, pol):
 def test_a_tighter_rate_bound_is_kept(arms, eq_paths):
     tr = track(arms["paper"], eq_paths["eq43"], DT, Manipulability(eps_rate=0.2), self_collision=False)
     rate = np.abs(np.diff(tr.eps) / np.diff(tr.t))
-    assert tr.ok.all() and rate.max() <= 0.2 + 1e-9
+    assert tr.valid.all() and rate.max() <= 0.2 + 1e-9
     assert tr.params["eps_rate"] == 0.2
 
 

@@ -73,7 +73,7 @@ def test_retimed_within_every_limit_on_the_path(name):
     tr, rt = cases()[name]
     key = name.split("-")[0]
     arm = rt.arm
-    assert tr.ok.all() and rt.ok.all()
+    assert tr.valid.all() and rt.valid.all()
     # the written samples: joint limits, speed, acceleration (finite differences of q, and the written rates)
     q, t = rt.q, rt.t
     assert np.allclose(np.diff(t), DT, rtol=0, atol=1e-12)
@@ -199,7 +199,7 @@ def test_retime_options_and_values():
     tr = ARM.track(paths.eq43(), 0.05, "manipulability")
     rt = tr.retime(accel=5.0, dt=0.02, torque=False)
     assert rt.dt == 0.02 and rt.params["retime"]["limits"]["torque"] is None
-    assert rt == redkin.Trajectory.from_json(rt.to_json(), rt.arm) and rt.retime(accel=5.0, torque=False).ok.all()
+    assert rt == redkin.Trajectory.from_json(rt.to_json(), rt.arm) and rt.retime(accel=5.0, torque=False).valid.all()
     assert np.all(np.abs(rt.qdd) <= 5.0 * (1 + 1e-9))
     assert rt.report()["accel_exceeded"] and all(x["limit"] == 0.8 for x in rt.report()["accel_exceeded"])
     assert ARM.accel_limits.tolist() == [0.8] * 4

@@ -78,7 +78,7 @@ def test_summary_text(arms, eq_paths):
 def test_invalid_spans_and_their_reasons(run):
     tr = run("lwa", "eq43", "manipulability")
     rep = tr.report()
-    assert sum(s["samples"] for s in rep["invalid_spans"]) == (~tr.ok).sum()
+    assert sum(s["samples"] for s in rep["invalid_spans"]) == (~tr.valid).sum()
     assert rep["invalid_spans"][0]["t_start"] == 0.0
     assert f"invalid 0.000-{rep['invalid_spans'][0]['t_end']:.3f} s" in tr.summary()
 

@@ -127,7 +127,7 @@ def test_joint_move_is_rest_to_rest_within_the_bounds(profile):
     np.testing.assert_allclose(tr.q, q0 + s[:, None] * (q1 - q0), atol=1e-12)
     np.testing.assert_allclose(tr.p, arm.position(tr.q), atol=1e-15)
     np.testing.assert_allclose(tr.path(tr.t), tr.p, atol=1e-15)
-    assert tr.ok.all() and tr.report()["continuity"]["ok"] and tr.policy.name == "joint-move"
+    assert tr.valid.all() and tr.report()["continuity"]["ok"] and tr.policy.name == "joint-move"
 
 
 def test_joint_move_defaults_and_checks():
@@ -152,7 +152,7 @@ def test_track_a_timed_line_from_where_the_arm_is():
     path = paths.line(p0, p0 + [-0.05, 0.1, 0.05], profile="quintic", max_speed=0.1, max_accel=0.3)
     for policy in ("constant", "manipulability"):
         tr = track(arm, path, 0.01, policy, start=q_now)
-        assert tr.ok.all() and tr.branch == (1, -1) and tr.params["rest"] is True
+        assert tr.valid.all() and tr.branch == (1, -1) and tr.params["rest"] is True
         np.testing.assert_allclose(tr.q[0], q_now, atol=1e-9)
         # at rest at both ends (q' from the samples, first order: the path's own speed at dt / 2 is ~1e-5 m/s)
         qd = np.gradient(tr.q, tr.t, axis=0)
@@ -215,7 +215,7 @@ def test_jerk_move_defaults_and_errors():
     tr = arm.joint_move([0, 0.5, -1.0, 0.2], [0.8, 0.9, -1.4, 0.6], profile="jerk")
     assert tr.params["max_accel"] == [0.8] * 4 and tr.params["max_jerk"] == pytest.approx([8.0] * 4)
     _jerk_checks(tr, 2.0, 0.8, 8.0)
-    assert tr.policy.name == "joint-move" and tr.ok.all()
+    assert tr.policy.name == "joint-move" and tr.valid.all()
     assert pickle.loads(pickle.dumps(tr)) == tr
     with pytest.raises(ValueError, match="finite max_accel"):
         arm.with_limits(accel_limits=[np.inf] * 4).joint_move([0, 0, 0, 0], [0.1, 0, 0, 0], profile="jerk")

@@ -17,7 +17,7 @@ def test_scaled_down_limits_eq44_within_limits_or_says_where():
     assert not plain.report()["torque"]["ok"]
     bounded = weak.track(paths.eq44(), 0.02, "manipulability", torque_limits=True)
     info = bounded.params["torque_limits"]
-    assert bounded.ok.all()
+    assert bounded.valid.all()
     assert info["ok"] == bounded.report()["torque"]["ok"]
     assert info["ok"] and np.nanmax(np.abs(bounded.tau[:, 1])) <= weak.torque_limits[1]
 

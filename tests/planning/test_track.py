@@ -39,7 +39,7 @@ def test_a_user_policy_runs_on_three_links_exactly():
     arm = redkin.powercube("lwa")
     tr = track(arm, paths.eq43(), 0.05, Preferred(angle=2.0), self_collision=False)   # the plain exact sets
     rr = redundancy.redundant_ranges(arm, tr.p)
-    for r, e, ok in zip(rr, tr.eps, tr.ok):          # 2.0 when feasible, else the nearest end of the exact set
+    for r, e, ok in zip(rr, tr.eps, tr.valid):          # 2.0 when feasible, else the nearest end of the exact set
         ivs = r.intervals((1, 1))
         assert ok == bool(ivs)
         if ivs:
@@ -47,18 +47,18 @@ def test_a_user_policy_runs_on_three_links_exactly():
             d = [0.0 if (2.0 - lo) % (2 * math.pi) <= hi - lo else min(abs(wrap(2.0 - lo)), abs(wrap(2.0 - hi)))
                  for lo, hi in ivs]                    # the cyclic distance of 2.0 to the set
             assert abs(float(wrap(e - 2.0))) == pytest.approx(min(d), abs=1e-8)
-    np.testing.assert_allclose(dh_position(arm, np.nan_to_num(tr.q))[tr.ok], tr.p[tr.ok], atol=1e-9)
+    np.testing.assert_allclose(dh_position(arm, np.nan_to_num(tr.q))[tr.valid], tr.p[tr.valid], atol=1e-9)
 
 
 def test_a_user_policy_runs_on_four_links():
     free = redkin.YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15))                   # no joint limits (the docs' arm)
     tr = track(free, LINE, 0.05, Preferred(angle=0.5))
-    assert tr.ok.all() and tr.q.shape == (21, 5) and tr.phi.shape == (21, 2)
+    assert tr.valid.all() and tr.q.shape == (21, 5) and tr.phi.shape == (21, 2)
     np.testing.assert_allclose(dh_position(free, tr.q), tr.p, atol=1e-9)      # on the path, independently
     phi = np.cumsum(tr.q[:, 1:], axis=1)[:, 2:]                                # the link angles from q itself
     np.testing.assert_allclose(phi, 0.5, atol=1e-9)                            # feasible everywhere here: held
     tr = track(ARM4, LINE, 0.05, Preferred(angle=0.5))                         # +-1.97 rad limits: 0.5 is not
-    assert tr.ok.all() and np.all(np.abs(tr.q[:, 1:]) <= 1.97 + 1e-12)
+    assert tr.valid.all() and np.all(np.abs(tr.q[:, 1:]) <= 1.97 + 1e-12)
     np.testing.assert_allclose(dh_position(ARM4, tr.q), tr.p, atol=1e-9)
     phi = np.cumsum(tr.q[:, 1:], axis=1)[:, 2:]
     grid = -math.pi + 2 * math.pi * np.arange(64) / 64                         # the grid of the nearest point
@@ -77,7 +77,7 @@ def test_refusals_come_from_the_policy_in_one_place():
         def refuse(self, d, torque_limits=False):
             return None if d == 1 else f"three-only needs one redundant angle, not {d}"
 
-    assert track(redkin.powercube(), paths.eq43(), 0.1, ThreeOnly()).ok.all()
+    assert track(redkin.powercube(), paths.eq43(), 0.1, ThreeOnly()).valid.all()
     with pytest.raises(ValueError, match="three-only needs one redundant angle, not 2"):
         track(ARM4, LINE, 0.05, ThreeOnly())
     with pytest.raises(ValueError, match="chooses eps on feasible intervals"):

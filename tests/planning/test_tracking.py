@@ -40,9 +40,9 @@ def ja(arm, q):
 def test_valid_samples_reach_the_path(run, a, p, pol):
     tr = run(a, p, pol)
     assert tr.t[0] == 0 and tr.t[-1] == 3.0 and tr.t.size == 301
-    err = np.linalg.norm(forward.position(tr.arm, tr.q[tr.ok]) - tr.p[tr.ok], axis=1)
+    err = np.linalg.norm(forward.position(tr.arm, tr.q[tr.valid]) - tr.p[tr.valid], axis=1)
     assert err.size == 0 or err.max() <= 1e-9
-    assert np.all(np.isnan(tr.q[~tr.ok])) and np.all(np.isfinite(tr.q[tr.ok]))
+    assert np.all(np.isnan(tr.q[~tr.valid])) and np.all(np.isfinite(tr.q[tr.valid]))
 
 
 @pytest.mark.parametrize("a, p, pol", ALL)
@@ -51,12 +51,12 @@ def test_eps_is_in_the_feasible_set_and_the_branch_is_kept(run, a, p, pol):
     rr = redundancy.redundant_ranges(tr.arm, tr.p)
     j = BRANCHES.index(tr.branch)
     inside = np.array([r.contains(e)[j] if np.isfinite(e) else False for r, e in zip(rr, tr.eps)])
-    assert np.array_equal(inside, tr.ok)
-    q = tr.q[tr.ok]
-    d = q[:, 1] + q[:, 2] + q[:, 3] - tr.eps[tr.ok]                     # eq. (33), modulo 2 pi
+    assert np.array_equal(inside, tr.valid)
+    q = tr.q[tr.valid]
+    d = q[:, 1] + q[:, 2] + q[:, 3] - tr.eps[tr.valid]                     # eq. (33), modulo 2 pi
     np.testing.assert_allclose(d - 2 * PI * np.round(d / (2 * PI)), 0, atol=1e-9)
     assert np.all(q[:, 2] >= -1e-12)                                    # elbow +1: q3 >= 0
-    base_dir = np.arctan2(tr.p[tr.ok, 1], tr.p[tr.ok, 0])
+    base_dir = np.arctan2(tr.p[tr.valid, 1], tr.p[tr.valid, 0])
     assert np.all(np.cos(q[:, 0] - base_dir) > 0)                       # base +1: in front
     lo, hi = tr.arm.limits[:, 0], tr.arm.limits[:, 1]
     limited = hi - lo < 2 * PI - 1e-9
@@ -66,8 +66,8 @@ def test_eps_is_in_the_feasible_set_and_the_branch_is_kept(run, a, p, pol):
 @pytest.mark.parametrize("branch", BRANCHES)
 def test_other_branches_keep_their_signs(run, branch):
     tr = run("paper", "eq44", "manipulability", branch)
-    q = tr.q[tr.ok]
-    assert tr.ok.all()
+    q = tr.q[tr.valid]
+    assert tr.valid.all()
     assert np.all(branch[1] * q[:, 2] >= -1e-12)
     base_dir = np.arctan2(tr.p[:, 1], tr.p[:, 0])
     assert np.all(branch[0] * np.cos(q[:, 0] - base_dir) > 0)
@@ -81,16 +81,16 @@ def test_other_branches_keep_their_signs(run, branch):
 def test_lwa_leaves_the_feasible_set_and_says_where_and_why(run, p, branch):
     tr = run("lwa", p, "manipulability", branch)
     rep = tr.report()
-    assert 0 < tr.ok.sum() < tr.ok.size
+    assert 0 < tr.valid.sum() < tr.valid.size
     assert rep["invalid_spans"]
     n_invalid = sum(s["samples"] for s in rep["invalid_spans"])
-    assert n_invalid == (~tr.ok).sum()
+    assert n_invalid == (~tr.valid).sum()
     for s in rep["invalid_spans"]:
         assert "outside its limits" in s["reason"] or "out of reach" in s["reason"]
-    assert np.all(tr.status[~tr.ok] & int(Status.Q1_LIMIT | Status.Q2_LIMIT | Status.Q3_LIMIT
+    assert np.all(tr.status[~tr.valid] & int(Status.Q1_LIMIT | Status.Q2_LIMIT | Status.Q3_LIMIT
                                           | Status.Q4_LIMIT | Status.TOO_FAR | Status.TOO_NEAR))
     # the feasible set really is empty there
-    rr = redundancy.redundant_ranges(tr.arm, tr.p[~tr.ok])
+    rr = redundancy.redundant_ranges(tr.arm, tr.p[~tr.valid])
     assert all(not r.intervals(branch) for r in rr)
     text = tr.summary()
     assert "invalid" in text and "outside its limits" in text
@@ -104,7 +104,7 @@ def test_lwa_report_names_the_joint(run):
 
 def test_constant_outside_the_set_is_invalid_with_the_reason(arms, eq_paths):
     tr = track(arms["2.2"], eq_paths["eq43"], 0.01, "constant", eps=0.0)
-    assert not tr.ok.any()
+    assert not tr.valid.any()
     assert np.all(np.isnan(tr.q))
     # the status is the IK's at the constant itself
     sol = inverse.ik(arms["2.2"], tr.p, 0.0, 1, 1)
@@ -114,28 +114,28 @@ def test_constant_outside_the_set_is_invalid_with_the_reason(arms, eq_paths):
 
 def test_gap_then_restart_without_branch_switch(run):
     tr = run("lwa", "eq44", "manipulability", (1, 1))
-    assert len(redkin._numeric.runs(tr.ok)) >= 2                     # tracking resumed after a gap
-    assert np.all(tr.q[tr.ok, 2] >= 0)
+    assert len(redkin._numeric.runs(tr.valid)) >= 2                     # tracking resumed after a gap
+    assert np.all(tr.q[tr.valid, 2] >= 0)
 
 
 def test_limit_gap_between_samples_is_not_jumped(arms):
     """q1 limited to +-3.1415 (lwa): a circle round x < 0 crosses q1 = pi between two samples."""
     ring = paths.circle([-0.5, 0.0, 0.0], 0.125, 1.5)
     tr = track(arms["lwa"], ring, 0.02, "mid-range")
-    pair = tr.ok[:-1] & tr.ok[1:]
+    pair = tr.valid[:-1] & tr.valid[1:]
     assert np.all(np.abs(np.diff(tr.q[:, 0]))[pair] < 0.5)
-    assert not tr.ok.all()
+    assert not tr.valid.all()
     assert any("q1 outside its limits" in s["reason"] for s in tr.report()["invalid_spans"])
 
 
 def test_unwrapping_joint_without_limits_and_gap_with_limits(arms):
     ring = paths.circle([0.0, 0.0, 0.5], 0.4, 4.0)                  # q1 turns once round the base
     tr = track(arms["paper"], ring, 0.02, "constant", eps=-0.3)
-    assert tr.ok.all()
+    assert tr.valid.all()
     assert np.max(np.abs(np.diff(tr.q[:, 0]))) < 0.05
     assert tr.q[-1, 0] - tr.q[0, 0] == pytest.approx(2 * PI)         # continuous, leaves (-pi, pi]
     lw = track(arms["lwa"], ring, 0.02, "mid-range")                  # q1 limited to +-3.1415
-    assert not lw.ok.all() and lw.ok.any()
+    assert not lw.valid.all() and lw.valid.any()
     assert any("q1 outside its limits" in s["reason"] for s in lw.report()["invalid_spans"])
 
 
@@ -153,7 +153,7 @@ def first_order_step(tr, ja_inv):
 def test_joint_steps_are_first_order_in_the_task_step(run, ja_inv, a, p, pol):
     """|dq| <= 2 ||Ja^-1|| |(dp, d eps)|: q moves only as far as the path and eps do (no flip, no 2 pi)."""
     tr = run(a, p, pol)
-    pair = tr.ok[:-1] & tr.ok[1:]
+    pair = tr.valid[:-1] & tr.valid[1:]
     step = np.max(np.abs(np.diff(tr.q, axis=0)), axis=1)
     assert np.all(step[pair] <= first_order_step(tr, ja_inv)[pair])
     assert np.all(step[pair] < 0.3)
@@ -180,7 +180,7 @@ def test_velocities_and_accelerations_converge_to_the_analytic_ones(arms, eq_pat
     err = {}
     for dt in (0.02, 0.01):
         tr = track(arm, path, dt, "constant", eps=-0.5)
-        assert tr.ok.all()
+        assert tr.valid.all()
         qd, qdd = _reference_rates(arm, path, "eq43", tr.t, -0.5)
         err[dt] = (np.abs(tr.qd - qd)[1:-1].max(), np.abs(tr.qd - qd)[[0, -1]].max(),
                    np.abs(tr.qdd - qdd)[2:-2].max())
@@ -196,7 +196,7 @@ def test_velocities_and_accelerations_converge_to_the_analytic_ones(arms, eq_pat
 def test_velocities_move_the_end_point_along_the_path(run, pol, p):
     """J(q) qd = dp/dt (whatever eps does) to O(dt^2) inside each run, O(dt) at its ends; d eps/dt = qd2+qd3+qd4."""
     tr = run("2.2", p, pol)
-    ok = tr.ok
+    ok = tr.valid
     r = np.linalg.norm(np.einsum("nij,nj->ni", forward.jacobian(tr.arm, tr.q[ok]), tr.qd[ok]) - pdot(p, tr.t[ok]), axis=1)
     dt = tr.dt
     assert r[1:-1].max() <= 8 * dt ** 2 and r.max() <= dt                 # m/s
@@ -209,7 +209,7 @@ def test_velocities_move_the_end_point_along_the_path(run, pol, p):
 def test_arm_method_and_callable_path(arms):
     fn = lambda t: np.stack([0.4 + 0 * t, 0.1 * t, 0.3 + 0 * t], -1)  # noqa: E731
     tr = arms["paper"].track(fn, dt=0.1, policy="mid-range", duration=1.0)
-    assert tr.t.size == 11 and tr.ok.all()
+    assert tr.t.size == 11 and tr.valid.all()
     with pytest.raises(ValueError, match="duration"):
         arms["paper"].track(fn, dt=0.1)
 
@@ -267,7 +267,7 @@ def test_property_any_circle(cx, cy, cz, r, nx, ny, T_, arm_key, pol, branch):
            "lwa": redkin.powercube("lwa")}[arm_key]
     path = paths.circle([cx, cy, cz], r, T_, normal=(nx, ny, 1.0))
     tr = track(arm, path, 0.02, pol, branch, **({"eps": 0.3} if pol == "constant" else {}))
-    ok = tr.ok
+    ok = tr.valid
     err = np.linalg.norm(forward.position(arm, tr.q[ok]) - tr.p[ok], axis=1)
     assert err.size == 0 or err.max() <= 1e-9
     rr = redundancy.redundant_ranges(arm, tr.p)

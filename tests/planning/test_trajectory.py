@@ -27,7 +27,7 @@ def test_equal_by_value_with_nan(arms, eq_paths):
 
 @pytest.mark.parametrize("change", [
     lambda tr: dict(q=np.where(np.isnan(tr.q), np.nan, tr.q + 1e-15)),
-    lambda tr: dict(ok=~tr.ok), lambda tr: dict(jumps=(3,)), lambda tr: dict(branch=(1, -1)),
+    lambda tr: dict(valid=~tr.valid), lambda tr: dict(jumps=(3,)), lambda tr: dict(branch=(1, -1)),
     lambda tr: dict(policy=Manipulability(eps_rate=0.5)), lambda tr: dict(info={"eps_rate": 2.0}),
     lambda tr: dict(dt=0.1), lambda tr: dict(arm=tr.arm.with_limits([(-3, 3)] * 4)),
     lambda tr: dict(status=tr.status.astype(np.int64)),
@@ -125,8 +125,8 @@ def test_to_csv_round_trip(tmp_path, run):
     np.testing.assert_array_equal(A[:, 5], tr.eps)
     np.testing.assert_array_equal(A[:, 6:10], tr.qd)
     np.testing.assert_array_equal(A[:, 10:14], tr.qdd)
-    np.testing.assert_array_equal(A[:, 14].astype(bool), tr.meets)          # ok: every constraint
-    np.testing.assert_array_equal(A[:, 15].astype(bool), tr.ok)             # ok_limits: a valid configuration
+    np.testing.assert_array_equal(A[:, 14].astype(bool), tr.ok)             # ok: every constraint
+    np.testing.assert_array_equal(A[:, 15].astype(bool), tr.valid)          # ok_limits: a valid configuration
     buf = io.StringIO()
     tr.to_csv(buf, velocities=False)
     assert buf.getvalue().splitlines()[0].startswith("t [s],q1 [rad],q2 [rad],q3 [rad],q4 [rad],eps [rad],ok,ok_limits")

@@ -102,7 +102,7 @@ def test_csv_round_trip_to_the_precision_written(cases, name, tmp_path):
     deg = Trajectory.from_csv(d, tr.arm)
     for k in ("q", "eps", "qd", "qdd"):
         np.testing.assert_allclose(getattr(deg, k), getattr(tr, k), rtol=4e-16, atol=1e-15, err_msg=k)
-    np.testing.assert_array_equal(deg.ok, tr.ok)
+    np.testing.assert_array_equal(deg.valid, tr.valid)
 
 
 def test_csv_header_has_units_and_clean_times(cases):
@@ -151,7 +151,7 @@ def test_csv_from_a_minimal_file_derives_the_rest():
     np.testing.assert_allclose(back.eps, tr.eps, atol=1e-12)
     np.testing.assert_allclose(back.qd, tr.qd, atol=1e-9)
     np.testing.assert_allclose(back.p, tr.p, atol=1e-12)
-    assert back.ok.all() and back.dt == 0.05
+    assert back.valid.all() and back.dt == 0.05
     old = "t,q1,q2,q3,q4\n0,0,0.5,-1,0.2\n0.1,0,0.5,-1,0.2\n"                 # the former header: SI
     np.testing.assert_array_equal(Trajectory.from_csv(io.StringIO(old), arm).q[1], [0, 0.5, -1, 0.2])
     with pytest.raises(ValueError, match="no column 'q3'"):

@@ -24,14 +24,14 @@ def _csv(tr, **kw):
 def test_speed_excess_is_flagged_against_an_independent_check():
     arm = _paper()
     tr = arm.track(paths.eq43(), 0.02, "constant", eps=-0.5)
-    over = np.any(np.abs(tr.qd) > np.asarray(arm.speed_limits), axis=1) & tr.ok
+    over = np.any(np.abs(tr.qd) > np.asarray(arm.speed_limits), axis=1) & tr.valid
     assert over.any()
     assert np.array_equal(~tr.flags["speed"], over)
     v = [x for x in tr.violations() if x.kind == "speed"]
     assert sum(x.samples for x in v) == int(over.sum())
     worst = max(x.worst for x in v)
     assert worst == pytest.approx(float(np.nanmax(np.abs(tr.qd[:, 0]))), rel=0, abs=1e-12)
-    assert not tr.meets[over].any()
+    assert not tr.ok[over].any()
 
 
 def test_accel_is_checked_only_against_finite_limits():
@@ -42,7 +42,7 @@ def test_accel_is_checked_only_against_finite_limits():
     tight = arm.with_limits(accel_limits=lim)
     tr2 = tight.track(paths.eq43(), 0.05, "manipulability")
     assert "accel" in checked(tr2)
-    ref = np.any(np.abs(tr2.qdd) > lim, axis=1) & tr2.ok
+    ref = np.any(np.abs(tr2.qdd) > lim, axis=1) & tr2.valid
     assert ref.any() and np.array_equal(~tr2.flags["accel"], ref)
     assert "ok_accel" in _csv(tr2).splitlines()[0]
 
@@ -77,18 +77,19 @@ def test_files_carry_every_flag_and_read_back():
     head = text.splitlines()[0].split(",")
     assert head[-4:] == ["ok", "ok_limits", "ok_speed", "ok_self_collision"]
     rows = [r.split(",") for r in text.splitlines()[1:]]
-    assert [int(r[-4]) for r in rows] == tr.meets.astype(int).tolist()
+    assert [int(r[-4]) for r in rows] == tr.ok.astype(int).tolist()
     back = Trajectory.from_csv(io.StringIO(text), arm)
     assert np.array_equal(back.q, tr.q)                                  # ok = 0 rows keep their q
-    assert np.array_equal(back.meets, tr.meets) and np.array_equal(back.ok, tr.ok)
+    assert np.array_equal(back.ok, tr.ok) and np.array_equal(back.valid, tr.valid)
+    assert np.array_equal(tr.meets, tr.ok) and not tr.ok.any() and tr.valid.all()   # meets: the former name
     # an old file with only ok (then: a valid configuration) still reads
     old = "\n".join(",".join(r[:-4] + [r[-3]]) for r in [head[:-3]] + rows) + "\n"
-    assert Trajectory.from_csv(io.StringIO(old), arm).ok.all()
+    assert Trajectory.from_csv(io.StringIO(old), arm).valid.all()
     j = tr.to_json()
     assert Trajectory.from_json(j, arm) == tr
     import json
     doc = json.loads(j)
-    assert doc["ok"] == tr.meets.astype(int).tolist() and set(doc["flags"]) == {"ok_limits", "ok_speed",
+    assert doc["ok"] == tr.ok.astype(int).tolist() and set(doc["flags"]) == {"ok_limits", "ok_speed",
                                                                                  "ok_self_collision"}
 
 
@@ -97,5 +98,5 @@ def test_kinds_order_and_limits_runs():
     tr = arm.track(paths.eq43(), 0.05, "constant", eps=1.0)
     assert list(tr.flags) == [k for k in KINDS if k in tr.flags]
     lim = [v for v in violations(tr) if v.kind == "limits"]
-    assert sum(v.samples for v in lim) == int((~tr.ok).sum()) > 0 and all(math.isnan(v.worst) for v in lim)
-    assert np.array_equal(flags(tr)["limits"], tr.ok)
+    assert sum(v.samples for v in lim) == int((~tr.valid).sum()) > 0 and all(math.isnan(v.worst) for v in lim)
+    assert np.array_equal(flags(tr)["limits"], tr.valid)

@@ -98,7 +98,7 @@ def test_a_path_out_of_reach_is_reported_so_not_as_continuity_ok():
     arm = redkin.powercube()
     far = paths.line((1.5, 0.0, 0.3), (1.5, 0.2, 0.3), 1.0)                 # 1.5 m: beyond l2 + l3 + l4 everywhere
     tr = arm.track(far, dt=0.1, policy="manipulability")
-    assert not tr.ok.any()
+    assert not tr.valid.any()
     assert continuity_verdict(tr) == "not tested: path entirely out of reach"
     cells = dict(zip(COLUMNS, comparison_rows([tr])[0]))
     assert cells["continuity"] == "not tested: path entirely out of reach" and cells["valid (%)"] == "0.0"
@@ -107,10 +107,10 @@ def test_a_path_out_of_reach_is_reported_so_not_as_continuity_ok():
     lwa = redkin.powercube("lwa")
     near_d1 = paths.line((0.45, 0.0, 0.35), (0.45, 0.02, 0.35), 1.0)
     tr2 = lwa.track(near_d1, dt=0.25, policy="constant", eps=math.radians(-60), branch=(1, 1))   # outside the set
-    assert not tr2.ok.any() and continuity_verdict(tr2) == "not tested: no valid sample (q4 outside its limits)"
+    assert not tr2.valid.any() and continuity_verdict(tr2) == "not tested: no valid sample (q4 outside its limits)"
     half = paths.line((0.5, 0.0, 0.3), (1.5, 0.0, 0.3), 1.0)               # leaves the reach after a third
     tr3 = arm.track(half, dt=0.02, policy="manipulability")
-    assert 0 < tr3.ok.mean() < 0.5 and continuity_verdict(tr3) == "ok"
+    assert 0 < tr3.valid.mean() < 0.5 and continuity_verdict(tr3) == "ok"
 
 
 def test_fig7_and_fig9_captions_name_the_instants_and_where_the_tool_points(small_report):
@@ -152,7 +152,7 @@ def test_lwa_spans_table_names_the_failing_joint(small_report):
     lwa = variants(redkin.powercube())[2]
     tr = lwa.track(paths.eq43(), dt=0.05, policy="manipulability")
     first = t.rows[0]
-    assert first[:2] == ["eq43", "(+1, +1)"] and float(first[2]) == pytest.approx(100 * tr.ok.mean(), abs=0.05)
+    assert first[:2] == ["eq43", "(+1, +1)"] and float(first[2]) == pytest.approx(100 * tr.valid.mean(), abs=0.05)
 
 
 def test_variants_use_the_lwa_preset():

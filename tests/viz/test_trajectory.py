@@ -39,12 +39,12 @@ def test_plot_joints_shades_every_invalid_span(trs):
     assert not PT.plot_joints(ok_tr).axes[0].patches
     ax = PT.plot_joints(gap_tr).axes[0]
     spans = [(r.get_x(), r.get_x() + r.get_width()) for r in ax.patches if isinstance(r, Rectangle)]
-    bad = ~gap_tr.ok
+    bad = ~gap_tr.valid
     n_gaps = int(bad[0]) + int(np.count_nonzero(bad[1:] & ~bad[:-1]))
     assert n_gaps >= 2 and len(spans) == n_gaps == len(ax.patches)
     for t in gap_tr.t[bad]:                               # every invalid sample lies under a grey span
         assert any(a <= t <= b for a, b in spans)
-    for t in gap_tr.t[1:-1][gap_tr.ok[:-2] & gap_tr.ok[1:-1] & gap_tr.ok[2:]]:   # valid inside a run: not
+    for t in gap_tr.t[1:-1][gap_tr.valid[:-2] & gap_tr.valid[1:-1] & gap_tr.valid[2:]]:   # valid inside a run: not
         assert not any(a < t < b for a, b in spans)
     assert np.all(np.isnan(ax.lines[0].get_ydata()[bad]))
 
@@ -59,14 +59,14 @@ def test_plot_path_3d_draws_the_path_tracked_part_and_arms_in_cm(trs):
     (path,), (tracked,) = by_gid(ax, "path"), by_gid(ax, "tracked")
     np.testing.assert_allclose(np.stack(path.get_data_3d(), -1), 100 * tr.p)
     reached = np.stack(tracked.get_data_3d(), -1)
-    np.testing.assert_allclose(reached[tr.ok], 100 * tr.p[tr.ok])
-    assert np.all(np.isnan(reached[~tr.ok]))
+    np.testing.assert_allclose(reached[tr.valid], 100 * tr.p[tr.valid])
+    assert np.all(np.isnan(reached[~tr.valid]))
     arms = by_gid(ax, "arm")
     assert len(arms) == 4
     for ln in arms:                                       # each arm: A, B, C, D, ending on the path at a valid sample
         pts = np.stack(ln.get_data_3d(), -1)
         np.testing.assert_allclose(pts[0], [0, 0, 100 * tr.arm.base_height], atol=1e-9)
-        assert np.min(np.linalg.norm(100 * tr.p[tr.ok] - pts[-1], axis=1)) < 1e-7
+        assert np.min(np.linalg.norm(100 * tr.p[tr.valid] - pts[-1], axis=1)) < 1e-7
     assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (cm)", "y (cm)", "z (cm)")
 
 
@@ -105,8 +105,8 @@ def test_instants_spread_over_the_valid_samples(trs):
     idx = PT.instants_of(ok_tr, 6)                        # eq. (43) is closed: 0, T/6, ..., 5T/6, not T again
     np.testing.assert_allclose(ok_tr.t[idx], [0, 0.5, 1.0, 1.5, 2.0, 2.5])
     g = PT.instants_of(gap_tr, 5)
-    assert gap_tr.ok[g].all() and len(g) == 5
-    assert g[0] == np.flatnonzero(gap_tr.ok)[0] and g[-1] == np.flatnonzero(gap_tr.ok)[-1]
+    assert gap_tr.valid[g].all() and len(g) == 5
+    assert g[0] == np.flatnonzero(gap_tr.valid)[0] and g[-1] == np.flatnonzero(gap_tr.valid)[-1]
     assert 5 <= PT.DEFAULT_INSTANTS <= 8
     with pytest.raises(ValueError):
         PT.instants_of(ok_tr, 0)

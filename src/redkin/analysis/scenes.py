@@ -36,7 +36,7 @@ def scene_near_path(arm, path, rng, dt=0.05, count=(1, 3), radius=(0.03, 0.06), 
     n = int(rng.integers(count[0], count[1] + 1))
     while len(spheres) < n:
         tr = track(arm, path, dt, policy="constant", branch=branch, eps=float(rng.uniform(-math.pi, math.pi)))
-        good = np.flatnonzero(tr.ok)
+        good = np.flatnonzero(tr.valid)
         if not good.size:
             continue
         i = int(rng.choice(good))

@@ -111,7 +111,7 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin,
         from ..planning.violations import headline
         broken = headline(tr)
         rep["constraints"] = {"checked": list(tr.flags), "ok": not broken,
-                              "samples_not_ok": int(np.count_nonzero(~tr.meets)),
+                              "samples_not_ok": int(np.count_nonzero(~tr.ok)),
                               "violations": [v.to_dict() for v in tr.violations()]}
         if od is not None:
             od.record["trajectory"] = {k: v for k, v in rep["constraints"].items() if k != "violations"}

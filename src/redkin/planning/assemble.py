@@ -167,6 +167,6 @@ def assemble(arm, path, t, points, choice, branch, policy, dt, *, start=None, ra
     qd = finite_difference(q, t, ok)
     qdd = finite_difference(qd, t, ok)
     M = np.where(ok, forward.manipulability(arm, np.nan_to_num(q)), np.nan)
-    return Trajectory(t=t, p=points, q=q, eps=eps, qd=qd, qdd=qdd, ok=ok, status=status, manipulability=M,
+    return Trajectory(t=t, p=points, q=q, eps=eps, qd=qd, qdd=qdd, valid=ok, status=status, manipulability=M,
                       jumps=jumps, arm=arm, path=path, policy=policy, branch=branch, dt=dt,
                       info=TrackInfo.from_dict(params or {}), phi=phi)

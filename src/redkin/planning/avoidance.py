@@ -199,7 +199,7 @@ class Clearance(_Avoiding, Policy):
     >>> from redkin import powercube, paths, Scene, Sphere
     >>> scene = Scene([Sphere((0.2, 0.3, 0.55), 0.05)])
     >>> tr = powercube().track(paths.eq43(), 0.05, "clearance", obstacles=scene, margin=0.02)
-    >>> bool(tr.ok.all()), bool(tr.clearance.min() >= 0.02)
+    >>> bool(tr.valid.all()), bool(tr.clearance.min() >= 0.02)
     (True, True)
     """
 

@@ -344,7 +344,7 @@ class RandomPerSample(Policy):
     --------
     >>> from redkin import powercube, paths
     >>> tr = powercube().track(paths.eq43(), 0.01, RandomPerSample(seed=0))
-    >>> bool(tr.ok.all()), tr.report()["continuity"]["ok"]
+    >>> bool(tr.valid.all()), tr.report()["continuity"]["ok"]
     (True, False)
     """
 

@@ -147,7 +147,7 @@ def joint_spline(traj):
     (31, True, 4)
     """
     tp = _toppra()
-    ok = np.asarray(traj.ok)
+    ok = np.asarray(traj.valid)
     if not ok.all():
         bad = np.flatnonzero(~ok)
         raise ValueError(f"retime needs every sample valid; {bad.size} of {ok.size} are not, the first at "
@@ -521,6 +521,6 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
             params["eps_rate"] = float(rate * fastest)
     M = forward.manipulability(arm, q)
     status = np.asarray(sol.status).astype(np.uint8) if q.shape[-1] == 4 else np.zeros(t_new.size, np.uint8)
-    return type(traj)(t=t_new, p=P, q=q, eps=eps, qd=qd, qdd=qdd, ok=ok, status=status, manipulability=M,
+    return type(traj)(t=t_new, p=P, q=q, eps=eps, qd=qd, qdd=qdd, valid=ok, status=status, manipulability=M,
                        jumps=jumps, arm=arm, path=path, policy=policy, branch=traj.branch, dt=dt, info=params,
                        phi=None if q.shape[-1] == 4 else phi)

@@ -69,7 +69,7 @@ def report(tr) -> dict:
     the tested steps; steps whose bound exceeds :data:`SINGULAR_BOUND` are next
     to a singularity and only counted, with their largest |dq|) and ``params``.
     """
-    t, ok = tr.t, tr.ok
+    t, ok = tr.t, tr.valid
     nj = tr.q.shape[-1]
     pair = ok[:-1] & ok[1:]
     dq = np.abs(np.diff(tr.q, axis=0))[pair]
@@ -165,9 +165,9 @@ def continuity_verdict(tr, rep=None) -> str:
     """
     r = report(tr) if rep is None else rep
     c = r["continuity"]
-    if not tr.ok.any() and tr.q.shape[-1] != 4:
+    if not tr.valid.any() and tr.q.shape[-1] != 4:
         return "not tested: no valid sample (" + "; ".join(s["reason"] for s in r["invalid_spans"]) + ")"
-    if not tr.ok.any():
+    if not tr.valid.any():
         free = tr.arm.with_limits([(-math.pi, math.pi)] * 4)
         if not np.any(redundancy.redundancy_map(free, tr.p) > 0):
             return "not tested: path entirely out of reach"

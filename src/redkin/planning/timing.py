@@ -232,7 +232,7 @@ def _jerk_move(arm, q0, q1, delta, duration, vmax, amax, max_jerk, dt, name):
               "max_accel": [float(v) for v in amax], "max_jerk": [float(v) for v in jmax],
               "branch_end": list(branch_of(arm, q1)), "eps_rate": eps_rate}
     ok = np.ones(t.size, dtype=bool)
-    return Trajectory(t=t, p=forward.position(arm, q), q=q, eps=eps, qd=qd, qdd=qdd, ok=ok,
+    return Trajectory(t=t, p=forward.position(arm, q), q=q, eps=eps, qd=qd, qdd=qdd, valid=ok,
                       status=np.zeros(t.size, dtype=np.uint8), manipulability=forward.manipulability(arm, q), jumps=(),
                       arm=arm, path=path, policy=policy, branch=branch_of(arm, q0), dt=dt, info=params)
 
@@ -337,6 +337,6 @@ def joint_move(arm, q0, q1, duration=None, *, profile="quintic", max_speed=None,
               "max_speed": [float(v) if math.isfinite(v) else None for v in vmax],
               "max_accel": [float(v) if math.isfinite(v) else None for v in amax],
               "branch_end": list(branch_of(arm, q1)), "eps_rate": eps_rate}
-    return Trajectory(t=t, p=forward.position(arm, q), q=q, eps=eps, qd=qd, qdd=qdd, ok=ok, status=status,
+    return Trajectory(t=t, p=forward.position(arm, q), q=q, eps=eps, qd=qd, qdd=qdd, valid=ok, status=status,
                       manipulability=M, jumps=(), arm=arm, path=path, policy=policy, branch=branch_of(arm, q0),
                       dt=dt, info=params)

@@ -234,19 +234,19 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     >>> from redkin import powercube, paths
     >>> tr = track(powercube(), paths.eq43(), dt=0.05, policy="constant", eps=-0.5)
     >>> tr
-    Trajectory('eq43', policy='constant', branch=(+1, +1), samples=61, dt=0.05 s, valid=61/61)
+    Trajectory('eq43', policy='constant', branch=(+1, +1), samples=61, dt=0.05 s, valid=61/61, ok=0/61)
     >>> bool(abs(tr.eps - -0.5).max() < 1e-12)
     True
     >>> tr = track(powercube("lwa"), paths.eq43(), 0.05, branch="auto")
     >>> tr.branch, tr.info.branch_choice["feasible_samples"]
     ((1, 1), [41, 18, 41, 6])
     >>> tr = track(powercube(), paths.eq43(), 0.05, eps_range=(-0.35, 0.35))   # tool within 20 deg of horizontal
-    >>> bool(tr.ok.all()), bool(abs(tr.eps).max() <= 0.35)
+    >>> bool(tr.valid.all()), bool(abs(tr.eps).max() <= 0.35)
     (True, True)
     >>> from redkin.models import ArmModel
     >>> arm = ArmModel(0.3, (0.3, 0.3, 0.2, 0.15))                            # n = 4: phi = (phi3, phi4)
     >>> tr = track(arm, paths.line([0.5, -0.2, 0.4], [0.5, 0.2, 0.5], 1.0), dt=0.05)
-    >>> tr.q.shape, tr.phi.shape, bool(tr.ok.all()), tr.report()["phi"]["max_rate"] <= 1.0
+    >>> tr.q.shape, tr.phi.shape, bool(tr.valid.all()), tr.report()["phi"]["max_rate"] <= 1.0
     ((21, 5), (21, 2), True, True)
     """
     if retime is not False and retime is not None:   # track, then retime along the chosen joint path
@@ -385,7 +385,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
         tr = assemble(arm, path, t, P, choice, branch, policy, dt, start=start, rate=run_policy.eps_rate,
                       tolerance=tolerance, ranges=opts.ranges if opts else (), params=params, progress=step)
-        if start is not None and d != 1 and tr.ok[0]:
+        if start is not None and d != 1 and tr.valid[0]:
             params["start"] = dict(start_info, phi=[float(v) for v in tr.phi[0]])
             tr = dataclasses.replace(tr, info=TrackInfo.from_dict(params))
         return tr
@@ -409,9 +409,9 @@ def _torque_bounded(arm, path, t, dt, feasible, branch, build):
         # the eps path rides on the cut's moving boundary, with kinks (large q̈): smooth it over
         # TORQUE_SMOOTH s inside the joint-limit feasible set (the cut's margin leaves it room)
         e = np.array(tr.eps)
-        for a, b in runs(tr.ok):
+        for a, b in runs(tr.valid):
             e[a:b] = box3(e[a:b], width)
-        e = np.where(tr.ok, feasible.nearest(e), np.nan)
+        e = np.where(tr.valid, feasible.nearest(e), np.nan)
         tr = build(feasible, Choice(e, tr.jumps, {k: v for k, v in tr.params.items()
                                                   if k not in ("eps_rate", "grid_step", "smooth")}))
         chk = dynamics.torque_check(arm, tr.tau)

@@ -142,7 +142,7 @@ class Recorded(Policy):
     def choose(self, problem):
         raise TypeError(f"policy {self.label!r} was read from a file and cannot choose eps")
 
-_ARRAYS = ("t", "p", "q", "eps", "qd", "qdd", "ok", "status", "manipulability")
+_ARRAYS = ("t", "p", "q", "eps", "qd", "qdd", "valid", "status", "manipulability")
 
 
 @dataclass(frozen=True)
@@ -276,8 +276,10 @@ class Trajectory:
     qd, qdd : (N, 4) rad/s, rad/s^2
         ``np.gradient(q, t)`` and ``np.gradient(qd, t)`` on each valid run
         (central differences, one-sided at the ends); NaN where invalid.
-    ok : (N,) bool
-        Valid samples: eps is in the branch's feasible set and the IK succeeded.
+    valid : (N,) bool
+        Valid samples: eps is in the branch's feasible set and the IK succeeded (a
+        configuration within the joint limits exists: ``flags["limits"]``). Read-only
+        :attr:`ok` is the narrower "meets every constraint the track was asked to meet".
     status : (N,) uint8
         :class:`redkin.inverse.Status` bits of the IK at the sample's eps (at an
         invalid sample: at the last valid eps before it, else the next valid one,
@@ -317,7 +319,7 @@ class Trajectory:
     eps: np.ndarray
     qd: np.ndarray
     qdd: np.ndarray
-    ok: np.ndarray
+    valid: np.ndarray
     status: np.ndarray
     manipulability: np.ndarray
     jumps: tuple
@@ -340,7 +342,7 @@ class Trajectory:
         object.__setattr__(self, "branch", tuple(int(b) for b in self.branch))
         object.__setattr__(self, "dt", float(self.dt))
         if self.phi is None:
-            phi = self.eps[:, None] if self.q.shape[-1] == 4 else phi_of(self.q, self.ok)
+            phi = self.eps[:, None] if self.q.shape[-1] == 4 else phi_of(self.q, self.valid)
             object.__setattr__(self, "phi", phi)
         object.__setattr__(self, "phi", _frozen(np.asarray(self.phi, dtype=float)))
         if self.phi.shape != (self.t.size, self.q.shape[-1] - 3):
@@ -395,7 +397,7 @@ class Trajectory:
     @functools.cached_property
     def tau(self) -> np.ndarray:
         """Joint torques (N, 1 + n) (N m) of q, qd, qdd by inverse dynamics (:mod:`redkin.dynamics`); NaN if invalid."""
-        return torque_of(self.arm, self.q, self.qd, self.qdd, self.ok)
+        return torque_of(self.arm, self.q, self.qd, self.qdd, self.valid)
 
     @functools.cached_property
     def clearance(self) -> np.ndarray:
@@ -408,7 +410,7 @@ class Trajectory:
         if doc is None:
             return _frozen(np.full(self.t.size, np.nan))
         c = obstacle_clearance(self.arm, np.nan_to_num(self.q), Scene.from_dict(doc), self.t, self_collision=False)
-        return _frozen(np.where(self.ok, c, np.nan))
+        return _frozen(np.where(self.valid, c, np.nan))
 
     @functools.cached_property
     def self_clearance(self) -> np.ndarray:
@@ -420,7 +422,7 @@ class Trajectory:
         doc = self.info.obstacles
         floor = FLOOR if doc is None else Scene.from_dict(doc).floor
         c = self_clearance(self.arm, np.nan_to_num(self.q), floor)
-        return _frozen(np.where(self.ok, c, np.nan))
+        return _frozen(np.where(self.valid, c, np.nan))
 
     # -- the constraints: flags and violations (redkin.planning.violations) ---------------------
     @functools.cached_property
@@ -436,13 +438,26 @@ class Trajectory:
         return MappingProxyType({k: _frozen(v) for k, v in _violations.flags(self).items()})
 
     @functools.cached_property
-    def meets(self) -> np.ndarray:
+    def ok(self) -> np.ndarray:
         """(N,) bool: the sample meets every constraint the track was asked to meet (every :attr:`flags`).
 
-        The files' ``ok`` column. :attr:`ok` is the narrower validity (a
-        configuration within the joint limits exists there: ``flags["limits"]``).
+        The files' ``ok`` column, what ``redkin play`` requires of every sample. :attr:`valid`
+        is the narrower validity (a configuration within the joint limits exists there:
+        ``flags["limits"]``); ``ok`` implies ``valid``.
+
+        Examples
+        --------
+        >>> from redkin import powercube, paths
+        >>> tr = powercube().track(paths.eq43(), 0.05, "constant", eps=-0.5)
+        >>> bool(tr.valid.all()), bool(tr.ok.any())          # every sample reached, none within every limit
+        (True, False)
         """
         return _frozen(np.logical_and.reduce(list(self.flags.values())))
+
+    @property
+    def meets(self) -> np.ndarray:
+        """The former name of :attr:`ok` (every constraint met); kept for older code."""
+        return self.ok
 
     def violations(self) -> tuple:
         """Every violation: kind, joint or link, sample range, worst value and limit (:mod:`redkin.planning.violations`).
@@ -484,8 +499,8 @@ class Trajectory:
         """
         w = self.policy.eps_rate if eps_rate is None else eps_rate
         w = DEFAULT_EPS_RATE if w is None or not np.isfinite(w) else float(w)
-        ok = self.ok[:-1] & self.ok[1:]
-        q = np.where(self.ok[:, None], self.q, 0.0)
+        ok = self.valid[:-1] & self.valid[1:]
+        q = np.where(self.valid[:, None], self.q, 0.0)
         nj = q.shape[-1]
         rows = np.array([[0.0, 1, 1, 1]]) if nj == 4 else np.array(      # d phi_k / dq: ones on q2 .. q_{k+1}
             [[0.0] + [1.0 if j <= k + 2 else 0.0 for j in range(1, nj)] for k in range(nj - 3)]).reshape(-1, nj)
@@ -519,7 +534,7 @@ class Trajectory:
     def __repr__(self) -> str:
         return (f"Trajectory({self.path.name!r}, policy={self.policy.name!r}, "
                 f"branch=({self.branch[0]:+d}, {self.branch[1]:+d}), "
-                f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.ok.sum())}/{self.ok.size})")
+                f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.valid.sum())}/{self.valid.size}, ok={int(self.ok.sum())}/{self.ok.size})")
 
     # -- files -------------------------------------------------------------------------------
     def to_csv(self, file, unit: str = "rad", columns=None, digits: int | None = None, velocities=None,
@@ -625,7 +640,7 @@ class Trajectory:
                 names, units = groups[g]
                 u = units[ui]
                 if g == "ok":                             # every constraint, then one flag per kind checked
-                    out.append(("ok", "int", self.meets))
+                    out.append(("ok", "int", self.ok))
                     out += [(_violations.FLAG_COLUMNS[kind], "int", f) for kind, f in self.flags.items()]
                     continue
                 a = getattr(self, {"p": "p", "status": "status"}.get(g, g))
@@ -776,7 +791,7 @@ class Trajectory:
         if path is None:
             path = sampled(t, p, name=label) if np.isfinite(p).all(axis=1).any() else \
                 sampled(t[:1], np.zeros((1, 3)), name=label)
-        return cls(t=t, p=p, q=q, eps=eps, qd=qd, qdd=qdd, ok=ok, status=status, manipulability=M, jumps=(), arm=arm,
+        return cls(t=t, p=p, q=q, eps=eps, qd=qd, qdd=qdd, valid=ok, status=status, manipulability=M, jumps=(), arm=arm,
                    path=path, policy=policy or Recorded("csv"), branch=inverse.parse_branch(branch), dt=dt,
                    info=TrackInfo(file_flags=file_flags or None), phi=phi)
 
@@ -817,7 +832,7 @@ class Trajectory:
         if self.q.shape[-1] > 4:                          # n links: the n - 2 link angles too
             doc["arrays"]["phi"] = serial.encode(self.phi)
         # for readers without redkin (derived again on reading): every constraint, and one flag per kind
-        doc["ok"] = [int(v) for v in self.meets]
+        doc["ok"] = [int(v) for v in self.ok]
         doc["flags"] = {_violations.FLAG_COLUMNS[k]: [int(v) for v in f] for k, f in self.flags.items()}
         doc["violations"] = [v.to_dict() for v in self.violations()]
         text = json.dumps(doc, indent=indent, allow_nan=False)
@@ -849,6 +864,8 @@ class Trajectory:
         elif not (isinstance(arm, ArmModel) and ArmModel.__eq__(serial.decode_arm(doc["arm"], type(arm)), arm)):
             raise ValueError(f"arm {arm!r} is not the file's arm {made!r}")
         arrays = {k: serial.decode(v) for k, v in doc["arrays"].items()}
+        if "valid" not in arrays and "ok" in arrays:      # a file of redkin <= 0.2: its "ok" array is the validity
+            arrays["valid"] = arrays.pop("ok")
         pd = doc["path"]
         if pd["fn"] is None:
             path = sampled(arrays["t"], arrays["p"], name=pd["name"])

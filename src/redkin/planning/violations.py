@@ -4,7 +4,7 @@ A :class:`redkin.planning.Trajectory` is checked against the kinds of :data:`KIN
 that apply to it (:func:`checked`):
 
 * ``limits`` — always: the sample has a configuration within the joint limits
-  (the IK succeeded on the branch; ``Trajectory.ok``);
+  (the IK succeeded on the branch; ``Trajectory.valid``);
 * ``speed`` — where ``arm.speed_limits`` is finite: ``|q̇_j| <= limit_j``;
 * ``accel`` — where ``arm.accel_limits`` is finite (default inf: not checked): ``|q̈_j| <= limit_j``;
 * ``torque`` — with ``track(..., torque_limits=True)``: ``|tau_j| <= arm.torque_limits_j``
@@ -127,7 +127,7 @@ def checked(tr) -> tuple:
 
 
 def _valid(tr):
-    return tr.ok & np.all(np.isfinite(tr.q), axis=1)
+    return tr.valid & np.all(np.isfinite(tr.q), axis=1)
 
 
 def _per_joint(tr, values, limits, valid):
@@ -194,7 +194,7 @@ def flags(tr) -> dict:
     >>> sorted(f), bool(f["limits"].all())
     (['accel', 'limits', 'self_collision', 'speed'], True)
     """
-    out = {"limits": np.asarray(tr.ok, dtype=bool).copy()}
+    out = {"limits": np.asarray(tr.valid, dtype=bool).copy()}
     for kind, (ok, *_rest) in _matrices(tr).items():
         out[kind] = ok.all(axis=1)
     for kind, v in tr.params.get("file_flags", {}).items():
@@ -218,7 +218,7 @@ def violations(tr) -> tuple:
     """
     t = tr.t
     out = []
-    for a, b in runs(~np.asarray(tr.ok, dtype=bool)):
+    for a, b in runs(~np.asarray(tr.valid, dtype=bool)):
         out.append(Violation("limits", span_reason(tr.status[a:b]), int(a), int(b), float(t[a]), float(t[b - 1]),
                              math.nan, math.nan))
     mats = _matrices(tr)

@@ -33,16 +33,16 @@ def _best_constant(arm, path, dt):
     best = None
     for d in range(-90, 91, 15):
         tr = T.track(arm, path, dt, "constant", DEFAULT_BRANCH, eps=math.radians(d))
-        if tr.ok.all() and (best is None or np.mean(tr.manipulability) > best[0]):
+        if tr.valid.all() and (best is None or np.mean(tr.manipulability) > best[0]):
             best = (float(np.mean(tr.manipulability)), d)
     return 0.0 if best is None else math.radians(best[1])
 
 
 def _row(arm, tr, name):
     c = tr.clearance
-    err = np.linalg.norm(arm.position(tr.q[tr.ok]) - tr.p[tr.ok], axis=1) if tr.ok.any() else np.array([np.nan])
+    err = np.linalg.norm(arm.position(tr.q[tr.valid]) - tr.p[tr.valid], axis=1) if tr.valid.any() else np.array([np.nan])
     margin = DEMO_MARGIN if tr.info.margin is None else tr.info.margin
-    return [name, f"{100 * tr.ok.mean():.1f}", f"{_CM * np.nanmin(c):.2f}", f"{_CM * np.nanmean(c):.2f}",
+    return [name, f"{100 * tr.valid.mean():.1f}", f"{_CM * np.nanmin(c):.2f}", f"{_CM * np.nanmean(c):.2f}",
             str(int(np.sum(c < 0))), str(int(np.sum(c < margin))), f"{err.max():.1e}"]
 
 
@@ -148,7 +148,7 @@ def _self_collision_html(arm, dt=0.01):
         for sc in (False, True):
             tr = T.track(arm, path, dt, "manipulability", DEFAULT_BRANCH, self_collision=sc)
             c = self_clearances(arm, tr.q)
-            hit = (c < 0) & tr.ok[:, None]
+            hit = (c < 0) & tr.valid[:, None]
             worst = {n: int(k) for n, k in zip(SELF_NAMES, hit.sum(axis=0)) if k}
             none = tr.params.get("self_collision", {}).get("unavoidable", [])
             rows.append([name, "on" if sc else "off", f"{int(hit.any(axis=1).sum())} of {tr.t.size}",

@@ -106,7 +106,7 @@ def tool_text(tr, level=None):
     90° up and back over the column. ``level``: the same path tracked with the tool held level (constant
     ε = 0°), to compare the manipulability the policy gains.
     """
-    ok = tr.ok
+    ok = tr.valid
     if not ok.any():
         return "No sample is valid, so no ε is drawn."
     e = np.degrees(tr.eps[ok])
@@ -132,8 +132,8 @@ def tool_text(tr, level=None):
     if name != "manipulability":
         why = ""
     if level is not None and why:
-        mean = np.nanmean(level.manipulability) if level.ok.any() else float("nan")
-        why += (f"; holding the tool level (constant ε = 0°) is feasible at {100 * level.ok.mean():.0f} % of the "
+        mean = np.nanmean(level.manipulability) if level.valid.any() else float("nan")
+        why += (f"; holding the tool level (constant ε = 0°) is feasible at {100 * level.valid.mean():.0f} % of the "
                 f"samples, with mean M {mean:.4f} m³ against {np.nanmean(tr.manipulability):.4f} m³ here")
     return where + why + "."
 
@@ -143,7 +143,7 @@ def _best_constant(arm, path, dt, key):
     best = None
     for d in range(-90, 91, 15):
         tr = T.track(arm, path, dt, "constant", eps=math.radians(d))
-        if not tr.ok.all():
+        if not tr.valid.all():
             continue
         v = tr.manipulability.mean() if key == "M" else np.nanmin(tr.margin)
         if best is None or v > best[0]:
@@ -212,7 +212,7 @@ def trajectory_section(arm, out, progress, dt=0.01, frames=40):
                                     "docs/trajectory.md (ok at most 1)", COMPARISON_GROUPS))
             if tag == "tight":
                 compared = [t for t in trs if t.policy.name != "random-per-sample"]
-                gaps = [_label(t) for t in compared if not t.ok.all()]
+                gaps = [_label(t) for t in compared if not t.valid.all()]
                 cap = (f"Eq. ({name[2:]}), {a.name}: ε(t), manipulability(t) and the smallest joint-limit margin(t) "
                        "per policy; " + ("a line stops where its policy has no feasible ε (" + ", ".join(gaps) + ")"
                                          if gaps else "every policy stays feasible over the whole path"))
@@ -225,7 +225,7 @@ def trajectory_section(arm, out, progress, dt=0.01, frames=40):
             tr = T.track(lwa, path, dt, "manipulability", b)
             spans = tr.report()["invalid_spans"]
             for s in spans:
-                rows.append([name, branch_text(b), f"{100 * tr.ok.mean():.1f}", f"{s['t_start']:.2f}",
+                rows.append([name, branch_text(b), f"{100 * tr.valid.mean():.1f}", f"{s['t_start']:.2f}",
                              f"{s['t_end']:.2f}", s["samples"], s["reason"]])
             if not spans:
                 rows.append([name, branch_text(b), "100.0", "—", "—", 0, "—"])

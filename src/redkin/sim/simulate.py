@@ -280,8 +280,8 @@ class SimResult:
 def reference(traj, t):
     """q_d, qd_d, qdd_d (M, n + 1) at times t (s): the cubic spline through the trajectory's samples."""
     from scipy.interpolate import CubicSpline
-    if not np.all(traj.ok):
-        bad = np.flatnonzero(~traj.ok)
+    if not np.all(traj.valid):
+        bad = np.flatnonzero(~traj.valid)
         raise ValueError(f"the trajectory has {bad.size} invalid samples (first at t = {traj.t[bad[0]]:g} s): "
                          "it cannot be run")
     s = CubicSpline(traj.t, traj.q, axis=0, bc_type="not-a-knot")

@@ -457,7 +457,7 @@ def sample_pose(arm, traj, i, scene=None, margin=0.0) -> Pose:
     With ``scene``: obstacles at the sample's time (as :func:`solve`).
     """
     state = sample_state(traj, i)
-    ok = bool(traj.ok[state.sample])
+    ok = bool(traj.valid[state.sample])
     reason = "" if ok else inverse.describe(int(traj.status[state.sample]))
     return _pose(arm, state, traj.q[state.sample], ok, reason, feasible_intervals(arm, state.p, state.branch),
                  scene, margin)

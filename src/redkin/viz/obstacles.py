@@ -97,7 +97,7 @@ def plot_avoidance_3d(trajectories, instants=5, t_obstacles=None):
         scene = Scene.from_dict(tr.info.obstacles) if tr.info.obstacles else Scene([])
         margin = float(tr.info.margin or 0.0)
         tt = 0.5 * (tr.t[0] + tr.t[-1]) if t_obstacles is None else t_obstacles
-        idx = np.flatnonzero(tr.ok)
+        idx = np.flatnonzero(tr.valid)
         idx = idx[np.linspace(0, idx.size - 1, min(instants, idx.size)).round().astype(int)] if idx.size else idx
         pts = _CM * forward.joint_positions(tr.arm, np.nan_to_num(tr.q))
         allp = np.concatenate([pts[idx].reshape(-1, 3), _CM * tr.p, [[0, 0, 0]]])

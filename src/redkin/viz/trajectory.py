@@ -57,7 +57,7 @@ def _title(tr):
 
 
 def _shade_invalid(ax, tr):
-    for a, b in _runs(~tr.ok):
+    for a, b in _runs(~tr.valid):
         t0 = tr.t[max(a - 1, 0)]
         t1 = tr.t[min(b, tr.t.size - 1)]
         ax.axvspan(t0, t1, color="0.85", zorder=0, lw=0)
@@ -78,8 +78,8 @@ def _scene(ax, tr):
     the base plane z = 0 (grey, translucent), the column O-A, labels. Returns the joint points (N, 5, 3) cm."""
     ax.computed_zorder = False
     P = np.full((tr.t.size, 5, 3), np.nan)
-    if tr.ok.any():
-        P[tr.ok] = _CM * forward.joint_positions(tr.arm, tr.q[tr.ok])
+    if tr.valid.any():
+        P[tr.valid] = _CM * forward.joint_positions(tr.arm, tr.q[tr.valid])
     l1 = _CM * tr.arm.base_height
     pts = np.concatenate([_CM * tr.p, P.reshape(-1, 3), [[0.0, 0.0, 0.0], [0.0, 0.0, l1]]])
     c, r = _equal_3d(ax, pts)
@@ -108,10 +108,10 @@ def instants_of(tr, n=DEFAULT_INSTANTS):
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"instants must be a positive integer, got {n!r}")
-    idx = np.flatnonzero(tr.ok)
+    idx = np.flatnonzero(tr.valid)
     if idx.size == 0:
         return idx
-    if np.linalg.norm(tr.p[0] - tr.p[-1]) < 1e-9 and tr.ok[0] and tr.ok[-1]:
+    if np.linalg.norm(tr.p[0] - tr.p[-1]) < 1e-9 and tr.valid[0] and tr.valid[-1]:
         pick = idx[(np.arange(n) * (idx.size - 1)) // n]
     else:
         pick = idx[np.linspace(0, idx.size - 1, n).round().astype(int)]
@@ -148,7 +148,7 @@ def plot_path_3d(tr, instants: int = DEFAULT_INSTANTS, fig=None):
                 zorder=_Z_TEXT, gid="time", bbox=dict(boxstyle="round,pad=0.15", fc="w", ec=col, lw=0.8, alpha=0.8))
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color="0.25", lw=1.2, ls="--", label="path p(t)", zorder=_Z_PATH,
             gid="path")
-    reached = np.where(tr.ok[:, None], p, np.nan)
+    reached = np.where(tr.valid[:, None], p, np.nan)
     ax.plot(reached[:, 0], reached[:, 1], reached[:, 2], color="tab:red", lw=2.4, label="tracked", zorder=_Z_PATH,
             gid="tracked")
     if idx.size:
@@ -239,15 +239,15 @@ def animate(tr, file, frames: int = 40, fps: int = 12, dpi: int = 100):
     idx = np.linspace(0, tr.t.size - 1, max(2, frames)).round().astype(int)
 
     def update(i):
-        if tr.ok[i]:
+        if tr.valid[i]:
             arm_line.set_data_3d(P[i, 1:, 0], P[i, 1:, 1], P[i, 1:, 2])
             tip.set_data_3d(p[i:i + 1, 0], p[i:i + 1, 1], p[i:i + 1, 2])
         else:
             arm_line.set_data_3d([], [], [])
             tip.set_data_3d([], [], [])
-        done = np.where(tr.ok[: i + 1, None], p[: i + 1], np.nan)
+        done = np.where(tr.valid[: i + 1, None], p[: i + 1], np.nan)
         trace.set_data_3d(done[:, 0], done[:, 1], done[:, 2])
-        title.set_text(f"{_title(tr)}\nt = {tr.t[i]:.2f} s, " + (f"ε = {math.degrees(tr.eps[i]):.0f}°" if tr.ok[i]
+        title.set_text(f"{_title(tr)}\nt = {tr.t[i]:.2f} s, " + (f"ε = {math.degrees(tr.eps[i]):.0f}°" if tr.valid[i]
                                                               else "no valid configuration"))
         return arm_line, trace, tip, title
 
