@@ -20,15 +20,18 @@ def _configs(arm, n, seed):
 
 
 def _coal_self(arm, q):
-    """The six self-clearances of one configuration by coal: capsules, and capsules against the half-space."""
+    """The self-clearances of one configuration by coal: the capsules of every two links that share no
+    joint (ordered by the first capsule, then the second), then each link against the half-space."""
     coal = pytest.importorskip("coal")
     from tests.obstacles.test_distance import _coal_capsule, _coal_distance, _frame
     pts = chain_points(arm, q)
     r = arm.link_radii
-    caps = [_coal_capsule(pts[k], pts[k + 1], r[k]) for k in range(4)]
-    out = [_coal_distance(*caps[a], *caps[b]) for a, b in SELF_PAIRS]
+    n = len(arm.links)
+    caps = [_coal_capsule(pts[k], pts[k + 1], r[k]) for k in range(n + 1)]
+    pairs = [(a, b) for a in range(n + 1) for b in range(n + 1) if b - a > 1]      # no shared joint
+    out = [_coal_distance(*caps[a], *caps[b]) for a, b in pairs]
     out += [_coal_distance(*caps[k], coal.Halfspace(np.array(FLOOR.normal), FLOOR.offset), _frame())
-            for k in (1, 2, 3)]
+            for k in range(1, n + 1)]
     return np.array(out)
 
 
@@ -115,8 +118,50 @@ def test_floor_option():
         Scene([], floor="ground")
 
 
-def test_n_links_refused():
+def _folded(n, count, rng):
+    """Postures folded back on themselves: every planar joint within 0.3 rad of +-pi, or one of them."""
+    q = rng.uniform(-math.pi, math.pi, (count, 1 + n))
+    fold = rng.choice([-1.0, 1.0], (count, n)) * (math.pi - rng.uniform(0.0, 0.3, (count, n)))
+    pick = rng.random((count, n)) < 0.5
+    pick[:, 1] = True                                      # at least the elbow folded
+    q[:, 1:] = np.where(pick, fold, q[:, 1:])
+    return q
+
+
+@pytest.mark.parametrize("n", [4, 5, 6])
+def test_n_links_against_coal(n):
+    """Arms of n >= 4 links: every non-adjacent pair and every link / floor, by the same rule as n = 3, to 1e-9 m."""
+    pytest.importorskip("coal")
     from redkin import YawPlanarArm
-    arm = YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.1))
-    with pytest.raises(ValueError, match="3 planar links"):
-        self_clearances(arm, np.zeros(5))
+    from redkin.obstacles.selfcollision import self_names
+    rng = np.random.default_rng(10 + n)
+    L = tuple(rng.uniform(0.1, 0.35, n))
+    arm = YawPlanarArm(0.3, L, link_radii=tuple(rng.uniform(0.02, 0.06, 1 + n)))
+    q = np.concatenate([rng.uniform(-math.pi, math.pi, (150, 1 + n)), _folded(n, 150, rng)])
+    ours = self_clearances(arm, q)
+    assert ours.shape == (300, n * (n - 1) // 2 + n) and len(self_names(n)) == ours.shape[1]
+    ref = np.array([_coal_self(arm, qi) for qi in q])
+    pos = (ref > 1e-6) & (ours > 1e-6)
+    assert np.count_nonzero(ref < -1e-6) > 100 and pos.sum() > 0.3 * ref.size      # both sides are tested
+    assert np.abs(ours - ref)[pos].max() <= TOL
+    assert np.all(np.sign(ours[np.abs(ref) > 1e-6]) == np.sign(ref[np.abs(ref) > 1e-6]))
+    assert np.abs(ours - ref)[ref < -1e-6].max() <= 1e-6
+    folded = self_clearance(arm, q[150:])
+    assert np.count_nonzero(folded < 0) > 0.5 * folded.size           # folded postures mostly hit themselves
+    np.testing.assert_allclose(self_clearances(arm, q), numpy_self_clearances(arm, chain_points(arm, q)),
+                               rtol=0, atol=1e-14)                    # the compiled kernel and its NumPy twin
+    assert np.array_equal(arm.clearance(q), self_clearance(arm, q))   # no scene: the self-clearance, any n
+
+
+def test_n_links_tracked_trajectory_is_checked():
+    """track(self_collision=True) of an arm of 4 links checks and flags the self-collision (exit 3's flag)."""
+    from redkin import YawPlanarArm, paths
+    arm = YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15))
+    tr = arm.track(paths.line([0.5, -0.2, 0.4], [0.5, 0.2, 0.5], 1.0), dt=0.05)
+    assert "self_collision" in tr.flags and np.allclose(tr.self_clearance, self_clearance(arm, tr.q), atol=0)
+    low = arm.track(paths.line([0.2, -0.1, 0.02], [0.2, 0.1, 0.02], 1.0), dt=0.05)   # the tool at the floor
+    assert low.valid.any() and not low.flags["self_collision"][low.valid].all()
+    assert any(v.kind == "self_collision" and "floor" in v.where for v in low.violations())
+    assert not low.ok[~low.flags["self_collision"]].any()
+    off = arm.track(paths.line([0.2, -0.1, 0.02], [0.2, 0.1, 0.02], 1.0), dt=0.05, self_collision=False)
+    assert "self_collision" not in off.flags

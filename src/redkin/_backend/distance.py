@@ -23,13 +23,31 @@ import numpy as np
 from . import NUMBA
 
 __all__ = ["link_clearances", "link_clearances_q", "self_clearances", "self_clearances_q", "SELF_PAIRS",
-           "FLOOR_LINKS", "COMPILED_DISTANCE"]
+           "FLOOR_LINKS", "COMPILED_DISTANCE", "self_pairs", "floor_links"]
 
-#: The capsule pairs (indices into column O-A, A-B, B-C, C-D) that the self-collision check tests: every pair
-#: that does not share a joint (O-A/A-B share A, A-B/B-C share B, B-C/C-D share C).
-SELF_PAIRS = ((0, 2), (0, 3), (1, 3))
-#: The capsules tested against the floor: every link but the column (it stands on it).
-FLOOR_LINKS = (1, 2, 3)
+
+def self_pairs(n):
+    """The capsule pairs (a, b) that the self-collision check of an arm of ``n`` planar links tests.
+
+    Capsule 0 is the column O-A, capsule k (1..n) link k+1; every pair that does not share a joint
+    (b >= a + 2), for every n the same rule. n = 3: ``((0, 2), (0, 3), (1, 3))``.
+
+    Examples
+    --------
+    >>> self_pairs(4)
+    ((0, 2), (0, 3), (0, 4), (1, 3), (1, 4), (2, 4))
+    """
+    return tuple((a, b) for a in range(n + 1) for b in range(a + 2, n + 1))
+
+
+def floor_links(n):
+    """The capsules tested against the floor: every link but the column (it stands on it), ``(1, ..., n)``."""
+    return tuple(range(1, n + 1))
+
+
+#: The pairs and floor capsules of the paper's arm (n = 3): O-A/B-C, O-A/C-D, A-B/C-D; A-B, B-C, C-D.
+SELF_PAIRS = self_pairs(3)
+FLOOR_LINKS = floor_links(3)
 
 COMPILED_DISTANCE = NUMBA is not None
 
@@ -204,37 +222,38 @@ def _pairs(pts, ip, i, radii, kind, par, shift, out, a, d, h):
                 out[i, k, j] = v
 
 
-def _self_pairs(pts, ip, i, radii, floor, out):
-    """Row i of the self-clearance: SELF_PAIRS distances, then FLOOR_LINKS against ``floor`` = (n(3), offset).
+def _self_pairs(pts, ip, i, radii, floor, pairs, out):
+    """Row i of the self-clearance: the ``pairs`` (P, 2) distances, then links 1..n against ``floor`` = (n(3), offset).
 
-    ``floor[0] == floor[1] == floor[2] == 0``: no floor (inf).
+    ``floor[0] == floor[1] == floor[2] == 0``: no floor (inf). ``pts`` (., n + 2, 3).
     """
-    for c in range(3):
-        k, m = SELF_PAIRS[c]
+    P = pairs.shape[0]
+    for c in range(P):
+        k, m = pairs[c, 0], pairs[c, 1]
         out[i, c] = _seg_seg(pts[ip, k, 0], pts[ip, k, 1], pts[ip, k, 2], pts[ip, k + 1, 0], pts[ip, k + 1, 1],
                              pts[ip, k + 1, 2], pts[ip, m, 0], pts[ip, m, 1], pts[ip, m, 2], pts[ip, m + 1, 0],
                              pts[ip, m + 1, 1], pts[ip, m + 1, 2]) - radii[k] - radii[m]
     none = floor[0] == 0.0 and floor[1] == 0.0 and floor[2] == 0.0
-    for c in range(3):
+    for c in range(pts.shape[1] - 2):
         k = c + 1
         if none:
-            out[i, 3 + c] = math.inf
+            out[i, P + c] = math.inf
         else:
             va = pts[ip, k, 0] * floor[0] + pts[ip, k, 1] * floor[1] + pts[ip, k, 2] * floor[2]
             vb = pts[ip, k + 1, 0] * floor[0] + pts[ip, k + 1, 1] * floor[1] + pts[ip, k + 1, 2] * floor[2]
-            out[i, 3 + c] = min(va, vb) - floor[3] - radii[k]
+            out[i, P + c] = min(va, vb) - floor[3] - radii[k]
 
 
-def _self_kernel_q(q, geom, radii, floor, out):
+def _self_kernel_q(q, geom, radii, floor, pairs, out):
     pts = np.empty((1, 5, 3))
     for i in range(q.shape[0]):
         _points(q[i], geom, pts[0])
-        _self_pairs(pts, 0, i, radii, floor, out)
+        _self_pairs(pts, 0, i, radii, floor, pairs, out)
 
 
-def _self_kernel(pts, radii, floor, out):
+def _self_kernel(pts, radii, floor, pairs, out):
     for i in range(pts.shape[0]):
-        _self_pairs(pts, i, i, radii, floor, out)
+        _self_pairs(pts, i, i, radii, floor, pairs, out)
 
 
 if NUMBA is not None:
@@ -278,17 +297,24 @@ def link_clearances_q(q, geom, radii, kind, par, shift):
     return out
 
 
+def _packed_pairs(n):
+    return np.array(self_pairs(n), dtype=np.int64).reshape(-1, 2)
+
+
 def self_clearances(pts, radii, floor):
-    """Self-clearances (N, 6) (m) of the chain points ``pts`` (N, 5, 3): :data:`SELF_PAIRS`, then the floor.
+    """Self-clearances (N, P + n) (m) of the chain points ``pts`` (N, n + 2, 3) of an arm of n links:
+    the pairs of :func:`self_pairs`, then links 1..n against the floor (n = 3: (N, 6)).
 
     ``floor`` (4,): the floor half-space ``n . x <= offset`` as (n, offset); all zeros: no floor (inf).
     Compiled with Numba (None without it: the caller uses the NumPy formulas).
     """
     if NUMBA is None:
         return None
-    out = np.empty((pts.shape[0], 6))
+    n = pts.shape[1] - 2
+    pairs = _packed_pairs(n)
+    out = np.empty((pts.shape[0], pairs.shape[0] + n))
     _self_kernel(np.ascontiguousarray(pts, dtype=float), np.asarray(radii, dtype=float),
-                 np.asarray(floor, dtype=float), out)
+                 np.asarray(floor, dtype=float), pairs, out)
     return out
 
 
@@ -301,5 +327,5 @@ def self_clearances_q(q, geom, radii, floor):
         return None
     out = np.empty((q.shape[0], 6))
     _self_kernel_q(np.ascontiguousarray(q, dtype=float), np.asarray(geom, dtype=float),
-                   np.asarray(radii, dtype=float), np.asarray(floor, dtype=float), out)
+                   np.asarray(radii, dtype=float), np.asarray(floor, dtype=float), _packed_pairs(3), out)
     return out

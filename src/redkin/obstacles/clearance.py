@@ -211,10 +211,10 @@ def clearance(arm, q, scene=None, t=None, self_collision=True):
     >>> round(float(clearance(powercube(), [0.0, 0.0, -3.0916, 1.5208])), 3)    # folded along the column
     -0.09
     """
-    q = np.asarray(as_joints(q), dtype=float)
+    q = np.asarray(as_joints(q, n=1 + len(arm.links)), dtype=float)
     scene = None if scene is None else as_scene(scene)
     tt = _times(t, q.shape[:-1])
-    if self_collision and len(arm.links) != 3:
-        raise ValueError(f"self-collision is modelled for arms of 3 planar links, this arm has {len(arm.links)}: "
-                         f"pass self_collision=False")
+    if len(arm.links) != 3 and scene is not None and len(scene):
+        raise ValueError(f"the obstacle clearance is computed for arms of 3 planar links, this arm has "
+                         f"{len(arm.links)}: the self-clearance (no scene, or one with a floor only) is for every n")
     return q_clearance(arm, q, scene, tt, self_collision)

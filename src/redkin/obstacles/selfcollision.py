@@ -1,13 +1,14 @@
 """Self-collision: the arm's link capsules against its own column and links, and against the floor.
 
-The arm is four capsules (:mod:`.clearance`): the column O-A (which is also
-the base: see below) and the links A-B, B-C, C-D, with the radii
-``arm.link_radii`` (m). The self-collision check tests
+The arm is 1 + n capsules (:mod:`.clearance`): the column O-A (which is also
+the base: see below) and the n links A-B, B-C, C-D, ... (n = 3 for the paper's arm), with the radii
+``arm.link_radii`` (m). The self-collision check tests, for every n by the same rule
+(:func:`self_pairs`; n = 3 is the compiled kernel's fused case, not a second pipeline),
 
-* every pair of capsules that does **not share a joint**
-  (:data:`SELF_PAIRS`): the column against B-C (l3) and C-D (l4), and A-B (l2)
-  against C-D (l4). Pairs that share a joint (O-A/A-B at the shoulder A,
-  A-B/B-C at B, B-C/C-D at C) always touch at that joint: their capsules
+* every pair of capsules that does **not share a joint**: for n = 3
+  (:data:`SELF_PAIRS`) the column against B-C (l3) and C-D (l4), and A-B (l2)
+  against C-D (l4); for n links every (a, b) with b >= a + 2. Pairs that share a joint (O-A/A-B at the shoulder A,
+  A-B/B-C at B, B-C/C-D at C, ...) always touch at that joint: their capsules
   overlap by construction, and how far one may fold onto the other is the
   joint limit's business (the module housings are not modelled);
 * every link but the column against the **floor** half-space (default z <= 0,
@@ -38,7 +39,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._backend.distance import COMPILED_DISTANCE, FLOOR_LINKS, SELF_PAIRS, self_clearances as _kernel
+from .._backend.distance import COMPILED_DISTANCE, FLOOR_LINKS, SELF_PAIRS, floor_links, self_pairs
+from .._backend.distance import self_clearances as _kernel
 from .._backend.distance import self_clearances_q as _kernel_q
 from .._numeric import as_joints
 from ..kinematics import forward
@@ -48,12 +50,31 @@ from .shapes import Plane
 
 __all__ = ["self_clearances", "self_clearance", "SELF_NAMES", "SELF_PAIRS", "FLOOR_LINKS", "floor_of",
            "q_self_clearances", "packed_q_self_clearances", "numpy_self_clearances", "pack_floor",
-           "chain_points"]
+           "chain_points", "self_names", "self_pairs", "floor_links"]
 
-_CAPSULES = ("column O-A", "link A-B (l2)", "link B-C (l3)", "link C-D (l4)")
-#: The names of the entries of :func:`self_clearances`, in order: the capsule pairs, then each link / floor.
-SELF_NAMES = tuple(f"{_CAPSULES[b]} / {_CAPSULES[a]}" for a, b in SELF_PAIRS) + tuple(
-    f"{_CAPSULES[k]} / floor" for k in FLOOR_LINKS)
+_POINTS = "OABCDEFGHIJKLMNPQRSTUVWXYZ"
+
+
+def _capsule(k):
+    """The name of capsule k: 0 the column O-A, k >= 1 link k + 1 between chain points k and k + 1."""
+    a, b = (_POINTS[k], _POINTS[k + 1]) if k + 1 < len(_POINTS) else (f"P{k}", f"P{k + 1}")
+    return f"column {a}-{b}" if k == 0 else f"link {a}-{b} (l{k + 1})"
+
+
+def self_names(n):
+    """The names of the entries of :func:`self_clearances` for n links: the capsule pairs, then each link / floor.
+
+    Examples
+    --------
+    >>> self_names(4)[2], self_names(4)[-1]
+    ('link D-E (l5) / column O-A', 'link D-E (l5) / floor')
+    """
+    return tuple(f"{_capsule(b)} / {_capsule(a)}" for a, b in self_pairs(n)) + tuple(
+        f"{_capsule(k)} / floor" for k in floor_links(n))
+
+
+#: :func:`self_names` of the paper's arm (n = 3), in order: the capsule pairs, then each link / floor.
+SELF_NAMES = self_names(3)
 
 
 def floor_of(scene) -> Plane | None:
@@ -67,41 +88,45 @@ def pack_floor(floor) -> np.ndarray:
 
 
 def chain_points(arm, q):
-    """The chain points O, A, B, C, D (..., 5, 3) (m) of q: the one place the NumPy side takes them from."""
+    """The chain points O, A, B, C, D, ... (..., n + 2, 3) (m) of q: the one place the NumPy side takes them from."""
     return forward.joint_positions(arm, q)
 
 
 def numpy_self_clearances(arm, pts, floor=FLOOR):
-    """The NumPy twin of the compiled kernel: :func:`self_clearances` from chain points ``pts`` (..., 5, 3)."""
+    """The NumPy twin of the compiled kernel: :func:`self_clearances` from chain points ``pts`` (..., n + 2, 3)."""
     r = np.asarray(arm.link_radii, dtype=float)
-    out = np.empty(pts.shape[:-2] + (len(SELF_PAIRS) + len(FLOOR_LINKS),))
-    for c, (a, b) in enumerate(SELF_PAIRS):
+    n = pts.shape[-2] - 2
+    pairs, links = self_pairs(n), floor_links(n)
+    out = np.empty(pts.shape[:-2] + (len(pairs) + len(links),))
+    for c, (a, b) in enumerate(pairs):
         out[..., c] = segment_segment(pts[..., a, :], pts[..., a + 1, :], pts[..., b, :], pts[..., b + 1, :]) \
             - r[a] - r[b]
-    for c, k in enumerate(FLOOR_LINKS):
-        j = len(SELF_PAIRS) + c
+    for c, k in enumerate(links):
+        j = len(pairs) + c
         out[..., j] = np.inf if floor is None else \
             segment_plane(pts[..., k, :], pts[..., k + 1, :], floor.normal, floor.offset) - r[k]
     return out
 
 
 def packed_q_self_clearances(arm, q, floor):
-    """The compiled self-clearances (N, 6) of configurations q (N, 4) (rad), ``floor`` packed (:func:`pack_floor`).
+    """The compiled self-clearances (N, P + n) of configurations q (N, 1 + n) (rad), ``floor`` packed
+    (:func:`pack_floor`); n = 3: (N, 6).
 
-    The fused kernel (its FK of the chain points is the paper's) for arms
+    The fused kernel (its FK of the chain points is the paper's) for arms of 3 links
     without offsets; otherwise the capsules of :func:`redkin.kinematics.joint_positions`.
     """
-    if arm.lateral_offset == 0.0 and arm.base_transform is None:
+    if len(arm.links) == 3 and arm.lateral_offset == 0.0 and arm.base_transform is None:
         geom = (arm.base_height,) + tuple(arm.links)
         return _kernel_q(q, geom, arm.link_radii, floor)
     return _kernel(chain_points(arm, q), arm.link_radii, floor)
 
 
 def q_self_clearances(arm, q, floor=FLOOR):
-    """:func:`self_clearances` without input checks: q (..., 4) float rad."""
+    """:func:`self_clearances` without input checks: q (..., 1 + n) float rad."""
     if COMPILED_DISTANCE:
-        shape = q.shape[:-1]
-        return packed_q_self_clearances(arm, q.reshape(-1, 4), pack_floor(floor)).reshape(shape + (6,))
+        shape, nj = q.shape[:-1], q.shape[-1]
+        out = packed_q_self_clearances(arm, q.reshape(-1, nj), pack_floor(floor))
+        return out.reshape(shape + out.shape[-1:])
     return numpy_self_clearances(arm, chain_points(arm, q), floor)
 
 
@@ -119,17 +144,17 @@ def self_clearances(arm, q, floor=FLOOR):
     Parameters
     ----------
     arm : ArmModel
-        Its ``link_radii`` (m) are the capsules' radii (n = 3 links).
-    q : array_like, (..., 4)
+        Its ``link_radii`` (1 + n,) (m) are the capsules' radii (any n >= 1 planar links).
+    q : array_like, (..., 1 + n)
         Joint angles (rad).
     floor : Plane, Scene or None
         The floor half-space (default z <= 0); a Scene gives its ``floor``; None: no floor (``inf`` there).
 
     Returns
     -------
-    ndarray, (..., 6)
-        m, < 0 = overlap, in :data:`SELF_NAMES` order: l3 / column, l4 / column,
-        l4 / l2, then l2, l3, l4 / floor.
+    ndarray, (..., P + n)
+        m, < 0 = overlap, in :func:`self_names` order (P = n (n - 1) / 2 pairs); n = 3: (..., 6),
+        :data:`SELF_NAMES`: l3 / column, l4 / column, l4 / l2, then l2, l3, l4 / floor.
 
     Examples
     --------
@@ -137,11 +162,10 @@ def self_clearances(arm, q, floor=FLOOR):
     >>> self_clearances(powercube(), [0.0, 0.0, 0.0, 0.0]).round(3).tolist()    # stretched out along x
     [0.21, 0.52, 0.21, 0.245, 0.255, 0.265]
     """
-    if len(arm.links) != 3:
-        raise ValueError(f"self-collision is modelled for arms of 3 planar links, this arm has {len(arm.links)}")
-    q = np.asarray(as_joints(q), dtype=float)
-    if q.shape[-1:] != (4,):
-        raise ValueError(f"q must have shape (..., 4), got {q.shape}")
+    nj = 1 + len(arm.links)
+    q = np.asarray(as_joints(q, n=nj), dtype=float)
+    if q.shape[-1:] != (nj,):
+        raise ValueError(f"q must have shape (..., {nj}), got {q.shape}")
     return q_self_clearances(arm, q, _floor_arg(floor))
 
 

@@ -187,14 +187,15 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         m; the clearance floor of ``"clearance"`` (default 0.02), and the
         line the report draws.
     self_collision : bool
-        True (default; arms of 3 links): every policy that chooses eps chooses
+        True (default): for n = 3 every policy that chooses eps chooses
         it where the arm does not hit its own column, its non-adjacent links or
         the floor (:mod:`redkin.obstacles.selfcollision`; the floor of
         ``obstacles``, else z = 0), at every sample where such an eps exists:
         the Problem's feasible sets are cut (:func:`self_free`;
         ``traj.info.self_collision["unavoidable"]`` lists the others), and the
         trajectory's flags check it. A Constant with its own ``eps`` keeps it
-        (and is flagged where it collides).
+        (and is flagged where it collides). For n >= 4 links the flags check it
+        (``ok_self_collision``, :meth:`Trajectory.violations`): the phi search does not avoid it yet.
     retime : bool or mapping
         True: the tracked trajectory is retimed along its joint path, the fastest within
         the arm's speed, acceleration and torque limits from rest to rest
@@ -337,6 +338,8 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
                 feasible = cut
     else:
         feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid) if d else None
+        if self_collision:                              # n >= 4: the flags check it (the phi search does not cut it)
+            extra["self_collision"] = {"avoided": False}
         phi0 = np.asarray(opts.phi, dtype=float) if opts.phi is not None else \
             np.cumsum(start[1:])[2:] if start is not None else None
     if start is not None:

@@ -178,7 +178,8 @@ class TrackInfo:
     self_collision : mapping or None
         ``self_collision=True`` (track's default, n = 3): ``{"unavoidable": [...]}``, the
         samples where every feasible eps hits the arm itself or the floor
-        (:func:`redkin.planning.track.self_free`); its presence makes the flags check it.
+        (:func:`redkin.planning.track.self_free`); n >= 4: ``{"avoided": False}`` (checked, not
+        avoided by the phi search); its presence makes the flags check it.
     file_flags : mapping or None
         Read from a CSV (:meth:`Trajectory.from_csv`): the ``ok_<kind>`` columns it held
         (kind -> list of bool), the checks that cannot be redone from the file.
@@ -417,7 +418,7 @@ class Trajectory:
         """Smallest self-clearance (m) per sample, (N,): the arm against its column, its links and the floor.
 
         :func:`redkin.obstacles.self_clearance` (the floor of track's ``obstacles=``, else z = 0);
-        NaN where the sample is invalid; < 0 = the arm hits itself or the floor. Arms of 3 links.
+        NaN where the sample is invalid; < 0 = the arm hits itself or the floor. Arms of every n links.
         """
         doc = self.info.obstacles
         floor = FLOOR if doc is None else Scene.from_dict(doc).floor

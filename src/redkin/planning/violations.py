@@ -12,7 +12,7 @@ that apply to it (:func:`checked`):
 * ``collision`` — with ``obstacles=``: every link capsule at least ``margin`` from every
   obstacle (``params["margin"]``); a value below 0 is a collision, between 0 and the
   margin "within the margin";
-* ``self_collision`` — with ``self_collision=True`` (track's default, arms of 3 links):
+* ``self_collision`` — with ``self_collision=True`` (track's default, every n):
   the self-clearance (:mod:`redkin.obstacles.selfcollision`) >= 0.
 
 :func:`flags` gives one bool array per checked kind (True = meets), :func:`meets` their
@@ -40,7 +40,7 @@ import numpy as np
 from .._numeric import runs
 from ..obstacles import FLOOR, LINK_NAMES, Scene
 from ..obstacles.clearance import q_clearances
-from ..obstacles.selfcollision import SELF_NAMES, q_self_clearances
+from ..obstacles.selfcollision import q_self_clearances, self_names
 from .summary import span_reason
 
 __all__ = ["KINDS", "Violation", "checked", "flags", "meets", "violations", "FLAG_COLUMNS", "headline"]
@@ -119,7 +119,7 @@ def checked(tr) -> tuple:
     scene = _scene(tr)
     if scene is not None and len(scene):
         out.append("collision")
-    if "self_collision" in tr.params and tr.q.shape[-1] == 4:
+    if "self_collision" in tr.params:
         out.append("self_collision")
     if "file_flags" in tr.params:                        # read from a file: what it checked and we cannot redo
         out += [k for k in tr.params["file_flags"] if k not in out]
@@ -139,7 +139,7 @@ def _per_joint(tr, values, limits, valid):
 
 
 def _clearances(tr):
-    """(obstacle clearances (N, 4, n) or None, their margin, self-clearances (N, 6) or None); NaN where invalid."""
+    """(obstacle clearances (N, 4, n) or None, their margin, self-clearances (N, P + n) or None); NaN where invalid."""
     valid = _valid(tr)
     q = np.where(valid[:, None], tr.q, 0.0)
     scene = _scene(tr)
@@ -147,7 +147,7 @@ def _clearances(tr):
     if scene is not None and len(scene):
         obs = np.where(valid[:, None, None], q_clearances(tr.arm, q, scene, tr.t), np.nan)
     own = None
-    if "self_collision" in tr.params and tr.q.shape[-1] == 4:
+    if "self_collision" in tr.params:
         own = np.where(valid[:, None], q_self_clearances(tr.arm, q, FLOOR if scene is None else scene.floor), np.nan)
     return obs, float(tr.params.get("margin", 0.0)), own
 
@@ -180,7 +180,7 @@ def _matrices(tr):
             out["collision"] = (ok, vals, np.full(vals.shape[1], margin), pair, "m", np.min)
         if own is not None:
             ok = ~(valid[:, None] & ~(np.nan_to_num(own, nan=np.inf) >= 0.0))
-            out["self_collision"] = (ok, own, np.zeros(own.shape[1]), list(SELF_NAMES), "m", np.min)
+            out["self_collision"] = (ok, own, np.zeros(own.shape[1]), list(self_names(len(arm.links))), "m", np.min)
     return out
 
 
