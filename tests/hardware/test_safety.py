@@ -80,7 +80,13 @@ def test_nan_and_invalid_samples_are_refused():
     t, q = ramp()
     ok = np.ones(t.size, bool)
     ok[3] = False
-    with pytest.raises(SafetyError, match=r"sample 3 .* is marked not ok \(no IK solution, or a constraint"):
+    with pytest.raises(SafetyError, match=r"sample 3 .* is marked not ok \(a constraint of its track is not met"):
+        check_trajectory(ARM, t, q, ok=ok)
+    q[3] = np.nan                                             # marked not ok and without a configuration
+    with pytest.raises(SafetyError, match=r"sample 3 .* is marked not ok \(no IK solution\)"):
+        check_trajectory(ARM, t, q, ok=ok)
+    q[3] = 9.0                                                # a limit it breaks is named before the flag
+    with pytest.raises(SafetyError, match=r"sample 3 .*q1 = 9 rad is above the upper limit"):
         check_trajectory(ARM, t, q, ok=ok)
 
 
@@ -137,7 +143,7 @@ def test_the_first_step_from_where_the_modules_are():
 def test_the_paper_arm_trajectory_is_refused_on_the_lwa_arm():
     tr = redkin.powercube().track(paths.eq43(), 0.01, "manipulability")   # needs the links past +-1.97 rad
     with pytest.raises(SafetyError, match=r"sample 0 .*q3 = 2.* above the upper limit 1.97 rad \(arm limits\)"):
-        check_trajectory(ARM, tr.t, tr.q, ok=tr.ok)
+        check_trajectory(ARM, tr.t, tr.q, ok=tr.valid)
 
 
 @pytest.mark.parametrize("t, msg", [([0, 0.0105], "whole number of ms"), ([0, 0.0], "whole number"),

@@ -264,7 +264,7 @@ def test_random_eps_gives_no_continuity():
     P = np.stack([0.10 * np.sin(w * t), 0.05 * np.sin(w * t) + 0.10, -0.10 * np.cos(w * t) + 0.40], -1)
     smooth = ARM.ik(P, np.radians(-60.0), base=1, elbow=1)
     rand = ARM.ik(P, np.radians(np.random.default_rng(0).uniform(-75, -45, t.size)), base=1, elbow=1)
-    assert smooth.valid.all() and rand.valid.all()
+    assert smooth.ok.all() and rand.ok.all()
     step_smooth = np.abs(angdiff(smooth.q[1:], smooth.q[:-1])).max()
     step_rand = np.abs(angdiff(rand.q[1:], rand.q[:-1])).max()
     assert round(step_smooth, 3) == 0.025 and round(step_rand, 3) == 0.359

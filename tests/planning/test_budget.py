@@ -97,7 +97,8 @@ def test_check_takes_the_policy_object():
 
 @pytest.mark.parametrize("kw, words", [
     (dict(dt=1e-6, policy="constant", eps=0.3), ["GiB", "3,000,001 samples", "larger dt", "shorter path"]),
-    (dict(dt=2e-5, policy="manipulability", eps_rate=math.inf), ["GiB", "samples x 720", "eps_rate=1"]),
+    (dict(dt=2e-5, policy="manipulability", eps_rate=math.inf, self_collision=False),
+     ["GiB", "samples x 720", "eps_rate=1"]),
     (dict(dt=1e-3, policy="manipulability", eps_rate=3000.0), ["DP moves", "eps_rate=inf", "larger dt"]),
 ])
 def test_too_much_work_is_refused_before_it_starts(arm, kw, words):
@@ -125,3 +126,28 @@ def test_bad_grid_step_names_the_argument(arm):
     for g in (0, -1.0, math.nan):
         with pytest.raises(ValueError, match="grid_step"):
             track(arm, paths.eq43(), 0.1, "manipulability", grid_step=g)
+
+
+def test_the_scene_and_the_self_collision_cut_are_counted():
+    """The obstacle count and the self-collision cut are in the estimate (issue 21): a scene large enough, or a
+    self-collision cut long enough, is refused before any stage runs; normal tracks still pass."""
+    t = paths.eq43().times(3e-3)                                        # 1001 samples
+    big = Scene([Sphere((2.0, 2.0, 2.0 + 0.01 * i), 0.001) for i in range(400)])
+    base = budget.estimate(Constant(), budget.Size(t))
+    e = budget.estimate(Constant(), budget.Size(t), big, self_collision=True)
+    assert e["bytes"] == base["bytes"] + t.size * (big.work() + budget.BYTES_PER_SELF_SAMPLE)
+    assert e["obstacle_evals"] == base["obstacle_evals"] + t.size * budget.SELF_EVALS_PER_SAMPLE
+    seen = []
+    with pytest.raises(ValueError) as err:               # 1001 samples x 400 obstacles x 6 KiB: past 2 GiB
+        track(redkin.powercube(), paths.eq43(), 3e-3, "constant", eps=0.0, obstacles=big, progress=seen.append)
+    assert "GiB" in str(err.value) and "1,001 samples" in str(err.value) and seen == []
+    long = paths.line([0.45, -0.1, 0.35], [0.45, 0.1, 0.35], 40.0)    # 40,001 samples: the cut alone is 2.4 GiB
+    with pytest.raises(ValueError) as err:
+        track(redkin.powercube(), long, 1e-3, "constant", eps=0.0, progress=seen.append)
+    assert "GiB" in str(err.value) and "self_collision=False" in str(err.value) and seen == []
+    # normal tracks still pass: the same ones without the scene / the cut, and a clearance track with both
+    assert budget.check(long, long.times(1e-3), 1e-3, Constant())["bytes"] < budget.MAX_BYTES
+    assert budget.check(paths.eq43(), t, 3e-3, Constant(), scene=Scene(big.obstacles[:40]),
+                        self_collision=True)["bytes"] < budget.MAX_BYTES
+    scene = Scene([Sphere((0.2, 0.3, 0.55), 0.05)])
+    assert track(redkin.powercube(), paths.eq43(), 0.05, "clearance", obstacles=scene).t.size == 61

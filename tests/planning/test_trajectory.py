@@ -107,7 +107,7 @@ def test_policy_must_be_a_policy_object(arms, eq_paths):
 
 def test_repr(run):
     tr = run("2.2", "eq43", "limits")
-    assert repr(tr) == "Trajectory('eq43', policy='limits', branch=(+1, +1), samples=301, dt=0.01 s, valid=301/301)"
+    assert repr(tr) == "Trajectory('eq43', policy='limits', branch=(+1, +1), samples=301, dt=0.01 s, valid=301/301, ok=0/301)"
 
 
 def test_to_csv_round_trip(tmp_path, run):

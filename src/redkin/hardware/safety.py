@@ -151,7 +151,9 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
     offsets, directions : float or (4,)
         Module coordinates ``directions * q + offsets`` (rad); default the joint angles.
     ok : array_like of bool, (N,), optional
-        The trajectory's validity (an invalid sample is refused).
+        The trajectory's ``ok`` (every constraint of its track met): a sample marked not ok is refused
+        (one without a configuration first; one with a configuration after the limit checks, so that
+        a limit it breaks is named).
     torque : bool
         Also check the torques against ``arm.torque_limits`` (default True;
         :func:`check_target` turns it off: a target alone has no motion).
@@ -170,12 +172,11 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
     if not np.isfinite(t).all():
         i = int(np.argmax(~np.isfinite(t)))
         raise SafetyError(f"sample {i}: the time is {float(t[i])!r}", sample=i, limit="finite")
-    if ok is not None:
-        bad = ~np.asarray(ok, dtype=bool)
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise SafetyError(f"sample {i} ({_where(t, i)}) is marked not ok (no IK solution, or a constraint of "
-                              f"its track is not met); such a sample is never sent", sample=i, limit="valid")
+    not_ok = None if ok is None else ~np.asarray(ok, dtype=bool)
+    if not_ok is not None and (not_ok & ~np.isfinite(q).all(axis=1)).any():
+        i = int(np.argmax(not_ok & ~np.isfinite(q).all(axis=1)))
+        raise SafetyError(f"sample {i} ({_where(t, i)}) is marked not ok (no IK solution); such a sample is "
+                          f"never sent", sample=i, limit="valid")
     hit = _first(~np.isfinite(q))
     if hit:
         i, j = hit
@@ -190,21 +191,11 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
             raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} = {q[i, j]:.6g} rad is {side} limit "
                               f"{lim[j, name]:.6g} rad (arm limits)", sample=i, joint=j, limit="arm position")
     speed = np.abs(np.diff(q, axis=0)) / (ms[:, None] / 1000.0)
-    vmax = np.asarray(arm.speed_limits, dtype=float)
-    hit = _first(speed > vmax)
-    if hit:
-        i, j = hit
-        raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): q{j + 1} (joint {j + 1}) would move at "
-                          f"{speed[i, j]:.6g} rad/s, above its limit {vmax[j]:.6g} rad/s (arm speed limit)",
-                          sample=i + 1, joint=j, limit="arm speed")
+    _check_rate(t, "speed", speed, np.asarray(arm.speed_limits, dtype=float), "its limit {} (arm speed limit)",
+                "arm speed")
     acc = _accelerations(q, ms)
-    amax = np.broadcast_to(np.asarray(arm.accel_limits, dtype=float), (4,))
-    hit = _first(acc > amax * (1 + ACCEL_ROUNDING) + ACCEL_ROUNDING)     # a move planned at the limit passes
-    if hit:
-        i, j = hit
-        raise SafetyError(f"sample {i + 1} ({_where(t, i + 1)}): q{j + 1} (joint {j + 1}) would accelerate at "
-                          f"{acc[i, j]:.6g} rad/s^2, above its limit {amax[j]:.6g} rad/s^2 (arm acceleration limit)",
-                          sample=i + 1, joint=j, limit="arm acceleration")
+    _check_rate(t, "accel", acc, np.broadcast_to(np.asarray(arm.accel_limits, dtype=float), (4,)),
+                "its limit {} (arm acceleration limit)", "arm acceleration")
     if modules is not None:
         if len(modules.module_ids) != 4:
             raise SafetyError(f"the chain has {len(modules.module_ids)} modules; the arm has 4 joints")
@@ -220,22 +211,10 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
                                   f"{float(m[i, j]):.6g} rad, {side} the module's {par} {float(vals[j]):.6g} rad",
                                   sample=i, joint=j, module_id=mid, limit=par)
         mspeed = np.abs(np.diff(m.astype(float), axis=0)) / (ms[:, None] / 1000.0)
-        mv = np.asarray(modules.max_vel, dtype=float)
-        hit = _first(mspeed > mv)
-        if hit:
-            i, j = hit
-            mid = modules.module_ids[j]
-            raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): module {mid} (q{j + 1}) would move at "
-                              f"{mspeed[i, j]:.6g} rad/s, above the module's FMAXVEL {mv[j]:.6g} rad/s",
-                              sample=i + 1, joint=j, module_id=mid, limit="FMAXVEL")
-        ma = np.asarray(modules.max_acc, dtype=float)
-        hit = _first(acc > ma * (1 + ACCEL_ROUNDING) + ACCEL_ROUNDING)
-        if hit:
-            i, j = hit
-            mid = modules.module_ids[j]
-            raise SafetyError(f"sample {i + 1} ({_where(t, i + 1)}): module {mid} (q{j + 1}) would accelerate at "
-                              f"{acc[i, j]:.6g} rad/s^2, above the module's FMAXACC {ma[j]:.6g} rad/s^2",
-                              sample=i + 1, joint=j, module_id=mid, limit="FMAXACC")
+        _check_rate(t, "speed", mspeed, np.asarray(modules.max_vel, dtype=float), "the module's FMAXVEL {}",
+                    "FMAXVEL", modules.module_ids)
+        _check_rate(t, "accel", acc, np.asarray(modules.max_acc, dtype=float), "the module's FMAXACC {}",
+                    "FMAXACC", modules.module_ids)
     if torque and t.size >= 3:
         qd = np.gradient(q, t, axis=0)
         tau = inverse_dynamics(arm, q, qd, np.gradient(qd, t, axis=0))
@@ -247,7 +226,32 @@ def check_trajectory(arm, t, q, modules: ModuleLimits | None = None, offsets=0.0
             raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} (joint {j + 1}) needs {tau[i, j]:.6g} N m, "
                               f"beyond its torque limit {lim_j:.6g} N m (inverse dynamics of the samples)",
                               sample=i, joint=j, limit="torque")
+    if not_ok is not None and not_ok.any():            # what the limits above do not show (a collision, ...)
+        i = int(np.argmax(not_ok))
+        raise SafetyError(f"sample {i} ({_where(t, i)}) is marked not ok (a constraint of its track is not met: "
+                          f"traj.violations() says which); such a sample is never sent", sample=i, limit="valid")
     return ms
+
+
+#: Per rate kind: where it is (step i -> i + 1, or sample i + 1), the verb, the unit, the slack.
+_RATES = {"speed": ("step {i} -> {k} ({w})", "move at", "rad/s", 0.0),
+          "accel": ("sample {k} ({w})", "accelerate at", "rad/s^2", ACCEL_ROUNDING)}
+
+
+def _check_rate(t, kind, values, bound, bound_text, limit, module_ids=None):
+    """SafetyError at the first step where ``values`` (N - 1, 4) exceed ``bound`` (4,): the arm's limit or the
+    module's (``module_ids``); accelerations with :data:`ACCEL_ROUNDING` of slack (a move planned at the limit
+    passes)."""
+    head, verb, unit, slack = _RATES[kind]
+    hit = _first(values > bound * (1 + slack) + slack)
+    if hit:
+        i, j = hit
+        mid = None if module_ids is None else module_ids[j]
+        who = f"q{j + 1} (joint {j + 1})" if mid is None else f"module {mid} (q{j + 1})"
+        where = head.format(i=i, k=i + 1, w=_where(t, i if kind == "speed" else i + 1))
+        raise SafetyError(f"{where}: {who} would {verb} {values[i, j]:.6g} {unit}, above "
+                          f"{bound_text.format(f'{bound[j]:.6g} {unit}')}", sample=i + 1, joint=j, module_id=mid,
+                          limit=limit)
 
 
 def check_target(arm, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0):
@@ -272,13 +276,18 @@ def check_start(q_now, q0, tolerance, module_ids=None):
     q_now = np.asarray(q_now, dtype=float)
     q0 = np.asarray(q0, dtype=float)
     d = np.abs(q_now - q0)
-    bad = ~(d <= tolerance)
+    _refuse_joint(~(d <= tolerance), module_ids, 0, lambda j, who: (
+        f"{who} is at {q_now[j]:.6g} rad, {d[j]:.6g} rad from the trajectory's first sample {q0[j]:.6g} rad "
+        f"(tolerance {tolerance:g} rad); move there first (play(..., approach=True), redkin play --approach)"))
+
+
+def _refuse_joint(bad, module_ids, sample, message):
+    """SafetyError (``limit="start"``) at the first joint j where ``bad`` (4,): ``message(j, who)`` with who the
+    module (``module 6 (q4)``) or the joint (``q4``)."""
     if bad.any():
         j = int(np.argmax(bad))
         who = f"module {module_ids[j]} (q{j + 1})" if module_ids is not None else f"q{j + 1}"
-        raise SafetyError(f"{who} is at {q_now[j]:.6g} rad, {d[j]:.6g} rad from the trajectory's first sample "
-                          f"{q0[j]:.6g} rad (tolerance {tolerance:g} rad); move there first "
-                          f"(play(..., approach=True), redkin play --approach)", sample=0, joint=j,
+        raise SafetyError(message(j, who), sample=sample, joint=j,
                           module_id=None if module_ids is None else module_ids[j], limit="start")
 
 
@@ -291,14 +300,10 @@ def check_first_step(arm, q_now, q1, ms0, modules: ModuleLimits | None = None, m
     vmax = np.asarray(arm.speed_limits, dtype=float)
     if modules is not None:
         vmax = np.minimum(vmax, np.asarray(modules.max_vel, dtype=float))
-    bad = ~(speed <= vmax)
-    if bad.any():
-        j = int(np.argmax(bad))
-        who = f"module {module_ids[j]} (q{j + 1})" if module_ids is not None else f"q{j + 1}"
-        raise SafetyError(f"the first step, from where {who} is ({q_now[j]:.6g} rad), would move it at "
-                          f"{speed[j]:.6g} rad/s, above {vmax[j]:.6g} rad/s; move to the first sample first "
-                          f"(a smaller start_tolerance, or approach=True / --approach)", sample=1, joint=j,
-                          module_id=None if module_ids is None else module_ids[j], limit="start")
+    _refuse_joint(~(speed <= vmax), module_ids, 1, lambda j, who: (
+        f"the first step, from where {who} is ({q_now[j]:.6g} rad), would move it at {speed[j]:.6g} rad/s, above "
+        f"{vmax[j]:.6g} rad/s; move to the first sample first (a smaller start_tolerance, or approach=True / "
+        f"--approach)"))
 
 
 def check_flags(t, flags, what="the file"):

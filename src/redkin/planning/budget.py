@@ -7,7 +7,11 @@ refuses (``ValueError`` with what to change) a run that would exceed :data:`MAX_
 of memory, :data:`MAX_DP_MOVES` steps of a rate-bounded DP (every policy that runs
 one: manipulability, limits, Maximize, clearance) or :data:`MAX_SEARCH_CALLS` IK
 calls of the phi search of n >= 4 (:mod:`redkin.planning.search`), or that has
-fewer than :data:`MIN_SAMPLES` samples. The DP policies work with the rate bound
+fewer than :data:`MIN_SAMPLES` samples. Besides the policy's own work, :func:`estimate` counts what
+the track adds around it: the scene's obstacles (``samples * scene.work()`` bytes: the clearances the
+flags measure) and, with ``self_collision=True`` on the paper's arm (n = 3), the exact
+self-collision-free eps sets (:data:`BYTES_PER_SELF_SAMPLE` bytes and :data:`SELF_EVALS_PER_SAMPLE`
+obstacle evaluations per sample). The DP policies work with the rate bound
 of :func:`dp_eps_rate` (:meth:`redkin.planning.Policy.rate`): a bound that lets eps
 move half a turn or more in one sample step constrains nothing the eps grid can
 express and is taken as unbounded (``inf``, the per-sample optimum).
@@ -39,7 +43,7 @@ import numpy as np
 from .._numeric import positive as _positive
 
 __all__ = ["MAX_BYTES", "MAX_DP_MOVES", "MAX_SEARCH_CALLS", "MAX_OBSTACLE_EVALS", "MIN_SAMPLES", "Size", "work", "dp_work",
-           "dp_eps_rate", "check"]
+           "dp_eps_rate", "estimate", "check", "BYTES_PER_SELF_SAMPLE", "SELF_EVALS_PER_SAMPLE"]
 
 #: The most memory (bytes) a call of ``track`` may plan to use: 2 GiB.
 MAX_BYTES = 2 * 1024 ** 3
@@ -59,6 +63,12 @@ BYTES_PER_SAMPLE = 1024
 BYTES_PER_CELL = 80
 #: Memory per sample x grid cell of the per-sample optimum (bytes), measured about 22.
 BYTES_PER_CELL_UNBOUNDED = 24
+#: Peak memory per sample (bytes) of the self-collision cut (the exact self-collision-free eps sets of n = 3,
+#: :func:`redkin.planning.track.self_free`): measured 63 KB (tracemalloc, 1000 and 8000 samples of eq. 43).
+BYTES_PER_SELF_SAMPLE = 64 * 1024
+#: The self-collision cut's time per sample in obstacle evaluations (:data:`MAX_OBSTACLE_EVALS`): measured
+#: 0.6-0.75 ms of CPU per sample (the same runs), about six evaluations of one obstacle.
+SELF_EVALS_PER_SAMPLE = 6
 
 _TAU = 2 * math.pi
 
@@ -147,12 +157,43 @@ def dp_work(size, eps_rate, grid_step, passes=2) -> dict:
     return out
 
 
-def check(path, t, dt, policy, size=None) -> dict:
-    """Refuse a run that is too small or too big (``ValueError`` saying what to change); returns the policy's work.
+def estimate(policy, size, scene=None, self_collision=False) -> dict:
+    """The work of a track: ``policy.work(size)`` plus what the track adds around the policy.
+
+    ``scene`` (a :class:`redkin.obstacles.Scene` or None): ``samples * scene.work()`` bytes (the
+    clearances of every sample to every obstacle). ``self_collision`` (n = 3, ``size.d == 1``): the
+    self-collision cut, :data:`BYTES_PER_SELF_SAMPLE` bytes and :data:`SELF_EVALS_PER_SAMPLE` obstacle
+    evaluations per sample. Arithmetic only.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from redkin.planning import Constant
+    >>> from redkin.obstacles import Scene, Sphere
+    >>> t = np.linspace(0.0, 3.0, 301)
+    >>> e = estimate(Constant(), Size(t), Scene([Sphere((0, 0, 1), 0.1)] * 2), self_collision=True)
+    >>> e["bytes"] == 301 * (BYTES_PER_SAMPLE + Scene([Sphere((0, 0, 1), 0.1)] * 2).work() + BYTES_PER_SELF_SAMPLE)
+    True
+    >>> e["obstacle_evals"]
+    1806
+    """
+    e = dict(policy.work(size))
+    n = int(size.t.size)
+    if scene is not None:
+        e["bytes"] += n * scene.work()
+    if self_collision and size.d == 1:
+        e["bytes"] += n * BYTES_PER_SELF_SAMPLE
+        e["obstacle_evals"] += n * SELF_EVALS_PER_SAMPLE
+    return e
+
+
+def check(path, t, dt, policy, size=None, scene=None, self_collision=False) -> dict:
+    """Refuse a run that is too small or too big (``ValueError`` saying what to change); returns its work.
 
     ``path`` is the :class:`redkin.planning.Path` (for the messages), ``t`` its sample
     times at step ``dt``, ``policy`` the policy object: its :meth:`~redkin.planning.Policy.work`
-    at ``size`` (default ``Size(t)``) is what is counted. Arithmetic only: it answers in
+    at ``size`` (default ``Size(t)``), with the ``scene`` and the self-collision cut
+    (:func:`estimate`), is what is counted. Arithmetic only: it answers in
     microseconds whatever the size.
     """
     n = int(t.size)
@@ -160,17 +201,25 @@ def check(path, t, dt, policy, size=None) -> dict:
         raise ValueError(f"dt = {dt:g} s gives {n} samples over the {path.duration:g} s of path {path.name!r}; "
                          f"need at least {MIN_SAMPLES} (dt <= {path.duration / (MIN_SAMPLES - 1):g} s)")
     size = Size(t) if size is None else size
-    e = policy.work(size)
+    e = estimate(policy, size, scene, self_collision)
     if e["bytes"] > MAX_BYTES:
         how = ["a larger dt", "a shorter path"]
+        if self_collision and size.d == 1:
+            how.insert(0, "self_collision=False")
         if e["grid_cells"]:
             what = f"{e['knots']:,} {'samples' if e['unbounded'] else 'DP knots'} x {e['grid_cells']} eps grid cells"
-            if not e["unbounded"] and policy.with_rate(math.inf).work(size)["bytes"] <= MAX_BYTES:
+            if not e["unbounded"]:
+                what = f"{n:,} samples, {what}"
+            if not e["unbounded"] and estimate(policy.with_rate(math.inf), size, scene, self_collision)["bytes"] \
+                    <= MAX_BYTES:
                 how.append("eps_rate=inf (--eps-rate inf: the per-sample optimum)")
-            elif e["unbounded"] and policy.with_rate(1.0).work(size)["bytes"] <= MAX_BYTES:
+            elif e["unbounded"] and estimate(policy.with_rate(1.0), size, scene, self_collision)["bytes"] \
+                    <= MAX_BYTES:
                 how.append("a rate bound such as eps_rate=1 (--eps-rate 1)")
         else:
             what = f"{n:,} samples"
+        what += (f" with the scene's {len(scene)} obstacles" if scene is not None and len(scene) else "") + \
+            (" and the self-collision cut" if self_collision and size.d == 1 else "")
         raise ValueError(f"tracking {path.name!r} at dt = {dt:g} s would take about "
                          f"{e['bytes'] / 1024 ** 3:.1f} GiB of memory ({what}); the bound is "
                          f"{MAX_BYTES / 1024 ** 3:g} GiB: choose {', '.join(how[:-1])} or {how[-1]}")
@@ -178,12 +227,14 @@ def check(path, t, dt, policy, size=None) -> dict:
         raise ValueError(f"the eps-rate bound {e['eps_rate']:g} rad/s lets eps move {e['window']} grid cells per "
                          f"knot at {e['knots']:,} knots ({e['dp_moves']:,} DP moves; the bound is {MAX_DP_MOVES:,}): "
                          f"choose eps_rate=inf (--eps-rate inf: the per-sample optimum), a smaller bound or a larger dt")
-    if e["search_calls"] > MAX_SEARCH_CALLS:
-        raise ValueError(f"tracking {path.name!r} at dt = {dt:g} s would make about {e['search_calls']:,} IK "
-                         f"calls in the phi search ({n:,} samples; the bound is {MAX_SEARCH_CALLS:,}): choose a "
-                         f"larger dt, a shorter path, fewer rounds= or a smaller grid=")
-    if e["obstacle_evals"] > MAX_OBSTACLE_EVALS:
-        raise ValueError(f"policy {policy.name!r} on {path.name!r} at dt = {dt:g} s would evaluate the obstacles "
-                         f"{e['obstacle_evals']:,} times ({n:,} samples x the scene's obstacles; the bound is "
-                         f"{MAX_OBSTACLE_EVALS:,}): choose a larger dt or a shorter path")
+    cut = " and the self-collision cut" if self_collision and size.d == 1 else ""
+    for key, bound, what, how in (
+            ("search_calls", MAX_SEARCH_CALLS, "make about {:,} IK calls in the phi search",
+             "fewer rounds= or a smaller grid="),
+            ("obstacle_evals", MAX_OBSTACLE_EVALS, "evaluate the obstacles{} {{:,}} times".format(cut),
+             "self_collision=False" if cut else "")):
+        if e[key] > bound:
+            raise ValueError(f"policy {policy.name!r} tracking {path.name!r} at dt = {dt:g} s would "
+                             f"{what.format(e[key])} ({n:,} samples; the bound is {bound:,}): choose a larger dt, "
+                             f"a shorter path" + (f" or {how}" if how else ""))
     return e

@@ -297,7 +297,7 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     step = progress if progress is not None else (lambda text: None)
     t = path.times(dt)
     size = budget.Size(t) if opts is None else budget.Size(t, d, opts.grid, opts.rounds)
-    budget.check(path, t, dt, policy, size)             # refuses too little / too much work, before any of it
+    budget.check(path, t, dt, policy, size, scene, bool(self_collision))   # refuses too little / too much work first
     if opts is None:                                    # the DP's rate bound (half a turn per step: unbounded)
         bound = policy.rate(t)
         run_policy = policy.with_rate(bound) if bound != policy.eps_rate else policy
