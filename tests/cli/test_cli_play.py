@@ -243,6 +243,46 @@ def test_a_scene_refuses_a_trajectory_within_the_margin(capsys, csv_files, tmp_p
     assert code == 2 and "--margin goes with --obstacles" in err
 
 
+def _between_scene(tmp_path, angle, name="between.json"):
+    """A sphere 0.45 m out at the shoulder's height, at yaw ``angle``: swept by the stretched-out arm turning past it."""
+    from redkin.kinematics import joint_positions
+    z = float(np.asarray(joint_positions(LWA, np.zeros(4)))[1, 2])
+    scene = tmp_path / name
+    scene.write_text(json.dumps({"obstacles": [{"type": "sphere", "radius": 0.04,
+                                                "center": [0.45 * np.cos(angle), 0.45 * np.sin(angle), z]}]}))
+    return scene
+
+
+def test_samples_clear_but_the_motion_between_them_colliding_is_refused(capsys, tmp_path, vsim):
+    """Issue 21: --obstacles checked the samples only; a 1 s step turning the arm through a sphere was played."""
+    f = write(tmp_path / "turn.csv", [[0.0, 0, 0, 0, 0], [1.0, 1.0, 0, 0, 0], [2.0, 2.0, 0, 0, 0]])
+    hit = _between_scene(tmp_path, 0.5)                                     # between samples 0 and 1
+    q = np.array([[0.0, 0, 0, 0], [1.0, 0, 0, 0], [2.0, 0, 0, 0]])
+    scene = redkin.Scene.from_json(hit)
+    assert np.all(redkin.obstacles.clearance(LWA, q, scene, self_collision=False) > 0.1)   # every sample clear
+    sent, err = refused(capsys, vsim, tmp_path, f, "--obstacles", hit,
+                        match="the motion from sample 0 (t = 0 s) to sample 1 (t = 1 s) hits obstacle 0")
+    assert sent == [] and vsim == []                                        # refused before the bus opened
+    aside = _between_scene(tmp_path, -1.0, "aside.json")                    # not swept: played
+    code, out, err = cli(capsys, "play", f, "--sim", "--obstacles", aside)
+    assert code == 0 and out.startswith("play: ok"), err
+
+
+def test_the_approach_move_is_checked_against_the_scene(capsys, tmp_path, vsim):
+    """--approach from where the modules are (0 rad after homing) to a first sample at q1 = 1 rad turns the arm
+    through the sphere: refused before the approach move, no motion frame sent; without the sphere it plays."""
+    f = write(tmp_path / "far.csv", [[0.0, 1.0, 0, 0, 0], [0.5, 1.0, 0, 0, 0], [1.0, 1.0, 0, 0, 0]])
+    hit = _between_scene(tmp_path, 0.5)
+    log = tmp_path / "run.log"
+    code, out, err = cli(capsys, "play", f, "--sim", "--approach", "--obstacles", hit, "--log", log)
+    assert code == 2 and err.count("\n") == 1 and "the approach move (--approach): the motion from sample 0" in err, err
+    motion = {P.CMD["SET_MOTION"]}
+    sent = [P.decode_request(m) for m in FrameLog.load(log).sent()]
+    assert not [r for r in sent if r.command in motion]                    # no FRAMP, no FSTEP
+    code, out, err = cli(capsys, "play", f, "--sim", "--approach", "--obstacles", _between_scene(tmp_path, -1.0, "a.json"))
+    assert code == 0 and out.startswith("play: ok"), err
+
+
 # -- the log (P1) ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("log, match", [("run.xyz", "unknown log format '.xyz'"), ("", "--log needs a file name"),
                                         ("nodir/run.log", "no folder"), (".", "is a folder")])

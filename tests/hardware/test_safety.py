@@ -169,3 +169,68 @@ def test_start_and_target():
     check_target(ARM, [0, 1.9, 0, 0], MODULES)
     with pytest.raises(SafetyError, match="above the upper limit"):
         check_target(ARM, [0, 2.0, 0, 0])
+
+
+# -- the motion between the samples (check_motion, play --obstacles) -----------------------------------------------
+def _stretched(q1):
+    """The LWA arm stretched out horizontally at yaw angles q1 (K,)."""
+    return np.column_stack([q1, np.zeros((len(q1), 3))])
+
+
+def test_motion_radii_bound_the_points_motion():
+    """No point of a capsule moves more than sum_j |dq_j| R[k, j] on a joint-space segment (dense sampling of
+    random segments, the chain points by forward.joint_positions, the column and lateral offsets included)."""
+    from redkin.hardware.safety import motion_radii
+    from redkin.kinematics import joint_positions
+    rng = np.random.default_rng(5)
+    for arm in (ARM, redkin.YawPlanarArm(0.3, (0.3, 0.25, 0.2), lateral_offset=0.05)):
+        R = motion_radii(arm)
+        qa = rng.uniform(-2, 2, (200, 4))
+        dq = rng.uniform(-0.5, 0.5, (200, 4))
+        s = np.linspace(0, 1, 33)
+        P = np.asarray(joint_positions(arm, qa[:, None, :] + s[None, :, None] * dq[:, None, :]))  # (200, 33, 5, 3)
+        u = np.linspace(0, 1, 9)
+        pts = P[:, :, :-1, None, :] + u[None, None, None, :, None] * (P[:, :, 1:, None, :] - P[:, :, :-1, None, :])
+        moved = np.linalg.norm(pts - pts[:, :1], axis=-1).max(axis=(1, 3))          # (200, 4 capsules)
+        bound = np.abs(dq) @ R.T
+        assert np.all(moved <= bound + 1e-12) and np.median(moved[:, 1:] / bound[:, 1:]) > 0.3   # a bound, not slack
+
+
+def test_samples_clear_but_the_motion_between_hits_is_refused():
+    from redkin.hardware.safety import check_motion
+    from redkin.kinematics import joint_positions
+    from redkin.obstacles import Scene, Sphere
+    z = float(np.asarray(joint_positions(ARM, np.zeros(4)))[1, 2])            # the shoulder's height
+    t = np.array([0.0, 1.0, 2.0])
+    q = _stretched([0.0, 1.0, 2.0])
+    ball = Scene([Sphere((0.5 * np.cos(0.5), 0.5 * np.sin(0.5), z), 0.04)])   # between samples 0 and 1
+    from redkin.obstacles import clearance
+    assert np.all(clearance(ARM, q, ball, t, self_collision=False) > 0.1)     # every sample is clear by 10 cm
+    with pytest.raises(SafetyError, match=r"the motion from sample 0 \(t = 0 s\) to sample 1 .* hits obstacle 0: "
+                                          r"link .* at 50% of the step") as e:
+        check_motion(ARM, t, q, ball, 0.02)
+    assert (e.value.sample, e.value.limit) == (1, "obstacle")
+    aside = Scene([Sphere((0.5 * np.cos(-1.0), 0.5 * np.sin(-1.0), z), 0.04)])   # not swept by the motion
+    check_motion(ARM, t, q, aside, 0.02)
+    # a moving obstacle that crosses the arm's path between two samples where the arm stands still
+    from redkin.obstacles.shapes import Linear
+    still = _stretched([0.0, 0.0, 0.0])
+    crossing = Scene([Sphere((0.4, -0.3, z), 0.03, motion=Linear((0.0, 0.6, 0.0)))])     # y = -0.3 -> 0.3 -> 0.9
+    assert np.all(clearance(ARM, still, crossing, t, self_collision=False) > 0.1)
+    with pytest.raises(SafetyError, match="hits obstacle 0"):
+        check_motion(ARM, t, still, crossing, 0.02)
+
+
+def test_motion_check_proves_a_close_pass_by_subdivision():
+    """A step that passes 1 cm from an obstacle: the one-shot bound does not prove it (the arm's tip moves
+    0.8 m), halving does; the same step 1 cm into it is found at the midpoint."""
+    from redkin.hardware.safety import check_motion
+    from redkin.kinematics import joint_positions
+    from redkin.obstacles import Scene, Sphere
+    z = float(np.asarray(joint_positions(ARM, np.zeros(4)))[1, 2])
+    t = np.array([0.0, 1.0])
+    q = _stretched([0.0, 1.0])
+    top = z + ARM.link_radii[1] + 0.04 + 0.01                                    # 1 cm above link A-B's capsule
+    check_motion(ARM, t, q, Scene([Sphere((0.2 * np.cos(0.5), 0.2 * np.sin(0.5), top), 0.04)]), 0.005)
+    with pytest.raises(SafetyError, match="hits obstacle 0"):
+        check_motion(ARM, t, q, Scene([Sphere((0.2 * np.cos(0.5), 0.2 * np.sin(0.5), top - 0.02), 0.04)]), 0.0)

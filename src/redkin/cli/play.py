@@ -35,8 +35,6 @@ BYTES_PER_SAMPLE = 1024
 MAX_SAMPLES = MAX_BYTES // BYTES_PER_SAMPLE
 #: Log suffixes python-can both writes and reads back (FrameLog.save / FrameLog.load).
 LOG_SUFFIXES = (".log", ".asc", ".blf", ".csv", ".trc")
-#: Samples per block of the clearance check (bounded memory with many obstacles).
-_CLEARANCE_BLOCK = 20_000
 
 _IDS = re.compile(r"[0-9]{1,2}", re.ASCII)
 _CELL = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
@@ -166,19 +164,18 @@ def read_q_csv(path, label="Q_CSV"):
 
 
 def check_scene(arm, t, q, scene, margin):
-    """Refuse (SafetyError) a trajectory whose link capsules come within ``margin`` m of an obstacle at a sample."""
-    from ..hardware.safety import SafetyError
-    from ..obstacles import LINK_NAMES, clearances
-    for a in range(0, t.size, _CLEARANCE_BLOCK):
-        b = min(t.size, a + _CLEARANCE_BLOCK)
-        c = clearances(arm, q[a:b], scene, t[a:b])                     # (k, 4 links, obstacles), m
-        low = ~(c >= margin)
-        if low.any():
-            i, link, k = np.unravel_index(int(np.argmax(low)), low.shape)
-            d = float(c[i, link, k])
-            raise SafetyError(f"sample {a + i} (t = {t[a + i]:.6g} s): {LINK_NAMES[link]} is {d:.4g} m from "
-                              f"obstacle {k} ({'colliding' if d < 0 else 'within'} the margin {margin:g} m; "
-                              f"--obstacles)", sample=int(a + i), limit="obstacle")
+    """Refuse (SafetyError) a trajectory whose link capsules come within ``margin`` m of an obstacle at a sample,
+    or that is not proven collision-free between the samples (:func:`redkin.hardware.safety.check_motion`)."""
+    from ..hardware.safety import check_motion
+    check_motion(arm, t, q, scene, margin, 0.0, "Q_CSV")
+
+
+def check_approach(arm, q_now, q0, t0, scene):
+    """Refuse (SafetyError) an approach move from where the modules are (``q_now`` (4,) rad) to the first sample
+    ``q0`` that is not proven collision-free (the joint-space segment the modules run; the obstacles where
+    they are at the first sample's time ``t0``)."""
+    from ..hardware.safety import check_motion
+    check_motion(arm, [t0, t0], np.stack([q_now, q0]), scene, -np.inf, 0.0, "the approach move (--approach)")
 
 
 def _report_dict(rep, log_file):
@@ -224,7 +221,8 @@ def _open_bus(interface, channel, bitrate):
 @click.option("--ack-timeout", "ack_timeout", default="0.1", show_default=True,
               help="s (at most 1) to wait for each ACK.")
 @click.option("--obstacles", "scene_file", default=None, metavar="SCENE.json",
-              help="Refuse a trajectory whose links come within --margin of an obstacle of this scene.")
+              help="Refuse a trajectory whose links come within --margin of an obstacle of this scene at a "
+                   "sample, or not proven clear of it between the samples and on the --approach move.")
 @click.option("--margin", "margin", default=None, help="Clearance (m) with --obstacles [default: 0.02].")
 @click.option("--dry-run", "dry_run", is_flag=True, help="Check and print the frames it would send; send none.")
 @click.option("--sim", is_flag=True, help="Run against simulated modules on python-can's virtual bus.")
@@ -237,8 +235,11 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
 
     Before a bus is opened, the whole file is checked: every ok / ok_* flag column (1 = meets, 0 =
     violates), finite values, whole-ms steps, the arm's position, speed, acceleration and torque
-    limits, and with --obstacles the clearance of every sample. With the bus open the modules are
-    only read (FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the trajectory checked against them; then the
+    limits, and with --obstacles the clearance of every sample (>= --margin) and of the motion between
+    the samples (proven collision-free: a Lipschitz bound of the links' motion, halving the steps where it
+    does not suffice). With the bus open the modules are only read (FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the
+    trajectory checked against them (and, with --obstacles --approach, the move from where they are to the
+    first sample against the scene); then the
     modules are RESET, HOMEd only with --home (--sim: always), moved to the first sample only with
     --approach, and the trajectory is streamed as FSTEP commands, every ACK checked; the first fault
     halts every module. --log is written whatever the outcome, once the file is read.
@@ -327,9 +328,19 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
                 chain.data.log = log
                 stack.enter_context(chain)                  # reads only: state, limits, configuration
                 chain.check(tr)                             # against the modules' own limits: nothing sent yet
+
+                def approach_clear():                       # the approach move against the scene (reads only)
+                    if scene is not None and approach:
+                        q_now = chain.positions()
+                        if not np.all(np.abs(q_now - q[0]) <= config.start_tolerance):
+                            check_approach(arm, q_now, q[0], float(t[0]), scene)
+                homes = do_home or sim
+                if not homes:
+                    approach_clear()                        # before RESET: no frame precedes it
                 chain.reset()
-                if do_home or sim:                          # homing moves the modules: only when asked (or simulated)
+                if homes:                                   # homing moves the modules: only when asked (or simulated)
                     chain.home()
+                    approach_clear()                        # from where homing left them, before the approach
                 else:
                     from ..hardware import protocol
                     for mid, st in chain.states().items():

@@ -254,6 +254,139 @@ def _check_rate(t, kind, values, bound, bound_text, limit, module_ids=None):
                           limit=limit)
 
 
+#: Most clearance evaluations the motion check may make per sample (with a floor of 100,000 in all) before it
+#: refuses what it cannot prove.
+MOTION_EVALS_PER_SAMPLE = 8
+#: Most halvings of one step in the motion check (a step then is 2**-40 of its joint move).
+MOTION_DEPTH = 40
+
+
+def motion_radii(arm) -> np.ndarray:
+    """(1 + n, 1 + n) m: ``R[k, j]`` bounds the distance of any point of capsule k (0 the column, k link k + 1)
+    from the axis of joint j: how far the capsule's points move per radian of q_{j+1}.
+
+    Joint 1 (yaw, the z axis through O): ``|d| + l_2 + ... + l_{k+1}`` (the horizontal reach of the chain up
+    to the capsule's far end, plus the lateral offset d); joint j >= 2 (pitch, its axis through chain point
+    j - 1): the chain's length from that point to the capsule's far end, 0 where the capsule does not move
+    with it. A rigid ``base_transform`` moves no distance.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> motion_radii(powercube()).round(2).tolist()
+    [[0.0, 0.0, 0.0, 0.0], [0.3, 0.3, 0.0, 0.0], [0.6, 0.6, 0.3, 0.0], [0.8, 0.8, 0.5, 0.2]]
+    """
+    lengths = np.concatenate([[0.0], np.asarray(arm.links, dtype=float)])
+    k1 = lengths.size
+    R = np.zeros((k1, k1))
+    for k in range(k1):
+        R[k, 0] = abs(float(arm.lateral_offset)) + lengths[1:k + 1].sum()
+        for j in range(1, k + 1):
+            R[k, j] = lengths[j:k + 1].sum()
+    return R
+
+
+def _link_clearance(arm, q, scene, t):
+    """(K, 4) m: each link capsule's smallest clearance to the scene's obstacles at configurations q (K, 4), times t."""
+    from ..obstacles import clearances
+    c = clearances(arm, q, scene, t)
+    return c.min(axis=-1) if c.shape[-1] else np.full(c.shape[:-1], np.inf)
+
+
+def _nearest(arm, q, scene, t, link):
+    """The index of the obstacle nearest capsule ``link`` at configuration q (4,), time t."""
+    from ..obstacles import clearances
+    return int(np.argmin(clearances(arm, q, scene, t)[link]))
+
+
+def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory"):
+    """Refuse (SafetyError) a motion that comes within ``margin`` m of an obstacle at a sample, or that is not
+    proven to stay ``floor`` m (default 0: no contact) from every obstacle between the samples.
+
+    The modules move each joint from ``q[i]`` to ``q[i + 1]`` together, on the joint-space segment. On it no
+    point of capsule k moves more than ``delta_k = sum_j |dq_j| R[k, j]`` (:func:`motion_radii`) from where
+    it is at either end, nor an obstacle more than its speed times the step's time, so the clearance of the
+    segment is at least ``(c_i + c_{i+1} - delta_k - 2 v dt) / 2`` with c the link's clearance at its ends
+    (clearances are 1-Lipschitz in the points' motion). A step where that bound is below ``floor`` is halved at
+    its midpoint (its clearance computed there), and so on, until every piece is proven, a midpoint is below
+    ``floor`` (refused: where and how close), or more than :data:`MOTION_EVALS_PER_SAMPLE` evaluations per
+    sample or :data:`MOTION_DEPTH` halvings would be needed (refused: not proven).
+
+    Parameters
+    ----------
+    arm : ArmModel (3 planar links)
+    t : (N,) s, q : (N, 4) rad
+        The samples; ``t`` places moving obstacles (pass equal times for a move whose timing is not known:
+        the obstacles are then taken where they are then).
+    scene : Scene
+    margin : float
+        m; the clearance required at every sample.
+    floor : float
+        m; the clearance proven between the samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from redkin import powercube
+    >>> from redkin.obstacles import Scene, Sphere
+    >>> q = np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])       # yaw 1 rad, arm stretched out
+    >>> scene = Scene([Sphere((0.7 * np.cos(0.5), 0.7 * np.sin(0.5), 0.3), 0.05)])   # in between, not at the ends
+    >>> check_motion(powercube(), [0.0, 1.0], q, scene, 0.02)
+    Traceback (most recent call last):
+    ...
+    redkin.hardware.safety.SafetyError: the trajectory: the motion from sample 0 (t = 0 s) to sample 1 (t = 1 s) hits obstacle 0: link C-D (l4) comes to -0.085 m of it at 50% of the step (its ends are 0.2506 m and 0.2506 m clear); the motion between the samples is checked too
+    """
+    from ..obstacles import LINK_NAMES, as_scene
+    scene = as_scene(scene)
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    c = np.concatenate([_link_clearance(arm, q[a:a + 20_000], scene, t[a:a + 20_000])
+                        for a in range(0, t.size, 20_000)])
+    low = ~(c >= margin)
+    if low.any():
+        i, link = np.unravel_index(int(np.argmax(low)), low.shape)
+        d = float(c[i, link])
+        raise SafetyError(f"{what}: sample {i} ({_where(t, i)}): {LINK_NAMES[link]} is {d:.4g} m from obstacle "
+                          f"{_nearest(arm, q[i], scene, t[i], link)} ({'colliding' if d < 0 else 'within'} the margin "
+                          f"{margin:g} m; --obstacles)", sample=int(i), limit="obstacle")
+    R = motion_radii(arm)
+    v = max([float(o.speed) for o in scene] + [0.0])
+    # the pieces still to prove: step index, parameter range [sa, sb] of the step, ends q, t, clearances
+    idx = np.arange(t.size - 1)
+    sa, sb = np.zeros(idx.size), np.ones(idx.size)
+    qa, qb, ta, tb, ca, cb = q[:-1], q[1:], t[:-1], t[1:], c[:-1], c[1:]
+    budget = max(100_000, MOTION_EVALS_PER_SAMPLE * t.size)
+    for depth in range(MOTION_DEPTH + 1):
+        delta = np.abs(qb - qa) @ R.T + 2 * v * np.abs(tb - ta)[:, None]
+        todo = ~np.all((ca + cb - delta) / 2 >= floor, axis=1)
+        if not todo.any():
+            return
+        idx, sa, sb, qa, qb, ta, tb, ca, cb = (x[todo] for x in (idx, sa, sb, qa, qb, ta, tb, ca, cb))
+        budget -= idx.size
+        if budget < 0 or depth == MOTION_DEPTH:
+            i = int(idx[0])
+            raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} could not be "
+                              f"proven clear of the obstacles (it comes close to them between the samples): "
+                              f"choose a smaller --dt or a larger clearance", sample=i + 1, limit="obstacle")
+        qm, tm, sm = (qa + qb) / 2, (ta + tb) / 2, (sa + sb) / 2
+        cm = _link_clearance(arm, qm, scene, tm)
+        hit = ~(cm >= floor)
+        if hit.any():
+            r, link = np.unravel_index(int(np.argmax(hit)), hit.shape)
+            i = int(idx[r])
+            k = _nearest(arm, qm[r], scene, tm[r], link)
+            raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} "
+                              f"({_where(t, i + 1)}) {'hits' if cm[r, link] < 0 else 'comes within ' + f'{floor:g} m of'} "
+                              f"obstacle {k}: {LINK_NAMES[link]} comes to {float(cm[r, link]):.4g} m of it at "
+                              f"{100 * sm[r]:.4g}% of the step (its ends are {float(c[i, link]):.4g} m and "
+                              f"{float(c[i + 1, link]):.4g} m clear); the motion between the samples is checked too",
+                              sample=i + 1, limit="obstacle")
+        idx, sa, sb = np.concatenate([idx, idx]), np.concatenate([sa, sm]), np.concatenate([sm, sb])
+        qa, qb = np.concatenate([qa, qm]), np.concatenate([qm, qb])
+        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
+        ca, cb = np.concatenate([ca, cm]), np.concatenate([cm, cb])
+
+
 def check_target(arm, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0):
     """Check one target configuration ``q`` (4,) rad against the arm's and the modules' position limits."""
     q = np.asarray(q, dtype=float)
