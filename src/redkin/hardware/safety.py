@@ -287,10 +287,14 @@ def motion_radii(arm) -> np.ndarray:
 
 
 def _link_clearance(arm, q, scene, t):
-    """(K, 4) m: each link capsule's smallest clearance to the scene's obstacles at configurations q (K, 4), times t."""
+    """(K, 4) m: each link capsule's smallest clearance to the scene's obstacles at configurations q (K, 4), times t
+    (in blocks of at most 2**21 capsule-obstacle pairs: bounded memory whatever K and the scene)."""
     from ..obstacles import clearances
-    c = clearances(arm, q, scene, t)
-    return c.min(axis=-1) if c.shape[-1] else np.full(c.shape[:-1], np.inf)
+    if not len(scene):
+        return np.full((q.shape[0], 4), np.inf)
+    block = max(1, 2 ** 19 // len(scene))
+    return np.concatenate([clearances(arm, q[a:a + block], scene, t[a:a + block]).min(axis=-1)
+                           for a in range(0, q.shape[0], block)] or [np.zeros((0, 4))])
 
 
 def _nearest(arm, q, scene, t, link):
@@ -340,8 +344,7 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory")
     scene = as_scene(scene)
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
-    c = np.concatenate([_link_clearance(arm, q[a:a + 20_000], scene, t[a:a + 20_000])
-                        for a in range(0, t.size, 20_000)])
+    c = _link_clearance(arm, q, scene, t)
     low = ~(c >= margin)
     if low.any():
         i, link = np.unravel_index(int(np.argmax(low)), low.shape)
