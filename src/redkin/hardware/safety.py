@@ -378,8 +378,9 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory")
             r, link = np.unravel_index(int(np.argmax(hit)), hit.shape)
             i = int(idx[r])
             k = _nearest(arm, qm[r], scene, tm[r], link)
+            verb = "hits" if cm[r, link] < 0 else f"comes within {floor:g} m of"
             raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} "
-                              f"({_where(t, i + 1)}) {'hits' if cm[r, link] < 0 else 'comes within ' + f'{floor:g} m of'} "
+                              f"({_where(t, i + 1)}) {verb} "
                               f"obstacle {k}: {LINK_NAMES[link]} comes to {float(cm[r, link]):.4g} m of it at "
                               f"{100 * sm[r]:.4g}% of the step (its ends are {float(c[i, link]):.4g} m and "
                               f"{float(c[i + 1, link]):.4g} m clear); the motion between the samples is checked too",

@@ -535,7 +535,8 @@ class Trajectory:
     def __repr__(self) -> str:
         return (f"Trajectory({self.path.name!r}, policy={self.policy.name!r}, "
                 f"branch=({self.branch[0]:+d}, {self.branch[1]:+d}), "
-                f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.valid.sum())}/{self.valid.size}, ok={int(self.ok.sum())}/{self.ok.size})")
+                f"samples={self.t.size}, dt={self.dt:g} s, valid={int(self.valid.sum())}/{self.valid.size}, "
+                f"ok={int(self.ok.sum())}/{self.ok.size})")
 
     # -- files -------------------------------------------------------------------------------
     def to_csv(self, file, unit: str = "rad", columns=None, digits: int | None = None, velocities=None,
@@ -677,7 +678,9 @@ class Trajectory:
         Notes
         -----
         The header's units (``[rad]``/``[deg]``, ``[rad/s]``, ...; none: SI) are
-        converted to SI. Columns missing from the file are derived: ``ok`` from
+        converted to SI. The validity (:attr:`valid`) is the file's ``ok_limits`` column (an older
+        file's ``ok``); the other ``ok_*`` columns are kept where they cannot be checked again from the
+        file. Columns missing from the file are derived: the validity from
         finite q, ``eps = q2 + q3 + q4`` (continuous), ``qd`` and ``qdd`` by
         finite differences (as :func:`redkin.planning.track`), ``p`` and the
         manipulability from q, ``status`` 0. What the file holds comes back to the
