@@ -218,8 +218,10 @@ def check(path, t, dt, policy, size=None, scene=None, self_collision=False) -> d
                 how.append("a rate bound such as eps_rate=1 (--eps-rate 1)")
         else:
             what = f"{n:,} samples"
-        what += (f" with the scene's {len(scene)} obstacles" if scene is not None and len(scene) else "") + \
-            (" and the self-collision cut" if self_collision and size.d == 1 else "")
+        extra = ([f"the scene's {len(scene)} obstacle{'s' if len(scene) != 1 else ''}"]
+                 if scene is not None and len(scene) else []) + \
+            (["the self-collision cut"] if self_collision and size.d == 1 else [])
+        what += "; " + " and ".join(extra) if extra else ""
         raise ValueError(f"tracking {path.name!r} at dt = {dt:g} s would take about "
                          f"{e['bytes'] / 1024 ** 3:.1f} GiB of memory ({what}); the bound is "
                          f"{MAX_BYTES / 1024 ** 3:g} GiB: choose {', '.join(how[:-1])} or {how[-1]}")
