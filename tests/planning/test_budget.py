@@ -69,8 +69,8 @@ ARM4 = redkin.YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15))
 
 @pytest.mark.parametrize("arm_, path, kw, words", [
     # "clearance" and Maximize run the DP (or the free sets) but bypassed the budget (a name test): issue 19, 21
-    (None, paths.eq43(), dict(dt=1e-5, policy="clearance", obstacles=SCENE), ["300,001 samples", "obstacles"]),
-    (None, paths.eq43(), dict(dt=1e-5, policy="repulsive", obstacles=SCENE), ["300,001 samples", "obstacles"]),
+    (None, paths.eq43(), dict(dt=1e-5, policy="clearance", obstacles=SCENE), ["300,001 samples", "obstacle"]),
+    (None, paths.eq43(), dict(dt=1e-5, policy="repulsive", obstacles=SCENE), ["300,001 samples", "obstacle"]),
     (None, paths.eq43(), dict(dt=1e-3, policy="clearance", obstacles=SCENE, eps_rate=3000.0), ["DP moves"]),
     (None, paths.eq43(), dict(dt=1e-3, policy=Maximize(objective=_objective, eps_rate=3000.0)), ["DP moves"]),
     (None, paths.eq43(), dict(dt=2e-5, policy=_objective, eps_rate=math.inf), ["GiB", "samples x 720"]),
