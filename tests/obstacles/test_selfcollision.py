@@ -153,15 +153,21 @@ def test_n_links_against_coal(n):
     assert np.array_equal(arm.clearance(q), self_clearance(arm, q))   # no scene: the self-clearance, any n
 
 
-def test_n_links_tracked_trajectory_is_checked():
-    """track(self_collision=True) of an arm of 4 links checks and flags the self-collision (exit 3's flag)."""
+def test_n_links_tracked_trajectory_avoids_and_flags_it():
+    """track(self_collision=True) of an arm of 4 links: the phi search avoids self-collision where the phi grid
+    has a free point (here everywhere: the same track without the cut hits the column at every sample), and the
+    flags check it (a path along the floor: unavoidable, flagged, exit 3's flag)."""
     from redkin import YawPlanarArm, paths
     arm = YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15))
-    tr = arm.track(paths.line([0.5, -0.2, 0.4], [0.5, 0.2, 0.5], 1.0), dt=0.05)
-    assert "self_collision" in tr.flags and np.allclose(tr.self_clearance, self_clearance(arm, tr.q), atol=0)
+    near = paths.line([0.15, -0.1, 0.3], [0.15, 0.1, 0.3], 1.0)            # beside the column
+    bare = arm.track(near, dt=0.05, self_collision=False)
+    assert bare.valid.all() and np.all(self_clearance(arm, bare.q) < -0.05) and "self_collision" not in bare.flags
+    tr = arm.track(near, dt=0.05)
+    assert tr.valid.all() and tr.info.self_collision["unavoidable"] == []
+    assert np.all(self_clearance(arm, tr.q) >= 0) and tr.flags["self_collision"].all()
+    np.testing.assert_array_equal(tr.self_clearance, self_clearance(arm, tr.q))
     low = arm.track(paths.line([0.2, -0.1, 0.02], [0.2, 0.1, 0.02], 1.0), dt=0.05)   # the tool at the floor
-    assert low.valid.any() and not low.flags["self_collision"][low.valid].all()
+    assert low.valid.any() and low.info.self_collision["unavoidable"] == list(range(21))
+    assert not low.flags["self_collision"][low.valid].all()
     assert any(v.kind == "self_collision" and "floor" in v.where for v in low.violations())
     assert not low.ok[~low.flags["self_collision"]].any()
-    off = arm.track(paths.line([0.2, -0.1, 0.02], [0.2, 0.1, 0.02], 1.0), dt=0.05, self_collision=False)
-    assert "self_collision" not in off.flags

@@ -61,10 +61,15 @@ def margin(arm, q):
 
 
 def brute(n, p, f, G):
-    """max of f over the feasible points of a dense phi grid at target p (branch (+1, +1))."""
+    """max of f over the feasible points of a dense phi grid at target p (branch (+1, +1)), the arm not hitting
+    itself or the floor (track's default self_collision=True; the self-clearance is checked against coal in
+    tests/obstacles/test_selfcollision.py)."""
+    from redkin.obstacles import self_clearance
     phi = phi_grid(n, G)
     sol = nlink.ik_all_n(ARMS[n], p, phi, branch=0)
-    v = np.where(sol.ok, f(ARMS[n], np.where(sol.ok[:, None], sol.q, 0.0)), -np.inf)
+    q = np.where(sol.ok[:, None], sol.q, 0.0)
+    ok = sol.ok & (self_clearance(ARMS[n], q) >= 0)
+    v = np.where(ok if ok.any() else sol.ok, f(ARMS[n], q), -np.inf)
     return float(v.max())
 
 

@@ -52,12 +52,12 @@ def test_a_user_policy_runs_on_three_links_exactly():
 
 def test_a_user_policy_runs_on_four_links():
     free = redkin.YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15))                   # no joint limits (the docs' arm)
-    tr = track(free, LINE, 0.05, Preferred(angle=0.5))
+    tr = track(free, LINE, 0.05, Preferred(angle=0.5), self_collision=False)   # the plain sets
     assert tr.valid.all() and tr.q.shape == (21, 5) and tr.phi.shape == (21, 2)
     np.testing.assert_allclose(dh_position(free, tr.q), tr.p, atol=1e-9)      # on the path, independently
     phi = np.cumsum(tr.q[:, 1:], axis=1)[:, 2:]                                # the link angles from q itself
     np.testing.assert_allclose(phi, 0.5, atol=1e-9)                            # feasible everywhere here: held
-    tr = track(ARM4, LINE, 0.05, Preferred(angle=0.5))                         # +-1.97 rad limits: 0.5 is not
+    tr = track(ARM4, LINE, 0.05, Preferred(angle=0.5), self_collision=False)   # +-1.97 rad: 0.5 is not
     assert tr.valid.all() and np.all(np.abs(tr.q[:, 1:]) <= 1.97 + 1e-12)
     np.testing.assert_allclose(dh_position(ARM4, tr.q), tr.p, atol=1e-9)
     phi = np.cumsum(tr.q[:, 1:], axis=1)[:, 2:]
@@ -114,7 +114,8 @@ def test_the_problem_holds_the_constraints_and_the_rate():
     assert e.shape == (31, 1) and np.all(np.abs(e) <= 0.35) and p3.feasible.contains(e).all()
     assert not p3.feasible.contains(np.full(31, 1.0)).any()
     assert np.all(np.abs(p3.feasible.grid(0)) <= 0.35 + 1e-12) and np.all(p3.feasible.measure() <= 0.7 + 1e-12)
-    track(redkin.YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15)), LINE, 0.05, Spy(), phi_rate=0.3, phi_range=(-1.0, 1.0))
+    track(redkin.YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15)), LINE, 0.05, Spy(), phi_rate=0.3, phi_range=(-1.0, 1.0),
+          self_collision=False)
     p4 = seen[2]
     assert p4.rate == 0.3 and p4.feasible.d == 2
     g = p4.feasible.grid(0)

@@ -161,9 +161,10 @@ def estimate(policy, size, scene=None, self_collision=False) -> dict:
     """The work of a track: ``policy.work(size)`` plus what the track adds around the policy.
 
     ``scene`` (a :class:`redkin.obstacles.Scene` or None): ``samples * scene.work()`` bytes (the
-    clearances of every sample to every obstacle). ``self_collision`` (n = 3, ``size.d == 1``): the
+    clearances of every sample to every obstacle). ``self_collision``: for n = 3 (``size.d == 1``) the
     self-collision cut, :data:`BYTES_PER_SELF_SAMPLE` bytes and :data:`SELF_EVALS_PER_SAMPLE` obstacle
-    evaluations per sample. Arithmetic only.
+    evaluations per sample; for n >= 4 one batched IK call per sample (the phi grid's self-collision-free
+    points). Arithmetic only.
 
     Examples
     --------
@@ -184,6 +185,8 @@ def estimate(policy, size, scene=None, self_collision=False) -> dict:
     if self_collision and size.d == 1:
         e["bytes"] += n * BYTES_PER_SELF_SAMPLE
         e["obstacle_evals"] += n * SELF_EVALS_PER_SAMPLE
+    elif self_collision and size.d >= 2:                # the phi grid of every sample, once (PhiSets.unavoidable)
+        e["search_calls"] += n
     return e
 
 

@@ -198,9 +198,15 @@ class PhiSets:
     Implements :class:`redkin.planning.feasible.FeasibleSet` (``contains``, ``nearest``,
     ``measure``, ``grid``) on a grid of ``G`` points per coordinate (per range where a
     coordinate is restricted), and ``at(i, cand)`` for the searches.
+
+    ``self_collision`` (a :class:`redkin.obstacles.Plane` floor, or ``False``): feasible is also
+    self-collision-free (:mod:`redkin.obstacles.selfcollision`, that floor) at every sample whose grid
+    has a self-collision-free point; at the others (:meth:`unavoidable`) the plain set is kept.
     """
 
-    def __init__(self, arm, points, branch, ranges, G):
+    def __init__(self, arm, points, branch, ranges, G, self_collision=False):
+        self.self_collision = self_collision
+        self._free = {}
         self.arm, self.points, self.branch = arm, np.asarray(points, dtype=float), inverse.parse_branch(branch)
         self.ranges, self.G = tuple(ranges), int(G)
         self.d = len(self.ranges)
@@ -215,10 +221,30 @@ class PhiSets:
     def __len__(self):
         return self.points.shape[0]
 
-    def at(self, i, cand):
-        """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad."""
+    def _plain(self, i, cand):
         sol = nlink.ik_all_n(self.arm, self.points[i], cand, branch=self._b)
         return sol.ok & _in_range(cand, self.ranges), sol.q
+
+    def _self_free(self, ok, q):
+        from ..obstacles.selfcollision import q_self_clearances
+        free = ok.copy()
+        if ok.any():
+            free[ok] = q_self_clearances(self.arm, q[ok], self.self_collision).min(axis=-1) >= 0.0
+        return free
+
+    def unavoidable(self, i) -> bool:
+        """With ``self_collision``: every feasible grid point of sample ``i`` self-collides (or none is feasible)."""
+        if i not in self._free:
+            ok, q = self._plain(i, self.full)
+            self._free[i] = not self._self_free(ok, q).any()
+        return self._free[i]
+
+    def at(self, i, cand):
+        """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad."""
+        ok, q = self._plain(i, cand)
+        if self.self_collision is not False and not self.unavoidable(i):
+            ok = self._self_free(ok, q)
+        return ok, q
 
     def _grid_ok(self, i):
         if i not in self._cache:
@@ -234,7 +260,11 @@ class PhiSets:
         phi = np.asarray(phi, dtype=float)
         ok = np.all(np.isfinite(phi), axis=-1)
         sol = nlink.ik_all_n(self.arm, self.points, np.nan_to_num(phi), branch=self._b)
-        return ok & sol.ok & _in_range(phi, self.ranges)
+        ok = ok & sol.ok & _in_range(phi, self.ranges)
+        if self.self_collision is not False:
+            cut = np.array([not self.unavoidable(i) for i in range(len(self))], dtype=bool)
+            ok = np.where(cut, self._self_free(ok, sol.q), ok)
+        return ok
 
     def nearest_at(self, i, target):
         """The feasible grid point of sample ``i`` nearest ``target`` (d,) (largest wrapped coordinate distance), or None."""

@@ -194,8 +194,9 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         the Problem's feasible sets are cut (:func:`self_free`;
         ``traj.info.self_collision["unavoidable"]`` lists the others), and the
         trajectory's flags check it. A Constant with its own ``eps`` keeps it
-        (and is flagged where it collides). For n >= 4 links the flags check it
-        (``ok_self_collision``, :meth:`Trajectory.violations`): the phi search does not avoid it yet.
+        (and is flagged where it collides). For n >= 4 links the phi sets of the search are cut
+        likewise (:class:`redkin.planning.search.PhiSets`, at the samples whose phi grid has a
+        self-collision-free point; ``unavoidable`` lists the others), and the flags check it.
     retime : bool or mapping
         True: the tracked trajectory is retimed along its joint path, the fastest within
         the arm's speed, acceleration and torque limits from rest to rest
@@ -337,9 +338,11 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             if policy.pins_start():                     # a Constant's own eps is kept; the flags say where it hits
                 feasible = cut
     else:
-        feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid) if d else None
-        if self_collision:                              # n >= 4: the flags check it (the phi search does not cut it)
-            extra["self_collision"] = {"avoided": False}
+        cut = (FLOOR if scene is None else scene.floor) if self_collision and d and policy.pins_start() else False
+        feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid, cut) if d else None
+        if self_collision:                              # the phi sets are cut where the grid has a free point
+            extra["self_collision"] = {"unavoidable": [i for i in range(t.size) if feasible.unavoidable(i)]
+                                       if d else None}
         phi0 = np.asarray(opts.phi, dtype=float) if opts.phi is not None else \
             np.cumsum(start[1:])[2:] if start is not None else None
     if start is not None:

@@ -178,8 +178,8 @@ class TrackInfo:
     self_collision : mapping or None
         ``self_collision=True`` (track's default, n = 3): ``{"unavoidable": [...]}``, the
         samples where every feasible eps hits the arm itself or the floor
-        (:func:`redkin.planning.track.self_free`); n >= 4: ``{"avoided": False}`` (checked, not
-        avoided by the phi search); its presence makes the flags check it.
+        (:func:`redkin.planning.track.self_free`; n >= 4: where every point of the phi grid does,
+        :meth:`redkin.planning.search.PhiSets.unavoidable`; n = 2: None); its presence makes the flags check it.
     file_flags : mapping or None
         Read from a CSV (:meth:`Trajectory.from_csv`): the ``ok_<kind>`` columns it held
         (kind -> list of bool), the checks that cannot be redone from the file.
