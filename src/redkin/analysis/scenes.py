@@ -42,7 +42,7 @@ def scene_near_path(arm: ArmModel, path: Path, rng: np.random.Generator, dt: flo
     n = int(rng.integers(count[0], count[1] + 1))
     while len(spheres) < n:
         tr = track(arm, path, dt, policy="constant", branch=branch, eps=float(rng.uniform(-math.pi, math.pi)))
-        good = np.flatnonzero(tr.ok)
+        good = np.flatnonzero(tr.valid)
         if not good.size:
             continue
         i = int(rng.choice(good))

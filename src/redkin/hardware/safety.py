@@ -158,7 +158,9 @@ def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleL
     offsets, directions : float or (4,)
         Module coordinates ``directions * q + offsets`` (rad); default the joint angles.
     ok : array_like of bool, (N,), optional
-        The trajectory's validity (an invalid sample is refused).
+        The trajectory's ``ok`` (every constraint of its track met): a sample marked not ok is refused
+        (one without a configuration first; one with a configuration after the limit checks, so that
+        a limit it breaks is named).
     torque : bool
         Also check the torques against ``arm.torque_limits`` (default True;
         :func:`check_target` turns it off: a target alone has no motion).
@@ -177,12 +179,11 @@ def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleL
     if not np.isfinite(t).all():
         i = int(np.argmax(~np.isfinite(t)))
         raise SafetyError(f"sample {i}: the time is {float(t[i])!r}", sample=i, limit="finite")
-    if ok is not None:
-        bad = ~np.asarray(ok, dtype=bool)
-        if bad.any():
-            i = int(np.argmax(bad))
-            raise SafetyError(f"sample {i} ({_where(t, i)}) is marked not ok (no IK solution, or a constraint of "
-                              f"its track is not met); such a sample is never sent", sample=i, limit="valid")
+    not_ok = None if ok is None else ~np.asarray(ok, dtype=bool)
+    if not_ok is not None and (not_ok & ~np.isfinite(q).all(axis=1)).any():
+        i = int(np.argmax(not_ok & ~np.isfinite(q).all(axis=1)))
+        raise SafetyError(f"sample {i} ({_where(t, i)}) is marked not ok (no IK solution); such a sample is "
+                          f"never sent", sample=i, limit="valid")
     hit = _first(~np.isfinite(q))
     if hit:
         i, j = hit
@@ -197,21 +198,11 @@ def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleL
             raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} = {q[i, j]:.6g} rad is {side} limit "
                               f"{lim[j, name]:.6g} rad (arm limits)", sample=i, joint=j, limit="arm position")
     speed = np.abs(np.diff(q, axis=0)) / (ms[:, None] / 1000.0)
-    vmax = np.asarray(arm.speed_limits, dtype=float)
-    hit = _first(speed > vmax)
-    if hit:
-        i, j = hit
-        raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): q{j + 1} (joint {j + 1}) would move at "
-                          f"{speed[i, j]:.6g} rad/s, above its limit {vmax[j]:.6g} rad/s (arm speed limit)",
-                          sample=i + 1, joint=j, limit="arm speed")
+    _check_rate(t, "speed", speed, np.asarray(arm.speed_limits, dtype=float), "its limit {} (arm speed limit)",
+                "arm speed")
     acc = _accelerations(q, ms)
-    amax = np.broadcast_to(np.asarray(arm.accel_limits, dtype=float), (4,))
-    hit = _first(acc > amax * (1 + ACCEL_ROUNDING) + ACCEL_ROUNDING)     # a move planned at the limit passes
-    if hit:
-        i, j = hit
-        raise SafetyError(f"sample {i + 1} ({_where(t, i + 1)}): q{j + 1} (joint {j + 1}) would accelerate at "
-                          f"{acc[i, j]:.6g} rad/s^2, above its limit {amax[j]:.6g} rad/s^2 (arm acceleration limit)",
-                          sample=i + 1, joint=j, limit="arm acceleration")
+    _check_rate(t, "accel", acc, np.broadcast_to(np.asarray(arm.accel_limits, dtype=float), (4,)),
+                "its limit {} (arm acceleration limit)", "arm acceleration")
     if modules is not None:
         if len(modules.module_ids) != 4:
             raise SafetyError(f"the chain has {len(modules.module_ids)} modules; the arm has 4 joints")
@@ -227,22 +218,10 @@ def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleL
                                   f"{float(m[i, j]):.6g} rad, {side} the module's {par} {float(vals[j]):.6g} rad",
                                   sample=i, joint=j, module_id=mid, limit=par)
         mspeed = np.abs(np.diff(m.astype(float), axis=0)) / (ms[:, None] / 1000.0)
-        mv = np.asarray(modules.max_vel, dtype=float)
-        hit = _first(mspeed > mv)
-        if hit:
-            i, j = hit
-            mid = modules.module_ids[j]
-            raise SafetyError(f"step {i} -> {i + 1} ({_where(t, i)}): module {mid} (q{j + 1}) would move at "
-                              f"{mspeed[i, j]:.6g} rad/s, above the module's FMAXVEL {mv[j]:.6g} rad/s",
-                              sample=i + 1, joint=j, module_id=mid, limit="FMAXVEL")
-        ma = np.asarray(modules.max_acc, dtype=float)
-        hit = _first(acc > ma * (1 + ACCEL_ROUNDING) + ACCEL_ROUNDING)
-        if hit:
-            i, j = hit
-            mid = modules.module_ids[j]
-            raise SafetyError(f"sample {i + 1} ({_where(t, i + 1)}): module {mid} (q{j + 1}) would accelerate at "
-                              f"{acc[i, j]:.6g} rad/s^2, above the module's FMAXACC {ma[j]:.6g} rad/s^2",
-                              sample=i + 1, joint=j, module_id=mid, limit="FMAXACC")
+        _check_rate(t, "speed", mspeed, np.asarray(modules.max_vel, dtype=float), "the module's FMAXVEL {}",
+                    "FMAXVEL", modules.module_ids)
+        _check_rate(t, "accel", acc, np.asarray(modules.max_acc, dtype=float), "the module's FMAXACC {}",
+                    "FMAXACC", modules.module_ids)
     if torque and t.size >= 3:
         qd = np.gradient(q, t, axis=0)
         tau = inverse_dynamics(arm, q, qd, np.gradient(qd, t, axis=0))
@@ -254,7 +233,169 @@ def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleL
             raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} (joint {j + 1}) needs {tau[i, j]:.6g} N m, "
                               f"beyond its torque limit {lim_j:.6g} N m (inverse dynamics of the samples)",
                               sample=i, joint=j, limit="torque")
+    if not_ok is not None and not_ok.any():            # what the limits above do not show (a collision, ...)
+        i = int(np.argmax(not_ok))
+        raise SafetyError(f"sample {i} ({_where(t, i)}) is marked not ok (a constraint of its track is not met: "
+                          f"traj.violations() says which); such a sample is never sent", sample=i, limit="valid")
     return ms
+
+
+#: Per rate kind: where it is (step i -> i + 1, or sample i + 1), the verb, the unit, the slack.
+_RATES = {"speed": ("step {i} -> {k} ({w})", "move at", "rad/s", 0.0),
+          "accel": ("sample {k} ({w})", "accelerate at", "rad/s^2", ACCEL_ROUNDING)}
+
+
+def _check_rate(t, kind, values, bound, bound_text, limit, module_ids=None):
+    """SafetyError at the first step where ``values`` (N - 1, 4) exceed ``bound`` (4,): the arm's limit or the
+    module's (``module_ids``); accelerations with :data:`ACCEL_ROUNDING` of slack (a move planned at the limit
+    passes)."""
+    head, verb, unit, slack = _RATES[kind]
+    hit = _first(values > bound * (1 + slack) + slack)
+    if hit:
+        i, j = hit
+        mid = None if module_ids is None else module_ids[j]
+        who = f"q{j + 1} (joint {j + 1})" if mid is None else f"module {mid} (q{j + 1})"
+        where = head.format(i=i, k=i + 1, w=_where(t, i if kind == "speed" else i + 1))
+        raise SafetyError(f"{where}: {who} would {verb} {values[i, j]:.6g} {unit}, above "
+                          f"{bound_text.format(f'{bound[j]:.6g} {unit}')}", sample=i + 1, joint=j, module_id=mid,
+                          limit=limit)
+
+
+#: Most clearance evaluations the motion check may make per sample (with a floor of 100,000 in all) before it
+#: refuses what it cannot prove.
+MOTION_EVALS_PER_SAMPLE = 8
+#: Most halvings of one step in the motion check (a step then is 2**-40 of its joint move).
+MOTION_DEPTH = 40
+
+
+def motion_radii(arm) -> np.ndarray:
+    """(1 + n, 1 + n) m: ``R[k, j]`` bounds the distance of any point of capsule k (0 the column, k link k + 1)
+    from the axis of joint j: how far the capsule's points move per radian of q_{j+1}.
+
+    Joint 1 (yaw, the z axis through O): ``|d| + l_2 + ... + l_{k+1}`` (the horizontal reach of the chain up
+    to the capsule's far end, plus the lateral offset d); joint j >= 2 (pitch, its axis through chain point
+    j - 1): the chain's length from that point to the capsule's far end, 0 where the capsule does not move
+    with it. A rigid ``base_transform`` moves no distance.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> motion_radii(powercube()).round(2).tolist()
+    [[0.0, 0.0, 0.0, 0.0], [0.3, 0.3, 0.0, 0.0], [0.6, 0.6, 0.3, 0.0], [0.8, 0.8, 0.5, 0.2]]
+    """
+    lengths = np.concatenate([[0.0], np.asarray(arm.links, dtype=float)])
+    k1 = lengths.size
+    R = np.zeros((k1, k1))
+    for k in range(k1):
+        R[k, 0] = abs(float(arm.lateral_offset)) + lengths[1:k + 1].sum()
+        for j in range(1, k + 1):
+            R[k, j] = lengths[j:k + 1].sum()
+    return R
+
+
+def _link_clearance(arm, q, scene, t):
+    """(K, 4) m: each link capsule's smallest clearance to the scene's obstacles at configurations q (K, 4), times t
+    (in blocks of at most 2**21 capsule-obstacle pairs: bounded memory whatever K and the scene)."""
+    from ..obstacles import clearances
+    if not len(scene):
+        return np.full((q.shape[0], 4), np.inf)
+    block = max(1, 2 ** 19 // len(scene))
+    return np.concatenate([clearances(arm, q[a:a + block], scene, t[a:a + block]).min(axis=-1)
+                           for a in range(0, q.shape[0], block)] or [np.zeros((0, 4))])
+
+
+def _nearest(arm, q, scene, t, link):
+    """The index of the obstacle nearest capsule ``link`` at configuration q (4,), time t."""
+    from ..obstacles import clearances
+    return int(np.argmin(clearances(arm, q, scene, t)[link]))
+
+
+def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory"):
+    """Refuse (SafetyError) a motion that comes within ``margin`` m of an obstacle at a sample, or that is not
+    proven to stay ``floor`` m (default 0: no contact) from every obstacle between the samples.
+
+    The modules move each joint from ``q[i]`` to ``q[i + 1]`` together, on the joint-space segment. On it no
+    point of capsule k moves more than ``delta_k = sum_j |dq_j| R[k, j]`` (:func:`motion_radii`) from where
+    it is at either end, nor an obstacle more than its speed times the step's time, so the clearance of the
+    segment is at least ``(c_i + c_{i+1} - delta_k - 2 v dt) / 2`` with c the link's clearance at its ends
+    (clearances are 1-Lipschitz in the points' motion). A step where that bound is below ``floor`` is halved at
+    its midpoint (its clearance computed there), and so on, until every piece is proven, a midpoint is below
+    ``floor`` (refused: where and how close), or more than :data:`MOTION_EVALS_PER_SAMPLE` evaluations per
+    sample or :data:`MOTION_DEPTH` halvings would be needed (refused: not proven).
+
+    Parameters
+    ----------
+    arm : ArmModel (3 planar links)
+    t : (N,) s, q : (N, 4) rad
+        The samples; ``t`` places moving obstacles (pass equal times for a move whose timing is not known:
+        the obstacles are then taken where they are then).
+    scene : Scene
+    margin : float
+        m; the clearance required at every sample.
+    floor : float
+        m; the clearance proven between the samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from redkin import powercube
+    >>> from redkin.obstacles import Scene, Sphere
+    >>> q = np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])       # yaw 1 rad, arm stretched out
+    >>> scene = Scene([Sphere((0.7 * np.cos(0.5), 0.7 * np.sin(0.5), 0.3), 0.05)])   # in between, not at the ends
+    >>> check_motion(powercube(), [0.0, 1.0], q, scene, 0.02)
+    Traceback (most recent call last):
+    ...
+    redkin.hardware.safety.SafetyError: the trajectory: the motion from sample 0 (t = 0 s) to sample 1 (t = 1 s) hits obstacle 0: link C-D (l4) comes to -0.085 m of it at 50% of the step (its ends are 0.2506 m and 0.2506 m clear); the motion between the samples is checked too
+    """
+    from ..obstacles import LINK_NAMES, as_scene
+    scene = as_scene(scene)
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    c = _link_clearance(arm, q, scene, t)
+    low = ~(c >= margin)
+    if low.any():
+        i, link = np.unravel_index(int(np.argmax(low)), low.shape)
+        d = float(c[i, link])
+        raise SafetyError(f"{what}: sample {i} ({_where(t, i)}): {LINK_NAMES[link]} is {d:.4g} m from obstacle "
+                          f"{_nearest(arm, q[i], scene, t[i], link)} ({'colliding' if d < 0 else 'within'} the margin "
+                          f"{margin:g} m; --obstacles)", sample=int(i), limit="obstacle")
+    R = motion_radii(arm)
+    v = max([float(o.speed) for o in scene] + [0.0])
+    # the pieces still to prove: step index, parameter range [sa, sb] of the step, ends q, t, clearances
+    idx = np.arange(t.size - 1)
+    sa, sb = np.zeros(idx.size), np.ones(idx.size)
+    qa, qb, ta, tb, ca, cb = q[:-1], q[1:], t[:-1], t[1:], c[:-1], c[1:]
+    budget = max(100_000, MOTION_EVALS_PER_SAMPLE * t.size)
+    for depth in range(MOTION_DEPTH + 1):
+        delta = np.abs(qb - qa) @ R.T + 2 * v * np.abs(tb - ta)[:, None]
+        todo = ~np.all((ca + cb - delta) / 2 >= floor, axis=1)
+        if not todo.any():
+            return
+        idx, sa, sb, qa, qb, ta, tb, ca, cb = (x[todo] for x in (idx, sa, sb, qa, qb, ta, tb, ca, cb))
+        budget -= idx.size
+        if budget < 0 or depth == MOTION_DEPTH:
+            i = int(idx[0])
+            raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} could not be "
+                              f"proven clear of the obstacles (it comes close to them between the samples): "
+                              f"choose a smaller --dt or a larger clearance", sample=i + 1, limit="obstacle")
+        qm, tm, sm = (qa + qb) / 2, (ta + tb) / 2, (sa + sb) / 2
+        cm = _link_clearance(arm, qm, scene, tm)
+        hit = ~(cm >= floor)
+        if hit.any():
+            r, link = np.unravel_index(int(np.argmax(hit)), hit.shape)
+            i = int(idx[r])
+            k = _nearest(arm, qm[r], scene, tm[r], link)
+            verb = "hits" if cm[r, link] < 0 else f"comes within {floor:g} m of"
+            raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} "
+                              f"({_where(t, i + 1)}) {verb} "
+                              f"obstacle {k}: {LINK_NAMES[link]} comes to {float(cm[r, link]):.4g} m of it at "
+                              f"{100 * sm[r]:.4g}% of the step (its ends are {float(c[i, link]):.4g} m and "
+                              f"{float(c[i + 1, link]):.4g} m clear); the motion between the samples is checked too",
+                              sample=i + 1, limit="obstacle")
+        idx, sa, sb = np.concatenate([idx, idx]), np.concatenate([sa, sm]), np.concatenate([sm, sb])
+        qa, qb = np.concatenate([qa, qm]), np.concatenate([qm, qb])
+        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
+        ca, cb = np.concatenate([ca, cm]), np.concatenate([cm, cb])
 
 
 def check_target(arm, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0):
@@ -279,13 +420,18 @@ def check_start(q_now: ArrayLike, q0: ArrayLike, tolerance: float, module_ids: S
     q_now = np.asarray(q_now, dtype=float)
     q0 = np.asarray(q0, dtype=float)
     d = np.abs(q_now - q0)
-    bad = ~(d <= tolerance)
+    _refuse_joint(~(d <= tolerance), module_ids, 0, lambda j, who: (
+        f"{who} is at {q_now[j]:.6g} rad, {d[j]:.6g} rad from the trajectory's first sample {q0[j]:.6g} rad "
+        f"(tolerance {tolerance:g} rad); move there first (play(..., approach=True), redkin play --approach)"))
+
+
+def _refuse_joint(bad, module_ids, sample, message):
+    """SafetyError (``limit="start"``) at the first joint j where ``bad`` (4,): ``message(j, who)`` with who the
+    module (``module 6 (q4)``) or the joint (``q4``)."""
     if bad.any():
         j = int(np.argmax(bad))
         who = f"module {module_ids[j]} (q{j + 1})" if module_ids is not None else f"q{j + 1}"
-        raise SafetyError(f"{who} is at {q_now[j]:.6g} rad, {d[j]:.6g} rad from the trajectory's first sample "
-                          f"{q0[j]:.6g} rad (tolerance {tolerance:g} rad); move there first "
-                          f"(play(..., approach=True), redkin play --approach)", sample=0, joint=j,
+        raise SafetyError(message(j, who), sample=sample, joint=j,
                           module_id=None if module_ids is None else module_ids[j], limit="start")
 
 
@@ -298,14 +444,10 @@ def check_first_step(arm, q_now, q1, ms0, modules: ModuleLimits | None = None, m
     vmax = np.asarray(arm.speed_limits, dtype=float)
     if modules is not None:
         vmax = np.minimum(vmax, np.asarray(modules.max_vel, dtype=float))
-    bad = ~(speed <= vmax)
-    if bad.any():
-        j = int(np.argmax(bad))
-        who = f"module {module_ids[j]} (q{j + 1})" if module_ids is not None else f"q{j + 1}"
-        raise SafetyError(f"the first step, from where {who} is ({q_now[j]:.6g} rad), would move it at "
-                          f"{speed[j]:.6g} rad/s, above {vmax[j]:.6g} rad/s; move to the first sample first "
-                          f"(a smaller start_tolerance, or approach=True / --approach)", sample=1, joint=j,
-                          module_id=None if module_ids is None else module_ids[j], limit="start")
+    _refuse_joint(~(speed <= vmax), module_ids, 1, lambda j, who: (
+        f"the first step, from where {who} is ({q_now[j]:.6g} rad), would move it at {speed[j]:.6g} rad/s, above "
+        f"{vmax[j]:.6g} rad/s; move to the first sample first (a smaller start_tolerance, or approach=True / "
+        f"--approach)"))
 
 
 def check_flags(t, flags, what="the file"):

@@ -199,14 +199,16 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
         m; the clearance floor of ``"clearance"`` (default 0.02), and the
         line the report draws.
     self_collision : bool
-        True (default; arms of 3 links): every policy that chooses eps chooses
+        True (default): for n = 3 every policy that chooses eps chooses
         it where the arm does not hit its own column, its non-adjacent links or
         the floor (:mod:`redkin.obstacles.selfcollision`; the floor of
         ``obstacles``, else z = 0), at every sample where such an eps exists:
         the Problem's feasible sets are cut (:func:`self_free`;
         ``traj.info.self_collision["unavoidable"]`` lists the others), and the
         trajectory's flags check it. A Constant with its own ``eps`` keeps it
-        (and is flagged where it collides).
+        (and is flagged where it collides). For n >= 4 links the phi sets of the search are cut
+        likewise (:class:`redkin.planning.search.PhiSets`, at the samples whose phi grid has a
+        self-collision-free point; ``unavoidable`` lists the others), and the flags check it.
     retime : bool or mapping
         True: the tracked trajectory is retimed along its joint path, the fastest within
         the arm's speed, acceleration and torque limits from rest to rest
@@ -246,19 +248,19 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
     >>> from redkin import powercube, paths
     >>> tr = track(powercube(), paths.eq43(), dt=0.05, policy="constant", eps=-0.5)
     >>> tr
-    Trajectory('eq43', policy='constant', branch=(+1, +1), samples=61, dt=0.05 s, valid=61/61)
+    Trajectory('eq43', policy='constant', branch=(+1, +1), samples=61, dt=0.05 s, valid=61/61, ok=0/61)
     >>> bool(abs(tr.eps - -0.5).max() < 1e-12)
     True
     >>> tr = track(powercube("lwa"), paths.eq43(), 0.05, branch="auto")
     >>> tr.branch, tr.info.branch_choice["feasible_samples"]
     ((1, 1), [41, 18, 41, 6])
     >>> tr = track(powercube(), paths.eq43(), 0.05, eps_range=(-0.35, 0.35))   # tool within 20 deg of horizontal
-    >>> bool(tr.ok.all()), bool(abs(tr.eps).max() <= 0.35)
+    >>> bool(tr.valid.all()), bool(abs(tr.eps).max() <= 0.35)
     (True, True)
     >>> from redkin.models import ArmModel
     >>> arm = ArmModel(0.3, (0.3, 0.3, 0.2, 0.15))                            # n = 4: phi = (phi3, phi4)
     >>> tr = track(arm, paths.line([0.5, -0.2, 0.4], [0.5, 0.2, 0.5], 1.0), dt=0.05)
-    >>> tr.q.shape, tr.phi.shape, bool(tr.ok.all()), tr.report()["phi"]["max_rate"] <= 1.0
+    >>> tr.q.shape, tr.phi.shape, bool(tr.valid.all()), tr.report()["phi"]["max_rate"] <= 1.0
     ((21, 5), (21, 2), True, True)
     """
     if retime is not False and retime is not None:   # track, then retime along the chosen joint path
@@ -306,7 +308,7 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
     step = progress if progress is not None else (lambda text: None)
     t = path.times(dt)
     size = budget.Size(t) if opts is None else budget.Size(t, d, opts.grid, opts.rounds, 4 if auto else 0)
-    budget.check(path, t, dt, policy, size)             # refuses too little / too much work, before any of it
+    budget.check(path, t, dt, policy, size, scene, bool(self_collision))   # refuses too little / too much work first
     if opts is None:                                    # the DP's rate bound (half a turn per step: unbounded)
         bound = policy.rate(t)
         run_policy = policy.with_rate(bound) if bound != policy.eps_rate else policy
@@ -325,12 +327,13 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
     tau = path_time(path, t) if rest else t
     extra: dict[str, object] = {}
     phi0 = None
+    self_cut = (FLOOR if scene is None else scene.floor) if self_collision and d >= 2 and policy.pins_start() else False
     if d == 1:
         step("feasible eps sets")
         sets = feasible_sets_all(arm, P, eps_range)
     elif auto:
         step("feasible phi sets")
-        sets = tuple(search.PhiSets(arm, P, b, opts.ranges, opts.grid) for b in inverse.BRANCHES)
+        sets = tuple(search.PhiSets(arm, P, b, opts.ranges, opts.grid, self_cut) for b in inverse.BRANCHES)
     if auto:
         k, scores = _pick_branch(sets)
         branch = inverse.BRANCHES[k]
@@ -350,7 +353,11 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
                 feasible = cut
     else:
         feasible = (None if not d else sets[inverse.branch_index(branch)]  # type: ignore[arg-type]  # parsed above
-                    if auto else search.PhiSets(arm, P, branch, opts.ranges, opts.grid))  # type: ignore[arg-type]
+                    if auto else search.PhiSets(arm, P, branch, opts.ranges, opts.grid, self_cut))  # type: ignore[arg-type]
+        if self_collision:                              # the phi sets are cut where the grid has a free point
+            extra["self_collision"] = {"unavoidable": [i for i in range(t.size)
+                                                       if feasible.unavoidable(i)]  # type: ignore[union-attr]
+                                       if d else None}                                # (None only when d = 0)
         phi0 = np.asarray(opts.phi, dtype=float) if opts.phi is not None else \
             np.cumsum(start[1:])[2:] if start is not None else None
     if start is not None:
@@ -399,7 +406,7 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
             params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
         tr = assemble(arm, path, t, P, choice, branch, policy, dt, start=start, rate=run_policy.eps_rate,
                       tolerance=tolerance, ranges=opts.ranges if opts else (), params=params, progress=step)
-        if start is not None and d != 1 and tr.ok[0]:
+        if start is not None and d != 1 and tr.valid[0]:
             params["start"] = dict(start_info, phi=[float(v) for v in tr.phi[0]])
             tr = dataclasses.replace(tr, info=TrackInfo.from_dict(params))
         return tr
@@ -423,9 +430,9 @@ def _torque_bounded(arm, path, t, dt, feasible, branch, build):
         # the eps path rides on the cut's moving boundary, with kinks (large q̈): smooth it over
         # TORQUE_SMOOTH s inside the joint-limit feasible set (the cut's margin leaves it room)
         e = np.array(tr.eps)
-        for a, b in runs(tr.ok):
+        for a, b in runs(tr.valid):
             e[a:b] = box3(e[a:b], width)
-        e = np.where(tr.ok, feasible.nearest(e), np.nan)
+        e = np.where(tr.valid, feasible.nearest(e), np.nan)
         tr = build(feasible, Choice(e, tr.jumps, {k: v for k, v in tr.params.items()
                                                   if k not in ("eps_rate", "grid_step", "smooth")}))
         chk = dynamics.torque_check(arm, tr.tau)

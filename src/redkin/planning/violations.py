@@ -4,7 +4,7 @@ A :class:`redkin.planning.Trajectory` is checked against the kinds of :data:`KIN
 that apply to it (:func:`checked`):
 
 * ``limits`` — always: the sample has a configuration within the joint limits
-  (the IK succeeded on the branch; ``Trajectory.ok``);
+  (the IK succeeded on the branch; ``Trajectory.valid``);
 * ``speed`` — where ``arm.speed_limits`` is finite: ``|q̇_j| <= limit_j``;
 * ``accel`` — where ``arm.accel_limits`` is finite (default inf: not checked): ``|q̈_j| <= limit_j``;
 * ``torque`` — with ``track(..., torque_limits=True)``: ``|tau_j| <= arm.torque_limits_j``
@@ -12,7 +12,7 @@ that apply to it (:func:`checked`):
 * ``collision`` — with ``obstacles=``: every link capsule at least ``margin`` from every
   obstacle (``params["margin"]``); a value below 0 is a collision, between 0 and the
   margin "within the margin";
-* ``self_collision`` — with ``self_collision=True`` (track's default, arms of 3 links):
+* ``self_collision`` — with ``self_collision=True`` (track's default, every n):
   the self-clearance (:mod:`redkin.obstacles.selfcollision`) >= 0.
 
 :func:`flags` gives one bool array per checked kind (True = meets), :func:`meets` their
@@ -40,7 +40,7 @@ import numpy as np
 from .._numeric import runs
 from ..obstacles import FLOOR, LINK_NAMES, Scene
 from ..obstacles.clearance import q_clearances
-from ..obstacles.selfcollision import SELF_NAMES, q_self_clearances
+from ..obstacles.selfcollision import q_self_clearances, self_names
 from .summary import span_reason
 
 __all__ = ["KINDS", "Violation", "checked", "flags", "meets", "violations", "FLAG_COLUMNS", "headline"]
@@ -119,7 +119,7 @@ def checked(tr) -> tuple:
     scene = _scene(tr)
     if scene is not None and len(scene):
         out.append("collision")
-    if "self_collision" in tr.params and tr.q.shape[-1] == 4:
+    if "self_collision" in tr.params:
         out.append("self_collision")
     if "file_flags" in tr.params:                        # read from a file: what it checked and we cannot redo
         out += [k for k in tr.params["file_flags"] if k not in out]
@@ -127,7 +127,7 @@ def checked(tr) -> tuple:
 
 
 def _valid(tr):
-    return tr.ok & np.all(np.isfinite(tr.q), axis=1)
+    return tr.valid & np.all(np.isfinite(tr.q), axis=1)
 
 
 def _per_joint(tr, values, limits, valid):
@@ -139,7 +139,7 @@ def _per_joint(tr, values, limits, valid):
 
 
 def _clearances(tr):
-    """(obstacle clearances (N, 4, n) or None, their margin, self-clearances (N, 6) or None); NaN where invalid."""
+    """(obstacle clearances (N, 4, n) or None, their margin, self-clearances (N, P + n) or None); NaN where invalid."""
     valid = _valid(tr)
     q = np.where(valid[:, None], tr.q, 0.0)
     scene = _scene(tr)
@@ -147,7 +147,7 @@ def _clearances(tr):
     if scene is not None and len(scene):
         obs = np.where(valid[:, None, None], q_clearances(tr.arm, q, scene, tr.t), np.nan)
     own = None
-    if "self_collision" in tr.params and tr.q.shape[-1] == 4:
+    if "self_collision" in tr.params:
         own = np.where(valid[:, None], q_self_clearances(tr.arm, q, FLOOR if scene is None else scene.floor), np.nan)
     return obs, float(tr.params.get("margin", 0.0)), own
 
@@ -180,7 +180,7 @@ def _matrices(tr):
             out["collision"] = (ok, vals, np.full(vals.shape[1], margin), pair, "m", np.min)
         if own is not None:
             ok = ~(valid[:, None] & ~(np.nan_to_num(own, nan=np.inf) >= 0.0))
-            out["self_collision"] = (ok, own, np.zeros(own.shape[1]), list(SELF_NAMES), "m", np.min)
+            out["self_collision"] = (ok, own, np.zeros(own.shape[1]), list(self_names(len(arm.links))), "m", np.min)
     return out
 
 
@@ -194,7 +194,7 @@ def flags(tr) -> dict:
     >>> sorted(f), bool(f["limits"].all())
     (['accel', 'limits', 'self_collision', 'speed'], True)
     """
-    out = {"limits": np.asarray(tr.ok, dtype=bool).copy()}
+    out = {"limits": np.asarray(tr.valid, dtype=bool).copy()}
     for kind, (ok, *_rest) in _matrices(tr).items():
         out[kind] = ok.all(axis=1)
     for kind, v in tr.params.get("file_flags", {}).items():
@@ -218,7 +218,7 @@ def violations(tr) -> tuple:
     """
     t = tr.t
     out = []
-    for a, b in runs(~np.asarray(tr.ok, dtype=bool)):
+    for a, b in runs(~np.asarray(tr.valid, dtype=bool)):
         out.append(Violation("limits", span_reason(tr.status[a:b]), int(a), int(b), float(t[a]), float(t[b - 1]),
                              math.nan, math.nan))
     mats = _matrices(tr)
