@@ -190,7 +190,7 @@ def test_files_and_torques(n):
 
 @pytest.mark.parametrize("options, match", [
     ({"eps": 0.3}, "give phi="), ({"eps_rate": 0.5}, "phi_rate"), ({"prefer": (0.0, 1.0)}, "prefer"),
-    ({"grid_step": 0.01}, "grid_step"), ({"torque_limits": True}, "torque_limits"),
+    ({"grid_step": 0.01}, "grid_step"),
     ({"branch": "auto"}, "branch='auto'"), ({"wobble": 1}, "takes the options"),
     ({"phi": (0.1,)}, r"phi must be 2 finite"), ({"phi_range": (1.0, 0.0)}, "phi_range"),
     ({"start": 0.3}, "configuration"), ({"seed": 3}, "seed= goes with"), ({"phi_rate": 0}, "phi_rate"),

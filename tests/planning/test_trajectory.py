@@ -142,7 +142,8 @@ def test_track_info_is_frozen_and_the_files_keep_their_params(arms, eq_paths):
     assert tr.info.eps_rate == 1.0 and tr.info.start is None and tr.info.torque is None
     doc = json.loads(tr.to_json())
     assert set(doc["params"]["$dict"]) == {"eps_rate", "grid_step", "smooth", "branch_choice", "eps",
-                                             "self_collision"}
+                                             "self_collision", "emptied"}
+    assert set(tr.info.emptied) == {"limits"} and not tr.ok[tr.info.emptied["limits"]].any()   # out of reach
     assert dict(tr.params) == tr.info.to_dict() and TrackInfo.from_dict(tr.info.to_dict()) == tr.info
     with pytest.raises(dataclasses.FrozenInstanceError):
         tr.info.margin = 1.0

@@ -166,11 +166,6 @@ class _Avoiding:
         if d != 1:
             return (f"policy {self.name!r} chooses eps on feasible intervals (n = 3); for {d + 2} links the "
                     f"policies are constant, mid-range, manipulability, limits, random-per-sample, Maximize(f)")
-        if torque_limits:
-            # the torque bound's smoothing pass projects eps onto the joint-limit sets, not the collision-free
-            # ones: refused rather than risk a collision the policy was asked to avoid
-            return (f"torque_limits=True cannot be combined with policy {self.name!r} yet; "
-                    f"track with torque_limits=True and check traj.clearance, or without it")
         return None
 
 
@@ -224,6 +219,14 @@ class Clearance(_Avoiding, Policy):
         _set(self, obstacles=_scene(self.obstacles), margin=check_margin(self.margin), eps_rate=_rate(self.eps_rate),
              grid_step=step, smooth=smooth)
 
+    def cuts(self, problem):
+        """``{"obstacles": ...}``: the exact eps sets where every link is ``margin`` off the scene (the arm itself is
+        track's ``self_collision`` cut), at the samples' times."""
+        k = inverse.branch_index(problem.branch)
+        sets, _ = free_sets(problem.arm, problem.points, self.obstacles, self.margin, np.asarray(problem.times, float),
+                            branches=[k], self_collision=False)
+        return {"obstacles": pack([list(s[k]) for s in sets])}
+
     def work(self, size):
         e = budget.dp_work(size, self.eps_rate, self.grid_step, passes=3)
         e["obstacle_evals"] = _Avoiding.work(self, size)["obstacle_evals"]
@@ -234,8 +237,12 @@ class Clearance(_Avoiding, Policy):
         if self.obstacles is None:
             raise ValueError("policy 'clearance' needs obstacles: track(..., obstacles=scene)")
         times = np.asarray(problem.times, dtype=float)
-        free, empty = free_along(arm, P, self.obstacles, self.margin, times, branch, feasible,
-                                 problem.self_collision)
+        if problem.emptied is None:
+            free, empty = free_along(arm, P, self.obstacles, self.margin, times, branch, feasible,
+                                     problem.self_collision)
+        else:                                          # track combined every constraint, this policy's cut too
+            none = np.zeros(t.size, dtype=bool)
+            free, empty = feasible, problem.emptied.get("obstacles", none) | problem.emptied.get("self_collision", none)
         IV, n_iv = free
         N = t.size
         eps = np.full(N, np.nan)
@@ -383,6 +390,11 @@ class Repulsive(_Avoiding, Policy):
         r = np.maximum(r0[act], 1e-3)
         mag = self.gain * (1.0 / r - 1.0 / self.rho0) / r ** 2
         return (mag[:, None] * grad[act]).sum(axis=0), float(np.min(r0))
+
+    def follows_sets(self):
+        """False: the baseline integrates q itself (the feasible sets give only its start); with
+        ``torque_limits=True`` its torques are checked and flagged, not cut."""
+        return False
 
     def choose(self, problem):
         arm, t, P, feasible, branch = problem.arm, problem.t, problem.points, problem.feasible, problem.branch

@@ -7,7 +7,9 @@ per-sample optimum and the dynamic programme work on all samples at once:
 
 * :func:`feasible_sets` — the intervals of every sample, ``(N, I, 2)`` rad,
   optionally cut to an ``eps_range``; :func:`feasible_sets_all` for the four
-  branches at once; :func:`intersect_sets` per sample;
+  branches at once; :func:`intersect_sets` per sample; :func:`combine` every
+  constraint of a track call at once, with the samples each one emptied
+  (:func:`rate_reachable` the eps-rate bound's);
 * :func:`eps_grid`, :func:`on_grid` — a circular eps grid projected onto them,
   with an objective evaluated at every cell by one batched IK per block;
 * :func:`evaluate` — an objective at given (point, eps) pairs;
@@ -27,11 +29,21 @@ import numpy as np
 
 from .. import redundancy
 from .._numeric import TAU, project, wrap
-from .._numeric.intervals import EDGE, arc, contains, intersect
+from .._numeric.intervals import EDGE, arc, contains, intersect, union
 from ..kinematics import inverse
 
 __all__ = ["FeasibleSets", "FeasibleSet", "feasible_sets", "feasible_sets_all", "pack", "intersect_sets", "eps_grid", "evaluate",
-           "on_grid", "window", "edge_distance", "draw", "CHUNK"]
+           "on_grid", "window", "edge_distance", "draw", "CHUNK", "combine", "rate_reachable", "range_cut", "CUT_ORDER",
+           "HARD_CUTS"]
+
+#: The kinds of constraint :func:`combine` cuts in, in this order (a sample's set emptied by a cut is blamed on
+#: the first kind that emptied it, the earlier ones met): reach and joint limits (``limits``), ``eps_range``, the
+#: arm itself and the floor (``self_collision``), the scene by ``margin`` (``obstacles``), eq. (47)'s torque
+#: bound (``torque``), the coupled policies' ``limit_margin`` and the eps-rate bound (``eps_rate``).
+CUT_ORDER = ("limits", "eps_range", "self_collision", "obstacles", "torque", "limit_margin", "eps_rate")
+#: The kinds :func:`combine` never gives up (a sample they empty has no eps: it is invalid); the others are kept
+#: where they would empty a sample's set, and that sample is listed (the trajectory's flags then show the break).
+HARD_CUTS = ("eps_range",)
 
 #: Default eps grid step (rad) of the bracketing in :func:`redkin.planning.best_eps`, the DP and the grids: 0.5 deg.
 DEFAULT_GRID_STEP = math.radians(0.5)
@@ -159,6 +171,100 @@ def intersect_sets(a: FeasibleSets, b: FeasibleSets, fallback: bool = False) -> 
         x = intersect(a.row(i), b.row(i))
         out.append(x if x or not fallback else a.row(i))
     return pack(out)
+
+
+def range_cut(feasible: FeasibleSets, eps_range) -> FeasibleSets:
+    """``feasible`` cut to ``eps_range`` (lo, hi) rad (mod 2 pi); itself when ``eps_range`` is None.
+
+    Examples
+    --------
+    >>> range_cut(pack([[(0.0, 1.0)], [(2.0, 3.0)]]), (0.5, 2.5)).intervals.tolist()
+    [[[0.5, 1.0]], [[2.0, 2.5]]]
+    """
+    if eps_range is None:
+        return feasible
+    cut = arc(*eps_range)
+    return pack([intersect(feasible.row(i), cut) for i in range(feasible.counts.size)])
+
+
+def rate_reachable(feasible: FeasibleSets, t, rate) -> np.ndarray:
+    """The samples (N,) bool whose set no eps of the previous sample's reachable set reaches within ``rate``.
+
+    Forward reachability: ``R_0 = S_0``, ``R_i = S_i`` intersected with ``R_{i-1}``
+    widened by ``rate * (t_i - t_{i-1})`` on both sides; where that is empty (a
+    sample with a non-empty set, after one with a non-empty ``R``) the eps-rate
+    bound cannot be met there by any eps path, and ``R_i = S_i`` (the search starts
+    again). ``t`` (N,) s (the policy's time), ``rate`` rad/s (None or inf: no bound).
+
+    Examples
+    --------
+    >>> fs = pack([[(0.0, 0.1)], [(0.15, 0.3)], [(1.0, 1.2)]])
+    >>> rate_reachable(fs, np.array([0.0, 0.1, 0.2]), 1.0).tolist()   # 0.1 -> 0.15 ok, 0.3 -> 1.0 not
+    [False, False, True]
+    """
+    N = feasible.counts.size
+    out = np.zeros(N, dtype=bool)
+    if rate is None or not math.isfinite(rate):
+        return out
+    reach = []
+    for i in range(N):
+        rows = feasible.row(i)
+        if i and reach and rows:
+            r = rate * float(t[i] - t[i - 1])
+            wide = union([arc(lo - r, hi + r) for lo, hi in reach])
+            x = intersect(rows, wide)
+            out[i] = not x
+            reach = x if x else rows
+        else:
+            reach = rows
+    return out
+
+
+def combine(base: FeasibleSets, cuts, t=None, rate=None) -> tuple:
+    """Every constraint intersected per sample, and the samples each kind emptied: ``(sets, emptied)``.
+
+    Parameters
+    ----------
+    base : FeasibleSets
+        The branch's exact sets within the joint limits (reach included).
+    cuts : sequence of (kind, FeasibleSets or None)
+        The further constraints as sets, in :data:`CUT_ORDER` (None: not asked for).
+    t, rate : ndarray (N,) s and float rad/s, optional
+        The eps-rate bound, checked last (:func:`rate_reachable`).
+
+    Returns
+    -------
+    sets : FeasibleSets
+        The intersection. Where a cut of :data:`HARD_CUTS` empties a sample's set,
+        it stays empty (no eps: the sample is invalid). Where another cut would empty it,
+        the set before that cut is kept (so that the policy still chooses a continuous eps there),
+        and the sample is listed under that kind: the trajectory's flags then show the
+        constraint it breaks there; nothing is given up without being listed.
+    emptied : dict
+        kind -> (N,) bool: the samples that kind emptied (``limits``: no eps reaches
+        the point within the joint limits).
+
+    Examples
+    --------
+    >>> base = pack([[(0.0, 1.0)], [(0.0, 1.0)], []])
+    >>> sets, emptied = combine(base, [("eps_range", pack([[(0.5, 2.0)], [(2.0, 3.0)], []])), ("torque", None)])
+    >>> sets.counts.tolist(), {k: v.tolist() for k, v in emptied.items()}
+    ([1, 0, 0], {'limits': [False, False, True], 'eps_range': [False, True, False]})
+    >>> sets, emptied = combine(base, [("self_collision", pack([[(0.5, 2.0)], [(2.0, 3.0)], []]))])
+    >>> sets.intervals.tolist()[:2], emptied["self_collision"].tolist()      # kept, and listed
+    ([[[0.5, 1.0]], [[0.0, 1.0]]], [False, True, False])
+    """
+    emptied = {"limits": base.counts == 0}
+    sets = base
+    for kind, cut in cuts:
+        if cut is None:
+            continue
+        x = intersect_sets(sets, cut)
+        emptied[kind] = (x.counts == 0) & (sets.counts > 0)
+        sets = x if kind in HARD_CUTS else intersect_sets(sets, cut, fallback=True)
+    if rate is not None and t is not None:
+        emptied["eps_rate"] = rate_reachable(sets, t, rate)
+    return sets, emptied
 
 
 def feasible_sets_all(arm, points, eps_range=None) -> tuple:

@@ -103,6 +103,12 @@ class Problem:
         Whether the track was asked to avoid self-collision (its ``self_collision=``):
         the feasible sets are then already cut to the self-collision-free eps where
         some exist; a policy that measures clearance counts the arm itself too.
+    emptied : mapping or None
+        None: ``feasible`` holds the call's constraints but not the policy's own
+        (:meth:`Policy.cuts`; the policy cuts them in itself). A mapping (what
+        :func:`redkin.planning.track` passes, d = 1): ``feasible`` is already every
+        constraint combined (:func:`redkin.planning.feasible.combine`, the policy's
+        cuts included) and this maps each kind to the samples (N,) bool it emptied.
     """
 
     arm: object
@@ -115,6 +121,7 @@ class Problem:
     phi0: np.ndarray | None = None
     rounds: int = 3
     self_collision: bool = False
+    emptied: Mapping | None = None
 
     @property
     def P(self) -> np.ndarray:
@@ -211,6 +218,15 @@ class Policy(abc.ABC):
     def refuse(self, d: int, torque_limits: bool = False) -> str | None:
         """Why this policy cannot choose d redundant parameters (with eq. 47's torque cut), or None: it can."""
         return None
+
+    def cuts(self, problem: Problem) -> dict:
+        """The policy's own constraints as sets (d = 1): kind -> FeasibleSets (:data:`~redkin.planning.feasible.CUT_ORDER`),
+        which :func:`redkin.planning.track` intersects with the call's; default none."""
+        return {}
+
+    def follows_sets(self) -> bool:
+        """Whether the eps it returns lies in ``problem.feasible`` (the torque pass may smooth it there); default True."""
+        return True
 
     def pins_start(self) -> bool:
         """Whether ``track(..., start=q)`` may fix the first sample's eps to the one nearest ``q``'s (d = 1)."""
@@ -548,26 +564,37 @@ class CoupledPolicy(Policy):
             return budget.work(size, "maximize")
         return budget.dp_work(size, self.eps_rate, self.grid_step, self.passes)
 
-    def inside_margin(self, arm, P, feasible, branch) -> FeasibleSets:
-        """``feasible`` cut to where every limited joint is ``limit_margin`` inside its limits (kept where empty)."""
+    def margin_sets(self, arm, P, branch) -> FeasibleSets | None:
+        """The exact eps sets where every limited joint is ``limit_margin`` inside its limits (None: no margin)."""
         lim = np.array(arm.limits, dtype=float)
         span = lim[:, 1] - lim[:, 0]
         m = self.limit_margin
         limited = span < FULL_TURN
         if m <= 0 or not limited.any():
-            return feasible
+            return None
         mid = 0.5 * (lim[:, 0] + lim[:, 1])
         narrow = np.where(limited[:, None], np.stack([np.minimum(lim[:, 0] + m, mid), np.maximum(lim[:, 1] - m, mid)],
                                                      axis=1), lim)
-        inner = feasible_sets(arm.with_limits(narrow), P, branch)
-        return intersect_sets(feasible, inner, fallback=True)
+        return feasible_sets(arm.with_limits(narrow), P, branch)
+
+    def inside_margin(self, arm, P, feasible, branch) -> FeasibleSets:
+        """``feasible`` cut to where every limited joint is ``limit_margin`` inside its limits (kept where empty)."""
+        inner = self.margin_sets(arm, P, branch)
+        return feasible if inner is None else intersect_sets(feasible, inner, fallback=True)
+
+    def cuts(self, problem):
+        if problem.d != 1:
+            return {}
+        inner = self.margin_sets(problem.arm, problem.points, problem.branch)
+        return {} if inner is None else {"limit_margin": inner}
 
     def choose(self, problem):
         if problem.d >= 2:
             PHI, params = search.maximize(problem, self.objective)
             return Choice(PHI, params=params)
         arm, t, P, branch = problem.arm, problem.t, problem.points, problem.branch
-        feasible = self.inside_margin(arm, P, problem.feasible, branch)
+        feasible = problem.feasible if problem.emptied is not None else \
+            self.inside_margin(arm, P, problem.feasible, branch)
         eps, jumps = dp.coupled(arm, t, P, feasible, branch, self.objective, self.eps_rate, self.grid_step,
                                 self.smooth, then=self.then(branch), prefer=self.prefer)
         return Choice(eps, tuple(jumps))

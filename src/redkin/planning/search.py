@@ -200,8 +200,12 @@ class PhiSets:
     coordinate is restricted), and ``at(i, cand)`` for the searches.
     """
 
-    def __init__(self, arm, points, branch, ranges, G):
+    def __init__(self, arm, points, branch, ranges, G, torque=None):
         self.arm, self.points, self.branch = arm, np.asarray(points, dtype=float), inverse.parse_branch(branch)
+        #: None, or eq. (47)'s bound ``(around, dt, scale, exempt)``: the end points (3, N, 3) m at t - dt, t,
+        #: t + dt, and phi is feasible only where its held-phi torque is within ``scale * arm.torque_limits``,
+        #: except at the samples ``exempt`` (N,) bool (None: none), where no grid point meets it
+        self.torque = torque
         self.ranges, self.G = tuple(ranges), int(G)
         self.d = len(self.ranges)
         self._b = inverse.branch_index(self.branch)
@@ -215,10 +219,33 @@ class PhiSets:
     def __len__(self):
         return self.points.shape[0]
 
+    def with_torque(self, path, t, dt, scale=1.0) -> "PhiSets":
+        """These sets with eq. (47)'s torque bound cut in (:func:`redkin.planning.torque.torque_ok`, phi held over
+        ``dt`` s along ``path`` at the sample times ``t``), at ``scale`` times the arm's torque limits."""
+        around = np.stack([np.asarray(path(t + k * dt), dtype=float) for k in (-1, 0, 1)])
+        return PhiSets(self.arm, self.points, self.branch, self.ranges, self.G, (around, float(dt), float(scale), None))
+
+    def exempt(self, where) -> "PhiSets":
+        """These sets with the torque bound given up at the samples ``where`` (N,) bool (kept, and reported)."""
+        around, dt, scale, _ = self.torque
+        out = PhiSets(self.arm, self.points, self.branch, self.ranges, self.G, (around, dt, scale, np.asarray(where)))
+        out._cache = {i: v for i, v in self._cache.items() if not where[i]}
+        return out
+
+    def _torque(self, i, phi):
+        if self.torque is None:
+            return True
+        from .torque import torque_ok
+        around, dt, scale, exempt = self.torque
+        if exempt is not None and i is not None and exempt[i]:
+            return True
+        ok = torque_ok(self.arm, tuple(a if i is None else a[i] for a in around), phi, dt, self.branch, scale)
+        return ok if exempt is None or i is not None else ok | exempt
+
     def at(self, i, cand):
         """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad."""
         sol = nlink.ik_all_n(self.arm, self.points[i], cand, branch=self._b)
-        return sol.ok & _in_range(cand, self.ranges), sol.q
+        return sol.ok & _in_range(cand, self.ranges) & self._torque(i, cand), sol.q
 
     def _grid_ok(self, i):
         if i not in self._cache:
@@ -234,7 +261,7 @@ class PhiSets:
         phi = np.asarray(phi, dtype=float)
         ok = np.all(np.isfinite(phi), axis=-1)
         sol = nlink.ik_all_n(self.arm, self.points, np.nan_to_num(phi), branch=self._b)
-        return ok & sol.ok & _in_range(phi, self.ranges)
+        return ok & sol.ok & _in_range(phi, self.ranges) & self._torque(None, np.nan_to_num(phi))
 
     def nearest_at(self, i, target):
         """The feasible grid point of sample ``i`` nearest ``target`` (d,) (largest wrapped coordinate distance), or None."""

@@ -1,7 +1,8 @@
 """Torque bounds along a path (paper eq. 47: tau_min <= tau <= tau_max): the torques of a trajectory, the eps
 that keep them inside the arm's torque limits.
 
-:func:`torque_of` is :attr:`Trajectory.tau`. :func:`torque_feasible` cuts a
+:func:`torque_of` is :attr:`Trajectory.tau`. :func:`torque_cut` is the set of eps (n = 3) and
+:func:`torque_ok` the test of phi (n >= 4) whose torque is within the limits; :func:`torque_feasible` cuts a
 branch's feasible eps sets (:class:`redkin.planning.feasible.FeasibleSets`) to
 the eps whose torque is within ``scale * arm.torque_limits``, judged at every
 sample on the eps grid with eps held (q̇ and q̈ of the IK at that eps along the
@@ -16,11 +17,11 @@ from __future__ import annotations
 import numpy as np
 
 from .. import dynamics
-from .._numeric.intervals import arc, intersect
-from ..kinematics import inverse
-from .feasible import FeasibleSets, eps_grid, pack
+from .._numeric.intervals import arc
+from ..kinematics import inverse, nlink
+from .feasible import FeasibleSets, eps_grid, intersect_sets, pack
 
-__all__ = ["torque_of", "torque_feasible", "TORQUE_GRID_STEP"]
+__all__ = ["torque_of", "torque_cut", "torque_ok", "torque_feasible", "TORQUE_GRID_STEP"]
 
 #: eps grid (rad) on which the torque cut is judged: 1 deg.
 TORQUE_GRID_STEP = 2 * np.pi / 360
@@ -42,30 +43,23 @@ def torque_of(arm, q, qd, qdd, ok):
     return out
 
 
-def torque_feasible(arm, path, t, dt, feasible: FeasibleSets, branch, scale=1.0, step=TORQUE_GRID_STEP):
-    """``feasible`` cut to the eps whose held-eps torque is within ``scale * arm.torque_limits``.
+def torque_cut(arm, path, t, dt, branch, scale=1.0, step=TORQUE_GRID_STEP) -> FeasibleSets:
+    """The eps (rad) of every sample whose held-eps torque is within ``scale * arm.torque_limits``: the cut alone.
 
-    Parameters
-    ----------
-    arm : ArmModel
-    path : Path
-    t : ndarray, (N,)
-        Sample times (s).
-    dt : float
-        s; the central-difference step of q̇ and q̈.
-    feasible : FeasibleSets
-    branch : (base, elbow)
-    scale : float
-        Fraction of the limits to keep within (< 1 leaves room for eps's own motion).
-    step : float
-        eps grid (rad).
+    ``t`` (N,) s the sample times of ``path``, ``dt`` (s) the central-difference
+    step of q̇ and q̈ (eps held at each grid point of ``step`` rad while the end point
+    moves along ``path``), ``branch`` (base, elbow), ``scale`` the fraction of the
+    limits (< 1 leaves room for eps's own motion). Returns FeasibleSets: the arcs of
+    grid cells within the bound (cells of ``step`` around each grid point), empty at a
+    sample where none is; :func:`redkin.planning.feasible.combine` intersects it.
 
-    Returns
-    -------
-    cut : FeasibleSets
-        Where no eps of a sample's set is within the bound, that sample's whole set (a preference, not a cut).
-    none : ndarray of bool, (N,)
-        The samples with no eps within the bound (held eps): where the torque bound cannot be met.
+    Examples
+    --------
+    >>> from redkin import powercube, paths
+    >>> arm, path = powercube(), paths.eq43()
+    >>> cut = torque_cut(arm.with_dynamics(torque_limits=[370, 20, 176, 20.1]), path, path.times(0.5), 0.5, (1, 1))
+    >>> cut.counts.tolist(), cut.measure().round(2).tolist()        # q2 within 20 N m: part of the eps circle only
+    ([2, 2, 1, 2, 2, 2, 2], [2.72, 1.97, 1.27, 3.12, 3.05, 2.74, 2.72])
     """
     g = eps_grid(step)
     N, G = t.size, g.size
@@ -79,26 +73,54 @@ def torque_feasible(arm, path, t, dt, feasible: FeasibleSets, branch, scale=1.0,
         Ps = [path(ts + k * dt) for k in (-1, 0, 1)]
         qs = [inverse.ik(arm, P[:, None, :], np.broadcast_to(g, (P.shape[0], G)), base=base, elbow=elbow)
               for P in Ps]
-        ok = qs[0].ok & qs[1].ok & qs[2].ok
-        q0, q1, q2 = (np.where(ok[..., None], x.q, 0.0) for x in qs)
-        dq1 = np.unwrap(np.stack([q0, q1, q2]), axis=0)
-        qd = (dq1[2] - dq1[0]) / (2 * dt)
-        qdd = (dq1[2] - 2 * dq1[1] + dq1[0]) / dt ** 2
-        tau = dynamics.inverse_dynamics(arm, q1, qd, qdd)
-        good[sl] = ok & np.all(np.abs(tau) <= lim, axis=-1)
-    out, none = [], np.zeros(N, dtype=bool)
+        good[sl] = _held(arm, qs, dt, lim)
     half = 0.5 * step
-    for i in range(N):
-        rows = feasible.row(i)
-        cells = np.flatnonzero(good[i])
-        if not rows:
-            out.append(rows)
-            continue
-        ivs = _cells_to_arcs(g, cells, half)
-        x = intersect(rows, ivs) if ivs else []
-        none[i] = not x
-        out.append(x if x else rows)
-    return pack(out), none
+    return pack([_cells_to_arcs(g, np.flatnonzero(good[i]), half) for i in range(N)])
+
+
+def _held(arm, sols, dt, lim):
+    """Whether the torque of the IK solutions ``sols`` at t - dt, t, t + dt (the redundant parameters held) is
+    within ``lim`` (N m): central differences over ``dt`` for q̇ and q̈, inverse dynamics at t."""
+    ok = sols[0].ok & sols[1].ok & sols[2].ok
+    q0, q1, q2 = (np.where(ok[..., None], x.q, 0.0) for x in sols)
+    dq = np.unwrap(np.stack([q0, q1, q2]), axis=0)
+    qd = (dq[2] - dq[0]) / (2 * dt)
+    qdd = (dq[2] - 2 * dq[1] + dq[0]) / dt ** 2
+    tau = dynamics.inverse_dynamics(arm, q1, qd, qdd)
+    return ok & np.all(np.abs(tau) <= lim, axis=-1)
+
+
+def torque_ok(arm, around, phi, dt, branch, scale=1.0) -> np.ndarray:
+    """Whether phi (..., d) rad held at the end points ``around`` = (p(t - dt), p(t), p(t + dt)) keeps the
+    torque within ``scale * arm.torque_limits``: eq. (47)'s test for an arm of n >= 4 links, (...) bool.
+
+    Each of ``around`` is (..., 3) m (broadcast against phi's leading shape); ``dt`` s;
+    ``branch`` (base, elbow). The IK is :func:`redkin.kinematics.nlink.ik_all_n` on the branch.
+
+    Examples
+    --------
+    >>> from redkin.models import ArmModel
+    >>> arm = ArmModel(0.3, (0.3, 0.3, 0.2, 0.15))
+    >>> p = np.array([0.5, 0.0, 0.4])
+    >>> around = (p - [0, 0.001, 0], p, p + [0, 0.001, 0])
+    >>> torque_ok(arm, around, np.array([[0.0, -0.5], [0.0, -0.5]]), 0.01, (1, 1), np.array([[1.0], [0.01]])).tolist()
+    [True, False]
+    """
+    b = inverse.branch_index(branch)
+    sols = [nlink.ik_all_n(arm, p, phi, branch=b) for p in around]
+    return _held(arm, sols, dt, np.asarray(arm.torque_limits, dtype=float) * scale)
+
+
+def torque_feasible(arm, path, t, dt, feasible: FeasibleSets, branch, scale=1.0, step=TORQUE_GRID_STEP):
+    """``feasible`` cut to :func:`torque_cut` (same parameters), kept whole where that leaves nothing.
+
+    Returns ``(cut, none)``: the cut FeasibleSets and the samples (N,) bool with a
+    non-empty ``feasible`` but no eps within the bound (held eps): where the torque
+    bound cannot be met (there ``cut`` is ``feasible``'s set, a preference, not a cut).
+    """
+    raw = torque_cut(arm, path, t, dt, branch, scale, step)
+    none = (intersect_sets(feasible, raw).counts == 0) & (feasible.counts > 0)
+    return intersect_sets(feasible, raw, fallback=True), none
 
 
 def _cells_to_arcs(g, cells, half):

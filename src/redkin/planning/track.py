@@ -32,10 +32,10 @@ from ..kinematics import forward, inverse, nlink
 from ..obstacles import FLOOR, Scene, as_scene
 from ..obstacles.freeset import free_sets
 from ..obstacles.margin import DEFAULT_MARGIN, check_margin
-from . import budget, search
+from . import budget, search, torque
 from .assemble import assemble
 from .dp import box3
-from .feasible import FeasibleSets, feasible_sets_all, intersect_sets, pack
+from .feasible import CUT_ORDER, FeasibleSets, combine, feasible_sets_all, intersect_sets, pack, range_cut
 from .objectives import DEFAULT_GRID_STEP
 from .paths import as_path, path_time
 from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Choice, Context, Problem
@@ -75,12 +75,17 @@ def self_free(arm, P, feasible, branch, scene=None):
     >>> bool((cut.measure() <= feasible_sets(arm, P, (1, 1)).measure() + 1e-12).all()), int(none.sum())   # the ends
     (True, 2)
     """
+    cut = _self_cut(arm, P, branch, scene)
+    none = (intersect_sets(feasible, cut).counts == 0) & (feasible.counts > 0)
+    return intersect_sets(feasible, cut, fallback=True), none
+
+
+def _self_cut(arm, P, branch, scene=None):
+    """The exact eps sets (FeasibleSets) of ``branch`` where the arm misses itself and the floor (of ``scene``)."""
     floor_scene = Scene([], FLOOR if scene is None else scene.floor)
     k = inverse.branch_index(branch)
     free, _ = free_sets(arm, P, floor_scene, 0.0, branches=[k])
-    cut = pack([list(f[k]) for f in free])
-    none = (intersect_sets(feasible, cut).counts == 0) & (feasible.counts > 0)
-    return intersect_sets(feasible, cut, fallback=True), none
+    return pack([list(f[k]) for f in free])
 
 
 def _at_rest(path, t):
@@ -258,8 +263,6 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     d = n - 2
     options = dict(options)
     if d != 1:
-        if torque_limits:
-            raise ValueError(f"torque_limits=True is for n = 3 (the cut of the exact eps sets); not for {n} links")
         if isinstance(branch, str):
             raise ValueError(f"branch={branch!r}: for an arm of {n} links give (base, elbow) or an index 0-3")
     if start is not None and np.ndim(start) == 0:
@@ -317,7 +320,8 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     phi0 = None
     if d == 1:
         step("feasible eps sets")
-        sets = feasible_sets_all(arm, P, eps_range)
+        whole = feasible_sets_all(arm, P)                # reach and joint limits; then eps_range
+        sets = [range_cut(w, eps_range) for w in whole]
         if auto:
             k, scores = _pick_branch(sets)
             branch = inverse.BRANCHES[k]
@@ -329,12 +333,15 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
         branch = inverse.parse_branch(branch)
     if d == 1:
         feasible = plain = sets[inverse.branch_index(branch)]
+        cuts = {"eps_range": plain if eps_range is not None else None}
         if self_collision:
             step("self-collision-free eps sets")
-            cut, none = self_free(arm, P, feasible, branch, scene)
+            own = _self_cut(arm, P, branch, scene)
+            none = (intersect_sets(plain, own).counts == 0) & (plain.counts > 0)
             extra["self_collision"] = {"unavoidable": [int(i) for i in np.flatnonzero(none)]}
             if policy.pins_start():                     # a Constant's own eps is kept; the flags say where it hits
-                feasible = cut
+                cuts["self_collision"] = own
+        cuts.update(run_policy.cuts(Problem(arm, tau, P, plain, branch, bound, t, None, 3, bool(self_collision))))
     else:
         feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid) if d else None
         phi0 = np.asarray(opts.phi, dtype=float) if opts.phi is not None else \
@@ -346,11 +353,6 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             e_now = float(wrap(start[1:].sum()))
             if feasible.counts[0] > 0 and policy.pins_start():
                 e0 = float(plain.nearest(np.full(t.size, e_now))[0])    # where the arm is, even if it self-collides
-                IV, c = feasible.intervals.copy(), feasible.counts.copy()
-                IV[0] = np.nan
-                IV[0, 0] = (e0, e0)                          # the first sample: exactly there
-                c[0] = 1
-                feasible = FeasibleSets(IV, c)
                 info["eps"] = e0
             else:
                 info["eps"] = None
@@ -369,17 +371,34 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     else:
         base = {"eps_rate": bound, "phi_rate": bound, "grid": opts.grid, "rest": bool(rest)}
     tolerance = float(getattr(policy, "grid_step", DEFAULT_GRID_STEP))
+    e0 = extra.get("start", {}).get("eps")
 
-    def build(feasible, given=None):
-        """Choose phi on ``feasible`` (or take ``given``) and assemble the trajectory."""
+    def constrained(torque_set=None):
+        """(d = 1) every constraint combined, eq. (47)'s ``torque_set`` too, the start pinned: (sets, emptied)."""
+        fs, emptied = combine(whole[inverse.branch_index(branch)],
+                              [(kind, torque_set if kind == "torque" else cuts.get(kind)) for kind in CUT_ORDER],
+                              tau, bound)
+        if e0 is not None:                              # the first sample: exactly where the arm is
+            IV, c = fs.intervals.copy(), fs.counts.copy()
+            IV[0] = np.nan
+            IV[0, 0] = (e0, e0)
+            c[0] = 1
+            fs = FeasibleSets(IV, c)
+        return fs, emptied
+
+    def build(feasible, emptied=None, given=None):
+        """Choose phi on ``feasible`` (or take ``given``) and assemble the trajectory; ``emptied`` by kind."""
         step(f"{'eps' if d == 1 else 'phi'} ({policy.name})")
         if given is None:
             problem = Problem(arm, tau, P, feasible, branch, bound, t, phi0, opts.rounds if opts else 3,
-                              bool(self_collision) and d == 1)
+                              bool(self_collision) and d == 1, emptied if d == 1 else None)
             choice = run_policy.choose(problem) if d else Choice(np.zeros((t.size, 0)))
         else:
             choice = given
         params = {**base, **choice.params, **extra}
+        gone = {} if emptied is None else {k: [int(i) for i in np.flatnonzero(v)] for k, v in emptied.items() if v.any()}
+        if gone:
+            params["emptied"] = gone
         if unbounded:
             params["eps_rate"] = float(policy.eps_rate)
             params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
@@ -390,30 +409,47 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
             tr = dataclasses.replace(tr, info=TrackInfo.from_dict(params))
         return tr
 
-    if not torque_limits:
+    if d == 1:
+        if not torque_limits:
+            return build(*constrained())
+        room = constrained()[0]
+        cut_at = lambda scale: constrained(torque.torque_cut(arm, path, t, dt, branch, scale))
+        return _torque_bounded(arm, t, dt, cut_at, room if policy.follows_sets() else None, build)
+    if not torque_limits or feasible is None:
         return build(feasible)
-    return _torque_bounded(arm, path, t, dt, feasible, branch, build)
+    cut_at = lambda scale: _phi_torque(feasible, feasible.with_torque(path, t, dt, scale))
+    return _torque_bounded(arm, t, dt, cut_at, None, build)
 
 
-def _torque_bounded(arm, path, t, dt, feasible, branch, build):
-    """Eq. (47)'s torque bound: cut the feasible sets to the eps whose torque (eps held) is within the limits,
-    tighten the cut while the built trajectory (where eps moves too) still exceeds them."""
+def _phi_torque(plain, cut):
+    """(d >= 2) the torque-cut PhiSets and the samples it emptied (a feasible grid point, none within the bound:
+    there the bound is given up, as for d = 1, and the sample listed)."""
+    none = np.array([plain.grid(i).shape[0] > 0 and cut.grid(i).shape[0] == 0 for i in range(len(plain))])
+    return cut.exempt(none), {"torque": none}
+
+
+def _torque_bounded(arm, t, dt, cut_at, room, build):
+    """Eq. (47)'s torque bound: choose in the sets ``cut_at(scale)`` (every constraint, and the phi whose torque,
+    phi held, is within ``scale`` x the limits), tighten the scale while the built trajectory (where phi moves
+    too) still exceeds them. ``room`` (d = 1, a policy whose eps lies in its sets): the sets without the torque
+    cut, inside which the eps path is smoothed; None: no smoothing."""
     from .. import dynamics
-    from . import torque
     tries = []
     best = None
     width = max(3, int(round(TORQUE_SMOOTH / dt)))
     for scale in TORQUE_SCALES:
-        cut, none = torque.torque_feasible(arm, path, t, dt, feasible, branch, scale)
-        tr = build(cut)
-        # the eps path rides on the cut's moving boundary, with kinks (large q̈): smooth it over
-        # TORQUE_SMOOTH s inside the joint-limit feasible set (the cut's margin leaves it room)
-        e = np.array(tr.eps)
-        for a, b in runs(tr.ok):
-            e[a:b] = box3(e[a:b], width)
-        e = np.where(tr.ok, feasible.nearest(e), np.nan)
-        tr = build(feasible, Choice(e, tr.jumps, {k: v for k, v in tr.params.items()
-                                                  if k not in ("eps_rate", "grid_step", "smooth")}))
+        cut, emptied = cut_at(scale)
+        tr = build(cut, emptied)
+        none = emptied["torque"]
+        if room is not None:
+            # the eps path rides on the cut's moving boundary, with kinks (large q̈): smooth it over
+            # TORQUE_SMOOTH s inside every other constraint (the cut's margin leaves it room)
+            e = np.array(tr.eps)
+            for a, b in runs(tr.ok):
+                e[a:b] = box3(e[a:b], width)
+            e = np.where(tr.ok, room.nearest(e), np.nan)
+            tr = build(cut, emptied, Choice(e, tr.jumps, {k: v for k, v in tr.params.items()
+                                                          if k not in ("eps_rate", "grid_step", "smooth")}))
         chk = dynamics.torque_check(arm, tr.tau)
         bad = int(np.count_nonzero(chk.violated.any(axis=1)))
         tries.append({"scale": scale, "violations": bad, "no_eps": int(none.sum())})

@@ -179,6 +179,10 @@ class TrackInfo:
         ``self_collision=True`` (track's default, n = 3): ``{"unavoidable": [...]}``, the
         samples where every feasible eps hits the arm itself or the floor
         (:func:`redkin.planning.track.self_free`); its presence makes the flags check it.
+    emptied : mapping or None
+        The samples where a constraint emptied the feasible set: kind -> sample indices
+        (:func:`redkin.planning.feasible.combine`, kinds of its ``CUT_ORDER``); the set
+        before that cut was kept there (``eps_range``: none, the sample is invalid).
     file_flags : mapping or None
         Read from a CSV (:meth:`Trajectory.from_csv`): the ``ok_<kind>`` columns it held
         (kind -> list of bool), the checks that cannot be redone from the file.
@@ -210,6 +214,7 @@ class TrackInfo:
     margin: float | None = None
     unavoidable: tuple | None = None
     self_collision: Mapping | None = None
+    emptied: Mapping | None = None
     file_flags: Mapping | None = None
     values: Mapping = field(default_factory=dict)
 
