@@ -343,6 +343,44 @@ def test_start_must_be_near_the_first_sample_unless_approach(traj):
         assert rep.ok and np.allclose(chain.positions(), traj.q[19], atol=1e-4)
 
 
+def test_approach_is_the_jerk_limited_ruckig_move_checked_before_it_starts(traj):
+    """Issue 22: --approach streams arm.joint_move(profile="jerk") (ruckig) as FSTEP, no FRAMP; every sample of
+    the approach within the speed, FMAXACC and jerk bounds (finite differences of what was streamed), the
+    modules where the trajectory starts, then the trajectory."""
+    short = head(traj, 20)
+    with sim_chain(np.zeros(4), sim_options=EQ43, approach_speed=1.0) as (bus, chain):
+        rep = chain.play(short, approach=True)
+        mv = chain.data.last_approach
+        assert rep.ok and mv.params["profile"] == "jerk" and np.allclose(chain.positions(), traj.q[19], atol=1e-4)
+        assert np.allclose(mv.q[0], 0.0, atol=1e-4) and np.allclose(mv.q[-1], traj.q[0], atol=1e-12)
+        kinds = {r.param for _, _, r in motion_received(bus) if r.command == P.CMD["SET_MOTION"]}
+        assert kinds == {P.MOTION_EXTENDED["FSTEP"]} and P.MOTION["FRAMP"] not in kinds      # FSTEP only, no FRAMP
+        q, t = np.asarray(mv.q), np.asarray(mv.t)
+        v = np.diff(q, axis=0) / np.diff(t)[:, None]
+        a = np.diff(v, axis=0) / DT
+        j = np.diff(a, axis=0) / DT
+        amax = np.minimum(ARM.accel_limits, EQ43_MAX_ACC)
+        vmax = np.minimum(ARM.speed_limits, 1.0)
+        assert np.all(np.abs(v) <= vmax * (1 + 1e-9)) and np.all(np.abs(a) <= amax * (1 + 1e-6))
+        jerk = np.asarray(mv.params["max_jerk"])
+        assert np.all(np.abs(j) <= jerk * (1 + 1e-6) + 1e-9)
+        # the modules received FSTEP targets of the approach before those of the trajectory
+        steps = [r for _, _, r in motion_received(bus) if r.command == P.CMD["SET_MOTION"]]
+        assert len(steps) == 4 * ((t.size - 1) + (short.t.size - 1))
+
+
+def test_a_fault_during_the_approach_halts_and_plays_nothing(traj):
+    short = head(traj, 20)
+    with sim_chain(np.zeros(4), faults={5: Faults(error_at=0.2)}, sim_options=EQ43, approach_speed=1.0) as (bus, chain):
+        with pytest.raises(HardwareError, match="the approach move stopped: module 5 reported"):
+            chain.play(short, approach=True)
+        rep, mv = chain.data.last_report, chain.data.last_approach
+        assert rep.fault.kind == "module error" and rep.fault.module_id == 5 and rep.halt_time is not None
+        assert 0 < rep.steps_started < mv.t.size - 1                   # stopped inside the approach
+        steps = [r for _, _, r in motion_received(bus) if r.command == P.CMD["SET_MOTION"]]
+        assert len(steps) <= 4 * (rep.steps_started + 1)               # no frame of the trajectory
+
+
 def test_the_first_step_from_where_the_modules_are_is_speed_checked(traj):
     # within a (generous) start tolerance of 0.05 rad, but 0.04 rad off: the first 10 ms step would need 4 rad/s
     q0 = traj.q[0] + np.array([0.0, 0.04, 0.0, 0.0])

@@ -31,7 +31,7 @@ from .clock import REAL
 from .log import FrameLog, message
 
 __all__ = ["ChainConfig", "ChainState", "PowerCubeChain", "PlayReport", "Fault", "HardwareError", "step_frames",
-           "stream_frames", "MAX_FOLLOWING_ERROR", "MAX_ACK_TIMEOUT"]
+           "stream_frames", "MAX_FOLLOWING_ERROR", "MAX_ACK_TIMEOUT", "APPROACH_DT"]
 
 #: rad: the largest following-error bound a chain accepts (a bound above it would let a module stray
 #: by more than a quarter turn's worth of a link before the stream stops: the check would mean nothing).
@@ -39,6 +39,8 @@ MAX_FOLLOWING_ERROR = 0.5
 #: s: the longest ACK timeout a chain accepts (a silent module must be detected within about a second;
 #: a longer wait would outlast the modules' own watchdog, and a fault would go unnoticed that long).
 MAX_ACK_TIMEOUT = 1.0
+#: Sample step (s) of the jerk-limited approach move (``move_to(..., profile="jerk")``) streamed as FSTEP.
+APPROACH_DT = 0.01
 
 
 class HardwareError(RuntimeError):
@@ -133,6 +135,7 @@ class ChainState:
     states: dict = field(default_factory=dict)
     streaming: bool = False
     last_report: "PlayReport | None" = None
+    last_approach: object = None          # the jerk-limited approach move last streamed (a Trajectory)
 
 
 @dataclass(frozen=True)
@@ -522,16 +525,25 @@ class PowerCubeChain:
         return safety.check_trajectory(self.arm, trajectory.t, trajectory.q, self.data.limits, c.offsets,
                                        c.directions, ok=getattr(trajectory, "ok", None))
 
-    def move_to(self, q_target, speed=0.5, accel=None, timeout=None) -> np.ndarray:
-        """FRAMP every joint to ``q_target`` (4,) rad, all arriving together; returns the positions reached.
+    def move_to(self, q_target, speed=0.5, accel=None, timeout=None, profile="ramp") -> np.ndarray:
+        """Move every joint to ``q_target`` (4,) rad, all arriving together; returns the positions reached.
 
         ``speed`` rad/s of the joint that moves farthest (capped at the arm's speed limit and FMAXVEL),
-        ``accel`` rad/s^2 (default the smallest FMAXACC, capped at the arm's ``accel_limits``); the ramp
-        speed and acceleration are set on each module before its FRAMP (Device.cpp ``moveRamp``). The
+        ``accel`` rad/s^2 (default the smallest FMAXACC, capped at the arm's ``accel_limits``). The
         target is checked against the limits first.
+
+        ``profile="ramp"`` (default): each module's own FRAMP, the ramp speed and acceleration set on
+        each module before it (Device.cpp ``moveRamp``). ``profile="jerk"``: the time-optimal
+        jerk-limited move of :func:`redkin.planning.timing.joint_move` (ruckig, synchronised, from rest
+        to rest, jerk ``accel / JERK_RAMP``) sampled every :data:`APPROACH_DT` s, checked whole
+        (:meth:`check`) before its first frame and streamed as FSTEP like :meth:`play`: what
+        ``play(..., approach=True)`` uses (``redkin play --approach``). A fault halts every module and
+        raises HardwareError.
         """
         c = self.config
         q_target = np.asarray(q_target, dtype=float)
+        if profile not in ("ramp", "jerk"):
+            raise ValueError(f"profile must be 'ramp' or 'jerk', got {profile!r}")
         if self.data.limits is None:
             self.open()
         safety.check_target(self.arm, q_target, self.data.limits, c.offsets, c.directions)
@@ -540,6 +552,8 @@ class PowerCubeChain:
         vcap = np.minimum(np.asarray(self.arm.speed_limits, dtype=float), np.asarray(lim.max_vel))
         acap = np.minimum(np.asarray(self.arm.accel_limits, dtype=float), np.asarray(lim.max_acc))
         accel = float(np.min(acap)) if accel is None else positive(accel, "accel", "rad/s^2")
+        if profile == "jerk":
+            return self._jerk_move(q_target, np.minimum(speed, vcap), np.minimum(accel, acap))
         self._require_ready("move")
         self._arm()
         m_now = c.to_module(self.positions())
@@ -570,6 +584,26 @@ class PowerCubeChain:
                                 module_id=c.module_ids[j], kind="not reached")
         return q
 
+    def _jerk_move(self, q_target, vmax, amax) -> np.ndarray:
+        """The ruckig move from where the modules are to ``q_target``, checked whole, then streamed (FSTEP)."""
+        from ..planning.timing import joint_move
+        self._require_ready("move")
+        q_now = self.positions()
+        if np.max(np.abs(q_target - q_now)) <= 1e-9:
+            return q_now
+        mv = joint_move(self.arm, q_now, q_target, profile="jerk", max_speed=vmax, max_accel=amax, dt=APPROACH_DT,
+                        name="approach")
+        ms = self.check(mv)                                   # the whole move, before its first frame
+        safety.check_first_step(self.arm, q_now, mv.q[1], ms[0], self.data.limits, self.config.module_ids)
+        self._arm()
+        self.data.last_approach = mv
+        report = self._stream(np.asarray(mv.t, dtype=float), np.asarray(mv.q, dtype=float), ms,
+                              self.config.to_module(q_now), None)
+        if report.fault is not None:
+            f = report.fault
+            raise HardwareError(f"the approach move stopped: {f.message}", module_id=f.module_id, kind=f.kind)
+        return self.positions()
+
     # -- streaming ------------------------------------------------------------------------------
     def play(self, trajectory, approach=False, on_sample=None) -> PlayReport:
         """Stream ``trajectory`` (``t`` (N,) s, ``q`` (N, 4) rad, ``ok``) as FSTEP commands; a :class:`PlayReport`.
@@ -596,7 +630,7 @@ class PowerCubeChain:
         self._require_ready("play")
         q_now = self.positions()
         if approach and not np.all(np.abs(q_now - q[0]) <= c.start_tolerance):
-            q_now = self.move_to(q[0], speed=c.approach_speed)
+            q_now = self.move_to(q[0], speed=c.approach_speed, profile="jerk")
         safety.check_start(q_now, q[0], c.start_tolerance, c.module_ids)
         safety.check_first_step(self.arm, q_now, q[1], ms[0], self.data.limits, c.module_ids)
         self._arm()
