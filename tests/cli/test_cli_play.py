@@ -318,3 +318,30 @@ def test_spaces_around_ids_are_fine(capsys, csv_files):
 def test_bad_files_exit_2_with_one_line(capsys, csv_files, name, msg):
     code, out, err = cli(capsys, "play", csv_files / name, "--dry-run")
     assert code == 2 and err.count("\n") == 1 and msg in err, err
+
+
+def test_play_sim_refuses_the_original_and_plays_the_retimed_file(capsys, tmp_path, vsim):
+    """Issue 22: a fast line tracked as given exceeds the LWA's 0.8 rad/s^2 (track exits 3, files kept);
+    ``redkin play --sim`` refuses that file before any frame (exit 2, no command reached a module); the
+    ``--retime`` track of the same line (exit 0) plays (``--approach``: the jerk-limited move to its start)."""
+    q_now = np.array([0.0, 1.2, -1.5, -0.5])
+    p0 = LWA.position(q_now)
+    t = np.arange(51) * 0.01
+    pts = p0 + (t / 0.5)[:, None] * np.array([-0.05, 0.1, 0.05])
+    line = tmp_path / "line.csv"
+    write(line, np.column_stack([t, pts]), "t,x,y,z")
+    code, out, err = cli(capsys, "track", line, "--limits", "lwa", "--out", tmp_path / "o", "--no-animation")
+    assert code == 3 and "violate a constraint (accel" in err
+    code, out, err = cli(capsys, "play", tmp_path / "o" / "q.csv", "--sim", "--approach")
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "accel" in err, err
+    assert all(commands_received(bus) == [] for bus in vsim)                    # nothing moved, nothing changed
+    code, out, err = cli(capsys, "track", line, "--limits", "lwa", "--retime", "--out", tmp_path / "r",
+                         "--no-animation")
+    assert code == 0 and "retimed: 0.500 s -> " in out, err
+    code, out, err = cli(capsys, "play", tmp_path / "r" / "q.csv", "--sim", "--approach", "--json")
+    assert code == 0, err
+    rep = json.loads(out)
+    assert rep["ok"] is True, rep
+    rt = np.loadtxt(tmp_path / "r" / "q.csv", delimiter=",", skiprows=1)
+    played = [r for r in commands_received(vsim[-1]) if r.command == P.CMD["SET_MOTION"]]
+    assert len(played) >= 4 * (rt.shape[0] - 1)                                 # every sample streamed
