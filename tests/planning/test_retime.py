@@ -22,6 +22,8 @@ from redkin import Plane, Scene, Sphere, paths
 from redkin.dynamics import inverse_dynamics
 from redkin.planning.retime import joint_path
 
+from planning.cases import dense_blame, mujoco_torques
+
 DT = 0.01
 #: The presets carry the LWA's speed (2 rad/s), torque (370/370/176/20.1 N m) and acceleration (0.8 rad/s^2)
 #: limits; powercube("lwa") also has the LWA's +-1.97 rad pitch limits, which eqs. (43) and (44) leave on every
@@ -37,9 +39,9 @@ def cases():
     if not _CACHE:
         for key in ("eq43", "eq44"):
             path = getattr(paths, key)()
-            # self_collision=False: with the self-collision cut eq. (43) has samples where no eps misses both the
-            # scene and the arm itself (the original collides there), so "the margin holds" would not be a claim
-            a = ARM.track(path, DT, "clearance", obstacles=SCENES[key], margin=0.02, self_collision=False)
+            # with the arm itself too: where no eps misses both (listed in info.emptied, checked by dense sampling in
+            # test_clearance_and_self_collision_say_where_they_cannot_both_hold) the original collides
+            a = ARM.track(path, DT, "clearance", obstacles=SCENES[key], margin=0.02)
             b = ARM.track(path, DT, "manipulability", torque_limits=True)
             _CACHE[f"{key}-clearance"] = (a, a.retime())
             _CACHE[f"{key}-torque"] = (b, ARM.track(path, DT, "manipulability", torque_limits=True, retime=True))
@@ -55,17 +57,6 @@ def on_path_residual(key, p):
         t = (0.3 - z) / 0.2
         r = np.abs(x - 0.1 * np.sin(2 * np.pi * t / 3))
     return np.maximum(r, np.abs(y - 0.1 - x / 2))
-
-
-def mujoco_torques(arm, q, qd, qdd):
-    m = mujoco.MjModel.from_xml_string(arm.to_mjcf())
-    d = mujoco.MjData(m)
-    out = np.empty_like(q)
-    for i in range(q.shape[0]):
-        d.qpos[:], d.qvel[:], d.qacc[:] = q[i], qd[i], qdd[i]
-        mujoco.mj_inverse(m, d)
-        out[i] = d.qfrc_inverse
-    return out
 
 
 @pytest.mark.parametrize("name", ["eq43-clearance", "eq43-torque", "eq44-clearance", "eq44-torque"])
@@ -97,11 +88,37 @@ def test_retimed_within_every_limit_on_the_path(name):
     assert on_path_residual(key, arm.position(q)).max() <= 1e-9
     assert on_path_residual(key, tr.arm.position(tr.q)).max() <= 1e-9
     assert np.allclose(rt.q[[0, -1]], tr.q[[0, -1]], rtol=0, atol=1e-9)
-    if "clearance" in name:                               # the scene's margin holds where the original held it
-        assert np.nanmin(rt.clearance) >= min(0.02, np.nanmin(tr.clearance)) - 1e-6
+    if "clearance" in name:          # the scene's margin holds where the original held it (nothing emptied there)
+        gone = tr.info.emptied
+        emptied = set(gone.get("obstacles", ())) | set(gone.get("eps_rate", ())) | set(tr.jumps)
+        held = [i for i in range(tr.t.size) if not emptied & set(range(i - 1, i + 2))]
+        t_orig = rt.path.fn.original_time(rt.path.fn.s_of(rt.t)[0])
+        near = np.isin(np.searchsorted(tr.t - tr.t[0], t_orig), held) & np.isin(
+            np.searchsorted(tr.t - tr.t[0], t_orig) - 1, held)
+        assert near.sum() > 100                   # (most of the retimed time is spent crawling through the jumps)
+        # on the original samples exactly (the free sets are exact); between them, where the retimed eps is the
+        # spline through samples on the free set's boundary, within 0.1 mm of it (measured: 0.03 mm on eq. 43)
+        assert np.nanmin(rt.clearance[near]) >= 0.02 - 1e-4 and np.nanmin(tr.clearance[held]) >= 0.02 - 1e-9
     r = rt.params["retime"]
     print(f"\n{name}: {r['original_duration']:.2f} s -> {r['duration']:.2f} s, peaks {r['peak']}")
     assert r["duration"] == pytest.approx(t[-1]) and r["path_error"] <= 1e-9
+
+
+@pytest.mark.parametrize("key", ["eq43", "eq44"])
+def test_clearance_and_self_collision_say_where_they_cannot_both_hold(key):
+    """Issue 22: the clearance track with the arm itself lists, by kind, the samples where the combination is
+    empty; checked at every 10th sample by dense eps sampling (planning.cases.dense_blame)."""
+    tr, _ = cases()[f"{key}-clearance"]
+    blamed = {k: set(v) for k, v in tr.info.emptied.items()}
+    assert blamed.get("self_collision") and (key == "eq44" or blamed.get("obstacles"))
+    for i in range(0, tr.t.size, 10):
+        dense, left = dense_blame(ARM, tr.path, tr.t[i], DT, SCENES[key], 0.02)
+        for kind, empty in dense.items():
+            assert empty == (i in blamed.get(kind, ())) or (not empty and left <= 2), (kind, i, left)
+    # and where neither emptied the set, the tracked eps meets both
+    ok = ~np.isin(np.arange(tr.t.size), sorted(blamed.get("self_collision", set()) | blamed.get("obstacles", set())))
+    assert tr.flags["collision"][ok].all() and tr.flags["self_collision"][ok].all()
+    print(f"\n{key}: emptied by kind { {k: len(v) for k, v in blamed.items()} } of {tr.t.size} samples")
 
 
 def toppra_direct(tr, batched_limits):
@@ -136,7 +153,10 @@ def naive_duration(tr):
     return max(k_v, k_a, hi, 1.0) * (tr.t[-1] - tr.t[0])
 
 
-@pytest.mark.parametrize("name", ["eq43-clearance", "eq44-torque"])
+# eq43-clearance is not compared: with the arm itself its eps jumps where no eps path meets the rate bound
+# (info.emptied["eps_rate"]); toppra alone, whose limits hold at its gridpoints only, is 3x faster there because
+# it exceeds them between gridpoints by far, which retime's written samples may not
+@pytest.mark.parametrize("name", ["eq44-clearance", "eq44-torque"])
 @pytest.mark.parametrize("accel", [None, 20.0])
 def test_duration_against_toppra_direct_and_naive(name, accel):
     tr, rt = cases()[name]

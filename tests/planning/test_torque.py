@@ -7,6 +7,8 @@ import pytest
 import redkin
 from redkin import paths
 
+from planning.cases import dense_blame, mujoco_torques
+
 
 def test_scaled_down_limits_eq44_within_limits_or_says_where():
     arm = redkin.powercube()
@@ -34,60 +36,26 @@ def test_impossible_limits_say_where():
     assert "torque limit exceeded: q2" in tr.summary()
 
 
-def _mujoco_torques(arm, q, qd, qdd):
-    import mujoco
-    m = mujoco.MjModel.from_xml_string(arm.to_mjcf())
-    d = mujoco.MjData(m)
-    out = np.empty_like(q)
-    for i in range(q.shape[0]):
-        d.qpos[:], d.qvel[:], d.qacc[:] = q[i], qd[i], qdd[i]
-        mujoco.mj_inverse(m, d)
-        out[i] = d.qfrc_inverse
-    return out
-
-
 def test_torque_bound_combines_with_clearance_and_self_collision():
     """Issue 22: clearance + obstacles + self-collision + eq. (47) in one eps choice. At every 10th sample,
     1440 eps (0.25 deg) are checked independently: the IK within the joint limits, the arm off itself and the
     floor, every link ``margin`` off the scene, and the held-eps torque (central differences of the IK, MuJoCo's
     ``mj_inverse``) within the limits at the scale used; the kind blamed for emptying a sample's set is the first
     in CUT_ORDER that leaves no sampled eps, and where nothing emptied it the chosen eps meets every one."""
-    from redkin.kinematics import inverse
-    from redkin.obstacles.clearance import q_clearances
-    from redkin.obstacles.selfcollision import q_self_clearances
     arm = redkin.powercube().with_dynamics(torque_limits=[370, 45, 176, 20.1])     # q2 bounds part of eps
     scene = redkin.Scene([redkin.Plane((0, 0, 1), 0.0), redkin.Sphere((0.0, 0.3, 0.2), 0.06)])
     path, dt, margin = paths.eq43(), 0.01, 0.02
     tr = arm.track(path, dt, "clearance", obstacles=scene, margin=margin, torque_limits=True)
-    info, emptied = tr.info.torque, tr.info.emptied
+    emptied, scale = tr.info.emptied, tr.info.torque["scale"]
     assert set(emptied) <= {"self_collision", "obstacles", "torque", "eps_rate"}
-    scale = info["scale"]
-    E = np.linspace(-np.pi, np.pi, 1440, endpoint=False)
-    idx = np.arange(1, tr.t.size - 1, 10)
     blamed = {k: set(v) for k, v in emptied.items()}
     seen = {"self_collision": 0, "obstacles": 0, "torque": 0}
-    for i in idx:
-        t0 = tr.t[i]
-        sols = [inverse.ik(arm, np.broadcast_to(path(t0 + k * dt), (E.size, 3)), E, base=1, elbow=1)
-                for k in (-1, 0, 1)]
-        ok = sols[0].ok & sols[1].ok & sols[2].ok
-        q = [np.where(ok[:, None], s.q, 0.0) for s in sols]
-        qd, qdd = (q[2] - q[0]) / (2 * dt), (q[2] - 2 * q[1] + q[0]) / dt ** 2
-        tau = _mujoco_torques(arm, q[1][ok], qd[ok], qdd[ok])
-        good = {"self_collision": q_self_clearances(arm, q[1], scene.floor).min(axis=-1) >= 0,
-                "obstacles": q_clearances(arm, q[1], scene).reshape(E.size, -1).min(axis=-1) >= margin,
-                "torque": np.zeros(E.size, bool)}
-        good["torque"][ok] = np.all(np.abs(tau) <= scale * arm.torque_limits, axis=1)
-        have = ok.copy()
-        for kind in ("self_collision", "obstacles", "torque"):
-            left = have & good[kind]
-            # the exact sets and the 0.25 deg sampling agree on emptiness, up to slivers thinner than a cell
-            if not left.any():
-                assert i in blamed.get(kind, ()), (kind, i)
-                seen[kind] += 1
-            else:
-                assert i not in blamed.get(kind, ()) or left.sum() <= 2, (kind, i, int(left.sum()))
-                have = left
+    for i in range(1, tr.t.size - 1, 10):
+        dense, left = dense_blame(arm, path, tr.t[i], dt, scene, margin, scale)
+        for kind, empty in dense.items():
+            # the exact sets and the 0.25 deg sampling agree, up to slivers thinner than a cell
+            assert empty == (i in blamed.get(kind, ())) or (not empty and left <= 2), (kind, i, left)
+            seen[kind] += empty
     assert seen["self_collision"] > 0 and seen["obstacles"] > 0            # eq. (43) meets both (the ends, the sphere)
     # where no constraint emptied the set (and eps kept its rate bound), the chosen eps meets every one
     bad = set().union(*blamed.values())
@@ -110,6 +78,6 @@ def test_torque_bound_for_four_links():
     assert np.nanmax(np.abs(weak.track(line, 0.02).tau[:, 1])) > weak.torque_limits[1]
     tr = weak.track(line, 0.02, torque_limits=True)
     assert tr.ok.all() and tr.info.torque["ok"], tr.info.torque
-    tau = _mujoco_torques(weak, tr.q, tr.qd, tr.qdd)
+    tau = mujoco_torques(weak, tr.q, tr.qd, tr.qdd)
     assert np.all(np.abs(tau) <= weak.torque_limits * (1 + 1e-9))
     assert tr.report()["phi"]["max_rate"] <= 1.0 + 1e-9
