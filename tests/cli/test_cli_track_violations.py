@@ -53,3 +53,18 @@ def test_a_trajectory_meeting_everything_exits_0(capsys, tmp_path):
     rows = _rows(tmp_path / "o" / "q.csv")
     assert all(r["ok"] == "1" for r in rows)
     assert json.loads((tmp_path / "o" / "manifest.json").read_text())["trajectory"]["ok"] is True
+
+
+def test_the_summary_says_which_constraint_emptied_which_samples(capsys, tmp_path):
+    """Issue 22: the unavoidable sphere empties every sample's set by "obstacles"; the text and the JSON say so."""
+    (tmp_path / "s.json").write_text(json.dumps(SCENE))
+    (tmp_path / "p.csv").write_text(PATH)
+    args = ["track", str(tmp_path / "p.csv"), "--limits", "lwa", "--policy", "clearance", "--obstacles",
+            str(tmp_path / "s.json"), "--margin", "0.01", "--dt", "0.01"]
+    assert run(args) == 3
+    text, _ = capsys.readouterr()
+    line = next(x for x in text.splitlines() if x.startswith("no eps meets every constraint"))
+    assert "obstacles 201 (t 0-2 s)" in line
+    assert run(args + ["--json"]) == 3
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["constraints"]["emptied"]["obstacles"] == 201

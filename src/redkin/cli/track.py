@@ -151,6 +151,10 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin,
         cl = rep["clearance"]
         text += (f"\nclearance: min {fmt_len(cl['min_m'])} m, margin {cl['margin_m']:g} m, "
                  f"{cl['samples_colliding']} samples colliding, {cl['samples_within_margin']} within the margin")
+    gone = tr.info.emptied or {}
+    if gone:
+        rep["constraints"]["emptied"] = {k: len(v) for k, v in gone.items()}
+        text += "\n" + emptied_line(tr.t, gone)
     if broken:
         text += f"\nconstraints: {broken}"
         for v in tr.violations()[:12]:
@@ -160,6 +164,21 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin,
         kept = f"; files kept in {out}" if out is not None else ""
         click.echo(f"redkin: track: {broken}: ok = 0 there{kept}", err=True)
         return EXIT_VIOLATION
+
+
+def emptied_line(t, gone):
+    """One line: where a constraint left no eps (kind, samples, the first time span), the set before it kept."""
+    from .._numeric import runs
+    parts = []
+    for kind, idx in gone.items():
+        mask = np.zeros(t.size, bool)
+        mask[idx] = True
+        spans = runs(mask)
+        a, b = spans[0]
+        more = f" +{len(spans) - 1} spans" if len(spans) > 1 else ""
+        parts.append(f"{kind} {len(idx)} (t {t[a]:.3g}-{t[b - 1]:.3g} s{more})")
+    return ("no eps meets every constraint at some samples, by the constraint that emptied the set: "
+            + ", ".join(parts) + " (limits, eps_range: no eps; others: chosen without that constraint, flagged)")
 
 
 def fmt_len(v):
