@@ -254,10 +254,9 @@ def best_eps(arm, points, branch=inverse.DEFAULT_BRANCH, objective="manipulabili
 
     Parameters
     ----------
-    arm : ArmModel
-    points : array_like, (N, 3)
-        End points (m).
-    branch : (base, elbow) or int
+    arm, points, branch, eps_range
+        As :func:`redkin.planning.feasible.feasible_sets`: the arm, the end points (N, 3) (m), the IK
+        branch and an optional (lo, hi) (rad) that eps must lie in (mod 2 pi).
     objective : Objective, {"manipulability", "limits", "limit-margin"} or callable
         What is maximised, e.g. eq. (45) manipulability (m^3), the pitch-joint
         limit margin (see :class:`LimitMargin`), or ``f(arm, q) -> (...)``.
@@ -265,8 +264,6 @@ def best_eps(arm, points, branch=inverse.DEFAULT_BRANCH, objective="manipulabili
         Bracketing grid step (rad); must divide 2 pi.
     iterations : int
         Golden-section steps (each shrinks the bracket by 0.618).
-    eps_range : (lo, hi), optional
-        rad; only eps in this range (mod 2 pi).
 
     Returns
     -------
