@@ -182,8 +182,12 @@ def test_simulated_retimed_run_never_saturates():
     reference rings where the acceleration switches), up to ~12 % over it for a few ms (docs/trajectory.md).
     """
     weak = ARM.with_dynamics(torque_limits=[3.0, 370, 176, 20.1]).with_limits(accel_limits=[20.0] * 4)
-    # self_collision=False: the self-collision cut's eps path (on the cut's moving boundary) is one that TOPP-RA
-    # finds uncontrollable within 0.9 of this weak motor (to be looked at: reported at the wt-safety merge)
+    # self_collision=False: with the arm itself, eps rides the self-collision cut's moving boundary up to 2.66 s
+    # and turns back where the cut ends (every eps collides from 2.67 s: info.emptied["self_collision"]): a corner
+    # of the joint path (q'' 60 rad/s^2 at one sample against 5 elsewhere). The combination is not infeasible (a
+    # corner can be passed slowly), but TOPP-RA holds its torque bound at gridpoints only, the written samples
+    # at the corner exceed it, and retime's local tightening (per gridpoint, every joint) falls below gravity:
+    # "uncontrollable" (issue 22, left open: a retiming that stops at such corners)
     tr = weak.track(paths.eq43(), DT, "manipulability", self_collision=False)
     assert np.nanmax(np.abs(tr.tau[:, 0])) > 3.0
     rt = tr.retime(torque=0.9 * weak.torque_limits, dt=0.001)
