@@ -9,7 +9,7 @@ import pytest
 import redkin
 from redkin import paths, redundancy
 from redkin.planning import objectives
-from redkin.planning.feasible import (FeasibleSets, draw, edge_distance, eps_grid, feasible_sets, on_grid,
+from redkin.planning.feasible import (FeasibleSets, draw, edge_distance, eps_grid, feasible_sets, intersect_sets, on_grid, pack,
                                       window)
 
 PI = math.pi
@@ -86,3 +86,83 @@ def test_on_grid_snaps_cells_near_the_set_and_drops_the_rest():
         np.testing.assert_allclose(f[i, mask[i]], objectives.LimitMargin()(arm, q))
         np.testing.assert_allclose(m[i, mask[i]], arm.manipulability(q))
     assert snapped > 0
+
+
+def _dense(fs, g):
+    """Membership (N, G) of the grid g in each sample's set (closed intervals, any turn)."""
+    from redkin._numeric.intervals import contains as _contains
+    return np.stack([_contains(g, np.broadcast_to(fs.intervals[i], (g.size,) + fs.intervals.shape[1:]))
+                     for i in range(fs.counts.size)])
+
+
+def _random_sets(rng, n):
+    from redkin.planning.feasible import pack as _pack
+    rows = []
+    for _ in range(n):
+        k = rng.integers(0, 3)
+        lo = np.sort(rng.uniform(-np.pi, np.pi, k))
+        rows.append([(float(a), float(a + rng.uniform(0.05, 0.8))) for a in lo] if k else [])
+    return _pack([sorted(r) for r in rows])
+
+
+def _reach_dense(M, d, step):
+    """Forward reachability on the grid (``d`` its circular distances, (G, G)): the samples where no member is
+    within ``step`` (rad) of the reach."""
+    out = np.zeros(M.shape[0], bool)
+    reach = M[0]
+    for i in range(1, M.shape[0]):
+        if M[i].any() and reach.any():
+            x = M[i] & (d[:, reach] <= step).any(axis=1)
+            out[i] = not x.any()
+            reach = x if x.any() else M[i]
+        else:
+            reach = M[i]
+    return out
+
+
+def test_rate_reachable_matches_dense_sampling():
+    """Issue 22: the eps-rate bound's forward reachability on the exact intervals against a 0.25 deg grid,
+    where the grid's answer does not change within two cells of the step (borderline cases skipped)."""
+    from redkin.planning.feasible import rate_reachable
+    rng = np.random.default_rng(7)
+    g = np.linspace(-np.pi, np.pi, 1440, endpoint=False)
+    cell = g[1] - g[0]
+    d = np.abs(np.angle(np.exp(1j * (g[:, None] - g[None, :]))))
+    checked = 0
+    for _ in range(40):
+        fs = _random_sets(rng, 12)
+        t = np.cumsum(rng.uniform(0.05, 0.2, 12))
+        rate = float(rng.uniform(0.5, 4.0))
+        M = _dense(fs, g)
+        step = rate * float(np.median(np.diff(t)))
+        t = t[0] + step / rate * np.arange(12)                  # one step for the grid check
+        lo, hi = _reach_dense(M, d, step - 2 * cell), _reach_dense(M, d, step + 2 * cell)
+        got = rate_reachable(fs, t, rate)
+        same = lo == hi
+        assert np.array_equal(got[same], lo[same])
+        checked += int(same.sum())
+    assert checked > 300
+
+
+def test_combine_blames_the_first_kind_that_empties_and_keeps_hard_cuts_empty():
+    from redkin.planning.feasible import combine
+    rng = np.random.default_rng(3)
+    g = np.linspace(-np.pi, np.pi, 3600, endpoint=False)
+    for _ in range(20):
+        base, a, b = (_random_sets(rng, 15) for _ in range(3))
+        sets, emptied = combine(base, [("eps_range", a), ("torque", b)])
+        Mb, Ma, Mc = _dense(base, g), _dense(a, g), _dense(b, g)
+        for i in range(15):
+            if not Mb[i].any():
+                continue
+            # emptiness decided on the exact sets; the grid (0.1 deg) agrees except on slivers
+            after_a = Mb[i] & Ma[i]
+            assert emptied["eps_range"][i] == (intersect_sets(pack([base.row(i)]), pack([a.row(i)])).counts[0] == 0)
+            if emptied["eps_range"][i]:
+                assert sets.counts[i] == 0                        # hard: no eps left, the sample is invalid
+                continue
+            if emptied["torque"][i]:
+                assert set(sets.row(i)) == set(intersect_sets(pack([base.row(i)]), pack([a.row(i)])).row(0))
+            else:
+                both = after_a & Mc[i]
+                assert np.array_equal(_dense(pack([sets.row(i)]), g)[0], both) or both.sum() <= 2
