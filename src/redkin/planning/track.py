@@ -177,11 +177,13 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     progress : callable, optional
         ``progress(text)`` is called as each stage starts (feasible sets, eps, IK, derivatives).
     torque_limits : bool
-        True (n = 3): eq. (47) in full: eps is chosen only where the joint torques
+        True: eq. (47) in full: eps is chosen only where the joint torques
         (inverse dynamics, :mod:`redkin.dynamics`) stay within ``arm.torque_limits``
-        (:func:`redkin.planning.torque.torque_feasible` cuts the feasible sets; the
-        cut is tightened to 90%, 80%, 70% of the limits while the trajectory still
-        exceeds them). ``traj.info.torque`` says the scale used, how many
+        (:func:`redkin.planning.torque.torque_cut`, intersected with every other
+        constraint; for n >= 4 the phi search's sets, :meth:`PhiSets.with_torque`;
+        the cut is tightened to 90%, 80%, 70% of the limits while the trajectory still
+        exceeds them), for every policy (``"repulsive"``, which integrates q: checked
+        and flagged). ``traj.info.torque`` says the scale used, how many
         samples still exceed a limit and where no eps met the bound.
     obstacles : Scene, optional
         The obstacles (:class:`redkin.obstacles.Scene`, a shape, a list of
@@ -219,6 +221,13 @@ def track(arm, path, dt=0.01, policy="manipulability", branch=None, *, duration=
     The work is estimated before it starts and refused past the bounds of
     :mod:`redkin.planning.budget` (memory, DP size, search size, at least 3 samples):
     ValueError saying what to change.
+
+    Every constraint of the call is intersected per sample in the set the policy
+    chooses in (:func:`redkin.planning.feasible.combine`, d = 1): joint limits,
+    ``eps_range``, self-collision, the obstacles by ``margin`` (``"clearance"``),
+    the torque cut, ``limit_margin``, and the eps-rate bound. Where one empties a
+    sample's set, ``traj.info.emptied`` lists the sample under that kind; ``eps_range``
+    leaves it invalid, any other is given up there only (the trajectory's flags show it).
 
     Returns
     -------
