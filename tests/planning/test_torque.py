@@ -81,3 +81,16 @@ def test_torque_bound_for_four_links():
     tau = mujoco_torques(weak, tr.q, tr.qd, tr.qdd)
     assert np.all(np.abs(tau) <= weak.torque_limits * (1 + 1e-9))
     assert tr.report()["phi"]["max_rate"] <= 1.0 + 1e-9
+
+
+def test_repulsive_with_the_torque_bound_is_checked_not_cut():
+    """The baseline integrates q itself: with torque_limits=True the torque cut chooses only its start (the
+    largest clearance at the first sample, within the cut), then its torques are checked and flagged."""
+    scene = redkin.Scene([redkin.Sphere((0.2, 0.3, 0.55), 0.05)])
+    weak = redkin.powercube().with_dynamics(torque_limits=[370, 45, 176, 20.1])
+    plain = weak.track(paths.eq43(), 0.05, "repulsive", obstacles=scene)
+    tr = weak.track(paths.eq43(), 0.05, "repulsive", obstacles=scene, torque_limits=True)
+    assert "drift_max" in tr.info.values and "torque" in tr.flags and "torque" not in plain.flags
+    assert np.allclose(tr.q[-1], plain.q[-1], atol=1e-6)               # the null-space pull forgets the start
+    over = np.any(np.abs(tr.tau) > weak.torque_limits, axis=1)
+    assert np.array_equal(~tr.flags["torque"], over & tr.ok) and tr.info.torque["ok"] == (not over.any())
