@@ -181,6 +181,10 @@ class TrackInfo:
         samples where every feasible eps hits the arm itself or the floor
         (:func:`redkin.planning.track.self_free`; n >= 4: where every point of the phi grid does,
         :meth:`redkin.planning.search.PhiSets.unavoidable`; n = 2: None); its presence makes the flags check it.
+    emptied : mapping or None
+        The samples where a constraint emptied the feasible set: kind -> sample indices
+        (:func:`redkin.planning.feasible.combine`, kinds of its ``CUT_ORDER``); the set
+        before that cut was kept there (``eps_range``: none, the sample is invalid).
     file_flags : mapping or None
         Read from a CSV (:meth:`Trajectory.from_csv`): the ``ok_<kind>`` columns it held
         (kind -> list of bool), the checks that cannot be redone from the file.
@@ -212,6 +216,7 @@ class TrackInfo:
     margin: float | None = None
     unavoidable: tuple | None = None
     self_collision: Mapping | None = None
+    emptied: Mapping | None = None
     file_flags: Mapping | None = None
     values: Mapping = field(default_factory=dict)
 
