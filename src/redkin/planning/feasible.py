@@ -219,7 +219,7 @@ def rate_reachable(feasible: FeasibleSets, t: FloatArray, rate: float | None) ->
     out = np.zeros(N, dtype=bool)
     if rate is None or not math.isfinite(rate):
         return out
-    reach = []
+    reach: list = []
     for i in range(N):
         rows = feasible.row(i)
         if i and reach and rows:

@@ -54,7 +54,7 @@ import dataclasses
 import itertools
 import math
 import numbers
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
@@ -209,7 +209,8 @@ class PhiSets:
     has a self-collision-free point; at the others (:meth:`unavoidable`) the plain set is kept.
     """
 
-    def __init__(self, arm: ArmModel, points: FloatArray, branch: tuple[int, int], ranges: FloatArray, G: int,
+    def __init__(self, arm: ArmModel, points: FloatArray, branch: tuple[int, int],
+                 ranges: Sequence[tuple[float, float] | None], G: int,
                  self_collision: object = False, torque: tuple | None = None):
         self.self_collision = self_collision
         self._free: dict = {}
@@ -242,6 +243,7 @@ class PhiSets:
 
     def exempt(self, where: BoolArray) -> PhiSets:
         """These sets with the torque bound given up at the samples ``where`` (N,) bool (kept, and reported)."""
+        assert self.torque is not None, "exempt() is for torque-cut sets (with_torque)"
         around, dt, scale, _ = self.torque
         out = PhiSets(self.arm, self.points, self.branch, self.ranges, self.G, self.self_collision,
                       (around, dt, scale, np.asarray(where)))

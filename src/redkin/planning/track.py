@@ -336,8 +336,10 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
     elif not isinstance(rest, (bool, np.bool_)):
         raise ValueError(f"rest must be 'auto', True or False, got {rest!r}")
     tau = path_time(path, t) if rest else t
-    extra: dict[str, object] = {}
+    extra: dict[str, Any] = {}
     phi0 = None
+    sets: tuple
+    feasible: Any
     self_cut = (FLOOR if scene is None else scene.floor) if self_collision and d >= 2 and policy.pins_start() else False
     if d == 1:
         step("feasible eps sets")
@@ -365,7 +367,8 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
             extra["self_collision"] = {"unavoidable": [int(i) for i in np.flatnonzero(none)]}
             if policy.pins_start():                     # a Constant's own eps is kept; the flags say where it hits
                 cuts["self_collision"] = own
-        cuts.update(run_policy.cuts(Problem(arm, tau, P, plain, branch, bound, t, None, 3, bool(self_collision))))
+        cuts.update(run_policy.cuts(Problem(arm, tau, P, plain, branch, bound, t, None, 3,  # type: ignore[arg-type]
+                                            bool(self_collision))))
     else:
         feasible = (None if not d else sets[inverse.branch_index(branch)]  # type: ignore[arg-type]  # parsed above
                     if auto else search.PhiSets(arm, P, branch, opts.ranges, opts.grid, self_cut))  # type: ignore[arg-type]
