@@ -81,7 +81,7 @@ def _previous(out):
     return {p.name: p.read_bytes() for p in out.iterdir()}
 
 
-@pytest.mark.parametrize("args", [["report"], ["track", "eq43", "--dt", "2e-5", "--policy", "constant", "--eps", "-0.5"]],
+@pytest.mark.parametrize("args", [["report"], ["track", "eq43", "--dt", "2e-5", "--policy", "constant", "--eps", "-0.5", "--no-self-collision"]],
                          ids=["report", "track"])
 def test_ctrl_c_exits_130_and_keeps_the_previous_results(tmp_path, args):
     out = tmp_path / "out"

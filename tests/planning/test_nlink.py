@@ -262,3 +262,13 @@ def test_n3_phi_and_n2():
     np.testing.assert_allclose(dh_position(arm2, tr.q), tr.p, atol=1e-9)
     np.testing.assert_allclose(tr.eps, tr.q[:, 1] + tr.q[:, 2], atol=1e-12)
     assert Trajectory.from_json(tr.to_json(), arm2) == tr
+
+
+@pytest.mark.xfail(strict=True, reason="known defect (issue 21): for n >= 4 the self-collision cut of the phi sets "
+                   "can leave a sample next to an unavoidable one with no phi within the rate bound, so it comes "
+                   "out invalid instead of valid and flagged (sample 1 here; samples 0 and 27-30 are unavoidable)")
+def test_the_n_link_self_collision_cut_keeps_every_reachable_sample_valid():
+    arm = redkin.Arm(0.3, (0.3, 0.25, 0.2, 0.15))
+    plain = arm.track(paths.eq43(), 0.1, "mid-range", self_collision=False)
+    tr = arm.track(paths.eq43(), 0.1, "mid-range")
+    assert plain.valid.all() and tr.valid.all(), np.flatnonzero(~tr.valid)

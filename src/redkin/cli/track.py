@@ -43,12 +43,14 @@ EXIT_VIOLATION = 3
 @click.option("--retime", "retime", is_flag=True,
               help="Retime the tracked path: the fastest timing within the arm's speed, acceleration and torque "
                    "limits, from rest to rest (TOPP-RA; docs/trajectory.md).")
+@click.option("--no-self-collision", "no_self", is_flag=True,
+              help="Do not keep the arm clear of itself and the floor, nor flag it (track's self_collision=False).")
 @click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
 @click.option("--no-animation", "no_anim", is_flag=True, help="Do not write the GIF.")
 @convention_option("model")
 @common_options
-def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin, retime, out, no_anim, convention,
-              units, arm, as_json):
+def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin, retime, no_self, out, no_anim,
+              convention, units, arm, as_json):
     """Track PATH (eq43, eq44 or a CSV file t,x,y,z) with a chosen eps (paper §4, eqs. 43-47).
 
     --unit is the length unit of a CSV file, --deg the unit of --eps and --eps-rate;
@@ -105,7 +107,8 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin,
         d = stack.enter_context(od) if od is not None else None   # all files at once, or none
         bar, progress = progress_bar("track")
         stack.enter_context(bar)
-        tr = T.track(arm, pth, dt_v, pol, br, progress=progress, obstacles=scene, margin=margin_v, retime=retime)
+        tr = T.track(arm, pth, dt_v, pol, br, progress=progress, obstacles=scene, margin=margin_v, retime=retime,
+                     self_collision=not no_self)
         progress("report")
         rep = tr.report()
         from ..planning.violations import headline

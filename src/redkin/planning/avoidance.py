@@ -394,7 +394,7 @@ class Repulsive(_Avoiding, Policy):
         mag = self.gain * (1.0 / r - 1.0 / self.rho0) / r ** 2
         return (mag[:, None] * grad[act]).sum(axis=0), float(np.min(r0))
 
-    def follows_sets(self):
+    def follows_sets(self) -> bool:
         """False: the baseline integrates q itself (the feasible sets give only its start); with
         ``torque_limits=True`` its torques are checked and flagged, not cut."""
         return False

@@ -566,7 +566,7 @@ class CoupledPolicy(Policy):
             return budget.work(size, "maximize")
         return budget.dp_work(size, self.eps_rate, self.grid_step, self.passes)
 
-    def margin_sets(self, arm, P, branch) -> FeasibleSets | None:
+    def margin_sets(self, arm: ArmModel, P: FloatArray, branch: tuple[int, int]) -> FeasibleSets | None:
         """The exact eps sets where every limited joint is ``limit_margin`` inside its limits (None: no margin)."""
         lim = np.array(arm.limits, dtype=float)
         span = lim[:, 1] - lim[:, 0]
@@ -584,7 +584,7 @@ class CoupledPolicy(Policy):
         inner = self.margin_sets(arm, P, branch)
         return feasible if inner is None else intersect_sets(feasible, inner, fallback=True)
 
-    def cuts(self, problem):
+    def cuts(self, problem: Problem) -> dict:
         if problem.d != 1:
             return {}
         inner = self.margin_sets(problem.arm, problem.points, problem.branch)

@@ -347,7 +347,7 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
         sets = tuple(range_cut(w, eps_range) for w in whole)
     elif auto:
         step("feasible phi sets")
-        sets = tuple(search.PhiSets(arm, P, b, opts.ranges, opts.grid, self_cut) for b in inverse.BRANCHES)
+        sets = tuple(search.PhiSets(arm, P, b, opts.ranges, opts.grid) for b in inverse.BRANCHES)  # reach only
     if auto:
         k, scores = _pick_branch(sets)
         branch = inverse.BRANCHES[k]
@@ -371,7 +371,7 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
                                             bool(self_collision))))
     else:
         feasible = (None if not d else sets[inverse.branch_index(branch)]  # type: ignore[arg-type]  # parsed above
-                    if auto else search.PhiSets(arm, P, branch, opts.ranges, opts.grid, self_cut))  # type: ignore[arg-type]
+                    if auto and self_cut is False else search.PhiSets(arm, P, branch, opts.ranges, opts.grid, self_cut))  # type: ignore[arg-type]
         if self_collision:                              # the phi sets are cut where the grid has a free point
             extra["self_collision"] = {"unavoidable": [i for i in range(t.size)
                                                        if feasible.unavoidable(i)]  # type: ignore[union-attr]
