@@ -207,7 +207,7 @@ def _measure(k, e, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, co
     """The distance measure at eps on branch k (inf where the IK fails); q (4,) gets the joints. Returns (D, status)."""
     ew, lce, yp = _ik.eps_terms(z, e, l1, l4)
     b = k // 2
-    v = _ik.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d)
+    v = _ik.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d, 0.0)   # a = 0 (below)
     if k % 2 == 0:
         q[0], q[1], q[2], q[3], st = v[0], v[1], v[2], v[3], v[4]
     else:

@@ -507,7 +507,8 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
     P = np.ascontiguousarray(np.broadcast_to(P, shape + (3,)).reshape(N, 3))
     lim = arm.limits
     cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
-    compiled = NK.nearest_compiled is not None and not _twin
+    # the kernel's planar reach is rho, -rho per base: an arm with a radial offset (m = base rho - a) takes the twin
+    compiled = NK.nearest_compiled is not None and not _twin and arm.radial_offset == 0.0
 
     def hint(v, j):
         if v is None:
