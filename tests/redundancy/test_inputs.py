@@ -14,7 +14,7 @@ import redkin
 from redkin import Arm, redundancy
 from redkin._backend import candidates as C
 from redkin.redundancy import JointRanges, RedundantRange
-from redkin.redundancy.ranges import _arcs
+from redkin.redundancy.ranges import eps_arcs
 
 P0 = [0.45, 0.0, 0.35]
 
@@ -120,13 +120,13 @@ def test_fused_pass_equals_the_numpy_pipeline(monkeypatch, rng):
                 Arm(0.25, (0.40, 0.25, 0.15), limits=[(-1.0, 2.0), (-2.0, 1.5), (-2.5, 2.5), (-1.0, 3.0)])):
         P = np.ascontiguousarray(np.concatenate([rng.uniform(-0.9, 0.9, (250, 3)), [[0.0, 0.0, 0.3]]]))
         H = rng.uniform(-3, 3, P.shape[0])
-        fast = _arcs(arm, P, H)
+        fast = eps_arcs(arm, P, H)
         with monkeypatch.context() as m:
             m.setattr(C, "_range_serial", None)
             m.setattr(C, "_cand_serial", None)
             m.setattr(C, "_arc_compiled", None)
             m.setattr(C._ik, "ik_serial", None)
-            slow = _arcs(arm, P, H)
+            slow = eps_arcs(arm, P, H)
         for a, b in zip(_batch_sets(*fast, P.shape[0]), _batch_sets(*slow, P.shape[0])):
             for x, y in zip(a, b):
                 x = [iv for iv in x if iv[1] - iv[0] > 1e-9]

@@ -107,7 +107,7 @@ from .._numeric.intervals import EDGE, arc, intersect
 from .._typing import ArrayLike, Branch, IntArray
 from ..kinematics import inverse
 from ..models.arm import ArmModel
-from .ranges import _arcs, redundant_ranges
+from .ranges import eps_arcs, redundant_ranges
 
 __all__ = ["NearestSolution", "ik_nearest", "branch_of", "NORMS", "CELL", "STOP", "FLOOR", "TOL", "PAD"]
 
@@ -547,7 +547,7 @@ def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
     """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`): the same tuple."""
     N = P.shape[0]
     H1 = np.ascontiguousarray(H1, dtype=float)
-    alo, ahi, rows, aok = _arcs(arm, P, H1)
+    alo, ahi, rows, aok = eps_arcs(arm, P, H1)
     lim = arm.limits
     cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
     allowed = np.array([k in ks for k in range(4)])

@@ -125,7 +125,7 @@ def candidate_ends(arm, P, full):
                         arm.lateral_offset, arm.radial_offset)
 
 
-def _arcs(arm, P, q1, full=False) -> tuple[FloatArray, FloatArray, IntArray, BoolArray]:
+def eps_arcs(arm, P, q1, full=False) -> tuple[FloatArray, FloatArray, IntArray, BoolArray]:
     """Cut the circle at the candidates and test the midpoint of every arc of positive length.
 
     P (N, 3) C-contiguous, q1 (N,) the q1 hints (within +-2^20 rad). Returns
@@ -263,7 +263,7 @@ def _new_range(p, sets, _new=object.__new__):
 
 
 def _batch_sets(lo, hi, rows, ok, n):
-    """The four branches' interval sets of each of n targets from the flat arcs of :func:`_arcs`."""
+    """The four branches' interval sets of each of n targets from the flat arcs of :func:`eps_arcs`."""
     start = [0] + np.cumsum(np.bincount(rows, minlength=2 * n)).tolist()
     lo, hi = lo.tolist(), hi.tolist()
     ok0, ok1 = ok[:, 0].tolist(), ok[:, 1].tolist()
@@ -318,7 +318,7 @@ def redundant_ranges(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None
     """
     out = []
     for P, H in _blocks(arm, points, q1_hint)[1]:
-        sets = _batch_sets(*_arcs(arm, P, H), P.shape[0])
+        sets = _batch_sets(*eps_arcs(arm, P, H), P.shape[0])
         out += [_new_range(_frozen(row), st) for row, st in zip(P.tolist(), sets)]
     return out
 
@@ -366,7 +366,7 @@ def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -
             h = wrap_float(h)
     P = np.array(P, dtype=float)                        # a copy: the result's p, frozen
     P.setflags(write=False)
-    return _new_range(P, _batch_sets(*_arcs(arm, P.reshape(1, 3), np.full(1, h)), 1)[0])
+    return _new_range(P, _batch_sets(*eps_arcs(arm, P.reshape(1, 3), np.full(1, h)), 1)[0])
 
 
 def redundancy_map(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None = None) -> np.ndarray:
@@ -390,7 +390,7 @@ def redundancy_map(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None =
     out: list[np.ndarray] = [np.empty((0, 4))]
     for P, H in blocks:
         n = P.shape[0]
-        lo, hi, rows, ok = _arcs(arm, P, H)
+        lo, hi, rows, ok = eps_arcs(arm, P, H)
         length = hi - lo
         mu = np.bincount(2 * rows, length * ok[:, 0], minlength=4 * n) \
             + np.bincount(2 * rows + 1, length * ok[:, 1], minlength=4 * n)      # 4 i + 2 b + elbow index
