@@ -42,9 +42,20 @@ def test_zero_offsets_given_explicitly_are_the_arm_without_them():
 #: The joint ranges (``*_jr_lo``/``*_jr_hi``) are no longer hulls: since issue 21 they are cyclic interval sets
 #: (arcs through +-pi, unions of pieces), checked against dense sampling in tests/redundancy/test_joints.py.
 CHANGED_BY_DESIGN = {k for k in REF.files if "_jr_" in k}
+#: With Numba the certified nearest IK is one compiled kernel since issue 23 (stored: the vectorised search, now its
+#: NumPy twin). It searches the cells in another order, so the minimiser of a flat minimum moves within the
+#: certificate (measured: 3.1e-7 rad at most on these 80 targets); compared to 1e-6 rad below.
+RESEARCHED = {k for k in REF.files if "_nearest_" in k} if COMPILED else set()
 
 
-@pytest.mark.parametrize("key", sorted(set(REF.files) - CHANGED_BY_DESIGN))
+@pytest.mark.parametrize("key", sorted(RESEARCHED))
+def test_the_compiled_nearest_ik_moves_within_its_certificate(now, key):
+    a, b = np.asarray(now[key]), REF[key]
+    assert a.shape == b.shape and np.array_equal(np.isnan(a), np.isnan(b)), key
+    assert np.nanmax(np.abs(a - b)) <= 1e-6, key
+
+
+@pytest.mark.parametrize("key", sorted(set(REF.files) - CHANGED_BY_DESIGN - RESEARCHED))
 def test_bit_for_bit(now, key):
     a, b = np.asarray(now[key]), REF[key]
     assert a.shape == b.shape and a.dtype == b.dtype, key
