@@ -4,12 +4,20 @@ Numba compiles the kernels when it is installed (the ``fast`` extra) and the
 environment variable ``REDKIN_NO_NUMBA`` is not set; otherwise every caller
 uses the pure NumPy twin of each kernel. :data:`NUMBA` is the module (or None)
 and every kernel module reads it, so the choice is made here once. The tests check that both backends give the same answers.
+
+Every kernel called from Python is declared with :func:`kernel`: ONE signature (C-contiguous
+arrays of one dtype each; the Python wrappers normalise their inputs to it), compiled on the
+first call or loaded from Numba's on-disk cache, never again for another layout. :data:`KERNELS`
+lists them, so that ``redkin compile`` fills the cache once for every later process.
 """
 from __future__ import annotations
 
 import os
+import types
 
-__all__ = ["NUMBA", "COMPILED"]
+import numpy as np
+
+__all__ = ["NUMBA", "COMPILED", "KERNELS", "kernel", "signature"]
 
 NUMBA = None
 if not os.environ.get("REDKIN_NO_NUMBA"):
@@ -21,3 +29,57 @@ if not os.environ.get("REDKIN_NO_NUMBA"):
 #: True when the kernels are compiled (Numba present and not switched off).
 COMPILED = NUMBA is not None
 
+#: (name, dispatcher, signature) of every kernel declared with :func:`kernel`, in the order declared.
+KERNELS: list = []
+
+
+def signature(spec):
+    """The Numba argument types of ``spec``: one space-separated token per argument.
+
+    A token is a NumPy dtype character (``d`` float64, ``q`` int64, ``B`` uint8, ``H`` uint16,
+    ``?`` bool), then, for an array, its number of dimensions (C-contiguous) and ``w`` if the
+    kernel writes it. An array the kernel only reads is typed read-only, so writable and
+    read-only arrays both match it; a scalar alone is a scalar.
+
+    Example: ``signature("d2 d B1w")`` is (readonly array(float64, 2d, C), float64,
+    array(uint8, 1d, C)) (Numba only; tests/_backend/test_kernels.py checks it).
+    """
+    out = []
+    for tok in spec.split():
+        dtype, rest = tok[0], tok[1:]
+        scalar = NUMBA.from_dtype(np.dtype(dtype))
+        if not rest:
+            out.append(scalar)
+            continue
+        ndim = int(rest.rstrip("w"))
+        out.append(NUMBA.types.Array(scalar, ndim, "C", readonly=not rest.endswith("w")))
+    return tuple(out)
+
+
+def kernel(spec, name=None, **options):
+    """Decorator: ``func`` compiled with ``numba.njit(**options)`` for the ONE signature ``spec``.
+
+    ``spec`` as for :func:`signature`. The signature is compiled (or loaded from the cache, with
+    ``cache=True``) on the first call, and compilation is then switched off: an argument of
+    another layout or dtype raises Numba's TypeError instead of compiling a new version, so every
+    caller normalises (``np.ascontiguousarray``) and every process compiles each kernel once.
+    ``name``: compile a renamed copy of ``func`` (its own dispatcher and cache entry), for a
+    second build of one function (its parallel or single-branch version). Kernels that other
+    kernels call are plain ``numba.njit``: Numba compiles them inside their callers.
+    """
+    def wrap(func):
+        if name is not None:
+            func = types.FunctionType(func.__code__, func.__globals__, name, func.__defaults__, func.__closure__)
+            func.__qualname__ = name
+        disp = NUMBA.njit(**options)(func)
+        sig = signature(spec)
+
+        def first_call(*args, **kws):   # Numba's hook for a call that matches no compiled version
+            disp.compile(sig)
+            disp.disable_compile()
+            return disp                  # called again with the arguments: they match sig, or TypeError
+
+        disp._compile_for_args = first_call
+        KERNELS.append((f"{func.__module__.rsplit('.', 1)[-1]}.{func.__qualname__}", disp, sig))
+        return disp
+    return wrap

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from . import NUMBA
+from . import NUMBA, kernel
 from . import ik as _ik
 
 __all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "ARG_TOL"]
@@ -227,11 +227,11 @@ if NUMBA is not None:
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
     _cand_wrap = NUMBA.njit(**_jit)(_cand_wrap)
     _cand_elbow = NUMBA.njit(**_jit)(_cand_elbow)
-    _cand_kernel = _cand_serial = NUMBA.njit(**_jit)(_cand_kernel)
+    _cand_kernel = _cand_serial = kernel("d2 d d d d d d1 d1 d1 d1 ? d3w q q", **_jit)(_cand_kernel)
     prange = NUMBA.prange
-    _cand_parallel = NUMBA.njit(parallel=True, **_jit)(_cand_chunked)
-    _arc_compiled = NUMBA.njit(**_jit)(_arc_kernel)
-    _range_serial = NUMBA.njit(error_model="numpy", **_jit)(_range_kernel)
+    _cand_parallel = kernel("d2 d d d d d d1 d1 d1 d1 ? d3w", parallel=True, **_jit)(_cand_chunked)
+    _arc_compiled = kernel("d3 d1w d1w q1w", **_jit)(_arc_kernel)
+    _range_serial = kernel("d2 d1 d d1 d1 d1 d1 d1 ? d3w d1w d1w q1w ?2w", error_model="numpy", **_jit)(_range_kernel)
 
 
 def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0):
@@ -247,7 +247,9 @@ def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0):
         return candidates_numpy(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d)
     k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
     out = np.empty((P.shape[0], 2, k))
-    args = (P, l1, l2, l3, l4, d, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), out)
+    c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
+    args = (c(P, dtype=float), float(l1), float(l2), float(l3), float(l4), d, c(rho2, dtype=float),
+            c(np.cos(alpha), dtype=float), c(np.sin(alpha), dtype=float), c(delta2, dtype=float), bool(full), out)
     if P.shape[0] <= 1024:
         _cand_serial(*args, 0, P.shape[0])
     else:
@@ -261,7 +263,7 @@ def arcs(c):
         return arcs_numpy(c)
     size = c.shape[0] * 2 * c.shape[2] + 2 * c.shape[0]
     lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
-    m = _arc_compiled(c, lo, hi, rows)
+    m = _arc_compiled(np.ascontiguousarray(c, dtype=float), lo, hi, rows)
     return lo[:m], hi[:m], rows[:m]
 
 
@@ -293,7 +295,10 @@ def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
         size = 2 * n * k
         lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
         ok = np.empty((size, 2), dtype=np.bool_)
-        m = _range_serial(P, H1, h2, geo, rho2, np.cos(alpha), np.sin(alpha), delta2, bool(full), C, lo, hi, rows, ok)
+        c = np.ascontiguousarray                             # the kernels' one layout (no copy if already so)
+        m = _range_serial(c(P, dtype=float), c(H1, dtype=float), float(h2), c(geo, dtype=float), c(rho2, dtype=float),
+                          c(np.cos(alpha), dtype=float), c(np.sin(alpha), dtype=float), c(delta2, dtype=float),
+                          bool(full), C, lo, hi, rows, ok)
         return lo[:m], hi[:m], rows[:m], ok[:m]
     c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full, _ik.lateral(geo, 12)),
                 axis=-1)

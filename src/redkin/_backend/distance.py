@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from . import NUMBA
+from . import NUMBA, kernel
 
 __all__ = ["link_clearances", "link_clearances_q", "self_clearances", "self_clearances_q", "SELF_PAIRS",
            "FLOOR_LINKS", "COMPILED_DISTANCE"]
@@ -244,11 +244,21 @@ if NUMBA is not None:
                                                   for f in (_clip01, _pt_seg, _seg_seg, _out2, _seg_box))
     _points = NUMBA.njit(inline="always", **_jit)(_points)
     _pairs = NUMBA.njit(**_jit)(_pairs)
-    _kernel = NUMBA.njit(**_jit)(_kernel)
-    _kernel_q = NUMBA.njit(**_jit)(_kernel_q)
+    _kernel = kernel("d3 d1 q1 d2 d3 d3w", **_jit)(_kernel)
+    _kernel_q = kernel("d2 d1 d1 q1 d2 d3 d3w", **_jit)(_kernel_q)
     _self_pairs = NUMBA.njit(**_jit)(_self_pairs)
-    _self_kernel = NUMBA.njit(**_jit)(_self_kernel)
-    _self_kernel_q = NUMBA.njit(**_jit)(_self_kernel_q)
+    _self_kernel = kernel("d3 d1 d1 d2w", **_jit)(_self_kernel)
+    _self_kernel_q = kernel("d2 d1 d1 d1 d2w", **_jit)(_self_kernel_q)
+
+
+def _floats(a):
+    """``a`` as the kernels' one layout: a C-contiguous float64 array (no copy if it is one)."""
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _ints(a):
+    """``a`` as a C-contiguous int64 array (no copy if it is one)."""
+    return np.ascontiguousarray(a, dtype=np.int64)
 
 
 def link_clearances(pts, radii, kind, par, shift):
@@ -260,8 +270,7 @@ def link_clearances(pts, radii, kind, par, shift):
         return None
     N = pts.shape[0]
     out = np.empty((N, 4, kind.shape[0]))
-    _kernel(np.ascontiguousarray(pts, dtype=float), np.asarray(radii, dtype=float), kind, par,
-            np.ascontiguousarray(shift, dtype=float), out)
+    _kernel(_floats(pts), _floats(radii), _ints(kind), _floats(par), _floats(shift), out)
     return out
 
 
@@ -273,8 +282,7 @@ def link_clearances_q(q, geom, radii, kind, par, shift):
     if NUMBA is None:
         return None
     out = np.empty((q.shape[0], 4, kind.shape[0]))
-    _kernel_q(np.ascontiguousarray(q, dtype=float), np.asarray(geom, dtype=float), np.asarray(radii, dtype=float),
-              kind, par, np.ascontiguousarray(shift, dtype=float), out)
+    _kernel_q(_floats(q), _floats(geom), _floats(radii), _ints(kind), _floats(par), _floats(shift), out)
     return out
 
 
@@ -287,8 +295,7 @@ def self_clearances(pts, radii, floor):
     if NUMBA is None:
         return None
     out = np.empty((pts.shape[0], 6))
-    _self_kernel(np.ascontiguousarray(pts, dtype=float), np.asarray(radii, dtype=float),
-                 np.asarray(floor, dtype=float), out)
+    _self_kernel(_floats(pts), _floats(radii), _floats(floor), out)
     return out
 
 
@@ -300,6 +307,5 @@ def self_clearances_q(q, geom, radii, floor):
     if NUMBA is None:
         return None
     out = np.empty((q.shape[0], 6))
-    _self_kernel_q(np.ascontiguousarray(q, dtype=float), np.asarray(geom, dtype=float),
-                   np.asarray(radii, dtype=float), np.asarray(floor, dtype=float), out)
+    _self_kernel_q(_floats(q), _floats(geom), _floats(radii), _floats(floor), out)
     return out

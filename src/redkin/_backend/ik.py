@@ -11,7 +11,6 @@ twin, runs instead; the tests check that both agree.
 from __future__ import annotations
 
 import math
-import types
 
 __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
            "INSIDE_OFFSET", "OFFSET_TOL", "lateral",
@@ -19,7 +18,7 @@ __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS"
 
 import numpy as np
 
-from . import NUMBA
+from . import NUMBA, kernel
 from . import vmath as V
 
 # Status bits (see redkin.kinematics.Status)
@@ -205,7 +204,7 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
     """One target (floats; eps and the hints within +-2^20 rad): the branches into small arrays.
 
     ``sel`` = -1: all four branches in :data:`BRANCHES` order, O (4, 4) [branch, joint],
-    ST and OK (4,); ``sel`` = 0..3: that branch only, O (4,), ST and OK 0-d.
+    ST and OK (4,); ``sel`` = 0..3: that branch only, into O (1, 4), ST and OK (1,).
     ST gets the status bits, OK ``status < TOO_FAR`` (valid). The same
     operations as the batch kernel, so the same numbers.
     """
@@ -237,8 +236,8 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
 def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
     """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), ``nchunks`` chunks in parallel.
 
-    P (N, 3) targets; E, H1, H2 (N,) eps and the hints, any strides (a
-    broadcast scalar has stride 0). Each chunk copies its columns into
+    P (N, 3) targets; E, H1, H2 (N,) eps and the hints, all C-contiguous
+    (:func:`solve` makes them so: one compiled signature). Each chunk copies its columns into
     contiguous rows, computes the shared terms once (:func:`shared_kernel`),
     then runs :func:`ik_kernel` for base +1 and base -1.
     """
@@ -275,13 +274,12 @@ if NUMBA is not None:
     shared_terms = NUMBA.njit(inline="always", **_jit)(shared_terms)
     shared_kernel = NUMBA.njit(**_jit)(shared_kernel)
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
-    ik_one = NUMBA.njit(**_jit)(ik_one)
-    ik_serial = NUMBA.njit(**_jit)(ik_both_bases)
+    ik_one = kernel("d d d d d d d1 q d2w B1w ?1w", **_jit)(ik_one)
+    ik_serial = kernel("d2 d1 d1 d1 d1 d3w B2w q", **_jit)(ik_both_bases)
     prange = NUMBA.prange
     # a renamed copy, so that Numba's cache keeps the parallel build apart from the serial one
-    _par = types.FunctionType(ik_both_bases.__code__, ik_both_bases.__globals__, "ik_both_bases_parallel")
-    _par.__qualname__ = "ik_both_bases_parallel"
-    ik_parallel = NUMBA.njit(parallel=True, **_jit)(_par)
+    ik_parallel = kernel("d2 d1 d1 d1 d1 d3w B2w q", name="ik_both_bases_parallel", parallel=True, **_jit)(
+        ik_both_bases)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -420,7 +418,7 @@ def solve(geo, P, E, H1, H2, branch=None, out=None):
     +-2^20 rad (reduce larger values first); ``geo`` the packed geometry;
     ``branch`` None (all four, in ``BRANCHES`` order) or an index 0-3. ``out``:
     (O, ST) as from :func:`buffers` (all four branches only), written in
-    place; views of them are returned. Runs the compiled kernel (serial for
+    place (other layouts through one copy: the kernels take C-contiguous arrays only); views of them are returned. Runs the compiled kernel (serial for
     small batches, in parallel chunks for large ones) or, without Numba,
     :func:`ik_numpy`.
     """
@@ -440,10 +438,17 @@ def solve(geo, P, E, H1, H2, branch=None, out=None):
         return O.transpose(2, 0, 1), ST.T
     n = P.shape[0]
     O, ST = buffers(n) if out is None else out
+    c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
+    P, E, H1, H2 = c(P, dtype=float), c(E, dtype=float), c(H1, dtype=float), c(H2, dtype=float)
+    own = O.flags.c_contiguous and ST.flags.c_contiguous     # else: the caller's layout, written once at the end
+    O1, ST1 = (O, ST) if own else buffers(n)
     if n <= SMALL:
-        ik_serial(P, E, H1, H2, geo, O, ST, 1)
+        ik_serial(P, E, H1, H2, geo, O1, ST1, 1)
     else:
-        ik_parallel(P, E, H1, H2, geo, O, ST, CHUNKS)
+        ik_parallel(P, E, H1, H2, geo, O1, ST1, CHUNKS)
+    if not own:
+        O[...] = O1
+        ST[...] = ST1
     if branch is None:
         return O.transpose(2, 0, 1), ST.T
     return O[branch].T, ST[branch]

@@ -20,11 +20,10 @@ Status bits as in :mod:`redkin._backend.ik`, with joint j's limit bit
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 
-from . import NUMBA
+from . import NUMBA, kernel
 from . import ik as K
 from . import vmath as V
 
@@ -129,11 +128,10 @@ if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
     peel_rows = NUMBA.njit(**_jit)(peel_rows)
     merge_rows = NUMBA.njit(**_jit)(merge_rows)
-    _serial = NUMBA.njit(**_jit)(nlink_chunks)
+    _serial = kernel("d2 d2 d1 d1 d1 d1 d3w H2w q", **_jit)(nlink_chunks)
     prange = NUMBA.prange
-    _par = types.FunctionType(nlink_chunks.__code__, nlink_chunks.__globals__, "nlink_chunks_parallel")
-    _par.__qualname__ = "nlink_chunks_parallel"
-    _parallel = NUMBA.njit(parallel=True, **_jit)(_par)
+    _parallel = kernel("d2 d2 d1 d1 d1 d1 d3w H2w q", name="nlink_chunks_parallel", parallel=True, **_jit)(
+        nlink_chunks)
 
 
 def nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
@@ -231,7 +229,9 @@ def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):
         O = np.empty((4, 1 + n, N))
         ST = np.empty((4, N), dtype=np.uint16)
         PHI = PHI if PHI.shape[1] else np.zeros((N, 1))
-        geo3 = geo3_of(geo)
+        c = np.ascontiguousarray                             # the kernels' one layout (no copy if already so)
+        P, PHI, H1, H2 = c(P, dtype=float), c(PHI, dtype=float), c(H1, dtype=float), c(H2, dtype=float)
+        geo, geo3 = c(geo, dtype=float), geo3_of(geo)
         if N <= K.SMALL:
             _serial(P, PHI, H1, H2, geo, geo3, O, ST, 1)
         else:

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from . import NUMBA
+from . import NUMBA, kernel
 
 __all__ = ["rnea", "rnea_numpy", "rnea_kernel", "SMALL"]
 
@@ -160,9 +160,9 @@ if NUMBA is not None:
     _rot = NUMBA.njit(inline="always", **_jit)(_rot)
     _body_forward = NUMBA.njit(inline="always", **_jit)(_body_forward)
     _body_backward = NUMBA.njit(inline="always", **_jit)(_body_backward)
-    rnea_serial = rnea_kernel = NUMBA.njit(**_jit)(rnea_kernel)
+    rnea_serial = rnea_kernel = kernel("d2 d d2 d2 d2 d2w", **_jit)(rnea_kernel)
     prange = NUMBA.prange
-    rnea_parallel = NUMBA.njit(parallel=True, **_jit)(_rnea_chunked)
+    rnea_parallel = kernel("d2 d d2 d2 d2 d2w q", parallel=True, **_jit)(_rnea_chunked)
 
 
 def rnea(P, g, q, qd, qdd, out=None):
@@ -179,6 +179,9 @@ def rnea(P, g, q, qd, qdd, out=None):
         return r
     if out is None:
         out = np.empty(q.shape)
+    c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
+    P, q, qd, qdd = c(P, dtype=float), c(q, dtype=float), c(qd, dtype=float), c(qdd, dtype=float)
+    g = float(g)
     if q.shape[0] <= SMALL:
         rnea_serial(P, g, q, qd, qdd, out)
     else:

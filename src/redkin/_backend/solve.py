@@ -53,12 +53,12 @@ def _solve_one(geo, x, y, z, e, h1, h2, sel):
     """
     if NK.n_of(geo) != 3:
         return None
-    if sel < 0:
-        Q, ST, OK = np.empty((4, 4)), np.empty(4, np.uint8), np.empty(4, np.bool_)
-    else:
-        Q, ST, OK = np.empty(4), np.empty((), np.uint8), np.empty((), np.bool_)
+    k = 4 if sel < 0 else 1                          # one compiled signature: (k, 4), (k,), (k,) for both calls
+    Q, ST, OK = np.empty((k, 4)), np.empty(k, np.uint8), np.empty(k, np.bool_)
     K.ik_one(x, y, z, e, h1, h2, geo, sel, Q, ST, OK)
-    return Q, ST, OK
+    if sel < 0:
+        return Q, ST, OK
+    return Q.reshape(4), ST.reshape(()), OK.reshape(())
 
 
 #: The single-target call, or None without the compiled kernels (the NumPy twin has no such call).

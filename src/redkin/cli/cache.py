@@ -3,10 +3,11 @@
 Numba compiles a kernel on its first call and caches the machine code next to the source
 (``__pycache__``). Every process that finds no cache compiles for itself: the first
 ``redkin`` command, each Dask worker, each CLI subprocess. ``make`` runs this command once
-after installing, so they all start from the cache. It calls every compiled kernel through the
-public API on small inputs of the shapes and dtypes the library uses (one target, a batch
-large enough for the parallel kernels), and prints the time each took. With ``REDKIN_NO_NUMBA=1``
-there is nothing to compile.
+after installing, so they all start from the cache. It compiles every kernel declared with
+:func:`redkin._backend.kernel` for its one signature (:data:`redkin._backend.KERNELS`), then
+calls the compiled paths through the public API on small inputs (one target, a batch large
+enough for the parallel kernels), which compiles any other kernel, and prints the time each
+step took. With ``REDKIN_NO_NUMBA=1`` there is nothing to compile.
 """
 from __future__ import annotations
 
@@ -17,6 +18,12 @@ import numpy as np
 
 from .._backend import COMPILED
 from .common import CTX, main
+
+
+def declared_kernels():
+    """(name, dispatcher, signature) of every kernel declared with :func:`redkin._backend.kernel`."""
+    from .._backend import KERNELS, candidates, distance, ik, nlink, rnea  # noqa: F401  (importing declares them)
+    return list(KERNELS)
 
 
 def warm_calls():
@@ -56,6 +63,12 @@ def compile_cmd(quiet):
             click.echo("numba is not in use (REDKIN_NO_NUMBA or not installed): nothing to compile")
         return
     t_all = time.perf_counter()
+    for name, dispatcher, sig in declared_kernels():
+        t0 = time.perf_counter()
+        dispatcher.compile(sig)
+        dispatcher.disable_compile()
+        if not quiet:
+            click.echo(f"{name:32s} {time.perf_counter() - t0:6.1f} s")
     for name, call in warm_calls():
         t0 = time.perf_counter()
         call()

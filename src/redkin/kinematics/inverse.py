@@ -335,7 +335,7 @@ def ik_all(arm, p, eps=None, q1_hint=None, q2_hint=None, *, out=None, phi=None) 
         the kernel's), or three writable arrays: ``q`` float64 (..., 4, 4),
         ``ok`` bool (..., 4), ``status`` uint8 (..., 4) (any layout that a
         reshape to (n, 4, 4) / (n, 4) can view; C-contiguous arrays are fine,
-        but their strided writes are slower). They must not overlap the inputs
+        but are written through one more copy). They must not overlap the inputs
         or each other. The returned IKSolution holds these same arrays.
 
     Returns
