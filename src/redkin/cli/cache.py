@@ -65,7 +65,8 @@ def compile_cmd(quiet):
     t_all = time.perf_counter()
     for name, dispatcher, sig in declared_kernels():
         t0 = time.perf_counter()
-        dispatcher.compile(sig)
+        if sig not in dispatcher.overloads:   # (in a process that has called it already, it is there)
+            dispatcher.compile(sig)
         dispatcher.disable_compile()
         if not quiet:
             click.echo(f"{name:32s} {time.perf_counter() - t0:6.1f} s")
