@@ -19,7 +19,7 @@ run: $(STAMP)
 test: $(STAMP)
 	.venv/bin/lint-imports
 	.venv/bin/mypy    # the typed public modules ([tool.mypy] in pyproject.toml)
-	$(PY) -m pytest -n 2 --durations=15    # two workers (pytest-xdist): the 2-core machine the brief plans for
+	$(PY) -m pytest -n 2 --dist loadfile --durations=15    # two workers (pytest-xdist), each file in one of them
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py
