@@ -2,6 +2,7 @@
 PY      := .venv/bin/python
 STAMP   := .venv/.installed
 OUT     ?= out
+PYTEST_ARGS ?=
 EXTRAS  := fast,sim,hardware,urdf,viewer,study,motion,docs,test
 
 .PHONY: run test bench screenshots docs dist clean
@@ -19,7 +20,7 @@ run: $(STAMP)
 test: $(STAMP)
 	.venv/bin/lint-imports
 	.venv/bin/mypy    # the typed public modules ([tool.mypy] in pyproject.toml)
-	$(PY) -m pytest -n 2 --dist loadfile --durations=15    # two workers (pytest-xdist), each file in one of them
+	$(PY) -m pytest --durations=15 $(PYTEST_ARGS)    # PYTEST_ARGS="-n 2 --dist loadfile": two workers (pytest-xdist)
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py
