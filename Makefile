@@ -2,6 +2,7 @@
 PY      := .venv/bin/python
 STAMP   := .venv/.installed
 OUT     ?= out
+PYTEST_ARGS ?=
 EXTRAS  := fast,sim,hardware,urdf,viewer,study,motion,docs,test
 
 .PHONY: run test bench screenshots docs dist clean
@@ -19,7 +20,7 @@ run: $(STAMP)
 test: $(STAMP)
 	.venv/bin/lint-imports
 	.venv/bin/mypy    # every module of the package ([tool.mypy] in pyproject.toml)
-	$(PY) -m pytest
+	$(PY) -m pytest --durations=15 $(PYTEST_ARGS)    # PYTEST_ARGS="-n 2 --dist loadfile": two workers (pytest-xdist)
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py

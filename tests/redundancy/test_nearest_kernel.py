@@ -15,6 +15,10 @@ from redkin._backend import nearest as NK
 from redkin.redundancy import ik_nearest
 from redkin.redundancy import nearest as N
 
+from offset_arms import ARM_IDS as OFFSET_IDS
+from offset_arms import ARMS as OFFSET_ARMS
+from offset_arms import configs, ref_position
+
 from .test_nearest import ARMS, GAP
 
 PI = math.pi
@@ -61,7 +65,8 @@ def test_the_kernels_cell_bound_is_a_lower_bound(name, norm):
                         D, Q, _ = prob.evaluate(np.zeros(x.size, int), np.full(x.size, k), x)
                         m = prob.m[0, k // 2]
                         lb, _ = NK._bound(a, b, D[0], D[-1], k, Q[0, 0] if k < 2 else np.nan,
-                                          Q[0, 0] if k >= 2 else np.nan, abs(m), prob.n[0, 0], l2, l3, l4,
+                                          Q[0, 0] if k >= 2 else np.nan, (m + arm.radial_offset) * (1 - 2 * (k // 2)),
+                                          arm.radial_offset, prob.n[0, 0], l2, l3, l4,
                                           s[0], w, cont, lo_l - 1e-6, hi_l + 1e-6, norm == "max", lo, hi, math.inf)
                         assert lb <= D.min() + 1e-12 * (1 + D.min()), (name, norm, k, a, b, lb, D.min())
                         checked += 1
@@ -81,7 +86,7 @@ def _agree(arm, P, S, norm, **kw):
     # within the stated bound, or (a feasible set narrower than ~1e-5 rad at a fully stretched elbow, where the
     # first-order bound's PAD of 1e-7 rad is all that applies; the twin too, see docs/redundancy.md) no worse
     assert np.all(a.gap[f] <= np.maximum(GAP[norm], 1.01 * b.gap[f])), np.nanmax(a.gap)
-    np.testing.assert_allclose(arm.position(a.q[f]), np.broadcast_to(P, S.shape[:-1] + (3,))[f], atol=1e-9)
+    np.testing.assert_allclose(ref_position(arm, a.q[f]), np.broadcast_to(P, S.shape[:-1] + (3,))[f], atol=1e-9)
     np.testing.assert_array_equal(a.status[~f], b.status[~f])
     return a, b
 
@@ -102,6 +107,18 @@ def test_the_kernel_agrees_with_the_vectorised_twin(name, norm):
     _agree(arm, P, S, norm)
     _agree(arm, P, S, norm, weights=[0.0, 2.0, 1.0, 0.5], eps_range=(2.5, 4.0), branches=[(1, 1), (-1, -1)])
     _agree(arm, P[:3], S[:3], norm, q1_hint=0.3, q2_hint=-0.2)
+
+
+@pytest.mark.parametrize("name", OFFSET_IDS)
+def test_the_kernel_agrees_with_the_twin_on_arms_with_offsets(name):
+    """Radial and lateral offsets and base transforms: the kernel's IK and cell bounds take the arm's a and d."""
+    arm = OFFSET_ARMS[name]
+    rng = np.random.default_rng(11)
+    lo, hi = arm.limits[:, 0], arm.limits[:, 1]
+    n = 12 if COMPILED else 4
+    P = ref_position(arm, configs(arm, n, 5))             # reachable targets: every one has a solution
+    a, _ = _agree(arm, P, rng.uniform(lo - 0.5, hi + 0.5, (n, 4)), "l2")
+    assert a.ok.all()
 
 
 @settings(max_examples=12 if COMPILED else 3, deadline=None, suppress_health_check=[HealthCheck.too_slow],

@@ -349,7 +349,7 @@ def ik_all(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, q1_hint: A
         the kernel's), or three writable arrays: ``q`` float64 (..., 4, 4),
         ``ok`` bool (..., 4), ``status`` uint8 (..., 4) (any layout that a
         reshape to (n, 4, 4) / (n, 4) can view; C-contiguous arrays are fine,
-        but their strided writes are slower). They must not overlap the inputs
+        but are written through one more copy). They must not overlap the inputs
         or each other. The returned IKSolution holds these same arrays.
 
     Returns

@@ -66,7 +66,9 @@ def compute(arms):
         jr = [R.joint_ranges(arm, P[i], (-2.0, 1.5)) for i in range(5, 25)]
         out[f"{name}_jr_lo"] = np.stack([j.lo for j in jr])
         out[f"{name}_jr_hi"] = np.stack([j.hi for j in jr])
-        ns = R.ik_nearest(arm, P[5:45], q[5:45])
+        # the vectorised search (the only one at 92bf3b5): the compiled kernel of issue 23 visits the cells in
+        # another order: it agrees within the certified gap, not bit for bit (tests/redundancy/test_nearest_kernel.py)
+        ns = R.ik_nearest(arm, P[5:45], q[5:45], _twin=True)
         out[f"{name}_nearest_q"], out[f"{name}_nearest_eps"] = ns.q, ns.eps
         out[f"{name}_tau"] = D.inverse_dynamics(arm, q[:200], qd, qdd)
         out[f"{name}_mass"] = D.mass_matrix(arm, q[:50])
