@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from . import NUMBA
+from . import NUMBA, kernel
 from . import ik as _ik
 from . import vmath as V
 
@@ -203,11 +203,11 @@ def cell_bound(a, b, Da, Db, v1, elbow, R, th, m, n, l2, l3, l4, s, w, cont, llo
     return max(lb1, lb2), spread
 
 
-def _measure(k, e, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont, norm_max, q):
+def _measure(k, e, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q):
     """The distance measure at eps on branch k (inf where the IK fails); q (4,) gets the joints. Returns (D, status)."""
     ew, lce, yp = _ik.eps_terms(z, e, l1, l4)
     b = k // 2
-    v = _ik.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d, 0.0)   # a = 0 (below)
+    v = _ik.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d, ar)
     if k % 2 == 0:
         q[0], q[1], q[2], q[3], st = v[0], v[1], v[2], v[3], v[4]
     else:
@@ -238,6 +238,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
     """
     l1, l2, l3, l4, s_tol, k1, k2, lim = _ik.kernel_consts(geo)
     d = _ik.lateral(geo, 12)
+    ar = _ik.radial(geo, 12)            # the radial offset a: the end point at m = base rho - a in the chain plane
     N = P.shape[0]
     # the depth-first stack: cell ends, end values, branch, interval
     sa = np.empty(STACK)
@@ -325,12 +326,12 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             cnt = max(1, int(math.ceil((b0 - a0) / CELL)))
             step = (b0 - a0) / cnt
             ep = a0
-            Dp, _ = _measure(k, ep, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont, norm_max, q)
+            Dp, _ = _measure(k, ep, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
             if Dp < U:
                 U, bestE, bestK, bestI = Dp, ep, k, i
             for c in range(cnt):
                 en = b0 if c == cnt - 1 else a0 + step * (c + 1)
-                Dn, _ = _measure(k, en, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont, norm_max,
+                Dn, _ = _measure(k, en, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max,
                                  q)
                 if Dn < U:
                     U, bestE, bestK, bestI = Dn, en, k, i
@@ -338,7 +339,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
                     sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = ep, en, Dp, Dn, k, i
                     top += 1
                 else:                            # no room: the cell's bound stands in for it
-                    lb, _ = _bound(ep, en, Dp, Dn, k, v1p, v1m, r, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
+                    lb, _ = _bound(ep, en, Dp, Dn, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
                                    lo, hi, INF)
                     lower = min(lower, lb)
                 ep, Dp = en, Dn
@@ -347,7 +348,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             top -= 1
             a0, b0, Da, Db, k, i = sa[top], sb[top], sda[top], sdb[top], sk[top], si[top]
             cut = U - (1e-30 + 1e-12 * U)
-            lb, spread = _bound(a0, b0, Da, Db, k, v1p, v1m, r, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
+            lb, spread = _bound(a0, b0, Da, Db, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
                                 lo, hi, cut)
             if not lb < cut:
                 continue
@@ -371,7 +372,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
                 width = max(width, h)
                 continue
             em = 0.5 * (a0 + b0)
-            Dm, _ = _measure(k, em, r, v1p if k < 2 else v1m, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w,
+            Dm, _ = _measure(k, em, r, v1p if k < 2 else v1m, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w,
                              cont, norm_max, q)
             if Dm < U:
                 U, bestE, bestK, bestI = Dm, em, k, i
@@ -396,28 +397,28 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         g = (math.sqrt(5.0) - 1.0) / 2.0
         gc = gb - g * (gb - ga)
         gd = ga + g * (gb - ga)
-        fc, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont, norm_max, q)
-        fd, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont, norm_max, q)
+        fc, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
+        fd, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
         for _ in range(24):
             if fc <= fd:
                 gb = gd
                 gd = gc
                 fd = fc
                 gc = gb - g * (gb - ga)
-                fc, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont,
+                fc, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
                                  norm_max, q)
             else:
                 ga = gc
                 gc = gd
                 fc = fd
                 gd = ga + g * (gb - ga)
-                fd, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont,
+                fd, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
                                  norm_max, q)
         if fc <= fd and fc < U:
             U, bestE = fc, gc
         elif fd < fc and fd < U:
             U, bestE = fd, gd
-        _, st = _measure(bestK, bestE, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, s, w, cont, norm_max, q)
+        _, st = _measure(bestK, bestE, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
         bound = min(Ubb - (1e-30 + 1e-12 * Ubb), lower)
         if norm_max:
             dist = U
@@ -430,9 +431,9 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             Q[t, j] = q[j]
 
 
-def _bound(a, b, Da, Db, k, v1p, v1m, r, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut):
+def _bound(a, b, Da, Db, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut):
     """:func:`cell_bound` for branch index k (base from k // 2, elbow from k % 2)."""
-    m = r if k < 2 else -r
+    m = (r if k < 2 else -r) - ar
     return cell_bound(a, b, Da, Db, v1p if k < 2 else v1m, 1.0 if k % 2 == 0 else -1.0, math.hypot(m, nn),
                       math.atan2(nn, m), m, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut)
 
@@ -485,5 +486,6 @@ if NUMBA is not None:
     _mod_tau, _range_distance, _range_far, _c3, _alpha, cell_bound, _measure, _bound, _add = (
         NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, cell_bound, _measure,
                                        _bound, _add))
-    nearest_compiled = NUMBA.njit(**_jit)(nearest_kernel)
-    fit_seeds_compiled = NUMBA.njit(**_jit)(fit_seeds)
+    nearest_compiled = kernel("d2 d2 d1 d1 d1 d1 ?1 d1 d1 ? ?1 d1 d1 d1 q1 ?2 d1w d1w d1w q1w d2w B1w", **_jit)(
+        nearest_kernel)
+    fit_seeds_compiled = kernel("d2w d1 d1 ?1 d1w d1w ? ?", **_jit)(fit_seeds)

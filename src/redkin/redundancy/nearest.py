@@ -507,8 +507,7 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
     P = np.ascontiguousarray(np.broadcast_to(P, shape + (3,)).reshape(N, 3))
     lim = arm.limits
     cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
-    # the kernel's planar reach is rho, -rho per base: an arm with a radial offset (m = base rho - a) takes the twin
-    compiled = NK.nearest_compiled is not None and not _twin and arm.radial_offset == 0.0
+    compiled = NK.nearest_compiled is not None and not _twin
 
     def hint(v, j):
         if v is None:
@@ -516,12 +515,13 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
         h = np.asarray(v, dtype=float)
         if not np.all(np.isfinite(h)):
             raise ValueError(f"q{j + 1}_hint contains NaN or infinity")
-        return np.ascontiguousarray(np.broadcast_to(h, shape).reshape(N), dtype=float)
+        return np.array(np.broadcast_to(h, shape).reshape(N), dtype=float)   # a writable copy (fit_seeds writes)
 
     if compiled:                                          # the seeds fitted and the default hints in one pass
         S = np.array(np.broadcast_to(S, shape + (4,)).reshape(N, 4), dtype=float, order="C")
         H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
-        NK.fit_seeds_compiled(S, lim[:, 0], lim[:, 1], cont, H1, H2, q1_hint is not None,  # type: ignore[misc]
+        NK.fit_seeds_compiled(S, np.ascontiguousarray(lim[:, 0]), np.ascontiguousarray(lim[:, 1]),  # type: ignore[misc]
+                              cont, H1, H2, q1_hint is not None,
                               q2_hint is not None)      # (None only without Numba, and compiled is False then)
     else:
         S = _seed_into_limits(arm, np.broadcast_to(S, shape + (4,)).reshape(N, 4), cont)
@@ -555,7 +555,7 @@ def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
         np.array([1.0, restrict[0][0], restrict[0][1]])
     dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
     K, status = np.empty(N, dtype=np.int64), np.empty(N, dtype=np.uint8)
-    NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P)), np.ascontiguousarray(S), H1,
+    NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), np.ascontiguousarray(S), H1,
                         np.ascontiguousarray(H2, dtype=float), arm.packed, w, cont, lim[:, 0] - 1e-6,
                         lim[:, 1] + 1e-6, norm == "max", allowed, rs, np.ascontiguousarray(alo),
                         np.ascontiguousarray(ahi), np.ascontiguousarray(rows), np.ascontiguousarray(aok),
