@@ -41,13 +41,22 @@ def free_port():
         return s.getsockname()[1]
 
 
+def _sigint_as_a_terminal_gives_it():
+    """In the child: SIGINT unblocked and at its default disposition, as a shell starts a command. An ignored or
+    blocked SIGINT is inherited across exec, so a test process that left one so (the suite's earlier tests)
+    would make the viewer deaf to Ctrl-C (seen in full-suite runs: the viewer killed after 60 s, exit -9)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @contextlib.contextmanager
 def viewer_process(*args, port=None, timeout=30.0):
     """``python -m redkin view --port <free> ARGS`` in a subprocess; yields (url, process); stops it (SIGINT)."""
     port = port or free_port()
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "redkin", "view", "--port", str(port), *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=_sigint_as_a_terminal_gives_it)
     try:
         seen = []
         for _ in range(5):                          # a loaded arm's line (--urdf) comes first, then the URL
