@@ -90,13 +90,21 @@ def test_search_finds_redundant_range_and_its_api_entry(site, tmp_path):
             page.goto(f"{url}/index.html")
             page.screenshot(path=str(tmp_path / "home.png"))
             page.locator("label.md-search__icon, .md-search__input").first.click()
-            page.locator("input.md-search__input").fill("redundant_range")
+            # Material builds the search index in a worker and answers key events: wait until the
+            # result meta leaves "Initializing search", then type (a bare fill() sends no keyup and
+            # is answered only if the worker happens to become ready after it). The waits are long
+            # because a loaded 2-core machine takes tens of seconds here.
+            meta = page.locator(".md-search-result__meta")
+            page.wait_for_function(
+                "el => el && el.textContent && !/initializ/i.test(el.textContent)",
+                arg=meta.element_handle(timeout=60_000), timeout=120_000)
+            page.locator("input.md-search__input").press_sequentially("redundant_range")
             hit = page.locator(".md-search-result__item a", has_text="redundant_range").first
-            hit.wait_for(timeout=30_000)
+            hit.wait_for(timeout=60_000)
             hit.click()
-            page.wait_for_url(re.compile(r"api/redundancy\.html"), timeout=30_000)
+            page.wait_for_url(re.compile(r"api/redundancy\.html"), timeout=60_000)
             entry = page.locator('[id="redkin.redundancy.redundant_range"]')
-            entry.wait_for(timeout=30_000)
+            entry.wait_for(timeout=60_000)
             section = entry.locator("xpath=following-sibling::div[contains(@class, 'doc-contents')][1]")
             signature = page.locator(".doc-signature", has_text="redundant_range(").first
             assert "arm" in signature.inner_text()
