@@ -6,6 +6,11 @@ The mesh is built once per link along +z, from z = 0 to z = length; a frame
 (:func:`segment_frame`) puts it between the joints, so that moving the arm
 only sends a new position and quaternion per link.
 
+The bodies drawn are :func:`arm_segments`: the column along the yaw axis up
+to the shoulder's height, the offset from the yaw axis to the shoulder (a
+radial offset a and a lateral offset d; none on the paper's arm), then the
+links.
+
 Radii (m): :func:`link_radii`, one per drawn body (the column O-A and the
 links A-B, B-C, ...), are the arm's own collision radii ``arm.link_radii`` (for
 the PowerCube: the SCHUNK module sizes, :data:`redkin.models.arm.POWERCUBE_LINK_RADII`;
@@ -18,7 +23,7 @@ import math
 
 import numpy as np
 
-__all__ = ["link_radii", "capsule_mesh", "segment_frame", "quat_from_z"]
+__all__ = ["link_radii", "capsule_mesh", "segment_frame", "quat_from_z", "arm_segments"]
 
 def link_radii(arm) -> tuple:
     """The radii (m) the viewer draws the column and the links with: the arm's capsule radii ``arm.link_radii``.
@@ -123,3 +128,36 @@ def segment_frame(a, b):
     """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     return a.copy(), quat_from_z(b - a), float(np.linalg.norm(b - a))
+
+
+def arm_segments(arm, points):
+    """The drawn bodies of an arm: its column, its offset to the shoulder and its links, as segments (m).
+
+    Parameters
+    ----------
+    arm : ArmModel
+    points : array_like, (..., n + 2, 3)
+        m; the chain points O, A, B, ..., D of :func:`redkin.kinematics.joint_positions` (link frame).
+
+    Returns
+    -------
+    ndarray, (..., n + 2, 2, 3)
+        m; segment 0 the column from the base origin O up the yaw axis by l1 to the point O' level with the
+        shoulder A (``O' = O + ((A - O) . z) z``, z the yaw axis, the base transform's third column), segment 1
+        the offset O'-A (length ``hypot(a, d)``: zero on an arm without radial or lateral offset), then the
+        links A-B, B-C, ..., C-D. The column stands still; the offset turns with q1.
+
+    Examples
+    --------
+    >>> from redkin.models import ArmModel
+    >>> from redkin.kinematics import joint_positions
+    >>> arm = ArmModel(0.3, (0.3, 0.3, 0.2), radial_offset=0.03)
+    >>> arm_segments(arm, joint_positions(arm, [0, 0, 0, 0]))[:2].round(12).tolist()
+    [[[0.0, 0.0, 0.0], [0.0, 0.0, 0.3]], [[0.0, 0.0, 0.3], [0.03, 0.0, 0.3]]]
+    """
+    P = np.asarray(points, dtype=float)
+    z = np.array([0.0, 0.0, 1.0]) if arm.base_transform is None else np.asarray(arm.base_transform)[:3, 2]
+    O, A = P[..., 0, :], P[..., 1, :]
+    top = O + np.einsum("...i,i->...", A - O, z)[..., None] * z
+    ends = np.concatenate([O[..., None, :], top[..., None, :], P[..., 1:, :]], axis=-2)
+    return np.stack([ends[..., :-1, :], ends[..., 1:, :]], axis=-2)

@@ -298,16 +298,20 @@ class Viewer:
         reach = arm.reach + arm.base_height
         sc.add_grid("/floor", width=2 * reach, height=2 * reach, cell_size=0.1, section_size=0.5,
                     plane="xy", position=(0.0, 0.0, 0.0))
-        col = np.asarray(kinematics.joint_positions(arm, np.zeros(len(arm.links) + 1)))[:2]    # O and A (offsets)
-        v, f = shapes.capsule_mesh(r[0], float(np.linalg.norm(col[1] - col[0])))
-        self._column = sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN)
-        self._offsets = arm.has_offsets
-        if self._offsets:                                  # the column O-A leans and turns with q1 (issue 20)
-            self._column.position, self._column.wxyz, _ = shapes.segment_frame(col[0], col[1])
+        # the column up the yaw axis (it stands still), then the offset a, d to the shoulder (turns with q1)
+        col, off = shapes.arm_segments(arm, kinematics.joint_positions(arm, np.zeros(len(arm.links) + 1)))[:2]
+        pos, wxyz, length = shapes.segment_frame(*col)
+        v, f = shapes.capsule_mesh(r[0], length)
+        self._column = [sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN, position=pos, wxyz=wxyz)]
+        length = float(np.linalg.norm(off[1] - off[0]))
+        if length > 0.0:
+            v, f = shapes.capsule_mesh(r[0], length)
+            self._column.append(sc.add_mesh_simple("/arm/offset", v, f, color=_COLUMN))
         self._links = []
         for k, length in enumerate(arm.links):
             v, f = shapes.capsule_mesh(r[k + 1], length)
             self._links.append(sc.add_mesh_simple(f"/arm/link{k + 2}", v, f, color=_LINK))
+        self._moving = [(1, h) for h in self._column[1:]] + [(k + 2, h) for k, h in enumerate(self._links)]
         self._joints = [sc.add_icosphere(f"/arm/joint{k}", radius=max(r[k - 1], r[k]) * 1.15, color=_JOINT,
                                          subdivisions=2) for k in range(1, len(arm.links) + 1)]
         self._tool = sc.add_icosphere("/arm/tool", radius=0.018, color=(250, 176, 5), subdivisions=2)
@@ -519,11 +523,9 @@ class Viewer:
             pts = pose.points_free if np.isfinite(pose.points_free).all() else \
                 (None if self._last_ok is None else self._last_ok.points)
             if pts is not None:
-                if self._offsets:
-                    self._column.position, self._column.wxyz, _ = shapes.segment_frame(pts[0], pts[1])
-                for k, h in enumerate(self._links):
-                    pos, wxyz, _ = shapes.segment_frame(pts[k + 1], pts[k + 2])
-                    h.position, h.wxyz = pos, wxyz
+                seg = shapes.arm_segments(arm, pts)
+                for k, h in self._moving:                    # the offset (if any) and the links
+                    h.position, h.wxyz, _ = shapes.segment_frame(*seg[k])
                 for k, h in enumerate(self._joints):
                     h.position = pts[k + 1]
                 self._tool.position = pts[-1]
@@ -531,7 +533,8 @@ class Viewer:
                 c = pose.link_clearance[k + 1]
                 h.color = _BAD if (not pose.ok or c < 0) else _NEAR if c < self.margin else _LINK
             c0 = pose.link_clearance[0]
-            self._column.color = _BAD if c0 < 0 else _NEAR if c0 < self.margin else _COLUMN
+            for h in self._column:
+                h.color = _BAD if c0 < 0 else _NEAR if c0 < self.margin else _COLUMN
             if source != "gizmo":
                 self._target.position = state.p
             self._p.value = tuple(round(v, 6) for v in state.p)
