@@ -122,7 +122,6 @@ def test_bad_urdf(capsys, tmp_path):
              (["--urdf", str(bad)], ["--urdf"]),
              (["--urdf", str(DATA / "powercube_5link.urdf"), "--scene", str(scene)], ["--scene", "3 planar links",
                                                                                        "has 5"]),
-             (["--urdf", str(DATA / "powercube_5link.urdf"), "--traj", "eq43"], ["--traj", "3 planar links"]),
              (["--urdf", four, "--tip", "nowhere"], ["tip link 'nowhere'"]),
              (["--urdf", four, "--lock", "x"], ["--lock must be NAME=VALUE"]),
              (["--urdf", four, "--limits", "lwa"], ["--limits is for the PowerCube"]),
@@ -182,3 +181,56 @@ def test_traj_with_a_non_finite_joint_value_is_refused(capsys, tmp_path, value, 
     rc, out, err = call(capsys, "view", "--traj", str(f), "--port", "1")
     one_error_line(rc, err, "--traj", *words)
     assert out == ""
+
+
+def four_link_traj(tmp_path):
+    """The 5-link URDF with its last joint locked (a 4-link arm), eq44 tracked, written as q.csv (track --out)."""
+    import redkin
+    from redkin import paths
+    from redkin.models.urdf import DATA
+    arm = redkin.from_urdf(DATA / "powercube_5link.urdf", lock={"arm_6_joint": 0.0})
+    tr = arm.track(paths.eq44(), 0.05)
+    assert tr.valid.all()
+    tr.to_csv(tmp_path / "q.csv")
+    return ["--urdf", str(DATA / "powercube_5link.urdf"), "--lock", "arm_6_joint=0"], tr
+
+
+def test_traj_of_a_four_link_arm_plays(capsys, monkeypatch, tmp_path):
+    """``view --urdf ... --traj q.csv`` on an arm of 4 planar links: served, at the file's first sample, and its
+    samples reach the path (the loaded arm's FK)."""
+    import numpy as np
+    from redkin.viz import viewer
+    args, tr = four_link_traj(tmp_path)
+    seen = {}
+    monkeypatch.setattr(viewer.Viewer, "wait", lambda self: seen.update(v=self, pose=self.pose))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    rc, out, err = call(capsys, "view", *args, "--traj", str(tmp_path / "q.csv"), "--port", str(port))
+    assert rc == 0, err
+    v = seen["v"]
+    assert v.arm.n_links == 4 and v.traj.q.shape == tr.q.shape and np.abs(v.traj.q - tr.q).max() < 1e-12
+    assert seen["pose"].state.sample == 0 and len(v._phis) == 2
+    for i in (0, 17, tr.t.size - 1):
+        v.show_sample(i)
+        assert np.abs(v.pose.points[-1] - tr.p[i]).max() < 1e-9
+
+
+def test_traj_that_does_not_fit_the_arm_is_refused(capsys, tmp_path):
+    """A trajectory of another arm (fewer or more joints) or with a NaN joint value: exit 2, one line."""
+    import redkin
+    from redkin import paths
+    args, tr = four_link_traj(tmp_path)
+    three = tmp_path / "q3.csv"
+    redkin.powercube().track(paths.eq43(), 0.05).to_csv(three)
+    nan = tmp_path / "q_nan.csv"
+    lines = (tmp_path / "q.csv").read_text().splitlines()
+    row = lines[5].split(",")
+    row[3] = "nan"                                                   # q3 of sample 4
+    nan.write_text("\n".join(lines[:5] + [",".join(row)] + lines[6:]) + "\n")
+    for a, f, words in [(args, three, ["--traj", "no column 'q5'"]),
+                        ([], tmp_path / "q.csv", ["--traj", "5 joints", "this arm has 4"]),
+                        (args, nan, ["--traj", "sample 4", "q3 is nan"])]:
+        rc, out, err = call(capsys, "view", *a, "--traj", str(f), "--port", "1")
+        one_error_line(rc, err, *words)
+        assert out == ""

@@ -174,3 +174,40 @@ def test_an_arm_with_offsets_keeps_its_end_point(tmp_path):
     img = np.asarray(Image.open(tmp_path / "offset.png").convert("RGB"), dtype=float)
     scene = img[:, :600]
     assert ((scene[..., 2] > scene[..., 0] + 60) & (scene[..., 2] > 120)).sum() > 1000      # the links are drawn
+
+
+def test_cli_plays_a_four_link_trajectory(tmp_path):
+    """``view --urdf powercube_5link.urdf --lock arm_6_joint=0 --traj q.csv`` (an arm of 4 planar links, eq44 tracked
+    and written as track --out writes it): the page starts at sample 0; "play" advances it through the file's
+    samples (each the file's q, whose end point, by an FK written here, is the file's path point); "pause" stops."""
+    import redkin
+    from redkin import paths
+    from redkin.models.urdf import DATA
+    arm = redkin.from_urdf(DATA / "powercube_5link.urdf", lock={"arm_6_joint": 0.0})
+    tr = arm.track(paths.eq44(), 0.05)
+    assert tr.valid.all() and arm.n_links == 4
+    tr.to_csv(tmp_path / "q.csv")
+    links = (0.30, 0.25, 0.20, 0.25)                                # l5 + l6 with joint 6 locked straight
+    with B.viewer_process("--urdf", str(DATA / "powercube_5link.urdf"), "--lock", "arm_6_joint=0",
+                          "--traj", str(tmp_path / "q.csv")) as (url, proc), \
+            B.browser_page(960, 640) as (page, external):
+        page.goto(url)
+        s0 = B.read_state(page)
+        assert s0["n_links"] == 4 and s0["sample"] == 0 and len(s0["phi"]) == 2
+        play = page.get_by_role("button", name="play")
+        seen = [B.click_and_wait(page, play.click, s0)]
+        for _ in range(2):
+            seen.append(B.wait_state_change(page, seen[-1]))
+        for s in seen:
+            i = s["sample"]
+            assert i is not None and s["t"] == pytest.approx(float(tr.t[i]))
+            assert np.abs(np.array(s["q"]) - tr.q[i]).max() < 1e-12
+            assert np.abs(end_point_n(s["q"], links) - tr.p[i]).max() < 1e-9
+        assert len({s["sample"] for s in seen}) >= 2                  # it moves through the samples
+        page.get_by_role("button", name="pause").click()
+        page.wait_for_timeout(1500)                                   # the last play frame may still arrive
+        held = B.read_state(page)
+        page.wait_for_timeout(1500)
+        assert B.read_state(page)["sample"] == held["sample"]        # paused
+        assert external == []
+    assert proc.returncode in (0, 130)

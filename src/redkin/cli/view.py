@@ -40,7 +40,7 @@ def load_arm(limits, urdf_file, base, tip, lock, tol=None):
 
 def load_trajectory(arm, spec, convention=None):
     """``--traj``: eq43 / eq44 (tracked with the default policy) or a q CSV (``Trajectory.from_csv``, in the
-    ``--convention`` given, default the one its header has)."""
+    ``--convention`` given, default the one its header has) of this arm's 1 + n joints (any n)."""
     from ..planning import Trajectory
     from ..planning import paths as P
     from .. import planning as T
@@ -52,8 +52,15 @@ def load_trajectory(arm, spec, convention=None):
         raise click.UsageError(f"--traj must be eq43, eq44 or a CSV file of q; no file {spec!r}")
     try:
         tr = Trajectory.from_csv(spec, arm, convention=convention)
+        joints = _joint_columns(spec)
     except UnicodeDecodeError:
         raise click.UsageError(f"--traj {spec!r} is not a text CSV file") from None
+    except ValueError as e:
+        raise click.UsageError(f"--traj: {e}") from None
+    nj = arm.n_links + 1
+    if joints and joints != nj:                              # from_csv reads q1..q{nj} and would drop the rest
+        raise click.UsageError(f"--traj {spec}: a trajectory of {joints} joints (q1..q{joints}); this arm has "
+                               f"{nj} (q1..q{nj})")
     bad = ~np.isfinite(tr.q)                                 # what play refuses, the viewer refuses too
     if bad.any() or not np.isfinite(tr.t).all():
         i = int(np.flatnonzero(bad.any(axis=1) | ~np.isfinite(tr.t))[0])
@@ -61,6 +68,18 @@ def load_trajectory(arm, spec, convention=None):
         value = tr.t[i] if what == "t" else tr.q[i, int(what[1:]) - 1]
         raise click.UsageError(f"--traj {spec}: sample {i} (t = {tr.t[i]:g} s): {what} is {value:g}")
     return tr
+
+
+def _joint_columns(path):
+    """The number of model-convention joint columns (q1, q2, ...) in the CSV header of ``path`` (0: none)."""
+    import csv
+    import re
+    with open(path, newline="", encoding="utf-8-sig") as fh:
+        for row in csv.reader(fh):
+            if row and any(c.strip() for c in row) and not row[0].lstrip().startswith("#"):
+                ks = [int(m.group(1)) for c in row if (m := re.fullmatch(r"\s*q(\d+)\s*(\[.*\])?\s*", c))]
+                return max(ks, default=0)
+    return 0
 
 
 @main.command("view", context_settings=CTX)
@@ -104,8 +123,6 @@ def view_cmd(limits, urdf_file, base, tip, lock, tol, scene_file, margin, traj, 
         check_scene(arm, scene_file)                          # before reading the file: the arm may take none
     except ValueError as e:
         raise click.UsageError(f"--{e}") from None
-    if traj is not None and arm.n_links != 3:      # kept as it was; Viewer(traj=) plays back any n
-        raise click.UsageError(f"--traj needs an arm of 3 planar links (the eps playback); this arm has {arm.n_links}")
     scene = None if scene_file is None else load_scene(scene_file)
     if convention is not None and (traj is None or traj in ("eq43", "eq44")):
         raise click.UsageError("--convention is for a --traj CSV file")
