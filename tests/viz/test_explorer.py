@@ -318,15 +318,7 @@ def test_best_eps_respects_the_scene():
     assert X.best_state(LWA, s0, "manipulability", blocked) is None
 
 
-def test_translated_obstacles_and_moving_ones_at_the_state_time():
-    box = redkin.Box((0.0, 0.5, 0.2), (0.1, 0.1, 0.2), rotation=[[0, -1, 0], [1, 0, 0], [0, 0, 1]])
-    moved = X.translated(box, (0.1, 0, 0))
-    assert moved.center == (0.1, 0.5, 0.2) and moved.rotation == box.rotation and moved.half_extents == box.half_extents
-    cap = X.translated(redkin.Capsule((0, 0, 0), (0, 0, 0.5), 0.03), (1, 2, 3))
-    assert cap.p0 == (1.0, 2.0, 3.0) and cap.p1 == (1.0, 2.0, 3.5)
-    assert X.translated(redkin.Plane((0, 0, 1), 0.1), (5, 5, 0.2)).offset == pytest.approx(0.3, abs=1e-15)
-    with pytest.raises(TypeError):
-        X.translated("ball", (0, 0, 0))
+def test_moving_obstacles_at_the_state_time():
     # a ball sliding along +y reaches the arm at t = 2 s: the clearance at t is the static ball's at its place then
     slide = redkin.Sphere((0.3, -0.1, 0.62), 0.06, motion=redkin.obstacles.Linear((0, 0.05, 0)))
     state = X.ViewState(TARGETS[0], -0.7, (1, -1), t=2.0)

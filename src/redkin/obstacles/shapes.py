@@ -20,6 +20,7 @@ True
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -179,9 +180,44 @@ class Shape:
     def _motion_dict(self):
         return {} if self.motion is None else {"motion": self.motion.to_dict()}
 
+    #: False for a half-space (a Plane): it has no centre to hold and reaches every distance.
+    bounded: ClassVar[bool] = True
+
+    def anchor(self) -> FloatArray:
+        """The shape's reference point (m, (3,)), without its motion (at time t: ``anchor() + shift(t)``):
+        a sphere's or box's center, a capsule's midpoint, a plane's foot (the point of its boundary
+        nearest the origin). The viewer puts an obstacle's gizmo there."""
+        raise NotImplementedError(f"{type(self).__name__} has no anchor")
+
+    def translated(self, d: ArrayLike) -> Shape:
+        """The shape moved by ``d`` (m, (3,)): the same kind, size, rotation and motion, shifted (a new value).
+
+        Examples
+        --------
+        >>> Sphere((0.3, 0.0, 0.5), 0.05).translated((0.0, 0.1, 0.0)).center
+        (0.3, 0.1, 0.5)
+        """
+        raise NotImplementedError(f"{type(self).__name__} cannot be translated")
+
+
+class _Centred(Shape):
+    """A shape placed by its ``center`` (Sphere, Box)."""
+
+    center: tuple
+
+    def center_at(self, t: ArrayLike | None = None) -> FloatArray:
+        """Center (m) at times t (s), ``shape(t) + (3,)``."""
+        return np.array(self.center) + self.shift(t)
+
+    def anchor(self) -> FloatArray:
+        return np.array(self.center, dtype=float)
+
+    def translated(self, d: ArrayLike) -> Shape:
+        return dataclasses.replace(self, center=tuple(self.anchor() + _vec(d, "d")))  # type: ignore[type-var]  # a dataclass
+
 
 @dataclass(frozen=True)
-class Sphere(Shape):
+class Sphere(_Centred):
     """A ball: ``center`` (3,) m, ``radius`` >= 0 m.
 
     Examples
@@ -195,10 +231,6 @@ class Sphere(Shape):
     motion: Linear | Waypoints | None = None
     kind: ClassVar[str] = "sphere"
     _CHECKS: ClassVar[dict] = {"center": _vec, "radius": _radius, "motion": _motion}
-
-    def center_at(self, t: ArrayLike | None = None) -> FloatArray:
-        """Center (m) at times t (s), ``shape(t) + (3,)``."""
-        return np.array(self.center) + self.shift(t)
 
     def to_dict(self) -> dict:
         return {"type": self.kind, "center": list(self.center), "radius": self.radius, **self._motion_dict()}
@@ -230,13 +262,27 @@ class Capsule(Shape):
         o = self.shift(t)
         return np.array(self.p0) + o, np.array(self.p1) + o
 
+    def anchor(self) -> FloatArray:
+        """The midpoint of p0-p1 (m, (3,)).
+
+        Examples
+        --------
+        >>> Capsule((0, 0, 0), (0, 0, 0.5), 0.03).anchor().tolist()
+        [0.0, 0.0, 0.25]
+        """
+        return 0.5 * (np.array(self.p0) + np.array(self.p1))
+
+    def translated(self, d: ArrayLike) -> Capsule:
+        v = np.array(_vec(d, "d"))
+        return dataclasses.replace(self, p0=tuple(np.array(self.p0) + v), p1=tuple(np.array(self.p1) + v))
+
     def to_dict(self) -> dict:
         return {"type": self.kind, "p0": list(self.p0), "p1": list(self.p1), "radius": self.radius,
                 **self._motion_dict()}
 
 
 @dataclass(frozen=True)
-class Box(Shape):
+class Box(_Centred):
     """A box: ``center`` (3,) m, ``half_extents`` (3,) m (each >= 0) along its axes, ``rotation`` (3, 3).
 
     ``rotation``'s columns are the box's axes in the base frame (a proper
@@ -255,9 +301,6 @@ class Box(Shape):
     kind: ClassVar[str] = "box"
     _CHECKS: ClassVar[dict] = {"center": _vec, "half_extents": _half_extents, "rotation": _rotation,
                                "motion": _motion}
-
-    def center_at(self, t: ArrayLike | None = None) -> FloatArray:
-        return np.array(self.center) + self.shift(t)
 
     def to_dict(self) -> dict:
         d = {"type": self.kind, "center": list(self.center), "half_extents": list(self.half_extents)}
@@ -279,6 +322,7 @@ class Plane(Shape):
     normal: tuple
     offset: float = 0.0
     kind: ClassVar[str] = "plane"
+    bounded: ClassVar[bool] = False
 
     def __post_init__(self):
         n = np.array(_vec(self.normal, "normal"))
@@ -300,3 +344,23 @@ class Plane(Shape):
 
     def to_dict(self) -> dict:
         return {"type": self.kind, "normal": list(self.normal), "offset": self.offset}
+
+    def anchor(self) -> FloatArray:
+        """The foot of the plane, ``offset * normal`` (m, (3,)): its boundary's point nearest the origin.
+
+        Examples
+        --------
+        >>> Plane((0, 0, 1), 0.2).anchor().tolist()
+        [0.0, 0.0, 0.2]
+        """
+        return np.array(self.normal) * self.offset
+
+    def translated(self, d: ArrayLike) -> Plane:
+        """The plane moved by ``d`` (m): along its normal only (its offset grows by ``normal . d``).
+
+        Examples
+        --------
+        >>> round(Plane((0, 0, 1), 0.1).translated((5.0, 5.0, 0.2)).offset, 12)
+        0.3
+        """
+        return dataclasses.replace(self, offset=self.offset + float(np.dot(self.normal, _vec(d, "d"))))

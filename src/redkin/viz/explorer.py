@@ -21,8 +21,8 @@ collision-free eps intervals of the branch (:func:`redkin.obstacles.freeset.free
 ``Pose.free_intervals``) and the clearance of the pose
 (:func:`redkin.obstacles.clearance`, ``Pose.clearance`` and per body
 ``Pose.link_clearance``); moving obstacles are where they are at the state's
-time ``t`` (s). :func:`translated` and :func:`anchor` are what the viewer's
-obstacle gizmos use to move a static obstacle.
+time ``t`` (s). The viewer's obstacle gizmos move a static obstacle with the
+shape's own ``anchor()`` and ``translated(d)``.
 """
 from __future__ import annotations
 
@@ -35,14 +35,14 @@ import numpy as np
 from .._numeric import wrap
 from ..kinematics import forward, inverse
 from ..kinematics.nlink import branch_of_n
-from ..obstacles import Box, Capsule, Plane, Sphere, clearances
+from ..obstacles import clearances
 from ..planning.objectives import FULL_TURN, margins
 from .tracks import feasible_intervals, free_intervals, scene_error, space, track_segments
 
 __all__ = ["limit_margin", "ViewState", "Pose", "JointBar", "initial_state", "eps_from_slider", "slider_from_eps", "solve",
            "feasible_intervals", "track_segments", "joint_bars", "best_state", "sample_state", "sample_pose",
            "sample_at", "state_dict", "free_q", "DEFAULT_TARGET", "DEFAULT_BRANCH", "OBJECTIVE_LABELS",
-           "free_intervals", "translated", "anchor", "CLEARANCE_LABEL", "check_scene"]
+           "free_intervals", "CLEARANCE_LABEL", "check_scene"]
 
 #: The first target shown: D1 of the paper's Fig. 11 (m).
 DEFAULT_TARGET = (0.45, 0.0, 0.35)
@@ -386,43 +386,6 @@ def best_state(arm, state: ViewState, objective, scene=None, margin=0.0) -> View
     _check(arm, state)
     phi = space(arm).best(arm, state.p, state.phi, state.branch, objective, scene, margin, state.t)
     return None if phi is None else dataclasses.replace(state, phi=phi, sample=None)
-
-
-def anchor(shape) -> np.ndarray:
-    """Where an obstacle's gizmo sits (m, (3,)): a sphere's or box's center, a capsule's midpoint, a plane's foot.
-
-    Without the motion: a moving obstacle's anchor at time t is ``anchor + shape.shift(t)``.
-
-    Examples
-    --------
-    >>> anchor(Capsule((0, 0, 0), (0, 0, 0.5), 0.03)).tolist(), anchor(Plane((0, 0, 1), 0.2)).tolist()
-    ([0.0, 0.0, 0.25], [0.0, 0.0, 0.2])
-    """
-    if isinstance(shape, Capsule):
-        return 0.5 * (np.array(shape.p0) + np.array(shape.p1))
-    if isinstance(shape, Plane):
-        return np.array(shape.normal) * shape.offset
-    return np.array(shape.center, dtype=float)
-
-
-def translated(shape, d):
-    """The obstacle moved by ``d`` (m, (3,)): the same shape, size, rotation and motion, shifted (a new value).
-
-    A plane moves along its normal only (its offset grows by ``normal . d``).
-
-    Examples
-    --------
-    >>> translated(Sphere((0.3, 0, 0.5), 0.05), (0, 0.1, 0)).center
-    (0.3, 0.1, 0.5)
-    """
-    d = np.asarray(d, dtype=float).reshape(3)
-    if isinstance(shape, Capsule):
-        return dataclasses.replace(shape, p0=tuple(np.array(shape.p0) + d), p1=tuple(np.array(shape.p1) + d))
-    if isinstance(shape, Plane):
-        return dataclasses.replace(shape, offset=shape.offset + float(np.dot(shape.normal, d)))
-    if isinstance(shape, (Sphere, Box)):
-        return dataclasses.replace(shape, center=tuple(np.array(shape.center) + d))
-    raise TypeError(f"shape must be a Sphere, Capsule, Box or Plane, got {shape!r}")
 
 
 # -- trajectory playback ---------------------------------------------------------------------

@@ -22,6 +22,7 @@ Examples
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -53,33 +54,49 @@ def _label(tr):
     return name
 
 
-def _draw_shape(ax, shape, t, box):
-    """One obstacle on a 3-D Axes (cm), where it is at time t (s); planes clipped to ``box`` (x0, x1, y0, y1)."""
+_KW = dict(color="tab:red", alpha=0.35, linewidth=0, shade=True)
+
+
+@functools.singledispatch
+def _draw_shape(shape, ax, t, box):
+    """One obstacle on a 3-D Axes (cm), where it is at time t (s); planes clipped to ``box`` (x0, x1, y0, y1).
+    One function per shape type."""
+    raise TypeError(f"cannot draw {shape!r}")
+
+
+@_draw_shape.register
+def _(shape: Sphere, ax, t, box):
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
-    kw = dict(color="tab:red", alpha=0.35, linewidth=0, shade=True)
-    if isinstance(shape, Sphere):
-        c = _CM * shape.center_at(t)
-        r = _CM * shape.radius
-        ax.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v), **kw)
-    elif isinstance(shape, Capsule):
-        a, b = (_CM * x for x in shape.ends_at(t))
-        ax.plot(*np.stack([a, b]).T, color="tab:red", lw=max(2.0, 2 * _CM * shape.radius), alpha=0.5,
-                solid_capstyle="round")
-    elif isinstance(shape, Box):
-        c, h, R = _CM * shape.center_at(t), _CM * np.array(shape.half_extents), np.array(shape.rotation)
-        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
-        P = c + corners @ R.T
-        for i in range(8):
-            for j in range(i + 1, 8):
-                if np.sum(np.abs(np.array([(i >> 2) & 1, (i >> 1) & 1, i & 1]) -
-                                 np.array([(j >> 2) & 1, (j >> 1) & 1, j & 1]))) == 1:
-                    ax.plot(*P[[i, j]].T, color="tab:red", lw=1.5, alpha=0.8)
-    elif isinstance(shape, Plane):
-        n, d = np.array(shape.normal), _CM * shape.offset
-        x0, x1, y0, y1 = box
-        if abs(n[2]) > 1e-6:
-            X, Y = np.meshgrid([x0, x1], [y0, y1])
-            ax.plot_surface(X, Y, (d - n[0] * X - n[1] * Y) / n[2], color="tab:red", alpha=0.12, linewidth=0)
+    c, r = _CM * shape.center_at(t), _CM * shape.radius
+    ax.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v), **_KW)
+
+
+@_draw_shape.register
+def _(shape: Capsule, ax, t, box):
+    a, b = (_CM * x for x in shape.ends_at(t))
+    ax.plot(*np.stack([a, b]).T, color="tab:red", lw=max(2.0, 2 * _CM * shape.radius), alpha=0.5,
+            solid_capstyle="round")
+
+
+@_draw_shape.register
+def _(shape: Box, ax, t, box):
+    c, h, R = _CM * shape.center_at(t), _CM * np.array(shape.half_extents), np.array(shape.rotation)
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
+    P = c + corners @ R.T
+    for i in range(8):
+        for j in range(i + 1, 8):
+            if np.sum(np.abs(np.array([(i >> 2) & 1, (i >> 1) & 1, i & 1]) -
+                             np.array([(j >> 2) & 1, (j >> 1) & 1, j & 1]))) == 1:
+                ax.plot(*P[[i, j]].T, color="tab:red", lw=1.5, alpha=0.8)
+
+
+@_draw_shape.register
+def _(shape: Plane, ax, t, box):
+    n, d = np.array(shape.normal), _CM * shape.offset
+    x0, x1, y0, y1 = box
+    if abs(n[2]) > 1e-6:
+        X, Y = np.meshgrid([x0, x1], [y0, y1])
+        ax.plot_surface(X, Y, (d - n[0] * X - n[1] * Y) / n[2], color="tab:red", alpha=0.12, linewidth=0)
 
 
 def plot_avoidance_3d(trajectories, instants=5, t_obstacles=None):
@@ -105,7 +122,7 @@ def plot_avoidance_3d(trajectories, instants=5, t_obstacles=None):
         c, r = (lo + hi) / 2, max((hi - lo).max() / 2, 10.0) * 1.1
         box = (c[0] - r, c[0] + r, c[1] - r, c[1] + r)
         for shape in scene:
-            _draw_shape(ax, shape, tt, box)
+            _draw_shape(shape, ax, tt, box)
         ax.plot([0, 0], [0, 0], [0, _CM * tr.arm.base_height], color="0.35", lw=7, solid_capstyle="butt")
         from ..obstacles import clearances
         for j, i in enumerate(idx):

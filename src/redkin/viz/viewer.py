@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
 import io
 import json
 import math
@@ -38,7 +39,7 @@ import numpy as np
 from .._typing import ArrayLike
 from ..kinematics import forward as kinematics, inverse
 from ..models.arm import ArmModel
-from ..obstacles import Scene
+from ..obstacles import Box, Capsule, Plane, Scene, Sphere
 from ..planning import Trajectory
 from . import explorer as X
 from . import shapes, tracks, widgets
@@ -181,7 +182,7 @@ class Viewer:
             obs = list(self._scene)
             if obs[k].moving:
                 raise ValueError(f"obstacle {k} moves with time; only static obstacles are dragged")
-            obs[k] = X.translated(obs[k], d)
+            obs[k] = obs[k].translated(d)
             self.set_scene(type(self._scene)(obs))
 
     def set_time(self, t):
@@ -342,51 +343,35 @@ class Viewer:
                         source="gizmo")
 
     def _build_obstacles(self, reach, t):
-        """One node per obstacle at its anchor (a gizmo if static and not a plane), the mesh as its child."""
-        import viser.transforms as vtf
+        """One node per obstacle at its anchor (a gizmo if static and bounded: not a plane), the mesh as its child."""
         sc = self.server.scene
         self._obstacle_nodes, self._anchors = [], []
         for k, o in enumerate(self._scene):
-            a = X.anchor(o)
+            a = o.anchor()
             self._anchors.append(a)
             name = f"/obstacles/{k}"
-            if o.moving or o.kind == "plane":
+            if o.moving or not o.bounded:
                 node = sc.add_frame(name, show_axes=False, position=a + o.shift(t))
             else:
                 node = sc.add_transform_controls(name, scale=0.12, disable_rotations=True, position=a,
                                                  depth_test=False, opacity=0.8)
                 node.on_update(lambda event, k=k: self._obstacle_dragged(event, k))
             self._obstacle_nodes.append(node)
-            if o.kind == "sphere":
-                sc.add_icosphere(name + "/shape", radius=max(o.radius, 1e-3), color=_OBSTACLE, subdivisions=3,
-                                 opacity=0.85)
-            elif o.kind == "capsule":
-                v, f = shapes.capsule_mesh(max(o.radius, 1e-3), o.length)
-                pos, wxyz, _ = shapes.segment_frame(np.array(o.p0) - a, np.array(o.p1) - a)
-                sc.add_mesh_simple(name + "/shape", v, f, color=_OBSTACLE, opacity=0.85, position=pos, wxyz=wxyz)
-            elif o.kind == "box":
-                sc.add_box(name + "/shape", color=_OBSTACLE, dimensions=tuple(max(2 * h, 1e-3)
-                                                                             for h in o.half_extents),
-                           wxyz=vtf.SO3.from_matrix(np.array(o.rotation)).wxyz, opacity=0.85)
-            else:                                                # a plane: a large thin slab just inside it
-                size, thick = 3 * reach, 0.004
-                wxyz = shapes.quat_from_z(o.normal)
-                sc.add_box(name + "/shape", color=_PLANE, dimensions=(size, size, thick), wxyz=wxyz,
-                           position=-0.5 * thick * np.array(o.normal), opacity=0.35, cast_shadow=False)
+            obstacle_mesh(o, sc, name + "/shape", a, reach)
 
     def _place_obstacles(self):
         """Moving obstacles at the state's time; static ones where the scene has them."""
         t = 0.0 if self._state is None else self._state.t
         with self._push():
             for o, a, node in zip(self._scene, self._anchors, self._obstacle_nodes):
-                node.position = X.anchor(o) + o.shift(t) if o.moving else X.anchor(o)
+                node.position = o.anchor() + o.shift(t) if o.moving else o.anchor()
 
     def _obstacle_dragged(self, event, k):
         if self._pushing or event.client is None:
             return
         with self._lock:
             new = np.asarray(self._obstacle_nodes[k].position, dtype=float)
-            self.move_obstacle(k, new - X.anchor(self._scene[k]))
+            self.move_obstacle(k, new - self._scene[k].anchor())
 
     # -- GUI --------------------------------------------------------------------------------------
     def _build_gui(self, state):
@@ -604,6 +589,39 @@ class Viewer:
         d = ", ".join(f"{v:.4f}" for v in pose.points[-1])
         return (f"manipulability: {pose.manipulability:.5f} m³  \nlimit margin: {m}  \n"
                 f"end point D: ({d}) m, |D − p| = {err:.1e} m" + self._clearance_md(pose))
+
+
+@functools.singledispatch
+def obstacle_mesh(o, sc, name, a, reach):
+    """Add the mesh of obstacle ``o`` to viser scene ``sc`` as node ``name``, relative to its anchor ``a`` (m);
+    a plane is drawn ``3 * reach`` (m) wide. One function per shape type (``obstacle_mesh.register``)."""
+    raise TypeError(f"the viewer cannot draw {o!r}")
+
+
+@obstacle_mesh.register
+def _(o: Sphere, sc, name, a, reach):
+    sc.add_icosphere(name, radius=max(o.radius, 1e-3), color=_OBSTACLE, subdivisions=3, opacity=0.85)
+
+
+@obstacle_mesh.register
+def _(o: Capsule, sc, name, a, reach):
+    v, f = shapes.capsule_mesh(max(o.radius, 1e-3), o.length)
+    pos, wxyz, _ = shapes.segment_frame(np.array(o.p0) - a, np.array(o.p1) - a)
+    sc.add_mesh_simple(name, v, f, color=_OBSTACLE, opacity=0.85, position=pos, wxyz=wxyz)
+
+
+@obstacle_mesh.register
+def _(o: Box, sc, name, a, reach):
+    import viser.transforms as vtf
+    sc.add_box(name, color=_OBSTACLE, dimensions=tuple(max(2 * h, 1e-3) for h in o.half_extents),
+               wxyz=vtf.SO3.from_matrix(np.array(o.rotation)).wxyz, opacity=0.85)
+
+
+@obstacle_mesh.register
+def _(o: Plane, sc, name, a, reach):
+    size, thick = 3 * reach, 0.004                               # a large thin slab just inside the half-space
+    sc.add_box(name, color=_PLANE, dimensions=(size, size, thick), wxyz=shapes.quat_from_z(o.normal),
+               position=-0.5 * thick * np.array(o.normal), opacity=0.35, cast_shadow=False)
 
 
 def show(arm: ArmModel, q: ArrayLike | None = None, traj: Trajectory | None = None, *, host: str = DEFAULT_HOST,
