@@ -7,12 +7,12 @@ array's attributes (``shape``, ``ndim``, ``tolist``, indexing with ``()``) and i
 """
 from __future__ import annotations
 
-from typing import Callable, Union
+from typing import Any, Callable, Protocol, Union
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["ArrayLike", "FloatArray", "BoolArray", "IntArray", "Branch", "JointKey"]
+__all__ = ["ArrayLike", "FloatArray", "BoolArray", "IntArray", "Branch", "JointKey", "RunningViewer"]
 
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
@@ -22,3 +22,26 @@ IntArray = npt.NDArray[np.intp]
 Branch = Union[int, np.integer, tuple[int, int]]
 #: A score of configurations, ``key(q) -> (...)`` for q (..., 1 + n) rad; larger is better.
 JointKey = Callable[[FloatArray], ArrayLike]
+
+
+class RunningViewer(Protocol):
+    """What ``Arm.show`` and ``Trajectory.show`` return: a running :class:`redkin.viz.viewer.Viewer`.
+
+    A protocol here, not the class: the viewer is a layer above the arm and the trajectory (and an
+    optional extra, viser), loaded when ``show`` is called, so those modules cannot import it.
+    """
+
+    url: str
+
+    @property
+    def state(self) -> Any: ...
+
+    def play(self) -> None: ...
+
+    def pause(self) -> None: ...
+
+    def show_sample(self, i: int) -> None: ...
+
+    def wait(self) -> None: ...
+
+    def stop(self) -> None: ...

@@ -23,7 +23,7 @@ from .models import convention as _convention
 from .models import mjcf as _mjcf_models
 from .models import presets
 from .models import urdf
-from ._typing import ArrayLike, Branch, FloatArray
+from ._typing import ArrayLike, Branch, FloatArray, RunningViewer
 from .kinematics import IKSolution, inverse
 from .models.arm import ArmModel
 from .obstacles import Scene, Shape
@@ -255,7 +255,7 @@ class Arm(ArmModel):
 
     # -- the viewer (redkin.viz.viewer, loaded when called) ----------------------------------
     def show(self, q: ArrayLike | None = None, traj: Trajectory | None = None, *, host: str = "127.0.0.1",
-             port: int = 8080, scene: Scene | None = None, margin: float = 0.0) -> Any:  # the viewer, loaded when called
+             port: int = 8080, scene: Scene | None = None, margin: float = 0.0) -> RunningViewer:
         """Open the interactive redundancy explorer on this arm at ``q``: :func:`redkin.viz.viewer.show`.
 
         The viewer is a layer above this one and an optional extra (viser); it is

@@ -51,7 +51,7 @@ from ..obstacles.selfcollision import q_self_clearances
 from . import budget, dp, serial
 from .feasible import FeasibleSets, eps_grid, intersect_sets, pack
 from .objectives import DEFAULT_GRID_STEP
-from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Choice, Policy, Problem
+from .policies import DEFAULT_EPS_RATE, DEFAULT_SMOOTH, Choice, Context, Policy, Problem
 from .._typing import FloatArray
 from ..models.arm import ArmModel
 
@@ -143,29 +143,32 @@ def _grid(arm, P, times, IV, g, step, branch, scene, margin=0.0, self_collision=
     return E, C, Mn, mask
 
 
-class _Avoiding:
+class _Avoiding(Policy):
     """What the two avoiding policies share: track's obstacles and margin bound in, n = 3 only."""
 
-    def bind(self, context):
+    obstacles: Scene | None
+    margin: float
+
+    def bind(self, context: Context) -> Policy:
         changes = {}
         if context.obstacles is not None:
             changes["obstacles"] = context.obstacles
         if context.margin is not None:
             changes["margin"] = context.margin
-        bound = dataclasses.replace(self, **changes) if changes else self
+        bound = dataclasses.replace(self, **changes) if changes else self  # type: ignore[type-var]  # a dataclass
         if bound.obstacles is None:
             raise ValueError(f"policy {self.name!r} needs obstacles=: a Scene, a list of shapes or a scene file")
         return bound
 
-    def scene(self, context):
+    def scene(self, context: Context) -> tuple:
         return self.obstacles, self.margin
 
-    def work(self, size):
+    def work(self, size: budget.Size) -> dict:
         e = budget.work(size)
         e["obstacle_evals"] = int(size.t.size) * max(1, len(self.obstacles) if self.obstacles is not None else 1)
         return e
 
-    def refuse(self, d, torque_limits=False):
+    def refuse(self, d: int, torque_limits: bool = False) -> str | None:
         if d != 1:
             return (f"policy {self.name!r} chooses eps on feasible intervals (n = 3); for {d + 2} links the "
                     f"policies are constant, mid-range, manipulability, limits, random-per-sample, Maximize(f)")
@@ -235,8 +238,8 @@ class Clearance(_Avoiding, Policy):
         e["obstacle_evals"] = _Avoiding.work(self, size)["obstacle_evals"]
         return e
 
-    def choose(self, problem):
-        arm, t, P, feasible, branch = problem.arm, problem.t, problem.points, problem.feasible, problem.branch
+    def choose(self, problem: Problem) -> Choice:
+        arm, t, P, feasible, branch = problem.arm, problem.t, problem.points, problem.eps_sets, problem.branch
         if self.obstacles is None:
             raise ValueError("policy 'clearance' needs obstacles: track(..., obstacles=scene)")
         times = np.asarray(problem.times, dtype=float)
@@ -399,8 +402,8 @@ class Repulsive(_Avoiding, Policy):
         ``torque_limits=True`` its torques are checked and flagged, not cut."""
         return False
 
-    def choose(self, problem):
-        arm, t, P, feasible, branch = problem.arm, problem.t, problem.points, problem.feasible, problem.branch
+    def choose(self, problem: Problem) -> Choice:
+        arm, t, P, feasible, branch = problem.arm, problem.t, problem.points, problem.eps_sets, problem.branch
         if self.obstacles is None:
             raise ValueError("policy 'repulsive' needs obstacles: track(..., obstacles=scene)")
         times = np.asarray(problem.times, dtype=float)

@@ -49,7 +49,7 @@ import math
 from dataclasses import dataclass
 from functools import partial
 from types import MappingProxyType
-from typing import ClassVar, Mapping, NamedTuple
+from typing import ClassVar, Mapping, NamedTuple, cast
 
 import numpy as np
 
@@ -134,6 +134,13 @@ class Problem:
     def d(self) -> int:
         """The number of redundant parameters per sample, n - 2 (1 for the paper's arm: eps)."""
         return self.feasible.d
+
+    @property
+    def eps_sets(self) -> FeasibleSets:
+        """``feasible`` as what it is for d = 1: the exact eps intervals (:class:`FeasibleSets`)."""
+        if self.d != 1:
+            raise ValueError(f"eps_sets: a problem of {self.d} redundant parameters has no eps intervals")
+        return cast(FeasibleSets, self.feasible)
 
 
 @dataclass(frozen=True)
@@ -329,11 +336,11 @@ class Constant(Policy):
     def work(self, size: budget.Size) -> dict:
         return budget.work(size, "constant")
 
-    def choose(self, problem):
+    def choose(self, problem: Problem) -> Choice:
         if problem.d >= 2:
             PHI, params = search.constant(problem, self.seed)
             return Choice(PHI, params=params)
-        t, (IV, n) = problem.t, problem.feasible
+        t, (IV, n) = problem.t, problem.eps_sets
         params = {}
         eps = self.eps
         if eps is None:
@@ -375,11 +382,11 @@ class RandomPerSample(Policy):
     def work(self, size: budget.Size) -> dict:
         return budget.work(size, "random")
 
-    def choose(self, problem):
+    def choose(self, problem: Problem) -> Choice:
         if problem.d >= 2:
             PHI, params = search.random_per_sample(problem, self.seed)
             return Choice(PHI, params=params)
-        return Choice(draw(problem.feasible, np.random.default_rng(self.seed)), params={"seed": self.seed})
+        return Choice(draw(problem.eps_sets, np.random.default_rng(self.seed)), params={"seed": self.seed})
 
 
 @serial.register
@@ -430,7 +437,7 @@ class MidRange(Policy):
     def work(self, size: budget.Size) -> dict:
         return budget.work(size, "mid-range")
 
-    def choose(self, problem):
+    def choose(self, problem: Problem) -> Choice:
         if problem.d >= 2:
             PHI, params = search.mid_range(problem)
             return Choice(PHI, params=params)
@@ -522,7 +529,7 @@ class CoupledPolicy(Policy):
     prefer: tuple | None = None
     limit_margin: float = DEFAULT_LIMIT_MARGIN
     #: What is maximised (set by the subclass).
-    objective: ClassVar[objectives.Objective | None] = None
+    objective: ClassVar[objectives.Objective] = None  # type: ignore[assignment]  # set by subclasses (__post_init__)
 
     def __post_init__(self):
         if self.objective is None:
@@ -579,7 +586,8 @@ class CoupledPolicy(Policy):
                                                      axis=1), lim)
         return feasible_sets(arm.with_limits(narrow), P, branch)
 
-    def inside_margin(self, arm, P, feasible, branch) -> FeasibleSets:
+    def inside_margin(self, arm: ArmModel, P: FloatArray, feasible: FeasibleSets, branch: tuple[int, int]
+                      ) -> FeasibleSets:
         """``feasible`` cut to where every limited joint is ``limit_margin`` inside its limits (kept where empty)."""
         inner = self.margin_sets(arm, P, branch)
         return feasible if inner is None else intersect_sets(feasible, inner, fallback=True)
@@ -590,13 +598,13 @@ class CoupledPolicy(Policy):
         inner = self.margin_sets(problem.arm, problem.points, problem.branch)
         return {} if inner is None else {"limit_margin": inner}
 
-    def choose(self, problem):
+    def choose(self, problem: Problem) -> Choice:
         if problem.d >= 2:
             PHI, params = search.maximize(problem, self.objective)
             return Choice(PHI, params=params)
         arm, t, P, branch = problem.arm, problem.t, problem.points, problem.branch
-        feasible = problem.feasible if problem.emptied is not None else \
-            self.inside_margin(arm, P, problem.feasible, branch)
+        feasible = problem.eps_sets if problem.emptied is not None else \
+            self.inside_margin(arm, P, problem.eps_sets, branch)
         eps, jumps = dp.coupled(arm, t, P, feasible, branch, self.objective, self.eps_rate, self.grid_step,
                                 self.smooth, then=self.then(branch), prefer=self.prefer)
         return Choice(eps, tuple(jumps))

@@ -54,19 +54,19 @@ import dataclasses
 import itertools
 import math
 import numbers
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Protocol, Sequence
 
 import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import inverse, nlink
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
-from .._typing import BoolArray, FloatArray
+from .._typing import ArrayLike, BoolArray, FloatArray
 
 if TYPE_CHECKING:
     from ..models.arm import ArmModel
 
-__all__ = ["PhiSets", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
+__all__ = ["SearchProblem", "PhiSets", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
            "random_per_sample", "mid_range", "maximize", "work"]
 
 #: The options of the phi searches beyond ``track``'s own.
@@ -333,15 +333,46 @@ class PhiSets:
         return np.array([bool(self._grid_ok(i).any()) for i in range(len(self))], dtype=bool)
 
 
+class SearchProblem(Protocol):
+    """What the searches read of a :class:`redkin.planning.policies.Problem` (the policies pass theirs).
+
+    A protocol, not the class itself: policies imports this module, so naming the class here would be an
+    import cycle (tests/test_cycles.py counts ``TYPE_CHECKING`` imports too). ``feasible`` is the
+    :class:`PhiSets` of the branch (d >= 2; the Problem holds it as a
+    :class:`redkin.planning.feasible.FeasibleSet`, hence ``Any`` here).
+    """
+
+    @property
+    def arm(self) -> ArmModel: ...
+
+    @property
+    def t(self) -> np.ndarray: ...
+
+    @property
+    def feasible(self) -> Any: ...
+
+    @property
+    def d(self) -> int: ...
+
+    @property
+    def phi0(self) -> np.ndarray | None: ...
+
+    @property
+    def rate(self) -> float | None: ...
+
+    @property
+    def rounds(self) -> int: ...
+
+
 def _steps(problem):
     return problem.rate * np.diff(problem.t)        # the bound on each |dphi_k| from sample i - 1 to i
 
 
-def constant(problem, seed=None):
+def constant(problem: SearchProblem, seed: int | None = None) -> tuple[FloatArray, dict]:
     """phi held (``problem.phi0``, else one draw from the first reachable sample's grid); (PHI (N, d), params)."""
     fs, N, d = problem.feasible, problem.t.size, problem.d
     PHI = np.full((N, d), np.nan)
-    params = {}
+    params: dict = {}
     phi0 = problem.phi0
     if phi0 is None:
         for i in range(N):
@@ -361,7 +392,7 @@ def constant(problem, seed=None):
     return PHI, params
 
 
-def random_per_sample(problem, seed=None):
+def random_per_sample(problem: SearchProblem, seed: int | None = None) -> tuple[FloatArray, dict]:
     """A uniform draw per sample among random points of the range box, then the grid; (PHI, params)."""
     fs, N, d = problem.feasible, problem.t.size, problem.d
     PHI = np.full((N, d), np.nan)
@@ -379,7 +410,7 @@ def random_per_sample(problem, seed=None):
     return PHI, {"seed": seed}
 
 
-def mid_range(problem):
+def mid_range(problem: SearchProblem) -> tuple[FloatArray, dict]:
     """The coordinate-wise middle of the feasible line runs, followed within the rate bound; (PHI, params)."""
     fs, N, d, G = problem.feasible, problem.t.size, problem.d, problem.feasible.G
     steps = _steps(problem)
@@ -442,7 +473,8 @@ def mid_range(problem):
     return PHI, {"search": "coordinate-wise middle of the feasible line runs, 0.5 deg sampling"}
 
 
-def maximize(problem, objective):
+def maximize(problem: SearchProblem, objective: Callable[[ArmModel, FloatArray], ArrayLike]
+             ) -> tuple[FloatArray, dict]:
     """Maximise ``objective(arm, q)`` greedily along the path by the rate-limited pattern search; (PHI, params)."""
     fs, N, d, arm = problem.feasible, problem.t.size, problem.d, problem.arm
     rounds = problem.rounds

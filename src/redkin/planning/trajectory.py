@@ -42,7 +42,7 @@ import numpy as np
 from .._io import write_text
 from .._numeric import TAU, runs, wrap
 from .._numeric.differences import finite_difference
-from .._typing import ArrayLike, Branch
+from .._typing import ArrayLike, Branch, RunningViewer
 from ..kinematics import forward, inverse
 from ..kinematics.nlink import branch_of_n
 from ..models.arm import ArmModel
@@ -381,7 +381,7 @@ class Trajectory:
         """:attr:`info` in its JSON form (read-only): the keys the files hold."""
         return MappingProxyType(self.info.to_dict())
 
-    def show(self, **options: Any) -> Any:       # the viewer, loaded when called
+    def show(self, **options: Any) -> RunningViewer:       # the viewer, loaded when called
         """Play this trajectory back in the interactive viewer (:func:`redkin.viz.viewer.show`).
 
         The viewer (the ``viewer`` extra, viser) is imported when called, not with
