@@ -60,3 +60,22 @@ def test_bad_translation(shape):
         with pytest.raises(err, match="d"):
             shape.translated(bad)
     assert shape.translated(np.zeros(3)) == shape                                       # a new, equal value
+
+
+def test_packed_is_the_kernels_layout():
+    """The compiled kernel's (kind, parameters) of each shape, written out (redkin._backend.distance's layout)."""
+    s, c, b, p = SHAPES
+    assert s.packed() == (0, (0.3, -0.1, 0.6, 0.06))
+    assert c.packed() == (1, (0.4, -0.2, 0.0, 0.4, -0.2, 0.5, 0.03))
+    assert b.packed() == (2, (0.0, 0.5, 0.2, 0.1, 0.05, 0.2, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0))
+    assert p.packed() == (3, (0.0, 0.6, 0.8, 0.25))
+
+
+def test_segment_distance_by_hand():
+    a, b = np.array([0.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    assert float(Sphere((0.5, 0.5, 0.0), 0.2).segment_distance(a, b)) == pytest.approx(0.3, abs=1e-15)
+    assert float(Sphere((0.5, 0.5, 0.0), 0.2).segment_distance(a, b, (0.0, -0.5, 0.0))) == pytest.approx(-0.2)
+    assert float(Capsule((2.0, 0.0, 1.0), (2.0, 0.0, 3.0), 0.1).segment_distance(a, b)) == pytest.approx(
+        np.sqrt(2.0) - 0.1, abs=1e-15)
+    assert float(Box((0.5, 0.0, 1.0), (0.1, 0.1, 0.25)).segment_distance(a, b)) == pytest.approx(0.75, abs=1e-15)
+    assert float(Plane((0, 0, 1), -0.2).segment_distance(a, b)) == pytest.approx(0.2, abs=1e-15)

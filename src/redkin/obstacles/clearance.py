@@ -39,7 +39,7 @@ from ..kinematics import forward
 from .distance import capsule_distance
 from .scene import Scene
 from .selfcollision import floor_of, q_self_clearances
-from .shapes import Box, Capsule, Plane, Shape, Sphere
+from .shapes import Shape
 
 __all__ = ["clearances", "clearance", "LINK_NAMES", "as_scene", "segment_clearances", "numpy_clearances", "pack",
            "q_clearances", "packed_q_clearances", "q_clearance"]
@@ -84,14 +84,8 @@ def pack(scene, t=None, rows=1):
     S = 1 if tt is None or not scene.moving else tt.size
     shift = np.zeros((S, n, 3))
     for j, s in enumerate(scene):
-        if isinstance(s, Sphere):
-            kind[j], par[j, :4] = 0, (*s.center, s.radius)
-        elif isinstance(s, Capsule):
-            kind[j], par[j, :7] = 1, (*s.p0, *s.p1, s.radius)
-        elif isinstance(s, Box):
-            kind[j], par[j, :15] = 2, (*s.center, *s.half_extents, *np.ravel(s.rotation))
-        else:
-            kind[j], par[j, :4] = 3, (*s.normal, s.offset)
+        kind[j], p = s.packed()
+        par[j, :len(p)] = p
         if s.moving and tt is not None:
             shift[:, j] = s.shift(tt) if S > 1 else s.shift(tt[:1])
     return kind, par, shift
@@ -123,8 +117,8 @@ def numpy_clearances(arm, pts, scene, t=None):
     tt = None if t is None else np.asarray(t, dtype=float)[..., None]
     for j, shape in enumerate(scene):
         out[..., j] = capsule_distance(a, b, r, shape, tt)
-        if isinstance(shape, Plane):
-            out[..., 0, j] = np.inf                           # the column stands on the floor
+        if not shape.bounded:
+            out[..., 0, j] = np.inf                           # the column stands on the floor (a plane)
     return out
 
 

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .shapes import Box, Capsule, Plane, Sphere
 
 __all__ = ["point_segment", "segment_segment", "segment_plane", "segment_box", "capsule_distance"]
 
@@ -176,19 +175,14 @@ def capsule_distance(a, b, radius, shape, t=None):
 
     Examples
     --------
+    >>> from redkin.obstacles import Sphere
     >>> round(float(capsule_distance([0, 0, 0], [1, 0, 0], 0.1, Sphere((0.5, 0.5, 0), 0.2))), 12)
     0.2
     """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     r = np.asarray(radius, dtype=float)
-    if isinstance(shape, Plane):
-        return segment_plane(a, b, shape.normal, shape.offset) - r
+    if not callable(getattr(shape, "segment_distance", None)):
+        raise TypeError(f"shape must be a Sphere, Capsule, Box or Plane, got {shape!r}")
     tt = None if t is None else np.asarray(t, dtype=float)[..., None]        # broadcast over the xyz axis
     shift = shape.shift(None if tt is None else tt[..., 0]) if shape.moving and tt is not None else np.zeros(3)
-    if isinstance(shape, Sphere):
-        return point_segment(np.array(shape.center) + shift, a, b) - shape.radius - r
-    if isinstance(shape, Capsule):
-        return segment_segment(a, b, np.array(shape.p0) + shift, np.array(shape.p1) + shift) - shape.radius - r
-    if isinstance(shape, Box):
-        return segment_box(a, b, np.array(shape.center) + shift, shape.half_extents, shape.rotation) - r
-    raise TypeError(f"shape must be a Sphere, Capsule, Box or Plane, got {shape!r}")
+    return shape.segment_distance(a, b, shift) - r

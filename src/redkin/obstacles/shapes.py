@@ -29,6 +29,7 @@ import numpy as np
 
 from .._numeric import as_real
 from .._typing import ArrayLike, FloatArray
+from .distance import point_segment, segment_box, segment_plane, segment_segment
 
 __all__ = ["Shape", "Sphere", "Capsule", "Box", "Plane", "Linear", "Waypoints"]
 
@@ -147,6 +148,11 @@ def _rotation(v, name="rotation"):
     return tuple(tuple(float(x) + 0.0 for x in r) for r in np.asarray(R).tolist())
 
 
+def _moved(point, shift):
+    """``point + shift`` (m) as floats, broadcast: where a point of a moving shape is."""
+    return np.asarray(point, dtype=float) + np.asarray(shift, dtype=float)
+
+
 class Shape:
     """Base of the obstacle shapes: a ``kind`` name and a translation ``shift(t)`` (m).
 
@@ -199,6 +205,29 @@ class Shape:
         """
         raise NotImplementedError(f"{type(self).__name__} cannot be translated")
 
+    def segment_distance(self, a: ArrayLike, b: ArrayLike, shift: ArrayLike = 0.0) -> FloatArray:
+        """Signed distance (m) of segments a-b (``(..., 3)`` m) to the shape translated by ``shift`` (m, ``(..., 3)``;
+        where a moving shape is: :meth:`shift`), ``(...)``; < 0 inside. A plane does not move (``shift`` unused).
+
+        Examples
+        --------
+        >>> float(Sphere((0.5, 0.5, 0.0), 0.2).segment_distance([0, 0, 0], [1, 0, 0]))
+        0.3
+        """
+        raise NotImplementedError(f"{type(self).__name__} has no distance")
+
+    def packed(self) -> tuple[int, tuple]:
+        """``(kind code, parameters)``: the shape as the compiled clearance kernel reads it
+        (:mod:`redkin._backend.distance`: 0 sphere (center, radius), 1 capsule (p0, p1, radius), 2 box
+        (center, half extents, rotation row-major), 3 plane (normal, offset)).
+
+        Examples
+        --------
+        >>> Sphere((0, 0, 1), 0.1).packed()
+        (0, (0.0, 0.0, 1.0, 0.1))
+        """
+        raise NotImplementedError(f"{type(self).__name__} has no kernel form")
+
 
 class _Centred(Shape):
     """A shape placed by its ``center`` (Sphere, Box)."""
@@ -231,6 +260,12 @@ class Sphere(_Centred):
     motion: Linear | Waypoints | None = None
     kind: ClassVar[str] = "sphere"
     _CHECKS: ClassVar[dict] = {"center": _vec, "radius": _radius, "motion": _motion}
+
+    def segment_distance(self, a: ArrayLike, b: ArrayLike, shift: ArrayLike = 0.0) -> FloatArray:
+        return point_segment(_moved(self.center, shift), a, b) - self.radius
+
+    def packed(self) -> tuple[int, tuple]:
+        return 0, (*self.center, self.radius)
 
     def to_dict(self) -> dict:
         return {"type": self.kind, "center": list(self.center), "radius": self.radius, **self._motion_dict()}
@@ -276,6 +311,12 @@ class Capsule(Shape):
         v = np.array(_vec(d, "d"))
         return dataclasses.replace(self, p0=tuple(np.array(self.p0) + v), p1=tuple(np.array(self.p1) + v))
 
+    def segment_distance(self, a: ArrayLike, b: ArrayLike, shift: ArrayLike = 0.0) -> FloatArray:
+        return segment_segment(a, b, _moved(self.p0, shift), _moved(self.p1, shift)) - self.radius
+
+    def packed(self) -> tuple[int, tuple]:
+        return 1, (*self.p0, *self.p1, self.radius)
+
     def to_dict(self) -> dict:
         return {"type": self.kind, "p0": list(self.p0), "p1": list(self.p1), "radius": self.radius,
                 **self._motion_dict()}
@@ -301,6 +342,12 @@ class Box(_Centred):
     kind: ClassVar[str] = "box"
     _CHECKS: ClassVar[dict] = {"center": _vec, "half_extents": _half_extents, "rotation": _rotation,
                                "motion": _motion}
+
+    def segment_distance(self, a: ArrayLike, b: ArrayLike, shift: ArrayLike = 0.0) -> FloatArray:
+        return segment_box(a, b, _moved(self.center, shift), self.half_extents, self.rotation)
+
+    def packed(self) -> tuple[int, tuple]:
+        return 2, (*self.center, *self.half_extents, *np.ravel(self.rotation))
 
     def to_dict(self) -> dict:
         d = {"type": self.kind, "center": list(self.center), "half_extents": list(self.half_extents)}
@@ -354,6 +401,12 @@ class Plane(Shape):
         [0.0, 0.0, 0.2]
         """
         return np.array(self.normal) * self.offset
+
+    def segment_distance(self, a: ArrayLike, b: ArrayLike, shift: ArrayLike = 0.0) -> FloatArray:
+        return segment_plane(a, b, self.normal, self.offset)
+
+    def packed(self) -> tuple[int, tuple]:
+        return 3, (*self.normal, self.offset)
 
     def translated(self, d: ArrayLike) -> Plane:
         """The plane moved by ``d`` (m): along its normal only (its offset grows by ``normal . d``).
