@@ -202,7 +202,13 @@ def test_traj_of_a_four_link_arm_plays(capsys, monkeypatch, tmp_path):
     from redkin.viz import viewer
     args, tr = four_link_traj(tmp_path)
     seen = {}
-    monkeypatch.setattr(viewer.Viewer, "wait", lambda self: seen.update(v=self, pose=self.pose))
+
+    def wait(v):                                      # while it serves (wait() returns at once here)
+        seen.update(v=v, first=v.pose.state.sample, ends=[])
+        for i in (0, 17, tr.t.size - 1):
+            v.show_sample(i)
+            seen["ends"].append(v.pose.points[-1].copy())
+    monkeypatch.setattr(viewer.Viewer, "wait", wait)
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -210,10 +216,8 @@ def test_traj_of_a_four_link_arm_plays(capsys, monkeypatch, tmp_path):
     assert rc == 0, err
     v = seen["v"]
     assert v.arm.n_links == 4 and v.traj.q.shape == tr.q.shape and np.abs(v.traj.q - tr.q).max() < 1e-12
-    assert seen["pose"].state.sample == 0 and len(v._phis) == 2
-    for i in (0, 17, tr.t.size - 1):
-        v.show_sample(i)
-        assert np.abs(v.pose.points[-1] - tr.p[i]).max() < 1e-9
+    assert seen["first"] == 0 and len(v._phis) == 2
+    assert np.abs(np.array(seen["ends"]) - tr.p[[0, 17, tr.t.size - 1]]).max() < 1e-9
 
 
 def test_traj_that_does_not_fit_the_arm_is_refused(capsys, tmp_path):
