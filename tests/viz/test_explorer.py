@@ -107,6 +107,23 @@ def test_initial_state_default_is_mid_range_of_the_paper_branch():
     assert other.branch == (1, 1)
 
 
+def test_an_arm_that_does_not_reach_the_default_target_starts_valid():
+    """The SO-100 (reach 0.34 m) does not reach DEFAULT_TARGET: it starts at the middle of its joint limits, whose
+    end point (the arm's FK at the mid-limit q written here) is the target, and the pose is valid."""
+    import warnings
+    from pathlib import Path
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                                  # its placeholder inertials
+        arm = redkin.from_urdf(Path(__file__).resolve().parents[1] / "models/data/real/so100.urdf", tip="jaw",
+                               lock={"wrist_roll": 0.0, "gripper": 0.0})
+    assert not any(X.feasible_intervals(arm, X.DEFAULT_TARGET, b) for b in redkin.kinematics.BRANCHES)
+    s = X.initial_state(arm)
+    mid = np.asarray(arm.limits).mean(axis=1)
+    assert np.abs(np.array(s.p) - arm.position(mid)).max() < 1e-12
+    pose = X.solve(arm, s)
+    assert pose.ok and np.abs(pose.q - mid).max() < 1e-9
+
+
 def test_state_validation():
     with pytest.raises(ValueError, match="p must be"):
         X.ViewState((0.1, 0.2), 0.0)

@@ -255,7 +255,9 @@ def initial_state(arm, q=None, p=None, branch=None, scene=None, margin=0.0) -> V
     the first phi of :mod:`redkin.viz.tracks` (n = 3: the middle of the longest
     feasible eps interval, with ``scene`` of the longest collision-free one,
     clearance >= ``margin``, m; otherwise the best manipulability); phi = 0 if
-    no branch reaches ``p``.
+    no branch reaches ``p``. An arm that does not reach the default target (a
+    small arm: the SO-100's reach is 0.34 m) starts at the middle of its joint
+    limits instead (0 on an unlimited joint), so that the page opens on a valid pose.
 
     Examples
     --------
@@ -271,7 +273,7 @@ def initial_state(arm, q=None, p=None, branch=None, scene=None, margin=0.0) -> V
             raise ValueError(f"q must be {n + 1} joint angles (rad) for an arm of {n} links, got shape {q.shape}")
         return ViewState(tuple(forward.position(arm, q)), tuple(np.cumsum(q[1:])[2:]), branch_of_n(arm, q))
     check_scene(arm, scene)
-    p = DEFAULT_TARGET if p is None else p
+    default, p = p is None, DEFAULT_TARGET if p is None else p
     order = [inverse.parse_branch(branch or DEFAULT_BRANCH)] + list(inverse.BRANCHES)
     sp = space(arm)
     for br in order:
@@ -280,6 +282,9 @@ def initial_state(arm, q=None, p=None, branch=None, scene=None, margin=0.0) -> V
             return ViewState(p, phi, br)
     if scene is not None and len(scene):                  # no collision-free phi anywhere: the first feasible one
         return initial_state(arm, p=p, branch=branch)
+    if default:                                           # out of this arm's reach: the middle of its limits
+        lim = np.asarray(arm.limits, dtype=float)
+        return initial_state(arm, np.where(np.isfinite(lim).all(axis=1), lim.mean(axis=1), 0.0))
     return ViewState(p, (0.0,) * (n - 2), order[0])
 
 
