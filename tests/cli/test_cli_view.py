@@ -232,7 +232,7 @@ def test_traj_that_does_not_fit_the_arm_is_refused(capsys, tmp_path):
     row = lines[5].split(",")
     row[3] = "nan"                                                   # q3 of sample 4
     nan.write_text("\n".join(lines[:5] + [",".join(row)] + lines[6:]) + "\n")
-    for a, f, words in [(args, three, ["--traj", "no column 'q5'"]),
+    for a, f, words in [(args, three, ["q3: the header has no column 'q5'"]),
                         ([], tmp_path / "q.csv", ["--traj", "5 joints", "this arm has 4"]),
                         (args, nan, ["--traj", "sample 4", "q3 is nan"])]:
         rc, out, err = call(capsys, "view", *a, "--traj", str(f), "--port", "1")

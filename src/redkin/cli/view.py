@@ -55,8 +55,6 @@ def load_trajectory(arm, spec, convention=None):
         joints = _joint_columns(spec)
     except UnicodeDecodeError:
         raise click.UsageError(f"--traj {spec!r} is not a text CSV file") from None
-    except ValueError as e:
-        raise click.UsageError(f"--traj: {e}") from None
     nj = arm.n_links + 1
     if joints and joints != nj:                              # from_csv reads q1..q{nj} and would drop the rest
         raise click.UsageError(f"--traj {spec}: a trajectory of {joints} joints (q1..q{joints}); this arm has "
