@@ -107,6 +107,23 @@ def test_initial_state_default_is_mid_range_of_the_paper_branch():
     assert other.branch == (1, 1)
 
 
+def test_an_arm_that_does_not_reach_the_default_target_starts_valid():
+    """The SO-100 (reach 0.34 m) does not reach DEFAULT_TARGET: it starts at the middle of its joint limits, whose
+    end point (the arm's FK at the mid-limit q written here) is the target, and the pose is valid."""
+    import warnings
+    from pathlib import Path
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                                  # its placeholder inertials
+        arm = redkin.from_urdf(Path(__file__).resolve().parents[1] / "models/data/real/so100.urdf", tip="jaw",
+                               lock={"wrist_roll": 0.0, "gripper": 0.0})
+    assert not any(X.feasible_intervals(arm, X.DEFAULT_TARGET, b) for b in redkin.kinematics.BRANCHES)
+    s = X.initial_state(arm)
+    mid = np.asarray(arm.limits).mean(axis=1)
+    assert np.abs(np.array(s.p) - arm.position(mid)).max() < 1e-12
+    pose = X.solve(arm, s)
+    assert pose.ok and np.abs(pose.q - mid).max() < 1e-9
+
+
 def test_state_validation():
     with pytest.raises(ValueError, match="p must be"):
         X.ViewState((0.1, 0.2), 0.0)
@@ -318,15 +335,7 @@ def test_best_eps_respects_the_scene():
     assert X.best_state(LWA, s0, "manipulability", blocked) is None
 
 
-def test_translated_obstacles_and_moving_ones_at_the_state_time():
-    box = redkin.Box((0.0, 0.5, 0.2), (0.1, 0.1, 0.2), rotation=[[0, -1, 0], [1, 0, 0], [0, 0, 1]])
-    moved = X.translated(box, (0.1, 0, 0))
-    assert moved.center == (0.1, 0.5, 0.2) and moved.rotation == box.rotation and moved.half_extents == box.half_extents
-    cap = X.translated(redkin.Capsule((0, 0, 0), (0, 0, 0.5), 0.03), (1, 2, 3))
-    assert cap.p0 == (1.0, 2.0, 3.0) and cap.p1 == (1.0, 2.0, 3.5)
-    assert X.translated(redkin.Plane((0, 0, 1), 0.1), (5, 5, 0.2)).offset == pytest.approx(0.3, abs=1e-15)
-    with pytest.raises(TypeError):
-        X.translated("ball", (0, 0, 0))
+def test_moving_obstacles_at_the_state_time():
     # a ball sliding along +y reaches the arm at t = 2 s: the clearance at t is the static ball's at its place then
     slide = redkin.Sphere((0.3, -0.1, 0.62), 0.06, motion=redkin.obstacles.Linear((0, 0.05, 0)))
     state = X.ViewState(TARGETS[0], -0.7, (1, -1), t=2.0)

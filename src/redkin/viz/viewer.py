@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
 import io
 import json
 import math
@@ -38,7 +39,7 @@ import numpy as np
 from .._typing import ArrayLike
 from ..kinematics import forward as kinematics, inverse
 from ..models.arm import ArmModel
-from ..obstacles import Scene
+from ..obstacles import Box, Capsule, Plane, Scene, Sphere
 from ..planning import Trajectory
 from . import explorer as X
 from . import shapes, tracks, widgets
@@ -181,7 +182,7 @@ class Viewer:
             obs = list(self._scene)
             if obs[k].moving:
                 raise ValueError(f"obstacle {k} moves with time; only static obstacles are dragged")
-            obs[k] = X.translated(obs[k], d)
+            obs[k] = obs[k].translated(d)
             self.set_scene(type(self._scene)(obs))
 
     def set_time(self, t):
@@ -298,16 +299,20 @@ class Viewer:
         reach = arm.reach + arm.base_height
         sc.add_grid("/floor", width=2 * reach, height=2 * reach, cell_size=0.1, section_size=0.5,
                     plane="xy", position=(0.0, 0.0, 0.0))
-        col = np.asarray(kinematics.joint_positions(arm, np.zeros(len(arm.links) + 1)))[:2]    # O and A (offsets)
-        v, f = shapes.capsule_mesh(r[0], float(np.linalg.norm(col[1] - col[0])))
-        self._column = sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN)
-        self._offsets = arm.has_offsets
-        if self._offsets:                                  # the column O-A leans and turns with q1 (issue 20)
-            self._column.position, self._column.wxyz, _ = shapes.segment_frame(col[0], col[1])
+        # the column up the yaw axis (it stands still), then the offset a, d to the shoulder (turns with q1)
+        col, off = shapes.arm_segments(arm, kinematics.joint_positions(arm, np.zeros(len(arm.links) + 1)))[:2]
+        pos, wxyz, length = shapes.segment_frame(*col)
+        v, f = shapes.capsule_mesh(r[0], length)
+        self._column = [sc.add_mesh_simple("/arm/column", v, f, color=_COLUMN, position=pos, wxyz=wxyz)]
+        length = float(np.linalg.norm(off[1] - off[0]))
+        if length > 0.0:
+            v, f = shapes.capsule_mesh(r[0], length)
+            self._column.append(sc.add_mesh_simple("/arm/offset", v, f, color=_COLUMN))
         self._links = []
         for k, length in enumerate(arm.links):
             v, f = shapes.capsule_mesh(r[k + 1], length)
             self._links.append(sc.add_mesh_simple(f"/arm/link{k + 2}", v, f, color=_LINK))
+        self._moving = [(1, h) for h in self._column[1:]] + [(k + 2, h) for k, h in enumerate(self._links)]
         self._joints = [sc.add_icosphere(f"/arm/joint{k}", radius=max(r[k - 1], r[k]) * 1.15, color=_JOINT,
                                          subdivisions=2) for k in range(1, len(arm.links) + 1)]
         self._tool = sc.add_icosphere("/arm/tool", radius=0.018, color=(250, 176, 5), subdivisions=2)
@@ -338,51 +343,35 @@ class Viewer:
                         source="gizmo")
 
     def _build_obstacles(self, reach, t):
-        """One node per obstacle at its anchor (a gizmo if static and not a plane), the mesh as its child."""
-        import viser.transforms as vtf
+        """One node per obstacle at its anchor (a gizmo if static and bounded: not a plane), the mesh as its child."""
         sc = self.server.scene
         self._obstacle_nodes, self._anchors = [], []
         for k, o in enumerate(self._scene):
-            a = X.anchor(o)
+            a = o.anchor()
             self._anchors.append(a)
             name = f"/obstacles/{k}"
-            if o.moving or o.kind == "plane":
+            if o.moving or not o.bounded:
                 node = sc.add_frame(name, show_axes=False, position=a + o.shift(t))
             else:
                 node = sc.add_transform_controls(name, scale=0.12, disable_rotations=True, position=a,
                                                  depth_test=False, opacity=0.8)
                 node.on_update(lambda event, k=k: self._obstacle_dragged(event, k))
             self._obstacle_nodes.append(node)
-            if o.kind == "sphere":
-                sc.add_icosphere(name + "/shape", radius=max(o.radius, 1e-3), color=_OBSTACLE, subdivisions=3,
-                                 opacity=0.85)
-            elif o.kind == "capsule":
-                v, f = shapes.capsule_mesh(max(o.radius, 1e-3), o.length)
-                pos, wxyz, _ = shapes.segment_frame(np.array(o.p0) - a, np.array(o.p1) - a)
-                sc.add_mesh_simple(name + "/shape", v, f, color=_OBSTACLE, opacity=0.85, position=pos, wxyz=wxyz)
-            elif o.kind == "box":
-                sc.add_box(name + "/shape", color=_OBSTACLE, dimensions=tuple(max(2 * h, 1e-3)
-                                                                             for h in o.half_extents),
-                           wxyz=vtf.SO3.from_matrix(np.array(o.rotation)).wxyz, opacity=0.85)
-            else:                                                # a plane: a large thin slab just inside it
-                size, thick = 3 * reach, 0.004
-                wxyz = shapes.quat_from_z(o.normal)
-                sc.add_box(name + "/shape", color=_PLANE, dimensions=(size, size, thick), wxyz=wxyz,
-                           position=-0.5 * thick * np.array(o.normal), opacity=0.35, cast_shadow=False)
+            obstacle_mesh(o, sc, name + "/shape", a, reach)
 
     def _place_obstacles(self):
         """Moving obstacles at the state's time; static ones where the scene has them."""
         t = 0.0 if self._state is None else self._state.t
         with self._push():
             for o, a, node in zip(self._scene, self._anchors, self._obstacle_nodes):
-                node.position = X.anchor(o) + o.shift(t) if o.moving else X.anchor(o)
+                node.position = o.anchor() + o.shift(t) if o.moving else o.anchor()
 
     def _obstacle_dragged(self, event, k):
         if self._pushing or event.client is None:
             return
         with self._lock:
             new = np.asarray(self._obstacle_nodes[k].position, dtype=float)
-            self.move_obstacle(k, new - X.anchor(self._scene[k]))
+            self.move_obstacle(k, new - self._scene[k].anchor())
 
     # -- GUI --------------------------------------------------------------------------------------
     def _build_gui(self, state):
@@ -519,11 +508,9 @@ class Viewer:
             pts = pose.points_free if np.isfinite(pose.points_free).all() else \
                 (None if self._last_ok is None else self._last_ok.points)
             if pts is not None:
-                if self._offsets:
-                    self._column.position, self._column.wxyz, _ = shapes.segment_frame(pts[0], pts[1])
-                for k, h in enumerate(self._links):
-                    pos, wxyz, _ = shapes.segment_frame(pts[k + 1], pts[k + 2])
-                    h.position, h.wxyz = pos, wxyz
+                seg = shapes.arm_segments(arm, pts)
+                for k, h in self._moving:                    # the offset (if any) and the links
+                    h.position, h.wxyz, _ = shapes.segment_frame(*seg[k])
                 for k, h in enumerate(self._joints):
                     h.position = pts[k + 1]
                 self._tool.position = pts[-1]
@@ -531,7 +518,8 @@ class Viewer:
                 c = pose.link_clearance[k + 1]
                 h.color = _BAD if (not pose.ok or c < 0) else _NEAR if c < self.margin else _LINK
             c0 = pose.link_clearance[0]
-            self._column.color = _BAD if c0 < 0 else _NEAR if c0 < self.margin else _COLUMN
+            for h in self._column:
+                h.color = _BAD if c0 < 0 else _NEAR if c0 < self.margin else _COLUMN
             if source != "gizmo":
                 self._target.position = state.p
             self._p.value = tuple(round(v, 6) for v in state.p)
@@ -601,6 +589,39 @@ class Viewer:
         d = ", ".join(f"{v:.4f}" for v in pose.points[-1])
         return (f"manipulability: {pose.manipulability:.5f} m³  \nlimit margin: {m}  \n"
                 f"end point D: ({d}) m, |D − p| = {err:.1e} m" + self._clearance_md(pose))
+
+
+@functools.singledispatch
+def obstacle_mesh(o, sc, name, a, reach):
+    """Add the mesh of obstacle ``o`` to viser scene ``sc`` as node ``name``, relative to its anchor ``a`` (m);
+    a plane is drawn ``3 * reach`` (m) wide. One function per shape type (``obstacle_mesh.register``)."""
+    raise TypeError(f"the viewer cannot draw {o!r}")
+
+
+@obstacle_mesh.register
+def _(o: Sphere, sc, name, a, reach):
+    sc.add_icosphere(name, radius=max(o.radius, 1e-3), color=_OBSTACLE, subdivisions=3, opacity=0.85)
+
+
+@obstacle_mesh.register
+def _(o: Capsule, sc, name, a, reach):
+    v, f = shapes.capsule_mesh(max(o.radius, 1e-3), o.length)
+    pos, wxyz, _ = shapes.segment_frame(np.array(o.p0) - a, np.array(o.p1) - a)
+    sc.add_mesh_simple(name, v, f, color=_OBSTACLE, opacity=0.85, position=pos, wxyz=wxyz)
+
+
+@obstacle_mesh.register
+def _(o: Box, sc, name, a, reach):
+    import viser.transforms as vtf
+    sc.add_box(name, color=_OBSTACLE, dimensions=tuple(max(2 * h, 1e-3) for h in o.half_extents),
+               wxyz=vtf.SO3.from_matrix(np.array(o.rotation)).wxyz, opacity=0.85)
+
+
+@obstacle_mesh.register
+def _(o: Plane, sc, name, a, reach):
+    size, thick = 3 * reach, 0.004                               # a large thin slab just inside the half-space
+    sc.add_box(name, color=_PLANE, dimensions=(size, size, thick), wxyz=shapes.quat_from_z(o.normal),
+               position=-0.5 * thick * np.array(o.normal), opacity=0.35, cast_shadow=False)
 
 
 def show(arm: ArmModel, q: ArrayLike | None = None, traj: Trajectory | None = None, *, host: str = DEFAULT_HOST,
