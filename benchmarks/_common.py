@@ -2,8 +2,15 @@
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
 import time
+
+#: Every table :func:`print_table` printed in this process, as ``{"title", "header", "rows"}`` dicts (cells as
+#: printed), for ``run.py --json`` / ``--markdown`` and ``compare.py``. With ``REDKIN_BENCH_JSON=<file>`` in the
+#: environment, each table is also appended to that file as one JSON line.
+TABLES = []
 
 
 def _per_call(fn, calls, repeat):
@@ -31,6 +38,10 @@ def median_latency(fn, calls=2000, repeat=5):
 def print_table(title, header, rows):
     """Print a plain-text table: ``rows`` are sequences of already formatted cells."""
     cells = [list(map(str, header))] + [list(map(str, r)) for r in rows]
+    TABLES.append({"title": str(title), "header": cells[0], "rows": cells[1:]})
+    if os.environ.get("REDKIN_BENCH_JSON"):
+        with open(os.environ["REDKIN_BENCH_JSON"], "a", encoding="utf-8") as f:
+            f.write(json.dumps(TABLES[-1]) + "\n")
     widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
     line = "  ".join("-" * w for w in widths)
     print(f"\n{title}\n{line}")

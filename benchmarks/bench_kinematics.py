@@ -81,8 +81,8 @@ def main(argv=None):
             row("redkin ik_all, 4 branches + limit checks" + kern, t_all, 4 * n),
             row("redkin ik_all(..., out=earlier result), reused buffers" + kern, t_out, 4 * n)]
     if _kernels.ik_serial is not None:
-        _, P, E, H1, H2 = inverse._prepare(arm, p, eps, None, None)
-        t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
+        _, P, PHI, H1, H2 = inverse.prepare(arm, p, inverse.redundant(arm, eps, None), None, None)
+        t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], PHI[:, 0], H1, H2,
                                                    (1.0, -1.0), (1.0, -1.0)), repeat=3)
         rows.append(row("redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", t_np, 4 * n))
     rows.append(row("floor: allocating and writing the 4x4 x N float64 output alone", t_floor, 4 * n))
