@@ -113,8 +113,10 @@ def unit_of(text):
 
 def header_unit(header):
     """The unit a column header names (``ms``, ``us / call``, ``paper arm us``, ``M solutions/s``), or None."""
-    par = re.findall(r"\(([^()]*)\)\s*$", header)
-    if par:                                             # "time (s)", "wall (s)", "max error after 0.1 s (mm)"
+    if "duration" in header:                            # a trajectory's duration: a result, not a run time
+        return None
+    par = re.findall(r"[(\[]([^()\[\]]*)[)\]]\s*$", header)
+    if par:                                             # "time (s)", "time [s]", "max error after 0.1 s (mm)"
         return unit_of(par[0])
     if "/s" in header:
         return unit_of(header)
@@ -143,7 +145,7 @@ def measurements(tables):
                 if u is None:
                     continue
                 kind, scale = u
-                if "ratio" in col.lower() or col.strip().startswith("x "):
+                if re.search(r"\bratio\b", col.lower()) or col.strip().startswith("x "):
                     continue
                 out[(tkey, label, col)] = (kind, float(m.group(1).replace(",", "")) * scale)
     return out

@@ -108,8 +108,10 @@ def markdown(results, machine, loads, wall):
         f"Load average (1 min) {loads[0]:.1f} at the start and {loads[1]:.1f} at the end, on "
         f"{os.cpu_count()} cores. The rows come from `benchmarks/bench_kinematics.py` (IK, FK, validity), "
         "`bench_redundancy.py` (redundant space) and `bench_trajectory.py` (tracking), each printing its baselines "
-        "measured in the same run. Times are wall-clock; they move by tens of percent with load, the batch rows "
-        "most (the baselines run on one core, the compiled kernels on every core).",
+        "measured in the same run. Times are wall-clock, so they grow with the load (other jobs' share of the cores); "
+        "the batch rows move most (the baselines run on one core, the compiled kernels on every core)."
+        + (" The load was above the core count: these are the times of a shared machine, not of an idle one."
+           if max(loads) > (os.cpu_count() or 1) else ""),
         "",
         "| batch call | inputs | time (ms) | rate (M/s) | baseline in the same run | baseline time (ms) "
         "| baseline rate (M/s) | speed-up (×) |",
@@ -151,16 +153,22 @@ def markdown(results, machine, loads, wall):
                      f"(one `ik_all` on 360 eps), inexact | {_g(b)} | {_g(b / a)} |")
     lines += [
         "",
+        "`track` cuts the feasible eps sets by the arm's self-collision by default (`self_collision=True`).",
+        "",
         f"| tracking eq. (43), dt = {dt_ms} ms | samples | time (s) | baseline in the same run | baseline time (s) "
         "| speed-up (×) |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
-    for label, name, vs in (("track eq43, manipulability", '`track(..., "manipulability")`', True),
-                            ("track eq43, manipulability, no rate bound",
-                             '`track(..., "manipulability", eps_rate=inf)` (the per-sample optimum)', True),
-                            ("track eq43, limits", '`track(..., "limits")`', False),
-                            ("track eq43, mid-range", '`track(..., "mid-range")`', False),
-                            ("track eq43, constant", '`track(..., "constant", eps=-0.5)`', False)):
+    tracks = [("track eq43, manipulability", '`track(..., "manipulability")`', True),
+              ("track eq43, manipulability, no rate bound",
+               '`track(..., "manipulability", eps_rate=inf)` (the per-sample optimum)', True),
+              ("track eq43, limits", '`track(..., "limits")`', False),
+              ("track eq43, mid-range", '`track(..., "mid-range")`', False),
+              ("track eq43, constant", '`track(..., "constant", eps=-0.5)`', False)]
+    if any(x[0].startswith("track eq43, manipulability, self_collision=False") for tab in T for x in tab["rows"]):
+        tracks.insert(1, ("track eq43, manipulability, self_collision=False",
+                        '`track(..., "manipulability", self_collision=False)` (no self-collision cut)', True))
+    for label, name, vs in tracks:
         s = _num(t(tr, label, "wall time"))
         lines.append(f"| {name} | {n_tr} | {_g(s)} | "
                      + (f"per-sample loop, 1° grid + `minimize_scalar` | {_g(naive)} | {_g(naive / s)} |" if vs
@@ -187,7 +195,13 @@ def main(argv=None):
     ap.add_argument("--json", help="also write every table printed, per benchmark, to this file")
     ap.add_argument("--markdown", action="store_true",
                     help="print the README's Performance section (bench_kinematics, _redundancy, _trajectory)")
+    ap.add_argument("--from-json", help="with --markdown: the section from the tables an earlier --json run wrote")
     a = ap.parse_args(argv)
+    if a.markdown and a.from_json:
+        results = json.loads(Path(a.from_json).read_text())
+        run_info = results.pop("_run")
+        print(markdown(results, run_info["machine"], run_info["loads"], run_info["wall"]))
+        return
     names = list(README_BENCHES) if a.markdown else a.only or sorted(f.stem for f in here.glob("bench_*.py"))
     if not a.markdown:
         print(machine_line(), flush=True)
@@ -198,7 +212,9 @@ def main(argv=None):
         with contextlib.redirect_stdout(sys.stderr):        # the benchmarks' tables to stderr, the section to stdout
             results = run(names)
         loads.append(os.getloadavg()[0])
-        print(markdown(results, machine, loads, time.perf_counter() - t0))
+        wall = time.perf_counter() - t0
+        print(markdown(results, machine, loads, wall))
+        results["_run"] = {"machine": machine, "loads": loads, "wall": wall}
     if a.json:
         Path(a.json).write_text(json.dumps(results, indent=1, ensure_ascii=False))
 
