@@ -68,6 +68,10 @@ def main(argv=None):
         times[pol] = best_time(lambda: trajectory.track(arm, path, args.dt, pol, **kw), repeat=args.repeat)
         note = "target < 1 s" if pol == "manipulability" else ""
         rows.append([f"track eq43, {pol}", f"{n} samples", f"{times[pol]:.3f} s", note])
+    times["no_self"] = best_time(lambda: trajectory.track(arm, path, args.dt, "manipulability", self_collision=False),
+                                 repeat=args.repeat)
+    rows.append(["track eq43, manipulability, self_collision=False", f"{n} samples", f"{times['no_self']:.3f} s",
+                 "without the default self-collision cut"])
     times["uncoupled"] = best_time(lambda: trajectory.track(arm, path, args.dt, "manipulability", eps_rate=math.inf),
                                    repeat=args.repeat)
     rows.append(["track eq43, manipulability, no rate bound (per-sample optimum)", f"{n} samples",
