@@ -268,6 +268,27 @@ def test_samples_clear_but_the_motion_between_them_colliding_is_refused(capsys, 
     assert code == 0 and out.startswith("play: ok"), err
 
 
+def test_a_motion_through_itself_between_clear_samples_is_refused(capsys, tmp_path, vsim):
+    """Issue 21: with --obstacles the motion between the samples is proven clear of the arm itself too: a 2 s swing
+    of the tool through the floor (both samples 4.7 cm clear; 12.8 cm deep at mid-step by dense sampling) is
+    refused with exit 2 and no frame; a turn of the base with the tool raised plays."""
+    s = np.linspace(0.0, 1.0, 2001)[:, None]
+    qa, qb, up = np.array([0.0, 0.35, -1.76, 1.29]), np.array([0.0, 0.35, -1.76, -1.93]), np.array([1.0, 0.35, -1.76, 1.8])
+    assert redkin.obstacles.self_clearance(LWA, np.stack([qa, qb])).min() > 0.04
+    assert redkin.obstacles.self_clearance(LWA, qa + s * (qb - qa)).min() < -0.1
+    assert redkin.obstacles.self_clearance(LWA, qa + s * (up - qa)).min() > 0.01
+    empty = tmp_path / "empty.json"
+    empty.write_text(json.dumps({"obstacles": []}))
+    swing = write(tmp_path / "swing.csv", [[0.0, *qa], [2.0, *qb]])
+    sent, err = refused(capsys, vsim, tmp_path, swing, "--obstacles", empty,
+                        match="the motion from sample 0 (t = 0 s) to sample 1 (t = 2 s) hits itself: the clearance of "
+                              "link C-D (l4) / floor")
+    assert sent == [] and vsim == []                                        # refused before the bus opened
+    code, out, err = cli(capsys, "play", write(tmp_path / "up.csv", [[0.0, *qa], [2.0, *up]]), "--sim", "--approach",
+                         "--obstacles", empty)
+    assert code == 0 and out.startswith("play: ok"), err
+
+
 def test_the_approach_move_is_checked_against_the_scene(capsys, tmp_path, vsim):
     """--approach from where the modules are (0 rad after homing) to a first sample at q1 = 1 rad turns the arm
     through the sphere: refused before the approach move, no motion frame sent; without the sphere it plays."""

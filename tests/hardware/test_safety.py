@@ -234,3 +234,72 @@ def test_motion_check_proves_a_close_pass_by_subdivision():
     check_motion(ARM, t, q, Scene([Sphere((0.2 * np.cos(0.5), 0.2 * np.sin(0.5), top), 0.04)]), 0.005)
     with pytest.raises(SafetyError, match="hits obstacle 0"):
         check_motion(ARM, t, q, Scene([Sphere((0.2 * np.cos(0.5), 0.2 * np.sin(0.5), top - 0.02), 0.04)]), 0.0)
+
+
+#: A 2 s swing of the tool (q4 by -3.22 rad) on the LWA arm: clear at both ends, through the floor in between.
+SWING = np.array([[0.0, 0.35, -1.76, 1.29], [0.0, 0.35, -1.76, -1.93]])
+
+
+def _dense_self_clearance(arm, qa, qb, floor=redkin.obstacles.FLOOR, k=2001):
+    """The smallest self-clearance (m) of k configurations evenly spaced on the joint-space segment qa-qb."""
+    s = np.linspace(0.0, 1.0, k)[:, None]
+    return float(redkin.obstacles.self_clearance(redkin.powercube("lwa") if arm is None else arm,
+                                                  qa + s * (qb - qa), floor).min())
+
+
+def test_a_motion_through_itself_between_clear_samples_is_refused():
+    """Issue 21: the motion proof covers the arm itself: the tool swung through the floor between two clear
+    samples (dense sampling: 12.8 cm deep) is refused, and the folded links swung through the column (no floor:
+    a capsule pair, both moving) too; without the self-collision check (or on a safe swing) the motion passes."""
+    from redkin.hardware.safety import check_motion
+    from redkin.obstacles import Scene, self_clearance
+    empty = Scene([])
+    assert np.all(self_clearance(ARM, SWING) > 0.04) and _dense_self_clearance(ARM, *SWING) < -0.1
+    with pytest.raises(SafetyError, match=r"the motion from sample 0 \(t = 0 s\) to sample 1 \(t = 2 s\) hits itself: "
+                                          r"the clearance of link C-D \(l4\) / floor is -0\.1\d+ m at 50% of the step") as e:
+        check_motion(ARM, [0.0, 2.0], SWING, empty, 0.02)
+    assert (e.value.sample, e.value.limit) == (1, "self_collision")
+    check_motion(ARM, [0.0, 2.0], SWING, empty, 0.02, self_collision=False)            # the scene alone: clear
+    safe = np.array([SWING[0], [1.0, 0.35, -1.76, 1.8]])            # a turn of the base, the tool up
+    assert _dense_self_clearance(ARM, *safe) > 0.01
+    check_motion(ARM, [0.0, 2.0], safe, empty, 0.02)
+    wide = redkin.powercube()                          # joints over the whole turn: the links fold onto the column
+    fold = np.array([[0.0, 0.28, -1.69, 2.62], [0.0, -2.39, -1.69, 2.62]])
+    nofloor = Scene([], floor=None)
+    assert np.all(self_clearance(wide, fold, None) > 0.03) and _dense_self_clearance(wide, *fold, None) < -0.05
+    with pytest.raises(SafetyError, match=r"hits itself: the clearance of link .* / (column O-A|link A-B \(l2\))"):
+        check_motion(wide, [0.0, 2.0], fold, nofloor, 0.02)
+    with pytest.raises(SafetyError, match=r"sample 1 \(t = 2 s\): the arm hits itself: link C-D \(l4\) / floor"):
+        check_motion(ARM, [0.0, 2.0], np.array([SWING[0], [0.0, 0.35, -1.76, 0.3]]), empty, 0.02)
+
+
+def test_the_self_collision_motion_proof_agrees_with_dense_sampling():
+    """On 300 random joint-space steps (up to 3 rad a joint) between self-collision-free samples: every step dense sampling finds
+    colliding is refused (the proof is sound), and every step dense sampling finds 1 cm clear is proven."""
+    from redkin.hardware.safety import check_motion
+    from redkin.obstacles import Scene, self_clearance
+    wide, empty = redkin.powercube(), Scene([])
+    rng = np.random.default_rng(21)
+    seen = {"refused": 0, "proven": 0}
+    tries = 0
+    while sum(seen.values()) < 300:
+        tries += 1
+        through = tries % 4 != 0                       # 3 in 4 steps through a colliding midpoint
+        qm, v = rng.uniform(-3.1, 3.1, 4), rng.uniform(-1.5, 1.5, 4) if through else rng.uniform(-0.6, 0.6, 4)
+        if through and self_clearance(wide, qm) >= 0.0:
+            continue
+        qa, qb = qm - v, qm + v
+        if not np.all(self_clearance(wide, np.stack([qa, qb])) >= 0.0):
+            continue
+        dense = _dense_self_clearance(wide, qa, qb)
+        if 0.0 <= dense < 0.01:
+            continue                                   # too close to call by sampling
+        try:
+            check_motion(wide, [0.0, 1.0], np.stack([qa, qb]), empty, 0.0)
+            proven = True
+        except SafetyError as e:
+            proven = False
+            assert e.limit == "self_collision", e
+        assert proven == (dense >= 0.01), (qa, qb, dense)
+        seen["proven" if proven else "refused"] += 1
+    assert min(seen.values()) >= 30, seen

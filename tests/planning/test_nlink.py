@@ -250,6 +250,31 @@ def test_branch_auto_for_n_links_is_counted_by_the_budget():
         ARMS[4].track(LINE, dt, "constant", branch="auto")
 
 
+def test_branch_auto_with_self_collision_builds_the_phi_grid_once(monkeypatch):
+    """branch="auto" chooses on the reach sets; the chosen one's self-collision cut reuses their grid masks (the IK
+    of the full grid runs once per sample and branch, 4 N calls, as the budget counts it, where it ran 5 N times),
+    and the trajectory is the one of that branch given."""
+    from redkin.planning import budget, search
+    real, calls = search.nlink.ik_all_n, []
+
+    def counting(arm, p, phi, *args, **kw):
+        calls.append(np.shape(phi)[0])
+        return real(arm, p, phi, *args, **kw)
+    monkeypatch.setattr(search.nlink, "ik_all_n", counting)
+    arm, N, cells = ARMS[4], LINE.times(0.1).size, 64 ** 2
+    auto = arm.track(LINE, 0.1, "limits", branch="auto")
+    assert calls.count(cells) == 4 * N + 1             # + the search's first grid (its objective)
+    calls.clear()
+    given = arm.track(LINE, 0.1, "limits", branch=auto.branch)
+    assert calls.count(cells) == N + 1
+    assert np.array_equal(auto.q, given.q, equal_nan=True) and auto.info.emptied == given.info.emptied
+    assert auto.info.self_collision == given.info.self_collision
+    t = LINE.times(0.1)
+    one = budget.estimate(redkin.planning.policy_from("limits"), budget.Size(t, 2, 64, 3, 4), None, True)
+    none = budget.estimate(redkin.planning.policy_from("limits"), budget.Size(t, 2, 64, 3, 4), None, False)
+    assert one["search_calls"] == none["search_calls"] + N      # the cut: one IK per sample, not one per branch
+
+
 def test_n3_phi_and_n2():
     tr = redkin.powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5)
     assert tr.phi.shape == (tr.t.size, 1) and np.array_equal(tr.phi[:, 0], tr.eps)
@@ -264,11 +289,21 @@ def test_n3_phi_and_n2():
     assert Trajectory.from_json(tr.to_json(), arm2) == tr
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 21): for n >= 4 the self-collision cut of the phi sets "
-                   "can leave a sample next to an unavoidable one with no phi within the rate bound, so it comes "
-                   "out invalid instead of valid and flagged (sample 1 here; samples 0 and 27-30 are unavoidable)")
-def test_the_n_link_self_collision_cut_keeps_every_reachable_sample_valid():
+@pytest.mark.parametrize("policy", ["mid-range", "manipulability"])
+def test_the_n_link_self_collision_cut_keeps_every_reachable_sample_valid(policy):
+    """Next to an unavoidable sample (0, 27-30) no self-collision-free phi is within the rate bound of the phi there:
+    the cut is given up at those samples (valid, flagged, listed in info.emptied) and phi heads for the free set,
+    as n = 3's combine gives up a cut that would empty a set; every sample not listed is collision-free."""
     arm = redkin.Arm(0.3, (0.3, 0.25, 0.2, 0.15))
-    plain = arm.track(paths.eq43(), 0.1, "mid-range", self_collision=False)
-    tr = arm.track(paths.eq43(), 0.1, "mid-range")
+    plain = arm.track(paths.eq43(), 0.1, policy, self_collision=False)
+    tr = arm.track(paths.eq43(), 0.1, policy)
     assert plain.valid.all() and tr.valid.all(), np.flatnonzero(~tr.valid)
+    assert tr.info.self_collision["unavoidable"] == [0, 27, 28, 29, 30]
+    gone = tr.info.emptied["self_collision"]
+    assert {0, 1, 27, 28, 29, 30} <= set(gone)
+    hits = arm.clearance(tr.q) < 0.0
+    assert set(np.flatnonzero(hits)) <= set(gone) and hits[0] and hits[1]
+    assert np.array_equal(~tr.flags["self_collision"], hits) and not tr.ok[hits].any()
+    assert tr.jumps == () and np.abs(np.diff(tr.phi, axis=0)).max() <= 1.0 * 0.1 + 1e-12
+    first = [i for i in gone if i < 27]
+    assert first == list(range(len(first))) and len(first) < 20     # one run from the start: phi reaches the free set

@@ -76,7 +76,7 @@ def test_torque_bound_for_four_links():
     peak = np.nanmax(np.abs(plain.tau), axis=0)
     weak = arm.with_dynamics(torque_limits=peak * [2.0, 0.95, 2.0, 2.0, 2.0])     # q2 exceeds it as tracked
     assert np.nanmax(np.abs(weak.track(line, 0.02).tau[:, 1])) > weak.torque_limits[1]
-    tr = weak.track(line, 0.02, torque_limits=True, self_collision=False)   # with it: test_nlink's xfail
+    tr = weak.track(line, 0.02, torque_limits=True)
     assert tr.valid.all() and tr.info.torque["ok"], tr.info.torque
     tau = mujoco_torques(weak, tr.q, tr.qd, tr.qdd)
     assert np.all(np.abs(tau) <= weak.torque_limits * (1 + 1e-9))

@@ -186,7 +186,7 @@ def test_playback_of_a_four_link_arm():
     the end point is the arm's FK of the sample's q (forward kinematics written here)."""
     links = (0.3, 0.25, 0.2, 0.15)
     arm = redkin.Arm(0.3, links)
-    tr = arm.track(paths.eq43(), 0.1, "mid-range", self_collision=False)   # (the n-link cut: test_nlink's xfail)
+    tr = arm.track(paths.eq43(), 0.1, "mid-range")
     assert tr.valid.all()                      # every sample reached (ok: also within every limit)
 
     def end(q):

@@ -294,14 +294,44 @@ def motion_radii(arm) -> np.ndarray:
 
 
 def _link_clearance(arm, q, scene, t):
-    """(K, 4) m: each link capsule's smallest clearance to the scene's obstacles at configurations q (K, 4), times t
-    (in blocks of at most 2**21 capsule-obstacle pairs: bounded memory whatever K and the scene)."""
+    """(K, 1 + n) m: each capsule's smallest clearance to the scene's obstacles at configurations q (K, 1 + n),
+    times t (in blocks of at most 2**21 capsule-obstacle pairs: bounded memory whatever K and the scene)."""
     from ..obstacles import clearances
     if not len(scene):
-        return np.full((q.shape[0], 4), np.inf)
+        return np.full(q.shape, np.inf)
     block = max(1, 2 ** 19 // len(scene))
     return np.concatenate([clearances(arm, q[a:a + block], scene, t[a:a + block]).min(axis=-1)
-                           for a in range(0, q.shape[0], block)] or [np.zeros((0, 4))])
+                           for a in range(0, q.shape[0], block)] or [np.zeros((0, q.shape[1]))])
+
+
+def self_movers(n) -> np.ndarray:
+    """(P + n, 1 + n): which capsules each self-clearance entry (:func:`redkin.obstacles.self_names` order) moves
+    with: both capsules of a pair (their distance changes by at most the sum of their motions), one link over the
+    floor (a fixed plane). The column moves only with a lateral offset (:func:`motion_radii`, its row).
+
+    Examples
+    --------
+    >>> self_movers(3).astype(int).tolist()
+    [[1, 0, 1, 0], [1, 0, 0, 1], [0, 1, 0, 1], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    """
+    from ..obstacles.selfcollision import floor_links, self_pairs
+    pairs, links = self_pairs(n), floor_links(n)
+    W = np.zeros((len(pairs) + len(links), n + 1))
+    for c, (a, b) in enumerate(pairs):
+        W[c, [a, b]] = 1.0
+    for c, k in enumerate(links):
+        W[len(pairs) + c, k] = 1.0
+    return W
+
+
+def _clearances(arm, q, scene, t, self_floor):
+    """(K, 1 + n [+ P + n]) m: the capsules' clearances to the scene (:func:`_link_clearance`), then, unless
+    ``self_floor`` is False, the self-clearances (:func:`redkin.obstacles.self_clearances`, that floor)."""
+    c = _link_clearance(arm, q, scene, t)
+    if self_floor is False:
+        return c
+    from ..obstacles.selfcollision import q_self_clearances
+    return np.concatenate([c, q_self_clearances(arm, q, self_floor)], axis=1)
 
 
 def _nearest(arm, q, scene, t, link):
@@ -310,9 +340,12 @@ def _nearest(arm, q, scene, t, link):
     return int(np.argmin(clearances(arm, q, scene, t)[link]))
 
 
-def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory"):
+def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory", self_collision=True):
     """Refuse (SafetyError) a motion that comes within ``margin`` m of an obstacle at a sample, or that is not
-    proven to stay ``floor`` m (default 0: no contact) from every obstacle between the samples.
+    proven to stay ``floor`` m (default 0: no contact) from every obstacle between the samples; with
+    ``self_collision`` (default) likewise a motion where the arm hits itself or the scene's floor
+    (:mod:`redkin.obstacles.selfcollision`) at a sample (unless ``margin`` is -inf: the samples unchecked) or
+    is not proven clear of itself (``floor`` m) between them.
 
     The modules move each joint from ``q[i]`` to ``q[i + 1]`` together, on the joint-space segment. On it no
     point of capsule k moves more than ``delta_k = sum_j |dq_j| R[k, j]`` (:func:`motion_radii`) from where
@@ -321,7 +354,9 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory")
     (clearances are 1-Lipschitz in the points' motion). A step where that bound is below ``floor`` is halved at
     its midpoint (its clearance computed there), and so on, until every piece is proven, a midpoint is below
     ``floor`` (refused: where and how close), or more than :data:`MOTION_EVALS_PER_SAMPLE` evaluations per
-    sample or :data:`MOTION_DEPTH` halvings would be needed (refused: not proven).
+    sample or :data:`MOTION_DEPTH` halvings would be needed (refused: not proven). Self-clearances get the
+    same bound with ``delta`` the sum over the capsules the entry moves with (:func:`self_movers`: both
+    capsules of a pair, the link alone over the fixed floor plane) and no obstacle speed.
 
     Parameters
     ----------
@@ -331,9 +366,13 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory")
         the obstacles are then taken where they are then).
     scene : Scene
     margin : float
-        m; the clearance required at every sample.
+        m; the clearance required at every sample (self-clearance: 0, unless ``margin`` is -inf).
     floor : float
         m; the clearance proven between the samples.
+    what : str
+        How the messages name the motion.
+    self_collision : bool
+        Whether the arm's own capsules and the scene's ``floor`` are checked too.
 
     Examples
     --------
@@ -348,19 +387,29 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory")
     redkin.hardware.safety.SafetyError: the trajectory: the motion from sample 0 (t = 0 s) to sample 1 (t = 1 s) hits obstacle 0: link C-D (l4) comes to -0.085 m of it at 50% of the step (its ends are 0.2506 m and 0.2506 m clear); the motion between the samples is checked too
     """
     from ..obstacles import LINK_NAMES, as_scene
+    from ..obstacles.selfcollision import self_names
     scene = as_scene(scene)
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
-    c = _link_clearance(arm, q, scene, t)
-    low = ~(c >= margin)
+    n1 = q.shape[1]
+    self_floor = scene.floor if self_collision else False
+    c = _clearances(arm, q, scene, t, self_floor)
+    own = self_names(n1 - 1) if self_collision else ()
+    need = np.concatenate([np.full(n1, margin), np.full(len(own), min(margin, 0.0))])
+    low = ~(c >= need)
     if low.any():
-        i, link = np.unravel_index(int(np.argmax(low)), low.shape)
-        d = float(c[i, link])
-        raise SafetyError(f"{what}: sample {i} ({_where(t, i)}): {LINK_NAMES[link]} is {d:.4g} m from obstacle "
-                          f"{_nearest(arm, q[i], scene, t[i], link)} ({'colliding' if d < 0 else 'within'} the margin "
+        i, col = np.unravel_index(int(np.argmax(low)), low.shape)
+        d = float(c[i, col])
+        if col >= n1:
+            raise SafetyError(f"{what}: sample {i} ({_where(t, i)}): the arm hits itself: {own[col - n1]} overlap by "
+                              f"{-d:.4g} m (a self-collision)", sample=int(i), limit="self_collision")
+        raise SafetyError(f"{what}: sample {i} ({_where(t, i)}): {LINK_NAMES[col]} is {d:.4g} m from obstacle "
+                          f"{_nearest(arm, q[i], scene, t[i], col)} ({'colliding' if d < 0 else 'within'} the margin "
                           f"{margin:g} m; --obstacles)", sample=int(i), limit="obstacle")
-    R = motion_radii(arm)
-    v = max([float(o.speed) for o in scene] + [0.0])
+    # the motion bound of each column: its capsules' (the scene's: one each; the arm's own: self_movers)
+    W = np.eye(n1) if not own else np.concatenate([np.eye(n1), self_movers(n1 - 1)])
+    R = W @ motion_radii(arm)
+    v = max([float(o.speed) for o in scene] + [0.0]) * (np.arange(W.shape[0]) < n1)
     # the pieces still to prove: step index, parameter range [sa, sb] of the step, ends q, t, clearances
     idx = np.arange(t.size - 1)
     sa, sb = np.zeros(idx.size), np.ones(idx.size)
@@ -375,15 +424,25 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory")
         budget -= idx.size
         if budget < 0 or depth == MOTION_DEPTH:
             i = int(idx[0])
+            self_hit = not np.all((ca[0, n1:] + cb[0, n1:] - delta[0, n1:]) / 2 >= floor)
             raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} could not be "
-                              f"proven clear of the obstacles (it comes close to them between the samples): "
-                              f"choose a smaller --dt or a larger clearance", sample=i + 1, limit="obstacle")
+                              f"proven clear of {'itself' if self_hit else 'the obstacles'} (it comes close to "
+                              f"{'itself' if self_hit else 'them'} between the samples): choose a smaller --dt or a "
+                              f"larger clearance", sample=i + 1, limit="self_collision" if self_hit else "obstacle")
         qm, tm, sm = (qa + qb) / 2, (ta + tb) / 2, (sa + sb) / 2
-        cm = _link_clearance(arm, qm, scene, tm)
+        cm = _clearances(arm, qm, scene, tm, self_floor)
         hit = ~(cm >= floor)
         if hit.any():
             r, link = np.unravel_index(int(np.argmax(hit)), hit.shape)
             i = int(idx[r])
+            if link >= n1:
+                verb = "hits itself" if cm[r, link] < 0 else f"comes within {floor:g} m of itself"
+                raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} "
+                                  f"({_where(t, i + 1)}) {verb}: the clearance of {own[link - n1]} is "
+                                  f"{float(cm[r, link]):.4g} m "
+                                  f"at {100 * sm[r]:.4g}% of the step (its ends are {float(c[i, link]):.4g} m and "
+                                  f"{float(c[i + 1, link]):.4g} m clear; a self-collision); the motion between the "
+                                  f"samples is checked too", sample=i + 1, limit="self_collision")
             k = _nearest(arm, qm[r], scene, tm[r], link)
             verb = "hits" if cm[r, link] < 0 else f"comes within {floor:g} m of"
             raise SafetyError(f"{what}: the motion from sample {i} ({_where(t, i)}) to sample {i + 1} "

@@ -186,8 +186,9 @@ def estimate(policy: Worker, size: Size, scene: Scene | None = None, self_collis
     ``scene`` (a :class:`redkin.obstacles.Scene` or None): ``samples * scene.work()`` bytes (the
     clearances of every sample to every obstacle). ``self_collision``: for n = 3 (``size.d == 1``) the
     self-collision cut, :data:`BYTES_PER_SELF_SAMPLE` bytes and :data:`SELF_EVALS_PER_SAMPLE` obstacle
-    evaluations per sample; for n >= 4 one batched IK call per sample and branch searched (the phi grid's
-    self-collision-free points). Arithmetic only.
+    evaluations per sample; for n >= 4 one batched IK call per sample (the chosen branch's phi grid, its
+    self-collision-free points; with ``branch="auto"`` the IK of the points of the reach mask the branch
+    was chosen on, counted with the branches in :func:`work`). Arithmetic only.
 
     Examples
     --------
@@ -208,8 +209,8 @@ def estimate(policy: Worker, size: Size, scene: Scene | None = None, self_collis
     if self_collision and size.d == 1:
         e["bytes"] += n * BYTES_PER_SELF_SAMPLE
         e["obstacle_evals"] += n * SELF_EVALS_PER_SAMPLE
-    elif self_collision and size.d >= 2:                # the phi grid of every sample, once (PhiSets.unavoidable)
-        e["search_calls"] += n * max(1, size.branches)
+    elif self_collision and size.d >= 2:                # the chosen branch's phi grid of every sample, once
+        e["search_calls"] += n                          # (PhiSets._grid_ok; "auto": its reach mask reused)
     return e
 
 

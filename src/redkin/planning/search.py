@@ -228,7 +228,8 @@ class PhiSets:
         self.full = np.stack(np.meshgrid(*self.axes, indexing="ij"), axis=-1).reshape(-1, self.d) if self.d \
             else np.zeros((1, 0))                       # n = 2: the one (empty) point
         self.spacing = np.array([a[1] - a[0] if a.size > 1 else 1.0 for a in self.axes])
-        self._cache: dict = {}
+        self._cache: dict = {}                          # sample -> the grid's feasible mask (the cut's, if any)
+        self._plain_grid: dict = {}                     # sample -> the grid's mask without the self-collision cut
 
     def __len__(self):
         return self.points.shape[0]
@@ -247,7 +248,16 @@ class PhiSets:
         around, dt, scale, _ = self.torque
         out = PhiSets(self.arm, self.points, self.branch, self.ranges, self.G, self.self_collision,
                       (around, dt, scale, np.asarray(where)))
-        out._cache = {i: v for i, v in self._cache.items() if not where[i]}
+        for mine, theirs in ((self._cache, out._cache), (self._plain_grid, out._plain_grid), (self._free, out._free)):
+            theirs.update({i: v for i, v in mine.items() if not where[i]})
+        return out
+
+    def with_self_collision(self, floor: object) -> PhiSets:
+        """These sets (no self-collision cut yet) cut by self-collision with ``floor`` (a Plane), their grid's
+        masks reused (``branch="auto"`` chose on them): only the IK of each grid's feasible points is added."""
+        assert self.self_collision is False and self.torque is None, "with_self_collision() is for the plain sets"
+        out = PhiSets(self.arm, self.points, self.branch, self.ranges, self.G, floor)
+        out._plain_grid = dict(self._cache)
         return out
 
     def _torque(self, i, phi):
@@ -273,21 +283,38 @@ class PhiSets:
 
     def unavoidable(self, i: int | np.integer) -> bool:
         """With ``self_collision``: every feasible grid point of sample ``i`` self-collides (or none is feasible)."""
-        if i not in self._free:
-            ok, q = self._plain(i, self.full)
-            self._free[i] = not self._self_free(ok, q).any()
-        return self._free[i]
+        self._grid_ok(i)
+        return self._free.get(i, True)
 
-    def at(self, i: int | np.integer, cand: FloatArray) -> tuple[BoolArray, FloatArray]:
-        """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad."""
+    def soft(self, i: int | np.integer) -> bool:
+        """Whether the self-collision cut is in force at sample ``i`` (asked for, and not :meth:`unavoidable`)."""
+        return self.self_collision is not False and not self.unavoidable(i)
+
+    def at(self, i: int | np.integer, cand: FloatArray, cut: bool = True) -> tuple[BoolArray, FloatArray]:
+        """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad.
+
+        ``cut=False``: without the self-collision cut (reach, limits, ranges and torque only)."""
         ok, q = self._plain(i, cand)
-        if self.self_collision is not False and not self.unavoidable(i):
+        if cut and self.soft(i):
             ok = self._self_free(ok, q)
         return ok, q
 
     def _grid_ok(self, i):
+        """The grid's feasible mask at sample ``i``, from one IK of the grid (of its plain points, if their mask
+        is known): the self-collision-free points where there are some (else, unavoidable, the plain ones)."""
         if i not in self._cache:
-            self._cache[i] = self.at(i, self.full)[0]
+            plain = self._plain_grid.get(i)
+            if plain is None:
+                plain, q = self._plain(i, self.full)
+            elif self.self_collision is not False and plain.any():
+                q = np.zeros((plain.size, 1 + len(self.arm.links)))
+                q[plain] = nlink.ik_all_n(self.arm, self.points[i], self.full[plain], branch=self._b).q
+            cut = plain
+            if self.self_collision is not False:
+                free = self._self_free(plain, q) if plain.any() else plain
+                self._free[i] = not free.any()
+                cut = plain if self._free[i] else free
+            self._plain_grid[i], self._cache[i] = plain, cut
         return self._cache[i]
 
     def grid(self, i: int | np.integer) -> np.ndarray:
@@ -337,6 +364,44 @@ def _steps(problem):
     return problem.rate * np.diff(problem.t)        # the bound on each |dphi_k| from sample i - 1 to i
 
 
+def _box(d):
+    """The offsets (K, d) of the dense grid of the box ``|dphi_k| <= 1`` (11^d points, 5^d for d >= 3), 0 included."""
+    return np.array(list(itertools.product(np.linspace(-1.0, 1.0, 11 if d <= 2 else 5), repeat=d)))
+
+
+def _reach(fs, i, prev, s):
+    """Where the self-collision cut moved past ``prev`` (d,): phi at sample ``i`` within ``s`` (rad) of it, and whether
+    the cut was given up there; ``(None, False)`` where the cut is not in force or no point is feasible.
+
+    On the box ``|phi_k - prev_k| <= s`` (:func:`_box`): its self-collision-free point nearest
+    ``prev``; where it has none but the cut is in force at ``i`` (:meth:`PhiSets.soft`), the cut is
+    given up at ``i`` (as :func:`redkin.planning.feasible.combine` gives up a cut that would empty a
+    sample's set, n = 3): its point feasible without the cut that is nearest (largest wrapped
+    coordinate distance) the nearest free grid point, so that phi keeps its rate bound and heads
+    for the free set.
+    """
+    if not fs.soft(i):
+        return None, False
+    cand = prev + s * _box(prev.size)
+    ok = fs.at(i, cand)[0]
+    if ok.any():
+        return cand[ok][int(np.argmin(np.abs(cand[ok] - prev).max(axis=-1)))], False
+    ok = fs.at(i, cand, cut=False)[0]
+    target = fs.nearest_at(i, prev)
+    if not ok.any() or target is None:
+        return None, False
+    return cand[ok][int(np.argmin(np.abs(wrap(cand[ok] - target)).max(axis=-1)))], True
+
+
+def _emptied(fs, N, given_up):
+    """``{"self_collision": samples}``: where the phi sets' self-collision cut was given up (:meth:`PhiSets.unavoidable`
+    and the samples ``given_up`` of :func:`_reach`), for ``traj.info.emptied``; {} without the cut."""
+    if getattr(fs, "self_collision", False) is False:
+        return {}
+    gone = sorted({i for i in range(N) if fs.unavoidable(i)} | set(given_up))
+    return {"emptied": {"self_collision": gone}} if gone else {}
+
+
 def constant(problem, seed=None):
     """phi held (``problem.phi0``, else one draw from the first reachable sample's grid); (PHI (N, d), params)."""
     fs, N, d = problem.feasible, problem.t.size, problem.d
@@ -355,9 +420,13 @@ def constant(problem, seed=None):
             phi0 = np.zeros(d)
     phi0 = wrap(np.asarray(phi0, dtype=float))
     params["phi"] = [float(v) for v in phi0]
-    for i in range(N):
-        if fs.at(i, phi0[None])[0][0]:
+    given_up = []
+    for i in range(N):                                   # held: the self-collision cut is given up where it hits
+        if fs.at(i, phi0[None], cut=False)[0][0]:
             PHI[i] = phi0
+            if not fs.at(i, phi0[None])[0][0]:
+                given_up.append(i)
+    params.update(_emptied(fs, N, given_up))
     return PHI, params
 
 
@@ -413,6 +482,7 @@ def mid_range(problem):
 
     phi0 = problem.phi0
     cur = None
+    given_up = []
     for i in range(N):
         if cur is None or i == 0:
             if i == 0 and phi0 is not None:
@@ -431,15 +501,23 @@ def mid_range(problem):
                 else:
                     cur = None
         else:
+            s = steps[i - 1]
+            if not feasible(i, cur[None])[0]:               # the self-collision cut moved past phi?
+                nxt, gave = _reach(fs, i, cur, s)
+                if nxt is not None:                          # the free point within reach (no centring: one step
+                    PHI[i] = cur = nxt                       # of s), else the cut given up here
+                    given_up += [i] if gave else []
+                    continue
             if feasible(i, cur[None])[0]:
-                cur = centre(i, cur, steps[i - 1])
+                cur = centre(i, cur, s)
             else:
                 cur = None                                   # infeasible at the held phi: restart next
         if cur is not None and feasible(i, cur[None])[0]:
             PHI[i] = cur
         else:
             cur = None
-    return PHI, {"search": "coordinate-wise middle of the feasible line runs, 0.5 deg sampling"}
+    return PHI, {"search": "coordinate-wise middle of the feasible line runs, 0.5 deg sampling",
+                 **_emptied(fs, N, given_up)}
 
 
 def maximize(problem, objective):
@@ -449,7 +527,8 @@ def maximize(problem, objective):
     steps = _steps(problem)
     PHI = np.full((N, d), np.nan)
     stencil = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=d)))
-    box_grid = np.array(list(itertools.product(np.linspace(-1.0, 1.0, 11 if d <= 2 else 5), repeat=d)))
+    box_grid = _box(d)
+    given_up = []
 
     def value(i, cand):
         ok, q = fs.at(i, cand)
@@ -493,7 +572,10 @@ def maximize(problem, objective):
                 v = value(i, cand)
                 k = int(np.argmax(v))
                 cur = cand[k] if np.isfinite(v[k]) else None
+                if cur is None:                           # none self-collision-free within reach: given up here
+                    cur, gave = _reach(fs, i, prev, s)
+                    given_up += [i] if gave else []
         if cur is not None:
             PHI[i] = cur
     return PHI, {"search": f"grid {fs.G}^{d} + pattern search at the first sample, then {rounds} rounds of the "
-                           f"3^{d} stencil within phi_rate * dt per sample"}
+                           f"3^{d} stencil within phi_rate * dt per sample", **_emptied(fs, N, given_up)}

@@ -370,8 +370,14 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
         cuts.update(run_policy.cuts(Problem(arm, tau, P, plain, branch, bound, t, None, 3,  # type: ignore[arg-type]
                                             bool(self_collision))))
     else:
-        feasible = (None if not d else sets[inverse.branch_index(branch)]  # type: ignore[arg-type]  # parsed above
-                    if auto and self_cut is False else search.PhiSets(arm, P, branch, opts.ranges, opts.grid, self_cut))  # type: ignore[arg-type]
+        if not d:
+            feasible = None
+        elif auto:                                      # the reach sets the branch was chosen on, cut once
+            feasible = sets[inverse.branch_index(branch)]  # type: ignore[arg-type]  # parsed above
+            if self_cut is not False:
+                feasible = feasible.with_self_collision(self_cut)
+        else:
+            feasible = search.PhiSets(arm, P, branch, opts.ranges, opts.grid, self_cut)  # type: ignore[arg-type]
         if self_collision:                              # the phi sets are cut where the grid has a free point
             extra["self_collision"] = {"unavoidable": [i for i in range(t.size)
                                                        if feasible.unavoidable(i)]  # type: ignore[union-attr]
@@ -430,7 +436,7 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
         params = {**base, **choice.params, **extra}
         gone = {} if emptied is None else {k: [int(i) for i in np.flatnonzero(v)] for k, v in emptied.items() if v.any()}
         if gone:
-            params["emptied"] = gone
+            params["emptied"] = {**params.get("emptied", {}), **gone}     # d >= 2: the search's own too
         if unbounded:
             params["eps_rate"] = float(policy.eps_rate)
             params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
