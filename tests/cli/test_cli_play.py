@@ -270,7 +270,7 @@ def test_samples_clear_but_the_motion_between_them_colliding_is_refused(capsys, 
 
 def test_a_motion_through_itself_between_clear_samples_is_refused(capsys, tmp_path, vsim):
     """Issue 21: with --obstacles the motion between the samples is proven clear of the arm itself too: a 2 s swing
-    of the tool through the floor (both samples 4.7 cm clear; 12.8 cm deep at mid-step by dense sampling) is
+    of the tool through the floor (the samples 4.8 and 5.4 cm clear; 12.8 cm deep at mid-step by dense sampling) is
     refused with exit 2 and no frame; a turn of the base with the tool raised plays."""
     s = np.linspace(0.0, 1.0, 2001)[:, None]
     qa, qb, up = np.array([0.0, 0.35, -1.76, 1.29]), np.array([0.0, 0.35, -1.76, -1.93]), np.array([1.0, 0.35, -1.76, 1.8])
