@@ -45,6 +45,15 @@ phi by at most ``s_i`` between consecutive valid samples, so ``|dphi_k/dt| <=
 phi_rate`` (rad/s) on every valid run, by construction; the search restarts
 only after an invalid sample.
 
+Self-collision (``PhiSets(..., self_collision=floor)``) is a cut that is given up, never
+a reason for an invalid sample: where it is in force but no free phi lies within ``s_i``
+of the previous one (next to an :meth:`PhiSets.unavoidable` sample, where the search
+came from a colliding phi), :func:`maximize` and :func:`mid_range` take the point of that
+box nearest the free set (:func:`_reach`), :func:`constant` keeps its phi; the sample is
+valid, its flags show the collision, and ``params["emptied"]["self_collision"]`` lists
+it with the unavoidable ones (as :func:`redkin.planning.feasible.combine` lists a cut it
+gave up for n = 3).
+
 The options of these searches (:data:`SEARCH_OPTIONS`: ``phi``, ``phi_rate``, ``phi_range``,
 ``grid``, ``rounds``) are read by :func:`search_options`, which ``track`` calls for d >= 2.
 """

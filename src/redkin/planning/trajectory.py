@@ -184,7 +184,8 @@ class TrackInfo:
     emptied : mapping or None
         The samples where a constraint emptied the feasible set: kind -> sample indices
         (:func:`redkin.planning.feasible.combine`, kinds of its ``CUT_ORDER``); the set
-        before that cut was kept there (``eps_range``: none, the sample is invalid).
+        before that cut was kept there (``eps_range``: none, the sample is invalid). n >= 4:
+        ``self_collision`` also lists where no free phi was within the rate bound (:mod:`redkin.planning.search`).
     file_flags : mapping or None
         Read from a CSV (:meth:`Trajectory.from_csv`): the ``ok_<kind>`` columns it held
         (kind -> list of bool), the checks that cannot be redone from the file.
