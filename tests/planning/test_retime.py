@@ -20,11 +20,12 @@ import toppra.constraint as tc
 import redkin
 from redkin import Plane, Scene, Sphere, paths
 from redkin.dynamics import inverse_dynamics
-from redkin.planning.retime import joint_path
+from redkin.planning.retime import joint_path, stop_points
 
 from planning.cases import dense_blame, mujoco_torques
 
 DT = 0.01
+JERK = 200.0            # rad/s^3, the weak-motor run's jerk limit
 #: The presets carry the LWA's speed (2 rad/s), torque (370/370/176/20.1 N m) and acceleration (0.8 rad/s^2)
 #: limits; powercube("lwa") also has the LWA's +-1.97 rad pitch limits, which eqs. (43) and (44) leave on every
 #: branch (docs/trajectory.md), so the paper's joint ranges are used for the paths.
@@ -177,20 +178,20 @@ def test_duration_against_toppra_direct_and_naive(name, accel):
 def test_simulated_retimed_run_never_saturates():
     """A weak base motor (3 N m on q1): eq. (43) at its own timing needs 4.7 N m and saturates; retimed, not.
 
-    The retiming keeps 10 % of the torque for the controller's feedback and is sampled at the controller's
-    1 ms: a time-optimal motion rides its torque bound, and computed torque adds Kp e + Kd e' (and the spline
-    reference rings where the acceleration switches), up to ~12 % over it for a few ms (docs/trajectory.md).
+    The retiming keeps 10 % of the torque for the controller's feedback, is sampled at the controller's
+    1 ms and is jerk-limited (JERK): a time-optimal motion rides its torque bound, computed torque adds
+    Kp e + Kd e', and the spline reference rings where the acceleration switches (at every stop point, from
+    full deceleration to full acceleration): without a jerk limit 8 samples of 4187 saturate (docs/trajectory.md).
     """
     weak = ARM.with_dynamics(torque_limits=[3.0, 370, 176, 20.1]).with_limits(accel_limits=[20.0] * 4)
-    # self_collision=False: with the arm itself, eps rides the self-collision cut's moving boundary up to 2.66 s
-    # and turns back where the cut ends (every eps collides from 2.67 s: info.emptied["self_collision"]): a corner
-    # of the joint path (q'' 60 rad/s^2 at one sample against 5 elsewhere). The combination is not infeasible (a
-    # corner can be passed slowly), but TOPP-RA holds its torque bound at gridpoints only, the written samples
-    # at the corner exceed it, and retime's local tightening (per gridpoint, every joint) falls below gravity:
-    # "uncontrollable" (issue 22, left open: a retiming that stops at such corners)
-    tr = weak.track(paths.eq43(), DT, "manipulability", self_collision=False)
+    # with the arm itself: eps rides the self-collision cut's moving boundary up to 2.66 s and turns back where the
+    # cut ends (every eps collides from 2.67 s: info.emptied["self_collision"]): a corner of the joint path, where
+    # the retimed motion stops (a stop point, retime.stop_points; one spline through it overshoots, and the
+    # tightening of TOPP-RA's gridpoint bounds around its spline artefact made the path "uncontrollable")
+    tr = weak.track(paths.eq43(), DT, "manipulability")
+    assert tr.info.emptied["self_collision"] and 266 in stop_points(tr.q)
     assert np.nanmax(np.abs(tr.tau[:, 0])) > 3.0
-    rt = tr.retime(torque=0.9 * weak.torque_limits, dt=0.001)
+    rt = tr.retime(torque=0.9 * weak.torque_limits, dt=0.001, jerk=JERK)
     assert np.nanmax(np.abs(rt.tau[:, 0])) <= 2.7 * (1 + 1e-9)
     before = redkin.simulate(tr, "computed-torque")
     after = redkin.simulate(rt, "computed-torque")
@@ -198,7 +199,7 @@ def test_simulated_retimed_run_never_saturates():
     sat = before.saturated[:, 0]
     print(f"\nsaturated samples (1 kHz): original {int(sat.sum())} on q1 "
           f"(exceeds at {int(exceeded.sum())} of {tr.t.size} samples), retimed {int(after.saturated.sum())}; "
-          f"duration {tr.t[-1]:.2f} -> {rt.t[-1]:.2f} s")
+          f"duration {tr.t[-1]:.2f} -> {rt.t[-1]:.2f} s, stops at {rt.path.fn.breaks}")
     assert sat.any() and not after.saturated.any()
     # it saturates where the trajectory exceeded the limit: within each span of samples over 3 N m
     from redkin._numeric import runs
@@ -211,8 +212,8 @@ def test_retime_refuses():
     with pytest.raises(ValueError, match="every sample valid"):
         lwa.retime()
     tr = ARM.track(paths.eq43(), 0.05, "manipulability")
-    with pytest.raises(ValueError, match="third-order"):
-        tr.retime(jerk=10.0)
+    with pytest.raises(ValueError, match="jerk"):
+        tr.retime(jerk=-10.0)
     with pytest.raises(ValueError, match="accel"):
         tr.retime(accel=-1.0)
     with pytest.raises(ValueError, match="gravity alone"):
@@ -258,3 +259,29 @@ def test_rest_to_rest_line_retimed(arm):
     assert np.all(rt.qd[[0, -1]] == 0) and rt.q.shape[1] == len(arm.links) + 1
     r = rt.params["retime"]
     assert max(r["peak"].values()) > 0.99                                   # time-optimal: a limit binds
+
+
+@pytest.mark.parametrize("key", ["eq43", "eq44"])
+def test_jerk_limited_retime(key):
+    """retime(jerk=): every written sample within speed, acceleration, torque (MuJoCo) and jerk limits, the jerk
+    by third finite differences of the written q (np.gradient), the end point on the path; slower than the
+    jerk-free retiming (the ratio printed, docs/trajectory.md)."""
+    tr, rt0 = cases()[f"{key}-torque"]
+    jerk = 2.0
+    rt = tr.retime(jerk=jerk)
+    arm, q, t = rt.arm, rt.q, rt.t
+    qd = np.gradient(q, t, axis=0)
+    qdd = np.gradient(qd, t, axis=0)
+    qddd = np.gradient(qdd, t, axis=0)
+    tol = 1 + 1e-9
+    assert np.all(np.abs(qd) <= arm.speed_limits * tol) and np.all(np.abs(qdd) <= arm.accel_limits * tol)
+    assert np.all(np.abs(qddd) <= jerk * tol)
+    for v, acc in ((qd, qdd), (rt.qd, rt.qdd)):
+        assert np.all(np.abs(mujoco_torques(arm, q, v, acc)) <= arm.torque_limits * tol)
+    assert on_path_residual(key, arm.position(q)).max() <= 1e-9 and np.all(rt.qd[[0, -1]] == 0.0)
+    r, r0 = rt.params["retime"], rt0.params["retime"]
+    assert r["jerk_free_duration"] == pytest.approx(r0["duration"], rel=1e-9) and r["duration"] > r0["duration"]
+    # the jerk-free retiming's own third differences exceed it (its acceleration switches at the gridpoints)
+    assert np.abs(np.gradient(np.gradient(rt0.qd, rt0.t, axis=0), rt0.t, axis=0)).max() > jerk
+    print(f"\n{key} jerk {jerk} rad/s^3: {r0['duration']:.2f} s jerk-free -> {r['duration']:.2f} s "
+          f"(x{r['duration'] / r0['duration']:.2f}), window {r['window']:.3f} s, peaks {r['peak']}")

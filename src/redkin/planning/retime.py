@@ -68,7 +68,7 @@ from .paths import Path, PathFn
 from .._numeric.differences import finite_difference
 
 __all__ = ["retime", "retime_limits", "joint_spline", "joint_path", "JointPathSamples", "toppra_instance", "Retimed",
-           "MAX_ROUNDS", "PATH_TOL", "GRID_REFINE"]
+           "MAX_ROUNDS", "PATH_TOL", "GRID_REFINE", "stop_points", "CORNER_ANGLE", "CORNER_RATIO"]
 
 #: How many times the limits are tightened (around the samples that exceed them) and TOPP-RA repeated.
 MAX_ROUNDS = 12
@@ -80,6 +80,14 @@ GRID_REFINE = 2
 #: The largest distance (m) of a retimed sample's end point from the original path.
 PATH_TOL = 1e-9
 _SLACK = 1e-9              # relative slack of the limit checks (rounding)
+#: A stop point of the joint path (:func:`stop_points`): a sample where the path turns by more than CORNER_ANGLE
+#: (rad, between the chords to its neighbours) and by more than CORNER_RATIO times the median turn of the
+#: samples around it: a corner (one-sided directions that differ), not a bend that finer samples would resolve.
+CORNER_ANGLE = 0.1
+#: The jerk post-pass's moving-average windows, in units of 2 max|qdd| / jerk (the window that bounds the jerk of
+#: the acceleration's switches alone); the shortest result is kept.
+JERK_WINDOWS = (0.25, 0.5, 1.0)
+CORNER_RATIO = 5.0
 
 
 def _toppra():
@@ -173,6 +181,70 @@ def _time_spline(sigma, tau):
     return f if np.all(f(sigma, 1) > 0) else PchipInterpolator(sigma, tau)
 
 
+def stop_points(q, jumps=()):
+    """Indices of the corners of a sampled joint path ``q`` (K, nj) rad, where the motion must stop.
+
+    A corner is a sample where the chords to the two neighbours turn by more than
+    :data:`CORNER_ANGLE` and by more than :data:`CORNER_RATIO` times the median turn of the
+    (up to) three samples on either side: there the joint path is not C1 (e.g. eps
+    turns back at a boundary of its feasible set), so its second derivative is not
+    bounded and every timing within an acceleration limit passes at zero speed. Both
+    ends of each step ``i - 1 -> i`` in ``jumps`` (eps jumped) are stop points too. The
+    ends of the path are not listed.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> stop_points(np.column_stack([t, np.abs(t - 0.5)])).tolist()
+    [5]
+    >>> stop_points(np.column_stack([np.cos(t), np.sin(t)])).tolist()
+    []
+    """
+    q = np.asarray(q, dtype=float)
+    d = np.diff(q, axis=0)
+    u = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
+    turn = np.arccos(np.clip(np.sum(u[:-1] * u[1:], axis=1), -1.0, 1.0))          # at samples 1 .. K-2
+    out = set()
+    for j in np.flatnonzero(turn > CORNER_ANGLE):
+        around = np.concatenate([turn[max(j - 3, 0):j], turn[j + 1:j + 4]])
+        if around.size == 0 or turn[j] > CORNER_RATIO * np.median(around):
+            out.add(int(j) + 1)
+    for i in jumps:
+        out.update({int(i) - 1, int(i)})
+    return np.array(sorted(k for k in out if 0 < k < q.shape[0] - 1), dtype=int)
+
+
+class Pieces:
+    """A function of the path parameter made of one spline per piece of the joint path between its stop points.
+
+    ``x`` (K,) increasing, ``breaks`` indices into ``x`` (0, the stop points, K - 1); ``make(lo, hi)``
+    returns the piece's callable ``f(x, nu)`` on ``x[lo:hi + 1]``. ``pieces(x, nu)`` evaluates at ``x``
+    (any shape; the piece starting at a stop point is used there) the ``nu``-th derivative.
+    """
+
+    def __init__(self, x, breaks, make):
+        self.x, self.breaks = np.asarray(x, dtype=float), np.asarray(breaks, dtype=int)
+        self.fns = [make(int(lo), int(hi)) for lo, hi in zip(self.breaks[:-1], self.breaks[1:])]
+        self.dof = getattr(self.fns[0], "dof", None)
+
+    def __call__(self, x, nu=0):
+        x = np.asarray(x, dtype=float)
+        flat = x.ravel()
+        j = np.clip(np.searchsorted(self.x[self.breaks[1:-1]], flat, side="right"), 0, len(self.fns) - 1)
+        parts = {int(p): np.asarray(self.fns[p](flat[j == p], nu)) for p in np.unique(j)}
+        first = next(iter(parts.values()))
+        out = np.empty((flat.size,) + first.shape[1:])
+        for p, v in parts.items():
+            out[j == p] = v
+        return out.reshape(x.shape + first.shape[1:])
+
+
+def _spline_pieces(x, y, breaks):
+    """Piecewise not-a-knot cubic splines of y (K, ...) over x (K,), one per piece (:class:`Pieces`)."""
+    from scipy.interpolate import CubicSpline
+    return Pieces(x, breaks, lambda lo, hi: CubicSpline(x[lo:hi + 1], y[lo:hi + 1], axis=0))
+
+
 class JointPathSamples(NamedTuple):
     """The joint path :func:`retime` parameterizes: dense, each point an IK solution on the Cartesian path."""
 
@@ -180,33 +252,38 @@ class JointPathSamples(NamedTuple):
     tau: np.ndarray         #: (K,) s, the original time from the first sample
     phi: np.ndarray         #: (K, n - 2) rad, eps (n = 3) or the link angles
     q: np.ndarray           #: (K, 1 + n) rad
-    spline: object          #: toppra.SplineInterpolator of q over sigma
+    spline: object          #: q over sigma: :class:`Pieces` of toppra.SplineInterpolator, one per piece
+    breaks: np.ndarray      #: indices into sigma: 0, the stop points (:func:`stop_points`), K - 1
 
 
 def joint_path(traj) -> JointPathSamples:
     """The geometric path of a trajectory, resampled :data:`GRID_REFINE` times denser, every point on the path.
 
-    Between the samples the original time and eps (phi) are cubic splines over the joint-space arc length
-    (:func:`joint_spline`), and q is the IK there (the trajectory's branch) on the Cartesian path: the spline of
-    these q (over their own arc length) and the IK of the retimed samples then agree to ~1e-7 rad even where
-    the path bends sharply, so the limits checked on the written samples hold with (almost) no tightening.
+    The path is cut at its stop points (:func:`stop_points`: corners and eps jumps), where it is not C1 and
+    the motion stops. On each piece, between the samples, the original time and eps (phi) are cubic splines over
+    the joint-space arc length (:func:`joint_spline`), and q is the IK there (the trajectory's branch) on the
+    Cartesian path: the spline of these q (over their own arc length, one per piece) and the IK of the retimed
+    samples then agree to ~1e-7 rad even where the path bends sharply, so the limits checked on the written
+    samples hold with (almost) no tightening. (One spline through a corner overshoots it, and its q'' there is
+    an artefact of the spline, not of the path.)
 
     Examples
     --------
     >>> from redkin import powercube, paths
     >>> jp = joint_path(powercube().track(paths.eq43(), 0.1, "constant", eps=-0.5))
-    >>> jp.q.shape, bool(abs(jp.phi + 0.5).max() < 1e-12)
-    ((61, 4), True)
+    >>> jp.q.shape, bool(abs(jp.phi + 0.5).max() < 1e-12), jp.breaks.tolist()
+    ((61, 4), True, [0, 60])
     """
     sigma0, keep, spline0 = joint_spline(traj)
-    from scipy.interpolate import CubicSpline
     tau0 = np.asarray(traj.t, dtype=float)[keep] - float(traj.t[0])
     phi0 = np.asarray(traj.phi, dtype=float)[keep]
+    jumps = [int(np.searchsorted(keep, i)) for i in traj.jumps if 0 < i < traj.t.size]
+    b0 = np.concatenate([[0], stop_points(np.asarray(traj.q, dtype=float)[keep], jumps), [keep.size - 1]])
     g = np.concatenate([np.linspace(a, b, GRID_REFINE, endpoint=False) for a, b in zip(sigma0[:-1], sigma0[1:])]
                        + [sigma0[-1:]])
-    tau = _time_spline(sigma0, tau0)(g)
+    tau = Pieces(sigma0, b0, lambda lo, hi: _time_spline(sigma0[lo:hi + 1], tau0[lo:hi + 1]))(g)
     tau[0], tau[-1] = tau0[0], tau0[-1]
-    phi = CubicSpline(sigma0, phi0, axis=0)(g) if phi0.shape[1] else np.zeros((g.size, 0))
+    phi = _spline_pieces(sigma0, phi0, b0)(g) if phi0.shape[1] else np.zeros((g.size, 0))
     P = traj.path(traj.path.start + tau)
     sol = ik_all_n(traj.arm, P, phi, branch=inverse.branch_index(traj.branch))
     if not np.all(sol.ok):
@@ -218,9 +295,13 @@ def joint_path(traj) -> JointPathSamples:
     step = np.linalg.norm(np.diff(q, axis=0), axis=1)
     k = np.concatenate([[0], np.flatnonzero(step > 1e-12 * step.sum()) + 1])
     k[-1] = q.shape[0] - 1
+    breaks = np.unique(np.searchsorted(k, GRID_REFINE * b0))  # the stop points among the kept (all move)
     q, tau, phi = q[k], tau[k], phi[k]
     sigma = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
-    return JointPathSamples(sigma, tau, phi, q, _toppra().SplineInterpolator(sigma, q))
+    tp = _toppra()
+    return JointPathSamples(sigma, tau, phi, q,
+                            Pieces(sigma, breaks, lambda lo, hi: tp.SplineInterpolator(sigma[lo:hi + 1],
+                                                                                       q[lo:hi + 1])), breaks)
 
 
 def _batched_torque_constraint(tp):
@@ -322,7 +403,9 @@ class Retimed(PathFn):
     length, rad) and path velocities (rad/s); ``k`` >= 1 the uniform slow-down applied after
     (the duration a whole number of steps); ``sigma``, ``tau`` (M,) the arc length at the
     original samples and their original times from ``start`` (s): ``tau(s)`` is their
-    not-a-knot cubic spline (PCHIP where that is not increasing at a sample).
+    not-a-knot cubic spline (PCHIP where that is not increasing at a sample), one per piece between the
+    ``breaks`` (indices into ``sigma``: the stop points, :func:`stop_points`; none: one piece); ``window``
+    (s, 0 = none) the moving average of each piece's clock that bounds its jerk (:meth:`s_of`).
     """
 
     fn: object
@@ -333,30 +416,69 @@ class Retimed(PathFn):
     k: float = 1.0
     sigma: np.ndarray | None = None
     tau: np.ndarray | None = None
+    breaks: tuple = ()
+    window: float = 0.0
 
     def __post_init__(self):
         for name in ("t", "s", "sd", "sigma", "tau"):
             a = np.array(getattr(self, name), dtype=float)
             a.flags.writeable = False
             object.__setattr__(self, name, a)
+        object.__setattr__(self, "breaks", tuple(int(i) for i in self.breaks))
         object.__setattr__(self, "k", float(self.k))
         object.__setattr__(self, "start", float(self.start))
+        object.__setattr__(self, "window", float(self.window))
+
+    def _raw(self, u):
+        """The knots' clock (constant path acceleration) at times ``u``: ``(s, sd, sdd, S)``, ``S`` = int_0^u s."""
+        i = np.clip(np.searchsorted(self.t, u, side="right") - 1, 0, self.t.size - 2)
+        tau = u - self.t[i]
+        h = np.diff(self.t)
+        acc = np.diff(self.sd) / h
+        S_k = np.concatenate([[0.0], np.cumsum(self.s[:-1] * h + self.sd[:-1] * h * h / 2 + acc * h ** 3 / 6)])
+        sdd = acc[i]
+        s = self.s[i] + self.sd[i] * tau + 0.5 * sdd * tau * tau
+        S = S_k[i] + self.s[i] * tau + self.sd[i] * tau * tau / 2 + sdd * tau ** 3 / 6
+        return np.clip(np.minimum(s, self.s[i + 1]), self.s[0], self.s[-1]), np.maximum(self.sd[i] + sdd * tau, 0.0), \
+            sdd, S
 
     def s_of(self, t):
         """``(s, ds/dt, d2s/dt2)`` at new times ``t`` (s), each of t's shape: the path parameter (joint-space
-        arc length, rad) and its rates (rad/s, rad/s^2)."""
-        u = np.clip(np.asarray(t, dtype=float) / self.k, 0.0, self.t[-1])
-        i = np.clip(np.searchsorted(self.t, u, side="right") - 1, 0, self.t.size - 2)
-        tau = u - self.t[i]
-        h = self.t[i + 1] - self.t[i]
-        sdd = (self.sd[i + 1] - self.sd[i]) / h
-        s = self.s[i] + self.sd[i] * tau + 0.5 * sdd * tau * tau
-        s = np.clip(np.minimum(s, self.s[i + 1]), self.s[0], self.s[-1])
-        return s, np.maximum(self.sd[i] + sdd * tau, 0.0) / self.k, sdd / self.k ** 2
+        arc length, rad) and its rates (rad/s, rad/s^2).
+
+        With a ``window`` w > 0 s (a jerk limit), each piece's clock (from rest to rest between the stop points,
+        where ``sd = 0``) is its moving average over w: ``s~(r) = (1/w) int_{r-w}^{r} s(u) du`` with s held at the
+        piece's ends outside it, so ``s~' = (s(r) - s(r - w)) / w``, ``s~'' = (s'(r) - s'(r - w)) / w`` is
+        continuous and ``|s~^(3)| <= 2 max|s''| / w``; each piece lasts w longer.
+        """
+        u = np.asarray(t, dtype=float) / self.k
+        w = self.window
+        if w <= 0.0:
+            s, sd, sdd, _ = self._raw(np.clip(u, 0.0, self.t[-1]))
+            return s, sd / self.k, sdd / self.k ** 2
+        stops = np.asarray([0, *self.breaks, self.t.size - 1])
+        A, B = self.t[stops[:-1]], self.t[stops[1:]]           # each piece's span on the knots' clock
+        start = A + w * np.arange(A.size)                       # and where it starts on the smoothed clock
+        p = np.clip(np.searchsorted(start, u, side="right") - 1, 0, A.size - 1)
+        hi = A[p] + np.clip(u - start[p], 0.0, B[p] - A[p] + w)
+        lo = hi - w
+        a, b = np.clip(hi, A[p], B[p]), np.clip(lo, A[p], B[p])
+        sa, sda, sdda, Sa = self._raw(a)
+        sb, sdb, sddb, Sb = self._raw(b)
+        s = ((Sa + sa * (hi - a)) - (Sb + sb * (lo - b))) / w   # s held at the ends: sd = 0 there
+        return np.clip(s, self.s[0], self.s[-1]), np.maximum(sa - sb, 0.0) / (w * self.k), \
+            (sda - sdb) / (w * self.k ** 2)
+
+    @property
+    def duration(self):
+        """The clock's length (s): the knots' times plus one window per piece, times k."""
+        return self.k * (float(self.t[-1]) + self.window * (len(self.breaks) + 1))
 
     def original_time(self, s):
         """The original time (s, from ``start``) at path parameters ``s`` (rad)."""
-        return _time_spline(self.sigma, self.tau)(np.clip(s, self.sigma[0], self.sigma[-1]))
+        b = [0, *self.breaks, self.sigma.size - 1]
+        f = Pieces(self.sigma, b, lambda lo, hi: _time_spline(self.sigma[lo:hi + 1], self.tau[lo:hi + 1]))
+        return f(np.clip(s, self.sigma[0], self.sigma[-1]))
 
     def __call__(self, t):
         return self.fn(self.start + self.original_time(self.s_of(t)[0]))
@@ -420,13 +542,10 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
     >>> float(abs(fast.qd[[0, -1]]).max())
     0.0
     """
-    if jerk is not None:
-        raise ValueError("jerk limits along a path need a third-order time parameterization, which TOPP-RA "
-                         "(second order) does not compute; retime within speed/accel/torque, or use "
-                         "joint_move(..., profile='jerk') for a jerk-limited point-to-point move")
     arm = traj.arm
     dt = traj.dt if dt is None else positive(dt, "dt")
     v, a, tq = retime_limits(traj, speed, accel, torque)
+    jk = None if jerk is None else _limit(jerk, np.inf, "jerk", v.size, "rad/s^3")
     jp = joint_path(traj)
     s, tau, spline = jp.sigma, jp.tau, jp.spline
     if not (np.isfinite(v).any() or np.isfinite(a).any() or (tq is not None and np.isfinite(tq).any())):
@@ -438,24 +557,14 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
             i, j = np.argwhere(over)[0]
             raise ValueError(f"no timing is within the torque limits: at rest at t = {traj.t[i]:.6g} s gravity "
                              f"alone needs {abs(g[i, j]):.4g} N m on q{j + 1} > {tq[j]:.4g} N m")
-    # the eps (phi) path: a spline of the original link angles, continuous (unwrapped) already
-    from scipy.interpolate import CubicSpline
-    phi_spline = CubicSpline(s, jp.phi, axis=0) if jp.phi.shape[1] else (lambda x: np.zeros((np.size(x), 0)))
+    # the eps (phi) path: splines of the original link angles (one per piece), continuous (unwrapped) already
+    br = jp.breaks
+    phi_spline = _spline_pieces(s, jp.phi, br) if jp.phi.shape[1] else (lambda x: np.zeros((np.size(x), 0)))
     n_branch = inverse.branch_index(traj.branch)
     grid = s
     weights = {k: np.ones(grid.size) for k in ("speed", "accel", "torque")}
-    for rounds in range(MAX_ROUNDS):
-        inst = toppra_instance(arm, spline, grid, v, a, tq, weights=weights)
-        sdd_vec, sd_vec, _v, *_ = inst.compute_parameterization(0.0, 0.0)
-        if sd_vec is None or not np.all(np.isfinite(sd_vec)):
-            raise ValueError("no timing of this path is within the limits (TOPP-RA found the path "
-                             "uncontrollable): loosen the limits or change the path")
-        sd = np.maximum(sd_vec, 0.0)
-        knots = _clock(grid, sd)
-        t_opt = float(knots[-1])
-        steps = max(2, math.ceil(t_opt / dt - 1e-9))
-        T = steps * dt
-        fn = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, T / t_opt, s, tau)
+    def sample(fn, steps):
+        """The retimed samples of clock ``fn`` at ``steps`` steps: IK on the path, written rates, limit ratios."""
         t_new = dt * np.arange(steps + 1)
         s_new, sd_new, sdd_new = fn.s_of(t_new)
         s_new[-1], sd_new[[0, -1]] = s[-1], 0.0
@@ -477,24 +586,78 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         qdd = dq * sdd_new[:, None] + ddq * (sd_new ** 2)[:, None]
         ok = np.ones(t_new.size, dtype=bool)
         fd = finite_difference(q, t_new, ok)
+        fdd = finite_difference(fd, t_new, ok)
         ratio = {k: np.maximum(x, y) for (k, x), y in zip(_check(arm, q, qd, qdd, v, a, tq).items(),
-                                                          _check(arm, q, fd, finite_difference(fd, t_new, ok), v, a,
-                                                                 tq).values())}
-        peak = {k: float(r.max()) for k, r in ratio.items()}
-        if all(r <= 1.0 + _SLACK for r in peak.values()):
+                                                          _check(arm, q, fd, fdd, v, a, tq).values())}
+        if jerk is not None:
+            ratio["jerk"] = np.max(np.abs(finite_difference(fdd, t_new, ok)) / jk, axis=-1)
+        return dict(t_new=t_new, s_new=s_new, t_orig=t_orig, P=P, phi=phi, sol=sol, q=q, qd=qd, qdd=qdd,
+                    ratio=ratio, peak={k: float(r.max()) for k, r in ratio.items()})
+
+    for rounds in range(MAX_ROUNDS):
+        # TOPP-RA on each piece between stop points, from rest to rest (the path is not C1 at a stop point)
+        sd = np.zeros(grid.size)
+        for piece, lo, hi in zip(spline.fns, br[:-1], br[1:]):
+            part = slice(lo, hi + 1)
+            inst = toppra_instance(arm, piece, grid[part], v, a, tq, weights={k: w[part] for k, w in weights.items()})
+            sdd_vec, sd_vec, _v, *_ = inst.compute_parameterization(0.0, 0.0)
+            if sd_vec is None or not np.all(np.isfinite(sd_vec)):
+                raise ValueError("no timing of this path is within the limits (TOPP-RA found the path "
+                                 f"uncontrollable between s = {grid[lo]:.4g} and {grid[hi]:.4g} rad): loosen the "
+                                 "limits or change the path")
+            sd[part] = np.maximum(sd_vec, 0.0)
+        knots = _clock(grid, sd)
+        t_opt = float(knots[-1])
+        steps = max(2, math.ceil(t_opt / dt - 1e-9))
+        fn = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, steps * dt / t_opt, s, tau, tuple(br[1:-1]))
+        out = sample(fn, steps)
+        ratio, peak = out["ratio"], out["peak"]
+        if all(r <= 1.0 + _SLACK for k, r in peak.items() if k != "jerk"):
             break
         # TOPP-RA holds the limits at its gridpoints only: tighten them at the gridpoints around each sample
         # that exceeds (two on either side), by its excess
         for kind, r in ratio.items():
+            if kind == "jerk":
+                continue
             f = np.ones(grid.size)
             for j in np.flatnonzero(r > 1.0 + _SLACK):
-                i = int(np.searchsorted(grid, s_new[j]))
+                i = int(np.searchsorted(grid, out["s_new"][j]))
                 idx = slice(max(i - 3, 0), min(i + 3, grid.size))
                 f[idx] = np.minimum(f[idx], 0.995 / r[j])
             weights[kind] = weights[kind] * f
     else:
         raise ValueError(f"the retimed samples still exceed the limits after {MAX_ROUNDS} rounds: "
                          + ", ".join(f"{k} {100 * (r - 1):.3g}% over" for k, r in peak.items() if r > 1))
+    t_free = float(out["t_new"][-1])                           # the duration without a jerk limit
+    if jerk is not None:
+        # the jerk post-pass: each piece's clock averaged over a window w (continuous acceleration, bounded jerk),
+        # then slowed down uniformly by k (speed / k, acceleration / k^2, jerk / k^3) until the written samples
+        # meet every limit, the jerk by third finite differences of the written q
+        w0 = float(np.max(2.0 * np.max(np.abs(out["qdd"]), axis=0) / jk))
+        best = None
+        for w in w0 * np.asarray(JERK_WINDOWS):        # the shortest of a few windows, each slowed until it holds
+            k = 1.0
+            for jrounds in range(4 * MAX_ROUNDS):
+                base = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, 1.0, s, tau, tuple(br[1:-1]), w)
+                steps = max(2, math.ceil(k * base.duration / dt - 1e-9))
+                fn = dataclasses.replace(base, k=steps * dt / base.duration)
+                cand = sample(fn, steps)
+                over = {kind: r for kind, r in cand["peak"].items() if r > 1.0 + _SLACK}
+                if not over:
+                    break
+                k = fn.k * 1.002 * max(r ** {"speed": 1.0, "jerk": 1 / 3}.get(kind, 0.5) for kind, r in over.items())
+            else:
+                continue
+            rounds += jrounds + 1
+            if best is None or cand["t_new"][-1] < best[1]["t_new"][-1]:
+                best = (fn, cand)
+        if best is None:
+            raise ValueError(f"no jerk-limited timing met the limits after {4 * MAX_ROUNDS} rounds")
+        fn, out = best
+        ratio, peak = out["ratio"], out["peak"]
+    T = float(out["t_new"][-1])
+    t_new, t_orig, P, phi, sol, q, qd, qdd = (out[k] for k in ("t_new", "t_orig", "P", "phi", "sol", "q", "qd", "qdd"))
+    steps = t_new.size - 1
     err = float(np.max(np.linalg.norm(forward.position(arm, q) - P, axis=-1)))
     if not err <= PATH_TOL:
         raise ValueError(f"the retimed end point is {err:.3g} m from the path (tolerance {PATH_TOL:g} m)")
@@ -504,12 +667,14 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
                           for i in traj.jumps}))
     lim = {"speed": [float(x) if math.isfinite(x) else None for x in v],
            "accel": [float(x) if math.isfinite(x) else None for x in a],
-           "torque": None if tq is None else [float(x) for x in tq]}
+           "torque": None if tq is None else [float(x) for x in tq],
+           "jerk": None if jk is None else [float(x) if math.isfinite(x) else None for x in jk]}
     info = {"duration": float(T), "original_duration": float(traj.t[-1] - traj.t[0]),
             "ratio": float(T / (traj.t[-1] - traj.t[0])), "optimal_duration": t_opt, "limits": lim,
             "scales": {k: float(w.min()) for k, w in weights.items()}, "gridpoints": int(grid.size),
             "rounds": rounds + 1, "peak": peak,
-            "path_error": err, "method": "toppra"}
+            "path_error": err, "method": "toppra" if jk is None else "toppra+jerk-window",
+            "jerk_free_duration": t_free, "window": float(fn.window), "stops": len(br) - 2}
     params = dict(traj.params, retime=info, rest=True)
     policy = traj.policy
     rate = getattr(policy, "eps_rate", None)
@@ -520,6 +685,7 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
             policy = dataclasses.replace(policy, eps_rate=rate * fastest)
             params["eps_rate"] = float(rate * fastest)
     M = forward.manipulability(arm, q)
+    ok = np.ones(t_new.size, dtype=bool)
     status = np.asarray(sol.status).astype(np.uint8) if q.shape[-1] == 4 else np.zeros(t_new.size, np.uint8)
     return type(traj)(t=t_new, p=P, q=q, eps=eps, qd=qd, qdd=qdd, valid=ok, status=status, manipulability=M,
                        jumps=jumps, arm=arm, path=path, policy=policy, branch=traj.branch, dt=dt, info=params,
