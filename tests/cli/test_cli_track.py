@@ -1,5 +1,6 @@
 """CLI ``redkin track`` (issue 4); the trajectory report section is tested in tests/report."""
 import json
+import math
 
 import numpy as np
 import pytest
@@ -109,6 +110,24 @@ def test_track_retime_prints_the_new_duration_and_writes_it(capsys, tmp_path):
     assert np.array_equal(back.q, tr.q) and back.t[-1] == pytest.approx(d)
     code, out, _ = cli(capsys, "track", "eq43", "--dt", "0.02", "--retime", "--json")
     assert code == 3 and json.loads(out)["params"]["retime"]["duration"] == pytest.approx(d)
+
+
+def test_track_retime_jerk_in_rad_or_deg_per_s3(capsys):
+    """--jerk (with --retime): rad/s^3, deg/s^3 with --deg (the same timing; --eps-rate in deg/s too), slower
+    than without."""
+    got = []
+    for args in (("--jerk", "2"), ("--jerk", repr(math.degrees(2.0)), "--eps-rate", repr(math.degrees(1.0)), "--deg")):
+        code, out, err = cli(capsys, "track", "eq43", "--dt", "0.02", "--retime", *args, "--json")
+        r = json.loads(out)["params"]["retime"]
+        assert code == 3 and r["limits"]["jerk"] == pytest.approx([2.0] * 4, rel=1e-12)
+        assert r["duration"] > r["jerk_free_duration"] and r["peak"]["jerk"] <= 1 + 1e-9
+        got.append(r["duration"])
+    assert got[0] == pytest.approx(got[1], rel=1e-9)
+    for args, msg in ((("--jerk", "2"), "--jerk goes with --retime"),
+                      (("--retime", "--jerk", "0"), "--jerk must be one positive value or 4"),
+                      (("--retime", "--jerk", "1,2"), "--jerk must be one positive value or 4")):
+        code, out, err = cli(capsys, "track", "eq43", "--dt", "0.05", *args)
+        assert code == 2 and out == "" and err.count("\n") == 1 and msg in err, err
 
 
 def test_track_retime_of_an_invalid_trajectory_exits_2(capsys):

@@ -43,13 +43,16 @@ EXIT_VIOLATION = 3
 @click.option("--retime", "retime", is_flag=True,
               help="Retime the tracked path: the fastest timing within the arm's speed, acceleration and torque "
                    "limits, from rest to rest (TOPP-RA; docs/trajectory.md).")
+@click.option("--jerk", "jerk", default=None, metavar="J[,J...]",
+              help="With --retime: a jerk limit, rad/s^3 (deg/s^3 with --deg), one value or one per joint; "
+                   "the timing is then not time-optimal (docs/trajectory.md).")
 @click.option("--no-self-collision", "no_self", is_flag=True,
               help="Do not keep the arm clear of itself and the floor, nor flag it (track's self_collision=False).")
 @click.option("--out", "out", default=None, help="Folder for q.csv, the figures and the animation.")
 @click.option("--no-animation", "no_anim", is_flag=True, help="Do not write the GIF.")
 @convention_option("model")
 @common_options
-def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin, retime, no_self, out, no_anim,
+def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin, retime, jerk, no_self, out, no_anim,
               convention, units, arm, as_json):
     """Track PATH (eq43, eq44 or a CSV file t,x,y,z) with a chosen eps (paper §4, eqs. 43-47).
 
@@ -101,6 +104,14 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin,
         if scene is None:
             raise click.UsageError("--margin goes with --obstacles")
         margin_v = float(units.len_in(parse_floats([margin], ["--margin"])[0]))
+    if jerk is not None:
+        if not retime:
+            raise click.UsageError("--jerk goes with --retime")
+        jk = units.ang_in(parse_floats(jerk.split(","), ["--jerk"] * len(jerk.split(","))))
+        nj = len(arm.links) + 1
+        if jk.size not in (1, nj) or not np.all(jk > 0):
+            raise click.UsageError(f"--jerk must be one positive value or {nj}, got {jerk!r}")
+        retime = {"jerk": jk if jk.size > 1 else float(jk[0])}
     files = []
     with contextlib.ExitStack() as stack:
         od = output_dir(out) if out is not None else None
@@ -149,7 +160,9 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin,
     if retime:
         rt = tr.params["retime"]
         text += (f"\nretimed: {rt['original_duration']:.3f} s -> {rt['duration']:.3f} s (x{rt['ratio']:.3f}), "
-                 f"the fastest within the speed, acceleration and torque limits, from rest to rest")
+                 f"the fastest within the speed, acceleration and torque limits, from rest to rest"
+                 + ("" if jerk is None else f", jerk-limited (x{rt['duration'] / rt['jerk_free_duration']:.3f} "
+                                            f"the jerk-free {rt['jerk_free_duration']:.3f} s)"))
     if scene is not None:
         cl = rep["clearance"]
         text += (f"\nclearance: min {fmt_len(cl['min_m'])} m, margin {cl['margin_m']:g} m, "

@@ -220,7 +220,7 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
         True: the tracked trajectory is retimed along its joint path, the fastest within
         the arm's speed, acceleration and torque limits from rest to rest
         (:meth:`Trajectory.retime`, TOPP-RA); a mapping: its options (``speed``, ``accel``,
-        ``torque``, ``dt``). ``params["retime"]`` has the new and the original duration.
+        ``torque``, ``jerk``, ``dt``). ``params["retime"]`` has the new and the original duration.
     **options
         The named policy's parameters, e.g. ``eps=`` (rad) and ``seed=`` of
         ``"constant"``, ``eps_rate=`` (rad/s; ``inf`` = the per-sample optimum),
