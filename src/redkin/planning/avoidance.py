@@ -268,7 +268,10 @@ class Clearance(_Avoiding, Policy):
                 wins = np.floor(rate * np.diff(t[knots]) / step + 1e-9).astype(int)
             else:
                 wins = np.full(knots.size - 1, g.size // 2)
-            widened = dp.reach(mask, wins)
+            # where eps must jump (no rate-bounded path continues), it may land anywhere in the set: a jump by the
+            # least amount can land where the set is cut off again a few samples later (eq. 43 with the arm
+            # itself: 0.14 rad at 2.67 s, then 1.1 rad at 2.83 s and 8 steps riding a boundary at 5 rad/s)
+            widened = dp.reach(mask, wins, restart=True)
             cfin = np.where(np.isfinite(C), C, 0.0)
             scale = max(float(np.max(np.abs(cfin[mask]))) if mask.any() else 1.0, 1e-12)
             if self.maximize == "clearance":

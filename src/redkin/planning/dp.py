@@ -106,20 +106,28 @@ def bottleneck(f: FloatArray, mask: BoolArray, wins: IntArray) -> float:
     return float(B.max())
 
 
-def reach(mask: BoolArray, wins: IntArray) -> list[int]:
+def reach(mask: BoolArray, wins: IntArray, restart: bool = False) -> list[int]:
     """Forward reachability; widen a window, in place, where no grid path could continue.
 
     Where the allowed cells at knot i cannot be reached within ``wins[i - 1]``
     from any path so far (the interval holding eps moves faster than the bound
     or vanishes), ``wins[i - 1]`` is widened to the smallest move that reaches
-    one: eps then jumps by the least possible amount. Returns the knot indices
-    where that happened. Every knot must have an allowed cell.
+    one: eps then jumps by the least possible amount. With ``restart=True`` it is
+    widened to any move instead and the reachable cells start again from all of
+    knot i's (as :func:`redkin.planning.feasible.rate_reachable` does on the exact
+    sets): the path may then land where it stays within the bound afterwards, rather
+    than jump by the least amount at i and again wherever that landing is cut off
+    later. Returns the knot indices where that happened. Every knot must have an
+    allowed cell.
 
     Examples
     --------
     >>> wins = np.array([1])
     >>> reach(np.array([[1, 0, 0, 0, 0], [0, 0, 0, 1, 0]], bool), wins), wins.tolist()
     ([1], [2])
+    >>> wins = np.array([1])
+    >>> reach(np.array([[1, 0, 0, 0, 0, 0], [0, 0, 1, 1, 0, 0]], bool), wins, restart=True), wins.tolist()
+    ([1], [3])
     """
     G = mask.shape[1]
     widened = []
@@ -130,6 +138,8 @@ def reach(mask: BoolArray, wins: IntArray) -> list[int]:
         for d in range(1, w + 1):
             D |= np.roll(R, d) | np.roll(R, -d)
         nxt = mask[i] & D
+        if restart and not nxt.any():
+            w, nxt = G // 2, mask[i].copy()
         while not nxt.any() and w < G // 2:
             w += 1
             D |= np.roll(R, w) | np.roll(R, -w)

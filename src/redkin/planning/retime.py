@@ -45,10 +45,17 @@ How (what is toppra's and what is hand-written):
   repeated (at most :data:`MAX_ROUNDS` times) - the result is within every limit on
   every sample, or a ValueError says by how much it is not.
 
-Jerk limits along a path need a third-order parameterization, which TOPP-RA
-(second order) does not compute; ``jerk=`` is refused with that reason.
-Point-to-point moves with a jerk limit are :func:`redkin.planning.timing.joint_move`
-with ``profile="jerk"`` (ruckig).
+* **Stop points** (hand-written): where the joint path is not C1 (a corner: eps turns back at a boundary of
+  its feasible set, or jumps; :func:`stop_points`) every timing within an acceleration limit passes at
+  zero speed, and one spline through the corner overshoots it. The path is cut there: each piece has its
+  own splines (:class:`Pieces`) and its own TOPP-RA run from rest to rest.
+* **Jerk** (``jerk=``; hand-written, as TOPP-RA is second order and has no jerk constraint): a post-pass.
+  Each piece's clock is averaged over a moving window (continuous acceleration, jerk bounded by
+  2 max|s''| / w; :meth:`Retimed.s_of`), then slowed down uniformly until the written samples meet every
+  limit, the jerk checked by third finite differences of the written q. Not time-optimal in jerk: 1.28x
+  the jerk-free optimum on eq. (44) and 3.06x on eq. (43) at 2 rad/s^3 (docs/trajectory.md).
+  Point-to-point moves with a jerk limit are :func:`redkin.planning.timing.joint_move` with
+  ``profile="jerk"`` (ruckig, time-optimal).
 """
 from __future__ import annotations
 
@@ -507,8 +514,12 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
     torque : bool or (1 + n,)
         True (default): ``|tau| <= arm.torque_limits`` with the arm's inverse dynamics;
         False: no torque constraint; an array: those limits (N m).
-    jerk : None
-        Not supported along a path (TOPP-RA is second order): a value raises ValueError.
+    jerk : float or (1 + n,), optional
+        rad/s^3 per joint (None: no jerk limit). TOPP-RA is second order: the jerk-free
+        timing's clock is averaged over a window per piece and slowed down uniformly until
+        the third finite differences of the written q are within it (every other limit
+        checked again). **Not time-optimal in jerk**: measured 1.28x the jerk-free optimum on
+        eq. (44) and 3.06x on eq. (43) (manipulability, 2 rad/s^3, the presets' limits).
     dt : float, optional
         Sample step (s) of the result; default ``traj.dt``. The duration is a whole
         number of steps.
@@ -523,12 +534,13 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         ``optimal_duration`` (toppra's, s), the ``limits`` used, ``scales`` (the
         smallest fraction of each kind of limit at a gridpoint, 1 = not tightened),
         ``gridpoints``, ``rounds`` (TOPP-RA runs), ``peak`` (largest |value| / limit per kind on
-        the written samples, all <= 1), ``path_error`` (m), ``method``.
+        the written samples, all <= 1), ``path_error`` (m), ``method``, ``stops`` (stop points),
+        ``jerk_free_duration`` (s, the duration without the jerk limit), ``window`` (s).
 
     Raises
     ------
     ValueError
-        An invalid sample, a bad limit, ``jerk`` given, or no timing within the limits
+        An invalid sample, a bad limit, or no timing within the limits
         (e.g. gravity alone exceeds a torque limit somewhere on the path).
 
     Examples
