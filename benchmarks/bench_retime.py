@@ -4,7 +4,8 @@ Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_retime.py [--dt DT] [--r
 
 Rows: wall time (best of R) of ``traj.retime()`` (speed, acceleration and torque limits of the preset) on the
 manipulability track of eq. (43); of toppra called directly on the same joint path and grid with toppra's own
-``JointTorqueConstraint`` (a per-gridpoint inverse-dynamics callable), measured in the same run; the ratio.
+``JointTorqueConstraint`` (a per-gridpoint inverse-dynamics callable; one run per piece between the path's stop
+points), measured in the same run; the ratio.
 ``retime`` does more than the direct call (IK back on the path, the checks on the written samples) and less
 (three batched inverse-dynamics calls instead of 3 per gridpoint).
 """
@@ -29,8 +30,10 @@ def main(argv=None):
     v, acc, tq = R.retime_limits(tr)
     jp = R.joint_path(tr)
 
-    def direct():
-        return R.toppra_instance(arm, jp.spline, jp.sigma, v, acc, tq, batched=False).compute_trajectory(0, 0).duration
+    def direct():                              # one run per piece between the path's stop points, rest to rest
+        return sum(R.toppra_instance(arm, f, jp.sigma[lo:hi + 1], v, acc, tq, batched=False)
+                   .compute_trajectory(0, 0).duration
+                   for f, lo, hi in zip(jp.spline.fns, jp.breaks[:-1], jp.breaks[1:]))
 
     ours = best_time(tr.retime, a.repeat)
     ref = best_time(direct, a.repeat)
@@ -42,7 +45,8 @@ def main(argv=None):
                 [["traj.retime() (target < 0.5 s)", f"{ours:.4f}", f"{d['duration']:.3f}"],
                  ["toppra direct (same path and grid)", f"{ref:.4f}", f"{direct():.3f}"],
                  ["ratio retime / direct", f"{ours / ref:.2f}", ""]])
-    print(f"original duration {d['original_duration']:.3f} s -> retimed {d['duration']:.3f} s; "
+    print(f"original duration {d['original_duration']:.3f} s -> retimed {d['duration']:.3f} s "
+          f"({d['stops']} stop points); "
           f"{'OK' if ours < 0.5 else 'SLOWER THAN'} the 0.5 s target")
 
 

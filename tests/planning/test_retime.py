@@ -96,7 +96,7 @@ def test_retimed_within_every_limit_on_the_path(name):
         t_orig = rt.path.fn.original_time(rt.path.fn.s_of(rt.t)[0])
         near = np.isin(np.searchsorted(tr.t - tr.t[0], t_orig), held) & np.isin(
             np.searchsorted(tr.t - tr.t[0], t_orig) - 1, held)
-        assert near.sum() > 100                   # (most of the retimed time is spent crawling through the jumps)
+        assert near.sum() > 100                   # (a part of the retimed time is spent in the jumps, between stops)
         # on the original samples exactly (the free sets are exact); between them, where the retimed eps is the
         # spline through samples on the free set's boundary, within 0.1 mm of it (measured: 0.03 mm on eq. 43)
         assert np.nanmin(rt.clearance[near]) >= 0.02 - 1e-4 and np.nanmin(tr.clearance[held]) >= 0.02 - 1e-9
@@ -124,20 +124,22 @@ def test_clearance_and_self_collision_say_where_they_cannot_both_hold(key):
 
 def toppra_direct(tr, batched_limits):
     """toppra on the same joint path (retime's dense IK resampling of the path, its spline over the joint-space
-    arc length, toppra's SplineInterpolator) and grid, with toppra's own JointTorqueConstraint and a
-    per-gridpoint inverse-dynamics callable."""
+    arc length, toppra's SplineInterpolator, one per piece between the stop points, from rest to rest) and grid,
+    with toppra's own JointTorqueConstraint and a per-gridpoint inverse-dynamics callable."""
     v, a, tq = batched_limits
     jp = joint_path(tr)
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(jp.q, axis=0), axis=1))])
-    path = toppra.SplineInterpolator(s, jp.q)
-    grid = s
     arm = tr.arm
     cons = [tc.JointVelocityConstraint(np.column_stack([-v, v])),
             tc.JointAccelerationConstraint(np.column_stack([-a, a]), tc.DiscretizationType.Interpolation),
             tc.JointTorqueConstraint(lambda q, qd, qdd: inverse_dynamics(arm, q, qd, qdd), np.column_stack([-tq, tq]),
                                      np.zeros(4), tc.DiscretizationType.Collocation)]
-    out = ta.TOPPRA(cons, path, gridpoints=grid, solver_wrapper="seidel").compute_trajectory(0, 0)
-    return out.duration
+    total = 0.0
+    for lo, hi in zip(jp.breaks[:-1], jp.breaks[1:]):         # rest to rest between the path's stop points
+        grid = s[lo:hi + 1]
+        path = toppra.SplineInterpolator(grid, jp.q[lo:hi + 1])
+        total += ta.TOPPRA(cons, path, gridpoints=grid, solver_wrapper="seidel").compute_trajectory(0, 0).duration
+    return total
 
 
 def naive_duration(tr):
@@ -154,10 +156,10 @@ def naive_duration(tr):
     return max(k_v, k_a, hi, 1.0) * (tr.t[-1] - tr.t[0])
 
 
-# eq43-clearance is not compared: with the arm itself its eps jumps where no eps path meets the rate bound
-# (info.emptied["eps_rate"]); toppra alone, whose limits hold at its gridpoints only, is 3x faster there because
-# it exceeds them between gridpoints by far, which retime's written samples may not
-@pytest.mark.parametrize("name", ["eq44-clearance", "eq44-torque"])
+# eq43-clearance's eps jumps where no eps path meets the rate bound (info.emptied["eps_rate"]): both ends of each
+# jump are stop points, for retime and for toppra direct (one spline through a jump made toppra alone 3x faster
+# than retime, its limits broken between gridpoints by far, and retime crawl)
+@pytest.mark.parametrize("name", ["eq43-clearance", "eq43-torque", "eq44-clearance", "eq44-torque"])
 @pytest.mark.parametrize("accel", [None, 20.0])
 def test_duration_against_toppra_direct_and_naive(name, accel):
     tr, rt = cases()[name]
