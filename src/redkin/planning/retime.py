@@ -62,7 +62,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -188,7 +188,7 @@ def _time_spline(sigma, tau):
     return f if np.all(f(sigma, 1) > 0) else PchipInterpolator(sigma, tau)
 
 
-def stop_points(q, jumps=()):
+def stop_points(q: "np.typing.ArrayLike", jumps: "Sequence[int]" = ()) -> np.ndarray:
     """Indices of the corners of a sampled joint path ``q`` (K, nj) rad, where the motion must stop.
 
     A corner is a sample where the chords to the two neighbours turn by more than
