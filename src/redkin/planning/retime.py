@@ -60,6 +60,7 @@ How (what is toppra's and what is hand-written):
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple, Sequence
@@ -74,7 +75,8 @@ from . import serial
 from .paths import Path, PathFn
 from .._numeric.differences import finite_difference
 
-__all__ = ["retime", "retime_limits", "joint_spline", "joint_path", "JointPathSamples", "toppra_instance", "Retimed",
+__all__ = ["retime", "retime_limits", "joint_spline", "joint_path", "JointPathSamples", "toppra_instance",
+           "toppra_constraints", "Retimed",
            "MAX_ROUNDS", "PATH_TOL", "GRID_REFINE", "stop_points", "CORNER_ANGLE", "CORNER_RATIO"]
 
 #: How many times the limits are tightened (around the samples that exceed them) and TOPP-RA repeated.
@@ -97,7 +99,9 @@ JERK_WINDOWS = (0.25, 0.5, 1.0)
 CORNER_RATIO = 5.0
 
 
+@functools.lru_cache(maxsize=None)
 def _toppra():
+    """toppra, imported and its logging set up once (setup_logging costs ~15 ms a call)."""
     try:
         import toppra
         import toppra.algorithm
@@ -360,14 +364,14 @@ class _Weighted:
         return a, b, c, F, g, ubound, xbound
 
 
-def toppra_instance(arm, path, gridpoints, speed, accel, torque=None, batched=True, weights=None):
-    """A ``toppra.algorithm.TOPPRA`` problem on ``path`` (a toppra geometric path) under per-joint limits.
+def toppra_constraints(arm, speed, accel, torque=None, batched=True):
+    """toppra's joint velocity, acceleration and (``torque`` (nj,) N m, not None) torque constraints, a list.
 
-    ``speed``, ``accel`` (nj,) (inf: none), ``torque`` (nj,) N m or None; the
-    torque constraint uses redkin's inverse dynamics of ``arm`` (``batched=False``:
-    toppra's own ``JointTorqueConstraint`` with a per-gridpoint callable, the
-    reference the tests compare with). ``weights``: {"speed"|"accel"|"torque": (K,)} per-gridpoint
-    fractions of the limits (default 1).
+    ``speed``, ``accel`` (nj,) (inf: none); the torque constraint uses redkin's inverse
+    dynamics of ``arm`` (``batched=False``: toppra's own ``JointTorqueConstraint`` with a
+    per-gridpoint callable, the reference the tests compare with). They do not depend on the
+    path: :func:`retime` builds them once for every piece and round (toppra formats its
+    arrays for its log on construction, ~10 ms each).
     """
     tp = _toppra()
     big = 1e9                                                  # toppra wants finite bounds: "no limit"
@@ -385,6 +389,18 @@ def toppra_instance(arm, path, gridpoints, speed, accel, torque=None, batched=Tr
             cons.append(tp.constraint.JointTorqueConstraint(
                 lambda q, qd, qdd: inverse_dynamics(arm, q, qd, qdd), lim, np.zeros(len(tl)),
                 tp.constraint.DiscretizationType.Collocation))
+    return cons
+
+
+def toppra_instance(arm, path, gridpoints, speed, accel, torque=None, batched=True, weights=None, constraints=None):
+    """A ``toppra.algorithm.TOPPRA`` problem on ``path`` (a toppra geometric path) under per-joint limits.
+
+    The constraints are :func:`toppra_constraints` of the limits (or ``constraints``, built by it
+    already). ``weights``: {"speed"|"accel"|"torque": (K,)} per-gridpoint fractions of the limits
+    (default 1).
+    """
+    tp = _toppra()
+    cons = toppra_constraints(arm, speed, accel, torque, batched) if constraints is None else list(constraints)
     if weights:
         cons = [c if weights.get(k) is None else _Weighted(c, weights[k])
                 for k, c in zip(("speed", "accel", "torque"), cons)]
@@ -606,12 +622,14 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         return dict(t_new=t_new, s_new=s_new, t_orig=t_orig, P=P, phi=phi, sol=sol, q=q, qd=qd, qdd=qdd,
                     ratio=ratio, peak={k: float(r.max()) for k, r in ratio.items()})
 
+    cons = toppra_constraints(arm, v, a, tq)
     for rounds in range(MAX_ROUNDS):
         # TOPP-RA on each piece between stop points, from rest to rest (the path is not C1 at a stop point)
         sd = np.zeros(grid.size)
         for piece, lo, hi in zip(spline.fns, br[:-1], br[1:]):
             part = slice(lo, hi + 1)
-            inst = toppra_instance(arm, piece, grid[part], v, a, tq, weights={k: w[part] for k, w in weights.items()})
+            inst = toppra_instance(arm, piece, grid[part], v, a, tq, weights={k: w[part] for k, w in weights.items()},
+                                   constraints=cons)
             sdd_vec, sd_vec, _v, *_ = inst.compute_parameterization(0.0, 0.0)
             if sd_vec is None or not np.all(np.isfinite(sd_vec)):
                 raise ValueError("no timing of this path is within the limits (TOPP-RA found the path "
