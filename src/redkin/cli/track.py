@@ -160,9 +160,10 @@ def track_cmd(path, policy, branch, dt, eps, seed, eps_rate, scene_file, margin,
     if retime:
         rt = tr.params["retime"]
         text += (f"\nretimed: {rt['original_duration']:.3f} s -> {rt['duration']:.3f} s (x{rt['ratio']:.3f}), "
-                 f"the fastest within the speed, acceleration and torque limits, from rest to rest"
-                 + ("" if jerk is None else f", jerk-limited (x{rt['duration'] / rt['jerk_free_duration']:.3f} "
-                                            f"the jerk-free {rt['jerk_free_duration']:.3f} s)"))
+                 + ("the fastest within the speed, acceleration and torque limits, from rest to rest" if jerk is None
+                    else f"within the speed, acceleration, torque and jerk limits, from rest to rest (not time-optimal "
+                         f"in jerk: x{rt['duration'] / rt['jerk_free_duration']:.3f} the jerk-free "
+                         f"{rt['jerk_free_duration']:.3f} s)"))
     if scene is not None:
         cl = rep["clearance"]
         text += (f"\nclearance: min {fmt_len(cl['min_m'])} m, margin {cl['margin_m']:g} m, "
