@@ -52,6 +52,7 @@ def _q(q, nj=4) -> FloatArray:
 
 
 _PLAIN = frozenset((float, int, np.float64))
+_F64 = np.dtype(np.float64)
 
 
 def _nj(arm):
@@ -62,7 +63,7 @@ def _one(q, nj=4):
     """q1..q_nj as floats (reduced beyond +-2^20 rad) for one plain configuration, else None (the array path)."""
     tq = type(q)
     if tq is np.ndarray:
-        if q.shape != (nj,) or q.dtype != np.float64:
+        if q.shape != (nj,) or q.dtype is not _F64:    # (a float64 dtype that is not the builtin one: the array path)
             return None
         v = q.tolist()
     elif tq is list or tq is tuple:
@@ -74,16 +75,29 @@ def _one(q, nj=4):
             return None
     else:
         return None
-    if not all(-WRAP_FAST_BOUND <= x <= WRAP_FAST_BOUND for x in v):
+    t = sum(v)
+    if not (t - t == 0.0 and -WRAP_FAST_BOUND <= min(v) and max(v) <= WRAP_FAST_BOUND):   # NaN, inf, or a wrap
         if not all(math.isfinite(x) for x in v):
             return None
         v = [wrap_float(x) if abs(x) > WRAP_FAST_BOUND else x for x in v]
     return v
 
 
-def _has_offsets(arm):
-    """True when the arm has a radial or lateral offset or a base transform (the paths of the paper's arm are skipped)."""
-    return arm.has_offsets
+def _chain_one(links, v):
+    """(m, n, cos phi_n, sin phi_n) of one configuration ``v`` (plain floats), eqs. (13), (40)-(42).
+
+    The link angles are summed left to right and the terms added in link order: the
+    operations of the array path, on floats.
+    """
+    phi = m = n = 0.0
+    c = 1.0
+    s = 0.0
+    for qj, lj in zip(v[1:], links):
+        phi += qj
+        c, s = math.cos(phi), math.sin(phi)
+        m += lj * c
+        n += lj * s
+    return m, n, c, s
 
 
 def to_link(arm: ArmModel, p: FloatArray) -> FloatArray:
@@ -97,15 +111,19 @@ def to_link(arm: ArmModel, p: FloatArray) -> FloatArray:
     return p @ T[:3, :3].T + T[:3, 3]
 
 
-def _point(arm, m, n, c1, s1):
-    """One chain point (m, n) at q1 (c1, s1) in the link frame, plain floats: ``T @ Rz(q1) (a + m, d, l1 + n)``."""
+def _point(arm, m, n, c1, s1, link=True):
+    """One chain point (m, n) at q1 (c1, s1) in the link frame, plain floats: ``T @ Rz(q1) (a + m, d, l1 + n)``.
+
+    ``link=False``: in the base frame O (without T).
+    """
     d = arm.lateral_offset
     m = m + arm.radial_offset
     x, y, z = m * c1 - d * s1, m * s1 + d * c1, arm.base_height + n
-    T = arm.base_transform
-    if T is None:
+    if not link or arm.base_transform is None:
         return np.array((x, y, z))
-    return T[:3, :3] @ (x, y, z) + T[:3, 3]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, t0, t1, t2 = arm.base_floats
+    return np.array((((r00 * x + r01 * y) + r02 * z) + t0, ((r10 * x + r11 * y) + r12 * z) + t1,
+                     ((r20 * x + r21 * y) + r22 * z) + t2))
 
 
 def _planar(arm, q):
@@ -154,29 +172,14 @@ def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
     array([0. , 0. , 1.1])
     """
-    nj = _nj(arm)
-    v = _one(q, nj)
-    if v is not None and nj != 4:                       # one n-link configuration: eqs. (40)-(42) on floats
-        phi = m = n = 0.0
-        for qj, lj in zip(v[1:], arm.links):
-            phi += qj
-            m += lj * math.cos(phi)
-            n += lj * math.sin(phi)
-        if _has_offsets(arm):
-            return _point(arm, m, n, math.cos(v[0]), math.sin(v[0]))
-        return np.array((m * math.cos(v[0]), m * math.sin(v[0]), arm.base_height + n))
+    v = _one(q, _nj(arm))
     if v is not None:                                   # one configuration: plain floats, one small array
-        q1, q2, q3, q4 = v
-        a = q2
-        b = a + q3
-        c = b + q4
-        l2, l3, l4 = arm.links
-        m = (l2 * math.cos(a) + l3 * math.cos(b)) + l4 * math.cos(c)
-        n = (l2 * math.sin(a) + l3 * math.sin(b)) + l4 * math.sin(c)
-        if _has_offsets(arm):
-            return _point(arm, m, n, math.cos(q1), math.sin(q1))
-        return np.array((m * math.cos(q1), m * math.sin(q1), arm.base_height + n))
-    return to_link(arm, _position(arm, _q(q, nj)))
+        m, n, _, _ = _chain_one(arm.links, v)
+        c1, s1 = math.cos(v[0]), math.sin(v[0])
+        if arm.has_offsets:
+            return _point(arm, m, n, c1, s1)
+        return np.array((m * c1, m * s1, arm.base_height + n))
+    return to_link(arm, _position(arm, _q(q, _nj(arm))))
 
 
 def _position(arm, q):
@@ -206,6 +209,17 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> fk(powercube(), [0, 0, 0, 0])[:3, 3]
     array([0.8, 0. , 0.3])
     """
+    v = _one(q, _nj(arm))
+    if v is not None:                                   # one configuration: plain floats, one small array
+        m, n, c, s = _chain_one(arm.links, v)
+        c1, s1 = math.cos(v[0]), math.sin(v[0])
+        if arm.has_offsets:
+            p = _point(arm, m, n, c1, s1, False).tolist()
+        else:
+            p = m * c1, m * s1, arm.base_height + n
+        F = np.array((c1 * c, -c1 * s, s1, p[0], s1 * c, -s1 * s, -c1, p[1], s, c, 0.0, p[2],
+                      0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+        return F if arm.base_transform is None else arm.base_transform @ F
     q = _q(q, _nj(arm))
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     phi, c, s = _planar(arm, q)
@@ -289,6 +303,9 @@ def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
            [0.8, 0. , 0. , 0. ],
            [0. , 0.8, 0.5, 0.2]])
     """
+    v = _one(q, _nj(arm))
+    if v is not None:
+        return _jacobian_one(arm, v)
     q = _q(q, _nj(arm))
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     m = _planar_position(arm, q)[..., 0]
@@ -307,6 +324,32 @@ def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
     if arm.base_transform is not None:
         J = arm.base_transform[:3, :3] @ J
     return J
+
+
+def _jacobian_one(arm, v):
+    """:func:`jacobian` of one configuration ``v`` (plain floats): the same terms, one small array (3, 1 + n)."""
+    cos, sin = math.cos, math.sin
+    phi = 0.0
+    lc, ls = [], []
+    for qj, lj in zip(v[1:], arm.links):
+        phi += qj
+        lc.append(lj * cos(phi))
+        ls.append(lj * sin(phi))
+    m = sum(lc) + arm.radial_offset
+    c1, s1 = cos(v[0]), sin(v[0])
+    d = arm.lateral_offset
+    am = an = 0.0
+    dm, dn = [], []
+    for x, y in zip(ls[::-1], lc[::-1]):              # reversed cumulative sums: d/dq_j of the links k >= j
+        am -= x
+        an += y
+        dm.append(am)
+        dn.append(an)
+    dm.reverse()
+    dn.reverse()
+    J = np.array([-m * s1 - d * c1] + [c1 * x for x in dm] + [m * c1 - d * s1] + [s1 * x for x in dm] + [0.0]
+                 + dn).reshape(3, len(lc) + 1)
+    return J if arm.base_transform is None else arm.base_transform[:3, :3] @ J
 
 
 def manipulability(arm: ArmModel, q: ArrayLike) -> FloatArray:
