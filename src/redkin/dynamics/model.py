@@ -112,4 +112,8 @@ def dynamics_model(arm: ArmModel) -> DynamicsModel:
     """
     if isinstance(arm, DynamicsModel):
         return arm
-    return _packed(arm)
+    hit = arm.__dict__.get("_dynamics_model")         # cached on the (immutable) arm: no hash of its value per call
+    if hit is None:
+        hit = _packed(arm)
+        arm.__dict__["_dynamics_model"] = hit         # beside its fields, as functools.cached_property stores
+    return hit

@@ -85,8 +85,24 @@ def inverse_dynamics(arm: ArmModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
     """
     model = dynamics_model(arm)
     n = model.n_joints
+    if _SERIAL is not None and _plain(q, n) and _plain(qd, n) and _plain(qdd, n):
+        s = sum(q.tolist()) + sum(qd.tolist()) + sum(qdd.tolist())
+        if s - s == 0.0:                               # all finite (NaN, inf, or a sum overflowing: the checked path)
+            tau = np.empty(n)
+            _SERIAL(model.packed, model.base_acceleration(gravity), q.reshape(1, n), qd.reshape(1, n),
+                    qdd.reshape(1, n), tau.reshape(1, n))
+            return tau
     return _run(model, _joints(q, n, "q"), _joints(qd, n, "qd"), _joints(qdd, n, "qdd"),
                 model.base_acceleration(gravity))
+
+
+_F64 = np.dtype(np.float64)
+_SERIAL = _k.rnea_serial                                  # the compiled one-loop kernel, or None (the NumPy twin)
+
+
+def _plain(a, n):
+    """True for one configuration as the kernel reads it: a C-contiguous float64 array of shape (n,)."""
+    return type(a) is np.ndarray and a.dtype is _F64 and a.shape == (n,) and a.strides[0] == 8
 
 
 def gravity_torque(arm: ArmModel, q: ArrayLike) -> FloatArray:
