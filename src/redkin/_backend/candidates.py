@@ -276,6 +276,22 @@ def arcs(c):
     return lo[:m], hi[:m], rows[:m]
 
 
+_TRIGS: dict = {}
+
+
+def _trig(alpha):
+    """cos and sin of the q2 angles ``alpha`` (C-contiguous float64), cached for a read-only array (the arm's)."""
+    hit = _TRIGS.get(id(alpha))
+    if hit is not None and hit[0] is alpha:
+        return hit[1]
+    v = np.ascontiguousarray(np.cos(alpha), dtype=float), np.ascontiguousarray(np.sin(alpha), dtype=float)
+    if not alpha.flags.writeable:
+        if len(_TRIGS) >= 16:
+            _TRIGS.clear()
+        _TRIGS[id(alpha)] = (alpha, v)     # holds alpha, so its id is not reused while cached
+    return v
+
+
 #: Up to this many targets, the compiled :func:`range_arcs` runs its one fused serial pass; above, the
 #: vectorised, parallel pipeline (candidates, arcs, the batch IK kernel), which is faster there.
 FUSED_MAX = 256
@@ -305,9 +321,9 @@ def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
         lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
         ok = np.empty((size, 2), dtype=np.bool_)
         c = np.ascontiguousarray                             # the kernels' one layout (no copy if already so)
+        ca, sa = _trig(alpha)
         m = _range_serial(c(P, dtype=float), c(H1, dtype=float), float(h2), c(geo, dtype=float), c(rho2, dtype=float),
-                          c(np.cos(alpha), dtype=float), c(np.sin(alpha), dtype=float), c(delta2, dtype=float),
-                          bool(full), C, lo, hi, rows, ok)
+                          ca, sa, c(delta2, dtype=float), bool(full), C, lo, hi, rows, ok)
         return lo[:m], hi[:m], rows[:m], ok[:m]
     c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full, _ik.lateral(geo, 12),
                            _ik.radial(geo, 12)), axis=-1)

@@ -44,31 +44,29 @@ def merge_arcs(lo, hi, flags):
     >>> merge_arcs([-3.0, 0.0, 1.0], [0.0, 1.0, 3.2831853071795862], [True, False, True])
     [(1.0, 6.283185307179586)]
     """
-    if not flags or not any(flags):
+    if True not in flags:
         return []
-    if all(flags):
+    if False not in flags:
         return [FULL_CIRCLE]
+    n = len(flags)
     i0 = flags.index(False)
-    # arcs from the first excluded one on, round the circle; ``turns`` counts the 2 pi added, kept apart
-    # from the values so that no rounding of a + 2 pi moves an end
-    arcs = [(a, b, v, 0) for a, b, v in zip(lo[i0:], hi[i0:], flags[i0:])] + \
-        [(a, b, v, 1) for a, b, v in zip(lo[:i0], hi[:i0], flags[:i0])]
-    out, cur = [], None
-    for a, b, v, k in arcs:
-        if v:
-            cur = [a, k, b, k] if cur is None else [cur[0], cur[1], b, k]
-        elif cur is not None:
-            out.append(cur)
-            cur = None
-    if cur is not None:
-        out.append(cur)
+    # the arcs from the first excluded one on, round the circle (the last n - n0 one turn on); a sentinel
+    # True, then False, ends the searches. The turn of each end is kept apart from its value, so that
+    # no rounding of a + 2 pi moves an end
+    n0 = n - i0
+    F = flags[i0:] + flags[:i0] + [True, False]
     res = []
-    for a, ka, b, kb in out:
+    s = F.index(True)
+    while s < n:
+        e = min(F.index(False, s), n) - 1            # the run s..e of flagged arcs
+        a, ka = (lo[i0 + s], 0) if s < n0 else (lo[s - n0], 1)
+        b, kb = (hi[i0 + e], 0) if e < n0 else (hi[e - n0], 1)
         turns = math.floor((a + PI) / TAU) if not -PI < a <= PI else 0    # lo into (-pi, pi]
         w = a - turns * TAU
         if w <= -PI:
             w, turns = w + TAU, turns - 1
         res.append((w, b + (kb - ka - turns) * TAU))
+        s = F.index(True, e + 1)
     res.sort()
     return res
 

@@ -264,7 +264,11 @@ def _new_range(p, sets, _new=object.__new__):
 
 def _batch_sets(lo, hi, rows, ok, n):
     """The four branches' interval sets of each of n targets from the flat arcs of :func:`eps_arcs`."""
-    start = [0] + np.cumsum(np.bincount(rows, minlength=2 * n)).tolist()
+    if n == 1:                                          # one target: its rows are 0 (base +1) then 1
+        r = rows.tolist()
+        start = [0, r.count(0), len(r)]
+    else:
+        start = [0] + np.cumsum(np.bincount(rows, minlength=2 * n)).tolist()
     lo, hi = lo.tolist(), hi.tolist()
     ok0, ok1 = ok[:, 0].tolist(), ok[:, 1].tolist()
     out = []
@@ -350,9 +354,12 @@ def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -
     >>> bool(rr.contains(-1.0)[1]), bool(rr.contains(0.0)[1])
     (True, False)
     """
-    P = as_points(p)
-    if P.shape != (3,):
-        raise ValueError(f"p must have shape (3,), got {P.shape}; use redundant_ranges for many targets")
+    P = _one_point(p)
+    if P is None:
+        P = as_points(p)
+        if P.shape != (3,):
+            raise ValueError(f"p must have shape (3,), got {P.shape}; use redundant_ranges for many targets")
+        P = np.array(P, dtype=float)                    # a copy: the result's p, frozen
     if q1_hint is None:
         h: Any = arm.default_hints[0]
     else:
@@ -364,9 +371,34 @@ def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -
             raise ValueError("q1_hint contains NaN or infinity")
         if abs(h) > WRAP_FAST_BOUND:
             h = wrap_float(h)
-    P = np.array(P, dtype=float)                        # a copy: the result's p, frozen
     P.setflags(write=False)
-    return _new_range(P, _batch_sets(*eps_arcs(arm, P.reshape(1, 3), np.full(1, h)), 1)[0])
+    return _new_range(P, _batch_sets(*eps_arcs(arm, P.reshape(1, 3), np.array((h,))), 1)[0])
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _one_point(p):
+    """A fresh float64 copy (3,) of one finite target given as a (3,) float64 array or 3 floats, else None.
+
+    None sends every other input (and NaN or infinity) to :func:`as_points`, which checks it and raises.
+    """
+    tp = type(p)
+    if tp is np.ndarray:
+        if p.shape != (3,) or p.dtype is not _F64:
+            return None
+        x, y, z = p.tolist()
+    elif tp is list or tp is tuple:
+        if len(p) != 3:
+            return None
+        x, y, z = p
+        if type(x) is not float or type(y) is not float or type(z) is not float:
+            return None
+    else:
+        return None
+    if x - x + y - y + z - z != 0.0:                  # NaN or infinity
+        return None
+    return np.array((x, y, z))
 
 
 def redundancy_map(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None = None) -> np.ndarray:
