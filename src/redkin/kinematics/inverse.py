@@ -67,6 +67,7 @@ SHOULDER_TOL = K.SHOULDER_TOL
 
 _BOUND = WRAP_FAST_BOUND
 _SCALARS = frozenset((float, int, np.float64))
+_F64 = np.dtype(np.float64)
 
 
 def to_base(arm: ArmModel, p: FloatArray) -> FloatArray:
@@ -242,7 +243,7 @@ def _one(arm, p, eps, q1, q2, sel):
     """
     tp = type(p)
     if tp is np.ndarray:
-        if p.shape != (3,) or p.dtype != np.float64:
+        if p.shape != (3,) or p.dtype is not _F64:  # (a float64 dtype that is not the builtin one: the general path)
             return None
         x, y, z = p.tolist()
     elif tp is list or tp is tuple:
@@ -265,10 +266,12 @@ def _one(arm, p, eps, q1, q2, sel):
         a0, a1, a2, b0, b1, b2, c0, c1, c2, t0, t1, t2 = _inverse_floats(T)
         u, v, w = x - t0, y - t1, z - t2
         x, y, z = (u * a0 + v * a1) + w * a2, (u * b0 + v * b1) + w * b2, (u * c0 + v * c1) + w * c2
-    h1d, h2d = arm.default_hints
-    e = _scalar_angle(eps, None)
-    h1 = _scalar_angle(q1, h1d)
-    h2 = _scalar_angle(q2, h2d)
+    h1, h2 = arm.default_hints
+    e = eps if type(eps) is float and -_BOUND <= eps <= _BOUND else _scalar_angle(eps, None)
+    if q1 is not None:
+        h1 = _scalar_angle(q1, h1)
+    if q2 is not None:
+        h2 = _scalar_angle(q2, h2)
     if e is None or h1 is None or h2 is None:
         return None
     r = B.solve_one(arm.packed, x, y, z, e, h1, h2, sel)
