@@ -233,13 +233,10 @@ def _scalar_angle(v, default):
     return wrap_float(f) if math.isfinite(f) else None
 
 
-def _one(arm, p, eps, q1, q2, sel):
-    """The single-target path: p a list, tuple or (3,) float64 array, eps and the hints plain scalars.
+def plain_point(p):
+    """``(x, y, z)`` as floats of one finite target given as a (3,) float64 array or 3 plain reals, else None.
 
-    Returns the IKSolution, or None where the inputs are anything else or the
-    backend has no single-target kernel for this arm (the general path then
-    checks them and raises its errors). Same checks as :func:`prepare`: every value a real, finite float (bools, strings and
-    complex values are not plain scalars, so they go to the general path).
+    None sends everything else (NaN and infinity too) to the general checks, which raise their errors.
     """
     tp = type(p)
     if tp is np.ndarray:
@@ -261,6 +258,21 @@ def _one(arm, p, eps, q1, q2, sel):
         return None
     if x - x + y - y + z - z != 0.0:                  # NaN or infinity
         return None
+    return x, y, z
+
+
+def _one(arm, p, eps, q1, q2, sel):
+    """The single-target path: p a list, tuple or (3,) float64 array, eps and the hints plain scalars.
+
+    Returns the IKSolution, or None where the inputs are anything else or the
+    backend has no single-target kernel for this arm (the general path then
+    checks them and raises its errors). Same checks as :func:`prepare`: every value a real, finite float (bools, strings and
+    complex values are not plain scalars, so they go to the general path).
+    """
+    v = plain_point(p)
+    if v is None:
+        return None
+    x, y, z = v
     T = arm.base_transform
     if T is not None:                                 # the target in the base frame O: T^-1 p
         a0, a1, a2, b0, b1, b2, c0, c1, c2, t0, t1, t2 = _inverse_floats(T)

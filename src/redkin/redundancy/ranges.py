@@ -354,8 +354,10 @@ def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -
     >>> bool(rr.contains(-1.0)[1]), bool(rr.contains(0.0)[1])
     (True, False)
     """
-    P = _one_point(p)
-    if P is None:
+    v = inverse.plain_point(p)
+    if v is not None:
+        P = np.array(v)                                 # a fresh array: the result's p, frozen
+    else:
         P = as_points(p)
         if P.shape != (3,):
             raise ValueError(f"p must have shape (3,), got {P.shape}; use redundant_ranges for many targets")
@@ -373,32 +375,6 @@ def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -
             h = wrap_float(h)
     P.setflags(write=False)
     return _new_range(P, _batch_sets(*eps_arcs(arm, P.reshape(1, 3), np.array((h,))), 1)[0])
-
-
-_F64 = np.dtype(np.float64)
-
-
-def _one_point(p):
-    """A fresh float64 copy (3,) of one finite target given as a (3,) float64 array or 3 floats, else None.
-
-    None sends every other input (and NaN or infinity) to :func:`as_points`, which checks it and raises.
-    """
-    tp = type(p)
-    if tp is np.ndarray:
-        if p.shape != (3,) or p.dtype is not _F64:
-            return None
-        x, y, z = p.tolist()
-    elif tp is list or tp is tuple:
-        if len(p) != 3:
-            return None
-        x, y, z = p
-        if type(x) is not float or type(y) is not float or type(z) is not float:
-            return None
-    else:
-        return None
-    if x - x + y - y + z - z != 0.0:                  # NaN or infinity
-        return None
-    return np.array((x, y, z))
 
 
 def redundancy_map(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None = None) -> np.ndarray:
