@@ -47,6 +47,10 @@ def test_inverse_dynamics_equals_mujoco(d, T, a):
         data.qpos[:], data.qvel[:], data.qacc[:] = q[i], qd[i], qdd[i]
         mujoco.mj_inverse(m, data)
         np.testing.assert_allclose(ours[i], data.qfrc_inverse, rtol=0, atol=1e-10 * np.abs(data.qfrc_inverse).max())
+        if i < 50:                                        # one sample of (4,) arrays: the single-call path
+            one = dynamics.inverse_dynamics(arm, q[i], qd[i], qdd[i])
+            assert one.shape == (4,)
+            np.testing.assert_allclose(one, data.qfrc_inverse, rtol=0, atol=1e-10 * np.abs(data.qfrc_inverse).max())
     # the offsets matter: the same arm without them (d = 0, a = 0, a vertical yaw axis) gives other torques
     for field in [f for f, v in (("lateral_offset", d), ("radial_offset", a)) if v] + ["base_transform"] * (T is T_TILT):
         flat = dataclasses.replace(arm, **{field: None if field == "base_transform" else 0.0})
@@ -148,3 +152,5 @@ def test_the_urdf_export_places_the_offsets(d, T, a, tmp_path):
         np.testing.assert_allclose(data.oMf[fid].translation, P[i], atol=1e-12)
         tau = pin.rnea(model, data, q[i], qd[i], qdd[i])
         np.testing.assert_allclose(ours[i], tau, rtol=0, atol=1e-9 * np.abs(tau).max())
+        np.testing.assert_allclose(dynamics.inverse_dynamics(arm, q[i], qd[i], qdd[i]), tau, rtol=0,
+                                   atol=1e-9 * np.abs(tau).max())        # one sample: the single-call path

@@ -118,6 +118,16 @@ def test_bad_input():
         dynamics.inverse_dynamics(arm, [0, 0, 0], [0] * 4, [0] * 4)
     with pytest.raises(ValueError, match="qdd contains NaN"):
         dynamics.inverse_dynamics(arm, [0] * 4, [0] * 4, [0, np.nan, 0, 0])
+    z = np.zeros(4)                                        # (4,) float64 arrays: the single-sample path checks too
+    for bad, name in ((np.array([0.0, np.inf, 0.0, 0.0]), "q"), (np.array([np.nan, 0.0, 0.0, 0.0]), "qd"),
+                      (np.array([np.inf, -np.inf, 0.0, 0.0]), "qdd")):
+        args = [z, z, z]
+        args[("q", "qd", "qdd").index(name)] = bad
+        with pytest.raises(ValueError, match=f"{name} contains NaN"):
+            dynamics.inverse_dynamics(arm, *args)
+    big = np.array([0.0, 1e308, 1e308, 0.0])               # a sum that overflows: the checked path, finite torques
+    assert np.isfinite(dynamics.inverse_dynamics(arm, big, z, z)).all()
+    assert np.array_equal(z, np.zeros(4))
     with pytest.raises(TypeError):
         dynamics.mass_matrix(arm, ["a", 0, 0, 0])
 

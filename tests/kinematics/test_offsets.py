@@ -38,6 +38,11 @@ def test_fk_points_and_frame_equal_the_transform_product(name):
         np.testing.assert_allclose(F[i, :3, 0], H[:3, 0], atol=1e-14)                            # along the link
         np.testing.assert_allclose(K.position(arm, q[i]), pts[-1], rtol=0, atol=1e-14)          # one-config path
         np.testing.assert_allclose(K.position(arm, list(q[i])), pts[-1], rtol=0, atol=1e-14)
+        F1 = K.fk(arm, q[i])                                                                      # one-config path
+        np.testing.assert_allclose(F1[:3, 3], pts[-1], rtol=0, atol=1e-14)
+        np.testing.assert_allclose(F1[:3, 2], H[:3, :3] @ [0, -1, 0], atol=1e-14)
+        np.testing.assert_allclose(F1[:3, 0], H[:3, 0], atol=1e-14)
+        np.testing.assert_array_equal(F1[3], [0, 0, 0, 1])
     np.testing.assert_allclose(K.position(arm, q), P[:, -1], rtol=0, atol=1e-15)
 
 
@@ -58,6 +63,8 @@ def test_jacobian_equals_finite_differences_of_the_reference(name):
         fd = np.stack([(ref_points(arm, q[i] + h * e)[0][-1] - ref_points(arm, q[i] - h * e)[0][-1]) / (2 * h)
                        for e in np.eye(4)], axis=-1)
         np.testing.assert_allclose(J[i], fd, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(K.jacobian(arm, q[i]), fd, rtol=0, atol=1e-9)                # one-config path
+        np.testing.assert_allclose(K.jacobian(arm, tuple(q[i])), fd, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("name", ARM_IDS)
