@@ -50,3 +50,39 @@ def options(doc, argv=None, **defaults):
     for name, value in defaults.items():
         ap.add_argument("--" + name.replace("_", "-"), type=type(value), default=value)
     return ap.parse_args(argv)
+
+
+def interleaved_min(fns, calls=1000, rounds=40):
+    """Per-call time (s) of each of ``fns``: the minimum over ``rounds`` runs of ``calls`` calls, the runs of
+    the functions interleaved so that the machine's load hits all of them alike (one warm-up call each)."""
+    for fn in fns:
+        fn()
+    best = [float("inf")] * len(fns)
+    for _ in range(rounds):
+        for k, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            best[k] = min(best[k], (time.perf_counter() - t0) / calls)
+    return best
+
+
+def machine_load():
+    """The 1-minute load average and the CPU count, as a phrase for a table title."""
+    import os
+    try:
+        return f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    except OSError:                      # pragma: no cover - no getloadavg on this platform
+        return f"{os.cpu_count()} cores"
+
+
+def pinocchio_urdf(arm):
+    """``(pin, model, data, frame id of the end frame)`` of ``arm`` written by redkin's ``to_urdf`` and read by
+    Pinocchio's own URDF parser; ImportError without ``pin``."""
+    import os
+    import tempfile
+    import pinocchio as pin
+    with tempfile.TemporaryDirectory() as tmp:
+        path = arm.to_urdf(os.path.join(tmp, "arm.urdf"))
+        model = pin.buildModelFromUrdf(str(path))
+    return pin, model, model.createData(), model.nframes - 1

@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import best_time, options, print_table  # noqa: E402
+from _common import best_time, interleaved_min, machine_load, options, pinocchio_urdf, print_table  # noqa: E402
 
 import redkin  # noqa: E402
 from redkin import dynamics, paths  # noqa: E402
@@ -74,6 +74,7 @@ def main(argv=None):
                      f"{t_pin / t_ours:.1f}"])
     print_table(f"inverse dynamics, {N} samples (target >= 1 M samples/s)",
                 ["method", "samples", "time (s)", "M samples/s", "x slower than redkin"], rows)
+    single_sample(arm)
     tr = redkin.powercube().track(paths.eq43(), 0.01)
     redkin.simulate(tr, "computed-torque", duration=0.05)                  # compile / warm up
     walls = []
@@ -87,6 +88,32 @@ def main(argv=None):
                 ["run", "wall (s)", "real-time factor", "max error after 0.1 s (mm)"],
                 [["best of %d" % a.repeat, f"{w:.3f}", f"{3.0 / w:.1f}", f"{rep['error_max_after_settle'] * 1e3:.3f}"]])
     return 0
+
+
+def single_sample(arm, calls=200, rounds=150):
+    """One sample of inverse dynamics: redkin's ``inverse_dynamics`` (q, qd, qdd (B,) arrays) against Pinocchio's
+    ``rnea`` on the model Pinocchio reads from redkin's ``to_urdf`` of the same arm (issue 23: ratio <= 1)."""
+    try:
+        import pinocchio
+    except ImportError:
+        print("\nSingle-sample inverse dynamics: pinocchio not installed (pip: pin)")
+        return []
+    from redkin.models import urdf
+    rows = []
+    rng = np.random.default_rng(3)
+    for label, a in (("paper arm + 1 kg payload (n = 3)", arm),
+                     ("URDF powercube_5link (n = 5)", redkin.from_urdf(urdf.DATA / "powercube_5link.urdf"))):
+        pin, m, d, _ = pinocchio_urdf(a)
+        q, qd, qdd = rng.uniform(-2, 2, (3, a.n_links + 1))
+        ours = lambda a=a, q=q, qd=qd, qdd=qdd: a.inverse_dynamics(q, qd, qdd)  # noqa: E731
+        theirs = lambda m=m, d=d, q=q, qd=qd, qdd=qdd: pin.rnea(m, d, q, qd, qdd)  # noqa: E731
+        agree = float(np.abs(ours() - theirs()).max())
+        t_ours, t_pin = interleaved_min([ours, theirs], calls, rounds)
+        rows.append([label, f"{t_ours * 1e6:.2f}", f"{t_pin * 1e6:.2f}", f"{t_ours / t_pin:.2f}", f"{agree:.1e}"])
+    print_table(f"inverse dynamics of ONE sample, redkin vs Pinocchio {pinocchio.__version__} rnea on the same URDF "
+                f"(us per call, minimum of {rounds} interleaved runs of {calls}; {machine_load()}; target ratio <= 1)",
+                ["arm", "redkin us", "Pinocchio us", "ratio", "agree (N m)"], rows)
+    return rows
 
 
 if __name__ == "__main__":

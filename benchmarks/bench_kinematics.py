@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from _common import best_time, median_latency, print_table  # noqa: E402
+from _common import best_time, interleaved_min, machine_load, median_latency, pinocchio_urdf, print_table  # noqa: E402
 
 import redkin  # noqa: E402
 from redkin._backend import ik as _kernels  # noqa: E402
@@ -50,9 +50,13 @@ def main(argv=None):
     ap.add_argument("--no-validate", dest="validate", action="store_false",
                     help="skip the 10^6-target check against the independent reference")
     ap.add_argument("--offsets", action="store_true", help="only the table of the arms with offsets (issue 20)")
+    ap.add_argument("--single", action="store_true", help="only the single-call table against Pinocchio (issue 23)")
     args = ap.parse_args(argv)
     if args.offsets:
         offsets()
+        return
+    if args.single:
+        single_calls()
         return
     n = args.n
     arm = redkin.powercube("lwa")
@@ -64,9 +68,9 @@ def main(argv=None):
     with np.errstate(invalid="ignore"):
         t_base = best_time(lambda: paper_ik_one_branch(arm, p, eps), repeat=5)
 
-    def write_floor():
-        O = np.empty((4, 4, n))
-        O.fill(0.0)
+    def write_floor():                        # ik_all's own output: q (n, 4, 4), ok (n, 4), status (n, 4)
+        np.empty((4, 4, n)).fill(0.0)
+        np.empty((4, n), dtype=np.bool_).fill(False)
         np.empty((4, n), dtype=np.uint8).fill(0)
     t_floor = best_time(write_floor, repeat=5)
     t_all = best_time(lambda: arm.ik_all(p, eps), repeat=5)
@@ -81,14 +85,17 @@ def main(argv=None):
             row("redkin ik_all, 4 branches + limit checks" + kern, t_all, 4 * n),
             row("redkin ik_all(..., out=earlier result), reused buffers" + kern, t_out, 4 * n)]
     if _kernels.ik_serial is not None:
-        _, P, E, H1, H2 = inverse._prepare(arm, p, eps, None, None)
+        _, P, PHI, H1, H2 = inverse.prepare(arm, p, inverse.redundant(arm, eps, None), None, None)
+        E = np.ascontiguousarray(PHI[:, 0])
         t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
                                                    (1.0, -1.0), (1.0, -1.0)), repeat=3)
         rows.append(row("redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", t_np, 4 * n))
-    rows.append(row("floor: allocating and writing the 4x4 x N float64 output alone", t_floor, 4 * n))
+    rows.append(row("floor: allocating and filling ik_all's output alone (q, ok, status)", t_floor, 4 * n))
     print_table(f"Batch IK on {n:,} targets (solutions = target x branch; ratio = solutions/s vs baseline; "
-                f"x floor = time / floor time; best of 5)",
+                f"x floor = time / floor time, target <= 1.5 for the fresh call; best of 5; {machine_load()})",
                 ["method", "solutions", "ms", "M solutions/s", "ratio", "x floor"], rows)
+    if _kernels.ik_serial is not None:
+        arithmetic_floor(p, t_out, n)
 
     x, e = p[0].copy(), float(eps[0])
     xl = x.tolist()
@@ -113,8 +120,55 @@ def main(argv=None):
                  (("position(q), eq. (12)", t_pos), ("fk(q) 4x4, eq. (11)", t_fk), ("jacobian(q)", t_jac),
                   ("manipulability(q), eq. (45)", t_man))])
     offsets()
+    single_calls()
     if args.validate:
         validate(10 * (n // 10 // 100_000) or 1)
+
+
+#: The operations of the n = 3 IK kernel per target (all four branches), counted in redkin/_backend/ik.py
+#: and vmath.py for d = 0: shared_terms (hypot: 1 division, 1 sqrt; q1: 1 atan2 and 1 wrap; q1 + pi: 1 wrap;
+#: eps: 1 wrap, 1 sincos) and per base branch (x 2) _elbow_pair (2 sqrt, 1 division, 3 atan2) and 2 q4 wraps.
+#: vmath.atan2 is Cephes' atan: 2 divisions and 10 multiply-adds; a wrap is a ceil and 3 multiply-adds;
+#: sincos 2 polynomials of degree 6 (about 14 multiply-adds).
+KERNEL_OPS = {"division": 1 + 2 * 1 + 7 * 2, "sqrt": 1 + 2 * 2, "atan2 (Cephes polynomial)": 7,
+              "sincos (polynomial)": 1, "wrap (ceil + 3 fma)": 3 + 2 * 2, "limit fits": 2 + 4 * 3}
+
+
+def arithmetic_floor(p, t_out, n):
+    """Time per (target, branch) per core of ``ik_all(out=)`` next to the floor of its divisions and square roots.
+
+    The floor kernel performs the kernel's count of divisions and square roots per target
+    (:data:`KERNEL_OPS`: they share the one divider unit and cannot be removed without changing
+    the formulas), independent of each other so that they vectorise, on the same cores with the
+    same threads, and stores one float per target: a lower bound of the IK kernel's time that
+    ignores its ~200 multiply-adds, compares and selects.
+    """
+    import math
+    import numba
+    nd, ns = KERNEL_OPS["division"], KERNEL_OPS["sqrt"]
+
+    @numba.njit(parallel=True)
+    def div_sqrt(X, out):
+        for i in numba.prange(X.shape[0]):
+            x = X[i]
+            acc = 0.0
+            for k in range(nd):
+                acc += (x + k) / (x + 2.0 * k + 1.0)
+            for k in range(ns):
+                acc += math.sqrt(x + k)
+            out[i] = acc
+    X = np.ascontiguousarray(np.abs(p[:, 0]) + 1.0)
+    out = np.empty(n)
+    div_sqrt(X, out)
+    t_floor = best_time(lambda: div_sqrt(X, out), repeat=5)
+    cores = numba.get_num_threads()
+    per = lambda t: t * cores / (4 * n) * 1e9   # noqa: E731 - ns per (target, branch) per core
+    print_table(f"ik_all(out=) against its arithmetic floor ({n:,} targets, {cores} threads; ns per target and "
+                f"branch per core; {machine_load()})",
+                ["what", "ns / (target x branch) / core", "x floor"],
+                [["ik_all(p, eps, out=earlier result)", f"{per(t_out):.2f}", f"{t_out / t_floor:.2f}"],
+                 [f"floor: {nd} divisions + {ns} sqrt per target, vectorised", f"{per(t_floor):.2f}", "1.00"]]
+                + [[f"  kernel operations per target: {k}", str(v), ""] for k, v in KERNEL_OPS.items()])
 
 
 def offset_arm(arm):
@@ -151,6 +205,69 @@ def offsets():
     print_table("IK with offsets (radial 30.6 mm, lateral 5.2 mm, base transform): paper arm (lwa limits) vs the same arm with "
                 "offsets, the same configurations (best of 3 x 20 runs, interleaved; target ratio <= 1.2)",
                 ["call", "paper arm us", "offset arm us", "ratio"], rows)
+    return rows
+
+
+def single_arms():
+    """The arms of the single-call table: the paper's (n = 3), the same read from a URDF file, with offsets, 5 links."""
+    from redkin.models import urdf
+    arm = redkin.powercube("lwa")
+    return [("paper arm (n = 3)", arm),
+            ("URDF powercube_4dof (n = 3)", redkin.from_urdf(urdf.DATA / "powercube_4dof.urdf")),
+            ("offset arm (issue 20, n = 3)", offset_arm(arm)),
+            ("URDF powercube_5link (n = 5)", redkin.from_urdf(urdf.DATA / "powercube_5link.urdf"))]
+
+
+def single_calls(calls=200, rounds=150):
+    """One call of position, fk, jacobian (redkin vs Pinocchio on the same URDF), ik_all, redundant_range (issue 23).
+
+    Pinocchio reads the file redkin's ``to_urdf`` writes; its calls are the cheapest that give the same result
+    from q: ``forwardKinematics`` + ``updateFramePlacement`` (position, fk), ``computeFrameJacobian``
+    (LOCAL_WORLD_ALIGNED, the 3 position rows). "agree" is the largest difference of the two results (m; for fk
+    of the end frames' origins, whose axes follow each library's convention).
+    """
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError:
+        print("\nSingle calls vs Pinocchio: pinocchio not installed (pip: pin)")
+        return []
+    rows = []
+    rng = np.random.default_rng(7)
+    for label, arm in single_arms():
+        pin, m, d, fid = pinocchio_urdf(arm)
+        q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1]) * 0.8
+        p = arm.position(q)
+
+        def pin_pos(q=q, m=m, d=d, fid=fid):
+            pin.forwardKinematics(m, d, q)
+            return pin.updateFramePlacement(m, d, fid).translation.copy()
+
+        def pin_fk(q=q, m=m, d=d, fid=fid):
+            pin.forwardKinematics(m, d, q)
+            return pin.updateFramePlacement(m, d, fid).homogeneous
+
+        def pin_jac(q=q, m=m, d=d, fid=fid):
+            return pin.computeFrameJacobian(m, d, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+        for name, ours, theirs in (("position(q)", lambda a=arm, q=q: a.position(q), pin_pos),
+                                   ("fk(q)", lambda a=arm, q=q: a.fk(q), pin_fk),
+                                   ("jacobian(q)", lambda a=arm, q=q: a.jacobian(q), pin_jac)):
+            a, b = ours(), theirs()
+            if a.shape == (4, 4):                    # the end frames' axes follow each one's convention: positions
+                a, b = a[:3, 3], b[:3, 3]
+            agree = float(np.abs(a - b).max())
+            t_ours, t_pin = interleaved_min([ours, theirs], calls, rounds)
+            rows.append([label, name, f"{t_ours * 1e6:.2f}", f"{t_pin * 1e6:.2f}", f"{t_ours / t_pin:.2f}",
+                         f"{agree:.1e}"])
+        if arm.n_links == 3:
+            e = float(q[1:].sum())
+            for name, fn, calls_, target in (("ik_all(p (3,), eps)", lambda a=arm, p=p, e=e: a.ik_all(p, e), calls, 2),
+                                             ("redundant_range(p (3,))", lambda a=arm, p=p: a.redundant_range(p),
+                                              calls // 5, 15)):
+                t, = interleaved_min([fn], calls_, rounds)
+                rows.append([label, name, f"{t * 1e6:.2f}", "-", f"target <= {target} us", "-"])
+    print_table(f"Single calls, redkin vs Pinocchio {pinocchio.__version__} on the same URDF (us per call, the "
+                f"minimum of {rounds} interleaved runs of {calls} calls; {machine_load()}; target ratio <= 1)",
+                ["arm", "call", "redkin us", "Pinocchio us", "ratio", "agree (m)"], rows)
     return rows
 
 
