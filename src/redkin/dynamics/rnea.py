@@ -14,6 +14,8 @@ damping or motor inertia (armature): the simulator adds those on its own side.
 """
 from __future__ import annotations
 
+from typing import TypeGuard
+
 import numpy as np
 
 from .._backend import rnea as _k
@@ -100,7 +102,7 @@ _F64 = np.dtype(np.float64)
 _SERIAL = _k.rnea_serial                                  # the compiled one-loop kernel, or None (the NumPy twin)
 
 
-def _plain(a, n):
+def _plain(a: object, n: int) -> TypeGuard[np.ndarray]:
     """True for one configuration as the kernel reads it: a C-contiguous float64 array of shape (n,)."""
     return type(a) is np.ndarray and a.dtype is _F64 and a.shape == (n,) and a.strides[0] == 8
 

@@ -210,16 +210,8 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     array([0.8, 0. , 0.3])
     """
     v = _one(q, _nj(arm))
-    if v is not None:                                   # one configuration: plain floats, one small array
-        m, n, c, s = _chain_one(arm.links, v)
-        c1, s1 = math.cos(v[0]), math.sin(v[0])
-        if arm.has_offsets:
-            p = _point(arm, m, n, c1, s1, False).tolist()
-        else:
-            p = m * c1, m * s1, arm.base_height + n
-        F = np.array((c1 * c, -c1 * s, s1, p[0], s1 * c, -s1 * s, -c1, p[1], s, c, 0.0, p[2],
-                      0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
-        return F if arm.base_transform is None else arm.base_transform @ F
+    if v is not None:
+        return _fk_one(arm, v)
     q = _q(q, _nj(arm))
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     phi, c, s = _planar(arm, q)
@@ -233,6 +225,19 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     if arm.base_transform is not None:                 # the end frame in the link frame: T_base @ T_O
         T = arm.base_transform @ T
     return T
+
+
+def _fk_one(arm, v):
+    """:func:`fk` of one configuration ``v`` (plain floats): the same terms, one small array (4, 4)."""
+    m, n, c, s = _chain_one(arm.links, v)
+    c1, s1 = math.cos(v[0]), math.sin(v[0])
+    if arm.has_offsets:
+        p = _point(arm, m, n, c1, s1, False).tolist()
+    else:
+        p = [m * c1, m * s1, arm.base_height + n]
+    F = np.array((c1 * c, -c1 * s, s1, p[0], s1 * c, -s1 * s, -c1, p[1], s, c, 0.0, p[2],
+                  0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+    return F if arm.base_transform is None else arm.base_transform @ F
 
 
 def joint_positions(arm: ArmModel, q: ArrayLike) -> FloatArray:
