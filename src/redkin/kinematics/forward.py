@@ -89,6 +89,13 @@ def _chain_one(links, v):
     The link angles are summed left to right and the terms added in link order: the
     operations of the array path, on floats.
     """
+    if len(links) == 3:                                 # the paper's arm unrolled: the loop's operations
+        l2, l3, l4 = links
+        a = v[1]
+        b = a + v[2]
+        e = b + v[3]
+        c, s = math.cos(e), math.sin(e)
+        return (l2 * math.cos(a) + l3 * math.cos(b)) + l4 * c, (l2 * math.sin(a) + l3 * math.sin(b)) + l4 * s, c, s
     phi = m = n = 0.0
     c = 1.0
     s = 0.0
