@@ -264,7 +264,11 @@ def _new_range(p, sets, _new=object.__new__):
 
 def _batch_sets(lo, hi, rows, ok, n):
     """The four branches' interval sets of each of n targets from the flat arcs of :func:`eps_arcs`."""
-    start = [0] + np.cumsum(np.bincount(rows, minlength=2 * n)).tolist()
+    if n == 1:                                          # one target: its rows are 0 (base +1) then 1
+        r = rows.tolist()
+        start = [0, r.count(0), len(r)]
+    else:
+        start = [0] + np.cumsum(np.bincount(rows, minlength=2 * n)).tolist()
     lo, hi = lo.tolist(), hi.tolist()
     ok0, ok1 = ok[:, 0].tolist(), ok[:, 1].tolist()
     out = []
@@ -350,9 +354,14 @@ def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -
     >>> bool(rr.contains(-1.0)[1]), bool(rr.contains(0.0)[1])
     (True, False)
     """
-    P = as_points(p)
-    if P.shape != (3,):
-        raise ValueError(f"p must have shape (3,), got {P.shape}; use redundant_ranges for many targets")
+    v = inverse.plain_point(p)
+    if v is not None:
+        P = np.array(v)                                 # a fresh array: the result's p, frozen
+    else:
+        P = as_points(p)
+        if P.shape != (3,):
+            raise ValueError(f"p must have shape (3,), got {P.shape}; use redundant_ranges for many targets")
+        P = np.array(P, dtype=float)                    # a copy: the result's p, frozen
     if q1_hint is None:
         h: Any = arm.default_hints[0]
     else:
@@ -364,9 +373,8 @@ def redundant_range(arm: ArmModel, p: ArrayLike, q1_hint: float | None = None) -
             raise ValueError("q1_hint contains NaN or infinity")
         if abs(h) > WRAP_FAST_BOUND:
             h = wrap_float(h)
-    P = np.array(P, dtype=float)                        # a copy: the result's p, frozen
     P.setflags(write=False)
-    return _new_range(P, _batch_sets(*eps_arcs(arm, P.reshape(1, 3), np.full(1, h)), 1)[0])
+    return _new_range(P, _batch_sets(*eps_arcs(arm, P.reshape(1, 3), np.array((h,))), 1)[0])
 
 
 def redundancy_map(arm: ArmModel, points: ArrayLike, q1_hint: ArrayLike | None = None) -> np.ndarray:
