@@ -1,5 +1,6 @@
 """Obstacles of arms with a lateral offset d and a base transform (issue 20): the capsules sit on the joint points of
-the reference FK (tests/offset_arms.py), distances checked against coal; the exact collision-free eps sets against
+the reference FK (tests/offset_arms.py), the column as the vertical O-C and the offset C-A (C = T (0, 0, l1));
+distances checked against coal; the exact collision-free eps sets against
 a dense scan of eps."""
 from __future__ import annotations
 
@@ -30,13 +31,17 @@ def test_capsules_on_the_reference_joint_points_against_coal(name):
     np.testing.assert_allclose(clearance(arm, q, scene, self_collision=False), got.min(axis=(1, 2)))
     for i in range(q.shape[0]):
         pts = ref_points(arm, q[i])[0]
+        T = np.eye(4) if arm.base_transform is None else arm.base_transform
+        top = (T @ np.array([0.0, 0.0, arm.base_height, 1.0]))[:3]       # the column O-C, then the offset C-A
         for k in range(4):
-            a, b = pts[k], pts[k + 1]
-            cap = capsule(a, b, arm.link_radii[k])
+            offset = arm.radial_offset != 0.0 or arm.lateral_offset != 0.0
+            segs = [(pts[0], top), (top, pts[1])] if k == 0 and offset else [(pts[k], pts[k + 1])]
+            caps = [capsule(a, b, arm.link_radii[k]) for a, b in segs]
             for j, s in enumerate(spheres):
-                ref = distance(*cap, coal.Sphere(s.radius), frame(p=s.center))
+                ref = min(distance(*cap, coal.Sphere(s.radius), frame(p=s.center)) for cap in caps)
                 assert abs(got[i, k, j] - ref) <= 1e-9
-            ref = distance(*cap, coal.Box(*(2 * np.asarray(box.half_extents))), frame(p=box.center))
+            ref = min(distance(*cap, coal.Box(*(2 * np.asarray(box.half_extents))), frame(p=box.center))
+                      for cap in caps)
             if ref > 0:                                # (a penetration depth is defined differently by coal)
                 assert abs(got[i, k, 2] - ref) <= 1e-8
             else:

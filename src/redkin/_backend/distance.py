@@ -194,7 +194,7 @@ def _pairs(pts, ip, i, radii, kind, par, shift, out, a, d, h):
     S = shift.shape[0]
     if True:
         si = i if S > 1 else 0
-        for k in range(4):
+        for k in range(pts.shape[1] - 1):
             ax, ay, az = pts[ip, k, 0], pts[ip, k, 1], pts[ip, k, 2]
             bx, by, bz = pts[ip, k + 1, 0], pts[ip, k + 1, 1], pts[ip, k + 1, 2]
             r = radii[k]
@@ -216,7 +216,7 @@ def _pairs(pts, ip, i, radii, kind, par, shift, out, a, d, h):
                     v = _seg_box(a, d, h) - r
                 else:
                     if k == 0:
-                        v = math.inf                           # the column stands on the floor
+                        v = math.inf                           # the column (segment 0) stands on the floor
                     else:
                         v = min(ax * p[0] + ay * p[1] + az * p[2], bx * p[0] + by * p[1] + bz * p[2]) - p[3] - r
                 out[i, k, j] = v
@@ -281,14 +281,17 @@ def _ints(a):
 
 
 def link_clearances(pts, radii, kind, par, shift):
-    """Signed distances (N, 4, n) of the 4 link segments of ``pts`` (N, 5, 3) (m) to the packed obstacles.
+    """Signed distances (N, S, n) of the S segments of ``pts`` (N, S + 1, 3) (m), of ``radii`` (S,), to the
+    packed obstacles: S = 4 for the chain points O, A, B, C, D; 5 for the segment points O, C, A, B, C, D
+    of an arm whose column has an offset (:mod:`redkin.obstacles.capsules`). Segment 0, the vertical
+    column, is not checked against planes (inf).
 
     Compiled with Numba (None without it: the caller uses the NumPy formulas).
     """
     if NUMBA is None:
         return None
     N = pts.shape[0]
-    out = np.empty((N, 4, kind.shape[0]))
+    out = np.empty((N, pts.shape[1] - 1, kind.shape[0]))
     _kernel(_floats(pts), _floats(radii), _ints(kind), _floats(par), _floats(shift), out)
     return out
 
@@ -309,17 +312,19 @@ def _packed_pairs(n):
     return np.array(self_pairs(n), dtype=np.int64).reshape(-1, 2)
 
 
-def self_clearances(pts, radii, floor):
+def self_clearances(pts, radii, floor, pairs=None):
     """Self-clearances (N, P + n) (m) of the chain points ``pts`` (N, n + 2, 3) of an arm of n links:
     the pairs of :func:`self_pairs`, then links 1..n against the floor (n = 3: (N, 6)).
 
     ``floor`` (4,): the floor half-space ``n . x <= offset`` as (n, offset); all zeros: no floor (inf).
+    ``pairs`` (P, 2) int: other segment pairs (default :func:`self_pairs`), with ``radii`` one per segment
+    (the segment points of :mod:`redkin.obstacles.capsules`); the floor entries are then segments 1, 2, ....
     Compiled with Numba (None without it: the caller uses the NumPy formulas).
     """
     if NUMBA is None:
         return None
     n = pts.shape[1] - 2
-    pairs = _packed_pairs(n)
+    pairs = _packed_pairs(n) if pairs is None else _ints(pairs).reshape(-1, 2)
     out = np.empty((pts.shape[0], pairs.shape[0] + n))
     _self_kernel(_floats(pts), _floats(radii), _floats(floor), pairs, out)
     return out

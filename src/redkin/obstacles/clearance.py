@@ -10,8 +10,10 @@ not depend on q (q1 turns it about its own axis), only on where a moving
 obstacle is. The arm against itself and the floor is :mod:`.selfcollision`;
 :func:`clearance` includes it (``self_collision=True``, the default), and
 without a scene it is the self-clearance alone.
-With a lateral offset d the column
-joins O to the shoulder A = Rz(q1) (0, d, l1) and turns with q1; with a base
+With a radial or lateral offset (a, d) the column is two segments
+(:mod:`.capsules`): the vertical O-C up the yaw axis to the column top
+C = (0, 0, l1) and the offset C-A to the shoulder A = Rz(q1) (a, d, l1), which
+turns with q1; the column's clearance is the smaller of the two. With a base
 transform the capsules (and the obstacles) are in the link frame: the points
 are always those of :func:`redkin.kinematics.joint_positions`, the one FK (the
 compiled kernel's own FK of the four points serves only arms without offsets).
@@ -36,6 +38,7 @@ from .._numeric import as_joints
 from .._typing import ArrayLike, FloatArray
 from ..models.arm import ArmModel
 from ..kinematics import forward
+from .capsules import fold_column, segment_points, segment_radii
 from .distance import capsule_distance
 from .scene import Scene
 from .selfcollision import floor_of, q_self_clearances
@@ -99,27 +102,32 @@ def segment_clearances(arm, pts, scene, t=None):
     scene = as_scene(scene)
     if COMPILED_DISTANCE and len(scene):
         shape = pts.shape[:-2]
-        P = pts.reshape(-1, 5, 3)
         tt = None
         if t is not None and scene.moving:
             tt = np.broadcast_to(np.asarray(t, dtype=float), shape).reshape(-1)
         kind, par, shift = pack(scene, tt)
-        return link_clearances(P, arm.link_radii, kind, par, shift).reshape(shape + (4, len(scene)))
+        return _compiled(arm, pts.reshape(-1, pts.shape[-2], 3), kind, par, shift).reshape(shape + (4, len(scene)))
     return numpy_clearances(arm, pts, scene, t)
+
+
+def _compiled(arm, pts, kind, par, shift):
+    """The compiled clearances (N, 4, n) of chain points ``pts`` (N, 5, 3): per segment, the column folded."""
+    return fold_column(link_clearances(segment_points(arm, pts), segment_radii(arm), kind, par, shift), arm)
 
 
 def numpy_clearances(arm, pts, scene, t=None):
     """The NumPy twin of the compiled kernel: :func:`segment_clearances` by the formulas of :mod:`.distance`."""
     scene = as_scene(scene)
-    a, b = pts[..., :-1, :], pts[..., 1:, :]                  # (..., 4, 3)
-    r = np.asarray(arm.link_radii)
-    out = np.empty(pts.shape[:-2] + (4, len(scene)))
+    S = segment_points(arm, pts)                              # O, (C,) A, B, C, D
+    a, b = S[..., :-1, :], S[..., 1:, :]                      # (..., 4 or 5, 3)
+    r = segment_radii(arm)
+    out = np.empty(S.shape[:-2] + (S.shape[-2] - 1, len(scene)))
     tt = None if t is None else np.asarray(t, dtype=float)[..., None]
     for j, shape in enumerate(scene):
         out[..., j] = capsule_distance(a, b, r, shape, tt)
         if not shape.bounded:
             out[..., 0, j] = np.inf                           # the column stands on the floor (a plane)
-    return out
+    return fold_column(out, arm)
 
 
 def packed_q_clearances(arm, q, kind, par, shift):
@@ -131,7 +139,7 @@ def packed_q_clearances(arm, q, kind, par, shift):
     if not arm.has_offsets:
         geom = (arm.base_height,) + tuple(arm.links)
         return link_clearances_q(q, geom, arm.link_radii, kind, par, shift)
-    return link_clearances(forward.joint_positions(arm, q), arm.link_radii, kind, par, shift)
+    return _compiled(arm, forward.joint_positions(arm, q), kind, par, shift)
 
 
 def q_clearances(arm, q, scene, t=None):

@@ -1,7 +1,8 @@
 """Self-collision: the arm's link capsules against its own column and links, and against the floor.
 
 The arm is 1 + n capsules (:mod:`.clearance`): the column O-A (which is also
-the base: see below) and the n links A-B, B-C, C-D, ... (n = 3 for the paper's arm), with the radii
+the base: see below; with a radial or lateral offset it is the vertical O-C and
+the offset C-A, :mod:`.capsules`, each checked where the column is) and the n links A-B, B-C, C-D, ... (n = 3 for the paper's arm), with the radii
 ``arm.link_radii`` (m). The self-collision check tests, for every n by the same rule
 (:func:`self_pairs`; n = 3 is the compiled kernel's fused case, not a second pipeline),
 
@@ -46,6 +47,7 @@ from .._numeric import as_joints
 from .._typing import ArrayLike, FloatArray
 from ..models.arm import ArmModel
 from ..kinematics import forward
+from .capsules import capsule_segments, has_column_offset, segment_points, segment_radii
 from .distance import segment_plane, segment_segment
 from .scene import FLOOR, Scene
 from .shapes import Plane
@@ -96,17 +98,39 @@ def chain_points(arm, q):
 
 def numpy_self_clearances(arm, pts, floor=FLOOR):
     """The NumPy twin of the compiled kernel: :func:`self_clearances` from chain points ``pts`` (..., n + 2, 3)."""
-    r = np.asarray(arm.link_radii, dtype=float)
     n = pts.shape[-2] - 2
+    S, r = segment_points(arm, pts), segment_radii(arm)
     pairs, links = self_pairs(n), floor_links(n)
     out = np.empty(pts.shape[:-2] + (len(pairs) + len(links),))
     for c, (a, b) in enumerate(pairs):
-        out[..., c] = segment_segment(pts[..., a, :], pts[..., a + 1, :], pts[..., b, :], pts[..., b + 1, :]) \
-            - r[a] - r[b]
+        for i, (s, u) in enumerate(_segment_pairs(arm, a, b)):
+            v = segment_segment(S[..., s, :], S[..., s + 1, :], S[..., u, :], S[..., u + 1, :]) - r[s] - r[u]
+            out[..., c] = v if i == 0 else np.minimum(out[..., c], v)
     for c, k in enumerate(links):
-        j = len(pairs) + c
+        j, s = len(pairs) + c, capsule_segments(arm, k)[0]
         out[..., j] = np.inf if floor is None else \
-            segment_plane(pts[..., k, :], pts[..., k + 1, :], floor.normal, floor.offset) - r[k]
+            segment_plane(S[..., s, :], S[..., s + 1, :], floor.normal, floor.offset) - r[s]
+    return out
+
+
+def _segment_pairs(arm, a, b):
+    """The segment pairs of the capsule pair (a, b): one, or two for the column of an arm with an offset."""
+    return [(s, u) for s in capsule_segments(arm, a) for u in capsule_segments(arm, b)]
+
+
+def _segment_kernel(arm, pts, floor):
+    """The compiled self-clearances (N, P + n) of chain points ``pts`` (N, n + 2, 3): per segment pair, the
+    column's two segments folded into its capsule pairs, the offset's floor entry dropped (:mod:`.capsules`)."""
+    if not has_column_offset(arm):
+        return _kernel(pts, arm.link_radii, floor)
+    n = pts.shape[-2] - 2
+    pairs = self_pairs(n)
+    seg = [(c, sp) for c, (a, b) in enumerate(pairs) for sp in _segment_pairs(arm, a, b)]
+    raw = _kernel(segment_points(arm, pts), segment_radii(arm), floor, [sp for _, sp in seg])
+    out = np.full((raw.shape[0], len(pairs) + n), np.inf)
+    for j, (c, _) in enumerate(seg):
+        np.minimum(out[:, c], raw[:, j], out=out[:, c])
+    out[:, len(pairs):] = raw[:, len(seg) + 1:]          # links 1..n / floor (segments 2..n + 1)
     return out
 
 
@@ -120,7 +144,7 @@ def packed_q_self_clearances(arm, q, floor):
     if len(arm.links) == 3 and not arm.has_offsets:
         geom = (arm.base_height,) + tuple(arm.links)
         return _kernel_q(q, geom, arm.link_radii, floor)
-    return _kernel(chain_points(arm, q), arm.link_radii, floor)
+    return _segment_kernel(arm, chain_points(arm, q), floor)
 
 
 def q_self_clearances(arm, q, floor=FLOOR):
