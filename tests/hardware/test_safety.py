@@ -179,19 +179,24 @@ def _stretched(q1):
 
 def test_motion_radii_bound_the_points_motion():
     """No point of a capsule moves more than sum_j |dq_j| R[k, j] on a joint-space segment (dense sampling of
-    random segments, the chain points by forward.joint_positions, the column and lateral offsets included)."""
+    random segments, the chain points by forward.joint_positions, the column (O-C and its offset C-A to the
+    shoulder) and the radial and lateral offsets included)."""
     from redkin.hardware.safety import motion_radii
     from redkin.kinematics import joint_positions
+    from redkin.obstacles.capsules import fold_column, segment_points
     rng = np.random.default_rng(5)
-    for arm in (ARM, redkin.YawPlanarArm(0.3, (0.3, 0.25, 0.2), lateral_offset=0.05)):
+    for arm in (ARM, redkin.YawPlanarArm(0.3, (0.3, 0.25, 0.2), lateral_offset=0.05),
+                redkin.YawPlanarArm(0.1, (0.11, 0.13, 0.1), radial_offset=0.03),
+                redkin.YawPlanarArm(0.3, (0.3, 0.25, 0.2), radial_offset=-0.04, lateral_offset=0.05)):
         R = motion_radii(arm)
         qa = rng.uniform(-2, 2, (200, 4))
         dq = rng.uniform(-0.5, 0.5, (200, 4))
         s = np.linspace(0, 1, 33)
-        P = np.asarray(joint_positions(arm, qa[:, None, :] + s[None, :, None] * dq[:, None, :]))  # (200, 33, 5, 3)
+        P = segment_points(arm, np.asarray(joint_positions(arm, qa[:, None, :] + s[None, :, None] * dq[:, None, :])))
         u = np.linspace(0, 1, 9)
         pts = P[:, :, :-1, None, :] + u[None, None, None, :, None] * (P[:, :, 1:, None, :] - P[:, :, :-1, None, :])
-        moved = np.linalg.norm(pts - pts[:, :1], axis=-1).max(axis=(1, 3))          # (200, 4 capsules)
+        moved = np.linalg.norm(pts - pts[:, :1], axis=-1).max(axis=(1, 3))          # (200, segments)
+        moved = -fold_column(-moved, arm, axis=-1)                 # (200, 4 capsules): the column's farther segment
         bound = np.abs(dq) @ R.T
         assert np.all(moved <= bound + 1e-12) and np.median(moved[:, 1:] / bound[:, 1:]) > 0.3   # a bound, not slack
 

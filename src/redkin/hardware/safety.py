@@ -272,8 +272,9 @@ def motion_radii(arm) -> np.ndarray:
     """(1 + n, 1 + n) m: ``R[k, j]`` bounds the distance of any point of capsule k (0 the column, k link k + 1)
     from the axis of joint j: how far the capsule's points move per radian of q_{j+1}.
 
-    Joint 1 (yaw, the z axis through O): ``|d| + l_2 + ... + l_{k+1}`` (the horizontal reach of the chain up
-    to the capsule's far end, plus the lateral offset d); joint j >= 2 (pitch, its axis through chain point
+    Joint 1 (yaw, the z axis through O): ``|a| + |d| + l_2 + ... + l_{k+1}`` (the horizontal reach of the
+    chain up to the capsule's far end, plus the radial and lateral offsets a, d: the column's offset C-A
+    turns at ``hypot(a, d)``); joint j >= 2 (pitch, its axis through chain point
     j - 1): the chain's length from that point to the capsule's far end, 0 where the capsule does not move
     with it. A rigid ``base_transform`` moves no distance.
 
@@ -288,6 +289,8 @@ def motion_radii(arm) -> np.ndarray:
     R = np.zeros((k1, k1))
     for k in range(k1):
         R[k, 0] = abs(float(arm.lateral_offset)) + lengths[1:k + 1].sum()
+        if arm.radial_offset != 0.0:                  # the shoulder a in front of (behind) the yaw axis
+            R[k, 0] += abs(float(arm.radial_offset))
         for j in range(1, k + 1):
             R[k, j] = lengths[j:k + 1].sum()
     return R
