@@ -17,10 +17,16 @@ $(STAMP): pyproject.toml
 run: $(STAMP)
 	.venv/bin/redkin report --out $(OUT)
 
+# mypy (every module of the package, [tool.mypy] in pyproject.toml; ~15 s of CPU cold) runs beside pytest, on the
+# core pytest leaves idle; its output is printed after pytest's, and either one failing fails the target.
+# PYTEST_ARGS="-n 2 --dist loadgroup": two pytest-xdist workers (the browser tests share one: xdist_group "browser").
 test: $(STAMP)
 	.venv/bin/lint-imports
-	.venv/bin/mypy    # every module of the package ([tool.mypy] in pyproject.toml)
-	$(PY) -m pytest --durations=15 $(PYTEST_ARGS)    # PYTEST_ARGS="-n 2 --dist loadfile": two workers (pytest-xdist)
+	@log=$$(mktemp); .venv/bin/mypy >"$$log" 2>&1 & pid=$$!; \
+	echo "$(PY) -m pytest --durations=15 $(PYTEST_ARGS)    (mypy in the background)"; \
+	$(PY) -m pytest --durations=15 $(PYTEST_ARGS); tests=$$?; \
+	wait $$pid; types=$$?; echo "mypy: $$(cat "$$log")"; rm -f "$$log"; \
+	test $$tests -eq 0 && test $$types -eq 0
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py

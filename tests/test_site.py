@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.xdist_group("browser")   # with the viewer's browser tests, under --dist loadgroup
 pytest.importorskip("mkdocs")
 pytest.importorskip("mkdocstrings")
 ROOT = Path(__file__).resolve().parents[1]

@@ -134,7 +134,7 @@ arms = st.builds(
     st.sampled_from(["paper", "lwa", "wide", "offset", "tight"]), st.integers(0, 2**32 - 1))
 
 
-@settings(max_examples=40)
+@settings(max_examples=40, deadline=None)
 @given(arm=arms, q=st.tuples(*[st.floats(-PI, PI)] * 4), scale=st.floats(0.0, 1.3), seed=st.integers(0, 1000))
 def test_contains_matches_ik_everywhere(arm, q, scale, seed):
     """Random arms, limits and targets: contains == ik_all.ok except within 1e-9 of an end."""

@@ -17,6 +17,15 @@ from redkin.viz.viewer import Viewer, check_port
 pytest.importorskip("viser")
 
 
+def wait_until(cond, bound=60.0):
+    """Poll ``cond()`` until it holds; ``bound`` (s) only ends a hung wait, it is no claim on speed (a loaded
+    2-core machine may starve the playback thread for seconds)."""
+    end = time.monotonic() + bound
+    while not cond():
+        assert time.monotonic() < end, "the condition never held"
+        time.sleep(0.02)
+
+
 def page_state(v):
     """The state JSON the page shows (the content of its <pre id="redkin-state">)."""
     import html
@@ -83,7 +92,7 @@ def test_playback_advances_and_pauses():
     with Viewer(arm, traj=tr, port=0) as v:
         assert v.state.sample == 0
         v.play()
-        time.sleep(0.6)
+        wait_until(lambda: (v.state.sample or 0) > 0)             # the player has advanced, however slowly
         v.pause()
         i = v.state.sample
         assert i is not None and i > 0 and v._play_btn.label == "play"
@@ -115,8 +124,7 @@ def test_bad_q_leaves_no_server():
     before = threading.active_count()
     with pytest.raises(ValueError):
         Viewer(redkin.powercube(), q=[0.0, np.nan, 0.0, 0.0], port=0)
-    time.sleep(0.3)
-    assert threading.active_count() <= before + 1
+    wait_until(lambda: threading.active_count() <= before + 1)
 
 
 def test_show_from_python(capsys):

@@ -24,6 +24,7 @@ from viz import browser as B
 pytestmark = [
     pytest.mark.skipif(B.chromium_path() is None,
                        reason="no Chromium at /usr/bin/chromium (apt-get install chromium; .ci/run does)"),
+    pytest.mark.xdist_group("browser"),     # under `pytest -n 2 --dist loadgroup`: one worker runs every browser
 ]
 playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is not installed (the test extra)")
 
