@@ -232,8 +232,9 @@ def test_mid_range_keeps_its_start_on_a_full_circle(arms, eq_paths):
 # the coupled policies against constants and against a brute-force scan
 # --------------------------------------------------------------------------------------------
 def _const_manip(arm, path, eps):
-    """Mean manipulability of a constant-eps trajectory; -inf if it leaves the feasible set."""
-    tr = track(arm, path, DT, "constant", eps=eps)
+    """Mean manipulability of a constant-eps trajectory; -inf if it leaves the feasible set. On the plain feasible
+    sets, as the policy it is compared with (``tracked``: ``self_collision=False``; the cut is tested elsewhere)."""
+    tr = track(arm, path, DT, "constant", eps=eps, self_collision=False)
     return tr.manipulability.mean() if tr.valid.all() else -np.inf
 
 
