@@ -1,8 +1,12 @@
 """Shared fixtures and hypothesis strategies for the redkin test suite.
 
-Hypothesis runs with a modest example budget and no deadline (the first call of
-the Numba kernel compiles it; no test here is a timing test). Select another
-profile with ``--hypothesis-profile=thorough`` for a longer search.
+Hypothesis runs with a modest example budget, no deadline (the first call of
+the Numba kernel compiles it; no test here is a timing test) and derandomized:
+each test draws the same examples on every run and machine (seeded from the
+test's name), so the suite is deterministic and a fresh clone meets no example
+an earlier run did not. The known weak points are explicit ``@example``s and
+sampled edge values in the tests. Select ``--hypothesis-profile=thorough`` for a
+longer, random search (new examples each run, as a hunt for counterexamples).
 
 Strategies and shared references are importable from test modules:
 ``from conftest import joint_angles, fd_jacobian``. The references are independent of
@@ -21,7 +25,7 @@ import redkin
 from redkin import Arm
 
 settings.register_profile(
-    "redkin", max_examples=100, deadline=None,
+    "redkin", max_examples=100, deadline=None, derandomize=True, print_blob=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
 )
 settings.register_profile("thorough", max_examples=1000, deadline=None,
