@@ -93,7 +93,170 @@ def _alpha(S, l2, kk):
     return math.acos(min(1.0, max(-1.0, (S * S + kk) / (2.0 * l2 * max(S, 1e-300)))))
 
 
-def cell_bound(a, b, Da, Db, v1, elbow, R, th, m, n, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut):
+def _imul(alo, ahi, blo, bhi):
+    """The product of the intervals [alo, ahi] and [blo, bhi]."""
+    p1 = alo * blo
+    p2 = alo * bhi
+    p3 = ahi * blo
+    p4 = ahi * bhi
+    return min(min(p1, p2), min(p3, p4)), max(max(p1, p2), max(p3, p4))
+
+
+def _isq(lo, hi):
+    """The square of the interval [lo, hi]."""
+    if lo >= 0.0:
+        return lo * lo, hi * hi
+    if hi <= 0.0:
+        return hi * hi, lo * lo
+    return 0.0, max(lo * lo, hi * hi)
+
+
+def _delta_range(lo, hi, s, cont, llo, lhi):
+    """The signed difference q - s over the values a joint takes in [lo, hi]: (lo, hi); NaN where it is not smooth.
+
+    On an unlimited joint the wrapped difference, NaN where the range holds the wrap's corner s + pi; on a
+    limited one the hull of the pieces in the limits (the joint is continuous in its limits)."""
+    width = hi - lo
+    if cont:
+        u = _mod_tau(s + PI - lo)
+        if width >= TAU or u <= width:
+            return math.nan, math.nan
+        d = V.wrap(lo - s) if abs(lo - s) < 1048576.0 else lo - s - TAU * math.floor((lo - s) / TAU + 0.5)
+        return d, d + width
+    dlo = INF
+    dhi = -INF
+    for k in range(int(math.ceil((llo - hi) / TAU)), int(math.floor((lhi - lo) / TAU)) + 1):
+        x = max(lo + k * TAU, llo)
+        y = min(hi + k * TAU, lhi)
+        if x <= y:
+            dlo = min(dlo, x - s)
+            dhi = max(dhi, y - s)
+    if dlo > dhi:
+        return math.nan, math.nan
+    return dlo, dhi
+
+
+def curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, lo, hi):
+    """An enclosure [m, M] of D'' over the cell [a, b] of one branch (D the squared distance, "l2"); NaN if none.
+
+    All of q2, q3, q4 depend on eps through t = eps - theta alone (the module docstring's S^2 = R^2 + l4^2
+    - 2 l4 R cos t): with P = l2 l3 sin q3 (signed by the elbow), g = 1/2 + (l3^2 - l2^2) / (2 S^2),
+
+    q3' = -l4 R sin t / P,            q3'' = -(l4 R cos t + (S^2 - l2^2 - l3^2) q3'^2 / 2) / P,
+    q2' = phi' - g q3',               phi' = l4 (l4 - R cos t) / S^2,    phi'' = l4 (R^2 - l4^2) R sin t / S^4,
+    q2'' = phi'' - g' q3' - g q3'',   g' = (l2^2 - l3^2) l4 R sin t / S^4,
+    q4' = 1 - q2' - q3',              q4'' = -q2'' - q3'',
+
+    and D'' = sum_j 2 w_j (q_j'^2 + delta_j q_j''), each term by interval arithmetic over the cell's exact
+    ranges of sin t, cos t and S^2 (``s2lo``, ``s2hi``) and the joint ranges ``lo``, ``hi`` (4,) of
+    :func:`cell_bound`. None (NaN) where |sin q3| may fall below 1e-3 (the reach ends: q3' is unbounded), S^2
+    below 1e-12 or an unlimited joint's range holds the wrap's corner (D has a concave kink there).
+    """
+    h = b - a
+    c3lo = (s2lo - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+    c3hi = (s2hi - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+    cm = max(abs(c3lo), abs(c3hi))
+    if cm >= 1.0 - 5e-7 or s2lo < 1e-12:     # |sin q3| >= 1e-3 on the cell, or no bound
+        return math.nan, math.nan
+    klo = l2 * l3 * math.sqrt(1.0 - cm * cm) * (1.0 - 1e-9)
+    cn = 0.0 if c3lo <= 0.0 <= c3hi else min(abs(c3lo), abs(c3hi))
+    khi = l2 * l3 * math.sqrt(1.0 - cn * cn) * (1.0 + 1e-9)
+    plo, phi_ = (klo, khi) if elbow > 0 else (-khi, -klo)
+    ipl, iph = 1.0 / phi_, 1.0 / plo                     # 1 / P: P keeps its sign
+    # R sin t, R cos t over the cell (exact ranges)
+    sa = math.sin(a - th)
+    sb = math.sin(b - th)
+    ca = math.cos(a - th)
+    cb = math.cos(b - th)
+    smax = 1.0 if _mod_tau(th + 0.5 * PI - a) <= h else max(sa, sb)
+    smin = -1.0 if _mod_tau(th - 0.5 * PI - a) <= h else min(sa, sb)
+    cmax = 1.0 if _mod_tau(th - a) <= h else max(ca, cb)
+    cmin = -1.0 if _mod_tau(th + PI - a) <= h else min(ca, cb)
+    rs_lo, rs_hi = R * smin - 1e-15 * R, R * smax + 1e-15 * R
+    rc_lo, rc_hi = R * cmin - 1e-15 * R, R * cmax + 1e-15 * R
+    i2lo, i2hi = 1.0 / s2hi, 1.0 / s2lo
+    i4lo, i4hi = i2lo * i2lo, i2hi * i2hi
+    # first derivatives
+    x0, x1 = _imul(-l4 * rs_hi, -l4 * rs_lo, ipl, iph)
+    d3lo, d3hi = x0, x1                                  # q3'
+    x0, x1 = _imul(l4 * (l4 - rc_hi), l4 * (l4 - rc_lo), i2lo, i2hi)
+    fplo, fphi = x0, x1                                  # phi'
+    kk = 0.5 * (l3 * l3 - l2 * l2)
+    glo, ghi = (0.5 + kk * i2lo, 0.5 + kk * i2hi) if kk >= 0.0 else (0.5 + kk * i2hi, 0.5 + kk * i2lo)
+    x0, x1 = _imul(glo, ghi, d3lo, d3hi)
+    d2lo, d2hi = fplo - x1, fphi - x0                    # q2' = phi' - g q3'
+    x0, x1 = _imul(1.0 - ghi, 1.0 - glo, d3lo, d3hi)
+    d4lo, d4hi = 1.0 - fphi - x1, 1.0 - fplo - x0        # q4' = 1 - phi' - (1 - g) q3'
+    # second derivatives
+    q3s_lo, q3s_hi = _isq(d3lo, d3hi)
+    x0, x1 = _imul(0.5 * (s2lo - l2 * l2 - l3 * l3), 0.5 * (s2hi - l2 * l2 - l3 * l3), q3s_lo, q3s_hi)
+    x0, x1 = _imul(-(l4 * rc_hi + x1), -(l4 * rc_lo + x0), ipl, iph)
+    e3lo, e3hi = x0, x1                                  # q3''
+    c = l4 * (R * R - l4 * l4)
+    x0, x1 = _imul(c * rs_lo, c * rs_hi, i4lo, i4hi) if c >= 0.0 else _imul(c * rs_hi, c * rs_lo, i4lo, i4hi)
+    fqlo, fqhi = x0, x1                                  # phi''
+    c = (l2 * l2 - l3 * l3) * l4
+    x0, x1 = _imul(c * rs_lo, c * rs_hi, i4lo, i4hi) if c >= 0.0 else _imul(c * rs_hi, c * rs_lo, i4lo, i4hi)
+    y0, y1 = _imul(x0, x1, d3lo, d3hi)                   # g' q3'
+    z0, z1 = _imul(glo, ghi, e3lo, e3hi)                 # g q3''
+    e2lo, e2hi = fqlo - y1 - z1, fqhi - y0 - z0          # q2''
+    e4lo, e4hi = -e2hi - e3hi, -e2lo - e3lo              # q4''
+    mlo = 0.0
+    mhi = 0.0
+    mag = 0.0
+    for j in range(1, 4):
+        if w[j] > 0.0:
+            if j == 1:
+                dl, dh, el, eh = d2lo, d2hi, e2lo, e2hi
+            elif j == 2:
+                dl, dh, el, eh = d3lo, d3hi, e3lo, e3hi
+            else:
+                dl, dh, el, eh = d4lo, d4hi, e4lo, e4hi
+            xl, xh = _delta_range(lo[j], hi[j], s[j], cont[j], llo[j], lhi[j])
+            if not (xl == xl):
+                return math.nan, math.nan
+            s0, s1 = _isq(dl, dh)
+            p0, p1 = _imul(xl, xh, el, eh)
+            mlo += 2.0 * w[j] * (s0 + p0)
+            mhi += 2.0 * w[j] * (s1 + p1)
+            mag += 2.0 * w[j] * (s1 + max(abs(p0), abs(p1)))
+    pad = 1e-9 * mag + 1e-300
+    return mlo - pad, mhi + pad
+
+
+def _tangent_bound(Da, Db, Ga, Gb, h, m):
+    """min over [0, h] of max(Da + Ga x + m x^2 / 2, Db - Gb (h - x) + m (h - x)^2 / 2): the least a function
+    with these end values and slopes and D'' >= m can take on the cell."""
+    best = INF
+    # candidates: the ends, the crossing of the two parabolas (their difference is linear in x), their vertices
+    for k in range(5):
+        if k == 0:
+            x = 0.0
+        elif k == 1:
+            x = h
+        elif k == 2:
+            den = Ga - Gb + m * h
+            if den == 0.0:
+                continue
+            x = -(Da - Db + Gb * h - 0.5 * m * h * h) / den
+        elif k == 3:
+            if not m > 0.0:
+                continue
+            x = -Ga / m
+        else:
+            if not m > 0.0:
+                continue
+            x = h - Gb / m
+        if not (0.0 <= x <= h):
+            continue
+        pa = Da + Ga * x + 0.5 * m * x * x
+        y = h - x
+        pb = Db - Gb * y + 0.5 * m * y * y
+        best = min(best, max(pa, pb))
+    return best
+
+
+def cell_bound(a, b, Da, Db, Ga, Gb, v1, elbow, R, th, m, n, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut):
     """A lower bound of the distance measure over the cell [a, b] of one branch, and the q2, q3 spread.
 
     The scalar form of ``_Problem.lower_bound`` in :mod:`redkin.redundancy.nearest` (its module
@@ -192,19 +355,32 @@ def cell_bound(a, b, Da, Db, v1, elbow, R, th, m, n, l2, l3, l4, s, w, cont, llo
                     other = max(other, w[j] * _range_far(lo[j], hi[j], s[j], cont[j], llo[j], lhi[j]))
             if wnj >= other:
                 K = 0.0 if jm == 0 else w[jm] * (SQRT2 * b2 if jm == 3 else b2)
+    lb3 = -INF
+    if not norm_max and math.isfinite(Ga) and math.isfinite(Gb) and math.isfinite(Da) and math.isfinite(Db):
+        # third: D'' in [m, M] on the cell (curvature); the tangent parabolas from both ends, and M tightens K
+        cm, cM = curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, lo, hi)
+        if cm == cm:
+            lb3 = _tangent_bound(Da, Db, Ga, Gb, h, cm) - (1e-14 * (abs(Da) + abs(Db)) + 1e-12 * h * (abs(Ga) + abs(Gb))
+                                                           + 1e-30)
+            K = min(K, max(cM, 0.0))
     if not math.isfinite(K):
-        return lb1, spread
+        return max(lb1, lb3), spread
     slope = (Db - Da) / h
     if K > 0.0:
         x = min(max(0.5 * h - slope / K, 0.0), h)
     else:
         x = h if Db < Da else 0.0
     lb2 = Da + (slope - 0.5 * K * h) * x + 0.5 * K * x * x - (1e-14 * abs(Da) + 1e-30)
-    return max(lb1, lb2), spread
+    return max(max(lb1, lb2), lb3), spread
 
 
 def _measure(k, e, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q):
-    """The distance measure at eps on branch k (inf where the IK fails); q (4,) gets the joints. Returns (D, status)."""
+    """The distance measure at eps on branch k (inf where the IK fails); q (4,) gets the joints.
+
+    Returns (D, G, status): G = dD/deps for "l2" (NaN for "max" and where sin q3 = 0), from the
+    derivatives of :func:`curvature` at the point (R sin t = m sin eps - n cos eps, R cos t = m cos eps +
+    n sin eps with (m, n) the end point in the chain plane).
+    """
     ew, lce, yp = _ik.eps_terms(z, e, l1, l4)
     b = k // 2
     v = _ik.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d, ar)
@@ -213,14 +389,41 @@ def _measure(k, e, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w
     else:
         q[0], q[1], q[2], q[3], st = v[5], v[6], v[7], v[8], v[9]
     if st >= _ik.TOO_FAR:
-        return INF, st
+        return INF, math.nan, st
     D = 0.0
+    dl2 = 0.0
+    dl3 = 0.0
+    dl4 = 0.0
     for j in range(4):
         dj = q[j] - s[j]
-        dj = abs(V.wrap(dj)) if cont[j] else abs(dj)
+        if cont[j]:
+            dj = V.wrap(dj) if abs(dj) < 1048576.0 else dj - TAU * math.floor(dj / TAU + 0.5)
         if w[j] > 0.0:
-            D = max(D, w[j] * dj) if norm_max else D + w[j] * dj * dj
-    return D, st
+            D = max(D, w[j] * abs(dj)) if norm_max else D + w[j] * dj * dj
+            if j == 1:
+                dl2 = w[j] * dj
+            elif j == 2:
+                dl3 = w[j] * dj
+            elif j == 3:
+                dl4 = w[j] * dj
+    if norm_max:
+        return D, math.nan, st
+    P = l2 * l3 * math.sin(q[2])
+    if P == 0.0:
+        return D, math.nan, st
+    mm = (1.0 - 2.0 * b) * r - ar
+    nn = z - l1
+    ce, se = V.cos_sin_wrapped(ew)
+    rs = mm * se - nn * ce
+    rc = mm * ce + nn * se
+    xp = mm - lce
+    S2 = xp * xp + yp * yp
+    d3 = -l4 * rs / P
+    g = 0.5 + 0.5 * (l3 * l3 - l2 * l2) / S2
+    fp = l4 * (l4 - rc) / S2
+    d2 = fp - g * d3
+    d4 = 1.0 - d2 - d3
+    return D, 2.0 * (dl2 * d2 + dl3 * d3 + dl4 * d4), st
 
 
 def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, restrict, alo, ahi, rows, aok,
@@ -245,6 +448,8 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
     sb = np.empty(STACK)
     sda = np.empty(STACK)
     sdb = np.empty(STACK)
+    sga = np.empty(STACK)
+    sgb = np.empty(STACK)
     sk = np.empty(STACK, np.int64)
     si = np.empty(STACK, np.int64)
     # the intervals of one target: ends and branch (at most one per arc and restriction piece)
@@ -255,6 +460,9 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
     lo = np.empty(4)
     hi = np.empty(4)
     q = np.empty(4)
+    MB = np.empty(2)
+    RB = np.empty(2)
+    TB = np.empty(2)
     s = np.empty(4)
     M = rows.shape[0]
     j0 = 0
@@ -265,6 +473,10 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         h2 = H2[t]
         r, v1p, v1m, _, _, _ = _ik.shared_terms(x, y, z, 0.0, H1[t], l1, l4, lim[0], lim[1], d)
         nn = z - l1
+        for bb in range(2):                      # the end point in the chain plane per base: m, and polar R, theta
+            MB[bb] = (r if bb == 0 else -r) - ar
+            RB[bb] = math.hypot(MB[bb], nn)
+            TB[bb] = math.atan2(nn, MB[bb])
         # ---- the feasible intervals of every allowed branch, from the arcs of base b
         ni = 0
         for b in range(2):
@@ -326,30 +538,34 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             cnt = max(1, int(math.ceil((b0 - a0) / CELL)))
             step = (b0 - a0) / cnt
             ep = a0
-            Dp, _ = _measure(k, ep, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
+            Dp, Gp, _ = _measure(k, ep, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max,
+                                 q)
             if Dp < U:
                 U, bestE, bestK, bestI = Dp, ep, k, i
             for c in range(cnt):
                 en = b0 if c == cnt - 1 else a0 + step * (c + 1)
-                Dn, _ = _measure(k, en, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max,
-                                 q)
+                Dn, Gn, _ = _measure(k, en, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
+                                     norm_max, q)
                 if Dn < U:
                     U, bestE, bestK, bestI = Dn, en, k, i
                 if top < STACK:
                     sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = ep, en, Dp, Dn, k, i
+                    sga[top], sgb[top] = Gp, Gn
                     top += 1
                 else:                            # no room: the cell's bound stands in for it
-                    lb, _ = _bound(ep, en, Dp, Dn, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
-                                   lo, hi, INF)
+                    lb, _ = _bound(ep, en, Dp, Dn, Gp, Gn, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi,
+                                   norm_max, lo, hi, INF)
                     lower = min(lower, lb)
-                ep, Dp = en, Dn
+                ep, Dp, Gp = en, Dn, Gn
         # ---- depth first: drop, keep or halve
         while top > 0:
             top -= 1
             a0, b0, Da, Db, k, i = sa[top], sb[top], sda[top], sdb[top], sk[top], si[top]
+            Ga, Gb = sga[top], sgb[top]
             cut = U - (1e-30 + 1e-12 * U)
-            lb, spread = _bound(a0, b0, Da, Db, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
-                                lo, hi, cut)
+            lb, spread = cell_bound(a0, b0, Da, Db, Ga, Gb, v1p if k < 2 else v1m, 1.0 if k % 2 == 0 else -1.0,
+                                    RB[k // 2], TB[k // 2], MB[k // 2], nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
+                                    lo, hi, cut)
             if not lb < cut:
                 continue
             h = b0 - a0
@@ -372,16 +588,18 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
                 width = max(width, h)
                 continue
             em = 0.5 * (a0 + b0)
-            Dm, _ = _measure(k, em, r, v1p if k < 2 else v1m, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w,
-                             cont, norm_max, q)
+            Dm, Gm, _ = _measure(k, em, r, v1p if k < 2 else v1m, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s,
+                                 w, cont, norm_max, q)
             if Dm < U:
                 U, bestE, bestK, bestI = Dm, em, k, i
             if Da <= Db:                         # the half with the lower end first (pushed last)
                 sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = em, b0, Dm, Db, k, i
                 sa[top + 1], sb[top + 1], sda[top + 1], sdb[top + 1], sk[top + 1], si[top + 1] = a0, em, Da, Dm, k, i
+                sga[top], sgb[top], sga[top + 1], sgb[top + 1] = Gm, Gb, Ga, Gm
             else:
                 sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = a0, em, Da, Dm, k, i
                 sa[top + 1], sb[top + 1], sda[top + 1], sdb[top + 1], sk[top + 1], si[top + 1] = em, b0, Dm, Db, k, i
+                sga[top], sgb[top], sga[top + 1], sgb[top + 1] = Ga, Gm, Gm, Gb
             top += 2
         if bestK < 0:
             DIST[t], GAP[t], EPS[t], BR[t], ST[t] = INF, math.nan, math.nan, -1, 0
@@ -397,28 +615,28 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         g = (math.sqrt(5.0) - 1.0) / 2.0
         gc = gb - g * (gb - ga)
         gd = ga + g * (gb - ga)
-        fc, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
-        fd, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
+        fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
+        fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
         for _ in range(24):
             if fc <= fd:
                 gb = gd
                 gd = gc
                 fd = fc
                 gc = gb - g * (gb - ga)
-                fc, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
+                fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
                                  norm_max, q)
             else:
                 ga = gc
                 gc = gd
                 fc = fd
                 gd = ga + g * (gb - ga)
-                fd, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
+                fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
                                  norm_max, q)
         if fc <= fd and fc < U:
             U, bestE = fc, gc
         elif fd < fc and fd < U:
             U, bestE = fd, gd
-        _, st = _measure(bestK, bestE, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
+        _, _, st = _measure(bestK, bestE, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
         bound = min(Ubb - (1e-30 + 1e-12 * Ubb), lower)
         if norm_max:
             dist = U
@@ -431,10 +649,10 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             Q[t, j] = q[j]
 
 
-def _bound(a, b, Da, Db, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut):
+def _bound(a, b, Da, Db, Ga, Gb, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut):
     """:func:`cell_bound` for branch index k (base from k // 2, elbow from k % 2)."""
     m = (r if k < 2 else -r) - ar
-    return cell_bound(a, b, Da, Db, v1p if k < 2 else v1m, 1.0 if k % 2 == 0 else -1.0, math.hypot(m, nn),
+    return cell_bound(a, b, Da, Db, Ga, Gb, v1p if k < 2 else v1m, 1.0 if k % 2 == 0 else -1.0, math.hypot(m, nn),
                       math.atan2(nn, m), m, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut)
 
 
@@ -483,9 +701,10 @@ def _add(ilo, ihi, ik_, ni, a, b, k, restrict):
 nearest_compiled = fit_seeds_compiled = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    _mod_tau, _range_distance, _range_far, _c3, _alpha, cell_bound, _measure, _bound, _add = (
-        NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, cell_bound, _measure,
-                                       _bound, _add))
+    (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range, curvature, _tangent_bound,
+     cell_bound, _measure, _bound, _add) = (
+        NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range,
+                                       curvature, _tangent_bound, cell_bound, _measure, _bound, _add))
     nearest_compiled = kernel("d2 d2 d1 d1 d1 d1 ?1 d1 d1 ? ?1 d1 d1 d1 q1 ?2 d1w d1w d1w q1w d2w B1w", **_jit)(
         nearest_kernel)
     fit_seeds_compiled = kernel("d2w d1 d1 ?1 d1w d1w ? ?", **_jit)(fit_seeds)
