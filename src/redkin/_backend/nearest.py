@@ -10,15 +10,32 @@ the cell; second order: the chord minus ``(K/2)(e - a)(b - e)``). The IK at a
 point is the IK kernel's own code (:func:`redkin._backend.ik.base_pair`), so
 the joints are the numbers ``ik_all`` gives. A cell is dropped when its bound
 is at least ``U - tol``, kept to the end when it is narrow (the same rule as
-the vectorised search), halved otherwise; last a golden-section search polishes
-the best point. The certificate is the same: ``gap = distance - min(U - tol,
-min bound of the cells kept)``.
+the vectorised search), halved otherwise; last the best point is polished. The
+certificate is the same: ``gap = distance - min(U - tol, min bound of the cells
+kept)``.
+
+Three things the vectorised twin does not do make it fast ("l2" most of all):
+
+* a third cell bound (:func:`curvature`, :func:`_tangent_bound`): the slope
+  ``G = dD/deps`` at every evaluated point (closed-form ``q'(eps)``) and an
+  enclosure ``[m, M]`` of ``D''`` over the cell by interval arithmetic on the
+  closed forms of ``q'`` and ``q''`` in ``t = eps - theta``; then ``D`` is at
+  least the higher of the two parabolas of curvature ``m`` tangent at the
+  ends, and ``M`` tightens the chord bound's ``K``. Round a minimum ``m > 0``:
+  the cells are then certified at once instead of after 10-15 halvings;
+* a local minimum first: the slope's root (regula falsi) next to the best
+  point of the first cells, before the depth-first search, so that ``U`` is
+  close to the optimum from the start (and at the end, instead of the golden
+  section, for "l2");
+* q1 is fixed on a base, so its own term ``w1 d1^2`` (``w1 |d1|``) bounds
+  the whole base below: the nearer base is searched first and the other one
+  only if that bound is below ``U`` (else all of it is dropped on the proof).
 
 The NumPy twin is the vectorised round-by-round search in
 :mod:`redkin.redundancy.nearest` (it needs the kinematics layer's IK on arrays,
 so it lives there); :data:`nearest_compiled` is None without Numba and the
-caller runs the twin. The two differ only in the order the cells are visited,
-so their distances agree within their gaps (the tests check it).
+caller runs the twin. They differ in the order the cells are visited and in the
+extra bound, so their distances agree within their gaps (the tests check it).
 """
 from __future__ import annotations
 
@@ -36,7 +53,7 @@ PI = math.pi
 TAU = 2.0 * math.pi
 SQRT2 = math.sqrt(2.0)
 #: Width (rad) of the first cells of the compiled search (the depth-first search halves them where needed).
-CELL = 0.25
+CELL = 0.5
 #: Cells the depth-first stack holds; past it a cell is kept unrefined and the gap says so.
 STACK = 4096
 # the constants of redkin.redundancy.nearest (equal values; the tests check them)
@@ -426,6 +443,73 @@ def _measure(k, e, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w
     return D, 2.0 * (dl2 * d2 + dl3 * d3 + dl4 * d4), st
 
 
+def _base_term(v1, s1, w1, cont1, norm_max):
+    """The q1 term of the distance measure on a base (q1 = v1 on all of it): a lower bound of the measure there."""
+    if v1 != v1:
+        return INF
+    d1 = v1 - s1
+    if cont1:
+        d1 = V.wrap(d1) if abs(d1) < 1048576.0 else d1 - TAU * math.floor(d1 / TAU + 0.5)
+    if not w1 > 0.0:
+        return 0.0
+    return w1 * abs(d1) if norm_max else w1 * d1 * d1
+
+
+def _root(k, xa, Ga, xb, Gb, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, q, steps):
+    """The stationary point of D ("l2") between xa and xb, where the slope G goes from Ga < 0 to Gb > 0:
+    regula falsi with the Illinois rule (at most ``steps`` steps). Returns (eps, D, G) of the best point evaluated."""
+    bx = math.nan
+    bD = INF
+    bG = math.nan
+    side = 0
+    for _ in range(steps):
+        x = (xa * Gb - xb * Ga) / (Gb - Ga)
+        if not (xa < x < xb):
+            x = 0.5 * (xa + xb)
+        D, G, _ = _measure(k, x, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, False, q)
+        if D < bD:
+            bx, bD, bG = x, D, G
+        if not (G == G):
+            break
+        if G < 0.0:
+            xa, Ga = x, G
+            if side == -1:
+                Gb *= 0.5
+            side = -1
+        elif G > 0.0:
+            xb, Gb = x, G
+            if side == 1:
+                Ga *= 0.5
+            side = 1
+        else:
+            break
+        if xb - xa <= 4e-16 * (1.0 + abs(x)):
+            break
+    return bx, bD, bG
+
+
+def _polish(k, e, De, Ge, lo, hi, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, q, steps):
+    """The local minimum of D ("l2") next to e in [lo, hi] (e's neighbours on the side its slope Ge points to):
+    ``_root`` where the slope changes sign there. Returns (eps, D, G): e, De, Ge if nothing better is found."""
+    if not (Ge == Ge) or Ge == 0.0:
+        return e, De, Ge
+    x = lo if Ge > 0.0 else hi
+    if x == e:
+        return e, De, Ge
+    Dx, Gx, _ = _measure(k, x, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, False, q)
+    bx, bD, bG = (x, Dx, Gx) if Dx < De else (e, De, Ge)
+    if Gx == Gx and (Gx < 0.0) != (Ge < 0.0) and Gx != 0.0:
+        if Ge > 0.0:
+            y, Dy, Gy = _root(k, x, Gx, e, Ge, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, q,
+                              steps)
+        else:
+            y, Dy, Gy = _root(k, e, Ge, x, Gx, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, q,
+                              steps)
+        if Dy < bD:
+            bx, bD, bG = y, Dy, Gy
+    return bx, bD, bG
+
+
 def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, restrict, alo, ahi, rows, aok,
                    DIST, GAP, EPS, BR, Q, ST):
     """The certified nearest solution of every target (module docstring).
@@ -522,41 +606,65 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         bestE = math.nan
         bestK = -1
         bestI = -1
+        bestG = math.nan
+        bstep = 0.0
         lower = INF
         width = 0.0
         top = 0
-        for i in range(ni):
-            a0, b0, k = ilo[i], ihi[i], ik_[i]
-            if b0 - a0 < TAU - 4 * EDGE:
-                if b0 - a0 > 4 * EDGE:
-                    a0 += EDGE
-                    b0 -= EDGE
-                else:
-                    a0 = b0 = 0.5 * (a0 + b0)
-                ilo[i], ihi[i] = a0, b0
-            v1 = v1p if k < 2 else v1m
-            cnt = max(1, int(math.ceil((b0 - a0) / CELL)))
-            step = (b0 - a0) / cnt
-            ep = a0
-            Dp, Gp, _ = _measure(k, ep, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max,
-                                 q)
-            if Dp < U:
-                U, bestE, bestK, bestI = Dp, ep, k, i
-            for c in range(cnt):
-                en = b0 if c == cnt - 1 else a0 + step * (c + 1)
-                Dn, Gn, _ = _measure(k, en, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
+        # q1 is fixed on a base: its own term bounds the whole base below. The nearer base first, then the
+        # other one only if that bound is below the best distance found (its intervals are dropped on the proof)
+        lbase0 = _base_term(v1p, s[0], w[0], cont[0], norm_max)
+        lbase1 = _base_term(v1m, s[0], w[0], cont[0], norm_max)
+        first = 0 if lbase0 <= lbase1 else 1
+        polished = False
+        for ps in range(3):
+            if ps > 0 and not polished and bestK >= 0 and not norm_max:   # a local minimum first ("l2"): a low
+                v1 = v1p if bestK < 2 else v1m                              # U prunes the most cells
+                e1, D1, G1 = _polish(bestK, bestE, U, bestG, max(ilo[bestI], bestE - bstep),
+                                     min(ihi[bestI], bestE + bstep), r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2,
+                                     lim, d, ar, s, w, cont, q, 6)
+                if D1 < U:
+                    U, bestE, bestG = D1, e1, G1
+                polished = True
+            if ps == 2:
+                break
+            bsel = first if ps == 0 else 1 - first
+            if U < INF and not (lbase1 if bsel == 1 else lbase0) < U - (1e-30 + 1e-12 * U):
+                continue
+            for i in range(ni):
+                if ik_[i] // 2 != bsel:
+                    continue
+                a0, b0, k = ilo[i], ihi[i], ik_[i]
+                if b0 - a0 < TAU - 4 * EDGE:
+                    if b0 - a0 > 4 * EDGE:
+                        a0 += EDGE
+                        b0 -= EDGE
+                    else:
+                        a0 = b0 = 0.5 * (a0 + b0)
+                    ilo[i], ihi[i] = a0, b0
+                v1 = v1p if k < 2 else v1m
+                cnt = max(1, int(math.ceil((b0 - a0) / CELL)))
+                step = (b0 - a0) / cnt
+                ep = a0
+                Dp, Gp, _ = _measure(k, ep, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
                                      norm_max, q)
-                if Dn < U:
-                    U, bestE, bestK, bestI = Dn, en, k, i
-                if top < STACK:
-                    sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = ep, en, Dp, Dn, k, i
-                    sga[top], sgb[top] = Gp, Gn
-                    top += 1
-                else:                            # no room: the cell's bound stands in for it
-                    lb, _ = _bound(ep, en, Dp, Dn, Gp, Gn, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo, lhi,
-                                   norm_max, lo, hi, INF)
-                    lower = min(lower, lb)
-                ep, Dp, Gp = en, Dn, Gn
+                if Dp < U:
+                    U, bestE, bestK, bestI, bestG, bstep = Dp, ep, k, i, Gp, step
+                for c in range(cnt):
+                    en = b0 if c == cnt - 1 else a0 + step * (c + 1)
+                    Dn, Gn, _ = _measure(k, en, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
+                                         norm_max, q)
+                    if Dn < U:
+                        U, bestE, bestK, bestI, bestG, bstep = Dn, en, k, i, Gn, step
+                    if top < STACK:
+                        sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = ep, en, Dp, Dn, k, i
+                        sga[top], sgb[top] = Gp, Gn
+                        top += 1
+                    else:                            # no room: the cell's bound stands in for it
+                        lb, _ = _bound(ep, en, Dp, Dn, Gp, Gn, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo,
+                                       lhi, norm_max, lo, hi, INF)
+                        lower = min(lower, lb)
+                    ep, Dp, Gp = en, Dn, Gn
         # ---- depth first: drop, keep or halve
         while top > 0:
             top -= 1
@@ -591,7 +699,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             Dm, Gm, _ = _measure(k, em, r, v1p if k < 2 else v1m, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s,
                                  w, cont, norm_max, q)
             if Dm < U:
-                U, bestE, bestK, bestI = Dm, em, k, i
+                U, bestE, bestK, bestI, bestG = Dm, em, k, i, Gm
             if Da <= Db:                         # the half with the lower end first (pushed last)
                 sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = em, b0, Dm, Db, k, i
                 sa[top + 1], sb[top + 1], sda[top + 1], sdb[top + 1], sk[top + 1], si[top + 1] = a0, em, Da, Dm, k, i
@@ -607,36 +715,46 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
                 Q[t, j] = math.nan
             continue
         Ubb = U
-        # ---- polish: golden section next to the best point
+        # ---- polish next to the best point: the slope's root ("l2"), golden section ("max")
         hw = 4.0 * max(width, STOP)
         ga = max(ilo[bestI], bestE - hw)
         gb = min(ihi[bestI], bestE + hw)
         v1 = v1p if bestK < 2 else v1m
-        g = (math.sqrt(5.0) - 1.0) / 2.0
-        gc = gb - g * (gb - ga)
-        gd = ga + g * (gb - ga)
-        fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
-        fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
-        for _ in range(24):
-            if fc <= fd:
-                gb = gd
-                gd = gc
-                fd = fc
-                gc = gb - g * (gb - ga)
-                fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
-                                 norm_max, q)
-            else:
-                ga = gc
-                gc = gd
-                fc = fd
-                gd = ga + g * (gb - ga)
-                fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
-                                 norm_max, q)
-        if fc <= fd and fc < U:
-            U, bestE = fc, gc
-        elif fd < fc and fd < U:
-            U, bestE = fd, gd
-        _, _, st = _measure(bestK, bestE, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max, q)
+        if not norm_max and bestG == bestG:      # ("l2" where the slope is known: no golden section)
+            e1, D1, _ = _polish(bestK, bestE, U, bestG, ga, gb, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d,
+                                ar, s, w, cont, q, 12)
+            if D1 < U:
+                U, bestE = D1, e1
+            ga = gb = bestE
+        if ga < gb:
+            g = (math.sqrt(5.0) - 1.0) / 2.0
+            gc = gb - g * (gb - ga)
+            gd = ga + g * (gb - ga)
+            fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
+                                norm_max, q)
+            fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
+                                norm_max, q)
+            for _ in range(24):
+                if fc <= fd:
+                    gb = gd
+                    gd = gc
+                    fd = fc
+                    gc = gb - g * (gb - ga)
+                    fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w,
+                                        cont, norm_max, q)
+                else:
+                    ga = gc
+                    gc = gd
+                    fc = fd
+                    gd = ga + g * (gb - ga)
+                    fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w,
+                                        cont, norm_max, q)
+            if fc <= fd and fc < U:
+                U, bestE = fc, gc
+            elif fd < fc and fd < U:
+                U, bestE = fd, gd
+        _, _, st = _measure(bestK, bestE, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, norm_max,
+                            q)
         bound = min(Ubb - (1e-30 + 1e-12 * Ubb), lower)
         if norm_max:
             dist = U
@@ -702,9 +820,10 @@ nearest_compiled = fit_seeds_compiled = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
     (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range, curvature, _tangent_bound,
-     cell_bound, _measure, _bound, _add) = (
+     cell_bound, _measure, _bound, _add, _root, _polish, _base_term) = (
         NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range,
-                                       curvature, _tangent_bound, cell_bound, _measure, _bound, _add))
+                                       curvature, _tangent_bound, cell_bound, _measure, _bound, _add, _root, _polish,
+                                       _base_term))
     nearest_compiled = kernel("d2 d2 d1 d1 d1 d1 ?1 d1 d1 ? ?1 d1 d1 d1 q1 ?2 d1w d1w d1w q1w d2w B1w", **_jit)(
         nearest_kernel)
     fit_seeds_compiled = kernel("d2w d1 d1 ?1 d1w d1w ? ?", **_jit)(fit_seeds)

@@ -429,8 +429,12 @@ def _golden(prob, tgt, br, a, b, iterations=24):
     return e, np.minimum(fc, fd)
 
 
+_ALL = list(inverse.BRANCHES)
+
+
 def _allowed(branches) -> list[int]:
-    if branches is None or (isinstance(branches, str) and branches == "all"):
+    if branches is None or (isinstance(branches, str) and branches == "all") or (
+            isinstance(branches, list) and branches == _ALL):          # (arm.ik's list of all four)
         return list(range(4))
     if isinstance(branches, (int, np.integer)) or (isinstance(branches, tuple) and len(branches) == 2
                                                    and all(isinstance(v, (int, np.integer)) for v in branches)
@@ -494,19 +498,23 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
     S = as_joints(q_seed, name="q_seed")
     if norm not in NORMS:
         raise ValueError(f"norm must be one of {', '.join(map(repr, NORMS))}, got {norm!r}")
-    w = np.ones(4) if weights is None else np.array(weights, dtype=float)
+    w = _ONES if weights is None else np.array(weights, dtype=float)
     if weights is not None and (w.shape != (4,) or not np.all(np.isfinite(w)) or np.any(w < 0)):
         raise ValueError(f"weights must be 4 finite values >= 0, got {weights!r}")
     ks = _allowed(branches)
     restrict = None if eps_range is None else arc(*eps_range)
-    try:
-        shape = np.broadcast_shapes(P.shape[:-1], S.shape[:-1])
-    except ValueError:
-        raise ValueError(f"p {P.shape} and q_seed {S.shape} do not broadcast") from None
+    shape = P.shape[:-1]
+    if S.shape[:-1] != shape:
+        try:
+            shape = np.broadcast_shapes(shape, S.shape[:-1])
+        except ValueError:
+            raise ValueError(f"p {P.shape} and q_seed {S.shape} do not broadcast") from None
+        P = np.broadcast_to(P, shape + (3,))
+        S = np.broadcast_to(S, shape + (4,))
     N = math.prod(shape)
-    P = np.ascontiguousarray(np.broadcast_to(P, shape + (3,)).reshape(N, 3))
+    P = np.ascontiguousarray(P.reshape(N, 3))
     lim = arm.limits
-    cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
+    lo, hi, cont = _limits(arm)
     compiled = NK.nearest_compiled is not None and not _twin
 
     def hint(v, j):
@@ -518,22 +526,20 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
         return np.array(np.broadcast_to(h, shape).reshape(N), dtype=float)   # a writable copy (fit_seeds writes)
 
     if compiled:                                          # the seeds fitted and the default hints in one pass
-        S = np.array(np.broadcast_to(S, shape + (4,)).reshape(N, 4), dtype=float, order="C")
+        S = np.array(S.reshape(N, 4), dtype=float, order="C")
         H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
-        NK.fit_seeds_compiled(S, np.ascontiguousarray(lim[:, 0]), np.ascontiguousarray(lim[:, 1]),  # type: ignore[misc]
-                              cont, H1, H2, q1_hint is not None,
+        NK.fit_seeds_compiled(S, lo, hi, cont, H1, H2, q1_hint is not None,  # type: ignore[misc]
                               q2_hint is not None)      # (None only without Numba, and compiled is False then)
     else:
-        S = _seed_into_limits(arm, np.broadcast_to(S, shape + (4,)).reshape(N, 4), cont)
+        S = _seed_into_limits(arm, S.reshape(N, 4), cont)
         H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
     if compiled:
         out = _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2)
     else:
         out = _search(arm, P, S, w, norm, ks, restrict, H1, H2)
     q, found, status, eps, dist, gap, K = out
-    nf = np.flatnonzero(~found)
-    if nf.size:                                           # why not: the seed's branch at the seed's eps
-        for i in nf:
+    if not found.all():                                   # why not: the seed's branch at the seed's eps
+        for i in np.flatnonzero(~found):
             bk = inverse.branch_index(branch_of(arm, S[i]))
             bk = bk if bk in ks else ks[0]
             b_, e_ = inverse.BRANCHES[bk]
@@ -543,21 +549,43 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
                            eps.reshape(shape), dist.reshape(shape), gap.reshape(shape), K.reshape(shape), norm, w)
 
 
+_ONES = np.ones(4)
+_ONES.setflags(write=False)
+_ALLOWED_ALL = np.ones(4, dtype=bool)
+_NO_RESTRICTION = np.zeros(3)
+#: (arm, lower limits, upper limits, unlimited joints) of the arms last used, by id (the arm is kept: its id stays its)
+_LIMITS: dict = {}
+
+
+def _limits(arm):
+    """The arm's lower and upper limits (4,) C-contiguous and its unlimited joints (4,) bool, computed once per arm."""
+    e = _LIMITS.get(id(arm))
+    if e is None or e[0] is not arm:
+        if len(_LIMITS) > 64:
+            _LIMITS.clear()
+        lim = arm.limits
+        e = (arm, np.ascontiguousarray(lim[:, 0]), np.ascontiguousarray(lim[:, 1]),
+             (lim[:, 1] - lim[:, 0]) >= _FULL_TURN)
+        for a in e[1:]:
+            a.setflags(write=False)
+        _LIMITS[id(arm)] = e
+    return e[1], e[2], e[3]
+
+
 def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
     """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`): the same tuple."""
     N = P.shape[0]
     H1 = np.ascontiguousarray(H1, dtype=float)
     alo, ahi, rows, aok = eps_arcs(arm, P, H1)
-    lim = arm.limits
-    cont = (lim[:, 1] - lim[:, 0]) >= _FULL_TURN
-    allowed = np.array([k in ks for k in range(4)])
-    rs = np.zeros(3) if restrict is None or restrict[0][1] - restrict[0][0] >= TAU else \
+    lo, hi, cont = _limits(arm)
+    allowed = _ALLOWED_ALL if len(ks) == 4 else np.array([k in ks for k in range(4)])
+    rs = _NO_RESTRICTION if restrict is None or restrict[0][1] - restrict[0][0] >= TAU else \
         np.array([1.0, restrict[0][0], restrict[0][1]])
     dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
     K, status = np.empty(N, dtype=np.int64), np.empty(N, dtype=np.uint8)
     NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), np.ascontiguousarray(S), H1,
-                        np.ascontiguousarray(H2, dtype=float), arm.packed, w, cont, lim[:, 0] - 1e-6,
-                        lim[:, 1] + 1e-6, norm == "max", allowed, rs, np.ascontiguousarray(alo),
+                        np.ascontiguousarray(H2, dtype=float), arm.packed, w, cont, lo - 1e-6,
+                        hi + 1e-6, norm == "max", allowed, rs, np.ascontiguousarray(alo),
                         np.ascontiguousarray(ahi), np.ascontiguousarray(rows), np.ascontiguousarray(aok),
                         dist, gap, eps, K, q, status)
     return q, K >= 0, status, eps, dist, gap, K
