@@ -4,6 +4,7 @@ and the worst certified gap over random LWA targets (a third of them at or next 
 
     PYTHONPATH=src python benchmarks/bench_nearest.py           # times and ratios
     PYTHONPATH=src python benchmarks/bench_nearest.py --gap 300 # + the worst gap over 3 x 300 targets per norm
+    PYTHONPATH=src python benchmarks/bench_nearest.py --count 40  # + IK evaluations and cell bounds per target
 
 Times are CPU times of this process (``time.process_time``), so that a machine shared with other jobs
 gives the numbers of an idle core; ``--wall`` uses wall-clock time instead. RTB (``roboticstoolbox-python``) is
@@ -49,6 +50,45 @@ def worst_gap(arm, n):
     print_table("worst certified gap (rad)", ("norm", "targets", "worst gap", "where"), rows)
 
 
+def count(n):
+    """IK evaluations and cell bounds per target of the compiled kernel's search (its plain-Python form, run in a
+    child process with REDKIN_NO_NUMBA=1 so that every call can be counted) on the first n timing targets."""
+    import os
+    import subprocess
+    import sys
+    code = COUNT_CODE.replace("HERE", repr(os.path.dirname(os.path.abspath(__file__)))).replace("NTARGETS", str(n))
+    env = dict(os.environ, REDKIN_NO_NUMBA="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    rows = [(norm, n, f"{float(m):.0f}", f"{float(b):.0f}") for norm, m, b in (ln.split() for ln in out.splitlines())]
+    print_table("the compiled search's work per target", ("norm", "targets", "IK evaluations", "cell bounds"), rows)
+
+
+COUNT_CODE = """
+import sys; sys.path.insert(0, HERE)
+import redkin
+from redkin._backend import nearest as NK
+from redkin.redundancy import ik_nearest
+from bench_nearest import cases
+arm = redkin.powercube("lwa")
+P, S = cases(arm, 200, 5)
+c = [0, 0]
+m0, b0 = NK._measure, NK.cell_bound
+def m(*a):
+    c[0] += 1
+    return m0(*a)
+def b(*a):
+    c[1] += 1
+    return b0(*a)
+NK._measure, NK.cell_bound = m, b
+NK.nearest_compiled, NK.fit_seeds_compiled = NK.nearest_kernel, NK.fit_seeds
+for norm in ("l2", "max"):
+    c[0] = c[1] = 0
+    for p, s in zip(P[:NTARGETS], S[:NTARGETS]):
+        ik_nearest(arm, p, s, norm=norm)
+    print(norm, c[0] / NTARGETS, c[1] / NTARGETS)
+"""
+
+
 def per_call(clock, fn, items, repeat=3):
     """Best over ``repeat`` runs of the mean time (s) of ``fn(item)`` over the items (after one warm-up run)."""
     for it in items:
@@ -81,6 +121,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--gap", type=int, default=0, help="targets per seed for the worst-gap sweep (0: skip)")
     ap.add_argument("--n", type=int, default=200, help="targets of the timing set")
+    ap.add_argument("--count", type=int, default=0, help="targets to count the search's work on (0: skip)")
     ap.add_argument("--wall", action="store_true", help="wall-clock time instead of CPU time")
     args = ap.parse_args(argv)
     clock = CLOCK["wall" if args.wall else "cpu"]
@@ -117,6 +158,8 @@ def main(argv=None):
               f"> 0.1 rad farther {np.mean(valid & (d_rtb > near.distance + 0.1)):.1%}")
     if args.gap:
         worst_gap(arm, args.gap)
+    if args.count:
+        count(args.count)
     return t
 
 

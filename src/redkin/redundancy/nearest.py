@@ -558,18 +558,26 @@ _LIMITS: dict = {}
 
 
 def _limits(arm):
-    """The arm's lower and upper limits (4,) C-contiguous and its unlimited joints (4,) bool, computed once per arm."""
+    """The arm's lower and upper limits (4,) C-contiguous and its unlimited joints (4,) bool, computed once per arm
+    (read-only)."""
     e = _LIMITS.get(id(arm))
     if e is None or e[0] is not arm:
         if len(_LIMITS) > 64:
             _LIMITS.clear()
         lim = arm.limits
         e = (arm, np.ascontiguousarray(lim[:, 0]), np.ascontiguousarray(lim[:, 1]),
-             (lim[:, 1] - lim[:, 0]) >= _FULL_TURN)
+             (lim[:, 1] - lim[:, 0]) >= _FULL_TURN, lim[:, 0] - 1e-6, lim[:, 1] + 1e-6)
         for a in e[1:]:
             a.setflags(write=False)
         _LIMITS[id(arm)] = e
     return e[1], e[2], e[3]
+
+
+def _padded_limits(arm):
+    """The arm's limits widened by 1e-6 rad (the kernel's ``llo``, ``lhi``), computed once per arm."""
+    _limits(arm)
+    e = _LIMITS[id(arm)]
+    return e[4], e[5]
 
 
 def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
@@ -577,15 +585,16 @@ def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
     N = P.shape[0]
     H1 = np.ascontiguousarray(H1, dtype=float)
     alo, ahi, rows, aok = eps_arcs(arm, P, H1)
-    lo, hi, cont = _limits(arm)
+    _, _, cont = _limits(arm)
+    llo, lhi = _padded_limits(arm)
     allowed = _ALLOWED_ALL if len(ks) == 4 else np.array([k in ks for k in range(4)])
     rs = _NO_RESTRICTION if restrict is None or restrict[0][1] - restrict[0][0] >= TAU else \
         np.array([1.0, restrict[0][0], restrict[0][1]])
     dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
     K, status = np.empty(N, dtype=np.int64), np.empty(N, dtype=np.uint8)
     NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), np.ascontiguousarray(S), H1,
-                        np.ascontiguousarray(H2, dtype=float), arm.packed, w, cont, lo - 1e-6,
-                        hi + 1e-6, norm == "max", allowed, rs, np.ascontiguousarray(alo),
+                        np.ascontiguousarray(H2, dtype=float), arm.packed, w, cont, llo, lhi,
+                        norm == "max", allowed, rs, np.ascontiguousarray(alo),
                         np.ascontiguousarray(ahi), np.ascontiguousarray(rows), np.ascontiguousarray(aok),
                         dist, gap, eps, K, q, status)
     return q, K >= 0, status, eps, dist, gap, K
