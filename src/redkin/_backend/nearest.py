@@ -153,7 +153,7 @@ def _delta_range(lo, hi, s, cont, llo, lhi):
     return dlo, dhi
 
 
-def curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, lo, hi):
+def curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, lo, hi, ca, cb):
     """An enclosure [m, M] of D'' over the cell [a, b] of one branch (D the squared distance, "l2"); NaN if none.
 
     All of q2, q3, q4 depend on eps through t = eps - theta alone (the module docstring's S^2 = R^2 + l4^2
@@ -166,8 +166,9 @@ def curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, 
 
     and D'' = sum_j 2 w_j (q_j'^2 + delta_j q_j''), each term by interval arithmetic over the cell's exact
     ranges of sin t, cos t and S^2 (``s2lo``, ``s2hi``) and the joint ranges ``lo``, ``hi`` (4,) of
-    :func:`cell_bound`. None (NaN) where |sin q3| may fall below 1e-3 (the reach ends: q3' is unbounded), S^2
-    below 1e-12 or an unlimited joint's range holds the wrap's corner (D has a concave kink there).
+    :func:`cell_bound` (``ca``, ``cb``: cos t at the ends). None (NaN) where |sin q3| may fall below 1e-3 (the
+    reach ends: q3' is unbounded), S^2 below 1e-12 or an unlimited joint's range holds the wrap's corner (D has a
+    concave kink there).
     """
     h = b - a
     c3lo = (s2lo - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
@@ -183,8 +184,6 @@ def curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, 
     # R sin t, R cos t over the cell (exact ranges)
     sa = math.sin(a - th)
     sb = math.sin(b - th)
-    ca = math.cos(a - th)
-    cb = math.cos(b - th)
     smax = 1.0 if _mod_tau(th + 0.5 * PI - a) <= h else max(sa, sb)
     smin = -1.0 if _mod_tau(th - 0.5 * PI - a) <= h else min(sa, sb)
     cmax = 1.0 if _mod_tau(th - a) <= h else max(ca, cb)
@@ -351,10 +350,21 @@ def cell_bound(a, b, Da, Db, Ga, Gb, v1, elbow, R, th, m, n, l2, l3, l4, s, w, c
         return lb1, spread
     if not h > 0.0:          # a cell of no width (an interval narrower than 4 EDGE) holds one point
         return min(Da, Db), spread
+    # third ("l2"): D'' in [m, M] on the cell (curvature): the tangent parabolas from both ends, and M for the
+    # chord bound's K (where it applies, the Jacobian bound of K is not computed)
+    lb3 = -INF
+    K = INF
+    if not norm_max and math.isfinite(Ga) and math.isfinite(Gb) and math.isfinite(Da) and math.isfinite(Db):
+        cm, cM = curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, lo, hi, ca, cb)
+        if cm == cm:
+            lb3 = _tangent_bound(Da, Db, Ga, Gb, h, cm) - (1e-14 * (abs(Da) + abs(Db)) + 1e-12 * h * (abs(Ga) + abs(Gb))
+                                                           + 1e-30)
+            K = max(cM, 0.0)
+            if not lb3 < cut:
+                return max(lb1, lb3), spread
     # second order: D'' <= K on the cell (the Jacobian bounds of the module docstring)
     s3 = max(min(math.sin(min(max(q3lo - PAD, 0.0), PI)), math.sin(min(max(q3hi + PAD, 0.0), PI))), 0.0)
-    K = INF
-    if s3 > 1e-9 and math.isfinite(Da) and math.isfinite(Db):
+    if K == INF and s3 > 1e-9 and math.isfinite(Da) and math.isfinite(Db):
         jinv = math.sqrt(s2hi + l3 * l3) / (l2 * l3 * s3)
         b1 = l4 * jinv
         b2 = jinv * (l4 + (l2 + 2.0 * l3) * b1 * b1)
@@ -372,14 +382,6 @@ def cell_bound(a, b, Da, Db, Ga, Gb, v1, elbow, R, th, m, n, l2, l3, l4, s, w, c
                     other = max(other, w[j] * _range_far(lo[j], hi[j], s[j], cont[j], llo[j], lhi[j]))
             if wnj >= other:
                 K = 0.0 if jm == 0 else w[jm] * (SQRT2 * b2 if jm == 3 else b2)
-    lb3 = -INF
-    if not norm_max and math.isfinite(Ga) and math.isfinite(Gb) and math.isfinite(Da) and math.isfinite(Db):
-        # third: D'' in [m, M] on the cell (curvature); the tangent parabolas from both ends, and M tightens K
-        cm, cM = curvature(a, b, elbow, R, th, l2, l3, l4, s2lo, s2hi, s, w, cont, llo, lhi, lo, hi)
-        if cm == cm:
-            lb3 = _tangent_bound(Da, Db, Ga, Gb, h, cm) - (1e-14 * (abs(Da) + abs(Db)) + 1e-12 * h * (abs(Ga) + abs(Gb))
-                                                           + 1e-30)
-            K = min(K, max(cM, 0.0))
     if not math.isfinite(K):
         return max(lb1, lb3), spread
     slope = (Db - Da) / h
