@@ -88,9 +88,11 @@ cells are kept to the end and the gap says so.
 
 Targets, branches and cells are vectorised: one IK call per branch and round.
 With Numba the same search runs as one compiled kernel,
-:func:`redkin._backend.nearest.nearest_kernel` (depth first per target, the same
-bounds and certificate); this vectorised search is then its NumPy twin
-(``REDKIN_NO_NUMBA=1``).
+:func:`redkin._backend.nearest.nearest_kernel` (depth first per target, these
+bounds and the same certificate, plus a third bound from the slopes at the cell
+ends and an enclosure of ``D''``, a local minimum found first and whole bases
+dropped on their q1 term: its module docstring); this vectorised search is then
+its NumPy twin (``REDKIN_NO_NUMBA=1``).
 """
 from __future__ import annotations
 
