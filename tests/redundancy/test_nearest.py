@@ -280,7 +280,12 @@ def _check(arm, p, s, norm, folded=False):
     assert float(sol.distance) <= d_ref + 1e-9, (float(sol.distance), d_ref)
     assert float(sol.distance) - float(sol.gap) <= d_ref + 1e-12
     if not folded:
-        assert float(sol.gap) <= GAP[norm], (norm, float(sol.gap))
+        # the stated bound, or (the whole feasible set narrower than 1e-5 rad: at a fully stretched elbow only the
+        # first-order bound applies, whose PAD of 1e-7 rad sets the gap; docs/redundancy.md) the known limit
+        hint = float(np.clip(s[0], arm.limits[0, 0], arm.limits[0, 1]))
+        sets = redkin.redundant_range(arm, p, q1_hint=hint).sets
+        tiny = sum(b - a for iv in sets for a, b in iv) < 1e-5
+        assert float(sol.gap) <= (1e-6 if tiny else GAP[norm]), (norm, float(sol.gap), tiny)
     np.testing.assert_allclose(arm.position(sol.q), p, atol=1e-9)
 
 

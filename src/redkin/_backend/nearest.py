@@ -47,7 +47,7 @@ from . import NUMBA, kernel
 from . import ik as _ik
 from . import vmath as V
 
-__all__ = ["nearest_kernel", "nearest_compiled", "fit_seeds", "fit_seeds_compiled", "CELL", "STACK"]
+__all__ = ["nearest_kernel", "nearest_compiled", "fit_seeds", "fit_seeds_compiled", "CELL", "STACK", "DEEP"]
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -56,6 +56,11 @@ SQRT2 = math.sqrt(2.0)
 CELL = 0.5
 #: Cells the depth-first stack holds; past it a cell is kept unrefined and the gap says so.
 STACK = 4096
+#: Halvings of cells already STOP wide, per target; past it a cell is kept unrefined and the gap says so. (In a
+#: feasible set narrower than ~1e-5 rad at a fully stretched elbow only the first-order bound applies, which its
+#: PAD keeps ~1e-7 below the distance however narrow the cells: without this every cell was halved to FLOOR, 2^25
+#: cells and 40 s on one target.)
+DEEP = 2048
 # the constants of redkin.redundancy.nearest (equal values; the tests check them)
 EDGE, STOP, FLOOR, TOL, PAD = 1e-9, 1e-8, 1e-14, 1e-10, 1e-7
 INF = math.inf
@@ -613,6 +618,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         lower = INF
         width = 0.0
         top = 0
+        deep = 0
         # q1 is fixed on a base: its own term bounds the whole base below. The nearer base first, then the
         # other one only if that bound is below the best distance found (its intervals are dropped on the proof)
         lbase0 = _base_term(v1p, s[0], w[0], cont[0], norm_max)
@@ -693,6 +699,12 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
                 lower = min(lower, lb)
                 width = max(width, h)
                 continue
+            if h <= STOP:                        # past STOP: at most DEEP more halvings per target (then kept)
+                deep += 1
+                if deep > DEEP:
+                    lower = min(lower, lb)
+                    width = max(width, h)
+                    continue
             if top + 2 > STACK:
                 lower = min(lower, lb)
                 width = max(width, h)
