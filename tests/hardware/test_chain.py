@@ -293,7 +293,7 @@ def test_a_trajectory_over_the_speed_limit_is_refused(traj):
 
 
 def test_eq43_is_refused_by_modules_of_the_default_fmaxacc(traj):
-    # the "limits" policy's eps steps: q2 accelerates at up to 81 rad/s^2, the modules allow 10 (read back)
+    # q2 accelerates at up to 12.8 rad/s^2, the modules allow 10 (read back)
     e = refused(traj, traj.q[0], r"module 4 \(q2\) would accelerate at .* rad/s\^2, above the module's FMAXACC 10",
                 sim_options=dict(max_acc=10.0))
     assert (e.module_id, e.limit) == (4, "FMAXACC")
@@ -304,10 +304,14 @@ def test_eq43_is_refused_by_modules_of_the_default_fmaxacc(traj):
 
 
 def test_the_arm_acceleration_limits_are_enforced(traj):
-    weak = ARM.with_limits(accel_limits=[50.0] * 4)
-    e = refused(traj, traj.q[0], r"q2 \(joint 2\) would accelerate at .* above its limit 50 rad/s\^2 "
+    # q2 accelerates at up to 12.8 rad/s^2 (three-point second differences): an arm limit of 10 refuses it where
+    # the second differences, computed here independently, first exceed 10 rad/s^2
+    weak = ARM.with_limits(accel_limits=[10.0] * 4)
+    a = np.abs(np.diff(np.diff(traj.q, axis=0) / DT, axis=0)) / DT
+    i, j = np.argwhere(a > 10.0)[0]
+    e = refused(traj, traj.q[0], rf"q{j + 1} \(joint {j + 1}\) would accelerate at .* above its limit 10 rad/s\^2 "
                                  r"\(arm acceleration limit\)", arm=weak)
-    assert (e.joint, e.limit) == (1, "arm acceleration")
+    assert (e.sample, e.joint, e.limit) == (i + 1, j, "arm acceleration")
 
 
 def test_a_trajectory_over_a_torque_limit_is_refused_with_zero_motion_frames(traj):

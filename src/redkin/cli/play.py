@@ -163,20 +163,12 @@ def read_q_csv(path, label="Q_CSV"):
     return t, q, flags
 
 
-def check_scene(arm, t, q, scene, margin):
-    """Refuse (SafetyError) a trajectory whose link capsules come within ``margin`` m of an obstacle at a sample,
-    or that hits itself or the floor, or is not proven free of both between the samples
-    (:func:`redkin.hardware.safety.check_motion`)."""
-    from ..hardware.safety import check_motion
-    check_motion(arm, t, q, scene, margin, 0.0, "Q_CSV")
-
-
 def check_approach(arm, q_now, q0, t0, scene):
     """Refuse (SafetyError) an approach move from where the modules are (``q_now`` (4,) rad) to the first sample
-    ``q0`` that is not proven collision-free (the joint-space segment the modules run; the obstacles where
-    they are at the first sample's time ``t0``)."""
-    from ..hardware.safety import check_motion
-    check_motion(arm, [t0, t0], np.stack([q_now, q0]), scene, -np.inf, 0.0, "the approach move (--approach)")
+    ``q0`` that is not proven clear of the arm itself, the floor and the scene (None: no obstacles) (the joint-space
+    segment the modules run; the obstacles where they are at the first sample's time ``t0``)."""
+    from ..hardware.safety import check_move
+    check_move(arm, q_now, q0, t0, scene, "the approach move (--approach)")
 
 
 def _report_dict(rep, log_file):
@@ -276,6 +268,7 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
         if margin_v < 0:
             raise click.UsageError(f"--margin must be >= 0 m, got {margin_v:g}")
     scene = None
+    margin_c = 0.02 if margin_v is None else margin_v
     if scene_file is not None:
         from ..obstacles import Scene
         scene = Scene.from_json(scene_file)
@@ -296,9 +289,7 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
     # the whole check needs no bus: nothing goes out before it passes
     try:
         safety.check_flags(t, flags, "Q_CSV")
-        safety.check_trajectory(arm, t, q)
-        if scene is not None:
-            check_scene(arm, t, q, scene, 0.02 if margin_v is None else margin_v)
+        safety.check_trajectory(arm, t, q, scene=scene, margin=margin_c)
     except safety.SafetyError:
         save_log()                                          # the record of the session: no frame
         raise
@@ -326,13 +317,13 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
                 raise ValueError(f"cannot open the CAN bus {interface}:{channel}: {e}") from None
             stack.enter_context(bus)
             try:
-                chain = C.PowerCubeChain(bus, module_ids, arm, **options)
+                chain = C.PowerCubeChain(bus, module_ids, arm, scene=scene, margin=margin_c, **options)
                 chain.data.log = log
                 stack.enter_context(chain)                  # reads only: state, limits, configuration
                 chain.check(tr)                             # against the modules' own limits: nothing sent yet
 
-                def approach_clear():                       # the approach move against the scene (reads only)
-                    if scene is not None and approach:
+                def approach_clear():                       # the approach move: the arm itself, the scene (reads)
+                    if approach:
                         q_now = chain.positions()
                         if not np.all(np.abs(q_now - q[0]) <= config.start_tolerance):
                             check_approach(arm, q_now, q[0], float(t[0]), scene)

@@ -285,6 +285,12 @@ class PowerCubeChain:
         What the chain times itself by (:mod:`redkin.hardware.clock`); default the bus's own clock
         (a :class:`~redkin.hardware.SimulatedBus` has one: the chain and the modules then share it),
         else the real clock.
+    scene : redkin.Scene, optional
+        Obstacles every motion is checked against (``margin`` m at the samples, never touched between them) and
+        the floor of the self-collision check; default none, the floor z = 0. The arm's own body is always
+        checked, along the whole motion (:func:`redkin.hardware.safety.check_motion`).
+    margin : float
+        m; the clearance to the scene's obstacles at every sample (default 0).
     **options
         :class:`ChainConfig` fields (``ack_timeout``, ``following_error``, ``start_tolerance``, ...).
 
@@ -311,9 +317,11 @@ class PowerCubeChain:
     """
 
     def __init__(self, bus: can.BusABC, module_ids: Sequence[int] = (3, 4, 5, 6), arm: ArmModel | None = None,
-                 clock: RealClock | VirtualClock | None = None, **options: Any):
+                 clock: RealClock | VirtualClock | None = None, scene: Any = None, margin: float = 0.0,
+                 **options: Any):
         self.bus = bus
         self.arm = presets.powercube("lwa") if arm is None else arm
+        self.scene, self.margin = scene, float(margin)
         self.config = ChainConfig(tuple(module_ids) if not isinstance(module_ids, (str, bytes)) else module_ids,  # type: ignore[arg-type]
                                   **options)
         own = getattr(bus, "clock", None)
@@ -526,13 +534,15 @@ class PowerCubeChain:
 
     def check(self, trajectory: Trajectory) -> IntArray:
         """Check-before-send of a whole trajectory (:func:`redkin.hardware.safety.check_trajectory`) against the
-        arm and the limits read back from the modules (reads only: call it before anything moves); returns the
-        FSTEP times (ms), raises SafetyError."""
+        arm, the limits read back from the modules, the arm's own body and the floor along the whole motion and
+        the chain's ``scene`` (reads only: call it before anything moves); returns the FSTEP times (ms), raises
+        SafetyError."""
         c = self.config
         if self.data.limits is None:
             self.open()
         return safety.check_trajectory(self.arm, trajectory.t, trajectory.q, self.data.limits, c.offsets,
-                                       c.directions, ok=getattr(trajectory, "ok", None))
+                                       c.directions, ok=getattr(trajectory, "ok", None), scene=self.scene,
+                                       margin=self.margin)
 
     def move_to(self, q_target: ArrayLike, speed: float = 0.5, accel: float | None = None,
                 timeout: float | None = None, profile: str = "ramp") -> np.ndarray:
@@ -565,8 +575,10 @@ class PowerCubeChain:
         if profile == "jerk":
             return self._jerk_move(q_target, np.minimum(speed, vcap), np.minimum(accel, acap))
         self._require_ready("move")
+        q_now = self.positions()
+        safety.check_move(self.arm, q_now, q_target, 0.0, self.scene, "the move")   # the ramp, before it
         self._arm()
-        m_now = c.to_module(self.positions())
+        m_now = c.to_module(q_now)
         m_goal = c.to_module(q_target)
         d = np.abs(m_goal - m_now)
         if d.max() <= 1e-9:

@@ -16,7 +16,11 @@ trajectory at once (vectorised: 10^5 samples in a few ms) and refuses the first 
 * the joint torques within ``arm.torque_limits`` (N m): inverse dynamics
   (:func:`redkin.dynamics.inverse_dynamics`, the arm's ``inertia`` with its payload) of q with
   q' and q'' by central differences of the samples (the smooth motion the steps sample; the same
-  torques as :attr:`redkin.Trajectory.tau`).
+  torques as :attr:`redkin.Trajectory.tau`);
+* the arm's own body, always (whatever flag columns a file carries): no two link capsules that share no
+  joint, no link and the column, no link and the floor touch at a sample or anywhere on the motion between
+  two samples, proven by :func:`check_motion` (a bound on the links' motion, halving the steps it does not
+  prove), and with a ``scene`` its obstacles likewise (``margin`` m at the samples).
 
 :func:`check_start` is the start rule: the modules must be within a tolerance of the trajectory's
 first sample (or the driver moves there first, only when asked: ``play(..., approach=True)``).
@@ -47,7 +51,7 @@ from ..dynamics import inverse_dynamics, torque_check
 from .protocol import MAX_STEP_MS
 
 __all__ = ["SafetyError", "ModuleLimits", "check_trajectory", "check_start", "check_first_step", "check_target",
-           "check_flags", "step_times_ms", "FLAG_KINDS"]
+           "check_flags", "step_times_ms", "FLAG_KINDS", "check_motion", "check_move"]
 
 #: What each flag column of a trajectory file means (1 = meets, 0 = violates), for the messages.
 FLAG_KINDS = {"ok": "not every constraint its track was asked to meet is met", "ok_limits": "a joint limit",
@@ -141,7 +145,7 @@ ACCEL_ROUNDING = 1e-9
 
 def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleLimits | None = None,
                      offsets: ArrayLike = 0.0, directions: ArrayLike = 1.0, ok: ArrayLike | None = None,
-                     torque: bool = True) -> IntArray:
+                     torque: bool = True, scene=None, margin: float = 0.0) -> IntArray:
     """Check a whole trajectory before anything is sent; raise :class:`SafetyError` at the first violation.
 
     Parameters
@@ -164,6 +168,13 @@ def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleL
     torque : bool
         Also check the torques against ``arm.torque_limits`` (default True;
         :func:`check_target` turns it off: a target alone has no motion).
+    scene : Scene, optional
+        Obstacles the links must keep ``margin`` m from at every sample and never touch between them, and the
+        floor of the self-collision check (default: none, the floor z = 0). The arm's own body is always
+        checked: every sample and the whole motion between the samples must be proven clear of itself and the
+        floor (:func:`check_motion`), whatever flags the file carries.
+    margin : float
+        m; the clearance to the scene's obstacles required at every sample (default 0).
 
     Returns
     -------
@@ -233,6 +244,7 @@ def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleL
             raise SafetyError(f"sample {i} ({_where(t, i)}): q{j + 1} (joint {j + 1}) needs {tau[i, j]:.6g} N m, "
                               f"beyond its torque limit {lim_j:.6g} N m (inverse dynamics of the samples)",
                               sample=i, joint=j, limit="torque")
+    check_motion(arm, t, q, scene, margin, 0.0)     # the arm itself (always) and the scene, at and between samples
     if not_ok is not None and not_ok.any():            # what the limits above do not show (a collision, ...)
         i = int(np.argmax(not_ok))
         raise SafetyError(f"sample {i} ({_where(t, i)}) is marked not ok (a constraint of its track is not met: "
@@ -364,7 +376,8 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory",
     t : (N,) s, q : (N, 4) rad
         The samples; ``t`` places moving obstacles (pass equal times for a move whose timing is not known:
         the obstacles are then taken where they are then).
-    scene : Scene
+    scene : Scene or None
+        None: no obstacles, the floor z = 0 (the arm's own body alone).
     margin : float
         m; the clearance required at every sample (self-clearance: 0, unless ``margin`` is -inf).
     floor : float
@@ -386,9 +399,9 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory",
     ...
     redkin.hardware.safety.SafetyError: the trajectory: the motion from sample 0 (t = 0 s) to sample 1 (t = 1 s) hits obstacle 0: link C-D (l4) comes to -0.085 m of it at 50% of the step (its ends are 0.2506 m and 0.2506 m clear); the motion between the samples is checked too
     """
-    from ..obstacles import LINK_NAMES, as_scene
+    from ..obstacles import LINK_NAMES, Scene, as_scene
     from ..obstacles.selfcollision import self_names
-    scene = as_scene(scene)
+    scene = Scene() if scene is None else as_scene(scene)
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
     n1 = q.shape[1]
@@ -455,6 +468,14 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory",
         qa, qb = np.concatenate([qa, qm]), np.concatenate([qm, qb])
         ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
         ca, cb = np.concatenate([ca, cm]), np.concatenate([cm, cb])
+
+
+def check_move(arm, q_from, q_to, t0=0.0, scene=None, what="the move"):
+    """Refuse (SafetyError) a joint-space move from ``q_from`` to ``q_to`` ((4,) rad) that is not proven clear of
+    the arm itself, the floor and the scene's obstacles (:func:`check_motion` of the segment, the obstacles where
+    they are at time ``t0``): an approach move, a module's own ramp. The start is where the arm is (not checked)."""
+    check_motion(arm, [t0, t0], np.stack([np.asarray(q_from, dtype=float), np.asarray(q_to, dtype=float)]), scene,
+                 -np.inf, 0.0, what)
 
 
 def check_target(arm, q, modules: ModuleLimits | None = None, offsets=0.0, directions=1.0):
