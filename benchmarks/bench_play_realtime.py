@@ -42,7 +42,7 @@ DT = 0.01
 
 
 def eq43_lwa():
-    return ARM.track(Path(paths.eq43(4.0, 4.0).fn, 2.6, 0.4, "eq43-lwa"), DT, "limits", (1, 1))
+    return ARM.track(Path(paths.eq43(4.0, 4.0).fn, 2.6, 0.4, "eq43-lwa"), DT, "limits", (-1, 1))   # clear of itself
 
 
 def play(tr, clock=None, faults=None, on_sample=None):

@@ -406,3 +406,47 @@ def test_play_sim_refuses_the_original_and_plays_the_retimed_file(capsys, tmp_pa
     rt = np.loadtxt(tmp_path / "r" / "q.csv", delimiter=",", skiprows=1)
     played = [r for r in commands_received(vsim[-1]) if r.command == P.CMD["SET_MOTION"]]
     assert len(played) >= 4 * (rt.shape[0] - 1)                                 # every sample streamed
+
+
+# -- the arm itself, always (issue 21): without --obstacles, whatever flag columns the file carries ---------------
+FOLD = np.array([0.0, 2.57, 2.65, 0.55])       # straight up -> folded: link l4 in the column (paper limits)
+
+
+def test_a_file_without_a_self_collision_flag_through_the_column_is_refused(capsys, tmp_path, vsim):
+    """Issue 21: a file carrying no ok_self_collision column (as ``--no-self-collision`` writes) whose arm folds
+    link l4 into the column is refused without --obstacles: exit 2, one line naming the pair, no frame but reads
+    in the --log and none at the modules."""
+    arm = redkin.powercube()
+    there = arm.joint_move(np.zeros(4), FOLD, 6.0, dt=0.02)
+    f = tmp_path / "fold.csv"
+    there.to_csv(f)
+    assert "ok_self_collision" not in f.read_text().splitlines()[0]
+    from redkin.obstacles.selfcollision import self_names
+    c = redkin.obstacles.self_clearances(arm, there.q)                         # the samples, independently
+    i, k = np.argwhere(c < 0)[0]
+    assert self_names(3)[k] == "link C-D (l4) / column O-A" and c[:, k].min() < -0.05
+    sent, err = refused(capsys, vsim, tmp_path, f, "--limits", "paper",
+                        match=f"sample {i} (t = {there.t[i]:.10g} s): the arm hits itself: link C-D (l4) / column O-A")
+    assert sent == [] and vsim == []                                        # refused before the bus opened
+    half = arm.joint_move(np.zeros(4), 0.8 * FOLD, 6.0, dt=0.02)              # folded less: clear, played
+    assert redkin.obstacles.self_clearance(arm, half.q).min() > 0.02
+    half.to_csv(tmp_path / "half.csv")
+    code, out, err = cli(capsys, "play", tmp_path / "half.csv", "--sim", "--limits", "paper")
+    assert code == 0 and out.startswith("play: ok"), err
+
+
+def test_a_step_through_the_floor_between_clear_samples_is_refused_without_obstacles(capsys, tmp_path, vsim):
+    """Issue 21: without --obstacles the motion between the samples is proven clear of the arm itself too: two
+    clear samples (4.8 and 5.4 cm) whose 2 s step swings the tool 12.8 cm deep through the floor (dense sampling of
+    the segment, 2001 points) are refused, no frame sent; the same start turning the base with the tool up plays."""
+    s = np.linspace(0.0, 1.0, 2001)[:, None]
+    qa, qb, up = np.array([0.0, 0.35, -1.76, 1.29]), np.array([0.0, 0.35, -1.76, -1.93]), np.array([1.0, 0.35, -1.76, 1.8])
+    assert redkin.obstacles.self_clearance(LWA, np.stack([qa, qb])).min() > 0.04
+    assert redkin.obstacles.self_clearance(LWA, qa + s * (qb - qa)).min() < -0.1
+    assert redkin.obstacles.self_clearance(LWA, qa + s * (up - qa)).min() > 0.01
+    swing = write(tmp_path / "swing.csv", [[0.0, *qa], [2.0, *qb]])
+    sent, err = refused(capsys, vsim, tmp_path, swing, match="the motion from sample 0 (t = 0 s) to sample 1 (t = 2 s) "
+                                                              "hits itself: the clearance of link C-D (l4) / floor")
+    assert sent == [] and vsim == []
+    code, out, err = cli(capsys, "play", write(tmp_path / "up.csv", [[0.0, *qa], [2.0, *up]]), "--sim", "--approach")
+    assert code == 0 and out.startswith("play: ok"), err

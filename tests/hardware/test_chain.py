@@ -279,6 +279,31 @@ def refused(traj_like, q0, match, sim_options=None, arm=None, **play):
     return e.value
 
 
+#: Two self-collision-free samples whose 2 s step swings the tool through the floor (12.8 cm deep at mid-step by
+#: dense sampling: tests/hardware/test_safety.py), and a turn of the base from the same start with the tool up.
+SWING = np.array([[0.0, 0.35, -1.76, 1.29], [0.0, 0.35, -1.76, -1.93]])
+UP = np.array([1.0, 0.35, -1.76, 1.8])
+
+
+def test_play_refuses_a_motion_through_the_arm_itself_between_clear_samples():
+    """Issue 21: chain.play (no scene) proves the whole motion clear of the arm itself and the floor before any
+    frame: the swing through the floor is refused (nothing but reads, nothing at the modules); the base turn
+    plays, and move_to (the modules' own ramp) refuses the swing too."""
+    from redkin.obstacles import self_clearance
+    s = np.linspace(0.0, 1.0, 2001)[:, None]
+    assert self_clearance(ARM, SWING).min() > 0.04 and self_clearance(ARM, SWING[0] + s * (SWING[1] - SWING[0])).min() < -0.1
+    e = refused(SimpleNamespace(t=[0.0, 2.0], q=SWING), SWING[0], r"the motion from sample 0 \(t = 0 s\) to sample 1 "
+                r"\(t = 2 s\) hits itself: the clearance of link C-D \(l4\) / floor")
+    assert (e.sample, e.limit) == (1, "self_collision")
+    with sim_chain(SWING[0], sim_options=EQ43) as (bus, chain):
+        with pytest.raises(SafetyError, match=r"the move: the motion from sample 0 .* hits itself"):
+            chain.move_to(SWING[1], speed=0.5)
+        assert chain.log.commands() == [] and commands_received(bus) == []
+        assert self_clearance(ARM, SWING[0] + s * (UP - SWING[0])).min() > 0.01
+        rep = chain.play(SimpleNamespace(t=[0.0, 2.0], q=np.stack([SWING[0], UP])))
+    assert rep.ok
+
+
 def test_a_trajectory_over_the_arm_limit_is_refused_with_zero_motion_frames(traj):
     over = redkin.powercube().track(paths.eq43(), 0.01, "manipulability")          # the paper's arm: q3 past 1.97
     e = refused(over, traj.q[0], r"sample 0 .*q3 = 2.* above the upper limit 1.97 rad \(arm limits\)")
