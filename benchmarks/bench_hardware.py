@@ -16,7 +16,10 @@ Rows:
   1 / (busy time per step), each over the 100 Hz asked for: the margin, measured in the same run;
 * ``check_trajectory`` of 10^5 samples x 4 joints against the arm and the modules' limits (target < 100 ms),
   with and without the torque check; the latter against a per-sample Python loop doing the same checks
-  (baseline, same run).
+  (baseline, same run);
+* the proof that the motion is clear of the arm itself and the floor at and between the samples
+  (``check_motion`` with no obstacles, part of every ``check_trajectory``, issue 21) on eq. (43) at dt = 1 ms
+  (the LWA span of tests/hardware/cases.py, 2601 samples) and on the 10^5-sample sine trajectory.
 """
 from __future__ import annotations
 
@@ -32,17 +35,21 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import best_time, print_table  # noqa: E402
 
 import redkin  # noqa: E402
+from redkin import paths  # noqa: E402
 from redkin.hardware import ModuleLimits, PowerCubeChain, SimulatedBus, check_trajectory  # noqa: E402
+from redkin.hardware.safety import check_motion  # noqa: E402
+from redkin.planning.paths import Path  # noqa: E402
 
 IDS = (3, 4, 5, 6)
 
 
 def sine_trajectory(seconds, dt):
-    """A smooth joint trajectory inside the LWA limits (|q| <= 0.6 rad, |qd| <= 0.6 rad/s), (t, q)."""
+    """A smooth joint trajectory inside the LWA limits (|q - (0, 1, 0, 0)| <= 0.6 rad, |qd| <= 0.6 rad/s), (t, q);
+    q2 around 1 rad (the arm raised: at least 0.2 m clear of itself and the floor)."""
     n = int(round(seconds / dt)) + 1
     t = np.round(np.arange(n) * dt, 9)
     w = 2 * np.pi / 10.0
-    q = 0.6 * np.sin(w * t[:, None] + np.array([0.0, 0.5, 1.0, 1.5]))
+    q = 0.6 * np.sin(w * t[:, None] + np.array([0.0, 0.5, 1.0, 1.5])) + np.array([0.0, 1.0, 0.0, 0.0])
     return SimpleNamespace(t=t, q=q, ok=np.ones(n, bool))
 
 
@@ -118,8 +125,8 @@ def main(argv=None):
     n = 100_000
     tr = sine_trajectory((n - 1) * 0.01, 0.01)
     lim = ModuleLimits(IDS, arm.limits[:, 0], arm.limits[:, 1], arm.speed_limits, [10.0] * 4)
-    t_vec = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.valid), repeat=args.repeat)
-    t_pos = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.valid, torque=False), repeat=args.repeat)
+    t_vec = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.ok), repeat=args.repeat)
+    t_pos = best_time(lambda: check_trajectory(arm, tr.t, tr.q, lim, ok=tr.ok, torque=False), repeat=args.repeat)
     t0 = time.perf_counter()
     naive_check(arm, tr.t, tr.q, lim)
     t_naive = time.perf_counter() - t0
@@ -129,6 +136,12 @@ def main(argv=None):
             ["baseline: per-sample Python loop, the torque=False checks", f"{n} x 4", f"{t_naive * 1e3:.0f} ms",
              "measured once, same run"],
             ["ratio: baseline / check_trajectory(torque=False)", "", f"{t_naive / t_pos:.0f}x", "like for like"]]
+    eq43 = arm.with_limits(accel_limits=[np.inf] * 4).track(Path(paths.eq43(4.0, 4.0).fn, 2.6, 0.4, "eq43-lwa"),
+                                                             0.001, "limits", (-1, 1))
+    for name, case in (("eq. (43), LWA span, dt = 1 ms", eq43), ("sine, dt = 10 ms", tr)):
+        t_self = best_time(lambda: check_motion(arm, case.t, case.q, None, 0.0), repeat=args.repeat)
+        rows.append([f"check_motion, the arm itself and the floor, at + between samples: {name}",
+                     f"{case.t.size} x 4", f"{t_self * 1e3:.1f} ms", "inside check_trajectory"])
     print_table(f"Check before send (best of {args.repeat})", ["case", "size", "wall time", "note"], rows)
 
 

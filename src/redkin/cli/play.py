@@ -215,8 +215,8 @@ def _open_bus(interface, channel, bitrate):
               help="s (at most 1) to wait for each ACK.")
 @click.option("--obstacles", "scene_file", default=None, metavar="SCENE.json",
               help="Refuse a trajectory whose links come within --margin of an obstacle of this scene at a "
-                   "sample, or not proven clear of it, of the arm itself and of the scene's floor between the "
-                   "samples and on the --approach move.")
+                   "sample, or not proven clear of it between the samples and on the --approach move (the arm "
+                   "itself is always checked; the scene's floor replaces z = 0).")
 @click.option("--margin", "margin", default=None, help="Clearance (m) with --obstacles [default: 0.02].")
 @click.option("--dry-run", "dry_run", is_flag=True, help="Check and print the frames it would send; send none.")
 @click.option("--sim", is_flag=True, help="Run against simulated modules on python-can's virtual bus.")
@@ -229,11 +229,13 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
 
     Before a bus is opened, the whole file is checked: every ok / ok_* flag column (1 = meets, 0 =
     violates), finite values, whole-ms steps, the arm's position, speed, acceleration and torque
-    limits, and with --obstacles the clearance of every sample (>= --margin; the arm itself and the
-    floor >= 0) and of the motion between the samples (proven free of the obstacles, the arm itself and
-    the floor: a Lipschitz bound of the links' motion, halving the steps where it does not suffice). With the bus open the modules are only read (FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the
-    trajectory checked against them (and, with --obstacles --approach, the move from where they are to the
-    first sample against the scene); then the
+    limits, the arm itself and the floor (always, whatever flags the file has: no link touches the
+    column, another link or the floor at a sample or between the samples: a Lipschitz bound of the
+    links' motion, halving the steps where it does not suffice), and with --obstacles the clearance of
+    every sample (>= --margin) and of the motion between the samples to the scene. With the bus open the
+    modules are only read (FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the trajectory checked against them
+    (and, with --approach, the move from where they are to the first sample against the arm itself
+    and the scene); then the
     modules are RESET, HOMEd only with --home (--sim: always), moved to the first sample only with
     --approach, and the trajectory is streamed as FSTEP commands, every ACK checked; the first fault
     halts every module. --log is written whatever the outcome, once the file is read.
