@@ -40,7 +40,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
@@ -49,6 +49,9 @@ from ..models.arm import ArmModel
 
 from ..dynamics import inverse_dynamics, torque_check
 from .protocol import MAX_STEP_MS
+
+if TYPE_CHECKING:
+    from ..obstacles import Scene
 
 __all__ = ["SafetyError", "ModuleLimits", "check_trajectory", "check_start", "check_first_step", "check_target",
            "check_flags", "step_times_ms", "FLAG_KINDS", "check_motion", "check_move"]
@@ -145,7 +148,7 @@ ACCEL_ROUNDING = 1e-9
 
 def check_trajectory(arm: ArmModel, t: ArrayLike, q: ArrayLike, modules: ModuleLimits | None = None,
                      offsets: ArrayLike = 0.0, directions: ArrayLike = 1.0, ok: ArrayLike | None = None,
-                     torque: bool = True, scene=None, margin: float = 0.0) -> IntArray:
+                     torque: bool = True, scene: Scene | None = None, margin: float = 0.0) -> IntArray:
     """Check a whole trajectory before anything is sent; raise :class:`SafetyError` at the first violation.
 
     Parameters
@@ -470,7 +473,8 @@ def check_motion(arm, t, q, scene, margin=0.0, floor=0.0, what="the trajectory",
         ca, cb = np.concatenate([ca, cm]), np.concatenate([cm, cb])
 
 
-def check_move(arm, q_from, q_to, t0=0.0, scene=None, what="the move"):
+def check_move(arm: ArmModel, q_from: ArrayLike, q_to: ArrayLike, t0: float = 0.0, scene: Scene | None = None,
+               what: str = "the move") -> None:
     """Refuse (SafetyError) a joint-space move from ``q_from`` to ``q_to`` ((4,) rad) that is not proven clear of
     the arm itself, the floor and the scene's obstacles (:func:`check_motion` of the segment, the obstacles where
     they are at time ``t0``): an approach move, a module's own ramp. The start is where the arm is (not checked)."""
