@@ -302,6 +302,10 @@ def test_play_refuses_a_motion_through_the_arm_itself_between_clear_samples():
         assert self_clearance(ARM, SWING[0] + s * (UP - SWING[0])).min() > 0.01
         rep = chain.play(SimpleNamespace(t=[0.0, 2.0], q=np.stack([SWING[0], UP])))
     assert rep.ok
+    # the approach move (play(..., approach=True)) from the swing's start to its end: refused before its first frame
+    e = refused(SimpleNamespace(t=[0.0, 1.0], q=np.stack([SWING[1], SWING[1]])), SWING[0],
+                r"hits itself: .*link C-D \(l4\) / floor", approach=True)
+    assert e.limit == "self_collision"
 
 
 def test_a_trajectory_over_the_arm_limit_is_refused_with_zero_motion_frames(traj):
