@@ -279,6 +279,35 @@ def refused(traj_like, q0, match, sim_options=None, arm=None, **play):
     return e.value
 
 
+#: Two self-collision-free samples whose 2 s step swings the tool through the floor (12.8 cm deep at mid-step by
+#: dense sampling: tests/hardware/test_safety.py), and a turn of the base from the same start with the tool up.
+SWING = np.array([[0.0, 0.35, -1.76, 1.29], [0.0, 0.35, -1.76, -1.93]])
+UP = np.array([1.0, 0.35, -1.76, 1.8])
+
+
+def test_play_refuses_a_motion_through_the_arm_itself_between_clear_samples():
+    """Issue 21: chain.play (no scene) proves the whole motion clear of the arm itself and the floor before any
+    frame: the swing through the floor is refused (nothing but reads, nothing at the modules); the base turn
+    plays, and move_to (the modules' own ramp) refuses the swing too."""
+    from redkin.obstacles import self_clearance
+    s = np.linspace(0.0, 1.0, 2001)[:, None]
+    assert self_clearance(ARM, SWING).min() > 0.04 and self_clearance(ARM, SWING[0] + s * (SWING[1] - SWING[0])).min() < -0.1
+    e = refused(SimpleNamespace(t=[0.0, 2.0], q=SWING), SWING[0], r"the motion from sample 0 \(t = 0 s\) to sample 1 "
+                r"\(t = 2 s\) hits itself: the clearance of link C-D \(l4\) / floor")
+    assert (e.sample, e.limit) == (1, "self_collision")
+    with sim_chain(SWING[0], sim_options=EQ43) as (bus, chain):
+        with pytest.raises(SafetyError, match=r"the move: the motion from sample 0 .* hits itself"):
+            chain.move_to(SWING[1], speed=0.5)
+        assert chain.log.commands() == [] and commands_received(bus) == []
+        assert self_clearance(ARM, SWING[0] + s * (UP - SWING[0])).min() > 0.01
+        rep = chain.play(SimpleNamespace(t=[0.0, 2.0], q=np.stack([SWING[0], UP])))
+    assert rep.ok
+    # the approach move (play(..., approach=True)) from the swing's start to its end: refused before its first frame
+    e = refused(SimpleNamespace(t=[0.0, 1.0], q=np.stack([SWING[1], SWING[1]])), SWING[0],
+                r"hits itself: .*link C-D \(l4\) / floor", approach=True)
+    assert e.limit == "self_collision"
+
+
 def test_a_trajectory_over_the_arm_limit_is_refused_with_zero_motion_frames(traj):
     over = redkin.powercube().track(paths.eq43(), 0.01, "manipulability")          # the paper's arm: q3 past 1.97
     e = refused(over, traj.q[0], r"sample 0 .*q3 = 2.* above the upper limit 1.97 rad \(arm limits\)")
@@ -293,7 +322,7 @@ def test_a_trajectory_over_the_speed_limit_is_refused(traj):
 
 
 def test_eq43_is_refused_by_modules_of_the_default_fmaxacc(traj):
-    # the "limits" policy's eps steps: q2 accelerates at up to 81 rad/s^2, the modules allow 10 (read back)
+    # q2 accelerates at up to 12.8 rad/s^2, the modules allow 10 (read back)
     e = refused(traj, traj.q[0], r"module 4 \(q2\) would accelerate at .* rad/s\^2, above the module's FMAXACC 10",
                 sim_options=dict(max_acc=10.0))
     assert (e.module_id, e.limit) == (4, "FMAXACC")
@@ -304,10 +333,14 @@ def test_eq43_is_refused_by_modules_of_the_default_fmaxacc(traj):
 
 
 def test_the_arm_acceleration_limits_are_enforced(traj):
-    weak = ARM.with_limits(accel_limits=[50.0] * 4)
-    e = refused(traj, traj.q[0], r"q2 \(joint 2\) would accelerate at .* above its limit 50 rad/s\^2 "
+    # q2 accelerates at up to 12.8 rad/s^2 (three-point second differences): an arm limit of 10 refuses it where
+    # the second differences, computed here independently, first exceed 10 rad/s^2
+    weak = ARM.with_limits(accel_limits=[10.0] * 4)
+    a = np.abs(np.diff(np.diff(traj.q, axis=0) / DT, axis=0)) / DT
+    i, j = np.argwhere(a > 10.0)[0]
+    e = refused(traj, traj.q[0], rf"q{j + 1} \(joint {j + 1}\) would accelerate at .* above its limit 10 rad/s\^2 "
                                  r"\(arm acceleration limit\)", arm=weak)
-    assert (e.joint, e.limit) == (1, "arm acceleration")
+    assert (e.sample, e.joint, e.limit) == (i + 1, j, "arm acceleration")
 
 
 def test_a_trajectory_over_a_torque_limit_is_refused_with_zero_motion_frames(traj):

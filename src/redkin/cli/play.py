@@ -163,20 +163,12 @@ def read_q_csv(path, label="Q_CSV"):
     return t, q, flags
 
 
-def check_scene(arm, t, q, scene, margin):
-    """Refuse (SafetyError) a trajectory whose link capsules come within ``margin`` m of an obstacle at a sample,
-    or that hits itself or the floor, or is not proven free of both between the samples
-    (:func:`redkin.hardware.safety.check_motion`)."""
-    from ..hardware.safety import check_motion
-    check_motion(arm, t, q, scene, margin, 0.0, "Q_CSV")
-
-
 def check_approach(arm, q_now, q0, t0, scene):
     """Refuse (SafetyError) an approach move from where the modules are (``q_now`` (4,) rad) to the first sample
-    ``q0`` that is not proven collision-free (the joint-space segment the modules run; the obstacles where
-    they are at the first sample's time ``t0``)."""
-    from ..hardware.safety import check_motion
-    check_motion(arm, [t0, t0], np.stack([q_now, q0]), scene, -np.inf, 0.0, "the approach move (--approach)")
+    ``q0`` that is not proven clear of the arm itself, the floor and the scene (None: no obstacles) (the joint-space
+    segment the modules run; the obstacles where they are at the first sample's time ``t0``)."""
+    from ..hardware.safety import check_move
+    check_move(arm, q_now, q0, t0, scene, "the approach move (--approach)")
 
 
 def _report_dict(rep, log_file):
@@ -223,8 +215,8 @@ def _open_bus(interface, channel, bitrate):
               help="s (at most 1) to wait for each ACK.")
 @click.option("--obstacles", "scene_file", default=None, metavar="SCENE.json",
               help="Refuse a trajectory whose links come within --margin of an obstacle of this scene at a "
-                   "sample, or not proven clear of it, of the arm itself and of the scene's floor between the "
-                   "samples and on the --approach move.")
+                   "sample, or not proven clear of it between the samples and on the --approach move (the arm "
+                   "itself is always checked; the scene's floor replaces z = 0).")
 @click.option("--margin", "margin", default=None, help="Clearance (m) with --obstacles [default: 0.02].")
 @click.option("--dry-run", "dry_run", is_flag=True, help="Check and print the frames it would send; send none.")
 @click.option("--sim", is_flag=True, help="Run against simulated modules on python-can's virtual bus.")
@@ -237,11 +229,13 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
 
     Before a bus is opened, the whole file is checked: every ok / ok_* flag column (1 = meets, 0 =
     violates), finite values, whole-ms steps, the arm's position, speed, acceleration and torque
-    limits, and with --obstacles the clearance of every sample (>= --margin; the arm itself and the
-    floor >= 0) and of the motion between the samples (proven free of the obstacles, the arm itself and
-    the floor: a Lipschitz bound of the links' motion, halving the steps where it does not suffice). With the bus open the modules are only read (FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the
-    trajectory checked against them (and, with --obstacles --approach, the move from where they are to the
-    first sample against the scene); then the
+    limits, the arm itself and the floor (always, whatever flags the file has: no link touches the
+    column, another link or the floor at a sample or between the samples: a Lipschitz bound of the
+    links' motion, halving the steps where it does not suffice), and with --obstacles the clearance of
+    every sample (>= --margin) and of the motion between the samples to the scene. With the bus open the
+    modules are only read (FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the trajectory checked against them
+    (and, with --approach, the move from where they are to the first sample against the arm itself
+    and the scene); then the
     modules are RESET, HOMEd only with --home (--sim: always), moved to the first sample only with
     --approach, and the trajectory is streamed as FSTEP commands, every ACK checked; the first fault
     halts every module. --log is written whatever the outcome, once the file is read.
@@ -276,6 +270,7 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
         if margin_v < 0:
             raise click.UsageError(f"--margin must be >= 0 m, got {margin_v:g}")
     scene = None
+    margin_c = 0.02 if margin_v is None else margin_v
     if scene_file is not None:
         from ..obstacles import Scene
         scene = Scene.from_json(scene_file)
@@ -296,9 +291,7 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
     # the whole check needs no bus: nothing goes out before it passes
     try:
         safety.check_flags(t, flags, "Q_CSV")
-        safety.check_trajectory(arm, t, q)
-        if scene is not None:
-            check_scene(arm, t, q, scene, 0.02 if margin_v is None else margin_v)
+        safety.check_trajectory(arm, t, q, scene=scene, margin=margin_c)
     except safety.SafetyError:
         save_log()                                          # the record of the session: no frame
         raise
@@ -326,13 +319,13 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
                 raise ValueError(f"cannot open the CAN bus {interface}:{channel}: {e}") from None
             stack.enter_context(bus)
             try:
-                chain = C.PowerCubeChain(bus, module_ids, arm, **options)
+                chain = C.PowerCubeChain(bus, module_ids, arm, scene=scene, margin=margin_c, **options)
                 chain.data.log = log
                 stack.enter_context(chain)                  # reads only: state, limits, configuration
                 chain.check(tr)                             # against the modules' own limits: nothing sent yet
 
-                def approach_clear():                       # the approach move against the scene (reads only)
-                    if scene is not None and approach:
+                def approach_clear():                       # the approach move: the arm itself, the scene (reads)
+                    if approach:
                         q_now = chain.positions()
                         if not np.all(np.abs(q_now - q[0]) <= config.start_tolerance):
                             check_approach(arm, q_now, q[0], float(t[0]), scene)
