@@ -1,19 +1,42 @@
-"""``redkin compile`` (cli/cache.py): every declared kernel is compiled for its signature, every compiled path
-called once, and the time of each printed; afterwards no kernel compiles again."""
+"""``redkin compile`` (cli/cache.py): every declared kernel is compiled for its signature (in worker processes
+with --jobs > 1, then loaded from the cache they filled), every compiled path called once, and the wall and CPU
+time of each printed; afterwards no kernel compiles again. A kernel that fails is one error line, status 2."""
 import redkin.cli.cache as C
 from redkin.cli import run
 
 
+def _names(lines):
+    return [ln.rsplit(None, 4)[0].strip() for ln in lines]
+
+
 def test_compile_calls_every_kernel_and_prints_its_time(capsys):
-    code = run(["compile"])
+    code = run(["compile", "--jobs", "1"])
     out, err = capsys.readouterr()
     lines = out.strip().splitlines()
     assert code == 0 and err == ""
     names = [name for name, _, _ in C.declared_kernels()] + [name for name, _ in C.warm_calls()]
-    assert [ln.rsplit(None, 2)[0].strip() for ln in lines[:-1]] == names
+    assert _names(lines[:-1]) == names
     assert len(names) > 20 and all(len(d.signatures) == 1 for _, d, _ in C.declared_kernels())
-    assert all(ln.endswith(" s") for ln in lines) and lines[-1].startswith("all (cached for later runs)")
+    assert all(ln.endswith(" s CPU") for ln in lines) and lines[-1].startswith("all (cached for later runs)")
     assert run(["compile", "--quiet"]) == 0 and capsys.readouterr().out == ""
+
+
+def test_a_kernel_failing_in_a_worker_is_one_line_and_status_2(capsys, monkeypatch):
+    class Uncompiled:                                  # two kernels not compiled here: the workers' path
+        overloads: dict = {}
+
+    monkeypatch.setattr(C, "declared_kernels", lambda: [("ik.a", Uncompiled(), ()), ("ik.b", Uncompiled(), ())])
+    monkeypatch.setattr(C, "build_order", lambda todo: ["ik.no_such_kernel"])   # what the (fresh) worker fails on
+    assert run(["compile", "--jobs", "2"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err == "redkin: error: compiling ik.no_such_kernel: no such kernel\n"
+
+
+def test_the_serial_builds_go_to_the_workers_first():
+    order = C.build_order(C.declared_kernels())
+    parallel = [name for name, d, _ in C.declared_kernels() if d.targetoptions.get("parallel")]
+    assert sorted(order) == sorted(name for name, _, _ in C.declared_kernels()) and parallel
+    assert order[-len(parallel):] == parallel
 
 
 def test_without_numba_there_is_nothing_to_compile(capsys, monkeypatch):

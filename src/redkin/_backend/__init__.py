@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["NUMBA", "COMPILED", "KERNELS", "kernel", "signature"]
+__all__ = ["NUMBA", "COMPILED", "KERNELS", "kernel", "signature", "renamed"]
 
 NUMBA: Any = None                  # the numba module, or None without it
 if not os.environ.get("REDKIN_NO_NUMBA"):
@@ -57,6 +57,14 @@ def signature(spec):
     return tuple(out)
 
 
+def renamed(func, name):
+    """A copy of the Python function ``func`` named ``name``: Numba compiles and caches it apart from ``func``
+    (its cache entry is keyed by the name), for a second build of one function with other options."""
+    func = types.FunctionType(func.__code__, func.__globals__, name, func.__defaults__, func.__closure__)
+    func.__qualname__ = name
+    return func
+
+
 def kernel(spec, name=None, **options):
     """Decorator: ``func`` compiled with ``numba.njit(**options)`` for the ONE signature ``spec``.
 
@@ -70,8 +78,7 @@ def kernel(spec, name=None, **options):
     """
     def wrap(func):
         if name is not None:
-            func = types.FunctionType(func.__code__, func.__globals__, name, func.__defaults__, func.__closure__)
-            func.__qualname__ = name
+            func = renamed(func, name)
         disp = NUMBA.njit(**options)(func)
         sig = signature(spec)
 

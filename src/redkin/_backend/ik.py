@@ -19,7 +19,7 @@ __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS"
 
 import numpy as np
 
-from . import NUMBA, kernel
+from . import NUMBA, kernel, renamed
 from . import vmath as V
 
 # Status bits (see redkin.kinematics.Status)
@@ -187,12 +187,12 @@ def shared_kernel(X, Y, Z, E, H1, geo, R, V1P, V1M, EW, LCE, YP):
     d = lateral(geo, 12)
     if d == 0.0:
         for i in range(X.shape[0]):
-            R[i], V1P[i], V1M[i], EW[i], LCE[i], YP[i] = shared_terms(X[i], Y[i], Z[i], E[i], H1[i], l1, l4, lo1, hi1,
-                                                                      0.0)
+            R[i], V1P[i], V1M[i], EW[i], LCE[i], YP[i] = shared_terms_inlined(X[i], Y[i], Z[i], E[i], H1[i], l1, l4,
+                                                                              lo1, hi1, 0.0)
     else:
         for i in range(X.shape[0]):
-            R[i], V1P[i], V1M[i], EW[i], LCE[i], YP[i] = shared_terms(X[i], Y[i], Z[i], E[i], H1[i], l1, l4, lo1, hi1,
-                                                                      d)
+            R[i], V1P[i], V1M[i], EW[i], LCE[i], YP[i] = shared_terms_inlined(X[i], Y[i], Z[i], E[i], H1[i], l1, l4,
+                                                                              lo1, hi1, d)
 
 
 def ik_kernel(R, V1, EW, LCE, YP, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3, M4, MS):
@@ -209,7 +209,7 @@ def ik_kernel(R, V1, EW, LCE, YP, H2, geo, base, P1, P2, P3, P4, PS, M1, M2, M3,
     d = lateral(geo, 12)
     a = radial(geo, 12)
     for i in range(R.shape[0]):
-        P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = base_pair(
+        P1[i], P2[i], P3[i], P4[i], PS[i], M1[i], M2[i], M3[i], M4[i], MS[i] = base_pair_inlined(
             R[i], V1[i], EW[i], LCE[i], YP[i], H2[i], base, l2, l3, s_tol, k1, k2, lim, d, a)
 
 
@@ -224,14 +224,14 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
     l1, l2, l3, l4, s_tol, k1, k2, lim = kernel_consts(geo)
     d = lateral(geo, 12)
     ar = radial(geo, 12)
-    r, v1p, v1m, ew, lce, yp = shared_terms(x, y, z, e, h1, l1, l4, lim[0], lim[1], d)
+    r, v1p, v1m, ew, lce, yp = shared_terms_inlined(x, y, z, e, h1, l1, l4, lim[0], lim[1], d)
     o = O.reshape(O.size)
     st = ST.reshape(ST.size)
     ok = OK.reshape(OK.size)
     for b in range(2):
         if sel >= 0 and sel // 2 != b:
             continue
-        a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
+        a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = base_pair_inlined(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
                                                             1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, d, ar)
         for el in range(2):
             k = 2 * b + el
@@ -298,15 +298,24 @@ def base_points_kernel(P, Ti, out):
         out[i, 2] = (u * c0 + v * c1) + w * c2
 
 
+shared_terms_inlined, base_pair_inlined = shared_terms, base_pair   # (compiled apart below, with Numba)
 prange: Any = range                 # numba.prange where compiled
 ik_serial = ik_parallel = None   # (set when Numba is present)
 _base_points = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    fit_limit, _elbow_pair, _fit_branch, eps_terms, base_pair, kernel_consts, lateral, radial = (
-        NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, _elbow_pair, _fit_branch, eps_terms, base_pair,
-                                                          kernel_consts, lateral, radial))
-    shared_terms = NUMBA.njit(inline="always", **_jit)(shared_terms)
+    kernel_consts, lateral, radial = (NUMBA.njit(**_jit)(f) for f in (kernel_consts, lateral, radial))
+    fit_limit, eps_terms, _elbow_pair, _fit_branch = (
+        NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, eps_terms, _elbow_pair, _fit_branch))
+    # Numba types an inline="always" callee again at every call site: most of the compile time was that.
+    # The vectorised loops (shared_kernel, ik_kernel) and ik_one (the single call) take these two inlined,
+    # for SIMD and for the microseconds of one call; the other scalar kernels (n links, eps sets, nearest)
+    # call them as functions compiled once (no slower: benchmarks/bench_compile.py's docstring). vmath's
+    # functions and the small ones above are plain functions that LLVM inlines (the same SIMD loop).
+    shared_terms_inlined = NUMBA.njit(inline="always", **_jit)(renamed(shared_terms, "shared_terms_inlined"))
+    base_pair_inlined = NUMBA.njit(inline="always", **_jit)(renamed(base_pair, "base_pair_inlined"))
+    shared_terms = NUMBA.njit(**_jit)(shared_terms)
+    base_pair = NUMBA.njit(**_jit)(base_pair)
     shared_kernel = NUMBA.njit(**_jit)(shared_kernel)
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
     shared_rows = NUMBA.njit(inline="always", **_jit)(shared_rows)

@@ -7,8 +7,9 @@ approximations (S. L. Moshier, Cephes Math Library: ``atan.c``, ``sin.c``),
 written with selects instead of branches. Accuracy: a few ulp (tests check
 them against NumPy to 4e-16 absolute on their ranges).
 
-Each function is plain Python on floats; :mod:`redkin._backend.ik` compiles them
-with Numba and inlines them into its loops.
+Each function is plain Python on floats, compiled with Numba as a plain function:
+LLVM inlines it into the kernels' loops, which still vectorise (``inline="always"``,
+Numba's own inlining, typed it again at every call site: seconds of compile time each).
 """
 from __future__ import annotations
 
@@ -102,6 +103,6 @@ def cos_sin_wrapped(w):
 
 
 if NUMBA is not None:
-    _jit = NUMBA.njit(inline="always", cache=True, error_model="numpy")
+    _jit = NUMBA.njit(cache=True, error_model="numpy")
     atan_ratio, atan2, acos, wrap, cos_sin_wrapped = (_jit(f) for f in (atan_ratio, atan2, acos, wrap, cos_sin_wrapped))
     cos_sin = _jit(cos_sin)

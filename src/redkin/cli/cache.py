@@ -11,6 +11,7 @@ step took. With ``REDKIN_NO_NUMBA=1`` there is nothing to compile.
 """
 from __future__ import annotations
 
+import os
 import time
 
 import click
@@ -54,26 +55,105 @@ def warm_calls():
     ]
 
 
+def compile_one(name):
+    """Compile (or load from the cache) the declared kernel ``name`` in this process: (name, wall s, CPU s, error).
+
+    The unit of work of ``redkin compile --jobs``: each worker process compiles whole kernels into
+    Numba's shared on-disk cache; ``error`` is None, or the first line of the exception's message.
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
+    error = None
+    try:
+        for kname, dispatcher, sig in declared_kernels():
+            if kname == name:
+                if sig not in dispatcher.overloads:   # (compiled already: compiling is switched off)
+                    dispatcher.compile(sig)
+                break
+        else:
+            error = "no such kernel"
+    except Exception as exc:   # any failure of Numba or LLVM: reported as one line by the parent
+        error = f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}"
+    return name, time.perf_counter() - t0, time.process_time() - c0, error
+
+
+def build_order(kernels):
+    """The names of ``kernels`` in the order to hand them to workers: the serial builds first, then the
+    parallel ones, whose callees (compiled by a serial build) are then in the cache."""
+    return [k[0] for k in sorted(kernels, key=lambda k: bool(k[1].targetoptions.get("parallel")))]
+
+
+def compile_in_workers(names, jobs, report):
+    """Compile the kernels ``names`` in ``jobs`` spawned worker processes, each kernel as it frees; call
+    ``report(name, wall, cpu)`` for each. A failure raises click.ClickException (the CLI: one line, exit status 2)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+    try:
+        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(compile_one, name) for name in names]
+            for fut in as_completed(futures):
+                name, wall, cpu, error = fut.result()
+                if error is not None:
+                    for other in futures:               # (those not started are dropped)
+                        other.cancel()
+                    raise click.ClickException(f"compiling {name}: {error}")
+                report(name, wall, cpu)
+    except BrokenProcessPool as exc:
+        raise click.ClickException(f"a compile worker died ({exc})") from None
+
+
 @main.command("compile", context_settings=CTX)
 @click.option("--quiet", is_flag=True, help="Print nothing.")
-def compile_cmd(quiet):
-    """Compile and cache the Numba kernels now (make does this after installing)."""
+@click.option("--jobs", "-j", type=click.IntRange(1, 64), default=None,
+              help="Worker processes compiling kernels side by side into the cache (default: the CPUs, at most 4; "
+                   "1: compile in this process).")
+def compile_cmd(quiet, jobs):
+    """Compile and cache the Numba kernels now (make does this after installing).
+
+    Prints the wall and CPU seconds of each kernel (of its worker process with --jobs > 1), then of
+    each compiled path of the public API (each loads its kernels from the cache just filled).
+    """
     if not COMPILED:
         if not quiet:
             click.echo("numba is not in use (REDKIN_NO_NUMBA or not installed): nothing to compile")
         return
-    t_all = time.perf_counter()
-    for name, dispatcher, sig in declared_kernels():
-        t0 = time.perf_counter()
-        if sig not in dispatcher.overloads:   # (in a process that has called it already, it is there)
+    t_all, c_all = time.perf_counter(), time.process_time()
+    workers_cpu = []
+
+    def report(name, wall, cpu):
+        if not quiet:
+            click.echo(f"{name:32s} {wall:6.1f} s  {cpu:6.1f} s CPU")
+
+    kernels = declared_kernels()
+    todo = [k for k in kernels if k[2] not in k[1].overloads]   # (in a process that has called it, it is there)
+    jobs = jobs or min(os.cpu_count() or 1, 4)
+    if jobs > 1 and len(todo) > 1:
+        def report_worker(name, wall, cpu):
+            workers_cpu.append(cpu)
+            report(name, wall, cpu)
+        compile_in_workers(build_order(todo), min(jobs, len(todo)), report_worker)
+        t0, c0 = time.perf_counter(), time.process_time()
+        compiled_here = []
+        for name, dispatcher, sig in todo:       # load what the workers cached; compile here what they could not
+            misses = sum(dispatcher.stats.cache_misses.values())
             dispatcher.compile(sig)
+            if sum(dispatcher.stats.cache_misses.values()) > misses:
+                compiled_here.append(name)
+        report("(loaded here from the cache)", time.perf_counter() - t0, time.process_time() - c0)
+        if compiled_here and not quiet:
+            click.echo(f"not found in the cache, compiled here: {', '.join(compiled_here)}")
+    else:
+        for name, _, _ in kernels:
+            name, wall, cpu, error = compile_one(name)
+            if error is not None:
+                raise click.ClickException(f"compiling {name}: {error}")
+            report(name, wall, cpu)
+    for _, dispatcher, _ in kernels:
         dispatcher.disable_compile()
-        if not quiet:
-            click.echo(f"{name:32s} {time.perf_counter() - t0:6.1f} s")
     for name, call in warm_calls():
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         call()
-        if not quiet:
-            click.echo(f"{name:32s} {time.perf_counter() - t0:6.1f} s")
+        report(name, time.perf_counter() - t0, time.process_time() - c0)
     if not quiet:
-        click.echo(f"{'all (cached for later runs)':32s} {time.perf_counter() - t_all:6.1f} s")
+        cpu = sum(workers_cpu) + time.process_time() - c_all      # (this process's and its workers')
+        click.echo(f"{'all (cached for later runs)':32s} {time.perf_counter() - t_all:6.1f} s  {cpu:6.1f} s CPU")
