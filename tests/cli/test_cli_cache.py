@@ -6,7 +6,7 @@ from redkin.cli import run
 
 
 def _names(lines):
-    return [ln.rsplit(None, 4)[0].strip() for ln in lines]
+    return [ln.rsplit(None, 5)[0].strip() for ln in lines]
 
 
 def test_compile_calls_every_kernel_and_prints_its_time(capsys):
@@ -36,7 +36,7 @@ def test_the_serial_builds_go_to_the_workers_first():
     order = C.build_order(C.declared_kernels())
     parallel = [name for name, d, _ in C.declared_kernels() if d.targetoptions.get("parallel")]
     assert sorted(order) == sorted(name for name, _, _ in C.declared_kernels()) and parallel
-    assert order[-len(parallel):] == parallel
+    assert set(order[-len(parallel):]) == set(parallel) and order[0].startswith("ik.")   # (callees others share)
 
 
 def test_without_numba_there_is_nothing_to_compile(capsys, monkeypatch):

@@ -12,7 +12,9 @@ step took. With ``REDKIN_NO_NUMBA=1`` there is nothing to compile.
 from __future__ import annotations
 
 import os
+import sys
 import time
+import types
 
 import click
 import numpy as np
@@ -77,9 +79,21 @@ def compile_one(name):
 
 
 def build_order(kernels):
-    """The names of ``kernels`` in the order to hand them to workers: the serial builds first, then the
-    parallel ones, whose callees (compiled by a serial build) are then in the cache."""
-    return [k[0] for k in sorted(kernels, key=lambda k: bool(k[1].targetoptions.get("parallel")))]
+    """The names of ``kernels`` in the order to hand them to workers, so that a callee two kernels share is
+    compiled once and then found in the cache: the serial builds before the parallel ones (whose callees are
+    the serial build's), and among each, the modules whose functions other kernel modules call (the IK kernel's)
+    first, then those that call no other kernel module, then the ones that do."""
+    modules = {sys.modules[d.py_func.__module__] for _, d, _ in kernels}
+
+    def calls(m):                        # the other kernel modules that module m refers to
+        return {v for v in vars(m).values() if isinstance(v, types.ModuleType) and v in modules and v is not m}
+
+    called = set().union(*(calls(m) for m in modules))
+
+    def rank(k):
+        m = sys.modules[k[1].py_func.__module__]
+        return bool(k[1].targetoptions.get("parallel")), 0 if m in called else (1 if not calls(m) else 2)
+    return [k[0] for k in sorted(kernels, key=rank)]
 
 
 def compile_in_workers(names, jobs, report):
