@@ -26,17 +26,19 @@ def test_a_kernel_failing_in_a_worker_is_one_line_and_status_2(capsys, monkeypat
         overloads: dict = {}
 
     monkeypatch.setattr(C, "declared_kernels", lambda: [("ik.a", Uncompiled(), ()), ("ik.b", Uncompiled(), ())])
-    monkeypatch.setattr(C, "build_order", lambda todo: ["ik.no_such_kernel"])   # what the (fresh) worker fails on
+    monkeypatch.setattr(C, "build_order", lambda todo: [["ik.no_such_kernel"]])   # what the (fresh) worker fails on
     assert run(["compile", "--jobs", "2"]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err == "redkin: error: compiling ik.no_such_kernel: no such kernel\n"
 
 
-def test_the_serial_builds_go_to_the_workers_first():
-    order = C.build_order(C.declared_kernels())
-    parallel = [name for name, d, _ in C.declared_kernels() if d.targetoptions.get("parallel")]
-    assert sorted(order) == sorted(name for name, _, _ in C.declared_kernels()) and parallel
-    assert set(order[-len(parallel):]) == set(parallel) and order[0].startswith("ik.")   # (callees others share)
+def test_the_workers_get_one_group_per_module_the_ik_kernels_first_the_parallel_builds_last():
+    kernels = C.declared_kernels()
+    groups = C.build_order(kernels)
+    parallel = [name for name, d, _ in kernels if d.targetoptions.get("parallel")]
+    assert sorted(sum(groups, [])) == sorted(name for name, _, _ in kernels) and parallel
+    assert sorted(sum(groups[-len(parallel):], [])) == sorted(parallel) and groups[0][0] == "ik.ik_one"
+    assert all(len({name.split(".")[0] for name in g}) == 1 for g in groups)
 
 
 def test_without_numba_there_is_nothing_to_compile(capsys, monkeypatch):

@@ -57,61 +57,70 @@ def warm_calls():
     ]
 
 
-def compile_one(name):
-    """Compile (or load from the cache) the declared kernel ``name`` in this process: (name, wall s, CPU s, error).
+def compile_some(names):
+    """Compile (or load from the cache) the declared kernels ``names`` in this process, in order: a list of
+    (name, wall s, CPU s, error), up to the first error.
 
     The unit of work of ``redkin compile --jobs``: each worker process compiles whole kernels into
-    Numba's shared on-disk cache; ``error`` is None, or the first line of the exception's message.
+    Numba's shared on-disk cache; ``error`` is None, or the exception's type and message.
     """
-    t0, c0 = time.perf_counter(), time.process_time()
-    error = None
-    try:
-        for kname, dispatcher, sig in declared_kernels():
-            if kname == name:
-                if sig not in dispatcher.overloads:   # (compiled already: compiling is switched off)
-                    dispatcher.compile(sig)
-                break
-        else:
-            error = "no such kernel"
-    except Exception as exc:   # any failure of Numba or LLVM: reported as one line by the parent
-        error = f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc).strip() else ''}"
-    return name, time.perf_counter() - t0, time.process_time() - c0, error
+    declared = {name: (dispatcher, sig) for name, dispatcher, sig in declared_kernels()}
+    done = []
+    for name in names:
+        t0, c0 = time.perf_counter(), time.process_time()
+        error = None
+        try:
+            if name not in declared:
+                error = "no such kernel"
+            elif declared[name][1] not in declared[name][0].overloads:   # (if compiled, compiling is off)
+                declared[name][0].compile(declared[name][1])
+        except Exception as exc:   # any failure of Numba or LLVM: reported as one line by the parent
+            error = f"{type(exc).__name__}: {exc}"
+        done.append((name, time.perf_counter() - t0, time.process_time() - c0, error))
+        if error is not None:
+            break
+    return done
 
 
 def build_order(kernels):
-    """The names of ``kernels`` in the order to hand them to workers, so that a callee two kernels share is
-    compiled once and then found in the cache: the serial builds before the parallel ones (whose callees are
-    the serial build's), and among each, the modules whose functions other kernel modules call (the IK kernel's)
-    first, then those that call no other kernel module, then the ones that do."""
+    """The names of ``kernels`` in groups for the workers, each group compiled by one worker in order, so that a
+    callee several kernels share is compiled once and then found in memory or in the cache: one group per module
+    for the serial builds (its kernels share the module's callees), then one per parallel build (its callees are
+    the serial build's). Among the serial groups, the modules whose functions other kernel modules call (the IK
+    kernel's) come first, then those that call no other kernel module, then the ones that do."""
     modules = {sys.modules[d.py_func.__module__] for _, d, _ in kernels}
 
     def calls(m):                        # the other kernel modules that module m refers to
         return {v for v in vars(m).values() if isinstance(v, types.ModuleType) and v in modules and v is not m}
 
     called = set().union(*(calls(m) for m in modules))
+    serial, parallel = {}, []
+    for name, d, _ in kernels:
+        if d.targetoptions.get("parallel"):
+            parallel.append([name])
+        else:
+            serial.setdefault(sys.modules[d.py_func.__module__], []).append(name)
+    rank = {m: 0 if m in called else (1 if not calls(m) else 2) for m in serial}
+    return [serial[m] for m in sorted(serial, key=rank.get)] + parallel
 
-    def rank(k):
-        m = sys.modules[k[1].py_func.__module__]
-        return bool(k[1].targetoptions.get("parallel")), 0 if m in called else (1 if not calls(m) else 2)
-    return [k[0] for k in sorted(kernels, key=rank)]
 
-
-def compile_in_workers(names, jobs, report):
-    """Compile the kernels ``names`` in ``jobs`` spawned worker processes, each kernel as it frees; call
-    ``report(name, wall, cpu)`` for each. A failure raises click.ClickException (the CLI: one line, exit status 2)."""
+def compile_in_workers(groups, jobs, report):
+    """Compile the kernels of ``groups`` (lists of names, as :func:`build_order` gives them) in ``jobs`` spawned
+    worker processes, each group as a worker frees; call ``report(name, wall, cpu)`` for each kernel.
+    A failure raises click.ClickException (the CLI: one line, exit status 2)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
     try:
-        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(compile_one, name) for name in names]
+        with ProcessPoolExecutor(min(jobs, len(groups)), mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(compile_some, names) for names in groups]
             for fut in as_completed(futures):
-                name, wall, cpu, error = fut.result()
-                if error is not None:
-                    for other in futures:               # (those not started are dropped)
-                        other.cancel()
-                    raise click.ClickException(f"compiling {name}: {error}")
-                report(name, wall, cpu)
+                for name, wall, cpu, error in fut.result():
+                    if error is not None:
+                        for other in futures:               # (those not started are dropped)
+                            other.cancel()
+                        raise click.ClickException(f"compiling {name}: {error}")
+                    report(name, wall, cpu)
     except BrokenProcessPool as exc:
         raise click.ClickException(f"a compile worker died ({exc})") from None
 
@@ -145,7 +154,7 @@ def compile_cmd(quiet, jobs):
         def report_worker(name, wall, cpu):
             workers_cpu.append(cpu)
             report(name, wall, cpu)
-        compile_in_workers(build_order(todo), min(jobs, len(todo)), report_worker)
+        compile_in_workers(build_order(todo), jobs, report_worker)
         t0, c0 = time.perf_counter(), time.process_time()
         compiled_here = []
         for name, dispatcher, sig in todo:       # load what the workers cached; compile here what they could not
@@ -157,8 +166,7 @@ def compile_cmd(quiet, jobs):
         if compiled_here and not quiet:
             click.echo(f"not found in the cache, compiled here: {', '.join(compiled_here)}")
     else:
-        for name, _, _ in kernels:
-            name, wall, cpu, error = compile_one(name)
+        for name, wall, cpu, error in compile_some([name for name, _, _ in kernels]):
             if error is not None:
                 raise click.ClickException(f"compiling {name}: {error}")
             report(name, wall, cpu)
