@@ -23,7 +23,8 @@ def test_compile_calls_every_kernel_and_prints_its_time(capsys):
 
 def test_a_kernel_failing_in_a_worker_is_one_line_and_status_2(capsys, monkeypatch):
     class Uncompiled:                                  # two kernels not compiled here: the workers' path
-        overloads: dict = {}
+        def __init__(self):
+            self.overloads = {}
 
     monkeypatch.setattr(C, "declared_kernels", lambda: [("ik.a", Uncompiled(), ()), ("ik.b", Uncompiled(), ())])
     monkeypatch.setattr(C, "build_order", lambda todo: [["ik.no_such_kernel"]])   # what the (fresh) worker fails on
@@ -36,8 +37,8 @@ def test_the_workers_get_one_group_per_module_the_ik_kernels_first_the_parallel_
     kernels = C.declared_kernels()
     groups = C.build_order(kernels)
     parallel = [name for name, d, _ in kernels if d.targetoptions.get("parallel")]
-    assert sorted(sum(groups, [])) == sorted(name for name, _, _ in kernels) and parallel
-    assert sorted(sum(groups[-len(parallel):], [])) == sorted(parallel) and groups[0][0] == "ik.ik_one"
+    assert sorted(n for g in groups for n in g) == sorted(name for name, _, _ in kernels) and parallel
+    assert sorted(n for g in groups[-len(parallel):] for n in g) == sorted(parallel) and groups[0][0] == "ik.ik_one"
     assert all(len({name.split(".")[0] for name in g}) == 1 for g in groups)
 
 

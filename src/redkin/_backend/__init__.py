@@ -71,7 +71,8 @@ def kernel(spec, name=None, **options):
     ``spec`` as for :func:`signature`. The signature is compiled (or loaded from the cache, with
     ``cache=True``) on the first call, and compilation is then switched off: an argument of
     another layout or dtype raises Numba's TypeError instead of compiling a new version, so every
-    caller normalises (``np.ascontiguousarray``) and every process compiles each kernel once.
+    caller normalises (``np.ascontiguousarray``) and every process compiles each kernel once. A kernel
+    that another kernel calls is compiled for ``spec`` too (the caller's arguments are converted to it).
     ``name``: compile a renamed copy of ``func`` (its own dispatcher and cache entry), for a
     second build of one function (its parallel or single-branch version). Kernels that other
     kernels call are plain ``numba.njit``: Numba compiles them inside their callers.
@@ -87,7 +88,15 @@ def kernel(spec, name=None, **options):
             disp.disable_compile()
             return disp                  # called again with the arguments: they match sig, or TypeError
 
+        call_template = disp.get_call_template
+
+        def typed_call(args, kws):       # Numba's hook for a call from another kernel: sig too, not the caller's
+            if disp._can_compile:        # types (a literal 0 for an int64 would make a second version)
+                first_call()
+            return call_template(args, kws)
+
         disp._compile_for_args = first_call
+        disp.get_call_template = typed_call
         KERNELS.append((f"{func.__module__.rsplit('.', 1)[-1]}.{func.__qualname__}", disp, sig))
         return disp
     return wrap

@@ -310,8 +310,8 @@ if NUMBA is not None:
     # Numba types an inline="always" callee again at every call site: most of the compile time was that.
     # The vectorised loops (shared_kernel, ik_kernel) and ik_one (the single call) take these two inlined,
     # for SIMD and for the microseconds of one call; the other scalar kernels (n links, eps sets, nearest)
-    # call them as functions compiled once (no slower: benchmarks/bench_compile.py's docstring). vmath's
-    # functions and the small ones above are plain functions that LLVM inlines (the same SIMD loop).
+    # call them as functions compiled once (timed no slower, within noise: redundancy_map, nearest, n links).
+    # vmath's functions, kernel_consts, lateral and radial are plain functions LLVM inlines (the same SIMD loop).
     shared_terms_inlined = NUMBA.njit(inline="always", **_jit)(renamed(shared_terms, "shared_terms_inlined"))
     base_pair_inlined = NUMBA.njit(inline="always", **_jit)(renamed(base_pair, "base_pair_inlined"))
     shared_terms = NUMBA.njit(**_jit)(shared_terms)
