@@ -22,6 +22,7 @@ for a base transform of rotation R (a tilted yaw axis), ``(0, 0, 0)`` without gr
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 
@@ -143,7 +144,7 @@ def rnea_numpy(P, g, q, qd, qdd):
     C, Sn = np.cos(q), np.sin(q)
     store = []
     for k in range(B):
-        (w0, w1, w2, d0, d1, d2, a0, a1, a2, F0, F1, F2, N0, N1, N2) = _body_forward(
+        (w0, w1, w2, d0, d1, d2, a0, a1, a2, F0, F1, F2, N0, N1, N2) = _PYTHON["_body_forward"](
             P, k, C[:, k], Sn[:, k], qd[:, k], qdd[:, k], w0, w1, w2, d0, d1, d2, a0, a1, a2)
         store.append((F0, F1, F2, N0, N1, N2))
     out = np.empty((N, B))
@@ -151,10 +152,16 @@ def rnea_numpy(P, g, q, qd, qdd):
     for k in range(B - 1, -1, -1):
         has = k < B - 1
         cn, sn = (C[:, k + 1], Sn[:, k + 1]) if has else (1.0, 0.0)
-        f0, f1, f2, n0, n1, n2 = _body_backward(P, k, *store[k], f0, f1, f2, n0, n1, n2, cn, sn, has)
+        f0, f1, f2, n0, n1, n2 = _PYTHON["_body_backward"](P, k, *store[k], f0, f1, f2, n0, n1, n2, cn, sn, has)
         out[:, k] = n2 if k == 0 else -n1
     return out
 
+
+#: The twin's own (Python) helpers: the block below rebinds the module's names to compiled versions, which the
+#: twin would otherwise call with arrays (compiling array versions of them at its first call, ~16 s of CPU).
+_PYTHON = {name: globals()[name] for name in ("_cross", "_inertia_mul", "_rot_t", "_rot")}
+_PYTHON.update({f.__name__: types.FunctionType(f.__code__, {**globals(), **_PYTHON}, f.__name__)
+                for f in (_body_forward, _body_backward)})
 
 rnea_serial = rnea_parallel = None
 CHUNKS = 8
