@@ -325,7 +325,8 @@ def _link_clearance(arm, q, scene, t):
 def self_movers(n) -> np.ndarray:
     """(P + n, 1 + n): which capsules each self-clearance entry (:func:`redkin.obstacles.self_names` order) moves
     with: both capsules of a pair (their distance changes by at most the sum of their motions), one link over the
-    floor (a fixed plane). The column moves only with a lateral offset (:func:`motion_radii`, its row).
+    floor (a fixed plane). The column moves only with a radial or lateral offset (its offset C-A turns with
+    q1: :func:`motion_radii`, its row).
 
     Examples
     --------
