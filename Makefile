@@ -2,7 +2,7 @@
 PY      := .venv/bin/python
 STAMP   := .venv/.installed
 OUT     ?= out
-PYTEST_ARGS ?=
+PYTEST_ARGS ?= -n 2 --dist loadgroup
 EXTRAS  := fast,sim,hardware,urdf,viewer,study,motion,docs,test
 
 .PHONY: run test bench screenshots docs dist clean
@@ -19,7 +19,8 @@ run: $(STAMP)
 
 # mypy (every module of the package, [tool.mypy] in pyproject.toml; ~15 s of CPU cold) runs beside pytest, on the
 # core pytest leaves idle; its output is printed after pytest's, and either one failing fails the target.
-# PYTEST_ARGS="-n 2 --dist loadgroup": two pytest-xdist workers (the browser tests share one: xdist_group "browser").
+# pytest runs in two pytest-xdist workers by default (the browser tests share one: xdist_group "browser");
+# PYTEST_ARGS= (empty) runs it serially, PYTEST_ARGS="-x tests/planning" narrows it.
 test: $(STAMP)
 	.venv/bin/lint-imports
 	@log=$$(mktemp); .venv/bin/mypy >"$$log" 2>&1 & pid=$$!; \

@@ -121,7 +121,9 @@ def test_the_kernels_slope_is_the_derivative_of_the_distance(name):
     assert checked >= 10
 
 
-def _agree(arm, P, S, norm, **kw):
+def _agree(arm, P, S, norm, folded=False, **kw):
+    """The kernel and the twin agree; ``folded``: the targets are within 1e-3 rad of a fully folded elbow, where
+    docs/redundancy.md states no gap bound (its "second known limit"): there only soundness is checked."""
     a = ik_nearest(arm, P, S, norm=norm, **kw)
     b = ik_nearest(arm, P, S, norm=norm, _twin=True, **kw)
     np.testing.assert_array_equal(a.ok, b.ok)
@@ -132,7 +134,8 @@ def _agree(arm, P, S, norm, **kw):
     assert np.all(b.distance[f] - b.gap[f] <= a.distance[f] + tol), np.max(b.distance[f] - b.gap[f] - a.distance[f])
     # within the stated bound, or (a feasible set narrower than ~1e-5 rad at a fully stretched elbow, where the
     # first-order bound's PAD of 1e-7 rad is all that applies; the twin too, see docs/redundancy.md) no worse
-    assert np.all(a.gap[f] <= np.maximum(GAP[norm], 1.01 * b.gap[f])), np.nanmax(a.gap)
+    if not folded:
+        assert np.all(a.gap[f] <= np.maximum(GAP[norm], 1.01 * b.gap[f])), np.nanmax(a.gap)
     np.testing.assert_allclose(ref_position(arm, a.q[f]), np.broadcast_to(P, S.shape[:-1] + (3,))[f], atol=1e-9)
     np.testing.assert_array_equal(a.status[~f], b.status[~f])
     return a, b
@@ -179,7 +182,8 @@ def test_the_kernel_agrees_at_the_reach_boundary(name, q, q3, s, norm, er):
     lo, hi = arm.limits[:, 0], arm.limits[:, 1]
     q = np.clip(np.array(q), lo, hi)
     q[2] = np.clip(q3, lo[2], hi[2])
-    _agree(arm, arm.position(q)[None], np.array(s)[None], norm, eps_range=er)
+    folded = abs(abs(q[2]) - PI) < 1e-3                  # no stated gap bound there (docs/redundancy.md)
+    _agree(arm, arm.position(q)[None], np.array(s)[None], norm, folded=folded, eps_range=er)
 
 
 def _scan_sets(arm, p, s, norm, n=4001):

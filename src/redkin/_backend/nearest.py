@@ -678,7 +678,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             top -= 1
             a0, b0, Da, Db, k, i = sa[top], sb[top], sda[top], sdb[top], sk[top], si[top]
             Ga, Gb = sga[top], sgb[top]
-            cut = U - (1e-30 + 1e-12 * U)
+            cut = U - (1e-30 + 1e-12 * (U if U < INF else 0.0))    # no incumbent yet (U = inf): every cell kept
             lb, spread = cell_bound(a0, b0, Da, Db, Ga, Gb, v1p if k < 2 else v1m, 1.0 if k % 2 == 0 else -1.0,
                                     RB[k // 2], TB[k // 2], MB[k // 2], nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max,
                                     lo, hi, cut)

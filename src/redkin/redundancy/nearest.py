@@ -643,7 +643,7 @@ def _search(arm, P, S, w, norm, ks, restrict, H1, H2):
         for _ in range(_ROUNDS):
             LB, spread = prob.lower_bound(tgt, br, a, b, Da, Db, q1[tgt, br])
             U = best[0][tgt]
-            keep = LB < U - (1e-30 + 1e-12 * U)
+            keep = LB < U - (1e-30 + 1e-12 * np.where(U < np.inf, U, 0.0))     # no incumbent (U = inf): kept
             # a cell is small enough when it is STOP wide in eps AND its q2, q3 ranges are STOP wide too: next to
             # a stretched or folded elbow q3 ~ sqrt(eps - e0), so a STOP-wide cell still spans ~sqrt(STOP) in q3
             # there and its first-order bound is that loose; such cells are halved further (down to FLOOR)
