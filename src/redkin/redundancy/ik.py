@@ -68,6 +68,7 @@ def ik(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, base: int | _E
     for name, v in (("base", base), ("elbow", elbow)):
         if v is not EITHER and (isinstance(v, bool) or v not in (1, -1)):
             raise ValueError(f"{name} must be +1 or -1, got {v!r}")
-    branches = [b for b in BRANCHES if (base is EITHER or b[0] == base) and (elbow is EITHER or b[1] == elbow)]
+    branches = "all" if base is EITHER and elbow is EITHER else \
+        [b for b in BRANCHES if (base is EITHER or b[0] == base) and (elbow is EITHER or b[1] == elbow)]
     return ik_nearest(arm, p, q_seed, weights=weights, norm=norm, branches=branches,
                       eps_range=eps_range, q1_hint=q1_hint, q2_hint=q2_hint)

@@ -104,12 +104,13 @@ import numpy as np
 
 from .._numeric import as_joints, as_points, wrap
 from .._numeric.angles import TAU
+from .._backend import candidates as CK
 from .._backend import nearest as NK
 from .._numeric.intervals import EDGE, arc, intersect
 from .._typing import ArrayLike, Branch, IntArray
 from ..kinematics import inverse
 from ..models.arm import ArmModel
-from .ranges import eps_arcs, redundant_ranges
+from .ranges import _candidate_params, eps_arcs, redundant_ranges
 
 __all__ = ["NearestSolution", "ik_nearest", "branch_of", "NORMS", "CELL", "STOP", "FLOOR", "TOL", "PAD"]
 
@@ -505,6 +506,9 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
         raise ValueError(f"weights must be 4 finite values >= 0, got {weights!r}")
     ks = _allowed(branches)
     restrict = None if eps_range is None else arc(*eps_range)
+    compiled = NK.nearest_compiled is not None and not _twin
+    if compiled and P.shape == (3,) and S.shape == (4,) and q1_hint is None and q2_hint is None:
+        return _one(arm, P, S, w, norm, ks, restrict)
     shape = P.shape[:-1]
     if S.shape[:-1] != shape:
         try:
@@ -517,7 +521,6 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
     P = np.ascontiguousarray(P.reshape(N, 3))
     lim = arm.limits
     lo, hi, cont = _limits(arm)
-    compiled = NK.nearest_compiled is not None and not _twin
 
     def hint(v, j):
         if v is None:
@@ -542,13 +545,58 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
     q, found, status, eps, dist, gap, K = out
     if not found.all():                                   # why not: the seed's branch at the seed's eps
         for i in np.flatnonzero(~found):
-            bk = inverse.branch_index(branch_of(arm, S[i]))
-            bk = bk if bk in ks else ks[0]
-            b_, e_ = inverse.BRANCHES[bk]
-            status[i] = inverse.ik(arm, P[i], float(wrap(S[i, 1:].sum())), base=b_, elbow=e_,
-                                   q1_hint=H1[i], q2_hint=H2[i]).status
+            status[i] = _why_not(arm, P[i], S[i], H1[i], H2[i], ks)
     return NearestSolution(q.reshape(shape + (4,)), found.reshape(shape), status.reshape(shape),
                            eps.reshape(shape), dist.reshape(shape), gap.reshape(shape), K.reshape(shape), norm, w)
+
+
+def _one(arm, P, S, w, norm, ks, restrict):
+    """:func:`ik_nearest` of one target P (3,) and seed S (4,), default hints, compiled: the same steps and numbers
+    without the broadcasting and reshaping of a batch, and the exact eps sets by :func:`_arcs_one`."""
+    lo, hi, cont = _limits(arm)
+    S = np.array(S, dtype=float).reshape(1, 4)          # a copy: fit_seeds writes
+    H1, H2 = np.empty(1), np.empty(1)
+    NK.fit_seeds_compiled(S, lo, hi, cont, H1, H2, False, False)  # type: ignore[misc]
+    P = P.reshape(1, 3)
+    q, found, status, eps, dist, gap, K = _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, _arcs_one)
+    if not found[0]:
+        status[0] = _why_not(arm, P[0], S[0], H1[0], H2[0], ks)
+    e = ()
+    return NearestSolution(q.reshape(4), found.reshape(e), status.reshape(e), eps.reshape(e), dist.reshape(e),
+                           gap.reshape(e), K.reshape(e), norm, w)
+
+
+def _arcs_one(arm, P, H1):
+    """:func:`redkin.redundancy.ranges.eps_arcs` of one target P (1, 3), H1 (1,): the fused kernel called with the
+    arm's constants kept once per arm (the same call, the same numbers)."""
+    rho2, alpha, delta2 = _candidate_params(arm, False)   # (cached per arm; raises for n != 3)
+    if CK._range_serial is None:
+        return eps_arcs(arm, P, H1)
+    e = _ARCS.get(id(arm))
+    if e is None or e[0] is not arm:
+        if len(_ARCS) > 64:
+            _ARCS.clear()
+        ca, sa = (np.ascontiguousarray(v) for v in (np.cos(alpha), np.sin(alpha)))
+        k = 2 * rho2.size + 2 + 2 * alpha.size + 4 * delta2.size
+        e = (arm, float(arm.default_hints[1]), np.ascontiguousarray(arm.packed, dtype=float), ca, sa, k)
+        _ARCS[id(arm)] = e                        # holds the arm, so its id is not reused while cached
+    _, h2, geo, ca, sa, k = e
+    size = 2 * k
+    lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
+    ok = np.empty((size, 2), dtype=np.bool_)
+    m = CK._range_serial(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), H1, h2, geo, rho2, ca, sa,
+                         delta2, False, np.empty((1, 2, k)), lo, hi, rows, ok)
+    return lo[:m], hi[:m], rows[:m], ok[:m]
+
+
+_ARCS: dict = {}
+
+
+def _why_not(arm, p, s, h1, h2, ks):
+    """The status of an unreachable target p (3,): the IK's on the seed s's branch (if allowed) at the seed's eps."""
+    bk = inverse.branch_index(branch_of(arm, s))
+    b_, e_ = inverse.BRANCHES[bk if bk in ks else ks[0]]
+    return inverse.ik(arm, p, float(wrap(s[1:].sum())), base=b_, elbow=e_, q1_hint=h1, q2_hint=h2).status
 
 
 _ONES = np.ones(4)
@@ -582,11 +630,12 @@ def _padded_limits(arm):
     return e[4], e[5]
 
 
-def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2):
-    """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`): the same tuple."""
+def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, arcs=eps_arcs):
+    """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`): the same tuple;
+    ``arcs`` the function giving the exact eps sets (:func:`eps_arcs`; :func:`_arcs_one` for one target)."""
     N = P.shape[0]
     H1 = np.ascontiguousarray(H1, dtype=float)
-    alo, ahi, rows, aok = eps_arcs(arm, P, H1)
+    alo, ahi, rows, aok = arcs(arm, P, H1)
     _, _, cont = _limits(arm)
     llo, lhi = _padded_limits(arm)
     allowed = _ALLOWED_ALL if len(ks) == 4 else np.array([k in ks for k in range(4)])
