@@ -14,7 +14,7 @@ import pytest
 import redkin
 from redkin._backend import COMPILED
 from redkin._backend import candidates as C
-from redkin.redundancy.ranges import _candidate_params
+from redkin.redundancy.ranges import candidate_params
 
 PI, TAU = math.pi, 2 * math.pi
 needs_numba = pytest.mark.skipif(not COMPILED, reason="Numba kernels not in use: the comparison would be NumPy "
@@ -30,7 +30,7 @@ def targets(n, seed):
 
 
 def run(arm, pts, full, twin=False):
-    args = (pts, arm.base_height, *arm.links, *_candidate_params(arm, full), full)
+    args = (pts, arm.base_height, *arm.links, *candidate_params(arm, full), full)
     return (C.candidates_numpy if twin else C.candidates)(*args)
 
 
@@ -42,7 +42,7 @@ def residuals(arm, P, cand, full):
     eps = the direction of AD or its opposite; and with ``full`` (e) A, B, D aligned: (b) with
     alpha = the direction of AD or its opposite."""
     l1, (l2, l3, l4) = arm.base_height, arm.links
-    rho2, alpha, delta2 = _candidate_params(arm, full)
+    rho2, alpha, delta2 = candidate_params(arm, full)
     out = np.full(cand.shape, np.inf)
     r = np.hypot(P[:, 0], P[:, 1])
     for b, sb in enumerate((1.0, -1.0)):

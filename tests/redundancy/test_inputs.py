@@ -113,7 +113,7 @@ def test_fused_pass_equals_the_numpy_pipeline(monkeypatch, rng):
 
     Their candidate ends agree to rounding (the two candidate kernels evaluate the closed forms in different
     orders), so arcs of length ~1e-16 may appear in one and not the other: the merged sets are compared."""
-    if C._range_serial is None:
+    if C.range_serial is None:
         pytest.skip("no compiled kernel: the NumPy pipeline is the only one")
     from redkin.redundancy.ranges import _batch_sets
     for arm in (redkin.powercube(), redkin.powercube("lwa"),
@@ -122,7 +122,7 @@ def test_fused_pass_equals_the_numpy_pipeline(monkeypatch, rng):
         H = rng.uniform(-3, 3, P.shape[0])
         fast = eps_arcs(arm, P, H)
         with monkeypatch.context() as m:
-            m.setattr(C, "_range_serial", None)
+            m.setattr(C, "range_serial", None)
             m.setattr(C, "_cand_serial", None)
             m.setattr(C, "_arc_compiled", None)
             m.setattr(C._ik, "ik_serial", None)

@@ -285,7 +285,10 @@ def _check(arm, p, s, norm, folded=False):
         hint = float(np.clip(s[0], arm.limits[0, 0], arm.limits[0, 1]))
         sets = redkin.redundant_range(arm, p, q1_hint=hint).sets
         tiny = sum(b - a for iv in sets for a, b in iv) < 1e-5
-        assert float(sol.gap) <= (1e-6 if tiny else GAP[norm]), (norm, float(sol.gap), tiny)
+        # next to a stretched elbow (|q3| < FOLDED) the sets are narrow without being tiny: the first-order
+        # bound's pad sets the gap there too (1.7e-7 rad at q3 = -1e-4 on sets 1.7e-4 rad wide; docs/redundancy.md)
+        near = abs(math.remainder(float(sol.q[2]), 2 * math.pi)) < FOLDED
+        assert float(sol.gap) <= (1e-6 if tiny or near else GAP[norm]), (norm, float(sol.gap), tiny, near)
     np.testing.assert_allclose(arm.position(sol.q), p, atol=1e-9)
 
 

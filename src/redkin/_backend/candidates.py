@@ -230,7 +230,7 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
 
 
 prange: Any = range                 # numba.prange where compiled
-_cand_serial = _cand_parallel = _arc_compiled = _range_serial = None
+_cand_serial = _cand_parallel = _arc_compiled = range_serial = None
 if NUMBA is not None:
     _jit = dict(cache=True, nogil=True)
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
@@ -240,7 +240,7 @@ if NUMBA is not None:
     prange = NUMBA.prange
     _cand_parallel = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w", parallel=True, **_jit)(_cand_chunked)
     _arc_compiled = kernel("d3 d1w d1w q1w", **_jit)(_arc_kernel)
-    _range_serial = kernel("d2 d1 d d1 d1 d1 d1 d1 ? d3w d1w d1w q1w ?2w", error_model="numpy", **_jit)(_range_kernel)
+    range_serial = kernel("d2 d1 d d1 d1 d1 d1 d1 ? d3w d1w d1w q1w ?2w", error_model="numpy", **_jit)(_range_kernel)
 
 
 def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0, a=0.0):
@@ -314,7 +314,7 @@ def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
     kernels or their NumPy twins): the same numbers.
     """
     n = P.shape[0]
-    if _range_serial is not None and n <= FUSED_MAX:
+    if range_serial is not None and n <= FUSED_MAX:
         k = 2 * rho2.size + 2 + 2 * alpha.size + (4 if full else 0) + 4 * delta2.size
         C = np.empty((n, 2, k))
         size = 2 * n * k
@@ -322,7 +322,7 @@ def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
         ok = np.empty((size, 2), dtype=np.bool_)
         c = np.ascontiguousarray                             # the kernels' one layout (no copy if already so)
         ca, sa = _trig(alpha)
-        m = _range_serial(c(P, dtype=float), c(H1, dtype=float), float(h2), c(geo, dtype=float), c(rho2, dtype=float),
+        m = range_serial(c(P, dtype=float), c(H1, dtype=float), float(h2), c(geo, dtype=float), c(rho2, dtype=float),
                           ca, sa, c(delta2, dtype=float), bool(full), C, lo, hi, rows, ok)
         return lo[:m], hi[:m], rows[:m], ok[:m]
     c = np.sort(candidates(P, geo[0], geo[1], geo[2], geo[3], rho2, alpha, delta2, full, _ik.lateral(geo, 12),

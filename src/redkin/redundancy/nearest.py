@@ -110,7 +110,7 @@ from .._numeric.intervals import EDGE, arc, intersect
 from .._typing import ArrayLike, Branch, IntArray
 from ..kinematics import inverse
 from ..models.arm import ArmModel
-from .ranges import _candidate_params, eps_arcs, redundant_ranges
+from .ranges import candidate_params, eps_arcs, redundant_ranges
 
 __all__ = ["NearestSolution", "ik_nearest", "branch_of", "NORMS", "CELL", "STOP", "FLOOR", "TOL", "PAD"]
 
@@ -569,8 +569,8 @@ def _one(arm, P, S, w, norm, ks, restrict):
 def _arcs_one(arm, P, H1):
     """:func:`redkin.redundancy.ranges.eps_arcs` of one target P (1, 3), H1 (1,): the fused kernel called with the
     arm's constants kept once per arm (the same call, the same numbers)."""
-    rho2, alpha, delta2 = _candidate_params(arm, False)   # (cached per arm; raises for n != 3)
-    if CK._range_serial is None:
+    rho2, alpha, delta2 = candidate_params(arm, False)   # (cached per arm; raises for n != 3)
+    if CK.range_serial is None:
         return eps_arcs(arm, P, H1)
     e = _ARCS.get(id(arm))
     if e is None or e[0] is not arm:
@@ -584,7 +584,7 @@ def _arcs_one(arm, P, H1):
     size = 2 * k
     lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
     ok = np.empty((size, 2), dtype=np.bool_)
-    m = CK._range_serial(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), H1, h2, geo, rho2, ca, sa,
+    m = CK.range_serial(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), H1, h2, geo, rho2, ca, sa,
                          delta2, False, np.empty((1, 2, k)), lo, hi, rows, ok)
     return lo[:m], hi[:m], rows[:m], ok[:m]
 

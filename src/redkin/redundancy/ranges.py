@@ -78,7 +78,7 @@ _CHUNK = 16384      # targets per vectorised block in the batch functions
 # ---------------------------------------------------------------------------------------------
 # closed-form candidate ends (kernels in redkin._backend.candidates)
 # ---------------------------------------------------------------------------------------------
-def _candidate_params(arm, full) -> tuple[FloatArray, FloatArray, FloatArray]:
+def candidate_params(arm: ArmModel, full: bool) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The constants of the candidate equations: rho2 (|AC|^2), alpha (q2), delta2 (|BD|^2).
 
     They depend on the arm alone; the last few arms' are kept (an arm is immutable).
@@ -120,7 +120,7 @@ def candidate_ends(arm, P, full):
     ``full=False``: only where validity can change. ``full=True`` adds every point
     where a joint value can be stationary or jump (for :func:`joint_ranges`).
     """
-    rho2, alpha, delta2 = _candidate_params(arm, full)
+    rho2, alpha, delta2 = candidate_params(arm, full)
     return C.candidates(inverse.to_base(arm, P), arm.base_height, *arm.links, rho2, alpha, delta2, full,
                         arm.lateral_offset, arm.radial_offset)
 
@@ -135,7 +135,7 @@ def eps_arcs(arm, P, q1, full=False) -> tuple[FloatArray, FloatArray, IntArray, 
     ok (M, 2) [arc, elbow index], the ``ik_all`` validity of the branches of that
     base at the arc's midpoint.
     """
-    return C.range_arcs(inverse.to_base(arm, P), q1, arm.default_hints[1], arm.packed, *_candidate_params(arm, full),
+    return C.range_arcs(inverse.to_base(arm, P), q1, arm.default_hints[1], arm.packed, *candidate_params(arm, full),
                         full)
 
 

@@ -23,7 +23,10 @@ import math
 
 import numpy as np
 
+from ..obstacles.capsules import column_top
+
 __all__ = ["link_radii", "capsule_mesh", "segment_frame", "quat_from_z", "arm_segments"]
+
 
 def link_radii(arm) -> tuple:
     """The radii (m) the viewer draws the column and the links with: the arm's capsule radii ``arm.link_radii``.
@@ -142,10 +145,9 @@ def arm_segments(arm, points):
     Returns
     -------
     ndarray, (..., n + 2, 2, 3)
-        m; segment 0 the column from the base origin O up the yaw axis by l1 to the point O' level with the
-        shoulder A (``O' = O + ((A - O) . z) z``, z the yaw axis, the base transform's third column), segment 1
-        the offset O'-A (length ``hypot(a, d)``: zero on an arm without radial or lateral offset), then the
-        links A-B, B-C, ..., C-D. The column stands still; the offset turns with q1.
+        m; segment 0 the column from the base origin O up the yaw axis by l1 to its top C
+        (:func:`redkin.obstacles.capsules.column_top`: the collision model's), segment 1 the offset C-A
+        (length ``hypot(a, d)``: zero on an arm without radial or lateral offset), then the links A-B, B-C, ..., C-D. The column stands still; the offset turns with q1.
 
     Examples
     --------
@@ -156,8 +158,6 @@ def arm_segments(arm, points):
     [[[0.0, 0.0, 0.0], [0.0, 0.0, 0.3]], [[0.0, 0.0, 0.3], [0.03, 0.0, 0.3]]]
     """
     P = np.asarray(points, dtype=float)
-    z = np.array([0.0, 0.0, 1.0]) if arm.base_transform is None else np.asarray(arm.base_transform)[:3, 2]
-    O, A = P[..., 0, :], P[..., 1, :]
-    top = O + np.einsum("...i,i->...", A - O, z)[..., None] * z
-    ends = np.concatenate([O[..., None, :], top[..., None, :], P[..., 1:, :]], axis=-2)
+    top = np.broadcast_to(column_top(arm), P[..., :1, :].shape)
+    ends = np.concatenate([P[..., :1, :], top, P[..., 1:, :]], axis=-2)
     return np.stack([ends[..., :-1, :], ends[..., 1:, :]], axis=-2)
