@@ -18,6 +18,9 @@ import redkin
 
 ROOT = Path(__file__).resolve().parents[1]
 pytest.importorskip("build")
+#: One xdist worker builds the package (the module fixture): setuptools writes its release tree
+#: (redkin-0.1.0/) and src/redkin.egg-info in the checkout, so two builds at once break each other.
+pytestmark = pytest.mark.xdist_group("package")
 
 
 @pytest.fixture(scope="module")
