@@ -432,12 +432,8 @@ def _golden(prob, tgt, br, a, b, iterations=24):
     return e, np.minimum(fc, fd)
 
 
-_ALL = list(inverse.BRANCHES)
-
-
 def _allowed(branches) -> list[int]:
-    if branches is None or (isinstance(branches, str) and branches == "all") or (
-            isinstance(branches, list) and branches == _ALL):          # (arm.ik's list of all four)
+    if branches is None or (isinstance(branches, str) and branches == "all"):
         return list(range(4))
     if isinstance(branches, (int, np.integer)) or (isinstance(branches, tuple) and len(branches) == 2
                                                    and all(isinstance(v, (int, np.integer)) for v in branches)
