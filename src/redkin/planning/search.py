@@ -222,7 +222,7 @@ class PhiSets:
                  ranges: Sequence[tuple[float, float] | None], G: int,
                  self_collision: object = False, torque: tuple | None = None):
         self.self_collision = self_collision
-        self._free: dict = {}
+        self._unavoidable: dict = {}                    # sample -> no grid point is self-collision free
         self.arm, self.points, self.branch = arm, np.asarray(points, dtype=float), inverse.parse_branch(branch)
         #: None, or eq. (47)'s bound ``(around, dt, scale, exempt)``: the end points (3, N, 3) m at t - dt, t,
         #: t + dt, and phi is feasible only where its held-phi torque is within ``scale * arm.torque_limits``,
@@ -257,7 +257,8 @@ class PhiSets:
         around, dt, scale, _ = self.torque
         out = PhiSets(self.arm, self.points, self.branch, self.ranges, self.G, self.self_collision,
                       (around, dt, scale, np.asarray(where)))
-        for mine, theirs in ((self._cache, out._cache), (self._plain_grid, out._plain_grid), (self._free, out._free)):
+        for mine, theirs in ((self._cache, out._cache), (self._plain_grid, out._plain_grid),
+                             (self._unavoidable, out._unavoidable)):
             theirs.update({i: v for i, v in mine.items() if not where[i]})
         return out
 
@@ -293,7 +294,7 @@ class PhiSets:
     def unavoidable(self, i: int | np.integer) -> bool:
         """With ``self_collision``: every feasible grid point of sample ``i`` self-collides (or none is feasible)."""
         self._grid_ok(i)
-        return self._free.get(i, True)
+        return self._unavoidable.get(i, True)
 
     def soft(self, i: int | np.integer) -> bool:
         """Whether the self-collision cut is in force at sample ``i`` (asked for, and not :meth:`unavoidable`)."""
@@ -321,8 +322,8 @@ class PhiSets:
             cut = plain
             if self.self_collision is not False:
                 free = self._self_free(plain, q) if plain.any() else plain
-                self._free[i] = not free.any()
-                cut = plain if self._free[i] else free
+                self._unavoidable[i] = not free.any()
+                cut = plain if self._unavoidable[i] else free
             self._plain_grid[i], self._cache[i] = plain, cut
         return self._cache[i]
 
