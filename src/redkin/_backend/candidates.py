@@ -232,7 +232,7 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
 prange: Any = range                 # numba.prange where compiled
 _cand_serial = _cand_parallel = _arc_compiled = range_serial = None
 if NUMBA is not None:
-    _jit = dict(cache=True, nogil=True)
+    _jit = dict(cache=True, nogil=True, forceinline=False)
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
     _cand_wrap = NUMBA.njit(**_jit)(_cand_wrap)
     _cand_elbow = NUMBA.njit(**_jit)(_cand_elbow)

@@ -257,7 +257,7 @@ def _self_kernel(pts, radii, floor, pairs, out):
 
 
 if NUMBA is not None:
-    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     _clip01, _pt_seg, _seg_seg, _out2, _seg_box = (NUMBA.njit(inline="always", **_jit)(f) if f is not _seg_box
                                                   else NUMBA.njit(**_jit)(f)
                                                   for f in (_clip01, _pt_seg, _seg_seg, _out2, _seg_box))

@@ -303,23 +303,25 @@ prange: Any = range                 # numba.prange where compiled
 ik_serial = ik_parallel = None   # (set when Numba is present)
 _base_points = None
 if NUMBA is not None:
-    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
+    _inline = dict(_jit, forceinline=True)   # LLVM inlines it; Numba types it once
     kernel_consts, lateral, radial = (NUMBA.njit(**_jit)(f) for f in (kernel_consts, lateral, radial))
     fit_limit, eps_terms, _elbow_pair, _fit_branch = (
         NUMBA.njit(inline="always", **_jit)(f) for f in (fit_limit, eps_terms, _elbow_pair, _fit_branch))
     # Numba types an inline="always" callee again at every call site: most of the compile time was that.
-    # The vectorised loops (shared_kernel, ik_kernel) and ik_one (the single call) take these two inlined,
+    # The vectorised loops (shared_kernel, ik_kernel) and ik_one (the single call) take these two inlined by LLVM
+    # (forceinline: typed once, LLVM's alwaysinline; the same SIMD loop and the same floats, bit for bit),
     # for SIMD and for the microseconds of one call; the other scalar kernels (n links, eps sets, nearest)
     # call them as functions compiled once (timed no slower, within noise: redundancy_map, nearest, n links).
     # vmath's functions, kernel_consts, lateral and radial are plain functions LLVM inlines (the same SIMD loop).
-    shared_terms_inlined = NUMBA.njit(inline="always", **_jit)(renamed(shared_terms, "shared_terms_inlined"))
-    base_pair_inlined = NUMBA.njit(inline="always", **_jit)(renamed(base_pair, "base_pair_inlined"))
+    shared_terms_inlined = NUMBA.njit(**_inline)(renamed(shared_terms, "shared_terms_inlined"))
+    base_pair_inlined = NUMBA.njit(**_inline)(renamed(base_pair, "base_pair_inlined"))
     shared_terms = NUMBA.njit(**_jit)(shared_terms)
     base_pair = NUMBA.njit(**_jit)(base_pair)
     shared_kernel = NUMBA.njit(**_jit)(shared_kernel)
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
-    shared_rows = NUMBA.njit(inline="always", **_jit)(shared_rows)
-    both_bases = NUMBA.njit(inline="always", **_jit)(both_bases)
+    shared_rows = NUMBA.njit(**_inline)(shared_rows)
+    both_bases = NUMBA.njit(**_inline)(both_bases)
     ik_one = kernel("d d d d d d d1 q d2w B1w ?1w", **_jit)(ik_one)
     ik_serial = kernel("d2 d1 d1 d1 d1 d3w B2w q", **_jit)(ik_both_bases)
     prange = NUMBA.prange

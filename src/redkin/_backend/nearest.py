@@ -832,7 +832,7 @@ def _add(ilo, ihi, ik_, ni, a, b, k, restrict):
 
 nearest_compiled = fit_seeds_compiled = None
 if NUMBA is not None:
-    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range, curvature, _tangent_bound,
      cell_bound, _measure, _bound, _add, _root, _polish, _base_term) = (
         NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range,

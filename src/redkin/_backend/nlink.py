@@ -114,7 +114,7 @@ def nlink_chunks(P, PHI, H1, H2, geo, geo3, O, ST, nchunks):
 prange: Any = range                 # numba.prange where compiled
 _serial = _parallel = None
 if NUMBA is not None:
-    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     peel_rows = NUMBA.njit(**_jit)(peel_rows)
     merge_rows = NUMBA.njit(**_jit)(merge_rows)
     _serial = kernel("d2 d2 d1 d1 d1 d1 d3w H2w q", **_jit)(nlink_chunks)

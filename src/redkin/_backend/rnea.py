@@ -166,7 +166,7 @@ _PYTHON.update({f.__name__: types.FunctionType(f.__code__, {**globals(), **_PYTH
 rnea_serial = rnea_parallel = None
 CHUNKS = 8
 if NUMBA is not None:
-    _jit = dict(cache=True, nogil=True, error_model="numpy")
+    _jit = dict(cache=True, nogil=True, error_model="numpy", forceinline=False)
     _cross = NUMBA.njit(inline="always", **_jit)(_cross)
     _inertia_mul = NUMBA.njit(inline="always", **_jit)(_inertia_mul)
     _rot_t = NUMBA.njit(inline="always", **_jit)(_rot_t)

@@ -103,6 +103,6 @@ def cos_sin_wrapped(w):
 
 
 if NUMBA is not None:
-    _jit = NUMBA.njit(cache=True, error_model="numpy")
+    _jit = NUMBA.njit(cache=True, error_model="numpy", forceinline=False)
     atan_ratio, atan2, acos, wrap, cos_sin_wrapped = (_jit(f) for f in (atan_ratio, atan2, acos, wrap, cos_sin_wrapped))
     cos_sin = _jit(cos_sin)
