@@ -52,3 +52,79 @@ def test_diverging_or_oversized_runs_exit_2_with_one_line_and_no_files(capfd, tm
         lines = err.splitlines()
         assert len(lines) == 1 and lines[0].startswith("redkin: error: ") and words in lines[0], (args, err)
         assert list(tmp_path.iterdir()) == [], (args, list(tmp_path.iterdir()))
+
+
+# -- redkin simulate FILE: a trajectory redkin track wrote ------------------------------------------------------
+
+import pytest                                                                    # noqa: E402
+
+import redkin                                                                    # noqa: E402
+from redkin import paths                                                         # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def track_files(tmp_path_factory):
+    """q.csv of ``redkin track eq44 --retime --no-self-collision`` (every flag 1), of ``redkin track eq43`` (speed
+    and acceleration flags 0) and a Trajectory.to_json file of the retimed eq. (44)."""
+    d = tmp_path_factory.mktemp("tracks")
+    assert run(["track", "eq44", "--retime", "--no-self-collision", "--no-animation", "--out", str(d / "ok")]) == 0
+    assert run(["track", "eq43", "--no-animation", "--out", str(d / "bad")]) == 3
+    tr = redkin.powercube().track(paths.eq44(), 0.01, "manipulability", self_collision=False, retime=True)
+    assert tr.ok.all()
+    tr.to_json(d / "eq44.json")
+    return {"csv": d / "ok" / "q.csv", "bad": d / "bad" / "q.csv", "json": d / "eq44.json"}
+
+
+def test_simulate_file(capsys, tmp_path, track_files):
+    code, out, err = cli(capsys, "simulate", str(track_files["csv"]), "--duration", "0.5")
+    assert code == 0, err
+    assert out.startswith("q.csv, computed-torque: end-point error max") and "saturated 0, 0, 0, 0 s" in out
+    out_dir = tmp_path / "S"
+    code, out, err = cli(capsys, "simulate", str(track_files["json"]), "--duration", "0.5", "--frames", "2",
+                         "--controller", "pd", "--gravity-comp", "--out", str(out_dir), "--json")
+    assert code == 0, err
+    rep = json.loads(out)
+    assert rep["controller"] == "pd" and rep["duration"] == 0.5 and rep["error_max"] < 0.01
+    assert [f.split("/")[-1] for f in rep["files"]] == ["sim.csv", "arm.xml", "tau.png", "tracking.png", "sim.gif"]
+    for name in ("sim.csv", "arm.xml", "tau.png", "tracking.png", "sim.gif", "manifest.json"):
+        assert (out_dir / name).stat().st_size > 0
+    # the simulated reference is the file's own samples: the first simulated q is the file's first sample
+    first = [float(x) for x in (out_dir / "sim.csv").read_text().splitlines()[1].split(",")[1:5]]
+    q0 = redkin.Trajectory.from_json(track_files["json"]).q[0]
+    assert max(abs(a - b) for a, b in zip(first, q0)) < 1e-9
+
+
+def test_simulate_refuses_a_flagged_file_as_play_does(capfd, tmp_path, track_files):
+    """Exit 2 and play's one line (the flags named, the first sample), no output folder."""
+    bad = str(track_files["bad"])
+    code = run(["simulate", bad, "--out", str(tmp_path / "S")])
+    out, err = capfd.readouterr()
+    assert code == 2 and out == "" and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "ok_speed = 0" in err and "ok_accel = 0" in err and not (tmp_path / "S").exists()
+    code = run(["play", bad, "--sim"])
+    _, err_play = capfd.readouterr()
+    assert code == 2 and err_play.replace("Q_CSV", "FILE") == err
+
+
+def test_simulate_bad_files_exit_2_with_one_line_and_no_output(capfd, tmp_path, track_files):
+    good = track_files["csv"].read_text()
+    header, *rows = good.splitlines()
+    cases = {"missing.csv": None, "folder": "dir", "empty.csv": "", "header.csv": "a,b\n1,2\n",
+             "text.csv": header + "\n" + rows[0].replace(",", ",x", 1) + "\n",
+             "flag2.csv": "\n".join([header] + [r[:-1] + "2" for r in rows[:3]]) + "\n",
+             "garbage.json": "{not json", "other.json": '{"a": 1}', "list.json": "[1, 2]"}
+    for name, text in cases.items():
+        f = tmp_path / name
+        if text == "dir":
+            f.mkdir()
+        elif text is not None:
+            f.write_text(text)
+        out_dir = tmp_path / "S"
+        code = run(["simulate", str(f), "--out", str(out_dir)])
+        out, err = capfd.readouterr()
+        assert code == 2 and out == "", (name, code, out, err)
+        assert len(err.splitlines()) == 1 and err.startswith("redkin: error: ") and "Traceback" not in err, (name, err)
+        assert not out_dir.exists(), name
+    code = run(["simulate", str(track_files["csv"]), "--torque-limits"])
+    _, err = capfd.readouterr()
+    assert code == 2 and "--torque-limits" in err and len(err.splitlines()) == 1

@@ -1,10 +1,16 @@
-"""``redkin simulate``: track a path and run it in MuJoCo under PD or computed-torque control."""
+"""``redkin simulate``: run a trajectory in MuJoCo under PD or computed-torque control.
+
+The trajectory is eq. (43) or (44) tracked here, or a file ``redkin track`` wrote (q.csv, or a
+:meth:`Trajectory.to_json` file), refused where any ``ok``/``ok_*`` flag is 0 as ``redkin play`` refuses it.
+"""
 from __future__ import annotations
 
 import contextlib
+import os
 from pathlib import Path
 
 import click
+import numpy as np
 
 from ..planning import paths as P
 from .. import planning as T
@@ -13,8 +19,37 @@ from ..sim.simulate import MAX_FRAMES, check_work
 from .common import CTX, checkpoint, common_options, emit, main, output_dir, parse_floats, progress_bar
 
 
+#: The paths ``redkin simulate`` tracks itself; any other PATH is a trajectory file.
+PATHS = ("eq43", "eq44")
+
+
+def trajectory_file(file, arm):
+    """The :class:`Trajectory` in ``file`` (q.csv of ``arm``, or .json with its own arm), refused (one line)
+    where any ``ok``/``ok_*`` flag is 0: :func:`redkin.hardware.safety.check_flags` on the flags
+    :func:`redkin.cli.play.read_q_csv` reads, as ``redkin play`` does."""
+    from ..hardware import safety
+    from ..planning import Trajectory
+    from .play import read_q_csv
+    if os.path.isdir(file):
+        raise click.UsageError(f"FILE must be a trajectory file (q.csv or .json); {file!r} is a folder")
+    if not os.path.isfile(file):
+        raise click.UsageError(f"PATH must be {' or '.join(PATHS)} or a trajectory file (q.csv or .json); no file "
+                               f"{file!r}")
+    if file.lower().endswith(".json"):
+        try:
+            tr = Trajectory.from_json(file)
+        except (ValueError, KeyError, TypeError) as e:                   # JSON syntax, or not a trajectory
+            raise click.UsageError(f"FILE: {e}") from None
+        t, flags = tr.t, {"ok": tr.ok, **{f"ok_{k}": v for k, v in tr.flags.items()}}
+    else:
+        t, _, flags = read_q_csv(file, "FILE")
+        tr = None
+    safety.check_flags(t, {k: np.asarray(v, dtype=float) for k, v in flags.items()}, "FILE")
+    return Trajectory.from_csv(file, arm) if tr is None else tr
+
+
 @main.command("simulate", context_settings=CTX)
-@click.argument("path", type=click.Choice(["eq43", "eq44"]))
+@click.argument("path", metavar="PATH|FILE")
 @click.option("--controller", type=click.Choice(list(CONTROLLERS)), default="computed-torque", show_default=True)
 @click.option("--kp", default=str(DEFAULT_KP), show_default=True, help="Position gain (1/s^2; PD: N m/rad), >= 0.")
 @click.option("--kd", default=str(DEFAULT_KD), show_default=True, help="Velocity gain (1/s; PD: N m s/rad), >= 0.")
@@ -29,14 +64,29 @@ from .common import CTX, checkpoint, common_options, emit, main, output_dir, par
 @common_options
 def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, duration, torque_limits, frames, out,
                  units, arm, as_json):
-    """Track PATH (eq43 or eq44, manipulability policy) and run it in MuJoCo (SI units in every output)."""
+    """Run PATH (eq43 or eq44, tracked here with the manipulability policy) or FILE in MuJoCo (SI units in
+    every output).
+
+    FILE is a trajectory ``redkin track --out`` wrote (q.csv, for the --limits arm: the arm ``redkin play``
+    checks it against) or a ``Trajectory.to_json`` file (.json, the arm it holds). A file with any ok / ok_*
+    flag 0 is refused as ``redkin play`` refuses it (exit 2, one line). The outputs (--out) appear together
+    or not at all.
+    """
     kp_v, kd_v, rate_v, dt_v, pl_v = parse_floats([kp, kd, rate, dt, payload],
                                                   ["--kp", "--kd", "--rate", "--dt", "--payload"])
     dur = None if duration is None else parse_floats([duration], ["--duration"])[0]
-    pth = getattr(P, path)()
+    if path in PATHS:
+        pth, tr, name = getattr(P, path)(), None, path
+        length = pth.duration
+    else:
+        if torque_limits:
+            raise click.UsageError(f"--torque-limits chooses eps while tracking {' or '.join(PATHS)}; a FILE is "
+                                   f"tracked already")
+        tr = trajectory_file(path, arm)
+        arm, name, length = tr.arm, os.path.basename(path), float(tr.t[-1] - tr.t[0])
     if dt_v > 0 and (dur is None or dur > 0):              # the work bound, before any work (simulate checks the rest)
         try:
-            check_work(pth.duration if dur is None else dur, dt_v, len(arm.links) + 1, frames if out else 0)
+            check_work(length if dur is None else dur, dt_v, len(arm.links) + 1, frames if out else 0)
         except ValueError as e:
             raise click.UsageError(str(e).replace(" dt ", " --dt ").replace("a shorter duration",
                                                                             "a shorter --duration")) from None
@@ -45,8 +95,9 @@ def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, dura
         d = stack.enter_context(output_dir(out)) if out is not None else None
         bar, progress = progress_bar("simulate")
         stack.enter_context(bar)
-        progress("track")
-        tr = T.track(arm, pth, 0.01, "manipulability", torque_limits=torque_limits)
+        if tr is None:
+            progress("track")
+            tr = T.track(arm, pth, 0.01, "manipulability", torque_limits=torque_limits)
         progress("simulate")
         try:
             r = simulate(tr, controller, kp_v, kd_v, rate=rate_v, dt=dt_v, payload=pl_v, gravity_comp=gravity_comp,
@@ -64,15 +115,15 @@ def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, dura
             from ..sim.mjcf import to_mjcf
             with atomic_file(d / "arm.xml", "w") as fh:
                 fh.write(to_mjcf(r.arm))
-            save_figure(VD.plot_torques([tr], ["planned"], f"τ(t), {path}"), d / "tau.png")
-            save_figure(VD.plot_tracking([r], [controller], f"tracking {path}"), d / "tracking.png")
+            save_figure(VD.plot_torques([tr], ["planned"], f"τ(t), {name}"), d / "tau.png")
+            save_figure(VD.plot_tracking([r], [controller], f"tracking {name}"), d / "tracking.png")
             imgs = render_frames(r, frames=frames)
             rep["animation"] = "mujoco" if imgs is not None else "matplotlib (no OpenGL backend for MuJoCo)"
             VD.write_gif(imgs if imgs is not None else VD.plot_arm_frames(r, frames), d / "sim.gif")
             files = [str(Path(out) / n) for n in ("sim.csv", "arm.xml", "tau.png", "tracking.png", "sim.gif")]
         checkpoint()
     rep["files"] = files
-    text = (f"{path}, {controller}: end-point error max {rep['error_max'] * 1e3:.3g} mm, after 0.1 s "
+    text = (f"{name}, {controller}: end-point error max {rep['error_max'] * 1e3:.3g} mm, after 0.1 s "
             f"{rep['error_max_after_settle'] * 1e3:.3g} mm, RMS {rep['error_rms'] * 1e3:.3g} mm; peak |tau| "
             + ", ".join(f"{v:.3g}" for v in rep["peak_torque"]) + " N m; saturated "
             + ", ".join(f"{v:.3g}" for v in rep["saturated_time"]) + " s; real-time factor "

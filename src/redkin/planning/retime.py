@@ -51,9 +51,12 @@ How (what is toppra's and what is hand-written):
   own splines (:class:`Pieces`) and its own TOPP-RA run from rest to rest.
 * **Jerk** (``jerk=``; hand-written, as TOPP-RA is second order and has no jerk constraint): a post-pass.
   Each piece's clock is averaged over a moving window (continuous acceleration, jerk bounded by
-  2 max|s''| / w; :meth:`Retimed.s_of`), then slowed down uniformly until the written samples meet every
-  limit, the jerk checked by third finite differences of the written q. Not time-optimal in jerk: 1.28x
-  the jerk-free optimum on eq. (44) and 3.06x on eq. (43) at 2 rad/s^3 (docs/trajectory.md).
+  2 max|s''| / w; :meth:`Retimed.s_of`), then slowed down *locally* (a smooth time warp kappa(r), :func:`_warp_pass`)
+  where the written samples exceed a limit and sped up where they have room, iterating until every sample meets
+  every limit, the jerk checked by third finite differences of the written q. Not time-optimal in jerk, but
+  close: at 2 rad/s^3 (manipulability, ``torque_limits=True``, the presets' limits) eq. (43) takes 1.63x the
+  jerk-free TOPP-RA optimum (9.94 -> 16.21 s; the former uniform slow-down: 3.06x, 30.40 s) and eq. (44) 1.13x
+  (6.99 -> 7.92 s; was 1.28x, 8.97 s) (docs/trajectory.md).
   Point-to-point moves with a jerk limit are :func:`redkin.planning.timing.joint_move` with
   ``profile="jerk"`` (ruckig, time-optimal).
 """
@@ -94,8 +97,18 @@ _SLACK = 1e-9              # relative slack of the limit checks (rounding)
 #: samples around it: a corner (one-sided directions that differ), not a bend that finer samples would resolve.
 CORNER_ANGLE = 0.1
 #: The jerk post-pass's moving-average windows, in units of 2 max|qdd| / jerk (the window that bounds the jerk of
-#: the acceleration's switches alone); the shortest result is kept.
-JERK_WINDOWS = (0.25, 0.5, 1.0)
+#: the acceleration's switches alone); the shortest result (after its warp) is kept.
+JERK_WINDOWS = (0.35, 0.5, 0.7, 1.0)
+#: The jerk pass's local slow-down (:func:`_warp_pass`): its nodes per window, how far (nodes either side) a
+#: slow-down is spread, the most rounds, how many times it is relaxed where there is room, and the smallest
+#: kappa (a speed-up of the windowed clock, where every limit holds).
+WARP_NODES_PER_WINDOW = 2
+WARP_SPREAD = 1
+WARP_ROUNDS = 80
+WARP_RELAX = 8
+WARP_FLOOR = 0.5
+#: The power of a limit ratio that gives the slow-down that meets it (speed ~ 1/k, accel ~ 1/k^2, jerk ~ 1/k^3).
+_POWER = {"speed": 1.0, "accel": 0.5, "torque": 0.5, "jerk": 1.0 / 3.0}
 CORNER_RATIO = 5.0
 
 
@@ -428,7 +441,8 @@ class Retimed(PathFn):
     original samples and their original times from ``start`` (s): ``tau(s)`` is their
     not-a-knot cubic spline (PCHIP where that is not increasing at a sample), one per piece between the
     ``breaks`` (indices into ``sigma``: the stop points, :func:`stop_points`; none: one piece); ``window``
-    (s, 0 = none) the moving average of each piece's clock that bounds its jerk (:meth:`s_of`).
+    (s, 0 = none) the moving average of each piece's clock that bounds its jerk (:meth:`s_of`); ``warp``
+    (M,) or None the local slow-down kappa > 0 of that clock on M equally spaced times (:meth:`s_of`).
     """
 
     fn: object
@@ -441,9 +455,12 @@ class Retimed(PathFn):
     tau: np.ndarray | None = None
     breaks: tuple = ()
     window: float = 0.0
+    warp: np.ndarray | None = None
 
     def __post_init__(self):
-        for name in ("t", "s", "sd", "sigma", "tau"):
+        for name in ("t", "s", "sd", "sigma", "tau", "warp"):
+            if getattr(self, name) is None:
+                continue
             a = np.array(getattr(self, name), dtype=float)
             a.flags.writeable = False
             object.__setattr__(self, name, a)
@@ -473,12 +490,53 @@ class Retimed(PathFn):
         where ``sd = 0``) is its moving average over w: ``s~(r) = (1/w) int_{r-w}^{r} s(u) du`` with s held at the
         piece's ends outside it, so ``s~' = (s(r) - s(r - w)) / w``, ``s~'' = (s'(r) - s'(r - w)) / w`` is
         continuous and ``|s~^(3)| <= 2 max|s''| / w``; each piece lasts w longer.
+
+        With a ``warp`` kappa (M,) > 0 (the local slow-down, on M equally spaced times over the smoothed clock's
+        length U), that clock ``s~(r)`` runs at ``dr/dt' = 1 / kappa(r)`` (kappa the C2 cubic spline of the
+        values): ``t'(r) = int_0^r kappa``, ``ds/dt' = s~' / kappa``, ``d2s/dt'^2 = s~'' / kappa^2 - s~' kappa' /
+        kappa^3``; then ``t = k t'``.
         """
         u = np.asarray(t, dtype=float) / self.k
+        if self.warp is None:
+            s, sd, sdd = self._smoothed(u)
+            return s, sd / self.k, sdd / self.k ** 2
+        kap, T = self._warp_fns
+        r = self._unwarp(u)
+        s, sd, sdd = self._smoothed(r)
+        kv, kd = kap(r), kap(r, 1)
+        return s, sd / (kv * self.k), (sdd / kv ** 2 - sd * kd / kv ** 3) / self.k ** 2
+
+    @property
+    def smoothed_duration(self):
+        """The smoothed clock's length U (s): the knots' times plus one window per piece."""
+        return float(self.t[-1]) + self.window * (len(self.breaks) + 1)
+
+    @functools.cached_property
+    def _warp_fns(self):
+        """(kappa, t'): the warp's cubic spline over the smoothed clock and its antiderivative (scipy PPoly)."""
+        from scipy.interpolate import CubicSpline
+        r = np.linspace(0.0, self.smoothed_duration, self.warp.size)
+        kap = CubicSpline(r, self.warp)
+        return kap, kap.antiderivative()
+
+    def _unwarp(self, tw):
+        """The smoothed clock r (s) at warped times ``tw`` (s): t'(r) = tw, by interpolation and Newton steps."""
+        kap, T = self._warp_fns
+        U = self.smoothed_duration
+        rg = np.linspace(0.0, U, 8 * self.warp.size)
+        tg = T(rg)
+        tw = np.clip(tw, 0.0, tg[-1])
+        r = np.interp(tw, tg, rg)
+        for _ in range(3):
+            r = np.clip(r - (T(r) - tw) / kap(r), 0.0, U)
+        return r
+
+    def _smoothed(self, u):
+        """The (windowed) knots' clock at times u (s), k = 1 and no warp: ``(s, sd, sdd)``."""
         w = self.window
         if w <= 0.0:
             s, sd, sdd, _ = self._raw(np.clip(u, 0.0, self.t[-1]))
-            return s, sd / self.k, sdd / self.k ** 2
+            return s, sd, sdd
         stops = np.asarray([0, *self.breaks, self.t.size - 1])
         A, B = self.t[stops[:-1]], self.t[stops[1:]]           # each piece's span on the knots' clock
         start = A + w * np.arange(A.size)                       # and where it starts on the smoothed clock
@@ -489,13 +547,13 @@ class Retimed(PathFn):
         sa, sda, sdda, Sa = self._raw(a)
         sb, sdb, sddb, Sb = self._raw(b)
         s = ((Sa + sa * (hi - a)) - (Sb + sb * (lo - b))) / w   # s held at the ends: sd = 0 there
-        return np.clip(s, self.s[0], self.s[-1]), np.maximum(sa - sb, 0.0) / (w * self.k), \
-            (sda - sdb) / (w * self.k ** 2)
+        return np.clip(s, self.s[0], self.s[-1]), np.maximum(sa - sb, 0.0) / w, (sda - sdb) / w
 
     @property
     def duration(self):
-        """The clock's length (s): the knots' times plus one window per piece, times k."""
-        return self.k * (float(self.t[-1]) + self.window * (len(self.breaks) + 1))
+        """The clock's length (s): the smoothed clock's U (warped: ``t'(U)``), times k."""
+        U = self.smoothed_duration
+        return self.k * (U if self.warp is None else float(self._warp_fns[1](U)))
 
     def original_time(self, s):
         """The original time (s, from ``start``) at path parameters ``s`` (rad)."""
@@ -505,6 +563,56 @@ class Retimed(PathFn):
 
     def __call__(self, t):
         return self.fn(self.start + self.original_time(self.s_of(t)[0]))
+
+
+def _spread(g, r):
+    """``g`` (M,) spread over ``r`` nodes either side: a running max, then a running mean (both of width
+    2 r + 1); the result is >= g at every node and has no jump."""
+    from scipy.ndimage import maximum_filter1d, uniform_filter1d
+    return uniform_filter1d(maximum_filter1d(g, 2 * r + 1, mode="nearest"), 2 * r + 1, mode="nearest")
+
+
+def _warp_pass(base, dt, sample):
+    """The local slow-down of a windowed clock ``base`` (:class:`Retimed`, k = 1, no warp) under a jerk limit.
+
+    ``kappa`` (:attr:`Retimed.warp`, on :data:`WARP_NODES_PER_WINDOW` nodes per window) starts at 1. Each round
+    samples the clock (``sample(fn, steps)``: the limit ratios per kind on the written samples) and takes, at
+    each node, the largest slow-down its nearest samples need (the ratio^(1/3) for the jerk, ^(1/2) for
+    acceleration and torque, ^1 for speed; 0.2 % more), spread over :data:`WARP_SPREAD` nodes either side
+    (:func:`_spread`). While a sample exceeds a limit, kappa is multiplied by that slow-down where it is > 1
+    (the clock slows where it must and nowhere else); once every sample meets every limit, kappa is multiplied
+    by its square root everywhere (at least :data:`WARP_FLOOR`: it speeds up where there is room) and the slowing repeated, at most
+    :data:`WARP_RELAX` times. Returns ``(fn, samples, rounds)``: the shortest clock that met every limit, or None
+    if none did in :data:`WARP_ROUNDS` rounds.
+    """
+    U = base.smoothed_duration
+    M = max(8, math.ceil(WARP_NODES_PER_WINDOW * U / base.window)) + 1
+    h = U / (M - 1)
+    kappa = np.ones(M)
+    best, relaxed = None, 0
+    for rounds in range(WARP_ROUNDS):
+        fn = dataclasses.replace(base, warp=kappa)
+        D = fn.duration
+        steps = max(2, math.ceil(D / dt - 1e-9))
+        fn = dataclasses.replace(fn, k=steps * dt / D)
+        out = sample(fn, steps)
+        need = np.zeros(out["t_new"].size)
+        for kind, r in out["ratio"].items():
+            need = np.maximum(need, np.nan_to_num(r, nan=1.0) ** _POWER.get(kind, 0.5))
+        g = np.zeros(M)
+        node = np.clip(np.rint(fn._unwarp(out["t_new"] / fn.k) / h).astype(int), 0, M - 1)
+        np.maximum.at(g, node, 1.002 * need)
+        f = _spread(np.where(g > 0, g, 1.0), WARP_SPREAD)
+        if np.all(need <= 1.0 + _SLACK):
+            if best is None or out["t_new"][-1] < best[1]["t_new"][-1]:
+                best = (fn, out)
+            relaxed += 1
+            if relaxed > WARP_RELAX:
+                break
+            kappa = np.maximum(kappa * np.sqrt(f), WARP_FLOOR)
+        else:
+            kappa = kappa * np.maximum(f, 1.0)
+    return None if best is None else (*best, rounds + 1)
 
 
 def _check(arm, q, qd, qdd, speed, accel, torque):
@@ -532,10 +640,11 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         False: no torque constraint; an array: those limits (N m).
     jerk : float or (1 + n,), optional
         rad/s^3 per joint (None: no jerk limit). TOPP-RA is second order: the jerk-free
-        timing's clock is averaged over a window per piece and slowed down uniformly until
-        the third finite differences of the written q are within it (every other limit
-        checked again). **Not time-optimal in jerk**: measured 1.28x the jerk-free optimum on
-        eq. (44) and 3.06x on eq. (43) (manipulability, 2 rad/s^3, the presets' limits).
+        timing's clock is averaged over a window per piece and warped (slowed down locally where
+        a written sample exceeds a limit, :func:`_warp_pass`) until the third finite differences of the
+        written q are within it (every other limit checked again). **Not time-optimal in jerk**:
+        measured 1.13x the jerk-free optimum on eq. (44) and 1.63x on eq. (43) (manipulability,
+        2 rad/s^3, the presets' limits).
     dt : float, optional
         Sample step (s) of the result; default ``traj.dt``. The duration is a whole
         number of steps.
@@ -551,7 +660,8 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         smallest fraction of each kind of limit at a gridpoint, 1 = not tightened),
         ``gridpoints``, ``rounds`` (TOPP-RA runs), ``peak`` (largest |value| / limit per kind on
         the written samples, all <= 1), ``path_error`` (m), ``method``, ``stops`` (stop points),
-        ``jerk_free_duration`` (s, the duration without the jerk limit), ``window`` (s).
+        ``jerk_free_duration`` (s, the duration without the jerk limit), ``window`` (s), ``warp_max``
+        (the largest local slow-down kappa, 1 = none).
 
     Raises
     ------
@@ -660,30 +770,22 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
                          + ", ".join(f"{k} {100 * (r - 1):.3g}% over" for k, r in peak.items() if r > 1))
     t_free = float(out["t_new"][-1])                           # the duration without a jerk limit
     if jerk is not None:
-        # the jerk post-pass: each piece's clock averaged over a window w (continuous acceleration, bounded jerk),
-        # then slowed down uniformly by k (speed / k, acceleration / k^2, jerk / k^3) until the written samples
-        # meet every limit, the jerk by third finite differences of the written q
+        # the jerk pass: each piece's clock averaged over a window w (continuous acceleration, bounded jerk),
+        # then slowed down locally (the warp) where the written samples exceed a limit, until every sample
+        # meets every limit, the jerk by third finite differences of the written q
         w0 = float(np.max(2.0 * np.max(np.abs(out["qdd"]), axis=0) / jk))
         best = None
-        for w in w0 * np.asarray(JERK_WINDOWS):        # the shortest of a few windows, each slowed until it holds
-            k = 1.0
-            for jrounds in range(4 * MAX_ROUNDS):
-                base = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, 1.0, s, tau, tuple(br[1:-1]), w)
-                steps = max(2, math.ceil(k * base.duration / dt - 1e-9))
-                fn = dataclasses.replace(base, k=steps * dt / base.duration)
-                cand = sample(fn, steps)
-                over = {kind: r for kind, r in cand["peak"].items() if r > 1.0 + _SLACK}
-                if not over:
-                    break
-                k = fn.k * 1.002 * max(r ** {"speed": 1.0, "jerk": 1 / 3}.get(kind, 0.5) for kind, r in over.items())
-            else:
+        for w in w0 * np.asarray(JERK_WINDOWS):        # the shortest of a few windows
+            base = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, 1.0, s, tau, tuple(br[1:-1]), w)
+            got = _warp_pass(base, dt, sample)
+            if got is None:
                 continue
-            rounds += jrounds + 1
-            if best is None or cand["t_new"][-1] < best[1]["t_new"][-1]:
-                best = (fn, cand)
+            rounds += got[2]
+            if best is None or got[1]["t_new"][-1] < best[1]["t_new"][-1]:
+                best = got
         if best is None:
-            raise ValueError(f"no jerk-limited timing met the limits after {4 * MAX_ROUNDS} rounds")
-        fn, out = best
+            raise ValueError(f"no jerk-limited timing met the limits after {WARP_ROUNDS} rounds")
+        fn, out = best[:2]
         ratio, peak = out["ratio"], out["peak"]
     T = float(out["t_new"][-1])
     t_new, t_orig, P, phi, sol, q, qd, qdd = (out[k] for k in ("t_new", "t_orig", "P", "phi", "sol", "q", "qd", "qdd"))
@@ -703,8 +805,9 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
             "ratio": float(T / (traj.t[-1] - traj.t[0])), "optimal_duration": t_opt, "limits": lim,
             "scales": {k: float(w.min()) for k, w in weights.items()}, "gridpoints": int(grid.size),
             "rounds": rounds + 1, "peak": peak,
-            "path_error": err, "method": "toppra" if jk is None else "toppra+jerk-window",
-            "jerk_free_duration": t_free, "window": float(fn.window), "stops": len(br) - 2}
+            "path_error": err, "method": "toppra" if jk is None else "toppra+jerk-warp",
+            "jerk_free_duration": t_free, "window": float(fn.window), "stops": len(br) - 2,
+            "warp_max": 1.0 if fn.warp is None else float(fn.warp.max())}
     params = dict(traj.params, retime=info, rest=True)
     policy = traj.policy
     rate = getattr(policy, "eps_rate", None)
