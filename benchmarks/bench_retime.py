@@ -8,6 +8,9 @@ manipulability track of eq. (43); of toppra called directly on the same joint pa
 points), measured in the same run; the ratio.
 ``retime`` does more than the direct call (IK back on the path, the checks on the written samples) and less
 (three batched inverse-dynamics calls instead of 3 per gridpoint).
+
+Measured (best of 3 runs alternating with a worktree of the previous version, 2 cores, load average 10-16):
+0.21 s (was 0.39 s), toppra direct 0.16 s (docs/trajectory.md says what was cut).
 """
 from __future__ import annotations
 

@@ -122,6 +122,11 @@ def _toppra():
     except ImportError as e:                                   # pragma: no cover - the motion extra installs it
         raise ImportError("retime needs toppra: pip install 'redkin[motion]' (or pip install toppra)") from e
     toppra.setup_logging("WARNING")
+    # every TOPPRA() looks its optional QP solvers up (two importlib.util.find_spec calls, ~2 ms): once is enough,
+    # the installed packages do not change while running
+    sw = toppra.solverwrapper
+    if not hasattr(sw.available_solvers, "cache_info"):
+        sw.available_solvers = functools.lru_cache(maxsize=None)(sw.available_solvers)
     return toppra
 
 
@@ -197,11 +202,31 @@ def joint_spline(traj):
     return sigma, keep, tp.SplineInterpolator(sigma, q[keep])
 
 
+def _knots(x, y):
+    """The knots ``(x, y)`` of a not-a-knot cubic spline through them: through 3 points (a piece between two close
+    stop points) that spline is the parabola through them, given here by 4 points of it (the same function to
+    rounding): scipy's CubicSpline solves its 3-point case with a dense LAPACK call that costs ~2-20 ms on a loaded
+    machine (BLAS threads starting up), 100x the spline's own work."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.size != 3:
+        return x, y
+    i = int(np.argmax(np.diff(x)))
+    xm = 0.5 * (x[i] + x[i + 1])
+    w = [np.prod([(xm - x[m]) / (x[j] - x[m]) for m in range(3) if m != j]) for j in range(3)]   # Lagrange
+    return np.insert(x, i + 1, xm), np.insert(y, i + 1, np.tensordot(w, y, axes=1), axis=0)
+
+
+def _cubic(x, y):
+    """scipy's not-a-knot ``CubicSpline(x, y, axis=0)`` (on :func:`_knots`)."""
+    from scipy.interpolate import CubicSpline
+    return CubicSpline(*_knots(x, y), axis=0)
+
+
 def _time_spline(sigma, tau):
     """The original time (s) as a function of the arc length (rad): the not-a-knot cubic spline of ``tau`` over
     ``sigma`` (the q spline's kind, so that their errors cancel), PCHIP (monotone) where it would not increase."""
-    from scipy.interpolate import CubicSpline, PchipInterpolator
-    f = CubicSpline(sigma, tau)
+    from scipy.interpolate import PchipInterpolator
+    f = _cubic(sigma, tau)
     return f if np.all(f(sigma, 1) > 0) else PchipInterpolator(sigma, tau)
 
 
@@ -265,8 +290,7 @@ class Pieces:
 
 def _spline_pieces(x, y, breaks):
     """Piecewise not-a-knot cubic splines of y (K, ...) over x (K,), one per piece (:class:`Pieces`)."""
-    from scipy.interpolate import CubicSpline
-    return Pieces(x, breaks, lambda lo, hi: CubicSpline(x[lo:hi + 1], y[lo:hi + 1], axis=0))
+    return Pieces(x, breaks, lambda lo, hi: _cubic(x[lo:hi + 1], y[lo:hi + 1]))
 
 
 class JointPathSamples(NamedTuple):
@@ -324,8 +348,9 @@ def joint_path(traj) -> JointPathSamples:
     sigma = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
     tp = _toppra()
     return JointPathSamples(sigma, tau, phi, q,
-                            Pieces(sigma, breaks, lambda lo, hi: tp.SplineInterpolator(sigma[lo:hi + 1],
-                                                                                       q[lo:hi + 1])), breaks)
+                            Pieces(sigma, breaks, lambda lo, hi: tp.SplineInterpolator(*_knots(sigma[lo:hi + 1],
+                                                                                               q[lo:hi + 1]))),
+                            breaks)
 
 
 def _batched_torque_constraint(tp):
@@ -357,17 +382,26 @@ class _Weighted:
     """A toppra constraint tightened per gridpoint: at gridpoint i its bound is ``w[i]`` times the limit.
 
     (a, b, c) of the canonical linear form ``F (a u + b x + c) <= g`` are divided by ``w[i]``, a bound on
-    ``x = sd^2`` from a speed limit multiplied by ``w[i]^2``.
+    ``x = sd^2`` from a speed limit multiplied by ``w[i]^2``. ``memo`` (a dict, optional) keeps the base
+    constraint's parameters per path and grid for the next round (they do not change with the weights).
     """
 
-    def __init__(self, base, w):
-        self.base, self.w = base, w
+    def __init__(self, base, w, memo=None):
+        self.base, self.w, self.memo = base, w, memo
 
     def __getattr__(self, name):
         return getattr(self.base, name)
 
     def compute_constraint_params(self, path, gridpoints):
-        a, b, c, F, g, ubound, xbound = self.base.compute_constraint_params(path, gridpoints)
+        key = (id(self.base), id(path), np.asarray(gridpoints).tobytes())
+        if self.memo is None or key not in self.memo:
+            got = self.base.compute_constraint_params(path, gridpoints)
+            if self.memo is None:
+                a, b, c, F, g, ubound, xbound = got
+            else:
+                self.memo[key] = got
+        if self.memo is not None:
+            a, b, c, F, g, ubound, xbound = self.memo[key]
         w = self.w
         if a is not None:
             a, b, c = a / w[:, None], b / w[:, None], c / w[:, None]
@@ -405,17 +439,27 @@ def toppra_constraints(arm, speed, accel, torque=None, batched=True):
     return cons
 
 
-def toppra_instance(arm, path, gridpoints, speed, accel, torque=None, batched=True, weights=None, constraints=None):
+@functools.lru_cache(maxsize=16)
+def _shared_constraints(arm, speed, accel, torque):
+    """:func:`toppra_constraints` of limit tuples, kept for the next call with the same arm and limits: toppra
+    formats every limit array for its log when a constraint is built (~25 ms for the three), and nothing in a
+    constraint changes with the path (the per-gridpoint tightening wraps it, :class:`_Weighted`)."""
+    return tuple(toppra_constraints(arm, np.array(speed), np.array(accel), None if torque is None else np.array(torque)))
+
+
+def toppra_instance(arm, path, gridpoints, speed, accel, torque=None, batched=True, weights=None, constraints=None,
+                    memo=None):
     """A ``toppra.algorithm.TOPPRA`` problem on ``path`` (a toppra geometric path) under per-joint limits.
 
     The constraints are :func:`toppra_constraints` of the limits (or ``constraints``, built by it
     already). ``weights``: {"speed"|"accel"|"torque": (K,)} per-gridpoint fractions of the limits
-    (default 1).
+    (default 1); ``memo``: a dict keeping the constraints' parameters on this path and grid for the next
+    instance (:class:`_Weighted`).
     """
     tp = _toppra()
     cons = toppra_constraints(arm, speed, accel, torque, batched) if constraints is None else list(constraints)
     if weights:
-        cons = [c if weights.get(k) is None else _Weighted(c, weights[k])
+        cons = [c if weights.get(k) is None else _Weighted(c, weights[k], memo)
                 for k, c in zip(("speed", "accel", "torque"), cons)]
     return tp.algorithm.TOPPRA(cons, path, gridpoints=gridpoints, solver_wrapper="seidel")
 
@@ -555,11 +599,14 @@ class Retimed(PathFn):
         U = self.smoothed_duration
         return self.k * (U if self.warp is None else float(self._warp_fns[1](U)))
 
+    @functools.cached_property
+    def _original_time(self):
+        b = [0, *self.breaks, self.sigma.size - 1]
+        return Pieces(self.sigma, b, lambda lo, hi: _time_spline(self.sigma[lo:hi + 1], self.tau[lo:hi + 1]))
+
     def original_time(self, s):
         """The original time (s, from ``start``) at path parameters ``s`` (rad)."""
-        b = [0, *self.breaks, self.sigma.size - 1]
-        f = Pieces(self.sigma, b, lambda lo, hi: _time_spline(self.sigma[lo:hi + 1], self.tau[lo:hi + 1]))
-        return f(np.clip(s, self.sigma[0], self.sigma[-1]))
+        return self._original_time(np.clip(s, self.sigma[0], self.sigma[-1]))
 
     def __call__(self, t):
         return self.fn(self.start + self.original_time(self.s_of(t)[0]))
@@ -732,20 +779,27 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         return dict(t_new=t_new, s_new=s_new, t_orig=t_orig, P=P, phi=phi, sol=sol, q=q, qd=qd, qdd=qdd,
                     ratio=ratio, peak={k: float(r.max()) for k, r in ratio.items()})
 
-    cons = toppra_constraints(arm, v, a, tq)
+    cons = _shared_constraints(arm, tuple(v.tolist()), tuple(a.tolist()), None if tq is None else tuple(tq.tolist()))
+    solved = {}                                                # a piece's path velocities by its weights
+    params = {}                                                # the constraints' parameters per piece
     for rounds in range(MAX_ROUNDS):
-        # TOPP-RA on each piece between stop points, from rest to rest (the path is not C1 at a stop point)
+        # TOPP-RA on each piece between stop points, from rest to rest (the path is not C1 at a stop point); a
+        # piece whose limits were not tightened since its last run keeps its result
         sd = np.zeros(grid.size)
         for piece, lo, hi in zip(spline.fns, br[:-1], br[1:]):
             part = slice(lo, hi + 1)
+            key = (int(lo),) + tuple(weights[k][part].tobytes() for k in sorted(weights))
+            if key in solved:
+                sd[part] = solved[key]
+                continue
             inst = toppra_instance(arm, piece, grid[part], v, a, tq, weights={k: w[part] for k, w in weights.items()},
-                                   constraints=cons)
+                                   constraints=cons, memo=params)
             sdd_vec, sd_vec, _v, *_ = inst.compute_parameterization(0.0, 0.0)
             if sd_vec is None or not np.all(np.isfinite(sd_vec)):
                 raise ValueError("no timing of this path is within the limits (TOPP-RA found the path "
                                  f"uncontrollable between s = {grid[lo]:.4g} and {grid[hi]:.4g} rad): loosen the "
                                  "limits or change the path")
-            sd[part] = np.maximum(sd_vec, 0.0)
+            sd[part] = solved[key] = np.maximum(sd_vec, 0.0)
         knots = _clock(grid, sd)
         t_opt = float(knots[-1])
         steps = max(2, math.ceil(t_opt / dt - 1e-9))
