@@ -67,8 +67,9 @@ def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, dura
     """Run PATH (eq43 or eq44, tracked here with the manipulability policy) or FILE in MuJoCo (SI units in
     every output).
 
-    FILE is a trajectory ``redkin track --out`` wrote (q.csv, for the --limits arm: the arm ``redkin play``
-    checks it against) or a ``Trajectory.to_json`` file (.json, the arm it holds). A file with any ok / ok_*
+    FILE is a trajectory ``redkin track --out`` wrote (q.csv: joint angles of the --limits preset arm, as
+    ``redkin track`` and ``redkin play`` take it; give the one it was tracked with) or a ``Trajectory.to_json``
+    file (.json: the arm it holds). A file with any ok / ok_*
     flag 0 is refused as ``redkin play`` refuses it (exit 2, one line). The outputs (--out) appear together
     or not at all.
     """
