@@ -122,11 +122,6 @@ def _toppra():
     except ImportError as e:                                   # pragma: no cover - the motion extra installs it
         raise ImportError("retime needs toppra: pip install 'redkin[motion]' (or pip install toppra)") from e
     toppra.setup_logging("WARNING")
-    # every TOPPRA() looks its optional QP solvers up (two importlib.util.find_spec calls, ~2 ms): once is enough,
-    # the installed packages do not change while running
-    sw = toppra.solverwrapper
-    if not hasattr(sw.available_solvers, "cache_info"):
-        sw.available_solvers = functools.lru_cache(maxsize=None)(sw.available_solvers)
     return toppra
 
 
