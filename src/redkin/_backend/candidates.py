@@ -16,7 +16,7 @@ import numpy as np
 from . import NUMBA, kernel
 from . import ik as _ik
 
-__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "ARG_TOL"]
+__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "trig", "ARG_TOL"]
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -85,6 +85,8 @@ def _cand_acos(c):
 
 
 def _cand_wrap(e):
+    if e != e:                      # NaN (no candidate) stays NaN (plain Python's floor would raise)
+        return e
     return e - TAU * math.floor((e + PI) / TAU)
 
 
@@ -100,6 +102,48 @@ def _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca, sa):
     return k + 2
 
 
+def _cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i):
+    """The candidates of one target (x, y, z) into out[i] (2, K): :func:`_cand_kernel`'s body."""
+    r = math.hypot(x, y)
+    if d != 0.0:
+        ad = abs(d)
+        r = math.nan if r < ad * (1.0 - _ik.OFFSET_TOL) else math.sqrt(max((r - ad) * (r + ad), 0.0))
+    n = z - l1
+    R = math.hypot(r, n)
+    for ib in range(2):
+        m = r if ib == 0 else -r
+        if ar != 0.0:
+            m = m - ar
+            R = math.hypot(m, n)
+        th = math.atan2(n, m)
+        ct, st = (m / R, n / R) if R > 0.0 else (1.0, 0.0)
+        k = 0
+        for j in range(rho2.shape[0]):
+            den = 2.0 * l4 * R                                  # 0 also when R is subnormal (underflow)
+            a = _cand_acos((R * R + l4 * l4 - rho2[j]) / den) if den > 0.0 else math.nan
+            out[i, ib, k] = _cand_wrap(th + a)
+            out[i, ib, k + 1] = _cand_wrap(th - a)
+            k += 2
+        out[i, ib, k] = _cand_wrap(th)
+        out[i, ib, k + 1] = _cand_wrap(th + PI)
+        k += 2
+        for j in range(ca.shape[0]):
+            k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca[j], sa[j])
+        if full:
+            k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct, st)
+            k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, -ct, -st)
+        for j in range(delta2.shape[0]):
+            den = 2.0 * l2 * R
+            c = (R * R + l2 * l2 - delta2[j]) / den if den > 0.0 else math.nan
+            if abs(c) <= 1.0 + _ARG_TOL:
+                c = min(1.0, max(-1.0, c))
+                s = math.sqrt((1.0 - c) * (1.0 + c))
+            else:
+                c = s = math.nan
+            k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c - st * s, st * c + ct * s)
+            k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c + st * s, st * c - ct * s)
+
+
 def _cand_kernel(P, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i0, i1):
     """Scalar kernel of :func:`candidates` for targets i0 <= i < i1 (compiled with Numba when present).
 
@@ -107,45 +151,8 @@ def _cand_kernel(P, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i0, 
     reach is ``sqrt(r^2 - d^2)`` (NaN, no candidate, inside the offset cylinder); ``ar`` the radial
     offset (m): the end point is at ``m = base rho - a`` from the shoulder.
     """
-    ad = abs(d)
     for i in range(i0, i1):
-        r = math.hypot(P[i, 0], P[i, 1])
-        if d != 0.0:
-            r = math.nan if r < ad * (1.0 - _ik.OFFSET_TOL) else math.sqrt(max((r - ad) * (r + ad), 0.0))
-        n = P[i, 2] - l1
-        R = math.hypot(r, n)
-        for ib in range(2):
-            m = r if ib == 0 else -r
-            if ar != 0.0:
-                m = m - ar
-                R = math.hypot(m, n)
-            th = math.atan2(n, m)
-            ct, st = (m / R, n / R) if R > 0.0 else (1.0, 0.0)
-            k = 0
-            for j in range(rho2.shape[0]):
-                den = 2.0 * l4 * R                                  # 0 also when R is subnormal (underflow)
-                a = _cand_acos((R * R + l4 * l4 - rho2[j]) / den) if den > 0.0 else math.nan
-                out[i, ib, k] = _cand_wrap(th + a)
-                out[i, ib, k + 1] = _cand_wrap(th - a)
-                k += 2
-            out[i, ib, k] = _cand_wrap(th)
-            out[i, ib, k + 1] = _cand_wrap(th + PI)
-            k += 2
-            for j in range(ca.shape[0]):
-                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca[j], sa[j])
-            if full:
-                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct, st)
-                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, -ct, -st)
-            for j in range(delta2.shape[0]):
-                den = 2.0 * l2 * R
-                c = (R * R + l2 * l2 - delta2[j]) / den if den > 0.0 else math.nan
-                if abs(c) <= 1.0 + _ARG_TOL:
-                    c = min(1.0, max(-1.0, c))
-                    s = math.sqrt((1.0 - c) * (1.0 + c))
-                else:
-                    c = s = math.nan
-                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c - st * s, st * c + ct * s)
-                k = _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ct * c + st * s, st * c - ct * s)
+        _cand_point(P[i, 0], P[i, 1], P[i, 2], l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i)
 
 
 def _cand_chunked(P, l1, l2, l3, l4, d, a, rho2, ca, sa, delta2, full, out):
@@ -185,6 +192,36 @@ def _arc_kernel(c, lo, hi, rows):
     return m
 
 
+def _range_point(x, y, z, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, c2, row, lo, hi, rows, ok, m):
+    """The arcs of one target from its candidates ``c2`` (2, K) (sorted here, in place): written from index m to
+    lo, hi, rows (2 * row + base index) and ok; returns the new count (:func:`_range_kernel`'s body)."""
+    nk = c2.shape[1]
+    r, v1p, v1m, _, _, _ = _ik.shared_terms(x, y, z, 0.0, h1, l1, l4, lim[0], lim[1], d)   # q1, rho: not eps
+    for b in range(2):
+        c = c2[b]
+        c.sort()                                       # NaN last
+        nf = 0
+        while nf < nk and c[nf] == c[nf]:
+            nf += 1
+        for k in range(max(nf, 1)):
+            if nf == 0:                                # no candidate: one arc, the whole circle
+                a, e = -PI, PI
+            else:
+                a = c[k]
+                e = c[k + 1] if k + 1 < nf else c[0] + TAU
+            if e > a:
+                ew, lce, yp = _ik.eps_terms(z, 0.5 * (a + e), l1, l4)
+                v = _ik.base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
+                                   k1, k2, lim, d, ar)
+                lo[m] = a
+                hi[m] = e
+                rows[m] = 2 * row + b
+                ok[m, 0] = v[4] < _ik.TOO_FAR
+                ok[m, 1] = v[9] < _ik.TOO_FAR
+                m += 1
+    return m
+
+
 def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, ok):
     """Every target of P: candidates, sorted, cut into arcs, the IK validity at each arc's midpoint.
 
@@ -197,35 +234,11 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
     l1, l2, l3, l4, s_tol, k1, k2, lim = _ik.kernel_consts(geo)
     d = _ik.lateral(geo, 12)
     ar = _ik.radial(geo, 12)
-    n = P.shape[0]
-    _cand_kernel(P, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, C, 0, n)
-    nk = C.shape[2]
     m = 0
-    for i in range(n):
-        x, y, z, h1 = P[i, 0], P[i, 1], P[i, 2], H1[i]
-        r, v1p, v1m, _, _, _ = _ik.shared_terms(x, y, z, 0.0, h1, l1, l4, lim[0], lim[1], d)   # q1, rho: not eps
-        for b in range(2):
-            c = C[i, b]
-            c.sort()                                       # NaN last
-            nf = 0
-            while nf < nk and c[nf] == c[nf]:
-                nf += 1
-            for k in range(max(nf, 1)):
-                if nf == 0:                                # no candidate: one arc, the whole circle
-                    a, e = -PI, PI
-                else:
-                    a = c[k]
-                    e = c[k + 1] if k + 1 < nf else c[0] + TAU
-                if e > a:
-                    ew, lce, yp = _ik.eps_terms(z, 0.5 * (a + e), l1, l4)
-                    v = _ik.base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2, 1.0 - 2.0 * b, l2, l3, s_tol,
-                                       k1, k2, lim, d, ar)
-                    lo[m] = a
-                    hi[m] = e
-                    rows[m] = 2 * i + b
-                    ok[m, 0] = v[4] < _ik.TOO_FAR
-                    ok[m, 1] = v[9] < _ik.TOO_FAR
-                    m += 1
+    for i in range(P.shape[0]):
+        x, y, z = P[i, 0], P[i, 1], P[i, 2]
+        _cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, C, i)
+        m = _range_point(x, y, z, H1[i], h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, C[i], i, lo, hi, rows, ok, m)
     return m
 
 
@@ -236,6 +249,8 @@ if NUMBA is not None:
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
     _cand_wrap = NUMBA.njit(**_jit)(_cand_wrap)
     _cand_elbow = NUMBA.njit(**_jit)(_cand_elbow)
+    _cand_point = NUMBA.njit(**_jit)(_cand_point)
+    _range_point = NUMBA.njit(error_model="numpy", **_jit)(_range_point)
     _cand_kernel = _cand_serial = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w q q", **_jit)(_cand_kernel)
     prange = NUMBA.prange
     _cand_parallel = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w", parallel=True, **_jit)(_cand_chunked)
@@ -279,7 +294,7 @@ def arcs(c):
 _TRIGS: dict = {}
 
 
-def _trig(alpha):
+def trig(alpha):
     """cos and sin of the q2 angles ``alpha`` (C-contiguous float64), cached for a read-only array (the arm's)."""
     hit = _TRIGS.get(id(alpha))
     if hit is not None and hit[0] is alpha:
@@ -321,7 +336,7 @@ def range_arcs(P, H1, h2, geo, rho2, alpha, delta2, full):
         lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
         ok = np.empty((size, 2), dtype=np.bool_)
         c = np.ascontiguousarray                             # the kernels' one layout (no copy if already so)
-        ca, sa = _trig(alpha)
+        ca, sa = trig(alpha)
         m = range_serial(c(P, dtype=float), c(H1, dtype=float), float(h2), c(geo, dtype=float), c(rho2, dtype=float),
                           ca, sa, c(delta2, dtype=float), bool(full), C, lo, hi, rows, ok)
         return lo[:m], hi[:m], rows[:m], ok[:m]

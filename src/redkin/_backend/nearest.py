@@ -40,14 +40,17 @@ extra bound, so their distances agree within their gaps (the tests check it).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from . import NUMBA, kernel
 from . import ik as _ik
 from . import vmath as V
+from .candidates import _cand_point, _range_point
 
-__all__ = ["nearest_kernel", "nearest_compiled", "fit_seeds", "fit_seeds_compiled", "CELL", "STACK", "DEEP"]
+__all__ = ["nearest_kernel", "nearest_targets", "nearest_compiled", "nearest_parallel", "fit_seed", "CELL", "STACK",
+           "DEEP", "PARALLEL_MIN"]
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -64,6 +67,11 @@ DEEP = 2048
 # the constants of redkin.redundancy.nearest (equal values; the tests check them)
 EDGE, STOP, FLOOR, TOL, PAD = 1e-9, 1e-8, 1e-14, 1e-10, 1e-7
 INF = math.inf
+#: A joint whose limits span at least this much (rad) has no limit: its difference is wrapped.
+FULL_TURN = TAU - 1e-9
+#: From this many targets on, a batch runs in parallel threads (:data:`nearest_parallel`).
+PARALLEL_MIN = 8
+prange: Any = range                 # numba.prange where compiled
 #: A cell whose bound is within this much (rad) of the best distance found is not refined further (l2, max).
 GAP_L2, GAP_MAX = 2e-10, 2e-7
 
@@ -517,25 +525,50 @@ def _polish(k, e, De, Ge, lo, hi, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, l
     return bx, bD, bG
 
 
-def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, restrict, alo, ahi, rows, aok,
+def nearest_kernel(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
                    DIST, GAP, EPS, BR, Q, ST):
-    """The certified nearest solution of every target (module docstring).
+    """The certified nearest solution of every target (module docstring): :func:`nearest_targets` over all of P."""
+    nearest_targets(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
+                    DIST, GAP, EPS, BR, Q, ST, 0, P.shape[0])
 
-    P (N, 3) targets in the base frame O (m); S (N, 4) seeds (in their limits); H1, H2 (N,) the
-    free-joint hints (rad); ``geo`` the packed geometry; ``w`` (4,) weights; ``cont`` (4,) bool,
-    the unlimited joints; ``llo``, ``lhi`` (4,) the limits padded by 1e-6 rad; ``norm_max`` True
+
+def nearest_chunked(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
+                    DIST, GAP, EPS, BR, Q, ST):
+    """:func:`nearest_kernel` over chunks of the targets in parallel threads (``numba.prange``)."""
+    n = P.shape[0]
+    nc = min(n, 64)
+    for c in prange(nc):
+        nearest_targets(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
+                        DIST, GAP, EPS, BR, Q, ST, (n * c) // nc, (n * (c + 1)) // nc)
+
+
+def nearest_targets(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
+                    DIST, GAP, EPS, BR, Q, ST, t0, t1):
+    """The certified nearest solution of the targets t0 <= t < t1 (module docstring), each from its seed alone.
+
+    P (N, 3) targets in the base frame O (m); S (N, 4) seeds, fitted into their limits here, in place
+    (:func:`fit_seed`); H1, H2 (N,) the free-joint hints (rad), set here to the fitted seed's q1 / q2 in
+    the limits unless ``given`` (2,) bool says they are given; ``geo`` the packed geometry (the unlimited
+    joints and the limits padded by 1e-6 rad follow from it); ``w`` (4,) weights; ``norm_max`` True
     for "max", False for "l2"; ``allowed`` (4,) bool per branch; ``restrict`` (3,): (1, lo, hi)
-    to keep only eps in [lo, hi] mod 2 pi, (0, ., .) for none; ``alo``, ``ahi``, ``rows``, ``aok``
-    the flat arcs of :func:`redkin._backend.candidates.range_arcs`. Writes per target DIST (the
+    to keep only eps in [lo, hi] mod 2 pi, (0, ., .) for none; ``h2a`` (the arm's default q2 hint),
+    ``rho2``, ``ca``, ``sa``, ``delta2``: the constants of the exact eps sets, computed per target here
+    by the code of :func:`redkin._backend.candidates.range_arcs` (the same arcs). Writes per target DIST (the
     distance, inf where none), GAP (certified, NaN where none), EPS (rad in (-pi, pi]; NaN where
     none), BR (branch index, -1 where none), Q (N, 4) and ST (uint8 status; 0 where none).
     """
     l1, l2, l3, l4, s_tol, k1, k2, lim = _ik.kernel_consts(geo)
     d = _ik.lateral(geo, 12)
     ar = _ik.radial(geo, 12)            # the radial offset a: the end point at m = base rho - a in the chain plane
-    N = P.shape[0]
+    cont = np.empty(4, np.bool_)
+    llo = np.empty(4)
+    lhi = np.empty(4)
+    for j in range(4):
+        cont[j] = lim[2 * j + 1] - lim[2 * j] >= FULL_TURN
+        llo[j] = lim[2 * j] - 1e-6
+        lhi[j] = lim[2 * j + 1] + 1e-6
     # the depth-first stack: cell ends, end values, branch, interval
-    sa = np.empty(STACK)
+    sa_ = np.empty(STACK)
     sb = np.empty(STACK)
     sda = np.empty(STACK)
     sdb = np.empty(STACK)
@@ -543,7 +576,14 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
     sgb = np.empty(STACK)
     sk = np.empty(STACK, np.int64)
     si = np.empty(STACK, np.int64)
-    # the intervals of one target: ends and branch (at most one per arc and restriction piece)
+    # the arcs of one target (candidates, then arcs) and its intervals: ends and branch (at most one per arc and
+    # restriction piece)
+    nk = 2 * rho2.shape[0] + 2 + 2 * ca.shape[0] + 4 * delta2.shape[0]
+    C = np.empty((1, 2, nk))
+    alo = np.empty(2 * nk)
+    ahi = np.empty(2 * nk)
+    rows = np.empty(2 * nk, np.int64)
+    aok = np.empty((2 * nk, 2), np.bool_)
     cap = 8 * (alo.shape[0] + 4)
     ilo = np.empty(cap)
     ihi = np.empty(cap)
@@ -555,13 +595,16 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
     RB = np.empty(2)
     TB = np.empty(2)
     s = np.empty(4)
-    M = rows.shape[0]
-    j0 = 0
-    for t in range(N):
+    for t in range(t0, t1):
+        fit_seed(S, t, lim, cont, H1, H2, given)
         x, y, z = P[t, 0], P[t, 1], P[t, 2]
         for j in range(4):
             s[j] = S[t, j]
         h2 = H2[t]
+        _cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, False, C, 0)
+        M = _range_point(x, y, z, H1[t], h2a, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, C[0], 0, alo, ahi, rows,
+                         aok, 0)
+        j0 = 0
         r, v1p, v1m, _, _, _ = _ik.shared_terms(x, y, z, 0.0, H1[t], l1, l4, lim[0], lim[1], d)
         nn = z - l1
         for bb in range(2):                      # the end point in the chain plane per base: m, and polar R, theta
@@ -572,7 +615,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         ni = 0
         for b in range(2):
             j1 = j0
-            while j1 < M and rows[j1] == 2 * t + b:
+            while j1 < M and rows[j1] == b:
                 j1 += 1
             na = j1 - j0
             for el in range(2):
@@ -665,7 +708,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
                     if Dn < U:
                         U, bestE, bestK, bestI, bestG, bstep = Dn, en, k, i, Gn, step
                     if top < STACK:
-                        sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = ep, en, Dp, Dn, k, i
+                        sa_[top], sb[top], sda[top], sdb[top], sk[top], si[top] = ep, en, Dp, Dn, k, i
                         sga[top], sgb[top] = Gp, Gn
                         top += 1
                     else:                            # no room: the cell's bound stands in for it
@@ -676,7 +719,7 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
         # ---- depth first: drop, keep or halve
         while top > 0:
             top -= 1
-            a0, b0, Da, Db, k, i = sa[top], sb[top], sda[top], sdb[top], sk[top], si[top]
+            a0, b0, Da, Db, k, i = sa_[top], sb[top], sda[top], sdb[top], sk[top], si[top]
             Ga, Gb = sga[top], sgb[top]
             cut = U - (1e-30 + 1e-12 * (U if U < INF else 0.0))    # no incumbent yet (U = inf): every cell kept
             lb, spread = cell_bound(a0, b0, Da, Db, Ga, Gb, v1p if k < 2 else v1m, 1.0 if k % 2 == 0 else -1.0,
@@ -715,12 +758,12 @@ def nearest_kernel(P, S, H1, H2, geo, w, cont, llo, lhi, norm_max, allowed, rest
             if Dm < U:
                 U, bestE, bestK, bestI, bestG = Dm, em, k, i, Gm
             if Da <= Db:                         # the half with the lower end first (pushed last)
-                sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = em, b0, Dm, Db, k, i
-                sa[top + 1], sb[top + 1], sda[top + 1], sdb[top + 1], sk[top + 1], si[top + 1] = a0, em, Da, Dm, k, i
+                sa_[top], sb[top], sda[top], sdb[top], sk[top], si[top] = em, b0, Dm, Db, k, i
+                sa_[top + 1], sb[top + 1], sda[top + 1], sdb[top + 1], sk[top + 1], si[top + 1] = a0, em, Da, Dm, k, i
                 sga[top], sgb[top], sga[top + 1], sgb[top + 1] = Gm, Gb, Ga, Gm
             else:
-                sa[top], sb[top], sda[top], sdb[top], sk[top], si[top] = a0, em, Da, Dm, k, i
-                sa[top + 1], sb[top + 1], sda[top + 1], sdb[top + 1], sk[top + 1], si[top + 1] = em, b0, Dm, Db, k, i
+                sa_[top], sb[top], sda[top], sdb[top], sk[top], si[top] = a0, em, Da, Dm, k, i
+                sa_[top + 1], sb[top + 1], sda[top + 1], sdb[top + 1], sk[top + 1], si[top + 1] = em, b0, Dm, Db, k, i
                 sga[top], sgb[top], sga[top + 1], sgb[top + 1] = Ga, Gm, Gm, Gb
             top += 2
         if bestK < 0:
@@ -788,28 +831,30 @@ def _bound(a, b, Da, Db, Ga, Gb, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont,
                       math.atan2(nn, m), m, nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo, hi, cut)
 
 
-def fit_seeds(S, lo, hi, cont, H1, H2, given1, given2):
-    """Seeds into their limits and the default hints, in place (the compiled form of ik_nearest's preparation).
+def fit_seed(S, t, lim, cont, H1, H2, given):
+    """Seed t into its limits and its default hints, in place (the compiled form of ik_nearest's preparation).
 
-    S (N, 4) rad: a limited joint's value outside [lo, hi] becomes its equivalent +-2 pi inside,
-    if there is one (``_seed_into_limits`` of :mod:`redkin.redundancy.nearest`); H1, H2 (N,) get
-    the fitted seed's q1 / q2 clipped into the limits unless ``given1`` / ``given2``.
+    S (N, 4) rad: a limited joint's value outside its limits (``lim`` the 8 limits lo1, hi1, ..., lo4,
+    hi4) becomes its equivalent +-2 pi inside, if there is one (``_seed_into_limits`` of
+    :mod:`redkin.redundancy.nearest`); H1, H2 (N,) get the fitted seed's q1 / q2 clipped into the limits
+    unless ``given`` (2,) says so.
     """
-    for t in range(S.shape[0]):
-        for j in range(4):
-            v = S[t, j]
-            if cont[j] or (lo[j] <= v <= hi[j]):
-                continue
-            wv = V.wrap(v) if abs(v) < 1048576.0 else v - TAU * math.floor(v / TAU + 0.5)
-            for k in (0.0, -TAU, TAU):
-                u = wv + k
-                if lo[j] <= u <= hi[j]:
-                    S[t, j] = u
-                    break
-        if not given1:
-            H1[t] = min(max(S[t, 0], lo[0]), hi[0])
-        if not given2:
-            H2[t] = min(max(S[t, 1], lo[1]), hi[1])
+    for j in range(4):
+        v = S[t, j]
+        lo = lim[2 * j]
+        hi = lim[2 * j + 1]
+        if cont[j] or (lo <= v <= hi):
+            continue
+        wv = V.wrap(v) if abs(v) < 1048576.0 else v - TAU * math.floor(v / TAU + 0.5)
+        for k in (0.0, -TAU, TAU):
+            u = wv + k
+            if lo <= u <= hi:
+                S[t, j] = u
+                break
+    if not given[0]:
+        H1[t] = min(max(S[t, 0], lim[0]), lim[1])
+    if not given[1]:
+        H2[t] = min(max(S[t, 1], lim[2]), lim[3])
 
 
 def _add(ilo, ihi, ik_, ni, a, b, k, restrict):
@@ -830,14 +875,15 @@ def _add(ilo, ihi, ik_, ni, a, b, k, restrict):
     return ni
 
 
-nearest_compiled = fit_seeds_compiled = None
+nearest_compiled = nearest_parallel = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
     (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range, curvature, _tangent_bound,
-     cell_bound, _measure, _bound, _add, _root, _polish, _base_term) = (
+     cell_bound, _measure, _bound, _add, _root, _polish, _base_term, fit_seed, nearest_targets) = (
         NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range,
                                        curvature, _tangent_bound, cell_bound, _measure, _bound, _add, _root, _polish,
-                                       _base_term))
-    nearest_compiled = kernel("d2 d2 d1 d1 d1 d1 ?1 d1 d1 ? ?1 d1 d1 d1 q1 ?2 d1w d1w d1w q1w d2w B1w", **_jit)(
-        nearest_kernel)
-    fit_seeds_compiled = kernel("d2w d1 d1 ?1 d1w d1w ? ?", **_jit)(fit_seeds)
+                                       _base_term, fit_seed, nearest_targets))
+    _SPEC = "d2 d2w d1w d1w ?1 d1 d1 ? ?1 d1 d d1 d1 d1 d1 d1w d1w d1w q1w d2w B1w"
+    nearest_compiled = kernel(_SPEC, **_jit)(nearest_kernel)
+    prange = NUMBA.prange
+    nearest_parallel = kernel(_SPEC, parallel=True, **_jit)(nearest_chunked)

@@ -110,7 +110,7 @@ from .._numeric.intervals import EDGE, arc, intersect
 from .._typing import ArrayLike, Branch, IntArray
 from ..kinematics import inverse
 from ..models.arm import ArmModel
-from .ranges import candidate_params, eps_arcs, redundant_ranges
+from .ranges import candidate_params, redundant_ranges
 
 __all__ = ["NearestSolution", "ik_nearest", "branch_of", "NORMS", "CELL", "STOP", "FLOOR", "TOL", "PAD"]
 
@@ -516,7 +516,6 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
     N = math.prod(shape)
     P = np.ascontiguousarray(P.reshape(N, 3))
     lim = arm.limits
-    lo, hi, cont = _limits(arm)
 
     def hint(v, j):
         if v is None:
@@ -524,19 +523,15 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
         h = np.asarray(v, dtype=float)
         if not np.all(np.isfinite(h)):
             raise ValueError(f"q{j + 1}_hint contains NaN or infinity")
-        return np.array(np.broadcast_to(h, shape).reshape(N), dtype=float)   # a writable copy (fit_seeds writes)
+        return np.array(np.broadcast_to(h, shape).reshape(N), dtype=float)   # a writable copy (the kernel writes)
 
-    if compiled:                                          # the seeds fitted and the default hints in one pass
+    if compiled:                                          # the kernel fits the seeds and sets the default hints
         S = np.array(S.reshape(N, 4), dtype=float, order="C")
         H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
-        NK.fit_seeds_compiled(S, lo, hi, cont, H1, H2, q1_hint is not None,  # type: ignore[misc]
-                              q2_hint is not None)      # (None only without Numba, and compiled is False then)
+        out = _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, _GIVEN[q1_hint is not None, q2_hint is not None])
     else:
-        S = _seed_into_limits(arm, S.reshape(N, 4), cont)
+        S = _seed_into_limits(arm, S.reshape(N, 4), _unlimited(arm))
         H1, H2 = hint(q1_hint, 0), hint(q2_hint, 1)
-    if compiled:
-        out = _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2)
-    else:
         out = _search(arm, P, S, w, norm, ks, restrict, H1, H2)
     q, found, status, eps, dist, gap, K = out
     if not found.all():                                   # why not: the seed's branch at the seed's eps
@@ -547,45 +542,18 @@ def ik_nearest(arm: ArmModel, p: ArrayLike, q_seed: ArrayLike, weights: ArrayLik
 
 
 def _one(arm, P, S, w, norm, ks, restrict):
-    """:func:`ik_nearest` of one target P (3,) and seed S (4,), default hints, compiled: the same steps and numbers
-    without the broadcasting and reshaping of a batch, and the exact eps sets by :func:`_arcs_one`."""
-    lo, hi, cont = _limits(arm)
-    S = np.array(S, dtype=float).reshape(1, 4)          # a copy: fit_seeds writes
-    H1, H2 = np.empty(1), np.empty(1)
-    NK.fit_seeds_compiled(S, lo, hi, cont, H1, H2, False, False)  # type: ignore[misc]
+    """:func:`ik_nearest` of one target P (3,) and seed S (4,), default hints, compiled: the same kernel and numbers
+    without the broadcasting and reshaping of a batch."""
+    S = np.array(S, dtype=float).reshape(1, 4)          # a copy: the kernel fits it in place
+    H = np.empty(2)
+    H1, H2 = H[:1], H[1:]
     P = P.reshape(1, 3)
-    q, found, status, eps, dist, gap, K = _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, _arcs_one)
+    q, found, status, eps, dist, gap, K = _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, _GIVEN[False, False])
     if not found[0]:
         status[0] = _why_not(arm, P[0], S[0], H1[0], H2[0], ks)
     e = ()
     return NearestSolution(q.reshape(4), found.reshape(e), status.reshape(e), eps.reshape(e), dist.reshape(e),
                            gap.reshape(e), K.reshape(e), norm, w)
-
-
-def _arcs_one(arm, P, H1):
-    """:func:`redkin.redundancy.ranges.eps_arcs` of one target P (1, 3), H1 (1,): the fused kernel called with the
-    arm's constants kept once per arm (the same call, the same numbers)."""
-    rho2, alpha, delta2 = candidate_params(arm, False)   # (cached per arm; raises for n != 3)
-    if CK.range_serial is None:
-        return eps_arcs(arm, P, H1)
-    e = _ARCS.get(id(arm))
-    if e is None or e[0] is not arm:
-        if len(_ARCS) > 64:
-            _ARCS.clear()
-        ca, sa = (np.ascontiguousarray(v) for v in (np.cos(alpha), np.sin(alpha)))
-        k = 2 * rho2.size + 2 + 2 * alpha.size + 4 * delta2.size
-        e = (arm, float(arm.default_hints[1]), np.ascontiguousarray(arm.packed, dtype=float), ca, sa, k)
-        _ARCS[id(arm)] = e                        # holds the arm, so its id is not reused while cached
-    _, h2, geo, ca, sa, k = e
-    size = 2 * k
-    lo, hi, rows = np.empty(size), np.empty(size), np.empty(size, dtype=np.int64)
-    ok = np.empty((size, 2), dtype=np.bool_)
-    m = CK.range_serial(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), H1, h2, geo, rho2, ca, sa,
-                         delta2, False, np.empty((1, 2, k)), lo, hi, rows, ok)
-    return lo[:m], hi[:m], rows[:m], ok[:m]
-
-
-_ARCS: dict = {}
 
 
 def _why_not(arm, p, s, h1, h2, ks):
@@ -599,51 +567,33 @@ _ONES = np.ones(4)
 _ONES.setflags(write=False)
 _ALLOWED_ALL = np.ones(4, dtype=bool)
 _NO_RESTRICTION = np.zeros(3)
-#: (arm, lower limits, upper limits, unlimited joints) of the arms last used, by id (the arm is kept: its id stays its)
-_LIMITS: dict = {}
+#: The kernel's ``given`` flags (q1_hint, q2_hint given), read-only.
+_GIVEN = {(g1, g2): np.array([g1, g2]) for g1 in (False, True) for g2 in (False, True)}
+for _v in _GIVEN.values():
+    _v.setflags(write=False)
 
 
-def _limits(arm):
-    """The arm's lower and upper limits (4,) C-contiguous and its unlimited joints (4,) bool, computed once per arm
-    (read-only)."""
-    e = _LIMITS.get(id(arm))
-    if e is None or e[0] is not arm:
-        if len(_LIMITS) > 64:
-            _LIMITS.clear()
-        lim = arm.limits
-        e = (arm, np.ascontiguousarray(lim[:, 0]), np.ascontiguousarray(lim[:, 1]),
-             (lim[:, 1] - lim[:, 0]) >= _FULL_TURN, lim[:, 0] - 1e-6, lim[:, 1] + 1e-6)
-        for a in e[1:]:
-            a.setflags(write=False)
-        _LIMITS[id(arm)] = e
-    return e[1], e[2], e[3]
+def _unlimited(arm):
+    """The arm's joints (4,) bool whose limits span a full turn or more (no limit: their difference is wrapped)."""
+    return (arm.limits[:, 1] - arm.limits[:, 0]) >= _FULL_TURN
 
 
-def _padded_limits(arm):
-    """The arm's limits widened by 1e-6 rad (the kernel's ``llo``, ``lhi``), computed once per arm."""
-    _limits(arm)
-    e = _LIMITS[id(arm)]
-    return e[4], e[5]
-
-
-def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, arcs=eps_arcs):
-    """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`): the same tuple;
-    ``arcs`` the function giving the exact eps sets (:func:`eps_arcs`; :func:`_arcs_one` for one target)."""
+def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, given):
+    """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`; a batch of
+    :data:`~redkin._backend.nearest.PARALLEL_MIN` targets or more in parallel threads): the same tuple. S (N, 4)
+    (a C-contiguous copy) gets the seeds fitted into the limits, H1, H2 (N,) the default hints unless ``given``."""
     N = P.shape[0]
-    H1 = np.ascontiguousarray(H1, dtype=float)
-    alo, ahi, rows, aok = arcs(arm, P, H1)
-    _, _, cont = _limits(arm)
-    llo, lhi = _padded_limits(arm)
+    rho2, alpha, delta2 = candidate_params(arm, False)   # (cached per arm; raises for n != 3)
+    ca, sa = CK.trig(alpha)
     allowed = _ALLOWED_ALL if len(ks) == 4 else np.array([k in ks for k in range(4)])
     rs = _NO_RESTRICTION if restrict is None or restrict[0][1] - restrict[0][0] >= TAU else \
         np.array([1.0, restrict[0][0], restrict[0][1]])
     dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
     K, status = np.empty(N, dtype=np.int64), np.empty(N, dtype=np.uint8)
-    NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), np.ascontiguousarray(S), H1,
-                        np.ascontiguousarray(H2, dtype=float), arm.packed, w, cont, llo, lhi,
-                        norm == "max", allowed, rs, np.ascontiguousarray(alo),
-                        np.ascontiguousarray(ahi), np.ascontiguousarray(rows), np.ascontiguousarray(aok),
-                        dist, gap, eps, K, q, status)
+    run = NK.nearest_parallel if N >= NK.PARALLEL_MIN else NK.nearest_compiled
+    run(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), S, H1, H2, given,  # type: ignore[misc]
+        arm.packed, w, norm == "max", allowed, rs, arm.default_hints[1], rho2, ca, sa, delta2,
+        dist, gap, eps, K, q, status)
     return q, K >= 0, status, eps, dist, gap, K
 
 
@@ -664,6 +614,7 @@ def _search(arm, P, S, w, norm, ks, restrict, H1, H2):
     best = [np.full(N, np.inf), np.full(N, np.nan), np.full(N, -1), np.full(N, np.nan), np.full(N, np.nan)]
     lower = np.full(N, np.inf)                            # min LB of the cells kept to the end
     width = np.zeros(N)                                   # the final cell width per target (for the polish)
+    deep = np.zeros(N, dtype=np.int64)                    # halvings of cells already STOP wide, per target
     if rows:
         R = np.array(rows)
         rt, rk, rlo, rhi = R[:, 0].astype(int), R[:, 1].astype(int), R[:, 2], R[:, 3]
@@ -700,6 +651,13 @@ def _search(arm, P, S, w, norm, ks, restrict, H1, H2):
             np.minimum.at(lower, tgt[done], LB[done])
             np.maximum.at(width, tgt[done], (b - a)[done])
             split = keep & ~narrow
+            fine = split & ((b - a) <= STOP)              # past STOP: at most DEEP halvings per target (the kernel's
+            if fine.any():                                # budget; then kept, and the gap says so)
+                np.add.at(deep, tgt[fine], 1)
+                over = fine & (deep[tgt] > NK.DEEP)
+                np.minimum.at(lower, tgt[over], LB[over])
+                np.maximum.at(width, tgt[over], (b - a)[over])
+                split &= ~over
             if not split.any():
                 break
             if 2 * int(split.sum()) > _MAX_CELLS:         # past the memory bound: stop refining, say so in gap
