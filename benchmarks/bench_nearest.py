@@ -80,7 +80,7 @@ def b(*a):
     c[1] += 1
     return b0(*a)
 NK._measure, NK.cell_bound = m, b
-NK.nearest_compiled = NK.nearest_parallel = NK.nearest_kernel
+NK.nearest_compiled = NK.nearest_kernel
 for norm in ("l2", "max"):
     c[0] = c[1] = 0
     for p, s in zip(P[:NTARGETS], S[:NTARGETS]):

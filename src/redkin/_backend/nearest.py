@@ -40,7 +40,6 @@ extra bound, so their distances agree within their gaps (the tests check it).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
@@ -49,8 +48,7 @@ from . import ik as _ik
 from . import vmath as V
 from .candidates import _cand_point, _range_point
 
-__all__ = ["nearest_kernel", "nearest_targets", "nearest_compiled", "nearest_parallel", "fit_seed", "CELL", "STACK",
-           "DEEP", "PARALLEL_MIN"]
+__all__ = ["nearest_kernel", "nearest_compiled", "fit_seed", "CELL", "STACK", "DEEP", "FULL_TURN"]
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -69,9 +67,6 @@ EDGE, STOP, FLOOR, TOL, PAD = 1e-9, 1e-8, 1e-14, 1e-10, 1e-7
 INF = math.inf
 #: A joint whose limits span at least this much (rad) has no limit: its difference is wrapped.
 FULL_TURN = TAU - 1e-9
-#: From this many targets on, a batch runs in parallel threads (:data:`nearest_parallel`).
-PARALLEL_MIN = 8
-prange: Any = range                 # numba.prange where compiled
 #: A cell whose bound is within this much (rad) of the best distance found is not refined further (l2, max).
 GAP_L2, GAP_MAX = 2e-10, 2e-7
 
@@ -309,6 +304,22 @@ def cell_bound(a, b, Da, Db, Ga, Gb, v1, elbow, R, th, m, n, l2, l3, l4, s, w, c
     # 2. |q3|, monotone in S^2
     q3lo = math.acos(_c3(s2hi, l2, l3))
     q3hi = math.acos(_c3(s2lo, l2, l3))
+    # the q1 and q3 terms first: when they alone reach the cut (their sum, or max, is at most the first-order
+    # bound below, also in rounding: the terms are >= 0), the cell is dropped on the same proof without steps 3-5
+    lo2 = q3lo - PAD if elbow > 0 else -q3hi - PAD
+    hi2 = q3hi + PAD if elbow > 0 else -q3lo + PAD
+    n0 = 0.0 if v1 != v1 else _range_distance(v1, v1, s[0], cont[0], llo[0], lhi[0])
+    n2 = _range_distance(lo2, hi2, s[2], cont[2], llo[2], lhi[2]) if (math.isfinite(lo2) and math.isfinite(hi2)) \
+        else _range_distance(0.0, TAU, s[2], cont[2], llo[2], lhi[2])
+    if cut < INF:
+        t0 = w[0] * n0 if w[0] > 0.0 else 0.0           # (a joint of weight 0 has no term, as below)
+        t2 = w[2] * n2 if w[2] > 0.0 else 0.0
+        if not norm_max:
+            t0 = t0 * n0 if w[0] > 0.0 else 0.0
+            t2 = t2 * n2 if w[2] > 0.0 else 0.0
+        part = max(t0, t2) if norm_max else t0 + t2
+        if not part < cut:
+            return part, 0.0
     # 3. alpha, monotone in S but for one turning point (a maximum)
     kk = l2 * l2 - l3 * l3
     slo = math.sqrt(s2lo)
@@ -331,13 +342,11 @@ def cell_bound(a, b, Da, Db, Ga, Gb, v1, elbow, R, th, m, n, l2, l3, l4, s, w, c
     if elbow > 0:
         lo[1] = phi - r - ahi - PAD
         hi[1] = phi + r - alo + PAD
-        lo[2] = q3lo - PAD
-        hi[2] = q3hi + PAD
     else:
         lo[1] = phi - r + alo - PAD
         hi[1] = phi + r + ahi + PAD
-        lo[2] = -q3hi - PAD
-        hi[2] = -q3lo + PAD
+    lo[2] = lo2
+    hi[2] = hi2
     lo[3] = a - hi[1] - hi[2] - PAD
     hi[3] = b - lo[1] - lo[2] + PAD
     lb1 = 0.0
@@ -348,7 +357,7 @@ def cell_bound(a, b, Da, Db, Ga, Gb, v1, elbow, R, th, m, n, l2, l3, l4, s, w, c
         if not (math.isfinite(lo[j]) and math.isfinite(hi[j])):
             lo[j] = 0.0
             hi[j] = TAU
-        nj = 0.0 if (j == 0 and v1 != v1) else _range_distance(lo[j], hi[j], s[j], cont[j], llo[j], lhi[j])
+        nj = n0 if j == 0 else (n2 if j == 2 else _range_distance(lo[j], hi[j], s[j], cont[j], llo[j], lhi[j]))
         if w[j] > 0.0:
             if norm_max:
                 lb1 = max(lb1, w[j] * nj)
@@ -527,24 +536,7 @@ def _polish(k, e, De, Ge, lo, hi, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, l
 
 def nearest_kernel(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
                    DIST, GAP, EPS, BR, Q, ST):
-    """The certified nearest solution of every target (module docstring): :func:`nearest_targets` over all of P."""
-    nearest_targets(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
-                    DIST, GAP, EPS, BR, Q, ST, 0, P.shape[0])
-
-
-def nearest_chunked(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
-                    DIST, GAP, EPS, BR, Q, ST):
-    """:func:`nearest_kernel` over chunks of the targets in parallel threads (``numba.prange``)."""
-    n = P.shape[0]
-    nc = min(n, 64)
-    for c in prange(nc):
-        nearest_targets(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
-                        DIST, GAP, EPS, BR, Q, ST, (n * c) // nc, (n * (c + 1)) // nc)
-
-
-def nearest_targets(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a, rho2, ca, sa, delta2,
-                    DIST, GAP, EPS, BR, Q, ST, t0, t1):
-    """The certified nearest solution of the targets t0 <= t < t1 (module docstring), each from its seed alone.
+    """The certified nearest solution of every target (module docstring), each from its seed alone.
 
     P (N, 3) targets in the base frame O (m); S (N, 4) seeds, fitted into their limits here, in place
     (:func:`fit_seed`); H1, H2 (N,) the free-joint hints (rad), set here to the fitted seed's q1 / q2 in
@@ -595,7 +587,7 @@ def nearest_targets(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2
     RB = np.empty(2)
     TB = np.empty(2)
     s = np.empty(4)
-    for t in range(t0, t1):
+    for t in range(P.shape[0]):
         fit_seed(S, t, lim, cont, H1, H2, given)
         x, y, z = P[t, 0], P[t, 1], P[t, 2]
         for j in range(4):
@@ -875,15 +867,13 @@ def _add(ilo, ihi, ik_, ni, a, b, k, restrict):
     return ni
 
 
-nearest_compiled = nearest_parallel = None
+nearest_compiled = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
     (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range, curvature, _tangent_bound,
-     cell_bound, _measure, _bound, _add, _root, _polish, _base_term, fit_seed, nearest_targets) = (
+     cell_bound, _measure, _bound, _add, _root, _polish, _base_term, fit_seed) = (
         NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range,
                                        curvature, _tangent_bound, cell_bound, _measure, _bound, _add, _root, _polish,
-                                       _base_term, fit_seed, nearest_targets))
-    _SPEC = "d2 d2w d1w d1w ?1 d1 d1 ? ?1 d1 d d1 d1 d1 d1 d1w d1w d1w q1w d2w B1w"
-    nearest_compiled = kernel(_SPEC, **_jit)(nearest_kernel)
-    prange = NUMBA.prange
-    nearest_parallel = kernel(_SPEC, parallel=True, **_jit)(nearest_chunked)
+                                       _base_term, fit_seed))
+    nearest_compiled = kernel("d2 d2w d1w d1w ?1 d1 d1 ? ?1 d1 d d1 d1 d1 d1 d1w d1w d1w q1w d2w B1w", **_jit)(
+        nearest_kernel)

@@ -128,7 +128,7 @@ TOL = 1e-10
 #: Every joint range of a cell is widened by this much (rad) for rounding.
 PAD = 1e-7
 #: A joint whose limits span at least this much (rad) has no limit: its difference is wrapped.
-_FULL_TURN = TAU - 1e-9
+_FULL_TURN = NK.FULL_TURN
 #: The most live cells of one call (bounds the memory; past it the refinement stops and ``gap`` says so).
 _MAX_CELLS = 2_000_000
 _ROUNDS = 80
@@ -579,9 +579,9 @@ def _unlimited(arm):
 
 
 def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, given):
-    """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`; a batch of
-    :data:`~redkin._backend.nearest.PARALLEL_MIN` targets or more in parallel threads): the same tuple. S (N, 4)
-    (a C-contiguous copy) gets the seeds fitted into the limits, H1, H2 (N,) the default hints unless ``given``."""
+    """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`, one call): the same
+    tuple. S (N, 4) (a C-contiguous copy) gets the seeds fitted into the limits, H1, H2 (N,) the default hints
+    unless ``given`` (2,) bool."""
     N = P.shape[0]
     rho2, alpha, delta2 = candidate_params(arm, False)   # (cached per arm; raises for n != 3)
     ca, sa = CK.trig(alpha)
@@ -590,10 +590,9 @@ def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, given):
         np.array([1.0, restrict[0][0], restrict[0][1]])
     dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
     K, status = np.empty(N, dtype=np.int64), np.empty(N, dtype=np.uint8)
-    run = NK.nearest_parallel if N >= NK.PARALLEL_MIN else NK.nearest_compiled
-    run(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), S, H1, H2, given,  # type: ignore[misc]
-        arm.packed, w, norm == "max", allowed, rs, arm.default_hints[1], rho2, ca, sa, delta2,
-        dist, gap, eps, K, q, status)
+    NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), S, H1, H2,  # type: ignore[misc]
+                        given, arm.packed, w, norm == "max", allowed, rs, arm.default_hints[1], rho2, ca, sa, delta2,
+                        dist, gap, eps, K, q, status)
     return q, K >= 0, status, eps, dist, gap, K
 
 
