@@ -2,8 +2,11 @@
 
 :func:`nearest_kernel` runs, per target, the interval branch and bound of
 :mod:`redkin.redundancy.nearest` (whose module docstring states the bounds and
-the certificate) in scalar code: the feasible intervals are merged from the
-flat arcs of :func:`redkin._backend.candidates.range_arcs`, cut into cells of
+the certificate) in scalar code: the seed is fitted into the limits
+(:func:`fit_seed`), the feasible intervals are merged from the arcs of the
+exact eps sets, computed per target in the kernel by the code of
+:func:`redkin._backend.candidates.range_arcs` (its per-target steps; so one
+``ik_nearest`` call is one compiled call, one target or a batch), cut into cells of
 at most :data:`CELL` rad, and searched depth first with the cell bounds of
 :func:`cell_bound` (first order: the seed's distance to each joint's range on
 the cell; second order: the chord minus ``(K/2)(e - a)(b - e)``). The IK at a
