@@ -132,6 +132,9 @@ _FULL_TURN = NK.FULL_TURN
 #: The most live cells of one call (bounds the memory; past it the refinement stops and ``gap`` says so).
 _MAX_CELLS = 2_000_000
 _ROUNDS = 80
+#: Halvings of cells already STOP wide, per target, past which they are kept (the kernel's DEEP budget; larger here:
+#: this search halves every live cell each round, where the kernel's depth-first one drops more on the way).
+_DEEP = 16 * NK.DEEP
 
 
 @dataclass(frozen=True, eq=False)
@@ -653,7 +656,7 @@ def _search(arm, P, S, w, norm, ks, restrict, H1, H2):
             fine = split & ((b - a) <= STOP)              # past STOP: at most DEEP halvings per target (the kernel's
             if fine.any():                                # budget; then kept, and the gap says so)
                 np.add.at(deep, tgt[fine], 1)
-                over = fine & (deep[tgt] > NK.DEEP)
+                over = fine & (deep[tgt] > _DEEP)
                 np.minimum.at(lower, tgt[over], LB[over])
                 np.maximum.at(width, tgt[over], (b - a)[over])
                 split &= ~over
