@@ -290,18 +290,122 @@ def test_a_motion_through_itself_between_clear_samples_is_refused(capsys, tmp_pa
 
 
 def test_the_approach_move_is_checked_against_the_scene(capsys, tmp_path, vsim):
-    """--approach from where the modules are (0 rad after homing) to a first sample at q1 = 1 rad turns the arm
-    through the sphere: refused before the approach move, no motion frame sent; without the sphere it plays."""
+    """--approach from where the modules are (0 rad after homing: not homed, its start is known only after HOME) to
+    a first sample at q1 = 1 rad turns the arm through the sphere: refused before the approach move, no motion frame
+    sent; without the sphere it plays."""
     f = write(tmp_path / "far.csv", [[0.0, 1.0, 0, 0, 0], [0.5, 1.0, 0, 0, 0], [1.0, 1.0, 0, 0, 0]])
     hit = _between_scene(tmp_path, 0.5)
     log = tmp_path / "run.log"
     code, out, err = cli(capsys, "play", f, "--sim", "--approach", "--obstacles", hit, "--log", log)
-    assert code == 2 and err.count("\n") == 1 and "the approach move (--approach): the motion from sample 0" in err, err
+    assert code == 2 and err.count("\n") == 1 and "the approach move (--approach): sample " in err, err
+    assert "from obstacle 0 (within the margin 0.02 m" in err, err
     motion = {P.CMD["SET_MOTION"]}
     sent = [P.decode_request(m) for m in FrameLog.load(log).sent()]
     assert not [r for r in sent if r.command in motion]                    # no FRAMP, no FSTEP
     code, out, err = cli(capsys, "play", f, "--sim", "--approach", "--obstacles", _between_scene(tmp_path, -1.0, "a.json"))
     assert code == 0 and out.startswith("play: ok"), err
+
+
+@pytest.fixture
+def vhomed(monkeypatch):
+    """``--sim`` on a VirtualClock with modules that power on homed (absolute encoders: HOME sends nothing) at
+    ``opts["positions"]``, with ``opts["faults"]``; returns (the buses made, opts)."""
+    made, opts = [], {}
+
+    def factory(module_ids, arm, **kw):
+        bus = SimulatedBus(module_ids, arm, clock=VirtualClock(), homed=True, **{**opts, **kw})
+        made.append(bus)
+        return bus
+    monkeypatch.setattr(play_cli, "_simulated_bus", factory)
+    return made, opts
+
+
+def _sphere_scene(tmp_path, q, link, gap, name="near.json"):
+    """A sphere of radius 0.04 m ``gap`` m from capsule ``link``'s surface at configuration q: beside the capsule's
+    far end, pushed out sideways (against the link frame's y direction at yaw q1: a larger q1 turns away)."""
+    from redkin.kinematics import joint_positions
+    P_ = np.asarray(joint_positions(LWA, np.asarray(q, float)))
+    side = np.array([np.sin(q[0]), -np.cos(q[0]), 0.0])
+    c = P_[link + 1] + side * (float(LWA.link_radii[link]) + 0.04 + gap)
+    scene = tmp_path / name
+    scene.write_text(json.dumps({"obstacles": [{"type": "sphere", "radius": 0.04, "center": c.tolist()}]}))
+    return scene
+
+
+def test_a_start_posture_inside_the_margin_is_refused_before_any_command(capsys, tmp_path, vhomed):
+    """Issue 21: where the modules are (read back) is checked against the scene's margin and the arm itself before
+    any command (RESET re-enables a module's drive): exit 2, one line naming the obstacle or the pair, and no frame
+    but reads at the modules; the same start 3 cm clear plays."""
+    made, opts = vhomed
+    start = np.array([0.3, 0.2, -0.4, 0.3])
+    first = np.array([0.4, 0.2, -0.4, 0.3])
+    f = write(tmp_path / "t.csv", [[0.0, *first], [0.5, *first], [1.0, *first]])
+    near = _sphere_scene(tmp_path, start, 3, 0.01)
+    scene = redkin.Scene.from_json(near)
+    c = redkin.obstacles.clearance(LWA, start, scene, self_collision=False)
+    assert 0.005 < c < 0.015 and redkin.obstacles.clearance(LWA, first, scene, self_collision=False) > 0.02
+    opts["positions"] = start
+    sent, err = refused(capsys, made, tmp_path, f, "--obstacles", near,
+                        match="where the modules are (the posture read back): sample 0 (t = 0 s): link C-D (l4) is ")
+    assert "from obstacle 0 (within the margin 0.02 m; --obstacles)" in err and len(made) == 1 and sent != []
+    # a start posture through the floor (the tool swung down): the pair named, nothing but reads
+    down = np.array([0.0, 0.35, -1.76, -0.32])
+    assert redkin.obstacles.self_clearance(LWA, down) < -0.05
+    opts["positions"] = down
+    empty = tmp_path / "empty.json"
+    empty.write_text(json.dumps({"obstacles": []}))
+    refused(capsys, made, tmp_path, f, "--obstacles", empty,
+            match="where the modules are (the posture read back): sample 0 (t = 0 s): the arm hits itself: "
+                  "link C-D (l4) / floor overlap by")
+    opts["positions"] = start
+    code, out, err = cli(capsys, "play", f, "--sim", "--approach", "--obstacles", _sphere_scene(tmp_path, start, 3, 0.03))
+    assert code == 0 and out.startswith("play: ok"), err
+
+
+def test_an_approach_through_an_obstacle_between_clear_ends_is_refused_before_reset(capsys, tmp_path, vhomed):
+    """The approach move from the posture read back (homed modules: nothing to home, so its start is known) is
+    planned and checked whole before the first command: a turn of the stretched arm from q1 = 0 to q1 = 1 rad
+    through a sphere at q1 = 0.5 rad (both ends 10 cm clear) is refused with exit 2 and no RESET, no SET, no
+    motion frame."""
+    made, opts = vhomed
+    opts["positions"] = np.zeros(4)
+    f = write(tmp_path / "far.csv", [[0.0, 1.0, 0, 0, 0], [0.5, 1.0, 0, 0, 0], [1.0, 1.0, 0, 0, 0]])
+    hit = _between_scene(tmp_path, 0.5)
+    scene = redkin.Scene.from_json(hit)
+    ends = np.array([[0.0, 0, 0, 0], [1.0, 0, 0, 0]])
+    assert np.all(redkin.obstacles.clearance(LWA, ends, scene, self_collision=False) > 0.1)
+    sent, err = refused(capsys, made, tmp_path, f, "--obstacles", hit, "--margin", "0", "--approach-speed", "1",
+                        match="the approach move (--approach): sample ")
+    assert "from obstacle 0 (colliding the margin 0 m; --obstacles)" in err, err
+
+
+def test_a_module_fault_during_the_approach_stops_all_motion(capsys, tmp_path, vhomed):
+    """A module error 0.2 s into the approach: exit 3, one line naming the module, HALT to every module, no FSTEP
+    of the trajectory, and every module stays where it stopped."""
+    made, opts = vhomed
+    opts["positions"] = np.zeros(4)
+    opts["faults"] = {5: redkin.hardware.Faults(error_at=0.2)}
+    f = write(tmp_path / "far.csv", [[0.0, 0.5, 0, 0, 0], [0.5, 0.5, 0, 0, 0], [1.0, 0.5, 0, 0, 0]])
+    log = tmp_path / "run.log"
+    code, out, err = cli(capsys, "play", f, "--sim", "--approach", "--approach-speed", "1", "--log", log)
+    assert code == 3 and err.count("\n") == 1 and "the approach move stopped: module 5 reported ERROR" in err, err
+    sent = [P.decode_request(m) for m in FrameLog.load(log).sent()]
+    halts = [k for k, r in enumerate(sent) if r.command == P.CMD["HALT"]]
+    assert halts and {r.module_id for r in sent if r.command == P.CMD["HALT"]} >= {0, 3, 4, 5, 6}
+    steps = [(k, r) for k, r in enumerate(sent) if r.command == P.CMD["SET_MOTION"]]
+    assert steps and max(k for k, _ in steps) < halts[0]                          # no motion frame after the HALT
+    assert all(abs(struct_f32(r.payload) - 0.5) > 1e-6 for _, r in steps if r.module_id == 3)   # never q[0] = 0.5
+    bus = made[0]
+    with bus.lock:
+        t = bus.time()
+        assert all(abs(m.true_position(t + 5.0) - m.true_position(t)) == 0.0 for m in bus.modules.values())
+        assert all(m.true_position(t) < 0.5 for m in [bus.modules[3]])
+
+
+def struct_f32(payload):
+    """The float32 target of an FSTEP_EXT request's payload (its first 4 bytes)."""
+    import struct
+    return struct.unpack("<f", payload[:4])[0]
 
 
 # -- the log (P1) ---------------------------------------------------------------------------------

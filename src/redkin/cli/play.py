@@ -163,14 +163,6 @@ def read_q_csv(path, label="Q_CSV"):
     return t, q, flags
 
 
-def check_approach(arm, q_now, q0, t0, scene):
-    """Refuse (SafetyError) an approach move from where the modules are (``q_now`` (4,) rad) to the first sample
-    ``q0`` that is not proven clear of the arm itself, the floor and the scene (None: no obstacles) (the joint-space
-    segment the modules run; the obstacles where they are at the first sample's time ``t0``)."""
-    from ..hardware.safety import check_move
-    check_move(arm, q_now, q0, t0, scene, "the approach move (--approach)")
-
-
 def _report_dict(rep, log_file):
     d = {"ok": rep.ok, "samples": rep.samples, "steps_started": rep.steps_started,
          "max_following_error": rep.max_following_error,
@@ -322,26 +314,21 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
                 chain = C.PowerCubeChain(bus, module_ids, arm, scene=scene, margin=margin_c, **options)
                 chain.data.log = log
                 stack.enter_context(chain)                  # reads only: state, limits, configuration
-                chain.check(tr)                             # against the modules' own limits: nothing sent yet
-
-                def approach_clear():                       # the approach move: the arm itself, the scene (reads)
-                    if approach:
-                        q_now = chain.positions()
-                        if not np.all(np.abs(q_now - q[0]) <= config.start_tolerance):
-                            check_approach(arm, q_now, q[0], float(t[0]), scene)
-                homes = do_home or sim
-                if not homes:
-                    approach_clear()                        # before RESET: no frame precedes it
+                # every check before the first command: RESET re-enables a module's drive (and reset() first sets
+                # SYNC_MOTION / WATCHDOG_ENABLE), HOME moves it
+                from ..hardware import protocol
+                unhomed = [mid for mid, st in chain.states().items() if not st & protocol.STATE["HOME_OK"]]
+                if unhomed and not (do_home or sim):
+                    raise ValueError(f"module {unhomed[0]} is not homed; --home homes the modules that are not "
+                                     f"(they move)")
+                if unhomed:                                 # homing moves them: the approach is known after HOME
+                    chain.check(tr)
+                    chain.check_posture(float(t[0]))
+                else:                                       # the whole motion, from the posture read back
+                    chain.prepare(tr, approach)
                 chain.reset()
-                if homes:                                   # homing moves the modules: only when asked (or simulated)
+                if unhomed:
                     chain.home()
-                    approach_clear()                        # from where homing left them, before the approach
-                else:
-                    from ..hardware import protocol
-                    for mid, st in chain.states().items():
-                        if not st & protocol.STATE["HOME_OK"]:
-                            raise ValueError(f"module {mid} is not homed; --home homes the modules that are not "
-                                             f"(they move)")
                 rep = chain.play(tr, approach=approach)
             except (C.HardwareError, can.CanError) as e:
                 click.echo(f"redkin: error: {e}", err=True)

@@ -556,7 +556,7 @@ class PowerCubeChain:
         each module before it (Device.cpp ``moveRamp``). ``profile="jerk"``: the time-optimal
         jerk-limited move of :func:`redkin.planning.timing.joint_move` (ruckig, synchronised, from rest
         to rest, jerk ``accel / JERK_RAMP``) sampled every :data:`APPROACH_DT` s, checked whole
-        (:meth:`check`) before its first frame and streamed as FSTEP like :meth:`play`: what
+        (:meth:`plan_move`) before its first frame and streamed as FSTEP like :meth:`play`: what
         ``play(..., approach=True)`` uses (``redkin play --approach``). A fault halts every module and
         raises HardwareError.
         """
@@ -568,12 +568,12 @@ class PowerCubeChain:
             self.open()
         safety.check_target(self.arm, q_target, self.data.limits, c.offsets, c.directions)
         speed = positive(speed, "speed", "rad/s")
-        lim: Any = self.data.limits                      # read by open()
-        vcap = np.minimum(np.asarray(self.arm.speed_limits, dtype=float), np.asarray(lim.max_vel))
-        acap = np.minimum(np.asarray(self.arm.accel_limits, dtype=float), np.asarray(lim.max_acc))
+        vcap, acap = self._caps()
         accel = float(np.min(acap)) if accel is None else positive(accel, "accel", "rad/s^2")
         if profile == "jerk":
-            return self._jerk_move(q_target, np.minimum(speed, vcap), np.minimum(accel, acap))
+            self._require_ready("move")
+            mv = self.plan_move(self.positions(), q_target, speed, accel)
+            return self.positions() if mv is None else self._run_move(mv)
         self._require_ready("move")
         q_now = self.positions()
         safety.check_move(self.arm, q_now, q_target, 0.0, self.scene, "the move")   # the ramp, before it
@@ -606,21 +606,48 @@ class PowerCubeChain:
                                 module_id=c.module_ids[j], kind="not reached")
         return q
 
-    def _jerk_move(self, q_target: np.ndarray, vmax: float, amax: float) -> np.ndarray:
-        """The ruckig move from where the modules are to ``q_target``, checked whole, then streamed (FSTEP)."""
+    def _caps(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per joint (4,): the speed (rad/s) and acceleration (rad/s^2) caps, the arm's and the modules' read back."""
+        if self.data.limits is None:
+            self.open()
+        lim: Any = self.data.limits
+        return (np.minimum(np.asarray(self.arm.speed_limits, dtype=float), np.asarray(lim.max_vel)),
+                np.minimum(np.asarray(self.arm.accel_limits, dtype=float), np.asarray(lim.max_acc)))
+
+    def plan_move(self, q_from: ArrayLike, q_target: ArrayLike, speed: float, accel: float | None = None,
+                  what: str = "the move") -> Trajectory | None:
+        """The jerk-limited move (ruckig, :func:`redkin.planning.timing.joint_move`) from ``q_from`` (4,) rad (where
+        the modules are) to ``q_target``, at most ``speed`` rad/s and ``accel`` rad/s^2 (default the smallest
+        cap) per joint, sampled every :data:`APPROACH_DT` s, and checked whole like a trajectory (:meth:`check`:
+        every limit, the arm itself, the scene's obstacles at ``margin`` at every sample, ``q_from`` included,
+        and between them) with its first step from ``q_from``: reads only, nothing is sent. None if there is no
+        distance to go; SafetyError (its message led by ``what``) if the move is not proven safe."""
         from ..planning.timing import joint_move
+        q_from, q_target = np.asarray(q_from, dtype=float), np.asarray(q_target, dtype=float)
+        if np.max(np.abs(q_target - q_from)) <= 1e-9:
+            return None
+        vcap, acap = self._caps()
+        accel = float(np.min(acap)) if accel is None else accel
+        mv = joint_move(self.arm, q_from, q_target, profile="jerk", max_speed=np.minimum(speed, vcap),
+                        max_accel=np.minimum(accel, acap), dt=APPROACH_DT, name="approach")
+        try:
+            ms = self.check(mv)                               # the whole move, before its first frame
+            safety.check_first_step(self.arm, q_from, mv.q[1], ms[0], self.data.limits, self.config.module_ids)
+        except safety.SafetyError as e:
+            msg = str(e).removeprefix("the trajectory: ")     # check_motion's name of what check() checks
+            raise safety.SafetyError(f"{what}: {msg}", e.sample, e.joint, e.module_id, e.limit) from None
+        return mv
+
+    def _run_move(self, mv: Trajectory) -> np.ndarray:
+        """Stream a move :meth:`plan_move` checked (from where the modules are, which it checks again: they must
+        not have moved since it was read); the positions reached. HardwareError if a fault stopped it."""
         self._require_ready("move")
         q_now = self.positions()
-        if np.max(np.abs(q_target - q_now)) <= 1e-9:
-            return q_now
-        mv = joint_move(self.arm, q_now, q_target, profile="jerk", max_speed=vmax, max_accel=amax, dt=APPROACH_DT,
-                        name="approach")
-        ms = self.check(mv)                                   # the whole move, before its first frame
-        safety.check_first_step(self.arm, q_now, mv.q[1], ms[0], self.data.limits, self.config.module_ids)
+        safety.check_start(q_now, mv.q[0], self.config.start_tolerance, self.config.module_ids)
         self._arm()
         self.data.last_approach = mv
-        report = self._stream(np.asarray(mv.t, dtype=float), np.asarray(mv.q, dtype=float), ms,
-                              self.config.to_module(q_now), None)
+        report = self._stream(np.asarray(mv.t, dtype=float), np.asarray(mv.q, dtype=float),
+                              safety.step_times_ms(mv.t), self.config.to_module(q_now), None)
         if report.fault is not None:
             f = report.fault
             raise HardwareError(f"the approach move stopped: {f.message}", module_id=f.module_id, kind=f.kind)
@@ -649,15 +676,45 @@ class PowerCubeChain:
         c = self.config
         t = np.asarray(trajectory.t, dtype=float)
         q = np.asarray(trajectory.q, dtype=float)
-        ms = self.check(trajectory)                           # nothing is sent that moves before this passes
+        ms, mv = self.prepare(trajectory, approach)           # nothing is sent that moves before this passes
         self._require_ready("play")
         q_now = self.positions()
-        if approach and not np.all(np.abs(q_now - q[0]) <= c.start_tolerance):
-            q_now = self.move_to(q[0], speed=c.approach_speed, profile="jerk")
+        if mv is not None:
+            q_now = self._run_move(mv)
         safety.check_start(q_now, q[0], c.start_tolerance, c.module_ids)
         safety.check_first_step(self.arm, q_now, q[1], ms[0], self.data.limits, c.module_ids)
         self._arm()
         return self._stream(t, q, ms, c.to_module(q_now), on_sample)
+
+    def check_posture(self, t0: float = 0.0) -> np.ndarray:
+        """Where the modules are (read back, (4,) rad), refused (SafetyError) if that posture hits the arm itself or
+        the floor or is within ``margin`` of the scene's obstacles (where they are at time ``t0``): no motion
+        starts from there. Reads only."""
+        q_now = self.positions()
+        safety.check_motion(self.arm, [float(t0)], q_now[None], self.scene, self.margin,
+                            what="where the modules are (the posture read back)")
+        return q_now
+
+    def prepare(self, trajectory: Trajectory, approach: bool = False) -> tuple[IntArray, Trajectory | None]:
+        """Everything :meth:`play` will send, checked from where the modules are now, by reads only: call it before
+        any command (``reset`` too: RESET re-enables the drives of a module in error). The trajectory
+        (:meth:`check`); the posture read back (:meth:`check_posture`); with ``approach``, unless the modules are
+        within ``start_tolerance`` of the first sample, the jerk-limited move from that posture to it
+        (:meth:`plan_move`: every limit, the arm itself, the scene's margin); else the start tolerance and the
+        first step as the modules will run it, from where they are. Returns the FSTEP times (ms) and the
+        approach move (None without one); raises SafetyError."""
+        c = self.config
+        t = np.asarray(trajectory.t, dtype=float)
+        q = np.asarray(trajectory.q, dtype=float)
+        ms = self.check(trajectory)
+        q_now = self.check_posture(t[0])
+        if approach and not np.all(np.abs(q_now - q[0]) <= c.start_tolerance):
+            return ms, self.plan_move(q_now, q[0], c.approach_speed, what="the approach move (--approach)")
+        safety.check_start(q_now, q[0], c.start_tolerance, c.module_ids)
+        safety.check_first_step(self.arm, q_now, q[1], ms[0], self.data.limits, c.module_ids)
+        safety.check_motion(self.arm, t[:2], np.stack([q_now, q[1]]), self.scene, self.margin,
+                            what="the first step from where the modules are")
+        return ms, None
 
     def _stream(self, t, q, ms, m_now, on_sample):
         c = self.config
