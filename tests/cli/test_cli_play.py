@@ -408,6 +408,18 @@ def struct_f32(payload):
     return struct.unpack("<f", payload[:4])[0]
 
 
+def test_a_file_of_an_arm_of_more_joints_is_refused(capsys, tmp_path, vsim):
+    """A q.csv of a 4-link arm (q1..q5) was played with q5 dropped: refused with exit 2 before a bus opens; a
+    joint column after a gap (q6 without q5) too."""
+    five = write(tmp_path / "five.csv", [[0.0, 0, 0, 0, 0, 0.3], [0.01, 0, 0, 0, 0, 0.3]], HEADER + ",q5 [rad]")
+    code, out, err = cli(capsys, "play", five, "--sim")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "has 5 joint columns (q1..q5)" in err, err
+    gap = write(tmp_path / "gap.csv", [[0.0, 0, 0, 0, 0, 0.3], [0.01, 0, 0, 0, 0, 0.3]], HEADER + ",q6 [rad]")
+    code, out, err = cli(capsys, "play", gap, "--sim")
+    assert code == 2 and err.count("\n") == 1 and "a column 'q6' without q5" in err, err
+    assert vsim == []
+
+
 # -- the log (P1) ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("log, match", [("run.xyz", "unknown log format '.xyz'"), ("", "--log needs a file name"),
                                         ("nodir/run.log", "no folder"), (".", "is a folder")])

@@ -94,3 +94,48 @@ def test_repulsive_with_the_torque_bound_is_checked_not_cut():
     assert np.allclose(tr.q[-1], plain.q[-1], atol=1e-6)               # the null-space pull forgets the start
     over = np.any(np.abs(tr.tau) > weak.torque_limits, axis=1)
     assert np.array_equal(~tr.flags["torque"], over & tr.valid) and tr.info.torque["ok"] == (not over.any())
+
+
+def _weak_four_links():
+    """A 4-link arm whose q2 motor is too weak for the end of a rising line (0.8 of the q2 peak the plain track
+    needs; the other joints 5 times theirs), and the line."""
+    arm = redkin.YawPlanarArm(0.3, (0.3, 0.3, 0.2, 0.15))
+    line = paths.line([0.5, -0.2, 0.4], [0.5, 0.2, 0.5], 1.0)
+    peak = np.nanmax(np.abs(arm.track(line, 0.02, self_collision=False).tau), axis=0)
+    return arm.with_dynamics(torque_limits=peak * [5.0, 0.8, 5.0, 5.0, 5.0]), line
+
+
+def test_four_link_torque_cut_given_up_within_the_rate_bound():
+    """Issue 21: n >= 4, phi_rate 0.05 rad/s: towards the line's end the torque-feasible phi moves faster than the rate
+    bound lets phi follow (main: 3 invalid samples, a restart). The search gives the torque cut up there as it
+    does the self-collision cut: every sample valid, phi within its rate bound, the samples listed in
+    ``info.emptied["torque"]``, and every sample flagged ``ok_torque = 1`` within the limits by MuJoCo's
+    ``mj_inverse``; a flagged sample is a listed one."""
+    weak, line = _weak_four_links()
+    tr = weak.track(line, 0.02, "manipulability", torque_limits=True, phi_rate=0.05, self_collision=False)
+    gone = set(tr.info.emptied["torque"])
+    assert tr.valid.all() and len(gone) >= 3 and tr.report()["phi"]["max_rate"] <= 0.05 + 1e-9
+    ok = tr.flags["torque"]
+    tau = mujoco_torques(weak, tr.q, tr.qd, tr.qdd)
+    assert np.all(np.abs(tau[ok]) <= weak.torque_limits * (1 + 1e-9))
+    assert set(np.flatnonzero(~ok)) <= gone
+
+
+def test_four_link_held_phi_over_the_torque_limit_is_kept_flagged_and_listed(capsys, tmp_path):
+    """``"constant"`` holds phi where it breaks the torque bound (main: those samples invalid): valid, flagged
+    ``ok_torque = 0`` and listed, exactly where MuJoCo's inverse dynamics exceed a limit; the violation is what
+    ``redkin track``'s exit status 3 reads (``headline``), and ``redkin play`` refuses the file before a bus opens."""
+    from redkin.cli import run
+    from redkin.planning.violations import headline
+    weak, line = _weak_four_links()
+    tr = weak.track(line, 0.02, "constant", torque_limits=True, phi=[1.15, 1.33], self_collision=False)
+    tau = mujoco_torques(weak, tr.q, tr.qd, tr.qdd)
+    over = np.any(np.abs(tau) > weak.torque_limits * (1 + 1e-9), axis=1)
+    assert tr.valid.all() and np.allclose(tr.phi, [1.15, 1.33])
+    assert over.sum() >= 2 and np.array_equal(~tr.flags["torque"], over)
+    assert set(np.flatnonzero(over)) <= set(tr.info.emptied["torque"])
+    assert "torque" in headline(tr) and not tr.ok[over].any()
+    tr.to_csv(tmp_path / "q.csv")
+    code = run(["play", str(tmp_path / "q.csv"), "--sim"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and err.count("\n") == 1 and "ok_torque = 0 (a torque limit)" in err, err

@@ -3,8 +3,9 @@
 The order is the safety design (docs/hardware.md): every option and the ``--log`` path are checked,
 then the whole file (its flag columns, the arm's position, speed, acceleration and torque limits,
 finite values, step times, the scene with ``--obstacles``) — all before a bus is opened. With the bus
-open, the modules are only read (state, FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the trajectory is checked
-against those; only then does a frame go out that can move or change a module (RESET, HOME, ...).
+open, the modules are only read (state, FMINPOS/FMAXPOS/FMAXVEL/FMAXACC, positions) and the whole motion is
+checked against those, from the posture read back (``PowerCubeChain.prepare``: the approach too); only then does
+a frame go out that can move or change a module (RESET, HOME, ...).
 """
 from __future__ import annotations
 
@@ -96,9 +97,10 @@ def _count_rows(path):
 
 
 def read_q_csv(path, label="Q_CSV"):
-    """t (N,) s, q (N, 4) rad and the flag columns ``{name: (N,)}`` (``ok``, ``ok_*``) of a trajectory file.
+    """t (N,) s, q (N, J) rad and the flag columns ``{name: (N,)}`` (``ok``, ``ok_*``) of a trajectory file.
 
-    Reads only those columns (the header's units: ``[s]`` for t, ``[rad]``/``[deg]`` for q), refuses a file
+    q has every joint column the file has, q1..qJ (J >= 4; an arm of more links has more: the caller refuses
+    what it cannot play). Reads only those columns (the header's units: ``[s]`` for t, ``[rad]``/``[deg]`` for q), refuses a file
     with more than :data:`MAX_SAMPLES` rows before parsing it, and one whose times are not finite and
     strictly increasing.
     """
@@ -124,7 +126,7 @@ def read_q_csv(path, label="Q_CSV"):
             name, unit = m.group(1), (m.group(2) or "")
             if name in names:
                 raise ValueError(f"{label}: column {name!r} appears twice")
-            if name in ("q1", "q2", "q3", "q4"):
+            if re.fullmatch(r"q[1-9][0-9]?", name, re.ASCII):
                 if unit and not (unit.startswith("rad") or unit.startswith("deg")):
                     raise ValueError(f"{label}: column {name}: unit {unit!r} is neither rad nor deg")
                 f = math.pi / 180.0 if unit.startswith("deg") else 1.0
@@ -158,7 +160,13 @@ def read_q_csv(path, label="Q_CSV"):
         i = int(np.argmax(~(np.diff(t) > 0)))
         raise ValueError(f"{label}: times must be strictly increasing (sample {i + 1}: {t[i + 1]:g} s after "
                          f"{t[i]:g} s)")
-    q = np.stack([col[f"q{j}"] for j in range(1, 5)], axis=1)
+    J = 4
+    while f"q{J + 1}" in col:
+        J += 1
+    extra = sorted(n for n in col if re.fullmatch(r"q[0-9]+", n) and int(n[1:]) > J)
+    if extra:
+        raise ValueError(f"{label}: a column {extra[0]!r} without q{J + 1}: the joint columns must be q1..qJ")
+    q = np.stack([col[f"q{j}"] for j in range(1, J + 1)], axis=1)
     flags = {n: col[n] for n in names if n == "ok" or n.startswith("ok_")}
     return t, q, flags
 
@@ -225,12 +233,16 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
     column, another link or the floor at a sample or between the samples: a Lipschitz bound of the
     links' motion, halving the steps where it does not suffice), and with --obstacles the clearance of
     every sample (>= --margin) and of the motion between the samples to the scene. With the bus open the
-    modules are only read (FMINPOS/FMAXPOS/FMAXVEL/FMAXACC) and the trajectory checked against them
-    (and, with --approach, the move from where they are to the first sample against the arm itself
-    and the scene); then the
-    modules are RESET, HOMEd only with --home (--sim: always), moved to the first sample only with
-    --approach, and the trajectory is streamed as FSTEP commands, every ACK checked; the first fault
-    halts every module. --log is written whatever the outcome, once the file is read.
+    modules are only read (state, FMINPOS/FMAXPOS/FMAXVEL/FMAXACC, ACT_FPOS) and the whole motion is
+    checked before the first command (RESET too: it re-enables a module's drive): the trajectory
+    against the modules' limits, the posture read back (clear of the arm itself and the floor,
+    --margin from the scene), and with --approach the jerk-limited move from it to the first sample,
+    planned and checked whole (every limit, the arm itself, the scene); then the modules are RESET,
+    HOMEd only with --home (--sim: the modules not homed; the approach from where homing leaves them
+    is checked after HOME, before its first frame), moved to the first sample only with --approach,
+    and the trajectory is streamed as FSTEP commands, every ACK checked; the first fault halts every
+    module. --log is written whatever the outcome, once the file is read. A file of an arm of more
+    joints (q5, ...) is refused.
 
     Exit status 0: played; 2: bad input or refused by a check (no frame that moves or changes a
     module was sent); 3: stopped by a fault or a module that does not answer, or the log could not
@@ -270,7 +282,7 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
     options = dict(approach_speed=speed, following_error=ferr, ack_timeout=tmo)
     config = C.ChainConfig(module_ids, **options)
     t, q, flags = read_q_csv(csv_file)
-    if convention == "robot":               # the robot's signs and zeros (the built-in PowerCube's are the model's)
+    if convention == "robot" and q.shape[1] == 4:   # the robot's signs and zeros (the built-in PowerCube's: the model's)
         q = from_robot(arm, q)
     log = FrameLog()
     saved = [False]
@@ -283,6 +295,9 @@ def play_cmd(csv_file, interface, channel, bitrate, ids, limits, do_home, approa
     # the whole check needs no bus: nothing goes out before it passes
     try:
         safety.check_flags(t, flags, "Q_CSV")
+        if q.shape[1] != 4:
+            raise safety.SafetyError(f"Q_CSV has {q.shape[1]} joint columns (q1..q{q.shape[1]}): a trajectory of an arm "
+                                     f"of {q.shape[1] - 1} links; the PowerCube chain has 4 joints (q1..q4)")
         safety.check_trajectory(arm, t, q, scene=scene, margin=margin_c)
     except safety.SafetyError:
         save_log()                                          # the record of the session: no frame

@@ -45,14 +45,19 @@ phi by at most ``s_i`` between consecutive valid samples, so ``|dphi_k/dt| <=
 phi_rate`` (rad/s) on every valid run, by construction; the search restarts
 only after an invalid sample.
 
-Self-collision (``PhiSets(..., self_collision=floor)``) is a cut that is given up, never
-a reason for an invalid sample: where it is in force but no free phi lies within ``s_i``
-of the previous one (next to an :meth:`PhiSets.unavoidable` sample, where the search
-came from a colliding phi), :func:`maximize` and :func:`mid_range` take the point of that
-box nearest the free set (:func:`_reach`), :func:`constant` keeps its phi; the sample is
-valid, its flags show the collision, and ``params["emptied"]["self_collision"]`` lists
-it with the unavoidable ones (as :func:`redkin.planning.feasible.combine` lists a cut it
-gave up for n = 3).
+Self-collision (``PhiSets(..., self_collision=floor)``) and eq. (47)'s torque bound
+(:meth:`PhiSets.with_torque`) are cuts that are given up, never a reason for an invalid
+sample: where one is in force but no phi meeting every cut lies within ``s_i`` of the
+previous one (next to an :meth:`PhiSets.unavoidable` sample, where the search came from a
+colliding phi; where the torque-feasible region moves faster than the rate bound),
+:func:`maximize` and :func:`mid_range` take the point of that box nearest the fully
+feasible set among those that meet the other cuts (:func:`_reach`; self-collision is given
+up first, then the torque bound, then both), :func:`constant` keeps its phi; the sample is
+valid only if it meets reach, the joint limits and the ranges, its flags show the violation
+(``ok_self_collision`` / ``ok_torque``, from the trajectory's own clearances and torques), and
+``params["emptied"]["self_collision"]`` (with the unavoidable samples) or
+``params["emptied"]["torque"]`` lists it (as :func:`redkin.planning.feasible.combine` lists
+a cut it gave up for n = 3).
 
 The options of these searches (:data:`SEARCH_OPTIONS`: ``phi``, ``phi_rate``, ``phi_range``,
 ``grid``, ``rounds``) are read by :func:`search_options`, which ``track`` calls for d >= 2.
@@ -280,9 +285,9 @@ class PhiSets:
         ok = torque_ok(self.arm, tuple(a if i is None else a[i] for a in around), phi, dt, self.branch, scale)
         return ok if exempt is None or i is not None else ok | exempt
 
-    def _plain(self, i: int | np.integer, cand: FloatArray) -> tuple[BoolArray, FloatArray]:
+    def _plain(self, i: int | np.integer, cand: FloatArray, torque: bool = True) -> tuple[BoolArray, FloatArray]:
         sol = nlink.ik_all_n(self.arm, self.points[i], cand, branch=self._b)
-        return sol.ok & _in_range(cand, self.ranges) & self._torque(i, cand), sol.q
+        return sol.ok & _in_range(cand, self.ranges) & (self._torque(i, cand) if torque else True), sol.q
 
     def _self_free(self, ok, q):
         from ..obstacles.selfcollision import q_self_clearances
@@ -300,11 +305,21 @@ class PhiSets:
         """Whether the self-collision cut is in force at sample ``i`` (asked for, and not :meth:`unavoidable`)."""
         return self.self_collision is not False and not self.unavoidable(i)
 
-    def at(self, i: int | np.integer, cand: FloatArray, cut: bool = True) -> tuple[BoolArray, FloatArray]:
+    def in_force(self, i: int | np.integer) -> tuple[str, ...]:
+        """The cuts in force at sample ``i``, in the order the searches give them up (:func:`_reach`):
+        ``"self_collision"`` (:meth:`soft`), ``"torque"`` (:meth:`with_torque`, not :meth:`exempt` there)."""
+        out: tuple[str, ...] = ("self_collision",) if self.soft(i) else ()
+        if self.torque is not None and (self.torque[3] is None or not self.torque[3][i]):
+            out += ("torque",)
+        return out
+
+    def at(self, i: int | np.integer, cand: FloatArray, cut: bool = True,
+           torque: bool = True) -> tuple[BoolArray, FloatArray]:
         """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad.
 
-        ``cut=False``: without the self-collision cut (reach, limits, ranges and torque only)."""
-        ok, q = self._plain(i, cand)
+        ``cut=False``: without the self-collision cut; ``torque=False``: without the torque cut (reach, limits and
+        ranges are always met)."""
+        ok, q = self._plain(i, cand, torque)
         if cut and self.soft(i):
             ok = self._self_free(ok, q)
         return ok, q
@@ -411,36 +426,43 @@ def _box(d):
 
 
 def _reach(fs, i, prev, s):
-    """Where the self-collision cut moved past ``prev`` (d,): phi at sample ``i`` within ``s`` (rad) of it, and whether
-    the cut was given up there; ``(None, False)`` where the cut is not in force or no point is feasible.
+    """Where a cut moved past ``prev`` (d,): phi at sample ``i`` within ``s`` (rad) of it, and the cuts given up
+    there (a tuple of kinds, :meth:`PhiSets.in_force`); ``(None, ())`` where no cut is in force or no point is
+    feasible.
 
-    On the box ``|phi_k - prev_k| <= s`` (:func:`_box`): its self-collision-free point nearest
-    ``prev``; where it has none but the cut is in force at ``i`` (:meth:`PhiSets.soft`), the cut is
-    given up at ``i`` (as :func:`redkin.planning.feasible.combine` gives up a cut that would empty a
-    sample's set, n = 3): its point feasible without the cut that is nearest (largest wrapped
-    coordinate distance) the nearest free grid point, so that phi keeps its rate bound and heads
-    for the free set.
+    On the box ``|phi_k - prev_k| <= s`` (:func:`_box`): its point meeting every cut nearest ``prev``;
+    where it has none, the cuts in force are given up at ``i`` (as :func:`redkin.planning.feasible.combine`
+    gives up a cut that would empty a sample's set, n = 3), one at a time in the order of
+    :meth:`PhiSets.in_force`, then all: the box's point meeting the others (and reach, the limits and the
+    ranges) that is nearest (largest wrapped coordinate distance) the nearest fully feasible grid point, so
+    that phi keeps its rate bound and heads for the feasible set.
     """
-    if not fs.soft(i):
-        return None, False
+    kinds = fs.in_force(i)
+    if not kinds:
+        return None, ()
     cand = prev + s * _box(prev.size)
     ok = fs.at(i, cand)[0]
     if ok.any():
-        return cand[ok][int(np.argmin(np.abs(cand[ok] - prev).max(axis=-1)))], False
-    ok = fs.at(i, cand, cut=False)[0]
+        return cand[ok][int(np.argmin(np.abs(cand[ok] - prev).max(axis=-1)))], ()
     target = fs.nearest_at(i, prev)
-    if not ok.any() or target is None:
-        return None, False
-    return cand[ok][int(np.argmin(np.abs(wrap(cand[ok] - target)).max(axis=-1)))], True
+    if target is None:
+        return None, ()
+    for gone in [(k,) for k in kinds] + ([kinds] if len(kinds) > 1 else []):
+        ok = fs.at(i, cand, cut="self_collision" not in gone, torque="torque" not in gone)[0]
+        if ok.any():
+            return cand[ok][int(np.argmin(np.abs(wrap(cand[ok] - target)).max(axis=-1)))], gone
+    return None, ()
 
 
 def _emptied(fs, N, given_up):
-    """``{"self_collision": samples}``: where the phi sets' self-collision cut was given up (:meth:`PhiSets.unavoidable`
-    and the samples ``given_up`` of :func:`_reach`), for ``traj.info.emptied``; {} without the cut."""
-    if getattr(fs, "self_collision", False) is False:
-        return {}
-    gone = sorted({i for i in range(N) if fs.unavoidable(i)} | set(given_up))
-    return {"emptied": {"self_collision": gone}} if gone else {}
+    """``{"emptied": {kind: samples}}``: where the phi sets' cuts were given up (the self-collision cut at the
+    :meth:`PhiSets.unavoidable` samples; either at the samples ``given_up``, ``[(i, kinds), ...]`` of
+    :func:`_reach` and :func:`constant`), for ``traj.info.emptied``; {} where none was."""
+    gone = {k: {i for i, kinds in given_up if k in kinds} for k in ("self_collision", "torque")}
+    if getattr(fs, "self_collision", False) is not False:
+        gone["self_collision"] |= {i for i in range(N) if fs.unavoidable(i)}
+    out = {k: sorted(v) for k, v in gone.items() if v}
+    return {"emptied": out} if out else {}
 
 
 def constant(problem: SearchProblem, seed: int | None = None) -> tuple[FloatArray, dict]:
@@ -462,11 +484,12 @@ def constant(problem: SearchProblem, seed: int | None = None) -> tuple[FloatArra
     phi0 = wrap(np.asarray(phi0, dtype=float))
     params["phi"] = [float(v) for v in phi0]
     given_up = []
-    for i in range(N):                                   # held: the self-collision cut is given up where it hits
-        if fs.at(i, phi0[None], cut=False)[0][0]:
+    for i in range(N):                                   # held: a cut it does not meet is given up there
+        if fs.at(i, phi0[None], cut=False, torque=False)[0][0]:
             PHI[i] = phi0
-            if not fs.at(i, phi0[None])[0][0]:
-                given_up.append(i)
+            gone = tuple(k for k in fs.in_force(i)
+                         if not fs.at(i, phi0[None], cut=k == "self_collision", torque=k == "torque")[0][0])
+            given_up += [(i, gone)] if gone else []
     params.update(_emptied(fs, N, given_up))
     return PHI, params
 
@@ -547,7 +570,7 @@ def mid_range(problem: SearchProblem) -> tuple[FloatArray, dict]:
                 nxt, gave = _reach(fs, i, cur, s)
                 if nxt is not None:                          # the free point within reach (no centring: one step
                     PHI[i] = cur = nxt                       # of s), else the cut given up here
-                    given_up += [i] if gave else []
+                    given_up += [(i, gave)] if gave else []
                     continue
             if feasible(i, cur[None])[0]:
                 cur = centre(i, cur, s)
@@ -616,7 +639,7 @@ def maximize(problem: SearchProblem, objective: Callable[[ArmModel, FloatArray],
                 cur = cand[k] if np.isfinite(v[k]) else None
                 if cur is None:                           # none self-collision-free within reach: given up here
                     cur, gave = _reach(fs, i, prev, s)
-                    given_up += [i] if gave else []
+                    given_up += [(i, gave)] if gave else []
         if cur is not None:
             PHI[i] = cur
     return PHI, {"search": f"grid {fs.G}^{d} + pattern search at the first sample, then {rounds} rounds of the "

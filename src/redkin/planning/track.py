@@ -435,8 +435,9 @@ def track(arm: ArmModel, path: Path | Callable[[FloatArray], ArrayLike], dt: flo
             choice = given
         params = {**base, **choice.params, **extra}
         gone = {} if emptied is None else {k: [int(i) for i in np.flatnonzero(v)] for k, v in emptied.items() if v.any()}
-        if gone:
-            params["emptied"] = {**params.get("emptied", {}), **gone}     # d >= 2: the search's own too
+        if gone:                                           # d >= 2: the search's own too (both lists)
+            own = params.get("emptied", {})
+            params["emptied"] = {**own, **{k: sorted(set(own.get(k, ())) | set(v)) for k, v in gone.items()}}
         if unbounded:
             params["eps_rate"] = float(policy.eps_rate)
             params["eps_rate_unbounded"] = True            # the bound allows half a turn per step: no coupling
