@@ -466,3 +466,26 @@ def test_bad_options(options, match):
     with SimulatedBus((3,), clock=VirtualClock()) as bus:
         with pytest.raises(ValueError, match=match):
             PowerCubeChain(bus, IDS, ARM, **options)
+
+
+def test_prepare_reads_only_and_refuses_a_start_inside_the_margin():
+    """``chain.prepare`` (what ``redkin play`` calls before RESET) checks the whole motion from the posture read back
+    by reads only: a start 1 cm from a sphere with a 2 cm margin is refused naming the obstacle, nothing sent; 5 cm
+    off, the approach is planned (a jerk-limited move from that posture, checked) and nothing is sent either."""
+    from redkin.kinematics import joint_positions
+    start, first = np.array([0.3, 0.2, -0.4, 0.3]), np.array([0.4, 0.2, -0.4, 0.3])
+    tr = SimpleNamespace(t=[0.0, 0.5, 1.0], q=np.stack([first] * 3))
+    P_ = np.asarray(joint_positions(ARM, start))
+    side = np.array([np.sin(start[0]), -np.cos(start[0]), 0.0])          # beside link l4's end, away from q1 > 0.3
+    for gap, ok in ((0.01, False), (0.05, True)):
+        scene = redkin.Scene([redkin.Sphere(P_[4] + side * (float(ARM.link_radii[3]) + 0.04 + gap), 0.04)])
+        with sim_chain(start, sim_options=EQ43, scene=scene, margin=0.02) as (bus, chain):
+            if ok:
+                ms, mv = chain.prepare(tr, approach=True)
+                assert np.allclose(mv.q[0], start, atol=1e-4) and np.allclose(mv.q[-1], first)
+            else:
+                with pytest.raises(SafetyError, match=r"where the modules are \(the posture read back\): sample 0 "
+                                                      r"\(t = 0 s\): link C-D \(l4\) is 0\.0099\d* m from obstacle 0"):
+                    chain.prepare(tr, approach=True)
+            chain.clock.sleep(0.02)
+            assert chain.log.commands() == [] and commands_received(bus) == []
