@@ -658,10 +658,11 @@ class PowerCubeChain:
              on_sample: Callable[..., object] | None = None) -> PlayReport:
         """Stream ``trajectory`` (``t`` (N,) s, ``q`` (N, 4) rad, ``ok``) as FSTEP commands; a :class:`PlayReport`.
 
-        Before any frame that moves or changes a module: the whole trajectory is checked (:meth:`check`,
-        SafetyError), the modules must be homed without fault bits (HardwareError), and within
-        ``start_tolerance`` of the first sample — or, with ``approach=True``, they are moved there first at
-        ``approach_speed`` — and the first step, from where they are, within the speed limits.
+        Before any frame that moves or changes a module, the whole motion from where the modules are
+        (:meth:`prepare`, SafetyError): the trajectory (:meth:`check`), the posture read back, and within
+        ``start_tolerance`` of the first sample — or, with ``approach=True``, the jerk-limited move there at
+        ``approach_speed``, planned and checked whole, then streamed — and the first step, from where they
+        are, within the speed limits; the modules must be homed without fault bits (HardwareError).
 
         Then step i = 1..N-1: FSTEP_EXT (target ``q[i]``, time ``t[i] - t[i-1]``) to every module, each ACK
         awaited within ``ack_timeout`` and checked (state bits; the reported position against the range the
