@@ -44,7 +44,25 @@ def test_zero_offsets_given_explicitly_are_the_arm_without_them():
 CHANGED_BY_DESIGN = {k for k in REF.files if "_jr_" in k}
 
 
-@pytest.mark.parametrize("key", sorted(set(REF.files) - CHANGED_BY_DESIGN))
+#: With Numba, position, fk and jacobian of a batch come from the one forward kernel since issue 23
+#: (redkin/_backend/forward.py, the same path as one configuration): its link sums run in link order, the
+#: operations of the one-configuration path stored here (``*_position1``, still bit for bit), where the
+#: stored batch took a NumPy dot product that rounds differently (by at most 1 ulp: 2.2e-16 m for values < 2 m).
+ONE_PATH = {f"{arm}_{what}" for arm in ("paper", "lwa", "five") for what in ("position", "fk", "jacobian")
+            if f"{arm}_{what}" in REF.files} if COMPILED else set()
+
+
+@pytest.mark.parametrize("key", sorted(ONE_PATH))
+def test_one_path_batch_within_an_ulp_and_equal_to_the_one_configuration_path(now, key):
+    a, b = np.asarray(now[key]), REF[key]
+    assert a.shape == b.shape and a.dtype == b.dtype, key
+    np.testing.assert_allclose(a, b, rtol=0, atol=2.3e-16)
+    one = key.replace("_position", "_position1")
+    if one != key and one in REF.files:
+        assert np.array_equal(a[:len(REF[one])], REF[one]), key
+
+
+@pytest.mark.parametrize("key", sorted(set(REF.files) - CHANGED_BY_DESIGN - ONE_PATH))
 def test_bit_for_bit(now, key):
     a, b = np.asarray(now[key]), REF[key]
     assert a.shape == b.shape and a.dtype == b.dtype, key

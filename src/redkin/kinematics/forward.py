@@ -21,12 +21,12 @@ planar chain is ``Rz(q1) (a + m, d, l1 + n)`` in the base frame O; with its
 """
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._numeric import WRAP_FAST_BOUND, as_joints, as_real, wrap, wrap_float
+from .._backend import forward as _F
+from .._numeric import WRAP_FAST_BOUND, as_joints, as_real, wrap
 from .._typing import ArrayLike, FloatArray
 
 if TYPE_CHECKING:
@@ -51,60 +51,62 @@ def _q(q, nj=4) -> FloatArray:
     return q
 
 
-_PLAIN = frozenset((float, int, np.float64))
-_F64 = np.dtype(np.float64)
-
-
 def _nj(arm):
     return len(arm.links) + 1
 
 
-def _one(q, nj=4):
-    """q1..q_nj as floats (reduced beyond +-2^20 rad) for one plain configuration, else None (the array path)."""
-    tq = type(q)
-    if tq is np.ndarray:
-        if q.shape != (nj,) or q.dtype is not _F64:    # (a float64 dtype that is not the builtin one: the array path)
-            return None
-        v = q.tolist()
-    elif tq is list or tq is tuple:
-        if len(q) != nj or not all(type(x) in _PLAIN for x in q):
-            return None
-        try:
-            v = [float(x) for x in q]
-        except OverflowError:
-            return None
-    else:
-        return None
-    t = sum(v)
-    if not (t - t == 0.0 and -WRAP_FAST_BOUND <= min(v) and max(v) <= WRAP_FAST_BOUND):   # NaN, inf, or a wrap
-        if not all(math.isfinite(x) for x in v):
-            return None
-        v = [wrap_float(x) if abs(x) > WRAP_FAST_BOUND else x for x in v]
-    return v
+_K = _F.forward                                        # the compiled kernel, or None
 
 
-def _chain_one(links, v):
-    """(m, n, cos phi_n, sin phi_n) of one configuration ``v`` (plain floats), eqs. (13), (40)-(42).
+def _geometry(arm):
+    """The forward kernel's geometry array of ``arm`` (:func:`redkin._backend.forward.geometry`), cached on the arm."""
+    g = arm.__dict__["_forward_geometry"] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
+                                                         arm.radial_offset, arm.base_transform)
+    return g                                            # (beside its fields, as functools.cached_property stores)
 
-    The link angles are summed left to right and the terms added in link order: the
-    operations of the array path, on floats.
+
+def _one(arm, q, what, out):
+    """True when the compiled kernel wrote ``what`` (:mod:`redkin._backend.forward`) of ``q`` into ``out`` (flat).
+
+    The common call: ``q`` one configuration as a float64 (1 + n,) contiguous array, one kernel
+    call on the array itself. False for anything else (no kernel, another type, dtype, shape or
+    layout, angles beyond +-2^20 rad, NaN): :func:`_many` then checks and converts it.
     """
-    if len(links) == 3:                                 # the paper's arm unrolled: the loop's operations
-        l2, l3, l4 = links
-        a = v[1]
-        b = a + v[2]
-        e = b + v[3]
-        c, s = math.cos(e), math.sin(e)
-        return (l2 * math.cos(a) + l3 * math.cos(b)) + l4 * c, (l2 * math.sin(a) + l3 * math.sin(b)) + l4 * s, c, s
-    phi = m = n = 0.0
-    c = 1.0
-    s = 0.0
-    for qj, lj in zip(v[1:], links):
-        phi += qj
-        c, s = math.cos(phi), math.sin(phi)
-        m += lj * c
-        n += lj * s
-    return m, n, c, s
+    if type(q) is not np.ndarray or q.ndim != 1 or _K is None:
+        return False
+    g = arm.__dict__.get("_forward_geometry")
+    if g is None:
+        g = _geometry(arm)
+    try:
+        return _K(g, q, what, out)
+    except TypeError:                                   # not float64 or not contiguous
+        return False
+
+
+def _many(arm, q, what, tail, twin):
+    """``what`` of any ``q`` (..., 1 + n), checked, (..., *tail): the compiled kernel, or ``twin`` without it.
+
+    :func:`_q`'s checks (real numbers, the shape; NaN and infinity raise; beyond +-2^20 rad
+    reduced exactly); for the kernel the angles are made contiguous (it refuses angles beyond
+    +-2^20 rad and NaN, which are then checked and reduced).
+    """
+    nj = len(arm.links) + 1
+    if _K is None:
+        return twin(arm, _q(q, nj))
+    q = as_real(q, "q")
+    if q.shape[-1:] != (nj,):
+        raise ValueError(f"q must have shape (..., {nj}), got {q.shape}")
+    q = np.ascontiguousarray(q)
+    out = np.empty(q.shape[:-1] + tail)
+    flat = out.reshape(-1)
+    g = arm.__dict__.get("_forward_geometry")
+    if g is None:
+        g = _geometry(arm)
+    if not _K(g, q.reshape(-1), what, flat):
+        if not np.isfinite(q).all():
+            raise ValueError("q contains NaN or infinity")
+        _K(g, wrap(q).reshape(-1), what, flat)
+    return out
 
 
 def to_link(arm: ArmModel, p: FloatArray) -> FloatArray:
@@ -116,21 +118,6 @@ def to_link(arm: ArmModel, p: FloatArray) -> FloatArray:
     if T is None:
         return p
     return p @ T[:3, :3].T + T[:3, 3]
-
-
-def _point(arm, m, n, c1, s1, link=True):
-    """One chain point (m, n) at q1 (c1, s1) in the link frame, plain floats: ``T @ Rz(q1) (a + m, d, l1 + n)``.
-
-    ``link=False``: in the base frame O (without T).
-    """
-    d = arm.lateral_offset
-    m = m + arm.radial_offset
-    x, y, z = m * c1 - d * s1, m * s1 + d * c1, arm.base_height + n
-    if not link or arm.base_transform is None:
-        return np.array((x, y, z))
-    r00, r01, r02, r10, r11, r12, r20, r21, r22, t0, t1, t2 = arm.base_floats
-    return np.array((((r00 * x + r01 * y) + r02 * z) + t0, ((r10 * x + r11 * y) + r12 * z) + t1,
-                     ((r20 * x + r21 * y) + r22 * z) + t2))
 
 
 def _planar(arm, q):
@@ -179,14 +166,13 @@ def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
     array([0. , 0. , 1.1])
     """
-    v = _one(q, _nj(arm))
-    if v is not None:                                   # one configuration: plain floats, one small array
-        m, n, _, _ = _chain_one(arm.links, v)
-        c1, s1 = math.cos(v[0]), math.sin(v[0])
-        if arm.has_offsets:
-            return _point(arm, m, n, c1, s1)
-        return np.array((m * c1, m * s1, arm.base_height + n))
-    return to_link(arm, _position(arm, _q(q, _nj(arm))))
+    out = np.empty(3)
+    return out if _one(arm, q, _F.POSITION, out) else _many(arm, q, _F.POSITION, (3,), _position_numpy)
+
+
+def _position_numpy(arm, q):
+    """:func:`position` of checked ``q`` on NumPy arrays (the compiled kernel's twin)."""
+    return to_link(arm, _position(arm, q))
 
 
 def _position(arm, q):
@@ -216,10 +202,15 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> fk(powercube(), [0, 0, 0, 0])[:3, 3]
     array([0.8, 0. , 0.3])
     """
-    v = _one(q, _nj(arm))
-    if v is not None:
-        return _fk_one(arm, v)
-    q = _q(q, _nj(arm))
+    out = np.empty(16)
+    if _one(arm, q, _F.FRAME, out):
+        out.shape = (4, 4)
+        return out
+    return _many(arm, q, _F.FRAME, (4, 4), _fk_numpy)
+
+
+def _fk_numpy(arm, q):
+    """:func:`fk` of checked ``q`` on NumPy arrays (the compiled kernel's twin)."""
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     phi, c, s = _planar(arm, q)
     c234, s234 = c[..., -1], s[..., -1]
@@ -232,19 +223,6 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     if arm.base_transform is not None:                 # the end frame in the link frame: T_base @ T_O
         T = arm.base_transform @ T
     return T
-
-
-def _fk_one(arm, v):
-    """:func:`fk` of one configuration ``v`` (plain floats): the same terms, one small array (4, 4)."""
-    m, n, c, s = _chain_one(arm.links, v)
-    c1, s1 = math.cos(v[0]), math.sin(v[0])
-    if arm.has_offsets:
-        p = _point(arm, m, n, c1, s1, False).tolist()
-    else:
-        p = [m * c1, m * s1, arm.base_height + n]
-    F = np.array((c1 * c, -c1 * s, s1, p[0], s1 * c, -s1 * s, -c1, p[1], s, c, 0.0, p[2],
-                  0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
-    return F if arm.base_transform is None else arm.base_transform @ F
 
 
 def joint_positions(arm: ArmModel, q: ArrayLike) -> FloatArray:
@@ -315,10 +293,16 @@ def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
            [0.8, 0. , 0. , 0. ],
            [0. , 0.8, 0.5, 0.2]])
     """
-    v = _one(q, _nj(arm))
-    if v is not None:
-        return _jacobian_one(arm, v)
-    q = _q(q, _nj(arm))
+    nj = len(arm.links) + 1
+    out = np.empty(3 * nj)
+    if _one(arm, q, _F.JACOBIAN, out):
+        out.shape = (3, nj)
+        return out
+    return _many(arm, q, _F.JACOBIAN, (3, nj), _jacobian_numpy)
+
+
+def _jacobian_numpy(arm, q):
+    """:func:`jacobian` of checked ``q`` on NumPy arrays (the compiled kernel's twin)."""
     c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
     m = _planar_position(arm, q)[..., 0]
     if arm.radial_offset != 0.0:
@@ -336,32 +320,6 @@ def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
     if arm.base_transform is not None:
         J = arm.base_transform[:3, :3] @ J
     return J
-
-
-def _jacobian_one(arm, v):
-    """:func:`jacobian` of one configuration ``v`` (plain floats): the same terms, one small array (3, 1 + n)."""
-    cos, sin = math.cos, math.sin
-    phi = 0.0
-    lc, ls = [], []
-    for qj, lj in zip(v[1:], arm.links):
-        phi += qj
-        lc.append(lj * cos(phi))
-        ls.append(lj * sin(phi))
-    m = sum(lc) + arm.radial_offset
-    c1, s1 = cos(v[0]), sin(v[0])
-    d = arm.lateral_offset
-    am = an = 0.0
-    dm, dn = [], []
-    for x, y in zip(ls[::-1], lc[::-1]):              # reversed cumulative sums: d/dq_j of the links k >= j
-        am -= x
-        an += y
-        dm.append(am)
-        dn.append(an)
-    dm.reverse()
-    dn.reverse()
-    J = np.array([-m * s1 - d * c1] + [c1 * x for x in dm] + [m * c1 - d * s1] + [s1 * x for x in dm] + [0.0]
-                 + dn).reshape(3, len(lc) + 1)
-    return J if arm.base_transform is None else arm.base_transform[:3, :3] @ J
 
 
 def manipulability(arm: ArmModel, q: ArrayLike) -> FloatArray:
