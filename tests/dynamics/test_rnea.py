@@ -132,6 +132,29 @@ def test_bad_input():
         dynamics.mass_matrix(arm, ["a", 0, 0, 0])
 
 
+def test_every_non_finite_input_of_one_sample_raises():
+    """The one-sample path checks finiteness on tau (a NaN or infinity in any input element reaches it): every
+    element of q, qd, qdd set to NaN, +inf or -inf raises, on an arm of near-point bodies too (a massless
+    body is refused by the model)."""
+    rng = np.random.default_rng(9)
+    point = redkin.Arm(0.3, (0.3, 0.25, 0.2), inertia=Inertia(tuple(LinkInertia(m, (0.1, 0.0, 0.0), 1e-12 * np.eye(3))
+                                                                  for m in (1.0, 2.0, 1.5, 1e-9))))
+    five = redkin.Arm(0.3, (0.3, 0.25, 0.2, 0.15, 0.1))
+    for arm in (redkin.powercube().with_dynamics(payload=1.0), _random_arm(rng), point, five):
+        n = arm.n_links + 1
+        base = [rng.uniform(-2, 2, n) for _ in range(3)]
+        assert np.isfinite(dynamics.inverse_dynamics(arm, *base)).all()
+        for which, name in enumerate(("q", "qd", "qdd")):
+            for j in range(n):
+                for bad in (np.nan, np.inf, -np.inf):
+                    args = [a.copy() for a in base]
+                    args[which][j] = bad
+                    with pytest.raises(ValueError, match=f"{name} contains NaN"):
+                        dynamics.inverse_dynamics(arm, *args)
+                    with pytest.raises(ValueError, match=f"{name} contains NaN"):
+                        dynamics.inverse_dynamics(arm, *args, gravity=False)
+
+
 def test_torque_check():
     arm = redkin.powercube()
     c = dynamics.torque_check(arm, [[0.0, 371.0, 0.0, 0.0], [np.nan] * 4])

@@ -14,8 +14,6 @@ damping or motor inertia (armature): the simulator adds those on its own side.
 """
 from __future__ import annotations
 
-from typing import TypeGuard
-
 import numpy as np
 
 from .._backend import rnea as _k
@@ -87,24 +85,33 @@ def inverse_dynamics(arm: ArmModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
     """
     model = dynamics_model(arm)
     n = model.n_joints
-    if _SERIAL is not None and _plain(q, n) and _plain(qd, n) and _plain(qdd, n):
-        s = sum(q.tolist()) + sum(qd.tolist()) + sum(qdd.tolist())
-        if s - s == 0.0:                               # all finite (NaN, inf, or a sum overflowing: the checked path)
-            tau = np.empty(n)
-            _SERIAL(model.packed, model.base_acceleration(gravity), q.reshape(1, n), qd.reshape(1, n),
-                    qdd.reshape(1, n), tau.reshape(1, n))
+    if _SERIAL is not None and type(q) is np.ndarray and type(qd) is np.ndarray and type(qdd) is np.ndarray:
+        tau = _one_sample(model, q, qd, qdd, gravity, (n,))
+        if tau is not None:
             return tau
     return _run(model, _joints(q, n, "q"), _joints(qd, n, "qd"), _joints(qdd, n, "qdd"),
                 model.base_acceleration(gravity))
 
 
-_F64 = np.dtype(np.float64)
 _SERIAL = _k.rnea_serial                                  # the compiled one-loop kernel, or None (the NumPy twin)
 
 
-def _plain(a: object, n: int) -> TypeGuard[np.ndarray]:
-    """True for one configuration as the kernel reads it: a C-contiguous float64 array of shape (n,)."""
-    return type(a) is np.ndarray and a.dtype is _F64 and a.shape == (n,) and a.strides[0] == 8
+def _one_sample(model, q, qd, qdd, gravity, shape):
+    """tau (n,) of one sample (q, qd, qdd float64 contiguous arrays of ``shape`` (n,)) by one kernel call, or None.
+
+    None for anything else (another shape, dtype or layout) and where tau is not finite: a
+    NaN or an infinity in the inputs gives a non-finite tau (the arithmetic propagates them), and
+    the checked path then raises its error (or, for finite inputs, returns the same overflowed tau).
+    """
+    if q.shape != shape or qd.shape != shape or qdd.shape != shape:
+        return None
+    tau = np.empty(shape)
+    try:
+        _SERIAL(model.packed, model.base_acceleration(gravity), q[None], qd[None], qdd[None], tau[None])
+    except TypeError:                                      # not float64 or not contiguous
+        return None
+    s = sum(tau.tolist())
+    return tau if s - s == 0.0 else None
 
 
 def gravity_torque(arm: ArmModel, q: ArrayLike) -> FloatArray:
