@@ -183,8 +183,28 @@ def test_single_target_path_equals_batch(rng):
                 np.testing.assert_array_equal(s.q, batch.q[i, k])
                 assert int(s.status) == int(batch.status[i, k]) and bool(s.ok) == bool(batch.ok[i, k])
         one = arm.position(q[0])
-        np.testing.assert_allclose(one, arm.position(q[:1])[0], rtol=0, atol=2e-16)
+        np.testing.assert_array_equal(one, arm.position(q[:1])[0])      # one path (the forward kernel) since issue 23
         np.testing.assert_allclose(arm.position(list(q[0])), one, rtol=0, atol=0)
+
+
+def test_phi_of_one_angle_is_eps_on_the_single_target_path(lwa, rng):
+    """n = 3: ``phi=e``, ``phi=(e,)`` and ``phi=[e]`` give eps = e's answer bit for bit, on ik and ik_all; both is refused."""
+    q = rng.uniform(lwa.limits[:, 0], lwa.limits[:, 1], (40, 4))
+    P, E = lwa.position(q), q[:, 1:].sum(1)
+    batch = lwa.ik_all(P, E)
+    for i in range(40):
+        for phi in (float(E[i]), (float(E[i]),), [float(E[i])], np.array([E[i]])):
+            s = lwa.ik_all(P[i], phi=phi)
+            np.testing.assert_array_equal(s.q, batch.q[i])
+            np.testing.assert_array_equal(s.status, batch.status[i])
+            one = lwa.ik(P[i], base=-1, elbow=1, phi=phi)
+            np.testing.assert_array_equal(one.q, batch.q[i, 2])
+            assert one.branches == ((-1, 1),) and int(one.status) == int(batch.status[i, 2])
+    with pytest.raises(ValueError, match="not both"):
+        lwa.ik_all(P[0], 0.1, phi=(0.1,))
+    for bad in ((np.nan,), (0.1, 0.2), ("a",), (True,)):
+        with pytest.raises(ValueError):
+            lwa.ik_all(P[0], phi=bad)
 
 
 def test_ints_in_a_list_and_int_eps(arm):

@@ -56,9 +56,9 @@ def _solve_one(geo, x, y, z, e, h1, h2, sel):
     k = 4 if sel < 0 else 1                          # one compiled signature: (k, 4), (k,), (k,) for both calls
     Q, ST, OK = np.empty((k, 4)), np.empty(k, np.uint8), np.empty(k, np.bool_)
     K.ik_one(x, y, z, e, h1, h2, geo, sel, Q, ST, OK)
-    if sel < 0:
-        return Q, ST, OK
-    return Q.reshape(4), ST.reshape(()), OK.reshape(())
+    if sel >= 0:                                     # one branch: (4,), (), () (the arrays are new: set in place)
+        Q.shape, ST.shape, OK.shape = (4,), (), ()
+    return Q, ST, OK
 
 
 #: The single-target call, or None without the compiled kernels (the NumPy twin has no such call).

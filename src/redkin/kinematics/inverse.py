@@ -182,9 +182,17 @@ def prepare(arm, p, phi, q1, q2):
             raise ValueError(f"p {p.shape}, the redundant angles {phi.shape[:-1]} and the hints do not "
                              f"broadcast") from None
     n = math.prod(shape)
-    P = (p if p.shape[:-1] == shape else np.broadcast_to(p, shape + (3,))).reshape(n, 3)
-    PHI = (phi if phi.shape[:-1] == shape else np.broadcast_to(phi, shape + (d,))).reshape(n, d)
-    return (shape, P, PHI, *((v if v.shape == shape else np.broadcast_to(v, shape)).reshape(n) for v in (q1, q2)))
+    return shape, _spread(p, shape, n, (3,)), _spread(phi, shape, n, (d,)), _spread(q1, shape, n), _spread(q2, shape, n)
+
+
+def _spread(v, shape, n, tail=()):
+    """``v`` broadcast to ``shape + tail``, as (n, *tail): a view where ``v`` has that shape, else a new
+    C-contiguous array filled in one pass (the kernels' layout: no second copy)."""
+    if v.shape == shape + tail:
+        return v.reshape((n,) + tail)
+    out = np.empty((n,) + tail)
+    out.reshape(shape + tail)[...] = v
+    return out
 
 
 def redundant(arm, eps, phi):
@@ -261,14 +269,29 @@ def plain_point(p):
     return x, y, z
 
 
-def _one(arm, p, eps, q1, q2, sel):
-    """The single-target path: p a list, tuple or (3,) float64 array, eps and the hints plain scalars.
+def _one(arm, p, eps, q1, q2, sel, phi=None):
+    """The single-target path: p a list, tuple or (3,) float64 array, eps (or for n = 3 ``phi``: one plain
+    scalar or a list or tuple of one) and the hints plain scalars.
 
     Returns the IKSolution, or None where the inputs are anything else or the
     backend has no single-target kernel for this arm (the general path then
     checks them and raises its errors). Same checks as :func:`prepare`: every value a real, finite float (bools, strings and
     complex values are not plain scalars, so they go to the general path).
     """
+    if phi is not None:                               # n = 3: phi is eps (one angle); eps and phi: the checked path
+        if eps is not None or len(arm.links) != 3:
+            return None
+        eps = phi[0] if (type(phi) is tuple or type(phi) is list) and len(phi) == 1 else phi
+    e = eps if type(eps) is float and -_BOUND <= eps <= _BOUND else _scalar_angle(eps, None)
+    if e is None:
+        return None
+    h1, h2 = arm.default_hints
+    if q1 is not None:
+        h1 = _scalar_angle(q1, h1)
+    if q2 is not None:
+        h2 = _scalar_angle(q2, h2)
+    if h1 is None or h2 is None:
+        return None
     v = plain_point(p)
     if v is None:
         return None
@@ -278,22 +301,17 @@ def _one(arm, p, eps, q1, q2, sel):
         a0, a1, a2, b0, b1, b2, c0, c1, c2, t0, t1, t2 = _inverse_floats(T)
         u, v, w = x - t0, y - t1, z - t2
         x, y, z = (u * a0 + v * a1) + w * a2, (u * b0 + v * b1) + w * b2, (u * c0 + v * c1) + w * c2
-    h1, h2 = arm.default_hints
-    e = eps if type(eps) is float and -_BOUND <= eps <= _BOUND else _scalar_angle(eps, None)
-    if q1 is not None:
-        h1 = _scalar_angle(q1, h1)
-    if q2 is not None:
-        h2 = _scalar_angle(q2, h2)
-    if e is None or h1 is None or h2 is None:
-        return None
     r = B.solve_one(arm.packed, x, y, z, e, h1, h2, sel)
     if r is None:
         return None
     Q, ST, OK = r
-    return new_solution(Q, OK, ST, BRANCHES if sel < 0 else (BRANCHES[sel],))
+    return new_solution(Q, OK, ST, BRANCHES if sel < 0 else _ONE_BRANCH[sel])
 
 
 _ONE = B.solve_one is not None      # the compiled single-target kernel is there
+_ONE_BRANCH = tuple((b,) for b in BRANCHES)
+#: (base, elbow) -> the branch's index in BRANCHES (a dict of ints: 1.0 and NumPy ints hash alike, bools are refused)
+_SELECT = {b: k for k, b in enumerate(BRANCHES)}
 
 
 def _view(a, shape, name):
@@ -396,8 +414,8 @@ def ik_all(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, q1_hint: A
     >>> bool(np.allclose(arm.position(sol.q[0]), [0.45, 0, 0.35]))
     True
     """
-    if out is None and phi is None and _ONE:
-        sol = _one(arm, p, eps, q1_hint, q2_hint, -1)
+    if out is None and _ONE:
+        sol = _one(arm, p, eps, q1_hint, q2_hint, -1, phi)
         if sol is not None:
             return sol
     return _solve(arm, p, eps, phi, q1_hint, q2_hint, None, out)
@@ -436,11 +454,14 @@ def ik(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, base: int = +1
     >>> bool(sol.ok), round(float(sol.q[2]), 6)
     (True, -1.656596)
     """
-    if base not in (1, -1) or elbow not in (1, -1) or type(base) is bool or type(elbow) is bool:
+    try:
+        k = _SELECT.get((base, elbow))
+    except TypeError:                                 # unhashable: not +-1
+        k = None
+    if k is None or type(base) is bool or type(elbow) is bool:
         raise ValueError(f"base and elbow must each be +1 or -1, got base={base!r}, elbow={elbow!r}")
-    k = 2 * (base < 0) + (elbow < 0)
-    if phi is None and _ONE:
-        sol = _one(arm, p, eps, q1_hint, q2_hint, k)
+    if _ONE:
+        sol = _one(arm, p, eps, q1_hint, q2_hint, k, phi)
         if sol is not None:
             return sol
     return _solve(arm, p, eps, phi, q1_hint, q2_hint, k, None)

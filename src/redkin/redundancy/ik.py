@@ -60,8 +60,8 @@ def ik(arm: ArmModel, p: ArrayLike, eps: ArrayLike | None = None, base: int | _E
         if eps is None and phi is None and len(arm.links) != 2:
             raise TypeError("ik() needs eps (rad: one branch at that eps) or q_seed= (the nearest solution); "
                             "an n-link arm takes phi= (the absolute angles of links 3..n)")
-        return kinematics.ik(arm, p, eps, base=+1 if base is EITHER else base,  # type: ignore[arg-type]
-                             elbow=+1 if elbow is EITHER else elbow, q1_hint=q1_hint, q2_hint=q2_hint, phi=phi)  # type: ignore[arg-type]
+        return kinematics.ik(arm, p, eps, 1 if base is EITHER else base, 1 if elbow is EITHER else elbow,  # type: ignore[arg-type]
+                             q1_hint, q2_hint, phi=phi)
     if eps is not None:
         raise ValueError("give eps (one branch at that eps) or q_seed (the nearest solution over every eps), "
                          "not both")
