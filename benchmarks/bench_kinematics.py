@@ -218,21 +218,47 @@ def single_arms():
             ("URDF powercube_5link (n = 5)", redkin.from_urdf(urdf.DATA / "powercube_5link.urdf"))]
 
 
+def python_floor():
+    """The cheapest call that returns a new small array: a bare Python function call, ``np.empty(4)`` and one
+    ``math.cos`` (what any Python wrapper of a kernel costs at least; measured in the same run as the calls)."""
+    import math
+
+    def floor(x=0.3):
+        out = np.empty(4)
+        out[0] = math.cos(x)
+        return out
+    return floor
+
+
 def single_calls(calls=200, rounds=150):
-    """One call of position, fk, jacobian (redkin vs Pinocchio on the same URDF), ik_all, redundant_range (issue 23).
+    """One call of position, fk, jacobian, inverse_dynamics (redkin vs Pinocchio on the same URDF), ik, ik_all,
+    redundant_range (issue 23), each next to the Python floor (:func:`python_floor`) measured in the same run.
 
     Pinocchio reads the file redkin's ``to_urdf`` writes; its calls are the cheapest that give the same result
     from q: ``forwardKinematics`` + ``updateFramePlacement`` (position, fk), ``computeFrameJacobian``
-    (LOCAL_WORLD_ALIGNED, the 3 position rows). "agree" is the largest difference of the two results (m; for fk
-    of the end frames' origins, whose axes follow each library's convention).
+    (LOCAL_WORLD_ALIGNED, the 3 position rows), ``rnea`` (inverse dynamics: the paper arm with a 1 kg payload).
+    "agree" is the largest difference of the two results (m, N m; for fk of the end frames' origins, whose
+    axes follow each library's convention). Every function is timed interleaved with the floor and
+    Pinocchio's call (minimum over ``rounds`` runs of ``calls`` calls), so that the machine's load hits all alike.
     """
     try:
         import pinocchio  # noqa: F401
     except ImportError:
         print("\nSingle calls vs Pinocchio: pinocchio not installed (pip: pin)")
         return []
+    floor = python_floor()
     rows = []
     rng = np.random.default_rng(7)
+    t_floor_all = []
+
+    def row(label, name, fns, target=None, agree=None, slow=False):
+        t = interleaved_min([floor] + fns, calls // 5 if slow else calls, rounds)
+        t_floor_all.append(t[0])
+        ours, theirs = t[1], (t[2] if len(t) > 2 else None)
+        rows.append([label, name, f"{ours * 1e6:.2f}", f"{ours / t[0]:.1f}",
+                     "-" if theirs is None else f"{theirs * 1e6:.2f}", "-" if theirs is None else f"{theirs / t[0]:.1f}",
+                     f"{ours / theirs:.2f}" if theirs is not None else target,
+                     "-" if agree is None else f"{agree:.1e}"])
     for label, arm in single_arms():
         pin, m, d, fid = pinocchio_urdf(arm)
         q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1]) * 0.8
@@ -254,20 +280,29 @@ def single_calls(calls=200, rounds=150):
             a, b = ours(), theirs()
             if a.shape == (4, 4):                    # the end frames' axes follow each one's convention: positions
                 a, b = a[:3, 3], b[:3, 3]
-            agree = float(np.abs(a - b).max())
-            t_ours, t_pin = interleaved_min([ours, theirs], calls, rounds)
-            rows.append([label, name, f"{t_ours * 1e6:.2f}", f"{t_pin * 1e6:.2f}", f"{t_ours / t_pin:.2f}",
-                         f"{agree:.1e}"])
+            row(label, name, [ours, theirs], agree=float(np.abs(a - b).max()))
+        dyn = arm.with_dynamics(payload=1.0) if arm.n_links == 3 and "URDF" not in label else arm
+        pin, m, d, _ = pinocchio_urdf(dyn)
+        s = rng.uniform(-2, 2, (3, arm.n_links + 1))
+        ours = lambda a=dyn, s=s: a.inverse_dynamics(s[0], s[1], s[2])  # noqa: E731
+        theirs = lambda m=m, d=d, s=s: pin.rnea(m, d, s[0], s[1], s[2])  # noqa: E731
+        row(label + (" + 1 kg payload" if dyn is not arm else ""), "inverse_dynamics(q, qd, qdd)", [ours, theirs],
+            agree=float(np.abs(ours() - theirs()).max()))
         if arm.n_links == 3:
             e = float(q[1:].sum())
-            for name, fn, calls_, target in (("ik_all(p (3,), eps)", lambda a=arm, p=p, e=e: a.ik_all(p, e), calls, 2),
-                                             ("redundant_range(p (3,))", lambda a=arm, p=p: a.redundant_range(p),
-                                              calls // 5, 15)):
-                t, = interleaved_min([fn], calls_, rounds)
-                rows.append([label, name, f"{t * 1e6:.2f}", "-", f"target <= {target} us", "-"])
+            eps360 = np.radians(np.arange(-180.0, 180.0, 1.0))
+            row(label, "ik_all(p (3,), eps)", [lambda a=arm, p=p, e=e: a.ik_all(p, e)], "target <= 2 us idle")
+            row(label, "ik(p (3,), eps, +1, -1)", [lambda a=arm, p=p, e=e: a.ik(p, e, +1, -1)],
+                "2.61 us before issue 19")
+            row(label, "ik_all(p (3,), 360 eps)", [lambda a=arm, p=p: a.ik_all(p, eps360)],
+                "37 us before issue 19", slow=True)
+            row(label, "redundant_range(p (3,))", [lambda a=arm, p=p: a.redundant_range(p)], "target <= 15 us",
+                slow=True)
     print_table(f"Single calls, redkin vs Pinocchio {pinocchio.__version__} on the same URDF (us per call, the "
-                f"minimum of {rounds} interleaved runs of {calls} calls; {machine_load()}; target ratio <= 1)",
-                ["arm", "call", "redkin us", "Pinocchio us", "ratio", "agree (m)"], rows)
+                f"minimum of {rounds} runs of {calls} calls interleaved with the floor and Pinocchio; x floor = time / "
+                f"the Python floor (a bare call + np.empty(4) + math.cos: {min(t_floor_all) * 1e6:.2f} us here); "
+                f"{machine_load()}; target ratio <= 1)",
+                ["arm", "call", "redkin us", "x floor", "Pinocchio us", "x floor", "ratio", "agree"], rows)
     return rows
 
 

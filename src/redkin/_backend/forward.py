@@ -37,12 +37,14 @@ HEADER = 17
 
 
 def geometry(base_height, links, lateral_offset, radial_offset, base_transform):
-    """The kernel's read-only geometry array (:data:`HEADER` + n values, m) of an arm (``base_transform`` (4, 4) or None)."""
+    """The kernel's geometry array (:data:`HEADER` + n values, m) of an arm (``base_transform`` (4, 4) or None).
+
+    Writable on purpose, for the caller to keep private: Numba's dispatcher types a read-only array
+    argument by a slower path (about 40-80 ns a call); the kernel only reads it.
+    """
     T = np.zeros(12) if base_transform is None else np.asarray(base_transform, dtype=float)[:3].ravel()
-    g = np.concatenate([[len(links), base_height, lateral_offset, radial_offset, base_transform is not None], T,
-                        links]).astype(float)
-    g.setflags(write=False)
-    return g
+    return np.concatenate([[len(links), base_height, lateral_offset, radial_offset, base_transform is not None], T,
+                           links]).astype(float)
 
 
 def _transform(g, x, y, z, translate):

@@ -58,6 +58,8 @@ class DynamicsModel:
         g = self.gravity * self.up
         g.setflags(write=False)
         object.__setattr__(self, "_g", g)
+        # private writable copies for the one-sample call: Numba's dispatcher types read-only arrays by a slower path
+        object.__setattr__(self, "_kernel_args", (np.array(self.packed), np.array(g), np.array(NO_GRAVITY)))
 
     def base_acceleration(self, gravity: bool = True) -> np.ndarray:
         """The kernels' ``g`` (3,): the base's upward acceleration in O, ``gravity * up`` (m/s^2), or zeros."""

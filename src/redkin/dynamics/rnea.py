@@ -105,9 +105,10 @@ def _one_sample(model, q, qd, qdd, gravity, shape):
     """
     if q.shape != shape or qd.shape != shape or qdd.shape != shape:
         return None
+    P, g, g0 = model._kernel_args                          # (writable private copies of packed and g)
     tau = np.empty(shape)
     try:
-        _SERIAL(model.packed, model.base_acceleration(gravity), q[None], qd[None], qdd[None], tau[None])
+        _SERIAL(P, g if gravity else g0, q[None], qd[None], qdd[None], tau[None])
     except TypeError:                                      # not float64 or not contiguous
         return None
     s = sum(tau.tolist())

@@ -59,7 +59,8 @@ _K = _F.forward                                        # the compiled kernel, or
 
 
 def _geometry(arm):
-    """The forward kernel's geometry array of ``arm`` (:func:`redkin._backend.forward.geometry`), cached on the arm."""
+    """The forward kernel's geometry array of ``arm`` (:func:`redkin._backend.forward.geometry`), cached on the arm
+    (private: it is writable, for the kernel's cheaper dispatch)."""
     g = arm.__dict__["_forward_geometry"] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
                                                          arm.radial_offset, arm.base_transform)
     return g                                            # (beside its fields, as functools.cached_property stores)
