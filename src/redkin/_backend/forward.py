@@ -126,5 +126,5 @@ def forward_kernel(g, q, what, out):
 forward = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
-    _transform = NUMBA.njit(inline="always", **_jit)(_transform)
+    _transform = NUMBA.njit(**_jit)(_transform)
     forward = kernel("d1 d1 q d1w", **_jit)(forward_kernel)
