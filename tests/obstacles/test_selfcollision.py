@@ -171,3 +171,51 @@ def test_n_links_tracked_trajectory_avoids_and_flags_it():
     assert not low.flags["self_collision"][low.valid].all()
     assert any(v.kind == "self_collision" and "floor" in v.where for v in low.violations())
     assert not low.ok[~low.flags["self_collision"]].any()
+
+
+def _offset_arms():
+    from redkin.models import ArmModel
+    return [powercube(), ArmModel(0.3, (0.3, 0.3, 0.2, 0.15), link_radii=[0.05] * 5),
+            ArmModel(0.3, (0.3, 0.3, 0.2, 0.15, 0.1), lateral_offset=0.03, radial_offset=-0.02,
+                     base_transform=np.array([[0, -1, 0, 0.1], [1, 0, 0, 0], [0, 0, 1, 0.2], [0, 0, 0, 1.0]]))]
+
+
+@pytest.mark.parametrize("k", range(3))
+def test_self_rates_bound_every_entry(k):
+    """|c_e(q') - c_e(q)| <= sum_j rates[e, j] |q'_j - q_j| on random pairs, near (0.05 rad) and far (any q'), and
+    the bound is not slack everywhere (some pair of near configurations uses half of it)."""
+    from redkin.obstacles.selfcollision import q_self_clearances, self_rates
+    arm = _offset_arms()[k]
+    floor = Plane((0.1, 0.0, 1.0), 0.05)            # a tilted floor: the yaw joint moves the links over it
+    rng = np.random.default_rng(k)
+    nj = 1 + len(arm.links)
+    q = rng.uniform(-math.pi, math.pi, (N, nj))
+    use = []
+    for scale in (0.05, math.pi):
+        q2 = q + rng.uniform(-scale, scale, q.shape)
+        dc = np.abs(q_self_clearances(arm, q2, floor) - q_self_clearances(arm, q, floor))
+        bound = np.abs(q2 - q) @ self_rates(arm).T
+        assert (dc <= bound + 1e-12).all()
+        use.append((dc / np.where(bound > 0, bound, np.inf)).max())
+    assert use[0] > 0.5
+
+
+@pytest.mark.parametrize("k", range(3))
+def test_self_free_is_the_exact_test(k):
+    """SelfFree decides as ``q_self_clearances(...).min(-1) >= 0`` on lines of configurations through the
+    collision boundary and on scattered ones (its store from earlier calls, its stride within a call), and
+    computes fewer clearances than it decides."""
+    from redkin.obstacles.selfcollision import SelfFree, q_self_clearances
+    arm = _offset_arms()[k]
+    rng = np.random.default_rng(10 + k)
+    nj = 1 + len(arm.links)
+    free = SelfFree(arm, FLOOR)
+    decided = 0
+    for _ in range(20):
+        a, b = rng.uniform(-math.pi, math.pi, (2, nj))
+        line = a + np.linspace(0.0, 1.0, int(rng.integers(1, 400)))[:, None] * (b - a)
+        for q in (line, line[rng.permutation(line.shape[0])[:9]], line[:1] + rng.normal(0, 0.01, (5, nj))):
+            want = q_self_clearances(arm, q, FLOOR).min(axis=-1) >= 0.0
+            assert np.array_equal(free(q), want)
+            decided += q.shape[0]
+    assert free.computed < decided

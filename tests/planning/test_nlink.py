@@ -253,7 +253,8 @@ def test_branch_auto_for_n_links_is_counted_by_the_budget():
 def test_branch_auto_with_self_collision_builds_the_phi_grid_once(monkeypatch):
     """branch="auto" chooses on the reach sets; the chosen one's self-collision cut reuses their grid masks (the IK
     of the full grid runs once per sample and branch, 4 N calls, as the budget counts it, where it ran 5 N times),
-    and the trajectory is the one of that branch given."""
+    and the trajectory is the one of that branch given; given, the full grid runs once (the first sample's: its
+    free points are feasible at the others, PhiSets._witness; the search's first grid reuses it)."""
     from redkin.planning import budget, search
     real, calls = search.nlink.ik_all_n, []
 
@@ -266,7 +267,7 @@ def test_branch_auto_with_self_collision_builds_the_phi_grid_once(monkeypatch):
     assert calls.count(cells) == 4 * N + 1             # + the search's first grid (its objective)
     calls.clear()
     given = arm.track(LINE, 0.1, "limits", branch=auto.branch)
-    assert calls.count(cells) == N + 1
+    assert calls.count(cells) == 1
     assert np.array_equal(auto.q, given.q, equal_nan=True) and auto.info.emptied == given.info.emptied
     assert auto.info.self_collision == given.info.self_collision
     t = LINE.times(0.1)

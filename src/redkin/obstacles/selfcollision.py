@@ -54,7 +54,7 @@ from .shapes import Plane
 
 __all__ = ["self_clearances", "self_clearance", "SELF_NAMES", "SELF_PAIRS", "FLOOR_LINKS", "floor_of",
            "q_self_clearances", "packed_q_self_clearances", "numpy_self_clearances", "pack_floor",
-           "chain_points", "self_names", "self_pairs", "floor_links"]
+           "chain_points", "self_names", "self_pairs", "floor_links", "self_rates", "SelfFree", "DECIDE"]
 
 _POINTS = "OABCDEFGHIJKLMNPQRSTUVWXYZ"
 
@@ -207,3 +207,104 @@ def self_clearance(arm: ArmModel, q: ArrayLike, floor: Plane | None = FLOOR) -> 
     0.21
     """
     return self_clearances(arm, q, floor).min(axis=-1)
+
+
+#: m: a Lipschitz bound decides a configuration only where it clears 0 by more than this (far above rounding).
+DECIDE = 1e-9
+
+
+def self_rates(arm: ArmModel) -> FloatArray:
+    """(P + n, 1 + n) m/rad: how much each self-clearance entry (:func:`self_names` order) can change per radian of
+    each joint, so that ``|c_e(q') - c_e(q)| <= sum_j rates[e, j] |q'_j - q_j|`` (the straight joint-space move).
+
+    A pair (a, b) (a < b) changes only with the joints between its capsules (a < j <= b: those move b but
+    not a; the others move both rigidly), by at most the distance of b's points from the joint's axis;
+    a link k over the fixed floor with every joint j <= k, likewise. That distance is, for the yaw joint (0,
+    the z axis through O), ``|a| + |d| + l_2 + ... + l_{k+1}`` (the offsets and the chain's reach), for a pitch
+    joint j >= 1 (its axis through chain point j) the chain's length from there to capsule k's far end (the
+    bound of :func:`redkin.hardware.safety.motion_radii`). Clearances are 1-Lipschitz in the capsules' points.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> self_rates(powercube()).round(2).tolist()[:3]                     # l3 / column, l4 / column, l4 / l2
+    [[0.0, 0.6, 0.3, 0.0], [0.0, 0.8, 0.5, 0.2], [0.0, 0.0, 0.5, 0.2]]
+    """
+    n = len(arm.links)
+    lengths = np.concatenate([[0.0], np.asarray(arm.links, dtype=float)])
+    offset = abs(float(arm.lateral_offset)) + abs(float(arm.radial_offset))
+
+    def reach(k, j):                                     # capsule k's points from joint j's axis (m), at most
+        return offset + lengths[1:k + 1].sum() if j == 0 else lengths[j:k + 1].sum()
+
+    rows = [[reach(b, j) if a < j <= b else 0.0 for j in range(n + 1)] for a, b in self_pairs(n)]
+    rows += [[reach(k, j) if j <= k else 0.0 for j in range(n + 1)] for k in floor_links(n)]
+    return np.array(rows)
+
+
+class SelfFree:
+    """Whether configurations are free of self-collision: exactly ``q_self_clearances(arm, q, floor).min(-1) >= 0``,
+    computing the clearances only where a Lipschitz bound (:func:`self_rates`) from a configuration whose
+    clearances are known does not decide.
+
+    Known configurations: the last ``keep`` free ones computed (any earlier call), and, in a batch of more
+    than ``2 stride`` undecided configurations, every ``stride``-th of them, which bounds its neighbours in the
+    batch's order (the searches' candidates come as lines and grids, neighbours next to each other). A
+    configuration is decided free where every entry's bound stays above :data:`DECIDE`, colliding where one
+    entry's stays below ``-DECIDE``; the rest are computed. ``floor`` a Plane or None, as
+    :func:`q_self_clearances`.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> arm = powercube()
+    >>> free = SelfFree(arm, FLOOR)
+    >>> free(np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, -3.0916, 1.5208]])).tolist(), free.computed
+    ([True, False], 2)
+    >>> free(np.array([[0.0, 0.01, 0.0, 0.0], [0.0, 0.0, 0.0, 0.02]])).tolist(), free.computed   # near the first
+    ([True, True], 2)
+    """
+
+    def __init__(self, arm: ArmModel, floor: Plane | None = FLOOR, keep: int = 8, stride: int = 8):
+        self.arm, self.floor, self.keep, self.stride = arm, floor, int(keep), int(stride)
+        self.rates = self_rates(arm).T                  # (1 + n, E)
+        self._q = np.zeros((0, self.rates.shape[0]))    # the known free configurations and their clearances
+        self._c = np.zeros((0, self.rates.shape[1]))
+        self.computed = 0                               # configurations whose clearances were computed
+
+    def __call__(self, q: FloatArray) -> np.ndarray:
+        """(K,) bool: q (K, 1 + n) rad free of self-collision."""
+        q = np.asarray(q, dtype=float)
+        free = np.zeros(q.shape[0], dtype=bool)
+        todo = np.arange(q.shape[0])
+        if self._q.shape[0] and todo.size:
+            low = (self._c[None] - np.abs(q[:, None] - self._q[None]) @ self.rates).min(axis=-1).max(axis=-1)
+            free = low > DECIDE
+            todo = np.flatnonzero(~free)
+        if todo.size > 2 * self.stride:                  # every stride-th computed, bounding its neighbours
+            pick = todo[::self.stride]
+            c = self._exact(q[pick])
+            free[pick] = c.min(axis=-1) >= 0.0
+            rest = np.setdiff1d(todo, pick, assume_unique=True)
+            pos = np.searchsorted(pick, rest)
+            low, high = np.full(rest.size, -np.inf), np.full(rest.size, np.inf)
+            for k in (np.maximum(pos - 1, 0), np.minimum(pos, pick.size - 1)):
+                step = np.abs(q[rest] - q[pick[k]]) @ self.rates
+                low = np.maximum(low, (c[k] - step).min(axis=-1))
+                high = np.minimum(high, (c[k] + step).min(axis=-1))
+            free[rest] = low > DECIDE
+            todo = rest[~(low > DECIDE) & ~(high < -DECIDE)]
+        if todo.size:
+            free[todo] = self._exact(q[todo]).min(axis=-1) >= 0.0
+        return free
+
+    def _exact(self, q):
+        """The clearances (K, E) of q (K, 1 + n), the free ones kept (the last ``keep``, spread over this batch)."""
+        c = q_self_clearances(self.arm, q, self.floor)
+        self.computed += q.shape[0]
+        ok = np.flatnonzero(c.min(axis=-1) >= 0.0)
+        if ok.size:
+            ok = ok[np.linspace(0, ok.size - 1, min(ok.size, self.keep // 2 or 1)).round().astype(int)]
+            self._q = np.concatenate([self._q, q[ok]])[-self.keep:]
+            self._c = np.concatenate([self._c, c[ok]])[-self.keep:]
+        return c

@@ -69,6 +69,7 @@ import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import inverse, nlink
+from ..obstacles.selfcollision import SelfFree
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .._typing import ArrayLike, BoolArray, FloatArray
 
@@ -239,6 +240,8 @@ class PhiSets:
         self.spacing = np.array([a[1] - a[0] if a.size > 1 else 1.0 for a in self.axes])
         self._cache: dict = {}                          # sample -> the grid's feasible mask (the cut's, if any)
         self._plain_grid: dict = {}                     # sample -> the grid's mask without the self-collision cut
+        self._grid_q: tuple = (None, None)              # (sample, the IK of its whole grid): the last one computed
+        self._free = None if self_collision is False else SelfFree(arm, self_collision)  # type: ignore[arg-type]
 
     def __len__(self):
         return self.points.shape[0]
@@ -285,16 +288,53 @@ class PhiSets:
         return sol.ok & _in_range(cand, self.ranges) & self._torque(i, cand), sol.q
 
     def _self_free(self, ok, q):
-        from ..obstacles.selfcollision import q_self_clearances
+        """ok (K,) and the configurations q (K, 1 + n) free of self-collision (:class:`SelfFree`: the exact test,
+        the clearances computed only where a Lipschitz bound from a known configuration does not decide)."""
         free = ok.copy()
         if ok.any():
-            free[ok] = q_self_clearances(self.arm, q[ok], self.self_collision).min(axis=-1) >= 0.0
+            free[ok] = self._free(q[ok])
         return free
 
     def unavoidable(self, i: int | np.integer) -> bool:
         """With ``self_collision``: every feasible grid point of sample ``i`` self-collides (or none is feasible)."""
-        self._grid_ok(i)
-        return self._unavoidable.get(i, True)
+        if self.self_collision is False:
+            return True
+        if i not in self._unavoidable:
+            self._witness()
+        return self._unavoidable[i]
+
+    def _witness(self, tries: int = 3):
+        """:meth:`unavoidable` at every sample: avoidable where a free grid point is feasible, tried first at
+        every undecided sample at once (one batched IK per point) with up to ``tries`` free points of the last
+        whole grid computed (:meth:`deepest` first, then spread over its free points); the first sample none of
+        them frees gets its whole grid (:meth:`_grid_ok`, exact), and so on. With the torque cut (its grids are
+        built at every sample anyway, :func:`redkin.planning.track._phi_torque`): every sample's whole grid."""
+        pending = np.array([i for i in range(len(self)) if i not in self._unavoidable], dtype=int)
+        while pending.size:
+            j, pending = pending[0], pending[1:]
+            ok = self._grid_ok(j)
+            if self.torque is not None or self._unavoidable[j] or not pending.size:
+                continue
+            free = np.flatnonzero(ok)
+            spread = free[np.linspace(0, free.size - 1, min(free.size, tries - 1)).round().astype(int)]
+            for w in np.concatenate([[self._deepest(ok)], spread]):
+                cand = np.broadcast_to(self.full[w], (pending.size, self.d))
+                sol = nlink.ik_all_n(self.arm, self.points[pending], cand, branch=self._b)
+                hit = self._self_free(sol.ok & _in_range(cand, self.ranges), sol.q)
+                self._unavoidable.update({int(i): False for i in pending[hit]})
+                pending = pending[~hit]
+                if not pending.size:
+                    break
+
+    def _deepest(self, ok):
+        """The index of the point of the grid mask ``ok`` (a True in it) farthest from its False ones (Euclidean,
+        in grid cells, the unrestricted coordinates wrapped round)."""
+        from scipy import ndimage
+        G, d = self.G, self.d
+        reps = tuple(3 if r is None else 1 for r in self.ranges)
+        dist = ndimage.distance_transform_edt(np.tile(ok.reshape((G,) * d), reps))
+        sl = tuple(slice(G, 2 * G) if r is None else slice(0, G) for r in self.ranges)
+        return int(np.argmax(dist[sl].reshape(-1)))
 
     def soft(self, i: int | np.integer) -> bool:
         """Whether the self-collision cut is in force at sample ``i`` (asked for, and not :meth:`unavoidable`)."""
@@ -304,6 +344,8 @@ class PhiSets:
         """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad.
 
         ``cut=False``: without the self-collision cut (reach, limits, ranges and torque only)."""
+        if cand is self.full and self._grid_q[0] == i:   # the whole grid again (the search's first sample)
+            return (self._grid_ok(i) if cut else self._plain_grid[i]), self._grid_q[1]
         ok, q = self._plain(i, cand)
         if cut and self.soft(i):
             ok = self._self_free(ok, q)
@@ -316,6 +358,7 @@ class PhiSets:
             plain = self._plain_grid.get(i)
             if plain is None:
                 plain, q = self._plain(i, self.full)
+                self._grid_q = (i, q)
             elif self.self_collision is not False and plain.any():
                 q = np.zeros((plain.size, 1 + len(self.arm.links)))
                 q[plain] = nlink.ik_all_n(self.arm, self.points[i], self.full[plain], branch=self._b).q
@@ -491,7 +534,7 @@ def random_per_sample(problem: SearchProblem, seed: int | None = None) -> tuple[
 
 def mid_range(problem: SearchProblem) -> tuple[FloatArray, dict]:
     """The coordinate-wise middle of the feasible line runs, followed within the rate bound; (PHI, params)."""
-    fs, N, d, G = problem.feasible, problem.t.size, problem.d, problem.feasible.G
+    fs, N, d = problem.feasible, problem.t.size, problem.d
     steps = _steps(problem)
     PHI = np.full((N, d), np.nan)
     line_u = -math.pi + DEFAULT_GRID_STEP * np.arange(int(round(TAU / DEFAULT_GRID_STEP)))
@@ -531,12 +574,7 @@ def mid_range(problem: SearchProblem) -> tuple[FloatArray, dict]:
             else:
                 ok = fs._grid_ok(i)
                 if ok.any():
-                    from scipy import ndimage
-                    mask = ok.reshape((G,) * d)
-                    reps = tuple(3 if r is None else 1 for r in fs.ranges)
-                    dist = ndimage.distance_transform_edt(np.tile(mask, reps))
-                    sl = tuple(slice(G, 2 * G) if r is None else slice(0, G) for r in fs.ranges)
-                    cur = fs.full[int(np.argmax(dist[sl].reshape(-1)))]
+                    cur = fs.full[fs._deepest(ok)]
                     for _ in range(10):
                         cur = centre(i, cur, None)
                 else:
