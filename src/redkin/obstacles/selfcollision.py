@@ -247,12 +247,13 @@ class SelfFree:
     computing the clearances only where a Lipschitz bound (:func:`self_rates`) from a configuration whose
     clearances are known does not decide.
 
-    Known configurations: the last ``keep`` free ones computed (any earlier call), and, in a batch of more
-    than ``2 stride`` undecided configurations, every ``stride``-th of them, which bounds its neighbours in the
-    batch's order (the searches' candidates come as lines and grids, neighbours next to each other). A
-    configuration is decided free where every entry's bound stays above :data:`DECIDE`, colliding where one
-    entry's stays below ``-DECIDE``; the rest are computed. ``floor`` a Plane or None, as
-    :func:`q_self_clearances`.
+    Known configurations: the free ones of the largest clearance in each of the last ``keep`` batches computed
+    (earlier calls: the searches' next candidates lie near them), bounding every entry by their smallest
+    clearance and each joint's largest rate (batches of at most ``line`` configurations); in a larger batch,
+    every ``stride``-th of them, bounding its neighbours in the batch's order entry by entry (the
+    searches' large batches are lines and grids, neighbours next to each other). A configuration is decided
+    free where the bound stays above :data:`DECIDE`, colliding where one entry's stays below ``-DECIDE``; the
+    rest are computed. ``floor`` a Plane or None, as :func:`q_self_clearances`.
 
     Examples
     --------
@@ -265,11 +266,12 @@ class SelfFree:
     ([True, True], 2)
     """
 
-    def __init__(self, arm: ArmModel, floor: Plane | None = FLOOR, keep: int = 8, stride: int = 8):
-        self.arm, self.floor, self.keep, self.stride = arm, floor, int(keep), int(stride)
+    def __init__(self, arm: ArmModel, floor: Plane | None = FLOOR, keep: int = 4, line: int = 64, stride: int = 16):
+        self.arm, self.floor, self.keep, self.line, self.stride = arm, floor, int(keep), int(line), int(stride)
         self.rates = self_rates(arm).T                  # (1 + n, E)
-        self._q = np.zeros((0, self.rates.shape[0]))    # the known free configurations and their clearances
-        self._c = np.zeros((0, self.rates.shape[1]))
+        self.rate = self.rates.max(axis=1)              # (1 + n,): every entry's, at most
+        self._q = np.zeros((0, self.rate.size))         # the known free configurations, their smallest clearance
+        self._c = np.zeros(0)
         self.computed = 0                               # configurations whose clearances were computed
 
     def __call__(self, q: FloatArray) -> np.ndarray:
@@ -277,34 +279,34 @@ class SelfFree:
         q = np.asarray(q, dtype=float)
         free = np.zeros(q.shape[0], dtype=bool)
         todo = np.arange(q.shape[0])
-        if self._q.shape[0] and todo.size:
-            low = (self._c[None] - np.abs(q[:, None] - self._q[None]) @ self.rates).min(axis=-1).max(axis=-1)
-            free = low > DECIDE
+        if self._c.size and todo.size <= self.line:
+            free = (self._c - np.abs(q[:, None] - self._q) @ self.rate).max(axis=-1) > DECIDE
             todo = np.flatnonzero(~free)
-        if todo.size > 2 * self.stride:                  # every stride-th computed, bounding its neighbours
+        elif todo.size > self.line:                      # every stride-th computed, bounding its neighbours
             pick = todo[::self.stride]
             c = self._exact(q[pick])
+            left = todo // self.stride
+            k = np.stack([left, np.minimum(left + 1, pick.size - 1)])
+            step = np.abs(q[None] - q[pick[k]]) @ self.rates
+            low = (c[k] - step).min(axis=-1).max(axis=0)
+            high = (c[k] + step).min(axis=-1).min(axis=0)
+            free = low > DECIDE
             free[pick] = c.min(axis=-1) >= 0.0
-            rest = np.setdiff1d(todo, pick, assume_unique=True)
-            pos = np.searchsorted(pick, rest)
-            low, high = np.full(rest.size, -np.inf), np.full(rest.size, np.inf)
-            for k in (np.maximum(pos - 1, 0), np.minimum(pos, pick.size - 1)):
-                step = np.abs(q[rest] - q[pick[k]]) @ self.rates
-                low = np.maximum(low, (c[k] - step).min(axis=-1))
-                high = np.minimum(high, (c[k] + step).min(axis=-1))
-            free[rest] = low > DECIDE
-            todo = rest[~(low > DECIDE) & ~(high < -DECIDE)]
+            open_ = ~free & ~(high < -DECIDE)
+            open_[pick] = False
+            todo = np.flatnonzero(open_)
         if todo.size:
             free[todo] = self._exact(q[todo]).min(axis=-1) >= 0.0
         return free
 
     def _exact(self, q):
-        """The clearances (K, E) of q (K, 1 + n), the free ones kept (the last ``keep``, spread over this batch)."""
+        """The clearances (K, E) of q (K, 1 + n); the free one of the largest clearance is kept as known."""
         c = q_self_clearances(self.arm, q, self.floor)
         self.computed += q.shape[0]
-        ok = np.flatnonzero(c.min(axis=-1) >= 0.0)
-        if ok.size:
-            ok = ok[np.linspace(0, ok.size - 1, min(ok.size, self.keep // 2 or 1)).round().astype(int)]
-            self._q = np.concatenate([self._q, q[ok]])[-self.keep:]
-            self._c = np.concatenate([self._c, c[ok]])[-self.keep:]
+        low = c.min(axis=-1)
+        k = int(np.argmax(low))
+        if low[k] > DECIDE:
+            old = max(0, self._c.size + 1 - self.keep)
+            self._q = np.concatenate([self._q[old:], q[k:k + 1]])
+            self._c = np.concatenate([self._c[old:], low[k:k + 1]])
         return c

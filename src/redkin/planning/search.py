@@ -306,7 +306,7 @@ class PhiSets:
     def _witness(self, tries: int = 3):
         """:meth:`unavoidable` at every sample: avoidable where a free grid point is feasible, tried first at
         every undecided sample at once (one batched IK per point) with up to ``tries`` free points of the last
-        whole grid computed (:meth:`deepest` first, then spread over its free points); the first sample none of
+        whole grid computed (:meth:`_deepest` first, then spread over its free points); the first sample none of
         them frees gets its whole grid (:meth:`_grid_ok`, exact), and so on. With the torque cut (its grids are
         built at every sample anyway, :func:`redkin.planning.track._phi_torque`): every sample's whole grid."""
         pending = np.array([i for i in range(len(self)) if i not in self._unavoidable], dtype=int)
@@ -317,7 +317,7 @@ class PhiSets:
                 continue
             free = np.flatnonzero(ok)
             spread = free[np.linspace(0, free.size - 1, min(free.size, tries - 1)).round().astype(int)]
-            for w in np.concatenate([[self._deepest(ok)], spread]):
+            for w in np.concatenate([[self._deepest(ok, wrap=False)], spread]):
                 cand = np.broadcast_to(self.full[w], (pending.size, self.d))
                 sol = nlink.ik_all_n(self.arm, self.points[pending], cand, branch=self._b)
                 hit = self._self_free(sol.ok & _in_range(cand, self.ranges), sol.q)
@@ -326,14 +326,14 @@ class PhiSets:
                 if not pending.size:
                     break
 
-    def _deepest(self, ok):
+    def _deepest(self, ok, wrap=True):
         """The index of the point of the grid mask ``ok`` (a True in it) farthest from its False ones (Euclidean,
-        in grid cells, the unrestricted coordinates wrapped round)."""
+        in grid cells, the unrestricted coordinates wrapped round; ``wrap=False``: not, the cheaper)."""
         from scipy import ndimage
         G, d = self.G, self.d
-        reps = tuple(3 if r is None else 1 for r in self.ranges)
+        reps = tuple(3 if r is None and wrap else 1 for r in self.ranges)
         dist = ndimage.distance_transform_edt(np.tile(ok.reshape((G,) * d), reps))
-        sl = tuple(slice(G, 2 * G) if r is None else slice(0, G) for r in self.ranges)
+        sl = tuple(slice(G, 2 * G) if r is None and wrap else slice(0, G) for r in self.ranges)
         return int(np.argmax(dist[sl].reshape(-1)))
 
     def soft(self, i: int | np.integer) -> bool:
