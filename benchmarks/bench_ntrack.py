@@ -1,13 +1,16 @@
 """Tracking with n-link arms (planning/track.py, planning/search.py): time per policy for n = 3, 4, 5 on one line, and the checks.
 
-Prints, per n and policy, the best time of ``track`` on a 1 s line at ``--dt``, its valid samples, the largest
-|dphi/dt| (rad/s; the bound is ``phi_rate`` = 1) and the mean manipulability. The baseline is n = 3 (the exact
-interval DP of planning/dp.py) on the same line, measured in the same run.
+Prints, per n and policy, the best time of ``track`` on a 1 s line at ``--dt`` (the self-collision cut on, the
+default), its valid samples, the largest |dphi/dt| (rad/s; the bound is ``phi_rate`` = 1) and the mean
+manipulability. The baselines: n = 3 (the exact interval DP of planning/dp.py) on the same line, and the same
+call with ``self_collision=False`` (what the cut costs), measured in the same run. ``--cpu 1``: process CPU time
+(the machine's load hits it less than the wall clock).
 """
 from __future__ import annotations
 
 import os
 import sys
+import time
 
 import numpy as np
 
@@ -20,22 +23,38 @@ from redkin.planning import paths  # noqa: E402
 LINKS = {3: (0.3, 0.3, 0.2), 4: (0.3, 0.3, 0.2, 0.15), 5: (0.3, 0.3, 0.2, 0.15, 0.1)}
 
 
+def cpu_time(fn, repeat):
+    """Best process CPU time (s) of one call of ``fn()`` in ``repeat`` calls, after a warm-up call."""
+    fn()
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
+    return best
+
+
 def main(argv=None):
-    args = options(__doc__, argv, dt=0.01, repeat=3)
+    args = options(__doc__, argv, dt=0.01, repeat=3, cpu=0)
+    timer = cpu_time if args.cpu else (lambda fn, repeat: best_time(fn, repeat=repeat))
     line = paths.line([0.5, -0.2, 0.4], [0.5, 0.2, 0.5], 1.0)
     rows, base = [], {}
     for n, links in LINKS.items():
         arm = redkin.YawPlanarArm(0.3, links, [(-3.1415, 3.1415)] + [(-1.97, 1.97)] * n)
         for pol in ("manipulability", "limits", "mid-range"):
-            sec = best_time(lambda: arm.track(line, args.dt, pol), repeat=args.repeat)
+            sec = timer(lambda: arm.track(line, args.dt, pol), args.repeat)
+            bare = timer(lambda: arm.track(line, args.dt, pol, self_collision=False), args.repeat)
             tr = arm.track(line, args.dt, pol)
             pair = tr.valid[1:] & tr.valid[:-1]
             rate = float(np.abs(np.diff(tr.phi, axis=0))[pair].max() / args.dt) if pair.any() else float("nan")
             base.setdefault(pol, sec)
             rows.append([f"n = {n}, {pol}", f"{tr.t.size}", f"{int(tr.valid.sum())}", f"{sec:.3f} s",
-                         f"{sec / base[pol]:.1f}x", f"{rate:.4f}", f"{np.nanmean(tr.manipulability):.5f}"])
-    print_table(f"track a 1 s line, dt = {args.dt} s (ratio: to n = 3 in this run)",
-                ["case", "samples", "valid", "time", "vs n = 3", "max |dphi/dt| rad/s", "mean M m^3"], rows)
+                         f"{sec / base[pol]:.1f}x", f"{bare:.3f} s", f"{sec / bare:.2f}x", f"{rate:.4f}",
+                         f"{np.nanmean(tr.manipulability):.5f}"])
+    clock = "process CPU time" if args.cpu else "wall time"
+    print_table(f"track a 1 s line, dt = {args.dt} s, best {clock} of {args.repeat} (ratios: to n = 3, to no cut)",
+                ["case", "samples", "valid", "time", "vs n = 3", "self_collision=False", "cut / no cut",
+                 "max |dphi/dt| rad/s", "mean M m^3"], rows)
 
 
 if __name__ == "__main__":

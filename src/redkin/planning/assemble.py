@@ -20,6 +20,7 @@ import numpy as np
 from .._numeric import TAU, runs, wrap
 from ..kinematics import forward, inverse, nlink
 from .objectives import FULL_TURN
+from .search import in_ranges
 from .trajectory import TrackInfo, Trajectory, finite_difference
 
 __all__ = ["assemble", "hold"]
@@ -47,14 +48,6 @@ def _ik(arm, P, phi, branch):
     if len(arm.links) == 3:
         return inverse.ik(arm, P, phi[:, 0], base=branch[0], elbow=branch[1])
     return nlink.ik_all_n(arm, P, phi, branch=inverse.branch_index(branch))
-
-
-def _in_ranges(phi, ranges):
-    ok = np.ones(phi.shape[:-1], bool)
-    for k, r in enumerate(ranges):
-        if r is not None:
-            ok &= np.mod(phi[..., k] - r[0], TAU) <= (r[1] - r[0]) + 1e-12
-    return ok
 
 
 def _continuous(e, ok):
@@ -124,7 +117,7 @@ def assemble(arm, path, t, points, choice, branch, policy, dt, *, start=None, ra
     sol = _ik(arm, points, held, branch)
     ok = valid & sol.ok
     if ranges:
-        ok &= _in_ranges(held, ranges)
+        ok &= in_ranges(held, ranges)
     status = np.array(sol.status, copy=True)
     qs = sol.q
     lim = np.asarray(arm.limits, dtype=float)

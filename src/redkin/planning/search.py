@@ -76,7 +76,7 @@ from .._typing import ArrayLike, BoolArray, FloatArray
 if TYPE_CHECKING:
     from ..models.arm import ArmModel
 
-__all__ = ["SearchProblem", "PhiSets", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
+__all__ = ["SearchProblem", "PhiSets", "in_ranges", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
            "random_per_sample", "mid_range", "maximize", "work"]
 
 #: The options of the phi searches beyond ``track``'s own.
@@ -199,7 +199,14 @@ def work(samples: int, d: int, grid: int, rounds: int, kind: str) -> int:
     return int(samples) * per + -(-grid ** d // 4096)
 
 
-def _in_range(phi, ranges):
+def in_ranges(phi: FloatArray, ranges: Sequence[tuple[float, float] | None]) -> BoolArray:
+    """(...) bool: phi (..., d) rad within ``ranges`` (one ``(lo, hi)`` arc or None per coordinate, mod 2 pi).
+
+    Examples
+    --------
+    >>> in_ranges(np.array([[0.5, 3.0], [0.5 + 2 * np.pi, 1.0]]), [(0.0, 1.0), None]).tolist()
+    [True, True]
+    """
     ok = np.ones(phi.shape[:-1], bool)
     for k, r in enumerate(ranges):
         if r is not None:
@@ -285,7 +292,7 @@ class PhiSets:
 
     def _plain(self, i: int | np.integer, cand: FloatArray) -> tuple[BoolArray, FloatArray]:
         sol = nlink.ik_all_n(self.arm, self.points[i], cand, branch=self._b)
-        return sol.ok & _in_range(cand, self.ranges) & self._torque(i, cand), sol.q
+        return sol.ok & in_ranges(cand, self.ranges) & self._torque(i, cand), sol.q
 
     def _self_free(self, ok, q):
         """ok (K,) and the configurations q (K, 1 + n) free of self-collision (:class:`SelfFree`: the exact test,
@@ -320,7 +327,7 @@ class PhiSets:
             for w in np.concatenate([[self._deepest(ok, wrap=False)], spread]):
                 cand = np.broadcast_to(self.full[w], (pending.size, self.d))
                 sol = nlink.ik_all_n(self.arm, self.points[pending], cand, branch=self._b)
-                hit = self._self_free(sol.ok & _in_range(cand, self.ranges), sol.q)
+                hit = self._self_free(sol.ok & in_ranges(cand, self.ranges), sol.q)
                 self._unavoidable.update({int(i): False for i in pending[hit]})
                 pending = pending[~hit]
                 if not pending.size:
@@ -379,7 +386,7 @@ class PhiSets:
         phi = np.asarray(phi, dtype=float)
         ok = np.all(np.isfinite(phi), axis=-1)
         sol = nlink.ik_all_n(self.arm, self.points, np.nan_to_num(phi), branch=self._b)
-        ok = ok & sol.ok & _in_range(phi, self.ranges) & self._torque(None, np.nan_to_num(phi))
+        ok = ok & sol.ok & in_ranges(phi, self.ranges) & self._torque(None, np.nan_to_num(phi))
         if self.self_collision is not False:
             cut = np.array([not self.unavoidable(i) for i in range(len(self))], dtype=bool)
             ok = np.where(cut, self._self_free(ok, sol.q), ok)
