@@ -248,6 +248,7 @@ class PhiSets:
         self._cache: dict = {}                          # sample -> the grid's feasible mask (the cut's, if any)
         self._plain_grid: dict = {}                     # sample -> the grid's mask without the self-collision cut
         self._grid_q: tuple = (None, None)              # (sample, the IK of its whole grid): the last one computed
+        self._point: tuple = (None, None)               # ((sample, cut, one candidate), at()'s answer): the last
         self._free = None if self_collision is False else SelfFree(arm, self_collision)  # type: ignore[arg-type]
 
     def __len__(self):
@@ -353,9 +354,14 @@ class PhiSets:
         ``cut=False``: without the self-collision cut (reach, limits, ranges and torque only)."""
         if cand is self.full and self._grid_q[0] == i:   # the whole grid again (the search's first sample)
             return (self._grid_ok(i) if cut else self._plain_grid[i]), self._grid_q[1]
+        key = (int(i), bool(cut), cand.tobytes()) if cand.shape[0] == 1 else None
+        if key is not None and key == self._point[0]:   # one point again (the searches re-check where they are)
+            return self._point[1]
         ok, q = self._plain(i, cand)
         if cut and self.soft(i):
             ok = self._self_free(ok, q)
+        if key is not None:
+            self._point = (key, (ok, q))
         return ok, q
 
     def _grid_ok(self, i):
