@@ -54,7 +54,7 @@ from .shapes import Plane
 
 __all__ = ["self_clearances", "self_clearance", "SELF_NAMES", "SELF_PAIRS", "FLOOR_LINKS", "floor_of",
            "q_self_clearances", "packed_q_self_clearances", "numpy_self_clearances", "pack_floor",
-           "chain_points", "self_names", "self_pairs", "floor_links"]
+           "chain_points", "self_names", "self_pairs", "floor_links", "self_rates", "SelfFree", "DECIDE"]
 
 _POINTS = "OABCDEFGHIJKLMNPQRSTUVWXYZ"
 
@@ -207,3 +207,106 @@ def self_clearance(arm: ArmModel, q: ArrayLike, floor: Plane | None = FLOOR) -> 
     0.21
     """
     return self_clearances(arm, q, floor).min(axis=-1)
+
+
+#: m: a Lipschitz bound decides a configuration only where it clears 0 by more than this (far above rounding).
+DECIDE = 1e-9
+
+
+def self_rates(arm: ArmModel) -> FloatArray:
+    """(P + n, 1 + n) m/rad: how much each self-clearance entry (:func:`self_names` order) can change per radian of
+    each joint, so that ``|c_e(q') - c_e(q)| <= sum_j rates[e, j] |q'_j - q_j|`` (the straight joint-space move).
+
+    A pair (a, b) (a < b) changes only with the joints between its capsules (a < j <= b: those move b but
+    not a; the others move both rigidly), by at most the distance of b's points from the joint's axis;
+    a link k over the fixed floor with every joint j <= k, likewise. That distance is, for the yaw joint (0,
+    the z axis through O), ``|a| + |d| + l_2 + ... + l_{k+1}`` (the offsets and the chain's reach), for a pitch
+    joint j >= 1 (its axis through chain point j) the chain's length from there to capsule k's far end (the
+    bound of :func:`redkin.hardware.safety.motion_radii`). Clearances are 1-Lipschitz in the capsules' points.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> self_rates(powercube()).round(2).tolist()[:3]                     # l3 / column, l4 / column, l4 / l2
+    [[0.0, 0.6, 0.3, 0.0], [0.0, 0.8, 0.5, 0.2], [0.0, 0.0, 0.5, 0.2]]
+    """
+    n = len(arm.links)
+    lengths = np.concatenate([[0.0], np.asarray(arm.links, dtype=float)])
+    offset = abs(float(arm.lateral_offset)) + abs(float(arm.radial_offset))
+
+    def reach(k, j):                                     # capsule k's points from joint j's axis (m), at most
+        return offset + lengths[1:k + 1].sum() if j == 0 else lengths[j:k + 1].sum()
+
+    rows = [[reach(b, j) if a < j <= b else 0.0 for j in range(n + 1)] for a, b in self_pairs(n)]
+    rows += [[reach(k, j) if j <= k else 0.0 for j in range(n + 1)] for k in floor_links(n)]
+    return np.array(rows)
+
+
+class SelfFree:
+    """Whether configurations are free of self-collision: exactly ``q_self_clearances(arm, q, floor).min(-1) >= 0``,
+    computing the clearances only where a Lipschitz bound (:func:`self_rates`) from a configuration whose
+    clearances are known does not decide.
+
+    Known configurations: the free ones of the largest clearance in each of the last ``keep`` batches computed
+    (earlier calls: the searches' next candidates lie near them), bounding every entry by their smallest
+    clearance and each joint's largest rate (batches of at most ``line`` configurations); in a larger batch,
+    every ``stride``-th of them, bounding its neighbours in the batch's order entry by entry (the
+    searches' large batches are lines and grids, neighbours next to each other). A configuration is decided
+    free where the bound stays above :data:`DECIDE`, colliding where one entry's stays below ``-DECIDE``; the
+    rest are computed. ``floor`` a Plane or None, as :func:`q_self_clearances`.
+
+    Examples
+    --------
+    >>> from redkin import powercube
+    >>> arm = powercube()
+    >>> free = SelfFree(arm, FLOOR)
+    >>> free(np.array([[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, -3.0916, 1.5208]])).tolist(), free.computed
+    ([True, False], 2)
+    >>> free(np.array([[0.0, 0.01, 0.0, 0.0], [0.0, 0.0, 0.0, 0.02]])).tolist(), free.computed   # near the first
+    ([True, True], 2)
+    """
+
+    def __init__(self, arm: ArmModel, floor: Plane | None = FLOOR, keep: int = 4, line: int = 64, stride: int = 16):
+        self.arm, self.floor, self.keep, self.line, self.stride = arm, floor, int(keep), int(line), int(stride)
+        self.rates = self_rates(arm).T                  # (1 + n, E)
+        self.rate = self.rates.max(axis=1)              # (1 + n,): every entry's, at most
+        self._q = np.zeros((0, self.rate.size))         # the known free configurations, their smallest clearance
+        self._c = np.zeros(0)
+        self.computed = 0                               # configurations whose clearances were computed
+
+    def __call__(self, q: FloatArray) -> np.ndarray:
+        """(K,) bool: q (K, 1 + n) rad free of self-collision."""
+        q = np.asarray(q, dtype=float)
+        free = np.zeros(q.shape[0], dtype=bool)
+        todo = np.arange(q.shape[0])
+        if self._c.size and todo.size <= self.line:
+            free = (self._c - np.abs(q[:, None] - self._q) @ self.rate).max(axis=-1) > DECIDE
+            todo = np.flatnonzero(~free)
+        elif todo.size > self.line:                      # every stride-th computed, bounding its neighbours
+            pick = todo[::self.stride]
+            c = self._exact(q[pick])
+            left = todo // self.stride
+            k = np.stack([left, np.minimum(left + 1, pick.size - 1)])
+            step = np.abs(q[None] - q[pick[k]]) @ self.rates
+            low = (c[k] - step).min(axis=-1).max(axis=0)
+            high = (c[k] + step).min(axis=-1).min(axis=0)
+            free = low > DECIDE
+            free[pick] = c.min(axis=-1) >= 0.0
+            open_ = ~free & ~(high < -DECIDE)
+            open_[pick] = False
+            todo = np.flatnonzero(open_)
+        if todo.size:
+            free[todo] = self._exact(q[todo]).min(axis=-1) >= 0.0
+        return free
+
+    def _exact(self, q):
+        """The clearances (K, E) of q (K, 1 + n); the free one of the largest clearance is kept as known."""
+        c = q_self_clearances(self.arm, q, self.floor)
+        self.computed += q.shape[0]
+        low = c.min(axis=-1)
+        k = int(np.argmax(low))
+        if low[k] > DECIDE:
+            old = max(0, self._c.size + 1 - self.keep)
+            self._q = np.concatenate([self._q[old:], q[k:k + 1]])
+            self._c = np.concatenate([self._c[old:], low[k:k + 1]])
+        return c
