@@ -16,7 +16,7 @@ import numpy as np
 from . import NUMBA, kernel
 from . import ik as _ik
 
-__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "trig", "ARG_TOL"]
+__all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "cand_point", "range_point", "trig", "ARG_TOL"]
 
 PI = math.pi
 TAU = 2.0 * math.pi
@@ -102,7 +102,7 @@ def _cand_elbow(out, i, ib, k, l2, l3, l4, m, n, ca, sa):
     return k + 2
 
 
-def _cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i):
+def cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i):
     """The candidates of one target (x, y, z) into out[i] (2, K): :func:`_cand_kernel`'s body."""
     r = math.hypot(x, y)
     if d != 0.0:
@@ -152,7 +152,7 @@ def _cand_kernel(P, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i0, 
     offset (m): the end point is at ``m = base rho - a`` from the shoulder.
     """
     for i in range(i0, i1):
-        _cand_point(P[i, 0], P[i, 1], P[i, 2], l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i)
+        cand_point(P[i, 0], P[i, 1], P[i, 2], l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i)
 
 
 def _cand_chunked(P, l1, l2, l3, l4, d, a, rho2, ca, sa, delta2, full, out):
@@ -192,7 +192,7 @@ def _arc_kernel(c, lo, hi, rows):
     return m
 
 
-def _range_point(x, y, z, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, c2, row, lo, hi, rows, ok, m):
+def range_point(x, y, z, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, c2, row, lo, hi, rows, ok, m):
     """The arcs of one target from its candidates ``c2`` (2, K) (sorted here, in place): written from index m to
     lo, hi, rows (2 * row + base index) and ok; returns the new count (:func:`_range_kernel`'s body)."""
     nk = c2.shape[1]
@@ -237,8 +237,8 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
     m = 0
     for i in range(P.shape[0]):
         x, y, z = P[i, 0], P[i, 1], P[i, 2]
-        _cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, C, i)
-        m = _range_point(x, y, z, H1[i], h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, C[i], i, lo, hi, rows, ok, m)
+        cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, C, i)
+        m = range_point(x, y, z, H1[i], h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, C[i], i, lo, hi, rows, ok, m)
     return m
 
 
@@ -249,8 +249,8 @@ if NUMBA is not None:
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
     _cand_wrap = NUMBA.njit(**_jit)(_cand_wrap)
     _cand_elbow = NUMBA.njit(**_jit)(_cand_elbow)
-    _cand_point = NUMBA.njit(**_jit)(_cand_point)
-    _range_point = NUMBA.njit(error_model="numpy", **_jit)(_range_point)
+    cand_point = NUMBA.njit(**_jit)(cand_point)
+    range_point = NUMBA.njit(error_model="numpy", **_jit)(range_point)
     _cand_kernel = _cand_serial = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w q q", **_jit)(_cand_kernel)
     prange = NUMBA.prange
     _cand_parallel = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w", parallel=True, **_jit)(_cand_chunked)

@@ -49,7 +49,7 @@ import numpy as np
 from . import NUMBA, kernel
 from . import ik as _ik
 from . import vmath as V
-from .candidates import _cand_point, _range_point
+from .candidates import cand_point, range_point
 
 __all__ = ["nearest_kernel", "nearest_compiled", "fit_seed", "CELL", "STACK", "DEEP", "FULL_TURN"]
 
@@ -596,8 +596,8 @@ def nearest_kernel(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a
         for j in range(4):
             s[j] = S[t, j]
         h2 = H2[t]
-        _cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, False, C, 0)
-        M = _range_point(x, y, z, H1[t], h2a, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, C[0], 0, alo, ahi, rows,
+        cand_point(x, y, z, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, False, C, 0)
+        M = range_point(x, y, z, H1[t], h2a, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, C[0], 0, alo, ahi, rows,
                          aok, 0)
         j0 = 0
         r, v1p, v1m, _, _, _ = _ik.shared_terms(x, y, z, 0.0, H1[t], l1, l4, lim[0], lim[1], d)
