@@ -3,8 +3,8 @@
 :func:`ik_kernel` is one loop over targets for one base branch (both elbows),
 written without branches or library calls (the elementary functions come from
 :mod:`redkin._backend.vmath`) so that LLVM vectorises it. :func:`ik_both_bases` runs
-it for both bases over chunks of the batch, compiled once serial (small
-batches) and once with parallel chunks (large batches). Without Numba (or with the
+it for both bases over chunks of the batch, each in cache-sized blocks, compiled once
+serial (small batches) and once with parallel chunks (large batches). Without Numba (or with the
 environment variable ``REDKIN_NO_NUMBA=1``), :func:`ik_numpy`, its pure NumPy
 twin, runs instead; the tests check that both agree.
 """
@@ -59,7 +59,8 @@ def fit_limit(v, lo, hi):
     """v (in (-pi, pi]) or the equivalent v + 2k pi inside [lo, hi] (clipped); NaN if none."""
     inside = (v >= lo - LIMIT_TOL) and (v <= hi + LIMIT_TOL)
     d = v - lo
-    alt = lo + (d - TAU * math.floor(d * V.INV_TAU))        # the equivalent in [lo, lo + 2 pi)
+    alt = lo + (d - TAU * np.floor(d * V.INV_TAU))          # the equivalent in [lo, lo + 2 pi) (a float floor:
+                                                            # no round trip through an integer)
     alt = alt - TAU if (alt > hi + LIMIT_TOL) and (alt - TAU >= lo - LIMIT_TOL) else alt
     w = v if inside else alt
     w = min(max(w, lo), hi)
@@ -250,20 +251,44 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
 def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
     """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), ``nchunks`` chunks in parallel.
 
-    P (N, 3) targets; E, H1, H2 (N,) eps and the hints, all C-contiguous
-    (:func:`solve` makes them so: one compiled signature). Each chunk copies its columns into
-    contiguous rows, computes the shared terms once (:func:`shared_kernel`),
-    then runs :func:`ik_kernel` for base +1 and base -1.
+    P (N, 3) targets; E (N,) eps; H1, H2 the hints, (N,) or (1,) (one value for every
+    target: a broadcast hint is not copied); all C-contiguous (:func:`solve` makes them so:
+    one compiled signature). Each chunk runs in blocks of :data:`BLOCK` targets: it copies
+    the block's columns into contiguous rows, computes the shared terms once
+    (:func:`shared_kernel`), then runs :func:`ik_kernel` for base +1 and base -1. The rows
+    (12 of BLOCK floats, allocated once per chunk) stay in the L1/L2 cache, so that only the
+    inputs and the outputs pass through memory.
     """
     n = P.shape[0]
     for c in prange(nchunks):
         a = c * n // nchunks
         b = (c + 1) * n // nchunks
-        R, V1P, V1M, EW, LCE, YP = shared_rows(b - a)
-        shared_kernel(np.ascontiguousarray(P[a:b, 0]), np.ascontiguousarray(P[a:b, 1]),
-                      np.ascontiguousarray(P[a:b, 2]), np.ascontiguousarray(E[a:b]), np.ascontiguousarray(H1[a:b]),
-                      geo, R, V1P, V1M, EW, LCE, YP)
-        both_bases(R, V1P, V1M, EW, LCE, YP, np.ascontiguousarray(H2[a:b]), geo, O, a, b, 3, ST, a)
+        W = np.empty((12, BLOCK))
+        for s in range(a, b, BLOCK):
+            e = min(s + BLOCK, b)
+            m = e - s
+            block_rows(P, E, H1, H2, s, e, W)
+            shared_kernel(W[0, :m], W[1, :m], W[2, :m], W[3, :m], W[4, :m], geo,
+                          W[6, :m], W[7, :m], W[8, :m], W[9, :m], W[10, :m], W[11, :m])
+            both_bases(W[6, :m], W[7, :m], W[8, :m], W[9, :m], W[10, :m], W[11, :m], W[5, :m], geo, O, s, e, 3,
+                       ST, s)
+
+
+def block_rows(P, E, H1, H2, s, e, W):
+    """Targets s <= i < e into the rows of W (12, BLOCK): x, y, z, eps, the q1 hint, the q2 hint in rows 0-5.
+
+    A hint of shape (1,) is that value for every target.
+    """
+    for j in range(e - s):
+        W[0, j] = P[s + j, 0]
+        W[1, j] = P[s + j, 1]
+        W[2, j] = P[s + j, 2]
+        W[3, j] = E[s + j]
+    for k, H in ((4, H1), (5, H2)):
+        if H.shape[0] == 1:
+            W[k, :e - s] = H[0]
+        else:
+            W[k, :e - s] = H[s:e]
 
 
 def shared_rows(m):
@@ -299,6 +324,8 @@ def base_points_kernel(P, Ti, out):
 
 
 shared_terms_inlined, base_pair_inlined = shared_terms, base_pair   # (compiled apart below, with Numba)
+#: Targets per block of :func:`ik_both_bases`: its 12 rows of floats (24 KB) fit the L1 data cache.
+BLOCK = 256
 prange: Any = range                 # numba.prange where compiled
 ik_serial = ik_parallel = None   # (set when Numba is present)
 _base_points = None
@@ -320,6 +347,7 @@ if NUMBA is not None:
     ik_kernel = NUMBA.njit(**_jit)(ik_kernel)
     shared_rows = NUMBA.njit(inline="always", **_jit)(shared_rows)
     both_bases = NUMBA.njit(inline="always", **_jit)(both_bases)
+    block_rows = NUMBA.njit(**_jit)(block_rows)
     ik_one = kernel("d d d d d d d1 q d2w B1w ?1w", **_jit)(ik_one)
     ik_serial = kernel("d2 d1 d1 d1 d1 d3w B2w q", **_jit)(ik_both_bases)
     prange = NUMBA.prange
@@ -470,6 +498,13 @@ def buffers(n):
     return np.empty((4, 4, n)), np.empty((4, n), dtype=np.uint8)
 
 
+def _hint(H):
+    """A hint row (N,) as the kernel takes it: C-contiguous float64, or (1,) where it is one value broadcast."""
+    if H.ndim == 1 and H.shape[0] > 1 and H.strides[0] == 0:
+        return np.ascontiguousarray(H[:1], dtype=float)
+    return np.ascontiguousarray(H, dtype=float)
+
+
 def solve(geo, P, E, H1, H2, branch=None, out=None):
     """Joints and status of all four branches, (N, 4, 4) and (N, 4), or of one, (N, 4) and (N,).
 
@@ -498,7 +533,7 @@ def solve(geo, P, E, H1, H2, branch=None, out=None):
     n = P.shape[0]
     O, ST = buffers(n) if out is None else out
     c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
-    P, E, H1, H2 = c(P, dtype=float), c(E, dtype=float), c(H1, dtype=float), c(H2, dtype=float)
+    P, E, H1, H2 = c(P, dtype=float), c(E, dtype=float), _hint(H1), _hint(H2)
     own = O.flags.c_contiguous and ST.flags.c_contiguous     # else: the caller's layout, written once at the end
     O1, ST1 = (O, ST) if own else buffers(n)
     if n <= SMALL:
