@@ -51,6 +51,7 @@ def main(argv=None):
                     help="skip the 10^6-target check against the independent reference")
     ap.add_argument("--offsets", action="store_true", help="only the table of the arms with offsets (issue 20)")
     ap.add_argument("--single", action="store_true", help="only the single-call table against Pinocchio (issue 23)")
+    ap.add_argument("--batch", action="store_true", help="only the batch ik_all tables (issue 23, goal 3)")
     args = ap.parse_args(argv)
     if args.offsets:
         offsets()
@@ -72,30 +73,34 @@ def main(argv=None):
         np.empty((4, 4, n)).fill(0.0)
         np.empty((4, n), dtype=np.bool_).fill(False)
         np.empty((4, n), dtype=np.uint8).fill(0)
-    t_floor = best_time(write_floor, repeat=5)
-    t_all = best_time(lambda: arm.ik_all(p, eps), repeat=5)
     buf = arm.ik_all(p, eps)
-    t_out = best_time(lambda: arm.ik_all(p, eps, out=buf), repeat=5)
+    fresh, reuse = (lambda: arm.ik_all(p, eps)), (lambda: arm.ik_all(p, eps, out=buf))
+    t_floor, t_all, t_out = (best_time(f, repeat=5) for f in (write_floor, fresh, reuse))
+    c_floor, c_all, c_out = (best_cpu_time(f) for f in (write_floor, fresh, reuse))
     kern = " (Numba)" if _kernels.ik_serial else " (NumPy)"
 
-    def row(name, t, sols):
+    def row(name, t, sols, c=None):
         return [name, f"{sols:,}", f"{t * 1e3:.1f}", f"{sols / t / 1e6:.2f}", f"{(sols / t) / (n / t_base):.2f}",
-                f"{t / t_floor:.2f}"]
+                f"{t / t_floor:.2f}", "-" if c is None else f"{c * 1e3:.1f}", "-" if c is None else f"{c / c_floor:.2f}"]
     rows = [row("NumPy transcription of eqs. (19)-(39), 1 branch (baseline)", t_base, n),
-            row("redkin ik_all, 4 branches + limit checks" + kern, t_all, 4 * n),
-            row("redkin ik_all(..., out=earlier result), reused buffers" + kern, t_out, 4 * n)]
+            row("redkin ik_all, 4 branches + limit checks" + kern, t_all, 4 * n, c_all),
+            row("redkin ik_all(..., out=earlier result), reused buffers" + kern, t_out, 4 * n, c_out)]
     if _kernels.ik_serial is not None:
         _, P, PHI, H1, H2 = inverse.prepare(arm, p, inverse.redundant(arm, eps, None), None, None)
         E = np.ascontiguousarray(PHI[:, 0])
         t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
                                                    (1.0, -1.0), (1.0, -1.0)), repeat=3)
         rows.append(row("redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", t_np, 4 * n))
-    rows.append(row("floor: allocating and filling ik_all's output alone (q, ok, status)", t_floor, 4 * n))
+    rows.append(row("floor: allocating and filling ik_all's output alone (q, ok, status)", t_floor, 4 * n, c_floor))
     print_table(f"Batch IK on {n:,} targets (solutions = target x branch; ratio = solutions/s vs baseline; "
-                f"x floor = time / floor time, target <= 1.5 for the fresh call; best of 5; {machine_load()})",
-                ["method", "solutions", "ms", "M solutions/s", "ratio", "x floor"], rows)
+                f"x floor = time / floor time, target <= 1.5 for the fresh call; CPU = process time of all threads, "
+                f"the per-core cost, steadier under load; best of 5; {machine_load()})",
+                ["method", "solutions", "ms", "M solutions/s", "ratio", "x floor", "CPU ms", "x floor (CPU)"], rows)
     if _kernels.ik_serial is not None:
-        arithmetic_floor(p, t_out, n)
+        fresh_call_parts(arm, p, eps, buf, c_all, c_out, c_floor)
+        arithmetic_floor(p, t_out, c_out, n)
+    if args.batch:
+        return
 
     x, e = p[0].copy(), float(eps[0])
     xl = x.tolist()
@@ -125,50 +130,106 @@ def main(argv=None):
         validate(10 * (n // 10 // 100_000) or 1)
 
 
+def best_cpu_time(fn, repeat=5):
+    """Best CPU time (s) of one call of ``fn()``, after a warm-up call: the process time of all its threads
+    (user + system), i.e. the summed per-core cost, which the machine's load moves less than wall time."""
+    fn()
+    runs = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        runs.append(time.process_time() - t0)
+    return min(runs)
+
+
+def fresh_call_parts(arm, p, eps, buf, c_all, c_out, c_floor):
+    """Where a fresh ``ik_all`` call's CPU time goes: the checks, the kernel, the outputs' first touch, the ok pass."""
+    red = inverse.redundant(arm, eps, None)
+    c_prep = best_cpu_time(lambda: inverse.prepare(arm, p, red, None, None))
+    _, P, PHI, H1, H2 = inverse.prepare(arm, p, red, None, None)
+    n = P.shape[0]
+    bufs = (buf.q.reshape(n, 4, 4).transpose(1, 2, 0), buf.status.reshape(n, 4).T)
+    c_kernel = best_cpu_time(lambda: _kernels.solve(arm.packed, P, PHI[:, 0], H1, H2, None, bufs))
+    ok = np.empty((n, 4), dtype=np.bool_)
+    c_ok = best_cpu_time(lambda: np.less(bufs[1].T, 16, out=ok))
+
+    def ms(c):
+        return f"{c * 1e3:.1f}"
+    print_table(f"Where the fresh ik_all call's time goes ({n:,} targets; CPU ms, best of 5; {machine_load()})",
+                ["part", "CPU ms", "x output floor"],
+                [["fresh ik_all(p, eps)", ms(c_all), f"{c_all / c_floor:.2f}"],
+                 ["  checks and flattening (inverse.prepare: finiteness, shapes, hints)", ms(c_prep),
+                  f"{c_prep / c_floor:.2f}"],
+                 ["  the kernel into reused buffers (_backend.ik.solve)", ms(c_kernel), f"{c_kernel / c_floor:.2f}"],
+                 ["  the ok flags (status < TOO_FAR, one pass)", ms(c_ok), f"{c_ok / c_floor:.2f}"],
+                 ["  fresh - out=: allocating the outputs (pages first touched by the kernel)", ms(c_all - c_out),
+                  f"{(c_all - c_out) / c_floor:.2f}"],
+                 ["floor: allocating and filling the outputs alone", ms(c_floor), "1.00"]])
+
+
 #: The operations of the n = 3 IK kernel per target (all four branches), counted in redkin/_backend/ik.py
 #: and vmath.py for d = 0: shared_terms (hypot: 1 division, 1 sqrt; q1: 1 atan2 and 1 wrap; q1 + pi: 1 wrap;
-#: eps: 1 wrap, 1 sincos) and per base branch (x 2) _elbow_pair (2 sqrt, 1 division, 3 atan2) and 2 q4 wraps.
-#: vmath.atan2 is Cephes' atan: 2 divisions and 10 multiply-adds; a wrap is a ceil and 3 multiply-adds;
-#: sincos 2 polynomials of degree 6 (about 14 multiply-adds).
+#: eps: 1 wrap, 1 sincos) and per base branch (x 2) _elbow_pair (2 sqrt, 1 division for cos q3, 3 atan2)
+#: and 2 q4 wraps. vmath.atan2 is Cephes' atan: 2 divisions and 10 multiply-adds; a wrap is a ceil and 3
+#: multiply-adds; sincos 2 polynomials of degree 6 (about 14 multiply-adds). Its output: 16 float64 and 4
+#: status bytes per target.
 KERNEL_OPS = {"division": 1 + 2 * 1 + 7 * 2, "sqrt": 1 + 2 * 2, "atan2 (Cephes polynomial)": 7,
-              "sincos (polynomial)": 1, "wrap (ceil + 3 fma)": 3 + 2 * 2, "limit fits": 2 + 4 * 3}
+              "sincos (polynomial)": 1, "wrap (ceil + 3 fma)": 3 + 2 * 2, "limit fits": 2 + 4 * 3,
+              "stores (float64 + status bytes)": "16 + 4"}
 
 
-def arithmetic_floor(p, t_out, n):
-    """Time per (target, branch) per core of ``ik_all(out=)`` next to the floor of its divisions and square roots.
-
-    The floor kernel performs the kernel's count of divisions and square roots per target
-    (:data:`KERNEL_OPS`: they share the one divider unit and cannot be removed without changing
-    the formulas), independent of each other so that they vectorise, on the same cores with the
-    same threads, and stores one float per target: a lower bound of the IK kernel's time that
-    ignores its ~200 multiply-adds, compares and selects.
-    """
+def floor_kernel(nd, ns):
+    """A Numba kernel doing ``nd`` divisions and ``ns`` square roots per target, all independent (so that
+    they vectorise: the loop is straight-line code, generated), and storing 16 floats and 4 bytes per target
+    into arrays of the IK kernel's layout, O (4, 4, N) and ST (4, N); in parallel over the targets."""
     import math
     import numba
-    nd, ns = KERNEL_OPS["division"], KERNEL_OPS["sqrt"]
+    body = [f"        d{k} = (x + {k}.0) / (x + {2 * k + 1}.0)" for k in range(nd)]
+    body += [f"        s{k} = math.sqrt(x + {k}.0)" for k in range(ns)]
+    terms = " + ".join([f"d{k}" for k in range(nd)] + [f"s{k}" for k in range(ns)])
+    src = "\n".join(["def div_sqrt(X, O, ST):", "    for i in numba.prange(X.shape[0]):", "        x = X[i]", *body,
+                      f"        acc = {terms}", "        for b in range(4):", "            for j in range(4):",
+                      "                O[b, j, i] = acc + j", "            ST[b, i] = acc > b"]) + "\n"
+    scope = {"math": math, "numba": numba}
+    exec(src, scope)                                  # noqa: S102 - generated straight-line code, ours
+    return numba.njit(parallel=True, error_model="numpy")(scope["div_sqrt"])
 
-    @numba.njit(parallel=True)
-    def div_sqrt(X, out):
-        for i in numba.prange(X.shape[0]):
-            x = X[i]
-            acc = 0.0
-            for k in range(nd):
-                acc += (x + k) / (x + 2.0 * k + 1.0)
-            for k in range(ns):
-                acc += math.sqrt(x + k)
-            out[i] = acc
+
+def arithmetic_floor(p, t_out, c_out, n):
+    """Time per (target, branch) per core of ``ik_all(out=)`` next to the floor of its divisions, square roots
+    and stores.
+
+    The floor kernel (:func:`floor_kernel`) performs the kernel's count of divisions and square roots per
+    target (:data:`KERNEL_OPS`: they share the one divider unit and cannot be removed without changing the
+    formulas), independent of each other and vectorised (SIMD, checked in its machine code: an honest floor
+    must use the vector units the IK kernel uses), and writes the IK kernel's output (16 floats and 4 bytes
+    per target), on the same cores with the same threads: a lower bound of the IK kernel's time that ignores
+    its ~250 multiplies, adds, compares and selects per target. Per core: wall time x threads, and CPU time
+    (process time of all threads), which load moves less.
+    """
+    import re
+
+    import numba
+    nd, ns = KERNEL_OPS["division"], KERNEL_OPS["sqrt"]
+    div_sqrt = floor_kernel(nd, ns)
     X = np.ascontiguousarray(np.abs(p[:, 0]) + 1.0)
-    out = np.empty(n)
-    div_sqrt(X, out)
-    t_floor = best_time(lambda: div_sqrt(X, out), repeat=5)
+    O, ST = _kernels.buffers(n)
+    div_sqrt(X, O, ST)
+    asm = "\n".join(div_sqrt.inspect_asm().values())
+    simd = sorted(set(re.findall(r"vdivpd\s+[^,\n]*%([yz])mm", asm)))
+    t_floor = best_time(lambda: div_sqrt(X, O, ST), repeat=5)
+    c_floor = best_cpu_time(lambda: div_sqrt(X, O, ST))
     cores = numba.get_num_threads()
-    per = lambda t: t * cores / (4 * n) * 1e9   # noqa: E731 - ns per (target, branch) per core
+    per = lambda t: t / (4 * n) * 1e9   # noqa: E731 - ns per (target, branch) of one core
+    simd_note = f"SIMD: vdivpd on {'/'.join(r + 'mm' for r in simd)}" if simd else "NOT vectorised (scalar divisions)"
     print_table(f"ik_all(out=) against its arithmetic floor ({n:,} targets, {cores} threads; ns per target and "
-                f"branch per core; {machine_load()})",
-                ["what", "ns / (target x branch) / core", "x floor"],
-                [["ik_all(p, eps, out=earlier result)", f"{per(t_out):.2f}", f"{t_out / t_floor:.2f}"],
-                 [f"floor: {nd} divisions + {ns} sqrt per target, vectorised", f"{per(t_floor):.2f}", "1.00"]]
-                + [[f"  kernel operations per target: {k}", str(v), ""] for k, v in KERNEL_OPS.items()])
+                f"branch per core: wall x threads, and CPU; {machine_load()})",
+                ["what", "wall ns / (target x branch) / core", "x floor", "CPU ns / (target x branch)", "x floor (CPU)"],
+                [["ik_all(p, eps, out=earlier result)", f"{per(t_out * cores):.2f}", f"{t_out / t_floor:.2f}",
+                  f"{per(c_out):.2f}", f"{c_out / c_floor:.2f}"],
+                 [f"floor: {nd} divisions + {ns} sqrt + the 16 + 4 stores per target ({simd_note})",
+                  f"{per(t_floor * cores):.2f}", "1.00", f"{per(c_floor):.2f}", "1.00"]]
+                + [[f"  kernel operations per target: {k}", str(v), "", "", ""] for k, v in KERNEL_OPS.items()])
 
 
 def offset_arm(arm):
