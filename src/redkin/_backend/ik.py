@@ -279,16 +279,15 @@ def block_rows(P, E, H1, H2, s, e, W):
 
     A hint of shape (1,) is that value for every target.
     """
+    k1 = 0 if H1.shape[0] == 1 else 1     # element loops, not slice assignments: those compile Numba's
+    k2 = 0 if H2.shape[0] == 1 else 1     # shape-mismatch error message (seconds of compile time)
     for j in range(e - s):
         W[0, j] = P[s + j, 0]
         W[1, j] = P[s + j, 1]
         W[2, j] = P[s + j, 2]
         W[3, j] = E[s + j]
-    for k, H in ((4, H1), (5, H2)):
-        if H.shape[0] == 1:
-            W[k, :e - s] = H[0]
-        else:
-            W[k, :e - s] = H[s:e]
+        W[4, j] = H1[k1 * (s + j)]
+        W[5, j] = H2[k2 * (s + j)]
 
 
 def shared_rows(m):
