@@ -150,8 +150,7 @@ def fresh_call_parts(arm, p, eps, buf, c_all, c_out, c_floor):
     n = P.shape[0]
     bufs = (buf.q.reshape(n, 4, 4).transpose(1, 2, 0), buf.status.reshape(n, 4).T)
     c_kernel = best_cpu_time(lambda: _kernels.solve(arm.packed, P, PHI[:, 0], H1, H2, None, bufs))
-    ok = np.empty((n, 4), dtype=np.bool_)
-    c_ok = best_cpu_time(lambda: np.less(bufs[1].T, 16, out=ok))
+    c_ok = best_cpu_time(lambda: bufs[1].T < _kernels.TOO_FAR)           # as inverse._solve makes a fresh ok
 
     def ms(c):
         return f"{c * 1e3:.1f}"
