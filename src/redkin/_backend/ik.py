@@ -261,17 +261,20 @@ def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
     """
     n = P.shape[0]
     for c in prange(nchunks):
-        a = c * n // nchunks
-        b = (c + 1) * n // nchunks
-        W = np.empty((12, BLOCK))
-        for s in range(a, b, BLOCK):
-            e = min(s + BLOCK, b)
-            m = e - s
-            block_rows(P, E, H1, H2, s, e, W)
-            shared_kernel(W[0, :m], W[1, :m], W[2, :m], W[3, :m], W[4, :m], geo,
-                          W[6, :m], W[7, :m], W[8, :m], W[9, :m], W[10, :m], W[11, :m])
-            both_bases(W[6, :m], W[7, :m], W[8, :m], W[9, :m], W[10, :m], W[11, :m], W[5, :m], geo, O, s, e, 3,
-                       ST, s)
+        chunk_blocks(P, E, H1, H2, geo, O, ST, c * n // nchunks, (c + 1) * n // nchunks)
+
+
+def chunk_blocks(P, E, H1, H2, geo, O, ST, a, b):
+    """Targets a <= i < b of :func:`ik_both_bases`, in blocks of :data:`BLOCK` (one function that the serial and
+    the parallel build share: compiled once)."""
+    W = np.empty((12, BLOCK))
+    for s in range(a, b, BLOCK):
+        e = min(s + BLOCK, b)
+        m = e - s
+        block_rows(P, E, H1, H2, s, e, W)
+        shared_kernel(W[0, :m], W[1, :m], W[2, :m], W[3, :m], W[4, :m], geo,
+                      W[6, :m], W[7, :m], W[8, :m], W[9, :m], W[10, :m], W[11, :m])
+        both_bases(W[6, :m], W[7, :m], W[8, :m], W[9, :m], W[10, :m], W[11, :m], W[5, :m], geo, O, s, e, 3, ST, s)
 
 
 def block_rows(P, E, H1, H2, s, e, W):
@@ -347,6 +350,7 @@ if NUMBA is not None:
     shared_rows = NUMBA.njit(inline="always", **_jit)(shared_rows)
     both_bases = NUMBA.njit(inline="always", **_jit)(both_bases)
     block_rows = NUMBA.njit(**_jit)(block_rows)
+    chunk_blocks = NUMBA.njit(**_jit)(chunk_blocks)
     ik_one = kernel("d d d d d d d1 q d2w B1w ?1w", **_jit)(ik_one)
     ik_serial = kernel("d2 d1 d1 d1 d1 d3w B2w q", **_jit)(ik_both_bases)
     prange = NUMBA.prange
