@@ -45,14 +45,19 @@ phi by at most ``s_i`` between consecutive valid samples, so ``|dphi_k/dt| <=
 phi_rate`` (rad/s) on every valid run, by construction; the search restarts
 only after an invalid sample.
 
-Self-collision (``PhiSets(..., self_collision=floor)``) is a cut that is given up, never
-a reason for an invalid sample: where it is in force but no free phi lies within ``s_i``
-of the previous one (next to an :meth:`PhiSets.unavoidable` sample, where the search
-came from a colliding phi), :func:`maximize` and :func:`mid_range` take the point of that
-box nearest the free set (:func:`_reach`), :func:`constant` keeps its phi; the sample is
-valid, its flags show the collision, and ``params["emptied"]["self_collision"]`` lists
-it with the unavoidable ones (as :func:`redkin.planning.feasible.combine` lists a cut it
-gave up for n = 3).
+Self-collision (``PhiSets(..., self_collision=floor)``) and eq. (47)'s torque bound
+(:meth:`PhiSets.with_torque`) are cuts that are given up, never a reason for an invalid
+sample: where one is in force but no phi meeting every cut lies within ``s_i`` of the
+previous one (next to an :meth:`PhiSets.unavoidable` sample, where the search came from a
+colliding phi; where the torque-feasible region moves faster than the rate bound),
+:func:`maximize` and :func:`mid_range` take the point of that box nearest the fully
+feasible set among those that meet the other cuts (:func:`_reach`; self-collision is given
+up first, then the torque bound, then both), :func:`constant` keeps its phi; the sample is
+valid only if it meets reach, the joint limits and the ranges, its flags show the violation
+(``ok_self_collision`` / ``ok_torque``, from the trajectory's own clearances and torques), and
+``params["emptied"]["self_collision"]`` (with the unavoidable samples) or
+``params["emptied"]["torque"]`` lists it (as :func:`redkin.planning.feasible.combine` lists
+a cut it gave up for n = 3).
 
 The options of these searches (:data:`SEARCH_OPTIONS`: ``phi``, ``phi_rate``, ``phi_range``,
 ``grid``, ``rounds``) are read by :func:`search_options`, which ``track`` calls for d >= 2.
@@ -69,13 +74,14 @@ import numpy as np
 
 from .._numeric import TAU, wrap
 from ..kinematics import inverse, nlink
+from ..obstacles.selfcollision import SelfFree
 from .objectives import DEFAULT_GRID_STEP, FULL_TURN
 from .._typing import ArrayLike, BoolArray, FloatArray
 
 if TYPE_CHECKING:
     from ..models.arm import ArmModel
 
-__all__ = ["SearchProblem", "PhiSets", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
+__all__ = ["SearchProblem", "PhiSets", "in_ranges", "SearchOptions", "search_options", "SEARCH_OPTIONS", "PHI_GRID_MAX", "constant",
            "random_per_sample", "mid_range", "maximize", "work"]
 
 #: The options of the phi searches beyond ``track``'s own.
@@ -198,7 +204,14 @@ def work(samples: int, d: int, grid: int, rounds: int, kind: str) -> int:
     return int(samples) * per + -(-grid ** d // 4096)
 
 
-def _in_range(phi, ranges):
+def in_ranges(phi: FloatArray, ranges: Sequence[tuple[float, float] | None]) -> BoolArray:
+    """(...) bool: phi (..., d) rad within ``ranges`` (one ``(lo, hi)`` arc or None per coordinate, mod 2 pi).
+
+    Examples
+    --------
+    >>> in_ranges(np.array([[0.5, 3.0], [0.5 + 2 * np.pi, 1.0]]), [(0.0, 1.0), None]).tolist()
+    [True, True]
+    """
     ok = np.ones(phi.shape[:-1], bool)
     for k, r in enumerate(ranges):
         if r is not None:
@@ -239,6 +252,9 @@ class PhiSets:
         self.spacing = np.array([a[1] - a[0] if a.size > 1 else 1.0 for a in self.axes])
         self._cache: dict = {}                          # sample -> the grid's feasible mask (the cut's, if any)
         self._plain_grid: dict = {}                     # sample -> the grid's mask without the self-collision cut
+        self._grid_q: tuple = (None, None)              # (sample, the IK of its whole grid): the last one computed
+        self._point: tuple = (None, None)               # ((sample, cut, one candidate), at()'s answer): the last
+        self._free = None if self_collision is False else SelfFree(arm, self_collision)  # type: ignore[arg-type]
 
     def __len__(self):
         return self.points.shape[0]
@@ -280,33 +296,87 @@ class PhiSets:
         ok = torque_ok(self.arm, tuple(a if i is None else a[i] for a in around), phi, dt, self.branch, scale)
         return ok if exempt is None or i is not None else ok | exempt
 
-    def _plain(self, i: int | np.integer, cand: FloatArray) -> tuple[BoolArray, FloatArray]:
+    def _plain(self, i: int | np.integer, cand: FloatArray, torque: bool = True) -> tuple[BoolArray, FloatArray]:
         sol = nlink.ik_all_n(self.arm, self.points[i], cand, branch=self._b)
-        return sol.ok & _in_range(cand, self.ranges) & self._torque(i, cand), sol.q
+        return sol.ok & in_ranges(cand, self.ranges) & (self._torque(i, cand) if torque else True), sol.q
 
     def _self_free(self, ok, q):
-        from ..obstacles.selfcollision import q_self_clearances
+        """ok (K,) and the configurations q (K, 1 + n) free of self-collision (:class:`SelfFree`: the exact test,
+        the clearances computed only where a Lipschitz bound from a known configuration does not decide)."""
         free = ok.copy()
         if ok.any():
-            free[ok] = q_self_clearances(self.arm, q[ok], self.self_collision).min(axis=-1) >= 0.0
+            free[ok] = self._free(q[ok])
         return free
 
     def unavoidable(self, i: int | np.integer) -> bool:
         """With ``self_collision``: every feasible grid point of sample ``i`` self-collides (or none is feasible)."""
-        self._grid_ok(i)
-        return self._unavoidable.get(i, True)
+        if self.self_collision is False:
+            return True
+        if i not in self._unavoidable:
+            self._witness()
+        return self._unavoidable[i]
+
+    def _witness(self, tries: int = 3):
+        """:meth:`unavoidable` at every sample: avoidable where a free grid point is feasible, tried first at
+        every undecided sample at once (one batched IK per point) with up to ``tries`` free points of the last
+        whole grid computed (:meth:`_deepest` first, then spread over its free points); the first sample none of
+        them frees gets its whole grid (:meth:`_grid_ok`, exact), and so on. With the torque cut (its grids are
+        built at every sample anyway, :func:`redkin.planning.track._phi_torque`): every sample's whole grid."""
+        pending = np.array([i for i in range(len(self)) if i not in self._unavoidable], dtype=int)
+        while pending.size:
+            j, pending = pending[0], pending[1:]
+            ok = self._grid_ok(j)
+            if self.torque is not None or self._unavoidable[j] or not pending.size:
+                continue
+            free = np.flatnonzero(ok)
+            spread = free[np.linspace(0, free.size - 1, min(free.size, tries - 1)).round().astype(int)]
+            for w in np.concatenate([[self._deepest(ok, wrap=False)], spread]):
+                cand = np.broadcast_to(self.full[w], (pending.size, self.d))
+                sol = nlink.ik_all_n(self.arm, self.points[pending], cand, branch=self._b)
+                hit = self._self_free(sol.ok & in_ranges(cand, self.ranges), sol.q)
+                self._unavoidable.update({int(i): False for i in pending[hit]})
+                pending = pending[~hit]
+                if not pending.size:
+                    break
+
+    def _deepest(self, ok, wrap=True):
+        """The index of the point of the grid mask ``ok`` (a True in it) farthest from its False ones (Euclidean,
+        in grid cells, the unrestricted coordinates wrapped round; ``wrap=False``: not, the cheaper)."""
+        from scipy import ndimage
+        G, d = self.G, self.d
+        reps = tuple(3 if r is None and wrap else 1 for r in self.ranges)
+        dist = ndimage.distance_transform_edt(np.tile(ok.reshape((G,) * d), reps))
+        sl = tuple(slice(G, 2 * G) if r is None and wrap else slice(0, G) for r in self.ranges)
+        return int(np.argmax(dist[sl].reshape(-1)))
 
     def soft(self, i: int | np.integer) -> bool:
         """Whether the self-collision cut is in force at sample ``i`` (asked for, and not :meth:`unavoidable`)."""
         return self.self_collision is not False and not self.unavoidable(i)
 
-    def at(self, i: int | np.integer, cand: FloatArray, cut: bool = True) -> tuple[BoolArray, FloatArray]:
+    def in_force(self, i: int | np.integer) -> tuple[str, ...]:
+        """The cuts in force at sample ``i``, in the order the searches give them up (:func:`_reach`):
+        ``"self_collision"`` (:meth:`soft`), ``"torque"`` (:meth:`with_torque`, not :meth:`exempt` there)."""
+        out: tuple[str, ...] = ("self_collision",) if self.soft(i) else ()
+        if self.torque is not None and (self.torque[3] is None or not self.torque[3][i]):
+            out += ("torque",)
+        return out
+
+    def at(self, i: int | np.integer, cand: FloatArray, cut: bool = True,
+           torque: bool = True) -> tuple[BoolArray, FloatArray]:
         """(ok (K,), q (K, 1 + n)): feasibility and the IK at sample ``i`` of candidates ``cand`` (K, d) rad.
 
-        ``cut=False``: without the self-collision cut (reach, limits, ranges and torque only)."""
-        ok, q = self._plain(i, cand)
+        ``cut=False``: without the self-collision cut; ``torque=False``: without the torque cut (reach, limits and
+        ranges are always met)."""
+        if cand is self.full and self._grid_q[0] == i and (torque or self.torque is None):   # the whole grid again
+            return (self._grid_ok(i) if cut else self._plain_grid[i]), self._grid_q[1]      # (the first sample's)
+        key = (int(i), bool(cut), bool(torque), cand.tobytes()) if cand.shape[0] == 1 else None
+        if key is not None and key == self._point[0]:   # one point again (the searches re-check where they are)
+            return self._point[1]
+        ok, q = self._plain(i, cand, torque)
         if cut and self.soft(i):
             ok = self._self_free(ok, q)
+        if key is not None:
+            self._point = (key, (ok, q))
         return ok, q
 
     def _grid_ok(self, i):
@@ -316,6 +386,7 @@ class PhiSets:
             plain = self._plain_grid.get(i)
             if plain is None:
                 plain, q = self._plain(i, self.full)
+                self._grid_q = (i, q)
             elif self.self_collision is not False and plain.any():
                 q = np.zeros((plain.size, 1 + len(self.arm.links)))
                 q[plain] = nlink.ik_all_n(self.arm, self.points[i], self.full[plain], branch=self._b).q
@@ -336,7 +407,7 @@ class PhiSets:
         phi = np.asarray(phi, dtype=float)
         ok = np.all(np.isfinite(phi), axis=-1)
         sol = nlink.ik_all_n(self.arm, self.points, np.nan_to_num(phi), branch=self._b)
-        ok = ok & sol.ok & _in_range(phi, self.ranges) & self._torque(None, np.nan_to_num(phi))
+        ok = ok & sol.ok & in_ranges(phi, self.ranges) & self._torque(None, np.nan_to_num(phi))
         if self.self_collision is not False:
             cut = np.array([not self.unavoidable(i) for i in range(len(self))], dtype=bool)
             ok = np.where(cut, self._self_free(ok, sol.q), ok)
@@ -411,36 +482,43 @@ def _box(d):
 
 
 def _reach(fs, i, prev, s):
-    """Where the self-collision cut moved past ``prev`` (d,): phi at sample ``i`` within ``s`` (rad) of it, and whether
-    the cut was given up there; ``(None, False)`` where the cut is not in force or no point is feasible.
+    """Where a cut moved past ``prev`` (d,): phi at sample ``i`` within ``s`` (rad) of it, and the cuts given up
+    there (a tuple of kinds, :meth:`PhiSets.in_force`); ``(None, ())`` where no cut is in force or no point is
+    feasible.
 
-    On the box ``|phi_k - prev_k| <= s`` (:func:`_box`): its self-collision-free point nearest
-    ``prev``; where it has none but the cut is in force at ``i`` (:meth:`PhiSets.soft`), the cut is
-    given up at ``i`` (as :func:`redkin.planning.feasible.combine` gives up a cut that would empty a
-    sample's set, n = 3): its point feasible without the cut that is nearest (largest wrapped
-    coordinate distance) the nearest free grid point, so that phi keeps its rate bound and heads
-    for the free set.
+    On the box ``|phi_k - prev_k| <= s`` (:func:`_box`): its point meeting every cut nearest ``prev``;
+    where it has none, the cuts in force are given up at ``i`` (as :func:`redkin.planning.feasible.combine`
+    gives up a cut that would empty a sample's set, n = 3), one at a time in the order of
+    :meth:`PhiSets.in_force`, then all: the box's point meeting the others (and reach, the limits and the
+    ranges) that is nearest (largest wrapped coordinate distance) the nearest fully feasible grid point, so
+    that phi keeps its rate bound and heads for the feasible set.
     """
-    if not fs.soft(i):
-        return None, False
+    kinds = fs.in_force(i)
+    if not kinds:
+        return None, ()
     cand = prev + s * _box(prev.size)
     ok = fs.at(i, cand)[0]
     if ok.any():
-        return cand[ok][int(np.argmin(np.abs(cand[ok] - prev).max(axis=-1)))], False
-    ok = fs.at(i, cand, cut=False)[0]
+        return cand[ok][int(np.argmin(np.abs(cand[ok] - prev).max(axis=-1)))], ()
     target = fs.nearest_at(i, prev)
-    if not ok.any() or target is None:
-        return None, False
-    return cand[ok][int(np.argmin(np.abs(wrap(cand[ok] - target)).max(axis=-1)))], True
+    if target is None:
+        return None, ()
+    for gone in [(k,) for k in kinds] + ([kinds] if len(kinds) > 1 else []):
+        ok = fs.at(i, cand, cut="self_collision" not in gone, torque="torque" not in gone)[0]
+        if ok.any():
+            return cand[ok][int(np.argmin(np.abs(wrap(cand[ok] - target)).max(axis=-1)))], gone
+    return None, ()
 
 
 def _emptied(fs, N, given_up):
-    """``{"self_collision": samples}``: where the phi sets' self-collision cut was given up (:meth:`PhiSets.unavoidable`
-    and the samples ``given_up`` of :func:`_reach`), for ``traj.info.emptied``; {} without the cut."""
-    if getattr(fs, "self_collision", False) is False:
-        return {}
-    gone = sorted({i for i in range(N) if fs.unavoidable(i)} | set(given_up))
-    return {"emptied": {"self_collision": gone}} if gone else {}
+    """``{"emptied": {kind: samples}}``: where the phi sets' cuts were given up (the self-collision cut at the
+    :meth:`PhiSets.unavoidable` samples; either at the samples ``given_up``, ``[(i, kinds), ...]`` of
+    :func:`_reach` and :func:`constant`), for ``traj.info.emptied``; {} where none was."""
+    gone = {k: {i for i, kinds in given_up if k in kinds} for k in ("self_collision", "torque")}
+    if getattr(fs, "self_collision", False) is not False:
+        gone["self_collision"] |= {i for i in range(N) if fs.unavoidable(i)}
+    out = {k: sorted(v) for k, v in gone.items() if v}
+    return {"emptied": out} if out else {}
 
 
 def constant(problem: SearchProblem, seed: int | None = None) -> tuple[FloatArray, dict]:
@@ -462,11 +540,12 @@ def constant(problem: SearchProblem, seed: int | None = None) -> tuple[FloatArra
     phi0 = wrap(np.asarray(phi0, dtype=float))
     params["phi"] = [float(v) for v in phi0]
     given_up = []
-    for i in range(N):                                   # held: the self-collision cut is given up where it hits
-        if fs.at(i, phi0[None], cut=False)[0][0]:
+    for i in range(N):                                   # held: a cut it does not meet is given up there
+        if fs.at(i, phi0[None], cut=False, torque=False)[0][0]:
             PHI[i] = phi0
-            if not fs.at(i, phi0[None])[0][0]:
-                given_up.append(i)
+            gone = tuple(k for k in fs.in_force(i)
+                         if not fs.at(i, phi0[None], cut=k == "self_collision", torque=k == "torque")[0][0])
+            given_up += [(i, gone)] if gone else []
     params.update(_emptied(fs, N, given_up))
     return PHI, params
 
@@ -491,7 +570,7 @@ def random_per_sample(problem: SearchProblem, seed: int | None = None) -> tuple[
 
 def mid_range(problem: SearchProblem) -> tuple[FloatArray, dict]:
     """The coordinate-wise middle of the feasible line runs, followed within the rate bound; (PHI, params)."""
-    fs, N, d, G = problem.feasible, problem.t.size, problem.d, problem.feasible.G
+    fs, N, d = problem.feasible, problem.t.size, problem.d
     steps = _steps(problem)
     PHI = np.full((N, d), np.nan)
     line_u = -math.pi + DEFAULT_GRID_STEP * np.arange(int(round(TAU / DEFAULT_GRID_STEP)))
@@ -531,12 +610,7 @@ def mid_range(problem: SearchProblem) -> tuple[FloatArray, dict]:
             else:
                 ok = fs._grid_ok(i)
                 if ok.any():
-                    from scipy import ndimage
-                    mask = ok.reshape((G,) * d)
-                    reps = tuple(3 if r is None else 1 for r in fs.ranges)
-                    dist = ndimage.distance_transform_edt(np.tile(mask, reps))
-                    sl = tuple(slice(G, 2 * G) if r is None else slice(0, G) for r in fs.ranges)
-                    cur = fs.full[int(np.argmax(dist[sl].reshape(-1)))]
+                    cur = fs.full[fs._deepest(ok)]
                     for _ in range(10):
                         cur = centre(i, cur, None)
                 else:
@@ -547,7 +621,7 @@ def mid_range(problem: SearchProblem) -> tuple[FloatArray, dict]:
                 nxt, gave = _reach(fs, i, cur, s)
                 if nxt is not None:                          # the free point within reach (no centring: one step
                     PHI[i] = cur = nxt                       # of s), else the cut given up here
-                    given_up += [i] if gave else []
+                    given_up += [(i, gave)] if gave else []
                     continue
             if feasible(i, cur[None])[0]:
                 cur = centre(i, cur, s)
@@ -616,7 +690,7 @@ def maximize(problem: SearchProblem, objective: Callable[[ArmModel, FloatArray],
                 cur = cand[k] if np.isfinite(v[k]) else None
                 if cur is None:                           # none self-collision-free within reach: given up here
                     cur, gave = _reach(fs, i, prev, s)
-                    given_up += [i] if gave else []
+                    given_up += [(i, gave)] if gave else []
         if cur is not None:
             PHI[i] = cur
     return PHI, {"search": f"grid {fs.G}^{d} + pattern search at the first sample, then {rounds} rounds of the "
