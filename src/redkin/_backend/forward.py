@@ -125,6 +125,6 @@ def forward_kernel(g, q, what, out):
 #: The compiled kernel, or None without Numba (the callers then run the NumPy code of kinematics.forward).
 forward = None
 if NUMBA is not None:
-    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     _transform = NUMBA.njit(**_jit)(_transform)
     forward = kernel("d1 d1 q d1w", **_jit)(forward_kernel)
