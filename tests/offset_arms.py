@@ -61,9 +61,30 @@ def ref_points(arm, q):
     return np.array(pts), H
 
 
+def _rot_many(axis, a):
+    """:func:`rot` of every angle of ``a`` (...,): (..., 3, 3)."""
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(c), np.zeros_like(c)
+    rows = {"y": ((c, z, s), (z, o, z), (-s, z, c)), "z": ((c, -s, z), (s, c, z), (z, z, o))}[axis]
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def _hom_many(R):
+    """:func:`hom` of a stack of rotations R (..., 3, 3): (..., 4, 4)."""
+    H = np.zeros(R.shape[:-2] + (4, 4))
+    H[..., :3, :3], H[..., 3, 3] = R, 1.0
+    return H
+
+
 def ref_position(arm, q):
-    return np.array([ref_points(arm, v)[0][-1] for v in np.asarray(q).reshape(-1, q.shape[-1])]).reshape(
-        q.shape[:-1] + (3,))
+    """The end point of every configuration of q (..., 1 + n) by the transform product of :func:`ref_points`,
+    taken for the whole stack at once: (..., 3)."""
+    q = np.asarray(q, dtype=float)
+    T = hom() if arm.base_transform is None else arm.base_transform
+    H = T @ _hom_many(_rot_many("z", q[..., 0])) @ hom(t=(arm.radial_offset, arm.lateral_offset, arm.base_height))
+    for j, lj in enumerate(arm.links):
+        H = H @ _hom_many(_rot_many("y", -q[..., j + 1])) @ hom(t=(lj, 0.0, 0.0))
+    return H[..., :3, 3]
 
 
 def configs(arm, n, seed):

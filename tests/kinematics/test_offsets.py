@@ -87,18 +87,17 @@ def test_ik_every_valid_branch_reaches_the_target_and_the_generating_q_is_found(
     p = ref_position(arm, q)
     eps = q[:, 1:].sum(axis=1)
     sol = K.ik_all(arm, p, eps)
-    assert sol.ok.any(axis=1).all()
-    for i in range(q.shape[0]):
-        found = False
-        for k in range(4):
-            if not sol.ok[i, k]:
-                continue
-            qk = sol.q[i, k]
-            assert np.linalg.norm(ref_points(arm, qk)[0][-1] - p[i]) <= 1e-9
-            assert abs(math.remainder(qk[1:].sum() - eps[i], TAU)) <= 1e-9
-            assert np.all(qk >= arm.limits[:, 0]) and np.all(qk <= arm.limits[:, 1])
-            found |= bool(np.all(np.abs(np.remainder(qk - q[i] + math.pi, TAU) - math.pi) <= 1e-7))
-        assert found, (i, q[i], sol.q[i])
+    ok = sol.ok
+    assert ok.any(axis=1).all()
+    qk = sol.q[ok]                                                # every valid branch of every target, (m, 4)
+    far = np.linalg.norm(ref_position(arm, qk) - np.repeat(p, ok.sum(axis=1), axis=0), axis=-1) > 1e-9
+    assert not far.any(), qk[far][:3]
+    turn = qk[:, 1:].sum(axis=1) - np.repeat(eps, ok.sum(axis=1))
+    assert np.all(np.abs(turn - TAU * np.round(turn / TAU)) <= 1e-9)
+    assert np.all(qk >= arm.limits[:, 0]) and np.all(qk <= arm.limits[:, 1])
+    same = np.all(np.abs(np.remainder(sol.q - q[:, None] + math.pi, TAU) - math.pi) <= 1e-7, axis=-1) & ok
+    lost = np.flatnonzero(~same.any(axis=1))                     # targets whose generating q no branch gives back
+    assert lost.size == 0, (lost[:3], q[lost[:3]], sol.q[lost[:3]])
 
 
 @pytest.mark.parametrize("name", ARM_IDS)
@@ -204,9 +203,8 @@ def test_n_link_arm_with_offsets():
     phi = np.cumsum(q[:, 1:], axis=1)[:, 2:]
     sol = K.ik_all(arm, p, phi=phi)
     assert sol.ok.any(axis=1).all()
-    for i in range(q.shape[0]):
-        for k in np.flatnonzero(sol.ok[i]):
-            assert np.linalg.norm(ref_points(arm, sol.q[i, k])[0][-1] - p[i]) <= 1e-9
+    far = np.linalg.norm(ref_position(arm, sol.q) - p[:, None], axis=-1) > 1e-9
+    assert not (far & sol.ok).any(), np.argwhere(far & sol.ok)[:3]
     J = K.jacobian(arm, q[:20])
     h = 1e-6
     for i in range(20):
