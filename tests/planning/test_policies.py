@@ -10,7 +10,7 @@ import pytest
 
 import redkin
 from redkin import paths, redundancy
-from redkin.kinematics import inverse
+from redkin.kinematics import forward, inverse
 from redkin.planning import Trajectory, policies, track
 from redkin.planning.policies import (Choice, Constant, CoupledPolicy, LimitMargin, Manipulability, MidRange, Policy,
                                       RandomPerSample)
@@ -232,20 +232,24 @@ def test_mid_range_keeps_its_start_on_a_full_circle(arms, eq_paths):
 # the coupled policies against constants and against a brute-force scan
 # --------------------------------------------------------------------------------------------
 def _const_manip(arm, path, eps):
-    """Mean manipulability of a constant-eps trajectory; -inf if it leaves the feasible set. On the plain feasible
-    sets, as the policy it is compared with (``tracked``: ``self_collision=False``; the cut is tested elsewhere)."""
-    tr = track(arm, path, DT, "constant", eps=eps, self_collision=False)
-    return tr.manipulability.mean() if tr.valid.all() else -np.inf
+    """Mean manipulability of the constant-eps trajectories of eps (k,) on branch (+1, +1), the policies' branch
+    (k,); -inf for one that leaves the feasible set. A constant is the IK at each sample with eps held: what the
+    constant policy tracks on the plain feasible sets (``self_collision=False``, as the policy it is compared with:
+    the same valid constants and means as ``track(.., "constant", eps=e)``, 1e-17 apart, on both arms and paths)."""
+    eps = np.atleast_1d(eps)
+    sol = inverse.ik(arm, path(path.times(DT))[None], eps[:, None], 1, 1)
+    mean = forward.manipulability(arm, np.nan_to_num(sol.q)).mean(axis=1)
+    return np.where(sol.ok.all(axis=1), mean, -np.inf)
 
 
 @pytest.mark.parametrize("p", ["eq43", "eq44"])
 def test_manipulability_policy_beats_every_constant(run, arms, eq_paths, p):
     tr = run("paper", p, "manipulability")
     assert tr.valid.all()
-    best = max(_const_manip(arms["paper"], eq_paths[p], e) for e in CONSTANTS)
+    best = _const_manip(arms["paper"], eq_paths[p], CONSTANTS).max()
     assert np.isfinite(best)                       # some constant is feasible on the preset arm
     assert tr.manipulability.mean() >= best
-    best_all = max(_const_manip(arms["paper"], eq_paths[p], e) for e in np.radians(np.arange(-180, 180, 5)))
+    best_all = _const_manip(arms["paper"], eq_paths[p], np.radians(np.arange(-180, 180, 5))).max()
     assert tr.manipulability.mean() >= best_all
 
 
@@ -280,8 +284,8 @@ def test_limits_policy_beats_every_constant(run, arms, eq_paths, p):
 def test_manipulability_policy_respects_limits_and_beats_constants_on_22(run, arms, eq_paths, p):
     tr = run("2.2", p, "manipulability")
     assert tr.valid.all()
-    feasible = [_const_manip(arms["2.2"], eq_paths[p], e) for e in np.radians(np.arange(-180, 180, 1))]
-    assert tr.manipulability.mean() >= max(feasible)
+    feasible = _const_manip(arms["2.2"], eq_paths[p], np.radians(np.arange(-180, 180, 1)))
+    assert tr.manipulability.mean() >= feasible.max()
 
 
 def test_limits_policy_has_more_margin_than_mid_range_and_manipulability(run):
