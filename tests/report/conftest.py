@@ -18,6 +18,15 @@ SMALL = [functools.partial(kinematics_section, n=2000, n_jacobian=50),
          functools.partial(trajectory_section, dt=0.05, frames=3)]
 
 
+@pytest.hookimpl(tryfirst=True)        # before pytest-xdist reads the groups (its loadgroup node ids)
+def pytest_collection_modifyitems(items):
+    """The tests of :func:`small_report` in one xdist group: under ``pytest -n 2 --dist loadgroup`` one worker
+    builds the report (the costliest fixture of the suite); spread over both workers, each built it."""
+    for item in items:
+        if "small_report" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("report"))
+
+
 @pytest.fixture(scope="session")
 def small_report(tmp_path_factory):
     """``(out, page)``: the report of the paper arm with :data:`SMALL` sections, built once per test session."""
