@@ -35,7 +35,10 @@ from redkin.hardware import protocol as P  # noqa: E402
 from redkin.planning.paths import Path  # noqa: E402
 
 IDS = (3, 4, 5, 6)
-ARM = redkin.powercube("lwa")
+#: The LWA arm without the preset's acceleration limit (0.8 rad/s^2, the LWA driver's configured value, which
+#: eq. (43) exceeds unless retimed), as tests/hardware/cases.py: this benchmark times the stream, and the modules'
+#: FMAXACC (MAX_ACC) still bounds every step.
+ARM = redkin.powercube("lwa").with_limits(accel_limits=[float("inf")] * 4, name="powercube-lwa")
 MAX_ACC = 100.0          # the modules' FMAXACC for eq. (43)'s eps steps (tests/hardware/cases.py)
 ACK = 0.1
 DT = 0.01
