@@ -41,7 +41,7 @@ from _common import best_time, print_table  # noqa: E402
 
 import redkin  # noqa: E402
 from redkin import Box, Capsule, Plane, Scene, Sphere, paths  # noqa: E402
-from redkin.obstacles import clearance, clearances  # noqa: E402
+from redkin.obstacles import clearance, clearances, self_clearance  # noqa: E402
 from redkin.obstacles.freeset import free_range, free_sets  # noqa: E402
 from redkin.analysis.scenes import scene_near_path  # noqa: E402
 from redkin.planning.avoidance import free_along, free_path_exists  # noqa: E402
@@ -55,11 +55,12 @@ def spheres(rng, n):
 
 
 def dense(arm, p, scene, n):
-    """Baseline: the free set by sampling n eps per branch (batched IK + clearance); bool (n, 4)."""
+    """Baseline: the free set by sampling n eps per branch (batched IK, the scene's clearance >= MARGIN and the
+    self-clearance >= 0, what :func:`free_range` decides with its default ``self_collision=True``); bool (n, 4)."""
     e = np.linspace(-math.pi, math.pi, n, endpoint=False)
     sols = arm.ik_all(np.broadcast_to(p, (n, 3)), e)
-    c = clearance(arm, np.nan_to_num(sols.q), scene)
-    return sols.ok & (c >= MARGIN)
+    q = np.nan_to_num(sols.q)
+    return sols.ok & (clearance(arm, q, scene, self_collision=False) >= MARGIN) & (self_clearance(arm, q, scene) >= 0.0)
 
 
 def bench_free_sets(arm, repeat):
