@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["solve", "buffers", "ik_one", "ik_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
+__all__ = ["solve", "buffers", "ik_one", "ik_numpy", "fit_limits_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
            "INSIDE_OFFSET", "OFFSET_TOL", "lateral", "radial", "base_points",
            "REACH_TOL", "LIMIT_TOL", "SHOULDER_TOL"]
 
@@ -478,7 +478,18 @@ def _ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
             Q[k, 3] = ew - Q[k, 1] - Q[k, 2]
             st[k] = flag
             k += 1
-    Q = _wrap(Q)
+    Q, st = fit_limits_numpy(_wrap(Q), st, limits, Q_LIMIT)
+    return Q.transpose(2, 0, 1), st.astype(np.uint8).T
+
+
+def fit_limits_numpy(Q, st, limits, bits):
+    """The NumPy twins' joint-limit fit (what ``fit_limit`` does in the kernels): Q (K, J, N) wrapped angles (rad)
+    of K branches, J joints, N targets; st (K, N) status bits; limits (J, 2) rad; bits (J,) each joint's limit bit.
+
+    An angle outside its limits becomes its equivalent +-2 pi inside them where there is one; otherwise its joint's
+    bit is set (not for unreachable targets); angles are clipped into the limits and NaN where unreachable.
+    Returns the new (Q, st); the inputs are not modified.
+    """
     lo, hi = limits[:, 0, None], limits[:, 1, None]
     tol = LIMIT_TOL
     inside = (Q >= lo - tol) & (Q <= hi + tol)
@@ -488,11 +499,11 @@ def _ik_numpy(geo, X, Y, Z, E, H1, H2, bases, elbows):
         fits = inside | (alt <= hi + tol)
         Q = np.where(inside, Q, alt)
         unreachable = (st & (TOO_FAR | TOO_NEAR)) != 0
-        for j in range(4):
-            st = st | np.where(fits[:, j] | unreachable, 0, Q_LIMIT[j])
+        for j in range(Q.shape[1]):
+            st = st | np.where(fits[:, j] | unreachable, 0, bits[j])
     Q = np.clip(Q, lo, hi)
     Q[np.broadcast_to((st >= TOO_FAR)[:, None, :], Q.shape)] = np.nan
-    return Q.transpose(2, 0, 1), st.astype(np.uint8).T
+    return Q, st
 
 
 _BRANCH_SIGNS = ((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0))   # redkin.kinematics.BRANCHES

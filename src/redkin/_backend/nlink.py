@@ -176,20 +176,7 @@ def _nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
                 Q[k, j] = ew[j - 3] - ew[j - 4]
             st[k] = flag
             k += 1
-    Q = wrap(Q)
-    lo, hi = limits[:, 0, None], limits[:, 1, None]
-    tol = K.LIMIT_TOL
-    inside = (Q >= lo - tol) & (Q <= hi + tol)
-    if not inside.all():                                     # equivalents +-2 pi inside the limits
-        alt = lo + np.mod(Q - lo, 2 * np.pi)
-        alt = np.where((alt > hi + tol) & (alt - 2 * np.pi >= lo - tol), alt - 2 * np.pi, alt)
-        fits = inside | (alt <= hi + tol)
-        Q = np.where(inside, Q, alt)
-        unreachable = (st & (K.TOO_FAR | K.TOO_NEAR)) != 0
-        for j in range(n + 1):
-            st = st | np.where(fits[:, j] | unreachable, 0, limit_bit(j))
-    Q = np.clip(Q, lo, hi)
-    Q[np.broadcast_to((st >= K.TOO_FAR)[:, None, :], Q.shape)] = np.nan
+    Q, st = K.fit_limits_numpy(wrap(Q), st, limits, [limit_bit(j) for j in range(n + 1)])
     return Q.transpose(2, 0, 1), st.astype(np.uint16).T
 
 
