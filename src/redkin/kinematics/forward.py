@@ -61,9 +61,11 @@ _K = _F.forward                                        # the compiled kernel, or
 def _geometry(arm):
     """The forward kernel's geometry array of ``arm`` (:func:`redkin._backend.forward.geometry`), cached on the arm
     (private: it is writable, for the kernel's cheaper dispatch)."""
-    g = arm.__dict__["_forward_geometry"] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
-                                                         arm.radial_offset, arm.base_transform)
-    return g                                            # (beside its fields, as functools.cached_property stores)
+    g = arm.__dict__.get("_forward_geometry")
+    if g is None:                                       # beside its fields, as functools.cached_property stores
+        g = arm.__dict__["_forward_geometry"] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
+                                                             arm.radial_offset, arm.base_transform)
+    return g
 
 
 def _one(arm, q, what, out):
@@ -75,9 +77,7 @@ def _one(arm, q, what, out):
     """
     if type(q) is not np.ndarray or q.ndim != 1 or _K is None:
         return False
-    g = arm.__dict__.get("_forward_geometry")
-    if g is None:
-        g = _geometry(arm)
+    g = _geometry(arm)
     try:
         return _K(g, q, what, out)
     except TypeError:                                   # not float64 or not contiguous
@@ -100,9 +100,7 @@ def _many(arm, q, what, tail, twin):
     q = np.ascontiguousarray(q)
     out = np.empty(q.shape[:-1] + tail)
     flat = out.reshape(-1)
-    g = arm.__dict__.get("_forward_geometry")
-    if g is None:
-        g = _geometry(arm)
+    g = _geometry(arm)
     if not _K(g, q.reshape(-1), what, flat):
         if not np.isfinite(q).all():
             raise ValueError("q contains NaN or infinity")

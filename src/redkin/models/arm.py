@@ -306,15 +306,6 @@ class ArmModel:
                              self.model_error, self.convention, self.radial_offset))
 
     # -- geometry -----------------------------------------------------------------------------
-    @functools.cached_property
-    def base_floats(self) -> tuple[float, ...] | None:
-        """The ``base_transform`` as 12 plain floats, rotation row by row then translation, or None (cached).
-
-        For the single-configuration paths, which apply it to plain floats (the arm is immutable).
-        """
-        T = self.base_transform
-        return None if T is None else tuple(T[:3, :3].ravel().tolist()) + tuple(T[:3, 3].tolist())
-
     @property
     def has_offsets(self) -> bool:
         """True when the arm has a radial or lateral offset or a base transform (not the paper's ideal arm)."""
