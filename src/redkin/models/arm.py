@@ -20,7 +20,6 @@ n = 3 is the paper's arm; every field then has exactly its 3-link shape and valu
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, TypeVar
