@@ -268,6 +268,27 @@ def test_base_axis_hint_broadcast():
     assert not np.any(off.status & Status.BASE_AXIS)
 
 
+@pytest.mark.parametrize("m", [1, 2, 5000])
+def test_one_hint_for_a_batch(m):
+    """One hint value for a batch (the kernel reads it as one value, not an array of m) on the base axis and with the
+    wrist at the shoulder: q1 and q2 are that value on every row, as one target gives; m = 5000 runs the parallel
+    kernel."""
+    arm = ARMS["paper"]
+    l1, l4 = arm.base_height, arm.links[2]
+    p = np.array([[0.0, 0.0, 0.7], [l4 * math.cos(0.4), 0.0, l1 + l4 * math.sin(0.4)]])[np.arange(m) % 2]
+    sol = arm.ik_all(p, np.full(m, 0.4), q1_hint=0.9, q2_hint=-2.9)
+    assert sol.q.flags.writeable and sol.status.flags.writeable
+    axis, shoulder = np.arange(m) % 2 == 0, np.arange(m) % 2 == 1
+    assert np.all(sol.status[axis] & Status.BASE_AXIS)
+    np.testing.assert_allclose(sol.q[axis][:, :2, 0], 0.9, atol=1e-15)
+    assert np.all(sol.status[shoulder][:, :2] & Status.SHOULDER)
+    np.testing.assert_allclose(sol.q[shoulder][:, :2, 1], -2.9, atol=1e-15)
+    for i in range(min(m, 2)):
+        one = arm.ik_all(p[i].tolist(), 0.4, q1_hint=0.9, q2_hint=-2.9)
+        np.testing.assert_array_equal(sol.q[i], one.q)
+        np.testing.assert_array_equal(sol.status[i], one.status)
+
+
 @pytest.mark.parametrize("phi,eps", [(0.0, 0.0), (1.1, 0.4), (-2.0, -1.2), (3.0, 1.5)])
 def test_wrist_at_shoulder_q2_from_hint(phi, eps):
     arm = ARMS["paper"]
