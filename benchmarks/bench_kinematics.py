@@ -75,8 +75,9 @@ def main(argv=None):
         np.empty((4, n), dtype=np.uint8).fill(0)
     buf = arm.ik_all(p, eps)
     fresh, reuse = (lambda: arm.ik_all(p, eps)), (lambda: arm.ik_all(p, eps, out=buf))
-    t_floor, t_all, t_out = (best_time(f, repeat=5) for f in (write_floor, fresh, reuse))
-    c_floor, c_all, c_out = (best_cpu_time(f) for f in (write_floor, fresh, reuse))
+    fill_threads = threaded_fill_floor(n)
+    t_floor, t_all, t_out, t_tfloor = (best_time(f, repeat=5) for f in (write_floor, fresh, reuse, fill_threads))
+    c_floor, c_all, c_out, c_tfloor = (best_cpu_time(f) for f in (write_floor, fresh, reuse, fill_threads))
     kern = " (Numba)" if _kernels.ik_serial else " (NumPy)"
 
     def row(name, t, sols, c=None):
@@ -91,14 +92,20 @@ def main(argv=None):
         t_np = best_time(lambda: _kernels.ik_numpy(arm.packed, P[:, 0], P[:, 1], P[:, 2], E, H1, H2,
                                                    (1.0, -1.0), (1.0, -1.0)), repeat=3)
         rows.append(row("redkin NumPy fallback (REDKIN_NO_NUMBA=1), 4 branches", t_np, 4 * n))
-    rows.append(row("floor: allocating and filling ik_all's output alone (q, ok, status)", t_floor, 4 * n, c_floor))
+    rows.append(row("floor: allocating and filling ik_all's output alone (q, ok, status), NumPy: 1 thread",
+                    t_floor, 4 * n, c_floor))
+    threads = _threads()
+    rows.append(row(f"floor, the same with {threads} threads (the call's): first touch and fill in each thread",
+                    t_tfloor, 4 * n, c_tfloor))
+    rows.append([f"  fresh ik_all / the {threads}-thread floor", "", "", "", "", f"{t_all / t_tfloor:.2f}", "",
+                 f"{c_all / c_tfloor:.2f}"])
     print_table(f"Batch IK on {n:,} targets (solutions = target x branch; ratio = solutions/s vs baseline; "
-                f"x floor = time / floor time, target <= 1.5 for the fresh call; CPU = process time of all threads, "
-                f"the per-core cost, steadier under load; best of 5; {machine_load()})",
+                f"x floor = time / floor time (the 1-thread floor), target <= 1.5 for the fresh call; CPU = process "
+                f"time of all threads, the per-core cost, steadier under load; best of 5; {machine_load()})",
                 ["method", "solutions", "ms", "M solutions/s", "ratio", "x floor", "CPU ms", "x floor (CPU)"], rows)
     if _kernels.ik_serial is not None:
         fresh_call_parts(arm, p, eps, buf, c_all, c_out, c_floor)
-        arithmetic_floor(p, t_out, c_out, n)
+        arithmetic_floor(p, t_out, c_out, n, (t_floor, c_floor, t_tfloor, c_tfloor))
     if args.batch:
         return
 
@@ -128,6 +135,39 @@ def main(argv=None):
     single_calls()
     if args.validate:
         validate(10 * (n // 10 // 100_000) or 1)
+
+
+def _threads():
+    """The threads of the compiled parallel kernels (Numba's), 1 without Numba."""
+    try:
+        import numba
+    except ImportError:
+        return 1
+    return numba.get_num_threads()
+
+
+def threaded_fill_floor(n):
+    """``ik_all``'s output (q (4, 4, n), status (4, n), ok (4, n)) allocated and filled by Numba's threads, as
+    the fresh call's kernel first-touches its pages in its threads: the fill floor for the same thread count
+    (without Numba, NumPy's 1-thread fill of q)."""
+    try:
+        import numba
+    except ImportError:
+        return lambda: np.empty((4, 4, n)).fill(0.0)
+
+    @numba.njit(parallel=True)
+    def fill(O, ST, OK):
+        for c in numba.prange(64):
+            a, b = c * O.shape[2] // 64, (c + 1) * O.shape[2] // 64
+            for k in range(4):
+                for j in range(4):
+                    O[k, j, a:b] = 0.0
+                ST[k, a:b] = 0
+                OK[k, a:b] = False
+
+    def run():
+        fill(np.empty((4, 4, n)), np.empty((4, n), dtype=np.uint8), np.empty((4, n), dtype=np.bool_))
+    return run
 
 
 def best_cpu_time(fn, repeat=5):
@@ -194,7 +234,7 @@ def floor_kernel(nd, ns):
     return numba.njit(parallel=True, error_model="numpy")(scope["div_sqrt"])
 
 
-def arithmetic_floor(p, t_out, c_out, n):
+def arithmetic_floor(p, t_out, c_out, n, fill=None):
     """Time per (target, branch) per core of ``ik_all(out=)`` next to the floor of its divisions, square roots
     and stores.
 
@@ -204,7 +244,8 @@ def arithmetic_floor(p, t_out, c_out, n):
     must use the vector units the IK kernel uses), and writes the IK kernel's output (16 floats and 4 bytes
     per target), on the same cores with the same threads: a lower bound of the IK kernel's time that ignores
     its ~250 multiplies, adds, compares and selects per target. Per core: wall time x threads, and CPU time
-    (process time of all threads), which load moves less.
+    (process time of all threads), which load moves less. ``fill``: (wall, CPU) of the 1-thread and the
+    threaded allocate-and-fill floors, to print how far above them this arithmetic floor already is.
     """
     import re
 
@@ -228,7 +269,14 @@ def arithmetic_floor(p, t_out, c_out, n):
                   f"{per(c_out):.2f}", f"{c_out / c_floor:.2f}"],
                  [f"floor: {nd} divisions + {ns} sqrt + the 16 + 4 stores per target ({simd_note})",
                   f"{per(t_floor * cores):.2f}", "1.00", f"{per(c_floor):.2f}", "1.00"]]
-                + [[f"  kernel operations per target: {k}", str(v), "", "", ""] for k, v in KERNEL_OPS.items()])
+                + [[f"  kernel operations per target: {k}", str(v), "", "", ""] for k, v in KERNEL_OPS.items()]
+                + ([] if fill is None else
+                   [["  this floor (outputs already allocated) / the allocate-and-fill floor, 1 thread (wall, CPU)", "",
+                     f"{t_floor / fill[0]:.2f}",
+                     "", f"{c_floor / fill[1]:.2f}"],
+                    [f"  this floor (outputs already allocated) / the allocate-and-fill floor, {cores} threads (wall, CPU)",
+                     "",
+                     f"{t_floor / fill[2]:.2f}", "", f"{c_floor / fill[3]:.2f}"]]))
 
 
 def offset_arm(arm):
