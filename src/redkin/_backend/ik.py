@@ -251,8 +251,8 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
 def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
     """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), ``nchunks`` chunks in parallel.
 
-    P (N, 3) targets; E (N,) eps; H1, H2 the hints, (N,) or (1,) (one value for every
-    target: a broadcast hint is not copied); all C-contiguous (:func:`solve` makes them so:
+    P (N, 3) targets; E (N,) eps, H1, H2 the hints, each (N,) or (1,) (one value for every
+    target: a broadcast eps or hint is not copied); all C-contiguous (:func:`solve` makes them so:
     one compiled signature). Each chunk runs in blocks of :data:`BLOCK` targets: it copies
     the block's columns into contiguous rows, computes the shared terms once
     (:func:`shared_kernel`), then runs :func:`ik_kernel` for base +1 and base -1. The rows
@@ -280,15 +280,16 @@ def chunk_blocks(P, E, H1, H2, geo, O, ST, a, b):
 def block_rows(P, E, H1, H2, s, e, W):
     """Targets s <= i < e into the rows of W (12, BLOCK): x, y, z, eps, the q1 hint, the q2 hint in rows 0-5.
 
-    A hint of shape (1,) is that value for every target.
+    An eps or a hint of shape (1,) is that value for every target.
     """
+    k0 = 0 if E.shape[0] == 1 else 1
     k1 = 0 if H1.shape[0] == 1 else 1     # element loops, not slice assignments: those compile Numba's
     k2 = 0 if H2.shape[0] == 1 else 1     # shape-mismatch error message (seconds of compile time)
     for j in range(e - s):
         W[0, j] = P[s + j, 0]
         W[1, j] = P[s + j, 1]
         W[2, j] = P[s + j, 2]
-        W[3, j] = E[s + j]
+        W[3, j] = E[k0 * (s + j)]
         W[4, j] = H1[k1 * (s + j)]
         W[5, j] = H2[k2 * (s + j)]
 
@@ -515,7 +516,7 @@ def buffers(n):
 
 
 def _hint(H):
-    """A hint row (N,) as the kernel takes it: C-contiguous float64, or (1,) where it is one value broadcast."""
+    """An eps or hint row (N,) as the kernel takes it: C-contiguous float64, or (1,) where it is one value broadcast."""
     if H.ndim == 1 and H.shape[0] > 1 and H.strides[0] == 0:
         return np.ascontiguousarray(H[:1], dtype=float)
     return np.ascontiguousarray(H, dtype=float)
@@ -549,7 +550,7 @@ def solve(geo, P, E, H1, H2, branch=None, out=None):
     n = P.shape[0]
     O, ST = buffers(n) if out is None else out
     c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
-    P, E, H1, H2 = c(P, dtype=float), c(E, dtype=float), _hint(H1), _hint(H2)
+    P, E, H1, H2 = c(P, dtype=float), _hint(E), _hint(H1), _hint(H2)
     own = O.flags.c_contiguous and ST.flags.c_contiguous     # else: the caller's layout, written once at the end
     O1, ST1 = (O, ST) if own else buffers(n)
     if n <= SMALL:

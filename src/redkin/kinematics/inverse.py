@@ -187,12 +187,12 @@ def prepare(arm, p, phi, q1, q2):
 
 def _spread(v, shape, n, tail=()):
     """``v`` broadcast to ``shape + tail``, as (n, *tail): a view where ``v`` has that shape, a read-only view of
-    stride 0 where ``v`` is one value (a hint: the lean kernel takes it as that one value, with no array of n to
-    fill and read; the general kernel makes it contiguous), else a new C-contiguous array filled in one pass (the
-    kernels' layout: no second copy)."""
+    stride 0 where ``v`` is one value for every target (a hint, a scalar eps: the lean kernel takes it as that one
+    value, with no array of n to fill and read; the general kernel makes it contiguous), else a new C-contiguous
+    array filled in one pass (the kernels' layout: no second copy)."""
     if v.shape == shape + tail:
         return v.reshape((n,) + tail)
-    if v.ndim == 0:
+    if v.ndim == len(tail):
         return np.broadcast_to(v, (n,) + tail)
     out = np.empty((n,) + tail)
     out.reshape(shape + tail)[...] = v
