@@ -156,17 +156,19 @@ def threaded_fill_floor(n):
         return lambda: np.empty((4, 4, n)).fill(0.0)
 
     @numba.njit(parallel=True)
-    def fill(O, ST, OK):
+    def fill(O, ST, OK):                     # O (16, n), ST and OK (4, n): row loops, which LLVM makes memsets
         for c in numba.prange(64):
-            a, b = c * O.shape[2] // 64, (c + 1) * O.shape[2] // 64
+            a, b = c * O.shape[1] // 64, (c + 1) * O.shape[1] // 64
+            for k in range(16):
+                for i in range(a, b):
+                    O[k, i] = 0.0
             for k in range(4):
-                for j in range(4):
-                    O[k, j, a:b] = 0.0
-                ST[k, a:b] = 0
-                OK[k, a:b] = False
+                for i in range(a, b):
+                    ST[k, i] = 0
+                    OK[k, i] = False
 
     def run():
-        fill(np.empty((4, 4, n)), np.empty((4, n), dtype=np.uint8), np.empty((4, n), dtype=np.bool_))
+        fill(np.empty((4, 4, n)).reshape(16, n), np.empty((4, n), dtype=np.uint8), np.empty((4, n), dtype=np.bool_))
     return run
 
 
