@@ -61,6 +61,25 @@ def test_bad_q_is_a_type_error(arm, q):
             f(q)
 
 
+@pytest.mark.parametrize("bad", [(np.nan,), (np.inf,), (-np.inf,), (np.inf, -np.inf)])
+def test_a_large_batch_with_one_bad_value_is_refused(arm, bad):
+    """Batches above 4096 values are checked in one pass (their sum): one NaN or infinity anywhere, or +inf and
+    -inf together, still raise."""
+    p = np.tile(P0, (5000, 1))
+    for k, v in enumerate(bad):
+        p[1234 + k, k] = v
+    with pytest.raises(ValueError, match="NaN or infinity"):
+        arm.ik_all(p, EPS0)
+
+
+def test_a_large_batch_whose_sum_overflows_is_finite(arm):
+    """Huge finite targets (their sum overflows float64) are valid input: out of reach, without a warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sol = arm.ik_all(np.full((5000, 3), 1e308), EPS0)
+    assert not sol.ok.any()
+
+
 def test_other_real_numbers_are_accepted(arm):
     ref = arm.ik_all(np.array(P0), EPS0)
     for p, e in [([Fraction(9, 20), 0, Decimal("0.35")], Fraction(-1)), (np.array(P0, dtype=np.float32), -1),

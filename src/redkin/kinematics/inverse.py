@@ -132,9 +132,13 @@ def planar_target(arm, p, base):
 
 
 def _finite(a):
-    """All of ``a`` finite; large arrays by min and max (two passes, no temporary array)."""
+    """All of ``a`` finite; large arrays by their sum (one pass, no temporary array): NaN, inf and inf - inf
+    make it non-finite, so a finite sum proves every value finite; only a sum that overflows (or a non-finite
+    value) takes the exact check."""
     if a.size > 4096:
-        return math.isfinite(a.min()) and math.isfinite(a.max())       # NaN propagates through both
+        with np.errstate(over="ignore", invalid="ignore"):
+            if math.isfinite(a.sum()):
+                return True
     return bool(np.isfinite(a).all())
 
 
