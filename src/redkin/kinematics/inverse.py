@@ -132,9 +132,13 @@ def planar_target(arm, p, base):
 
 
 def _finite(a):
-    """All of ``a`` finite; large arrays by min and max (two passes, no temporary array)."""
+    """All of ``a`` finite; large arrays by their sum (one pass, no temporary array): NaN, inf and inf - inf
+    make it non-finite, so a finite sum proves every value finite; only a sum that overflows (or a non-finite
+    value) takes the exact check."""
     if a.size > 4096:
-        return math.isfinite(a.min()) and math.isfinite(a.max())       # NaN propagates through both
+        with np.errstate(over="ignore", invalid="ignore"):
+            if math.isfinite(a.sum()):
+                return True
     return bool(np.isfinite(a).all())
 
 
@@ -186,10 +190,14 @@ def prepare(arm, p, phi, q1, q2):
 
 
 def _spread(v, shape, n, tail=()):
-    """``v`` broadcast to ``shape + tail``, as (n, *tail): a view where ``v`` has that shape, else a new
-    C-contiguous array filled in one pass (the kernels' layout: no second copy)."""
+    """``v`` broadcast to ``shape + tail``, as (n, *tail): a view where ``v`` has that shape, a read-only view of
+    stride 0 where ``v`` is one value for every target (a hint, a scalar eps: the lean kernel takes it as that one
+    value, with no array of n to fill and read; the general kernel makes it contiguous), else a new C-contiguous
+    array filled in one pass (the kernels' layout: no second copy)."""
     if v.shape == shape + tail:
         return v.reshape((n,) + tail)
+    if v.ndim == len(tail):
+        return np.broadcast_to(v, (n,) + tail)
     out = np.empty((n,) + tail)
     out.reshape(shape + tail)[...] = v
     return out
