@@ -20,8 +20,9 @@ import math
 import numpy as np
 
 from . import NUMBA, kernel
+from .entry import entry
 
-__all__ = ["forward", "geometry", "POSITION", "FRAME", "JACOBIAN", "BOUND", "HEADER"]
+__all__ = ["forward", "direct", "geometry", "POSITION", "FRAME", "JACOBIAN", "BOUND", "HEADER"]
 
 #: ``what`` of :func:`forward_kernel`: the end point (3 values per configuration), the end frame (16: the
 #: 4 x 4 transform row by row), the position Jacobian (3 (1 + n): 3 rows of 1 + n).
@@ -55,14 +56,16 @@ def _transform(g, x, y, z, translate):
     return (g[5] * x + g[6] * y) + g[7] * z, (g[9] * x + g[10] * y) + g[11] * z, (g[13] * x + g[14] * y) + g[15] * z
 
 
-def forward_kernel(g, q, what, out):
+def forward_kernel(g, q, what, results):
     """Rows of ``out`` for the configurations ``q``; False (nothing written) where the sizes do not match or some
     |q_j| > :data:`BOUND` or NaN.
 
     g : the arm's :func:`geometry` (m).
     q : (N (1 + n),) the configurations row after row (rad).
     what : :data:`POSITION`, :data:`FRAME` or :data:`JACOBIAN`.
-    out : (N w,) float64, w = 3, 16 or 3 (1 + n): the results row after row (m, m/rad).
+    results : (R, C) float64 C-contiguous, R C = N w, w = 3, 16 or 3 (1 + n): the results row after row (m, m/rad),
+        e.g. (N, 3) points, (4 N, 4) frames, (3 N, 1 + n) Jacobians (two dimensions: one configuration's frame
+        or Jacobian is the array itself, no reshape).
     """
     n = int(g[0])
     nj = n + 1
@@ -70,8 +73,9 @@ def forward_kernel(g, q, what, out):
     base = g[4] != 0.0
     w = 3 if what == POSITION else 16 if what == FRAME else 3 * nj
     N = q.shape[0] // nj
-    if N * nj != q.shape[0] or N * w != out.shape[0]:
-        return False
+    out = results.reshape(results.size)                 # (a view)
+    if N * nj != q.shape[0] or N * w != out.shape[0] or (N > 0 and q.strides[0] != 8):
+        return False                                    # (strides: a view through the entry point of direct())
     for i in range(q.shape[0]):
         if not abs(q[i]) <= BOUND:                      # NaN fails too
             return False
@@ -127,4 +131,14 @@ forward = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     _transform = NUMBA.njit(**_jit)(_transform)
-    forward = kernel("d1 d1 q d1w", **_jit)(forward_kernel)
+    forward = kernel("d1 d1 q d2w", **_jit)(forward_kernel)
+
+
+
+def direct():
+    """:data:`forward` called by its entry point (:func:`redkin._backend.entry.entry`: no dispatcher, about 0.2 us
+    less a call), for a caller that passes ``g`` an arm's :func:`geometry`, ``q`` an ndarray of dtype float64 and
+    one dimension (any strides: the kernel returns False for a stride other than 8 bytes) and ``results`` a new
+    float64 array of two dimensions. Compiles the kernel (or loads it from Numba's cache) first.
+    """
+    return entry(forward, geometry(0.0, (1.0,), 0.0, 0.0, None), np.zeros(2), POSITION, np.empty((1, 3)))

@@ -27,8 +27,9 @@ import types
 import numpy as np
 
 from . import NUMBA, kernel
+from .entry import entry
 
-__all__ = ["rnea", "rnea_numpy", "rnea_kernel", "SMALL"]
+__all__ = ["rnea", "rnea_numpy", "rnea_kernel", "direct", "SMALL"]
 
 #: Below this many samples the serial kernel runs (no thread start-up).
 SMALL = 4096
@@ -103,18 +104,30 @@ def _body_backward(P, k, F0, F1, F2, N0, N1, N2, f0, f1, f2, n0, n1, n2, cn, sn,
 
 
 def rnea_kernel(P, g, q, qd, qdd, out):
-    """tau (N, B) into ``out``: one loop over samples; ``g`` (3,) the base's upward acceleration (m/s^2, = -gravity
-    in O), q/qd/qdd (N, B)."""
-    N, B = q.shape
+    """tau into ``out``, one loop over samples; True when every tau is finite, False (nothing written) where the sizes
+    do not match or an input is not contiguous.
+
+    ``P`` (B, 13) the packed parameters; ``g`` (3,) the base's upward acceleration (m/s^2, = -gravity in O);
+    q, qd, qdd and ``out`` flat, (N B,): the samples row after row (the layout of (N, B) C-contiguous arrays).
+    A NaN or an infinity in the inputs gives a non-finite tau (the arithmetic propagates them).
+    """
+    B = P.shape[0]
+    N = q.shape[0] // B
+    if N * B != q.shape[0] or qd.shape[0] != q.shape[0] or qdd.shape[0] != q.shape[0] or out.shape[0] != q.shape[0]:
+        return False
+    if N > 0 and (q.strides[0] != 8 or qd.strides[0] != 8 or qdd.strides[0] != 8):
+        return False                          # (a strided view through the entry point of direct())
     S = np.empty((B, 8))                      # per body: F, N, cos, sin
     g0, g1, g2 = g[0], g[1], g[2]
+    finite = True
     for i in range(N):
+        r = i * B
         w0 = w1 = w2 = d0 = d1 = d2 = 0.0
         a0, a1, a2 = g0, g1, g2
         for k in range(B):
-            c, s = math.cos(q[i, k]), math.sin(q[i, k])
+            c, s = math.cos(q[r + k]), math.sin(q[r + k])
             (w0, w1, w2, d0, d1, d2, a0, a1, a2, F0, F1, F2, N0, N1, N2) = _body_forward(
-                P, k, c, s, qd[i, k], qdd[i, k], w0, w1, w2, d0, d1, d2, a0, a1, a2)
+                P, k, c, s, qd[r + k], qdd[r + k], w0, w1, w2, d0, d1, d2, a0, a1, a2)
             S[k, 0], S[k, 1], S[k, 2], S[k, 3], S[k, 4], S[k, 5], S[k, 6], S[k, 7] = F0, F1, F2, N0, N1, N2, c, s
         f0 = f1 = f2 = n0 = n1 = n2 = 0.0
         for k in range(B - 1, -1, -1):
@@ -122,15 +135,19 @@ def rnea_kernel(P, g, q, qd, qdd, out):
             cn, sn = (S[k + 1, 6], S[k + 1, 7]) if has else (1.0, 0.0)
             f0, f1, f2, n0, n1, n2 = _body_backward(P, k, S[k, 0], S[k, 1], S[k, 2], S[k, 3], S[k, 4], S[k, 5],
                                                     f0, f1, f2, n0, n1, n2, cn, sn, has)
-            out[i, k] = n2 if k == 0 else -n1
+            t = n2 if k == 0 else -n1
+            out[r + k] = t
+            finite = finite and t - t == 0.0
+    return finite
 
 
 def _rnea_chunked(P, g, q, qd, qdd, out, chunks):
-    N = q.shape[0]
+    B = P.shape[0]
+    N = q.shape[0] // B
     size = (N + chunks - 1) // chunks
     for c in prange(chunks):  # noqa: F821 - numba's prange, bound below
-        a = c * size
-        b = min(N, a + size)
+        a = c * size * B
+        b = min(N, (c + 1) * size) * B
         if a < b:
             rnea_kernel(P, g, q[a:b], qd[a:b], qdd[a:b], out[a:b])
 
@@ -173,9 +190,9 @@ if NUMBA is not None:
     _rot = NUMBA.njit(inline="always", **_jit)(_rot)
     _body_forward = NUMBA.njit(inline="always", **_jit)(_body_forward)
     _body_backward = NUMBA.njit(inline="always", **_jit)(_body_backward)
-    rnea_serial = rnea_kernel = kernel("d2 d1 d2 d2 d2 d2w", **_jit)(rnea_kernel)
+    rnea_serial = rnea_kernel = kernel("d2 d1 d1 d1 d1 d1w", **_jit)(rnea_kernel)
     prange = NUMBA.prange
-    rnea_parallel = kernel("d2 d1 d2 d2 d2 d2w q", parallel=True, **_jit)(_rnea_chunked)
+    rnea_parallel = kernel("d2 d1 d1 d1 d1 d1w q", parallel=True, **_jit)(_rnea_chunked)
 
 
 def rnea(P, g, q, qd, qdd, out=None):
@@ -183,7 +200,8 @@ def rnea(P, g, q, qd, qdd, out=None):
 
     ``P`` packed parameters (B, 13), ``g`` (3,) float64 the base's upward acceleration (m/s^2, -gravity in O:
     (0, 0, 9.81) for a vertical yaw axis), ``q``, ``qd``, ``qdd``
-    C-contiguous float64 (N, B); ``out`` an optional (N, B) float64 array to write.
+    float64 (N, B) (made C-contiguous: the kernels' flat layout); ``out`` an optional C-contiguous (N, B) float64
+    array to write. ValueError where the shapes differ.
     """
     if rnea_serial is None:
         r = rnea_numpy(P, g, q, qd, qdd)
@@ -191,13 +209,29 @@ def rnea(P, g, q, qd, qdd, out=None):
             out[...] = r
             return out
         return r
-    if out is None:
-        out = np.empty(q.shape)
     c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
     P, q, qd, qdd = c(P, dtype=float), c(q, dtype=float), c(qd, dtype=float), c(qdd, dtype=float)
     g = c(g, dtype=float)
+    if out is None:
+        out = np.empty(q.shape)
+    if q.ndim != 2 or q.shape[1] != P.shape[0] or qd.shape != q.shape or qdd.shape != q.shape or out.shape != q.shape:
+        raise ValueError(f"q, qd, qdd and out must be (N, {P.shape[0]}) arrays of one shape, got "
+                         f"{q.shape}, {qd.shape}, {qdd.shape}, {out.shape}")
+    if not out.flags.c_contiguous:                           # (a reshape of it would be a copy, not written back)
+        raise ValueError("out must be a C-contiguous float64 array")
+    flat = q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), out.reshape(-1)     # (views: contiguous)
     if q.shape[0] <= SMALL:
-        rnea_serial(P, g, q, qd, qdd, out)
+        rnea_serial(P, g, *flat)
     else:
-        rnea_parallel(P, g, q, qd, qdd, out, CHUNKS)
+        rnea_parallel(P, g, *flat, CHUNKS)
     return out
+
+
+def direct():
+    """:data:`rnea_serial` called by its entry point (:func:`redkin._backend.entry.entry`: no dispatcher), for a
+    caller that passes ``P`` and ``g`` of a DynamicsModel (float64 (B, 13) and (3,)), q, qd, qdd ndarrays of dtype
+    float64 and one dimension (any strides: the kernel returns False for a stride other than 8 bytes) and
+    ``out`` a new float64 array. Compiles the kernel (or loads it from Numba's cache) first.
+    """
+    z = np.zeros(1)
+    return entry(rnea_serial, np.zeros((1, 13)), np.zeros(3), z, z, z, np.empty(1))

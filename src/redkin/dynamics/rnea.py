@@ -83,36 +83,41 @@ def inverse_dynamics(arm: ArmModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
     >>> inverse_dynamics(powercube(), [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]).round(3)
     array([ 0.   , 62.877, 21.275,  3.118])
     """
+    try:                                                  # one sample of float64 (n + 1,) arrays: one kernel call
+        P, g, g0, n = arm._rnea_args                      # (AttributeError until the arm's first checked call)
+        if q.ndim == qd.ndim == qdd.ndim == 1 and q.dtype is qd.dtype is qdd.dtype is _F64:   # (or AttributeError)
+            tau = _empty(n)
+            if _direct(P, g if gravity else g0, q, qd, qdd, tau):
+                return tau
+    except (AttributeError, TypeError):                   # (TypeError: an object with ndim and dtype, not an array)
+        pass
     model = dynamics_model(arm)
     n = model.n_joints
-    if _SERIAL is not None and type(q) is np.ndarray and type(qd) is np.ndarray and type(qdd) is np.ndarray:
-        tau = _one_sample(model, q, qd, qdd, gravity, (n,))
-        if tau is not None:
-            return tau
-    return _run(model, _joints(q, n, "q"), _joints(qd, n, "qd"), _joints(qdd, n, "qdd"),
-                model.base_acceleration(gravity))
+    tau = _run(model, _joints(q, n, "q"), _joints(qd, n, "qd"), _joints(qdd, n, "qdd"),
+               model.base_acceleration(gravity))
+    if _k.rnea_serial is not None and _ARGS not in arm.__dict__:
+        _one_sample(arm, model)
+    return tau
 
 
-_SERIAL = _k.rnea_serial                                  # the compiled one-loop kernel, or None (the NumPy twin)
+_ARGS = "_rnea_args"
+_F64, _empty = np.dtype(np.float64), np.empty
+_direct = None                                            # the kernel's entry point (_backend.rnea.direct)
 
 
-def _one_sample(model, q, qd, qdd, gravity, shape):
-    """tau (n,) of one sample (q, qd, qdd float64 contiguous arrays of ``shape`` (n,)) by one kernel call, or None.
+def _one_sample(arm, model):
+    """Set up the one-sample call of :func:`inverse_dynamics` on ``arm``: ``arm._rnea_args`` = (P, g, g0, n) of its
+    DynamicsModel (beside its fields, as functools.cached_property stores), and the kernel's entry point.
 
-    None for anything else (another shape, dtype or layout) and where tau is not finite: a
-    NaN or an infinity in the inputs gives a non-finite tau (the arithmetic propagates them), and
-    the checked path then raises its error (or, for finite inputs, returns the same overflowed tau).
+    That call passes the arrays it checked (ndarrays of dtype float64 and one dimension) to the kernel's entry
+    point (:func:`redkin._backend.rnea.direct`), which returns False (nothing to take) for any other size or
+    stride and where tau is not finite (a NaN or an infinity in the inputs gives a non-finite tau); the checked
+    path then raises its error or, for finite inputs, returns the same overflowed tau.
     """
-    if q.shape != shape or qd.shape != shape or qdd.shape != shape:
-        return None
-    P, g, g0 = model._kernel_args                          # (writable private copies of packed and g)
-    tau = np.empty(shape)
-    try:
-        _SERIAL(P, g if gravity else g0, q[None], qd[None], qdd[None], tau[None])
-    except TypeError:                                      # not float64 or not contiguous
-        return None
-    s = sum(tau.tolist())
-    return tau if s - s == 0.0 else None
+    global _direct
+    if _direct is None:
+        _direct = _k.direct()
+    arm.__dict__[_ARGS] = model._kernel_args + (model.n_joints,)
 
 
 def gravity_torque(arm: ArmModel, q: ArrayLike) -> FloatArray:

@@ -56,32 +56,47 @@ def _nj(arm):
 
 
 _K = _F.forward                                        # the compiled kernel, or None
+_direct = None                                         # its entry point (_backend.forward.direct), once compiled
+_GEOMETRY = "_forward_geometry"
+_POSITION, _FRAME, _JACOBIAN = _F.POSITION, _F.FRAME, _F.JACOBIAN
+_empty, _F64 = np.empty, np.dtype(np.float64)
 
 
 def _geometry(arm):
     """The forward kernel's geometry array of ``arm`` (:func:`redkin._backend.forward.geometry`), cached on the arm
-    (private: it is writable, for the kernel's cheaper dispatch)."""
-    g = arm.__dict__.get("_forward_geometry")
-    if g is None:                                       # beside its fields, as functools.cached_property stores
-        g = arm.__dict__["_forward_geometry"] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
-                                                             arm.radial_offset, arm.base_transform)
+    beside its fields (as functools.cached_property stores; private: :func:`_one` passes it to the kernel).
+
+    The first call compiles the kernel (or loads it from Numba's cache) and takes its entry point.
+    """
+    global _direct
+    g = arm.__dict__.get(_GEOMETRY)
+    if g is None:
+        if _direct is None:
+            _direct = _F.direct()
+        g = arm.__dict__[_GEOMETRY] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
+                                                   arm.radial_offset, arm.base_transform)
     return g
 
 
-def _one(arm, q, what, out):
-    """True when the compiled kernel wrote ``what`` (:mod:`redkin._backend.forward`) of ``q`` into ``out`` (flat).
+def _one(arm, q, what, shape):
+    """``what`` (:mod:`redkin._backend.forward`) of one configuration ``q`` as a new array of ``shape`` (two
+    dimensions), or None.
 
-    The common call: ``q`` one configuration as a float64 (1 + n,) contiguous array, one kernel
-    call on the array itself. False for anything else (no kernel, another type, dtype, shape or
-    layout, angles beyond +-2^20 rad, NaN): :func:`_many` then checks and converts it.
+    The common call: ``q`` a float64 (1 + n,) array, one call of the kernel's entry point
+    (:func:`redkin._backend.forward.direct`, whose argument types these tests guarantee: an array
+    of the builtin float64 dtype and one dimension; the kernel refuses other strides and sizes). None for
+    anything else (no kernel, another type, dtype, shape or layout, angles beyond +-2^20 rad,
+    NaN; the arm's first call): :func:`_many` then checks and converts it.
     """
-    if type(q) is not np.ndarray or q.ndim != 1 or _K is None:
-        return False
-    g = _geometry(arm)
     try:
-        return _K(g, q, what, out)
-    except TypeError:                                   # not float64 or not contiguous
-        return False
+        g = arm._forward_geometry                      # (AttributeError until _many's first call; without Numba)
+        if q.ndim == 1 and q.dtype is _F64:            # (AttributeError: not an array)
+            out = _empty(shape)
+            if _direct(g, q, what, out):
+                return out
+    except (AttributeError, TypeError):                # (TypeError: an object with ndim and dtype, not an array)
+        pass
+    return None
 
 
 def _many(arm, q, what, tail, twin):
@@ -99,12 +114,12 @@ def _many(arm, q, what, tail, twin):
         raise ValueError(f"q must have shape (..., {nj}), got {q.shape}")
     q = np.ascontiguousarray(q)
     out = np.empty(q.shape[:-1] + tail)
-    flat = out.reshape(-1)
+    rows = out.reshape(-1, tail[-1])                    # (a view) the kernel's two dimensions
     g = _geometry(arm)
-    if not _K(g, q.reshape(-1), what, flat):
+    if not _K(g, q.reshape(-1), what, rows):
         if not np.isfinite(q).all():
             raise ValueError("q contains NaN or infinity")
-        _K(g, wrap(q).reshape(-1), what, flat)
+        _K(g, wrap(q).reshape(-1), what, rows)
     return out
 
 
@@ -165,8 +180,11 @@ def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
     array([0. , 0. , 1.1])
     """
-    out = np.empty(3)
-    return out if _one(arm, q, _F.POSITION, out) else _many(arm, q, _F.POSITION, (3,), _position_numpy)
+    out = _one(arm, q, _POSITION, (1, 3))
+    if out is None:
+        return _many(arm, q, _POSITION, (3,), _position_numpy)
+    out.shape = (3,)
+    return out
 
 
 def _position_numpy(arm, q):
@@ -201,11 +219,15 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> fk(powercube(), [0, 0, 0, 0])[:3, 3]
     array([0.8, 0. , 0.3])
     """
-    out = np.empty(16)
-    if _one(arm, q, _F.FRAME, out):
-        out.shape = (4, 4)
-        return out
-    return _many(arm, q, _F.FRAME, (4, 4), _fk_numpy)
+    try:
+        g = arm._forward_geometry
+        if q.ndim == 1 and q.dtype is _F64:
+            out = _empty((4, 4))
+            if _direct(g, q, _FRAME, out):
+                return out
+    except (AttributeError, TypeError):
+        pass
+    return _many(arm, q, _FRAME, (4, 4), _fk_numpy)
 
 
 def _fk_numpy(arm, q):
@@ -293,11 +315,8 @@ def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
            [0. , 0.8, 0.5, 0.2]])
     """
     nj = len(arm.links) + 1
-    out = np.empty(3 * nj)
-    if _one(arm, q, _F.JACOBIAN, out):
-        out.shape = (3, nj)
-        return out
-    return _many(arm, q, _F.JACOBIAN, (3, nj), _jacobian_numpy)
+    out = _one(arm, q, _JACOBIAN, (3, nj))
+    return _many(arm, q, _JACOBIAN, (3, nj), _jacobian_numpy) if out is None else out
 
 
 def _jacobian_numpy(arm, q):

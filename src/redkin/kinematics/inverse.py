@@ -285,7 +285,16 @@ def _one(arm, p, eps, q1, q2, sel, phi=None):
     e = eps if type(eps) is float and -_BOUND <= eps <= _BOUND else _scalar_angle(eps, None)
     if e is None:
         return None
-    h1, h2 = arm.default_hints
+    try:
+        geo, (h1, h2), Ti, call = arm._ik_one         # (AttributeError until the arm's first call)
+    except AttributeError:
+        geo, call = arm.packed, B.single(arm.packed)
+        T = arm.base_transform
+        Ti = None if T is None else _inverse_floats(T)
+        arm.__dict__["_ik_one"] = (geo, arm.default_hints, Ti, call)   # beside its fields, as cached_property stores
+        h1, h2 = arm.default_hints
+    if call is None:
+        return None
     if q1 is not None:
         h1 = _scalar_angle(q1, h1)
     if q2 is not None:
@@ -296,15 +305,11 @@ def _one(arm, p, eps, q1, q2, sel, phi=None):
     if v is None:
         return None
     x, y, z = v
-    T = arm.base_transform
-    if T is not None:                                 # the target in the base frame O: T^-1 p
-        a0, a1, a2, b0, b1, b2, c0, c1, c2, t0, t1, t2 = _inverse_floats(T)
+    if Ti is not None:                                # the target in the base frame O: T^-1 p
+        a0, a1, a2, b0, b1, b2, c0, c1, c2, t0, t1, t2 = Ti
         u, v, w = x - t0, y - t1, z - t2
         x, y, z = (u * a0 + v * a1) + w * a2, (u * b0 + v * b1) + w * b2, (u * c0 + v * c1) + w * c2
-    r = B.solve_one(arm.packed, x, y, z, e, h1, h2, sel)
-    if r is None:
-        return None
-    Q, ST, OK = r
+    Q, ST, OK = call(geo, x, y, z, e, h1, h2, sel)
     return new_solution(Q, OK, ST, BRANCHES if sel < 0 else _ONE_BRANCH[sel])
 
 
