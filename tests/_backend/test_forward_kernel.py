@@ -79,3 +79,39 @@ def test_large_angles_are_reduced_and_nan_and_bools_refused(what):
     q_before = q.copy()
     fn(arm, q)
     assert np.array_equal(q, q_before)
+
+
+class _ArrayLike:
+    """Not an ndarray, but with an array's ``ndim`` and ``dtype`` (as a pandas Series has): the entry point refuses it."""
+
+    def __init__(self, a):
+        self.a, self.ndim, self.dtype = a, a.ndim, a.dtype
+
+    def __array__(self, dtype=None, copy=None):
+        return self.a
+
+
+@pytest.mark.parametrize("what", CALLS)
+def test_one_configuration_through_the_entry_point_only_where_it_reads_it_right(what):
+    """One configuration runs the kernel's entry point (no dispatcher: _backend/entry.py) after two attribute
+    checks; every array the entry point would misread takes the checked path and gives the contiguous float64
+    answer: int64 (the same item size as float64), reversed and every-other strides, byte-swapped float64, an
+    ndarray subclass, a non-array with ndim and dtype; a wrong size raises. The result is a new array each call."""
+    arm = ARMS["offsets a<0, d, T, limits"]
+    fn, twin = CALLS[what]
+    q = np.array([0.3, -0.7, 1.1, 0.4])
+    ref = fn(arm, q)
+    np.testing.assert_allclose(ref, twin(arm, q), rtol=0, atol=1e-15)
+    wide = np.zeros(8)
+    wide[::2] = q
+    qi = np.array([1, 0, -1, 2])
+    assert np.array_equal(fn(arm, qi), fn(arm, qi.astype(float)))
+    for v in (q[::-1].copy()[::-1], wide[::2], q.astype(">f8"), np.ma.masked_array(q), _ArrayLike(q), q.copy()):
+        assert np.array_equal(fn(arm, v), ref)
+    for bad in (q[:3], np.concatenate([q, q]), np.zeros(0)):
+        with pytest.raises(ValueError, match="shape"):
+            fn(arm, bad)
+    a, b = fn(arm, q), fn(arm, q)
+    assert a is not b and not np.shares_memory(a, b) and a.flags.writeable and a.flags.owndata
+    a[...] = 7.0
+    assert np.array_equal(fn(arm, q), ref)

@@ -155,6 +155,43 @@ def test_every_non_finite_input_of_one_sample_raises():
                         dynamics.inverse_dynamics(arm, *args, gravity=False)
 
 
+def test_one_sample_through_the_entry_point_only_where_it_reads_it_right():
+    """One sample runs the kernel's entry point (no dispatcher) after the attribute checks; every input it would
+    misread (int64, other strides, byte-swapped, not an ndarray but with ndim and dtype) takes the checked path and
+    gives the same torques; sizes that differ raise; tau is a new array each call; the inputs are not modified."""
+    rng = np.random.default_rng(4)
+    arm = _random_arm(rng)
+    q, qd, qdd = rng.uniform(-2, 2, (3, 4))
+    ref = dynamics.inverse_dynamics(arm, q, qd, qdd)
+    assert np.array_equal(ref, dynamics.inverse_dynamics(arm, q[None], qd[None], qdd[None])[0])   # the batch path
+
+    class Like:                                            # as a pandas Series: ndim and dtype, not an ndarray
+        def __init__(self, a):
+            self.a, self.ndim, self.dtype = a, a.ndim, a.dtype
+
+        def __array__(self, dtype=None, copy=None):
+            return self.a
+    wide = np.zeros(8)
+    wide[::2] = qd
+    qi = np.array([1, 0, -1, 2])
+    assert np.array_equal(dynamics.inverse_dynamics(arm, qi, qd, qdd), dynamics.inverse_dynamics(arm, qi * 1.0, qd, qdd))
+    for args in ((q[::-1].copy()[::-1], qd, qdd), (q, wide[::2], qdd), (q, qd, qdd.astype(">f8")), (Like(q), qd, qdd),
+                 (q, qd, Like(qdd)), (list(q), qd, qdd)):
+        before = [np.array(a, dtype=float) for a in args]
+        assert np.array_equal(dynamics.inverse_dynamics(arm, *args), ref)
+        assert all(np.array_equal(np.asarray(a, dtype=float), b) for a, b in zip(args, before))
+    with pytest.raises(ValueError, match="broadcast|shape"):
+        dynamics.inverse_dynamics(arm, np.concatenate([q, q]), np.concatenate([qd, qd]), np.concatenate([qdd, qdd]))
+    a, b = dynamics.inverse_dynamics(arm, q, qd, qdd), dynamics.inverse_dynamics(arm, q, qd, qdd)
+    assert a is not b and not np.shares_memory(a, b)
+    P, g = dynamics_model(arm).packed, np.array([0.0, 0.0, 9.81])
+    if kernel.rnea_serial is not None:                     # (the NumPy twin writes any layout)
+        with pytest.raises(ValueError, match="C-contiguous"):
+            kernel.rnea(P, g, q[None], qd[None], qdd[None], np.zeros((1, 8))[:, ::2])
+    with pytest.raises(ValueError, match="one shape"):
+        kernel.rnea(P, g, q[None], qd[None], np.zeros((2, 4)))
+
+
 def test_torque_check():
     arm = redkin.powercube()
     c = dynamics.torque_check(arm, [[0.0, 371.0, 0.0, 0.0], [np.nan] * 4])

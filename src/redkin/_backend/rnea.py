@@ -203,6 +203,10 @@ def rnea(P, g, q, qd, qdd, out=None):
     float64 (N, B) (made C-contiguous: the kernels' flat layout); ``out`` an optional C-contiguous (N, B) float64
     array to write. ValueError where the shapes differ.
     """
+    shapes = [np.shape(v) for v in (q, qd, qdd) + (() if out is None else (out,))]
+    if len(shapes[0]) != 2 or shapes[0][1] != len(P) or any(sh != shapes[0] for sh in shapes):
+        raise ValueError(f"q, qd, qdd and out must be (N, {len(P)}) arrays of one shape, got "
+                         f"{', '.join(map(str, shapes))}")
     if rnea_serial is None:
         r = rnea_numpy(P, g, q, qd, qdd)
         if out is not None:
@@ -214,9 +218,6 @@ def rnea(P, g, q, qd, qdd, out=None):
     g = c(g, dtype=float)
     if out is None:
         out = np.empty(q.shape)
-    if q.ndim != 2 or q.shape[1] != P.shape[0] or qd.shape != q.shape or qdd.shape != q.shape or out.shape != q.shape:
-        raise ValueError(f"q, qd, qdd and out must be (N, {P.shape[0]}) arrays of one shape, got "
-                         f"{q.shape}, {qd.shape}, {qdd.shape}, {out.shape}")
     if not out.flags.c_contiguous:                           # (a reshape of it would be a copy, not written back)
         raise ValueError("out must be a C-contiguous float64 array")
     flat = q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), out.reshape(-1)     # (views: contiguous)
