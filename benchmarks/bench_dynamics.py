@@ -4,8 +4,9 @@ Run: ``.venv/bin/python benchmarks/bench_dynamics.py [--samples N] [--repeat R]`
 
 Rows: ``redkin.dynamics.inverse_dynamics`` on N random (q, qd, qdd) (default
 10^6; target >= 1 M samples/s), against MuJoCo's ``mj_inverse`` in a Python loop
-(on 10^4 samples, scaled) and Pinocchio's ``rnea`` in a loop if ``pin`` is
-installed, measured in the same run; then ``simulate`` of eq. (43), 3 s at
+(on 10^4 samples, scaled) and Pinocchio's best batch mode if ``pin`` is installed:
+``rneaInParallel`` (OpenMP, the same number of threads as Numba's; samples as columns) where the build has it,
+else ``rnea`` in a Python loop (both rows are printed where both exist), measured in the same run; then ``simulate`` of eq. (43), 3 s at
 1 kHz under computed torque: the real-time factor (target >= 20x).
 """
 from __future__ import annotations
@@ -72,6 +73,19 @@ def main(argv=None):
         t_pin = best_time(pin_loop, repeat=a.repeat) * N / n_mj
         rows.append(["Pinocchio rnea (Python loop)", f"{n_mj} (scaled)", f"{t_pin:.4f}", f"{N / t_pin / 1e6:.3f}",
                      f"{t_pin / t_ours:.1f}"])
+        if hasattr(pin, "rneaInParallel"):              # its batch mode: OpenMP over the columns of (nq, N) arrays
+            import numba
+            threads = numba.get_num_threads()
+            pool = pin.ModelPool(pm, threads)
+            Q, V, A = (np.asfortranarray(x.T) for x in (q, qd, qdd))   # Eigen's column-major (nq, N), not copied
+            tau = np.zeros((4, N), order="F")
+            pin.rneaInParallel(threads, pool, Q, V, A, tau)
+            agree = float(np.abs(tau.T - dynamics.inverse_dynamics(arm, q, qd, qdd)).max())
+            t_par = best_time(lambda: pin.rneaInParallel(threads, pool, Q, V, A, tau), repeat=a.repeat)
+            rows.append([f"Pinocchio rneaInParallel ({threads} threads, its batch mode; agree {agree:.0e} N m)",
+                         f"{N}", f"{t_par:.4f}", f"{N / t_par / 1e6:.3f}", f"{t_par / t_ours:.1f}"])
+        else:
+            rows.append(["Pinocchio rneaInParallel", "absent from this build", "-", "-", "-"])
     print_table(f"inverse dynamics, {N} samples (target >= 1 M samples/s)",
                 ["method", "samples", "time (s)", "M samples/s", "x slower than redkin"], rows)
     single_sample(arm)

@@ -104,8 +104,8 @@ def _body_backward(P, k, F0, F1, F2, N0, N1, N2, f0, f1, f2, n0, n1, n2, cn, sn,
 
 
 def rnea_kernel(P, g, q, qd, qdd, out):
-    """tau into ``out``, one loop over samples; True when every tau is finite, False (nothing written) where the sizes
-    do not match or an input is not contiguous.
+    """tau into ``out``, one loop over samples: 1 when every tau is finite, 2 where some is not, 0 (nothing written)
+    where the sizes do not match or an input is not contiguous.
 
     ``P`` (B, 13) the packed parameters; ``g`` (3,) the base's upward acceleration (m/s^2, = -gravity in O);
     q, qd, qdd and ``out`` flat, (N B,): the samples row after row (the layout of (N, B) C-contiguous arrays).
@@ -114,9 +114,9 @@ def rnea_kernel(P, g, q, qd, qdd, out):
     B = P.shape[0]
     N = q.shape[0] // B
     if N * B != q.shape[0] or qd.shape[0] != q.shape[0] or qdd.shape[0] != q.shape[0] or out.shape[0] != q.shape[0]:
-        return False
+        return 0
     if N > 0 and (q.strides[0] != 8 or qd.strides[0] != 8 or qdd.strides[0] != 8):
-        return False                          # (a strided view through the entry point of direct())
+        return 0                              # (a strided view through the entry point of direct())
     S = np.empty((B, 8))                      # per body: F, N, cos, sin
     g0, g1, g2 = g[0], g[1], g[2]
     finite = True
@@ -138,7 +138,7 @@ def rnea_kernel(P, g, q, qd, qdd, out):
             t = n2 if k == 0 else -n1
             out[r + k] = t
             finite = finite and t - t == 0.0
-    return finite
+    return 1 if finite else 2
 
 
 def _rnea_chunked(P, g, q, qd, qdd, out, chunks):
@@ -198,33 +198,31 @@ if NUMBA is not None:
 def rnea(P, g, q, qd, qdd, out=None):
     """tau (N, B) (N m): the compiled kernel (serial for small batches, parallel chunks for large) or the twin.
 
-    ``P`` packed parameters (B, 13), ``g`` (3,) float64 the base's upward acceleration (m/s^2, -gravity in O:
-    (0, 0, 9.81) for a vertical yaw axis), ``q``, ``qd``, ``qdd``
+    ``P`` packed parameters (B, 13), ``g`` (3,) the base's upward acceleration (m/s^2, -gravity in O:
+    (0, 0, 9.81) for a vertical yaw axis), both C-contiguous float64 (a DynamicsModel's), ``q``, ``qd``, ``qdd``
     float64 (N, B) (made C-contiguous: the kernels' flat layout); ``out`` an optional C-contiguous (N, B) float64
-    array to write. ValueError where the shapes differ.
+    array to write. ValueError where the sizes differ.
     """
-    shapes = [np.shape(v) for v in (q, qd, qdd) + (() if out is None else (out,))]
-    if len(shapes[0]) != 2 or shapes[0][1] != len(P) or any(sh != shapes[0] for sh in shapes):
-        raise ValueError(f"q, qd, qdd and out must be (N, {len(P)}) arrays of one shape, got "
-                         f"{', '.join(map(str, shapes))}")
+    c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
+    q, qd, qdd = c(q, dtype=float), c(qd, dtype=float), c(qdd, dtype=float)
+    if q.ndim != 2 or q.shape[1] != P.shape[0]:
+        raise ValueError(f"q must have shape (N, {P.shape[0]}), got {q.shape}")
     if rnea_serial is None:
         r = rnea_numpy(P, g, q, qd, qdd)
         if out is not None:
             out[...] = r
             return out
         return r
-    c = np.ascontiguousarray                                 # the kernels' one layout (no copy if already so)
-    P, q, qd, qdd = c(P, dtype=float), c(q, dtype=float), c(qd, dtype=float), c(qdd, dtype=float)
-    g = c(g, dtype=float)
     if out is None:
         out = np.empty(q.shape)
-    if not out.flags.c_contiguous:                           # (a reshape of it would be a copy, not written back)
+    elif not out.flags.c_contiguous:                         # (its flat view would be a copy, not written back)
         raise ValueError("out must be a C-contiguous float64 array")
-    flat = q.reshape(-1), qd.reshape(-1), qdd.reshape(-1), out.reshape(-1)     # (views: contiguous)
-    if q.shape[0] <= SMALL:
-        rnea_serial(P, g, *flat)
-    else:
+    flat = q.ravel(), qd.ravel(), qdd.ravel(), out.ravel()   # the kernels' flat arrays (views: contiguous)
+    if q.shape[0] > SMALL and qd.size == qdd.size == out.size == q.size:
         rnea_parallel(P, g, *flat, CHUNKS)
+    elif not rnea_serial(P, g, *flat):                       # 0: the sizes differ (nothing written)
+        raise ValueError(f"q, qd, qdd and out must have one shape (N, {P.shape[0]}), got {q.shape}, {qd.shape}, "
+                         f"{qdd.shape}, {out.shape}")
     return out
 
 

@@ -38,7 +38,7 @@ def _run(model, q, qd, qdd, g):
     shape = np.broadcast_shapes(q.shape, qd.shape, qdd.shape)
     B = model.n_joints
     flat = [np.ascontiguousarray(np.broadcast_to(x, shape).reshape(-1, B), dtype=float) for x in (q, qd, qdd)]
-    return _k.rnea(model.packed, g, *flat).reshape(shape)
+    return _k.rnea(model._kernel_args[0], g, *flat).reshape(shape)   # (packed, writable: the dispatcher's fast path)
 
 
 def rnea(model: DynamicsModel, q: FloatArray, qd: FloatArray, qdd: FloatArray, out: FloatArray | None = None,
@@ -56,7 +56,8 @@ def rnea(model: DynamicsModel, q: FloatArray, qd: FloatArray, qdd: FloatArray, o
     >>> rnea(dynamics_model(powercube()), z, z, z).round(3).tolist()
     [[0.0, 62.877, 21.275, 3.118]]
     """
-    return _k.rnea(model.packed, model.base_acceleration(gravity), q, qd, qdd, out)
+    P, g, g0 = model._kernel_args                      # (writable copies: the dispatcher types them faster)
+    return _k.rnea(P, g if gravity else g0, q, qd, qdd, out)
 
 
 def inverse_dynamics(arm: ArmModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, gravity: bool = True) -> FloatArray:
@@ -87,7 +88,7 @@ def inverse_dynamics(arm: ArmModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
         P, g, g0, n = arm._rnea_args                      # (AttributeError until the arm's first checked call)
         if q.ndim == qd.ndim == qdd.ndim == 1 and q.dtype is qd.dtype is qdd.dtype is _F64:   # (or AttributeError)
             tau = _empty(n)
-            if _direct(P, g if gravity else g0, q, qd, qdd, tau):
+            if _direct(P, g if gravity else g0, q, qd, qdd, tau) == 1:      # 1: written, finite
                 return tau
     except (AttributeError, TypeError):                   # (TypeError: an object with ndim and dtype, not an array)
         pass
@@ -110,8 +111,8 @@ def _one_sample(arm, model):
     DynamicsModel (beside its fields, as functools.cached_property stores), and the kernel's entry point.
 
     That call passes the arrays it checked (ndarrays of dtype float64 and one dimension) to the kernel's entry
-    point (:func:`redkin._backend.rnea.direct`), which returns False (nothing to take) for any other size or
-    stride and where tau is not finite (a NaN or an infinity in the inputs gives a non-finite tau); the checked
+    point (:func:`redkin._backend.rnea.direct`), which returns 1 where it wrote a finite tau, else nothing to take
+    (0 for any other size or stride, 2 where tau is not finite (a NaN or an infinity in the inputs gives a non-finite tau)); the checked
     path then raises its error or, for finite inputs, returns the same overflowed tau.
     """
     global _direct
