@@ -56,7 +56,7 @@ def rnea(model: DynamicsModel, q: FloatArray, qd: FloatArray, qdd: FloatArray, o
     >>> rnea(dynamics_model(powercube()), z, z, z).round(3).tolist()
     [[0.0, 62.877, 21.275, 3.118]]
     """
-    P, g, g0 = model._kernel_args                      # (writable copies: the dispatcher types them faster)
+    P, g, g0 = model._kernel_args                      # (writable copies: the dispatcher types them faster)  # type: ignore[attr-defined]
     return _k.rnea(P, g if gravity else g0, q, qd, qdd, out)
 
 
@@ -84,11 +84,13 @@ def inverse_dynamics(arm: ArmModel, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
     >>> inverse_dynamics(powercube(), [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]).round(3)
     array([ 0.   , 62.877, 21.275,  3.118])
     """
-    try:                                                  # one sample of float64 (n + 1,) arrays: one kernel call
-        P, g, g0, n = arm._rnea_args                      # (AttributeError until the arm's first checked call)
-        if q.ndim == qd.ndim == qdd.ndim == 1 and q.dtype is qd.dtype is qdd.dtype is _F64:   # (or AttributeError)
+    # One sample of float64 (n + 1,) arrays: one kernel call. AttributeError until the arm's first checked call
+    # (no _rnea_args) and for inputs that are not arrays (no ndim, dtype); the kernel's 1: written, tau finite.
+    try:
+        P, g, g0, n = arm._rnea_args  # type: ignore[attr-defined]
+        if q.ndim == qd.ndim == qdd.ndim == 1 and q.dtype is qd.dtype is qdd.dtype is _F64:  # type: ignore[union-attr]
             tau = _empty(n)
-            if _direct(P, g if gravity else g0, q, qd, qdd, tau) == 1:      # 1: written, finite
+            if _direct(P, g if gravity else g0, q, qd, qdd, tau) == 1:  # type: ignore[misc]
                 return tau
     except (AttributeError, TypeError):                   # (TypeError: an object with ndim and dtype, not an array)
         pass

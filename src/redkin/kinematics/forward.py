@@ -21,7 +21,8 @@ planar chain is ``Rz(q1) (a + m, d, l1 + n)`` in the base frame O; with its
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import functools
+from typing import TYPE_CHECKING, Callable, TypeVar, cast
 
 import numpy as np
 
@@ -64,39 +65,52 @@ _empty, _F64 = np.empty, np.dtype(np.float64)
 
 def _geometry(arm):
     """The forward kernel's geometry array of ``arm`` (:func:`redkin._backend.forward.geometry`), cached on the arm
-    beside its fields (as functools.cached_property stores; private: :func:`_one` passes it to the kernel).
+    beside its fields (as functools.cached_property stores; private: :func:`_one_configuration` passes it to the
+    kernel), with the results' shapes of one configuration (the kernel's two dimensions) by ``what``.
 
     The first call compiles the kernel (or loads it from Numba's cache) and takes its entry point.
     """
     global _direct
-    g = arm.__dict__.get(_GEOMETRY)
-    if g is None:
+    hit = arm.__dict__.get(_GEOMETRY)
+    if hit is None:
         if _direct is None:
             _direct = _F.direct()
-        g = arm.__dict__[_GEOMETRY] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
-                                                   arm.radial_offset, arm.base_transform)
-    return g
+        g = _F.geometry(arm.base_height, arm.links, arm.lateral_offset, arm.radial_offset, arm.base_transform)
+        shapes = ((1, 3), (4, 4), (3, len(arm.links) + 1))   # indexed by what: POSITION, FRAME, JACOBIAN = 0, 1, 2
+        hit = arm.__dict__[_GEOMETRY] = (g, shapes)
+    return hit[0]
 
 
-def _one(arm, q, what, shape):
-    """``what`` (:mod:`redkin._backend.forward`) of one configuration ``q`` as a new array of ``shape`` (two
-    dimensions), or None.
+_Fn = TypeVar("_Fn", bound=Callable[..., FloatArray])
+
+
+def _one_configuration(what: int, shape: tuple[int, ...] | None = None) -> Callable[[_Fn], _Fn]:
+    """Decorator: the function gets a fast path for one configuration, ``what`` (:mod:`redkin._backend.forward`) as
+    a new array (of ``shape`` if given, else the kernel's two dimensions), and runs its own body for the rest.
 
     The common call: ``q`` a float64 (1 + n,) array, one call of the kernel's entry point
     (:func:`redkin._backend.forward.direct`, whose argument types these tests guarantee: an array
-    of the builtin float64 dtype and one dimension; the kernel refuses other strides and sizes). None for
-    anything else (no kernel, another type, dtype, shape or layout, angles beyond +-2^20 rad,
-    NaN; the arm's first call): :func:`_many` then checks and converts it.
+    of the builtin float64 dtype and one dimension; the kernel refuses other strides and sizes). Anything
+    else (no kernel, another type, dtype, shape or layout, angles beyond +-2^20 rad, NaN; the arm's
+    first call) runs the function, which checks and converts it (:func:`_many`). A decorator, not a helper
+    the functions call: one Python call less (about 60 ns of a call of about 0.7 us).
     """
-    try:
-        g = arm._forward_geometry                      # (AttributeError until _many's first call; without Numba)
-        if q.ndim == 1 and q.dtype is _F64:            # (AttributeError: not an array)
-            out = _empty(shape)
-            if _direct(g, q, what, out):
-                return out
-    except (AttributeError, TypeError):                # (TypeError: an object with ndim and dtype, not an array)
-        pass
-    return None
+    def wrap(body: _Fn) -> _Fn:
+        @functools.wraps(body)
+        def fast(arm, q):
+            try:
+                g, shapes = arm._forward_geometry      # (AttributeError until _many's first call; without Numba)
+                if q.ndim == 1 and q.dtype is _F64:    # (AttributeError: not an array)
+                    out = _empty(shapes[what])
+                    if _direct(g, q, what, out):
+                        if shape is not None:
+                            out.shape = shape
+                        return out
+            except (AttributeError, TypeError):        # (TypeError: an object with ndim and dtype, not an array)
+                pass
+            return body(arm, q)
+        return cast(_Fn, fast)
+    return wrap
 
 
 def _many(arm, q, what, tail, twin):
@@ -160,6 +174,7 @@ def _planar_position(arm, q):
     return np.stack([c @ L, s @ L], axis=-1)
 
 
+@_one_configuration(_POSITION, (3,))
 def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """End point D in the base frame, eqs. (12), (14), (15); with the offsets ``T @ Rz(q1) (m, d, l1 + n)``.
 
@@ -180,11 +195,7 @@ def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
     array([0. , 0. , 1.1])
     """
-    out = _one(arm, q, _POSITION, (1, 3))
-    if out is None:
-        return _many(arm, q, _POSITION, (3,), _position_numpy)
-    out.shape = (3,)
-    return out
+    return _many(arm, q, _POSITION, (3,), _position_numpy)
 
 
 def _position_numpy(arm, q):
@@ -205,6 +216,7 @@ def _position(arm, q):
     return np.stack([m * np.cos(q[..., 0]), m * np.sin(q[..., 0]), arm.base_height + n], axis=-1)
 
 
+@_one_configuration(_FRAME)
 def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Homogeneous transform of the end frame to the base, eq. (11).
 
@@ -219,14 +231,6 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> fk(powercube(), [0, 0, 0, 0])[:3, 3]
     array([0.8, 0. , 0.3])
     """
-    try:
-        g = arm._forward_geometry
-        if q.ndim == 1 and q.dtype is _F64:
-            out = _empty((4, 4))
-            if _direct(g, q, _FRAME, out):
-                return out
-    except (AttributeError, TypeError):
-        pass
     return _many(arm, q, _FRAME, (4, 4), _fk_numpy)
 
 
@@ -293,6 +297,7 @@ def _planar_jacobian(arm, q):
     return np.stack([dm, dn], axis=-2)
 
 
+@_one_configuration(_JACOBIAN)
 def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Analytic position Jacobian dp/dq, eq. (17), ``(..., 3, 4)``; ``(..., 3, 1 + n)`` for n links.
 
@@ -314,9 +319,7 @@ def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
            [0.8, 0. , 0. , 0. ],
            [0. , 0.8, 0.5, 0.2]])
     """
-    nj = len(arm.links) + 1
-    out = _one(arm, q, _JACOBIAN, (3, nj))
-    return _many(arm, q, _JACOBIAN, (3, nj), _jacobian_numpy) if out is None else out
+    return _many(arm, q, _JACOBIAN, (3, len(arm.links) + 1), _jacobian_numpy)
 
 
 def _jacobian_numpy(arm, q):
