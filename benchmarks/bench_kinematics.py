@@ -297,6 +297,9 @@ def single_calls(calls=200, rounds=150):
     Pinocchio reads the file redkin's ``to_urdf`` writes; its calls are the cheapest that give the same result
     from q: ``forwardKinematics`` + ``updateFramePlacement`` (position, fk), ``computeFrameJacobian``
     (LOCAL_WORLD_ALIGNED, the 3 position rows), ``rnea`` (inverse dynamics: the paper arm with a 1 kg payload).
+    Like for like: each call computes from q alone and returns a new array (Pinocchio's ``translation.copy()``,
+    ``homogeneous``, the Jacobian and ``rnea``'s tau are copies, not views of its ``data``: checked); redkin's fk is
+    the same 4 x 4; Pinocchio's Jacobian computes 6 rows (angular too), of which the 3 position rows are read.
     "agree" is the largest difference of the two results (m, N m; for fk of the end frames' origins, whose
     axes follow each library's convention). Every function is timed interleaved with the floor and
     Pinocchio's call (minimum over ``rounds`` runs of ``calls`` calls), so that the machine's load hits all alike.
