@@ -21,7 +21,8 @@ planar chain is ``Rz(q1) (a + m, d, l1 + n)`` in the base frame O; with its
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import functools
+from typing import TYPE_CHECKING, Callable, TypeVar, cast
 
 import numpy as np
 
@@ -56,32 +57,60 @@ def _nj(arm):
 
 
 _K = _F.forward                                        # the compiled kernel, or None
+_direct = None                                         # its entry point (_backend.forward.direct), once compiled
+_GEOMETRY = "_forward_geometry"
+_POSITION, _FRAME, _JACOBIAN = _F.POSITION, _F.FRAME, _F.JACOBIAN
+_empty, _F64 = np.empty, np.dtype(np.float64)
 
 
 def _geometry(arm):
     """The forward kernel's geometry array of ``arm`` (:func:`redkin._backend.forward.geometry`), cached on the arm
-    (private: it is writable, for the kernel's cheaper dispatch)."""
-    g = arm.__dict__.get("_forward_geometry")
-    if g is None:                                       # beside its fields, as functools.cached_property stores
-        g = arm.__dict__["_forward_geometry"] = _F.geometry(arm.base_height, arm.links, arm.lateral_offset,
-                                                             arm.radial_offset, arm.base_transform)
-    return g
+    beside its fields (as functools.cached_property stores; private: :func:`_one_configuration` passes it to the
+    kernel), with the results' shapes of one configuration (the kernel's two dimensions) by ``what``.
 
-
-def _one(arm, q, what, out):
-    """True when the compiled kernel wrote ``what`` (:mod:`redkin._backend.forward`) of ``q`` into ``out`` (flat).
-
-    The common call: ``q`` one configuration as a float64 (1 + n,) contiguous array, one kernel
-    call on the array itself. False for anything else (no kernel, another type, dtype, shape or
-    layout, angles beyond +-2^20 rad, NaN): :func:`_many` then checks and converts it.
+    The first call compiles the kernel (or loads it from Numba's cache) and takes its entry point.
     """
-    if type(q) is not np.ndarray or q.ndim != 1 or _K is None:
-        return False
-    g = _geometry(arm)
-    try:
-        return _K(g, q, what, out)
-    except TypeError:                                   # not float64 or not contiguous
-        return False
+    global _direct
+    hit = arm.__dict__.get(_GEOMETRY)
+    if hit is None:
+        if _direct is None:
+            _direct = _F.direct()
+        g = _F.geometry(arm.base_height, arm.links, arm.lateral_offset, arm.radial_offset, arm.base_transform)
+        shapes = ((1, 3), (4, 4), (3, len(arm.links) + 1))   # indexed by what: POSITION, FRAME, JACOBIAN = 0, 1, 2
+        hit = arm.__dict__[_GEOMETRY] = (g, shapes)
+    return hit[0]
+
+
+_Fn = TypeVar("_Fn", bound=Callable[..., FloatArray])
+
+
+def _one_configuration(what: int, shape: tuple[int, ...] | None = None) -> Callable[[_Fn], _Fn]:
+    """Decorator: the function gets a fast path for one configuration, ``what`` (:mod:`redkin._backend.forward`) as
+    a new array (of ``shape`` if given, else the kernel's two dimensions), and runs its own body for the rest.
+
+    The common call: ``q`` a float64 (1 + n,) array, one call of the kernel's entry point
+    (:func:`redkin._backend.forward.direct`, whose argument types these tests guarantee: an array
+    of the builtin float64 dtype and one dimension; the kernel refuses other strides and sizes). Anything
+    else (no kernel, another type, dtype, shape or layout, angles beyond +-2^20 rad, NaN; the arm's
+    first call) runs the function, which checks and converts it (:func:`_many`). A decorator, not a helper
+    the functions call: one Python call less (about 60 ns of a call of about 0.7 us).
+    """
+    def wrap(body: _Fn) -> _Fn:
+        @functools.wraps(body)
+        def fast(arm, q):
+            try:
+                g, shapes = arm._forward_geometry      # (AttributeError until _many's first call; without Numba)
+                if q.ndim == 1 and q.dtype is _F64:    # (AttributeError: not an array)
+                    out = _empty(shapes[what])
+                    if _direct(g, q, what, out):
+                        if shape is not None:
+                            out.shape = shape
+                        return out
+            except (AttributeError, TypeError):        # (TypeError: an object with ndim and dtype, not an array)
+                pass
+            return body(arm, q)
+        return cast(_Fn, fast)
+    return wrap
 
 
 def _many(arm, q, what, tail, twin):
@@ -99,12 +128,12 @@ def _many(arm, q, what, tail, twin):
         raise ValueError(f"q must have shape (..., {nj}), got {q.shape}")
     q = np.ascontiguousarray(q)
     out = np.empty(q.shape[:-1] + tail)
-    flat = out.reshape(-1)
+    rows = out.reshape(-1, tail[-1])                    # (a view) the kernel's two dimensions
     g = _geometry(arm)
-    if not _K(g, q.reshape(-1), what, flat):
+    if not _K(g, q.reshape(-1), what, rows):
         if not np.isfinite(q).all():
             raise ValueError("q contains NaN or infinity")
-        _K(g, wrap(q).reshape(-1), what, flat)
+        _K(g, wrap(q).reshape(-1), what, rows)
     return out
 
 
@@ -145,6 +174,7 @@ def _planar_position(arm, q):
     return np.stack([c @ L, s @ L], axis=-1)
 
 
+@_one_configuration(_POSITION, (3,))
 def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """End point D in the base frame, eqs. (12), (14), (15); with the offsets ``T @ Rz(q1) (m, d, l1 + n)``.
 
@@ -165,8 +195,7 @@ def position(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> position(powercube(), [0, 1.5707963267948966, 0, 0]).round(12)
     array([0. , 0. , 1.1])
     """
-    out = np.empty(3)
-    return out if _one(arm, q, _F.POSITION, out) else _many(arm, q, _F.POSITION, (3,), _position_numpy)
+    return _many(arm, q, _POSITION, (3,), _position_numpy)
 
 
 def _position_numpy(arm, q):
@@ -187,6 +216,7 @@ def _position(arm, q):
     return np.stack([m * np.cos(q[..., 0]), m * np.sin(q[..., 0]), arm.base_height + n], axis=-1)
 
 
+@_one_configuration(_FRAME)
 def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Homogeneous transform of the end frame to the base, eq. (11).
 
@@ -201,11 +231,7 @@ def fk(arm: ArmModel, q: ArrayLike) -> FloatArray:
     >>> fk(powercube(), [0, 0, 0, 0])[:3, 3]
     array([0.8, 0. , 0.3])
     """
-    out = np.empty(16)
-    if _one(arm, q, _F.FRAME, out):
-        out.shape = (4, 4)
-        return out
-    return _many(arm, q, _F.FRAME, (4, 4), _fk_numpy)
+    return _many(arm, q, _FRAME, (4, 4), _fk_numpy)
 
 
 def _fk_numpy(arm, q):
@@ -271,6 +297,7 @@ def _planar_jacobian(arm, q):
     return np.stack([dm, dn], axis=-2)
 
 
+@_one_configuration(_JACOBIAN)
 def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
     """Analytic position Jacobian dp/dq, eq. (17), ``(..., 3, 4)``; ``(..., 3, 1 + n)`` for n links.
 
@@ -292,12 +319,7 @@ def jacobian(arm: ArmModel, q: ArrayLike) -> FloatArray:
            [0.8, 0. , 0. , 0. ],
            [0. , 0.8, 0.5, 0.2]])
     """
-    nj = len(arm.links) + 1
-    out = np.empty(3 * nj)
-    if _one(arm, q, _F.JACOBIAN, out):
-        out.shape = (3, nj)
-        return out
-    return _many(arm, q, _F.JACOBIAN, (3, nj), _jacobian_numpy)
+    return _many(arm, q, _JACOBIAN, (3, len(arm.links) + 1), _jacobian_numpy)
 
 
 def _jacobian_numpy(arm, q):
