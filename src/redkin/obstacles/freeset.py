@@ -60,6 +60,7 @@ from ..kinematics import inverse
 from ..redundancy import RedundantRange, redundant_ranges
 from ..redundancy.ranges import candidate_ends, hints
 from .._backend import ik as K
+from .._backend import freeset as F
 from .._backend.distance import COMPILED_DISTANCE
 from .clearance import as_scene, pack, packed_q_clearances, q_clearances
 from .scene import Scene
@@ -94,6 +95,13 @@ class _Evaluator:
         self.count = 0
         self.packed = None if scene.moving else pack(scene)
         self.floor = pack_floor(scene.floor)
+        self.ctx = None
+        if F.COMPILED_FREESET and COMPILED_DISTANCE and not arm.has_offsets and len(arm.links) == 3:
+            kind, par, shift = self.packed if self.packed is not None else \
+                pack(scene, times)
+            self.ctx = F.context(self.P, H, arm.default_hints[1], arm.packed, rows_target, rows_branch,
+                                 (arm.base_height,) + tuple(arm.links), arm.link_radii, kind, par, shift,
+                                 self.floor, margin, self_collision)
 
     def __call__(self, rows, e):
         self.count += e.size
@@ -155,6 +163,10 @@ def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
 
 def _illinois(f, rows, a, b, fa, fb):
     """Roots of f(rows, e) in the brackets [a, b] (fa, fb of opposite signs), to ROOT_TOL (rad)."""
+    if f.ctx is not None:                               # compiled: each bracket iterated to its end in turn
+        c, count = F.roots(f.ctx, rows, a, b, fa, fb, ROOT_TOL)
+        f.count += count
+        return c
     a, b, fa, fb = a.copy(), b.copy(), fa.copy(), fb.copy()
     c = 0.5 * (a + b)
     live = np.ones(a.size, dtype=bool)
@@ -179,6 +191,43 @@ def _illinois(f, rows, a, b, fa, fb):
         a[idx], fa[idx], b[idx], fb[idx] = na, nfa, cc, fc
         live[idx] = ~((np.abs(b[idx] - a[idx]) <= ROOT_TOL) | (fc == 0))
     return c
+
+
+def _refine(f, row, lo, hi, iv, lip, l2, l4, resolution):
+    """g at the initial cells' ends, then the cells halved where the Lipschitz bound decides neither free nor
+    colliding, down to ``resolution``: ``(row, lo, hi, glo, ghi, iv)`` in (interval, lo) order (breadth first,
+    all cells of a level at once)."""
+    # evaluate every node once: a cell's hi is the next cell's lo within an interval
+    gl, ql = f(row, lo)
+    glo, q2lo = gl, ql
+    ghi, q2hi = np.empty_like(gl), np.empty_like(ql)
+    ghi[:-1], q2hi[:-1] = gl[1:], ql[1:]
+    last = np.ones(lo.size, dtype=bool)
+    last[:-1] = ~((iv[1:] == iv[:-1]) & (lo[1:] == hi[:-1]))
+    if last.any():
+        ghi[last], q2hi[last] = f(row[last], hi[last])
+    done_row, done_lo, done_hi, done_glo, done_ghi, done_iv = [], [], [], [], [], []
+    while row.size:
+        w = hi - lo
+        M = lip * np.maximum(l2 * np.abs(np.mod(q2hi - q2lo + math.pi, TAU) - math.pi), l4 * w)
+        free = (glo >= 0) & (ghi >= 0) & (np.maximum(glo, ghi) - M >= 0)
+        coll = (glo < 0) & (ghi < 0) & (np.minimum(glo, ghi) + M < 0)
+        split = ~free & ~coll & (w > resolution)
+        keep = ~split
+        for lst, v in zip((done_row, done_lo, done_hi, done_glo, done_ghi, done_iv), (row, lo, hi, glo, ghi, iv)):
+            lst.append(v[keep])
+        if not split.any():
+            break
+        r, a, b, ga, gb, qa, qb, ii = (v[split] for v in (row, lo, hi, glo, ghi, q2lo, q2hi, iv))
+        m = 0.5 * (a + b)
+        gm, qm = f(r, m)
+        row, lo, hi = np.concatenate([r, r]), np.concatenate([a, m]), np.concatenate([m, b])
+        glo, ghi = np.concatenate([ga, gm]), np.concatenate([gm, gb])
+        q2lo, q2hi = np.concatenate([qa, qm]), np.concatenate([qm, qb])
+        iv = np.concatenate([ii, ii])
+    row, lo, hi, glo, ghi, iv = (np.concatenate(v) for v in (done_row, done_lo, done_hi, done_glo, done_ghi, done_iv))
+    order = np.lexsort((lo, iv))
+    return tuple(v[order] for v in (row, lo, hi, glo, ghi, iv))
 
 
 def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=range(4), resolution=RESOLUTION,
@@ -211,37 +260,11 @@ def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=rang
         return out, 0
     l2, l4 = arm.links[0], arm.links[2]
     lip = 2.0 if self_collision else 1.0              # two moving links: their distance changes by twice M
-    # evaluate every node once: a cell's hi is the next cell's lo within an interval
-    gl, ql = f(row, lo)
-    glo, q2lo = gl, ql
-    ghi, q2hi = np.empty_like(gl), np.empty_like(ql)
-    ghi[:-1], q2hi[:-1] = gl[1:], ql[1:]
-    last = np.ones(lo.size, dtype=bool)
-    last[:-1] = ~((iv[1:] == iv[:-1]) & (lo[1:] == hi[:-1]))
-    if last.any():
-        ghi[last], q2hi[last] = f(row[last], hi[last])
-    done_row, done_lo, done_hi, done_glo, done_ghi, done_iv = [], [], [], [], [], []
-    while row.size:
-        w = hi - lo
-        M = lip * np.maximum(l2 * np.abs(np.mod(q2hi - q2lo + math.pi, TAU) - math.pi), l4 * w)
-        free = (glo >= 0) & (ghi >= 0) & (np.maximum(glo, ghi) - M >= 0)
-        coll = (glo < 0) & (ghi < 0) & (np.minimum(glo, ghi) + M < 0)
-        split = ~free & ~coll & (w > resolution)
-        keep = ~split
-        for lst, v in zip((done_row, done_lo, done_hi, done_glo, done_ghi, done_iv), (row, lo, hi, glo, ghi, iv)):
-            lst.append(v[keep])
-        if not split.any():
-            break
-        r, a, b, ga, gb, qa, qb, ii = (v[split] for v in (row, lo, hi, glo, ghi, q2lo, q2hi, iv))
-        m = 0.5 * (a + b)
-        gm, qm = f(r, m)
-        row, lo, hi = np.concatenate([r, r]), np.concatenate([a, m]), np.concatenate([m, b])
-        glo, ghi = np.concatenate([ga, gm]), np.concatenate([gm, gb])
-        q2lo, q2hi = np.concatenate([qa, qm]), np.concatenate([qm, qb])
-        iv = np.concatenate([ii, ii])
-    row, lo, hi, glo, ghi, iv = (np.concatenate(v) for v in (done_row, done_lo, done_hi, done_glo, done_ghi, done_iv))
-    order = np.lexsort((lo, iv))
-    row, lo, hi, glo, ghi, iv = (v[order] for v in (row, lo, hi, glo, ghi, iv))
+    if f.ctx is not None:                               # compiled: g at the ends, each cell halved depth first
+        row, lo, hi, glo, ghi, iv, count = F.refine(f.ctx, row, lo, hi, iv, lip, l2, l4, resolution)
+        f.count += count
+    else:
+        row, lo, hi, glo, ghi, iv = _refine(f, row, lo, hi, iv, lip, l2, l4, resolution)
     # free part of each cell: all, none, or up to / from a root
     cut = (glo >= 0) != (ghi >= 0)
     a = lo.copy()

@@ -1,0 +1,278 @@
+"""Compiled g(eps) of the n = 3 collision-free eps sets: IK of one branch, the clearances, the cells and the roots.
+
+:mod:`redkin.obstacles.freeset` finds the eps where ``g(eps) = min(clearance - margin, self-clearance)``
+changes sign along each feasible interval of a (target, branch) row: a grid of cells, halved where a
+Lipschitz bound does not decide them, then the Illinois roots in the cells whose ends differ in sign.
+Its NumPy path evaluates g by batches (the IK kernel, then the clearance kernels, between them arrays of
+(N, 4, 4) joints for both bases); one call per refinement level and per root iteration. Here the same
+arithmetic runs per (row, eps) in one compiled function, :func:`g_one`: the IK of the row's branch
+(:func:`redkin._backend.ik.shared_terms` and :func:`~redkin._backend.ik.base_pair`, the batch kernel's
+operations), the chain points and the distances of :mod:`redkin._backend.distance` (``_points``, ``_pairs``,
+``_self_pairs``), so that every g is the NumPy path's float, bit for bit, and
+
+* :func:`evaluate` computes g and q2 at many (row, eps) pairs (the grid's nodes);
+* :func:`refine` runs the cell refinement of every initial cell depth first (its cells come out in
+  (interval, lo) order, the order the NumPy path sorts them into);
+* :func:`roots` runs the Illinois iteration of each bracket to its end, one after the other.
+
+Each does what the NumPy path does to each cell or bracket (they are independent of one another), so the
+results are equal. For arms of 3 links without offsets (the fused FK); None without Numba.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import NUMBA, kernel
+from . import distance as D
+from . import ik as K
+
+__all__ = ["refine", "roots", "context", "COMPILED_FREESET"]
+
+TAU = 2.0 * math.pi
+#: The IK's TOO_FAR bit: a status at or above it is invalid (:mod:`redkin._backend.ik`).
+TOO_FAR = K.TOO_FAR
+#: m: a term's bound decides a cell only where it clears 0 by more than this (far above the rounding of g).
+TINY = 1e-12
+
+
+def g_one(P, H1, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, selfc, W, ent):
+    """g and q2 at target ``i``, branch ``k`` (0-3), eps ``e``: ``(g, q2)``; its terms into ``ent`` (7,).
+
+    g = min over the packed obstacles (``kind`` empty: inf) of the capsules' clearance minus ``margin``
+    (``ent[0]``), and, with ``selfc``, the six self-clearances against ``floor`` (``ent[1:]``, inf without);
+    -1 where the IK of the branch fails (q2 = 0 and ``ent`` NaN then).
+    ``W``: scratch (:func:`_scratch`): the chain points, q, the (1, 4, n) obstacle and (1, 6) self outputs.
+    """
+    pts, q, obs, own, a, d, h = W
+    l1, l4, lo1, hi1 = geo[0], geo[3], geo[4], geo[5]
+    dd = K.lateral(geo, 12)
+    ar = K.radial(geo, 12)
+    _, l2, l3, _, s_tol, k1, k2, lim = K.kernel_consts(geo)
+    r, v1p, v1m, ew, lce, yp = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], e, H1[i], l1, l4, lo1, hi1, dd)
+    b = k // 2
+    a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = K.base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
+                                                         1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, dd, ar)
+    if k % 2 == 0:
+        q[0], q[1], q[2], q[3], st = a1, a2, a3, a4, sa
+    else:
+        q[0], q[1], q[2], q[3], st = b1, b2, b3, b4, sb
+    if st >= TOO_FAR:
+        for j in range(7):
+            ent[j] = math.nan
+        return -1.0, 0.0
+    D._points(q, lgeom, pts[0])
+    nan = False
+    n = kind.shape[0]
+    g = math.inf
+    if n:
+        si = i if shift.shape[0] > 1 else 0
+        D._pairs(pts, 0, 0, radii, kind, par, shift[si:si + 1], obs, a, d, h)
+        for s in range(4):
+            for j in range(n):
+                v = obs[0, s, j]
+                if v != v:
+                    nan = True
+                elif v < g:
+                    g = v
+        g = g - margin
+    ent[0] = g
+    if selfc:
+        D._self_pairs(pts, 0, 0, radii, floor, D_PAIRS, own)
+        for j in range(6):
+            v = own[0, j]
+            ent[1 + j] = v
+            if v != v:
+                nan = True
+            elif v < g:
+                g = v
+    else:
+        for j in range(6):
+            ent[1 + j] = math.inf
+    if nan:
+        g = math.nan
+    return g, q[1]
+
+
+def _scratch(n):
+    return (np.empty((1, 5, 3)), np.empty(4), np.empty((1, 4, max(n, 1))), np.empty((1, 6)), np.empty(3),
+            np.empty(3), np.empty(3))
+
+
+def _mod_pi(x):
+    """``np.mod(x + pi, 2 pi) - pi`` (Python's and NumPy's float remainder: the divisor's sign)."""
+    return (x + math.pi) % TAU - math.pi
+
+
+def _bound(ea, eb, dB, dC, free):
+    """Whether every term stays >= TINY on the cell (``free``), or one stays < -TINY (not ``free``).
+
+    The terms' Lipschitz bounds on a cell where B moves by at most ``dB`` and C by at most ``dC`` (m), with O, A
+    and D fixed: the obstacles and B-C / column, B-C / floor max(dB, dC); C-D / column and C-D / floor dC;
+    C-D / A-B dB + dC; A-B / floor dB (a segment's points move by at most its ends' largest move).
+    """
+    m = max(dB, dC)
+    for j in range(7):
+        L = m if (j == 0 or j == 1 or j == 5) else (dC if (j == 2 or j == 6) else (dB + dC if j == 3 else dB))
+        if free:
+            if not (max(ea[j], eb[j]) - L > TINY):
+                return False
+        elif min(ea[j], eb[j]) + L < -TINY:
+            return True
+    return free
+
+
+def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor, margin, selfc,
+                  row, lo, hi, iv, lip, l2, l4, resolution, out, count):
+    """The cells of :func:`redkin.obstacles.freeset.free_sets` from its initial cells (row, lo, hi, iv) (C,):
+    g at their ends, then each halved depth first where the NumPy path halves it, into ``out`` (6, cap) rows
+    row, lo, hi, g(lo), g(hi), iv (as floats); returns how many, or -1 if ``cap`` is too small.
+    ``count[0]`` += the g evaluations.
+
+    A cell the NumPy path would halve is kept whole where the terms' own bounds (:func:`_bound`) show g >= 0
+    or g < 0 on all of it: halving it would give a run of cells of that sign, which the free set merges into
+    this cell (the same set, fewer evaluations).
+    """
+    W = _scratch(kind.shape[0])
+    cap = out.shape[1]
+    S = np.empty((256, 20))
+    ent = np.empty(7)
+    n = 0
+    gb_prev = qb_prev = 0.0
+    for c in range(row.shape[0]):
+        r = row[c]
+        i, k = rt[r], rb[r]
+        S[0, 0], S[0, 1] = lo[c], hi[c]
+        if c > 0 and iv[c] == iv[c - 1] and lo[c] == hi[c - 1]:
+            S[0, 2], S[0, 4] = gb_prev, qb_prev
+            for j in range(7):
+                S[0, 6 + j] = S[255, 13 + j]
+        else:
+            S[0, 2], S[0, 4] = g_one(P, H1, h2, geo, i, k, lo[c], lgeom, radii, kind, par, shift, floor, margin,
+                                     selfc, W, ent)
+            count[0] += 1
+            for j in range(7):
+                S[0, 6 + j] = ent[j]
+        S[0, 3], S[0, 5] = g_one(P, H1, h2, geo, i, k, hi[c], lgeom, radii, kind, par, shift, floor, margin,
+                                 selfc, W, ent)
+        count[0] += 1
+        for j in range(7):
+            S[0, 13 + j] = ent[j]
+            S[255, 13 + j] = ent[j]
+        gb_prev, qb_prev = S[0, 3], S[0, 5]
+        top = 0
+        while top >= 0:
+            a, b, ga, gb, qa, qb = S[top, 0], S[top, 1], S[top, 2], S[top, 3], S[top, 4], S[top, 5]
+            t = top
+            top -= 1
+            w = b - a
+            dB = l2 * abs(_mod_pi(qb - qa))
+            dC = l4 * w
+            M = lip * max(dB, dC)
+            free = ga >= 0 and gb >= 0 and (max(ga, gb) - M >= 0)
+            coll = ga < 0 and gb < 0 and (min(ga, gb) + M < 0)
+            if not free and not coll and w > resolution and top + 3 < 255 \
+                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, True) \
+                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, False):
+                m = 0.5 * (a + b)
+                gm, qm = g_one(P, H1, h2, geo, i, k, m, lgeom, radii, kind, par, shift, floor, margin, selfc, W,
+                               ent)
+                count[0] += 1
+                # the left half [a, m] above the right half [m, b] (in the cell's slot t): popped first, so that
+                # the cells come out in order
+                S[t + 1, 0], S[t + 1, 1], S[t + 1, 2], S[t + 1, 3], S[t + 1, 4], S[t + 1, 5] = a, m, ga, gm, qa, qm
+                for j in range(7):
+                    S[t + 1, 6 + j] = S[t, 6 + j]
+                    S[t + 1, 13 + j] = ent[j]
+                S[t, 0], S[t, 2], S[t, 4] = m, gm, qm             # [m, b]: its hi terms stay in the slot
+                for j in range(7):
+                    S[t, 6 + j] = ent[j]
+                top = t + 1
+                continue
+            if n >= cap:
+                return -1
+            out[0, n], out[1, n], out[2, n], out[3, n], out[4, n], out[5, n] = r, a, b, ga, gb, iv[c]
+            n += 1
+    return n
+
+
+def roots_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor, margin, selfc,
+                 row, A, B, FA, FB, tol, C, count):
+    """The Illinois roots (into C) of g on the brackets [A, B] (g(A), g(B) of opposite signs), each iterated as
+    :func:`redkin.obstacles.freeset._illinois` iterates it (at most 200 steps, to ``tol`` rad)."""
+    W = _scratch(kind.shape[0])
+    ent = np.empty(7)
+    for j in range(row.shape[0]):
+        a, b, fa, fb = A[j], B[j], FA[j], FB[j]
+        c = 0.5 * (a + b)
+        side = 0
+        r = row[j]
+        for _ in range(200):
+            cc = b - fb * (b - a) / (fb - fa)
+            if not (math.isfinite(cc) and cc > min(a, b) and cc < max(a, b)):
+                cc = 0.5 * (a + b)
+            fc, _q = g_one(P, H1, h2, geo, rt[r], rb[r], cc, lgeom, radii, kind, par, shift, floor, margin, selfc, W,
+                           ent)
+            count[0] += 1
+            c = cc
+            if fc * fb > 0:
+                if side == 1:
+                    fa = fa * 0.5
+                side = 1
+            else:
+                a, fa = b, fb
+                side = 0
+            b, fb = cc, fc
+            if abs(b - a) <= tol or fc == 0:
+                break
+        C[j] = c
+
+
+D_PAIRS = np.array(D.SELF_PAIRS, dtype=np.int64).reshape(-1, 2)
+_refine = _roots = None
+if NUMBA is not None:
+    _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
+    _mod_pi = NUMBA.njit(inline="always", **_jit)(_mod_pi)
+    _scratch, g_one, _bound = (NUMBA.njit(**_jit)(f) for f in (_scratch, g_one, _bound))
+    _ctx = "d2 d1 d d1 q1 q1 d1 d1 q1 d2 d3 d1 d ?"
+    _refine = kernel(f"{_ctx} q1 d1 d1 q1 d d d d d2w q1w", **_jit)(refine_kernel)
+    _roots = kernel(f"{_ctx} q1 d1 d1 d1 d1 d d1w q1w", **_jit)(roots_kernel)
+
+#: Whether the compiled path runs (Numba present and not switched off).
+COMPILED_FREESET = _refine is not None
+
+
+def refine(ctx, row, lo, hi, iv, lip, l2, l4, resolution):
+    """The refined cells ``(row, lo, hi, glo, ghi, iv, evaluations)`` of the initial cells, in (interval, lo)
+    order; ``ctx`` the tuple of :func:`context`."""
+    c = np.ascontiguousarray
+    args = (c(row, dtype=np.int64), c(lo, dtype=float), c(hi, dtype=float), c(iv, dtype=np.int64))
+    cap = 2 * row.size + 4096
+    while True:
+        out, count = np.empty((6, cap)), np.zeros(1, dtype=np.int64)
+        n = _refine(*ctx, *args, float(lip), float(l2), float(l4), float(resolution), out, count)
+        if n >= 0:
+            break
+        cap *= 4
+    o = out[:, :n]
+    return o[0].astype(np.int64), o[1].copy(), o[2].copy(), o[3].copy(), o[4].copy(), o[5].astype(np.int64), \
+        int(count[0])
+def roots(ctx, rows, a, b, fa, fb, tol):
+    """The Illinois roots (M,) of the brackets and the evaluations they took."""
+    c = np.ascontiguousarray
+    C, count = np.empty(a.size), np.zeros(1, dtype=np.int64)
+    _roots(*ctx, c(rows, dtype=np.int64), c(a, dtype=float), c(b, dtype=float), c(fa, dtype=float),
+           c(fb, dtype=float), float(tol), C, count)
+    return C, int(count[0])
+
+
+def context(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor, margin, selfc):
+    """The arguments every kernel here takes first, in their one layout: targets P (N, 3) in the base frame,
+    q1 hints H1 (N,), the q2 hint, the packed geometry, each row's target and branch, the fused FK's
+    (l1, l2, l3, l4), the radii, the packed scene (:func:`redkin.obstacles.clearance.pack`), the packed
+    floor, the margin (m) and whether the self-clearance counts."""
+    c = np.ascontiguousarray
+    return (c(P, dtype=float), c(H1, dtype=float), float(h2), c(geo, dtype=float), c(rt, dtype=np.int64),
+            c(rb, dtype=np.int64), c(lgeom, dtype=float), c(radii, dtype=float), c(kind, dtype=np.int64),
+            c(par, dtype=float), c(shift, dtype=float), c(floor, dtype=float), float(margin), bool(selfc))
