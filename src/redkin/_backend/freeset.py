@@ -37,8 +37,18 @@ TOO_FAR = K.TOO_FAR
 TINY = 1e-12
 
 
-def g_one(P, H1, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, selfc, W, ent):
+def row_terms(P, H1, geo, i, k):
+    """The IK terms of target ``i``, branch ``k`` that do not depend on eps: (z, rho, q1 of the branch's base)
+    (:func:`redkin._backend.ik.shared_terms`)."""
+    r, v1p, v1m, _, _, _ = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], 0.0, H1[i], geo[0], geo[3], geo[4], geo[5],
+                                          K.lateral(geo, 12))
+    return P[i, 2], r, v1p if k // 2 == 0 else v1m
+
+
+def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, selfc, W, ent):
     """g and q2 at target ``i``, branch ``k`` (0-3), eps ``e``: ``(g, q2)``; its terms into ``ent`` (7,).
+
+    ``T`` the target's :func:`row_terms` (the batch kernel's floats: it computes them with eps's, apart).
 
     g = min over the packed obstacles (``kind`` empty: inf) of the capsules' clearance minus ``margin``
     (``ent[0]``), and, with ``selfc``, the six self-clearances against ``floor`` (``ent[1:]``, inf without);
@@ -46,14 +56,11 @@ def g_one(P, H1, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin
     ``W``: scratch (:func:`_scratch`): the chain points, q, the (1, 4, n) obstacle and (1, 6) self outputs.
     """
     pts, q, obs, own, a, d, h = W
-    l1, l4, lo1, hi1 = geo[0], geo[3], geo[4], geo[5]
-    dd = K.lateral(geo, 12)
-    ar = K.radial(geo, 12)
-    _, l2, l3, _, s_tol, k1, k2, lim = K.kernel_consts(geo)
-    r, v1p, v1m, ew, lce, yp = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], e, H1[i], l1, l4, lo1, hi1, dd)
-    b = k // 2
-    a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = K.base_pair(r, v1p if b == 0 else v1m, ew, lce, yp, h2,
-                                                         1.0 - 2.0 * b, l2, l3, s_tol, k1, k2, lim, dd, ar)
+    z, r, v1 = T
+    l1, l2, l3, l4, s_tol, k1, k2, lim = K.kernel_consts(geo)
+    ew, lce, yp = K.eps_terms(z, e, l1, l4)
+    a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = K.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * (k // 2), l2, l3,
+                                                         s_tol, k1, k2, lim, K.lateral(geo, 12), K.radial(geo, 12))
     if k % 2 == 0:
         q[0], q[1], q[2], q[3], st = a1, a2, a3, a4, sa
     else:
@@ -124,11 +131,12 @@ def _bound(ea, eb, dB, dC, free):
 
 
 def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor, margin, selfc,
-                  row, lo, hi, iv, lip, l2, l4, resolution, out, count):
+                  row, lo, hi, iv, lip, l2, l4, resolution, start, out, count, stop):
     """The cells of :func:`redkin.obstacles.freeset.free_sets` from its initial cells (row, lo, hi, iv) (C,):
     g at their ends, then each halved depth first where the NumPy path halves it, into ``out`` (6, cap) rows
     row, lo, hi, g(lo), g(hi), iv (as floats); returns how many, or -1 if ``cap`` is too small.
-    ``count[0]`` += the g evaluations.
+    ``count[0]`` += the g evaluations. From initial cell ``start`` on; where ``out`` is full, ``stop[0]`` = the
+    cell to go on from and the cells before it are returned, else ``stop[0]`` = C.
 
     A cell the NumPy path would halve is kept whole where the terms' own bounds (:func:`_bound`) show g >= 0
     or g < 0 on all of it: halving it would give a run of cells of that sign, which the free set merges into
@@ -140,21 +148,24 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
     ent = np.empty(7)
     n = 0
     gb_prev = qb_prev = 0.0
-    for c in range(row.shape[0]):
+    stop[0] = row.shape[0]
+    for c in range(start, row.shape[0]):
+        n_cell = n
         r = row[c]
         i, k = rt[r], rb[r]
+        T = row_terms(P, H1, geo, i, k)
         S[0, 0], S[0, 1] = lo[c], hi[c]
-        if c > 0 and iv[c] == iv[c - 1] and lo[c] == hi[c - 1]:
+        if c > start and iv[c] == iv[c - 1] and lo[c] == hi[c - 1]:
             S[0, 2], S[0, 4] = gb_prev, qb_prev
             for j in range(7):
                 S[0, 6 + j] = S[255, 13 + j]
         else:
-            S[0, 2], S[0, 4] = g_one(P, H1, h2, geo, i, k, lo[c], lgeom, radii, kind, par, shift, floor, margin,
+            S[0, 2], S[0, 4] = g_one(T, h2, geo, i, k, lo[c], lgeom, radii, kind, par, shift, floor, margin,
                                      selfc, W, ent)
             count[0] += 1
             for j in range(7):
                 S[0, 6 + j] = ent[j]
-        S[0, 3], S[0, 5] = g_one(P, H1, h2, geo, i, k, hi[c], lgeom, radii, kind, par, shift, floor, margin,
+        S[0, 3], S[0, 5] = g_one(T, h2, geo, i, k, hi[c], lgeom, radii, kind, par, shift, floor, margin,
                                  selfc, W, ent)
         count[0] += 1
         for j in range(7):
@@ -176,7 +187,7 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
                     and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, True) \
                     and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, False):
                 m = 0.5 * (a + b)
-                gm, qm = g_one(P, H1, h2, geo, i, k, m, lgeom, radii, kind, par, shift, floor, margin, selfc, W,
+                gm, qm = g_one(T, h2, geo, i, k, m, lgeom, radii, kind, par, shift, floor, margin, selfc, W,
                                ent)
                 count[0] += 1
                 # the left half [a, m] above the right half [m, b] (in the cell's slot t): popped first, so that
@@ -191,7 +202,8 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
                 top = t + 1
                 continue
             if n >= cap:
-                return -1
+                stop[0] = c
+                return n_cell
             out[0, n], out[1, n], out[2, n], out[3, n], out[4, n], out[5, n] = r, a, b, ga, gb, iv[c]
             n += 1
     return n
@@ -208,11 +220,12 @@ def roots_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor, 
         c = 0.5 * (a + b)
         side = 0
         r = row[j]
+        T = row_terms(P, H1, geo, rt[r], rb[r])
         for _ in range(200):
             cc = b - fb * (b - a) / (fb - fa)
             if not (math.isfinite(cc) and cc > min(a, b) and cc < max(a, b)):
                 cc = 0.5 * (a + b)
-            fc, _q = g_one(P, H1, h2, geo, rt[r], rb[r], cc, lgeom, radii, kind, par, shift, floor, margin, selfc, W,
+            fc, _q = g_one(T, h2, geo, rt[r], rb[r], cc, lgeom, radii, kind, par, shift, floor, margin, selfc, W,
                            ent)
             count[0] += 1
             c = cc
@@ -234,9 +247,9 @@ _refine = _roots = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     _mod_pi = NUMBA.njit(inline="always", **_jit)(_mod_pi)
-    _scratch, g_one, _bound = (NUMBA.njit(**_jit)(f) for f in (_scratch, g_one, _bound))
+    _scratch, row_terms, g_one, _bound = (NUMBA.njit(**_jit)(f) for f in (_scratch, row_terms, g_one, _bound))
     _ctx = "d2 d1 d d1 q1 q1 d1 d1 q1 d2 d3 d1 d ?"
-    _refine = kernel(f"{_ctx} q1 d1 d1 q1 d d d d d2w q1w", **_jit)(refine_kernel)
+    _refine = kernel(f"{_ctx} q1 d1 d1 q1 d d d d q d2w q1w q1w", **_jit)(refine_kernel)
     _roots = kernel(f"{_ctx} q1 d1 d1 d1 d1 d d1w q1w", **_jit)(roots_kernel)
 
 #: Whether the compiled path runs (Numba present and not switched off).
@@ -248,16 +261,18 @@ def refine(ctx, row, lo, hi, iv, lip, l2, l4, resolution):
     order; ``ctx`` the tuple of :func:`context`."""
     c = np.ascontiguousarray
     args = (c(row, dtype=np.int64), c(lo, dtype=float), c(hi, dtype=float), c(iv, dtype=np.int64))
-    cap = 2 * row.size + 4096
-    while True:
-        out, count = np.empty((6, cap)), np.zeros(1, dtype=np.int64)
-        n = _refine(*ctx, *args, float(lip), float(l2), float(l4), float(resolution), out, count)
-        if n >= 0:
-            break
-        cap *= 4
-    o = out[:, :n]
+    cap, start, parts = 2 * row.size + 4096, 0, []
+    count, stop = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
+    while start < row.size:                             # a full buffer: go on from the cell it stopped at
+        out = np.empty((6, cap))
+        n = _refine(*ctx, *args, float(lip), float(l2), float(l4), float(resolution), start, out, count, stop)
+        parts.append(out[:, :n])
+        start, cap = int(stop[0]), 2 * cap
+    o = np.concatenate(parts, axis=1) if len(parts) != 1 else parts[0]
     return o[0].astype(np.int64), o[1].copy(), o[2].copy(), o[3].copy(), o[4].copy(), o[5].astype(np.int64), \
         int(count[0])
+
+
 def roots(ctx, rows, a, b, fa, fb, tol):
     """The Illinois roots (M,) of the brackets and the evaluations they took."""
     c = np.ascontiguousarray

@@ -130,35 +130,47 @@ class _Evaluator:
 
 
 def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
-    """Nodes of every feasible interval: the grid plus the candidate points inside; cells between them."""
-    row_l, lo_l, hi_l, iv_l, ivs = [], [], [], [], []
-    for r, (i, k) in enumerate(zip(rows_target.tolist(), rows_branch.tolist())):
-        c = cands[i, k // 2]
-        c = c[np.isfinite(c)]
-        for lo, hi in rrs[i].sets[k]:
-            iv = len(ivs)
-            ivs.append((r, lo, hi))
-            if hi - lo <= 4 * EDGE:                   # a sliver (tangency within the IK tolerance): one cell
-                row_l.append(np.array([r]))
-                lo_l.append(np.array([0.5 * (lo + hi)]))
-                hi_l.append(np.array([0.5 * (lo + hi)]))
-                iv_l.append(np.array([iv]))
-                continue
-            a, b = lo + EDGE, hi - EDGE
-            n = max(1, math.ceil((b - a) / GRID_STEP))
-            nodes = np.linspace(a, b, n + 1)
-            inside = (c[:, None] + TAU * np.arange(-1, 3)[None, :]).ravel()
-            inside = inside[(inside > a) & (inside < b)]
-            nodes = np.unique(np.concatenate([nodes, inside]))
-            m = nodes.size - 1
-            row_l.append(np.full(m, r))
-            lo_l.append(nodes[:-1])
-            hi_l.append(nodes[1:])
-            iv_l.append(np.full(m, iv))
-    if not row_l:
+    """Nodes of every feasible interval: the grid plus the candidate points inside; cells between them.
+
+    Returns ``(row, lo, hi, iv, ivs)``: the cells (C,) in order of interval and angle, ``ivs`` the intervals
+    ``(row, lo, hi)``. The grid of an interval ``[lo, hi]`` is ``np.linspace(lo + EDGE, hi - EDGE, n + 1)`` (its
+    floats: ``j * step + start``, the end exactly), ``n`` cells of at most :data:`GRID_STEP`; a sliver
+    (``hi - lo <= 4 EDGE``: a tangency within the IK tolerance) is one cell of zero width at its midpoint.
+    """
+    ivs = [(r, lo, hi) for r, (i, k) in enumerate(zip(rows_target.tolist(), rows_branch.tolist()))
+           for lo, hi in rrs[i].sets[k]]
+    if not ivs:
         e = np.empty(0)
         return e.astype(int), e, e, e.astype(int), ivs
-    return (np.concatenate(row_l), np.concatenate(lo_l), np.concatenate(hi_l), np.concatenate(iv_l), ivs)
+    R, LO, HI = (np.array(v) for v in zip(*ivs))
+    R = R.astype(int)
+    sliver = HI - LO <= 4 * EDGE
+    A, B = LO + EDGE, HI - EDGE
+    n = np.where(sliver, 0, np.maximum(1, np.ceil((B - A) / GRID_STEP))).astype(int)
+    grid_iv = np.repeat(np.arange(R.size), n + 1)
+    j = np.arange(grid_iv.size) - np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)
+    step = (B - A) / np.maximum(n, 1)
+    grid = j * step[grid_iv] + A[grid_iv]
+    ends = j == n[grid_iv]
+    grid[ends] = B[grid_iv[ends]]
+    c = cands[rows_target[R], rows_branch[R] // 2]                     # (I, K) the candidates of each interval's row
+    inside = (c[:, :, None] + TAU * np.arange(-1, 3)[None, None, :]).reshape(R.size, -1)
+    keep = (inside > A[:, None]) & (inside < B[:, None]) & ~sliver[:, None]
+    node_iv = np.concatenate([grid_iv[~sliver[grid_iv]], np.nonzero(keep)[0]])
+    node = np.concatenate([grid[~sliver[grid_iv]], inside[keep]])
+    order = np.lexsort((node, node_iv))
+    node_iv, node = node_iv[order], node[order]
+    new = np.ones(node.size, dtype=bool)                               # np.unique per interval
+    new[1:] = (node_iv[1:] != node_iv[:-1]) | (node[1:] != node[:-1])
+    node_iv, node = node_iv[new], node[new]
+    pair = np.flatnonzero(node_iv[1:] == node_iv[:-1])
+    mid = 0.5 * (LO[sliver] + HI[sliver])
+    iv = np.concatenate([node_iv[pair], np.flatnonzero(sliver)])
+    lo = np.concatenate([node[pair], mid])
+    hi = np.concatenate([node[pair + 1], mid])
+    order = np.lexsort((lo, iv))
+    iv, lo, hi = iv[order], lo[order], hi[order]
+    return R[iv], lo, hi, iv, ivs
 
 
 def _illinois(f, rows, a, b, fa, fb):
