@@ -4,7 +4,8 @@ Run: ``.venv/bin/python benchmarks/bench_obstacles.py [--scenes 200] [--sweep 20
 [--parts 1,2,3,4,5]``.
 
 1. **Free set of one target** (all four branches) with 5 and 50 spheres: target
-   <= 1 ms with 5; baseline in the same run: dense sampling at 10^4 eps per
+   <= 1 ms with 5; in the same run the obstacles alone (``self_collision=False``: the floor of the
+   self-collision cost) and the baseline: dense sampling at 10^4 eps per
    branch (batched IK + clearance), which resolves only 6e-4 rad.
 2. **Clearance of 10^6 configurations** against 10 obstacles (spheres, capsules,
    boxes, a plane): rate; baseline: coal (FCL) distance calls, one per link-obstacle pair.
@@ -70,13 +71,15 @@ def bench_free_sets(arm, repeat):
     for n in (5, 50):
         scene = spheres(rng, n)
         t = best_time(lambda: free_range(arm, p, scene, MARGIN), repeat=repeat, number=5)
+        t0 = best_time(lambda: free_range(arm, p, scene, MARGIN, self_collision=False), repeat=repeat, number=5)
         tb = best_time(lambda: dense(arm, p, scene, 10000), repeat=max(1, repeat // 2))
         _, evals = free_sets(arm, p[None], scene, MARGIN)
-        rows.append([f"{n} spheres", f"{1e3 * t:.2f}", f"{evals}", f"{1e3 * tb:.2f}", f"{tb / t:.1f}",
-                     "<= 1 ms" if n == 5 else "report", "met" if (n != 5 or t <= 1e-3) else "NOT met"])
+        rows.append([f"{n} spheres", f"{1e3 * t:.2f}", f"{1e3 * t0:.2f}", f"{evals}", f"{1e3 * tb:.2f}",
+                     f"{tb / t:.1f}", "<= 1 ms" if n == 5 else "report",
+                     "met" if (n != 5 or t <= 1e-3) else "NOT met"])
     print_table("1. Collision-free eps set of one target, 4 branches (margin 2 cm)",
-                ["scene", "exact (ms)", "clearance evals", "dense 1e4/branch (ms)", "dense/exact", "target",
-                 "status"], rows)
+                ["scene", "exact (ms)", "obstacles only (ms)", "clearance evals", "dense 1e4/branch (ms)",
+                 "dense/exact", "target", "status"], rows)
 
 
 def mixed_scene(rng, n=10):

@@ -117,15 +117,18 @@ def _bound(ea, eb, dB, dC, free):
 
     The terms' Lipschitz bounds on a cell where B moves by at most ``dB`` and C by at most ``dC`` (m), with O, A
     and D fixed: the obstacles and B-C / column, B-C / floor max(dB, dC); C-D / column and C-D / floor dC;
-    C-D / A-B dB + dC; A-B / floor dB (a segment's points move by at most its ends' largest move).
+    C-D / A-B dB + dC; A-B / floor dB (a segment's points move by at most its ends' largest move). From both
+    ends at once: at eps in the cell the moves from lo and to hi add up to at most S (dB + dC, dC, dB + dC, dB:
+    q2 is monotone on a cell), so a term stays within (e(lo) + e(hi) -+ S) / 2.
     """
     m = max(dB, dC)
     for j in range(7):
         L = m if (j == 0 or j == 1 or j == 5) else (dC if (j == 2 or j == 6) else (dB + dC if j == 3 else dB))
+        S = dB + dC if (j == 0 or j == 1 or j == 5) else L
         if free:
-            if not (max(ea[j], eb[j]) - L > TINY):
+            if not (max(ea[j], eb[j]) - L > TINY or ea[j] + eb[j] - S > 2.0 * TINY):
                 return False
-        elif min(ea[j], eb[j]) + L < -TINY:
+        elif min(ea[j], eb[j]) + L < -TINY or ea[j] + eb[j] + S < -2.0 * TINY:
             return True
     return free
 
