@@ -35,6 +35,8 @@ TAU = 2.0 * math.pi
 TOO_FAR = K.TOO_FAR
 #: m: a term's bound decides a cell only where it clears 0 by more than this (far above the rounding of g).
 TINY = 1e-12
+#: Initial cells tried as one block by :func:`refine_kernel` (4 x 4 deg).
+BLOCK = 4
 
 
 def row_terms(P, H1, geo, i, k):
@@ -133,48 +135,84 @@ def _bound(ea, eb, dB, dC, free):
     return free
 
 
+def _put(S, t, a, b, ga, gb, qa, qb, ea, eb):
+    """Stack slot t = the cell [a, b] with g, q2 and the terms (7,) at its ends."""
+    S[t, 0], S[t, 1], S[t, 2], S[t, 3], S[t, 4], S[t, 5] = a, b, ga, gb, qa, qb
+    for j in range(7):
+        S[t, 6 + j] = ea[j]
+        S[t, 13 + j] = eb[j]
+
+
 def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor, margin, selfc,
-                  row, lo, hi, iv, lip, l2, l4, resolution, start, out, count, stop):
+                  row, lo, hi, iv, at, lip, l2, l4, resolution, start, out, count, stop):
     """The cells of :func:`redkin.obstacles.freeset.free_sets` from its initial cells (row, lo, hi, iv) (C,):
     g at their ends, then each halved depth first where the NumPy path halves it, into ``out`` (6, cap) rows
-    row, lo, hi, g(lo), g(hi), iv (as floats); returns how many, or -1 if ``cap`` is too small.
-    ``count[0]`` += the g evaluations. From initial cell ``start`` on; where ``out`` is full, ``stop[0]`` = the
-    cell to go on from and the cells before it are returned, else ``stop[0]`` = C.
+    row, lo, hi, g(lo), g(hi), iv (as floats); returns how many. ``count[0]`` += the g evaluations. From
+    initial cell ``start`` on; where ``out`` is full, ``stop[0]`` = the cell to go on from and the cells before
+    it are returned, else ``stop[0]`` = C.
 
     A cell the NumPy path would halve is kept whole where the terms' own bounds (:func:`_bound`) show g >= 0
     or g < 0 on all of it: halving it would give a run of cells of that sign, which the free set merges into
-    this cell (the same set, fewer evaluations).
+    this cell (the same set, fewer evaluations). Likewise up to :data:`BLOCK` initial cells in a row, where no
+    candidate point (``at``: q2 may turn there) lies inside them: g at the block's ends first, and only if
+    the bounds do not decide the block, at the nodes inside.
     """
     W = _scratch(kind.shape[0])
     cap = out.shape[1]
     S = np.empty((256, 20))
     ent = np.empty(7)
+    lo_e, hi_e, blk_e = np.empty(7), np.empty(7), np.empty(7)
     n = 0
-    gb_prev = qb_prev = 0.0
+    g_hi = q_hi = g_blk = q_blk = 0.0
+    blk = -1                                            # the cell whose hi values blk_e holds (a tried block's end)
     stop[0] = row.shape[0]
-    for c in range(start, row.shape[0]):
+    c = start
+    while c < row.shape[0]:
         n_cell = n
         r = row[c]
         i, k = rt[r], rb[r]
         T = row_terms(P, H1, geo, i, k)
-        S[0, 0], S[0, 1] = lo[c], hi[c]
         if c > start and iv[c] == iv[c - 1] and lo[c] == hi[c - 1]:
-            S[0, 2], S[0, 4] = gb_prev, qb_prev
+            g_lo, q_lo = g_hi, q_hi
             for j in range(7):
-                S[0, 6 + j] = S[255, 13 + j]
+                lo_e[j] = hi_e[j]
         else:
-            S[0, 2], S[0, 4] = g_one(T, h2, geo, i, k, lo[c], lgeom, radii, kind, par, shift, floor, margin,
-                                     selfc, W, ent)
+            g_lo, q_lo = g_one(T, h2, geo, i, k, lo[c], lgeom, radii, kind, par, shift, floor, margin, selfc, W,
+                               lo_e)
             count[0] += 1
+        e = c
+        if blk < c:
+            while e + 1 < row.shape[0] and e + 1 - c < BLOCK and iv[e + 1] == iv[c] and lo[e + 1] == hi[e] \
+                    and not at[e + 1]:
+                e += 1
+        if e > c:                                       # a block: its ends decide it, or its cells are computed
+            g_blk, q_blk = g_one(T, h2, geo, i, k, hi[e], lgeom, radii, kind, par, shift, floor, margin, selfc,
+                                 W, blk_e)
+            count[0] += 1
+            blk = e
+            dB = l2 * abs(_mod_pi(q_blk - q_lo))
+            dC = l4 * (hi[e] - lo[c])
+            if _bound(lo_e, blk_e, dB, dC, True) or _bound(lo_e, blk_e, dB, dC, False):
+                if n >= cap:
+                    stop[0] = c
+                    return n_cell
+                out[0, n], out[1, n], out[2, n], out[3, n], out[4, n], out[5, n] = r, lo[c], hi[e], g_lo, g_blk, \
+                    iv[c]
+                n += 1
+                g_hi, q_hi = g_blk, q_blk
+                for j in range(7):
+                    hi_e[j] = blk_e[j]
+                c = e + 1
+                continue
+        if c == blk:
+            g_hi, q_hi = g_blk, q_blk
             for j in range(7):
-                S[0, 6 + j] = ent[j]
-        S[0, 3], S[0, 5] = g_one(T, h2, geo, i, k, hi[c], lgeom, radii, kind, par, shift, floor, margin,
-                                 selfc, W, ent)
-        count[0] += 1
-        for j in range(7):
-            S[0, 13 + j] = ent[j]
-            S[255, 13 + j] = ent[j]
-        gb_prev, qb_prev = S[0, 3], S[0, 5]
+                hi_e[j] = blk_e[j]
+        else:
+            g_hi, q_hi = g_one(T, h2, geo, i, k, hi[c], lgeom, radii, kind, par, shift, floor, margin, selfc, W,
+                               hi_e)
+            count[0] += 1
+        _put(S, 0, lo[c], hi[c], g_lo, g_hi, q_lo, q_hi, lo_e, hi_e)
         top = 0
         while top >= 0:
             a, b, ga, gb, qa, qb = S[top, 0], S[top, 1], S[top, 2], S[top, 3], S[top, 4], S[top, 5]
@@ -186,12 +224,11 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
             M = lip * max(dB, dC)
             free = ga >= 0 and gb >= 0 and (max(ga, gb) - M >= 0)
             coll = ga < 0 and gb < 0 and (min(ga, gb) + M < 0)
-            if not free and not coll and w > resolution and top + 3 < 255 \
+            if not free and not coll and w > resolution and top + 3 < S.shape[0] \
                     and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, True) \
                     and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, False):
                 m = 0.5 * (a + b)
-                gm, qm = g_one(T, h2, geo, i, k, m, lgeom, radii, kind, par, shift, floor, margin, selfc, W,
-                               ent)
+                gm, qm = g_one(T, h2, geo, i, k, m, lgeom, radii, kind, par, shift, floor, margin, selfc, W, ent)
                 count[0] += 1
                 # the left half [a, m] above the right half [m, b] (in the cell's slot t): popped first, so that
                 # the cells come out in order
@@ -209,6 +246,7 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
                 return n_cell
             out[0, n], out[1, n], out[2, n], out[3, n], out[4, n], out[5, n] = r, a, b, ga, gb, iv[c]
             n += 1
+        c += 1
     return n
 
 
@@ -250,20 +288,22 @@ _refine = _roots = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     _mod_pi = NUMBA.njit(inline="always", **_jit)(_mod_pi)
-    _scratch, row_terms, g_one, _bound = (NUMBA.njit(**_jit)(f) for f in (_scratch, row_terms, g_one, _bound))
+    _scratch, row_terms, g_one, _bound, _put = (NUMBA.njit(**_jit)(f) for f in (_scratch, row_terms, g_one, _bound,
+                                                                                  _put))
     _ctx = "d2 d1 d d1 q1 q1 d1 d1 q1 d2 d3 d1 d ?"
-    _refine = kernel(f"{_ctx} q1 d1 d1 q1 d d d d q d2w q1w q1w", **_jit)(refine_kernel)
+    _refine = kernel(f"{_ctx} q1 d1 d1 q1 ?1 d d d d q d2w q1w q1w", **_jit)(refine_kernel)
     _roots = kernel(f"{_ctx} q1 d1 d1 d1 d1 d d1w q1w", **_jit)(roots_kernel)
 
 #: Whether the compiled path runs (Numba present and not switched off).
 COMPILED_FREESET = _refine is not None
 
 
-def refine(ctx, row, lo, hi, iv, lip, l2, l4, resolution):
+def refine(ctx, row, lo, hi, iv, at, lip, l2, l4, resolution):
     """The refined cells ``(row, lo, hi, glo, ghi, iv, evaluations)`` of the initial cells, in (interval, lo)
     order; ``ctx`` the tuple of :func:`context`."""
     c = np.ascontiguousarray
-    args = (c(row, dtype=np.int64), c(lo, dtype=float), c(hi, dtype=float), c(iv, dtype=np.int64))
+    args = (c(row, dtype=np.int64), c(lo, dtype=float), c(hi, dtype=float), c(iv, dtype=np.int64),
+            c(at, dtype=np.bool_))
     cap, start, parts = 2 * row.size + 4096, 0, []
     count, stop = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
     while start < row.size:                             # a full buffer: go on from the cell it stopped at

@@ -132,8 +132,8 @@ class _Evaluator:
 def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
     """Nodes of every feasible interval: the grid plus the candidate points inside; cells between them.
 
-    Returns ``(row, lo, hi, iv, ivs)``: the cells (C,) in order of interval and angle, ``ivs`` the intervals
-    ``(row, lo, hi)``. The grid of an interval ``[lo, hi]`` is ``np.linspace(lo + EDGE, hi - EDGE, n + 1)`` (its
+    Returns ``(row, lo, hi, iv, ivs, at)``: the cells (C,) in order of interval and angle, ``ivs`` the
+    intervals ``(row, lo, hi)``, ``at`` (C,) whether a cell's lo is a candidate point (q2 may turn there). The grid of an interval ``[lo, hi]`` is ``np.linspace(lo + EDGE, hi - EDGE, n + 1)`` (its
     floats: ``j * step + start``, the end exactly), ``n`` cells of at most :data:`GRID_STEP`; a sliver
     (``hi - lo <= 4 EDGE``: a tangency within the IK tolerance) is one cell of zero width at its midpoint.
     """
@@ -141,7 +141,7 @@ def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
            for lo, hi in rrs[i].sets[k]]
     if not ivs:
         e = np.empty(0)
-        return e.astype(int), e, e, e.astype(int), ivs
+        return e.astype(int), e, e, e.astype(int), ivs, e.astype(bool)
     R, LO, HI = (np.array(v) for v in zip(*ivs))
     R = R.astype(int)
     sliver = HI - LO <= 4 * EDGE
@@ -158,19 +158,23 @@ def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
     keep = (inside > A[:, None]) & (inside < B[:, None]) & ~sliver[:, None]
     node_iv = np.concatenate([grid_iv[~sliver[grid_iv]], np.nonzero(keep)[0]])
     node = np.concatenate([grid[~sliver[grid_iv]], inside[keep]])
+    cand = np.concatenate([np.zeros(node.size - int(keep.sum()), dtype=bool), np.ones(int(keep.sum()), dtype=bool)])
     order = np.lexsort((node, node_iv))
-    node_iv, node = node_iv[order], node[order]
+    node_iv, node, cand = node_iv[order], node[order], cand[order]
     new = np.ones(node.size, dtype=bool)                               # np.unique per interval
     new[1:] = (node_iv[1:] != node_iv[:-1]) | (node[1:] != node[:-1])
+    if node.size:
+        cand = np.logical_or.reduceat(cand, np.flatnonzero(new))      # a grid node that is a candidate too
     node_iv, node = node_iv[new], node[new]
     pair = np.flatnonzero(node_iv[1:] == node_iv[:-1])
     mid = 0.5 * (LO[sliver] + HI[sliver])
     iv = np.concatenate([node_iv[pair], np.flatnonzero(sliver)])
     lo = np.concatenate([node[pair], mid])
     hi = np.concatenate([node[pair + 1], mid])
+    at = np.concatenate([cand[pair], np.ones(mid.size, dtype=bool)])
     order = np.lexsort((lo, iv))
     iv, lo, hi = iv[order], lo[order], hi[order]
-    return R[iv], lo, hi, iv, ivs
+    return R[iv], lo, hi, iv, ivs, at[order]
 
 
 def _illinois(f, rows, a, b, fa, fb):
@@ -267,13 +271,13 @@ def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=rang
     rt = np.repeat(np.arange(N), len(branches))
     rb = np.tile(np.array(branches, dtype=int), N)
     f = _Evaluator(arm, P, H, scene, margin, times, rt, rb, self_collision)
-    row, lo, hi, iv, ivs = _initial_cells(arm, P, rrs, cands, rt, rb)
+    row, lo, hi, iv, ivs, at = _initial_cells(arm, P, rrs, cands, rt, rb)
     if not ivs:                                         # no feasible eps anywhere: nothing to cut
         return out, 0
     l2, l4 = arm.links[0], arm.links[2]
     lip = 2.0 if self_collision else 1.0              # two moving links: their distance changes by twice M
     if f.ctx is not None:                               # compiled: g at the ends, each cell halved depth first
-        row, lo, hi, glo, ghi, iv, count = F.refine(f.ctx, row, lo, hi, iv, lip, l2, l4, resolution)
+        row, lo, hi, glo, ghi, iv, count = F.refine(f.ctx, row, lo, hi, iv, at, lip, l2, l4, resolution)
         f.count += count
     else:
         row, lo, hi, glo, ghi, iv = _refine(f, row, lo, hi, iv, lip, l2, l4, resolution)
