@@ -135,6 +135,13 @@ def _bound(ea, eb, dB, dC, free):
     return free
 
 
+def _copy7(dst, src, g, q):
+    """A node's terms ``src`` (7,) into ``dst``; returns its (g, q2)."""
+    for j in range(7):
+        dst[j] = src[j]
+    return g, q
+
+
 def _put(S, t, a, b, ga, gb, qa, qb, ea, eb):
     """Stack slot t = the cell [a, b] with g, q2 and the terms (7,) at its ends."""
     S[t, 0], S[t, 1], S[t, 2], S[t, 3], S[t, 4], S[t, 5] = a, b, ga, gb, qa, qb
@@ -173,9 +180,7 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
         i, k = rt[r], rb[r]
         T = row_terms(P, H1, geo, i, k)
         if c > start and iv[c] == iv[c - 1] and lo[c] == hi[c - 1]:
-            g_lo, q_lo = g_hi, q_hi
-            for j in range(7):
-                lo_e[j] = hi_e[j]
+            g_lo, q_lo = _copy7(lo_e, hi_e, g_hi, q_hi)
         else:
             g_lo, q_lo = g_one(T, h2, geo, i, k, lo[c], lgeom, radii, kind, par, shift, floor, margin, selfc, W,
                                lo_e)
@@ -199,15 +204,11 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
                 out[0, n], out[1, n], out[2, n], out[3, n], out[4, n], out[5, n] = r, lo[c], hi[e], g_lo, g_blk, \
                     iv[c]
                 n += 1
-                g_hi, q_hi = g_blk, q_blk
-                for j in range(7):
-                    hi_e[j] = blk_e[j]
+                g_hi, q_hi = _copy7(hi_e, blk_e, g_blk, q_blk)
                 c = e + 1
                 continue
         if c == blk:
-            g_hi, q_hi = g_blk, q_blk
-            for j in range(7):
-                hi_e[j] = blk_e[j]
+            g_hi, q_hi = _copy7(hi_e, blk_e, g_blk, q_blk)
         else:
             g_hi, q_hi = g_one(T, h2, geo, i, k, hi[c], lgeom, radii, kind, par, shift, floor, margin, selfc, W,
                                hi_e)
@@ -288,8 +289,8 @@ _refine = _roots = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     _mod_pi = NUMBA.njit(inline="always", **_jit)(_mod_pi)
-    _scratch, row_terms, g_one, _bound, _put = (NUMBA.njit(**_jit)(f) for f in (_scratch, row_terms, g_one, _bound,
-                                                                                  _put))
+    _scratch, row_terms, g_one, _bound, _put, _copy7 = (NUMBA.njit(**_jit)(f) for f in (
+        _scratch, row_terms, g_one, _bound, _put, _copy7))
     _ctx = "d2 d1 d d1 q1 q1 d1 d1 q1 d2 d3 d1 d ?"
     _refine = kernel(f"{_ctx} q1 d1 d1 q1 ?1 d d d d q d2w q1w q1w", **_jit)(refine_kernel)
     _roots = kernel(f"{_ctx} q1 d1 d1 d1 d1 d d1w q1w", **_jit)(roots_kernel)

@@ -133,7 +133,8 @@ def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
     """Nodes of every feasible interval: the grid plus the candidate points inside; cells between them.
 
     Returns ``(row, lo, hi, iv, ivs, at)``: the cells (C,) in order of interval and angle, ``ivs`` the
-    intervals ``(row, lo, hi)``, ``at`` (C,) whether a cell's lo is a candidate point (q2 may turn there). The grid of an interval ``[lo, hi]`` is ``np.linspace(lo + EDGE, hi - EDGE, n + 1)`` (its
+    intervals ``(row, lo, hi)``, ``at`` (C,) whether a cell's lo is a candidate point (q2 may turn there).
+    The grid of an interval ``[lo, hi]`` is ``np.linspace(lo + EDGE, hi - EDGE, n + 1)`` (its
     floats: ``j * step + start``, the end exactly), ``n`` cells of at most :data:`GRID_STEP`; a sliver
     (``hi - lo <= 4 EDGE``: a tangency within the IK tolerance) is one cell of zero width at its midpoint.
     """
@@ -254,7 +255,8 @@ def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=rang
     (the others are left empty), ``P`` (N, 3) m. Returns ``(sets, evaluations)``:
     a list (N) of 4-lists of interval tuples in the
     :class:`redkin.redundancy.RedundantRange` convention, and the number of
-    clearance evaluations used.
+    clearance evaluations used. With Numba, for arms of 3 links without offsets, the cells and the roots
+    run in the compiled kernels of :mod:`redkin._backend.freeset` (the same sets, fewer evaluations).
     """
     P = np.ascontiguousarray(np.asarray(P, dtype=float).reshape(-1, 3))
     N = P.shape[0]
