@@ -60,6 +60,7 @@ from ..kinematics import inverse
 from ..redundancy import RedundantRange, redundant_ranges
 from ..redundancy.ranges import candidate_ends, hints
 from .._backend import ik as K
+from .._backend import freeset as F
 from .._backend.distance import COMPILED_DISTANCE
 from .clearance import as_scene, pack, packed_q_clearances, q_clearances
 from .scene import Scene
@@ -94,6 +95,13 @@ class _Evaluator:
         self.count = 0
         self.packed = None if scene.moving else pack(scene)
         self.floor = pack_floor(scene.floor)
+        self.ctx = None
+        if F.COMPILED_FREESET and COMPILED_DISTANCE and not arm.has_offsets and len(arm.links) == 3:
+            kind, par, shift = self.packed if self.packed is not None else \
+                pack(scene, times)
+            self.ctx = F.context(self.P, H, arm.default_hints[1], arm.packed, rows_target, rows_branch,
+                                 (arm.base_height,) + tuple(arm.links), arm.link_radii, kind, par, shift,
+                                 self.floor, margin, self_collision)
 
     def __call__(self, rows, e):
         self.count += e.size
@@ -122,39 +130,60 @@ class _Evaluator:
 
 
 def _initial_cells(arm, P, rrs, cands, rows_target, rows_branch):
-    """Nodes of every feasible interval: the grid plus the candidate points inside; cells between them."""
-    row_l, lo_l, hi_l, iv_l, ivs = [], [], [], [], []
-    for r, (i, k) in enumerate(zip(rows_target.tolist(), rows_branch.tolist())):
-        c = cands[i, k // 2]
-        c = c[np.isfinite(c)]
-        for lo, hi in rrs[i].sets[k]:
-            iv = len(ivs)
-            ivs.append((r, lo, hi))
-            if hi - lo <= 4 * EDGE:                   # a sliver (tangency within the IK tolerance): one cell
-                row_l.append(np.array([r]))
-                lo_l.append(np.array([0.5 * (lo + hi)]))
-                hi_l.append(np.array([0.5 * (lo + hi)]))
-                iv_l.append(np.array([iv]))
-                continue
-            a, b = lo + EDGE, hi - EDGE
-            n = max(1, math.ceil((b - a) / GRID_STEP))
-            nodes = np.linspace(a, b, n + 1)
-            inside = (c[:, None] + TAU * np.arange(-1, 3)[None, :]).ravel()
-            inside = inside[(inside > a) & (inside < b)]
-            nodes = np.unique(np.concatenate([nodes, inside]))
-            m = nodes.size - 1
-            row_l.append(np.full(m, r))
-            lo_l.append(nodes[:-1])
-            hi_l.append(nodes[1:])
-            iv_l.append(np.full(m, iv))
-    if not row_l:
+    """Nodes of every feasible interval: the grid plus the candidate points inside; cells between them.
+
+    Returns ``(row, lo, hi, iv, ivs, at)``: the cells (C,) in order of interval and angle, ``ivs`` the
+    intervals ``(row, lo, hi)``, ``at`` (C,) whether a cell's lo is a candidate point (q2 may turn there).
+    The grid of an interval ``[lo, hi]`` is ``np.linspace(lo + EDGE, hi - EDGE, n + 1)`` (its
+    floats: ``j * step + start``, the end exactly), ``n`` cells of at most :data:`GRID_STEP`; a sliver
+    (``hi - lo <= 4 EDGE``: a tangency within the IK tolerance) is one cell of zero width at its midpoint.
+    """
+    ivs = [(r, lo, hi) for r, (i, k) in enumerate(zip(rows_target.tolist(), rows_branch.tolist()))
+           for lo, hi in rrs[i].sets[k]]
+    if not ivs:
         e = np.empty(0)
-        return e.astype(int), e, e, e.astype(int), ivs
-    return (np.concatenate(row_l), np.concatenate(lo_l), np.concatenate(hi_l), np.concatenate(iv_l), ivs)
+        return e.astype(int), e, e, e.astype(int), ivs, e.astype(bool)
+    R, LO, HI = (np.array(v) for v in zip(*ivs))
+    R = R.astype(int)
+    sliver = HI - LO <= 4 * EDGE
+    A, B = LO + EDGE, HI - EDGE
+    n = np.where(sliver, 0, np.maximum(1, np.ceil((B - A) / GRID_STEP))).astype(int)
+    grid_iv = np.repeat(np.arange(R.size), n + 1)
+    j = np.arange(grid_iv.size) - np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)
+    step = (B - A) / np.maximum(n, 1)
+    grid = j * step[grid_iv] + A[grid_iv]
+    ends = j == n[grid_iv]
+    grid[ends] = B[grid_iv[ends]]
+    c = cands[rows_target[R], rows_branch[R] // 2]                     # (I, K) the candidates of each interval's row
+    inside = (c[:, :, None] + TAU * np.arange(-1, 3)[None, None, :]).reshape(R.size, -1)
+    keep = (inside > A[:, None]) & (inside < B[:, None]) & ~sliver[:, None]
+    node_iv = np.concatenate([grid_iv[~sliver[grid_iv]], np.nonzero(keep)[0]])
+    node = np.concatenate([grid[~sliver[grid_iv]], inside[keep]])
+    cand = np.concatenate([np.zeros(node.size - int(keep.sum()), dtype=bool), np.ones(int(keep.sum()), dtype=bool)])
+    order = np.lexsort((node, node_iv))
+    node_iv, node, cand = node_iv[order], node[order], cand[order]
+    new = np.ones(node.size, dtype=bool)                               # np.unique per interval
+    new[1:] = (node_iv[1:] != node_iv[:-1]) | (node[1:] != node[:-1])
+    if node.size:
+        cand = np.logical_or.reduceat(cand, np.flatnonzero(new))      # a grid node that is a candidate too
+    node_iv, node = node_iv[new], node[new]
+    pair = np.flatnonzero(node_iv[1:] == node_iv[:-1])
+    mid = 0.5 * (LO[sliver] + HI[sliver])
+    iv = np.concatenate([node_iv[pair], np.flatnonzero(sliver)])
+    lo = np.concatenate([node[pair], mid])
+    hi = np.concatenate([node[pair + 1], mid])
+    at = np.concatenate([cand[pair], np.ones(mid.size, dtype=bool)])
+    order = np.lexsort((lo, iv))
+    iv, lo, hi = iv[order], lo[order], hi[order]
+    return R[iv], lo, hi, iv, ivs, at[order]
 
 
 def _illinois(f, rows, a, b, fa, fb):
     """Roots of f(rows, e) in the brackets [a, b] (fa, fb of opposite signs), to ROOT_TOL (rad)."""
+    if f.ctx is not None:                               # compiled: each bracket iterated to its end in turn
+        c, count = F.roots(f.ctx, rows, a, b, fa, fb, ROOT_TOL)
+        f.count += count
+        return c
     a, b, fa, fb = a.copy(), b.copy(), fa.copy(), fb.copy()
     c = 0.5 * (a + b)
     live = np.ones(a.size, dtype=bool)
@@ -181,36 +210,10 @@ def _illinois(f, rows, a, b, fa, fb):
     return c
 
 
-def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=range(4), resolution=RESOLUTION,
-              self_collision=True):
-    """The collision-free intervals of the given branches at every target: ``sets[i][k]`` tuples of (lo, hi).
-
-    Parameters as :func:`free_ranges`; ``branches`` the branch indices to compute
-    (the others are left empty), ``P`` (N, 3) m. Returns ``(sets, evaluations)``:
-    a list (N) of 4-lists of interval tuples in the
-    :class:`redkin.redundancy.RedundantRange` convention, and the number of
-    clearance evaluations used.
-    """
-    P = np.ascontiguousarray(np.asarray(P, dtype=float).reshape(-1, 3))
-    N = P.shape[0]
-    H = hints(arm, q1_hint, (N,))
-    rrs = redundant_ranges(arm, P, H)
-    branches = [inverse.branch_index(b) for b in branches]
-    out = [[() for _ in range(4)] for _ in range(N)]
-    if len(scene) == 0 and not self_collision:
-        for i in range(N):
-            for k in branches:
-                out[i][k] = rrs[i].sets[k]
-        return out, 0
-    cands = candidate_ends(arm, P, True)
-    rt = np.repeat(np.arange(N), len(branches))
-    rb = np.tile(np.array(branches, dtype=int), N)
-    f = _Evaluator(arm, P, H, scene, margin, times, rt, rb, self_collision)
-    row, lo, hi, iv, ivs = _initial_cells(arm, P, rrs, cands, rt, rb)
-    if not ivs:                                         # no feasible eps anywhere: nothing to cut
-        return out, 0
-    l2, l4 = arm.links[0], arm.links[2]
-    lip = 2.0 if self_collision else 1.0              # two moving links: their distance changes by twice M
+def _refine(f, row, lo, hi, iv, lip, l2, l4, resolution):
+    """g at the initial cells' ends, then the cells halved where the Lipschitz bound decides neither free nor
+    colliding, down to ``resolution``: ``(row, lo, hi, glo, ghi, iv)`` in (interval, lo) order (breadth first,
+    all cells of a level at once)."""
     # evaluate every node once: a cell's hi is the next cell's lo within an interval
     gl, ql = f(row, lo)
     glo, q2lo = gl, ql
@@ -241,7 +244,45 @@ def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=rang
         iv = np.concatenate([ii, ii])
     row, lo, hi, glo, ghi, iv = (np.concatenate(v) for v in (done_row, done_lo, done_hi, done_glo, done_ghi, done_iv))
     order = np.lexsort((lo, iv))
-    row, lo, hi, glo, ghi, iv = (v[order] for v in (row, lo, hi, glo, ghi, iv))
+    return tuple(v[order] for v in (row, lo, hi, glo, ghi, iv))
+
+
+def free_sets(arm, P, scene, margin=0.0, times=None, q1_hint=None, branches=range(4), resolution=RESOLUTION,
+              self_collision=True):
+    """The collision-free intervals of the given branches at every target: ``sets[i][k]`` tuples of (lo, hi).
+
+    Parameters as :func:`free_ranges`; ``branches`` the branch indices to compute
+    (the others are left empty), ``P`` (N, 3) m. Returns ``(sets, evaluations)``:
+    a list (N) of 4-lists of interval tuples in the
+    :class:`redkin.redundancy.RedundantRange` convention, and the number of
+    clearance evaluations used. With Numba, for arms of 3 links without offsets, the cells and the roots
+    run in the compiled kernels of :mod:`redkin._backend.freeset` (the same sets, fewer evaluations).
+    """
+    P = np.ascontiguousarray(np.asarray(P, dtype=float).reshape(-1, 3))
+    N = P.shape[0]
+    H = hints(arm, q1_hint, (N,))
+    rrs = redundant_ranges(arm, P, H)
+    branches = [inverse.branch_index(b) for b in branches]
+    out = [[() for _ in range(4)] for _ in range(N)]
+    if len(scene) == 0 and not self_collision:
+        for i in range(N):
+            for k in branches:
+                out[i][k] = rrs[i].sets[k]
+        return out, 0
+    cands = candidate_ends(arm, P, True)
+    rt = np.repeat(np.arange(N), len(branches))
+    rb = np.tile(np.array(branches, dtype=int), N)
+    f = _Evaluator(arm, P, H, scene, margin, times, rt, rb, self_collision)
+    row, lo, hi, iv, ivs, at = _initial_cells(arm, P, rrs, cands, rt, rb)
+    if not ivs:                                         # no feasible eps anywhere: nothing to cut
+        return out, 0
+    l2, l4 = arm.links[0], arm.links[2]
+    lip = 2.0 if self_collision else 1.0              # two moving links: their distance changes by twice M
+    if f.ctx is not None:                               # compiled: g at the ends, each cell halved depth first
+        row, lo, hi, glo, ghi, iv, count = F.refine(f.ctx, row, lo, hi, iv, at, lip, l2, l4, resolution)
+        f.count += count
+    else:
+        row, lo, hi, glo, ghi, iv = _refine(f, row, lo, hi, iv, lip, l2, l4, resolution)
     # free part of each cell: all, none, or up to / from a root
     cut = (glo >= 0) != (ghi >= 0)
     a = lo.copy()
