@@ -1,6 +1,8 @@
 """CLI ``redkin simulate`` (issue 11)."""
 import json
 
+import numpy as np
+
 from redkin.cli import run
 
 
@@ -128,3 +130,35 @@ def test_simulate_bad_files_exit_2_with_one_line_and_no_output(capfd, tmp_path, 
     code = run(["simulate", str(track_files["csv"]), "--torque-limits"])
     _, err = capfd.readouterr()
     assert code == 2 and "--torque-limits" in err and len(err.splitlines()) == 1
+
+
+def test_simulate_robot_convention_file_as_play_reads_it(capsys, tmp_path, track_files):
+    """A q.csv in the robot's joint convention (``to_csv(convention="robot")``: NAME, NAME.vel, NAME.acc columns)
+    simulates exactly as the model-convention file with ``--convention robot`` (and with the header's default);
+    ``redkin play``'s reader reads the same joints from it."""
+    arm = redkin.powercube()
+    robot = tmp_path / "robot.csv"
+    redkin.Trajectory.from_csv(track_files["csv"], arm).to_csv(robot, convention="robot")
+    assert ".vel [rad/s]" in robot.read_text().splitlines()[0]
+    reps = []
+    for f, extra in ((track_files["csv"], []), (robot, ["--convention", "robot"]), (robot, [])):
+        code, out, err = cli(capsys, "simulate", str(f), "--duration", "0.3", "--json", *extra)
+        assert code == 0, err
+        reps.append(json.loads(out))
+    for r in reps[1:]:
+        assert r["error_max"] == reps[0]["error_max"] and r["peak_torque"] == reps[0]["peak_torque"]
+        assert r["saturated_time"] == reps[0]["saturated_time"]
+    # play's reader takes the same file (its NAME.vel columns skipped): the same times and joints
+    from redkin.cli.play import read_q_csv
+    (t0, q0, _), (t1, q1, _) = read_q_csv(track_files["csv"]), read_q_csv(robot)
+    assert np.array_equal(t0, t1) and np.allclose(q0, q1, rtol=0, atol=1e-12)
+
+
+def test_simulate_convention_bad_input_exits_2_with_one_line(capfd, tmp_path, track_files):
+    named = tmp_path / "named.csv"                      # no q1..q4 columns: neither convention's header
+    named.write_text(track_files["csv"].read_text().replace("q1 [rad]", "a1 [rad]", 1))
+    for args in (["eq43", "--convention", "robot"], [str(track_files["json"]), "--convention", "robot"],
+                 [str(named), "--convention", "robot"], [str(track_files["csv"]), "--convention", "urdf"]):
+        code = run(["simulate", *args, "--duration", "0.1"])
+        out, err = capfd.readouterr()
+        assert code == 2 and out == "" and len(err.splitlines()) == 1 and "Traceback" not in err, (args, err)

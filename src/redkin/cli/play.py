@@ -38,7 +38,7 @@ MAX_SAMPLES = MAX_BYTES // BYTES_PER_SAMPLE
 LOG_SUFFIXES = (".log", ".asc", ".blf", ".csv", ".trc")
 
 _IDS = re.compile(r"[0-9]{1,2}", re.ASCII)
-_CELL = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
+_CELL = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*(?:\.[A-Za-z]+)?)\s*(?:\[\s*([^\]]*?)\s*\])?\s*$")
 
 
 def _ids(text):

@@ -16,17 +16,20 @@ from ..planning import paths as P
 from .. import planning as T
 from ..sim import CONTROLLERS, DEFAULT_KD, DEFAULT_KP, simulate
 from ..sim.simulate import MAX_FRAMES, check_work
-from .common import CTX, checkpoint, common_options, emit, main, output_dir, parse_floats, progress_bar
+from .common import (CTX, checkpoint, common_options, convention_option, emit, main, output_dir, parse_floats,
+                     progress_bar)
 
 
 #: The paths ``redkin simulate`` tracks itself; any other PATH is a trajectory file.
 PATHS = ("eq43", "eq44")
 
 
-def trajectory_file(file, arm):
+def trajectory_file(file, arm, convention=None):
     """The :class:`Trajectory` in ``file`` (q.csv of ``arm``, or .json with its own arm), refused (one line)
     where any ``ok``/``ok_*`` flag is 0: :func:`redkin.hardware.safety.check_flags` on the flags
-    :func:`redkin.cli.play.read_q_csv` reads, as ``redkin play`` does."""
+    :func:`redkin.cli.play.read_q_csv` reads, as ``redkin play`` does. ``convention`` ("model", "robot" or
+    None: the header's) is the q.csv's joint convention, as ``redkin play --convention`` takes it
+    (:meth:`Trajectory.from_csv` converts the robot's signs and zeros to the model's)."""
     from ..hardware import safety
     from ..planning import Trajectory
     from .play import read_q_csv
@@ -36,16 +39,27 @@ def trajectory_file(file, arm):
         raise click.UsageError(f"PATH must be {' or '.join(PATHS)} or a trajectory file (q.csv or .json); no file "
                                f"{file!r}")
     if file.lower().endswith(".json"):
+        if convention is not None:
+            raise click.UsageError("--convention is the joint convention of a q.csv; a .json trajectory holds the "
+                                   "model's joint angles")
         try:
             tr = Trajectory.from_json(file)
         except (ValueError, KeyError, TypeError) as e:                   # JSON syntax, or not a trajectory
             raise click.UsageError(f"FILE: {e}") from None
         t, flags = tr.t, {"ok": tr.ok, **{f"ok_{k}": v for k, v in tr.flags.items()}}
     else:
-        t, _, flags = read_q_csv(file, "FILE")
+        try:
+            t, _, flags = read_q_csv(file, "FILE")
+        except ValueError as e:
+            raise click.UsageError(str(e)) from None
         tr = None
     safety.check_flags(t, {k: np.asarray(v, dtype=float) for k, v in flags.items()}, "FILE")
-    return Trajectory.from_csv(file, arm) if tr is None else tr
+    if tr is None:
+        try:
+            tr = Trajectory.from_csv(file, arm, convention=convention)
+        except (ValueError, TypeError) as e:
+            raise click.UsageError(str(e)) from None
+    return tr
 
 
 @main.command("simulate", context_settings=CTX)
@@ -61,15 +75,17 @@ def trajectory_file(file, arm):
 @click.option("--torque-limits", "torque_limits", is_flag=True, help="Choose eps within the torque limits (eq. 47).")
 @click.option("--frames", type=click.IntRange(1, MAX_FRAMES), default=20, show_default=True, help="Frames of sim.gif.")
 @click.option("--out", "out", default=None, help="Folder for sim.csv, the MJCF, the figures and the GIF.")
+@convention_option(None)
 @common_options
 def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, duration, torque_limits, frames, out,
-                 units, arm, as_json):
+                 convention, units, arm, as_json):
     """Run PATH (eq43 or eq44, tracked here with the manipulability policy) or FILE in MuJoCo (SI units in
     every output).
 
     FILE is a trajectory ``redkin track --out`` wrote (q.csv: joint angles of the --limits preset arm, as
     ``redkin track`` and ``redkin play`` take it; give the one it was tracked with) or a ``Trajectory.to_json``
-    file (.json: the arm it holds). A file with any ok / ok_*
+    file (.json: the arm it holds); ``--convention robot``: the q.csv's joints in the robot's signs and zeros, as
+    ``redkin play --convention robot`` reads them. A file with any ok / ok_*
     flag 0 is refused as ``redkin play`` refuses it (exit 2, one line). The outputs (--out) appear together
     or not at all.
     """
@@ -77,13 +93,15 @@ def simulate_cmd(path, controller, kp, kd, rate, dt, payload, gravity_comp, dura
                                                   ["--kp", "--kd", "--rate", "--dt", "--payload"])
     dur = None if duration is None else parse_floats([duration], ["--duration"])[0]
     if path in PATHS:
+        if convention is not None:
+            raise click.UsageError(f"--convention is the joint convention of a q.csv FILE; {path} is tracked here")
         pth, tr, name = getattr(P, path)(), None, path
         length = pth.duration
     else:
         if torque_limits:
             raise click.UsageError(f"--torque-limits chooses eps while tracking {' or '.join(PATHS)}; a FILE is "
                                    f"tracked already")
-        tr = trajectory_file(path, arm)
+        tr = trajectory_file(path, arm, convention)
         arm, name, length = tr.arm, os.path.basename(path), float(tr.t[-1] - tr.t[0])
     if dt_v > 0 and (dur is None or dur > 0):              # the work bound, before any work (simulate checks the rest)
         try:
