@@ -289,9 +289,11 @@ def test_jerk_limited_retime(key):
     assert on_path_residual(key, arm.position(q)).max() <= 1e-9 and np.all(rt.qd[[0, -1]] == 0.0)
     r, r0 = rt.params["retime"], rt0.params["retime"]
     assert r["jerk_free_duration"] == pytest.approx(r0["duration"], rel=1e-9) and r["duration"] > r0["duration"]
-    # close to the jerk-free optimum (a lower bound): measured 1.63x (eq. 43) and 1.13x (eq. 44); the former
-    # uniform slow-down took 3.06x and 1.28x
-    assert r["duration"] <= {"eq43": 1.7, "eq44": 1.2}[key] * r0["duration"]
+    # the jerk LP's timing (sequential LP, checked on the written samples): measured 1.42x the jerk-free optimum (a
+    # lower bound) on eq. (43) and 1.09x on eq. (44); the former warped clock took 1.63x and 1.13x, the uniform
+    # slow-down before it 3.06x and 1.28x
+    assert r["method"] == "toppra+jerk-lp"
+    assert r["duration"] <= {"eq43": 1.5, "eq44": 1.12}[key] * r0["duration"]
     assert rt == redkin.Trajectory.from_json(rt.to_json(), rt.arm)          # the warped clock is written exactly
     # the jerk-free retiming's own third differences exceed it (its acceleration switches at the gridpoints)
     assert np.abs(np.gradient(np.gradient(rt0.qd, rt0.t, axis=0), rt0.t, axis=0)).max() > jerk

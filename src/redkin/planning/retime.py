@@ -74,7 +74,7 @@ from .._numeric import TAU, positive
 from ..dynamics import inverse_dynamics
 from ..kinematics import forward, inverse
 from ..kinematics.nlink import ik_all_n
-from . import serial
+from . import retime_jerk, serial
 from .paths import Path, PathFn
 from .._numeric.differences import finite_difference
 
@@ -110,6 +110,11 @@ WARP_FLOOR = 0.5
 #: The power of a limit ratio that gives the slow-down that meets it (speed ~ 1/k, accel ~ 1/k^2, jerk ~ 1/k^3).
 _POWER = {"speed": 1.0, "accel": 0.5, "torque": 0.5, "jerk": 1.0 / 3.0}
 CORNER_RATIO = 5.0
+#: The jerk LP (:mod:`redkin.planning.retime_jerk`): the fraction of every limit it plans within, and the
+#: moving-average windows (in steps dt) of its clock that are tried (the shortest after its warp is kept).
+LP_MARGIN = 0.98
+LP_MIN_INTERVALS = 24
+LP_ROUNDS = 8
 
 
 @functools.lru_cache(maxsize=None)
@@ -459,12 +464,16 @@ def toppra_instance(arm, path, gridpoints, speed, accel, torque=None, batched=Tr
     return tp.algorithm.TOPPRA(cons, path, gridpoints=gridpoints, solver_wrapper="seidel")
 
 
-def _clock(gridpoints, sd):
-    """Knot times (N+1,) s of constant path acceleration between gridpoints with path velocities sd (N+1,)."""
+def _clock(gridpoints, sd, rest=1.0):
+    """Knot times (N+1,) s of constant path acceleration between gridpoints with path velocities sd (N+1,).
+
+    ``rest``: the factor on an interval from or to rest (one of its sd 0): 1.5 for a jerk-limited clock, whose
+    path acceleration is 0 at rest (s ~ t^3: the interval takes 3 ds / sd, not 2 ds / sd)."""
     ds = np.diff(gridpoints)
     v = sd[:-1] + sd[1:]
+    f = np.where((sd[:-1] > 0) & (sd[1:] > 0), 1.0, rest)
     with np.errstate(divide="ignore"):
-        dt = np.where(v > 0, 2.0 * ds / v, np.inf)
+        dt = np.where(v > 0, 2.0 * f * ds / v, np.inf)
     return np.concatenate([[0.0], np.cumsum(dt)])
 
 
@@ -495,9 +504,10 @@ class Retimed(PathFn):
     breaks: tuple = ()
     window: float = 0.0
     warp: np.ndarray | None = None
+    sdd: np.ndarray | None = None
 
     def __post_init__(self):
-        for name in ("t", "s", "sd", "sigma", "tau", "warp"):
+        for name in ("t", "s", "sd", "sigma", "tau", "warp", "sdd"):
             if getattr(self, name) is None:
                 continue
             a = np.array(getattr(self, name), dtype=float)
@@ -508,8 +518,29 @@ class Retimed(PathFn):
         object.__setattr__(self, "start", float(self.start))
         object.__setattr__(self, "window", float(self.window))
 
+    @functools.cached_property
+    def _quintic(self):
+        """The quintic Hermite clock through the knots' (s, sd, sdd), its derivatives and antiderivative (scipy
+        PPoly; the coefficients in closed form, as ``BPoly.from_derivatives`` builds them one interval at a time)."""
+        from scipy.interpolate import PPoly
+        h = np.diff(self.t)
+        p0, v0, a0 = self.s[:-1], self.sd[:-1] * h, self.sdd[:-1] * h * h
+        p1, v1, a1 = self.s[1:], self.sd[1:] * h, self.sdd[1:] * h * h
+        d = p1 - p0
+        c5 = 6 * d - 3 * (v0 + v1) + 0.5 * (a1 - a0)
+        c4 = -15 * d + 8 * v0 + 7 * v1 + 1.5 * a0 - a1
+        c3 = 10 * d - 6 * v0 - 4 * v1 - 1.5 * a0 + 0.5 * a1
+        c = np.array([c5 / h ** 5, c4 / h ** 4, c3 / h ** 3, 0.5 * a0 / h ** 2, v0 / h, p0])
+        P = PPoly(c, self.t)
+        return P, P.derivative(), P.derivative(2), P.antiderivative()
+
     def _raw(self, u):
-        """The knots' clock (constant path acceleration) at times ``u``: ``(s, sd, sdd, S)``, ``S`` = int_0^u s."""
+        """The knots' clock at times ``u``: ``(s, sd, sdd, S)``, ``S`` = int_0^u s; constant path acceleration
+        between knots, or (``sdd`` given) the quintic Hermite polynomial through (s, sd, sdd) at the knots."""
+        if self.sdd is not None:
+            P, Pd, Pdd, PS = self._quintic
+            u = np.clip(u, self.t[0], self.t[-1])
+            return np.clip(P(u), self.s[0], self.s[-1]), np.maximum(Pd(u), 0.0), Pdd(u), PS(u)
         i = np.clip(np.searchsorted(self.t, u, side="right") - 1, 0, self.t.size - 2)
         tau = u - self.t[i]
         h = np.diff(self.t)
@@ -655,6 +686,63 @@ def _warp_pass(base, dt, sample):
         else:
             kappa = kappa * np.maximum(f, 1.0)
     return None if best is None else (*best, rounds + 1)
+
+
+def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, sample, clock):
+    """The jerk LP's timing (:mod:`redkin.planning.retime_jerk`), checked on the written samples.
+
+    Each piece between stop points (rest to rest) on TOPP-RA's gridpoints ``grid`` (at least
+    :data:`LP_MIN_INTERVALS` intervals a piece) gets :func:`retime_jerk.jerk_profile` from TOPP-RA's ``sd``
+    within :data:`LP_MARGIN` of every limit; ``clock(g, sd, sdd, t)`` makes the :class:`Retimed` of its knots
+    (:func:`retime_jerk.clock_knots`), rounded up to whole steps dt, and ``sample`` writes it. Where a written
+    sample exceeds a limit, every limit is tightened by its excess at the gridpoints around it (hand-written, as
+    for TOPP-RA) and those pieces are solved again from their last profile, at most :data:`LP_ROUNDS` times.
+    Returns ``((fn, samples), info)``, or ``(None, info)`` if the samples still exceed.
+    """
+    g, b = retime_jerk.refine(grid, breaks, LP_MIN_INTERVALS)
+    x = np.interp(g, grid, sd * sd)
+    fns = list(spline.fns)
+    coef = {}
+    w = np.full(g.size, LP_MARGIN)
+    sd_g = np.sqrt(x)
+    done = {}
+    info = {"rounds": 0, "iterations": 0}
+    for rnd in range(LP_ROUNDS):
+        for p, (lo, hi) in enumerate(zip(b[:-1], b[1:])):
+            part = slice(int(lo), int(hi) + 1)
+            key = (p, w[part].tobytes())
+            if key in done:
+                continue
+            if p not in coef:
+                coef[p] = retime_jerk.path_coefficients(arm, fns[p], g[part], torque), {}
+            (d1, d2, d3, rows), cache = coef[p]
+            wp = w[part][:, None]
+            rows = [(A, B, C, lim * wp) for (A, B, C), lim in zip(rows, (accel, torque))]
+            got = retime_jerk.jerk_profile(g[part], sd_g[part], d1, d2, d3, rows, speed * LP_MARGIN, jerk * wp,
+                                           cache)
+            sd_g[part] = got.sd
+            done[key] = True
+            info["iterations"] += got.iterations
+        knots, sdd = retime_jerk.clock_knots(g, sd_g, b)
+        fn = clock(g, sd_g, sdd, knots)
+        D = fn.duration
+        steps = max(2, math.ceil(D / dt - 1e-9))
+        fn = dataclasses.replace(fn, k=steps * dt / D)
+        out = sample(fn, steps)
+        info["rounds"] = rnd + 1
+        info["lp_duration"] = float(D)
+        bad = np.zeros(out["s_new"].size)
+        for r in out["ratio"].values():
+            bad = np.maximum(bad, r)
+        if np.all(bad <= 1.0 + _SLACK):
+            return (fn, out), info
+        f = np.ones(g.size)
+        for j in np.flatnonzero(bad > 1.0 + _SLACK):
+            i = int(np.searchsorted(g, out["s_new"][j]))
+            idx = slice(max(i - 3, 0), min(i + 3, g.size))
+            f[idx] = np.minimum(f[idx], 0.99 / bad[j])
+        w = w * f
+    return None, info
 
 
 def _check(arm, q, qd, qdd, speed, accel, torque):
@@ -819,19 +907,27 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
                          + ", ".join(f"{k} {100 * (r - 1):.3g}% over" for k, r in peak.items() if r > 1))
     t_free = float(out["t_new"][-1])                           # the duration without a jerk limit
     if jerk is not None:
-        # the jerk pass: each piece's clock averaged over a window w (continuous acceleration, bounded jerk),
-        # then slowed down locally (the warp) where the written samples exceed a limit, until every sample
-        # meets every limit, the jerk by third finite differences of the written q
-        w0 = float(np.max(2.0 * np.max(np.abs(out["qdd"]), axis=0) / jk))
-        best = None
-        for w in w0 * np.asarray(JERK_WINDOWS):        # the shortest of a few windows
-            base = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, 1.0, s, tau, tuple(br[1:-1]), w)
-            got = _warp_pass(base, dt, sample)
-            if got is None:
-                continue
-            rounds += got[2]
-            if best is None or got[1]["t_new"][-1] < best[1]["t_new"][-1]:
-                best = got
+        # the jerk LP (sequential linear programming on a grid, retime_jerk), its clock checked on the written
+        # samples and its limits tightened around those that exceed (and the LP solved again) until every
+        # sample meets every limit
+        best, lp = _jerk_rounds(arm, spline, grid, br, sd, v, a, tq, jk, dt, sample,
+                                lambda g, sd_g, sdd_g, knots_g: Retimed(traj.path.fn, traj.path.start, knots_g, g,
+                                                                        sd_g, 1.0, s, tau, tuple(br[1:-1]),
+                                                                        sdd=sdd_g))
+        method = "toppra+jerk-lp"
+        if best is not None:
+            rounds += lp["rounds"]
+        else:                                                  # the former pass: a windowed clock, warped
+            method = "toppra+jerk-warp"
+            w0 = float(np.max(2.0 * np.max(np.abs(out["qdd"]), axis=0) / jk))
+            for w in w0 * np.asarray(JERK_WINDOWS):        # the shortest of a few windows
+                base = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, 1.0, s, tau, tuple(br[1:-1]), w)
+                got = _warp_pass(base, dt, sample)
+                if got is None:
+                    continue
+                rounds += got[2]
+                if best is None or got[1]["t_new"][-1] < best[1]["t_new"][-1]:
+                    best = got
         if best is None:
             raise ValueError(f"no jerk-limited timing met the limits after {WARP_ROUNDS} rounds")
         fn, out = best[:2]
@@ -854,7 +950,7 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
             "ratio": float(T / (traj.t[-1] - traj.t[0])), "optimal_duration": t_opt, "limits": lim,
             "scales": {k: float(w.min()) for k, w in weights.items()}, "gridpoints": int(grid.size),
             "rounds": rounds + 1, "peak": peak,
-            "path_error": err, "method": "toppra" if jk is None else "toppra+jerk-warp",
+            "path_error": err, "method": "toppra" if jk is None else method,
             "jerk_free_duration": t_free, "window": float(fn.window), "stops": len(br) - 2,
             "warp_max": 1.0 if fn.warp is None else float(fn.warp.max())}
     params = dict(traj.params, retime=info, rest=True)
