@@ -3,7 +3,8 @@
 Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_retime.py [--dt DT] [--repeat R]``.
 
 Rows: wall time (best of R) of ``traj.retime()`` (speed, acceleration and torque limits of the preset) on the
-manipulability track of eq. (43); of toppra called directly on the same joint path and grid with toppra's own
+manipulability track of eq. (43); of ``traj.retime(jerk=2)`` (the jerk LP, no target: a few seconds); of toppra
+called directly on the same joint path and grid with toppra's own
 ``JointTorqueConstraint`` (a per-gridpoint inverse-dynamics callable; one run per piece between the path's stop
 points), measured in the same run; the ratio.
 ``retime`` does more than the direct call (IK back on the path, the checks on the written samples) and less
@@ -25,6 +26,8 @@ import redkin  # noqa: E402
 from redkin import paths  # noqa: E402
 from redkin.planning import retime as R  # noqa: E402
 
+JERK = 2.0                                     # rad/s^3, the jerk row's limit (as tests/planning/test_retime.py)
+
 
 def main(argv=None):
     a = options(__doc__, argv, dt=0.01, repeat=5)
@@ -42,15 +45,20 @@ def main(argv=None):
     ref = best_time(direct, a.repeat)
     rt = tr.retime()
     d = rt.params["retime"]
+    jt = best_time(lambda: tr.retime(jerk=JERK), min(a.repeat, 2))
+    dj = tr.retime(jerk=JERK).params["retime"]
     print_table(f"retime eq. (43), dt = {a.dt:g} s ({tr.t.size} samples), limits: speed 2 rad/s, accel "
                 f"{acc[0]:g} rad/s^2, torque {tq.tolist()} N m",
                 ["what", "time [s]", "duration [s]"],
                 [["traj.retime() (target < 0.5 s)", f"{ours:.4f}", f"{d['duration']:.3f}"],
                  ["toppra direct (same path and grid)", f"{ref:.4f}", f"{direct():.3f}"],
-                 ["ratio retime / direct", f"{ours / ref:.2f}", ""]])
+                 ["ratio retime / direct", f"{ours / ref:.2f}", ""],
+                 [f"traj.retime(jerk={JERK:g}) ({dj['method']})", f"{jt:.4f}", f"{dj['duration']:.3f}"]])
     print(f"original duration {d['original_duration']:.3f} s -> retimed {d['duration']:.3f} s "
           f"({d['stops']} stop points); "
           f"{'OK' if ours < 0.5 else 'SLOWER THAN'} the 0.5 s target")
+    print(f"jerk {JERK:g} rad/s^3: {dj['duration']:.3f} s = {dj['duration'] / d['duration']:.3f}x the jerk-free "
+          f"TOPP-RA duration {d['duration']:.3f} s (a lower bound)")
 
 
 if __name__ == "__main__":

@@ -49,14 +49,23 @@ How (what is toppra's and what is hand-written):
   its feasible set, or jumps; :func:`stop_points`) every timing within an acceleration limit passes at
   zero speed, and one spline through the corner overshoots it. The path is cut there: each piece has its
   own splines (:class:`Pieces`) and its own TOPP-RA run from rest to rest.
-* **Jerk** (``jerk=``; hand-written, as TOPP-RA is second order and has no jerk constraint): a post-pass.
-  Each piece's clock is averaged over a moving window (continuous acceleration, jerk bounded by
-  2 max|s''| / w; :meth:`Retimed.s_of`), then slowed down *locally* (a smooth time warp kappa(r), :func:`_warp_pass`)
-  where the written samples exceed a limit and sped up where they have room, iterating until every sample meets
-  every limit, the jerk checked by third finite differences of the written q. Not time-optimal in jerk, but
-  close: at 2 rad/s^3 (manipulability, ``torque_limits=True``, the presets' limits) eq. (43) takes 1.63x the
-  jerk-free TOPP-RA optimum (9.94 -> 16.21 s; the former uniform slow-down: 3.06x, 30.40 s) and eq. (44) 1.13x
-  (6.99 -> 7.92 s; was 1.28x, 8.97 s) (docs/trajectory.md).
+* **Jerk** (``jerk=``; hand-written, as TOPP-RA is second order and has no jerk constraint): a third-order
+  parameterization by sequential linear programming (:mod:`redkin.planning.retime_jerk`, after Consolini,
+  Locatelli, Minari et al., "Time-optimal path tracking for jerk controlled robots"): on TOPP-RA's gridpoints
+  (each piece between stop points cut into at least :data:`LP_MIN_INTERVALS` intervals), with ``x = sd^2``,
+  speed, acceleration and torque are linear in x and the jerk bound ``|L(x)| <= J / sqrt(x)`` is linearised on
+  the tangent of the convex ``1/sqrt(x)`` (conservative: every iterate feasible); each LP (scipy's HiGHS)
+  lowers a linearisation of the duration, from TOPP-RA's profile scaled down. Its knots make a quintic Hermite
+  clock (:attr:`Retimed.sdd`, :func:`retime_jerk.clock_knots`); where a written sample still exceeds a limit
+  (third finite differences of the written q for the jerk) the limits are tightened around it and the LP
+  solved again (:func:`_jerk_rounds`). What is optimal: the SLP's fixed point of the conservative discretised
+  problem, not the continuous optimum; the jerk-free TOPP-RA duration is a lower bound. Measured at 2 rad/s^3
+  (manipulability, ``torque_limits=True``, the presets' limits): eq. (43) 14.22 s = 1.43x the jerk-free 9.94 s,
+  eq. (44) 7.63 s = 1.09x of 6.99 s (docs/trajectory.md). Where the rounds do not converge (the LP's
+  discretisation misses what the samples see: seen on a 1 ms, 200 rad/s^3 timing) the former pass is used:
+  each piece's clock averaged over a moving window (continuous acceleration, jerk bounded by 2 max|s''| / w;
+  :meth:`Retimed.s_of`), then slowed down *locally* (a smooth time warp kappa(r), :func:`_warp_pass`) where the
+  written samples exceed a limit and sped up where they have room (eq. (43): 16.21 s, eq. (44): 7.92 s).
   Point-to-point moves with a jerk limit are :func:`redkin.planning.timing.joint_move` with
   ``profile="jerk"`` (ruckig, time-optimal).
 """
@@ -110,8 +119,8 @@ WARP_FLOOR = 0.5
 #: The power of a limit ratio that gives the slow-down that meets it (speed ~ 1/k, accel ~ 1/k^2, jerk ~ 1/k^3).
 _POWER = {"speed": 1.0, "accel": 0.5, "torque": 0.5, "jerk": 1.0 / 3.0}
 CORNER_RATIO = 5.0
-#: The jerk LP (:mod:`redkin.planning.retime_jerk`): the fraction of every limit it plans within, and the
-#: moving-average windows (in steps dt) of its clock that are tried (the shortest after its warp is kept).
+#: The jerk LP (:mod:`redkin.planning.retime_jerk`, :func:`_jerk_rounds`): the fraction of every limit it plans
+#: within, the fewest intervals of a piece (TOPP-RA's are split), the most tightening rounds.
 LP_MARGIN = 0.98
 LP_MIN_INTERVALS = 24
 LP_ROUNDS = 8
@@ -490,7 +499,11 @@ class Retimed(PathFn):
     not-a-knot cubic spline (PCHIP where that is not increasing at a sample), one per piece between the
     ``breaks`` (indices into ``sigma``: the stop points, :func:`stop_points`; none: one piece); ``window``
     (s, 0 = none) the moving average of each piece's clock that bounds its jerk (:meth:`s_of`); ``warp``
-    (M,) or None the local slow-down kappa > 0 of that clock on M equally spaced times (:meth:`s_of`).
+    (M,) or None the local slow-down kappa > 0 of that clock on M equally spaced times (:meth:`s_of`);
+    ``sdd`` (K,) or None the knots' path accelerations (rad/s^2): given, ``s(t)`` between knots is the quintic
+    Hermite polynomial through (s, sd, sdd) at both (continuous acceleration: the jerk LP's clock,
+    :func:`retime_jerk.clock_knots`) instead of constant path acceleration; the knots then need not be
+    ``sigma``'s (``breaks`` index ``sigma`` only, ``window`` 0).
     """
 
     fn: object
@@ -696,8 +709,9 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
     within :data:`LP_MARGIN` of every limit; ``clock(g, sd, sdd, t)`` makes the :class:`Retimed` of its knots
     (:func:`retime_jerk.clock_knots`), rounded up to whole steps dt, and ``sample`` writes it. Where a written
     sample exceeds a limit, every limit is tightened by its excess at the gridpoints around it (hand-written, as
-    for TOPP-RA) and those pieces are solved again from their last profile, at most :data:`LP_ROUNDS` times.
-    Returns ``((fn, samples), info)``, or ``(None, info)`` if the samples still exceed.
+    for TOPP-RA) and those pieces are solved again from their last profile, at most :data:`LP_ROUNDS` times (fewer
+    where the largest excess has not shrunk for two rounds: where the LP's discretisation misses what the samples
+    see). Returns ``((fn, samples), info)``, or ``(None, info)`` if the samples still exceed.
     """
     g, b = retime_jerk.refine(grid, breaks, LP_MIN_INTERVALS)
     x = np.interp(g, grid, sd * sd)
@@ -707,6 +721,7 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
     sd_g = np.sqrt(x)
     done = {}
     info = {"rounds": 0, "iterations": 0}
+    least = (math.inf, 0)                                      # the smallest largest excess so far, its round
     for rnd in range(LP_ROUNDS):
         for p, (lo, hi) in enumerate(zip(b[:-1], b[1:])):
             part = slice(int(lo), int(hi) + 1)
@@ -736,13 +751,23 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
             bad = np.maximum(bad, r)
         if np.all(bad <= 1.0 + _SLACK):
             return (fn, out), info
-        f = np.ones(g.size)
-        for j in np.flatnonzero(bad > 1.0 + _SLACK):
-            i = int(np.searchsorted(g, out["s_new"][j]))
-            idx = slice(max(i - 3, 0), min(i + 3, g.size))
-            f[idx] = np.minimum(f[idx], 0.99 / bad[j])
-        w = w * f
+        if bad.max() < least[0]:
+            least = (float(bad.max()), rnd)
+        elif rnd - least[1] >= 2:                              # not converging: the largest excess stays
+            break
+        w = w * _tightening(g, out["s_new"], bad, 0.98)
     return None, info
+
+
+def _tightening(grid, s_new, ratio, keep):
+    """Per-gridpoint factors (K,) <= 1 of a limit: ``keep / ratio`` at the gridpoints around (three on either
+    side) each written sample (path parameter ``s_new``) whose ``ratio`` (|value| / limit) exceeds 1."""
+    f = np.ones(grid.size)
+    for j in np.flatnonzero(ratio > 1.0 + _SLACK):
+        i = int(np.searchsorted(grid, s_new[j]))
+        idx = slice(max(i - 3, 0), min(i + 3, grid.size))
+        f[idx] = np.minimum(f[idx], keep / ratio[j])
+    return f
 
 
 def _check(arm, q, qd, qdd, speed, accel, torque):
@@ -769,12 +794,14 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         True (default): ``|tau| <= arm.torque_limits`` with the arm's inverse dynamics;
         False: no torque constraint; an array: those limits (N m).
     jerk : float or (1 + n,), optional
-        rad/s^3 per joint (None: no jerk limit). TOPP-RA is second order: the jerk-free
-        timing's clock is averaged over a window per piece and warped (slowed down locally where
-        a written sample exceeds a limit, :func:`_warp_pass`) until the third finite differences of the
-        written q are within it (every other limit checked again). **Not time-optimal in jerk**:
-        measured 1.13x the jerk-free optimum on eq. (44) and 1.63x on eq. (43) (manipulability,
-        2 rad/s^3, the presets' limits).
+        rad/s^3 per joint (None: no jerk limit). TOPP-RA is second order: with a jerk limit the
+        timing is the jerk LP's (:mod:`redkin.planning.retime_jerk`, sequential linear programming on the
+        gridpoints, its limits tightened around written samples that exceed, ``method`` "toppra+jerk-lp"), or
+        where that does not converge the former windowed and warped clock ("toppra+jerk-warp",
+        :func:`_warp_pass`); either way the third finite differences of the written q are within it (every
+        other limit checked again). Optimal for the LP's conservative discretisation, not the continuous
+        problem: measured 1.09x the jerk-free optimum (a lower bound) on eq. (44) and 1.43x on eq. (43)
+        (manipulability, 2 rad/s^3, the presets' limits).
     dt : float, optional
         Sample step (s) of the result; default ``traj.dt``. The duration is a whole
         number of steps.
@@ -791,7 +818,8 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         ``gridpoints``, ``rounds`` (TOPP-RA runs), ``peak`` (largest |value| / limit per kind on
         the written samples, all <= 1), ``path_error`` (m), ``method``, ``stops`` (stop points),
         ``jerk_free_duration`` (s, the duration without the jerk limit), ``window`` (s), ``warp_max``
-        (the largest local slow-down kappa, 1 = none).
+        (the largest local slow-down kappa, 1 = none); with the jerk LP also ``lp_rounds`` (LP solves of the
+        tightening rounds) and ``lp_iterations`` (LPs solved).
 
     Raises
     ------
@@ -894,14 +922,8 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         # TOPP-RA holds the limits at its gridpoints only: tighten them at the gridpoints around each sample
         # that exceeds (two on either side), by its excess
         for kind, r in ratio.items():
-            if kind == "jerk":
-                continue
-            f = np.ones(grid.size)
-            for j in np.flatnonzero(r > 1.0 + _SLACK):
-                i = int(np.searchsorted(grid, out["s_new"][j]))
-                idx = slice(max(i - 3, 0), min(i + 3, grid.size))
-                f[idx] = np.minimum(f[idx], 0.995 / r[j])
-            weights[kind] = weights[kind] * f
+            if kind != "jerk":
+                weights[kind] = weights[kind] * _tightening(grid, out["s_new"], r, 0.995)
     else:
         raise ValueError(f"the retimed samples still exceed the limits after {MAX_ROUNDS} rounds: "
                          + ", ".join(f"{k} {100 * (r - 1):.3g}% over" for k, r in peak.items() if r > 1))
@@ -914,9 +936,10 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
                                 lambda g, sd_g, sdd_g, knots_g: Retimed(traj.path.fn, traj.path.start, knots_g, g,
                                                                         sd_g, 1.0, s, tau, tuple(br[1:-1]),
                                                                         sdd=sdd_g))
-        method = "toppra+jerk-lp"
+        method, extra = "toppra+jerk-lp", {}
         if best is not None:
             rounds += lp["rounds"]
+            extra = {"lp_rounds": lp["rounds"], "lp_iterations": lp["iterations"]}
         else:                                                  # the former pass: a windowed clock, warped
             method = "toppra+jerk-warp"
             w0 = float(np.max(2.0 * np.max(np.abs(out["qdd"]), axis=0) / jk))
@@ -953,6 +976,8 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
             "path_error": err, "method": "toppra" if jk is None else method,
             "jerk_free_duration": t_free, "window": float(fn.window), "stops": len(br) - 2,
             "warp_max": 1.0 if fn.warp is None else float(fn.warp.max())}
+    if jk is not None:
+        info.update(extra)
     params = dict(traj.params, retime=info, rest=True)
     policy = traj.policy
     rate = getattr(policy, "eps_rate", None)

@@ -39,7 +39,7 @@ import numpy as np
 __all__ = ["jerk_profile", "path_coefficients", "JerkProfile", "TOL", "MAX_ITER"]
 
 #: Stop when an iteration shortens the duration by less than this fraction.
-TOL = 1e-3
+TOL = 3e-3
 #: The most LP iterations per piece.
 MAX_ITER = 40
 REST = 6.0 ** (4.0 / 3.0) / 4.0
