@@ -60,8 +60,8 @@ How (what is toppra's and what is hand-written):
   (third finite differences of the written q for the jerk) the limits are tightened around it and the LP
   solved again (:func:`_jerk_rounds`). What is optimal: the SLP's fixed point of the conservative discretised
   problem, not the continuous optimum; the jerk-free TOPP-RA duration is a lower bound. Measured at 2 rad/s^3
-  (manipulability, ``torque_limits=True``, the presets' limits): eq. (43) 14.22 s = 1.43x the jerk-free 9.94 s,
-  eq. (44) 7.63 s = 1.09x of 6.99 s (docs/trajectory.md). Where the rounds do not converge (the LP's
+  (manipulability, ``torque_limits=True``, the presets' limits): eq. (43) 14.15 s = 1.42x the jerk-free 9.94 s,
+  eq. (44) 7.62 s = 1.09x of 6.99 s (docs/trajectory.md). Where the rounds do not converge (the LP's
   discretisation misses what the samples see: seen on a 1 ms, 200 rad/s^3 timing) the former pass is used:
   each piece's clock averaged over a moving window (continuous acceleration, jerk bounded by 2 max|s''| / w;
   :meth:`Retimed.s_of`), then slowed down *locally* (a smooth time warp kappa(r), :func:`_warp_pass`) where the
@@ -755,7 +755,7 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
             least = (float(bad.max()), rnd)
         elif rnd - least[1] >= 2:                              # not converging: the largest excess stays
             break
-        w = w * _tightening(g, out["s_new"], bad, 0.98)
+        w = w * _tightening(g, out["s_new"], bad, 0.99)
     return None, info
 
 
@@ -800,7 +800,7 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         where that does not converge the former windowed and warped clock ("toppra+jerk-warp",
         :func:`_warp_pass`); either way the third finite differences of the written q are within it (every
         other limit checked again). Optimal for the LP's conservative discretisation, not the continuous
-        problem: measured 1.09x the jerk-free optimum (a lower bound) on eq. (44) and 1.43x on eq. (43)
+        problem: measured 1.09x the jerk-free optimum (a lower bound) on eq. (44) and 1.42x on eq. (43)
         (manipulability, 2 rad/s^3, the presets' limits).
     dt : float, optional
         Sample step (s) of the result; default ``traj.dt``. The duration is a whole
