@@ -11,7 +11,8 @@ points), measured in the same run; the ratio.
 (three batched inverse-dynamics calls instead of 3 per gridpoint).
 
 Measured (best of 3 runs alternating with a worktree of the previous version, 2 cores, load average 10-16):
-0.21 s (was 0.39 s), toppra direct 0.16 s (docs/trajectory.md says what was cut).
+0.21 s (was 0.39 s), toppra direct 0.16 s (docs/trajectory.md says what was cut). The jerk row (the jerk LP,
+load average 12-15): 7.4 s for a 15.75 s timing (1.53x the jerk-free 10.27 s).
 """
 from __future__ import annotations
 
