@@ -49,7 +49,7 @@ def test_the_kernels_cell_bound_is_a_lower_bound(name, norm):
             q[2] = np.clip(rng.choice([0.0, 1e-5, -1e-5, PI - 1e-5]), lo_l[2], hi_l[2])   # at the reach boundary
         p = arm.position(q)
         s = N._seed_into_limits(arm, rng.uniform(lo_l, hi_l)[None], cont)
-        w = rng.uniform(0.0, 3.0, 4)
+        w = _read_only(rng.uniform(0.0, 3.0, 4))
         h1, h2 = np.clip(s[:, 0], lo_l[0], hi_l[0]), np.clip(s[:, 1], lo_l[1], hi_l[1])
         prob = N._Problem(arm, p[None], s, w, norm, h1, h2)
         rr = redkin.redundant_range(arm, p, q1_hint=float(h1[0]))
@@ -73,6 +73,14 @@ def test_the_kernels_cell_bound_is_a_lower_bound(name, norm):
                         checked += 1
     assert checked > 20
     del l1
+
+
+def _read_only(w):
+    """The weights read-only, as the kernel passes them to its callees: the tests' calls of ``_bound`` and
+    ``_measure`` then have the kernel's own argument types, so they load the callees ``redkin compile`` cached
+    with the kernel instead of compiling a copy in each test process (7 s of CPU per pytest worker)."""
+    w.flags.writeable = False
+    return w
 
 
 def _slope(arm, p, s, w, cont, h1, h2, k, e, norm="l2"):
@@ -102,7 +110,7 @@ def test_the_kernels_slope_is_the_derivative_of_the_distance(name):
         q = rng.uniform(lo, hi)
         p = ref_position(arm, q[None])[0] if name not in ARMS else arm.position(q)
         s = N._seed_into_limits(arm, rng.uniform(lo, hi)[None], cont)
-        w = rng.uniform(0.0, 3.0, 4)
+        w = _read_only(rng.uniform(0.0, 3.0, 4))
         h1, h2 = np.clip(s[:, 0], lo[0], hi[0]), np.clip(s[:, 1], lo[1], hi[1])
         prob = N._Problem(arm, p[None], s, w, "l2", h1, h2)
         k = redkin.kinematics.inverse.branch_index(N.branch_of(arm, q))    # q's own branch and eps: feasible
