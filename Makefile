@@ -17,8 +17,9 @@ $(STAMP): pyproject.toml
 run: $(STAMP)
 	.venv/bin/redkin report --out $(OUT)
 
-# mypy (every module of the package, [tool.mypy] in pyproject.toml; ~15 s of CPU cold) runs beside pytest, on the
-# core pytest leaves idle; its output is printed after pytest's, and either one failing fails the target.
+# mypy (every module of the package, [tool.mypy] in pyproject.toml; ~30 s of CPU on a fresh clone, under 1 s with
+# its .mypy_cache: /usr/bin/time .venv/bin/mypy) runs beside pytest, on the core pytest leaves idle; its output is
+# printed after pytest's, and either one failing fails the target.
 # pytest runs in two pytest-xdist workers by default (the browser tests share one: xdist_group "browser");
 # PYTEST_ARGS= (empty) runs it serially, PYTEST_ARGS="-x tests/planning" narrows it.
 test: $(STAMP)
