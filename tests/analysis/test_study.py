@@ -106,7 +106,7 @@ def test_a_worker_killed_mid_study_still_gives_the_same_result(client, reference
             killed.append(victim)
     got = s.run(client=client, progress=progress)
     assert killed and got == reference
-    client.wait_for_workers(2, timeout=30)
+    client.wait_for_workers(2, timeout=300)                        # a liveness bound: the restart imports redkin (slow under load)
     assert killed[0] not in client.run(os.getpid).values()         # that worker process did die
 
 
