@@ -526,12 +526,9 @@ def _polish(k, e, De, Ge, lo, hi, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, l
     Dx, Gx, _ = _measure(k, x, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, False, q)
     bx, bD, bG = (x, Dx, Gx) if Dx < De else (e, De, Ge)
     if Gx == Gx and (Gx < 0.0) != (Ge < 0.0) and Gx != 0.0:
-        if Ge > 0.0:
-            y, Dy, Gy = _root(k, x, Gx, e, Ge, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, q,
-                              steps)
-        else:
-            y, Dy, Gy = _root(k, e, Ge, x, Gx, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, q,
-                              steps)
+        xa, Ga, xb, Gb = (x, Gx, e, Ge) if Ge > 0.0 else (e, Ge, x, Gx)     # (one call site: one compiled copy)
+        y, Dy, Gy = _root(k, xa, Ga, xb, Gb, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont, q,
+                          steps)
         if Dy < bD:
             bx, bD, bG = y, Dy, Gy
     return bx, bD, bG
@@ -691,24 +688,23 @@ def nearest_kernel(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a
                 v1 = v1p if k < 2 else v1m
                 cnt = max(1, int(math.ceil((b0 - a0) / CELL)))
                 step = (b0 - a0) / cnt
-                ep = a0
-                Dp, Gp, _ = _measure(k, ep, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
-                                     norm_max, q)
-                if Dp < U:
-                    U, bestE, bestK, bestI, bestG, bstep = Dp, ep, k, i, Gp, step
-                for c in range(cnt):
-                    en = b0 if c == cnt - 1 else a0 + step * (c + 1)
+                ep, Dp, Gp = a0, INF, math.nan
+                for c in range(cnt + 1):             # the cell ends a0, ..., b0 (one call site: one compiled copy)
+                    en = a0 if c == 0 else (b0 if c == cnt else a0 + step * c)
                     Dn, Gn, _ = _measure(k, en, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
                                          norm_max, q)
                     if Dn < U:
                         U, bestE, bestK, bestI, bestG, bstep = Dn, en, k, i, Gn, step
-                    if top < STACK:
+                    if c == 0:
+                        pass
+                    elif top < STACK:
                         sa_[top], sb[top], sda[top], sdb[top], sk[top], si[top] = ep, en, Dp, Dn, k, i
                         sga[top], sgb[top] = Gp, Gn
                         top += 1
                     else:                            # no room: the cell's bound stands in for it
-                        lb, _ = _bound(ep, en, Dp, Dn, Gp, Gn, k, v1p, v1m, r, ar, nn, l2, l3, l4, s, w, cont, llo,
-                                       lhi, norm_max, lo, hi, INF)
+                        lb, _ = cell_bound(ep, en, Dp, Dn, Gp, Gn, v1, 1.0 if k % 2 == 0 else -1.0, RB[k // 2],
+                                           TB[k // 2], MB[k // 2], nn, l2, l3, l4, s, w, cont, llo, lhi, norm_max, lo,
+                                           hi, INF)
                         lower = min(lower, lb)
                     ep, Dp, Gp = en, Dn, Gn
         # ---- depth first: drop, keep or halve
@@ -782,25 +778,32 @@ def nearest_kernel(P, S, H1, H2, given, geo, w, norm_max, allowed, restrict, h2a
             g = (math.sqrt(5.0) - 1.0) / 2.0
             gc = gb - g * (gb - ga)
             gd = ga + g * (gb - ga)
-            fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
-                                norm_max, q)
-            fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w, cont,
-                                norm_max, q)
-            for _ in range(24):
+            fc = fd = INF
+            dnext = False                        # the point evaluated next: gd (True) or gc
+            for it in range(26):                 # gc, gd, then 24 steps (one call site: one compiled copy)
+                fx, _, _ = _measure(bestK, gd if dnext else gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d,
+                                    ar, s, w, cont, norm_max, q)
+                if dnext:
+                    fd = fx
+                else:
+                    fc = fx
+                if it == 0:
+                    dnext = True
+                    continue
+                if it == 25:
+                    break
                 if fc <= fd:
                     gb = gd
                     gd = gc
                     fd = fc
                     gc = gb - g * (gb - ga)
-                    fc, _, _ = _measure(bestK, gc, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w,
-                                        cont, norm_max, q)
+                    dnext = False
                 else:
                     ga = gc
                     gc = gd
                     fc = fd
                     gd = ga + g * (gb - ga)
-                    fd, _, _ = _measure(bestK, gd, r, v1, z, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, s, w,
-                                        cont, norm_max, q)
+                    dnext = True
             if fc <= fd and fc < U:
                 U, bestE = fc, gc
             elif fd < fc and fd < U:
@@ -870,13 +873,29 @@ def _add(ilo, ihi, ik_, ni, a, b, k, restrict):
     return ni
 
 
+def _one_version(disp):
+    """The Numba dispatcher ``disp`` typed at its call sites without literal types, so that it compiles once.
+
+    Numba types a call from compiled code with the arguments' literal types where it has them (``bestK = -1``
+    before the search unifies it with int64, a constant ``6``), and compiles one more copy of the callee and of
+    everything it calls for each; these callees of the kernel take plain int64, float64 and bool."""
+    template = disp.get_call_template
+    unlit = NUMBA.types.unliteral
+
+    def typed(args, kws):
+        return template(tuple(unlit(a) for a in args), {k: unlit(v) for k, v in kws.items()})
+
+    disp.get_call_template = typed
+    return disp
+
+
 nearest_compiled = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range, curvature, _tangent_bound,
-     cell_bound, _measure, _bound, _add, _root, _polish, _base_term, fit_seed) = (
-        NUMBA.njit(**_jit)(f) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq, _delta_range,
-                                       curvature, _tangent_bound, cell_bound, _measure, _bound, _add, _root, _polish,
-                                       _base_term, fit_seed))
+     cell_bound, _measure, _add, _root, _polish, _base_term, fit_seed) = (
+        _one_version(NUMBA.njit(**_jit)(f)) for f in (_mod_tau, _range_distance, _range_far, _c3, _alpha, _imul, _isq,
+                                                      _delta_range, curvature, _tangent_bound, cell_bound, _measure,
+                                                      _add, _root, _polish, _base_term, fit_seed))
     nearest_compiled = kernel("d2 d2w d1w d1w ?1 d1 d1 ? ?1 d1 d d1 d1 d1 d1 d1w d1w d1w q1w d2w B1w", **_jit)(
         nearest_kernel)

@@ -97,7 +97,7 @@ its NumPy twin (``REDKIN_NO_NUMBA=1``).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, Sequence
 
 import numpy as np
@@ -174,6 +174,14 @@ class NearestSolution:
     norm: str
     weights: np.ndarray
 
+    @classmethod
+    def _of(cls, *values) -> "NearestSolution":
+        """The solution of these field values in order, without the dataclass __init__'s per-field setattr (the
+        single call's cost; the same object)."""
+        sol = object.__new__(cls)
+        sol.__dict__.update(zip(_FIELDS, values))
+        return sol
+
     @property
     def branch(self) -> tuple[int, ...] | IntArray | None:
         """``(base, elbow)`` for one target (None if unreachable); for a batch an int array (..., 2), 0 where none."""
@@ -194,6 +202,9 @@ class NearestSolution:
             return (f"NearestSolution(branch=({b[0]:+d}, {b[1]:+d}), eps={float(self.eps):.6g} rad, "
                     f"q={np.array2string(self.q, precision=6)}, distance={float(self.distance):.6g} rad ({self.norm}))")
         return f"NearestSolution(shape={self.ok.shape}, found={int(self.ok.sum())}/{self.ok.size}, norm={self.norm!r})"
+
+
+_FIELDS = tuple(f.name for f in fields(NearestSolution))
 
 
 def branch_of(arm: ArmModel, q: ArrayLike) -> tuple:
@@ -555,8 +566,8 @@ def _one(arm, P, S, w, norm, ks, restrict):
     if not found[0]:
         status[0] = _why_not(arm, P[0], S[0], H1[0], H2[0], ks)
     e = ()
-    return NearestSolution(q.reshape(4), found.reshape(e), status.reshape(e), eps.reshape(e), dist.reshape(e),
-                           gap.reshape(e), K.reshape(e), norm, w)
+    return NearestSolution._of(q.reshape(4), found.reshape(e), status.reshape(e), eps.reshape(e), dist.reshape(e),
+                               gap.reshape(e), K.reshape(e), norm, w)
 
 
 def _why_not(arm, p, s, h1, h2, ks):
@@ -581,22 +592,40 @@ def _unlimited(arm):
     return (arm.limits[:, 1] - arm.limits[:, 0]) >= _FULL_TURN
 
 
+_CONSTS: dict = {}
+
+
+def _kernel_consts(arm):
+    """The arm's constants of the compiled kernel: (packed geometry, q2's default hint, rho2, cos alpha, sin alpha,
+    delta2), kept for the last few arms (an arm is immutable)."""
+    hit = _CONSTS.get(id(arm))
+    if hit is not None and hit[0] is arm:
+        return hit[1]
+    rho2, alpha, delta2 = candidate_params(arm, False)   # (raises for n != 3)
+    ca, sa = CK.trig(alpha)
+    v = (arm.packed, arm.default_hints[1], rho2, ca, sa, delta2)
+    if len(_CONSTS) >= 16:
+        _CONSTS.clear()
+    _CONSTS[id(arm)] = (arm, v)                            # holds the arm, so its id is not reused while cached
+    return v
+
+
 def _search_compiled(arm, P, S, w, norm, ks, restrict, H1, H2, given):
     """:func:`_search` by the compiled kernel (:func:`redkin._backend.nearest.nearest_kernel`, one call): the same
     tuple. S (N, 4) (a C-contiguous copy) gets the seeds fitted into the limits, H1, H2 (N,) the default hints
     unless ``given`` (2,) bool."""
     N = P.shape[0]
-    rho2, alpha, delta2 = candidate_params(arm, False)   # (cached per arm; raises for n != 3)
-    ca, sa = CK.trig(alpha)
+    geo, h2a, rho2, ca, sa, delta2 = _kernel_consts(arm)
     allowed = _ALLOWED_ALL if len(ks) == 4 else np.array([k in ks for k in range(4)])
     rs = _NO_RESTRICTION if restrict is None or restrict[0][1] - restrict[0][0] >= TAU else \
         np.array([1.0, restrict[0][0], restrict[0][1]])
-    dist, gap, eps, q = np.empty(N), np.empty(N), np.empty(N), np.empty((N, 4))
+    F = np.empty((4, N))                                  # distance, gap, eps, branch index
+    q = np.empty((N, 4))
     K, status = np.empty(N, dtype=np.int64), np.empty(N, dtype=np.uint8)
     NK.nearest_compiled(np.ascontiguousarray(inverse.to_base(arm, P), dtype=float), S, H1, H2,  # type: ignore[misc]
-                        given, arm.packed, w, norm == "max", allowed, rs, arm.default_hints[1], rho2, ca, sa, delta2,
-                        dist, gap, eps, K, q, status)
-    return q, K >= 0, status, eps, dist, gap, K
+                        given, geo, w, norm == "max", allowed, rs, h2a, rho2, ca, sa, delta2, F[0], F[1], F[2], K, q,
+                        status)
+    return q, K >= 0, status, F[2], F[0], F[1], K
 
 
 def _search(arm, P, S, w, norm, ks, restrict, H1, H2):
