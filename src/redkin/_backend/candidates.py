@@ -192,6 +192,20 @@ def _arc_kernel(c, lo, hi, rows):
     return m
 
 
+def sort_nan_last(c):
+    """Sort the 1-D float array ``c`` in place, NaN last (``ndarray.sort``'s order): an insertion sort, for the few
+    candidates of one target (a few tens; compiled, it is as fast there as Numba's quicksort and much quicker to
+    compile). Equal values keep their order."""
+    for i in range(1, c.shape[0]):
+        v = c[i]
+        j = i - 1
+        if v == v:                                      # (a NaN stays where it is: after every number before it)
+            while j >= 0 and not (c[j] <= v):           # c[j] > v, or c[j] is NaN
+                c[j + 1] = c[j]
+                j -= 1
+            c[j + 1] = v
+
+
 def range_point(x, y, z, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, c2, row, lo, hi, rows, ok, m):
     """The arcs of one target from its candidates ``c2`` (2, K) (sorted here, in place): written from index m to
     lo, hi, rows (2 * row + base index) and ok; returns the new count (:func:`_range_kernel`'s body)."""
@@ -199,7 +213,7 @@ def range_point(x, y, z, h1, h2, l1, l2, l3, l4, s_tol, k1, k2, lim, d, ar, c2, 
     r, v1p, v1m, _, _, _ = _ik.shared_terms(x, y, z, 0.0, h1, l1, l4, lim[0], lim[1], d)   # q1, rho: not eps
     for b in range(2):
         c = c2[b]
-        c.sort()                                       # NaN last
+        sort_nan_last(c)                               # NaN last
         nf = 0
         while nf < nk and c[nf] == c[nf]:
             nf += 1
@@ -250,6 +264,7 @@ if NUMBA is not None:
     _cand_wrap = NUMBA.njit(**_jit)(_cand_wrap)
     _cand_elbow = NUMBA.njit(**_jit)(_cand_elbow)
     cand_point = NUMBA.njit(**_jit)(cand_point)
+    sort_nan_last = NUMBA.njit(**_jit)(sort_nan_last)
     range_point = NUMBA.njit(error_model="numpy", **_jit)(range_point)
     _cand_kernel = _cand_serial = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w q q", **_jit)(_cand_kernel)
     prange = NUMBA.prange
