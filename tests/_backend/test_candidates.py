@@ -120,3 +120,17 @@ def test_arcs_partition_the_circle():
         assert list(zip(lo.tolist(), hi.tolist(), rows.tolist())) == arcs_reference(c)
         np.testing.assert_allclose(np.bincount(rows, hi - lo, minlength=400), TAU, rtol=0, atol=1e-12)
         assert np.all(hi > lo)
+
+
+def test_one_targets_sort_is_ndarray_sort():
+    """range_point's insertion sort (NaN last) against numpy's sort: numbers, NaNs, signed zeros and ties."""
+    rng = np.random.default_rng(5)
+    for t in range(400):
+        n = int(rng.integers(0, 30))
+        if t % 2:
+            c = rng.choice([np.nan, 0.0, -0.0, 1.0, -2.0, 3.5], n)
+        else:
+            c = np.where(rng.uniform(size=n) < 0.3, np.nan, rng.normal(size=n))
+        got = c.copy()
+        C.sort_nan_last(got)
+        np.testing.assert_array_equal(got, np.sort(c))
