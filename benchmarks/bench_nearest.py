@@ -5,6 +5,7 @@ and the worst certified gap over random LWA targets (a third of them at or next 
     PYTHONPATH=src python benchmarks/bench_nearest.py           # times and ratios
     PYTHONPATH=src python benchmarks/bench_nearest.py --gap 300 # + the worst gap over 3 x 300 targets per norm
     PYTHONPATH=src python benchmarks/bench_nearest.py --count 40  # + IK evaluations and cell bounds per target
+    PYTHONPATH=src python benchmarks/bench_nearest.py --compile   # + the nearest kernel's cold compile (CPU s)
 
 Times are CPU times of this process (``time.process_time``), so that a machine shared with other jobs
 gives the numbers of an idle core; ``--wall`` uses wall-clock time instead. RTB (``roboticstoolbox-python``) is
@@ -61,6 +62,40 @@ def count(n):
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
     rows = [(norm, n, f"{float(m):.0f}", f"{float(b):.0f}") for norm, m, b in (ln.split() for ln in out.splitlines())]
     print_table("the compiled search's work per target", ("norm", "targets", "IK evaluations", "cell bounds"), rows)
+
+
+def compile_time():
+    """CPU seconds to compile the nearest kernel (and every function it calls) from nothing: in a child process with
+    an empty Numba cache of its own, so nothing is loaded from an earlier build; and the number of functions built."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        env.pop("REDKIN_NO_NUMBA", None)
+        out = subprocess.run([sys.executable, "-c", COMPILE_CODE], env=env, capture_output=True, text=True,
+                             check=True).stdout.split()
+    print_table("the nearest kernel's cold compile", ("kernel", "CPU s", "functions compiled"),
+                [("nearest.nearest_kernel", f"{float(out[0]):.1f}", out[1])])
+
+
+COMPILE_CODE = """
+import time
+from numba.core import event
+from redkin._backend import KERNELS
+n = [0]
+class Count(event.Listener):
+    def on_start(self, e):
+        n[0] += 1
+    def on_end(self, e):
+        pass
+event.register("numba:compile", Count())
+(disp, sig), = [(d, s) for name, d, s in KERNELS if name == "nearest.nearest_kernel"]
+c0 = time.process_time()
+disp.compile(sig)
+print(time.process_time() - c0, n[0])
+"""
 
 
 COUNT_CODE = """
@@ -123,6 +158,7 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=200, help="targets of the timing set")
     ap.add_argument("--count", type=int, default=0, help="targets to count the search's work on (0: skip)")
     ap.add_argument("--wall", action="store_true", help="wall-clock time instead of CPU time")
+    ap.add_argument("--compile", action="store_true", help="also time the nearest kernel's cold compile (CPU s)")
     args = ap.parse_args(argv)
     clock = CLOCK["wall" if args.wall else "cpu"]
     arm = redkin.powercube("lwa")
@@ -160,6 +196,8 @@ def main(argv=None):
         worst_gap(arm, args.gap)
     if args.count:
         count(args.count)
+    if args.compile:
+        compile_time()
     return t
 
 
