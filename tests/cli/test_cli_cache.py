@@ -27,19 +27,37 @@ def test_a_kernel_failing_in_a_worker_is_one_line_and_status_2(capsys, monkeypat
             self.overloads = {}
 
     monkeypatch.setattr(C, "declared_kernels", lambda: [("ik.a", Uncompiled(), ()), ("ik.b", Uncompiled(), ())])
-    monkeypatch.setattr(C, "build_order", lambda todo: [["ik.no_such_kernel"]])   # what the (fresh) worker fails on
+    monkeypatch.setattr(C, "load_cached", lambda dispatcher, sig: False)
+    monkeypatch.setattr(C, "build_order", lambda todo: ["ik.no_such_kernel"])   # what the (fresh) worker fails on
     assert run(["compile", "--jobs", "2"]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err == "redkin: error: compiling ik.no_such_kernel: no such kernel\n"
 
 
-def test_the_workers_get_one_group_per_module_the_ik_kernels_first_the_parallel_builds_last():
+def test_a_kernel_in_the_cache_is_loaded_without_a_worker(capsys, monkeypatch):
+    def no_workers(*args):
+        raise AssertionError("a worker started for a cached kernel")
+
+    assert run(["compile", "--jobs", "1", "--quiet"]) == 0    # (every kernel in this process and in the cache)
+    monkeypatch.setattr(C, "compile_in_workers", no_workers)
+    assert run(["compile", "--jobs", "2"]) == 0
+    assert capsys.readouterr().out.startswith(f"({len(C.declared_kernels())} loaded from the cache)")
+
+
+def test_compiled_code_follows_the_callees_through_globals_and_module_attributes():
+    from redkin._backend import ik, nlink
+    code = C.compiled_code(nlink._serial.py_func)              # nlink_chunks calls K.both_bases (ik's, via K.)
+    assert {nlink.peel_rows.py_func.__code__, ik.both_bases.py_func.__code__,
+            ik.ik_kernel.py_func.__code__} <= code
+    assert ik.chunk_blocks.py_func.__code__ not in code      # (a callee of ik_both_bases, not of nlink_chunks)
+
+
+def test_the_workers_take_the_longest_kernel_first_and_every_kernel_once():
     kernels = C.declared_kernels()
-    groups = C.build_order(kernels)
-    parallel = [name for name, d, _ in kernels if d.targetoptions.get("parallel")]
-    assert sorted(n for g in groups for n in g) == sorted(name for name, _, _ in kernels) and parallel
-    assert sorted(n for g in groups[-len(parallel):] for n in g) == sorted(parallel) and groups[0][0] == "ik.ik_one"
-    assert all(len({name.split(".")[0] for name in g}) == 1 for g in groups)
+    order = C.build_order(kernels)
+    assert sorted(order) == sorted(name for name, _, _ in kernels)
+    size = {name: sum(len(c.co_code) for c in C.compiled_code(d.py_func)) for name, d, _ in kernels}
+    assert size[order[0]] == max(size.values()) and order[0] == "nearest.nearest_kernel"
 
 
 def test_without_numba_there_is_nothing_to_compile(capsys, monkeypatch):

@@ -82,38 +82,74 @@ def compile_some(names):
     return done
 
 
+def compiled_code(func, seen=None):
+    """The code objects that compiling the Python function ``func`` types and lowers: its own and, once each, those of
+    the compiled functions it calls (found through its global names, the attributes it reads of modules it names, as
+    ``K.both_bases``, and those of the functions it defines inside)."""
+    seen = set() if seen is None else seen
+    if func.__code__ in seen:
+        return seen
+    seen.add(func.__code__)
+
+    def names(code):
+        yield from code.co_names
+        for const in code.co_consts:
+            if isinstance(const, types.CodeType):
+                yield from names(const)
+
+    used = set(names(func.__code__))
+    for name in used:
+        value = func.__globals__.get(name)
+        found = [getattr(value, a, None) for a in used] if isinstance(value, types.ModuleType) else [value]
+        for callee in found:
+            if hasattr(callee, "py_func") and hasattr(callee.py_func, "__code__"):
+                compiled_code(callee.py_func, seen)
+    return seen
+
+
 def build_order(kernels):
-    """The names of ``kernels`` in groups for the workers, each group compiled by one worker in order, so that a
-    callee several kernels share is compiled once and then found in memory or in the cache: one group per module
-    for the serial builds (its kernels share the module's callees), then one per parallel build (its callees are
-    the serial build's). Among the serial groups, the modules whose functions other kernel modules call (the IK
-    kernel's) come first, then those that call no other kernel module, then the ones that do."""
-    modules = {sys.modules[d.py_func.__module__] for _, d, _ in kernels}
-
-    def calls(m):                        # the other kernel modules that module m refers to
-        return {v for v in vars(m).values() if isinstance(v, types.ModuleType) and v in modules and v is not m}
-
-    called = set().union(*(calls(m) for m in modules))
-    serial, parallel = {}, []
-    for name, d, _ in kernels:
-        if d.targetoptions.get("parallel"):
-            parallel.append([name])
-        else:
-            serial.setdefault(sys.modules[d.py_func.__module__], []).append(name)
-    rank = {m: 0 if m in called else (1 if not calls(m) else 2) for m in serial}
-    return [serial[m] for m in sorted(serial, key=rank.get)] + parallel
+    """The names of ``kernels`` in the order the workers take them (each the next one as it frees): the kernel with the
+    most left to compile first (the LPT rule, cost = bytes of bytecode). What is left of a kernel is its own code (apart
+    for a parallel build) and that of its callees no kernel before it compiles: a callee one worker compiled is in
+    Numba's on-disk cache for the others (every callee is ``cache=True``). So the longest kernel starts first and the
+    next ones share the fewest callees with those before them, compiled in the meantime."""
+    code = {name: {(c, c is d.py_func.__code__ and bool(d.targetoptions.get("parallel"))) for c in
+                   compiled_code(d.py_func)} for name, d, _ in kernels}
+    size = {key: len(key[0].co_code) for keys in code.values() for key in keys}
+    taken, order, left = set(), [], [name for name, _, _ in kernels]
+    while left:
+        name = max(left, key=lambda k: sum(size[key] for key in code[k] - taken))   # (of equals: the first declared)
+        taken |= code[name]
+        order.append(name)
+        left.remove(name)
+    return order
 
 
-def compile_in_workers(groups, jobs, report):
-    """Compile the kernels of ``groups`` (lists of names, as :func:`build_order` gives them) in ``jobs`` spawned
-    worker processes, each group as a worker frees; call ``report(name, wall, cpu)`` for each kernel.
+def load_cached(dispatcher, sig):
+    """Load the kernel ``dispatcher`` for ``sig`` from Numba's on-disk cache, compiling nothing: True if it was there
+    (or is compiled in this process already). The lines of ``numba.core.dispatcher.Dispatcher.compile`` that load."""
+    if sig in dispatcher.overloads:
+        return True
+    cres = dispatcher._cache.load_overload(sig, dispatcher.targetctx)
+    if cres is None:
+        return False
+    dispatcher._cache_hits[sig] += 1
+    dispatcher.targetctx.insert_user_function(cres.entry_point, cres.fndesc, [cres.library])
+    dispatcher.add_overload(cres)
+    return True
+
+
+def compile_in_workers(names, jobs, report):
+    """Compile the kernels ``names`` (in the order of :func:`build_order`) in ``jobs`` spawned worker processes, each
+    the next kernel as it frees (a worker keeps what it compiled: the callees shared by its next kernels); call
+    ``report(name, wall, cpu)`` for each kernel.
     A failure raises click.ClickException (the CLI: one line, exit status 2)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
     try:
-        with ProcessPoolExecutor(min(jobs, len(groups)), mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(compile_some, names) for names in groups]
+        with ProcessPoolExecutor(min(jobs, len(names)), mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(compile_some, [name]) for name in names]
             for fut in as_completed(futures):
                 for name, wall, cpu, error in fut.result():
                     if error is not None:
@@ -148,20 +184,22 @@ def compile_cmd(quiet, jobs):
             click.echo(f"{name:32s} {wall:6.1f} s  {cpu:6.1f} s CPU")
 
     kernels = declared_kernels()
-    todo = [k for k in kernels if k[2] not in k[1].overloads]   # (in a process that has called it, it is there)
     jobs = jobs or min(os.cpu_count() or 1, 4)
+    if jobs > 1:
+        t0, c0 = time.perf_counter(), time.process_time()
+        todo = [k for k in kernels if not load_cached(k[1], k[2])]     # (what the cache holds: no worker for it)
+        if len(todo) < len(kernels):
+            report(f"({len(kernels) - len(todo)} loaded from the cache)", time.perf_counter() - t0,
+                   time.process_time() - c0)
     if jobs > 1 and len(todo) > 1:
         def report_worker(name, wall, cpu):
             workers_cpu.append(cpu)
             report(name, wall, cpu)
         compile_in_workers(build_order(todo), jobs, report_worker)
         t0, c0 = time.perf_counter(), time.process_time()
-        compiled_here = []
-        for name, dispatcher, sig in todo:       # load what the workers cached; compile here what they could not
-            misses = sum(dispatcher.stats.cache_misses.values())
+        compiled_here = [name for name, dispatcher, sig in todo if not load_cached(dispatcher, sig)]
+        for name, dispatcher, sig in todo:       # compile here what the workers could not cache
             dispatcher.compile(sig)
-            if sum(dispatcher.stats.cache_misses.values()) > misses:
-                compiled_here.append(name)
         report("(loaded here from the cache)", time.perf_counter() - t0, time.process_time() - c0)
         if compiled_here and not quiet:
             click.echo(f"not found in the cache, compiled here: {', '.join(compiled_here)}")
