@@ -13,12 +13,14 @@ lists them, so that ``redkin compile`` fills the cache once for every later proc
 from __future__ import annotations
 
 import os
+import threading
 import types
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
 
-__all__ = ["NUMBA", "COMPILED", "KERNELS", "kernel", "signature", "renamed"]
+__all__ = ["NUMBA", "COMPILED", "KERNELS", "kernel", "signature", "renamed", "in_threads"]
 
 NUMBA: Any = None                  # the numba module, or None without it
 if not os.environ.get("REDKIN_NO_NUMBA"):
@@ -84,8 +86,10 @@ def kernel(spec, name=None, **options):
         sig = signature(spec)
 
         def first_call(*args, **kws):   # Numba's hook for a call that matches no compiled version
-            disp.compile(sig)
-            disp.disable_compile()
+            with NUMBA.core.compiler_lock.global_compiler_lock:     # (one thread compiles, in_threads' others wait)
+                if disp._can_compile:
+                    disp.compile(sig)
+                    disp.disable_compile()
             return disp                  # called again with the arguments: they match sig, or TypeError
 
         call_template = disp.get_call_template
@@ -100,3 +104,33 @@ def kernel(spec, name=None, **options):
         KERNELS.append((f"{func.__module__.rsplit('.', 1)[-1]}.{func.__qualname__}", disp, sig))
         return disp
     return wrap
+
+
+_pool: list = [None, None]          # (the thread pool of in_threads, the process id that made it)
+_pool_lock = threading.Lock()
+
+
+def in_threads(func, n, *args):
+    """``func(*args, a, b)`` for the ranges a <= i < b that split ``range(n)`` into equal parts, one per thread (Numba's
+    thread count, :func:`numba.get_num_threads`), side by side: this thread runs the first, a pool the others.
+
+    ``func`` is a serial ``nogil`` kernel over the targets a <= i < b, so a batch runs in threads without a second,
+    ``parallel=True`` build of the kernel (the parfor passes and a second LLVM build of every callee: seconds of
+    ``redkin compile``); the parts are the static split Numba's workqueue gives a prange. The same numbers: each
+    target's result does not depend on the range it is computed in.
+    Example: ``in_threads(kernel, len(P), P, out)`` calls ``kernel(P, out, 0, len(P) // 2)`` and, in another thread,
+    ``kernel(P, out, len(P) // 2, len(P))`` on 2 threads.
+    """
+    t = max(1, min(NUMBA.get_num_threads(), n))
+    bounds = [n * k // t for k in range(t + 1)]
+    if t == 1:
+        func(*args, 0, n)
+        return
+    with _pool_lock:                 # (a new pool in a forked child: the parent's threads are not in it)
+        if _pool[1] != os.getpid() or _pool[0]._max_workers < t - 1:
+            _pool[:] = [ThreadPoolExecutor(t - 1, thread_name_prefix="redkin"), os.getpid()]
+        pool = _pool[0]
+    parts = [pool.submit(func, *args, bounds[k], bounds[k + 1]) for k in range(1, t)]
+    func(*args, bounds[0], bounds[1])
+    for part in parts:
+        part.result()

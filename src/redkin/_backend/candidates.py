@@ -9,11 +9,10 @@ Compiled with Numba when present (:mod:`redkin._backend`), each with its NumPy t
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from . import NUMBA, kernel
+from . import NUMBA, in_threads, kernel
 from . import ik as _ik
 
 __all__ = ["candidates", "candidates_numpy", "arcs", "arcs_numpy", "range_arcs", "cand_point", "range_point", "trig", "ARG_TOL"]
@@ -155,13 +154,6 @@ def _cand_kernel(P, l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i0, 
         cand_point(P[i, 0], P[i, 1], P[i, 2], l1, l2, l3, l4, d, ar, rho2, ca, sa, delta2, full, out, i)
 
 
-def _cand_chunked(P, l1, l2, l3, l4, d, a, rho2, ca, sa, delta2, full, out):
-    """:func:`_cand_kernel` over 64 chunks of the targets, in parallel threads."""
-    n = P.shape[0]
-    for c in prange(64):
-        _cand_kernel(P, l1, l2, l3, l4, d, a, rho2, ca, sa, delta2, full, out, (n * c) // 64, (n * (c + 1)) // 64)
-
-
 def arcs_numpy(c):
     """Flat arcs between the sorted candidates ``c`` (N, 2, K): (lo, hi, row = 2 * target + base index)."""
     first = np.where(np.isnan(c[..., :1]), -PI, c[..., :1])
@@ -242,8 +234,7 @@ def _range_kernel(P, H1, h2, geo, rho2, ca, sa, delta2, full, C, lo, hi, rows, o
     return m
 
 
-prange: Any = range                 # numba.prange where compiled
-_cand_serial = _cand_parallel = _arc_compiled = range_serial = None
+_cand_serial = _arc_compiled = range_serial = None
 if NUMBA is not None:
     _jit = dict(cache=True, nogil=True, forceinline=False)
     _cand_acos = NUMBA.njit(**_jit)(_cand_acos)
@@ -252,8 +243,6 @@ if NUMBA is not None:
     cand_point = NUMBA.njit(**_jit)(cand_point)
     range_point = NUMBA.njit(error_model="numpy", **_jit)(range_point)
     _cand_kernel = _cand_serial = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w q q", **_jit)(_cand_kernel)
-    prange = NUMBA.prange
-    _cand_parallel = kernel("d2 d d d d d d d1 d1 d1 d1 ? d3w", parallel=True, **_jit)(_cand_chunked)
     _arc_compiled = kernel("d3 d1w d1w q1w", **_jit)(_arc_kernel)
     range_serial = kernel("d2 d1 d d1 d1 d1 d1 d1 ? d3w d1w d1w q1w ?2w", error_model="numpy", **_jit)(_range_kernel)
 
@@ -277,7 +266,7 @@ def candidates(P, l1, l2, l3, l4, rho2, alpha, delta2, full, d=0.0, a=0.0):
     if P.shape[0] <= 1024:
         _cand_serial(*args, 0, P.shape[0])
     else:
-        _cand_parallel(*args)
+        in_threads(_cand_serial, P.shape[0], *args)
     return out
 
 

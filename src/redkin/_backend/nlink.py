@@ -20,11 +20,10 @@ Status bits as in :mod:`redkin._backend.ik`, with joint j's limit bit
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from . import NUMBA, kernel
+from . import NUMBA, in_threads, kernel
 from . import ik as K
 from . import vmath as V
 
@@ -88,19 +87,19 @@ def merge_rows(O, ST8, EXTRA, ST, n, i0, i1):
                     O[br, j, i] = math.nan
 
 
-def nlink_chunks(P, PHI, H1, H2, geo, geo3, O, ST, nchunks):
-    """The four branches of every target, ``nchunks`` chunks (in parallel in the compiled build).
+def nlink_chunks(P, PHI, H1, H2, geo, geo3, O, ST, nchunks, i0, i1):
+    """The four branches of the targets i0 <= i < i1, in ``nchunks`` chunks (:func:`solve_n` runs parts of a large
+    batch side by side in threads: :func:`redkin._backend.in_threads`).
 
     Each chunk peels the links into contiguous rows (:func:`peel_rows`), runs the
     n = 3 kernel's vectorised two-link loop (:func:`redkin._backend.ik.ik_kernel`,
     on ``geo3``: l1, l2, l3 and the limits of q1..q4) for base +1 and -1, and
     merges the status bits of the joints beyond q4 (:func:`merge_rows`).
     """
-    N = P.shape[0]
     n = (geo.shape[0] - 3) // 3
-    for c in prange(nchunks):
-        a = c * N // nchunks
-        e = (c + 1) * N // nchunks
+    for c in range(nchunks):
+        a = i0 + c * (i1 - i0) // nchunks
+        e = i0 + (c + 1) * (i1 - i0) // nchunks
         m = e - a
         R, V1P, V1M, EW, LCE, YP = K.shared_rows(m)
         EXTRA = np.empty(m, dtype=np.int64)
@@ -111,16 +110,12 @@ def nlink_chunks(P, PHI, H1, H2, geo, geo3, O, ST, nchunks):
         merge_rows(O, ST8, EXTRA, ST, n, a, e)
 
 
-prange: Any = range                 # numba.prange where compiled
-_serial = _parallel = None
+_serial = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
     peel_rows = NUMBA.njit(**_jit)(peel_rows)
     merge_rows = NUMBA.njit(**_jit)(merge_rows)
-    _serial = kernel("d2 d2 d1 d1 d1 d1 d3w H2w q", **_jit)(nlink_chunks)
-    prange = NUMBA.prange
-    _parallel = kernel("d2 d2 d1 d1 d1 d1 d3w H2w q", name="nlink_chunks_parallel", parallel=True, **_jit)(
-        nlink_chunks)
+    _serial = kernel("d2 d2 d1 d1 d1 d1 d3w H2w q q q", **_jit)(nlink_chunks)
 
 
 def nlink_numpy(geo, X, Y, Z, PHI, H1, H2):
@@ -209,9 +204,9 @@ def solve_n(geo, P, PHI, H1, H2, branch=None, backend=None):
         P, PHI, H1, H2 = c(P, dtype=float), c(PHI, dtype=float), c(H1, dtype=float), c(H2, dtype=float)
         geo, geo3 = c(geo, dtype=float), geo3_of(geo)
         if N <= K.SMALL:
-            _serial(P, PHI, H1, H2, geo, geo3, O, ST, 1)
-        else:
-            _parallel(P, PHI, H1, H2, geo, geo3, O, ST, K.CHUNKS)
+            _serial(P, PHI, H1, H2, geo, geo3, O, ST, 1, 0, N)
+        else:                                           # (chunks of the size the parallel build had)
+            in_threads(_serial, N, P, PHI, H1, H2, geo, geo3, O, ST, max(1, K.CHUNKS // NUMBA.get_num_threads()))
         Q, S = O[:, :1 + n].transpose(2, 0, 1), ST.T
     if branch is None:
         return Q, S
