@@ -64,3 +64,23 @@ def test_every_public_path_runs_one_signature_per_kernel_whatever_the_layout():
     arm.ik_all([0.45, 0.0, 0.35], -1.0)
     many = {name: len(d.signatures) for name, d, _ in B.KERNELS if len(d.signatures) > 1}
     assert not many
+
+
+def test_in_threads_splits_the_range_into_one_part_per_thread_and_waits_for_every_part():
+    seen, n = [], 1001
+
+    def part(out, a, b):
+        seen.append((a, b))
+        out[a:b] += 1
+
+    out = np.zeros(n)
+    B.in_threads(part, n, out)
+    assert sorted(seen)[0][0] == 0 and sorted(seen)[-1][1] == n and (out == 1).all()
+    assert len(seen) == min(B.NUMBA.get_num_threads(), n)
+    assert all(a == b0 for (_, a), (b0, _) in zip(sorted(seen), sorted(seen)[1:]))    # contiguous, no gap
+
+    def failing(out, a, b):
+        raise ValueError("a part failed")
+
+    with pytest.raises(ValueError, match="a part failed"):
+        B.in_threads(failing, n, out)

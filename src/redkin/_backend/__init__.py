@@ -131,6 +131,8 @@ def in_threads(func, n, *args):
             _pool[:] = [ThreadPoolExecutor(t - 1, thread_name_prefix="redkin"), os.getpid()]
         pool = _pool[0]
     parts = [pool.submit(func, *args, bounds[k], bounds[k + 1]) for k in range(1, t)]
-    func(*args, bounds[0], bounds[1])
-    for part in parts:
-        part.result()
+    try:
+        func(*args, bounds[0], bounds[1])
+    finally:                         # (every part done before the caller sees its arrays, or an error)
+        for part in parts:
+            part.result()
