@@ -4,6 +4,11 @@ STAMP   := .venv/.installed
 OUT     ?= out
 PYTEST_ARGS ?= -n 2 --dist loadgroup
 EXTRAS  := fast,sim,hardware,urdf,viewer,study,motion,docs,test
+# Python writes its bytecode caches (__pycache__, gitignored) in this checkout: with PYTHONDONTWRITEBYTECODE set
+# (as on some CI images) every process of the suite (pytest's workers, the CLI subprocesses, Dask's workers) would
+# compile redkin's ~130 modules again (about 0.4 s of CPU each), and pytest's workers would rewrite every test
+# module's asserts in every run (about 12 s of CPU per worker; with the caches only in the first run).
+export PYTHONDONTWRITEBYTECODE :=
 
 .PHONY: run test bench screenshots docs dist clean
 
