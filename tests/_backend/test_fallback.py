@@ -14,7 +14,7 @@ SCRIPT = r"""
 import sys, numpy as np, redkin
 import redkin._backend as B, redkin._backend.ik as K, redkin._backend.candidates as C
 assert B.NUMBA is None and not B.COMPILED
-assert K.ik_serial is None and K.ik_parallel is None and C._cand_serial is None and C._arc_compiled is None
+assert K.ik_serial is None and C._cand_serial is None and C._arc_compiled is None
 d = np.load(sys.argv[1])
 arm = redkin.powercube("lwa")
 edge = arm.ik_all(d["P"], d["E"], q1_hint=d["H1"], q2_hint=d["H2"])

@@ -3,15 +3,15 @@
 :func:`ik_kernel` is one loop over targets for one base branch (both elbows),
 written without branches or library calls (the elementary functions come from
 :mod:`redkin._backend.vmath`) so that LLVM vectorises it. :func:`ik_both_bases` runs
-it for both bases over chunks of the batch, each in cache-sized blocks, compiled once
-serial (small batches) and once with parallel chunks (large batches). Without Numba (or with the
+it for both bases over the batch in cache-sized blocks (:func:`chunk_blocks`); a large batch
+runs as parts side by side in threads (:func:`redkin._backend.in_threads`: the same serial ``nogil``
+kernel, no second ``parallel=True`` build to compile). Without Numba (or with the
 environment variable ``REDKIN_NO_NUMBA=1``), :func:`ik_numpy`, its pure NumPy
 twin, runs instead; the tests check that both agree.
 """
 from __future__ import annotations
 
 import math
-from typing import Any
 
 __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "fit_limits_numpy", "elbow_angles", "BASE_AXIS", "SHOULDER", "TOO_FAR", "TOO_NEAR", "Q_LIMIT",
            "INSIDE_OFFSET", "OFFSET_TOL", "lateral", "radial", "base_points",
@@ -19,7 +19,7 @@ __all__ = ["solve", "buffers", "ik_one", "ik_numpy", "fit_limits_numpy", "elbow_
 
 import numpy as np
 
-from . import NUMBA, kernel, renamed
+from . import NUMBA, in_threads, kernel, renamed
 from . import vmath as V
 
 # Status bits (see redkin.kinematics.Status)
@@ -249,7 +249,7 @@ def ik_one(x, y, z, e, h1, h2, geo, sel, O, ST, OK):
 
 
 def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
-    """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), ``nchunks`` chunks in parallel.
+    """The four branches into O (4, 4, N) [branch, joint, target] and ST (4, N), in ``nchunks`` chunks.
 
     P (N, 3) targets; E (N,) eps, H1, H2 the hints, each (N,) or (1,) (one value for every
     target: a broadcast eps or hint is not copied); all C-contiguous (:func:`solve` makes them so:
@@ -260,13 +260,13 @@ def ik_both_bases(P, E, H1, H2, geo, O, ST, nchunks):
     inputs and the outputs pass through memory.
     """
     n = P.shape[0]
-    for c in prange(nchunks):
+    for c in range(nchunks):
         chunk_blocks(P, E, H1, H2, geo, O, ST, c * n // nchunks, (c + 1) * n // nchunks)
 
 
 def chunk_blocks(P, E, H1, H2, geo, O, ST, a, b):
-    """Targets a <= i < b of :func:`ik_both_bases`, in blocks of :data:`BLOCK` (one function that the serial and
-    the parallel build share: compiled once)."""
+    """Targets a <= i < b of :func:`ik_both_bases`, in blocks of :data:`BLOCK` (a kernel: :func:`solve` runs the
+    parts of a large batch in threads with it)."""
     W = np.empty((12, BLOCK))
     for s in range(a, b, BLOCK):
         e = min(s + BLOCK, b)
@@ -329,8 +329,7 @@ def base_points_kernel(P, Ti, out):
 shared_terms_inlined, base_pair_inlined = shared_terms, base_pair   # (compiled apart below, with Numba)
 #: Targets per block of :func:`ik_both_bases`: its 12 rows of floats (24 KB) fit the L1 data cache.
 BLOCK = 256
-prange: Any = range                 # numba.prange where compiled
-ik_serial = ik_parallel = None   # (set when Numba is present)
+ik_serial = None   # (set when Numba is present)
 _base_points = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
@@ -353,13 +352,9 @@ if NUMBA is not None:
     shared_rows = NUMBA.njit(**_inline)(shared_rows)
     both_bases = NUMBA.njit(**_inline)(both_bases)
     block_rows = NUMBA.njit(**_jit)(block_rows)
-    chunk_blocks = NUMBA.njit(**_jit)(chunk_blocks)
+    chunk_blocks = kernel("d2 d1 d1 d1 d1 d3w B2w q q", **_jit)(chunk_blocks)   # (in_threads runs it on parts)
     ik_one = kernel("d d d d d d d1 q d2w B1w ?1w", **_jit)(ik_one)
     ik_serial = kernel("d2 d1 d1 d1 d1 d3w B2w q", **_jit)(ik_both_bases)
-    prange = NUMBA.prange
-    # a renamed copy, so that Numba's cache keeps the parallel build apart from the serial one
-    ik_parallel = kernel("d2 d1 d1 d1 d1 d3w B2w q", name="ik_both_bases_parallel", parallel=True, **_jit)(
-        ik_both_bases)
     _base_points = kernel("d2 d1 d2w", **_jit)(base_points_kernel)
 
 
@@ -378,7 +373,7 @@ def base_points(P, Ti):
 # the NumPy twin and the dispatcher
 # ---------------------------------------------------------------------------------------------
 SMALL = 4096  # batches up to this size run the serial kernel (no thread start-up)
-CHUNKS = 64   # chunks of a large batch, shared out to the threads
+CHUNKS = 64   # chunks of a large n-link batch (its nlink_chunks), shared out to the threads
 
 
 def _wrap(a):
@@ -530,7 +525,7 @@ def solve(geo, P, E, H1, H2, branch=None, out=None):
     ``branch`` None (all four, in ``BRANCHES`` order) or an index 0-3. ``out``:
     (O, ST) as from :func:`buffers` (all four branches only), written in
     place (other layouts through one copy: the kernels take C-contiguous arrays only); views of them are returned. Runs the compiled kernel (serial for
-    small batches, in parallel chunks for large ones) or, without Numba,
+    small batches, in two threads' halves for large ones) or, without Numba,
     :func:`ik_numpy`.
     """
     if ik_serial is None:
@@ -555,8 +550,8 @@ def solve(geo, P, E, H1, H2, branch=None, out=None):
     O1, ST1 = (O, ST) if own else buffers(n)
     if n <= SMALL:
         ik_serial(P, E, H1, H2, geo, O1, ST1, 1)
-    else:
-        ik_parallel(P, E, H1, H2, geo, O1, ST1, CHUNKS)
+    else:                      # halves side by side in threads (the serial nogil kernel: no parallel build)
+        in_threads(chunk_blocks, n, P, E, H1, H2, geo, O1, ST1)
     if not own:
         O[...] = O1
         ST[...] = ST1

@@ -26,7 +26,7 @@ import types
 
 import numpy as np
 
-from . import NUMBA, kernel
+from . import NUMBA, in_threads, kernel
 from .entry import entry
 
 __all__ = ["rnea", "rnea_numpy", "rnea_kernel", "direct", "SMALL"]
@@ -141,15 +141,12 @@ def rnea_kernel(P, g, q, qd, qdd, out):
     return 1 if finite else 2
 
 
-def _rnea_chunked(P, g, q, qd, qdd, out, chunks):
+def _rnea_range(P, g, q, qd, qdd, out, a, b):
+    """:func:`rnea_kernel` on the samples a <= i < b of the flat arrays (B values a sample): one part of a large
+    batch that :func:`redkin._backend.in_threads` runs beside the others (the serial ``nogil`` kernel: no
+    ``parallel=True`` build to compile)."""
     B = P.shape[0]
-    N = q.shape[0] // B
-    size = (N + chunks - 1) // chunks
-    for c in prange(chunks):  # noqa: F821 - numba's prange, bound below
-        a = c * size * B
-        b = min(N, (c + 1) * size) * B
-        if a < b:
-            rnea_kernel(P, g, q[a:b], qd[a:b], qdd[a:b], out[a:b])
+    rnea_kernel(P, g, q[a * B:b * B], qd[a * B:b * B], qdd[a * B:b * B], out[a * B:b * B])
 
 
 def rnea_numpy(P, g, q, qd, qdd):
@@ -180,8 +177,7 @@ _PYTHON = {name: globals()[name] for name in ("_cross", "_inertia_mul", "_rot_t"
 _PYTHON.update({f.__name__: types.FunctionType(f.__code__, {**globals(), **_PYTHON}, f.__name__)
                 for f in (_body_forward, _body_backward)})
 
-rnea_serial = rnea_parallel = None
-CHUNKS = 8
+rnea_serial = None
 if NUMBA is not None:
     _jit = dict(cache=True, nogil=True, error_model="numpy", forceinline=False)
     _cross = NUMBA.njit(inline="always", **_jit)(_cross)
@@ -191,12 +187,10 @@ if NUMBA is not None:
     _body_forward = NUMBA.njit(inline="always", **_jit)(_body_forward)
     _body_backward = NUMBA.njit(inline="always", **_jit)(_body_backward)
     rnea_serial = rnea_kernel = kernel("d2 d1 d1 d1 d1 d1w", **_jit)(rnea_kernel)
-    prange = NUMBA.prange
-    rnea_parallel = kernel("d2 d1 d1 d1 d1 d1w q", parallel=True, **_jit)(_rnea_chunked)
 
 
 def rnea(P, g, q, qd, qdd, out=None):
-    """tau (N, B) (N m): the compiled kernel (serial for small batches, parallel chunks for large) or the twin.
+    """tau (N, B) (N m): the compiled kernel (serial for small batches; a large one in parts side by side in threads) or the twin.
 
     ``P`` packed parameters (B, 13), ``g`` (3,) the base's upward acceleration (m/s^2, -gravity in O:
     (0, 0, 9.81) for a vertical yaw axis), both C-contiguous float64 (a DynamicsModel's), ``q``, ``qd``, ``qdd``
@@ -219,7 +213,7 @@ def rnea(P, g, q, qd, qdd, out=None):
         raise ValueError("out must be a C-contiguous float64 array")
     flat = q.ravel(), qd.ravel(), qdd.ravel(), out.ravel()   # the kernels' flat arrays (views: contiguous)
     if q.shape[0] > SMALL and qd.size == qdd.size == out.size == q.size:
-        rnea_parallel(P, g, *flat, CHUNKS)
+        in_threads(_rnea_range, q.shape[0], P, g, *flat)
     elif not rnea_serial(P, g, *flat):                       # 0: the sizes differ (nothing written)
         raise ValueError(f"q, qd, qdd and out must have one shape (N, {P.shape[0]}), got {q.shape}, {qd.shape}, "
                          f"{qdd.shape}, {out.shape}")
