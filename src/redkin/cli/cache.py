@@ -25,7 +25,7 @@ from .common import CTX, main
 
 def declared_kernels():
     """(name, dispatcher, signature) of every kernel declared with :func:`redkin._backend.kernel`."""
-    from .._backend import KERNELS, candidates, distance, ik, nearest, nlink, rnea  # noqa: F401  (importing declares them)
+    from .._backend import KERNELS, candidates, distance, ik, nearest, nlink, nlink_distance, rnea  # noqa: F401  (importing declares them)
     return list(KERNELS)
 
 

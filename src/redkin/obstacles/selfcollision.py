@@ -40,8 +40,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._backend import nlink_distance as _nlink
 from .._backend.distance import COMPILED_DISTANCE, FLOOR_LINKS, SELF_PAIRS, floor_links, self_pairs
-from .._backend.distance import self_clearances as _kernel
 from .._backend.distance import self_clearances_q as _kernel_q
 from .._numeric import as_joints
 from .._typing import ArrayLike, FloatArray
@@ -54,7 +54,7 @@ from .shapes import Plane
 
 __all__ = ["self_clearances", "self_clearance", "SELF_NAMES", "SELF_PAIRS", "FLOOR_LINKS", "floor_of",
            "q_self_clearances", "packed_q_self_clearances", "numpy_self_clearances", "pack_floor",
-           "chain_points", "self_names", "self_pairs", "floor_links", "self_rates", "SelfFree", "DECIDE"]
+           "chain_points", "self_names", "self_pairs", "floor_links", "self_rates", "SelfFree", "DECIDE", "nlink_pack"]
 
 _POINTS = "OABCDEFGHIJKLMNPQRSTUVWXYZ"
 
@@ -118,33 +118,42 @@ def _segment_pairs(arm, a, b):
     return [(s, u) for s in capsule_segments(arm, a) for u in capsule_segments(arm, b)]
 
 
-def _segment_kernel(arm, pts, floor):
-    """The compiled self-clearances (N, P + n) of chain points ``pts`` (N, n + 2, 3): per segment pair, the
-    column's two segments folded into its capsule pairs, the offset's floor entry dropped (:mod:`.capsules`)."""
-    if not has_column_offset(arm):
-        return _kernel(pts, arm.link_radii, floor)
-    n = pts.shape[-2] - 2
-    pairs = self_pairs(n)
-    seg = [(c, sp) for c, (a, b) in enumerate(pairs) for sp in _segment_pairs(arm, a, b)]
-    raw = _kernel(segment_points(arm, pts), segment_radii(arm), floor, [sp for _, sp in seg])
-    out = np.full((raw.shape[0], len(pairs) + n), np.inf)
-    for j, (c, _) in enumerate(seg):
-        np.minimum(out[:, c], raw[:, j], out=out[:, c])
-    out[:, len(pairs):] = raw[:, len(seg) + 1:]          # links 1..n / floor (segments 2..n + 1)
-    return out
+def nlink_pack(arm, floor, rates=None, keep=0):
+    """The n-link kernel's packed ``(par, pairs)`` (:func:`redkin._backend.nlink_distance.pack`) of ``arm`` and
+    ``floor`` (packed, :func:`pack_floor`, in the link frame; moved to the base frame O, the kernel's:
+    ``base_transform`` maps O to the link frame); ``rates`` and ``keep`` as there. The segments and their pairs
+    come from :mod:`.capsules`."""
+    n = len(arm.links)
+    pairs = [(c, s, u) for c, (a, b) in enumerate(self_pairs(n)) for s, u in _segment_pairs(arm, a, b)]
+    pairs += [(len(self_pairs(n)) + c, capsule_segments(arm, k)[0], -1) for c, k in enumerate(floor_links(n))]
+    geom = [arm.base_height, arm.radial_offset, arm.lateral_offset, *arm.links]
+    T = arm.base_transform
+    if T is not None:                                   # n . (R p + t) <= offset: (R^T n) . p <= offset - n . t
+        floor = np.concatenate([floor[:3] @ T[:3, :3], [floor[3] - floor[:3] @ T[:3, 3]]])
+    return _nlink.pack(geom, segment_radii(arm), floor, pairs, rates, keep)
+
+
+def _packed(arm, floor):
+    """:func:`nlink_pack` of ``arm`` and the packed ``floor`` without rates, cached on the arm per floor."""
+    cache = arm.__dict__.setdefault("_self_packs", {})  # beside its fields, as functools.cached_property stores
+    key = floor.tobytes()
+    if key not in cache:
+        cache[key] = nlink_pack(arm, floor)
+    return cache[key]
 
 
 def packed_q_self_clearances(arm, q, floor):
     """The compiled self-clearances (N, P + n) of configurations q (N, 1 + n) (rad), ``floor`` packed
     (:func:`pack_floor`); n = 3: (N, 6).
 
-    The fused kernel (its FK of the chain points is the paper's) for arms of 3 links
-    without offsets; otherwise the capsules of :func:`redkin.kinematics.joint_positions`.
+    The fused n = 3 kernel (its FK of the chain points is the paper's) for arms of 3 links
+    without offsets; otherwise the n-link kernel (:mod:`redkin._backend.nlink_distance`: the capsules of
+    :mod:`.capsules`, from q).
     """
     if len(arm.links) == 3 and not arm.has_offsets:
         geom = (arm.base_height,) + tuple(arm.links)
         return _kernel_q(q, geom, arm.link_radii, floor)
-    return _segment_kernel(arm, chain_points(arm, q), floor)
+    return _nlink.self_clearances_q(q, *_packed(arm, np.asarray(floor, dtype=float)))
 
 
 def q_self_clearances(arm, q, floor=FLOOR):
@@ -210,7 +219,7 @@ def self_clearance(arm: ArmModel, q: ArrayLike, floor: Plane | None = FLOOR) -> 
 
 
 #: m: a Lipschitz bound decides a configuration only where it clears 0 by more than this (far above rounding).
-DECIDE = 1e-9
+DECIDE = _nlink.DECIDE
 
 
 def self_rates(arm: ArmModel) -> FloatArray:
@@ -247,13 +256,15 @@ class SelfFree:
     computing the clearances only where a Lipschitz bound (:func:`self_rates`) from a configuration whose
     clearances are known does not decide.
 
-    Known configurations: the free ones of the largest clearance in each of the last ``keep`` batches computed
-    (earlier calls: the searches' next candidates lie near them), bounding every entry by their smallest
-    clearance and each joint's largest rate (batches of at most ``line`` configurations); in a larger batch,
-    every ``stride``-th of them, bounding its neighbours in the batch's order entry by entry (the
-    searches' large batches are lines and grids, neighbours next to each other). A configuration is decided
-    free where the bound stays above :data:`DECIDE`, colliding where one entry's stays below ``-DECIDE``; the
-    rest are computed. ``floor`` a Plane or None, as :func:`q_self_clearances`.
+    Known configurations: the free ones of the largest clearance in each of the last ``keep`` calls that
+    computed some (the searches' next candidates lie near them), bounding every entry by their smallest
+    clearance and each joint's largest rate. Within a call, compiled (:func:`redkin._backend.nlink_distance.self_free_q`):
+    the last configuration computed, bounding the next ones entry by entry (the searches' batches are lines and
+    grids, neighbours next to each other). The NumPy twin: the known ones for batches of at most ``line``
+    configurations; in a larger batch, every ``stride``-th of them, bounding its neighbours in the batch's order
+    entry by entry. A configuration is decided free where the bound stays above :data:`DECIDE`, colliding where
+    one entry's stays below ``-DECIDE``; the rest are computed. ``floor`` a Plane or None, as
+    :func:`q_self_clearances`.
 
     Examples
     --------
@@ -268,18 +279,32 @@ class SelfFree:
 
     def __init__(self, arm: ArmModel, floor: Plane | None = FLOOR, keep: int = 4, line: int = 64, stride: int = 16):
         self.arm, self.floor, self.keep, self.line, self.stride = arm, floor, int(keep), int(line), int(stride)
-        self.rates = self_rates(arm).T                  # (1 + n, E)
-        self.rate = self.rates.max(axis=1)              # (1 + n,): every entry's, at most
-        self._q = np.zeros((0, self.rate.size))         # the known free configurations, their smallest clearance
-        self._c = np.zeros(0)
-        self.computed = 0                               # configurations whose clearances were computed
+        self.rates = np.ascontiguousarray(self_rates(arm))   # (E, 1 + n)
+        self.rate = self.rates.max(axis=0)              # (1 + n,): every entry's, at most
+        self._q = np.zeros((self.keep, self.rate.size))  # (NumPy) the known free configurations (a ring), their
+        self._c = np.full(self.keep, -np.inf)           # smallest clearance (-inf: an empty slot)
+        self._next = self._computed = 0
+        self._pack = nlink_pack(arm, pack_floor(floor), self.rates, self.keep) if COMPILED_DISTANCE else None
 
-    def __call__(self, q: FloatArray) -> np.ndarray:
-        """(K,) bool: q (K, 1 + n) rad free of self-collision."""
-        q = np.asarray(q, dtype=float)
+    @property
+    def computed(self) -> int:
+        """How many configurations' clearances were computed."""
+        return self._computed if self._pack is None else _nlink.computed(self._pack[0])
+
+    def __call__(self, q: FloatArray, ok: np.ndarray | None = None) -> np.ndarray:
+        """(K,) bool: q (K, 1 + n) rad free of self-collision (and ``ok`` (K,) bool, if given: False elsewhere)."""
+        q = np.ascontiguousarray(q, dtype=float)
+        if self._pack is not None:
+            ok = np.ones(q.shape[0], dtype=bool) if ok is None else np.ascontiguousarray(ok, dtype=bool)
+            return _nlink.self_free_q(q, ok, *self._pack)
+        if ok is not None:
+            free = np.zeros(q.shape[0], dtype=bool)
+            if ok.any():
+                free[ok] = self(q[ok])
+            return free
         free = np.zeros(q.shape[0], dtype=bool)
         todo = np.arange(q.shape[0])
-        if self._c.size and todo.size <= self.line:
+        if np.isfinite(self._c).any() and todo.size <= self.line:
             free = (self._c - np.abs(q[:, None] - self._q) @ self.rate).max(axis=-1) > DECIDE
             todo = np.flatnonzero(~free)
         elif todo.size > self.line:                      # every stride-th computed, bounding its neighbours
@@ -287,7 +312,7 @@ class SelfFree:
             c = self._exact(q[pick])
             left = todo // self.stride
             k = np.stack([left, np.minimum(left + 1, pick.size - 1)])
-            step = np.abs(q[None] - q[pick[k]]) @ self.rates
+            step = np.abs(q[None] - q[pick[k]]) @ self.rates.T
             low = (c[k] - step).min(axis=-1).max(axis=0)
             high = (c[k] + step).min(axis=-1).min(axis=0)
             free = low > DECIDE
@@ -300,13 +325,12 @@ class SelfFree:
         return free
 
     def _exact(self, q):
-        """The clearances (K, E) of q (K, 1 + n); the free one of the largest clearance is kept as known."""
+        """The clearances (K, E) of q (K, 1 + n) (NumPy twin); the free one of the largest clearance is kept."""
         c = q_self_clearances(self.arm, q, self.floor)
-        self.computed += q.shape[0]
+        self._computed += q.shape[0]
         low = c.min(axis=-1)
         k = int(np.argmax(low))
         if low[k] > DECIDE:
-            old = max(0, self._c.size + 1 - self.keep)
-            self._q = np.concatenate([self._q[old:], q[k:k + 1]])
-            self._c = np.concatenate([self._c[old:], low[k:k + 1]])
+            self._q[self._next], self._c[self._next] = q[k], low[k]
+            self._next = (self._next + 1) % self.keep
         return c

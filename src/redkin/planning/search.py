@@ -303,10 +303,7 @@ class PhiSets:
     def _self_free(self, ok, q):
         """ok (K,) and the configurations q (K, 1 + n) free of self-collision (:class:`SelfFree`: the exact test,
         the clearances computed only where a Lipschitz bound from a known configuration does not decide)."""
-        free = ok.copy()
-        if ok.any():
-            free[ok] = self._free(q[ok])
-        return free
+        return self._free(q, ok)
 
     def unavoidable(self, i: int | np.integer) -> bool:
         """With ``self_collision``: every feasible grid point of sample ``i`` self-collides (or none is feasible)."""

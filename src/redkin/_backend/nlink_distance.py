@@ -1,0 +1,245 @@
+"""Compiled self-clearance kernel of an arm of any n links, from q (for :mod:`redkin.obstacles.selfcollision`).
+
+:func:`self_clearances_q` computes, per configuration q (1 + n,) (rad), the chain's
+collision segments (the column O-A, or O-C and the offset C-A, then the n links:
+:mod:`redkin.obstacles.capsules`) by the forward kinematics in the base frame O, and
+from them the signed self-clearances (m): each capsule pair, the smaller of its
+segment pairs, then each link against the floor. :func:`self_free_q` decides
+``clearances.min() >= 0`` for a batch, computing the clearances only where a
+Lipschitz bound from a configuration whose clearances are known does not decide, and
+keeps the known configurations in its packed array from call to call.
+
+Both are ONE kernel (:func:`_self_q`), of few arguments: the searches call it hundreds of
+times per track on a few configurations, so its dispatch (about 0.7 us per array
+argument) is most of its cost there. The segment distance is
+:mod:`redkin._backend.distance`'s (``_seg_seg``, the same formulas). The NumPy twin is
+:func:`redkin.obstacles.selfcollision.numpy_self_clearances` on
+:func:`redkin.kinematics.joint_positions` (and :class:`~redkin.obstacles.selfcollision.SelfFree`'s
+NumPy bound); the tests check that they agree, and both against coal.
+
+The packed arguments (:func:`pack`; :func:`redkin.obstacles.selfcollision.nlink_pack` builds them for an arm):
+
+* ``par`` float64: a header of :data:`HEADER` values (S segments, M known slots, the next slot, the
+  configurations computed so far, E entries, 1 to decide by the bound), then ``geom`` (3 + n,)
+  ``(l1, a, d, l_2, ..., l_{n+1})`` m (the column height, the radial and the lateral offset, the
+  planar links), the S segments' radii (m), the floor (4,) ``n . x <= offset`` in the base frame O
+  (all zeros: no floor), the entries' Lipschitz rates (E, 1 + n) m/rad, the M known configurations
+  (M, 1 + n) rad and their smallest clearances (M,) m (-inf: an empty slot);
+* ``pairs`` (R, 3) int: ``(entry, s, u)``: entry ``entry`` is the smallest distance of segments s and u
+  less their radii; ``u = -1``: segment s against the floor.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import NUMBA, kernel
+from .distance import _seg_seg
+
+__all__ = ["COMPILED_NLINK", "HEADER", "pack", "self_clearances_q", "self_free_q", "computed", "DECIDE"]
+
+COMPILED_NLINK = NUMBA is not None
+
+#: m: a bound decides a configuration only where it clears 0 by more than this (far above rounding).
+DECIDE = 1e-9
+#: The header of ``par``: S, M, the next known slot, the count computed, E, whether to decide by the bound.
+HEADER = 6
+
+
+def _segments(q, par, g0, pts):
+    """The segment points (S + 1, 3) of q (1 + n,) into pts, base frame O: O, [C,] A, B, ..., the end; the
+    geometry ``(l1, a, d, l_2, ...)`` at ``par[g0:]``. S + 1 = n + 3 with a column offset (the column top
+    C = (0, 0, l1) is a point), else n + 2.
+    """
+    n = q.shape[0] - 1
+    l1, a, d = par[g0], par[g0 + 1], par[g0 + 2]
+    c1, s1 = math.cos(q[0]), math.sin(q[0])
+    pts[0, 0] = pts[0, 1] = pts[0, 2] = 0.0
+    k = 1
+    if pts.shape[0] == n + 3:
+        pts[1, 0] = pts[1, 1] = 0.0
+        pts[1, 2] = l1
+        k = 2
+    m, h, phi = a, l1, 0.0
+    for j in range(n + 1):
+        if j:
+            phi += q[j]
+            m += par[g0 + 2 + j] * math.cos(phi)
+            h += par[g0 + 2 + j] * math.sin(phi)
+        pts[k + j, 0] = m * c1 - d * s1
+        pts[k + j, 1] = m * s1 + d * c1
+        pts[k + j, 2] = h
+
+
+def _entries(pts, par, r0, f0, pairs, row):
+    """The self-clearances of the segment points ``pts`` into ``row`` (E,): per entry the least of its rows of
+    ``pairs`` (NaN if one is NaN); the radii at ``par[r0:]``, the floor at ``par[f0:f0 + 4]`` (inf without)."""
+    for e in range(row.shape[0]):
+        row[e] = math.inf
+    fx, fy, fz, fo = par[f0], par[f0 + 1], par[f0 + 2], par[f0 + 3]
+    none = fx == 0.0 and fy == 0.0 and fz == 0.0
+    for c in range(pairs.shape[0]):
+        e, s, u = pairs[c, 0], pairs[c, 1], pairs[c, 2]
+        if u < 0:
+            if none:
+                continue
+            va = pts[s, 0] * fx + pts[s, 1] * fy + pts[s, 2] * fz
+            vb = pts[s + 1, 0] * fx + pts[s + 1, 1] * fy + pts[s + 1, 2] * fz
+            v = min(va, vb) - fo - par[r0 + s]
+        else:
+            v = _seg_seg(pts[s, 0], pts[s, 1], pts[s, 2], pts[s + 1, 0], pts[s + 1, 1], pts[s + 1, 2],
+                         pts[u, 0], pts[u, 1], pts[u, 2], pts[u + 1, 0], pts[u + 1, 1], pts[u + 1, 2]) \
+                - par[r0 + s] - par[r0 + u]
+        if v < row[e] or v != v:
+            row[e] = v
+
+
+def _self_q(q, ok, par, pairs, out, free):
+    """Self-clearances and ``free`` (K,) (their least >= 0, False where not ``ok``) of configurations q (K, 1 + n).
+
+    Without the decide flag: every ``ok`` row of ``out`` (K, E) computed (NaN where not ``ok`` or q is NaN).
+    With it (``out`` unused), a configuration is decided free without its clearances where a known
+    configuration's smallest clearance less the largest rates times |dq| stays above DECIDE, or by the last
+    configuration computed in this call (entry by entry: free above DECIDE, colliding where an entry's upper
+    bound is below -DECIDE); else computed. The computed free one of the largest clearance then becomes
+    known (the next slot of the ring), and the count computed grows.
+    """
+    K, nj = q.shape
+    S, M, E = int(par[0]), int(par[1]), int(par[4])
+    decide = par[5] != 0.0
+    g0 = HEADER
+    r0 = g0 + 2 + nj
+    f0 = r0 + S
+    R0 = f0 + 4
+    kq0 = R0 + E * nj
+    kc0 = kq0 + M * nj
+    pts = np.empty((S + 1, 3))
+    buf = np.empty((2, E))
+    top = np.zeros(nj)                                  # each joint's largest rate
+    dq = np.empty(nj)
+    for e in range(E if decide else 0):
+        for j in range(nj):
+            top[j] = max(top[j], par[R0 + e * nj + j])
+    last, slot, computed, best, best_low, last_low = -1, 0, 0, -1, -math.inf, -math.inf
+    for i in range(K):
+        if not ok[i]:
+            free[i] = False
+            if not decide:
+                for e in range(E):
+                    out[i, e] = math.nan
+            continue
+        if decide:
+            done = False
+            for m in range(M):
+                b = par[kc0 + m]
+                for j in range(nj):
+                    b -= top[j] * abs(q[i, j] - par[kq0 + m * nj + j])
+                if b > DECIDE:
+                    free[i], done = True, True
+                    break
+            if not done and last >= 0:
+                lo, hi = math.inf, math.inf
+                far = 0.0
+                for j in range(nj):
+                    dq[j] = abs(q[i, j] - q[last, j])
+                    far += top[j] * dq[j]
+                if last_low - far > DECIDE:             # the least clearance less the largest rates: free
+                    free[i] = True
+                    continue
+                for e in range(E):
+                    step = 0.0
+                    for j in range(nj):
+                        step += par[R0 + e * nj + j] * dq[j]
+                    lo = min(lo, buf[1 - slot, e] - step)
+                    hi = min(hi, buf[1 - slot, e] + step)
+                if lo > DECIDE:
+                    free[i], done = True, True
+                elif hi < -DECIDE:
+                    free[i], done = False, True
+            if done:
+                continue
+        row = buf[slot] if decide else out[i]
+        bad = False
+        for j in range(nj):
+            bad = bad or q[i, j] != q[i, j]
+        low = math.nan
+        if bad:
+            for e in range(E):
+                row[e] = math.nan
+        else:
+            _segments(q[i], par, g0, pts)
+            _entries(pts, par, r0, f0, pairs, row)
+            low = math.inf
+            for e in range(E):
+                if row[e] < low or row[e] != row[e]:
+                    low = row[e]
+            if decide:
+                last, slot, last_low = i, 1 - slot, low     # the row just computed is the bound's now
+        free[i] = low >= 0.0
+        computed += 1
+        if low > best_low:
+            best, best_low = i, low
+    if decide:
+        par[3] += computed
+        if best >= 0 and best_low > DECIDE and M > 0:
+            k = int(par[2])
+            for j in range(nj):
+                par[kq0 + k * nj + j] = q[best, j]
+            par[kc0 + k] = best_low
+            par[2] = (k + 1) % M
+
+
+if NUMBA is not None:
+    _jit = dict(cache=True, error_model="numpy", nogil=True)
+    _segments = NUMBA.njit(inline="always", **_jit)(_segments)
+    _seg_seg = NUMBA.njit(**_jit)(_seg_seg.py_func)
+    _entries = NUMBA.njit(**_jit)(_entries)
+    _self_q = kernel("d2 ?1 d1w q2 d2w ?1w", **_jit)(_self_q)
+
+
+def pack(geom, radii, floor, pairs, rates=None, keep=0):
+    """``(par, pairs)``: the kernel's packed arguments (the module's layout). ``geom`` (3 + n,), ``radii`` (S,),
+    ``floor`` (4,) (base frame O), ``pairs`` (R, 3) int; ``rates`` (E, 1 + n) to decide by the bound, with
+    ``keep`` known slots; None: every clearance computed (E from ``pairs``)."""
+    geom, radii = np.asarray(geom, dtype=float), np.asarray(radii, dtype=float)
+    pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 3)
+    nj = geom.size - 2
+    E = int(pairs[:, 0].max()) + 1 if pairs.size else 0
+    rates = np.zeros((0, nj)) if rates is None else np.asarray(rates, dtype=float)
+    decide = rates.shape[0] > 0
+    keep = int(keep) if decide else 0
+    head = [radii.size, keep, 0, 0, E, 1.0 if decide else 0.0]
+    par = np.concatenate([head, geom, radii, np.asarray(floor, dtype=float), rates.reshape(-1),
+                          np.zeros(keep * nj), np.full(keep, -np.inf)])
+    return par, pairs
+
+
+_EMPTY = np.zeros((0, 0))
+
+
+def self_clearances_q(q, par, pairs):
+    """The self-clearances (K, E) (m) of configurations q (K, 1 + n) (rad), ``par`` packed without rates
+    (:func:`pack`). Compiled (None without Numba: the caller uses the NumPy twin)."""
+    if NUMBA is None:
+        return None
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    out = np.empty((q.shape[0], int(par[4])))
+    _self_q(q, np.ones(q.shape[0], dtype=bool), par, pairs, out, np.empty(q.shape[0], dtype=bool))
+    return out
+
+
+def self_free_q(q, ok, par, pairs):
+    """(K,) bool: configurations q (K, 1 + n) (rad, float64 C-contiguous) free of self-collision, exactly
+    ``ok`` and their least clearance >= 0; ``par`` packed with rates (:func:`pack`), its known configurations
+    and count (:func:`computed`) updated. Compiled (None without Numba)."""
+    if NUMBA is None:
+        return None
+    free = np.empty(q.shape[0], dtype=bool)
+    _self_q(q, ok, par, pairs, _EMPTY, free)
+    return free
+
+
+def computed(par):
+    """How many configurations :func:`self_free_q` computed the clearances of, with this ``par``."""
+    return int(par[3])
