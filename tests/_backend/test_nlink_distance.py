@@ -108,17 +108,20 @@ def test_self_free_decides_as_the_exact_test(name):
     par, pairs = nlink_pack(arm, pack_floor(floor), self_rates(arm), 4)
     rng = np.random.default_rng(7)
     nj = 1 + len(arm.links)
-    decided = 0
+    decided = computed = 0
     for _ in range(30):
         a, b = rng.uniform(-math.pi, math.pi, (2, nj))
-        line = a + np.linspace(0.0, 1.0, int(rng.integers(1, 500)))[:, None] * (b - a)
+        line = a + np.linspace(0.0, 0.25, int(rng.integers(1, 2000)))[:, None] * (b - a)
         for q in (line, line[rng.permutation(line.shape[0])], line[:1] + rng.normal(0, 0.01, (7, nj))):
             q = np.ascontiguousarray(q)
             ok = rng.random(q.shape[0]) < 0.9
             want = ok & (q_self_clearances(arm, q, floor).min(axis=-1) >= 0.0)
+            before = K.computed(par)
             assert np.array_equal(K.self_free_q(q, ok, par, pairs), want)
-            decided += int(ok.sum())
-    assert 0 < K.computed(par) < 0.8 * decided
+            if q is line:                              # in order: the last one computed bounds the next ones
+                decided += int(ok.sum())
+                computed += K.computed(par) - before
+    assert 0 < computed < 0.5 * decided
     clear = q_self_clearances(arm, line, floor).min(axis=-1)
     one = np.ascontiguousarray(line[np.argmax(clear)][None])
     if clear.max() > 0:

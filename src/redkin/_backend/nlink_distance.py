@@ -23,8 +23,9 @@ The packed arguments (:func:`pack`; :func:`redkin.obstacles.selfcollision.nlink_
   configurations computed so far, E entries, 1 to decide by the bound), then ``geom`` (3 + n,)
   ``(l1, a, d, l_2, ..., l_{n+1})`` m (the column height, the radial and the lateral offset, the
   planar links), the S segments' radii (m), the floor (4,) ``n . x <= offset`` in the base frame O
-  (all zeros: no floor), the entries' Lipschitz rates (E, 1 + n) m/rad, the M known configurations
-  (M, 1 + n) rad and their smallest clearances (M,) m (-inf: an empty slot);
+  (all zeros: no floor); to decide by the bound, each joint's largest Lipschitz rate (1 + n,) m/rad over the
+  entries (:func:`redkin.obstacles.selfcollision.self_rates`), the M known configurations (M, 1 + n) rad and
+  their least clearances (M,) m (-inf: an empty slot);
 * ``pairs`` (R, 3) int: ``(entry, s, u)``: entry ``entry`` is the smallest distance of segments s and u
   less their radii; ``u = -1``: segment s against the floor.
 """
@@ -95,14 +96,23 @@ def _entries(pts, par, r0, f0, pairs, row):
             row[e] = v
 
 
+def _far(q, i, ref, r0, top):
+    """How far (m) the clearances of configuration ``q[i]`` can be from those of the configuration
+    ``ref[r0:r0 + 1 + n]``, at most: each joint's largest rate ``top`` times |dq|."""
+    b = 0.0
+    for j in range(q.shape[1]):
+        b += top[j] * abs(q[i, j] - ref[r0 + j])
+    return b
+
+
 def _self_q(q, ok, par, pairs, out, free):
     """Self-clearances and ``free`` (K,) (their least >= 0, False where not ``ok``) of configurations q (K, 1 + n).
 
     Without the decide flag: every ``ok`` row of ``out`` (K, E) computed (NaN where not ``ok`` or q is NaN).
-    With it (``out`` unused), a configuration is decided free without its clearances where a known
-    configuration's smallest clearance less the largest rates times |dq| stays above DECIDE, or by the last
-    configuration computed in this call (entry by entry: free above DECIDE, colliding where an entry's upper
-    bound is below -DECIDE); else computed. The computed free one of the largest clearance then becomes
+    With it (``out`` unused), a configuration is decided without its clearances where a known configuration's
+    least clearance less each joint's largest rate times |dq| stays above DECIDE (free), or the last one's
+    computed in this call does (free), or plus that stays below -DECIDE (colliding: the entry that was
+    least is still < 0); else computed. The computed free one of the largest clearance then becomes
     known (the next slot of the ring), and the count computed grows.
     """
     K, nj = q.shape
@@ -112,54 +122,32 @@ def _self_q(q, ok, par, pairs, out, free):
     r0 = g0 + 2 + nj
     f0 = r0 + S
     R0 = f0 + 4
-    kq0 = R0 + E * nj
+    kq0 = R0 + (nj if decide else 0)
     kc0 = kq0 + M * nj
+    top = par[R0:kq0]                                   # each joint's largest rate (decide)
     pts = np.empty((S + 1, 3))
-    buf = np.empty((2, E))
-    top = np.zeros(nj)                                  # each joint's largest rate
-    dq = np.empty(nj)
-    for e in range(E if decide else 0):
-        for j in range(nj):
-            top[j] = max(top[j], par[R0 + e * nj + j])
-    last, slot, computed, best, best_low, last_low = -1, 0, 0, -1, -math.inf, -math.inf
+    buf = np.empty(E)
+    last, computed, best, best_low, last_low = -1, 0, -1, -math.inf, -math.inf
     for i in range(K):
+        free[i] = False
         if not ok[i]:
-            free[i] = False
             if not decide:
                 for e in range(E):
                     out[i, e] = math.nan
             continue
         if decide:
-            done = False
             for m in range(M):
-                b = par[kc0 + m]
-                for j in range(nj):
-                    b -= top[j] * abs(q[i, j] - par[kq0 + m * nj + j])
-                if b > DECIDE:
-                    free[i], done = True, True
-                    break
-            if not done and last >= 0:
-                lo, hi = math.inf, math.inf
-                far = 0.0
-                for j in range(nj):
-                    dq[j] = abs(q[i, j] - q[last, j])
-                    far += top[j] * dq[j]
-                if last_low - far > DECIDE:             # the least clearance less the largest rates: free
+                if par[kc0 + m] - _far(q, i, par, kq0 + m * nj, top) > DECIDE:
                     free[i] = True
-                    continue
-                for e in range(E):
-                    step = 0.0
-                    for j in range(nj):
-                        step += par[R0 + e * nj + j] * dq[j]
-                    lo = min(lo, buf[1 - slot, e] - step)
-                    hi = min(hi, buf[1 - slot, e] + step)
-                if lo > DECIDE:
-                    free[i], done = True, True
-                elif hi < -DECIDE:
-                    free[i], done = False, True
-            if done:
+                    break
+            if free[i]:
                 continue
-        row = buf[slot] if decide else out[i]
+            if last >= 0:
+                far = _far(q, i, q[last], 0, top)
+                if last_low - far > DECIDE or last_low + far < -DECIDE:   # free, or the least entry still < 0
+                    free[i] = last_low > 0.0
+                    continue
+        row = buf if decide else out[i]
         bad = False
         for j in range(nj):
             bad = bad or q[i, j] != q[i, j]
@@ -174,8 +162,7 @@ def _self_q(q, ok, par, pairs, out, free):
             for e in range(E):
                 if row[e] < low or row[e] != row[e]:
                     low = row[e]
-            if decide:
-                last, slot, last_low = i, 1 - slot, low     # the row just computed is the bound's now
+            last, last_low = i, low                     # the bound's reference in this call now
         free[i] = low >= 0.0
         computed += 1
         if low > best_low:
@@ -195,23 +182,24 @@ if NUMBA is not None:
     _segments = NUMBA.njit(inline="always", **_jit)(_segments)
     _seg_seg = NUMBA.njit(**_jit)(_seg_seg.py_func)
     _entries = NUMBA.njit(**_jit)(_entries)
+    _far = NUMBA.njit(inline="always", **_jit)(_far)
     _self_q = kernel("d2 ?1 d1w q2 d2w ?1w", **_jit)(_self_q)
 
 
 def pack(geom, radii, floor, pairs, rates=None, keep=0):
     """``(par, pairs)``: the kernel's packed arguments (the module's layout). ``geom`` (3 + n,), ``radii`` (S,),
-    ``floor`` (4,) (base frame O), ``pairs`` (R, 3) int; ``rates`` (E, 1 + n) to decide by the bound, with
-    ``keep`` known slots; None: every clearance computed (E from ``pairs``)."""
+    ``floor`` (4,) (base frame O), ``pairs`` (R, 3) int (E entries: its largest entry + 1); ``rates`` (E, 1 + n)
+    m/rad to decide by the bound, with ``keep`` known slots; None: every clearance computed."""
     geom, radii = np.asarray(geom, dtype=float), np.asarray(radii, dtype=float)
     pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 3)
     nj = geom.size - 2
     E = int(pairs[:, 0].max()) + 1 if pairs.size else 0
-    rates = np.zeros((0, nj)) if rates is None else np.asarray(rates, dtype=float)
-    decide = rates.shape[0] > 0
+    decide = rates is not None
+    top = np.asarray(rates, dtype=float).max(axis=0) if decide else np.zeros(0)
     keep = int(keep) if decide else 0
     head = [radii.size, keep, 0, 0, E, 1.0 if decide else 0.0]
-    par = np.concatenate([head, geom, radii, np.asarray(floor, dtype=float), rates.reshape(-1),
-                          np.zeros(keep * nj), np.full(keep, -np.inf)])
+    par = np.concatenate([head, geom, radii, np.asarray(floor, dtype=float), top, np.zeros(keep * nj),
+                          np.full(keep, -np.inf)])
     return par, pairs
 
 
