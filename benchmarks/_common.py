@@ -63,18 +63,19 @@ def options(doc, argv=None, **defaults):
     return ap.parse_args(argv)
 
 
-def interleaved_min(fns, calls=1000, rounds=40):
+def interleaved_min(fns, calls=1000, rounds=40, clock=time.perf_counter):
     """Per-call time (s) of each of ``fns``: the minimum over ``rounds`` runs of ``calls`` calls, the runs of
-    the functions interleaved so that the machine's load hits all of them alike (one warm-up call each)."""
+    the functions interleaved so that the machine's load hits all of them alike (one warm-up call each);
+    ``clock`` the timer (``time.process_time``: CPU time)."""
     for fn in fns:
         fn()
     best = [float("inf")] * len(fns)
     for _ in range(rounds):
         for k, fn in enumerate(fns):
-            t0 = time.perf_counter()
+            t0 = clock()
             for _ in range(calls):
                 fn()
-            best[k] = min(best[k], (time.perf_counter() - t0) / calls)
+            best[k] = min(best[k], (clock() - t0) / calls)
     return best
 
 
