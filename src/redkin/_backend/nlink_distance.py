@@ -11,8 +11,9 @@ keeps the known configurations in its packed array from call to call.
 
 Both are ONE kernel (:func:`_self_q`), of few arguments: the searches call it hundreds of
 times per track on a few configurations, so its dispatch (about 0.7 us per array
-argument) is most of its cost there. The segment distance is
-:mod:`redkin._backend.distance`'s (``_seg_seg``, the same formulas). The NumPy twin is
+argument) is most of its cost there. The segment distance (:func:`_seg_seg`) is the clamped
+closest-point construction of Ericson, *Real-Time Collision Detection* (2005) §5.1.9 (not the
+n = 3 kernel's end-point form: a second, independent one; both are checked against coal). The NumPy twin is
 :func:`redkin.obstacles.selfcollision.numpy_self_clearances` on
 :func:`redkin.kinematics.joint_positions` (and :class:`~redkin.obstacles.selfcollision.SelfFree`'s
 NumPy bound); the tests check that they agree, and both against coal.
@@ -36,7 +37,6 @@ import math
 import numpy as np
 
 from . import NUMBA, kernel
-from .distance import _seg_seg
 
 __all__ = ["COMPILED_NLINK", "HEADER", "pack", "self_clearances_q", "self_free_q", "computed", "DECIDE"]
 
@@ -46,6 +46,36 @@ COMPILED_NLINK = NUMBA is not None
 DECIDE = 1e-9
 #: The header of ``par``: S, M, the next known slot, the count computed, E, whether to decide by the bound.
 HEADER = 6
+
+
+def _clip(x):
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+def _seg_seg(px, py, pz, qx, qy, qz, ux, uy, uz, vx, vy, vz):
+    """The distance (m) of the segments p-q and u-v: the closest points p + s (q - p), u + t (v - u), s, t in
+    [0, 1], by Ericson's clamped construction (a degenerate segment is its point)."""
+    ax, ay, az, bx, by, bz = qx - px, qy - py, qz - pz, vx - ux, vy - uy, vz - uz     # the directions
+    rx, ry, rz = px - ux, py - uy, pz - uz
+    a, e, f = ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz, bx * rx + by * ry + bz * rz
+    s = t = 0.0
+    if a <= 0.0 and e > 0.0:
+        t = _clip(f / e)
+    elif a > 0.0:
+        c = ax * rx + ay * ry + az * rz
+        if e <= 0.0:
+            s = _clip(-c / a)
+        else:
+            b = ax * bx + ay * by + az * bz
+            den = a * e - b * b
+            s = _clip((b * f - c * e) / den) if den > 0.0 else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t, s = 0.0, _clip(-c / a)
+            elif t > 1.0:
+                t, s = 1.0, _clip((b - c) / a)
+    dx, dy, dz = rx + s * ax - t * bx, ry + s * ay - t * by, rz + s * az - t * bz
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 def _segments(q, par, g0, pts):
@@ -180,7 +210,8 @@ def _self_q(q, ok, par, pairs, out, free):
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True)
     _segments = NUMBA.njit(inline="always", **_jit)(_segments)
-    _seg_seg = NUMBA.njit(**_jit)(_seg_seg.py_func)
+    _clip = NUMBA.njit(inline="always", **_jit)(_clip)
+    _seg_seg = NUMBA.njit(**_jit)(_seg_seg)
     _entries = NUMBA.njit(**_jit)(_entries)
     _far = NUMBA.njit(inline="always", **_jit)(_far)
     _self_q = kernel("d2 ?1 d1w q2 d2w ?1w", **_jit)(_self_q)
