@@ -9,10 +9,10 @@ float: sphere ``c(3), r``; capsule ``p0(3), p1(3), r``; box ``c(3), h(3), R(9)``
 (row-major, columns are the box axes); plane ``n(3), offset``. ``shift`` (S, n, 3)
 translates obstacle j of row i (S = 1: the same for every row).
 
-:func:`self_clearances` / :func:`self_clearances_q` compute the arm's
-self-clearance: the signed distances of the non-adjacent capsule pairs
+:func:`self_clearances_q` computes the self-clearance of an arm of 3 links without offsets
+(the other arms: :mod:`redkin._backend.nlink_distance`): the signed distances of the non-adjacent capsule pairs
 (:data:`SELF_PAIRS`) and of the links to the floor half-space (:mod:`redkin.obstacles.selfcollision`).
-The chain points of a configuration come from ONE function, :func:`_points`.
+The chain points of a configuration come from ONE function, :func:`chain_points_q`.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ import numpy as np
 
 from . import NUMBA, kernel
 
-__all__ = ["link_clearances", "link_clearances_q", "self_clearances", "self_clearances_q", "SELF_PAIRS",
+__all__ = ["link_clearances", "link_clearances_q", "self_clearances_q", "SELF_PAIRS",
            "FLOOR_LINKS", "COMPILED_DISTANCE", "self_pairs", "floor_links"]
 
 
@@ -159,7 +159,7 @@ def _seg_box(a, d, h):
     return min(best, 0.0)
 
 
-def _points(q, geom, pts):
+def chain_points_q(q, geom, pts):
     """The chain points O, A, B, C, D (5, 3) of q (4,) into pts; geom = (l1, l2, l3, l4)."""
     c1, s1 = math.cos(q[0]), math.sin(q[0])
     pts[0, 0] = pts[0, 1] = pts[0, 2] = 0.0
@@ -179,17 +179,19 @@ def _kernel_q(q, geom, radii, kind, par, shift, out):
     pts = np.empty((1, 5, 3))
     a, d, h = np.empty(3), np.empty(3), np.empty(3)
     for i in range(q.shape[0]):
-        _points(q[i], geom, pts[0])
-        _pairs(pts, 0, i, radii, kind, par, shift, out, a, d, h)
+        chain_points_q(q[i], geom, pts[0])
+        obstacle_clearances_row(pts, 0, i, radii, kind, par, shift, out, a, d, h)
 
 
 def _kernel(pts, radii, kind, par, shift, out):
     a, d, h = np.empty(3), np.empty(3), np.empty(3)
     for i in range(pts.shape[0]):
-        _pairs(pts, i, i, radii, kind, par, shift, out, a, d, h)
+        obstacle_clearances_row(pts, i, i, radii, kind, par, shift, out, a, d, h)
 
 
-def _pairs(pts, ip, i, radii, kind, par, shift, out, a, d, h):
+def obstacle_clearances_row(pts, ip, i, radii, kind, par, shift, out, a, d, h):
+    """Row i of the obstacle clearances: the links of chain ``pts[ip]`` (., 5, 3) against the ``kind`` (n,)
+    packed obstacles (their ``shift`` row i, or 0 where S = 1) into ``out[i]`` (4, n); ``a``, ``d``, ``h`` scratch."""
     n = kind.shape[0]
     S = shift.shape[0]
     if True:
@@ -222,7 +224,7 @@ def _pairs(pts, ip, i, radii, kind, par, shift, out, a, d, h):
                 out[i, k, j] = v
 
 
-def _self_pairs(pts, ip, i, radii, floor, pairs, out):
+def self_clearances_row(pts, ip, i, radii, floor, pairs, out):
     """Row i of the self-clearance: the ``pairs`` (P, 2) distances, then links 1..n against ``floor`` = (n(3), offset).
 
     ``floor[0] == floor[1] == floor[2] == 0``: no floor (inf). ``pts`` (., n + 2, 3).
@@ -247,13 +249,8 @@ def _self_pairs(pts, ip, i, radii, floor, pairs, out):
 def _self_kernel_q(q, geom, radii, floor, pairs, out):
     pts = np.empty((1, 5, 3))
     for i in range(q.shape[0]):
-        _points(q[i], geom, pts[0])
-        _self_pairs(pts, 0, i, radii, floor, pairs, out)
-
-
-def _self_kernel(pts, radii, floor, pairs, out):
-    for i in range(pts.shape[0]):
-        _self_pairs(pts, i, i, radii, floor, pairs, out)
+        chain_points_q(q[i], geom, pts[0])
+        self_clearances_row(pts, 0, i, radii, floor, pairs, out)
 
 
 if NUMBA is not None:
@@ -261,12 +258,11 @@ if NUMBA is not None:
     _clip01, _pt_seg, _seg_seg, _out2, _seg_box = (NUMBA.njit(inline="always", **_jit)(f) if f is not _seg_box
                                                   else NUMBA.njit(**_jit)(f)
                                                   for f in (_clip01, _pt_seg, _seg_seg, _out2, _seg_box))
-    _points = NUMBA.njit(inline="always", **_jit)(_points)
-    _pairs = NUMBA.njit(**_jit)(_pairs)
+    chain_points_q = NUMBA.njit(inline="always", **_jit)(chain_points_q)
+    obstacle_clearances_row = NUMBA.njit(**_jit)(obstacle_clearances_row)
     _kernel = kernel("d3 d1 q1 d2 d3 d3w", **_jit)(_kernel)
     _kernel_q = kernel("d2 d1 d1 q1 d2 d3 d3w", **_jit)(_kernel_q)
-    _self_pairs = NUMBA.njit(**_jit)(_self_pairs)
-    _self_kernel = kernel("d3 d1 d1 q2 d2w", **_jit)(_self_kernel)
+    self_clearances_row = NUMBA.njit(**_jit)(self_clearances_row)
     _self_kernel_q = kernel("d2 d1 d1 d1 q2 d2w", **_jit)(_self_kernel_q)
 
 
@@ -312,26 +308,10 @@ def _packed_pairs(n):
     return np.array(self_pairs(n), dtype=np.int64).reshape(-1, 2)
 
 
-def self_clearances(pts, radii, floor, pairs=None):
-    """Self-clearances (N, P + n) (m) of the chain points ``pts`` (N, n + 2, 3) of an arm of n links:
-    the pairs of :func:`self_pairs`, then links 1..n against the floor (n = 3: (N, 6)).
-
-    ``floor`` (4,): the floor half-space ``n . x <= offset`` as (n, offset); all zeros: no floor (inf).
-    ``pairs`` (P, 2) int: other segment pairs (default :func:`self_pairs`), with ``radii`` one per segment
-    (the segment points of :mod:`redkin.obstacles.capsules`); the floor entries are then segments 1, 2, ....
-    Compiled with Numba (None without it: the caller uses the NumPy formulas).
-    """
-    if NUMBA is None:
-        return None
-    n = pts.shape[1] - 2
-    pairs = _packed_pairs(n) if pairs is None else _ints(pairs).reshape(-1, 2)
-    out = np.empty((pts.shape[0], pairs.shape[0] + n))
-    _self_kernel(_floats(pts), _floats(radii), _floats(floor), pairs, out)
-    return out
-
-
 def self_clearances_q(q, geom, radii, floor):
-    """:func:`self_clearances` of configurations q (N, 4) (rad), the chain points from :func:`_points`.
+    """Self-clearances (N, 6) (m) of configurations q (N, 4) (rad) of an arm of 3 links: the pairs of
+    :func:`self_pairs`, then links 1..3 against ``floor`` (4,), the half-space ``n . x <= offset`` as
+    (n, offset) (all zeros: no floor, inf); the chain points from :func:`chain_points_q`.
 
     ``geom`` = (l1, l2, l3, l4) (m). None without Numba.
     """

@@ -7,8 +7,8 @@ Its NumPy path evaluates g by batches (the IK kernel, then the clearance kernels
 (N, 4, 4) joints for both bases); one call per refinement level and per root iteration. Here the same
 arithmetic runs per (row, eps) in one compiled function, :func:`g_one`: the IK of the row's branch
 (:func:`redkin._backend.ik.shared_terms` and :func:`~redkin._backend.ik.base_pair`, the batch kernel's
-operations), the chain points and the distances of :mod:`redkin._backend.distance` (``_points``, ``_pairs``,
-``_self_pairs``), so that every g is the NumPy path's float, bit for bit, and
+operations), the chain points and the distances of :mod:`redkin._backend.distance`
+(``chain_points_q``, ``obstacle_clearances_row``, ``self_clearances_row``), so that every g is the NumPy path's float, bit for bit, and
 
 * :func:`evaluate` computes g and q2 at many (row, eps) pairs (the grid's nodes);
 * :func:`refine` runs the cell refinement of every initial cell depth first (its cells come out in
@@ -71,13 +71,13 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
         for j in range(7):
             ent[j] = math.nan
         return -1.0, 0.0
-    D._points(q, lgeom, pts[0])
+    D.chain_points_q(q, lgeom, pts[0])
     nan = False
     n = kind.shape[0]
     g = math.inf
     if n:
         si = i if shift.shape[0] > 1 else 0
-        D._pairs(pts, 0, 0, radii, kind, par, shift[si:si + 1], obs, a, d, h)
+        D.obstacle_clearances_row(pts, 0, 0, radii, kind, par, shift[si:si + 1], obs, a, d, h)
         for s in range(4):
             for j in range(n):
                 v = obs[0, s, j]
@@ -88,7 +88,7 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
         g = g - margin
     ent[0] = g
     if selfc:
-        D._self_pairs(pts, 0, 0, radii, floor, D_PAIRS, own)
+        D.self_clearances_row(pts, 0, 0, radii, floor, D_PAIRS, own)
         for j in range(6):
             v = own[0, j]
             ent[1 + j] = v
