@@ -207,7 +207,7 @@ def bench_sweep(arm, n_cases, n_eps):
                   f"{t_exact:.2f}", f"{t_dense:.2f}"]])
 
 
-def bench_scenes(arm, n, dt):
+def bench_scenes(arm, n, dt, self_collision=True):
     path = paths.eq43()
     t = path.times(dt)
     P = path(t)
@@ -218,12 +218,12 @@ def bench_scenes(arm, n, dt):
     t0 = time.perf_counter()
     for seed in range(n):
         scene = scene_near_path(arm, path, np.random.default_rng(seed))
-        free, empty = free_along(arm, P, scene, MARGIN, t, (1, 1), fs)
+        free, empty = free_along(arm, P, scene, MARGIN, t, (1, 1), fs, self_collision=self_collision)
         keep = ~empty                     # where some eps is collision-free (obstacles and self): continuous there?
         exists = free_path_exists(FeasibleSets(free.intervals[keep], free.counts[keep]))
         exists_n += exists
         for pol, kw in (("constant", {"eps": e_const}), ("repulsive", {}), ("clearance", {})):
-            tr = arm.track(path, dt, pol, obstacles=scene, margin=MARGIN, **kw)
+            tr = arm.track(path, dt, pol, obstacles=scene, margin=MARGIN, self_collision=self_collision, **kw)
             c = tr.clearance
             s = stats[pol]
             s["free"] += bool(np.nanmin(c) >= 0)
@@ -234,8 +234,9 @@ def bench_scenes(arm, n, dt):
             if pol == "clearance":
                 none = np.zeros(t.size, dtype=bool)
                 none[tr.params["unavoidable"]] = True
-                own = tr.self_clearance
-                hit = ~none & ((np.nan_to_num(c, nan=-1) < MARGIN - 1e-9) | (np.nan_to_num(own, nan=-1) < -1e-9))
+                hit = ~none & (np.nan_to_num(c, nan=-1) < MARGIN - 1e-9)
+                if self_collision:
+                    hit |= ~none & (np.nan_to_num(tr.self_clearance, nan=-1) < -1e-9)
                 if exists and (hit.any() or not tr.valid.all()):
                     violations.append(seed)
                 unflagged.append(int(np.count_nonzero(none & tr.ok)))
@@ -256,7 +257,7 @@ def bench_scenes(arm, n, dt):
                 f"constant eps = 90 deg); {el:.0f} s",
                 ["policy", "no collision (%)", "never within margin (%)", "mean clearance (cm)",
                  "mean of min clearance (cm)", "worst min clearance (cm)", "max path error (m)"], rows)
-    print(f"   self-collision on. A continuous eps collision-free (obstacles >= margin, self >= 0) over every "
+    print(f"   self-collision {'on' if self_collision else 'off (the obstacles alone)'}. A continuous eps collision-free (obstacles >= margin{', self >= 0' if self_collision else ''}) over every "
           f"sample where some eps is exists (exact sets) in {exists_n} of {n} scenes; the clearance policy collides "
           f"or comes within the margin at such a sample in: {len(violations)} {violations[:20]} "
           f"({'ok' if not violations else 'FAIL'})")
@@ -337,6 +338,8 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="small sizes (smoke run)")
     ap.add_argument("--parts", default="1,2,3,4,5,6", help="which parts to run, e.g. 1,2,3")
+    ap.add_argument("--no-self-collision", action="store_true",
+                    help="part 5 with the obstacles alone (track's self_collision=False)")
     ap.add_argument("--configs", type=int, default=10 ** 5, help="random configurations of part 6")
     a = ap.parse_args(argv)
     if a.quick:
@@ -353,7 +356,7 @@ def main(argv=None):
     if 4 in parts:
         bench_sweep(arm, a.sweep, 10 ** 5)
     if 5 in parts:
-        bench_scenes(arm, a.scenes, a.dt)
+        bench_scenes(arm, a.scenes, a.dt, not a.no_self_collision)
     if 6 in parts:
         bench_self_coal(arm, 10 ** 4 if a.quick else a.configs)
 
