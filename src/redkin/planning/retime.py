@@ -124,6 +124,7 @@ CORNER_RATIO = 5.0
 LP_MARGIN = 0.98
 LP_MIN_INTERVALS = 24
 LP_ROUNDS = 8
+LP_TAPER = 6
 
 
 @functools.lru_cache(maxsize=None)
@@ -658,7 +659,7 @@ def _spread(g, r):
     return uniform_filter1d(maximum_filter1d(g, 2 * r + 1, mode="nearest"), 2 * r + 1, mode="nearest")
 
 
-def _warp_pass(base, dt, sample):
+def _warp_pass(base, dt, sample, window=None):
     """The local slow-down of a windowed clock ``base`` (:class:`Retimed`, k = 1, no warp) under a jerk limit.
 
     ``kappa`` (:attr:`Retimed.warp`, on :data:`WARP_NODES_PER_WINDOW` nodes per window) starts at 1. Each round
@@ -669,10 +670,11 @@ def _warp_pass(base, dt, sample):
     (the clock slows where it must and nowhere else); once every sample meets every limit, kappa is multiplied
     by its square root everywhere (at least :data:`WARP_FLOOR`: it speeds up where there is room) and the slowing repeated, at most
     :data:`WARP_RELAX` times. Returns ``(fn, samples, rounds)``: the shortest clock that met every limit, or None
-    if none did in :data:`WARP_ROUNDS` rounds.
+    if none did in :data:`WARP_ROUNDS` rounds. ``window`` (s, default ``base.window``) sets the nodes' spacing
+    (given for the jerk LP's clock, which has no window).
     """
     U = base.smoothed_duration
-    M = max(8, math.ceil(WARP_NODES_PER_WINDOW * U / base.window)) + 1
+    M = max(8, math.ceil(WARP_NODES_PER_WINDOW * U / (base.window if window is None else window))) + 1
     h = U / (M - 1)
     kappa = np.ones(M)
     best, relaxed = None, 0
@@ -739,10 +741,10 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
             done[key] = True
             info["iterations"] += got.iterations
         knots, sdd = retime_jerk.clock_knots(g, sd_g, b)
-        fn = clock(g, sd_g, sdd, knots)
-        D = fn.duration
+        raw = clock(g, sd_g, sdd, knots)
+        D = raw.duration
         steps = max(2, math.ceil(D / dt - 1e-9))
-        fn = dataclasses.replace(fn, k=steps * dt / D)
+        fn = dataclasses.replace(raw, k=steps * dt / D)
         out = sample(fn, steps)
         info["rounds"] = rnd + 1
         info["lp_duration"] = float(D)
@@ -751,22 +753,34 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
             bad = np.maximum(bad, r)
         if np.all(bad <= 1.0 + _SLACK):
             return (fn, out), info
-        if bad.max() < least[0]:
-            least = (float(bad.max()), rnd)
-        elif rnd - least[1] >= 2:                              # not converging: the largest excess stays
+        e = float(bad.max()) - 1.0
+        if e < least[0]:
+            if rnd and e / max(least[0] - e, 1e-300) > LP_ROUNDS - 1 - rnd:
+                info["best"] = raw
+                break                                          # at this pace the excess outlasts the rounds
+            least = (e, rnd)
+            info["best"] = raw
+        elif rnd - least[1] >= 1:                              # not converging: the largest excess stays
             break
-        w = w * _tightening(g, out["s_new"], bad, 0.99)
+        w = w * _tightening(g, out["s_new"], bad, 0.99, taper=LP_TAPER)
     return None, info
 
 
-def _tightening(grid, s_new, ratio, keep):
+def _tightening(grid, s_new, ratio, keep, taper=0):
     """Per-gridpoint factors (K,) <= 1 of a limit: ``keep / ratio`` at the gridpoints around (three on either
-    side) each written sample (path parameter ``s_new``) whose ``ratio`` (|value| / limit) exceeds 1."""
+    side) each written sample (path parameter ``s_new``) whose ``ratio`` (|value| / limit) exceeds 1, back to 1
+    linearly over ``taper`` more gridpoints on either side (0: a step)."""
     f = np.ones(grid.size)
+    ramp = 1.0 - np.arange(1, taper + 1) / (taper + 1)       # the share of the cut on the taper's gridpoints
     for j in np.flatnonzero(ratio > 1.0 + _SLACK):
         i = int(np.searchsorted(grid, s_new[j]))
         idx = slice(max(i - 3, 0), min(i + 3, grid.size))
-        f[idx] = np.minimum(f[idx], keep / ratio[j])
+        cut = 1.0 - keep / ratio[j]
+        f[idx] = np.minimum(f[idx], 1.0 - cut)
+        for k, share in enumerate(ramp):
+            for m in (i - 4 - k, i + 3 + k):
+                if 0 <= m < grid.size:
+                    f[m] = min(f[m], 1.0 - share * cut)
     return f
 
 
@@ -940,9 +954,16 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         if best is not None:
             rounds += lp["rounds"]
             extra = {"lp_rounds": lp["rounds"], "lp_iterations": lp["iterations"]}
-        else:                                                  # the former pass: a windowed clock, warped
-            method = "toppra+jerk-warp"
+        else:
             w0 = float(np.max(2.0 * np.max(np.abs(out["qdd"]), axis=0) / jk))
+            # the LP's clock with the least excess, slowed down locally where its samples exceed
+            got = _warp_pass(lp["best"], dt, sample, w0 * JERK_WINDOWS[0]) if "best" in lp else None
+            if got is not None:
+                method, best = "toppra+jerk-lp-warp", got[:2]
+                rounds += lp["rounds"] + got[2]
+                extra = {"lp_rounds": lp["rounds"], "lp_iterations": lp["iterations"]}
+        if best is None:                                       # the former pass: a windowed clock, warped
+            method = "toppra+jerk-warp"
             for w in w0 * np.asarray(JERK_WINDOWS):        # the shortest of a few windows
                 base = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, 1.0, s, tau, tuple(br[1:-1]), w)
                 got = _warp_pass(base, dt, sample)
