@@ -760,7 +760,7 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
                 break                                          # at this pace the excess outlasts the rounds
             least = (e, rnd)
             info["best"] = raw
-        elif rnd - least[1] >= 1:                              # not converging: the largest excess stays
+        elif rnd - least[1] >= 2:                              # not converging: the largest excess stays
             break
         w = w * _tightening(g, out["s_new"], bad, 0.99, taper=LP_TAPER)
     return None, info
