@@ -289,7 +289,7 @@ def test_jerk_limited_retime(key):
     assert on_path_residual(key, arm.position(q)).max() <= 1e-9 and np.all(rt.qd[[0, -1]] == 0.0)
     r, r0 = rt.params["retime"], rt0.params["retime"]
     assert r["jerk_free_duration"] == pytest.approx(r0["duration"], rel=1e-9) and r["duration"] > r0["duration"]
-    # the jerk LP's timing (sequential LP, checked on the written samples): measured 1.42x the jerk-free optimum (a
+    # the jerk LP's timing (sequential LP, checked on the written samples): measured 1.43x the jerk-free optimum (a
     # lower bound) on eq. (43) and 1.09x on eq. (44); the former warped clock took 1.63x and 1.13x, the uniform
     # slow-down before it 3.06x and 1.28x
     assert r["method"] == "toppra+jerk-lp"

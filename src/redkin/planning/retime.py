@@ -57,13 +57,14 @@ How (what is toppra's and what is hand-written):
   the tangent of the convex ``1/sqrt(x)`` (conservative: every iterate feasible); each LP (scipy's HiGHS)
   lowers a linearisation of the duration, from TOPP-RA's profile scaled down. Its knots make a quintic Hermite
   clock (:attr:`Retimed.sdd`, :func:`retime_jerk.clock_knots`); where a written sample still exceeds a limit
-  (third finite differences of the written q for the jerk) the limits are tightened around it and the LP
-  solved again (:func:`_jerk_rounds`). What is optimal: the SLP's fixed point of the conservative discretised
-  problem, not the continuous optimum; the jerk-free TOPP-RA duration is a lower bound. Measured at 2 rad/s^3
-  (manipulability, ``torque_limits=True``, the presets' limits): eq. (43) 14.15 s = 1.42x the jerk-free 9.94 s,
-  eq. (44) 7.62 s = 1.09x of 6.99 s (docs/trajectory.md). Where the rounds do not converge (the LP's
-  discretisation misses what the samples see: seen on a 1 ms, 200 rad/s^3 timing) the former pass is used:
-  each piece's clock averaged over a moving window (continuous acceleration, jerk bounded by 2 max|s''| / w;
+  (third finite differences of the written q for the jerk) the limits are tightened around it (tapered: a step
+  in the limits kinks the next profile) and the LP solved again (:func:`_jerk_rounds`). What is optimal: the
+  SLP's fixed point of the conservative discretised problem, not the continuous optimum; the jerk-free TOPP-RA
+  duration is a lower bound. Measured at 2 rad/s^3 (manipulability, ``torque_limits=True``, the presets'
+  limits): eq. (43) 14.26 s = 1.43x the jerk-free 9.94 s, eq. (44) 7.63 s = 1.09x of 6.99 s
+  (docs/trajectory.md). Where the rounds do not converge (the LP's discretisation misses what the samples see)
+  the LP's best clock is slowed down locally (:func:`_warp_pass`, "toppra+jerk-lp-warp"), failing that the
+  former pass is used: each piece's clock averaged over a moving window (continuous acceleration, jerk bounded by 2 max|s''| / w;
   :meth:`Retimed.s_of`), then slowed down *locally* (a smooth time warp kappa(r), :func:`_warp_pass`) where the
   written samples exceed a limit and sped up where they have room (eq. (43): 16.21 s, eq. (44): 7.92 s).
   Point-to-point moves with a jerk limit are :func:`redkin.planning.timing.joint_move` with
@@ -120,7 +121,8 @@ WARP_FLOOR = 0.5
 _POWER = {"speed": 1.0, "accel": 0.5, "torque": 0.5, "jerk": 1.0 / 3.0}
 CORNER_RATIO = 5.0
 #: The jerk LP (:mod:`redkin.planning.retime_jerk`, :func:`_jerk_rounds`): the fraction of every limit it plans
-#: within, the fewest intervals of a piece (TOPP-RA's are split), the most tightening rounds.
+#: within, the fewest intervals of a piece (TOPP-RA's are split), the most tightening rounds, and over how many
+#: gridpoints beyond the three either side of an exceeding sample a tightening returns to 1 (:func:`_tightening`).
 LP_MARGIN = 0.98
 LP_MIN_INTERVALS = 24
 LP_ROUNDS = 8
@@ -711,9 +713,12 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
     within :data:`LP_MARGIN` of every limit; ``clock(g, sd, sdd, t)`` makes the :class:`Retimed` of its knots
     (:func:`retime_jerk.clock_knots`), rounded up to whole steps dt, and ``sample`` writes it. Where a written
     sample exceeds a limit, every limit is tightened by its excess at the gridpoints around it (hand-written, as
-    for TOPP-RA) and those pieces are solved again from their last profile, at most :data:`LP_ROUNDS` times (fewer
-    where the largest excess has not shrunk for two rounds: where the LP's discretisation misses what the samples
-    see). Returns ``((fn, samples), info)``, or ``(None, info)`` if the samples still exceed.
+    for TOPP-RA, tapered back to 1 over :data:`LP_TAPER` more gridpoints on either side: a step in the limits
+    kinks the next profile at the step, where fine samples see the jerk again) and those pieces are solved again
+    from their last profile, at most :data:`LP_ROUNDS` times (fewer where the largest excess has not shrunk for
+    two rounds, or where at the pace of its last shrinking it would outlast the rounds: where the LP's
+    discretisation misses what the samples see). Returns ``((fn, samples), info)``, or ``(None, info)`` if the
+    samples still exceed; ``info["best"]`` is then the clock (k = 1) whose samples exceeded least.
     """
     g, b = retime_jerk.refine(grid, breaks, LP_MIN_INTERVALS)
     x = np.interp(g, grid, sd * sd)
@@ -811,10 +816,10 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         rad/s^3 per joint (None: no jerk limit). TOPP-RA is second order: with a jerk limit the
         timing is the jerk LP's (:mod:`redkin.planning.retime_jerk`, sequential linear programming on the
         gridpoints, its limits tightened around written samples that exceed, ``method`` "toppra+jerk-lp"), or
-        where that does not converge the former windowed and warped clock ("toppra+jerk-warp",
-        :func:`_warp_pass`); either way the third finite differences of the written q are within it (every
+        where that does not converge its best clock slowed down locally ("toppra+jerk-lp-warp", :func:`_warp_pass`),
+        failing that the former windowed and warped clock ("toppra+jerk-warp"); either way the third finite differences of the written q are within it (every
         other limit checked again). Optimal for the LP's conservative discretisation, not the continuous
-        problem: measured 1.09x the jerk-free optimum (a lower bound) on eq. (44) and 1.42x on eq. (43)
+        problem: measured 1.09x the jerk-free optimum (a lower bound) on eq. (44) and 1.43x on eq. (43)
         (manipulability, 2 rad/s^3, the presets' limits).
     dt : float, optional
         Sample step (s) of the result; default ``traj.dt``. The duration is a whole
