@@ -269,14 +269,9 @@ def test_rest_to_rest_line_retimed(arm):
     assert max(r["peak"].values()) > 0.99                                   # time-optimal: a limit binds
 
 
-@pytest.mark.parametrize("key", ["eq43", "eq44"])
-def test_jerk_limited_retime(key):
-    """retime(jerk=): every written sample within speed, acceleration, torque (MuJoCo) and jerk limits, the jerk
-    by third finite differences of the written q (np.gradient), the end point on the path; slower than the
-    jerk-free retiming (the ratio printed, docs/trajectory.md)."""
-    tr, rt0 = cases()[f"{key}-torque"]
-    jerk = 2.0
-    rt = tr.retime(jerk=jerk)
+def assert_within_jerk_limits(key, rt, jerk):
+    """Every written sample of ``rt`` within the speed, acceleration, torque (MuJoCo) and jerk limits, the rates
+    by finite differences of the written q (np.gradient) up to third order, the end point on path ``key``."""
     arm, q, t = rt.arm, rt.q, rt.t
     qd = np.gradient(q, t, axis=0)
     qdd = np.gradient(qd, t, axis=0)
@@ -287,6 +282,31 @@ def test_jerk_limited_retime(key):
     for v, acc in ((qd, qdd), (rt.qd, rt.qdd)):
         assert np.all(np.abs(mujoco_torques(arm, q, v, acc)) <= arm.torque_limits * tol)
     assert on_path_residual(key, arm.position(q)).max() <= 1e-9 and np.all(rt.qd[[0, -1]] == 0.0)
+
+
+def test_jerk_lp_not_converging_is_warped(monkeypatch):
+    """Where the LP's tightening rounds run out (one round allowed here), its clock with the least excess is
+    slowed down locally (method "toppra+jerk-lp-warp"): every written sample within every limit all the same."""
+    from redkin.planning import retime as R
+    monkeypatch.setattr(R, "LP_ROUNDS", 1)
+    tr = ARM.track(paths.eq43(), 0.05, "manipulability")
+    rt = tr.retime(jerk=2.0)
+    r = rt.params["retime"]
+    assert r["method"] == "toppra+jerk-lp-warp" and r["lp_rounds"] == 1 and r["warp_max"] > 1.0
+    assert_within_jerk_limits("eq43", rt, 2.0)
+    assert r["duration"] > r["jerk_free_duration"]
+    assert rt == redkin.Trajectory.from_json(rt.to_json(), rt.arm)
+
+
+@pytest.mark.parametrize("key", ["eq43", "eq44"])
+def test_jerk_limited_retime(key):
+    """retime(jerk=): every written sample within speed, acceleration, torque (MuJoCo) and jerk limits, the jerk
+    by third finite differences of the written q (np.gradient), the end point on the path; slower than the
+    jerk-free retiming (the ratio printed, docs/trajectory.md)."""
+    tr, rt0 = cases()[f"{key}-torque"]
+    jerk = 2.0
+    rt = tr.retime(jerk=jerk)
+    assert_within_jerk_limits(key, rt, jerk)
     r, r0 = rt.params["retime"], rt0.params["retime"]
     assert r["jerk_free_duration"] == pytest.approx(r0["duration"], rel=1e-9) and r["duration"] > r0["duration"]
     # the jerk LP's timing (sequential LP, checked on the written samples): measured 1.43x the jerk-free optimum (a
