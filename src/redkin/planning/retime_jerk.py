@@ -18,8 +18,7 @@ al.'s sequential linear programming for the same problem):
   conservative and every iterate is feasible for the discretised problem (and ``x0`` itself is feasible for
   the linearised one).
 * **Objective** the duration ``T(x) = sum 2 ds_i / (sqrt(x_i) + sqrt(x_{i+1}))``, convex in x. Each
-  iteration solves the LP (``scipy.optimize.linprog``, HiGHS' dual simplex without presolve, sparse rows:
-  half the CPU time of its default on these LPs) maximising ``-grad T(x0) . x``
+  iteration solves the LP (``scipy.optimize.linprog``, HiGHS, sparse rows) maximising ``-grad T(x0) . x``
   over the linearised set, then moves from ``x0`` towards the LP's solution by the step that minimises T on
   that segment (inside the convex linearised set: still feasible); stop when T improves by less than
   :data:`TOL`.
@@ -251,7 +250,7 @@ def jerk_profile(s, sd, d1, d2, d3, rows, speed, jerk, cache=None):
         rn = 1.0 / np.maximum(abs(A_s).max(axis=1).toarray().ravel(), 1e-300)
         res = linprog(g * sc, A_ub=sparse.diags(rn) @ A_s, b_ub=b_ub[live] * rn,
                       bounds=np.column_stack([np.zeros(N + 1), ub / sc]),
-                      method="highs-ds", options={"presolve": False})
+                      method="highs")
         if res.x is not None:
             res.x = res.x * sc
         if res.status != 0 or res.x is None:
