@@ -12,7 +12,8 @@ points), measured in the same run; the ratio.
 
 Measured (best of 3 runs alternating with a worktree of the previous version, 2 cores, load average 10-16):
 0.21 s (was 0.39 s), toppra direct 0.16 s (docs/trajectory.md says what was cut). The jerk row (the jerk LP,
-load average 12-15): 7.4 s for a 15.75 s timing (1.53x the jerk-free 10.27 s).
+load average 12-15): 7.4 s for a 15.75 s timing (1.53x the jerk-free 10.27 s); with the tapered tightening
+(--repeat 2, load average 3.2, alternating with main): 4.44 s (main 4.08 s) for 15.78 s (1.54x), 56 LPs.
 """
 from __future__ import annotations
 
