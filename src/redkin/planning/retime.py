@@ -57,13 +57,14 @@ How (what is toppra's and what is hand-written):
   the tangent of the convex ``1/sqrt(x)`` (conservative: every iterate feasible); each LP (scipy's HiGHS)
   lowers a linearisation of the duration, from TOPP-RA's profile scaled down. Its knots make a quintic Hermite
   clock (:attr:`Retimed.sdd`, :func:`retime_jerk.clock_knots`); where a written sample still exceeds a limit
-  (third finite differences of the written q for the jerk) the limits are tightened around it and the LP
-  solved again (:func:`_jerk_rounds`). What is optimal: the SLP's fixed point of the conservative discretised
-  problem, not the continuous optimum; the jerk-free TOPP-RA duration is a lower bound. Measured at 2 rad/s^3
-  (manipulability, ``torque_limits=True``, the presets' limits): eq. (43) 14.15 s = 1.42x the jerk-free 9.94 s,
-  eq. (44) 7.62 s = 1.09x of 6.99 s (docs/trajectory.md). Where the rounds do not converge (the LP's
-  discretisation misses what the samples see: seen on a 1 ms, 200 rad/s^3 timing) the former pass is used:
-  each piece's clock averaged over a moving window (continuous acceleration, jerk bounded by 2 max|s''| / w;
+  (third finite differences of the written q for the jerk) the limits are tightened around it (tapered: a step
+  in the limits kinks the next profile) and the LP solved again (:func:`_jerk_rounds`). What is optimal: the
+  SLP's fixed point of the conservative discretised problem, not the continuous optimum; the jerk-free TOPP-RA
+  duration is a lower bound. Measured at 2 rad/s^3 (manipulability, ``torque_limits=True``, the presets'
+  limits): eq. (43) 14.26 s = 1.43x the jerk-free 9.94 s, eq. (44) 7.63 s = 1.09x of 6.99 s
+  (docs/trajectory.md). Where the rounds do not converge (the LP's discretisation misses what the samples see)
+  the LP's best clock is slowed down locally (:func:`_warp_pass`, "toppra+jerk-lp-warp"), failing that the
+  former pass is used: each piece's clock averaged over a moving window (continuous acceleration, jerk bounded by 2 max|s''| / w;
   :meth:`Retimed.s_of`), then slowed down *locally* (a smooth time warp kappa(r), :func:`_warp_pass`) where the
   written samples exceed a limit and sped up where they have room (eq. (43): 16.21 s, eq. (44): 7.92 s).
   Point-to-point moves with a jerk limit are :func:`redkin.planning.timing.joint_move` with
@@ -120,10 +121,12 @@ WARP_FLOOR = 0.5
 _POWER = {"speed": 1.0, "accel": 0.5, "torque": 0.5, "jerk": 1.0 / 3.0}
 CORNER_RATIO = 5.0
 #: The jerk LP (:mod:`redkin.planning.retime_jerk`, :func:`_jerk_rounds`): the fraction of every limit it plans
-#: within, the fewest intervals of a piece (TOPP-RA's are split), the most tightening rounds.
+#: within, the fewest intervals of a piece (TOPP-RA's are split), the most tightening rounds, and over how many
+#: gridpoints beyond the three either side of an exceeding sample a tightening returns to 1 (:func:`_tightening`).
 LP_MARGIN = 0.98
 LP_MIN_INTERVALS = 24
 LP_ROUNDS = 8
+LP_TAPER = 6
 
 
 @functools.lru_cache(maxsize=None)
@@ -658,7 +661,7 @@ def _spread(g, r):
     return uniform_filter1d(maximum_filter1d(g, 2 * r + 1, mode="nearest"), 2 * r + 1, mode="nearest")
 
 
-def _warp_pass(base, dt, sample):
+def _warp_pass(base, dt, sample, window=None):
     """The local slow-down of a windowed clock ``base`` (:class:`Retimed`, k = 1, no warp) under a jerk limit.
 
     ``kappa`` (:attr:`Retimed.warp`, on :data:`WARP_NODES_PER_WINDOW` nodes per window) starts at 1. Each round
@@ -669,10 +672,11 @@ def _warp_pass(base, dt, sample):
     (the clock slows where it must and nowhere else); once every sample meets every limit, kappa is multiplied
     by its square root everywhere (at least :data:`WARP_FLOOR`: it speeds up where there is room) and the slowing repeated, at most
     :data:`WARP_RELAX` times. Returns ``(fn, samples, rounds)``: the shortest clock that met every limit, or None
-    if none did in :data:`WARP_ROUNDS` rounds.
+    if none did in :data:`WARP_ROUNDS` rounds. ``window`` (s, default ``base.window``) sets the nodes' spacing
+    (given for the jerk LP's clock, which has no window).
     """
     U = base.smoothed_duration
-    M = max(8, math.ceil(WARP_NODES_PER_WINDOW * U / base.window)) + 1
+    M = max(8, math.ceil(WARP_NODES_PER_WINDOW * U / (base.window if window is None else window))) + 1
     h = U / (M - 1)
     kappa = np.ones(M)
     best, relaxed = None, 0
@@ -709,9 +713,12 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
     within :data:`LP_MARGIN` of every limit; ``clock(g, sd, sdd, t)`` makes the :class:`Retimed` of its knots
     (:func:`retime_jerk.clock_knots`), rounded up to whole steps dt, and ``sample`` writes it. Where a written
     sample exceeds a limit, every limit is tightened by its excess at the gridpoints around it (hand-written, as
-    for TOPP-RA) and those pieces are solved again from their last profile, at most :data:`LP_ROUNDS` times (fewer
-    where the largest excess has not shrunk for two rounds: where the LP's discretisation misses what the samples
-    see). Returns ``((fn, samples), info)``, or ``(None, info)`` if the samples still exceed.
+    for TOPP-RA, tapered back to 1 over :data:`LP_TAPER` more gridpoints on either side: a step in the limits
+    kinks the next profile at the step, where fine samples see the jerk again) and those pieces are solved again
+    from their last profile, at most :data:`LP_ROUNDS` times (fewer where the largest excess has not shrunk for
+    two rounds, or where at the pace of its last shrinking it would outlast the rounds: where the LP's
+    discretisation misses what the samples see). Returns ``((fn, samples), info)``, or ``(None, info)`` if the
+    samples still exceed; ``info["best"]`` is then the clock (k = 1) whose samples exceeded least.
     """
     g, b = retime_jerk.refine(grid, breaks, LP_MIN_INTERVALS)
     x = np.interp(g, grid, sd * sd)
@@ -739,10 +746,10 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
             done[key] = True
             info["iterations"] += got.iterations
         knots, sdd = retime_jerk.clock_knots(g, sd_g, b)
-        fn = clock(g, sd_g, sdd, knots)
-        D = fn.duration
+        raw = clock(g, sd_g, sdd, knots)
+        D = raw.duration
         steps = max(2, math.ceil(D / dt - 1e-9))
-        fn = dataclasses.replace(fn, k=steps * dt / D)
+        fn = dataclasses.replace(raw, k=steps * dt / D)
         out = sample(fn, steps)
         info["rounds"] = rnd + 1
         info["lp_duration"] = float(D)
@@ -751,22 +758,34 @@ def _jerk_rounds(arm, spline, grid, breaks, sd, speed, accel, torque, jerk, dt, 
             bad = np.maximum(bad, r)
         if np.all(bad <= 1.0 + _SLACK):
             return (fn, out), info
-        if bad.max() < least[0]:
-            least = (float(bad.max()), rnd)
+        e = float(bad.max()) - 1.0
+        if e < least[0]:
+            if rnd and e / max(least[0] - e, 1e-300) > LP_ROUNDS - 1 - rnd:
+                info["best"] = raw
+                break                                          # at this pace the excess outlasts the rounds
+            least = (e, rnd)
+            info["best"] = raw
         elif rnd - least[1] >= 2:                              # not converging: the largest excess stays
             break
-        w = w * _tightening(g, out["s_new"], bad, 0.99)
+        w = w * _tightening(g, out["s_new"], bad, 0.99, taper=LP_TAPER)
     return None, info
 
 
-def _tightening(grid, s_new, ratio, keep):
+def _tightening(grid, s_new, ratio, keep, taper=0):
     """Per-gridpoint factors (K,) <= 1 of a limit: ``keep / ratio`` at the gridpoints around (three on either
-    side) each written sample (path parameter ``s_new``) whose ``ratio`` (|value| / limit) exceeds 1."""
+    side) each written sample (path parameter ``s_new``) whose ``ratio`` (|value| / limit) exceeds 1, back to 1
+    linearly over ``taper`` more gridpoints on either side (0: a step)."""
     f = np.ones(grid.size)
+    ramp = 1.0 - np.arange(1, taper + 1) / (taper + 1)       # the share of the cut on the taper's gridpoints
     for j in np.flatnonzero(ratio > 1.0 + _SLACK):
         i = int(np.searchsorted(grid, s_new[j]))
         idx = slice(max(i - 3, 0), min(i + 3, grid.size))
-        f[idx] = np.minimum(f[idx], keep / ratio[j])
+        cut = 1.0 - keep / ratio[j]
+        f[idx] = np.minimum(f[idx], 1.0 - cut)
+        for k, share in enumerate(ramp):
+            for m in (i - 4 - k, i + 3 + k):
+                if 0 <= m < grid.size:
+                    f[m] = min(f[m], 1.0 - share * cut)
     return f
 
 
@@ -797,10 +816,10 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         rad/s^3 per joint (None: no jerk limit). TOPP-RA is second order: with a jerk limit the
         timing is the jerk LP's (:mod:`redkin.planning.retime_jerk`, sequential linear programming on the
         gridpoints, its limits tightened around written samples that exceed, ``method`` "toppra+jerk-lp"), or
-        where that does not converge the former windowed and warped clock ("toppra+jerk-warp",
-        :func:`_warp_pass`); either way the third finite differences of the written q are within it (every
+        where that does not converge its best clock slowed down locally ("toppra+jerk-lp-warp", :func:`_warp_pass`),
+        failing that the former windowed and warped clock ("toppra+jerk-warp"); either way the third finite differences of the written q are within it (every
         other limit checked again). Optimal for the LP's conservative discretisation, not the continuous
-        problem: measured 1.09x the jerk-free optimum (a lower bound) on eq. (44) and 1.42x on eq. (43)
+        problem: measured 1.09x the jerk-free optimum (a lower bound) on eq. (44) and 1.43x on eq. (43)
         (manipulability, 2 rad/s^3, the presets' limits).
     dt : float, optional
         Sample step (s) of the result; default ``traj.dt``. The duration is a whole
@@ -940,9 +959,16 @@ def retime(traj, speed=None, accel=None, torque=True, jerk=None, dt=None):
         if best is not None:
             rounds += lp["rounds"]
             extra = {"lp_rounds": lp["rounds"], "lp_iterations": lp["iterations"]}
-        else:                                                  # the former pass: a windowed clock, warped
-            method = "toppra+jerk-warp"
+        else:
             w0 = float(np.max(2.0 * np.max(np.abs(out["qdd"]), axis=0) / jk))
+            # the LP's clock with the least excess, slowed down locally where its samples exceed
+            got = _warp_pass(lp["best"], dt, sample, w0 * JERK_WINDOWS[0]) if "best" in lp else None
+            if got is not None:
+                method, best = "toppra+jerk-lp-warp", got[:2]
+                rounds += lp["rounds"] + got[2]
+                extra = {"lp_rounds": lp["rounds"], "lp_iterations": lp["iterations"]}
+        if best is None:                                       # the former pass: a windowed clock, warped
+            method = "toppra+jerk-warp"
             for w in w0 * np.asarray(JERK_WINDOWS):        # the shortest of a few windows
                 base = Retimed(traj.path.fn, traj.path.start, knots, grid, sd, 1.0, s, tau, tuple(br[1:-1]), w)
                 got = _warp_pass(base, dt, sample)
