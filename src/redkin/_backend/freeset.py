@@ -72,12 +72,13 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
             ent[j] = math.nan
         return -1.0, 0.0
     D._points(q, lgeom, pts[0])
+    o = np.int64(0)                                     # the output row: int64, as the distance kernels pass it
     nan = False
     n = kind.shape[0]
     g = math.inf
     if n:
         si = i if shift.shape[0] > 1 else 0
-        D._pairs(pts, 0, 0, radii, kind, par, shift[si:si + 1], obs, a, d, h)
+        D._pairs(pts, 0, o, radii, kind, par, shift[si:si + 1], obs, a, d, h)
         for s in range(4):
             for j in range(n):
                 v = obs[0, s, j]
@@ -88,7 +89,7 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
         g = g - margin
     ent[0] = g
     if selfc:
-        D._self_pairs(pts, 0, 0, radii, floor, D_PAIRS, own)
+        D._self_pairs(pts, 0, o, radii, floor, D_PAIRS, own)
         for j in range(6):
             v = own[0, j]
             ent[1 + j] = v
