@@ -42,7 +42,7 @@ BLOCK = 4
 def row_terms(P, H1, geo, i, k):
     """The IK terms of target ``i``, branch ``k`` that do not depend on eps: (z, rho, q1 of the branch's base)
     (:func:`redkin._backend.ik.shared_terms`)."""
-    r, v1p, v1m, _, _, _ = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], 0.0, H1[i], geo[0], geo[3], geo[4], geo[5],
+    r, v1p, v1m, _, _, _ = K.shared_terms_inlined(P[i, 0], P[i, 1], P[i, 2], 0.0, H1[i], geo[0], geo[3], geo[4], geo[5],
                                           K.lateral(geo, 12))
     return P[i, 2], r, v1p if k // 2 == 0 else v1m
 
@@ -61,7 +61,7 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
     z, r, v1 = T
     l1, l2, l3, l4, s_tol, k1, k2, lim = K.kernel_consts(geo)
     ew, lce, yp = K.eps_terms(z, e, l1, l4)
-    a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = K.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * (k // 2), l2, l3,
+    a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = K.base_pair_inlined(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * (k // 2), l2, l3,
                                                          s_tol, k1, k2, lim, K.lateral(geo, 12), K.radial(geo, 12))
     if k % 2 == 0:
         q[0], q[1], q[2], q[3], st = a1, a2, a3, a4, sa
