@@ -166,6 +166,7 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
     the bounds do not decide the block, at the nodes inside.
     """
     W = _scratch(kind.shape[0])
+    FREE, COLL = np.bool_(True), np.bool_(False)         # _bound's two questions, one type: one build of _bound
     cap = out.shape[1]
     S = np.empty((256, 20))
     ent = np.empty(7)
@@ -198,7 +199,7 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
             blk = e
             dB = l2 * abs(_mod_pi(q_blk - q_lo))
             dC = l4 * (hi[e] - lo[c])
-            if _bound(lo_e, blk_e, dB, dC, True) or _bound(lo_e, blk_e, dB, dC, False):
+            if _bound(lo_e, blk_e, dB, dC, FREE) or _bound(lo_e, blk_e, dB, dC, COLL):
                 if n >= cap:
                     stop[0] = c
                     return n_cell
@@ -227,8 +228,8 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
             free = ga >= 0 and gb >= 0 and (max(ga, gb) - M >= 0)
             coll = ga < 0 and gb < 0 and (min(ga, gb) + M < 0)
             if not free and not coll and w > resolution and top + 3 < S.shape[0] \
-                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, True) \
-                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, False):
+                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, FREE) \
+                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, COLL):
                 m = 0.5 * (a + b)
                 gm, qm = g_one(T, h2, geo, i, k, m, lgeom, radii, kind, par, shift, floor, margin, selfc, W, ent)
                 count[0] += 1
