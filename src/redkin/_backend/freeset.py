@@ -290,6 +290,9 @@ D_PAIRS = np.array(D.SELF_PAIRS, dtype=np.int64).reshape(-1, 2)
 _refine = _roots = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
+    # Compile time: g_one calls the IK and distance functions with the argument types the ik and distance
+    # kernels compiled first (ik_one's *_inlined pair, an int64 output row), so Numba reuses those builds; one
+    # call site of g_one instead of four, or these helpers inlined by Numba, measured no faster (issue 23).
     _mod_pi = NUMBA.njit(inline="always", **_jit)(_mod_pi)
     _scratch, row_terms, g_one, _bound, _put, _copy7 = (NUMBA.njit(**_jit)(f) for f in (
         _scratch, row_terms, g_one, _bound, _put, _copy7))
