@@ -42,7 +42,7 @@ BLOCK = 4
 def row_terms(P, H1, geo, i, k):
     """The IK terms of target ``i``, branch ``k`` that do not depend on eps: (z, rho, q1 of the branch's base)
     (:func:`redkin._backend.ik.shared_terms`)."""
-    r, v1p, v1m, _, _, _ = K.shared_terms(P[i, 0], P[i, 1], P[i, 2], 0.0, H1[i], geo[0], geo[3], geo[4], geo[5],
+    r, v1p, v1m, _, _, _ = K.shared_terms_inlined(P[i, 0], P[i, 1], P[i, 2], 0.0, H1[i], geo[0], geo[3], geo[4], geo[5],
                                           K.lateral(geo, 12))
     return P[i, 2], r, v1p if k // 2 == 0 else v1m
 
@@ -61,7 +61,7 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
     z, r, v1 = T
     l1, l2, l3, l4, s_tol, k1, k2, lim = K.kernel_consts(geo)
     ew, lce, yp = K.eps_terms(z, e, l1, l4)
-    a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = K.base_pair(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * (k // 2), l2, l3,
+    a1, a2, a3, a4, sa, b1, b2, b3, b4, sb = K.base_pair_inlined(r, v1, ew, lce, yp, h2, 1.0 - 2.0 * (k // 2), l2, l3,
                                                          s_tol, k1, k2, lim, K.lateral(geo, 12), K.radial(geo, 12))
     if k % 2 == 0:
         q[0], q[1], q[2], q[3], st = a1, a2, a3, a4, sa
@@ -72,12 +72,13 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
             ent[j] = math.nan
         return -1.0, 0.0
     D.chain_points_q(q, lgeom, pts[0])
+    o = np.int64(0)                                     # the output row: int64, as the distance kernels pass it
     nan = False
     n = kind.shape[0]
     g = math.inf
     if n:
         si = i if shift.shape[0] > 1 else 0
-        D.obstacle_clearances_row(pts, 0, 0, radii, kind, par, shift[si:si + 1], obs, a, d, h)
+        D.obstacle_clearances_row(pts, 0, o, radii, kind, par, shift[si:si + 1], obs, a, d, h)
         for s in range(4):
             for j in range(n):
                 v = obs[0, s, j]
@@ -88,7 +89,7 @@ def g_one(T, h2, geo, i, k, e, lgeom, radii, kind, par, shift, floor, margin, se
         g = g - margin
     ent[0] = g
     if selfc:
-        D.self_clearances_row(pts, 0, 0, radii, floor, D_PAIRS, own)
+        D.self_clearances_row(pts, 0, o, radii, floor, D_PAIRS, own)
         for j in range(6):
             v = own[0, j]
             ent[1 + j] = v
@@ -165,6 +166,7 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
     the bounds do not decide the block, at the nodes inside.
     """
     W = _scratch(kind.shape[0])
+    FREE, COLL = np.bool_(True), np.bool_(False)         # _bound's two questions, one type: one build of _bound
     cap = out.shape[1]
     S = np.empty((256, 20))
     ent = np.empty(7)
@@ -197,7 +199,7 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
             blk = e
             dB = l2 * abs(_mod_pi(q_blk - q_lo))
             dC = l4 * (hi[e] - lo[c])
-            if _bound(lo_e, blk_e, dB, dC, True) or _bound(lo_e, blk_e, dB, dC, False):
+            if _bound(lo_e, blk_e, dB, dC, FREE) or _bound(lo_e, blk_e, dB, dC, COLL):
                 if n >= cap:
                     stop[0] = c
                     return n_cell
@@ -226,8 +228,8 @@ def refine_kernel(P, H1, h2, geo, rt, rb, lgeom, radii, kind, par, shift, floor,
             free = ga >= 0 and gb >= 0 and (max(ga, gb) - M >= 0)
             coll = ga < 0 and gb < 0 and (min(ga, gb) + M < 0)
             if not free and not coll and w > resolution and top + 3 < S.shape[0] \
-                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, True) \
-                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, False):
+                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, FREE) \
+                    and not _bound(S[t, 6:13], S[t, 13:20], dB, dC, COLL):
                 m = 0.5 * (a + b)
                 gm, qm = g_one(T, h2, geo, i, k, m, lgeom, radii, kind, par, shift, floor, margin, selfc, W, ent)
                 count[0] += 1
@@ -288,6 +290,9 @@ D_PAIRS = np.array(D.SELF_PAIRS, dtype=np.int64).reshape(-1, 2)
 _refine = _roots = None
 if NUMBA is not None:
     _jit = dict(cache=True, error_model="numpy", nogil=True, forceinline=False)
+    # Compile time: g_one calls the IK and distance functions with the argument types the ik and distance
+    # kernels compiled first (ik_one's *_inlined pair, an int64 output row), so Numba reuses those builds; one
+    # call site of g_one instead of four, or these helpers inlined by Numba, measured no faster (issue 23).
     _mod_pi = NUMBA.njit(inline="always", **_jit)(_mod_pi)
     _scratch, row_terms, g_one, _bound, _put, _copy7 = (NUMBA.njit(**_jit)(f) for f in (
         _scratch, row_terms, g_one, _bound, _put, _copy7))
